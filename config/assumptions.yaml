@@ -13,6 +13,15 @@
   reason: >-
     The paper gives the size of the perturbation, not its sign. +1 (heavier, larger robot)
     follows its motivation "the AMR carries different loads". The robustness sweep draws both signs.
+  range:
+    kind: value
+    low: -1.0
+    high: 1.0
+    per_key: [d, m2, I2]
+    reason: >-
+      Each of d, m2, I2 of the true plant anywhere inside the paper's 60 % box (factor 1 + 0.6 t, t in [-1, 1]):
+      the paper gives the box, not the plant in it, so both the direction and the size of the deviation are open.
+      The controllers stay designed for the whole box.
 - key: robot.r
   source: paper
   ref: Table 2
@@ -41,18 +50,39 @@
     Never given. psi = 45 deg (the roller angle named in Sec 2) zeroes the third column of T(w):
     rank 2, heading uncontrollable (see errata). psi = 0 makes the lever arm sqrt(2) d sin(pi/4 - psi)
     equal to d, the "distance from W to each wheel" of Table 2.
+  range:
+    kind: value
+    low: 0.0
+    high: 30.0
+    reason: >-
+      Rotational lever arm sqrt(2) d sin(45 deg - psi) from d (psi = 0) down to 0.37 d (psi = 30 deg); 45 deg, the
+      roller angle named in Sec 2, is excluded because it makes T(w) rank 2 (heading uncontrollable).
 - key: friction.f
   source: assumption
   ref: Eqs (6)-(8)
   reason: >-
     No values given. 0.2 N per wheel at the rim = rolling resistance of ~1.8 % of the static
     load per wheel (4.5 kg robot).
+  range:
+    kind: factor
+    low: 0.0
+    high: 3.0
+    reason: >-
+      From no friction (the paper's equations allow f = 0) to 0.6 N per wheel, ~5 % rolling resistance: rubber
+      Mecanum rollers on carpet.
 - key: friction.smoothing_speed
   source: assumption
   ref: Eq (6)
   reason: >-
     sgn(zeta_dot) regularised as zeta_dot / sqrt(zeta_dot^2 + eps^2), eps = 0.1 rad/s (5 mm/s at the
     rim): keeps the plant Lipschitz so that RK4 converges at 4th order (tested); 0 gives the exact sign.
+  range:
+    kind: log_value
+    low: 0.01
+    high: 1.0
+    reason: >-
+      Regularisation of sgn(zeta_dot) from 0.5 mm/s to 5 cm/s at the rim; below 0.01 rad/s the friction Jacobian
+      (~3/eps) exceeds what RK4 at 1 kHz integrates stably.
 - key: friction.wheel_speed
   source: paper (corrected)
   ref: Eq (7)
@@ -63,32 +93,73 @@
   reason: >-
     delta is never given. A constant push of 1 N (about a 1 deg floor slope for this robot) and
     0.1 N m: a bias is what an adaptive estimator is for, and what a real floor gives.
+  range:
+    kind: factor
+    low: 0.0
+    high: 3.0
+    reason: >-
+      Multiple of the configured push (1, 1 N, 0.1 N m): 0 = a level floor with no constant load (the paper's
+      simulation may have had none), 3 = ~3 N, a floor slope of ~4 deg (the steepest ramp indoor robots are
+      usually rated for).
 - key: disturbance.amplitude
   source: assumption
   ref: Eq (10)
   reason: Half the bias, a slowly varying component on top of it.
+  range:
+    kind: factor
+    low: 0.0
+    high: 3.0
+    reason: Multiple of the configured sine (0.5, 0.5 N, 0.05 N m), from none to 1.5 N, the size of the largest bias.
 - key: disturbance.omega
   source: assumption
   ref: Eq (10)
   reason: 0.5-0.9 rad/s, slower than the error dynamics (decay rate 1/s), different per axis.
+  range:
+    kind: log_factor
+    low: 0.2
+    high: 5.0
+    reason: >-
+      Multiple of (0.5, 0.7, 0.9) rad/s: from quasi-static (0.1 rad/s) to 4.5 rad/s, above the error dynamics'
+      bandwidth (decay rate 1/s), where an adaptive estimate can no longer follow.
 - key: disturbance.phase_deg
   source: assumption
   reason: Zero; the robustness sweep draws random phases.
+  range:
+    kind: offset
+    low: 0.0
+    high: 360.0
+    reason: A common phase offset added to every axis; any phase is as plausible as zero.
 - key: trajectory.speed
   source: assumption
   ref: Sec 4.3
   reason: >-
     No timing is given. Waypoints are reached at times proportional to the chord length at 1 m/s,
     a typical indoor AMR speed (convex path: 100 s; triangle: 141 s).
+  range:
+    kind: log_value
+    low: 0.5
+    high: 2.0
+    reason: Mean speed from a slow 0.5 m/s to 2 m/s, the upper end of indoor AMR speeds (convex path 200 s to 50 s).
 - key: trajectory.heading
   source: assumption
   ref: Eq (12)
   reason: >-
     theta_d is never given. "tangent": a C2 clamped spline through the path-tangent heading at each
     waypoint, so heading errors appear "around turning points" as the paper discusses.
+  range:
+    kind: choice
+    values: [tangent, constant]
+    reason: theta_d is never given; the tangent heading and a constant heading are the two readings of Figs 6, 16.
 - key: trajectory.heading_deg
   source: assumption
   reason: Used only with heading = constant.
+  range:
+    kind: value
+    low: 0.0
+    high: 45.0
+    reason: >-
+      Used only with heading = constant: from Table 4's initial theta = 0 to 45 deg, the direction the triangle path
+      leaves in.
 - key: scenarios.triangle.waypoints
   source: paper
   ref: Table 3
@@ -119,21 +190,43 @@
   reason: >-
     MATLAB-like fixed-step model: 1 kHz control with zero-order hold. Chattering (total variation)
     scales with this rate; both controllers use the same.
+  range:
+    kind: log_value
+    low: 500.0
+    high: 2000.0
+    reason: Fixed-step MATLAB models are commonly run at 0.5-2 ms; embedded motor-control loops run at 0.5-2 kHz.
 - key: control.substeps
   source: assumption
   reason: One RK4 step per control period; the plant error is then far below the ZOH error (tested).
+  range:
+    kind: none
+    reason: >-
+      A numerical resolution, not a modelling choice: the plant error is far below the ZOH error at 1 step (tested);
+      the resolution study varies it. Not part of the multiverse.
 - key: control.sigma
   source: assumption
   ref: Eq (29)
   reason: >-
     "a tunable positive parameter"; 0.1 (10 %). Its effect enters lambda_o (Eq 31 corrected) and both
     controllers' gain bounds.
+  range:
+    kind: value
+    low: 0.0
+    high: 0.5
+    reason: '"a tunable positive parameter" (Eq 29): from no range reduction to a 50 % margin.'
 - key: control.tau_wheel_max
   source: assumption
   ref: Eq (27)
   reason: >-
     The saturation limit must be physical: a wheel-motor torque of 1 N m (geared DC motors on ~5 kg
     Mecanum platforms). The nominal runs need ~0.2 N m; tighter limits are a stress test.
+  range:
+    kind: log_value
+    low: 0.3
+    high: 3.0
+    reason: >-
+      Geared DC wheel motors of ~5 kg platforms, 0.3-3 N m stall torque; below 0.3 N m the nominal demand (~0.2 N m)
+      is at the limit (the saturation study covers tighter limits).
 - key: control.gain_margin
   source: assumption
   ref: Eq (55)
@@ -141,10 +234,22 @@
     20 % above each controller's a priori bound (SM: sup |lambda_o|; AFHSM: sup |e_d|, Eq 55), computed
     along the desired trajectory over the 8 corners of the uncertainty box and divided through the input
     gain B (the plant applies B tau_w, B = I_p^-1 diag(1, 1, h_p/h_n) I_n / (1 + sigma), down to 0.61 at 60 %).
+  range:
+    kind: value
+    low: 1.05
+    high: 2.0
+    reason: From a bare 5 % above each a priori bound to twice it, both controllers alike.
 - key: control.adaptation_rate
   source: paper
   ref: Eq (53)
   reason: The factor 2 of the printed update law; with it V of Eq (46) (1/2 trace term) is the Lyapunov function.
+  range:
+    kind: log_value
+    low: 0.5
+    high: 128.0
+    reason: >-
+      eta is the literal factor 2 of Eq (53), but the paper calls the update law's gain tunable in spirit (Eq 46 weights
+      the trace term); a factor 4 below to 64 above, the span of the gain map (robustness.gain_map).
 - key: control.fuzzy_centres
   source: paper
   ref: Eq (64)
@@ -159,56 +264,172 @@
 - key: metrics.transient_s
   source: assumption
   reason: Five time constants of the nominal error dynamics e'' + 2e' + 2e = 0 (decay rate 1/s).
+  range:
+    kind: none
+    reason: >-
+      Enters only the after-transient maxima of the threshold claims (bounded-*), which are not comparative; not part
+      of the multiverse. Plausible span 2-10 s (2-10 time constants).
 - key: simulation.position_error_bound
   source: assumption
   reason: A run beyond 10 m of position error has failed; it stops with an error naming the time.
+  range:
+    kind: none
+    reason: A stop criterion, not a modelling choice; a stopped run is recorded with its status.
 - key: simulation.heading_error_bound_deg
   source: assumption
   reason: One full turn of heading error.
+  range:
+    kind: none
+    reason: A stop criterion, not a modelling choice.
 - key: simulation.record_every
   source: assumption
   reason: Time series for the figures every 10 ms; metrics use every control step.
+  range:
+    kind: none
+    reason: Recording only; metrics use every control step.
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.levels
   source: assumption
   reason: Five levels from 0 to 80 % (issue 4); the paper reports 60 % only.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.draws_per_level
   source: assumption
   reason: 40 draws keep the default pipeline within a few minutes on 2 cores; the Wilson interval shows the resulting uncertainty.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.shard_size
   source: assumption
   reason: Draws per Snakemake job; a cluster run uses larger shards. Results do not depend on it (tested).
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.gain_map.gamma_scales
   source: assumption
   reason: Multiples of each controller's designed switching gain, a factor 16 either side.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.gain_map.adaptation_rates
   source: assumption
   reason: Around the paper's factor 2 of Eq (53), a factor 256 range.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.baselines
   source: assumption
   reason: >-
     Stronger baselines named by issue 4; their gains follow documented rules in afhsm.controllers
     (boundary layer 10 sliding bands; super-twisting from the Moreno-Osorio condition on sup |d lambda_o/dt|;
     computed torque with control.lqr, Q = diag(4, 0), R = 1, which reproduces Eq (44)'s linear part).
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.saturation.tau_limits
   source: assumption
   reason: From the 1 N m default down to 0.03 N m, where the nominal demand (~0.2 N m peak) is far beyond the limit.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.baseline_settings.boundary_layer_factor
   source: assumption
   reason: >-
     Boundary layer of sm_tanh, phi_i = 10 gamma_i dt: ten discrete sliding bands, so the linear law inside
     the layer converges without chattering (b gamma dt / phi <= 0.18).
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.baseline_settings.lqr_q
   source: assumption
   reason: Q = diag(4, 0) with R = 1 gives K = [2, 2], the linear part of Eq (44); ct_lqr is then SM without the robust term.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.baseline_settings.lqr_r
   source: assumption
   reason: See lqr_q.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.saturation.projection_factor
   source: assumption
   reason: >-
     Box of the projection variant, 2 x max sup|lambda_o|: it contains Lambda* (|Lambda*_il| <= sup|lambda_o,i|),
     so the projection never increases |Lambda - Lambda*| and V keeps its decrease; the factor 2 leaves room for
     the part of the realised lambda_o the a priori evaluation does not see.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
+- key: realism.actuator_lag_s
+  source: assumption
+  reason: >-
+    Off (0) as in the paper's simulation. A motor driver's current loop lags the torque command by a few
+    milliseconds; a lag is one of the usual reasons a high-gain sign() law chatters on hardware.
+  range:
+    kind: value
+    low: 0.0
+    high: 0.02
+    reason: 0 (ideal) to 20 ms, the electrical/driver time constants of small geared DC motors (issue 9).
+- key: realism.noise_w_std
+  source: assumption
+  reason: Off (0) as in the paper; the controller of Eq (44) reads w exactly.
+  range:
+    kind: span
+    ref: [0.001, 0.001, 0.001]
+    low: 0.0
+    high: 1.0
+    reason: 0 to 1 mm, 1 mm, 1 mrad std, odometry / motion-capture noise of indoor robots.
+- key: realism.noise_w_dot_std
+  source: assumption
+  reason: Off (0) as in the paper; w_dot is read exactly.
+  range:
+    kind: span
+    ref: [0.01, 0.01, 0.01]
+    low: 0.0
+    high: 1.0
+    reason: 0 to 1 cm/s (rad/s) std, encoder speeds differenced at 1 kHz.
+- key: realism.seed
+  source: assumption
+  reason: Noise seed of a single run; the multiverse seeds point i by (multiverse.seed, i).
+- key: realism.delay_steps
+  source: assumption
+  reason: Off (0) as in the paper; 1 = the controller acts on the previous sample (sensor / bus latency).
+  range:
+    kind: choice
+    values: [0, 1]
+    reason: No delay or one control period, the smallest latency a sampled implementation has.
+- key: multiverse
+  source: assumption
+  reason: >-
+    Study settings of the multiverse (issue 9): Morris with r = 20 trajectories (the issue's minimum) in the default run,
+    Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 5-point grid refined by 4 bisections
+    (range / 64 resolution). Results do not depend on the shards (tested).
+# Declared before the keys exist (other branches add them); the multiverse uses a range only when its key is
+# in the configuration.
+- key: control.membership_scaling
+  source: assumption
+  pending: true
+  reason: Input scaling of the Gaussian memberships (Eqs 57-63), added by the estimator work; 1 = the paper.
+  range:
+    kind: log_value
+    low: 0.25
+    high: 4.0
+    reason: >-
+      Unit-width memberships on S1, S2 of ~1e-3 barely vary; a factor 4 either side of the paper's scaling spans
+      memberships that stay near-constant to ones that resolve the sliding band.
+- key: trajectory.hold_s
+  source: assumption
+  pending: true
+  reason: Hold at the last waypoint after the path (added by the lead; default 10 s).
+  range:
+    kind: value
+    low: 0.0
+    high: 20.0
+    reason: No hold (the paper's figures end at the last waypoint) to 20 s, long enough for the estimator to settle.

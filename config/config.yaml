@@ -110,6 +110,20 @@ control:
   surface: eq48
   adaptation: derived
 
+realism:               # what the paper's simulation lacks (issue 9 item 2); all OFF by default
+  # [assumption] first-order lag T on each wheel torque, T tau_dot = tau_cmd - tau
+  # (motor current loop / driver); 0 = ideal actuator (the paper).  Range 0-20 ms.
+  actuator_lag_s: 0.0
+  # [assumption] white Gaussian measurement noise added to the w and w_dot the
+  # controller reads, std per axis (m, m, rad) and (m/s, m/s, rad/s); 0 = exact
+  # state (the paper).  Seeded by `seed` (the multiverse seeds each point by its index).
+  noise_w_std: [0.0, 0.0, 0.0]
+  noise_w_dot_std: [0.0, 0.0, 0.0]
+  seed: 0
+  # [assumption] the controller reads the state of the previous control instant
+  # (one-sample measurement delay) when 1; 0 = no delay (the paper).
+  delay_steps: 0
+
 metrics:
   # [assumption] window excluded from the "after transient" maxima: 5 time constants
   # of the nominal error dynamics e1'' + 2 e1' + 2 e1 = 0 (decay rate 1/s).
@@ -151,3 +165,16 @@ robustness:             # "Robustness of the claims" (issue 4); all [assumption]
   gain_map:                       # multiples of each controller's designed gain, and eta
     gamma_scales: [0.25, 0.5, 1.0, 2.0, 4.0]
     adaptation_rates: [0.5, 2.0, 8.0, 32.0, 128.0]
+
+multiverse:             # "What decides each verdict" (issue 9); study settings, all [assumption]
+  # Morris elementary-effects screening in the default run; "sobol" (Saltelli
+  # sampling, config/variants/sobol.yaml) gives S1/ST with confidence intervals.
+  # Ranges of the choices: config/assumptions.yaml (`range:` of each entry).
+  method: morris
+  seed: 20261216                  # design point i uses seed [seed, i] for its noise
+  morris_trajectories: 20         # r >= 20 (issue 9); points = r (k + 1)
+  morris_levels: 4
+  sobol_n: 512                    # Saltelli base samples N; points = N (2k + 2)
+  shards: 4                       # Snakemake jobs over the design (results do not depend on it)
+  flip_grid: 5                    # one-at-a-time grid per choice, then bisection
+  flip_bisections: 4

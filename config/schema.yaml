@@ -123,6 +123,29 @@ properties:
       surface: {enum: [eq48, eq26], default: eq48}
       adaptation: {enum: [derived, eq53], default: derived}
     default: {}
+  realism:
+    type: object
+    additionalProperties: false
+    properties:
+      actuator_lag_s: {type: number, minimum: 0, default: 0.0}
+      noise_w_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
+      noise_w_dot_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
+      seed: {type: integer, minimum: 0, default: 0}
+      delay_steps: {enum: [0, 1], default: 0}
+    default: {}
+  multiverse:
+    type: object
+    additionalProperties: false
+    properties:
+      method: {enum: [morris, sobol], default: morris}
+      seed: {type: integer, minimum: 0, default: 20261216}
+      morris_trajectories: {type: integer, minimum: 2, default: 20}
+      morris_levels: {type: integer, minimum: 2, default: 4}
+      sobol_n: {type: integer, minimum: 2, default: 512}
+      shards: {type: integer, minimum: 1, default: 4}
+      flip_grid: {type: integer, minimum: 2, default: 5}
+      flip_bisections: {type: integer, minimum: 0, default: 4}
+    default: {}
   metrics:
     type: object
     additionalProperties: false

@@ -46,7 +46,8 @@ def test_every_config_value_has_a_source():
 
     missing = [k for k in _leaves(RAW) if not covered(k)]
     assert not missing, f"config keys without an entry in config/assumptions.yaml: {missing}"
-    stale = [e for e in listed if not any(k == e or k.startswith(e + ".") for k in _leaves(RAW))]
+    pending = {e["key"] for e in ASSUMPTIONS if e.get("pending")}   # ranges declared before the key lands
+    stale = [e for e in listed - pending if not any(k == e or k.startswith(e + ".") for k in _leaves(RAW))]
     assert not stale, f"assumptions.yaml lists keys that config.yaml does not have: {stale}"
     for e in ASSUMPTIONS:
         assert e["source"] in ("paper", "assumption", "paper (corrected)"), e
