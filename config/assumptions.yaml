@@ -89,6 +89,12 @@
 - key: trajectory.heading_deg
   source: assumption
   reason: Used only with heading = constant.
+- key: trajectory.hold_s
+  source: assumption
+  reason: >-
+    The paper's runs end at the last waypoint. A 10 s rest there (10 time constants of the nominal
+    error dynamics, decay rate 1/s) lets the robot settle before it is judged: the post-transient
+    maxima include the settled error, and the report shows whether an error still grows at the end.
 - key: scenarios.triangle.waypoints
   source: paper
   ref: Table 3

@@ -60,6 +60,11 @@ trajectory:
   # "constant": theta_d = heading_deg throughout.
   heading: tangent
   heading_deg: 0.0
+  # [assumption] rest at the last waypoint after the motion, s.  The paper's runs end
+  # at the last waypoint; 10 s (10 time constants of the nominal error dynamics,
+  # decay rate 1/s) lets the robot settle before it is judged, so post-transient
+  # maxima include the settled error and an error still growing at the end shows.
+  hold_s: 10.0
 
 scenarios:
   triangle:                       # scenario 1, Figs 3-12

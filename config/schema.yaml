@@ -90,6 +90,7 @@ properties:
       speed: {$ref: "#/$defs/positive", default: 1.0}
       heading: {enum: [tangent, constant], default: tangent}
       heading_deg: {type: number, default: 0.0}
+      hold_s: {type: number, minimum: 0, default: 10.0}
     default: {}
   scenarios:
     type: object

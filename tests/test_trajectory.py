@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
+import afhsm
 from afhsm.trajectory import DesiredTrajectory
+from tests.conftest import make_config
 
 
 @pytest.fixture(params=["triangle", "convex"])
@@ -82,3 +84,27 @@ def test_bad_waypoints(wp, match):
 def test_bad_speed(speed):
     with pytest.raises(ValueError, match="speed"):
         DesiredTrajectory([[0, 0], [1, 0]], speed=speed)
+
+
+def test_hold_rests_at_the_last_waypoint(base_config):
+    """trajectory.hold_s: the run lasts duration + hold, the reference rests at the end."""
+    tr = DesiredTrajectory.from_config(base_config, "convex")
+    assert tr.hold_s == pytest.approx(base_config["trajectory"]["hold_s"]) and tr.hold_s >= 10.0
+    assert tr.t_final == pytest.approx(tr.duration + tr.hold_s)
+    t = np.linspace(tr.duration, tr.t_final, 101)
+    np.testing.assert_allclose(tr(t)[:, :2], np.tile(tr.waypoints[-1], (101, 1)), atol=1e-12)
+    np.testing.assert_allclose(tr(t, 1), 0.0, atol=1e-12)
+    np.testing.assert_allclose(tr(t, 2)[1:], 0.0, atol=1e-12)
+
+
+def test_simulation_runs_through_the_hold(short_config):
+    cfg = make_config(short_config, **{"trajectory.hold_s": 3.0})
+    r = afhsm.simulate("short", "sm", cfg, record="all")
+    assert r.t[-1] == pytest.approx(12.0 + 3.0 - r.setup.dt)
+    assert r.meta()["t_final"] == pytest.approx(15.0)
+
+
+@pytest.mark.parametrize("hold", [-1.0, float("nan"), float("inf"), "5"])
+def test_bad_hold(hold):
+    with pytest.raises(ValueError, match="hold_s"):
+        DesiredTrajectory([[0, 0], [1, 0]], hold_s=hold)

@@ -91,7 +91,7 @@ class Setup:
         plant = nominal.perturbed({k: 1.0 + u * float(dirs.get(k, 1.0)) for k in UNCERTAIN_PARAMS})
         ctl = cfg["control"]
         dt = 1.0 / float(ctl["rate_hz"])
-        n_steps = int(round(traj.duration / dt))
+        n_steps = int(round(traj.t_final / dt))   # motion, then the hold
         if n_steps < 2:
             raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
         times = np.arange(n_steps) * dt
@@ -210,7 +210,8 @@ class SimulationResult:
         s = self.setup
         return {
             "scenario": s.scenario, "controller": s.controller, "dt": s.dt,
-            "duration": s.trajectory.duration, "gamma": list(s.spec.gamma), "eta": s.spec.eta,
+            "duration": s.trajectory.duration, "hold_s": s.trajectory.hold_s,
+            "t_final": s.trajectory.t_final, "gamma": list(s.spec.gamma), "eta": s.spec.eta,
             "sigma": s.spec.sigma, "tau_wheel_max": s.spec.tau_wheel_max,
             "surface": s.spec.surface, "adaptation": s.spec.adaptation,
             "plant": s.plant.to_dict(), "nominal": s.nominal.to_dict(),

@@ -12,7 +12,10 @@ here (config ``trajectory``, all marked as assumptions there):
   is asked to start and end at rest;
 * **heading** ``"tangent"``: theta_d is a clamped cubic spline through the path
   tangent angle at every waypoint (the first / last chord direction at the ends,
-  where the speed is zero), unwrapped; ``"constant"``: theta_d = heading_deg.
+  where the speed is zero), unwrapped; ``"constant"``: theta_d = heading_deg;
+* **hold** ``hold_s``: after the last waypoint the reference stays at rest at it for
+  ``hold_s`` seconds (``t_final = duration + hold_s``), so the robot settles before
+  it is judged and an error that still grows at the end is visible.
 
 Everything is C^2 with analytic first and second derivatives from
 :class:`scipy.interpolate.CubicSpline` (no finite differences).
@@ -42,17 +45,24 @@ class DesiredTrajectory:
     heading_deg : float
         Constant heading for ``heading="constant"``, degrees.
     duration : float, optional
-        Total time in s; default ``chord length / speed``.
+        Time to the last waypoint in s; default ``chord length / speed``.
+    hold_s : float
+        Rest at the last waypoint after ``duration``, s (>= 0).
 
     Attributes
     ----------
     knots : ndarray, shape (K,)
         Times at which the waypoints are reached, s.
     duration : float
-        Final time, s.
+        Time at which the last waypoint is reached, s.
+    hold_s : float
+        Hold at the last waypoint, s.
+    t_final : float
+        End of the run, ``duration + hold_s``, s.
     """
 
-    def __init__(self, waypoints, speed=1.0, heading="tangent", heading_deg=0.0, duration=None):
+    def __init__(self, waypoints, speed=1.0, heading="tangent", heading_deg=0.0, duration=None,
+                 hold_s=0.0):
         try:
             wp = np.array(waypoints, dtype=np.float64)
         except (TypeError, ValueError):
@@ -67,6 +77,9 @@ class DesiredTrajectory:
             raise ValueError(f"waypoint {i} = {waypoints[i]!r} is not finite")
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise ValueError(f"speed={speed!r} must be a finite number > 0")
+        if not (isinstance(hold_s, (int, float)) and not isinstance(hold_s, bool)
+                and math.isfinite(hold_s) and hold_s >= 0):
+            raise ValueError(f"hold_s={hold_s!r} must be a finite number >= 0")
         if heading not in ("tangent", "constant"):
             raise ValueError(f"heading={heading!r}; expected 'tangent' or 'constant'")
         chord = np.hypot(*np.diff(wp, axis=0).T)
@@ -80,6 +93,8 @@ class DesiredTrajectory:
         self.waypoints = wp
         self.knots = s / s[-1] * T
         self.duration = float(T)
+        self.hold_s = float(hold_s)
+        self.t_final = self.duration + self.hold_s
         self.length = float(s[-1])
         self._xy = CubicSpline(self.knots, wp, bc_type="clamped", axis=0)
         if heading == "tangent":
@@ -105,7 +120,8 @@ class DesiredTrajectory:
             ) from None
         tr = cfg["trajectory"]
         return cls(sc["waypoints"], speed=float(tr["speed"]), heading=tr["heading"],
-                   heading_deg=float(tr["heading_deg"]), duration=sc.get("duration"))
+                   heading_deg=float(tr["heading_deg"]), duration=sc.get("duration"),
+                   hold_s=float(tr.get("hold_s", 0.0)))
 
     def __call__(self, t, nu: int = 0) -> np.ndarray:
         """w_d (nu=0), w_d_dot (nu=1) or w_d_ddot (nu=2) at times t.
@@ -113,7 +129,8 @@ class DesiredTrajectory:
         Parameters
         ----------
         t : array_like, shape (n,)
-            Times in s; clipped to [0, duration] (the robot holds the end point).
+            Times in s; clipped to [0, duration] (the reference rests at the last
+            waypoint during the hold and after it).
         nu : {0, 1, 2}
 
         Returns
