@@ -160,6 +160,17 @@
     reason: >-
       Used only with heading = constant: from Table 4's initial theta = 0 to 45 deg, the direction the triangle path
       leaves in.
+- key: trajectory.hold_s
+  source: assumption
+  reason: >-
+    The paper's runs end at the last waypoint. A 10 s rest there (10 time constants of the nominal
+    error dynamics, decay rate 1/s) lets the robot settle before it is judged: the post-transient
+    maxima include the settled error, and the report shows whether an error still grows at the end.
+  range:
+    kind: value
+    low: 0.0
+    high: 20.0
+    reason: No hold (the paper's figures end at the last waypoint) to 20 s, long enough for the estimator to settle.
 - key: scenarios.triangle.waypoints
   source: paper
   ref: Table 3
@@ -424,12 +435,3 @@
     reason: >-
       Unit-width memberships on S1, S2 of ~1e-3 barely vary; a factor 4 either side of the paper's scaling spans
       memberships that stay near-constant to ones that resolve the sliding band.
-- key: trajectory.hold_s
-  source: assumption
-  pending: true
-  reason: Hold at the last waypoint after the path (added by the lead; default 10 s).
-  range:
-    kind: value
-    low: 0.0
-    high: 20.0
-    reason: No hold (the paper's figures end at the last waypoint) to 20 s, long enough for the estimator to settle.
