@@ -460,15 +460,18 @@ def _gain_for_bound(bound: np.ndarray, B: np.ndarray) -> np.ndarray:
     system (D - O) gamma = bound.  Raises ValueError if it has no positive solution
     (the uncertainty can invert the input gain: no sliding mode exists).
     """
-    diag = B[:, np.arange(3), np.arange(3)].min(axis=0)
-    off = np.abs(B).max(axis=0)
-    A = -off
+    return _gain_for_reduced(bound, B[:, np.arange(3), np.arange(3)].min(axis=0), np.abs(B).max(axis=0))
+
+
+def _gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> np.ndarray:
+    """:func:`_gain_for_bound` from the reductions: ``diag`` (3,) = min_t b_ii, ``off`` (3, 3) = max_t |b_ij|."""
+    A = -np.array(off, dtype=np.float64)
     A[np.arange(3), np.arange(3)] = diag
     gamma = np.linalg.solve(A, bound) if np.all(diag > 0) else np.full(3, -1.0)
     if np.any(gamma < 0) or not np.all(np.isfinite(gamma)):
         raise ValueError(
-            f"no switching gain satisfies the sliding condition: input-gain diagonal {diag.round(3).tolist()}, "
-            f"couplings {off.round(3).tolist()} (uncertainty too large for this design)")
+            f"no switching gain satisfies the sliding condition: input-gain diagonal {np.round(diag, 3).tolist()}, "
+            f"couplings {np.round(off, 3).tolist()} (uncertainty too large for this design)")
     return gamma
 
 
@@ -533,34 +536,30 @@ def design_switching_gains(
     """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
+    from . import _design
+    from ._design import _bounds_along   # compiled single pass over samples and corners (issue 9 item 7)
+
     spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max)
     cp = spec.as_array()
-    p_nom = nominal.as_array()
-    f = np.asarray(friction, dtype=np.float64)
-    sup, half_range, bmin = np.zeros(3), np.zeros(3), np.full(3, np.inf)
-    g_sm, g_af = np.zeros(3), np.zeros(3)
-    rate_sup, bmax = np.zeros(3), np.zeros(3)
-    corner_rates, corner_bmin = [], []
-    lam = np.empty((wd.shape[0], 3))
-    thetas = wd[::10, 2]      # B(theta) is smooth in theta (only a, b of Eq 3 vary)
-    dts = np.diff(np.asarray(times, dtype=np.float64))
-    for plant in box_corners(nominal, uncertainty):
-        _lambda_o_along(cp, p_nom, plant.as_array(), f, float(smoothing_speed), int(wheel_speed_mode),
-                        dist, np.ascontiguousarray(wd), np.ascontiguousarray(times),
-                        lambda_o_formula == "eq31_printed", lam)
-        s = np.abs(lam).max(axis=0)
-        hr = 0.5 * (lam.max(axis=0) - lam.min(axis=0))
-        B = input_gain(nominal, plant, thetas, sigma)
-        g_sm = np.maximum(g_sm, _gain_for_bound(s, B))
-        g_af = np.maximum(g_af, _gain_for_bound(hr, B))
-        sup, half_range = np.maximum(sup, s), np.maximum(half_range, hr)
-        diag = B[:, np.arange(3), np.arange(3)]
-        bmin = np.minimum(bmin, diag.min(axis=0))
-        bmax = np.maximum(bmax, diag.max(axis=0))
-        rate = (np.abs(np.diff(lam, axis=0)) / dts[:, None]).max(axis=0) if len(dts) else np.zeros(3)
-        rate_sup = np.maximum(rate_sup, rate)
-        corner_rates.append(rate)
-        corner_bmin.append(diag.min(axis=0))
+    corners = np.stack([c.as_array() for c in box_corners(nominal, uncertainty)])
+    C = corners.shape[0]
+    lam_max, lam_min, rate, bdmin, bdmax = (np.empty((C, 3)) for _ in range(5))
+    babs = np.empty((C, 3, 3))
+    # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
+    _bounds_along(cp, nominal.as_array(), corners, np.asarray(friction, dtype=np.float64),
+                  float(smoothing_speed), int(wheel_speed_mode), np.ascontiguousarray(dist, dtype=np.float64),
+                  np.ascontiguousarray(wd, dtype=np.float64), np.ascontiguousarray(times, dtype=np.float64),
+                  lambda_o_formula == "eq31_printed", 10, _design.setup_chunks(), lam_max, lam_min, rate, bdmin, bdmax, babs)
+    if wd.shape[0] < 2:
+        rate[:] = 0.0
+    s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))      # sup_t |lambda_o0| per corner
+    hr_k = 0.5 * (lam_max - lam_min)                        # sup_t |e_d| with the best constant Lambda*
+    g_sm = np.max([_gain_for_reduced(s_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
+    g_af = np.max([_gain_for_reduced(hr_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
+    sup, half_range = s_k.max(axis=0), hr_k.max(axis=0)
+    bmin, bmax = bdmin.min(axis=0), bdmax.max(axis=0)
+    rate_sup = rate.max(axis=0)
+    corner_rates, corner_bmin = list(rate), list(bdmin)
     sta = design_super_twisting(np.array(corner_rates), np.array(corner_bmin), margin)
     g_sm = margin * g_sm
     return {

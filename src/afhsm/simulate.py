@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernel as K
+from ._design import sample_trajectory
 from ._io import atomic_savez
 from .config import config_hash, default_config, load_config, validate_config
 from .controllers import (
@@ -95,7 +96,7 @@ class Setup:
         if n_steps < 2:
             raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
         times = np.arange(n_steps) * dt
-        wd = np.ascontiguousarray(traj.sample(times))
+        wd = sample_trajectory(traj, times)     # = traj.sample(times), compiled (issue 9 item 7)
         dcfg = cfg["disturbance"]
         dist = np.array([dcfg["bias"], dcfg["amplitude"], dcfg["omega"],
                          np.radians(dcfg["phase_deg"])], dtype=np.float64)
