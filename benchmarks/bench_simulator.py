@@ -49,7 +49,7 @@ def _kernel_seconds(setup: Setup, repeats: int) -> float:
         t0 = time.perf_counter()
         st, _ = K._run_one(kw["cp"], kw["p_nom"], setup.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"],
                            setup.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)),
-                           acc, kw["bound_pos"], kw["bound_th"], kw["transient_steps"], lam)
+                           acc, kw["bound_pos"], kw["bound_th"], kw["transient_steps"], lam, kw["real"])
         best = min(best, time.perf_counter() - t0)
         assert st == K.OK
     return best

@@ -47,6 +47,36 @@ R_T, R_W, R_WDOT, R_WD, R_WDDOT, R_TAU, R_TW, R_ZETA, R_TAUW, R_DTAU, R_S1, R_S2
 #: status codes of a run
 OK, NONFINITE, ERROR_BOUND = 0, 1, 2
 
+# Realism options (config ``realism``, issue 9 item 2), all off = the paper's ideal loop:
+# [lag T (s), noise std of w (3), noise std of w_dot (3), delay steps (0/1), noise seed]
+RL_LAG, RL_NOISE_W, RL_NOISE_WDOT, RL_DELAY, RL_SEED = 0, 1, 4, 7, 8
+RL_SIZE = 9
+
+
+def realism_array(realism: dict | None) -> np.ndarray:
+    """Kernel vector (RL_SIZE,) of the ``realism`` config section (None: all off)."""
+    r = np.zeros(RL_SIZE)
+    if realism:
+        r[RL_LAG] = float(realism.get("actuator_lag_s", 0.0))
+        r[RL_NOISE_W:RL_NOISE_W + 3] = realism.get("noise_w_std", (0.0, 0.0, 0.0))
+        r[RL_NOISE_WDOT:RL_NOISE_WDOT + 3] = realism.get("noise_w_dot_std", (0.0, 0.0, 0.0))
+        r[RL_DELAY] = float(realism.get("delay_steps", 0))
+        r[RL_SEED] = float(realism.get("seed", 0))
+    bad = [i for i in range(RL_SIZE) if not (math.isfinite(r[i]) and r[i] >= 0)]
+    if bad or r[RL_DELAY] not in (0.0, 1.0) or r[RL_SEED] >= 2 ** 32:
+        raise ValueError(f"realism={realism!r}: lag, noise std and seed must be finite >= 0 "
+                         f"(seed < 2**32), delay_steps 0 or 1")
+    return r
+
+
+@njit(cache=True, inline="always")
+def _actuator_lag(ta, cmd, alpha):
+    """First-order lag T ta_dot = cmd - ta over one period with cmd held (exact):
+    ta <- ta + alpha (cmd - ta), alpha = 1 - exp(-dt / T); a unit step gives 1 - exp(-(n+1) dt / T)."""
+    for i in range(ta.shape[0]):
+        ta[i] += alpha * (cmd[i] - ta[i])
+        cmd[i] = ta[i]
+
 
 @njit(cache=True, inline="always")
 def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
@@ -69,13 +99,17 @@ def _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, out):
 
 @njit(cache=True)
 def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, every, rec, acc,
-             bound_pos, bound_th, transient_steps, Lam):
+             bound_pos, bound_th, transient_steps, Lam, real):
     """Simulate one robot for wd.shape[0] control steps.
 
     Returns ``(status, step)``: status OK, NONFINITE or ERROR_BOUND and the step
     at which the run stopped (N when it finished).  ``rec`` has shape
     (ceil(N/every), NREC) or (0, NREC) for metrics only; ``acc`` (NACC,) is the
-    metric accumulator; ``Lam`` (3, 7) holds the adaptive parameters in and out.
+    metric accumulator; ``Lam`` (3, 7) holds the adaptive parameters in and out;
+    ``real`` (RL_SIZE,) the realism options (:func:`realism_array`): the controller
+    reads the state of the previous instant (delay) plus seeded Gaussian noise, and
+    the wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero:
+    the ideal loop, bit-identical to the kernel without these options.
     """
     N = wd.shape[0]
     x = x0.copy()
@@ -120,6 +154,19 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
     freeze = cp[CP_FREEZE] > 0.0
     record = rec.shape[0] > 0
     bound_pos2 = bound_pos * bound_pos
+    lag = real[RL_LAG]
+    alpha = 1.0 - math.exp(-dt / lag) if lag > 0.0 else 1.0
+    delay = real[RL_DELAY] > 0.0
+    noisy = False
+    for j in range(6):
+        if real[RL_NOISE_W + j] > 0.0:
+            noisy = True
+    measured = noisy or delay
+    if noisy:
+        np.random.seed(np.uint32(real[RL_SEED]))   # per-thread generator: reproducible per run
+    xm = np.empty(6)
+    xprev = x0.copy()
+    ta = np.zeros(4)                               # actuator output, at rest
     for n in range(N):
         t = n * dt
         wdn = wd[n]
@@ -129,9 +176,20 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
             e[j] = x[j] - wdn[j]
         if e[0] * e[0] + e[1] * e[1] > bound_pos2 or abs(e[2]) > bound_th:
             return ERROR_BOUND, n
-        _control(cp, qn, f, eps, x, wdn, Lam, T, co)
+        if measured:                            # what the controller reads (realism)
+            for j in range(6):
+                xm[j] = xprev[j] if delay else x[j]
+                if noisy and real[RL_NOISE_W + j] > 0.0:
+                    xm[j] += real[RL_NOISE_W + j] * np.random.standard_normal()
+                if delay:
+                    xprev[j] = x[j]
+            _control(cp, qn, f, eps, xm, wdn, Lam, T, co)
+        else:
+            _control(cp, qn, f, eps, x, wdn, Lam, T, co)
         for i in range(4):
             tw[i] = co[CO_TAU_WHEEL + i]
+        if lag > 0.0:
+            _actuator_lag(ta, tw, alpha)
         # first RK4 stage = plant acceleration at t_n; T now holds the plant's T(w)
         for j in range(3):
             d0[j] = d1[j]                       # delta(t_n), computed at the end of the last step
@@ -214,11 +272,11 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
 
 @njit(cache=True, parallel=True)
 def _run_batch(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, every, rec, acc,
-               bound_pos, bound_th, transient_steps, Lam, status, stop):
+               bound_pos, bound_th, transient_steps, Lam, status, stop, real):
     """``_run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,))."""
+    rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE))."""
     for b in prange(p_true.shape[0]):
         s, k = _run_one(cp, p_nom, p_true[b], f, eps, ws_mode, dist[b], x0, wd, dt, substeps, every,
-                        rec[b], acc[b], bound_pos, bound_th, transient_steps, Lam[b])
+                        rec[b], acc[b], bound_pos, bound_th, transient_steps, Lam[b], real[b])
         status[b] = s
         stop[b] = k

@@ -154,6 +154,7 @@ class Setup:
             bound_pos=float(sim["position_error_bound"]),
             bound_th=math.radians(float(sim["heading_error_bound_deg"])),
             transient_steps=int(math.ceil(float(cfg["metrics"]["transient_s"]) / self.dt - 1e-9)),
+            real=K.realism_array(cfg.get("realism")),
         )
 
     def describe_stop(self, status: int, step: int) -> str:
@@ -312,7 +313,7 @@ def simulate(scenario: str, controller: str, config=None, *, record="config", pl
     status, stop = K._run_one(kw["cp"], kw["p_nom"], setup.plant.as_array(), kw["f"], kw["eps"],
                               kw["ws_mode"], setup.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"],
                               max(every, 1), rec, acc, kw["bound_pos"], kw["bound_th"],
-                              kw["transient_steps"], Lam)
+                              kw["transient_steps"], Lam, kw["real"])
     if status != K.OK and on_divergence == "raise":
         raise SimulationDiverged(setup.describe_stop(status, stop))
     if every:
@@ -328,6 +329,13 @@ def simulate(scenario: str, controller: str, config=None, *, record="config", pl
     metrics["t_stop"] = stop * setup.dt
     series["Lambda_final"] = Lam
     return SimulationResult(setup, metrics, series)
+
+
+def _batch_realism(real: np.ndarray, B: int) -> np.ndarray:
+    """Realism vector per robot; robot b draws its noise from seed + b."""
+    out = np.repeat(real[None], B, axis=0)
+    out[:, K.RL_SEED] += np.arange(B)
+    return out
 
 
 @dataclass
@@ -367,7 +375,8 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     stop = np.zeros(B, dtype=np.int64)
     K._run_batch(kw["cp"], kw["p_nom"], plants, kw["f"], kw["eps"], kw["ws_mode"], dist, kw["x0"],
                  kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((B, 0, K.NREC)), acc, kw["bound_pos"],
-                 kw["bound_th"], kw["transient_steps"], np.zeros((B, 3, 7)), status, stop)
+                 kw["bound_th"], kw["transient_steps"], np.zeros((B, 3, 7)), status, stop,
+                 _batch_realism(kw["real"], B))
     rows = [finalize(a, setup.dt) for a in acc]
     metrics = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     return BatchResult(setup, metrics, status, stop * setup.dt, plants)
