@@ -335,6 +335,13 @@ def _notebooks(results: Path) -> str:
     return "\n".join(parts) or "<p>No executed notebooks found.</p>"
 
 
+def _multiverse(results: Path) -> str:
+    """Section of the multiverse (issue 9), from afhsm.multiverse_report."""
+    from .multiverse_report import multiverse_section_html
+
+    return multiverse_section_html(results / "multiverse")
+
+
 def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
     check = json.loads((results / "paper_check.json").read_text())
@@ -346,7 +353,7 @@ def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
         d = json.loads(p.read_text())
         runs[(d["scenario"], d["controller"])] = d
     nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in (
-        ("verdicts", "Verdicts"), ("summary", "Summary"), ("equal-gain", "Equal gain"), ("figures", "Figures 1-22"), ("robustness", "Robustness"),
+        ("verdicts", "Verdicts"), ("summary", "Summary"), ("equal-gain", "Equal gain"), ("figures", "Figures 1-22"), ("robustness", "Robustness"), ("multiverse", "What decides each verdict"),
         ("assumptions", "Assumptions"), ("errata", "Errata"), ("notebooks", "Notebooks"),
         ("provenance", "Provenance")))
     body = f"""
@@ -373,6 +380,8 @@ the difference is the estimator's.</p>
 {_figures(cfg, figdir, runs)}
 <h2 id="robustness">Robustness of the claims</h2>
 {_robustness(cfg, results)}
+<h2 id="multiverse">What decides each verdict</h2>
+{_multiverse(results)}
 <h2 id="assumptions">Assumptions and sources</h2>
 {_assumptions(cfg, Path(assumptions))}
 <h2 id="errata">Errata: deviations from the printed equations</h2>

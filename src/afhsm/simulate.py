@@ -71,9 +71,10 @@ class Setup:
     dist: np.ndarray        # (4, 3): bias, amplitude, omega, phase (rad)
     friction: np.ndarray    # (4,)
     gains: dict = field(default_factory=dict)
+    design: dict = field(default_factory=dict, repr=False)   # design_switching_gains output (reusable)
 
     @classmethod
-    def build(cls, scenario: str, controller: str, config=None, **overrides) -> "Setup":
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> "Setup":
         """Assemble a run from the configuration.
 
         ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
@@ -81,6 +82,11 @@ class Setup:
         (3,), ``lqr_gain`` (2,), ``projection`` or ``freeze_on_saturation`` of the
         controller spec; for "ct_lqr" also the LQR weights ``lqr_q`` (diagonal (2,)
         or (2, 2)) and ``lqr_r``, from which K is redesigned (``lqr_gain`` wins).
+
+        ``design``: the ``design_switching_gains`` result of an earlier Setup of the
+        same config and scenario (``setup.design``); reusing it skips the a priori
+        evaluation, which does not depend on the controller (the multiverse builds
+        SM and AFHSM of a point from one design).
         """
         cfg = _resolve_config(config)
         if controller not in CONTROLLERS:
@@ -105,12 +111,14 @@ class Setup:
         pose = cfg["scenarios"][scenario]["initial_pose"]
         x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])
         # a priori gains from each controller's stability condition
-        gains = design_switching_gains(
-            nominal, u, wd, times, friction=friction,
-            smoothing_speed=float(fr["smoothing_speed"]),
-            wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]], dist=dist,
-            sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
-            margin=float(ctl["gain_margin"]))
+        if design is None:
+            design = design_switching_gains(
+                nominal, u, wd, times, friction=friction,
+                smoothing_speed=float(fr["smoothing_speed"]),
+                wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]], dist=dist,
+                sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
+                margin=float(ctl["gain_margin"]))
+        gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
         bset = rb["baseline_settings"]
@@ -140,7 +148,7 @@ class Setup:
         kw.update(overrides)
         spec = ControllerSpec(controller, **kw)
         return cls(scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist,
-                   friction, gains)
+                   friction, gains, design)
 
     # kernel arguments shared by single and batch runs
     def _common(self):

@@ -19,13 +19,14 @@ rule report:
                     "results/robustness/theory.png", "results/robustness/baselines.csv",
                     "results/robustness/saturation.csv", "results/robustness/saturation.png"],
         check="results/paper_check.json",
+        multiverse=MULTIVERSE_OUTPUTS,
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
         assumptions=os.path.join(REPO, "config", "assumptions.yaml"),
         claims=os.path.join(REPO, "paper_check", "claims.yaml"),
     output:
         "results/report.html",
     params:
-        code=code_hash("report", "ablation", "tables", "robustness"),
+        code=code_hash("report", "ablation", "tables", "robustness", "multiverse_report"),
     log:
         "results/logs/report.log",
     threads: 1

@@ -1,0 +1,366 @@
+"""The multiverse over every unstated choice (issue 9): design, runs, CLI.
+
+Every configuration value the paper leaves open carries a declared range in
+``config/assumptions.yaml`` (its ``range:`` field, with the reason).  A *choice*
+is one ranged value; a *design point* is a vector ``u`` in the unit cube, one
+coordinate per choice, mapped onto the configuration by :meth:`Choice.apply`:
+
+=============  ==============================================================
+range kind     value at unit coordinate u
+=============  ==============================================================
+``value``      ``low + u (high - low)``
+``log_value``  ``low (high / low)^u``
+``factor``     the configured vector times ``low + u (high - low)``
+``log_factor`` the configured vector times ``low (high / low)^u``
+``offset``     the configured vector plus ``low + u (high - low)``
+``span``       ``ref`` times ``low + u (high - low)``
+``choice``     ``values[min(floor(u n), n - 1)]``
+=============  ==============================================================
+
+``per_key`` splits a mapping (``uncertainty_direction``) into one choice per key.
+A range whose key is not in the configuration (declared ahead of it, ``pending``)
+is skipped.  Each choice has a default coordinate ``u0`` that reproduces the
+configured value (the replication's default).
+
+Design (:func:`make_design`): Morris trajectories (SALib, ``multiverse.method:
+morris``) or Saltelli/Sobol samples (``sobol``) in the unit cube.  Point ``i``
+draws its measurement noise from ``SeedSequence([multiverse.seed, i])``, so a
+point's result does not depend on how the design is sharded (:func:`run_points`).
+
+Each point runs every scenario with SM and AFHSM (metrics only); the two
+controllers share the a priori design of the point (``Setup.build(design=...)``).
+A run that diverges is recorded with its status and the metrics up to its stop.
+
+CLI::
+
+    python -m afhsm.multiverse design --config C --assumptions A --out design.csv
+    python -m afhsm.multiverse run    --config C --assumptions A --design design.csv --shard j --shards S --out runs_j.csv
+    python -m afhsm.multiverse analyse ...   (see afhsm.multiverse_analysis)
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import _kernel as K
+from ._io import atomic_write_text
+from .config import load_config
+from .metrics import METRIC_NAMES, NACC, finalize
+from .simulate import Setup
+
+__all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points", "main"]
+
+CONTROLLERS = ("sm", "afhsm")
+STATUS = {K.OK: "ok", K.NONFINITE: "nonfinite", K.ERROR_BOUND: "error_bound"}
+FLIP_HEADER = ("claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,"
+               "resolution_u\n")
+KINDS = ("value", "log_value", "factor", "log_factor", "offset", "span", "choice")
+
+
+def _get(cfg: dict, key: str):
+    node = cfg
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise KeyError(key)
+        node = node[part]
+    return node
+
+
+def _set(cfg: dict, key: str, value) -> None:
+    *parents, last = key.split(".")
+    node = cfg
+    for p in parents:
+        node = node[p]
+    node[last] = value
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One ranged configuration value (a row of ``config/assumptions.yaml`` with ``range:``).
+
+    ``name`` is the dotted config key (``uncertainty_direction.d`` for a per-key
+    split); ``u0`` the unit coordinate of the configured default.
+    """
+
+    name: str
+    kind: str
+    low: float
+    high: float
+    values: tuple
+    ref: tuple
+    base: object          # configured value (vector kinds scale / shift it)
+    u0: float
+    reason: str
+
+    def level(self, u: float):
+        """The scalar level at unit coordinate u (factor, value, offset or chosen value)."""
+        if not (0.0 <= u <= 1.0) or not math.isfinite(u):
+            raise ValueError(f"choice {self.name!r}: unit coordinate u={u!r} outside [0, 1]")
+        if u == self.u0 and self.kind in ("value", "log_value") and self.base is not None:
+            return self.base          # the configured value exactly (no round trip through log/exp)
+        if self.kind == "choice":
+            return self.values[min(int(math.floor(u * len(self.values))), len(self.values) - 1)]
+        if self.kind in ("log_value", "log_factor"):
+            return float(self.low * (self.high / self.low) ** u)
+        return float(self.low + u * (self.high - self.low))
+
+    def value(self, u: float):
+        """The configuration value at u."""
+        lv = self.level(u)
+        if self.kind in ("factor", "log_factor"):
+            return [float(b) * lv for b in self.base]
+        if self.kind == "offset":
+            return [float(b) + lv for b in self.base]
+        if self.kind == "span":
+            return [float(r) * lv for r in self.ref]
+        return lv
+
+    def unit(self, level) -> float:
+        """Inverse of :meth:`level` (the unit coordinate of a scalar level)."""
+        if self.kind == "choice":
+            i = list(self.values).index(level)
+            return (i + 0.5) / len(self.values)
+        if self.kind in ("log_value", "log_factor"):
+            return math.log(level / self.low) / math.log(self.high / self.low)
+        return (level - self.low) / (self.high - self.low)
+
+    def apply(self, cfg: dict, u: float) -> None:
+        _set(cfg, self.name, self.value(u))
+
+
+def _default_level(kind, base, ref):
+    if kind in ("factor", "log_factor"):
+        return 1.0
+    if kind == "offset":
+        return 0.0
+    if kind == "span":
+        nz = [b / r for b, r in zip(base, ref) if r]
+        return float(nz[0]) if nz else 0.0
+    return base
+
+
+def load_choices(assumptions, cfg: dict) -> list[Choice]:
+    """The multiverse's choices: every ``range:`` of kind != none whose key is in ``cfg``."""
+    entries = yaml.safe_load(Path(assumptions).read_text())
+    out = []
+    for e in entries:
+        rng = e.get("range")
+        if not rng or rng.get("kind") == "none":
+            continue
+        kind = rng.get("kind")
+        if kind not in KINDS:
+            raise ValueError(f"{assumptions}: {e['key']}: range kind {kind!r}; expected one of {KINDS} or none")
+        keys = [f"{e['key']}.{k}" for k in rng["per_key"]] if "per_key" in rng else [e["key"]]
+        for key in keys:
+            try:
+                base = _get(cfg, key)
+            except KeyError:
+                if e.get("pending"):
+                    continue          # declared ahead of its key
+                raise ValueError(f"{assumptions}: range for {key!r}, which the configuration does not have") from None
+            values = tuple(rng.get("values", ()))
+            ref = tuple(float(x) for x in rng.get("ref", ()))
+            low = float(rng.get("low", 0.0))
+            high = float(rng.get("high", 1.0))
+            if kind != "choice" and not (high > low):
+                raise ValueError(f"{assumptions}: {key}: range low={low!r} must be below high={high!r}")
+            if kind in ("log_value", "log_factor") and low <= 0:
+                raise ValueError(f"{assumptions}: {key}: a log range needs low > 0, got {low!r}")
+            if kind == "choice" and base not in values:
+                raise ValueError(f"{assumptions}: {key}: default {base!r} not among the choices {values!r}")
+            c = Choice(key, kind, low, high, values, ref, copy.deepcopy(base), 0.0, " ".join(str(rng["reason"]).split()))
+            lvl = _default_level(kind, base, ref)
+            u0 = c.unit(lvl)
+            if kind != "choice" and not (-1e-12 <= u0 <= 1 + 1e-12):
+                raise ValueError(f"{assumptions}: {key}: the default {base!r} lies outside its range [{low}, {high}]")
+            out.append(Choice(key, kind, low, high, values, ref, copy.deepcopy(base), min(max(u0, 0.0), 1.0), c.reason))
+    return out
+
+
+def problem(choices: list[Choice]) -> dict:
+    """SALib problem over the unit cube (one dimension per choice)."""
+    return {"num_vars": len(choices), "names": [c.name for c in choices], "bounds": [[0.0, 1.0]] * len(choices)}
+
+
+def make_design(choices: list[Choice], mv: dict) -> np.ndarray:
+    """Unit-cube design (n_points, n_choices) of the configured method (seeded)."""
+    prob = problem(choices)
+    if mv["method"] == "morris":
+        from SALib.sample import morris
+
+        return morris.sample(prob, int(mv["morris_trajectories"]), num_levels=int(mv["morris_levels"]),
+                             seed=int(mv["seed"]))
+    from SALib.sample import sobol
+
+    return sobol.sample(prob, int(mv["sobol_n"]), calc_second_order=False, seed=int(mv["seed"]))
+
+
+def point_seed(seed: int, index: int) -> int:
+    """Noise seed of design point ``index`` (independent of sharding)."""
+    return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
+
+
+def point_config(base: dict, choices: list[Choice], u, seed: int) -> dict:
+    """The configuration of one design point (a deep copy of ``base``)."""
+    cfg = copy.deepcopy(base)
+    for c, ui in zip(choices, u):
+        c.apply(cfg, float(ui))
+    cfg.setdefault("realism", {})["seed"] = int(seed)
+    return cfg
+
+
+def run_point(cfg: dict, scenarios=None) -> list[dict]:
+    """SM and AFHSM in every scenario of ``cfg`` (metrics only), one row per run.
+
+    Rows: ``scenario, controller, status`` ("ok", "nonfinite", "error_bound", or
+    "setup_error: ..." when no design exists), ``t_stop`` s and every metric.
+    """
+    rows = []
+    for scenario in scenarios or list(cfg["scenarios"]):
+        design = None
+        for ctl in CONTROLLERS:
+            try:
+                s = Setup.build(scenario, ctl, cfg, design=design)
+            except ValueError as exc:
+                rows.append({"scenario": scenario, "controller": ctl, "status": f"setup_error: {exc}",
+                             "t_stop": 0.0, **{m: float("nan") for m in METRIC_NAMES}})
+                continue
+            design = s.design
+            kw = s._common()
+            acc = np.zeros(NACC)
+            st, stop = K._run_one(kw["cp"], kw["p_nom"], s.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"],
+                                  s.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)),
+                                  acc, kw["bound_pos"], kw["bound_th"], kw["transient_steps"], np.zeros((3, 7)),
+                                  kw["real"])
+            met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
+            rows.append({"scenario": scenario, "controller": ctl, "status": STATUS[int(st)],
+                         "t_stop": stop * s.dt, **met})
+    return rows
+
+
+def shard_indices(n: int, shard: int, shards: int) -> range:
+    """Contiguous block of point indices of shard ``shard`` (0-based) of ``shards``."""
+    if not (0 <= shard < shards):
+        raise ValueError(f"shard={shard!r} must be in [0, shards={shards!r})")
+    return range(n * shard // shards, n * (shard + 1) // shards)
+
+
+def run_points(base: dict, choices: list[Choice], design: np.ndarray, indices, seed: int) -> list[dict]:
+    """Rows of :func:`run_point` for the design points ``indices``, tagged with ``point``."""
+    out = []
+    for i in indices:
+        cfg = point_config(base, choices, design[i], point_seed(seed, i))
+        for row in run_point(cfg):
+            out.append({"point": int(i), **row})
+    return out
+
+
+# ---------------------------------------------------------------- files
+def design_rows(choices: list[Choice], design: np.ndarray, seed: int) -> list[dict]:
+    """Rows of design.csv: point, seed, then per choice its unit coordinate and level."""
+    rows = []
+    for i, u in enumerate(design):
+        row = {"point": i, "seed": point_seed(seed, i)}
+        for c, ui in zip(choices, u):
+            row[f"u:{c.name}"] = repr(float(ui))
+            row[c.name] = c.level(float(ui))
+        rows.append(row)
+    return rows
+
+
+def write_csv(path, rows: list[dict]) -> None:
+    import io
+
+    if not rows:
+        raise ValueError(f"no rows to write to {path}")
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+    atomic_write_text(path, buf.getvalue())
+
+
+def read_design(path, choices: list[Choice]) -> np.ndarray:
+    """The unit-cube design from design.csv (columns ``u:<choice>``, exact floats)."""
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    missing = [c.name for c in choices if f"u:{c.name}" not in (rows[0] if rows else {})]
+    if missing:
+        raise ValueError(f"{path}: no design column for choice(s) {missing}")
+    return np.array([[float(r[f"u:{c.name}"]) for c in choices] for r in rows])
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m afhsm.multiverse", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    for name in ("design", "run", "flips", "analyse"):
+        p = sub.add_parser(name)
+        p.add_argument("--config", required=True)
+        p.add_argument("--assumptions", required=True)
+        if name == "design":
+            p.add_argument("--out", required=True)
+        if name == "run":
+            p.add_argument("--design", required=True)
+            p.add_argument("--shard", type=int, required=True)
+            p.add_argument("--shards", type=int, required=True)
+            p.add_argument("--out", required=True)
+        if name == "flips":
+            p.add_argument("--claims", required=True)
+            p.add_argument("--part", type=int, required=True)
+            p.add_argument("--parts", type=int, required=True)
+            p.add_argument("--out", required=True)
+        if name == "analyse":
+            p.add_argument("--flips", nargs="+", required=True)
+            p.add_argument("--design", required=True)
+            p.add_argument("--runs", nargs="+", required=True)
+            p.add_argument("--claims", required=True)
+            p.add_argument("--outdir", required=True)
+            p.add_argument("--variant", required=True, help="where to write all_claims_hold.yaml")
+    return ap
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    cfg = load_config(args.config)
+    choices = load_choices(args.assumptions, cfg)
+    mv = cfg["multiverse"]
+    if args.cmd == "design":
+        write_csv(args.out, design_rows(choices, make_design(choices, mv), int(mv["seed"])))
+    elif args.cmd == "run":
+        design = read_design(args.design, choices)
+        idx = shard_indices(len(design), args.shard, args.shards)
+        rows = run_points(cfg, choices, design, idx, int(mv["seed"]))
+        if not rows:   # an empty shard still writes its header
+            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(args.out, "point,scenario,controller,status,t_stop," + ",".join(METRIC_NAMES) + "\n")
+        else:
+            write_csv(args.out, rows)
+    elif args.cmd == "flips":
+        from .multiverse_analysis import comparative_doc, flip_points
+
+        if not (0 <= args.part < args.parts):
+            raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
+        rows = flip_points(cfg, choices, comparative_doc(args.claims), mv, args.part, args.parts)
+        write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
+    else:
+        from .multiverse_analysis import analyse
+
+        analyse(cfg, choices, read_design(args.design, choices), args.runs, args.claims, args.outdir, args.variant,
+                flip_paths=args.flips)
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    sys.exit(main())

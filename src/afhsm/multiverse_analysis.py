@@ -1,0 +1,361 @@
+"""Judging the multiverse: hold fractions, sensitivity, flip points, the joint question.
+
+Claims are judged by :func:`paper_check.evaluate` itself on per-point summary
+rows (one per scenario x controller, the metrics of :mod:`afhsm.metrics`), so the
+claim definitions stay in ``paper_check/claims.yaml``.  Only *comparative*
+claims enter (their relation's ``rhs`` is a controller name, e.g. ``afhsm < sm``);
+a claim holds at a point only when its status is ``"reproduced"``.
+
+Response of the sensitivity analysis: per (claim, scenario) the **worst metric**
+``y = max_k log(AFHSM/SM)_k`` over the claim's judged metrics (the ratios of
+``verdict["metrics"][k]["ratio"]``); for the claims' ``<`` relation the claim holds
+exactly when ``y < 0``.  A point where a run diverged gets ``y = +-Y_CLIP``
+(AFHSM or SM diverged) and counts as not holding.
+
+Outputs (``results/multiverse/``): ``runs.csv``, ``verdicts.csv`` (point, claim,
+scenario, status, holds, y), ``hold_fractions.csv``, ``sensitivity.csv``,
+``flip_points.csv``, ``joint.json``, and the variant ``all_claims_hold.yaml``.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ._io import atomic_write_text
+from .multiverse import CONTROLLERS, Choice, point_config, point_seed, problem, run_point, write_csv
+
+__all__ = ["comparative_doc", "judge", "wilson", "morris_indices", "sobol_indices", "find_flip",
+           "flip_points", "analyse"]
+
+Y_CLIP = math.log(100.0)   # log-ratio given to a point where a run diverged (AFHSM: +, SM: -)
+
+
+def comparative_doc(claims) -> dict:
+    """The validated claims document restricted to comparative claims (rhs a controller)."""
+    from paper_check import load_claims, validate_claims
+
+    doc = load_claims(claims) if isinstance(claims, (str, Path)) else validate_claims(claims)
+    doc = copy.deepcopy(doc)
+    doc["claims"] = [c for c in doc["claims"]
+                     if isinstance(c["relation"]["rhs"], str) and c["relation"]["rhs"] in doc["controllers"]]
+    if not doc["claims"]:
+        raise ValueError("the claims file has no comparative claim (relation rhs a controller)")
+    return doc
+
+
+def claim_pairs(doc: dict) -> list[tuple[str, str]]:
+    return [(c["id"], s) for c in doc["claims"] for s in c["scenarios"]]
+
+
+def _only_scenario(doc: dict, scenario: str) -> dict:
+    d = copy.deepcopy(doc)
+    d["claims"] = [{**c, "scenarios": [scenario], "expected": {scenario: c["expected"][scenario]}}
+                   for c in doc["claims"] if scenario in c["scenarios"]]
+    return d
+
+
+def judge(rows: list[dict], doc: dict, cfg: dict) -> dict:
+    """Verdicts of one design point: {(claim, scenario): {status, holds, y, ratios}}.
+
+    ``rows`` are :func:`afhsm.multiverse.run_point` rows (both controllers of each
+    scenario).  A scenario with a diverged run is judged ``diverged`` without
+    paper_check (its metrics cover only part of the run).
+    """
+    from paper_check import evaluate
+
+    out = {}
+    for scenario in sorted({r["scenario"] for r in rows}):
+        sub = {r["controller"]: r for r in rows if r["scenario"] == scenario}
+        dsc = _only_scenario(doc, scenario)
+        if not dsc["claims"]:
+            continue
+        bad = [c for c in CONTROLLERS if sub[c]["status"] != "ok"]
+        if bad:
+            y = Y_CLIP if "afhsm" in bad else -Y_CLIP
+            for c in dsc["claims"]:
+                out[(c["id"], scenario)] = {"status": "diverged: " + ",".join(bad), "holds": False, "y": y,
+                                            "ratios": {}}
+            continue
+        summary = [{"scenario": scenario, "controller": c, **{k: v for k, v in sub[c].items()
+                                                               if k not in ("scenario", "controller", "status",
+                                                                            "point", "t_stop")}}
+                   for c in CONTROLLERS]
+        for v in evaluate(summary, dsc, cfg):
+            ratios = {e["metric"]: e["ratio"] for e in v["metrics"]}
+            logs = [math.log(r) if (r is not None and r > 0) else math.inf for r in ratios.values()]
+            out[(v["claim"], scenario)] = {"status": v["status"], "holds": v["status"] == "reproduced",
+                                           "y": max(logs), "ratios": ratios}
+    return out
+
+
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """95 % Wilson interval of a proportion k / n (scipy.stats.binomtest)."""
+    from scipy.stats import binomtest
+
+    if n == 0:
+        return (float("nan"), float("nan"))
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=0.95, method="wilson")
+    return (float(ci.low), float(ci.high))
+
+
+def morris_indices(choices: list[Choice], X: np.ndarray, Y: np.ndarray, levels: int, seed: int) -> list[dict]:
+    """Morris mu, mu*, sigma (and the mu* confidence) per choice, SALib."""
+    from SALib.analyze import morris
+
+    r = morris.analyze(problem(choices), X, np.asarray(Y, float), num_levels=levels, seed=seed)
+    return [{"choice": c.name, "mu": float(r["mu"][i]), "mu_star": float(r["mu_star"][i]),
+             "mu_star_conf": float(r["mu_star_conf"][i]), "sigma": float(r["sigma"][i])}
+            for i, c in enumerate(choices)]
+
+
+def sobol_indices(choices: list[Choice], Y: np.ndarray, seed: int) -> list[dict]:
+    """First- and total-order Sobol indices with 95 % confidence, SALib (Saltelli design)."""
+    from SALib.analyze import sobol
+
+    r = sobol.analyze(problem(choices), np.asarray(Y, float), calc_second_order=False, seed=seed)
+    return [{"choice": c.name, "S1": float(r["S1"][i]), "S1_conf": float(r["S1_conf"][i]),
+             "ST": float(r["ST"][i]), "ST_conf": float(r["ST_conf"][i])} for i, c in enumerate(choices)]
+
+
+def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
+    """The verdict flip nearest to u0 along one coordinate.
+
+    ``f(u) -> bool`` (the claim holds at u).  ``grid`` (sorted unit coordinates)
+    is scanned for changes of the verdict relative to its neighbour; the change
+    nearest to ``u0`` is refined by ``bisections`` bisection steps.  Returns
+    ``(u_flip or None, n_changes_on_grid, holds_at_u0)``.
+    """
+    cache = {} if cache is None else cache
+
+    def F(u):
+        if u not in cache:
+            cache[u] = bool(f(u))
+        return cache[u]
+
+    pts = sorted(set(float(g) for g in grid) | {float(u0)})
+    hs = [F(u) for u in pts]
+    changes = [(pts[i], pts[i + 1]) for i in range(len(pts) - 1) if hs[i] != hs[i + 1]]
+    if not changes:
+        return None, 0, F(u0)
+    a, b = min(changes, key=lambda ab: min(abs(ab[0] - u0), abs(ab[1] - u0)))
+    ha = F(a)
+    for _ in range(bisections):
+        m = 0.5 * (a + b)
+        if F(m) == ha:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b), len(changes), F(u0)
+
+
+def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: int = 0, parts: int = 1) -> list[dict]:
+    """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice)."""
+    u0 = np.array([c.u0 for c in choices])
+    seed = point_seed(int(mv["seed"]), 2 ** 31)          # one noise seed for every one-at-a-time run
+    grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
+    scenarios = sorted({s for c in doc["claims"] for s in c["scenarios"]})
+    memo = {}
+
+    def verdicts(ci, u, scenario):
+        key = (ci, round(float(u), 15), scenario)
+        if key not in memo:
+            uu = u0.copy()
+            uu[ci] = u
+            cfg = point_config(base, choices, uu, seed)
+            if ci < 0 or float(u) == float(u0[ci]):
+                cfg = point_config(base, choices, u0, seed)
+            memo[key] = judge(run_point(cfg, [scenario]), doc, cfg)
+        return memo[key]
+
+    rows = []
+    for ci, c in enumerate(choices):
+        if ci % parts != part:
+            continue
+        for scenario in scenarios:
+            for cl in doc["claims"]:
+                if scenario not in cl["scenarios"]:
+                    continue
+                pair = (cl["id"], scenario)
+
+                def holds(u, ci=ci, scenario=scenario, pair=pair):
+                    return verdicts(ci, u, scenario)[pair]["holds"]
+
+                if c.kind == "choice":
+                    h0 = holds(c.u0)
+                    others = [v for v in c.values if v != c.level(c.u0)]
+                    flip = next((v for v in others if holds(c.unit(v)) != h0), None)
+                    uf, nchg = (c.unit(flip) if flip is not None else None), int(flip is not None)
+                else:
+                    uf, nchg, h0 = find_flip(holds, grid, c.u0, int(mv["flip_bisections"]))
+                    flip = c.level(uf) if uf is not None else None
+                v0 = verdicts(ci, c.u0, scenario)[pair]
+                rows.append({"claim": cl["id"], "scenario": scenario, "choice": c.name, "kind": c.kind,
+                             "default": c.level(c.u0), "holds_at_default": h0, "y_default": v0["y"],
+                             "flip_value": "" if flip is None else flip,
+                             "flip_u": "" if uf is None else uf, "changes_on_grid": nchg,
+                             "resolution_u": "" if c.kind == "choice" else 1.0 / ((len(grid) - 1) * 2 ** int(mv["flip_bisections"]))})
+    return rows
+
+
+# ------------------------------------------------------------------ the analysis
+def _read_runs(paths) -> list[dict]:
+    rows = []
+    for p in paths:
+        with open(p) as fh:
+            for r in csv.DictReader(fh):
+                rows.append({k: (v if k in ("scenario", "controller", "status") else
+                                 (int(v) if k == "point" else float(v))) for k, v in r.items()})
+    rows.sort(key=lambda r: (r["point"], r["scenario"], CONTROLLERS.index(r["controller"])))
+    return rows
+
+
+def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections):
+    """Design point nearest to the defaults (range-normalised Euclidean distance) where every
+    comparative claim holds, then refined towards the defaults along the segment."""
+    u0 = np.array([c.u0 for c in choices])
+    idx = np.flatnonzero(all_hold)
+    if idx.size == 0:
+        return None
+    dist = np.linalg.norm(design[idx] - u0, axis=1)
+    best = int(idx[np.argmin(dist)])
+    seed = point_seed(int(mv["seed"]), best)      # the point's own noise: its verdicts reproduce
+    pairs = claim_pairs(doc)
+
+    def all_at(u):
+        cfg = point_config(base, choices, u, seed)
+        v = judge(run_point(cfg), doc, cfg)
+        return all(v[p]["holds"] for p in pairs), v
+
+    # along u(t) = u0 + t (u_best - u0): the smallest t found by bisection where all hold
+    lo, hi = 0.0, 1.0
+    ok_hi, v_hi = all_at(design[best])
+    if not ok_hi:
+        raise RuntimeError(f"design point {best} no longer has every claim holding when rerun (not deterministic?)")
+    for _ in range(bisections):
+        m = 0.5 * (lo + hi)
+        ok, v = all_at(u0 + m * (design[best] - u0))
+        if ok:
+            hi, v_hi = m, v
+        else:
+            lo = m
+    return {"point": best, "t": hi, "u": u0 + hi * (design[best] - u0), "verdicts": v_hi, "refined": True}
+
+
+def _nested(flat: dict) -> dict:
+    out = {}
+    for k, v in flat.items():
+        node = out
+        *ps, last = k.split(".")
+        for p in ps:
+            node = node.setdefault(p, {})
+        node[last] = v
+    return out
+
+
+def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, claims, outdir, variant,
+            flip_paths=None) -> dict:
+    """Every output of the multiverse from the shards' runs (and the flip-point parts)."""
+    outdir = Path(outdir)
+    mv = cfg["multiverse"]
+    doc = comparative_doc(claims)
+    pairs = claim_pairs(doc)
+    runs = _read_runs(run_paths)
+    n = len(design)
+    got = sorted({r["point"] for r in runs})
+    if got != list(range(n)):
+        raise ValueError(f"runs cover points {got[:3]}...{got[-3:]} ({len(got)}), the design has {n}")
+    write_csv(outdir / "runs.csv", runs)
+    by_point = {}
+    for r in runs:
+        by_point.setdefault(r["point"], []).append(r)
+    verdict_rows, Y, H = [], np.zeros((n, len(pairs))), np.zeros((n, len(pairs)), bool)
+    u0 = np.array([c.u0 for c in choices])
+    for i in range(n):
+        cfg_i = point_config(cfg, choices, design[i], point_seed(int(mv["seed"]), i))
+        v = judge(by_point[i], doc, cfg_i)
+        for j, p in enumerate(pairs):
+            Y[i, j], H[i, j] = v[p]["y"], v[p]["holds"]
+            verdict_rows.append({"point": i, "claim": p[0], "scenario": p[1], "status": v[p]["status"],
+                                 "holds": v[p]["holds"], "y": v[p]["y"]})
+    write_csv(outdir / "verdicts.csv", verdict_rows)
+    Yc = np.clip(Y, -Y_CLIP, Y_CLIP)      # inf (a zero metric) and diverged points bounded
+    hold_rows = []
+    for j, (claim, scen) in enumerate(pairs):
+        k = int(H[:, j].sum())
+        lo, hi = wilson(k, n)
+        hold_rows.append({"claim": claim, "scenario": scen, "n": n, "holds": k, "fraction": k / n,
+                          "ci_low": lo, "ci_high": hi,
+                          "diverged": sum(1 for r in verdict_rows if r["claim"] == claim and r["scenario"] == scen
+                                          and r["status"].startswith("diverged"))})
+    write_csv(outdir / "hold_fractions.csv", hold_rows)
+    sens = []
+    for j, (claim, scen) in enumerate(pairs):
+        if mv["method"] == "morris":
+            idx = morris_indices(choices, design, Yc[:, j], int(mv["morris_levels"]), int(mv["seed"]))
+            idx.sort(key=lambda r: -r["mu_star"])
+        else:
+            idx = sobol_indices(choices, Yc[:, j], int(mv["seed"]))
+            idx.sort(key=lambda r: -r["ST"])
+        for rank, r in enumerate(idx, 1):
+            sens.append({"claim": claim, "scenario": scen, "method": mv["method"], "rank": rank,
+                         "response": "max_k log(afhsm/sm) over the claim's metrics", **r})
+    write_csv(outdir / "sensitivity.csv", sens)
+    if flip_paths:
+        flips = []
+        for p in flip_paths:
+            with open(p) as fh:
+                flips.extend(csv.DictReader(fh))
+        order = {c.name: i for i, c in enumerate(choices)}
+        flips.sort(key=lambda r: (pairs.index((r["claim"], r["scenario"])), order[r["choice"]]))
+        write_csv(outdir / "flip_points.csv", flips)
+    all_hold = H.all(axis=1)
+    k = int(all_hold.sum())
+    lo, hi = wilson(k, n)
+    near = _nearest_all_hold(cfg, choices, design, all_hold, doc, mv, int(mv["flip_bisections"]))
+    joint = {"fraction_all_hold": k / n, "interval": [lo, hi], "confidence": 0.95, "interval_method": "wilson",
+             "n_points": n, "n_all_hold": k, "method": mv["method"],
+             "claims": [f"{c}/{s}" for c, s in pairs],
+             "note": ("Morris points lie on a grid of trajectories, not a uniform sample: the fraction is over the "
+                      "screening design." if mv["method"] == "morris" else
+                      "Fraction over the Saltelli (Sobol) design."),
+             "nearest": None}
+    if near is not None:
+        levels = {c.name: c.level(float(np.clip(near["u"][i], 0, 1))) for i, c in enumerate(choices)}
+        changed = {c.name: levels[c.name] for i, c in enumerate(choices) if abs(near["u"][i] - u0[i]) > 1e-12}
+        joint["nearest"] = {"design_point": near["point"], "segment_t": near["t"], "refined": near["refined"],
+                            "distance": float(np.linalg.norm(near["u"] - u0)), "choices": levels,
+                            "changed": changed}
+        _write_variant(variant, cfg, choices, near, joint, pairs)
+    else:
+        atomic_write_text(variant, "# No design point of the multiverse has every comparative claim holding at once;\n"
+                                   "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n")
+    atomic_write_text(outdir / "joint.json", json.dumps(joint, indent=2, default=float) + "\n")
+    return joint
+
+
+def _write_variant(path, cfg, choices, near, joint, pairs):
+    u0 = np.array([c.u0 for c in choices])
+    flat = {c.name: c.value(float(np.clip(near["u"][i], 0, 1))) for i, c in enumerate(choices)
+            if abs(near["u"][i] - u0[i]) > 1e-12}
+    lines = ["# A FINDING, NOT THE DEFAULT: the setting nearest to the replication's defaults (range-normalised",
+             "# units, config/assumptions.yaml ranges) at which every comparative claim of the paper holds at once.",
+             f"# Found by python -m afhsm.multiverse analyse ({joint['method']} design, point {near['point']},",
+             f"# refined along the segment from the defaults: t = {near['t']:.4g}); distance {joint['nearest']['distance']:.3g}.",
+             "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
+             "#", "# Verdicts at this setting (paper_check on the multiverse's runs):",
+             "#   claim / scenario | status | worst log(AFHSM/SM)"]
+    if near["verdicts"]:
+        for p in pairs:
+            v = near["verdicts"][p]
+            lines.append(f"#   {p[0]} / {p[1]} | {v['status']} | {v['y']:+.3f}")
+    else:
+        lines.append("#   (not refined: the design point's verdicts are in results/multiverse/verdicts.csv)")
+    text = "\n".join(lines) + "\n" + yaml.safe_dump(_nested(flat), sort_keys=False, default_flow_style=None)
+    atomic_write_text(path, text)

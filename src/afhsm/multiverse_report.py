@@ -1,0 +1,192 @@
+"""Report section "What decides each verdict" from ``results/multiverse/`` (issue 9).
+
+``multiverse_section_html(results_dir)`` -> HTML fragment (figure embedded);
+``deciding_choice(claim_id, scenario, results_dir)`` -> the most influential choice
+of a claim in a scenario, for the headline's "deciding assumption" column;
+``python -m afhsm.multiverse_report --results DIR --out sensitivity.png`` draws the
+influence figure (one panel per comparative claim and scenario).
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import csv
+import html
+import json
+import math
+import sys
+from pathlib import Path
+
+__all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
+
+TOP = 8     # choices per panel
+
+
+def _rows(path) -> list[dict]:
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _influence_key(r: dict) -> str:
+    return "mu_star" if r.get("method", "morris") == "morris" else "ST"
+
+
+def _ranked(sens: list[dict], claim: str, scenario: str) -> list[dict]:
+    rows = [r for r in sens if r["claim"] == claim and r["scenario"] == scenario]
+    return sorted(rows, key=lambda r: int(r["rank"]))
+
+
+def _fmt_level(v: str) -> str:
+    try:
+        return f"{float(v):.3g}"
+    except ValueError:
+        return v
+
+
+def _flip_text(flips: list[dict], claim: str, scenario: str, choice: str) -> str:
+    for f in flips:
+        if f["claim"] == claim and f["scenario"] == scenario and f["choice"] == choice:
+            return f"flips at {_fmt_level(f['flip_value'])}" if f["flip_value"] != "" else "no flip in range"
+    return "flip not searched"
+
+
+def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
+    """The top-ranked choice of (claim, scenario) with its index and flip point, e.g.
+    ``"control.adaptation_rate (mu* 3.3, sigma 4.7; flips at 45.3)"``.
+
+    Raises ValueError naming the pair when the sensitivity table has no row for it.
+    """
+    d = Path(results_dir)
+    ranked = _ranked(_rows(d / "sensitivity.csv"), claim_id, scenario)
+    if not ranked:
+        raise ValueError(f"no sensitivity rows for claim={claim_id!r} scenario={scenario!r} in {d}")
+    top = ranked[0]
+    flips = _rows(d / "flip_points.csv") if (d / "flip_points.csv").exists() else []
+    if _influence_key(top) == "mu_star":
+        idx = f"mu* {float(top['mu_star']):.3g}, sigma {float(top['sigma']):.3g}"
+    else:
+        idx = f"ST {float(top['ST']):.3g}, S1 {float(top['S1']):.3g}"
+    return f"{top['choice']} ({idx}; {_flip_text(flips, claim_id, scenario, top['choice'])})"
+
+
+def plot_sensitivity(results_dir, out) -> Path:
+    """Tornado-style panels: per (claim, scenario) the TOP choices by mu* (Morris, bars with their
+    95 % confidence, sigma as dots) or by ST (Sobol, S1 as dots), hold fraction in the title."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = Path(results_dir)
+    sens = _rows(d / "sensitivity.csv")
+    holds = {(r["claim"], r["scenario"]): r for r in _rows(d / "hold_fractions.csv")}
+    pairs = list(holds)
+    ncol = 2
+    nrow = math.ceil(len(pairs) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(13, 2.6 * nrow), squeeze=False)
+    for ax, (claim, scen) in zip(axes.ravel(), pairs):
+        ranked = _ranked(sens, claim, scen)[:TOP][::-1]
+        names = [r["choice"] for r in ranked]
+        y = range(len(ranked))
+        if ranked and _influence_key(ranked[0]) == "mu_star":
+            ax.barh(y, [float(r["mu_star"]) for r in ranked], xerr=[float(r["mu_star_conf"]) for r in ranked],
+                    color="tab:blue", alpha=0.8, label="μ* (bar, 95 % conf.)")
+            ax.plot([float(r["sigma"]) for r in ranked], list(y), "o", color="tab:red", label="σ")
+            ax.set_xlabel("Morris index of max log(AFHSM/SM), dimensionless")
+        else:
+            ax.barh(y, [float(r["ST"]) for r in ranked], xerr=[float(r["ST_conf"]) for r in ranked],
+                    color="tab:blue", alpha=0.8, label="ST (bar, 95 % conf.)")
+            ax.plot([float(r["S1"]) for r in ranked], list(y), "o", color="tab:red", label="S1")
+            ax.set_xlabel("Sobol index of max log(AFHSM/SM), dimensionless")
+        ax.set_yticks(list(y))
+        ax.set_yticklabels(names, fontsize=8)
+        h = holds[(claim, scen)]
+        ax.set_title(f"{claim} / {scen}: holds in {float(h['fraction']) * 100:.0f} % "
+                     f"[{float(h['ci_low']) * 100:.0f}, {float(h['ci_high']) * 100:.0f}]", fontsize=10)
+        ax.legend(fontsize=7, loc="lower right")
+        ax.grid(axis="x", alpha=0.3)
+    for ax in axes.ravel()[len(pairs):]:
+        ax.set_visible(False)
+    fig.suptitle("What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio",
+                 fontsize=12)
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    return out
+
+
+def _e(x) -> str:
+    return html.escape(str(x))
+
+
+def multiverse_section_html(results_dir) -> str:
+    """The "What decides each verdict" section (an HTML fragment, figure embedded)."""
+    d = Path(results_dir)
+    joint = json.loads((d / "joint.json").read_text())
+    holds = _rows(d / "hold_fractions.csv")
+    sens = _rows(d / "sensitivity.csv")
+    flips = _rows(d / "flip_points.csv")
+    method = joint["method"]
+    rows = []
+    for h in holds:
+        ranked = _ranked(sens, h["claim"], h["scenario"])[:3]
+        tops = "<br>".join(
+            f"{_e(r['choice'])}: " + (f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}"
+                                      if _influence_key(r) == "mu_star" else
+                                      f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
+                                      f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}")
+            + f" ({_e(_flip_text(flips, h['claim'], h['scenario'], r['choice']))})" for r in ranked)
+        rows.append(f"<tr><td>{_e(h['claim'])}</td><td>{_e(h['scenario'])}</td>"
+                    f"<td>{float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
+                    f"{float(h['ci_high']) * 100:.1f}] of {_e(h['n'])}"
+                    f"{' (' + _e(h['diverged']) + ' diverged)' if int(h['diverged']) else ''}</td><td>{tops}</td></tr>")
+    frows = [f"<tr><td>{_e(f['claim'])}</td><td>{_e(f['scenario'])}</td><td>{_e(f['choice'])}</td>"
+             f"<td>{_e(_fmt_level(f['default']))}</td><td>{'holds' if f['holds_at_default'] == 'True' else 'fails'}</td>"
+             f"<td>{_e(_fmt_level(f['flip_value'])) if f['flip_value'] != '' else 'no flip in range'}</td></tr>"
+             for f in flips if f["flip_value"] != ""]
+    nflip = len(flips) - len(frows)
+    near = joint.get("nearest")
+    if near:
+        changed = ", ".join(f"<code>{_e(k)}</code> = {_e(_fmt_level(str(v)))}" for k, v in near["changed"].items())
+        near_html = (f"<p>Nearest setting to the defaults where every comparative claim holds (range-normalised "
+                     f"distance {near['distance']:.3g}): {changed}. Shipped as "
+                     f"<code>config/variants/all_claims_hold.yaml</code> with its verdict table; a finding, not "
+                     f"the default.</p>")
+    else:
+        near_html = "<p>No design point has every comparative claim holding at once.</p>"
+    png = d / "sensitivity.png"
+    img = (f'<img alt="sensitivity.png" src="data:image/png;base64,{base64.b64encode(png.read_bytes()).decode()}">'
+           if png.exists() else "")
+    return f"""
+<p>Every value the paper leaves open has a declared range (<code>config/assumptions.yaml</code>, field
+<code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint['n_points']} points, both
+scenarios, SM and AFHSM at every point) and judges each comparative claim with paper_check. The response is the
+worst metric of each claim, max<sub>k</sub> log(AFHSM/SM)<sub>k</sub> (the claim holds when it is below 0).
+Flip points: one choice at a time, the others at their defaults, the verdict change nearest to the default
+(grid plus bisection).</p>
+<p><b>All comparative claims at once:</b> {joint['fraction_all_hold'] * 100:.1f} % of the design points
+[{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}] (95 % Wilson). {_e(joint['note'])}</p>
+{near_html}
+<figure>{img}<figcaption>Influence of each choice on each claim (top {TOP}).</figcaption></figure>
+<table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
+<th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{''.join(rows)}</tbody></table>
+<details><summary>Flip points ({len(frows)} choice-claim pairs flip in range; {nflip} do not)</summary>
+<table><thead><tr><th>claim</th><th>scenario</th><th>choice</th><th>default</th><th>at default</th>
+<th>flips at</th></tr></thead><tbody>{''.join(frows)}</tbody></table></details>
+"""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m afhsm.multiverse_report", description=__doc__.splitlines()[0])
+    ap.add_argument("--results", required=True)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    plot_sensitivity(args.results, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

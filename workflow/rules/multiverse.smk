@@ -1,0 +1,143 @@
+# What decides each verdict (issue 9): a multiverse over every choice with a declared
+# range in config/assumptions.yaml.  design -> sharded runs (and, in parallel, the
+# one-at-a-time flip-point search) -> analysis -> report fragment.  Each design point
+# is seeded by its index: results do not depend on the number of shards (tested).
+# Method and size: config multiverse.* (Morris by default, config/variants/sobol.yaml).
+
+MV_SHARDS = list(range(config["multiverse"]["shards"]))
+MV_MODULES = ["multiverse", "multiverse_analysis", "_design", *SIM_MODULES]
+MV_ASSUMPTIONS = os.path.join(REPO, "config", "assumptions.yaml")
+MV_CLAIMS = os.path.join(REPO, "paper_check", "claims.yaml")
+
+
+rule multiverse_design:
+    input:
+        cfg="results/config.yaml",
+        assumptions=MV_ASSUMPTIONS,
+    output:
+        "results/multiverse/design.csv",
+    params:
+        code=code_hash("multiverse"),
+    log:
+        "results/logs/multiverse/design.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "python -m afhsm.multiverse design --config {input.cfg} --assumptions {input.assumptions} "
+        "--out {output} > {log} 2>&1"
+
+
+rule multiverse_shard:
+    input:
+        cfg="results/config.yaml",
+        assumptions=MV_ASSUMPTIONS,
+        design="results/multiverse/design.csv",
+    output:
+        "results/multiverse/shards/runs_{shard}.csv",
+    params:
+        code=code_hash(*MV_MODULES),
+        shards=len(MV_SHARDS),
+    wildcard_constraints:
+        shard=r"\d+",
+    log:
+        "results/logs/multiverse/shard_{shard}.log",
+    benchmark:
+        "results/benchmarks/multiverse/shard_{shard}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=60,
+    shell:
+        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse run --config {input.cfg} "
+        "--assumptions {input.assumptions} --design {input.design} --shard {wildcards.shard} "
+        "--shards {params.shards} --out {output} > {log} 2>&1"
+
+
+rule multiverse_flips:
+    input:
+        cfg="results/config.yaml",
+        assumptions=MV_ASSUMPTIONS,
+        claims=MV_CLAIMS,
+    output:
+        "results/multiverse/shards/flips_{shard}.csv",
+    params:
+        code=code_hash(*MV_MODULES),
+        shards=len(MV_SHARDS),
+    wildcard_constraints:
+        shard=r"\d+",
+    log:
+        "results/logs/multiverse/flips_{shard}.log",
+    benchmark:
+        "results/benchmarks/multiverse/flips_{shard}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=60,
+    shell:
+        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse flips --config {input.cfg} "
+        "--assumptions {input.assumptions} --claims {input.claims} --part {wildcards.shard} "
+        "--parts {params.shards} --out {output} > {log} 2>&1"
+
+
+rule multiverse_analyse:
+    input:
+        cfg="results/config.yaml",
+        assumptions=MV_ASSUMPTIONS,
+        claims=MV_CLAIMS,
+        design="results/multiverse/design.csv",
+        runs=expand("results/multiverse/shards/runs_{shard}.csv", shard=MV_SHARDS),
+        flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_SHARDS),
+    output:
+        runs="results/multiverse/runs.csv",
+        verdicts="results/multiverse/verdicts.csv",
+        holds="results/multiverse/hold_fractions.csv",
+        sensitivity="results/multiverse/sensitivity.csv",
+        flips="results/multiverse/flip_points.csv",
+        joint="results/multiverse/joint.json",
+        variant="results/multiverse/all_claims_hold.yaml",
+    params:
+        code=code_hash(*MV_MODULES),
+    log:
+        "results/logs/multiverse/analyse.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    shell:
+        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse analyse --config {input.cfg} "
+        "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
+        "--runs {input.runs} --flips {input.flips} --outdir results/multiverse "
+        "--variant {output.variant} > {log} 2>&1"
+
+
+rule multiverse_figures:
+    input:
+        sensitivity="results/multiverse/sensitivity.csv",
+        flips="results/multiverse/flip_points.csv",
+        holds="results/multiverse/hold_fractions.csv",
+    output:
+        "results/multiverse/sensitivity.png",
+    params:
+        code=code_hash("multiverse_report"),
+    log:
+        "results/logs/multiverse/figures.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "python -m afhsm.multiverse_report --results results/multiverse --out {output} > {log} 2>&1"
+
+
+MULTIVERSE_OUTPUTS = [
+    "results/multiverse/design.csv",
+    "results/multiverse/runs.csv",
+    "results/multiverse/hold_fractions.csv",
+    "results/multiverse/sensitivity.csv",
+    "results/multiverse/flip_points.csv",
+    "results/multiverse/joint.json",
+    "results/multiverse/all_claims_hold.yaml",
+    "results/multiverse/sensitivity.png",
+]
