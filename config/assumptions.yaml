@@ -409,6 +409,9 @@
 - key: realism.seed
   source: assumption
   reason: Noise seed of a single run; the multiverse seeds point i by (multiverse.seed, i).
+  range:
+    kind: none
+    reason: A seed, not a modelling choice; each design point has its own (the noise level is ranged).
 - key: realism.delay_steps
   source: assumption
   reason: Off (0) as in the paper; 1 = the controller acts on the previous sample (sensor / bus latency).
@@ -422,6 +425,9 @@
     Study settings of the multiverse (issue 9): Morris with r = 20 trajectories (the issue's minimum) in the default run,
     Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 5-point grid refined by 4 bisections
     (range / 64 resolution). Results do not depend on the shards (tested).
+  range:
+    kind: none
+    reason: Settings of the study itself, not of the experiment it varies.
 # Declared before the keys exist (other branches add them); the multiverse uses a range only when its key is
 # in the configuration.
 - key: control.membership_scaling

@@ -179,7 +179,7 @@ multiverse:             # "What decides each verdict" (issue 9); study settings,
   seed: 20261216                  # design point i uses seed [seed, i] for its noise
   morris_trajectories: 20         # r >= 20 (issue 9); points = r (k + 1)
   morris_levels: 4
-  sobol_n: 512                    # Saltelli base samples N; points = N (2k + 2)
+  sobol_n: 512                    # Saltelli base samples N; points = N (k + 2) (first + total order)
   shards: 4                       # Snakemake jobs over the design (results do not depend on it)
   flip_grid: 5                    # one-at-a-time grid per choice, then bisection
   flip_bisections: 4

@@ -1,0 +1,207 @@
+"""The multiverse (issue 9): declared ranges, design, determinism, flips, sensitivity, pipeline."""
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from afhsm import multiverse as M
+from afhsm.multiverse_analysis import comparative_doc, find_flip, judge, morris_indices, sobol_indices, wilson
+from tests.conftest import make_config
+
+ROOT = Path(__file__).resolve().parents[1]
+ASSUMPTIONS = ROOT / "config" / "assumptions.yaml"
+CLAIMS = ROOT / "paper_check" / "claims.yaml"
+
+
+@pytest.fixture(scope="module")
+def choices(base_config):
+    return M.load_choices(ASSUMPTIONS, base_config)
+
+
+def test_every_assumption_declares_a_range():
+    entries = yaml.safe_load(ASSUMPTIONS.read_text())
+    for e in entries:
+        if e["source"] == "assumption" or e["key"] == "control.adaptation_rate":
+            assert "range" in e, f"{e['key']}: an assumption without a declared range"
+            assert e["range"].get("reason"), f"{e['key']}: a range needs its reason"
+    keys = {e["key"] for e in entries if e.get("range", {}).get("kind", "none") != "none"}
+    for k in ("disturbance.bias", "disturbance.amplitude", "disturbance.omega", "control.adaptation_rate",
+              "trajectory.heading", "trajectory.speed", "uncertainty_direction", "robot.psi_deg", "friction.f",
+              "friction.smoothing_speed", "control.sigma", "control.rate_hz", "control.gain_margin",
+              "control.membership_scaling", "trajectory.hold_s", "realism.actuator_lag_s",
+              "realism.noise_w_std", "realism.noise_w_dot_std", "realism.delay_steps"):
+        assert k in keys, k
+
+
+def test_defaults_map_back_to_the_configuration(base_config, choices):
+    cfg = M.point_config(base_config, choices, [c.u0 for c in choices], seed=0)
+    for c in choices:
+        assert M._get(cfg, c.name) == pytest.approx(M._get(base_config, c.name)), c.name
+
+
+@pytest.mark.parametrize("method", ["morris", "sobol"])
+def test_design_respects_the_declared_ranges(base_config, choices, method):
+    mv = dict(base_config["multiverse"], method=method, morris_trajectories=3, sobol_n=8)
+    design = M.make_design(choices, mv)
+    k = len(choices)
+    assert design.shape == ((3 * (k + 1), k) if method == "morris" else (8 * (k + 2), k))
+    assert design.min() >= 0.0 and design.max() <= 1.0
+    for u in design[:12]:
+        cfg = M.point_config(base_config, choices, u, seed=1)
+        for c, ui in zip(choices, u):
+            lvl, val = c.level(ui), M._get(cfg, c.name)
+            if c.kind == "choice":
+                assert lvl in c.values and val == lvl
+                continue
+            assert min(c.low, c.high) - 1e-12 <= lvl <= max(c.low, c.high) + 1e-12, (c.name, lvl)
+            if c.kind in ("factor", "log_factor"):
+                np.testing.assert_allclose(val, np.asarray(c.base) * lvl)
+            elif c.kind == "span":
+                np.testing.assert_allclose(val, np.asarray(c.ref) * lvl)
+            elif c.kind == "offset":
+                np.testing.assert_allclose(val, np.asarray(c.base) + lvl)
+            else:
+                assert val == pytest.approx(lvl)
+    # a Morris trajectory changes one choice per step
+    if method == "morris":
+        steps = np.count_nonzero(np.diff(design[: k + 1], axis=0), axis=1)
+        assert np.all(steps == 1)
+
+
+def test_bad_input_names_the_value(base_config, choices, tmp_path):
+    with pytest.raises(ValueError, match="u=1.5"):
+        choices[0].level(1.5)
+    bad = tmp_path / "a.yaml"
+    bad.write_text(yaml.safe_dump([{"key": "control.nonexistent", "source": "assumption", "reason": "x",
+                                    "range": {"kind": "value", "low": 0, "high": 1, "reason": "x"}}]))
+    with pytest.raises(ValueError, match="control.nonexistent"):
+        M.load_choices(bad, base_config)
+    bad.write_text(yaml.safe_dump([{"key": "control.sigma", "source": "assumption", "reason": "x",
+                                    "range": {"kind": "value", "low": 0.2, "high": 0.5, "reason": "x"}}]))
+    with pytest.raises(ValueError, match="outside its range"):
+        M.load_choices(bad, base_config)
+
+
+def test_flip_search_finds_the_flip_of_a_monotone_ratio():
+    """log ratio y(u) = u - 0.37 (claim holds for u < 0.37): the flip is at 0.37."""
+    calls = []
+
+    def holds(u):
+        calls.append(u)
+        return (u - 0.37) < 0
+
+    uf, n, h0 = find_flip(holds, np.linspace(0, 1, 5), 0.1, bisections=12)
+    assert h0 is True and n == 1
+    assert abs(uf - 0.37) <= 0.25 / 2 ** 12
+    assert find_flip(lambda u: True, np.linspace(0, 1, 5), 0.5, 6)[0] is None     # no flip in range
+
+
+def test_flip_search_takes_the_change_nearest_the_default():
+    uf, n, _ = find_flip(lambda u: 0.2 < u < 0.8, np.linspace(0, 1, 11), 0.7, bisections=10)
+    assert n == 2 and abs(uf - 0.8) < 1e-3
+
+
+@pytest.mark.parametrize("method", ["morris", "sobol"])
+def test_sensitivity_ranks_the_decisive_choice_first(base_config, choices, method):
+    mv = dict(base_config["multiverse"], method=method, morris_trajectories=20, sobol_n=256)
+    X = M.make_design(choices, mv)
+    decisive = 5
+    Y = 3.0 * X[:, decisive] + 0.2 * X[:, 1] ** 2 + 0.05 * X[:, 9]
+    if method == "morris":
+        idx = morris_indices(choices, X, Y, int(mv["morris_levels"]), 1)
+        ranked = sorted(idx, key=lambda r: -r["mu_star"])
+        assert ranked[0]["choice"] == choices[decisive].name
+        assert ranked[0]["mu_star"] == pytest.approx(3.0, rel=1e-6)    # linear: mu* = slope
+    else:
+        idx = sobol_indices(choices, Y, 1)
+        ranked = sorted(idx, key=lambda r: -r["ST"])
+        assert ranked[0]["choice"] == choices[decisive].name
+        assert ranked[0]["ST"] > 0.9 and ranked[0]["S1_conf"] > 0
+
+
+def test_wilson_interval():
+    lo, hi = wilson(5, 10)
+    assert lo < 0.5 < hi and lo == pytest.approx(0.2366, abs=1e-3) and hi == pytest.approx(0.7634, abs=1e-3)
+
+
+def _row(scenario, ctl, status="ok", scale=1.0):
+    from afhsm.metrics import METRIC_NAMES
+
+    return {"scenario": scenario, "controller": ctl, "status": status, "t_stop": 1.0,
+            **{m: (0.5 if ctl == "afhsm" else 1.0) * scale for m in METRIC_NAMES}}
+
+
+def test_judge_uses_paper_check_on_comparative_claims(base_config):
+    doc = comparative_doc(CLAIMS)
+    assert {c["id"] for c in doc["claims"]} >= {"errors-position", "torque-rms", "smoothness"}
+    assert all(isinstance(c["relation"]["rhs"], str) for c in doc["claims"])
+    rows = [_row(s, c) for s in ("triangle", "convex") for c in ("sm", "afhsm")]
+    v = judge(rows, doc, base_config)
+    assert all(x["holds"] and x["status"] == "reproduced" for x in v.values())
+    assert all(x["y"] == pytest.approx(math.log(0.5)) for x in v.values())
+    rows[1]["status"] = "error_bound"        # AFHSM diverged in the triangle
+    v = judge(rows, doc, base_config)
+    tri = [x for (c, s), x in v.items() if s == "triangle"]
+    assert all(not x["holds"] and x["status"].startswith("diverged") and x["y"] > 0 for x in tri)
+
+
+def _tiny(base_config):
+    cfg = make_config(base_config, **{
+        "scenarios.triangle.waypoints": [[0, 0], [2, 2], [4, 0]],
+        "scenarios.convex.waypoints": [[0, 0], [2, 0], [2, 2]],
+        "trajectory.hold_s": 1.0, "control.rate_hz": 500})
+    return cfg
+
+
+def test_results_do_not_depend_on_the_sharding(base_config, choices):
+    cfg = _tiny(base_config)
+    X = M.make_design(choices, dict(cfg["multiverse"], morris_trajectories=2))[:4]
+    X[:, [c.name == "realism.noise_w_std" for c in choices]] = 0.7          # noise on: seeds matter
+    one = M.run_points(cfg, choices, X, range(4), seed=3)
+    two = [r for j in range(3) for r in M.run_points(cfg, choices, X, M.shard_indices(4, j, 3), seed=3)]
+    assert one == two
+    again = M.run_points(cfg, choices, X, [2], seed=3)
+    assert again == [r for r in one if r["point"] == 2]
+    other = M.run_points(cfg, choices, X, [2], seed=4)
+    assert other != again                      # the seed reaches the noise
+
+
+def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
+    cfg = {"scenarios": {"triangle": {"waypoints": [[0, 0], [2, 2], [4, 0]]},
+                         "convex": {"waypoints": [[0, 0], [2, 0], [2, 2]]}},
+           "trajectory": {"hold_s": 1.0}, "control": {"rate_hz": 500},
+           "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 1}}
+    p = tmp_path / "tiny.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    env_path = str(Path(sys.executable).parent)
+    import os
+
+    env = dict(os.environ, PATH=env_path + os.pathsep + os.environ.get("PATH", ""))
+    res = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory",
+                          str(tmp_path), "--cores", "2", "--configfile", str(p), "results/multiverse/joint.json",
+                          "results/multiverse/sensitivity.png"], capture_output=True, text=True, env=env, timeout=900)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    out = tmp_path / "results" / "multiverse"
+    design = list(csv.DictReader(open(out / "design.csv")))
+    runs = list(csv.DictReader(open(out / "runs.csv")))
+    assert len(runs) == 4 * len(design)                        # every point, scenario, controller; none dropped
+    assert {r["status"] for r in runs} <= {"ok", "nonfinite", "error_bound"}
+    joint = json.loads((out / "joint.json").read_text())
+    assert {"fraction_all_hold", "interval", "nearest"} <= set(joint)
+    assert 0.0 <= joint["interval"][0] <= joint["fraction_all_hold"] <= joint["interval"][1] <= 1.0
+    sens = list(csv.DictReader(open(out / "sensitivity.csv")))
+    assert {"claim", "scenario", "choice", "mu_star", "sigma"} <= set(sens[0])
+    flips = list(csv.DictReader(open(out / "flip_points.csv")))
+    assert {"claim", "scenario", "choice", "default", "flip_value"} <= set(flips[0])
+    assert (out / "all_claims_hold.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
+    from afhsm.multiverse_report import deciding_choice, multiverse_section_html
+
+    assert deciding_choice("energy", "convex", out).split(" ")[0] in {r["choice"] for r in sens}
+    assert "<table>" in multiverse_section_html(out)
