@@ -100,6 +100,19 @@ for f in $TARGET $(cd "$OUT/local" && ls results/robustness/mc/*.csv); do
 done
 grep -q "slurm" "$OUT/slurm.log" || { log "the SLURM run did not use the SLURM executor"; exit 1; }
 
+log "a tiny Sobol multiverse, local and through SLURM (sharded; results must not depend on the executor)"
+MV_TARGET=results/multiverse/joint.json
+for ex in local slurm; do
+    if [ "$ex" = local ]; then flags=(--cores 2); else flags=("${SLURM_FLAGS[@]}"); fi
+    mkdir -p "$OUT/mv_$ex"
+    timeout 900 python -m snakemake -s "$REPO/Snakefile" "$MV_TARGET" results/multiverse/sensitivity.csv \
+        --directory "$OUT/mv_$ex" --configfile "$REPO/.ci/slurm/tiny_sobol.yaml" "${flags[@]}" \
+        > "$OUT/mv_$ex.log" 2>&1 || { tail -60 "$OUT/mv_$ex.log"; exit 1; }
+done
+for f in $MV_TARGET results/multiverse/runs.csv results/multiverse/sensitivity.csv results/multiverse/flip_points.csv; do
+    cmp "$OUT/mv_local/$f" "$OUT/mv_slurm/$f" || { log "DIFFERS: $f"; exit 1; }
+done
+
 log "a deliberately failing job must fail the run (not hang)"
 mkdir -p "$OUT/fail"
 set +e
@@ -119,4 +132,4 @@ res = {"local_s": round(t1 - t0, 1), "slurm_s": round(t2 - t1, 1), "jobs": n,
 json.dump(res, open(f"{out}/slurm.json", "w"), indent=1)
 print("[slurm-ci] timings:", res)
 PY
-log "OK: SLURM sweep equals the local sweep; a failing job fails the run"
+log "OK: SLURM sweep and Sobol multiverse equal the local ones; a failing job fails the run"

@@ -1,0 +1,8 @@
+# A tiny Sobol multiverse for the SLURM check in CI (issue 9): short paths, 250 Hz,
+# Saltelli N = 2 (2 (k + 2) points), 3 shards, a 2-point flip grid.
+scenarios:
+  triangle: {waypoints: [[0, 0], [2, 2], [4, 0]]}
+  convex: {waypoints: [[0, 0], [2, 0], [2, 2]]}
+trajectory: {hold_s: 1.0}
+control: {rate_hz: 250}
+multiverse: {method: sobol, sobol_n: 2, shards: 3, flip_grid: 2, flip_bisections: 1}

@@ -1,0 +1,140 @@
+"""Setup cost and multiverse throughput (issue 9 item 7); a script, not a test.
+
+    python benchmarks/bench_multiverse.py [--points 40] [--json results/benchmark_multiverse.json]
+
+Measured side by side in one run, after warm-up (compiled kernels loaded):
+
+1. ``kernel``: the compiled closed loop alone (``_kernel._run_one``), convex
+   scenario with the default configuration (100 s path + hold, 1 kHz);
+2. ``setup``: ``Setup.build`` (trajectory sampling + a priori gains over the 8 corners);
+3. ``public``: one ``afhsm.simulate("convex", "afhsm", record=None)``; the target is
+   ``public / kernel <= 1.5``;
+4. throughput of the multiverse on 2 worker processes (one numba thread each), every
+   setup step included (config per point, Setup.build, kernel, metrics): (a) the
+   default point repeated (convex + triangle, SM + AFHSM), (b) the first points of the
+   default Morris design; reported as runs/s and as "100 s-equivalent" runs/s
+   (control steps / 1e5 per second); target >= 35 closed-loop 100 s runs/s;
+5. peak memory (max RSS) of a worker and of this process.
+Best of ``--repeats`` for 1-3.  The machine's load is printed: other jobs slow everything.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import resource
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _best(f, repeats):
+    b = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        b = min(b, time.perf_counter() - t0)
+    return b
+
+
+def single(repeats: int) -> dict:
+    import numpy as np
+
+    import afhsm
+    from afhsm import _kernel as K
+    from afhsm.metrics import NACC
+    from afhsm.simulate import Setup
+
+    afhsm.simulate("convex", "afhsm", record=None)
+    s = Setup.build("convex", "afhsm")
+    kw = s._common()
+
+    def kernel():
+        K._run_one(kw["cp"], kw["p_nom"], s.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"], s.dist, kw["x0"],
+                   kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)), np.zeros(NACC), kw["bound_pos"],
+                   kw["bound_th"], kw["transient_steps"], np.zeros((3, 7)), kw["real"])
+
+    out = {"steps": s.n_steps}
+    # interleaved so that a change of machine load hits all three alike
+    ks, ss, ps = [], [], []
+    for _ in range(repeats):
+        ks.append(_best(kernel, 1))
+        ss.append(_best(lambda: Setup.build("convex", "afhsm"), 1))
+        ps.append(_best(lambda: afhsm.simulate("convex", "afhsm", record=None), 1))
+    out.update(kernel_s=min(ks), setup_s=min(ss), public_s=min(ps))
+    out["public_over_kernel"] = out["public_s"] / out["kernel_s"]
+    out["setup_over_kernel"] = out["setup_s"] / out["kernel_s"]
+    return out
+
+
+def _worker(args):
+    mode, indices = args
+    from afhsm import multiverse as M
+    from afhsm.config import default_config
+
+    cfg = default_config()
+    ch = M.load_choices(ROOT / "config" / "assumptions.yaml", cfg)
+    import numpy as np
+
+    if mode == "default":
+        design = np.tile([c.u0 for c in ch], (max(indices) + 1, 1))
+    else:
+        design = M.make_design(ch, cfg["multiverse"])
+    M.run_points(cfg, ch, design, [indices[0]], 0)             # warm-up (load the compiled code)
+    t0 = time.perf_counter()
+    rows = M.run_points(cfg, ch, design, indices, int(cfg["multiverse"]["seed"]))
+    el = time.perf_counter() - t0
+    steps = 0
+    from afhsm.trajectory import DesiredTrajectory
+
+    for i in indices:
+        c = M.point_config(cfg, ch, design[i], 0)
+        for s in c["scenarios"]:
+            steps += 2 * int(round(DesiredTrajectory.from_config(c, s).t_final * float(c["control"]["rate_hz"])))
+    return {"runs": len(rows), "seconds": el, "steps": steps,
+            "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def throughput(mode: str, points: int, procs: int = 2) -> dict:
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    chunks = [list(range(points * j // procs, points * (j + 1) // procs)) for j in range(procs)]
+    ctx = mp.get_context("spawn")
+    t0 = time.perf_counter()
+    with ctx.Pool(procs) as pool:
+        res = pool.map(_worker, [(mode, c) for c in chunks])
+    wall = max(r["seconds"] for r in res)
+    runs = sum(r["runs"] for r in res)
+    steps = sum(r["steps"] for r in res)
+    return {"mode": mode, "points": points, "processes": procs, "runs": runs, "wall_s": wall,
+            "runs_per_s": runs / wall, "equivalent_100s_runs_per_s": steps / 1e5 / wall,
+            "worker_maxrss_MiB": max(r["maxrss_MiB"] for r in res), "pool_total_s": time.perf_counter() - t0}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=40)
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    res = {"load_before": os.getloadavg(), "cpu_count": os.cpu_count()}
+    res["single"] = single(a.repeats)
+    print("single:", res["single"], flush=True)
+    res["throughput_default"] = throughput("default", a.points)
+    print("throughput (default point):", res["throughput_default"], flush=True)
+    res["throughput_design"] = throughput("design", a.points)
+    print("throughput (Morris design):", res["throughput_design"], flush=True)
+    res["main_maxrss_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    res["load_after"] = os.getloadavg()
+    print("peak RSS of this process (MiB):", res["main_maxrss_MiB"], "load:", res["load_after"])
+    if a.json:
+        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
