@@ -174,6 +174,21 @@
 - key: simulation.record_every
   source: assumption
   reason: Time series for the figures every 10 ms; metrics use every control step.
+- key: saturation_check.tau_wheel_max
+  source: assumption
+  ref: Eq (27)
+  reason: >-
+    The default limit (1 N m) is never reached (saturated fraction 0), so the saturation claims are
+    judged on separate runs of both controllers with this limit: 80 % of the smallest peak wheel torque
+    any run needs at the default limit (AFHSM, triangle: 0.10 N m), rounded down to 0.01 N m, so every
+    run clips (measured: SM saturated 99 % of the time, AFHSM 0.5 % on the triangle and 21 % on the
+    convex path). Fixed before the verdicts were read; the saturation stress study sweeps the limit.
+- key: verdicts.resolution_refinements
+  source: assumption
+  reason: >-
+    The numerical resolution of every judged metric is its relative change when the control period dt
+    halves and when the plant RK4 substeps double (results/tables/resolution.csv); a comparison inside
+    tie_rule.safety_factor (paper_check/claims.yaml) times that resolution is INCONCLUSIVE.
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.

@@ -129,6 +129,21 @@ simulation:
   # record every k-th control step in the time series written for the figures
   record_every: 10
 
+saturation_check:
+  # [assumption] wheel-torque limit of the saturation runs, N m.  The default limit
+  # (control.tau_wheel_max = 1 N m) is never reached, so the saturation claims are
+  # judged on runs of both controllers with this limit: 80 % of the smallest peak wheel
+  # torque any run needs at the default limit (AFHSM triangle, 0.10 N m), rounded down
+  # to 0.01 N m, so that every run clips.
+  tau_wheel_max: 0.08
+
+verdicts:
+  # [assumption] refinements that measure the numerical resolution of every judged
+  # metric (results/tables/resolution.csv): the control period halved, the plant RK4
+  # substeps doubled.  A comparison inside paper_check/claims.yaml tie_rule.safety_factor
+  # x that resolution is INCONCLUSIVE.
+  resolution_refinements: [dt_half, substeps_double]
+
 robustness:             # "Robustness of the claims" (issue 4); all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept
   # fixed; plants drawn at each level u: d, m2, I2 x U[1 - u, 1 + u] independently,

@@ -138,6 +138,19 @@ properties:
       heading_error_bound_deg: {$ref: "#/$defs/positive", default: 360.0}
       record_every: {type: integer, minimum: 1, default: 10}
     default: {}
+  saturation_check:
+    type: object
+    additionalProperties: false
+    properties:
+      tau_wheel_max: {$ref: "#/$defs/positive", default: 0.08}
+    default: {}
+  verdicts:
+    type: object
+    additionalProperties: false
+    properties:
+      resolution_refinements: {type: array, items: {enum: [dt_half, substeps_double]}, minItems: 1,
+                               uniqueItems: true, default: [dt_half, substeps_double]}
+    default: {}
   robustness:
     type: object
     additionalProperties: false

@@ -1,59 +1,84 @@
-# Claims of the AFHSM paper checked against the replication's summary table.
+# Claims of the AFHSM paper checked against the replication's summary tables.
 #
-# Read by `python -m paper_check` (see paper_check/__init__.py).  Each claim is
-# evaluated in each of its scenarios on results/tables/summary.csv (one row per
-# scenario x controller, metric columns of afhsm.metrics.METRIC_NAMES) and gives one
-# verdict row per (claim, scenario) with per-metric evidence in the JSON.
+# Read by `python -m paper_check` (see paper_check/__init__.py).  Each entry is
+# evaluated in each of its scenarios on a summary table (one row per scenario x
+# controller, metric columns of afhsm.metrics.METRIC_NAMES) and gives one verdict row
+# per (entry, scenario) with per-metric evidence in the JSON.
 #
-# Fields of a claim
+# Two kinds of entries, never counted together (paper_check/verdicts.py):
+#   kind: claim        compares AFHSM with SM (relation rhs is a controller).  Status
+#                      reproduced | not_reproduced | inconclusive (a tie: |ratio - 1|
+#                      within tie_rule.safety_factor x the measured resolution of the
+#                      ratio, results/tables/resolution.csv) | not_checkable.
+#   kind: consistency  tests a limit (boundedness, saturation respected).  It can only
+#                      show that nothing broke and is never a reproduced claim.  Status
+#                      consistent | inconsistent | not_exercised (its exercised_by
+#                      condition fails: the checked path was not active).
+#
+# Fields of an entry
 #   id              unique short name
+#   kind            claim | consistency
+#   data            summary table judged: paper (results/tables/summary.csv, default) or
+#                   saturation (results/tables/summary_saturation.csv: the runs with the
+#                   wheel-torque limit of config saturation_check.tau_wheel_max)
 #   title           one-line statement of what is checked
 #   paper           list of {quote, where}: the paper's sentence(s), verbatim, with
 #                   section / figures (../shared/paper/afhsm-paper.md)
 #   interpretation  how the paper's words are mapped onto summary metrics
-#   metrics         summary columns judged; the claim holds in a scenario only if the
+#   checkable       false when the words map onto no metric (then no metrics/relation;
+#                   reason and evidence say why); default true
+#   metrics         summary columns judged; a claim holds in a scenario only if the
 #                   relation holds for every metric (each metric is recorded separately)
 #   context_metrics summary columns reported next to the verdict, not judged
-#   scenarios       scenarios the claim applies to
+#   scenarios       scenarios the entry applies to
 #   relation        {lhs, op, rhs[, unit]}: lhs is a controller or a list of them
-#                   (the relation must hold for each); rhs is a controller (same metric
-#                   of the other controller), a number (a threshold stated here, with
-#                   its `rationale`) or {config: dotted.key} (a threshold read from
-#                   the config file given by --config); op is one of < <= > >=
+#                   (the relation must hold for each); rhs is a controller (a claim), a
+#                   number (a threshold stated here, with its `rationale`) or
+#                   {config: dotted.key} (a threshold read from the config file given by
+#                   --config); op is one of < <= > >=
+#   exercised_by    {metric, op, value}: a consistency check is not_exercised unless
+#                   this holds for every lhs controller
 #   rationale       why a threshold has its value (required for threshold relations)
-#   expected        reproduced (default) | not_reproduced, or a mapping
-#                   scenario -> value (scenarios left out are `reproduced`)
-#   reason          required when any expected value is not_reproduced: why the
-#                   replication does not reproduce the claim
+#   expected        the recorded status, one value or a mapping scenario -> value
+#                   (scenarios left out take reproduced / consistent)
+#   reason          required for every scenario recorded with another status: why
 #   evidence        required likewise: the numbers / figures that show it
-#                   (`reason` and `evidence` may also be mappings scenario -> text)
+#                   (`reason` and `evidence` may be mappings scenario -> text; a
+#                   mapping may only name scenarios the entry judges)
 #
-# Semantics (pytest strict xfail): a claim marked not_reproduced that fails is shown
-# as NOT REPRODUCED and does not fail the check; an unmarked claim that fails is
-# FAILED (unexpected) and a marked one that holds is XPASS (strict); both exit 1.
-# --strict also exits 1 on any NOT REPRODUCED.
+# The gate (`python -m paper_check --gate`) fails when a status differs from the one
+# recorded here (outcome failed, xpass or changed); --strict also fails on every
+# claim that is not reproduced.
 #
-# Expected verdicts are NOT decided in advance: every claim below is unmarked until
-# the full pipeline has run; a deviation is then marked with its reason and evidence.
-# Never loosen a relation or a threshold to turn a failure into a pass.
+# Expected statuses are NOT decided in advance: every entry is recorded with the
+# positive status until the full pipeline has run; a deviation is then recorded with
+# its reason and evidence.  Never loosen a relation or a threshold to turn a failure
+# into a pass (tests/test_claims_golden.py pins every relation and threshold).
 
-schema_version: 1
+schema_version: 2
 controllers: [sm, afhsm]
 proposed: afhsm          # `ratio` in the evidence is proposed / baseline
 baseline: sm
 scenarios:
   triangle: "paper scenario 1, triangle-shaped DT (Sec. 4.3.1, Tables 3-4, Figs 3-12)"
   convex: "paper scenario 2, convex-shaped DT (Sec. 4.3.2, Tables 5-6, Figs 13-22)"
+tie_rule:
+  safety_factor: 2.0
+  rationale: >
+    A comparison is a tie (INCONCLUSIVE) when |AFHSM/SM - 1| <= 2 x the measured
+    resolution of that ratio: the largest relative change of the ratio when the control
+    period dt halves or the plant substeps double (results/tables/resolution.csv).  For
+    a scheme of order p >= 1 the error of the base run is Delta / (1 - 2^-p) <= 2 Delta
+    (Richardson), so 2 x the change bounds the numerical error of the ratio.
 
 claims:
   # ------------------------------------------------------------------ tracking errors
   - id: errors-position
+    kind: claim
     title: AFHSM x and y tracking errors are below SM's
     paper:
       - where: Abstract
         quote: "The AFHSM control consistently achieves lower trajectory and heading errors while generating smoother control signals with reduced torque demand."
-      - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
-        quote: "In stark contrast, the AFHSM controller maintains tracking errors within a narrow bound and ensures stable heading regulation even during aggressive trajectory segments."
       - where: "Sec. 4.3.2 (scenario 2), Figs 17-19"
         quote: "In contrast, the AFHSM control method demonstrates superior performance, consistently achieving lower tracking and heading angle errors."
     interpretation: >
@@ -80,22 +105,23 @@ claims:
       for the smaller gain within these runs.
     evidence:
       triangle: >
-        rmse_x 0.134 mm (SM) vs 0.526 mm (AFHSM), rmse_y 0.146 mm vs 1.87 mm, max |e_xy|
-        after the transient 0.28 mm vs 16.6 mm (results/tables/summary.csv, default
-        config); gamma_x,y SM 0.62, 0.71 vs AFHSM 0.32, 0.32 m/s^2.  Equal gamma (AFHSM's):
-        SM rmse_y 2.77 mm vs AFHSM 1.87 mm (results/tables/equal_gain.csv).
+        rmse_x 0.135 mm (SM) vs 0.991 mm (AFHSM), ratio 7.3; rmse_y 0.145 mm vs 1.80 mm,
+        ratio 12.5, each beyond its tie limit (2.5, 2.1: results/tables/resolution.csv)
+        (results/tables/summary.csv, default config, 10 s hold included); gamma_x,y SM 0.62,
+        0.71 vs AFHSM 0.32, 0.32 m/s^2.  At equal gamma the ratios are 0.98-0.99 (SM's gamma)
+        and 0.67-0.73 (AFHSM's gamma), ties within the resolution
+        (results/tables/equal_gain.csv).
       convex: >
-        rmse_x 0.1335 mm vs 0.1329 mm (holds, ratio 0.996), rmse_y 0.146 mm (SM) vs 3.38 mm
-        (AFHSM) fails; max |e_xy| after the transient 0.29 mm vs 25.6 mm; gamma_y SM 0.67
-        vs AFHSM 0.33 m/s^2.  Equal gamma (AFHSM's): SM rmse_y 4.27 mm vs AFHSM 3.38 mm.
+        rmse_x 0.136 mm vs 0.144 mm (ratio 1.06, a tie: limit 0.24); rmse_y 0.146 mm (SM) vs
+        3.21 mm (AFHSM), ratio 22, fails; gamma_y SM 0.67 vs AFHSM 0.33 m/s^2.  At equal gamma
+        the ratios are 0.79-0.99, ties within the resolution.
 
   - id: errors-heading
+    kind: claim
     title: AFHSM heading error is below SM's
     paper:
       - where: Abstract
         quote: "The AFHSM control consistently achieves lower trajectory and heading errors while generating smoother control signals with reduced torque demand."
-      - where: "Sec. 4.3.1 (scenario 1), Figs 3, 6, 9"
-        quote: "A closer inspection of Figures 3, 6 and 9 reveals that the SM-controlled AMR frequently overshoots or oscillates during trajectory correction, especially in segments with a sharp curvature."
       - where: "Sec. 4.3.2 (scenario 2), Figs 17-19"
         quote: "In contrast, the AFHSM control method demonstrates superior performance, consistently achieving lower tracking and heading angle errors."
     interpretation: >
@@ -115,12 +141,78 @@ claims:
         keeps the heading slightly closer.
     evidence:
       triangle: >
-        rmse_theta 0.0511 rad (SM) vs 0.0538 rad (AFHSM), ratio 1.05; max |e_theta| after
-        the 5 s transient 5.72 mrad vs 6.13 mrad (results/tables/summary.csv).  In scenario 2
-        the claim holds by a hair: 0.2424 vs 0.2418 mrad (ratio 0.998).
+        rmse_theta 0.0494 rad (SM) vs 0.0520 rad (AFHSM), ratio 1.052, beyond its tie limit
+        5.7e-5 (the heading RMS barely moves when dt halves: it is the initial error's decay);
+        max |e_theta| after the transient 5.72 mrad vs 6.13 mrad (results/tables/summary.csv).
+        At equal gamma AFHSM's heading RMS is SM's within 0.1 % (ratios 1.000, 0.999), so the
+        difference is the switching gain's.
+
+  - id: errors-bound
+    kind: claim
+    title: AFHSM keeps the post-transient error within a narrower bound than SM
+    paper:
+      - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
+        quote: "Under 60% uncertainty, the SM controller exhibited substantial deviations from the desired path, particularly around turning points, where rapid changes in direction exacerbate heading instability."
+      - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
+        quote: "In stark contrast, the AFHSM controller maintains tracking errors within a narrow bound and ensures stable heading regulation even during aggressive trajectory segments."
+      - where: "Sec. 4.3.2 (scenario 2), Figs 17-19"
+        quote: "While the level of model uncertainty was relatively moderate compared to more extreme test cases, the SM control method still exhibited noticeable tracking and orientation deviations, particularly at turning points."
+    interpretation: >
+      "Within a narrow bound ... in stark contrast" to SM's "substantial deviations":
+      the bound of an error is its maximum, so AFHSM's maximum position error
+      ||(e_x, e_y)|| and maximum heading error |e_theta| after the transient
+      (t >= metrics.transient_s, the hold at the end included) are below SM's, m and rad.
+      The turning points are not windowed separately: the paper defines no window, and
+      on these paths both controllers' post-transient maxima occur at the turns or at
+      the final stop (the error figures show where).
+    metrics: [maxss_pos, maxss_theta]
+    context_metrics: [max_pos, max_theta]
+    scenarios: [triangle, convex]
+    relation: {lhs: afhsm, op: "<", rhs: sm}
+    expected: not_reproduced
+    reason: >
+      The opposite holds: SM, whose switching gain bounds the whole lumped uncertainty
+      |lambda_o|, stays in its discrete sliding band (~0.3 mm) after the transient, while
+      AFHSM's gain bounds only |e_d| (Eq 55, about half of SM's gamma) and its slowly adapting
+      estimate leaves |lambda_o - lambda_hat| above gamma at the turns and at the final stop,
+      where its error grows to tens of millimetres.  At equal gamma the post-transient maxima
+      are ties within the resolution, so the difference is the switching gain's.
+    evidence:
+      triangle: >
+        max ||e_xy|| after the transient 0.281 mm (SM) vs 16.6 mm (AFHSM), ratio 59; max
+        |e_theta| 5.72 mrad vs 6.13 mrad, ratio 1.07 (tie limit 0.001)
+        (results/tables/summary.csv); equal gamma: ratios 0.74-1.00, ties.
+      convex: >
+        max ||e_xy|| after the transient 0.295 mm (SM) vs 25.6 mm (AFHSM), ratio 87; max
+        |e_theta| 0.403 vs 0.414 mrad, ratio 1.03, a tie (limit 0.06); equal gamma: ratios
+        0.83-1.04, ties.
+
+  - id: heading-overshoot
+    kind: claim
+    checkable: false
+    title: SM overshoots or oscillates during trajectory correction, AFHSM does not
+    paper:
+      - where: "Sec. 4.3.1 (scenario 1), Figs 3, 6, 9"
+        quote: "A closer inspection of Figures 3, 6 and 9 reveals that the SM-controlled AMR frequently overshoots or oscillates during trajectory correction, especially in segments with a sharp curvature."
+      - where: "Sec. 4.3.2 (scenario 2), Figs 13, 16, 19"
+        quote: "A detailed inspection of Figures 13, 16 and 19 highlights the AFHSM controller's effectiveness in maintaining smooth trajectory adherence and heading stability, whereas the SM-controlled AMR experiences transient oscillations during directional transitions."
+    interpretation: >
+      Not mapped onto a metric; see reason.
+    scenarios: [triangle, convex]
+    reason: >
+      The paper defines neither overshoot nor oscillation, and its figures are not in the
+      paper copy to read them off.  The DTs have no step to overshoot, and inside the
+      discrete sliding band a sign() law makes the error change sign at up to the control
+      rate, so a sign-change or peak count measures chattering (judged by the smoothness
+      claim) rather than the slow oscillation the sentence describes.  Any threshold that
+      separated the two would be chosen here, not taken from the paper.
+    evidence: >
+      The heading errors of both runs are drawn in Figs 9 and 19 (results/report.html);
+      SM's post-transient maximum heading error is compared with AFHSM's by errors-bound.
 
   # ------------------------------------------------------------------ torque demand
   - id: torque-rms
+    kind: claim
     title: AFHSM RMS control torques are below SM's
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 10-12"
@@ -143,6 +235,7 @@ claims:
     expected: reproduced
 
   - id: torque-peak
+    kind: claim
     title: AFHSM peak control torques are below SM's
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 10-12"
@@ -161,6 +254,7 @@ claims:
     expected: reproduced
 
   - id: energy
+    kind: claim
     title: AFHSM control energy (integral of squared wheel torques) is below SM's
     paper:
       - where: Abstract
@@ -185,6 +279,7 @@ claims:
 
   # ------------------------------------------------------------------ smoothness
   - id: smoothness
+    kind: claim
     title: AFHSM torques chatter less than SM's (lower total variation)
     paper:
       - where: Abstract
@@ -208,12 +303,11 @@ claims:
 
   # ------------------------------------------------------------------ boundedness
   - id: bounded-position
+    kind: consistency
     title: Both controllers keep the position error bounded after the transient
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 3-6"
         quote: "The comparative results clearly demonstrate that while both controllers enable the AMR to follow the desired path, the AFHSM controller significantly outperforms the SM controller in terms of robustness, accuracy, and energy efficiency."
-      - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
-        quote: "In stark contrast, the AFHSM controller maintains tracking errors within a narrow bound and ensures stable heading regulation even during aggressive trajectory segments."
     interpretation: >
       "Follow the desired path" = the position error ||(e_x, e_y)|| stays below a
       fixed bound for t >= metrics.transient_s (the window the summary producer
@@ -231,13 +325,12 @@ claims:
       waypoint spacing (5 m, Table 5), so the corners of scenario 2 stay resolved, and
       20 x below the run-abort bound simulation.position_error_bound = 10 m, so merely
       finishing a run does not pass.
-    expected: reproduced
+    expected: consistent
 
   - id: bounded-heading
+    kind: consistency
     title: Both controllers keep the heading error bounded after the transient
     paper:
-      - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
-        quote: "In stark contrast, the AFHSM controller maintains tracking errors within a narrow bound and ensures stable heading regulation even during aggressive trajectory segments."
       - where: Conclusions
         quote: "Furthermore, the method demonstrates the robustness of the AMR trajectory-tracking system, ensuring stable operation despite various model uncertainties and external disturbances, highlighting its superior disturbance rejection capabilities."
     interpretation: >
@@ -255,10 +348,11 @@ claims:
       20 deg the body frame is still in the small-angle regime (sin 0.35 = 0.343, 2 %
       from linear).  It is 18 x below the run-abort bound
       simulation.heading_error_bound_deg = 360 deg.
-    expected: reproduced
+    expected: consistent
 
   # ------------------------------------------------------------------ saturation
   - id: torque-saturation
+    kind: consistency
     title: Wheel torques stay within the saturation limit
     paper:
       - where: Abstract
@@ -281,4 +375,54 @@ claims:
       A physical limit, not a tolerance: the motor torque limit of the configuration
       (config/config.yaml control.tau_wheel_max), compared with <= because a clipped
       torque equals the limit exactly.
-    expected: reproduced
+    exercised_by: {metric: sat_frac, op: ">", value: 0.0}
+    expected: not_exercised
+    reason: >
+      At the default limit (control.tau_wheel_max = 1 N m) no wheel torque is ever clipped, so
+      this check cannot tell a working saturation path from a missing one.  The saturation
+      path is judged on the saturation runs (torque-saturation-active,
+      bounded-position-saturated).
+    evidence: >
+      sat_frac 0 in all four default runs; peak wheel torque 0.165 N m (SM) and 0.101 N m
+      (AFHSM) on the triangle, 0.188 and 0.128 N m on the convex path
+      (results/tables/summary.csv).
+
+  - id: torque-saturation-active
+    kind: consistency
+    data: saturation
+    title: With the limit active, wheel torques stay within it
+    paper:
+      - where: Abstract
+        quote: "In addition, a saturation handling mechanism is incorporated to ensure that the control signals remain within feasible limits, thereby preserving actuator integrity and improving practical applicability."
+    interpretation: >
+      The same check as torque-saturation, on the saturation runs: both controllers with
+      the wheel-torque limit of config saturation_check.tau_wheel_max, low enough that
+      every run clips (see its rationale), so the saturation path is exercised.
+    metrics: [tau_wheel_peak]
+    context_metrics: [sat_frac, tau_wheel_rms]
+    scenarios: [triangle, convex]
+    relation: {lhs: [sm, afhsm], op: "<=", rhs: {config: saturation_check.tau_wheel_max}, unit: N m}
+    rationale: >
+      The limit the saturation runs were configured with (config saturation_check.tau_wheel_max),
+      compared with <= because a clipped torque equals the limit exactly.
+    exercised_by: {metric: sat_frac, op: ">", value: 0.0}
+
+  - id: bounded-position-saturated
+    kind: consistency
+    data: saturation
+    title: With the limit active, both controllers keep the position error bounded
+    paper:
+      - where: "Sec. 3, saturation (Eqs 27-29)"
+        quote: "In this study, saturation limits are incorporated into each control law and torque input to constrain the applied force, ensuring that the system operates within a safe range while enhancing its stability and efficiency."
+    interpretation: >
+      "Operates within a safe range while enhancing its stability" with saturation
+      active: the position error after the transient stays below the bound of
+      bounded-position on the saturation runs.
+    metrics: [maxss_pos]
+    context_metrics: [sat_frac, max_pos]
+    scenarios: [triangle, convex]
+    relation: {lhs: [sm, afhsm], op: "<", rhs: 0.5, unit: m}
+    rationale: >
+      The bound of bounded-position (2 d, one robot width), so that the saturated and the
+      default runs are held to the same limit.
+    exercised_by: {metric: sat_frac, op: ">", value: 0.0}

@@ -1,8 +1,13 @@
-"""Command line: ``python -m paper_check [--summary] [--claims] [--config] [--json] [--strict]``.
+"""Command line: ``python -m paper_check [--summary] [--claims] [--config] [--json] ...``.
 
-Exit status: 0 every verdict agrees with the claims file; 1 a verdict differs
-(FAILED (unexpected) or XPASS (strict)), or with ``--strict`` a claim is not
-reproduced even though marked; 2 an input is missing or malformed (no JSON written).
+Reads the summary table(s), the claims file, the config (thresholds), optionally the
+resolution table (ties) and the equal-gain table (attribution); writes the verdicts
+JSON.  ``--gate JSON`` re-judges a written JSON without evaluating again.
+
+Exit status: 0 every status is as recorded in the claims file; 1 a status differs
+(outcome failed, xpass or changed), or with ``--strict`` a claim is not reproduced;
+2 an input is missing or malformed: then the JSON named by ``--json`` is removed, so
+no later gate can read a stale result.
 """
 
 from __future__ import annotations
@@ -16,9 +21,11 @@ import tempfile
 from pathlib import Path
 from typing import Sequence
 
-from .inputs import InputError, load_claims, load_yaml, read_summary_csv
+from .inputs import (InputError, load_claims, load_yaml, read_csv_rows, read_resolution_csv,
+                     read_summary_csv, unjudged_rows)
 from .render import render_text, totals_text
-from .verdicts import count_outcomes, evaluate, exit_code
+from .verdicts import (BAD_OUTCOMES, count_outcomes, count_statuses, evaluate, exit_code,
+                       outcome_of)
 
 __all__ = ["DEFAULT_CLAIMS", "check_files", "write_json_atomic", "build_report", "main"]
 
@@ -30,21 +37,42 @@ DEFAULT_JSON = Path("results/paper_check.json")
 
 
 def check_files(summary: str | Path = DEFAULT_SUMMARY, claims: str | Path = DEFAULT_CLAIMS,
-                config: str | Path = DEFAULT_CONFIG) -> list[dict]:
-    """Load the three input files and return the verdicts (see ``evaluate``).
+                config: str | Path = DEFAULT_CONFIG, *, resolution: str | Path | None = None,
+                equal_gain: str | Path | None = None,
+                summary_saturation: str | Path | None = None) -> list[dict]:
+    """Load the input files and return the verdicts (see ``evaluate``).
 
     Raises
     ------
     InputError
         A file is missing or malformed.
     """
+    return _check(summary, claims, config, resolution, equal_gain, summary_saturation)[0]
+
+
+def _check(summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None):
+    """Verdicts and the summary rows no entry judges."""
     rows = read_summary_csv(summary)   # cheap checks first: claims import afhsm (numba)
+    tables = {}
+    if summary_saturation is not None:
+        tables["saturation"] = read_summary_csv(summary_saturation)
     cfg = load_yaml(config, "config")
     if not isinstance(cfg, dict):
         raise InputError(f"config file {config} is not a mapping")
     doc = load_claims(claims)
-    return evaluate(rows, doc, cfg, summary_name=str(summary), claims_name=str(claims),
-                    config_name=str(config))
+    res = (read_resolution_csv(resolution, doc["proposed"], doc["baseline"])
+           if resolution is not None else None)
+    eq = read_csv_rows(equal_gain, "equal-gain") if equal_gain is not None else None
+    verdicts = evaluate(rows, doc, cfg, resolution=res, equal_gain=eq, tables=tables,
+                        summary_name=str(summary), claims_name=str(claims),
+                        config_name=str(config))
+    unjudged = {}
+    for data, data_rows in [("paper", rows), *tables.items()]:
+        need = {(v["scenario"], c) for v in verdicts if v["data"] == data for c in doc["controllers"]}
+        extra = unjudged_rows(data_rows, need)
+        if extra:
+            unjudged[data] = extra
+    return verdicts, unjudged
 
 
 def _sha256(path: str | Path) -> str:
@@ -61,20 +89,28 @@ def _display_path(path: str | Path) -> str:
         return p.as_posix()
 
 
-def build_report(verdicts: list[dict], inputs: dict[str, str | Path], strict: bool) -> dict:
-    """The JSON document: inputs (path + sha256), totals, exit status and verdicts.
+def build_report(verdicts: list[dict], inputs: dict[str, str | Path], strict: bool,
+                 unjudged: dict | None = None, tie_rule: dict | None = None) -> dict:
+    """The JSON document: inputs (path + sha256), counts, exit status and verdicts.
 
-    Deterministic (no timestamp): the same inputs give a byte-identical file.
+    ``counts`` counts the comparative claims only, by status; the consistency checks
+    are counted apart in ``consistency_counts``; ``outcomes`` counts every row by
+    outcome.  Deterministic (no timestamp): the same inputs give a byte-identical file.
     """
     code = exit_code(verdicts, strict=strict)
     return {
         "tool": "paper_check",
+        "schema_version": 2,
         "inputs": {k: {"path": _display_path(p), "sha256": _sha256(p)}
-                   for k, p in inputs.items()},
+                   for k, p in inputs.items() if p is not None},
         "strict": strict,
         "exit_code": code,
         "passed": code == 0,
-        "counts": count_outcomes(verdicts),
+        "counts": count_statuses(verdicts, "claim"),
+        "consistency_counts": count_statuses(verdicts, "consistency"),
+        "outcomes": count_outcomes(verdicts),
+        "tie_rule": tie_rule,
+        "unjudged_rows": unjudged or {},
         "verdicts": verdicts,
     }
 
@@ -107,6 +143,15 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, default=DEFAULT_CONFIG,
                    help=f"replication config, for thresholds such as control.tau_wheel_max "
                         f"(default: {DEFAULT_CONFIG})")
+    p.add_argument("--resolution", type=Path, default=None,
+                   help="resolution table (results/tables/resolution.csv): with it a comparison "
+                        "inside the tie rule is INCONCLUSIVE")
+    p.add_argument("--equal-gain", type=Path, default=None,
+                   help="equal-gain table (results/tables/equal_gain.csv): attributes every "
+                        "comparative verdict to the switching gain or the estimator")
+    p.add_argument("--summary-saturation", type=Path, default=None,
+                   help="summary of the saturation runs (results/tables/summary_saturation.csv) "
+                        "for the entries with data: saturation; without it they are skipped")
     p.add_argument("--json", type=Path, default=DEFAULT_JSON,
                    help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument("--strict", action="store_true",
@@ -117,21 +162,59 @@ def _parser() -> argparse.ArgumentParser:
                         "field keeps the status); input errors still exit 2.  The pipeline uses "
                         "this so the report shows the verdicts, then gates on --gate")
     p.add_argument("--gate", type=Path, default=None, metavar="JSON",
-                   help="do not evaluate: exit with the exit_code recorded in this JSON")
+                   help="do not evaluate: re-judge the verdicts recorded in this JSON (their "
+                        "status against their expected status, and the recorded strict flag); "
+                        "exit 2 when the JSON is malformed or its recorded fields disagree")
     return p
 
 
+def _gate_error(path: Path, what: str) -> int:
+    print(f"paper_check: gate input error: {path}: {what}", file=sys.stderr)
+    return 2
+
+
 def gate(path: Path) -> int:
-    """Exit status recorded in a verdicts JSON, with a one-line reason per bad row."""
+    """Re-judge a verdicts JSON: 0, 1 with a line per bad row, or 2 when it is malformed.
+
+    The exit status is recomputed from each row's ``status`` and ``expected`` (and the
+    recorded ``strict`` flag); a recorded ``outcome``, ``ok`` or ``exit_code`` that
+    disagrees with the recomputation means the file was edited or is stale: exit 2.
+    """
     try:
         doc = json.loads(Path(path).read_text())
-        code = int(doc["exit_code"])
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"paper_check: input error: cannot read the verdicts JSON {path}: {exc}", file=sys.stderr)
-        return 2
-    for v in doc.get("verdicts", []):
-        if v.get("outcome") in ("failed", "xpass") or (doc.get("strict") and v.get("outcome") == "xfail"):
-            print(f"paper_check: {v.get('label')}: {v.get('claim')} [{v.get('scenario')}]", file=sys.stderr)
+    except (OSError, ValueError) as exc:
+        return _gate_error(path, f"cannot read the verdicts JSON: {exc}")
+    if not isinstance(doc, dict):
+        return _gate_error(path, "top level is not an object")
+    verdicts, strict = doc.get("verdicts"), doc.get("strict")
+    if not isinstance(verdicts, list) or not verdicts:
+        return _gate_error(path, "field 'verdicts' must be a non-empty list")
+    if not isinstance(strict, bool):
+        return _gate_error(path, f"field 'strict' must be true or false, got {strict!r}")
+    if not isinstance(doc.get("exit_code"), int) or isinstance(doc.get("exit_code"), bool):
+        return _gate_error(path, f"field 'exit_code' must be an integer, got {doc.get('exit_code')!r}")
+    for i, v in enumerate(verdicts):
+        if not isinstance(v, dict):
+            return _gate_error(path, f"verdicts[{i}] is not an object")
+        for key in ("claim", "scenario", "kind", "status", "expected", "outcome", "ok"):
+            if key not in v:
+                return _gate_error(path, f"verdicts[{i}] has no field '{key}'")
+        want = outcome_of(str(v["status"]), str(v["expected"]))
+        if v["outcome"] != want:
+            return _gate_error(path, f"verdicts[{i}] ({v['claim']} / {v['scenario']}): recorded "
+                                     f"outcome {v['outcome']!r} but status {v['status']!r} vs "
+                                     f"expected {v['expected']!r} gives {want!r}")
+        if v["ok"] is not (v["status"] == v["expected"]):
+            return _gate_error(path, f"verdicts[{i}] ({v['claim']} / {v['scenario']}): field 'ok' "
+                                     f"is {v['ok']!r}, inconsistent with its status and expected")
+    code = exit_code(verdicts, strict=strict)
+    if code != doc["exit_code"]:
+        return _gate_error(path, f"recorded exit_code {doc['exit_code']} but the verdicts give "
+                                 f"{code}: the file was edited or is stale")
+    for v in verdicts:
+        if v["outcome"] in BAD_OUTCOMES or (strict and v["status"] not in ("reproduced", "consistent")):
+            print(f"paper_check: {v['outcome']}: {v['claim']} [{v['scenario']}] status "
+                  f"{v['status']}, recorded {v['expected']}", file=sys.stderr)
     print(f"paper_check gate: exit {code} ({'FAIL' if code else 'OK'}), from {path}")
     return code
 
@@ -142,20 +225,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.gate is not None:
         return gate(args.gate)
     try:
-        verdicts = check_files(args.summary, args.claims, args.config)
+        verdicts, unjudged = _check(args.summary, args.claims, args.config, args.resolution,
+                                    args.equal_gain, args.summary_saturation)
+        tie_rule = load_claims(args.claims)["tie_rule"]
         report = build_report(verdicts, {"summary": args.summary, "claims": args.claims,
-                                         "config": args.config}, args.strict)
+                                         "config": args.config, "resolution": args.resolution,
+                                         "equal_gain": args.equal_gain,
+                                         "summary_saturation": args.summary_saturation},
+                              args.strict, unjudged, tie_rule)
     except InputError as exc:
-        print(f"paper_check: input error: {exc}", file=sys.stderr)
+        Path(args.json).unlink(missing_ok=True)   # no stale verdicts for a later --gate
+        print(f"paper_check: input error: {exc} (removed {args.json})", file=sys.stderr)
         return 2
     write_json_atomic(report, args.json)
     print(render_text(verdicts))
+    for data, rows in unjudged.items():
+        print(f"\nNot judged ({data} table): " + ", ".join(f"{r['scenario']}/{r['controller']}"
+                                                          for r in rows))
+    if args.resolution is None:
+        print("\nNo resolution table given: ties are not detected (every comparison is decided "
+              "by its sign).")
     print()
     print(f"Totals: {totals_text(verdicts)}")
     code = report["exit_code"]
-    if code and args.strict and not any(v["outcome"] in ("failed", "xpass") for v in verdicts):
-        why = "--strict: known deviations count as failures"
+    if code and args.strict and not any(v["outcome"] in BAD_OUTCOMES for v in verdicts):
+        why = "--strict: every claim must be reproduced"
     else:
-        why = "a verdict differs from the claims file" if code else "all verdicts as recorded"
+        why = "a status differs from the claims file" if code else "all statuses as recorded"
     print(f"Result: {'FAIL' if code else 'OK'} (exit {code}; {why}); JSON: {args.json}")
     return 0 if args.no_fail else code

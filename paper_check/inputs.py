@@ -25,17 +25,30 @@ __all__ = [
     "read_summary_csv",
     "index_summary",
     "config_value",
+    "unjudged_rows",
+    "read_resolution_csv",
+    "read_csv_rows",
 ]
 
-#: admissible values of a claim's ``expected`` field (or of its per-scenario values)
-EXPECTED_VALUES = ("reproduced", "not_reproduced")
+#: admissible values of an entry's ``expected`` field (or of its per-scenario values), per kind
+EXPECTED_BY_KIND = {
+    "claim": ("reproduced", "not_reproduced", "inconclusive", "not_checkable"),
+    "consistency": ("consistent", "inconsistent", "not_exercised"),
+}
+EXPECTED_VALUES = EXPECTED_BY_KIND["claim"] + EXPECTED_BY_KIND["consistency"]
+#: statuses that are not the positive one and so need a recorded reason and evidence
+_NEEDS_REASON = ("not_reproduced", "inconclusive", "not_checkable", "inconsistent", "not_exercised")
 #: comparison operators a relation may use
 OPS = ("<", "<=", ">", ">=")
 
-_CLAIM_KEYS = {"id", "title", "paper", "interpretation", "metrics", "context_metrics",
-               "scenarios", "relation", "rationale", "expected", "reason", "evidence"}
-_REQUIRED_CLAIM_KEYS = ("id", "title", "paper", "metrics", "scenarios", "relation")
-_TOP_KEYS = {"schema_version", "proposed", "baseline", "controllers", "scenarios", "claims"}
+_CLAIM_KEYS = {"id", "kind", "data", "title", "paper", "interpretation", "metrics",
+               "context_metrics", "scenarios", "relation", "rationale", "expected", "reason",
+               "evidence", "checkable", "exercised_by"}
+_REQUIRED_CLAIM_KEYS = ("id", "kind", "title", "paper", "scenarios")
+_TOP_KEYS = {"schema_version", "proposed", "baseline", "controllers", "scenarios", "claims",
+             "tie_rule", "data"}
+#: summary tables an entry may be judged on (``data``); ``paper`` is summary.csv
+DATA_TABLES = ("paper", "saturation")
 _RELATION_KEYS = {"lhs", "op", "rhs", "unit"}
 
 
@@ -95,6 +108,8 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
         On any structural problem, unknown key, unknown metric or controller, or a
         known deviation without ``reason`` and ``evidence``.
     """
+    if isinstance(doc, Mapping) and doc.get("_validated") is True:
+        return doc   # already the output of this function
     if not isinstance(doc, Mapping):
         raise InputError(f"{name}: top level must be a mapping with a 'claims' list")
     _no_unknown_keys(doc, _TOP_KEYS, f"{name}: top level")
@@ -109,6 +124,12 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
     claims = doc.get("claims")
     if not isinstance(claims, list) or not claims:
         raise InputError(f"{name}: 'claims' must be a non-empty list")
+    tie = doc.get("tie_rule")
+    if not (isinstance(tie, Mapping) and set(tie) == {"safety_factor", "rationale"}
+            and _is_number(tie.get("safety_factor")) and float(tie["safety_factor"]) >= 1
+            and _text(tie.get("rationale"))):
+        raise InputError(f"{name}: 'tie_rule' must be {{safety_factor: number >= 1, rationale: text}}, "
+                         f"got {tie!r}")
     ctx = {"name": name, "controllers": controllers, "scenarios": list(scenarios),
            "metrics": known_metrics()}
     out, seen = [], set()
@@ -118,8 +139,10 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
             raise InputError(f"{name}: duplicate claim id {c['id']!r}")
         seen.add(c["id"])
         out.append(c)
-    return {"proposed": proposed, "baseline": baseline, "controllers": controllers,
-            "scenarios": dict(scenarios), "claims": out}
+    return {"_validated": True, "proposed": proposed, "baseline": baseline,
+            "controllers": controllers, "scenarios": dict(scenarios), "claims": out,
+            "tie_rule": {"safety_factor": float(tie["safety_factor"]),
+                         "rationale": " ".join(str(tie["rationale"]).split())}}
 
 
 def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
@@ -135,24 +158,80 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
     if not isinstance(claim["id"], str) or not claim["id"].strip():
         raise InputError(f"{where}: 'id' must be a non-empty string")
     c = dict(claim)
+    if claim["kind"] not in EXPECTED_BY_KIND:
+        raise InputError(f"{where}: 'kind' must be one of {sorted(EXPECTED_BY_KIND)}, "
+                         f"got {claim['kind']!r}")
+    c["data"] = claim.get("data", "paper")
+    if c["data"] not in DATA_TABLES:
+        raise InputError(f"{where}: 'data' must be one of {DATA_TABLES}, got {c['data']!r}")
+    c["checkable"] = claim.get("checkable", True)
+    if not isinstance(c["checkable"], bool):
+        raise InputError(f"{where}: 'checkable' must be true or false, got {c['checkable']!r}")
+    if not c["checkable"] and c["kind"] != "claim":
+        raise InputError(f"{where}: only a claim can be 'checkable: false'")
     c["paper"] = _validate_paper(claim["paper"], where)
-    c["metrics"] = _metric_list(claim["metrics"], f"{where}: 'metrics'", ctx["metrics"])
-    c["context_metrics"] = _metric_list(claim.get("context_metrics", []),
-                                        f"{where}: 'context_metrics'", ctx["metrics"], empty=True)
     c["scenarios"] = _str_list(claim["scenarios"], f"{where}: 'scenarios'")
     for s in c["scenarios"]:
         if s not in ctx["scenarios"]:
             raise InputError(f"{where}: unknown scenario {s!r} (declared: {ctx['scenarios']})")
-    c["relation"] = _validate_relation(claim["relation"], where, ctx["controllers"])
-    if not isinstance(c["relation"]["rhs"], str) and not _text(claim.get("rationale")):
-        raise InputError(f"{where}: a threshold relation needs a 'rationale' for its threshold")
-    c["expected"] = _validate_expected(claim.get("expected", "reproduced"), c["scenarios"], where)
-    if "not_reproduced" in c["expected"].values():
-        for key in ("reason", "evidence"):
-            if not _text(claim.get(key)):
-                raise InputError(f"{where}: a known deviation (expected: not_reproduced) "
-                                 f"needs a non-empty '{key}' field")
+    if c["checkable"]:
+        for key in ("metrics", "relation"):
+            if key not in claim:
+                raise InputError(f"{where}: missing required field '{key}'")
+        c["metrics"] = _metric_list(claim["metrics"], f"{where}: 'metrics'", ctx["metrics"])
+        c["relation"] = _validate_relation(claim["relation"], where, ctx["controllers"])
+        comparative = isinstance(c["relation"]["rhs"], str)
+        if c["kind"] == "claim" and not comparative:
+            raise InputError(f"{where}: a claim compares controllers (relation rhs a controller); "
+                             "a threshold test is kind: consistency")
+        if c["kind"] == "consistency" and comparative:
+            raise InputError(f"{where}: a consistency check tests a threshold, not a controller "
+                             f"({c['relation']['rhs']!r}); a comparison is kind: claim")
+        if not comparative and not _text(claim.get("rationale")):
+            raise InputError(f"{where}: a threshold relation needs a 'rationale' for its threshold")
+    else:
+        for key in ("metrics", "relation", "exercised_by"):
+            if key in claim:
+                raise InputError(f"{where}: a claim with 'checkable: false' has no '{key}'")
+        c["metrics"], c["relation"] = [], {"lhs": [], "op": "<", "rhs": "n/a"}
+    c["context_metrics"] = _metric_list(claim.get("context_metrics", []),
+                                        f"{where}: 'context_metrics'", ctx["metrics"], empty=True)
+    if "exercised_by" in claim:
+        c["exercised_by"] = _validate_exercised(claim["exercised_by"], where, ctx["metrics"])
+        if c["kind"] != "consistency":
+            raise InputError(f"{where}: 'exercised_by' belongs to a consistency check")
+    default = "reproduced" if c["kind"] == "claim" else "consistent"
+    if not c["checkable"]:
+        default = "not_checkable"
+    c["expected"] = _validate_expected(claim.get("expected", default), c["scenarios"], where,
+                                       EXPECTED_BY_KIND[c["kind"]], default)
+    if not c["checkable"] and set(c["expected"].values()) != {"not_checkable"}:
+        raise InputError(f"{where}: a claim with 'checkable: false' is expected not_checkable")
+    flagged = [s for s, v in c["expected"].items() if v in _NEEDS_REASON]
+    for key in ("reason", "evidence"):
+        val = claim.get(key)
+        if isinstance(val, Mapping):
+            extra = sorted(set(map(str, val)) - set(c["scenarios"]))
+            if extra:
+                raise InputError(f"{where}: '{key}' names scenario(s) {extra} that the claim does "
+                                 f"not judge ({c['scenarios']})")
+        for s in flagged:
+            text = val.get(s) if isinstance(val, Mapping) else val
+            if not _text(text):
+                raise InputError(f"{where}: scenario {s!r} is recorded {c['expected'][s]} and needs "
+                                 f"a non-empty '{key}'" + (f" entry for {s!r}" if isinstance(val, Mapping) else ""))
     return c
+
+
+def _validate_exercised(ex: Any, where: str, known: tuple[str, ...]) -> dict:
+    """``exercised_by``: ``{metric, op, value}``: the checked path was active."""
+    if not (isinstance(ex, Mapping) and set(ex) == {"metric", "op", "value"}):
+        raise InputError(f"{where}: 'exercised_by' must be {{metric, op, value}}, got {ex!r}")
+    if ex["metric"] not in known:
+        raise InputError(f"{where}: exercised_by metric {ex['metric']!r} is not a summary metric")
+    if ex["op"] not in OPS or not _is_number(ex["value"]):
+        raise InputError(f"{where}: exercised_by needs an op in {OPS} and a number, got {ex!r}")
+    return {"metric": ex["metric"], "op": ex["op"], "value": float(ex["value"])}
 
 
 def _validate_paper(paper: Any, where: str) -> list[dict]:
@@ -195,24 +274,25 @@ def _validate_relation(rel: Any, where: str, controllers: list[str]) -> dict:
     return out
 
 
-def _validate_expected(expected: Any, scenarios: list[str], where: str) -> dict[str, str]:
+def _validate_expected(expected: Any, scenarios: list[str], where: str,
+                       allowed: tuple[str, ...], default: str) -> dict[str, str]:
     """``expected``: one value for all scenarios or a mapping scenario -> value.
 
-    Scenarios missing from a mapping default to ``reproduced``.
+    Scenarios missing from a mapping take ``default`` (the positive status).
     """
     if isinstance(expected, str):
         expected = {s: expected for s in scenarios}
     if not isinstance(expected, Mapping):
-        raise InputError(f"{where}: 'expected' must be {EXPECTED_VALUES} or a mapping "
+        raise InputError(f"{where}: 'expected' must be one of {allowed} or a mapping "
                          "scenario -> value")
     for s, v in expected.items():
         if s not in scenarios:
             raise InputError(f"{where}: 'expected' names scenario {s!r}, not in the claim's "
                              f"scenarios {scenarios}")
-        if v not in EXPECTED_VALUES:
+        if v not in allowed:
             raise InputError(f"{where}: expected value {v!r} for {s!r} is not one of "
-                             f"{EXPECTED_VALUES}")
-    return {s: expected.get(s, "reproduced") for s in scenarios}
+                             f"{allowed}")
+    return {s: expected.get(s, default) for s in scenarios}
 
 
 def _metric_list(val: Any, where: str, known: tuple[str, ...], empty: bool = False) -> list[str]:
@@ -268,6 +348,9 @@ def read_summary_csv(path: str | Path) -> list[dict]:
         reader = csv.DictReader(fh)
         if not reader.fieldnames:
             raise InputError(f"summary file {p} is empty (no header row)")
+        dup = sorted({c for c in reader.fieldnames if reader.fieldnames.count(c) > 1})
+        if dup:
+            raise InputError(f"summary file {p}: duplicate column(s) {dup} in the header")
         rows = list(reader)
     for col in ("scenario", "controller"):
         if col not in reader.fieldnames:
@@ -333,7 +416,64 @@ def _parse_metric(raw: Any, metric: str, key: tuple[str, str], name: str) -> flo
         raise InputError(f"{where}: not a number ({raw!r})") from None
     if not math.isfinite(val):
         raise InputError(f"{where}: non-finite value ({raw!r})")
+    if val < 0.0:
+        raise InputError(f"{where}: negative value {val!r} (errors, torques, energies and total "
+                         "variations are >= 0)")
+    if metric.endswith("_frac") and val > 1.0:
+        raise InputError(f"{where}: fraction {val!r} outside [0, 1]")
     return val
+
+
+def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) -> list[dict]:
+    """Rows of a summary table that no entry judges, as ``{scenario, controller}``."""
+    need = set(needed)
+    return [{"scenario": str(r.get("scenario")), "controller": str(r.get("controller"))}
+            for r in rows if (str(r.get("scenario") or "").strip(),
+                              str(r.get("controller") or "").strip()) not in need]
+
+
+def read_resolution_csv(path: str | Path, proposed: str = "afhsm",
+                        baseline: str = "sm") -> dict[tuple[str, str], float]:
+    """``{(scenario, metric): resolution}`` of the ratio rows of ``resolution.csv``.
+
+    The ratio rows have ``controller == "<proposed>/<baseline>"``; ``resolution`` is
+    the largest relative change of that ratio under the refinements (dt/2, 2x plant
+    substeps), a finite number >= 0.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"resolution file not found: {p}")
+    with p.open(newline="", encoding="utf-8") as fh:
+        reader = csv.DictReader(fh)
+        need = {"scenario", "controller", "metric", "resolution"}
+        if not reader.fieldnames or not need <= set(reader.fieldnames):
+            raise InputError(f"resolution file {p}: needs columns {sorted(need)}, "
+                             f"has {reader.fieldnames}")
+        out = {}
+        for row in reader:
+            if row["controller"] != f"{proposed}/{baseline}" or not str(row["resolution"]).strip():
+                continue   # a controller's own row, or a ratio undefined (baseline 0)
+            try:
+                val = float(row["resolution"])
+            except ValueError:
+                raise InputError(f"resolution file {p}: resolution {row['resolution']!r} of "
+                                 f"{row['scenario']}/{row['metric']} is not a number") from None
+            if not (math.isfinite(val) and val >= 0):
+                raise InputError(f"resolution file {p}: resolution {val!r} of "
+                                 f"{row['scenario']}/{row['metric']} must be finite and >= 0")
+            out[(row["scenario"], row["metric"])] = val
+    if not out:
+        raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")
+    return out
+
+
+def read_csv_rows(path: str | Path, what: str) -> list[dict]:
+    """Rows of a CSV file as dictionaries, or :class:`InputError` naming ``what``."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{what} file not found: {p}")
+    with p.open(newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
 
 
 # --------------------------------------------------------------------------- config

@@ -5,16 +5,21 @@ from __future__ import annotations
 import html
 from typing import Iterable, Mapping
 
-from .verdicts import count_outcomes
+from .verdicts import count_statuses
 
 __all__ = ["render_text", "render_markdown", "render_html", "evidence_text", "totals_text"]
 
-_HTML_STYLE = {  # inline, so the table reads the same inside any report template
-    "passed": "background:#e6f4ea;color:#1e4620;",
-    "xfail": "background:#fff4ce;color:#5c3c00;font-weight:bold;",
-    "failed": "background:#fde7e9;color:#8a1020;font-weight:bold;",
-    "xpass": "background:#fde7e9;color:#8a1020;font-weight:bold;",
+#: inline styles per status, so the table reads the same inside any report template
+STATUS_STYLE = {
+    "reproduced": "background:#e6f4ea;color:#1e4620;font-weight:bold;",
+    "not_reproduced": "background:#fde7e9;color:#8a1020;font-weight:bold;",
+    "inconclusive": "background:#fff4ce;color:#5c3c00;font-weight:bold;",
+    "not_checkable": "background:#eeeeee;color:#333333;",
+    "consistent": "background:#eef3fb;color:#1f3a5f;",
+    "inconsistent": "background:#fde7e9;color:#8a1020;font-weight:bold;",
+    "not_exercised": "background:#eeeeee;color:#333333;",
 }
+_BAD_STYLE = "background:#8a1020;color:#ffffff;font-weight:bold;"
 
 
 def _num(x: float | None) -> str:
@@ -33,15 +38,25 @@ def evidence_text(ev: Mapping) -> str:
         tail = "ok" if not bad else "FAILS for " + ", ".join(bad)
         return (f"{ev['metric']}: {vals} vs {ev['checks'][0]['op']} {_num(ev['threshold'])} "
                 f"-> {tail}")
-    return f"{ev['metric']}: {vals} ratio({ev['ratio_of']})={_num(ev['ratio'])} -> " + (
-        "ok" if ev["holds"] else "FAILS")
+    tail = "ok" if ev["holds"] else "FAILS"
+    if ev.get("tie"):
+        tail = "TIE"
+    if "tie_limit" in ev:
+        tail += f" (|ratio-1|={_num(ev['rel_diff'])}, tie limit {_num(ev['tie_limit'])})"
+    return f"{ev['metric']}: {vals} ratio({ev['ratio_of']})={_num(ev['ratio'])} -> {tail}"
 
 
 def totals_text(verdicts: Iterable[Mapping]) -> str:
-    """``n reproduced, n NOT REPRODUCED (known), n FAILED (unexpected), n XPASS (strict)``."""
-    n = count_outcomes(verdicts)
-    return (f"{n['passed']} reproduced, {n['xfail']} NOT REPRODUCED (known deviation), "
-            f"{n['failed']} FAILED (unexpected), {n['xpass']} XPASS (strict)")
+    """Claims and consistency checks counted apart, e.g. ``claims: 3 reproduced, ...``."""
+    verdicts = list(verdicts)
+    c = count_statuses(verdicts, "claim")
+    k = count_statuses(verdicts, "consistency")
+    bad = sum(1 for v in verdicts if not v["ok"])
+    return (f"claims: {c['reproduced']} reproduced, {c['not_reproduced']} NOT REPRODUCED, "
+            f"{c['inconclusive']} INCONCLUSIVE, {c['not_checkable']} not checkable; "
+            f"consistency checks (not claims): {k['consistent']} consistent, "
+            f"{k['inconsistent']} inconsistent, {k['not_exercised']} not exercised; "
+            f"{bad} differ from the claims file")
 
 
 def render_text(verdicts: list[Mapping]) -> str:
@@ -60,21 +75,25 @@ def render_text(verdicts: list[Mapping]) -> str:
 
 
 def _attention_text(verdicts: list[Mapping]) -> list[str]:
-    """Lines for the known deviations and the unexpected outcomes."""
+    """Lines for every row that is not reproduced / consistent, and for the differing ones."""
     out = []
-    groups = (("xfail", "NOT REPRODUCED -- known deviations recorded in the claims file:"),
-              ("failed", "FAILED (unexpected) -- the claims file says these reproduce:"),
-              ("xpass", "XPASS (strict) -- marked not_reproduced but now reproduced "
-                        "(update the claims file):"))
-    for outcome, header in groups:
-        rows = [v for v in verdicts if v["outcome"] == outcome]
+    groups = (("differs", "DIFFERS FROM THE CLAIMS FILE (update the code or the record):"),
+              ("not_reproduced", "NOT REPRODUCED:"), ("inconclusive", "INCONCLUSIVE (tie):"),
+              ("not_checkable", "NOT CHECKABLE:"), ("inconsistent", "INCONSISTENT:"),
+              ("not_exercised", "NOT EXERCISED:"))
+    for key, header in groups:
+        rows = [v for v in verdicts if (not v["ok"] if key == "differs" else
+                                        v["ok"] and v["status"] == key)]
         if not rows:
             continue
         out += ["", header]
         for v in rows:
             failing = [ev["metric"] for ev in v["metrics"] if not ev["holds"]]
-            out.append(f"  * {v['claim']} / {v['scenario']}: {v['title']}"
+            out.append(f"  * {v['claim']} / {v['scenario']}: {v['title']} "
+                       f"[status {v['status']}, recorded {v['expected']}]"
                        + (f" [failing: {', '.join(failing)}]" if failing else ""))
+            if v.get("cause"):
+                out.append(f"      cause:    {v['cause']}")
             if v.get("reason"):
                 out.append(f"      reason:   {v['reason']}")
             if v.get("evidence"):
@@ -93,6 +112,8 @@ def render_markdown(verdicts: list[Mapping]) -> str:
              "|---|---|---|---|---|---|"]
     for v in verdicts:
         label = v["label"] if v["outcome"] == "passed" else f"**{v['label']}**"
+        if not v["ok"]:
+            label += f" -- differs from the record ({v['expected']})"
         if v.get("reason") and v["outcome"] != "passed":
             label += f" ({v['reason']})"
         ev = "<br>".join(_md(evidence_text(e)) for e in v["metrics"])
@@ -118,7 +139,9 @@ def render_html(verdicts: list[Mapping]) -> str:
             f"<td>{e(v['scenario'])}</td><td><ul>{quotes}</ul></td>"
             f"<td><code>{e(v['relation'])}</code></td><td><ul>{ev}</ul></td>"
             f"<td>{e(v['expected'])}</td>"
-            f"<td style=\"{_HTML_STYLE[v['outcome']]}\">{e(v['label'])}{notes}</td></tr>")
+            f"<td style=\"{STATUS_STYLE[v['status']] if v['ok'] else _BAD_STYLE}\">"
+            f"{e(v['label'])}{'' if v['ok'] else ' (differs from the record: ' + e(v['expected']) + ')'}"
+            f"{notes}</td></tr>")
     caption = f"<caption>Paper claims: {e(totals_text(verdicts))}</caption>"
     return (f"<table class=\"paper-check\">{caption}{head}<tbody>"
             + "".join(body) + "</tbody></table>")

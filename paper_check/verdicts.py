@@ -1,17 +1,47 @@
-"""Evaluate claims against the summary table: one verdict per (claim, scenario).
+"""Evaluate claims against the summary tables: one verdict per (claim, scenario).
 
-Semantics follow pytest's strict xfail.  ``status`` is what the replication finds
-(``reproduced`` / ``not_reproduced``); comparing it with the claim's ``expected``
-value gives the ``outcome``:
+Two kinds of entries live in the claims file, and they are never counted together:
 
-==================  ==================  ==========  ==================================
-status              expected            outcome     label
-==================  ==================  ==========  ==================================
-reproduced          reproduced          passed      REPRODUCED
-not_reproduced      not_reproduced      xfail       NOT REPRODUCED (known deviation)
-not_reproduced      reproduced          failed      FAILED (unexpected)
-reproduced          not_reproduced      xpass       XPASS (strict)
-==================  ==================  ==========  ==================================
+* a **claim** (``kind: claim``) compares the proposed controller with the baseline
+  (``afhsm < sm`` on every judged metric).  Its ``status`` is
+
+  - ``reproduced``: the relation holds on every metric, each by more than the
+    numerical resolution (below);
+  - ``not_reproduced``: the relation fails on at least one metric by more than the
+    resolution;
+  - ``inconclusive``: no metric fails decisively, but at least one comparison is a
+    tie: ``|ratio - 1|`` is inside ``safety_factor x`` the measured resolution of
+    that ratio (``results/tables/resolution.csv``);
+  - ``not_checkable``: the claims file says why the paper's words map onto no
+    metric (no comparison is made).
+
+* a **consistency check** (``kind: consistency``) tests a limit (boundedness,
+  saturation respected).  It can only show that nothing broke, so it is never a
+  reproduced claim: its status is ``consistent``, ``inconsistent`` or, when its
+  ``exercised_by`` condition fails (e.g. no wheel torque ever reached the limit),
+  ``not_exercised``.
+
+The ``expected`` status of every row is recorded in the claims file.  ``ok`` is
+``status == expected``; the ``outcome`` says how a row compares with the record:
+
+==============  =====================================================================
+outcome         meaning
+==============  =====================================================================
+passed          as recorded, and the claim is reproduced / the check consistent
+xfail           as recorded: a known deviation (not_reproduced, inconsistent)
+inconclusive    as recorded: a tie within the resolution
+not_checkable   as recorded: the paper's words map onto no metric
+not_exercised   as recorded: the checked path was not active in the runs
+failed          differs: the record says reproduced / consistent, the run does not
+xpass           differs: the record says a deviation, the run reproduces
+changed         differs in another way (e.g. recorded inconclusive, now decisive)
+==============  =====================================================================
+
+Attribution.  Given the equal-gain table (both controllers at SM's gamma and at
+AFHSM's gamma, ``results/tables/equal_gain.csv``), each comparative verdict also
+gets the verdict at each equal gain and a one-line ``cause``: the switching gain
+(the verdict changes or vanishes at equal gain), the estimator (it persists at
+equal gain), neither, or mixed.
 """
 
 from __future__ import annotations
@@ -20,40 +50,77 @@ import math
 import operator
 from typing import Any, Iterable, Mapping
 
-from .inputs import config_value, index_summary, validate_claims
+from .inputs import InputError, config_value, index_summary, validate_claims
 
-__all__ = ["LABELS", "evaluate", "exit_code", "count_outcomes", "relation_text"]
+__all__ = ["LABELS", "STATUS_LABELS", "CLAIM_STATUSES", "CONSISTENCY_STATUSES", "evaluate",
+           "exit_code", "count_outcomes", "count_statuses", "outcome_of", "relation_text",
+           "attribute"]
 
-LABELS = {
-    "passed": "REPRODUCED",
-    "xfail": "NOT REPRODUCED (known deviation)",
-    "failed": "FAILED (unexpected)",
-    "xpass": "XPASS (strict)",
+CLAIM_STATUSES = ("reproduced", "not_reproduced", "inconclusive", "not_checkable")
+CONSISTENCY_STATUSES = ("consistent", "inconsistent", "not_exercised")
+STATUS_LABELS = {
+    "reproduced": "REPRODUCED", "not_reproduced": "NOT REPRODUCED",
+    "inconclusive": "INCONCLUSIVE (tie within resolution)", "not_checkable": "NOT CHECKABLE",
+    "consistent": "CONSISTENT", "inconsistent": "INCONSISTENT", "not_exercised": "NOT EXERCISED",
 }
+LABELS = {
+    "passed": "as recorded", "xfail": "known deviation", "inconclusive": "as recorded (tie)",
+    "not_checkable": "as recorded", "not_exercised": "as recorded",
+    "failed": "FAILED (unexpected)", "xpass": "XPASS (strict)", "changed": "CHANGED (unexpected)",
+}
+#: outcomes that fail the gate
+BAD_OUTCOMES = ("failed", "xpass", "changed")
+_POSITIVE = ("reproduced", "consistent")
+_DEVIATION = ("not_reproduced", "inconsistent")
 _OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge}
 
 
+def outcome_of(status: str, expected: str) -> str:
+    """The outcome of a row from its status and its recorded (expected) status."""
+    if status == expected:
+        if status in _POSITIVE:
+            return "passed"
+        if status in _DEVIATION:
+            return "xfail"
+        return status  # inconclusive, not_checkable, not_exercised
+    if expected in _POSITIVE:
+        return "failed"
+    if status in _POSITIVE:
+        return "xpass"
+    return "changed"
+
+
 def evaluate(summary_rows: Iterable[Mapping], claims: Mapping, config: Mapping | None = None,
-             *, summary_name: str = "summary", claims_name: str = "claims",
+             *, resolution: Mapping | None = None, equal_gain: Iterable[Mapping] | None = None,
+             tables: Mapping[str, Iterable[Mapping]] | None = None,
+             summary_name: str = "summary", claims_name: str = "claims",
              config_name: str = "config") -> list[dict]:
-    """Verdicts of every claim in every one of its scenarios.
+    """Verdicts of every entry in every one of its scenarios.
 
     Parameters
     ----------
     summary_rows : iterable of mappings
-        Rows of ``summary.csv`` (e.g. from :func:`csv.DictReader`): keys ``scenario``,
-        ``controller`` and the metric columns.
+        Rows of ``summary.csv`` (``scenario``, ``controller`` and metric columns): the
+        ``paper`` data every entry is judged on unless it names another ``data``.
     claims : mapping
         The parsed claims document (raw YAML or the output of ``validate_claims``).
     config : mapping, optional
-        The parsed ``config/config.yaml``; needed by thresholds written ``{config: key}``.
-    summary_name, claims_name, config_name : str
-        File names used in error messages.
+        The parsed configuration; needed by thresholds written ``{config: key}``.
+    resolution : mapping, optional
+        ``{(scenario, metric): r}``, the measured relative resolution of the
+        ratio proposed/baseline (see :func:`paper_check.inputs.read_resolution_csv`).
+        Without it no tie can be detected and every comparison is decided by its sign.
+    equal_gain : iterable of mappings, optional
+        Rows of ``equal_gain.csv`` (``scenario``, ``controller``, ``gamma_from`` and
+        metrics); with it every comparative verdict is attributed.
+    tables : mapping, optional
+        Further summary tables by data name (e.g. ``{"saturation": rows}``); an entry
+        whose ``data`` table is not given is skipped.
 
     Returns
     -------
     list of dict
-        One verdict per (claim, scenario), in claims-file order; see :func:`_verdict`.
+        One verdict per (entry, scenario), in claims-file order; see :func:`_verdict`.
 
     Raises
     ------
@@ -61,26 +128,55 @@ def evaluate(summary_rows: Iterable[Mapping], claims: Mapping, config: Mapping |
         A missing/malformed input (column, row, NaN, config key, claims structure).
     """
     doc = validate_claims(claims, name=claims_name)  # idempotent on validated input
-    rows = list(summary_rows)
-    data = index_summary(rows, _needed_rows(doc), _needed_metrics(doc), name=summary_name)
+    data_rows = {"paper": list(summary_rows), **{k: list(v) for k, v in (tables or {}).items()}}
+    judged = [c for c in doc["claims"] if c["data"] in data_rows]
+    indexed = {}
+    for data, rows in data_rows.items():
+        mine = [c for c in judged if c["data"] == data]
+        if mine:
+            name = summary_name if data == "paper" else f"{data} summary"
+            indexed[data] = index_summary(rows, _needed_rows(mine, doc), _needed_metrics(mine),
+                                          name=name)
+    eq = _index_equal_gain(equal_gain, doc) if equal_gain is not None else None
+    tie = doc["tie_rule"]
     verdicts = []
-    for claim in doc["claims"]:
+    for claim in judged:
         threshold = _threshold(claim["relation"]["rhs"], config, config_name)
         for scenario in claim["scenarios"]:
-            values = {c: data[(scenario, c)] for c in doc["controllers"]}
-            verdicts.append(_verdict(claim, scenario, values, threshold, doc))
+            values = {c: indexed[claim["data"]][(scenario, c)] for c in doc["controllers"]}
+            v = _verdict(claim, scenario, values, threshold, doc, resolution, tie["safety_factor"])
+            if eq is not None and claim["kind"] == "claim" and claim["checkable"]:
+                v["equal_gain"], v["cause"] = attribute(claim, scenario, v, eq, doc, resolution,
+                                                        tie["safety_factor"])
+            verdicts.append(v)
     return verdicts
 
 
-def _needed_rows(doc: Mapping) -> list[tuple[str, str]]:
-    """(scenario, controller) rows the claims refer to: every controller per scenario."""
-    return [(s, c) for claim in doc["claims"] for s in claim["scenarios"]
-            for c in doc["controllers"]]
+def _needed_rows(claims: list, doc: Mapping) -> list[tuple[str, str]]:
+    """(scenario, controller) rows the entries refer to: every controller per scenario."""
+    return [(s, c) for claim in claims for s in claim["scenarios"] for c in doc["controllers"]]
 
 
-def _needed_metrics(doc: Mapping) -> list[str]:
-    """Summary columns the claims refer to (judged and context metrics)."""
-    return [m for claim in doc["claims"] for m in claim["metrics"] + claim["context_metrics"]]
+def _needed_metrics(claims: list) -> list[str]:
+    """Summary columns the entries refer to (judged, context and exercise metrics)."""
+    out = []
+    for c in claims:
+        out += c["metrics"] + c["context_metrics"]
+        if c.get("exercised_by"):
+            out.append(c["exercised_by"]["metric"])
+    return out
+
+
+def _index_equal_gain(rows: Iterable[Mapping], doc: Mapping) -> dict:
+    """``{(scenario, gamma_from): {controller: row}}`` of the equal-gain table."""
+    out: dict = {}
+    for r in rows:
+        try:
+            key = (str(r["scenario"]), str(r["gamma_from"]))
+            out.setdefault(key, {})[str(r["controller"])] = r
+        except KeyError as exc:
+            raise InputError(f"equal-gain table: missing column {exc}") from None
+    return out
 
 
 def _threshold(rhs: Any, config: Mapping | None, config_name: str) -> dict | None:
@@ -94,31 +190,64 @@ def _threshold(rhs: Any, config: Mapping | None, config_name: str) -> dict | Non
     return {"value": float(rhs), "source": "claims file", "key": None}
 
 
-def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | None,
-             doc: Mapping) -> dict:
-    """The verdict dict of one claim in one scenario.
+def _comparative_status(evidence: list[dict]) -> str:
+    """reproduced / not_reproduced / inconclusive from per-metric evidence."""
+    if any(not e["holds"] and not e.get("tie") for e in evidence):
+        return "not_reproduced"
+    if any(e.get("tie") for e in evidence):
+        return "inconclusive"
+    return "reproduced"
 
-    Keys: ``claim``, ``scenario``, ``title``, ``relation`` (text), ``status``,
-    ``expected``, ``outcome``, ``label``, ``ok`` (outcome agrees with the claims file),
-    ``metrics`` (per-metric evidence, see :func:`_metric_evidence`), ``context``
-    (reported, not judged), ``paper`` (quotes), ``interpretation``, ``rationale``,
-    ``reason``, ``evidence`` (the last three as written in the claims file, or None).
+
+def _consistency_status(claim: Mapping, evidence: list[dict], values: Mapping) -> str:
+    """consistent / inconsistent / not_exercised."""
+    ex = claim.get("exercised_by")
+    if ex:
+        exercised = [_OPS[ex["op"]](values[c][ex["metric"]], ex["value"])
+                     for c in claim["relation"]["lhs"]]
+        if not all(exercised):
+            return "not_exercised"
+    return "consistent" if all(e["holds"] for e in evidence) else "inconsistent"
+
+
+def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | None,
+             doc: Mapping, resolution: Mapping | None, safety: float) -> dict:
+    """The verdict dict of one entry in one scenario.
+
+    Keys: ``claim``, ``kind``, ``data``, ``scenario``, ``title``, ``relation`` (text),
+    ``status``, ``expected``, ``outcome``, ``label`` (of the status), ``ok`` (status
+    as recorded), ``metrics`` (per-metric evidence, see :func:`_metric_evidence`),
+    ``context`` (reported, not judged), ``paper`` (quotes), ``interpretation``,
+    ``rationale``, ``reason``, ``evidence``; for claims also ``equal_gain`` and
+    ``cause`` when the equal-gain table was given.
     """
-    evidence = [_metric_evidence(m, claim["relation"], values, threshold, doc)
-                for m in claim["metrics"]]
-    status = "reproduced" if all(e["holds"] for e in evidence) else "not_reproduced"
+    if claim["checkable"]:
+        evidence = [_metric_evidence(m, claim["relation"], values, threshold, doc,
+                                     _res(resolution, scenario, m) if claim["kind"] == "claim"
+                                     else None, safety)
+                    for m in claim["metrics"]]
+    else:
+        evidence = []
+    if not claim["checkable"]:
+        status = "not_checkable"
+    elif claim["kind"] == "claim":
+        status = _comparative_status(evidence)
+    else:
+        status = _consistency_status(claim, evidence, values)
     expected = claim["expected"][scenario]
-    outcome = {("reproduced", "reproduced"): "passed",
-               ("not_reproduced", "not_reproduced"): "xfail",
-               ("not_reproduced", "reproduced"): "failed",
-               ("reproduced", "not_reproduced"): "xpass"}[(status, expected)]
+    outcome = outcome_of(status, expected)
+    ctx = {m: {c: values[c][m] for c in values} for m in claim["context_metrics"]}
+    if claim.get("exercised_by"):
+        m = claim["exercised_by"]["metric"]
+        ctx.setdefault(m, {c: values[c][m] for c in values})
     return {
-        "claim": claim["id"], "scenario": scenario, "title": claim["title"],
+        "claim": claim["id"], "kind": claim["kind"], "data": claim["data"],
+        "scenario": scenario, "title": claim["title"],
         "relation": relation_text(claim["relation"], threshold),
         "status": status, "expected": expected, "outcome": outcome,
-        "label": LABELS[outcome], "ok": outcome in ("passed", "xfail"),
+        "label": STATUS_LABELS[status], "ok": status == expected,
         "metrics": evidence,
-        "context": {m: {c: values[c][m] for c in values} for m in claim["context_metrics"]},
+        "context": ctx,
         "paper": claim["paper"],
         "interpretation": _scenario_text(claim.get("interpretation"), scenario),
         "rationale": _scenario_text(claim.get("rationale"), scenario),
@@ -127,12 +256,23 @@ def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | N
     }
 
 
+def _res(resolution: Mapping | None, scenario: str, metric: str) -> float | None:
+    """Measured relative resolution of the ratio of ``metric`` in ``scenario``."""
+    if resolution is None:
+        return None
+    if (scenario, metric) not in resolution:
+        raise InputError(f"resolution table: no row for scenario={scenario!r}, metric={metric!r}")
+    return float(resolution[(scenario, metric)])
+
+
 def _metric_evidence(metric: str, rel: Mapping, values: Mapping, threshold: dict | None,
-                     doc: Mapping) -> dict:
+                     doc: Mapping, resolution: float | None = None, safety: float = 1.0) -> dict:
     """Evidence of one metric: every controller's value, the checks and the ratio.
 
     ``ratio`` is proposed / baseline (e.g. afhsm / sm; None when the baseline is 0);
-    each check has its own ``ratio`` = lhs value / rhs value.
+    each check has its own ``ratio`` = lhs value / rhs value.  For a comparison with a
+    measured ``resolution``, ``rel_diff = |ratio - 1|``, ``tie_limit = safety x
+    resolution`` and ``tie`` (rel_diff <= tie_limit) are recorded.
     """
     vals = {c: values[c][metric] for c in values}
     if threshold is None:
@@ -149,7 +289,62 @@ def _metric_evidence(metric: str, rel: Mapping, values: Mapping, threshold: dict
     if threshold is not None:
         out["threshold"] = threshold["value"]
         out["threshold_source"] = threshold["source"]
+    elif resolution is not None:
+        r = out["ratio"]
+        out["resolution"] = resolution
+        out["tie_limit"] = safety * resolution
+        out["rel_diff"] = None if r is None else abs(r - 1.0)
+        out["tie"] = bool(r is not None and abs(r - 1.0) <= safety * resolution)
     return out
+
+
+def attribute(claim: Mapping, scenario: str, verdict: Mapping, eq: Mapping, doc: Mapping,
+              resolution: Mapping | None, safety: float) -> tuple[dict, str]:
+    """Verdicts at equal switching gain and the one-line cause of the fair verdict.
+
+    Returns ``({gamma_from: {"status", "ratios"}}, cause)``.  The cause reads:
+
+    * *switching gain* -- at neither equal gain does the fair verdict persist (it
+      reverses or becomes a tie);
+    * *estimator* -- the verdict persists with both controllers at the same gain
+      (each gain), so it comes from what differs then: the fuzzy estimator;
+    * *neither* -- tie under the fair rule and at both equal gains;
+    * *mixed* -- the verdict persists at one equal gain only.
+    """
+    out = {}
+    for src in (doc["baseline"], doc["proposed"]):
+        rows = eq.get((scenario, src))
+        if rows is None or not all(c in rows for c in doc["controllers"]):
+            raise InputError(f"equal-gain table: missing rows scenario={scenario!r}, "
+                             f"gamma_from={src!r}")
+        vals = {c: {} for c in doc["controllers"]}
+        for m in claim["metrics"]:
+            for c in doc["controllers"]:
+                try:
+                    vals[c][m] = float(rows[c][m])
+                except (KeyError, TypeError, ValueError):
+                    raise InputError(f"equal-gain table: column {m!r} missing or not a number "
+                                     f"(scenario={scenario!r}, controller={c!r}, "
+                                     f"gamma_from={src!r})") from None
+        ev = [_metric_evidence(m, claim["relation"], vals, None, doc,
+                               _res(resolution, scenario, m), safety) for m in claim["metrics"]]
+        out[src] = {"status": _comparative_status(ev),
+                    "ratios": {e["metric"]: e["ratio"] for e in ev}}
+    fair = verdict["status"]
+    eq_statuses = [o["status"] for o in out.values()]
+    same = sum(st == fair for st in eq_statuses)
+    listed = ", ".join(f"{st.replace('_', ' ')} at {src.upper()}'s gamma"
+                       for src, st in zip(out, eq_statuses))
+    if fair == "inconclusive" and same == len(eq_statuses):
+        cause = "neither: a tie under the fair rule and at equal gain"
+    elif same == len(eq_statuses):
+        cause = f"estimator: the verdict persists with both controllers at the same gain ({listed})"
+    elif same == 0:
+        cause = (f"switching gain: at equal gain the verdict does not hold ({listed}); it follows "
+                 "from the two gain rules (AFHSM's gamma bounds only |e_d|, Eq 55)")
+    else:
+        cause = f"mixed: at equal gain the verdict depends on which gain ({listed})"
+    return out, cause
 
 
 def _ratio(num: float, den: float) -> float | None:
@@ -170,6 +365,8 @@ def _scenario_text(val: Any, scenario: str) -> str | None:
 def relation_text(rel: Mapping, threshold: dict | None = None) -> str:
     """Human-readable relation, e.g. ``afhsm < sm`` or ``sm, afhsm <= 1 N m (config: ...)``."""
     lhs = ", ".join(rel["lhs"]) if not isinstance(rel["lhs"], str) else rel["lhs"]
+    if not lhs:
+        return "not checkable"
     if threshold is None and isinstance(rel["rhs"], str):
         return f"{lhs} {rel['op']} {rel['rhs']}"
     unit = f" {rel['unit']}" if rel.get("unit") else ""
@@ -181,18 +378,33 @@ def relation_text(rel: Mapping, threshold: dict | None = None) -> str:
 
 
 def count_outcomes(verdicts: Iterable[Mapping]) -> dict[str, int]:
-    """Number of verdicts per outcome (passed, xfail, failed, xpass)."""
+    """Number of verdicts per outcome."""
     counts = dict.fromkeys(LABELS, 0)
     for v in verdicts:
         counts[v["outcome"]] += 1
     return counts
 
 
-def exit_code(verdicts: Iterable[Mapping], strict: bool = False) -> int:
-    """0 when every verdict agrees with the claims file, else 1.
+def count_statuses(verdicts: Iterable[Mapping], kind: str) -> dict[str, int]:
+    """Number of rows of one kind (``claim`` or ``consistency``) per status."""
+    keys = CLAIM_STATUSES if kind == "claim" else CONSISTENCY_STATUSES
+    counts = dict.fromkeys(keys, 0)
+    for v in verdicts:
+        if v["kind"] == kind:
+            counts[v["status"]] += 1
+    return counts
 
-    With ``strict`` a known deviation (xfail) also gives 1: every paper claim must
-    then be reproduced.
+
+def exit_code(verdicts: Iterable[Mapping], strict: bool = False) -> int:
+    """0 when every status is as recorded in the claims file, else 1.
+
+    With ``strict`` every comparative claim must also be reproduced (a recorded
+    deviation, tie or uncheckable claim gives 1) and every consistency check
+    consistent.
     """
-    bad = {"failed", "xpass"} | ({"xfail"} if strict else set())
-    return 1 if any(v["outcome"] in bad for v in verdicts) else 0
+    for v in verdicts:
+        if v["outcome"] in BAD_OUTCOMES:
+            return 1
+        if strict and v["status"] not in _POSITIVE:
+            return 1
+    return 0

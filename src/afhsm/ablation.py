@@ -19,12 +19,13 @@ import sys
 
 from ._io import atomic_write_text
 from .config import default_config, load_config
+from .metrics import METRIC_NAMES
 from .simulate import Setup, simulate
 
 __all__ = ["equal_gain_rows", "rows_html"]
 
-COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau_rms_y", "tau_rms_theta",
-           "energy", "tv_x", "tv_theta")
+#: every metric, so that paper_check can judge each claim at equal gain (attribution)
+COLUMNS = METRIC_NAMES
 
 
 def equal_gain_rows(cfg) -> list[dict]:

@@ -13,13 +13,18 @@ import sys
 import numpy as np
 
 from ._io import atomic_savez, atomic_write_text
+from .config import default_config, load_config
 from .controllers import CONTROLLERS
 from .simulate import SimulationDiverged, simulate
 
 
 def _run(args) -> int:
     record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
-    res = simulate(args.scenario, args.controller, args.config, record=record)
+    config = args.config
+    if args.saturation_check:   # the saturation runs: the limit of config saturation_check
+        config = load_config(args.config) if args.config else default_config()
+        config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
+    res = simulate(args.scenario, args.controller, config, record=record)
     meta = res.meta()
     if args.npz:
         atomic_savez(args.npz, **res.series, meta=np.array(json.dumps(meta, sort_keys=True)))
@@ -46,6 +51,9 @@ def main(argv=None) -> int:
     r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
     r.add_argument("--json", default=None, help="write the metrics here")
     r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
+    r.add_argument("--saturation-check", action="store_true",
+                   help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
+                        "(the saturation runs judged by paper_check) instead of control.tau_wheel_max")
     r.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:

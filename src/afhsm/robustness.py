@@ -119,7 +119,8 @@ def _claims_on(rows: list[dict], claims: dict, cfg: dict) -> dict:
     """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers)."""
     from paper_check import evaluate
 
-    return {(v["claim"], v["scenario"]): v["status"] == "reproduced" for v in evaluate(rows, claims, cfg)}
+    return {(v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
+            for v in evaluate(rows, claims, cfg)}
 
 
 def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:

@@ -7,6 +7,9 @@
 rule paper_check:
     input:
         summary="results/tables/summary.csv",
+        summary_saturation="results/tables/summary_saturation.csv",
+        resolution="results/tables/resolution.csv",
+        equal_gain="results/tables/equal_gain.csv",
         claims=os.path.join(REPO, "paper_check", "claims.yaml"),
         cfg="results/config.yaml",
     output:
@@ -20,7 +23,8 @@ rule paper_check:
         runtime=2,
     shell:
         "python -m paper_check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
-        "--json {output.json} --no-fail > {output.txt} 2> {log}"
+        "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
+        "--equal-gain {input.equal_gain} --json {output.json} --no-fail > {output.txt} 2> {log}"
 
 
 rule paper_check_gate:

@@ -39,3 +39,22 @@ rule simulate:
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg} --npz {output.npz} --json {output.json} > {log} 2>&1"
+
+
+rule simulate_saturation:
+    """The same runs with the wheel-torque limit of config saturation_check (limit active)."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        json="results/sim/saturation/{scenario}_{controller}.json",
+    params:
+        code=code_hash(*SIM_MODULES),
+    log:
+        "results/logs/simulate/saturation_{scenario}_{controller}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
+        "--config {input.cfg} --saturation-check --json {output.json} > {log} 2>&1"

@@ -52,3 +52,38 @@ rule equal_gain:
         runtime=5,
     shell:
         "python -m afhsm.ablation --config {input.cfg} --csv {output} > {log} 2>&1"
+
+
+rule summary_saturation:
+    input:
+        expand("results/sim/saturation/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+    output:
+        csv="results/tables/summary_saturation.csv",
+    params:
+        code=code_hash("tables", "metrics"),
+    log:
+        "results/logs/summary_saturation.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    shell:
+        "python -m afhsm.tables --csv {output.csv} {input} > {log} 2>&1"
+
+
+rule resolution:
+    """Numerical resolution of every judged metric (dt halved, plant substeps doubled)."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        "results/tables/resolution.csv",
+    params:
+        code=code_hash("resolution", *SIM_MODULES),
+    log:
+        "results/logs/resolution.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "python -m afhsm.resolution --config {input.cfg} --csv {output} > {log} 2>&1"
