@@ -195,7 +195,7 @@ claims:
       - where: "Sec. 4.3.1 (scenario 1), Figs 3, 6, 9"
         quote: "A closer inspection of Figures 3, 6 and 9 reveals that the SM-controlled AMR frequently overshoots or oscillates during trajectory correction, especially in segments with a sharp curvature."
       - where: "Sec. 4.3.2 (scenario 2), Figs 13, 16, 19"
-        quote: "A detailed inspection of Figures 13, 16 and 19 highlights the AFHSM controller's effectiveness in maintaining smooth trajectory adherence and heading stability, whereas the SM-controlled AMR experiences transient oscillations during directional transitions."
+        quote: "A detailed inspection of Figures 13, 16 and 19 highlights the AFHSM controller’s effectiveness in maintaining smooth trajectory adherence and heading stability, whereas the SM-controlled AMR experiences transient oscillations during directional transitions."
     interpretation: >
       Not mapped onto a metric; see reason.
     scenarios: [triangle, convex]

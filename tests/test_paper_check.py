@@ -69,9 +69,16 @@ def shipped_claims() -> dict:
     """
     doc = yaml.safe_load(CLAIMS.read_text(encoding="utf-8"))
     for c in doc["claims"]:
-        for key in ("expected", "reason", "evidence"):
-            c.pop(key, None)
+        if c.get("checkable", True):   # an uncheckable claim keeps its recorded reason
+            for key in ("expected", "reason", "evidence"):
+                c.pop(key, None)
     return doc
+
+
+def checkable_claim_rows(doc: dict) -> int:
+    """Number of comparative (claim, scenario) rows that are judged on a metric."""
+    return sum(len(c["scenarios"]) for c in doc["claims"]
+               if c["kind"] == "claim" and c.get("checkable", True))
 
 
 def recorded_claims() -> dict:
@@ -95,8 +102,8 @@ def write_yaml(path: Path, doc: dict) -> Path:
 
 
 def n_verdicts(doc: dict) -> int:
-    """Number of (claim, scenario) rows a claims document gives."""
-    return sum(len(c["scenarios"]) for c in doc["claims"])
+    """Number of (claim, scenario) rows a claims document gives on summary.csv alone."""
+    return sum(len(c["scenarios"]) for c in doc["claims"] if c.get("data", "paper") == "paper")
 
 
 def run_main(tmp_path: Path, rows=None, claims: Path | None = None, config: Path = CONFIG,
@@ -150,9 +157,10 @@ def test_cli_all_claims_hold(cli):
     assert rc == 0, stdout + stderr
     doc = json.loads(out.read_text())
     assert len(doc["verdicts"]) == n_verdicts(shipped_claims())
-    assert {v["outcome"] for v in doc["verdicts"]} == {"passed"}
-    assert doc["exit_code"] == 0 and doc["counts"]["passed"] == len(doc["verdicts"])
-    assert "REPRODUCED" in stdout and "FAILED" not in stdout.split("Totals:")[0]
+    assert {v["outcome"] for v in doc["verdicts"]} == {"passed", "not_checkable"}
+    assert doc["exit_code"] == 0
+    assert doc["counts"]["reproduced"] == checkable_claim_rows(shipped_claims())
+    assert "REPRODUCED" in stdout and "DIFFERS" not in stdout.split("Totals:")[0]
     assert not list(out.parent.glob(f".{out.name}.*.tmp"))  # atomic write left no temp file
 
 
@@ -160,11 +168,11 @@ def test_cli_mutation_swapped_rows_fails(cli):
     """Swapping SM and AFHSM in a summary where every claim holds must fail the check."""
     rc, stdout, _, out = cli["mutation"]
     assert rc == 1
-    assert "FAILED (unexpected)" in stdout
+    assert "DIFFERS FROM THE CLAIMS FILE" in stdout
     verdicts = json.loads(out.read_text())["verdicts"]
     failed = {v["claim"] for v in verdicts if v["outcome"] == "failed"}
     comparative = {c["id"] for c in shipped_claims()["claims"]
-                   if isinstance(c["relation"]["rhs"], str)}
+                   if c["kind"] == "claim" and c.get("checkable", True)}
     assert failed == comparative  # every AFHSM-vs-SM claim fails, the bounds still hold
 
 
@@ -179,7 +187,7 @@ def test_cli_strict_fails_on_known_deviation(cli):
     rc, stdout, _, out = cli["strict"]
     assert rc == 1
     assert "NOT REPRODUCED" in stdout and "--strict" in stdout
-    assert json.loads(out.read_text())["counts"]["xfail"] == 1
+    assert json.loads(out.read_text())["outcomes"]["xfail"] == 1
 
 
 # --------------------------------------------------------------------------- verdict semantics
@@ -190,7 +198,7 @@ def test_marked_deviation_that_fails_is_not_reproduced(tmp_path, capsys):
     code, out = run_main(tmp_path, rows, claims)
     text = capsys.readouterr().out
     assert code == 0
-    assert "NOT REPRODUCED (known deviation)" in text
+    assert "NOT REPRODUCED:" in text
     assert "sign() law chatters" in text and "Fig X" in text
     rows_ = [v for v in json.loads(out.read_text())["verdicts"] if v["claim"] == "smoothness"]
     assert [v["outcome"] for v in rows_] == ["xfail", "xfail"]
@@ -201,16 +209,16 @@ def test_marked_deviation_that_now_holds_is_xpass(tmp_path, capsys):
     claims = write_yaml(tmp_path / "c.yaml", mark(shipped_claims(), "energy", "not_reproduced"))
     code, out = run_main(tmp_path, good_rows(), claims)
     assert code == 1
-    assert "XPASS (strict)" in capsys.readouterr().out
-    assert json.loads(out.read_text())["counts"]["xpass"] == 2
+    assert "DIFFERS FROM THE CLAIMS FILE" in capsys.readouterr().out
+    assert json.loads(out.read_text())["outcomes"]["xpass"] == 2
 
 
 def test_unmarked_failure_names_the_failing_axis(tmp_path, capsys):
     code, out = run_main(tmp_path, tv_theta_worse("convex"))
     text = capsys.readouterr().out
     assert code == 1
-    assert "FAILED (unexpected)" in text and "[failing: tv_theta]" in text
-    (v,) = [v for v in json.loads(out.read_text())["verdicts"] if v["outcome"] != "passed"]
+    assert "DIFFERS FROM THE CLAIMS FILE" in text and "[failing: tv_theta]" in text
+    (v,) = [v for v in json.loads(out.read_text())["verdicts"] if not v["ok"]]
     assert (v["claim"], v["scenario"], v["outcome"]) == ("smoothness", "convex", "failed")
     ev = {e["metric"]: e for e in v["metrics"]}
     assert [m for m, e in ev.items() if not e["holds"]] == ["tv_theta"]
@@ -225,8 +233,13 @@ def test_strict_only_matters_with_known_deviations(tmp_path, capsys):
     rows = tv_theta_worse("convex")
     assert run_main(tmp_path, rows, claims)[0] == 0
     assert run_main(tmp_path, rows, claims, extra=["--strict"])[0] == 1
-    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "u.yaml", shipped_claims()),
+    checkable = shipped_claims()
+    checkable["claims"] = [c for c in checkable["claims"] if c.get("checkable", True)]
+    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "u.yaml", checkable),
                     extra=["--strict"])[0] == 0
+    # --strict: a claim the paper's words do not let us check is not a reproduced claim
+    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "v.yaml", shipped_claims()),
+                    extra=["--strict"])[0] == 1
     capsys.readouterr()
 
 
@@ -329,7 +342,21 @@ MALFORMED_CLAIMS = {
     "expected for unknown scenario": (lambda c: c.update(expected={"square": "reproduced"}),
                                       "'square'"),
     "threshold without rationale": (
-        lambda c: c.update(relation={"lhs": ["sm", "afhsm"], "op": "<", "rhs": 1.0}), "rationale"),
+        lambda c: c.update(kind="consistency", relation={"lhs": ["sm", "afhsm"], "op": "<", "rhs": 1.0}),
+        "rationale"),
+    "claim with a threshold": (
+        lambda c: c.update(relation={"lhs": ["sm", "afhsm"], "op": "<", "rhs": 1.0}, rationale="r"),
+        "kind: consistency"),
+    "consistency check comparing controllers": (lambda c: c.update(kind="consistency"),
+                                                "a comparison is kind: claim"),
+    "unknown kind": (lambda c: c.update(kind="bound"), "'kind'"),
+    "reason for an unknown scenario": (
+        lambda c: c.update(expected={"convex": "not_reproduced"},
+                           reason={"convex": "x", "convx": "y"}, evidence="e"), "'convx'"),
+    "reason mapping misses the recorded scenario": (
+        lambda c: c.update(expected={"convex": "not_reproduced"}, reason={"triangle": "x"},
+                           evidence="e"), "needs a non-empty 'reason' entry for 'convex'"),
+    "inconclusive without reason": (lambda c: c.update(expected="inconclusive"), "'reason'"),
     "unknown controller": (lambda c: c.update(relation={"lhs": "pid", "op": "<", "rhs": "sm"}),
                            "'pid'"),
 }
@@ -378,13 +405,13 @@ def test_renderers_show_every_row_and_escape(tmp_path):
                                     yaml.safe_load(CONFIG.read_text()))
     md = paper_check.render_markdown(verdicts)
     assert md.count("\n| ") == len(verdicts)
-    assert "**NOT REPRODUCED (known deviation)**" in md and "c \\| d" in md
+    assert "**NOT REPRODUCED**" in md and "c \\| d" in md
     html = paper_check.render_html(verdicts)
     assert html.startswith('<table class="paper-check">') and html.endswith("</table>")
     assert html.count('<tr class="pc-') == len(verdicts)
     assert "a &lt;b&gt; &amp; c | d" in html and "<b> &" not in html
     text = paper_check.render_text(verdicts)
-    assert "NOT REPRODUCED -- known deviations" in text
+    assert "NOT REPRODUCED:" in text
 
 
 def test_json_is_strict_json(tmp_path, capsys):
