@@ -39,3 +39,17 @@ def test_resolution_rows_on_a_short_run(short_config):
     # a sign() law's total variation grows like 1/dt: halving dt changes it by O(1)
     assert by[("sm", "tv_x")]["rel_dt_half"] > 0.3
     assert all(r["resolution"] is None or math.isfinite(r["resolution"]) for r in rows)
+
+
+def test_end_trend_detects_a_growing_error():
+    import numpy as np
+
+    from afhsm.metrics import end_trend
+
+    t = np.linspace(0, 10, 1001)
+    assert end_trend(t, 0.01 * t)["growing"]                       # ramps up to the end
+    settled = end_trend(t, 0.01 * np.exp(-t))
+    assert not settled["growing"] and settled["last_max"] < settled["previous_max"]
+    assert not end_trend(t, 1 + 0.01 * np.sin(40 * t))["growing"]  # bounded ripple
+    with pytest.raises(ValueError, match="window_s"):
+        end_trend(t, t, window_s=6.0)

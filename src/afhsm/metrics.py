@@ -40,7 +40,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["AXES", "METRIC_NAMES", "finalize", "from_history", "NACC"]
+__all__ = ["AXES", "METRIC_NAMES", "finalize", "from_history", "NACC", "end_trend"]
 
 AXES = ("x", "y", "theta")
 
@@ -141,3 +141,32 @@ def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, transient_s) -> 
     _accumulate_history(acc, f(t), f(e), f(tau), f(tau_wheel), f(zeta_dot), f(saturated),
                         float(transient_s))
     return finalize(acc, dt)
+
+
+def end_trend(t, err_abs, window_s: float = 2.0, growth: float = 0.05) -> dict:
+    """Does an error still grow at the end of a run?
+
+    Compares the maximum of ``err_abs`` over the last ``window_s`` seconds with its
+    maximum over the ``window_s`` seconds before.  A slow error (the position or
+    heading error, not a control signal) may be judged from recorded samples.
+
+    Parameters
+    ----------
+    t : (n,) s, increasing; err_abs : (n,) >= 0 (m or rad); window_s : s;
+    growth : relative increase above which the error counts as still growing.
+
+    Returns
+    -------
+    dict
+        ``last_max``, ``previous_max`` and ``growing`` (last > (1 + growth) previous).
+    """
+    t = np.asarray(t, dtype=float)
+    err = np.asarray(err_abs, dtype=float)
+    if t.ndim != 1 or t.shape != err.shape or t.size < 2:
+        raise ValueError(f"t and err_abs must be 1-D of the same length >= 2, got {t.shape}, {err.shape}")
+    if not (window_s > 0 and t[-1] - t[0] >= 2 * window_s):
+        raise ValueError(f"window_s={window_s!r} needs a run of at least {2 * window_s} s, got {t[-1] - t[0]:.3g} s")
+    last = t >= t[-1] - window_s
+    prev = (t >= t[-1] - 2 * window_s) & ~last
+    lm, pm = float(err[last].max()), float(err[prev].max())
+    return {"last_max": lm, "previous_max": pm, "growing": bool(lm > (1.0 + growth) * pm)}

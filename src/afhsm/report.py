@@ -53,6 +53,8 @@ vertical-align:top}th{background:#f3f3f3}.summary td{text-align:right}
 figure{margin:1.5em 0;border:1px solid #e3e3e3;padding:.6em;border-radius:4px}
 figure img{max-width:100%}figcaption{font-size:.9em;color:#333}
 .quote{color:#555;font-style:italic}.bad{background:#fde2e1}.good{background:#e3f5e1}
+.tie{background:#fff4ce}.muted{background:#f0f0f0}.mixed{background:#fff4ce}
+table{max-width:100%}td,th{overflow-wrap:anywhere}.kv th{text-align:left;font-weight:normal}
 .banner{padding:.8em 1em;border-radius:4px;margin:1em 0;font-weight:600}
 nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
@@ -93,33 +95,122 @@ def _fmt_metric(m: dict) -> str:
     return f"{mark} <code>{_esc(m['metric'])}</code>: {_esc(', '.join(parts))}"
 
 
-def _verdicts(check: dict) -> str:
-    """Compact verdict table (one row per claim x scenario), then the full paper_check table."""
+#: units of the judged metrics, for the headline (value scale, unit)
+METRIC_UNITS = {
+    "rmse_x": (1e3, "mm"), "rmse_y": (1e3, "mm"), "maxss_pos": (1e3, "mm"), "max_pos": (1e3, "mm"),
+    "rmse_theta": (1e3, "mrad"), "maxss_theta": (1e3, "mrad"), "max_theta": (1e3, "mrad"),
+    "tau_rms_x": (1, "N"), "tau_rms_y": (1, "N"), "tau_rms_theta": (1, "N m"),
+    "tau_peak_x": (1, "N"), "tau_peak_y": (1, "N"), "tau_peak_theta": (1, "N m"),
+    "energy": (1, "N² m² s"), "tv_x": (1, "N"), "tv_y": (1, "N"), "tv_theta": (1, "N m"),
+    "tau_wheel_peak": (1, "N m"), "sat_frac": (1, ""),
+}
+_STATUS_CLASS = {"reproduced": "good", "not_reproduced": "bad", "inconclusive": "tie",
+                 "not_checkable": "muted", "consistent": "muted", "inconsistent": "bad",
+                 "not_exercised": "muted"}
+
+
+def _with_unit(metric: str, value: float) -> str:
+    scale, unit = METRIC_UNITS.get(metric, (1, ""))
+    return f"{value * scale:.3g} {unit}".strip()
+
+
+def _evidence_cell(v: dict) -> str:
+    """One line per metric: SM value, AFHSM value (with units), ratio and the tie limit."""
+    out = []
+    for m in v["metrics"]:
+        vals = m["values"]
+        line = (f"<code>{_esc(m['metric'])}</code> SM {_esc(_with_unit(m['metric'], vals['sm']))}, "
+                f"AFHSM {_esc(_with_unit(m['metric'], vals['afhsm']))}")
+        if "threshold" in m:
+            line += f" (limit {_esc(_with_unit(m['metric'], m['threshold']))})"
+        elif m.get("ratio") is not None:
+            line += f"; ratio <b>{m['ratio']:.3g}</b>"
+            if m.get("tie_limit") is not None:
+                line += f" (tie if |ratio − 1| ≤ {m['tie_limit']:.2g})"
+        out.append(line)
+    return "<br>".join(out)
+
+
+def _deciding(v: dict, results: Path | None) -> str:
+    """The assumption that decides a comparative verdict: the multiverse study's answer
+    when it ran, else what the equal-gain experiment says."""
+    try:
+        from .multiverse_report import deciding_choice  # the multiverse study (issue 9)
+        if results is not None:
+            text = deciding_choice(v["claim"], v["scenario"], results)
+            if text:
+                return text
+    except (ImportError, FileNotFoundError, KeyError, ValueError):
+        pass
+    cause = v.get("cause", "")
+    if cause.startswith("switching gain"):
+        return ("the gain rules: SM's γ bounds |λ_o|, AFHSM's only |e_d| (Eq 55; "
+                "control.gain_margin, disturbance.bias); see the equal-gain table and the gain map")
+    if cause.startswith("estimator"):
+        return "the fuzzy estimator and its rate η (control.adaptation_rate, Eq 53); see the gain map"
+    return "see the gain map and the equal-gain table"
+
+
+def _verdicts(check: dict, results: Path | None = None) -> str:
+    """The first screen: the comparative claims (verdict, evidence with units, attribution,
+    deciding assumption), then the consistency checks apart, then the full table."""
     from paper_check import render_html
 
     verdicts = check["verdicts"]
-    n_bad = sum(1 for v in verdicts if v["outcome"] in ("xfail", "failed"))
-    n_unexp = sum(1 for v in verdicts if v["outcome"] in ("failed", "xpass"))
-    cls = "bad" if n_bad else "good"
-    msg = (f"{len(verdicts) - n_bad} of {len(verdicts)} claim checks reproduced; "
-           f"{n_bad} NOT REPRODUCED." if n_bad else f"All {len(verdicts)} claim checks reproduced.")
-    if n_unexp:
-        msg += f" {n_unexp} verdict(s) differ from what paper_check/claims.yaml records: the run FAILS."
+    claims = [v for v in verdicts if v["kind"] == "claim"]
+    cons = [v for v in verdicts if v["kind"] == "consistency"]
+    n = check.get("counts") or {}
+    differ = [v for v in verdicts if not v["ok"]]
+    judged = [v for v in claims if v["status"] != "not_checkable"]
+    msg = (f"Of {len(judged)} comparative claim checks (claim × scenario) {n.get('reproduced', 0)} are "
+           f"reproduced, {n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} "
+           f"INCONCLUSIVE (a tie within the numerical resolution); {n.get('not_checkable', 0)} rows "
+           f"cannot be checked. The {len(cons)} consistency checks below are not claims and are not "
+           "counted here.")
+    wins = [v for v in judged if v["status"] == "reproduced"]
+    if wins and all(v.get("cause", "").startswith("switching gain") for v in wins):
+        msg += (" Every reproduced advantage disappears with both controllers at the same switching "
+                "gain: it comes from AFHSM's smaller γ, not from its estimator.")
+    if differ:
+        msg += f" {len(differ)} status(es) differ from what paper_check/claims.yaml records: the run FAILS."
+    cls = "bad" if differ else ("good" if n.get("reproduced") == len(judged) else "mixed")
     rows = []
-    for v in verdicts:
-        held = v["status"] == "reproduced"
-        vcls = "good" if held else "bad"
-        verdict = "REPRODUCED" if held else "NOT REPRODUCED"
-        if v["outcome"] in ("failed", "xpass"):
-            verdict += " (differs from claims.yaml!)"
-        metrics = "<br>".join(_fmt_metric(m) for m in v["metrics"])
-        rows.append(f"<tr><td><b>{_esc(v['claim'])}</b><br>{_esc(v['title'])}</td><td>{_esc(v['scenario'])}</td>"
-                    f'<td class="{vcls}"><b>{_esc(verdict)}</b></td><td>{metrics}</td></tr>')
-    table = ("<table><thead><tr><th>claim</th><th>scenario</th><th>verdict</th><th>evidence (this run)</th></tr>"
+    for v in claims:
+        status = v["status"]
+        label = v["label"] + ("" if v["ok"] else " (differs from claims.yaml!)")
+        eq = v.get("equal_gain") or {}
+        eq_txt = "<br>".join(f"γ of {src.upper()}: {_esc(o['status'].replace('_', ' '))}"
+                             for src, o in eq.items())
+        attribution = (f"{eq_txt}<br><i>{_esc(v.get('cause', ''))}</i>" if eq else "–")
+        deciding = _esc(_deciding(v, results)) if status != "not_checkable" else "–"
+        evidence = _evidence_cell(v) if v["metrics"] else _esc(v.get("reason") or "")
+        rows.append(f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
+                    f"<td>{_esc(v['scenario'])}</td>"
+                    f'<td class="{_STATUS_CLASS[status]}"><b>{_esc(label)}</b></td>'
+                    f"<td>{evidence}</td><td><small>{attribution}</small></td>"
+                    f"<td><small>{deciding}</small></td></tr>")
+    table = ("<table class=\"headline\"><thead><tr><th>claim (AFHSM vs SM)</th><th>scenario</th>"
+             "<th>verdict (fair gain rule)</th><th>evidence (this run)</th>"
+             "<th>verdict at equal γ, and cause</th><th>deciding assumption</th></tr>"
              f"</thead><tbody>{''.join(rows)}</tbody></table>")
+    crow = []
+    for v in cons:
+        crow.append(f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
+                    f"<td>{_esc(v['scenario'])}</td><td>{_esc(v['data'])}</td>"
+                    f'<td class="{_STATUS_CLASS[v["status"]]}">{_esc(v["label"])}'
+                    f"{'' if v['ok'] else ' (differs from claims.yaml!)'}</td>"
+                    f"<td>{_evidence_cell(v)}</td></tr>")
+    ctable = ("<h3>Consistency checks (limits, not claims)</h3><p>Each tests a limit the runs must "
+              "respect. It can only show that nothing broke, so it never counts as a reproduced claim; "
+              "NOT EXERCISED means the checked path was never active in those runs (e.g. no wheel torque "
+              "reached the limit).</p><table><thead><tr><th>check</th><th>scenario</th><th>runs</th>"
+              f"<th>status</th><th>evidence</th></tr></thead><tbody>{''.join(crow)}</tbody></table>")
+    tie = check.get("tie_rule") or {}
+    tie_txt = (f"<p><b>Ties.</b> {_esc(tie.get('rationale', ''))} (results/tables/resolution.csv)</p>"
+               if tie else "")
     full = (f"<details><summary>Full paper_check table: the paper's sentences, interpretation, recorded reasons "
             f"and evidence</summary>{render_html(verdicts)}</details>")
-    return f'<div class="banner {cls}">{_esc(msg)}</div>{table}{full}'
+    return f'<div class="banner {cls}">{_esc(msg)}</div>{table}{tie_txt}{ctable}{full}'
 
 
 FIG12_CAPTIONS = {
@@ -173,13 +264,85 @@ def _assumptions(cfg: dict, path: Path) -> str:
             f"<th>reason</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
 
 
+def _flatten(obj, prefix=""):
+    """Nested evidence as (dotted key, value) pairs, for a readable table."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _flatten(v, f"{prefix}.{k}" if prefix else str(k))
+    elif isinstance(obj, list) and obj and all(isinstance(x, (int, float)) for x in obj):
+        yield prefix, ", ".join(f"{x:.4g}" if isinstance(x, float) else str(x) for x in obj)
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            yield from _flatten(v, f"{prefix}[{i}]")
+    else:
+        yield prefix, (f"{obj:.4g}" if isinstance(obj, float) else str(obj))
+
+
+def _kv_table(obj) -> str:
+    rows = "".join(f"<tr><th>{_esc(k.replace('_', ' '))}</th><td>{_esc(v)}</td></tr>" for k, v in _flatten(obj))
+    return f'<table class="kv"><tbody>{rows}</tbody></table>'
+
+
+def _resolution(path: Path, check: dict) -> str:
+    """The resolution of each judged ratio (and of each controller's metric)."""
+    import csv
+
+    if not path.is_file():
+        return "<p>No resolution table (results/tables/resolution.csv) in this run.</p>"
+    judged = {m["metric"] for v in check["verdicts"] if v["kind"] == "claim" for m in v["metrics"]}
+    with open(path) as fh:
+        rows = [r for r in csv.DictReader(fh) if r["metric"] in judged]
+    fmt = lambda x: f"{float(x):.2g}" if x not in ("", None) else "–"  # noqa: E731
+    body = "".join(
+        f"<tr><td>{_esc(r['scenario'])}</td><td>{_esc(r['controller'])}</td><td><code>{_esc(r['metric'])}</code></td>"
+        f"<td>{fmt(r['rel_dt_half'])}</td><td>{fmt(r['rel_substeps_double'])}</td><td><b>{fmt(r['resolution'])}</b></td></tr>"
+        for r in rows)
+    return ("<p>Relative change of every judged metric, and of its AFHSM/SM ratio, when the control period dt "
+            "halves and when the plant RK4 substeps double (<code>results/tables/resolution.csv</code>). "
+            "Halving dt also changes the discrete controllers (a sign() law's sliding band and total variation "
+            "scale with dt), so a large value there says how much a verdict depends on the assumed 1 kHz rate; "
+            "the substep column is the plant integration error alone. A comparison is a tie when |ratio − 1| is "
+            "within the safety factor times the ratio's resolution.</p>"
+            "<details><summary>Resolution table</summary><table><thead><tr><th>scenario</th><th>controller</th>"
+            "<th>metric</th><th>dt/2</th><th>2× substeps</th><th>resolution</th></tr></thead>"
+            f"<tbody>{body}</tbody></table></details>")
+
+
+def _settling(cfg: dict, results: Path) -> str:
+    """Whether any error still grows at the end of the hold (from the runs' NPZ)."""
+    import numpy as np
+
+    from .metrics import end_trend
+
+    hold = float(cfg["trajectory"].get("hold_s", 0.0))
+    rows, growing = [], []
+    for p in sorted((results / "sim").glob("*.npz")):
+        with np.load(p) as z:
+            t, e = z["t"], z["w"] - z["w_d"]
+        scen, ctl = p.stem.rsplit("_", 1)
+        pos = np.hypot(e[:, 0], e[:, 1])
+        for name, sig, scale, unit in (("position", pos, 1e3, "mm"), ("heading", np.abs(e[:, 2]), 1e3, "mrad")):
+            tr = end_trend(t, sig, window_s=2.0)
+            if tr["growing"]:
+                growing.append(f"{scen}/{ctl} {name}")
+            rows.append(f"<tr><td>{_esc(scen)}</td><td>{_esc(ctl)}</td><td>{name}</td>"
+                        f"<td>{tr['previous_max'] * scale:.3g} {unit}</td><td>{tr['last_max'] * scale:.3g} {unit}</td>"
+                        f"<td class=\"{'bad' if tr['growing'] else 'good'}\">{'still growing' if tr['growing'] else 'settled'}</td></tr>")
+    verdict = (f"<b>Still growing at the end:</b> {_esc(', '.join(growing))}." if growing else
+               "<b>No error still grows at the end</b>: in every run the maximum error over the last 2 s is at most "
+               "5 % above the 2 s before.")
+    return (f"<p>The desired trajectory ends with a {hold:g} s hold at the last waypoint (config "
+            f"<code>trajectory.hold_s</code>); post-transient metrics include it. {verdict}</p>"
+            "<table><thead><tr><th>scenario</th><th>controller</th><th>error</th><th>max, 2 s before the last 2 s</th>"
+            f"<th>max, last 2 s</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+
+
 def _errata(errata: list) -> str:
     rows = []
     for e in errata:
-        ev = json.dumps(e["evidence"], indent=1)
         rows.append(f"<tr><td><b>{_esc(e['equation'])}</b><br><code>{_esc(e['id'])}</code></td>"
                     f"<td>{_esc(e['printed'])}</td><td>{_esc(e['used'])}</td><td>{_esc(e['why'])}</td>"
-                    f"<td><pre>{_esc(ev)}</pre></td></tr>")
+                    f"<td>{_kv_table(e['evidence'])}</td></tr>")
     return ("<table><thead><tr><th>equation</th><th>as printed</th><th>used here</th><th>why</th>"
             f"<th>numeric evidence</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
 
@@ -191,7 +354,9 @@ def _equal_gain(path: Path) -> str:
 
     with open(path) as fh:
         rows = [{**r, **{k: float(r[k]) for k in COLUMNS}} for r in csv.DictReader(fh)]
-    ratios = equal_gain_ratios(rows)
+    from .ablation import HTML_COLUMNS
+
+    ratios = {k: v for k, v in equal_gain_ratios(rows).items() if k in HTML_COLUMNS}
     items = "; ".join(f"<code>{_esc(k)}</code> {lo:.3g}–{hi:.3g}" for k, (lo, hi) in ratios.items())
     note = (f"<p><b>AFHSM/SM at equal γ</b> (range over scenarios and both gains): {items}. Ratios near 1 for the "
             "torque, energy and total-variation metrics mean that those advantages of AFHSM in the paper's setting "
@@ -357,7 +522,11 @@ the controllers know only Table 2. Every value of the configuration and its sour
 <a href="#assumptions">Assumptions</a>; every deviation from the printed equations in <a href="#errata">Errata</a>.</p>
 <nav>{nav}</nav>
 <h2 id="verdicts">The paper's claims (paper_check)</h2>
-{_verdicts(check)}
+{_verdicts(check, results)}
+<h3 id="resolution">Numerical resolution of the judged metrics</h3>
+{_resolution(results / "tables" / "resolution.csv", check)}
+<h3 id="settling">Does any error still grow at the end?</h3>
+{_settling(cfg, results)}
 <h2 id="summary">Summary table</h2>
 <p>All metrics over the whole run at every control step (1/{cfg['control']['rate_hz']} s); "after transient" excludes
 the first {cfg['metrics']['transient_s']} s. The full table with every metric is <code>results/tables/summary.csv</code>.
