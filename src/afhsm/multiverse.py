@@ -315,6 +315,9 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--shard", type=int, required=True)
             p.add_argument("--shards", type=int, required=True)
             p.add_argument("--out", required=True)
+        if name in ("flips", "analyse"):
+            p.add_argument("--resolution", default=None,
+                           help="resolution.csv of the default runs: ties become inconclusive (paper_check)")
         if name == "flips":
             p.add_argument("--claims", required=True)
             p.add_argument("--part", type=int, required=True)
@@ -328,6 +331,14 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--outdir", required=True)
             p.add_argument("--variant", required=True, help="where to write all_claims_hold.yaml")
     return ap
+
+
+def _resolution(path):
+    if not path:
+        return None
+    from paper_check.inputs import read_resolution_csv
+
+    return read_resolution_csv(path)
 
 
 def main(argv=None) -> int:
@@ -351,13 +362,14 @@ def main(argv=None) -> int:
 
         if not (0 <= args.part < args.parts):
             raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
-        rows = flip_points(cfg, choices, comparative_doc(args.claims), mv, args.part, args.parts)
+        rows = flip_points(cfg, choices, comparative_doc(args.claims), mv, args.part, args.parts,
+                           resolution=_resolution(args.resolution))
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
     else:
         from .multiverse_analysis import analyse
 
         analyse(cfg, choices, read_design(args.design, choices), args.runs, args.claims, args.outdir, args.variant,
-                flip_paths=args.flips)
+                flip_paths=args.flips, resolution=_resolution(args.resolution))
     return 0
 
 

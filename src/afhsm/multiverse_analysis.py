@@ -44,7 +44,9 @@ def comparative_doc(claims) -> dict:
     doc = load_claims(claims) if isinstance(claims, (str, Path)) else validate_claims(claims)
     doc = copy.deepcopy(doc)
     doc["claims"] = [c for c in doc["claims"]
-                     if isinstance(c["relation"]["rhs"], str) and c["relation"]["rhs"] in doc["controllers"]]
+                     if c.get("kind", "claim") == "claim" and c.get("checkable", True)
+                     and c.get("data", "paper") == "paper" and c.get("relation")
+                     and isinstance(c["relation"]["rhs"], str) and c["relation"]["rhs"] in doc["controllers"]]
     if not doc["claims"]:
         raise ValueError("the claims file has no comparative claim (relation rhs a controller)")
     return doc
@@ -61,12 +63,14 @@ def _only_scenario(doc: dict, scenario: str) -> dict:
     return d
 
 
-def judge(rows: list[dict], doc: dict, cfg: dict) -> dict:
+def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None) -> dict:
     """Verdicts of one design point: {(claim, scenario): {status, holds, y, ratios}}.
 
     ``rows`` are :func:`afhsm.multiverse.run_point` rows (both controllers of each
     scenario).  A scenario with a diverged run is judged ``diverged`` without
-    paper_check (its metrics cover only part of the run).
+    paper_check (its metrics cover only part of the run).  ``resolution``: the
+    measured resolution of the default runs (``read_resolution_csv``); with it a
+    tie is ``inconclusive`` (and does not count as holding).
     """
     from paper_check import evaluate
 
@@ -87,7 +91,7 @@ def judge(rows: list[dict], doc: dict, cfg: dict) -> dict:
                                                                if k not in ("scenario", "controller", "status",
                                                                             "point", "t_stop")}}
                    for c in CONTROLLERS]
-        for v in evaluate(summary, dsc, cfg):
+        for v in evaluate(summary, dsc, cfg, resolution=resolution):
             ratios = {e["metric"]: e["ratio"] for e in v["metrics"]}
             logs = [math.log(r) if (r is not None and r > 0) else math.inf for r in ratios.values()]
             out[(v["claim"], scenario)] = {"status": v["status"], "holds": v["status"] == "reproduced",
@@ -155,7 +159,8 @@ def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
     return 0.5 * (a + b), len(changes), F(u0)
 
 
-def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: int = 0, parts: int = 1) -> list[dict]:
+def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: int = 0, parts: int = 1,
+                resolution: dict | None = None) -> list[dict]:
     """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice)."""
     u0 = np.array([c.u0 for c in choices])
     seed = point_seed(int(mv["seed"]), 2 ** 31)          # one noise seed for every one-at-a-time run
@@ -171,7 +176,7 @@ def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: in
             cfg = point_config(base, choices, uu, seed)
             if ci < 0 or float(u) == float(u0[ci]):
                 cfg = point_config(base, choices, u0, seed)
-            memo[key] = judge(run_point(cfg, [scenario]), doc, cfg)
+            memo[key] = judge(run_point(cfg, [scenario]), doc, cfg, resolution)
         return memo[key]
 
     rows = []
@@ -216,7 +221,7 @@ def _read_runs(paths) -> list[dict]:
     return rows
 
 
-def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections):
+def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, resolution):
     """Design point nearest to the defaults (range-normalised Euclidean distance) where every
     comparative claim holds, then refined towards the defaults along the segment."""
     u0 = np.array([c.u0 for c in choices])
@@ -230,7 +235,7 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections):
 
     def all_at(u):
         cfg = point_config(base, choices, u, seed)
-        v = judge(run_point(cfg), doc, cfg)
+        v = judge(run_point(cfg), doc, cfg, resolution)
         return all(v[p]["holds"] for p in pairs), v
 
     # along u(t) = u0 + t (u_best - u0): the smallest t found by bisection where all hold
@@ -260,7 +265,7 @@ def _nested(flat: dict) -> dict:
 
 
 def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, claims, outdir, variant,
-            flip_paths=None) -> dict:
+            flip_paths=None, resolution: dict | None = None) -> dict:
     """Every output of the multiverse from the shards' runs (and the flip-point parts)."""
     outdir = Path(outdir)
     mv = cfg["multiverse"]
@@ -279,7 +284,7 @@ def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, cla
     u0 = np.array([c.u0 for c in choices])
     for i in range(n):
         cfg_i = point_config(cfg, choices, design[i], point_seed(int(mv["seed"]), i))
-        v = judge(by_point[i], doc, cfg_i)
+        v = judge(by_point[i], doc, cfg_i, resolution)
         for j, p in enumerate(pairs):
             Y[i, j], H[i, j] = v[p]["y"], v[p]["holds"]
             verdict_rows.append({"point": i, "claim": p[0], "scenario": p[1], "status": v[p]["status"],
@@ -318,7 +323,7 @@ def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, cla
     all_hold = H.all(axis=1)
     k = int(all_hold.sum())
     lo, hi = wilson(k, n)
-    near = _nearest_all_hold(cfg, choices, design, all_hold, doc, mv, int(mv["flip_bisections"]))
+    near = _nearest_all_hold(cfg, choices, design, all_hold, doc, mv, int(mv["flip_bisections"]), resolution)
     joint = {"fraction_all_hold": k / n, "interval": [lo, hi], "confidence": 0.95, "interval_method": "wilson",
              "n_points": n, "n_all_hold": k, "method": mv["method"],
              "claims": [f"{c}/{s}" for c, s in pairs],

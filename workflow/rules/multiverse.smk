@@ -60,6 +60,7 @@ rule multiverse_flips:
         cfg="results/config.yaml",
         assumptions=MV_ASSUMPTIONS,
         claims=MV_CLAIMS,
+        resolution="results/tables/resolution.csv",
     output:
         "results/multiverse/shards/flips_{shard}.csv",
     params:
@@ -78,7 +79,7 @@ rule multiverse_flips:
     shell:
         "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse flips --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --part {wildcards.shard} "
-        "--parts {params.shards} --out {output} > {log} 2>&1"
+        "--parts {params.shards} --resolution {input.resolution} --out {output} > {log} 2>&1"
 
 
 rule multiverse_analyse:
@@ -86,6 +87,7 @@ rule multiverse_analyse:
         cfg="results/config.yaml",
         assumptions=MV_ASSUMPTIONS,
         claims=MV_CLAIMS,
+        resolution="results/tables/resolution.csv",
         design="results/multiverse/design.csv",
         runs=expand("results/multiverse/shards/runs_{shard}.csv", shard=MV_SHARDS),
         flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_SHARDS),
@@ -108,7 +110,7 @@ rule multiverse_analyse:
     shell:
         "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
-        "--runs {input.runs} --flips {input.flips} --outdir results/multiverse "
+        "--runs {input.runs} --flips {input.flips} --resolution {input.resolution} --outdir results/multiverse "
         "--variant {output.variant} > {log} 2>&1"
 
 
