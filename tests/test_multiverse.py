@@ -204,4 +204,24 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     from afhsm.multiverse_report import deciding_choice, multiverse_section_html
 
     assert deciding_choice("energy", "convex", out).split(" ")[0] in {r["choice"] for r in sens}
+    assert deciding_choice("energy", "convex", out.parent) == deciding_choice("energy", "convex", out)
+    with pytest.raises(ValueError, match="no-such-claim"):
+        deciding_choice("no-such-claim", "convex", out)
     assert "<table>" in multiverse_section_html(out)
+
+
+def test_shipped_variants_are_valid_configurations(base_config):
+    from afhsm.config import validate_config
+
+    for name in ("sobol.yaml", "all_claims_hold.yaml"):
+        p = ROOT / "config" / "variants" / name
+        if not p.exists():
+            continue
+        over = yaml.safe_load(p.read_text()) or {}
+
+        def merge(a, b):
+            for k, v in b.items():
+                a[k] = merge(a.get(k, {}), v) if isinstance(v, dict) else v
+            return a
+
+        validate_config(merge(make_config(base_config), over))

@@ -46,7 +46,9 @@ def _short_config(tmp_path) -> Path:
 
 #: the paper's configuration with a tiny robustness sweep (2 levels x 4 draws)
 TINY_SWEEP = {"robustness": {"levels": [0.0, 0.6], "draws_per_level": 4, "shard_size": 2,
-                             "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]}}}
+                             "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]}},
+              # a tiny multiverse (issue 9): 2 Morris trajectories, 2-point flip grid
+              "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 0}}
 
 
 @pytest.fixture(scope="module")

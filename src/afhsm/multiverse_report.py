@@ -55,9 +55,13 @@ def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
     """The top-ranked choice of (claim, scenario) with its index and flip point, e.g.
     ``"control.adaptation_rate (mu* 3.3, sigma 4.7; flips at 45.3)"``.
 
-    Raises ValueError naming the pair when the sensitivity table has no row for it.
+    ``results_dir`` is ``results/multiverse`` or its parent ``results``.  Raises
+    FileNotFoundError when the multiverse has not run, ValueError naming the pair
+    when the sensitivity table has no row for it.
     """
     d = Path(results_dir)
+    if not (d / "sensitivity.csv").exists() and (d / "multiverse" / "sensitivity.csv").exists():
+        d = d / "multiverse"
     ranked = _ranked(_rows(d / "sensitivity.csv"), claim_id, scenario)
     if not ranked:
         raise ValueError(f"no sensitivity rows for claim={claim_id!r} scenario={scenario!r} in {d}")
