@@ -225,12 +225,20 @@ def run_point(cfg: dict, scenarios=None) -> list[dict]:
     Rows: ``scenario, controller, status`` ("ok", "nonfinite", "error_bound", or
     "setup_error: ..." when no design exists), ``t_stop`` s and every metric.
     """
+    from .config import validate_config
+
     rows = []
+    try:
+        cfg = validate_config(cfg)        # once per point, not per Setup
+    except ValueError as exc:
+        return [{"scenario": s, "controller": c, "status": f"setup_error: {exc}", "t_stop": 0.0,
+                 **{m: float("nan") for m in METRIC_NAMES}} for s in (scenarios or list(cfg["scenarios"]))
+                for c in CONTROLLERS]
     for scenario in scenarios or list(cfg["scenarios"]):
         design = None
         for ctl in CONTROLLERS:
             try:
-                s = Setup.build(scenario, ctl, cfg, design=design)
+                s = Setup.build(scenario, ctl, cfg, design=design, validated=True)
             except ValueError as exc:
                 rows.append({"scenario": scenario, "controller": ctl, "status": f"setup_error: {exc}",
                              "t_stop": 0.0, **{m: float("nan") for m in METRIC_NAMES}})

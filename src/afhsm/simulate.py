@@ -74,7 +74,8 @@ class Setup:
     design: dict = field(default_factory=dict, repr=False)   # design_switching_gains output (reusable)
 
     @classmethod
-    def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> "Setup":
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, validated=False,
+              **overrides) -> "Setup":
         """Assemble a run from the configuration.
 
         ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
@@ -86,9 +87,12 @@ class Setup:
         ``design``: the ``design_switching_gains`` result of an earlier Setup of the
         same config and scenario (``setup.design``); reusing it skips the a priori
         evaluation, which does not depend on the controller (the multiverse builds
-        SM and AFHSM of a point from one design).
+        SM and AFHSM of a point from one design).  ``validated=True``: ``config`` is
+        the output of :func:`afhsm.config.validate_config` and is used as is (the
+        schema check costs about half a closed-loop run; the multiverse validates each
+        point once).
         """
-        cfg = _resolve_config(config)
+        cfg = config if (validated and isinstance(config, dict)) else _resolve_config(config)
         if controller not in CONTROLLERS:
             raise ValueError(f"unknown controller {controller!r}; expected one of {sorted(CONTROLLERS)}")
         traj = DesiredTrajectory.from_config(cfg, scenario)
