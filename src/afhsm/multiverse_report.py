@@ -114,7 +114,7 @@ def plot_sensitivity(results_dir, out) -> Path:
         ax.set_visible(False)
     fig.suptitle("What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio",
                  fontsize=12)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.975))    # room for the suptitle
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=90)
