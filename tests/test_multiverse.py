@@ -177,6 +177,7 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     cfg = {"scenarios": {"triangle": {"waypoints": [[0, 0], [2, 2], [4, 0]]},
                          "convex": {"waypoints": [[0, 0], [2, 0], [2, 2]]}},
            "trajectory": {"hold_s": 1.0}, "control": {"rate_hz": 500},
+           "metrics": {"transient_s": 0.5},      # the runs last ~4 s: an after-transient window must exist
            "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 1}}
     p = tmp_path / "tiny.yaml"
     p.write_text(yaml.safe_dump(cfg))
@@ -184,9 +185,11 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     import os
 
     env = dict(os.environ, PATH=env_path + os.pathsep + os.environ.get("PATH", ""))
-    res = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory",
-                          str(tmp_path), "--cores", "2", "--configfile", str(p), "results/multiverse/joint.json",
-                          "results/multiverse/sensitivity.png"], capture_output=True, text=True, env=env, timeout=900)
+    # targets before --configfile (which takes several files)
+    res = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"),
+                          "results/multiverse/joint.json", "results/multiverse/sensitivity.png", "--directory",
+                          str(tmp_path), "--cores", "2", "--configfile", str(p)],
+                         capture_output=True, text=True, env=env, timeout=900)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     out = tmp_path / "results" / "multiverse"
     design = list(csv.DictReader(open(out / "design.csv")))
