@@ -113,6 +113,7 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
     if not isinstance(doc, Mapping):
         raise InputError(f"{name}: top level must be a mapping with a 'claims' list")
     _no_unknown_keys(doc, _TOP_KEYS, f"{name}: top level")
+    _schema_check(doc, name)
     controllers = _str_list(doc.get("controllers"), f"{name}: 'controllers'")
     proposed, baseline = doc.get("proposed"), doc.get("baseline")
     for key, val in (("proposed", proposed), ("baseline", baseline)):
@@ -143,6 +144,35 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
             "controllers": controllers, "scenarios": dict(scenarios), "claims": out,
             "tie_rule": {"safety_factor": float(tie["safety_factor"]),
                          "rationale": " ".join(str(tie["rationale"]).split())}}
+
+
+#: the JSON Schema of the claims file (structure; cross-references are checked in code)
+CLAIMS_SCHEMA = Path(__file__).resolve().with_name("claims.schema.yaml")
+
+
+def _schema_check(doc: Mapping, name: str) -> None:
+    """Validate the claims document against :data:`CLAIMS_SCHEMA` (jsonschema, draft 2020-12).
+
+    The first error (deepest path first) becomes an :class:`InputError` naming the
+    claim id and the field.
+    """
+    import jsonschema
+
+    schema = yaml.safe_load(CLAIMS_SCHEMA.read_text(encoding="utf-8"))
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(dict(doc)),
+                    key=lambda e: (-len(e.absolute_path), list(map(str, e.absolute_path))))
+    if not errors:
+        return
+    err = errors[0]
+    path = list(err.absolute_path)
+    where = f"{name}"
+    if len(path) >= 2 and path[0] == "claims" and isinstance(path[1], int):
+        claims = doc.get("claims") or []
+        cid = claims[path[1]].get("id", "<no id>") if isinstance(claims[path[1]], Mapping) else "?"
+        where += f": claim #{path[1] + 1} ({cid})"
+        path = path[2:]
+    field = ".".join(map(str, path)) or "<top level>"
+    raise InputError(f"{where}: field '{field}': {err.message}")
 
 
 def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:

@@ -333,17 +333,16 @@ def attribute(claim: Mapping, scenario: str, verdict: Mapping, eq: Mapping, doc:
     fair = verdict["status"]
     eq_statuses = [o["status"] for o in out.values()]
     same = sum(st == fair for st in eq_statuses)
-    listed = ", ".join(f"{st.replace('_', ' ')} at {src.upper()}'s gamma"
+    listed = ", ".join(f"{st.replace('_', ' ')} at {src.upper()}'s γ"
                        for src, st in zip(out, eq_statuses))
     if fair == "inconclusive" and same == len(eq_statuses):
         cause = "neither: a tie under the fair rule and at equal gain"
     elif same == len(eq_statuses):
-        cause = f"estimator: the verdict persists with both controllers at the same gain ({listed})"
+        cause = f"estimator: persists at equal gain ({listed})"
     elif same == 0:
-        cause = (f"switching gain: at equal gain the verdict does not hold ({listed}); it follows "
-                 "from the two gain rules (AFHSM's gamma bounds only |e_d|, Eq 55)")
+        cause = f"switching gain: does not persist at equal gain ({listed})"
     else:
-        cause = f"mixed: at equal gain the verdict depends on which gain ({listed})"
+        cause = f"mixed: persists at one equal gain only ({listed})"
     return out, cause
 
 

@@ -333,7 +333,10 @@ def _claim_edit(edit):
 
 MALFORMED_CLAIMS = {
     "unknown metric": (lambda c: c.update(metrics=["rmse_z"]), "unknown metric 'rmse_z'"),
-    "misspelt field": (lambda c: c.update(expect="not_reproduced"), "unknown field(s) ['expect']"),
+    "misspelt field": (lambda c: c.update(expect="not_reproduced"), "'expect' was unexpected"),
+    "schema: paper not a list": (lambda c: c.update(paper="a sentence"), "field 'paper'"),
+    "schema: bad op": (lambda c: c["relation"].update(op="=="), "field 'relation.op'"),
+    "schema: bad status word": (lambda c: c.update(expected="passed"), "field 'expected'"),
     "deviation without reason": (lambda c: c.update(expected="not_reproduced", evidence="x"),
                                  "'reason'"),
     "deviation without evidence": (lambda c: c.update(expected="not_reproduced", reason="x"),
