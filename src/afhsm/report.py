@@ -54,7 +54,8 @@ figure{margin:1.5em 0;border:1px solid #e3e3e3;padding:.6em;border-radius:4px}
 figure img{max-width:100%}figcaption{font-size:.9em;color:#333}
 .quote{color:#555;font-style:italic}.bad{background:#fde2e1}.good{background:#e3f5e1}
 .tie{background:#fff4ce}.muted{background:#f0f0f0}.mixed{background:#fff4ce}
-table{max-width:100%}td,th{overflow-wrap:anywhere}.kv th{text-align:left;font-weight:normal}
+table{max-width:100%}td,th{overflow-wrap:break-word}
+.headline td:nth-child(2),.headline td:nth-child(3){white-space:nowrap}.headline td:nth-child(4){min-width:22em}.kv th{text-align:left;font-weight:normal}
 .banner{padding:.8em 1em;border-radius:4px;margin:1em 0;font-weight:600}
 nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
