@@ -15,9 +15,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -116,20 +114,10 @@ def build_report(verdicts: list[dict], inputs: dict[str, str | Path], strict: bo
 
 
 def write_json_atomic(doc: dict, path: str | Path) -> None:
-    """Write ``doc`` as JSON via a temporary file in the same directory + ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(doc, fh, indent=2, allow_nan=False)
-            fh.write("\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``doc`` as strict JSON atomically (the project's one helper, afhsm._io)."""
+    from afhsm._io import atomic_write_json
+
+    atomic_write_json(path, doc)
 
 
 def _parser() -> argparse.ArgumentParser:

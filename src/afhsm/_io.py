@@ -1,31 +1,66 @@
-"""Atomic file output: write to a temporary file in the same folder, then rename.
+"""Atomic file output, one implementation for every writer of the project.
 
-An interrupted or failing job therefore never leaves a partial output behind.
+:func:`atomic_write` writes through a temporary file in the destination's folder,
+flushes and fsyncs it, then renames it over the destination (``os.replace``, atomic
+on POSIX); on any error the temporary file is removed.  An interrupted or failing
+job therefore never leaves a partial or corrupt output behind, and a reader sees
+either the old file or the complete new one.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import tempfile
 from pathlib import Path
+from typing import Callable, IO
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "atomic_savez"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez"]
+
+
+def atomic_write(path, write: Callable[[IO[bytes]], None]) -> Path:
+    """Call ``write(fh)`` on a binary temporary file, then move it to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; its folder is created if needed.
+    write : callable
+        Writes the whole content to the open binary file object it is given.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
 
 
 def atomic_write_text(path, text: str) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-    return path
+    """Write ``text`` (UTF-8) atomically."""
+    return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
+
+
+def atomic_write_json(path, doc) -> Path:
+    """Write ``doc`` as strict JSON (indent 2, no NaN) atomically."""
+    text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
+    return atomic_write_text(path, text)
 
 
 def atomic_savez(path, **arrays) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
-    return path
+    """``numpy.savez_compressed`` atomically."""
+    return atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))

@@ -1,0 +1,37 @@
+"""The one atomic-write helper: complete file or old file, never a partial one."""
+
+import numpy as np
+import pytest
+
+from afhsm._io import atomic_savez, atomic_write, atomic_write_json, atomic_write_text
+
+
+def test_write_replaces_and_leaves_no_temp(tmp_path):
+    p = tmp_path / "sub" / "a.txt"
+    atomic_write_text(p, "one")
+    atomic_write_text(p, "two")
+    assert p.read_text() == "two"
+    assert sorted(x.name for x in p.parent.iterdir()) == ["a.txt"]
+
+
+def test_failing_writer_keeps_the_old_file_and_cleans_up(tmp_path):
+    p = tmp_path / "a.json"
+    atomic_write_json(p, {"ok": 1})
+
+    def broken(fh):
+        fh.write(b'{"partial": ')
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError, match="disk full"):
+        atomic_write(p, broken)
+    assert p.read_text() == '{\n  "ok": 1\n}\n'
+    assert [x.name for x in tmp_path.iterdir()] == ["a.json"]
+
+
+def test_json_is_strict_and_npz_roundtrips(tmp_path):
+    with pytest.raises(ValueError):
+        atomic_write_json(tmp_path / "n.json", {"x": float("nan")})
+    assert not list(tmp_path.iterdir())
+    atomic_savez(tmp_path / "a.npz", t=np.arange(3.0))
+    with np.load(tmp_path / "a.npz") as z:
+        np.testing.assert_array_equal(z["t"], [0.0, 1.0, 2.0])
