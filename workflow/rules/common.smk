@@ -2,6 +2,12 @@
 # afhsm.validate_config (JSON Schema config/schema.yaml plus the semantic checks
 # JSON Schema cannot express) before any job is scheduled: a bad value stops the
 # run here with a message naming the key and the value.
+#
+# Paths: every input, output and log is relative to the working directory, so a
+# finished run moved or copied with its checkout (cp -a, an archive unpacked
+# elsewhere) stays up to date.  Files of the checkout itself (notebooks, claims,
+# assumptions) are reached through REPO, the checkout's path *relative to the
+# working directory* ("." when Snakemake runs in the checkout).
 
 import os
 import sys
@@ -9,7 +15,27 @@ import sys
 import yaml
 from snakemake.utils import validate
 
+#: the checkout, relative to the working directory (never absolute: Snakemake records
+#: each job's input paths, and an absolute one changes with the folder's name)
+REPO = os.path.relpath(workflow.basedir)
+
+
+def repo_path(*parts):
+    """A file of the checkout, relative to the working directory ("paper_check/claims.yaml")."""
+    return os.path.normpath(os.path.join(REPO, *parts))
+
+
+#: the code jobs run is this checkout's code, whatever `pip install -e` pointed at:
+#: the DAG imports it from here, and jobs get it first on PYTHONPATH (the environment
+#: is not recorded by Snakemake; the code hashes below are)
+_CODE_ROOTS = [os.path.join(workflow.basedir, "src"), workflow.basedir]
+sys.path[:0] = [p for p in _CODE_ROOTS if p not in sys.path[:2]]
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    _CODE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+)
+
 import afhsm
+from afhsm.codehash import CodeTree
 from afhsm.figures import figure_specs
 
 try:
@@ -23,7 +49,6 @@ config.update(_validated)
 SCENARIOS = list(config["scenarios"])
 CONTROLLERS = list(config["controllers"])
 NOTEBOOKS = ["walkthrough", "errata"]
-REPO = workflow.basedir
 
 
 wildcard_constraints:
@@ -31,21 +56,32 @@ wildcard_constraints:
     controller="|".join(CONTROLLERS),
 
 
-#: the package modules each kind of job depends on: a change to one of them reruns the
-#: jobs that use it (Snakemake tracks params), and only those (a figure change never
-#: reruns a simulation)
-SIM_MODULES = ["config", "model", "trajectory", "fuzzy", "controllers", "_kernel", "simulate", "metrics", "cli"]
+#: Code tracking by construction: a rule's code hash covers the transitive import
+#: closure (module-level and function-level imports, found with ast) of the modules
+#: it runs, within afhsm and paper_check.  Snakemake tracks params, so a change to any
+#: module a job imports reruns that job, and only the jobs that import it.
+CODE = CodeTree({"afhsm": os.path.join(workflow.basedir, "src", "afhsm"),
+                 "paper_check": os.path.join(workflow.basedir, "paper_check")})
 
 
-def code_hash(*modules):
-    import hashlib
+def code_hash(*entry_modules, prune=()):
+    """Hash of the import closure of ``entry_modules`` ("figures" = afhsm.figures;
+    dotted names such as "paper_check.__main__" as they are).  ``prune`` names modules
+    imported only by subcommands the rule does not run; they are not followed."""
+    return CODE.hash(*entry_modules, prune=prune)
 
-    h = hashlib.sha256()
-    pkg = os.path.dirname(afhsm.__file__)
-    for m in sorted(set(modules)):
-        with open(os.path.join(pkg, f"{m}.py"), "rb") as fh:
-            h.update(m.encode() + b"\0" + fh.read())
-    return h.hexdigest()[:16]
+
+#: kept for rules that still list modules (the closure of "cli" already covers them)
+SIM_MODULES = ["cli"]
+#: afhsm.robustness runs several subcommands; robustness_figures is imported only by
+#: `figures` and paper_check only by `aggregate` / `gainmap`
+ROBUST_FIGURES_ONLY = ("robustness_figures",)
+ROBUST_CLAIMS_ONLY = ("paper_check",)
+
+
+def script_code_hash(path):
+    """Hash of the import closure of a script's (a notebook's) afhsm/paper_check imports."""
+    return CODE.hash(*CODE.script_imports(path))
 
 
 def figure_files(scenario, exts=("png", "pdf")):

@@ -5,13 +5,15 @@
 
 rule notebook:
     input:
-        src=os.path.join(REPO, "notebooks", "{notebook}.py"),
+        src=repo_path("notebooks", "{notebook}.py"),
         cfg="results/config.yaml",
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         errata="results/tables/errata.json",
     output:
         ipynb="results/notebooks/{notebook}.ipynb",
         html="results/notebooks/{notebook}.html",
+    params:
+        code=lambda wc: script_code_hash(repo_path("notebooks", f"{wc.notebook}.py")),
     wildcard_constraints:
         notebook="|".join(NOTEBOOKS),
     log:

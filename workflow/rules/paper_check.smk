@@ -7,11 +7,13 @@
 rule paper_check:
     input:
         summary="results/tables/summary.csv",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
         cfg="results/config.yaml",
     output:
         json="results/paper_check.json",
         txt="results/paper_check.txt",
+    params:
+        code=code_hash("paper_check.__main__"),  # python -m paper_check
     log:
         "results/logs/paper_check.log",
     threads: 1
@@ -30,6 +32,8 @@ rule paper_check_gate:
         report="results/report.html",
     output:
         touch("results/paper_check.passed"),
+    params:
+        code=code_hash("paper_check.__main__"),
     log:
         "results/logs/paper_check_gate.log",
     threads: 1

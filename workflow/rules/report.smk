@@ -20,12 +20,12 @@ rule report:
                     "results/robustness/saturation.csv", "results/robustness/saturation.png"],
         check="results/paper_check.json",
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
-        assumptions=os.path.join(REPO, "config", "assumptions.yaml"),
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        assumptions=repo_path("config", "assumptions.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
     output:
         "results/report.html",
     params:
-        code=code_hash("report", "ablation", "tables", "robustness"),
+        code=code_hash("report"),
     log:
         "results/logs/report.log",
     threads: 1

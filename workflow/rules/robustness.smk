@@ -4,7 +4,9 @@
 
 LEVELS = list(range(len(config["robustness"]["levels"])))
 SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robustness"]["shard_size"])))
-ROBUST_MODULES = ["robustness", *SIM_MODULES]  # the data jobs; figures have their own rule
+#: the data jobs that evaluate no claim, and those that do (figures have their own rule)
+ROBUST_DATA_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
+ROBUST_CLAIMS_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY)
 
 
 rule robustness_shard:
@@ -13,7 +15,7 @@ rule robustness_shard:
     output:
         "results/robustness/mc/L{level}_S{shard}.csv",
     params:
-        code=code_hash("robustness", *SIM_MODULES),
+        code=ROBUST_DATA_CODE,
     wildcard_constraints:
         level=r"\d+",
         shard=r"\d+",
@@ -33,12 +35,12 @@ rule robustness_shard:
 rule robustness_aggregate:
     input:
         cfg="results/config.yaml",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
     output:
         csv="results/robustness/hold_fractions.csv",
     params:
-        code=code_hash("robustness"),
+        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/aggregate.log",
     threads: 1
@@ -53,11 +55,11 @@ rule robustness_aggregate:
 rule gain_map:
     input:
         cfg="results/config.yaml",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
     output:
         csv="results/robustness/gainmap.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/gainmap.log",
     threads: 1
@@ -76,7 +78,7 @@ rule theory:
     output:
         csv="results/robustness/theory.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/theory.log",
     threads: 1
@@ -94,7 +96,7 @@ rule baselines:
     output:
         "results/robustness/baselines.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/baselines.log",
     threads: 1
@@ -111,7 +113,7 @@ rule saturation:
     output:
         csv="results/robustness/saturation.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/saturation.log",
     threads: 1
@@ -133,7 +135,7 @@ rule robustness_figures:
         [report(f"results/robustness/{name}.png", category="Robustness")
          for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")],
     params:
-        code=code_hash("robustness_figures", "figures"),
+        code=code_hash("robustness"),  # `figures` subcommand
     log:
         "results/logs/robustness/figures.log",
     threads: 1

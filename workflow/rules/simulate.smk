@@ -27,7 +27,7 @@ rule simulate:
         npz="results/sim/{scenario}_{controller}.npz",
         json="results/sim/{scenario}_{controller}.json",
     params:
-        code=code_hash(*SIM_MODULES),
+        code=code_hash("cli"),  # `afhsm run` = afhsm.cli
     log:
         "results/logs/simulate/{scenario}_{controller}.log",
     benchmark:

@@ -8,7 +8,7 @@ rule summary:
         csv=report("results/tables/summary.csv", caption="../report/summary.rst", category="Tables"),
         html="results/tables/summary.html",
     params:
-        code=code_hash("tables", "metrics"),
+        code=code_hash("tables"),
     log:
         "results/logs/summary.log",
     threads: 1
@@ -25,7 +25,7 @@ rule errata:
     output:
         "results/tables/errata.json",
     params:
-        code=code_hash("errata", *SIM_MODULES),
+        code=code_hash("errata"),
     log:
         "results/logs/errata.log",
     threads: 1
@@ -43,7 +43,7 @@ rule equal_gain:
     output:
         "results/tables/equal_gain.csv",
     params:
-        code=code_hash("ablation", *SIM_MODULES),
+        code=code_hash("ablation"),
     log:
         "results/logs/equal_gain.log",
     threads: 1

@@ -1,0 +1,151 @@
+"""Code hashes for the pipeline: the transitive import closure of a job's modules.
+
+Each Snakemake rule records ``code_hash(entry modules)`` as a param; Snakemake
+reruns a job when a param changes.  The closure is computed from the source (every
+``import`` / ``from ... import`` statement, at module level or inside a function,
+found with :mod:`ast`), not typed by hand, so a module a job imports cannot be left
+out.  Only the project's own packages are followed (third-party code is pinned by
+the environment, not by this hash).
+
+Standard library only: the Snakefile imports this before scheduling any job.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+from collections.abc import Iterable, Mapping
+
+__all__ = ["CodeTree"]
+
+
+class CodeTree:
+    """The project's packages on disk and the import graph between their modules.
+
+    Parameters
+    ----------
+    roots : mapping of str to path
+        Top-level package name -> its folder, e.g.
+        ``{"afhsm": "src/afhsm", "paper_check": "paper_check"}``.  The first
+        package is the default for bare names (``"figures"`` = ``afhsm.figures``).
+    """
+
+    def __init__(self, roots: Mapping[str, str | os.PathLike]):
+        if not roots:
+            raise ValueError("CodeTree needs at least one package root")
+        self.roots = {name: os.fspath(path) for name, path in roots.items()}
+        for name, path in self.roots.items():
+            if not os.path.isfile(os.path.join(path, "__init__.py")):
+                raise ValueError(f"package root {name!r}: no __init__.py in {path!r}")
+        self.default = next(iter(self.roots))
+        self._edges: dict[str, frozenset[str]] = {}
+
+    # ------------------------------------------------------------------ modules
+    def module_file(self, name: str) -> str | None:
+        """Source file of module ``name`` (dotted, absolute), or None if not ours."""
+        top, *rest = name.split(".")
+        if top not in self.roots:
+            return None
+        base = os.path.join(self.roots[top], *rest)
+        for cand in (base + ".py", os.path.join(base, "__init__.py")):
+            if os.path.isfile(cand):
+                return cand
+        return None
+
+    def _is_package(self, name: str) -> bool:
+        f = self.module_file(name)
+        return f is not None and os.path.basename(f) == "__init__.py"
+
+    def absolute(self, name: str) -> str:
+        """``"figures"`` -> ``"afhsm.figures"``; dotted names and package names unchanged."""
+        if "." in name or name in self.roots:
+            return name
+        return f"{self.default}.{name}"
+
+    def _with_parents(self, name: str) -> list[str]:
+        """``a.b.c`` -> ``[a, a.b, a.b.c]``: importing a submodule runs its packages' __init__."""
+        parts = name.split(".")
+        return [".".join(parts[:k]) for k in range(1, len(parts) + 1)]
+
+    def _resolve(self, node: ast.AST, importer: str | None) -> list[str]:
+        """Our modules named by one import statement (``importer`` for relative imports)."""
+        names: list[str] = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                if importer is None:
+                    return []
+                pkg = importer if self._is_package(importer) else importer.rpartition(".")[0]
+                parts = pkg.split(".")
+                if node.level - 1 >= len(parts):
+                    raise ValueError(f"{importer}: relative import beyond the top-level package")
+                base = ".".join(parts[: len(parts) - (node.level - 1)])
+                target = f"{base}.{node.module}" if node.module else base
+            else:
+                target = node.module or ""
+            names = [target] + [f"{target}.{a.name}" for a in node.names if a.name != "*"]
+        out = []
+        for n in names:
+            if self.module_file(n) is not None:
+                out.extend(p for p in self._with_parents(n) if self.module_file(p) is not None)
+        return out
+
+    def _parse(self, path: str) -> ast.Module:
+        with open(path, "rb") as fh:
+            return ast.parse(fh.read(), filename=path)
+
+    def imports(self, name: str) -> frozenset[str]:
+        """Our modules imported anywhere in module ``name`` (one level, not transitive)."""
+        if name not in self._edges:
+            path = self.module_file(name)
+            if path is None:
+                raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
+            tree = self._parse(path)
+            self._edges[name] = frozenset(
+                m for node in ast.walk(tree) for m in self._resolve(node, name))
+        return self._edges[name]
+
+    def script_imports(self, path: str | os.PathLike) -> list[str]:
+        """Our modules a script (e.g. a percent-format notebook) imports, sorted."""
+        tree = self._parse(os.fspath(path))
+        return sorted({m for node in ast.walk(tree) for m in self._resolve(node, None)})
+
+    def closure(self, *entry_modules: str, prune: Iterable[str] = ()) -> list[str]:
+        """Sorted transitive import closure of ``entry_modules`` and their packages.
+
+        ``prune``: modules (bare or dotted; a package prunes its submodules too) that
+        are not followed, for modules imported only inside subcommands the caller
+        does not run.  An entry module is never pruned.
+        """
+        if not entry_modules:
+            raise ValueError("code hash of no module: name at least one entry module")
+        cut = [self.absolute(p) for p in prune]
+
+        def pruned(m: str) -> bool:
+            return any(m == p or m.startswith(p + ".") for p in cut)
+
+        todo = []
+        for e in entry_modules:
+            name = self.absolute(e)
+            if self.module_file(name) is None:
+                raise ValueError(f"entry module {e!r} ({name}) not found under {sorted(self.roots.values())}")
+            todo.extend(self._with_parents(name))
+        seen: set[str] = set()
+        entries = set(todo)
+        while todo:
+            m = todo.pop()
+            if m in seen or (pruned(m) and m not in entries):
+                continue
+            seen.add(m)
+            todo.extend(self.imports(m) - seen)
+        return sorted(seen)
+
+    def hash(self, *entry_modules: str, prune: Iterable[str] = ()) -> str:
+        """sha256 (16 hex digits) of the closure's module names and source bytes."""
+        h = hashlib.sha256()
+        for m in self.closure(*entry_modules, prune=prune):
+            with open(self.module_file(m), "rb") as fh:
+                h.update(m.encode() + b"\0" + fh.read() + b"\0")
+        return h.hexdigest()[:16]
