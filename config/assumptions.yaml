@@ -56,7 +56,7 @@
 - key: friction.wheel_speed
   source: paper (corrected)
   ref: Eq (7)
-  reason: Eq (7) multiplies positions; wheel speeds need velocities (erratum eq7_positions).
+  reason: Eq (7) multiplies positions; wheel speeds need velocities (erratum eq7_positions). The chosen form is used by the plant and by the controller's nominal friction term in p (Eq 18), so eq7_printed adds no controller-plant mismatch.
 - key: disturbance.bias
   source: assumption
   ref: Eq (10)

@@ -38,7 +38,8 @@ friction:               # Coulomb wheel friction, Eqs (6)-(8)
   # Jacobian (~3/eps 1/s) is stable at 1 kHz.  0 = exact sign.
   smoothing_speed: 0.1
   # [paper Eq 7 erratum] Eq (7) as printed multiplies the positions w; wheel speeds
-  # need the velocities w_dot.  "velocity" (derived) or "eq7_printed".
+  # need the velocities w_dot.  "velocity" (derived) or "eq7_printed"; the form
+  # applies to the plant and to the controller's friction term in p (Eq 18) alike.
   wheel_speed: velocity
 
 disturbance:            # delta(t) of Eqs (1), (10); the paper gives no numbers

@@ -23,6 +23,26 @@ def test_lambda_o_vanishes_on_the_nominal_case(nominal_config):
     assert r.setup.gains["afhsm"].max() < 1e-9 and r.setup.gains["sm"].max() < 1e-9
 
 
+@pytest.mark.parametrize("wheel_speed", ["velocity", "eq7_printed"])
+def test_controller_and_plant_use_the_same_wheel_speed_form(nominal_config, wheel_speed):
+    """friction.wheel_speed reaches the friction term of p (Eq 18) as well as the plant's
+    Eq (7): with the exact model, no disturbance and sigma = 0 the realised lambda_o
+    (Eq 30) and its a priori bound vanish under either form; a controller that kept
+    the velocity form against the printed plant would leave the friction mismatch."""
+    cfg = make_config(nominal_config, **{"friction.wheel_speed": wheel_speed})
+    r = simulate("short", "sm", cfg, record="all")
+    assert r.setup.spec.wheel_speed == wheel_speed
+    assert np.abs(r.lambda_o).max() < 1e-9
+    assert r.setup.gains["lambda_o_sup"].max() < 1e-9
+
+
+def test_controller_spec_rejects_an_unknown_wheel_speed_form():
+    from afhsm.controllers import ControllerSpec
+
+    with pytest.raises(ValueError, match="wheel_speed='positions'"):
+        ControllerSpec("sm", wheel_speed="positions")
+
+
 @pytest.mark.parametrize("controller", ["sm", "afhsm"])
 def test_V_decreases_with_the_derived_controller(nominal_config, controller):
     r = simulate("short", controller, nominal_config, record="all")

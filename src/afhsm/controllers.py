@@ -123,6 +123,7 @@ from .model import (
     Q_M,
     Q_M2L,
     Q_R,
+    WHEEL_SPEED_MODES,
     RobotParams,
     _accel,
     _coriolis_times_wdot,
@@ -159,7 +160,8 @@ STA_K2_FACTOR = 4.0
 # CP_K1 on were appended for the baselines and the anti-windup options).
 CP_KIND, CP_GAMMA, CP_ETA, CP_SIGMA, CP_TAUMAX, CP_C, CP_SURF, CP_ADAPT, CP_PHI = 0, 1, 4, 5, 6, 7, 13, 14, 15
 CP_K1, CP_K2, CP_LQR, CP_PROJ, CP_FREEZE, CP_PHIS = 16, 19, 22, 24, 25, 26
-CP_SIZE = 29
+CP_WS = 29  # wheel-speed form of the friction term in p (Eq 7): WHEEL_SPEED_MODES
+CP_SIZE = 30
 
 # Layout of the controller output vector.  CO_V holds the super-twisting
 # integrator v: state, not output -- _control reads it, the kernel integrates it
@@ -205,6 +207,11 @@ class ControllerSpec:
         update (phi_Lambda of Eq 38); 0 = off.
     freeze_on_saturation : bool
         AFHSM only: skip the Lambda update at instants where a wheel torque is clipped.
+    wheel_speed : {"velocity", "eq7_printed"}
+        Wheel speeds in the friction term of the nominal model p (Eq 18): from the
+        velocities w_dot (derived) or, as Eq (7) is printed, from the positions w.
+        ``Setup.build`` sets it to the plant's ``friction.wheel_speed``, so controller
+        and plant use the same form.
     """
 
     name: str
@@ -222,6 +229,7 @@ class ControllerSpec:
     lqr_gain: tuple = (2.0, 2.0)
     projection: float = 0.0
     freeze_on_saturation: bool = False
+    wheel_speed: str = "velocity"
 
     def __post_init__(self):
         if self.name not in CONTROLLERS:
@@ -230,6 +238,8 @@ class ControllerSpec:
             raise ValueError(f"surface={self.surface!r}; expected one of {sorted(SURFACES)}")
         if self.adaptation not in ADAPTATIONS:
             raise ValueError(f"adaptation={self.adaptation!r}; expected one of {sorted(ADAPTATIONS)}")
+        if self.wheel_speed not in WHEEL_SPEED_MODES:
+            raise ValueError(f"wheel_speed={self.wheel_speed!r}; expected one of {sorted(WHEEL_SPEED_MODES)}")
         g = np.asarray(self.gamma, dtype=float).reshape(-1)
         if g.shape != (3,) or not np.all(np.isfinite(g)) or np.any(g < 0):
             raise ValueError(f"gamma={self.gamma!r} must be three finite numbers >= 0")
@@ -280,6 +290,7 @@ class ControllerSpec:
         cp[CP_LQR:CP_LQR + 2] = self.lqr_gain
         cp[CP_PROJ] = self.projection
         cp[CP_FREEZE] = 1.0 if self.freeze_on_saturation else 0.0
+        cp[CP_WS] = WHEEL_SPEED_MODES[self.wheel_speed]
         return cp
 
 
@@ -307,7 +318,10 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     _input_rows(s, c, h, T)
     a, b = _inertia_offdiag(qn, s, c)
     cw0, cw1 = _coriolis_times_wdot(qn, s, c, x[5])
-    fr0, fr1, fr2 = _friction_generalised(qn, T, x[3], x[4], x[5], f, eps)
+    if cp[CP_WS] == 0.0:                       # wheel speeds from w_dot (Eq 7 corrected)
+        fr0, fr1, fr2 = _friction_generalised(qn, T, x[3], x[4], x[5], f, eps)
+    else:                                      # from w, Eq (7) as printed (as the plant)
+        fr0, fr1, fr2 = _friction_generalised(qn, T, x[0], x[1], x[2], f, eps)
     p0, p1, p2 = _solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
     out[CO_P], out[CO_P + 1], out[CO_P + 2] = p0, p1, p2
     # fuzzy estimate lambda_hat = psi_d Lambda_d, Eq (32)
@@ -533,7 +547,8 @@ def design_switching_gains(
     """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
-    spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max)
+    ws_name = {v: k for k, v in WHEEL_SPEED_MODES.items()}[int(wheel_speed_mode)]
+    spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max, wheel_speed=ws_name)  # p as the plant
     cp = spec.as_array()
     p_nom = nominal.as_array()
     f = np.asarray(friction, dtype=np.float64)

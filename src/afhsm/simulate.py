@@ -126,7 +126,7 @@ class Setup:
         kw = dict(gamma=tuple(gamma), eta=float(ctl["adaptation_rate"]),
                   sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
                   centres=tuple(ctl["fuzzy_centres"]), surface=ctl["surface"],
-                  adaptation=ctl["adaptation"])
+                  adaptation=ctl["adaptation"], wheel_speed=fr["wheel_speed"])  # p of Eq 18 as the plant
         if controller == "sm_tanh":
             kw["boundary_layer"] = tuple(gains["boundary_layer"])
         elif controller == "sta":
