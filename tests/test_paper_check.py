@@ -361,9 +361,14 @@ def test_shipped_claims_cover_the_issue():
             assert c["relation"]["lhs"] == ["sm", "afhsm"] and c.get("rationale")
 
 
-@pytest.mark.skipif(not PAPER.is_file() and not os.environ.get("CI"),
-                    reason=f"paper text not found at {PAPER} (CI has it beside the clone)")
 def test_quotes_are_verbatim():
+    """Every quoted passage of claims.yaml is in the paper.  Skips on a workstation
+    without the paper; under CI (CI set, as .ci/run does) a missing paper fails."""
+    if not PAPER.is_file():
+        msg = f"paper text not found at {PAPER} (set AFHSM_PAPER; CI has it beside the clone)"
+        if os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no"):
+            pytest.fail(msg + ": CI must not skip the verbatim-quote test")
+        pytest.skip(msg)
     text = " ".join(PAPER.read_text(encoding="utf-8").split())
     for c in shipped_claims()["claims"]:
         for q in c["paper"]:
