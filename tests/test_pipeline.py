@@ -1,12 +1,17 @@
 """End to end: the Snakemake pipeline in a scratch working directory.
 
 The paper's own setting (with a tiny robustness sweep) runs in about a minute on two
-cores, so the end-to-end test runs it and checks the recorded verdicts; a short
-configuration serves the resume and bad-config tests.
+cores, so the end-to-end test runs it, in a checkout-like copy of the repository (as a
+reviewer has it), and checks the recorded verdicts; copies of that finished folder
+serve the moved-run and code-tracking tests (dry runs only).  A short configuration
+serves the resume and bad-config tests.
 """
 
+import hashlib
 import json
 import os
+import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -26,8 +31,13 @@ def _env():
 
 
 def snakemake(workdir, *args, timeout=600, check=True):
-    cmd = SNAKEMAKE + ["--directory", str(workdir), *args]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env())
+    """Snakemake in ``workdir``: with its own Snakefile when it is a checkout, else ROOT's."""
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    own = workdir / "Snakefile"
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(own if own.is_file() else ROOT / "Snakefile"),
+           "--directory", str(workdir), *args]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(), cwd=workdir)
     if check and res.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({res.returncode}):\n{res.stdout[-4000:]}\n"
                              f"{res.stderr[-4000:]}")
@@ -44,6 +54,39 @@ def _short_config(tmp_path) -> Path:
     return p
 
 
+#: what a checkout holds for the pipeline (results, figures and .snakemake are made by it)
+CHECKOUT = ["Snakefile", "workflow", "config", "src", "paper_check", "notebooks"]
+
+
+def checkout_copy(dest: Path) -> Path:
+    """A checkout-like folder: the repository's pipeline, code and data, times kept
+    (numba's on-disk cache stays valid, so jobs do not recompile)."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in CHECKOUT:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, symlinks=True, ignore=shutil.ignore_patterns("*.egg-info"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def moved_copy(work: Path, dest: Path) -> Path:
+    """``cp -a`` of a finished folder, results and Snakemake's records included."""
+    subprocess.run(["cp", "-a", str(work), str(dest)], check=True)
+    return dest
+
+
+def dry_run_jobs(workdir, *args) -> dict:
+    """{rule: count} of the jobs a dry run would run ({} for "Nothing to be done")."""
+    res = snakemake(workdir, "--cores", "2", "-n", *args)
+    out = res.stdout + res.stderr
+    if "Nothing to be done" in out:
+        return {}
+    table = out.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+
+
 #: the paper's configuration with a tiny robustness sweep (2 levels x 4 draws)
 TINY_SWEEP = {"robustness": {"levels": [0.0, 0.6], "draws_per_level": 4, "shard_size": 2,
                              "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]}}}
@@ -51,11 +94,11 @@ TINY_SWEEP = {"robustness": {"levels": [0.0, 0.6], "draws_per_level": 4, "shard_
 
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory):
-    work = tmp_path_factory.mktemp("pipeline")
+    work = checkout_copy(tmp_path_factory.mktemp("pipeline") / "checkout")
     cfg = work / "tiny_sweep.yaml"
     cfg.write_text(yaml.safe_dump(TINY_SWEEP))
     t0 = time.perf_counter()
-    res = snakemake(work, "--cores", "2", "--configfile", str(cfg), check=False)
+    res = snakemake(work, "--cores", "2", "--configfile", cfg.name, check=False)
     return work, res, time.perf_counter() - t0
 
 
@@ -97,7 +140,7 @@ def test_verdicts_are_as_recorded(full_run):
 
 def test_rerun_does_nothing(full_run):
     work, _, _ = full_run
-    res = snakemake(work, "--cores", "2", "-n", "--configfile", str(work / "tiny_sweep.yaml"))
+    res = snakemake(work, "--cores", "2", "-n", "--configfile", "tiny_sweep.yaml")
     assert "Nothing to be done" in res.stdout + res.stderr
 
 
@@ -111,35 +154,125 @@ def test_second_clean_run_gives_a_byte_identical_summary(full_run, tmp_path):
 def test_figure_change_does_not_rerun_simulations(full_run):
     work, _, _ = full_run
     res = snakemake(work, "--cores", "2", "-n", "--forcerun", "figures_triangle", "--configfile",
-                    str(work / "tiny_sweep.yaml"))
+                    "tiny_sweep.yaml")
     out = res.stdout + res.stderr
     assert "figures_triangle" in out and "rule simulate" not in out
 
 
-def test_killed_run_resumes_to_the_same_results(tmp_path):
+def test_moved_copy_of_a_finished_run_has_nothing_to_do(full_run, tmp_path):
+    """Issue 12: cp -a of the finished checkout elsewhere; the dry run there is empty."""
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    res = snakemake(moved, "--cores", "2", "-n", "--configfile", "tiny_sweep.yaml")
+    assert "Nothing to be done" in res.stdout + res.stderr, (res.stdout + res.stderr)[-3000:]
+
+
+FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "report", "paper_check_gate"}
+CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
+
+
+def _append(path: Path, text: str):
+    path.write_text(path.read_text() + text)
+
+
+def _set_uncertainty(path: Path):
+    text = path.read_text()
+    assert re.search(r"^uncertainty: 0\.6\b", text, re.M), "config.yaml changed: update this test"
+    path.write_text(re.sub(r"^uncertainty: 0\.6\b", "uncertainty: 0.5", text, flags=re.M))
+
+
+@pytest.mark.parametrize("edit,expected", [
+    # a module only figures import: no simulation reruns
+    (lambda c: _append(c / "src/afhsm/figures.py", "\n# edited\n"), FIGURES_ONLY),
+    # claims evaluation code, missing from every hand-typed list before
+    (lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"), CLAIMS),
+    # the claims file itself (an input reached through the checkout's relative path)
+    (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS),
+    (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
+    # the plant model: every job but the configuration's
+    (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
+    # a comment in the configuration changes no value: nothing reruns; a value: everything
+    (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
+    (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
+], ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"])
+def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, tmp_path, edit, expected):
+    """Issue 10 item 5 and issue 12: in a moved copy, an edit reruns exactly the jobs
+    whose code (import closure), inputs or configuration it touches."""
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    every = set(dry_run_jobs(moved, "--forceall", "--configfile", "tiny_sweep.yaml")) - {"all"}
+    edit(moved)
+    jobs = dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml")
+    if expected == "everything":
+        expected = every
+    elif expected == "all_but_effective_config":
+        expected = every - {"effective_config"}
+    assert set(jobs) - {"all"} == expected
+    if "simulate" not in expected:
+        assert "simulate" not in jobs and "robustness_shard" not in jobs
+    if expected == {"notebook", "report", "paper_check_gate"}:
+        assert jobs["notebook"] == 1                 # only the edited notebook
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
+    """Issue 10 item 6: kill the run right after the first simulation job has finished
+    (Snakemake logs "Finished jobid" after recording its outputs), resume with
+    --rerun-incomplete: that simulation is not recomputed (mtime and hash kept), the
+    others run, and the summary equals an uninterrupted run's byte for byte."""
     cfg = _short_config(tmp_path)
+    target = "results/tables/summary.csv"
+    t0 = time.perf_counter()
     ref = tmp_path / "ref"
-    snakemake(ref, "results/tables/summary.csv", "--cores", "1", "--configfile", str(cfg))
+    snakemake(ref, target, "--cores", "2", "--configfile", str(cfg))
+    t_ref = time.perf_counter() - t0
     work = tmp_path / "killed"
     work.mkdir()
-    proc = subprocess.Popen(SNAKEMAKE + ["results/tables/summary.csv", "--directory", str(work), "--cores", "1",
-                                         "--configfile", str(cfg)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=_env(),
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(SNAKEMAKE + [target, "--directory", str(work), "--cores", "2", "--configfile", str(cfg)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=_env(),
                             start_new_session=True)
-    logs = work / "results" / "logs" / "simulate"
-    deadline = time.time() + 120
-    while time.time() < deadline and not (logs.is_dir() and any(logs.iterdir())):
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not (work / "results/tables/summary.csv").exists()
-    res = snakemake(work, "results/tables/summary.csv", "--cores", "2", "--rerun-incomplete",
-                    "--configfile", str(cfg), check=False)
+    jobs, rule, outputs, finished = {}, None, [], None
+    try:
+        for line in proc.stderr:
+            if m := re.match(r"^(?:local)?rule (\w+):", line):
+                rule, outputs = m.group(1), []
+            elif m := re.match(r"^\s+output: (.*)$", line):
+                outputs = [o.strip() for o in m.group(1).split(",")]
+            elif m := re.match(r"^\s+jobid: (\d+)", line):
+                jobs[int(m.group(1))] = (rule, outputs)
+            elif m := re.search(r"Finished jobid: (\d+) \(Rule: simulate\)", line):
+                finished = jobs[int(m.group(1))][1]
+                os.killpg(proc.pid, signal.SIGKILL)
+                break
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        proc.stderr.close()
+    t_kill = time.perf_counter() - t0
+    assert finished, "no simulation job finished before the run ended"
+    n_sims = sum(1 for r, _ in jobs.values() if r == "simulate")
+    assert not (work / target).exists(), "the run finished before it was killed"
+    kept = {f: ((work / f).stat().st_mtime_ns, _sha256(work / f)) for f in finished}
+    t0 = time.perf_counter()
+    res = snakemake(work, target, "--cores", "2", "--rerun-incomplete", "--configfile", str(cfg), check=False)
     if res.returncode != 0 and "locked" in (res.stdout + res.stderr):
         snakemake(work, "--unlock", "--configfile", str(cfg))
-        res = snakemake(work, "results/tables/summary.csv", "--cores", "2", "--rerun-incomplete",
-                        "--configfile", str(cfg))
-    assert (work / "results/tables/summary.csv").read_bytes() == (ref / "results/tables/summary.csv").read_bytes()
+        res = snakemake(work, target, "--cores", "2", "--rerun-incomplete", "--configfile", str(cfg))
+    assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
+    t_resume = time.perf_counter() - t0
+    stats = (res.stdout + res.stderr).split("Job stats:", 1)[1].split("total", 1)[0]
+    rerun_sims = int(re.search(r"^simulate\s+(\d+)", stats, re.M).group(1))
+    assert n_sims >= 1 and rerun_sims == 3, stats          # 4 simulations, 1 kept
+    for f, (mtime, digest) in kept.items():
+        assert (work / f).stat().st_mtime_ns == mtime and _sha256(work / f) == digest, f
+    assert (work / target).read_bytes() == (ref / target).read_bytes()
+    print(f"\nresume timings: uninterrupted {t_ref:.1f} s, killed after {t_kill:.1f} s "
+          f"(kept {', '.join(finished)}), resumed in {t_resume:.1f} s")
 
 
 @pytest.mark.parametrize("patch,needle", [

@@ -1,0 +1,108 @@
+"""Code tracking by construction: the import closure behind each rule's code hash."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from afhsm.codehash import CodeTree
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tree():
+    return CodeTree({"afhsm": ROOT / "src" / "afhsm", "paper_check": ROOT / "paper_check"})
+
+
+def _modules(root: Path, pkg: str) -> list[str]:
+    return [pkg if p.name == "__init__.py" else f"{pkg}.{p.stem}" for p in sorted(root.glob("*.py"))]
+
+
+def test_closure_has_the_imports_the_hand_lists_missed(tree):
+    """diagrams imports model and figures; report figures, config and paper_check.render
+    (inside functions); paper_check's CLI every paper_check module."""
+    assert {"afhsm.model", "afhsm.figures"} <= set(tree.closure("diagrams"))
+    assert {"afhsm.figures", "afhsm.config", "afhsm.robustness", "afhsm.ablation",
+            "paper_check.render"} <= set(tree.closure("report"))
+    assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
+    # every job imports the package, whose __init__ imports the simulator
+    assert {"afhsm", "afhsm.simulate", "afhsm._kernel"} <= set(tree.closure("tables"))
+
+
+def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
+    claims = set(tree.closure("robustness", prune=("robustness_figures",)))
+    data = set(tree.closure("robustness", prune=("robustness_figures", "paper_check")))
+    assert "paper_check.verdicts" in claims and "afhsm.figures" not in claims
+    assert not {m for m in data if m.startswith("paper_check")} and "afhsm.robustness_figures" not in data
+    assert {"afhsm.robustness_figures", "afhsm.figures", "paper_check.verdicts"} <= set(tree.closure("robustness"))
+
+
+def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
+    """Oracle: what Python really loads when importing each module (module-level
+    imports, run in a fresh interpreter per module) is inside the static closure."""
+    names = _modules(ROOT / "src" / "afhsm", "afhsm") + _modules(ROOT / "paper_check", "paper_check")
+    names = [n for n in names if n != "paper_check.__main__"]     # runs the CLI on import
+    code = (
+        "import importlib, json, sys\n"
+        "out = {}\n"
+        f"for name in {names!r}:\n"
+        "    for m in [m for m in sys.modules if m.split('.')[0] in ('afhsm', 'paper_check')]:\n"
+        "        del sys.modules[m]\n"
+        "    importlib.import_module(name)\n"
+        "    out[name] = sorted(m for m in sys.modules if m.split('.')[0] in ('afhsm', 'paper_check'))\n"
+        "print(json.dumps(out))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         env={"PYTHONPATH": f"{ROOT / 'src'}:{ROOT}", "PATH": "/usr/bin:/bin",
+                              "MPLBACKEND": "Agg"}, timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    loaded = json.loads(res.stdout.splitlines()[-1])
+    for name, mods in loaded.items():
+        missing = set(mods) - set(tree.closure(name))
+        assert not missing, f"{name}: imported at run time but not in its code hash: {sorted(missing)}"
+
+
+@pytest.fixture
+def toy(tmp_path):
+    """pkg: a imports b inside a function, b imports c, d is unrelated."""
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from . import b\n    return b.g()\n")
+    (pkg / "b.py").write_text("from .c import X\n\ndef g():\n    return X\n")
+    (pkg / "c.py").write_text("X = 1\n")
+    (pkg / "d.py").write_text("import pkg.c\n")
+    return pkg
+
+
+def test_closure_follows_function_level_and_relative_imports(toy):
+    t = CodeTree({"pkg": toy})
+    assert t.closure("a") == ["pkg", "pkg.a", "pkg.b", "pkg.c"]
+    assert t.closure("d") == ["pkg", "pkg.c", "pkg.d"]
+    assert t.closure("a", prune=("b",)) == ["pkg", "pkg.a"]
+
+
+def test_hash_changes_with_a_module_in_the_closure_only(toy):
+    h0 = CodeTree({"pkg": toy}).hash("a")
+    (toy / "d.py").write_text("import pkg.c\n# unrelated edit\n")
+    assert CodeTree({"pkg": toy}).hash("a") == h0
+    (toy / "c.py").write_text("X = 2\n")
+    assert CodeTree({"pkg": toy}).hash("a") != h0
+
+
+def test_notebook_imports_are_found(tree):
+    mods = tree.script_imports(ROOT / "notebooks" / "walkthrough.py")
+    assert {"afhsm", "afhsm.model", "afhsm.simulate", "afhsm.trajectory"} <= set(mods)
+    assert "afhsm.errata" in tree.script_imports(ROOT / "notebooks" / "errata.py")
+
+
+def test_unknown_entry_module_is_a_clear_error(tree, tmp_path):
+    with pytest.raises(ValueError, match="'figurs'"):
+        tree.hash("figurs")
+    with pytest.raises(ValueError, match="no module"):
+        tree.hash()
+    with pytest.raises(ValueError, match="no __init__.py"):
+        CodeTree({"nothing": tmp_path})
