@@ -195,14 +195,20 @@ def _set_uncertainty(path: Path):
     (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
     (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
 ], ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"])
-def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, tmp_path, edit, expected):
+@pytest.fixture(scope="module")
+def every_rule(full_run):
+    """{rule: count} of the whole DAG (forced dry run in the finished folder)."""
+    return dry_run_jobs(full_run[0], "--forceall", "--configfile", "tiny_sweep.yaml")
+
+
+def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
     """Issue 10 item 5 and issue 12: in a moved copy, an edit reruns exactly the jobs
     whose code (import closure), inputs or configuration it touches."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
-    every = set(dry_run_jobs(moved, "--forceall", "--configfile", "tiny_sweep.yaml")) - {"all"}
     edit(moved)
     jobs = dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml")
+    every = set(every_rule) - {"all"}
     if expected == "everything":
         expected = every
     elif expected == "all_but_effective_config":

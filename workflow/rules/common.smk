@@ -31,7 +31,7 @@ def repo_path(*parts):
 _CODE_ROOTS = [os.path.join(workflow.basedir, "src"), workflow.basedir]
 sys.path[:0] = [p for p in _CODE_ROOTS if p not in sys.path[:2]]
 os.environ["PYTHONPATH"] = os.pathsep.join(
-    _CODE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    dict.fromkeys(_CODE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 )
 
 import afhsm
