@@ -24,20 +24,21 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
 
-def _env():
+def _env(extra=None):
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.update(extra or {})
     return env
 
 
-def snakemake(workdir, *args, timeout=600, check=True):
+def snakemake(workdir, *args, timeout=600, check=True, env=None):
     """Snakemake in ``workdir``: with its own Snakefile when it is a checkout, else ROOT's."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     own = workdir / "Snakefile"
     cmd = [sys.executable, "-m", "snakemake", "-s", str(own if own.is_file() else ROOT / "Snakefile"),
            "--directory", str(workdir), *args]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(), cwd=workdir)
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(env), cwd=workdir)
     if check and res.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({res.returncode}):\n{res.stdout[-4000:]}\n"
                              f"{res.stderr[-4000:]}")
@@ -92,13 +93,31 @@ TINY_SWEEP = {"robustness": {"levels": [0.0, 0.6], "draws_per_level": 4, "shard_
                              "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]}}}
 
 
+#: sitecustomize for the full run: each Python process a job starts records, at exit,
+#: its argv and the project modules it imported (the run-time oracle for the code hashes)
+IMPORT_LOGGER = """
+import atexit, json, os, sys
+def _record():
+    mods = sorted(m for m in sys.modules if m.split(".")[0] in ("afhsm", "paper_check"))
+    with open(os.path.join(os.environ["AFHSM_IMPORT_LOG"], f"{os.getpid()}.json"), "w") as fh:
+        json.dump({"argv": sys.argv, "modules": mods}, fh)
+if os.environ.get("AFHSM_IMPORT_LOG"):
+    atexit.register(_record)
+"""
+
+
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory):
-    work = checkout_copy(tmp_path_factory.mktemp("pipeline") / "checkout")
+    base = tmp_path_factory.mktemp("pipeline")
+    work = checkout_copy(base / "checkout")
     cfg = work / "tiny_sweep.yaml"
     cfg.write_text(yaml.safe_dump(TINY_SWEEP))
+    (base / "site").mkdir()
+    (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
+    (base / "imports").mkdir()
     t0 = time.perf_counter()
-    res = snakemake(work, "--cores", "2", "--configfile", cfg.name, check=False)
+    res = snakemake(work, "--cores", "2", "--configfile", cfg.name, check=False,
+                    env={"PYTHONPATH": str(base / "site"), "AFHSM_IMPORT_LOG": str(base / "imports")})
     return work, res, time.perf_counter() - t0
 
 
@@ -167,6 +186,38 @@ def test_moved_copy_of_a_finished_run_has_nothing_to_do(full_run, tmp_path):
     assert "Nothing to be done" in res.stdout + res.stderr, (res.stdout + res.stderr)[-3000:]
 
 
+def test_every_job_imports_only_modules_in_its_code_hash(full_run):
+    """Run-time oracle for the computed closures and for the subcommand pruning of
+    afhsm.robustness: every module a job's Python process really imported is covered
+    by the code hash of its entry module (with the pruning its rule uses)."""
+    from afhsm.codehash import CodeTree
+
+    work, _, _ = full_run
+    tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
+    prune = {"shard": ("robustness_figures", "paper_check"), "theory": ("robustness_figures", "paper_check"),
+             "baselines": ("robustness_figures", "paper_check"),
+             "saturation": ("robustness_figures", "paper_check"),
+             "aggregate": ("robustness_figures",), "gainmap": ("robustness_figures",), "figures": ()}
+    seen = set()
+    for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
+        exe = Path(rec["argv"][0])
+        if exe.name == "afhsm":                                      # console script: afhsm run
+            entry = "afhsm.cli"
+        elif exe.is_relative_to(work / "src") or exe.is_relative_to(work / "paper_check"):
+            rel = exe.relative_to(work / "src" if exe.is_relative_to(work / "src") else work)
+            entry = ".".join(rel.with_suffix("").parts)
+        else:
+            continue                                                 # snakemake, jupyter, ...
+        sub = rec["argv"][1] if entry == "afhsm.robustness" else None
+        covered = set(tree.closure(entry, prune=prune[sub] if sub else ()))
+        missing = set(rec["modules"]) - covered
+        assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
+        seen.add((entry, sub))
+    assert {("afhsm.cli", None), ("afhsm.figures", None), ("afhsm.report", None), ("paper_check.__main__", None),
+            ("afhsm.robustness", "shard"), ("afhsm.robustness", "aggregate"),
+            ("afhsm.robustness", "figures")} <= seen, sorted(seen, key=str)
+
+
 FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "report", "paper_check_gate"}
 CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
 
@@ -179,6 +230,12 @@ def _set_uncertainty(path: Path):
     text = path.read_text()
     assert re.search(r"^uncertainty: 0\.6\b", text, re.M), "config.yaml changed: update this test"
     path.write_text(re.sub(r"^uncertainty: 0\.6\b", "uncertainty: 0.5", text, flags=re.M))
+
+
+@pytest.fixture(scope="module")
+def every_rule(full_run):
+    """{rule: count} of the whole DAG (forced dry run in the finished folder)."""
+    return dry_run_jobs(full_run[0], "--forceall", "--configfile", "tiny_sweep.yaml")
 
 
 @pytest.mark.parametrize("edit,expected", [
@@ -195,12 +252,6 @@ def _set_uncertainty(path: Path):
     (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
     (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
 ], ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"])
-@pytest.fixture(scope="module")
-def every_rule(full_run):
-    """{rule: count} of the whole DAG (forced dry run in the finished folder)."""
-    return dry_run_jobs(full_run[0], "--forceall", "--configfile", "tiny_sweep.yaml")
-
-
 def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
     """Issue 10 item 5 and issue 12: in a moved copy, an edit reruns exactly the jobs
     whose code (import closure), inputs or configuration it touches."""

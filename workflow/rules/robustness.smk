@@ -7,6 +7,8 @@ SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robust
 #: the data jobs that evaluate no claim, and those that do (figures have their own rule)
 ROBUST_DATA_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
 ROBUST_CLAIMS_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY)
+#: kept for rules that still list modules (code_hash follows the imports of "robustness")
+ROBUST_MODULES = ["robustness", *SIM_MODULES]
 
 
 rule robustness_shard:
