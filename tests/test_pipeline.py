@@ -142,7 +142,10 @@ def test_full_run_produces_every_output(full_run):
         html = (work / "results" / "notebooks" / f"{nb}.html").read_text()
         assert html.count("data:image/png") >= 2, f"{nb}: the notebook's figures are missing"
     hold = (work / "results" / "robustness" / "hold_fractions.csv").read_text().splitlines()
-    assert len(hold) == 1 + 2 * 9 * 2          # header + levels x claims x scenarios
+    claims = yaml.safe_load((ROOT / "paper_check" / "claims.yaml").read_text())["claims"]
+    judged = [c for c in claims if c.get("data", "paper") == "paper" and c.get("checkable", True)
+              and c["id"] != "torque-saturation"]      # nothing clips in the sweep: not exercised
+    assert len(hold) == 1 + 2 * len(judged) * 2   # header + levels x judged entries x scenarios
     report = (work / "results" / "report.html").read_text()
     for needle in ("Figure 3.", "Figure 22.", "NOT REPRODUCED", "Assumptions and sources", "Errata",
                    "Robustness of the claims", "git commit", "config hash"):
@@ -153,8 +156,37 @@ def test_verdicts_are_as_recorded(full_run):
     work, res, _ = full_run
     check = json.loads((work / "results" / "paper_check.json").read_text())
     assert check["exit_code"] == 0
-    assert {v["outcome"] for v in check["verdicts"]} <= {"passed", "xfail"}
+    assert all(v["ok"] for v in check["verdicts"])
+    assert {v["outcome"] for v in check["verdicts"]} <= {"passed", "xfail", "inconclusive",
+                                                         "not_checkable", "not_exercised"}
+    # claims and consistency checks are counted apart; a consistency check is never reproduced
+    assert sum(check["counts"].values()) == sum(v["kind"] == "claim" for v in check["verdicts"])
+    assert not any(v["status"] == "reproduced" for v in check["verdicts"] if v["kind"] == "consistency")
+    assert all("cause" in v for v in check["verdicts"] if v["kind"] == "claim" and v["metrics"])
     assert (work / "results" / "paper_check.passed").is_file()
+
+
+def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full_run, tmp_path):
+    """Issue 10 item 1, end to end: a claims file that marks a reproduced claim as a
+    known deviation makes the run exit non-zero; the report is still written and no
+    paper_check.passed is left."""
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    claims = moved / "paper_check" / "claims.yaml"
+    doc = yaml.safe_load(claims.read_text())
+    (energy,) = [c for c in doc["claims"] if c["id"] == "energy"]
+    energy.update(expected="not_reproduced", reason="wrong on purpose", evidence="none")
+    claims.write_text(yaml.safe_dump(doc, sort_keys=False))
+    report = moved / "results" / "report.html"
+    before = report.stat().st_mtime_ns
+    res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", check=False)
+    assert res.returncode != 0
+    assert "energy [triangle]" in res.stdout + res.stderr
+    assert report.stat().st_mtime_ns > before              # the report shows the verdicts
+    assert not (moved / "results" / "paper_check.passed").exists()
+    check = json.loads((moved / "results" / "paper_check.json").read_text())
+    assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"]
+                                        if v["claim"] == "energy"} == {"xpass"}
 
 
 def test_rerun_does_nothing(full_run):

@@ -117,8 +117,11 @@ def _claims_on(rows: list[dict], claims: dict, cfg: dict) -> dict:
     """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers)."""
     from paper_check import evaluate
 
+    # a row the paper's words do not let us check, or whose checked path (saturation) was
+    # never active, has no hold fraction
     return {(v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
-            for v in evaluate(rows, claims, cfg)}
+            for v in evaluate(rows, claims, cfg)
+            if v["status"] not in ("not_checkable", "not_exercised")}
 
 
 def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
