@@ -476,21 +476,34 @@ def _git(repo: Path, *args) -> str:
         return "unknown"
 
 
-def _provenance(cfg: dict, repo: Path) -> str:
+def _provenance(cfg: dict, repo: Path, results: Path | None = None) -> str:
     commit = _git(repo, "rev-parse", "HEAD")
     dirty = _git(repo, "status", "--porcelain", "--untracked-files=no")
-    pkgs = {}
-    for name in ("afhsm", "numpy", "scipy", "numba", "matplotlib", "control", "snakemake", "jupytext"):
-        try:
-            pkgs[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            pkgs[name] = "not installed"
+    prov = {}
+    if results is not None and (results / "provenance.json").is_file():
+        prov = json.loads((results / "provenance.json").read_text())
+    pkgs = prov.get("packages", {})
     rows = [("git commit", commit + (" (uncommitted changes)" if dirty and dirty != "unknown" else "")),
             ("config hash (sha256, canonical JSON)", config_hash(cfg)),
             ("python", platform.python_version()), ("platform", platform.platform())]
-    rows += [(k, v) for k, v in pkgs.items()]
-    return "<table><tbody>" + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>"
-                                      for k, v in rows) + "</tbody></table>"
+    if prov:
+        rows += [("CPU", f"{prov['cpu']['model']} ({prov['cpu']['count']} logical CPUs)"),
+                 ("numba target", ", ".join(f"{k} {v}" for k, v in prov["numba_target"].items() if v))]
+    for name in ("afhsm", "numpy", "scipy", "numba", "matplotlib", "control", "snakemake", "jupytext", "salib"):
+        if name in pkgs:
+            rows.append((name, pkgs[name]))
+        else:
+            try:
+                rows.append((name, metadata.version(name)))
+            except metadata.PackageNotFoundError:
+                pass
+    table = "<table><tbody>" + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>"
+                                       for k, v in rows) + "</tbody></table>"
+    if pkgs:
+        full = ", ".join(f"{k} {v}" for k, v in pkgs.items())
+        table += (f"<details><summary>All {len(pkgs)} installed packages "
+                  f"(<code>results/provenance.json</code>)</summary><p><small>{_esc(full)}</small></p></details>")
+    return table
 
 
 def _notebooks(results: Path) -> str:
@@ -551,7 +564,7 @@ the difference is the estimator's.</p>
 <h2 id="notebooks">Notebooks</h2>
 {_notebooks(results)}
 <h2 id="provenance">Provenance</h2>
-{_provenance(cfg, repo)}
+{_provenance(cfg, repo, results)}
 """
     return (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>AFHSM replication report"
             f"</title><style>{CSS}</style></head><body>{body}</body></html>\n")

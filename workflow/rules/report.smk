@@ -3,6 +3,32 @@
 # the figures and tables marked with report() (captions in workflow/report/).
 
 
+def _environment_hash():
+    """Hash of the installed distributions: the provenance job reruns when they change."""
+    import hashlib
+    from importlib import metadata
+
+    names = sorted(f"{d.metadata['Name']}=={d.version}" for d in metadata.distributions() if d.metadata["Name"])
+    return hashlib.sha256("\n".join(names).encode()).hexdigest()[:16]
+
+
+rule provenance:
+    """The environment of this run: every installed package, Python, platform, CPU, numba target."""
+    output:
+        "results/provenance.json",
+    params:
+        env=_environment_hash(),
+        code=code_hash("provenance"),
+    log:
+        "results/logs/provenance.log",
+    threads: 1
+    resources:
+        mem_mb=200,
+        runtime=2,
+    shell:
+        "python -m afhsm.provenance --out {output} > {log} 2>&1"
+
+
 rule report:
     input:
         cfg="results/config.yaml",
@@ -19,6 +45,8 @@ rule report:
                     "results/robustness/theory.png", "results/robustness/baselines.csv",
                     "results/robustness/saturation.csv", "results/robustness/saturation.png"],
         check="results/paper_check.json",
+        resolution="results/tables/resolution.csv",
+        provenance="results/provenance.json",
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
         assumptions=repo_path("config", "assumptions.yaml"),
         claims=repo_path("paper_check", "claims.yaml"),
