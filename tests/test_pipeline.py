@@ -398,3 +398,45 @@ def test_swapping_sm_and_afhsm_in_the_real_summary_fails_the_check(full_run, tmp
     assert res.returncode == 1, res.stdout[-2000:]
     outcomes = {v["outcome"] for v in json.loads((tmp_path / "pc.json").read_text())["verdicts"]}
     assert {"failed", "xpass"} & outcomes
+
+
+def _chromium():
+    import shutil
+
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_report_in_a_real_browser(full_run):
+    """Issue 11 item 9: the pipeline test run's report in headless Chromium (Debian's
+    package, driven by Playwright): every image decodes, nothing is wider than a
+    1400 px viewport, every in-page link resolves, the console shows no error.
+    Skips without Chromium on a workstation; under CI (.ci/run installs it) it fails."""
+    exe = _chromium()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed; .ci/run installs Debian's chromium package")
+        pytest.skip("chromium not installed (apt-get install chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api") if not os.environ.get("CI") else __import__(
+        "playwright.sync_api", fromlist=["sync_playwright"])
+    work, res, _ = full_run
+    report = work / "results" / "report.html"
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        errors = []
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(report.as_uri(), wait_until="load")
+        images = page.evaluate("Array.from(document.images).map(i => [i.complete && i.naturalWidth > 0,"
+                               " i.closest('figure') ? i.closest('figure').id : ''])")
+        too_wide = page.evaluate("""Array.from(document.querySelectorAll('body *'))
+            .filter(e => e.getBoundingClientRect().right > window.innerWidth + 1
+                         && !e.closest('details:not([open])'))
+            .map(e => e.tagName + (e.id ? '#' + e.id : '') + ' ' + Math.round(e.getBoundingClientRect().right))""")
+        broken = page.evaluate("""Array.from(document.querySelectorAll('a[href^="#"]'))
+            .map(a => a.getAttribute('href')).filter(h => !document.getElementById(h.slice(1)))""")
+        browser.close()
+    assert len(images) >= 24 and all(ok for ok, _ in images), [fid for ok, fid in images if not ok]
+    assert not too_wide, too_wide[:10]
+    assert not broken, broken
+    assert not errors, errors

@@ -14,6 +14,7 @@ import argparse
 import base64
 import html
 import json
+import re
 import platform
 import subprocess
 import sys
@@ -506,11 +507,22 @@ def _provenance(cfg: dict, repo: Path, results: Path | None = None) -> str:
     return table
 
 
+#: nbconvert's page loads require.js and MathJax from a CDN; the report is offline and
+#: self-contained, so those script tags are dropped (the notebooks' text and figures stay)
+_SCRIPT = re.compile(r"<script\b[^>]*>.*?</script>", re.I | re.S)
+
+
+def _offline(page: str) -> str:
+    """A notebook page without the scripts that fetch anything from the network."""
+    return _SCRIPT.sub(lambda m: "" if re.search(r"https?://", m.group(0)) else m.group(0), page)
+
+
 def _notebooks(results: Path) -> str:
     parts = []
     for nb in sorted((results / "notebooks").glob("*.html")):
+        page = _offline(nb.read_text())
         parts.append(f"<details><summary><b>{_esc(nb.stem)}</b> (executed from notebooks/{_esc(nb.stem)}.py)"
-                     f"</summary><iframe srcdoc=\"{html.escape(nb.read_text(), quote=True)}\"></iframe></details>")
+                     f"</summary><iframe srcdoc=\"{html.escape(page, quote=True)}\"></iframe></details>")
     return "\n".join(parts) or "<p>No executed notebooks found.</p>"
 
 
