@@ -14,15 +14,40 @@ import numpy as np
 
 from ._io import atomic_savez, atomic_write_text
 from .controllers import CONTROLLERS
-from .simulate import SimulationDiverged, simulate
+from .fullrate import full_rate_stats
+from .simulate import SimulationDiverged, _lyapunov, _record_every, simulate
+
+
+def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
+    """The series as ``simulate(record=every)`` returns them, from a full-rate record.
+
+    Rows are taken at steps 0, every, 2 every, ... (the kernel's record instants);
+    Lambda*, e_d and V are recomputed from the decimated rows so that every
+    existing NPZ key is identical to a run recorded at ``every``.
+    """
+    out = {k: (v[::every].copy() if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == n_full
+               and k not in ("Lambda_star", "Lambda_final") else v)
+           for k, v in series.items()}
+    if every > 1 and len(out["t"]):
+        _lyapunov(out, spec)
+    return out
 
 
 def _run(args) -> int:
     record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
-    res = simulate(args.scenario, args.controller, args.config, record=record)
+    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
+    res = simulate(args.scenario, args.controller, args.config, record="all" if args.npz else record)
     meta = res.meta()
     if args.npz:
-        atomic_savez(args.npz, **res.series, meta=np.array(json.dumps(meta, sort_keys=True)))
+        cfg = res.setup.config
+        every = _record_every(record, int(cfg["simulation"]["record_every"]))
+        full = res.series
+        transient = float(cfg["metrics"]["transient_s"])
+        zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))
+        stats = full_rate_stats(full["t"], full["tau"], full["tau_wheel"], every, zoom_at=zoom_at)
+        series = _decimate(full, every, len(full["t"]), res.setup.spec)
+        atomic_savez(args.npz, **series, **stats, transient_s=np.array(transient),
+                     meta=np.array(json.dumps(meta, sort_keys=True)))
     metrics = {k: v for k, v in res.metrics.items()}
     out = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": meta}
     if args.json:
@@ -46,6 +71,9 @@ def main(argv=None) -> int:
     r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
     r.add_argument("--json", default=None, help="write the metrics here")
     r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
+    r.add_argument("--zoom-at", type=float, default=None,
+                   help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
+                        "of the run after metrics.transient_s)")
     r.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:

@@ -34,7 +34,7 @@ wildcard_constraints:
 #: the package modules each kind of job depends on: a change to one of them reruns the
 #: jobs that use it (Snakemake tracks params), and only those (a figure change never
 #: reruns a simulation)
-SIM_MODULES = ["config", "model", "trajectory", "fuzzy", "controllers", "_kernel", "simulate", "metrics", "cli"]
+SIM_MODULES = ["config", "model", "trajectory", "fuzzy", "controllers", "_kernel", "simulate", "metrics", "cli", "fullrate"]
 
 
 def code_hash(*modules):
