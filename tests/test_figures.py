@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from afhsm import figures as F
+from afhsm.fullrate import full_rate_stats
 
 N = 300          # samples (3 s at 10 ms)
 DT = 0.01
@@ -28,12 +29,15 @@ def _series(controller: str, scenario: str = "triangle", err_scale: float = 1e-3
     amp = 3.0 if controller == "sm" else 1.0
     tau = np.column_stack([np.sin(t), np.cos(t), 0.1 * t]) + amp * np.sign(rng.standard_normal((N, 3)))
     z3 = np.zeros((N, 3))
+    tau_wheel = 0.2 * np.column_stack([tau[:, 0], tau[:, 1], -tau[:, 0], -tau[:, 1]]) / (amp + 1)
     meta = {"scenario": scenario, "controller": controller, "dt": 0.001, "duration": float(t[-1]),
-            "gamma": [1.0, 1.0, 1.0]}
+            "gamma": [1.0, 1.0, 1.0], "tau_wheel_max": 0.7}
+    # the synthetic record is its own "full rate" (every = 1)
+    stats = full_rate_stats(t, tau, tau_wheel, 1, zoom_s=0.1)
     return {"t": t, "w": w, "w_dot": w_d_dot, "w_d": w_d, "w_d_dot": w_d_dot, "tau": tau,
-            "tau_wheel": np.zeros((N, 4)), "S1": z3, "S2": z3, "lambda_hat": z3, "lambda_o": z3,
-            "e_d": z3, "V": np.zeros(N), "saturated": np.zeros(N, bool),
-            "meta": np.array(json.dumps(meta, sort_keys=True))}
+            "tau_wheel": tau_wheel, "S1": z3, "S2": z3, "lambda_hat": z3, "lambda_o": z3,
+            "e_d": z3, "V": np.zeros(N), "saturated": np.zeros(N, bool), **stats,
+            "transient_s": np.array(0.5), "meta": np.array(json.dumps(meta, sort_keys=True))}
 
 
 def _write(path: Path, series: dict) -> Path:
@@ -66,22 +70,25 @@ def _sha(p: Path) -> str:
 
 def test_figure_specs_paper_numbering():
     specs = F.figure_specs("triangle", 3)
-    assert [s.number for s in specs] == list(range(3, 13))
-    assert [s.stem for s in specs] == [f"fig{n:02d}" for n in range(3, 13)]
+    assert [s.number for s in specs] == list(range(3, 13)) + [None]
+    assert [s.stem for s in specs] == [f"fig{n:02d}" for n in range(3, 13)] + ["triangle_wheel_torques"]
     assert [(s.kind, s.axis) for s in specs] == [("xy", None)] + [
-        (k, a) for k in ("pose", "error", "tau") for a in ("x", "y", "theta")]
+        (k, a) for k in ("pose", "error", "tau") for a in ("x", "y", "theta")] + [("wheel", None)]
+    assert "addition" in specs[-1].title and "generalised force τ_X, N" in specs[7].title
+    assert "N·m" in specs[9].title
     assert specs[1].title == "Fig. 4 — Trajectory tracking along the X-axis, scenario 1 (triangle)"
     assert all(isinstance(s, tuple) and len(s) == 5 for s in specs)
     conv = F.figure_specs("convex", 13)
-    assert conv[0].stem == "fig13" and conv[-1].stem == "fig22"
+    assert conv[0].stem == "fig13" and conv[9].stem == "fig22" and conv[-1].stem == "convex_wheel_torques"
     assert "scenario 2 (convex)" in conv[9].title and conv[9].title.startswith("Fig. 22 — ")
 
 
 def test_figure_specs_unnumbered_user_scenario():
     specs = F.figure_specs("zigzag", None)
     stems = [s.stem for s in specs]
-    assert stems[0] == "zigzag_xy" and "zigzag_error_theta" in stems and stems[-1] == "zigzag_tau_theta"
-    assert len(set(stems)) == 10
+    assert stems[0] == "zigzag_xy" and "zigzag_error_theta" in stems and stems[9] == "zigzag_tau_theta"
+    assert stems[-1] == "zigzag_wheel_torques"
+    assert len(set(stems)) == 11
     assert all(s.number is None and not s.title.startswith("Fig.") for s in specs)
     with pytest.raises(ValueError):
         F.figure_specs("../evil", None)
@@ -91,7 +98,7 @@ def test_figure_specs_unnumbered_user_scenario():
 
 def test_writes_ten_png_and_ten_pdf(first_run):
     out, written = first_run
-    stems = [f"fig{n:02d}" for n in range(3, 13)]
+    stems = [f"fig{n:02d}" for n in range(3, 13)] + ["triangle_wheel_torques"]
     expected = [out / f"{s}.{ext}" for s in stems for ext in ("png", "pdf")]
     assert written == expected
     assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in expected)
@@ -184,10 +191,10 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
                  "--out", str(out), "--formats", "png"])
     assert rc == 0
     names = [f"{s.stem}.png" for s in F.figure_specs("zigzag", None)]
-    assert names[0] == "zigzag_xy.png" and names[-1] == "zigzag_tau_theta.png"
+    assert names[0] == "zigzag_xy.png" and names[-1] == "zigzag_wheel_torques.png"
     assert capsys.readouterr().out.split() == [str(out / n) for n in names]
     assert sorted(p.name for p in out.iterdir()) == sorted(names)
-    assert [s.number for s, _ in rendered] == [None] * 10
+    assert [s.number for s, _ in rendered] == [None] * 11
     assert all(c == ["afhsm", "sm"] for _, c in rendered)
     # paper numbering, explicit and from the config (triangle: first_figure 3)
     for arg, first in (("13", 13), ("config", 3)):
@@ -196,7 +203,8 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
                      "--out", str(o), "--first-figure", arg, "--formats", "png,pdf"])
         assert rc == 0
         assert sorted(p.name for p in o.iterdir()) == sorted(
-            f"fig{n:02d}.{e}" for n in range(first, first + 10) for e in ("png", "pdf"))
+            [f"fig{n:02d}.{e}" for n in range(first, first + 10) for e in ("png", "pdf")]
+            + [f"triangle_wheel_torques.{e}" for e in ("png", "pdf")])
     capsys.readouterr()
     rc = F.main(["--scenario", "zigzag", "--sm", str(tmp_path / "missing.npz"), "--out", str(out)])
     assert rc == 2

@@ -61,7 +61,12 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
+from . import fullrate as _fullrate
+
 __all__ = [
+    "agreement_sentence",
+    "eq55_fail_intervals",
+    "grey_value",
     "FigureSpec",
     "figure_specs",
     "first_figure_from_config",
@@ -75,19 +80,33 @@ __all__ = [
 
 #: paper scenario number of the config scenarios the paper shows (Sec 4.3.1, 4.3.2)
 PAPER_SCENARIOS = {"triangle": 1, "convex": 2}
-#: drawing order and colours; other controller names get the fallback colours
+#: drawing order, colours and line styles; other controller names get the fallbacks.
+#: The pair survives greyscale and colour-blind reading: SM dark vermillion, dashed
+#: (grey value 0.34), AFHSM light sky blue, solid (grey value 0.62; Okabe-Ito blue).
 CONTROLLER_ORDER = ("sm", "afhsm")
-COLOURS = {"sm": "#d62728", "afhsm": "#1f77b4"}
+COLOURS = {"sm": "#B23A00", "afhsm": "#56B4E9"}
+LINESTYLES = {"sm": (0, (5, 1.8)), "afhsm": "-"}
 LABELS = {"sm": "SM", "afhsm": "AFHSM"}
-_FALLBACK_COLOURS = ("#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
-DESIRED_STYLE = {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.3}
+_FALLBACK_COLOURS = ("#009E73", "#CC79A7", "#E69F00", "#0072B2", "#000000", "#F0E442")
+_FALLBACK_LINESTYLES = ("-.", (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
+DESIRED_STYLE = {"color": "black", "linestyle": (0, (1, 1.3)), "linewidth": 1.5}
+#: grey shading of the intervals where AFHSM's Eq (55) condition fails
+EQ55_STYLE = {"color": "0.55", "alpha": 0.28, "lw": 0}
 
 FORMATS = ("png", "pdf")
 FIGSIZE = (7.0, 4.5)         # in
 FIGSIZE_ERROR = (7.0, 5.6)   # two panels
+FIGSIZE_TAU = (8.0, 4.5)     # main panel + 1 kHz zoom panel
+FIGSIZE_WHEEL = (8.0, 6.0)   # four wheels
 DPI = 150
-PDF_RASTER_DPI = 200         # raw torque bands are rasterised inside the PDF
-MEAN_WINDOW_S = 0.5          # moving mean of the torques / running max of |e|
+PDF_RASTER_DPI = 200         # torque bands are rasterised inside the PDF
+#: moving mean / envelope of the torques (computed at 1 kHz by afhsm run) and running max of |e|, s
+MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
+#: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's
+#: zoom window, ``zoom_t``): 40 control periods, so single switchings stay visible
+ZOOM_PLOT_S = 0.04
+#: [assumption] relative difference under which the agreement sentence calls two values a tie
+TIE_REL = 0.01
 
 AXES = ("x", "y", "theta")
 _AXIS_INDEX = {"x": 0, "y": 1, "theta": 2}
@@ -102,16 +121,30 @@ _CAPTIONS = {
     ("error", "x"): "X-axis trajectory-tracking errors",
     ("error", "y"): "Y-axis trajectory-tracking errors",
     ("error", "theta"): "Heading angle θ trajectory-tracking errors",
-    ("tau", "x"): "X-axis trajectory-tracking torques",
-    ("tau", "y"): "Y-axis trajectory-tracking torques",
-    ("tau", "theta"): "Heading angle θ trajectory-tracking torques",
+    # the paper calls them torques; what is plotted is the generalised force tau = T(w)' tau_wheel / r
+    ("tau", "x"): "X-axis trajectory-tracking torques (plotted: generalised force τ_X, N)",
+    ("tau", "y"): "Y-axis trajectory-tracking torques (plotted: generalised force τ_Y, N)",
+    ("tau", "theta"): "Heading angle θ trajectory-tracking torques (plotted: generalised force τ_θ, N·m)",
+    ("wheel", None): "Wheel torques τ_1-τ_4 (N·m) with the limit ±τ_max (an addition, not in the paper)",
 }
 _LAYOUT = [("xy", None)] + [(k, a) for k in ("pose", "error", "tau") for a in AXES]
 _STEM_SUFFIX = {("xy", None): "xy"}
 _STEM_SUFFIX.update({(k, a): f"{k}_{a}" for k in ("pose", "error", "tau") for a in AXES})
+#: figures without a paper number, drawn after the paper's ten
+_EXTRA = [("wheel", None)]
+_STEM_SUFFIX[("wheel", None)] = "wheel_torques"
 
 #: keys of the NPZ contract the figures need, with the trailing shape (n = len(t))
 REQUIRED_KEYS = {"t": (), "w": (3,), "w_d": (3,), "tau": (3,)}
+#: keys read when present (time series of length n, trailing shape); the torque and wheel
+#: figures require the full-rate statistics written by ``afhsm run`` (afhsm.fullrate)
+OPTIONAL_SERIES = {"tau_wheel": (4,), "lambda_o": (3,), "lambda_hat": (3,),
+                   "tau_mean": (3,), "tau_env_lo": (3,), "tau_env_hi": (3,),
+                   "tau_wheel_mean": (4,), "tau_wheel_env_lo": (4,), "tau_wheel_env_hi": (4,)}
+#: other keys read when present: name -> shape (None = any length m along axis 0)
+OPTIONAL_OTHER = {"tau_rms": (3,), "tau_tv": (3,), "tau_wheel_peak": (4,), "zoom_t": (None,),
+                  "zoom_tau": (None, 3), "zoom_tau_wheel": (None, 4), "stats_window_s": (),
+                  "stats_dt": (), "transient_s": ()}
 
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -155,12 +188,14 @@ def scenario_label(scenario: str) -> str:
 
 
 def figure_specs(scenario: str, first_figure: int | None) -> list[FigureSpec]:
-    """The ten figures of one scenario, in paper order.
+    """The ten paper figures of one scenario, in paper order, then the additions.
 
     Returns a list of :class:`FigureSpec` tuples ``(number, kind, axis, stem, title)``.
     With ``first_figure = 3`` the numbers are 3..12 and the stems ``fig03`` ..
     ``fig12``; with ``None`` the numbers are None and the stems ``{scenario}_xy``,
     ``{scenario}_pose_x``, ..., ``{scenario}_error_x``, ..., ``{scenario}_tau_theta``.
+    The last spec is the wheel-torque figure (no paper number, stem
+    ``{scenario}_wheel_torques`` in both cases).
     """
     scenario = _check_scenario_name(scenario)
     first_figure = _check_first_figure(first_figure)
@@ -173,6 +208,9 @@ def figure_specs(scenario: str, first_figure: int | None) -> list[FigureSpec]:
             number = first_figure + offset
             stem, title = f"fig{number:02d}", f"Fig. {number} — {caption}"
         specs.append(FigureSpec(number, kind, axis, stem, title))
+    for kind, axis in _EXTRA:
+        caption = f"{_CAPTIONS[(kind, axis)]}, {scenario_label(scenario)}"
+        specs.append(FigureSpec(None, kind, axis, f"{scenario}_{_STEM_SUFFIX[(kind, axis)]}", caption))
     return specs
 
 
@@ -252,6 +290,12 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
                 out[key] = np.asarray(npz[key], dtype=float)
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"{who}time series file '{path}': key '{key}' is not numeric") from exc
+        for key, tail in OPTIONAL_SERIES.items():
+            if key in files:
+                out[key] = np.asarray(npz[key], dtype=float)
+        for key in OPTIONAL_OTHER:
+            if key in files:
+                out[key] = np.asarray(npz[key], dtype=float)
         meta = {}
         if "meta" in files:
             try:
@@ -270,6 +314,22 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
             )
         if not np.all(np.isfinite(out[key])):
             raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
+    for key, tail in OPTIONAL_SERIES.items():
+        if key in out and out[key].shape != (n, *tail):
+            raise ValueError(f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, "
+                             f"expected {(n, *tail)}")
+    for key, shape in OPTIONAL_OTHER.items():
+        if key in out:
+            v = out[key]
+            ok = v.ndim == len(shape) and all(want is None or got == want for got, want in zip(v.shape, shape))
+            if not ok:
+                raise ValueError(f"{who}time series file '{path}': key '{key}' has shape {v.shape}, "
+                                 f"expected {tuple('m' if x is None else x for x in shape)}")
+    for key in (*OPTIONAL_SERIES, *OPTIONAL_OTHER):
+        if key in out and not np.all(np.isfinite(out[key])):
+            raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
+    if "zoom_t" in out and "zoom_tau" in out and out["zoom_tau"].shape[0] != out["zoom_t"].shape[0]:
+        raise ValueError(f"{who}time series file '{path}': keys 'zoom_t' and 'zoom_tau' differ in length")
     if not np.all(np.diff(t) > 0):
         raise ValueError(f"{who}time series file '{path}': key 't' is not strictly increasing")
     if isinstance(meta, dict):
@@ -280,7 +340,17 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
                     f"expected '{expected}'"
                 )
     out["meta"] = meta if isinstance(meta, dict) else {}
+    out["path"] = str(path)
     return out
+
+
+def _require(d: dict, keys, what: str) -> None:
+    """Raise ``ValueError`` naming the file and the first missing key ``what`` needs."""
+    for key in keys:
+        if key not in d:
+            raise ValueError(
+                f"time series file '{d.get('path', '?')}' has no key '{key}', needed for {what} "
+                "(full-rate statistics written by 'afhsm run'; rerun the simulation)")
 
 
 def _order(controllers) -> list[str]:
@@ -289,15 +359,28 @@ def _order(controllers) -> list[str]:
 
 
 def _style_of(controllers: list[str]) -> dict:
+    """Controller -> ``{"color", "ls", "label"}``: colour AND line style differ."""
     styles, k = {}, 0
     for c in controllers:
         if c in COLOURS:
-            colour = COLOURS[c]
+            colour, ls = COLOURS[c], LINESTYLES[c]
         else:
             colour = _FALLBACK_COLOURS[k % len(_FALLBACK_COLOURS)]
+            ls = _FALLBACK_LINESTYLES[k % len(_FALLBACK_LINESTYLES)]
             k += 1
-        styles[c] = {"color": colour, "label": LABELS.get(c, c)}
+        styles[c] = {"color": colour, "ls": ls, "label": LABELS.get(c, c)}
     return styles
+
+
+def grey_value(colour) -> float:
+    """Luma (ITU-R BT.601: 0.299 R + 0.587 G + 0.114 B, in [0, 1]) of a Matplotlib colour.
+
+    What a greyscale printout or ``PIL.Image.convert("L")`` shows of that colour.
+    """
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(colour)
+    return 0.299 * r + 0.587 * g + 0.114 * b
 
 
 def _check_same_desired(data: dict, paths: dict) -> None:
@@ -333,14 +416,13 @@ def _fmt_period(dt: float) -> str:
 
 
 def moving_mean(y, n: int) -> np.ndarray:
-    """Centred moving mean over ``n`` samples (odd; the window shrinks at the ends)."""
-    y = np.asarray(y, dtype=float)
-    h = max(int(n), 1) // 2
-    c = np.concatenate(([0.0], np.cumsum(y)))
-    i = np.arange(y.size)
-    lo = np.clip(i - h, 0, y.size)
-    hi = np.clip(i + h + 1, 0, y.size)
-    return (c[hi] - c[lo]) / (hi - lo)
+    """Centred moving mean over ``n`` samples (odd; the window shrinks at the ends).
+
+    Same as :func:`afhsm.fullrate.moving_mean`.  For a chattering signal call it on
+    the full-rate record (``afhsm run`` does, key ``tau_mean``), never on the
+    decimated samples, which alias.
+    """
+    return _fullrate.moving_mean(y, n)
 
 
 def running_max(y, n: int) -> np.ndarray:
@@ -485,7 +567,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ys.append(waypoints[:, 1])
     allx, ally = np.concatenate(xs), np.concatenate(ys)
     span = max(float(np.ptp(allx)), float(np.ptp(ally)), 1e-9)
-    arrow = 0.045 * span
+    arrow = 0.03 * span
 
     # limits with equal aspect, fitted to the axes box
     pad = 0.07 * span
@@ -498,14 +580,14 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     ax.set_ylim(cy - scale * h_in / 2, cy + scale * h_in / 2)
     ax.set_aspect("equal", adjustable="datalim")
 
-    n_arrows = 14
+    n_arrows = 8  # per group (desired, each controller)
     lines = []
     ctrl = list(data)
     widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}
     for k, c in enumerate(ctrl):
         d, st = data[c], styles[c]
         lw = max(widths[c], 1.3)
-        lines.append(ax.plot(d["w"][:, 0], d["w"][:, 1], color=st["color"], lw=lw,
+        lines.append(ax.plot(d["w"][:, 0], d["w"][:, 1], color=st["color"], ls=st["ls"], lw=lw,
                              label=f"{st['label']} (actual)", zorder=2 + k)[0])
     lines.insert(0, ax.plot(xd, yd, **DESIRED_STYLE, label="desired trajectory", zorder=5)[0])
 
@@ -514,10 +596,8 @@ def _draw_xy(fig, spec, data, styles, waypoints):
            "headwidth": 4.0, "headlength": 5.0, "headaxislength": 4.5}
     groups = [(first["w_d"], first["t"], "black")] + [
         (data[c]["w"], data[c]["t"], styles[c]["color"]) for c in ctrl]
-    for g, (w, tt, colour) in enumerate(groups):
-        frac = (g + 0.5) / (len(groups) + 1)
-        times = tt[0] + (np.arange(n_arrows) + frac) * (tt[-1] - tt[0]) / n_arrows
-        i = np.clip(np.searchsorted(tt, times), 0, tt.size - 1)
+    picks = _arrow_indices([(w, tt) for w, tt, _ in groups], arrow, n_arrows)
+    for (w, tt, colour), i in zip(groups, picks):
         th = w[i, 2]
         ax.quiver(w[i, 0], w[i, 1], arrow * np.cos(th), arrow * np.sin(th), color=colour,
                   zorder=6, **qkw)
@@ -554,7 +634,8 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.ticklabel_format(useOffset=False)
         for k2, c in enumerate(ctrl):
             d = data[c]
-            ins.plot(d["w"][:, 0], d["w"][:, 1], color=styles[c]["color"], lw=max(widths[c], 1.3),
+            ins.plot(d["w"][:, 0], d["w"][:, 1], color=styles[c]["color"], ls=styles[c]["ls"],
+                     lw=max(widths[c], 1.3),
                      zorder=2 + k2)
         ins.plot(xd, yd, **DESIRED_STYLE, zorder=5)
         if waypoints is not None and len(waypoints):
@@ -567,6 +648,40 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})",
                       fontsize=7, pad=3)
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
+
+
+def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 1.15) -> list[np.ndarray]:
+    """Sample indices of the heading arrows of each group, with no two arrows overlapping.
+
+    ``groups``: list of ``(w (n, 3), t (n,))``.  ``n_arrows`` candidates per group are
+    spread evenly along the arc length of the path and dealt to the groups in turn
+    (desired, SM, AFHSM, desired, ...), so neighbouring arrows belong to different
+    groups.  A candidate is kept only if its tail, middle and head all lie at least
+    ``clearance * length`` from those of every arrow kept before: at the corners of
+    a path, where arrows would meet, the later ones are dropped.
+    """
+    G = len(groups)
+    arcs = []
+    for w, _ in groups:
+        seg = np.hypot(*np.diff(w[:, :2], axis=0).T)
+        arcs.append(np.concatenate(([0.0], np.cumsum(seg))))
+    total = max(float(arcs[0][-1]), 1e-12)
+    n_all = n_arrows * G
+    kept_pts = np.zeros((0, 2))
+    keep = [[] for _ in range(G)]
+    for k in range(n_all):
+        g = k % G
+        w, arc = groups[g][0], arcs[g]
+        i = int(min(np.searchsorted(arc, (k + 0.5) * total / n_all), len(arc) - 1))
+        d = np.array([np.cos(w[i, 2]), np.sin(w[i, 2])]) * length
+        pts = w[i, :2][None, :] + np.array([[0.0], [0.5], [1.0]]) * d[None, :]
+        if kept_pts.size:
+            dist = np.hypot(*(pts[:, None, :] - kept_pts[None, :, :]).transpose(2, 0, 1))
+            if float(dist.min()) < clearance * length:
+                continue
+        keep[g].append(i)
+        kept_pts = np.vstack([kept_pts, pts])
+    return [np.array(k, dtype=int) for k in keep]
 
 
 def _zoom_window(t, curves, err_abs, tmax_frac=0.05):
@@ -597,7 +712,7 @@ def _draw_pose(fig, spec, data, styles):
     widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}
     for k, c in enumerate(ctrl):
         actual, _ = _series(data[c], axis)
-        ax.plot(data[c]["t"], actual, color=styles[c]["color"], lw=max(widths[c], 1.3),
+        ax.plot(data[c]["t"], actual, color=styles[c]["color"], ls=styles[c]["ls"], lw=max(widths[c], 1.3),
                 label=styles[c]["label"], zorder=2 + k)
     ax.plot(first["t"], desired, **DESIRED_STYLE, label="desired", zorder=5)
     # put "desired" first in the legend
@@ -636,7 +751,7 @@ def _draw_pose(fig, spec, data, styles):
         ins = ax.inset_axes(spot)
         ins.ticklabel_format(useOffset=False)
         for k, c in enumerate(ctrl):
-            ins.plot(data[c]["t"], _series(data[c], axis)[0], color=styles[c]["color"],
+            ins.plot(data[c]["t"], _series(data[c], axis)[0], color=styles[c]["color"], ls=styles[c]["ls"],
                      lw=max(widths[c], 1.3), zorder=2 + k)
         ins.plot(first["t"], desired, **DESIRED_STYLE, zorder=5)
         ins.set_xlim(t0, t1)
@@ -648,10 +763,82 @@ def _draw_pose(fig, spec, data, styles):
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
-def _draw_error(fig, spec, data, styles):
+def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float, float]]]:
+    """Time intervals where AFHSM's Eq (55) condition fails, per axis.
+
+    Eq (55) requires ``gamma_i > |lambda_o,i(t) - lambda_hat_i(t)|``: the switching gain
+    must dominate what the fuzzy estimate leaves of the lumped uncertainty (the
+    proof takes the input gain B = I).  A failing recorded sample k stands for
+    ``[t_k, t_k + dt)`` with dt the record period, so consecutive failing samples
+    merge into one interval ``(t_start, t_last + dt)``.
+
+    Parameters
+    ----------
+    t : (n,) s
+    lambda_o : (n, 3) lumped uncertainty (m/s², m/s², rad/s²), NPZ key ``lambda_o``
+    lambda_hat : (n, 3) its fuzzy estimate, same units, NPZ key ``lambda_hat``
+    gamma : (3,) switching gains, same units (NPZ ``meta["gamma"]``)
+
+    Returns
+    -------
+    list of 3 lists of (t0, t1) in s, for x, y, theta.
+    """
+    t = np.asarray(t, dtype=float)
+    lo, lh = np.asarray(lambda_o, dtype=float), np.asarray(lambda_hat, dtype=float)
+    g = np.asarray(gamma, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t must have shape (n,), n >= 2, got {t.shape}")
+    if lo.shape != (t.size, 3) or lh.shape != (t.size, 3):
+        raise ValueError(f"lambda_o and lambda_hat must have shape ({t.size}, 3), got {lo.shape}, {lh.shape}")
+    if g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise ValueError(f"gamma must be 3 finite numbers, got {gamma!r}")
+    dt = _sample_period(t)
+    fails = g[None, :] < np.abs(lo - lh)
+    out = []
+    for i in range(3):
+        f = np.concatenate(([False], fails[:, i], [False])).astype(np.int8)
+        starts = np.flatnonzero(np.diff(f) == 1)
+        stops = np.flatnonzero(np.diff(f) == -1)  # exclusive
+        out.append([(round(float(t[a]), 9), round(float(t[b - 1] + dt), 9)) for a, b in zip(starts, stops)])
+    return out
+
+
+def _shade(ax, intervals, label=None):
+    for k, (t0, t1) in enumerate(intervals or ()):
+        ax.axvspan(t0, t1, zorder=0.2, label=label if k == 0 else None, **EQ55_STYLE)
+
+
+def _symlog_threshold(errs: dict, t_of: dict, transient_s: float) -> float:
+    """A 1-2-5 value at or below the smallest controller's RMS |e| after the transient."""
+    rms = []
+    for c, e in errs.items():
+        m = t_of[c] >= transient_s
+        e = e[m] if np.count_nonzero(m) >= 2 else e
+        v = float(np.sqrt(np.mean(e * e)))
+        if v > 0:
+            rms.append(v)
+    if not rms:
+        return 1.0
+    v = min(rms)
+    e10 = 10.0 ** math.floor(math.log10(v))
+    return max(m * e10 for m in (1.0, 2.0, 5.0) if m * e10 <= v)
+
+
+def _transient_of(data: dict) -> float:
+    vals = [float(d["transient_s"]) for d in data.values() if "transient_s" in d]
+    return vals[0] if vals else 0.0
+
+
+def _draw_error(fig, spec, data, styles, intervals=None):
+    """Signed error on a symlog axis (both controllers visible) and running max |e| (log).
+
+    ``intervals``: optional list of (t0, t1) in s shaded on both panels, the
+    intervals where AFHSM's Eq (55) condition fails on this axis
+    (:func:`eq55_fail_intervals`).
+    """
     axis = spec.axis
     angular = axis == "theta"
-    ax = fig.add_axes([0.12, 0.45, 0.85, 0.43])
+    ax = fig.add_axes([0.12, 0.45, 0.85, 0.40])
     axl = fig.add_axes([0.12, 0.085, 0.85, 0.29], sharex=ax)
     ctrl = list(data)
     errs = {c: _error(data[c], axis) for c in ctrl}
@@ -659,34 +846,46 @@ def _draw_error(fig, spec, data, styles):
     unit, f = _error_unit(peak, angular)
     sym = {"x": "e_x = x - x_d", "y": "e_y = y - y_d", "theta": r"e_\theta = \theta - \theta_d"}[axis]
     unit_txt = "mdeg = 10⁻³ deg" if unit == "mdeg" else unit
+    lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl},
+                           _transient_of(data))
     for k, c in enumerate(ctrl):
         t = data[c]["t"]
-        ax.plot(t, errs[c] * f, color=styles[c]["color"], lw=1.2, label=styles[c]["label"],
-                zorder=2 + k)
+        ax.plot(t, errs[c] * f, color=styles[c]["color"], ls=styles[c]["ls"], lw=1.3,
+                label=styles[c]["label"], zorder=2 + k)
     ax.axhline(0.0, color="0.4", lw=0.7, zorder=1)
+    _shade(ax, intervals, label="AFHSM: Eq (55) fails, γ < |λ_o − λ̂|")
+    ax.set_yscale("symlog", linthresh=lt, linscale=0.6)
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{v:g}"))
     ax.set_ylabel(f"${sym}$ ({unit_txt})")
+    ax.set_title(f"signed error, symmetric log scale (linear within ±{lt:g} {unit})", loc="left",
+                 fontsize=8.5, color="0.25", pad=4)
     ax.grid(True, alpha=0.35)
     ax.tick_params(labelbottom=False)
     first = data[ctrl[0]]
     ax.set_xlim(first["t"][0], first["t"][-1])
-    _legend_above(ax, ncol=len(ctrl))
+    h, lab = ax.get_legend_handles_labels()
+    ax.legend(h, lab, loc="lower center", bbox_to_anchor=(0.5, 1.075), ncol=len(h), frameon=False,
+              fontsize=9, handlelength=2.6, columnspacing=1.6, borderaxespad=0.2)
 
     # lower panel: running max of |e| on a log axis
     envs = {c: running_max(np.abs(errs[c]), _window_samples(data[c]["t"], MEAN_WINDOW_S)) * f
             for c in ctrl}
     top = max(float(e.max()) for e in envs.values())
     pos = np.concatenate([e[e > 0] for e in envs.values()])
+    _shade(axl, intervals)
     if top > 0 and pos.size:
         floor = max(float(pos.min()) * 0.7, top * 1e-7)
         for k, c in enumerate(ctrl):
-            axl.plot(data[c]["t"], np.maximum(envs[c], floor), color=styles[c]["color"], lw=1.4,
-                     zorder=2 + k)
+            axl.plot(data[c]["t"], np.maximum(envs[c], floor), color=styles[c]["color"],
+                     ls=styles[c]["ls"], lw=1.5, zorder=2 + k)
         _log_axis(axl, floor, top * 1.5)
         axl.grid(True, which="major", alpha=0.35)
         axl.grid(True, which="minor", alpha=0.12)
     else:  # all errors exactly zero: nothing to show on a log axis
         for c in ctrl:
-            axl.plot(data[c]["t"], envs[c], color=styles[c]["color"], lw=1.4)
+            axl.plot(data[c]["t"], envs[c], color=styles[c]["color"], ls=styles[c]["ls"], lw=1.5)
         axl.grid(True, alpha=0.35)
     name = {"x": "|e_x|", "y": "|e_y|", "theta": r"|e_\theta|"}[axis]
     axl.set_ylabel(f"${name}$ ({unit})")
@@ -695,46 +894,226 @@ def _draw_error(fig, spec, data, styles):
                   loc="left", fontsize=8.5, color="0.25", pad=4)
 
 
+#: keys the torque figures need from the NPZ (full-rate statistics of afhsm run)
+TAU_KEYS = ("tau_mean", "tau_env_lo", "tau_env_hi", "zoom_t", "zoom_tau")
+WHEEL_KEYS = ("tau_wheel_mean", "tau_wheel_env_lo", "tau_wheel_env_hi")
+
+
+def _bands(ax, data, styles, key, j):
+    """Full-rate min-max envelope (band) and moving mean (line) of ``key[:, j]`` per controller."""
+    ctrl = list(data)
+    for k, c in enumerate(ctrl):
+        d, st = data[c], styles[c]
+        # SM hatched, AFHSM plain: the two bands differ without colour
+        hatch = "////" if k == 0 else None
+        ax.fill_between(d["t"], d[f"{key}_env_lo"][:, j], d[f"{key}_env_hi"][:, j], facecolor=st["color"],
+                        alpha=0.22 if k == 0 else 0.40, edgecolor=st["color"] if hatch else "none",
+                        hatch=hatch, lw=0, zorder=1 + k, rasterized=True,
+                        label=f"{st['label']} min-max over {MEAN_WINDOW_S:g} s")
+    for k, c in enumerate(ctrl):
+        d, st = data[c], styles[c]
+        # the first (SM, dashed) mean on top: the solid one shows through its gaps
+        z = 10 + 2 * (len(ctrl) - k)
+        # white halo keeps the mean readable on top of the other controller's band
+        ax.plot(d["t"], d[f"{key}_mean"][:, j], color="white", lw=3.2, alpha=0.9, zorder=z)
+        ax.plot(d["t"], d[f"{key}_mean"][:, j], color=st["color"], ls=st["ls"], lw=1.8,
+                zorder=z + 1, label=f"{st['label']} {MEAN_WINDOW_S:g} s mean")
+
+
+def _stats_rate(data) -> str:
+    dts = [float(d["stats_dt"]) for d in data.values() if "stats_dt" in d]
+    return f"{1.0 / dts[0]:.4g} Hz" if dts else "full rate"
+
+
 def _draw_tau(fig, spec, data, styles):
+    """Generalised force of one axis: full-rate envelope and 0.5 s mean, and a 1 kHz zoom panel."""
     axis = spec.axis
     j = _AXIS_INDEX[axis]
-    ax = fig.add_axes([0.11, 0.11, 0.86, 0.70])
     ctrl = list(data)
-    means = {}
-    for k, c in enumerate(ctrl):
-        d = data[c]
-        dt = _sample_period(d["t"])
-        ax.plot(d["t"], d["tau"][:, j], color=styles[c]["color"], lw=0.45, alpha=0.3 if k == 0 else 0.42,
-                label=f"{styles[c]['label']} raw ({_fmt_period(dt)} samples)", zorder=1 + k,
-                rasterized=True)
-        means[c] = moving_mean(d["tau"][:, j], _window_samples(d["t"], MEAN_WINDOW_S))
-    for k, c in enumerate(ctrl):
-        d = data[c]
-        # white halo keeps the mean readable on top of the other controller's band
-        ax.plot(d["t"], means[c], color="white", lw=3.2, alpha=0.9, zorder=10 + 2 * k)
-        ax.plot(d["t"], means[c], color=styles[c]["color"], lw=1.7, zorder=11 + 2 * k,
-                label=f"{styles[c]['label']} {MEAN_WINDOW_S:g} s mean")
+    for c in ctrl:
+        _require(data[c], TAU_KEYS, f"the {spec.kind} figure of {c}")
+    ax = fig.add_axes([0.09, 0.11, 0.64, 0.66])
+    axz = fig.add_axes([0.815, 0.11, 0.17, 0.66])
+    _bands(ax, data, styles, "tau", j)
     ax.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
-    h, lab = ax.get_legend_handles_labels()
-    # legend: per controller "raw", then "mean"
-    n = len(ctrl)
-    order = [i for k in range(n) for i in (k, n + k)]
-    h, lab = [h[i] for i in order], [lab[i] for i in order]
+    zt = data[ctrl[0]]["zoom_t"]
+    zt = zt[zt <= zt[0] + ZOOM_PLOT_S + 1e-9]
+    ax.axvspan(zt[0], zt[-1], color="0.2", alpha=0.35, lw=0, zorder=0.3)
     sym = {"x": r"$\tau_X$", "y": r"$\tau_Y$", "theta": r"$\tau_\theta$"}[axis]
-    ax.set_ylabel({"x": f"Generalized force {sym} (N)", "y": f"Generalized force {sym} (N)",
-                   "theta": f"Generalized torque {sym} (N·m)"}[axis])
+    unit = "N·m" if axis == "theta" else "N"
+    ax.set_ylabel(f"Generalised force {sym} ({unit})")
     ax.set_xlabel("Time (s)")
     first = data[ctrl[0]]
     ax.set_xlim(first["t"][0], first["t"][-1])
     ax.grid(True, alpha=0.35)
-    leg = ax.legend(h, lab, loc="lower center", bbox_to_anchor=(0.5, 1.005), ncol=n, frameon=False,
-                    fontsize=9, handlelength=2.6, columnspacing=1.6, borderaxespad=0.2)
-    for line in leg.get_lines()[::2]:
-        line.set_linewidth(2.5)
-        line.set_alpha(0.45)
+    h, lab = ax.get_legend_handles_labels()
+    n = len(ctrl)
+    order = [i for k in range(n) for i in (k, n + k)]  # per controller: band, then mean
+    ax.legend([h[i] for i in order], [lab[i] for i in order], loc="lower center",
+              bbox_to_anchor=(0.62, 1.005), ncol=n, frameon=False, fontsize=8.5, handlelength=2.6,
+              columnspacing=1.4, borderaxespad=0.2)
+    ax.set_title(f"computed from every control step ({_stats_rate(data)})", loc="left", fontsize=8,
+                 color="0.25", pad=30)
+    # zoom panel: the raw 1 kHz signal (zero-order hold) in the window marked on the left
+    for k, c in enumerate(ctrl):
+        d = data[c]
+        m = (d["zoom_t"] >= zt[0] - 1e-9) & (d["zoom_t"] <= zt[-1] + 1e-9)
+        axz.plot((d["zoom_t"][m] - zt[0]) * 1e3, d["zoom_tau"][m, j], color=styles[c]["color"],
+                 ls=styles[c]["ls"], lw=1.3 if k == 0 else 1.1, drawstyle="steps-post",
+                 zorder=3 - k if k < 2 else 1)
+    axz.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
+    axz.set_xlabel(f"ms after t = {zt[0]:.4g} s")
+    axz.set_title(f"1 kHz zoom ({(zt[-1] - zt[0]) * 1e3:.0f} ms,\nshaded band at left)", fontsize=8.5, pad=4)
+    axz.tick_params(labelsize=8)
+    axz.grid(True, alpha=0.35)
 
 
-_DRAW = {"pose": _draw_pose, "error": _draw_error, "tau": _draw_tau}
+def _tau_limit(data) -> float:
+    vals = {c: d.get("meta", {}).get("tau_wheel_max") for c, d in data.items()}
+    got = {c: v for c, v in vals.items() if v is not None}
+    if not got:
+        raise ValueError("no run's meta has 'tau_wheel_max' (control.tau_wheel_max of the run's config)")
+    if len({float(v) for v in got.values()}) > 1:
+        raise ValueError(f"the runs have different tau_wheel_max: {got}")
+    return float(next(iter(got.values())))
+
+
+def _draw_wheel(fig, spec, data, styles):
+    """The four wheel torques: full-rate envelope, 0.5 s mean, and the limit ±tau_max (Eq 27)."""
+    ctrl = list(data)
+    for c in ctrl:
+        _require(data[c], WHEEL_KEYS, f"the wheel-torque figure of {c}")
+    tmax = _tau_limit(data)
+    peak = max(float(np.max(np.abs(data[c][k]))) for c in ctrl for k in ("tau_wheel_env_lo", "tau_wheel_env_hi"))
+    lim = 1.12 * max(tmax, peak)
+    first = data[ctrl[0]]
+    axes = []
+    for i in range(4):
+        r, col = divmod(i, 2)
+        ax = fig.add_axes([0.1 + 0.46 * col, 0.5 - 0.41 * r, 0.4, 0.31],
+                          sharex=axes[0] if axes else None, sharey=axes[0] if axes else None)
+        axes.append(ax)
+        _bands(ax, data, styles, "tau_wheel", i)
+        for sgn in (1, -1):
+            ax.axhline(sgn * tmax, color="black", ls="-.", lw=1.2, zorder=20,
+                       label=f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)" if sgn > 0 else None)
+        ax.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
+        ax.set_ylim(-lim, lim)
+        ax.set_xlim(first["t"][0], first["t"][-1])
+        ax.grid(True, alpha=0.35)
+        ax.set_title(f"wheel {i + 1}", fontsize=9, pad=3)
+        ax.set_ylabel(f"$\\tau_{{{i + 1}}}$ (N·m)")
+        if r == 1:
+            ax.set_xlabel("Time (s)")
+        else:
+            ax.tick_params(labelbottom=False)
+    h, lab = axes[0].get_legend_handles_labels()
+    n = len(ctrl)
+    order = [i for k in range(n) for i in (k, n + k)] + list(range(2 * n, len(h)))
+    fig.legend([h[i] for i in order], [lab[i] for i in order], loc="upper center",
+               bbox_to_anchor=(0.5, 0.935), ncol=3, frameon=False, fontsize=8.5, handlelength=2.6)
+
+
+_DRAW = {"pose": _draw_pose, "error": _draw_error, "tau": _draw_tau, "wheel": _draw_wheel}
+
+
+# ----------------------------------------------------------------------------- agreement
+
+
+def _fmt_err(v: float, angular: bool) -> str:
+    unit, f = _error_unit(abs(v), angular)
+    return f"{v * f:.3g} {unit}"
+
+
+def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
+    """-1 if AFHSM's value is lower, +1 if higher, 0 if within ``tie_rel`` of SM's."""
+    sm, af = name_sm, name_af
+    if abs(af - sm) <= tie_rel * max(abs(sm), abs(af)):
+        return 0
+    return -1 if af < sm else 1
+
+
+def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
+                       transient_s: float | None = None, tie_rel: float = TIE_REL) -> str:
+    """One sentence: does the figure agree with what the paper says of it (Sec 4.3)?
+
+    The paper says SM has the larger tracking errors (Figs 4-9 / 14-19: AFHSM
+    "outperforms ... accuracy", SM "substantial deviations") and AFHSM the lower and
+    smoother torques (Figs 10-12 / 20-22).  Computed from the two runs' series
+    (:func:`load_series` dicts):
+
+    * ``xy``: RMS position error ||(e_x, e_y)|| after ``transient_s``;
+    * ``pose`` / ``error``: RMS error of ``axis`` after ``transient_s``;
+    * ``tau``: RMS and total variation per second of the generalised force at full
+      rate (NPZ ``tau_rms``, ``tau_tv``; AFHSM must be lower in both);
+    * ``wheel`` (no paper counterpart): peak |tau_wheel| against the limit.
+
+    ``transient_s`` defaults to the NPZ's ``transient_s`` (else 0).  Values within
+    ``tie_rel`` (relative) are a tie, reported as inconclusive.
+    """
+    if kind not in ("xy", "pose", "error", "tau", "wheel"):
+        raise ValueError(f"unknown figure kind {kind!r}")
+    if kind in ("pose", "error", "tau") and axis not in _AXIS_INDEX:
+        raise ValueError(f"figure kind {kind!r} needs an axis x, y or theta, got {axis!r}")
+    data = {"sm": sm, "afhsm": afhsm}
+    if kind == "wheel":
+        for c, d in data.items():
+            _require(d, ("tau_wheel_peak",), f"the wheel-torque sentence of {c}")
+        tmax = _tau_limit(data)
+        p = {c: float(np.max(d["tau_wheel_peak"])) for c, d in data.items()}
+        return (f"Not in the paper (an addition): peak |τ_wheel| is {p['sm']:.3g} N·m for SM and "
+                f"{p['afhsm']:.3g} N·m for AFHSM, {100 * max(p.values()) / tmax:.0f} % of the limit "
+                f"{tmax:g} N·m at most.")
+    if kind == "tau":
+        j = _AXIS_INDEX[axis]
+        for c, d in data.items():
+            _require(d, ("tau_rms", "tau_tv"), f"the torque sentence of {c}")
+        rms = {c: float(d["tau_rms"][j]) for c, d in data.items()}
+        tv = {c: float(d["tau_tv"][j]) for c, d in data.items()}
+        c_rms, c_tv = _compare(rms["sm"], rms["afhsm"], tie_rel), _compare(tv["sm"], tv["afhsm"], tie_rel)
+        sym = {"x": "τ_X", "y": "τ_Y", "theta": "τ_θ"}[axis]
+        pr = f"{100 * rms['afhsm'] / rms['sm']:.0f} %" if rms["sm"] > 0 else "n/a"
+        pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
+        facts = (f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
+                 f"(1 kHz) {pt} of SM's")
+        if c_rms < 0 and c_tv < 0:
+            return f"Agrees with the paper: {facts}."
+        if c_rms > 0 and c_tv > 0:
+            return f"Disagrees with the paper: {facts}."
+        if c_rms == 0 and c_tv == 0:
+            return f"Inconclusive (a tie within {100 * tie_rel:g} %): {facts}."
+        return f"Agrees only in part with the paper: {facts}."
+    if transient_s is None:
+        transient_s = _transient_of(data)
+
+    def rms_err(d):
+        m = d["t"] >= transient_s
+        if np.count_nonzero(m) < 2:
+            m = np.ones_like(d["t"], dtype=bool)
+        if kind == "xy":
+            e = np.hypot(*(d["w"][m, :2] - d["w_d"][m, :2]).T)
+        else:
+            e = _error(d, axis)[m]
+            if axis == "theta":
+                e = np.radians(e)  # back to rad, _fmt_err shows deg
+        return float(np.sqrt(np.mean(e * e)))
+
+    r = {c: rms_err(d) for c, d in data.items()}
+    angular = axis == "theta" and kind != "xy"
+    if angular:
+        r_disp = {c: math.degrees(v) for c, v in r.items()}
+    else:
+        r_disp = r
+    what = "position error" if kind == "xy" else f"{_AXIS_NAME[axis]} error"
+    after = f" after {transient_s:g} s" if transient_s > 0 else ""
+    sm_t, af_t = _fmt_err(r_disp["sm"], angular), _fmt_err(r_disp["afhsm"], angular)
+    cmp_ = _compare(r["sm"], r["afhsm"], tie_rel)
+    if cmp_ < 0:
+        return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}."
+    if cmp_ > 0:
+        return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}."
+    return (f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, "
+            f"SM's {sm_t}.")
 
 
 # ----------------------------------------------------------------------------- output
@@ -801,14 +1180,25 @@ def render_figure(spec: FigureSpec, data: dict, waypoints=None):
     ctrl = _order(data)
     data = {c: data[c] for c in ctrl}
     styles = _style_of(ctrl)
+    size = {"error": FIGSIZE_ERROR, "tau": FIGSIZE_TAU, "wheel": FIGSIZE_WHEEL}.get(spec.kind, FIGSIZE)
     with _style_context():
-        fig = _new_figure(FIGSIZE_ERROR if spec.kind == "error" else FIGSIZE)
+        fig = _new_figure(size)
         if spec.kind == "xy":
             _draw_xy(fig, spec, data, styles, waypoints)
+        elif spec.kind == "error":
+            _draw_error(fig, spec, data, styles, intervals=_eq55_intervals_of(data, spec.axis))
         else:
             _DRAW[spec.kind](fig, spec, data, styles)
         _title(fig, spec)
     return fig
+
+
+def _eq55_intervals_of(data: dict, axis: str):
+    """AFHSM's Eq (55) failure intervals on ``axis`` from its NPZ, or None if it lacks the keys."""
+    d = data.get("afhsm")
+    if d is None or "lambda_o" not in d or "lambda_hat" not in d or "gamma" not in d.get("meta", {}):
+        return None
+    return eq55_fail_intervals(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[_AXIS_INDEX[axis]]
 
 
 def make_scenario_figures(scenario: str, npz_by_controller: dict, out_dir, first_figure: int | None = None,

@@ -133,28 +133,61 @@ FIG12_CAPTIONS = {
 }
 
 
-def _figures(cfg: dict, figdir: Path, runs: dict) -> str:
+def scenario_order(scenarios: dict) -> list[str]:
+    """Scenario names in the paper's order: by ``first_figure`` (scenario 1 = Figs 3-12 first),
+    scenarios without a figure number after them in config order."""
+    names = list(scenarios)
+    return sorted(names, key=lambda n: (scenarios[n].get("first_figure") is None,
+                                        scenarios[n].get("first_figure") or 0, names.index(n)))
+
+
+def _figure_series(simdir, sc: str) -> dict | None:
+    """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
+    from .figures import load_series
+
+    if simdir is None:
+        return None
+    paths = {c: Path(simdir) / f"{sc}_{c}.npz" for c in ("sm", "afhsm")}
+    if not all(p.is_file() for p in paths.values()):
+        return None
+    return {c: load_series(p, controller=c, scenario=sc) for c, p in paths.items()}
+
+
+def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
+    """Figures 1-2, then each scenario's figures in paper order (scenario 1 first).
+
+    Each scenario figure's caption ends with one sentence saying whether it agrees
+    with the paper's description, computed from the runs (``simdir``:
+    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.figures.agreement_sentence`).
+    """
+    from .figures import agreement_sentence
+
     parts = ["<h3>Figures 1 and 2 (model and architecture)</h3>"]
     for k, cap in FIG12_CAPTIONS.items():
         png = figdir / f"fig0{k}.png"
         if png.is_file():
             parts.append(f'<figure id="fig0{k}">{_img(png)}<figcaption><b>Figure {k}.</b> {_esc(cap)}</figcaption>'
                          "</figure>")
-    for sc, scfg in cfg["scenarios"].items():
+    for sc in scenario_order(cfg["scenarios"]):
+        scfg = cfg["scenarios"][sc]
         parts.append(f"<h3>Scenario {_esc(sc)}</h3>")
         g = {c: runs.get((sc, c), {}).get("meta", {}).get("gamma") for c in ("sm", "afhsm")}
         parts.append("<p>Switching gains γ (x, y, θ) from each controller's stability condition: "
                      + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
                      + " (m/s², m/s², rad/s²).</p>")
+        series = _figure_series(simdir, sc)
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
             if not png.is_file():
                 raise FileNotFoundError(f"figure {png} is missing")
             label = f"Figure {number}" if number else _esc(stem)
             says = PAPER_SAYS.get(kind, "")
+            quote = f'<span class="quote">The paper: {_esc(says)}</span> ' if says else ""
+            verdict = ""
+            if series is not None:
+                verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
             parts.append(f'<figure id="{_esc(stem)}">{_img(png)}<figcaption><b>{label}.</b> {_esc(title)}. '
-                         f'<span class="quote">The paper: {_esc(says)}</span> '
-                         f'(PDF: <code>figures/{_esc(stem)}.pdf</code>)</figcaption></figure>')
+                         f'{quote}(PDF: <code>figures/{_esc(stem)}.pdf</code>){verdict}</figcaption></figure>')
     return "\n".join(parts)
 
 
@@ -370,7 +403,7 @@ estimate, assumed learned).  Running each controller with both gains separates t
 the difference is the estimator's.</p>
 {equal_gain}
 <h2 id="figures">Figures 1-22</h2>
-{_figures(cfg, figdir, runs)}
+{_figures(cfg, figdir, runs, results / "sim")}
 <h2 id="robustness">Robustness of the claims</h2>
 {_robustness(cfg, results)}
 <h2 id="assumptions">Assumptions and sources</h2>

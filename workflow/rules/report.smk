@@ -8,6 +8,7 @@ rule report:
         cfg="results/config.yaml",
         figures=all_figures(),
         sims=expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        npz=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         summary="results/tables/summary.csv",
         summary_html="results/tables/summary.html",
         errata="results/tables/errata.json",
