@@ -219,3 +219,214 @@ def test_helpers():
     y = np.array([1.0, -1.0] * 50)
     np.testing.assert_allclose(F.moving_mean(y, 11)[5:-5], (-y / 11)[5:-5])
     assert F.moving_mean(np.ones(7), 5).tolist() == [1.0] * 7
+
+
+# ----------------------------------------------------------------------------- issue 8, item 9
+
+
+def _lines_by_label(fig):
+    return {ln.get_label(): ln for ax in fig.axes for ln in ax.get_lines()}
+
+
+def test_torque_figure_draws_the_full_rate_mean_not_the_decimated_one():
+    """A 1 kHz signal whose 10 ms samples all catch +1: decimated mean +1, true mean -0.4."""
+    every, n_full = 10, N * 10
+    k = np.arange(n_full)
+    y = np.where(k % every < 3, 1.0, -1.0)
+    t_full = k * 1e-3
+    tau_full = np.column_stack([y, y, y])
+    data = {}
+    for c in ("sm", "afhsm"):
+        s = _series(c)
+        s["t"] = t_full[::every]
+        s["tau"] = tau_full[::every]              # the decimated samples: constant +1
+        s.update(full_rate_stats(t_full, tau_full, np.zeros((n_full, 4)), every))
+        npz_like = {kk: (np.asarray(v) if kk != "meta" else json.loads(str(v))) for kk, v in s.items()}
+        npz_like["path"] = "synthetic"
+        data[c] = npz_like
+    assert np.allclose(F.moving_mean(data["sm"]["tau"][:, 0], 51), 1.0)   # what aliasing shows
+    spec = F.figure_specs("triangle", 3)[7]                               # Fig 10, tau_x
+    fig = F.render_figure(spec, data)
+    line = _lines_by_label(fig)[f"SM {F.MEAN_WINDOW_S:g} s mean"]
+    np.testing.assert_allclose(line.get_ydata(), data["sm"]["tau_mean"][:, 0])
+    mid = slice(30, -30)
+    np.testing.assert_allclose(np.asarray(line.get_ydata())[mid], -0.4, atol=0.01)
+    # the zoom panel shows the raw full-rate signal (both levels)
+    zoom_ax = fig.axes[1]
+    ys = np.concatenate([ln.get_ydata() for ln in zoom_ax.get_lines() if ln.get_label().startswith("_child")
+                         or True])
+    assert ys.min() == -1.0 and ys.max() == 1.0
+    assert "Generalised force" in fig.axes[0].get_ylabel()
+
+
+def test_torque_figure_without_full_rate_keys_names_the_key(npz, tmp_path):
+    s = _series("sm")
+    del s["tau_mean"]
+    bad = _write(tmp_path / "triangle_sm.npz", s)
+    with pytest.raises(ValueError, match=r"'tau_mean'.*afhsm run"):
+        F.make_scenario_figures("triangle", {"sm": bad, "afhsm": npz["afhsm"]}, tmp_path / "o", 3,
+                                waypoints=[])
+
+
+def test_wheel_figure_has_limit_lines_at_tau_max(npz, first_run):
+    out, written = first_run
+    assert out / "triangle_wheel_torques.png" in written
+    data = {c: F.load_series(p, c, "triangle") for c, p in npz.items()}
+    spec = F.figure_specs("triangle", 3)[-1]
+    fig = F.render_figure(spec, data)
+    assert len(fig.axes) == 4
+    for ax in fig.axes:
+        levels = sorted(float(ln.get_ydata()[0]) for ln in ax.get_lines()
+                        if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-.")
+        assert levels == [-0.7, 0.7]          # meta tau_wheel_max of the runs
+        lo, hi = ax.get_ylim()
+        assert lo < -0.7 and hi > 0.7
+    # inconsistent limits between the runs are an error
+    data["afhsm"]["meta"] = {**data["afhsm"]["meta"], "tau_wheel_max": 2.0}
+    with pytest.raises(ValueError, match="tau_wheel_max"):
+        F.render_figure(spec, data)
+
+
+def _pair(err_sm, err_af, rms_sm=(3.0, 3.0, 1.0), rms_af=(1.5, 1.5, 0.5), tv_sm=(10.0,) * 3, tv_af=(5.0,) * 3):
+    t = np.linspace(0, 10, 1001)
+    out = {}
+    for c, e, r, tv in (("sm", err_sm, rms_sm, tv_sm), ("afhsm", err_af, rms_af, tv_af)):
+        w_d = np.column_stack([t, 0 * t, 0 * t])
+        w = w_d + np.column_stack([e * np.sin(t), e * np.cos(t), 0 * t + e])
+        out[c] = {"t": t, "w": w, "w_d": w_d, "tau_rms": np.array(r), "tau_tv": np.array(tv),
+                  "transient_s": np.array(1.0), "tau_wheel_peak": np.array([0.1, 0.2, 0.1, 0.3]),
+                  "meta": {"tau_wheel_max": 1.0}}
+    return out["sm"], out["afhsm"]
+
+
+def test_agreement_sentence_agrees_and_disagrees():
+    sm, af = _pair(1e-3, 1e-4)
+    s = F.agreement_sentence("error", "x", sm, af)
+    assert s.startswith("Agrees with the paper") and "below SM's" in s and s.count(".") >= 1
+    sm, af = _pair(1.3e-4, 5.3e-4)
+    s = F.agreement_sentence("error", "x", sm, af)
+    assert s.startswith("Disagrees with the paper") and "above SM's" in s
+    # numbers: RMS of e sin(t) over t >= 1 s, in mm
+    m = sm["t"] >= 1.0
+    want = 1e3 * np.sqrt(np.mean((5.3e-4 * np.sin(sm["t"][m])) ** 2))
+    assert f"{want:.3g} mm" in s
+    assert F.agreement_sentence("xy", None, sm, af).startswith("Disagrees")
+    assert F.agreement_sentence("pose", "y", *_pair(1e-3, 1e-4)).startswith("Agrees")
+    # a tie is inconclusive
+    assert F.agreement_sentence("error", "x", *_pair(1e-3, 1e-3)).startswith("Inconclusive")
+    # torques: AFHSM lower RMS and total variation -> agrees, with the ratio
+    s = F.agreement_sentence("tau", "x", *_pair(1e-3, 1e-3))
+    assert s.startswith("Agrees") and "50 % of SM's" in s and "generalised force" in s
+    s = F.agreement_sentence("tau", "y", *_pair(1e-3, 1e-3, rms_af=(6.0, 6.0, 2.0), tv_af=(20.0,) * 3))
+    assert s.startswith("Disagrees")
+    s = F.agreement_sentence("tau", "theta", *_pair(1e-3, 1e-3, tv_af=(20.0,) * 3))
+    assert s.startswith("Agrees only in part")
+    s = F.agreement_sentence("wheel", None, *_pair(1e-3, 1e-3))
+    assert s.startswith("Not in the paper") and "30 % of the limit" in s
+    with pytest.raises(ValueError, match="'bogus'"):
+        F.agreement_sentence("bogus", "x", sm, af)
+    with pytest.raises(ValueError, match="'z'"):
+        F.agreement_sentence("error", "z", sm, af)
+
+
+def test_styles_survive_greyscale():
+    g = {c: F.grey_value(F.COLOURS[c]) for c in ("sm", "afhsm")}
+    assert abs(g["sm"] - g["afhsm"]) >= 0.2, g
+    assert F.LINESTYLES["sm"] != F.LINESTYLES["afhsm"]
+    assert F.grey_value("white") == pytest.approx(1.0) and F.grey_value("black") == 0.0
+    # the drawn lines carry both differences
+    data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
+    fig = F.render_figure(F.figure_specs("triangle", 3)[4], data)       # Fig 7, error x
+    lines = _lines_by_label(fig)
+    sm, af = lines["SM"], lines["AFHSM"]
+    assert sm.get_linestyle() != af.get_linestyle()
+    assert abs(F.grey_value(sm.get_color()) - F.grey_value(af.get_color())) >= 0.2
+    # and a greyscale rendering keeps them apart: both grey levels appear in the PNG
+    from io import BytesIO
+
+    from PIL import Image
+
+    buf = BytesIO()
+    fig.savefig(buf, format="png", dpi=60)
+    grey = np.asarray(Image.open(BytesIO(buf.getvalue())).convert("L"), dtype=float) / 255
+    for c in ("sm", "afhsm"):
+        assert np.mean(np.abs(grey - F.grey_value(F.COLOURS[c])) < 0.03) > 1e-4, c
+
+
+def _write_tmp(c, _cache={}):
+    import tempfile
+
+    if c not in _cache:
+        d = Path(tempfile.mkdtemp())
+        _cache[c] = _write(d / f"triangle_{c}.npz", _series(c, err_scale=2e-4 if c == "sm" else 3e-2))
+    return _cache[c]
+
+
+def test_error_scale_shows_both_controllers():
+    data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
+    fig = F.render_figure(F.figure_specs("triangle", 3)[4], data)
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "symlog"
+    # the linear part of the symlog axis is at or below SM's (the smaller) RMS error
+    lt = ax.yaxis.get_transform().linthresh
+    sm_rms_mm = 1e3 * np.sqrt(np.mean(F._error(data["sm"], "x")[data["sm"]["t"] >= 0.5] ** 2))
+    assert lt <= sm_rms_mm
+
+
+def test_eq55_fail_intervals_and_shading():
+    t = np.arange(100) * 0.1
+    lo = np.zeros((100, 3))
+    lo[20:30, 0] = 2.0        # |lambda_o - lambda_hat| = 2 > gamma 1 on [2.0, 3.0)
+    lo[50, 1] = -1.5          # one sample on y
+    lo[60:70, 2] = 0.9        # below gamma: holds
+    lh = np.zeros((100, 3))
+    iv = F.eq55_fail_intervals(t, lo, lh, [1.0, 1.0, 1.0])
+    assert iv == [[(2.0, 3.0)], [(5.0, 5.1)], []]
+    assert F.eq55_fail_intervals(t, lo, lo, [1.0, 1.0, 1.0]) == [[], [], []]
+    with pytest.raises(ValueError, match="gamma"):
+        F.eq55_fail_intervals(t, lo, lh, [1.0, 1.0])
+    # the error figure shades them (grey spans on both panels)
+    data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
+    spec = F.figure_specs("triangle", 3)[4]
+    from matplotlib.figure import Figure
+
+    with F._style_context():
+        fig = Figure(figsize=F.FIGSIZE_ERROR)
+        F._draw_error(fig, spec, data, F._style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
+    spans = [p for ax in fig.axes[:2] for p in ax.patches if p.get_facecolor()[:3] == pytest.approx((0.55,) * 3)]
+    assert len(spans) == 4
+    # render_figure computes them from the NPZ (lambda_o, lambda_hat, meta gamma)
+    d = data["afhsm"]
+    d["lambda_o"] = np.zeros_like(d["lambda_o"])
+    d["lambda_o"][100:150, 0] = 5.0
+    fig = F.render_figure(spec, data)
+    spans = [p for p in fig.axes[0].patches if p.get_facecolor()[:3] == pytest.approx((0.55,) * 3)]
+    assert len(spans) == 1
+
+
+def test_heading_arrows_do_not_overlap_at_corners():
+    # a hairpin: out along y = 0, back along y = 0.1 (arrows of the two legs would overlap)
+    n = 600
+    x = np.concatenate([np.linspace(0, 10, n), np.linspace(10, 0, n)])
+    y = np.concatenate([np.zeros(n), np.full(n, 0.1)])
+    th = np.concatenate([np.zeros(n), np.full(n, np.pi)])
+    w = np.column_stack([x, y, th])
+    t = np.arange(2 * n) * 0.01
+    length = 0.5
+    groups = [(w, t), (w + 1e-3, t), (w - 1e-3, t)]
+
+    def min_gap(picks):
+        pts = []
+        for idx in picks:
+            for i in idx:
+                d = np.array([np.cos(w[i, 2]), np.sin(w[i, 2])]) * length
+                pts.append([w[i, :2] + f * d for f in np.linspace(0, 1, 5)])
+        pts = np.array(pts)
+        return min(float(np.min(np.hypot(*(pts[a][:, None, :] - pts[b][None, :, :]).transpose(2, 0, 1))))
+                   for a in range(len(pts)) for b in range(a))
+
+    picks = F._arrow_indices(groups, length, 8)
+    assert all(len(idx) >= 2 for idx in picks)          # every group keeps arrows
+    assert min_gap(picks) >= 0.35 * length - 1e-9
+    # without the clearance rule the legs' arrows overlap
+    assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length

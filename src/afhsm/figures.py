@@ -650,15 +650,15 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
-def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 1.15) -> list[np.ndarray]:
+def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 0.35) -> list[np.ndarray]:
     """Sample indices of the heading arrows of each group, with no two arrows overlapping.
 
     ``groups``: list of ``(w (n, 3), t (n,))``.  ``n_arrows`` candidates per group are
     spread evenly along the arc length of the path and dealt to the groups in turn
     (desired, SM, AFHSM, desired, ...), so neighbouring arrows belong to different
-    groups.  A candidate is kept only if its tail, middle and head all lie at least
-    ``clearance * length`` from those of every arrow kept before: at the corners of
-    a path, where arrows would meet, the later ones are dropped.
+    groups.  A candidate is kept only if five points along it (tail to head) all
+    lie at least ``clearance * length`` from those of every arrow kept before: at
+    the corners of a path, where arrows would meet, the later ones are dropped.
     """
     G = len(groups)
     arcs = []
@@ -674,7 +674,7 @@ def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 1.15
         w, arc = groups[g][0], arcs[g]
         i = int(min(np.searchsorted(arc, (k + 0.5) * total / n_all), len(arc) - 1))
         d = np.array([np.cos(w[i, 2]), np.sin(w[i, 2])]) * length
-        pts = w[i, :2][None, :] + np.array([[0.0], [0.5], [1.0]]) * d[None, :]
+        pts = w[i, :2][None, :] + np.linspace(0.0, 1.0, 5)[:, None] * d[None, :]
         if kept_pts.size:
             dist = np.hypot(*(pts[:, None, :] - kept_pts[None, :, :]).transpose(2, 0, 1))
             if float(dist.min()) < clearance * length:

@@ -1,0 +1,56 @@
+"""The figures section of the report: paper order and a computed agreement sentence per caption."""
+
+import json
+
+import numpy as np
+
+from afhsm import report as R
+from afhsm.figures import figure_specs
+from afhsm.fullrate import full_rate_stats
+
+N = 400
+
+
+def _npz(path, controller, scenario, err):
+    t = np.arange(N) * 0.01
+    w_d = np.column_stack([t, 0 * t, 0 * t])
+    w = w_d + np.column_stack([err * np.sin(t), err * np.cos(t), 0 * t])
+    tau = (3.0 if controller == "sm" else 1.0) * np.sign(np.sin(40 * t))[:, None] * np.ones(3)
+    stats = full_rate_stats(t, tau, tau[:, [0, 1, 0, 1]] * 0.1, 1)
+    meta = {"scenario": scenario, "controller": controller, "tau_wheel_max": 1.0, "gamma": [1.0, 1.0, 1.0]}
+    np.savez(path, t=t, w=w, w_d=w_d, tau=tau, lambda_o=np.zeros((N, 3)), lambda_hat=np.zeros((N, 3)),
+             transient_s=np.array(0.5), meta=np.array(json.dumps(meta)), **stats)
+
+
+def test_scenario_order_by_first_figure():
+    sc = {"zigzag": {}, "convex": {"first_figure": 13}, "triangle": {"first_figure": 3}, "alpha": {}}
+    assert R.scenario_order(sc) == ["triangle", "convex", "zigzag", "alpha"]
+
+
+def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_path):
+    figdir, simdir = tmp_path / "fig", tmp_path / "sim"
+    figdir.mkdir()
+    simdir.mkdir()
+    # the config lists scenario 2 first: the report must still show scenario 1 first
+    cfg = {"scenarios": {"convex": {"first_figure": 13}, "triangle": {"first_figure": 3}}}
+    png = b"\x89PNG\r\n\x1a\n"
+    for sc, first in (("convex", 13), ("triangle", 3)):
+        for spec in figure_specs(sc, first):
+            (figdir / f"{spec.stem}.png").write_bytes(png)
+        # AFHSM's error larger on triangle, smaller on convex
+        _npz(simdir / f"{sc}_sm.npz", "sm", sc, 1e-4 if sc == "triangle" else 1e-3)
+        _npz(simdir / f"{sc}_afhsm.npz", "afhsm", sc, 1e-3 if sc == "triangle" else 1e-4)
+    html = R._figures(cfg, figdir, {}, simdir)
+    assert html.index("Scenario triangle") < html.index("Scenario convex")
+    assert html.index("<b>Figure 3.</b>") < html.index("<b>Figure 12.</b>") < html.index("<b>Figure 13.</b>")
+    captions = [c.split("</figcaption>")[0] for c in html.split("<figcaption>")[1:]]
+    scen = [c for c in captions if "Figure 1." not in c and "Figure 2." not in c]
+    assert len(scen) == 22
+    for c in scen:
+        last = c.rsplit("<b>", 1)[1]
+        assert last.startswith(("Agrees", "Disagrees", "Inconclusive", "Not in the paper")), c
+    fig7 = next(c for c in scen if "<b>Figure 7.</b>" in c)
+    fig17 = next(c for c in scen if "<b>Figure 17.</b>" in c)
+    assert "Disagrees with the paper" in fig7 and "Agrees with the paper" in fig17
+    fig10 = next(c for c in scen if "<b>Figure 10.</b>" in c)
+    assert "Agrees with the paper: AFHSM&#x27;s RMS generalised force" in fig10
