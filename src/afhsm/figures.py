@@ -858,6 +858,10 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     from matplotlib.ticker import FuncFormatter
 
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{v:g}"))
+    e_hi = max(float(np.max(errs[c])) for c in ctrl) * f
+    e_lo = min(float(np.min(errs[c])) for c in ctrl) * f
+    pad = lambda v: v * 1.6 if abs(v) > lt else math.copysign(1.6 * lt, v if v else 1.0)  # noqa: E731
+    ax.set_ylim(min(pad(e_lo), -1.6 * lt), max(pad(e_hi), 1.6 * lt))
     ax.set_ylabel(f"${sym}$ ({unit_txt})")
     ax.set_title(f"signed error, symmetric log scale (linear within ±{lt:g} {unit})", loc="left",
                  fontsize=8.5, color="0.25", pad=4)
@@ -959,10 +963,11 @@ def _draw_tau(fig, spec, data, styles):
         d = data[c]
         m = (d["zoom_t"] >= zt[0] - 1e-9) & (d["zoom_t"] <= zt[-1] + 1e-9)
         axz.plot((d["zoom_t"][m] - zt[0]) * 1e3, d["zoom_tau"][m, j], color=styles[c]["color"],
-                 ls=styles[c]["ls"], lw=1.3 if k == 0 else 1.1, drawstyle="steps-post",
-                 zorder=3 - k if k < 2 else 1)
+                 ls=styles[c]["ls"], lw=1.0 if k == 0 else 1.4, drawstyle="steps-post",
+                 zorder=2 + k)  # the smaller-amplitude AFHSM on top of SM's dashed square wave
     axz.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
     axz.set_xlabel(f"ms after t = {zt[0]:.4g} s")
+    axz.set_ylabel(f"{sym} ({unit})", labelpad=1)
     axz.set_title(f"1 kHz zoom ({(zt[-1] - zt[0]) * 1e3:.0f} ms,\nshaded band at left)", fontsize=8.5, pad=4)
     axz.tick_params(labelsize=8)
     axz.grid(True, alpha=0.35)
