@@ -430,3 +430,24 @@ def test_heading_arrows_do_not_overlap_at_corners():
     assert min_gap(picks) >= 0.35 * length - 1e-9
     # without the clearance rule the legs' arrows overlap
     assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
+
+
+def test_pose_inset_covers_no_data():
+    """A pose figure whose curve fills every corner: the inset gets head room instead of covering data."""
+    t = np.linspace(0, 10, 2001)
+    data = {}
+    for c, e in (("sm", 1e-4), ("afhsm", 3e-3)):
+        s = _series(c)
+        s["t"] = t
+        wd = np.column_stack([np.sin(3 * t) * 5, t, t])   # oscillates over the whole height
+        s["w_d"] = wd
+        s["w"] = wd + e * np.column_stack([np.sin(t), np.sin(t), 0 * t])
+        data[c] = {k: (json.loads(str(v)) if k == "meta" else np.asarray(v)) for k, v in s.items()}
+    fig = F.render_figure(F.figure_specs("triangle", 3)[1], data)     # Fig 4, x
+    ax = fig.axes[0]
+    ins = ax.child_axes
+    assert len(ins) == 1
+    spot = tuple(ins[0].get_axes_locator()._bounds)   # axes fraction of the parent
+    xs = [d["t"] for d in data.values()]
+    ys = [d["w"][:, 0] for d in data.values()]
+    assert not F._inset_covers_data(ax, xs, ys, spot)

@@ -41,7 +41,7 @@ def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_pa
         _npz(simdir / f"{sc}_sm.npz", "sm", sc, 1e-4 if sc == "triangle" else 1e-3)
         _npz(simdir / f"{sc}_afhsm.npz", "afhsm", sc, 1e-3 if sc == "triangle" else 1e-4)
     html = R._figures(cfg, figdir, {}, simdir)
-    assert html.index("Scenario triangle") < html.index("Scenario convex")
+    assert html.index("Scenario 1 (triangle)") < html.index("Scenario 2 (convex)")
     assert html.index("<b>Figure 3.</b>") < html.index("<b>Figure 12.</b>") < html.index("<b>Figure 13.</b>")
     captions = [c.split("</figcaption>")[0] for c in html.split("<figcaption>")[1:]]
     scen = [c for c in captions if "Figure 1." not in c and "Figure 2." not in c]

@@ -6,7 +6,11 @@ scenario's first figure, then the paper's numbers for triangle / convex:
 * +0: ``xy`` XY path with heading arrows, start and waypoints (Fig 3 / Fig 13);
 * +1..+3: ``pose`` x, y, theta against time (Figs 4-6 / 14-16);
 * +4..+6: ``error`` tracking errors e = w - w_d (Figs 7-9 / 17-19);
-* +7..+9: ``tau`` generalised forces / torque tau (Figs 10-12 / 20-22).
+* +7..+9: ``tau`` generalised force tau = T(w)' tau_wheel / r (N, N, N m), which the
+  paper calls torques (Figs 10-12 / 20-22);
+
+and one addition without a paper number, ``{scenario}_wheel_torques``: the four wheel
+torques with the limit ±tau_max (``control.tau_wheel_max``, Eq 27).
 
 The number of the XY figure is ``scenarios.<name>.first_figure`` of the config
 (3 and 13); the files are then ``fig03.png`` ... ``fig12.png``.  A scenario
@@ -15,16 +19,29 @@ without a figure number gets descriptive names instead:
 ``{scenario}_tau_theta`` (see :func:`figure_specs`).
 
 Presentation choices (the paper's figures are line plots; these keep them
-readable when the two controllers differ by orders of magnitude):
+readable when the two controllers differ by orders of magnitude, in greyscale
+and for colour-blind readers):
 
-* desired trajectory dashed black, SM red, AFHSM blue in every figure;
+* desired trajectory dotted black, SM dark vermillion dashed, AFHSM light sky blue
+  solid (grey values 0.34 / 0.62, :func:`grey_value`);
 * XY and pose figures get an inset zooming on the largest tracking deviation when it is
-  too small to see at full scale;
-* error figures have two panels: the signed error on a linear scale (unit chosen
-  per figure: m / mm / um, deg / mdeg) and, below, the running maximum of |e| over
-  0.5 s on a log scale, so both controllers and the initial transient stay legible;
-* torque figures draw the raw (chattering, 10 ms-sampled) signal thin and
-  semi-transparent and a centred 0.5 s moving mean on top.
+  too small to see at full scale, placed where it covers no data (head room is
+  added when there is no such place); heading arrows are spread along the arc
+  length and dropped where they would overlap (corners);
+* error figures have two panels: the signed error on a symmetric-log scale (linear
+  within about the smaller controller's RMS error, so both controllers stay
+  visible) and, below, the running maximum of |e| over 0.5 s on a log scale; the
+  intervals where AFHSM's Eq (55) condition fails (:func:`eq55_fail_intervals`)
+  are shaded grey;
+* torque and wheel figures draw the min-max envelope (SM hatched) and the centred
+  0.5 s moving mean of the signal, both computed at the full control rate by
+  ``afhsm run`` (:mod:`afhsm.fullrate`, NPZ keys ``tau_mean``, ``tau_env_lo`` ...):
+  the 10 ms samples of a 1 kHz switching signal alias.  A side panel shows 40 ms
+  of the raw 1 kHz signal (NPZ ``zoom_t``, ``zoom_tau``); the window is shaded on
+  the main panel.
+
+:func:`agreement_sentence` gives, per figure, one sentence saying whether it agrees
+with the paper's description (the report appends it to the caption).
 
 Outputs are reproducible: the style is reset to Matplotlib's defaults for every
 figure (a user's matplotlibrc or notebook style has no effect), PNGs carry no
@@ -503,6 +520,20 @@ def _pick_free_spot(ax, xs, ys, size, avoid=None):
     return (best[0], best[1], w, h)
 
 
+#: axes-fraction room an inset needs besides its own box: tick labels below (0.065),
+#: title above (0.06), edge (0.015); the same as in _pick_free_spot
+_INSET_MARGINS = 0.065 + 0.06 + 0.015
+
+
+def _inset_covers_data(ax, xs, ys, spot) -> bool:
+    """True if any data point falls inside the inset ``spot`` (axes fraction) or its labels."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    fx = (np.concatenate(xs) - x0) / (x1 - x0)
+    fy = (np.concatenate(ys) - y0) / (y1 - y0)
+    cx, cy, w, h = spot
+    return bool(np.any((fx > cx - 0.075) & (fx < cx + w) & (fy > cy - 0.065) & (fy < cy + h + 0.06)))
+
+
 def _style_inset(ins):
     from matplotlib.ticker import MaxNLocator
 
@@ -748,6 +779,12 @@ def _draw_pose(fig, spec, data, styles):
         xs = [data[c]["t"] for c in ctrl] + [first["t"]]
         ys = [_series(data[c], axis)[0] for c in ctrl] + [desired]
         spot = _pick_free_spot(ax, xs, ys, (0.3, 0.36), avoid=rect)
+        if _inset_covers_data(ax, xs, ys, spot):
+            # no free spot: add head room above the data so that the inset covers none
+            y0, y1 = ax.get_ylim()
+            need = spot[3] + _INSET_MARGINS + 0.01
+            ax.set_ylim(y0, y1 + (y1 - y0) * need / (1.0 - need))
+            spot = _pick_free_spot(ax, xs, ys, (0.3, 0.36), avoid=rect)
         ins = ax.inset_axes(spot)
         ins.ticklabel_format(useOffset=False)
         for k, c in enumerate(ctrl):

@@ -160,7 +160,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
     with the paper's description, computed from the runs (``simdir``:
     ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.figures.agreement_sentence`).
     """
-    from .figures import agreement_sentence
+    from .figures import agreement_sentence, scenario_label
 
     parts = ["<h3>Figures 1 and 2 (model and architecture)</h3>"]
     for k, cap in FIG12_CAPTIONS.items():
@@ -170,7 +170,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
                          "</figure>")
     for sc in scenario_order(cfg["scenarios"]):
         scfg = cfg["scenarios"][sc]
-        parts.append(f"<h3>Scenario {_esc(sc)}</h3>")
+        parts.append(f"<h3>{_esc(scenario_label(sc)).capitalize()}</h3>")
         g = {c: runs.get((sc, c), {}).get("meta", {}).get("gamma") for c in ("sm", "afhsm")}
         parts.append("<p>Switching gains γ (x, y, θ) from each controller's stability condition: "
                      + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
@@ -180,7 +180,8 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
             png = figdir / f"{stem}.png"
             if not png.is_file():
                 raise FileNotFoundError(f"figure {png} is missing")
-            label = f"Figure {number}" if number else _esc(stem)
+            label = f"Figure {number}" if number else "Addition"
+            title = title.split(" — ", 1)[1] if number and title.startswith(f"Fig. {number} — ") else title
             says = PAPER_SAYS.get(kind, "")
             quote = f'<span class="quote">The paper: {_esc(says)}</span> ' if says else ""
             verdict = ""
