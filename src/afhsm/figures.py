@@ -962,8 +962,12 @@ def _bands(ax, data, styles, key, j):
 
 
 def _stats_rate(data) -> str:
+    """``"1 kHz"`` (or ``"500 Hz"`` ...): the rate the NPZ statistics were computed at."""
     dts = [float(d["stats_dt"]) for d in data.values() if "stats_dt" in d]
-    return f"{1.0 / dts[0]:.4g} Hz" if dts else "full rate"
+    if not dts:
+        return "full rate"
+    hz = round(1.0 / dts[0], 6)
+    return f"{hz / 1e3:.4g} kHz" if hz >= 1e3 else f"{hz:.4g} Hz"
 
 
 def _draw_tau(fig, spec, data, styles):
@@ -1005,7 +1009,8 @@ def _draw_tau(fig, spec, data, styles):
     axz.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
     axz.set_xlabel(f"ms after t = {zt[0]:.4g} s")
     axz.set_ylabel(f"{sym} ({unit})", labelpad=1)
-    axz.set_title(f"1 kHz zoom ({(zt[-1] - zt[0]) * 1e3:.0f} ms,\nshaded band at left)", fontsize=8.5, pad=4)
+    axz.set_title(f"raw at {_stats_rate(data)}: {(zt[-1] - zt[0]) * 1e3:.0f} ms\n(shaded band at left)",
+                  fontsize=8.5, pad=4)
     axz.tick_params(labelsize=8)
     axz.grid(True, alpha=0.35)
 
@@ -1032,7 +1037,7 @@ def _draw_wheel(fig, spec, data, styles):
     axes = []
     for i in range(4):
         r, col = divmod(i, 2)
-        ax = fig.add_axes([0.1 + 0.46 * col, 0.5 - 0.41 * r, 0.4, 0.31],
+        ax = fig.add_axes([0.1 + 0.49 * col, 0.5 - 0.41 * r, 0.38, 0.31],
                           sharex=axes[0] if axes else None, sharey=axes[0] if axes else None)
         axes.append(ax)
         _bands(ax, data, styles, "tau_wheel", i)
@@ -1117,7 +1122,7 @@ def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
         pr = f"{100 * rms['afhsm'] / rms['sm']:.0f} %" if rms["sm"] > 0 else "n/a"
         pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
         facts = (f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
-                 f"(1 kHz) {pt} of SM's")
+                 f"(at {_stats_rate(data)}) {pt} of SM's")
         if c_rms < 0 and c_tv < 0:
             return f"Agrees with the paper: {facts}."
         if c_rms > 0 and c_tv > 0:
