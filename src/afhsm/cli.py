@@ -15,7 +15,23 @@ import numpy as np
 from ._io import atomic_savez, atomic_write_text
 from .config import default_config, load_config
 from .controllers import CONTROLLERS
-from .simulate import SimulationDiverged, simulate
+from .fullrate import full_rate_stats
+from .simulate import SimulationDiverged, _lyapunov, _record_every, simulate
+
+
+def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
+    """The series as ``simulate(record=every)`` returns them, from a full-rate record.
+
+    Rows are taken at steps 0, every, 2 every, ... (the kernel's record instants);
+    Lambda*, e_d and V are recomputed from the decimated rows so that every
+    existing NPZ key is identical to a run recorded at ``every``.
+    """
+    out = {k: (v[::every].copy() if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == n_full
+               and k not in ("Lambda_star", "Lambda_final") else v)
+           for k, v in series.items()}
+    if every > 1 and len(out["t"]):
+        _lyapunov(out, spec)
+    return out
 
 
 def _run(args) -> int:
@@ -24,10 +40,19 @@ def _run(args) -> int:
     if args.saturation_check:   # the saturation runs: the limit of config saturation_check
         config = load_config(args.config) if args.config else default_config()
         config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
-    res = simulate(args.scenario, args.controller, config, record=record)
+    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
+    res = simulate(args.scenario, args.controller, config, record="all" if args.npz else record)
     meta = res.meta()
     if args.npz:
-        atomic_savez(args.npz, **res.series, meta=np.array(json.dumps(meta, sort_keys=True)))
+        cfg = res.setup.config
+        every = _record_every(record, int(cfg["simulation"]["record_every"]))
+        full = res.series
+        transient = float(cfg["metrics"]["transient_s"])
+        zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))
+        stats = full_rate_stats(full["t"], full["tau"], full["tau_wheel"], every, zoom_at=zoom_at)
+        series = _decimate(full, every, len(full["t"]), res.setup.spec)
+        atomic_savez(args.npz, **series, **stats, transient_s=np.array(transient),
+                     meta=np.array(json.dumps(meta, sort_keys=True)))
     metrics = {k: v for k, v in res.metrics.items()}
     out = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": meta}
     if args.json:
@@ -54,6 +79,9 @@ def main(argv=None) -> int:
     r.add_argument("--saturation-check", action="store_true",
                    help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
                         "(the saturation runs judged by paper_check) instead of control.tau_wheel_max")
+    r.add_argument("--zoom-at", type=float, default=None,
+                   help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
+                        "of the run after metrics.transient_s)")
     r.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
