@@ -159,6 +159,27 @@
 - key: metrics.transient_s
   source: assumption
   reason: Five time constants of the nominal error dynamics e'' + 2e' + 2e = 0 (decay rate 1/s).
+- key: control.membership_scaling
+  source: assumption
+  ref: Eqs (57)-(64)
+  reason: >-
+    Not in the paper; off ("none") by default. With the printed unit-width memberships centred at
+    k c_j (c = 0.1-0.2) the millimetre errors leave every rule activation nearly constant, so the
+    estimator is an integral of S2 (afhsm.estimator). "error_scale" divides each input by s_j so the
+    errors span the +-3 c_j range and the rules discriminate; reported beside the paper's rule base.
+- key: control.membership_input_scale
+  source: assumption
+  reason: >-
+    s_j = E_j / (3 c_j), E_j the largest post-transient |e_j| of the two default AFHSM runs with the
+    paper's memberships (10 mm, 26 mm, 6 mrad, 21 mm/s, 33 mm/s, 2 mrad/s), one significant figure.
+    Chosen from the error magnitudes only, not from any claim metric. Used only with error_scale.
+- key: estimator.eq55_merge_gap_s
+  source: assumption
+  ref: Eq (55)
+  reason: >-
+    Failures of gamma_i > |lambda_o,i - lambda_hat_i| closer than 0.5 s form one listed interval: the
+    1 kHz switching makes the gap cross gamma many times within one episode; half the 1 s time constant
+    of the nominal error dynamics.
 - key: simulation.position_error_bound
   source: assumption
   reason: A run beyond 10 m of position error has failed; it stops with an error naming the time.

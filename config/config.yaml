@@ -109,11 +109,32 @@ control:
   #               "eq53"    Lambda_dot = -eta psi_d' S2 (as printed, with Eq 45's sign)
   surface: eq48
   adaptation: derived
+  # [assumption, not in the paper] input scaling of the memberships (afhsm.fuzzy).
+  # With the printed unit-width Gaussians centred at k c_j (Eqs 57-64) the
+  # millimetre errors of these runs leave every rule's activation nearly constant
+  # (the basis is a softmax of the scalar c.e), so the estimator acts as a plain
+  # integral of S2.  "error_scale" feeds e_j / s_j to the memberships instead, so
+  # the errors span the +-3 c_j range of the rule centres and the rules
+  # discriminate; "none" = the paper's rule base (default).
+  membership_scaling: none
+  # [assumption] s_j for [S1_x, S1_y, S1_theta, S2_x, S2_y, S2_theta] in m, m, rad,
+  # m/s, m/s, rad/s, used only with error_scale: s_j = E_j / (3 c_j), E_j the largest
+  # post-transient |e_j| of the two default AFHSM runs with the paper's memberships
+  # (E = 10 mm, 26 mm, 6 mrad, 21 mm/s, 33 mm/s, 2 mrad/s; results/tables/
+  # estimator_runs.csv recomputes it), rounded to one significant figure.
+  membership_input_scale: [0.03, 0.09, 0.02, 0.03, 0.06, 0.003]
 
 metrics:
   # [assumption] window excluded from the "after transient" maxima: 5 time constants
   # of the nominal error dynamics e1'' + 2 e1' + 2 e1 = 0 (decay rate 1/s).
   transient_s: 5.0
+
+estimator:              # estimator diagnostics and Eq (55) along the runs (afhsm.estimator)
+  # [assumption] stretches where |lambda_o,i - lambda_hat_i| >= gamma_i closer than
+  # this (s) are listed as one failure interval of Eq (55): the 1 kHz switching
+  # makes the gap cross gamma many times within one episode; 0.5 s is half the
+  # time constant of the nominal error dynamics (decay rate 1/s, metrics.transient_s).
+  eq55_merge_gap_s: 0.5
 
 simulation:
   # A run stops with an error when the position error exceeds this bound (m) or the

@@ -122,12 +122,25 @@ properties:
         default: [0.1, 0.1, 0.1, 0.2, 0.2, 0.2]
       surface: {enum: [eq48, eq26], default: eq48}
       adaptation: {enum: [derived, eq53], default: derived}
+      membership_scaling: {enum: [none, error_scale], default: none}
+      membership_input_scale:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 6
+        maxItems: 6
+        default: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     default: {}
   metrics:
     type: object
     additionalProperties: false
     properties:
       transient_s: {type: number, minimum: 0, default: 5.0}
+    default: {}
+  estimator:
+    type: object
+    additionalProperties: false
+    properties:
+      eq55_merge_gap_s: {type: number, minimum: 0, default: 0.5}
     default: {}
   simulation:
     type: object

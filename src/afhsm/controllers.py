@@ -159,7 +159,8 @@ STA_K2_FACTOR = 4.0
 # CP_K1 on were appended for the baselines and the anti-windup options).
 CP_KIND, CP_GAMMA, CP_ETA, CP_SIGMA, CP_TAUMAX, CP_C, CP_SURF, CP_ADAPT, CP_PHI = 0, 1, 4, 5, 6, 7, 13, 14, 15
 CP_K1, CP_K2, CP_LQR, CP_PROJ, CP_FREEZE, CP_PHIS = 16, 19, 22, 24, 25, 26
-CP_SIZE = 29
+CP_MINV = 29      # 1 / membership input scale s_j (6 entries; ones = paper's memberships)
+CP_SIZE = 35
 
 # Layout of the controller output vector.  CO_V holds the super-twisting
 # integrator v: state, not output -- _control reads it, the kernel integrates it
@@ -205,6 +206,9 @@ class ControllerSpec:
         update (phi_Lambda of Eq 38); 0 = off.
     freeze_on_saturation : bool
         AFHSM only: skip the Lambda update at instants where a wheel torque is clipped.
+    input_scale : array_like, shape (6,)
+        AFHSM only: the memberships see ``e_j / s_j`` (m, m, rad, m/s, m/s, rad/s);
+        all ones (default) = the paper's Eqs (57)-(64).  See :mod:`afhsm.fuzzy`.
     """
 
     name: str
@@ -222,6 +226,7 @@ class ControllerSpec:
     lqr_gain: tuple = (2.0, 2.0)
     projection: float = 0.0
     freeze_on_saturation: bool = False
+    input_scale: tuple = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
 
     def __post_init__(self):
         if self.name not in CONTROLLERS:
@@ -260,6 +265,10 @@ class ControllerSpec:
             object.__setattr__(self, name, v)
         object.__setattr__(self, "freeze_on_saturation", bool(self.freeze_on_saturation))
         object.__setattr__(self, "projection", float(self.projection))
+        sc = np.asarray(self.input_scale, dtype=float).reshape(-1)
+        if sc.shape != (6,) or not np.all(np.isfinite(sc)) or np.any(sc <= 0):
+            raise ValueError(f"input_scale={self.input_scale!r} must be six finite numbers > 0")
+        object.__setattr__(self, "input_scale", tuple(float(x) for x in sc))
 
     def as_array(self) -> np.ndarray:
         """Kernel parameter vector, shape (CP_SIZE,)."""
@@ -280,6 +289,7 @@ class ControllerSpec:
         cp[CP_LQR:CP_LQR + 2] = self.lqr_gain
         cp[CP_PROJ] = self.projection
         cp[CP_FREEZE] = 1.0 if self.freeze_on_saturation else 0.0
+        cp[CP_MINV:CP_MINV + 6] = 1.0 / np.asarray(self.input_scale)
         return cp
 
 
@@ -312,7 +322,7 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     out[CO_P], out[CO_P + 1], out[CO_P + 2] = p0, p1, p2
     # fuzzy estimate lambda_hat = psi_d Lambda_d, Eq (32)
     if kind == KIND_AFHSM:
-        _basis(out, CO_S1, CO_S2, cp, CP_C, out, CO_PSI)
+        _basis(out, CO_S1, CO_S2, cp, CP_C, cp, CP_MINV, out, CO_PSI)
         for i in range(3):
             acc = 0.0
             for l in range(7):

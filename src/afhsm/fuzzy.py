@@ -15,6 +15,11 @@ depend on i), so psi_d of Eq (65) is ``blockdiag(psi^T, psi^T, psi^T)`` and
 ``lambda_hat_i = psi . Lambda_i`` (Eq 32).  The products are evaluated in the log
 domain with the largest exponent subtracted, so the basis stays finite and sums
 to one for arbitrarily large errors.
+
+Input scaling (``control.membership_scaling: error_scale``, not in the paper):
+every input is divided by a scale ``s_j`` before the memberships,
+``mu(e_j / s_j)``, so that millimetre errors span the +-3 c_j range of the rule
+centres; ``s_j = 1`` is the paper's rule base.
 """
 
 from __future__ import annotations
@@ -32,20 +37,23 @@ RULE_OFFSETS = np.array([3.0, 2.0, 1.0, 0.0, -1.0, -2.0, -3.0])
 
 
 @njit(cache=True, inline="always")
-def _basis(v, i_s1, i_s2, c, i_c, out, i_out):
+def _basis(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
     """Normalised firing strengths psi_l, Eq (67), of the inputs
-    S1 = v[i_s1:i_s1+3], S2 = v[i_s2:i_s2+3] with centres c[i_c:i_c+6];
-    writes out[i_out:i_out+7].  (Offsets instead of slices: no array views on
-    the hot path.)
+    S1 = v[i_s1:i_s1+3], S2 = v[i_s2:i_s2+3] with centres c[i_c:i_c+6], each
+    input first multiplied by w[i_w:i_w+6] (1 / input scale s_j; all ones = the
+    paper's memberships); writes out[i_out:i_out+7].  (Offsets instead of
+    slices: no array views on the hot path.)
 
     Since prod_j exp(-(e_j - k c_j)^2) = exp(-|e|^2) exp(2 k c.e - k^2 |c|^2)
     and exp(-|e|^2) is common to all rules, it cancels in Eq (35):
-    psi_l = softmax_l(2 k_l z - k_l^2 |c|^2) with the scalar z = c . e.
+    psi_l = softmax_l(2 k_l z - k_l^2 |c|^2) with the scalar z = c . e
+    (z = sum_j c_j e_j / s_j with input scaling).
     """
     z = 0.0
     cc = 0.0
     for j in range(3):
-        z += c[i_c + j] * v[i_s1 + j] + c[i_c + 3 + j] * v[i_s2 + j]
+        z += (c[i_c + j] * v[i_s1 + j] * w[i_w + j]
+              + c[i_c + 3 + j] * v[i_s2 + j] * w[i_w + 3 + j])
         cc += c[i_c + j] * c[i_c + j] + c[i_c + 3 + j] * c[i_c + 3 + j]
     amax = -math.inf
     for l in range(7):
@@ -64,7 +72,7 @@ def _basis(v, i_s1, i_s2, c, i_c, out, i_out):
         out[i_out + l] *= inv
 
 
-def fuzzy_basis(S1, S2, centres) -> np.ndarray:
+def fuzzy_basis(S1, S2, centres, input_scale=None) -> np.ndarray:
     """Normalised rule strengths psi(S1, S2), Eq (67), shape (7,).
 
     Parameters
@@ -73,21 +81,28 @@ def fuzzy_basis(S1, S2, centres) -> np.ndarray:
         Sliding variables (m, m, rad) and (m/s, m/s, rad/s), Eqs (25)-(26).
     centres : array_like, shape (6,)
         Membership centres c_j of Eq (64).
+    input_scale : array_like, shape (6,), optional
+        Input scales s_j (units of the inputs, > 0): the memberships see e_j / s_j
+        (``control.membership_scaling: error_scale``).  None = all ones, the
+        paper's memberships.
     """
     S1 = np.asarray(S1, dtype=np.float64).reshape(3)
     S2 = np.asarray(S2, dtype=np.float64).reshape(3)
     c = np.asarray(centres, dtype=np.float64).reshape(6)
-    for name, arr in (("S1", S1), ("S2", S2), ("centres", c)):
+    s = np.ones(6) if input_scale is None else np.asarray(input_scale, dtype=np.float64).reshape(6)
+    for name, arr in (("S1", S1), ("S2", S2), ("centres", c), ("input_scale", s)):
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name}={arr.tolist()!r} is not finite")
+    if np.any(s <= 0):
+        raise ValueError(f"input_scale={s.tolist()!r} must be positive")
     out = np.empty(7)
-    _basis(np.concatenate([S1, S2]), 0, 3, c, 0, out, 0)
+    _basis(np.concatenate([S1, S2]), 0, 3, c, 0, 1.0 / s, 0, out, 0)
     return out
 
 
-def psi_d(S1, S2, centres) -> np.ndarray:
+def psi_d(S1, S2, centres, input_scale=None) -> np.ndarray:
     """Parameter matrix psi_d(S1, S2) of Eq (65), shape (3, 21)."""
-    psi = fuzzy_basis(S1, S2, centres)
+    psi = fuzzy_basis(S1, S2, centres, input_scale)
     out = np.zeros((3, 3 * N_RULES))
     for i in range(3):
         out[i, i * N_RULES:(i + 1) * N_RULES] = psi

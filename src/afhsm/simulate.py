@@ -127,6 +127,8 @@ class Setup:
                   sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
                   centres=tuple(ctl["fuzzy_centres"]), surface=ctl["surface"],
                   adaptation=ctl["adaptation"])
+        if controller == "afhsm" and ctl["membership_scaling"] == "error_scale":
+            kw["input_scale"] = tuple(ctl["membership_input_scale"])   # afhsm.fuzzy: mu(e_j / s_j)
         if controller == "sm_tanh":
             kw["boundary_layer"] = tuple(gains["boundary_layer"])
         elif controller == "sta":
@@ -233,6 +235,8 @@ class SimulationResult:
             out["projection"] = sp.projection
         if sp.freeze_on_saturation:
             out["freeze_on_saturation"] = True
+        if any(v != 1.0 for v in sp.input_scale):
+            out["membership_input_scale"] = list(sp.input_scale)
         return out
 
     def save_npz(self, path) -> None:

@@ -1,0 +1,545 @@
+"""Estimator diagnostics and Eq (55) on what the controller faces (an addition to the paper).
+
+    python -m afhsm.estimator run --config C --out-dir results/estimator \\
+        --table results/tables/estimator.csv --runs results/tables/estimator_runs.csv \\
+        --rules results/tables/estimator_rules.csv \\
+        --eq55 results/robustness/eq55.csv --intervals results/robustness/eq55_intervals.csv
+    python -m afhsm.estimator figure --config C --data results/estimator/triangle.npz --out results/estimator/triangle.png
+
+Every number here comes from full-rate (1 kHz, every control step) runs: the job
+re-simulates the default AFHSM and SM runs with ``record="all"`` (the pipeline's
+NPZ files keep every 10th step only) and AFHSM once more with the input-scaled
+memberships (``control.membership_scaling: error_scale``, :mod:`afhsm.fuzzy`).
+
+What the controller faces.  Substituting Eq (44) into Eq (43) gives per axis
+
+    e2_dot = -e1 - e2 - S2 - gamma sign(S2) + (lambda_o - lambda_hat),
+
+so the switching term dominates the disturbance it really sees when
+``gamma_i > |lambda_o,i(t) - lambda_hat_i(t)|`` (SM: ``lambda_hat = 0``).  The
+paper's Eq (55) writes ``gamma_i > |e_d,i|`` with ``e_d = lambda_o - psi_d Lambda*``,
+the residual after the *optimal* parameters Lambda* (Eq 38); that is what the
+controller faces only once Lambda has converged to Lambda*.  Both are reported.
+The proof of Eqs (46)-(55) also takes the input gain as the identity; the loop's
+realised input gain B (:func:`afhsm.controllers.input_gain`) is reported beside it.
+
+Why the printed rule base barely moves.  The basis is a softmax of the scalar
+``z = c . e`` (:func:`afhsm.fuzzy._basis`).  For millimetre errors ``z`` stays near 0,
+so ``psi(t) ~ psi_bar`` (constant), and with the update law
+``Lambda_i_dot = eta psi S2_i``
+
+    lambda_hat_i = psi . Lambda_i,   d lambda_hat_i / dt = eta |psi|^2 S2_i + Lambda_i . psi_dot
+                 ~ eta |psi_bar|^2 S2_i,
+
+i.e. ``lambda_hat_i(t) ~ eta |psi_bar|^2 int_0^t S2_i``: integral action on S2 with
+gain ``eta |psi_bar|^2`` (:func:`integral_action_check` measures how close).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ._io import atomic_savez, atomic_write_text
+from .config import load_config
+
+__all__ = ["AXES", "activation_spread", "lambda_star_fraction", "eq55_fail_intervals", "eq55_shares",
+           "bin_envelope", "moving_mean", "integral_action_check", "suggest_input_scale", "input_gain_range",
+           "run_diagnostics", "estimator_figure", "estimator_section_html"]
+
+AXES = ("x", "y", "theta")
+UNITS = ("m/s²", "m/s²", "rad/s²")
+VARIANTS = ("none", "error_scale")          # control.membership_scaling
+CLAIM_METRICS = ("rmse_x", "rmse_y", "rmse_theta", "energy", "tv_x", "tv_y", "tv_theta")
+MOVING_MEAN_S = 0.5                          # window of the plotted moving mean of lambda_o, s
+
+
+# ----------------------------------------------------------------------------- pure diagnostics
+def activation_spread(psi) -> dict:
+    """Spread of each rule activation over a run.
+
+    Parameters
+    ----------
+    psi : array_like, shape (n, 7)
+        Normalised firing strengths psi_l(t) (Eq 67), dimensionless.
+
+    Returns
+    -------
+    dict
+        ``spread`` (7,) = max_t psi_l - min_t psi_l; ``mean`` (7,); ``relative`` (7,) =
+        spread / mean (inf where the mean is 0).
+    """
+    psi = np.asarray(psi, dtype=np.float64)
+    if psi.ndim != 2 or psi.shape[1] != 7 or psi.shape[0] == 0:
+        raise ValueError(f"psi must have shape (n >= 1, 7), got {psi.shape}")
+    spread = psi.max(axis=0) - psi.min(axis=0)
+    mean = psi.mean(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(mean > 0, spread / np.where(mean > 0, mean, 1.0), np.inf)
+    return {"spread": spread, "mean": mean, "relative": rel}
+
+
+def lambda_star_fraction(Lambda_T, Lambda_star) -> dict:
+    """How far the adaptive parameters got towards Lambda* (Eq 38), per axis.
+
+    Parameters
+    ----------
+    Lambda_T : array_like, shape (3, 7)
+        Lambda_d at the end of the run (rows i = x, y, theta), m/s², m/s², rad/s².
+    Lambda_star : array_like, shape (3, 7)
+        The optimal parameters (``SimulationResult.Lambda_star``).
+
+    Returns
+    -------
+    dict
+        ``norm`` (3,) = ||Lambda_i(T)|| / ||Lambda*_i||; ``projection`` (3,) =
+        Lambda_i(T) . Lambda*_i / ||Lambda*_i||^2 (1 = reached Lambda* along its
+        direction, negative = went the other way).  NaN where Lambda*_i = 0.
+    """
+    L = np.asarray(Lambda_T, dtype=np.float64).reshape(3, 7)
+    S = np.asarray(Lambda_star, dtype=np.float64).reshape(3, 7)
+    ns = np.linalg.norm(S, axis=1)
+    ok = ns > 0
+    safe = np.where(ok, ns, 1.0)
+    norm = np.where(ok, np.linalg.norm(L, axis=1) / safe, np.nan)
+    proj = np.where(ok, np.sum(L * S, axis=1) / safe ** 2, np.nan)
+    return {"norm": norm, "projection": proj}
+
+
+def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma, merge_gap: float = 0.0) -> list[dict]:
+    """Intervals where the switching condition gamma_i > |lambda_o,i - lambda_hat_i| fails.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s, increasing.
+    lambda_o, lambda_hat : array_like, shape (n, 3)
+        Lumped uncertainty (Eq 30) and its fuzzy estimate (Eq 32), m/s², m/s², rad/s²
+        (``lambda_hat = 0`` for SM).
+    gamma : array_like, shape (3,)
+        Switching gains of Eq (44), same units.
+    merge_gap : float
+        Failing stretches separated by less than this many seconds are one interval
+        (0: every maximal run of consecutive failing samples is its own interval).
+
+    Returns
+    -------
+    list of dict
+        Sorted by axis then time: ``axis`` ("x", "y", "theta"), ``t0``, ``t1`` (first and
+        last failing sample, s), ``peak_excess`` = max (|lambda_o - lambda_hat| - gamma)
+        over the interval, and ``n_fail`` (failing samples in it).
+    """
+    t = np.asarray(t, dtype=np.float64).reshape(-1)
+    lo = np.asarray(lambda_o, dtype=np.float64).reshape(t.size, 3)
+    lh = np.asarray(lambda_hat, dtype=np.float64).reshape(t.size, 3)
+    g = np.asarray(gamma, dtype=np.float64).reshape(3)
+    if not (np.all(np.isfinite(g)) and np.all(g >= 0)):
+        raise ValueError(f"gamma={g.tolist()!r} must be three finite numbers >= 0")
+    if merge_gap < 0:
+        raise ValueError(f"merge_gap={merge_gap!r} must be >= 0")
+    excess = np.abs(lo - lh) - g[None, :]
+    out = []
+    for i, ax in enumerate(AXES):
+        idx = np.flatnonzero(excess[:, i] >= 0.0)
+        if idx.size == 0:
+            continue
+        # split between two failing samples that are not consecutive and (with merge_gap)
+        # at least merge_gap apart
+        split = np.diff(idx) > 1
+        if merge_gap > 0:
+            split &= (t[idx[1:]] - t[idx[:-1]]) >= merge_gap
+        cut = np.flatnonzero(split)
+        starts = np.r_[0, cut + 1]
+        ends = np.r_[cut, idx.size - 1]
+        for a, b in zip(starts, ends):
+            sel = idx[a:b + 1]
+            out.append({"axis": ax, "t0": float(t[sel[0]]), "t1": float(t[sel[-1]]),
+                        "peak_excess": float(excess[sel, i].max()), "n_fail": int(sel.size)})
+    return out
+
+
+def eq55_shares(gap, gamma, mask=None) -> np.ndarray:
+    """Share of samples (n,) where gamma_i > gap_i, per axis (3,); ``mask`` selects samples."""
+    gap = np.asarray(gap, dtype=np.float64)
+    held = gap < np.asarray(gamma, dtype=np.float64).reshape(1, 3)
+    if mask is not None:
+        held = held[np.asarray(mask, dtype=bool)]
+    return held.mean(axis=0) if held.shape[0] else np.full(3, np.nan)
+
+
+def bin_envelope(x, every: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Min, max and mean of consecutive blocks of ``every`` samples of x (n, ...) (last block partial)."""
+    x = np.asarray(x, dtype=np.float64)
+    n = x.shape[0]
+    nb = -(-n // every)
+    pad = nb * every - n
+    if pad:
+        x = np.concatenate([x, np.repeat(x[-1:], pad, axis=0)])
+    blk = x.reshape(nb, every, *x.shape[1:])
+    return blk.min(axis=1), blk.max(axis=1), blk.mean(axis=1)
+
+
+def moving_mean(x, window: int) -> np.ndarray:
+    """Centred moving mean of x (n, ...) over ``window`` samples (shrinking at the ends)."""
+    x = np.asarray(x, dtype=np.float64)
+    n = x.shape[0]
+    c = np.concatenate([np.zeros((1,) + x.shape[1:]), np.cumsum(x, axis=0)])
+    k = np.arange(n)
+    lo = np.clip(k - window // 2, 0, n)
+    hi = np.clip(k + (window - window // 2), 0, n)
+    return (c[hi] - c[lo]) / (hi - lo).reshape((-1,) + (1,) * (x.ndim - 1))
+
+
+def integral_action_check(t, S2, psi, lambda_hat, eta: float) -> dict:
+    """Compare lambda_hat(t) with the integral action eta |psi_bar|^2 int S2 (module docstring).
+
+    Returns ``gain`` eta |psi_bar|^2 (1/s², psi_bar the mean activation), ``integral`` (n, 3)
+    and ``rel_error`` (3,) = max_t |lambda_hat - integral| / max_t |lambda_hat|.
+    Lambda(0) = 0 is assumed (the kernel's initial condition).
+    """
+    t = np.asarray(t, dtype=np.float64)
+    psi_bar = np.asarray(psi, dtype=np.float64).mean(axis=0)
+    gain = float(eta) * float(psi_bar @ psi_bar)
+    dt = np.diff(t, prepend=t[0])
+    # left Riemann sum = the kernel's explicit Euler update (lambda_hat(t_n) uses S2 up to t_{n-1})
+    S2 = np.asarray(S2, dtype=np.float64)
+    integ = gain * np.concatenate([np.zeros((1, 3)), np.cumsum(S2[:-1] * dt[1:, None], axis=0)])
+    lh = np.asarray(lambda_hat, dtype=np.float64)
+    scale = np.abs(lh).max(axis=0)
+    rel = np.abs(lh - integ).max(axis=0) / np.where(scale > 0, scale, 1.0)
+    return {"gain": gain, "integral": integ, "rel_error": rel}
+
+
+def suggest_input_scale(t, S1, S2, centres, transient_s: float) -> np.ndarray:
+    """s_j = E_j / (3 c_j), E_j = max post-transient |e_j| (the rationale of membership_input_scale)."""
+    after = np.asarray(t) >= transient_s
+    e = np.concatenate([np.asarray(S1), np.asarray(S2)], axis=1)[after]
+    return np.abs(e).max(axis=0) / (3.0 * np.abs(np.asarray(centres, dtype=np.float64)))
+
+
+def input_gain_range(setup, theta) -> dict:
+    """Realised input gain B(theta(t)) of a run's plant (:func:`afhsm.controllers.input_gain`).
+
+    Returns ``diag_min``, ``diag_max`` (3,) and ``offdiag_max`` (3,) = max_t sum_{j != i} |B_ij|.
+    """
+    from .controllers import input_gain
+
+    B = input_gain(setup.nominal, setup.plant, np.asarray(theta), setup.spec.sigma)
+    d = B[:, np.arange(3), np.arange(3)]
+    off = np.abs(B).sum(axis=2) - np.abs(d)
+    return {"diag_min": d.min(axis=0), "diag_max": d.max(axis=0), "offdiag_max": off.max(axis=0)}
+
+
+# ----------------------------------------------------------------------------- runs
+def _variant_config(cfg: dict, variant: str) -> dict:
+    c = copy.deepcopy(cfg)
+    c["control"]["membership_scaling"] = variant
+    return c
+
+
+def run_diagnostics(cfg: dict, out_dir=None) -> dict:
+    """Full-rate runs and every diagnostic table (see the module docstring).
+
+    Returns ``{"estimator": rows, "runs": rows, "rules": rows, "eq55": rows, "intervals": rows}``;
+    with ``out_dir`` also writes ``{scenario}.npz`` (10 ms bins of the 1 kHz signals) for
+    :func:`estimator_figure`.
+    """
+    from .simulate import simulate
+
+    transient = float(cfg["metrics"]["transient_s"])
+    merge = float(cfg["estimator"]["eq55_merge_gap_s"])
+    every = int(cfg["simulation"]["record_every"])
+    rows, runs, rules, eq55, intervals = [], [], [], [], []
+    for sc in cfg["scenarios"]:
+        fig = {}
+        for ctl, variant in (("sm", "none"), ("afhsm", "none"), ("afhsm", "error_scale")):
+            label = "sm" if ctl == "sm" else f"afhsm/{variant}"
+            r = simulate(sc, ctl, _variant_config(cfg, variant), record="all", on_divergence="return")
+            s, m = r.series, r.metrics
+            t = s["t"]
+            after = t >= transient
+            gamma = np.array(r.setup.spec.gamma)
+            run = {"scenario": sc, "controller": ctl, "variant": variant, "status": m["status"],
+                   "t_stop": m["t_stop"], **{k: m[k] for k in CLAIM_METRICS}}
+            gap = np.abs(s["lambda_o"] - s["lambda_hat"])
+            if ctl == "afhsm":
+                sp = activation_spread(s["psi"])
+                spa = activation_spread(s["psi"][after]) if after.any() else sp
+                fr = lambda_star_fraction(s["Lambda_final"], s["Lambda_star"])
+                ia = integral_action_check(t, s["S2"], s["psi"], s["lambda_hat"], r.setup.spec.eta)
+                sug = suggest_input_scale(t, s["S1"], s["S2"], r.setup.spec.centres, transient)
+                run.update({"spread_max": float(sp["spread"].max()), "rel_spread_max": float(sp["relative"].max()),
+                            "spread_max_after_transient": float(spa["spread"].max()),
+                            "rel_spread_max_after_transient": float(spa["relative"].max()),
+                            "integral_gain": ia["gain"],
+                            **{f"suggested_scale_{j}": float(v) for j, v in enumerate(sug)}})
+                for l in range(7):
+                    rules.append({"scenario": sc, "variant": variant, "rule": l + 1,
+                                  "psi_mean": float(sp["mean"][l]), "psi_min": float(s["psi"][:, l].min()),
+                                  "psi_max": float(s["psi"][:, l].max()), "spread": float(sp["spread"][l]),
+                                  "relative_spread": float(sp["relative"][l]),
+                                  "spread_after_transient": float(spa["spread"][l])})
+                for i, ax in enumerate(AXES):
+                    rows.append({"scenario": sc, "variant": variant, "axis": ax,
+                                 "spread_max": run["spread_max"], "rel_spread_max": run["rel_spread_max"],
+                                 "rel_spread_max_after_transient": run["rel_spread_max_after_transient"],
+                                 "lambda_star": float(s["Lambda_star"][i, 0]),
+                                 "lambda_hat_end": float(s["lambda_hat"][-1, i]),
+                                 "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
+                                 "frac_Lambda_star_norm": float(fr["norm"][i]),
+                                 "frac_Lambda_star_projection": float(fr["projection"][i]),
+                                 "integral_action_rel_error": float(ia["rel_error"][i]),
+                                 **{k: m[k] for k in CLAIM_METRICS}})
+            runs.append(run)
+            # Eq (55): what the controller faces, and e_d as the paper writes it
+            B = input_gain_range(r.setup, t[::every] if t.size else t)
+            held = eq55_shares(gap, gamma)
+            held_after = eq55_shares(gap, gamma, after)
+            held_ed = eq55_shares(np.abs(s["e_d"]), gamma)
+            iv = eq55_fail_intervals(t, s["lambda_o"], s["lambda_hat"], gamma, merge_gap=merge)
+            for i, ax in enumerate(AXES):
+                eq55.append({"scenario": sc, "controller": label, "axis": ax, "gamma": float(gamma[i]),
+                             "share_faced": float(held[i]), "share_faced_after_transient": float(held_after[i]),
+                             "share_e_d": float(held_ed[i]), "max_gap": float(gap[:, i].max()),
+                             "max_abs_e_d": float(np.abs(s["e_d"][:, i]).max()),
+                             "n_intervals": sum(1 for v in iv if v["axis"] == ax),
+                             "B_diag_min": float(B["diag_min"][i]), "B_diag_max": float(B["diag_max"][i]),
+                             "B_offdiag_max": float(B["offdiag_max"][i]), "sampling": "1 kHz (every step)"})
+            intervals += [{"scenario": sc, "controller": label, **v} for v in iv]
+            # 10 ms bins of the 1 kHz signals for the figure
+            lo_min, lo_max, _ = bin_envelope(s["lambda_o"], every)
+            _, gap_max, _ = bin_envelope(gap, every)
+            mov = moving_mean(s["lambda_o"], max(1, int(round(MOVING_MEAN_S / r.setup.dt))))[::every]
+            fig[label] = {"t": t[::every], "lambda_o_min": lo_min, "lambda_o_max": lo_max, "lambda_o_mov": mov,
+                          "lambda_hat": s["lambda_hat"][::every], "gap_max": gap_max, "gamma": gamma,
+                          "integral": (ia["integral"][::every] if ctl == "afhsm" else np.zeros((0, 3)))}
+        if out_dir is not None:
+            flat = {f"{lab.replace('/', '__')}__{k}": v for lab, d in fig.items() for k, v in d.items()}
+            ivs = [v for v in intervals if v["scenario"] == sc]
+            atomic_savez(Path(out_dir) / f"{sc}.npz", **flat,
+                         meta=np.array(json.dumps({"scenario": sc, "labels": list(fig), "every": every,
+                                                   "moving_mean_s": MOVING_MEAN_S, "intervals": ivs})))
+    return {"estimator": rows, "runs": runs, "rules": rules, "eq55": eq55, "intervals": intervals}
+
+
+def rows_to_csv(rows: list[dict], columns=None) -> str:
+    buf = io.StringIO()
+    cols = columns or list(dict.fromkeys(k for r in rows for k in r))
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n", restval="")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+# ----------------------------------------------------------------------------- figure
+def _load_fig(path) -> tuple[dict, dict]:
+    d = np.load(path)
+    meta = json.loads(str(d["meta"]))
+    data = {lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
+            for lab in meta["labels"]}
+    return meta, data
+
+
+def estimator_figure(data_path, path) -> Path:
+    """lambda_hat against lambda_o per axis (left) and Eq (55) on the faced gap (right), one scenario."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    meta, data = _load_fig(data_path)
+    sc = meta["scenario"]
+    paper, scaled = data["afhsm/none"], data["afhsm/error_scale"]
+    t = paper["t"]
+    fig, axes = plt.subplots(3, 2, figsize=(13, 9), sharex=True)
+    names = ("x", "y", "θ")
+    for i in range(3):
+        ax = axes[i, 0]
+        ax.fill_between(t, paper["lambda_o_min"][:, i], paper["lambda_o_max"][:, i], color="0.75", lw=0,
+                        label="λ_o envelope (1 kHz, 10 ms min–max; clipped)")
+        ax.plot(t, paper["lambda_o_mov"][:, i], color="k", lw=1.0,
+                label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)")
+        ax.plot(t, paper["lambda_hat"][:, i], color="#0072B2", lw=1.6, label="λ̂, paper's memberships")
+        ax.plot(scaled["t"], scaled["lambda_hat"][:, i], color="#D55E00", lw=1.4, ls="--",
+                label="λ̂, input-scaled memberships")
+        ax.plot(t, paper["integral"][:, i], color="#009E73", lw=1.0, ls=":",
+                label="η|ψ̄|² ∫S2 dt (integral action)")
+        lo, hi = np.percentile(paper["lambda_o_mov"][:, i], [0.5, 99.5])
+        both = np.concatenate([paper["lambda_hat"][:, i], scaled["lambda_hat"][:, i], [lo, hi]])
+        pad = 0.15 * (both.max() - both.min() + 1e-9)
+        ax.set_ylim(both.min() - pad, both.max() + pad)
+        ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
+        ax.grid(alpha=0.3)
+        ax = axes[i, 1]
+        for lab, col, ls in (("afhsm/none", "#0072B2", "-"), ("afhsm/error_scale", "#D55E00", "--")):
+            d = data[lab]
+            ax.plot(d["t"], d["gap_max"][:, i], color=col, lw=0.8, ls=ls,
+                        label="|λ_o − λ̂| (10 ms max of 1 kHz), " + ("paper" if lab.endswith("none") else "scaled"))
+        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label=f"γ_{names[i]} = {paper['gamma'][i]:.3g}")
+        for v in meta["intervals"]:
+            if v["controller"] == "afhsm/none" and v["axis"] == AXES[i]:
+                ax.axvspan(v["t0"], max(v["t1"], v["t0"] + 0.2), color="#CC79A7", alpha=0.3, lw=0)
+        ax.axvspan(np.nan, np.nan, color="#CC79A7", alpha=0.3, label="Eq (55) fails (paper's memberships)")
+        ax.set_ylim(0.0, 1.25 * max(paper["gamma"][i], paper["gap_max"][:, i].max()))
+        ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title("Fuzzy estimate λ̂ against the lumped uncertainty λ_o", fontsize=10)
+    axes[0, 1].set_title("Eq (55) on what the controller faces: γ > |λ_o − λ̂|", fontsize=10)
+    axes[0, 0].legend(fontsize=7, loc="best")
+    axes[0, 1].legend(fontsize=7, loc="lower left", framealpha=0.9)
+    for ax in axes[-1]:
+        ax.set_xlabel("Time (s)")
+    fig.suptitle(f"{sc}, AFHSM: estimator diagnostics (an addition to the paper's figures)", fontsize=11)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- report fragment
+def _read_csv(path) -> list[dict]:
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _f(v, fmt=".3g") -> str:
+    try:
+        return format(float(v), fmt)
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def _html_table(rows, cols, heads=None) -> str:
+    import html
+
+    heads = heads or cols
+    return ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+            + "</tr></thead><tbody>" + "".join(
+                "<tr>" + "".join(f"<td>{html.escape(_f(r[c]) if c not in ('scenario', 'variant', 'axis', 'controller') else r[c])}</td>"
+                                 for c in cols) + "</tr>" for r in rows) + "</tbody></table>")
+
+
+def estimator_section_html(cfg: dict, results) -> str:
+    """HTML fragment: estimator diagnostics, input scaling, Eq (55) on the faced gap.
+
+    Reads ``results/tables/estimator*.csv``, ``results/robustness/eq55*.csv`` and the
+    figures ``results/estimator/{scenario}.png`` (embedded as base64).
+    """
+    import base64
+    import html
+
+    results = Path(results)
+    est = _read_csv(results / "tables" / "estimator.csv")
+    runs = _read_csv(results / "tables" / "estimator_runs.csv")
+    eq55 = _read_csv(results / "robustness" / "eq55.csv")
+    iv = _read_csv(results / "robustness" / "eq55_intervals.csv")
+    ctl = cfg["control"]
+    eta = float(ctl["adaptation_rate"])
+    figs = []
+    for sc in cfg["scenarios"]:
+        p = results / "estimator" / f"{sc}.png"
+        if p.exists():
+            b64 = base64.b64encode(p.read_bytes()).decode()
+            figs.append(f'<figure><img src="data:image/png;base64,{b64}" alt="estimator diagnostics {sc}">'
+                        f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
+                        "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
+                        "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "
+                        "|λ_o − λ̂| the switching term must dominate, against γ, with the intervals where Eq (55) "
+                        "fails shaded. Not a figure of the paper: the paper shows no estimator signal."
+                        "</figcaption></figure>")
+    gains = sorted({float(r["integral_gain"]) for r in runs if r.get("integral_gain")})
+    ia = [float(r["integral_action_rel_error"]) for r in est if r["variant"] == "none"]
+    run_cols = ["scenario", "variant", "status", "rel_spread_max", "rel_spread_max_after_transient", *CLAIM_METRICS]
+    afr = [r for r in runs if r["controller"] == "afhsm"] + [r for r in runs if r["controller"] == "sm"]
+    for r in afr:
+        if r["controller"] == "sm":
+            r.update({"variant": "SM (reference)", "rel_spread_max": "–", "rel_spread_max_after_transient": "–"})
+    est_cols = ["scenario", "variant", "axis", "lambda_star", "lambda_hat_end", "frac_Lambda_star_norm",
+                "frac_Lambda_star_projection", "integral_action_rel_error"]
+    eq_cols = ["scenario", "controller", "axis", "gamma", "share_faced", "share_faced_after_transient", "share_e_d",
+               "max_gap", "max_abs_e_d", "n_intervals", "B_diag_min", "B_diag_max", "B_offdiag_max"]
+    bmin = min(float(r["B_diag_min"]) for r in eq55)
+    bmax = max(float(r["B_diag_max"]) for r in eq55)
+    offm = max(float(r["B_offdiag_max"]) for r in eq55)
+    scale = ", ".join(f"{v:g}" for v in ctl["membership_input_scale"])
+    return f"""
+<p><b>An addition to the paper.</b> The paper shows no estimator signal. Here, from full-rate (1 kHz, every
+control step) re-runs of the default AFHSM runs: the fuzzy estimate λ̂ = ψ·Λ (Eq 32) against the lumped
+uncertainty λ_o it is meant to learn (Eq 30), how much each rule's activation ψ_l moves, and how far Λ gets
+towards the optimal Λ* of Eq (38) (Λ*_i = c_i·1, c_i the mid-range of λ_o,i, as in the gain design).</p>
+<p><b>The printed rule base is integral action on S2.</b> Every rule uses unit-width Gaussians centred at
+k_l·c_j (Eqs 57-64), so ∏_j exp(−(e_j − k_l c_j)²) = exp(−|e|²)·exp(2k_l c·e − k_l²|c|²) and the common factor
+cancels in Eq (35): ψ_l = softmax_l(2k_l z − k_l²|c|²) with the scalar z = c·e (<code>afhsm.fuzzy</code>). The
+errors are millimetres, so z ≈ 0 and ψ(t) ≈ ψ̄, nearly constant. Then dλ̂_i/dt = ψ·Λ̇_i + Λ_i·ψ̇ ≈
+η|ψ̄|²S2_i (update law Λ̇_i = ηψS2_i), i.e. λ̂_i(t) ≈ η|ψ̄|²∫S2_i dt: an integral of S2 with gain
+η|ψ̄|² = {", ".join(f"{g:.3g}" for g in gains)} 1/s² (η = {eta:g}). Measured: λ̂ differs from that integral by
+at most {100 * max(ia):.2g} % of max|λ̂| (paper's memberships). Λ ends at the fraction of Λ* given below
+(norm ratio ‖Λ_i(T)‖/‖Λ*_i‖ and projection Λ_i(T)·Λ*_i/‖Λ*_i‖²).</p>
+<p><b>Input-scaled memberships</b> (<code>control.membership_scaling: error_scale</code>, off by default): each
+input e_j is divided by s_j = ({scale}) (m, m, rad, m/s, m/s, rad/s) before the memberships, so the
+post-transient errors span the ±3c_j range of the rule centres. The table shows what that changes: the
+activation spread (max − min of ψ_l over the run, relative to its mean; largest over the 7 rules) and the
+claim metrics (RMS errors in m, m, rad; energy; total variation of the generalised force, 1 kHz).</p>
+{_html_table(afr, run_cols)}
+{_html_table(est, est_cols)}
+{"".join(figs)}
+<h3>Eq (55) on what the controller faces</h3>
+<p>Substituting Eq (44) into Eq (43): e2_dot = −e1 − e2 − S2 − γ sign(S2) + (λ_o − λ̂). The switching term
+dominates what the controller really faces where γ_i &gt; |λ_o,i − λ̂_i| (SM: λ̂ = 0). The paper's Eq (55)
+uses e_d = λ_o − ψ_dΛ*, the residual after the optimal Λ* that the estimator does not reach; its share is kept
+beside it. Shares are over every control step (1 kHz). The proof of Eqs (46)-(55) takes the input gain as the
+identity; the loop's realised input gain B(θ(t)) (<code>afhsm.controllers.input_gain</code>) has diagonal
+{bmin:.3g}–{bmax:.3g} and off-diagonal row sums up to {offm:.3g} on these runs, so even the faced condition is
+not exactly the sliding condition (the gain design divides through B).</p>
+{_html_table(eq55, eq_cols)}
+<p>Intervals where the faced condition fails (failing stretches closer than
+{float(cfg['estimator']['eq55_merge_gap_s']):g} s merged; t0, t1 first and last failing step; peak excess
+max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
+{_html_table(iv, ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]) if iv else "<p>none</p>"}
+"""
+
+
+# ----------------------------------------------------------------------------- CLI
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m afhsm.estimator", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="full-rate runs, estimator and Eq (55) tables, figure data")
+    r.add_argument("--config", required=True)
+    r.add_argument("--out-dir", required=True, help="folder for {scenario}.npz (figure data)")
+    for name in ("table", "runs", "rules", "eq55", "intervals"):
+        r.add_argument(f"--{name}", required=True)
+    f = sub.add_parser("figure", help="draw one scenario's figure from its NPZ")
+    f.add_argument("--data", required=True)
+    f.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    try:
+        if args.cmd == "run":
+            cfg = load_config(args.config)
+            Path(args.out_dir).mkdir(parents=True, exist_ok=True)
+            res = run_diagnostics(cfg, args.out_dir)
+            atomic_write_text(args.table, rows_to_csv(res["estimator"]))
+            atomic_write_text(args.runs, rows_to_csv(res["runs"]))
+            atomic_write_text(args.rules, rows_to_csv(res["rules"]))
+            atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
+            atomic_write_text(args.intervals, rows_to_csv(
+                res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]))
+        else:
+            estimator_figure(args.data, args.out)
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"afhsm.estimator: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
