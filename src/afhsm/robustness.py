@@ -241,19 +241,32 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     """Along the pipeline's runs: does V of Eq (46) decrease, does the switching condition hold?
 
     The condition as the paper prints it, Eq (55): gamma_i > |e_d,i(t)| for AFHSM, and
-    its SM analogue gamma_i > |lambda_o,i(t)| (``e_d`` of an SM run is lambda_o).  The
-    gain design is stricter (it divides through the input gain B, see
+    its SM analogue gamma_i > |lambda_o,i(t)| (``e_d`` of an SM run is lambda_o)
+    (``frac_condition_*``).  e_d is the residual after the optimal Lambda*, which the
+    estimator never reaches; what the controller faces is lambda_o - lambda_hat
+    (``frac_faced_*``: gamma_i > |lambda_o,i - lambda_hat_i|, :mod:`afhsm.estimator`).
+    Both from the NPZ samples (every ``simulation.record_every``-th step, column
+    ``sampling``); the 1 kHz shares and the failure intervals are
+    ``results/robustness/eq55.csv`` / ``eq55_intervals.csv``.  The gain design is
+    stricter (it divides through the input gain B, see
     :func:`afhsm.controllers.design_switching_gains`).
     """
+    from .estimator import eq55_shares
+
     out = []
     for sc in cfg["scenarios"]:
         for ctl in CONTROLLERS:
             d = np.load(Path(sim_dir) / f"{sc}_{ctl}.npz")
-            gamma = np.array(json.loads(str(d["meta"]))["gamma"])
+            meta = json.loads(str(d["meta"]))
+            gamma = np.array(meta["gamma"])
             V, t = d["V"], d["t"]
+            every = int(round((t[1] - t[0]) / float(meta["dt"]))) if t.size > 1 else 1
             dV = np.diff(V)
             held = np.abs(d["e_d"]) < gamma
             after = t >= float(cfg["metrics"]["transient_s"])
+            gap = np.abs(d["lambda_o"] - d["lambda_hat"])          # lambda_hat = 0 for SM
+            faced = eq55_shares(gap, gamma)
+            faced_after = eq55_shares(gap, gamma, after)
             out.append({"scenario": sc, "controller": ctl,
                         "V0": float(V[0]), "V_end": float(V[-1]),
                         "frac_V_nonincreasing": float(np.mean(dV <= 0.0)),
@@ -261,7 +274,11 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
                         **{f"frac_condition_{a}": float(held[:, i].mean()) for i, a in enumerate("xyt")},
                         **{f"frac_condition_{a}_after_transient": float(held[after, i].mean())
                            for i, a in enumerate("xyt")},
-                        "frac_condition_all_axes": float(held.all(axis=1).mean())})
+                        "frac_condition_all_axes": float(held.all(axis=1).mean()),
+                        **{f"frac_faced_{a}": float(faced[i]) for i, a in enumerate("xyt")},
+                        **{f"frac_faced_{a}_after_transient": float(faced_after[i]) for i, a in enumerate("xyt")},
+                        "frac_faced_all_axes": float((gap < gamma).all(axis=1).mean()),
+                        "sampling": f"NPZ, every {every} control step(s)"})
     return out
 
 
