@@ -22,6 +22,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/notebooks.smk"
 include: "workflow/rules/robustness.smk"
+include: "workflow/rules/estimator.smk"
 include: "workflow/rules/paper_check.smk"
 include: "workflow/rules/report.smk"
 

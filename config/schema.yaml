@@ -128,7 +128,7 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         minItems: 6
         maxItems: 6
-        default: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+        default: [0.03, 0.09, 0.02, 0.03, 0.06, 0.003]
     default: {}
   metrics:
     type: object

@@ -429,6 +429,34 @@ def _html_table(rows, cols, heads=None) -> str:
                                  for c in cols) + "</tr>" for r in rows) + "</tbody></table>")
 
 
+def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
+    """One sentence per scenario: what the input scaling changed (from the tables)."""
+    out, worst_all = [], 0.0
+    for sc in dict.fromkeys(r["scenario"] for r in runs):
+        a = {r["variant"]: r for r in runs if r["scenario"] == sc and r["controller"] == "afhsm"}
+        if set(a) != set(VARIANTS):
+            continue
+        rel = {m: abs(float(a["error_scale"][m]) / float(a["none"][m]) - 1.0) for m in CLAIM_METRICS
+               if float(a["none"][m]) != 0.0}
+        worst = max(rel, key=rel.get)
+        worst_all = max(worst_all, rel[worst])
+        fr = {v: ", ".join(f"{float(r['frac_Lambda_star_projection']):.2f}" for r in est
+                           if r["scenario"] == sc and r["variant"] == v) for v in VARIANTS}
+        out.append(f"{sc}: the largest relative activation spread after the transient rises from "
+                   f"{float(a['none']['rel_spread_max_after_transient']):.3g} to "
+                   f"{float(a['error_scale']['rel_spread_max_after_transient']):.3g}; the claim metrics change by "
+                   f"at most {100 * rel[worst]:.2g} % ({worst}); the projection fraction of Λ* reached (x, y, θ) "
+                   f"goes from ({fr['none']}) to ({fr['error_scale']}).")
+    if not out:
+        return ""
+    if worst_all < 0.05:
+        verdict = (" The rules now discriminate, but Λ still learns at the rate ηψS2 and the sliding mode itself "
+                   "keeps S2 small: the estimate stays far from Λ*, and no claim metric moves by 5 % or more.")
+    else:
+        verdict = f" The scaling moves a claim metric by {100 * worst_all:.2g} %: the rule base matters here."
+    return " ".join(out) + verdict
+
+
 def estimator_section_html(cfg: dict, results) -> str:
     """HTML fragment: estimator diagnostics, input scaling, Eq (55) on the faced gap.
 
@@ -472,6 +500,7 @@ def estimator_section_html(cfg: dict, results) -> str:
     bmax = max(float(r["B_diag_max"]) for r in eq55)
     offm = max(float(r["B_offdiag_max"]) for r in eq55)
     scale = ", ".join(f"{v:g}" for v in ctl["membership_input_scale"])
+    effect = _scaling_effect(runs, est)
     return f"""
 <p><b>An addition to the paper.</b> The paper shows no estimator signal. Here, from full-rate (1 kHz, every
 control step) re-runs of the default AFHSM runs: the fuzzy estimate λ̂ = ψ·Λ (Eq 32) against the lumped
@@ -492,6 +521,7 @@ activation spread (max − min of ψ_l over the run, relative to its mean; large
 claim metrics (RMS errors in m, m, rad; energy; total variation of the generalised force, 1 kHz).</p>
 {_html_table(afr, run_cols)}
 {_html_table(est, est_cols)}
+<p>{effect}</p>
 {"".join(figs)}
 <h3>Eq (55) on what the controller faces</h3>
 <p>Substituting Eq (44) into Eq (43): e2_dot = −e1 − e2 − S2 − γ sign(S2) + (λ_o − λ̂). The switching term

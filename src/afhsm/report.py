@@ -24,6 +24,7 @@ import yaml
 
 from ._io import atomic_write_text
 from .config import config_hash, load_config
+from .estimator import estimator_section_html
 from .figures import figure_specs
 
 __all__ = ["build_report"]
@@ -248,7 +249,8 @@ def _robustness(cfg: dict, results: Path) -> str:
              f"<tr><td colspan=2><i>draws</i></td>{div_row}</tr></tbody></table>")
     theory = _read_csv(rdir / "theory.csv")
     th_cols = ["scenario", "controller", "V0", "V_end", "frac_V_nonincreasing", "max_V_step_increase_over_max_V",
-               "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes"]
+               "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes",
+               "frac_faced_x", "frac_faced_y", "frac_faced_t"]
     th = ("<table><thead><tr>" + "".join(f"<th>{_esc(c)}</th>" for c in th_cols) + "</tr></thead><tbody>"
           + "".join("<tr>" + "".join(f"<td>{_esc(r[c]) if c in ('scenario', 'controller') else f'{float(r[c]):.4g}'}"
                                      f"</td>" for c in th_cols) + "</tr>" for r in theory) + "</tbody></table>")
@@ -296,7 +298,10 @@ constant estimate (Eqs 38-40); SM: γ_i &gt; |λ_o,i(t)|. (The gain design is st
 the plant's input gain B, so these fractions are expected to be 1.) The table gives the fraction of recorded instants (every 10 ms) where V did
 not increase, the largest one-step increase relative to max V (discrete-time chattering), and the fraction of
 instants where the condition holds. V non-increasing with the condition holding is what the Lyapunov argument
-promises; it bounds the errors, it does not make them small: V also contains the parameter error Λ̃.</p>
+promises; it bounds the errors, it does not make them small: V also contains the parameter error Λ̃.
+The frac_faced columns test the condition on what the controller really faces, γ_i &gt; |λ_o,i − λ̂_i|
+(the estimator never reaches Λ*); at 1 kHz, with the failure intervals, in
+<a href="#estimator">Estimator diagnostics</a>.</p>
 {th}
 {fig("theory.png", "V(t) (left) and |e_d| against γ along the AFHSM runs (right).")}
 """
@@ -373,6 +378,8 @@ the difference is the estimator's.</p>
 {_figures(cfg, figdir, runs)}
 <h2 id="robustness">Robustness of the claims</h2>
 {_robustness(cfg, results)}
+<h2 id="estimator">Estimator diagnostics and Eq (55) on what the controller faces</h2>
+{estimator_section_html(cfg, results)}
 <h2 id="assumptions">Assumptions and sources</h2>
 {_assumptions(cfg, Path(assumptions))}
 <h2 id="errata">Errata: deviations from the printed equations</h2>

@@ -18,6 +18,9 @@ rule report:
                     "results/robustness/theory.csv",
                     "results/robustness/theory.png", "results/robustness/baselines.csv",
                     "results/robustness/saturation.csv", "results/robustness/saturation.png"],
+        estimator=["results/tables/estimator.csv", "results/tables/estimator_runs.csv",
+                   "results/robustness/eq55.csv", "results/robustness/eq55_intervals.csv",
+                   *expand("results/estimator/{scenario}.png", scenario=SCENARIOS)],
         check="results/paper_check.json",
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
         assumptions=os.path.join(REPO, "config", "assumptions.yaml"),
@@ -25,7 +28,7 @@ rule report:
     output:
         "results/report.html",
     params:
-        code=code_hash("report", "ablation", "tables", "robustness"),
+        code=code_hash("report", "ablation", "tables", "robustness", "estimator"),
     log:
         "results/logs/report.log",
     threads: 1

@@ -76,7 +76,7 @@ rule theory:
     output:
         csv="results/robustness/theory.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=code_hash("estimator", *ROBUST_MODULES),
     log:
         "results/logs/robustness/theory.log",
     threads: 1

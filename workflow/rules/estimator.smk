@@ -1,0 +1,44 @@
+# Estimator diagnostics and Eq (55) on what the controller faces (an addition to the
+# paper, afhsm.estimator): full-rate (1 kHz) re-runs of the default SM and AFHSM runs
+# and of AFHSM with input-scaled memberships; tables, then one figure per scenario.
+
+
+rule estimator:
+    input:
+        cfg="results/config.yaml",
+    output:
+        table="results/tables/estimator.csv",
+        runs="results/tables/estimator_runs.csv",
+        rules="results/tables/estimator_rules.csv",
+        eq55="results/robustness/eq55.csv",
+        intervals="results/robustness/eq55_intervals.csv",
+        data=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
+    params:
+        code=code_hash("estimator", *SIM_MODULES),
+    log:
+        "results/logs/estimator/run.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "NUMBA_NUM_THREADS={threads} python -m afhsm.estimator run --config {input.cfg} "
+        "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
+        "--rules {output.rules} --eq55 {output.eq55} --intervals {output.intervals} > {log} 2>&1"
+
+
+rule estimator_figure:
+    input:
+        "results/estimator/{scenario}.npz",
+    output:
+        report("results/estimator/{scenario}.png", category="Estimator"),
+    params:
+        code=code_hash("estimator"),
+    log:
+        "results/logs/estimator/{scenario}_figure.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "python -m afhsm.estimator figure --data {input} --out {output} > {log} 2>&1"
