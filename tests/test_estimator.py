@@ -191,7 +191,7 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
         assert (tmp_path / "estimator" / f"{sc}.png").stat().st_size > 10_000
     html = E.estimator_section_html(tiny, tmp_path)
     assert "integral action on S2" in html and "identity" in html
-    assert html.count("<img") == 2 and "share_faced" in html
+    assert html.count("<img") == 2 and "share γ_i &gt; |λ_o,i − λ̂_i|" in html
 
 
 def test_cli_reports_a_bad_config(tmp_path, capsys):

@@ -238,6 +238,12 @@ def input_gain_range(setup, theta) -> dict:
 
 
 # ----------------------------------------------------------------------------- runs
+def scenario_order(cfg: dict) -> list[str]:
+    """Scenario names in the paper's order (by ``first_figure``; scenario 1 first)."""
+    sc = cfg["scenarios"]
+    return sorted(sc, key=lambda k: (sc[k].get("first_figure") is None, sc[k].get("first_figure") or 0, k))
+
+
 def _variant_config(cfg: dict, variant: str) -> dict:
     c = copy.deepcopy(cfg)
     c["control"]["membership_scaling"] = variant
@@ -257,7 +263,7 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
     merge = float(cfg["estimator"]["eq55_merge_gap_s"])
     every = int(cfg["simulation"]["record_every"])
     rows, runs, rules, eq55, intervals = [], [], [], [], []
-    for sc in cfg["scenarios"]:
+    for sc in scenario_order(cfg):
         fig = {}
         for ctl, variant in (("sm", "none"), ("afhsm", "none"), ("afhsm", "error_scale")):
             label = "sm" if ctl == "sm" else f"afhsm/{variant}"
@@ -295,6 +301,9 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
                                  "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
                                  "frac_Lambda_star_norm": float(fr["norm"][i]),
                                  "frac_Lambda_star_projection": float(fr["projection"][i]),
+                                 # least-squares constant instead of the sup-norm Lambda*: the time mean
+                                 "lambda_o_mean": float(s["lambda_o"][:, i].mean()),
+                                 "frac_lambda_o_mean": float(s["lambda_hat"][-1, i] / s["lambda_o"][:, i].mean()),
                                  "integral_action_rel_error": float(ia["rel_error"][i]),
                                  **{k: m[k] for k in CLAIM_METRICS}})
             runs.append(run)
@@ -419,14 +428,33 @@ def _f(v, fmt=".3g") -> str:
         return str(v)
 
 
+#: number formats of the report tables (default 3 significant figures)
+_FORMATS = {"t0": ".2f", "t1": ".2f", "n_fail": ".0f", "n_intervals": ".0f", "status": ".0f"}
+
+
+def _cell(r: dict, c: str) -> str:
+    if c in ("scenario", "variant", "axis", "controller"):
+        return str(r[c])
+    return _f(r[c], _FORMATS.get(c, ".3g"))
+
+
 def _html_table(rows, cols, heads=None) -> str:
     import html
 
     heads = heads or cols
-    return ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+    return ("<div style=\"overflow-x:auto\"><table class=\"summary\"><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
             + "</tr></thead><tbody>" + "".join(
-                "<tr>" + "".join(f"<td>{html.escape(_f(r[c]) if c not in ('scenario', 'variant', 'axis', 'controller') else r[c])}</td>"
-                                 for c in cols) + "</tr>" for r in rows) + "</tbody></table>")
+                "<tr>" + "".join(f"<td>{html.escape(_cell(r, c))}</td>" for c in cols) + "</tr>" for r in rows) + "</tbody></table></div>")
+
+
+RUN_HEADS = ["scenario", "memberships", "status", "max relative activation spread", "the same after the transient",
+             "RMS e_x (m)", "RMS e_y (m)", "RMS e_θ (rad)", "energy ∫‖τ_wheel‖² dt (N² m² s)", "TV τ_x (N)",
+             "TV τ_y (N)", "TV τ_θ (N m)"]
+EST_HEADS = ["scenario", "memberships", "axis", "Λ*_i (each entry)", "λ̂_i(T)", "‖Λ_i(T)‖ / ‖Λ*_i‖",
+             "Λ_i(T)·Λ*_i / ‖Λ*_i‖²", "mean λ_o,i", "λ̂_i(T) / mean λ_o,i", "max |λ̂_i − η|ψ̄|²∫S2_i| / max |λ̂_i|"]
+EQ_HEADS = ["scenario", "run", "axis", "γ_i", "share γ_i > |λ_o,i − λ̂_i|", "the same after the transient",
+            "share γ_i > |e_d,i| (printed Eq 55)", "max |λ_o,i − λ̂_i|", "max |e_d,i|", "failure intervals",
+            "min B_ii", "max B_ii", "max Σ_j≠i |B_ij|"]
 
 
 def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
@@ -474,7 +502,7 @@ def estimator_section_html(cfg: dict, results) -> str:
     ctl = cfg["control"]
     eta = float(ctl["adaptation_rate"])
     figs = []
-    for sc in cfg["scenarios"]:
+    for sc in scenario_order(cfg):
         p = results / "estimator" / f"{sc}.png"
         if p.exists():
             b64 = base64.b64encode(p.read_bytes()).decode()
@@ -493,7 +521,7 @@ def estimator_section_html(cfg: dict, results) -> str:
         if r["controller"] == "sm":
             r.update({"variant": "SM (reference)", "rel_spread_max": "–", "rel_spread_max_after_transient": "–"})
     est_cols = ["scenario", "variant", "axis", "lambda_star", "lambda_hat_end", "frac_Lambda_star_norm",
-                "frac_Lambda_star_projection", "integral_action_rel_error"]
+                "frac_Lambda_star_projection", "lambda_o_mean", "frac_lambda_o_mean", "integral_action_rel_error"]
     eq_cols = ["scenario", "controller", "axis", "gamma", "share_faced", "share_faced_after_transient", "share_e_d",
                "max_gap", "max_abs_e_d", "n_intervals", "B_diag_min", "B_diag_max", "B_offdiag_max"]
     bmin = min(float(r["B_diag_min"]) for r in eq55)
@@ -513,14 +541,17 @@ errors are millimetres, so z ≈ 0 and ψ(t) ≈ ψ̄, nearly constant. Then dλ
 η|ψ̄|²S2_i (update law Λ̇_i = ηψS2_i), i.e. λ̂_i(t) ≈ η|ψ̄|²∫S2_i dt: an integral of S2 with gain
 η|ψ̄|² = {", ".join(f"{g:.3g}" for g in gains)} 1/s² (η = {eta:g}). Measured: λ̂ differs from that integral by
 at most {100 * max(ia):.2g} % of max|λ̂| (paper's memberships). Λ ends at the fraction of Λ* given below
-(norm ratio ‖Λ_i(T)‖/‖Λ*_i‖ and projection Λ_i(T)·Λ*_i/‖Λ*_i‖²).</p>
+(norm ratio ‖Λ_i(T)‖/‖Λ*_i‖ and projection Λ_i(T)·Λ*_i/‖Λ*_i‖²). Λ* is the sup-norm optimum, the
+mid-range of the 1 kHz λ_o, which the switching term's ripple through B − I dominates on θ; the time mean of
+λ_o (the least-squares constant) and λ̂(T) as a fraction of it are given beside it.</p>
 <p><b>Input-scaled memberships</b> (<code>control.membership_scaling: error_scale</code>, off by default): each
 input e_j is divided by s_j = ({scale}) (m, m, rad, m/s, m/s, rad/s) before the memberships, so the
 post-transient errors span the ±3c_j range of the rule centres. The table shows what that changes: the
 activation spread (max − min of ψ_l over the run, relative to its mean; largest over the 7 rules) and the
 claim metrics (RMS errors in m, m, rad; energy; total variation of the generalised force, 1 kHz).</p>
-{_html_table(afr, run_cols)}
-{_html_table(est, est_cols)}
+{_html_table(afr, run_cols, RUN_HEADS)}
+<p>Per axis (λ in m/s², rad/s² for θ):</p>
+{_html_table(est, est_cols, EST_HEADS)}
 <p>{effect}</p>
 {"".join(figs)}
 <h3>Eq (55) on what the controller faces</h3>
@@ -531,11 +562,12 @@ beside it. Shares are over every control step (1 kHz). The proof of Eqs (46)-(55
 identity; the loop's realised input gain B(θ(t)) (<code>afhsm.controllers.input_gain</code>) has diagonal
 {bmin:.3g}–{bmax:.3g} and off-diagonal row sums up to {offm:.3g} on these runs, so even the faced condition is
 not exactly the sliding condition (the gain design divides through B).</p>
-{_html_table(eq55, eq_cols)}
+{_html_table(eq55, eq_cols, EQ_HEADS)}
 <p>Intervals where the faced condition fails (failing stretches closer than
 {float(cfg['estimator']['eq55_merge_gap_s']):g} s merged; t0, t1 first and last failing step; peak excess
 max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
-{_html_table(iv, ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]) if iv else "<p>none</p>"}
+{_html_table(iv, ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
+             ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"]) if iv else "<p>none</p>"}
 """
 
 
