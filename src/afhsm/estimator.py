@@ -325,9 +325,10 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
             # 10 ms bins of the 1 kHz signals for the figure
             lo_min, lo_max, _ = bin_envelope(s["lambda_o"], every)
             _, gap_max, _ = bin_envelope(gap, every)
+            _, ed_max, _ = bin_envelope(np.abs(s["e_d"]), every)
             mov = moving_mean(s["lambda_o"], max(1, int(round(MOVING_MEAN_S / r.setup.dt))))[::every]
             fig[label] = {"t": t[::every], "lambda_o_min": lo_min, "lambda_o_max": lo_max, "lambda_o_mov": mov,
-                          "lambda_hat": s["lambda_hat"][::every], "gap_max": gap_max, "gamma": gamma,
+                          "lambda_hat": s["lambda_hat"][::every], "gap_max": gap_max, "e_d_max": ed_max, "gamma": gamma,
                           "integral": (ia["integral"][::every] if ctl == "afhsm" else np.zeros((0, 3)))}
         if out_dir is not None:
             flat = {f"{lab.replace('/', '__')}__{k}": v for lab, d in fig.items() for k, v in d.items()}
@@ -364,7 +365,24 @@ def estimator_figure(data_path, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .figures import _save_atomic, _style_context
+
     meta, data = _load_fig(data_path)
+    with _style_context():
+        fig = _draw_estimator_figure(plt, meta, data)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _save_atomic(fig, path, "png")
+    plt.close(fig)
+    return path
+
+
+def load_figure_data(data_path) -> tuple[dict, dict]:
+    """``(meta, {run label: {signal: array}})`` of a ``{scenario}.npz`` written by :func:`run_diagnostics`."""
+    return _load_fig(data_path)
+
+
+def _draw_estimator_figure(plt, meta, data):
     sc = meta["scenario"]
     paper, scaled = data["afhsm/none"], data["afhsm/error_scale"]
     t = paper["t"]
@@ -408,11 +426,7 @@ def estimator_figure(data_path, path) -> Path:
         ax.set_xlabel("Time (s)")
     fig.suptitle(f"{sc}, AFHSM: estimator diagnostics (an addition to the paper's figures)", fontsize=11)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
 
 
 # ----------------------------------------------------------------------------- report fragment

@@ -303,7 +303,8 @@ The frac_faced columns test the condition on what the controller really faces, �
 (the estimator never reaches Λ*); at 1 kHz, with the failure intervals, in
 <a href="#estimator">Estimator diagnostics</a>.</p>
 {th}
-{fig("theory.png", "V(t) (left) and |e_d| against γ along the AFHSM runs (right).")}
+{fig("theory.png", "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
+                  "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.")}
 """
 
 

@@ -306,6 +306,7 @@ def main(argv=None) -> int:
     f.add_argument("--config", required=True)
     f.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
     f.add_argument("--sim-dir", required=True)
+    f.add_argument("--estimator-dir", default=None, help="folder of afhsm.estimator's {scenario}.npz (1 kHz data)")
     f.add_argument("shards", nargs="+")
     g = sub.add_parser("gainmap")
     g.add_argument("--config", required=True)
@@ -346,7 +347,7 @@ def main(argv=None) -> int:
             F.gain_map_figure(gm, cfg, d / "gainmap.png")
             F.claim_map_figure(gm, cfg, d / "gainmap_claims.png")
             F.saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
-            F.theory_figure(cfg, args.sim_dir, d / "theory.png")
+            F.theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     except (ValueError, FileNotFoundError) as exc:
         print(f"afhsm.robustness: error: {exc}", file=sys.stderr)
         return 2

@@ -126,9 +126,16 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
         return _save(fig, path)
 
 
-def theory_figure(cfg: dict, sim_dir, path) -> Path:
-    """V(t) of Eq (46) for both controllers, and |e_d| against gamma (Eq 55) for AFHSM."""
-    scenarios = list(cfg["scenarios"])
+def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
+    """V(t) of Eq (46) for both controllers, and |e_d| against gamma (Eq 55) for AFHSM.
+
+    With ``estimator_dir`` (the ``{scenario}.npz`` of :mod:`afhsm.estimator`) the right
+    panels show 10 ms maxima of the 1 kHz |e_d| and of what the controller faces,
+    |lambda_o - lambda_hat|; without it |e_d| at the NPZ samples.
+    """
+    from .estimator import scenario_order
+
+    scenarios = scenario_order(cfg)       # scenario 1 first
     with _style_context():
         fig, axes = plt.subplots(len(scenarios), 2, figsize=(11, 3.4 * len(scenarios)), squeeze=False)
         for i, sc in enumerate(scenarios):
@@ -142,12 +149,28 @@ def theory_figure(cfg: dict, sim_dir, path) -> Path:
             ax = axes[i, 1]
             d = np.load(Path(sim_dir) / f"{sc}_afhsm.npz")
             gamma = np.array(json.loads(str(d["meta"]))["gamma"])
+            est = None
+            if estimator_dir is not None:
+                from .estimator import load_figure_data
+
+                est = load_figure_data(Path(estimator_dir) / f"{sc}.npz")[1]["afhsm/" + str(
+                    cfg["control"].get("membership_scaling", "none"))]
             for k, (a, c) in enumerate(zip(("x", "y", "θ"), ("C0", "C2", "C4"))):
-                ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.7, label=f"|e_d,{a}|")
+                if est is None:
+                    ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.7, label=f"|e_d,{a}|")
+                else:
+                    ax.semilogy(est["t"], est["e_d_max"][:, k] + 1e-12, color=c, lw=0.7, ls=":",
+                                label=f"|e_d,{a}| (Eq 55)")
+                    ax.semilogy(est["t"], est["gap_max"][:, k] + 1e-12, color=c, lw=0.9,
+                                label=f"|λ_o,{a} − λ̂_{a}| (faced)")
                 ax.axhline(gamma[k], color=c, ls="--", lw=1.2, label=f"γ_{a} = {gamma[k]:.3g}")
-            ax.set(xlabel="Time (s)", ylabel="m/s², rad/s²", title=f"{sc}: Eq (55) γ > |e_d| along the AFHSM run")
+            what = "γ > |e_d| along the AFHSM run" if est is None else "γ, |e_d|, |λ_o − λ̂|, AFHSM (10 ms max of 1 kHz)"
+            ax.set(xlabel="Time (s)", ylabel="m/s², rad/s²", title=f"{sc}: Eq (55): {what}")
+            ax.set_title(ax.get_title(), fontsize=9)
             ax.grid(alpha=0.3, which="both")
-            ax.legend(fontsize=7, ncol=3)
+            if est is not None:                      # room for the legend above the data
+                ax.set_ylim(top=20.0 * float(np.max(gamma)))
+            ax.legend(fontsize=6.5, ncol=3, loc="upper center")
         fig.suptitle("Theory checked numerically: V(t) and the switching-gain condition of Eq (55)", fontsize=10)
         fig.tight_layout()
         return _save(fig, path)

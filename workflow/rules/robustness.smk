@@ -129,11 +129,12 @@ rule robustness_figures:
         tables=expand("results/robustness/{name}.csv", name=["hold_fractions", "gainmap", "saturation", "theory"]),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
+        estimator=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
     output:
         [report(f"results/robustness/{name}.png", category="Robustness")
          for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")],
     params:
-        code=code_hash("robustness_figures", "figures"),
+        code=code_hash("robustness_figures", "figures", "estimator"),
     log:
         "results/logs/robustness/figures.log",
     threads: 1
@@ -142,4 +143,5 @@ rule robustness_figures:
         runtime=5,
     shell:
         "python -m afhsm.robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
-        "--sim-dir $(dirname {input.sims[0]}) {input.shards} > {log} 2>&1"
+        "--sim-dir $(dirname {input.sims[0]}) --estimator-dir $(dirname {input.estimator[0]}) "
+        "{input.shards} > {log} 2>&1"
