@@ -15,6 +15,12 @@ controller output vector at CO_V, recorded as ``sta_v``).
 
 Everything a run needs is in flat float64 arrays so one robot or a batch of
 robots (``prange`` over robots) runs the same code.
+
+The controller (:func:`afhsm.controllers._control`, inlined here) reads all of
+its settings from the parameter vector ``cp``, including the membership input
+scales ``cp[CP_MINV:CP_MINV + 6]`` of ``control.membership_scaling``.  numba's
+on-disk cache of this module is invalidated only by changes to this file, not
+to the inlined functions of controllers.py / fuzzy.py / model.py.
 """
 
 from __future__ import annotations
