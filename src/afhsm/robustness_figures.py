@@ -151,7 +151,7 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
             gamma = np.array(json.loads(str(d["meta"]))["gamma"])
             est = None
             if estimator_dir is not None:
-                from .estimator import load_figure_data
+                from .estimator_report import load_figure_data
 
                 est = load_figure_data(Path(estimator_dir) / f"{sc}.npz")[1]["afhsm/" + str(
                     cfg["control"].get("membership_scaling", "none"))]

@@ -33,7 +33,7 @@ rule estimator_figure:
     output:
         report("results/estimator/{scenario}.png", category="Estimator"),
     params:
-        code=code_hash("estimator"),
+        code=code_hash("estimator", "estimator_report", "figures"),
     log:
         "results/logs/estimator/{scenario}_figure.log",
     threads: 1

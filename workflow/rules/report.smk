@@ -28,7 +28,7 @@ rule report:
     output:
         "results/report.html",
     params:
-        code=code_hash("report", "ablation", "tables", "robustness", "estimator"),
+        code=code_hash("report", "ablation", "tables", "robustness", "estimator", "estimator_report"),
     log:
         "results/logs/report.log",
     threads: 1

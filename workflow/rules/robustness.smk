@@ -134,7 +134,7 @@ rule robustness_figures:
         [report(f"results/robustness/{name}.png", category="Robustness")
          for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")],
     params:
-        code=code_hash("robustness_figures", "figures", "estimator"),
+        code=code_hash("robustness_figures", "figures", "estimator", "estimator_report"),
     log:
         "results/logs/robustness/figures.log",
     threads: 1

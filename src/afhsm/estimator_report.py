@@ -1,0 +1,254 @@
+"""Figure and report fragment of the estimator diagnostics (:mod:`afhsm.estimator`).
+
+``estimator_figure`` draws one scenario from the ``{scenario}.npz`` that
+:func:`afhsm.estimator.run_diagnostics` writes (10 ms bins of the 1 kHz signals);
+``estimator_section_html`` builds the report section from the CSV tables.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
+
+__all__ = ["estimator_figure", "load_figure_data", "estimator_section_html"]
+
+
+# ----------------------------------------------------------------------------- figure
+def _load_fig(path) -> tuple[dict, dict]:
+    d = np.load(path)
+    meta = json.loads(str(d["meta"]))
+    data = {lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
+            for lab in meta["labels"]}
+    return meta, data
+
+
+def estimator_figure(data_path, path) -> Path:
+    """lambda_hat against lambda_o per axis (left) and Eq (55) on the faced gap (right), one scenario."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import _save_atomic, _style_context
+
+    meta, data = _load_fig(data_path)
+    with _style_context():
+        fig = _draw_estimator_figure(plt, meta, data)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _save_atomic(fig, path, "png")
+    plt.close(fig)
+    return path
+
+
+def load_figure_data(data_path) -> tuple[dict, dict]:
+    """``(meta, {run label: {signal: array}})`` of a ``{scenario}.npz`` written by :func:`run_diagnostics`."""
+    return _load_fig(data_path)
+
+
+def _draw_estimator_figure(plt, meta, data):
+    sc = meta["scenario"]
+    paper, scaled = data["afhsm/none"], data["afhsm/error_scale"]
+    t = paper["t"]
+    fig, axes = plt.subplots(3, 2, figsize=(13, 9), sharex=True)
+    names = ("x", "y", "θ")
+    for i in range(3):
+        ax = axes[i, 0]
+        ax.fill_between(t, paper["lambda_o_min"][:, i], paper["lambda_o_max"][:, i], color="0.75", lw=0,
+                        label="λ_o envelope (1 kHz, 10 ms min–max; clipped)")
+        ax.plot(t, paper["lambda_o_mov"][:, i], color="k", lw=1.0,
+                label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)")
+        ax.plot(t, paper["lambda_hat"][:, i], color="#0072B2", lw=1.6, label="λ̂, paper's memberships")
+        ax.plot(scaled["t"], scaled["lambda_hat"][:, i], color="#D55E00", lw=1.4, ls="--",
+                label="λ̂, input-scaled memberships")
+        ax.plot(t, paper["integral"][:, i], color="#009E73", lw=1.0, ls=":",
+                label="η|ψ̄|² ∫S2 dt (integral action)")
+        lo, hi = np.percentile(paper["lambda_o_mov"][:, i], [0.5, 99.5])
+        both = np.concatenate([paper["lambda_hat"][:, i], scaled["lambda_hat"][:, i], [lo, hi]])
+        pad = 0.15 * (both.max() - both.min() + 1e-9)
+        ax.set_ylim(both.min() - pad, both.max() + pad)
+        ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
+        ax.grid(alpha=0.3)
+        ax = axes[i, 1]
+        for lab, col, ls in (("afhsm/none", "#0072B2", "-"), ("afhsm/error_scale", "#D55E00", "--")):
+            d = data[lab]
+            ax.plot(d["t"], d["gap_max"][:, i], color=col, lw=0.8, ls=ls,
+                        label="|λ_o − λ̂| (10 ms max of 1 kHz), " + ("paper" if lab.endswith("none") else "scaled"))
+        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label=f"γ_{names[i]} = {paper['gamma'][i]:.3g}")
+        for v in meta["intervals"]:
+            if v["controller"] == "afhsm/none" and v["axis"] == AXES[i]:
+                ax.axvspan(v["t0"], max(v["t1"], v["t0"] + 0.2), color="#CC79A7", alpha=0.3, lw=0)
+        ax.axvspan(np.nan, np.nan, color="#CC79A7", alpha=0.3, label="Eq (55) fails (paper's memberships)")
+        ax.set_ylim(0.0, 1.25 * max(paper["gamma"][i], paper["gap_max"][:, i].max()))
+        ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title("Fuzzy estimate λ̂ against the lumped uncertainty λ_o", fontsize=10)
+    axes[0, 1].set_title("Eq (55) on what the controller faces: γ > |λ_o − λ̂|", fontsize=10)
+    axes[0, 0].legend(fontsize=7, loc="best")
+    axes[0, 1].legend(fontsize=7, loc="lower left", framealpha=0.9)
+    for ax in axes[-1]:
+        ax.set_xlabel("Time (s)")
+    fig.suptitle(f"{sc}, AFHSM: estimator diagnostics (an addition to the paper's figures)", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------- report fragment
+def _read_csv(path) -> list[dict]:
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _f(v, fmt=".3g") -> str:
+    try:
+        return format(float(v), fmt)
+    except (TypeError, ValueError):
+        return str(v)
+
+
+#: number formats of the report tables (default 3 significant figures)
+_FORMATS = {"t0": ".2f", "t1": ".2f", "n_fail": ".0f", "n_intervals": ".0f", "status": ".0f"}
+
+
+def _cell(r: dict, c: str) -> str:
+    if c in ("scenario", "variant", "axis", "controller"):
+        return str(r[c])
+    return _f(r[c], _FORMATS.get(c, ".3g"))
+
+
+def _html_table(rows, cols, heads=None) -> str:
+    import html
+
+    heads = heads or cols
+    return ("<div style=\"overflow-x:auto\"><table class=\"summary\"><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+            + "</tr></thead><tbody>" + "".join(
+                "<tr>" + "".join(f"<td>{html.escape(_cell(r, c))}</td>" for c in cols) + "</tr>" for r in rows) + "</tbody></table></div>")
+
+
+RUN_HEADS = ["scenario", "memberships", "status", "max relative activation spread", "the same after the transient",
+             "RMS e_x (m)", "RMS e_y (m)", "RMS e_θ (rad)", "energy ∫‖τ_wheel‖² dt (N² m² s)", "TV τ_x (N)",
+             "TV τ_y (N)", "TV τ_θ (N m)"]
+EST_HEADS = ["scenario", "memberships", "axis", "Λ*_i (each entry)", "λ̂_i(T)", "‖Λ_i(T)‖ / ‖Λ*_i‖",
+             "Λ_i(T)·Λ*_i / ‖Λ*_i‖²", "mean λ_o,i", "λ̂_i(T) / mean λ_o,i", "max |λ̂_i − η|ψ̄|²∫S2_i| / max |λ̂_i|"]
+EQ_HEADS = ["scenario", "run", "axis", "γ_i", "share γ_i > |λ_o,i − λ̂_i|", "the same after the transient",
+            "share γ_i > |e_d,i| (printed Eq 55)", "max |λ_o,i − λ̂_i|", "max |e_d,i|", "failure intervals",
+            "min B_ii", "max B_ii", "max Σ_j≠i |B_ij|"]
+
+
+def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
+    """One sentence per scenario: what the input scaling changed (from the tables)."""
+    out, worst_all = [], 0.0
+    for sc in dict.fromkeys(r["scenario"] for r in runs):
+        a = {r["variant"]: r for r in runs if r["scenario"] == sc and r["controller"] == "afhsm"}
+        if set(a) != set(VARIANTS):
+            continue
+        rel = {m: abs(float(a["error_scale"][m]) / float(a["none"][m]) - 1.0) for m in CLAIM_METRICS
+               if float(a["none"][m]) != 0.0}
+        worst = max(rel, key=rel.get)
+        worst_all = max(worst_all, rel[worst])
+        fr = {v: ", ".join(f"{float(r['frac_Lambda_star_projection']):.2f}" for r in est
+                           if r["scenario"] == sc and r["variant"] == v) for v in VARIANTS}
+        out.append(f"{sc}: the largest relative activation spread after the transient rises from "
+                   f"{float(a['none']['rel_spread_max_after_transient']):.3g} to "
+                   f"{float(a['error_scale']['rel_spread_max_after_transient']):.3g}; the claim metrics change by "
+                   f"at most {100 * rel[worst]:.2g} % ({worst}); the projection fraction of Λ* reached (x, y, θ) "
+                   f"goes from ({fr['none']}) to ({fr['error_scale']}).")
+    if not out:
+        return ""
+    if worst_all < 0.05:
+        verdict = (" The rules now discriminate, but Λ still learns at the rate ηψS2 and the sliding mode itself "
+                   "keeps S2 small: the estimate stays far from Λ*, and no claim metric moves by 5 % or more.")
+    else:
+        verdict = f" The scaling moves a claim metric by {100 * worst_all:.2g} %: the rule base matters here."
+    return " ".join(out) + verdict
+
+
+def estimator_section_html(cfg: dict, results) -> str:
+    """HTML fragment: estimator diagnostics, input scaling, Eq (55) on the faced gap.
+
+    Reads ``results/tables/estimator*.csv``, ``results/robustness/eq55*.csv`` and the
+    figures ``results/estimator/{scenario}.png`` (embedded as base64).
+    """
+    import base64
+    import html
+
+    results = Path(results)
+    est = _read_csv(results / "tables" / "estimator.csv")
+    runs = _read_csv(results / "tables" / "estimator_runs.csv")
+    eq55 = _read_csv(results / "robustness" / "eq55.csv")
+    iv = _read_csv(results / "robustness" / "eq55_intervals.csv")
+    ctl = cfg["control"]
+    eta = float(ctl["adaptation_rate"])
+    figs = []
+    for sc in scenario_order(cfg):
+        p = results / "estimator" / f"{sc}.png"
+        if p.exists():
+            b64 = base64.b64encode(p.read_bytes()).decode()
+            figs.append(f'<figure><img src="data:image/png;base64,{b64}" alt="estimator diagnostics {sc}">'
+                        f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
+                        "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
+                        "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "
+                        "|λ_o − λ̂| the switching term must dominate, against γ, with the intervals where Eq (55) "
+                        "fails shaded. Not a figure of the paper: the paper shows no estimator signal."
+                        "</figcaption></figure>")
+    gains = sorted({float(r["integral_gain"]) for r in runs if r.get("integral_gain")})
+    ia = [float(r["integral_action_rel_error"]) for r in est if r["variant"] == "none"]
+    run_cols = ["scenario", "variant", "status", "rel_spread_max", "rel_spread_max_after_transient", *CLAIM_METRICS]
+    afr = [r for r in runs if r["controller"] == "afhsm"] + [r for r in runs if r["controller"] == "sm"]
+    for r in afr:
+        if r["controller"] == "sm":
+            r.update({"variant": "SM (reference)", "rel_spread_max": "–", "rel_spread_max_after_transient": "–"})
+    est_cols = ["scenario", "variant", "axis", "lambda_star", "lambda_hat_end", "frac_Lambda_star_norm",
+                "frac_Lambda_star_projection", "lambda_o_mean", "frac_lambda_o_mean", "integral_action_rel_error"]
+    eq_cols = ["scenario", "controller", "axis", "gamma", "share_faced", "share_faced_after_transient", "share_e_d",
+               "max_gap", "max_abs_e_d", "n_intervals", "B_diag_min", "B_diag_max", "B_offdiag_max"]
+    bmin = min(float(r["B_diag_min"]) for r in eq55)
+    bmax = max(float(r["B_diag_max"]) for r in eq55)
+    offm = max(float(r["B_offdiag_max"]) for r in eq55)
+    scale = ", ".join(f"{v:g}" for v in ctl["membership_input_scale"])
+    effect = _scaling_effect(runs, est)
+    return f"""
+<p><b>An addition to the paper.</b> The paper shows no estimator signal. Here, from full-rate (1 kHz, every
+control step) re-runs of the default AFHSM runs: the fuzzy estimate λ̂ = ψ·Λ (Eq 32) against the lumped
+uncertainty λ_o it is meant to learn (Eq 30), how much each rule's activation ψ_l moves, and how far Λ gets
+towards the optimal Λ* of Eq (38) (Λ*_i = c_i·1, c_i the mid-range of λ_o,i, as in the gain design).</p>
+<p><b>The printed rule base is integral action on S2.</b> Every rule uses unit-width Gaussians centred at
+k_l·c_j (Eqs 57-64), so ∏_j exp(−(e_j − k_l c_j)²) = exp(−|e|²)·exp(2k_l c·e − k_l²|c|²) and the common factor
+cancels in Eq (35): ψ_l = softmax_l(2k_l z − k_l²|c|²) with the scalar z = c·e (<code>afhsm.fuzzy</code>). The
+errors are millimetres, so z ≈ 0 and ψ(t) ≈ ψ̄, nearly constant. Then dλ̂_i/dt = ψ·Λ̇_i + Λ_i·ψ̇ ≈
+η|ψ̄|²S2_i (update law Λ̇_i = ηψS2_i), i.e. λ̂_i(t) ≈ η|ψ̄|²∫S2_i dt: an integral of S2 with gain
+η|ψ̄|² = {", ".join(f"{g:.3g}" for g in gains)} 1/s² (η = {eta:g}). Measured: λ̂ differs from that integral by
+at most {100 * max(ia):.2g} % of max|λ̂| (paper's memberships). Λ ends at the fraction of Λ* given below
+(norm ratio ‖Λ_i(T)‖/‖Λ*_i‖ and projection Λ_i(T)·Λ*_i/‖Λ*_i‖²). Λ* is the sup-norm optimum, the
+mid-range of the 1 kHz λ_o, which the switching term's ripple through B − I dominates on θ; the time mean of
+λ_o (the least-squares constant) and λ̂(T) as a fraction of it are given beside it.</p>
+<p><b>Input-scaled memberships</b> (<code>control.membership_scaling: error_scale</code>, off by default): each
+input e_j is divided by s_j = ({scale}) (m, m, rad, m/s, m/s, rad/s) before the memberships, so the
+post-transient errors span the ±3c_j range of the rule centres. The table shows what that changes: the
+activation spread (max − min of ψ_l over the run, relative to its mean; largest over the 7 rules) and the
+claim metrics (RMS errors in m, m, rad; energy; total variation of the generalised force, 1 kHz).</p>
+{_html_table(afr, run_cols, RUN_HEADS)}
+<p>Per axis (λ in m/s², rad/s² for θ):</p>
+{_html_table(est, est_cols, EST_HEADS)}
+<p>{effect}</p>
+{"".join(figs)}
+<h3>Eq (55) on what the controller faces</h3>
+<p>Substituting Eq (44) into Eq (43): e2_dot = −e1 − e2 − S2 − γ sign(S2) + (λ_o − λ̂). The switching term
+dominates what the controller really faces where γ_i &gt; |λ_o,i − λ̂_i| (SM: λ̂ = 0). The paper's Eq (55)
+uses e_d = λ_o − ψ_dΛ*, the residual after the optimal Λ* that the estimator does not reach; its share is kept
+beside it. Shares are over every control step (1 kHz). The proof of Eqs (46)-(55) takes the input gain as the
+identity; the loop's realised input gain B(θ(t)) (<code>afhsm.controllers.input_gain</code>) has diagonal
+{bmin:.3g}–{bmax:.3g} and off-diagonal row sums up to {offm:.3g} on these runs, so even the faced condition is
+not exactly the sliding condition (the gain design divides through B).</p>
+{_html_table(eq55, eq_cols, EQ_HEADS)}
+<p>Intervals where the faced condition fails (failing stretches closer than
+{float(cfg['estimator']['eq55_merge_gap_s']):g} s merged; t0, t1 first and last failing step; peak excess
+max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
+{_html_table(iv, ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
+             ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"]) if iv else "<p>none</p>"}
+"""
