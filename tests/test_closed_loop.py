@@ -45,11 +45,29 @@ def test_controller_spec_rejects_an_unknown_wheel_speed_form():
 
 @pytest.mark.parametrize("controller", ["sm", "afhsm"])
 def test_V_decreases_with_the_derived_controller(nominal_config, controller):
-    r = simulate("short", controller, nominal_config, record="all")
+    # the proof assumes a C2 reference (Sec 3); the hold adds an acceleration step at the
+    # end of the motion (a clamped cubic spline stops with finite deceleration), which
+    # the ZOH sees for one period: test the motion itself (see test_hold_... below)
+    cfg = make_config(nominal_config, **{"trajectory.hold_s": 0.0})
+    r = simulate("short", controller, cfg, record="all")
     V = r.V
     assert V[-1] < 1e-3 * V[0]
     # V_dot = -2|S1|^2 - 2|S2|^2 < 0: non-increasing up to the ZOH discretisation
     assert np.diff(V).max() <= 1e-6 * V[0]
+
+
+def test_hold_adds_one_reference_acceleration_step(nominal_config):
+    """With the hold, w_d_ddot steps from the spline's end value to 0 at t = duration:
+    V may rise at that single control instant only, by far less than its size."""
+    r = simulate("short", "afhsm", nominal_config, record="all")
+    wdd = np.diff(r.setup.wd[:, 6:9], axis=0)
+    jumps = np.flatnonzero(np.abs(wdd).max(axis=1) > 1e-3)
+    dur = r.setup.trajectory.duration
+    assert len(jumps) == 1 and abs(r.t[jumps[0] + 1] - dur) <= r.setup.dt
+    dV = np.diff(r.V)
+    rises = np.flatnonzero(dV > 1e-6 * r.V[0])
+    assert set(rises) <= {jumps[0], jumps[0] + 1}
+    assert dV.max() < 1e-5 * r.V[0]
 
 
 def test_V_decreases_with_a_disturbance_only_for_the_derived_update_law(nominal_config):
@@ -191,10 +209,15 @@ def test_batch_equals_single_runs(short_config):
 
 # --- convergence ------------------------------------------------------------------
 def test_rk4_plant_converges_at_fourth_order(short_config):
-    """Same control instants, plant substeps 1, 2, 4: the error ratio is ~16."""
+    """Same control instants, plant substeps 1, 2, 4: the error ratio is ~16.
+
+    On the motion only (hold_s = 0): parked during the hold, the wheels sit inside the
+    friction's regularised band |zeta_dot| < eps, whose steep slope keeps 100 Hz RK4
+    out of its asymptotic regime (ratios 7-44, reaching 14-52 one halving later)."""
     ends = []
     for sub in (1, 2, 4, 8):
-        cfg = make_config(short_config, **{"control.substeps": sub, "control.rate_hz": 100})
+        cfg = make_config(short_config, **{"control.substeps": sub, "control.rate_hz": 100,
+                                           "trajectory.hold_s": 0.0})
         r = simulate("short", "afhsm", cfg, record=None, gamma=(0.0, 0.0, 0.0))
         ends.append(np.array([r.metrics[k] for k in ("ise_x", "ise_y", "ise_theta", "energy")]))
     d1, d2 = np.abs(ends[0] - ends[1]), np.abs(ends[1] - ends[2])
