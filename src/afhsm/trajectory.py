@@ -15,7 +15,10 @@ here (config ``trajectory``, all marked as assumptions there):
   where the speed is zero), unwrapped; ``"constant"``: theta_d = heading_deg;
 * **hold** ``hold_s``: after the last waypoint the reference stays at rest at it for
   ``hold_s`` seconds (``t_final = duration + hold_s``), so the robot settles before
-  it is judged and an error that still grows at the end is visible.
+  it is judged and an error that still grows at the end is visible.  The reference is
+  C^2 on [0, duration]; at ``duration`` its acceleration steps to zero (a clamped
+  cubic spline arrives at rest with a finite deceleration), a step the controllers'
+  feedforward term w_d_ddot (Eq 44) sees once.
 
 Everything is C^2 with analytic first and second derivatives from
 :class:`scipy.interpolate.CubicSpline` (no finite differences).
