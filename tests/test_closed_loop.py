@@ -272,7 +272,7 @@ def test_cli_writes_npz_and_json(tmp_path, short_config):
     cfgp = tmp_path / "c.yaml"
     cfgp.write_text(yaml.safe_dump(short_config))
     npz, js = tmp_path / "s.npz", tmp_path / "s.json"
-    out = subprocess.run([sys.executable, "-m", "afhsm.cli", "run", "--scenario", "short", "--controller", "sm",
+    out = subprocess.run([sys.executable, "-m", "afhsm", "run", "--scenario", "short", "--controller", "sm",
                           "--config", str(cfgp), "--npz", str(npz), "--json", str(js)],
                          capture_output=True, text=True, check=True)
     assert "short x sm" in out.stdout
@@ -286,7 +286,7 @@ def test_cli_writes_npz_and_json(tmp_path, short_config):
 
 def test_cli_failure_leaves_no_output(tmp_path):
     npz, js = tmp_path / "s.npz", tmp_path / "s.json"
-    out = subprocess.run([sys.executable, "-m", "afhsm.cli", "run", "--scenario", "nowhere", "--controller",
+    out = subprocess.run([sys.executable, "-m", "afhsm", "run", "--scenario", "nowhere", "--controller",
                           "sm", "--npz", str(npz), "--json", str(js)], capture_output=True, text=True)
     assert out.returncode == 2 and "unknown scenario 'nowhere'" in out.stderr
     assert list(tmp_path.iterdir()) == []

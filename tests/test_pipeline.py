@@ -233,19 +233,25 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
         exe = Path(rec["argv"][0])
-        if exe.name == "afhsm":                                      # console script: afhsm run
-            entry = "afhsm.cli"
+        argv = rec["argv"]
+        if exe.name == "afhsm":                  # console script: afhsm <subcommand> (afhsm.cli)
+            from afhsm.cli import SUBCOMMANDS
+
+            entry = "afhsm." + SUBCOMMANDS[argv[1]][0]
+            argv = argv[1:]
+        elif exe.name == "paper-check":          # console script: paper_check.cli
+            entry = "paper_check.cli"
         elif exe.is_relative_to(work / "src") or exe.is_relative_to(work / "paper_check"):
             rel = exe.relative_to(work / "src" if exe.is_relative_to(work / "src") else work)
             entry = ".".join(rel.with_suffix("").parts)
         else:
             continue                                                 # snakemake, jupyter, ...
-        sub = rec["argv"][1] if entry == "afhsm.robustness" else None
-        covered = set(tree.closure(entry, prune=prune[sub] if sub else ()))
+        sub = argv[1] if entry == "afhsm.robustness" else None
+        covered = set(tree.closure(entry, prune=prune[sub] if sub else ())) | set(tree.closure("afhsm.cli"))
         missing = set(rec["modules"]) - covered
         assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
         seen.add((entry, sub))
-    assert {("afhsm.cli", None), ("afhsm.figures", None), ("afhsm.report", None), ("paper_check.__main__", None),
+    assert {("afhsm.run", None), ("afhsm.figures", None), ("afhsm.report", None), ("paper_check.cli", None),
             ("afhsm.robustness", "shard"), ("afhsm.robustness", "aggregate"),
             ("afhsm.robustness", "figures")} <= seen, sorted(seen, key=str)
 

@@ -84,7 +84,7 @@ def equal_gain_ratios(rows) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.ablation", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm ablation", description='Reads the config; runs both controllers at both switching gains; writes the equal-gain table (CSV).')
     ap.add_argument("--config", default=None)
     ap.add_argument("--csv", required=True)
     args = ap.parse_args(argv)

@@ -1,94 +1,52 @@
-"""Command line: ``afhsm run --scenario convex --controller afhsm --npz out.npz --json out.json``.
+"""The one command line of the package: ``afhsm <subcommand> ...`` (or ``python -m afhsm``).
 
-Outputs are written atomically (temporary file, then rename), so a failed or
-interrupted run never leaves a partial NPZ or JSON behind.
+Every step the pipeline runs is a subcommand, the ``main`` of one module
+(``afhsm run`` is :func:`afhsm.run.main`, ``afhsm figures`` is
+:func:`afhsm.figures.main`, ...), imported only when called, so that a Snakemake
+rule's code hash follows the module it runs.  ``afhsm <subcommand> --help`` says
+what each one reads and writes.  Outputs are written atomically (temporary file,
+then rename), so a failed or interrupted step never leaves a partial file behind.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import importlib
 import sys
 
-import numpy as np
+__all__ = ["SUBCOMMANDS", "main"]
 
-from ._io import atomic_savez, atomic_write_text
-from .config import default_config, load_config
-from .controllers import CONTROLLERS
-from .fullrate import full_rate_stats
-from .simulate import SimulationDiverged, _lyapunov, _record_every, simulate
-
-
-def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
-    """The series as ``simulate(record=every)`` returns them, from a full-rate record.
-
-    Rows are taken at steps 0, every, 2 every, ... (the kernel's record instants);
-    Lambda*, e_d and V are recomputed from the decimated rows so that every
-    existing NPZ key is identical to a run recorded at ``every``.
-    """
-    out = {k: (v[::every].copy() if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == n_full
-               and k not in ("Lambda_star", "Lambda_final") else v)
-           for k, v in series.items()}
-    if every > 1 and len(out["t"]):
-        _lyapunov(out, spec)
-    return out
-
-
-def _run(args) -> int:
-    record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
-    config = args.config
-    if args.saturation_check:   # the saturation runs: the limit of config saturation_check
-        config = load_config(args.config) if args.config else default_config()
-        config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
-    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
-    res = simulate(args.scenario, args.controller, config, record="all" if args.npz else record)
-    meta = res.meta()
-    if args.npz:
-        cfg = res.setup.config
-        every = _record_every(record, int(cfg["simulation"]["record_every"]))
-        full = res.series
-        transient = float(cfg["metrics"]["transient_s"])
-        zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))
-        stats = full_rate_stats(full["t"], full["tau"], full["tau_wheel"], every, zoom_at=zoom_at)
-        series = _decimate(full, every, len(full["t"]), res.setup.spec)
-        atomic_savez(args.npz, **series, **stats, transient_s=np.array(transient),
-                     meta=np.array(json.dumps(meta, sort_keys=True)))
-    metrics = {k: v for k, v in res.metrics.items()}
-    out = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": meta}
-    if args.json:
-        atomic_write_text(args.json, json.dumps(out, indent=2, sort_keys=True) + "\n")
-    if not args.quiet:
-        keys = ("rmse_x", "rmse_y", "rmse_theta", "max_pos", "tau_rms_x", "tau_rms_y", "tau_rms_theta",
-                "energy", "sat_frac")
-        print(f"{args.scenario} x {args.controller}: " + ", ".join(f"{k}={metrics[k]:.4g}" for k in keys))
-    return 0
+#: subcommand -> (module of afhsm whose ``main(argv)`` it runs, what it reads and writes)
+SUBCOMMANDS = {
+    "run": ("run", "config -> one scenario x controller: time series (NPZ) and metrics (JSON)"),
+    "diagrams": ("diagrams", "config -> Figures 1 and 2"),
+    "figures": ("figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
+    "tables": ("tables", "run JSON files -> summary table"),
+    "errata": ("errata", "config -> evidence of each erratum (JSON)"),
+    "ablation": ("ablation", "config -> equal-gain table"),
+    "resolution": ("resolution", "config -> numerical resolution of every metric"),
+    "robustness": ("robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
+    "estimator": ("estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
+    "multiverse": ("multiverse", "config -> multiverse design, runs and analysis"),
+    "provenance": ("provenance", "environment -> provenance JSON"),
+    "report": ("report", "all results -> the HTML report"),
+}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm", description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="simulate one scenario x controller and write NPZ / JSON")
-    r.add_argument("--scenario", required=True, help="a key of config 'scenarios' (triangle, convex, ...)")
-    r.add_argument("--controller", required=True, choices=sorted(CONTROLLERS),
-                   help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr (baselines)")
-    r.add_argument("--config", default=None,
-                   help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)")
-    r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
-    r.add_argument("--json", default=None, help="write the metrics here")
-    r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
-    r.add_argument("--saturation-check", action="store_true",
-                   help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
-                        "(the saturation runs judged by paper_check) instead of control.tau_wheel_max")
-    r.add_argument("--zoom-at", type=float, default=None,
-                   help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
-                        "of the run after metrics.transient_s)")
-    r.add_argument("--quiet", action="store_true")
-    args = ap.parse_args(argv)
-    try:
-        return _run(args)
-    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm: error: {exc}", file=sys.stderr)
-        return 2
+    """Dispatch ``argv[0]`` to its module's ``main(argv[1:])``; ``--help`` lists them."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in SUBCOMMANDS:
+        module = importlib.import_module(f"afhsm.{SUBCOMMANDS[argv[0]][0]}")
+        return module.main(argv[1:])
+    ap = argparse.ArgumentParser(
+        prog="afhsm", description=__doc__.splitlines()[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="subcommands (each has --help):\n" + "\n".join(
+            f"  {k:<11} {v[1]}" for k, v in SUBCOMMANDS.items()))
+    ap.add_argument("subcommand", choices=sorted(SUBCOMMANDS), help="the step to run")
+    ap.parse_args(argv[:1])
+    return 2  # pragma: no cover - parse_args exits on a bad subcommand
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -640,9 +640,8 @@ def save_diagrams(out_dir, formats: Sequence[str] = FORMATS, *, params: RobotPar
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.diagrams",
-                                 description="Redraw the paper's Fig. 1 (robot geometry) and Fig. 2 "
-                                             "(control architecture) from the package parameters.")
+    ap = argparse.ArgumentParser(prog="afhsm diagrams",
+                                 description="Reads the config; writes Figures 1 (robot geometry) and 2 (control architecture), redrawn from the code's parameters (PNG + PDF).")
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     ap.add_argument("--theta-deg", type=float, default=20.0, help="example heading of Fig. 1, degrees")

@@ -149,7 +149,7 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.errata", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm errata", description='Reads the config; runs each printed variant of the equations; writes the numeric evidence of every erratum (JSON).')
     ap.add_argument("--config", default=None)
     ap.add_argument("--json", required=True)
     ap.add_argument("--scenario", default=SCENARIO)

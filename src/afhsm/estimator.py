@@ -366,7 +366,7 @@ def estimator_section_html(cfg: dict, results) -> str:
 
 # ----------------------------------------------------------------------------- CLI
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.estimator", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm estimator", description='Estimator diagnostics and Eq (55): reads the config (and the table for `figure`); writes the estimator tables, the Eq 55 tables and the estimator figures.')
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="full-rate runs, estimator and Eq (55) tables, figure data")
     r.add_argument("--config", required=True)

@@ -1327,8 +1327,8 @@ def _parse_first_figure(text: str):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
-        prog="python -m afhsm.figures",
-        description="Regenerate the paper's figures of one scenario (10 figures) from simulation NPZ files.",
+        prog="afhsm figures",
+        description="Reads the two runs' NPZ files of one scenario and the run's config; writes the paper's ten figures of that scenario and the wheel-torque figure (PNG + PDF).",
     )
     ap.add_argument("--scenario", required=True, help="scenario name (triangle, convex, ...)")
     ap.add_argument("--sm", help="NPZ of the SM run")

@@ -66,7 +66,7 @@ def collect() -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.provenance", description=(
+    ap = argparse.ArgumentParser(prog="afhsm provenance", description=(
         "Reads the running environment; writes the installed packages, Python, platform, CPU and "
         "numba's target as JSON."))
     ap.add_argument("--out", required=True, help="output JSON (results/provenance.json)")

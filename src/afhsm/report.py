@@ -625,7 +625,7 @@ the difference is the estimator's.</p>
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.report", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm report", description='Reads every result of the pipeline (figures, tables, verdicts, notebooks, provenance); writes the self-contained HTML report.')
     ap.add_argument("--config", required=True)
     ap.add_argument("--figures", default="figures")
     ap.add_argument("--results", default="results")

@@ -108,7 +108,7 @@ def rows_csv(rows) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.resolution", description=(
+    ap = argparse.ArgumentParser(prog="afhsm resolution", description=(
         "Reads a config; reruns each scenario x controller with dt halved and the plant substeps "
         "doubled; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."))
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")

@@ -292,7 +292,7 @@ def _load_claims(path):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.robustness", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm robustness", description='Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines, saturation study and their figures.')
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("shard")
     s.add_argument("--config", required=True)

@@ -78,7 +78,7 @@ def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.tables", description="write the summary table")
+    ap = argparse.ArgumentParser(prog="afhsm tables", description='Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV, optionally HTML).')
     ap.add_argument("runs", nargs="+", help="metrics JSON files written by `afhsm run`")
     ap.add_argument("--csv", required=True)
     ap.add_argument("--html", default=None)

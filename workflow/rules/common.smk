@@ -67,8 +67,9 @@ CODE = CodeTree({"afhsm": os.path.join(workflow.basedir, "src", "afhsm"),
 def code_hash(*entry_modules, prune=()):
     """Hash of the import closure of ``entry_modules`` ("figures" = afhsm.figures;
     dotted names such as "paper_check.__main__" as they are).  ``prune`` names modules
-    imported only by subcommands the rule does not run; they are not followed."""
-    return CODE.hash(*entry_modules, prune=prune)
+    imported only by subcommands the rule does not run; they are not followed.  The
+    dispatcher afhsm.cli (``afhsm <subcommand>``), which every job runs, is always included."""
+    return CODE.hash("cli", *entry_modules, prune=prune)
 
 
 #: kept for rules that still list modules (the closure of "cli" already covers them)

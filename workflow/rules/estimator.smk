@@ -22,7 +22,7 @@ rule estimator:
         mem_mb=2000,
         runtime=10,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.estimator run --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
         "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
         "--rules {output.rules} --eq55 {output.eq55} --intervals {output.intervals} > {log} 2>&1"
 
@@ -41,4 +41,4 @@ rule estimator_figure:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.estimator figure --data {input} --out {output} > {log} 2>&1"
+        "afhsm estimator figure --data {input} --out {output} > {log} 2>&1"

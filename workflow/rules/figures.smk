@@ -32,7 +32,7 @@ for _sc in SCENARIOS:
             mem_mb=1000,
             runtime=5,
         shell:
-            "python -m afhsm.figures --scenario {params.scenario} --sm {input.sm} "
+            "afhsm figures --scenario {params.scenario} --sm {input.sm} "
             "--afhsm {input.afhsm} --config {input.cfg} --out figures {params.first} > {log} 2>&1"
 
 
@@ -54,4 +54,4 @@ rule diagrams:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m afhsm.diagrams --config {input.cfg} --out figures > {log} 2>&1"
+        "afhsm diagrams --config {input.cfg} --out figures > {log} 2>&1"

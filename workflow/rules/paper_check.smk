@@ -16,7 +16,7 @@ rule paper_check:
         json="results/paper_check.json",
         txt="results/paper_check.txt",
     params:
-        code=code_hash("paper_check.__main__"),  # python -m paper_check
+        code=code_hash("paper_check.cli"),  # the paper-check console script
     log:
         "results/logs/paper_check.log",
     threads: 1
@@ -24,7 +24,7 @@ rule paper_check:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m paper_check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
+        "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
         "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
         "--equal-gain {input.equal_gain} --json {output.json} --no-fail > {output.txt} 2> {log}"
 
@@ -37,7 +37,7 @@ rule paper_check_gate:
     output:
         touch("results/paper_check.passed"),
     params:
-        code=code_hash("paper_check.__main__"),
+        code=code_hash("paper_check.cli"),
     log:
         "results/logs/paper_check_gate.log",
     threads: 1
@@ -45,5 +45,5 @@ rule paper_check_gate:
         mem_mb=200,
         runtime=2,
     shell:
-        "cat {input.txt}; python -m paper_check --gate {input.json} 2>&1 | tee {log}; "
+        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; "
         "exit ${{PIPESTATUS[0]}}"

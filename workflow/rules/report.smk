@@ -26,7 +26,7 @@ rule provenance:
         mem_mb=200,
         runtime=2,
     shell:
-        "python -m afhsm.provenance --out {output} > {log} 2>&1"
+        "afhsm provenance --out {output} > {log} 2>&1"
 
 
 rule report:
@@ -65,5 +65,5 @@ rule report:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.report --config {input.cfg} --figures figures --results results "
+        "afhsm report --config {input.cfg} --figures figures --results results "
         "--assumptions {input.assumptions} --repo {REPO:q} --out {output} > {log} 2>&1"

@@ -30,7 +30,7 @@ rule robustness_shard:
         mem_mb=1000,
         runtime=20,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.robustness shard --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg} "
         "--level {wildcards.level} --shard {wildcards.shard} --out {output} > {log} 2>&1"
 
 
@@ -50,7 +50,7 @@ rule robustness_aggregate:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness aggregate --config {input.cfg} --claims {input.claims} "
+        "afhsm robustness aggregate --config {input.cfg} --claims {input.claims} "
         "--out {output.csv} {input.shards} > {log} 2>&1"
 
 
@@ -69,7 +69,7 @@ rule gain_map:
         mem_mb=1000,
         runtime=20,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.robustness gainmap --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg} "
         "--claims {input.claims} --out {output.csv} > {log} 2>&1"
 
 
@@ -88,7 +88,7 @@ rule theory:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
+        "afhsm robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
         "> {log} 2>&1"
 
 
@@ -106,7 +106,7 @@ rule baselines:
         mem_mb=1000,
         runtime=10,
     shell:
-        "python -m afhsm.robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
+        "afhsm robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
 
 
 rule saturation:
@@ -123,7 +123,7 @@ rule saturation:
         mem_mb=1000,
         runtime=20,
     shell:
-        "python -m afhsm.robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
+        "afhsm robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
 
 
 rule robustness_figures:
@@ -146,6 +146,6 @@ rule robustness_figures:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
+        "afhsm robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
         "--sim-dir $(dirname {input.sims[0]}) --estimator-dir $(dirname {input.estimator[0]}) "
         "{input.shards} > {log} 2>&1"

@@ -16,7 +16,7 @@ rule summary:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m afhsm.tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
 
 
 rule errata:
@@ -33,7 +33,7 @@ rule errata:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.errata --config {input.cfg} --json {output} > {log} 2>&1"
+        "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
 
 
 rule equal_gain:
@@ -51,7 +51,7 @@ rule equal_gain:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.ablation --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
 
 
 rule summary_saturation:
@@ -68,7 +68,7 @@ rule summary_saturation:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m afhsm.tables --csv {output.csv} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
 
 rule resolution:
@@ -86,4 +86,4 @@ rule resolution:
         mem_mb=1000,
         runtime=10,
     shell:
-        "python -m afhsm.resolution --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm resolution --config {input.cfg} --csv {output} > {log} 2>&1"

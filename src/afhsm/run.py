@@ -1,0 +1,99 @@
+"""``afhsm run``: simulate one scenario x controller and write its NPZ / JSON.
+
+    afhsm run --scenario convex --controller afhsm --npz out.npz --json out.json
+
+The NPZ holds the time series at the record instants plus the full-rate torque
+statistics (:mod:`afhsm.fullrate`); the JSON holds the metrics and the run's
+settings.  Both are written atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ._io import atomic_savez, atomic_write_text
+from .config import default_config, load_config
+from .controllers import CONTROLLERS
+from .fullrate import full_rate_stats
+from .simulate import SimulationDiverged, _lyapunov, _record_every, simulate
+
+
+def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
+    """The series as ``simulate(record=every)`` returns them, from a full-rate record.
+
+    Rows are taken at steps 0, every, 2 every, ... (the kernel's record instants);
+    Lambda*, e_d and V are recomputed from the decimated rows so that every
+    existing NPZ key is identical to a run recorded at ``every``.
+    """
+    out = {k: (v[::every].copy() if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == n_full
+               and k not in ("Lambda_star", "Lambda_final") else v)
+           for k, v in series.items()}
+    if every > 1 and len(out["t"]):
+        _lyapunov(out, spec)
+    return out
+
+
+def _run(args) -> int:
+    record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
+    config = args.config
+    if args.saturation_check:   # the saturation runs: the limit of config saturation_check
+        config = load_config(args.config) if args.config else default_config()
+        config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
+    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
+    res = simulate(args.scenario, args.controller, config, record="all" if args.npz else record)
+    meta = res.meta()
+    if args.npz:
+        cfg = res.setup.config
+        every = _record_every(record, int(cfg["simulation"]["record_every"]))
+        full = res.series
+        transient = float(cfg["metrics"]["transient_s"])
+        zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))
+        stats = full_rate_stats(full["t"], full["tau"], full["tau_wheel"], every, zoom_at=zoom_at)
+        series = _decimate(full, every, len(full["t"]), res.setup.spec)
+        atomic_savez(args.npz, **series, **stats, transient_s=np.array(transient),
+                     meta=np.array(json.dumps(meta, sort_keys=True)))
+    metrics = {k: v for k, v in res.metrics.items()}
+    out = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": meta}
+    if args.json:
+        atomic_write_text(args.json, json.dumps(out, indent=2, sort_keys=True) + "\n")
+    if not args.quiet:
+        keys = ("rmse_x", "rmse_y", "rmse_theta", "max_pos", "tau_rms_x", "tau_rms_y", "tau_rms_theta",
+                "energy", "sat_frac")
+        print(f"{args.scenario} x {args.controller}: " + ", ".join(f"{k}={metrics[k]:.4g}" for k in keys))
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="afhsm run", description=(
+        "Reads the config; simulates one scenario x controller; writes the time series (NPZ, with "
+        "full-rate torque statistics) and the metrics (JSON)."))
+    r = ap
+    r.add_argument("--scenario", required=True, help="a key of config 'scenarios' (triangle, convex, ...)")
+    r.add_argument("--controller", required=True, choices=sorted(CONTROLLERS),
+                   help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr (baselines)")
+    r.add_argument("--config", default=None,
+                   help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)")
+    r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
+    r.add_argument("--json", default=None, help="write the metrics here")
+    r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
+    r.add_argument("--saturation-check", action="store_true",
+                   help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
+                        "(the saturation runs judged by paper_check) instead of control.tau_wheel_max")
+    r.add_argument("--zoom-at", type=float, default=None,
+                   help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
+                        "of the run after metrics.transient_s)")
+    r.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        return _run(args)
+    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
+        print(f"afhsm: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
