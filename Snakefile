@@ -23,6 +23,7 @@ include: "workflow/rules/tables.smk"
 include: "workflow/rules/notebooks.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/multiverse.smk"
+include: "workflow/rules/estimator.smk"
 include: "workflow/rules/paper_check.smk"
 include: "workflow/rules/report.smk"
 

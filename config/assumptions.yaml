@@ -86,7 +86,7 @@
 - key: friction.wheel_speed
   source: paper (corrected)
   ref: Eq (7)
-  reason: Eq (7) multiplies positions; wheel speeds need velocities (erratum eq7_positions).
+  reason: Eq (7) multiplies positions; wheel speeds need velocities (erratum eq7_positions). The chosen form is used by the plant and by the controller's nominal friction term in p (Eq 18), so eq7_printed adds no controller-plant mismatch.
 - key: disturbance.bias
   source: assumption
   ref: Eq (10)
@@ -280,6 +280,41 @@
     reason: >-
       Enters only the after-transient maxima of the threshold claims (bounded-*), which are not comparative; not part
       of the multiverse. Plausible span 2-10 s (2-10 time constants).
+- key: control.membership_scaling
+  source: assumption
+  ref: Eqs (57)-(64)
+  reason: >-
+    Not in the paper; off ("none") by default. With the printed unit-width memberships centred at
+    k c_j (c = 0.1-0.2) the millimetre errors leave every rule activation nearly constant, so the
+    estimator is an integral of S2 (afhsm.estimator). "error_scale" divides each input by s_j so the
+    errors span the +-3 c_j range and the rules discriminate; reported beside the paper's rule base.
+  range:
+    kind: choice
+    values: [none, error_scale]
+    reason: The paper's rule base on the raw errors, or the inputs scaled so the rules discriminate (afhsm.estimator).
+- key: control.membership_input_scale
+  source: assumption
+  reason: >-
+    s_j = E_j / (3 c_j), E_j the largest post-transient |e_j| of the two default AFHSM runs with the
+    paper's memberships (10 mm, 26 mm, 6 mrad, 21 mm/s, 33 mm/s, 2 mrad/s), one significant figure.
+    Chosen from the error magnitudes only, not from any claim metric. Used only with error_scale.
+  range:
+    kind: log_factor
+    low: 0.25
+    high: 4.0
+    reason: >-
+      A factor 4 either side of s_j (used only with error_scale): from memberships that saturate on the errors to
+      ones that barely vary, the span between "rules discriminate" and the paper's near-constant activations.
+- key: estimator.eq55_merge_gap_s
+  source: assumption
+  ref: Eq (55)
+  reason: >-
+    Failures of gamma_i > |lambda_o,i - lambda_hat_i| closer than 0.5 s form one listed interval: the
+    1 kHz switching makes the gap cross gamma many times within one episode; half the 1 s time constant
+    of the nominal error dynamics.
+  range:
+    kind: none
+    reason: Bookkeeping of the Eq (55) diagnostics (which intervals are listed), not a modelling choice.
 - key: simulation.position_error_bound
   source: assumption
   reason: A run beyond 10 m of position error has failed; it stops with an error naming the time.
@@ -449,16 +484,3 @@
   range:
     kind: none
     reason: Settings of the study itself, not of the experiment it varies.
-# Declared before the keys exist (other branches add them); the multiverse uses a range only when its key is
-# in the configuration.
-- key: control.membership_scaling
-  source: assumption
-  pending: true
-  reason: Input scaling of the Gaussian memberships (Eqs 57-63), added by the estimator work; 1 = the paper.
-  range:
-    kind: log_value
-    low: 0.25
-    high: 4.0
-    reason: >-
-      Unit-width memberships on S1, S2 of ~1e-3 barely vary; a factor 4 either side of the paper's scaling spans
-      memberships that stay near-constant to ones that resolve the sliding band.

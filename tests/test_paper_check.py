@@ -333,7 +333,10 @@ def _claim_edit(edit):
 
 MALFORMED_CLAIMS = {
     "unknown metric": (lambda c: c.update(metrics=["rmse_z"]), "unknown metric 'rmse_z'"),
-    "misspelt field": (lambda c: c.update(expect="not_reproduced"), "unknown field(s) ['expect']"),
+    "misspelt field": (lambda c: c.update(expect="not_reproduced"), "'expect' was unexpected"),
+    "schema: paper not a list": (lambda c: c.update(paper="a sentence"), "field 'paper'"),
+    "schema: bad op": (lambda c: c["relation"].update(op="=="), "field 'relation.op'"),
+    "schema: bad status word": (lambda c: c.update(expected="passed"), "field 'expected'"),
     "deviation without reason": (lambda c: c.update(expected="not_reproduced", evidence="x"),
                                  "'reason'"),
     "deviation without evidence": (lambda c: c.update(expected="not_reproduced", reason="x"),
@@ -388,9 +391,14 @@ def test_shipped_claims_cover_the_issue():
             assert c["relation"]["lhs"] == ["sm", "afhsm"] and c.get("rationale")
 
 
-@pytest.mark.skipif(not PAPER.is_file() and not os.environ.get("CI"),
-                    reason=f"paper text not found at {PAPER} (CI has it beside the clone)")
 def test_quotes_are_verbatim():
+    """Every quoted passage of claims.yaml is in the paper.  Skips on a workstation
+    without the paper; under CI (CI set, as .ci/run does) a missing paper fails."""
+    if not PAPER.is_file():
+        msg = f"paper text not found at {PAPER} (set AFHSM_PAPER; CI has it beside the clone)"
+        if os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no"):
+            pytest.fail(msg + ": CI must not skip the verbatim-quote test")
+        pytest.skip(msg)
     text = " ".join(PAPER.read_text(encoding="utf-8").split())
     for c in shipped_claims()["claims"]:
         for q in c["paper"]:

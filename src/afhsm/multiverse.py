@@ -33,9 +33,12 @@ A run that diverges is recorded with its status and the metrics up to its stop.
 
 CLI::
 
-    python -m afhsm.multiverse design --config C --assumptions A --out design.csv
-    python -m afhsm.multiverse run    --config C --assumptions A --design design.csv --shard j --shards S --out runs_j.csv
-    python -m afhsm.multiverse analyse ...   (see afhsm.multiverse_analysis)
+    afhsm multiverse design  --config C --assumptions A --out design.csv
+    afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S --out runs_j.csv
+    afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
+    afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
+    afhsm multiverse figures --results results/multiverse --out sensitivity.png
+(``python -m afhsm.multiverse ...`` works the same.)
 """
 
 from __future__ import annotations
@@ -350,6 +353,11 @@ def _resolution(path):
 
 
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["figures"]:               # the influence figure (afhsm.multiverse_report)
+        from .multiverse_report import main as figures_main
+
+        return figures_main(argv[1:])
     args = _parser().parse_args(argv)
     cfg = load_config(args.config)
     choices = load_choices(args.assumptions, cfg)

@@ -14,6 +14,7 @@ import argparse
 import base64
 import html
 import json
+import re
 import platform
 import subprocess
 import sys
@@ -24,6 +25,7 @@ import yaml
 
 from ._io import atomic_write_text
 from .config import config_hash, load_config
+from .estimator import estimator_section_html
 from .figures import figure_specs
 
 __all__ = ["build_report"]
@@ -54,7 +56,8 @@ figure{margin:1.5em 0;border:1px solid #e3e3e3;padding:.6em;border-radius:4px}
 figure img{max-width:100%}figcaption{font-size:.9em;color:#333}
 .quote{color:#555;font-style:italic}.bad{background:#fde2e1}.good{background:#e3f5e1}
 .tie{background:#fff4ce}.muted{background:#f0f0f0}.mixed{background:#fff4ce}
-table{max-width:100%}td,th{overflow-wrap:anywhere}.kv th{text-align:left;font-weight:normal}
+table{max-width:100%}td,th{overflow-wrap:break-word}
+.headline td:nth-child(2),.headline td:nth-child(3){white-space:nowrap}.headline td:nth-child(4){min-width:22em}.kv th{text-align:left;font-weight:normal}
 .banner{padding:.8em 1em;border-radius:4px;margin:1em 0;font-weight:600}
 nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
@@ -224,28 +227,62 @@ FIG12_CAPTIONS = {
 }
 
 
-def _figures(cfg: dict, figdir: Path, runs: dict) -> str:
+def scenario_order(scenarios: dict) -> list[str]:
+    """Scenario names in the paper's order: by ``first_figure`` (scenario 1 = Figs 3-12 first),
+    scenarios without a figure number after them in config order."""
+    names = list(scenarios)
+    return sorted(names, key=lambda n: (scenarios[n].get("first_figure") is None,
+                                        scenarios[n].get("first_figure") or 0, names.index(n)))
+
+
+def _figure_series(simdir, sc: str) -> dict | None:
+    """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
+    from .figures import load_series
+
+    if simdir is None:
+        return None
+    paths = {c: Path(simdir) / f"{sc}_{c}.npz" for c in ("sm", "afhsm")}
+    if not all(p.is_file() for p in paths.values()):
+        return None
+    return {c: load_series(p, controller=c, scenario=sc) for c, p in paths.items()}
+
+
+def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
+    """Figures 1-2, then each scenario's figures in paper order (scenario 1 first).
+
+    Each scenario figure's caption ends with one sentence saying whether it agrees
+    with the paper's description, computed from the runs (``simdir``:
+    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.figures.agreement_sentence`).
+    """
+    from .figures import agreement_sentence, scenario_label
+
     parts = ["<h3>Figures 1 and 2 (model and architecture)</h3>"]
     for k, cap in FIG12_CAPTIONS.items():
         png = figdir / f"fig0{k}.png"
         if png.is_file():
             parts.append(f'<figure id="fig0{k}">{_img(png)}<figcaption><b>Figure {k}.</b> {_esc(cap)}</figcaption>'
                          "</figure>")
-    for sc, scfg in cfg["scenarios"].items():
-        parts.append(f"<h3>Scenario {_esc(sc)}</h3>")
+    for sc in scenario_order(cfg["scenarios"]):
+        scfg = cfg["scenarios"][sc]
+        parts.append(f"<h3>{_esc(scenario_label(sc)).capitalize()}</h3>")
         g = {c: runs.get((sc, c), {}).get("meta", {}).get("gamma") for c in ("sm", "afhsm")}
         parts.append("<p>Switching gains γ (x, y, θ) from each controller's stability condition: "
                      + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
                      + " (m/s², m/s², rad/s²).</p>")
+        series = _figure_series(simdir, sc)
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
             if not png.is_file():
                 raise FileNotFoundError(f"figure {png} is missing")
-            label = f"Figure {number}" if number else _esc(stem)
+            label = f"Figure {number}" if number else "Addition"
+            title = title.split(" — ", 1)[1] if number and title.startswith(f"Fig. {number} — ") else title
             says = PAPER_SAYS.get(kind, "")
+            quote = f'<span class="quote">The paper: {_esc(says)}</span> ' if says else ""
+            verdict = ""
+            if series is not None:
+                verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
             parts.append(f'<figure id="{_esc(stem)}">{_img(png)}<figcaption><b>{label}.</b> {_esc(title)}. '
-                         f'<span class="quote">The paper: {_esc(says)}</span> '
-                         f'(PDF: <code>figures/{_esc(stem)}.pdf</code>)</figcaption></figure>')
+                         f'{quote}(PDF: <code>figures/{_esc(stem)}.pdf</code>){verdict}</figcaption></figure>')
     return "\n".join(parts)
 
 
@@ -413,7 +450,8 @@ def _robustness(cfg: dict, results: Path) -> str:
              f"<tr><td colspan=2><i>draws</i></td>{div_row}</tr></tbody></table>")
     theory = _read_csv(rdir / "theory.csv")
     th_cols = ["scenario", "controller", "V0", "V_end", "frac_V_nonincreasing", "max_V_step_increase_over_max_V",
-               "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes"]
+               "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes",
+               "frac_faced_x", "frac_faced_y", "frac_faced_t"]
     th = ("<table><thead><tr>" + "".join(f"<th>{_esc(c)}</th>" for c in th_cols) + "</tr></thead><tbody>"
           + "".join("<tr>" + "".join(f"<td>{_esc(r[c]) if c in ('scenario', 'controller') else f'{float(r[c]):.4g}'}"
                                      f"</td>" for c in th_cols) + "</tr>" for r in theory) + "</tbody></table>")
@@ -461,9 +499,13 @@ constant estimate (Eqs 38-40); SM: γ_i &gt; |λ_o,i(t)|. (The gain design is st
 the plant's input gain B, so these fractions are expected to be 1.) The table gives the fraction of recorded instants (every 10 ms) where V did
 not increase, the largest one-step increase relative to max V (discrete-time chattering), and the fraction of
 instants where the condition holds. V non-increasing with the condition holding is what the Lyapunov argument
-promises; it bounds the errors, it does not make them small: V also contains the parameter error Λ̃.</p>
+promises; it bounds the errors, it does not make them small: V also contains the parameter error Λ̃.
+The frac_faced columns test the condition on what the controller really faces, γ_i &gt; |λ_o,i − λ̂_i|
+(the estimator never reaches Λ*); at 1 kHz, with the failure intervals, in
+<a href="#estimator">Estimator diagnostics</a>.</p>
 {th}
-{fig("theory.png", "V(t) (left) and |e_d| against γ along the AFHSM runs (right).")}
+{fig("theory.png", "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
+                  "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.")}
 """
 
 
@@ -475,28 +517,52 @@ def _git(repo: Path, *args) -> str:
         return "unknown"
 
 
-def _provenance(cfg: dict, repo: Path) -> str:
+def _provenance(cfg: dict, repo: Path, results: Path | None = None) -> str:
     commit = _git(repo, "rev-parse", "HEAD")
     dirty = _git(repo, "status", "--porcelain", "--untracked-files=no")
-    pkgs = {}
-    for name in ("afhsm", "numpy", "scipy", "numba", "matplotlib", "control", "snakemake", "jupytext"):
-        try:
-            pkgs[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            pkgs[name] = "not installed"
+    prov = {}
+    if results is not None and (results / "provenance.json").is_file():
+        prov = json.loads((results / "provenance.json").read_text())
+    pkgs = prov.get("packages", {})
     rows = [("git commit", commit + (" (uncommitted changes)" if dirty and dirty != "unknown" else "")),
             ("config hash (sha256, canonical JSON)", config_hash(cfg)),
             ("python", platform.python_version()), ("platform", platform.platform())]
-    rows += [(k, v) for k, v in pkgs.items()]
-    return "<table><tbody>" + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>"
-                                      for k, v in rows) + "</tbody></table>"
+    if prov:
+        rows += [("CPU", f"{prov['cpu']['model']} ({prov['cpu']['count']} logical CPUs)"),
+                 ("numba target", ", ".join(f"{k} {v}" for k, v in prov["numba_target"].items() if v))]
+    for name in ("afhsm", "numpy", "scipy", "numba", "matplotlib", "control", "snakemake", "jupytext", "salib"):
+        if name in pkgs:
+            rows.append((name, pkgs[name]))
+        else:
+            try:
+                rows.append((name, metadata.version(name)))
+            except metadata.PackageNotFoundError:
+                pass
+    table = "<table><tbody>" + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>"
+                                       for k, v in rows) + "</tbody></table>"
+    if pkgs:
+        full = ", ".join(f"{k} {v}" for k, v in pkgs.items())
+        table += (f"<details><summary>All {len(pkgs)} installed packages "
+                  f"(<code>results/provenance.json</code>)</summary><p><small>{_esc(full)}</small></p></details>")
+    return table
+
+
+#: nbconvert's page loads require.js and MathJax from a CDN; the report is offline and
+#: self-contained, so those script tags are dropped (the notebooks' text and figures stay)
+_SCRIPT = re.compile(r"<script\b[^>]*>.*?</script>", re.I | re.S)
+
+
+def _offline(page: str) -> str:
+    """A notebook page without the scripts that fetch anything from the network."""
+    return _SCRIPT.sub(lambda m: "" if re.search(r"https?://", m.group(0)) else m.group(0), page)
 
 
 def _notebooks(results: Path) -> str:
     parts = []
     for nb in sorted((results / "notebooks").glob("*.html")):
+        page = _offline(nb.read_text())
         parts.append(f"<details><summary><b>{_esc(nb.stem)}</b> (executed from notebooks/{_esc(nb.stem)}.py)"
-                     f"</summary><iframe srcdoc=\"{html.escape(nb.read_text(), quote=True)}\"></iframe></details>")
+                     f"</summary><iframe srcdoc=\"{html.escape(page, quote=True)}\"></iframe></details>")
     return "\n".join(parts) or "<p>No executed notebooks found.</p>"
 
 
@@ -546,11 +612,13 @@ estimate, assumed learned).  Running each controller with both gains separates t
 the difference is the estimator's.</p>
 {equal_gain}
 <h2 id="figures">Figures 1-22</h2>
-{_figures(cfg, figdir, runs)}
+{_figures(cfg, figdir, runs, results / "sim")}
 <h2 id="robustness">Robustness of the claims</h2>
 {_robustness(cfg, results)}
 <h2 id="multiverse">What decides each verdict</h2>
 {_multiverse(results)}
+<h2 id="estimator">Estimator diagnostics and Eq (55) on what the controller faces</h2>
+{estimator_section_html(cfg, results)}
 <h2 id="assumptions">Assumptions and sources</h2>
 {_assumptions(cfg, Path(assumptions))}
 <h2 id="errata">Errata: deviations from the printed equations</h2>
@@ -559,14 +627,14 @@ the difference is the estimator's.</p>
 <h2 id="notebooks">Notebooks</h2>
 {_notebooks(results)}
 <h2 id="provenance">Provenance</h2>
-{_provenance(cfg, repo)}
+{_provenance(cfg, repo, results)}
 """
     return (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>AFHSM replication report"
             f"</title><style>{CSS}</style></head><body>{body}</body></html>\n")
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.report", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm report", description='Reads every result of the pipeline (figures, tables, verdicts, notebooks, provenance); writes the self-contained HTML report.')
     ap.add_argument("--config", required=True)
     ap.add_argument("--figures", default="figures")
     ap.add_argument("--results", default="results")

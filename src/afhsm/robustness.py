@@ -103,24 +103,25 @@ def read_csv(paths) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- statistics
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95 % Wilson score interval of a proportion k/n (n > 0)."""
+def wilson(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a proportion k/n (scipy's ``binomtest``); NaNs when n = 0."""
     if n == 0:
         return (math.nan, math.nan)
-    p = k / n
-    den = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / den
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    lo, hi = max(0.0, c - h), min(1.0, c + h)
-    return (0.0 if k == 0 else min(lo, p), 1.0 if k == n else max(hi, p))
+    from scipy.stats import binomtest
+
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def _claims_on(rows: list[dict], claims: dict, cfg: dict) -> dict:
     """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers)."""
     from paper_check import evaluate
 
+    # a row the paper's words do not let us check, or whose checked path (saturation) was
+    # never active, has no hold fraction
     return {(v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
-            for v in evaluate(rows, claims, cfg)}
+            for v in evaluate(rows, claims, cfg)
+            if v["status"] not in ("not_checkable", "not_exercised")}
 
 
 def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
@@ -242,19 +243,32 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     """Along the pipeline's runs: does V of Eq (46) decrease, does the switching condition hold?
 
     The condition as the paper prints it, Eq (55): gamma_i > |e_d,i(t)| for AFHSM, and
-    its SM analogue gamma_i > |lambda_o,i(t)| (``e_d`` of an SM run is lambda_o).  The
-    gain design is stricter (it divides through the input gain B, see
+    its SM analogue gamma_i > |lambda_o,i(t)| (``e_d`` of an SM run is lambda_o)
+    (``frac_condition_*``).  e_d is the residual after the optimal Lambda*, which the
+    estimator never reaches; what the controller faces is lambda_o - lambda_hat
+    (``frac_faced_*``: gamma_i > |lambda_o,i - lambda_hat_i|, :mod:`afhsm.estimator`).
+    Both from the NPZ samples (every ``simulation.record_every``-th step, column
+    ``sampling``); the 1 kHz shares and the failure intervals are
+    ``results/robustness/eq55.csv`` / ``eq55_intervals.csv``.  The gain design is
+    stricter (it divides through the input gain B, see
     :func:`afhsm.controllers.design_switching_gains`).
     """
+    from .estimator import eq55_shares
+
     out = []
     for sc in cfg["scenarios"]:
         for ctl in CONTROLLERS:
             d = np.load(Path(sim_dir) / f"{sc}_{ctl}.npz")
-            gamma = np.array(json.loads(str(d["meta"]))["gamma"])
+            meta = json.loads(str(d["meta"]))
+            gamma = np.array(meta["gamma"])
             V, t = d["V"], d["t"]
+            every = int(round((t[1] - t[0]) / float(meta["dt"]))) if t.size > 1 else 1
             dV = np.diff(V)
             held = np.abs(d["e_d"]) < gamma
             after = t >= float(cfg["metrics"]["transient_s"])
+            gap = np.abs(d["lambda_o"] - d["lambda_hat"])          # lambda_hat = 0 for SM
+            faced = eq55_shares(gap, gamma)
+            faced_after = eq55_shares(gap, gamma, after)
             out.append({"scenario": sc, "controller": ctl,
                         "V0": float(V[0]), "V_end": float(V[-1]),
                         "frac_V_nonincreasing": float(np.mean(dV <= 0.0)),
@@ -262,7 +276,11 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
                         **{f"frac_condition_{a}": float(held[:, i].mean()) for i, a in enumerate("xyt")},
                         **{f"frac_condition_{a}_after_transient": float(held[after, i].mean())
                            for i, a in enumerate("xyt")},
-                        "frac_condition_all_axes": float(held.all(axis=1).mean())})
+                        "frac_condition_all_axes": float(held.all(axis=1).mean()),
+                        **{f"frac_faced_{a}": float(faced[i]) for i, a in enumerate("xyt")},
+                        **{f"frac_faced_{a}_after_transient": float(faced_after[i]) for i, a in enumerate("xyt")},
+                        "frac_faced_all_axes": float((gap < gamma).all(axis=1).mean()),
+                        "sampling": f"NPZ, every {every} control step(s)"})
     return out
 
 
@@ -274,7 +292,7 @@ def _load_claims(path):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.robustness", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm robustness", description='Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines, saturation study and their figures.')
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("shard")
     s.add_argument("--config", required=True)
@@ -290,6 +308,7 @@ def main(argv=None) -> int:
     f.add_argument("--config", required=True)
     f.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
     f.add_argument("--sim-dir", required=True)
+    f.add_argument("--estimator-dir", default=None, help="folder of afhsm.estimator's {scenario}.npz (1 kHz data)")
     f.add_argument("shards", nargs="+")
     g = sub.add_parser("gainmap")
     g.add_argument("--config", required=True)
@@ -330,7 +349,7 @@ def main(argv=None) -> int:
             F.gain_map_figure(gm, cfg, d / "gainmap.png")
             F.claim_map_figure(gm, cfg, d / "gainmap_claims.png")
             F.saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
-            F.theory_figure(cfg, args.sim_dir, d / "theory.png")
+            F.theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     except (ValueError, FileNotFoundError) as exc:
         print(f"afhsm.robustness: error: {exc}", file=sys.stderr)
         return 2

@@ -5,9 +5,8 @@
 # Method and size: config multiverse.* (Morris by default, config/variants/sobol.yaml).
 
 MV_SHARDS = list(range(config["multiverse"]["shards"]))
-MV_MODULES = ["multiverse", "multiverse_analysis", "_design", *SIM_MODULES]
-MV_ASSUMPTIONS = os.path.join(REPO, "config", "assumptions.yaml")
-MV_CLAIMS = os.path.join(REPO, "paper_check", "claims.yaml")
+MV_ASSUMPTIONS = repo_path("config", "assumptions.yaml")
+MV_CLAIMS = repo_path("paper_check", "claims.yaml")
 
 
 rule multiverse_design:
@@ -25,7 +24,7 @@ rule multiverse_design:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m afhsm.multiverse design --config {input.cfg} --assumptions {input.assumptions} "
+        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} "
         "--out {output} > {log} 2>&1"
 
 
@@ -37,7 +36,7 @@ rule multiverse_shard:
     output:
         "results/multiverse/shards/runs_{shard}.csv",
     params:
-        code=code_hash(*MV_MODULES),
+        code=code_hash("multiverse"),
         shards=len(MV_SHARDS),
     wildcard_constraints:
         shard=r"\d+",
@@ -50,7 +49,7 @@ rule multiverse_shard:
         mem_mb=1000,
         runtime=60,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse run --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
         "--assumptions {input.assumptions} --design {input.design} --shard {wildcards.shard} "
         "--shards {params.shards} --out {output} > {log} 2>&1"
 
@@ -64,7 +63,7 @@ rule multiverse_flips:
     output:
         "results/multiverse/shards/flips_{shard}.csv",
     params:
-        code=code_hash(*MV_MODULES),
+        code=code_hash("multiverse"),
         shards=len(MV_SHARDS),
     wildcard_constraints:
         shard=r"\d+",
@@ -77,7 +76,7 @@ rule multiverse_flips:
         mem_mb=1000,
         runtime=60,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse flips --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --part {wildcards.shard} "
         "--parts {params.shards} --resolution {input.resolution} --out {output} > {log} 2>&1"
 
@@ -100,7 +99,7 @@ rule multiverse_analyse:
         joint="results/multiverse/joint.json",
         variant="results/multiverse/all_claims_hold.yaml",
     params:
-        code=code_hash(*MV_MODULES),
+        code=code_hash("multiverse"),
     log:
         "results/logs/multiverse/analyse.log",
     threads: 1
@@ -108,7 +107,7 @@ rule multiverse_analyse:
         mem_mb=1000,
         runtime=20,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.multiverse analyse --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
         "--runs {input.runs} --flips {input.flips} --resolution {input.resolution} --outdir results/multiverse "
         "--variant {output.variant} > {log} 2>&1"
@@ -122,7 +121,7 @@ rule multiverse_figures:
     output:
         "results/multiverse/sensitivity.png",
     params:
-        code=code_hash("multiverse_report"),
+        code=code_hash("multiverse"),
     log:
         "results/logs/multiverse/figures.log",
     threads: 1
@@ -130,7 +129,7 @@ rule multiverse_figures:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.multiverse_report --results results/multiverse --out {output} > {log} 2>&1"
+        "afhsm multiverse figures --results results/multiverse --out {output} > {log} 2>&1"
 
 
 MULTIVERSE_OUTPUTS = [

@@ -10,11 +10,13 @@ rule paper_check:
         summary_saturation="results/tables/summary_saturation.csv",
         resolution="results/tables/resolution.csv",
         equal_gain="results/tables/equal_gain.csv",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
         cfg="results/config.yaml",
     output:
         json="results/paper_check.json",
         txt="results/paper_check.txt",
+    params:
+        code=code_hash("paper_check.cli"),  # the paper-check console script
     log:
         "results/logs/paper_check.log",
     threads: 1
@@ -22,7 +24,7 @@ rule paper_check:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m paper_check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
+        "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
         "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
         "--equal-gain {input.equal_gain} --json {output.json} --no-fail > {output.txt} 2> {log}"
 
@@ -34,6 +36,8 @@ rule paper_check_gate:
         report="results/report.html",
     output:
         touch("results/paper_check.passed"),
+    params:
+        code=code_hash("paper_check.cli"),
     log:
         "results/logs/paper_check_gate.log",
     threads: 1
@@ -41,5 +45,5 @@ rule paper_check_gate:
         mem_mb=200,
         runtime=2,
     shell:
-        "cat {input.txt}; python -m paper_check --gate {input.json} 2>&1 | tee {log}; "
+        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; "
         "exit ${{PIPESTATUS[0]}}"

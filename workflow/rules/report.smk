@@ -3,11 +3,38 @@
 # the figures and tables marked with report() (captions in workflow/report/).
 
 
+def _environment_hash():
+    """Hash of the installed distributions: the provenance job reruns when they change."""
+    import hashlib
+    from importlib import metadata
+
+    names = sorted(f"{d.metadata['Name']}=={d.version}" for d in metadata.distributions() if d.metadata["Name"])
+    return hashlib.sha256("\n".join(names).encode()).hexdigest()[:16]
+
+
+rule provenance:
+    """The environment of this run: every installed package, Python, platform, CPU, numba target."""
+    output:
+        "results/provenance.json",
+    params:
+        env=_environment_hash(),
+        code=code_hash("provenance"),
+    log:
+        "results/logs/provenance.log",
+    threads: 1
+    resources:
+        mem_mb=200,
+        runtime=2,
+    shell:
+        "afhsm provenance --out {output} > {log} 2>&1"
+
+
 rule report:
     input:
         cfg="results/config.yaml",
         figures=all_figures(),
         sims=expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        npz=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         summary="results/tables/summary.csv",
         summary_html="results/tables/summary.html",
         errata="results/tables/errata.json",
@@ -18,15 +45,20 @@ rule report:
                     "results/robustness/theory.csv",
                     "results/robustness/theory.png", "results/robustness/baselines.csv",
                     "results/robustness/saturation.csv", "results/robustness/saturation.png"],
+        estimator=["results/tables/estimator.csv", "results/tables/estimator_runs.csv",
+                   "results/robustness/eq55.csv", "results/robustness/eq55_intervals.csv",
+                   *expand("results/estimator/{scenario}.png", scenario=SCENARIOS)],
         check="results/paper_check.json",
         multiverse=MULTIVERSE_OUTPUTS,
+        resolution="results/tables/resolution.csv",
+        provenance="results/provenance.json",
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
-        assumptions=os.path.join(REPO, "config", "assumptions.yaml"),
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        assumptions=repo_path("config", "assumptions.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
     output:
         "results/report.html",
     params:
-        code=code_hash("report", "ablation", "tables", "robustness", "multiverse_report"),
+        code=code_hash("report"),
     log:
         "results/logs/report.log",
     threads: 1
@@ -34,5 +66,5 @@ rule report:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.report --config {input.cfg} --figures figures --results results "
+        "afhsm report --config {input.cfg} --figures figures --results results "
         "--assumptions {input.assumptions} --repo {REPO:q} --out {output} > {log} 2>&1"

@@ -4,7 +4,11 @@
 
 LEVELS = list(range(len(config["robustness"]["levels"])))
 SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robustness"]["shard_size"])))
-ROBUST_MODULES = ["robustness", *SIM_MODULES]  # the data jobs; figures have their own rule
+#: the data jobs that evaluate no claim, and those that do (figures have their own rule)
+ROBUST_DATA_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
+ROBUST_CLAIMS_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY)
+#: kept for rules that still list modules (code_hash follows the imports of "robustness")
+ROBUST_MODULES = ["robustness", *SIM_MODULES]
 
 
 rule robustness_shard:
@@ -13,7 +17,7 @@ rule robustness_shard:
     output:
         "results/robustness/mc/L{level}_S{shard}.csv",
     params:
-        code=code_hash("robustness", *SIM_MODULES),
+        code=ROBUST_DATA_CODE,
     wildcard_constraints:
         level=r"\d+",
         shard=r"\d+",
@@ -26,19 +30,19 @@ rule robustness_shard:
         mem_mb=1000,
         runtime=20,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.robustness shard --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg} "
         "--level {wildcards.level} --shard {wildcards.shard} --out {output} > {log} 2>&1"
 
 
 rule robustness_aggregate:
     input:
         cfg="results/config.yaml",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
     output:
         csv="results/robustness/hold_fractions.csv",
     params:
-        code=code_hash("robustness"),
+        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/aggregate.log",
     threads: 1
@@ -46,18 +50,18 @@ rule robustness_aggregate:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness aggregate --config {input.cfg} --claims {input.claims} "
+        "afhsm robustness aggregate --config {input.cfg} --claims {input.claims} "
         "--out {output.csv} {input.shards} > {log} 2>&1"
 
 
 rule gain_map:
     input:
         cfg="results/config.yaml",
-        claims=os.path.join(REPO, "paper_check", "claims.yaml"),
+        claims=repo_path("paper_check", "claims.yaml"),
     output:
         csv="results/robustness/gainmap.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/gainmap.log",
     threads: 1
@@ -65,7 +69,7 @@ rule gain_map:
         mem_mb=1000,
         runtime=20,
     shell:
-        "NUMBA_NUM_THREADS={threads} python -m afhsm.robustness gainmap --config {input.cfg} "
+        "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg} "
         "--claims {input.claims} --out {output.csv} > {log} 2>&1"
 
 
@@ -76,7 +80,7 @@ rule theory:
     output:
         csv="results/robustness/theory.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/theory.log",
     threads: 1
@@ -84,7 +88,7 @@ rule theory:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
+        "afhsm robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
         "> {log} 2>&1"
 
 
@@ -94,7 +98,7 @@ rule baselines:
     output:
         "results/robustness/baselines.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/baselines.log",
     threads: 1
@@ -102,7 +106,7 @@ rule baselines:
         mem_mb=1000,
         runtime=10,
     shell:
-        "python -m afhsm.robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
+        "afhsm robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
 
 
 rule saturation:
@@ -111,7 +115,7 @@ rule saturation:
     output:
         csv="results/robustness/saturation.csv",
     params:
-        code=code_hash(*ROBUST_MODULES),
+        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/saturation.log",
     threads: 1
@@ -119,7 +123,7 @@ rule saturation:
         mem_mb=1000,
         runtime=20,
     shell:
-        "python -m afhsm.robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
+        "afhsm robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
 
 
 rule robustness_figures:
@@ -129,11 +133,12 @@ rule robustness_figures:
         tables=expand("results/robustness/{name}.csv", name=["hold_fractions", "gainmap", "saturation", "theory"]),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
+        estimator=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
     output:
         [report(f"results/robustness/{name}.png", category="Robustness")
          for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")],
     params:
-        code=code_hash("robustness_figures", "figures"),
+        code=code_hash("robustness"),  # `figures` subcommand
     log:
         "results/logs/robustness/figures.log",
     threads: 1
@@ -141,5 +146,6 @@ rule robustness_figures:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
-        "--sim-dir $(dirname {input.sims[0]}) {input.shards} > {log} 2>&1"
+        "afhsm robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
+        "--sim-dir $(dirname {input.sims[0]}) --estimator-dir $(dirname {input.estimator[0]}) "
+        "{input.shards} > {log} 2>&1"

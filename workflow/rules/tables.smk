@@ -8,7 +8,7 @@ rule summary:
         csv=report("results/tables/summary.csv", caption="../report/summary.rst", category="Tables"),
         html="results/tables/summary.html",
     params:
-        code=code_hash("tables", "metrics"),
+        code=code_hash("tables"),
     log:
         "results/logs/summary.log",
     threads: 1
@@ -16,7 +16,7 @@ rule summary:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m afhsm.tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
 
 
 rule errata:
@@ -25,7 +25,7 @@ rule errata:
     output:
         "results/tables/errata.json",
     params:
-        code=code_hash("errata", *SIM_MODULES),
+        code=code_hash("errata"),
     log:
         "results/logs/errata.log",
     threads: 1
@@ -33,7 +33,7 @@ rule errata:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.errata --config {input.cfg} --json {output} > {log} 2>&1"
+        "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
 
 
 rule equal_gain:
@@ -43,7 +43,7 @@ rule equal_gain:
     output:
         "results/tables/equal_gain.csv",
     params:
-        code=code_hash("ablation", *SIM_MODULES),
+        code=code_hash("ablation"),
     log:
         "results/logs/equal_gain.log",
     threads: 1
@@ -51,7 +51,7 @@ rule equal_gain:
         mem_mb=1000,
         runtime=5,
     shell:
-        "python -m afhsm.ablation --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
 
 
 rule summary_saturation:
@@ -68,7 +68,7 @@ rule summary_saturation:
         mem_mb=500,
         runtime=2,
     shell:
-        "python -m afhsm.tables --csv {output.csv} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
 
 rule resolution:
@@ -78,7 +78,7 @@ rule resolution:
     output:
         "results/tables/resolution.csv",
     params:
-        code=code_hash("resolution", *SIM_MODULES),
+        code=code_hash("resolution"),
     log:
         "results/logs/resolution.log",
     threads: 1
@@ -86,4 +86,4 @@ rule resolution:
         mem_mb=1000,
         runtime=10,
     shell:
-        "python -m afhsm.resolution --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm resolution --config {input.cfg} --csv {output} > {log} 2>&1"
