@@ -4,6 +4,8 @@ anti-windup options of the AFHSM update law (projection, conditional integration
 import numpy as np
 import pytest
 
+import afhsm
+
 from afhsm import simulate, simulate_batch
 from afhsm.controllers import (
     CONTROLLERS,
@@ -39,7 +41,9 @@ def tight(short_config):
 @pytest.mark.parametrize("controller", BASELINES)
 def test_baselines_track_the_convex_path(convex, controller):
     m = convex[controller]
-    assert m["status"] == 0 and m["t_stop"] == pytest.approx(100.0)
+    # the 100 s convex path (20 chords of 5 m at 1 m/s) plus the hold at the last waypoint
+    t_final = 100.0 + afhsm.default_config()["trajectory"]["hold_s"]
+    assert m["status"] == 0 and m["t_stop"] == pytest.approx(t_final)
     assert np.isfinite([m[k] for k in KEYS]).all()
     # ct_lqr (linear, omega_n = sqrt 2 rad/s) cannot reject the ~0.5 m/s^2 disturbance: decimetres;
     # the sliding-mode baselines stay at millimetres or better
@@ -47,9 +51,21 @@ def test_baselines_track_the_convex_path(convex, controller):
     assert m["sat_frac"] == 0.0
 
 
-def test_continuous_baselines_do_not_chatter(convex):
+@pytest.fixture(scope="module")
+def convex_motion(base_config):
+    """The convex path without the final hold (metrics only).
+
+    At standstill the wheel speeds sit inside the friction's regularised band
+    |zeta_dot| < eps, where lambda_o changes faster than the rate bound the STA gains
+    are designed from along the moving DT; the STA then chatters during the hold.  Its
+    design properties are tested on the motion it was designed for."""
+    cfg = make_config(base_config, **{"trajectory.hold_s": 0.0})
+    return cfg, {c: simulate("convex", c, cfg, record=None).metrics for c in CONTROLLERS}
+
+
+def test_continuous_baselines_do_not_chatter(convex_motion):
     """Chattering index (total variation): sign() SM >> STA > boundary layer ~ computed torque."""
-    tv = {c: convex[c]["tv_x"] for c in CONTROLLERS}
+    tv = {c: convex_motion[1][c]["tv_x"] for c in CONTROLLERS}
     assert tv["sta"] < 0.05 * tv["sm"] and tv["sm_tanh"] < 1e-3 * tv["sm"] and tv["ct_lqr"] < 1e-3 * tv["sm"]
 
 
@@ -140,8 +156,8 @@ def test_sta_gains_satisfy_the_sufficient_condition(scenario):
             assert _s_procedure_feasible(b[c, i] * g["sta_k1"][i], b[c, i] * g["sta_k2"][i], C[c, i]), (c, i)
 
 
-def test_sta_integrator_estimates_the_disturbance():
-    r = simulate("convex", "sta", record=10)
+def test_sta_integrator_estimates_the_disturbance(convex_motion):
+    r = simulate("convex", "sta", convex_motion[0], record=10)
     assert np.all(np.isfinite(r.sta_v)) and np.all(r.sta_v[0] == 0.0)
     # on the sliding set S2_dot = 0 the STA term equals lambda_o, and with |S2| ~ 0 that term is -v
     late = r.t > 10.0

@@ -33,8 +33,8 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
 
 
 def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
-    claims = set(tree.closure("robustness", prune=("robustness_figures",)))
-    data = set(tree.closure("robustness", prune=("robustness_figures", "paper_check")))
+    claims = set(tree.closure("robustness", prune=("robustness_figures", "estimator_report")))
+    data = set(tree.closure("robustness", prune=("robustness_figures", "estimator_report", "paper_check")))
     assert "paper_check.verdicts" in claims and "afhsm.figures" not in claims
     assert not {m for m in data if m.startswith("paper_check")} and "afhsm.robustness_figures" not in data
     assert {"afhsm.robustness_figures", "afhsm.figures", "paper_check.verdicts"} <= set(tree.closure("robustness"))

@@ -228,10 +228,10 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
 
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
-    prune = {"shard": ("robustness_figures", "paper_check"), "theory": ("robustness_figures", "paper_check"),
-             "baselines": ("robustness_figures", "paper_check"),
-             "saturation": ("robustness_figures", "paper_check"),
-             "aggregate": ("robustness_figures",), "gainmap": ("robustness_figures",), "figures": ()}
+    fig = ("robustness_figures", "estimator_report")
+    prune = {"shard": fig + ("paper_check",), "theory": fig + ("paper_check",),
+             "baselines": fig + ("paper_check",), "saturation": fig + ("paper_check",),
+             "aggregate": fig, "gainmap": fig, "figures": ()}
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
         exe = Path(rec["argv"][0])

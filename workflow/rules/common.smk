@@ -74,9 +74,10 @@ def code_hash(*entry_modules, prune=()):
 
 #: kept for rules that still list modules (the closure of "cli" already covers them)
 SIM_MODULES = ["cli"]
-#: afhsm.robustness runs several subcommands; robustness_figures is imported only by
-#: `figures` and paper_check only by `aggregate` / `gainmap`
-ROBUST_FIGURES_ONLY = ("robustness_figures",)
+#: afhsm.robustness runs several subcommands; robustness_figures (and, through the
+#: estimator, estimator_report) are imported only by `figures`, paper_check only by
+#: `aggregate` / `gainmap`
+ROBUST_FIGURES_ONLY = ("robustness_figures", "estimator_report")
 ROBUST_CLAIMS_ONLY = ("paper_check",)
 
 

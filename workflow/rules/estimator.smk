@@ -14,7 +14,7 @@ rule estimator:
         intervals="results/robustness/eq55_intervals.csv",
         data=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
     params:
-        code=code_hash("estimator", *SIM_MODULES),
+        code=code_hash("estimator", prune=("estimator_report",)),  # `run`: no figure code
     log:
         "results/logs/estimator/run.log",
     threads: 1
