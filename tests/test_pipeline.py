@@ -258,7 +258,8 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
             ("afhsm.robustness", "figures")} <= seen, sorted(seen, key=str)
 
 
-FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "report", "paper_check_gate"}
+FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "estimator_figure",
+                "report", "paper_check_gate"}
 CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
 
 
