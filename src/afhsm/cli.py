@@ -29,6 +29,7 @@ SUBCOMMANDS = {
     "estimator": ("estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
     "multiverse": ("multiverse", "config -> multiverse design, runs and analysis"),
     "provenance": ("provenance", "environment -> provenance JSON"),
+    "reference": ("reference", "results + reference/ -> did this rerun reproduce the reference?"),
     "report": ("report", "all results -> the HTML report"),
 }
 

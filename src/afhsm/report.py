@@ -320,6 +320,29 @@ def _kv_table(obj) -> str:
     return f'<table class="kv"><tbody>{rows}</tbody></table>'
 
 
+def _reference_banner(results: Path) -> str:
+    """First screen: did this rerun reproduce reference/ (results/reference_check.json)?"""
+    path = results / "reference_check.json"
+    if not path.is_file():
+        return '<div class="banner mixed">No reference check in this run (results/reference_check.json).</div>'
+    doc = json.loads(path.read_text())
+    n_fig = len(doc.get("figures", {}))
+    if not doc.get("comparable"):
+        return ('<div class="banner muted">Reference: not compared. This run used another configuration than '
+                "<code>reference/</code> (a default run under <code>requirements/lock.txt</code>).</div>")
+    if doc.get("exact"):
+        return (f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> exactly '
+                f"(every table value and all {n_fig} figure PNGs byte-identical).</div>")
+    if doc.get("match"):
+        return (f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> within the '
+                f"relative tolerance {doc['rtol']:g} with every verdict unchanged; not bit-for-bit (another CPU or "
+                "package build changes round-off).</div>")
+    diffs = doc.get("differences", [])
+    items = "".join(f"<li>{_esc(d)}</li>" for d in diffs[:8])
+    return (f'<div class="banner bad">Reference: this rerun DIFFERS from <code>reference/</code> beyond the relative '
+            f"tolerance {doc['rtol']:g} ({len(diffs)} difference(s)):<ul>{items}</ul></div>")
+
+
 def _resolution(path: Path, check: dict) -> str:
     """The resolution of each judged ratio (and of each controller's metric)."""
     import csv
@@ -594,6 +617,7 @@ Mobile Robots". Plant with {cfg['uncertainty'] * 100:.0f} % parametric uncertain
 the controllers know only Table 2. Every value of the configuration and its source is in
 <a href="#assumptions">Assumptions</a>; every deviation from the printed equations in <a href="#errata">Errata</a>.</p>
 <nav>{nav}</nav>
+{_reference_banner(results)}
 <h2 id="verdicts">The paper's claims (paper_check)</h2>
 {_verdicts(check, results)}
 <h3 id="resolution">Numerical resolution of the judged metrics</h3>

@@ -52,6 +52,7 @@ rule report:
         multiverse=MULTIVERSE_OUTPUTS,
         resolution="results/tables/resolution.csv",
         provenance="results/provenance.json",
+        reference_check="results/reference_check.json",
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
         assumptions=repo_path("config", "assumptions.yaml"),
         claims=repo_path("paper_check", "claims.yaml"),
@@ -68,3 +69,29 @@ rule report:
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
         "--assumptions {input.assumptions} --repo {REPO:q} --out {output} > {log} 2>&1"
+
+
+rule compare_reference:
+    """Did this rerun reproduce reference/ (a default run under the lock)?  Reports, never fails."""
+    input:
+        tables=["results/tables/summary.csv", "results/tables/equal_gain.csv", "results/paper_check.json",
+                "results/multiverse/hold_fractions.csv", "results/multiverse/flip_points.csv",
+                "results/multiverse/sensitivity.csv", "results/multiverse/joint.json"],
+        figures=[f for f in all_figures() if f.endswith(".png")],
+        cfg="results/config.yaml",
+        provenance="results/provenance.json",
+        manifest=repo_path("reference", "manifest.json"),
+    output:
+        "results/reference_check.json",
+    params:
+        code=code_hash("reference"),
+        reference=repo_path("reference"),
+    log:
+        "results/logs/compare_reference.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    shell:
+        "afhsm reference compare --results results --figures figures --reference {params.reference} "
+        "--out {output} > {log} 2>&1"

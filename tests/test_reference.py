@@ -1,0 +1,71 @@
+"""compare_reference: an exact rerun is exact, round-off matches, a perturbed metric is flagged."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from afhsm import reference as R
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def run(tmp_path):
+    res, figs, ref = tmp_path / "results", tmp_path / "figures", tmp_path / "reference"
+    (res / "tables").mkdir(parents=True)
+    figs.mkdir()
+    shutil.copyfile(ROOT / "config" / "config.yaml", res / "config.yaml")
+    (res / "tables" / "summary.csv").write_text(
+        "scenario,controller,rmse_x,energy\ntriangle,sm,0.000135,3.0\ntriangle,afhsm,0.00099,0.66\n")
+    (res / "paper_check.json").write_text(json.dumps(
+        {"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "reproduced"}]}))
+    (figs / "fig03.png").write_bytes(b"\x89PNG fake")
+    R.refresh(res, figs, ref)
+    return res, figs, ref
+
+
+def _set(res, old, new):
+    p = res / "tables" / "summary.csv"
+    p.write_text(p.read_text().replace(old, new))
+
+
+def test_an_identical_rerun_is_exact(run):
+    doc = R.compare(*run)
+    assert doc["comparable"] and doc["exact"] and doc["match"] and not doc["differences"]
+    assert doc["figures"] == {"fig03.png": "equal"}
+
+
+def test_a_perturbed_metric_is_flagged(run):
+    res, figs, ref = run
+    _set(res, "0.66", "0.6607")              # +0.1 %
+    doc = R.compare(res, figs, ref)
+    assert not doc["match"] and not doc["exact"]
+    assert any("triangle/afhsm energy" in d for d in doc["differences"])
+    assert doc["metrics"]["tables/summary.csv"]["triangle/afhsm/energy"] == pytest.approx(0.0007 / 0.6607)
+
+
+def test_round_off_matches_but_is_not_exact(run):
+    res, figs, ref = run
+    _set(res, "0.66", "0.6600000000001")
+    doc = R.compare(res, figs, ref)
+    assert doc["match"] and not doc["exact"]
+
+
+def test_a_changed_verdict_or_figure_is_reported(run):
+    res, figs, ref = run
+    (res / "paper_check.json").write_text(json.dumps(
+        {"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "not_reproduced"}]}))
+    (figs / "fig03.png").write_bytes(b"\x89PNG other")
+    doc = R.compare(res, figs, ref)
+    assert not doc["match"] and doc["figures"]["fig03.png"] == "differs"
+    assert any("status changed for energy/triangle" in d for d in doc["differences"])
+
+
+def test_another_configuration_is_not_judged(run):
+    res, figs, ref = run
+    cfg = res / "config.yaml"
+    cfg.write_text(cfg.read_text().replace("uncertainty: 0.6", "uncertainty: 0.5"))
+    doc = R.compare(res, figs, ref)
+    assert not doc["comparable"] and not doc["match"] and not doc["exact"]
