@@ -259,8 +259,10 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
 
 
 FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "estimator_figure",
-                "report", "paper_check_gate"}
+                "compare_reference", "report", "paper_check_gate"}
 CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
+#: the multiverse judges every design point with paper_check; the reference check reads the verdicts
+MULTIVERSE_JUDGING = {"multiverse_flips", "multiverse_analyse", "multiverse_figures", "compare_reference"}
 
 
 def _append(path: Path, text: str):
@@ -283,9 +285,10 @@ def every_rule(full_run):
     # a module only figures import: no simulation reruns
     (lambda c: _append(c / "src/afhsm/figures.py", "\n# edited\n"), FIGURES_ONLY),
     # claims evaluation code, missing from every hand-typed list before
-    (lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"), CLAIMS),
+    (lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
+     CLAIMS | MULTIVERSE_JUDGING | {"multiverse_shard", "multiverse_design"}),
     # the claims file itself (an input reached through the checkout's relative path)
-    (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS),
+    (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS | MULTIVERSE_JUDGING),
     (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
     # the plant model: every job but the configuration's
     (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
@@ -302,7 +305,7 @@ def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_ru
     jobs = dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml")
     every = set(every_rule) - {"all"}
     if expected == "everything":
-        expected = every
+        expected = every - {"provenance"}          # the environment, not the configuration
     elif expected == "all_but_effective_config":
         expected = every - {"effective_config"}
     assert set(jobs) - {"all"} == expected

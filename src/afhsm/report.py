@@ -57,7 +57,7 @@ figure img{max-width:100%}figcaption{font-size:.9em;color:#333}
 .quote{color:#555;font-style:italic}.bad{background:#fde2e1}.good{background:#e3f5e1}
 .tie{background:#fff4ce}.muted{background:#f0f0f0}.mixed{background:#fff4ce}
 table{max-width:100%}td,th{overflow-wrap:break-word}
-.headline td:nth-child(2),.headline td:nth-child(3){white-space:nowrap}.headline td:nth-child(4){min-width:22em}.kv th{text-align:left;font-weight:normal}
+table.summary{font-size:.8em}.headline td:nth-child(2),.headline td:nth-child(3){white-space:nowrap}.headline td:nth-child(4){min-width:22em}.kv th{text-align:left;font-weight:normal}
 .banner{padding:.8em 1em;border-radius:4px;margin:1em 0;font-weight:600}
 nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
@@ -439,7 +439,11 @@ def _table(rows: list[dict], cols: list[str]) -> str:
         except ValueError:
             return _esc(v)
 
-    return ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{_esc(c)}</th>" for c in cols) + "</tr></thead><tbody>"
+    # column names break at their underscores, so a wide table still fits a 1400 px page
+    def head(c):
+        return _esc(c).replace("_", "_<wbr>")
+
+    return ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{head(c)}</th>" for c in cols) + "</tr></thead><tbody>"
             + "".join("<tr>" + "".join(f"<td>{fmt(r[c])}</td>" for c in cols) + "</tr>" for r in rows)
             + "</tbody></table>")
 
@@ -475,7 +479,8 @@ def _robustness(cfg: dict, results: Path) -> str:
     th_cols = ["scenario", "controller", "V0", "V_end", "frac_V_nonincreasing", "max_V_step_increase_over_max_V",
                "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes",
                "frac_faced_x", "frac_faced_y", "frac_faced_t"]
-    th = ("<table><thead><tr>" + "".join(f"<th>{_esc(c)}</th>" for c in th_cols) + "</tr></thead><tbody>"
+    th = ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{_esc(c).replace('_', '_<wbr>')}</th>"
+                                                   for c in th_cols) + "</tr></thead><tbody>"
           + "".join("<tr>" + "".join(f"<td>{_esc(r[c]) if c in ('scenario', 'controller') else f'{float(r[c]):.4g}'}"
                                      f"</td>" for c in th_cols) + "</tr>" for r in theory) + "</tbody></table>")
     rb = cfg["robustness"]

@@ -68,12 +68,13 @@ def code_hash(*entry_modules, prune=()):
     """Hash of the import closure of ``entry_modules`` ("figures" = afhsm.figures;
     dotted names such as "paper_check.__main__" as they are).  ``prune`` names modules
     imported only by subcommands the rule does not run; they are not followed.  The
-    dispatcher afhsm.cli (``afhsm <subcommand>``), which every job runs, is always included."""
-    return CODE.hash("cli", *entry_modules, prune=prune)
+    dispatcher afhsm.cli (``afhsm <subcommand>``) only routes to the module and changes no
+    output, so it is not hashed (adding a subcommand must not rerun every job)."""
+    return CODE.hash(*entry_modules, prune=prune)
 
 
-#: kept for rules that still list modules (the closure of "cli" already covers them)
-SIM_MODULES = ["cli"]
+#: kept for rules that still list modules (the closure of "run", the simulation command)
+SIM_MODULES = ["run"]
 #: afhsm.robustness runs several subcommands; robustness_figures (and, through the
 #: estimator, estimator_report) are imported only by `figures`, paper_check only by
 #: `aggregate` / `gainmap`

@@ -27,7 +27,7 @@ rule simulate:
         npz="results/sim/{scenario}_{controller}.npz",
         json="results/sim/{scenario}_{controller}.json",
     params:
-        code=code_hash("run", "cli"),  # `afhsm run` = afhsm.cli
+        code=code_hash("run"),  # `afhsm run` = afhsm.cli
     log:
         "results/logs/simulate/{scenario}_{controller}.log",
     benchmark:
@@ -48,7 +48,7 @@ rule simulate_saturation:
     output:
         json="results/sim/saturation/{scenario}_{controller}.json",
     params:
-        code=code_hash("run", "cli"),  # `afhsm run --saturation-check`
+        code=code_hash("run"),  # `afhsm run --saturation-check`
     log:
         "results/logs/simulate/saturation_{scenario}_{controller}.log",
     threads: 1
