@@ -56,7 +56,7 @@ def _short_config(tmp_path) -> Path:
 
 
 #: what a checkout holds for the pipeline (results, figures and .snakemake are made by it)
-CHECKOUT = ["Snakefile", "workflow", "config", "src", "paper_check", "notebooks"]
+CHECKOUT = ["Snakefile", "workflow", "config", "src", "paper_check", "notebooks", "reference"]
 
 
 def checkout_copy(dest: Path) -> Path:
