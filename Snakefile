@@ -36,6 +36,7 @@ localrules:
 
 
 rule all:
+    default_target: True
     input:
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         figures=all_figures(),
@@ -43,4 +44,3 @@ rule all:
         check="results/paper_check.json",
         gate="results/paper_check.passed",
         report="results/report.html",
-    default_target: True

@@ -30,6 +30,11 @@ cleanup() {
 }
 trap cleanup EXIT
 
+# A daemon or saved job state left by an earlier, interrupted run (a killed CI job on a
+# machine whose disk persisted) would hold the node 'allocated': stop it and start clean.
+cleanup
+rm -rf /var/lib/slurm/slurmctld /var/lib/slurm/slurmd
+
 HOST=$(hostname -s)
 mkdir -p /run/munge /var/lib/slurm/slurmctld /var/lib/slurm/slurmd /var/log/slurm /etc/slurm
 chown munge:munge /run/munge
@@ -63,14 +68,14 @@ NodeName=${HOST} NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=${MEM} State=UNKNOW
 PartitionName=ci Nodes=${HOST} Default=YES MaxTime=INFINITE State=UP
 CONF
 log "starting slurmctld and slurmd"
-timeout 30 /usr/sbin/slurmctld
+timeout 30 /usr/sbin/slurmctld -c   # -c: no job state recovered from any earlier run
 timeout 30 /usr/sbin/slurmd
 for _ in $(seq 1 60); do
     state=$(timeout 5 sinfo -h -o %T 2>/dev/null | head -n1 || true)
     [ "$state" = "idle" ] && break
     sleep 0.5
 done
-[ "$state" = "idle" ] || { log "node never became idle (state '$state')"; tail -20 /var/log/slurm/*.log; exit 1; }
+[ "$state" = "idle" ] || { log "node never became idle (state '$state')"; tail -n 20 /var/log/slurm/*.log; exit 1; }
 timeout 60 srun -N1 -n1 hostname >/dev/null
 log "node idle, srun works"
 
@@ -87,10 +92,10 @@ sweep() {  # sweep DIR [extra snakemake args...]
 
 log "sweep with the local executor"
 t0=$(date +%s.%N)
-sweep "$OUT/local" --cores 2 > "$OUT/local.log" 2>&1 || { tail -40 "$OUT/local.log"; exit 1; }
+sweep "$OUT/local" --cores 2 > "$OUT/local.log" 2>&1 || { tail -n 40 "$OUT/local.log"; exit 1; }
 t1=$(date +%s.%N)
 log "the same sweep through the SLURM executor"
-sweep "$OUT/slurm" "${SLURM_FLAGS[@]}" > "$OUT/slurm.log" 2>&1 || { tail -60 "$OUT/slurm.log"; exit 1; }
+sweep "$OUT/slurm" "${SLURM_FLAGS[@]}" > "$OUT/slurm.log" 2>&1 || { tail -n 60 "$OUT/slurm.log"; exit 1; }
 t2=$(date +%s.%N)
 njobs=$(grep -c "^rule \|^localrule " "$OUT/local.log" || true)
 
@@ -107,7 +112,7 @@ for ex in local slurm; do
     mkdir -p "$OUT/mv_$ex"
     timeout 900 python -m snakemake -s "$REPO/Snakefile" "$MV_TARGET" results/multiverse/sensitivity.csv \
         --directory "$OUT/mv_$ex" --configfile "$REPO/.ci/slurm/tiny_sobol.yaml" "${flags[@]}" \
-        > "$OUT/mv_$ex.log" 2>&1 || { tail -60 "$OUT/mv_$ex.log"; exit 1; }
+        > "$OUT/mv_$ex.log" 2>&1 || { tail -n 60 "$OUT/mv_$ex.log"; exit 1; }
 done
 for f in $MV_TARGET results/multiverse/runs.csv results/multiverse/sensitivity.csv results/multiverse/flip_points.csv; do
     cmp "$OUT/mv_local/$f" "$OUT/mv_slurm/$f" || { log "DIFFERS: $f"; exit 1; }
@@ -122,7 +127,7 @@ rc=$?
 set -e
 if [ "$rc" -eq 124 ]; then log "the failing run hung until the timeout"; exit 1; fi
 if [ "$rc" -eq 0 ]; then log "the failing run reported success"; exit 1; fi
-grep -q "FAILED\|Error in rule fail" "$OUT/fail.log" || { log "no failure reported"; tail -30 "$OUT/fail.log"; exit 1; }
+grep -q "FAILED\|Error in rule fail" "$OUT/fail.log" || { log "no failure reported"; tail -n 30 "$OUT/fail.log"; exit 1; }
 
 python - "$OUT" "$t0" "$t1" "$t2" "$njobs" <<'PY'
 import json, sys

@@ -54,9 +54,27 @@ def single(repeats: int) -> dict:
     kw = s._common()
 
     def kernel():
-        K._run_one(kw["cp"], kw["p_nom"], s.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"], s.dist, kw["x0"],
-                   kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)), np.zeros(NACC), kw["bound_pos"],
-                   kw["bound_th"], kw["transient_steps"], np.zeros((3, 7)), kw["real"])
+        K._run_one(
+            kw["cp"],
+            kw["p_nom"],
+            s.plant.as_array(),
+            kw["f"],
+            kw["eps"],
+            kw["ws_mode"],
+            s.dist,
+            kw["x0"],
+            kw["wd"],
+            kw["dt"],
+            kw["substeps"],
+            1,
+            np.zeros((0, K.NREC)),
+            np.zeros(NACC),
+            kw["bound_pos"],
+            kw["bound_th"],
+            kw["transient_steps"],
+            np.zeros((3, 7)),
+            kw["real"],
+        )
 
     out = {"steps": s.n_steps}
     # interleaved so that a change of machine load hits all three alike
@@ -84,7 +102,7 @@ def _worker(args):
         design = np.tile([c.u0 for c in ch], (max(indices) + 1, 1))
     else:
         design = M.make_design(ch, cfg["multiverse"])
-    M.run_points(cfg, ch, design, [indices[0]], 0)             # warm-up (load the compiled code)
+    M.run_points(cfg, ch, design, [indices[0]], 0)  # warm-up (load the compiled code)
     t0 = time.perf_counter()
     rows = M.run_points(cfg, ch, design, indices, int(cfg["multiverse"]["seed"]))
     el = time.perf_counter() - t0
@@ -95,8 +113,12 @@ def _worker(args):
         c = M.point_config(cfg, ch, design[i], 0)
         for s in c["scenarios"]:
             steps += 2 * int(round(DesiredTrajectory.from_config(c, s).t_final * float(c["control"]["rate_hz"])))
-    return {"runs": len(rows), "seconds": el, "steps": steps,
-            "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    return {
+        "runs": len(rows),
+        "seconds": el,
+        "steps": steps,
+        "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
 
 
 def throughput(mode: str, points: int, procs: int = 2) -> dict:
@@ -109,9 +131,17 @@ def throughput(mode: str, points: int, procs: int = 2) -> dict:
     wall = max(r["seconds"] for r in res)
     runs = sum(r["runs"] for r in res)
     steps = sum(r["steps"] for r in res)
-    return {"mode": mode, "points": points, "processes": procs, "runs": runs, "wall_s": wall,
-            "runs_per_s": runs / wall, "equivalent_100s_runs_per_s": steps / 1e5 / wall,
-            "worker_maxrss_MiB": max(r["maxrss_MiB"] for r in res), "pool_total_s": time.perf_counter() - t0}
+    return {
+        "mode": mode,
+        "points": points,
+        "processes": procs,
+        "runs": runs,
+        "wall_s": wall,
+        "runs_per_s": runs / wall,
+        "equivalent_100s_runs_per_s": steps / 1e5 / wall,
+        "worker_maxrss_MiB": max(r["maxrss_MiB"] for r in res),
+        "pool_total_s": time.perf_counter() - t0,
+    }
 
 
 def main(argv=None) -> int:

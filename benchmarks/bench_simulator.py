@@ -32,7 +32,7 @@ import numpy as np
 
 import afhsm
 from afhsm import _kernel as K
-from afhsm.controllers import CO_SIZE, CO_PSI, CO_S2, CO_TAU_WHEEL, _control
+from afhsm.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, _control
 from afhsm.metrics import NACC
 from afhsm.model import _accel, _derived
 from afhsm.simulate import Setup
@@ -47,9 +47,27 @@ def _kernel_seconds(setup: Setup, repeats: int) -> float:
     for _ in range(repeats):
         acc, lam = np.zeros(NACC), np.zeros((3, 7))
         t0 = time.perf_counter()
-        st, _ = K._run_one(kw["cp"], kw["p_nom"], setup.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"],
-                           setup.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)),
-                           acc, kw["bound_pos"], kw["bound_th"], kw["transient_steps"], lam, kw["real"])
+        st, _ = K._run_one(
+            kw["cp"],
+            kw["p_nom"],
+            setup.plant.as_array(),
+            kw["f"],
+            kw["eps"],
+            kw["ws_mode"],
+            setup.dist,
+            kw["x0"],
+            kw["wd"],
+            kw["dt"],
+            kw["substeps"],
+            1,
+            np.zeros((0, K.NREC)),
+            acc,
+            kw["bound_pos"],
+            kw["bound_th"],
+            kw["transient_steps"],
+            lam,
+            kw["real"],
+        )
         best = min(best, time.perf_counter() - t0)
         assert st == K.OK
     return best
@@ -90,8 +108,12 @@ def batch_throughput(n_robots: int) -> dict:
         t0 = time.perf_counter()
         b = afhsm.simulate_batch(SCENARIO, ctl, factors)
         el = time.perf_counter() - t0
-        out[ctl] = {"robots": n_robots, "seconds": el, "runs_per_second": n_robots / el,
-                    "diverged": int(np.count_nonzero(b.status))}
+        out[ctl] = {
+            "robots": n_robots,
+            "seconds": el,
+            "runs_per_second": n_robots / el,
+            "diverged": int(np.count_nonzero(b.status)),
+        }
     return out
 
 
@@ -105,8 +127,11 @@ def batch_peak_memory(n_robots: int) -> dict:
     """)
     t0 = time.perf_counter()
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return {"robots": n_robots, "peak_rss_MiB": float(res.stdout.strip().splitlines()[-1]),
-            "wall_s": time.perf_counter() - t0}
+    return {
+        "robots": n_robots,
+        "peak_rss_MiB": float(res.stdout.strip().splitlines()[-1]),
+        "wall_s": time.perf_counter() - t0,
+    }
 
 
 def _ode_rhs(setup: Setup):
@@ -122,18 +147,20 @@ def _ode_rhs(setup: Setup):
         lam = z[6:].reshape(3, 7)
         _control(cp, qn, f, eps, z[:6], wd, lam, T, co)
         delta = dist[0] + dist[1] * np.sin(dist[2] * t + dist[3])
-        _accel(qt, z[:6], co[CO_TAU_WHEEL:CO_TAU_WHEEL + 4], delta, f, eps, 0, T, acc)
-        dlam = eta * np.outer(co[CO_S2:CO_S2 + 3], co[CO_PSI:CO_PSI + 7]) if setup.controller == "afhsm" \
+        _accel(qt, z[:6], co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, 0, T, acc)
+        dlam = (
+            eta * np.outer(co[CO_S2 : CO_S2 + 3], co[CO_PSI : CO_PSI + 7])
+            if setup.controller == "afhsm"
             else np.zeros((3, 7))
+        )
         return np.concatenate([z[3:6], acc, dlam.ravel()])
 
     return rhs
 
 
 def variable_step_ratio(horizon: float) -> dict:
-    from scipy.integrate import solve_ivp
-
     import control as ct
+    from scipy.integrate import solve_ivp
 
     s = Setup.build(SCENARIO, "afhsm", boundary_layer=PHI)
     per_100 = _kernel_seconds(s, 3)
@@ -144,16 +171,23 @@ def variable_step_ratio(horizon: float) -> dict:
     t0 = time.perf_counter()
     sol = solve_ivp(rhs, (0.0, horizon), z0, method="RK45", rtol=1e-6, atol=1e-9)
     el = time.perf_counter() - t0
-    out["solve_ivp"] = {"seconds": el, "nfev": int(sol.nfev), "success": bool(sol.success),
-                        "seconds_per_100s": el * 100.0 / horizon, "ratio": el * 100.0 / horizon / per_100}
+    out["solve_ivp"] = {
+        "seconds": el,
+        "nfev": int(sol.nfev),
+        "success": bool(sol.success),
+        "seconds_per_100s": el * 100.0 / horizon,
+        "ratio": el * 100.0 / horizon / per_100,
+    }
     sys_ = ct.nlsys(lambda t, x, u, params: rhs(t, x), None, states=27, inputs=0, outputs=27)
     tt = np.linspace(0.0, horizon, int(horizon * 100) + 1)
     t0 = time.perf_counter()
-    ct.input_output_response(sys_, tt, 0, X0=z0, solve_ivp_method="RK45",
-                             solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9})
+    ct.input_output_response(sys_, tt, 0, X0=z0, solve_ivp_method="RK45", solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9})
     el = time.perf_counter() - t0
-    out["input_output_response"] = {"seconds": el, "seconds_per_100s": el * 100.0 / horizon,
-                                    "ratio": el * 100.0 / horizon / per_100}
+    out["input_output_response"] = {
+        "seconds": el,
+        "seconds_per_100s": el * 100.0 / horizon,
+        "ratio": el * 100.0 / horizon / per_100,
+    }
     # the ZOH kernel with exact sign(), the configuration every figure uses
     out["kernel_sign_seconds_per_100s"] = _kernel_seconds(Setup.build(SCENARIO, "afhsm"), 3)
     return out
@@ -164,8 +198,14 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="small batch sizes and a 2 s baseline horizon")
     ap.add_argument("--json", default=None, help="write the results here")
     args = ap.parse_args(argv)
-    res = {"machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(),
-                       "processor": platform.processor() or platform.machine(), "numba": __import__("numba").__version__}}
+    res = {
+        "machine": {
+            "python": platform.python_version(),
+            "cpu_count": os.cpu_count(),
+            "processor": platform.processor() or platform.machine(),
+            "numba": __import__("numba").__version__,
+        }
+    }
     res["first_call"] = first_call_cost()
     print("first call:", res["first_call"], flush=True)
     res["single"] = single_run()

@@ -38,7 +38,8 @@ fig, ax = plt.subplots(figsize=(8, 3.5))
 for surface in ("eq48", "eq26"):
     r = afhsm.simulate(SC, "afhsm", cfg, record=10, surface=surface, on_divergence="return")
     e = np.linalg.norm(r.w[:, :2] - r.w_d[:, :2], axis=1)
-    ax.semilogy(r.t, e + 1e-9, label=f"surface={surface}: {'diverged at %.1f s' % r.metrics['t_stop'] if r.metrics['status'] else 'finished'}")
+    outcome = f"diverged at {r.metrics['t_stop']:.1f} s" if r.metrics["status"] else "finished"
+    ax.semilogy(r.t, e + 1e-9, label=f"surface={surface}: {outcome}")
 ax.set(xlabel="t (s)", ylabel="position error (m)", title="Eq (26) as printed diverges")
 ax.legend()
 plt.show()
@@ -48,8 +49,9 @@ plt.show()
 # Substituting Eq (44) into Eq (43) gives −ψ_d Λ̃ (printed +); the printed update law
 # Λ̇ = −2ψ_dᵀS2 then moves the estimate away from the disturbance.
 
+
 # %%
-def mean_1s(y, n=100):   # 1 s moving mean of a 10 ms series (lambda_o chatters with sign(S2))
+def mean_1s(y, n=100):  # 1 s moving mean of a 10 ms series (lambda_o chatters with sign(S2))
     return np.convolve(y, np.ones(n) / n, mode="same")
 
 
@@ -91,7 +93,8 @@ plt.show()
 # does positive work; the evidence table gives the fraction of samples.
 
 # %%
-import json, os
+import json
+import os
 from pathlib import Path
 
 ev = json.loads((Path(os.environ.get("AFHSM_RESULTS", "results")) / "tables" / "errata.json").read_text())

@@ -32,7 +32,7 @@ from afhsm.model import RobotParams, inertia_matrix, input_matrix
 from afhsm.simulate import Setup
 from afhsm.trajectory import DesiredTrajectory
 
-cfg = afhsm.default_config()          # honours AFHSM_CONFIG
+cfg = afhsm.default_config()  # honours AFHSM_CONFIG
 results = Path(os.environ.get("AFHSM_RESULTS", "results"))
 print("config:", afhsm.config.config_path())
 
@@ -59,7 +59,7 @@ print("T^T T =\n", (T.T @ T).round(6), "\n= diag(4, 4, 4 h^2): T has full column
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-for ax, sc in zip(axes, cfg["scenarios"]):
+for ax, sc in zip(axes, cfg["scenarios"], strict=True):
     tr = DesiredTrajectory.from_config(cfg, sc)
     t = np.linspace(0, tr.duration, 2000)
     wd = tr(t)
@@ -91,14 +91,18 @@ rows = []
 for p in sorted((results / "sim").glob("*.json")):
     d = json.loads(p.read_text())
     m = d["metrics"]
-    rows.append((d["scenario"], d["controller"], m["rmse_x"], m["rmse_y"], m["rmse_theta"], m["tau_rms_x"], m["energy"]))
-print(f"{'scenario':9s} {'ctrl':6s} {'rmse_x m':>10s} {'rmse_y m':>10s} {'rmse_th rad':>11s} {'tauX rms N':>11s} {'energy':>9s}")
+    rows.append(
+        (d["scenario"], d["controller"], m["rmse_x"], m["rmse_y"], m["rmse_theta"], m["tau_rms_x"], m["energy"])
+    )
+print(
+    f"{'scenario':9s} {'ctrl':6s} {'rmse_x m':>10s} {'rmse_y m':>10s} {'rmse_th rad':>11s} {'tauX rms N':>11s} {'energy':>9s}"
+)
 for r in rows:
     print(f"{r[0]:9s} {r[1]:6s} {r[2]:10.3g} {r[3]:10.3g} {r[4]:11.3g} {r[5]:11.3g} {r[6]:9.3g}")
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-for ax, sc in zip(axes, cfg["scenarios"]):
+for ax, sc in zip(axes, cfg["scenarios"], strict=True):
     for ctl in ("sm", "afhsm"):
         f = results / "sim" / f"{sc}_{ctl}.npz"
         if f.exists():

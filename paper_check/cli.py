@@ -16,14 +16,20 @@ import argparse
 import hashlib
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
-from .inputs import (InputError, load_claims, load_yaml, read_csv_rows, read_resolution_csv,
-                     read_summary_csv, unjudged_rows)
+from .inputs import (
+    InputError,
+    load_claims,
+    load_yaml,
+    read_csv_rows,
+    read_resolution_csv,
+    read_summary_csv,
+    unjudged_rows,
+)
 from .render import render_text, totals_text
-from .verdicts import (BAD_OUTCOMES, count_outcomes, count_statuses, evaluate, exit_code,
-                       outcome_of)
+from .verdicts import BAD_OUTCOMES, count_outcomes, count_statuses, evaluate, exit_code, outcome_of
 
 __all__ = ["DEFAULT_CLAIMS", "check_files", "write_json_atomic", "build_report", "main"]
 
@@ -34,10 +40,15 @@ DEFAULT_CONFIG = Path("config/config.yaml")
 DEFAULT_JSON = Path("results/paper_check.json")
 
 
-def check_files(summary: str | Path = DEFAULT_SUMMARY, claims: str | Path = DEFAULT_CLAIMS,
-                config: str | Path = DEFAULT_CONFIG, *, resolution: str | Path | None = None,
-                equal_gain: str | Path | None = None,
-                summary_saturation: str | Path | None = None) -> list[dict]:
+def check_files(
+    summary: str | Path = DEFAULT_SUMMARY,
+    claims: str | Path = DEFAULT_CLAIMS,
+    config: str | Path = DEFAULT_CONFIG,
+    *,
+    resolution: str | Path | None = None,
+    equal_gain: str | Path | None = None,
+    summary_saturation: str | Path | None = None,
+) -> list[dict]:
     """Load the input files and return the verdicts (see ``evaluate``).
 
     Raises
@@ -50,7 +61,7 @@ def check_files(summary: str | Path = DEFAULT_SUMMARY, claims: str | Path = DEFA
 
 def _check(summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None):
     """Verdicts and the summary rows no entry judges."""
-    rows = read_summary_csv(summary)   # cheap checks first: claims import afhsm (numba)
+    rows = read_summary_csv(summary)  # cheap checks first: claims import afhsm (numba)
     tables = {}
     if summary_saturation is not None:
         tables["saturation"] = read_summary_csv(summary_saturation)
@@ -58,12 +69,19 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
     if not isinstance(cfg, dict):
         raise InputError(f"config file {config} is not a mapping")
     doc = load_claims(claims)
-    res = (read_resolution_csv(resolution, doc["proposed"], doc["baseline"])
-           if resolution is not None else None)
+    res = read_resolution_csv(resolution, doc["proposed"], doc["baseline"]) if resolution is not None else None
     eq = read_csv_rows(equal_gain, "equal-gain") if equal_gain is not None else None
-    verdicts = evaluate(rows, doc, cfg, resolution=res, equal_gain=eq, tables=tables,
-                        summary_name=str(summary), claims_name=str(claims),
-                        config_name=str(config))
+    verdicts = evaluate(
+        rows,
+        doc,
+        cfg,
+        resolution=res,
+        equal_gain=eq,
+        tables=tables,
+        summary_name=str(summary),
+        claims_name=str(claims),
+        config_name=str(config),
+    )
     unjudged = {}
     for data, data_rows in [("paper", rows), *tables.items()]:
         need = {(v["scenario"], c) for v in verdicts if v["data"] == data for c in doc["controllers"]}
@@ -87,8 +105,13 @@ def _display_path(path: str | Path) -> str:
         return p.as_posix()
 
 
-def build_report(verdicts: list[dict], inputs: dict[str, str | Path], strict: bool,
-                 unjudged: dict | None = None, tie_rule: dict | None = None) -> dict:
+def build_report(
+    verdicts: list[dict],
+    inputs: dict[str, str | Path],
+    strict: bool,
+    unjudged: dict | None = None,
+    tie_rule: dict | None = None,
+) -> dict:
     """The JSON document: inputs (path + sha256), counts, exit status and verdicts.
 
     ``counts`` counts the comparative claims only, by status; the consistency checks
@@ -99,8 +122,7 @@ def build_report(verdicts: list[dict], inputs: dict[str, str | Path], strict: bo
     return {
         "tool": "paper_check",
         "schema_version": 2,
-        "inputs": {k: {"path": _display_path(p), "sha256": _sha256(p)}
-                   for k, p in inputs.items() if p is not None},
+        "inputs": {k: {"path": _display_path(p), "sha256": _sha256(p)} for k, p in inputs.items() if p is not None},
         "strict": strict,
         "exit_code": code,
         "passed": code == 0,
@@ -122,37 +144,60 @@ def write_json_atomic(doc: dict, path: str | Path) -> None:
 
 def _parser() -> argparse.ArgumentParser:
     """Argument parser of the CLI."""
-    p = argparse.ArgumentParser(prog="python -m paper_check", description=(
-        "Check the paper's claims against the replication's summary table."))
-    p.add_argument("--summary", type=Path, default=DEFAULT_SUMMARY,
-                   help=f"summary CSV (default: {DEFAULT_SUMMARY})")
-    p.add_argument("--claims", type=Path, default=DEFAULT_CLAIMS,
-                   help="claims YAML (default: paper_check/claims.yaml)")
-    p.add_argument("--config", type=Path, default=DEFAULT_CONFIG,
-                   help=f"replication config, for thresholds such as control.tau_wheel_max "
-                        f"(default: {DEFAULT_CONFIG})")
-    p.add_argument("--resolution", type=Path, default=None,
-                   help="resolution table (results/tables/resolution.csv): with it a comparison "
-                        "inside the tie rule is INCONCLUSIVE")
-    p.add_argument("--equal-gain", type=Path, default=None,
-                   help="equal-gain table (results/tables/equal_gain.csv): attributes every "
-                        "comparative verdict to the switching gain or the estimator")
-    p.add_argument("--summary-saturation", type=Path, default=None,
-                   help="summary of the saturation runs (results/tables/summary_saturation.csv) "
-                        "for the entries with data: saturation; without it they are skipped")
-    p.add_argument("--json", type=Path, default=DEFAULT_JSON,
-                   help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
-    p.add_argument("--strict", action="store_true",
-                   help="also fail when a claim is not reproduced although marked as a "
-                        "known deviation")
-    p.add_argument("--no-fail", action="store_true",
-                   help="exit 0 after writing the JSON even if a verdict differs (its exit_code "
-                        "field keeps the status); input errors still exit 2.  The pipeline uses "
-                        "this so the report shows the verdicts, then gates on --gate")
-    p.add_argument("--gate", type=Path, default=None, metavar="JSON",
-                   help="do not evaluate: re-judge the verdicts recorded in this JSON (their "
-                        "status against their expected status, and the recorded strict flag); "
-                        "exit 2 when the JSON is malformed or its recorded fields disagree")
+    p = argparse.ArgumentParser(
+        prog="python -m paper_check", description=("Check the paper's claims against the replication's summary table.")
+    )
+    p.add_argument("--summary", type=Path, default=DEFAULT_SUMMARY, help=f"summary CSV (default: {DEFAULT_SUMMARY})")
+    p.add_argument("--claims", type=Path, default=DEFAULT_CLAIMS, help="claims YAML (default: paper_check/claims.yaml)")
+    p.add_argument(
+        "--config",
+        type=Path,
+        default=DEFAULT_CONFIG,
+        help=f"replication config, for thresholds such as control.tau_wheel_max (default: {DEFAULT_CONFIG})",
+    )
+    p.add_argument(
+        "--resolution",
+        type=Path,
+        default=None,
+        help="resolution table (results/tables/resolution.csv): with it a comparison "
+        "inside the tie rule is INCONCLUSIVE",
+    )
+    p.add_argument(
+        "--equal-gain",
+        type=Path,
+        default=None,
+        help="equal-gain table (results/tables/equal_gain.csv): attributes every "
+        "comparative verdict to the switching gain or the estimator",
+    )
+    p.add_argument(
+        "--summary-saturation",
+        type=Path,
+        default=None,
+        help="summary of the saturation runs (results/tables/summary_saturation.csv) "
+        "for the entries with data: saturation; without it they are skipped",
+    )
+    p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="also fail when a claim is not reproduced although marked as a known deviation",
+    )
+    p.add_argument(
+        "--no-fail",
+        action="store_true",
+        help="exit 0 after writing the JSON even if a verdict differs (its exit_code "
+        "field keeps the status); input errors still exit 2.  The pipeline uses "
+        "this so the report shows the verdicts, then gates on --gate",
+    )
+    p.add_argument(
+        "--gate",
+        type=Path,
+        default=None,
+        metavar="JSON",
+        help="do not evaluate: re-judge the verdicts recorded in this JSON (their "
+        "status against their expected status, and the recorded strict flag); "
+        "exit 2 when the JSON is malformed or its recorded fields disagree",
+    )
     return p
 
 
@@ -189,20 +234,30 @@ def gate(path: Path) -> int:
                 return _gate_error(path, f"verdicts[{i}] has no field '{key}'")
         want = outcome_of(str(v["status"]), str(v["expected"]))
         if v["outcome"] != want:
-            return _gate_error(path, f"verdicts[{i}] ({v['claim']} / {v['scenario']}): recorded "
-                                     f"outcome {v['outcome']!r} but status {v['status']!r} vs "
-                                     f"expected {v['expected']!r} gives {want!r}")
+            return _gate_error(
+                path,
+                f"verdicts[{i}] ({v['claim']} / {v['scenario']}): recorded "
+                f"outcome {v['outcome']!r} but status {v['status']!r} vs "
+                f"expected {v['expected']!r} gives {want!r}",
+            )
         if v["ok"] is not (v["status"] == v["expected"]):
-            return _gate_error(path, f"verdicts[{i}] ({v['claim']} / {v['scenario']}): field 'ok' "
-                                     f"is {v['ok']!r}, inconsistent with its status and expected")
+            return _gate_error(
+                path,
+                f"verdicts[{i}] ({v['claim']} / {v['scenario']}): field 'ok' "
+                f"is {v['ok']!r}, inconsistent with its status and expected",
+            )
     code = exit_code(verdicts, strict=strict)
     if code != doc["exit_code"]:
-        return _gate_error(path, f"recorded exit_code {doc['exit_code']} but the verdicts give "
-                                 f"{code}: the file was edited or is stale")
+        return _gate_error(
+            path, f"recorded exit_code {doc['exit_code']} but the verdicts give {code}: the file was edited or is stale"
+        )
     for v in verdicts:
         if v["outcome"] in BAD_OUTCOMES or (strict and v["status"] not in ("reproduced", "consistent")):
-            print(f"paper_check: {v['outcome']}: {v['claim']} [{v['scenario']}] status "
-                  f"{v['status']}, recorded {v['expected']}", file=sys.stderr)
+            print(
+                f"paper_check: {v['outcome']}: {v['claim']} [{v['scenario']}] status "
+                f"{v['status']}, recorded {v['expected']}",
+                file=sys.stderr,
+            )
     print(f"paper_check gate: exit {code} ({'FAIL' if code else 'OK'}), from {path}")
     return code
 
@@ -213,26 +268,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.gate is not None:
         return gate(args.gate)
     try:
-        verdicts, unjudged = _check(args.summary, args.claims, args.config, args.resolution,
-                                    args.equal_gain, args.summary_saturation)
+        verdicts, unjudged = _check(
+            args.summary, args.claims, args.config, args.resolution, args.equal_gain, args.summary_saturation
+        )
         tie_rule = load_claims(args.claims)["tie_rule"]
-        report = build_report(verdicts, {"summary": args.summary, "claims": args.claims,
-                                         "config": args.config, "resolution": args.resolution,
-                                         "equal_gain": args.equal_gain,
-                                         "summary_saturation": args.summary_saturation},
-                              args.strict, unjudged, tie_rule)
+        report = build_report(
+            verdicts,
+            {
+                "summary": args.summary,
+                "claims": args.claims,
+                "config": args.config,
+                "resolution": args.resolution,
+                "equal_gain": args.equal_gain,
+                "summary_saturation": args.summary_saturation,
+            },
+            args.strict,
+            unjudged,
+            tie_rule,
+        )
     except InputError as exc:
-        Path(args.json).unlink(missing_ok=True)   # no stale verdicts for a later --gate
+        Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate
         print(f"paper_check: input error: {exc} (removed {args.json})", file=sys.stderr)
         return 2
     write_json_atomic(report, args.json)
     print(render_text(verdicts))
     for data, rows in unjudged.items():
-        print(f"\nNot judged ({data} table): " + ", ".join(f"{r['scenario']}/{r['controller']}"
-                                                          for r in rows))
+        print(f"\nNot judged ({data} table): " + ", ".join(f"{r['scenario']}/{r['controller']}" for r in rows))
     if args.resolution is None:
-        print("\nNo resolution table given: ties are not detected (every comparison is decided "
-              "by its sign).")
+        print("\nNo resolution table given: ties are not detected (every comparison is decided by its sign).")
     print()
     print(f"Totals: {totals_text(verdicts)}")
     code = report["exit_code"]

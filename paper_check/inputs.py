@@ -9,8 +9,9 @@ from __future__ import annotations
 import csv
 import math
 import numbers
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import yaml
 
@@ -41,12 +42,26 @@ _NEEDS_REASON = ("not_reproduced", "inconclusive", "not_checkable", "inconsisten
 #: comparison operators a relation may use
 OPS = ("<", "<=", ">", ">=")
 
-_CLAIM_KEYS = {"id", "kind", "data", "title", "paper", "interpretation", "metrics",
-               "context_metrics", "scenarios", "relation", "rationale", "expected", "reason",
-               "evidence", "checkable", "exercised_by"}
+_CLAIM_KEYS = {
+    "id",
+    "kind",
+    "data",
+    "title",
+    "paper",
+    "interpretation",
+    "metrics",
+    "context_metrics",
+    "scenarios",
+    "relation",
+    "rationale",
+    "expected",
+    "reason",
+    "evidence",
+    "checkable",
+    "exercised_by",
+}
 _REQUIRED_CLAIM_KEYS = ("id", "kind", "title", "paper", "scenarios")
-_TOP_KEYS = {"schema_version", "proposed", "baseline", "controllers", "scenarios", "claims",
-             "tie_rule", "data"}
+_TOP_KEYS = {"schema_version", "proposed", "baseline", "controllers", "scenarios", "claims", "tie_rule", "data"}
 #: summary tables an entry may be judged on (``data``); ``paper`` is summary.csv
 DATA_TABLES = ("paper", "saturation")
 _RELATION_KEYS = {"lhs", "op", "rhs", "unit"}
@@ -109,7 +124,7 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
         known deviation without ``reason`` and ``evidence``.
     """
     if isinstance(doc, Mapping) and doc.get("_validated") is True:
-        return doc   # already the output of this function
+        return doc  # already the output of this function
     if not isinstance(doc, Mapping):
         raise InputError(f"{name}: top level must be a mapping with a 'claims' list")
     _no_unknown_keys(doc, _TOP_KEYS, f"{name}: top level")
@@ -126,13 +141,15 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
     if not isinstance(claims, list) or not claims:
         raise InputError(f"{name}: 'claims' must be a non-empty list")
     tie = doc.get("tie_rule")
-    if not (isinstance(tie, Mapping) and set(tie) == {"safety_factor", "rationale"}
-            and _is_number(tie.get("safety_factor")) and float(tie["safety_factor"]) >= 1
-            and _text(tie.get("rationale"))):
-        raise InputError(f"{name}: 'tie_rule' must be {{safety_factor: number >= 1, rationale: text}}, "
-                         f"got {tie!r}")
-    ctx = {"name": name, "controllers": controllers, "scenarios": list(scenarios),
-           "metrics": known_metrics()}
+    if not (
+        isinstance(tie, Mapping)
+        and set(tie) == {"safety_factor", "rationale"}
+        and _is_number(tie.get("safety_factor"))
+        and float(tie["safety_factor"]) >= 1
+        and _text(tie.get("rationale"))
+    ):
+        raise InputError(f"{name}: 'tie_rule' must be {{safety_factor: number >= 1, rationale: text}}, got {tie!r}")
+    ctx = {"name": name, "controllers": controllers, "scenarios": list(scenarios), "metrics": known_metrics()}
     out, seen = [], set()
     for i, claim in enumerate(claims):
         c = _validate_claim(claim, i, ctx)
@@ -140,10 +157,18 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
             raise InputError(f"{name}: duplicate claim id {c['id']!r}")
         seen.add(c["id"])
         out.append(c)
-    return {"_validated": True, "proposed": proposed, "baseline": baseline,
-            "controllers": controllers, "scenarios": dict(scenarios), "claims": out,
-            "tie_rule": {"safety_factor": float(tie["safety_factor"]),
-                         "rationale": " ".join(str(tie["rationale"]).split())}}
+    return {
+        "_validated": True,
+        "proposed": proposed,
+        "baseline": baseline,
+        "controllers": controllers,
+        "scenarios": dict(scenarios),
+        "claims": out,
+        "tie_rule": {
+            "safety_factor": float(tie["safety_factor"]),
+            "rationale": " ".join(str(tie["rationale"]).split()),
+        },
+    }
 
 
 #: the JSON Schema of the claims file (structure; cross-references are checked in code)
@@ -159,8 +184,10 @@ def _schema_check(doc: Mapping, name: str) -> None:
     import jsonschema
 
     schema = yaml.safe_load(CLAIMS_SCHEMA.read_text(encoding="utf-8"))
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(dict(doc)),
-                    key=lambda e: (-len(e.absolute_path), list(map(str, e.absolute_path))))
+    errors = sorted(
+        jsonschema.Draft202012Validator(schema).iter_errors(dict(doc)),
+        key=lambda e: (-len(e.absolute_path), list(map(str, e.absolute_path))),
+    )
     if not errors:
         return
     err = errors[0]
@@ -189,8 +216,7 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
         raise InputError(f"{where}: 'id' must be a non-empty string")
     c = dict(claim)
     if claim["kind"] not in EXPECTED_BY_KIND:
-        raise InputError(f"{where}: 'kind' must be one of {sorted(EXPECTED_BY_KIND)}, "
-                         f"got {claim['kind']!r}")
+        raise InputError(f"{where}: 'kind' must be one of {sorted(EXPECTED_BY_KIND)}, got {claim['kind']!r}")
     c["data"] = claim.get("data", "paper")
     if c["data"] not in DATA_TABLES:
         raise InputError(f"{where}: 'data' must be one of {DATA_TABLES}, got {c['data']!r}")
@@ -212,11 +238,15 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
         c["relation"] = _validate_relation(claim["relation"], where, ctx["controllers"])
         comparative = isinstance(c["relation"]["rhs"], str)
         if c["kind"] == "claim" and not comparative:
-            raise InputError(f"{where}: a claim compares controllers (relation rhs a controller); "
-                             "a threshold test is kind: consistency")
+            raise InputError(
+                f"{where}: a claim compares controllers (relation rhs a controller); "
+                "a threshold test is kind: consistency"
+            )
         if c["kind"] == "consistency" and comparative:
-            raise InputError(f"{where}: a consistency check tests a threshold, not a controller "
-                             f"({c['relation']['rhs']!r}); a comparison is kind: claim")
+            raise InputError(
+                f"{where}: a consistency check tests a threshold, not a controller "
+                f"({c['relation']['rhs']!r}); a comparison is kind: claim"
+            )
         if not comparative and not _text(claim.get("rationale")):
             raise InputError(f"{where}: a threshold relation needs a 'rationale' for its threshold")
     else:
@@ -224,8 +254,9 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
             if key in claim:
                 raise InputError(f"{where}: a claim with 'checkable: false' has no '{key}'")
         c["metrics"], c["relation"] = [], {"lhs": [], "op": "<", "rhs": "n/a"}
-    c["context_metrics"] = _metric_list(claim.get("context_metrics", []),
-                                        f"{where}: 'context_metrics'", ctx["metrics"], empty=True)
+    c["context_metrics"] = _metric_list(
+        claim.get("context_metrics", []), f"{where}: 'context_metrics'", ctx["metrics"], empty=True
+    )
     if "exercised_by" in claim:
         c["exercised_by"] = _validate_exercised(claim["exercised_by"], where, ctx["metrics"])
         if c["kind"] != "consistency":
@@ -233,8 +264,9 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
     default = "reproduced" if c["kind"] == "claim" else "consistent"
     if not c["checkable"]:
         default = "not_checkable"
-    c["expected"] = _validate_expected(claim.get("expected", default), c["scenarios"], where,
-                                       EXPECTED_BY_KIND[c["kind"]], default)
+    c["expected"] = _validate_expected(
+        claim.get("expected", default), c["scenarios"], where, EXPECTED_BY_KIND[c["kind"]], default
+    )
     if not c["checkable"] and set(c["expected"].values()) != {"not_checkable"}:
         raise InputError(f"{where}: a claim with 'checkable: false' is expected not_checkable")
     flagged = [s for s, v in c["expected"].items() if v in _NEEDS_REASON]
@@ -243,13 +275,16 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
         if isinstance(val, Mapping):
             extra = sorted(set(map(str, val)) - set(c["scenarios"]))
             if extra:
-                raise InputError(f"{where}: '{key}' names scenario(s) {extra} that the claim does "
-                                 f"not judge ({c['scenarios']})")
+                raise InputError(
+                    f"{where}: '{key}' names scenario(s) {extra} that the claim does not judge ({c['scenarios']})"
+                )
         for s in flagged:
             text = val.get(s) if isinstance(val, Mapping) else val
             if not _text(text):
-                raise InputError(f"{where}: scenario {s!r} is recorded {c['expected'][s]} and needs "
-                                 f"a non-empty '{key}'" + (f" entry for {s!r}" if isinstance(val, Mapping) else ""))
+                raise InputError(
+                    f"{where}: scenario {s!r} is recorded {c['expected'][s]} and needs "
+                    f"a non-empty '{key}'" + (f" entry for {s!r}" if isinstance(val, Mapping) else "")
+                )
     return c
 
 
@@ -296,16 +331,16 @@ def _validate_relation(rel: Any, where: str, controllers: list[str]) -> dict:
         if set(rhs) != {"config"} or not _text(rhs.get("config")):
             raise InputError(f"{where}: a config threshold is written {{config: dotted.key}}")
     elif not _is_number(rhs):
-        raise InputError(f"{where}: relation rhs must be a controller, a number or "
-                         f"{{config: key}}, got {rhs!r}")
+        raise InputError(f"{where}: relation rhs must be a controller, a number or {{config: key}}, got {rhs!r}")
     out = {"lhs": lhs, "op": rel["op"], "rhs": rhs}
     if "unit" in rel:
         out["unit"] = str(rel["unit"])
     return out
 
 
-def _validate_expected(expected: Any, scenarios: list[str], where: str,
-                       allowed: tuple[str, ...], default: str) -> dict[str, str]:
+def _validate_expected(
+    expected: Any, scenarios: list[str], where: str, allowed: tuple[str, ...], default: str
+) -> dict[str, str]:
     """``expected``: one value for all scenarios or a mapping scenario -> value.
 
     Scenarios missing from a mapping take ``default`` (the positive status).
@@ -313,15 +348,12 @@ def _validate_expected(expected: Any, scenarios: list[str], where: str,
     if isinstance(expected, str):
         expected = {s: expected for s in scenarios}
     if not isinstance(expected, Mapping):
-        raise InputError(f"{where}: 'expected' must be one of {allowed} or a mapping "
-                         "scenario -> value")
+        raise InputError(f"{where}: 'expected' must be one of {allowed} or a mapping scenario -> value")
     for s, v in expected.items():
         if s not in scenarios:
-            raise InputError(f"{where}: 'expected' names scenario {s!r}, not in the claim's "
-                             f"scenarios {scenarios}")
+            raise InputError(f"{where}: 'expected' names scenario {s!r}, not in the claim's scenarios {scenarios}")
         if v not in allowed:
-            raise InputError(f"{where}: expected value {v!r} for {s!r} is not one of "
-                             f"{allowed}")
+            raise InputError(f"{where}: expected value {v!r} for {s!r} is not one of {allowed}")
     return {s: expected.get(s, default) for s in scenarios}
 
 
@@ -336,8 +368,7 @@ def _metric_list(val: Any, where: str, known: tuple[str, ...], empty: bool = Fal
 
 def _str_list(val: Any, where: str, empty: bool = False) -> list[str]:
     """Validate a (non-empty unless ``empty``) list of non-empty strings."""
-    if not isinstance(val, list) or (not val and not empty) or not all(
-            isinstance(v, str) and v for v in val):
+    if not isinstance(val, list) or (not val and not empty) or not all(isinstance(v, str) and v for v in val):
         raise InputError(f"{where} must be a {'' if empty else 'non-empty '}list of names")
     return list(val)
 
@@ -358,8 +389,7 @@ def _text(val: Any) -> bool:
 
 def _is_number(val: Any) -> bool:
     """A real finite number (booleans excluded)."""
-    return (isinstance(val, numbers.Real) and not isinstance(val, bool)
-            and math.isfinite(float(val)))
+    return isinstance(val, numbers.Real) and not isinstance(val, bool) and math.isfinite(float(val))
 
 
 # --------------------------------------------------------------------------- summary
@@ -392,8 +422,9 @@ def read_summary_csv(path: str | Path) -> list[dict]:
     return rows
 
 
-def index_summary(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]],
-                  metrics: Iterable[str], name: str = "summary") -> dict:
+def index_summary(
+    rows: Iterable[Mapping], needed: Iterable[tuple[str, str]], metrics: Iterable[str], name: str = "summary"
+) -> dict:
     """Index summary rows by (scenario, controller) and parse the needed metrics.
 
     Parameters
@@ -447,8 +478,7 @@ def _parse_metric(raw: Any, metric: str, key: tuple[str, str], name: str) -> flo
     if not math.isfinite(val):
         raise InputError(f"{where}: non-finite value ({raw!r})")
     if val < 0.0:
-        raise InputError(f"{where}: negative value {val!r} (errors, torques, energies and total "
-                         "variations are >= 0)")
+        raise InputError(f"{where}: negative value {val!r} (errors, torques, energies and total variations are >= 0)")
     if metric.endswith("_frac") and val > 1.0:
         raise InputError(f"{where}: fraction {val!r} outside [0, 1]")
     return val
@@ -457,13 +487,16 @@ def _parse_metric(raw: Any, metric: str, key: tuple[str, str], name: str) -> flo
 def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) -> list[dict]:
     """Rows of a summary table that no entry judges, as ``{scenario, controller}``."""
     need = set(needed)
-    return [{"scenario": str(r.get("scenario")), "controller": str(r.get("controller"))}
-            for r in rows if (str(r.get("scenario") or "").strip(),
-                              str(r.get("controller") or "").strip()) not in need]
+    return [
+        {"scenario": str(r.get("scenario")), "controller": str(r.get("controller"))}
+        for r in rows
+        if (str(r.get("scenario") or "").strip(), str(r.get("controller") or "").strip()) not in need
+    ]
 
 
-def read_resolution_csv(path: str | Path, proposed: str = "afhsm",
-                        baseline: str = "sm") -> dict[tuple[str, str], float]:
+def read_resolution_csv(
+    path: str | Path, proposed: str = "afhsm", baseline: str = "sm"
+) -> dict[tuple[str, str], float]:
     """``{(scenario, metric): resolution}`` of the ratio rows of ``resolution.csv``.
 
     The ratio rows have ``controller == "<proposed>/<baseline>"``; ``resolution`` is
@@ -477,20 +510,23 @@ def read_resolution_csv(path: str | Path, proposed: str = "afhsm",
         reader = csv.DictReader(fh)
         need = {"scenario", "controller", "metric", "resolution"}
         if not reader.fieldnames or not need <= set(reader.fieldnames):
-            raise InputError(f"resolution file {p}: needs columns {sorted(need)}, "
-                             f"has {reader.fieldnames}")
+            raise InputError(f"resolution file {p}: needs columns {sorted(need)}, has {reader.fieldnames}")
         out = {}
         for row in reader:
             if row["controller"] != f"{proposed}/{baseline}" or not str(row["resolution"]).strip():
-                continue   # a controller's own row, or a ratio undefined (baseline 0)
+                continue  # a controller's own row, or a ratio undefined (baseline 0)
             try:
                 val = float(row["resolution"])
             except ValueError:
-                raise InputError(f"resolution file {p}: resolution {row['resolution']!r} of "
-                                 f"{row['scenario']}/{row['metric']} is not a number") from None
+                raise InputError(
+                    f"resolution file {p}: resolution {row['resolution']!r} of "
+                    f"{row['scenario']}/{row['metric']} is not a number"
+                ) from None
             if not (math.isfinite(val) and val >= 0):
-                raise InputError(f"resolution file {p}: resolution {val!r} of "
-                                 f"{row['scenario']}/{row['metric']} must be finite and >= 0")
+                raise InputError(
+                    f"resolution file {p}: resolution {val!r} of "
+                    f"{row['scenario']}/{row['metric']} must be finite and >= 0"
+                )
             out[(row["scenario"], row["metric"])] = val
     if not out:
         raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import html
-from typing import Iterable, Mapping
+from collections.abc import Iterable, Mapping
 
 from .verdicts import count_statuses
 
@@ -36,8 +36,7 @@ def evidence_text(ev: Mapping) -> str:
     if "threshold" in ev:
         bad = [ch["controller"] for ch in ev["checks"] if not ch["holds"]]
         tail = "ok" if not bad else "FAILS for " + ", ".join(bad)
-        return (f"{ev['metric']}: {vals} vs {ev['checks'][0]['op']} {_num(ev['threshold'])} "
-                f"-> {tail}")
+        return f"{ev['metric']}: {vals} vs {ev['checks'][0]['op']} {_num(ev['threshold'])} -> {tail}"
     tail = "ok" if ev["holds"] else "FAILS"
     if ev.get("tie"):
         tail = "TIE"
@@ -52,11 +51,13 @@ def totals_text(verdicts: Iterable[Mapping]) -> str:
     c = count_statuses(verdicts, "claim")
     k = count_statuses(verdicts, "consistency")
     bad = sum(1 for v in verdicts if not v["ok"])
-    return (f"claims: {c['reproduced']} reproduced, {c['not_reproduced']} NOT REPRODUCED, "
-            f"{c['inconclusive']} INCONCLUSIVE, {c['not_checkable']} not checkable; "
-            f"consistency checks (not claims): {k['consistent']} consistent, "
-            f"{k['inconsistent']} inconsistent, {k['not_exercised']} not exercised; "
-            f"{bad} differ from the claims file")
+    return (
+        f"claims: {c['reproduced']} reproduced, {c['not_reproduced']} NOT REPRODUCED, "
+        f"{c['inconclusive']} INCONCLUSIVE, {c['not_checkable']} not checkable; "
+        f"consistency checks (not claims): {k['consistent']} consistent, "
+        f"{k['inconsistent']} inconsistent, {k['not_exercised']} not exercised; "
+        f"{bad} differ from the claims file"
+    )
 
 
 def render_text(verdicts: list[Mapping]) -> str:
@@ -67,8 +68,7 @@ def render_text(verdicts: list[Mapping]) -> str:
     lines = [f"{'CLAIM':<{w_claim}}  {'SCENARIO':<{w_scen}}  {'VERDICT':<{w_lab}}  RELATION"]
     lines.append("-" * (len(lines[0]) + 24))
     for v in verdicts:
-        lines.append(f"{v['claim']:<{w_claim}}  {v['scenario']:<{w_scen}}  "
-                     f"{v['label']:<{w_lab}}  {v['relation']}")
+        lines.append(f"{v['claim']:<{w_claim}}  {v['scenario']:<{w_scen}}  {v['label']:<{w_lab}}  {v['relation']}")
         lines += [" " * (w_claim + 4) + evidence_text(ev) for ev in v["metrics"]]
     lines += _attention_text(verdicts)
     return "\n".join(lines)
@@ -77,21 +77,26 @@ def render_text(verdicts: list[Mapping]) -> str:
 def _attention_text(verdicts: list[Mapping]) -> list[str]:
     """Lines for every row that is not reproduced / consistent, and for the differing ones."""
     out = []
-    groups = (("differs", "DIFFERS FROM THE CLAIMS FILE (update the code or the record):"),
-              ("not_reproduced", "NOT REPRODUCED:"), ("inconclusive", "INCONCLUSIVE (tie):"),
-              ("not_checkable", "NOT CHECKABLE:"), ("inconsistent", "INCONSISTENT:"),
-              ("not_exercised", "NOT EXERCISED:"))
+    groups = (
+        ("differs", "DIFFERS FROM THE CLAIMS FILE (update the code or the record):"),
+        ("not_reproduced", "NOT REPRODUCED:"),
+        ("inconclusive", "INCONCLUSIVE (tie):"),
+        ("not_checkable", "NOT CHECKABLE:"),
+        ("inconsistent", "INCONSISTENT:"),
+        ("not_exercised", "NOT EXERCISED:"),
+    )
     for key, header in groups:
-        rows = [v for v in verdicts if (not v["ok"] if key == "differs" else
-                                        v["ok"] and v["status"] == key)]
+        rows = [v for v in verdicts if (not v["ok"] if key == "differs" else v["ok"] and v["status"] == key)]
         if not rows:
             continue
         out += ["", header]
         for v in rows:
             failing = [ev["metric"] for ev in v["metrics"] if not ev["holds"]]
-            out.append(f"  * {v['claim']} / {v['scenario']}: {v['title']} "
-                       f"[status {v['status']}, recorded {v['expected']}]"
-                       + (f" [failing: {', '.join(failing)}]" if failing else ""))
+            out.append(
+                f"  * {v['claim']} / {v['scenario']}: {v['title']} "
+                f"[status {v['status']}, recorded {v['expected']}]"
+                + (f" [failing: {', '.join(failing)}]" if failing else "")
+            )
             if v.get("cause"):
                 out.append(f"      cause:    {v['cause']}")
             if v.get("reason"):
@@ -108,8 +113,7 @@ def _md(text: str) -> str:
 
 def render_markdown(verdicts: list[Mapping]) -> str:
     """GitHub-flavoured Markdown table, one row per (claim, scenario)."""
-    lines = ["| Claim | Scenario | Relation | Evidence | Expected | Verdict |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| Claim | Scenario | Relation | Evidence | Expected | Verdict |", "|---|---|---|---|---|---|"]
     for v in verdicts:
         label = v["label"] if v["outcome"] == "passed" else f"**{v['label']}**"
         if not v["ok"]:
@@ -117,8 +121,10 @@ def render_markdown(verdicts: list[Mapping]) -> str:
         if v.get("reason") and v["outcome"] != "passed":
             label += f" ({v['reason']})"
         ev = "<br>".join(_md(evidence_text(e)) for e in v["metrics"])
-        lines.append(f"| {_md(v['claim'])} | {_md(v['scenario'])} | `{_md(v['relation'])}` | "
-                     f"{ev} | {_md(v['expected'])} | {_md(label)} |")
+        lines.append(
+            f"| {_md(v['claim'])} | {_md(v['scenario'])} | `{_md(v['relation'])}` | "
+            f"{ev} | {_md(v['expected'])} | {_md(label)} |"
+        )
     lines += ["", f"Totals: {totals_text(verdicts)}"]
     return "\n".join(lines)
 
@@ -126,22 +132,23 @@ def render_markdown(verdicts: list[Mapping]) -> str:
 def render_html(verdicts: list[Mapping]) -> str:
     """An HTML ``<table class="paper-check">`` fragment (escaped, inline-styled verdicts)."""
     e = html.escape
-    head = ("<thead><tr><th>Claim</th><th>Scenario</th><th>Paper</th><th>Relation</th>"
-            "<th>Evidence</th><th>Expected</th><th>Verdict</th></tr></thead>")
+    head = (
+        "<thead><tr><th>Claim</th><th>Scenario</th><th>Paper</th><th>Relation</th>"
+        "<th>Evidence</th><th>Expected</th><th>Verdict</th></tr></thead>"
+    )
     body = []
     for v in verdicts:
         quotes = "".join(f"<li><q>{e(q['quote'])}</q> ({e(q['where'])})</li>" for q in v["paper"])
         ev = "".join(f"<li>{e(evidence_text(x))}</li>" for x in v["metrics"])
-        notes = "".join(f"<div class=\"pc-{k}\"><b>{k}:</b> {e(v[k])}</div>"
-                        for k in ("reason", "evidence") if v.get(k))
+        notes = "".join(f'<div class="pc-{k}"><b>{k}:</b> {e(v[k])}</div>' for k in ("reason", "evidence") if v.get(k))
         body.append(
-            f"<tr class=\"pc-{e(v['outcome'])}\"><td><b>{e(v['claim'])}</b><br>{e(v['title'])}</td>"
+            f'<tr class="pc-{e(v["outcome"])}"><td><b>{e(v["claim"])}</b><br>{e(v["title"])}</td>'
             f"<td>{e(v['scenario'])}</td><td><ul>{quotes}</ul></td>"
             f"<td><code>{e(v['relation'])}</code></td><td><ul>{ev}</ul></td>"
             f"<td>{e(v['expected'])}</td>"
-            f"<td style=\"{STATUS_STYLE[v['status']] if v['ok'] else _BAD_STYLE}\">"
+            f'<td style="{STATUS_STYLE[v["status"]] if v["ok"] else _BAD_STYLE}">'
             f"{e(v['label'])}{'' if v['ok'] else ' (differs from the record: ' + e(v['expected']) + ')'}"
-            f"{notes}</td></tr>")
+            f"{notes}</td></tr>"
+        )
     caption = f"<caption>Paper claims: {e(totals_text(verdicts))}</caption>"
-    return (f"<table class=\"paper-check\">{caption}{head}<tbody>"
-            + "".join(body) + "</tbody></table>")
+    return f'<table class="paper-check">{caption}{head}<tbody>' + "".join(body) + "</tbody></table>"

@@ -48,25 +48,45 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 from .inputs import InputError, config_value, index_summary, validate_claims
 
-__all__ = ["LABELS", "STATUS_LABELS", "CLAIM_STATUSES", "CONSISTENCY_STATUSES", "evaluate",
-           "exit_code", "count_outcomes", "count_statuses", "outcome_of", "relation_text",
-           "attribute"]
+__all__ = [
+    "LABELS",
+    "STATUS_LABELS",
+    "CLAIM_STATUSES",
+    "CONSISTENCY_STATUSES",
+    "evaluate",
+    "exit_code",
+    "count_outcomes",
+    "count_statuses",
+    "outcome_of",
+    "relation_text",
+    "attribute",
+]
 
 CLAIM_STATUSES = ("reproduced", "not_reproduced", "inconclusive", "not_checkable")
 CONSISTENCY_STATUSES = ("consistent", "inconsistent", "not_exercised")
 STATUS_LABELS = {
-    "reproduced": "REPRODUCED", "not_reproduced": "NOT REPRODUCED",
-    "inconclusive": "INCONCLUSIVE (tie within resolution)", "not_checkable": "NOT CHECKABLE",
-    "consistent": "CONSISTENT", "inconsistent": "INCONSISTENT", "not_exercised": "NOT EXERCISED",
+    "reproduced": "REPRODUCED",
+    "not_reproduced": "NOT REPRODUCED",
+    "inconclusive": "INCONCLUSIVE (tie within resolution)",
+    "not_checkable": "NOT CHECKABLE",
+    "consistent": "CONSISTENT",
+    "inconsistent": "INCONSISTENT",
+    "not_exercised": "NOT EXERCISED",
 }
 LABELS = {
-    "passed": "as recorded", "xfail": "known deviation", "inconclusive": "as recorded (tie)",
-    "not_checkable": "as recorded", "not_exercised": "as recorded",
-    "failed": "FAILED (unexpected)", "xpass": "XPASS (strict)", "changed": "CHANGED (unexpected)",
+    "passed": "as recorded",
+    "xfail": "known deviation",
+    "inconclusive": "as recorded (tie)",
+    "not_checkable": "as recorded",
+    "not_exercised": "as recorded",
+    "failed": "FAILED (unexpected)",
+    "xpass": "XPASS (strict)",
+    "changed": "CHANGED (unexpected)",
 }
 #: outcomes that fail the gate
 BAD_OUTCOMES = ("failed", "xpass", "changed")
@@ -90,11 +110,18 @@ def outcome_of(status: str, expected: str) -> str:
     return "changed"
 
 
-def evaluate(summary_rows: Iterable[Mapping], claims: Mapping, config: Mapping | None = None,
-             *, resolution: Mapping | None = None, equal_gain: Iterable[Mapping] | None = None,
-             tables: Mapping[str, Iterable[Mapping]] | None = None,
-             summary_name: str = "summary", claims_name: str = "claims",
-             config_name: str = "config") -> list[dict]:
+def evaluate(
+    summary_rows: Iterable[Mapping],
+    claims: Mapping,
+    config: Mapping | None = None,
+    *,
+    resolution: Mapping | None = None,
+    equal_gain: Iterable[Mapping] | None = None,
+    tables: Mapping[str, Iterable[Mapping]] | None = None,
+    summary_name: str = "summary",
+    claims_name: str = "claims",
+    config_name: str = "config",
+) -> list[dict]:
     """Verdicts of every entry in every one of its scenarios.
 
     Parameters
@@ -135,8 +162,7 @@ def evaluate(summary_rows: Iterable[Mapping], claims: Mapping, config: Mapping |
         mine = [c for c in judged if c["data"] == data]
         if mine:
             name = summary_name if data == "paper" else f"{data} summary"
-            indexed[data] = index_summary(rows, _needed_rows(mine, doc), _needed_metrics(mine),
-                                          name=name)
+            indexed[data] = index_summary(rows, _needed_rows(mine, doc), _needed_metrics(mine), name=name)
     eq = _index_equal_gain(equal_gain, doc) if equal_gain is not None else None
     tie = doc["tie_rule"]
     verdicts = []
@@ -146,8 +172,7 @@ def evaluate(summary_rows: Iterable[Mapping], claims: Mapping, config: Mapping |
             values = {c: indexed[claim["data"]][(scenario, c)] for c in doc["controllers"]}
             v = _verdict(claim, scenario, values, threshold, doc, resolution, tie["safety_factor"])
             if eq is not None and claim["kind"] == "claim" and claim["checkable"]:
-                v["equal_gain"], v["cause"] = attribute(claim, scenario, v, eq, doc, resolution,
-                                                        tie["safety_factor"])
+                v["equal_gain"], v["cause"] = attribute(claim, scenario, v, eq, doc, resolution, tie["safety_factor"])
             verdicts.append(v)
     return verdicts
 
@@ -185,8 +210,7 @@ def _threshold(rhs: Any, config: Mapping | None, config_name: str) -> dict | Non
         return None
     if isinstance(rhs, Mapping):
         key = rhs["config"]
-        return {"value": config_value(config or {}, key, config_name),
-                "source": f"{config_name}: {key}", "key": key}
+        return {"value": config_value(config or {}, key, config_name), "source": f"{config_name}: {key}", "key": key}
     return {"value": float(rhs), "source": "claims file", "key": None}
 
 
@@ -203,15 +227,21 @@ def _consistency_status(claim: Mapping, evidence: list[dict], values: Mapping) -
     """consistent / inconsistent / not_exercised."""
     ex = claim.get("exercised_by")
     if ex:
-        exercised = [_OPS[ex["op"]](values[c][ex["metric"]], ex["value"])
-                     for c in claim["relation"]["lhs"]]
+        exercised = [_OPS[ex["op"]](values[c][ex["metric"]], ex["value"]) for c in claim["relation"]["lhs"]]
         if not all(exercised):
             return "not_exercised"
     return "consistent" if all(e["holds"] for e in evidence) else "inconsistent"
 
 
-def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | None,
-             doc: Mapping, resolution: Mapping | None, safety: float) -> dict:
+def _verdict(
+    claim: Mapping,
+    scenario: str,
+    values: Mapping,
+    threshold: dict | None,
+    doc: Mapping,
+    resolution: Mapping | None,
+    safety: float,
+) -> dict:
     """The verdict dict of one entry in one scenario.
 
     Keys: ``claim``, ``kind``, ``data``, ``scenario``, ``title``, ``relation`` (text),
@@ -222,10 +252,18 @@ def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | N
     ``cause`` when the equal-gain table was given.
     """
     if claim["checkable"]:
-        evidence = [_metric_evidence(m, claim["relation"], values, threshold, doc,
-                                     _res(resolution, scenario, m) if claim["kind"] == "claim"
-                                     else None, safety)
-                    for m in claim["metrics"]]
+        evidence = [
+            _metric_evidence(
+                m,
+                claim["relation"],
+                values,
+                threshold,
+                doc,
+                _res(resolution, scenario, m) if claim["kind"] == "claim" else None,
+                safety,
+            )
+            for m in claim["metrics"]
+        ]
     else:
         evidence = []
     if not claim["checkable"]:
@@ -241,11 +279,17 @@ def _verdict(claim: Mapping, scenario: str, values: Mapping, threshold: dict | N
         m = claim["exercised_by"]["metric"]
         ctx.setdefault(m, {c: values[c][m] for c in values})
     return {
-        "claim": claim["id"], "kind": claim["kind"], "data": claim["data"],
-        "scenario": scenario, "title": claim["title"],
+        "claim": claim["id"],
+        "kind": claim["kind"],
+        "data": claim["data"],
+        "scenario": scenario,
+        "title": claim["title"],
         "relation": relation_text(claim["relation"], threshold),
-        "status": status, "expected": expected, "outcome": outcome,
-        "label": STATUS_LABELS[status], "ok": status == expected,
+        "status": status,
+        "expected": expected,
+        "outcome": outcome,
+        "label": STATUS_LABELS[status],
+        "ok": status == expected,
         "metrics": evidence,
         "context": ctx,
         "paper": claim["paper"],
@@ -265,8 +309,15 @@ def _res(resolution: Mapping | None, scenario: str, metric: str) -> float | None
     return float(resolution[(scenario, metric)])
 
 
-def _metric_evidence(metric: str, rel: Mapping, values: Mapping, threshold: dict | None,
-                     doc: Mapping, resolution: float | None = None, safety: float = 1.0) -> dict:
+def _metric_evidence(
+    metric: str,
+    rel: Mapping,
+    values: Mapping,
+    threshold: dict | None,
+    doc: Mapping,
+    resolution: float | None = None,
+    safety: float = 1.0,
+) -> dict:
     """Evidence of one metric: every controller's value, the checks and the ratio.
 
     ``ratio`` is proposed / baseline (e.g. afhsm / sm; None when the baseline is 0);
@@ -279,13 +330,26 @@ def _metric_evidence(metric: str, rel: Mapping, values: Mapping, threshold: dict
         rhs_value, rhs_name = vals[rel["rhs"]], rel["rhs"]
     else:
         rhs_value, rhs_name = threshold["value"], threshold["source"]
-    checks = [{"controller": c, "value": vals[c], "op": rel["op"], "rhs": rhs_name,
-               "rhs_value": rhs_value, "ratio": _ratio(vals[c], rhs_value),
-               "holds": bool(_OPS[rel["op"]](vals[c], rhs_value))} for c in rel["lhs"]]
-    out = {"metric": metric, "values": vals,
-           "ratio": _ratio(vals[doc["proposed"]], vals[doc["baseline"]]),
-           "ratio_of": f"{doc['proposed']}/{doc['baseline']}",
-           "checks": checks, "holds": all(ch["holds"] for ch in checks)}
+    checks = [
+        {
+            "controller": c,
+            "value": vals[c],
+            "op": rel["op"],
+            "rhs": rhs_name,
+            "rhs_value": rhs_value,
+            "ratio": _ratio(vals[c], rhs_value),
+            "holds": bool(_OPS[rel["op"]](vals[c], rhs_value)),
+        }
+        for c in rel["lhs"]
+    ]
+    out = {
+        "metric": metric,
+        "values": vals,
+        "ratio": _ratio(vals[doc["proposed"]], vals[doc["baseline"]]),
+        "ratio_of": f"{doc['proposed']}/{doc['baseline']}",
+        "checks": checks,
+        "holds": all(ch["holds"] for ch in checks),
+    }
     if threshold is not None:
         out["threshold"] = threshold["value"]
         out["threshold_source"] = threshold["source"]
@@ -298,8 +362,15 @@ def _metric_evidence(metric: str, rel: Mapping, values: Mapping, threshold: dict
     return out
 
 
-def attribute(claim: Mapping, scenario: str, verdict: Mapping, eq: Mapping, doc: Mapping,
-              resolution: Mapping | None, safety: float) -> tuple[dict, str]:
+def attribute(
+    claim: Mapping,
+    scenario: str,
+    verdict: Mapping,
+    eq: Mapping,
+    doc: Mapping,
+    resolution: Mapping | None,
+    safety: float,
+) -> tuple[dict, str]:
     """Verdicts at equal switching gain and the one-line cause of the fair verdict.
 
     Returns ``({gamma_from: {"status", "ratios"}}, cause)``.  The cause reads:
@@ -315,26 +386,27 @@ def attribute(claim: Mapping, scenario: str, verdict: Mapping, eq: Mapping, doc:
     for src in (doc["baseline"], doc["proposed"]):
         rows = eq.get((scenario, src))
         if rows is None or not all(c in rows for c in doc["controllers"]):
-            raise InputError(f"equal-gain table: missing rows scenario={scenario!r}, "
-                             f"gamma_from={src!r}")
+            raise InputError(f"equal-gain table: missing rows scenario={scenario!r}, gamma_from={src!r}")
         vals = {c: {} for c in doc["controllers"]}
         for m in claim["metrics"]:
             for c in doc["controllers"]:
                 try:
                     vals[c][m] = float(rows[c][m])
                 except (KeyError, TypeError, ValueError):
-                    raise InputError(f"equal-gain table: column {m!r} missing or not a number "
-                                     f"(scenario={scenario!r}, controller={c!r}, "
-                                     f"gamma_from={src!r})") from None
-        ev = [_metric_evidence(m, claim["relation"], vals, None, doc,
-                               _res(resolution, scenario, m), safety) for m in claim["metrics"]]
-        out[src] = {"status": _comparative_status(ev),
-                    "ratios": {e["metric"]: e["ratio"] for e in ev}}
+                    raise InputError(
+                        f"equal-gain table: column {m!r} missing or not a number "
+                        f"(scenario={scenario!r}, controller={c!r}, "
+                        f"gamma_from={src!r})"
+                    ) from None
+        ev = [
+            _metric_evidence(m, claim["relation"], vals, None, doc, _res(resolution, scenario, m), safety)
+            for m in claim["metrics"]
+        ]
+        out[src] = {"status": _comparative_status(ev), "ratios": {e["metric"]: e["ratio"] for e in ev}}
     fair = verdict["status"]
     eq_statuses = [o["status"] for o in out.values()]
     same = sum(st == fair for st in eq_statuses)
-    listed = ", ".join(f"{st.replace('_', ' ')} at {src.upper()}'s γ"
-                       for src, st in zip(out, eq_statuses))
+    listed = ", ".join(f"{st.replace('_', ' ')} at {src.upper()}'s γ" for src, st in zip(out, eq_statuses, strict=True))
     if fair == "inconclusive" and same == len(eq_statuses):
         cause = "neither: a tie under the fair rule and at equal gain"
     elif same == len(eq_statuses):

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import afhsm
-
 from afhsm import simulate, simulate_batch
 from afhsm.controllers import (
     CONTROLLERS,
@@ -84,14 +83,16 @@ def test_lqr_gain_from_python_control():
     np.testing.assert_allclose(sorted(d["poles"], key=lambda z: z.imag), [-1 - 1j, -1 + 1j], atol=1e-9)
     # closed form of the double-integrator Riccati equation for Q = diag(q1, q2)
     q1, q2, r = 9.0, 1.0, 0.5
-    np.testing.assert_allclose(design_lqr_gain((q1, q2), r)["K"],
-                               [np.sqrt(q1 / r), np.sqrt(q2 / r + 2 * np.sqrt(q1 / r))], rtol=1e-9)
+    np.testing.assert_allclose(
+        design_lqr_gain((q1, q2), r)["K"], [np.sqrt(q1 / r), np.sqrt(q2 / r + 2 * np.sqrt(q1 / r))], rtol=1e-9
+    )
     s = Setup.build("convex", "ct_lqr")
     assert s.spec.lqr_gain == pytest.approx((2.0, 2.0), rel=1e-12)
     np.testing.assert_allclose(s.gains["ct_lqr_Q"], np.diag([4.0, 0.0]))
     assert s.gains["ct_lqr_R"] == 1.0
     assert Setup.build("convex", "ct_lqr", lqr_q=(100.0, 0.0)).spec.lqr_gain == pytest.approx(
-        (10.0, np.sqrt(20.0)), rel=1e-9)
+        (10.0, np.sqrt(20.0)), rel=1e-9
+    )
     with pytest.raises(ValueError, match="ct_lqr"):
         Setup.build("convex", "sm", lqr_q=(1.0, 0.0))
 
@@ -128,9 +129,9 @@ def test_tiny_boundary_layer_approaches_sm(convex):
 def _s_procedure_feasible(kappa1, kappa2, delta):
     """Moreno-Osorio Lyapunov function zeta'P zeta with |rho_dot| <= delta, checked exactly: some
     eps > 0 makes [[Q11 - eps delta^2, Q12, k1/2], [Q12, Q22, -1], [k1/2, -1, eps]] positive definite."""
-    Q11, Q12, Q22 = kappa1 / 2 * (2 * kappa2 + kappa1 ** 2), -kappa1 ** 2 / 2, kappa1 / 2
+    Q11, Q12, Q22 = kappa1 / 2 * (2 * kappa2 + kappa1**2), -(kappa1**2) / 2, kappa1 / 2
     for eps in np.geomspace(1e-6, 1e6, 3000):
-        M = np.array([[Q11 - eps * delta ** 2, Q12, kappa1 / 2], [Q12, Q22, -1.0], [kappa1 / 2, -1.0, eps]])
+        M = np.array([[Q11 - eps * delta**2, Q12, kappa1 / 2], [Q12, Q22, -1.0], [kappa1 / 2, -1.0, eps]])
         if np.linalg.eigvalsh(M).min() > 0:
             return True
     return False
@@ -170,7 +171,7 @@ def test_sta_integrator_estimates_the_disturbance(convex_motion):
 def test_projection_bounds_every_Lambda(tight):
     cfg = tight[0.05]
     plain = simulate("short", "afhsm", cfg, record=1)
-    bound = 0.5 * np.abs(plain.Lambda).max()     # the plain law goes beyond: the projection acts
+    bound = 0.5 * np.abs(plain.Lambda).max()  # the plain law goes beyond: the projection acts
     r = simulate("short", "afhsm", cfg, record=1, projection=bound)
     assert np.abs(r.Lambda).max() <= bound and np.abs(r.Lambda_final).max() <= bound
     assert np.isclose(np.abs(r.Lambda).max(), bound)
@@ -184,10 +185,10 @@ def test_freeze_on_saturation_skips_updates_at_saturated_instants(tight):
     cfg = tight[0.07]
     r = simulate("short", "afhsm", cfg, record=1, freeze_on_saturation=True)
     L = r.Lambda.reshape(len(r.t), -1)
-    step = np.abs(np.diff(L, axis=0)).max(axis=1)        # update made at instant n: L[n+1] - L[n]
+    step = np.abs(np.diff(L, axis=0)).max(axis=1)  # update made at instant n: L[n+1] - L[n]
     sat = r.saturated[:-1]
-    assert 0.1 < sat.mean() < 0.9                         # both kinds of instants occur
-    assert np.all(step[sat] == 0.0)                       # no update while a wheel torque is clipped
+    assert 0.1 < sat.mean() < 0.9  # both kinds of instants occur
+    assert np.all(step[sat] == 0.0)  # no update while a wheel torque is clipped
     assert np.count_nonzero(step[~sat]) > 0.9 * np.count_nonzero(~sat)
     plain = simulate("short", "afhsm", cfg, record=1)
     plain_step = np.abs(np.diff(plain.Lambda.reshape(len(plain.t), -1), axis=0)).max(axis=1)
@@ -200,10 +201,16 @@ def test_defaults_are_unchanged(convex, controller):
     assert m == convex[controller]
     cp = ControllerSpec(controller).as_array()
     assert cp.shape == (CP_SIZE,) and cp[CP_PROJ] == 0.0 and cp[CP_FREEZE] == 0.0
-    assert np.all(cp[CP_K1:CP_K1 + 6] == 0.0)
-    meta = simulate("short", controller, make_config(Setup.build("convex", "sm").config, **{
-        "scenarios.short": {"waypoints": [[0, 0], [1, 0]], "initial_pose": [0, 0, 0], "duration": 1.0}}),
-        record=None).meta()
+    assert np.all(cp[CP_K1 : CP_K1 + 6] == 0.0)
+    meta = simulate(
+        "short",
+        controller,
+        make_config(
+            Setup.build("convex", "sm").config,
+            **{"scenarios.short": {"waypoints": [[0, 0], [1, 0]], "initial_pose": [0, 0, 0], "duration": 1.0}},
+        ),
+        record=None,
+    ).meta()
     assert not {"projection", "freeze_on_saturation", "boundary_layer", "sta_k1", "lqr_gain"} & set(meta)
 
 
@@ -216,4 +223,4 @@ def test_spec_validation():
         ControllerSpec("afhsm", freeze_on_saturation=1)
     with pytest.raises(ValueError, match="unknown controller"):
         ControllerSpec("pid")
-    assert ControllerSpec("sm", boundary_layer=0.01).boundary_layer == 0.01     # scalar stays a float
+    assert ControllerSpec("sm", boundary_layer=0.01).boundary_layer == 0.01  # scalar stays a float

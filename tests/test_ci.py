@@ -21,9 +21,23 @@ def _quote_test(tmp_path, ci):
     env["AFHSM_PAPER"] = str(tmp_path / "no-such-paper.md")
     if ci is not None:
         env["CI"] = ci
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
-                           f"{ROOT / 'tests' / 'test_paper_check.py'}::test_quotes_are_verbatim"],
-                          capture_output=True, text=True, env=env, cwd=ROOT, timeout=300)
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-q",
+            "-rs",
+            "-p",
+            "no:cacheprovider",
+            f"{ROOT / 'tests' / 'test_paper_check.py'}::test_quotes_are_verbatim",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=300,
+    )
 
 
 def test_quote_test_fails_not_skips_under_CI_without_the_paper(tmp_path):

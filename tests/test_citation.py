@@ -18,7 +18,7 @@ def test_citation_cff_is_valid_cff_1_2_0():
 
 def test_citation_references_the_paper_by_its_title_without_inventing_authors():
     doc = yaml.safe_load((ROOT / "CITATION.cff").read_text())
-    paper = (ROOT.parent / "shared" / "paper" / "afhsm-paper.md")
+    paper = ROOT.parent / "shared" / "paper" / "afhsm-paper.md"
     (ref,) = doc["references"]
     assert ref["title"].startswith("Nonlinear Adaptive Fuzzy Hybrid Sliding Mode")
     assert "doi" not in ref and "Not stated" in ref["authors"][0]["name"]

@@ -18,10 +18,18 @@ GOLDEN = yaml.safe_load((ROOT / "tests" / "golden" / "claims.yaml").read_text())
 
 def _normalised():
     doc = paper_check.load_claims(ROOT / "paper_check" / "claims.yaml")
-    return doc, {c["id"]: {"kind": c["kind"], "data": c["data"], "checkable": c["checkable"],
-                           "metrics": c["metrics"], "relation": c["relation"],
-                           "exercised_by": c.get("exercised_by"), "expected": c["expected"]}
-                 for c in doc["claims"]}
+    return doc, {
+        c["id"]: {
+            "kind": c["kind"],
+            "data": c["data"],
+            "checkable": c["checkable"],
+            "metrics": c["metrics"],
+            "relation": c["relation"],
+            "exercised_by": c.get("exercised_by"),
+            "expected": c["expected"],
+        }
+        for c in doc["claims"]
+    }
 
 
 def test_every_claim_is_pinned():
@@ -44,10 +52,11 @@ def test_golden_catches_a_loosened_claim(tmp_path):
         return {c["id"]: (c["relation"], c["expected"]) for c in paper_check.validate_claims(doc)["claims"]}
 
     base = normal(raw)
-    for edit in (lambda c: c["relation"].update(op="<=") if c["id"] == "torque-rms" else None,
-                 lambda c: c["relation"].update(rhs=50.0) if c["id"] == "bounded-position" else None,
-                 lambda c: c.update(expected="not_reproduced", reason="x", evidence="y")
-                 if c["id"] == "energy" else None):
+    for edit in (
+        lambda c: c["relation"].update(op="<=") if c["id"] == "torque-rms" else None,
+        lambda c: c["relation"].update(rhs=50.0) if c["id"] == "bounded-position" else None,
+        lambda c: c.update(expected="not_reproduced", reason="x", evidence="y") if c["id"] == "energy" else None,
+    ):
         doc = yaml.safe_load(yaml.safe_dump(raw))
         for c in doc["claims"]:
             edit(c)

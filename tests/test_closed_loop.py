@@ -73,8 +73,7 @@ def test_hold_adds_one_reference_acceleration_step(nominal_config):
 def test_V_decreases_with_a_disturbance_only_for_the_derived_update_law(nominal_config):
     """A constant disturbance the estimator must learn: V of Eq (46) decreases at every
     step with Lambda_dot = +eta psi' S2 and grows with Eq (53) as printed."""
-    cfg = make_config(nominal_config, **{"disturbance.bias": [1.0, -1.0, 0.05],
-                                         "scenarios.short.duration": 30.0})
+    cfg = make_config(nominal_config, **{"disturbance.bias": [1.0, -1.0, 0.05], "scenarios.short.duration": 30.0})
     r = simulate("short", "afhsm", cfg, record="all")
     assert np.diff(r.V).max() <= 1e-9 * r.V[0]
     assert r.V[-1] < 0.2 * r.V[0]
@@ -82,7 +81,7 @@ def test_V_decreases_with_a_disturbance_only_for_the_derived_update_law(nominal_
     # excitation); the sliding variables do converge (Barbalat)
     assert np.linalg.norm(r.S1[-1]) < 0.1 * np.linalg.norm(r.S1[0])
     lam = np.linalg.solve(inertia_matrix(r.setup.plant, r.w[-1, 2]), [1.0, -1.0, 0.05])
-    assert np.all(np.abs(r.lambda_hat[-1] - lam) < np.abs(lam))   # learned the right sign
+    assert np.all(np.abs(r.lambda_hat[-1] - lam) < np.abs(lam))  # learned the right sign
     bad = simulate("short", "afhsm", cfg, record="all", adaptation="eq53", on_divergence="return")
     assert bad.V[-1] > 10 * bad.V[0]
 
@@ -128,7 +127,7 @@ def test_eq31_corrected_matches_realised_lambda_o(short_config):
     s = r.setup
     sigma = s.spec.sigma
     delta = s.dist[0] + s.dist[1] * np.sin(s.dist[2] * r.t[:, None] + s.dist[3])
-    lam = np.array([np.linalg.solve(inertia_matrix(s.plant, th), d) for th, d in zip(r.w[:, 2], delta)])
+    lam = np.array([np.linalg.solve(inertia_matrix(s.plant, th), d) for th, d in zip(r.w[:, 2], delta, strict=True)])
     corrected = -sigma / (1 + sigma) * r.tau_w + r.delta_tau + lam
     printed = -sigma / (1 + sigma) + r.delta_tau + lam
     err_c = np.abs(corrected - r.lambda_o).max()
@@ -178,17 +177,29 @@ def test_metrics_identical_for_all_recording_modes(short_config):
 
 def test_on_the_fly_metrics_equal_metrics_of_the_history(short_config):
     r = simulate("short", "afhsm", short_config, record="all")
-    m = from_history(r.t, r.w - r.w_d, r.tau, r.tau_wheel, r.zeta_dot, r.saturated, r.setup.dt,
-                     short_config["metrics"]["transient_s"])
+    m = from_history(
+        r.t,
+        r.w - r.w_d,
+        r.tau,
+        r.tau_wheel,
+        r.zeta_dot,
+        r.saturated,
+        r.setup.dt,
+        short_config["metrics"]["transient_s"],
+    )
     for k, v in m.items():
         assert r.metrics[k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
 
 
 def test_metric_definitions_on_a_known_signal():
     t = np.arange(1000) * 0.01
-    e = np.zeros((1000, 3)); e[:, 0] = 0.3; e[:, 1] = np.where(t < 5, 1.0, 0.1)
-    tau = np.zeros((1000, 3)); tau[:, 2] = np.where(np.arange(1000) % 2, 1.0, -1.0)
-    tw = np.full((1000, 4), 0.5); z = np.full((1000, 4), 2.0)
+    e = np.zeros((1000, 3))
+    e[:, 0] = 0.3
+    e[:, 1] = np.where(t < 5, 1.0, 0.1)
+    tau = np.zeros((1000, 3))
+    tau[:, 2] = np.where(np.arange(1000) % 2, 1.0, -1.0)
+    tw = np.full((1000, 4), 0.5)
+    z = np.full((1000, 4), 2.0)
     m = from_history(t, e, tau, tw, z, np.zeros(1000), 0.01, transient_s=5.0)
     assert m["rmse_x"] == pytest.approx(0.3) and m["iae_x"] == pytest.approx(3.0)
     assert m["max_y"] == 1.0 and m["maxss_y"] == pytest.approx(0.1)
@@ -216,8 +227,7 @@ def test_rk4_plant_converges_at_fourth_order(short_config):
     out of its asymptotic regime (ratios 7-44, reaching 14-52 one halving later)."""
     ends = []
     for sub in (1, 2, 4, 8):
-        cfg = make_config(short_config, **{"control.substeps": sub, "control.rate_hz": 100,
-                                           "trajectory.hold_s": 0.0})
+        cfg = make_config(short_config, **{"control.substeps": sub, "control.rate_hz": 100, "trajectory.hold_s": 0.0})
         r = simulate("short", "afhsm", cfg, record=None, gamma=(0.0, 0.0, 0.0))
         ends.append(np.array([r.metrics[k] for k in ("ise_x", "ise_y", "ise_theta", "energy")]))
     d1, d2 = np.abs(ends[0] - ends[1]), np.abs(ends[1] - ends[2])
@@ -235,23 +245,26 @@ def test_metrics_converge_as_the_control_step_halves(short_config, controller):
         m = simulate("short", controller, cfg, record=None).metrics
         vals.append(np.array([m[k] for k in keys]))
     rel = np.abs(vals[3] - vals[2]) / np.abs(vals[3])
-    assert np.all(rel < 0.01), dict(zip(keys, rel))
+    assert np.all(rel < 0.01), dict(zip(keys, rel, strict=True))
 
 
 # --- bad input --------------------------------------------------------------------
-@pytest.mark.parametrize("key,value,match", [
-    ("uncertainty", -0.1, "uncertainty"),
-    ("uncertainty", "lots", "uncertainty"),
-    ("uncertainty", float("nan"), "uncertainty"),
-    ("scenarios.bad", {"waypoints": [[0, 0]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints"),
-    ("scenarios.bad", {"waypoints": [[0, 0], [1]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints.1"),
-    ("scenarios.bad", {"waypoints": [[0, 0], [1, "x"]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints.1.1"),
-    ("controllers", ["sm", "pid"], "controllers.1"),
-    ("control.rate_hz", 0, "control.rate_hz"),
-    ("control.rate_hz", -100, "control.rate_hz"),
-    ("robot.m2", -3.1, "robot.m2"),
-    ("robot.psi_deg", 45.0, "psi"),
-])
+@pytest.mark.parametrize(
+    "key,value,match",
+    [
+        ("uncertainty", -0.1, "uncertainty"),
+        ("uncertainty", "lots", "uncertainty"),
+        ("uncertainty", float("nan"), "uncertainty"),
+        ("scenarios.bad", {"waypoints": [[0, 0]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints"),
+        ("scenarios.bad", {"waypoints": [[0, 0], [1]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints.1"),
+        ("scenarios.bad", {"waypoints": [[0, 0], [1, "x"]], "initial_pose": [0, 0, 0]}, "scenarios.bad.waypoints.1.1"),
+        ("controllers", ["sm", "pid"], "controllers.1"),
+        ("control.rate_hz", 0, "control.rate_hz"),
+        ("control.rate_hz", -100, "control.rate_hz"),
+        ("robot.m2", -3.1, "robot.m2"),
+        ("robot.psi_deg", 45.0, "psi"),
+    ],
+)
 def test_bad_config_is_rejected_naming_the_key(base_config, key, value, match):
     cfg = make_config(base_config, **{key: value})
     with pytest.raises(ValueError, match=match):
@@ -272,9 +285,27 @@ def test_cli_writes_npz_and_json(tmp_path, short_config):
     cfgp = tmp_path / "c.yaml"
     cfgp.write_text(yaml.safe_dump(short_config))
     npz, js = tmp_path / "s.npz", tmp_path / "s.json"
-    out = subprocess.run([sys.executable, "-m", "afhsm", "run", "--scenario", "short", "--controller", "sm",
-                          "--config", str(cfgp), "--npz", str(npz), "--json", str(js)],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "afhsm",
+            "run",
+            "--scenario",
+            "short",
+            "--controller",
+            "sm",
+            "--config",
+            str(cfgp),
+            "--npz",
+            str(npz),
+            "--json",
+            str(js),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert "short x sm" in out.stdout
     d = np.load(npz)
     n = d["t"].shape[0]
@@ -286,7 +317,23 @@ def test_cli_writes_npz_and_json(tmp_path, short_config):
 
 def test_cli_failure_leaves_no_output(tmp_path):
     npz, js = tmp_path / "s.npz", tmp_path / "s.json"
-    out = subprocess.run([sys.executable, "-m", "afhsm", "run", "--scenario", "nowhere", "--controller",
-                          "sm", "--npz", str(npz), "--json", str(js)], capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "afhsm",
+            "run",
+            "--scenario",
+            "nowhere",
+            "--controller",
+            "sm",
+            "--npz",
+            str(npz),
+            "--json",
+            str(js),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and "unknown scenario 'nowhere'" in out.stderr
     assert list(tmp_path.iterdir()) == []

@@ -25,8 +25,9 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
     """diagrams imports model and figures; report figures, config and paper_check.render
     (inside functions); paper_check's CLI every paper_check module."""
     assert {"afhsm.model", "afhsm.figures"} <= set(tree.closure("diagrams"))
-    assert {"afhsm.figures", "afhsm.config", "afhsm.robustness", "afhsm.ablation",
-            "paper_check.render"} <= set(tree.closure("report"))
+    assert {"afhsm.figures", "afhsm.config", "afhsm.robustness", "afhsm.ablation", "paper_check.render"} <= set(
+        tree.closure("report")
+    )
     assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
     # every job imports the package, whose __init__ imports the simulator
     assert {"afhsm", "afhsm.simulate", "afhsm._kernel"} <= set(tree.closure("tables"))
@@ -44,7 +45,7 @@ def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
     """Oracle: what Python really loads when importing each module (module-level
     imports, run in a fresh interpreter per module) is inside the static closure."""
     names = _modules(ROOT / "src" / "afhsm", "afhsm") + _modules(ROOT / "paper_check", "paper_check")
-    names = [n for n in names if n != "paper_check.__main__"]     # runs the CLI on import
+    names = [n for n in names if n != "paper_check.__main__"]  # runs the CLI on import
     code = (
         "import importlib, json, sys\n"
         "out = {}\n"
@@ -55,9 +56,14 @@ def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
         "    out[name] = sorted(m for m in sys.modules if m.split('.')[0] in ('afhsm', 'paper_check'))\n"
         "print(json.dumps(out))\n"
     )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
-                         env={"PYTHONPATH": f"{ROOT / 'src'}:{ROOT}", "PATH": "/usr/bin:/bin",
-                              "MPLBACKEND": "Agg"}, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": f"{ROOT / 'src'}:{ROOT}", "PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"},
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     loaded = json.loads(res.stdout.splitlines()[-1])
     for name, mods in loaded.items():

@@ -41,12 +41,12 @@ def _get(cfg, key):
 def test_every_config_value_has_a_source():
     listed = {e["key"] for e in ASSUMPTIONS}
 
-    def covered(k):   # an entry may cover a whole mapping (e.g. uncertainty_direction)
+    def covered(k):  # an entry may cover a whole mapping (e.g. uncertainty_direction)
         return any(k == e or k.startswith(e + ".") for e in listed)
 
     missing = [k for k in _leaves(RAW) if not covered(k)]
     assert not missing, f"config keys without an entry in config/assumptions.yaml: {missing}"
-    pending = {e["key"] for e in ASSUMPTIONS if e.get("pending")}   # ranges declared before the key lands
+    pending = {e["key"] for e in ASSUMPTIONS if e.get("pending")}  # ranges declared before the key lands
     stale = [e for e in listed - pending if not any(k == e or k.startswith(e + ".") for k in _leaves(RAW))]
     assert not stale, f"assumptions.yaml lists keys that config.yaml does not have: {stale}"
     for e in ASSUMPTIONS:
@@ -93,4 +93,3 @@ def test_simulate_defaults_read_the_pipeline_config(monkeypatch, tmp_path):
 def test_unknown_or_malformed_config_rejected(bad):
     with pytest.raises(ValueError):
         afhsm.validate_config(bad)
-

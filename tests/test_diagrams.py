@@ -30,7 +30,7 @@ def _texts(fig) -> str:
 def test_writes_both_figures_with_expected_names(first_run):
     out, written = first_run
     assert [p.name for p in written] == EXPECTED
-    assert sorted(p.name for p in out.iterdir()) == sorted(EXPECTED)   # no temporary files left
+    assert sorted(p.name for p in out.iterdir()) == sorted(EXPECTED)  # no temporary files left
     for p in written:
         magic = b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else b"%PDF-"
         assert p.read_bytes().startswith(magic), p.name
@@ -114,8 +114,9 @@ def test_default_geometry_is_table2():
     fig = D.draw_robot_geometry()
     g = fig.geometry
     # psi = 0: wheels on the body axes, wheel 1 on +X_r, 2 on -Y_r, 3 on -X_r, 4 on +Y_r
-    body = (g["wheel_centres"] - g["W"]) @ np.array([[math.cos(g["theta"]), -math.sin(g["theta"])],
-                                                      [math.sin(g["theta"]), math.cos(g["theta"])]])
+    body = (g["wheel_centres"] - g["W"]) @ np.array(
+        [[math.cos(g["theta"]), -math.sin(g["theta"])], [math.sin(g["theta"]), math.cos(g["theta"])]]
+    )
     np.testing.assert_allclose(body, [[0.25, 0], [0, -0.25], [-0.25, 0], [0, 0.25]], atol=1e-12)
     txt = _texts(fig)
     for s in ("0.05 m", "0.25 m", "($l$ not to scale)", r"\theta_w = 20"):
@@ -129,22 +130,23 @@ def test_layout_reproduces_input_matrix(psi_deg, theta_deg):
     p = RobotParams(psi=math.radians(psi_deg))
     th = math.radians(theta_deg)
     T = input_matrix(p, th)
-    rel = D.wheel_centres(p, th)                      # W at the origin
+    rel = D.wheel_centres(p, th)  # W at the origin
     moment = rel[:, 0] * T[:, 1] - rel[:, 1] * T[:, 0]
     np.testing.assert_allclose(moment, T[:, 2], atol=1e-12)
     fig = D.draw_robot_geometry(p, theta_deg)
     rollers = fig.geometry["rollers"]
     cross = rollers[:, 0] * T[:, 1] - rollers[:, 1] * T[:, 0]
-    np.testing.assert_allclose(cross, 0.0, atol=1e-12)                 # parallel to the force
-    np.testing.assert_allclose(np.sum(rollers * fig.geometry["planes"], axis=1), math.cos(math.pi / 4),
-                               atol=1e-12)                             # 45 deg to the wheel plane
+    np.testing.assert_allclose(cross, 0.0, atol=1e-12)  # parallel to the force
+    np.testing.assert_allclose(
+        np.sum(rollers * fig.geometry["planes"], axis=1), math.cos(math.pi / 4), atol=1e-12
+    )  # 45 deg to the wheel plane
 
 
 @pytest.mark.parametrize("theta", [0.0, 0.35, -2.0])
 def test_com_offset_matches_inertia_matrix(theta):
     """W1 at body offset b = (-l, -l): I13 = -m2 (b_x sin + b_y cos), I23 = m2 (b_x cos - b_y sin)."""
     p = RobotParams()
-    b = D.platform_com(p, theta)                       # global offset R(theta) (-l, -l)
+    b = D.platform_com(p, theta)  # global offset R(theta) (-l, -l)
     I = inertia_matrix(p, theta)
     # kinetic-energy cross terms with the global offset c = R b: I13 = -m2 c_y, I23 = m2 c_x
     np.testing.assert_allclose([I[0, 2], I[1, 2]], [-p.m2 * b[1], p.m2 * b[0]], rtol=1e-12)
@@ -177,9 +179,21 @@ def test_architecture_shows_config_values(base_config):
     import copy
 
     txt = _texts(D.draw_architecture())
-    for s in ("Desired trajectory", "Sliding surfaces", "Fuzzy estimator", "Adaptive law", "Control law (Eq 44)",
-              "Range reduction", "Wheel-torque map", "Saturation (Eq 27)", "AMR plant (Eq 1)",
-              r"\gamma\,\mathrm{sign}(S_2)", "σ = 0.1", "= 1 N m", "1.6 × nominal"):
+    for s in (
+        "Desired trajectory",
+        "Sliding surfaces",
+        "Fuzzy estimator",
+        "Adaptive law",
+        "Control law (Eq 44)",
+        "Range reduction",
+        "Wheel-torque map",
+        "Saturation (Eq 27)",
+        "AMR plant (Eq 1)",
+        r"\gamma\,\mathrm{sign}(S_2)",
+        "σ = 0.1",
+        "= 1 N m",
+        "1.6 × nominal",
+    ):
         assert s in txt, s
     cfg = copy.deepcopy(base_config)
     cfg["control"]["sigma"] = 0.25

@@ -12,7 +12,7 @@ import pytest
 from afhsm import figures as F
 from afhsm.fullrate import full_rate_stats
 
-N = 300          # samples (3 s at 10 ms)
+N = 300  # samples (3 s at 10 ms)
 DT = 0.01
 
 
@@ -22,22 +22,44 @@ def _series(controller: str, scenario: str = "triangle", err_scale: float = 1e-3
     s = 2.0 * t
     w_d = np.column_stack([10 * np.sin(0.1 * s), 10 * (1 - np.cos(0.1 * s)), 0.2 * s])
     w_d_dot = np.gradient(w_d, t, axis=0)
-    e = np.column_stack([err_scale * np.sin(3 * t), err_scale * np.cos(2 * t),
-                         -0.5 * np.exp(-2 * t) + 1e-4 * np.sin(t)])
+    e = np.column_stack(
+        [err_scale * np.sin(3 * t), err_scale * np.cos(2 * t), -0.5 * np.exp(-2 * t) + 1e-4 * np.sin(t)]
+    )
     w = w_d + e
     rng = np.random.default_rng(0 if controller == "sm" else 1)
     amp = 3.0 if controller == "sm" else 1.0
     tau = np.column_stack([np.sin(t), np.cos(t), 0.1 * t]) + amp * np.sign(rng.standard_normal((N, 3)))
     z3 = np.zeros((N, 3))
     tau_wheel = 0.2 * np.column_stack([tau[:, 0], tau[:, 1], -tau[:, 0], -tau[:, 1]]) / (amp + 1)
-    meta = {"scenario": scenario, "controller": controller, "dt": 0.001, "duration": float(t[-1]),
-            "gamma": [1.0, 1.0, 1.0], "tau_wheel_max": 0.7}
+    meta = {
+        "scenario": scenario,
+        "controller": controller,
+        "dt": 0.001,
+        "duration": float(t[-1]),
+        "gamma": [1.0, 1.0, 1.0],
+        "tau_wheel_max": 0.7,
+    }
     # the synthetic record is its own "full rate" (every = 1)
     stats = full_rate_stats(t, tau, tau_wheel, 1, zoom_s=0.1)
-    return {"t": t, "w": w, "w_dot": w_d_dot, "w_d": w_d, "w_d_dot": w_d_dot, "tau": tau,
-            "tau_wheel": tau_wheel, "S1": z3, "S2": z3, "lambda_hat": z3, "lambda_o": z3,
-            "e_d": z3, "V": np.zeros(N), "saturated": np.zeros(N, bool), **stats,
-            "transient_s": np.array(0.5), "meta": np.array(json.dumps(meta, sort_keys=True))}
+    return {
+        "t": t,
+        "w": w,
+        "w_dot": w_d_dot,
+        "w_d": w_d,
+        "w_d_dot": w_d_dot,
+        "tau": tau,
+        "tau_wheel": tau_wheel,
+        "S1": z3,
+        "S2": z3,
+        "lambda_hat": z3,
+        "lambda_o": z3,
+        "e_d": z3,
+        "V": np.zeros(N),
+        "saturated": np.zeros(N, bool),
+        **stats,
+        "transient_s": np.array(0.5),
+        "meta": np.array(json.dumps(meta, sort_keys=True)),
+    }
 
 
 def _write(path: Path, series: dict) -> Path:
@@ -53,8 +75,10 @@ def _on_path():
 @pytest.fixture(scope="module")
 def npz(tmp_path_factory):
     d = tmp_path_factory.mktemp("npz")
-    return {"sm": _write(d / "triangle_sm.npz", _series("sm", err_scale=2e-4)),
-            "afhsm": _write(d / "triangle_afhsm.npz", _series("afhsm", err_scale=3e-2))}
+    return {
+        "sm": _write(d / "triangle_sm.npz", _series("sm", err_scale=2e-4)),
+        "afhsm": _write(d / "triangle_afhsm.npz", _series("afhsm", err_scale=3e-2)),
+    }
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +97,8 @@ def test_figure_specs_paper_numbering():
     assert [s.number for s in specs] == list(range(3, 13)) + [None]
     assert [s.stem for s in specs] == [f"fig{n:02d}" for n in range(3, 13)] + ["triangle_wheel_torques"]
     assert [(s.kind, s.axis) for s in specs] == [("xy", None)] + [
-        (k, a) for k in ("pose", "error", "tau") for a in ("x", "y", "theta")] + [("wheel", None)]
+        (k, a) for k in ("pose", "error", "tau") for a in ("x", "y", "theta")
+    ] + [("wheel", None)]
     assert "addition" in specs[-1].title and "generalised force τ_X, N" in specs[7].title
     assert "N·m" in specs[9].title
     assert specs[1].title == "Fig. 4 — Trajectory tracking along the X-axis, scenario 1 (triangle)"
@@ -113,7 +138,7 @@ def test_output_is_byte_identical(npz, first_run, tmp_path):
     _, written = first_run
     written_b = F.make_scenario_figures("triangle", npz, tmp_path, first_figure=3, waypoints=_on_path())
     assert [p.name for p in written_b] == [p.name for p in written]
-    for a, b in zip(written, written_b):
+    for a, b in zip(written, written_b, strict=True):
         assert _sha(a) == _sha(b), a.name
 
 
@@ -187,8 +212,20 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
     files = {c: _write(d / f"zigzag_{c}.npz", _series(c, scenario="zigzag")) for c in ("sm", "afhsm")}
     out = tmp_path / "out"
     # a user scenario without a figure number: descriptive names
-    rc = F.main(["--scenario", "zigzag", "--sm", str(files["sm"]), "--afhsm", str(files["afhsm"]),
-                 "--out", str(out), "--formats", "png"])
+    rc = F.main(
+        [
+            "--scenario",
+            "zigzag",
+            "--sm",
+            str(files["sm"]),
+            "--afhsm",
+            str(files["afhsm"]),
+            "--out",
+            str(out),
+            "--formats",
+            "png",
+        ]
+    )
     assert rc == 0
     names = [f"{s.stem}.png" for s in F.figure_specs("zigzag", None)]
     assert names[0] == "zigzag_xy.png" and names[-1] == "zigzag_wheel_torques.png"
@@ -199,12 +236,27 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
     # paper numbering, explicit and from the config (triangle: first_figure 3)
     for arg, first in (("13", 13), ("config", 3)):
         o = tmp_path / f"o{arg}"
-        rc = F.main(["--scenario", "triangle", "--sm", str(npz["sm"]), "--afhsm", str(npz["afhsm"]),
-                     "--out", str(o), "--first-figure", arg, "--formats", "png,pdf"])
+        rc = F.main(
+            [
+                "--scenario",
+                "triangle",
+                "--sm",
+                str(npz["sm"]),
+                "--afhsm",
+                str(npz["afhsm"]),
+                "--out",
+                str(o),
+                "--first-figure",
+                arg,
+                "--formats",
+                "png,pdf",
+            ]
+        )
         assert rc == 0
         assert sorted(p.name for p in o.iterdir()) == sorted(
             [f"fig{n:02d}.{e}" for n in range(first, first + 10) for e in ("png", "pdf")]
-            + [f"triangle_wheel_torques.{e}" for e in ("png", "pdf")])
+            + [f"triangle_wheel_torques.{e}" for e in ("png", "pdf")]
+        )
     capsys.readouterr()
     rc = F.main(["--scenario", "zigzag", "--sm", str(tmp_path / "missing.npz"), "--out", str(out)])
     assert rc == 2
@@ -239,13 +291,13 @@ def test_torque_figure_draws_the_full_rate_mean_not_the_decimated_one():
     for c in ("sm", "afhsm"):
         s = _series(c)
         s["t"] = t_full[::every]
-        s["tau"] = tau_full[::every]              # the decimated samples: constant +1
+        s["tau"] = tau_full[::every]  # the decimated samples: constant +1
         s.update(full_rate_stats(t_full, tau_full, np.zeros((n_full, 4)), every))
         npz_like = {kk: (np.asarray(v) if kk != "meta" else json.loads(str(v))) for kk, v in s.items()}
         npz_like["path"] = "synthetic"
         data[c] = npz_like
-    assert np.allclose(F.moving_mean(data["sm"]["tau"][:, 0], 51), 1.0)   # what aliasing shows
-    spec = F.figure_specs("triangle", 3)[7]                               # Fig 10, tau_x
+    assert np.allclose(F.moving_mean(data["sm"]["tau"][:, 0], 51), 1.0)  # what aliasing shows
+    spec = F.figure_specs("triangle", 3)[7]  # Fig 10, tau_x
     fig = F.render_figure(spec, data)
     line = _lines_by_label(fig)[f"SM {F.MEAN_WINDOW_S:g} s mean"]
     np.testing.assert_allclose(line.get_ydata(), data["sm"]["tau_mean"][:, 0])
@@ -253,8 +305,7 @@ def test_torque_figure_draws_the_full_rate_mean_not_the_decimated_one():
     np.testing.assert_allclose(np.asarray(line.get_ydata())[mid], -0.4, atol=0.01)
     # the zoom panel shows the raw full-rate signal (both levels)
     zoom_ax = fig.axes[1]
-    ys = np.concatenate([ln.get_ydata() for ln in zoom_ax.get_lines() if ln.get_label().startswith("_child")
-                         or True])
+    ys = np.concatenate([ln.get_ydata() for ln in zoom_ax.get_lines() if ln.get_label().startswith("_child") or True])
     assert ys.min() == -1.0 and ys.max() == 1.0
     assert "Generalised force" in fig.axes[0].get_ylabel()
 
@@ -264,8 +315,7 @@ def test_torque_figure_without_full_rate_keys_names_the_key(npz, tmp_path):
     del s["tau_mean"]
     bad = _write(tmp_path / "triangle_sm.npz", s)
     with pytest.raises(ValueError, match=r"'tau_mean'.*afhsm run"):
-        F.make_scenario_figures("triangle", {"sm": bad, "afhsm": npz["afhsm"]}, tmp_path / "o", 3,
-                                waypoints=[])
+        F.make_scenario_figures("triangle", {"sm": bad, "afhsm": npz["afhsm"]}, tmp_path / "o", 3, waypoints=[])
 
 
 def test_wheel_figure_has_limit_lines_at_tau_max(npz, first_run):
@@ -276,9 +326,12 @@ def test_wheel_figure_has_limit_lines_at_tau_max(npz, first_run):
     fig = F.render_figure(spec, data)
     assert len(fig.axes) == 4
     for ax in fig.axes:
-        levels = sorted(float(ln.get_ydata()[0]) for ln in ax.get_lines()
-                        if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-.")
-        assert levels == [-0.7, 0.7]          # meta tau_wheel_max of the runs
+        levels = sorted(
+            float(ln.get_ydata()[0])
+            for ln in ax.get_lines()
+            if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-."
+        )
+        assert levels == [-0.7, 0.7]  # meta tau_wheel_max of the runs
         lo, hi = ax.get_ylim()
         assert lo < -0.7 and hi > 0.7
     # inconsistent limits between the runs are an error
@@ -293,9 +346,16 @@ def _pair(err_sm, err_af, rms_sm=(3.0, 3.0, 1.0), rms_af=(1.5, 1.5, 0.5), tv_sm=
     for c, e, r, tv in (("sm", err_sm, rms_sm, tv_sm), ("afhsm", err_af, rms_af, tv_af)):
         w_d = np.column_stack([t, 0 * t, 0 * t])
         w = w_d + np.column_stack([e * np.sin(t), e * np.cos(t), 0 * t + e])
-        out[c] = {"t": t, "w": w, "w_d": w_d, "tau_rms": np.array(r), "tau_tv": np.array(tv),
-                  "transient_s": np.array(1.0), "tau_wheel_peak": np.array([0.1, 0.2, 0.1, 0.3]),
-                  "meta": {"tau_wheel_max": 1.0}}
+        out[c] = {
+            "t": t,
+            "w": w,
+            "w_d": w_d,
+            "tau_rms": np.array(r),
+            "tau_tv": np.array(tv),
+            "transient_s": np.array(1.0),
+            "tau_wheel_peak": np.array([0.1, 0.2, 0.1, 0.3]),
+            "meta": {"tau_wheel_max": 1.0},
+        }
     return out["sm"], out["afhsm"]
 
 
@@ -336,7 +396,7 @@ def test_styles_survive_greyscale():
     assert F.grey_value("white") == pytest.approx(1.0) and F.grey_value("black") == 0.0
     # the drawn lines carry both differences
     data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
-    fig = F.render_figure(F.figure_specs("triangle", 3)[4], data)       # Fig 7, error x
+    fig = F.render_figure(F.figure_specs("triangle", 3)[4], data)  # Fig 7, error x
     lines = _lines_by_label(fig)
     sm, af = lines["SM"], lines["AFHSM"]
     assert sm.get_linestyle() != af.get_linestyle()
@@ -353,7 +413,10 @@ def test_styles_survive_greyscale():
         assert np.mean(np.abs(grey - F.grey_value(F.COLOURS[c])) < 0.03) > 1e-4, c
 
 
-def _write_tmp(c, _cache={}):
+_WRITTEN: dict = {}
+
+
+def _write_tmp(c, _cache=_WRITTEN):
     import tempfile
 
     if c not in _cache:
@@ -376,9 +439,9 @@ def test_error_scale_shows_both_controllers():
 def test_eq55_fail_intervals_and_shading():
     t = np.arange(100) * 0.1
     lo = np.zeros((100, 3))
-    lo[20:30, 0] = 2.0        # |lambda_o - lambda_hat| = 2 > gamma 1 on [2.0, 3.0)
-    lo[50, 1] = -1.5          # one sample on y
-    lo[60:70, 2] = 0.9        # below gamma: holds
+    lo[20:30, 0] = 2.0  # |lambda_o - lambda_hat| = 2 > gamma 1 on [2.0, 3.0)
+    lo[50, 1] = -1.5  # one sample on y
+    lo[60:70, 2] = 0.9  # below gamma: holds
     lh = np.zeros((100, 3))
     iv = F.eq55_fail_intervals(t, lo, lh, [1.0, 1.0, 1.0])
     assert iv == [[(2.0, 3.0)], [(5.0, 5.1)], []]
@@ -422,11 +485,14 @@ def test_heading_arrows_do_not_overlap_at_corners():
                 d = np.array([np.cos(w[i, 2]), np.sin(w[i, 2])]) * length
                 pts.append([w[i, :2] + f * d for f in np.linspace(0, 1, 5)])
         pts = np.array(pts)
-        return min(float(np.min(np.hypot(*(pts[a][:, None, :] - pts[b][None, :, :]).transpose(2, 0, 1))))
-                   for a in range(len(pts)) for b in range(a))
+        return min(
+            float(np.min(np.hypot(*(pts[a][:, None, :] - pts[b][None, :, :]).transpose(2, 0, 1))))
+            for a in range(len(pts))
+            for b in range(a)
+        )
 
     picks = F._arrow_indices(groups, length, 8)
-    assert all(len(idx) >= 2 for idx in picks)          # every group keeps arrows
+    assert all(len(idx) >= 2 for idx in picks)  # every group keeps arrows
     assert min_gap(picks) >= 0.35 * length - 1e-9
     # without the clearance rule the legs' arrows overlap
     assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
@@ -439,15 +505,15 @@ def test_pose_inset_covers_no_data():
     for c, e in (("sm", 1e-4), ("afhsm", 3e-3)):
         s = _series(c)
         s["t"] = t
-        wd = np.column_stack([np.sin(3 * t) * 5, t, t])   # oscillates over the whole height
+        wd = np.column_stack([np.sin(3 * t) * 5, t, t])  # oscillates over the whole height
         s["w_d"] = wd
         s["w"] = wd + e * np.column_stack([np.sin(t), np.sin(t), 0 * t])
         data[c] = {k: (json.loads(str(v)) if k == "meta" else np.asarray(v)) for k, v in s.items()}
-    fig = F.render_figure(F.figure_specs("triangle", 3)[1], data)     # Fig 4, x
+    fig = F.render_figure(F.figure_specs("triangle", 3)[1], data)  # Fig 4, x
     ax = fig.axes[0]
     ins = ax.child_axes
     assert len(ins) == 1
-    spot = tuple(ins[0].get_axes_locator()._bounds)   # axes fraction of the parent
+    spot = tuple(ins[0].get_axes_locator()._bounds)  # axes fraction of the parent
     xs = [d["t"] for d in data.values()]
     ys = [d["w"][:, 0] for d in data.values()]
     assert not F._inset_covers_data(ax, xs, ys, spot)

@@ -5,13 +5,13 @@ import pytest
 
 from afhsm.fuzzy import RULE_OFFSETS, fuzzy_basis, psi_d
 
-C = np.array([0.1, 0.1, 0.1, 0.2, 0.2, 0.2])   # Eq (64)
+C = np.array([0.1, 0.1, 0.1, 0.2, 0.2, 0.2])  # Eq (64)
 
 
 def _direct(S1, S2, c):
     """Eq (35) written out: products of Gaussian memberships, normalised."""
     e = np.concatenate([S1, S2])
-    prods = np.array([np.prod(np.exp(-(e - k * c) ** 2)) for k in RULE_OFFSETS])
+    prods = np.array([np.prod(np.exp(-((e - k * c) ** 2))) for k in RULE_OFFSETS])
     return prods / prods.sum()
 
 
@@ -32,13 +32,13 @@ def test_sums_to_one_and_finite_for_huge_errors(scale, rng):
 
 def test_large_positive_error_selects_the_outermost_rule():
     psi = fuzzy_basis([1e6] * 3, [1e6] * 3, C)
-    assert psi[0] == pytest.approx(1.0)            # rule 1, centred at +3 c_j (Eq 57)
+    assert psi[0] == pytest.approx(1.0)  # rule 1, centred at +3 c_j (Eq 57)
 
 
 def test_zero_error_is_symmetric():
     psi = fuzzy_basis(np.zeros(3), np.zeros(3), C)
     np.testing.assert_allclose(psi, psi[::-1])
-    assert psi.argmax() == 3                      # rule 4, centred at 0 (Eq 60)
+    assert psi.argmax() == 3  # rule 4, centred at 0 (Eq 60)
 
 
 def test_psi_d_block_structure(rng):
@@ -47,7 +47,7 @@ def test_psi_d_block_structure(rng):
     assert P.shape == (3, 21)
     psi = fuzzy_basis(S1, S2, C)
     for i in range(3):
-        np.testing.assert_allclose(P[i, 7 * i:7 * i + 7], psi)
+        np.testing.assert_allclose(P[i, 7 * i : 7 * i + 7], psi)
         assert np.count_nonzero(P[i]) == 7
 
 

@@ -15,7 +15,9 @@ LOCK = ROOT / "requirements" / "lock.txt"
 def _pins() -> dict:
     text = LOCK.read_text()
     pins = {}
-    for m in re.finditer(r"^([A-Za-z0-9_.\-]+)==([^\s\\]+)\s*\\\n((?:\s+--hash=sha256:[0-9a-f]{64}\s*\\?\n?)+)", text, re.M):
+    for m in re.finditer(
+        r"^([A-Za-z0-9_.\-]+)==([^\s\\]+)\s*\\\n((?:\s+--hash=sha256:[0-9a-f]{64}\s*\\?\n?)+)", text, re.M
+    ):
         pins[canonicalize_name(m.group(1))] = (m.group(2), m.group(3).count("--hash=sha256:"))
     return pins
 
@@ -25,8 +27,11 @@ def _declared() -> list[Requirement]:
     reqs = list(proj["dependencies"])
     for extra in ("test", "cluster"):
         reqs += proj["optional-dependencies"][extra]
-    build = [line for line in (ROOT / "requirements" / "build.in").read_text().splitlines()
-             if line.strip() and not line.startswith("#")]
+    build = [
+        line
+        for line in (ROOT / "requirements" / "build.in").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
     return [Requirement(r) for r in reqs + build]
 
 
@@ -37,7 +42,8 @@ def test_every_declared_dependency_is_pinned_within_its_specifier():
         assert name in pins, f"{req.name} is declared but not in requirements/lock.txt: recompile the lock"
         version, n_hashes = pins[name]
         assert req.specifier.contains(version, prereleases=True), (
-            f"{req.name}=={version} in the lock does not satisfy {req.specifier} in pyproject.toml")
+            f"{req.name}=={version} in the lock does not satisfy {req.specifier} in pyproject.toml"
+        )
         assert n_hashes >= 1
 
 

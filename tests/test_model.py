@@ -97,7 +97,10 @@ def test_power_balance_integrated():
 
     h, work, ke0 = 1e-3, 0.0, ke(x)
     for _ in range(2000):
-        k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
         # Simpson on the power along the step (matches RK4 order)
         work += h / 6 * (power(x) + 4 * power(x + h / 2 * k2) + power(x + h * k3))
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
@@ -121,8 +124,7 @@ def test_friction_eq7_printed_injects_energy(rng):
     injected = 0
     for _ in range(200):
         w, wd = rng.uniform(-5, 5, 3), rng.uniform(-2, 2, 3)
-        a_f = forward_dynamics(NOMINAL, w, wd, np.zeros(4), friction=f, smoothing_speed=0.1,
-                               wheel_speed="eq7_printed")
+        a_f = forward_dynamics(NOMINAL, w, wd, np.zeros(4), friction=f, smoothing_speed=0.1, wheel_speed="eq7_printed")
         a_0 = forward_dynamics(NOMINAL, w, wd, np.zeros(4))
         injected += wd @ inertia_matrix(NOMINAL, w[2]) @ (a_f - a_0) > 1e-6
     assert injected > 20
@@ -153,8 +155,9 @@ def test_forward_dynamics_solves_eq1(rng):
         np.testing.assert_allclose(lhs, T.T @ (tw / p.r) + dl, atol=1e-10)
 
 
-@pytest.mark.parametrize("name,value", [("m2", -3.1), ("m1", 0.0), ("r", -0.05), ("I2", float("nan")),
-                                        ("d", float("inf")), ("l", -0.01)])
+@pytest.mark.parametrize(
+    "name,value", [("m2", -3.1), ("m1", 0.0), ("r", -0.05), ("I2", float("nan")), ("d", float("inf")), ("l", -0.01)]
+)
 def test_bad_parameters_raise(name, value):
     with pytest.raises(ValueError, match=name):
         RobotParams(**{name: value})

@@ -32,11 +32,27 @@ def test_every_assumption_declares_a_range():
             assert "range" in e, f"{e['key']}: an assumption without a declared range"
             assert e["range"].get("reason"), f"{e['key']}: a range needs its reason"
     keys = {e["key"] for e in entries if e.get("range", {}).get("kind", "none") != "none"}
-    for k in ("disturbance.bias", "disturbance.amplitude", "disturbance.omega", "control.adaptation_rate",
-              "trajectory.heading", "trajectory.speed", "uncertainty_direction", "robot.psi_deg", "friction.f",
-              "friction.smoothing_speed", "control.sigma", "control.rate_hz", "control.gain_margin",
-              "control.membership_scaling", "trajectory.hold_s", "realism.actuator_lag_s",
-              "realism.noise_w_std", "realism.noise_w_dot_std", "realism.delay_steps"):
+    for k in (
+        "disturbance.bias",
+        "disturbance.amplitude",
+        "disturbance.omega",
+        "control.adaptation_rate",
+        "trajectory.heading",
+        "trajectory.speed",
+        "uncertainty_direction",
+        "robot.psi_deg",
+        "friction.f",
+        "friction.smoothing_speed",
+        "control.sigma",
+        "control.rate_hz",
+        "control.gain_margin",
+        "control.membership_scaling",
+        "trajectory.hold_s",
+        "realism.actuator_lag_s",
+        "realism.noise_w_std",
+        "realism.noise_w_dot_std",
+        "realism.delay_steps",
+    ):
         assert k in keys, k
 
 
@@ -55,7 +71,7 @@ def test_design_respects_the_declared_ranges(base_config, choices, method):
     assert design.min() >= 0.0 and design.max() <= 1.0
     for u in design[:12]:
         cfg = M.point_config(base_config, choices, u, seed=1)
-        for c, ui in zip(choices, u):
+        for c, ui in zip(choices, u, strict=True):
             lvl, val = c.level(ui), M._get(cfg, c.name)
             if c.kind == "choice":
                 assert lvl in c.values and val == lvl
@@ -79,12 +95,32 @@ def test_bad_input_names_the_value(base_config, choices, tmp_path):
     with pytest.raises(ValueError, match="u=1.5"):
         choices[0].level(1.5)
     bad = tmp_path / "a.yaml"
-    bad.write_text(yaml.safe_dump([{"key": "control.nonexistent", "source": "assumption", "reason": "x",
-                                    "range": {"kind": "value", "low": 0, "high": 1, "reason": "x"}}]))
+    bad.write_text(
+        yaml.safe_dump(
+            [
+                {
+                    "key": "control.nonexistent",
+                    "source": "assumption",
+                    "reason": "x",
+                    "range": {"kind": "value", "low": 0, "high": 1, "reason": "x"},
+                }
+            ]
+        )
+    )
     with pytest.raises(ValueError, match="control.nonexistent"):
         M.load_choices(bad, base_config)
-    bad.write_text(yaml.safe_dump([{"key": "control.sigma", "source": "assumption", "reason": "x",
-                                    "range": {"kind": "value", "low": 0.2, "high": 0.5, "reason": "x"}}]))
+    bad.write_text(
+        yaml.safe_dump(
+            [
+                {
+                    "key": "control.sigma",
+                    "source": "assumption",
+                    "reason": "x",
+                    "range": {"kind": "value", "low": 0.2, "high": 0.5, "reason": "x"},
+                }
+            ]
+        )
+    )
     with pytest.raises(ValueError, match="outside its range"):
         M.load_choices(bad, base_config)
 
@@ -99,8 +135,8 @@ def test_flip_search_finds_the_flip_of_a_monotone_ratio():
 
     uf, n, h0 = find_flip(holds, np.linspace(0, 1, 5), 0.1, bisections=12)
     assert h0 is True and n == 1
-    assert abs(uf - 0.37) <= 0.25 / 2 ** 12
-    assert find_flip(lambda u: True, np.linspace(0, 1, 5), 0.5, 6)[0] is None     # no flip in range
+    assert abs(uf - 0.37) <= 0.25 / 2**12
+    assert find_flip(lambda u: True, np.linspace(0, 1, 5), 0.5, 6)[0] is None  # no flip in range
 
 
 def test_flip_search_takes_the_change_nearest_the_default():
@@ -118,7 +154,7 @@ def test_sensitivity_ranks_the_decisive_choice_first(base_config, choices, metho
         idx = morris_indices(choices, X, Y, int(mv["morris_levels"]), 1)
         ranked = sorted(idx, key=lambda r: -r["mu_star"])
         assert ranked[0]["choice"] == choices[decisive].name
-        assert ranked[0]["mu_star"] == pytest.approx(3.0, rel=1e-6)    # linear: mu* = slope
+        assert ranked[0]["mu_star"] == pytest.approx(3.0, rel=1e-6)  # linear: mu* = slope
     else:
         idx = sobol_indices(choices, Y, 1)
         ranked = sorted(idx, key=lambda r: -r["ST"])
@@ -134,8 +170,13 @@ def test_wilson_interval():
 def _row(scenario, ctl, status="ok", scale=1.0):
     from afhsm.metrics import METRIC_NAMES
 
-    return {"scenario": scenario, "controller": ctl, "status": status, "t_stop": 1.0,
-            **{m: (0.5 if ctl == "afhsm" else 1.0) * scale for m in METRIC_NAMES}}
+    return {
+        "scenario": scenario,
+        "controller": ctl,
+        "status": status,
+        "t_stop": 1.0,
+        **{m: (0.5 if ctl == "afhsm" else 1.0) * scale for m in METRIC_NAMES},
+    }
 
 
 def test_judge_uses_paper_check_on_comparative_claims(base_config):
@@ -146,39 +187,49 @@ def test_judge_uses_paper_check_on_comparative_claims(base_config):
     v = judge(rows, doc, base_config)
     assert all(x["holds"] and x["status"] == "reproduced" for x in v.values())
     assert all(x["y"] == pytest.approx(math.log(0.5)) for x in v.values())
-    rows[1]["status"] = "error_bound"        # AFHSM diverged in the triangle
+    rows[1]["status"] = "error_bound"  # AFHSM diverged in the triangle
     v = judge(rows, doc, base_config)
     tri = [x for (c, s), x in v.items() if s == "triangle"]
     assert all(not x["holds"] and x["status"].startswith("diverged") and x["y"] > 0 for x in tri)
 
 
 def _tiny(base_config):
-    cfg = make_config(base_config, **{
-        "scenarios.triangle.waypoints": [[0, 0], [2, 2], [4, 0]],
-        "scenarios.convex.waypoints": [[0, 0], [2, 0], [2, 2]],
-        "trajectory.hold_s": 1.0, "control.rate_hz": 500})
+    cfg = make_config(
+        base_config,
+        **{
+            "scenarios.triangle.waypoints": [[0, 0], [2, 2], [4, 0]],
+            "scenarios.convex.waypoints": [[0, 0], [2, 0], [2, 2]],
+            "trajectory.hold_s": 1.0,
+            "control.rate_hz": 500,
+        },
+    )
     return cfg
 
 
 def test_results_do_not_depend_on_the_sharding(base_config, choices):
     cfg = _tiny(base_config)
     X = M.make_design(choices, dict(cfg["multiverse"], morris_trajectories=2))[:4]
-    X[:, [c.name == "realism.noise_w_std" for c in choices]] = 0.7          # noise on: seeds matter
+    X[:, [c.name == "realism.noise_w_std" for c in choices]] = 0.7  # noise on: seeds matter
     one = M.run_points(cfg, choices, X, range(4), seed=3)
     two = [r for j in range(3) for r in M.run_points(cfg, choices, X, M.shard_indices(4, j, 3), seed=3)]
     assert one == two
     again = M.run_points(cfg, choices, X, [2], seed=3)
     assert again == [r for r in one if r["point"] == 2]
     other = M.run_points(cfg, choices, X, [2], seed=4)
-    assert other != again                      # the seed reaches the noise
+    assert other != again  # the seed reaches the noise
 
 
 def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
-    cfg = {"scenarios": {"triangle": {"waypoints": [[0, 0], [2, 2], [4, 0]]},
-                         "convex": {"waypoints": [[0, 0], [2, 0], [2, 2]]}},
-           "trajectory": {"hold_s": 1.0}, "control": {"rate_hz": 500},
-           "metrics": {"transient_s": 0.5},      # the runs last ~4 s: an after-transient window must exist
-           "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 1}}
+    cfg = {
+        "scenarios": {
+            "triangle": {"waypoints": [[0, 0], [2, 2], [4, 0]]},
+            "convex": {"waypoints": [[0, 0], [2, 0], [2, 2]]},
+        },
+        "trajectory": {"hold_s": 1.0},
+        "control": {"rate_hz": 500},
+        "metrics": {"transient_s": 0.5},  # the runs last ~4 s: an after-transient window must exist
+        "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 1},
+    }
     p = tmp_path / "tiny.yaml"
     p.write_text(yaml.safe_dump(cfg))
     env_path = str(Path(sys.executable).parent)
@@ -186,15 +237,32 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
 
     env = dict(os.environ, PATH=env_path + os.pathsep + os.environ.get("PATH", ""))
     # targets before --configfile (which takes several files)
-    res = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"),
-                          "results/multiverse/joint.json", "results/multiverse/sensitivity.png", "--directory",
-                          str(tmp_path), "--cores", "2", "--configfile", str(p)],
-                         capture_output=True, text=True, env=env, timeout=900)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "snakemake",
+            "-s",
+            str(ROOT / "Snakefile"),
+            "results/multiverse/joint.json",
+            "results/multiverse/sensitivity.png",
+            "--directory",
+            str(tmp_path),
+            "--cores",
+            "2",
+            "--configfile",
+            str(p),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=900,
+    )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     out = tmp_path / "results" / "multiverse"
     design = list(csv.DictReader(open(out / "design.csv")))
     runs = list(csv.DictReader(open(out / "runs.csv")))
-    assert len(runs) == 4 * len(design)                        # every point, scenario, controller; none dropped
+    assert len(runs) == 4 * len(design)  # every point, scenario, controller; none dropped
     assert {r["status"] for r in runs} <= {"ok", "nonfinite", "error_bound"}
     joint = json.loads((out / "joint.json").read_text())
     assert {"fraction_all_hold", "interval", "nearest"} <= set(joint)

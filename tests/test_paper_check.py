@@ -34,8 +34,11 @@ SCENARIOS = ("triangle", "convex")
 # --------------------------------------------------------------------------- helpers
 def good_rows(sm: float = 0.2, afhsm: float = 0.1) -> list[dict]:
     """A summary where AFHSM beats SM on every metric and every bound holds."""
-    return [{"scenario": s, "controller": c, **dict.fromkeys(METRIC_NAMES, v)}
-            for s in SCENARIOS for c, v in (("sm", sm), ("afhsm", afhsm))]
+    return [
+        {"scenario": s, "controller": c, **dict.fromkeys(METRIC_NAMES, v)}
+        for s in SCENARIOS
+        for c, v in (("sm", sm), ("afhsm", afhsm))
+    ]
 
 
 def swapped(rows: list[dict]) -> list[dict]:
@@ -46,8 +49,9 @@ def swapped(rows: list[dict]) -> list[dict]:
 
 def set_metric(rows: list[dict], scenario: str, controller: str, metric: str, value) -> list[dict]:
     """Copy of ``rows`` with one cell changed."""
-    return [{**r, metric: value} if (r["scenario"], r["controller"]) == (scenario, controller)
-            else dict(r) for r in rows]
+    return [
+        {**r, metric: value} if (r["scenario"], r["controller"]) == (scenario, controller) else dict(r) for r in rows
+    ]
 
 
 def write_summary(path: Path, rows: list[dict], columns: list[str] | None = None) -> Path:
@@ -69,7 +73,7 @@ def shipped_claims() -> dict:
     """
     doc = yaml.safe_load(CLAIMS.read_text(encoding="utf-8"))
     for c in doc["claims"]:
-        if c.get("checkable", True):   # an uncheckable claim keeps its recorded reason
+        if c.get("checkable", True):  # an uncheckable claim keeps its recorded reason
             for key in ("expected", "reason", "evidence"):
                 c.pop(key, None)
     return doc
@@ -77,8 +81,7 @@ def shipped_claims() -> dict:
 
 def checkable_claim_rows(doc: dict) -> int:
     """Number of comparative (claim, scenario) rows that are judged on a metric."""
-    return sum(len(c["scenarios"]) for c in doc["claims"]
-               if c["kind"] == "claim" and c.get("checkable", True))
+    return sum(len(c["scenarios"]) for c in doc["claims"] if c["kind"] == "claim" and c.get("checkable", True))
 
 
 def recorded_claims() -> dict:
@@ -86,8 +89,9 @@ def recorded_claims() -> dict:
     return yaml.safe_load(CLAIMS.read_text(encoding="utf-8"))
 
 
-def mark(doc: dict, claim_id: str, expected, reason: str = "synthetic deviation",
-         evidence: str = "synthetic evidence") -> dict:
+def mark(
+    doc: dict, claim_id: str, expected, reason: str = "synthetic deviation", evidence: str = "synthetic evidence"
+) -> dict:
     """Copy of a claims document with one claim marked as a known deviation."""
     doc = json.loads(json.dumps(doc))
     (claim,) = [c for c in doc["claims"] if c["id"] == claim_id]
@@ -106,16 +110,18 @@ def n_verdicts(doc: dict) -> int:
     return sum(len(c["scenarios"]) for c in doc["claims"] if c.get("data", "paper") == "paper")
 
 
-def run_main(tmp_path: Path, rows=None, claims: Path | None = None, config: Path = CONFIG,
-             extra=(), summary: Path | None = None):
+def run_main(
+    tmp_path: Path, rows=None, claims: Path | None = None, config: Path = CONFIG, extra=(), summary: Path | None = None
+):
     """Run ``paper_check.main`` in-process; return (exit code, JSON path)."""
     if summary is None:
         summary = write_summary(tmp_path / "summary.csv", rows)
     out = tmp_path / "out" / "paper_check.json"
     if claims is None:
         claims = write_yaml(tmp_path / "unmarked_claims.yaml", shipped_claims())
-    code = paper_check.main(["--summary", str(summary), "--claims", str(claims),
-                             "--config", str(config), "--json", str(out), *extra])
+    code = paper_check.main(
+        ["--summary", str(summary), "--claims", str(claims), "--config", str(config), "--json", str(out), *extra]
+    )
     return code, out
 
 
@@ -130,8 +136,9 @@ def cli(tmp_path_factory):
     """Run the CLI cases as parallel subprocesses; map case -> (rc, stdout, stderr, json)."""
     tmp = tmp_path_factory.mktemp("cli")
     unmarked = write_yaml(tmp / "unmarked_claims.yaml", shipped_claims())
-    strict_claims = write_yaml(tmp / "strict_claims.yaml",
-                               mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"}))
+    strict_claims = write_yaml(
+        tmp / "strict_claims.yaml", mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"})
+    )
     cases = {
         "all_hold": (write_summary(tmp / "good.csv", good_rows()), unmarked, []),
         "mutation": (write_summary(tmp / "swapped.csv", swapped(good_rows())), unmarked, []),
@@ -141,10 +148,21 @@ def cli(tmp_path_factory):
     procs = {}
     for name, (summary, claims, extra) in cases.items():
         out = tmp / f"{name}.json"
-        cmd = [sys.executable, "-m", "paper_check", "--summary", str(summary), "--claims",
-               str(claims), "--config", str(CONFIG), "--json", str(out), *extra]
-        procs[name] = (subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE,
-                                        stderr=subprocess.PIPE, text=True), out)
+        cmd = [
+            sys.executable,
+            "-m",
+            "paper_check",
+            "--summary",
+            str(summary),
+            "--claims",
+            str(claims),
+            "--config",
+            str(CONFIG),
+            "--json",
+            str(out),
+            *extra,
+        ]
+        procs[name] = (subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out)
     results = {}
     for name, (p, out) in procs.items():
         stdout, stderr = p.communicate(timeout=60)
@@ -171,8 +189,7 @@ def test_cli_mutation_swapped_rows_fails(cli):
     assert "DIFFERS FROM THE CLAIMS FILE" in stdout
     verdicts = json.loads(out.read_text())["verdicts"]
     failed = {v["claim"] for v in verdicts if v["outcome"] == "failed"}
-    comparative = {c["id"] for c in shipped_claims()["claims"]
-                   if c["kind"] == "claim" and c.get("checkable", True)}
+    comparative = {c["id"] for c in shipped_claims()["claims"] if c["kind"] == "claim" and c.get("checkable", True)}
     assert failed == comparative  # every AFHSM-vs-SM claim fails, the bounds still hold
 
 
@@ -192,8 +209,10 @@ def test_cli_strict_fails_on_known_deviation(cli):
 
 # --------------------------------------------------------------------------- verdict semantics
 def test_marked_deviation_that_fails_is_not_reproduced(tmp_path, capsys):
-    claims = write_yaml(tmp_path / "c.yaml", mark(shipped_claims(), "smoothness", "not_reproduced",
-                                                  reason="sign() law chatters", evidence="Fig X"))
+    claims = write_yaml(
+        tmp_path / "c.yaml",
+        mark(shipped_claims(), "smoothness", "not_reproduced", reason="sign() law chatters", evidence="Fig X"),
+    )
     rows = set_metric(tv_theta_worse("convex"), "triangle", "afhsm", "tv_x", 0.5)
     code, out = run_main(tmp_path, rows, claims)
     text = capsys.readouterr().out
@@ -228,18 +247,17 @@ def test_unmarked_failure_names_the_failing_axis(tmp_path, capsys):
 
 
 def test_strict_only_matters_with_known_deviations(tmp_path, capsys):
-    claims = write_yaml(tmp_path / "c.yaml",
-                        mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"}))
+    claims = write_yaml(tmp_path / "c.yaml", mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"}))
     rows = tv_theta_worse("convex")
     assert run_main(tmp_path, rows, claims)[0] == 0
     assert run_main(tmp_path, rows, claims, extra=["--strict"])[0] == 1
     checkable = shipped_claims()
     checkable["claims"] = [c for c in checkable["claims"] if c.get("checkable", True)]
-    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "u.yaml", checkable),
-                    extra=["--strict"])[0] == 0
+    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "u.yaml", checkable), extra=["--strict"])[0] == 0
     # --strict: a claim the paper's words do not let us check is not a reproduced claim
-    assert run_main(tmp_path, good_rows(), write_yaml(tmp_path / "v.yaml", shipped_claims()),
-                    extra=["--strict"])[0] == 1
+    assert (
+        run_main(tmp_path, good_rows(), write_yaml(tmp_path / "v.yaml", shipped_claims()), extra=["--strict"])[0] == 1
+    )
     capsys.readouterr()
 
 
@@ -254,8 +272,7 @@ def test_expected_per_scenario(tmp_path):
 
 def test_tie_is_not_reproduced():
     """``<`` is strict: equal values do not reproduce "lower"."""
-    verdicts = paper_check.evaluate(good_rows(sm=0.2, afhsm=0.2), shipped_claims(),
-                                    yaml.safe_load(CONFIG.read_text()))
+    verdicts = paper_check.evaluate(good_rows(sm=0.2, afhsm=0.2), shipped_claims(), yaml.safe_load(CONFIG.read_text()))
     comparative = [v for v in verdicts if v["relation"] == "afhsm < sm"]
     assert comparative and all(v["status"] == "not_reproduced" for v in comparative)
 
@@ -266,8 +283,10 @@ def test_saturation_limit_read_from_config():
     assert sat["relation"]["rhs"] == {"config": "control.tau_wheel_max"}
     cfg = yaml.safe_load(CONFIG.read_text())
     rows = good_rows()  # tau_wheel_peak: sm 0.2, afhsm 0.1
-    outcome = lambda c: {v["outcome"] for v in paper_check.evaluate(rows, doc, c)  # noqa: E731
-                         if v["claim"] == "torque-saturation"}
+
+    def outcome(c):
+        return {v["outcome"] for v in paper_check.evaluate(rows, doc, c) if v["claim"] == "torque-saturation"}
+
     assert outcome(cfg) == {"passed"}
     cfg["control"]["tau_wheel_max"] = 0.15
     assert outcome(cfg) == {"failed"}
@@ -284,16 +303,23 @@ def _drop_column(rows, col):
 
 INPUT_ERRORS = {
     "missing column": (lambda: _drop_column(good_rows(), "tau_rms_theta"), "'tau_rms_theta'"),
-    "NaN value": (lambda: set_metric(good_rows(), "convex", "sm", "rmse_y", "nan"),
-                  "'rmse_y', row scenario='convex', controller='sm'"),
-    "empty value": (lambda: set_metric(good_rows(), "triangle", "afhsm", "energy", ""),
-                    "'energy', row scenario='triangle', controller='afhsm'"),
+    "NaN value": (
+        lambda: set_metric(good_rows(), "convex", "sm", "rmse_y", "nan"),
+        "'rmse_y', row scenario='convex', controller='sm'",
+    ),
+    "empty value": (
+        lambda: set_metric(good_rows(), "triangle", "afhsm", "energy", ""),
+        "'energy', row scenario='triangle', controller='afhsm'",
+    ),
     "not a number": (lambda: set_metric(good_rows(), "triangle", "sm", "tv_x", "abc"), "'tv_x'"),
     "missing controller row": (
         lambda: [r for r in good_rows() if (r["scenario"], r["controller"]) != ("convex", "afhsm")],
-        "missing row scenario='convex', controller='afhsm'"),
-    "missing scenario rows": (lambda: [r for r in good_rows() if r["scenario"] != "triangle"],
-                              "missing row scenario='triangle'"),
+        "missing row scenario='convex', controller='afhsm'",
+    ),
+    "missing scenario rows": (
+        lambda: [r for r in good_rows() if r["scenario"] != "triangle"],
+        "missing row scenario='triangle'",
+    ),
     "duplicate row": (lambda: good_rows() + good_rows()[:1], "duplicate row scenario='triangle'"),
 }
 
@@ -337,31 +363,30 @@ MALFORMED_CLAIMS = {
     "schema: paper not a list": (lambda c: c.update(paper="a sentence"), "field 'paper'"),
     "schema: bad op": (lambda c: c["relation"].update(op="=="), "field 'relation.op'"),
     "schema: bad status word": (lambda c: c.update(expected="passed"), "field 'expected'"),
-    "deviation without reason": (lambda c: c.update(expected="not_reproduced", evidence="x"),
-                                 "'reason'"),
-    "deviation without evidence": (lambda c: c.update(expected="not_reproduced", reason="x"),
-                                   "'evidence'"),
+    "deviation without reason": (lambda c: c.update(expected="not_reproduced", evidence="x"), "'reason'"),
+    "deviation without evidence": (lambda c: c.update(expected="not_reproduced", reason="x"), "'evidence'"),
     "bad expected value": (lambda c: c.update(expected="maybe"), "'maybe'"),
-    "expected for unknown scenario": (lambda c: c.update(expected={"square": "reproduced"}),
-                                      "'square'"),
+    "expected for unknown scenario": (lambda c: c.update(expected={"square": "reproduced"}), "'square'"),
     "threshold without rationale": (
         lambda c: c.update(kind="consistency", relation={"lhs": ["sm", "afhsm"], "op": "<", "rhs": 1.0}),
-        "rationale"),
+        "rationale",
+    ),
     "claim with a threshold": (
         lambda c: c.update(relation={"lhs": ["sm", "afhsm"], "op": "<", "rhs": 1.0}, rationale="r"),
-        "kind: consistency"),
-    "consistency check comparing controllers": (lambda c: c.update(kind="consistency"),
-                                                "a comparison is kind: claim"),
+        "kind: consistency",
+    ),
+    "consistency check comparing controllers": (lambda c: c.update(kind="consistency"), "a comparison is kind: claim"),
     "unknown kind": (lambda c: c.update(kind="bound"), "'kind'"),
     "reason for an unknown scenario": (
-        lambda c: c.update(expected={"convex": "not_reproduced"},
-                           reason={"convex": "x", "convx": "y"}, evidence="e"), "'convx'"),
+        lambda c: c.update(expected={"convex": "not_reproduced"}, reason={"convex": "x", "convx": "y"}, evidence="e"),
+        "'convx'",
+    ),
     "reason mapping misses the recorded scenario": (
-        lambda c: c.update(expected={"convex": "not_reproduced"}, reason={"triangle": "x"},
-                           evidence="e"), "needs a non-empty 'reason' entry for 'convex'"),
+        lambda c: c.update(expected={"convex": "not_reproduced"}, reason={"triangle": "x"}, evidence="e"),
+        "needs a non-empty 'reason' entry for 'convex'",
+    ),
     "inconclusive without reason": (lambda c: c.update(expected="inconclusive"), "'reason'"),
-    "unknown controller": (lambda c: c.update(relation={"lhs": "pid", "op": "<", "rhs": "sm"}),
-                           "'pid'"),
+    "unknown controller": (lambda c: c.update(relation={"lhs": "pid", "op": "<", "rhs": "sm"}), "'pid'"),
 }
 
 
@@ -378,9 +403,24 @@ def test_shipped_claims_cover_the_issue():
     doc = paper_check.load_claims(CLAIMS)
     metrics = {c["id"]: set(c["metrics"]) for c in doc["claims"]}
     judged = set().union(*metrics.values())
-    required = {"rmse_x", "rmse_y", "rmse_theta", "tau_rms_x", "tau_rms_y", "tau_rms_theta",
-                "tau_peak_x", "tau_peak_y", "tau_peak_theta", "energy", "tv_x", "tv_y",
-                "tv_theta", "maxss_pos", "maxss_theta", "tau_wheel_peak"}
+    required = {
+        "rmse_x",
+        "rmse_y",
+        "rmse_theta",
+        "tau_rms_x",
+        "tau_rms_y",
+        "tau_rms_theta",
+        "tau_peak_x",
+        "tau_peak_y",
+        "tau_peak_theta",
+        "energy",
+        "tv_x",
+        "tv_y",
+        "tv_theta",
+        "maxss_pos",
+        "maxss_theta",
+        "tau_wheel_peak",
+    }
     assert required <= judged
     # RMS, peak and energy are separate claims
     owner = {m: cid for cid, ms in metrics.items() for m in ms}
@@ -407,10 +447,8 @@ def test_quotes_are_verbatim():
 
 # --------------------------------------------------------------------------- rendering
 def test_renderers_show_every_row_and_escape(tmp_path):
-    doc = mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"},
-               reason="a <b> & c | d")
-    verdicts = paper_check.evaluate(tv_theta_worse("convex"), doc,
-                                    yaml.safe_load(CONFIG.read_text()))
+    doc = mark(shipped_claims(), "smoothness", {"convex": "not_reproduced"}, reason="a <b> & c | d")
+    verdicts = paper_check.evaluate(tv_theta_worse("convex"), doc, yaml.safe_load(CONFIG.read_text()))
     md = paper_check.render_markdown(verdicts)
     assert md.count("\n| ") == len(verdicts)
     assert "**NOT REPRODUCED**" in md and "c \\| d" in md
@@ -427,7 +465,12 @@ def test_json_is_strict_json(tmp_path, capsys):
     code, out = run_main(tmp_path, rows)
     capsys.readouterr()
     doc = json.loads(out.read_text(), parse_constant=lambda c: pytest.fail(f"non-JSON {c}"))
-    ev = [e for v in doc["verdicts"] if (v["claim"], v["scenario"]) == ("smoothness", "triangle")
-          for e in v["metrics"] if e["metric"] == "tv_x"][0]
+    ev = [
+        e
+        for v in doc["verdicts"]
+        if (v["claim"], v["scenario"]) == ("smoothness", "triangle")
+        for e in v["metrics"]
+        if e["metric"] == "tv_x"
+    ][0]
     assert ev["ratio"] is None and ev["holds"] is False and code == 1
     assert all(not math.isnan(e["values"]["sm"]) for v in doc["verdicts"] for e in v["metrics"])

@@ -24,6 +24,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
 
+
 def _env(extra=None):
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
@@ -36,20 +37,33 @@ def snakemake(workdir, *args, timeout=600, check=True, env=None):
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     own = workdir / "Snakefile"
-    cmd = [sys.executable, "-m", "snakemake", "-s", str(own if own.is_file() else ROOT / "Snakefile"),
-           "--directory", str(workdir), *args]
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "-s",
+        str(own if own.is_file() else ROOT / "Snakefile"),
+        "--directory",
+        str(workdir),
+        *args,
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(env), cwd=workdir)
     if check and res.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed ({res.returncode}):\n{res.stdout[-4000:]}\n"
-                             f"{res.stderr[-4000:]}")
+        raise AssertionError(
+            f"snakemake {' '.join(args)} failed ({res.returncode}):\n{res.stdout[-4000:]}\n{res.stderr[-4000:]}"
+        )
     return res
 
 
 def _short_config(tmp_path) -> Path:
     """Both paper scenarios cut to three waypoints (~14 s), 500 Hz: the same DAG in seconds."""
-    cfg = {"scenarios": {"triangle": {"waypoints": [[0, 0], [5, 5], [10, 0]]},
-                         "convex": {"waypoints": [[0, 0], [5, 0], [5, 5]]}},
-           "control": {"rate_hz": 500}}
+    cfg = {
+        "scenarios": {
+            "triangle": {"waypoints": [[0, 0], [5, 5], [10, 0]]},
+            "convex": {"waypoints": [[0, 0], [5, 0], [5, 5]]},
+        },
+        "control": {"rate_hz": 500},
+    }
     p = tmp_path / "short.yaml"
     p.write_text(yaml.safe_dump(cfg))
     return p
@@ -89,10 +103,16 @@ def dry_run_jobs(workdir, *args) -> dict:
 
 
 #: the paper's configuration with a tiny robustness sweep (2 levels x 4 draws)
-TINY_SWEEP = {"robustness": {"levels": [0.0, 0.6], "draws_per_level": 4, "shard_size": 2,
-                             "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]}},
-              # a tiny multiverse (issue 9): 2 Morris trajectories, 2-point flip grid
-              "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 0}}
+TINY_SWEEP = {
+    "robustness": {
+        "levels": [0.0, 0.6],
+        "draws_per_level": 4,
+        "shard_size": 2,
+        "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]},
+    },
+    # a tiny multiverse (issue 9): 2 Morris trajectories, 2-point flip grid
+    "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 0},
+}
 
 
 #: sitecustomize for the full run: each Python process a job starts records, at exit,
@@ -118,8 +138,15 @@ def full_run(tmp_path_factory):
     (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
     (base / "imports").mkdir()
     t0 = time.perf_counter()
-    res = snakemake(work, "--cores", "2", "--configfile", cfg.name, check=False,
-                    env={"PYTHONPATH": str(base / "site"), "AFHSM_IMPORT_LOG": str(base / "imports")})
+    res = snakemake(
+        work,
+        "--cores",
+        "2",
+        "--configfile",
+        cfg.name,
+        check=False,
+        env={"PYTHONPATH": str(base / "site"), "AFHSM_IMPORT_LOG": str(base / "imports")},
+    )
     return work, res, time.perf_counter() - t0
 
 
@@ -145,12 +172,23 @@ def test_full_run_produces_every_output(full_run):
         assert html.count("data:image/png") >= 2, f"{nb}: the notebook's figures are missing"
     hold = (work / "results" / "robustness" / "hold_fractions.csv").read_text().splitlines()
     claims = yaml.safe_load((ROOT / "paper_check" / "claims.yaml").read_text())["claims"]
-    judged = [c for c in claims if c.get("data", "paper") == "paper" and c.get("checkable", True)
-              and c["id"] != "torque-saturation"]      # nothing clips in the sweep: not exercised
-    assert len(hold) == 1 + 2 * len(judged) * 2   # header + levels x judged entries x scenarios
+    judged = [
+        c
+        for c in claims
+        if c.get("data", "paper") == "paper" and c.get("checkable", True) and c["id"] != "torque-saturation"
+    ]  # nothing clips in the sweep: not exercised
+    assert len(hold) == 1 + 2 * len(judged) * 2  # header + levels x judged entries x scenarios
     report = (work / "results" / "report.html").read_text()
-    for needle in ("Figure 3.", "Figure 22.", "NOT REPRODUCED", "Assumptions and sources", "Errata",
-                   "Robustness of the claims", "git commit", "config hash"):
+    for needle in (
+        "Figure 3.",
+        "Figure 22.",
+        "NOT REPRODUCED",
+        "Assumptions and sources",
+        "Errata",
+        "Robustness of the claims",
+        "git commit",
+        "config hash",
+    ):
         assert needle in report, needle
 
 
@@ -159,8 +197,13 @@ def test_verdicts_are_as_recorded(full_run):
     check = json.loads((work / "results" / "paper_check.json").read_text())
     assert check["exit_code"] == 0
     assert all(v["ok"] for v in check["verdicts"])
-    assert {v["outcome"] for v in check["verdicts"]} <= {"passed", "xfail", "inconclusive",
-                                                         "not_checkable", "not_exercised"}
+    assert {v["outcome"] for v in check["verdicts"]} <= {
+        "passed",
+        "xfail",
+        "inconclusive",
+        "not_checkable",
+        "not_exercised",
+    }
     # claims and consistency checks are counted apart; a consistency check is never reproduced
     assert sum(check["counts"].values()) == sum(v["kind"] == "claim" for v in check["verdicts"])
     assert not any(v["status"] == "reproduced" for v in check["verdicts"] if v["kind"] == "consistency")
@@ -184,11 +227,10 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", check=False)
     assert res.returncode != 0
     assert "energy [triangle]" in res.stdout + res.stderr
-    assert report.stat().st_mtime_ns > before              # the report shows the verdicts
+    assert report.stat().st_mtime_ns > before  # the report shows the verdicts
     assert not (moved / "results" / "paper_check.passed").exists()
     check = json.loads((moved / "results" / "paper_check.json").read_text())
-    assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"]
-                                        if v["claim"] == "energy"} == {"xpass"}
+    assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"] if v["claim"] == "energy"} == {"xpass"}
 
 
 def test_rerun_does_nothing(full_run):
@@ -200,14 +242,12 @@ def test_rerun_does_nothing(full_run):
 def test_second_clean_run_gives_a_byte_identical_summary(full_run, tmp_path):
     work, _, _ = full_run
     snakemake(tmp_path, "--cores", "2", "results/tables/summary.csv")
-    assert (tmp_path / "results/tables/summary.csv").read_bytes() == \
-        (work / "results/tables/summary.csv").read_bytes()
+    assert (tmp_path / "results/tables/summary.csv").read_bytes() == (work / "results/tables/summary.csv").read_bytes()
 
 
 def test_figure_change_does_not_rerun_simulations(full_run):
     work, _, _ = full_run
-    res = snakemake(work, "--cores", "2", "-n", "--forcerun", "figures_triangle", "--configfile",
-                    "tiny_sweep.yaml")
+    res = snakemake(work, "--cores", "2", "-n", "--forcerun", "figures_triangle", "--configfile", "tiny_sweep.yaml")
     out = res.stdout + res.stderr
     assert "figures_triangle" in out and "rule simulate" not in out
 
@@ -229,37 +269,57 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
     fig = ("robustness_figures", "estimator_report")
-    prune = {"shard": fig + ("paper_check",), "theory": fig + ("paper_check",),
-             "baselines": fig + ("paper_check",), "saturation": fig + ("paper_check",),
-             "aggregate": fig, "gainmap": fig, "figures": ()}
+    prune = {
+        "shard": fig + ("paper_check",),
+        "theory": fig + ("paper_check",),
+        "baselines": fig + ("paper_check",),
+        "saturation": fig + ("paper_check",),
+        "aggregate": fig,
+        "gainmap": fig,
+        "figures": (),
+    }
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
         exe = Path(rec["argv"][0])
         argv = rec["argv"]
-        if exe.name == "afhsm":                  # console script: afhsm <subcommand> (afhsm.cli)
+        if exe.name == "afhsm":  # console script: afhsm <subcommand> (afhsm.cli)
             from afhsm.cli import SUBCOMMANDS
 
             entry = "afhsm." + SUBCOMMANDS[argv[1]][0]
             argv = argv[1:]
-        elif exe.name == "paper-check":          # console script: paper_check.cli
+        elif exe.name == "paper-check":  # console script: paper_check.cli
             entry = "paper_check.cli"
         elif exe.is_relative_to(work / "src") or exe.is_relative_to(work / "paper_check"):
             rel = exe.relative_to(work / "src" if exe.is_relative_to(work / "src") else work)
             entry = ".".join(rel.with_suffix("").parts)
         else:
-            continue                                                 # snakemake, jupyter, ...
+            continue  # snakemake, jupyter, ...
         sub = argv[1] if entry == "afhsm.robustness" else None
         covered = set(tree.closure(entry, prune=prune[sub] if sub else ())) | set(tree.closure("afhsm.cli"))
         missing = set(rec["modules"]) - covered
         assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
         seen.add((entry, sub))
-    assert {("afhsm.run", None), ("afhsm.figures", None), ("afhsm.report", None), ("paper_check.cli", None),
-            ("afhsm.robustness", "shard"), ("afhsm.robustness", "aggregate"),
-            ("afhsm.robustness", "figures")} <= seen, sorted(seen, key=str)
+    assert {
+        ("afhsm.run", None),
+        ("afhsm.figures", None),
+        ("afhsm.report", None),
+        ("paper_check.cli", None),
+        ("afhsm.robustness", "shard"),
+        ("afhsm.robustness", "aggregate"),
+        ("afhsm.robustness", "figures"),
+    } <= seen, sorted(seen, key=str)
 
 
-FIGURES_ONLY = {"figures_triangle", "figures_convex", "diagrams", "robustness_figures", "estimator_figure",
-                "compare_reference", "report", "paper_check_gate"}
+FIGURES_ONLY = {
+    "figures_triangle",
+    "figures_convex",
+    "diagrams",
+    "robustness_figures",
+    "estimator_figure",
+    "compare_reference",
+    "report",
+    "paper_check_gate",
+}
 CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
 #: the multiverse judges every design point with paper_check; the reference check reads the verdicts
 MULTIVERSE_JUDGING = {"multiverse_flips", "multiverse_analyse", "multiverse_figures", "compare_reference"}
@@ -281,21 +341,27 @@ def every_rule(full_run):
     return dry_run_jobs(full_run[0], "--forceall", "--configfile", "tiny_sweep.yaml")
 
 
-@pytest.mark.parametrize("edit,expected", [
-    # a module only figures import: no simulation reruns
-    (lambda c: _append(c / "src/afhsm/figures.py", "\n# edited\n"), FIGURES_ONLY),
-    # claims evaluation code, missing from every hand-typed list before
-    (lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
-     CLAIMS | MULTIVERSE_JUDGING | {"multiverse_shard", "multiverse_design"}),
-    # the claims file itself (an input reached through the checkout's relative path)
-    (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS | MULTIVERSE_JUDGING),
-    (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
-    # the plant model: every job but the configuration's
-    (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
-    # a comment in the configuration changes no value: nothing reruns; a value: everything
-    (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
-    (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
-], ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"])
+@pytest.mark.parametrize(
+    "edit,expected",
+    [
+        # a module only figures import: no simulation reruns
+        (lambda c: _append(c / "src/afhsm/figures.py", "\n# edited\n"), FIGURES_ONLY),
+        # claims evaluation code, missing from every hand-typed list before
+        (
+            lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
+            CLAIMS | MULTIVERSE_JUDGING | {"multiverse_shard", "multiverse_design"},
+        ),
+        # the claims file itself (an input reached through the checkout's relative path)
+        (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS | MULTIVERSE_JUDGING),
+        (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
+        # the plant model: every job but the configuration's
+        (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
+        # a comment in the configuration changes no value: nothing reruns; a value: everything
+        (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
+        (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
+    ],
+    ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"],
+)
 def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
     """Issue 10 item 5 and issue 12: in a moved copy, an edit reruns exactly the jobs
     whose code (import closure), inputs or configuration it touches."""
@@ -305,14 +371,14 @@ def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_ru
     jobs = dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml")
     every = set(every_rule) - {"all"}
     if expected == "everything":
-        expected = every - {"provenance"}          # the environment, not the configuration
+        expected = every - {"provenance"}  # the environment, not the configuration
     elif expected == "all_but_effective_config":
         expected = every - {"effective_config"}
     assert set(jobs) - {"all"} == expected
     if "simulate" not in expected:
         assert "simulate" not in jobs and "robustness_shard" not in jobs
     if expected == {"notebook", "report", "paper_check_gate"}:
-        assert jobs["notebook"] == 1                 # only the edited notebook
+        assert jobs["notebook"] == 1  # only the edited notebook
 
 
 def _sha256(path: Path) -> str:
@@ -333,9 +399,14 @@ def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
     work = tmp_path / "killed"
     work.mkdir()
     t0 = time.perf_counter()
-    proc = subprocess.Popen(SNAKEMAKE + [target, "--directory", str(work), "--cores", "2", "--configfile", str(cfg)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=_env(),
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        SNAKEMAKE + [target, "--directory", str(work), "--cores", "2", "--configfile", str(cfg)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=_env(),
+        start_new_session=True,
+    )
     jobs, rule, outputs, finished = {}, None, [], None
     try:
         for line in proc.stderr:
@@ -368,24 +439,31 @@ def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
     t_resume = time.perf_counter() - t0
     stats = (res.stdout + res.stderr).split("Job stats:", 1)[1].split("total", 1)[0]
     rerun_sims = int(re.search(r"^simulate\s+(\d+)", stats, re.M).group(1))
-    assert n_sims >= 1 and rerun_sims == 3, stats          # 4 simulations, 1 kept
+    assert n_sims >= 1 and rerun_sims == 3, stats  # 4 simulations, 1 kept
     for f, (mtime, digest) in kept.items():
         assert (work / f).stat().st_mtime_ns == mtime and _sha256(work / f) == digest, f
     assert (work / target).read_bytes() == (ref / target).read_bytes()
-    print(f"\nresume timings: uninterrupted {t_ref:.1f} s, killed after {t_kill:.1f} s "
-          f"(kept {', '.join(finished)}), resumed in {t_resume:.1f} s")
+    print(
+        f"\nresume timings: uninterrupted {t_ref:.1f} s, killed after {t_kill:.1f} s "
+        f"(kept {', '.join(finished)}), resumed in {t_resume:.1f} s"
+    )
 
 
-@pytest.mark.parametrize("patch,needle", [
-    ({"uncertainty": -0.2}, "uncertainty"),
-    ({"uncertainty": "much"}, "uncertainty"),
-    ({"scenarios": {"one": {"waypoints": [[0, 0]], "initial_pose": [0, 0, 0]}}}, "scenarios.one.waypoints"),
-    ({"scenarios": {"odd": {"waypoints": [[0, 0], [1, 2, 3]], "initial_pose": [0, 0, 0]}}},
-     "scenarios.odd.waypoints.1"),
-    ({"controllers": ["sm", "mpc"]}, "controllers"),
-    ({"controllers": ["afhsm"]}, "controllers"),
-    ({"control": {"rate_hz": 0}}, "control.rate_hz"),
-])
+@pytest.mark.parametrize(
+    "patch,needle",
+    [
+        ({"uncertainty": -0.2}, "uncertainty"),
+        ({"uncertainty": "much"}, "uncertainty"),
+        ({"scenarios": {"one": {"waypoints": [[0, 0]], "initial_pose": [0, 0, 0]}}}, "scenarios.one.waypoints"),
+        (
+            {"scenarios": {"odd": {"waypoints": [[0, 0], [1, 2, 3]], "initial_pose": [0, 0, 0]}}},
+            "scenarios.odd.waypoints.1",
+        ),
+        ({"controllers": ["sm", "mpc"]}, "controllers"),
+        ({"controllers": ["afhsm"]}, "controllers"),
+        ({"control": {"rate_hz": 0}}, "control.rate_hz"),
+    ],
+)
 def test_bad_config_stops_before_any_job(tmp_path, patch, needle):
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(yaml.safe_dump(patch))
@@ -404,9 +482,24 @@ def test_swapping_sm_and_afhsm_in_the_real_summary_fails_the_check(full_run, tmp
     out = [lines[0]] + [",".join([f.split(",")[0], swap[f.split(",")[1]], *f.split(",")[2:]]) for f in lines[1:]]
     mutated = tmp_path / "swapped.csv"
     mutated.write_text("\n".join(out) + "\n")
-    res = subprocess.run([sys.executable, "-m", "paper_check", "--summary", str(mutated), "--claims",
-                          str(ROOT / "paper_check" / "claims.yaml"), "--config", str(work / "results/config.yaml"),
-                          "--json", str(tmp_path / "pc.json")], capture_output=True, text=True, env=_env())
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "paper_check",
+            "--summary",
+            str(mutated),
+            "--claims",
+            str(ROOT / "paper_check" / "claims.yaml"),
+            "--config",
+            str(work / "results/config.yaml"),
+            "--json",
+            str(tmp_path / "pc.json"),
+        ],
+        capture_output=True,
+        text=True,
+        env=_env(),
+    )
     assert res.returncode == 1, res.stdout[-2000:]
     outcomes = {v["outcome"] for v in json.loads((tmp_path / "pc.json").read_text())["verdicts"]}
     assert {"failed", "xpass"} & outcomes
@@ -428,8 +521,11 @@ def test_report_in_a_real_browser(full_run):
         if os.environ.get("CI"):
             pytest.fail("chromium is not installed; .ci/run installs Debian's chromium package")
         pytest.skip("chromium not installed (apt-get install chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api") if not os.environ.get("CI") else __import__(
-        "playwright.sync_api", fromlist=["sync_playwright"])
+    sync_api = (
+        pytest.importorskip("playwright.sync_api")
+        if not os.environ.get("CI")
+        else __import__("playwright.sync_api", fromlist=["sync_playwright"])
+    )
     work, res, _ = full_run
     report = work / "results" / "report.html"
     with sync_api.sync_playwright() as p:
@@ -439,8 +535,10 @@ def test_report_in_a_real_browser(full_run):
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.goto(report.as_uri(), wait_until="load")
-        images = page.evaluate("Array.from(document.images).map(i => [i.complete && i.naturalWidth > 0,"
-                               " i.closest('figure') ? i.closest('figure').id : ''])")
+        images = page.evaluate(
+            "Array.from(document.images).map(i => [i.complete && i.naturalWidth > 0,"
+            " i.closest('figure') ? i.closest('figure').id : ''])"
+        )
         too_wide = page.evaluate("""Array.from(document.querySelectorAll('body *'))
             .filter(e => e.getBoundingClientRect().right > window.innerWidth + 1
                          && !e.closest('details:not([open])'))

@@ -13,19 +13,30 @@ from tests.conftest import make_config
 # configuration): realism off must reproduce it bit for bit.  An intended change of
 # the ideal loop (model, controller) changes these numbers; regenerate them then.
 GOLDEN = {
-    "sm": ([4.00095005346692, 3.999892634838055, 1.5712828188442387],
-           [0.23290426258721172, 0.30094418040105747, -0.11859966155172696, -0.18663957936557274]),
-    "afhsm": ([4.000949501744746, 4.00070539053276, 1.5712877429972998],
-              [0.25744927411490526, 0.04275391727146787, -0.3029157059371513, -0.08822034909371385]),
+    "sm": (
+        [4.00095005346692, 3.999892634838055, 1.5712828188442387],
+        [0.23290426258721172, 0.30094418040105747, -0.11859966155172696, -0.18663957936557274],
+    ),
+    "afhsm": (
+        [4.000949501744746, 4.00070539053276, 1.5712877429972998],
+        [0.25744927411490526, 0.04275391727146787, -0.3029157059371513, -0.08822034909371385],
+    ),
 }
 
 
 @pytest.fixture(scope="module")
 def six_s(base_config):
-    return make_config(base_config, **{
-        "scenarios.short": {"waypoints": [[0, 0], [4, 0], [4, 4]], "initial_pose": [0.3, -0.2, 10.0],
-                            "duration": 6.0},
-        "trajectory.hold_s": 0.0})
+    return make_config(
+        base_config,
+        **{
+            "scenarios.short": {
+                "waypoints": [[0, 0], [4, 0], [4, 4]],
+                "initial_pose": [0.3, -0.2, 10.0],
+                "duration": 6.0,
+            },
+            "trajectory.hold_s": 0.0,
+        },
+    )
 
 
 @pytest.mark.parametrize("controller", ["sm", "afhsm"])

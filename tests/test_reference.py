@@ -18,9 +18,11 @@ def run(tmp_path):
     figs.mkdir()
     shutil.copyfile(ROOT / "config" / "config.yaml", res / "config.yaml")
     (res / "tables" / "summary.csv").write_text(
-        "scenario,controller,rmse_x,energy\ntriangle,sm,0.000135,3.0\ntriangle,afhsm,0.00099,0.66\n")
-    (res / "paper_check.json").write_text(json.dumps(
-        {"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "reproduced"}]}))
+        "scenario,controller,rmse_x,energy\ntriangle,sm,0.000135,3.0\ntriangle,afhsm,0.00099,0.66\n"
+    )
+    (res / "paper_check.json").write_text(
+        json.dumps({"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "reproduced"}]})
+    )
     (figs / "fig03.png").write_bytes(b"\x89PNG fake")
     R.refresh(res, figs, ref)
     return res, figs, ref
@@ -39,7 +41,7 @@ def test_an_identical_rerun_is_exact(run):
 
 def test_a_perturbed_metric_is_flagged(run):
     res, figs, ref = run
-    _set(res, "0.66", "0.6607")              # +0.1 %
+    _set(res, "0.66", "0.6607")  # +0.1 %
     doc = R.compare(res, figs, ref)
     assert not doc["match"] and not doc["exact"]
     assert any("triangle/afhsm energy" in d for d in doc["differences"])
@@ -55,8 +57,9 @@ def test_round_off_matches_but_is_not_exact(run):
 
 def test_a_changed_verdict_or_figure_is_reported(run):
     res, figs, ref = run
-    (res / "paper_check.json").write_text(json.dumps(
-        {"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "not_reproduced"}]}))
+    (res / "paper_check.json").write_text(
+        json.dumps({"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "not_reproduced"}]})
+    )
     (figs / "fig03.png").write_bytes(b"\x89PNG other")
     doc = R.compare(res, figs, ref)
     assert not doc["match"] and doc["figures"]["fig03.png"] == "differs"

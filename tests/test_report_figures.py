@@ -18,8 +18,18 @@ def _npz(path, controller, scenario, err):
     tau = (3.0 if controller == "sm" else 1.0) * np.sign(np.sin(40 * t))[:, None] * np.ones(3)
     stats = full_rate_stats(t, tau, tau[:, [0, 1, 0, 1]] * 0.1, 1)
     meta = {"scenario": scenario, "controller": controller, "tau_wheel_max": 1.0, "gamma": [1.0, 1.0, 1.0]}
-    np.savez(path, t=t, w=w, w_d=w_d, tau=tau, lambda_o=np.zeros((N, 3)), lambda_hat=np.zeros((N, 3)),
-             transient_s=np.array(0.5), meta=np.array(json.dumps(meta)), **stats)
+    np.savez(
+        path,
+        t=t,
+        w=w,
+        w_d=w_d,
+        tau=tau,
+        lambda_o=np.zeros((N, 3)),
+        lambda_hat=np.zeros((N, 3)),
+        transient_s=np.array(0.5),
+        meta=np.array(json.dumps(meta)),
+        **stats,
+    )
 
 
 def test_scenario_order_by_first_figure():

@@ -47,7 +47,7 @@ def test_end_trend_detects_a_growing_error():
     from afhsm.metrics import end_trend
 
     t = np.linspace(0, 10, 1001)
-    assert end_trend(t, 0.01 * t)["growing"]                       # ramps up to the end
+    assert end_trend(t, 0.01 * t)["growing"]  # ramps up to the end
     settled = end_trend(t, 0.01 * np.exp(-t))
     assert not settled["growing"] and settled["last_max"] < settled["previous_max"]
     assert not end_trend(t, 1 + 0.01 * np.sin(40 * t))["growing"]  # bounded ripple

@@ -15,12 +15,19 @@ from .conftest import make_config
 @pytest.fixture(scope="module")
 def tiny(base_config):
     """Short scenarios, 250 Hz, 2 levels x 4 draws: the whole study in seconds."""
-    return make_config(base_config, **{
-        "scenarios": {"triangle": {"waypoints": [[0, 0], [3, 3], [6, 0]], "initial_pose": [0, 0, 0]},
-                      "convex": {"waypoints": [[0, 0], [3, 0], [3, 3]], "initial_pose": [0, 0, 0]}},
-        "control.rate_hz": 250,
-        "robustness.levels": [0.0, 0.6], "robustness.draws_per_level": 4, "robustness.shard_size": 2,
-    })
+    return make_config(
+        base_config,
+        **{
+            "scenarios": {
+                "triangle": {"waypoints": [[0, 0], [3, 3], [6, 0]], "initial_pose": [0, 0, 0]},
+                "convex": {"waypoints": [[0, 0], [3, 0], [3, 3]], "initial_pose": [0, 0, 0]},
+            },
+            "control.rate_hz": 250,
+            "robustness.levels": [0.0, 0.6],
+            "robustness.draws_per_level": 4,
+            "robustness.shard_size": 2,
+        },
+    )
 
 
 def test_draws_are_deterministic_and_within_the_level(base_config):
@@ -31,7 +38,7 @@ def test_draws_are_deterministic_and_within_the_level(base_config):
     u = base_config["robustness"]["levels"][3]
     assert np.all((f1 >= 1 - u) & (f1 <= 1 + u)) and np.all((p1 >= 0) & (p1 < 2 * math.pi))
     f0, _ = R.draws(base_config, 0, range(5))
-    np.testing.assert_array_equal(f0, 1.0)          # level 0: the nominal plant
+    np.testing.assert_array_equal(f0, 1.0)  # level 0: the nominal plant
 
 
 def test_results_do_not_depend_on_the_sharding(tiny):

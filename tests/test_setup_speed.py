@@ -10,16 +10,34 @@ import pytest
 from afhsm import _design
 from afhsm.config import default_config
 from afhsm.controllers import (
-    ControllerSpec, _gain_for_bound, _lambda_o_along, box_corners, design_super_twisting,
-    design_switching_gains, input_gain,
+    ControllerSpec,
+    _gain_for_bound,
+    _lambda_o_along,
+    box_corners,
+    design_super_twisting,
+    design_switching_gains,
+    input_gain,
 )
 from afhsm.model import WHEEL_SPEED_MODES, RobotParams
 from afhsm.simulate import Setup
 from afhsm.trajectory import DesiredTrajectory
 
 
-def _reference_gains(nominal, uncertainty, wd, times, *, friction, smoothing_speed, wheel_speed_mode, dist,
-                     sigma, tau_wheel_max, margin, printed=False):
+def _reference_gains(
+    nominal,
+    uncertainty,
+    wd,
+    times,
+    *,
+    friction,
+    smoothing_speed,
+    wheel_speed_mode,
+    dist,
+    sigma,
+    tau_wheel_max,
+    margin,
+    printed=False,
+):
     cp = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max).as_array()
     p_nom = nominal.as_array()
     f = np.asarray(friction, dtype=np.float64)
@@ -31,8 +49,19 @@ def _reference_gains(nominal, uncertainty, wd, times, *, friction, smoothing_spe
     thetas = wd[::10, 2]
     dts = np.diff(np.asarray(times, dtype=np.float64))
     for plant in box_corners(nominal, uncertainty):
-        _lambda_o_along(cp, p_nom, plant.as_array(), f, float(smoothing_speed), int(wheel_speed_mode), dist,
-                        np.ascontiguousarray(wd), np.ascontiguousarray(times), printed, lam)
+        _lambda_o_along(
+            cp,
+            p_nom,
+            plant.as_array(),
+            f,
+            float(smoothing_speed),
+            int(wheel_speed_mode),
+            dist,
+            np.ascontiguousarray(wd),
+            np.ascontiguousarray(times),
+            printed,
+            lam,
+        )
         s = np.abs(lam).max(axis=0)
         hr = 0.5 * (lam.max(axis=0) - lam.min(axis=0))
         B = input_gain(nominal, plant, thetas, sigma)
@@ -47,9 +76,17 @@ def _reference_gains(nominal, uncertainty, wd, times, *, friction, smoothing_spe
         corner_rates.append(rate)
         corner_bmin.append(diag.min(axis=0))
     sta = design_super_twisting(np.array(corner_rates), np.array(corner_bmin), margin)
-    return {"sm": margin * g_sm, "afhsm": margin * g_af, "lambda_o_sup": sup, "e_d_sup": half_range,
-            "input_gain_min": bmin, "input_gain_max": bmax, "lambda_o_rate_sup": rate_sup,
-            "sta_k1": sta["k1"], "sta_k2": sta["k2"]}
+    return {
+        "sm": margin * g_sm,
+        "afhsm": margin * g_af,
+        "lambda_o_sup": sup,
+        "e_d_sup": half_range,
+        "input_gain_min": bmin,
+        "input_gain_max": bmax,
+        "lambda_o_rate_sup": rate_sup,
+        "sta_k1": sta["k1"],
+        "sta_k2": sta["k2"],
+    }
 
 
 def _case(scenario="triangle", speed=4.0, psi_deg=10.0, heading="tangent"):
@@ -68,13 +105,19 @@ def test_compiled_gains_equal_the_numpy_reference(printed):
     cfg, traj, times = _case()
     wd = traj.sample(times)
     fr, ctl, d = cfg["friction"], cfg["control"], cfg["disturbance"]
-    kw = dict(friction=np.asarray(fr["f"], float), smoothing_speed=fr["smoothing_speed"],
-              wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
-              dist=np.array([d["bias"], d["amplitude"], d["omega"], np.radians(d["phase_deg"])]),
-              sigma=0.2, tau_wheel_max=ctl["tau_wheel_max"], margin=1.3)
+    kw = dict(
+        friction=np.asarray(fr["f"], float),
+        smoothing_speed=fr["smoothing_speed"],
+        wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+        dist=np.array([d["bias"], d["amplitude"], d["omega"], np.radians(d["phase_deg"])]),
+        sigma=0.2,
+        tau_wheel_max=ctl["tau_wheel_max"],
+        margin=1.3,
+    )
     nominal = RobotParams.from_config(cfg["robot"])
-    new = design_switching_gains(nominal, 0.6, wd, times, lambda_o_formula="eq31_printed" if printed
-                                 else "corrected", **kw)
+    new = design_switching_gains(
+        nominal, 0.6, wd, times, lambda_o_formula="eq31_printed" if printed else "corrected", **kw
+    )
     ref = _reference_gains(nominal, 0.6, wd, times, printed=printed, **kw)
     for k, v in ref.items():
         np.testing.assert_allclose(new[k], v, rtol=1e-12, atol=1e-14, err_msg=k)
@@ -83,7 +126,7 @@ def test_compiled_gains_equal_the_numpy_reference(printed):
 @pytest.mark.parametrize("heading", ["tangent", "constant"])
 def test_compiled_trajectory_sampling_equals_scipy(heading):
     _, traj, times = _case(scenario="convex", speed=2.0, heading=heading)
-    t = np.concatenate([[-0.5], times, [traj.t_final + 1.0]])   # outside the run too
+    t = np.concatenate([[-0.5], times, [traj.t_final + 1.0]])  # outside the run too
     np.testing.assert_allclose(_design.sample_trajectory(traj, t), traj.sample(t), rtol=1e-12, atol=1e-12)
 
 
@@ -103,9 +146,10 @@ def test_setup_pass_does_not_depend_on_the_chunking():
     outs = []
     for chunks in (1, 2, 7):
         o = [np.empty((8, 3)) for _ in range(5)] + [np.empty((8, 3, 3))]
-        _design._bounds_along(cp, nominal.as_array(), corners, np.full(4, 0.2), 0.1, 0, dist, wd, times, False, 10,
-                              chunks, *o)
+        _design._bounds_along(
+            cp, nominal.as_array(), corners, np.full(4, 0.2), 0.1, 0, dist, wd, times, False, 10, chunks, *o
+        )
         outs.append(o)
     for o in outs[1:]:
-        for a, b in zip(o, outs[0]):
+        for a, b in zip(o, outs[0], strict=True):
             np.testing.assert_array_equal(a, b)

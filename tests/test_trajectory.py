@@ -42,7 +42,7 @@ def test_rest_to_rest(traj):
 
 def test_time_from_chord_length(base_config):
     tr = DesiredTrajectory.from_config(base_config, "convex")
-    assert tr.duration == pytest.approx(100.0)     # 20 chords of 5 m at 1 m/s
+    assert tr.duration == pytest.approx(100.0)  # 20 chords of 5 m at 1 m/s
     np.testing.assert_allclose(np.diff(tr.knots), 5.0)
 
 
@@ -67,14 +67,17 @@ def test_two_waypoints_is_a_valid_segment():
     np.testing.assert_allclose(tr([0.0, 5.0])[:, :2], [[0, 0], [3, 4]], atol=1e-12)
 
 
-@pytest.mark.parametrize("wp,match", [
-    ([[0, 0]], "at least two"),
-    ([], "at least two|shape"),
-    ([[0, 0], [1, float("nan")]], "waypoint 1"),
-    ([[0, 0], [1, 1], [1, 1]], "waypoint 2"),
-    ([[0, 0, 0], [1, 1, 1]], "shape"),
-    ([[0, 0], ["a", 1]], "not an array"),
-])
+@pytest.mark.parametrize(
+    "wp,match",
+    [
+        ([[0, 0]], "at least two"),
+        ([], "at least two|shape"),
+        ([[0, 0], [1, float("nan")]], "waypoint 1"),
+        ([[0, 0], [1, 1], [1, 1]], "waypoint 2"),
+        ([[0, 0, 0], [1, 1, 1]], "shape"),
+        ([[0, 0], ["a", 1]], "not an array"),
+    ],
+)
 def test_bad_waypoints(wp, match):
     with pytest.raises(ValueError, match=match):
         DesiredTrajectory(wp)

@@ -11,8 +11,16 @@ import yaml
 
 import paper_check
 from paper_check.cli import main as pc_main
-from tests.test_paper_check import (CONFIG, SCENARIOS, good_rows, mark, run_main, set_metric,
-                                    shipped_claims, write_summary, write_yaml)
+from tests.test_paper_check import (
+    CONFIG,
+    SCENARIOS,
+    good_rows,
+    mark,
+    run_main,
+    set_metric,
+    shipped_claims,
+    write_yaml,
+)
 
 CFG = yaml.safe_load(CONFIG.read_text())
 
@@ -20,6 +28,7 @@ CFG = yaml.safe_load(CONFIG.read_text())
 def _resolution(value: float) -> dict:
     """Every (scenario, metric) ratio resolved to ``value``."""
     from afhsm.metrics import METRIC_NAMES
+
     return {(s, m): value for s in SCENARIOS for m in METRIC_NAMES}
 
 
@@ -33,11 +42,10 @@ def test_consistency_checks_are_never_counted_as_reproduced():
     cons = [v for v in verdicts if v["kind"] == "consistency"]
     assert cons and all(v["status"] in ("consistent", "inconsistent", "not_exercised") for v in cons)
     from paper_check.verdicts import count_statuses
+
     counts = count_statuses(verdicts, "claim")
-    assert counts["reproduced"] == sum(1 for v in verdicts if v["kind"] == "claim"
-                                       and v["status"] == "reproduced")
-    assert counts["reproduced"] + counts["not_checkable"] == sum(1 for v in verdicts
-                                                                if v["kind"] == "claim")
+    assert counts["reproduced"] == sum(1 for v in verdicts if v["kind"] == "claim" and v["status"] == "reproduced")
+    assert counts["reproduced"] + counts["not_checkable"] == sum(1 for v in verdicts if v["kind"] == "claim")
     # the text totals name them apart
     assert "consistency checks (not claims)" in paper_check.render.totals_text(verdicts)
 
@@ -48,9 +56,11 @@ def test_saturation_check_not_exercised_when_nothing_clips():
     sat = {v["status"] for v in verdicts if v["claim"] == "torque-saturation"}
     assert sat == {"not_exercised"}
     rows = set_metric(rows, "convex", "sm", "sat_frac", 0.3)  # one controller clips: still not all
-    assert {v["scenario"]: v["status"] for v in paper_check.evaluate(rows, _claims_doc(), CFG)
-            if v["claim"] == "torque-saturation"} == {"triangle": "not_exercised",
-                                                        "convex": "not_exercised"}
+    assert {
+        v["scenario"]: v["status"]
+        for v in paper_check.evaluate(rows, _claims_doc(), CFG)
+        if v["claim"] == "torque-saturation"
+    } == {"triangle": "not_exercised", "convex": "not_exercised"}
 
 
 def test_saturation_entries_judge_their_own_table():
@@ -58,34 +68,40 @@ def test_saturation_entries_judge_their_own_table():
     v = paper_check.evaluate(good_rows(), _claims_doc(), CFG, tables={"saturation": sat_rows})
     got = {(x["claim"], x["scenario"]): x["status"] for x in v if x["data"] == "saturation"}
     assert set(got.values()) == {"consistent"} and len(got) == 4
-    over = [{**r, "tau_wheel_peak": 0.09} for r in sat_rows]   # limit 0.08 from config
+    over = [{**r, "tau_wheel_peak": 0.09} for r in sat_rows]  # limit 0.08 from config
     v = paper_check.evaluate(good_rows(), _claims_doc(), CFG, tables={"saturation": over})
     assert {x["status"] for x in v if x["claim"] == "torque-saturation-active"} == {"inconsistent"}
     # without the saturation table those entries are not judged at all
-    assert not [x for x in paper_check.evaluate(good_rows(), _claims_doc(), CFG)
-                if x["data"] == "saturation"]
+    assert not [x for x in paper_check.evaluate(good_rows(), _claims_doc(), CFG) if x["data"] == "saturation"]
 
 
 # ------------------------------------------------------------------ ties
 def test_tie_inside_the_resolution_is_inconclusive():
-    rows = set_metric(good_rows(), "convex", "afhsm", "energy", 0.199)   # ratio 0.995
-    v = {(x["claim"], x["scenario"]): x for x in
-         paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.01))}
-    assert v[("energy", "convex")]["status"] == "inconclusive"        # 0.005 <= 2 x 0.01
+    rows = set_metric(good_rows(), "convex", "afhsm", "energy", 0.199)  # ratio 0.995
+    v = {
+        (x["claim"], x["scenario"]): x
+        for x in paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.01))
+    }
+    assert v[("energy", "convex")]["status"] == "inconclusive"  # 0.005 <= 2 x 0.01
     ev = v[("energy", "convex")]["metrics"][0]
     assert ev["tie"] and ev["tie_limit"] == pytest.approx(0.02) and ev["rel_diff"] == pytest.approx(0.005)
-    assert v[("energy", "triangle")]["status"] == "reproduced"        # ratio 0.5
+    assert v[("energy", "triangle")]["status"] == "reproduced"  # ratio 0.5
     # the same ratio with a finer resolution is decided
-    v = {(x["claim"], x["scenario"]): x for x in
-         paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.001))}
+    v = {
+        (x["claim"], x["scenario"]): x
+        for x in paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.001))
+    }
     assert v[("energy", "convex")]["status"] == "reproduced"
 
 
 def test_a_decisive_failure_beats_a_tie():
-    rows = set_metric(good_rows(), "convex", "afhsm", "tv_x", 0.199)     # tie
-    rows = set_metric(rows, "convex", "afhsm", "tv_y", 0.4)              # decisive loss
-    v = [x for x in paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.01))
-         if (x["claim"], x["scenario"]) == ("smoothness", "convex")][0]
+    rows = set_metric(good_rows(), "convex", "afhsm", "tv_x", 0.199)  # tie
+    rows = set_metric(rows, "convex", "afhsm", "tv_y", 0.4)  # decisive loss
+    v = [
+        x
+        for x in paper_check.evaluate(rows, _claims_doc(), CFG, resolution=_resolution(0.01))
+        if (x["claim"], x["scenario"]) == ("smoothness", "convex")
+    ][0]
     assert v["status"] == "not_reproduced"
 
 
@@ -99,9 +115,8 @@ def test_gate_records_inconclusive_like_any_verdict(tmp_path):
             w.writerow([s, "afhsm/sm", m, r])
     unmarked = write_yaml(tmp_path / "u.yaml", shipped_claims())
     code, out = run_main(tmp_path, rows, unmarked, extra=["--resolution", str(res)])
-    assert code == 1   # recorded reproduced, now inconclusive: differs
-    marked = write_yaml(tmp_path / "m.yaml", mark(shipped_claims(), "energy",
-                                                  {"convex": "inconclusive"}))
+    assert code == 1  # recorded reproduced, now inconclusive: differs
+    marked = write_yaml(tmp_path / "m.yaml", mark(shipped_claims(), "energy", {"convex": "inconclusive"}))
     code, out = run_main(tmp_path, rows, marked, extra=["--resolution", str(res)])
     assert code == 0
     doc = json.loads(out.read_text())
@@ -111,21 +126,23 @@ def test_gate_records_inconclusive_like_any_verdict(tmp_path):
 # ------------------------------------------------------------------ attribution
 def _equal_gain_rows(ratio_at_sm_gain: float, ratio_at_afhsm_gain: float) -> list[dict]:
     from afhsm.metrics import METRIC_NAMES
+
     out = []
     for s in SCENARIOS:
         for src, ratio in (("sm", ratio_at_sm_gain), ("afhsm", ratio_at_afhsm_gain)):
-            out.append({"scenario": s, "controller": "sm", "gamma_from": src,
-                        **dict.fromkeys(METRIC_NAMES, 1.0)})
-            out.append({"scenario": s, "controller": "afhsm", "gamma_from": src,
-                        **dict.fromkeys(METRIC_NAMES, ratio)})
+            out.append({"scenario": s, "controller": "sm", "gamma_from": src, **dict.fromkeys(METRIC_NAMES, 1.0)})
+            out.append({"scenario": s, "controller": "afhsm", "gamma_from": src, **dict.fromkeys(METRIC_NAMES, ratio)})
     return out
 
 
-@pytest.mark.parametrize("eq, cause", [((1.0, 1.0), "switching gain"), ((0.5, 0.5), "estimator"),
-                                       ((0.5, 1.0), "mixed"), ((2.0, 2.0), "switching gain")])
+@pytest.mark.parametrize(
+    "eq, cause",
+    [((1.0, 1.0), "switching gain"), ((0.5, 0.5), "estimator"), ((0.5, 1.0), "mixed"), ((2.0, 2.0), "switching gain")],
+)
 def test_every_comparative_verdict_is_attributed(eq, cause):
-    verdicts = paper_check.evaluate(good_rows(), _claims_doc(), CFG, resolution=_resolution(0.01),
-                                    equal_gain=_equal_gain_rows(*eq))
+    verdicts = paper_check.evaluate(
+        good_rows(), _claims_doc(), CFG, resolution=_resolution(0.01), equal_gain=_equal_gain_rows(*eq)
+    )
     comparative = [v for v in verdicts if v["kind"] == "claim" and v["status"] != "not_checkable"]
     assert comparative and all(v["cause"].startswith(cause) for v in comparative)
     assert all(set(v["equal_gain"]) == {"sm", "afhsm"} for v in comparative)
@@ -138,7 +155,7 @@ def written(tmp_path):
     """A verdicts JSON of an unmarked failure (exit_code 1), written with --no-fail."""
     rows = set_metric(good_rows(), "convex", "afhsm", "tv_theta", 0.3)
     code, out = run_main(tmp_path, rows, extra=["--no-fail"])
-    assert code == 0 and json.loads(out.read_text())["exit_code"] == 1   # --no-fail records 1
+    assert code == 0 and json.loads(out.read_text())["exit_code"] == 1  # --no-fail records 1
     return out
 
 
@@ -147,16 +164,19 @@ def test_gate_fails_and_lists_the_rows(written, capsys):
     assert "smoothness [convex]" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("doctor, field", [
-    (lambda d: d.update(exit_code=0), "exit_code"),
-    (lambda d: d["verdicts"][0].update(outcome="passed", status="not_reproduced"), "outcome"),
-    (lambda d: [v.update(outcome="passed", ok=True) for v in d["verdicts"]], "outcome"),
-    (lambda d: d.update(verdicts={"a": 1}), "verdicts"),
-    (lambda d: d.update(verdicts=[]), "verdicts"),
-    (lambda d: d.update(strict="no"), "strict"),
-    (lambda d: d["verdicts"][2].pop("status"), "status"),
-    (lambda d: d["verdicts"].__setitem__(1, "x"), "verdicts[1]"),
-])
+@pytest.mark.parametrize(
+    "doctor, field",
+    [
+        (lambda d: d.update(exit_code=0), "exit_code"),
+        (lambda d: d["verdicts"][0].update(outcome="passed", status="not_reproduced"), "outcome"),
+        (lambda d: [v.update(outcome="passed", ok=True) for v in d["verdicts"]], "outcome"),
+        (lambda d: d.update(verdicts={"a": 1}), "verdicts"),
+        (lambda d: d.update(verdicts=[]), "verdicts"),
+        (lambda d: d.update(strict="no"), "strict"),
+        (lambda d: d["verdicts"][2].pop("status"), "status"),
+        (lambda d: d["verdicts"].__setitem__(1, "x"), "verdicts[1]"),
+    ],
+)
 def test_gate_rejects_a_doctored_json(written, capsys, doctor, field):
     doc = json.loads(written.read_text())
     doctor(doc)
@@ -179,13 +199,19 @@ def test_input_error_removes_the_stale_json(tmp_path, capsys):
     bad = set_metric(good_rows(), "convex", "sm", "energy", "nan")
     code, out2 = run_main(tmp_path, bad)
     assert code == 2 and out2 == out and not out.exists()
-    assert pc_main(["--gate", str(out)]) == 2   # no later gate can read the old OK
+    assert pc_main(["--gate", str(out)]) == 2  # no later gate can read the old OK
     capsys.readouterr()
 
 
-@pytest.mark.parametrize("metric, value, needle", [
-    ("energy", -1.0, "negative value"), ("rmse_x", -1e-9, "negative value"),
-    ("sat_frac", 7.0, "outside [0, 1]"), ("tau_peak_theta", -3.0, "negative value")])
+@pytest.mark.parametrize(
+    "metric, value, needle",
+    [
+        ("energy", -1.0, "negative value"),
+        ("rmse_x", -1e-9, "negative value"),
+        ("sat_frac", 7.0, "outside [0, 1]"),
+        ("tau_peak_theta", -3.0, "negative value"),
+    ],
+)
 def test_metric_values_are_range_checked(tmp_path, capsys, metric, value, needle):
     code, out = run_main(tmp_path, set_metric(good_rows(), "triangle", "afhsm", metric, value))
     err = capsys.readouterr().err
@@ -194,6 +220,7 @@ def test_metric_values_are_range_checked(tmp_path, capsys, metric, value, needle
 
 def test_duplicate_header_is_rejected(tmp_path, capsys):
     from afhsm.metrics import METRIC_NAMES
+
     p = tmp_path / "summary.csv"
     cols = ["scenario", "controller", *METRIC_NAMES, "energy"]
     with p.open("w", newline="") as fh:
@@ -206,13 +233,14 @@ def test_duplicate_header_is_rejected(tmp_path, capsys):
 
 
 def test_rows_nobody_judges_are_listed(tmp_path, capsys):
-    rows = good_rows() + [{**good_rows()[0], "scenario": "square"},
-                          {**good_rows()[0], "controller": "pid"}]
+    rows = good_rows() + [{**good_rows()[0], "scenario": "square"}, {**good_rows()[0], "controller": "pid"}]
     code, out = run_main(tmp_path, rows)
     text = capsys.readouterr().out
     assert code == 0 and "Not judged (paper table): square/sm, triangle/pid" in text
     assert json.loads(out.read_text())["unjudged_rows"]["paper"] == [
-        {"scenario": "square", "controller": "sm"}, {"scenario": "triangle", "controller": "pid"}]
+        {"scenario": "square", "controller": "sm"},
+        {"scenario": "triangle", "controller": "pid"},
+    ]
 
 
 def test_resolution_table_errors(tmp_path, capsys):

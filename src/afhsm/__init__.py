@@ -6,7 +6,7 @@ Public entry points: :func:`simulate`, :func:`simulate_batch`, :class:`RobotPara
 
 from . import _numba_cache
 
-_numba_cache.configure()   # before any cached numba function is defined (stale-kernel guard)
+_numba_cache.configure()  # before any cached numba function is defined (stale-kernel guard)
 
 from .config import default_config, load_config, validate_config  # noqa: E402
 from .model import RobotParams  # noqa: E402

@@ -24,13 +24,41 @@ import numpy as np
 from numba import njit, prange
 
 from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
-from .model import (Q_H, Q_INVR, Q_J, Q_M, _coriolis_times_wdot, _derived, _friction_generalised,
-                    _inertia_offdiag, _input_rows, _solve_inertia)
+from .model import (
+    Q_H,
+    Q_INVR,
+    Q_J,
+    Q_M,
+    _coriolis_times_wdot,
+    _derived,
+    _friction_generalised,
+    _inertia_offdiag,
+    _input_rows,
+    _solve_inertia,
+)
 
 
 @njit(cache=True, parallel=True)
-def _bounds_along(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printed, b_every, n_chunks,
-                  lam_max, lam_min, rate_max, b_diag_min, b_diag_max, b_abs_max):
+def _bounds_along(
+    cp,
+    p_nom,
+    p_corners,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    wd,
+    times,
+    printed,
+    b_every,
+    n_chunks,
+    lam_max,
+    lam_min,
+    rate_max,
+    b_diag_min,
+    b_diag_max,
+    b_abs_max,
+):
     """Reductions of lambda_o0 and B over the samples, for every corner.
 
     The samples are split into ``n_chunks`` contiguous chunks reduced in parallel
@@ -44,9 +72,27 @@ def _bounds_along(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printe
     for c in prange(nc):
         s0 = (n * c) // nc
         s1 = (n * (c + 1)) // nc
-        _bounds_chunk(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printed, b_every, s0, s1,
-                      parts[c, 0, :, :, 0], parts[c, 1, :, :, 0], parts[c, 2, :, :, 0], parts[c, 3, :, :, 0],
-                      parts[c, 4, :, :, 0], parts[c, 5])
+        _bounds_chunk(
+            cp,
+            p_nom,
+            p_corners,
+            f,
+            eps,
+            ws_mode,
+            dist,
+            wd,
+            times,
+            printed,
+            b_every,
+            s0,
+            s1,
+            parts[c, 0, :, :, 0],
+            parts[c, 1, :, :, 0],
+            parts[c, 2, :, :, 0],
+            parts[c, 3, :, :, 0],
+            parts[c, 4, :, :, 0],
+            parts[c, 5],
+        )
     for k in range(C):
         for j in range(3):
             lam_max[k, j] = parts[0, 0, k, j, 0]
@@ -67,8 +113,27 @@ def _bounds_along(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printe
 
 
 @njit(cache=True)
-def _bounds_chunk(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printed, b_every, s0, s1,
-                  lam_max, lam_min, rate_max, b_diag_min, b_diag_max, b_abs_max):
+def _bounds_chunk(
+    cp,
+    p_nom,
+    p_corners,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    wd,
+    times,
+    printed,
+    b_every,
+    s0,
+    s1,
+    lam_max,
+    lam_min,
+    rate_max,
+    b_diag_min,
+    b_diag_max,
+    b_abs_max,
+):
     """Reductions of lambda_o0 and B over the samples s0..s1-1, for every corner.
 
     The chunk also evaluates sample s0 - 1 (if any) so that the rate of change
@@ -86,7 +151,6 @@ def _bounds_chunk(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printe
     and ``b_abs_max`` (C, 3, 3), dimensionless.
     """
     C = p_corners.shape[0]
-    n = wd.shape[0]
     qn = _derived(p_nom)
     qts = np.empty((C, qn.shape[0]))
     for k in range(C):
@@ -115,7 +179,7 @@ def _bounds_chunk(cp, p_nom, p_corners, f, eps, ws_mode, dist, wd, times, printe
     for s in range(first, s1):
         for j in range(6):
             x[j] = wd[s, j]
-        _control(cp, qn, f, eps, x, wd[s], Lam, T, co)       # nominal: same for every corner
+        _control(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
         _disturbance(dist, times[s], delta)
         for i in range(4):
             tw[i] = co[CO_TAU_WHEEL + i]

@@ -31,8 +31,24 @@ import numpy as np
 from numba import njit, prange
 
 from .controllers import (
-    CO_DTAU, CO_LHAT, CO_P, CO_PSI, CO_S1, CO_S2, CO_SAT, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CO_V,
-    CP_ADAPT, CP_ETA, CP_FREEZE, CP_K2, CP_KIND, CP_PROJ, _control,
+    CO_DTAU,
+    CO_LHAT,
+    CO_P,
+    CO_PSI,
+    CO_S1,
+    CO_S2,
+    CO_SAT,
+    CO_SIZE,
+    CO_TAU_W,
+    CO_TAU_WHEEL,
+    CO_V,
+    CP_ADAPT,
+    CP_ETA,
+    CP_FREEZE,
+    CP_K2,
+    CP_KIND,
+    CP_PROJ,
+    _control,
 )
 from .metrics import _accumulate
 from .model import Q_INVR, _accel, _derived
@@ -40,15 +56,49 @@ from .model import Q_INVR, _accel, _derived
 # Recorded columns: name -> (first column, width).
 REC_LAYOUT = {}
 _c = 0
-for _name, _w in (("t", 1), ("w", 3), ("w_dot", 3), ("w_d", 3), ("w_d_dot", 3), ("tau", 3),
-                  ("tau_wheel", 4), ("zeta_dot", 4), ("tau_w", 3), ("delta_tau", 3), ("S1", 3),
-                  ("S2", 3), ("lambda_hat", 3), ("lambda_o", 3), ("psi", 7), ("Lambda", 21),
-                  ("saturated", 1), ("sta_v", 3)):
+for _name, _w in (
+    ("t", 1),
+    ("w", 3),
+    ("w_dot", 3),
+    ("w_d", 3),
+    ("w_d_dot", 3),
+    ("tau", 3),
+    ("tau_wheel", 4),
+    ("zeta_dot", 4),
+    ("tau_w", 3),
+    ("delta_tau", 3),
+    ("S1", 3),
+    ("S2", 3),
+    ("lambda_hat", 3),
+    ("lambda_o", 3),
+    ("psi", 7),
+    ("Lambda", 21),
+    ("saturated", 1),
+    ("sta_v", 3),
+):
     REC_LAYOUT[_name] = (_c, _w)
     _c += _w
 NREC = _c
-R_T, R_W, R_WDOT, R_WD, R_WDDOT, R_TAU, R_TW, R_ZETA, R_TAUW, R_DTAU, R_S1, R_S2, R_LHAT, R_LO, \
-    R_PSI, R_LAM, R_SAT, R_V = (REC_LAYOUT[k][0] for k in REC_LAYOUT)
+(
+    R_T,
+    R_W,
+    R_WDOT,
+    R_WD,
+    R_WDDOT,
+    R_TAU,
+    R_TW,
+    R_ZETA,
+    R_TAUW,
+    R_DTAU,
+    R_S1,
+    R_S2,
+    R_LHAT,
+    R_LO,
+    R_PSI,
+    R_LAM,
+    R_SAT,
+    R_V,
+) = (REC_LAYOUT[k][0] for k in REC_LAYOUT)
 
 #: status codes of a run
 OK, NONFINITE, ERROR_BOUND = 0, 1, 2
@@ -64,14 +114,15 @@ def realism_array(realism: dict | None) -> np.ndarray:
     r = np.zeros(RL_SIZE)
     if realism:
         r[RL_LAG] = float(realism.get("actuator_lag_s", 0.0))
-        r[RL_NOISE_W:RL_NOISE_W + 3] = realism.get("noise_w_std", (0.0, 0.0, 0.0))
-        r[RL_NOISE_WDOT:RL_NOISE_WDOT + 3] = realism.get("noise_w_dot_std", (0.0, 0.0, 0.0))
+        r[RL_NOISE_W : RL_NOISE_W + 3] = realism.get("noise_w_std", (0.0, 0.0, 0.0))
+        r[RL_NOISE_WDOT : RL_NOISE_WDOT + 3] = realism.get("noise_w_dot_std", (0.0, 0.0, 0.0))
         r[RL_DELAY] = float(realism.get("delay_steps", 0))
         r[RL_SEED] = float(realism.get("seed", 0))
     bad = [i for i in range(RL_SIZE) if not (math.isfinite(r[i]) and r[i] >= 0)]
-    if bad or r[RL_DELAY] not in (0.0, 1.0) or r[RL_SEED] >= 2 ** 32:
-        raise ValueError(f"realism={realism!r}: lag, noise std and seed must be finite >= 0 "
-                         f"(seed < 2**32), delay_steps 0 or 1")
+    if bad or r[RL_DELAY] not in (0.0, 1.0) or r[RL_SEED] >= 2**32:
+        raise ValueError(
+            f"realism={realism!r}: lag, noise std and seed must be finite >= 0 (seed < 2**32), delay_steps 0 or 1"
+        )
     return r
 
 
@@ -104,8 +155,27 @@ def _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, out):
 
 
 @njit(cache=True)
-def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, every, rec, acc,
-             bound_pos, bound_th, transient_steps, Lam, real):
+def _run_one(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    transient_steps,
+    Lam,
+    real,
+):
     """Simulate one robot for wd.shape[0] control steps.
 
     Returns ``(status, step)``: status OK, NONFINITE or ERROR_BOUND and the step
@@ -122,13 +192,13 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
     qn = _derived(p_nom)
     qt = _derived(p_true)
     T = np.empty((4, 3))
-    d0 = np.empty(3)      # delta(t_s), delta(t_s + h/2), delta(t_s + h)
+    d0 = np.empty(3)  # delta(t_s), delta(t_s + h/2), delta(t_s + h)
     dm = np.empty(3)
     d1 = np.empty(3)
     acc3 = np.empty(3)
     co = np.empty(CO_SIZE)
     for j in range(3):
-        co[CO_V + j] = 0.0    # super-twisting integrator v(0) = 0
+        co[CO_V + j] = 0.0  # super-twisting integrator v(0) = 0
     k1 = np.empty(6)
     k2 = np.empty(6)
     k3 = np.empty(6)
@@ -169,20 +239,20 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
             noisy = True
     measured = noisy or delay
     if noisy:
-        np.random.seed(np.uint32(real[RL_SEED]))   # per-thread generator: reproducible per run
+        np.random.seed(np.uint32(real[RL_SEED]))  # per-thread generator: reproducible per run
     xm = np.empty(6)
     xprev = x0.copy()
-    ta = np.zeros(4)                               # actuator output, at rest
+    ta = np.zeros(4)  # actuator output, at rest
     for n in range(N):
         t = n * dt
         wdn = wd[n]
-        if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):   # NaN or inf anywhere
+        if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):  # NaN or inf anywhere
             return NONFINITE, n
         for j in range(3):
             e[j] = x[j] - wdn[j]
         if e[0] * e[0] + e[1] * e[1] > bound_pos2 or abs(e[2]) > bound_th:
             return ERROR_BOUND, n
-        if measured:                            # what the controller reads (realism)
+        if measured:  # what the controller reads (realism)
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]
                 if noisy and real[RL_NOISE_W + j] > 0.0:
@@ -198,7 +268,7 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
             _actuator_lag(ta, tw, alpha)
         # first RK4 stage = plant acceleration at t_n; T now holds the plant's T(w)
         for j in range(3):
-            d0[j] = d1[j]                       # delta(t_n), computed at the end of the last step
+            d0[j] = d1[j]  # delta(t_n), computed at the end of the last step
         _deriv(qt, x, tw, d0, f, eps, ws_mode, T, acc3, k1)
         for j in range(3):
             lam_o[j] = k1[3 + j] - co[CO_P + j] - co[CO_TAU_W + j]
@@ -242,7 +312,7 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
                 g = dt * rate * co[CO_S2 + i]
                 for l in range(7):
                     Lam[i, l] += g * co[CO_PSI + l]
-            if proj > 0.0:                      # projection onto phi_Lambda = [-proj, proj]^21
+            if proj > 0.0:  # projection onto phi_Lambda = [-proj, proj]^21
                 for i in range(3):
                     for l in range(7):
                         if Lam[i, l] > proj:
@@ -277,12 +347,52 @@ def _run_one(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, eve
 
 
 @njit(cache=True, parallel=True)
-def _run_batch(cp, p_nom, p_true, f, eps, ws_mode, dist, x0, wd, dt, substeps, every, rec, acc,
-               bound_pos, bound_th, transient_steps, Lam, status, stop, real):
+def _run_batch(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    transient_steps,
+    Lam,
+    status,
+    stop,
+    real,
+):
     """``_run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
     rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE))."""
     for b in prange(p_true.shape[0]):
-        s, k = _run_one(cp, p_nom, p_true[b], f, eps, ws_mode, dist[b], x0, wd, dt, substeps, every,
-                        rec[b], acc[b], bound_pos, bound_th, transient_steps, Lam[b], real[b])
+        s, k = _run_one(
+            cp,
+            p_nom,
+            p_true[b],
+            f,
+            eps,
+            ws_mode,
+            dist[b],
+            x0,
+            wd,
+            dt,
+            substeps,
+            every,
+            rec[b],
+            acc[b],
+            bound_pos,
+            bound_th,
+            transient_steps,
+            Lam[b],
+            real[b],
+        )
         status[b] = s
         stop[b] = k

@@ -47,6 +47,6 @@ def configure() -> str | None:
     path = str(cache_dir())
     os.environ["NUMBA_CACHE_DIR"] = path
     numba = sys.modules.get("numba")
-    if numba is not None:            # imported before afhsm: set its live config too
+    if numba is not None:  # imported before afhsm: set its live config too
         numba.config.CACHE_DIR = path
     return path

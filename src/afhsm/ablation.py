@@ -36,16 +36,21 @@ def equal_gain_rows(cfg) -> list[dict]:
         for ctl in ("sm", "afhsm"):
             for src in ("sm", "afhsm"):
                 m = simulate(sc, ctl, cfg, record=None, gamma=tuple(gains[src])).metrics
-                rows.append({"scenario": sc, "controller": ctl, "gamma_from": src,
-                             "gamma": " ".join(f"{g:.4g}" for g in gains[src]),
-                             **{k: m[k] for k in COLUMNS}})
+                rows.append(
+                    {
+                        "scenario": sc,
+                        "controller": ctl,
+                        "gamma_from": src,
+                        "gamma": " ".join(f"{g:.4g}" for g in gains[src]),
+                        **{k: m[k] for k in COLUMNS},
+                    }
+                )
     return rows
 
 
 def rows_csv(rows) -> str:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["scenario", "controller", "gamma_from", "gamma", *COLUMNS],
-                       lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=["scenario", "controller", "gamma_from", "gamma", *COLUMNS], lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
@@ -57,12 +62,17 @@ HTML_COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau
 
 
 def rows_html(rows) -> str:
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in ("scenario", "controller", "γ from", "γ (x, y, θ)",
-                                                          *HTML_COLUMNS))
+    head = "".join(
+        f"<th>{html.escape(c)}</th>" for c in ("scenario", "controller", "γ from", "γ (x, y, θ)", *HTML_COLUMNS)
+    )
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(r[k]))}</td>" for k in ("scenario", "controller", "gamma_from"))
+        "<tr>"
+        + "".join(f"<td>{html.escape(str(r[k]))}</td>" for k in ("scenario", "controller", "gamma_from"))
         + f"<td><small>{html.escape(str(r['gamma']).replace(' ', ', '))}</small></td>"
-        + "".join(f"<td>{r[k]:.4g}</td>" for k in HTML_COLUMNS) + "</tr>" for r in rows)
+        + "".join(f"<td>{r[k]:.4g}</td>" for k in HTML_COLUMNS)
+        + "</tr>"
+        for r in rows
+    )
     return f'<table class="summary"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
@@ -74,8 +84,11 @@ def equal_gain_ratios(rows) -> dict:
         for r in rows:
             if r["controller"] != "afhsm":
                 continue
-            sm = next(x for x in rows if x["scenario"] == r["scenario"] and x["controller"] == "sm"
-                      and x["gamma_from"] == r["gamma_from"])
+            sm = next(
+                x
+                for x in rows
+                if x["scenario"] == r["scenario"] and x["controller"] == "sm" and x["gamma_from"] == r["gamma_from"]
+            )
             if float(sm[k]) > 0:
                 vals.append(float(r[k]) / float(sm[k]))
         if vals:
@@ -84,7 +97,10 @@ def equal_gain_ratios(rows) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm ablation", description='Reads the config; runs both controllers at both switching gains; writes the equal-gain table (CSV).')
+    ap = argparse.ArgumentParser(
+        prog="afhsm ablation",
+        description="Reads the config; runs both controllers at both switching gains; writes the equal-gain table (CSV).",
+    )
     ap.add_argument("--config", default=None)
     ap.add_argument("--csv", required=True)
     args = ap.parse_args(argv)

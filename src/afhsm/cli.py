@@ -41,10 +41,11 @@ def main(argv=None) -> int:
         module = importlib.import_module(f"afhsm.{SUBCOMMANDS[argv[0]][0]}")
         return module.main(argv[1:])
     ap = argparse.ArgumentParser(
-        prog="afhsm", description=__doc__.splitlines()[0],
+        prog="afhsm",
+        description=__doc__.splitlines()[0],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="subcommands (each has --help):\n" + "\n".join(
-            f"  {k:<11} {v[1]}" for k, v in SUBCOMMANDS.items()))
+        epilog="subcommands (each has --help):\n" + "\n".join(f"  {k:<11} {v[1]}" for k, v in SUBCOMMANDS.items()),
+    )
     ap.add_argument("subcommand", choices=sorted(SUBCOMMANDS), help="the step to run")
     ap.parse_args(argv[:1])
     return 2  # pragma: no cover - parse_args exits on a bad subcommand

@@ -103,8 +103,7 @@ class CodeTree:
             if path is None:
                 raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
             tree = self._parse(path)
-            self._edges[name] = frozenset(
-                m for node in ast.walk(tree) for m in self._resolve(node, name))
+            self._edges[name] = frozenset(m for node in ast.walk(tree) for m in self._resolve(node, name))
         return self._edges[name]
 
     def script_imports(self, path: str | os.PathLike) -> list[str]:

@@ -99,9 +99,7 @@ def validate_config(cfg: dict) -> dict:
     errors = sorted(validator.iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
-        raise ValueError(
-            f"invalid config key '{_where(err.absolute_path)}' = {err.instance!r}: {err.message}"
-        )
+        raise ValueError(f"invalid config key '{_where(err.absolute_path)}' = {err.instance!r}: {err.message}")
     _check_finite(cfg, [])
     _fill_defaults(schema, cfg, schema)
     for name, sc in cfg["scenarios"].items():

@@ -161,7 +161,7 @@ STA_K2_FACTOR = 4.0
 CP_KIND, CP_GAMMA, CP_ETA, CP_SIGMA, CP_TAUMAX, CP_C, CP_SURF, CP_ADAPT, CP_PHI = 0, 1, 4, 5, 6, 7, 13, 14, 15
 CP_K1, CP_K2, CP_LQR, CP_PROJ, CP_FREEZE, CP_PHIS = 16, 19, 22, 24, 25, 26
 CP_WS = 29  # wheel-speed form of the friction term in p (Eq 7): WHEEL_SPEED_MODES
-CP_MINV = 30      # 1 / membership input scale s_j (6 entries; ones = paper's memberships)
+CP_MINV = 30  # 1 / membership input scale s_j (6 entries; ones = paper's memberships)
 CP_SIZE = 36
 
 # Layout of the controller output vector.  CO_V holds the super-twisting
@@ -284,23 +284,23 @@ class ControllerSpec:
         """Kernel parameter vector, shape (CP_SIZE,)."""
         cp = np.zeros(CP_SIZE)
         cp[CP_KIND] = CONTROLLERS[self.name]
-        cp[CP_GAMMA:CP_GAMMA + 3] = self.gamma
+        cp[CP_GAMMA : CP_GAMMA + 3] = self.gamma
         cp[CP_ETA] = self.eta
         cp[CP_SIGMA] = self.sigma
         cp[CP_TAUMAX] = self.tau_wheel_max
-        cp[CP_C:CP_C + 6] = self.centres
+        cp[CP_C : CP_C + 6] = self.centres
         cp[CP_SURF] = SURFACES[self.surface]
         cp[CP_ADAPT] = ADAPTATIONS[self.adaptation]
         phis = np.broadcast_to(np.asarray(self.boundary_layer, dtype=float), (3,))
         cp[CP_PHI] = phis.max()
-        cp[CP_PHIS:CP_PHIS + 3] = phis
-        cp[CP_K1:CP_K1 + 3] = self.sta_k1
-        cp[CP_K2:CP_K2 + 3] = self.sta_k2
-        cp[CP_LQR:CP_LQR + 2] = self.lqr_gain
+        cp[CP_PHIS : CP_PHIS + 3] = phis
+        cp[CP_K1 : CP_K1 + 3] = self.sta_k1
+        cp[CP_K2 : CP_K2 + 3] = self.sta_k2
+        cp[CP_LQR : CP_LQR + 2] = self.lqr_gain
         cp[CP_PROJ] = self.projection
         cp[CP_FREEZE] = 1.0 if self.freeze_on_saturation else 0.0
         cp[CP_WS] = WHEEL_SPEED_MODES[self.wheel_speed]
-        cp[CP_MINV:CP_MINV + 6] = 1.0 / np.asarray(self.input_scale)
+        cp[CP_MINV : CP_MINV + 6] = 1.0 / np.asarray(self.input_scale)
         return cp
 
 
@@ -315,22 +315,22 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     """
     kind = cp[CP_KIND]
     for j in range(3):
-        e1 = x[j] - wd[j]                      # Eq (21)
-        e2 = x[3 + j] - wd[3 + j]              # Eq (22)
-        out[CO_S1 + j] = e1                    # Eq (25)
+        e1 = x[j] - wd[j]  # Eq (21)
+        e2 = x[3 + j] - wd[3 + j]  # Eq (22)
+        out[CO_S1 + j] = e1  # Eq (25)
         if cp[CP_SURF] == 0.0:
-            out[CO_S2 + j] = e2 + e1           # S2 = S1_dot + S1 (Eqs 48-49)
+            out[CO_S2 + j] = e2 + e1  # S2 = S1_dot + S1 (Eqs 48-49)
         else:
-            out[CO_S2 + j] = e2 - e1           # S2 = S1_dot - S1 (Eq 26 as printed)
+            out[CO_S2 + j] = e2 - e1  # S2 = S1_dot - S1 (Eq 26 as printed)
     # p of Eq (18) with the nominal model
     s, c = math.sin(x[2]), math.cos(x[2])
     h = qn[Q_H]
     _input_rows(s, c, h, T)
     a, b = _inertia_offdiag(qn, s, c)
     cw0, cw1 = _coriolis_times_wdot(qn, s, c, x[5])
-    if cp[CP_WS] == 0.0:                       # wheel speeds from w_dot (Eq 7 corrected)
+    if cp[CP_WS] == 0.0:  # wheel speeds from w_dot (Eq 7 corrected)
         fr0, fr1, fr2 = _friction_generalised(qn, T, x[3], x[4], x[5], f, eps)
-    else:                                      # from w, Eq (7) as printed (as the plant)
+    else:  # from w, Eq (7) as printed (as the plant)
         fr0, fr1, fr2 = _friction_generalised(qn, T, x[0], x[1], x[2], f, eps)
     p0, p1, p2 = _solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
     out[CO_P], out[CO_P + 1], out[CO_P + 2] = p0, p1, p2
@@ -351,22 +351,20 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     scale = 1.0 / (1.0 + cp[CP_SIGMA])
     for j in range(3):
         s2 = out[CO_S2 + j]
-        if kind == KIND_CT_LQR:                 # computed torque, tau_w = -K [e1; e2] - p + x2d_dot
-            tw = (-cp[CP_LQR] * out[CO_S1 + j] - cp[CP_LQR + 1] * (x[3 + j] - wd[3 + j])
-                  - out[CO_P + j] + wd[6 + j])
+        if kind == KIND_CT_LQR:  # computed torque, tau_w = -K [e1; e2] - p + x2d_dot
+            tw = -cp[CP_LQR] * out[CO_S1 + j] - cp[CP_LQR + 1] * (x[3 + j] - wd[3 + j]) - out[CO_P + j] + wd[6 + j]
         else:
-            if kind == KIND_STA:                # super-twisting: k1 |S2|^1/2 sign(S2) - v
+            if kind == KIND_STA:  # super-twisting: k1 |S2|^1/2 sign(S2) - v
                 sg = (s2 > 0.0) - (s2 < 0.0)
                 sw = cp[CP_K1 + j] * math.sqrt(abs(s2)) * sg - out[CO_V + j]
             else:
                 phi = cp[CP_PHIS + j]
                 if phi > 0.0:
-                    sg = math.tanh(s2 / phi)    # boundary-layer variant (sm_tanh)
+                    sg = math.tanh(s2 / phi)  # boundary-layer variant (sm_tanh)
                 else:
                     sg = (s2 > 0.0) - (s2 < 0.0)  # sign(S2), Eq (44)
                 sw = cp[CP_GAMMA + j] * sg
-            tw = (-out[CO_S1 + j] - (x[3 + j] - wd[3 + j]) - s2 - sw
-                  - out[CO_LHAT + j] - out[CO_P + j] + wd[6 + j])
+            tw = -out[CO_S1 + j] - (x[3 + j] - wd[3 + j]) - s2 - sw - out[CO_LHAT + j] - out[CO_P + j] + wd[6 + j]
         out[CO_TAU_W + j] = tw
         out[CO_TAU_LOCAL + j] = tw * scale
     # wheel torques: tau_wheel = r T (T^T T)^-1 I tau_local, T^T T = diag(4, 4, 4h^2)
@@ -385,7 +383,7 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     q2 = 0.0
     for i in range(4):
         tq = r * ((T[i, 0] * F0 + T[i, 1] * F1) * 0.25 + T[i, 2] * F2 * i4h2)
-        if tq > tmax:                          # saturation, Eq (27), per wheel
+        if tq > tmax:  # saturation, Eq (27), per wheel
             tq = tmax
             sat = 1.0
         elif tq < -tmax:
@@ -438,7 +436,7 @@ def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed
             out[n, 1] = -sigma / (1 + sigma) + co[CO_DTAU + 1] + l1
             out[n, 2] = -sigma / (1 + sigma) + co[CO_DTAU + 2] + l2
         else:
-            _accel(qt, x, co[CO_TAU_WHEEL:CO_TAU_WHEEL + 4], delta, f, eps, ws_mode, T, acc)
+            _accel(qt, x, co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, ws_mode, T, acc)
             for j in range(3):
                 out[n, j] = acc[j] - co[CO_P + j] - co[CO_TAU_W + j]
 
@@ -447,7 +445,7 @@ def box_corners(nominal: RobotParams, uncertainty: float) -> list[RobotParams]:
     """The 8 plants with d, m2, I2 at nominal * (1 +- uncertainty)."""
     out = []
     for signs in itertools.product((-1.0, 1.0), repeat=3):
-        factors = {k: 1.0 + s * uncertainty for k, s in zip(("d", "m2", "I2"), signs)}
+        factors = {k: 1.0 + s * uncertainty for k, s in zip(("d", "m2", "I2"), signs, strict=True)}
         out.append(nominal.perturbed(factors))
     return out
 
@@ -464,7 +462,7 @@ def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) ->
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
     s, c = np.sin(th), np.cos(th)
 
-    def inertia(q):   # Eq (3) for all theta at once, (n, 3, 3)
+    def inertia(q):  # Eq (3) for all theta at once, (n, 3, 3)
         I = np.zeros((th.size, 3, 3))
         I[:, 0, 0] = I[:, 1, 1] = q[Q_M]
         I[:, 2, 2] = q[Q_J]
@@ -495,7 +493,8 @@ def _gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> n
     if np.any(gamma < 0) or not np.all(np.isfinite(gamma)):
         raise ValueError(
             f"no switching gain satisfies the sliding condition: input-gain diagonal {np.round(diag, 3).tolist()}, "
-            f"couplings {np.round(off, 3).tolist()} (uncertainty too large for this design)")
+            f"couplings {np.round(off, 3).tolist()} (uncertainty too large for this design)"
+        )
     return gamma
 
 
@@ -561,7 +560,7 @@ def design_switching_gains(
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
     from . import _design
-    from ._design import _bounds_along   # compiled single pass over samples and corners (issue 9 item 7)
+    from ._design import _bounds_along  # compiled single pass over samples and corners (issue 9 item 7)
 
     ws_name = {v: k for k, v in WHEEL_SPEED_MODES.items()}[int(wheel_speed_mode)]
     spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max, wheel_speed=ws_name)  # p as the plant
@@ -571,14 +570,30 @@ def design_switching_gains(
     lam_max, lam_min, rate, bdmin, bdmax = (np.empty((C, 3)) for _ in range(5))
     babs = np.empty((C, 3, 3))
     # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
-    _bounds_along(cp, nominal.as_array(), corners, np.asarray(friction, dtype=np.float64),
-                  float(smoothing_speed), int(wheel_speed_mode), np.ascontiguousarray(dist, dtype=np.float64),
-                  np.ascontiguousarray(wd, dtype=np.float64), np.ascontiguousarray(times, dtype=np.float64),
-                  lambda_o_formula == "eq31_printed", 10, _design.setup_chunks(), lam_max, lam_min, rate, bdmin, bdmax, babs)
+    _bounds_along(
+        cp,
+        nominal.as_array(),
+        corners,
+        np.asarray(friction, dtype=np.float64),
+        float(smoothing_speed),
+        int(wheel_speed_mode),
+        np.ascontiguousarray(dist, dtype=np.float64),
+        np.ascontiguousarray(wd, dtype=np.float64),
+        np.ascontiguousarray(times, dtype=np.float64),
+        lambda_o_formula == "eq31_printed",
+        10,
+        _design.setup_chunks(),
+        lam_max,
+        lam_min,
+        rate,
+        bdmin,
+        bdmax,
+        babs,
+    )
     if wd.shape[0] < 2:
         rate[:] = 0.0
-    s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))      # sup_t |lambda_o0| per corner
-    hr_k = 0.5 * (lam_max - lam_min)                        # sup_t |e_d| with the best constant Lambda*
+    s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))  # sup_t |lambda_o0| per corner
+    hr_k = 0.5 * (lam_max - lam_min)  # sup_t |e_d| with the best constant Lambda*
     g_sm = np.max([_gain_for_reduced(s_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
     g_af = np.max([_gain_for_reduced(hr_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
     sup, half_range = s_k.max(axis=0), hr_k.max(axis=0)
@@ -619,8 +634,9 @@ def design_boundary_layer(gamma, dt: float, factor: float) -> np.ndarray:
     return np.where(phi > 0, phi, fill)
 
 
-def design_super_twisting(rate_bound, input_gain_min, margin: float,
-                          k1_ratio: float = STA_K1_RATIO, k2_factor: float = STA_K2_FACTOR) -> dict:
+def design_super_twisting(
+    rate_bound, input_gain_min, margin: float, k1_ratio: float = STA_K1_RATIO, k2_factor: float = STA_K2_FACTOR
+) -> dict:
     """Super-twisting gains from the Moreno-Osorio (2012) sufficient condition.
 
     Per axis, with ``C`` the bound of the derivative of the total disturbance and b

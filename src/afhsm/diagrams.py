@@ -130,8 +130,9 @@ def wheel_centres(params: RobotParams | None = None, theta: float = 0.0, positio
     return np.asarray(position, dtype=float) + lay["centres"] @ _rot(float(theta)).T
 
 
-def platform_com(params: RobotParams | None = None, theta: float = 0.0, position=(0.0, 0.0),
-                 scale: float = 1.0) -> np.ndarray:
+def platform_com(
+    params: RobotParams | None = None, theta: float = 0.0, position=(0.0, 0.0), scale: float = 1.0
+) -> np.ndarray:
     """Global position of ``W1`` (platform centre of mass, body offset ``(-l, -l)``, Eq 3).
 
     ``scale`` enlarges the offset for drawing.
@@ -144,7 +145,7 @@ def _num(v: float) -> str:
     """Compact number for labels: 0.05, 3.1, 6.25$\\times10^{-4}$."""
     if v != 0.0 and (abs(v) < 1e-3 or abs(v) >= 1e4):
         e = math.floor(math.log10(abs(v)))
-        m = v / 10.0 ** e
+        m = v / 10.0**e
         return f"{m:.3g}$\\times10^{{{e}}}$"
     return f"{v:g}"
 
@@ -198,12 +199,25 @@ def _dim(ax, a, b, text, offset, *, color="0.15", fs=9, text_offset=None, ha="ce
         for p, q in ((a, a2), (b, b2)):
             ext = q + 0.15 * off
             ax.plot([p[0], ext[0]], [p[1], ext[1]], color=color, lw=0.6, zorder=7)
-    ax.annotate("", xy=b2, xytext=a2, zorder=7,
-                arrowprops=dict(arrowstyle="<|-|>", color=color, lw=0.9, shrinkA=0, shrinkB=0,
-                                mutation_scale=8))
+    ax.annotate(
+        "",
+        xy=b2,
+        xytext=a2,
+        zorder=7,
+        arrowprops=dict(arrowstyle="<|-|>", color=color, lw=0.9, shrinkA=0, shrinkB=0, mutation_scale=8),
+    )
     mid = 0.5 * (a2 + b2) + (np.zeros(2) if text_offset is None else np.asarray(text_offset, float))
-    ax.text(mid[0], mid[1], text, ha=ha, va=va, fontsize=fs, color=color, zorder=8,
-            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.9))
+    ax.text(
+        mid[0],
+        mid[1],
+        text,
+        ha=ha,
+        va=va,
+        fontsize=fs,
+        color=color,
+        zorder=8,
+        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.9),
+    )
 
 
 def _arc(ax, centre, radius, a0, a1, *, color="0.15", lw=0.9, arrow=True):
@@ -213,9 +227,12 @@ def _arc(ax, centre, radius, a0, a1, *, color="0.15", lw=0.9, arrow=True):
     ys = centre[1] + radius * np.sin(t)
     ax.plot(xs[:-3], ys[:-3], color=color, lw=lw)
     if arrow:
-        ax.annotate("", xy=(xs[-1], ys[-1]), xytext=(xs[-4], ys[-4]),
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0,
-                                    mutation_scale=8))
+        ax.annotate(
+            "",
+            xy=(xs[-1], ys[-1]),
+            xytext=(xs[-4], ys[-4]),
+            arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0, mutation_scale=8),
+        )
     else:
         ax.plot(xs[-4:], ys[-4:], color=color, lw=lw)
 
@@ -223,9 +240,12 @@ def _arc(ax, centre, radius, a0, a1, *, color="0.15", lw=0.9, arrow=True):
 def _frame_arrow(ax, start, vec, label, *, color, lw=1.6, label_pad=0.0, fs=12):
     start = np.asarray(start, float)
     end = start + np.asarray(vec, float)
-    ax.annotate("", xy=end, xytext=start,
-                arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0,
-                                mutation_scale=14))
+    ax.annotate(
+        "",
+        xy=end,
+        xytext=start,
+        arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0, mutation_scale=14),
+    )
     u = np.asarray(vec, float) / np.linalg.norm(vec)
     pos = end + label_pad * u
     ax.text(pos[0], pos[1], label, color=color, fontsize=fs, ha="center", va="center")
@@ -238,8 +258,7 @@ def _draw_wheel(ax, centre, plane, roller, r, width, *, n_rollers=7):
     plane = np.asarray(plane, float)
     normal = np.array([-plane[1], plane[0]])
     hw = 0.5 * width
-    corners = np.array([centre + sa * r * plane + sb * hw * normal
-                        for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    corners = np.array([centre + sa * r * plane + sb * hw * normal for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
     body = Polygon(corners, closed=True, fc="#3a3a3a", ec="black", lw=1.0, zorder=4)
     ax.add_patch(body)
     # slanted roller lines parallel to the contact roller axis, clipped to the wheel
@@ -249,8 +268,7 @@ def _draw_wheel(ax, centre, plane, roller, r, width, *, n_rollers=7):
     for k in np.linspace(-1.0, 1.0, n_rollers):
         c = centre + k * span * ortho / max(abs(ortho @ normal), abs(ortho @ plane)) * 0.72
         a, b = c - 2 * span * rol, c + 2 * span * rol
-        (ln,) = ax.plot([a[0], b[0]], [a[1], b[1]], color="#d9d9d9", lw=1.6, zorder=5,
-                        solid_capstyle="butt")
+        (ln,) = ax.plot([a[0], b[0]], [a[1], b[1]], color="#d9d9d9", lw=1.6, zorder=5, solid_capstyle="butt")
         ln.set_clip_path(body)
     return corners
 
@@ -272,7 +290,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
     th = math.radians(theta_deg)
     R = _rot(th)
     lay = wheel_layout(p)
-    extent = p.d + p.r                                  # robot radius on the drawing
+    extent = p.d + p.r  # robot radius on the drawing
     W = np.array([1.95 * extent, 1.32 * extent])
     centres = W + lay["centres"] @ R.T
     rollers = lay["rollers"] @ R.T
@@ -282,7 +300,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
     W1_true = platform_com(p, th, W)
     width = _WHEEL_WIDTH * p.r
     ex, ey = R[:, 0], R[:, 1]
-    sa = max(p.r, 0.2 * p.d)                            # size of the small annotations
+    sa = max(p.r, 0.2 * p.d)  # size of the small annotations
 
     with _style_context():
         fig = _new_figure((8.6, 8.9))
@@ -308,14 +326,22 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         ax.add_patch(Circle(W, 0.84 * p.d, fc="#e8eef7", ec="#6b7c99", lw=1.2, zorder=2))
         for c in centres:
             ax.plot([W[0], c[0]], [W[1], c[1]], color="#6b7c99", lw=1.0, ls=(0, (5, 3)), zorder=3)
-        for i, (c, pl, ro) in enumerate(zip(centres, planes, rollers)):
+        for i, (c, pl, ro) in enumerate(zip(centres, planes, rollers, strict=True)):
             _draw_wheel(ax, c, pl, ro, p.r, width)
             # number beside the wheel, on the side the wheel rolls towards for tau_i < 0
             tag = c - pl * (p.r + 0.55 * sa)
-            if i == 1 and (tag - c) @ ex > 0:          # wheel 2: away from the d mark (+X_r side)
+            if i == 1 and (tag - c) @ ex > 0:  # wheel 2: away from the d mark (+X_r side)
                 tag = c + pl * (p.r + 0.55 * sa)
-            ax.text(tag[0], tag[1], f"{i + 1}", fontsize=10, ha="center", va="center", zorder=6,
-                    bbox=dict(boxstyle="circle,pad=0.18", fc="white", ec="black", lw=0.8))
+            ax.text(
+                tag[0],
+                tag[1],
+                f"{i + 1}",
+                fontsize=10,
+                ha="center",
+                va="center",
+                zorder=6,
+                bbox=dict(boxstyle="circle,pad=0.18", fc="white", ec="black", lw=0.8),
+            )
 
         # --- body frame
         _frame_arrow(ax, W, 1.35 * extent * ex, "$X_r$", color=blue, label_pad=0.09 * extent)
@@ -323,15 +349,22 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
 
         # heading angle theta_w (reference: parallel to X through W), outside the wheels
         r_arc = p.d + 0.5 * width + 0.75 * sa
-        ax.plot([W[0], W[0] + r_arc + 0.9 * sa], [W[1], W[1]], color="0.35", lw=0.8, ls=(0, (2, 2)),
-                zorder=3)
+        ax.plot([W[0], W[0] + r_arc + 0.9 * sa], [W[1], W[1]], color="0.35", lw=0.8, ls=(0, (2, 2)), zorder=3)
         if abs(th) > 1e-9:
             _arc(ax, W, r_arc, 0.0, th, color=blue)
         mid = 0.5 * th
         lab = W + (r_arc + 0.25 * sa) * np.array([math.cos(mid), math.sin(mid)])
-        ax.text(lab[0], lab[1], rf"$\theta_w = {theta_deg:g}^\circ$", color=blue, fontsize=11,
-                ha="left", va="center", zorder=7,
-                bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.9))
+        ax.text(
+            lab[0],
+            lab[1],
+            rf"$\theta_w = {theta_deg:g}^\circ$",
+            color=blue,
+            fontsize=11,
+            ha="left",
+            va="center",
+            zorder=7,
+            bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.9),
+        )
 
         # --- W and W1 with the l legs: W -> W + l(-ex) -> W1
         knee = W - ls * p.l * ex
@@ -343,8 +376,16 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         ax.text(W[0] + 0.05 * p.d, W[1] + 0.075 * p.d, "$W$", fontsize=12, ha="left", va="bottom", zorder=8)
         w1lab = W1 + 0.1 * p.d * (-ey)
         ax.text(w1lab[0], w1lab[1], "$W_1$", color=red, fontsize=12, ha="center", va="top", zorder=8)
-        ax.text(w1lab[0], w1lab[1] - 0.27 * p.d, r"$|WW_1| = \sqrt{2}\,l$", color=red, fontsize=9,
-                ha="center", va="bottom", zorder=8)
+        ax.text(
+            w1lab[0],
+            w1lab[1] - 0.27 * p.d,
+            r"$|WW_1| = \sqrt{2}\,l$",
+            color=red,
+            fontsize=9,
+            ha="center",
+            va="bottom",
+            zorder=8,
+        )
         if p.l > 0:
             la = W + 0.5 * (knee - W) + 0.085 * p.d * ey
             ax.text(la[0], la[1], "$l$", color=red, fontsize=11, ha="center", va="center", zorder=8)
@@ -355,25 +396,39 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         c2 = centres[1]
         arm = (c2 - W) / np.linalg.norm(c2 - W)
         side = np.array([-arm[1], arm[0]])
-        side = -side if side @ ex < 0 else side       # put the mark on the +X_r side of the arm
+        side = -side if side @ ex < 0 else side  # put the mark on the +X_r side of the arm
         _dim(ax, W, c2, f"$d$ = {_num(p.d)} m", 0.28 * p.d * side, text_offset=0.2 * p.d * side, fs=9)
 
         # --- r on wheel 4 (+Y_r side): half the wheel length, marked outside the wheel
         c4 = centres[3]
         pl4 = planes[3]
         out4 = (c4 - W) / np.linalg.norm(c4 - W)
-        _dim(ax, c4, c4 + p.r * pl4, f"$r$ = {_num(p.r)} m", out4 * (0.5 * width + 0.22 * p.r),
-             text_offset=out4 * 0.42 * p.r + pl4 * 0.15 * p.r, fs=9)
+        _dim(
+            ax,
+            c4,
+            c4 + p.r * pl4,
+            f"$r$ = {_num(p.r)} m",
+            out4 * (0.5 * width + 0.22 * p.r),
+            text_offset=out4 * 0.42 * p.r + pl4 * 0.15 * p.r,
+            fs=9,
+        )
 
         # --- psi at wheel 3 (-X_r side): angle between the radius (axle) and the roller axis
         c3 = centres[2]
         out3 = (c3 - W) / np.linalg.norm(c3 - W)
         ro3 = rollers[2] if rollers[2] @ out3 > 0 else -rollers[2]
         L = 2.3 * sa
-        ax.plot([c3[0], c3[0] + L * out3[0]], [c3[1], c3[1] + L * out3[1]], color="0.2", lw=0.8,
-                ls=(0, (4, 2)), zorder=6)
-        ax.plot([c3[0] - 0.6 * L * ro3[0], c3[0] + L * ro3[0]], [c3[1] - 0.6 * L * ro3[1], c3[1] + L * ro3[1]],
-                color="#2e7d32", lw=1.1, ls=(0, (6, 2, 1, 2)), zorder=6)
+        ax.plot(
+            [c3[0], c3[0] + L * out3[0]], [c3[1], c3[1] + L * out3[1]], color="0.2", lw=0.8, ls=(0, (4, 2)), zorder=6
+        )
+        ax.plot(
+            [c3[0] - 0.6 * L * ro3[0], c3[0] + L * ro3[0]],
+            [c3[1] - 0.6 * L * ro3[1], c3[1] + L * ro3[1]],
+            color="#2e7d32",
+            lw=1.1,
+            ls=(0, (6, 2, 1, 2)),
+            zorder=6,
+        )
         a_out = math.atan2(out3[1], out3[0])
         a_rol = math.atan2(ro3[1], ro3[0])
         da = (a_rol - a_out + math.pi) % (2 * math.pi) - math.pi
@@ -381,17 +436,32 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         am = a_out + 0.5 * da
         txt = c3 + 2.15 * sa * np.array([math.cos(am), math.sin(am)])
         ang = math.degrees(math.pi / 4 - p.psi)
-        ax.text(txt[0], txt[1], rf"$\pi/4-\psi = {ang:g}^\circ$" + "\n" + rf"($\psi = {math.degrees(p.psi):g}^\circ$)",
-                color="#2e7d32", fontsize=9, ha="right" if math.cos(am) < 0 else "left", va="center", zorder=7)
+        ax.text(
+            txt[0],
+            txt[1],
+            rf"$\pi/4-\psi = {ang:g}^\circ$" + "\n" + rf"($\psi = {math.degrees(p.psi):g}^\circ$)",
+            color="#2e7d32",
+            fontsize=9,
+            ha="right" if math.cos(am) < 0 else "left",
+            va="center",
+            zorder=7,
+        )
         rl = c3 + L * ro3
         rl = rl + 0.25 * sa * ro3
-        ax.text(rl[0], rl[1], "roller axis", color="#2e7d32", fontsize=8.5,
-                ha="center", va="top" if ro3[1] < 0 else "bottom", zorder=7)
+        ax.text(
+            rl[0],
+            rl[1],
+            "roller axis",
+            color="#2e7d32",
+            fontsize=8.5,
+            ha="center",
+            va="top" if ro3[1] < 0 else "bottom",
+            zorder=7,
+        )
 
         # --- captions: title, parameters, conventions
         fig.text(0.5, 0.975, FIG1_TITLE, ha="center", va="top", fontsize=11.5, weight="bold")
-        scale_note = (f"$W_1$ offset drawn $\\times${ls} ($l$ not to scale)" if ls > 1
-                      else "$W_1$ offset to scale")
+        scale_note = f"$W_1$ offset drawn $\\times${ls} ($l$ not to scale)" if ls > 1 else "$W_1$ offset to scale"
         params_txt = (
             f"RobotParams (config/config.yaml = Table 2):  $r$ = {_num(p.r)} m,  $d$ = {_num(p.d)} m,  "
             f"$l$ = {_num(p.l)} m,  $m_1$ = {_num(p.m1)} kg,  $m_2$ = {_num(p.m2)} kg,\n"
@@ -416,8 +486,16 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         )
         fig.text(0.035, 0.142, notes, ha="left", va="top", fontsize=8.3, linespacing=1.55)
 
-    fig.geometry = {"W": W, "W1": W1, "W1_true": W1_true, "wheel_centres": centres,
-                    "rollers": rollers, "planes": planes, "theta": th, "l_scale": ls}
+    fig.geometry = {
+        "W": W,
+        "W1": W1,
+        "W1_true": W1_true,
+        "wheel_centres": centres,
+        "rollers": rollers,
+        "planes": planes,
+        "theta": th,
+        "l_scale": ls,
+    }
     fig.wheel_centres = centres
     return fig
 
@@ -428,40 +506,65 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
 def _block(ax, x0, y0, w, h, title, body="", *, fc="#eef3fb", ec="#34495e", fs=10, title_fs=11, lw=1.2):
     from matplotlib.patches import FancyBboxPatch
 
-    ax.add_patch(FancyBboxPatch((x0, y0), w, h, boxstyle="round,pad=0,rounding_size=0.12",
-                                fc=fc, ec=ec, lw=lw, zorder=2))
+    ax.add_patch(
+        FancyBboxPatch((x0, y0), w, h, boxstyle="round,pad=0,rounding_size=0.12", fc=fc, ec=ec, lw=lw, zorder=2)
+    )
     cx = x0 + 0.5 * w
     if body:
         ax.text(cx, y0 + h - 0.13, title, ha="center", va="top", fontsize=title_fs, weight="bold", zorder=3)
-        ax.text(cx, y0 + 0.5 * (h - 0.32), body, ha="center", va="center", fontsize=fs,
-                linespacing=1.45, zorder=3)
+        ax.text(cx, y0 + 0.5 * (h - 0.32), body, ha="center", va="center", fontsize=fs, linespacing=1.45, zorder=3)
     else:
         ax.text(cx, y0 + 0.5 * h, title, ha="center", va="center", fontsize=title_fs, weight="bold", zorder=3)
     return {"l": x0, "r": x0 + w, "b": y0, "t": y0 + h, "cx": cx, "cy": y0 + 0.5 * h}
 
 
-def _wire(ax, pts, label=None, *, at=None, offset=(0.0, 0.0), ha="center", va="bottom", color="#222222",
-          fs=9.5, arrow=True, lw=1.2):
+def _wire(
+    ax,
+    pts,
+    label=None,
+    *,
+    at=None,
+    offset=(0.0, 0.0),
+    ha="center",
+    va="bottom",
+    color="#222222",
+    fs=9.5,
+    arrow=True,
+    lw=1.2,
+):
     """Polyline signal wire through ``pts`` with an arrow head at the end and a label.
 
     ``at`` = index of the segment the label belongs to (default: the last), placed at
     its midpoint plus ``offset``.
     """
     pts = [np.asarray(p, float) for p in pts]
-    for a, b in zip(pts[:-2], pts[1:-1]):
+    for a, b in zip(pts[:-2], pts[1:-1], strict=True):
         ax.plot([a[0], b[0]], [a[1], b[1]], color=color, lw=lw, zorder=1, solid_capstyle="butt")
     a, b = pts[-2], pts[-1]
     if arrow:
-        ax.annotate("", xy=b, xytext=a, zorder=1,
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0,
-                                    mutation_scale=13))
+        ax.annotate(
+            "",
+            xy=b,
+            xytext=a,
+            zorder=1,
+            arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0, mutation_scale=13),
+        )
     else:
         ax.plot([a[0], b[0]], [a[1], b[1]], color=color, lw=lw, zorder=1)
     if label:
         k = len(pts) - 2 if at is None else at
         m = 0.5 * (pts[k] + pts[k + 1]) + np.asarray(offset, float)
-        ax.text(m[0], m[1], label, ha=ha, va=va, fontsize=fs, color=color, zorder=4,
-                bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.95))
+        ax.text(
+            m[0],
+            m[1],
+            label,
+            ha=ha,
+            va=va,
+            fontsize=fs,
+            color=color,
+            zorder=4,
+            bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.95),
+        )
 
 
 def _dot(ax, p, color="#222222"):
@@ -491,11 +594,14 @@ def draw_architecture(config=None):
     if len(set(facs.values())) == 1:
         true_txt = rf"true $d, m_2, I_2$ = {facs['d']:g} × nominal"
     else:
-        true_txt = (rf"true $d$×{facs['d']:g}, $m_2$×{facs['m2']:g}, $I_2$×{facs['I2']:g}")
+        true_txt = rf"true $d$×{facs['d']:g}, $m_2$×{facs['m2']:g}, $I_2$×{facs['I2']:g}"
     surf = ctl.get("surface", "eq48")
     adapt = ctl.get("adaptation", "derived")
-    s2_txt = r"$S_2 = \dot S_1 + S_1 = e_2 + e_1$ (Eq 48)" if surf == "eq48" else \
-        r"$S_2 = \dot S_1 - S_1 = e_2 - e_1$ (Eq 26)"
+    s2_txt = (
+        r"$S_2 = \dot S_1 + S_1 = e_2 + e_1$ (Eq 48)"
+        if surf == "eq48"
+        else r"$S_2 = \dot S_1 - S_1 = e_2 - e_1$ (Eq 26)"
+    )
     ad_sign = "" if adapt == "derived" else "-"
     ad_note = "sign from V of Eq 46" if adapt == "derived" else "sign as printed, Eq 53"
 
@@ -509,55 +615,163 @@ def draw_architecture(config=None):
 
         bw, gap, x_start = 2.4, 0.8, 0.4
         col = [x_start + k * (bw + gap) for k in range(5)]
-        y1, h1 = 6.05, 1.7          # top row
-        y2, h2 = 3.75, 1.3          # control law row
-        y3, h3 = 1.1, 1.75          # actuator / plant row
+        y1, h1 = 6.05, 1.7  # top row
+        y2, h2 = 3.75, 1.3  # control law row
+        y3, h3 = 1.1, 1.75  # actuator / plant row
 
         c_ref, c_ctl, c_fz, c_act, c_pl = "#e6f4ea", "#eef3fb", "#fdf0e0", "#fff8d6", "#f4e4e4"
 
-        A = _block(ax, col[0], y1, bw, h1, "Desired trajectory",
-                   "cubic splines through the\nwaypoints (Tables 3, 5)\n"
-                   r"$w_d,\ \dot w_d,\ \ddot w_d$  ($C^2$)", fc=c_ref)
-        B = _block(ax, col[1], y1, bw, h1, "Tracking errors",
-                   r"$e_1 = w - w_d$  (Eq 21)" + "\n" + r"$e_2 = \dot w - \dot w_d$  (Eq 22)", fc=c_ctl)
-        C = _block(ax, col[2], y1, bw, h1, "Sliding surfaces",
-                   r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl, fs=9.4)
-        D = _block(ax, col[3], y1, bw, h1, "Fuzzy estimator",
-                   r"$\hat\lambda_d = \psi_d(S_1,S_2)\,\Lambda_d$" + "\n(Eqs 32–37)\n7 Gaussian rules (Eqs 57–64)\n"
-                   f"c = [{cent}]", fc=c_fz, fs=9.6)
-        E = _block(ax, col[4], y1, bw, h1, "Adaptive law",
-                   rf"$\dot\Lambda_d = {ad_sign}\eta\,\psi_d^T S_2$" + f"\n$\\eta$ = {eta:g} 1/s²\n({ad_note})",
-                   fc=c_fz)
-        G = _block(ax, col[0], y2, col[3] + bw - col[0], h2, "Control law (Eq 44)",
-                   r"$\tau_w = -e_1 - e_2 - S_2 - \gamma\,\mathrm{sign}(S_2) - \hat\lambda_d - p + \ddot w_d$"
-                   + "\n" + f"γ per axis from the a-priori bound of Eq (55) × {margin:g} margin;  "
-                   f"computed at {rate:g} Hz, zero-order hold", fc=c_ctl, fs=10)
-        Hb = _block(ax, col[4], y2, bw, h2, "Range reduction",
-                    r"$\tau_{local} = \tau_w\,/\,(1+\sigma)$" + f"\n(Eq 29),  σ = {sigma:g}", fc=c_act)
-        I_ = _block(ax, col[4], y3, bw, h3, "Wheel-torque map",
-                    r"$\tau_{wheel} = r\,T(T^TT)^{-1} I\,\tau_{local}$" + "\n" + r"nominal $I(w)$, $T(w)$" + "\n(Eq 19 inverted)",
-                    fc=c_act, fs=9.6)
-        J = _block(ax, col[3], y3, bw, h3, "Saturation (Eq 27)",
-                   r"each wheel: $|\tau_i| \leq \tau_{max}$" + f"\n$\\tau_{{max}}$ = {tmax:g} N m\n"
-                   r"($\Delta\tau$ of Eq 28)", fc=c_act)
-        K = _block(ax, col[2], y3, bw, h3, "AMR plant (Eq 1)",
-                   r"$I\ddot w + C\dot w + T^TFf = T^T\tau + \delta$" + "\n"
-                   + r"$\tau = \bar\tau_s / r$ (Eq 9), Coulomb $f$" + "\n"
-                   + true_txt + "\nintegrated by RK4",
-                   fc=c_pl, fs=9.2)
-        F_ = _block(ax, col[1], y3, bw, h3, "Nominal model term",
-                    r"$p = I^{-1}(-C\dot w - T^TFf)$" + "\n(Eq 18), Table 2 values,\n" + r"measured $w,\ \dot w$",
-                    fc=c_ctl, fs=9.6)
+        A = _block(
+            ax,
+            col[0],
+            y1,
+            bw,
+            h1,
+            "Desired trajectory",
+            "cubic splines through the\nwaypoints (Tables 3, 5)\n"
+            r"$w_d,\ \dot w_d,\ \ddot w_d$  ($C^2$)",
+            fc=c_ref,
+        )
+        B = _block(
+            ax,
+            col[1],
+            y1,
+            bw,
+            h1,
+            "Tracking errors",
+            r"$e_1 = w - w_d$  (Eq 21)" + "\n" + r"$e_2 = \dot w - \dot w_d$  (Eq 22)",
+            fc=c_ctl,
+        )
+        C = _block(
+            ax, col[2], y1, bw, h1, "Sliding surfaces", r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl, fs=9.4
+        )
+        D = _block(
+            ax,
+            col[3],
+            y1,
+            bw,
+            h1,
+            "Fuzzy estimator",
+            r"$\hat\lambda_d = \psi_d(S_1,S_2)\,\Lambda_d$" + "\n(Eqs 32–37)\n7 Gaussian rules (Eqs 57–64)\n"
+            f"c = [{cent}]",
+            fc=c_fz,
+            fs=9.6,
+        )
+        E = _block(
+            ax,
+            col[4],
+            y1,
+            bw,
+            h1,
+            "Adaptive law",
+            rf"$\dot\Lambda_d = {ad_sign}\eta\,\psi_d^T S_2$" + f"\n$\\eta$ = {eta:g} 1/s²\n({ad_note})",
+            fc=c_fz,
+        )
+        G = _block(
+            ax,
+            col[0],
+            y2,
+            col[3] + bw - col[0],
+            h2,
+            "Control law (Eq 44)",
+            r"$\tau_w = -e_1 - e_2 - S_2 - \gamma\,\mathrm{sign}(S_2) - \hat\lambda_d - p + \ddot w_d$"
+            + "\n"
+            + f"γ per axis from the a-priori bound of Eq (55) × {margin:g} margin;  "
+            f"computed at {rate:g} Hz, zero-order hold",
+            fc=c_ctl,
+            fs=10,
+        )
+        Hb = _block(
+            ax,
+            col[4],
+            y2,
+            bw,
+            h2,
+            "Range reduction",
+            r"$\tau_{local} = \tau_w\,/\,(1+\sigma)$" + f"\n(Eq 29),  σ = {sigma:g}",
+            fc=c_act,
+        )
+        I_ = _block(
+            ax,
+            col[4],
+            y3,
+            bw,
+            h3,
+            "Wheel-torque map",
+            r"$\tau_{wheel} = r\,T(T^TT)^{-1} I\,\tau_{local}$"
+            + "\n"
+            + r"nominal $I(w)$, $T(w)$"
+            + "\n(Eq 19 inverted)",
+            fc=c_act,
+            fs=9.6,
+        )
+        J = _block(
+            ax,
+            col[3],
+            y3,
+            bw,
+            h3,
+            "Saturation (Eq 27)",
+            r"each wheel: $|\tau_i| \leq \tau_{max}$" + f"\n$\\tau_{{max}}$ = {tmax:g} N m\n"
+            r"($\Delta\tau$ of Eq 28)",
+            fc=c_act,
+        )
+        K = _block(
+            ax,
+            col[2],
+            y3,
+            bw,
+            h3,
+            "AMR plant (Eq 1)",
+            r"$I\ddot w + C\dot w + T^TFf = T^T\tau + \delta$"
+            + "\n"
+            + r"$\tau = \bar\tau_s / r$ (Eq 9), Coulomb $f$"
+            + "\n"
+            + true_txt
+            + "\nintegrated by RK4",
+            fc=c_pl,
+            fs=9.2,
+        )
+        F_ = _block(
+            ax,
+            col[1],
+            y3,
+            bw,
+            h3,
+            "Nominal model term",
+            r"$p = I^{-1}(-C\dot w - T^TFf)$" + "\n(Eq 18), Table 2 values,\n" + r"measured $w,\ \dot w$",
+            fc=c_ctl,
+            fs=9.6,
+        )
 
         # AFHSM-only group
         from matplotlib.patches import FancyBboxPatch
 
         gx0, gy0 = D["l"] - 0.22, y1 - 0.42
-        ax.add_patch(FancyBboxPatch((gx0, gy0), E["r"] + 0.2 - gx0, y1 + h1 + 0.2 - gy0,
-                                    boxstyle="round,pad=0,rounding_size=0.15", fc="none", ec="#c0661b",
-                                    lw=1.2, ls=(0, (5, 3)), zorder=1))
-        ax.text(E["r"] + 0.1, gy0 + 0.06, r"AFHSM only — classical SM runs the same loop with $\hat\lambda_d \equiv 0$",
-                ha="right", va="bottom", fontsize=8.8, color="#c0661b", style="italic", zorder=4)
+        ax.add_patch(
+            FancyBboxPatch(
+                (gx0, gy0),
+                E["r"] + 0.2 - gx0,
+                y1 + h1 + 0.2 - gy0,
+                boxstyle="round,pad=0,rounding_size=0.15",
+                fc="none",
+                ec="#c0661b",
+                lw=1.2,
+                ls=(0, (5, 3)),
+                zorder=1,
+            )
+        )
+        ax.text(
+            E["r"] + 0.1,
+            gy0 + 0.06,
+            r"AFHSM only — classical SM runs the same loop with $\hat\lambda_d \equiv 0$",
+            ha="right",
+            va="bottom",
+            fontsize=8.8,
+            color="#c0661b",
+            style="italic",
+            zorder=4,
+        )
 
         ym1 = A["cy"]
         # top row: A -> B -> C -> D <-> E
@@ -568,42 +782,71 @@ def draw_architecture(config=None):
         _wire(ax, [(E["l"], ym1 - 0.3), (D["r"], ym1 - 0.3)], r"$\Lambda_d$", offset=(0, 0.06))
         # S2 to the adaptive law, over the top
         ytop = y1 + h1 + 0.42
-        _wire(ax, [(C["cx"] + 0.5, C["t"]), (C["cx"] + 0.5, ytop), (E["cx"], ytop), (E["cx"], E["t"])],
-              r"$S_2$", at=1, offset=(0, 0.05))
+        _wire(
+            ax,
+            [(C["cx"] + 0.5, C["t"]), (C["cx"] + 0.5, ytop), (E["cx"], ytop), (E["cx"], E["t"])],
+            r"$S_2$",
+            at=1,
+            offset=(0, 0.05),
+        )
         # into the control law
-        _wire(ax, [(A["cx"], A["b"]), (A["cx"], G["t"])], r"$\ddot w_d$", offset=(0.12, -0.12), ha="left",
-              va="center")
-        _wire(ax, [(C["cx"], C["b"]), (C["cx"], G["t"])], r"$e_1,\ e_2,\ S_2$", offset=(0.12, 0.0),
-              ha="left", va="center")
-        _wire(ax, [(D["cx"], D["b"]), (D["cx"], G["t"])], r"$\hat\lambda_d$", offset=(0.12, -0.16),
-              ha="left", va="center")
-        _wire(ax, [(F_["cx"], F_["t"]), (F_["cx"], G["b"])], r"$p$", offset=(0.12, 0.0), ha="left",
-              va="center")
+        _wire(ax, [(A["cx"], A["b"]), (A["cx"], G["t"])], r"$\ddot w_d$", offset=(0.12, -0.12), ha="left", va="center")
+        _wire(
+            ax, [(C["cx"], C["b"]), (C["cx"], G["t"])], r"$e_1,\ e_2,\ S_2$", offset=(0.12, 0.0), ha="left", va="center"
+        )
+        _wire(
+            ax, [(D["cx"], D["b"]), (D["cx"], G["t"])], r"$\hat\lambda_d$", offset=(0.12, -0.16), ha="left", va="center"
+        )
+        _wire(ax, [(F_["cx"], F_["t"]), (F_["cx"], G["b"])], r"$p$", offset=(0.12, 0.0), ha="left", va="center")
         # actuator chain
         _wire(ax, [(G["r"], G["cy"]), (Hb["l"], Hb["cy"])], r"$\tau_w$", offset=(0, 0.06))
-        _wire(ax, [(Hb["cx"], Hb["b"]), (I_["cx"], I_["t"])], r"$\tau_{local}$", offset=(0.12, 0.0),
-              ha="left", va="center")
+        _wire(
+            ax,
+            [(Hb["cx"], Hb["b"]), (I_["cx"], I_["t"])],
+            r"$\tau_{local}$",
+            offset=(0.12, 0.0),
+            ha="left",
+            va="center",
+        )
         ym3 = I_["cy"]
-        _wire(ax, [(I_["l"], ym3), (J["r"], ym3)], r"$\tau_{wheel}$" + "\n(4 wheels)", offset=(0, 0.06),
-              fs=8.8)
+        _wire(ax, [(I_["l"], ym3), (J["r"], ym3)], r"$\tau_{wheel}$" + "\n(4 wheels)", offset=(0, 0.06), fs=8.8)
         _wire(ax, [(J["l"], ym3), (K["r"], ym3)], r"$\bar\tau_s$" + "\n(limited)", offset=(0, 0.06), fs=8.8)
         # disturbance into the plant
-        _wire(ax, [(K["cx"] + 0.55, y2 - 0.08), (K["cx"] + 0.55, K["t"])], r"$\delta(t)$ (Eq 10)",
-              offset=(0.12, 0.02), ha="left", va="center", color="#8b1a1a")
+        _wire(
+            ax,
+            [(K["cx"] + 0.55, y2 - 0.08), (K["cx"] + 0.55, K["t"])],
+            r"$\delta(t)$ (Eq 10)",
+            offset=(0.12, 0.02),
+            ha="left",
+            va="center",
+            color="#8b1a1a",
+        )
         # measured state: K -> F, and back to the errors around the left edge
         jx = 0.5 * (F_["r"] + K["l"])
         _wire(ax, [(K["l"], ym3), (F_["r"], ym3)], r"$w,\ \dot w$", offset=(0, 0.06))
         _dot(ax, (jx, ym3))
         yb, xl = 0.5, 0.16
-        _wire(ax, [(jx, ym3), (jx, yb), (xl, yb), (xl, ytop), (B["cx"], ytop), (B["cx"], B["t"])],
-              r"measured $w,\ \dot w$ (feedback)", at=1, offset=(0, 0.05))
+        _wire(
+            ax,
+            [(jx, ym3), (jx, yb), (xl, yb), (xl, ytop), (B["cx"], ytop), (B["cx"], B["t"])],
+            r"measured $w,\ \dot w$ (feedback)",
+            at=1,
+            offset=(0, 0.05),
+        )
 
         # notes in the free corner
-        ax.text(col[0] + 0.05, y3 + h3 - 0.05,
-                "Signals are 3-vectors $[x, y, \\theta]$\n(accelerations in m/s², rad/s²)\n"
-                "except the 4 wheel torques (N m).\n"
-                "Controller: nominal Table 2\nparameters; plant: perturbed.",
-                ha="left", va="top", fontsize=8.6, color="0.25", linespacing=1.45)
+        ax.text(
+            col[0] + 0.05,
+            y3 + h3 - 0.05,
+            "Signals are 3-vectors $[x, y, \\theta]$\n(accelerations in m/s², rad/s²)\n"
+            "except the 4 wheel torques (N m).\n"
+            "Controller: nominal Table 2\nparameters; plant: perturbed.",
+            ha="left",
+            va="top",
+            fontsize=8.6,
+            color="0.25",
+            linespacing=1.45,
+        )
 
         fig.text(0.5, 0.985, FIG2_TITLE, ha="center", va="top", fontsize=13, weight="bold")
     return fig
@@ -612,8 +855,14 @@ def draw_architecture(config=None):
 # ----------------------------------------------------------------------------- files / CLI
 
 
-def save_diagrams(out_dir, formats: Sequence[str] = FORMATS, *, params: RobotParams | None = None,
-                  theta_deg: float = 20.0, config=None) -> list[Path]:
+def save_diagrams(
+    out_dir,
+    formats: Sequence[str] = FORMATS,
+    *,
+    params: RobotParams | None = None,
+    theta_deg: float = 20.0,
+    config=None,
+) -> list[Path]:
     """Write ``fig01.<fmt>`` (Fig. 1) and ``fig02.<fmt>`` (Fig. 2) into ``out_dir``.
 
     Returns the written paths in the order fig01 (each format), fig02 (each
@@ -629,7 +878,7 @@ def save_diagrams(out_dir, formats: Sequence[str] = FORMATS, *, params: RobotPar
     out.mkdir(parents=True, exist_ok=True)
     written = []
     makers = (lambda: draw_robot_geometry(params, theta_deg), lambda: draw_architecture(config))
-    for stem, make in zip(STEMS, makers):
+    for stem, make in zip(STEMS, makers, strict=True):
         with _style_context():
             fig = make()
             for fmt in formats:
@@ -640,8 +889,10 @@ def save_diagrams(out_dir, formats: Sequence[str] = FORMATS, *, params: RobotPar
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm diagrams",
-                                 description="Reads the config; writes Figures 1 (robot geometry) and 2 (control architecture), redrawn from the code's parameters (PNG + PDF).")
+    ap = argparse.ArgumentParser(
+        prog="afhsm diagrams",
+        description="Reads the config; writes Figures 1 (robot geometry) and 2 (control architecture), redrawn from the code's parameters (PNG + PDF).",
+    )
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     ap.add_argument("--theta-deg", type=float, default=20.0, help="example heading of Fig. 1, degrees")

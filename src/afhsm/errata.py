@@ -29,15 +29,21 @@ SCENARIO = "convex"
 
 def _run_summary(res) -> dict:
     m = res.metrics
-    out = {"status": "finished" if m["status"] == 0 else "diverged", "t_stop_s": round(m["t_stop"], 3),
-           "max_pos_m": float(m["max_pos"]), "V_end_over_V0": float(res.V[-1] / res.V[0])}
+    out = {
+        "status": "finished" if m["status"] == 0 else "diverged",
+        "t_stop_s": round(m["t_stop"], 3),
+        "max_pos_m": float(m["max_pos"]),
+        "V_end_over_V0": float(res.V[-1] / res.V[0]),
+    }
     return out
 
 
 def _variant(cfg, **override) -> dict:
     """The AFHSM run of every scenario with a printed variant (derived if no override)."""
-    return {sc: _run_summary(simulate(sc, "afhsm", cfg, record=10, on_divergence="return", **override))
-            for sc in cfg["scenarios"]}
+    return {
+        sc: _run_summary(simulate(sc, "afhsm", cfg, record=10, on_divergence="return", **override))
+        for sc in cfg["scenarios"]
+    }
 
 
 def eq31_forms(res) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +56,7 @@ def eq31_forms(res) -> tuple[np.ndarray, np.ndarray]:
     s = res.setup
     sig = s.spec.sigma
     delta = s.dist[0] + s.dist[1] * np.sin(s.dist[2] * res.t[:, None] + s.dist[3])
-    lam = np.array([np.linalg.solve(inertia_matrix(s.plant, th), d) for th, d in zip(res.w[:, 2], delta)])
+    lam = np.array([np.linalg.solve(inertia_matrix(s.plant, th), d) for th, d in zip(res.w[:, 2], delta, strict=True)])
     return -sig / (1 + sig) * res.tau_w + res.delta_tau + lam, -sig / (1 + sig) + res.delta_tau + lam
 
 
@@ -66,9 +72,11 @@ def _eq31(cfg, scenario) -> dict:
     """Realised lambda_o against Eq (31) corrected and as printed (exact model, no friction)."""
     r = simulate(scenario, "sm", eq31_config(cfg), record=10)
     corrected, printed = eq31_forms(r)
-    return {"max_residual_corrected": float(np.abs(corrected - r.lambda_o).max()),
-            "max_residual_printed": float(np.abs(printed - r.lambda_o).max()),
-            "max_abs_lambda_o": float(np.abs(r.lambda_o).max())}
+    return {
+        "max_residual_corrected": float(np.abs(corrected - r.lambda_o).max()),
+        "max_residual_printed": float(np.abs(printed - r.lambda_o).max()),
+        "max_abs_lambda_o": float(np.abs(r.lambda_o).max()),
+    }
 
 
 def _eq7(cfg, scenario) -> dict:
@@ -78,7 +86,7 @@ def _eq7(cfg, scenario) -> dict:
     f = s.friction
     eps = float(cfg["friction"]["smoothing_speed"])
     p = {"velocity": [], "eq7_printed": []}
-    for w, wd in zip(r.w[::5], r.w_dot[::5]):
+    for w, wd in zip(r.w[::5], r.w_dot[::5], strict=True):
         a0 = forward_dynamics(s.plant, w, wd, np.zeros(4))
         I = inertia_matrix(s.plant, w[2])
         for mode in p:
@@ -87,8 +95,10 @@ def _eq7(cfg, scenario) -> dict:
     out = {}
     for mode, vals in p.items():
         v = np.array(vals)
-        out[mode] = {"fraction_of_samples_injecting_power": float(np.mean(v > 1e-9)),
-                     "max_friction_power_W": float(v.max())}
+        out[mode] = {
+            "fraction_of_samples_injecting_power": float(np.mean(v > 1e-9)),
+            "max_friction_power_W": float(v.max()),
+        }
     return out
 
 
@@ -104,9 +114,11 @@ def _psi45() -> dict:
     # what T would be at psi = 45 deg: third column sqrt(2) d sin(0) = 0
     T45 = T.copy()
     T45[:, 2] = 0.0
-    return {"singular_values_psi0": sv_ok.tolist(),
-            "singular_values_psi45": np.linalg.svd(T45, compute_uv=False).tolist(),
-            "psi45_rejected": rejected}
+    return {
+        "singular_values_psi0": sv_ok.tolist(),
+        "singular_values_psi45": np.linalg.svd(T45, compute_uv=False).tolist(),
+        "psi45_rejected": rejected,
+    }
 
 
 def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
@@ -116,40 +128,59 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     eq31 = _eq31(cfg, scenario)
     eq7 = _eq7(cfg, scenario)
     return [
-        {"id": "eq26_surface", "equation": "Eq (26) vs Eqs (48)-(50)",
-         "printed": "S2 = S1_dot - S1", "used": "S2 = S1_dot + S1",
-         "why": "Eqs (48)-(50) differentiate S2 = S1_dot + S1; on S2 = S1_dot - S1 = 0 the error obeys "
-                "e1_dot = +e1 and grows exponentially.",
-         "evidence": {"derived": derived, "printed": _variant(cfg, surface="eq26")}},
-        {"id": "eq45_eq53_sign", "equation": "Eq (45) and update law Eq (53)",
-         "printed": "e2_dot = ... + psi_d Lambda_tilde;  Lambda_dot = -2 psi_d' S2",
-         "used": "e2_dot = ... - psi_d Lambda_tilde;  Lambda_dot = +eta psi_d' S2",
-         "why": "Substituting Eq (44) into Eq (43) with Eqs (40)-(41) gives -psi_d Lambda_tilde; with the "
-                "printed update law the estimate moves away from the disturbance (positive feedback).",
-         "evidence": {"derived": derived, "printed": _variant(cfg, adaptation="eq53")}},
-        {"id": "eq31_factor", "equation": "Eq (31)",
-         "printed": "lambda_o = -sigma/(1+sigma) + Delta tau + lambda",
-         "used": "lambda_o = -sigma/(1+sigma) tau_w + Delta tau + lambda",
-         "why": "From Eqs (17), (28), (29): tau_bar_s = tau_w/(1+sigma) + Delta tau, so the missing part of "
-                "tau_w is -sigma/(1+sigma) tau_w; the printed term is dimensionally inconsistent.",
-         "evidence": eq31},
-        {"id": "eq7_positions", "equation": "Eq (7)",
-         "printed": "zeta_dot = -1/r A R(theta) w  (positions)",
-         "used": "zeta_dot = -1/r A R(theta) w_dot = T(w) w_dot / r  (velocities)",
-         "why": "Wheel speeds are velocities; with positions the friction direction F of Eq (6) is unrelated "
-                "to the motion and friction injects energy.",
-         "evidence": eq7},
-        {"id": "psi_degenerate", "equation": "Eqs (3), (5), (7); Table 2",
-         "printed": "psi not given (rollers 'at a 45 deg angle', Sec 2)",
-         "used": "psi = 0 (config robot.psi_deg)",
-         "why": "At psi = 45 deg the third column -sqrt(2) d sin(pi/4 - psi) of T(w) vanishes: T has rank 2 "
-                "and no wheel torque can turn the robot.",
-         "evidence": _psi45()},
+        {
+            "id": "eq26_surface",
+            "equation": "Eq (26) vs Eqs (48)-(50)",
+            "printed": "S2 = S1_dot - S1",
+            "used": "S2 = S1_dot + S1",
+            "why": "Eqs (48)-(50) differentiate S2 = S1_dot + S1; on S2 = S1_dot - S1 = 0 the error obeys "
+            "e1_dot = +e1 and grows exponentially.",
+            "evidence": {"derived": derived, "printed": _variant(cfg, surface="eq26")},
+        },
+        {
+            "id": "eq45_eq53_sign",
+            "equation": "Eq (45) and update law Eq (53)",
+            "printed": "e2_dot = ... + psi_d Lambda_tilde;  Lambda_dot = -2 psi_d' S2",
+            "used": "e2_dot = ... - psi_d Lambda_tilde;  Lambda_dot = +eta psi_d' S2",
+            "why": "Substituting Eq (44) into Eq (43) with Eqs (40)-(41) gives -psi_d Lambda_tilde; with the "
+            "printed update law the estimate moves away from the disturbance (positive feedback).",
+            "evidence": {"derived": derived, "printed": _variant(cfg, adaptation="eq53")},
+        },
+        {
+            "id": "eq31_factor",
+            "equation": "Eq (31)",
+            "printed": "lambda_o = -sigma/(1+sigma) + Delta tau + lambda",
+            "used": "lambda_o = -sigma/(1+sigma) tau_w + Delta tau + lambda",
+            "why": "From Eqs (17), (28), (29): tau_bar_s = tau_w/(1+sigma) + Delta tau, so the missing part of "
+            "tau_w is -sigma/(1+sigma) tau_w; the printed term is dimensionally inconsistent.",
+            "evidence": eq31,
+        },
+        {
+            "id": "eq7_positions",
+            "equation": "Eq (7)",
+            "printed": "zeta_dot = -1/r A R(theta) w  (positions)",
+            "used": "zeta_dot = -1/r A R(theta) w_dot = T(w) w_dot / r  (velocities)",
+            "why": "Wheel speeds are velocities; with positions the friction direction F of Eq (6) is unrelated "
+            "to the motion and friction injects energy.",
+            "evidence": eq7,
+        },
+        {
+            "id": "psi_degenerate",
+            "equation": "Eqs (3), (5), (7); Table 2",
+            "printed": "psi not given (rollers 'at a 45 deg angle', Sec 2)",
+            "used": "psi = 0 (config robot.psi_deg)",
+            "why": "At psi = 45 deg the third column -sqrt(2) d sin(pi/4 - psi) of T(w) vanishes: T has rank 2 "
+            "and no wheel torque can turn the robot.",
+            "evidence": _psi45(),
+        },
     ]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm errata", description='Reads the config; runs each printed variant of the equations; writes the numeric evidence of every erratum (JSON).')
+    ap = argparse.ArgumentParser(
+        prog="afhsm errata",
+        description="Reads the config; runs each printed variant of the equations; writes the numeric evidence of every erratum (JSON).",
+    )
     ap.add_argument("--config", default=None)
     ap.add_argument("--json", required=True)
     ap.add_argument("--scenario", default=SCENARIO)

@@ -50,15 +50,27 @@ import numpy as np
 from ._io import atomic_savez, atomic_write_text
 from .config import load_config
 
-__all__ = ["AXES", "activation_spread", "lambda_star_fraction", "eq55_fail_intervals", "eq55_shares",
-           "bin_envelope", "moving_mean", "integral_action_check", "suggest_input_scale", "input_gain_range",
-           "run_diagnostics", "estimator_figure", "estimator_section_html"]
+__all__ = [
+    "AXES",
+    "activation_spread",
+    "lambda_star_fraction",
+    "eq55_fail_intervals",
+    "eq55_shares",
+    "bin_envelope",
+    "moving_mean",
+    "integral_action_check",
+    "suggest_input_scale",
+    "input_gain_range",
+    "run_diagnostics",
+    "estimator_figure",
+    "estimator_section_html",
+]
 
 AXES = ("x", "y", "theta")
 UNITS = ("m/s²", "m/s²", "rad/s²")
-VARIANTS = ("none", "error_scale")          # control.membership_scaling
+VARIANTS = ("none", "error_scale")  # control.membership_scaling
 CLAIM_METRICS = ("rmse_x", "rmse_y", "rmse_theta", "energy", "tv_x", "tv_y", "tv_theta")
-MOVING_MEAN_S = 0.5                          # window of the plotted moving mean of lambda_o, s
+MOVING_MEAN_S = 0.5  # window of the plotted moving mean of lambda_o, s
 
 
 # ----------------------------------------------------------------------------- pure diagnostics
@@ -109,7 +121,7 @@ def lambda_star_fraction(Lambda_T, Lambda_star) -> dict:
     ok = ns > 0
     safe = np.where(ok, ns, 1.0)
     norm = np.where(ok, np.linalg.norm(L, axis=1) / safe, np.nan)
-    proj = np.where(ok, np.sum(L * S, axis=1) / safe ** 2, np.nan)
+    proj = np.where(ok, np.sum(L * S, axis=1) / safe**2, np.nan)
     return {"norm": norm, "projection": proj}
 
 
@@ -158,10 +170,17 @@ def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma, merge_gap: float = 0.0) 
         cut = np.flatnonzero(split)
         starts = np.r_[0, cut + 1]
         ends = np.r_[cut, idx.size - 1]
-        for a, b in zip(starts, ends):
-            sel = idx[a:b + 1]
-            out.append({"axis": ax, "t0": float(t[sel[0]]), "t1": float(t[sel[-1]]),
-                        "peak_excess": float(excess[sel, i].max()), "n_fail": int(sel.size)})
+        for a, b in zip(starts, ends, strict=True):
+            sel = idx[a : b + 1]
+            out.append(
+                {
+                    "axis": ax,
+                    "t0": float(t[sel[0]]),
+                    "t1": float(t[sel[-1]]),
+                    "peak_excess": float(excess[sel, i].max()),
+                    "n_fail": int(sel.size),
+                }
+            )
     return out
 
 
@@ -272,8 +291,14 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
             t = s["t"]
             after = t >= transient
             gamma = np.array(r.setup.spec.gamma)
-            run = {"scenario": sc, "controller": ctl, "variant": variant, "status": m["status"],
-                   "t_stop": m["t_stop"], **{k: m[k] for k in CLAIM_METRICS}}
+            run = {
+                "scenario": sc,
+                "controller": ctl,
+                "variant": variant,
+                "status": m["status"],
+                "t_stop": m["t_stop"],
+                **{k: m[k] for k in CLAIM_METRICS},
+            }
             gap = np.abs(s["lambda_o"] - s["lambda_hat"])
             if ctl == "afhsm":
                 sp = activation_spread(s["psi"])
@@ -281,31 +306,51 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
                 fr = lambda_star_fraction(s["Lambda_final"], s["Lambda_star"])
                 ia = integral_action_check(t, s["S2"], s["psi"], s["lambda_hat"], r.setup.spec.eta)
                 sug = suggest_input_scale(t, s["S1"], s["S2"], r.setup.spec.centres, transient)
-                run.update({"spread_max": float(sp["spread"].max()), "rel_spread_max": float(sp["relative"].max()),
-                            "spread_max_after_transient": float(spa["spread"].max()),
-                            "rel_spread_max_after_transient": float(spa["relative"].max()),
-                            "integral_gain": ia["gain"],
-                            **{f"suggested_scale_{j}": float(v) for j, v in enumerate(sug)}})
+                run.update(
+                    {
+                        "spread_max": float(sp["spread"].max()),
+                        "rel_spread_max": float(sp["relative"].max()),
+                        "spread_max_after_transient": float(spa["spread"].max()),
+                        "rel_spread_max_after_transient": float(spa["relative"].max()),
+                        "integral_gain": ia["gain"],
+                        **{f"suggested_scale_{j}": float(v) for j, v in enumerate(sug)},
+                    }
+                )
                 for l in range(7):
-                    rules.append({"scenario": sc, "variant": variant, "rule": l + 1,
-                                  "psi_mean": float(sp["mean"][l]), "psi_min": float(s["psi"][:, l].min()),
-                                  "psi_max": float(s["psi"][:, l].max()), "spread": float(sp["spread"][l]),
-                                  "relative_spread": float(sp["relative"][l]),
-                                  "spread_after_transient": float(spa["spread"][l])})
+                    rules.append(
+                        {
+                            "scenario": sc,
+                            "variant": variant,
+                            "rule": l + 1,
+                            "psi_mean": float(sp["mean"][l]),
+                            "psi_min": float(s["psi"][:, l].min()),
+                            "psi_max": float(s["psi"][:, l].max()),
+                            "spread": float(sp["spread"][l]),
+                            "relative_spread": float(sp["relative"][l]),
+                            "spread_after_transient": float(spa["spread"][l]),
+                        }
+                    )
                 for i, ax in enumerate(AXES):
-                    rows.append({"scenario": sc, "variant": variant, "axis": ax,
-                                 "spread_max": run["spread_max"], "rel_spread_max": run["rel_spread_max"],
-                                 "rel_spread_max_after_transient": run["rel_spread_max_after_transient"],
-                                 "lambda_star": float(s["Lambda_star"][i, 0]),
-                                 "lambda_hat_end": float(s["lambda_hat"][-1, i]),
-                                 "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
-                                 "frac_Lambda_star_norm": float(fr["norm"][i]),
-                                 "frac_Lambda_star_projection": float(fr["projection"][i]),
-                                 # least-squares constant instead of the sup-norm Lambda*: the time mean
-                                 "lambda_o_mean": float(s["lambda_o"][:, i].mean()),
-                                 "frac_lambda_o_mean": float(s["lambda_hat"][-1, i] / s["lambda_o"][:, i].mean()),
-                                 "integral_action_rel_error": float(ia["rel_error"][i]),
-                                 **{k: m[k] for k in CLAIM_METRICS}})
+                    rows.append(
+                        {
+                            "scenario": sc,
+                            "variant": variant,
+                            "axis": ax,
+                            "spread_max": run["spread_max"],
+                            "rel_spread_max": run["rel_spread_max"],
+                            "rel_spread_max_after_transient": run["rel_spread_max_after_transient"],
+                            "lambda_star": float(s["Lambda_star"][i, 0]),
+                            "lambda_hat_end": float(s["lambda_hat"][-1, i]),
+                            "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
+                            "frac_Lambda_star_norm": float(fr["norm"][i]),
+                            "frac_Lambda_star_projection": float(fr["projection"][i]),
+                            # least-squares constant instead of the sup-norm Lambda*: the time mean
+                            "lambda_o_mean": float(s["lambda_o"][:, i].mean()),
+                            "frac_lambda_o_mean": float(s["lambda_hat"][-1, i] / s["lambda_o"][:, i].mean()),
+                            "integral_action_rel_error": float(ia["rel_error"][i]),
+                            **{k: m[k] for k in CLAIM_METRICS},
+                        }
+                    )
             runs.append(run)
             # Eq (55): what the controller faces, and e_d as the paper writes it
             B = input_gain_range(r.setup, t[::every] if t.size else t)
@@ -314,28 +359,59 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
             held_ed = eq55_shares(np.abs(s["e_d"]), gamma)
             iv = eq55_fail_intervals(t, s["lambda_o"], s["lambda_hat"], gamma, merge_gap=merge)
             for i, ax in enumerate(AXES):
-                eq55.append({"scenario": sc, "controller": label, "axis": ax, "gamma": float(gamma[i]),
-                             "share_faced": float(held[i]), "share_faced_after_transient": float(held_after[i]),
-                             "share_e_d": float(held_ed[i]), "max_gap": float(gap[:, i].max()),
-                             "max_abs_e_d": float(np.abs(s["e_d"][:, i]).max()),
-                             "n_intervals": sum(1 for v in iv if v["axis"] == ax),
-                             "B_diag_min": float(B["diag_min"][i]), "B_diag_max": float(B["diag_max"][i]),
-                             "B_offdiag_max": float(B["offdiag_max"][i]), "sampling": "1 kHz (every step)"})
+                eq55.append(
+                    {
+                        "scenario": sc,
+                        "controller": label,
+                        "axis": ax,
+                        "gamma": float(gamma[i]),
+                        "share_faced": float(held[i]),
+                        "share_faced_after_transient": float(held_after[i]),
+                        "share_e_d": float(held_ed[i]),
+                        "max_gap": float(gap[:, i].max()),
+                        "max_abs_e_d": float(np.abs(s["e_d"][:, i]).max()),
+                        "n_intervals": sum(1 for v in iv if v["axis"] == ax),
+                        "B_diag_min": float(B["diag_min"][i]),
+                        "B_diag_max": float(B["diag_max"][i]),
+                        "B_offdiag_max": float(B["offdiag_max"][i]),
+                        "sampling": "1 kHz (every step)",
+                    }
+                )
             intervals += [{"scenario": sc, "controller": label, **v} for v in iv]
             # 10 ms bins of the 1 kHz signals for the figure
             lo_min, lo_max, _ = bin_envelope(s["lambda_o"], every)
             _, gap_max, _ = bin_envelope(gap, every)
             _, ed_max, _ = bin_envelope(np.abs(s["e_d"]), every)
             mov = moving_mean(s["lambda_o"], max(1, int(round(MOVING_MEAN_S / r.setup.dt))))[::every]
-            fig[label] = {"t": t[::every], "lambda_o_min": lo_min, "lambda_o_max": lo_max, "lambda_o_mov": mov,
-                          "lambda_hat": s["lambda_hat"][::every], "gap_max": gap_max, "e_d_max": ed_max, "gamma": gamma,
-                          "integral": (ia["integral"][::every] if ctl == "afhsm" else np.zeros((0, 3)))}
+            fig[label] = {
+                "t": t[::every],
+                "lambda_o_min": lo_min,
+                "lambda_o_max": lo_max,
+                "lambda_o_mov": mov,
+                "lambda_hat": s["lambda_hat"][::every],
+                "gap_max": gap_max,
+                "e_d_max": ed_max,
+                "gamma": gamma,
+                "integral": (ia["integral"][::every] if ctl == "afhsm" else np.zeros((0, 3))),
+            }
         if out_dir is not None:
             flat = {f"{lab.replace('/', '__')}__{k}": v for lab, d in fig.items() for k, v in d.items()}
             ivs = [v for v in intervals if v["scenario"] == sc]
-            atomic_savez(Path(out_dir) / f"{sc}.npz", **flat,
-                         meta=np.array(json.dumps({"scenario": sc, "labels": list(fig), "every": every,
-                                                   "moving_mean_s": MOVING_MEAN_S, "intervals": ivs})))
+            atomic_savez(
+                Path(out_dir) / f"{sc}.npz",
+                **flat,
+                meta=np.array(
+                    json.dumps(
+                        {
+                            "scenario": sc,
+                            "labels": list(fig),
+                            "every": every,
+                            "moving_mean_s": MOVING_MEAN_S,
+                            "intervals": ivs,
+                        }
+                    )
+                ),
+            )
     return {"estimator": rows, "runs": runs, "rules": rules, "eq55": eq55, "intervals": intervals}
 
 
@@ -366,7 +442,10 @@ def estimator_section_html(cfg: dict, results) -> str:
 
 # ----------------------------------------------------------------------------- CLI
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm estimator", description='Estimator diagnostics and Eq (55): reads the config (and the table for `figure`); writes the estimator tables, the Eq 55 tables and the estimator figures.')
+    ap = argparse.ArgumentParser(
+        prog="afhsm estimator",
+        description="Estimator diagnostics and Eq (55): reads the config (and the table for `figure`); writes the estimator tables, the Eq 55 tables and the estimator figures.",
+    )
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="full-rate runs, estimator and Eq (55) tables, figure data")
     r.add_argument("--config", required=True)
@@ -386,8 +465,10 @@ def main(argv=None) -> int:
             atomic_write_text(args.runs, rows_to_csv(res["runs"]))
             atomic_write_text(args.rules, rows_to_csv(res["rules"]))
             atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
-            atomic_write_text(args.intervals, rows_to_csv(
-                res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]))
+            atomic_write_text(
+                args.intervals,
+                rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
+            )
         else:
             estimator_figure(args.data, args.out)
     except (ValueError, FileNotFoundError, KeyError) as exc:

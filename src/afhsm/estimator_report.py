@@ -22,8 +22,10 @@ __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html"]
 def _load_fig(path) -> tuple[dict, dict]:
     d = np.load(path)
     meta = json.loads(str(d["meta"]))
-    data = {lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
-            for lab in meta["labels"]}
+    data = {
+        lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
+        for lab in meta["labels"]
+    }
     return meta, data
 
 
@@ -59,15 +61,31 @@ def _draw_estimator_figure(plt, meta, data):
     names = ("x", "y", "θ")
     for i in range(3):
         ax = axes[i, 0]
-        ax.fill_between(t, paper["lambda_o_min"][:, i], paper["lambda_o_max"][:, i], color="0.75", lw=0,
-                        label="λ_o envelope (1 kHz, 10 ms min–max; clipped)")
-        ax.plot(t, paper["lambda_o_mov"][:, i], color="k", lw=1.0,
-                label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)")
+        ax.fill_between(
+            t,
+            paper["lambda_o_min"][:, i],
+            paper["lambda_o_max"][:, i],
+            color="0.75",
+            lw=0,
+            label="λ_o envelope (1 kHz, 10 ms min–max; clipped)",
+        )
+        ax.plot(
+            t,
+            paper["lambda_o_mov"][:, i],
+            color="k",
+            lw=1.0,
+            label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)",
+        )
         ax.plot(t, paper["lambda_hat"][:, i], color="#0072B2", lw=1.6, label="λ̂, paper's memberships")
-        ax.plot(scaled["t"], scaled["lambda_hat"][:, i], color="#D55E00", lw=1.4, ls="--",
-                label="λ̂, input-scaled memberships")
-        ax.plot(t, paper["integral"][:, i], color="#009E73", lw=1.0, ls=":",
-                label="η|ψ̄|² ∫S2 dt (integral action)")
+        ax.plot(
+            scaled["t"],
+            scaled["lambda_hat"][:, i],
+            color="#D55E00",
+            lw=1.4,
+            ls="--",
+            label="λ̂, input-scaled memberships",
+        )
+        ax.plot(t, paper["integral"][:, i], color="#009E73", lw=1.0, ls=":", label="η|ψ̄|² ∫S2 dt (integral action)")
         lo, hi = np.percentile(paper["lambda_o_mov"][:, i], [0.5, 99.5])
         both = np.concatenate([paper["lambda_hat"][:, i], scaled["lambda_hat"][:, i], [lo, hi]])
         pad = 0.15 * (both.max() - both.min() + 1e-9)
@@ -77,8 +95,14 @@ def _draw_estimator_figure(plt, meta, data):
         ax = axes[i, 1]
         for lab, col, ls in (("afhsm/none", "#0072B2", "-"), ("afhsm/error_scale", "#D55E00", "--")):
             d = data[lab]
-            ax.plot(d["t"], d["gap_max"][:, i], color=col, lw=0.8, ls=ls,
-                        label="|λ_o − λ̂| (10 ms max of 1 kHz), " + ("paper" if lab.endswith("none") else "scaled"))
+            ax.plot(
+                d["t"],
+                d["gap_max"][:, i],
+                color=col,
+                lw=0.8,
+                ls=ls,
+                label="|λ_o − λ̂| (10 ms max of 1 kHz), " + ("paper" if lab.endswith("none") else "scaled"),
+            )
         ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label=f"γ_{names[i]} = {paper['gamma'][i]:.3g}")
         for v in meta["intervals"]:
             if v["controller"] == "afhsm/none" and v["axis"] == AXES[i]:
@@ -125,19 +149,56 @@ def _html_table(rows, cols, heads=None) -> str:
     import html
 
     heads = heads or cols
-    return ("<div style=\"overflow-x:auto\"><table class=\"summary\"><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
-            + "</tr></thead><tbody>" + "".join(
-                "<tr>" + "".join(f"<td>{html.escape(_cell(r, c))}</td>" for c in cols) + "</tr>" for r in rows) + "</tbody></table></div>")
+    return (
+        '<div style="overflow-x:auto"><table class="summary"><thead><tr>'
+        + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+        + "</tr></thead><tbody>"
+        + "".join("<tr>" + "".join(f"<td>{html.escape(_cell(r, c))}</td>" for c in cols) + "</tr>" for r in rows)
+        + "</tbody></table></div>"
+    )
 
 
-RUN_HEADS = ["scenario", "memberships", "status", "max relative activation spread", "the same after the transient",
-             "RMS e_x (m)", "RMS e_y (m)", "RMS e_θ (rad)", "energy ∫‖τ_wheel‖² dt (N² m² s)", "TV τ_x (N)",
-             "TV τ_y (N)", "TV τ_θ (N m)"]
-EST_HEADS = ["scenario", "memberships", "axis", "Λ*_i (each entry)", "λ̂_i(T)", "‖Λ_i(T)‖ / ‖Λ*_i‖",
-             "Λ_i(T)·Λ*_i / ‖Λ*_i‖²", "mean λ_o,i", "λ̂_i(T) / mean λ_o,i", "max |λ̂_i − η|ψ̄|²∫S2_i| / max |λ̂_i|"]
-EQ_HEADS = ["scenario", "run", "axis", "γ_i", "share γ_i > |λ_o,i − λ̂_i|", "the same after the transient",
-            "share γ_i > |e_d,i| (printed Eq 55)", "max |λ_o,i − λ̂_i|", "max |e_d,i|", "failure intervals",
-            "min B_ii", "max B_ii", "max Σ_j≠i |B_ij|"]
+RUN_HEADS = [
+    "scenario",
+    "memberships",
+    "status",
+    "max relative activation spread",
+    "the same after the transient",
+    "RMS e_x (m)",
+    "RMS e_y (m)",
+    "RMS e_θ (rad)",
+    "energy ∫‖τ_wheel‖² dt (N² m² s)",
+    "TV τ_x (N)",
+    "TV τ_y (N)",
+    "TV τ_θ (N m)",
+]
+EST_HEADS = [
+    "scenario",
+    "memberships",
+    "axis",
+    "Λ*_i (each entry)",
+    "λ̂_i(T)",
+    "‖Λ_i(T)‖ / ‖Λ*_i‖",
+    "Λ_i(T)·Λ*_i / ‖Λ*_i‖²",
+    "mean λ_o,i",
+    "λ̂_i(T) / mean λ_o,i",
+    "max |λ̂_i − η|ψ̄|²∫S2_i| / max |λ̂_i|",
+]
+EQ_HEADS = [
+    "scenario",
+    "run",
+    "axis",
+    "γ_i",
+    "share γ_i > |λ_o,i − λ̂_i|",
+    "the same after the transient",
+    "share γ_i > |e_d,i| (printed Eq 55)",
+    "max |λ_o,i − λ̂_i|",
+    "max |e_d,i|",
+    "failure intervals",
+    "min B_ii",
+    "max B_ii",
+    "max Σ_j≠i |B_ij|",
+]
 
 
 def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
@@ -147,22 +208,35 @@ def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
         a = {r["variant"]: r for r in runs if r["scenario"] == sc and r["controller"] == "afhsm"}
         if set(a) != set(VARIANTS):
             continue
-        rel = {m: abs(float(a["error_scale"][m]) / float(a["none"][m]) - 1.0) for m in CLAIM_METRICS
-               if float(a["none"][m]) != 0.0}
+        rel = {
+            m: abs(float(a["error_scale"][m]) / float(a["none"][m]) - 1.0)
+            for m in CLAIM_METRICS
+            if float(a["none"][m]) != 0.0
+        }
         worst = max(rel, key=rel.get)
         worst_all = max(worst_all, rel[worst])
-        fr = {v: ", ".join(f"{float(r['frac_Lambda_star_projection']):.2f}" for r in est
-                           if r["scenario"] == sc and r["variant"] == v) for v in VARIANTS}
-        out.append(f"{sc}: the largest relative activation spread after the transient rises from "
-                   f"{float(a['none']['rel_spread_max_after_transient']):.3g} to "
-                   f"{float(a['error_scale']['rel_spread_max_after_transient']):.3g}; the claim metrics change by "
-                   f"at most {100 * rel[worst]:.2g} % ({worst}); the projection fraction of Λ* reached (x, y, θ) "
-                   f"goes from ({fr['none']}) to ({fr['error_scale']}).")
+        fr = {
+            v: ", ".join(
+                f"{float(r['frac_Lambda_star_projection']):.2f}"
+                for r in est
+                if r["scenario"] == sc and r["variant"] == v
+            )
+            for v in VARIANTS
+        }
+        out.append(
+            f"{sc}: the largest relative activation spread after the transient rises from "
+            f"{float(a['none']['rel_spread_max_after_transient']):.3g} to "
+            f"{float(a['error_scale']['rel_spread_max_after_transient']):.3g}; the claim metrics change by "
+            f"at most {100 * rel[worst]:.2g} % ({worst}); the projection fraction of Λ* reached (x, y, θ) "
+            f"goes from ({fr['none']}) to ({fr['error_scale']})."
+        )
     if not out:
         return ""
     if worst_all < 0.05:
-        verdict = (" The rules now discriminate, but Λ still learns at the rate ηψS2 and the sliding mode itself "
-                   "keeps S2 small: the estimate stays far from Λ*, and no claim metric moves by 5 % or more.")
+        verdict = (
+            " The rules now discriminate, but Λ still learns at the rate ηψS2 and the sliding mode itself "
+            "keeps S2 small: the estimate stays far from Λ*, and no claim metric moves by 5 % or more."
+        )
     else:
         verdict = f" The scaling moves a claim metric by {100 * worst_all:.2g} %: the rule base matters here."
     return " ".join(out) + verdict
@@ -189,13 +263,15 @@ def estimator_section_html(cfg: dict, results) -> str:
         p = results / "estimator" / f"{sc}.png"
         if p.exists():
             b64 = base64.b64encode(p.read_bytes()).decode()
-            figs.append(f'<figure><img src="data:image/png;base64,{b64}" alt="estimator diagnostics {sc}">'
-                        f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
-                        "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
-                        "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "
-                        "|λ_o − λ̂| the switching term must dominate, against γ, with the intervals where Eq (55) "
-                        "fails shaded. Not a figure of the paper: the paper shows no estimator signal."
-                        "</figcaption></figure>")
+            figs.append(
+                f'<figure><img src="data:image/png;base64,{b64}" alt="estimator diagnostics {sc}">'
+                f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
+                "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
+                "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "
+                "|λ_o − λ̂| the switching term must dominate, against γ, with the intervals where Eq (55) "
+                "fails shaded. Not a figure of the paper: the paper shows no estimator signal."
+                "</figcaption></figure>"
+            )
     gains = sorted({float(r["integral_gain"]) for r in runs if r.get("integral_gain")})
     ia = [float(r["integral_action_rel_error"]) for r in est if r["variant"] == "none"]
     run_cols = ["scenario", "variant", "status", "rel_spread_max", "rel_spread_max_after_transient", *CLAIM_METRICS]
@@ -203,10 +279,33 @@ def estimator_section_html(cfg: dict, results) -> str:
     for r in afr:
         if r["controller"] == "sm":
             r.update({"variant": "SM (reference)", "rel_spread_max": "–", "rel_spread_max_after_transient": "–"})
-    est_cols = ["scenario", "variant", "axis", "lambda_star", "lambda_hat_end", "frac_Lambda_star_norm",
-                "frac_Lambda_star_projection", "lambda_o_mean", "frac_lambda_o_mean", "integral_action_rel_error"]
-    eq_cols = ["scenario", "controller", "axis", "gamma", "share_faced", "share_faced_after_transient", "share_e_d",
-               "max_gap", "max_abs_e_d", "n_intervals", "B_diag_min", "B_diag_max", "B_offdiag_max"]
+    est_cols = [
+        "scenario",
+        "variant",
+        "axis",
+        "lambda_star",
+        "lambda_hat_end",
+        "frac_Lambda_star_norm",
+        "frac_Lambda_star_projection",
+        "lambda_o_mean",
+        "frac_lambda_o_mean",
+        "integral_action_rel_error",
+    ]
+    eq_cols = [
+        "scenario",
+        "controller",
+        "axis",
+        "gamma",
+        "share_faced",
+        "share_faced_after_transient",
+        "share_e_d",
+        "max_gap",
+        "max_abs_e_d",
+        "n_intervals",
+        "B_diag_min",
+        "B_diag_max",
+        "B_offdiag_max",
+    ]
     bmin = min(float(r["B_diag_min"]) for r in eq55)
     bmax = max(float(r["B_diag_max"]) for r in eq55)
     offm = max(float(r["B_offdiag_max"]) for r in eq55)
@@ -247,8 +346,15 @@ identity; the loop's realised input gain B(θ(t)) (<code>afhsm.controllers.input
 not exactly the sliding condition (the gain design divides through B).</p>
 {_html_table(eq55, eq_cols, EQ_HEADS)}
 <p>Intervals where the faced condition fails (failing stretches closer than
-{float(cfg['estimator']['eq55_merge_gap_s']):g} s merged; t0, t1 first and last failing step; peak excess
+{float(cfg["estimator"]["eq55_merge_gap_s"]):g} s merged; t0, t1 first and last failing step; peak excess
 max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
-{_html_table(iv, ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
-             ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"]) if iv else "<p>none</p>"}
+{
+        _html_table(
+            iv,
+            ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
+            ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"],
+        )
+        if iv
+        else "<p>none</p>"
+    }
 """

@@ -69,12 +69,13 @@ import json
 import math
 import os
 import re
-import sys
 import secrets
+import sys
 import textwrap
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -111,12 +112,12 @@ DESIRED_STYLE = {"color": "black", "linestyle": (0, (1, 1.3)), "linewidth": 1.5}
 EQ55_STYLE = {"color": "0.55", "alpha": 0.28, "lw": 0}
 
 FORMATS = ("png", "pdf")
-FIGSIZE = (7.0, 4.5)         # in
-FIGSIZE_ERROR = (7.0, 5.6)   # two panels
-FIGSIZE_TAU = (8.0, 4.5)     # main panel + 1 kHz zoom panel
-FIGSIZE_WHEEL = (8.0, 6.0)   # four wheels
+FIGSIZE = (7.0, 4.5)  # in
+FIGSIZE_ERROR = (7.0, 5.6)  # two panels
+FIGSIZE_TAU = (8.0, 4.5)  # main panel + 1 kHz zoom panel
+FIGSIZE_WHEEL = (8.0, 6.0)  # four wheels
 DPI = 150
-PDF_RASTER_DPI = 200         # torque bands are rasterised inside the PDF
+PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
 #: moving mean / envelope of the torques (computed at 1 kHz by afhsm run) and running max of |e|, s
 MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
 #: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's
@@ -155,13 +156,29 @@ _STEM_SUFFIX[("wheel", None)] = "wheel_torques"
 REQUIRED_KEYS = {"t": (), "w": (3,), "w_d": (3,), "tau": (3,)}
 #: keys read when present (time series of length n, trailing shape); the torque and wheel
 #: figures require the full-rate statistics written by ``afhsm run`` (afhsm.fullrate)
-OPTIONAL_SERIES = {"tau_wheel": (4,), "lambda_o": (3,), "lambda_hat": (3,),
-                   "tau_mean": (3,), "tau_env_lo": (3,), "tau_env_hi": (3,),
-                   "tau_wheel_mean": (4,), "tau_wheel_env_lo": (4,), "tau_wheel_env_hi": (4,)}
+OPTIONAL_SERIES = {
+    "tau_wheel": (4,),
+    "lambda_o": (3,),
+    "lambda_hat": (3,),
+    "tau_mean": (3,),
+    "tau_env_lo": (3,),
+    "tau_env_hi": (3,),
+    "tau_wheel_mean": (4,),
+    "tau_wheel_env_lo": (4,),
+    "tau_wheel_env_hi": (4,),
+}
 #: other keys read when present: name -> shape (None = any length m along axis 0)
-OPTIONAL_OTHER = {"tau_rms": (3,), "tau_tv": (3,), "tau_wheel_peak": (4,), "zoom_t": (None,),
-                  "zoom_tau": (None, 3), "zoom_tau_wheel": (None, 4), "stats_window_s": (),
-                  "stats_dt": (), "transient_s": ()}
+OPTIONAL_OTHER = {
+    "tau_rms": (3,),
+    "tau_tv": (3,),
+    "tau_wheel_peak": (4,),
+    "zoom_t": (None,),
+    "zoom_tau": (None, 3),
+    "zoom_tau_wheel": (None, 4),
+    "stats_window_s": (),
+    "stats_dt": (),
+    "transient_s": (),
+}
 
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -173,17 +190,15 @@ class FigureSpec(NamedTuple):
     """One figure: paper number (or None), kind, axis, file stem, title."""
 
     number: int | None
-    kind: str            # "xy", "pose", "error", "tau"
-    axis: str | None     # None for "xy", else "x", "y", "theta"
-    stem: str            # file name without extension
+    kind: str  # "xy", "pose", "error", "tau"
+    axis: str | None  # None for "xy", else "x", "y", "theta"
+    stem: str  # file name without extension
     title: str
 
 
 def _check_scenario_name(scenario) -> str:
     if not isinstance(scenario, str) or not _SAFE_NAME.match(scenario):
-        raise ValueError(
-            f"scenario name {scenario!r} must be a non-empty string of letters, digits, '_', '.', '-'"
-        )
+        raise ValueError(f"scenario name {scenario!r} must be a non-empty string of letters, digits, '_', '.', '-'")
     return scenario
 
 
@@ -307,7 +322,7 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
                 out[key] = np.asarray(npz[key], dtype=float)
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"{who}time series file '{path}': key '{key}' is not numeric") from exc
-        for key, tail in OPTIONAL_SERIES.items():
+        for key in OPTIONAL_SERIES:
             if key in files:
                 out[key] = np.asarray(npz[key], dtype=float)
         for key in OPTIONAL_OTHER:
@@ -326,22 +341,26 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
     for key, tail in REQUIRED_KEYS.items():
         if out[key].shape != (n, *tail):
             raise ValueError(
-                f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, "
-                f"expected {(n, *tail)}"
+                f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, expected {(n, *tail)}"
             )
         if not np.all(np.isfinite(out[key])):
             raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
     for key, tail in OPTIONAL_SERIES.items():
         if key in out and out[key].shape != (n, *tail):
-            raise ValueError(f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, "
-                             f"expected {(n, *tail)}")
+            raise ValueError(
+                f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, expected {(n, *tail)}"
+            )
     for key, shape in OPTIONAL_OTHER.items():
         if key in out:
             v = out[key]
-            ok = v.ndim == len(shape) and all(want is None or got == want for got, want in zip(v.shape, shape))
+            ok = v.ndim == len(shape) and all(
+                want is None or got == want for got, want in zip(v.shape, shape, strict=True)
+            )
             if not ok:
-                raise ValueError(f"{who}time series file '{path}': key '{key}' has shape {v.shape}, "
-                                 f"expected {tuple('m' if x is None else x for x in shape)}")
+                raise ValueError(
+                    f"{who}time series file '{path}': key '{key}' has shape {v.shape}, "
+                    f"expected {tuple('m' if x is None else x for x in shape)}"
+                )
     for key in (*OPTIONAL_SERIES, *OPTIONAL_OTHER):
         if key in out and not np.all(np.isfinite(out[key])):
             raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
@@ -353,8 +372,7 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
         for field, expected in (("scenario", scenario), ("controller", controller)):
             if expected is not None and field in meta and meta[field] != expected:
                 raise ValueError(
-                    f"time series file '{path}': key 'meta' says {field} '{meta[field]}', "
-                    f"expected '{expected}'"
+                    f"time series file '{path}': key 'meta' says {field} '{meta[field]}', expected '{expected}'"
                 )
     out["meta"] = meta if isinstance(meta, dict) else {}
     out["path"] = str(path)
@@ -367,7 +385,8 @@ def _require(d: dict, keys, what: str) -> None:
         if key not in d:
             raise ValueError(
                 f"time series file '{d.get('path', '?')}' has no key '{key}', needed for {what} "
-                "(full-rate statistics written by 'afhsm run'; rerun the simulation)")
+                "(full-rate statistics written by 'afhsm run'; rerun the simulation)"
+            )
 
 
 def _order(controllers) -> list[str]:
@@ -407,8 +426,10 @@ def _check_same_desired(data: dict, paths: dict) -> None:
     for c in names[1:]:
         d = data[c]
         m = min(ref["t"].size, d["t"].size)
-        if not (np.allclose(ref["t"][:m], d["t"][:m], rtol=0, atol=1e-9)
-                and np.allclose(ref["w_d"][:m], d["w_d"][:m], rtol=0, atol=1e-9 * scale)):
+        if not (
+            np.allclose(ref["t"][:m], d["t"][:m], rtol=0, atol=1e-9)
+            and np.allclose(ref["w_d"][:m], d["w_d"][:m], rtol=0, atol=1e-9 * scale)
+        ):
             raise ValueError(
                 f"key 'w_d' differs between '{paths[names[0]]}' and '{paths[c]}': "
                 "the runs do not follow the same desired trajectory (different scenario or config?)"
@@ -503,8 +524,7 @@ def _pick_free_spot(ax, xs, ys, size, avoid=None):
                 cands.append((float(fx_), float(fy_)))
 
     def overlaps(cx, cy, pad):
-        return ((fx > cx - left - pad) & (fx < cx + w + pad)
-                & (fy > cy - bottom - pad) & (fy < cy + h + top + pad))
+        return (fx > cx - left - pad) & (fx < cx + w + pad) & (fy > cy - bottom - pad) & (fy < cy + h + top + pad)
 
     best, best_score = cands[0], None
     for cx, cy in cands:
@@ -553,7 +573,7 @@ def _log_axis(ax, lo, hi):
     ax.set_yscale("log")
     ax.set_ylim(10.0**lo_e, 10.0**hi_e)
     step = max(1, math.ceil((hi_e - lo_e) / 6))
-    ax.yaxis.set_major_locator(LogLocator(base=10.0 ** step))
+    ax.yaxis.set_major_locator(LogLocator(base=10.0**step))
     ax.yaxis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 5.0) if step == 1 else (1.0,)))
     ax.yaxis.set_minor_formatter(NullFormatter())
 
@@ -568,8 +588,17 @@ def _legend_above(ax, ncol, handles=None, labels=None):
     kw = {}
     if handles is not None:
         kw = {"handles": handles, "labels": labels}
-    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.005), ncol=ncol, frameon=False,
-              fontsize=9, handlelength=2.6, columnspacing=1.6, borderaxespad=0.2, **kw)
+    ax.legend(
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.005),
+        ncol=ncol,
+        frameon=False,
+        fontsize=9,
+        handlelength=2.6,
+        columnspacing=1.6,
+        borderaxespad=0.2,
+        **kw,
+    )
 
 
 def _title(fig, spec: FigureSpec):
@@ -590,7 +619,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     first = data[next(iter(data))]
     xd, yd = first["w_d"][:, 0], first["w_d"][:, 1]
     xs, ys = [xd], [yd]
-    for c, d in data.items():
+    for d in data.values():
         xs.append(d["w"][:, 0])
         ys.append(d["w"][:, 1])
     if waypoints is not None and len(waypoints):
@@ -618,31 +647,57 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     for k, c in enumerate(ctrl):
         d, st = data[c], styles[c]
         lw = max(widths[c], 1.3)
-        lines.append(ax.plot(d["w"][:, 0], d["w"][:, 1], color=st["color"], ls=st["ls"], lw=lw,
-                             label=f"{st['label']} (actual)", zorder=2 + k)[0])
+        lines.append(
+            ax.plot(
+                d["w"][:, 0],
+                d["w"][:, 1],
+                color=st["color"],
+                ls=st["ls"],
+                lw=lw,
+                label=f"{st['label']} (actual)",
+                zorder=2 + k,
+            )[0]
+        )
     lines.insert(0, ax.plot(xd, yd, **DESIRED_STYLE, label="desired trajectory", zorder=5)[0])
 
     # heading arrows at staggered times so the sets do not sit on each other
-    qkw = {"angles": "xy", "scale_units": "xy", "scale": 1.0, "width": 0.0038,
-           "headwidth": 4.0, "headlength": 5.0, "headaxislength": 4.5}
-    groups = [(first["w_d"], first["t"], "black")] + [
-        (data[c]["w"], data[c]["t"], styles[c]["color"]) for c in ctrl]
+    qkw = {
+        "angles": "xy",
+        "scale_units": "xy",
+        "scale": 1.0,
+        "width": 0.0038,
+        "headwidth": 4.0,
+        "headlength": 5.0,
+        "headaxislength": 4.5,
+    }
+    groups = [(first["w_d"], first["t"], "black")] + [(data[c]["w"], data[c]["t"], styles[c]["color"]) for c in ctrl]
     picks = _arrow_indices([(w, tt) for w, tt, _ in groups], arrow, n_arrows)
-    for (w, tt, colour), i in zip(groups, picks):
+    for (w, _tt, colour), i in zip(groups, picks, strict=True):
         th = w[i, 2]
-        ax.quiver(w[i, 0], w[i, 1], arrow * np.cos(th), arrow * np.sin(th), color=colour,
-                  zorder=6, **qkw)
+        ax.quiver(w[i, 0], w[i, 1], arrow * np.cos(th), arrow * np.sin(th), color=colour, zorder=6, **qkw)
     from matplotlib.lines import Line2D
 
     handles, labels = list(lines), [ln.get_label() for ln in lines]
     handles.append(Line2D([], [], color="0.3", marker=r"$\rightarrow$", markersize=14, lw=0))
     labels.append("heading θ (arrows)")
     if waypoints is not None and len(waypoints):
-        handles.append(ax.plot(waypoints[:, 0], waypoints[:, 1], "o", ms=6, mfc="white", mec="0.25",
-                               mew=1.2, zorder=7, label="waypoints")[0])
+        handles.append(
+            ax.plot(
+                waypoints[:, 0],
+                waypoints[:, 1],
+                "o",
+                ms=6,
+                mfc="white",
+                mec="0.25",
+                mew=1.2,
+                zorder=7,
+                label="waypoints",
+            )[0]
+        )
         labels.append("waypoints")
-    handles.append(ax.plot([xd[0]], [yd[0]], marker="*", ms=15, color="#2ca02c", mec="black",
-                           mew=0.7, lw=0, zorder=8)[0])
+    handles.append(
+        ax.plot([xd[0]], [yd[0]], marker="*", ms=15, color="#2ca02c", mec="black", mew=0.7, lw=0, zorder=8)[0]
+    )
     labels.append("start")
     ax.set_xlabel("X position (m)")
     ax.set_ylabel("Y position (m)")
@@ -665,9 +720,14 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.ticklabel_format(useOffset=False)
         for k2, c in enumerate(ctrl):
             d = data[c]
-            ins.plot(d["w"][:, 0], d["w"][:, 1], color=styles[c]["color"], ls=styles[c]["ls"],
-                     lw=max(widths[c], 1.3),
-                     zorder=2 + k2)
+            ins.plot(
+                d["w"][:, 0],
+                d["w"][:, 1],
+                color=styles[c]["color"],
+                ls=styles[c]["ls"],
+                lw=max(widths[c], 1.3),
+                zorder=2 + k2,
+            )
         ins.plot(xd, yd, **DESIRED_STYLE, zorder=5)
         if waypoints is not None and len(waypoints):
             ins.plot(waypoints[:, 0], waypoints[:, 1], "o", ms=6, mfc="white", mec="0.25", mew=1.2)
@@ -676,8 +736,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_aspect("equal", adjustable="box")
         _style_inset(ins)
         unit, f = _error_unit(emax, False)
-        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})",
-                      fontsize=7, pad=3)
+        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=7, pad=3)
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
@@ -743,8 +802,15 @@ def _draw_pose(fig, spec, data, styles):
     widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}
     for k, c in enumerate(ctrl):
         actual, _ = _series(data[c], axis)
-        ax.plot(data[c]["t"], actual, color=styles[c]["color"], ls=styles[c]["ls"], lw=max(widths[c], 1.3),
-                label=styles[c]["label"], zorder=2 + k)
+        ax.plot(
+            data[c]["t"],
+            actual,
+            color=styles[c]["color"],
+            ls=styles[c]["ls"],
+            lw=max(widths[c], 1.3),
+            label=styles[c]["label"],
+            zorder=2 + k,
+        )
     ax.plot(first["t"], desired, **DESIRED_STYLE, label="desired", zorder=5)
     # put "desired" first in the legend
     h, lab = ax.get_legend_handles_labels()
@@ -788,15 +854,20 @@ def _draw_pose(fig, spec, data, styles):
         ins = ax.inset_axes(spot)
         ins.ticklabel_format(useOffset=False)
         for k, c in enumerate(ctrl):
-            ins.plot(data[c]["t"], _series(data[c], axis)[0], color=styles[c]["color"], ls=styles[c]["ls"],
-                     lw=max(widths[c], 1.3), zorder=2 + k)
+            ins.plot(
+                data[c]["t"],
+                _series(data[c], axis)[0],
+                color=styles[c]["color"],
+                ls=styles[c]["ls"],
+                lw=max(widths[c], 1.3),
+                zorder=2 + k,
+            )
         ins.plot(first["t"], desired, **DESIRED_STYLE, zorder=5)
         ins.set_xlim(t0, t1)
         ins.set_ylim(rect[2], rect[3])
         _style_inset(ins)
         unit, f = _error_unit(emax, axis == "theta")
-        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})",
-                      fontsize=7, pad=3)
+        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=7, pad=3)
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
@@ -836,7 +907,9 @@ def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float
         f = np.concatenate(([False], fails[:, i], [False])).astype(np.int8)
         starts = np.flatnonzero(np.diff(f) == 1)
         stops = np.flatnonzero(np.diff(f) == -1)  # exclusive
-        out.append([(round(float(t[a]), 9), round(float(t[b - 1] + dt), 9)) for a, b in zip(starts, stops)])
+        out.append(
+            [(round(float(t[a]), 9), round(float(t[b - 1] + dt), 9)) for a, b in zip(starts, stops, strict=True)]
+        )
     return out
 
 
@@ -883,12 +956,12 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     unit, f = _error_unit(peak, angular)
     sym = {"x": "e_x = x - x_d", "y": "e_y = y - y_d", "theta": r"e_\theta = \theta - \theta_d"}[axis]
     unit_txt = "mdeg = 10⁻³ deg" if unit == "mdeg" else unit
-    lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl},
-                           _transient_of(data))
+    lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl}, _transient_of(data))
     for k, c in enumerate(ctrl):
         t = data[c]["t"]
-        ax.plot(t, errs[c] * f, color=styles[c]["color"], ls=styles[c]["ls"], lw=1.3,
-                label=styles[c]["label"], zorder=2 + k)
+        ax.plot(
+            t, errs[c] * f, color=styles[c]["color"], ls=styles[c]["ls"], lw=1.3, label=styles[c]["label"], zorder=2 + k
+        )
     ax.axhline(0.0, color="0.4", lw=0.7, zorder=1)
     _shade(ax, intervals, label="AFHSM: Eq (55) fails, γ < |λ_o − λ̂|")
     ax.set_yscale("symlog", linthresh=lt, linscale=0.6)
@@ -900,27 +973,47 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     pad = lambda v: v * 1.6 if abs(v) > lt else math.copysign(1.6 * lt, v if v else 1.0)  # noqa: E731
     ax.set_ylim(min(pad(e_lo), -1.6 * lt), max(pad(e_hi), 1.6 * lt))
     ax.set_ylabel(f"${sym}$ ({unit_txt})")
-    ax.set_title(f"signed error, symmetric log scale (linear within ±{lt:g} {unit})", loc="left",
-                 fontsize=8.5, color="0.25", pad=4)
+    ax.set_title(
+        f"signed error, symmetric log scale (linear within ±{lt:g} {unit})",
+        loc="left",
+        fontsize=8.5,
+        color="0.25",
+        pad=4,
+    )
     ax.grid(True, alpha=0.35)
     ax.tick_params(labelbottom=False)
     first = data[ctrl[0]]
     ax.set_xlim(first["t"][0], first["t"][-1])
     h, lab = ax.get_legend_handles_labels()
-    ax.legend(h, lab, loc="lower center", bbox_to_anchor=(0.5, 1.075), ncol=len(h), frameon=False,
-              fontsize=9, handlelength=2.6, columnspacing=1.6, borderaxespad=0.2)
+    ax.legend(
+        h,
+        lab,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.075),
+        ncol=len(h),
+        frameon=False,
+        fontsize=9,
+        handlelength=2.6,
+        columnspacing=1.6,
+        borderaxespad=0.2,
+    )
 
     # lower panel: running max of |e| on a log axis
-    envs = {c: running_max(np.abs(errs[c]), _window_samples(data[c]["t"], MEAN_WINDOW_S)) * f
-            for c in ctrl}
+    envs = {c: running_max(np.abs(errs[c]), _window_samples(data[c]["t"], MEAN_WINDOW_S)) * f for c in ctrl}
     top = max(float(e.max()) for e in envs.values())
     pos = np.concatenate([e[e > 0] for e in envs.values()])
     _shade(axl, intervals)
     if top > 0 and pos.size:
         floor = max(float(pos.min()) * 0.7, top * 1e-7)
         for k, c in enumerate(ctrl):
-            axl.plot(data[c]["t"], np.maximum(envs[c], floor), color=styles[c]["color"],
-                     ls=styles[c]["ls"], lw=1.5, zorder=2 + k)
+            axl.plot(
+                data[c]["t"],
+                np.maximum(envs[c], floor),
+                color=styles[c]["color"],
+                ls=styles[c]["ls"],
+                lw=1.5,
+                zorder=2 + k,
+            )
         _log_axis(axl, floor, top * 1.5)
         axl.grid(True, which="major", alpha=0.35)
         axl.grid(True, which="minor", alpha=0.12)
@@ -931,8 +1024,13 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     name = {"x": "|e_x|", "y": "|e_y|", "theta": r"|e_\theta|"}[axis]
     axl.set_ylabel(f"${name}$ ({unit})")
     axl.set_xlabel("Time (s)")
-    axl.set_title(f"magnitude: running maximum of |e| over {MEAN_WINDOW_S:g} s (log scale)",
-                  loc="left", fontsize=8.5, color="0.25", pad=4)
+    axl.set_title(
+        f"magnitude: running maximum of |e| over {MEAN_WINDOW_S:g} s (log scale)",
+        loc="left",
+        fontsize=8.5,
+        color="0.25",
+        pad=4,
+    )
 
 
 #: keys the torque figures need from the NPZ (full-rate statistics of afhsm run)
@@ -947,18 +1045,34 @@ def _bands(ax, data, styles, key, j):
         d, st = data[c], styles[c]
         # SM hatched, AFHSM plain: the two bands differ without colour
         hatch = "////" if k == 0 else None
-        ax.fill_between(d["t"], d[f"{key}_env_lo"][:, j], d[f"{key}_env_hi"][:, j], facecolor=st["color"],
-                        alpha=0.22 if k == 0 else 0.40, edgecolor=st["color"] if hatch else "none",
-                        hatch=hatch, lw=0, zorder=1 + k, rasterized=True,
-                        label=f"{st['label']} min-max over {MEAN_WINDOW_S:g} s")
+        ax.fill_between(
+            d["t"],
+            d[f"{key}_env_lo"][:, j],
+            d[f"{key}_env_hi"][:, j],
+            facecolor=st["color"],
+            alpha=0.22 if k == 0 else 0.40,
+            edgecolor=st["color"] if hatch else "none",
+            hatch=hatch,
+            lw=0,
+            zorder=1 + k,
+            rasterized=True,
+            label=f"{st['label']} min-max over {MEAN_WINDOW_S:g} s",
+        )
     for k, c in enumerate(ctrl):
         d, st = data[c], styles[c]
         # the first (SM, dashed) mean on top: the solid one shows through its gaps
         z = 10 + 2 * (len(ctrl) - k)
         # white halo keeps the mean readable on top of the other controller's band
         ax.plot(d["t"], d[f"{key}_mean"][:, j], color="white", lw=3.2, alpha=0.9, zorder=z)
-        ax.plot(d["t"], d[f"{key}_mean"][:, j], color=st["color"], ls=st["ls"], lw=1.8,
-                zorder=z + 1, label=f"{st['label']} {MEAN_WINDOW_S:g} s mean")
+        ax.plot(
+            d["t"],
+            d[f"{key}_mean"][:, j],
+            color=st["color"],
+            ls=st["ls"],
+            lw=1.8,
+            zorder=z + 1,
+            label=f"{st['label']} {MEAN_WINDOW_S:g} s mean",
+        )
 
 
 def _stats_rate(data) -> str:
@@ -994,23 +1108,40 @@ def _draw_tau(fig, spec, data, styles):
     h, lab = ax.get_legend_handles_labels()
     n = len(ctrl)
     order = [i for k in range(n) for i in (k, n + k)]  # per controller: band, then mean
-    ax.legend([h[i] for i in order], [lab[i] for i in order], loc="lower center",
-              bbox_to_anchor=(0.62, 1.005), ncol=n, frameon=False, fontsize=8.5, handlelength=2.6,
-              columnspacing=1.4, borderaxespad=0.2)
-    ax.set_title(f"computed from every control step ({_stats_rate(data)})", loc="left", fontsize=8,
-                 color="0.25", pad=30)
+    ax.legend(
+        [h[i] for i in order],
+        [lab[i] for i in order],
+        loc="lower center",
+        bbox_to_anchor=(0.62, 1.005),
+        ncol=n,
+        frameon=False,
+        fontsize=8.5,
+        handlelength=2.6,
+        columnspacing=1.4,
+        borderaxespad=0.2,
+    )
+    ax.set_title(
+        f"computed from every control step ({_stats_rate(data)})", loc="left", fontsize=8, color="0.25", pad=30
+    )
     # zoom panel: the raw 1 kHz signal (zero-order hold) in the window marked on the left
     for k, c in enumerate(ctrl):
         d = data[c]
         m = (d["zoom_t"] >= zt[0] - 1e-9) & (d["zoom_t"] <= zt[-1] + 1e-9)
-        axz.plot((d["zoom_t"][m] - zt[0]) * 1e3, d["zoom_tau"][m, j], color=styles[c]["color"],
-                 ls=styles[c]["ls"], lw=1.0 if k == 0 else 1.4, drawstyle="steps-post",
-                 zorder=2 + k)  # the smaller-amplitude AFHSM on top of SM's dashed square wave
+        axz.plot(
+            (d["zoom_t"][m] - zt[0]) * 1e3,
+            d["zoom_tau"][m, j],
+            color=styles[c]["color"],
+            ls=styles[c]["ls"],
+            lw=1.0 if k == 0 else 1.4,
+            drawstyle="steps-post",
+            zorder=2 + k,
+        )  # the smaller-amplitude AFHSM on top of SM's dashed square wave
     axz.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
     axz.set_xlabel(f"ms after t = {zt[0]:.4g} s")
     axz.set_ylabel(f"{sym} ({unit})", labelpad=1)
-    axz.set_title(f"raw at {_stats_rate(data)}: {(zt[-1] - zt[0]) * 1e3:.0f} ms\n(shaded band at left)",
-                  fontsize=8.5, pad=4)
+    axz.set_title(
+        f"raw at {_stats_rate(data)}: {(zt[-1] - zt[0]) * 1e3:.0f} ms\n(shaded band at left)", fontsize=8.5, pad=4
+    )
     axz.tick_params(labelsize=8)
     axz.grid(True, alpha=0.35)
 
@@ -1037,13 +1168,22 @@ def _draw_wheel(fig, spec, data, styles):
     axes = []
     for i in range(4):
         r, col = divmod(i, 2)
-        ax = fig.add_axes([0.1 + 0.49 * col, 0.5 - 0.41 * r, 0.38, 0.31],
-                          sharex=axes[0] if axes else None, sharey=axes[0] if axes else None)
+        ax = fig.add_axes(
+            [0.1 + 0.49 * col, 0.5 - 0.41 * r, 0.38, 0.31],
+            sharex=axes[0] if axes else None,
+            sharey=axes[0] if axes else None,
+        )
         axes.append(ax)
         _bands(ax, data, styles, "tau_wheel", i)
         for sgn in (1, -1):
-            ax.axhline(sgn * tmax, color="black", ls="-.", lw=1.2, zorder=20,
-                       label=f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)" if sgn > 0 else None)
+            ax.axhline(
+                sgn * tmax,
+                color="black",
+                ls="-.",
+                lw=1.2,
+                zorder=20,
+                label=f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)" if sgn > 0 else None,
+            )
         ax.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
         ax.set_ylim(-lim, lim)
         ax.set_xlim(first["t"][0], first["t"][-1])
@@ -1057,8 +1197,16 @@ def _draw_wheel(fig, spec, data, styles):
     h, lab = axes[0].get_legend_handles_labels()
     n = len(ctrl)
     order = [i for k in range(n) for i in (k, n + k)] + list(range(2 * n, len(h)))
-    fig.legend([h[i] for i in order], [lab[i] for i in order], loc="upper center",
-               bbox_to_anchor=(0.5, 0.935), ncol=3, frameon=False, fontsize=8.5, handlelength=2.6)
+    fig.legend(
+        [h[i] for i in order],
+        [lab[i] for i in order],
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.935),
+        ncol=3,
+        frameon=False,
+        fontsize=8.5,
+        handlelength=2.6,
+    )
 
 
 _DRAW = {"pose": _draw_pose, "error": _draw_error, "tau": _draw_tau, "wheel": _draw_wheel}
@@ -1080,8 +1228,9 @@ def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
     return -1 if af < sm else 1
 
 
-def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
-                       transient_s: float | None = None, tie_rel: float = TIE_REL) -> str:
+def agreement_sentence(
+    kind: str, axis: str | None, sm: dict, afhsm: dict, *, transient_s: float | None = None, tie_rel: float = TIE_REL
+) -> str:
     """One sentence: does the figure agree with what the paper says of it (Sec 4.3)?
 
     The paper says SM has the larger tracking errors (Figs 4-9 / 14-19: AFHSM
@@ -1108,9 +1257,11 @@ def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
             _require(d, ("tau_wheel_peak",), f"the wheel-torque sentence of {c}")
         tmax = _tau_limit(data)
         p = {c: float(np.max(d["tau_wheel_peak"])) for c, d in data.items()}
-        return (f"Not in the paper (an addition): peak |τ_wheel| is {p['sm']:.3g} N·m for SM and "
-                f"{p['afhsm']:.3g} N·m for AFHSM, {100 * max(p.values()) / tmax:.0f} % of the limit "
-                f"{tmax:g} N·m at most.")
+        return (
+            f"Not in the paper (an addition): peak |τ_wheel| is {p['sm']:.3g} N·m for SM and "
+            f"{p['afhsm']:.3g} N·m for AFHSM, {100 * max(p.values()) / tmax:.0f} % of the limit "
+            f"{tmax:g} N·m at most."
+        )
     if kind == "tau":
         j = _AXIS_INDEX[axis]
         for c, d in data.items():
@@ -1121,8 +1272,10 @@ def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
         sym = {"x": "τ_X", "y": "τ_Y", "theta": "τ_θ"}[axis]
         pr = f"{100 * rms['afhsm'] / rms['sm']:.0f} %" if rms["sm"] > 0 else "n/a"
         pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
-        facts = (f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
-                 f"(at {_stats_rate(data)}) {pt} of SM's")
+        facts = (
+            f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
+            f"(at {_stats_rate(data)}) {pt} of SM's"
+        )
         if c_rms < 0 and c_tv < 0:
             return f"Agrees with the paper: {facts}."
         if c_rms > 0 and c_tv > 0:
@@ -1159,8 +1312,7 @@ def agreement_sentence(kind: str, axis: str | None, sm: dict, afhsm: dict, *,
         return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}."
     if cmp_ > 0:
         return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}."
-    return (f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, "
-            f"SM's {sm_t}.")
+    return f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}."
 
 
 # ----------------------------------------------------------------------------- output
@@ -1180,8 +1332,7 @@ def _save_atomic(fig, path: Path, fmt: str) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             if fmt == "pdf":
-                fig.savefig(fh, format="pdf", dpi=PDF_RASTER_DPI,
-                            metadata={"CreationDate": None, "ModDate": None})
+                fig.savefig(fh, format="pdf", dpi=PDF_RASTER_DPI, metadata={"CreationDate": None, "ModDate": None})
             else:
                 fig.savefig(fh, format="png", dpi=DPI, metadata={"Software": None})
         os.replace(tmp, path)
@@ -1248,8 +1399,16 @@ def _eq55_intervals_of(data: dict, axis: str):
     return eq55_fail_intervals(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[_AXIS_INDEX[axis]]
 
 
-def make_scenario_figures(scenario: str, npz_by_controller: dict, out_dir, first_figure: int | None = None,
-                          formats: Sequence[str] = FORMATS, *, waypoints=None, config=None) -> list[Path]:
+def make_scenario_figures(
+    scenario: str,
+    npz_by_controller: dict,
+    out_dir,
+    first_figure: int | None = None,
+    formats: Sequence[str] = FORMATS,
+    *,
+    waypoints=None,
+    config=None,
+) -> list[Path]:
     """Write the ten figures of one scenario; returns the written paths.
 
     Parameters
@@ -1333,13 +1492,17 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", required=True, help="scenario name (triangle, convex, ...)")
     ap.add_argument("--sm", help="NPZ of the SM run")
     ap.add_argument("--afhsm", help="NPZ of the AFHSM run")
-    ap.add_argument("--npz", action="append", default=[], metavar="CONTROLLER=PATH",
-                    help="NPZ of another controller (repeatable)")
+    ap.add_argument(
+        "--npz", action="append", default=[], metavar="CONTROLLER=PATH", help="NPZ of another controller (repeatable)"
+    )
     ap.add_argument("--out", required=True, help="output folder")
-    ap.add_argument("--first-figure", default="none",
-                    help="paper number of the XY figure (3, 13) -> fig03.png ...; 'config' takes "
-                         "scenarios.<scenario>.first_figure of --config; default 'none': descriptive "
-                         "names ({scenario}_xy.png ...)")
+    ap.add_argument(
+        "--first-figure",
+        default="none",
+        help="paper number of the XY figure (3, 13) -> fig03.png ...; 'config' takes "
+        "scenarios.<scenario>.first_figure of --config; default 'none': descriptive "
+        "names ({scenario}_xy.png ...)",
+    )
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     args = ap.parse_args(argv)

@@ -15,8 +15,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MEAN_WINDOW_S", "ZOOM_S", "NPZ_KEYS", "window_samples", "moving_mean", "envelope",
-           "total_variation_rate", "zoom_slice", "full_rate_stats"]
+__all__ = [
+    "MEAN_WINDOW_S",
+    "ZOOM_S",
+    "NPZ_KEYS",
+    "window_samples",
+    "moving_mean",
+    "envelope",
+    "total_variation_rate",
+    "zoom_slice",
+    "full_rate_stats",
+]
 
 #: [assumption, presentation] length of the centred moving mean / envelope window, s:
 #: 500 control periods, long against the 1 ms switching, short against the 5-20 s
@@ -88,8 +97,7 @@ def envelope(y, n: int) -> tuple[np.ndarray, np.ndarray]:
     y = np.asarray(y, dtype=float)
     n = max(int(n), 1)
     # mode "nearest" repeats the edge sample: the min / max of a truncated window
-    return (minimum_filter1d(y, size=n, axis=0, mode="nearest"),
-            maximum_filter1d(y, size=n, axis=0, mode="nearest"))
+    return (minimum_filter1d(y, size=n, axis=0, mode="nearest"), maximum_filter1d(y, size=n, axis=0, mode="nearest"))
 
 
 def total_variation_rate(y, dt: float) -> np.ndarray:
@@ -107,8 +115,16 @@ def zoom_slice(t, centre: float, length: float) -> slice:
     return slice(i0, max(i1, i0 + 1))
 
 
-def full_rate_stats(t, tau, tau_wheel, every: int, *, window_s: float = MEAN_WINDOW_S,
-                    zoom_at: float | None = None, zoom_s: float = ZOOM_S) -> dict:
+def full_rate_stats(
+    t,
+    tau,
+    tau_wheel,
+    every: int,
+    *,
+    window_s: float = MEAN_WINDOW_S,
+    zoom_at: float | None = None,
+    zoom_s: float = ZOOM_S,
+) -> dict:
     """NPZ keys (:data:`NPZ_KEYS`) of one run from its full-rate record.
 
     Parameters
@@ -132,8 +148,7 @@ def full_rate_stats(t, tau, tau_wheel, every: int, *, window_s: float = MEAN_WIN
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t must have shape (N,), N >= 2, got {t.shape}")
     if tau.shape != (t.size, 3) or tau_wheel.shape != (t.size, 4):
-        raise ValueError(f"tau must be ({t.size}, 3) and tau_wheel ({t.size}, 4); got {tau.shape}, "
-                         f"{tau_wheel.shape}")
+        raise ValueError(f"tau must be ({t.size}, 3) and tau_wheel ({t.size}, 4); got {tau.shape}, {tau_wheel.shape}")
     if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
         raise ValueError(f"every={every!r} must be a positive integer")
     dt = float(np.median(np.diff(t)))

@@ -52,12 +52,11 @@ def _basis(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
     z = 0.0
     cc = 0.0
     for j in range(3):
-        z += (c[i_c + j] * v[i_s1 + j] * w[i_w + j]
-              + c[i_c + 3 + j] * v[i_s2 + j] * w[i_w + 3 + j])
+        z += c[i_c + j] * v[i_s1 + j] * w[i_w + j] + c[i_c + 3 + j] * v[i_s2 + j] * w[i_w + 3 + j]
         cc += c[i_c + j] * c[i_c + j] + c[i_c + 3 + j] * c[i_c + 3 + j]
     amax = -math.inf
     for l in range(7):
-        k = 3.0 - l                                   # rule l is centred at k_l c_j
+        k = 3.0 - l  # rule l is centred at k_l c_j
         a = 2.0 * k * z - k * k * cc
         out[i_out + l] = a
         if a > amax:
@@ -105,5 +104,5 @@ def psi_d(S1, S2, centres, input_scale=None) -> np.ndarray:
     psi = fuzzy_basis(S1, S2, centres, input_scale)
     out = np.zeros((3, 3 * N_RULES))
     for i in range(3):
-        out[i, i * N_RULES:(i + 1) * N_RULES] = psi
+        out[i, i * N_RULES : (i + 1) * N_RULES] = psi
     return out

@@ -138,8 +138,7 @@ def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, transient_s) -> 
     """
     acc = np.zeros(NACC)
     f = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
-    _accumulate_history(acc, f(t), f(e), f(tau), f(tau_wheel), f(zeta_dot), f(saturated),
-                        float(transient_s))
+    _accumulate_history(acc, f(t), f(e), f(tau), f(tau_wheel), f(zeta_dot), f(saturated), float(transient_s))
     return finalize(acc, dt)
 
 

@@ -74,10 +74,10 @@ def _derived(p):
     k = math.sin(0.25 * math.pi - psi)
     q = np.empty(NQ)
     q[Q_R] = r
-    q[Q_M] = 4.0 * mw + m2                                   # I11 = I22, Eq (3)
+    q[Q_M] = 4.0 * mw + m2  # I11 = I22, Eq (3)
     q[Q_M2L] = m2 * l
     q[Q_J] = m2 * 2.0 * l * l + I2 + 8.0 * mw * d * d * k * k  # I33, Eq (3)
-    q[Q_H] = math.sqrt(2.0) * d * k                          # -T[i, 2], Eq (5)
+    q[Q_H] = math.sqrt(2.0) * d * k  # -T[i, 2], Eq (5)
     q[Q_INVM] = 1.0 / q[Q_M]
     # a^2 + b^2 = 2 (m2 l)^2 for all theta, so the Schur complement is constant
     q[Q_INVSCHUR] = 1.0 / (q[Q_J] - 2.0 * q[Q_M2L] * q[Q_M2L] / q[Q_M])
@@ -252,7 +252,7 @@ class RobotParams:
         """Parameter vector ``[r, l, d, m1, m2, I1, I2, psi]``, shape (8,)."""
         return np.array([getattr(self, n) for n in PARAM_NAMES], dtype=np.float64)
 
-    def perturbed(self, factors: dict[str, float]) -> "RobotParams":
+    def perturbed(self, factors: dict[str, float]) -> RobotParams:
         """Copy with ``p -> p * factors[p]`` for the named uncertain parameters."""
         unknown = set(factors) - set(UNCERTAIN_PARAMS)
         if unknown:
@@ -260,7 +260,7 @@ class RobotParams:
         return replace(self, **{k: getattr(self, k) * float(v) for k, v in factors.items()})
 
     @classmethod
-    def from_config(cls, robot: dict) -> "RobotParams":
+    def from_config(cls, robot: dict) -> RobotParams:
         """From the ``robot`` section of the config (``psi_deg`` in degrees)."""
         vals = {k: robot[k] for k in ("r", "l", "d", "m1", "m2", "I1", "I2")}
         vals["psi"] = math.radians(float(robot["psi_deg"]))
@@ -363,6 +363,15 @@ def forward_dynamics(
     dl = _finite("delta", delta).astype(np.float64).reshape(3)
     fr = _finite("friction", friction).astype(np.float64).reshape(4)
     out = np.empty(3)
-    _accel(_derived(_p(params)), x, tw, dl, fr, float(smoothing_speed),
-           WHEEL_SPEED_MODES[wheel_speed], np.empty((4, 3)), out)
+    _accel(
+        _derived(_p(params)),
+        x,
+        tw,
+        dl,
+        fr,
+        float(smoothing_speed),
+        WHEEL_SPEED_MODES[wheel_speed],
+        np.empty((4, 3)),
+        out,
+    )
     return out

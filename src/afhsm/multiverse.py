@@ -65,8 +65,9 @@ __all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point",
 
 CONTROLLERS = ("sm", "afhsm")
 STATUS = {K.OK: "ok", K.NONFINITE: "nonfinite", K.ERROR_BOUND: "error_bound"}
-FLIP_HEADER = ("claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,"
-               "resolution_u\n")
+FLIP_HEADER = (
+    "claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,resolution_u\n"
+)
 KINDS = ("value", "log_value", "factor", "log_factor", "offset", "span", "choice")
 
 
@@ -101,7 +102,7 @@ class Choice:
     high: float
     values: tuple
     ref: tuple
-    base: object          # configured value (vector kinds scale / shift it)
+    base: object  # configured value (vector kinds scale / shift it)
     u0: float
     reason: str
 
@@ -110,7 +111,7 @@ class Choice:
         if not (0.0 <= u <= 1.0) or not math.isfinite(u):
             raise ValueError(f"choice {self.name!r}: unit coordinate u={u!r} outside [0, 1]")
         if u == self.u0 and self.kind in ("value", "log_value") and self.base is not None:
-            return self.base          # the configured value exactly (no round trip through log/exp)
+            return self.base  # the configured value exactly (no round trip through log/exp)
         if self.kind == "choice":
             return self.values[min(int(math.floor(u * len(self.values))), len(self.values) - 1)]
         if self.kind in ("log_value", "log_factor"):
@@ -147,7 +148,7 @@ def _default_level(kind, base, ref):
     if kind == "offset":
         return 0.0
     if kind == "span":
-        nz = [b / r for b, r in zip(base, ref) if r]
+        nz = [b / r for b, r in zip(base, ref, strict=True) if r]
         return float(nz[0]) if nz else 0.0
     return base
 
@@ -169,7 +170,7 @@ def load_choices(assumptions, cfg: dict) -> list[Choice]:
                 base = _get(cfg, key)
             except KeyError:
                 if e.get("pending"):
-                    continue          # declared ahead of its key
+                    continue  # declared ahead of its key
                 raise ValueError(f"{assumptions}: range for {key!r}, which the configuration does not have") from None
             values = tuple(rng.get("values", ()))
             ref = tuple(float(x) for x in rng.get("ref", ()))
@@ -181,7 +182,9 @@ def load_choices(assumptions, cfg: dict) -> list[Choice]:
                 raise ValueError(f"{assumptions}: {key}: a log range needs low > 0, got {low!r}")
             if kind == "choice" and base not in values:
                 raise ValueError(f"{assumptions}: {key}: default {base!r} not among the choices {values!r}")
-            c = Choice(key, kind, low, high, values, ref, copy.deepcopy(base), 0.0, " ".join(str(rng["reason"]).split()))
+            c = Choice(
+                key, kind, low, high, values, ref, copy.deepcopy(base), 0.0, " ".join(str(rng["reason"]).split())
+            )
             lvl = _default_level(kind, base, ref)
             u0 = c.unit(lvl)
             if kind != "choice" and not (-1e-12 <= u0 <= 1 + 1e-12):
@@ -201,8 +204,9 @@ def make_design(choices: list[Choice], mv: dict) -> np.ndarray:
     if mv["method"] == "morris":
         from SALib.sample import morris
 
-        return morris.sample(prob, int(mv["morris_trajectories"]), num_levels=int(mv["morris_levels"]),
-                             seed=int(mv["seed"]))
+        return morris.sample(
+            prob, int(mv["morris_trajectories"]), num_levels=int(mv["morris_levels"]), seed=int(mv["seed"])
+        )
     from SALib.sample import sobol
 
     return sobol.sample(prob, int(mv["sobol_n"]), calc_second_order=False, seed=int(mv["seed"]))
@@ -216,7 +220,7 @@ def point_seed(seed: int, index: int) -> int:
 def point_config(base: dict, choices: list[Choice], u, seed: int) -> dict:
     """The configuration of one design point (a deep copy of ``base``)."""
     cfg = copy.deepcopy(base)
-    for c, ui in zip(choices, u):
+    for c, ui in zip(choices, u, strict=True):
         c.apply(cfg, float(ui))
     cfg.setdefault("realism", {})["seed"] = int(seed)
     return cfg
@@ -232,30 +236,63 @@ def run_point(cfg: dict, scenarios=None) -> list[dict]:
 
     rows = []
     try:
-        cfg = validate_config(cfg)        # once per point, not per Setup
+        cfg = validate_config(cfg)  # once per point, not per Setup
     except ValueError as exc:
-        return [{"scenario": s, "controller": c, "status": f"setup_error: {exc}", "t_stop": 0.0,
-                 **{m: float("nan") for m in METRIC_NAMES}} for s in (scenarios or list(cfg["scenarios"]))
-                for c in CONTROLLERS]
+        return [
+            {
+                "scenario": s,
+                "controller": c,
+                "status": f"setup_error: {exc}",
+                "t_stop": 0.0,
+                **{m: float("nan") for m in METRIC_NAMES},
+            }
+            for s in (scenarios or list(cfg["scenarios"]))
+            for c in CONTROLLERS
+        ]
     for scenario in scenarios or list(cfg["scenarios"]):
         design = None
         for ctl in CONTROLLERS:
             try:
                 s = Setup.build(scenario, ctl, cfg, design=design, validated=True)
             except ValueError as exc:
-                rows.append({"scenario": scenario, "controller": ctl, "status": f"setup_error: {exc}",
-                             "t_stop": 0.0, **{m: float("nan") for m in METRIC_NAMES}})
+                rows.append(
+                    {
+                        "scenario": scenario,
+                        "controller": ctl,
+                        "status": f"setup_error: {exc}",
+                        "t_stop": 0.0,
+                        **{m: float("nan") for m in METRIC_NAMES},
+                    }
+                )
                 continue
             design = s.design
             kw = s._common()
             acc = np.zeros(NACC)
-            st, stop = K._run_one(kw["cp"], kw["p_nom"], s.plant.as_array(), kw["f"], kw["eps"], kw["ws_mode"],
-                                  s.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((0, K.NREC)),
-                                  acc, kw["bound_pos"], kw["bound_th"], kw["transient_steps"], np.zeros((3, 7)),
-                                  kw["real"])
+            st, stop = K._run_one(
+                kw["cp"],
+                kw["p_nom"],
+                s.plant.as_array(),
+                kw["f"],
+                kw["eps"],
+                kw["ws_mode"],
+                s.dist,
+                kw["x0"],
+                kw["wd"],
+                kw["dt"],
+                kw["substeps"],
+                1,
+                np.zeros((0, K.NREC)),
+                acc,
+                kw["bound_pos"],
+                kw["bound_th"],
+                kw["transient_steps"],
+                np.zeros((3, 7)),
+                kw["real"],
+            )
             met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
-            rows.append({"scenario": scenario, "controller": ctl, "status": STATUS[int(st)],
-                         "t_stop": stop * s.dt, **met})
+            rows.append(
+                {"scenario": scenario, "controller": ctl, "status": STATUS[int(st)], "t_stop": stop * s.dt, **met}
+            )
     return rows
 
 
@@ -282,7 +319,7 @@ def design_rows(choices: list[Choice], design: np.ndarray, seed: int) -> list[di
     rows = []
     for i, u in enumerate(design):
         row = {"point": i, "seed": point_seed(seed, i)}
-        for c, ui in zip(choices, u):
+        for c, ui in zip(choices, u, strict=True):
             row[f"u:{c.name}"] = repr(float(ui))
             row[c.name] = c.level(float(ui))
         rows.append(row)
@@ -327,8 +364,11 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--shards", type=int, required=True)
             p.add_argument("--out", required=True)
         if name in ("flips", "analyse"):
-            p.add_argument("--resolution", default=None,
-                           help="resolution.csv of the default runs: ties become inconclusive (paper_check)")
+            p.add_argument(
+                "--resolution",
+                default=None,
+                help="resolution.csv of the default runs: ties become inconclusive (paper_check)",
+            )
         if name == "flips":
             p.add_argument("--claims", required=True)
             p.add_argument("--part", type=int, required=True)
@@ -354,7 +394,7 @@ def _resolution(path):
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["figures"]:               # the influence figure (afhsm.multiverse_report)
+    if argv[:1] == ["figures"]:  # the influence figure (afhsm.multiverse_report)
         from .multiverse_report import main as figures_main
 
         return figures_main(argv[1:])
@@ -368,7 +408,7 @@ def main(argv=None) -> int:
         design = read_design(args.design, choices)
         idx = shard_indices(len(design), args.shard, args.shards)
         rows = run_points(cfg, choices, design, idx, int(mv["seed"]))
-        if not rows:   # an empty shard still writes its header
+        if not rows:  # an empty shard still writes its header
             Path(args.out).parent.mkdir(parents=True, exist_ok=True)
             atomic_write_text(args.out, "point,scenario,controller,status,t_stop," + ",".join(METRIC_NAMES) + "\n")
         else:
@@ -378,14 +418,30 @@ def main(argv=None) -> int:
 
         if not (0 <= args.part < args.parts):
             raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
-        rows = flip_points(cfg, choices, comparative_doc(args.claims), mv, args.part, args.parts,
-                           resolution=_resolution(args.resolution))
+        rows = flip_points(
+            cfg,
+            choices,
+            comparative_doc(args.claims),
+            mv,
+            args.part,
+            args.parts,
+            resolution=_resolution(args.resolution),
+        )
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
     else:
         from .multiverse_analysis import analyse
 
-        analyse(cfg, choices, read_design(args.design, choices), args.runs, args.claims, args.outdir, args.variant,
-                flip_paths=args.flips, resolution=_resolution(args.resolution))
+        analyse(
+            cfg,
+            choices,
+            read_design(args.design, choices),
+            args.runs,
+            args.claims,
+            args.outdir,
+            args.variant,
+            flip_paths=args.flips,
+            resolution=_resolution(args.resolution),
+        )
     return 0
 
 

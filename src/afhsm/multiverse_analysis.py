@@ -31,10 +31,18 @@ import yaml
 from ._io import atomic_write_text
 from .multiverse import CONTROLLERS, Choice, point_config, point_seed, problem, run_point, write_csv
 
-__all__ = ["comparative_doc", "judge", "wilson", "morris_indices", "sobol_indices", "find_flip",
-           "flip_points", "analyse"]
+__all__ = [
+    "comparative_doc",
+    "judge",
+    "wilson",
+    "morris_indices",
+    "sobol_indices",
+    "find_flip",
+    "flip_points",
+    "analyse",
+]
 
-Y_CLIP = math.log(100.0)   # log-ratio given to a point where a run diverged (AFHSM: +, SM: -)
+Y_CLIP = math.log(100.0)  # log-ratio given to a point where a run diverged (AFHSM: +, SM: -)
 
 
 def comparative_doc(claims) -> dict:
@@ -43,10 +51,16 @@ def comparative_doc(claims) -> dict:
 
     doc = load_claims(claims) if isinstance(claims, (str, Path)) else validate_claims(claims)
     doc = copy.deepcopy(doc)
-    doc["claims"] = [c for c in doc["claims"]
-                     if c.get("kind", "claim") == "claim" and c.get("checkable", True)
-                     and c.get("data", "paper") == "paper" and c.get("relation")
-                     and isinstance(c["relation"]["rhs"], str) and c["relation"]["rhs"] in doc["controllers"]]
+    doc["claims"] = [
+        c
+        for c in doc["claims"]
+        if c.get("kind", "claim") == "claim"
+        and c.get("checkable", True)
+        and c.get("data", "paper") == "paper"
+        and c.get("relation")
+        and isinstance(c["relation"]["rhs"], str)
+        and c["relation"]["rhs"] in doc["controllers"]
+    ]
     if not doc["claims"]:
         raise ValueError("the claims file has no comparative claim (relation rhs a controller)")
     return doc
@@ -58,8 +72,11 @@ def claim_pairs(doc: dict) -> list[tuple[str, str]]:
 
 def _only_scenario(doc: dict, scenario: str) -> dict:
     d = copy.deepcopy(doc)
-    d["claims"] = [{**c, "scenarios": [scenario], "expected": {scenario: c["expected"][scenario]}}
-                   for c in doc["claims"] if scenario in c["scenarios"]]
+    d["claims"] = [
+        {**c, "scenarios": [scenario], "expected": {scenario: c["expected"][scenario]}}
+        for c in doc["claims"]
+        if scenario in c["scenarios"]
+    ]
     return d
 
 
@@ -84,18 +101,30 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
         if bad:
             y = Y_CLIP if "afhsm" in bad else -Y_CLIP
             for c in dsc["claims"]:
-                out[(c["id"], scenario)] = {"status": "diverged: " + ",".join(bad), "holds": False, "y": y,
-                                            "ratios": {}}
+                out[(c["id"], scenario)] = {
+                    "status": "diverged: " + ",".join(bad),
+                    "holds": False,
+                    "y": y,
+                    "ratios": {},
+                }
             continue
-        summary = [{"scenario": scenario, "controller": c, **{k: v for k, v in sub[c].items()
-                                                               if k not in ("scenario", "controller", "status",
-                                                                            "point", "t_stop")}}
-                   for c in CONTROLLERS]
+        summary = [
+            {
+                "scenario": scenario,
+                "controller": c,
+                **{k: v for k, v in sub[c].items() if k not in ("scenario", "controller", "status", "point", "t_stop")},
+            }
+            for c in CONTROLLERS
+        ]
         for v in evaluate(summary, dsc, cfg, resolution=resolution):
             ratios = {e["metric"]: e["ratio"] for e in v["metrics"]}
             logs = [math.log(r) if (r is not None and r > 0) else math.inf for r in ratios.values()]
-            out[(v["claim"], scenario)] = {"status": v["status"], "holds": v["status"] == "reproduced",
-                                           "y": max(logs), "ratios": ratios}
+            out[(v["claim"], scenario)] = {
+                "status": v["status"],
+                "holds": v["status"] == "reproduced",
+                "y": max(logs),
+                "ratios": ratios,
+            }
     return out
 
 
@@ -114,9 +143,16 @@ def morris_indices(choices: list[Choice], X: np.ndarray, Y: np.ndarray, levels: 
     from SALib.analyze import morris
 
     r = morris.analyze(problem(choices), X, np.asarray(Y, float), num_levels=levels, seed=seed)
-    return [{"choice": c.name, "mu": float(r["mu"][i]), "mu_star": float(r["mu_star"][i]),
-             "mu_star_conf": float(r["mu_star_conf"][i]), "sigma": float(r["sigma"][i])}
-            for i, c in enumerate(choices)]
+    return [
+        {
+            "choice": c.name,
+            "mu": float(r["mu"][i]),
+            "mu_star": float(r["mu_star"][i]),
+            "mu_star_conf": float(r["mu_star_conf"][i]),
+            "sigma": float(r["sigma"][i]),
+        }
+        for i, c in enumerate(choices)
+    ]
 
 
 def sobol_indices(choices: list[Choice], Y: np.ndarray, seed: int) -> list[dict]:
@@ -124,8 +160,16 @@ def sobol_indices(choices: list[Choice], Y: np.ndarray, seed: int) -> list[dict]
     from SALib.analyze import sobol
 
     r = sobol.analyze(problem(choices), np.asarray(Y, float), calc_second_order=False, seed=seed)
-    return [{"choice": c.name, "S1": float(r["S1"][i]), "S1_conf": float(r["S1_conf"][i]),
-             "ST": float(r["ST"][i]), "ST_conf": float(r["ST_conf"][i])} for i, c in enumerate(choices)]
+    return [
+        {
+            "choice": c.name,
+            "S1": float(r["S1"][i]),
+            "S1_conf": float(r["S1_conf"][i]),
+            "ST": float(r["ST"][i]),
+            "ST_conf": float(r["ST_conf"][i]),
+        }
+        for i, c in enumerate(choices)
+    ]
 
 
 def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
@@ -159,11 +203,18 @@ def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
     return 0.5 * (a + b), len(changes), F(u0)
 
 
-def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: int = 0, parts: int = 1,
-                resolution: dict | None = None) -> list[dict]:
+def flip_points(
+    base: dict,
+    choices: list[Choice],
+    doc: dict,
+    mv: dict,
+    part: int = 0,
+    parts: int = 1,
+    resolution: dict | None = None,
+) -> list[dict]:
     """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice)."""
     u0 = np.array([c.u0 for c in choices])
-    seed = point_seed(int(mv["seed"]), 2 ** 31)          # one noise seed for every one-at-a-time run
+    seed = point_seed(int(mv["seed"]), 2**31)  # one noise seed for every one-at-a-time run
     grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
     scenarios = sorted({s for c in doc["claims"] for s in c["scenarios"]})
     memo = {}
@@ -201,11 +252,23 @@ def flip_points(base: dict, choices: list[Choice], doc: dict, mv: dict, part: in
                     uf, nchg, h0 = find_flip(holds, grid, c.u0, int(mv["flip_bisections"]))
                     flip = c.level(uf) if uf is not None else None
                 v0 = verdicts(ci, c.u0, scenario)[pair]
-                rows.append({"claim": cl["id"], "scenario": scenario, "choice": c.name, "kind": c.kind,
-                             "default": c.level(c.u0), "holds_at_default": h0, "y_default": v0["y"],
-                             "flip_value": "" if flip is None else flip,
-                             "flip_u": "" if uf is None else uf, "changes_on_grid": nchg,
-                             "resolution_u": "" if c.kind == "choice" else 1.0 / ((len(grid) - 1) * 2 ** int(mv["flip_bisections"]))})
+                rows.append(
+                    {
+                        "claim": cl["id"],
+                        "scenario": scenario,
+                        "choice": c.name,
+                        "kind": c.kind,
+                        "default": c.level(c.u0),
+                        "holds_at_default": h0,
+                        "y_default": v0["y"],
+                        "flip_value": "" if flip is None else flip,
+                        "flip_u": "" if uf is None else uf,
+                        "changes_on_grid": nchg,
+                        "resolution_u": ""
+                        if c.kind == "choice"
+                        else 1.0 / ((len(grid) - 1) * 2 ** int(mv["flip_bisections"])),
+                    }
+                )
     return rows
 
 
@@ -215,8 +278,12 @@ def _read_runs(paths) -> list[dict]:
     for p in paths:
         with open(p) as fh:
             for r in csv.DictReader(fh):
-                rows.append({k: (v if k in ("scenario", "controller", "status") else
-                                 (int(v) if k == "point" else float(v))) for k, v in r.items()})
+                rows.append(
+                    {
+                        k: (v if k in ("scenario", "controller", "status") else (int(v) if k == "point" else float(v)))
+                        for k, v in r.items()
+                    }
+                )
     rows.sort(key=lambda r: (r["point"], r["scenario"], CONTROLLERS.index(r["controller"])))
     return rows
 
@@ -230,7 +297,7 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
         return None
     dist = np.linalg.norm(design[idx] - u0, axis=1)
     best = int(idx[np.argmin(dist)])
-    seed = point_seed(int(mv["seed"]), best)      # the point's own noise: its verdicts reproduce
+    seed = point_seed(int(mv["seed"]), best)  # the point's own noise: its verdicts reproduce
     pairs = claim_pairs(doc)
 
     def all_at(u):
@@ -264,8 +331,17 @@ def _nested(flat: dict) -> dict:
     return out
 
 
-def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, claims, outdir, variant,
-            flip_paths=None, resolution: dict | None = None) -> dict:
+def analyse(
+    cfg: dict,
+    choices: list[Choice],
+    design: np.ndarray,
+    run_paths,
+    claims,
+    outdir,
+    variant,
+    flip_paths=None,
+    resolution: dict | None = None,
+) -> dict:
     """Every output of the multiverse from the shards' runs (and the flip-point parts)."""
     outdir = Path(outdir)
     mv = cfg["multiverse"]
@@ -287,18 +363,38 @@ def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, cla
         v = judge(by_point[i], doc, cfg_i, resolution)
         for j, p in enumerate(pairs):
             Y[i, j], H[i, j] = v[p]["y"], v[p]["holds"]
-            verdict_rows.append({"point": i, "claim": p[0], "scenario": p[1], "status": v[p]["status"],
-                                 "holds": v[p]["holds"], "y": v[p]["y"]})
+            verdict_rows.append(
+                {
+                    "point": i,
+                    "claim": p[0],
+                    "scenario": p[1],
+                    "status": v[p]["status"],
+                    "holds": v[p]["holds"],
+                    "y": v[p]["y"],
+                }
+            )
     write_csv(outdir / "verdicts.csv", verdict_rows)
-    Yc = np.clip(Y, -Y_CLIP, Y_CLIP)      # inf (a zero metric) and diverged points bounded
+    Yc = np.clip(Y, -Y_CLIP, Y_CLIP)  # inf (a zero metric) and diverged points bounded
     hold_rows = []
     for j, (claim, scen) in enumerate(pairs):
         k = int(H[:, j].sum())
         lo, hi = wilson(k, n)
-        hold_rows.append({"claim": claim, "scenario": scen, "n": n, "holds": k, "fraction": k / n,
-                          "ci_low": lo, "ci_high": hi,
-                          "diverged": sum(1 for r in verdict_rows if r["claim"] == claim and r["scenario"] == scen
-                                          and r["status"].startswith("diverged"))})
+        hold_rows.append(
+            {
+                "claim": claim,
+                "scenario": scen,
+                "n": n,
+                "holds": k,
+                "fraction": k / n,
+                "ci_low": lo,
+                "ci_high": hi,
+                "diverged": sum(
+                    1
+                    for r in verdict_rows
+                    if r["claim"] == claim and r["scenario"] == scen and r["status"].startswith("diverged")
+                ),
+            }
+        )
     write_csv(outdir / "hold_fractions.csv", hold_rows)
     sens = []
     for j, (claim, scen) in enumerate(pairs):
@@ -309,8 +405,16 @@ def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, cla
             idx = sobol_indices(choices, Yc[:, j], int(mv["seed"]))
             idx.sort(key=lambda r: -r["ST"])
         for rank, r in enumerate(idx, 1):
-            sens.append({"claim": claim, "scenario": scen, "method": mv["method"], "rank": rank,
-                         "response": "max_k log(afhsm/sm) over the claim's metrics", **r})
+            sens.append(
+                {
+                    "claim": claim,
+                    "scenario": scen,
+                    "method": mv["method"],
+                    "rank": rank,
+                    "response": "max_k log(afhsm/sm) over the claim's metrics",
+                    **r,
+                }
+            )
     write_csv(outdir / "sensitivity.csv", sens)
     if flip_paths:
         flips = []
@@ -324,38 +428,62 @@ def analyse(cfg: dict, choices: list[Choice], design: np.ndarray, run_paths, cla
     k = int(all_hold.sum())
     lo, hi = wilson(k, n)
     near = _nearest_all_hold(cfg, choices, design, all_hold, doc, mv, int(mv["flip_bisections"]), resolution)
-    joint = {"fraction_all_hold": k / n, "interval": [lo, hi], "confidence": 0.95, "interval_method": "wilson",
-             "n_points": n, "n_all_hold": k, "method": mv["method"],
-             "claims": [f"{c}/{s}" for c, s in pairs],
-             "note": ("Morris points lie on a grid of trajectories, not a uniform sample: the fraction is over the "
-                      "screening design." if mv["method"] == "morris" else
-                      "Fraction over the Saltelli (Sobol) design."),
-             "nearest": None}
+    joint = {
+        "fraction_all_hold": k / n,
+        "interval": [lo, hi],
+        "confidence": 0.95,
+        "interval_method": "wilson",
+        "n_points": n,
+        "n_all_hold": k,
+        "method": mv["method"],
+        "claims": [f"{c}/{s}" for c, s in pairs],
+        "note": (
+            "Morris points lie on a grid of trajectories, not a uniform sample: the fraction is over the "
+            "screening design."
+            if mv["method"] == "morris"
+            else "Fraction over the Saltelli (Sobol) design."
+        ),
+        "nearest": None,
+    }
     if near is not None:
         levels = {c.name: c.level(float(np.clip(near["u"][i], 0, 1))) for i, c in enumerate(choices)}
         changed = {c.name: levels[c.name] for i, c in enumerate(choices) if abs(near["u"][i] - u0[i]) > 1e-12}
-        joint["nearest"] = {"design_point": near["point"], "segment_t": near["t"], "refined": near["refined"],
-                            "distance": float(np.linalg.norm(near["u"] - u0)), "choices": levels,
-                            "changed": changed}
+        joint["nearest"] = {
+            "design_point": near["point"],
+            "segment_t": near["t"],
+            "refined": near["refined"],
+            "distance": float(np.linalg.norm(near["u"] - u0)),
+            "choices": levels,
+            "changed": changed,
+        }
         _write_variant(variant, cfg, choices, near, joint, pairs)
     else:
-        atomic_write_text(variant, "# No design point of the multiverse has every comparative claim holding at once;\n"
-                                   "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n")
+        atomic_write_text(
+            variant,
+            "# No design point of the multiverse has every comparative claim holding at once;\n"
+            "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n",
+        )
     atomic_write_text(outdir / "joint.json", json.dumps(joint, indent=2, default=float) + "\n")
     return joint
 
 
 def _write_variant(path, cfg, choices, near, joint, pairs):
     u0 = np.array([c.u0 for c in choices])
-    flat = {c.name: c.value(float(np.clip(near["u"][i], 0, 1))) for i, c in enumerate(choices)
-            if abs(near["u"][i] - u0[i]) > 1e-12}
-    lines = ["# A FINDING, NOT THE DEFAULT: the setting nearest to the replication's defaults (range-normalised",
-             "# units, config/assumptions.yaml ranges) at which every comparative claim of the paper holds at once.",
-             f"# Found by python -m afhsm.multiverse analyse ({joint['method']} design, point {near['point']},",
-             f"# refined along the segment from the defaults: t = {near['t']:.4g}); distance {joint['nearest']['distance']:.3g}.",
-             "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
-             "#", "# Verdicts at this setting (paper_check on the multiverse's runs):",
-             "#   claim / scenario | status | worst log(AFHSM/SM)"]
+    flat = {
+        c.name: c.value(float(np.clip(near["u"][i], 0, 1)))
+        for i, c in enumerate(choices)
+        if abs(near["u"][i] - u0[i]) > 1e-12
+    }
+    lines = [
+        "# A FINDING, NOT THE DEFAULT: the setting nearest to the replication's defaults (range-normalised",
+        "# units, config/assumptions.yaml ranges) at which every comparative claim of the paper holds at once.",
+        f"# Found by python -m afhsm.multiverse analyse ({joint['method']} design, point {near['point']},",
+        f"# refined along the segment from the defaults: t = {near['t']:.4g}); distance {joint['nearest']['distance']:.3g}.",
+        "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
+        "#",
+        "# Verdicts at this setting (paper_check on the multiverse's runs):",
+        "#   claim / scenario | status | worst log(AFHSM/SM)",
+    ]
     if near["verdicts"]:
         for p in pairs:
             v = near["verdicts"][p]

@@ -20,7 +20,7 @@ from pathlib import Path
 
 __all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
 
-TOP = 8     # choices per panel
+TOP = 8  # choices per panel
 
 
 def _rows(path) -> list[dict]:
@@ -89,32 +89,48 @@ def plot_sensitivity(results_dir, out) -> Path:
     ncol = 2
     nrow = math.ceil(len(pairs) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(13, 2.6 * nrow), squeeze=False)
-    for ax, (claim, scen) in zip(axes.ravel(), pairs):
+    for ax, (claim, scen) in zip(axes.ravel(), pairs, strict=True):
         ranked = _ranked(sens, claim, scen)[:TOP][::-1]
         names = [r["choice"] for r in ranked]
         y = range(len(ranked))
         if ranked and _influence_key(ranked[0]) == "mu_star":
-            ax.barh(y, [float(r["mu_star"]) for r in ranked], xerr=[float(r["mu_star_conf"]) for r in ranked],
-                    color="tab:blue", alpha=0.8, label="μ* (bar, 95 % conf.)")
+            ax.barh(
+                y,
+                [float(r["mu_star"]) for r in ranked],
+                xerr=[float(r["mu_star_conf"]) for r in ranked],
+                color="tab:blue",
+                alpha=0.8,
+                label="μ* (bar, 95 % conf.)",
+            )
             ax.plot([float(r["sigma"]) for r in ranked], list(y), "o", color="tab:red", label="σ")
             ax.set_xlabel("Morris index of max log(AFHSM/SM), dimensionless")
         else:
-            ax.barh(y, [float(r["ST"]) for r in ranked], xerr=[float(r["ST_conf"]) for r in ranked],
-                    color="tab:blue", alpha=0.8, label="ST (bar, 95 % conf.)")
+            ax.barh(
+                y,
+                [float(r["ST"]) for r in ranked],
+                xerr=[float(r["ST_conf"]) for r in ranked],
+                color="tab:blue",
+                alpha=0.8,
+                label="ST (bar, 95 % conf.)",
+            )
             ax.plot([float(r["S1"]) for r in ranked], list(y), "o", color="tab:red", label="S1")
             ax.set_xlabel("Sobol index of max log(AFHSM/SM), dimensionless")
         ax.set_yticks(list(y))
         ax.set_yticklabels(names, fontsize=8)
         h = holds[(claim, scen)]
-        ax.set_title(f"{claim} / {scen}: holds in {float(h['fraction']) * 100:.0f} % "
-                     f"[{float(h['ci_low']) * 100:.0f}, {float(h['ci_high']) * 100:.0f}]", fontsize=10)
+        ax.set_title(
+            f"{claim} / {scen}: holds in {float(h['fraction']) * 100:.0f} % "
+            f"[{float(h['ci_low']) * 100:.0f}, {float(h['ci_high']) * 100:.0f}]",
+            fontsize=10,
+        )
         ax.legend(fontsize=7, loc="lower right")
         ax.grid(axis="x", alpha=0.3)
-    for ax in axes.ravel()[len(pairs):]:
+    for ax in axes.ravel()[len(pairs) :]:
         ax.set_visible(False)
-    fig.suptitle("What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio",
-                 fontsize=12)
-    fig.tight_layout(rect=(0, 0, 1, 0.975))    # room for the suptitle
+    fig.suptitle(
+        "What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio", fontsize=12
+    )
+    fig.tight_layout(rect=(0, 0, 1, 0.975))  # room for the suptitle
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=90)
@@ -138,48 +154,63 @@ def multiverse_section_html(results_dir) -> str:
     for h in holds:
         ranked = _ranked(sens, h["claim"], h["scenario"])[:3]
         tops = "<br>".join(
-            f"{_e(r['choice'])}: " + (f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}"
-                                      if _influence_key(r) == "mu_star" else
-                                      f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
-                                      f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}")
-            + f" ({_e(_flip_text(flips, h['claim'], h['scenario'], r['choice']))})" for r in ranked)
-        rows.append(f"<tr><td>{_e(h['claim'])}</td><td>{_e(h['scenario'])}</td>"
-                    f"<td>{float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
-                    f"{float(h['ci_high']) * 100:.1f}] of {_e(h['n'])}"
-                    f"{' (' + _e(h['diverged']) + ' diverged)' if int(h['diverged']) else ''}</td><td>{tops}</td></tr>")
-    frows = [f"<tr><td>{_e(f['claim'])}</td><td>{_e(f['scenario'])}</td><td>{_e(f['choice'])}</td>"
-             f"<td>{_e(_fmt_level(f['default']))}</td><td>{'holds' if f['holds_at_default'] == 'True' else 'fails'}</td>"
-             f"<td>{_e(_fmt_level(f['flip_value'])) if f['flip_value'] != '' else 'no flip in range'}</td></tr>"
-             for f in flips if f["flip_value"] != ""]
+            f"{_e(r['choice'])}: "
+            + (
+                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}"
+                if _influence_key(r) == "mu_star"
+                else f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
+                f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}"
+            )
+            + f" ({_e(_flip_text(flips, h['claim'], h['scenario'], r['choice']))})"
+            for r in ranked
+        )
+        rows.append(
+            f"<tr><td>{_e(h['claim'])}</td><td>{_e(h['scenario'])}</td>"
+            f"<td>{float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
+            f"{float(h['ci_high']) * 100:.1f}] of {_e(h['n'])}"
+            f"{' (' + _e(h['diverged']) + ' diverged)' if int(h['diverged']) else ''}</td><td>{tops}</td></tr>"
+        )
+    frows = [
+        f"<tr><td>{_e(f['claim'])}</td><td>{_e(f['scenario'])}</td><td>{_e(f['choice'])}</td>"
+        f"<td>{_e(_fmt_level(f['default']))}</td><td>{'holds' if f['holds_at_default'] == 'True' else 'fails'}</td>"
+        f"<td>{_e(_fmt_level(f['flip_value'])) if f['flip_value'] != '' else 'no flip in range'}</td></tr>"
+        for f in flips
+        if f["flip_value"] != ""
+    ]
     nflip = len(flips) - len(frows)
     near = joint.get("nearest")
     if near:
         changed = ", ".join(f"<code>{_e(k)}</code> = {_e(_fmt_level(str(v)))}" for k, v in near["changed"].items())
-        near_html = (f"<p>Nearest setting to the defaults where every comparative claim holds (range-normalised "
-                     f"distance {near['distance']:.3g}): {changed}. Shipped as "
-                     f"<code>config/variants/all_claims_hold.yaml</code> with its verdict table; a finding, not "
-                     f"the default.</p>")
+        near_html = (
+            f"<p>Nearest setting to the defaults where every comparative claim holds (range-normalised "
+            f"distance {near['distance']:.3g}): {changed}. Shipped as "
+            f"<code>config/variants/all_claims_hold.yaml</code> with its verdict table; a finding, not "
+            f"the default.</p>"
+        )
     else:
         near_html = "<p>No design point has every comparative claim holding at once.</p>"
     png = d / "sensitivity.png"
-    img = (f'<img alt="sensitivity.png" src="data:image/png;base64,{base64.b64encode(png.read_bytes()).decode()}">'
-           if png.exists() else "")
+    img = (
+        f'<img alt="sensitivity.png" src="data:image/png;base64,{base64.b64encode(png.read_bytes()).decode()}">'
+        if png.exists()
+        else ""
+    )
     return f"""
 <p>Every value the paper leaves open has a declared range (<code>config/assumptions.yaml</code>, field
-<code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint['n_points']} points, both
+<code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint["n_points"]} points, both
 scenarios, SM and AFHSM at every point) and judges each comparative claim with paper_check. The response is the
 worst metric of each claim, max<sub>k</sub> log(AFHSM/SM)<sub>k</sub> (the claim holds when it is below 0).
 Flip points: one choice at a time, the others at their defaults, the verdict change nearest to the default
 (grid plus bisection).</p>
-<p><b>All comparative claims at once:</b> {joint['fraction_all_hold'] * 100:.1f} % of the design points
-[{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}] (95 % Wilson). {_e(joint['note'])}</p>
+<p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points
+[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 % Wilson). {_e(joint["note"])}</p>
 {near_html}
 <figure>{img}<figcaption>Influence of each choice on each claim (top {TOP}).</figcaption></figure>
 <table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
-<th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{''.join(rows)}</tbody></table>
+<th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{"".join(rows)}</tbody></table>
 <details><summary>Flip points ({len(frows)} choice-claim pairs flip in range; {nflip} do not)</summary>
 <table><thead><tr><th>claim</th><th>scenario</th><th>choice</th><th>default</th><th>at default</th>
-<th>flips at</th></tr></thead><tbody>{''.join(frows)}</tbody></table></details>
+<th>flips at</th></tr></thead><tbody>{"".join(frows)}</tbody></table></details>
 """
 
 

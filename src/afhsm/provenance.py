@@ -21,7 +21,7 @@ from pathlib import Path
 
 from ._io import atomic_write_json
 
-__all__ = ["collect", "main"]
+__all__ = ["collect", "environment_hash", "installed_packages", "main"]
 
 
 def _cpu_model() -> str:
@@ -40,41 +40,66 @@ def _numba_target() -> dict:
         import numba
     except ImportError as exc:  # pragma: no cover - numba is a dependency
         return {"error": str(exc)}
-    return {"numba": numba.__version__, "llvm_host_cpu": ll.get_host_cpu_name(),
-            "NUMBA_CPU_NAME": os.environ.get("NUMBA_CPU_NAME"),
-            "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS")}
+    return {
+        "numba": numba.__version__,
+        "llvm_host_cpu": ll.get_host_cpu_name(),
+        "NUMBA_CPU_NAME": os.environ.get("NUMBA_CPU_NAME"),
+        "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS"),
+    }
 
 
-def collect() -> dict:
-    """The provenance document (see the module docstring)."""
+def installed_packages() -> dict[str, str]:
+    """Every installed distribution, ``{lower-case name: version}``, sorted by name."""
     packages = {}
     for dist in metadata.distributions():
         name = dist.metadata["Name"]
         if name:
             packages[name.lower()] = dist.version
+    return dict(sorted(packages.items()))
+
+
+def environment_hash() -> str:
+    """A 16-hex-digit digest of :func:`installed_packages`: the provenance job reruns when it changes."""
+    import hashlib
+
+    text = "\n".join(f"{name}=={version}" for name, version in installed_packages().items())
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def collect() -> dict:
+    """The provenance document (see the module docstring)."""
+    packages = installed_packages()
     return {
-        "python": {"implementation": platform.python_implementation(),
-                   "version": platform.python_version()},
-        "platform": {"system": platform.system(), "release": platform.release(),
-                     "machine": platform.machine(), "libc": "-".join(platform.libc_ver())},
+        "python": {"implementation": platform.python_implementation(), "version": platform.python_version()},
+        "platform": {
+            "system": platform.system(),
+            "release": platform.release(),
+            "machine": platform.machine(),
+            "libc": "-".join(platform.libc_ver()),
+        },
         "cpu": {"model": _cpu_model(), "count": os.cpu_count()},
         "numba_target": _numba_target(),
-        "environment": {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE",
-                                                       "OMP_NUM_THREADS")},
-        "packages": dict(sorted(packages.items())),
+        "environment": {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OMP_NUM_THREADS")},
+        "packages": packages,
     }
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm provenance", description=(
-        "Reads the running environment; writes the installed packages, Python, platform, CPU and "
-        "numba's target as JSON."))
+    ap = argparse.ArgumentParser(
+        prog="afhsm provenance",
+        description=(
+            "Reads the running environment; writes the installed packages, Python, platform, CPU and "
+            "numba's target as JSON."
+        ),
+    )
     ap.add_argument("--out", required=True, help="output JSON (results/provenance.json)")
     args = ap.parse_args(argv)
     doc = collect()
     atomic_write_json(args.out, doc)
-    print(f"wrote {args.out}: {len(doc['packages'])} packages, Python {doc['python']['version']}, "
-          f"{doc['cpu']['model']}, numba target {doc['numba_target'].get('llvm_host_cpu')}")
+    print(
+        f"wrote {args.out}: {len(doc['packages'])} packages, Python {doc['python']['version']}, "
+        f"{doc['cpu']['model']}, numba target {doc['numba_target'].get('llvm_host_cpu')}"
+    )
     return 0
 
 

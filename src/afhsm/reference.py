@@ -91,9 +91,15 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
     results, figdir, reference = Path(results), Path(figdir), Path(reference)
     manifest = json.loads((reference / "manifest.json").read_text())
     comparable = _config_hash(results) == manifest["config_hash"]
-    out = {"reference": reference.as_posix(), "rtol": rtol, "comparable": comparable,
-           "reference_config_hash": manifest["config_hash"], "metrics": {}, "figures": {},
-           "differences": []}
+    out = {
+        "reference": reference.as_posix(),
+        "rtol": rtol,
+        "comparable": comparable,
+        "reference_config_hash": manifest["config_hash"],
+        "metrics": {},
+        "figures": {},
+        "differences": [],
+    }
     exact = match = True
     for rel, keys in TABLES.items():
         ref_p, run_p = reference / rel, results / rel
@@ -162,18 +168,26 @@ def refresh(results: Path, figdir: Path, reference: Path) -> dict:
             (reference / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, reference / rel)
     prov = json.loads((results / "provenance.json").read_text()) if (results / "provenance.json").is_file() else {}
-    manifest = {"config_hash": _config_hash(results), "figures": _figures(figdir),
-                "python": prov.get("python"), "numba_target": prov.get("numba_target"),
-                "packages": prov.get("packages")}
+    manifest = {
+        "config_hash": _config_hash(results),
+        "figures": _figures(figdir),
+        "python": prov.get("python"),
+        "numba_target": prov.get("numba_target"),
+        "packages": prov.get("packages"),
+    }
     atomic_write_json(reference / "manifest.json", manifest)
     return manifest
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm reference", description=(
-        "compare: reads this run's results and figures and reference/; writes "
-        "results/reference_check.json.  refresh: copies this run's tables and figure hashes "
-        "into reference/ (run it after a default `snakemake --cores 2` under the lock)."))
+    ap = argparse.ArgumentParser(
+        prog="afhsm reference",
+        description=(
+            "compare: reads this run's results and figures and reference/; writes "
+            "results/reference_check.json.  refresh: copies this run's tables and figure hashes "
+            "into reference/ (run it after a default `snakemake --cores 2` under the lock)."
+        ),
+    )
     ap.add_argument("action", choices=("compare", "refresh"))
     ap.add_argument("--results", default="results")
     ap.add_argument("--figures", default="figures")
@@ -190,8 +204,15 @@ def main(argv=None) -> int:
         print(f"afhsm reference: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_json(args.out, doc)
-    state = ("not comparable (another configuration)" if not doc["comparable"] else
-             "EXACT" if doc["exact"] else "MATCH within rtol" if doc["match"] else "DIFFERS")
+    state = (
+        "not comparable (another configuration)"
+        if not doc["comparable"]
+        else "EXACT"
+        if doc["exact"]
+        else "MATCH within rtol"
+        if doc["match"]
+        else "DIFFERS"
+    )
     print(f"reference check: {state}; {len(doc['differences'])} difference(s) beyond rtol={doc['rtol']:g}")
     return 0
 

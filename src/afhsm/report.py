@@ -14,8 +14,8 @@ import argparse
 import base64
 import html
 import json
-import re
 import platform
+import re
 import subprocess
 import sys
 from importlib import metadata
@@ -32,18 +32,26 @@ __all__ = ["build_report"]
 
 #: what the paper says of each kind of figure (Sec 4.3.1 / 4.3.2), by scenario index
 PAPER_SAYS = {
-    "xy": ("Figs 3-6 / 13-16: \"while both controllers enable the AMR to follow the desired path, the AFHSM "
-           "controller significantly outperforms the SM controller in terms of robustness, accuracy, and "
-           "energy efficiency\"; \"the SM-controlled AMR frequently overshoots or oscillates during trajectory "
-           "correction, especially in segments with a sharp curvature\"."),
-    "pose": ("Figs 4-6 / 14-16: \"the AFHSM controller significantly outperforms the SM controller in terms of "
-             "robustness, accuracy, and energy efficiency\"."),
-    "error": ("Figs 7-9 / 17-19: \"the SM controller exhibited substantial deviations from the desired path, "
-              "particularly around turning points ... the AFHSM controller maintains tracking errors within a "
-              "narrow bound and ensures stable heading regulation\"."),
-    "tau": ("Figs 10-12 / 20-22: \"the AFHSM controller consistently requires lower control torque magnitudes "
-               "compared to the SM method\"; \"The AFHSM controller produces smoother and more energy-efficient "
-               "torque profiles\"."),
+    "xy": (
+        'Figs 3-6 / 13-16: "while both controllers enable the AMR to follow the desired path, the AFHSM '
+        "controller significantly outperforms the SM controller in terms of robustness, accuracy, and "
+        'energy efficiency"; "the SM-controlled AMR frequently overshoots or oscillates during trajectory '
+        'correction, especially in segments with a sharp curvature".'
+    ),
+    "pose": (
+        'Figs 4-6 / 14-16: "the AFHSM controller significantly outperforms the SM controller in terms of '
+        'robustness, accuracy, and energy efficiency".'
+    ),
+    "error": (
+        'Figs 7-9 / 17-19: "the SM controller exhibited substantial deviations from the desired path, '
+        "particularly around turning points ... the AFHSM controller maintains tracking errors within a "
+        'narrow bound and ensures stable heading regulation".'
+    ),
+    "tau": (
+        'Figs 10-12 / 20-22: "the AFHSM controller consistently requires lower control torque magnitudes '
+        'compared to the SM method"; "The AFHSM controller produces smoother and more energy-efficient '
+        'torque profiles".'
+    ),
 }
 
 CSS = """
@@ -100,16 +108,35 @@ def _fmt_metric(m: dict) -> str:
 
 #: units of the judged metrics, for the headline (value scale, unit)
 METRIC_UNITS = {
-    "rmse_x": (1e3, "mm"), "rmse_y": (1e3, "mm"), "maxss_pos": (1e3, "mm"), "max_pos": (1e3, "mm"),
-    "rmse_theta": (1e3, "mrad"), "maxss_theta": (1e3, "mrad"), "max_theta": (1e3, "mrad"),
-    "tau_rms_x": (1, "N"), "tau_rms_y": (1, "N"), "tau_rms_theta": (1, "N m"),
-    "tau_peak_x": (1, "N"), "tau_peak_y": (1, "N"), "tau_peak_theta": (1, "N m"),
-    "energy": (1, "N² m² s"), "tv_x": (1, "N"), "tv_y": (1, "N"), "tv_theta": (1, "N m"),
-    "tau_wheel_peak": (1, "N m"), "sat_frac": (1, ""),
+    "rmse_x": (1e3, "mm"),
+    "rmse_y": (1e3, "mm"),
+    "maxss_pos": (1e3, "mm"),
+    "max_pos": (1e3, "mm"),
+    "rmse_theta": (1e3, "mrad"),
+    "maxss_theta": (1e3, "mrad"),
+    "max_theta": (1e3, "mrad"),
+    "tau_rms_x": (1, "N"),
+    "tau_rms_y": (1, "N"),
+    "tau_rms_theta": (1, "N m"),
+    "tau_peak_x": (1, "N"),
+    "tau_peak_y": (1, "N"),
+    "tau_peak_theta": (1, "N m"),
+    "energy": (1, "N² m² s"),
+    "tv_x": (1, "N"),
+    "tv_y": (1, "N"),
+    "tv_theta": (1, "N m"),
+    "tau_wheel_peak": (1, "N m"),
+    "sat_frac": (1, ""),
 }
-_STATUS_CLASS = {"reproduced": "good", "not_reproduced": "bad", "inconclusive": "tie",
-                 "not_checkable": "muted", "consistent": "muted", "inconsistent": "bad",
-                 "not_exercised": "muted"}
+_STATUS_CLASS = {
+    "reproduced": "good",
+    "not_reproduced": "bad",
+    "inconclusive": "tie",
+    "not_checkable": "muted",
+    "consistent": "muted",
+    "inconsistent": "bad",
+    "not_exercised": "muted",
+}
 
 
 def _with_unit(metric: str, value: float) -> str:
@@ -122,8 +149,10 @@ def _evidence_cell(v: dict) -> str:
     out = []
     for m in v["metrics"]:
         vals = m["values"]
-        line = (f"<code>{_esc(m['metric'])}</code> SM {_esc(_with_unit(m['metric'], vals['sm']))}, "
-                f"AFHSM {_esc(_with_unit(m['metric'], vals['afhsm']))}")
+        line = (
+            f"<code>{_esc(m['metric'])}</code> SM {_esc(_with_unit(m['metric'], vals['sm']))}, "
+            f"AFHSM {_esc(_with_unit(m['metric'], vals['afhsm']))}"
+        )
         if "threshold" in m:
             line += f" (limit {_esc(_with_unit(m['metric'], m['threshold']))})"
         elif m.get("ratio") is not None:
@@ -139,6 +168,7 @@ def _deciding(v: dict, results: Path | None) -> str:
     when it ran, else what the equal-gain experiment says."""
     try:
         from .multiverse_report import deciding_choice  # the multiverse study (issue 9)
+
         if results is not None:
             text = deciding_choice(v["claim"], v["scenario"], results)
             if text:
@@ -147,8 +177,10 @@ def _deciding(v: dict, results: Path | None) -> str:
         pass
     cause = v.get("cause", "")
     if cause.startswith("switching gain"):
-        return ("the gain rules: SM's γ bounds |λ_o|, AFHSM's only |e_d| (Eq 55; "
-                "control.gain_margin, disturbance.bias); see the equal-gain table and the gain map")
+        return (
+            "the gain rules: SM's γ bounds |λ_o|, AFHSM's only |e_d| (Eq 55; "
+            "control.gain_margin, disturbance.bias); see the equal-gain table and the gain map"
+        )
     if cause.startswith("estimator"):
         return "the fuzzy estimator and its rate η (control.adaptation_rate, Eq 53); see the gain map"
     return "see the gain map and the equal-gain table"
@@ -165,15 +197,19 @@ def _verdicts(check: dict, results: Path | None = None) -> str:
     n = check.get("counts") or {}
     differ = [v for v in verdicts if not v["ok"]]
     judged = [v for v in claims if v["status"] != "not_checkable"]
-    msg = (f"Of {len(judged)} comparative claim checks (claim × scenario) {n.get('reproduced', 0)} are "
-           f"reproduced, {n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} "
-           f"INCONCLUSIVE (a tie within the numerical resolution); {n.get('not_checkable', 0)} rows "
-           f"cannot be checked. The {len(cons)} consistency checks below are not claims and are not "
-           "counted here.")
+    msg = (
+        f"Of {len(judged)} comparative claim checks (claim × scenario) {n.get('reproduced', 0)} are "
+        f"reproduced, {n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} "
+        f"INCONCLUSIVE (a tie within the numerical resolution); {n.get('not_checkable', 0)} rows "
+        f"cannot be checked. The {len(cons)} consistency checks below are not claims and are not "
+        "counted here."
+    )
     wins = [v for v in judged if v["status"] == "reproduced"]
     if wins and all(v.get("cause", "").startswith("switching gain") for v in wins):
-        msg += (" Every reproduced advantage disappears with both controllers at the same switching "
-                "gain: it comes from AFHSM's smaller γ, not from its estimator.")
+        msg += (
+            " Every reproduced advantage disappears with both controllers at the same switching "
+            "gain: it comes from AFHSM's smaller γ, not from its estimator."
+        )
     if differ:
         msg += f" {len(differ)} status(es) differ from what paper_check/claims.yaml records: the run FAILS."
     cls = "bad" if differ else ("good" if n.get("reproduced") == len(judged) else "mixed")
@@ -182,48 +218,60 @@ def _verdicts(check: dict, results: Path | None = None) -> str:
         status = v["status"]
         label = v["label"] + ("" if v["ok"] else " (differs from claims.yaml!)")
         eq = v.get("equal_gain") or {}
-        eq_txt = "<br>".join(f"γ of {src.upper()}: {_esc(o['status'].replace('_', ' '))}"
-                             for src, o in eq.items())
-        attribution = (f"{eq_txt}<br><i>{_esc(v.get('cause', ''))}</i>" if eq else "–")
+        eq_txt = "<br>".join(f"γ of {src.upper()}: {_esc(o['status'].replace('_', ' '))}" for src, o in eq.items())
+        attribution = f"{eq_txt}<br><i>{_esc(v.get('cause', ''))}</i>" if eq else "–"
         deciding = _esc(_deciding(v, results)) if status != "not_checkable" else "–"
         evidence = _evidence_cell(v) if v["metrics"] else _esc(v.get("reason") or "")
-        rows.append(f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
-                    f"<td>{_esc(v['scenario'])}</td>"
-                    f'<td class="{_STATUS_CLASS[status]}"><b>{_esc(label)}</b></td>'
-                    f"<td>{evidence}</td><td><small>{attribution}</small></td>"
-                    f"<td><small>{deciding}</small></td></tr>")
-    table = ("<table class=\"headline\"><thead><tr><th>claim (AFHSM vs SM)</th><th>scenario</th>"
-             "<th>verdict (fair gain rule)</th><th>evidence (this run)</th>"
-             "<th>verdict at equal γ, and cause</th><th>deciding assumption</th></tr>"
-             f"</thead><tbody>{''.join(rows)}</tbody></table>")
+        rows.append(
+            f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
+            f"<td>{_esc(v['scenario'])}</td>"
+            f'<td class="{_STATUS_CLASS[status]}"><b>{_esc(label)}</b></td>'
+            f"<td>{evidence}</td><td><small>{attribution}</small></td>"
+            f"<td><small>{deciding}</small></td></tr>"
+        )
+    table = (
+        '<table class="headline"><thead><tr><th>claim (AFHSM vs SM)</th><th>scenario</th>'
+        "<th>verdict (fair gain rule)</th><th>evidence (this run)</th>"
+        "<th>verdict at equal γ, and cause</th><th>deciding assumption</th></tr>"
+        f"</thead><tbody>{''.join(rows)}</tbody></table>"
+    )
     crow = []
     for v in cons:
-        crow.append(f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
-                    f"<td>{_esc(v['scenario'])}</td><td>{_esc(v['data'])}</td>"
-                    f'<td class="{_STATUS_CLASS[v["status"]]}">{_esc(v["label"])}'
-                    f"{'' if v['ok'] else ' (differs from claims.yaml!)'}</td>"
-                    f"<td>{_evidence_cell(v)}</td></tr>")
-    ctable = ("<h3>Consistency checks (limits, not claims)</h3><p>Each tests a limit the runs must "
-              "respect. It can only show that nothing broke, so it never counts as a reproduced claim; "
-              "NOT EXERCISED means the checked path was never active in those runs (e.g. no wheel torque "
-              "reached the limit).</p><table><thead><tr><th>check</th><th>scenario</th><th>runs</th>"
-              f"<th>status</th><th>evidence</th></tr></thead><tbody>{''.join(crow)}</tbody></table>")
+        crow.append(
+            f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
+            f"<td>{_esc(v['scenario'])}</td><td>{_esc(v['data'])}</td>"
+            f'<td class="{_STATUS_CLASS[v["status"]]}">{_esc(v["label"])}'
+            f"{'' if v['ok'] else ' (differs from claims.yaml!)'}</td>"
+            f"<td>{_evidence_cell(v)}</td></tr>"
+        )
+    ctable = (
+        "<h3>Consistency checks (limits, not claims)</h3><p>Each tests a limit the runs must "
+        "respect. It can only show that nothing broke, so it never counts as a reproduced claim; "
+        "NOT EXERCISED means the checked path was never active in those runs (e.g. no wheel torque "
+        "reached the limit).</p><table><thead><tr><th>check</th><th>scenario</th><th>runs</th>"
+        f"<th>status</th><th>evidence</th></tr></thead><tbody>{''.join(crow)}</tbody></table>"
+    )
     tie = check.get("tie_rule") or {}
-    tie_txt = (f"<p><b>Ties.</b> {_esc(tie.get('rationale', ''))} (results/tables/resolution.csv)</p>"
-               if tie else "")
-    full = (f"<details><summary>Full paper_check table: the paper's sentences, interpretation, recorded reasons "
-            f"and evidence</summary>{render_html(verdicts)}</details>")
+    tie_txt = f"<p><b>Ties.</b> {_esc(tie.get('rationale', ''))} (results/tables/resolution.csv)</p>" if tie else ""
+    full = (
+        f"<details><summary>Full paper_check table: the paper's sentences, interpretation, recorded reasons "
+        f"and evidence</summary>{render_html(verdicts)}</details>"
+    )
     return f'<div class="banner {cls}">{_esc(msg)}</div>{table}{tie_txt}{ctable}{full}'
 
 
 FIG12_CAPTIONS = {
-    1: ("Kinematic diagram of the AMR with four Mecanum wheels, drawn from RobotParams (Table 2). W1 is the "
+    1: (
+        "Kinematic diagram of the AMR with four Mecanum wheels, drawn from RobotParams (Table 2). W1 is the "
         "platform centre of mass at body offset (-l, -l) implied by Eq (3) (|WW1| = sqrt(2) l; Table 1 calls l the "
         "W-W1 distance); the wheels sit at distance d where row i of T(w) (Eq 5) is wheel i's force along its 45 deg "
-        "roller and its moment -sqrt(2) d sin(pi/4 - psi) tau_i / r, with psi = 0 as configured."),
-    2: ("Control architecture as implemented: trajectory, errors, sliding surfaces (Eqs 25, 48), fuzzy estimator "
+        "roller and its moment -sqrt(2) d sin(pi/4 - psi) tau_i / r, with psi = 0 as configured."
+    ),
+    2: (
+        "Control architecture as implemented: trajectory, errors, sliding surfaces (Eqs 25, 48), fuzzy estimator "
         "and adaptive law (AFHSM only), control law Eq (44), range reduction Eq (29), nominal wheel-torque map, "
-        "per-wheel saturation Eq (27), uncertain plant Eq (1)."),
+        "per-wheel saturation Eq (27), uncertain plant Eq (1)."
+    ),
 }
 
 
@@ -231,8 +279,10 @@ def scenario_order(scenarios: dict) -> list[str]:
     """Scenario names in the paper's order: by ``first_figure`` (scenario 1 = Figs 3-12 first),
     scenarios without a figure number after them in config order."""
     names = list(scenarios)
-    return sorted(names, key=lambda n: (scenarios[n].get("first_figure") is None,
-                                        scenarios[n].get("first_figure") or 0, names.index(n)))
+    return sorted(
+        names,
+        key=lambda n: (scenarios[n].get("first_figure") is None, scenarios[n].get("first_figure") or 0, names.index(n)),
+    )
 
 
 def _figure_series(simdir, sc: str) -> dict | None:
@@ -260,15 +310,18 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
     for k, cap in FIG12_CAPTIONS.items():
         png = figdir / f"fig0{k}.png"
         if png.is_file():
-            parts.append(f'<figure id="fig0{k}">{_img(png)}<figcaption><b>Figure {k}.</b> {_esc(cap)}</figcaption>'
-                         "</figure>")
+            parts.append(
+                f'<figure id="fig0{k}">{_img(png)}<figcaption><b>Figure {k}.</b> {_esc(cap)}</figcaption></figure>'
+            )
     for sc in scenario_order(cfg["scenarios"]):
         scfg = cfg["scenarios"][sc]
         parts.append(f"<h3>{_esc(scenario_label(sc)).capitalize()}</h3>")
         g = {c: runs.get((sc, c), {}).get("meta", {}).get("gamma") for c in ("sm", "afhsm")}
-        parts.append("<p>Switching gains γ (x, y, θ) from each controller's stability condition: "
-                     + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
-                     + " (m/s², m/s², rad/s²).</p>")
+        parts.append(
+            "<p>Switching gains γ (x, y, θ) from each controller's stability condition: "
+            + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
+            + " (m/s², m/s², rad/s²).</p>"
+        )
         series = _figure_series(simdir, sc)
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
@@ -281,8 +334,10 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
             verdict = ""
             if series is not None:
                 verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
-            parts.append(f'<figure id="{_esc(stem)}">{_img(png)}<figcaption><b>{label}.</b> {_esc(title)}. '
-                         f'{quote}(PDF: <code>figures/{_esc(stem)}.pdf</code>){verdict}</figcaption></figure>')
+            parts.append(
+                f'<figure id="{_esc(stem)}">{_img(png)}<figcaption><b>{label}.</b> {_esc(title)}. '
+                f"{quote}(PDF: <code>figures/{_esc(stem)}.pdf</code>){verdict}</figcaption></figure>"
+            )
     return "\n".join(parts)
 
 
@@ -294,11 +349,15 @@ def _assumptions(cfg: dict, path: Path) -> str:
             val = _value(cfg, e["key"])
         except KeyError:
             continue
-        rows.append(f"<tr><td><code>{_esc(e['key'])}</code></td><td>{_esc(_short(val))}</td>"
-                    f"<td>{_esc(e['source'])}</td><td>{_esc(e.get('ref', ''))}</td>"
-                    f"<td>{_esc(e.get('reason', ''))}</td></tr>")
-    return ("<table><thead><tr><th>config key</th><th>value (this run)</th><th>source</th><th>where</th>"
-            f"<th>reason</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+        rows.append(
+            f"<tr><td><code>{_esc(e['key'])}</code></td><td>{_esc(_short(val))}</td>"
+            f"<td>{_esc(e['source'])}</td><td>{_esc(e.get('ref', ''))}</td>"
+            f"<td>{_esc(e.get('reason', ''))}</td></tr>"
+        )
+    return (
+        "<table><thead><tr><th>config key</th><th>value (this run)</th><th>source</th><th>where</th>"
+        f"<th>reason</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def _flatten(obj, prefix=""):
@@ -328,19 +387,27 @@ def _reference_banner(results: Path) -> str:
     doc = json.loads(path.read_text())
     n_fig = len(doc.get("figures", {}))
     if not doc.get("comparable"):
-        return ('<div class="banner muted">Reference: not compared. This run used another configuration than '
-                "<code>reference/</code> (a default run under <code>requirements/lock.txt</code>).</div>")
+        return (
+            '<div class="banner muted">Reference: not compared. This run used another configuration than '
+            "<code>reference/</code> (a default run under <code>requirements/lock.txt</code>).</div>"
+        )
     if doc.get("exact"):
-        return (f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> exactly '
-                f"(every table value and all {n_fig} figure PNGs byte-identical).</div>")
+        return (
+            f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> exactly '
+            f"(every table value and all {n_fig} figure PNGs byte-identical).</div>"
+        )
     if doc.get("match"):
-        return (f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> within the '
-                f"relative tolerance {doc['rtol']:g} with every verdict unchanged; not bit-for-bit (another CPU or "
-                "package build changes round-off).</div>")
+        return (
+            f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> within the '
+            f"relative tolerance {doc['rtol']:g} with every verdict unchanged; not bit-for-bit (another CPU or "
+            "package build changes round-off).</div>"
+        )
     diffs = doc.get("differences", [])
     items = "".join(f"<li>{_esc(d)}</li>" for d in diffs[:8])
-    return (f'<div class="banner bad">Reference: this rerun DIFFERS from <code>reference/</code> beyond the relative '
-            f"tolerance {doc['rtol']:g} ({len(diffs)} difference(s)):<ul>{items}</ul></div>")
+    return (
+        f'<div class="banner bad">Reference: this rerun DIFFERS from <code>reference/</code> beyond the relative '
+        f"tolerance {doc['rtol']:g} ({len(diffs)} difference(s)):<ul>{items}</ul></div>"
+    )
 
 
 def _resolution(path: Path, check: dict) -> str:
@@ -356,16 +423,19 @@ def _resolution(path: Path, check: dict) -> str:
     body = "".join(
         f"<tr><td>{_esc(r['scenario'])}</td><td>{_esc(r['controller'])}</td><td><code>{_esc(r['metric'])}</code></td>"
         f"<td>{fmt(r['rel_dt_half'])}</td><td>{fmt(r['rel_substeps_double'])}</td><td><b>{fmt(r['resolution'])}</b></td></tr>"
-        for r in rows)
-    return ("<p>Relative change of every judged metric, and of its AFHSM/SM ratio, when the control period dt "
-            "halves and when the plant RK4 substeps double (<code>results/tables/resolution.csv</code>). "
-            "Halving dt also changes the discrete controllers (a sign() law's sliding band and total variation "
-            "scale with dt), so a large value there says how much a verdict depends on the assumed 1 kHz rate; "
-            "the substep column is the plant integration error alone. A comparison is a tie when |ratio − 1| is "
-            "within the safety factor times the ratio's resolution.</p>"
-            "<details><summary>Resolution table</summary><table><thead><tr><th>scenario</th><th>controller</th>"
-            "<th>metric</th><th>dt/2</th><th>2× substeps</th><th>resolution</th></tr></thead>"
-            f"<tbody>{body}</tbody></table></details>")
+        for r in rows
+    )
+    return (
+        "<p>Relative change of every judged metric, and of its AFHSM/SM ratio, when the control period dt "
+        "halves and when the plant RK4 substeps double (<code>results/tables/resolution.csv</code>). "
+        "Halving dt also changes the discrete controllers (a sign() law's sliding band and total variation "
+        "scale with dt), so a large value there says how much a verdict depends on the assumed 1 kHz rate; "
+        "the substep column is the plant integration error alone. A comparison is a tie when |ratio − 1| is "
+        "within the safety factor times the ratio's resolution.</p>"
+        "<details><summary>Resolution table</summary><table><thead><tr><th>scenario</th><th>controller</th>"
+        "<th>metric</th><th>dt/2</th><th>2× substeps</th><th>resolution</th></tr></thead>"
+        f"<tbody>{body}</tbody></table></details>"
+    )
 
 
 def _settling(cfg: dict, results: Path) -> str:
@@ -385,26 +455,37 @@ def _settling(cfg: dict, results: Path) -> str:
             tr = end_trend(t, sig, window_s=2.0)
             if tr["growing"]:
                 growing.append(f"{scen}/{ctl} {name}")
-            rows.append(f"<tr><td>{_esc(scen)}</td><td>{_esc(ctl)}</td><td>{name}</td>"
-                        f"<td>{tr['previous_max'] * scale:.3g} {unit}</td><td>{tr['last_max'] * scale:.3g} {unit}</td>"
-                        f"<td class=\"{'bad' if tr['growing'] else 'good'}\">{'still growing' if tr['growing'] else 'settled'}</td></tr>")
-    verdict = (f"<b>Still growing at the end:</b> {_esc(', '.join(growing))}." if growing else
-               "<b>No error still grows at the end</b>: in every run the maximum error over the last 2 s is at most "
-               "5 % above the 2 s before.")
-    return (f"<p>The desired trajectory ends with a {hold:g} s hold at the last waypoint (config "
-            f"<code>trajectory.hold_s</code>); post-transient metrics include it. {verdict}</p>"
-            "<table><thead><tr><th>scenario</th><th>controller</th><th>error</th><th>max, 2 s before the last 2 s</th>"
-            f"<th>max, last 2 s</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+            rows.append(
+                f"<tr><td>{_esc(scen)}</td><td>{_esc(ctl)}</td><td>{name}</td>"
+                f"<td>{tr['previous_max'] * scale:.3g} {unit}</td><td>{tr['last_max'] * scale:.3g} {unit}</td>"
+                f'<td class="{"bad" if tr["growing"] else "good"}">{"still growing" if tr["growing"] else "settled"}</td></tr>'
+            )
+    verdict = (
+        f"<b>Still growing at the end:</b> {_esc(', '.join(growing))}."
+        if growing
+        else "<b>No error still grows at the end</b>: in every run the maximum error over the last 2 s is at most "
+        "5 % above the 2 s before."
+    )
+    return (
+        f"<p>The desired trajectory ends with a {hold:g} s hold at the last waypoint (config "
+        f"<code>trajectory.hold_s</code>); post-transient metrics include it. {verdict}</p>"
+        "<table><thead><tr><th>scenario</th><th>controller</th><th>error</th><th>max, 2 s before the last 2 s</th>"
+        f"<th>max, last 2 s</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def _errata(errata: list) -> str:
     rows = []
     for e in errata:
-        rows.append(f"<tr><td><b>{_esc(e['equation'])}</b><br><code>{_esc(e['id'])}</code></td>"
-                    f"<td>{_esc(e['printed'])}</td><td>{_esc(e['used'])}</td><td>{_esc(e['why'])}</td>"
-                    f"<td>{_kv_table(e['evidence'])}</td></tr>")
-    return ("<table><thead><tr><th>equation</th><th>as printed</th><th>used here</th><th>why</th>"
-            f"<th>numeric evidence</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+        rows.append(
+            f"<tr><td><b>{_esc(e['equation'])}</b><br><code>{_esc(e['id'])}</code></td>"
+            f"<td>{_esc(e['printed'])}</td><td>{_esc(e['used'])}</td><td>{_esc(e['why'])}</td>"
+            f"<td>{_kv_table(e['evidence'])}</td></tr>"
+        )
+    return (
+        "<table><thead><tr><th>equation</th><th>as printed</th><th>used here</th><th>why</th>"
+        f"<th>numeric evidence</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def _equal_gain(path: Path) -> str:
@@ -418,10 +499,12 @@ def _equal_gain(path: Path) -> str:
 
     ratios = {k: v for k, v in equal_gain_ratios(rows).items() if k in HTML_COLUMNS}
     items = "; ".join(f"<code>{_esc(k)}</code> {lo:.3g}–{hi:.3g}" for k, (lo, hi) in ratios.items())
-    note = (f"<p><b>AFHSM/SM at equal γ</b> (range over scenarios and both gains): {items}. Ratios near 1 for the "
-            "torque, energy and total-variation metrics mean that those advantages of AFHSM in the paper's setting "
-            "come from its smaller switching gain, not from the estimator; ratios below 1 for the errors are the "
-            "estimator's contribution.</p>")
+    note = (
+        f"<p><b>AFHSM/SM at equal γ</b> (range over scenarios and both gains): {items}. Ratios near 1 for the "
+        "torque, energy and total-variation metrics mean that those advantages of AFHSM in the paper's setting "
+        "come from its smaller switching gain, not from the estimator; ratios below 1 for the errors are the "
+        "estimator's contribution.</p>"
+    )
     return rows_html(rows) + note
 
 
@@ -443,9 +526,13 @@ def _table(rows: list[dict], cols: list[str]) -> str:
     def head(c):
         return _esc(c).replace("_", "_<wbr>")
 
-    return ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{head(c)}</th>" for c in cols) + "</tr></thead><tbody>"
-            + "".join("<tr>" + "".join(f"<td>{fmt(r[c])}</td>" for c in cols) + "</tr>" for r in rows)
-            + "</tbody></table>")
+    return (
+        '<table class="summary"><thead><tr>'
+        + "".join(f"<th>{head(c)}</th>" for c in cols)
+        + "</tr></thead><tbody>"
+        + "".join("<tr>" + "".join(f"<td>{fmt(r[c])}</td>" for c in cols) + "</tr>" for r in rows)
+        + "</tbody></table>"
+    )
 
 
 def _robustness(cfg: dict, results: Path) -> str:
@@ -467,32 +554,58 @@ def _robustness(cfg: dict, results: Path) -> str:
                 continue
             f = float(r["fraction"])
             shade = "good" if f >= 0.9 else "bad" if f <= 0.1 else ""
-            tds.append(f'<td class="{shade}">{f:.2f} <small>[{float(r["ci_low"]):.2f}, {float(r["ci_high"]):.2f}]'
-                       f'</small></td>')
+            tds.append(
+                f'<td class="{shade}">{f:.2f} <small>[{float(r["ci_low"]):.2f}, {float(r["ci_high"]):.2f}]</small></td>'
+            )
         body.append(f"<tr><td><b>{_esc(claim)}</b></td><td>{_esc(sc)}</td>{''.join(tds)}</tr>")
     div = {float(r["u"]): (r["draws"], r["valid_draws"], r["diverged_sm"], r["diverged_afhsm"]) for r in agg}
-    div_row = "".join(f"<td>{d[0]} draws, {d[1]} valid; diverged SM {d[2]}, AFHSM {d[3]}</td>"
-                      for u, d in sorted(div.items()))
-    table = (f"<table><thead><tr><th>claim</th><th>scenario</th>{head}</tr></thead><tbody>{''.join(body)}"
-             f"<tr><td colspan=2><i>draws</i></td>{div_row}</tr></tbody></table>")
+    div_row = "".join(
+        f"<td>{d[0]} draws, {d[1]} valid; diverged SM {d[2]}, AFHSM {d[3]}</td>" for u, d in sorted(div.items())
+    )
+    table = (
+        f"<table><thead><tr><th>claim</th><th>scenario</th>{head}</tr></thead><tbody>{''.join(body)}"
+        f"<tr><td colspan=2><i>draws</i></td>{div_row}</tr></tbody></table>"
+    )
     theory = _read_csv(rdir / "theory.csv")
-    th_cols = ["scenario", "controller", "V0", "V_end", "frac_V_nonincreasing", "max_V_step_increase_over_max_V",
-               "frac_condition_x", "frac_condition_y", "frac_condition_t", "frac_condition_all_axes",
-               "frac_faced_x", "frac_faced_y", "frac_faced_t"]
-    th = ("<table class=\"summary\"><thead><tr>" + "".join(f"<th>{_esc(c).replace('_', '_<wbr>')}</th>"
-                                                   for c in th_cols) + "</tr></thead><tbody>"
-          + "".join("<tr>" + "".join(f"<td>{_esc(r[c]) if c in ('scenario', 'controller') else f'{float(r[c]):.4g}'}"
-                                     f"</td>" for c in th_cols) + "</tr>" for r in theory) + "</tbody></table>")
+    th_cols = [
+        "scenario",
+        "controller",
+        "V0",
+        "V_end",
+        "frac_V_nonincreasing",
+        "max_V_step_increase_over_max_V",
+        "frac_condition_x",
+        "frac_condition_y",
+        "frac_condition_t",
+        "frac_condition_all_axes",
+        "frac_faced_x",
+        "frac_faced_y",
+        "frac_faced_t",
+    ]
+    th = (
+        '<table class="summary"><thead><tr>'
+        + "".join(f"<th>{_esc(c).replace('_', '_<wbr>')}</th>" for c in th_cols)
+        + "</tr></thead><tbody>"
+        + "".join(
+            "<tr>"
+            + "".join(
+                f"<td>{_esc(r[c]) if c in ('scenario', 'controller') else f'{float(r[c]):.4g}'}</td>" for c in th_cols
+            )
+            + "</tr>"
+            for r in theory
+        )
+        + "</tbody></table>"
+    )
     rb = cfg["robustness"]
 
     def fig(name, caption):
-        return f'<figure>{_img(rdir / name)}<figcaption>{_esc(caption)}</figcaption></figure>'
+        return f"<figure>{_img(rdir / name)}<figcaption>{_esc(caption)}</figcaption></figure>"
 
     return f"""
 <p>The paper reports one uncertainty level, with gains it never states and one disturbance. Here the
-controllers are those of the paper's setting (gains designed for u = {100 * cfg['uncertainty']:.0f} %), and the
+controllers are those of the paper's setting (gains designed for u = {100 * cfg["uncertainty"]:.0f} %), and the
 <em>plants</em> are drawn at each level u: d, m2, I2 multiplied by independent U[1 − u, 1 + u] factors, the
-disturbance phases U[0, 2π), {rb['draws_per_level']} draws per level (seed {rb['seed']}; draw k of level i is
+disturbance phases U[0, 2π), {rb["draws_per_level"]} draws per level (seed {rb["seed"]}; draw k of level i is
 <code>rng([seed, i, k])</code>, independent of sharding and executor). Each claim is judged on every draw
 by <code>paper_check</code> with the same claims file; the table gives the fraction of draws where it holds with
 its 95 % Wilson interval.</p>
@@ -518,8 +631,22 @@ Eq 44, no robust term).</p>
 (twice the a priori sup|λ_o|; it contains Λ*, so V keeps its decrease), and AFHSM with conditional integration
 (no update while a wheel torque is clipped).</p>
 {fig("saturation.png", "RMS position error and final |Λ| against the wheel-torque limit; x: the run diverged.")}
-{_table(_read_csv(rdir / "saturation.csv"), ["scenario", "tau_wheel_max", "variant", "status", "t_stop",
-                                             "rmse_pos", "rmse_theta", "sat_frac", "max_abs_Lambda"])}
+{
+        _table(
+            _read_csv(rdir / "saturation.csv"),
+            [
+                "scenario",
+                "tau_wheel_max",
+                "variant",
+                "status",
+                "t_stop",
+                "rmse_pos",
+                "rmse_theta",
+                "sat_frac",
+                "max_abs_Lambda",
+            ],
+        )
+    }
 <h3>The theory, checked numerically</h3>
 <p>V of Eq (46) along the pipeline's runs (for SM without the trace term) and the switching condition as the
 paper prints it: AFHSM, Eq (55): γ_i &gt; |e_d,i(t)| with e_d the realised total disturbance minus the best
@@ -532,15 +659,21 @@ The frac_faced columns test the condition on what the controller really faces, �
 (the estimator never reaches Λ*); at 1 kHz, with the failure intervals, in
 <a href="#estimator">Estimator diagnostics</a>.</p>
 {th}
-{fig("theory.png", "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
-                  "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.")}
+{
+        fig(
+            "theory.png",
+            "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
+            "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.",
+        )
+    }
 """
 
 
 def _git(repo: Path, *args) -> str:
     try:
-        return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True,
-                              check=True, timeout=10).stdout.strip()
+        return subprocess.run(
+            ["git", "-C", str(repo), *args], capture_output=True, text=True, check=True, timeout=10
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
@@ -552,12 +685,17 @@ def _provenance(cfg: dict, repo: Path, results: Path | None = None) -> str:
     if results is not None and (results / "provenance.json").is_file():
         prov = json.loads((results / "provenance.json").read_text())
     pkgs = prov.get("packages", {})
-    rows = [("git commit", commit + (" (uncommitted changes)" if dirty and dirty != "unknown" else "")),
-            ("config hash (sha256, canonical JSON)", config_hash(cfg)),
-            ("python", platform.python_version()), ("platform", platform.platform())]
+    rows = [
+        ("git commit", commit + (" (uncommitted changes)" if dirty and dirty != "unknown" else "")),
+        ("config hash (sha256, canonical JSON)", config_hash(cfg)),
+        ("python", platform.python_version()),
+        ("platform", platform.platform()),
+    ]
     if prov:
-        rows += [("CPU", f"{prov['cpu']['model']} ({prov['cpu']['count']} logical CPUs)"),
-                 ("numba target", ", ".join(f"{k} {v}" for k, v in prov["numba_target"].items() if v))]
+        rows += [
+            ("CPU", f"{prov['cpu']['model']} ({prov['cpu']['count']} logical CPUs)"),
+            ("numba target", ", ".join(f"{k} {v}" for k, v in prov["numba_target"].items() if v)),
+        ]
     for name in ("afhsm", "numpy", "scipy", "numba", "matplotlib", "control", "snakemake", "jupytext", "salib"):
         if name in pkgs:
             rows.append((name, pkgs[name]))
@@ -566,12 +704,17 @@ def _provenance(cfg: dict, repo: Path, results: Path | None = None) -> str:
                 rows.append((name, metadata.version(name)))
             except metadata.PackageNotFoundError:
                 pass
-    table = "<table><tbody>" + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>"
-                                       for k, v in rows) + "</tbody></table>"
+    table = (
+        "<table><tbody>"
+        + "".join(f"<tr><th>{_esc(k)}</th><td><code>{_esc(v)}</code></td></tr>" for k, v in rows)
+        + "</tbody></table>"
+    )
     if pkgs:
         full = ", ".join(f"{k} {v}" for k, v in pkgs.items())
-        table += (f"<details><summary>All {len(pkgs)} installed packages "
-                  f"(<code>results/provenance.json</code>)</summary><p><small>{_esc(full)}</small></p></details>")
+        table += (
+            f"<details><summary>All {len(pkgs)} installed packages "
+            f"(<code>results/provenance.json</code>)</summary><p><small>{_esc(full)}</small></p></details>"
+        )
     return table
 
 
@@ -589,8 +732,10 @@ def _notebooks(results: Path) -> str:
     parts = []
     for nb in sorted((results / "notebooks").glob("*.html")):
         page = _offline(nb.read_text())
-        parts.append(f"<details><summary><b>{_esc(nb.stem)}</b> (executed from notebooks/{_esc(nb.stem)}.py)"
-                     f"</summary><iframe srcdoc=\"{html.escape(page, quote=True)}\"></iframe></details>")
+        parts.append(
+            f"<details><summary><b>{_esc(nb.stem)}</b> (executed from notebooks/{_esc(nb.stem)}.py)"
+            f'</summary><iframe srcdoc="{html.escape(page, quote=True)}"></iframe></details>'
+        )
     return "\n".join(parts) or "<p>No executed notebooks found.</p>"
 
 
@@ -611,14 +756,25 @@ def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
     for p in sorted((results / "sim").glob("*.json")):
         d = json.loads(p.read_text())
         runs[(d["scenario"], d["controller"])] = d
-    nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in (
-        ("verdicts", "Verdicts"), ("summary", "Summary"), ("equal-gain", "Equal gain"), ("figures", "Figures 1-22"), ("robustness", "Robustness"), ("multiverse", "What decides each verdict"),
-        ("assumptions", "Assumptions"), ("errata", "Errata"), ("notebooks", "Notebooks"),
-        ("provenance", "Provenance")))
+    nav = " ".join(
+        f'<a href="#{a}">{t}</a>'
+        for a, t in (
+            ("verdicts", "Verdicts"),
+            ("summary", "Summary"),
+            ("equal-gain", "Equal gain"),
+            ("figures", "Figures 1-22"),
+            ("robustness", "Robustness"),
+            ("multiverse", "What decides each verdict"),
+            ("assumptions", "Assumptions"),
+            ("errata", "Errata"),
+            ("notebooks", "Notebooks"),
+            ("provenance", "Provenance"),
+        )
+    )
     body = f"""
 <h1>Replication: AFHSM vs SM trajectory tracking of a four-Mecanum-wheel AMR</h1>
 <p>Paper: "Nonlinear Adaptive Fuzzy Hybrid Sliding Mode Control Design for Trajectory Tracking of Autonomous
-Mobile Robots". Plant with {cfg['uncertainty'] * 100:.0f} % parametric uncertainty on d, m2, I2 (Sec 4.1);
+Mobile Robots". Plant with {cfg["uncertainty"] * 100:.0f} % parametric uncertainty on d, m2, I2 (Sec 4.1);
 the controllers know only Table 2. Every value of the configuration and its source is in
 <a href="#assumptions">Assumptions</a>; every deviation from the printed equations in <a href="#errata">Errata</a>.</p>
 <nav>{nav}</nav>
@@ -630,8 +786,8 @@ the controllers know only Table 2. Every value of the configuration and its sour
 <h3 id="settling">Does any error still grow at the end?</h3>
 {_settling(cfg, results)}
 <h2 id="summary">Summary table</h2>
-<p>All metrics over the whole run at every control step (1/{cfg['control']['rate_hz']} s); "after transient" excludes
-the first {cfg['metrics']['transient_s']} s. The full table with every metric is <code>results/tables/summary.csv</code>.
+<p>All metrics over the whole run at every control step (1/{cfg["control"]["rate_hz"]} s); "after transient" excludes
+the first {cfg["metrics"]["transient_s"]} s. The full table with every metric is <code>results/tables/summary.csv</code>.
 The total variation (chattering index) is comparable only at equal control rate.</p>
 {summary}
 <h3 id="equal-gain">Where the difference comes from: equal-gain control experiment</h3>
@@ -658,12 +814,17 @@ the difference is the estimator's.</p>
 <h2 id="provenance">Provenance</h2>
 {_provenance(cfg, repo, results)}
 """
-    return (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>AFHSM replication report"
-            f"</title><style>{CSS}</style></head><body>{body}</body></html>\n")
+    return (
+        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>AFHSM replication report'
+        f"</title><style>{CSS}</style></head><body>{body}</body></html>\n"
+    )
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm report", description='Reads every result of the pipeline (figures, tables, verdicts, notebooks, provenance); writes the self-contained HTML report.')
+    ap = argparse.ArgumentParser(
+        prog="afhsm report",
+        description="Reads every result of the pipeline (figures, tables, verdicts, notebooks, provenance); writes the self-contained HTML report.",
+    )
     ap.add_argument("--config", required=True)
     ap.add_argument("--figures", default="figures")
     ap.add_argument("--results", default="results")

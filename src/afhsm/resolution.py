@@ -41,8 +41,17 @@ REFINEMENTS = {
     "dt_half": lambda ctl: ctl.__setitem__("rate_hz", 2 * ctl["rate_hz"]),
     "substeps_double": lambda ctl: ctl.__setitem__("substeps", 2 * ctl["substeps"]),
 }
-COLUMNS = ("scenario", "controller", "metric", "value", "value_dt_half", "value_substeps_double",
-           "rel_dt_half", "rel_substeps_double", "resolution")
+COLUMNS = (
+    "scenario",
+    "controller",
+    "metric",
+    "value",
+    "value_dt_half",
+    "value_substeps_double",
+    "rel_dt_half",
+    "rel_substeps_double",
+    "resolution",
+)
 
 
 def refined_config(cfg: dict, refinement: str) -> dict:
@@ -78,8 +87,8 @@ def resolution_rows(cfg: dict, controllers=("sm", "afhsm"), proposed="afhsm", ba
             runs[name] = {ctl: simulate(sc, ctl, c, record=None).metrics for ctl in controllers}
         series = {ctl: {n: runs[n][ctl] for n in runs} for ctl in controllers}
         series[f"{proposed}/{baseline}"] = {
-            n: {m: _ratio(runs[n][proposed][m], runs[n][baseline][m]) for m in METRIC_NAMES}
-            for n in runs}
+            n: {m: _ratio(runs[n][proposed][m], runs[n][baseline][m]) for m in METRIC_NAMES} for n in runs
+        }
         for who, by_run in series.items():
             for m in METRIC_NAMES:
                 base = by_run["base"][m]
@@ -102,15 +111,20 @@ def rows_csv(rows) -> str:
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
     w.writeheader()
     for r in rows:
-        w.writerow({k: ("" if r[k] is None else repr(float(r[k])) if isinstance(r[k], float) else r[k])
-                    for k in COLUMNS})
+        w.writerow(
+            {k: ("" if r[k] is None else repr(float(r[k])) if isinstance(r[k], float) else r[k]) for k in COLUMNS}
+        )
     return buf.getvalue()
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm resolution", description=(
-        "Reads a config; reruns each scenario x controller with dt halved and the plant substeps "
-        "doubled; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."))
+    ap = argparse.ArgumentParser(
+        prog="afhsm resolution",
+        description=(
+            "Reads a config; reruns each scenario x controller with dt halved and the plant substeps "
+            "doubled; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."
+        ),
+    )
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
     args = ap.parse_args(argv)
@@ -123,8 +137,10 @@ def main(argv=None) -> int:
     atomic_write_text(args.csv, rows_csv(rows))
     judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
     worst = max(judged, key=lambda r: r["resolution"])
-    print(f"wrote {args.csv} ({len(rows)} rows); largest ratio resolution {worst['resolution']:.3g} "
-          f"({worst['scenario']}, {worst['metric']})")
+    print(
+        f"wrote {args.csv} ({len(rows)} rows); largest ratio resolution {worst['resolution']:.3g} "
+        f"({worst['scenario']}, {worst['metric']})"
+    )
     return 0
 
 

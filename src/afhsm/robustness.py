@@ -40,8 +40,17 @@ from .config import load_config
 from .metrics import METRIC_NAMES
 from .simulate import Setup, simulate, simulate_batch
 
-__all__ = ["draws", "n_shards", "run_shard", "aggregate", "wilson", "gain_map", "baselines",
-           "saturation_stress", "theory_checks"]
+__all__ = [
+    "draws",
+    "n_shards",
+    "run_shard",
+    "aggregate",
+    "wilson",
+    "gain_map",
+    "baselines",
+    "saturation_stress",
+    "theory_checks",
+]
 
 CONTROLLERS = ("sm", "afhsm")
 
@@ -77,9 +86,17 @@ def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
         for ctl in CONTROLLERS:
             b = simulate_batch(sc, ctl, factors, cfg, phases=phases)
             for j, k in enumerate(idx):
-                row = {"level": level, "u": float(rb["levels"][level]), "draw": k, "scenario": sc,
-                       "controller": ctl, "status": int(b.status[j]),
-                       "f_d": factors[j, 0], "f_m2": factors[j, 1], "f_I2": factors[j, 2]}
+                row = {
+                    "level": level,
+                    "u": float(rb["levels"][level]),
+                    "draw": k,
+                    "scenario": sc,
+                    "controller": ctl,
+                    "status": int(b.status[j]),
+                    "f_d": factors[j, 0],
+                    "f_m2": factors[j, 1],
+                    "f_I2": factors[j, 2],
+                }
                 row.update({m: float(b.metrics[m][j]) for m in METRIC_NAMES})
                 rows.append(row)
     return rows
@@ -119,9 +136,11 @@ def _claims_on(rows: list[dict], claims: dict, cfg: dict) -> dict:
 
     # a row the paper's words do not let us check, or whose checked path (saturation) was
     # never active, has no hold fraction
-    return {(v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
-            for v in evaluate(rows, claims, cfg)
-            if v["status"] not in ("not_checkable", "not_exercised")}
+    return {
+        (v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
+        for v in evaluate(rows, claims, cfg)
+        if v["status"] not in ("not_checkable", "not_exercised")
+    }
 
 
 def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
@@ -145,10 +164,22 @@ def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
     out = []
     for (level, claim, sc), (k, n) in sorted(counts.items()):
         lo, hi = wilson(k, n)
-        out.append({"level": level, "u": float(levels[level]), "claim": claim, "scenario": sc, "holds": k,
-                    "valid_draws": n, "draws": n_draws[level], "fraction": k / n, "ci_low": lo, "ci_high": hi,
-                    "diverged_sm": diverged.get((level, "sm"), 0),
-                    "diverged_afhsm": diverged.get((level, "afhsm"), 0)})
+        out.append(
+            {
+                "level": level,
+                "u": float(levels[level]),
+                "claim": claim,
+                "scenario": sc,
+                "holds": k,
+                "valid_draws": n,
+                "draws": n_draws[level],
+                "fraction": k / n,
+                "ci_low": lo,
+                "ci_high": hi,
+                "diverged_sm": diverged.get((level, "sm"), 0),
+                "diverged_afhsm": diverged.get((level, "afhsm"), 0),
+            }
+        )
     return out
 
 
@@ -177,8 +208,10 @@ def gain_map(cfg: dict, claims: dict) -> list[dict]:
         return cache[key]
 
     out = []
-    grids = [("afhsm_gamma_x_eta", [(1.0, s, e) for s in scales for e in rates]),
-             ("sm_gamma_x_afhsm_gamma", [(s1, s2, eta0) for s1 in scales for s2 in scales])]
+    grids = [
+        ("afhsm_gamma_x_eta", [(1.0, s, e) for s in scales for e in rates]),
+        ("sm_gamma_x_afhsm_gamma", [(s1, s2, eta0) for s1 in scales for s2 in scales]),
+    ]
     for grid, cells in grids:
         for sm_scale, af_scale, eta in cells:
             rows = []
@@ -190,18 +223,35 @@ def gain_map(cfg: dict, claims: dict) -> list[dict]:
                 if r["controller"] != "afhsm":
                     continue
                 sm = next(x for x in rows if x["scenario"] == r["scenario"] and x["controller"] == "sm")
-                base = {"grid": grid, "sm_gamma_scale": sm_scale, "afhsm_gamma_scale": af_scale, "eta": eta,
-                        "scenario": r["scenario"], "diverged": not ok,
-                        "rmse_pos_ratio": r["rmse_pos"] / sm["rmse_pos"], "energy_ratio": r["energy"] / sm["energy"],
-                        "tv_x_ratio": r["tv_x"] / sm["tv_x"]}
+                base = {
+                    "grid": grid,
+                    "sm_gamma_scale": sm_scale,
+                    "afhsm_gamma_scale": af_scale,
+                    "eta": eta,
+                    "scenario": r["scenario"],
+                    "diverged": not ok,
+                    "rmse_pos_ratio": r["rmse_pos"] / sm["rmse_pos"],
+                    "energy_ratio": r["energy"] / sm["energy"],
+                    "tv_x_ratio": r["tv_x"] / sm["tv_x"],
+                }
                 base.update({f"holds:{c}": int(h) for (c, s2), h in verdicts.items() if s2 == r["scenario"]})
                 out.append(base)
     return out
 
 
 # ----------------------------------------------------------------------------- baselines
-BASELINE_COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau_rms_theta", "tau_peak_x",
-                    "energy", "tv_x", "sat_frac")
+BASELINE_COLUMNS = (
+    "rmse_x",
+    "rmse_y",
+    "rmse_theta",
+    "maxss_pos",
+    "tau_rms_x",
+    "tau_rms_theta",
+    "tau_peak_x",
+    "energy",
+    "tv_x",
+    "sat_frac",
+)
 
 
 def baselines(cfg: dict) -> list[dict]:
@@ -210,8 +260,14 @@ def baselines(cfg: dict) -> list[dict]:
     for sc in cfg["scenarios"]:
         for ctl in ("sm", "afhsm", *cfg["robustness"]["baselines"]):
             r = simulate(sc, ctl, cfg, record=None, on_divergence="return")
-            out.append({"scenario": sc, "controller": ctl, "status": r.metrics["status"],
-                        **{k: r.metrics[k] for k in BASELINE_COLUMNS}})
+            out.append(
+                {
+                    "scenario": sc,
+                    "controller": ctl,
+                    "status": r.metrics["status"],
+                    **{k: r.metrics[k] for k in BASELINE_COLUMNS},
+                }
+            )
     return out
 
 
@@ -220,21 +276,34 @@ def saturation_stress(cfg: dict) -> list[dict]:
     out = []
     for sc in cfg["scenarios"]:
         proj = float(Setup.build(sc, "afhsm", cfg).gains["projection_suggested"])
-        variants = (("sm", "sm", {}), ("afhsm", "afhsm", {}),
-                    ("afhsm+projection", "afhsm", {"projection": proj}),
-                    ("afhsm+freeze", "afhsm", {"freeze_on_saturation": True}))
+        variants = (
+            ("sm", "sm", {}),
+            ("afhsm", "afhsm", {}),
+            ("afhsm+projection", "afhsm", {"projection": proj}),
+            ("afhsm+freeze", "afhsm", {"freeze_on_saturation": True}),
+        )
         for tmax in cfg["robustness"]["saturation"]["tau_limits"]:
             c = copy.deepcopy(cfg)
             c["control"]["tau_wheel_max"] = float(tmax)
             for label, ctl, kw in variants:
                 r = simulate(sc, ctl, c, record=None, on_divergence="return", **kw)
                 m = r.metrics
-                out.append({"scenario": sc, "tau_wheel_max": float(tmax), "variant": label,
-                            "projection_bound": proj if "projection" in kw else 0.0,
-                            "status": "diverged" if m["status"] else "finished", "t_stop": m["t_stop"],
-                            "rmse_pos": m["rmse_pos"], "maxss_pos": m["maxss_pos"], "rmse_theta": m["rmse_theta"],
-                            "sat_frac": m["sat_frac"], "energy": m["energy"],
-                            "max_abs_Lambda": float(np.abs(r.series["Lambda_final"]).max())})
+                out.append(
+                    {
+                        "scenario": sc,
+                        "tau_wheel_max": float(tmax),
+                        "variant": label,
+                        "projection_bound": proj if "projection" in kw else 0.0,
+                        "status": "diverged" if m["status"] else "finished",
+                        "t_stop": m["t_stop"],
+                        "rmse_pos": m["rmse_pos"],
+                        "maxss_pos": m["maxss_pos"],
+                        "rmse_theta": m["rmse_theta"],
+                        "sat_frac": m["sat_frac"],
+                        "energy": m["energy"],
+                        "max_abs_Lambda": float(np.abs(r.series["Lambda_final"]).max()),
+                    }
+                )
     return out
 
 
@@ -266,21 +335,28 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
             dV = np.diff(V)
             held = np.abs(d["e_d"]) < gamma
             after = t >= float(cfg["metrics"]["transient_s"])
-            gap = np.abs(d["lambda_o"] - d["lambda_hat"])          # lambda_hat = 0 for SM
+            gap = np.abs(d["lambda_o"] - d["lambda_hat"])  # lambda_hat = 0 for SM
             faced = eq55_shares(gap, gamma)
             faced_after = eq55_shares(gap, gamma, after)
-            out.append({"scenario": sc, "controller": ctl,
-                        "V0": float(V[0]), "V_end": float(V[-1]),
-                        "frac_V_nonincreasing": float(np.mean(dV <= 0.0)),
-                        "max_V_step_increase_over_max_V": float(max(dV.max(), 0.0) / V.max()),
-                        **{f"frac_condition_{a}": float(held[:, i].mean()) for i, a in enumerate("xyt")},
-                        **{f"frac_condition_{a}_after_transient": float(held[after, i].mean())
-                           for i, a in enumerate("xyt")},
-                        "frac_condition_all_axes": float(held.all(axis=1).mean()),
-                        **{f"frac_faced_{a}": float(faced[i]) for i, a in enumerate("xyt")},
-                        **{f"frac_faced_{a}_after_transient": float(faced_after[i]) for i, a in enumerate("xyt")},
-                        "frac_faced_all_axes": float((gap < gamma).all(axis=1).mean()),
-                        "sampling": f"NPZ, every {every} control step(s)"})
+            out.append(
+                {
+                    "scenario": sc,
+                    "controller": ctl,
+                    "V0": float(V[0]),
+                    "V_end": float(V[-1]),
+                    "frac_V_nonincreasing": float(np.mean(dV <= 0.0)),
+                    "max_V_step_increase_over_max_V": float(max(dV.max(), 0.0) / V.max()),
+                    **{f"frac_condition_{a}": float(held[:, i].mean()) for i, a in enumerate("xyt")},
+                    **{
+                        f"frac_condition_{a}_after_transient": float(held[after, i].mean()) for i, a in enumerate("xyt")
+                    },
+                    "frac_condition_all_axes": float(held.all(axis=1).mean()),
+                    **{f"frac_faced_{a}": float(faced[i]) for i, a in enumerate("xyt")},
+                    **{f"frac_faced_{a}_after_transient": float(faced_after[i]) for i, a in enumerate("xyt")},
+                    "frac_faced_all_axes": float((gap < gamma).all(axis=1).mean()),
+                    "sampling": f"NPZ, every {every} control step(s)",
+                }
+            )
     return out
 
 
@@ -292,7 +368,10 @@ def _load_claims(path):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm robustness", description='Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines, saturation study and their figures.')
+    ap = argparse.ArgumentParser(
+        prog="afhsm robustness",
+        description="Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines, saturation study and their figures.",
+    )
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("shard")
     s.add_argument("--config", required=True)

@@ -29,9 +29,17 @@ def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
     Lambda*, e_d and V are recomputed from the decimated rows so that every
     existing NPZ key is identical to a run recorded at ``every``.
     """
-    out = {k: (v[::every].copy() if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == n_full
-               and k not in ("Lambda_star", "Lambda_final") else v)
-           for k, v in series.items()}
+    out = {
+        k: (
+            v[::every].copy()
+            if isinstance(v, np.ndarray)
+            and v.ndim >= 1
+            and v.shape[0] == n_full
+            and k not in ("Lambda_star", "Lambda_final")
+            else v
+        )
+        for k, v in series.items()
+    }
     if every > 1 and len(out["t"]):
         _lyapunov(out, spec)
     return out
@@ -40,7 +48,7 @@ def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
 def _run(args) -> int:
     record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
     config = args.config
-    if args.saturation_check:   # the saturation runs: the limit of config saturation_check
+    if args.saturation_check:  # the saturation runs: the limit of config saturation_check
         config = load_config(args.config) if args.config else default_config()
         config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
     # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
@@ -54,38 +62,68 @@ def _run(args) -> int:
         zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))
         stats = full_rate_stats(full["t"], full["tau"], full["tau_wheel"], every, zoom_at=zoom_at)
         series = _decimate(full, every, len(full["t"]), res.setup.spec)
-        atomic_savez(args.npz, **series, **stats, transient_s=np.array(transient),
-                     meta=np.array(json.dumps(meta, sort_keys=True)))
+        atomic_savez(
+            args.npz,
+            **series,
+            **stats,
+            transient_s=np.array(transient),
+            meta=np.array(json.dumps(meta, sort_keys=True)),
+        )
     metrics = {k: v for k, v in res.metrics.items()}
     out = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": meta}
     if args.json:
         atomic_write_text(args.json, json.dumps(out, indent=2, sort_keys=True) + "\n")
     if not args.quiet:
-        keys = ("rmse_x", "rmse_y", "rmse_theta", "max_pos", "tau_rms_x", "tau_rms_y", "tau_rms_theta",
-                "energy", "sat_frac")
+        keys = (
+            "rmse_x",
+            "rmse_y",
+            "rmse_theta",
+            "max_pos",
+            "tau_rms_x",
+            "tau_rms_y",
+            "tau_rms_theta",
+            "energy",
+            "sat_frac",
+        )
         print(f"{args.scenario} x {args.controller}: " + ", ".join(f"{k}={metrics[k]:.4g}" for k in keys))
     return 0
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm run", description=(
-        "Reads the config; simulates one scenario x controller; writes the time series (NPZ, with "
-        "full-rate torque statistics) and the metrics (JSON)."))
+    ap = argparse.ArgumentParser(
+        prog="afhsm run",
+        description=(
+            "Reads the config; simulates one scenario x controller; writes the time series (NPZ, with "
+            "full-rate torque statistics) and the metrics (JSON)."
+        ),
+    )
     r = ap
     r.add_argument("--scenario", required=True, help="a key of config 'scenarios' (triangle, convex, ...)")
-    r.add_argument("--controller", required=True, choices=sorted(CONTROLLERS),
-                   help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr (baselines)")
-    r.add_argument("--config", default=None,
-                   help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)")
+    r.add_argument(
+        "--controller",
+        required=True,
+        choices=sorted(CONTROLLERS),
+        help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr (baselines)",
+    )
+    r.add_argument(
+        "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"
+    )
     r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
     r.add_argument("--json", default=None, help="write the metrics here")
     r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
-    r.add_argument("--saturation-check", action="store_true",
-                   help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
-                        "(the saturation runs judged by paper_check) instead of control.tau_wheel_max")
-    r.add_argument("--zoom-at", type=float, default=None,
-                   help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
-                        "of the run after metrics.transient_s)")
+    r.add_argument(
+        "--saturation-check",
+        action="store_true",
+        help="use the wheel-torque limit of config saturation_check.tau_wheel_max "
+        "(the saturation runs judged by paper_check) instead of control.tau_wheel_max",
+    )
+    r.add_argument(
+        "--zoom-at",
+        type=float,
+        default=None,
+        help="centre (s) of the full-rate zoom window stored in the NPZ (default: the middle "
+        "of the run after metrics.transient_s)",
+    )
     r.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:

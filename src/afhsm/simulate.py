@@ -36,8 +36,20 @@ from .trajectory import DesiredTrajectory
 __all__ = ["Setup", "SimulationResult", "BatchResult", "SimulationDiverged", "simulate", "simulate_batch"]
 
 #: overrides accepted by Setup.build / simulate / simulate_batch
-SPEC_OVERRIDES = frozenset({"gamma", "eta", "surface", "adaptation", "boundary_layer", "sta_k1", "sta_k2",
-                            "lqr_gain", "projection", "freeze_on_saturation"})
+SPEC_OVERRIDES = frozenset(
+    {
+        "gamma",
+        "eta",
+        "surface",
+        "adaptation",
+        "boundary_layer",
+        "sta_k1",
+        "sta_k2",
+        "lqr_gain",
+        "projection",
+        "freeze_on_saturation",
+    }
+)
 LQR_OVERRIDES = frozenset({"lqr_q", "lqr_r"})
 
 
@@ -66,16 +78,15 @@ class Setup:
     spec: ControllerSpec
     dt: float
     n_steps: int
-    wd: np.ndarray          # (n_steps, 9)
-    x0: np.ndarray          # (6,)
-    dist: np.ndarray        # (4, 3): bias, amplitude, omega, phase (rad)
-    friction: np.ndarray    # (4,)
+    wd: np.ndarray  # (n_steps, 9)
+    x0: np.ndarray  # (6,)
+    dist: np.ndarray  # (4, 3): bias, amplitude, omega, phase (rad)
+    friction: np.ndarray  # (4,)
     gains: dict = field(default_factory=dict)
-    design: dict = field(default_factory=dict, repr=False)   # design_switching_gains output (reusable)
+    design: dict = field(default_factory=dict, repr=False)  # design_switching_gains output (reusable)
 
     @classmethod
-    def build(cls, scenario: str, controller: str, config=None, *, design=None, validated=False,
-              **overrides) -> "Setup":
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, validated=False, **overrides) -> Setup:
         """Assemble a run from the configuration.
 
         ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
@@ -102,14 +113,15 @@ class Setup:
         plant = nominal.perturbed({k: 1.0 + u * float(dirs.get(k, 1.0)) for k in UNCERTAIN_PARAMS})
         ctl = cfg["control"]
         dt = 1.0 / float(ctl["rate_hz"])
-        n_steps = int(round(traj.t_final / dt))   # motion, then the hold
+        n_steps = int(round(traj.t_final / dt))  # motion, then the hold
         if n_steps < 2:
             raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
         times = np.arange(n_steps) * dt
-        wd = sample_trajectory(traj, times)     # = traj.sample(times), compiled (issue 9 item 7)
+        wd = sample_trajectory(traj, times)  # = traj.sample(times), compiled (issue 9 item 7)
         dcfg = cfg["disturbance"]
-        dist = np.array([dcfg["bias"], dcfg["amplitude"], dcfg["omega"],
-                         np.radians(dcfg["phase_deg"])], dtype=np.float64)
+        dist = np.array(
+            [dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64
+        )
         fr = cfg["friction"]
         friction = np.asarray(fr["f"], dtype=np.float64)
         pose = cfg["scenarios"][scenario]["initial_pose"]
@@ -117,18 +129,28 @@ class Setup:
         # a priori gains from each controller's stability condition
         if design is None:
             design = design_switching_gains(
-                nominal, u, wd, times, friction=friction,
+                nominal,
+                u,
+                wd,
+                times,
+                friction=friction,
                 smoothing_speed=float(fr["smoothing_speed"]),
-                wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]], dist=dist,
-                sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
-                margin=float(ctl["gain_margin"]))
+                wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+                dist=dist,
+                sigma=float(ctl["sigma"]),
+                tau_wheel_max=float(ctl["tau_wheel_max"]),
+                margin=float(ctl["gain_margin"]),
+            )
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
         bset = rb["baseline_settings"]
-        gains["boundary_layer"] = design_boundary_layer(gains["sm_tanh"], dt,
-                                                        factor=float(bset["boundary_layer_factor"]))
-        gains["projection_suggested"] = float(rb["saturation"]["projection_factor"]) * float(gains["lambda_o_sup"].max())
+        gains["boundary_layer"] = design_boundary_layer(
+            gains["sm_tanh"], dt, factor=float(bset["boundary_layer_factor"])
+        )
+        gains["projection_suggested"] = float(rb["saturation"]["projection_factor"]) * float(
+            gains["lambda_o_sup"].max()
+        )
         unknown = set(overrides) - SPEC_OVERRIDES - LQR_OVERRIDES
         if unknown:
             raise ValueError(f"unknown override(s) {sorted(unknown)}")
@@ -136,25 +158,33 @@ class Setup:
         if lqr_w and controller != "ct_lqr":
             raise ValueError(f"override(s) {sorted(lqr_w)} apply to 'ct_lqr' only, not {controller!r}")
         gamma = gains[controller] if controller in ("sm", "afhsm", "sm_tanh") else np.zeros(3)
-        kw = dict(gamma=tuple(gamma), eta=float(ctl["adaptation_rate"]),
-                  sigma=float(ctl["sigma"]), tau_wheel_max=float(ctl["tau_wheel_max"]),
-                  centres=tuple(ctl["fuzzy_centres"]), surface=ctl["surface"],
-                  adaptation=ctl["adaptation"], wheel_speed=fr["wheel_speed"])  # p of Eq 18 as the plant
+        kw = dict(
+            gamma=tuple(gamma),
+            eta=float(ctl["adaptation_rate"]),
+            sigma=float(ctl["sigma"]),
+            tau_wheel_max=float(ctl["tau_wheel_max"]),
+            centres=tuple(ctl["fuzzy_centres"]),
+            surface=ctl["surface"],
+            adaptation=ctl["adaptation"],
+            wheel_speed=fr["wheel_speed"],
+        )  # p of Eq 18 as the plant
         if controller == "afhsm" and ctl["membership_scaling"] == "error_scale":
-            kw["input_scale"] = tuple(ctl["membership_input_scale"])   # afhsm.fuzzy: mu(e_j / s_j)
+            kw["input_scale"] = tuple(ctl["membership_input_scale"])  # afhsm.fuzzy: mu(e_j / s_j)
         if controller == "sm_tanh":
             kw["boundary_layer"] = tuple(gains["boundary_layer"])
         elif controller == "sta":
             kw["sta_k1"], kw["sta_k2"] = tuple(gains["sta_k1"]), tuple(gains["sta_k2"])
         elif controller == "ct_lqr":
             lqr = design_lqr_gain(lqr_w.get("lqr_q", tuple(bset["lqr_q"])), lqr_w.get("lqr_r", float(bset["lqr_r"])))
-            gains.update({"ct_lqr_K": lqr["K"], "ct_lqr_Q": lqr["Q"], "ct_lqr_R": lqr["R"],
-                          "ct_lqr_poles": lqr["poles"]})
+            gains.update(
+                {"ct_lqr_K": lqr["K"], "ct_lqr_Q": lqr["Q"], "ct_lqr_R": lqr["R"], "ct_lqr_poles": lqr["poles"]}
+            )
             kw["lqr_gain"] = tuple(lqr["K"])
         kw.update(overrides)
         spec = ControllerSpec(controller, **kw)
-        return cls(scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist,
-                   friction, gains, design)
+        return cls(
+            scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist, friction, gains, design
+        )
 
     # kernel arguments shared by single and batch runs
     def _common(self):
@@ -162,9 +192,15 @@ class Setup:
         fr = cfg["friction"]
         sim = cfg["simulation"]
         return dict(
-            cp=self.spec.as_array(), p_nom=self.nominal.as_array(), f=self.friction,
-            eps=float(fr["smoothing_speed"]), ws_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
-            x0=self.x0, wd=self.wd, dt=self.dt, substeps=int(cfg["control"]["substeps"]),
+            cp=self.spec.as_array(),
+            p_nom=self.nominal.as_array(),
+            f=self.friction,
+            eps=float(fr["smoothing_speed"]),
+            ws_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+            x0=self.x0,
+            wd=self.wd,
+            dt=self.dt,
+            substeps=int(cfg["control"]["substeps"]),
             bound_pos=float(sim["position_error_bound"]),
             bound_th=math.radians(float(sim["heading_error_bound_deg"])),
             transient_steps=int(math.ceil(float(cfg["metrics"]["transient_s"]) / self.dt - 1e-9)),
@@ -174,10 +210,12 @@ class Setup:
     def describe_stop(self, status: int, step: int) -> str:
         what = "state became non-finite" if status == K.NONFINITE else "tracking error left its bound"
         sim = self.config["simulation"]
-        return (f"scenario={self.scenario!r} controller={self.controller!r} (surface={self.spec.surface}, "
-                f"adaptation={self.spec.adaptation}): {what} at t={step * self.dt:.3f} s "
-                f"(bounds: position {sim['position_error_bound']} m, heading "
-                f"{sim['heading_error_bound_deg']} deg)")
+        return (
+            f"scenario={self.scenario!r} controller={self.controller!r} (surface={self.spec.surface}, "
+            f"adaptation={self.spec.adaptation}): {what} at t={step * self.dt:.3f} s "
+            f"(bounds: position {sim['position_error_bound']} m, heading "
+            f"{sim['heading_error_bound_deg']} deg)"
+        )
 
 
 def _record_every(record, default: int) -> int:
@@ -225,13 +263,22 @@ class SimulationResult:
     def meta(self) -> dict:
         s = self.setup
         return {
-            "scenario": s.scenario, "controller": s.controller, "dt": s.dt,
-            "duration": s.trajectory.duration, "hold_s": s.trajectory.hold_s,
-            "t_final": s.trajectory.t_final, "gamma": list(s.spec.gamma), "eta": s.spec.eta,
-            "sigma": s.spec.sigma, "tau_wheel_max": s.spec.tau_wheel_max,
-            "surface": s.spec.surface, "adaptation": s.spec.adaptation,
-            "plant": s.plant.to_dict(), "nominal": s.nominal.to_dict(),
-            "lambda_o_sup": s.gains["lambda_o_sup"].tolist(), "e_d_sup": s.gains["e_d_sup"].tolist(),
+            "scenario": s.scenario,
+            "controller": s.controller,
+            "dt": s.dt,
+            "duration": s.trajectory.duration,
+            "hold_s": s.trajectory.hold_s,
+            "t_final": s.trajectory.t_final,
+            "gamma": list(s.spec.gamma),
+            "eta": s.spec.eta,
+            "sigma": s.spec.sigma,
+            "tau_wheel_max": s.spec.tau_wheel_max,
+            "surface": s.spec.surface,
+            "adaptation": s.spec.adaptation,
+            "plant": s.plant.to_dict(),
+            "nominal": s.nominal.to_dict(),
+            "lambda_o_sup": s.gains["lambda_o_sup"].tolist(),
+            "e_d_sup": s.gains["e_d_sup"].tolist(),
             "config_hash": config_hash(s.config),
             **self._extra_meta(),
         }
@@ -290,8 +337,9 @@ def _lyapunov(series: dict, spec: ControllerSpec) -> None:
     series["V"] = V
 
 
-def simulate(scenario: str, controller: str, config=None, *, record="config", plant=None,
-             on_divergence="raise", **overrides) -> SimulationResult:
+def simulate(
+    scenario: str, controller: str, config=None, *, record="config", plant=None, on_divergence="raise", **overrides
+) -> SimulationResult:
     """Run one scenario x controller closed loop.
 
     Parameters
@@ -326,15 +374,32 @@ def simulate(scenario: str, controller: str, config=None, *, record="config", pl
     acc = np.zeros(NACC)
     Lam = np.zeros((3, 7))
     kw = setup._common()
-    status, stop = K._run_one(kw["cp"], kw["p_nom"], setup.plant.as_array(), kw["f"], kw["eps"],
-                              kw["ws_mode"], setup.dist, kw["x0"], kw["wd"], kw["dt"], kw["substeps"],
-                              max(every, 1), rec, acc, kw["bound_pos"], kw["bound_th"],
-                              kw["transient_steps"], Lam, kw["real"])
+    status, stop = K._run_one(
+        kw["cp"],
+        kw["p_nom"],
+        setup.plant.as_array(),
+        kw["f"],
+        kw["eps"],
+        kw["ws_mode"],
+        setup.dist,
+        kw["x0"],
+        kw["wd"],
+        kw["dt"],
+        kw["substeps"],
+        max(every, 1),
+        rec,
+        acc,
+        kw["bound_pos"],
+        kw["bound_th"],
+        kw["transient_steps"],
+        Lam,
+        kw["real"],
+    )
     if status != K.OK and on_divergence == "raise":
         raise SimulationDiverged(setup.describe_stop(status, stop))
     if every:
         rec = rec[: -(-stop // every)] if stop < setup.n_steps else rec
-    series = {name: rec[:, c0:c0 + w].copy() for name, (c0, w) in K.REC_LAYOUT.items()}
+    series = {name: rec[:, c0 : c0 + w].copy() for name, (c0, w) in K.REC_LAYOUT.items()}
     series["t"] = series["t"][:, 0]
     series["saturated"] = series["saturated"][:, 0] > 0.5
     series["Lambda"] = series["Lambda"].reshape(-1, 3, 7)
@@ -362,11 +427,10 @@ class BatchResult:
     metrics: dict
     status: np.ndarray
     t_stop: np.ndarray
-    plants: np.ndarray   # (B, 8)
+    plants: np.ndarray  # (B, 8)
 
 
-def simulate_batch(scenario: str, controller: str, factors, config=None, *, phases=None,
-                   **overrides) -> BatchResult:
+def simulate_batch(scenario: str, controller: str, factors, config=None, *, phases=None, **overrides) -> BatchResult:
     """Simulate B robots in parallel, metrics computed on the fly (no histories).
 
     Parameters
@@ -381,7 +445,9 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     if factors.ndim != 2 or factors.shape[1] != 3 or not np.all(np.isfinite(factors)) or np.any(factors <= 0):
         raise ValueError(f"factors must be a (B, 3) array of positive finite numbers, got shape {factors.shape}")
     B = factors.shape[0]
-    plants = np.stack([setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, row))).as_array() for row in factors])
+    plants = np.stack(
+        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, row, strict=True))).as_array() for row in factors]
+    )
     dist = np.repeat(setup.dist[None], B, axis=0)
     if phases is not None:
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
@@ -389,10 +455,29 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     acc = np.zeros((B, NACC))
     status = np.zeros(B, dtype=np.int64)
     stop = np.zeros(B, dtype=np.int64)
-    K._run_batch(kw["cp"], kw["p_nom"], plants, kw["f"], kw["eps"], kw["ws_mode"], dist, kw["x0"],
-                 kw["wd"], kw["dt"], kw["substeps"], 1, np.zeros((B, 0, K.NREC)), acc, kw["bound_pos"],
-                 kw["bound_th"], kw["transient_steps"], np.zeros((B, 3, 7)), status, stop,
-                 _batch_realism(kw["real"], B))
+    K._run_batch(
+        kw["cp"],
+        kw["p_nom"],
+        plants,
+        kw["f"],
+        kw["eps"],
+        kw["ws_mode"],
+        dist,
+        kw["x0"],
+        kw["wd"],
+        kw["dt"],
+        kw["substeps"],
+        1,
+        np.zeros((B, 0, K.NREC)),
+        acc,
+        kw["bound_pos"],
+        kw["bound_th"],
+        kw["transient_steps"],
+        np.zeros((B, 3, 7)),
+        status,
+        stop,
+        _batch_realism(kw["real"], B),
+    )
     rows = [finalize(a, setup.dt) for a in acc]
     metrics = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     return BatchResult(setup, metrics, status, stop * setup.dt, plants)

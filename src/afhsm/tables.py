@@ -26,11 +26,18 @@ __all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
 
 #: the columns shown in the report's compact table, with units
 REPORT_COLUMNS = (
-    ("rmse_x", "RMSE x", "m"), ("rmse_y", "RMSE y", "m"), ("rmse_theta", "RMSE θ", "rad"),
-    ("maxss_pos", "max |e_xy| after transient", "m"), ("tau_rms_x", "τ_X RMS", "N"),
-    ("tau_rms_y", "τ_Y RMS", "N"), ("tau_rms_theta", "τ_θ RMS", "N m"),
-    ("tau_peak_x", "τ_X peak", "N"), ("energy", "∫‖τ_wheel‖² dt", "N² m² s"),
-    ("tv_x", "TV τ_X", "N"), ("work", "motor work", "J"), ("sat_frac", "saturated", "–"),
+    ("rmse_x", "RMSE x", "m"),
+    ("rmse_y", "RMSE y", "m"),
+    ("rmse_theta", "RMSE θ", "rad"),
+    ("maxss_pos", "max |e_xy| after transient", "m"),
+    ("tau_rms_x", "τ_X RMS", "N"),
+    ("tau_rms_y", "τ_Y RMS", "N"),
+    ("tau_rms_theta", "τ_θ RMS", "N m"),
+    ("tau_peak_x", "τ_X peak", "N"),
+    ("energy", "∫‖τ_wheel‖² dt", "N² m² s"),
+    ("tv_x", "TV τ_X", "N"),
+    ("work", "motor work", "J"),
+    ("sat_frac", "saturated", "–"),
 )
 
 
@@ -59,14 +66,17 @@ def summary_csv(rows) -> str:
 
 def summary_html(rows) -> str:
     """A compact HTML table (the report's), four significant digits."""
-    head = "".join(f"<th>{html.escape(label)}<br><small>{html.escape(unit)}</small></th>"
-                   for _, label, unit in REPORT_COLUMNS)
+    head = "".join(
+        f"<th>{html.escape(label)}<br><small>{html.escape(unit)}</small></th>" for _, label, unit in REPORT_COLUMNS
+    )
     body = []
     for r in rows:
         cells = "".join(f"<td>{float(r[k]):.4g}</td>" for k, _, _ in REPORT_COLUMNS)
         body.append(f"<tr><td>{html.escape(r['scenario'])}</td><td>{html.escape(r['controller'])}</td>{cells}</tr>")
-    return (f'<table class="summary"><thead><tr><th>scenario</th><th>controller</th>{head}</tr></thead>'
-            f"<tbody>{''.join(body)}</tbody></table>")
+    return (
+        f'<table class="summary"><thead><tr><th>scenario</th><th>controller</th>{head}</tr></thead>'
+        f"<tbody>{''.join(body)}</tbody></table>"
+    )
 
 
 def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
@@ -78,7 +88,10 @@ def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm tables", description='Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV, optionally HTML).')
+    ap = argparse.ArgumentParser(
+        prog="afhsm tables",
+        description="Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV, optionally HTML).",
+    )
     ap.add_argument("runs", nargs="+", help="metrics JSON files written by `afhsm run`")
     ap.add_argument("--csv", required=True)
     ap.add_argument("--html", default=None)

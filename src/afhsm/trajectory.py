@@ -64,8 +64,7 @@ class DesiredTrajectory:
         End of the run, ``duration + hold_s``, s.
     """
 
-    def __init__(self, waypoints, speed=1.0, heading="tangent", heading_deg=0.0, duration=None,
-                 hold_s=0.0):
+    def __init__(self, waypoints, speed=1.0, heading="tangent", heading_deg=0.0, duration=None, hold_s=0.0):
         try:
             wp = np.array(waypoints, dtype=np.float64)
         except (TypeError, ValueError):
@@ -80,8 +79,9 @@ class DesiredTrajectory:
             raise ValueError(f"waypoint {i} = {waypoints[i]!r} is not finite")
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise ValueError(f"speed={speed!r} must be a finite number > 0")
-        if not (isinstance(hold_s, (int, float)) and not isinstance(hold_s, bool)
-                and math.isfinite(hold_s) and hold_s >= 0):
+        if not (
+            isinstance(hold_s, (int, float)) and not isinstance(hold_s, bool) and math.isfinite(hold_s) and hold_s >= 0
+        ):
             raise ValueError(f"hold_s={hold_s!r} must be a finite number >= 0")
         if heading not in ("tangent", "constant"):
             raise ValueError(f"heading={heading!r}; expected 'tangent' or 'constant'")
@@ -113,18 +113,21 @@ class DesiredTrajectory:
         self._th = CubicSpline(self.knots, th, bc_type="clamped")
 
     @classmethod
-    def from_config(cls, cfg: dict, scenario: str) -> "DesiredTrajectory":
+    def from_config(cls, cfg: dict, scenario: str) -> DesiredTrajectory:
         """Build the trajectory of ``cfg['scenarios'][scenario]``."""
         try:
             sc = cfg["scenarios"][scenario]
         except KeyError:
-            raise ValueError(
-                f"unknown scenario {scenario!r}; config has {sorted(cfg['scenarios'])}"
-            ) from None
+            raise ValueError(f"unknown scenario {scenario!r}; config has {sorted(cfg['scenarios'])}") from None
         tr = cfg["trajectory"]
-        return cls(sc["waypoints"], speed=float(tr["speed"]), heading=tr["heading"],
-                   heading_deg=float(tr["heading_deg"]), duration=sc.get("duration"),
-                   hold_s=float(tr.get("hold_s", 0.0)))
+        return cls(
+            sc["waypoints"],
+            speed=float(tr["speed"]),
+            heading=tr["heading"],
+            heading_deg=float(tr["heading_deg"]),
+            duration=sc.get("duration"),
+            hold_s=float(tr.get("hold_s", 0.0)),
+        )
 
     def __call__(self, t, nu: int = 0) -> np.ndarray:
         """w_d (nu=0), w_d_dot (nu=1) or w_d_ddot (nu=2) at times t.

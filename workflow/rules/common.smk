@@ -10,6 +10,7 @@
 # working directory* ("." when Snakemake runs in the checkout).
 
 import os
+import shlex
 import sys
 
 import yaml
@@ -30,13 +31,19 @@ def repo_path(*parts):
 #: is not recorded by Snakemake; the code hashes below are)
 _CODE_ROOTS = [os.path.join(workflow.basedir, "src"), workflow.basedir]
 sys.path[:0] = [p for p in _CODE_ROOTS if p not in sys.path[:2]]
-os.environ["PYTHONPATH"] = os.pathsep.join(
-    dict.fromkeys(_CODE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
+# every job's shell gets it first on PYTHONPATH, relative to the working directory (so a
+# moved checkout stays up to date, issue 12) and in the job script itself (so a cluster
+# job sees it without relying on an exported environment); bash's strict mode kept
+shell.prefix(
+    "set -euo pipefail; "
+    f"export PYTHONPATH={shlex.quote(repo_path('src'))}:{shlex.quote(REPO)}${{{{PYTHONPATH:+:$PYTHONPATH}}}}; "
 )
 
 import afhsm
 from afhsm.codehash import CodeTree
+from afhsm._io import atomic_write_text
 from afhsm.figures import figure_specs
+from afhsm.provenance import environment_hash
 
 try:
     _validated = afhsm.validate_config(dict(config))
@@ -60,8 +67,12 @@ wildcard_constraints:
 #: closure (module-level and function-level imports, found with ast) of the modules
 #: it runs, within afhsm and paper_check.  Snakemake tracks params, so a change to any
 #: module a job imports reruns that job, and only the jobs that import it.
-CODE = CodeTree({"afhsm": os.path.join(workflow.basedir, "src", "afhsm"),
-                 "paper_check": os.path.join(workflow.basedir, "paper_check")})
+CODE = CodeTree(
+    {
+        "afhsm": os.path.join(workflow.basedir, "src", "afhsm"),
+        "paper_check": os.path.join(workflow.basedir, "paper_check"),
+    }
+)
 
 
 def code_hash(*entry_modules, prune=()):

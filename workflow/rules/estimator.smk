@@ -13,14 +13,14 @@ rule estimator:
         eq55="results/robustness/eq55.csv",
         intervals="results/robustness/eq55_intervals.csv",
         data=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
-    params:
-        code=code_hash("estimator", prune=("estimator_report",)),  # `run`: no figure code
     log:
         "results/logs/estimator/run.log",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        code=code_hash("estimator", prune=("estimator_report",)),  # `run`: no figure code
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
         "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
@@ -32,13 +32,13 @@ rule estimator_figure:
         "results/estimator/{scenario}.npz",
     output:
         report("results/estimator/{scenario}.png", category="Estimator"),
-    params:
-        code=code_hash("estimator", "estimator_report", "figures"),
     log:
         "results/logs/estimator/{scenario}_figure.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("estimator", "estimator_report", "figures"),
     shell:
         "afhsm estimator figure --data {input} --out {output} > {log} 2>&1"

@@ -12,11 +12,19 @@ for _sc in SCENARIOS:
             cfg="results/config.yaml",
         output:
             [
-                report(f, caption="../report/figure.rst", category="Figures", subcategory=_sc)
-                if f.endswith(".png")
-                else f
+                (
+                    report(f, caption="../report/figure.rst", category="Figures", subcategory=_sc)
+                    if f.endswith(".png")
+                    else f
+                )
                 for f in figure_files(_sc)
             ],
+        log:
+            f"results/logs/figures/{_sc}.log",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
         params:
             code=code_hash("figures"),
             scenario=_sc,
@@ -25,12 +33,6 @@ for _sc in SCENARIOS:
                 if "first_figure" in config["scenarios"][_sc]
                 else ""
             ),
-        log:
-            f"results/logs/figures/{_sc}.log",
-        threads: 1
-        resources:
-            mem_mb=1000,
-            runtime=5,
         shell:
             "afhsm figures --scenario {params.scenario} --sm {input.sm} "
             "--afhsm {input.afhsm} --config {input.cfg} --out figures {params.first} > {log} 2>&1"
@@ -45,13 +47,13 @@ rule diagrams:
         "figures/fig01.pdf",
         report("figures/fig02.png", category="Figures", subcategory="model"),
         "figures/fig02.pdf",
-    params:
-        code=code_hash("diagrams"),
     log:
         "results/logs/figures/diagrams.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        code=code_hash("diagrams"),
     shell:
         "afhsm diagrams --config {input.cfg} --out figures > {log} 2>&1"

@@ -15,17 +15,16 @@ rule multiverse_design:
         assumptions=MV_ASSUMPTIONS,
     output:
         "results/multiverse/design.csv",
-    params:
-        code=code_hash("multiverse"),
     log:
         "results/logs/multiverse/design.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        code=code_hash("multiverse"),
     shell:
-        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} "
-        "--out {output} > {log} 2>&1"
+        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} " "--out {output} > {log} 2>&1"
 
 
 rule multiverse_shard:
@@ -35,19 +34,19 @@ rule multiverse_shard:
         design="results/multiverse/design.csv",
     output:
         "results/multiverse/shards/runs_{shard}.csv",
-    params:
-        code=code_hash("multiverse"),
-        shards=len(MV_SHARDS),
-    wildcard_constraints:
-        shard=r"\d+",
     log:
         "results/logs/multiverse/shard_{shard}.log",
     benchmark:
         "results/benchmarks/multiverse/shard_{shard}.tsv"
+    wildcard_constraints:
+        shard=r"\d+",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=60,
+    params:
+        code=code_hash("multiverse"),
+        shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
         "--assumptions {input.assumptions} --design {input.design} --shard {wildcards.shard} "
@@ -62,19 +61,19 @@ rule multiverse_flips:
         resolution="results/tables/resolution.csv",
     output:
         "results/multiverse/shards/flips_{shard}.csv",
-    params:
-        code=code_hash("multiverse"),
-        shards=len(MV_SHARDS),
-    wildcard_constraints:
-        shard=r"\d+",
     log:
         "results/logs/multiverse/flips_{shard}.log",
     benchmark:
         "results/benchmarks/multiverse/flips_{shard}.tsv"
+    wildcard_constraints:
+        shard=r"\d+",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=60,
+    params:
+        code=code_hash("multiverse"),
+        shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --part {wildcards.shard} "
@@ -98,14 +97,14 @@ rule multiverse_analyse:
         flips="results/multiverse/flip_points.csv",
         joint="results/multiverse/joint.json",
         variant="results/multiverse/all_claims_hold.yaml",
-    params:
-        code=code_hash("multiverse"),
     log:
         "results/logs/multiverse/analyse.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        code=code_hash("multiverse"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
@@ -120,14 +119,14 @@ rule multiverse_figures:
         holds="results/multiverse/hold_fractions.csv",
     output:
         "results/multiverse/sensitivity.png",
-    params:
-        code=code_hash("multiverse"),
     log:
         "results/logs/multiverse/figures.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("multiverse"),
     shell:
         "afhsm multiverse figures --results results/multiverse --out {output} > {log} 2>&1"
 

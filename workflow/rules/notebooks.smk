@@ -12,16 +12,16 @@ rule notebook:
     output:
         ipynb="results/notebooks/{notebook}.ipynb",
         html="results/notebooks/{notebook}.html",
-    params:
-        code=lambda wc: script_code_hash(repo_path("notebooks", f"{wc.notebook}.py")),
-    wildcard_constraints:
-        notebook="|".join(NOTEBOOKS),
     log:
         "results/logs/notebooks/{notebook}.log",
+    wildcard_constraints:
+        notebook="|".join(NOTEBOOKS),
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        code=lambda wc: script_code_hash(repo_path("notebooks", f"{wc.notebook}.py")),
     shell:
         "AFHSM_CONFIG={input.cfg} AFHSM_RESULTS=results MPLBACKEND=module://matplotlib_inline.backend_inline "
         "jupytext --to ipynb --execute --run-path . {input.src} -o {output.ipynb} > {log} 2>&1 && "

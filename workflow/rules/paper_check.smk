@@ -15,14 +15,14 @@ rule paper_check:
     output:
         json="results/paper_check.json",
         txt="results/paper_check.txt",
-    params:
-        code=code_hash("paper_check.cli"),  # the paper-check console script
     log:
         "results/logs/paper_check.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=2,
+    params:
+        code=code_hash("paper_check.cli"),  # the paper-check console script
     shell:
         "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
         "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
@@ -36,14 +36,13 @@ rule paper_check_gate:
         report="results/report.html",
     output:
         touch("results/paper_check.passed"),
-    params:
-        code=code_hash("paper_check.cli"),
     log:
         "results/logs/paper_check_gate.log",
     threads: 1
     resources:
         mem_mb=200,
         runtime=2,
+    params:
+        code=code_hash("paper_check.cli"),
     shell:
-        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; "
-        "exit ${{PIPESTATUS[0]}}"
+        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; " "exit ${{PIPESTATUS[0]}}"

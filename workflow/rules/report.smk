@@ -3,28 +3,19 @@
 # the figures and tables marked with report() (captions in workflow/report/).
 
 
-def _environment_hash():
-    """Hash of the installed distributions: the provenance job reruns when they change."""
-    import hashlib
-    from importlib import metadata
-
-    names = sorted(f"{d.metadata['Name']}=={d.version}" for d in metadata.distributions() if d.metadata["Name"])
-    return hashlib.sha256("\n".join(names).encode()).hexdigest()[:16]
-
-
 rule provenance:
     """The environment of this run: every installed package, Python, platform, CPU, numba target."""
     output:
         "results/provenance.json",
-    params:
-        env=_environment_hash(),
-        code=code_hash("provenance"),
     log:
         "results/logs/provenance.log",
     threads: 1
     resources:
         mem_mb=200,
         runtime=2,
+    params:
+        env=environment_hash(),
+        code=code_hash("provenance"),
     shell:
         "afhsm provenance --out {output} > {log} 2>&1"
 
@@ -39,15 +30,26 @@ rule report:
         summary_html="results/tables/summary.html",
         errata="results/tables/errata.json",
         equal_gain="results/tables/equal_gain.csv",
-        robustness=["results/robustness/hold_fractions.csv", "results/robustness/hold_fractions.png",
-                    "results/robustness/distributions.png", "results/robustness/gainmap.csv",
-                    "results/robustness/gainmap.png", "results/robustness/gainmap_claims.png",
-                    "results/robustness/theory.csv",
-                    "results/robustness/theory.png", "results/robustness/baselines.csv",
-                    "results/robustness/saturation.csv", "results/robustness/saturation.png"],
-        estimator=["results/tables/estimator.csv", "results/tables/estimator_runs.csv",
-                   "results/robustness/eq55.csv", "results/robustness/eq55_intervals.csv",
-                   *expand("results/estimator/{scenario}.png", scenario=SCENARIOS)],
+        robustness=[
+            "results/robustness/hold_fractions.csv",
+            "results/robustness/hold_fractions.png",
+            "results/robustness/distributions.png",
+            "results/robustness/gainmap.csv",
+            "results/robustness/gainmap.png",
+            "results/robustness/gainmap_claims.png",
+            "results/robustness/theory.csv",
+            "results/robustness/theory.png",
+            "results/robustness/baselines.csv",
+            "results/robustness/saturation.csv",
+            "results/robustness/saturation.png",
+        ],
+        estimator=[
+            "results/tables/estimator.csv",
+            "results/tables/estimator_runs.csv",
+            "results/robustness/eq55.csv",
+            "results/robustness/eq55_intervals.csv",
+            *expand("results/estimator/{scenario}.png", scenario=SCENARIOS),
+        ],
         check="results/paper_check.json",
         multiverse=MULTIVERSE_OUTPUTS,
         resolution="results/tables/resolution.csv",
@@ -58,40 +60,47 @@ rule report:
         claims=repo_path("paper_check", "claims.yaml"),
     output:
         "results/report.html",
-    params:
-        code=code_hash("report"),
     log:
         "results/logs/report.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("report"),
+        repo=REPO,
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
-        "--assumptions {input.assumptions} --repo {REPO:q} --out {output} > {log} 2>&1"
+        "--assumptions {input.assumptions} --repo {params.repo:q} --out {output} > {log} 2>&1"
 
 
 rule compare_reference:
     """Did this rerun reproduce reference/ (a default run under the lock)?  Reports, never fails."""
     input:
-        tables=["results/tables/summary.csv", "results/tables/equal_gain.csv", "results/paper_check.json",
-                "results/multiverse/hold_fractions.csv", "results/multiverse/flip_points.csv",
-                "results/multiverse/sensitivity.csv", "results/multiverse/joint.json"],
+        tables=[
+            "results/tables/summary.csv",
+            "results/tables/equal_gain.csv",
+            "results/paper_check.json",
+            "results/multiverse/hold_fractions.csv",
+            "results/multiverse/flip_points.csv",
+            "results/multiverse/sensitivity.csv",
+            "results/multiverse/joint.json",
+        ],
         figures=[f for f in all_figures() if f.endswith(".png")],
         cfg="results/config.yaml",
         provenance="results/provenance.json",
         manifest=repo_path("reference", "manifest.json"),
     output:
         "results/reference_check.json",
-    params:
-        code=code_hash("reference"),
-        reference=repo_path("reference"),
     log:
         "results/logs/compare_reference.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=2,
+    params:
+        code=code_hash("reference"),
+        reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
         "afhsm reference compare --results results --figures figures --reference {params.reference} "
         "--out {output} > {log} 2>&1"

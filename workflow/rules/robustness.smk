@@ -16,19 +16,19 @@ rule robustness_shard:
         cfg="results/config.yaml",
     output:
         "results/robustness/mc/L{level}_S{shard}.csv",
-    params:
-        code=ROBUST_DATA_CODE,
-    wildcard_constraints:
-        level=r"\d+",
-        shard=r"\d+",
     log:
         "results/logs/robustness/L{level}_S{shard}.log",
     benchmark:
         "results/benchmarks/robustness/L{level}_S{shard}.tsv"
+    wildcard_constraints:
+        level=r"\d+",
+        shard=r"\d+",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        code=ROBUST_DATA_CODE,
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg} "
         "--level {wildcards.level} --shard {wildcards.shard} --out {output} > {log} 2>&1"
@@ -41,14 +41,14 @@ rule robustness_aggregate:
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
     output:
         csv="results/robustness/hold_fractions.csv",
-    params:
-        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/aggregate.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=ROBUST_CLAIMS_CODE,
     shell:
         "afhsm robustness aggregate --config {input.cfg} --claims {input.claims} "
         "--out {output.csv} {input.shards} > {log} 2>&1"
@@ -60,14 +60,14 @@ rule gain_map:
         claims=repo_path("paper_check", "claims.yaml"),
     output:
         csv="results/robustness/gainmap.csv",
-    params:
-        code=ROBUST_CLAIMS_CODE,
     log:
         "results/logs/robustness/gainmap.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        code=ROBUST_CLAIMS_CODE,
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg} "
         "--claims {input.claims} --out {output.csv} > {log} 2>&1"
@@ -79,14 +79,14 @@ rule theory:
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
     output:
         csv="results/robustness/theory.csv",
-    params:
-        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/theory.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=ROBUST_DATA_CODE,
     shell:
         "afhsm robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
         "> {log} 2>&1"
@@ -97,14 +97,14 @@ rule baselines:
         cfg="results/config.yaml",
     output:
         "results/robustness/baselines.csv",
-    params:
-        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/baselines.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        code=ROBUST_DATA_CODE,
     shell:
         "afhsm robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
 
@@ -114,14 +114,14 @@ rule saturation:
         cfg="results/config.yaml",
     output:
         csv="results/robustness/saturation.csv",
-    params:
-        code=ROBUST_DATA_CODE,
     log:
         "results/logs/robustness/saturation.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        code=ROBUST_DATA_CODE,
     shell:
         "afhsm robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
 
@@ -135,17 +135,22 @@ rule robustness_figures:
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         estimator=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
     output:
-        [report(f"results/robustness/{name}.png", category="Robustness")
-         for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")],
-    params:
-        code=code_hash("robustness"),  # `figures` subcommand
+        [
+            report(f"results/robustness/{name}.png", category="Robustness")
+            for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")
+        ],
     log:
         "results/logs/robustness/figures.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("robustness"),  # `figures` subcommand
+        out_dir=lambda wildcards, output: os.path.dirname(output[0]),
+        sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
+        estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness figures --config {input.cfg} --dir $(dirname {output[0]}) "
-        "--sim-dir $(dirname {input.sims[0]}) --estimator-dir $(dirname {input.estimator[0]}) "
+        "afhsm robustness figures --config {input.cfg} --dir {params.out_dir} "
+        "--sim-dir {params.sim_dir} --estimator-dir {params.estimator_dir} "
         "{input.shards} > {log} 2>&1"

@@ -5,19 +5,16 @@ rule effective_config:
     """The configuration this run uses (defaults filled in), as one YAML file."""
     output:
         "results/config.yaml",
-    params:
-        text=yaml.safe_dump(config, sort_keys=True),
     log:
         "results/logs/effective_config.log",
     threads: 1
     resources:
         mem_mb=200,
         runtime=2,
+    params:
+        text=yaml.safe_dump(config, sort_keys=True),
     run:
-        tmp = output[0] + ".tmp"
-        with open(tmp, "w") as fh:
-            fh.write(params.text)
-        os.replace(tmp, output[0])
+        atomic_write_text(output[0], params.text)
 
 
 rule simulate:
@@ -26,8 +23,6 @@ rule simulate:
     output:
         npz="results/sim/{scenario}_{controller}.npz",
         json="results/sim/{scenario}_{controller}.json",
-    params:
-        code=code_hash("run"),  # `afhsm run` = afhsm.cli
     log:
         "results/logs/simulate/{scenario}_{controller}.log",
     benchmark:
@@ -36,6 +31,8 @@ rule simulate:
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        code=code_hash("run"),  # `afhsm run` = afhsm.cli
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg} --npz {output.npz} --json {output.json} > {log} 2>&1"
@@ -47,14 +44,14 @@ rule simulate_saturation:
         cfg="results/config.yaml",
     output:
         json="results/sim/saturation/{scenario}_{controller}.json",
-    params:
-        code=code_hash("run"),  # `afhsm run --saturation-check`
     log:
         "results/logs/simulate/saturation_{scenario}_{controller}.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        code=code_hash("run"),  # `afhsm run --saturation-check`
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg} --saturation-check --json {output.json} > {log} 2>&1"

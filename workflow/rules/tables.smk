@@ -7,14 +7,14 @@ rule summary:
     output:
         csv=report("results/tables/summary.csv", caption="../report/summary.rst", category="Tables"),
         html="results/tables/summary.html",
-    params:
-        code=code_hash("tables"),
     log:
         "results/logs/summary.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=2,
+    params:
+        code=code_hash("tables"),
     shell:
         "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
 
@@ -24,14 +24,14 @@ rule errata:
         cfg="results/config.yaml",
     output:
         "results/tables/errata.json",
-    params:
-        code=code_hash("errata"),
     log:
         "results/logs/errata.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("errata"),
     shell:
         "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
 
@@ -42,14 +42,14 @@ rule equal_gain:
         cfg="results/config.yaml",
     output:
         "results/tables/equal_gain.csv",
-    params:
-        code=code_hash("ablation"),
     log:
         "results/logs/equal_gain.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_hash("ablation"),
     shell:
         "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
 
@@ -59,14 +59,14 @@ rule summary_saturation:
         expand("results/sim/saturation/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
     output:
         csv="results/tables/summary_saturation.csv",
-    params:
-        code=code_hash("tables", "metrics"),
     log:
         "results/logs/summary_saturation.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=2,
+    params:
+        code=code_hash("tables", "metrics"),
     shell:
         "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
@@ -77,13 +77,13 @@ rule resolution:
         cfg="results/config.yaml",
     output:
         "results/tables/resolution.csv",
-    params:
-        code=code_hash("resolution"),
     log:
         "results/logs/resolution.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        code=code_hash("resolution"),
     shell:
         "afhsm resolution --config {input.cfg} --csv {output} > {log} 2>&1"
