@@ -16,6 +16,11 @@ min_version("9.0")
 configfile: os.path.join(workflow.basedir, "config", "config.yaml")
 
 
+# Snakemake's own report (`snakemake --report report.zip`): its landing page states this run's
+# verdicts, so it is written by the snakemake_report job into the working directory
+report: os.path.abspath("results/snakemake_report/workflow.rst")
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/figures.smk"
@@ -44,3 +49,4 @@ rule all:
         check="results/paper_check.json",
         gate="results/paper_check.passed",
         report="results/report.html",
+        snakemake_report=snakemake_report_outputs(),

@@ -20,7 +20,7 @@ Python API
 """
 
 from .cli import check_files, main, write_json_atomic
-from .inputs import InputError, load_claims, read_summary_csv, validate_claims
+from .inputs import InputError, ValidatedClaims, load_claims, read_summary_csv, validate_claims
 from .render import render_html, render_markdown, render_text
 from .verdicts import LABELS, count_outcomes, evaluate, exit_code
 
@@ -38,5 +38,6 @@ __all__ = [
     "render_markdown",
     "render_text",
     "validate_claims",
+    "ValidatedClaims",
     "write_json_atomic",
 ]

@@ -23,6 +23,7 @@ __all__ = [
     "load_yaml",
     "load_claims",
     "validate_claims",
+    "ValidatedClaims",
     "read_summary_csv",
     "index_summary",
     "config_value",
@@ -101,7 +102,13 @@ def load_claims(path: str | Path) -> dict:
 
 
 # --------------------------------------------------------------------------- claims
-def validate_claims(doc: Any, name: str = "claims") -> dict:
+class ValidatedClaims(dict):
+    """A claims document as :func:`validate_claims` returns it (normalised); validating it again
+    returns it unchanged (the type, not a marker key, says it was validated; a plain ``dict``
+    copy is treated as raw YAML again)."""
+
+
+def validate_claims(doc: Any, name: str = "claims") -> ValidatedClaims:
     """Check the structure of a parsed claims document and fill in defaults.
 
     Parameters
@@ -123,7 +130,7 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
         On any structural problem, unknown key, unknown metric or controller, or a
         known deviation without ``reason`` and ``evidence``.
     """
-    if isinstance(doc, Mapping) and doc.get("_validated") is True:
+    if isinstance(doc, ValidatedClaims):
         return doc  # already the output of this function
     if not isinstance(doc, Mapping):
         raise InputError(f"{name}: top level must be a mapping with a 'claims' list")
@@ -157,18 +164,19 @@ def validate_claims(doc: Any, name: str = "claims") -> dict:
             raise InputError(f"{name}: duplicate claim id {c['id']!r}")
         seen.add(c["id"])
         out.append(c)
-    return {
-        "_validated": True,
-        "proposed": proposed,
-        "baseline": baseline,
-        "controllers": controllers,
-        "scenarios": dict(scenarios),
-        "claims": out,
-        "tie_rule": {
-            "safety_factor": float(tie["safety_factor"]),
-            "rationale": " ".join(str(tie["rationale"]).split()),
-        },
-    }
+    return ValidatedClaims(
+        {
+            "proposed": proposed,
+            "baseline": baseline,
+            "controllers": controllers,
+            "scenarios": dict(scenarios),
+            "claims": out,
+            "tie_rule": {
+                "safety_factor": float(tie["safety_factor"]),
+                "rationale": " ".join(str(tie["rationale"]).split()),
+            },
+        }
+    )
 
 
 #: the JSON Schema of the claims file (structure; cross-references are checked in code)

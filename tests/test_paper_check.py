@@ -474,3 +474,14 @@ def test_json_is_strict_json(tmp_path, capsys):
     ][0]
     assert ev["ratio"] is None and ev["holds"] is False and code == 1
     assert all(not math.isnan(e["values"]["sm"]) for v in doc["verdicts"] for e in v["metrics"])
+
+
+def test_validated_claims_are_recognised_by_type_not_by_a_marker_key():
+    doc = paper_check.load_claims(ROOT / "paper_check" / "claims.yaml")
+    assert isinstance(doc, paper_check.ValidatedClaims)
+    assert paper_check.validate_claims(doc) is doc
+    assert not any(k.startswith("_") for k in doc)
+    raw = yaml.safe_load((ROOT / "paper_check" / "claims.yaml").read_text())
+    raw["_validated"] = True  # the old marker no longer bypasses validation
+    with pytest.raises(paper_check.InputError, match="_validated"):
+        paper_check.validate_claims(raw)

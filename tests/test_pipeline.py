@@ -233,6 +233,66 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"] if v["claim"] == "energy"} == {"xpass"}
 
 
+def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
+    """``snakemake --report report.zip`` of the finished run: ({path: result record}, landing page HTML)."""
+    import zipfile
+
+    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
+    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+        # the report's own page (the project report is attached under data/raw/)
+        (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
+        html = z.read(name).decode()
+    results = json.loads(re.search(r"var results = (\{.*?\});\s*$", html, re.M | re.S).group(1))
+    desc = json.loads(re.search(r"var workflow_desc = (\".*?\");\s*$", html, re.M | re.S).group(1))
+    return results, desc
+
+
+def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
+    """Issue 11 item 4: every figure in Snakemake's report has a non-empty caption of its own
+    (Figs 3-22 with the paper's caption and the agreement sentence), the tables and the
+    project report are in it, and the landing page states the verdicts."""
+    work, res, _ = full_run
+    assert res.returncode == 0
+    results, desc = _snakemake_report(work, tmp_path)
+    figures = {p: r for p, r in results.items() if p.endswith(".png")}
+    expected = {f"figures/fig{k:02d}.png" for k in range(1, 23)} | {
+        f"results/robustness/{n}.png"
+        for n in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")
+    }
+    assert expected <= set(figures), sorted(expected - set(figures))
+    captions = {p: re.sub(r"<[^>]+>", " ", r["caption"] or "").strip() for p, r in figures.items()}
+    empty = sorted(p for p, c in captions.items() if len(c) < 40)
+    assert not empty, empty
+    by_text: dict = {}
+    for p, c in captions.items():
+        by_text.setdefault(c, []).append(p)
+    shared = [ps for ps in by_text.values() if len(ps) > 1]
+    assert not shared, shared
+    for k in range(3, 23):
+        c = captions[f"figures/fig{k:02d}.png"]
+        assert f"Figure {k}." in c and "The paper" in c and "Agreement (this run):" in c, (k, c)
+        assert re.search(r"(Agrees|Disagrees|Inconclusive|Not in the paper)", c), (k, c)
+    assert "scenario 1" in captions["figures/fig07.png"] and "scenario 2" in captions["figures/fig17.png"]
+    for table in (
+        "results/tables/summary.csv",
+        "results/tables/equal_gain.csv",
+        "results/snakemake_report/verdicts.csv",
+        "results/paper_check.txt",
+        "results/multiverse/hold_fractions.csv",
+        "results/multiverse/flip_points.csv",
+        "results/multiverse/sensitivity.csv",
+        "results/report.html",
+    ):
+        assert table in results and (results[table]["caption"] or "").strip(), table
+    check = json.loads((work / "results" / "paper_check.json").read_text())
+    n = check["counts"]
+    text = re.sub(r"<[^>]+>", " ", desc)
+    assert "Verdicts of this run" in text
+    assert f"{n['reproduced']} are REPRODUCED" in text and f"{n['not_reproduced']} NOT REPRODUCED" in text
+    for v in check["verdicts"]:
+        assert v["claim"] in text, v["claim"]
+
+
 def test_rerun_does_nothing(full_run):
     work, _, _ = full_run
     res = snakemake(work, "--cores", "2", "-n", "--configfile", "tiny_sweep.yaml")
@@ -318,9 +378,18 @@ FIGURES_ONLY = {
     "estimator_figure",
     "compare_reference",
     "report",
+    "snakemake_report",
     "paper_check_gate",
 }
-CLAIMS = {"paper_check", "robustness_aggregate", "gain_map", "robustness_figures", "report", "paper_check_gate"}
+CLAIMS = {
+    "paper_check",
+    "robustness_aggregate",
+    "gain_map",
+    "robustness_figures",
+    "report",
+    "snakemake_report",
+    "paper_check_gate",
+}
 #: the multiverse judges every design point with paper_check; the reference check reads the verdicts
 MULTIVERSE_JUDGING = {"multiverse_flips", "multiverse_analyse", "multiverse_figures", "compare_reference"}
 

@@ -31,6 +31,7 @@ SUBCOMMANDS = {
     "provenance": ("provenance", "environment -> provenance JSON"),
     "reference": ("reference", "results + reference/ -> did this rerun reproduce the reference?"),
     "report": ("report", "all results -> the HTML report"),
+    "snakemake-report": ("snakemake_report", "verdicts + runs -> the texts of Snakemake's report"),
 }
 
 
@@ -44,7 +45,7 @@ def main(argv=None) -> int:
         prog="afhsm",
         description=__doc__.splitlines()[0],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="subcommands (each has --help):\n" + "\n".join(f"  {k:<11} {v[1]}" for k, v in SUBCOMMANDS.items()),
+        epilog="subcommands (each has --help):\n" + "\n".join(f"  {k:<17} {v[1]}" for k, v in SUBCOMMANDS.items()),
     )
     ap.add_argument("subcommand", choices=sorted(SUBCOMMANDS), help="the step to run")
     ap.parse_args(argv[:1])

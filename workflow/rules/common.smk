@@ -14,6 +14,7 @@ import shlex
 import sys
 
 import yaml
+from snakemake.io import report as report_file  # `report(` opening a line is the report directive
 from snakemake.utils import validate
 
 #: the checkout, relative to the working directory (never absolute: Snakemake records
@@ -84,8 +85,6 @@ def code_hash(*entry_modules, prune=()):
     return CODE.hash(*entry_modules, prune=prune)
 
 
-#: kept for rules that still list modules (the closure of "run", the simulation command)
-SIM_MODULES = ["run"]
 #: afhsm.robustness runs several subcommands; robustness_figures (and, through the
 #: estimator, estimator_report) are imported only by `figures`, paper_check only by
 #: `aggregate` / `gainmap`
@@ -102,6 +101,71 @@ def figure_files(scenario, exts=("png", "pdf")):
     """Output paths of a scenario's 10 figures (fig03.png ... for the paper's)."""
     first = config["scenarios"][scenario].get("first_figure")
     return [f"figures/{spec[3]}.{ext}" for spec in figure_specs(scenario, first) for ext in exts]
+
+
+#: where `afhsm snakemake-report` writes the run-dependent texts of Snakemake's report
+SNAKEMAKE_REPORT_DIR = "results/snakemake_report"
+_SHOWS = {
+    "xy": "XY path",
+    "pose": "pose",
+    "error": "tracking error",
+    "tau": "generalised force",
+    "wheel": "wheel torques",
+}
+
+
+def generated_caption(stem):
+    """Caption of a scenario figure, written by the snakemake_report job (absolute: the report
+    directive resolves captions against the rule file's folder, the file lives in the working directory)."""
+    return os.path.abspath(os.path.join(SNAKEMAKE_REPORT_DIR, "captions", f"{stem}.rst"))
+
+
+def scenario_figure_outputs(scenario):
+    """A scenario's figure files, each PNG marked for Snakemake's report with its own caption and labels."""
+    out = []
+    for number, kind, axis, stem, _title in figure_specs(scenario, config["scenarios"][scenario].get("first_figure")):
+        labels = {
+            "figure": f"Fig. {number}" if number else "addition",
+            "scenario": scenario,
+            "shows": _SHOWS[kind] + (f" {axis}" if axis else ""),
+        }
+        out.append(
+            report_file(
+                f"figures/{stem}.png",
+                caption=generated_caption(stem),
+                category="Figures",
+                subcategory=scenario,
+                labels=labels,
+            )
+        )
+        out.append(f"figures/{stem}.pdf")
+    return out
+
+
+def snakemake_report_outputs():
+    """What the snakemake_report job writes: the landing page, the verdict table, one caption per figure."""
+    captions = [
+        os.path.join(SNAKEMAKE_REPORT_DIR, "captions", f"{spec[3]}.rst")
+        for sc in SCENARIOS
+        for spec in figure_specs(sc, config["scenarios"][sc].get("first_figure"))
+    ]
+    verdicts = report_file(
+        os.path.join(SNAKEMAKE_REPORT_DIR, "verdicts.csv"),
+        caption=os.path.join(
+            workflow.basedir, "workflow", "report", "tables", "verdicts.rst"
+        ),  # called from any rule file
+        category="Verdicts",
+        labels={"table": "verdicts"},
+    )
+    return [os.path.join(SNAKEMAKE_REPORT_DIR, "workflow.rst"), verdicts] + captions
+
+
+def caption_templates():
+    """The caption templates the snakemake_report job reads (workflow/report/)."""
+    names = ["workflow.rst", "wheel_torques.rst", "scenario_figure.rst"]
+    for sc in SCENARIOS:
+        names += [f"fig{s[0]:02d}.rst" for s in figure_specs(sc, config["scenarios"][sc].get("first_figure")) if s[0]]
+    return [repo_path("workflow", "report", n) for n in names]
 
 
 def all_figures():

@@ -31,7 +31,12 @@ rule estimator_figure:
     input:
         "results/estimator/{scenario}.npz",
     output:
-        report("results/estimator/{scenario}.png", category="Estimator"),
+        report(
+            "results/estimator/{scenario}.png",
+            caption="../report/estimator.rst",
+            category="Estimator",
+            labels={"figure": "estimator", "scenario": "{scenario}"},
+        ),
     log:
         "results/logs/estimator/{scenario}_figure.log",
     threads: 1

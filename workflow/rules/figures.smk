@@ -11,14 +11,7 @@ for _sc in SCENARIOS:
             afhsm=f"results/sim/{_sc}_afhsm.npz",
             cfg="results/config.yaml",
         output:
-            [
-                (
-                    report(f, caption="../report/figure.rst", category="Figures", subcategory=_sc)
-                    if f.endswith(".png")
-                    else f
-                )
-                for f in figure_files(_sc)
-            ],
+            scenario_figure_outputs(_sc),
         log:
             f"results/logs/figures/{_sc}.log",
         threads: 1
@@ -43,9 +36,21 @@ rule diagrams:
     input:
         cfg="results/config.yaml",
     output:
-        report("figures/fig01.png", category="Figures", subcategory="model"),
+        report(
+            "figures/fig01.png",
+            caption="../report/fig01.rst",
+            category="Figures",
+            subcategory="model",
+            labels={"figure": "Fig. 1", "scenario": "-", "shows": "kinematic diagram"},
+        ),
         "figures/fig01.pdf",
-        report("figures/fig02.png", category="Figures", subcategory="model"),
+        report(
+            "figures/fig02.png",
+            caption="../report/fig02.rst",
+            category="Figures",
+            subcategory="model",
+            labels={"figure": "Fig. 2", "scenario": "-", "shows": "control architecture"},
+        ),
         "figures/fig02.pdf",
     log:
         "results/logs/figures/diagrams.log",

@@ -24,7 +24,7 @@ rule multiverse_design:
     params:
         code=code_hash("multiverse"),
     shell:
-        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} " "--out {output} > {log} 2>&1"
+        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} --out {output} > {log} 2>&1"
 
 
 rule multiverse_shard:
@@ -92,9 +92,24 @@ rule multiverse_analyse:
     output:
         runs="results/multiverse/runs.csv",
         verdicts="results/multiverse/verdicts.csv",
-        holds="results/multiverse/hold_fractions.csv",
-        sensitivity="results/multiverse/sensitivity.csv",
-        flips="results/multiverse/flip_points.csv",
+        holds=report(
+            "results/multiverse/hold_fractions.csv",
+            caption="../report/tables/multiverse.rst",
+            category="Multiverse",
+            labels={"table": "hold fractions"},
+        ),
+        sensitivity=report(
+            "results/multiverse/sensitivity.csv",
+            caption="../report/tables/multiverse.rst",
+            category="Multiverse",
+            labels={"table": "sensitivity indices"},
+        ),
+        flips=report(
+            "results/multiverse/flip_points.csv",
+            caption="../report/tables/multiverse.rst",
+            category="Multiverse",
+            labels={"table": "flip points"},
+        ),
         joint="results/multiverse/joint.json",
         variant="results/multiverse/all_claims_hold.yaml",
     log:
@@ -118,7 +133,12 @@ rule multiverse_figures:
         flips="results/multiverse/flip_points.csv",
         holds="results/multiverse/hold_fractions.csv",
     output:
-        "results/multiverse/sensitivity.png",
+        report(
+            "results/multiverse/sensitivity.png",
+            caption="../report/multiverse.rst",
+            category="Multiverse",
+            labels={"figure": "sensitivity"},
+        ),
     log:
         "results/logs/multiverse/figures.log",
     threads: 1

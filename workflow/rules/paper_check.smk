@@ -14,7 +14,12 @@ rule paper_check:
         cfg="results/config.yaml",
     output:
         json="results/paper_check.json",
-        txt="results/paper_check.txt",
+        txt=report(
+            "results/paper_check.txt",
+            caption="../report/tables/paper_check.rst",
+            category="Verdicts",
+            labels={"table": "paper-check output"},
+        ),
     log:
         "results/logs/paper_check.log",
     threads: 1
@@ -45,4 +50,4 @@ rule paper_check_gate:
     params:
         code=code_hash("paper_check.cli"),
     shell:
-        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; " "exit ${{PIPESTATUS[0]}}"
+        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"

@@ -59,7 +59,12 @@ rule report:
         assumptions=repo_path("config", "assumptions.yaml"),
         claims=repo_path("paper_check", "claims.yaml"),
     output:
-        "results/report.html",
+        report(
+            "results/report.html",
+            caption="../report/report.rst",
+            category="Report",
+            labels={"report": "project report"},
+        ),
     log:
         "results/logs/report.log",
     threads: 1
@@ -104,3 +109,28 @@ rule compare_reference:
     shell:
         "afhsm reference compare --results results --figures figures --reference {params.reference} "
         "--out {output} > {log} 2>&1"
+
+
+rule snakemake_report:
+    """The run-dependent texts of `snakemake --report`: landing page (verdicts), verdict table, figure captions."""
+    input:
+        cfg="results/config.yaml",
+        check="results/paper_check.json",
+        reference_check="results/reference_check.json",
+        npz=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
+        templates=caption_templates(),
+    output:
+        snakemake_report_outputs(),
+    log:
+        "results/logs/snakemake_report.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        code=code_hash("snakemake_report"),
+        out_dir=lambda wildcards, output: os.path.dirname(output[0]),
+        templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
+    shell:
+        "afhsm snakemake-report --config {input.cfg} --results results --captions {params.templates} "
+        "--out {params.out_dir} > {log} 2>&1"

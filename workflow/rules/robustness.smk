@@ -7,8 +7,6 @@ SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robust
 #: the data jobs that evaluate no claim, and those that do (figures have their own rule)
 ROBUST_DATA_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
 ROBUST_CLAIMS_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY)
-#: kept for rules that still list modules (code_hash follows the imports of "robustness")
-ROBUST_MODULES = ["robustness", *SIM_MODULES]
 
 
 rule robustness_shard:
@@ -136,7 +134,12 @@ rule robustness_figures:
         estimator=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
     output:
         [
-            report(f"results/robustness/{name}.png", category="Robustness")
+            report(
+                f"results/robustness/{name}.png",
+                caption=f"../report/robustness/{name}.rst",
+                category="Robustness",
+                labels={"figure": name.replace("_", " ")},
+            )
             for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")
         ],
     log:

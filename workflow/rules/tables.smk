@@ -5,7 +5,12 @@ rule summary:
     input:
         expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
     output:
-        csv=report("results/tables/summary.csv", caption="../report/summary.rst", category="Tables"),
+        csv=report(
+            "results/tables/summary.csv",
+            caption="../report/tables/summary.rst",
+            category="Tables",
+            labels={"table": "summary"},
+        ),
         html="results/tables/summary.html",
     log:
         "results/logs/summary.log",
@@ -41,7 +46,12 @@ rule equal_gain:
     input:
         cfg="results/config.yaml",
     output:
-        "results/tables/equal_gain.csv",
+        report(
+            "results/tables/equal_gain.csv",
+            caption="../report/tables/equal_gain.rst",
+            category="Tables",
+            labels={"table": "equal gain"},
+        ),
     log:
         "results/logs/equal_gain.log",
     threads: 1

@@ -1,0 +1,287 @@
+"""The texts of Snakemake's own report (``snakemake --report report.zip``).
+
+    afhsm snakemake-report --config results/config.yaml --results results --figures figures \\
+        --captions workflow/report --out results/snakemake_report
+
+Snakemake renders a caption file per result marked with ``report()`` and one
+workflow-level page (the ``report:`` directive), but it cannot compute anything:
+the captions are read as they are.  This command writes what depends on the run:
+
+``<out>/workflow.rst``
+    The landing page: ``workflow.rst`` of ``--captions`` (what the replication is),
+    then the verdicts of ``results/paper_check.json`` (comparative claims and the
+    consistency checks apart, with counts, evidence, the verdict at equal switching
+    gain and its cause), and whether this rerun reproduced ``reference/``
+    (``results/reference_check.json``).
+``<out>/verdicts.csv``
+    The same verdicts as a table (one row per claim or check and scenario).
+``<out>/captions/<stem>.rst``
+    One caption per scenario figure (Figs 3-22 and the wheel-torque additions): the
+    paper's caption (``<captions>/figNN.rst``; ``scenario_figure.rst`` for a scenario
+    without paper figures), what is plotted, what the paper says of it, and the
+    agreement sentence computed from the two runs
+    (:func:`afhsm.figures.agreement_sentence`).
+
+The static captions (Figures 1-2, the robustness, estimator and multiverse figures,
+the tables) are used by the rules directly from ``workflow/report/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+from pathlib import Path
+
+from ._io import atomic_write_text
+
+__all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
+
+#: what each kind of scenario figure plots (the paper's captions say "torques" for tau)
+PLOTTED = {
+    "xy": "The XY path: desired dotted black, SM dark dashed, AFHSM light solid; arrows give the heading θ.",
+    "pose": "x, y or θ against time: desired dotted black, SM dark dashed, AFHSM light solid.",
+    "error": "Tracking error against time (log scale where the two differ by orders of magnitude).",
+    "tau": (
+        "The generalised force τ = T(w)ᵀ τ_wheel / r (N for x and y, N·m for θ), which the paper calls "
+        "torque: min-max envelope and 0.5 s moving mean computed from every 1 kHz control step, and a 40 ms "
+        "zoom of the raw 1 kHz signal."
+    ),
+    "wheel": "The four wheel torques τ_1..τ_4 (N·m) at full rate, with the limit ±τ_max of Eq (27).",
+}
+
+#: the claims of paper_check/claims.yaml a figure of each kind (and axis) bears on
+FIGURE_CLAIMS = {
+    ("xy", None): ("errors-position", "errors-heading"),
+    ("pose", "x"): ("errors-position",),
+    ("pose", "y"): ("errors-position",),
+    ("pose", "theta"): ("errors-heading",),
+    ("error", "x"): ("errors-position", "errors-bound"),
+    ("error", "y"): ("errors-position", "errors-bound"),
+    ("error", "theta"): ("errors-heading", "errors-bound"),
+    ("tau", "x"): ("torque-rms", "torque-peak", "smoothness"),
+    ("tau", "y"): ("torque-rms", "torque-peak", "smoothness"),
+    ("tau", "theta"): ("torque-rms", "torque-peak", "smoothness"),
+    ("wheel", None): ("torque-saturation",),
+}
+
+_FIELDS = ["claim", "kind", "scenario", "status", "outcome", "recorded", "evidence", "equal_gain", "cause"]
+
+
+def _esc(text: str) -> str:
+    """Text safe inside reStructuredText prose (no markup, no references)."""
+    out = str(text)
+    for ch in ("\\", "*", "`", "|", "_"):
+        out = out.replace(ch, "\\" + ch)
+    return out
+
+
+def _raw(text: str) -> str:
+    """Protect generated text from Snakemake's Jinja pass over every caption."""
+    return "{% raw %}\n" + text.rstrip("\n") + "\n{% endraw %}\n"
+
+
+def _evidence(v: dict) -> str:
+    parts = []
+    for m in v.get("metrics", []):
+        vals = m.get("values") or {}
+        if "sm" in vals and "afhsm" in vals and m.get("ratio") is not None:
+            tie = " (tie)" if m.get("tie") else ""
+            parts.append(f"{m['metric']}: AFHSM/SM = {m['ratio']:.3g}{tie}")
+        elif m.get("checks"):
+            c = m["checks"][0]
+            parts.append(f"{m['metric']}: {c.get('value', float('nan')):.3g} {c['op']} {c.get('rhs_value', '')}")
+    return "; ".join(parts) or "no metric (reason recorded in paper_check/claims.yaml)"
+
+
+def _equal_gain(v: dict) -> str:
+    eg = v.get("equal_gain") or {}
+    return ", ".join(f"at {c.upper()}'s γ: {e.get('status', '?').replace('_', ' ')}" for c, e in eg.items())
+
+
+def verdict_rows(check: dict) -> list[dict]:
+    """One row per verdict of a ``paper_check.json`` document (fields :data:`_FIELDS`)."""
+    rows = []
+    for v in check["verdicts"]:
+        rows.append(
+            {
+                "claim": v["claim"],
+                "kind": v.get("kind", "claim"),
+                "scenario": v["scenario"],
+                "status": v["label"],
+                "outcome": v["outcome"],
+                "recorded": "as recorded" if v.get("ok") else "DIFFERS from claims.yaml",
+                "evidence": _evidence(v),
+                "equal_gain": _equal_gain(v),
+                "cause": v.get("cause") or "",
+            }
+        )
+    return rows
+
+
+def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
+    if not rows:  # an empty list-table is invalid rst
+        return f"{_esc(title)}: none in this run.\n"
+    lines = [f".. list-table:: {title}", "   :header-rows: 1", ""]
+    for row in [header, *rows]:
+        lines.append("   * - " + _esc(row[0]))
+        lines.extend("     - " + (_esc(cell) if cell else "–") for cell in row[1:])
+    return "\n".join(lines) + "\n"
+
+
+def landing_page(intro: str, check: dict, reference: dict | None) -> str:
+    """The workflow-level page: ``intro`` (rst), then the verdicts and the reference check."""
+    rows = verdict_rows(check)
+    claims = [r for r in rows if r["kind"] == "claim"]
+    cons = [r for r in rows if r["kind"] != "claim"]
+    n = check.get("counts", {})
+    nc = check.get("consistency_counts", {})
+    gate = "passes" if check.get("exit_code") == 0 else "FAILS"
+    out = [intro.rstrip("\n"), ""]
+    head = (
+        f"Of {sum(n.values())} claim verdicts, {n.get('reproduced', 0)} are REPRODUCED, "
+        f"{n.get('not_reproduced', 0)} NOT REPRODUCED, {n.get('inconclusive', 0)} INCONCLUSIVE (a tie within "
+        f"twice the measured numerical resolution) and {n.get('not_checkable', 0)} NOT CHECKABLE. "
+        f"Consistency checks (limits, never counted as reproduced claims): {nc.get('consistent', 0)} consistent, "
+        f"{nc.get('inconsistent', 0)} inconsistent, {nc.get('not_exercised', 0)} not exercised. "
+        f"The gate {gate}: every verdict is {'as' if gate == 'passes' else 'not as'} recorded in "
+        "paper_check/claims.yaml."
+    )
+    out += ["Verdicts of this run", "--------------------", "", _esc(head), ""]
+    out.append(
+        _list_table(
+            "Comparative claims (AFHSM against SM)",
+            ["claim", "scenario", "verdict", "evidence (this run)", "cause, from the run at equal switching gain"],
+            [[r["claim"], r["scenario"], r["status"], r["evidence"], r["cause"] or r["equal_gain"]] for r in claims],
+        )
+    )
+    out.append(
+        _list_table(
+            "Consistency checks (limits, not claims)",
+            ["check", "scenario", "status", "evidence"],
+            [[r["claim"], r["scenario"], r["status"], r["evidence"]] for r in cons],
+        )
+    )
+    out += ["Reference results", "-----------------", ""]
+    if reference is None:
+        out.append("No reference comparison in this run.")
+    elif not reference.get("comparable"):
+        out.append(_esc("This run's configuration differs from the reference run's: no comparison (reference/)."))
+    else:
+        res = "reproduced" if reference.get("match") else "did NOT reproduce"
+        how = "exactly" if reference.get("exact") else f"within rtol {reference.get('rtol')}"
+        ndiff = len(reference.get("differences", []))
+        out.append(_esc(f"This rerun {res} reference/ ({how}; {ndiff} differences: results/reference_check.json)."))
+    out += [
+        "",
+        _esc(
+            "The project's own report (results/report.html, under Report) has the full tables, the paper's "
+            "sentences beside each verdict, the assumptions with their sources, and the multiverse study."
+        ),
+        "",
+    ]
+    return "\n".join(out)
+
+
+def caption_stems(cfg: dict) -> list[tuple[str, object]]:
+    """``(scenario, FigureSpec)`` of every scenario figure, in paper order."""
+    from .figures import figure_specs
+    from .report import scenario_order
+
+    out = []
+    for sc in scenario_order(cfg["scenarios"]):
+        out.extend((sc, spec) for spec in figure_specs(sc, cfg["scenarios"][sc].get("first_figure")))
+    return out
+
+
+def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: list[dict] = ()) -> str:
+    """The caption of one scenario figure (rst).
+
+    ``verdicts``: the ``paper_check.json`` verdicts of the figure's scenario; those of the
+    claims the figure bears on (:data:`FIGURE_CLAIMS`) are named after the agreement sentence,
+    which judges the figure's own quantity with a 1 % tie, not the claim's metric and tie rule.
+    """
+    from .report import PAPER_SAYS
+
+    number, kind, axis, _stem, title = spec
+    label = f"Figure {number}" if number else "Addition (not in the paper)"
+    parts = [f"**{label}.** " + _esc(paper_caption.strip()), "", "**Plotted here:** " + _esc(f"{title}. ")]
+    parts[-1] += _esc(PLOTTED[kind])
+    if PAPER_SAYS.get(kind):
+        parts += ["", "**The paper says:** " + _esc(PAPER_SAYS[kind])]
+    parts += ["", "**Agreement (this run):** " + _esc(agreement or "not computed (the runs are missing).")]
+    related = [v for c in FIGURE_CLAIMS.get((kind, axis), ()) for v in verdicts if v["claim"] == c]
+    if related:
+        said = "; ".join(f"{v['claim']}: {v['label']}" for v in related)
+        parts += [
+            "",
+            "**Verdicts of the claims it bears on (paper-check, the claim's metric and tie rule):** " + _esc(said),
+        ]
+    return _raw("\n".join(parts)) + "\n"
+
+
+def _paper_caption(captions: Path, number, kind: str) -> str:
+    """The paper's caption of Figure ``number`` (``figNN.rst``), or the template of an unnumbered figure."""
+    if number:
+        name = f"fig{number:02d}.rst"
+    else:
+        name = "wheel_torques.rst" if kind == "wheel" else "scenario_figure.rst"
+    path = captions / name
+    if not path.is_file():
+        raise FileNotFoundError(f"caption template {path} is missing")
+    text = path.read_text().strip()
+    if not text:
+        raise ValueError(f"caption template {path} is empty")
+    return text
+
+
+def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]:
+    """Write the landing page, the verdict table and every scenario figure caption; return the paths."""
+    from .figures import agreement_sentence
+    from .report import _figure_series
+
+    check = json.loads((results / "paper_check.json").read_text())
+    ref_path = results / "reference_check.json"
+    reference = json.loads(ref_path.read_text()) if ref_path.is_file() else None
+    intro = (captions / "workflow.rst").read_text()
+    written = [atomic_write_text(out / "workflow.rst", _raw(landing_page(intro, check, reference)))]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=_FIELDS, lineterminator="\n")
+    w.writeheader()
+    w.writerows(verdict_rows(check))
+    written.append(atomic_write_text(out / "verdicts.csv", buf.getvalue()))
+    series = {}
+    for sc, spec in caption_stems(cfg):
+        if sc not in series:
+            series[sc] = _figure_series(results / "sim", sc)
+        s = series[sc]
+        number, kind, axis, stem, _title = spec
+        agreement = agreement_sentence(kind, axis, s["sm"], s["afhsm"]) if s is not None else None
+        scenario_verdicts = [v for v in check["verdicts"] if v["scenario"] == sc]
+        text = scenario_caption(spec, _paper_caption(captions, number, kind), agreement, scenario_verdicts)
+        written.append(atomic_write_text(out / "captions" / f"{stem}.rst", text))
+    return written
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm snakemake-report",
+        description=(
+            "Write the run-dependent texts of Snakemake's report. Reads <results>/paper_check.json, "
+            "<results>/reference_check.json (if present), <results>/sim/{scenario}_{sm,afhsm}.npz, the caption "
+            "templates in --captions (workflow.rst, figNN.rst, scenario_figure.rst). Writes <out>/workflow.rst, "
+            "<out>/verdicts.csv and <out>/captions/<figure stem>.rst."
+        ),
+    )
+    ap.add_argument("--config", required=True, help="effective configuration (results/config.yaml)")
+    ap.add_argument("--results", default="results", help="results folder")
+    ap.add_argument("--captions", default="workflow/report", help="folder of the caption templates")
+    ap.add_argument("--out", default="results/snakemake_report", help="output folder")
+    args = ap.parse_args(argv)
+    from .config import load_config
+
+    cfg = load_config(args.config)
+    for p in write_all(cfg, Path(args.results), Path(args.captions), Path(args.out)):
+        print(p)
+    return 0

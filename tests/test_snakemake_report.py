@@ -1,0 +1,123 @@
+"""The run-dependent texts of Snakemake's report (afhsm.snakemake_report): valid rst, the
+verdicts as paper_check recorded them, one caption per figure with the paper's caption."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from docutils.core import publish_parts
+
+from afhsm import snakemake_report as SR
+from afhsm.figures import figure_specs
+
+ROOT = Path(__file__).resolve().parents[1]
+#: docutils 0.22 deprecates the writer_name argument that Snakemake itself still uses
+pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+TEMPLATES = ROOT / "workflow" / "report"
+
+
+def _verdict(claim, scenario, status, kind="claim", ratio=0.5, ok=True):
+    label = {"reproduced": "REPRODUCED", "not_reproduced": "NOT REPRODUCED", "consistent": "CONSISTENT"}[status]
+    return {
+        "claim": claim,
+        "kind": kind,
+        "scenario": scenario,
+        "status": status,
+        "label": label,
+        "outcome": "passed" if status != "not_reproduced" else "xfail",
+        "ok": ok,
+        "metrics": [{"metric": "rmse_x", "values": {"sm": 1.0, "afhsm": ratio}, "ratio": ratio, "tie": False}],
+        "equal_gain": {"sm": {"status": "inconclusive"}, "afhsm": {"status": "not_reproduced"}},
+        "cause": "switching gain",
+    }
+
+
+CHECK = {
+    "exit_code": 0,
+    "counts": {"reproduced": 1, "not_reproduced": 1, "inconclusive": 0, "not_checkable": 0},
+    "consistency_counts": {"consistent": 1, "inconsistent": 0, "not_exercised": 0},
+    "verdicts": [
+        _verdict("torque-rms", "triangle", "reproduced"),
+        _verdict("errors-position", "triangle", "not_reproduced", ratio=7.3),
+        _verdict("bounded-position", "triangle", "consistent", kind="consistency"),
+    ],
+}
+
+
+def _html(rst: str) -> str:
+    text = rst.replace("{% raw %}", "").replace("{% endraw %}", "")
+    # halt_level 2: a warning (bad markup, unknown reference) is an error
+    return publish_parts(text, writer_name="html", settings_overrides={"halt_level": 2, "report_level": 5})["body"]
+
+
+def test_landing_page_states_counts_and_every_verdict_apart():
+    rst = SR.landing_page((TEMPLATES / "workflow.rst").read_text(), CHECK, {"comparable": True, "match": True})
+    html = _html(rst)
+    assert "1 are REPRODUCED, 1 NOT REPRODUCED" in html
+    claims_table, cons_table = html.split("Consistency checks (limits, not claims)", 1)
+    assert "errors-position" in claims_table and "torque-rms" in claims_table
+    assert "bounded-position" in cons_table and "bounded-position" not in claims_table
+    assert "AFHSM/SM = 7.3" in html
+    assert "The gate passes" in html and "reproduced reference/" in html
+
+
+def test_landing_page_says_when_the_gate_fails_and_the_reference_differs():
+    check = dict(CHECK, exit_code=1)
+    rst = SR.landing_page("Title\n=====\n", check, {"comparable": True, "match": False, "differences": [1, 2]})
+    html = _html(rst)
+    assert "The gate FAILS" in html and "did NOT reproduce reference/" in html and "2 differences" in html
+
+
+def test_markup_in_verdict_text_is_escaped():
+    v = _verdict("torque_rms*`|", "tri_angle", "reproduced")
+    rst = SR.landing_page("T\n=\n", dict(CHECK, verdicts=[v]), None)
+    assert "torque_rms*`|" in _html(rst)
+    assert "Consistency checks (limits, not claims): none in this run." in _html(rst)
+
+
+def test_every_paper_figure_has_a_template_with_the_paper_caption():
+    paper = (
+        (ROOT.parent / "shared" / "paper" / "afhsm-paper.md").read_text() if (ROOT.parent / "shared").is_dir() else ""
+    )
+    for k in range(1, 23):
+        text = (TEMPLATES / f"fig{k:02d}.rst").read_text()
+        assert text.strip(), k
+        if paper and k > 2:
+            cap = text.split('"')[1]
+            assert cap.split(",")[0] in paper, (k, cap)
+        _html(text)
+
+
+def test_scenario_caption_has_paper_caption_agreement_and_related_verdicts():
+    spec = figure_specs("triangle", 3)[4]  # Fig 7, error x
+    assert spec.number == 7
+    rst = SR.scenario_caption(spec, "The paper's caption: X.", "Disagrees with the paper: ...", CHECK["verdicts"])
+    html = _html(rst)
+    assert "Figure 7." in html and "The paper's caption: X." in html
+    assert "Disagrees with the paper" in html
+    assert "errors-position: NOT REPRODUCED" in html and "torque-rms" not in html
+
+
+def test_missing_or_empty_template_is_an_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="fig07.rst"):
+        SR._paper_caption(tmp_path, 7, "error")
+    (tmp_path / "fig07.rst").write_text("  \n")
+    with pytest.raises(ValueError, match="empty"):
+        SR._paper_caption(tmp_path, 7, "error")
+
+
+def test_every_figure_kind_has_a_plotted_sentence_and_claims():
+    for _sc, spec in SR.caption_stems(
+        {"scenarios": {"triangle": {"first_figure": 3}, "convex": {"first_figure": 13}, "extra": {}}}
+    ):
+        assert spec.kind in SR.PLOTTED, spec
+        assert (spec.kind, spec.axis) in SR.FIGURE_CLAIMS, spec
+
+
+def test_every_static_caption_is_valid_rst():
+    """A stray |x| is an rst substitution reference: Snakemake would print an error into the caption."""
+    for path in sorted(TEMPLATES.rglob("*.rst")):
+        text = path.read_text().replace("{{ snakemake.wildcards.scenario }}", "triangle")
+        assert text.strip(), path
+        _html(text)
