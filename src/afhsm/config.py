@@ -21,6 +21,8 @@ from typing import Any
 
 import yaml
 
+from .model import RobotParams, set_table2_defaults
+
 __all__ = ["default_config", "load_config", "validate_config", "config_path", "config_hash"]
 
 _PKG = Path(__file__).resolve().parent
@@ -110,8 +112,6 @@ def validate_config(cfg: dict) -> dict:
                     f"config key 'scenarios.{name}.waypoints.{i}' = {wp[i]!r} repeats the previous "
                     "waypoint (zero chord length, no time can be assigned)"
                 )
-    from .model import RobotParams
-
     RobotParams.from_config(cfg["robot"])  # raises on degenerate psi
     return cfg
 
@@ -120,6 +120,11 @@ def raw_default_config() -> dict:
     """The default YAML as written, unvalidated (used to seed RobotParams defaults)."""
     with open(config_path()) as fh:
         return yaml.safe_load(fh)
+
+
+# RobotParams() is Table 2 as written in the default configuration: the values are handed
+# to the model here, where the configuration is read (afhsm.model does not import this module)
+set_table2_defaults(raw_default_config()["robot"])
 
 
 @functools.lru_cache(maxsize=4)
