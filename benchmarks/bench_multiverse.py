@@ -91,8 +91,8 @@ def single(repeats: int) -> dict:
 
 def _worker(args):
     mode, indices = args
-    from afhsm import multiverse as M
     from afhsm.config import default_config
+    from afhsm.study import multiverse as M
 
     cfg = default_config()
     ch = M.load_choices(ROOT / "config" / "assumptions.yaml", cfg)

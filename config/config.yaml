@@ -149,7 +149,7 @@ metrics:
   # of the nominal error dynamics e1'' + 2 e1' + 2 e1 = 0 (decay rate 1/s).
   transient_s: 5.0
 
-estimator:              # estimator diagnostics and Eq (55) along the runs (afhsm.estimator)
+estimator:              # estimator diagnostics and Eq (55) along the runs (afhsm.study.estimator)
   # [assumption] stretches where |lambda_o,i - lambda_hat_i| >= gamma_i closer than
   # this (s) are listed as one failure interval of Eq (55): the 1 kHz switching
   # makes the gap cross gamma many times within one episode; 0.5 s is half the

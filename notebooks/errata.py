@@ -73,7 +73,7 @@ plt.show()
 # −σ/(1+σ) τ_w + Δτ + I⁻¹δ; the printed −σ/(1+σ) + Δτ + λ does not.
 
 # %%
-from afhsm.errata import eq31_config, eq31_forms
+from afhsm.study.errata import eq31_config, eq31_forms
 
 r = afhsm.simulate(SC, "sm", eq31_config(cfg), record=10)
 corr, prin = eq31_forms(r)

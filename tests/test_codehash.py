@@ -18,27 +18,40 @@ def tree():
 
 
 def _modules(root: Path, pkg: str) -> list[str]:
-    return [pkg if p.name == "__init__.py" else f"{pkg}.{p.stem}" for p in sorted(root.glob("*.py"))]
+    """Every module of package ``pkg`` (folder ``root``), its subpackages' included."""
+    names = []
+    for p in sorted(root.rglob("*.py")):
+        parts = (pkg, *p.relative_to(root).with_suffix("").parts)
+        names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
 
 
 def test_closure_has_the_imports_the_hand_lists_missed(tree):
     """diagrams imports model and figures; report figures, config and paper_check.render
     (inside functions); paper_check's CLI every paper_check module."""
-    assert {"afhsm.model", "afhsm.figures"} <= set(tree.closure("diagrams"))
-    assert {"afhsm.figures", "afhsm.config", "afhsm.robustness", "afhsm.ablation", "paper_check.render"} <= set(
-        tree.closure("report")
-    )
+    assert {"afhsm.model", "afhsm.render.figures"} <= set(tree.closure("render.diagrams"))
+    assert {
+        "afhsm.render.figures",
+        "afhsm.config",
+        "afhsm.study.robustness",
+        "afhsm.study.ablation",
+        "paper_check.render",
+    } <= set(tree.closure("render.report"))
     assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
     # every job imports the package, whose __init__ imports the simulator
-    assert {"afhsm", "afhsm.simulate", "afhsm._kernel"} <= set(tree.closure("tables"))
+    assert {"afhsm", "afhsm.simulate", "afhsm._kernel"} <= set(tree.closure("study.tables"))
 
 
 def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
-    claims = set(tree.closure("robustness", prune=("robustness_figures", "estimator_report")))
-    data = set(tree.closure("robustness", prune=("robustness_figures", "estimator_report", "paper_check")))
-    assert "paper_check.verdicts" in claims and "afhsm.figures" not in claims
-    assert not {m for m in data if m.startswith("paper_check")} and "afhsm.robustness_figures" not in data
-    assert {"afhsm.robustness_figures", "afhsm.figures", "paper_check.verdicts"} <= set(tree.closure("robustness"))
+    claims = set(tree.closure("study.robustness", prune=("render.robustness_figures", "render.estimator_report")))
+    data = set(
+        tree.closure("study.robustness", prune=("render.robustness_figures", "render.estimator_report", "paper_check"))
+    )
+    assert "paper_check.verdicts" in claims and "afhsm.render.figures" not in claims
+    assert not {m for m in data if m.startswith("paper_check")} and "afhsm.render.robustness_figures" not in data
+    assert {"afhsm.render.robustness_figures", "afhsm.render.figures", "paper_check.verdicts"} <= set(
+        tree.closure("study.robustness")
+    )
 
 
 def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
@@ -102,7 +115,7 @@ def test_hash_changes_with_a_module_in_the_closure_only(toy):
 def test_notebook_imports_are_found(tree):
     mods = tree.script_imports(ROOT / "notebooks" / "walkthrough.py")
     assert {"afhsm", "afhsm.model", "afhsm.simulate", "afhsm.trajectory"} <= set(mods)
-    assert "afhsm.errata" in tree.script_imports(ROOT / "notebooks" / "errata.py")
+    assert "afhsm.study.errata" in tree.script_imports(ROOT / "notebooks" / "errata.py")
 
 
 def test_unknown_entry_module_is_a_clear_error(tree, tmp_path):

@@ -1,4 +1,4 @@
-"""Tests of afhsm.diagrams: paper Figs 1 and 2 redrawn from the package parameters (fast)."""
+"""Tests of afhsm.render.diagrams: paper Figs 1 and 2 redrawn from the package parameters (fast)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm import diagrams as D
 from afhsm.model import RobotParams, inertia_matrix, input_matrix
+from afhsm.render import diagrams as D
 
 EXPECTED = ["fig01.png", "fig01.pdf", "fig02.png", "fig02.pdf"]
 

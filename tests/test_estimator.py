@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from afhsm import estimator as E
-from afhsm import robustness as R
 from afhsm.fuzzy import fuzzy_basis
 from afhsm.simulate import Setup, simulate
+from afhsm.study import estimator as E
+from afhsm.study import robustness as R
 
 from .conftest import make_config
 

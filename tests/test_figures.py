@@ -1,4 +1,4 @@
-"""Tests of afhsm.figures on small synthetic time series (fast, no simulation)."""
+"""Tests of afhsm.render.figures on small synthetic time series (fast, no simulation)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm import figures as F
 from afhsm.fullrate import full_rate_stats
+from afhsm.render import figures as F
 
 N = 300  # samples (3 s at 10 ms)
 DT = 0.01

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
-from afhsm import multiverse as M
-from afhsm.multiverse_analysis import comparative_doc, find_flip, judge, morris_indices, sobol_indices, wilson
+from afhsm.study import multiverse as M
+from afhsm.study.multiverse_analysis import comparative_doc, find_flip, judge, morris_indices, sobol_indices, wilson
 from tests.conftest import make_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -272,7 +272,7 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     flips = list(csv.DictReader(open(out / "flip_points.csv")))
     assert {"claim", "scenario", "choice", "default", "flip_value"} <= set(flips[0])
     assert (out / "all_claims_hold.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
-    from afhsm.multiverse_report import deciding_choice, multiverse_section_html
+    from afhsm.render.multiverse_report import deciding_choice, multiverse_section_html
 
     assert deciding_choice("energy", "convex", out).split(" ")[0] in {r["choice"] for r in sens}
     assert deciding_choice("energy", "convex", out.parent) == deciding_choice("energy", "convex", out)

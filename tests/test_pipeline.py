@@ -262,13 +262,13 @@ def test_moved_copy_of_a_finished_run_has_nothing_to_do(full_run, tmp_path):
 
 def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     """Run-time oracle for the computed closures and for the subcommand pruning of
-    afhsm.robustness: every module a job's Python process really imported is covered
+    afhsm.study.robustness: every module a job's Python process really imported is covered
     by the code hash of its entry module (with the pruning its rule uses)."""
     from afhsm.codehash import CodeTree
 
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
-    fig = ("robustness_figures", "estimator_report")
+    fig = ("render.robustness_figures", "render.estimator_report")
     prune = {
         "shard": fig + ("paper_check",),
         "theory": fig + ("paper_check",),
@@ -294,19 +294,19 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
             entry = ".".join(rel.with_suffix("").parts)
         else:
             continue  # snakemake, jupyter, ...
-        sub = argv[1] if entry == "afhsm.robustness" else None
+        sub = argv[1] if entry == "afhsm.study.robustness" else None
         covered = set(tree.closure(entry, prune=prune[sub] if sub else ())) | set(tree.closure("afhsm.cli"))
         missing = set(rec["modules"]) - covered
         assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
         seen.add((entry, sub))
     assert {
         ("afhsm.run", None),
-        ("afhsm.figures", None),
-        ("afhsm.report", None),
+        ("afhsm.render.figures", None),
+        ("afhsm.render.report", None),
         ("paper_check.cli", None),
-        ("afhsm.robustness", "shard"),
-        ("afhsm.robustness", "aggregate"),
-        ("afhsm.robustness", "figures"),
+        ("afhsm.study.robustness", "shard"),
+        ("afhsm.study.robustness", "aggregate"),
+        ("afhsm.study.robustness", "figures"),
     } <= seen, sorted(seen, key=str)
 
 
@@ -345,7 +345,7 @@ def every_rule(full_run):
     "edit,expected",
     [
         # a module only figures import: no simulation reruns
-        (lambda c: _append(c / "src/afhsm/figures.py", "\n# edited\n"), FIGURES_ONLY),
+        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_ONLY),
         # claims evaluation code, missing from every hand-typed list before
         (
             lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),

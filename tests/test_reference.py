@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from afhsm import reference as R
+from afhsm.study import reference as R
 
 ROOT = Path(__file__).resolve().parents[1]
 

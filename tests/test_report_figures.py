@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 
-from afhsm import report as R
-from afhsm.figures import figure_specs
 from afhsm.fullrate import full_rate_stats
+from afhsm.render import report as R
+from afhsm.render.figures import figure_specs
 
 N = 400
 

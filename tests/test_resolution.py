@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from afhsm.resolution import refined_config, relative_change, resolution_rows
+from afhsm.study.resolution import refined_config, relative_change, resolution_rows
 from tests.conftest import make_config
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from afhsm import robustness as R
+from afhsm.study import robustness as R
 
 from .conftest import make_config
 

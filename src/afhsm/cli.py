@@ -2,7 +2,7 @@
 
 Every step the pipeline runs is a subcommand, the ``main`` of one module
 (``afhsm run`` is :func:`afhsm.run.main`, ``afhsm figures`` is
-:func:`afhsm.figures.main`, ...), imported only when called, so that a Snakemake
+:func:`afhsm.render.figures.main`, ...), imported only when called, so that a Snakemake
 rule's code hash follows the module it runs.  ``afhsm <subcommand> --help`` says
 what each one reads and writes.  Outputs are written atomically (temporary file,
 then rename), so a failed or interrupted step never leaves a partial file behind.
@@ -16,21 +16,22 @@ import sys
 
 __all__ = ["SUBCOMMANDS", "main"]
 
-#: subcommand -> (module of afhsm whose ``main(argv)`` it runs, what it reads and writes)
+#: subcommand -> (module of afhsm whose ``main(argv)`` it runs, what it reads and writes):
+#: the simulation core at the top, the studies in afhsm.study, the rendering in afhsm.render
 SUBCOMMANDS = {
     "run": ("run", "config -> one scenario x controller: time series (NPZ) and metrics (JSON)"),
-    "diagrams": ("diagrams", "config -> Figures 1 and 2"),
-    "figures": ("figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
-    "tables": ("tables", "run JSON files -> summary table"),
-    "errata": ("errata", "config -> evidence of each erratum (JSON)"),
-    "ablation": ("ablation", "config -> equal-gain table"),
-    "resolution": ("resolution", "config -> numerical resolution of every metric"),
-    "robustness": ("robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
-    "estimator": ("estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
-    "multiverse": ("multiverse", "config -> multiverse design, runs and analysis"),
+    "diagrams": ("render.diagrams", "config -> Figures 1 and 2"),
+    "figures": ("render.figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
+    "tables": ("study.tables", "run JSON files -> summary table"),
+    "errata": ("study.errata", "config -> evidence of each erratum (JSON)"),
+    "ablation": ("study.ablation", "config -> equal-gain table"),
+    "resolution": ("study.resolution", "config -> numerical resolution of every metric"),
+    "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
+    "estimator": ("study.estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
+    "multiverse": ("study.multiverse", "config -> multiverse design, runs and analysis"),
     "provenance": ("provenance", "environment -> provenance JSON"),
-    "reference": ("reference", "results + reference/ -> did this rerun reproduce the reference?"),
-    "report": ("report", "all results -> the HTML report"),
+    "reference": ("study.reference", "results + reference/ -> did this rerun reproduce the reference?"),
+    "report": ("render.report", "all results -> the HTML report"),
 }
 
 

@@ -28,7 +28,8 @@ class CodeTree:
     roots : mapping of str to path
         Top-level package name -> its folder, e.g.
         ``{"afhsm": "src/afhsm", "paper_check": "paper_check"}``.  The first
-        package is the default for bare names (``"figures"`` = ``afhsm.figures``).
+        package is the default for names that do not start with a package root
+        (``"render.figures"`` = ``afhsm.render.figures``, ``"run"`` = ``afhsm.run``).
     """
 
     def __init__(self, roots: Mapping[str, str | os.PathLike]):
@@ -58,8 +59,8 @@ class CodeTree:
         return f is not None and os.path.basename(f) == "__init__.py"
 
     def absolute(self, name: str) -> str:
-        """``"figures"`` -> ``"afhsm.figures"``; dotted names and package names unchanged."""
-        if "." in name or name in self.roots:
+        """``"render.figures"`` -> ``"afhsm.render.figures"``; names under a package root unchanged."""
+        if name.split(".")[0] in self.roots:
             return name
         return f"{self.default}.{name}"
 

@@ -42,7 +42,7 @@ shell.prefix(
 import afhsm
 from afhsm.codehash import CodeTree
 from afhsm._io import atomic_write_text
-from afhsm.figures import figure_specs
+from afhsm.render.figures import figure_specs
 from afhsm.provenance import environment_hash
 
 try:
@@ -76,8 +76,8 @@ CODE = CodeTree(
 
 
 def code_hash(*entry_modules, prune=()):
-    """Hash of the import closure of ``entry_modules`` ("figures" = afhsm.figures;
-    dotted names such as "paper_check.__main__" as they are).  ``prune`` names modules
+    """Hash of the import closure of ``entry_modules`` ("render.figures" = afhsm.render.figures,
+    "run" = afhsm.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
     imported only by subcommands the rule does not run; they are not followed.  The
     dispatcher afhsm.cli (``afhsm <subcommand>``) only routes to the module and changes no
     output, so it is not hashed (adding a subcommand must not rerun every job)."""
@@ -86,10 +86,10 @@ def code_hash(*entry_modules, prune=()):
 
 #: kept for rules that still list modules (the closure of "run", the simulation command)
 SIM_MODULES = ["run"]
-#: afhsm.robustness runs several subcommands; robustness_figures (and, through the
+#: afhsm.study.robustness runs several subcommands; robustness_figures (and, through the
 #: estimator, estimator_report) are imported only by `figures`, paper_check only by
 #: `aggregate` / `gainmap`
-ROBUST_FIGURES_ONLY = ("robustness_figures", "estimator_report")
+ROBUST_FIGURES_ONLY = ("render.robustness_figures", "render.estimator_report")
 ROBUST_CLAIMS_ONLY = ("paper_check",)
 
 

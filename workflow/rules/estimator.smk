@@ -1,5 +1,5 @@
 # Estimator diagnostics and Eq (55) on what the controller faces (an addition to the
-# paper, afhsm.estimator): full-rate (1 kHz) re-runs of the default SM and AFHSM runs
+# paper, afhsm.study.estimator): full-rate (1 kHz) re-runs of the default SM and AFHSM runs
 # and of AFHSM with input-scaled memberships; tables, then one figure per scenario.
 
 
@@ -20,7 +20,7 @@ rule estimator:
         mem_mb=2000,
         runtime=10,
     params:
-        code=code_hash("estimator", prune=("estimator_report",)),  # `run`: no figure code
+        code=code_hash("study.estimator", prune=("render.estimator_report",)),  # `run`: no figure code
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
         "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
@@ -39,6 +39,6 @@ rule estimator_figure:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("estimator", "estimator_report", "figures"),
+        code=code_hash("study.estimator", "render.estimator_report", "render.figures"),
     shell:
         "afhsm estimator figure --data {input} --out {output} > {log} 2>&1"

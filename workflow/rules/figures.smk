@@ -26,7 +26,7 @@ for _sc in SCENARIOS:
             mem_mb=1000,
             runtime=5,
         params:
-            code=code_hash("figures"),
+            code=code_hash("render.figures"),
             scenario=_sc,
             first=(
                 f"--first-figure {config['scenarios'][_sc]['first_figure']}"
@@ -54,6 +54,6 @@ rule diagrams:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_hash("diagrams"),
+        code=code_hash("render.diagrams"),
     shell:
         "afhsm diagrams --config {input.cfg} --out figures > {log} 2>&1"

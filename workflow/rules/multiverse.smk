@@ -22,7 +22,7 @@ rule multiverse_design:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_hash("multiverse"),
+        code=code_hash("study.multiverse"),
     shell:
         "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} " "--out {output} > {log} 2>&1"
 
@@ -45,7 +45,7 @@ rule multiverse_shard:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("multiverse"),
+        code=code_hash("study.multiverse"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
@@ -72,7 +72,7 @@ rule multiverse_flips:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("multiverse"),
+        code=code_hash("study.multiverse"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
@@ -104,7 +104,7 @@ rule multiverse_analyse:
         mem_mb=1000,
         runtime=20,
     params:
-        code=code_hash("multiverse"),
+        code=code_hash("study.multiverse"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
@@ -126,7 +126,7 @@ rule multiverse_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("multiverse"),
+        code=code_hash("study.multiverse"),
     shell:
         "afhsm multiverse figures --results results/multiverse --out {output} > {log} 2>&1"
 

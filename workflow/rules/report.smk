@@ -67,7 +67,7 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("report"),
+        code=code_hash("render.report"),
         repo=REPO,
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
@@ -99,7 +99,7 @@ rule compare_reference:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("reference"),
+        code=code_hash("study.reference"),
         reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
         "afhsm reference compare --results results --figures figures --reference {params.reference} "

@@ -5,10 +5,10 @@
 LEVELS = list(range(len(config["robustness"]["levels"])))
 SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robustness"]["shard_size"])))
 #: the data jobs that evaluate no claim, and those that do (figures have their own rule)
-ROBUST_DATA_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
-ROBUST_CLAIMS_CODE = code_hash("robustness", prune=ROBUST_FIGURES_ONLY)
-#: kept for rules that still list modules (code_hash follows the imports of "robustness")
-ROBUST_MODULES = ["robustness", *SIM_MODULES]
+ROBUST_DATA_CODE = code_hash("study.robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
+ROBUST_CLAIMS_CODE = code_hash("study.robustness", prune=ROBUST_FIGURES_ONLY)
+#: kept for rules that still list modules (code_hash follows the imports of "study.robustness")
+ROBUST_MODULES = ["study.robustness", *SIM_MODULES]
 
 
 rule robustness_shard:
@@ -146,7 +146,7 @@ rule robustness_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("robustness"),  # `figures` subcommand
+        code=code_hash("study.robustness"),  # `figures` subcommand
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),

@@ -14,7 +14,7 @@ rule summary:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("tables"),
+        code=code_hash("study.tables"),
     shell:
         "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
 
@@ -31,7 +31,7 @@ rule errata:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("errata"),
+        code=code_hash("study.errata"),
     shell:
         "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
 
@@ -49,7 +49,7 @@ rule equal_gain:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("ablation"),
+        code=code_hash("study.ablation"),
     shell:
         "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
 
@@ -66,7 +66,7 @@ rule summary_saturation:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("tables", "metrics"),
+        code=code_hash("study.tables", "metrics"),
     shell:
         "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
@@ -84,6 +84,6 @@ rule resolution:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("resolution"),
+        code=code_hash("study.resolution"),
     shell:
         "afhsm resolution --config {input.cfg} --csv {output} > {log} 2>&1"

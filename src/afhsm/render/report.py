@@ -1,6 +1,6 @@
 """The reviewer's report: one self-contained HTML file (figures embedded).
 
-    python -m afhsm.report --config results/config.yaml --figures figures --results results \
+    python -m afhsm.render.report --config results/config.yaml --figures figures --results results \
         --assumptions config/assumptions.yaml --repo . --out results/report.html
 
 Sections: verdicts of paper_check, summary table, Figures 3-22 (each with the
@@ -23,9 +23,9 @@ from pathlib import Path
 
 import yaml
 
-from ._io import atomic_write_text
-from .config import config_hash, load_config
-from .estimator import estimator_section_html
+from .._io import atomic_write_text
+from ..config import config_hash, load_config
+from ..study.estimator import estimator_section_html
 from .figures import figure_specs
 
 __all__ = ["build_report"]
@@ -302,7 +302,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
 
     Each scenario figure's caption ends with one sentence saying whether it agrees
     with the paper's description, computed from the runs (``simdir``:
-    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.figures.agreement_sentence`).
+    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`).
     """
     from .figures import agreement_sentence, scenario_label
 
@@ -442,7 +442,7 @@ def _settling(cfg: dict, results: Path) -> str:
     """Whether any error still grows at the end of the hold (from the runs' NPZ)."""
     import numpy as np
 
-    from .metrics import end_trend
+    from ..metrics import end_trend
 
     hold = float(cfg["trajectory"].get("hold_s", 0.0))
     rows, growing = [], []
@@ -491,11 +491,11 @@ def _errata(errata: list) -> str:
 def _equal_gain(path: Path) -> str:
     import csv
 
-    from .ablation import COLUMNS, equal_gain_ratios, rows_html
+    from ..study.ablation import COLUMNS, equal_gain_ratios, rows_html
 
     with open(path) as fh:
         rows = [{**r, **{k: float(r[k]) for k in COLUMNS}} for r in csv.DictReader(fh)]
-    from .ablation import HTML_COLUMNS
+    from ..study.ablation import HTML_COLUMNS
 
     ratios = {k: v for k, v in equal_gain_ratios(rows).items() if k in HTML_COLUMNS}
     items = "; ".join(f"<code>{_esc(k)}</code> {lo:.3g}–{hi:.3g}" for k, (lo, hi) in ratios.items())
@@ -536,7 +536,7 @@ def _table(rows: list[dict], cols: list[str]) -> str:
 
 
 def _robustness(cfg: dict, results: Path) -> str:
-    from .robustness import BASELINE_COLUMNS
+    from ..study.robustness import BASELINE_COLUMNS
 
     rdir = results / "robustness"
     agg = _read_csv(rdir / "hold_fractions.csv")
@@ -740,7 +740,7 @@ def _notebooks(results: Path) -> str:
 
 
 def _multiverse(results: Path) -> str:
-    """Section of the multiverse (issue 9), from afhsm.multiverse_report."""
+    """Section of the multiverse (issue 9), from afhsm.render.multiverse_report."""
     from .multiverse_report import multiverse_section_html
 
     return multiverse_section_html(results / "multiverse")
@@ -835,7 +835,7 @@ def main(argv=None) -> int:
     try:
         text = build_report(load_config(args.config), args.figures, args.results, args.assumptions, args.repo)
     except (OSError, ValueError, KeyError) as exc:
-        print(f"afhsm.report: error: {exc}", file=sys.stderr)
+        print(f"afhsm.render.report: error: {exc}", file=sys.stderr)
         return 2
     out = atomic_write_text(args.out, text)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

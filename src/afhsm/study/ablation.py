@@ -1,6 +1,6 @@
 """Where does the SM / AFHSM difference come from?  Equal-gain control experiment.
 
-    python -m afhsm.ablation --config results/config.yaml --csv results/tables/equal_gain.csv
+    python -m afhsm.study.ablation --config results/config.yaml --csv results/tables/equal_gain.csv
 
 The two controllers differ in two things: the fuzzy adaptive estimator and the
 switching gain (each from its own stability condition).  For every scenario this
@@ -17,10 +17,10 @@ import html
 import io
 import sys
 
-from ._io import atomic_write_text
-from .config import default_config, load_config
-from .metrics import METRIC_NAMES
-from .simulate import Setup, simulate
+from .._io import atomic_write_text
+from ..config import default_config, load_config
+from ..metrics import METRIC_NAMES
+from ..simulate import Setup, simulate
 
 __all__ = ["equal_gain_rows", "rows_html"]
 
@@ -108,7 +108,7 @@ def main(argv=None) -> int:
     try:
         rows = equal_gain_rows(cfg)
     except ValueError as exc:
-        print(f"afhsm.ablation: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.ablation: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_text(args.csv, rows_csv(rows))
     print(rows_csv(rows))

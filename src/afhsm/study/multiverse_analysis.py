@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ._io import atomic_write_text
+from .._io import atomic_write_text
 from .multiverse import CONTROLLERS, Choice, point_config, point_seed, problem, run_point, write_csv
 
 __all__ = [
@@ -83,7 +83,7 @@ def _only_scenario(doc: dict, scenario: str) -> dict:
 def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None) -> dict:
     """Verdicts of one design point: {(claim, scenario): {status, holds, y, ratios}}.
 
-    ``rows`` are :func:`afhsm.multiverse.run_point` rows (both controllers of each
+    ``rows`` are :func:`afhsm.study.multiverse.run_point` rows (both controllers of each
     scenario).  A scenario with a diverged run is judged ``diverged`` without
     paper_check (its metrics cover only part of the run).  ``resolution``: the
     measured resolution of the default runs (``read_resolution_csv``); with it a
@@ -477,7 +477,7 @@ def _write_variant(path, cfg, choices, near, joint, pairs):
     lines = [
         "# A FINDING, NOT THE DEFAULT: the setting nearest to the replication's defaults (range-normalised",
         "# units, config/assumptions.yaml ranges) at which every comparative claim of the paper holds at once.",
-        f"# Found by python -m afhsm.multiverse analyse ({joint['method']} design, point {near['point']},",
+        f"# Found by python -m afhsm.study.multiverse analyse ({joint['method']} design, point {near['point']},",
         f"# refined along the segment from the defaults: t = {near['t']:.4g}); distance {joint['nearest']['distance']:.3g}.",
         "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
         "#",

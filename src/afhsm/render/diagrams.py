@@ -42,7 +42,7 @@ each file is written to a temporary name in its folder and renamed.
 
 Command line::
 
-    python -m afhsm.diagrams --out figures [--formats png,pdf]
+    python -m afhsm.render.diagrams --out figures [--formats png,pdf]
 """
 
 from __future__ import annotations
@@ -56,8 +56,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model import RobotParams, input_matrix
 from .figures import _save_atomic
-from .model import RobotParams, input_matrix
 
 __all__ = [
     "FIG1_TITLE",
@@ -578,7 +578,7 @@ def draw_architecture(config=None):
     rate, uncertainty) are read from ``config`` (a dict, a path, or None = the
     default configuration).  Returns a Matplotlib ``Figure`` (Agg, no pyplot).
     """
-    from .config import default_config, load_config
+    from ..config import default_config, load_config
 
     cfg = default_config() if config is None else (config if isinstance(config, dict) else load_config(config))
     ctl = cfg["control"]
@@ -901,14 +901,14 @@ def main(argv=None) -> int:
     try:
         params = None
         if args.config is not None:
-            from .config import load_config
+            from ..config import load_config
 
             params = RobotParams.from_config(load_config(args.config)["robot"])
         formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
         for p in save_diagrams(args.out, formats, params=params, theta_deg=args.theta_deg, config=args.config):
             print(p)
     except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.diagrams: error: {exc}", file=sys.stderr)
+        print(f"afhsm.render.diagrams: error: {exc}", file=sys.stderr)
         return 2
     return 0
 

@@ -1,6 +1,6 @@
 """Summary table of the runs: ``results/tables/summary.csv`` (+ an HTML rendering).
 
-    python -m afhsm.tables --csv results/tables/summary.csv --html results/tables/summary.html \
+    python -m afhsm.study.tables --csv results/tables/summary.csv --html results/tables/summary.html \
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
@@ -19,8 +19,8 @@ import json
 import sys
 from pathlib import Path
 
-from ._io import atomic_write_text
-from .metrics import METRIC_NAMES
+from .._io import atomic_write_text
+from ..metrics import METRIC_NAMES
 
 __all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
 
@@ -99,7 +99,7 @@ def main(argv=None) -> int:
     try:
         rows = write_summary(args.runs, args.csv, args.html)
     except (ValueError, FileNotFoundError, json.JSONDecodeError) as exc:
-        print(f"afhsm.tables: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.tables: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {args.csv} ({len(rows)} rows)")
     return 0

@@ -52,7 +52,7 @@ No pyplot and no GUI backend is used (Figure objects are rendered with Agg).
 
 Command line::
 
-    python -m afhsm.figures --scenario triangle --sm results/sim/triangle_sm.npz \\
+    python -m afhsm.render.figures --scenario triangle --sm results/sim/triangle_sm.npz \\
         --afhsm results/sim/triangle_afhsm.npz --out figures --first-figure 3
 
 Without ``--first-figure`` the files get the descriptive names; ``--first-figure
@@ -79,7 +79,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import fullrate as _fullrate
+from .. import fullrate as _fullrate
 
 __all__ = [
     "agreement_sentence",
@@ -247,7 +247,7 @@ def figure_specs(scenario: str, first_figure: int | None) -> list[FigureSpec]:
 
 
 def _load_config(config):
-    from .config import default_config, load_config
+    from ..config import default_config, load_config
 
     if config is None:
         return default_config()
@@ -1527,7 +1527,7 @@ def main(argv=None) -> int:
         for p in make_scenario_figures(args.scenario, npz, args.out, first, formats, config=args.config):
             print(p)
     except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.figures: error: {exc}", file=sys.stderr)
+        print(f"afhsm.render.figures: error: {exc}", file=sys.stderr)
         return 2
     return 0
 

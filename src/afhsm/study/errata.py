@@ -1,6 +1,6 @@
 """Numeric evidence for every deviation from the printed equations.
 
-    python -m afhsm.errata --config results/config.yaml --json results/tables/errata.json
+    python -m afhsm.study.errata --config results/config.yaml --json results/tables/errata.json
 
 Each entry runs the printed variant next to the derived one, in the paper's
 setting unless stated, and records what happened.  The errata notebook
@@ -17,10 +17,10 @@ import sys
 
 import numpy as np
 
-from ._io import atomic_write_text
-from .config import default_config, load_config
-from .model import RobotParams, forward_dynamics, inertia_matrix, input_matrix
-from .simulate import simulate
+from .._io import atomic_write_text
+from ..config import default_config, load_config
+from ..model import RobotParams, forward_dynamics, inertia_matrix, input_matrix
+from ..simulate import simulate
 
 __all__ = ["evidence"]
 
@@ -189,7 +189,7 @@ def main(argv=None) -> int:
     try:
         ev = evidence(cfg, args.scenario)
     except ValueError as exc:
-        print(f"afhsm.errata: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.errata: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_text(args.json, json.dumps(ev, indent=2, sort_keys=True) + "\n")
     for e in ev:

@@ -1,7 +1,7 @@
-"""Figure and report fragment of the estimator diagnostics (:mod:`afhsm.estimator`).
+"""Figure and report fragment of the estimator diagnostics (:mod:`afhsm.study.estimator`).
 
 ``estimator_figure`` draws one scenario from the ``{scenario}.npz`` that
-:func:`afhsm.estimator.run_diagnostics` writes (10 ms bins of the 1 kHz signals);
+:func:`afhsm.study.estimator.run_diagnostics` writes (10 ms bins of the 1 kHz signals);
 ``estimator_section_html`` builds the report section from the CSV tables.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
+from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html"]
 

@@ -176,11 +176,11 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
 def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
     """V(t) of Eq (46) for both controllers, and |e_d| against gamma (Eq 55) for AFHSM.
 
-    With ``estimator_dir`` (the ``{scenario}.npz`` of :mod:`afhsm.estimator`) the right
+    With ``estimator_dir`` (the ``{scenario}.npz`` of :mod:`afhsm.study.estimator`) the right
     panels show 10 ms maxima of the 1 kHz |e_d| and of what the controller faces,
     |lambda_o - lambda_hat|; without it |e_d| at the NPZ samples.
     """
-    from .estimator import scenario_order
+    from ..study.estimator import scenario_order
 
     scenarios = scenario_order(cfg)  # scenario 1 first
     with _style_context():

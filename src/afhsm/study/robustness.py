@@ -1,11 +1,11 @@
 """Where do the paper's claims hold?  Monte Carlo over the uncertainty, gain maps, theory checks.
 
-    python -m afhsm.robustness shard --config C --level I --shard J --out results/robustness/mc/LI_SJ.csv
-    python -m afhsm.robustness aggregate --config C --claims paper_check/claims.yaml --out results/robustness/hold_fractions.csv MC...
-    python -m afhsm.robustness gainmap --config C --claims paper_check/claims.yaml --out results/robustness/gainmap.csv
-    python -m afhsm.robustness baselines | saturation --config C --out CSV
-    python -m afhsm.robustness theory --config C --sim-dir results/sim --out results/robustness/theory.csv
-    python -m afhsm.robustness figures --config C --dir results/robustness --sim-dir results/sim MC...
+    python -m afhsm.study.robustness shard --config C --level I --shard J --out results/robustness/mc/LI_SJ.csv
+    python -m afhsm.study.robustness aggregate --config C --claims paper_check/claims.yaml --out results/robustness/hold_fractions.csv MC...
+    python -m afhsm.study.robustness gainmap --config C --claims paper_check/claims.yaml --out results/robustness/gainmap.csv
+    python -m afhsm.study.robustness baselines | saturation --config C --out CSV
+    python -m afhsm.study.robustness theory --config C --sim-dir results/sim --out results/robustness/theory.csv
+    python -m afhsm.study.robustness figures --config C --dir results/robustness --sim-dir results/sim MC...
 
 Design of the Monte Carlo (config ``robustness``):
 
@@ -35,10 +35,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import atomic_write_text
-from .config import load_config
-from .metrics import METRIC_NAMES
-from .simulate import Setup, simulate, simulate_batch
+from .._io import atomic_write_text
+from ..config import load_config
+from ..metrics import METRIC_NAMES
+from ..simulate import Setup, simulate, simulate_batch
 
 __all__ = [
     "draws",
@@ -315,7 +315,7 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     its SM analogue gamma_i > |lambda_o,i(t)| (``e_d`` of an SM run is lambda_o)
     (``frac_condition_*``).  e_d is the residual after the optimal Lambda*, which the
     estimator never reaches; what the controller faces is lambda_o - lambda_hat
-    (``frac_faced_*``: gamma_i > |lambda_o,i - lambda_hat_i|, :mod:`afhsm.estimator`).
+    (``frac_faced_*``: gamma_i > |lambda_o,i - lambda_hat_i|, :mod:`afhsm.study.estimator`).
     Both from the NPZ samples (every ``simulation.record_every``-th step, column
     ``sampling``); the 1 kHz shares and the failure intervals are
     ``results/robustness/eq55.csv`` / ``eq55_intervals.csv``.  The gain design is
@@ -387,7 +387,9 @@ def main(argv=None) -> int:
     f.add_argument("--config", required=True)
     f.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
     f.add_argument("--sim-dir", required=True)
-    f.add_argument("--estimator-dir", default=None, help="folder of afhsm.estimator's {scenario}.npz (1 kHz data)")
+    f.add_argument(
+        "--estimator-dir", default=None, help="folder of afhsm.study.estimator's {scenario}.npz (1 kHz data)"
+    )
     f.add_argument("shards", nargs="+")
     g = sub.add_parser("gainmap")
     g.add_argument("--config", required=True)
@@ -419,7 +421,7 @@ def main(argv=None) -> int:
         elif args.cmd == "theory":
             atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
         elif args.cmd == "figures":
-            from . import robustness_figures as F
+            from ..render import robustness_figures as F
 
             d = Path(args.dir)
             F.hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
@@ -430,7 +432,7 @@ def main(argv=None) -> int:
             F.saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
             F.theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.robustness: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.robustness: error: {exc}", file=sys.stderr)
         return 2
     return 0
 

@@ -35,7 +35,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from ._io import atomic_write_json
+from .._io import atomic_write_json
 
 __all__ = ["RTOL", "TABLES", "compare", "refresh", "main"]
 
@@ -57,7 +57,7 @@ def _sha(path: Path) -> str:
 
 
 def _config_hash(results: Path) -> str:
-    from .config import config_hash, load_config
+    from ..config import config_hash, load_config
 
     return config_hash(load_config(results / "config.yaml"))
 

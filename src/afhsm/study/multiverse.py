@@ -38,7 +38,7 @@ CLI::
     afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
     afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
     afhsm multiverse figures --results results/multiverse --out sensitivity.png
-(``python -m afhsm.multiverse ...`` works the same.)
+(``python -m afhsm.study.multiverse ...`` works the same.)
 """
 
 from __future__ import annotations
@@ -55,11 +55,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import _kernel as K
-from ._io import atomic_write_text
-from .config import load_config
-from .metrics import METRIC_NAMES, NACC, finalize
-from .simulate import Setup
+from .. import _kernel as K
+from .._io import atomic_write_text
+from ..config import load_config
+from ..metrics import METRIC_NAMES, NACC, finalize
+from ..simulate import Setup
 
 __all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points", "main"]
 
@@ -232,7 +232,7 @@ def run_point(cfg: dict, scenarios=None) -> list[dict]:
     Rows: ``scenario, controller, status`` ("ok", "nonfinite", "error_bound", or
     "setup_error: ..." when no design exists), ``t_stop`` s and every metric.
     """
-    from .config import validate_config
+    from ..config import validate_config
 
     rows = []
     try:
@@ -350,7 +350,7 @@ def read_design(path, choices: list[Choice]) -> np.ndarray:
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.multiverse", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m afhsm.study.multiverse", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     for name in ("design", "run", "flips", "analyse"):
         p = sub.add_parser(name)
@@ -394,8 +394,8 @@ def _resolution(path):
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["figures"]:  # the influence figure (afhsm.multiverse_report)
-        from .multiverse_report import main as figures_main
+    if argv[:1] == ["figures"]:  # the influence figure (afhsm.render.multiverse_report)
+        from ..render.multiverse_report import main as figures_main
 
         return figures_main(argv[1:])
     args = _parser().parse_args(argv)

@@ -1,6 +1,6 @@
 """Numerical resolution of every judged metric: ``results/tables/resolution.csv``.
 
-    python -m afhsm.resolution --config results/config.yaml --csv results/tables/resolution.csv
+    python -m afhsm.study.resolution --config results/config.yaml --csv results/tables/resolution.csv
 
 Each scenario x controller of the paper is rerun with the control period halved
 (``dt_half``: ``control.rate_hz`` doubled) and with the plant RK4 substeps doubled
@@ -29,10 +29,10 @@ import io
 import math
 import sys
 
-from ._io import atomic_write_text
-from .config import default_config, load_config
-from .metrics import METRIC_NAMES
-from .simulate import SimulationDiverged, simulate
+from .._io import atomic_write_text
+from ..config import default_config, load_config
+from ..metrics import METRIC_NAMES
+from ..simulate import SimulationDiverged, simulate
 
 __all__ = ["REFINEMENTS", "refined_config", "relative_change", "resolution_rows", "rows_csv"]
 
@@ -132,7 +132,7 @@ def main(argv=None) -> int:
         cfg = load_config(args.config) if args.config else default_config()
         rows = resolution_rows(cfg)
     except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm.resolution: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.resolution: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_text(args.csv, rows_csv(rows))
     judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]

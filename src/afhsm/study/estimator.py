@@ -1,10 +1,10 @@
 """Estimator diagnostics and Eq (55) on what the controller faces (an addition to the paper).
 
-    python -m afhsm.estimator run --config C --out-dir results/estimator \\
+    python -m afhsm.study.estimator run --config C --out-dir results/estimator \\
         --table results/tables/estimator.csv --runs results/tables/estimator_runs.csv \\
         --rules results/tables/estimator_rules.csv \\
         --eq55 results/robustness/eq55.csv --intervals results/robustness/eq55_intervals.csv
-    python -m afhsm.estimator figure --config C --data results/estimator/triangle.npz --out results/estimator/triangle.png
+    python -m afhsm.study.estimator figure --config C --data results/estimator/triangle.npz --out results/estimator/triangle.png
 
 Every number here comes from full-rate (1 kHz, every control step) runs: the job
 re-simulates the default AFHSM and SM runs with ``record="all"`` (the pipeline's
@@ -47,8 +47,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import atomic_savez, atomic_write_text
-from .config import load_config
+from .._io import atomic_savez, atomic_write_text
+from ..config import load_config
 
 __all__ = [
     "AXES",
@@ -248,7 +248,7 @@ def input_gain_range(setup, theta) -> dict:
 
     Returns ``diag_min``, ``diag_max`` (3,) and ``offdiag_max`` (3,) = max_t sum_{j != i} |B_ij|.
     """
-    from .controllers import input_gain
+    from ..controllers import input_gain
 
     B = input_gain(setup.nominal, setup.plant, np.asarray(theta), setup.spec.sigma)
     d = B[:, np.arange(3), np.arange(3)]
@@ -276,7 +276,7 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
     with ``out_dir`` also writes ``{scenario}.npz`` (10 ms bins of the 1 kHz signals) for
     :func:`estimator_figure`.
     """
-    from .simulate import simulate
+    from ..simulate import simulate
 
     transient = float(cfg["metrics"]["transient_s"])
     merge = float(cfg["estimator"]["eq55_merge_gap_s"])
@@ -427,15 +427,15 @@ def rows_to_csv(rows: list[dict], columns=None) -> str:
 
 # ----------------------------------------------------------------------------- figure, report fragment
 def estimator_figure(data_path, path):
-    """The per-scenario figure (:func:`afhsm.estimator_report.estimator_figure`)."""
-    from .estimator_report import estimator_figure as draw
+    """The per-scenario figure (:func:`afhsm.render.estimator_report.estimator_figure`)."""
+    from ..render.estimator_report import estimator_figure as draw
 
     return draw(data_path, path)
 
 
 def estimator_section_html(cfg: dict, results) -> str:
-    """The report section (:func:`afhsm.estimator_report.estimator_section_html`)."""
-    from .estimator_report import estimator_section_html as section
+    """The report section (:func:`afhsm.render.estimator_report.estimator_section_html`)."""
+    from ..render.estimator_report import estimator_section_html as section
 
     return section(cfg, results)
 
@@ -472,7 +472,7 @@ def main(argv=None) -> int:
         else:
             estimator_figure(args.data, args.out)
     except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm.estimator: error: {exc}", file=sys.stderr)
+        print(f"afhsm.study.estimator: error: {exc}", file=sys.stderr)
         return 2
     return 0
 

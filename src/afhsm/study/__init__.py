@@ -1,0 +1,14 @@
+"""The studies built on the simulation core: each runs the closed loop many times and judges it.
+
+:mod:`~afhsm.study.robustness` (Monte Carlo, gain map, theory, baselines, saturation),
+:mod:`~afhsm.study.ablation` (equal gains), :mod:`~afhsm.study.errata` (evidence of each
+deviation from the printed equations), :mod:`~afhsm.study.resolution` (numerical
+resolution of every metric), :mod:`~afhsm.study.estimator` (estimator diagnostics, Eq 55),
+:mod:`~afhsm.study.multiverse` and :mod:`~afhsm.study.multiverse_analysis` (every unstated
+choice), :mod:`~afhsm.study.tables` (summary table of the runs) and
+:mod:`~afhsm.study.reference` (did this rerun reproduce the reference?).
+
+A study imports the core (:mod:`afhsm.simulate`, :mod:`afhsm.metrics`, :mod:`afhsm.config`,
+...) and, for its figures only, :mod:`afhsm.render`; the core never imports a study
+(``tests/test_layout.py``).  Nothing is imported here: each study is its own subcommand.
+"""
