@@ -286,12 +286,12 @@
   reason: >-
     Not in the paper; off ("none") by default. With the printed unit-width memberships centred at
     k c_j (c = 0.1-0.2) the millimetre errors leave every rule activation nearly constant, so the
-    estimator is an integral of S2 (afhsm.estimator). "error_scale" divides each input by s_j so the
+    estimator is an integral of S2 (afhsm.study.estimator). "error_scale" divides each input by s_j so the
     errors span the +-3 c_j range and the rules discriminate; reported beside the paper's rule base.
   range:
     kind: choice
     values: [none, error_scale]
-    reason: The paper's rule base on the raw errors, or the inputs scaled so the rules discriminate (afhsm.estimator).
+    reason: The paper's rule base on the raw errors, or the inputs scaled so the rules discriminate (afhsm.study.estimator).
 - key: control.membership_input_scale
   source: assumption
   reason: >-

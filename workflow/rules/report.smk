@@ -72,7 +72,7 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("report"),
+        code=code_hash("render.report"),
         repo=REPO,
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
@@ -104,7 +104,7 @@ rule compare_reference:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("reference"),
+        code=code_hash("study.reference"),
         reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
         "afhsm reference compare --results results --figures figures --reference {params.reference} "
@@ -128,7 +128,7 @@ rule snakemake_report:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("snakemake_report"),
+        code=code_hash("render.snakemake_report"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:

@@ -20,7 +20,7 @@ the captions are read as they are.  This command writes what depends on the run:
     paper's caption (``<captions>/figNN.rst``; ``scenario_figure.rst`` for a scenario
     without paper figures), what is plotted, what the paper says of it, and the
     agreement sentence computed from the two runs
-    (:func:`afhsm.figures.agreement_sentence`).
+    (:func:`afhsm.render.figures.agreement_sentence`).
 
 The static captions (Figures 1-2, the robustness, estimator and multiverse figures,
 the tables) are used by the rules directly from ``workflow/report/``.
@@ -34,7 +34,7 @@ import io
 import json
 from pathlib import Path
 
-from ._io import atomic_write_text
+from .._io import atomic_write_text
 
 __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
 
@@ -279,7 +279,7 @@ def main(argv=None) -> int:
     ap.add_argument("--captions", default="workflow/report", help="folder of the caption templates")
     ap.add_argument("--out", default="results/snakemake_report", help="output folder")
     args = ap.parse_args(argv)
-    from .config import load_config
+    from ..config import load_config
 
     cfg = load_config(args.config)
     for p in write_all(cfg, Path(args.results), Path(args.captions), Path(args.out)):
