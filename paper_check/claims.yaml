@@ -100,21 +100,24 @@ claims:
       sliding mode from the start and tracks to the discrete sliding band (~0.1 mm),
       while the AFHSM gain is about half as large and its fuzzy estimate, driven by S2
       at the paper's rate (Eq 53, factor 2), learns the total disturbance only slowly:
-      AFHSM tracks to millimetres.  At equal gamma (report: equal-gain experiment)
-      AFHSM's errors are slightly below SM's, so the estimator works but cannot make up
-      for the smaller gain within these runs.
+      AFHSM tracks to millimetres.  At equal gamma (report: equal-gain experiment, judged
+      against the resolution measured at equal gain) AFHSM's errors are below SM's or tie
+      with them, so the estimator works but cannot make up for the smaller gain within
+      these runs.
     evidence:
       triangle: >
         rmse_x 0.135 mm (SM) vs 0.991 mm (AFHSM), ratio 7.3; rmse_y 0.145 mm vs 1.80 mm,
         ratio 12.5, each beyond its tie limit (2.5, 2.1: results/tables/resolution.csv)
         (results/tables/summary.csv, default config, 10 s hold included); gamma_x,y SM 0.62,
-        0.71 vs AFHSM 0.32, 0.32 m/s^2.  At equal gamma the ratios are 0.98-0.99 (SM's gamma)
-        and 0.67-0.73 (AFHSM's gamma), ties within the resolution
-        (results/tables/equal_gain.csv).
+        0.71 vs AFHSM 0.32, 0.32 m/s^2.  At equal gamma AFHSM's errors are below SM's: ratios
+        0.978, 0.989 at SM's gamma (tie limits 0.022, 0.0085; rmse_x only just beyond its
+        limit) and 0.73, 0.67 at AFHSM's gamma (limits 0.23, 0.075) (results/tables/equal_gain.csv;
+        limits from the gamma_from rows of results/tables/resolution.csv).
       convex: >
         rmse_x 0.136 mm vs 0.144 mm (ratio 1.06, a tie: limit 0.24); rmse_y 0.146 mm (SM) vs
         3.21 mm (AFHSM), ratio 22, fails; gamma_y SM 0.67 vs AFHSM 0.33 m/s^2.  At equal gamma
-        the ratios are 0.79-0.99, ties within the resolution.
+        the ratios are 0.993, 0.987 at SM's gamma (ties: limits 0.0097, 0.015) and 0.966,
+        0.79 at AFHSM's gamma (limits 0.0092, 0.033: AFHSM below SM).
 
   - id: errors-heading
     kind: claim
@@ -144,8 +147,9 @@ claims:
         rmse_theta 0.0494 rad (SM) vs 0.0520 rad (AFHSM), ratio 1.052, beyond its tie limit
         5.7e-5 (the heading RMS barely moves when dt halves: it is the initial error's decay);
         max |e_theta| after the transient 5.72 mrad vs 6.13 mrad (results/tables/summary.csv).
-        At equal gamma AFHSM's heading RMS is SM's within 0.1 % (ratios 1.000, 0.999), so the
-        difference is the switching gain's.
+        At equal gamma AFHSM's heading RMS is 0.02 % and 0.08 % below SM's (ratios 0.9998 at
+        SM's gamma, 0.9992 at AFHSM's, each beyond its equal-gain tie limit, below 1e-4): the
+        order flips with the gain, so the difference is the switching gain's.
 
   - id: errors-bound
     kind: claim
@@ -176,16 +180,20 @@ claims:
       AFHSM's gain bounds only |e_d| (Eq 55, about half of SM's gamma) and its slowly adapting
       estimate leaves |lambda_o - lambda_hat| above gamma at the turns and at the final stop,
       where its error grows to tens of millimetres.  At equal gamma the post-transient maxima
-      are ties within the resolution, so the difference is the switching gain's.
+      tie at SM's gamma, and at AFHSM's gamma AFHSM's position maximum is the lower one
+      (ratios 0.74, 0.83), so the position difference is the switching gain's.
     evidence:
       triangle: >
         max ||e_xy|| after the transient 0.281 mm (SM) vs 16.6 mm (AFHSM), ratio 59; max
         |e_theta| 5.72 mrad vs 6.13 mrad, ratio 1.07 (tie limit 0.001)
-        (results/tables/summary.csv); equal gamma: ratios 0.74-1.00, ties.
+        (results/tables/summary.csv); equal gamma: maxss_pos 0.996, maxss_theta 0.998 at SM's
+        gamma (ties, limits 0.0083, 0.0036); 0.74, 0.997 at AFHSM's gamma (limits 0.055,
+        0.0005: AFHSM lower).
       convex: >
         max ||e_xy|| after the transient 0.295 mm (SM) vs 25.6 mm (AFHSM), ratio 87; max
-        |e_theta| 0.403 vs 0.414 mrad, ratio 1.03, a tie (limit 0.06); equal gamma: ratios
-        0.83-1.04, ties.
+        |e_theta| 0.403 vs 0.414 mrad, ratio 1.03, a tie (limit 0.06); equal gamma: 0.979,
+        0.998 at SM's gamma (ties, limits 0.045, 0.010); 0.83, 1.04 at AFHSM's gamma (limits
+        0.028, 0.036: position lower, heading higher).
 
   - id: heading-overshoot
     kind: claim

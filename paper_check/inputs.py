@@ -502,14 +502,16 @@ def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) ->
     ]
 
 
-def read_resolution_csv(
-    path: str | Path, proposed: str = "afhsm", baseline: str = "sm"
-) -> dict[tuple[str, str], float]:
-    """``{(scenario, metric): resolution}`` of the ratio rows of ``resolution.csv``.
+def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str = "sm") -> dict[tuple, float]:
+    """``{(scenario, metric): resolution}`` of the ratio rows of ``resolution.csv``, and
+    ``{(scenario, metric, gamma_from): resolution}`` of its equal-gain ratio rows.
 
     The ratio rows have ``controller == "<proposed>/<baseline>"``; ``resolution`` is
     the largest relative change of that ratio under the refinements (dt/2, 2x plant
-    substeps), a finite number >= 0.
+    substeps), a finite number >= 0.  Column ``gamma_from`` (optional; absent means
+    ``own``) says which gains the runs used: ``own`` (the fair rule), or a controller
+    name (both at that controller's gain: the equal-gain experiment, whose verdicts
+    are judged against these rows).
     """
     p = Path(path)
     if not p.is_file():
@@ -535,8 +537,17 @@ def read_resolution_csv(
                     f"resolution file {p}: resolution {val!r} of "
                     f"{row['scenario']}/{row['metric']} must be finite and >= 0"
                 )
-            out[(row["scenario"], row["metric"])] = val
-    if not out:
+            src = (row.get("gamma_from") or "own").strip()
+            if src == "own":
+                out[(row["scenario"], row["metric"])] = val
+            elif src in (proposed, baseline):
+                out[(row["scenario"], row["metric"], src)] = val
+            else:
+                raise InputError(
+                    f"resolution file {p}: gamma_from {src!r} of {row['scenario']}/{row['metric']} must be "
+                    f"'own', {baseline!r} or {proposed!r}"
+                )
+    if not any(len(k) == 2 for k in out):
         raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")
     return out
 

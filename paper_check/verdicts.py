@@ -309,6 +309,26 @@ def _res(resolution: Mapping | None, scenario: str, metric: str) -> float | None
     return float(resolution[(scenario, metric)])
 
 
+def _res_equal_gain(resolution: Mapping | None, scenario: str, metric: str, gamma_from: str) -> tuple:
+    """(resolution of the ratio at equal gain ``gamma_from``, where it comes from).
+
+    From the equal-gain rows ``(scenario, metric, gamma_from)`` when the table has any;
+    a table without equal-gain rows (an older run, a hand-made mapping) falls back to
+    the fair rule's resolution and says so in the evidence.
+    """
+    if resolution is None:
+        return None, None
+    if any(len(k) == 3 for k in resolution):
+        key = (scenario, metric, gamma_from)
+        if key not in resolution:
+            raise InputError(
+                f"resolution table: no equal-gain row for scenario={scenario!r}, metric={metric!r}, "
+                f"gamma_from={gamma_from!r}"
+            )
+        return float(resolution[key]), f"equal gain ({gamma_from})"
+    return _res(resolution, scenario, metric), "fair rule (the table has no equal-gain rows)"
+
+
 def _metric_evidence(
     metric: str,
     rel: Mapping,
@@ -398,11 +418,15 @@ def attribute(
                         f"(scenario={scenario!r}, controller={c!r}, "
                         f"gamma_from={src!r})"
                     ) from None
-        ev = [
-            _metric_evidence(m, claim["relation"], vals, None, doc, _res(resolution, scenario, m), safety)
-            for m in claim["metrics"]
-        ]
+        ev, sources = [], set()
+        for m in claim["metrics"]:
+            r, source = _res_equal_gain(resolution, scenario, m, src)
+            ev.append(_metric_evidence(m, claim["relation"], vals, None, doc, r, safety))
+            sources.add(source)
         out[src] = {"status": _comparative_status(ev), "ratios": {e["metric"]: e["ratio"] for e in ev}}
+        if resolution is not None:
+            out[src]["tie_limits"] = {e["metric"]: e.get("tie_limit") for e in ev}
+            out[src]["resolution_from"] = " / ".join(sorted(s for s in sources if s))
     fair = verdict["status"]
     eq_statuses = [o["status"] for o in out.values()]
     same = sum(st == fair for st in eq_statuses)

@@ -29,7 +29,8 @@ def test_resolution_rows_on_a_short_run(short_config):
     cfg = make_config(short_config, **{"control.rate_hz": 200, "trajectory.hold_s": 1.0})
     cfg["scenarios"] = {"short": cfg["scenarios"]["short"]}
     rows = resolution_rows(cfg)
-    by = {(r["controller"], r["metric"]): r for r in rows}
+    assert len({(r["gamma_from"], r["controller"], r["metric"]) for r in rows}) == len(rows)
+    by = {(r["controller"], r["metric"]): r for r in rows if r["gamma_from"] == "own"}
     sm, af, ratio = by[("sm", "energy")], by[("afhsm", "energy")], by[("afhsm/sm", "energy")]
     assert ratio["value"] == pytest.approx(af["value"] / sm["value"])
     for r in (sm, af, ratio):
@@ -39,6 +40,16 @@ def test_resolution_rows_on_a_short_run(short_config):
     # a sign() law's total variation grows like 1/dt: halving dt changes it by O(1)
     assert by[("sm", "tv_x")]["rel_dt_half"] > 0.3
     assert all(r["resolution"] is None or math.isfinite(r["resolution"]) for r in rows)
+    # equal gain: ratio rows only, their base values are the equal-gain experiment's ratios
+    from afhsm.study.ablation import equal_gain_rows
+
+    eq = {(r["controller"], r["gamma_from"]): r for r in equal_gain_rows(cfg)}
+    for src in ("sm", "afhsm"):
+        mine = {r["metric"]: r for r in rows if r["gamma_from"] == src}
+        assert {r["controller"] for r in mine.values()} == {"afhsm/sm"}
+        for m in ("rmse_x", "energy", "tv_x"):
+            assert mine[m]["value"] == pytest.approx(eq[("afhsm", src)][m] / eq[("sm", src)][m], rel=1e-12)
+            assert mine[m]["resolution"] == pytest.approx(max(mine[m]["rel_dt_half"], mine[m]["rel_substeps_double"]))
 
 
 def test_end_trend_detects_a_growing_error():

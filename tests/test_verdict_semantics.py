@@ -149,6 +149,52 @@ def test_every_comparative_verdict_is_attributed(eq, cause):
     assert not any("cause" in v for v in verdicts if v["kind"] == "consistency")
 
 
+def _with_equal_gain_resolution(fair: float, equal: float) -> dict:
+    res = _resolution(fair)
+    res.update({(s, m, src): equal for (s, m) in _resolution(fair) for src in ("sm", "afhsm")})
+    return res
+
+
+def test_equal_gain_verdicts_use_the_resolution_measured_at_equal_gain():
+    """A 3 % advantage at equal gain is decided against a fine equal-gain resolution and a
+    tie against a coarse one, whatever the fair rule's resolution is."""
+    eq = _equal_gain_rows(0.97, 0.97)
+
+    def statuses(res):
+        vs = paper_check.evaluate(good_rows(), _claims_doc(), CFG, resolution=res, equal_gain=eq)
+        v = next(v for v in vs if v["claim"] == "energy" and v["scenario"] == "convex")
+        return {src: e["status"] for src, e in v["equal_gain"].items()}, v["equal_gain"]["sm"]["resolution_from"]
+
+    decided, source = statuses(_with_equal_gain_resolution(fair=0.1, equal=0.001))
+    assert decided == {"sm": "reproduced", "afhsm": "reproduced"} and source == "equal gain (sm)"
+    tie, _ = statuses(_with_equal_gain_resolution(fair=0.001, equal=0.1))
+    assert tie == {"sm": "inconclusive", "afhsm": "inconclusive"}
+    # a table without equal-gain rows falls back to the fair resolution, and says so
+    _, source = statuses(_resolution(0.001))
+    assert source.startswith("fair rule")
+
+
+def test_missing_equal_gain_resolution_row_is_an_input_error():
+    res = _with_equal_gain_resolution(0.01, 0.01)
+    del res[("convex", "energy", "afhsm")]
+    with pytest.raises(paper_check.InputError, match="gamma_from='afhsm'"):
+        paper_check.evaluate(good_rows(), _claims_doc(), CFG, resolution=res, equal_gain=_equal_gain_rows(1, 1))
+
+
+def test_resolution_csv_gamma_from_column(tmp_path):
+    from paper_check.inputs import read_resolution_csv
+
+    p = tmp_path / "resolution.csv"
+    p.write_text(
+        "scenario,controller,metric,resolution,gamma_from\n"
+        "convex,afhsm/sm,energy,0.1,own\nconvex,afhsm/sm,energy,0.2,sm\nconvex,sm,energy,0.9,own\n"
+    )
+    assert read_resolution_csv(p) == {("convex", "energy"): 0.1, ("convex", "energy", "sm"): 0.2}
+    p.write_text("scenario,controller,metric,resolution,gamma_from\nconvex,afhsm/sm,energy,0.1,lqr\n")
+    with pytest.raises(paper_check.InputError, match="gamma_from 'lqr'"):
+        read_resolution_csv(p)
+
+
 # ------------------------------------------------------------------ the gate
 @pytest.fixture
 def written(tmp_path):

@@ -421,7 +421,8 @@ def _resolution(path: Path, check: dict) -> str:
         rows = [r for r in csv.DictReader(fh) if r["metric"] in judged]
     fmt = lambda x: f"{float(x):.2g}" if x not in ("", None) else "–"  # noqa: E731
     body = "".join(
-        f"<tr><td>{_esc(r['scenario'])}</td><td>{_esc(r['controller'])}</td><td><code>{_esc(r['metric'])}</code></td>"
+        f"<tr><td>{_esc(r['scenario'])}</td><td>{_esc(r['controller'])}</td>"
+        f"<td>{_esc(r.get('gamma_from') or 'own')}</td><td><code>{_esc(r['metric'])}</code></td>"
         f"<td>{fmt(r['rel_dt_half'])}</td><td>{fmt(r['rel_substeps_double'])}</td><td><b>{fmt(r['resolution'])}</b></td></tr>"
         for r in rows
     )
@@ -431,8 +432,12 @@ def _resolution(path: Path, check: dict) -> str:
         "Halving dt also changes the discrete controllers (a sign() law's sliding band and total variation "
         "scale with dt), so a large value there says how much a verdict depends on the assumed 1 kHz rate; "
         "the substep column is the plant integration error alone. A comparison is a tie when |ratio − 1| is "
-        "within the safety factor times the ratio's resolution.</p>"
+        "within the safety factor times the ratio's resolution. Rows with γ from <i>own</i> are the fair rule "
+        "(each controller its own designed gain); rows with γ from <i>sm</i> or <i>afhsm</i> are the "
+        "equal-gain experiment, refined the same way: the verdicts at equal gain, and so the attribution of "
+        "each advantage, are judged against them.</p>"
         "<details><summary>Resolution table</summary><table><thead><tr><th>scenario</th><th>controller</th>"
+        "<th>γ from</th>"
         "<th>metric</th><th>dt/2</th><th>2× substeps</th><th>resolution</th></tr></thead>"
         f"<tbody>{body}</tbody></table></details>"
     )

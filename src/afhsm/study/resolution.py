@@ -13,6 +13,13 @@ and the same for the ratio ``afhsm/sm`` of each metric (rows with controller
 ``afhsm/sm``): that ratio is what a comparative claim judges, so its resolution
 decides whether a comparison is a tie (paper_check's ``tie_rule``).
 
+Column ``gamma_from`` says which switching gains the runs used: ``own`` (each
+controller its own designed gain: the fair rule of the headline verdicts) or
+``sm`` / ``afhsm`` (both controllers at that controller's designed gain: the
+equal-gain experiment of :mod:`afhsm.study.ablation`, whose verdicts attribute each
+advantage).  Each refinement redesigns the gains under the refined configuration,
+as the experiment itself would.  Only ratio rows are written at equal gain.
+
 ``dt_half`` changes the discrete controller as well as the integration: for a
 sign() law the sliding band and the total variation scale with dt.  Both
 controllers are refined together, so the ratio's change measures how much a
@@ -32,7 +39,7 @@ import sys
 from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
-from ..simulate import SimulationDiverged, simulate
+from ..simulate import Setup, SimulationDiverged, simulate
 
 __all__ = ["REFINEMENTS", "refined_config", "relative_change", "resolution_rows", "rows_csv"]
 
@@ -51,7 +58,10 @@ COLUMNS = (
     "rel_dt_half",
     "rel_substeps_double",
     "resolution",
+    "gamma_from",
 )
+#: which switching gains a row's runs used (see the module docstring)
+GAMMA_FROM = ("own", "sm", "afhsm")
 
 
 def refined_config(cfg: dict, refinement: str) -> dict:
@@ -80,19 +90,27 @@ def _ratio(a: float, b: float) -> float | None:
 def resolution_rows(cfg: dict, controllers=("sm", "afhsm"), proposed="afhsm", baseline="sm") -> list[dict]:
     """One row per scenario x (controller or ratio) x metric; see the module docstring."""
     refinements = list(cfg["verdicts"]["resolution_refinements"])
+    configs = [("base", cfg)] + [(r, refined_config(cfg, r)) for r in refinements]
+    ratio = f"{proposed}/{baseline}"
     rows = []
     for sc in cfg["scenarios"]:
-        runs = {}
-        for name, c in [("base", cfg)] + [(r, refined_config(cfg, r)) for r in refinements]:
-            runs[name] = {ctl: simulate(sc, ctl, c, record=None).metrics for ctl in controllers}
-        series = {ctl: {n: runs[n][ctl] for n in runs} for ctl in controllers}
-        series[f"{proposed}/{baseline}"] = {
-            n: {m: _ratio(runs[n][proposed][m], runs[n][baseline][m]) for m in METRIC_NAMES} for n in runs
-        }
-        for who, by_run in series.items():
+        runs = {}  # gamma_from -> run name -> controller -> metrics
+        for name, c in configs:
+            gains = Setup.build(sc, baseline, c).gains  # both controllers' designed gains under c
+            for src in GAMMA_FROM:
+                kw = {} if src == "own" else {"gamma": tuple(gains[src])}
+                runs.setdefault(src, {})[name] = {
+                    ctl: simulate(sc, ctl, c, record=None, **kw).metrics for ctl in controllers
+                }
+        series = {("own", ctl): {n: runs["own"][n][ctl] for n in runs["own"]} for ctl in controllers}
+        for src in GAMMA_FROM:
+            series[(src, ratio)] = {
+                n: {m: _ratio(r[proposed][m], r[baseline][m]) for m in METRIC_NAMES} for n, r in runs[src].items()
+            }
+        for (src, who), by_run in series.items():
             for m in METRIC_NAMES:
                 base = by_run["base"][m]
-                row = {"scenario": sc, "controller": who, "metric": m, "value": base}
+                row = {"scenario": sc, "controller": who, "metric": m, "value": base, "gamma_from": src}
                 rels = []
                 for r in REFINEMENTS:
                     val = by_run[r][m] if r in by_run else None
@@ -122,7 +140,8 @@ def main(argv=None) -> int:
         prog="afhsm resolution",
         description=(
             "Reads a config; reruns each scenario x controller with dt halved and the plant substeps "
-            "doubled; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."
+            "doubled, at each controller's own gain and at both equal gains; writes the relative change "
+            "of every metric and of every AFHSM/SM ratio (CSV, column gamma_from)."
         ),
     )
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
@@ -135,7 +154,7 @@ def main(argv=None) -> int:
         print(f"afhsm.study.resolution: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_text(args.csv, rows_csv(rows))
-    judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
+    judged = [r for r in rows if "/" in r["controller"] and r["gamma_from"] == "own" and r["resolution"] is not None]
     worst = max(judged, key=lambda r: r["resolution"])
     print(
         f"wrote {args.csv} ({len(rows)} rows); largest ratio resolution {worst['resolution']:.3g} "
