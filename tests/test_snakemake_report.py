@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from docutils.core import publish_parts
 
+from afhsm.render import figures as F
 from afhsm.render import snakemake_report as SR
 from afhsm.render.figures import figure_specs
 
@@ -112,7 +113,7 @@ def test_every_figure_kind_has_a_plotted_sentence_and_claims():
         {"scenarios": {"triangle": {"first_figure": 3}, "convex": {"first_figure": 13}, "extra": {}}}
     ):
         assert spec.kind in SR.PLOTTED, spec
-        assert (spec.kind, spec.axis) in SR.FIGURE_CLAIMS, spec
+        assert (spec.kind, spec.axis) in F.FIGURE_CLAIMS, spec
 
 
 def test_every_static_caption_is_valid_rst():

@@ -1212,6 +1212,29 @@ def _draw_wheel(fig, spec, data, styles):
 _DRAW = {"pose": _draw_pose, "error": _draw_error, "tau": _draw_tau, "wheel": _draw_wheel}
 
 
+#: the claims of paper_check/claims.yaml a figure of each kind (and axis) bears on
+FIGURE_CLAIMS = {
+    ("xy", None): ("errors-position", "errors-heading"),
+    ("pose", "x"): ("errors-position",),
+    ("pose", "y"): ("errors-position",),
+    ("pose", "theta"): ("errors-heading",),
+    ("error", "x"): ("errors-position", "errors-bound"),
+    ("error", "y"): ("errors-position", "errors-bound"),
+    ("error", "theta"): ("errors-heading", "errors-bound"),
+    ("tau", "x"): ("torque-rms", "torque-peak", "smoothness"),
+    ("tau", "y"): ("torque-rms", "torque-peak", "smoothness"),
+    ("tau", "theta"): ("torque-rms", "torque-peak", "smoothness"),
+    ("wheel", None): ("torque-saturation",),
+}
+
+
+def related_verdicts(kind: str, axis: str | None, verdicts) -> str:
+    """ "claim: LABEL; ..." of the ``paper_check.json`` verdicts (one scenario's) of the claims a
+    figure of ``kind`` / ``axis`` bears on (:data:`FIGURE_CLAIMS`); "" when there are none."""
+    related = [v for c in FIGURE_CLAIMS.get((kind, axis), ()) for v in verdicts if v["claim"] == c]
+    return "; ".join(f"{v['claim']}: {v['label']}" for v in related)
+
+
 # ----------------------------------------------------------------------------- agreement
 
 

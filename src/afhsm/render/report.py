@@ -297,14 +297,16 @@ def _figure_series(simdir, sc: str) -> dict | None:
     return {c: load_series(p, controller=c, scenario=sc) for c, p in paths.items()}
 
 
-def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
+def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> str:
     """Figures 1-2, then each scenario's figures in paper order (scenario 1 first).
 
     Each scenario figure's caption ends with one sentence saying whether it agrees
     with the paper's description, computed from the runs (``simdir``:
-    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`).
+    ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`), then
+    the verdicts of the claims it bears on (``verdicts``, paper_check's: the sentence uses
+    the figure's own quantity and a 1 % tie, the verdict the claim's metric and tie rule).
     """
-    from .figures import agreement_sentence, scenario_label
+    from .figures import agreement_sentence, related_verdicts, scenario_label
 
     parts = ["<h3>Figures 1 and 2 (model and architecture)</h3>"]
     for k, cap in FIG12_CAPTIONS.items():
@@ -334,6 +336,9 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None) -> str:
             verdict = ""
             if series is not None:
                 verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
+            said = related_verdicts(kind, axis, [v for v in verdicts if v["scenario"] == sc])
+            if said:
+                verdict += f" <small>Verdicts of the claims it bears on (paper_check): {_esc(said)}.</small>"
             parts.append(
                 f'<figure id="{_esc(stem)}">{_img(png)}<figcaption><b>{label}.</b> {_esc(title)}. '
                 f"{quote}(PDF: <code>figures/{_esc(stem)}.pdf</code>){verdict}</figcaption></figure>"
@@ -802,7 +807,7 @@ estimate, assumed learned).  Running each controller with both gains separates t
 the difference is the estimator's.</p>
 {equal_gain}
 <h2 id="figures">Figures 1-22</h2>
-{_figures(cfg, figdir, runs, results / "sim")}
+{_figures(cfg, figdir, runs, results / "sim", check["verdicts"])}
 <h2 id="robustness">Robustness of the claims</h2>
 {_robustness(cfg, results)}
 <h2 id="multiverse">What decides each verdict</h2>

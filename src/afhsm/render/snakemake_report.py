@@ -51,21 +51,6 @@ PLOTTED = {
     "wheel": "The four wheel torques τ_1..τ_4 (N·m) at full rate, with the limit ±τ_max of Eq (27).",
 }
 
-#: the claims of paper_check/claims.yaml a figure of each kind (and axis) bears on
-FIGURE_CLAIMS = {
-    ("xy", None): ("errors-position", "errors-heading"),
-    ("pose", "x"): ("errors-position",),
-    ("pose", "y"): ("errors-position",),
-    ("pose", "theta"): ("errors-heading",),
-    ("error", "x"): ("errors-position", "errors-bound"),
-    ("error", "y"): ("errors-position", "errors-bound"),
-    ("error", "theta"): ("errors-heading", "errors-bound"),
-    ("tau", "x"): ("torque-rms", "torque-peak", "smoothness"),
-    ("tau", "y"): ("torque-rms", "torque-peak", "smoothness"),
-    ("tau", "theta"): ("torque-rms", "torque-peak", "smoothness"),
-    ("wheel", None): ("torque-saturation",),
-}
-
 _FIELDS = ["claim", "kind", "scenario", "status", "outcome", "recorded", "evidence", "equal_gain", "cause"]
 
 
@@ -199,9 +184,10 @@ def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: 
     """The caption of one scenario figure (rst).
 
     ``verdicts``: the ``paper_check.json`` verdicts of the figure's scenario; those of the
-    claims the figure bears on (:data:`FIGURE_CLAIMS`) are named after the agreement sentence,
+    claims the figure bears on (:data:`afhsm.render.figures.FIGURE_CLAIMS`) are named after the agreement sentence,
     which judges the figure's own quantity with a 1 % tie, not the claim's metric and tie rule.
     """
+    from .figures import related_verdicts
     from .report import PAPER_SAYS
 
     number, kind, axis, _stem, title = spec
@@ -211,9 +197,8 @@ def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: 
     if PAPER_SAYS.get(kind):
         parts += ["", "**The paper says:** " + _esc(PAPER_SAYS[kind])]
     parts += ["", "**Agreement (this run):** " + _esc(agreement or "not computed (the runs are missing).")]
-    related = [v for c in FIGURE_CLAIMS.get((kind, axis), ()) for v in verdicts if v["claim"] == c]
-    if related:
-        said = "; ".join(f"{v['claim']}: {v['label']}" for v in related)
+    said = related_verdicts(kind, axis, verdicts)
+    if said:
         parts += [
             "",
             "**Verdicts of the claims it bears on (paper-check, the claim's metric and tie rule):** " + _esc(said),
