@@ -57,6 +57,37 @@ class SimulationDiverged(RuntimeError):
     """A run whose state became non-finite or whose tracking error left its bound."""
 
 
+# Setup.build memoises the two deterministic, input-keyed steps of its setup (issue 9
+# item 7): the trajectory sampled on the control grid (keyed by the scenario and
+# trajectory sections, dt and the step count) and the a priori design (keyed by those
+# plus every input of design_switching_gains).  A hit returns the very object computed
+# before -- the same numbers, bit for bit -- so Setup.wd and Setup.design are shared
+# between Setups and must be treated as read-only.  The multiverse's points repeat both
+# often (SM and AFHSM, the other scenario's choices, Morris steps along choices that do
+# not enter them).  A few entries only: a sampled trajectory is 72 bytes per step.
+_WD_CACHE: dict = {}
+_DESIGN_CACHE: dict = {}
+_CACHE_SIZE = {id(_WD_CACHE): 2, id(_DESIGN_CACHE): 8}
+
+
+def _cached(cache: dict, key, compute):
+    """``cache[key]``, computed by ``compute()`` on a miss (oldest entry dropped when full)."""
+    try:
+        value = cache.pop(key)
+    except KeyError:
+        value = compute()
+        while len(cache) >= _CACHE_SIZE[id(cache)]:
+            cache.pop(next(iter(cache)))
+    cache[key] = value  # most recently used last
+    return value
+
+
+def clear_setup_caches() -> None:
+    """Forget the memoised trajectory samples and a priori designs of :meth:`Setup.build`."""
+    _WD_CACHE.clear()
+    _DESIGN_CACHE.clear()
+
+
 def _resolve_config(config) -> dict:
     if config is None:
         return default_config()
@@ -117,7 +148,8 @@ class Setup:
         if n_steps < 2:
             raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
         times = np.arange(n_steps) * dt
-        wd = sample_trajectory(traj, times)  # = traj.sample(times), compiled (issue 9 item 7)
+        traj_key = (repr(cfg["scenarios"][scenario]), repr(cfg["trajectory"]), dt, n_steps)
+        wd = _cached(_WD_CACHE, traj_key, lambda: sample_trajectory(traj, times))  # = traj.sample(times)
         dcfg = cfg["disturbance"]
         dist = np.array(
             [dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64
@@ -128,11 +160,7 @@ class Setup:
         x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])
         # a priori gains from each controller's stability condition
         if design is None:
-            design = design_switching_gains(
-                nominal,
-                u,
-                wd,
-                times,
+            dkw = dict(
                 friction=friction,
                 smoothing_speed=float(fr["smoothing_speed"]),
                 wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
@@ -141,6 +169,13 @@ class Setup:
                 tau_wheel_max=float(ctl["tau_wheel_max"]),
                 margin=float(ctl["gain_margin"]),
             )
+            key = (
+                traj_key,
+                nominal,
+                u,
+                repr({k: (v.tobytes() if isinstance(v, np.ndarray) else v) for k, v in dkw.items()}),
+            )
+            design = _cached(_DESIGN_CACHE, key, lambda: design_switching_gains(nominal, u, wd, times, **dkw))
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
