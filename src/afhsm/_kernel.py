@@ -28,7 +28,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .controllers import (
     CO_DTAU,
@@ -126,6 +128,33 @@ def realism_array(realism: dict | None) -> np.ndarray:
     return r
 
 
+@intrinsic
+def _borrow(typingctx, arr):
+    """A view of ``arr`` that holds no reference to its memory (meminfo NULL).
+
+    numba reference-counts every array bound to a new name, with atomic
+    increments; in the closed loop each inlined helper call re-binds its array
+    arguments, several calls per step.  Views without a memory-info pointer make
+    those increments a null test.  The owner must outlive the view: the kernel
+    borrows only its arguments (owned by the caller) and its own work arrays,
+    which it keeps alive to the end (:func:`_alive`).
+    """
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        v = args[0]
+        return builder.insert_value(v, cgutils.get_null_value(v.type.elements[0]), 0)
+
+    return arr(arr), codegen
+
+
+@njit(cache=True)
+def _alive(*owners):
+    """Uses its arguments: the arrays borrowed from (:func:`_borrow`) are not freed before this point."""
+    return len(owners)
+
+
 @njit(cache=True, inline="always")
 def _actuator_lag(ta, cmd, alpha):
     """First-order lag T ta_dot = cmd - ta over one period with cmd held (exact):
@@ -186,38 +215,77 @@ def _run_one(
     reads the state of the previous instant (delay) plus seeded Gaussian noise, and
     the wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero:
     the ideal loop, bit-identical to the kernel without these options.
+
+    Every array is used through a borrowed view (:func:`_borrow`): the inlined
+    helpers re-bind their array arguments several times per step, and numba's
+    atomic reference counting of those bindings was half the kernel's time.  The
+    arithmetic is untouched (results bit-identical); the work arrays' owners are
+    kept alive to the single exit (:func:`_alive`).
     """
+    cp = _borrow(cp)
+    p_nom = _borrow(p_nom)
+    p_true = _borrow(p_true)
+    f = _borrow(f)
+    dist = _borrow(dist)
+    wd = _borrow(wd)
+    rec = _borrow(rec)
+    acc = _borrow(acc)
+    Lam = _borrow(Lam)
+    real = _borrow(real)
     N = wd.shape[0]
-    x = x0.copy()
-    qn = _derived(p_nom)
-    qt = _derived(p_true)
-    T = np.empty((4, 3))
-    d0 = np.empty(3)  # delta(t_s), delta(t_s + h/2), delta(t_s + h)
-    dm = np.empty(3)
-    d1 = np.empty(3)
-    acc3 = np.empty(3)
-    co = np.empty(CO_SIZE)
+    x_own = x0.copy()
+    x = _borrow(x_own)
+    qn_own = _derived(p_nom)
+    qn = _borrow(qn_own)
+    qt_own = _derived(p_true)
+    qt = _borrow(qt_own)
+    T_own = np.empty((4, 3))
+    T = _borrow(T_own)
+    d0_own = np.empty(3)  # delta(t_s), delta(t_s + h/2), delta(t_s + h)
+    d0 = _borrow(d0_own)
+    dm_own = np.empty(3)
+    dm = _borrow(dm_own)
+    d1_own = np.empty(3)
+    d1 = _borrow(d1_own)
+    acc3_own = np.empty(3)
+    acc3 = _borrow(acc3_own)
+    co_own = np.empty(CO_SIZE)
+    co = _borrow(co_own)
     for j in range(3):
         co[CO_V + j] = 0.0  # super-twisting integrator v(0) = 0
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    xs = np.empty(6)
-    e = np.empty(3)
-    tau = np.empty(3)
-    zeta = np.empty(4)
-    lam_o = np.empty(3)
-    tw = np.empty(4)
+    k1_own = np.empty(6)
+    k1 = _borrow(k1_own)
+    k2_own = np.empty(6)
+    k2 = _borrow(k2_own)
+    k3_own = np.empty(6)
+    k3 = _borrow(k3_own)
+    k4_own = np.empty(6)
+    k4 = _borrow(k4_own)
+    xs_own = np.empty(6)
+    xs = _borrow(xs_own)
+    e_own = np.empty(3)
+    e = _borrow(e_own)
+    tau_own = np.empty(3)
+    tau = _borrow(tau_own)
+    zeta_own = np.empty(4)
+    zeta = _borrow(zeta_own)
+    lam_o_own = np.empty(3)
+    lam_o = _borrow(lam_o_own)
+    tw_own = np.empty(4)
+    tw = _borrow(tw_own)
     ir_true = qt[Q_INVR]
     h = dt / substeps
     # delta_i(t) = bias_i + amp_i sin(omega_i t + phase_i), Eq (10), advanced by
     # rotating (sin, cos) of the phase by omega_i h/2 per half step (no sin()
     # calls on the hot path; drift ~1e-16 per rotation)
-    ph_s = np.empty(3)
-    ph_c = np.empty(3)
-    rot_s = np.empty(3)
-    rot_c = np.empty(3)
+    ph_s_own = np.empty(3)
+    ph_s = _borrow(ph_s_own)
+    ph_c_own = np.empty(3)
+    ph_c = _borrow(ph_c_own)
+    rot_s_own = np.empty(3)
+    rot_s = _borrow(rot_s_own)
+    rot_c_own = np.empty(3)
+    rot_c = _borrow(rot_c_own)
     for i in range(3):
         ph_s[i] = math.sin(dist[3, i])
         ph_c[i] = math.cos(dist[3, i])
@@ -240,18 +308,24 @@ def _run_one(
     measured = noisy or delay
     if noisy:
         np.random.seed(np.uint32(real[RL_SEED]))  # per-thread generator: reproducible per run
-    xm = np.empty(6)
-    xprev = x0.copy()
-    ta = np.zeros(4)  # actuator output, at rest
+    xm_own = np.empty(6)
+    xm = _borrow(xm_own)
+    xprev_own = x0.copy()
+    xprev = _borrow(xprev_own)
+    ta_own = np.zeros(4)
+    ta = _borrow(ta_own)  # actuator output, at rest
+    status, stop = OK, N
     for n in range(N):
         t = n * dt
         wdn = wd[n]
         if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):  # NaN or inf anywhere
-            return NONFINITE, n
+            status, stop = NONFINITE, n
+            break
         for j in range(3):
             e[j] = x[j] - wdn[j]
         if e[0] * e[0] + e[1] * e[1] > bound_pos2 or abs(e[2]) > bound_th:
-            return ERROR_BOUND, n
+            status, stop = ERROR_BOUND, n
+            break
         if measured:  # what the controller reads (realism)
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]
@@ -343,7 +417,35 @@ def _run_one(
             _deriv(qt, xs, tw, d1, f, eps, ws_mode, T, acc3, k4)
             for j in range(6):
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    return OK, N
+    _alive(
+        x_own,
+        T_own,
+        d0_own,
+        dm_own,
+        d1_own,
+        acc3_own,
+        co_own,
+        k1_own,
+        k2_own,
+        k3_own,
+        k4_own,
+        xs_own,
+        e_own,
+        tau_own,
+        zeta_own,
+        lam_o_own,
+        tw_own,
+        ph_s_own,
+        ph_c_own,
+        rot_s_own,
+        rot_c_own,
+        xm_own,
+        xprev_own,
+        ta_own,
+        qn_own,
+        qt_own,
+    )  # the owners of the borrowed work arrays live to here
+    return status, stop
 
 
 @njit(cache=True, parallel=True)
