@@ -51,30 +51,9 @@ def single(repeats: int) -> dict:
 
     afhsm.simulate("convex", "afhsm", record=None)
     s = Setup.build("convex", "afhsm")
-    kw = s._common()
 
     def kernel():
-        K._run_one(
-            kw["cp"],
-            kw["p_nom"],
-            s.plant.as_array(),
-            kw["f"],
-            kw["eps"],
-            kw["ws_mode"],
-            s.dist,
-            kw["x0"],
-            kw["wd"],
-            kw["dt"],
-            kw["substeps"],
-            1,
-            np.zeros((0, K.NREC)),
-            np.zeros(NACC),
-            kw["bound_pos"],
-            kw["bound_th"],
-            kw["transient_steps"],
-            np.zeros((3, 7)),
-            kw["real"],
-        )
+        K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), np.zeros(NACC), np.zeros((3, 7))))
 
     out = {"steps": s.n_steps}
     # interleaved so that a change of machine load hits all three alike

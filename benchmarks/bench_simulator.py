@@ -42,32 +42,11 @@ PHI = 0.01  # boundary layer (m/s) for the variable-step baselines
 
 
 def _kernel_seconds(setup: Setup, repeats: int) -> float:
-    kw = setup._common()
     best = np.inf
     for _ in range(repeats):
-        acc, lam = np.zeros(NACC), np.zeros((3, 7))
+        args = setup.kernel_args(np.zeros((0, K.NREC)), np.zeros(NACC), np.zeros((3, 7)))
         t0 = time.perf_counter()
-        st, _ = K._run_one(
-            kw["cp"],
-            kw["p_nom"],
-            setup.plant.as_array(),
-            kw["f"],
-            kw["eps"],
-            kw["ws_mode"],
-            setup.dist,
-            kw["x0"],
-            kw["wd"],
-            kw["dt"],
-            kw["substeps"],
-            1,
-            np.zeros((0, K.NREC)),
-            acc,
-            kw["bound_pos"],
-            kw["bound_th"],
-            kw["transient_steps"],
-            lam,
-            kw["real"],
-        )
+        st, _ = K._run_one(*args)
         best = min(best, time.perf_counter() - t0)
         assert st == K.OK
     return best

@@ -242,6 +242,35 @@ class Setup:
             real=K.realism_array(cfg.get("realism")),
         )
 
+    def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
+        """The arguments of :func:`afhsm._kernel._run_one` for this setup, in its order.
+
+        ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc`` (NACC,)
+        the metric accumulator, ``Lam`` (3, 7) the adaptive parameters (in and out).
+        """
+        kw = self._common()
+        return (
+            kw["cp"],
+            kw["p_nom"],
+            self.plant.as_array(),
+            kw["f"],
+            kw["eps"],
+            kw["ws_mode"],
+            self.dist,
+            kw["x0"],
+            kw["wd"],
+            kw["dt"],
+            kw["substeps"],
+            every,
+            rec,
+            acc,
+            kw["bound_pos"],
+            kw["bound_th"],
+            kw["transient_steps"],
+            Lam,
+            kw["real"],
+        )
+
     def describe_stop(self, status: int, step: int) -> str:
         what = "state became non-finite" if status == K.NONFINITE else "tracking error left its bound"
         sim = self.config["simulation"]
@@ -408,28 +437,7 @@ def simulate(
     rec = np.zeros((n_rec, K.NREC))
     acc = np.zeros(NACC)
     Lam = np.zeros((3, 7))
-    kw = setup._common()
-    status, stop = K._run_one(
-        kw["cp"],
-        kw["p_nom"],
-        setup.plant.as_array(),
-        kw["f"],
-        kw["eps"],
-        kw["ws_mode"],
-        setup.dist,
-        kw["x0"],
-        kw["wd"],
-        kw["dt"],
-        kw["substeps"],
-        max(every, 1),
-        rec,
-        acc,
-        kw["bound_pos"],
-        kw["bound_th"],
-        kw["transient_steps"],
-        Lam,
-        kw["real"],
-    )
+    status, stop = K._run_one(*setup.kernel_args(rec, acc, Lam, max(every, 1)))
     if status != K.OK and on_divergence == "raise":
         raise SimulationDiverged(setup.describe_stop(status, stop))
     if every:

@@ -266,29 +266,8 @@ def run_point(cfg: dict, scenarios=None) -> list[dict]:
                 )
                 continue
             design = s.design
-            kw = s._common()
             acc = np.zeros(NACC)
-            st, stop = K._run_one(
-                kw["cp"],
-                kw["p_nom"],
-                s.plant.as_array(),
-                kw["f"],
-                kw["eps"],
-                kw["ws_mode"],
-                s.dist,
-                kw["x0"],
-                kw["wd"],
-                kw["dt"],
-                kw["substeps"],
-                1,
-                np.zeros((0, K.NREC)),
-                acc,
-                kw["bound_pos"],
-                kw["bound_th"],
-                kw["transient_steps"],
-                np.zeros((3, 7)),
-                kw["real"],
-            )
+            st, stop = K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), acc, np.zeros((3, 7))))
             met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
             rows.append(
                 {"scenario": scenario, "controller": ctl, "status": STATUS[int(st)], "t_stop": stop * s.dt, **met}
