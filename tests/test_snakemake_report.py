@@ -122,3 +122,12 @@ def test_every_static_caption_is_valid_rst():
         text = path.read_text().replace("{{ snakemake.wildcards.scenario }}", "triangle")
         assert text.strip(), path
         _html(text)
+
+
+def test_every_claim_a_figure_names_exists_in_the_claims_file():
+    """A renamed claim would otherwise drop silently out of every figure caption."""
+    import paper_check
+
+    ids = {c["id"] for c in paper_check.load_claims(ROOT / "paper_check" / "claims.yaml")["claims"]}
+    named = {c for claims in F.FIGURE_CLAIMS.values() for c in claims}
+    assert named <= ids, sorted(named - ids)
