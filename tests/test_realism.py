@@ -7,6 +7,7 @@ import pytest
 
 import afhsm
 from afhsm import _kernel as K
+from afhsm.model import UNCERTAIN_PARAMS
 from tests.conftest import make_config
 
 # The ideal loop before the realism options existed (the kernel of the setup-speed commit, this
@@ -79,6 +80,29 @@ def test_noise_is_reproducible_from_its_seed(six_s):
     dev = a.S1 - (a.w - a.w_d)
     assert 0.5e-3 < dev[:, 0].std() < 2e-3
     assert not np.allclose(a.w, ideal.w)
+
+
+def test_noise_is_the_seeded_generators_stream_draw_for_draw(six_s):
+    """Step n, axis j of w reads std * z[3 n + j], z = noise_generator(seed).standard_normal()
+    in NumPy (axes with std 0 draw nothing): the noise is checkable outside the kernel."""
+    std = [1e-3, 2e-3, 5e-4]
+    a = afhsm.simulate(
+        "short", "sm", make_config(six_s, **{"realism.noise_w_std": std, "realism.seed": 11}), record="all"
+    )
+    n = a.S1.shape[0]
+    z = K.noise_generator(11).standard_normal(3 * n).reshape(n, 3)
+    np.testing.assert_allclose(a.S1 - (a.w - a.w_d), z * std, rtol=0, atol=1e-12)
+    assert not np.allclose(a.S1 - (a.w - a.w_d), K.noise_generator(12).standard_normal(3 * n).reshape(n, 3) * std)
+
+
+def test_batch_robot_b_reads_the_noise_of_seed_plus_b(six_s):
+    cfg = make_config(six_s, **{"realism.noise_w_dot_std": [1e-2, 1e-2, 1e-2], "realism.seed": 5})
+    b = afhsm.simulate_batch("short", "afhsm", [[1.6, 1.6, 1.6]] * 2, cfg)
+    plant = b.setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, (1.6, 1.6, 1.6), strict=True)))
+    for k, seed in enumerate((5, 6)):
+        one = afhsm.simulate("short", "afhsm", make_config(cfg, **{"realism.seed": seed}), record=None, plant=plant)
+        assert b.metrics["rmse_x"][k] == one.metrics["rmse_x"]
+        assert b.metrics["tv_x"][k] == one.metrics["tv_x"]
 
 
 def test_batch_robots_get_their_own_noise(six_s):

@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._borrow import _alive, _borrow
 from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
 from .model import (
     Q_H,
@@ -150,18 +151,40 @@ def _bounds_chunk(
     (rate in .../s, consecutive samples differenced); ``b_diag_min, b_diag_max`` (C, 3)
     and ``b_abs_max`` (C, 3, 3), dimensionless.
     """
+    cp = _borrow(cp)
+    p_nom = _borrow(p_nom)
+    p_corners = _borrow(p_corners)
+    f = _borrow(f)
+    dist = _borrow(dist)
+    wd = _borrow(wd)
+    times = _borrow(times)
+    lam_max = _borrow(lam_max)
+    lam_min = _borrow(lam_min)
+    rate_max = _borrow(rate_max)
+    b_diag_min = _borrow(b_diag_min)
+    b_diag_max = _borrow(b_diag_max)
+    b_abs_max = _borrow(b_abs_max)
     C = p_corners.shape[0]
-    qn = _derived(p_nom)
-    qts = np.empty((C, qn.shape[0]))
+    qn_own = _derived(p_nom)
+    qn = _borrow(qn_own)
+    qts_own = np.empty((C, qn.shape[0]))
+    qts = _borrow(qts_own)
     for k in range(C):
         qts[k] = _derived(p_corners[k])
-    T = np.empty((4, 3))
-    co = np.empty(CO_SIZE)
-    Lam = np.zeros((3, 7))
-    x = np.empty(6)
-    delta = np.empty(3)
-    prev = np.empty((C, 3))
-    lam = np.empty(3)
+    T_own = np.empty((4, 3))
+    T = _borrow(T_own)
+    co_own = np.empty(CO_SIZE)
+    co = _borrow(co_own)
+    Lam_own = np.zeros((3, 7))
+    Lam = _borrow(Lam_own)
+    x_own = np.empty(6)
+    x = _borrow(x_own)
+    delta_own = np.empty(3)
+    delta = _borrow(delta_own)
+    prev_own = np.empty((C, 3))
+    prev = _borrow(prev_own)
+    lam_own = np.empty(3)
+    lam = _borrow(lam_own)
     sigma = cp[CP_SIGMA]
     for k in range(C):
         for j in range(3):
@@ -172,7 +195,8 @@ def _bounds_chunk(
             b_diag_max[k, j] = -np.inf
             for i in range(3):
                 b_abs_max[k, j, i] = 0.0
-    tw = np.empty(4)
+    tw_own = np.empty(4)
+    tw = _borrow(tw_own)
     h_prev = 0.0
     fr0 = fr1 = fr2 = 0.0
     first = max(s0 - 1, 0)
@@ -232,6 +256,9 @@ def _bounds_chunk(
                 prev[k, j] = v
         if s % b_every == 0:
             _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max)
+    _alive(
+        qn_own, qts_own, T_own, co_own, Lam_own, x_own, delta_own, prev_own, lam_own, tw_own
+    )  # the owners of the borrowed work arrays live to here
 
 
 @njit(cache=True, inline="always")

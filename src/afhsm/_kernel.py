@@ -28,10 +28,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit, prange
 
+from ._borrow import _alive, _borrow
 from .controllers import (
     CO_DTAU,
     CO_LHAT,
@@ -128,31 +127,14 @@ def realism_array(realism: dict | None) -> np.ndarray:
     return r
 
 
-@intrinsic
-def _borrow(typingctx, arr):
-    """A view of ``arr`` that holds no reference to its memory (meminfo NULL).
-
-    numba reference-counts every array bound to a new name, with atomic
-    increments; in the closed loop each inlined helper call re-binds its array
-    arguments, several calls per step.  Views without a memory-info pointer make
-    those increments a null test.  The owner must outlive the view: the kernel
-    borrows only its arguments (owned by the caller) and its own work arrays,
-    which it keeps alive to the end (:func:`_alive`).
-    """
-    if not isinstance(arr, types.Array):
-        return None
-
-    def codegen(context, builder, sig, args):
-        v = args[0]
-        return builder.insert_value(v, cgutils.get_null_value(v.type.elements[0]), 0)
-
-    return arr(arr), codegen
-
-
-@njit(cache=True)
-def _alive(*owners):
-    """Uses its arguments: the arrays borrowed from (:func:`_borrow`) are not freed before this point."""
-    return len(owners)
+def noise_generator(seed) -> np.random.Generator:
+    """The measurement-noise generator of a run: PCG64 seeded through ``SeedSequence(seed)``
+    (``numpy.random.default_rng(seed)``).  A fresh one per run, so a run is reproducible
+    from its seed alone.  numba draws from it in compiled code with NumPy's ziggurat,
+    about 3 ns per normal; the legacy ``np.random.standard_normal`` of MT19937 and the
+    polar method, used before, took 20-30 ns, 4-6 draws per step at the multiverse's
+    noisy points.  The stream differs from the legacy one; both are white N(0, 1)."""
+    return np.random.default_rng(int(seed))
 
 
 @njit(cache=True, inline="always")
@@ -204,6 +186,7 @@ def _run_one(
     transient_steps,
     Lam,
     real,
+    rng,
 ):
     """Simulate one robot for wd.shape[0] control steps.
 
@@ -212,9 +195,13 @@ def _run_one(
     (ceil(N/every), NREC) or (0, NREC) for metrics only; ``acc`` (NACC,) is the
     metric accumulator; ``Lam`` (3, 7) holds the adaptive parameters in and out;
     ``real`` (RL_SIZE,) the realism options (:func:`realism_array`): the controller
-    reads the state of the previous instant (delay) plus seeded Gaussian noise, and
-    the wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero:
-    the ideal loop, bit-identical to the kernel without these options.
+    reads the state of the previous instant (delay) plus Gaussian noise, and the
+    wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero: the
+    ideal loop, bit-identical to the kernel without these options.  ``rng`` is a
+    :class:`numpy.random.Generator` (:func:`noise_generator`): the noise of step n,
+    axis j (only the axes with std > 0, in order j = 0..5) is its next
+    ``standard_normal()`` times the std, so the noise a run reads is
+    ``noise_generator(seed).standard_normal(...)`` in NumPy, draw for draw.
 
     Every array is used through a borrowed view (:func:`_borrow`): the inlined
     helpers re-bind their array arguments several times per step, and numba's
@@ -306,8 +293,6 @@ def _run_one(
         if real[RL_NOISE_W + j] > 0.0:
             noisy = True
     measured = noisy or delay
-    if noisy:
-        np.random.seed(np.uint32(real[RL_SEED]))  # per-thread generator: reproducible per run
     xm_own = np.empty(6)
     xm = _borrow(xm_own)
     xprev_own = x0.copy()
@@ -330,7 +315,7 @@ def _run_one(
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]
                 if noisy and real[RL_NOISE_W + j] > 0.0:
-                    xm[j] += real[RL_NOISE_W + j] * np.random.standard_normal()
+                    xm[j] += real[RL_NOISE_W + j] * rng.standard_normal()
                 if delay:
                     xprev[j] = x[j]
             _control(cp, qn, f, eps, xm, wdn, Lam, T, co)
@@ -471,9 +456,11 @@ def _run_batch(
     status,
     stop,
     real,
+    rngs,
 ):
     """``_run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE))."""
+    rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE),
+    rngs a typed list of B generators, one per robot)."""
     for b in prange(p_true.shape[0]):
         s, k = _run_one(
             cp,
@@ -495,6 +482,7 @@ def _run_batch(
             transient_steps,
             Lam[b],
             real[b],
+            rngs[np.int64(b)],  # prange index is unsigned; the typed list wants a signed one
         )
         status[b] = s
         stop[b] = k

@@ -17,6 +17,7 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import typed
 
 from . import _kernel as K
 from ._design import sample_trajectory
@@ -247,6 +248,8 @@ class Setup:
 
         ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc`` (NACC,)
         the metric accumulator, ``Lam`` (3, 7) the adaptive parameters (in and out).
+        The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm._kernel.noise_generator`):
+        the same arguments give the same run.
         """
         kw = self._common()
         return (
@@ -269,6 +272,7 @@ class Setup:
             kw["transient_steps"],
             Lam,
             kw["real"],
+            K.noise_generator(kw["real"][K.RL_SEED]),
         )
 
     def describe_stop(self, status: int, step: int) -> str:
@@ -495,6 +499,7 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     if phases is not None:
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
     kw = setup._common()
+    real = _batch_realism(kw["real"], B)
     acc = np.zeros((B, NACC))
     status = np.zeros(B, dtype=np.int64)
     stop = np.zeros(B, dtype=np.int64)
@@ -519,7 +524,8 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
         np.zeros((B, 3, 7)),
         status,
         stop,
-        _batch_realism(kw["real"], B),
+        real,
+        typed.List([K.noise_generator(s) for s in real[:, K.RL_SEED]]),
     )
     rows = [finalize(a, setup.dt) for a in acc]
     metrics = {k: np.array([r[k] for r in rows]) for k in rows[0]}

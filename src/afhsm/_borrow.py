@@ -1,0 +1,44 @@
+"""Array views without reference counting, for the compiled loops (:mod:`afhsm._kernel`, :mod:`afhsm._design`).
+
+numba reference-counts every array bound to a new name, with atomic increments
+and decrements.  In a closed loop whose inlined helpers re-bind their array
+arguments several times per step, that bookkeeping was half the kernel's time.
+:func:`_borrow` returns the same array with a NULL memory-info pointer, so the
+bookkeeping becomes a null test; :func:`_alive` marks where the owners must still
+live.  The arithmetic is untouched.
+"""
+
+from __future__ import annotations
+
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+__all__ = ["_alive", "_borrow"]
+
+
+@intrinsic
+def _borrow(typingctx, arr):
+    """A view of ``arr`` that holds no reference to its memory (meminfo NULL).
+
+    numba reference-counts every array bound to a new name, with atomic
+    increments; in the closed loop each inlined helper call re-binds its array
+    arguments, several calls per step.  Views without a memory-info pointer make
+    those increments a null test.  The owner must outlive the view: the kernel
+    borrows only its arguments (owned by the caller) and its own work arrays,
+    which it keeps alive to the end (:func:`_alive`).
+    """
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        v = args[0]
+        return builder.insert_value(v, cgutils.get_null_value(v.type.elements[0]), 0)
+
+    return arr(arr), codegen
+
+
+@njit(cache=True)
+def _alive(*owners):
+    """Uses its arguments: the arrays borrowed from (:func:`_borrow`) are not freed before this point."""
+    return len(owners)
