@@ -11,7 +11,7 @@ only the reductions the gain rule uses: max, min, and the largest rate of change
 of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / largest
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
 
-:func:`_spline_eval` evaluates the desired trajectory's cubic pieces (the
+:func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
 coefficients of :class:`scipy.interpolate.CubicSpline`) on the control grid.
 Both reproduce the NumPy / SciPy results to float round-off (tested).
 """
@@ -290,32 +290,50 @@ def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max
                     b_abs_max[k, row, col] = av
 
 
-@njit(cache=True)
-def _spline_eval(breaks, coefs, t, nu, out, col):
-    """Evaluate a piecewise cubic (scipy PPoly layout) or its nu-th derivative.
+@njit(cache=True, inline="always")
+def _cubic(coefs, seg, j, dx, nu):
+    """The nu-th derivative (0, 1, 2) of cubic piece ``seg``, column j, at offset dx."""
+    c3, c2, c1, c0 = coefs[0, seg, j], coefs[1, seg, j], coefs[2, seg, j], coefs[3, seg, j]
+    if nu == 0:
+        return ((c3 * dx + c2) * dx + c1) * dx + c0
+    if nu == 1:
+        return (3.0 * c3 * dx + 2.0 * c2) * dx + c1
+    return 6.0 * c3 * dx + 2.0 * c2
 
-    ``breaks`` (K,), ``coefs`` (4, K-1, m) highest power first; t (n,) sorted and
-    clipped to [breaks[0], breaks[-1]] by the caller; writes out[:, col:col+m].
-    """
+
+@njit(cache=True, inline="always")
+def _segment(breaks, seg, ts):
+    """Index of the piece holding ts, searched from the previous index ``seg`` (t sorted)."""
     K = breaks.shape[0]
-    m = coefs.shape[2]
-    seg = 0
+    while seg < K - 2 and ts >= breaks[seg + 1]:
+        seg += 1
+    while seg > 0 and ts < breaks[seg]:
+        seg -= 1
+    return seg
+
+
+@njit(cache=True)
+def _spline_sample(bxy, cxy, bth, cth, t, out):
+    """[x, y, theta] and their first two derivatives at the sorted times t (n,), in one pass.
+
+    ``bxy`` (K,), ``cxy`` (4, K-1, 2) and ``bth``, ``cth`` (4, K'-1, 1): breaks and
+    coefficients of the two piecewise cubics (scipy PPoly layout, highest power first),
+    t clipped to the breaks by the caller.  Writes out (n, 9) row by row: one pass over
+    the (n, 9) array instead of one per column group (it does not fit in cache).
+    """
+    sxy = 0
+    sth = 0
     for s in range(t.shape[0]):
         ts = t[s]
-        while seg < K - 2 and ts >= breaks[seg + 1]:
-            seg += 1
-        while seg > 0 and ts < breaks[seg]:
-            seg -= 1
-        dx = ts - breaks[seg]
-        for j in range(m):
-            c3, c2, c1, c0 = coefs[0, seg, j], coefs[1, seg, j], coefs[2, seg, j], coefs[3, seg, j]
-            if nu == 0:
-                v = ((c3 * dx + c2) * dx + c1) * dx + c0
-            elif nu == 1:
-                v = (3.0 * c3 * dx + 2.0 * c2) * dx + c1
-            else:
-                v = 6.0 * c3 * dx + 2.0 * c2
-            out[s, col + j] = v
+        sxy = _segment(bxy, sxy, ts)
+        sth = _segment(bth, sth, ts)
+        dxy = ts - bxy[sxy]
+        dth = ts - bth[sth]
+        row = out[s]
+        for nu in range(3):
+            row[3 * nu] = _cubic(cxy, sxy, 0, dxy, nu)
+            row[3 * nu + 1] = _cubic(cxy, sxy, 1, dxy, nu)
+            row[3 * nu + 2] = _cubic(cth, sth, 0, dth, nu)
 
 
 def sample_trajectory(traj, times) -> np.ndarray:
@@ -331,9 +349,7 @@ def sample_trajectory(traj, times) -> np.ndarray:
     xy, th = traj._xy, traj._th
     cxy = np.ascontiguousarray(xy.c, dtype=np.float64)
     cth = np.ascontiguousarray(th.c, dtype=np.float64).reshape(th.c.shape[0], th.c.shape[1], 1)
-    for nu in range(3):
-        _spline_eval(np.ascontiguousarray(xy.x), cxy, tc, nu, out, 3 * nu)
-        _spline_eval(np.ascontiguousarray(th.x), cth, tc, nu, out, 3 * nu + 2)
+    _spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
     outside = (t < 0) | (t > traj.duration)
     out[outside, 3:] = 0.0
     return out

@@ -42,7 +42,6 @@ shell.prefix(
 
 import afhsm
 from afhsm.codehash import CodeTree
-from afhsm._io import atomic_write_text
 from afhsm.render.figures import figure_specs
 from afhsm.provenance import environment_hash
 

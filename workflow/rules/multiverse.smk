@@ -9,6 +9,8 @@ MV_ASSUMPTIONS = repo_path("config", "assumptions.yaml")
 MV_CLAIMS = repo_path("paper_check", "claims.yaml")
 
 
+# the multiverse shards are the longest jobs (about a minute each): scheduled first, so that
+# the many short jobs fill the cores at the end (longest-processing-time first)
 rule multiverse_design:
     input:
         cfg="results/config.yaml",
@@ -17,6 +19,7 @@ rule multiverse_design:
         "results/multiverse/design.csv",
     log:
         "results/logs/multiverse/design.log",
+    priority: 20
     threads: 1
     resources:
         mem_mb=500,
@@ -40,6 +43,7 @@ rule multiverse_shard:
         "results/benchmarks/multiverse/shard_{shard}.tsv"
     wildcard_constraints:
         shard=r"\d+",
+    priority: 10
     threads: 1
     resources:
         mem_mb=1000,

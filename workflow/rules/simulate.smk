@@ -13,8 +13,10 @@ rule effective_config:
         runtime=2,
     params:
         text=yaml.safe_dump(config, sort_keys=True),
-    run:
-        atomic_write_text(output[0], params.text)
+    # a shell job, not `run:` -- Snakemake runs a `run:` job in a fresh Snakemake process that
+    # parses the whole workflow again (4-14 s here, at the head of every other job)
+    shell:
+        "printf '%s' {params.text:q} > {output} 2> {log}"
 
 
 rule simulate:
