@@ -12,7 +12,16 @@ import pytest
 import yaml
 
 from afhsm.study import multiverse as M
-from afhsm.study.multiverse_analysis import comparative_doc, find_flip, judge, morris_indices, sobol_indices, wilson
+from afhsm.study.multiverse_analysis import (
+    Y_CLIP,
+    comparative_doc,
+    find_flip,
+    judge,
+    morris_indices,
+    morris_without_diverged,
+    sobol_indices,
+    wilson,
+)
 from tests.conftest import make_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -160,6 +169,30 @@ def test_sensitivity_ranks_the_decisive_choice_first(base_config, choices, metho
         ranked = sorted(idx, key=lambda r: -r["ST"])
         assert ranked[0]["choice"] == choices[decisive].name
         assert ranked[0]["ST"] > 0.9 and ranked[0]["S1_conf"] > 0
+
+
+def test_a_diverged_point_cannot_carry_the_ranking_without_diverged_trajectories(base_config, choices):
+    """One diverged point (y = +Y_CLIP) in one trajectory makes the choice stepped next to it look
+    decisive; the index over the trajectories without a diverged run does not see it."""
+    mv = dict(base_config["multiverse"], morris_trajectories=20)
+    X = M.make_design(choices, mv)
+    decisive = 5
+    Y = 0.2 * X[:, decisive]
+    k1 = len(choices) + 1
+    t = 3  # trajectory 3: the point after its first step diverged
+    step = np.flatnonzero(X[t * k1 + 1] != X[t * k1])[0]
+    Y[t * k1 + 1] = Y_CLIP
+    div = np.zeros(len(X), bool)
+    div[t * k1 + 1] = True
+    full = {r["choice"]: r for r in morris_indices(choices, X, Y, int(mv["morris_levels"]), 1)}
+    clean = {r["choice"]: r for r in morris_without_diverged(choices, X, Y, div, int(mv["morris_levels"]), 1)}
+    assert step != decisive  # this design steps another choice there
+    assert full[choices[step].name]["mu_star"] > full[choices[decisive].name]["mu_star"]  # fooled
+    assert clean[choices[decisive].name]["mu_star_no_diverged"] == pytest.approx(0.2, rel=1e-9)
+    assert max(r["mu_star_no_diverged"] for n, r in clean.items() if n != choices[decisive].name) < 1e-12
+    assert {r["trajectories_no_diverged"] for r in clean.values()} == {19}
+    none = morris_without_diverged(choices, X, Y, np.zeros(len(X), bool), int(mv["morris_levels"]), 1)
+    assert [r["mu_star_no_diverged"] for r in none] == [full[c.name]["mu_star"] for c in choices]
 
 
 def test_wilson_interval():

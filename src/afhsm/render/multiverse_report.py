@@ -37,6 +37,20 @@ def _ranked(sens: list[dict], claim: str, scenario: str) -> list[dict]:
     return sorted(rows, key=lambda r: int(r["rank"]))
 
 
+def _clean_text(ranked_all: list[dict], r: dict) -> str:
+    """``"; without the trajectories with a diverged run (k kept): mu* x, rank n"`` when some were set aside."""
+    if "trajectories_no_diverged" not in r or r["mu_star_no_diverged"] in ("", "nan"):
+        return ""
+    if all(x["mu_star_no_diverged"] == x["mu_star"] for x in ranked_all):
+        return ""  # no trajectory held a diverged run
+    order = sorted(ranked_all, key=lambda x: -float(x["mu_star_no_diverged"]))
+    rank = 1 + [x["choice"] for x in order].index(r["choice"])
+    return (
+        f"; without the trajectories with a diverged run ({int(r['trajectories_no_diverged'])} kept): "
+        f"μ* {float(r['mu_star_no_diverged']):.3g}, rank {rank}"
+    )
+
+
 def _fmt_level(v: str) -> str:
     try:
         return f"{float(v):.3g}"
@@ -71,7 +85,17 @@ def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
         idx = f"mu* {float(top['mu_star']):.3g}, sigma {float(top['sigma']):.3g}"
     else:
         idx = f"ST {float(top['ST']):.3g}, S1 {float(top['S1']):.3g}"
-    return f"{top['choice']} ({idx}; {_flip_text(flips, claim_id, scenario, top['choice'])})"
+    text = f"{top['choice']} ({idx}; {_flip_text(flips, claim_id, scenario, top['choice'])})"
+    if _influence_key(top) == "mu_star" and "mu_star_no_diverged" in top:
+        clean = [r for r in ranked if r["mu_star_no_diverged"] not in ("", "nan")]
+        if clean and any(r["mu_star_no_diverged"] != r["mu_star"] for r in ranked):
+            ctop = max(clean, key=lambda r: float(r["mu_star_no_diverged"]))
+            if ctop["choice"] != top["choice"]:
+                text += (
+                    f"; without the trajectories with a diverged run: {ctop['choice']} "
+                    f"(mu* {float(ctop['mu_star_no_diverged']):.3g}), a fragile first rank"
+                )
+    return text
 
 
 def plot_sensitivity(results_dir, out) -> Path:
@@ -152,11 +176,12 @@ def multiverse_section_html(results_dir) -> str:
     method = joint["method"]
     rows = []
     for h in holds:
-        ranked = _ranked(sens, h["claim"], h["scenario"])[:3]
+        ranked_all = _ranked(sens, h["claim"], h["scenario"])
+        ranked = ranked_all[:3]
         tops = "<br>".join(
             f"{_e(r['choice'])}: "
             + (
-                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}"
+                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}{_e(_clean_text(ranked_all, r))}"
                 if _influence_key(r) == "mu_star"
                 else f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
                 f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}"
@@ -200,6 +225,9 @@ def multiverse_section_html(results_dir) -> str:
 <code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint["n_points"]} points, both
 scenarios, SM and AFHSM at every point) and judges each comparative claim with paper_check. The response is the
 worst metric of each claim, max<sub>k</sub> log(AFHSM/SM)<sub>k</sub> (the claim holds when it is below 0).
+A diverged run counts as ±log 100 and as not holding; one such point can carry the Morris μ* of the choices
+stepped next to it, so where a trajectory holds a diverged run the table also gives μ* and the rank over the
+other trajectories: a rank that moves there is fragile.
 Flip points: one choice at a time, the others at their defaults, the verdict change nearest to the default
 (grid plus bisection).</p>
 <p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points

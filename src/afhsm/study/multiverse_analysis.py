@@ -10,7 +10,10 @@ Response of the sensitivity analysis: per (claim, scenario) the **worst metric**
 ``y = max_k log(AFHSM/SM)_k`` over the claim's judged metrics (the ratios of
 ``verdict["metrics"][k]["ratio"]``); for the claims' ``<`` relation the claim holds
 exactly when ``y < 0``.  A point where a run diverged gets ``y = +-Y_CLIP``
-(AFHSM or SM diverged) and counts as not holding.
+(AFHSM or SM diverged) and counts as not holding.  Because one such point can carry
+the Morris mu* of the choices stepped next to it, ``sensitivity.csv`` also gives mu*
+and sigma over the trajectories without a diverged run (``mu_star_no_diverged``,
+``sigma_no_diverged``, ``trajectories_no_diverged``; :func:`morris_without_diverged`).
 
 Outputs (``results/multiverse/``): ``runs.csv``, ``verdicts.csv`` (point, claim,
 scenario, status, holds, y), ``hold_fractions.csv``, ``sensitivity.csv``,
@@ -36,6 +39,7 @@ __all__ = [
     "judge",
     "wilson",
     "morris_indices",
+    "morris_without_diverged",
     "sobol_indices",
     "find_flip",
     "flip_points",
@@ -152,6 +156,40 @@ def morris_indices(choices: list[Choice], X: np.ndarray, Y: np.ndarray, levels: 
             "sigma": float(r["sigma"][i]),
         }
         for i, c in enumerate(choices)
+    ]
+
+
+def morris_without_diverged(
+    choices: list[Choice], X: np.ndarray, Y: np.ndarray, diverged, levels: int, seed: int
+) -> list[dict]:
+    """Morris mu* and sigma over the trajectories that hold no diverged run.
+
+    A diverged run enters the elementary effects as +-Y_CLIP, so one such point can
+    carry the mu* of the choices stepped next to it.  ``diverged`` (n,) bool marks
+    the points; the design's trajectories are its blocks of k + 1 rows.  Returns per
+    choice ``mu_star_no_diverged``, ``sigma_no_diverged`` and
+    ``trajectories_no_diverged`` (the number kept; NaN indices when fewer than 2).
+    """
+    k1 = len(choices) + 1
+    n_traj = len(X) // k1
+    bad = np.asarray(diverged, bool).reshape(n_traj, k1).any(axis=1)
+    keep = np.flatnonzero(~bad)
+    if len(keep) < 2:
+        nan = float("nan")
+        return [
+            {"choice": c.name, "mu_star_no_diverged": nan, "sigma_no_diverged": nan, "trajectories_no_diverged": 0}
+            for c in choices
+        ]
+    rows = (keep[:, None] * k1 + np.arange(k1)).ravel()
+    idx = morris_indices(choices, X[rows], np.asarray(Y, float)[rows], levels, seed)
+    return [
+        {
+            "choice": r["choice"],
+            "mu_star_no_diverged": r["mu_star"],
+            "sigma_no_diverged": r["sigma"],
+            "trajectories_no_diverged": int(len(keep)),
+        }
+        for r in idx
     ]
 
 
@@ -357,12 +395,13 @@ def analyse(
     for r in runs:
         by_point.setdefault(r["point"], []).append(r)
     verdict_rows, Y, H = [], np.zeros((n, len(pairs))), np.zeros((n, len(pairs)), bool)
+    status = np.empty((n, len(pairs)), dtype=object)
     u0 = np.array([c.u0 for c in choices])
     for i in range(n):
         cfg_i = point_config(cfg, choices, design[i], point_seed(int(mv["seed"]), i))
         v = judge(by_point[i], doc, cfg_i, resolution)
         for j, p in enumerate(pairs):
-            Y[i, j], H[i, j] = v[p]["y"], v[p]["holds"]
+            Y[i, j], H[i, j], status[i, j] = v[p]["y"], v[p]["holds"], v[p]["status"]
             verdict_rows.append(
                 {
                     "point": i,
@@ -400,6 +439,10 @@ def analyse(
     for j, (claim, scen) in enumerate(pairs):
         if mv["method"] == "morris":
             idx = morris_indices(choices, design, Yc[:, j], int(mv["morris_levels"]), int(mv["seed"]))
+            div = np.array([v.startswith("diverged") for v in status[:, j]])
+            clean = morris_without_diverged(choices, design, Yc[:, j], div, int(mv["morris_levels"]), int(mv["seed"]))
+            for r, c in zip(idx, clean, strict=True):
+                r.update({key: c[key] for key in c if key != "choice"})
             idx.sort(key=lambda r: -r["mu_star"])
         else:
             idx = sobol_indices(choices, Yc[:, j], int(mv["seed"]))
