@@ -258,13 +258,14 @@ def flip_points(
     memo = {}
 
     def verdicts(ci, u, scenario):
-        key = (ci, round(float(u), 15), scenario)
+        # every choice at its default is one configuration: one key for all ci
+        at_default = float(u) == float(u0[ci])
+        key = (-1, scenario) if at_default else (ci, round(float(u), 15), scenario)
         if key not in memo:
             uu = u0.copy()
-            uu[ci] = u
+            if not at_default:
+                uu[ci] = u
             cfg = point_config(base, choices, uu, seed)
-            if ci < 0 or float(u) == float(u0[ci]):
-                cfg = point_config(base, choices, u0, seed)
             memo[key] = judge(run_point(cfg, [scenario]), doc, cfg, resolution)
         return memo[key]
 
