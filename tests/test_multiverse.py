@@ -314,6 +314,27 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     assert "<table>" in multiverse_section_html(out)
 
 
+def test_deciding_choice_marks_a_first_rank_carried_by_a_diverged_trajectory(tmp_path):
+    from afhsm.render.multiverse_report import deciding_choice
+
+    def write(rows):
+        head = "claim,scenario,method,rank,choice,mu,mu_star,mu_star_conf,sigma,"
+        head += "mu_star_no_diverged,sigma_no_diverged,trajectories_no_diverged\n"
+        body = "".join(
+            f"energy,convex,morris,{i + 1},{c},0.1,{m},0.1,0.2,{mc},0.2,{k}\n" for i, (c, m, mc, k) in enumerate(rows)
+        )
+        (tmp_path / "sensitivity.csv").write_text(head + body)
+
+    write([("a", 0.7, 0.2, 19), ("b", 0.6, 0.5, 19)])  # a set-aside trajectory carried a's rank
+    assert deciding_choice("energy", "convex", tmp_path).endswith(
+        "without the trajectories with a diverged run: b (mu* 0.5), a fragile first rank"
+    )
+    write([("a", 0.7, 0.6, 19), ("b", 0.6, 0.5, 19)])  # the same first rank without it
+    assert "fragile" not in deciding_choice("energy", "convex", tmp_path)
+    write([("a", 0.7, 0.7, 20), ("b", 0.6, 0.6, 20)])  # nothing set aside
+    assert "fragile" not in deciding_choice("energy", "convex", tmp_path)
+
+
 def test_shipped_variants_are_valid_configurations(base_config):
     from afhsm.config import validate_config
 

@@ -37,13 +37,23 @@ def _ranked(sens: list[dict], claim: str, scenario: str) -> list[dict]:
     return sorted(rows, key=lambda r: int(r["rank"]))
 
 
-def _clean_text(ranked_all: list[dict], r: dict) -> str:
-    """``"; without the trajectories with a diverged run (k kept): mu* x, rank n"`` when some were set aside."""
-    if "trajectories_no_diverged" not in r or r["mu_star_no_diverged"] in ("", "nan"):
+def _clean_order(ranked: list[dict]) -> list[dict]:
+    """The rows ranked by mu* over the trajectories without a diverged run, or [] when that
+    index is absent (Sobol), undefined (fewer than 2 trajectories kept) or equal to mu*
+    (no trajectory held a diverged run)."""
+    if not ranked or "mu_star_no_diverged" not in ranked[0]:
+        return []
+    if any(r["mu_star_no_diverged"] in ("", "nan") for r in ranked):
+        return []
+    if all(r["mu_star_no_diverged"] == r["mu_star"] for r in ranked):
+        return []
+    return sorted(ranked, key=lambda r: -float(r["mu_star_no_diverged"]))
+
+
+def _clean_text(order: list[dict], r: dict) -> str:
+    """``"; without the trajectories with a diverged run (k kept): mu* x, rank n"`` (order: :func:`_clean_order`)."""
+    if not order:
         return ""
-    if all(x["mu_star_no_diverged"] == x["mu_star"] for x in ranked_all):
-        return ""  # no trajectory held a diverged run
-    order = sorted(ranked_all, key=lambda x: -float(x["mu_star_no_diverged"]))
     rank = 1 + [x["choice"] for x in order].index(r["choice"])
     return (
         f"; without the trajectories with a diverged run ({int(r['trajectories_no_diverged'])} kept): "
@@ -86,15 +96,12 @@ def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
     else:
         idx = f"ST {float(top['ST']):.3g}, S1 {float(top['S1']):.3g}"
     text = f"{top['choice']} ({idx}; {_flip_text(flips, claim_id, scenario, top['choice'])})"
-    if _influence_key(top) == "mu_star" and "mu_star_no_diverged" in top:
-        clean = [r for r in ranked if r["mu_star_no_diverged"] not in ("", "nan")]
-        if clean and any(r["mu_star_no_diverged"] != r["mu_star"] for r in ranked):
-            ctop = max(clean, key=lambda r: float(r["mu_star_no_diverged"]))
-            if ctop["choice"] != top["choice"]:
-                text += (
-                    f"; without the trajectories with a diverged run: {ctop['choice']} "
-                    f"(mu* {float(ctop['mu_star_no_diverged']):.3g}), a fragile first rank"
-                )
+    order = _clean_order(ranked)
+    if order and order[0]["choice"] != top["choice"]:
+        text += (
+            f"; without the trajectories with a diverged run: {order[0]['choice']} "
+            f"(mu* {float(order[0]['mu_star_no_diverged']):.3g}), a fragile first rank"
+        )
     return text
 
 
@@ -178,10 +185,11 @@ def multiverse_section_html(results_dir) -> str:
     for h in holds:
         ranked_all = _ranked(sens, h["claim"], h["scenario"])
         ranked = ranked_all[:3]
+        order = _clean_order(ranked_all)
         tops = "<br>".join(
             f"{_e(r['choice'])}: "
             + (
-                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}{_e(_clean_text(ranked_all, r))}"
+                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}{_e(_clean_text(order, r))}"
                 if _influence_key(r) == "mu_star"
                 else f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
                 f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}"
