@@ -85,13 +85,9 @@ def _worker(args):
     t0 = time.perf_counter()
     rows = M.run_points(cfg, ch, design, indices, int(cfg["multiverse"]["seed"]))
     el = time.perf_counter() - t0
-    steps = 0
-    from afhsm.trajectory import DesiredTrajectory
-
-    for i in indices:
-        c = M.point_config(cfg, ch, design[i], 0)
-        for s in c["scenarios"]:
-            steps += 2 * int(round(DesiredTrajectory.from_config(c, s).t_final * float(c["control"]["rate_hz"])))
+    # control steps actually simulated (a run that diverges stops early)
+    rate = {i: float(M.point_config(cfg, ch, design[i], 0)["control"]["rate_hz"]) for i in indices}
+    steps = sum(int(round(r["t_stop"] * rate[r["point"]])) for r in rows)
     return {
         "runs": len(rows),
         "seconds": el,
