@@ -97,6 +97,29 @@ def test_lqr_gain_from_python_control():
         Setup.build("convex", "sm", lqr_q=(1.0, 0.0))
 
 
+@pytest.mark.parametrize(
+    "q, r", [((4.0, 0.0, 0.0, 0.0), 1.0), ((9.0, 0.5, 0.5, 1.0), 0.5), ((1.0, -0.3, -0.3, 3.0), 2.0)]
+)
+def test_closed_form_lqr_equals_python_control(q, r):
+    """The closed-form Riccati solution (CPU-independent bits) is python-control's LQR."""
+    import control
+
+    from afhsm.controllers import _lqr
+
+    K, poles = _lqr(q, r)
+    Kc, _, Ec = control.lqr(
+        np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), np.reshape(q, (2, 2)), np.array([[r]])
+    )
+    np.testing.assert_allclose(K, np.ravel(Kc), rtol=1e-12)
+    key = lambda z: (z.real, z.imag)  # noqa: E731
+    np.testing.assert_allclose(sorted(poles, key=key), sorted(np.ravel(Ec), key=key), rtol=1e-9, atol=1e-12)
+
+
+def test_lqr_without_position_weight_is_refused():
+    with pytest.raises(ValueError, match=r"Q\[0\]\[0\]=0.0"):
+        design_lqr_gain((0.0, 1.0), 1.0)
+
+
 def test_ct_lqr_with_K_2_2_is_sm_without_switching():
     """-K [e1; e2] with K = [2, 2] is the linear part of Eq (44): SM with gamma = 0, up to rounding."""
     a = simulate("convex", "ct_lqr", record=10)

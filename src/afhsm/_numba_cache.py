@@ -9,6 +9,15 @@ package; any edit gives a fresh folder and a fresh compile (about 20 s, once).
 
 A user's own ``NUMBA_CACHE_DIR`` is respected.  This module must be imported
 before any module that defines a cached numba function (``afhsm/__init__`` does).
+
+The compilation target is fixed here too, not by the host or the user's shell:
+numba compiles for the host CPU by default (``znver3``, ``rocketlake``, ...), so
+two reviewers' machines would run two different machine codes.  The project
+compiles for :data:`TARGET_CPU` with no extra features (``NUMBA_CPU_NAME`` and
+``NUMBA_CPU_FEATURES`` are overwritten).  Without fast-math LLVM keeps every
+operation's IEEE rounding, so the target changes speed, not bits; fixing it
+removes the host from the question.  :data:`TARGET_ENV` names another target, only
+to show that invariance (``tests/test_cpu_invariance.py``, ``.ci/run``).
 """
 
 from __future__ import annotations
@@ -18,7 +27,12 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["source_digest", "cache_dir", "configure"]
+__all__ = ["TARGET_CPU", "TARGET_ENV", "source_digest", "cache_dir", "target", "configure"]
+
+#: LLVM's baseline CPU of the host architecture (SSE2 on x86-64): every x86-64 runs it
+TARGET_CPU = "generic"
+#: environment variable naming another numba target (e.g. ``haswell``) to test invariance
+TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
 
 PACKAGE = Path(__file__).resolve().parent
 
@@ -40,13 +54,23 @@ def cache_dir(package: Path = PACKAGE) -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "afhsm" / name
 
 
+def target() -> str:
+    """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else :data:`TARGET_CPU`."""
+    return os.environ.get(TARGET_ENV) or TARGET_CPU
+
+
 def configure() -> str | None:
-    """Point numba at :func:`cache_dir` unless the user chose ``NUMBA_CACHE_DIR``."""
+    """Fix numba's target (:func:`target`, no extra features); point numba at
+    :func:`cache_dir` unless the user chose ``NUMBA_CACHE_DIR`` (returns that path, else None)."""
+    cpu = target()
+    os.environ["NUMBA_CPU_NAME"], os.environ["NUMBA_CPU_FEATURES"] = cpu, ""
+    numba = sys.modules.get("numba")
+    if numba is not None:  # imported before afhsm: set its live config too
+        numba.config.CPU_NAME, numba.config.CPU_FEATURES = cpu, ""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
     path = str(cache_dir())
     os.environ["NUMBA_CACHE_DIR"] = path
-    numba = sys.modules.get("numba")
-    if numba is not None:  # imported before afhsm: set its live config too
+    if numba is not None:
         numba.config.CACHE_DIR = path
     return path

@@ -115,13 +115,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from . import _libm
 from .fuzzy import _basis
 from .model import (
     Q_H,
     Q_INVR,
     Q_J,
     Q_M,
-    Q_M2L,
     Q_R,
     WHEEL_SPEED_MODES,
     RobotParams,
@@ -460,18 +460,17 @@ def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) ->
     """
     qp, qn = _derived(plant.as_array()), _derived(nominal.as_array())
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
-    s, c = np.sin(th), np.cos(th)
-
-    def inertia(q):  # Eq (3) for all theta at once, (n, 3, 3)
-        I = np.zeros((th.size, 3, 3))
-        I[:, 0, 0] = I[:, 1, 1] = q[Q_M]
-        I[:, 2, 2] = q[Q_J]
-        I[:, 0, 2] = I[:, 2, 0] = q[Q_M2L] * (s + c)
-        I[:, 1, 2] = I[:, 2, 1] = q[Q_M2L] * (s - c)
-        return I
-
-    G = np.diag([1.0, 1.0, qp[Q_H] / qn[Q_H]])
-    return np.linalg.solve(inertia(qp), G @ inertia(qn)) / (1.0 + sigma)
+    s, c = _libm.sin(th), _libm.cos(th)  # libm: the same bits on every CPU
+    an, bn = _inertia_offdiag(qn, s, c)  # Eq (3), nominal
+    ap, bp = _inertia_offdiag(qp, s, c)  # Eq (3), plant
+    g2 = qp[Q_H] / qn[Q_H]
+    zero, M = np.zeros(th.size), np.full(th.size, qn[Q_M])
+    out = np.empty((th.size, 3, 3))
+    # column j of G I_nom (Eq 3), solved through the plant's inertia in closed form
+    for j, col in enumerate(((M, zero, g2 * an), (zero, M, g2 * bn), (an, bn, np.full(th.size, g2 * qn[Q_J])))):
+        u0, u1, u2 = _solve_inertia(qp, ap, bp, *col)
+        out[:, 0, j], out[:, 1, j], out[:, 2, j] = u0, u1, u2
+    return out / (1.0 + sigma)
 
 
 def _gain_for_bound(bound: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -489,7 +488,8 @@ def _gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> n
     """:func:`_gain_for_bound` from the reductions: ``diag`` (3,) = min_t b_ii, ``off`` (3, 3) = max_t |b_ij|."""
     A = -np.array(off, dtype=np.float64)
     A[np.arange(3), np.arange(3)] = diag
-    gamma = np.linalg.solve(A, bound) if np.all(diag > 0) else np.full(3, -1.0)
+    # a fixed elimination order, not LAPACK's CPU-selected kernels: gamma's bits reach every verdict
+    gamma = np.array(_libm.solve3(A, bound)) if np.all(diag > 0) else np.full(3, -1.0)
     if np.any(gamma < 0) or not np.all(np.isfinite(gamma)):
         raise ValueError(
             f"no switching gain satisfies the sliding condition: input-gain diagonal {np.round(diag, 3).tolist()}, "
@@ -686,14 +686,29 @@ def sta_condition_holds(k1, k2, rate_bound, input_gain_min) -> np.ndarray:
 
 @functools.lru_cache(maxsize=32)
 def _lqr(q: tuple, r: float):
-    # python-control, imported only when ct_lqr is designed (the import takes ~0.8 s)
-    import control
+    """K and the closed-loop poles of the double-integrator LQR, in closed form.
 
-    A = np.array([[0.0, 1.0], [0.0, 0.0]])
-    Bm = np.array([[0.0], [1.0]])
-    Q = np.array(q, dtype=np.float64).reshape(2, 2)
-    K, _, E = control.lqr(A, Bm, Q, np.array([[r]]))
-    return np.asarray(K, dtype=np.float64).reshape(2), np.asarray(E)
+    With ``P = [[p1, p2], [p2, p3]]`` the Riccati equation
+    ``A'P + PA - P B B' P / r + Q = 0`` reads, entry by entry,
+    ``p2^2 = r q11``, ``p3^2 = r (q22 + 2 p2)``, ``p1 = p2 p3 / r - q12``, so
+    ``K = B'P / r = [sqrt(q11 / r), sqrt(q22 / r + 2 sqrt(q11 / r))]`` (``q12`` moves
+    P, not K) and the poles solve ``s^2 + K2 s + K1 = 0``.  A closed form in Python
+    floats, not ``control.lqr`` (LAPACK through CPU-selected BLAS kernels): K's bits
+    reach the baseline's runs.  ``tests/test_baselines.py`` checks it against
+    ``control.lqr``.  Raises ValueError when no stabilising solution exists.
+    """
+    q11, q12, _, q22 = (float(v) for v in q)
+    if not q11 > 0.0:
+        raise ValueError(f"LQR weight Q[0][0]={q11!r} must be > 0 (the position error must be weighted)")
+    p2 = math.sqrt(r * q11)
+    p3 = math.sqrt(r * (q22 + 2.0 * p2))
+    p1 = p2 * p3 / r - q12
+    if not (p1 > 0.0 and p1 * p3 > p2 * p2):
+        raise ValueError(f"LQR weights Q={[[q11, q12], [q12, q22]]}, R={r!r}: the Riccati solution is not positive")
+    k1, k2 = p2 / r, p3 / r
+    disc = complex(k2 * k2 - 4.0 * k1) ** 0.5
+    poles = np.array([0.5 * (-k2 - disc), 0.5 * (-k2 + disc)])
+    return np.array([k1, k2]), poles
 
 
 def design_lqr_gain(q, r: float) -> dict:

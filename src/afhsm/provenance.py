@@ -40,9 +40,12 @@ def _numba_target() -> dict:
         import numba
     except ImportError as exc:  # pragma: no cover - numba is a dependency
         return {"error": str(exc)}
+    from . import _numba_cache
+
     return {
         "numba": numba.__version__,
         "llvm_host_cpu": ll.get_host_cpu_name(),
+        "compiled_for": _numba_cache.target(),  # fixed by the project (afhsm._numba_cache)
         "NUMBA_CPU_NAME": os.environ.get("NUMBA_CPU_NAME"),
         "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS"),
     }

@@ -31,6 +31,8 @@ import math
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from . import _libm
+
 __all__ = ["DesiredTrajectory"]
 
 
@@ -85,7 +87,7 @@ class DesiredTrajectory:
             raise ValueError(f"hold_s={hold_s!r} must be a finite number >= 0")
         if heading not in ("tangent", "constant"):
             raise ValueError(f"heading={heading!r}; expected 'tangent' or 'constant'")
-        chord = np.hypot(*np.diff(wp, axis=0).T)
+        chord = _libm.hypot(*np.diff(wp, axis=0).T)  # libm, not NumPy's CPU-dispatched loop
         if np.any(chord <= 0):
             i = int(np.argmax(chord <= 0)) + 1
             raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")
@@ -102,7 +104,7 @@ class DesiredTrajectory:
         self._xy = CubicSpline(self.knots, wp, bc_type="clamped", axis=0)
         if heading == "tangent":
             v = self._xy(self.knots, 1)
-            th = np.arctan2(v[:, 1], v[:, 0])
+            th = _libm.arctan2(v[:, 1], v[:, 0])
             d0, d1 = wp[1] - wp[0], wp[-1] - wp[-2]
             th[0] = math.atan2(d0[1], d0[0])
             th[-1] = math.atan2(d1[1], d1[0])

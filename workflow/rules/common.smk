@@ -27,6 +27,14 @@ def repo_path(*parts):
     return os.path.normpath(os.path.join(REPO, *parts))
 
 
+def reference_files():
+    """Every file of reference/: the reference check reruns when any of them changes."""
+    root = repo_path("reference")
+    return sorted(
+        os.path.normpath(os.path.join(d, f)) for d, _, files in os.walk(root) for f in files if not f.startswith(".")
+    )
+
+
 #: the code jobs run is this checkout's code, whatever `pip install -e` pointed at:
 #: the DAG imports it from here, and jobs get it first on PYTHONPATH (the environment
 #: is not recorded by Snakemake; the code hashes below are)
@@ -138,6 +146,7 @@ def scenario_figure_outputs(scenario):
             )
         )
         out.append(f"figures/{stem}.pdf")
+        out.append(f"figures/{stem}.data.json")  # what the PNG shows (afhsm.render.figdata)
     return out
 
 

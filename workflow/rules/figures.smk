@@ -44,6 +44,7 @@ rule diagrams:
             labels={"figure": "Fig. 1", "scenario": "-", "shows": "kinematic diagram"},
         ),
         "figures/fig01.pdf",
+        "figures/fig01.data.json",
         report(
             "figures/fig02.png",
             caption="../report/fig02.rst",
@@ -52,6 +53,7 @@ rule diagrams:
             labels={"figure": "Fig. 2", "scenario": "-", "shows": "control architecture"},
         ),
         "figures/fig02.pdf",
+        "figures/fig02.data.json",
     log:
         "results/logs/figures/diagrams.log",
     threads: 1

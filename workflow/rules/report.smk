@@ -92,9 +92,12 @@ rule compare_reference:
             "results/multiverse/joint.json",
         ],
         figures=[f for f in all_figures() if f.endswith(".png")],
+        figure_data=[f.replace(".png", ".data.json") for f in all_figures() if f.endswith(".png")],
+        multiverse=["results/multiverse/runs.csv", "results/multiverse/verdicts.csv"],
         cfg="results/config.yaml",
         provenance="results/provenance.json",
         manifest=repo_path("reference", "manifest.json"),
+        reference=reference_files(),
     output:
         "results/reference_check.json",
     log:

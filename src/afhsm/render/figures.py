@@ -80,6 +80,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import fullrate as _fullrate
+from . import figdata
 
 __all__ = [
     "agreement_sentence",
@@ -1365,6 +1366,8 @@ def _save_atomic(fig, path: Path, fmt: str) -> None:
         except FileNotFoundError:
             pass
         raise
+    if fmt == "png":  # what the figure shows, compared by afhsm.study.reference (PNG bytes follow the fonts)
+        figdata.save(fig, path)
 
 
 def _style():

@@ -17,9 +17,18 @@ import sys
 
 import numpy as np
 
+from .. import _libm
 from .._io import atomic_write_text
 from ..config import default_config, load_config
-from ..model import RobotParams, forward_dynamics, inertia_matrix, input_matrix
+from ..model import (
+    RobotParams,
+    _derived,
+    _inertia_offdiag,
+    _solve_inertia,
+    forward_dynamics,
+    inertia_matrix,
+    input_matrix,
+)
 from ..simulate import simulate
 
 __all__ = ["evidence"]
@@ -55,8 +64,10 @@ def eq31_forms(res) -> tuple[np.ndarray, np.ndarray]:
     """
     s = res.setup
     sig = s.spec.sigma
-    delta = s.dist[0] + s.dist[1] * np.sin(s.dist[2] * res.t[:, None] + s.dist[3])
-    lam = np.array([np.linalg.solve(inertia_matrix(s.plant, th), d) for th, d in zip(res.w[:, 2], delta, strict=True)])
+    delta = s.dist[0] + s.dist[1] * _libm.sin(s.dist[2] * res.t[:, None] + s.dist[3])
+    q = _derived(s.plant.as_array())
+    a, b = _inertia_offdiag(q, _libm.sin(res.w[:, 2]), _libm.cos(res.w[:, 2]))
+    lam = np.column_stack(_solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2]))  # I^-1 delta, Eq (3)
     return -sig / (1 + sig) * res.tau_w + res.delta_tau + lam, -sig / (1 + sig) + res.delta_tau + lam
 
 

@@ -1,27 +1,45 @@
-"""Reference results: did this rerun reproduce the replication?
+"""Reference results: did this rerun reproduce the replication, and how closely?
 
     afhsm reference compare --results results --figures figures --reference reference \
         --out results/reference_check.json
     afhsm reference refresh --results results --figures figures --reference reference
 
 ``reference/`` holds the outputs of a default run under the lock
-(``requirements/lock.txt``): the summary table, the verdicts, the equal-gain table,
-the multiverse summary tables, the SHA-256 of every figure PNG and the config hash
-and package versions of that run (``reference/manifest.json``).
+(``requirements/lock.txt``): the summary and equal-gain tables, the verdicts, the
+multiverse tables with its per-run and per-point rows, the data summary of every
+figure (:mod:`afhsm.render.figdata`) with its PNG hash, and the config hash, numba
+target and package versions of that run (``reference/manifest.json``).
 
-``compare`` writes ``results/reference_check.json``:
+``compare`` writes ``results/reference_check.json`` with a ``class``:
 
-* ``comparable``: the run used the reference's configuration (same config hash);
-  a run of another configuration (a test, a variant) is reported, not judged;
-* ``exact``: every table value equal and every figure byte-identical;
-* ``match``: every number within the relative tolerance ``RTOL`` (1e-6: far
-  above the round-off a change of CPU or BLAS kernel gives, far below any
-  difference a verdict could hinge on) and every verdict status identical;
-* ``metrics``: per table, row and column, the relative difference; ``figures``:
-  per PNG, equal or not; ``differences``: the rows that exceed the tolerance.
+``EXACT``
+    every table, JSON and figure byte-identical.
+``NUMERIC``
+    every number within the relative tolerance :data:`RTOL` and every verdict,
+    hold count, flip point and figure's data the same (PNG bytes may differ: they
+    follow the fonts).  1e-6 is far above the round-off of another CPU, compiler
+    or libm (1e-12 measured) and far below any difference a verdict hinges on.
+``EDGE``
+    the only differences come from multiverse runs on the divergence edge or from
+    design points on a verdict threshold, each listed in ``edge`` with its
+    distance, and every paper-level verdict the same.  A run is on the divergence
+    edge when it diverged in one of the two and, in the other, its peak error came
+    within :data:`EDGE_DISTANCE` of the divergence bound
+    (``simulation.position_error_bound``, ``heading_error_bound_deg``): distance
+    ``1 - peak / bound``.  Tracking runs peak at ~1e-2 m against 10 m; a run past
+    10 % of the bound is on its way out, and whether it crosses before the run ends
+    rides on round-off.  A point is on a verdict threshold when its verdict changed
+    while its response ``y`` moved by at most ``RTOL`` (relative, floor 1): the
+    threshold then lies within ``|dy|`` of it.  The hold counts and divergence
+    counts must move by exactly what these points account for.
+``DIFFERENT``
+    anything else.
 
-Under the lock on this machine kind the rerun is expected to be exact; on other
-CPUs (numba compiles for the host) ``match`` is the criterion.
+``match`` is true for EXACT and NUMERIC; ``exact`` for EXACT.  ``differences``
+lists what is beyond the tolerance, ``edge`` the edge runs and points, ``figures``
+per PNG ``equal`` / ``png_differs`` (same data, other bytes) / ``data_differs`` /
+``missing``.  Non-finite values (NaN, Inf) are compared, never raised: NaN equals
+NaN, anything else against a non-finite value is a difference.
 """
 
 from __future__ import annotations
@@ -37,10 +55,13 @@ from pathlib import Path
 
 from .._io import atomic_write_json
 
-__all__ = ["RTOL", "TABLES", "compare", "refresh", "main"]
+__all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "compare", "refresh", "main"]
 
-#: relative tolerance of ``match`` (see the module docstring)
+#: relative tolerance of NUMERIC (see the module docstring)
 RTOL = 1e-6
+#: largest distance 1 - peak / bound of a non-diverged twin for a run on the divergence edge
+EDGE_DISTANCE = 0.9
+CLASSES = ("EXACT", "NUMERIC", "EDGE", "DIFFERENT")
 #: tables compared (path under results/, key columns of a row)
 TABLES = {
     "tables/summary.csv": ("scenario", "controller"),
@@ -48,7 +69,11 @@ TABLES = {
     "multiverse/hold_fractions.csv": ("claim", "scenario"),
     "multiverse/flip_points.csv": ("claim", "scenario", "choice"),
     "multiverse/sensitivity.csv": ("claim", "scenario", "choice"),
+    "multiverse/runs.csv": ("point", "scenario", "controller"),
+    "multiverse/verdicts.csv": ("point", "claim", "scenario"),
 }
+#: tables whose differences an EDGE class may explain (derived from the multiverse runs)
+_DERIVED = ("multiverse/hold_fractions.csv", "multiverse/sensitivity.csv", "multiverse/joint.json")
 JSONS = ("paper_check.json", "multiverse/joint.json")
 
 
@@ -66,24 +91,150 @@ def _figures(figdir: Path) -> dict:
     return {p.name: _sha(p) for p in sorted(figdir.glob("*.png"))}
 
 
-def _rows(path: Path, keys: tuple) -> dict:
+def _figure_data(figdir: Path) -> dict:
+    out = {}
+    for p in sorted(figdir.glob("*.data.json")):
+        try:
+            out[p.name.replace(".data.json", ".png")] = json.loads(p.read_text())
+        except ValueError:
+            out[p.name.replace(".data.json", ".png")] = {"sha256": "unreadable"}
+    return out
+
+
+def _rows(path: Path, keys: tuple) -> tuple[list, dict]:
     with path.open(newline="") as fh:
-        return {tuple(r.get(k, "") for k in keys): r for r in csv.DictReader(fh)}
+        reader = csv.DictReader(fh)
+        return list(reader.fieldnames or []), {tuple(r.get(k, "") for k in keys): r for r in reader}
 
 
-def _rel(a: str, b: str) -> float | None:
-    """Relative difference of two cells; None when either is not a number."""
+def _num(a):
     try:
-        x, y = float(a), float(b)
+        return float(a)
     except (TypeError, ValueError):
+        return None
+
+
+def _rel(a, b) -> float | None:
+    """Relative difference of two cells (inf against a non-finite mismatch); None when not numbers."""
+    x, y = _num(a), _num(b)
+    if x is None or y is None:
         return None
     if x == y or (math.isnan(x) and math.isnan(y)):
         return 0.0
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.inf
     return abs(x - y) / max(abs(x), abs(y))
+
+
+def _json_num(d: float):
+    return d if math.isfinite(d) else "inf"
 
 
 def _statuses(doc: dict) -> dict:
     return {f"{v['claim']}/{v['scenario']}": v["status"] for v in doc.get("verdicts", [])}
+
+
+def _bounds(results: Path) -> tuple[float, float]:
+    from ..config import load_config
+
+    sim = load_config(results / "config.yaml")["simulation"]
+    return float(sim["position_error_bound"]), math.radians(float(sim["heading_error_bound_deg"]))
+
+
+def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
+    """Split the multiverse runs that differ into divergence-edge runs and others."""
+    edge, other = [], []
+    for key in sorted(set(ref) & set(run)):
+        a, b = ref[key], run[key]
+        same = a.get("status") == b.get("status") and all(
+            (_rel(a[c], b.get(c)) or 0.0) <= RTOL for c in a if c not in ("point", "scenario", "controller", "status")
+        )
+        if same:
+            continue
+        name = "/".join(key)
+        diverged = [r for r in (a, b) if r.get("status") == "error_bound"]
+        if a.get("status") != b.get("status") and len(diverged) == 1:
+            twin = b if diverged[0] is a else a
+            peak = max((_num(twin.get("max_pos")) or 0.0) / bounds[0], (_num(twin.get("max_theta")) or 0.0) / bounds[1])
+            dist = 1.0 - peak
+            if dist <= EDGE_DISTANCE:
+                edge.append(
+                    {
+                        "kind": "divergence",
+                        "run": name,
+                        "distance": round(dist, 6),
+                        "status": f"{a.get('status')} -> {b.get('status')}",
+                    }
+                )
+                continue
+        other.append(f"multiverse/runs.csv: {name} changed ({a.get('status')} -> {b.get('status')})")
+    return edge, other
+
+
+def _edge_points(ref: dict, run: dict, edge_runs: list) -> tuple[list, list]:
+    """Split the per-point verdicts that differ into edge points and others."""
+    edge_pts = {(e["run"].split("/")[0], e["run"].split("/")[1]) for e in edge_runs}
+    edge, other = [], []
+    for key in sorted(set(ref) & set(run)):
+        a, b = ref[key], run[key]
+        if (
+            a.get("status") == b.get("status")
+            and a.get("holds") == b.get("holds")
+            and (_rel(a["y"], b["y"]) or 0.0) <= RTOL
+        ):
+            continue
+        point, claim, scenario = key
+        name = "/".join(key)
+        if (point, scenario) in edge_pts:
+            edge.append({"kind": "divergence", "point": name, "status": f"{a.get('status')} -> {b.get('status')}"})
+            continue
+        ya, yb = _num(a.get("y")), _num(b.get("y"))
+        if ya is not None and yb is not None and abs(ya - yb) <= RTOL * max(1.0, abs(ya), abs(yb)):
+            edge.append(
+                {
+                    "kind": "threshold",
+                    "point": name,
+                    "distance": abs(ya - yb),
+                    "status": f"{a.get('status')} -> {b.get('status')}",
+                }
+            )
+            continue
+        other.append(
+            f"multiverse/verdicts.csv: {name}: {a.get('status')} (y={a.get('y')}) -> {b.get('status')} (y={b.get('y')})"
+        )
+    return edge, other
+
+
+def _holds_explained(ref_p: Path, run_p: Path, ref_v: dict, run_v: dict) -> list[str]:
+    """The hold and divergence counts must move by exactly what the edge points account for."""
+    out = []
+    _, ref_h = _rows(ref_p, TABLES["multiverse/hold_fractions.csv"])
+    _, run_h = _rows(run_p, TABLES["multiverse/hold_fractions.csv"])
+
+    def count(v, claim, sc, test):
+        return sum(bool(test(r)) for (_, c, s), r in v.items() if (c, s) == (claim, sc))
+
+    def holds(r):
+        return r.get("holds") == "True"
+
+    def diverged(r):
+        return str(r.get("status", "")).startswith("diverged")
+
+    for key in sorted(set(ref_h) & set(run_h)):
+        claim, sc = key
+        moved = {
+            "holds": count(run_v, claim, sc, holds) - count(ref_v, claim, sc, holds),
+            "diverged": count(run_v, claim, sc, diverged) - count(ref_v, claim, sc, diverged),
+        }
+        for col, d_rows in moved.items():
+            if col not in ref_h[key]:
+                continue
+            d_table = int(float(run_h[key][col])) - int(float(ref_h[key][col]))
+            if d_table != d_rows:
+                out.append(
+                    f"multiverse/hold_fractions.csv: {claim}/{sc} {col} moved by {d_table}, the edge points by {d_rows}"
+                )
+    return out
 
 
 def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) -> dict:
@@ -94,84 +245,159 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
     out = {
         "reference": reference.as_posix(),
         "rtol": rtol,
+        "edge_distance": EDGE_DISTANCE,
         "comparable": comparable,
         "reference_config_hash": manifest["config_hash"],
+        "reference_numba_target": (manifest.get("numba_target") or {}).get("compiled_for"),
         "metrics": {},
         "figures": {},
         "differences": [],
+        "derived_differences": [],
+        "edge": [],
     }
-    exact = match = True
+    exact = True
+    hard = []  # differences no edge can explain
+    derived = []  # differences of tables derived from the multiverse runs
+    rows = {}
     for rel, keys in TABLES.items():
         ref_p, run_p = reference / rel, results / rel
         if not ref_p.is_file():
             continue
+        sink = derived if rel in _DERIVED else hard
         if not run_p.is_file():
-            out["differences"].append(f"{rel}: missing in this run")
-            exact = match = False
+            hard.append(f"{rel}: missing in this run")
+            exact = False
             continue
-        ref, run = _rows(ref_p, keys), _rows(run_p, keys)
+        if ref_p.read_bytes() != run_p.read_bytes():
+            exact = False
+        (ref_cols, ref), (run_cols, run) = _rows(ref_p, keys), _rows(run_p, keys)
+        rows[rel] = (ref, run)
+        for col in sorted(set(ref_cols) ^ set(run_cols)):
+            hard.append(f"{rel}: column {col!r} only in {'this run' if col in run_cols else 'the reference'}")
         diffs = {}
         for key in sorted(set(ref) | set(run)):
             name = "/".join(key)
             if key not in ref or key not in run:
-                out["differences"].append(f"{rel}: row {name} only in {'this run' if key in run else 'the reference'}")
-                exact = match = False
+                hard.append(f"{rel}: row {name} only in {'this run' if key in run else 'the reference'}")
                 continue
+            if rel in ("multiverse/runs.csv", "multiverse/verdicts.csv"):
+                continue  # judged row by row below (edge runs and points)
             for col, val in ref[key].items():
-                if col in keys:
+                if col in keys or col not in run_cols:
                     continue
                 new = run[key].get(col)
-                if new != val:
-                    exact = False
                 d = _rel(val, new)
                 if d is None:
                     if new != val:
-                        match = False
-                        out["differences"].append(f"{rel}: {name} {col}: {val!r} -> {new!r}")
+                        sink.append(f"{rel}: {name} {col}: {val!r} -> {new!r}")
                     continue
-                diffs[f"{name}/{col}"] = d
+                diffs[f"{name}/{col}"] = _json_num(d)
                 if d > rtol:
-                    match = False
-                    out["differences"].append(f"{rel}: {name} {col}: {val} -> {new} (rel {d:.3g})")
+                    sink.append(f"{rel}: {name} {col}: {val} -> {new} (rel {d:.3g})")
         out["metrics"][rel] = diffs
+    # multiverse runs and per-point verdicts: what differs must sit on an edge
+    if "multiverse/runs.csv" in rows:
+        ref_r, run_r = rows["multiverse/runs.csv"]
+        e_runs, other = _edge_runs(ref_r, run_r, _bounds(results))
+        out["edge"] += e_runs
+        hard += other
+        if "multiverse/verdicts.csv" in rows:
+            ref_v, run_v = rows["multiverse/verdicts.csv"]
+            e_pts, other = _edge_points(ref_v, run_v, e_runs)
+            out["edge"] += e_pts
+            hard += other
+            hp = "multiverse/hold_fractions.csv"
+            if (reference / hp).is_file() and (results / hp).is_file():
+                hard += _holds_explained(reference / hp, results / hp, ref_v, run_v)
     for rel in JSONS:
         ref_p, run_p = reference / rel, results / rel
-        if ref_p.is_file() and run_p.is_file():
-            a, b = json.loads(ref_p.read_text()), json.loads(run_p.read_text())
-            if rel == "paper_check.json":
-                sa, sb = _statuses(a), _statuses(b)
-                changed = sorted(k for k in set(sa) | set(sb) if sa.get(k) != sb.get(k))
-                if changed:
-                    match = False
-                    out["differences"].append(f"{rel}: status changed for {', '.join(changed)}")
-                if a.get("verdicts") != b.get("verdicts"):
-                    exact = False
-            elif a != b:
+        if not ref_p.is_file():
+            continue
+        if not run_p.is_file():
+            hard.append(f"{rel}: missing in this run")
+            exact = False
+            continue
+        a, b = json.loads(ref_p.read_text()), json.loads(run_p.read_text())
+        if rel == "paper_check.json":
+            sa, sb = _statuses(a), _statuses(b)
+            changed = sorted(k for k in set(sa) | set(sb) if sa.get(k) != sb.get(k))
+            if changed:
+                hard.append(f"{rel}: status changed for {', '.join(changed)}")
+            if a.get("verdicts") != b.get("verdicts"):
                 exact = False
-    ref_figs = manifest.get("figures", {})
-    run_figs = _figures(figdir)
-    for name, sha in ref_figs.items():
-        same = run_figs.get(name) == sha
-        out["figures"][name] = "equal" if same else ("missing" if name not in run_figs else "differs")
-        exact = exact and same
-    out["exact"] = bool(comparable and exact)
-    out["match"] = bool(comparable and match)
+        elif a != b:
+            exact = False
+            changed = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k) and _rel(a.get(k), b.get(k)) != 0.0)
+            big = [k for k in changed if (_rel(a.get(k), b.get(k)) is None or _rel(a.get(k), b.get(k)) > rtol)]
+            if big:
+                derived.append(f"{rel}: {', '.join(f'{k} {a.get(k)!r} -> {b.get(k)!r}' for k in big)[:400]}")
+    # figures: by the data they draw; PNG bytes only as information
+    from ..render import figdata
+
+    ref_png, ref_data = manifest.get("figures", {}), manifest.get("figure_data", {})
+    run_png, run_data = _figures(figdir), _figure_data(figdir)
+    for name in sorted(set(ref_png) | set(ref_data)):
+        if name not in run_png:
+            out["figures"][name] = "missing"
+            hard.append(f"figures/{name}: missing in this run")
+            exact = False
+            continue
+        same_png = run_png.get(name) == ref_png.get(name)
+        exact = exact and same_png
+        if name in ref_data:
+            ref_d = (
+                json.loads((reference / "figures" / ref_data[name]).read_text())
+                if isinstance(ref_data[name], str)
+                else ref_data[name]
+            )
+            d = figdata.compare(ref_d, run_data.get(name, {}), rtol)
+            if d:
+                hard.append(f"figures/{name}: {'; '.join(d[:3])}{' ...' if len(d) > 3 else ''}")
+                out["figures"][name] = "data_differs"
+                continue
+        elif not same_png:  # no data summary recorded: the bytes are all there is to compare
+            hard.append(f"figures/{name}: PNG differs (the reference records no data summary)")
+            out["figures"][name] = "differs"
+            continue
+        out["figures"][name] = "equal" if same_png else "png_differs"
+    if not comparable:
+        cls = "NOT COMPARABLE"
+    elif exact and not hard and not derived:
+        cls = "EXACT"
+    elif not hard and not derived and not out["edge"]:
+        cls = "NUMERIC"
+    elif not hard and out["edge"]:
+        cls = "EDGE"
+    else:
+        cls = "DIFFERENT"
+    out["differences"] = hard
+    out["derived_differences"] = derived
+    out["class"] = cls
+    out["exact"] = cls == "EXACT"
+    out["match"] = cls in ("EXACT", "NUMERIC")
     return out
 
 
 def refresh(results: Path, figdir: Path, reference: Path) -> dict:
-    """Copy this run's tables into ``reference/`` and write its manifest."""
+    """Copy this run's tables and figure data into ``reference/`` and write its manifest."""
     results, figdir, reference = Path(results), Path(figdir), Path(reference)
     for rel in list(TABLES) + list(JSONS):
         src = results / rel
         if src.is_file():
             (reference / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, reference / rel)
+    (reference / "figures").mkdir(parents=True, exist_ok=True)
+    data = {}
+    for p in sorted(figdir.glob("*.data.json")):
+        shutil.copyfile(p, reference / "figures" / p.name)
+        data[p.name.replace(".data.json", ".png")] = p.name
     prov = json.loads((results / "provenance.json").read_text()) if (results / "provenance.json").is_file() else {}
     manifest = {
         "config_hash": _config_hash(results),
         "figures": _figures(figdir),
+        "figure_data": data,
         "python": prov.get("python"),
+        "cpu": prov.get("cpu"),
         "numba_target": prov.get("numba_target"),
         "packages": prov.get("packages"),
     }
@@ -204,16 +430,10 @@ def main(argv=None) -> int:
         print(f"afhsm reference: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_json(args.out, doc)
-    state = (
-        "not comparable (another configuration)"
-        if not doc["comparable"]
-        else "EXACT"
-        if doc["exact"]
-        else "MATCH within rtol"
-        if doc["match"]
-        else "DIFFERS"
+    print(
+        f"reference check: {doc['class']}; {len(doc['differences'])} difference(s) beyond rtol={doc['rtol']:g}, "
+        f"{len(doc['edge'])} edge run(s) / point(s)"
     )
-    print(f"reference check: {state}; {len(doc['differences'])} difference(s) beyond rtol={doc['rtol']:g}")
     return 0
 
 
