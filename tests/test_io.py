@@ -35,3 +35,19 @@ def test_json_is_strict_and_npz_roundtrips(tmp_path):
     atomic_savez(tmp_path / "a.npz", t=np.arange(3.0))
     with np.load(tmp_path / "a.npz") as z:
         np.testing.assert_array_equal(z["t"], [0.0, 1.0, 2.0])
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_outputs_get_the_mode_the_umask_gives(tmp_path, umask, mode):
+    """A collaborator in a shared project folder reads what the pipeline wrote (not mkstemp's 0600)."""
+    import os
+    import stat
+
+    from afhsm._io import atomic_write_text
+
+    old = os.umask(umask)
+    try:
+        p = atomic_write_text(tmp_path / "summary.csv", "a,b\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(p.stat().st_mode) == mode

@@ -170,6 +170,7 @@ def _diverge_point_1(res: Path) -> None:
 
 def test_a_run_on_the_divergence_edge_is_edge(run, tmp_path):
     res, figs, ref = run
+
     # the reference's twin of the diverging run was already far out: 6 m of a 10 m bound
     def far_out(cols, rows):
         for r in rows:
@@ -197,7 +198,10 @@ def test_a_tracking_run_that_diverges_is_different(run):
 def test_a_point_on_a_verdict_threshold_is_edge(run):
     res, _, ref = run
     for root, y, status, holds in ((ref, "1e-13", "inconclusive", "False"), (res, "-1e-13", "reproduced", "True")):
-        _edit_csv(root / "multiverse" / "verdicts.csv", lambda c, rows: rows[2].update(status=status, holds=holds, y=y))
+        _edit_csv(
+            root / "multiverse" / "verdicts.csv",
+            lambda c, rows, s=status, h=holds, y=y: rows[2].update(status=s, holds=h, y=y),
+        )
     _edit_csv(ref / "multiverse" / "hold_fractions.csv", lambda c, rows: rows[0].update(holds=2))
     doc = _check(run)
     assert doc["class"] == "EDGE", doc["differences"]
@@ -249,7 +253,9 @@ def test_a_missing_row_and_an_extra_column_are_differences(run):
     res, _, _ = run
     _edit_csv(res / "tables" / "summary.csv", lambda c, rows: rows.pop())
     doc = _check(run)
-    assert doc["class"] == "DIFFERENT" and any("row triangle/afhsm only in the reference" in d for d in doc["differences"])
+    assert doc["class"] == "DIFFERENT" and any(
+        "row triangle/afhsm only in the reference" in d for d in doc["differences"]
+    )
 
     def extra(cols, rows):
         for r in rows:

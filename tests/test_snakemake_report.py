@@ -53,21 +53,23 @@ def _html(rst: str) -> str:
 
 
 def test_landing_page_states_counts_and_every_verdict_apart():
-    rst = SR.landing_page((TEMPLATES / "workflow.rst").read_text(), CHECK, {"comparable": True, "match": True})
+    rst = SR.landing_page(
+        (TEMPLATES / "workflow.rst").read_text(), CHECK, {"comparable": True, "match": True, "class": "NUMERIC"}
+    )
     html = _html(rst)
     assert "1 are REPRODUCED, 1 NOT REPRODUCED" in html
     claims_table, cons_table = html.split("Consistency checks (limits, not claims)", 1)
     assert "errors-position" in claims_table and "torque-rms" in claims_table
     assert "bounded-position" in cons_table and "bounded-position" not in claims_table
     assert "AFHSM/SM = 7.3" in html
-    assert "The gate passes" in html and "reproduced reference/" in html
+    assert "The gate passes" in html and "Reference check: NUMERIC against reference/" in html
 
 
 def test_landing_page_says_when_the_gate_fails_and_the_reference_differs():
     check = dict(CHECK, exit_code=1)
-    rst = SR.landing_page("Title\n=====\n", check, {"comparable": True, "match": False, "differences": [1, 2]})
-    html = _html(rst)
-    assert "The gate FAILS" in html and "did NOT reproduce reference/" in html and "2 differences" in html
+    ref = {"comparable": True, "match": False, "class": "DIFFERENT", "differences": [1, 2]}
+    html = _html(SR.landing_page("Title\n=====\n", check, ref))
+    assert "The gate FAILS" in html and "DIFFERENT against reference/" in html and "2 difference(s)" in html
 
 
 def test_markup_in_verdict_text_is_escaped():

@@ -21,6 +21,12 @@ import numpy as np
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez"]
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path, write: Callable[[IO[bytes]], None]) -> Path:
     """Call ``write(fh)`` on a binary temporary file, then move it to ``path``.
 
@@ -40,6 +46,8 @@ def atomic_write(path, write: Callable[[IO[bytes]], None]) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        # mkstemp gives 0600 and os.replace keeps it: give the mode open() would (0666 less the umask)
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()

@@ -56,6 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _libm
 from ..model import RobotParams, input_matrix
 from .figures import _save_atomic
 
@@ -94,6 +95,20 @@ def _params(params) -> RobotParams:
     return params
 
 
+def _norm(v) -> float:
+    """Length of a 2-vector (libm's hypot: np.linalg.norm goes through a CPU-selected BLAS dot)."""
+    v = np.asarray(v, float)
+    return math.hypot(float(v[0]), float(v[1]))
+
+
+def _mm(a, b):
+    """``a @ b`` for the diagram's small arrays as products and a short sum (no BLAS kernel)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if b.ndim == 1:
+        return np.sum(a * b, axis=-1)
+    return np.sum(a[..., :, None] * b, axis=-2)
+
+
 def _rot(theta: float) -> np.ndarray:
     c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
@@ -116,18 +131,21 @@ def wheel_layout(params: RobotParams | None = None) -> dict:
     p = _params(params)
     T0 = input_matrix(p, 0.0)
     force = T0[:, :2]
-    rollers = force / np.linalg.norm(force, axis=1, keepdims=True)
-    alpha = np.arctan2(rollers[:, 1], rollers[:, 0])
+    rollers = force / _libm.hypot(force[:, 0], force[:, 1])[:, None]
+    alpha = _libm.arctan2(rollers[:, 1], rollers[:, 0])
     beta = np.mod(alpha + 0.75 * math.pi + p.psi + math.pi, 2 * math.pi) - math.pi
-    centres = p.d * np.column_stack([np.cos(beta), np.sin(beta)])
-    planes = rollers @ _rot(math.pi / 4).T
+    centres = p.d * np.column_stack([_libm.cos(beta), _libm.sin(beta)])
+    R = _rot(math.pi / 4)  # planes = rollers R^T, written out (a matrix product is a BLAS call)
+    planes = np.column_stack(
+        [rollers[:, 0] * R[0, 0] + rollers[:, 1] * R[0, 1], rollers[:, 0] * R[1, 0] + rollers[:, 1] * R[1, 1]]
+    )
     return {"centres": centres, "rollers": rollers, "planes": planes, "beta": beta}
 
 
 def wheel_centres(params: RobotParams | None = None, theta: float = 0.0, position=(0.0, 0.0)) -> np.ndarray:
     """Global wheel-centre coordinates, shape (4, 2), for ``W`` at ``position`` and heading ``theta`` (rad)."""
     lay = wheel_layout(params)
-    return np.asarray(position, dtype=float) + lay["centres"] @ _rot(float(theta)).T
+    return np.asarray(position, dtype=float) + _mm(lay["centres"], _rot(float(theta)).T)
 
 
 def platform_com(
@@ -138,7 +156,7 @@ def platform_com(
     ``scale`` enlarges the offset for drawing.
     """
     p = _params(params)
-    return np.asarray(position, dtype=float) + _rot(float(theta)) @ (scale * np.array([-p.l, -p.l]))
+    return np.asarray(position, dtype=float) + _mm(_rot(float(theta)), scale * np.array([-p.l, -p.l]))
 
 
 def _num(v: float) -> str:
@@ -195,7 +213,7 @@ def _dim(ax, a, b, text, offset, *, color="0.15", fs=9, text_offset=None, ha="ce
     """Dimension line between points a and b, shifted by ``offset`` (a vector), with extension lines."""
     a, b, off = np.asarray(a, float), np.asarray(b, float), np.asarray(offset, float)
     a2, b2 = a + off, b + off
-    if np.linalg.norm(off) > 0:
+    if _norm(off) > 0:
         for p, q in ((a, a2), (b, b2)):
             ext = q + 0.15 * off
             ax.plot([p[0], ext[0]], [p[1], ext[1]], color=color, lw=0.6, zorder=7)
@@ -223,8 +241,8 @@ def _dim(ax, a, b, text, offset, *, color="0.15", fs=9, text_offset=None, ha="ce
 def _arc(ax, centre, radius, a0, a1, *, color="0.15", lw=0.9, arrow=True):
     """Arc from angle a0 to a1 (rad) with an arrow head at a1."""
     t = np.linspace(a0, a1, 60)
-    xs = centre[0] + radius * np.cos(t)
-    ys = centre[1] + radius * np.sin(t)
+    xs = centre[0] + radius * _libm.cos(t)
+    ys = centre[1] + radius * _libm.sin(t)
     ax.plot(xs[:-3], ys[:-3], color=color, lw=lw)
     if arrow:
         ax.annotate(
@@ -246,7 +264,7 @@ def _frame_arrow(ax, start, vec, label, *, color, lw=1.6, label_pad=0.0, fs=12):
         xytext=start,
         arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0, mutation_scale=14),
     )
-    u = np.asarray(vec, float) / np.linalg.norm(vec)
+    u = np.asarray(vec, float) / _norm(vec)
     pos = end + label_pad * u
     ax.text(pos[0], pos[1], label, color=color, fontsize=fs, ha="center", va="center")
 
@@ -266,7 +284,7 @@ def _draw_wheel(ax, centre, plane, roller, r, width, *, n_rollers=7):
     ortho = np.array([-rol[1], rol[0]])
     span = r + hw
     for k in np.linspace(-1.0, 1.0, n_rollers):
-        c = centre + k * span * ortho / max(abs(ortho @ normal), abs(ortho @ plane)) * 0.72
+        c = centre + k * span * ortho / max(abs(_mm(ortho, normal)), abs(_mm(ortho, plane))) * 0.72
         a, b = c - 2 * span * rol, c + 2 * span * rol
         (ln,) = ax.plot([a[0], b[0]], [a[1], b[1]], color="#d9d9d9", lw=1.6, zorder=5, solid_capstyle="butt")
         ln.set_clip_path(body)
@@ -292,9 +310,9 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
     lay = wheel_layout(p)
     extent = p.d + p.r  # robot radius on the drawing
     W = np.array([1.95 * extent, 1.32 * extent])
-    centres = W + lay["centres"] @ R.T
-    rollers = lay["rollers"] @ R.T
-    planes = lay["planes"] @ R.T
+    centres = W + _mm(lay["centres"], R.T)
+    rollers = _mm(lay["rollers"], R.T)
+    planes = _mm(lay["planes"], R.T)
     ls = _l_scale(p)
     W1 = platform_com(p, th, W, scale=ls)
     W1_true = platform_com(p, th, W)
@@ -330,7 +348,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
             _draw_wheel(ax, c, pl, ro, p.r, width)
             # number beside the wheel, on the side the wheel rolls towards for tau_i < 0
             tag = c - pl * (p.r + 0.55 * sa)
-            if i == 1 and (tag - c) @ ex > 0:  # wheel 2: away from the d mark (+X_r side)
+            if i == 1 and _mm(tag - c, ex) > 0:  # wheel 2: away from the d mark (+X_r side)
                 tag = c + pl * (p.r + 0.55 * sa)
             ax.text(
                 tag[0],
@@ -394,15 +412,15 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
 
         # --- d on the arm to wheel 2 (-Y_r side)
         c2 = centres[1]
-        arm = (c2 - W) / np.linalg.norm(c2 - W)
+        arm = (c2 - W) / _norm(c2 - W)
         side = np.array([-arm[1], arm[0]])
-        side = -side if side @ ex < 0 else side  # put the mark on the +X_r side of the arm
+        side = -side if _mm(side, ex) < 0 else side  # put the mark on the +X_r side of the arm
         _dim(ax, W, c2, f"$d$ = {_num(p.d)} m", 0.28 * p.d * side, text_offset=0.2 * p.d * side, fs=9)
 
         # --- r on wheel 4 (+Y_r side): half the wheel length, marked outside the wheel
         c4 = centres[3]
         pl4 = planes[3]
-        out4 = (c4 - W) / np.linalg.norm(c4 - W)
+        out4 = (c4 - W) / _norm(c4 - W)
         _dim(
             ax,
             c4,
@@ -415,8 +433,8 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
 
         # --- psi at wheel 3 (-X_r side): angle between the radius (axle) and the roller axis
         c3 = centres[2]
-        out3 = (c3 - W) / np.linalg.norm(c3 - W)
-        ro3 = rollers[2] if rollers[2] @ out3 > 0 else -rollers[2]
+        out3 = (c3 - W) / _norm(c3 - W)
+        ro3 = rollers[2] if _mm(rollers[2], out3) > 0 else -rollers[2]
         L = 2.3 * sa
         ax.plot(
             [c3[0], c3[0] + L * out3[0]], [c3[1], c3[1] + L * out3[1]], color="0.2", lw=0.8, ls=(0, (4, 2)), zorder=6

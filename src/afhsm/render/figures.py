@@ -79,6 +79,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _libm
 from .. import fullrate as _fullrate
 from . import figdata
 
@@ -277,9 +278,9 @@ def _waypoints_on_path(waypoints: np.ndarray, series: dict, scenario: str):
     that produced the NPZ files (the spline w_d interpolates its waypoints).
     """
     pd = series["w_d"][:, :2]
-    step = float(np.max(np.hypot(*np.diff(pd, axis=0).T))) if len(pd) > 1 else 0.0
+    step = float(np.max(_libm.hypot(*np.diff(pd, axis=0).T))) if len(pd) > 1 else 0.0
     tol = max(0.02, 2.0 * step)
-    dist = np.array([float(np.min(np.hypot(pd[:, 0] - x, pd[:, 1] - y))) for x, y in waypoints])
+    dist = np.array([float(np.min(_libm.hypot(pd[:, 0] - x, pd[:, 1] - y))) for x, y in waypoints])
     if np.all(dist <= tol):
         return waypoints
     k = int(np.argmax(dist))
@@ -675,7 +676,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     picks = _arrow_indices([(w, tt) for w, tt, _ in groups], arrow, n_arrows)
     for (w, _tt, colour), i in zip(groups, picks, strict=True):
         th = w[i, 2]
-        ax.quiver(w[i, 0], w[i, 1], arrow * np.cos(th), arrow * np.sin(th), color=colour, zorder=6, **qkw)
+        ax.quiver(w[i, 0], w[i, 1], arrow * _libm.cos(th), arrow * _libm.sin(th), color=colour, zorder=6, **qkw)
     from matplotlib.lines import Line2D
 
     handles, labels = list(lines), [ln.get_label() for ln in lines]
@@ -706,7 +707,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     _legend_above(ax, ncol=3, handles=handles, labels=labels)
 
     # inset zoom on the largest deviation if it is invisible at full scale
-    dev = {c: np.hypot(d["w"][:, 0] - d["w_d"][:, 0], d["w"][:, 1] - d["w_d"][:, 1]) for c, d in data.items()}
+    dev = {c: _libm.hypot(d["w"][:, 0] - d["w_d"][:, 0], d["w"][:, 1] - d["w_d"][:, 1]) for c, d in data.items()}
     worst = max(dev, key=lambda c: float(dev[c].max()))
     emax = float(dev[worst].max())
     if 0 < emax < 0.02 * span:
@@ -754,7 +755,7 @@ def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 0.35
     G = len(groups)
     arcs = []
     for w, _ in groups:
-        seg = np.hypot(*np.diff(w[:, :2], axis=0).T)
+        seg = _libm.hypot(*np.diff(w[:, :2], axis=0).T)
         arcs.append(np.concatenate(([0.0], np.cumsum(seg))))
     total = max(float(arcs[0][-1]), 1e-12)
     n_all = n_arrows * G
@@ -764,10 +765,10 @@ def _arrow_indices(groups, length: float, n_arrows: int, clearance: float = 0.35
         g = k % G
         w, arc = groups[g][0], arcs[g]
         i = int(min(np.searchsorted(arc, (k + 0.5) * total / n_all), len(arc) - 1))
-        d = np.array([np.cos(w[i, 2]), np.sin(w[i, 2])]) * length
+        d = np.array([_libm.cos(w[i, 2]), _libm.sin(w[i, 2])]) * length
         pts = w[i, :2][None, :] + np.linspace(0.0, 1.0, 5)[:, None] * d[None, :]
         if kept_pts.size:
-            dist = np.hypot(*(pts[:, None, :] - kept_pts[None, :, :]).transpose(2, 0, 1))
+            dist = _libm.hypot(*(pts[:, None, :] - kept_pts[None, :, :]).transpose(2, 0, 1))
             if float(dist.min()) < clearance * length:
                 continue
         keep[g].append(i)
@@ -1315,7 +1316,7 @@ def agreement_sentence(
         if np.count_nonzero(m) < 2:
             m = np.ones_like(d["t"], dtype=bool)
         if kind == "xy":
-            e = np.hypot(*(d["w"][m, :2] - d["w_d"][m, :2]).T)
+            e = _libm.hypot(*(d["w"][m, :2] - d["w_d"][m, :2]).T)
         else:
             e = _error(d, axis)[m]
             if axis == "theta":

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import yaml
 
+from .. import _libm
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..study.estimator import estimator_section_html
@@ -396,22 +397,50 @@ def _reference_banner(results: Path) -> str:
             '<div class="banner muted">Reference: not compared. This run used another configuration than '
             "<code>reference/</code> (a default run under <code>requirements/lock.txt</code>).</div>"
         )
-    if doc.get("exact"):
+    cls = doc.get("class") or ("EXACT" if doc.get("exact") else "NUMERIC" if doc.get("match") else "DIFFERENT")
+    target = doc.get("reference_numba_target") or "?"
+    if cls == "EXACT":
         return (
-            f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> exactly '
-            f"(every table value and all {n_fig} figure PNGs byte-identical).</div>"
+            f'<div class="banner good">Reference: <b>EXACT</b>. Every table value, verdict and all {n_fig} '
+            f"figures are byte-identical to <code>reference/</code> (numba target {_esc(target)}).</div>"
         )
-    if doc.get("match"):
+    if cls == "NUMERIC":
+        npng = sum(v == "png_differs" for v in doc.get("figures", {}).values())
         return (
-            f'<div class="banner good">Reference: this rerun reproduced <code>reference/</code> within the '
-            f"relative tolerance {doc['rtol']:g} with every verdict unchanged; not bit-for-bit (another CPU or "
-            "package build changes round-off).</div>"
+            f'<div class="banner good">Reference: <b>NUMERIC</b>. Every number within {doc["rtol"]:g} of '
+            "<code>reference/</code>, every verdict, hold count and figure's data the same; not bit-for-bit"
+            f"{f' ({npng} PNGs re-rendered with other bytes)' if npng else ''}.</div>"
         )
-    diffs = doc.get("differences", [])
+    if cls == "EDGE":
+        return (
+            f'<div class="banner mixed">Reference: <b>EDGE</b>. Every paper-level verdict as in <code>reference/</code>; '
+            f"{len(doc.get('edge', []))} multiverse run(s) or point(s) on the divergence edge or a verdict threshold "
+            "moved (listed in the multiverse section).</div>"
+        )
+    diffs = doc.get("differences", []) + doc.get("derived_differences", [])
     items = "".join(f"<li>{_esc(d)}</li>" for d in diffs[:8])
     return (
-        f'<div class="banner bad">Reference: this rerun DIFFERS from <code>reference/</code> beyond the relative '
-        f"tolerance {doc['rtol']:g} ({len(diffs)} difference(s)):<ul>{items}</ul></div>"
+        f'<div class="banner bad">Reference: <b>DIFFERENT</b>. This rerun differs from <code>reference/</code> '
+        f"beyond the relative tolerance {doc['rtol']:g} ({len(diffs)} difference(s)):<ul>{items}</ul></div>"
+    )
+
+
+def _reference_edge(results: Path) -> str:
+    """The multiverse runs and points a reference check of class EDGE found on an edge."""
+    path = results / "reference_check.json"
+    if not path.is_file():
+        return ""
+    doc = json.loads(path.read_text())
+    if doc.get("class") != "EDGE":
+        return ""
+    items = "".join(
+        f"<li>{_esc(e['kind'])}: {_esc(e.get('run') or e.get('point'))} ({_esc(e['status'])}"
+        f"{', distance ' + format(e['distance'], '.3g') if 'distance' in e else ''})</li>"
+        for e in doc.get("edge", [])
+    )
+    return (
+        "<p>Against <code>reference/</code>, these runs and points moved (class EDGE; a divergence edge's "
+        f"distance is 1 - peak error / bound of the run that did not diverge):</p><ul>{items}</ul>"
     )
 
 
@@ -460,7 +489,7 @@ def _settling(cfg: dict, results: Path) -> str:
         with np.load(p) as z:
             t, e = z["t"], z["w"] - z["w_d"]
         scen, ctl = p.stem.rsplit("_", 1)
-        pos = np.hypot(e[:, 0], e[:, 1])
+        pos = _libm.hypot(e[:, 0], e[:, 1])
         for name, sig, scale, unit in (("position", pos, 1e3, "mm"), ("heading", np.abs(e[:, 2]), 1e3, "mrad")):
             tr = end_trend(t, sig, window_s=2.0)
             if tr["growing"]:
@@ -753,7 +782,7 @@ def _multiverse(results: Path) -> str:
     """Section of the multiverse (issue 9), from afhsm.render.multiverse_report."""
     from .multiverse_report import multiverse_section_html
 
-    return multiverse_section_html(results / "multiverse")
+    return multiverse_section_html(results / "multiverse") + _reference_edge(results)
 
 
 def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import _libm  # noqa: E402
 from .figures import COLOURS, LABELS, _save_atomic, _style_context  # noqa: E402
 
 __all__ = [
@@ -143,7 +144,7 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                 for r in rows:
                     if r["scenario"] == sc and str(r["diverged"]) in ("False", "0", "false"):
                         Z[rates.index(float(r["eta"])), scales.index(float(r["afhsm_gamma_scale"]))] = float(r[key])
-                L = np.log10(Z)
+                L = _libm.log10(Z)
                 vmax = np.nanmax(np.abs(L)) if np.isfinite(L).any() else 1.0
                 im = ax.imshow(L, origin="lower", cmap="RdBu_r", vmin=-vmax, vmax=vmax, aspect="auto")
                 for (a, b), z in np.ndenumerate(Z):

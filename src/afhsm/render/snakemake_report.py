@@ -154,10 +154,14 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
     elif not reference.get("comparable"):
         out.append(_esc("This run's configuration differs from the reference run's: no comparison (reference/)."))
     else:
-        res = "reproduced" if reference.get("match") else "did NOT reproduce"
-        how = "exactly" if reference.get("exact") else f"within rtol {reference.get('rtol')}"
-        ndiff = len(reference.get("differences", []))
-        out.append(_esc(f"This rerun {res} reference/ ({how}; {ndiff} differences: results/reference_check.json)."))
+        cls = reference.get("class", "?")
+        what = {
+            "EXACT": "every table, verdict and figure byte-identical",
+            "NUMERIC": f"every number within rtol {reference.get('rtol')}, every verdict and figure's data the same",
+            "EDGE": f"every paper-level verdict the same; {len(reference.get('edge', []))} multiverse run(s) or "
+            "point(s) on the divergence edge or a verdict threshold moved",
+        }.get(cls, f"{len(reference.get('differences', []))} difference(s) beyond rtol {reference.get('rtol')}")
+        out.append(_esc(f"Reference check: {cls} against reference/ ({what}; results/reference_check.json)."))
     out += [
         "",
         _esc(

@@ -334,7 +334,7 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
     idx = np.flatnonzero(all_hold)
     if idx.size == 0:
         return None
-    dist = np.linalg.norm(design[idx] - u0, axis=1)
+    dist = np.sqrt(np.sum((design[idx] - u0) ** 2, axis=1))  # a reduction, not a CPU-selected BLAS dot
     best = int(idx[np.argmin(dist)])
     seed = point_seed(int(mv["seed"]), best)  # the point's own noise: its verdicts reproduce
     pairs = claim_pairs(doc)
@@ -496,7 +496,7 @@ def analyse(
             "design_point": near["point"],
             "segment_t": near["t"],
             "refined": near["refined"],
-            "distance": float(np.linalg.norm(near["u"] - u0)),
+            "distance": math.sqrt(float(np.sum((np.asarray(near["u"]) - u0) ** 2))),
             "choices": levels,
             "changed": changed,
         }
