@@ -11,7 +11,9 @@ through these functions (and :func:`solve3` for small systems): each is a loop o
 the C library's scalar function, compiled by numba (whose target the project fixes,
 :mod:`afhsm._numba_cache`).  The scalar libm is the one the compiled closed loop
 calls too, so the preprocessing and the kernel agree.  Inputs are float64 arrays or
-scalars (broadcast as NumPy ufuncs are); the result equals ``[math.f(v) for v in x]``.
+scalars (broadcast as NumPy ufuncs are); the result equals ``[math.f(v) for v in x]``
+(``hypot`` excepted: it is a scaled square root in IEEE arithmetic, within 1 ulp of
+``math.hypot``, because C libraries implement hypot differently).
 """
 
 from __future__ import annotations
@@ -68,7 +70,16 @@ def arctan2(y, x):
 
 @vectorize(_BINARY, cache=True)
 def hypot(x, y):
-    return math.hypot(x, y)
+    # IEEE operations only: C libraries' hypot implementations differ (CPython's own, glibc's),
+    # a scaled sqrt is the same everywhere and within 1 ulp of the exact length
+    a, b = abs(x), abs(y)
+    if a == math.inf or b == math.inf:
+        return math.inf  # as IEEE 754 hypot, even against a NaN
+    m, n = (a, b) if a >= b else (b, a)
+    if m == 0.0 or n != n or m != m:
+        return m + n
+    r = n / m
+    return m * math.sqrt(1.0 + r * r)
 
 
 def solve3(A, b) -> list[float]:
