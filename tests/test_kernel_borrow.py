@@ -9,6 +9,7 @@ default runs must still reproduce the committed reference results.
 from __future__ import annotations
 
 import csv
+import platform
 from pathlib import Path
 
 import numpy as np
@@ -49,11 +50,13 @@ def test_borrow_rejects_what_is_not_an_array():
         bad(1.0)
 
 
+@pytest.mark.cpu_invariance
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="reference/ was computed on x86-64")
 def test_default_runs_reproduce_the_reference_summary():
-    """The four paper runs equal reference/tables/summary.csv (a run under the lock) to 1e-12."""
+    """The four paper runs equal reference/tables/summary.csv bit for bit (every x86-64 CPU gives the same bits)."""
     with (ROOT / "reference" / "tables" / "summary.csv").open(newline="") as fh:
         ref = {(r["scenario"], r["controller"]): r for r in csv.DictReader(fh)}
     for (sc, ctl), row in ref.items():
         m = afhsm.simulate(sc, ctl, record=None).metrics
         for key in ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "energy", "tv_x", "tv_theta"):
-            assert m[key] == pytest.approx(float(row[key]), rel=1e-12, abs=0.0), (sc, ctl, key)
+            assert m[key] == float(row[key]), (sc, ctl, key)

@@ -26,7 +26,7 @@ from afhsm.render import figdata  # noqa: E402
 from afhsm.study import reference as R  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-RUN_COLS = ["point", "scenario", "controller", "status", "t_stop", "rmse_x", "max_pos", "max_theta"]
+RUN_COLS = ["point", "scenario", "controller", "status", "t_stop", "rmse_x", "maxss_pos", "maxss_theta"]
 
 
 def _write_csv(path: Path, cols, rows) -> None:
@@ -86,8 +86,8 @@ def run(tmp_path):
                     "status": "ok",
                     "t_stop": "77.0",
                     "rmse_x": f"{1e-4 * (p + 1) * (2 if ctl == 'sm' else 1)!r}",
-                    "max_pos": "0.01",
-                    "max_theta": "0.2",
+                    "maxss_pos": "0.001",
+                    "maxss_theta": "0.002",
                 }
             )
     _write_csv(res / "multiverse" / "runs.csv", RUN_COLS, runs)
@@ -158,7 +158,7 @@ def _diverge_point_1(res: Path) -> None:
     def flip(cols, rows):
         for r in rows:
             if r["point"] == "1" and r["controller"] == "afhsm":
-                r.update(status="error_bound", t_stop="55.0", max_pos="10.0")
+                r.update(status="error_bound", t_stop="55.0", maxss_pos="10.0")
 
     _edit_csv(res / "multiverse" / "runs.csv", flip)
     _edit_csv(
@@ -175,7 +175,7 @@ def test_a_run_on_the_divergence_edge_is_edge(run, tmp_path):
     def far_out(cols, rows):
         for r in rows:
             if r["point"] == "1" and r["controller"] == "afhsm":
-                r["max_pos"] = "6.0"
+                r["maxss_pos"] = "6.0"
 
     _edit_csv(ref / "multiverse" / "runs.csv", far_out)
     _diverge_point_1(res)
@@ -187,7 +187,7 @@ def test_a_run_on_the_divergence_edge_is_edge(run, tmp_path):
 
 
 def test_a_tracking_run_that_diverges_is_different(run):
-    """The twin tracked to 1 cm: far from the bound, so the flip is no edge."""
+    """The twin tracked to 1 mm after the transient: far from the bound, so the flip is no edge."""
     res, _, _ = run
     _diverge_point_1(res)
     doc = _check(run)
