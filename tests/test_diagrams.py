@@ -30,7 +30,8 @@ def _texts(fig) -> str:
 def test_writes_both_figures_with_expected_names(first_run):
     out, written = first_run
     assert [p.name for p in written] == EXPECTED
-    assert sorted(p.name for p in out.iterdir()) == sorted(EXPECTED)  # no temporary files left
+    data = [n.replace(".png", ".data.json") for n in EXPECTED if n.endswith(".png")]  # afhsm.render.figdata
+    assert sorted(p.name for p in out.iterdir()) == sorted(EXPECTED + data)  # no temporary files left
     for p in written:
         magic = b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else b"%PDF-"
         assert p.read_bytes().startswith(magic), p.name

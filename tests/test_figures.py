@@ -126,7 +126,8 @@ def test_writes_ten_png_and_ten_pdf(first_run):
     stems = [f"fig{n:02d}" for n in range(3, 13)] + ["triangle_wheel_torques"]
     expected = [out / f"{s}.{ext}" for s in stems for ext in ("png", "pdf")]
     assert written == expected
-    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in expected)
+    data = [p.name.replace(".png", ".data.json") for p in expected if p.suffix == ".png"]  # afhsm.render.figdata
+    assert sorted(p.name for p in out.iterdir()) == sorted([p.name for p in expected] + data)
     for p in written:
         head = p.read_bytes()[:8]
         assert head.startswith(b"\x89PNG") if p.suffix == ".png" else head.startswith(b"%PDF")
@@ -193,7 +194,7 @@ def test_no_partial_file_when_saving_fails(npz, tmp_path, monkeypatch):
     monkeypatch.setattr(Figure, "savefig", flaky)
     with pytest.raises(RuntimeError, match="disk full"):
         F.make_scenario_figures("triangle", npz, tmp_path, first_figure=3, waypoints=[])
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig03.pdf", "fig03.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig03.data.json", "fig03.pdf", "fig03.png"]
 
 
 @pytest.mark.filterwarnings("ignore:scenario 'triangle'.*off the recorded desired path")
@@ -230,7 +231,8 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
     names = [f"{s.stem}.png" for s in F.figure_specs("zigzag", None)]
     assert names[0] == "zigzag_xy.png" and names[-1] == "zigzag_wheel_torques.png"
     assert capsys.readouterr().out.split() == [str(out / n) for n in names]
-    assert sorted(p.name for p in out.iterdir()) == sorted(names)
+    data = [n.replace(".png", ".data.json") for n in names if n.endswith(".png")]  # afhsm.render.figdata
+    assert sorted(p.name for p in out.iterdir()) == sorted(names + data)
     assert [s.number for s, _ in rendered] == [None] * 11
     assert all(c == ["afhsm", "sm"] for _, c in rendered)
     # paper numbering, explicit and from the config (triangle: first_figure 3)
