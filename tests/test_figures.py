@@ -256,8 +256,8 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
         )
         assert rc == 0
         assert sorted(p.name for p in o.iterdir()) == sorted(
-            [f"fig{n:02d}.{e}" for n in range(first, first + 10) for e in ("png", "pdf")]
-            + [f"triangle_wheel_torques.{e}" for e in ("png", "pdf")]
+            [f"fig{n:02d}.{e}" for n in range(first, first + 10) for e in ("png", "pdf", "data.json")]
+            + [f"triangle_wheel_torques.{e}" for e in ("png", "pdf", "data.json")]
         )
     capsys.readouterr()
     rc = F.main(["--scenario", "zigzag", "--sm", str(tmp_path / "missing.npz"), "--out", str(out)])
