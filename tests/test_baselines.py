@@ -1,6 +1,8 @@
 """Baselines (boundary-layer SM, super-twisting SM, computed torque + LQR) and the
 anti-windup options of the AFHSM update law (projection, conditional integration)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -113,6 +115,13 @@ def test_closed_form_lqr_equals_python_control(q, r):
     np.testing.assert_allclose(K, np.ravel(Kc), rtol=1e-12)
     key = lambda z: (z.real, z.imag)  # noqa: E731
     np.testing.assert_allclose(sorted(poles, key=key), sorted(np.ravel(Ec), key=key), rtol=1e-9, atol=1e-12)
+
+
+def test_lqr_weight_must_be_positive_semidefinite():
+    """The closed-form eigenvalue test: an indefinite Q is refused, a singular PSD one is not."""
+    with pytest.raises(ValueError, match="positive semidefinite"):
+        design_lqr_gain((1.0, 2.0, 2.0, 1.0), 1.0)  # eigenvalues 3, -1
+    np.testing.assert_allclose(design_lqr_gain((1.0, 1.0, 1.0, 1.0), 1.0)["K"], [1.0, math.sqrt(3.0)], rtol=1e-12)
 
 
 def test_lqr_without_position_weight_is_refused():

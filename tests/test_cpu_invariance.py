@@ -21,7 +21,6 @@ CPU lacks it; on such a host the audit is what guards that path.
 from __future__ import annotations
 
 import ast
-import hashlib
 import json
 import math
 import os
@@ -44,18 +43,15 @@ pytestmark = pytest.mark.cpu_invariance
 X = np.concatenate([np.linspace(-40.0, 40.0, 4001), [0.0, -0.0, 1e-300, 7.5e5, math.pi / 2]])
 
 
-@pytest.mark.parametrize("name, fn", [("sin", math.sin), ("cos", math.cos), ("exp", math.exp), ("tanh", math.tanh)])
+@pytest.mark.parametrize("name, fn", [("sin", math.sin), ("cos", math.cos)])
 def test_unary_loops_are_the_c_librarys_functions(name, fn):
-    x = X[np.abs(X) < 700] if name == "exp" else X
-    got = getattr(_libm, name)(x)
-    assert got.tobytes() == np.array([fn(v) for v in x]).tobytes()
+    assert getattr(_libm, name)(X).tobytes() == np.array([fn(v) for v in X]).tobytes()
 
 
 def test_log_and_binary_loops_are_the_c_librarys_functions():
     pos = np.abs(X) + 1e-3
-    assert _libm.log(pos).tobytes() == np.array([math.log(v) for v in pos]).tobytes()
     assert _libm.log10(pos).tobytes() == np.array([math.log10(v) for v in pos]).tobytes()
-    assert np.isneginf(_libm.log(0.0)) and np.isnan(_libm.log(-1.0))
+    assert np.isneginf(_libm.log10(0.0)) and np.isnan(_libm.log10(-1.0))
     y = X[::-1].copy()
     assert _libm.arctan2(y, X).tobytes() == np.array([math.atan2(a, b) for a, b in zip(y, X, strict=True)]).tobytes()
     # hypot is IEEE arithmetic (a scaled sqrt): within 1 ulp of CPython's correctly rounded hypot
@@ -89,11 +85,6 @@ AUDITED = sorted(
     + [SRC / "study" / f for f in ("multiverse.py", "multiverse_analysis.py", "tables.py", "resolution.py")]
     + [SRC / "render" / f for f in ("figures.py", "diagrams.py", "figdata.py")]
 )
-#: uses that stay, each with why its bits reach no compared output
-ALLOWED = {
-    ("controllers.py", "linalg"): "positive-semidefiniteness check of the LQR weight, 1e-12 slack: a yes/no",
-    ("model.py", "@"): "wheel_speeds(), a public helper the errata study uses; no table or figure of reference/",
-}
 
 
 def _dispatched_calls(path: Path):
@@ -107,12 +98,7 @@ def _dispatched_calls(path: Path):
 
 
 def test_no_cpu_dispatched_numpy_in_the_computing_modules():
-    found = [
-        f"{p.relative_to(SRC)}:{line} np.{name}"
-        for p in AUDITED
-        for name, line in _dispatched_calls(p)
-        if (p.name, name) not in ALLOWED
-    ]
+    found = [f"{p.relative_to(SRC)}:{line} np.{name}" for p in AUDITED for name, line in _dispatched_calls(p)]
     assert not found, "CPU-dependent NumPy calls (use afhsm._libm): " + ", ".join(found)
 
 
@@ -199,15 +185,3 @@ def test_provenance_records_the_target():
     from afhsm.provenance import collect
 
     assert collect()["numba_target"]["compiled_for"] == _numba_cache.target()
-
-
-def test_probe_hash_is_sensitive():
-    """The probe's hash sees a last-bit change (so equal hashes mean equal bits)."""
-    a = {"x": 0.1}
-    b = {"x": float(np.nextafter(0.1, 1.0))}
-
-    def h(d):
-        items = sorted((k, np.float64(v).tobytes().hex()) for k, v in d.items())
-        return hashlib.sha256(repr(items).encode()).hexdigest()
-
-    assert h(a) != h(b)

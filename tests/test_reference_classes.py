@@ -195,6 +195,38 @@ def test_a_tracking_run_that_diverges_is_different(run):
     assert any("runs.csv: 1/triangle/afhsm" in d for d in doc["differences"])
 
 
+@pytest.mark.parametrize("ref_status", ["error_bound", "nonfinite"])
+def test_a_run_diverging_in_both_is_edge(run, ref_status):
+    """Diverging in both, at another time: the metrics up to the stop carry amplified round-off."""
+    res, _, ref = run
+
+    def stop(status, t):
+        def fn(cols, rows):
+            for r in rows:
+                if r["point"] == "1" and r["controller"] == "afhsm":
+                    r.update(status=status, t_stop=t, rmse_x="3.0")
+
+        return fn
+
+    _edit_csv(ref / "multiverse" / "runs.csv", stop(ref_status, "50.0"))
+    _edit_csv(res / "multiverse" / "runs.csv", stop("error_bound", "55.0"))
+    doc = _check(run)
+    assert doc["class"] == "EDGE", doc["differences"]
+    assert doc["edge"] == [
+        {"kind": "divergence", "run": "1/triangle/afhsm", "distance": 0.0, "status": f"{ref_status} -> error_bound"}
+    ]
+
+
+def test_a_changed_text_cell_of_a_run_is_different(run):
+    res, _, _ = run
+
+    def relabel(cols, rows):
+        rows[0]["rmse_x"] = "n/a"
+
+    _edit_csv(res / "multiverse" / "runs.csv", relabel)
+    assert _check(run)["class"] == "DIFFERENT"
+
+
 def test_a_point_on_a_verdict_threshold_is_edge(run):
     res, _, ref = run
     for root, y, status, holds in ((ref, "1e-13", "inconclusive", "False"), (res, "-1e-13", "reproduced", "True")):

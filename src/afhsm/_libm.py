@@ -3,7 +3,9 @@
 NumPy dispatches its float64 ``sin``, ``cos``, ``exp``, ``log``, ``tanh``,
 ``arctan2``, ``power`` ... loops by CPU feature: an AVX-512 machine takes SIMD
 (SVML) kernels, an AVX2 machine partly others, and the last bits differ (a spline
-heading from ``np.arctan2`` moved every paper metric by ~1e-12).  Matrix products
+heading from ``np.arctan2`` moved every paper metric by ~1e-12).  Only the functions
+the project calls are here (each is compiled at import); add one as a loop of its
+``math`` function when a computation needs it.  Matrix products
 and ``np.linalg`` go to OpenBLAS, whose kernels are chosen by CPU model too.
 
 Every value whose bits reach a table, a verdict or a figure's data therefore goes
@@ -22,7 +24,7 @@ import math
 
 from numba import vectorize
 
-__all__ = ["sin", "cos", "exp", "log", "log10", "tanh", "arctan2", "hypot", "solve3"]
+__all__ = ["sin", "cos", "log10", "arctan2", "hypot", "solve3"]
 
 _UNARY = ["float64(float64)"]
 _BINARY = ["float64(float64, float64)"]
@@ -39,28 +41,10 @@ def cos(x):
 
 
 @vectorize(_UNARY, cache=True)
-def exp(x):
-    return math.exp(x)
-
-
-@vectorize(_UNARY, cache=True)
-def log(x):
-    # math.log raises on x <= 0 in Python; as NumPy does, give -inf / nan instead
-    if x > 0.0:
-        return math.log(x)
-    return -math.inf if x == 0.0 else math.nan
-
-
-@vectorize(_UNARY, cache=True)
 def log10(x):
     if x > 0.0:
         return math.log10(x)
     return -math.inf if x == 0.0 else math.nan
-
-
-@vectorize(_UNARY, cache=True)
-def tanh(x):
-    return math.tanh(x)
 
 
 @vectorize(_BINARY, cache=True)

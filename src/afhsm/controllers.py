@@ -697,7 +697,8 @@ def _lqr(q: tuple, r: float):
     reach the baseline's runs.  ``tests/test_baselines.py`` checks it against
     ``control.lqr``.  Raises ValueError when no stabilising solution exists.
     """
-    q11, q12, _, q22 = (float(v) for v in q)
+    q11, q12, q21, q22 = (float(v) for v in q)
+    q12 = 0.5 * (q12 + q21)  # the cost e'Q e sees the symmetric part only
     if not q11 > 0.0:
         raise ValueError(f"LQR weight Q[0][0]={q11!r} must be > 0 (the position error must be weighted)")
     p2 = math.sqrt(r * q11)
@@ -732,7 +733,9 @@ def design_lqr_gain(q, r: float) -> dict:
     r = float(r)
     if not (np.all(np.isfinite(Q)) and math.isfinite(r) and r > 0):
         raise ValueError(f"LQR weights Q={Q.tolist()}, R={r!r} must be finite with R > 0")
-    if np.any(np.linalg.eigvalsh(0.5 * (Q + Q.T)) < -1e-12):
+    # smallest eigenvalue of the symmetric part, in closed form (np.linalg runs on CPU-selected kernels)
+    a, b, c = Q[0, 0], 0.5 * (Q[0, 1] + Q[1, 0]), Q[1, 1]
+    if 0.5 * (a + c) - math.hypot(0.5 * (a - c), b) < -1e-12:
         raise ValueError(f"LQR weight Q={Q.tolist()} must be positive semidefinite")
     K, E = _lqr(tuple(Q.ravel().tolist()), r)
     return {"K": K.copy(), "Q": Q, "R": r, "poles": E.copy()}

@@ -342,7 +342,7 @@ def wheel_speeds(params: RobotParams, w, w_dot, mode: str = "velocity") -> np.nd
         raise ValueError(f"wheel_speed mode={mode!r}; expected one of {sorted(WHEEL_SPEED_MODES)}")
     w = _finite("w", w)
     q = w if mode == "eq7_printed" else _finite("w_dot", w_dot)
-    return input_matrix(params, w[2]) @ q / params.r
+    return np.sum(input_matrix(params, w[2]) * q, axis=1) / params.r  # T(w) q, Eq (7), without a BLAS kernel
 
 
 def forward_dynamics(

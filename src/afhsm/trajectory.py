@@ -87,7 +87,7 @@ class DesiredTrajectory:
             raise ValueError(f"hold_s={hold_s!r} must be a finite number >= 0")
         if heading not in ("tangent", "constant"):
             raise ValueError(f"heading={heading!r}; expected 'tangent' or 'constant'")
-        chord = _libm.hypot(*np.diff(wp, axis=0).T)  # libm, not NumPy's CPU-dispatched loop
+        chord = _libm.hypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
         if np.any(chord <= 0):
             i = int(np.argmax(chord <= 0)) + 1
             raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")

@@ -96,9 +96,9 @@ def _params(params) -> RobotParams:
 
 
 def _norm(v) -> float:
-    """Length of a 2-vector (libm's hypot: np.linalg.norm goes through a CPU-selected BLAS dot)."""
+    """Length of a 2-vector (:func:`afhsm._libm.hypot`; np.linalg.norm goes through a CPU-selected BLAS dot)."""
     v = np.asarray(v, float)
-    return math.hypot(float(v[0]), float(v[1]))
+    return float(_libm.hypot(v[0], v[1]))
 
 
 def _mm(a, b):

@@ -8,11 +8,11 @@ quiver vectors, patch outlines, in data coordinates), the axis limits and every
 text string.  Nothing that depends on the font's metrics enters (no tick positions
 of auto locators, no layout).  Each array is summarised by ``[n, min, max, mean,
 rms]`` and the whole content is hashed: equal hashes mean the same numbers drawn;
-summaries within a relative tolerance mean the same figure up to round-off
-(:func:`compare`).
+summaries within a relative tolerance mean the same figure up to round-off (the
+comparison is data, not drawing: ``afhsm.study.reference``).
 
 ``save`` writes ``<figure>.data.json`` beside each PNG (``afhsm.render.figures``
-calls it for every figure it saves); ``afhsm.study.reference`` compares them.
+calls it for every figure it saves).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["figure_data", "data_path", "save", "compare"]
+__all__ = ["figure_data", "data_path", "save"]
 
 
 def _arrays_of(artist) -> list[tuple[str, np.ndarray]]:
@@ -47,7 +47,7 @@ def _arrays_of(artist) -> list[tuple[str, np.ndarray]]:
         out.append(("offsets", artist.get_offsets()))
         paths = artist.get_paths()
         if paths:
-            out.append(("paths", np.concatenate([p.vertices for p in paths]) if len(paths) else np.zeros((0, 2))))
+            out.append(("paths", np.concatenate([p.vertices for p in paths])))
         arr = artist.get_array()
         if arr is not None:
             out.append(("array", arr))
@@ -84,15 +84,15 @@ def figure_data(fig) -> dict:
                 key = f"ax{i}/{j}:{type(artist).__name__}/{name}"
                 arrays[key] = _summary(a)
                 h.update(key.encode() + a.tobytes())
-        for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label, *ax.texts):
-            if t.get_text():
-                texts.append(t.get_text())
+        titles = [ax.get_title(loc) for loc in ("center", "left", "right")]
+        labels = [ax.get_xlabel(), ax.get_ylabel(), *(t.get_text() for t in ax.texts)]
+        texts += [t for t in titles + labels if t]
         leg = ax.get_legend()
         if leg is not None:
             texts += [t.get_text() for t in leg.get_texts()]
     texts += [t.get_text() for t in fig.texts if t.get_text()]
-    if getattr(fig, "_suptitle", None) is not None:
-        texts.append(fig._suptitle.get_text())
+    if fig.get_suptitle():
+        texts.append(fig.get_suptitle())
     h.update("\0".join(texts).encode())
     return {"sha256": h.hexdigest(), "arrays": arrays, "texts": texts}
 
@@ -108,34 +108,3 @@ def save(fig, png) -> Path:
     from .._io import atomic_write_text
 
     return atomic_write_text(data_path(png), json.dumps(figure_data(fig), indent=1, allow_nan=False) + "\n")
-
-
-def compare(a: dict, b: dict, rtol: float) -> list[str]:
-    """Differences between two :func:`figure_data` documents beyond ``rtol`` (empty: same figure).
-
-    A statistic differs when ``|x - y| > rtol * max(|x|, |y|, scale)``, ``scale`` being
-    the array's largest magnitude (a mean near 0 of a signed signal is judged on the
-    signal's scale, not on its own).  Texts must be equal.
-    """
-    if a.get("sha256") == b.get("sha256"):
-        return []
-    out = []
-    if a.get("texts") != b.get("texts"):
-        out.append("texts differ")
-    aa, bb = a.get("arrays", {}), b.get("arrays", {})
-    for key in sorted(set(aa) | set(bb)):
-        if key not in aa or key not in bb:
-            out.append(f"{key}: only in {'this run' if key in bb else 'the reference'}")
-            continue
-        x, y = aa[key], bb[key]
-        if x[0] != y[0]:
-            out.append(f"{key}: {x[0]} -> {y[0]} values")
-            continue
-        mags = [abs(v) for v in (x[1], x[2], y[1], y[2]) if v is not None]
-        scale = max(mags) if mags else 0.0
-        for name, u, v in zip(("min", "max", "mean", "rms"), x[1:], y[1:], strict=True):
-            if (u is None) != (v is None):
-                out.append(f"{key} {name}: {u} -> {v}")
-            elif u is not None and abs(u - v) > rtol * max(abs(u), abs(v), scale):
-                out.append(f"{key} {name}: {u!r} -> {v!r}")
-    return out

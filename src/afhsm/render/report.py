@@ -397,7 +397,7 @@ def _reference_banner(results: Path) -> str:
             '<div class="banner muted">Reference: not compared. This run used another configuration than '
             "<code>reference/</code> (a default run under <code>requirements/lock.txt</code>).</div>"
         )
-    cls = doc.get("class") or ("EXACT" if doc.get("exact") else "NUMERIC" if doc.get("match") else "DIFFERENT")
+    cls = doc["class"]
     target = doc.get("reference_numba_target") or "?"
     if cls == "EXACT":
         return (

@@ -23,7 +23,8 @@ target and package versions of that run (``reference/manifest.json``).
     the only differences come from multiverse runs on the divergence edge or from
     design points on a verdict threshold, each listed in ``edge`` with its
     distance, and every paper-level verdict the same.  A run is on the divergence
-    edge when it diverged in one of the two and, in the other, its peak error after
+    edge when it diverged in both (distance 0: its metrics up to the stop amplify
+    round-off), or in one of the two and, in the other, its peak error after
     the transient came within :data:`EDGE_DISTANCE` of the divergence bound
     (``maxss_pos`` against ``simulation.position_error_bound``, ``maxss_theta``
     against ``heading_error_bound_deg``): distance ``1 - peak / bound``.  Measured:
@@ -57,6 +58,7 @@ import sys
 from pathlib import Path
 
 from .._io import atomic_write_json
+from ..config import config_hash, load_config
 
 __all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "compare", "refresh", "main"]
 
@@ -82,12 +84,6 @@ JSONS = ("paper_check.json", "multiverse/joint.json")
 
 def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _config_hash(results: Path) -> str:
-    from ..config import config_hash, load_config
-
-    return config_hash(load_config(results / "config.yaml"))
 
 
 def _figures(figdir: Path) -> dict:
@@ -137,11 +133,24 @@ def _statuses(doc: dict) -> dict:
     return {f"{v['claim']}/{v['scenario']}": v["status"] for v in doc.get("verdicts", [])}
 
 
-def _bounds(results: Path) -> tuple[float, float]:
-    from ..config import load_config
-
-    sim = load_config(results / "config.yaml")["simulation"]
+def _bounds(cfg: dict) -> tuple[float, float]:
+    sim = cfg["simulation"]
     return float(sim["position_error_bound"]), math.radians(float(sim["heading_error_bound_deg"]))
+
+
+#: run statuses of a run stopped by divergence (``afhsm.study.multiverse.run_point``)
+_DIVERGED = ("error_bound", "nonfinite")
+
+
+def _cells_equal(a: dict, b: dict, skip) -> bool:
+    """Every cell of two rows equal within RTOL (numbers) or as text (anything else)."""
+    for c, v in a.items():
+        if c in skip:
+            continue
+        d = _rel(v, b.get(c))
+        if (v != b.get(c)) if d is None else (d > RTOL):
+            return False
+    return True
 
 
 def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
@@ -149,14 +158,21 @@ def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
     edge, other = [], []
     for key in sorted(set(ref) & set(run)):
         a, b = ref[key], run[key]
-        same = a.get("status") == b.get("status") and all(
-            (_rel(a[c], b.get(c)) or 0.0) <= RTOL for c in a if c not in ("point", "scenario", "controller", "status")
-        )
-        if same:
+        if a.get("status") == b.get("status") and _cells_equal(a, b, ("point", "scenario", "controller")):
             continue
         name = "/".join(key)
-        diverged = [r for r in (a, b) if r.get("status") == "error_bound"]
-        if a.get("status") != b.get("status") and len(diverged) == 1:
+        diverged = [r for r in (a, b) if r.get("status") in _DIVERGED]
+        if len(diverged) == 2:  # diverging in both: its metrics up to the stop amplify round-off
+            edge.append(
+                {
+                    "kind": "divergence",
+                    "run": name,
+                    "distance": 0.0,
+                    "status": f"{a.get('status')} -> {b.get('status')}",
+                }
+            )
+            continue
+        if len(diverged) == 1:
             twin = b if diverged[0] is a else a
             # the post-transient peaks: the initial pose offset is no sign of divergence
             pos, th = (_num(twin.get(f"maxss_{k}", twin.get(f"max_{k}"))) or 0.0 for k in ("pos", "theta"))
@@ -242,11 +258,43 @@ def _holds_explained(ref_p: Path, run_p: Path, ref_v: dict, run_v: dict) -> list
     return out
 
 
+def _figure_differences(a: dict, b: dict, rtol: float) -> list[str]:
+    """Differences between two figure data documents (``afhsm.render.figdata``) beyond ``rtol``.
+
+    A statistic differs when ``|x - y| > rtol * max(|x|, |y|, scale)``, ``scale`` being
+    the array's largest magnitude (a mean near 0 of a signed signal is judged on the
+    signal's scale, not on its own).  Texts must be equal.
+    """
+    if a.get("sha256") == b.get("sha256"):
+        return []
+    out = []
+    if a.get("texts") != b.get("texts"):
+        out.append("texts differ")
+    aa, bb = a.get("arrays", {}), b.get("arrays", {})
+    for key in sorted(set(aa) | set(bb)):
+        if key not in aa or key not in bb:
+            out.append(f"{key}: only in {'this run' if key in bb else 'the reference'}")
+            continue
+        x, y = aa[key], bb[key]
+        if x[0] != y[0]:
+            out.append(f"{key}: {x[0]} -> {y[0]} values")
+            continue
+        mags = [abs(v) for v in (x[1], x[2], y[1], y[2]) if v is not None]
+        scale = max(mags) if mags else 0.0
+        for name, u, v in zip(("min", "max", "mean", "rms"), x[1:], y[1:], strict=True):
+            if (u is None) != (v is None):
+                out.append(f"{key} {name}: {u} -> {v}")
+            elif u is not None and abs(u - v) > rtol * max(abs(u), abs(v), scale):
+                out.append(f"{key} {name}: {u!r} -> {v!r}")
+    return out
+
+
 def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) -> dict:
     """The reference check document (see the module docstring)."""
     results, figdir, reference = Path(results), Path(figdir), Path(reference)
     manifest = json.loads((reference / "manifest.json").read_text())
-    comparable = _config_hash(results) == manifest["config_hash"]
+    cfg = load_config(results / "config.yaml")
+    comparable = config_hash(cfg) == manifest["config_hash"]
     out = {
         "reference": reference.as_posix(),
         "rtol": rtol,
@@ -303,7 +351,7 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
     # multiverse runs and per-point verdicts: what differs must sit on an edge
     if "multiverse/runs.csv" in rows:
         ref_r, run_r = rows["multiverse/runs.csv"]
-        e_runs, other = _edge_runs(ref_r, run_r, _bounds(results))
+        e_runs, other = _edge_runs(ref_r, run_r, _bounds(cfg))
         out["edge"] += e_runs
         hard += other
         if "multiverse/verdicts.csv" in rows:
@@ -337,8 +385,6 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
             if big:
                 derived.append(f"{rel}: {', '.join(f'{k} {a.get(k)!r} -> {b.get(k)!r}' for k in big)[:400]}")
     # figures: by the data they draw; PNG bytes only as information
-    from ..render import figdata
-
     ref_png, ref_data = manifest.get("figures", {}), manifest.get("figure_data", {})
     run_png, run_data = _figures(figdir), _figure_data(figdir)
     for name in sorted(set(ref_png) | set(ref_data)):
@@ -350,12 +396,8 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
         same_png = run_png.get(name) == ref_png.get(name)
         exact = exact and same_png
         if name in ref_data:
-            ref_d = (
-                json.loads((reference / "figures" / ref_data[name]).read_text())
-                if isinstance(ref_data[name], str)
-                else ref_data[name]
-            )
-            d = figdata.compare(ref_d, run_data.get(name, {}), rtol)
+            ref_d = json.loads((reference / "figures" / ref_data[name]).read_text())
+            d = _figure_differences(ref_d, run_data.get(name, {}), rtol)
             if d:
                 hard.append(f"figures/{name}: {'; '.join(d[:3])}{' ...' if len(d) > 3 else ''}")
                 out["figures"][name] = "data_differs"
@@ -398,7 +440,7 @@ def refresh(results: Path, figdir: Path, reference: Path) -> dict:
         data[p.name.replace(".data.json", ".png")] = p.name
     prov = json.loads((results / "provenance.json").read_text()) if (results / "provenance.json").is_file() else {}
     manifest = {
-        "config_hash": _config_hash(results),
+        "config_hash": config_hash(load_config(results / "config.yaml")),
         "figures": _figures(figdir),
         "figure_data": data,
         "python": prov.get("python"),
