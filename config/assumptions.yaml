@@ -348,12 +348,29 @@
 - key: verdicts.resolution_refinements
   source: assumption
   reason: >-
-    The numerical resolution of every judged metric is its relative change when the control period dt
-    halves and when the plant RK4 substeps double (results/tables/resolution.csv); a comparison inside
-    tie_rule.safety_factor (paper_check/claims.yaml) times that resolution is INCONCLUSIVE.
+    The numerical resolution of every judged metric is its relative change when the plant RK4 substeps
+    double and quadruple at the same control instants and gains (results/tables/resolution.csv): numerical
+    error only, the closed loop keeps its definition.  A comparison inside tie_rule.safety_factor
+    (paper_check/claims.yaml) times that resolution is INCONCLUSIVE.
   range:
     kind: none
     reason: A numerical resolution setting of the verdicts, not a modelling choice.
+- key: verdicts.noise_seeds
+  source: assumption
+  reason: >-
+    Where measurement noise is on, the AFHSM/SM ratio is judged over this many seeds (common to both
+    controllers); its relative standard deviation joins the resolution.
+  range:
+    kind: none
+    reason: A statistical resolution setting of the verdicts, not a modelling choice.
+- key: verdicts.control_rates_hz
+  source: assumption
+  reason: >-
+    Control rates of the convergence study (results/tables/control_rate.csv): the control period defines the
+    sampled-data controller, so its effect is reported as a physical dependence with each controller's dt slope.
+  range:
+    kind: none
+    reason: The rates of a reported study; the control rate itself is ranged (control.rate_hz).
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.

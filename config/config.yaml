@@ -175,10 +175,24 @@ saturation_check:
 
 verdicts:
   # [assumption] refinements that measure the numerical resolution of every judged
-  # metric (results/tables/resolution.csv): the control period halved, the plant RK4
-  # substeps doubled.  A comparison inside paper_check/claims.yaml tie_rule.safety_factor
-  # x that resolution is INCONCLUSIVE.
-  resolution_refinements: [dt_half, substeps_double]
+  # metric (results/tables/resolution.csv): the plant RK4 substeps doubled and
+  # quadrupled at the same control instants and gains, so only the integration error
+  # of the plant changes.  The control period is not among them: it defines the
+  # sampled-data controller (a sign() law's band scales with dt) and is a ranged
+  # choice (config/assumptions.yaml; results/tables/control_rate.csv).  A comparison
+  # inside paper_check/claims.yaml tie_rule.safety_factor x that resolution is
+  # INCONCLUSIVE.
+  resolution_refinements: [substeps_double, substeps_quadruple]
+  # [assumption] where measurement noise is on, the ratio is also judged over this many
+  # noise seeds (realism.seed + k, shared by both controllers); its relative standard
+  # deviation joins the resolution.  8 seeds: the spread's own relative error is
+  # ~1/sqrt(2 (8 - 1)) = 27 %, inside the safety factor 2.
+  noise_seeds: 8
+  # [assumption] control rates of the convergence study (results/tables/control_rate.csv,
+  # figures/control_rate.png): 250 Hz to 8 kHz in octaves around the assumed 1 kHz, wide
+  # enough to fit each controller's dt slope; the rate is a physical setting, never a
+  # tolerance.
+  control_rates_hz: [250, 500, 1000, 2000, 4000, 8000]
 
 robustness:             # "Robustness of the claims" (issue 4); all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept

@@ -184,8 +184,15 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      resolution_refinements: {type: array, items: {enum: [dt_half, substeps_double]}, minItems: 1,
-                               uniqueItems: true, default: [dt_half, substeps_double]}
+      resolution_refinements: {type: array, items: {enum: [substeps_double, substeps_quadruple]}, minItems: 1,
+                               uniqueItems: true, default: [substeps_double, substeps_quadruple]}
+      noise_seeds: {type: integer, minimum: 2, maximum: 64, default: 8}
+      control_rates_hz:
+        type: array
+        items: {type: number, minimum: 50, maximum: 20000}
+        minItems: 3
+        uniqueItems: true
+        default: [250, 500, 1000, 2000, 4000, 8000]
     default: {}
   robustness:
     type: object

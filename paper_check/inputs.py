@@ -502,16 +502,21 @@ def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) ->
     ]
 
 
+#: gain rules besides the fair rule and the two equal gains (afhsm.study.gain_rules)
+EXTRA_GAIN_RULES = ("measured", "sm_min")
+
+
 def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str = "sm") -> dict[tuple, float]:
     """``{(scenario, metric): resolution}`` of the ratio rows of ``resolution.csv``, and
     ``{(scenario, metric, gamma_from): resolution}`` of its equal-gain ratio rows.
 
     The ratio rows have ``controller == "<proposed>/<baseline>"``; ``resolution`` is
-    the largest relative change of that ratio under the refinements (dt/2, 2x plant
-    substeps), a finite number >= 0.  Column ``gamma_from`` (optional; absent means
-    ``own``) says which gains the runs used: ``own`` (the fair rule), or a controller
-    name (both at that controller's gain: the equal-gain experiment, whose verdicts
-    are judged against these rows).
+    the numerical resolution of that ratio (its largest relative change when the plant
+    is integrated more finely, and its seed spread where noise is on), a finite number
+    >= 0.  Column ``gamma_from`` (optional; absent means ``own``) says which gains the
+    runs used: ``own`` (the fair rule), a controller name (both at that controller's
+    gain: the equal-gain experiment), or another gain rule (``measured``, ``sm_min``);
+    each is judged against its own rows.
     """
     p = Path(path)
     if not p.is_file():
@@ -540,12 +545,12 @@ def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str
             src = (row.get("gamma_from") or "own").strip()
             if src == "own":
                 out[(row["scenario"], row["metric"])] = val
-            elif src in (proposed, baseline):
+            elif src in (proposed, baseline, *EXTRA_GAIN_RULES):
                 out[(row["scenario"], row["metric"], src)] = val
             else:
                 raise InputError(
                     f"resolution file {p}: gamma_from {src!r} of {row['scenario']}/{row['metric']} must be "
-                    f"'own', {baseline!r} or {proposed!r}"
+                    f"'own', {baseline!r}, {proposed!r} or one of {list(EXTRA_GAIN_RULES)}"
                 )
     if not any(len(k) == 2 for k in out):
         raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")

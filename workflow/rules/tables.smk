@@ -81,10 +81,34 @@ rule summary_saturation:
         "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
 
-rule resolution:
-    """Numerical resolution of every judged metric (dt halved, plant substeps doubled)."""
+rule gain_rules:
+    """SM and AFHSM under every gain-design rule (fair, equal, measured, sm_min)."""
     input:
         cfg="results/config.yaml",
+    output:
+        report(
+            "results/tables/gain_rules.csv",
+            caption="../report/tables/gain_rules.rst",
+            category="Tables",
+            labels={"table": "gain rules"},
+        ),
+    log:
+        "results/logs/gain_rules.log",
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=10,
+    params:
+        code=code_hash("study.gain_rules"),
+    shell:
+        "afhsm gain-rules --config {input.cfg} --csv {output} > {log} 2>&1"
+
+
+rule resolution:
+    """Numerical resolution of every judged metric (plant substeps refined; noise seeds where noise is on)."""
+    input:
+        cfg="results/config.yaml",
+        gains="results/tables/gain_rules.csv",
     output:
         "results/tables/resolution.csv",
     log:
@@ -96,4 +120,51 @@ rule resolution:
     params:
         code=code_hash("study.resolution"),
     shell:
-        "afhsm resolution --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm resolution --config {input.cfg} --gain-rules {input.gains} --csv {output} > {log} 2>&1"
+
+
+rule control_rate:
+    """Both controllers' errors against the control rate: a physical choice, reported with its dt slopes."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        report(
+            "results/tables/control_rate.csv",
+            caption="../report/tables/control_rate.rst",
+            category="Tables",
+            labels={"table": "control rate"},
+        ),
+    log:
+        "results/logs/control_rate.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        code=code_hash("study.control_rate"),
+    shell:
+        "afhsm control-rate --config {input.cfg} --csv {output} > {log} 2>&1"
+
+
+rule control_rate_figure:
+    input:
+        csv="results/tables/control_rate.csv",
+        cfg="results/config.yaml",
+    output:
+        png=report(
+            "figures/control_rate.png",
+            caption="../report/control_rate.rst",
+            category="Control rate",
+            labels={"figure": "errors against control rate"},
+        ),
+        data="figures/control_rate.data.json",
+    log:
+        "results/logs/control_rate_figure.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        code=code_hash("render.control_rate"),
+    shell:
+        "afhsm control-rate-figure --csv {input.csv} --config {input.cfg} --png {output.png} > {log} 2>&1"

@@ -1,30 +1,34 @@
 """Numerical resolution of every judged metric: ``results/tables/resolution.csv``.
 
-    python -m afhsm.study.resolution --config results/config.yaml --csv results/tables/resolution.csv
+    afhsm resolution --config results/config.yaml --gain-rules results/tables/gain_rules.csv \\
+        --csv results/tables/resolution.csv
 
-Each scenario x controller of the paper is rerun with the control period halved
-(``dt_half``: ``control.rate_hz`` doubled) and with the plant RK4 substeps doubled
-(``substeps_double``), the refinements of config ``verdicts.resolution_refinements``.
-For every metric ``m`` of :data:`afhsm.metrics.METRIC_NAMES`
+A tie rule may only count numerical error.  Each run of every gain rule
+(:mod:`afhsm.study.gain_rules`) is repeated with the plant integrated more finely
+at the same control instants and the same gains (config
+``verdicts.resolution_refinements``: ``substeps_double``, ``substeps_quadruple``):
+the closed loop keeps its definition, only the RK4 error of the plant between two
+control instants changes.  For every metric ``m`` of :data:`afhsm.metrics.METRIC_NAMES`
 
-    rel_<refinement> = |m_refined - m| / |m|,        resolution = max over refinements,
+    rel_<refinement> = |m_refined - m| / |m|,
 
 and the same for the ratio ``afhsm/sm`` of each metric (rows with controller
-``afhsm/sm``): that ratio is what a comparative claim judges, so its resolution
-decides whether a comparison is a tie (paper_check's ``tie_rule``).
+``afhsm/sm``): that ratio is what a comparative claim judges.  Where measurement
+noise is on (``realism.noise_*_std``), the ratio is also computed for
+``verdicts.noise_seeds`` seeds ``realism.seed + k`` (the same seed for both
+controllers of a pair); ``seed_spread`` is its sample standard deviation relative
+to the base ratio.  ``resolution = max(rel_<refinement>..., seed_spread)``; paper_check
+calls a comparison a tie when ``|ratio - 1| <= tie_rule.safety_factor x resolution``.
 
-Column ``gamma_from`` says which switching gains the runs used: ``own`` (each
-controller its own designed gain: the fair rule of the headline verdicts) or
-``sm`` / ``afhsm`` (both controllers at that controller's designed gain: the
-equal-gain experiment of :mod:`afhsm.study.ablation`, whose verdicts attribute each
-advantage).  Each refinement redesigns the gains under the refined configuration,
-as the experiment itself would.  Only ratio rows are written at equal gain.
+The control period is not a refinement: a sampled-data controller's rate is part
+of its definition (a sign() law's sliding band scales with dt), a physical choice
+that the multiverse ranges and :mod:`afhsm.study.control_rate` reports.
 
-``dt_half`` changes the discrete controller as well as the integration: for a
-sign() law the sliding band and the total variation scale with dt.  Both
-controllers are refined together, so the ratio's change measures how much a
-verdict depends on the (assumed) control rate; ``substeps_double`` measures the
-plant integration error alone.
+Column ``gamma_from`` names the gains the runs used: ``own`` (rule ``fair``: each
+controller its own designed gain, the headline verdicts), ``sm`` / ``afhsm`` (rules
+``equal_sm`` / ``equal_afhsm``: both at that controller's gain, the equal-gain
+experiment) and ``measured`` / ``sm_min``.  Controller rows are written for ``own``
+only.
 """
 
 from __future__ import annotations
@@ -34,34 +38,44 @@ import copy
 import csv
 import io
 import math
+import statistics
 import sys
 
 from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
-from ..simulate import Setup, SimulationDiverged, simulate
+from ..simulate import SimulationDiverged, simulate
+from .gain_rules import RULES, rule_gains
 
-__all__ = ["REFINEMENTS", "refined_config", "relative_change", "resolution_rows", "rows_csv"]
+__all__ = [
+    "REFINEMENTS",
+    "GAMMA_FROM",
+    "refined_config",
+    "relative_change",
+    "noise_on",
+    "resolution_rows",
+    "rows_csv",
+]
 
-#: refinement name -> how it changes the configuration
+#: refinement name -> how it changes the configuration (never the closed loop's definition)
 REFINEMENTS = {
-    "dt_half": lambda ctl: ctl.__setitem__("rate_hz", 2 * ctl["rate_hz"]),
     "substeps_double": lambda ctl: ctl.__setitem__("substeps", 2 * ctl["substeps"]),
+    "substeps_quadruple": lambda ctl: ctl.__setitem__("substeps", 4 * ctl["substeps"]),
 }
+#: gain rule -> its ``gamma_from`` label (the names outside readers of the table know)
+GAMMA_FROM = {"fair": "own", "equal_sm": "sm", "equal_afhsm": "afhsm", "measured": "measured", "sm_min": "sm_min"}
 COLUMNS = (
     "scenario",
     "controller",
     "metric",
     "value",
-    "value_dt_half",
-    "value_substeps_double",
-    "rel_dt_half",
-    "rel_substeps_double",
+    *(f"value_{r}" for r in REFINEMENTS),
+    *(f"rel_{r}" for r in REFINEMENTS),
+    "seed_spread",
+    "n_seeds",
     "resolution",
     "gamma_from",
 )
-#: which switching gains a row's runs used (see the module docstring)
-GAMMA_FROM = ("own", "sm", "afhsm")
 
 
 def refined_config(cfg: dict, refinement: str) -> dict:
@@ -83,44 +97,88 @@ def relative_change(base: float | None, refined: float | None) -> float | None:
     return r if math.isfinite(r) else None
 
 
+def noise_on(cfg: dict) -> bool:
+    """Whether the controllers read a noisy state (then seeds spread the verdicts)."""
+    real = cfg.get("realism") or {}
+    return any(float(v) > 0 for k in ("noise_w_std", "noise_w_dot_std") for v in real.get(k, ()))
+
+
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0.0 else None
 
 
-def resolution_rows(cfg: dict, controllers=("sm", "afhsm"), proposed="afhsm", baseline="sm") -> list[dict]:
-    """One row per scenario x (controller or ratio) x metric; see the module docstring."""
+def _seeded(cfg: dict, k: int) -> dict:
+    out = copy.deepcopy(cfg)
+    out["realism"]["seed"] = int(cfg["realism"]["seed"]) + k
+    return out
+
+
+def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", baseline="sm") -> list[dict]:
+    """One row per scenario x (controller or ratio) x metric x gain rule; see the module docstring.
+
+    ``gains``: ``{(rule, scenario): {controller: gamma}}`` (e.g. read from
+    ``gain_rules.csv``); rules left out are designed here (:func:`rule_gains`).
+    """
     refinements = list(cfg["verdicts"]["resolution_refinements"])
     configs = [("base", cfg)] + [(r, refined_config(cfg, r)) for r in refinements]
+    n_seeds = int(cfg["verdicts"]["noise_seeds"]) if noise_on(cfg) else 1
+    seeds = [_seeded(cfg, k) for k in range(1, n_seeds)]
     ratio = f"{proposed}/{baseline}"
+    controllers = (baseline, proposed)
     rows = []
     for sc in cfg["scenarios"]:
-        runs = {}  # gamma_from -> run name -> controller -> metrics
-        for name, c in configs:
-            gains = Setup.build(sc, baseline, c).gains  # both controllers' designed gains under c
-            for src in GAMMA_FROM:
-                kw = {} if src == "own" else {"gamma": tuple(gains[src])}
-                runs.setdefault(src, {})[name] = {
-                    ctl: simulate(sc, ctl, c, record=None, **kw).metrics for ctl in controllers
-                }
-        series = {("own", ctl): {n: runs["own"][n][ctl] for n in runs["own"]} for ctl in controllers}
-        for src in GAMMA_FROM:
-            series[(src, ratio)] = {
-                n: {m: _ratio(r[proposed][m], r[baseline][m]) for m in METRIC_NAMES} for n, r in runs[src].items()
+        for rule, src in GAMMA_FROM.items():
+            g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule)
+            runs = {
+                name: {c: simulate(sc, c, cc, record=None, gamma=tuple(g[c])).metrics for c in controllers}
+                for name, cc in configs
             }
-        for (src, who), by_run in series.items():
-            for m in METRIC_NAMES:
-                base = by_run["base"][m]
-                row = {"scenario": sc, "controller": who, "metric": m, "value": base, "gamma_from": src}
-                rels = []
-                for r in REFINEMENTS:
-                    val = by_run[r][m] if r in by_run else None
-                    rel = relative_change(base, val) if r in by_run else None
-                    row[f"value_{r}"], row[f"rel_{r}"] = val, rel
-                    if r in by_run:
-                        rels.append(rel)
-                row["resolution"] = None if any(x is None for x in rels) else max(rels)
-                rows.append(row)
+            seeded = [
+                {c: simulate(sc, c, cs, record=None, gamma=tuple(g[c])).metrics for c in controllers} for cs in seeds
+            ]
+            series = {
+                ratio: {n: {m: _ratio(r[proposed][m], r[baseline][m]) for m in METRIC_NAMES} for n, r in runs.items()}
+            }
+            if rule == "fair":
+                series = {c: {n: runs[n][c] for n in runs} for c in controllers} | series
+            for who, by_run in series.items():
+                for m in METRIC_NAMES:
+                    base = by_run["base"][m]
+                    row = {"scenario": sc, "controller": who, "metric": m, "value": base, "gamma_from": src}
+                    rels = []
+                    for r in REFINEMENTS:
+                        val = by_run[r][m] if r in by_run else None
+                        rel = relative_change(base, val) if r in by_run else None
+                        row[f"value_{r}"], row[f"rel_{r}"] = val, rel
+                        if r in by_run:
+                            rels.append(rel)
+                    spread = 0.0
+                    if seeded:
+                        vals = [base] + [
+                            (_ratio(s[proposed][m], s[baseline][m]) if who == ratio else s[who][m]) for s in seeded
+                        ]
+                        spread = (
+                            None
+                            if base in (None, 0.0) or any(v is None for v in vals)
+                            else statistics.stdev(vals) / abs(base)
+                        )
+                    row["seed_spread"], row["n_seeds"] = spread, n_seeds
+                    rels.append(spread)
+                    row["resolution"] = None if any(x is None for x in rels) else max(rels)
+                    rows.append(row)
     return rows
+
+
+def read_gains_csv(path) -> dict:
+    """``{(rule, scenario): {controller: (gx, gy, gtheta)}}`` from ``gain_rules.csv``."""
+    out: dict = {}
+    with open(path, newline="", encoding="utf-8") as fh:
+        for r in csv.DictReader(fh):
+            if r["rule"] not in RULES:
+                raise ValueError(f"{path}: unknown gain rule {r['rule']!r}")
+            g = tuple(float(r[k]) for k in ("gamma_x", "gamma_y", "gamma_theta"))
+            out.setdefault((r["rule"], r["scenario"]), {})[r["controller"]] = g
+    return out
 
 
 def rows_csv(rows) -> str:
@@ -139,27 +197,32 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm resolution",
         description=(
-            "Reads a config; reruns each scenario x controller with dt halved and the plant substeps "
-            "doubled, at each controller's own gain and at both equal gains; writes the relative change "
-            "of every metric and of every AFHSM/SM ratio (CSV, column gamma_from)."
+            "Reads a config (and the gains of each gain rule); reruns each scenario x controller with the "
+            "plant integrated more finely at the same control instants and gains, and over noise seeds where "
+            "noise is on; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."
         ),
     )
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
+    ap.add_argument("--gain-rules", default=None, help="gain_rules.csv (default: design each rule here)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
     args = ap.parse_args(argv)
     try:
         cfg = load_config(args.config) if args.config else default_config()
-        rows = resolution_rows(cfg)
-    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm.study.resolution: error: {exc}", file=sys.stderr)
+        gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
+        rows = resolution_rows(cfg, gains)
+    except (ValueError, KeyError, SimulationDiverged, FileNotFoundError) as exc:
+        print(f"afhsm resolution: error: {exc}", file=sys.stderr)
         return 2
     atomic_write_text(args.csv, rows_csv(rows))
-    judged = [r for r in rows if "/" in r["controller"] and r["gamma_from"] == "own" and r["resolution"] is not None]
-    worst = max(judged, key=lambda r: r["resolution"])
-    print(
-        f"wrote {args.csv} ({len(rows)} rows); largest ratio resolution {worst['resolution']:.3g} "
-        f"({worst['scenario']}, {worst['metric']})"
-    )
+    judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
+    for src in GAMMA_FROM.values():
+        mine = [r for r in judged if r["gamma_from"] == src]
+        worst = max(mine, key=lambda r: r["resolution"])
+        print(
+            f"gamma_from={src:<9} largest ratio resolution {worst['resolution']:.3g} "
+            f"({worst['scenario']}, {worst['metric']})"
+        )
+    print(f"wrote {args.csv} ({len(rows)} rows)")
     return 0
 
 

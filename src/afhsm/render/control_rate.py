@@ -1,0 +1,120 @@
+"""Figure of the control-rate study: ``figures/control_rate.png``.
+
+    afhsm control-rate-figure --csv results/tables/control_rate.csv --png figures/control_rate.png
+
+Both controllers' position and heading RMS errors and the x-torque total
+variation against the control rate (log-log), one row per scenario, with the
+dt slope of each line (:func:`afhsm.study.control_rate.slopes`) in its legend.  The
+rate is a physical setting of the sampled-data controllers: SM's errors fall
+like dt (slope 1) because its discrete sliding band scales with dt.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..study.control_rate import read_rows, slopes
+
+__all__ = ["PANELS", "render", "main"]
+
+#: (metric, axis label) of the columns
+PANELS = (
+    ("rmse_x", "RMS x error (m)"),
+    ("rmse_y", "RMS y error (m)"),
+    ("rmse_theta", "RMS heading error (rad)"),
+    ("tv_x", "total variation of τ_x (N)"),
+)
+#: greyscale-safe styles: line style, marker and grey level tell the controllers apart
+STYLE = {
+    "sm": {"color": "0.0", "ls": "-", "marker": "o", "label": "SM"},
+    "afhsm": {"color": "0.5", "ls": "--", "marker": "s", "label": "AFHSM"},
+}
+
+
+def render(rows, default_rate: float | None = None):
+    """The Matplotlib figure of the study's rows (no file written)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    from .figures import _style_context
+
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    fits = slopes(rows)
+    with _style_context():
+        fig, axes = plt.subplots(len(scenarios), len(PANELS), figsize=(13, 3.2 * len(scenarios)), squeeze=False)
+        for i, sc in enumerate(scenarios):
+            for j, (m, label) in enumerate(PANELS):
+                ax = axes[i][j]
+                for ctl, st in STYLE.items():
+                    mine = sorted(
+                        (r for r in rows if r["scenario"] == sc and r["controller"] == ctl), key=lambda r: r["rate_hz"]
+                    )
+                    if not mine:
+                        continue
+                    s = fits.get((sc, ctl, m))
+                    slope = f" (dt slope {s:.2f})" if s is not None else ""
+                    ax.plot(
+                        [r["rate_hz"] for r in mine],
+                        [r[m] for r in mine],
+                        color=st["color"],
+                        ls=st["ls"],
+                        marker=st["marker"],
+                        mfc="white" if ctl == "afhsm" else st["color"],
+                        label=st["label"] + slope,
+                    )
+                if default_rate:
+                    ax.axvline(default_rate, color="0.7", lw=0.8, ls=":", zorder=0)
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+                rates = sorted({r["rate_hz"] for r in rows})
+                ax.xaxis.set_major_locator(FixedLocator(rates))
+                ax.xaxis.set_minor_locator(NullLocator())
+                ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 1000:g}k" if v >= 1000 else f"{v:g}"))
+                ax.set_xlabel("control rate (Hz)")
+                ax.set_ylabel(label)
+                ax.set_title(f"{sc}: {m}")
+                ax.legend(loc="best", fontsize=8)
+        fig.suptitle(
+            "Errors and effort against the control rate (fair gains fixed; dotted line: the configured rate)\n"
+            "The rate defines the sampled-data controller: a physical choice, not a numerical tolerance"
+        )
+        fig.tight_layout()
+    return fig
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm control-rate-figure",
+        description="Reads results/tables/control_rate.csv; draws the control-rate figure (PNG + data summary).",
+    )
+    ap.add_argument("--csv", required=True, help="control_rate.csv of afhsm control-rate")
+    ap.add_argument("--png", required=True, help="output PNG (figures/control_rate.png)")
+    ap.add_argument("--config", default=None, help="YAML config whose control.rate_hz is marked (default: none)")
+    args = ap.parse_args(argv)
+    try:
+        rate = None
+        if args.config:
+            from ..config import load_config
+
+            rate = float(load_config(args.config)["control"]["rate_hz"])
+        rows = read_rows(args.csv)
+        if not rows:
+            raise ValueError(f"{args.csv}: no rows")
+    except (OSError, KeyError, ValueError) as exc:
+        print(f"afhsm control-rate-figure: error: {exc}", file=sys.stderr)
+        return 2
+    from .figures import _save_atomic
+
+    fig = render(rows, rate)
+    _save_atomic(fig, Path(args.png), "png")
+    print(f"wrote {args.png}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

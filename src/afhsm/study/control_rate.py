@@ -1,0 +1,117 @@
+"""Errors and effort against the control rate: ``results/tables/control_rate.csv``.
+
+    afhsm control-rate --config results/config.yaml --csv results/tables/control_rate.csv
+
+The control period dt of a sampled-data controller is part of its definition,
+not a numerical tolerance: a sign() law's discrete sliding band is ~gamma b dt, so
+SM's errors and its total variation scale with dt, while a linear law's do not.
+This study reruns both controllers of every scenario, each at its own fair gain
+(designed once at ``control.rate_hz``, so that only dt changes), at every rate of config
+``verdicts.control_rates_hz``, and fits each metric's dt slope
+``d log m / d log dt`` (least squares over the rates): 1 means the metric halves
+when dt halves.  The figure is drawn by :mod:`afhsm.render.control_rate`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import io
+import math
+import sys
+
+from .._io import atomic_write_text
+from ..config import default_config, load_config
+from ..simulate import Setup, SimulationDiverged, simulate
+
+__all__ = ["METRICS", "rate_rows", "dt_slope", "slopes", "rows_csv", "read_rows"]
+
+#: metrics of the study: the judged errors and the effort measures of the claims
+METRICS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "energy", "tv_x")
+COLUMNS = ("scenario", "controller", "rate_hz", "dt", *METRICS)
+
+
+def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
+    """One row per scenario x controller x control rate."""
+    rows = []
+    gains = {sc: Setup.build(sc, "sm", cfg).gains for sc in cfg["scenarios"]}
+    for rate in cfg["verdicts"]["control_rates_hz"]:
+        c = copy.deepcopy(cfg)
+        c["control"]["rate_hz"] = float(rate)
+        for sc in cfg["scenarios"]:
+            for ctl in controllers:
+                m = simulate(sc, ctl, c, record=None, gamma=tuple(gains[sc][ctl])).metrics
+                rows.append(
+                    {"scenario": sc, "controller": ctl, "rate_hz": float(rate), "dt": 1.0 / float(rate)}
+                    | {k: float(m[k]) for k in METRICS}
+                )
+    return rows
+
+
+def dt_slope(dts, values) -> float | None:
+    """Least-squares slope of log(value) against log(dt); None when a value is not > 0."""
+    if any(not (v > 0 and math.isfinite(v)) for v in values) or len(dts) < 2:
+        return None
+    x = [math.log(d) for d in dts]
+    y = [math.log(v) for v in values]
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    sxx = sum((a - mx) ** 2 for a in x)
+    return sum((a - mx) * (b - my) for a, b in zip(x, y, strict=True)) / sxx
+
+
+def slopes(rows) -> dict:
+    """``{(scenario, controller, metric): dt slope}`` over the rates of ``rows``."""
+    out = {}
+    for sc in dict.fromkeys(r["scenario"] for r in rows):
+        for ctl in dict.fromkeys(r["controller"] for r in rows):
+            mine = sorted((r for r in rows if r["scenario"] == sc and r["controller"] == ctl), key=lambda r: r["dt"])
+            for m in METRICS:
+                out[(sc, ctl, m)] = dt_slope([float(r["dt"]) for r in mine], [float(r[m]) for r in mine])
+    return out
+
+
+def rows_csv(rows) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(r[k]) if isinstance(r[k], float) else r[k]) for k in COLUMNS})
+    return buf.getvalue()
+
+
+def read_rows(path) -> list[dict]:
+    """Rows of ``control_rate.csv`` with numeric columns as floats."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in ("rate_hz", "dt", *METRICS):
+            r[k] = float(r[k])
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm control-rate",
+        description=(
+            "Reads a config; runs SM and AFHSM of every scenario at every rate of verdicts.control_rates_hz; "
+            "writes the errors and effort per rate (CSV) and prints each metric's dt slope."
+        ),
+    )
+    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
+    ap.add_argument("--csv", required=True, help="output CSV (results/tables/control_rate.csv)")
+    args = ap.parse_args(argv)
+    try:
+        cfg = load_config(args.config) if args.config else default_config()
+        rows = rate_rows(cfg)
+    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
+        print(f"afhsm control-rate: error: {exc}", file=sys.stderr)
+        return 2
+    atomic_write_text(args.csv, rows_csv(rows))
+    for (sc, ctl, m), s in slopes(rows).items():
+        print(f"{sc:<9} {ctl:<6} {m:<11} dt slope {s:.3f}" if s is not None else f"{sc} {ctl} {m}: no slope")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
