@@ -65,11 +65,15 @@ scenarios:
 tie_rule:
   safety_factor: 2.0
   rationale: >
-    A comparison is a tie (INCONCLUSIVE) when |AFHSM/SM - 1| <= 2 x the measured
-    resolution of that ratio: the largest relative change of the ratio when the control
-    period dt halves or the plant substeps double (results/tables/resolution.csv).  For
-    a scheme of order p >= 1 the error of the base run is Delta / (1 - 2^-p) <= 2 Delta
-    (Richardson), so 2 x the change bounds the numerical error of the ratio.
+    A comparison is a tie (INCONCLUSIVE) when |AFHSM/SM - 1| <= 2 x the numerical
+    resolution of that ratio: its largest relative change when the plant RK4 substeps
+    double or quadruple at the same control instants and gains, and, where measurement
+    noise is on, its relative spread over noise seeds (results/tables/resolution.csv).
+    For RK4 (order 4) the error of the base run is Delta / (1 - 2^-4) ~ 1.07 Delta
+    (Richardson), so 2 x the change bounds the integration error of the ratio.  The
+    control period is not a refinement: it defines the sampled-data controller (SM's
+    errors scale with dt), so it is a ranged physical choice, reported in
+    results/tables/control_rate.csv, never a tolerance.
 
 claims:
   # ------------------------------------------------------------------ tracking errors
@@ -101,23 +105,23 @@ claims:
       while the AFHSM gain is about half as large and its fuzzy estimate, driven by S2
       at the paper's rate (Eq 53, factor 2), learns the total disturbance only slowly:
       AFHSM tracks to millimetres.  At equal gamma (report: equal-gain experiment, judged
-      against the resolution measured at equal gain) AFHSM's errors are below SM's or tie
-      with them, so the estimator works but cannot make up for the smaller gain within
-      these runs.
+      against the resolution measured at equal gain) AFHSM's errors are below SM's, so
+      the estimator works but cannot make up for the smaller gain within these runs.
     evidence:
       triangle: >
         rmse_x 0.135 mm (SM) vs 0.991 mm (AFHSM), ratio 7.3; rmse_y 0.145 mm vs 1.80 mm,
-        ratio 12.5, each beyond its tie limit (2.5, 2.1: results/tables/resolution.csv)
+        ratio 12.5, each far beyond its tie limit (1.4e-5, 2.2e-5: results/tables/resolution.csv)
         (results/tables/summary.csv, default config, 10 s hold included); gamma_x,y SM 0.62,
         0.71 vs AFHSM 0.32, 0.32 m/s^2.  At equal gamma AFHSM's errors are below SM's: ratios
-        0.978, 0.989 at SM's gamma (tie limits 0.022, 0.0085; rmse_x only just beyond its
-        limit) and 0.73, 0.67 at AFHSM's gamma (limits 0.23, 0.075) (results/tables/equal_gain.csv;
-        limits from the gamma_from rows of results/tables/resolution.csv).
+        0.978, 0.989 at SM's gamma and 0.73, 0.67 at AFHSM's gamma, each beyond its limit
+        (at most 1.5e-5) (results/tables/equal_gain.csv).  Under the measured gain rule the
+        claim holds (ratios 0.988, 0.981: results/tables/verdicts_by_rule.csv).
       convex: >
-        rmse_x 0.136 mm vs 0.144 mm (ratio 1.06, a tie: limit 0.24); rmse_y 0.146 mm (SM) vs
-        3.21 mm (AFHSM), ratio 22, fails; gamma_y SM 0.67 vs AFHSM 0.33 m/s^2.  At equal gamma
-        the ratios are 0.993, 0.987 at SM's gamma (ties: limits 0.0097, 0.015) and 0.966,
-        0.79 at AFHSM's gamma (limits 0.0092, 0.033: AFHSM below SM).
+        rmse_x 0.136 mm vs 0.144 mm (ratio 1.056, beyond its tie limit 1.3e-4); rmse_y 0.146 mm
+        (SM) vs 3.21 mm (AFHSM), ratio 22; gamma_y SM 0.67 vs AFHSM 0.33 m/s^2.  At equal gamma
+        the ratios are 0.993, 0.987 at SM's gamma (limits 1.3e-4, 1.7e-4) and 0.966, 0.79 at
+        AFHSM's gamma (limits 4.7e-6, 1.2e-9): AFHSM below SM.  Under the measured rule rmse_y
+        still fails (ratio 21: results/tables/verdicts_by_rule.csv).
 
   - id: errors-heading
     kind: claim
@@ -145,11 +149,12 @@ claims:
     evidence:
       triangle: >
         rmse_theta 0.0494 rad (SM) vs 0.0520 rad (AFHSM), ratio 1.052, beyond its tie limit
-        5.7e-5 (the heading RMS barely moves when dt halves: it is the initial error's decay);
-        max |e_theta| after the transient 5.72 mrad vs 6.13 mrad (results/tables/summary.csv).
-        At equal gamma AFHSM's heading RMS is 0.02 % and 0.08 % below SM's (ratios 0.9998 at
-        SM's gamma, 0.9992 at AFHSM's, each beyond its equal-gain tie limit, below 1e-4): the
-        order flips with the gain, so the difference is the switching gain's.
+        8e-8 (the heading RMS is the initial error's decay, independent of the control rate:
+        dt slope 0.00, results/tables/control_rate.csv); max |e_theta| after the transient
+        5.72 mrad vs 6.13 mrad (results/tables/summary.csv).  At equal gamma AFHSM's heading RMS
+        is 0.02 % and 0.08 % below SM's (ratios 0.9998 at SM's gamma, 0.9992 at AFHSM's, each
+        beyond its equal-gain tie limit, below 3e-8): the order flips with the gain, so the
+        difference is the switching gain's.
 
   - id: errors-bound
     kind: claim
@@ -179,21 +184,20 @@ claims:
       |lambda_o|, stays in its discrete sliding band (~0.3 mm) after the transient, while
       AFHSM's gain bounds only |e_d| (Eq 55, about half of SM's gamma) and its slowly adapting
       estimate leaves |lambda_o - lambda_hat| above gamma at the turns and at the final stop,
-      where its error grows to tens of millimetres.  At equal gamma the post-transient maxima
-      tie at SM's gamma, and at AFHSM's gamma AFHSM's position maximum is the lower one
-      (ratios 0.74, 0.83), so the position difference is the switching gain's.
+      where its error grows to tens of millimetres.  At equal gamma AFHSM's post-transient
+      position maximum is the lower one (ratios 0.98-1.00 at SM's gamma, 0.74, 0.83 at
+      AFHSM's), so the position difference is the switching gain's.
     evidence:
       triangle: >
         max ||e_xy|| after the transient 0.281 mm (SM) vs 16.6 mm (AFHSM), ratio 59; max
-        |e_theta| 5.72 mrad vs 6.13 mrad, ratio 1.07 (tie limit 0.001)
+        |e_theta| 5.72 mrad vs 6.13 mrad, ratio 1.07 (tie limit 8e-7)
         (results/tables/summary.csv); equal gamma: maxss_pos 0.996, maxss_theta 0.998 at SM's
-        gamma (ties, limits 0.0083, 0.0036); 0.74, 0.997 at AFHSM's gamma (limits 0.055,
-        0.0005: AFHSM lower).
+        gamma and 0.74, 0.997 at AFHSM's gamma (limits at most 1.1e-6: AFHSM lower).
       convex: >
         max ||e_xy|| after the transient 0.295 mm (SM) vs 25.6 mm (AFHSM), ratio 87; max
-        |e_theta| 0.403 vs 0.414 mrad, ratio 1.03, a tie (limit 0.06); equal gamma: 0.979,
-        0.998 at SM's gamma (ties, limits 0.045, 0.010); 0.83, 1.04 at AFHSM's gamma (limits
-        0.028, 0.036: position lower, heading higher).
+        |e_theta| 0.403 vs 0.414 mrad, ratio 1.026 (limit 3e-9); equal gamma: 0.979, 0.998 at
+        SM's gamma (AFHSM lower); 0.83, 1.04 at AFHSM's gamma (limits below 1e-7: position
+        lower, heading higher).
 
   - id: heading-overshoot
     kind: claim

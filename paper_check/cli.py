@@ -19,6 +19,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from .by_rule import by_rule_csv, counts_by_rule, verdicts_by_rule
 from .inputs import (
     InputError,
     load_claims,
@@ -89,6 +90,22 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
         if extra:
             unjudged[data] = extra
     return verdicts, unjudged
+
+
+def _by_rule(args, doc, verdicts) -> list[dict]:
+    """Verdicts per gain rule; the fair rule must give the headline statuses."""
+    cfg = load_yaml(args.config, "config")
+    res = read_resolution_csv(args.resolution, doc["proposed"], doc["baseline"]) if args.resolution else None
+    rows = verdicts_by_rule(read_csv_rows(args.gain_rules, "gain-rules"), doc, cfg, res)
+    headline = {(v["claim"], v["scenario"]): v["status"] for v in verdicts if v["data"] == "paper"}
+    for r in rows:
+        if r["rule"] == "fair" and headline.get((r["claim"], r["scenario"])) != r["status"]:
+            raise InputError(
+                f"gain-rules table {args.gain_rules}: rule 'fair' gives {r['status']!r} for "
+                f"{r['claim']} / {r['scenario']} but the summary gives "
+                f"{headline.get((r['claim'], r['scenario']))!r} (the tables come from different runs)"
+            )
+    return rows
 
 
 def _sha256(path: str | Path) -> str:
@@ -175,6 +192,19 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="summary of the saturation runs (results/tables/summary_saturation.csv) "
         "for the entries with data: saturation; without it they are skipped",
+    )
+    p.add_argument(
+        "--gain-rules",
+        type=Path,
+        default=None,
+        help="runs under every gain-design rule (results/tables/gain_rules.csv): each rule is judged "
+        "with its own resolution rows; needs --by-rule-csv",
+    )
+    p.add_argument(
+        "--by-rule-csv",
+        type=Path,
+        default=None,
+        help="verdicts per gain rule to write (results/tables/verdicts_by_rule.csv: rule, claim, scenario, status)",
     )
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument(
@@ -271,7 +301,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         verdicts, unjudged = _check(
             args.summary, args.claims, args.config, args.resolution, args.equal_gain, args.summary_saturation
         )
-        tie_rule = load_claims(args.claims)["tie_rule"]
+        doc = load_claims(args.claims)
+        tie_rule = doc["tie_rule"]
+        by_rule = None
+        if (args.gain_rules is None) != (args.by_rule_csv is None):
+            raise InputError("--gain-rules and --by-rule-csv go together")
+        if args.gain_rules is not None:
+            by_rule = _by_rule(args, doc, verdicts)
         report = build_report(
             verdicts,
             {
@@ -281,17 +317,32 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "resolution": args.resolution,
                 "equal_gain": args.equal_gain,
                 "summary_saturation": args.summary_saturation,
+                "gain_rules": args.gain_rules,
             },
             args.strict,
             unjudged,
             tie_rule,
         )
+        if by_rule is not None:
+            report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
     except InputError as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate
         print(f"paper_check: input error: {exc} (removed {args.json})", file=sys.stderr)
         return 2
+    if by_rule is not None:
+        from afhsm._io import atomic_write_text
+
+        atomic_write_text(args.by_rule_csv, by_rule_csv(by_rule))
     write_json_atomic(report, args.json)
     print(render_text(verdicts))
+    if by_rule is not None:
+        print(
+            "\nComparative claims per gain rule (never pooled): "
+            + "; ".join(
+                f"{rule}: " + ", ".join(f"{n} {st.replace('_', ' ')}" for st, n in sorted(c.items()))
+                for rule, c in counts_by_rule(by_rule).items()
+            )
+        )
     for data, rows in unjudged.items():
         print(f"\nNot judged ({data} table): " + ", ".join(f"{r['scenario']}/{r['controller']}" for r in rows))
     if args.resolution is None:

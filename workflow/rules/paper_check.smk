@@ -10,10 +10,17 @@ rule paper_check:
         summary_saturation="results/tables/summary_saturation.csv",
         resolution="results/tables/resolution.csv",
         equal_gain="results/tables/equal_gain.csv",
+        gain_rules="results/tables/gain_rules.csv",
         claims=repo_path("paper_check", "claims.yaml"),
         cfg="results/config.yaml",
     output:
         json="results/paper_check.json",
+        by_rule=report(
+            "results/tables/verdicts_by_rule.csv",
+            caption="../report/tables/verdicts_by_rule.rst",
+            category="Verdicts",
+            labels={"table": "verdicts per gain rule"},
+        ),
         txt=report(
             "results/paper_check.txt",
             caption="../report/tables/paper_check.rst",
@@ -31,7 +38,8 @@ rule paper_check:
     shell:
         "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
         "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
-        "--equal-gain {input.equal_gain} --json {output.json} --no-fail > {output.txt} 2> {log}"
+        "--equal-gain {input.equal_gain} --gain-rules {input.gain_rules} --by-rule-csv {output.by_rule} "
+        "--json {output.json} --no-fail > {output.txt} 2> {log}"
 
 
 rule paper_check_gate:

@@ -36,6 +36,7 @@ rule robustness_aggregate:
     input:
         cfg="results/config.yaml",
         claims=repo_path("paper_check", "claims.yaml"),
+        resolution="results/tables/resolution.csv",
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
     output:
         csv="results/robustness/hold_fractions.csv",
@@ -49,13 +50,14 @@ rule robustness_aggregate:
         code=ROBUST_CLAIMS_CODE,
     shell:
         "afhsm robustness aggregate --config {input.cfg} --claims {input.claims} "
-        "--out {output.csv} {input.shards} > {log} 2>&1"
+        "--resolution {input.resolution} --out {output.csv} {input.shards} > {log} 2>&1"
 
 
 rule gain_map:
     input:
         cfg="results/config.yaml",
         claims=repo_path("paper_check", "claims.yaml"),
+        resolution="results/tables/resolution.csv",
     output:
         csv="results/robustness/gainmap.csv",
     log:
@@ -68,7 +70,7 @@ rule gain_map:
         code=ROBUST_CLAIMS_CODE,
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg} "
-        "--claims {input.claims} --out {output.csv} > {log} 2>&1"
+        "--claims {input.claims} --resolution {input.resolution} --out {output.csv} > {log} 2>&1"
 
 
 rule theory:

@@ -70,6 +70,7 @@ table.summary{font-size:.8em}.headline td:nth-child(2),.headline td:nth-child(3)
 .banner{padding:.8em 1em;border-radius:4px;margin:1em 0;font-weight:600}
 nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
+.scroll{overflow-x:auto}img{max-width:100%}.byrule td{white-space:nowrap}
 details{margin:.6em 0}pre{white-space:pre-wrap;font-size:.85em;background:#fafafa;padding:.5em}
 """
 
@@ -446,34 +447,115 @@ def _reference_edge(results: Path) -> str:
 
 def _resolution(path: Path, check: dict) -> str:
     """The resolution of each judged ratio (and of each controller's metric)."""
-    import csv
-
     if not path.is_file():
         return "<p>No resolution table (results/tables/resolution.csv) in this run.</p>"
     judged = {m["metric"] for v in check["verdicts"] if v["kind"] == "claim" for m in v["metrics"]}
-    with open(path) as fh:
-        rows = [r for r in csv.DictReader(fh) if r["metric"] in judged]
+    rows = [r for r in _read_csv(path) if r["metric"] in judged]
     fmt = lambda x: f"{float(x):.2g}" if x not in ("", None) else "–"  # noqa: E731
     body = "".join(
         f"<tr><td>{_esc(r['scenario'])}</td><td>{_esc(r['controller'])}</td>"
         f"<td>{_esc(r.get('gamma_from') or 'own')}</td><td><code>{_esc(r['metric'])}</code></td>"
-        f"<td>{fmt(r['rel_dt_half'])}</td><td>{fmt(r['rel_substeps_double'])}</td><td><b>{fmt(r['resolution'])}</b></td></tr>"
+        f"<td>{fmt(r.get('rel_substeps_double'))}</td><td>{fmt(r.get('rel_substeps_quadruple'))}</td>"
+        f"<td>{fmt(r.get('seed_spread'))} ({_esc(r.get('n_seeds', ''))})</td><td><b>{fmt(r['resolution'])}</b></td></tr>"
         for r in rows
     )
+    ratio = [float(r["resolution"]) for r in rows if "/" in r["controller"] and r["resolution"]]
+    largest = f" The largest ratio resolution of this run is {max(ratio):.2g}." if ratio else ""
     return (
-        "<p>Relative change of every judged metric, and of its AFHSM/SM ratio, when the control period dt "
-        "halves and when the plant RK4 substeps double (<code>results/tables/resolution.csv</code>). "
-        "Halving dt also changes the discrete controllers (a sign() law's sliding band and total variation "
-        "scale with dt), so a large value there says how much a verdict depends on the assumed 1 kHz rate; "
-        "the substep column is the plant integration error alone. A comparison is a tie when |ratio − 1| is "
-        "within the safety factor times the ratio's resolution. Rows with γ from <i>own</i> are the fair rule "
-        "(each controller its own designed gain); rows with γ from <i>sm</i> or <i>afhsm</i> are the "
-        "equal-gain experiment, refined the same way: the verdicts at equal gain, and so the attribution of "
-        "each advantage, are judged against them.</p>"
+        "<p>A tie may only be numerical error. The resolution of every judged metric, and of its AFHSM/SM ratio, "
+        "is its relative change when the plant RK4 substeps double and quadruple at the same control instants "
+        "and gains (the closed loop keeps its definition), and, where measurement noise is on, the ratio's "
+        "relative spread over noise seeds (<code>results/tables/resolution.csv</code>). A comparison is a tie "
+        f"when |ratio − 1| is within the safety factor times that resolution.{largest} The control period is "
+        "not a refinement: it defines the sampled-data controllers (SM's errors fall like dt, see the "
+        '<a href="#control-rate">control-rate study</a>), so it is a ranged choice, never a tolerance. '
+        "Rows are per gain rule (γ from <i>own</i> = fair, <i>sm</i> / <i>afhsm</i> = equal gain, "
+        "<i>measured</i>, <i>sm_min</i>); each rule is judged against its own rows.</p>"
         "<details><summary>Resolution table</summary><table><thead><tr><th>scenario</th><th>controller</th>"
-        "<th>γ from</th>"
-        "<th>metric</th><th>dt/2</th><th>2× substeps</th><th>resolution</th></tr></thead>"
-        f"<tbody>{body}</tbody></table></details>"
+        "<th>γ from</th><th>metric</th><th>2× substeps</th><th>4× substeps</th><th>seed spread (seeds)</th>"
+        f"<th>resolution</th></tr></thead><tbody>{body}</tbody></table></details>"
+    )
+
+
+#: how each gain rule is named in the report (afhsm.study.gain_rules.RULES)
+RULE_LABELS = {
+    "fair": "fair (headline)",
+    "equal_sm": "equal γ (SM's)",
+    "equal_afhsm": "equal γ (AFHSM's)",
+    "measured": "measured",
+    "sm_min": "SM at its minimum",
+}
+#: claims whose verdicts share one mechanism: AFHSM's smaller switching gain under the fair rule
+EFFORT_CLAIMS = ("torque-rms", "torque-peak", "energy", "smoothness")
+
+
+def _by_rule(check: dict) -> str:
+    """Verdicts per gain rule, side by side (never pooled): the first screen's second table."""
+    by = check.get("by_rule")
+    if not by:
+        return "<p>No per-rule verdicts in this run (paper_check was run without --gain-rules).</p>"
+    rules = [r for r in RULE_LABELS if r in by["counts"]]
+    cells: dict = {}
+    for r in by["rows"]:
+        if r["kind"] == "claim" and r["status"] != "not_checkable":
+            cells[(r["claim"], r["scenario"])] = cells.get((r["claim"], r["scenario"]), {}) | {r["rule"]: r}
+    head = "".join(f"<th>{_esc(RULE_LABELS[r])}</th>" for r in rules)
+    body = []
+    for (claim, sc), per in cells.items():
+        tds = []
+        for rule in rules:
+            r = per.get(rule)
+            if r is None:
+                tds.append("<td>–</td>")
+                continue
+            ratios = _esc(r["ratios"].replace(" ", ", "))
+            tds.append(
+                f'<td class="{_STATUS_CLASS[r["status"]]}">{_esc(r["status"].replace("_", " "))}'
+                f"<br><small>{ratios}</small></td>"
+            )
+        body.append(f"<tr><td><b>{_esc(claim)}</b></td><td>{_esc(sc)}</td>{''.join(tds)}</tr>")
+    counts = "; ".join(
+        f"<b>{_esc(RULE_LABELS[r])}</b>: {by['counts'][r].get('reproduced', 0)} reproduced, "
+        f"{by['counts'][r].get('not_reproduced', 0)} not reproduced, {by['counts'][r].get('inconclusive', 0)} ties"
+        for r in rules
+    )
+    return (
+        '<h3 id="by-rule">The same claims under every gain-design rule</h3>'
+        "<p>The paper gives no switching gains, and the rule that sizes them decides the trade-off between the "
+        "error claims and the effort claims. Each rule is judged by the same function and tie rule as the "
+        "headline, against its own resolution, and reported side by side, never pooled "
+        f"(<code>results/tables/verdicts_by_rule.csv</code>). {counts}. The effort claims "
+        f"({', '.join(EFFORT_CLAIMS)}: 8 rows) share one mechanism, the ratio of the two switching gains: "
+        "they move together from rule to rule and count as one finding. Cells give AFHSM/SM per judged "
+        "metric.</p>"
+        '<div class="scroll"><table class="byrule"><thead><tr><th>claim</th><th>scenario</th>'
+        f"{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>"
+    )
+
+
+def _control_rate(results: Path, figdir: Path) -> str:
+    """The control-rate study: a physical choice, with each controller's dt slope."""
+    path = results / "tables" / "control_rate.csv"
+    if not path.is_file():
+        return "<p>No control-rate table in this run.</p>"
+    from ..study.control_rate import read_rows, slopes
+
+    fits = slopes(read_rows(path))
+    cols = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tv_x")
+    body = "".join(
+        f"<tr><td>{_esc(sc)}</td><td>{_esc(ctl)}</td>"
+        + "".join(f"<td>{'–' if fits.get((sc, ctl, m)) is None else f'{fits[(sc, ctl, m)]:.2f}'}</td>" for m in cols)
+        + "</tr>"
+        for sc, ctl in dict.fromkeys((k[0], k[1]) for k in fits)
+    )
+    png = figdir / "control_rate.png"
+    return (
+        "<p>Both controllers at their fair gains, at control rates from 250 Hz to 8 kHz "
+        "(<code>results/tables/control_rate.csv</code>). The slope is d log(metric) / d log(dt): 1 means the "
+        "metric halves when dt halves. SM's errors scale with dt (its discrete sliding band is ~γ b dt) and every "
+        "total variation with 1/dt, so any error or chattering comparison is a statement at the assumed rate.</p>"
+        f"<table><thead><tr><th>scenario</th><th>controller</th>{''.join(f'<th>{c}</th>' for c in cols)}</tr></thead>"
+        f"<tbody>{body}</tbody></table>" + (_img(png) if png.is_file() else "")
     )
 
 
@@ -646,8 +728,9 @@ controllers are those of the paper's setting (gains designed for u = {100 * cfg[
 <em>plants</em> are drawn at each level u: d, m2, I2 multiplied by independent U[1 − u, 1 + u] factors, the
 disturbance phases U[0, 2π), {rb["draws_per_level"]} draws per level (seed {rb["seed"]}; draw k of level i is
 <code>rng([seed, i, k])</code>, independent of sharding and executor). Each claim is judged on every draw
-by <code>paper_check</code> with the same claims file; the table gives the fraction of draws where it holds with
-its 95 % Wilson interval.</p>
+by <code>paper_check</code>'s one judging function with the same claims file and the same tie rule as the
+headline (the fair rule's numerical resolution; a tie does not hold); the table gives the fraction of draws
+where it holds with its 95 % Wilson interval.</p>
 {table}
 {fig("hold_fractions.png", "Hold fraction of each claim against the plant uncertainty level.")}
 {fig("distributions.png", "Distributions of the RMS position error and the control energy per controller.")}
@@ -799,6 +882,7 @@ def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
         f'<a href="#{a}">{t}</a>'
         for a, t in (
             ("verdicts", "Verdicts"),
+            ("by-rule", "Per gain rule"),
             ("summary", "Summary"),
             ("equal-gain", "Equal gain"),
             ("figures", "Figures 1-22"),
@@ -820,8 +904,11 @@ the controllers know only Table 2. Every value of the configuration and its sour
 {_reference_banner(results)}
 <h2 id="verdicts">The paper's claims (paper_check)</h2>
 {_verdicts(check, results)}
+{_by_rule(check)}
 <h3 id="resolution">Numerical resolution of the judged metrics</h3>
 {_resolution(results / "tables" / "resolution.csv", check)}
+<h3 id="control-rate">The control rate: a physical choice, not a tolerance</h3>
+{_control_rate(results, figdir)}
 <h3 id="settling">Does any error still grow at the end?</h3>
 {_settling(cfg, results)}
 <h2 id="summary">Summary table</h2>

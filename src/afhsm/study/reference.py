@@ -71,6 +71,10 @@ CLASSES = ("EXACT", "NUMERIC", "EDGE", "DIFFERENT")
 TABLES = {
     "tables/summary.csv": ("scenario", "controller"),
     "tables/equal_gain.csv": ("scenario", "controller", "gamma_from"),
+    "tables/gain_rules.csv": ("rule", "scenario", "controller"),
+    "tables/verdicts_by_rule.csv": ("rule", "claim", "scenario"),
+    "tables/resolution.csv": ("scenario", "controller", "metric", "gamma_from"),
+    "tables/control_rate.csv": ("scenario", "controller", "rate_hz"),
     "multiverse/hold_fractions.csv": ("claim", "scenario"),
     "multiverse/flip_points.csv": ("claim", "scenario", "choice"),
     "multiverse/sensitivity.csv": ("claim", "scenario", "choice"),

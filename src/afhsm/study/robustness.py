@@ -130,20 +130,25 @@ def wilson(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     return (float(ci.low), float(ci.high))
 
 
-def _claims_on(rows: list[dict], claims: dict, cfg: dict) -> dict:
-    """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers)."""
+def _claims_on(rows: list[dict], claims: dict, cfg: dict, resolution: dict | None = None) -> dict:
+    """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers).
+
+    Judged by paper_check's ``evaluate``, the one judging function of every section,
+    with the tie rule of the headline verdicts (``resolution``: read_resolution_csv of
+    the default runs); a tie does not hold.
+    """
     from paper_check import evaluate
 
     # a row the paper's words do not let us check, or whose checked path (saturation) was
     # never active, has no hold fraction
     return {
         (v["claim"], v["scenario"]): v["status"] in ("reproduced", "consistent")
-        for v in evaluate(rows, claims, cfg)
+        for v in evaluate(rows, claims, cfg, resolution=resolution)
         if v["status"] not in ("not_checkable", "not_exercised")
     }
 
 
-def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
+def aggregate(rows: list[dict], claims: dict, cfg: dict, resolution: dict | None = None) -> list[dict]:
     """Hold fraction per (level, claim, scenario) with its Wilson interval."""
     by_draw: dict = {}
     for r in rows:
@@ -156,7 +161,7 @@ def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
             diverged[(level, r["controller"])] = diverged.get((level, r["controller"]), 0) + 1
         if bad:
             continue
-        for key, holds in _claims_on(rs, claims, cfg).items():
+        for key, holds in _claims_on(rs, claims, cfg, resolution).items():
             k, n = counts.get((level,) + key, (0, 0))
             counts[(level,) + key] = (k + int(holds), n + 1)
     levels = cfg["robustness"]["levels"]
@@ -184,7 +189,7 @@ def aggregate(rows: list[dict], claims: dict, cfg: dict) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- gain map
-def gain_map(cfg: dict, claims: dict) -> list[dict]:
+def gain_map(cfg: dict, claims: dict, resolution: dict | None = None) -> list[dict]:
     """Claims of the paper's setting over a grid of AFHSM gain scale x adaptation rate,
     and over SM gain scale x AFHSM gain scale (at the configured adaptation rate)."""
     rb = cfg["robustness"]["gain_map"]
@@ -218,7 +223,7 @@ def gain_map(cfg: dict, claims: dict) -> list[dict]:
             for sc in cfg["scenarios"]:
                 rows += [get(sc, "sm", sm_scale, None), get(sc, "afhsm", af_scale, eta)]
             ok = all(int(r["status"]) == 0 for r in rows)
-            verdicts = _claims_on(rows, claims, cfg) if ok else {}
+            verdicts = _claims_on(rows, claims, cfg, resolution) if ok else {}
             for r in rows:
                 if r["controller"] != "afhsm":
                     continue
@@ -367,6 +372,18 @@ def _load_claims(path):
     return yaml.safe_load(Path(path).read_text())
 
 
+def _resolution(path):
+    """The fair rule's resolution of each ratio (paper_check's reader), or None."""
+    if path is None:
+        return None
+    from paper_check.inputs import InputError, read_resolution_csv
+
+    try:
+        return read_resolution_csv(path)
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm robustness",
@@ -382,6 +399,7 @@ def main(argv=None) -> int:
     a.add_argument("--config", required=True)
     a.add_argument("--claims", required=True)
     a.add_argument("--out", required=True)
+    a.add_argument("--resolution", default=None, help="resolution.csv: ties judged as in paper_check")
     a.add_argument("shards", nargs="+")
     f = sub.add_parser("figures", help="draw every robustness figure from the CSVs (no simulation)")
     f.add_argument("--config", required=True)
@@ -395,6 +413,7 @@ def main(argv=None) -> int:
     g.add_argument("--config", required=True)
     g.add_argument("--claims", required=True)
     g.add_argument("--out", required=True)
+    g.add_argument("--resolution", default=None, help="resolution.csv: ties judged as in paper_check")
     b = sub.add_parser("baselines")
     b.add_argument("--config", required=True)
     b.add_argument("--out", required=True)
@@ -411,9 +430,11 @@ def main(argv=None) -> int:
         if args.cmd == "shard":
             atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
         elif args.cmd == "aggregate":
-            atomic_write_text(args.out, rows_to_csv(aggregate(read_csv(args.shards), _load_claims(args.claims), cfg)))
+            rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
+            atomic_write_text(args.out, rows_to_csv(rows))
         elif args.cmd == "gainmap":
-            atomic_write_text(args.out, rows_to_csv(gain_map(cfg, _load_claims(args.claims))))
+            rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
+            atomic_write_text(args.out, rows_to_csv(rows))
         elif args.cmd == "baselines":
             atomic_write_text(args.out, rows_to_csv(baselines(cfg)))
         elif args.cmd == "saturation":

@@ -1,0 +1,102 @@
+"""Verdicts under every gain-design rule: ``results/tables/verdicts_by_rule.csv``.
+
+The paper gives no switching gains, and the rule that sizes them decides the
+trade-off between error and torque claims (:mod:`afhsm.study.gain_rules`).  Each
+rule's runs (``results/tables/gain_rules.csv``) are judged by :func:`evaluate`, the
+one judging function of every section, against that rule's own resolution rows
+(``results/tables/resolution.csv``, column ``gamma_from``).  Rules are reported side
+by side and never pooled.  The ``fair`` rule is the headline: its statuses are those
+of ``paper_check.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable, Mapping
+
+from .inputs import InputError
+from .verdicts import evaluate
+
+__all__ = ["RULE_GAMMA_FROM", "rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
+
+#: gain rule -> the ``gamma_from`` of its resolution rows (afhsm.study.resolution.GAMMA_FROM)
+RULE_GAMMA_FROM = {"fair": "own", "equal_sm": "sm", "equal_afhsm": "afhsm", "measured": "measured", "sm_min": "sm_min"}
+COLUMNS = ("rule", "claim", "scenario", "kind", "status", "metrics", "ratios", "tie_limits")
+
+
+def rule_resolution(resolution: Mapping | None, rule: str) -> dict | None:
+    """``{(scenario, metric): r}`` of one rule from :func:`read_resolution_csv`'s mapping."""
+    if resolution is None:
+        return None
+    src = RULE_GAMMA_FROM[rule]
+    if src == "own":
+        return {k: v for k, v in resolution.items() if len(k) == 2}
+    out = {(k[0], k[1]): v for k, v in resolution.items() if len(k) == 3 and k[2] == src}
+    if not out:
+        raise InputError(f"resolution table: no rows with gamma_from={src!r} (gain rule {rule!r})")
+    return out
+
+
+def verdicts_by_rule(
+    gain_rows: Iterable[Mapping], doc: Mapping, config: Mapping, resolution: Mapping | None
+) -> list[dict]:
+    """One row per gain rule x entry x scenario judged on the paper's runs.
+
+    ``gain_rows``: rows of ``gain_rules.csv`` (``rule``, ``scenario``, ``controller`` and
+    every metric).  Entries judged on another table (the saturation runs) are not
+    rule-dependent in this sense and are left out.
+    """
+    by: dict = {}
+    for r in gain_rows:
+        try:
+            by.setdefault(str(r["rule"]), []).append(r)
+        except KeyError:
+            raise InputError("gain-rules table: missing column 'rule'") from None
+    unknown = set(by) - set(RULE_GAMMA_FROM)
+    if unknown:
+        raise InputError(f"gain-rules table: unknown rule(s) {sorted(unknown)}; expected {list(RULE_GAMMA_FROM)}")
+    if "fair" not in by:
+        raise InputError("gain-rules table: no rows of rule 'fair' (the headline)")
+    out = []
+    for rule in RULE_GAMMA_FROM:
+        if rule not in by:
+            continue
+        for v in evaluate(
+            by[rule], doc, config, resolution=rule_resolution(resolution, rule), summary_name=f"gain rule {rule}"
+        ):
+            if v["data"] != "paper":
+                continue
+            ev = v["metrics"]
+            out.append(
+                {
+                    "rule": rule,
+                    "claim": v["claim"],
+                    "scenario": v["scenario"],
+                    "kind": v["kind"],
+                    "status": v["status"],
+                    "metrics": " ".join(e["metric"] for e in ev),
+                    "ratios": " ".join("" if e["ratio"] is None else f"{e['ratio']:.6g}" for e in ev),
+                    "tie_limits": " ".join(f"{e['tie_limit']:.3g}" for e in ev if e.get("tie_limit") is not None),
+                }
+            )
+    return out
+
+
+def by_rule_csv(rows: Iterable[Mapping]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: r[k] for k in COLUMNS})
+    return buf.getvalue()
+
+
+def counts_by_rule(rows: Iterable[Mapping]) -> dict:
+    """``{rule: {status: n}}`` of the comparative claims (consistency checks apart)."""
+    out: dict = {}
+    for r in rows:
+        if r["kind"] == "claim":
+            c = out.setdefault(r["rule"], {})
+            c[r["status"]] = c.get(r["status"], 0) + 1
+    return out
