@@ -371,6 +371,26 @@
   range:
     kind: none
     reason: The rates of a reported study; the control rate itself is ranged (control.rate_hz).
+- key: fronts.gamma_scale_min
+  source: assumption
+  reason: Lower end of the fronts' gamma grid, as a multiple of SM's fair gamma (two decades to gamma_scale_max).
+  range: {kind: none, reason: A setting of the fronts study; the fronts themselves range the gain.}
+- key: fronts.gamma_scale_max
+  source: assumption
+  reason: Upper end of the fronts' gamma grid (three times SM's fair gamma).
+  range: {kind: none, reason: A setting of the fronts study; the fronts themselves range the gain.}
+- key: fronts.gamma_scales
+  source: assumption
+  reason: Number of log-spaced gamma values of the fronts (at least 16).
+  range: {kind: none, reason: A resolution setting of the fronts study.}
+- key: fronts.adaptation_rates
+  source: assumption
+  reason: AFHSM's eta over the declared range of control.adaptation_rate (0.5-128), in octaves.
+  range: {kind: none, reason: A setting of the fronts study, spanning a declared range.}
+- key: fronts.baselines
+  source: assumption
+  reason: The baselines drawn beside the SM and AFHSM fronts.
+  range: {kind: none, reason: A setting of the fronts study.}
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.

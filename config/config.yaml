@@ -194,6 +194,22 @@ verdicts:
   # tolerance.
   control_rates_hz: [250, 500, 1000, 2000, 4000, 8000]
 
+fronts:                 # error-versus-effort fronts over each controller's own tuning; all [assumption]
+  # gamma = scale x SM's fair gamma of the scenario (one absolute grid for every controller,
+  # so that AFHSM at eta = 0 and SM meet at equal gamma), scales log-spaced over two
+  # decades around the designed gains: from far below AFHSM's fair gamma (~0.5 of SM's) to
+  # three times SM's.  16 values (the verdicts issue's minimum).
+  gamma_scale_min: 0.03
+  gamma_scale_max: 3.0
+  gamma_scales: 16
+  # AFHSM's adaptation rate eta over its declared range (config/assumptions.yaml:
+  # control.adaptation_rate, 0.5-128), in octaves; 2 is the paper's Eq (53)
+  adaptation_rates: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+  # the baselines swept the same way where they have a gain: sm_tanh (gamma, layer
+  # factor x gamma x dt), sta (k2 x scale, k1 x sqrt(scale): the super-twisting design for
+  # a bound scale x C); ct_lqr has no robust gain and is one point
+  baselines: [sm_tanh, sta, ct_lqr]
+
 robustness:             # "Robustness of the claims" (issue 4); all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept
   # fixed; plants drawn at each level u: d, m2, I2 x U[1 - u, 1 + u] independently,

@@ -194,6 +194,22 @@ properties:
         uniqueItems: true
         default: [250, 500, 1000, 2000, 4000, 8000]
     default: {}
+  fronts:
+    type: object
+    additionalProperties: false
+    properties:
+      gamma_scale_min: {$ref: "#/$defs/positive", default: 0.03}
+      gamma_scale_max: {$ref: "#/$defs/positive", default: 3.0}
+      gamma_scales: {type: integer, minimum: 2, maximum: 64, default: 16}
+      adaptation_rates:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+      baselines: {type: array, items: {enum: [sm_tanh, sta, ct_lqr]}, uniqueItems: true,
+                  default: [sm_tanh, sta, ct_lqr]}
+    default: {}
   robustness:
     type: object
     additionalProperties: false

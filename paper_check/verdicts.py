@@ -65,6 +65,7 @@ __all__ = [
     "outcome_of",
     "relation_text",
     "attribute",
+    "judge_ratio",
 ]
 
 CLAIM_STATUSES = ("reproduced", "not_reproduced", "inconclusive", "not_checkable")
@@ -221,6 +222,18 @@ def _comparative_status(evidence: list[dict]) -> str:
     if any(e.get("tie") for e in evidence):
         return "inconclusive"
     return "reproduced"
+
+
+def judge_ratio(ratio: float, tie_limit: float, op: str = "<") -> str:
+    """Status of one comparison ``proposed op baseline`` given as a ratio proposed / baseline.
+
+    The rule of every comparative verdict (:func:`_metric_evidence`,
+    :func:`_comparative_status`) for a ratio computed elsewhere (the fronts' largest
+    ratio at equal effort): a tie when ``|ratio - 1| <= tie_limit``.
+    """
+    holds = bool(_OPS[op](ratio, 1.0))
+    tie = bool(abs(ratio - 1.0) <= tie_limit)
+    return _comparative_status([{"holds": holds, "tie": tie}])
 
 
 def _consistency_status(claim: Mapping, evidence: list[dict], values: Mapping) -> str:

@@ -29,6 +29,8 @@ SUBCOMMANDS = {
     "resolution": ("study.resolution", "config + gain rules -> numerical resolution of every metric"),
     "control-rate": ("study.control_rate", "config -> errors and effort against the control rate (table)"),
     "control-rate-figure": ("render.control_rate", "control-rate table -> its figure"),
+    "fronts": ("study.fronts", "config -> error-versus-effort fronts, dominance, all-claims-hold pairs"),
+    "fronts-figure": ("render.fronts", "fronts runs -> one figure per scenario"),
     "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
     "estimator": ("study.estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
     "multiverse": ("study.multiverse", "config -> multiverse design, runs and analysis"),

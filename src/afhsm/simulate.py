@@ -125,7 +125,9 @@ class Setup:
         ``adaptation``, ``boundary_layer`` (scalar or (3,)), ``sta_k1``, ``sta_k2``
         (3,), ``lqr_gain`` (2,), ``projection`` or ``freeze_on_saturation`` of the
         controller spec; for "ct_lqr" also the LQR weights ``lqr_q`` (diagonal (2,)
-        or (2, 2)) and ``lqr_r``, from which K is redesigned (``lqr_gain`` wins).
+        or (2, 2)) and ``lqr_r``, from which K is redesigned (``lqr_gain`` wins).  For
+        "sm_tanh" the boundary layer follows the gamma in use (factor x gamma x dt) unless
+        ``boundary_layer`` is given.
 
         ``design``: the ``design_switching_gains`` result of an earlier Setup of the
         same config and scenario (``setup.design``); reusing it skips the a priori
@@ -207,7 +209,9 @@ class Setup:
         if controller == "afhsm" and ctl["membership_scaling"] == "error_scale":
             kw["input_scale"] = tuple(ctl["membership_input_scale"])  # afhsm.fuzzy: mu(e_j / s_j)
         if controller == "sm_tanh":
-            kw["boundary_layer"] = tuple(gains["boundary_layer"])
+            # the layer is factor x gamma x dt of the gamma in use, so a gamma override scales it too
+            g_used = overrides.get("gamma", gains["sm_tanh"])
+            kw["boundary_layer"] = tuple(design_boundary_layer(g_used, dt, factor=float(bset["boundary_layer_factor"])))
         elif controller == "sta":
             kw["sta_k1"], kw["sta_k2"] = tuple(gains["sta_k1"]), tuple(gains["sta_k2"])
         elif controller == "ct_lqr":

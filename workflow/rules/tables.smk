@@ -168,3 +168,78 @@ rule control_rate_figure:
         code=code_hash("render.control_rate"),
     shell:
         "afhsm control-rate-figure --csv {input.csv} --config {input.cfg} --png {output.png} > {log} 2>&1"
+
+
+rule fronts_run:
+    """Every run of the error-versus-effort fronts of one scenario (each controller over its own tuning)."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        "results/fronts/runs_{scenario}.csv",
+    log:
+        "results/logs/fronts/runs_{scenario}.log",
+    benchmark:
+        "results/benchmarks/fronts/runs_{scenario}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        code=code_hash("study.fronts"),
+    shell:
+        "NUMBA_NUM_THREADS={threads} afhsm fronts run --config {input.cfg} --scenario {wildcards.scenario} "
+        "--out {output} > {log} 2>&1"
+
+
+rule fronts_analyse:
+    """Fronts, dominance per claim pair and the all-claims-hold pairs, judged by paper_check's tie rule."""
+    input:
+        cfg="results/config.yaml",
+        claims=repo_path("paper_check", "claims.yaml"),
+        resolution="results/tables/resolution.csv",
+        runs=expand("results/fronts/runs_{scenario}.csv", scenario=SCENARIOS),
+    output:
+        runs="results/fronts/runs.csv",
+        dominance=report(
+            "results/fronts/dominance.csv",
+            caption="../report/tables/dominance.rst",
+            category="Fronts",
+            labels={"table": "front dominance"},
+        ),
+        pairs="results/fronts/all_hold_pairs.csv",
+    log:
+        "results/logs/fronts/analyse.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        code=code_hash("study.fronts"),
+    shell:
+        "afhsm fronts analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
+        "--outdir $(dirname {output.runs}) {input.runs} > {log} 2>&1"
+
+
+rule fronts_figure:
+    input:
+        runs="results/fronts/runs.csv",
+        summary="results/tables/summary.csv",
+    output:
+        png=report(
+            "figures/fronts_{scenario}.png",
+            caption="../report/fronts.rst",
+            category="Fronts",
+            labels={"figure": "fronts {scenario}"},
+        ),
+        data="figures/fronts_{scenario}.data.json",
+    log:
+        "results/logs/fronts/figure_{scenario}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        code=code_hash("render.fronts"),
+    shell:
+        "afhsm fronts-figure --runs {input.runs} --summary {input.summary} --scenario {wildcards.scenario} "
+        "--png {output.png} > {log} 2>&1"

@@ -533,6 +533,61 @@ def _by_rule(check: dict) -> str:
     )
 
 
+def _fronts(results: Path, figdir: Path) -> str:
+    """The fronts: dominance per error claim and scenario, the all-claims-hold pairs, the figures."""
+    d = results / "fronts"
+    if not (d / "dominance.csv").is_file():
+        return "<p>No fronts in this run.</p>"
+    dom = _read_csv(d / "dominance.csv")
+    pairs = _read_csv(d / "all_hold_pairs.csv")
+    groups: dict = {}
+    for r in dom:
+        key = (r["claim"].split("/")[0], r["scenario"])
+        g = groups.setdefault(
+            key, {"n": 0, "reproduced": 0, "not_reproduced": 0, "inconclusive": 0, "crossing": 0, "hv": []}
+        )
+        g["n"] += 1
+        g[r["verdict"]] = g.get(r["verdict"], 0) + 1
+        g["crossing"] += r["crossing"] == "True"
+        if r["hypervolume_difference"]:
+            g["hv"].append(float(r["hypervolume_difference"]))
+    body = "".join(
+        f"<tr><td><b>{_esc(c)}</b></td><td>{_esc(sc)}</td><td>{g['reproduced']} of {g['n']}</td>"
+        f"<td>{g['not_reproduced']}</td><td>{g['crossing']}</td><td>{g['inconclusive']}</td>"
+        f"<td>{(min(g['hv']) if g['hv'] else float('nan')):.2f} … {(max(g['hv']) if g['hv'] else float('nan')):.2f}</td></tr>"
+        for (c, sc), g in groups.items()
+    )
+    if pairs:
+        plist = "; ".join(
+            f"AFHSM γ = {float(p['afhsm_gamma_scale']):.3g} × SM's fair γ with η = {float(p['afhsm_eta']):g} against SM at "
+            f"{float(p['sm_gamma_scale']):.3g} ×"
+            for p in pairs
+        )
+        ptxt = (
+            f"<p><b>{len(pairs)} (AFHSM, SM) setting pairs</b> make every comparative claim hold on both scenarios at "
+            f"once (<code>results/fronts/all_hold_pairs.csv</code>): {_esc(plist)}. The paper prints η = 2.</p>"
+        )
+    else:
+        ptxt = "<p><b>No (AFHSM, SM) setting pair</b> of the fronts makes every comparative claim hold at once.</p>"
+    figs = "".join(
+        f"<figure>{_img(p)}<figcaption>{_esc(p.stem.replace('fronts_', ''))}: error against effort over each "
+        "controller's own tuning; staircases are the Pareto fronts, stars the fair-rule runs.</figcaption></figure>"
+        for p in sorted(figdir.glob("fronts_*.png"))
+    )
+    return (
+        "<p>No gain rule decides these verdicts. Each controller is run over its own tuning (γ = scale × SM's fair γ "
+        "on one log-spaced grid, AFHSM also over η), and the best AFHSM error at every effort is compared with the "
+        "best SM error on the common effort range, judged with the same tie rule "
+        "(<code>results/fronts/dominance.csv</code>; one row per judged error metric × effort metric). "
+        "The effort claims (torque RMS and peak, energy, total variation) need no front of their own: on a front "
+        "effort is the abscissa. AFHSM at η = 0 is SM at the same γ, metric for metric, so AFHSM's family contains "
+        "SM's: the question is by how much it wins at equal effort.</p>"
+        "<table><thead><tr><th>error claim</th><th>scenario</th><th>AFHSM front lower at every effort</th>"
+        "<th>not</th><th>of which fronts cross</th><th>ties</th><th>hypervolume difference (decades²)</th></tr>"
+        f"</thead><tbody>{body}</tbody></table>{ptxt}{figs}"
+    )
+
+
 def _control_rate(results: Path, figdir: Path) -> str:
     """The control-rate study: a physical choice, with each controller's dt slope."""
     path = results / "tables" / "control_rate.csv"
@@ -883,6 +938,7 @@ def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
         for a, t in (
             ("verdicts", "Verdicts"),
             ("by-rule", "Per gain rule"),
+            ("fronts", "Fronts"),
             ("summary", "Summary"),
             ("equal-gain", "Equal gain"),
             ("figures", "Figures 1-22"),
@@ -907,6 +963,8 @@ the controllers know only Table 2. Every value of the configuration and its sour
 {_by_rule(check)}
 <h3 id="resolution">Numerical resolution of the judged metrics</h3>
 {_resolution(results / "tables" / "resolution.csv", check)}
+<h3 id="fronts">Error against effort: the verdict that needs no gain rule</h3>
+{_fronts(results, figdir)}
 <h3 id="control-rate">The control rate: a physical choice, not a tolerance</h3>
 {_control_rate(results, figdir)}
 <h3 id="settling">Does any error still grow at the end?</h3>

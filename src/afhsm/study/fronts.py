@@ -1,0 +1,355 @@
+"""Error-versus-effort fronts over each controller's own tuning: ``results/fronts/``.
+
+    afhsm fronts run     --config C --scenario S --out results/fronts/runs_S.csv
+    afhsm fronts analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+
+No gain rule decides these verdicts.  For every scenario each controller is run
+over its own tuning (config ``fronts``): gamma = scale x SM's fair gamma of the
+scenario on one log-spaced grid for every controller (so AFHSM at eta = 0 meets SM
+at equal gamma), AFHSM also over its adaptation rate eta; the baselines sm_tanh
+(gamma, its layer following gamma) and sta (k2 x scale, k1 x sqrt(scale)) the same
+way, ct_lqr (no robust gain) as one point.  From the same runs:
+
+``runs.csv``
+    one row per scenario x controller x setting, with ``gamma_x``, ``gamma_y``,
+    ``gamma_theta``, ``eta``, the simulate keyword arguments that reproduce it
+    (``overrides``, JSON) and every metric of :data:`afhsm.metrics.METRIC_NAMES`;
+``dominance.csv``
+    per (error claim, effort claim) pair and judged metric pair: along the common
+    effort range, the best AFHSM error at or below each effort against the best SM
+    error (the Pareto fronts as staircases); the largest ratio is judged by
+    paper_check's tie rule (``verdict`` reproduced when AFHSM's front is lower at every
+    effort), ``crossing`` when the fronts cross decisively, and
+    ``hypervolume_difference`` = integral of log10(SM best / AFHSM best) over
+    log10(effort) on the common range (decades^2; > 0: AFHSM's front is lower);
+``all_hold_pairs.csv``
+    every (AFHSM setting, SM setting) pair at which every comparative claim holds on
+    every scenario at once, judged by paper_check on the pair's rows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import io
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .._io import atomic_write_text
+from ..config import load_config
+from ..metrics import METRIC_NAMES
+from ..simulate import Setup, simulate
+
+__all__ = [
+    "gamma_scales",
+    "settings",
+    "run_scenario",
+    "pareto",
+    "staircase",
+    "dominance",
+    "all_hold_pairs",
+    "ERROR_CLAIMS",
+    "EFFORT_CLAIMS",
+]
+
+#: the claims whose metrics are errors, and those whose metrics are effort (claims.yaml ids)
+ERROR_CLAIMS = ("errors-position", "errors-heading", "errors-bound")
+EFFORT_CLAIMS = ("torque-rms", "torque-peak", "energy", "smoothness")
+RUN_COLUMNS = (
+    "scenario",
+    "controller",
+    "setting",
+    "gamma_scale",
+    "gamma_x",
+    "gamma_y",
+    "gamma_theta",
+    "eta",
+    "status",
+    "overrides",
+    *METRIC_NAMES,
+)
+DOMINANCE_COLUMNS = (
+    "claim",
+    "scenario",
+    "error_metric",
+    "effort_metric",
+    "verdict",
+    "crossing",
+    "ratio_max",
+    "ratio_min",
+    "tie_limit",
+    "effort_lo",
+    "effort_hi",
+    "hypervolume_difference",
+    "afhsm_points",
+    "sm_points",
+)
+
+
+def gamma_scales(cfg: dict) -> list[float]:
+    """The log-spaced gamma scales of config ``fronts``."""
+    f = cfg["fronts"]
+    lo, hi, n = float(f["gamma_scale_min"]), float(f["gamma_scale_max"]), int(f["gamma_scales"])
+    if not lo < hi:
+        raise ValueError(f"fronts.gamma_scale_min={lo!r} must be below fronts.gamma_scale_max={hi!r}")
+    return [float(x) for x in np.logspace(math.log10(lo), math.log10(hi), n)]
+
+
+def settings(cfg: dict, scenario: str) -> list[tuple[str, str, float, dict]]:
+    """``(controller, setting id, gamma scale, simulate overrides)`` of every run of a scenario."""
+    g = Setup.build(scenario, "sm", cfg).gains
+    base = np.asarray(g["sm"], dtype=np.float64)
+    out = []
+    for s in gamma_scales(cfg):
+        gamma = [float(v) for v in s * base]
+        out.append(("sm", f"s{s:.4g}", s, {"gamma": gamma}))
+        for eta in cfg["fronts"]["adaptation_rates"]:
+            out.append(("afhsm", f"s{s:.4g}_eta{float(eta):g}", s, {"gamma": gamma, "eta": float(eta)}))
+        if "sm_tanh" in cfg["fronts"]["baselines"]:
+            out.append(("sm_tanh", f"s{s:.4g}", s, {"gamma": gamma}))
+        if "sta" in cfg["fronts"]["baselines"]:
+            k1 = [float(v) for v in math.sqrt(s) * np.asarray(g["sta_k1"])]
+            k2 = [float(v) for v in s * np.asarray(g["sta_k2"])]
+            out.append(("sta", f"s{s:.4g}", s, {"sta_k1": k1, "sta_k2": k2}))
+    if "ct_lqr" in cfg["fronts"]["baselines"]:
+        out.append(("ct_lqr", "designed", 1.0, {}))
+    return out
+
+
+def run_scenario(cfg: dict, scenario: str) -> list[dict]:
+    """Every run of one scenario (rows of ``runs.csv``)."""
+    rows = []
+    for ctl, sid, scale, kw in settings(cfg, scenario):
+        m = simulate(scenario, ctl, cfg, record=None, on_divergence="return", **kw).metrics
+        gamma = kw.get("gamma", [math.nan] * 3)
+        eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
+        rows.append(
+            {
+                "scenario": scenario,
+                "controller": ctl,
+                "setting": sid,
+                "gamma_scale": scale,
+                "gamma_x": float(gamma[0]),
+                "gamma_y": float(gamma[1]),
+                "gamma_theta": float(gamma[2]),
+                "eta": float(eta),
+                "status": int(m["status"]),
+                "overrides": json.dumps(kw, sort_keys=True),
+                **{k: float(m.get(k, math.nan)) for k in METRIC_NAMES},
+            }
+        )
+    return rows
+
+
+# ----------------------------------------------------------------------------- fronts
+def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The non-dominated (effort, error) points, by increasing effort (both minimised)."""
+    out: list[tuple[float, float]] = []
+    for e, err in sorted(points):
+        if not out or err < out[-1][1]:
+            out.append((e, err))
+    return out
+
+
+def staircase(front: list[tuple[float, float]], effort: float) -> float:
+    """The best error at effort <= ``effort`` on a front (inf when none)."""
+    best = math.inf
+    for e, err in front:
+        if e <= effort:
+            best = err
+        else:
+            break
+    return best
+
+
+def _finite(rows, ctl, x, y):
+    return [
+        (float(r[x]), float(r[y]))
+        for r in rows
+        if r["controller"] == ctl
+        and int(r["status"]) == 0
+        and math.isfinite(float(r[x]))
+        and math.isfinite(float(r[y]))
+        and float(r[x]) > 0
+        and float(r[y]) > 0
+    ]
+
+
+def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
+    """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric)."""
+    from paper_check.verdicts import judge_ratio
+
+    claims = {c["id"]: c for c in doc["claims"]}
+    safety = float(doc["tie_rule"]["safety_factor"])
+    out = []
+    mine = [r for r in rows if r["scenario"] == scenario]
+    for ec in ERROR_CLAIMS:
+        for fc in EFFORT_CLAIMS:
+            if ec not in claims or fc not in claims:
+                continue
+            for em in claims[ec]["metrics"]:
+                tie = safety * float((resolution or {}).get((scenario, em), 0.0))
+                for fm in claims[fc]["metrics"]:
+                    a = pareto(_finite(mine, "afhsm", fm, em))
+                    s = pareto(_finite(mine, "sm", fm, em))
+                    row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
+                    row |= _compare_fronts(a, s, tie)
+                    row["verdict"] = (
+                        judge_ratio(row["ratio_max"], tie) if row["ratio_max"] is not None else "not_comparable"
+                    )
+                    out.append(row)
+    return out
+
+
+def _compare_fronts(a, s, tie) -> dict:
+    """Ratios of the staircases on the common effort range and the hypervolume difference."""
+    base = {"afhsm_points": len(a), "sm_points": len(s), "tie_limit": tie}
+    if not a or not s:
+        return (
+            base
+            | dict.fromkeys(("ratio_max", "ratio_min", "effort_lo", "effort_hi", "hypervolume_difference"))
+            | {"crossing": False}
+        )
+    lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
+    if lo > hi:  # the fronts share no effort: no comparison at equal effort
+        return (
+            base
+            | dict.fromkeys(("ratio_max", "ratio_min", "hypervolume_difference"))
+            | {
+                "effort_lo": lo,
+                "effort_hi": hi,
+                "crossing": False,
+            }
+        )
+    knots = sorted({e for e, _ in a + s if lo <= e <= hi} | {lo, hi})
+    ratios = [staircase(a, e) / staircase(s, e) for e in knots]
+    hv = 0.0
+    for e0, e1 in zip(knots[:-1], knots[1:], strict=True):  # both staircases constant on [e0, e1)
+        hv += (math.log10(e1) - math.log10(e0)) * math.log10(staircase(s, e0) / staircase(a, e0))
+    rmax, rmin = max(ratios), min(ratios)
+    return base | {
+        "ratio_max": rmax,
+        "ratio_min": rmin,
+        "effort_lo": lo,
+        "effort_hi": hi,
+        "hypervolume_difference": hv,
+        "crossing": bool(rmin < 1 - tie and rmax > 1 + tie),
+    }
+
+
+def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None) -> list[dict]:
+    """(AFHSM setting, SM setting) pairs at which every comparative claim holds on every scenario."""
+    from paper_check import evaluate
+    from paper_check.inputs import ValidatedClaims
+
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    by = {(r["scenario"], r["controller"], r["setting"]): r for r in rows}
+    af = sorted({r["setting"] for r in rows if r["controller"] == "afhsm"})
+    sm = sorted({r["setting"] for r in rows if r["controller"] == "sm"})
+    sub = ValidatedClaims(copy.deepcopy(dict(doc)))  # judged as validated: no schema check per pair
+    sub["claims"] = [
+        dict(c, scenarios=[s for s in c["scenarios"] if s in scenarios])
+        for c in sub["claims"]
+        if c["kind"] == "claim" and c["checkable"] and c["data"] == "paper"
+    ]
+    out = []
+    for a in af:
+        for s in sm:
+            pair = [by[(sc, c, x)] for sc in scenarios for c, x in (("sm", s), ("afhsm", a))]
+            if any(int(r["status"]) != 0 for r in pair):
+                continue
+            vs = evaluate(pair, sub, cfg, resolution=resolution)
+            if all(v["status"] == "reproduced" for v in vs):
+                ra, rs = by[(scenarios[0], "afhsm", a)], by[(scenarios[0], "sm", s)]
+                out.append(
+                    {
+                        "afhsm_setting": a,
+                        "sm_setting": s,
+                        "afhsm_gamma_scale": ra["gamma_scale"],
+                        "afhsm_eta": ra["eta"],
+                        "sm_gamma_scale": rs["gamma_scale"],
+                        "claims_judged": len(vs),
+                    }
+                )
+    return out
+
+
+# ----------------------------------------------------------------------------- files
+def _csv(rows, columns) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r[k] is None else repr(r[k]) if isinstance(r[k], float) else r[k]) for k in columns})
+    return buf.getvalue()
+
+
+def read_runs(paths) -> list[dict]:
+    """Rows of ``runs_*.csv`` files with numbers as floats (status as int)."""
+    out = []
+    for p in paths:
+        with open(p, newline="", encoding="utf-8") as fh:
+            for r in csv.DictReader(fh):
+                for k in ("gamma_scale", "gamma_x", "gamma_y", "gamma_theta", "eta", *METRIC_NAMES):
+                    r[k] = float(r[k])
+                r["status"] = int(r["status"])
+                out.append(r)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm fronts",
+        description="Error-versus-effort fronts over each controller's own tuning (no gain rule needed).",
+    )
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="config + scenario -> every run of the fronts (CSV)")
+    r.add_argument("--config", required=True)
+    r.add_argument("--scenario", required=True)
+    r.add_argument("--out", required=True)
+    a = sub.add_parser("analyse", help="runs CSVs -> runs.csv, dominance.csv, all_hold_pairs.csv")
+    a.add_argument("--config", required=True)
+    a.add_argument("--claims", required=True)
+    a.add_argument("--resolution", default=None, help="resolution.csv: the tie rule of paper_check")
+    a.add_argument("--outdir", required=True)
+    a.add_argument("runs", nargs="+")
+    args = ap.parse_args(argv)
+    try:
+        cfg = load_config(args.config)
+        if args.cmd == "run":
+            if args.scenario not in cfg["scenarios"]:
+                raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
+            atomic_write_text(args.out, _csv(run_scenario(cfg, args.scenario), RUN_COLUMNS))
+            return 0
+        from paper_check.inputs import InputError, load_claims, read_resolution_csv
+
+        try:
+            doc = load_claims(args.claims)
+            res = read_resolution_csv(args.resolution) if args.resolution else None
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        runs = read_runs(args.runs)
+        out = Path(args.outdir)
+        dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
+        pairs = all_hold_pairs(runs, doc, cfg, res)
+        atomic_write_text(out / "runs.csv", _csv(runs, RUN_COLUMNS))
+        atomic_write_text(out / "dominance.csv", _csv(dom, DOMINANCE_COLUMNS))
+        pair_cols = ("afhsm_setting", "sm_setting", "afhsm_gamma_scale", "afhsm_eta", "sm_gamma_scale", "claims_judged")
+        atomic_write_text(out / "all_hold_pairs.csv", _csv(pairs, pair_cols))
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"afhsm fronts: error: {exc}", file=sys.stderr)
+        return 2
+    counts: dict = {}
+    for d in dom:
+        counts[d["verdict"]] = counts.get(d["verdict"], 0) + 1
+    print(f"{len(runs)} runs; dominance verdicts {counts}; {len(pairs)} all-claims-hold pairs")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

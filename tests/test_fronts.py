@@ -1,0 +1,91 @@
+"""Error-versus-effort fronts: Pareto staircases, dominance that can pass and fail, runs that reproduce."""
+
+import json
+import math
+
+import pytest
+
+from afhsm.metrics import METRIC_NAMES
+from afhsm.simulate import simulate
+from afhsm.study import fronts as F
+from paper_check.verdicts import judge_ratio
+from tests.conftest import make_config
+
+
+def test_pareto_keeps_only_the_non_dominated_points():
+    pts = [(1.0, 5.0), (2.0, 3.0), (2.5, 4.0), (3.0, 1.0), (0.5, 9.0), (4.0, 1.0)]
+    assert F.pareto(pts) == [(0.5, 9.0), (1.0, 5.0), (2.0, 3.0), (3.0, 1.0)]
+    front = F.pareto(pts)
+    assert F.staircase(front, 0.4) == math.inf
+    assert F.staircase(front, 2.7) == 3.0 and F.staircase(front, 10.0) == 1.0
+
+
+def _front(scale):
+    return [(e, scale / e) for e in (1.0, 2.0, 5.0, 10.0)]
+
+
+def test_dominance_passes_fails_ties_and_crosses():
+    s = _front(1.0)
+    lower = F._compare_fronts(_front(0.1), s, tie=1e-3)
+    assert lower["ratio_max"] == pytest.approx(0.1) and judge_ratio(lower["ratio_max"], 1e-3) == "reproduced"
+    # one decade of effort at a tenfold lower error: 1 decade x 1 decade
+    assert lower["hypervolume_difference"] == pytest.approx(1.0)
+    higher = F._compare_fronts(_front(10.0), s, tie=1e-3)
+    assert judge_ratio(higher["ratio_max"], 1e-3) == "not_reproduced" and higher["hypervolume_difference"] < 0
+    same = F._compare_fronts(_front(1.0), s, tie=1e-3)
+    assert judge_ratio(same["ratio_max"], 1e-3) == "inconclusive" and same["hypervolume_difference"] == 0
+    crossing = F._compare_fronts([(1.0, 0.1), (10.0, 0.5)], s, tie=1e-3)
+    assert crossing["crossing"] and judge_ratio(crossing["ratio_max"], 1e-3) == "not_reproduced"
+    apart = F._compare_fronts([(20.0, 0.1)], s, tie=1e-3)  # no common effort
+    assert apart["ratio_max"] is None and apart["effort_lo"] > apart["effort_hi"]
+
+
+@pytest.fixture(scope="module")
+def small(short_config):
+    cfg = make_config(
+        short_config,
+        **{
+            "control.rate_hz": 200,
+            "trajectory.hold_s": 1.0,
+            "fronts.gamma_scales": 2,
+            "fronts.adaptation_rates": [0.0, 2.0],
+        },
+    )
+    cfg["scenarios"] = {"short": cfg["scenarios"]["short"]}
+    return cfg
+
+
+def test_every_row_is_reproduced_by_simulate(small):
+    rows = F.run_scenario(small, "short")
+    assert {r["controller"] for r in rows} == {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+    assert len(rows) == 2 * (1 + 2 + 1 + 1) + 1
+    for r in rows:
+        m = simulate("short", r["controller"], small, record=None, **json.loads(r["overrides"])).metrics
+        assert all(r[k] == float(m[k]) for k in METRIC_NAMES), (r["controller"], r["setting"])
+    scales = sorted({r["gamma_scale"] for r in rows if r["controller"] == "sm"})
+    assert scales == pytest.approx([0.03, 3.0])
+
+
+def test_afhsm_without_adaptation_is_sm_on_the_front(small):
+    rows = F.run_scenario(small, "short")
+    for s in {r["gamma_scale"] for r in rows if r["controller"] == "sm"}:
+        sm = next(r for r in rows if r["controller"] == "sm" and r["gamma_scale"] == s)
+        af = next(r for r in rows if r["controller"] == "afhsm" and r["gamma_scale"] == s and r["eta"] == 0.0)
+        assert all(sm[k] == af[k] for k in METRIC_NAMES)
+
+
+def test_all_hold_pairs_found_and_not_found(small):
+    from paper_check.inputs import load_claims
+
+    doc = load_claims("paper_check/claims.yaml")
+    base = {"status": 0, "gamma_scale": 1.0, "eta": 2.0}
+    good = [
+        {**base, "scenario": sc, "controller": c, "setting": "a", **dict.fromkeys(METRIC_NAMES, v)}
+        for sc in ("triangle", "convex")
+        for c, v in (("sm", 1.0), ("afhsm", 0.5))
+    ]
+    cfg = __import__("afhsm").default_config()
+    pairs = F.all_hold_pairs(good, doc, cfg, None)
+    assert len(pairs) == 1 and pairs[0]["claims_judged"] == 14  # 7 checkable comparative claims x 2 scenarios
+    bad = [dict(r, **{"rmse_y": 2.0}) if r["controller"] == "afhsm" and r["scenario"] == "convex" else r for r in good]
+    assert F.all_hold_pairs(bad, doc, cfg, None) == []
