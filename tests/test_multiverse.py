@@ -153,6 +153,40 @@ def test_flip_search_takes_the_change_nearest_the_default():
     assert n == 2 and abs(uf - 0.8) < 1e-3
 
 
+def test_every_crossing_in_range_is_listed_as_a_band():
+    from afhsm.study.multiverse_analysis import find_flips
+
+    # the verdict changes at 0.3, 0.45 and 0.7: three crossings, a flip band [0.3, 0.7]
+    flips, h0 = find_flips(lambda u: u < 0.3 or 0.45 < u < 0.7, np.linspace(0, 1, 21), 0.1, bisections=12)
+    assert h0 is True and len(flips) == 3
+    assert flips == sorted(flips)
+    for got, want in zip(flips, (0.3, 0.45, 0.7), strict=True):
+        assert abs(got - want) <= 0.05 / 2**12 + 1e-12
+    assert find_flips(lambda u: True, np.linspace(0, 1, 5), 0.5, 4) == ([], True)
+
+
+def test_trajectory_bootstrap_treats_a_trajectory_as_one_unit():
+    from afhsm.study.multiverse_analysis import fraction_interval, trajectory_bootstrap, wilson
+
+    block, r = 26, 20
+    # half the trajectories hold everywhere, half nowhere: 260 of 520 points hold, but only 20 units
+    h = np.repeat(np.arange(r) % 2 == 0, block)
+    lo, hi = trajectory_bootstrap(h, block, seed=1)
+    wl, wh = wilson(int(h.sum()), len(h))
+    assert lo < 0.5 < hi and (hi - lo) > 2 * (wh - wl)  # wider than Wilson's, which counts 520 independent points
+    assert trajectory_bootstrap(h, block, seed=1) == (lo, hi)  # seeded
+    full = np.ones(block * r, bool)
+    assert trajectory_bootstrap(full, block, seed=1) == (1.0, 1.0)
+    assert fraction_interval(h, {"method": "morris", "seed": 1}, block - 1)[2] == "bootstrap over Morris trajectories"
+    assert fraction_interval(h, {"method": "sobol", "seed": 1}, block - 1) == (wl, wh, "wilson")
+
+
+def test_every_design_point_reads_the_same_noise(choices):
+    X = np.full((3, len(choices)), 0.5)
+    rows = M.design_rows(choices, X, seed=7)
+    assert len({r["seed"] for r in rows}) == 1 and rows[0]["seed"] == M.crn_seed(7)
+
+
 @pytest.mark.parametrize("method", ["morris", "sobol"])
 def test_sensitivity_ranks_the_decisive_choice_first(base_config, choices, method):
     mv = dict(base_config["multiverse"], method=method, morris_trajectories=20, sobol_n=256)
@@ -224,6 +258,13 @@ def test_judge_uses_paper_check_on_comparative_claims(base_config):
     v = judge(rows, doc, base_config)
     tri = [x for (c, s), x in v.items() if s == "triangle"]
     assert all(not x["holds"] and x["status"].startswith("diverged") and x["y"] > 0 for x in tri)
+    # divergence counted one way: holds == (y < 0) whoever diverged
+    rows[1]["status"], rows[0]["status"] = "ok", "nonfinite"  # only SM diverged: AFHSM is the lower
+    tri = [x for (c, s), x in judge(rows, doc, base_config).items() if s == "triangle"]
+    assert all(x["holds"] and x["y"] < 0 and x["status"] == "diverged: sm" for x in tri)
+    rows[1]["status"] = "error_bound"  # both diverged: no comparison
+    tri = [x for (c, s), x in judge(rows, doc, base_config).items() if s == "triangle"]
+    assert all(not x["holds"] and x["y"] == 0.0 for x in tri)
 
 
 def _tiny(base_config):
@@ -350,3 +391,14 @@ def test_shipped_variants_are_valid_configurations(base_config):
             return a
 
         validate_config(merge(make_config(base_config), over))
+
+
+def test_the_shipped_point_is_the_widest_margin_not_the_nearest_edge():
+    from afhsm.study.multiverse_analysis import _central_all_hold
+
+    Y = np.array([[-0.01, -0.02], [-0.5, -0.3], [0.2, -1.0], [-0.4, -0.35]])
+    design = np.arange(8.0).reshape(4, 2)
+    hold = (Y < 0).all(axis=1)
+    c = _central_all_hold(design, hold, Y, [("a", "s"), ("b", "s")])
+    assert c["point"] == 3 and c["margin"] == pytest.approx(0.35) and c["tightest"] == ("b", "s")
+    assert _central_all_hold(design, np.zeros(4, bool), Y, []) is None

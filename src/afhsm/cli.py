@@ -31,6 +31,7 @@ SUBCOMMANDS = {
     "control-rate-figure": ("render.control_rate", "control-rate table -> its figure"),
     "fronts": ("study.fronts", "config -> error-versus-effort fronts, dominance, all-claims-hold pairs"),
     "fronts-figure": ("render.fronts", "fronts runs -> one figure per scenario"),
+    "specification-curve": ("render.specification_curve", "multiverse verdicts -> specification curves"),
     "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
     "estimator": ("study.estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
     "multiverse": ("study.multiverse", "config -> multiverse design, runs and analysis"),

@@ -93,6 +93,8 @@ rule multiverse_analyse:
         design="results/multiverse/design.csv",
         runs=expand("results/multiverse/shards/runs_{shard}.csv", shard=MV_SHARDS),
         flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_SHARDS),
+        by_rule="results/tables/verdicts_by_rule.csv",
+        fronts_pairs="results/fronts/all_hold_pairs.csv",
     output:
         runs="results/multiverse/runs.csv",
         verdicts="results/multiverse/verdicts.csv",
@@ -128,7 +130,7 @@ rule multiverse_analyse:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
         "--runs {input.runs} --flips {input.flips} --resolution {input.resolution} --outdir results/multiverse "
-        "--variant {output.variant} > {log} 2>&1"
+        "--variant {output.variant} --by-rule {input.by_rule} --fronts-pairs {input.fronts_pairs} > {log} 2>&1"
 
 
 rule multiverse_figures:
@@ -155,7 +157,33 @@ rule multiverse_figures:
         "afhsm multiverse figures --results results/multiverse --out {output} > {log} 2>&1"
 
 
+rule multiverse_specification_curve:
+    input:
+        verdicts="results/multiverse/verdicts.csv",
+        design="results/multiverse/design.csv",
+        sensitivity="results/multiverse/sensitivity.csv",
+    output:
+        png=report(
+            "results/multiverse/specification_curve.png",
+            caption="../report/specification_curve.rst",
+            category="Multiverse",
+            labels={"figure": "specification curves"},
+        ),
+        data="results/multiverse/specification_curve.data.json",
+    log:
+        "results/logs/multiverse/specification_curve.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        code=code_hash("render.specification_curve"),
+    shell:
+        "afhsm specification-curve --results $(dirname {input.verdicts}) --out {output.png} > {log} 2>&1"
+
+
 MULTIVERSE_OUTPUTS = [
+    "results/multiverse/specification_curve.png",
     "results/multiverse/design.csv",
     "results/multiverse/runs.csv",
     "results/multiverse/hold_fractions.csv",

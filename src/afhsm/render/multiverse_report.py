@@ -169,6 +169,14 @@ def plot_sensitivity(results_dir, out) -> Path:
     return out
 
 
+def _flip_cell(f: dict) -> str:
+    """A flip point, or a flip band when the verdict changes more than once in range."""
+    if f.get("flip_band_low", "") != "":
+        n = len(str(f.get("crossings", "")).split())
+        return f"band {_fmt_level(f['flip_band_low'])} … {_fmt_level(f['flip_band_high'])} ({n} crossings)"
+    return _fmt_level(f["flip_value"]) if f["flip_value"] != "" else "no flip in range"
+
+
 def _e(x) -> str:
     return html.escape(str(x))
 
@@ -206,7 +214,7 @@ def multiverse_section_html(results_dir) -> str:
     frows = [
         f"<tr><td>{_e(f['claim'])}</td><td>{_e(f['scenario'])}</td><td>{_e(f['choice'])}</td>"
         f"<td>{_e(_fmt_level(f['default']))}</td><td>{'holds' if f['holds_at_default'] == 'True' else 'fails'}</td>"
-        f"<td>{_e(_fmt_level(f['flip_value'])) if f['flip_value'] != '' else 'no flip in range'}</td></tr>"
+        f"<td>{_e(_flip_cell(f))}</td></tr>"
         for f in flips
         if f["flip_value"] != ""
     ]
@@ -222,6 +230,15 @@ def multiverse_section_html(results_dir) -> str:
         )
     else:
         near_html = "<p>No design point has every comparative claim holding at once.</p>"
+    spec = d / "specification_curve.png"
+    spec_html = (
+        f'<figure><img alt="specification_curve.png" src="data:image/png;base64,'
+        f'{base64.b64encode(spec.read_bytes()).decode()}"><figcaption>Specification curves: every design point '
+        "sorted by each claim's response, marked by its verdict, with the level of the three most influential "
+        "choices beneath.</figcaption></figure>"
+        if spec.exists()
+        else ""
+    )
     png = d / "sensitivity.png"
     img = (
         f'<img alt="sensitivity.png" src="data:image/png;base64,{base64.b64encode(png.read_bytes()).decode()}">'
@@ -233,15 +250,20 @@ def multiverse_section_html(results_dir) -> str:
 <code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint["n_points"]} points, both
 scenarios, SM and AFHSM at every point) and judges each comparative claim with paper_check. The response is the
 worst metric of each claim, max<sub>k</sub> log(AFHSM/SM)<sub>k</sub> (the claim holds when it is below 0).
-A diverged run counts as ±log 100 and as not holding; one such point can carry the Morris μ* of the choices
-stepped next to it, so where a trajectory holds a diverged run the table also gives μ* and the rank over the
-other trajectories: a rank that moves there is fragile.
-Flip points: one choice at a time, the others at their defaults, the verdict change nearest to the default
-(grid plus bisection).</p>
+Divergence is counted one way in the response and the verdict (holds exactly when the response is below 0):
+only SM diverged counts as −log 100 (AFHSM's error is the lower), AFHSM diverged as +log 100, both as 0 (no
+comparison, not holding). One such point can carry the Morris μ* of the choices stepped next to it, so where a
+trajectory holds a diverged run the table also gives μ* and the rank over the other trajectories: a rank that
+moves there is fragile. Every point reads the same noise sequence (common random numbers), so an elementary
+effect is the choice's, never a new draw. Hold-fraction intervals respect the design: a bootstrap over the
+Morris trajectories (the independent units; the points of one trajectory are correlated), Wilson only on the
+quasi-uniform Sobol design. Flip points: one choice at a time, the others at their defaults, every verdict
+change on the grid refined by bisection; where the verdict changes more than once in range it is a flip band.</p>
 <p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points
-[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 % Wilson). {_e(joint["note"])}</p>
+[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 %, {_e(joint.get("interval_method", "wilson"))}). {_e(joint["note"])}</p>
 {near_html}
 <figure>{img}<figcaption>Influence of each choice on each claim (top {TOP}).</figcaption></figure>
+{spec_html}
 <table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
 <th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{"".join(rows)}</tbody></table>
 <details><summary>Flip points ({len(frows)} choice-claim pairs flip in range; {nflip} do not)</summary>

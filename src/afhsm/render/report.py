@@ -214,6 +214,7 @@ def _verdicts(check: dict, results: Path | None = None) -> str:
         )
     if differ:
         msg += f" {len(differ)} status(es) differ from what paper_check/claims.yaml records: the run FAILS."
+    findings = _first_screen(check, results) if results is not None else ""
     cls = "bad" if differ else ("good" if n.get("reproduced") == len(judged) else "mixed")
     rows = []
     for v in claims:
@@ -259,7 +260,76 @@ def _verdicts(check: dict, results: Path | None = None) -> str:
         f"<details><summary>Full paper_check table: the paper's sentences, interpretation, recorded reasons "
         f"and evidence</summary>{render_html(verdicts)}</details>"
     )
-    return f'<div class="banner {cls}">{_esc(msg)}</div>{table}{tie_txt}{ctable}{full}'
+    return f'<div class="banner {cls}">{_esc(msg)}</div>{findings}{table}{tie_txt}{ctable}{full}'
+
+
+def _first_screen(check: dict, results: Path) -> str:
+    """What holds at the printed setting and somewhere in the declared space, per gain rule and on the fronts."""
+    items = []
+    claims = [v for v in check["verdicts"] if v["kind"] == "claim" and v["status"] != "not_checkable"]
+    eff = [v for v in claims if v["claim"] in EFFORT_CLAIMS]
+    err = [v for v in claims if v["claim"] not in EFFORT_CLAIMS]
+
+    def n(vs, st="reproduced"):
+        return sum(v["status"] == st for v in vs)
+
+    items.append(
+        f"<b>At the printed setting, fair gain rule:</b> {n(claims)} of {len(claims)} comparative rows reproduced. "
+        f"{n(eff)} of the {len(eff)} effort rows ({', '.join(EFFORT_CLAIMS)} × scenario) are one finding, not "
+        f"{len(eff)}: they share one mechanism, AFHSM's switching gain being about half of SM's. "
+        f"Error rows reproduced: {n(err)} of {len(err)} ("
+        + ", ".join(f"{v['claim']} / {v['scenario']}" for v in err if v["status"] == "reproduced")
+        + ")."
+    )
+    by = check.get("by_rule") or {}
+    if by.get("counts"):
+        items.append(
+            "<b>Per gain rule</b> (the paper gives none; reported side by side, never pooled): "
+            + "; ".join(
+                f"{_esc(RULE_LABELS.get(r, r))} {c.get('reproduced', 0)} of {len(claims)}"
+                for r, c in by["counts"].items()
+            )
+            + ". At equal γ the error claims hold and the effort claims do not: the ratio of the two gains trades "
+            "one set against the other."
+        )
+    dom = results / "fronts" / "dominance.csv"
+    if dom.is_file():
+        rows = _read_csv(dom)
+        parts = []
+        for ec in ("errors-position", "errors-heading", "errors-bound"):
+            for sc in dict.fromkeys(r["scenario"] for r in rows):
+                mine = [r for r in rows if r["claim"].startswith(ec + "/") and r["scenario"] == sc]
+                if mine:
+                    parts.append(f"{ec} / {sc} {sum(r['verdict'] == 'reproduced' for r in mine)} of {len(mine)}")
+        pairs = (
+            _read_csv(results / "fronts" / "all_hold_pairs.csv")
+            if (results / "fronts" / "all_hold_pairs.csv").is_file()
+            else []
+        )
+        items.append(
+            "<b>Error against effort, no gain rule</b> (each controller over its own tuning): AFHSM's front is lower "
+            "at every effort in " + "; ".join(parts) + " (error metric × effort metric pairs); "
+            f"{len(pairs)} (AFHSM, SM) setting pairs make every comparative claim hold at once "
+            '(<a href="#fronts">fronts</a>).'
+        )
+    jp = results / "multiverse" / "joint.json"
+    if jp.is_file():
+        joint = json.loads(jp.read_text())
+        cen = joint.get("central")
+        where = ""
+        if cen:
+            where = (
+                " The most central all-hold point changes "
+                + "; ".join(f"{_esc(k)}: {_esc(v)}" for k, v in cen.get("from_printed", {}).items())
+                + " (config/variants/all_claims_hold.yaml)."
+            )
+        items.append(
+            f"<b>Somewhere in the declared space</b> (multiverse, fair rule): every comparative claim holds at once at "
+            f"{joint['fraction_all_hold'] * 100:.1f} % of the {joint['n_points']} design points "
+            f"[{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}] ({_esc(joint.get('interval_method', ''))})."
+            + where
+        )
+    return '<ul class="findings">' + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
 
 
 FIG12_CAPTIONS = {

@@ -66,7 +66,8 @@ __all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point",
 CONTROLLERS = ("sm", "afhsm")
 STATUS = {K.OK: "ok", K.NONFINITE: "nonfinite", K.ERROR_BOUND: "error_bound"}
 FLIP_HEADER = (
-    "claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,resolution_u\n"
+    "claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,"
+    "crossings,flip_band_low,flip_band_high,resolution_u\n"
 )
 KINDS = ("value", "log_value", "factor", "log_factor", "offset", "span", "choice")
 
@@ -213,8 +214,18 @@ def make_design(choices: list[Choice], mv: dict) -> np.ndarray:
 
 
 def point_seed(seed: int, index: int) -> int:
-    """Noise seed of design point ``index`` (independent of sharding)."""
+    """A noise seed drawn from ``[seed, index]`` (independent of sharding)."""
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
+
+
+def crn_seed(seed: int) -> int:
+    """The one noise seed of every design point: common random numbers.
+
+    SM and AFHSM at a point, the two points of an elementary effect and every
+    one-at-a-time run of the flip search read the same noise sequence, so that a
+    difference between two configurations is the configuration's, never a new draw.
+    """
+    return point_seed(seed, 2**31)
 
 
 def point_config(base: dict, choices: list[Choice], u, seed: int) -> dict:
@@ -286,7 +297,7 @@ def run_points(base: dict, choices: list[Choice], design: np.ndarray, indices, s
     """Rows of :func:`run_point` for the design points ``indices``, tagged with ``point``."""
     out = []
     for i in indices:
-        cfg = point_config(base, choices, design[i], point_seed(seed, i))
+        cfg = point_config(base, choices, design[i], crn_seed(seed))
         for row in run_point(cfg):
             out.append({"point": int(i), **row})
     return out
@@ -297,7 +308,7 @@ def design_rows(choices: list[Choice], design: np.ndarray, seed: int) -> list[di
     """Rows of design.csv: point, seed, then per choice its unit coordinate and level."""
     rows = []
     for i, u in enumerate(design):
-        row = {"point": i, "seed": point_seed(seed, i)}
+        row = {"point": i, "seed": crn_seed(seed)}
         for c, ui in zip(choices, u, strict=True):
             row[f"u:{c.name}"] = repr(float(ui))
             row[c.name] = c.level(float(ui))
@@ -360,6 +371,12 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--claims", required=True)
             p.add_argument("--outdir", required=True)
             p.add_argument("--variant", required=True, help="where to write all_claims_hold.yaml")
+            p.add_argument(
+                "--by-rule", default=None, help="verdicts_by_rule.csv: joint.json gains the answer per gain rule"
+            )
+            p.add_argument(
+                "--fronts-pairs", default=None, help="fronts all_hold_pairs.csv: the answer without a gain rule"
+            )
     return ap
 
 
@@ -420,6 +437,8 @@ def main(argv=None) -> int:
             args.variant,
             flip_paths=args.flips,
             resolution=_resolution(args.resolution),
+            by_rule=args.by_rule,
+            fronts_pairs=args.fronts_pairs,
         )
     return 0
 

@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 from .._io import atomic_write_text
-from .multiverse import CONTROLLERS, Choice, point_config, point_seed, problem, run_point, write_csv
+from .multiverse import CONTROLLERS, Choice, crn_seed, point_config, problem, run_point, write_csv
 
 __all__ = [
     "comparative_doc",
@@ -103,11 +103,14 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
             continue
         bad = [c for c in CONTROLLERS if sub[c]["status"] != "ok"]
         if bad:
-            y = Y_CLIP if "afhsm" in bad else -Y_CLIP
+            # counted one way in y and holds (holds == y < 0): only SM diverged -> AFHSM's
+            # error is the lower one (holds, y = -clip); AFHSM diverged -> it is not (+clip);
+            # both -> no comparison (y = 0, does not hold)
+            y = 0.0 if len(bad) == len(CONTROLLERS) else (Y_CLIP if "afhsm" in bad else -Y_CLIP)
             for c in dsc["claims"]:
                 out[(c["id"], scenario)] = {
                     "status": "diverged: " + ",".join(bad),
-                    "holds": False,
+                    "holds": y < 0,
                     "y": y,
                     "ratios": {},
                 }
@@ -140,6 +143,37 @@ def wilson(k: int, n: int) -> tuple[float, float]:
         return (float("nan"), float("nan"))
     ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=0.95, method="wilson")
     return (float(ci.low), float(ci.high))
+
+
+#: bootstrap replicates of a hold-fraction interval over Morris trajectories
+BOOTSTRAP_REPLICATES = 2000
+
+
+def trajectory_bootstrap(holds, block: int, seed: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Percentile interval of a hold fraction resampling whole Morris trajectories.
+
+    The points of one trajectory (``block`` = k + 1 consecutive rows) differ in one
+    choice at a time and are strongly correlated; the r trajectories are the
+    independent units.  ``holds`` (n,) bool; ``BOOTSTRAP_REPLICATES`` resamples of the
+    r trajectories with replacement, drawn from ``default_rng([seed, 1])``.
+    """
+    h = np.asarray(holds, dtype=np.float64).reshape(-1, block)
+    per = h.mean(axis=1)  # each trajectory's fraction; every trajectory has the same size
+    rng = np.random.default_rng([int(seed), 1])
+    idx = rng.integers(0, len(per), size=(BOOTSTRAP_REPLICATES, len(per)))
+    reps = np.sort(per[idx].sum(axis=1) / len(per))  # a sum per row, not a CPU-dispatched mean
+    a = (1.0 - confidence) / 2.0
+    lo = reps[int(math.floor(a * (BOOTSTRAP_REPLICATES - 1)))]
+    hi = reps[int(math.ceil((1.0 - a) * (BOOTSTRAP_REPLICATES - 1)))]
+    return (float(lo), float(hi))
+
+
+def fraction_interval(holds, mv: dict, n_choices: int) -> tuple[float, float, str]:
+    """(low, high, method) of a hold fraction: a trajectory bootstrap for Morris, Wilson for Sobol."""
+    holds = np.asarray(holds, bool)
+    if mv["method"] == "morris":
+        return (*trajectory_bootstrap(holds, n_choices + 1, int(mv["seed"])), "bootstrap over Morris trajectories")
+    return (*wilson(int(holds.sum()), len(holds)), "wilson")
 
 
 def morris_indices(choices: list[Choice], X: np.ndarray, Y: np.ndarray, levels: int, seed: int) -> list[dict]:
@@ -210,13 +244,13 @@ def sobol_indices(choices: list[Choice], Y: np.ndarray, seed: int) -> list[dict]
     ]
 
 
-def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
-    """The verdict flip nearest to u0 along one coordinate.
+def find_flips(f, grid, u0: float, bisections: int, cache: dict | None = None) -> tuple[list[float], bool]:
+    """Every verdict flip along one coordinate: ``([u_flip, ...] ascending, holds_at_u0)``.
 
-    ``f(u) -> bool`` (the claim holds at u).  ``grid`` (sorted unit coordinates)
-    is scanned for changes of the verdict relative to its neighbour; the change
-    nearest to ``u0`` is refined by ``bisections`` bisection steps.  Returns
-    ``(u_flip or None, n_changes_on_grid, holds_at_u0)``.
+    ``f(u) -> bool`` (the claim holds at u).  ``grid`` (sorted unit coordinates, u0
+    added) is scanned for changes of the verdict between neighbours; each change is
+    refined by ``bisections`` bisection steps.  More than one flip means the verdict
+    changes back and forth: a flip band, not a flip point.
     """
     cache = {} if cache is None else cache
 
@@ -227,18 +261,30 @@ def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
 
     pts = sorted(set(float(g) for g in grid) | {float(u0)})
     hs = [F(u) for u in pts]
-    changes = [(pts[i], pts[i + 1]) for i in range(len(pts) - 1) if hs[i] != hs[i + 1]]
-    if not changes:
-        return None, 0, F(u0)
-    a, b = min(changes, key=lambda ab: min(abs(ab[0] - u0), abs(ab[1] - u0)))
-    ha = F(a)
-    for _ in range(bisections):
-        m = 0.5 * (a + b)
-        if F(m) == ha:
-            a = m
-        else:
-            b = m
-    return 0.5 * (a + b), len(changes), F(u0)
+    flips = []
+    for i in range(len(pts) - 1):
+        if hs[i] == hs[i + 1]:
+            continue
+        a, b, ha = pts[i], pts[i + 1], hs[i]
+        for _ in range(bisections):
+            m = 0.5 * (a + b)
+            if F(m) == ha:
+                a = m
+            else:
+                b = m
+        flips.append(0.5 * (a + b))
+    return flips, F(u0)
+
+
+def find_flip(f, grid, u0: float, bisections: int, cache: dict | None = None):
+    """The verdict flip nearest to u0 along one coordinate (see :func:`find_flips`).
+
+    Returns ``(u_flip or None, n_changes_on_grid, holds_at_u0)``.
+    """
+    flips, h0 = find_flips(f, grid, u0, bisections, cache)
+    if not flips:
+        return None, 0, h0
+    return min(flips, key=lambda u: abs(u - u0)), len(flips), h0
 
 
 def flip_points(
@@ -252,7 +298,7 @@ def flip_points(
 ) -> list[dict]:
     """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice)."""
     u0 = np.array([c.u0 for c in choices])
-    seed = point_seed(int(mv["seed"]), 2**31)  # one noise seed for every one-at-a-time run
+    seed = crn_seed(int(mv["seed"]))  # the design's one noise seed (common random numbers)
     grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
     scenarios = sorted({s for c in doc["claims"] for s in c["scenarios"]})
     memo = {}
@@ -287,9 +333,12 @@ def flip_points(
                     others = [v for v in c.values if v != c.level(c.u0)]
                     flip = next((v for v in others if holds(c.unit(v)) != h0), None)
                     uf, nchg = (c.unit(flip) if flip is not None else None), int(flip is not None)
+                    band = [flip] if flip is not None else []
                 else:
-                    uf, nchg, h0 = find_flip(holds, grid, c.u0, int(mv["flip_bisections"]))
-                    flip = c.level(uf) if uf is not None else None
+                    flips, h0 = find_flips(holds, grid, c.u0, int(mv["flip_bisections"]))
+                    uf = min(flips, key=lambda u: abs(u - c.u0)) if flips else None
+                    nchg, flip = len(flips), (c.level(uf) if uf is not None else None)
+                    band = [c.level(u) for u in flips]
                 v0 = verdicts(ci, c.u0, scenario)[pair]
                 rows.append(
                     {
@@ -303,6 +352,10 @@ def flip_points(
                         "flip_value": "" if flip is None else flip,
                         "flip_u": "" if uf is None else uf,
                         "changes_on_grid": nchg,
+                        # every crossing in range; more than one is a flip band [low, high]
+                        "crossings": " ".join(str(v) for v in band),
+                        "flip_band_low": band[0] if len(band) > 1 else "",
+                        "flip_band_high": band[-1] if len(band) > 1 else "",
                         "resolution_u": ""
                         if c.kind == "choice"
                         else 1.0 / ((len(grid) - 1) * 2 ** int(mv["flip_bisections"])),
@@ -336,7 +389,7 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
         return None
     dist = np.sqrt(np.sum((design[idx] - u0) ** 2, axis=1))  # a reduction, not a CPU-selected BLAS dot
     best = int(idx[np.argmin(dist)])
-    seed = point_seed(int(mv["seed"]), best)  # the point's own noise: its verdicts reproduce
+    seed = crn_seed(int(mv["seed"]))  # the design's one noise seed: its verdicts reproduce
     pairs = claim_pairs(doc)
 
     def all_at(u):
@@ -357,6 +410,19 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
         else:
             lo = m
     return {"point": best, "t": hi, "u": u0 + hi * (design[best] - u0), "verdicts": v_hi, "refined": True}
+
+
+def _central_all_hold(design, all_hold, Y, pairs) -> dict | None:
+    """The all-claims-hold design point with the widest margin: the largest min over claims of
+    -max log(AFHSM/SM), so every claim holds with the most room (the region's most central
+    point in the verdicts' own measure, not a point on its edge)."""
+    idx = np.flatnonzero(all_hold)
+    if idx.size == 0:
+        return None
+    margin = -np.max(np.asarray(Y)[idx], axis=1)
+    best = int(idx[int(np.argmax(margin))])
+    worst = int(np.argmax(np.asarray(Y)[best]))
+    return {"point": best, "u": np.asarray(design[best]), "margin": float(margin.max()), "tightest": pairs[worst]}
 
 
 def _nested(flat: dict) -> dict:
@@ -380,8 +446,15 @@ def analyse(
     variant,
     flip_paths=None,
     resolution: dict | None = None,
+    by_rule=None,
+    fronts_pairs=None,
 ) -> dict:
-    """Every output of the multiverse from the shards' runs (and the flip-point parts)."""
+    """Every output of the multiverse from the shards' runs (and the flip-point parts).
+
+    ``by_rule`` (verdicts_by_rule.csv) and ``fronts_pairs`` (the fronts'
+    all_hold_pairs.csv), when given, add the joint answer per gain rule at the printed
+    setting and the one of the fronts (no gain rule) to ``joint.json``.
+    """
     outdir = Path(outdir)
     mv = cfg["multiverse"]
     doc = comparative_doc(claims)
@@ -399,7 +472,7 @@ def analyse(
     status = np.empty((n, len(pairs)), dtype=object)
     u0 = np.array([c.u0 for c in choices])
     for i in range(n):
-        cfg_i = point_config(cfg, choices, design[i], point_seed(int(mv["seed"]), i))
+        cfg_i = point_config(cfg, choices, design[i], crn_seed(int(mv["seed"])))
         v = judge(by_point[i], doc, cfg_i, resolution)
         for j, p in enumerate(pairs):
             Y[i, j], H[i, j], status[i, j] = v[p]["y"], v[p]["holds"], v[p]["status"]
@@ -418,7 +491,7 @@ def analyse(
     hold_rows = []
     for j, (claim, scen) in enumerate(pairs):
         k = int(H[:, j].sum())
-        lo, hi = wilson(k, n)
+        lo, hi, how = fraction_interval(H[:, j], mv, len(choices))
         hold_rows.append(
             {
                 "claim": claim,
@@ -428,6 +501,7 @@ def analyse(
                 "fraction": k / n,
                 "ci_low": lo,
                 "ci_high": hi,
+                "interval_method": how,
                 "diverged": sum(
                     1
                     for r in verdict_rows
@@ -470,13 +544,14 @@ def analyse(
         write_csv(outdir / "flip_points.csv", flips)
     all_hold = H.all(axis=1)
     k = int(all_hold.sum())
-    lo, hi = wilson(k, n)
+    lo, hi, how = fraction_interval(all_hold, mv, len(choices))
     near = _nearest_all_hold(cfg, choices, design, all_hold, doc, mv, int(mv["flip_bisections"]), resolution)
+    central = _central_all_hold(design, all_hold, Y, pairs)
     joint = {
         "fraction_all_hold": k / n,
         "interval": [lo, hi],
         "confidence": 0.95,
-        "interval_method": "wilson",
+        "interval_method": how,
         "n_points": n,
         "n_all_hold": k,
         "method": mv["method"],
@@ -488,6 +563,7 @@ def analyse(
             else "Fraction over the Saltelli (Sobol) design."
         ),
         "nearest": None,
+        "central": None,
     }
     if near is not None:
         levels = {c.name: c.level(float(np.clip(near["u"][i], 0, 1))) for i, c in enumerate(choices)}
@@ -500,39 +576,107 @@ def analyse(
             "choices": levels,
             "changed": changed,
         }
-        _write_variant(variant, cfg, choices, near, joint, pairs)
-    else:
+    if central is not None:
+        levels = {c.name: c.level(float(central["u"][i])) for i, c in enumerate(choices)}
+        joint["central"] = {
+            "design_point": central["point"],
+            "margin": central["margin"],
+            "tightest_claim": "/".join(central["tightest"]),
+            "distance": math.sqrt(float(np.sum((central["u"] - u0) ** 2))),
+            "choices": levels,
+            "changed": {c.name: levels[c.name] for i, c in enumerate(choices) if _moved(c, central["u"][i])},
+            "from_printed": {
+                c.name: _from_printed(c, float(central["u"][i]))
+                for i, c in enumerate(choices)
+                if _moved(c, central["u"][i])
+            },
+        }
+        verdicts_c = {
+            p: {"status": status[central["point"], j], "y": float(Y[central["point"], j])} for j, p in enumerate(pairs)
+        }
+        _write_variant(
+            variant, cfg, choices, dict(central, t=1.0, verdicts=verdicts_c), joint, pairs, crn_seed(int(mv["seed"]))
+        )
+    if central is None:
         atomic_write_text(
             variant,
             "# No design point of the multiverse has every comparative claim holding at once;\n"
             "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n",
         )
+    joint["by_gain_rule"] = _joint_by_rule(by_rule, joint) if by_rule else None
+    if fronts_pairs:
+        with open(fronts_pairs, newline="", encoding="utf-8") as fh:
+            fp = list(csv.DictReader(fh))
+        joint["fronts"] = {
+            "n_all_hold_pairs": len(fp),
+            "pairs": [f"AFHSM {r['afhsm_setting']} with SM {r['sm_setting']}" for r in fp],
+            "source": "results/fronts/all_hold_pairs.csv (no gain rule: each controller over its own tuning)",
+        }
     atomic_write_text(outdir / "joint.json", json.dumps(joint, indent=2, default=float) + "\n")
     return joint
 
 
-def _write_variant(path, cfg, choices, near, joint, pairs):
-    u0 = np.array([c.u0 for c in choices])
+def _joint_by_rule(path, joint: dict) -> dict:
+    """Per gain rule: do all comparative claims hold at the printed setting (verdicts_by_rule.csv)?
+
+    The multiverse itself judges the fair rule (its fraction is ``fraction_all_hold``);
+    the other rules are judged at the printed setting only.
+    """
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["kind"] == "claim" and r["status"] != "not_checkable"]
+    out = {}
+    for rule in dict.fromkeys(r["rule"] for r in rows):
+        mine = [r for r in rows if r["rule"] == rule]
+        k = sum(r["status"] == "reproduced" for r in mine)
+        out[rule] = {
+            "all_hold_at_printed_setting": k == len(mine),
+            "reproduced_at_printed_setting": k,
+            "judged": len(mine),
+            "fraction_all_hold": joint["fraction_all_hold"] if rule == "fair" else None,
+            "scope": "the multiverse design" if rule == "fair" else "the printed setting only",
+        }
+    return out
+
+
+def _moved(c: Choice, u: float) -> bool:
+    """Whether a choice's level at unit coordinate ``u`` differs from its default level."""
+    return c.level(float(np.clip(u, 0, 1))) != c.level(c.u0)
+
+
+def _from_printed(c: Choice, u: float) -> str:
+    """How far a choice's level is from its default, in the choice's own terms (e.g. "64 x")."""
+    v, d = c.level(u), c.level(c.u0)
+    try:
+        fv, fd = float(v), float(d)
+    except (TypeError, ValueError):
+        return f"{v} (default {d})"
+    if c.kind in ("log_value", "log_factor", "factor") and fd != 0:
+        return f"{fv / fd:.3g} x the default {fd:g}"
+    return f"{fv:g} (default {fd:g})"
+
+
+def _write_variant(path, cfg, choices, point, joint, pairs, seed):
     flat = {
-        c.name: c.value(float(np.clip(near["u"][i], 0, 1)))
-        for i, c in enumerate(choices)
-        if abs(near["u"][i] - u0[i]) > 1e-12
+        c.name: c.value(float(np.clip(point["u"][i], 0, 1))) for i, c in enumerate(choices) if _moved(c, point["u"][i])
     }
+    flat["realism.seed"] = int(seed)  # the multiverse's common noise sequence: the verdicts reproduce
+    cen = joint["central"]
     lines = [
-        "# A FINDING, NOT THE DEFAULT: the setting nearest to the replication's defaults (range-normalised",
-        "# units, config/assumptions.yaml ranges) at which every comparative claim of the paper holds at once.",
-        f"# Found by python -m afhsm.study.multiverse analyse ({joint['method']} design, point {near['point']},",
-        f"# refined along the segment from the defaults: t = {near['t']:.4g}); distance {joint['nearest']['distance']:.3g}.",
+        "# A FINDING, NOT THE DEFAULT: the most central setting of the multiverse at which every comparative",
+        "# claim of the paper holds at once under the fair gain rule: of the design points where all hold, the one",
+        f"# with the widest margin (every claim's max log(AFHSM/SM) <= {-cen['margin']:+.3f}; tightest: "
+        f"{cen['tightest_claim']}).",
+        f"# Found by afhsm multiverse analyse ({joint['method']} design, point {point['point']} of "
+        f"{joint['n_points']}); range-normalised distance from the defaults {cen['distance']:.3g}.",
+        "# Changed from the replication's defaults:",
+        *(f"#   {k}: {v}" for k, v in cen["from_printed"].items()),
         "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
         "#",
         "# Verdicts at this setting (paper_check on the multiverse's runs):",
         "#   claim / scenario | status | worst log(AFHSM/SM)",
     ]
-    if near["verdicts"]:
-        for p in pairs:
-            v = near["verdicts"][p]
-            lines.append(f"#   {p[0]} / {p[1]} | {v['status']} | {v['y']:+.3f}")
-    else:
-        lines.append("#   (not refined: the design point's verdicts are in results/multiverse/verdicts.csv)")
+    for p in pairs:
+        v = point["verdicts"][p]
+        lines.append(f"#   {p[0]} / {p[1]} | {v['status']} | {v['y']:+.3f}")
     text = "\n".join(lines) + "\n" + yaml.safe_dump(_nested(flat), sort_keys=False, default_flow_style=None)
     atomic_write_text(path, text)
