@@ -32,6 +32,7 @@ SUBCOMMANDS = {
     "fronts": ("study.fronts", "config -> error-versus-effort fronts, dominance, all-claims-hold pairs"),
     "fronts-figure": ("render.fronts", "fronts runs -> one figure per scenario"),
     "specification-curve": ("render.specification_curve", "multiverse verdicts -> specification curves"),
+    "readme-tables": ("render.readme_tables", "results (or reference/) -> README's result tables"),
     "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
     "estimator": ("study.estimator", "config -> estimator diagnostics and Eq 55 tables, figures"),
     "multiverse": ("study.multiverse", "config -> multiverse design, runs and analysis"),

@@ -68,8 +68,19 @@ def measured_bound(scenario: str, controller: str, cfg: dict, gamma) -> np.ndarr
     constant Lambda* of :func:`afhsm.simulate._lyapunov` (Eqs 38-40).  Every control
     step is recorded: lambda_o carries the wheel-speed chattering of the 1 kHz loop.
     """
-    r = simulate(scenario, controller, cfg, record="all", gamma=tuple(gamma))
-    return np.abs(r.series["e_d"]).max(axis=0)
+    from .. import _kernel as K
+    from ..metrics import NACC
+
+    setup = Setup.build(scenario, controller, cfg, gamma=tuple(gamma))
+    rec = np.zeros((setup.n_steps, K.NREC))
+    status, stop = K._run_one(*setup.kernel_args(rec, np.zeros(NACC), np.zeros((3, 7)), 1))
+    if status != K.OK:
+        raise SimulationDiverged(setup.describe_stop(status, stop))
+    c0, w = K.REC_LAYOUT["lambda_o"]
+    lam_o = rec[:, c0 : c0 + w]
+    if controller == "afhsm":  # e_d = lambda_o - Lambda* with the mid-range constant (simulate._lyapunov)
+        lam_o = lam_o - 0.5 * (lam_o.max(axis=0) + lam_o.min(axis=0))
+    return np.abs(lam_o).max(axis=0)
 
 
 def _apriori_bound(design: dict, controller: str) -> np.ndarray:

@@ -1,0 +1,209 @@
+"""README's result tables, generated from a finished run (or from ``reference/``).
+
+    afhsm readme-tables --results reference --readme README.md          # rewrite the tables
+    afhsm readme-tables --results reference --readme README.md --check  # exit 1 when they differ
+
+Each table lives between ``<!-- afhsm:NAME -->`` and ``<!-- /afhsm:NAME -->`` in
+README.md and is rewritten from the run's files, so that README never quotes a
+number the run it describes does not have.  ``--results`` is a folder laid out
+like ``results/`` (``tables/``, ``fronts/``, ``multiverse/``): ``results`` after a
+default run, or ``reference`` (the committed default run; the test suite checks
+README against it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import re
+import sys
+from pathlib import Path
+
+__all__ = ["TABLES", "tables", "rewrite", "main"]
+
+#: rules in the order README shows them
+RULE_ORDER = ("fair", "equal_sm", "equal_afhsm", "measured", "sm_min")
+RULE_NAMES = {
+    "fair": "fair (headline)",
+    "equal_sm": "equal γ, SM's",
+    "equal_afhsm": "equal γ, AFHSM's",
+    "measured": "measured",
+    "sm_min": "SM at its minimum",
+}
+
+
+def _rows(path: Path) -> list[dict]:
+    with path.open(newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _status(st: str) -> str:
+    return {"reproduced": "holds", "not_reproduced": "fails", "inconclusive": "tie"}.get(st, st)
+
+
+def verdicts_by_rule(d: Path) -> str:
+    rows = [
+        r
+        for r in _rows(d / "tables" / "verdicts_by_rule.csv")
+        if r["kind"] == "claim" and r["status"] != "not_checkable"
+    ]
+    rules = [r for r in RULE_ORDER if any(x["rule"] == r for x in rows)]
+    cells: dict = {}
+    for r in rows:
+        cells.setdefault((r["claim"], r["scenario"]), {})[r["rule"]] = r
+    out = ["| claim / scenario | " + " | ".join(RULE_NAMES[r] for r in rules) + " |", "|---|" + "---|" * len(rules)]
+    for (claim, sc), per in cells.items():
+        out.append(
+            f"| {claim} / {sc} | "
+            + " | ".join(
+                f"{_status(per[r]['status'])} ({', '.join(_level(x) for x in per[r]['ratios'].split())})" for r in rules
+            )
+            + " |"
+        )
+    counts = {r: sum(x["status"] == "reproduced" for x in rows if x["rule"] == r) for r in rules}
+    n = len(cells)
+    out.append("| **reproduced** | " + " | ".join(f"**{counts[r]} of {n}**" for r in rules) + " |")
+    return "\n".join(out)
+
+
+def fronts(d: Path) -> str:
+    dom = _rows(d / "fronts" / "dominance.csv")
+    out = [
+        "| error claim / scenario | AFHSM front lower at every effort | fronts cross | hypervolume difference (decades²) |",
+        "|---|---|---|---|",
+    ]
+    groups: dict = {}
+    for r in dom:
+        groups.setdefault((r["claim"].split("/")[0], r["scenario"]), []).append(r)
+    for (claim, sc), rs in groups.items():
+        hv = [float(r["hypervolume_difference"]) for r in rs if r["hypervolume_difference"]]
+        out.append(
+            f"| {claim} / {sc} | {sum(r['verdict'] == 'reproduced' for r in rs)} of {len(rs)} | "
+            f"{sum(r['crossing'] == 'True' for r in rs)} | {min(hv):.2f} … {max(hv):.2f} |"
+        )
+    pairs = _rows(d / "fronts" / "all_hold_pairs.csv")
+    out.append("")
+    out.append(
+        f"{len(pairs)} (AFHSM, SM) setting pairs of the fronts make every comparative claim hold on both scenarios"
+        + (
+            ": "
+            + "; ".join(
+                f"AFHSM γ {float(p['afhsm_gamma_scale']):.3g} × SM's fair γ, η {float(p['afhsm_eta']):g}, "
+                f"against SM at {float(p['sm_gamma_scale']):.3g} ×"
+                for p in pairs
+            )
+            if pairs
+            else "."
+        )
+        + ("." if pairs else "")
+    )
+    return "\n".join(out)
+
+
+def _level(v: str) -> str:
+    try:
+        return f"{float(v):.4g}"
+    except ValueError:
+        return v
+
+
+def multiverse(d: Path) -> str:
+    m = d / "multiverse"
+    holds = _rows(m / "hold_fractions.csv")
+    sens = _rows(m / "sensitivity.csv")
+    flips = _rows(m / "flip_points.csv")
+    out = [
+        "| claim / scenario | holds [95 % interval] | at default (worst log ratio) | top 3 choices: μ*, σ; flips |",
+        "|---|---|---|---|",
+    ]
+    for h in holds:
+        c, sc = h["claim"], h["scenario"]
+        mine = [f for f in flips if f["claim"] == c and f["scenario"] == sc]
+        at = ""
+        if mine:
+            at = f"{'holds' if mine[0]['holds_at_default'] == 'True' else 'fails'} ({float(mine[0]['y_default']):+.2f})"
+        top = sorted((r for r in sens if r["claim"] == c and r["scenario"] == sc), key=lambda r: int(r["rank"]))[:3]
+        parts = []
+        for r in top:
+            f = next((f for f in mine if f["choice"] == r["choice"]), None)
+            if f is None or f["flip_value"] == "":
+                flip = "no flip"
+            elif f.get("flip_band_low", ""):
+                flip = f"flip band {_level(f['flip_band_low'])} … {_level(f['flip_band_high'])}"
+            else:
+                flip = f"flips at {_level(f['flip_value'])}"
+            key = "mu_star" if r.get("method", "morris") == "morris" else "ST"
+            spread = f", {float(r['sigma']):.2f}" if key == "mu_star" else ""
+            parts.append(f"`{r['choice']}` {float(r[key]):.2f}{spread}; {flip}")
+        div = f" ({h['diverged']} diverged)" if int(h["diverged"]) else ""
+        out.append(
+            f"| {c} / {sc} | {float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
+            f"{float(h['ci_high']) * 100:.1f}]{div} | {at} | {'<br>'.join(parts)} |"
+        )
+    joint = json.loads((m / "joint.json").read_text())
+    out.append("")
+    line = (
+        f"Every comparative claim holds at once at {joint['n_all_hold']} of {joint['n_points']} points "
+        f"({joint['fraction_all_hold'] * 100:.1f} % [{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}], "
+        f"{joint.get('interval_method', 'wilson')})"
+    )
+    cen = joint.get("central")
+    if cen:
+        line += (
+            f"; the most central of them (margin {cen['margin']:.3f} in log ratio, tightest {cen['tightest_claim']}) "
+            f"changes {len(cen['from_printed'])} choices, among them `control.adaptation_rate` "
+            f"{cen['from_printed'].get('control.adaptation_rate', 'unchanged')}"
+        )
+    out.append(line + ".")
+    return "\n".join(out)
+
+
+TABLES = {"verdicts-by-rule": verdicts_by_rule, "fronts": fronts, "multiverse": multiverse}
+
+
+def tables(results: Path) -> dict[str, str]:
+    """Every README table from a results-like folder."""
+    return {name: f(Path(results)) for name, f in TABLES.items()}
+
+
+def rewrite(readme: str, generated: dict[str, str]) -> str:
+    """README text with every marked block replaced; ValueError when a marker pair is missing."""
+    for name, body in generated.items():
+        pat = re.compile(rf"(<!-- afhsm:{re.escape(name)} -->\n).*?(<!-- /afhsm:{re.escape(name)} -->)", re.S)
+        if not pat.search(readme):
+            raise ValueError(f"README has no block <!-- afhsm:{name} --> ... <!-- /afhsm:{name} -->")
+        readme = pat.sub(lambda m, body=body: m.group(1) + body + "\n" + m.group(2), readme)
+    return readme
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="afhsm readme-tables", description=__doc__.splitlines()[0])
+    ap.add_argument("--results", required=True, help="results/ of a finished run, or reference/")
+    ap.add_argument("--readme", default="README.md")
+    ap.add_argument("--check", action="store_true", help="do not write: exit 1 when README's tables differ")
+    args = ap.parse_args(argv)
+    try:
+        text = Path(args.readme).read_text(encoding="utf-8")
+        new = rewrite(text, tables(Path(args.results)))
+    except (OSError, KeyError, ValueError) as exc:
+        print(f"afhsm readme-tables: error: {exc}", file=sys.stderr)
+        return 2
+    if args.check:
+        if new != text:
+            print(
+                f"{args.readme}: tables differ from {args.results} (run afhsm readme-tables to rewrite)",
+                file=sys.stderr,
+            )
+            return 1
+        print(f"{args.readme}: tables as in {args.results}")
+        return 0
+    from .._io import atomic_write_text
+
+    atomic_write_text(args.readme, new)
+    print(f"rewrote {len(TABLES)} tables of {args.readme} from {args.results}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
