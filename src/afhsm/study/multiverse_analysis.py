@@ -595,7 +595,13 @@ def analyse(
             p: {"status": status[central["point"], j], "y": float(Y[central["point"], j])} for j, p in enumerate(pairs)
         }
         _write_variant(
-            variant, cfg, choices, dict(central, t=1.0, verdicts=verdicts_c), joint, pairs, crn_seed(int(mv["seed"]))
+            variant,
+            cfg,
+            choices,
+            dict(central, t=1.0, verdicts=verdicts_c, runs=by_point[central["point"]]),
+            joint,
+            pairs,
+            crn_seed(int(mv["seed"])),
         )
     if central is None:
         atomic_write_text(
@@ -660,6 +666,10 @@ def _write_variant(path, cfg, choices, point, joint, pairs, seed):
         c.name: c.value(float(np.clip(point["u"][i], 0, 1))) for i, c in enumerate(choices) if _moved(c, point["u"][i])
     }
     flat["realism.seed"] = int(seed)  # the multiverse's common noise sequence: the verdicts reproduce
+    # the saturation runs' limit by the rule of config saturation_check.tau_wheel_max, at this setting:
+    # 80 % of the smallest peak wheel torque any of its runs needs, rounded down to 0.01 N m
+    peaks = [float(r["tau_wheel_peak"]) for r in point["runs"]]
+    flat["saturation_check.tau_wheel_max"] = max(0.01, math.floor(80.0 * min(peaks)) / 100.0)
     cen = joint["central"]
     lines = [
         "# A FINDING, NOT THE DEFAULT: the most central setting of the multiverse at which every comparative",
