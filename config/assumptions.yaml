@@ -391,6 +391,14 @@
   source: assumption
   reason: The baselines drawn beside the SM and AFHSM fronts.
   range: {kind: none, reason: A setting of the fronts study.}
+- key: fronts.plant_draws
+  source: assumption
+  reason: Number of plants in the uncertainty box over which each front setting is judged by its worst case (0 = the headline plant).
+  range: {kind: none, reason: A setting of the fronts study (its robust variant).}
+- key: fronts.plant_seed
+  source: assumption
+  reason: Seed of the fronts' plant draws (draw k uses rng([plant_seed, k])).
+  range: {kind: none, reason: A seed.}
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.

@@ -209,6 +209,12 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   # factor x gamma x dt), sta (k2 x scale, k1 x sqrt(scale): the super-twisting design for
   # a bound scale x C); ct_lqr has no robust gain and is one point
   baselines: [sm_tanh, sta, ct_lqr]
+  # 0: every setting runs on the headline plant.  N > 0 (config/variants/fronts_robust.yaml):
+  # every setting runs on N plants drawn in the uncertainty box (d, m2, I2 x U[1 - u, 1 + u],
+  # u = `uncertainty`; draw k uses rng([plant_seed, k])), controllers designed once for the
+  # nominal model, and each metric is its worst case (largest value) over the draws.
+  plant_draws: 0
+  plant_seed: 20261217
 
 robustness:             # "Robustness of the claims" (issue 4); all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept

@@ -15,7 +15,7 @@ import csv
 import io
 from collections.abc import Iterable, Mapping
 
-from .inputs import InputError
+from .inputs import InputError, validate_claims
 from .verdicts import evaluate
 
 __all__ = ["RULE_GAMMA_FROM", "rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
@@ -47,6 +47,7 @@ def verdicts_by_rule(
     every metric).  Entries judged on another table (the saturation runs) are not
     rule-dependent in this sense and are left out.
     """
+    doc = validate_claims(doc)
     by: dict = {}
     for r in gain_rows:
         try:
@@ -61,6 +62,25 @@ def verdicts_by_rule(
     out = []
     for rule in RULE_GAMMA_FROM:
         if rule not in by:
+            continue
+        if any(str(r.get("defined", "True")) != "True" for r in by[rule]):
+            # no fixed point of the rule at this setting (afhsm.study.gain_rules): no verdict
+            for c in doc["claims"]:
+                if c["data"] != "paper":
+                    continue
+                for sc in c["scenarios"]:
+                    out.append(
+                        {
+                            "rule": rule,
+                            "claim": c["id"],
+                            "scenario": sc,
+                            "kind": c["kind"],
+                            "status": "undefined",
+                            "metrics": " ".join(c["metrics"]),
+                            "ratios": "",
+                            "tie_limits": "",
+                        }
+                    )
             continue
         for v in evaluate(
             by[rule], doc, config, resolution=rule_resolution(resolution, rule), summary_name=f"gain rule {rule}"

@@ -89,3 +89,20 @@ def test_all_hold_pairs_found_and_not_found(small):
     assert len(pairs) == 1 and pairs[0]["claims_judged"] == 14  # 7 checkable comparative claims x 2 scenarios
     bad = [dict(r, **{"rmse_y": 2.0}) if r["controller"] == "afhsm" and r["scenario"] == "convex" else r for r in good]
     assert F.all_hold_pairs(bad, doc, cfg, None) == []
+
+
+def test_robust_fronts_take_the_worst_plant_of_the_box(small):
+    cfg = make_config(small, **{"fronts.plant_draws": 3})
+    ps = F.plants(cfg)
+    assert len(ps) == 3 and len({(p.d, p.m2, p.I2) for p in ps}) == 3
+    from afhsm.model import RobotParams
+
+    nom = RobotParams.from_config(cfg["robot"])
+    u = cfg["uncertainty"]
+    for p in ps:  # inside the box
+        assert all(1 - u <= getattr(p, k) / getattr(nom, k) <= 1 + u for k in ("d", "m2", "I2"))
+    assert F.plants(small) == [None]  # default: the headline plant
+    kw = {"gamma": [0.5, 0.5, 2.0]}
+    worst = F._worst(cfg, "short", "sm", kw, ps)
+    each = [simulate("short", "sm", cfg, record=None, plant=p, **kw).metrics for p in ps]
+    assert all(worst[k] == max(m[k] for m in each) for k in ("rmse_x", "energy", "tv_x"))

@@ -1,5 +1,7 @@
 """The gain-design rule as a declared fork, and the per-rule verdicts."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -103,3 +105,41 @@ def test_afhsm_without_adaptation_is_sm_at_the_same_gain(short):
     sm = simulate("short", "sm", short, record=None, gamma=g).metrics
     af = simulate("short", "afhsm", short, record=None, gamma=g, eta=0.0).metrics
     assert all(sm[k] == af[k] for k in METRIC_NAMES)
+
+
+def test_a_rule_without_fixed_point_is_undefined_not_replaced(short, monkeypatch):
+    import csv
+    import io
+
+    import yaml
+
+    from afhsm.study.resolution import read_gains_csv, resolution_rows
+    from paper_check.by_rule import verdicts_by_rule
+
+    monkeypatch.setattr(G, "FIXED_POINT_MAX_ITER", 1)
+    monkeypatch.setattr(G, "FIXED_POINT_RTOL", 0.0)  # one iteration can never settle to 0
+    with pytest.raises(G.NoFixedPoint, match="'measured'"):
+        G.rule_gains(short, "short", "measured")
+    rows = G.rule_rows(short, rules=("fair", "measured"))
+    und = [r for r in rows if r["rule"] == "measured"]
+    assert und and not any(r["defined"] for r in und) and all(np.isnan(r["rmse_x"]) for r in und)
+    path = io.StringIO(G.rows_csv(rows))
+    parsed = list(csv.DictReader(path))
+    with open("paper_check/claims.yaml", encoding="utf-8") as fh:
+        doc = yaml.safe_load(fh)
+    doc["scenarios"] = {"short": "test"}
+    doc["claims"] = [c for c in doc["claims"] if c.get("data", "paper") == "paper" and c.get("checkable", True)]
+    for c in doc["claims"]:
+        c["scenarios"] = ["short"]
+        c.pop("expected", None), c.pop("reason", None), c.pop("evidence", None)
+    v = verdicts_by_rule(parsed, doc, short, None)
+    assert {r["status"] for r in v if r["rule"] == "measured"} == {"undefined"}
+    assert "undefined" not in {r["status"] for r in v if r["rule"] == "fair"}
+    tmp = Path(__import__("tempfile").mkdtemp()) / "g.csv"
+    tmp.write_text(G.rows_csv(rows))
+    gains = read_gains_csv(tmp)
+    assert gains[("measured", "short")] is None
+    res = resolution_rows(
+        dict(short, verdicts=dict(short["verdicts"], resolution_refinements=["substeps_double"])), gains
+    )
+    assert "measured" not in {r["gamma_from"] for r in res}

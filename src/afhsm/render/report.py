@@ -138,6 +138,7 @@ _STATUS_CLASS = {
     "consistent": "muted",
     "inconsistent": "bad",
     "not_exercised": "muted",
+    "undefined": "muted",  # a gain rule without a fixed point at this setting
 }
 
 

@@ -133,10 +133,20 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
         f"The gate {gate}: every verdict is {'as' if gate == 'passes' else 'not as'} recorded in "
         "paper_check/claims.yaml."
     )
+    by = (check.get("by_rule") or {}).get("counts") or {}
+    if by:
+        judged = sum(v for k, v in n.items() if k != "not_checkable")
+        head += (
+            " These are the verdicts under the fair gain rule (each controller's switching gain from its own "
+            "stability condition); the paper gives no gains, and the same claims judged under each gain rule "
+            "give: "
+            + "; ".join(f"{rule} {c.get('reproduced', 0)} of {judged} reproduced" for rule, c in by.items())
+            + " (results/tables/verdicts_by_rule.csv; fronts over each controller's own tuning in the report)."
+        )
     out += ["Verdicts of this run", "--------------------", "", _esc(head), ""]
     out.append(
         _list_table(
-            "Comparative claims (AFHSM against SM)",
+            "Comparative claims (AFHSM against SM), fair gain rule",
             ["claim", "scenario", "verdict", "evidence (this run)", "cause, from the run at equal switching gain"],
             [[r["claim"], r["scenario"], r["status"], r["evidence"], r["cause"] or r["equal_gain"]] for r in claims],
         )

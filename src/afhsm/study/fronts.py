@@ -121,11 +121,38 @@ def settings(cfg: dict, scenario: str) -> list[tuple[str, str, float, dict]]:
     return out
 
 
+def plants(cfg: dict) -> list:
+    """The plants of config ``fronts.plant_draws`` (None: the headline plant only)."""
+    f = cfg["fronts"]
+    n = int(f["plant_draws"])
+    if n == 0:
+        return [None]
+    from ..model import UNCERTAIN_PARAMS, RobotParams
+
+    nominal = RobotParams.from_config(cfg["robot"])
+    u = float(cfg["uncertainty"])
+    out = []
+    for k in range(n):
+        fac = np.random.default_rng([int(f["plant_seed"]), k]).uniform(1.0 - u, 1.0 + u, len(UNCERTAIN_PARAMS))
+        out.append(nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True))))
+    return out
+
+
+def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
+    """Metrics of one setting: the headline plant's, or the worst case over the drawn plants."""
+    ms = [simulate(scenario, ctl, cfg, record=None, on_divergence="return", plant=p, **kw).metrics for p in plant_list]
+    bad = [m for m in ms if int(m["status"]) != 0]
+    if bad:
+        return bad[0]
+    return {"status": 0, **{k: max(float(m[k]) for m in ms) for k in METRIC_NAMES}}
+
+
 def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     """Every run of one scenario (rows of ``runs.csv``)."""
     rows = []
+    plant_list = plants(cfg)
     for ctl, sid, scale, kw in settings(cfg, scenario):
-        m = simulate(scenario, ctl, cfg, record=None, on_divergence="return", **kw).metrics
+        m = _worst(cfg, scenario, ctl, kw, plant_list)
         gamma = kw.get("gamma", [math.nan] * 3)
         eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
         rows.append(

@@ -58,7 +58,21 @@ RULES = {
 #: of a chattering 1 kHz signal), so a tighter tolerance would chase that jitter
 FIXED_POINT_RTOL = 3e-3
 FIXED_POINT_MAX_ITER = 40
-COLUMNS = ("rule", "scenario", "controller", "gamma_x", "gamma_y", "gamma_theta", "iterations", *METRIC_NAMES)
+COLUMNS = (
+    "rule",
+    "scenario",
+    "controller",
+    "defined",
+    "gamma_x",
+    "gamma_y",
+    "gamma_theta",
+    "iterations",
+    *METRIC_NAMES,
+)
+
+
+class NoFixedPoint(ValueError):
+    """The measured rule's iteration did not settle (the bound grows with the gain, or jitters with noise)."""
 
 
 def measured_bound(scenario: str, controller: str, cfg: dict, gamma) -> np.ndarray:
@@ -98,7 +112,7 @@ def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin
         gamma = new
         if done:
             return gamma, it
-    raise ValueError(
+    raise NoFixedPoint(
         f"gain rule 'measured': gamma of {controller!r} on {scenario!r} did not reach a fixed point in "
         f"{FIXED_POINT_MAX_ITER} iterations (last gamma {np.round(gamma, 4).tolist()})"
     )
@@ -127,11 +141,35 @@ def rule_gains(cfg: dict, scenario: str, rule: str) -> dict:
 
 
 def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
-    """One row per rule x scenario x controller: gamma and every metric."""
+    """One row per rule x scenario x controller: gamma and every metric.
+
+    A rule whose measured fixed point does not exist at this setting (:class:`NoFixedPoint`)
+    gets rows with ``defined`` False and no gamma or metrics: it gives no verdict here,
+    and paper_check says so (never a silent fallback to another rule).
+    """
     rows = []
     for rule in rules:
         for sc in cfg["scenarios"]:
-            g = rule_gains(cfg, sc, rule)
+            try:
+                g = rule_gains(cfg, sc, rule)
+            except NoFixedPoint as exc:
+                print(f"afhsm gain-rules: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
+                nan = float("nan")
+                rows += [
+                    {
+                        "rule": rule,
+                        "scenario": sc,
+                        "controller": c,
+                        "defined": False,
+                        "gamma_x": nan,
+                        "gamma_y": nan,
+                        "gamma_theta": nan,
+                        "iterations": FIXED_POINT_MAX_ITER,
+                        **dict.fromkeys(METRIC_NAMES, nan),
+                    }
+                    for c in ("sm", "afhsm")
+                ]
+                continue
             for c in ("sm", "afhsm"):
                 m = simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics
                 gx, gy, gt = (float(v) for v in g[c])
@@ -140,6 +178,7 @@ def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
                         "rule": rule,
                         "scenario": sc,
                         "controller": c,
+                        "defined": True,
                         "gamma_x": gx,
                         "gamma_y": gy,
                         "gamma_theta": gt,
@@ -179,6 +218,9 @@ def main(argv=None) -> int:
         return 2
     atomic_write_text(args.csv, rows_csv(rows))
     for r in rows:
+        if not r["defined"]:
+            print(f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} undefined (no fixed point)")
+            continue
         print(
             f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} gamma "
             f"{r['gamma_x']:.4g} {r['gamma_y']:.4g} {r['gamma_theta']:.4g} ({r['iterations']} it) "

@@ -45,7 +45,7 @@ from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import SimulationDiverged, simulate
-from .gain_rules import RULES, rule_gains
+from .gain_rules import RULES, NoFixedPoint, rule_gains
 
 __all__ = [
     "REFINEMENTS",
@@ -128,7 +128,12 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
     rows = []
     for sc in cfg["scenarios"]:
         for rule, src in GAMMA_FROM.items():
-            g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule)
+            if gains is not None and (rule, sc) in gains and gains[(rule, sc)] is None:
+                continue  # the rule is undefined here (gain_rules: no fixed point)
+            try:
+                g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule)
+            except NoFixedPoint:
+                continue  # undefined at this setting, as in gain_rules.csv
             runs = {
                 name: {c: simulate(sc, c, cc, record=None, gamma=tuple(g[c])).metrics for c in controllers}
                 for name, cc in configs
@@ -176,6 +181,9 @@ def read_gains_csv(path) -> dict:
         for r in csv.DictReader(fh):
             if r["rule"] not in RULES:
                 raise ValueError(f"{path}: unknown gain rule {r['rule']!r}")
+            if r.get("defined", "True") != "True":
+                out[(r["rule"], r["scenario"])] = None  # no fixed point: no runs to refine
+                continue
             g = tuple(float(r[k]) for k in ("gamma_x", "gamma_y", "gamma_theta"))
             out.setdefault((r["rule"], r["scenario"]), {})[r["controller"]] = g
     return out
