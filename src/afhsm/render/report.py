@@ -290,9 +290,21 @@ def _first_screen(check: dict, results: Path) -> str:
                 f"{_esc(RULE_LABELS.get(r, r))} {c.get('reproduced', 0)} of {len(claims)}"
                 for r, c in by["counts"].items()
             )
-            + ". At equal γ the error claims hold and the effort claims do not: the ratio of the two gains trades "
-            "one set against the other."
+            + "."
         )
+        eq = [
+            r
+            for r in by.get("rows", [])
+            if r["rule"] == "equal_sm" and r["kind"] == "claim" and r["status"] != "not_checkable"
+        ]
+        if eq:
+            e_err = [r for r in eq if r["claim"] not in EFFORT_CLAIMS]
+            e_eff = [r for r in eq if r["claim"] in EFFORT_CLAIMS]
+            items[-1] += (
+                f" At equal γ (SM's) {sum(r['status'] == 'reproduced' for r in e_err)} of {len(e_err)} error rows hold "
+                f"and {sum(r['status'] == 'reproduced' for r in e_eff)} of {len(e_eff)} effort rows: the ratio of the "
+                "two switching gains is the choice that trades the error claims against the effort claims."
+            )
     dom = results / "fronts" / "dominance.csv"
     if dom.is_file():
         rows = _read_csv(dom)
