@@ -8,6 +8,7 @@ import pytest
 from afhsm.metrics import METRIC_NAMES
 from afhsm.simulate import simulate
 from afhsm.study import fronts as F
+from afhsm.study import fronts_analysis as A
 from paper_check.verdicts import judge_ratio
 from tests.conftest import make_config
 
@@ -26,17 +27,17 @@ def _front(scale):
 
 def test_dominance_passes_fails_ties_and_crosses():
     s = _front(1.0)
-    lower = F._compare_fronts(_front(0.1), s, tie=1e-3)
+    lower = A._compare_fronts(_front(0.1), s, tie=1e-3)
     assert lower["ratio_max"] == pytest.approx(0.1) and judge_ratio(lower["ratio_max"], 1e-3) == "reproduced"
     # one decade of effort at a tenfold lower error: 1 decade x 1 decade
     assert lower["hypervolume_difference"] == pytest.approx(1.0)
-    higher = F._compare_fronts(_front(10.0), s, tie=1e-3)
+    higher = A._compare_fronts(_front(10.0), s, tie=1e-3)
     assert judge_ratio(higher["ratio_max"], 1e-3) == "not_reproduced" and higher["hypervolume_difference"] < 0
-    same = F._compare_fronts(_front(1.0), s, tie=1e-3)
+    same = A._compare_fronts(_front(1.0), s, tie=1e-3)
     assert judge_ratio(same["ratio_max"], 1e-3) == "inconclusive" and same["hypervolume_difference"] == 0
-    crossing = F._compare_fronts([(1.0, 0.1), (10.0, 0.5)], s, tie=1e-3)
+    crossing = A._compare_fronts([(1.0, 0.1), (10.0, 0.5)], s, tie=1e-3)
     assert crossing["crossing"] and judge_ratio(crossing["ratio_max"], 1e-3) == "not_reproduced"
-    apart = F._compare_fronts([(20.0, 0.1)], s, tie=1e-3)  # no common effort
+    apart = A._compare_fronts([(20.0, 0.1)], s, tie=1e-3)  # no common effort
     assert apart["ratio_max"] is None and apart["effort_lo"] > apart["effort_hi"]
 
 
@@ -85,10 +86,10 @@ def test_all_hold_pairs_found_and_not_found(small):
         for c, v in (("sm", 1.0), ("afhsm", 0.5))
     ]
     cfg = __import__("afhsm").default_config()
-    pairs = F.all_hold_pairs(good, doc, cfg, None)
+    pairs = A.all_hold_pairs(good, doc, cfg, None)
     assert len(pairs) == 1 and pairs[0]["claims_judged"] == 14  # 7 checkable comparative claims x 2 scenarios
     bad = [dict(r, **{"rmse_y": 2.0}) if r["controller"] == "afhsm" and r["scenario"] == "convex" else r for r in good]
-    assert F.all_hold_pairs(bad, doc, cfg, None) == []
+    assert A.all_hold_pairs(bad, doc, cfg, None) == []
 
 
 def test_robust_fronts_take_the_worst_plant_of_the_box(small):

@@ -376,11 +376,18 @@ FIGURES_ONLY = {
     "diagrams",
     "robustness_figures",
     "estimator_figure",
+    # the study figures beyond the paper draw with figures.py's style and atomic save
+    "control_rate_figure",
+    "fronts_figure",
+    "multiverse_specification_curve",
     "compare_reference",
     "report",
     "snakemake_report",
     "paper_check_gate",
 }
+#: the fronts are judged by paper_check (the runs are not); their figures and the
+#: specification curves follow the judged tables
+FRONTS_JUDGING = {"fronts_analyse", "fronts_figure", "multiverse_specification_curve"}
 CLAIMS = {
     "paper_check",
     "robustness_aggregate",
@@ -418,10 +425,13 @@ def every_rule(full_run):
         # claims evaluation code, missing from every hand-typed list before
         (
             lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
-            CLAIMS | MULTIVERSE_JUDGING | {"multiverse_shard", "multiverse_design"},
+            CLAIMS | MULTIVERSE_JUDGING | FRONTS_JUDGING | {"multiverse_shard", "multiverse_design"},
         ),
         # the claims file itself (an input reached through the checkout's relative path)
-        (lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"), CLAIMS | MULTIVERSE_JUDGING),
+        (
+            lambda c: _append(c / "paper_check/claims.yaml", "\n# edited\n"),
+            CLAIMS | MULTIVERSE_JUDGING | FRONTS_JUDGING,
+        ),
         (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
         # the plant model: every job but the configuration's
         (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),

@@ -187,7 +187,7 @@ rule fronts_run:
     params:
         code=code_hash("study.fronts"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm fronts run --config {input.cfg} --scenario {wildcards.scenario} "
+        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg} --scenario {wildcards.scenario} "
         "--out {output} > {log} 2>&1"
 
 
@@ -214,9 +214,9 @@ rule fronts_analyse:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("study.fronts"),
+        code=code_hash("study.fronts_analysis"),
     shell:
-        "afhsm fronts analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
+        "afhsm fronts-analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
         "--outdir $(dirname {output.runs}) {input.runs} > {log} 2>&1"
 
 

@@ -1,7 +1,7 @@
 """Error-versus-effort fronts over each controller's own tuning: ``results/fronts/``.
 
-    afhsm fronts run     --config C --scenario S --out results/fronts/runs_S.csv
-    afhsm fronts analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+    afhsm fronts         --config C --scenario S --out results/fronts/runs_S.csv
+    afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
 
 No gain rule decides these verdicts.  For every scenario each controller is run
 over its own tuning (config ``fronts``): gamma = scale x SM's fair gamma of the
@@ -25,18 +25,19 @@ way, ct_lqr (no robust gain) as one point.  From the same runs:
 ``all_hold_pairs.csv``
     every (AFHSM setting, SM setting) pair at which every comparative claim holds on
     every scenario at once, judged by paper_check on the pair's rows.
+
+This module runs the closed loops; the judging (``dominance.csv``, ``all_hold_pairs.csv``)
+is :mod:`afhsm.study.fronts_analysis`, so that an edit of the judge reruns no simulation.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import csv
 import io
 import json
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 
@@ -51,8 +52,8 @@ __all__ = [
     "run_scenario",
     "pareto",
     "staircase",
-    "dominance",
-    "all_hold_pairs",
+    "csv_text",
+    "read_runs",
     "ERROR_CLAIMS",
     "EFFORT_CLAIMS",
 ]
@@ -207,107 +208,9 @@ def _finite(rows, ctl, x, y):
     ]
 
 
-def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
-    """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric)."""
-    from paper_check.verdicts import judge_ratio
-
-    claims = {c["id"]: c for c in doc["claims"]}
-    safety = float(doc["tie_rule"]["safety_factor"])
-    out = []
-    mine = [r for r in rows if r["scenario"] == scenario]
-    for ec in ERROR_CLAIMS:
-        for fc in EFFORT_CLAIMS:
-            if ec not in claims or fc not in claims:
-                continue
-            for em in claims[ec]["metrics"]:
-                tie = safety * float((resolution or {}).get((scenario, em), 0.0))
-                for fm in claims[fc]["metrics"]:
-                    a = pareto(_finite(mine, "afhsm", fm, em))
-                    s = pareto(_finite(mine, "sm", fm, em))
-                    row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
-                    row |= _compare_fronts(a, s, tie)
-                    row["verdict"] = (
-                        judge_ratio(row["ratio_max"], tie) if row["ratio_max"] is not None else "not_comparable"
-                    )
-                    out.append(row)
-    return out
-
-
-def _compare_fronts(a, s, tie) -> dict:
-    """Ratios of the staircases on the common effort range and the hypervolume difference."""
-    base = {"afhsm_points": len(a), "sm_points": len(s), "tie_limit": tie}
-    if not a or not s:
-        return (
-            base
-            | dict.fromkeys(("ratio_max", "ratio_min", "effort_lo", "effort_hi", "hypervolume_difference"))
-            | {"crossing": False}
-        )
-    lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
-    if lo > hi:  # the fronts share no effort: no comparison at equal effort
-        return (
-            base
-            | dict.fromkeys(("ratio_max", "ratio_min", "hypervolume_difference"))
-            | {
-                "effort_lo": lo,
-                "effort_hi": hi,
-                "crossing": False,
-            }
-        )
-    knots = sorted({e for e, _ in a + s if lo <= e <= hi} | {lo, hi})
-    ratios = [staircase(a, e) / staircase(s, e) for e in knots]
-    hv = 0.0
-    for e0, e1 in zip(knots[:-1], knots[1:], strict=True):  # both staircases constant on [e0, e1)
-        hv += (math.log10(e1) - math.log10(e0)) * math.log10(staircase(s, e0) / staircase(a, e0))
-    rmax, rmin = max(ratios), min(ratios)
-    return base | {
-        "ratio_max": rmax,
-        "ratio_min": rmin,
-        "effort_lo": lo,
-        "effort_hi": hi,
-        "hypervolume_difference": hv,
-        "crossing": bool(rmin < 1 - tie and rmax > 1 + tie),
-    }
-
-
-def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None) -> list[dict]:
-    """(AFHSM setting, SM setting) pairs at which every comparative claim holds on every scenario."""
-    from paper_check import evaluate
-    from paper_check.inputs import ValidatedClaims
-
-    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
-    by = {(r["scenario"], r["controller"], r["setting"]): r for r in rows}
-    af = sorted({r["setting"] for r in rows if r["controller"] == "afhsm"})
-    sm = sorted({r["setting"] for r in rows if r["controller"] == "sm"})
-    sub = ValidatedClaims(copy.deepcopy(dict(doc)))  # judged as validated: no schema check per pair
-    sub["claims"] = [
-        dict(c, scenarios=[s for s in c["scenarios"] if s in scenarios])
-        for c in sub["claims"]
-        if c["kind"] == "claim" and c["checkable"] and c["data"] == "paper"
-    ]
-    out = []
-    for a in af:
-        for s in sm:
-            pair = [by[(sc, c, x)] for sc in scenarios for c, x in (("sm", s), ("afhsm", a))]
-            if any(int(r["status"]) != 0 for r in pair):
-                continue
-            vs = evaluate(pair, sub, cfg, resolution=resolution)
-            if all(v["status"] == "reproduced" for v in vs):
-                ra, rs = by[(scenarios[0], "afhsm", a)], by[(scenarios[0], "sm", s)]
-                out.append(
-                    {
-                        "afhsm_setting": a,
-                        "sm_setting": s,
-                        "afhsm_gamma_scale": ra["gamma_scale"],
-                        "afhsm_eta": ra["eta"],
-                        "sm_gamma_scale": rs["gamma_scale"],
-                        "claims_judged": len(vs),
-                    }
-                )
-    return out
-
-
 # ----------------------------------------------------------------------------- files
-def _csv(rows, columns) -> str:
+def csv_text(rows, columns) -> str:
+    """CSV text of ``rows`` (``repr`` floats, empty cells for None)."""
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     w.writeheader()
@@ -332,49 +235,20 @@ def read_runs(paths) -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm fronts",
-        description="Error-versus-effort fronts over each controller's own tuning (no gain rule needed).",
+        description="Every run of the error-versus-effort fronts of one scenario (each controller over its own tuning).",
     )
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="config + scenario -> every run of the fronts (CSV)")
-    r.add_argument("--config", required=True)
-    r.add_argument("--scenario", required=True)
-    r.add_argument("--out", required=True)
-    a = sub.add_parser("analyse", help="runs CSVs -> runs.csv, dominance.csv, all_hold_pairs.csv")
-    a.add_argument("--config", required=True)
-    a.add_argument("--claims", required=True)
-    a.add_argument("--resolution", default=None, help="resolution.csv: the tie rule of paper_check")
-    a.add_argument("--outdir", required=True)
-    a.add_argument("runs", nargs="+")
+    ap.add_argument("--config", required=True)
+    ap.add_argument("--scenario", required=True)
+    ap.add_argument("--out", required=True, help="results/fronts/runs_<scenario>.csv")
     args = ap.parse_args(argv)
     try:
         cfg = load_config(args.config)
-        if args.cmd == "run":
-            if args.scenario not in cfg["scenarios"]:
-                raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
-            atomic_write_text(args.out, _csv(run_scenario(cfg, args.scenario), RUN_COLUMNS))
-            return 0
-        from paper_check.inputs import InputError, load_claims, read_resolution_csv
-
-        try:
-            doc = load_claims(args.claims)
-            res = read_resolution_csv(args.resolution) if args.resolution else None
-        except InputError as exc:
-            raise ValueError(str(exc)) from None
-        runs = read_runs(args.runs)
-        out = Path(args.outdir)
-        dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
-        pairs = all_hold_pairs(runs, doc, cfg, res)
-        atomic_write_text(out / "runs.csv", _csv(runs, RUN_COLUMNS))
-        atomic_write_text(out / "dominance.csv", _csv(dom, DOMINANCE_COLUMNS))
-        pair_cols = ("afhsm_setting", "sm_setting", "afhsm_gamma_scale", "afhsm_eta", "sm_gamma_scale", "claims_judged")
-        atomic_write_text(out / "all_hold_pairs.csv", _csv(pairs, pair_cols))
+        if args.scenario not in cfg["scenarios"]:
+            raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
+        atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
     except (ValueError, FileNotFoundError, KeyError) as exc:
         print(f"afhsm fronts: error: {exc}", file=sys.stderr)
         return 2
-    counts: dict = {}
-    for d in dom:
-        counts[d["verdict"]] = counts.get(d["verdict"], 0) + 1
-    print(f"{len(runs)} runs; dominance verdicts {counts}; {len(pairs)} all-claims-hold pairs")
     return 0
 
 

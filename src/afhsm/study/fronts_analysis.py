@@ -1,0 +1,174 @@
+"""Judging the error-versus-effort fronts: ``dominance.csv`` and ``all_hold_pairs.csv``.
+
+    afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+
+Reads the runs of :mod:`afhsm.study.fronts` and judges them with paper_check's tie rule
+(:func:`paper_check.verdicts.judge_ratio`, :func:`paper_check.evaluate`); see that module's
+docstring for what each file holds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+from pathlib import Path
+
+from .._io import atomic_write_text
+from ..config import load_config
+from .fronts import (
+    DOMINANCE_COLUMNS,
+    EFFORT_CLAIMS,
+    ERROR_CLAIMS,
+    RUN_COLUMNS,
+    _finite,
+    csv_text,
+    pareto,
+    read_runs,
+    staircase,
+)
+
+__all__ = ["dominance", "all_hold_pairs", "PAIR_COLUMNS", "main"]
+
+PAIR_COLUMNS = ("afhsm_setting", "sm_setting", "afhsm_gamma_scale", "afhsm_eta", "sm_gamma_scale", "claims_judged")
+
+
+def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
+    """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric)."""
+    from paper_check.verdicts import judge_ratio
+
+    claims = {c["id"]: c for c in doc["claims"]}
+    safety = float(doc["tie_rule"]["safety_factor"])
+    out = []
+    mine = [r for r in rows if r["scenario"] == scenario]
+    for ec in ERROR_CLAIMS:
+        for fc in EFFORT_CLAIMS:
+            if ec not in claims or fc not in claims:
+                continue
+            for em in claims[ec]["metrics"]:
+                tie = safety * float((resolution or {}).get((scenario, em), 0.0))
+                for fm in claims[fc]["metrics"]:
+                    a = pareto(_finite(mine, "afhsm", fm, em))
+                    s = pareto(_finite(mine, "sm", fm, em))
+                    row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
+                    row |= _compare_fronts(a, s, tie)
+                    row["verdict"] = (
+                        judge_ratio(row["ratio_max"], tie) if row["ratio_max"] is not None else "not_comparable"
+                    )
+                    out.append(row)
+    return out
+
+
+def _compare_fronts(a, s, tie) -> dict:
+    """Ratios of the staircases on the common effort range and the hypervolume difference."""
+    base = {"afhsm_points": len(a), "sm_points": len(s), "tie_limit": tie}
+    if not a or not s:
+        return (
+            base
+            | dict.fromkeys(("ratio_max", "ratio_min", "effort_lo", "effort_hi", "hypervolume_difference"))
+            | {"crossing": False}
+        )
+    lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
+    if lo > hi:  # the fronts share no effort: no comparison at equal effort
+        return (
+            base
+            | dict.fromkeys(("ratio_max", "ratio_min", "hypervolume_difference"))
+            | {
+                "effort_lo": lo,
+                "effort_hi": hi,
+                "crossing": False,
+            }
+        )
+    knots = sorted({e for e, _ in a + s if lo <= e <= hi} | {lo, hi})
+    ratios = [staircase(a, e) / staircase(s, e) for e in knots]
+    hv = 0.0
+    for e0, e1 in zip(knots[:-1], knots[1:], strict=True):  # both staircases constant on [e0, e1)
+        hv += (math.log10(e1) - math.log10(e0)) * math.log10(staircase(s, e0) / staircase(a, e0))
+    rmax, rmin = max(ratios), min(ratios)
+    return base | {
+        "ratio_max": rmax,
+        "ratio_min": rmin,
+        "effort_lo": lo,
+        "effort_hi": hi,
+        "hypervolume_difference": hv,
+        "crossing": bool(rmin < 1 - tie and rmax > 1 + tie),
+    }
+
+
+def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None) -> list[dict]:
+    """(AFHSM setting, SM setting) pairs at which every comparative claim holds on every scenario."""
+    from paper_check import evaluate
+    from paper_check.inputs import ValidatedClaims
+
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    by = {(r["scenario"], r["controller"], r["setting"]): r for r in rows}
+    af = sorted({r["setting"] for r in rows if r["controller"] == "afhsm"})
+    sm = sorted({r["setting"] for r in rows if r["controller"] == "sm"})
+    sub = ValidatedClaims(copy.deepcopy(dict(doc)))  # judged as validated: no schema check per pair
+    sub["claims"] = [
+        dict(c, scenarios=[s for s in c["scenarios"] if s in scenarios])
+        for c in sub["claims"]
+        if c["kind"] == "claim" and c["checkable"] and c["data"] == "paper"
+    ]
+    out = []
+    for a in af:
+        for s in sm:
+            pair = [by[(sc, c, x)] for sc in scenarios for c, x in (("sm", s), ("afhsm", a))]
+            if any(int(r["status"]) != 0 for r in pair):
+                continue
+            vs = evaluate(pair, sub, cfg, resolution=resolution)
+            if all(v["status"] == "reproduced" for v in vs):
+                ra, rs = by[(scenarios[0], "afhsm", a)], by[(scenarios[0], "sm", s)]
+                out.append(
+                    {
+                        "afhsm_setting": a,
+                        "sm_setting": s,
+                        "afhsm_gamma_scale": ra["gamma_scale"],
+                        "afhsm_eta": ra["eta"],
+                        "sm_gamma_scale": rs["gamma_scale"],
+                        "claims_judged": len(vs),
+                    }
+                )
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm fronts-analyse",
+        description="Reads the fronts' runs; writes runs.csv, dominance.csv and all_hold_pairs.csv (paper_check's tie rule).",
+    )
+    ap.add_argument("--config", required=True)
+    ap.add_argument("--claims", required=True)
+    ap.add_argument("--resolution", default=None, help="resolution.csv: the tie rule of paper_check")
+    ap.add_argument("--outdir", required=True)
+    ap.add_argument("runs", nargs="+")
+    args = ap.parse_args(argv)
+    try:
+        cfg = load_config(args.config)
+        from paper_check.inputs import InputError, load_claims, read_resolution_csv
+
+        try:
+            doc = load_claims(args.claims)
+            res = read_resolution_csv(args.resolution) if args.resolution else None
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        runs = read_runs(args.runs)
+        out = Path(args.outdir)
+        dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
+        pairs = all_hold_pairs(runs, doc, cfg, res)
+        atomic_write_text(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
+        atomic_write_text(out / "dominance.csv", csv_text(dom, DOMINANCE_COLUMNS))
+        atomic_write_text(out / "all_hold_pairs.csv", csv_text(pairs, PAIR_COLUMNS))
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"afhsm fronts-analyse: error: {exc}", file=sys.stderr)
+        return 2
+    counts: dict = {}
+    for d in dom:
+        counts[d["verdict"]] = counts.get(d["verdict"], 0) + 1
+    print(f"{len(runs)} runs; dominance verdicts {counts}; {len(pairs)} all-claims-hold pairs")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
