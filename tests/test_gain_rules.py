@@ -143,3 +143,19 @@ def test_a_rule_without_fixed_point_is_undefined_not_replaced(short, monkeypatch
         dict(short, verdicts=dict(short["verdicts"], resolution_refinements=["substeps_double"])), gains
     )
     assert "measured" not in {r["gamma_from"] for r in res}
+
+
+def test_a_rule_whose_runs_diverge_is_undefined(short, monkeypatch):
+    from afhsm.simulate import SimulationDiverged
+
+    real = G.rule_gains
+
+    def diverging(cfg, sc, rule):
+        if rule == "sm_min":
+            raise SimulationDiverged("scenario='short' controller='sm': tracking error left its bound")
+        return real(cfg, sc, rule)
+
+    monkeypatch.setattr(G, "rule_gains", diverging)
+    rows = G.rule_rows(short, rules=("fair", "sm_min"))
+    assert {r["rule"] for r in rows if not r["defined"]} == {"sm_min"}
+    assert all(r["defined"] for r in rows if r["rule"] == "fair")

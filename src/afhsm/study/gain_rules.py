@@ -143,16 +143,18 @@ def rule_gains(cfg: dict, scenario: str, rule: str) -> dict:
 def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
     """One row per rule x scenario x controller: gamma and every metric.
 
-    A rule whose measured fixed point does not exist at this setting (:class:`NoFixedPoint`)
-    gets rows with ``defined`` False and no gamma or metrics: it gives no verdict here,
-    and paper_check says so (never a silent fallback to another rule).
+    A rule whose measured fixed point does not exist at this setting (:class:`NoFixedPoint`),
+    or whose iteration or runs leave the error bound, gets rows with ``defined`` False and
+    no gamma or metrics: it gives no verdict here, and paper_check says so (never a silent
+    fallback to another rule).
     """
     rows = []
     for rule in rules:
         for sc in cfg["scenarios"]:
             try:
                 g = rule_gains(cfg, sc, rule)
-            except NoFixedPoint as exc:
+                ms = {c: simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics for c in ("sm", "afhsm")}
+            except (NoFixedPoint, SimulationDiverged) as exc:
                 print(f"afhsm gain-rules: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
                 nan = float("nan")
                 rows += [
@@ -171,7 +173,7 @@ def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
                 ]
                 continue
             for c in ("sm", "afhsm"):
-                m = simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics
+                m = ms[c]
                 gx, gy, gt = (float(v) for v in g[c])
                 rows.append(
                     {
