@@ -95,3 +95,19 @@ def test_seed_spread_joins_the_resolution_when_noise_is_on(short_config):
     # noise of 1 mm moves every error ratio from seed to seed, far beyond the RK4 change
     assert by["rmse_x"]["seed_spread"] > 10 * by["rmse_x"]["rel_substeps_double"]
     assert by["rmse_x"]["resolution"] == by["rmse_x"]["seed_spread"]
+
+
+def test_the_cli_reports_a_rule_without_rows(short_config, tmp_path, capsys, monkeypatch):
+    """A gain rule undefined at a setting has no resolution rows; the command still writes the table."""
+    import yaml
+
+    from afhsm.study import resolution as R
+
+    cfg = make_config(short_config, **{"control.rate_hz": 200, "trajectory.hold_s": 1.0})
+    cfg["scenarios"] = {"short": cfg["scenarios"]["short"]}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
+    real = R.resolution_rows
+    monkeypatch.setattr(R, "resolution_rows", lambda c, g=None: [r for r in real(c, g) if r["gamma_from"] != "sm_min"])
+    assert R.main(["--config", str(tmp_path / "c.yaml"), "--csv", str(tmp_path / "r.csv")]) == 0
+    assert "gamma_from=sm_min    no rows" in capsys.readouterr().out
+    assert (tmp_path / "r.csv").is_file()

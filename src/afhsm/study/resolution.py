@@ -225,6 +225,9 @@ def main(argv=None) -> int:
     judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
     for src in GAMMA_FROM.values():
         mine = [r for r in judged if r["gamma_from"] == src]
+        if not mine:  # the rule is undefined at this setting (gain_rules.csv: defined False)
+            print(f"gamma_from={src:<9} no rows (the gain rule is undefined here)")
+            continue
         worst = max(mine, key=lambda r: r["resolution"])
         print(
             f"gamma_from={src:<9} largest ratio resolution {worst['resolution']:.3g} "
