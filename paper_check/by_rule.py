@@ -16,12 +16,13 @@ import io
 from collections.abc import Iterable, Mapping
 
 from .inputs import InputError, validate_claims
+from .rules import GAMMA_FROM
 from .verdicts import evaluate
 
 __all__ = ["RULE_GAMMA_FROM", "rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
 
-#: gain rule -> the ``gamma_from`` of its resolution rows (afhsm.study.resolution.GAMMA_FROM)
-RULE_GAMMA_FROM = {"fair": "own", "equal_sm": "sm", "equal_afhsm": "afhsm", "measured": "measured", "sm_min": "sm_min"}
+#: gain rule -> the ``gamma_from`` of its resolution rows (paper_check.rules)
+RULE_GAMMA_FROM = GAMMA_FROM
 COLUMNS = ("rule", "claim", "scenario", "kind", "status", "metrics", "ratios", "tie_limits")
 
 

@@ -15,6 +15,8 @@ from typing import Any
 
 import yaml
 
+from .rules import GAMMA_FROM
+
 __all__ = [
     "InputError",
     "EXPECTED_VALUES",
@@ -502,8 +504,8 @@ def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) ->
     ]
 
 
-#: gain rules besides the fair rule and the two equal gains (afhsm.study.gain_rules)
-EXTRA_GAIN_RULES = ("measured", "sm_min")
+#: gamma_from labels besides the fair rule's and the two controllers' (paper_check.rules)
+EXTRA_GAIN_RULES = tuple(g for g in GAMMA_FROM.values() if g not in ("own", "sm", "afhsm"))
 
 
 def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str = "sm") -> dict[tuple, float]:

@@ -20,17 +20,13 @@ import re
 import sys
 from pathlib import Path
 
+from paper_check.rules import GAIN_RULES
+
 __all__ = ["TABLES", "tables", "rewrite", "main"]
 
-#: rules in the order README shows them
-RULE_ORDER = ("fair", "equal_sm", "equal_afhsm", "measured", "sm_min")
-RULE_NAMES = {
-    "fair": "fair (headline)",
-    "equal_sm": "equal γ, SM's",
-    "equal_afhsm": "equal γ, AFHSM's",
-    "measured": "measured",
-    "sm_min": "SM at its minimum",
-}
+#: rules in the order README shows them, and their names (paper_check.rules)
+RULE_ORDER = tuple(GAIN_RULES)
+RULE_NAMES = {name: r.label for name, r in GAIN_RULES.items()}
 
 
 def _rows(path: Path) -> list[dict]:

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import yaml
 
+from paper_check.rules import EFFORT_CLAIMS, GAIN_RULES
+
 from .. import _libm
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
@@ -560,16 +562,9 @@ def _resolution(path: Path, check: dict) -> str:
     )
 
 
-#: how each gain rule is named in the report (afhsm.study.gain_rules.RULES)
-RULE_LABELS = {
-    "fair": "fair (headline)",
-    "equal_sm": "equal γ (SM's)",
-    "equal_afhsm": "equal γ (AFHSM's)",
-    "measured": "measured",
-    "sm_min": "SM at its minimum",
-}
-#: claims whose verdicts share one mechanism: AFHSM's smaller switching gain under the fair rule
-EFFORT_CLAIMS = ("torque-rms", "torque-peak", "energy", "smoothness")
+#: how each gain rule is named in the report, and the claims whose verdicts share one
+#: mechanism (AFHSM's smaller switching gain under the fair rule): paper_check.rules
+RULE_LABELS = {name: r.label for name, r in GAIN_RULES.items()}
 
 
 def _by_rule(check: dict) -> str:

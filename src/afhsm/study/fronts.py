@@ -41,6 +41,8 @@ import sys
 
 import numpy as np
 
+from paper_check.rules import EFFORT_CLAIMS, ERROR_CLAIMS
+
 from .._io import atomic_write_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
@@ -58,9 +60,6 @@ __all__ = [
     "EFFORT_CLAIMS",
 ]
 
-#: the claims whose metrics are errors, and those whose metrics are effort (claims.yaml ids)
-ERROR_CLAIMS = ("errors-position", "errors-heading", "errors-bound")
-EFFORT_CLAIMS = ("torque-rms", "torque-peak", "energy", "smoothness")
 RUN_COLUMNS = (
     "scenario",
     "controller",

@@ -38,6 +38,8 @@ import sys
 
 import numpy as np
 
+from paper_check.rules import GAIN_RULES
+
 from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
@@ -45,14 +47,8 @@ from ..simulate import Setup, SimulationDiverged, simulate
 
 __all__ = ["RULES", "rule_gains", "rule_rows", "rows_csv", "measured_bound"]
 
-#: rule name -> one-line description (the report's legend)
-RULES = {
-    "fair": "each controller's own a priori stability condition (headline)",
-    "equal_sm": "both controllers at SM's fair gamma",
-    "equal_afhsm": "both controllers at AFHSM's fair gamma",
-    "measured": "each fair gamma rescaled to the bound measured along its own run (fixed point)",
-    "sm_min": "AFHSM fair; SM at the measured bound without the gain margin",
-}
+#: rule name -> one-line description (the report's legend; the table is paper_check.rules)
+RULES = {name: r.description for name, r in GAIN_RULES.items()}
 #: fixed-point iteration of the measured rule: it stops when no gamma moves by more than
 #: this relative change; the measured sup jitters by ~1e-3 between iterates (it is the peak
 #: of a chattering 1 kHz signal), so a tighter tolerance would chase that jitter
@@ -75,17 +71,21 @@ class NoFixedPoint(ValueError):
     """The measured rule's iteration did not settle (the bound grows with the gain, or jitters with noise)."""
 
 
-def measured_bound(scenario: str, controller: str, cfg: dict, gamma) -> np.ndarray:
+def measured_bound(
+    scenario: str, controller: str, cfg: dict, gamma, *, design=None, validated: bool = False
+) -> np.ndarray:
     """sup_t of the bound a controller's switching term must cover along its run (3,).
 
     SM: |lambda_o,i| (Eq 30); AFHSM: |e_d,i| = |lambda_o,i - Lambda*_i| with the
     constant Lambda* of :func:`afhsm.simulate._lyapunov` (Eqs 38-40).  Every control
     step is recorded: lambda_o carries the wheel-speed chattering of the 1 kHz loop.
+    ``design`` / ``validated``: as :meth:`afhsm.simulate.Setup.build` (the multiverse
+    passes the point's one a priori design and its validated config).
     """
     from .. import _kernel as K
     from ..metrics import NACC
 
-    setup = Setup.build(scenario, controller, cfg, gamma=tuple(gamma))
+    setup = Setup.build(scenario, controller, cfg, design=design, validated=validated, gamma=tuple(gamma))
     rec = np.zeros((setup.n_steps, K.NREC))
     status, stop = K._run_one(*setup.kernel_args(rec, np.zeros(NACC), np.zeros((3, 7)), 1))
     if status != K.OK:
@@ -101,13 +101,13 @@ def _apriori_bound(design: dict, controller: str) -> np.ndarray:
     return np.asarray(design["lambda_o_sup"] if controller == "sm" else design["e_d_sup"], dtype=np.float64)
 
 
-def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin_factor: float):
+def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin_factor: float, validated=False):
     """gamma = fair gamma * measured bound(gamma) / a priori bound, iterated; (gamma, iterations)."""
     fair = np.asarray(design[controller], dtype=np.float64) * margin_factor
     prior = _apriori_bound(design, controller)
     gamma = fair.copy()
     for it in range(1, FIXED_POINT_MAX_ITER + 1):
-        new = fair * measured_bound(scenario, controller, cfg, gamma) / prior
+        new = fair * measured_bound(scenario, controller, cfg, gamma, design=design, validated=validated) / prior
         done = bool(np.all(np.abs(new - gamma) <= FIXED_POINT_RTOL * np.abs(gamma)))
         gamma = new
         if done:
@@ -118,11 +118,16 @@ def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin
     )
 
 
-def rule_gains(cfg: dict, scenario: str, rule: str) -> dict:
-    """``{"sm": gamma (3,), "afhsm": gamma (3,), "iterations": {controller: n}}`` of one rule."""
+def rule_gains(cfg: dict, scenario: str, rule: str, *, design=None, validated: bool = False) -> dict:
+    """``{"sm": gamma (3,), "afhsm": gamma (3,), "iterations": {controller: n}}`` of one rule.
+
+    ``design``: the a priori design of ``cfg`` and ``scenario`` (``Setup.design``), when the
+    caller has it; ``validated``: ``cfg`` is already validated (both as ``Setup.build``).
+    """
     if rule not in RULES:
         raise ValueError(f"unknown gain rule {rule!r}; expected one of {sorted(RULES)}")
-    design = Setup.build(scenario, "sm", cfg).gains
+    if design is None:
+        design = Setup.build(scenario, "sm", cfg, validated=validated).design
     fair = {c: np.asarray(design[c], dtype=np.float64) for c in ("sm", "afhsm")}
     its = {"sm": 0, "afhsm": 0}
     if rule == "fair":
@@ -133,9 +138,9 @@ def rule_gains(cfg: dict, scenario: str, rule: str) -> dict:
     elif rule == "measured":
         g, its = {}, {}
         for c in ("sm", "afhsm"):
-            g[c], its[c] = _fixed_point(scenario, c, cfg, design, 1.0)
+            g[c], its[c] = _fixed_point(scenario, c, cfg, design, 1.0, validated)
     else:  # sm_min
-        sm, n = _fixed_point(scenario, "sm", cfg, design, 1.0 / float(cfg["control"]["gain_margin"]))
+        sm, n = _fixed_point(scenario, "sm", cfg, design, 1.0 / float(cfg["control"]["gain_margin"]), validated)
         g, its = {"sm": sm, "afhsm": fair["afhsm"]}, {"sm": n, "afhsm": 0}
     return {"sm": g["sm"], "afhsm": g["afhsm"], "iterations": its}
 

@@ -41,6 +41,8 @@ import math
 import statistics
 import sys
 
+from paper_check.rules import GAMMA_FROM
+
 from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
@@ -62,8 +64,6 @@ REFINEMENTS = {
     "substeps_double": lambda ctl: ctl.__setitem__("substeps", 2 * ctl["substeps"]),
     "substeps_quadruple": lambda ctl: ctl.__setitem__("substeps", 4 * ctl["substeps"]),
 }
-#: gain rule -> its ``gamma_from`` label (the names outside readers of the table know)
-GAMMA_FROM = {"fair": "own", "equal_sm": "sm", "equal_afhsm": "afhsm", "measured": "measured", "sm_min": "sm_min"}
 COLUMNS = (
     "scenario",
     "controller",
