@@ -525,7 +525,10 @@
   reason: >-
     Study settings of the multiverse (issue 9): Morris with r = 20 trajectories (the issue's minimum) in the default run,
     Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 5-point grid refined by 4 bisections
-    (range / 64 resolution). Results do not depend on the shards (tested).
+    (range / 64 resolution). Results do not depend on the shards (tested). Gain rules over the design: the fair
+    rule in the default run (every rule at the printed setting), all five in config/variants/multiverse_rules.yaml.
+    Seed spread at noisy points: not measured in the default run (noise_seeds 1, one common seed), 4 seeds in that
+    variant.
   range:
     kind: none
     reason: Settings of the study itself, not of the experiment it varies.

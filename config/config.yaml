@@ -256,3 +256,12 @@ multiverse:             # "What decides each verdict" (issue 9); study settings,
   shards: 4                       # Snakemake jobs over the design (results do not depend on it)
   flip_grid: 5                    # one-at-a-time grid per choice, then bisection
   flip_bisections: 4
+  # [assumption] the gain rules (paper_check.rules) each design point is judged under, fair
+  # first (the headline); never pooled.  The default run judges every rule at the printed
+  # setting only (results/tables/verdicts_by_rule.csv), the variant
+  # config/variants/multiverse_rules.yaml over the whole design.
+  gain_rules: [fair]
+  # [assumption] seeds per design point with measurement noise on: their spread of each
+  # AFHSM/SM ratio joins that point's tie limit.  1 = the point's common seed only (the
+  # spread is not measured; the variant measures it with 4).
+  noise_seeds: 1

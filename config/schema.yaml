@@ -153,6 +153,13 @@ properties:
       shards: {type: integer, minimum: 1, default: 4}
       flip_grid: {type: integer, minimum: 2, default: 5}
       flip_bisections: {type: integer, minimum: 0, default: 4}
+      gain_rules:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min]}
+        default: [fair]
+      noise_seeds: {type: integer, minimum: 1, maximum: 64, default: 1}
     default: {}
   metrics:
     type: object

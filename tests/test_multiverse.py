@@ -302,7 +302,14 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
         "trajectory": {"hold_s": 1.0},
         "control": {"rate_hz": 500},
         "metrics": {"transient_s": 0.5},  # the runs last ~4 s: an after-transient window must exist
-        "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 1},
+        "multiverse": {
+            "morris_trajectories": 2,
+            "shards": 2,
+            "flip_grid": 2,
+            "flip_bisections": 1,
+            "gain_rules": ["fair", "equal_sm"],
+            "noise_seeds": 2,
+        },
     }
     p = tmp_path / "tiny.yaml"
     p.write_text(yaml.safe_dump(cfg))
@@ -336,10 +343,24 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     out = tmp_path / "results" / "multiverse"
     design = list(csv.DictReader(open(out / "design.csv")))
     runs = list(csv.DictReader(open(out / "runs.csv")))
-    assert len(runs) == 4 * len(design)  # every point, scenario, controller; none dropped
+    spread = [r for r in runs if r["controller"] == "afhsm/sm"]
+    runs = [r for r in runs if r["controller"] != "afhsm/sm"]
+    # every point, rule, scenario, controller; none dropped
+    assert len(runs) == 2 * 4 * len(design) and {r["gain_rule"] for r in runs} == {"fair", "equal_sm"}
     assert {r["status"] for r in runs} <= {"ok", "nonfinite", "error_bound"}
+    assert {r["status"] for r in spread} <= {"seed_spread: 2 seeds"}
+    by_rule = list(csv.DictReader(open(out / "hold_fractions_by_rule.csv")))
+    headline = list(csv.DictReader(open(out / "hold_fractions.csv")))
+    fair = [r for r in by_rule if r["gain_rule"] == "fair"]
+    assert [{k: r[k] for k in headline[0]} for r in fair] == headline  # the fair rule is the headline
+    assert len(by_rule) == 2 * len(headline)
+    fl = list(csv.DictReader(open(out / "flip_points_by_rule.csv")))
+    assert {r["gain_rule"] for r in fl} == {"fair", "equal_sm"}
     joint = json.loads((out / "joint.json").read_text())
     assert {"fraction_all_hold", "interval", "nearest"} <= set(joint)
+    assert joint["by_gain_rule"]["fair"]["fraction_all_hold"] == joint["fraction_all_hold"]
+    assert joint["by_gain_rule"]["equal_sm"]["design"]["n_defined"] == len(design)
+    assert joint["by_gain_rule"]["measured"]["design"] is None  # judged at the printed setting only
     assert 0.0 <= joint["interval"][0] <= joint["fraction_all_hold"] <= joint["interval"][1] <= 1.0
     sens = list(csv.DictReader(open(out / "sensitivity.csv")))
     assert {"claim", "scenario", "choice", "mu_star", "sigma"} <= set(sens[0])

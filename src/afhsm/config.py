@@ -112,6 +112,11 @@ def validate_config(cfg: dict) -> dict:
                     f"config key 'scenarios.{name}.waypoints.{i}' = {wp[i]!r} repeats the previous "
                     "waypoint (zero chord length, no time can be assigned)"
                 )
+    rules = cfg["multiverse"]["gain_rules"]
+    if rules[0] != "fair":
+        raise ValueError(
+            f"config key 'multiverse.gain_rules' = {rules!r}: the fair rule comes first (the headline verdicts)"
+        )
     RobotParams.from_config(cfg["robot"])  # raises on degenerate psi
     return cfg
 

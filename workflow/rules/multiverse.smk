@@ -116,6 +116,18 @@ rule multiverse_analyse:
             category="Multiverse",
             labels={"table": "flip points"},
         ),
+        holds_by_rule=report(
+            "results/multiverse/hold_fractions_by_rule.csv",
+            caption="../report/tables/multiverse.rst",
+            category="Multiverse",
+            labels={"table": "hold fractions per gain rule"},
+        ),
+        flips_by_rule=report(
+            "results/multiverse/flip_points_by_rule.csv",
+            caption="../report/tables/multiverse.rst",
+            category="Multiverse",
+            labels={"table": "flip points per gain rule"},
+        ),
         joint="results/multiverse/joint.json",
         variant="results/multiverse/all_claims_hold.yaml",
     log:

@@ -64,9 +64,11 @@ from ..simulate import Setup
 __all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points", "main"]
 
 CONTROLLERS = ("sm", "afhsm")
+#: controller label of a point's seed-spread row (run_point with noise_seeds > 1)
+SPREAD_ROW = "afhsm/sm"
 STATUS = {K.OK: "ok", K.NONFINITE: "nonfinite", K.ERROR_BOUND: "error_bound"}
 FLIP_HEADER = (
-    "claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,"
+    "gain_rule,claim,scenario,choice,kind,default,holds_at_default,y_default,flip_value,flip_u,changes_on_grid,"
     "crossings,flip_band_low,flip_band_high,resolution_u\n"
 )
 KINDS = ("value", "log_value", "factor", "log_factor", "offset", "span", "choice")
@@ -237,52 +239,140 @@ def point_config(base: dict, choices: list[Choice], u, seed: int) -> dict:
     return cfg
 
 
-def run_point(cfg: dict, scenarios=None) -> list[dict]:
-    """SM and AFHSM in every scenario of ``cfg`` (metrics only), one row per run.
+def _nan_row(scenario: str, controller: str, rule: str, status: str) -> dict:
+    return {
+        "gain_rule": rule,
+        "scenario": scenario,
+        "controller": controller,
+        "status": status,
+        "t_stop": 0.0,
+        **{m: float("nan") for m in METRIC_NAMES},
+    }
 
-    Rows: ``scenario, controller, status`` ("ok", "nonfinite", "error_bound", or
-    "setup_error: ..." when no design exists), ``t_stop`` s and every metric.
+
+def _kernel_row(s: Setup, rule: str) -> dict:
+    acc = np.zeros(NACC)
+    st, stop = K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), acc, np.zeros((3, 7))))
+    met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
+    return {
+        "gain_rule": rule,
+        "scenario": s.scenario,
+        "controller": s.controller,
+        "status": STATUS[int(st)],
+        "t_stop": stop * s.dt,
+        **met,
+    }
+
+
+def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict, base: dict, n_seeds: int) -> dict:
+    """The seed-to-seed spread of each AFHSM/SM ratio at a noisy point (one row).
+
+    ``base``: the two runs at the point's own (common) seed.  Seeds ``seed + 1 ...
+    seed + n_seeds - 1`` rerun both controllers with the same gains; the spread of a
+    metric is the sample standard deviation of its ratio over the ``n_seeds`` seeds
+    over |ratio at the point's seed| (as ``resolution.csv``'s ``seed_spread``).  A
+    seed whose run diverges, or a ratio undefined at some seed, gives an infinite
+    spread: every comparison of that metric is then a tie, because the verdict
+    depends on the draw.
+    """
+    ratios = [{m: _ratio(base["afhsm"][m], base["sm"][m]) for m in METRIC_NAMES}]
+    ok = all(base[c]["status"] == "ok" for c in CONTROLLERS)
+    for k in range(1, n_seeds):
+        ck = dict(cfg, realism={**cfg["realism"], "seed": int(cfg["realism"]["seed"]) + k})
+        runs = {
+            c: _kernel_row(Setup.build(scenario, c, ck, design=design, validated=True, gamma=tuple(g[c])), rule)
+            for c in CONTROLLERS
+        }
+        ok = ok and all(runs[c]["status"] == "ok" for c in CONTROLLERS)
+        ratios.append({m: _ratio(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
+    spread = {}
+    for m in METRIC_NAMES:
+        vals = [r[m] for r in ratios]
+        if not ok or any(v is None for v in vals) or vals[0] == 0.0:
+            spread[m] = math.inf
+        else:
+            spread[m] = float(np.std(vals, ddof=1)) / abs(vals[0])
+    return {
+        "gain_rule": rule,
+        "scenario": scenario,
+        "controller": SPREAD_ROW,
+        "status": f"seed_spread: {n_seeds} seeds",
+        "t_stop": 0.0,
+        **spread,
+    }
+
+
+def _ratio(a: float, b: float) -> float | None:
+    r = a / b if b != 0.0 else None
+    return r if r is None or math.isfinite(r) else None
+
+
+def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) -> list[dict]:
+    """SM and AFHSM in every scenario of ``cfg`` (metrics only) under each gain rule, one row per run.
+
+    Rows: ``gain_rule, scenario, controller, status`` ("ok", "nonfinite",
+    "error_bound", "setup_error: ..." when no design exists, or "undefined: ..." when
+    the gain rule has no gains at this point: :mod:`afhsm.study.gain_rules`),
+    ``t_stop`` s and every metric.  Every rule starts from the point's one a priori
+    design; a controller whose gamma under a rule equals its fair gamma reuses the fair
+    run (the same Setup, so the same numbers).
+
+    ``noise_seeds`` > 1 at a point whose controllers read a noisy state: one more row
+    per rule and scenario, controller ``afhsm/sm``, with the seed spread of each ratio
+    (:func:`_seed_spread_row`), which the judge adds to the tie limit of that point.
     """
     from ..config import validate_config
+    from ..simulate import SimulationDiverged
+    from .gain_rules import NoFixedPoint, rule_gains
+    from .resolution import noise_on
 
-    rows = []
+    rules = tuple(rules)
+    if rules[:1] != ("fair",):
+        raise ValueError(f"gain rules {list(rules)!r}: the fair rule comes first (the headline)")
     try:
         cfg = validate_config(cfg)  # once per point, not per Setup
     except ValueError as exc:
         return [
-            {
-                "scenario": s,
-                "controller": c,
-                "status": f"setup_error: {exc}",
-                "t_stop": 0.0,
-                **{m: float("nan") for m in METRIC_NAMES},
-            }
+            _nan_row(s, c, rule, f"setup_error: {exc}")
+            for rule in rules
             for s in (scenarios or list(cfg["scenarios"]))
             for c in CONTROLLERS
         ]
+    spread = int(noise_seeds) > 1 and noise_on(cfg)
+    rows = []
     for scenario in scenarios or list(cfg["scenarios"]):
-        design = None
+        design, fair = None, {}
         for ctl in CONTROLLERS:
             try:
                 s = Setup.build(scenario, ctl, cfg, design=design, validated=True)
             except ValueError as exc:
-                rows.append(
-                    {
-                        "scenario": scenario,
-                        "controller": ctl,
-                        "status": f"setup_error: {exc}",
-                        "t_stop": 0.0,
-                        **{m: float("nan") for m in METRIC_NAMES},
-                    }
-                )
+                fair[ctl] = _nan_row(scenario, ctl, "fair", f"setup_error: {exc}")
                 continue
             design = s.design
-            acc = np.zeros(NACC)
-            st, stop = K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), acc, np.zeros((3, 7))))
-            met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
-            rows.append(
-                {"scenario": scenario, "controller": ctl, "status": STATUS[int(st)], "t_stop": stop * s.dt, **met}
-            )
+            fair[ctl] = _kernel_row(s, "fair")
+        rows += [fair[c] for c in CONTROLLERS]
+        if design is None:  # no a priori design: no rule has gains here
+            rows += [{**fair[c], "gain_rule": rule} for rule in rules[1:] for c in CONTROLLERS]
+            continue
+        if spread:
+            g = {c: tuple(design[c]) for c in CONTROLLERS}
+            rows.append(_seed_spread_row(cfg, scenario, "fair", g, design, fair, int(noise_seeds)))
+        for rule in rules[1:]:
+            try:
+                g = rule_gains(cfg, scenario, rule, design=design, validated=True)
+            except (NoFixedPoint, SimulationDiverged) as exc:
+                rows += [_nan_row(scenario, c, rule, f"undefined: {exc}") for c in CONTROLLERS]
+                continue
+            mine = {}
+            for ctl in CONTROLLERS:
+                if np.array_equal(np.asarray(g[ctl], dtype=np.float64), np.asarray(design[ctl], dtype=np.float64)):
+                    mine[ctl] = {**fair[ctl], "gain_rule": rule}
+                else:
+                    s = Setup.build(scenario, ctl, cfg, design=design, validated=True, gamma=tuple(g[ctl]))
+                    mine[ctl] = _kernel_row(s, rule)
+            rows += [mine[c] for c in CONTROLLERS]
+            if spread:
+                rows.append(_seed_spread_row(cfg, scenario, rule, g, design, mine, int(noise_seeds)))
     return rows
 
 
@@ -293,12 +383,14 @@ def shard_indices(n: int, shard: int, shards: int) -> range:
     return range(n * shard // shards, n * (shard + 1) // shards)
 
 
-def run_points(base: dict, choices: list[Choice], design: np.ndarray, indices, seed: int) -> list[dict]:
+def run_points(
+    base: dict, choices: list[Choice], design: np.ndarray, indices, seed: int, rules=("fair",), noise_seeds: int = 1
+) -> list[dict]:
     """Rows of :func:`run_point` for the design points ``indices``, tagged with ``point``."""
     out = []
     for i in indices:
         cfg = point_config(base, choices, design[i], crn_seed(seed))
-        for row in run_point(cfg):
+        for row in run_point(cfg, rules=rules, noise_seeds=noise_seeds):
             out.append({"point": int(i), **row})
     return out
 
@@ -403,10 +495,14 @@ def main(argv=None) -> int:
     elif args.cmd == "run":
         design = read_design(args.design, choices)
         idx = shard_indices(len(design), args.shard, args.shards)
-        rows = run_points(cfg, choices, design, idx, int(mv["seed"]))
+        rows = run_points(
+            cfg, choices, design, idx, int(mv["seed"]), rules=mv["gain_rules"], noise_seeds=mv["noise_seeds"]
+        )
         if not rows:  # an empty shard still writes its header
             Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(args.out, "point,scenario,controller,status,t_stop," + ",".join(METRIC_NAMES) + "\n")
+            atomic_write_text(
+                args.out, "point,gain_rule,scenario,controller,status,t_stop," + ",".join(METRIC_NAMES) + "\n"
+            )
         else:
             write_csv(args.out, rows)
     elif args.cmd == "flips":
@@ -414,15 +510,12 @@ def main(argv=None) -> int:
 
         if not (0 <= args.part < args.parts):
             raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
-        rows = flip_points(
-            cfg,
-            choices,
-            comparative_doc(args.claims),
-            mv,
-            args.part,
-            args.parts,
-            resolution=_resolution(args.resolution),
-        )
+        doc, res = comparative_doc(args.claims), _resolution(args.resolution)
+        rows = [
+            row
+            for rule in mv["gain_rules"]
+            for row in flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res, rule=rule)
+        ]
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
     else:
         from .multiverse_analysis import analyse

@@ -9,15 +9,31 @@ a claim holds at a point only when its status is ``"reproduced"``.
 Response of the sensitivity analysis: per (claim, scenario) the **worst metric**
 ``y = max_k log(AFHSM/SM)_k`` over the claim's judged metrics (the ratios of
 ``verdict["metrics"][k]["ratio"]``); for the claims' ``<`` relation the claim holds
-exactly when ``y < 0``.  A point where a run diverged gets ``y = +-Y_CLIP``
-(AFHSM or SM diverged) and counts as not holding.  Because one such point can carry
+exactly when ``y < 0``.  A point where a run diverged gets ``y = +Y_CLIP`` when AFHSM
+diverged (the claim does not hold), ``-Y_CLIP`` when only SM did (it holds) and 0 when
+both did (no comparison, it does not hold).  Because one such point can carry
 the Morris mu* of the choices stepped next to it, ``sensitivity.csv`` also gives mu*
 and sigma over the trajectories without a diverged run (``mu_star_no_diverged``,
 ``sigma_no_diverged``, ``trajectories_no_diverged``; :func:`morris_without_diverged`).
 
-Outputs (``results/multiverse/``): ``runs.csv``, ``verdicts.csv`` (point, claim,
-scenario, status, holds, y), ``hold_fractions.csv``, ``sensitivity.csv``,
-``flip_points.csv``, ``joint.json``, and the variant ``all_claims_hold.yaml``.
+Gain rules (``multiverse.gain_rules``, :mod:`paper_check.rules`) are forks, never
+pooled: every rule's runs are judged against that rule's own resolution rows, and the
+fair rule (the headline) alone feeds ``verdicts.csv``, ``hold_fractions.csv``, the
+sensitivity, ``flip_points.csv`` and the all-claims-hold point.  Every rule gets its
+hold fractions (``hold_fractions_by_rule.csv``), its flip points
+(``flip_points_by_rule.csv``) and its joint fraction (``joint.json`` ``by_gain_rule``).
+A rule undefined at a point (no fixed point of the measured rule) gives no verdict
+there: its fractions are over the points where it is defined, with the count of the
+others.
+
+At a point with measurement noise and ``multiverse.noise_seeds`` > 1, the seed spread
+of each ratio (run_point's ``afhsm/sm`` rows) joins the default runs' resolution in
+that point's tie limit.
+
+Outputs (``results/multiverse/``): ``runs.csv`` (column ``gain_rule``),
+``verdicts.csv`` (point, claim, scenario, status, holds, y), ``hold_fractions.csv``,
+``hold_fractions_by_rule.csv``, ``sensitivity.csv``, ``flip_points.csv``,
+``flip_points_by_rule.csv``, ``joint.json``, and the variant ``all_claims_hold.yaml``.
 """
 
 from __future__ import annotations
@@ -31,8 +47,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from paper_check.by_rule import rule_resolution as _rule_rows
+from paper_check.inputs import InputError
+
 from .._io import atomic_write_text
-from .multiverse import CONTROLLERS, Choice, crn_seed, point_config, problem, run_point, write_csv
+from .multiverse import CONTROLLERS, SPREAD_ROW, Choice, crn_seed, point_config, problem, run_point, write_csv
 
 __all__ = [
     "comparative_doc",
@@ -91,7 +110,10 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
     scenario).  A scenario with a diverged run is judged ``diverged`` without
     paper_check (its metrics cover only part of the run).  ``resolution``: the
     measured resolution of the default runs (``read_resolution_csv``); with it a
-    tie is ``inconclusive`` (and does not count as holding).
+    tie is ``inconclusive`` (and does not count as holding).  Rows of one gain rule;
+    a seed-spread row of a scenario (controller ``afhsm/sm``) raises that scenario's
+    resolution to the spread where the spread is larger.  A rule undefined at the
+    point (status ``undefined: ...``) gives status ``undefined``, not holding, y = 0.
     """
     from paper_check import evaluate
 
@@ -100,6 +122,16 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
         sub = {r["controller"]: r for r in rows if r["scenario"] == scenario}
         dsc = _only_scenario(doc, scenario)
         if not dsc["claims"]:
+            continue
+        res = resolution
+        if SPREAD_ROW in sub:
+            res = dict(resolution or {})
+            for m, v in sub[SPREAD_ROW].items():
+                if isinstance(v, float) and m not in ("t_stop",):
+                    res[(scenario, m)] = max(float(res.get((scenario, m), 0.0)), v)
+        if any(str(sub[c]["status"]).startswith("undefined") for c in CONTROLLERS):
+            for c in dsc["claims"]:
+                out[(c["id"], scenario)] = {"status": "undefined", "holds": False, "y": 0.0, "ratios": {}}
             continue
         bad = [c for c in CONTROLLERS if sub[c]["status"] != "ok"]
         if bad:
@@ -123,7 +155,7 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
             }
             for c in CONTROLLERS
         ]
-        for v in evaluate(summary, dsc, cfg, resolution=resolution):
+        for v in evaluate(summary, dsc, cfg, resolution=res):
             ratios = {e["metric"]: e["ratio"] for e in v["metrics"]}
             logs = [math.log(r) if (r is not None and r > 0) else math.inf for r in ratios.values()]
             out[(v["claim"], scenario)] = {
@@ -149,30 +181,46 @@ def wilson(k: int, n: int) -> tuple[float, float]:
 BOOTSTRAP_REPLICATES = 2000
 
 
-def trajectory_bootstrap(holds, block: int, seed: int, confidence: float = 0.95) -> tuple[float, float]:
+def trajectory_bootstrap(holds, block: int, seed: int, confidence: float = 0.95, defined=None) -> tuple[float, float]:
     """Percentile interval of a hold fraction resampling whole Morris trajectories.
 
     The points of one trajectory (``block`` = k + 1 consecutive rows) differ in one
     choice at a time and are strongly correlated; the r trajectories are the
     independent units.  ``holds`` (n,) bool; ``BOOTSTRAP_REPLICATES`` resamples of the
     r trajectories with replacement, drawn from ``default_rng([seed, 1])``.
+    ``defined`` (n,) bool: only these points count (a gain rule undefined elsewhere);
+    each replicate's fraction is its holds over its defined points.
     """
     h = np.asarray(holds, dtype=np.float64).reshape(-1, block)
-    per = h.mean(axis=1)  # each trajectory's fraction; every trajectory has the same size
     rng = np.random.default_rng([int(seed), 1])
-    idx = rng.integers(0, len(per), size=(BOOTSTRAP_REPLICATES, len(per)))
-    reps = np.sort(per[idx].sum(axis=1) / len(per))  # a sum per row, not a CPU-dispatched mean
+    idx = rng.integers(0, len(h), size=(BOOTSTRAP_REPLICATES, len(h)))
+    if defined is None:
+        per = h.mean(axis=1)  # each trajectory's fraction; every trajectory has the same size
+        reps = np.sort(per[idx].sum(axis=1) / len(per))  # a sum per row, not a CPU-dispatched mean
+    else:
+        d = np.asarray(defined, dtype=np.float64).reshape(-1, block)
+        k, m = (h * d).sum(axis=1), d.sum(axis=1)
+        reps = np.sort(k[idx].sum(axis=1) / np.maximum(m[idx].sum(axis=1), 1.0))
     a = (1.0 - confidence) / 2.0
     lo = reps[int(math.floor(a * (BOOTSTRAP_REPLICATES - 1)))]
     hi = reps[int(math.ceil((1.0 - a) * (BOOTSTRAP_REPLICATES - 1)))]
     return (float(lo), float(hi))
 
 
-def fraction_interval(holds, mv: dict, n_choices: int) -> tuple[float, float, str]:
-    """(low, high, method) of a hold fraction: a trajectory bootstrap for Morris, Wilson for Sobol."""
+def fraction_interval(holds, mv: dict, n_choices: int, defined=None) -> tuple[float, float, str]:
+    """(low, high, method) of a hold fraction: a trajectory bootstrap for Morris, Wilson for Sobol.
+
+    ``defined`` (n,) bool or None (all): the points that count (see :func:`trajectory_bootstrap`).
+    """
     holds = np.asarray(holds, bool)
     if mv["method"] == "morris":
-        return (*trajectory_bootstrap(holds, n_choices + 1, int(mv["seed"])), "bootstrap over Morris trajectories")
+        return (
+            *trajectory_bootstrap(holds, n_choices + 1, int(mv["seed"]), defined=defined),
+            "bootstrap over Morris trajectories",
+        )
+    if defined is not None:
+        d = np.asarray(defined, bool)
+        return (*wilson(int(holds[d].sum()), int(d.sum())), "wilson")
     return (*wilson(int(holds.sum()), len(holds)), "wilson")
 
 
@@ -295,8 +343,17 @@ def flip_points(
     part: int = 0,
     parts: int = 1,
     resolution: dict | None = None,
+    rule: str = "fair",
 ) -> list[dict]:
-    """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice)."""
+    """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice).
+
+    ``rule``: the gain rule the runs use (``multiverse.gain_rules``), judged against its
+    own resolution rows; a point where the rule is undefined counts as not holding, so a
+    flip can mark where the rule stops being defined.
+    """
+    res = rule_resolution(resolution, rule)
+    rules = ("fair",) if rule == "fair" else ("fair", rule)
+    nseeds = int(mv["noise_seeds"])
     u0 = np.array([c.u0 for c in choices])
     seed = crn_seed(int(mv["seed"]))  # the design's one noise seed (common random numbers)
     grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
@@ -312,7 +369,8 @@ def flip_points(
             if not at_default:
                 uu[ci] = u
             cfg = point_config(base, choices, uu, seed)
-            memo[key] = judge(run_point(cfg, [scenario]), doc, cfg, resolution)
+            rows = [r for r in run_point(cfg, [scenario], rules, nseeds) if r["gain_rule"] == rule]
+            memo[key] = judge(rows, doc, cfg, res)
         return memo[key]
 
     rows = []
@@ -342,6 +400,7 @@ def flip_points(
                 v0 = verdicts(ci, c.u0, scenario)[pair]
                 rows.append(
                     {
+                        "gain_rule": rule,
                         "claim": cl["id"],
                         "scenario": scenario,
                         "choice": c.name,
@@ -365,18 +424,45 @@ def flip_points(
 
 
 # ------------------------------------------------------------------ the analysis
-def _read_runs(paths) -> list[dict]:
+_TEXT_COLUMNS = ("gain_rule", "scenario", "controller", "status")
+_ROW_ORDER = (*CONTROLLERS, SPREAD_ROW)
+
+
+def rule_resolution(resolution: dict | None, rule: str) -> dict | None:
+    """The resolution rows of one gain rule (``paper_check.by_rule.rule_resolution``).
+
+    A rule undefined at the printed setting has no rows of its own (resolution.csv is
+    measured there); its points are then judged against the largest resolution of any
+    rule per scenario and metric, the most cautious numerical tie limit on record.
+    """
+    try:
+        return _rule_rows(resolution, rule)
+    except InputError:
+        out: dict = {}
+        for k, v in resolution.items():
+            out[k[:2]] = max(out.get(k[:2], 0.0), v)
+        return out
+
+
+def _read_runs(paths, rules=("fair",)) -> list[dict]:
     rows = []
     for p in paths:
         with open(p) as fh:
             for r in csv.DictReader(fh):
-                rows.append(
-                    {
-                        k: (v if k in ("scenario", "controller", "status") else (int(v) if k == "point" else float(v)))
-                        for k, v in r.items()
-                    }
-                )
-    rows.sort(key=lambda r: (r["point"], r["scenario"], CONTROLLERS.index(r["controller"])))
+                row = {k: (v if k in _TEXT_COLUMNS else (int(v) if k == "point" else float(v))) for k, v in r.items()}
+                row.setdefault("gain_rule", "fair")
+                rows.append(row)
+    unknown = sorted({r["gain_rule"] for r in rows} - set(rules))
+    if unknown:
+        raise ValueError(f"runs of gain rule(s) {unknown} not in multiverse.gain_rules = {list(rules)}")
+    rows.sort(
+        key=lambda r: (
+            r["point"],
+            rules.index(r["gain_rule"]),
+            r["scenario"],
+            _ROW_ORDER.index(r["controller"]),
+        )
+    )
     return rows
 
 
@@ -394,7 +480,7 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
 
     def all_at(u):
         cfg = point_config(base, choices, u, seed)
-        v = judge(run_point(cfg), doc, cfg, resolution)
+        v = judge(run_point(cfg, noise_seeds=int(mv["noise_seeds"])), doc, cfg, resolution)
         return all(v[p]["holds"] for p in pairs), v
 
     # along u(t) = u0 + t (u_best - u0): the smallest t found by bisection where all hold
@@ -459,15 +545,21 @@ def analyse(
     mv = cfg["multiverse"]
     doc = comparative_doc(claims)
     pairs = claim_pairs(doc)
-    runs = _read_runs(run_paths)
+    rules = tuple(mv["gain_rules"])
+    runs = _read_runs(run_paths, rules)
     n = len(design)
     got = sorted({r["point"] for r in runs})
     if got != list(range(n)):
         raise ValueError(f"runs cover points {got[:3]}...{got[-3:]} ({len(got)}), the design has {n}")
+    for rule in rules:
+        missing = sorted(set(got) - {r["point"] for r in runs if r["gain_rule"] == rule})
+        if missing:
+            raise ValueError(f"gain rule {rule!r}: no runs at points {missing[:5]} (of {len(missing)})")
     write_csv(outdir / "runs.csv", runs)
-    by_point = {}
+    by_rule_point: dict = {}
     for r in runs:
-        by_point.setdefault(r["point"], []).append(r)
+        by_rule_point.setdefault(r["gain_rule"], {}).setdefault(r["point"], []).append(r)
+    by_point = by_rule_point["fair"]
     verdict_rows, Y, H = [], np.zeros((n, len(pairs))), np.zeros((n, len(pairs)), bool)
     status = np.empty((n, len(pairs)), dtype=object)
     u0 = np.array([c.u0 for c in choices])
@@ -510,6 +602,15 @@ def analyse(
             }
         )
     write_csv(outdir / "hold_fractions.csv", hold_rows)
+    rule_rows, rule_joint = [], {}
+    for rule in rules:
+        if rule == "fair":
+            H_r, st_r = H, status
+        else:
+            H_r, st_r = _judge_rule(by_rule_point[rule], n, cfg, choices, design, doc, pairs, resolution, rule)
+        rows_r, rule_joint[rule] = _rule_fractions(rule, H_r, st_r, pairs, mv, len(choices))
+        rule_rows += rows_r
+    write_csv(outdir / "hold_fractions_by_rule.csv", rule_rows)
     sens = []
     for j, (claim, scen) in enumerate(pairs):
         if mv["method"] == "morris":
@@ -540,8 +641,21 @@ def analyse(
             with open(p) as fh:
                 flips.extend(csv.DictReader(fh))
         order = {c.name: i for i, c in enumerate(choices)}
-        flips.sort(key=lambda r: (pairs.index((r["claim"], r["scenario"])), order[r["choice"]]))
-        write_csv(outdir / "flip_points.csv", flips)
+        for r in flips:
+            r.setdefault("gain_rule", "fair")
+        flips.sort(
+            key=lambda r: (
+                rules.index(r["gain_rule"]),
+                pairs.index((r["claim"], r["scenario"])),
+                order[r["choice"]],
+            )
+        )
+        write_csv(outdir / "flip_points_by_rule.csv", flips)
+        # the headline table keeps its columns: the fair rule's rows
+        write_csv(
+            outdir / "flip_points.csv",
+            [{k: v for k, v in r.items() if k != "gain_rule"} for r in flips if r["gain_rule"] == "fair"],
+        )
     all_hold = H.all(axis=1)
     k = int(all_hold.sum())
     lo, hi, how = fraction_interval(all_hold, mv, len(choices))
@@ -609,7 +723,7 @@ def analyse(
             "# No design point of the multiverse has every comparative claim holding at once;\n"
             "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n",
         )
-    joint["by_gain_rule"] = _joint_by_rule(by_rule, joint) if by_rule else None
+    joint["by_gain_rule"] = _joint_by_rule(by_rule, rule_joint) if by_rule else None
     if fronts_pairs:
         with open(fronts_pairs, newline="", encoding="utf-8") as fh:
             fp = list(csv.DictReader(fh))
@@ -622,24 +736,77 @@ def analyse(
     return joint
 
 
-def _joint_by_rule(path, joint: dict) -> dict:
-    """Per gain rule: do all comparative claims hold at the printed setting (verdicts_by_rule.csv)?
+def _judge_rule(by_point, n, cfg, choices, design, doc, pairs, resolution, rule):
+    """holds (n, pairs) and statuses of one gain rule's runs, against its own resolution rows."""
+    res = rule_resolution(resolution, rule)
+    H = np.zeros((n, len(pairs)), bool)
+    status = np.empty((n, len(pairs)), dtype=object)
+    for i in range(n):
+        cfg_i = point_config(cfg, choices, design[i], crn_seed(int(cfg["multiverse"]["seed"])))
+        v = judge(by_point[i], doc, cfg_i, res)
+        for j, p in enumerate(pairs):
+            H[i, j], status[i, j] = v[p]["holds"], v[p]["status"]
+    return H, status
 
-    The multiverse itself judges the fair rule (its fraction is ``fraction_all_hold``);
-    the other rules are judged at the printed setting only.
+
+def _rule_fractions(rule, H, status, pairs, mv, n_choices) -> tuple[list[dict], dict]:
+    """Rows of hold_fractions_by_rule.csv and the joint answer of one gain rule.
+
+    Fractions are over the points where the rule is defined (``n``); ``undefined``
+    counts the others.  The interval is the design's (:func:`fraction_interval`).
     """
+    defined = ~np.any(status == "undefined", axis=1)
+    nd = int(defined.sum())
+    dmask = None if nd == len(defined) else defined  # all defined: the headline's own arithmetic
+    rows = []
+    for j, (claim, scen) in enumerate(pairs):
+        k = int(H[defined, j].sum())
+        lo, hi, how = fraction_interval(H[:, j], mv, n_choices, dmask) if nd else (math.nan, math.nan, "none")
+        rows.append(
+            {
+                "gain_rule": rule,
+                "claim": claim,
+                "scenario": scen,
+                "n": nd,
+                "holds": k,
+                "fraction": k / nd if nd else math.nan,
+                "ci_low": lo,
+                "ci_high": hi,
+                "interval_method": how,
+                "diverged": int(sum(str(s).startswith("diverged") for s in status[defined, j])),
+                "inconclusive": int(sum(s == "inconclusive" for s in status[defined, j])),
+                "undefined": int(len(defined) - nd),
+            }
+        )
+    all_hold = H.all(axis=1) & defined
+    lo, hi, how = fraction_interval(all_hold, mv, n_choices, dmask) if nd else (math.nan, math.nan, "none")
+    return rows, {
+        "fraction_all_hold": int(all_hold.sum()) / nd if nd else None,
+        "n_all_hold": int(all_hold.sum()),
+        "n_defined": nd,
+        "n_undefined": int(len(defined) - nd),
+        "interval": [lo, hi],
+        "interval_method": how,
+    }
+
+
+def _joint_by_rule(path, design_joint: dict) -> dict:
+    """Per gain rule: do all comparative claims hold at the printed setting (verdicts_by_rule.csv),
+    and over the design where ``multiverse.gain_rules`` judged that rule (``design_joint``)?"""
     with open(path, newline="", encoding="utf-8") as fh:
         rows = [r for r in csv.DictReader(fh) if r["kind"] == "claim" and r["status"] != "not_checkable"]
     out = {}
     for rule in dict.fromkeys(r["rule"] for r in rows):
         mine = [r for r in rows if r["rule"] == rule]
         k = sum(r["status"] == "reproduced" for r in mine)
+        dj = design_joint.get(rule)
         out[rule] = {
             "all_hold_at_printed_setting": k == len(mine),
             "reproduced_at_printed_setting": k,
             "judged": len(mine),
-            "fraction_all_hold": joint["fraction_all_hold"] if rule == "fair" else None,
-            "scope": "the multiverse design" if rule == "fair" else "the printed setting only",
+            "fraction_all_hold": None if dj is None else dj["fraction_all_hold"],
+            "design": dj,
+            "scope": "the multiverse design" if dj is not None else "the printed setting only",
         }
     return out
 

@@ -79,13 +79,20 @@ TABLES = {
     "fronts/dominance.csv": ("claim", "scenario", "error_metric", "effort_metric"),
     "fronts/all_hold_pairs.csv": ("afhsm_setting", "sm_setting"),
     "multiverse/hold_fractions.csv": ("claim", "scenario"),
+    "multiverse/hold_fractions_by_rule.csv": ("gain_rule", "claim", "scenario"),
     "multiverse/flip_points.csv": ("claim", "scenario", "choice"),
+    "multiverse/flip_points_by_rule.csv": ("gain_rule", "claim", "scenario", "choice"),
     "multiverse/sensitivity.csv": ("claim", "scenario", "choice"),
-    "multiverse/runs.csv": ("point", "scenario", "controller"),
+    "multiverse/runs.csv": ("point", "gain_rule", "scenario", "controller"),
     "multiverse/verdicts.csv": ("point", "claim", "scenario"),
 }
 #: tables whose differences an EDGE class may explain (derived from the multiverse runs)
-_DERIVED = ("multiverse/hold_fractions.csv", "multiverse/sensitivity.csv", "multiverse/joint.json")
+_DERIVED = (
+    "multiverse/hold_fractions.csv",
+    "multiverse/hold_fractions_by_rule.csv",
+    "multiverse/sensitivity.csv",
+    "multiverse/joint.json",
+)
 JSONS = ("paper_check.json", "multiverse/joint.json")
 
 
@@ -165,7 +172,7 @@ def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
     edge, other = [], []
     for key in sorted(set(ref) & set(run)):
         a, b = ref[key], run[key]
-        if a.get("status") == b.get("status") and _cells_equal(a, b, ("point", "scenario", "controller")):
+        if a.get("status") == b.get("status") and _cells_equal(a, b, TABLES["multiverse/runs.csv"]):
             continue
         name = "/".join(key)
         diverged = [r for r in (a, b) if r.get("status") in _DIVERGED]
@@ -201,7 +208,9 @@ def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
 
 def _edge_points(ref: dict, run: dict, edge_runs: list) -> tuple[list, list]:
     """Split the per-point verdicts that differ into edge points and others."""
-    edge_pts = {(e["run"].split("/")[0], e["run"].split("/")[1]) for e in edge_runs}
+    # run names are point/gain_rule/scenario/controller; verdicts.csv judges the fair rule
+    runs = [e["run"].split("/") for e in edge_runs]
+    edge_pts = {(r[0], r[-2]) for r in runs if len(r) < 4 or r[1] == "fair"}
     edge, other = [], []
     for key in sorted(set(ref) & set(run)):
         a, b = ref[key], run[key]

@@ -1,0 +1,14 @@
+# Every gain rule over the whole multiverse design, with the seed spread at noisy points.
+# The default run judges the fair rule (the headline) over the design and the other four
+# rules at the printed setting only (results/tables/verdicts_by_rule.csv); this variant
+# gives each rule its own hold fractions and flip points over the same Morris design
+# (results/multiverse/hold_fractions_by_rule.csv, flip_points_by_rule.csv, joint.json
+# by_gain_rule), side by side, never pooled.  Use:
+#   snakemake --cores 2 results/multiverse/hold_fractions_by_rule.csv --configfile config/variants/multiverse_rules.yaml
+# Every value is an assumption (config/assumptions.yaml, key multiverse):
+multiverse:
+  # the five rules of paper_check.rules, fair first
+  gain_rules: [fair, equal_sm, equal_afhsm, measured, sm_min]
+  # four seeds at each point with measurement noise on (the CRN seed and three more): the
+  # sample standard deviation of each ratio joins that point's tie limit
+  noise_seeds: 4
