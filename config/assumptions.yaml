@@ -524,8 +524,9 @@
   source: assumption
   reason: >-
     Study settings of the multiverse (issue 9): Morris with r = 20 trajectories (the issue's minimum) in the default run,
-    Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 5-point grid refined by 4 bisections
-    (range / 64 resolution). Results do not depend on the shards (tested). Gain rules over the design: the fair
+    Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 17-point grid refined by 2 bisections
+    (range / 64 resolution, as the 5-point grid with 4 bisections before it, but a band of opposite verdict
+    wider than range / 16 is no longer stepped over: the 5-point grid missed a 0.06-wide band of eta). Results do not depend on the shards (tested). Gain rules over the design: the fair
     rule in the default run (every rule at the printed setting), all five in config/variants/multiverse_rules.yaml.
     Seed spread at noisy points: not measured in the default run (noise_seeds 1, one common seed), 4 seeds in that
     variant.

@@ -254,8 +254,8 @@ multiverse:             # "What decides each verdict" (issue 9); study settings,
   morris_levels: 4
   sobol_n: 512                    # Saltelli base samples N; points = N (k + 2) (first + total order)
   shards: 4                       # Snakemake jobs over the design (results do not depend on it)
-  flip_grid: 5                    # one-at-a-time grid per choice, then bisection
-  flip_bisections: 4
+  flip_grid: 17                   # one-at-a-time grid per choice (range / 16), then bisection
+  flip_bisections: 2              # range / 64
   # [assumption] the gain rules (paper_check.rules) each design point is judged under, fair
   # first (the headline); never pooled.  The default run judges every rule at the printed
   # setting only (results/tables/verdicts_by_rule.csv), the variant

@@ -151,8 +151,8 @@ properties:
       morris_levels: {type: integer, minimum: 2, default: 4}
       sobol_n: {type: integer, minimum: 2, default: 512}
       shards: {type: integer, minimum: 1, default: 4}
-      flip_grid: {type: integer, minimum: 2, default: 5}
-      flip_bisections: {type: integer, minimum: 0, default: 4}
+      flip_grid: {type: integer, minimum: 2, default: 17}
+      flip_bisections: {type: integer, minimum: 0, default: 2}
       gain_rules:
         type: array
         minItems: 1

@@ -174,3 +174,31 @@ def test_the_rules_variant_is_a_valid_configuration(base_config):
     cfg["multiverse"].update(v["multiverse"])
     cfg = afhsm.config.validate_config(cfg)
     assert cfg["multiverse"]["gain_rules"] == list(GAIN_RULES) and cfg["multiverse"]["noise_seeds"] == 4
+
+
+def test_the_report_shows_each_rule_side_by_side_or_says_where_they_are(tmp_path):
+    from afhsm.render.multiverse_report import by_rule_html
+
+    head = "gain_rule,claim,scenario,n,holds,fraction,ci_low,ci_high,interval_method,diverged,inconclusive,undefined\n"
+    (tmp_path / "hold_fractions_by_rule.csv").write_text(
+        head
+        + "fair,errors-position,convex,520,0,0.0,0.0,0.0,b,0,3,0\n"
+        + "sm_min,errors-position,convex,500,130,0.26,0.2,0.3,b,0,0,20\n"
+    )
+    joint = {
+        "by_gain_rule": {
+            "fair": {"design": {"n_all_hold": 6, "n_defined": 520}},
+            "sm_min": {"design": {"n_all_hold": 0, "n_defined": 500}},
+            "measured": {"design": None},
+        }
+    }
+    html = by_rule_html(tmp_path, joint)
+    assert "fair (headline)" in html and "SM at its minimum" in html
+    assert "26.0 % [20.0, 30.0] of 500, 20 undefined" in html and "6 of 520" in html
+    assert "measured" in html and "printed setting only" in html
+    # only the fair rule over the design: the sentence names where the others are
+    (tmp_path / "hold_fractions_by_rule.csv").write_text(
+        head + "fair,errors-position,convex,520,0,0.0,0.0,0.0,b,0,3,0\n"
+    )
+    html = by_rule_html(tmp_path, joint)
+    assert "<table>" not in html and "multiverse_rules.yaml" in html

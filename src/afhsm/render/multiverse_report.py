@@ -181,6 +181,61 @@ def _e(x) -> str:
     return html.escape(str(x))
 
 
+def by_rule_html(d: Path, joint: dict) -> str:
+    """Each gain rule's hold fractions over the design, side by side (never pooled)."""
+    from paper_check.rules import GAIN_RULES
+
+    p = d / "hold_fractions_by_rule.csv"
+    if not p.exists():
+        return ""
+    rows = _rows(p)
+    rules = list(dict.fromkeys(r["gain_rule"] for r in rows))
+    by = joint.get("by_gain_rule") or {}
+    others = [r for r in by if r not in rules]
+    scope = (
+        f"<p>The other gain rules ({', '.join(_e(GAIN_RULES[r].label) for r in others)}) are judged at the "
+        "printed setting only in this run (the per-rule verdict table); "
+        "<code>config/variants/multiverse_rules.yaml</code> judges every rule over the design.</p>"
+        if others
+        else ""
+    )
+    if len(rules) < 2:
+        return scope
+
+    def cell(r):
+        if r["n"] in ("0", ""):
+            return "undefined everywhere"
+        und = f", {_e(r['undefined'])} undefined" if int(r["undefined"]) else ""
+        return (
+            f"{float(r['fraction']) * 100:.1f} % [{float(r['ci_low']) * 100:.1f}, {float(r['ci_high']) * 100:.1f}]"
+            f" of {_e(r['n'])}{und}"
+        )
+
+    keyed = {(r["gain_rule"], r["claim"], r["scenario"]): r for r in rows}
+    pairs = list(dict.fromkeys((r["claim"], r["scenario"]) for r in rows))
+    body = "".join(
+        f"<tr><td>{_e(c)}</td><td>{_e(s)}</td>" + "".join(f"<td>{cell(keyed[(g, c, s)])}</td>" for g in rules) + "</tr>"
+        for c, s in pairs
+    )
+    joint_row = "".join(
+        "<td>"
+        + (
+            "—"
+            if not (by.get(g) or {}).get("design")
+            else f"{by[g]['design']['n_all_hold']} of {by[g]['design']['n_defined']}"
+        )
+        + "</td>"
+        for g in rules
+    )
+    head = "".join(f"<th>{_e(GAIN_RULES[g].label)}</th>" for g in rules)
+    return f"""<h3 id="multiverse-by-rule">Hold fractions per gain rule</h3>
+<p>Each gain rule is a fork: its runs at every design point are judged against its own resolution rows, and the
+rules are shown side by side, never pooled. A rule without gains at a point (no fixed point of the measured
+rule) gives no verdict there; its fraction is over the points where it is defined.</p>{scope}
+<table><thead><tr><th>claim</th><th>scenario</th>{head}</tr></thead><tbody>{body}
+<tr><td colspan="2"><b>all comparative claims at once</b></td>{joint_row}</tr></tbody></table>"""
+
+
 def multiverse_section_html(results_dir) -> str:
     """The "What decides each verdict" section (an HTML fragment, figure embedded)."""
     d = Path(results_dir)
@@ -262,6 +317,7 @@ change on the grid refined by bisection; where the verdict changes more than onc
 <p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points
 [{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 %, {_e(joint.get("interval_method", "wilson"))}). {_e(joint["note"])}</p>
 {near_html}
+{by_rule_html(d, joint)}
 <figure>{img}<figcaption>Influence of each choice on each claim (top {TOP}).</figcaption></figure>
 {spec_html}
 <table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
