@@ -34,3 +34,41 @@ def test_a_missing_block_is_named(tmp_path, capsys):
     assert "afhsm:verdicts-by-rule" in capsys.readouterr().err
     with pytest.raises(ValueError, match="afhsm:fronts"):
         R.rewrite("<!-- afhsm:verdicts-by-rule -->\n<!-- /afhsm:verdicts-by-rule -->\n", {"fronts": "x"})
+
+
+def test_variant_tables_name_a_missing_run_and_read_a_committed_one(tmp_path):
+    assert "no committed run of config/variants/multiverse_rules.yaml" in R.multiverse_by_rule(tmp_path)
+    assert "no committed run of config/variants/fronts_robust.yaml" in R.fronts_robust(tmp_path)
+    m = tmp_path / "variants" / "multiverse_rules" / "multiverse"
+    m.mkdir(parents=True)
+    head = "gain_rule,claim,scenario,n,holds,fraction,ci_low,ci_high,interval_method,diverged,inconclusive,undefined\n"
+    (m / "hold_fractions_by_rule.csv").write_text(
+        head + "fair,energy,convex,520,260,0.5,0.4,0.6,b,0,0,0\nmeasured,energy,convex,0,0,nan,nan,nan,none,0,0,520\n"
+    )
+    (m / "flip_points_by_rule.csv").write_text(
+        "gain_rule,claim,scenario,choice,holds_at_default,crossings\n"
+        "fair,energy,convex,control.adaptation_rate,True,0.7 0.9\n"
+    )
+    (m / "joint.json").write_text(
+        '{"by_gain_rule": {"fair": {"design": {"n_all_hold": 6, "n_defined": 520, "n_undefined": 0}},'
+        ' "measured": {"design": {"n_all_hold": 0, "n_defined": 0, "n_undefined": 520}}}}'
+    )
+    t = R.multiverse_by_rule(tmp_path)
+    assert "| energy / convex | 50.0 % [40, 60] | undefined |" in t
+    assert "**6 of 520**" in t and "520 undefined" in t
+    assert "holds at 2; flips at 0.7, 0.9" in t
+
+
+def test_committed_variant_runs_match_their_manifests():
+    import hashlib
+    import json
+
+    base = ROOT / "reference" / "variants"
+    for man in sorted(base.glob("*/manifest.json")):
+        doc = json.loads(man.read_text())
+        for rel, sha in doc["files"].items():
+            assert hashlib.sha256((man.parent / rel).read_bytes()).hexdigest() == sha, f"{man.parent.name}/{rel}"
+        variant = ROOT / doc["variant"]
+        assert hashlib.sha256(variant.read_bytes()).hexdigest() == doc["variant_sha256"], (
+            f"{doc['variant']} changed since its committed run: rerun it and `afhsm reference refresh-variant`"
+        )

@@ -72,3 +72,27 @@ def test_another_configuration_is_not_judged(run):
     cfg.write_text(cfg.read_text().replace("uncertainty: 0.6", "uncertainty: 0.5"))
     doc = R.compare(res, figs, ref)
     assert not doc["comparable"] and not doc["match"] and not doc["exact"]
+
+
+def test_refresh_variant_names_what_is_missing_and_copies_with_a_manifest(tmp_path):
+    import hashlib
+
+    from afhsm.study import reference as Ref
+
+    with pytest.raises(ValueError, match="unknown variant 'nope'"):
+        Ref.refresh_variant("nope", tmp_path, tmp_path / "ref")
+    res = tmp_path / "results"
+    with pytest.raises(FileNotFoundError, match=r"fronts/dominance.csv"):
+        Ref.refresh_variant("fronts_robust", res, tmp_path / "ref")
+    assert not (tmp_path / "ref").exists()  # nothing partial left behind
+    (res / "fronts").mkdir(parents=True)
+    for rel in Ref.VARIANT_FILES["fronts_robust"]:
+        (res / rel).write_text(f"{rel}\n")
+    import shutil
+
+    shutil.copyfile(Path(__file__).resolve().parents[1] / "config" / "config.yaml", res / "config.yaml")
+    m = Ref.refresh_variant("fronts_robust", res, tmp_path / "ref")
+    out = tmp_path / "ref" / "variants" / "fronts_robust"
+    assert (out / "fronts" / "dominance.csv").read_text() == "fronts/dominance.csv\n"
+    assert m["files"]["fronts/runs.csv"] == hashlib.sha256(b"fronts/runs.csv\n").hexdigest()
+    assert m["variant"] == "config/variants/fronts_robust.yaml" and len(m["variant_sha256"]) == 64

@@ -155,7 +155,80 @@ def multiverse(d: Path) -> str:
     return "\n".join(out)
 
 
-TABLES = {"verdicts-by-rule": verdicts_by_rule, "fronts": fronts, "multiverse": multiverse}
+#: where a variant's committed run lives inside a results-like folder (reference/variants/<name>/)
+VARIANTS = "variants"
+
+
+def _variant(d: Path, name: str, need: str) -> Path | None:
+    v = d / VARIANTS / name
+    return v if (v / need).is_file() else None
+
+
+def multiverse_by_rule(d: Path) -> str:
+    """Each gain rule over the design (the multiverse_rules variant's committed run)."""
+    v = _variant(d, "multiverse_rules", "multiverse/hold_fractions_by_rule.csv")
+    if v is None:
+        return f"(no committed run of config/variants/multiverse_rules.yaml under {d / VARIANTS})"
+    rows = _rows(v / "multiverse" / "hold_fractions_by_rule.csv")
+    rules = [r for r in RULE_ORDER if any(x["gain_rule"] == r for x in rows)]
+    keyed = {(r["gain_rule"], r["claim"], r["scenario"]): r for r in rows}
+    pairs = list(dict.fromkeys((r["claim"], r["scenario"]) for r in rows))
+
+    def cell(r):
+        if int(r["n"]) == 0:
+            return "undefined"
+        return f"{float(r['fraction']) * 100:.1f} % [{float(r['ci_low']) * 100:.0f}, {float(r['ci_high']) * 100:.0f}]"
+
+    out = ["| claim / scenario | " + " | ".join(RULE_NAMES[r] for r in rules) + " |", "|---|" + "---|" * len(rules)]
+    for c, s in pairs:
+        out.append(f"| {c} / {s} | " + " | ".join(cell(keyed[(g, c, s)]) for g in rules) + " |")
+    joint = json.loads((v / "multiverse" / "joint.json").read_text())
+    by = joint.get("by_gain_rule") or {}
+
+    def all_cell(g):
+        dj = (by.get(g) or {}).get("design")
+        if not dj:
+            return "—"
+        und = f", {dj['n_undefined']} undefined" if dj["n_undefined"] else ""
+        return f"**{dj['n_all_hold']} of {dj['n_defined']}**{und}"
+
+    out.append("| **all comparative claims at once** | " + " | ".join(all_cell(g) for g in rules) + " |")
+    flips = [r for r in _rows(v / "multiverse" / "flip_points_by_rule.csv") if r["choice"] == "control.adaptation_rate"]
+    out.append("")
+    out.append("Verdict changes along η (the others at their defaults), per rule; a list of several is a flip band:")
+    out.append("")
+    out.append("| claim / scenario | " + " | ".join(RULE_NAMES[r] for r in rules) + " |")
+    out.append("|---|" + "---|" * len(rules))
+    fk = {(r["gain_rule"], r["claim"], r["scenario"]): r for r in flips}
+    for c, s in pairs:
+        cells = []
+        for g in rules:
+            f = fk.get((g, c, s))
+            if f is None:
+                cells.append("—")
+                continue
+            at = "holds" if f["holds_at_default"] == "True" else "fails"
+            xs = [f"{float(x):.3g}" for x in f["crossings"].split()]
+            cells.append(f"{at} at 2; " + (("flips at " + ", ".join(xs)) if xs else "no flip"))
+        out.append(f"| {c} / {s} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def fronts_robust(d: Path) -> str:
+    """The fronts under the realism bundle and 20 plant draws (the fronts_robust variant's committed run)."""
+    v = _variant(d, "fronts_robust", "fronts/dominance.csv")
+    if v is None:
+        return f"(no committed run of config/variants/fronts_robust.yaml under {d / VARIANTS})"
+    return fronts(v)
+
+
+TABLES = {
+    "verdicts-by-rule": verdicts_by_rule,
+    "fronts": fronts,
+    "multiverse": multiverse,
+    "multiverse-by-rule": multiverse_by_rule,
+    "fronts-robust": fronts_robust,
+}
 
 
 def tables(results: Path) -> dict[str, str]:

@@ -343,8 +343,26 @@ def _first_screen(check: dict, results: Path) -> str:
             f"{joint['fraction_all_hold'] * 100:.1f} % of the {joint['n_points']} design points "
             f"[{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}] ({_esc(joint.get('interval_method', ''))})."
             + where
+            + _other_rules_in_design(joint)
         )
     return '<ul class="findings">' + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
+
+
+def _other_rules_in_design(joint: dict) -> str:
+    """The all-claims-hold count of each other gain rule over the design, or where it is judged."""
+    by = joint.get("by_gain_rule") or {}
+    over = [(r, v["design"]) for r, v in by.items() if r != "fair" and v.get("design")]
+    if not over:
+        return " The other gain rules are judged at the printed setting only here (config/variants/multiverse_rules.yaml judges them over the design)."
+    return (
+        " Under the other gain rules over the same design: "
+        + "; ".join(
+            f"{_esc(RULE_LABELS.get(r, r))} {d['n_all_hold']} of {d['n_defined']}"
+            + (f" ({d['n_undefined']} points undefined)" if d["n_undefined"] else "")
+            for r, d in over
+        )
+        + "."
+    )
 
 
 FIG12_CAPTIONS = {

@@ -468,6 +468,44 @@ def refresh(results: Path, figdir: Path, reference: Path) -> dict:
     return manifest
 
 
+#: files of a variant's run kept under reference/variants/<name>/ (README's variant tables)
+VARIANT_FILES = {
+    "multiverse_rules": (
+        "multiverse/hold_fractions_by_rule.csv",
+        "multiverse/flip_points_by_rule.csv",
+        "multiverse/joint.json",
+    ),
+    "fronts_robust": ("fronts/runs.csv", "fronts/dominance.csv", "fronts/all_hold_pairs.csv"),
+}
+
+
+def refresh_variant(name: str, results: Path, reference: Path) -> dict:
+    """Copy a variant run's result files into ``reference/variants/<name>/`` with a manifest.
+
+    The manifest records the variant file's sha256 and the hash of the run's resolved
+    config, so that a table README quotes from it names the run that made it.
+    """
+    if name not in VARIANT_FILES:
+        raise ValueError(f"unknown variant {name!r}; expected one of {sorted(VARIANT_FILES)}")
+    results = Path(results)
+    variant = Path(__file__).resolve().parents[3] / "config" / "variants" / f"{name}.yaml"
+    missing = [rel for rel in VARIANT_FILES[name] if not (results / rel).is_file()]
+    if missing:
+        raise FileNotFoundError(f"variant {name!r}: {results} has no {missing} (run the variant first)")
+    out = Path(reference) / "variants" / name
+    for rel in VARIANT_FILES[name]:
+        (out / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(results / rel, out / rel)
+    manifest = {
+        "variant": f"config/variants/{name}.yaml",
+        "variant_sha256": _sha(variant) if variant.is_file() else None,
+        "config_hash": config_hash(load_config(results / "config.yaml")),
+        "files": {rel: _sha(out / rel) for rel in VARIANT_FILES[name]},
+    }
+    atomic_write_json(out / "manifest.json", manifest)
+    return manifest
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm reference",
@@ -477,13 +515,18 @@ def main(argv=None) -> int:
             "into reference/ (run it after a default `snakemake --cores 2` under the lock)."
         ),
     )
-    ap.add_argument("action", choices=("compare", "refresh"))
+    ap.add_argument("action", choices=("compare", "refresh", "refresh-variant"))
+    ap.add_argument("--variant", default=None, help=f"refresh-variant: one of {sorted(VARIANT_FILES)}")
     ap.add_argument("--results", default="results")
     ap.add_argument("--figures", default="figures")
     ap.add_argument("--reference", default="reference")
     ap.add_argument("--out", default="results/reference_check.json")
     args = ap.parse_args(argv)
     try:
+        if args.action == "refresh-variant":
+            m = refresh_variant(str(args.variant), Path(args.results), Path(args.reference))
+            print(f"refreshed {args.reference}/variants/{args.variant}: config {m['config_hash']}")
+            return 0
         if args.action == "refresh":
             m = refresh(Path(args.results), Path(args.figures), Path(args.reference))
             print(f"refreshed {args.reference}: config {m['config_hash']}, {len(m['figures'])} figures")
