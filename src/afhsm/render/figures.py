@@ -1253,6 +1253,10 @@ def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
     return -1 if af < sm else 1
 
 
+#: every comparative sentence names the gain rule of the runs it reads (paper_check.rules)
+RULE_NOTE = ", both at their fair-rule gains"
+
+
 def agreement_sentence(
     kind: str, axis: str | None, sm: dict, afhsm: dict, *, transient_s: float | None = None, tie_rel: float = TIE_REL
 ) -> str:
@@ -1299,7 +1303,7 @@ def agreement_sentence(
         pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
         facts = (
             f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
-            f"(at {_stats_rate(data)}) {pt} of SM's"
+            f"(at {_stats_rate(data)}) {pt} of SM's{RULE_NOTE}"
         )
         if c_rms < 0 and c_tv < 0:
             return f"Agrees with the paper: {facts}."
@@ -1334,10 +1338,10 @@ def agreement_sentence(
     sm_t, af_t = _fmt_err(r_disp["sm"], angular), _fmt_err(r_disp["afhsm"], angular)
     cmp_ = _compare(r["sm"], r["afhsm"], tie_rel)
     if cmp_ < 0:
-        return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}."
+        return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}{RULE_NOTE}."
     if cmp_ > 0:
-        return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}."
-    return f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}."
+        return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}{RULE_NOTE}."
+    return f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}{RULE_NOTE}."
 
 
 # ----------------------------------------------------------------------------- output
