@@ -51,3 +51,23 @@ def test_outputs_get_the_mode_the_umask_gives(tmp_path, umask, mode):
     finally:
         os.umask(old)
     assert stat.S_IMODE(p.stat().st_mode) == mode
+
+
+def test_csv_text_round_trips_doubles_and_names_an_unknown_column():
+    import csv
+    import io
+
+    import numpy as np
+
+    from afhsm._io import csv_text
+
+    x = [0.1 + 0.2, 1e-300, -2.5, np.float64(1 / 3)]
+    t = csv_text([{"a": v, "b": None, "c": "s"} for v in x], ["a", "b", "c"])
+    rows = list(csv.DictReader(io.StringIO(t)))
+    assert [float(r["a"]) for r in rows] == [float(v) for v in x]  # exact: repr of the double
+    assert "np.float64" not in t and all(r["b"] == "" and r["c"] == "s" for r in rows)
+    assert t.splitlines()[0] == "a,b,c" and t.endswith("\n") and "\r" not in t
+    with pytest.raises(ValueError, match="'z'"):
+        csv_text([{"a": 1.0, "z": 2.0}], ["a"])
+    assert csv_text([{"a": 1.0, "z": 2.0}], ["a"], extra="ignore") == "a\n1.0\n"
+    assert csv_text([{"a": 1.0}, {"b": 2}]) == "a,b\n1.0,\n,2\n"  # columns in first-seen order

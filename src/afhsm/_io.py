@@ -18,7 +18,7 @@ from typing import IO
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez", "csv_text"]
 
 
 def _umask() -> int:
@@ -73,3 +73,25 @@ def atomic_write_json(path, doc) -> Path:
 def atomic_savez(path, **arrays) -> Path:
     """``numpy.savez_compressed`` atomically."""
     return atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
+
+
+def csv_text(rows, columns=None, *, extra: str = "raise") -> str:
+    """CSV text of ``rows`` (mappings), the one table format of every writer of the project.
+
+    ``columns``: the header, in order; by default every key of the rows in first-seen
+    order.  Floats are written with ``repr`` (the shortest text that reads back to the
+    same double, so a table round-trips exactly), None and absent cells as empty
+    cells, everything else with ``str``.  Lines end in ``\\n``.  A key of a row not in
+    ``columns`` raises ValueError unless ``extra="ignore"`` (a writer that selects columns).
+    """
+    import csv
+    import io
+
+    rows = list(rows)
+    cols = list(columns) if columns is not None else list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n", restval="", extrasaction=extra)
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()

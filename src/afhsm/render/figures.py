@@ -1341,7 +1341,9 @@ def agreement_sentence(
         return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}{RULE_NOTE}."
     if cmp_ > 0:
         return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}{RULE_NOTE}."
-    return f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}{RULE_NOTE}."
+    return (
+        f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}{RULE_NOTE}."
+    )
 
 
 # ----------------------------------------------------------------------------- output

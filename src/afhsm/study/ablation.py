@@ -12,12 +12,10 @@ controller is the gain's.
 from __future__ import annotations
 
 import argparse
-import csv
 import html
-import io
 import sys
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate
@@ -49,12 +47,7 @@ def equal_gain_rows(cfg) -> list[dict]:
 
 
 def rows_csv(rows) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["scenario", "controller", "gamma_from", "gamma", *COLUMNS], lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue()
+    return csv_text(rows, ["scenario", "controller", "gamma_from", "gamma", *COLUMNS])
 
 
 #: the columns of the report's compact rendering

@@ -17,11 +17,10 @@ from __future__ import annotations
 import argparse
 import copy
 import csv
-import io
 import math
 import sys
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..simulate import Setup, SimulationDiverged, simulate
 
@@ -72,12 +71,7 @@ def slopes(rows) -> dict:
 
 
 def rows_csv(rows) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(r[k]) if isinstance(r[k], float) else r[k]) for k in COLUMNS})
-    return buf.getvalue()
+    return csv_text(rows, COLUMNS, extra="ignore")
 
 
 def read_rows(path) -> list[dict]:

@@ -39,15 +39,13 @@ from __future__ import annotations
 
 import argparse
 import copy
-import csv
-import io
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_savez, atomic_write_text
+from .._io import atomic_savez, atomic_write_text, csv_text
 from ..config import load_config
 
 __all__ = [
@@ -416,13 +414,7 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
 
 
 def rows_to_csv(rows: list[dict], columns=None) -> str:
-    buf = io.StringIO()
-    cols = columns or list(dict.fromkeys(k for r in rows for k in r))
-    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n", restval="")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue()
+    return csv_text(rows, columns or None)
 
 
 # ----------------------------------------------------------------------------- figure, report fragment

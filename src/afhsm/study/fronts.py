@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
 import json
 import math
 import sys
@@ -44,6 +43,7 @@ import numpy as np
 from paper_check.rules import EFFORT_CLAIMS, ERROR_CLAIMS
 
 from .._io import atomic_write_text
+from .._io import csv_text as _csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate
@@ -209,13 +209,8 @@ def _finite(rows, ctl, x, y):
 
 # ----------------------------------------------------------------------------- files
 def csv_text(rows, columns) -> str:
-    """CSV text of ``rows`` (``repr`` floats, empty cells for None)."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: ("" if r[k] is None else repr(r[k]) if isinstance(r[k], float) else r[k]) for k in columns})
-    return buf.getvalue()
+    """CSV text of ``rows`` (``repr`` floats, empty cells for None): :func:`afhsm._io.csv_text`."""
+    return _csv_text(rows, columns, extra="ignore")
 
 
 def read_runs(paths) -> list[dict]:

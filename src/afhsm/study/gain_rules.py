@@ -32,15 +32,13 @@ metric of :data:`afhsm.metrics.METRIC_NAMES`: the table paper_check judges per r
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import sys
 
 import numpy as np
 
 from paper_check.rules import GAIN_RULES
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, SimulationDiverged, simulate
@@ -198,12 +196,7 @@ def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
 
 def rows_csv(rows) -> str:
     """CSV text (``repr`` precision)."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(r[k]) if isinstance(r[k], float) else r[k]) for k in COLUMNS})
-    return buf.getvalue()
+    return csv_text(rows, COLUMNS, extra="ignore")
 
 
 def main(argv=None) -> int:

@@ -56,7 +56,7 @@ import numpy as np
 import yaml
 
 from .. import _kernel as K
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES, NACC, finalize
 from ..simulate import Setup
@@ -409,16 +409,9 @@ def design_rows(choices: list[Choice], design: np.ndarray, seed: int) -> list[di
 
 
 def write_csv(path, rows: list[dict]) -> None:
-    import io
-
     if not rows:
         raise ValueError(f"no rows to write to {path}")
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    atomic_write_text(path, buf.getvalue())
+    atomic_write_text(path, csv_text(rows, list(rows[0])))
 
 
 def read_design(path, choices: list[Choice]) -> np.ndarray:

@@ -36,14 +36,13 @@ from __future__ import annotations
 import argparse
 import copy
 import csv
-import io
 import math
 import statistics
 import sys
 
 from paper_check.rules import GAMMA_FROM
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import SimulationDiverged, simulate
@@ -191,14 +190,7 @@ def read_gains_csv(path) -> dict:
 
 def rows_csv(rows) -> str:
     """CSV text (``repr`` precision; empty cells for undefined values)."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow(
-            {k: ("" if r[k] is None else repr(float(r[k])) if isinstance(r[k], float) else r[k]) for k in COLUMNS}
-        )
-    return buf.getvalue()
+    return csv_text(rows, COLUMNS, extra="ignore")
 
 
 def main(argv=None) -> int:

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import copy
 import csv
-import io
 import json
 import math
 import sys
@@ -35,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
@@ -103,12 +102,7 @@ def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
 
 
 def rows_to_csv(rows: list[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue()
+    return csv_text(rows, list(rows[0]))
 
 
 def read_csv(paths) -> list[dict]:
