@@ -79,9 +79,10 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
         resolution=res,
         equal_gain=eq,
         tables=tables,
-        summary_name=str(summary),
-        claims_name=str(claims),
-        config_name=str(config),
+        # the names the JSON records (inputs.*.path), however the paths were given
+        summary_name=_display_path(summary),
+        claims_name=_display_path(claims),
+        config_name=_display_path(config),
     )
     unjudged = {}
     for data, data_rows in [("paper", rows), *tables.items()]:
@@ -92,16 +93,12 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
     return verdicts, unjudged
 
 
-def _by_rule(args, doc, verdicts) -> list[dict]:
-    """Verdicts per gain rule; the fair rule must give the headline statuses."""
-    cfg = load_yaml(args.config, "config")
-    res = read_resolution_csv(args.resolution, doc["proposed"], doc["baseline"]) if args.resolution else None
-    rows = verdicts_by_rule(read_csv_rows(args.gain_rules, "gain-rules"), doc, cfg, res)
+def _fair_is_headline(rows, verdicts, gain_rules) -> list[dict]:
     headline = {(v["claim"], v["scenario"]): v["status"] for v in verdicts if v["data"] == "paper"}
     for r in rows:
         if r["rule"] == "fair" and headline.get((r["claim"], r["scenario"])) != r["status"]:
             raise InputError(
-                f"gain-rules table {args.gain_rules}: rule 'fair' gives {r['status']!r} for "
+                f"gain-rules table {gain_rules}: rule 'fair' gives {r['status']!r} for "
                 f"{r['claim']} / {r['scenario']} but the summary gives "
                 f"{headline.get((r['claim'], r['scenario']))!r} (the tables come from different runs)"
             )
@@ -150,6 +147,110 @@ def build_report(
         "unjudged_rows": unjudged or {},
         "verdicts": verdicts,
     }
+
+
+#: the inputs a verdicts JSON records, in the order of the command line
+INPUT_NAMES = ("summary", "claims", "config", "resolution", "equal_gain", "summary_saturation", "gain_rules")
+
+
+def document(inputs: dict, strict: bool) -> tuple[dict, list[dict] | None, list[dict]]:
+    """The verdicts JSON of ``inputs`` (name -> path or None): ``(doc, by_rule rows, verdicts)``.
+
+    The one computation behind both the written JSON and every later reader's check
+    (:func:`recompute`): counts, labels, outcomes and the exit status all come from the
+    input files and the claims, never from a stored field.
+    """
+    verdicts, unjudged = _check(
+        inputs["summary"],
+        inputs["claims"],
+        inputs["config"],
+        inputs.get("resolution"),
+        inputs.get("equal_gain"),
+        inputs.get("summary_saturation"),
+    )
+    claims = load_claims(inputs["claims"])
+    by_rule = None
+    if inputs.get("gain_rules") is not None:
+        cfg = load_yaml(inputs["config"], "config")
+        res = (
+            read_resolution_csv(inputs["resolution"], claims["proposed"], claims["baseline"])
+            if inputs.get("resolution")
+            else None
+        )
+        rows = verdicts_by_rule(read_csv_rows(inputs["gain_rules"], "gain-rules"), claims, cfg, res)
+        by_rule = _fair_is_headline(rows, verdicts, inputs["gain_rules"])
+    report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"])
+    if by_rule is not None:
+        report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
+    return report, by_rule, verdicts
+
+
+def _first_difference(a, b, where: str = "") -> str | None:
+    """The path of the first field where two JSON values differ (None when equal)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in list(a) + [k for k in b if k not in a]:
+            if k not in a or k not in b:
+                return f"{where}.{k}".lstrip(".")
+            d = _first_difference(a[k], b[k], f"{where}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{where} (length {len(a)} recorded, {len(b)} recomputed)".lstrip(".")
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            d = _first_difference(x, y, f"{where}[{i}]")
+            if d:
+                return d
+        return None
+    return None if (a == b and type(a) is type(b)) or (a is None and b is None) else where.lstrip(".")
+
+
+def recompute(path: str | Path) -> dict:
+    """The verdicts JSON at ``path`` recomputed from its recorded inputs, or InputError.
+
+    Every recorded input must still have its recorded sha256 (a table or NPZ edited
+    after the check fails, named); the document is then computed again
+    (:func:`document`) and every field of the file must equal the recomputation
+    (a hand-edited ``counts``, ``label``, ratio or status fails, with its field named).
+    Returns the recomputed document, which readers print instead of the file's.
+    """
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: cannot read the verdicts JSON: {exc}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("inputs"), dict):
+        raise InputError(f"{path}: no field 'inputs' (not a paper_check verdicts JSON)")
+    rec = doc["inputs"]
+    unknown = sorted(set(rec) - set(INPUT_NAMES))
+    if unknown or not {"summary", "claims", "config"} <= set(rec):
+        raise InputError(
+            f"{path}: field 'inputs' has {sorted(rec)}; expected summary, claims, config and of {INPUT_NAMES}"
+        )
+    inputs = dict.fromkeys(INPUT_NAMES)
+    for name, entry in rec.items():
+        if not isinstance(entry, dict) or not isinstance(entry.get("path"), str):
+            raise InputError(f"{path}: field 'inputs.{name}' must be an object with a 'path'")
+        p = Path(entry["path"])
+        if not p.is_file():
+            raise InputError(f"{path}: input '{name}' {p} is missing (recorded sha256 {entry.get('sha256')})")
+        now = _sha256(p)
+        if now != entry.get("sha256"):
+            raise InputError(
+                f"{path}: input '{name}' {p} changed after the check (sha256 {entry.get('sha256')} recorded, "
+                f"{now} now): rerun paper_check"
+            )
+        inputs[name] = p
+    strict = doc.get("strict")
+    if not isinstance(strict, bool):
+        raise InputError(f"{path}: field 'strict' must be true or false, got {strict!r}")
+    # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
+    again = json.loads(json.dumps(document(inputs, strict)[0], allow_nan=False))
+    diff = _first_difference(doc, again)
+    if diff:
+        raise InputError(f"{path}: field '{diff}' differs from its recomputation from the recorded inputs")
+    return again
 
 
 def write_json_atomic(doc: dict, path: str | Path) -> None:
@@ -242,6 +343,9 @@ def gate(path: Path) -> int:
     The exit status is recomputed from each row's ``status`` and ``expected`` (and the
     recorded ``strict`` flag); a recorded ``outcome``, ``ok`` or ``exit_code`` that
     disagrees with the recomputation means the file was edited or is stale: exit 2.
+    Then the whole document is recomputed from its recorded inputs (:func:`recompute`):
+    an input whose sha256 changed, or any field (counts, labels, ratios, per-rule rows)
+    that differs from the recomputation, exits 2 with the input or field named.
     """
     try:
         doc = json.loads(Path(path).read_text())
@@ -281,6 +385,10 @@ def gate(path: Path) -> int:
         return _gate_error(
             path, f"recorded exit_code {doc['exit_code']} but the verdicts give {code}: the file was edited or is stale"
         )
+    try:  # every other field, and the inputs themselves, against a recomputation
+        recompute(path)
+    except InputError as exc:
+        return _gate_error(path, str(exc).removeprefix(f"{path}: "))
     for v in verdicts:
         if v["outcome"] in BAD_OUTCOMES or (strict and v["status"] not in ("reproduced", "consistent")):
             print(
@@ -298,33 +406,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.gate is not None:
         return gate(args.gate)
     try:
-        verdicts, unjudged = _check(
-            args.summary, args.claims, args.config, args.resolution, args.equal_gain, args.summary_saturation
-        )
-        doc = load_claims(args.claims)
-        tie_rule = doc["tie_rule"]
-        by_rule = None
         if (args.gain_rules is None) != (args.by_rule_csv is None):
             raise InputError("--gain-rules and --by-rule-csv go together")
-        if args.gain_rules is not None:
-            by_rule = _by_rule(args, doc, verdicts)
-        report = build_report(
-            verdicts,
-            {
-                "summary": args.summary,
-                "claims": args.claims,
-                "config": args.config,
-                "resolution": args.resolution,
-                "equal_gain": args.equal_gain,
-                "summary_saturation": args.summary_saturation,
-                "gain_rules": args.gain_rules,
-            },
-            args.strict,
-            unjudged,
-            tie_rule,
-        )
-        if by_rule is not None:
-            report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
+        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict)
+        unjudged = report["unjudged_rows"]
     except InputError as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate
         print(f"paper_check: input error: {exc} (removed {args.json})", file=sys.stderr)

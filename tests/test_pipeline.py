@@ -233,6 +233,39 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"] if v["claim"] == "energy"} == {"xpass"}
 
 
+def test_a_doctored_verdicts_json_reaches_no_report(full_run, tmp_path):
+    """Stored counts and labels are never printed: the gate and both reports recompute them
+    from the recorded inputs, and a hand-edited table fails with its name."""
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    pc = moved / "results" / "paper_check.json"
+    doc = json.loads(pc.read_text())
+    doc["counts"].update(reproduced=14, not_reproduced=0)
+    for v in doc["verdicts"]:
+        if v["status"] == "not_reproduced":
+            v["label"] = "REPRODUCED"
+    pc.write_text(json.dumps(doc, indent=2))
+    cmds = {
+        "gate": [sys.executable, "-m", "paper_check", "--gate", "results/paper_check.json"],
+        "report": [
+            "afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+            "--out", str(tmp_path / "r.html"),
+        ],
+        "snakemake-report": ["afhsm", "snakemake-report", "--config", "results/config.yaml", "--out", str(tmp_path / "s")],
+    }  # fmt: skip
+    for name, cmd in cmds.items():
+        res = subprocess.run(cmd, cwd=moved, capture_output=True, text=True, env=_env())
+        assert res.returncode == 2, (name, res.stdout[-500:], res.stderr[-500:])
+        assert "field 'counts" in res.stderr and "Traceback" not in res.stderr, (name, res.stderr[-500:])
+    assert not (tmp_path / "r.html").exists()
+    # the JSON as written, but a table edited after the check: named
+    subprocess.run(["cp", str(work / "results" / "paper_check.json"), str(pc)], check=True)
+    summary = moved / "results" / "tables" / "summary.csv"
+    summary.write_text(summary.read_text().replace("e-0", "e-1", 1))
+    res = subprocess.run(cmds["gate"], cwd=moved, capture_output=True, text=True, env=_env())
+    assert res.returncode == 2 and "input 'summary' results/tables/summary.csv changed after the check" in res.stderr
+
+
 def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
     """``snakemake --report report.zip`` of the finished run: ({path: result record}, landing page HTML)."""
     import zipfile

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 import pytest
 import yaml
@@ -229,6 +230,47 @@ def test_gate_rejects_a_doctored_json(written, capsys, doctor, field):
     written.write_text(json.dumps(doc))
     assert pc_main(["--gate", str(written)]) == 2
     assert field in capsys.readouterr().err
+
+
+def _relabel_all_reproduced(d):
+    for v in d["verdicts"]:
+        if v["status"] == "not_reproduced":
+            v.update(status="reproduced", label="REPRODUCED")
+
+
+@pytest.mark.parametrize(
+    "doctor, field",
+    [
+        (lambda d: d["counts"].update(reproduced=14, not_reproduced=0), "counts"),
+        (lambda d: d["verdicts"][0].update(label="REPRODUCED (edited)"), "verdicts[0].label"),
+        (lambda d: d["verdicts"][0]["metrics"][0].update(ratio=0.01), "verdicts[0].metrics[0].ratio"),
+        (lambda d: d["outcomes"].update(failed=0), "outcomes"),
+        (lambda d: d["inputs"]["summary"].update(sha256="0" * 64), "input 'summary'"),
+        (lambda d: d["inputs"].pop("claims"), "inputs"),
+        (_relabel_all_reproduced, "verdicts["),
+    ],
+)
+def test_gate_recomputes_what_the_report_prints(written, capsys, doctor, field):
+    doc = json.loads(written.read_text())
+    doctor(doc)
+    written.write_text(json.dumps(doc))
+    assert pc_main(["--gate", str(written)]) == 2
+    assert field in capsys.readouterr().err
+
+
+def test_gate_names_an_input_edited_after_the_check(written, capsys):
+    doc = json.loads(written.read_text())
+    summary = Path(doc["inputs"]["summary"]["path"])
+    summary.write_text(summary.read_text().replace("0.3", "0.03", 1))
+    assert pc_main(["--gate", str(written)]) == 2
+    err = capsys.readouterr().err
+    assert "input 'summary'" in err and str(summary) in err and "changed after the check" in err
+
+
+def test_recompute_returns_the_document_a_reader_prints(written):
+    from paper_check.cli import recompute
+
+    assert recompute(written) == json.loads(written.read_text())
 
 
 def test_gate_on_unreadable_json_exits_2(tmp_path, capsys):

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import yaml
 
+from paper_check.cli import recompute
+from paper_check.inputs import InputError
 from paper_check.rules import EFFORT_CLAIMS, GAIN_RULES
 
 from .. import _libm
@@ -1021,7 +1023,8 @@ def _multiverse(results: Path) -> str:
 
 def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
-    check = json.loads((results / "paper_check.json").read_text())
+    # printed from a recomputation, never from the stored fields (paper_check.cli.recompute)
+    check = recompute(results / "paper_check.json")
     errata = json.loads((results / "tables" / "errata.json").read_text())
     summary = (results / "tables" / "summary.html").read_text()
     equal_gain = _equal_gain(results / "tables" / "equal_gain.csv")
@@ -1114,7 +1117,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         text = build_report(load_config(args.config), args.figures, args.results, args.assumptions, args.repo)
-    except (OSError, ValueError, KeyError) as exc:
+    except (OSError, ValueError, KeyError, InputError) as exc:
         print(f"afhsm.render.report: error: {exc}", file=sys.stderr)
         return 2
     out = atomic_write_text(args.out, text)

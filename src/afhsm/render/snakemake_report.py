@@ -32,7 +32,11 @@ import argparse
 import csv
 import io
 import json
+import sys
 from pathlib import Path
+
+from paper_check.cli import recompute
+from paper_check.inputs import InputError
 
 from .._io import atomic_write_text
 
@@ -240,7 +244,7 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     from .figures import agreement_sentence
     from .report import _figure_series
 
-    check = json.loads((results / "paper_check.json").read_text())
+    check = recompute(results / "paper_check.json")  # never the stored counts or labels
     ref_path = results / "reference_check.json"
     reference = json.loads(ref_path.read_text()) if ref_path.is_file() else None
     intro = (captions / "workflow.rst").read_text()
@@ -280,7 +284,12 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from ..config import load_config
 
-    cfg = load_config(args.config)
-    for p in write_all(cfg, Path(args.results), Path(args.captions), Path(args.out)):
+    try:
+        cfg = load_config(args.config)
+        written = write_all(cfg, Path(args.results), Path(args.captions), Path(args.out))
+    except (OSError, ValueError, KeyError, InputError) as exc:
+        print(f"afhsm snakemake-report: error: {exc}", file=sys.stderr)
+        return 2
+    for p in written:
         print(p)
     return 0
