@@ -240,6 +240,7 @@ rule fronts_figure:
         runtime=5,
     params:
         code=code_hash("render.fronts"),
+        draws=config["fronts"]["plant_draws"],
     shell:
         "afhsm fronts-figure --runs {input.runs} --summary {input.summary} --scenario {wildcards.scenario} "
-        "--png {output.png} > {log} 2>&1"
+        "--plant-draws {params.draws} --png {output.png} > {log} 2>&1"

@@ -42,8 +42,13 @@ def _summary(path) -> dict:
         return {(r["scenario"], r["controller"]): r for r in csv.DictReader(fh)}
 
 
-def render(rows, scenario: str, summary: dict | None = None):
-    """The Matplotlib figure of one scenario's fronts (no file written)."""
+def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 0):
+    """The Matplotlib figure of one scenario's fronts (no file written).
+
+    ``plant_draws`` > 0: the fronts are each setting's worst case over that many plants
+    drawn in the box (config ``fronts.plant_draws``), while the paper-default marks are
+    the headline runs on the one design plant; the title and legend say so.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,7 +100,8 @@ def render(rows, scenario: str, summary: dict | None = None):
                         color="black",
                         mfc="white" if ctl == "afhsm" else "black",
                         ls="none",
-                        label=f"{ctl.upper()} paper default (fair rule)",
+                        label=f"{ctl.upper()} paper default (fair rule"
+                        + (", design plant only)" if plant_draws else ")"),
                         zorder=5,
                     )
             ax.set_xscale("log")
@@ -108,6 +114,11 @@ def render(rows, scenario: str, summary: dict | None = None):
         fig.suptitle(
             f"{scenario}: error against effort over each controller's own tuning (lower left is better)\n"
             "γ = scale × SM's fair γ on one grid; AFHSM also over η; no gain rule decides these fronts"
+            + (
+                f"\nevery setting's worst case over {plant_draws} plants drawn in the uncertainty box"
+                if plant_draws
+                else ""
+            )
         )
         fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
@@ -120,6 +131,9 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", required=True, help="results/fronts/runs.csv")
     ap.add_argument("--summary", default=None, help="summary.csv: marks the paper-default runs")
     ap.add_argument("--scenario", required=True)
+    ap.add_argument(
+        "--plant-draws", type=int, default=0, help="fronts.plant_draws of the run (the fronts are worst cases)"
+    )
     ap.add_argument("--png", required=True)
     args = ap.parse_args(argv)
     try:
@@ -132,7 +146,7 @@ def main(argv=None) -> int:
         return 2
     from .figures import _save_atomic
 
-    _save_atomic(render(rows, args.scenario, summary), Path(args.png), "png")
+    _save_atomic(render(rows, args.scenario, summary, args.plant_draws), Path(args.png), "png")
     print(f"wrote {args.png}")
     return 0
 
