@@ -1,4 +1,4 @@
-"""Setup cost and multiverse throughput (issue 9 item 7); a script, not a test.
+"""Setup cost and multiverse throughput; a script, not a test.
 
     python benchmarks/bench_multiverse.py [--points 40] [--json results/benchmark_multiverse.json]
 

@@ -407,7 +407,7 @@
     reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.levels
   source: assumption
-  reason: Five levels from 0 to 80 % (issue 4); the paper reports 60 % only.
+  reason: Five levels from 0 to 80 %; the paper reports 60 % only.
   range:
     kind: none
     reason: A setting of the robustness study, not of the experiment the claims are judged on.
@@ -438,7 +438,7 @@
 - key: robustness.baselines
   source: assumption
   reason: >-
-    Stronger baselines named by issue 4; their gains follow documented rules in afhsm.controllers
+    Stronger baselines than classical SM; their gains follow documented rules in afhsm.controllers
     (boundary layer 10 sliding bands; super-twisting from the Moreno-Osorio condition on sup |d lambda_o/dt|;
     computed torque with control.lqr, Q = diag(4, 0), R = 1, which reproduces Eq (44)'s linear part).
   range:
@@ -488,7 +488,7 @@
     kind: value
     low: 0.0
     high: 0.02
-    reason: 0 (ideal) to 20 ms, the electrical/driver time constants of small geared DC motors (issue 9).
+    reason: 0 (ideal) to 20 ms, the electrical/driver time constants of small geared DC motors.
 - key: realism.noise_w_std
   source: assumption
   reason: Off (0) as in the paper; the controller of Eq (44) reads w exactly.
@@ -523,7 +523,7 @@
 - key: multiverse
   source: assumption
   reason: >-
-    Study settings of the multiverse (issue 9): Morris with r = 20 trajectories (the issue's minimum) in the default run,
+    Study settings of the multiverse: Morris with r = 20 trajectories (enough for a stable ranking) in the default run,
     Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 17-point grid refined by 2 bisections
     (range / 64 resolution, as the 5-point grid with 4 bisections before it, but a band of opposite verdict
     wider than range / 16 is no longer stepped over: the 5-point grid missed a 0.06-wide band of eta). Results do not depend on the shards (tested). Gain rules over the design: the fair

@@ -130,7 +130,7 @@ control:
   # estimator_runs.csv recomputes it), rounded to one significant figure.
   membership_input_scale: [0.03, 0.09, 0.02, 0.03, 0.06, 0.003]
 
-realism:               # what the paper's simulation lacks (issue 9 item 2); all OFF by default
+realism:               # what the paper's simulation lacks; all OFF by default
   # [assumption] first-order lag T on each wheel torque, T tau_dot = tau_cmd - tau
   # (motor current loop / driver); 0 = ideal actuator (the paper).  Range 0-20 ms.
   actuator_lag_s: 0.0
@@ -216,7 +216,7 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   plant_draws: 0
   plant_seed: 20261217
 
-robustness:             # "Robustness of the claims" (issue 4); all [assumption]
+robustness:             # "Robustness of the claims"; all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept
   # fixed; plants drawn at each level u: d, m2, I2 x U[1 - u, 1 + u] independently,
   # disturbance phases U[0, 2 pi).  Draw k of level i uses rng([seed, i, k]).
@@ -244,13 +244,13 @@ robustness:             # "Robustness of the claims" (issue 4); all [assumption]
     gamma_scales: [0.25, 0.5, 1.0, 2.0, 4.0]
     adaptation_rates: [0.5, 2.0, 8.0, 32.0, 128.0]
 
-multiverse:             # "What decides each verdict" (issue 9); study settings, all [assumption]
+multiverse:             # "What decides each verdict"; study settings, all [assumption]
   # Morris elementary-effects screening in the default run; "sobol" (Saltelli
   # sampling, config/variants/sobol.yaml) gives S1/ST with confidence intervals.
   # Ranges of the choices: config/assumptions.yaml (`range:` of each entry).
   method: morris
   seed: 20261216                  # design point i uses seed [seed, i] for its noise
-  morris_trajectories: 20         # r >= 20 (issue 9); points = r (k + 1)
+  morris_trajectories: 20         # r >= 20 (enough trajectories to rank); points = r (k + 1)
   morris_levels: 4
   sobol_n: 512                    # Saltelli base samples N; points = N (k + 2) (first + total order)
   shards: 4                       # Snakemake jobs over the design (results do not depend on it)

@@ -45,7 +45,7 @@ def test_golden_edits_carry_a_reason():
 
 
 def test_golden_catches_a_loosened_claim(tmp_path):
-    """The mutations of issue 10: each one must change the normalised record."""
+    """Loosening mutations of the claims file: each one must change the normalised record."""
     raw = yaml.safe_load((ROOT / "paper_check" / "claims.yaml").read_text())
 
     def normal(doc):

@@ -1,4 +1,4 @@
-"""The multiverse (issue 9): declared ranges, design, determinism, flips, sensitivity, pipeline."""
+"""The multiverse: declared ranges, design, determinism, flips, sensitivity, pipeline."""
 
 import csv
 import json

@@ -110,7 +110,7 @@ TINY_SWEEP = {
         "shard_size": 2,
         "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]},
     },
-    # a tiny multiverse (issue 9): 2 Morris trajectories, 2-point flip grid
+    # a tiny multiverse: 2 Morris trajectories, 2-point flip grid
     "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 0},
 }
 
@@ -475,7 +475,7 @@ def every_rule(full_run):
     ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"],
 )
 def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
-    """Issue 10 item 5 and issue 12: in a moved copy, an edit reruns exactly the jobs
+    """In a moved copy, an edit reruns exactly the jobs
     whose code (import closure), inputs or configuration it touches."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")

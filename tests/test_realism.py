@@ -1,4 +1,4 @@
-"""Realism options of the kernel (issue 9 item 2): actuator lag, measurement noise, delay."""
+"""Realism options of the kernel: actuator lag, measurement noise, delay."""
 
 import math
 import platform

@@ -1,7 +1,7 @@
 """The compiled setup (afhsm._design) reproduces the NumPy implementation it replaced.
 
 ``_reference_gains`` is the corner-by-corner NumPy code of
-``design_switching_gains`` before issue 9 item 7, kept here verbatim as the oracle.
+``design_switching_gains`` before it was compiled, kept here verbatim as the oracle.
 """
 
 import numpy as np

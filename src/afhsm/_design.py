@@ -4,7 +4,7 @@
 uncertainty box and along the whole desired trajectory, the feedforward total
 disturbance ``lambda_o0(t)`` (Eq 30 with e = 0, gamma = 0, Lambda = 0) and the
 input gain ``B(theta)`` of the loop.  Evaluated corner by corner in NumPy this
-cost ~5x the closed-loop run itself (issue 9 item 7).  Here one compiled loop
+cost about five closed-loop runs.  Here one compiled loop
 over the samples evaluates the nominal control law once per sample (it does not
 depend on the plant), the plant acceleration for each of the 8 corners, and keeps
 only the reductions the gain rule uses: max, min, and the largest rate of change

@@ -104,7 +104,7 @@ NREC = _c
 #: status codes of a run
 OK, NONFINITE, ERROR_BOUND = 0, 1, 2
 
-# Realism options (config ``realism``, issue 9 item 2), all off = the paper's ideal loop:
+# Realism options (config ``realism``), all off = the paper's ideal loop:
 # [lag T (s), noise std of w (3), noise std of w_dot (3), delay steps (0/1), noise seed]
 RL_LAG, RL_NOISE_W, RL_NOISE_WDOT, RL_DELAY, RL_SEED = 0, 1, 4, 7, 8
 RL_SIZE = 9

@@ -47,7 +47,7 @@ trajectory for the 8 corners of the uncertainty box:
 lambda`` plus the model mismatch; the printed Eq (31) lacks the factor
 ``tau_w`` (``lambda_o_formula="eq31_printed"`` evaluates it as printed).
 
-Baselines (issue "Stronger baselines").  Three further controllers share the
+Baselines.  Three further controllers share the
 surfaces, ``p``, Eq (29), the wheel-torque map and the saturation with SM; only
 the term replacing ``gamma sign(S2)`` in Eq (44) differs:
 
@@ -90,7 +90,7 @@ the term replacing ``gamma sign(S2)`` in Eq (44) differs:
   part of Eq (44) (``-e1 - e2 - S2 = -2 e1 - 2 e2``): ct_lqr is SM with gamma = 0.
   Override with ``lqr_q=``, ``lqr_r=`` or ``lqr_gain=``.
 
-Anti-windup of the update law (issue "Saturation stress"), both off by default:
+Anti-windup of the update law, both off by default:
 
 * ``projection = P > 0``: after every update each ``Lambda_il`` is clipped to
   ``[-P, P]``, the Euclidean projection onto the box phi_Lambda of Eq (38).
@@ -560,7 +560,7 @@ def design_switching_gains(
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
     from . import _design
-    from ._design import _bounds_along  # compiled single pass over samples and corners (issue 9 item 7)
+    from ._design import _bounds_along  # compiled single pass over samples and corners
 
     ws_name = {v: k for k, v in WHEEL_SPEED_MODES.items()}[int(wheel_speed_mode)]
     spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max, wheel_speed=ws_name)  # p as the plant

@@ -58,8 +58,8 @@ class SimulationDiverged(RuntimeError):
     """A run whose state became non-finite or whose tracking error left its bound."""
 
 
-# Setup.build memoises the two deterministic, input-keyed steps of its setup (issue 9
-# item 7): the trajectory sampled on the control grid (keyed by the scenario and
+# Setup.build memoises the two deterministic, input-keyed steps of its setup: the
+# trajectory sampled on the control grid (keyed by the scenario and
 # trajectory sections, dt and the step count) and the a priori design (keyed by those
 # plus every input of design_switching_gains).  A hit returns the very object computed
 # before -- the same numbers, bit for bit -- so Setup.wd and Setup.design are shared

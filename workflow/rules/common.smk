@@ -41,7 +41,7 @@ def reference_files():
 _CODE_ROOTS = [os.path.join(workflow.basedir, "src"), workflow.basedir]
 sys.path[:0] = [p for p in _CODE_ROOTS if p not in sys.path[:2]]
 # every job's shell gets it first on PYTHONPATH, relative to the working directory (so a
-# moved checkout stays up to date, issue 12) and in the job script itself (so a cluster
+# moved checkout stays up to date) and in the job script itself (so a cluster
 # job sees it without relying on an exported environment); bash's strict mode kept
 shell.prefix(
     "set -euo pipefail; "

@@ -1,4 +1,4 @@
-# What decides each verdict (issue 9): a multiverse over every choice with a declared
+# What decides each verdict: a multiverse over every choice with a declared
 # range in config/assumptions.yaml.  design -> sharded runs (and, in parallel, the
 # one-at-a-time flip-point search) -> analysis -> report fragment.  Each design point
 # is seeded by its index: results do not depend on the number of shards (tested).

@@ -1,4 +1,4 @@
-"""Report section "What decides each verdict" from ``results/multiverse/`` (issue 9).
+"""Report section "What decides each verdict" from ``results/multiverse/``.
 
 ``multiverse_section_html(results_dir)`` -> HTML fragment (figure embedded);
 ``deciding_choice(claim_id, scenario, results_dir)`` -> the most influential choice

@@ -174,7 +174,7 @@ def _deciding(v: dict, results: Path | None) -> str:
     """The assumption that decides a comparative verdict: the multiverse study's answer
     when it ran, else what the equal-gain experiment says."""
     try:
-        from .multiverse_report import deciding_choice  # the multiverse study (issue 9)
+        from .multiverse_report import deciding_choice  # the multiverse study
 
         if results is not None:
             text = deciding_choice(v["claim"], v["scenario"], results)
@@ -1015,7 +1015,7 @@ def _notebooks(results: Path) -> str:
 
 
 def _multiverse(results: Path) -> str:
-    """Section of the multiverse (issue 9), from afhsm.render.multiverse_report."""
+    """Section of the multiverse, from afhsm.render.multiverse_report."""
     from .multiverse_report import multiverse_section_html
 
     return multiverse_section_html(results / "multiverse") + _reference_edge(results)

@@ -1,4 +1,4 @@
-"""The multiverse over every unstated choice (issue 9): design, runs, CLI.
+"""The multiverse over every unstated choice: design, runs, CLI.
 
 Every configuration value the paper leaves open carries a declared range in
 ``config/assumptions.yaml`` (its ``range:`` field, with the reason).  A *choice*
