@@ -275,7 +275,7 @@ def test_helpers():
     assert F.moving_mean(np.ones(7), 5).tolist() == [1.0] * 7
 
 
-# ----------------------------------------------------------------------------- drawing order and visibility
+# ----------------------------------------------------------------------------- statistics at the full rate
 
 
 def _lines_by_label(fig):
