@@ -65,6 +65,14 @@ def test_landing_page_states_counts_and_every_verdict_apart():
     assert "The gate passes" in html and "Reference check: NUMERIC against reference/" in html
 
 
+def test_landing_page_counts_what_the_project_report_counts():
+    """Both reports count the judged comparative verdicts; the not-checkable ones are named apart."""
+    check = dict(CHECK, counts={"reproduced": 9, "not_reproduced": 5, "inconclusive": 0, "not_checkable": 2})
+    html = _html(SR.landing_page((TEMPLATES / "workflow.rst").read_text(), check, None))
+    assert "Of 14 comparative claim verdicts judged, 9 are REPRODUCED" in html
+    assert "2 more are NOT CHECKABLE" in html and "Of 16" not in html
+
+
 def test_landing_page_says_when_the_gate_fails_and_the_reference_differs():
     check = dict(CHECK, exit_code=1)
     ref = {"comparable": True, "match": False, "class": "DIFFERENT", "differences": [1, 2]}

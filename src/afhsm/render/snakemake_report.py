@@ -128,10 +128,12 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
     nc = check.get("consistency_counts", {})
     gate = "passes" if check.get("exit_code") == 0 else "FAILS"
     out = [intro.rstrip("\n"), ""]
+    # judged = every comparative verdict but the not-checkable ones: the project report's count
+    judged = sum(v for k, v in n.items() if k != "not_checkable")
     head = (
-        f"Of {sum(n.values())} claim verdicts, {n.get('reproduced', 0)} are REPRODUCED, "
-        f"{n.get('not_reproduced', 0)} NOT REPRODUCED, {n.get('inconclusive', 0)} INCONCLUSIVE (a tie within "
-        f"twice the measured numerical resolution) and {n.get('not_checkable', 0)} NOT CHECKABLE. "
+        f"Of {judged} comparative claim verdicts judged, {n.get('reproduced', 0)} are REPRODUCED, "
+        f"{n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} INCONCLUSIVE (a tie within "
+        f"twice the measured numerical resolution); {n.get('not_checkable', 0)} more are NOT CHECKABLE. "
         f"Consistency checks (limits, never counted as reproduced claims): {nc.get('consistent', 0)} consistent, "
         f"{nc.get('inconsistent', 0)} inconsistent, {nc.get('not_exercised', 0)} not exercised. "
         f"The gate {gate}: every verdict is {'as' if gate == 'passes' else 'not as'} recorded in "
@@ -139,7 +141,6 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
     )
     by = (check.get("by_rule") or {}).get("counts") or {}
     if by:
-        judged = sum(v for k, v in n.items() if k != "not_checkable")
         head += (
             " These are the verdicts under the fair gain rule (each controller's switching gain from its own "
             "stability condition); the paper gives no gains, and the same claims judged under each gain rule "
