@@ -96,3 +96,16 @@ def test_refresh_variant_names_what_is_missing_and_copies_with_a_manifest(tmp_pa
     assert (out / "fronts" / "dominance.csv").read_text() == "fronts/dominance.csv\n"
     assert m["files"]["fronts/runs.csv"] == hashlib.sha256(b"fronts/runs.csv\n").hexdigest()
     assert m["variant"] == "config/variants/fronts_robust.yaml" and len(m["variant_sha256"]) == 64
+
+
+def test_the_reference_rule_declares_every_table_the_check_reads():
+    """compare reads TABLES and JSONS: each must be an input of the rule, or an edit goes unnoticed."""
+    import re
+
+    from afhsm.study import reference as Ref
+
+    smk = (Path(__file__).resolve().parents[1] / "workflow" / "rules" / "report.smk").read_text()
+    rule = smk.split("rule compare_reference:", 1)[1].split("\nrule ", 1)[0]
+    declared = set(re.findall(r'"results/([^"]+)"', rule))
+    missing = sorted((set(Ref.TABLES) | set(Ref.JSONS)) - declared)
+    assert not missing, f"compare_reference does not declare {missing}"
