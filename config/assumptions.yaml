@@ -529,7 +529,7 @@
     wider than range / 16 is no longer stepped over: the 5-point grid missed a 0.06-wide band of eta). Results do not depend on the shards (tested). Gain rules over the design: the fair
     rule in the default run (every rule at the printed setting), all five in config/variants/multiverse_rules.yaml.
     Seed spread at noisy points: not measured in the default run (noise_seeds 1, one common seed), 4 seeds in that
-    variant.
+    variant, whose flip search steps eta and the gain margin only (flip_choices; empty = every choice).
   range:
     kind: none
     reason: Settings of the study itself, not of the experiment it varies.

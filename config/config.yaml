@@ -265,3 +265,5 @@ multiverse:             # "What decides each verdict"; study settings, all [assu
   # AFHSM/SM ratio joins that point's tie limit.  1 = the point's common seed only (the
   # spread is not measured; the variant measures it with 4).
   noise_seeds: 1
+  # [assumption] the choices the flip search steps one at a time; empty = every choice
+  flip_choices: []

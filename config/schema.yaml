@@ -160,6 +160,7 @@ properties:
         items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min]}
         default: [fair]
       noise_seeds: {type: integer, minimum: 1, maximum: 64, default: 1}
+      flip_choices: {type: array, items: {type: string}, uniqueItems: true, default: []}
     default: {}
   metrics:
     type: object

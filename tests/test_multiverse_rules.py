@@ -15,7 +15,7 @@ from afhsm.study import multiverse as M
 from afhsm.study import multiverse_analysis as A
 from paper_check.rules import GAIN_RULES
 from tests.conftest import make_config
-from tests.test_multiverse import CLAIMS, _tiny
+from tests.test_multiverse import CLAIMS, ROOT, _tiny
 
 NOISY = {"realism.noise_w_std": [5e-4, 5e-4, 5e-4]}
 
@@ -202,3 +202,17 @@ def test_the_report_shows_each_rule_side_by_side_or_says_where_they_are(tmp_path
     )
     html = by_rule_html(tmp_path, joint)
     assert "<table>" not in html and "multiverse_rules.yaml" in html
+
+
+def test_flip_search_shares_runs_across_rules_and_steps_only_the_named_choices(base_config):
+    cfg = _tiny(base_config)
+    choices = M.load_choices(ROOT / "config" / "assumptions.yaml", cfg)
+    doc = A.comparative_doc(CLAIMS)
+    mv = dict(cfg["multiverse"], flip_grid=3, flip_bisections=1, flip_choices=["control.gain_margin"])
+    both = A.flip_points(cfg, choices, doc, mv, rules=("fair", "equal_sm"))
+    assert {r["choice"] for r in both} == {"control.gain_margin"}
+    assert {r["gain_rule"] for r in both} == {"fair", "equal_sm"}
+    fair = A.flip_points(cfg, choices, doc, mv, rules=("fair",))
+    assert [r for r in both if r["gain_rule"] == "fair"] == fair  # another rule changes nothing of fair's
+    with pytest.raises(ValueError, match=r"flip_choices names \['no.such'\]"):
+        A.flip_points(cfg, choices, doc, dict(mv, flip_choices=["no.such"]))

@@ -504,11 +504,7 @@ def main(argv=None) -> int:
         if not (0 <= args.part < args.parts):
             raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
         doc, res = comparative_doc(args.claims), _resolution(args.resolution)
-        rows = [
-            row
-            for rule in mv["gain_rules"]
-            for row in flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res, rule=rule)
-        ]
+        rows = flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res)
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
     else:
         from .multiverse_analysis import analyse

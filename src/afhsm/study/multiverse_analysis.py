@@ -343,39 +343,49 @@ def flip_points(
     part: int = 0,
     parts: int = 1,
     resolution: dict | None = None,
-    rule: str = "fair",
+    rules=None,
 ) -> list[dict]:
-    """One-at-a-time flip search, choices ``part::parts``: one row per (claim, scenario, choice).
+    """One-at-a-time flip search, choices ``part::parts``: one row per (rule, claim, scenario, choice).
 
-    ``rule``: the gain rule the runs use (``multiverse.gain_rules``), judged against its
-    own resolution rows; a point where the rule is undefined counts as not holding, so a
-    flip can mark where the rule stops being defined.
+    ``rules``: the gain rules searched (default ``multiverse.gain_rules``); each rule's
+    runs are judged against its own resolution rows, and a point where the rule is
+    undefined counts as not holding, so a flip can mark where the rule stops being
+    defined.  A configuration is run once for every rule (the runs are shared; each
+    rule's verdicts are its own).  ``multiverse.flip_choices`` (empty: every choice)
+    names the choices searched.
     """
-    res = rule_resolution(resolution, rule)
-    rules = ("fair",) if rule == "fair" else ("fair", rule)
+    rules = tuple(rules if rules is not None else mv["gain_rules"])
+    res = {r: rule_resolution(resolution, r) for r in rules}
+    run_rules = rules if rules[:1] == ("fair",) else ("fair", *rules)
     nseeds = int(mv["noise_seeds"])
+    names = list(mv.get("flip_choices") or [c.name for c in choices])
+    unknown = sorted(set(names) - {c.name for c in choices})
+    if unknown:
+        raise ValueError(f"multiverse.flip_choices names {unknown}, not choices with a declared range")
     u0 = np.array([c.u0 for c in choices])
     seed = crn_seed(int(mv["seed"]))  # the design's one noise seed (common random numbers)
     grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
     scenarios = sorted({s for c in doc["claims"] for s in c["scenarios"]})
-    memo = {}
+    raw, memo = {}, {}
 
-    def verdicts(ci, u, scenario):
+    def verdicts(ci, u, scenario, rule):
         # every choice at its default is one configuration: one key for all ci
         at_default = float(u) == float(u0[ci])
         key = (-1, scenario) if at_default else (ci, round(float(u), 15), scenario)
-        if key not in memo:
+        if key not in raw:
             uu = u0.copy()
             if not at_default:
                 uu[ci] = u
             cfg = point_config(base, choices, uu, seed)
-            rows = [r for r in run_point(cfg, [scenario], rules, nseeds) if r["gain_rule"] == rule]
-            memo[key] = judge(rows, doc, cfg, res)
-        return memo[key]
+            raw[key] = (cfg, run_point(cfg, [scenario], run_rules, nseeds))
+        if (rule, key) not in memo:
+            cfg, rows = raw[key]
+            memo[(rule, key)] = judge([r for r in rows if r["gain_rule"] == rule], doc, cfg, res[rule])
+        return memo[(rule, key)]
 
     rows = []
-    for ci, c in enumerate(choices):
-        if ci % parts != part:
+    for rule, (ci, c) in ((r, x) for r in rules for x in enumerate(choices)):
+        if ci % parts != part or c.name not in names:
             continue
         for scenario in scenarios:
             for cl in doc["claims"]:
@@ -383,8 +393,8 @@ def flip_points(
                     continue
                 pair = (cl["id"], scenario)
 
-                def holds(u, ci=ci, scenario=scenario, pair=pair):
-                    return verdicts(ci, u, scenario)[pair]["holds"]
+                def holds(u, ci=ci, scenario=scenario, pair=pair, rule=rule):
+                    return verdicts(ci, u, scenario, rule)[pair]["holds"]
 
                 if c.kind == "choice":
                     h0 = holds(c.u0)
@@ -397,7 +407,7 @@ def flip_points(
                     uf = min(flips, key=lambda u: abs(u - c.u0)) if flips else None
                     nchg, flip = len(flips), (c.level(uf) if uf is not None else None)
                     band = [c.level(u) for u in flips]
-                v0 = verdicts(ci, c.u0, scenario)[pair]
+                v0 = verdicts(ci, c.u0, scenario, rule)[pair]
                 rows.append(
                     {
                         "gain_rule": rule,
