@@ -96,7 +96,7 @@ control:
   # motors on ~5 kg Mecanum platforms (the nominal run needs ~0.2 N m).
   tau_wheel_max: 1.0              # N m
   # Switching gains gamma, per axis, follow each controller's own stability
-  # condition (afhsm.controllers.design_switching_gains):
+  # condition (afhsm.design.design_switching_gains):
   #   SM:    (B gamma)_i > sup |lambda_o,i|      (V = S1'S1 + S2'S2)
   #   AFHSM: (B gamma)_i > sup |e_d,i|  [paper Eq 55]
   # with B the input gain the uncertain plant applies to tau_w.  Bounds and B are

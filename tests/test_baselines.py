@@ -15,9 +15,8 @@ from afhsm.controllers import (
     CP_PROJ,
     CP_SIZE,
     ControllerSpec,
-    design_lqr_gain,
-    sta_condition_holds,
 )
+from afhsm.design import design_lqr_gain, sta_condition_holds
 from afhsm.simulate import Setup
 
 from .conftest import make_config
@@ -106,7 +105,7 @@ def test_closed_form_lqr_equals_python_control(q, r):
     """The closed-form Riccati solution (CPU-independent bits) is python-control's LQR."""
     import control
 
-    from afhsm.controllers import _lqr
+    from afhsm.design import _lqr
 
     K, poles = _lqr(q, r)
     Kc, _, Ec = control.lqr(

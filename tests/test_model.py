@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from afhsm.controllers import box_corners
+from afhsm.design import box_corners
 from afhsm.model import (
     RobotParams,
     coriolis_matrix,

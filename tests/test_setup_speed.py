@@ -9,15 +9,8 @@ import pytest
 
 from afhsm import _design
 from afhsm.config import default_config
-from afhsm.controllers import (
-    ControllerSpec,
-    _gain_for_bound,
-    _lambda_o_along,
-    box_corners,
-    design_super_twisting,
-    design_switching_gains,
-    input_gain,
-)
+from afhsm.controllers import ControllerSpec, _lambda_o_along, input_gain
+from afhsm.design import _gain_for_bound, box_corners, design_super_twisting, design_switching_gains
 from afhsm.model import WHEEL_SPEED_MODES, RobotParams
 from afhsm.simulate import Setup
 from afhsm.trajectory import DesiredTrajectory

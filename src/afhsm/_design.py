@@ -1,6 +1,6 @@
 """Compiled setup: the a priori gain bounds of all 8 box corners in one pass.
 
-:func:`afhsm.controllers.design_switching_gains` needs, for every corner of the
+:func:`afhsm.design.design_switching_gains` needs, for every corner of the
 uncertainty box and along the whole desired trajectory, the feedforward total
 disturbance ``lambda_o0(t)`` (Eq 30 with e = 0, gamma = 0, Lambda = 0) and the
 input gain ``B(theta)`` of the loop.  Evaluated corner by corner in NumPy this

@@ -4,9 +4,9 @@ A :class:`Setup` turns a validated configuration, a scenario name and a
 controller name into the arrays the compiled kernel (:mod:`afhsm._kernel`)
 needs: nominal and true parameters, the desired trajectory sampled at the
 control instants, the disturbance, and a :class:`~afhsm.controllers.ControllerSpec`
-whose switching gain comes from :func:`~afhsm.controllers.design_switching_gains`.
+whose switching gain comes from :func:`~afhsm.design.design_switching_gains`.
 The baselines "sm_tanh", "sta" and "ct_lqr" get their documented gains the same
-way (:mod:`afhsm.controllers`: boundary layer, super-twisting gains, LQR gain);
+way (:mod:`afhsm.design`: boundary layer, super-twisting gains, LQR gain);
 every designed number is in ``Setup.gains``.
 """
 
@@ -23,13 +23,8 @@ from . import _kernel as K
 from ._design import sample_trajectory
 from ._io import atomic_savez
 from .config import config_hash, default_config, load_config, validate_config
-from .controllers import (
-    CONTROLLERS,
-    ControllerSpec,
-    design_boundary_layer,
-    design_lqr_gain,
-    design_switching_gains,
-)
+from .controllers import CONTROLLERS, ControllerSpec
+from .design import design_boundary_layer, design_lqr_gain, design_switching_gains
 from .metrics import NACC, finalize
 from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
 from .trajectory import DesiredTrajectory

@@ -10,7 +10,7 @@ the a priori rule).  Every rule below is reported side by side and never pooled:
 ``fair``
     each controller's gamma from its own stability condition, evaluated a priori
     over the 8 corners of the uncertainty box, times ``control.gain_margin``
-    (:func:`afhsm.controllers.design_switching_gains`; the headline verdicts);
+    (:func:`afhsm.design.design_switching_gains`; the headline verdicts);
 ``equal_sm`` / ``equal_afhsm``
     one gamma for both controllers: SM's / AFHSM's fair gamma (the equal-gain
     experiment of :mod:`afhsm.study.ablation`);

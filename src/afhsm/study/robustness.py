@@ -319,7 +319,7 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     ``sampling``); the 1 kHz shares and the failure intervals are
     ``results/robustness/eq55.csv`` / ``eq55_intervals.csv``.  The gain design is
     stricter (it divides through the input gain B, see
-    :func:`afhsm.controllers.design_switching_gains`).
+    :func:`afhsm.design.design_switching_gains`).
     """
     from .estimator import eq55_shares
 
