@@ -27,9 +27,9 @@ def _modules(root: Path, pkg: str) -> list[str]:
 
 
 def test_closure_has_the_imports_the_hand_lists_missed(tree):
-    """diagrams imports model and figures; report figures, config and paper_check.render
+    """diagrams imports model and the figure style; report figures, config and paper_check.render
     (inside functions); paper_check's CLI every paper_check module."""
-    assert {"afhsm.model", "afhsm.render.figures"} <= set(tree.closure("render.diagrams"))
+    assert {"afhsm.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(tree.closure("render.diagrams"))
     assert {
         "afhsm.render.figures",
         "afhsm.config",

@@ -83,7 +83,7 @@ DISPATCHED = {
 AUDITED = sorted(
     [p for p in SRC.glob("*.py")]
     + [SRC / "study" / f for f in ("multiverse.py", "multiverse_analysis.py", "tables.py", "resolution.py")]
-    + [SRC / "render" / f for f in ("figures.py", "diagrams.py", "figdata.py")]
+    + [SRC / "render" / f for f in ("figures.py", "style.py", "diagrams.py", "figdata.py")]
 )
 
 

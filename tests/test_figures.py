@@ -11,6 +11,7 @@ import pytest
 
 from afhsm.fullrate import full_rate_stats
 from afhsm.render import figures as F
+from afhsm.render.style import style_context
 
 N = 300  # samples (3 s at 10 ms)
 DT = 0.01
@@ -455,7 +456,7 @@ def test_eq55_fail_intervals_and_shading():
     spec = F.figure_specs("triangle", 3)[4]
     from matplotlib.figure import Figure
 
-    with F._style_context():
+    with style_context():
         fig = Figure(figsize=F.FIGSIZE_ERROR)
         F._draw_error(fig, spec, data, F._style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
     spans = [p for ax in fig.axes[:2] for p in ax.patches if p.get_facecolor()[:3] == pytest.approx((0.55,) * 3)]

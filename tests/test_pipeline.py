@@ -409,7 +409,7 @@ FIGURES_ONLY = {
     "diagrams",
     "robustness_figures",
     "estimator_figure",
-    # the study figures beyond the paper draw with figures.py's style and atomic save
+    # the study figures beyond the paper draw with render.style's style and atomic save
     "control_rate_figure",
     "fronts_figure",
     "multiverse_specification_curve",
@@ -418,6 +418,8 @@ FIGURES_ONLY = {
     "snakemake_report",
     "paper_check_gate",
 }
+#: figures.py itself: the paper's figures and what imports its names (colours, captions, specs)
+FIGURES_PY = FIGURES_ONLY - {"diagrams", "control_rate_figure", "fronts_figure", "multiverse_specification_curve"}
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
 FRONTS_JUDGING = {"fronts_analyse", "fronts_figure", "multiverse_specification_curve"}
@@ -454,7 +456,8 @@ def every_rule(full_run):
     "edit,expected",
     [
         # a module only figures import: no simulation reruns
-        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_ONLY),
+        (lambda c: _append(c / "src/afhsm/render/style.py", "\n# edited\n"), FIGURES_ONLY),
+        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_PY),
         # claims evaluation code, missing from every hand-typed list before
         (
             lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
@@ -472,7 +475,16 @@ def every_rule(full_run):
         (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
         (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
     ],
-    ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"],
+    ids=[
+        "style.py",
+        "figures.py",
+        "verdicts.py",
+        "claims.yaml",
+        "notebook",
+        "model.py",
+        "config-comment",
+        "config-value",
+    ],
 )
 def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
     """In a moved copy, an edit reruns exactly the jobs

@@ -41,11 +41,11 @@ def render(rows, default_rate: float | None = None):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-    from .figures import _style_context
+    from .style import style_context
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     fits = slopes(rows)
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(len(scenarios), len(PANELS), figsize=(13, 3.2 * len(scenarios)), squeeze=False)
         for i, sc in enumerate(scenarios):
             for j, (m, label) in enumerate(PANELS):
@@ -108,10 +108,10 @@ def main(argv=None) -> int:
     except (OSError, KeyError, ValueError) as exc:
         print(f"afhsm control-rate-figure: error: {exc}", file=sys.stderr)
         return 2
-    from .figures import _save_atomic
+    from .style import save_atomic
 
     fig = render(rows, rate)
-    _save_atomic(fig, Path(args.png), "png")
+    save_atomic(fig, Path(args.png), "png")
     print(f"wrote {args.png}")
     return 0
 

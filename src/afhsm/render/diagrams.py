@@ -58,7 +58,7 @@ import numpy as np
 
 from .. import _libm
 from ..model import RobotParams, input_matrix
-from .figures import _save_atomic
+from .style import save_atomic
 
 __all__ = [
     "FIG1_TITLE",
@@ -901,7 +901,7 @@ def save_diagrams(
             fig = make()
             for fmt in formats:
                 path = out / f"{stem}.{fmt}"
-                _save_atomic(fig, path, fmt)
+                save_atomic(fig, path, fmt)
                 written.append(path)
     return written
 

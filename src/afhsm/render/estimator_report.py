@@ -36,14 +36,14 @@ def estimator_figure(data_path, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .figures import _save_atomic, _style_context
+    from .style import save_atomic, style_context
 
     meta, data = _load_fig(data_path)
-    with _style_context():
+    with style_context():
         fig = _draw_estimator_figure(plt, meta, data)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _save_atomic(fig, path, "png")
+    save_atomic(fig, path, "png")
     plt.close(fig)
     return path
 

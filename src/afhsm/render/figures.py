@@ -64,12 +64,9 @@ the XY figure; they are drawn only if they lie on the recorded desired path.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
-import os
 import re
-import secrets
 import sys
 import textwrap
 import warnings
@@ -81,7 +78,7 @@ import numpy as np
 
 from .. import _libm
 from .. import fullrate as _fullrate
-from . import figdata
+from .style import DPI, save_atomic, style_context
 
 __all__ = [
     "agreement_sentence",
@@ -118,8 +115,6 @@ FIGSIZE = (7.0, 4.5)  # in
 FIGSIZE_ERROR = (7.0, 5.6)  # two panels
 FIGSIZE_TAU = (8.0, 4.5)  # main panel + 1 kHz zoom panel
 FIGSIZE_WHEEL = (8.0, 6.0)  # four wheels
-DPI = 150
-PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
 #: moving mean / envelope of the torques (computed at 1 kHz by afhsm run) and running max of |e|, s
 MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
 #: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's
@@ -1349,58 +1344,6 @@ def agreement_sentence(
 # ----------------------------------------------------------------------------- output
 
 
-def _save_atomic(fig, path: Path, fmt: str) -> None:
-    """Write ``fig`` to ``path`` via a temporary file in the same folder and a rename."""
-    for _ in range(100):
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-        try:  # O_EXCL: never reuse a name; mode 0o666 & ~umask like a normal file
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover
-        raise OSError(f"cannot create a temporary file next to {path}")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            if fmt == "pdf":
-                fig.savefig(fh, format="pdf", dpi=PDF_RASTER_DPI, metadata={"CreationDate": None, "ModDate": None})
-            else:
-                fig.savefig(fh, format="png", dpi=DPI, metadata={"Software": None})
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    if fmt == "png":  # what the figure shows, compared by afhsm.study.reference (PNG bytes follow the fonts)
-        figdata.save(fig, path)
-
-
-def _style():
-    return {
-        "font.size": 10,
-        "axes.titlesize": 10,
-        "axes.labelsize": 10,
-        "xtick.labelsize": 9,
-        "ytick.labelsize": 9,
-        "legend.fontsize": 9,
-        "pdf.fonttype": 3,
-        "svg.hashsalt": "afhsm",
-        "path.simplify": True,
-    }
-
-
-@contextlib.contextmanager
-def _style_context():
-    """Matplotlib's default style plus ours, independent of any matplotlibrc / notebook style."""
-    import matplotlib as mpl
-    import matplotlib.style as mstyle
-
-    with mstyle.context("default"), mpl.rc_context(_style()):
-        yield
-
-
 def render_figure(spec: FigureSpec, data: dict, waypoints=None):
     """Draw one figure and return the Matplotlib ``Figure`` (no file written).
 
@@ -1412,7 +1355,7 @@ def render_figure(spec: FigureSpec, data: dict, waypoints=None):
     data = {c: data[c] for c in ctrl}
     styles = _style_of(ctrl)
     size = {"error": FIGSIZE_ERROR, "tau": FIGSIZE_TAU, "wheel": FIGSIZE_WHEEL}.get(spec.kind, FIGSIZE)
-    with _style_context():
+    with style_context():
         fig = _new_figure(size)
         if spec.kind == "xy":
             _draw_xy(fig, spec, data, styles, waypoints)
@@ -1496,11 +1439,11 @@ def make_scenario_figures(
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for spec in specs:
-        with _style_context():
+        with style_context():
             fig = render_figure(spec, data, waypoints)
             for fmt in formats:
                 path = out_dir / f"{spec.stem}.{fmt}"
-                _save_atomic(fig, path, fmt)
+                save_atomic(fig, path, fmt)
                 written.append(path)
     return written
 

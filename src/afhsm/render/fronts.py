@@ -54,10 +54,10 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .figures import _style_context
+    from .style import style_context
 
     mine = [r for r in rows if r["scenario"] == scenario]
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
         for ax, (fm, em, fl, el) in zip(axes.flat, PANELS, strict=True):
             pts = _finite(mine, "afhsm", fm, em)
@@ -144,9 +144,9 @@ def main(argv=None) -> int:
     except (OSError, KeyError, ValueError) as exc:
         print(f"afhsm fronts-figure: error: {exc}", file=sys.stderr)
         return 2
-    from .figures import _save_atomic
+    from .style import save_atomic
 
-    _save_atomic(render(rows, args.scenario, summary, args.plant_draws), Path(args.png), "png")
+    save_atomic(render(rows, args.scenario, summary, args.plant_draws), Path(args.png), "png")
     print(f"wrote {args.png}")
     return 0
 

@@ -12,7 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import _libm  # noqa: E402
-from .figures import COLOURS, LABELS, _save_atomic, _style_context  # noqa: E402
+from .figures import COLOURS, LABELS  # noqa: E402
+from .style import save_atomic, style_context  # noqa: E402
 
 __all__ = [
     "hold_figure",
@@ -29,7 +30,7 @@ _SC_MARK = {0: "o", 1: "s", 2: "^", 3: "D"}
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _save_atomic(fig, path, "png")
+    save_atomic(fig, path, "png")
     plt.close(fig)
     return path
 
@@ -38,7 +39,7 @@ def hold_figure(agg: list[dict], cfg: dict, path) -> Path:
     """Hold fraction of every claim against the uncertainty level, one panel per claim."""
     claims = list(dict.fromkeys(r["claim"] for r in agg))
     scenarios = list(cfg["scenarios"])
-    with _style_context():
+    with style_context():
         ncol = 3
         nrow = -(-len(claims) // ncol)
         fig, axes = plt.subplots(nrow, ncol, figsize=(11, 2.6 * nrow), sharex=True, sharey=True, squeeze=False)
@@ -86,7 +87,7 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
     """Distributions of the RMS position error and the control energy per controller and level."""
     levels = sorted({float(r["u"]) for r in rows})
     scenarios = list(cfg["scenarios"])
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.5), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (metric, label) in enumerate(
@@ -133,7 +134,7 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
     scales = sorted({float(r["afhsm_gamma_scale"]) for r in rows})
     rates = sorted({float(r["eta"]) for r in rows})
     scenarios = list(cfg["scenarios"])
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 7.5), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (key, label) in enumerate(
@@ -184,7 +185,7 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
     from ..study.estimator import scenario_order
 
     scenarios = scenario_order(cfg)  # scenario 1 first
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(len(scenarios), 2, figsize=(11, 3.4 * len(scenarios)), squeeze=False)
         for i, sc in enumerate(scenarios):
             ax = axes[i, 0]
@@ -236,7 +237,7 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
         "afhsm+projection": ("#2ca02c", "--", "^"),
         "afhsm+freeze": ("#9467bd", ":", "D"),
     }
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.5), squeeze=False)
         for j, sc in enumerate(scenarios):
             for var, (col, ls, mk) in styles.items():
@@ -295,7 +296,7 @@ def claim_map_figure(rows: list[dict], cfg: dict, path) -> Path:
         ),
     )
     claims = sorted({k.split(":", 1)[1] for r in rows for k in r if k.startswith("holds:")})
-    with _style_context():
+    with style_context():
         fig, axes = plt.subplots(1, 2, figsize=(13, 6.5), squeeze=False)
         for ax, (grid, xk, yk, xl, yl) in zip(axes[0], grids, strict=True):
             rs = [r for r in rows if r["grid"] == grid]

@@ -51,13 +51,13 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from .figures import _style_context
+    from .style import style_context
 
     u = {int(r["point"]): r for r in design}
     pairs = list(dict.fromkeys((v["claim"], v["scenario"]) for v in verdicts))
     ncol = 2
     nrow = -(-len(pairs) // ncol)
-    with _style_context():
+    with style_context():
         fig = plt.figure(figsize=(14, 3.1 * nrow))
         outer = fig.add_gridspec(nrow, ncol, hspace=0.55, wspace=0.42, top=0.945, bottom=0.03, left=0.12, right=0.98)
         for k, (claim, sc) in enumerate(pairs):
@@ -135,9 +135,9 @@ def main(argv=None) -> int:
     except (OSError, KeyError, ValueError) as exc:
         print(f"afhsm specification-curve: error: {exc}", file=sys.stderr)
         return 2
-    from .figures import _save_atomic
+    from .style import save_atomic
 
-    _save_atomic(fig, Path(args.out), "png")
+    save_atomic(fig, Path(args.out), "png")
     print(f"wrote {args.out}")
     return 0
 
