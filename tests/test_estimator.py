@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from afhsm.fuzzy import fuzzy_basis
+from afhsm.render import estimator_report as ER
 from afhsm.simulate import Setup, simulate
 from afhsm.study import estimator as E
 from afhsm.study import robustness as R
@@ -207,9 +208,8 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
         assert 0.0 <= float(r["share_faced"]) <= 1.0 and float(r["B_diag_min"]) > 0
     for sc in ("triangle", "convex"):
         assert (
-            E.main(
+            ER.main(
                 [
-                    "figure",
                     "--data",
                     str(tmp_path / "estimator" / f"{sc}.npz"),
                     "--out",
@@ -219,7 +219,7 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
             == 0
         )
         assert (tmp_path / "estimator" / f"{sc}.png").stat().st_size > 10_000
-    html = E.estimator_section_html(tiny, tmp_path)
+    html = ER.estimator_section_html(tiny, tmp_path)
     assert "integral action on S2" in html and "identity" in html
     assert html.count("<img") == 2 and "share γ_i &gt; |λ_o,i − λ̂_i|" in html
 

@@ -419,7 +419,13 @@ FIGURES_ONLY = {
     "paper_check_gate",
 }
 #: figures.py itself: the paper's figures and what imports its names (colours, captions, specs)
-FIGURES_PY = FIGURES_ONLY - {"diagrams", "control_rate_figure", "fronts_figure", "multiverse_specification_curve"}
+FIGURES_PY = FIGURES_ONLY - {
+    "diagrams",
+    "estimator_figure",
+    "control_rate_figure",
+    "fronts_figure",
+    "multiverse_specification_curve",
+}
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
 FRONTS_JUDGING = {"fronts_analyse", "fronts_figure", "multiverse_specification_curve"}

@@ -20,7 +20,7 @@ rule estimator:
         mem_mb=2000,
         runtime=10,
     params:
-        code=code_hash("study.estimator", prune=("render.estimator_report",)),  # `run`: no figure code
+        code=code_hash("study.estimator"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
         "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
@@ -44,6 +44,6 @@ rule estimator_figure:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("study.estimator", "render.estimator_report", "render.figures"),
+        code=code_hash("render.estimator_report"),
     shell:
-        "afhsm estimator figure --data {input} --out {output} > {log} 2>&1"
+        "afhsm estimator-figure --data {input} --out {output} > {log} 2>&1"

@@ -3,19 +3,23 @@
 ``estimator_figure`` draws one scenario from the ``{scenario}.npz`` that
 :func:`afhsm.study.estimator.run_diagnostics` writes (10 ms bins of the 1 kHz signals);
 ``estimator_section_html`` builds the report section from the CSV tables.
+
+    afhsm estimator-figure --data results/estimator/triangle.npz --out results/estimator/triangle.png
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
-__all__ = ["estimator_figure", "load_figure_data", "estimator_section_html"]
+__all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "main"]
 
 
 # ----------------------------------------------------------------------------- figure
@@ -358,3 +362,24 @@ max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
         else "<p>none</p>"
     }
 """
+
+
+# ----------------------------------------------------------------------------- CLI
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm estimator-figure",
+        description="Draw one scenario's estimator figure: reads its NPZ (afhsm estimator run), writes the PNG.",
+    )
+    ap.add_argument("--data", required=True, help="{scenario}.npz of afhsm estimator run")
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    try:
+        estimator_figure(args.data, args.out)
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"afhsm.render.estimator_report: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -30,7 +30,7 @@ from paper_check.rules import EFFORT_CLAIMS, GAIN_RULES
 from .. import _libm
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
-from ..study.estimator import estimator_section_html
+from .estimator_report import estimator_section_html
 from .figures import figure_specs
 
 __all__ = ["build_report"]

@@ -4,7 +4,10 @@
         --table results/tables/estimator.csv --runs results/tables/estimator_runs.csv \\
         --rules results/tables/estimator_rules.csv \\
         --eq55 results/robustness/eq55.csv --intervals results/robustness/eq55_intervals.csv
-    python -m afhsm.study.estimator figure --config C --data results/estimator/triangle.npz --out results/estimator/triangle.png
+
+Each scenario's figure is drawn from its ``{scenario}.npz`` by the rendering
+(:mod:`afhsm.render.estimator_report`, ``afhsm estimator-figure --data results/estimator/triangle.npz
+--out results/estimator/triangle.png``).
 
 Every number here comes from full-rate (1 kHz, every control step) runs: the job
 re-simulates the default AFHSM and SM runs with ``record="all"`` (the pipeline's
@@ -60,8 +63,6 @@ __all__ = [
     "suggest_input_scale",
     "input_gain_range",
     "run_diagnostics",
-    "estimator_figure",
-    "estimator_section_html",
 ]
 
 AXES = ("x", "y", "theta")
@@ -272,7 +273,7 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
 
     Returns ``{"estimator": rows, "runs": rows, "rules": rows, "eq55": rows, "intervals": rows}``;
     with ``out_dir`` also writes ``{scenario}.npz`` (10 ms bins of the 1 kHz signals) for
-    :func:`estimator_figure`.
+    :func:`afhsm.render.estimator_report.estimator_figure`.
     """
     from ..simulate import simulate
 
@@ -417,26 +418,11 @@ def rows_to_csv(rows: list[dict], columns=None) -> str:
     return csv_text(rows, columns or None)
 
 
-# ----------------------------------------------------------------------------- figure, report fragment
-def estimator_figure(data_path, path):
-    """The per-scenario figure (:func:`afhsm.render.estimator_report.estimator_figure`)."""
-    from ..render.estimator_report import estimator_figure as draw
-
-    return draw(data_path, path)
-
-
-def estimator_section_html(cfg: dict, results) -> str:
-    """The report section (:func:`afhsm.render.estimator_report.estimator_section_html`)."""
-    from ..render.estimator_report import estimator_section_html as section
-
-    return section(cfg, results)
-
-
 # ----------------------------------------------------------------------------- CLI
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm estimator",
-        description="Estimator diagnostics and Eq (55): reads the config (and the table for `figure`); writes the estimator tables, the Eq 55 tables and the estimator figures.",
+        description="Estimator diagnostics and Eq (55): reads the config; writes the estimator tables, the Eq 55 tables and the figure data (one NPZ per scenario; `afhsm estimator-figure` draws it).",
     )
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="full-rate runs, estimator and Eq (55) tables, figure data")
@@ -444,25 +430,19 @@ def main(argv=None) -> int:
     r.add_argument("--out-dir", required=True, help="folder for {scenario}.npz (figure data)")
     for name in ("table", "runs", "rules", "eq55", "intervals"):
         r.add_argument(f"--{name}", required=True)
-    f = sub.add_parser("figure", help="draw one scenario's figure from its NPZ")
-    f.add_argument("--data", required=True)
-    f.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     try:
-        if args.cmd == "run":
-            cfg = load_config(args.config)
-            Path(args.out_dir).mkdir(parents=True, exist_ok=True)
-            res = run_diagnostics(cfg, args.out_dir)
-            atomic_write_text(args.table, rows_to_csv(res["estimator"]))
-            atomic_write_text(args.runs, rows_to_csv(res["runs"]))
-            atomic_write_text(args.rules, rows_to_csv(res["rules"]))
-            atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
-            atomic_write_text(
-                args.intervals,
-                rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
-            )
-        else:
-            estimator_figure(args.data, args.out)
+        cfg = load_config(args.config)
+        Path(args.out_dir).mkdir(parents=True, exist_ok=True)
+        res = run_diagnostics(cfg, args.out_dir)
+        atomic_write_text(args.table, rows_to_csv(res["estimator"]))
+        atomic_write_text(args.runs, rows_to_csv(res["runs"]))
+        atomic_write_text(args.rules, rows_to_csv(res["rules"]))
+        atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
+        atomic_write_text(
+            args.intervals,
+            rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
+        )
     except (ValueError, FileNotFoundError, KeyError) as exc:
         print(f"afhsm.study.estimator: error: {exc}", file=sys.stderr)
         return 2
