@@ -43,14 +43,13 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
 
 
 def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
-    claims = set(tree.closure("study.robustness", prune=("render.robustness_figures", "render.estimator_report")))
-    data = set(
-        tree.closure("study.robustness", prune=("render.robustness_figures", "render.estimator_report", "paper_check"))
-    )
-    assert "paper_check.verdicts" in claims and "afhsm.render.figures" not in claims
-    assert not {m for m in data if m.startswith("paper_check")} and "afhsm.render.robustness_figures" not in data
-    assert {"afhsm.render.robustness_figures", "afhsm.render.figures", "paper_check.verdicts"} <= set(
-        tree.closure("study.robustness")
+    claims = set(tree.closure("study.robustness"))
+    data = set(tree.closure("study.robustness", prune=("paper_check",)))
+    assert "paper_check.verdicts" in claims and not {m for m in claims if m.startswith("afhsm.render")}
+    assert not {m for m in data if m.startswith("paper_check")}
+    # the figures job: the renderer, the study's CSV reader and what the study imports
+    assert {"afhsm.render.figures", "afhsm.render.style", "afhsm.study.robustness", "paper_check.verdicts"} <= set(
+        tree.closure("render.robustness_figures")
     )
 
 

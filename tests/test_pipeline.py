@@ -361,15 +361,13 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
 
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
-    fig = ("render.robustness_figures", "render.estimator_report")
     prune = {
-        "shard": fig + ("paper_check",),
-        "theory": fig + ("paper_check",),
-        "baselines": fig + ("paper_check",),
-        "saturation": fig + ("paper_check",),
-        "aggregate": fig,
-        "gainmap": fig,
-        "figures": (),
+        "shard": ("paper_check",),
+        "theory": ("paper_check",),
+        "baselines": ("paper_check",),
+        "saturation": ("paper_check",),
+        "aggregate": (),
+        "gainmap": (),
     }
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
@@ -399,7 +397,7 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
         ("paper_check.cli", None),
         ("afhsm.study.robustness", "shard"),
         ("afhsm.study.robustness", "aggregate"),
-        ("afhsm.study.robustness", "figures"),
+        ("afhsm.render.robustness_figures", None),
     } <= seen, sorted(seen, key=str)
 
 

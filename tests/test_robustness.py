@@ -68,3 +68,17 @@ def test_wilson_interval_known_values():
 def test_empty_shard_is_an_error(tiny):
     with pytest.raises(ValueError, match="shard 5 is empty"):
         R.run_shard(tiny, 0, 5)
+
+
+def test_figures_are_the_render_layers_command(tiny, tmp_path, capsys):
+    """`afhsm robustness-figures` (afhsm.render.robustness_figures) draws the figures;
+    the study's own command line has no figure subcommand any more."""
+    from afhsm.cli import main
+
+    cfgp = tmp_path / "config.yaml"
+    cfgp.write_text(yaml.safe_dump(tiny))
+    args = ["--config", str(cfgp), "--dir", str(tmp_path), "--sim-dir", str(tmp_path), str(tmp_path / "L0_S0.csv")]
+    assert main(["robustness-figures", *args]) == 2  # no tables in tmp_path: named, no traceback
+    assert "hold_fractions.csv" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        R.main(["figures", *args])

@@ -35,6 +35,7 @@ SUBCOMMANDS = {
     "specification-curve": ("render.specification_curve", "multiverse verdicts -> specification curves"),
     "readme-tables": ("render.readme_tables", "results (or reference/) -> README's result tables"),
     "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
+    "robustness-figures": ("render.robustness_figures", "robustness tables + runs -> the robustness figures"),
     "estimator": ("study.estimator", "config -> estimator diagnostics, Eq 55 tables and figure data"),
     "estimator-figure": ("render.estimator_report", "estimator figure data of a scenario -> its figure"),
     "multiverse": ("study.multiverse", "config -> multiverse design, runs and analysis"),

@@ -92,10 +92,8 @@ def code_hash(*entry_modules, prune=()):
     return CODE.hash(*entry_modules, prune=prune)
 
 
-#: afhsm.study.robustness runs several subcommands; robustness_figures (and, through the
-#: estimator, estimator_report) are imported only by `figures`, paper_check only by
+#: afhsm.study.robustness runs several subcommands; paper_check is imported only by
 #: `aggregate` / `gainmap`
-ROBUST_FIGURES_ONLY = ("render.robustness_figures", "render.estimator_report")
 ROBUST_CLAIMS_ONLY = ("paper_check",)
 
 

@@ -4,9 +4,9 @@
 
 LEVELS = list(range(len(config["robustness"]["levels"])))
 SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robustness"]["shard_size"])))
-#: the data jobs that evaluate no claim, and those that do (figures have their own rule)
-ROBUST_DATA_CODE = code_hash("study.robustness", prune=ROBUST_FIGURES_ONLY + ROBUST_CLAIMS_ONLY)
-ROBUST_CLAIMS_CODE = code_hash("study.robustness", prune=ROBUST_FIGURES_ONLY)
+#: the data jobs that evaluate no claim, and those that do (the figures are afhsm.render's)
+ROBUST_DATA_CODE = code_hash("study.robustness", prune=ROBUST_CLAIMS_ONLY)
+ROBUST_CLAIMS_CODE = code_hash("study.robustness")
 
 
 rule robustness_shard:
@@ -151,11 +151,11 @@ rule robustness_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("study.robustness"),  # `figures` subcommand
+        code=code_hash("render.robustness_figures"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness figures --config {input.cfg} --dir {params.out_dir} "
+        "afhsm robustness-figures --config {input.cfg} --dir {params.out_dir} "
         "--sim-dir {params.sim_dir} --estimator-dir {params.estimator_dir} "
         "{input.shards} > {log} 2>&1"

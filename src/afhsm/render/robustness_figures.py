@@ -1,8 +1,16 @@
-"""Figures of the robustness study (report section "Robustness of the claims")."""
+"""Figures of the robustness study (report section "Robustness of the claims").
+
+    afhsm robustness-figures --config C --dir results/robustness --sim-dir results/sim \\
+        [--estimator-dir results/estimator] MC...
+
+draws every figure from the tables of :mod:`afhsm.study.robustness` (no simulation).
+"""
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -22,6 +30,7 @@ __all__ = [
     "claim_map_figure",
     "saturation_figure",
     "theory_figure",
+    "main",
 ]
 
 _SC_MARK = {0: "o", 1: "s", 2: "^", 3: "D"}
@@ -335,3 +344,40 @@ def claim_map_figure(rows: list[dict], cfg: dict, path) -> Path:
         )
         fig.tight_layout()
         return _save(fig, path)
+
+
+# ----------------------------------------------------------------------------- CLI
+def main(argv=None) -> int:
+    from ..config import load_config
+    from ..study.robustness import read_csv
+
+    ap = argparse.ArgumentParser(
+        prog="afhsm robustness-figures",
+        description="Draw every robustness figure: reads the config, the robustness CSVs, the Monte Carlo shards and the NPZ runs; writes the PNGs next to the CSVs (no simulation).",
+    )
+    ap.add_argument("--config", required=True)
+    ap.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
+    ap.add_argument("--sim-dir", required=True)
+    ap.add_argument(
+        "--estimator-dir", default=None, help="folder of afhsm.study.estimator's {scenario}.npz (1 kHz data)"
+    )
+    ap.add_argument("shards", nargs="+")
+    args = ap.parse_args(argv)
+    cfg = load_config(args.config)
+    try:
+        d = Path(args.dir)
+        hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
+        distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
+        gm = read_csv([d / "gainmap.csv"])
+        gain_map_figure(gm, cfg, d / "gainmap.png")
+        claim_map_figure(gm, cfg, d / "gainmap_claims.png")
+        saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
+        theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"afhsm.render.robustness_figures: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

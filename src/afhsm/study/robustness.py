@@ -5,7 +5,9 @@
     python -m afhsm.study.robustness gainmap --config C --claims paper_check/claims.yaml --out results/robustness/gainmap.csv
     python -m afhsm.study.robustness baselines | saturation --config C --out CSV
     python -m afhsm.study.robustness theory --config C --sim-dir results/sim --out results/robustness/theory.csv
-    python -m afhsm.study.robustness figures --config C --dir results/robustness --sim-dir results/sim MC...
+
+The figures are drawn from these tables by the rendering
+(:mod:`afhsm.render.robustness_figures`, ``afhsm robustness-figures``).
 
 Design of the Monte Carlo (config ``robustness``):
 
@@ -381,7 +383,7 @@ def _resolution(path):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm robustness",
-        description="Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines, saturation study and their figures.",
+        description="Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines and saturation study (`afhsm robustness-figures` draws them).",
     )
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("shard")
@@ -395,14 +397,6 @@ def main(argv=None) -> int:
     a.add_argument("--out", required=True)
     a.add_argument("--resolution", default=None, help="resolution.csv: ties judged as in paper_check")
     a.add_argument("shards", nargs="+")
-    f = sub.add_parser("figures", help="draw every robustness figure from the CSVs (no simulation)")
-    f.add_argument("--config", required=True)
-    f.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
-    f.add_argument("--sim-dir", required=True)
-    f.add_argument(
-        "--estimator-dir", default=None, help="folder of afhsm.study.estimator's {scenario}.npz (1 kHz data)"
-    )
-    f.add_argument("shards", nargs="+")
     g = sub.add_parser("gainmap")
     g.add_argument("--config", required=True)
     g.add_argument("--claims", required=True)
@@ -435,17 +429,6 @@ def main(argv=None) -> int:
             atomic_write_text(args.out, rows_to_csv(saturation_stress(cfg)))
         elif args.cmd == "theory":
             atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
-        elif args.cmd == "figures":
-            from ..render import robustness_figures as F
-
-            d = Path(args.dir)
-            F.hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
-            F.distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
-            gm = read_csv([d / "gainmap.csv"])
-            F.gain_map_figure(gm, cfg, d / "gainmap.png")
-            F.claim_map_figure(gm, cfg, d / "gainmap_claims.png")
-            F.saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
-            F.theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     except (ValueError, FileNotFoundError) as exc:
         print(f"afhsm.study.robustness: error: {exc}", file=sys.stderr)
         return 2
