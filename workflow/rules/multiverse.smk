@@ -25,7 +25,7 @@ rule multiverse_design:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_hash("study.multiverse"),
+        code=code_hash("study.multiverse_cli"),
     shell:
         "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} --out {output} > {log} 2>&1"
 
@@ -49,7 +49,7 @@ rule multiverse_shard:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("study.multiverse"),
+        code=code_hash("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
@@ -76,7 +76,7 @@ rule multiverse_flips:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("study.multiverse"),
+        code=code_hash("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
@@ -137,7 +137,7 @@ rule multiverse_analyse:
         mem_mb=1000,
         runtime=20,
     params:
-        code=code_hash("study.multiverse"),
+        code=code_hash("study.multiverse_cli"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
@@ -164,9 +164,9 @@ rule multiverse_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("study.multiverse"),
+        code=code_hash("render.multiverse_report"),
     shell:
-        "afhsm multiverse figures --results results/multiverse --out {output} > {log} 2>&1"
+        "afhsm multiverse-figures --results results/multiverse --out {output} > {log} 2>&1"
 
 
 rule multiverse_specification_curve:

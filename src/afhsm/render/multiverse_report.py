@@ -3,7 +3,7 @@
 ``multiverse_section_html(results_dir)`` -> HTML fragment (figure embedded);
 ``deciding_choice(claim_id, scenario, results_dir)`` -> the most influential choice
 of a claim in a scenario, for the headline's "deciding assumption" column;
-``python -m afhsm.render.multiverse_report --results DIR --out sensitivity.png`` draws the
+``afhsm multiverse-figures --results DIR --out sensitivity.png`` draws the
 influence figure (one panel per comparative claim and scenario).
 """
 
@@ -329,7 +329,7 @@ change on the grid refined by bisection; where the verdict changes more than onc
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.render.multiverse_report", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="afhsm multiverse-figures", description=__doc__.splitlines()[0])
     ap.add_argument("--results", required=True)
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)

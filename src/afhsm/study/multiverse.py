@@ -1,4 +1,4 @@
-"""The multiverse over every unstated choice: design, runs, CLI.
+"""The multiverse over every unstated choice: design and runs.
 
 Every configuration value the paper leaves open carries a declared range in
 ``config/assumptions.yaml`` (its ``range:`` field, with the reason).  A *choice*
@@ -31,24 +31,16 @@ Each point runs every scenario with SM and AFHSM (metrics only); the two
 controllers share the a priori design of the point (``Setup.build(design=...)``).
 A run that diverges is recorded with its status and the metrics up to its stop.
 
-CLI::
-
-    afhsm multiverse design  --config C --assumptions A --out design.csv
-    afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S --out runs_j.csv
-    afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
-    afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
-    afhsm multiverse figures --results results/multiverse --out sensitivity.png
-(``python -m afhsm.study.multiverse ...`` works the same.)
+The analysis of the runs is :mod:`afhsm.study.multiverse_analysis` (which imports
+this module); the command line over both is :mod:`afhsm.study.multiverse_cli`
+(``afhsm multiverse ...``).
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
 import csv
 import math
-import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -57,11 +49,10 @@ import yaml
 
 from .. import _kernel as K
 from .._io import atomic_write_text, csv_text
-from ..config import load_config
 from ..metrics import METRIC_NAMES, NACC, finalize
 from ..simulate import Setup
 
-__all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points", "main"]
+__all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points"]
 
 CONTROLLERS = ("sm", "afhsm")
 #: controller label of a point's seed-spread row (run_point with noise_seeds > 1)
@@ -422,113 +413,3 @@ def read_design(path, choices: list[Choice]) -> np.ndarray:
     if missing:
         raise ValueError(f"{path}: no design column for choice(s) {missing}")
     return np.array([[float(r[f"u:{c.name}"]) for c in choices] for r in rows])
-
-
-def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m afhsm.study.multiverse", description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    for name in ("design", "run", "flips", "analyse"):
-        p = sub.add_parser(name)
-        p.add_argument("--config", required=True)
-        p.add_argument("--assumptions", required=True)
-        if name == "design":
-            p.add_argument("--out", required=True)
-        if name == "run":
-            p.add_argument("--design", required=True)
-            p.add_argument("--shard", type=int, required=True)
-            p.add_argument("--shards", type=int, required=True)
-            p.add_argument("--out", required=True)
-        if name in ("flips", "analyse"):
-            p.add_argument(
-                "--resolution",
-                default=None,
-                help="resolution.csv of the default runs: ties become inconclusive (paper_check)",
-            )
-        if name == "flips":
-            p.add_argument("--claims", required=True)
-            p.add_argument("--part", type=int, required=True)
-            p.add_argument("--parts", type=int, required=True)
-            p.add_argument("--out", required=True)
-        if name == "analyse":
-            p.add_argument("--flips", nargs="+", required=True)
-            p.add_argument("--design", required=True)
-            p.add_argument("--runs", nargs="+", required=True)
-            p.add_argument("--claims", required=True)
-            p.add_argument("--outdir", required=True)
-            p.add_argument("--variant", required=True, help="where to write all_claims_hold.yaml")
-            p.add_argument(
-                "--by-rule", default=None, help="verdicts_by_rule.csv: joint.json gains the answer per gain rule"
-            )
-            p.add_argument(
-                "--fronts-pairs", default=None, help="fronts all_hold_pairs.csv: the answer without a gain rule"
-            )
-    return ap
-
-
-def _resolution(path):
-    if not path:
-        return None
-    from paper_check.inputs import read_resolution_csv
-
-    return read_resolution_csv(path)
-
-
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["figures"]:  # the influence figure (afhsm.render.multiverse_report)
-        from ..render.multiverse_report import main as figures_main
-
-        return figures_main(argv[1:])
-    args = _parser().parse_args(argv)
-    cfg = load_config(args.config)
-    choices = load_choices(args.assumptions, cfg)
-    mv = cfg["multiverse"]
-    if args.cmd == "design":
-        write_csv(args.out, design_rows(choices, make_design(choices, mv), int(mv["seed"])))
-    elif args.cmd == "run":
-        design = read_design(args.design, choices)
-        idx = shard_indices(len(design), args.shard, args.shards)
-        rows = run_points(
-            cfg, choices, design, idx, int(mv["seed"]), rules=mv["gain_rules"], noise_seeds=mv["noise_seeds"]
-        )
-        if not rows:  # an empty shard still writes its header
-            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(
-                args.out, "point,gain_rule,scenario,controller,status,t_stop," + ",".join(METRIC_NAMES) + "\n"
-            )
-        else:
-            write_csv(args.out, rows)
-    elif args.cmd == "flips":
-        from .multiverse_analysis import comparative_doc, flip_points
-
-        if not (0 <= args.part < args.parts):
-            raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
-        doc, res = comparative_doc(args.claims), _resolution(args.resolution)
-        rows = [
-            row
-            for rule in mv["gain_rules"]
-            for row in flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res, rule=rule)
-        ]
-        write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
-    else:
-        from .multiverse_analysis import analyse
-
-        analyse(
-            cfg,
-            choices,
-            read_design(args.design, choices),
-            args.runs,
-            args.claims,
-            args.outdir,
-            args.variant,
-            flip_paths=args.flips,
-            resolution=_resolution(args.resolution),
-            by_rule=args.by_rule,
-            fronts_pairs=args.fronts_pairs,
-        )
-    return 0
-
-
-if __name__ == "__main__":
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    sys.exit(main())
