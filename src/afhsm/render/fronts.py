@@ -17,7 +17,7 @@ import csv
 import sys
 from pathlib import Path
 
-from ..study.fronts import _finite, pareto, read_runs
+from ..study.fronts import finite_points, pareto, read_runs
 
 __all__ = ["PANELS", "render", "main"]
 
@@ -60,12 +60,12 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     with style_context():
         fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
         for ax, (fm, em, fl, el) in zip(axes.flat, PANELS, strict=True):
-            pts = _finite(mine, "afhsm", fm, em)
+            pts = finite_points(mine, "afhsm", fm, em)
             ax.plot(
                 *zip(*pts, strict=True), ls="none", marker=".", ms=3, color="0.75", label="AFHSM settings", zorder=1
             )
             for ctl, st in STYLE.items():
-                front = pareto(_finite(mine, ctl, fm, em))
+                front = pareto(finite_points(mine, ctl, fm, em))
                 if not front:
                     continue
                 x, y = zip(*front, strict=True)

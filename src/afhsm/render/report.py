@@ -392,7 +392,7 @@ def scenario_order(scenarios: dict) -> list[str]:
     )
 
 
-def _figure_series(simdir, sc: str) -> dict | None:
+def figure_series(simdir, sc: str) -> dict | None:
     """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
     from .figures import load_series
 
@@ -431,7 +431,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
             + "; ".join(f"{c.upper()}: {_esc(', '.join(f'{x:.3g}' for x in v))}" for c, v in g.items() if v)
             + " (m/s², m/s², rad/s²).</p>"
         )
-        series = _figure_series(simdir, sc)
+        series = figure_series(simdir, sc)
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
             if not png.is_file():

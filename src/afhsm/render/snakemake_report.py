@@ -242,7 +242,7 @@ def _paper_caption(captions: Path, number, kind: str) -> str:
 def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]:
     """Write the landing page, the verdict table and every scenario figure caption; return the paths."""
     from .figures import agreement_sentence
-    from .report import _figure_series
+    from .report import figure_series
 
     check = recompute(results / "paper_check.json")  # never the stored counts or labels
     ref_path = results / "reference_check.json"
@@ -257,7 +257,7 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     series = {}
     for sc, spec in caption_stems(cfg):
         if sc not in series:
-            series[sc] = _figure_series(results / "sim", sc)
+            series[sc] = figure_series(results / "sim", sc)
         s = series[sc]
         number, kind, axis, stem, _title = spec
         agreement = agreement_sentence(kind, axis, s["sm"], s["afhsm"]) if s is not None else None

@@ -56,6 +56,7 @@ __all__ = [
     "staircase",
     "csv_text",
     "read_runs",
+    "finite_points",
     "ERROR_CLAIMS",
     "EFFORT_CLAIMS",
 ]
@@ -194,7 +195,8 @@ def staircase(front: list[tuple[float, float]], effort: float) -> float:
     return best
 
 
-def _finite(rows, ctl, x, y):
+def finite_points(rows, ctl, x, y):
+    """(x, y) of controller ``ctl``'s runs with status 0 (ok) and both values finite and > 0 (log axes)."""
     return [
         (float(r[x]), float(r[y]))
         for r in rows

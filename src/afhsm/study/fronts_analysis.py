@@ -22,8 +22,8 @@ from .fronts import (
     EFFORT_CLAIMS,
     ERROR_CLAIMS,
     RUN_COLUMNS,
-    _finite,
     csv_text,
+    finite_points,
     pareto,
     read_runs,
     staircase,
@@ -49,8 +49,8 @@ def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: st
             for em in claims[ec]["metrics"]:
                 tie = safety * float((resolution or {}).get((scenario, em), 0.0))
                 for fm in claims[fc]["metrics"]:
-                    a = pareto(_finite(mine, "afhsm", fm, em))
-                    s = pareto(_finite(mine, "sm", fm, em))
+                    a = pareto(finite_points(mine, "afhsm", fm, em))
+                    s = pareto(finite_points(mine, "sm", fm, em))
                     row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
                     row |= _compare_fronts(a, s, tie)
                     row["verdict"] = (
