@@ -2,9 +2,10 @@
 
 :mod:`~afhsm.render.figures` (Figures 3-22), :mod:`~afhsm.render.diagrams` (Figures 1 and 2),
 :mod:`~afhsm.render.robustness_figures`, :mod:`~afhsm.render.estimator_report`,
-:mod:`~afhsm.render.multiverse_report` and :mod:`~afhsm.render.report` (the HTML report).
+:mod:`~afhsm.render.multiverse_report` and :mod:`~afhsm.render.report` (the HTML report), all
+with the style and the atomic save of :mod:`~afhsm.render.style`.
 
-Rendering may import the core and the studies; the core never imports rendering
-(``tests/test_layout.py``).  Nothing is imported here: matplotlib is loaded only by the
+Rendering may import the core, paper_check and the studies; none of them imports rendering, and
+rendering does not import the command line (``tests/test_layout.py``).  Nothing is imported here: matplotlib is loaded only by the
 module that draws.
 """
