@@ -361,15 +361,13 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
 
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
-    fig = ("render.robustness_figures", "render.estimator_report")
     prune = {
-        "shard": fig + ("paper_check",),
-        "theory": fig + ("paper_check",),
-        "baselines": fig + ("paper_check",),
-        "saturation": fig + ("paper_check",),
-        "aggregate": fig,
-        "gainmap": fig,
-        "figures": (),
+        "shard": ("paper_check",),
+        "theory": ("paper_check",),
+        "baselines": ("paper_check",),
+        "saturation": ("paper_check",),
+        "aggregate": (),
+        "gainmap": (),
     }
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
@@ -399,7 +397,7 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
         ("paper_check.cli", None),
         ("afhsm.study.robustness", "shard"),
         ("afhsm.study.robustness", "aggregate"),
-        ("afhsm.study.robustness", "figures"),
+        ("afhsm.render.robustness_figures", None),
     } <= seen, sorted(seen, key=str)
 
 
@@ -409,7 +407,7 @@ FIGURES_ONLY = {
     "diagrams",
     "robustness_figures",
     "estimator_figure",
-    # the study figures beyond the paper draw with figures.py's style and atomic save
+    # the study figures beyond the paper draw with render.style's style and atomic save
     "control_rate_figure",
     "fronts_figure",
     "multiverse_specification_curve",
@@ -417,6 +415,14 @@ FIGURES_ONLY = {
     "report",
     "snakemake_report",
     "paper_check_gate",
+}
+#: figures.py itself: the paper's figures and what imports its names (colours, captions, specs)
+FIGURES_PY = FIGURES_ONLY - {
+    "diagrams",
+    "estimator_figure",
+    "control_rate_figure",
+    "fronts_figure",
+    "multiverse_specification_curve",
 }
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
@@ -454,7 +460,8 @@ def every_rule(full_run):
     "edit,expected",
     [
         # a module only figures import: no simulation reruns
-        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_ONLY),
+        (lambda c: _append(c / "src/afhsm/render/style.py", "\n# edited\n"), FIGURES_ONLY),
+        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_PY),
         # claims evaluation code, missing from every hand-typed list before
         (
             lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
@@ -472,7 +479,16 @@ def every_rule(full_run):
         (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
         (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
     ],
-    ids=["figures.py", "verdicts.py", "claims.yaml", "notebook", "model.py", "config-comment", "config-value"],
+    ids=[
+        "style.py",
+        "figures.py",
+        "verdicts.py",
+        "claims.yaml",
+        "notebook",
+        "model.py",
+        "config-comment",
+        "config-value",
+    ],
 )
 def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_rule, tmp_path, edit, expected):
     """In a moved copy, an edit reruns exactly the jobs
