@@ -306,6 +306,9 @@ def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
         assert f"Figure {k}." in c and "The paper" in c and "Agreement (this run):" in c, (k, c)
         assert re.search(r"(Agrees|Disagrees|Inconclusive|Not in the paper)", c), (k, c)
     assert "scenario 1" in captions["figures/fig07.png"] and "scenario 2" in captions["figures/fig17.png"]
+    # Snakemake sorts results by their labels as text: the figure labels sort by figure number
+    figs = sorted((r["labels"]["figure"], p) for p, r in figures.items() if re.match(r"figures/fig\d\d\.png", p))
+    assert [p for _, p in figs] == sorted(p for _, p in figs), [lab for lab, _ in figs]
     for table in (
         "results/tables/summary.csv",
         "results/tables/equal_gain.csv",

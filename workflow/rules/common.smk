@@ -130,7 +130,8 @@ def scenario_figure_outputs(scenario):
     out = []
     for number, kind, axis, stem, _title in figure_specs(scenario, config["scenarios"][scenario].get("first_figure")):
         labels = {
-            "figure": f"Fig. {number}" if number else "addition",
+            # Snakemake sorts the results by their labels as text: two digits put Fig. 03 before Fig. 10
+            "figure": f"Fig. {number:02d}" if number else "addition",
             "scenario": scenario,
             "shows": _SHOWS[kind] + (f" {axis}" if axis else ""),
         }
