@@ -168,7 +168,7 @@ def multiverse_by_rule(d: Path) -> str:
     """Each gain rule over the design (the multiverse_rules variant's committed run)."""
     v = _variant(d, "multiverse_rules", "multiverse/hold_fractions_by_rule.csv")
     if v is None:
-        return f"(no committed run of config/variants/multiverse_rules.yaml under {d / VARIANTS})"
+        return "(no committed run of config/variants/multiverse_rules.yaml under reference/variants/)"
     rows = _rows(v / "multiverse" / "hold_fractions_by_rule.csv")
     rules = [r for r in RULE_ORDER if any(x["gain_rule"] == r for x in rows)]
     keyed = {(r["gain_rule"], r["claim"], r["scenario"]): r for r in rows}
@@ -218,7 +218,7 @@ def fronts_robust(d: Path) -> str:
     """The fronts under the realism bundle and 20 plant draws (the fronts_robust variant's committed run)."""
     v = _variant(d, "fronts_robust", "fronts/dominance.csv")
     if v is None:
-        return f"(no committed run of config/variants/fronts_robust.yaml under {d / VARIANTS})"
+        return "(no committed run of config/variants/fronts_robust.yaml under reference/variants/)"
     return fronts(v)
 
 
