@@ -16,13 +16,19 @@ import io
 from collections.abc import Iterable, Mapping
 
 from .inputs import InputError, validate_claims
-from .rules import GAMMA_FROM
 from .verdicts import evaluate
 
-__all__ = ["RULE_GAMMA_FROM", "rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
+__all__ = ["rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
 
-#: gain rule -> the ``gamma_from`` of its resolution rows (paper_check.rules)
-RULE_GAMMA_FROM = GAMMA_FROM
+
+def _gamma_from() -> dict:
+    """gain rule -> the ``gamma_from`` of its resolution rows (:mod:`afhsm.rules`, read lazily:
+    importing paper_check loads no simulation code)."""
+    from afhsm.rules import GAMMA_FROM
+
+    return GAMMA_FROM
+
+
 COLUMNS = ("rule", "claim", "scenario", "kind", "status", "metrics", "ratios", "tie_limits")
 
 
@@ -30,7 +36,7 @@ def rule_resolution(resolution: Mapping | None, rule: str) -> dict | None:
     """``{(scenario, metric): r}`` of one rule from :func:`read_resolution_csv`'s mapping."""
     if resolution is None:
         return None
-    src = RULE_GAMMA_FROM[rule]
+    src = _gamma_from()[rule]
     if src == "own":
         return {k: v for k, v in resolution.items() if len(k) == 2}
     out = {(k[0], k[1]): v for k, v in resolution.items() if len(k) == 3 and k[2] == src}
@@ -55,13 +61,13 @@ def verdicts_by_rule(
             by.setdefault(str(r["rule"]), []).append(r)
         except KeyError:
             raise InputError("gain-rules table: missing column 'rule'") from None
-    unknown = set(by) - set(RULE_GAMMA_FROM)
+    unknown = set(by) - set(_gamma_from())
     if unknown:
-        raise InputError(f"gain-rules table: unknown rule(s) {sorted(unknown)}; expected {list(RULE_GAMMA_FROM)}")
+        raise InputError(f"gain-rules table: unknown rule(s) {sorted(unknown)}; expected {list(_gamma_from())}")
     if "fair" not in by:
         raise InputError("gain-rules table: no rows of rule 'fair' (the headline)")
     out = []
-    for rule in RULE_GAMMA_FROM:
+    for rule in _gamma_from():
         if rule not in by:
             continue
         if any(str(r.get("defined", "True")) != "True" for r in by[rule]):

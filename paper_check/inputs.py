@@ -15,8 +15,6 @@ from typing import Any
 
 import yaml
 
-from .rules import GAMMA_FROM
-
 __all__ = [
     "InputError",
     "EXPECTED_VALUES",
@@ -504,8 +502,11 @@ def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) ->
     ]
 
 
-#: gamma_from labels besides the fair rule's and the two controllers' (paper_check.rules)
-EXTRA_GAIN_RULES = tuple(g for g in GAMMA_FROM.values() if g not in ("own", "sm", "afhsm"))
+def _extra_gain_rules() -> tuple:
+    """gamma_from labels besides the fair rule's and the two controllers' (:mod:`afhsm.rules`, lazily)."""
+    from afhsm.rules import GAMMA_FROM
+
+    return tuple(g for g in GAMMA_FROM.values() if g not in ("own", "sm", "afhsm"))
 
 
 def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str = "sm") -> dict[tuple, float]:
@@ -547,12 +548,12 @@ def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str
             src = (row.get("gamma_from") or "own").strip()
             if src == "own":
                 out[(row["scenario"], row["metric"])] = val
-            elif src in (proposed, baseline, *EXTRA_GAIN_RULES):
+            elif src in (proposed, baseline, *_extra_gain_rules()):
                 out[(row["scenario"], row["metric"], src)] = val
             else:
                 raise InputError(
                     f"resolution file {p}: gamma_from {src!r} of {row['scenario']}/{row['metric']} must be "
-                    f"'own', {baseline!r}, {proposed!r} or one of {list(EXTRA_GAIN_RULES)}"
+                    f"'own', {baseline!r}, {proposed!r} or one of {list(_extra_gain_rules())}"
                 )
     if not any(len(k) == 2 for k in out):
         raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")

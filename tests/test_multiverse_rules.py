@@ -9,11 +9,11 @@ import yaml
 
 import afhsm
 from afhsm.metrics import METRIC_NAMES
+from afhsm.rules import GAIN_RULES
 from afhsm.simulate import Setup
 from afhsm.study import gain_rules as G
 from afhsm.study import multiverse as M
 from afhsm.study import multiverse_analysis as A
-from paper_check.rules import GAIN_RULES
 from tests.conftest import make_config
 from tests.test_multiverse import CLAIMS, ROOT, _tiny
 

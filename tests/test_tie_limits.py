@@ -15,8 +15,9 @@ import pytest
 
 from afhsm.config import default_config
 from afhsm.metrics import METRIC_NAMES
+from afhsm.rules import GAMMA_FROM as RULE_GAMMA_FROM
 from paper_check import evaluate
-from paper_check.by_rule import RULE_GAMMA_FROM, rule_resolution
+from paper_check.by_rule import rule_resolution
 from paper_check.inputs import load_claims, read_resolution_csv
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1248,7 +1248,7 @@ def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
     return -1 if af < sm else 1
 
 
-#: every comparative sentence names the gain rule of the runs it reads (paper_check.rules)
+#: every comparative sentence names the gain rule of the runs it reads (afhsm.rules)
 RULE_NOTE = ", both at their fair-rule gains"
 
 

@@ -183,7 +183,7 @@ def _e(x) -> str:
 
 def by_rule_html(d: Path, joint: dict) -> str:
     """Each gain rule's hold fractions over the design, side by side (never pooled)."""
-    from paper_check.rules import GAIN_RULES
+    from ..rules import GAIN_RULES
 
     p = d / "hold_fractions_by_rule.csv"
     if not p.exists():

@@ -20,11 +20,11 @@ import re
 import sys
 from pathlib import Path
 
-from paper_check.rules import GAIN_RULES
+from ..rules import GAIN_RULES
 
 __all__ = ["TABLES", "tables", "rewrite", "main"]
 
-#: rules in the order README shows them, and their names (paper_check.rules)
+#: rules in the order README shows them, and their names (afhsm.rules)
 RULE_ORDER = tuple(GAIN_RULES)
 RULE_NAMES = {name: r.label for name, r in GAIN_RULES.items()}
 

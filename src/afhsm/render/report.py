@@ -25,11 +25,11 @@ import yaml
 
 from paper_check.cli import recompute
 from paper_check.inputs import InputError
-from paper_check.rules import EFFORT_CLAIMS, GAIN_RULES
 
 from .. import _libm
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
+from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from .estimator_report import estimator_section_html
 from .figures import figure_specs
 
@@ -583,7 +583,7 @@ def _resolution(path: Path, check: dict) -> str:
 
 
 #: how each gain rule is named in the report, and the claims whose verdicts share one
-#: mechanism (AFHSM's smaller switching gain under the fair rule): paper_check.rules
+#: mechanism (AFHSM's smaller switching gain under the fair rule): afhsm.rules
 RULE_LABELS = {name: r.label for name, r in GAIN_RULES.items()}
 
 

@@ -40,12 +40,11 @@ import sys
 
 import numpy as np
 
-from paper_check.rules import EFFORT_CLAIMS, ERROR_CLAIMS
-
 from .._io import atomic_write_text
 from .._io import csv_text as _csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
+from ..rules import EFFORT_CLAIMS, ERROR_CLAIMS
 from ..simulate import Setup, simulate
 
 __all__ = [

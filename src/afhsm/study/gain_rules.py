@@ -36,16 +36,15 @@ import sys
 
 import numpy as np
 
-from paper_check.rules import GAIN_RULES
-
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
+from ..rules import GAIN_RULES
 from ..simulate import Setup, SimulationDiverged, simulate
 
 __all__ = ["RULES", "rule_gains", "rule_rows", "rows_csv", "measured_bound"]
 
-#: rule name -> one-line description (the report's legend; the table is paper_check.rules)
+#: rule name -> one-line description (the report's legend; the table is afhsm.rules)
 RULES = {name: r.description for name, r in GAIN_RULES.items()}
 #: fixed-point iteration of the measured rule: it stops when no gamma moves by more than
 #: this relative change; the measured sup jitters by ~1e-3 between iterates (it is the peak

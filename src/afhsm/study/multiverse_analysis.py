@@ -16,7 +16,7 @@ the Morris mu* of the choices stepped next to it, ``sensitivity.csv`` also gives
 and sigma over the trajectories without a diverged run (``mu_star_no_diverged``,
 ``sigma_no_diverged``, ``trajectories_no_diverged``; :func:`morris_without_diverged`).
 
-Gain rules (``multiverse.gain_rules``, :mod:`paper_check.rules`) are forks, never
+Gain rules (``multiverse.gain_rules``, :mod:`afhsm.rules`) are forks, never
 pooled: every rule's runs are judged against that rule's own resolution rows, and the
 fair rule (the headline) alone feeds ``verdicts.csv``, ``hold_fractions.csv``, the
 sensitivity, ``flip_points.csv`` and the all-claims-hold point.  Every rule gets its

@@ -40,11 +40,10 @@ import math
 import statistics
 import sys
 
-from paper_check.rules import GAMMA_FROM
-
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
+from ..rules import GAMMA_FROM
 from ..simulate import SimulationDiverged, simulate
 from .gain_rules import RULES, NoFixedPoint, rule_gains
 

@@ -1,5 +1,9 @@
 """The gain-design rules and the claim families: one table every layer reads.
 
+A core module of constants without imports, so that reading the table pulls in
+neither the judge (paper_check, which reads it lazily) nor a study: a job whose code
+is the table's does not rerun when the judge changes.
+
 The paper gives no switching gains; the rule that sizes them is a declared fork
 (:mod:`afhsm.study.gain_rules` runs each one).  Every rule has a ``gamma_from``
 label, the name outside readers of ``resolution.csv`` know, and a short label the
