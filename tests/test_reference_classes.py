@@ -297,3 +297,34 @@ def test_a_missing_row_and_an_extra_column_are_differences(run):
     _edit_csv(res / "multiverse" / "runs.csv", extra)
     doc = _check(run)
     assert any("column 'new_metric' only in this run" in d for d in doc["differences"])
+
+
+def test_runs_with_a_gain_rule_column_name_the_rule_and_explain_only_its_verdicts(run, tmp_path):
+    """runs.csv of a run with multiverse.gain_rules: rows keyed by rule; verdicts.csv judges the fair rule."""
+    res, figs, ref = run
+
+    def with_rule(rule):
+        def add(cols, rows):
+            for r in rows:
+                r["gain_rule"] = rule
+            return [cols[0], "gain_rule", *cols[1:]]
+
+        return add
+
+    def far_out(cols, rows):
+        for r in rows:
+            if r["point"] == "1" and r["controller"] == "afhsm":
+                r["maxss_pos"] = "6.0"
+
+    _edit_csv(ref / "multiverse" / "runs.csv", far_out)
+    for d in (ref, res):
+        _edit_csv(d / "multiverse" / "runs.csv", with_rule("fair"))
+    _diverge_point_1(res)
+    doc = _check(run)
+    assert doc["class"] == "EDGE", doc["differences"]
+    assert [e["run"] for e in doc["edge"] if "run" in e] == ["1/fair/triangle/afhsm"]
+    # the same divergence under another rule explains no change of a fair verdict
+    for d in (ref, res):
+        _edit_csv(d / "multiverse" / "runs.csv", lambda c, rows: [r.update(gain_rule="equal_sm") for r in rows] and c)
+    doc = _check(run)
+    assert doc["class"] == "DIFFERENT" and any("verdicts.csv: 1/energy/triangle" in d for d in doc["differences"])

@@ -174,7 +174,7 @@ def _edge_runs(ref: dict, run: dict, bounds) -> tuple[list, list]:
         a, b = ref[key], run[key]
         if a.get("status") == b.get("status") and _cells_equal(a, b, TABLES["multiverse/runs.csv"]):
             continue
-        name = "/".join(key)
+        name = "/".join(k for k in key if k != "")  # a table without gain_rule: the fair rule
         diverged = [r for r in (a, b) if r.get("status") in _DIVERGED]
         if len(diverged) == 2:  # diverging in both: its metrics up to the stop amplify round-off
             edge.append(
@@ -210,7 +210,7 @@ def _edge_points(ref: dict, run: dict, edge_runs: list) -> tuple[list, list]:
     """Split the per-point verdicts that differ into edge points and others."""
     # run names are point/gain_rule/scenario/controller; verdicts.csv judges the fair rule
     runs = [e["run"].split("/") for e in edge_runs]
-    edge_pts = {(r[0], r[-2]) for r in runs if len(r) < 4 or r[1] == "fair"}
+    edge_pts = {(r[0], r[-2]) for r in runs if len(r) < 4 or r[1] == "fair"}  # point, scenario
     edge, other = [], []
     for key in sorted(set(ref) & set(run)):
         a, b = ref[key], run[key]
