@@ -46,8 +46,8 @@ def test_variant_tables_name_a_missing_run_and_read_a_committed_one(tmp_path):
         head + "fair,energy,convex,520,260,0.5,0.4,0.6,b,0,0,0\nmeasured,energy,convex,0,0,nan,nan,nan,none,0,0,520\n"
     )
     (m / "flip_points_by_rule.csv").write_text(
-        "gain_rule,claim,scenario,choice,holds_at_default,crossings\n"
-        "fair,energy,convex,control.adaptation_rate,True,0.7 0.9\n"
+        "gain_rule,claim,scenario,choice,default,holds_at_default,crossings\n"
+        "fair,energy,convex,control.adaptation_rate,2.0,True,0.7 0.9\n"
     )
     (m / "joint.json").write_text(
         '{"by_gain_rule": {"fair": {"design": {"n_all_hold": 6, "n_defined": 520, "n_undefined": 0}},'

@@ -209,7 +209,7 @@ def multiverse_by_rule(d: Path) -> str:
                 continue
             at = "holds" if f["holds_at_default"] == "True" else "fails"
             xs = [f"{float(x):.3g}" for x in f["crossings"].split()]
-            cells.append(f"{at} at 2; " + (("flips at " + ", ".join(xs)) if xs else "no flip"))
+            cells.append(f"{at} at {_level(f['default'])}; " + (("flips at " + ", ".join(xs)) if xs else "no flip"))
         out.append(f"| {c} / {s} | " + " | ".join(cells) + " |")
     return "\n".join(out)
 

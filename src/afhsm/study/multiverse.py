@@ -266,6 +266,8 @@ def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict,
     spread: every comparison of that metric is then a tie, because the verdict
     depends on the draw.
     """
+    from .resolution import _ratio, seed_spread
+
     ratios = [{m: _ratio(base["afhsm"][m], base["sm"][m]) for m in METRIC_NAMES}]
     ok = all(base[c]["status"] == "ok" for c in CONTROLLERS)
     for k in range(1, n_seeds):
@@ -278,11 +280,8 @@ def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict,
         ratios.append({m: _ratio(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
     spread = {}
     for m in METRIC_NAMES:
-        vals = [r[m] for r in ratios]
-        if not ok or any(v is None for v in vals) or vals[0] == 0.0:
-            spread[m] = math.inf
-        else:
-            spread[m] = float(np.std(vals, ddof=1)) / abs(vals[0])
+        s = seed_spread([r[m] for r in ratios]) if ok else None
+        spread[m] = s if s is not None and math.isfinite(s) else math.inf
     return {
         "gain_rule": rule,
         "scenario": scenario,
@@ -291,11 +290,6 @@ def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict,
         "t_stop": 0.0,
         **spread,
     }
-
-
-def _ratio(a: float, b: float) -> float | None:
-    r = a / b if b != 0.0 else None
-    return r if r is None or math.isfinite(r) else None
 
 
 def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) -> list[dict]:

@@ -105,6 +105,18 @@ def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0.0 else None
 
 
+def seed_spread(vals) -> float | None:
+    """Seed-to-seed spread of a value: sample standard deviation over |value at the first seed|.
+
+    ``vals``: the value at each seed, the point's own seed first.  None when the value is
+    undefined at some seed or 0 at the first (no relative spread exists).
+    """
+    base = vals[0]
+    if base in (None, 0.0) or any(v is None for v in vals):
+        return None
+    return statistics.stdev(vals) / abs(base)
+
+
 def _seeded(cfg: dict, k: int) -> dict:
     out = copy.deepcopy(cfg)
     out["realism"]["seed"] = int(cfg["realism"]["seed"]) + k
@@ -160,11 +172,7 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
                         vals = [base] + [
                             (_ratio(s[proposed][m], s[baseline][m]) if who == ratio else s[who][m]) for s in seeded
                         ]
-                        spread = (
-                            None
-                            if base in (None, 0.0) or any(v is None for v in vals)
-                            else statistics.stdev(vals) / abs(base)
-                        )
+                        spread = seed_spread(vals)
                     row["seed_spread"], row["n_seeds"] = spread, n_seeds
                     rels.append(spread)
                     row["resolution"] = None if any(x is None for x in rels) else max(rels)
