@@ -4,14 +4,11 @@ Public entry points: :func:`simulate`, :func:`simulate_batch`, :class:`RobotPara
 :class:`DesiredTrajectory`, :func:`load_config`.  See README.md.
 """
 
-from . import _numba_cache
-
-_numba_cache.configure()  # before any cached numba function is defined (stale-kernel guard)
-
-from .config import default_config, load_config, validate_config  # noqa: E402
-from .model import RobotParams  # noqa: E402
-from .simulate import SimulationDiverged, simulate, simulate_batch  # noqa: E402
-from .trajectory import DesiredTrajectory  # noqa: E402
+from . import _numba_cache  # noqa: F401  first: fixes numba's target and keyed cache folder before any @njit
+from .config import default_config, load_config, validate_config
+from .model import RobotParams
+from .simulate import SimulationDiverged, simulate, simulate_batch
+from .trajectory import DesiredTrajectory
 
 __version__ = "0.1.0"
 

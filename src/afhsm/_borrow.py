@@ -14,6 +14,8 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from ._numba_cache import CACHE
+
 __all__ = ["_alive", "_borrow"]
 
 
@@ -38,7 +40,7 @@ def _borrow(typingctx, arr):
     return arr(arr), codegen
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _alive(*owners):
     """Uses its arguments: the arrays borrowed from (:func:`_borrow`) are not freed before this point."""
     return len(owners)

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._borrow import _alive, _borrow
+from ._numba_cache import CACHE
 from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
 from .model import (
     Q_H,
@@ -39,7 +40,7 @@ from .model import (
 )
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=CACHE, parallel=True)
 def _bounds_along(
     cp,
     p_nom,
@@ -113,7 +114,7 @@ def _bounds_along(
                     b_abs_max[k, j, i] = max(b_abs_max[k, j, i], parts[c, 5, k, j, i])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _bounds_chunk(
     cp,
     p_nom,
@@ -261,7 +262,7 @@ def _bounds_chunk(
     )  # the owners of the borrowed work arrays live to here
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max):
     """B = I_p^-1 diag(1, 1, h_p/h_n) I_n / (1 + sigma) at one heading, folded into the reductions."""
     an, bn = _inertia_offdiag(qn, sn, cs)
@@ -290,7 +291,7 @@ def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max
                     b_abs_max[k, row, col] = av
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _cubic(coefs, seg, j, dx, nu):
     """The nu-th derivative (0, 1, 2) of cubic piece ``seg``, column j, at offset dx."""
     c3, c2, c1, c0 = coefs[0, seg, j], coefs[1, seg, j], coefs[2, seg, j], coefs[3, seg, j]
@@ -301,7 +302,7 @@ def _cubic(coefs, seg, j, dx, nu):
     return 6.0 * c3 * dx + 2.0 * c2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _segment(breaks, seg, ts):
     """Index of the piece holding ts, searched from the previous index ``seg`` (t sorted)."""
     K = breaks.shape[0]
@@ -312,7 +313,7 @@ def _segment(breaks, seg, ts):
     return seg
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _spline_sample(bxy, cxy, bth, cth, t, out):
     """[x, y, theta] and their first two derivatives at the sorted times t (n,), in one pass.
 

@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._borrow import _alive, _borrow
+from ._numba_cache import CACHE
 from .controllers import (
     CO_DTAU,
     CO_LHAT,
@@ -137,7 +138,7 @@ def noise_generator(seed) -> np.random.Generator:
     return np.random.default_rng(int(seed))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _actuator_lag(ta, cmd, alpha):
     """First-order lag T ta_dot = cmd - ta over one period with cmd held (exact):
     ta <- ta + alpha (cmd - ta), alpha = 1 - exp(-dt / T); a unit step gives 1 - exp(-(n+1) dt / T)."""
@@ -146,7 +147,7 @@ def _actuator_lag(ta, cmd, alpha):
         cmd[i] = ta[i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
     """dx/dt of the state x = [w, w_dot] (Eqs 13-14) with delta already evaluated."""
     _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc)
@@ -155,7 +156,7 @@ def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
         dx[3 + j] = acc[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, out):
     """Rotate the disturbance phases by half a step and write delta into out[3]."""
     for i in range(3):
@@ -165,7 +166,7 @@ def _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, out):
         out[i] = dist[0, i] + dist[1, i] * s
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _run_one(
     cp,
     p_nom,
@@ -433,7 +434,7 @@ def _run_one(
     return status, stop
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=CACHE, parallel=True)
 def _run_batch(
     cp,
     p_nom,

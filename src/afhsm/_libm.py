@@ -24,35 +24,37 @@ import math
 
 from numba import vectorize
 
+from ._numba_cache import CACHE
+
 __all__ = ["sin", "cos", "log10", "arctan2", "hypot", "solve3"]
 
 _UNARY = ["float64(float64)"]
 _BINARY = ["float64(float64, float64)"]
 
 
-@vectorize(_UNARY, cache=True)
+@vectorize(_UNARY, cache=CACHE)
 def sin(x):
     return math.sin(x)
 
 
-@vectorize(_UNARY, cache=True)
+@vectorize(_UNARY, cache=CACHE)
 def cos(x):
     return math.cos(x)
 
 
-@vectorize(_UNARY, cache=True)
+@vectorize(_UNARY, cache=CACHE)
 def log10(x):
     if x > 0.0:
         return math.log10(x)
     return -math.inf if x == 0.0 else math.nan
 
 
-@vectorize(_BINARY, cache=True)
+@vectorize(_BINARY, cache=CACHE)
 def arctan2(y, x):
     return math.atan2(y, x)
 
 
-@vectorize(_BINARY, cache=True)
+@vectorize(_BINARY, cache=CACHE)
 def hypot(x, y):
     # IEEE operations only: C libraries' hypot implementations differ (CPython's own, glibc's),
     # a scaled sqrt is the same everywhere and within 1 ulp of the exact length

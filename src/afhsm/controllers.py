@@ -114,6 +114,7 @@ import numpy as np
 from numba import njit
 
 from . import _libm
+from ._numba_cache import CACHE
 from .fuzzy import _basis
 from .model import (
     Q_H,
@@ -294,7 +295,7 @@ class ControllerSpec:
         return cp
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     """One evaluation of the control law at state x (6,) and reference wd (9,).
 
@@ -391,14 +392,14 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     out[CO_DTAU + 2] = u2 - tl2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _disturbance(dist, t, out):
     """delta(t) = bias + amplitude * sin(omega t + phase), Eq (10); dist (4, 3)."""
     for i in range(3):
         out[i] = dist[0, i] + dist[1, i] * math.sin(dist[2, i] * t + dist[3, i])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed, out):
     """Total disturbance lambda_o(t) along the ideal trajectory (e = 0, Lambda = 0).
 

@@ -29,6 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ._numba_cache import CACHE
+
 __all__ = ["N_RULES", "RULE_OFFSETS", "fuzzy_basis", "psi_d"]
 
 N_RULES = 7
@@ -36,7 +38,7 @@ N_RULES = 7
 RULE_OFFSETS = np.array([3.0, 2.0, 1.0, 0.0, -1.0, -2.0, -3.0])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _basis(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
     """Normalised firing strengths psi_l, Eq (67), of the inputs
     S1 = v[i_s1:i_s1+3], S2 = v[i_s2:i_s2+3] with centres c[i_c:i_c+6], each

@@ -40,6 +40,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ._numba_cache import CACHE
+
 __all__ = ["AXES", "METRIC_NAMES", "finalize", "from_history", "NACC", "end_trend"]
 
 AXES = ("x", "y", "theta")
@@ -58,7 +60,7 @@ METRIC_NAMES = tuple(
 )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, after_transient):
     """Add one control instant to the accumulator ``acc`` (NACC,)."""
     for j in range(3):
@@ -122,7 +124,7 @@ def finalize(acc: np.ndarray, dt: float) -> dict:
     return {k: float(m[k]) for k in METRIC_NAMES}
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _accumulate_history(acc, t, e, tau, tau_wheel, zeta_dot, sat, transient_s):
     for n in range(t.shape[0]):
         _accumulate(acc, e[n], tau[n], tau_wheel[n], zeta_dot[n], sat[n], t[n] >= transient_s)

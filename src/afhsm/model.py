@@ -35,6 +35,8 @@ from dataclasses import asdict, dataclass, field, fields, replace
 import numpy as np
 from numba import njit
 
+from ._numba_cache import CACHE
+
 __all__ = [
     "PARAM_NAMES",
     "UNCERTAIN_PARAMS",
@@ -66,7 +68,7 @@ Q_R, Q_M, Q_M2L, Q_J, Q_H, Q_INVM, Q_INVSCHUR, Q_INVR = range(8)
 NQ = 8
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _derived(p):
     """Constants of the model: q[NQ] (see the Q_* offsets)."""
     r, l, d, m1, m2, I1, I2, psi = p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]
@@ -85,13 +87,13 @@ def _derived(p):
     return q
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _inertia_offdiag(q, s, c):
     """I13 = m2 (l sin + l cos), I23 = m2 (-l cos + l sin), Eq (3)."""
     return q[Q_M2L] * (s + c), q[Q_M2L] * (s - c)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _solve_inertia(q, a, b, q0, q1, q2):
     """Solve I(w) u = [q0, q1, q2] for I = [[M,0,a],[0,M,b],[a,b,J]] (Eq 3)."""
     iM = q[Q_INVM]
@@ -99,13 +101,13 @@ def _solve_inertia(q, a, b, q0, q1, q2):
     return (q0 - a * u2) * iM, (q1 - b * u2) * iM, u2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _coriolis_times_wdot(q, s, c, thdot):
     """C(w, w_dot) w_dot, Eq (4): only the third column of C is non-zero."""
     return q[Q_M2L] * thdot * (c - s) * thdot, q[Q_M2L] * thdot * (s + c) * thdot
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _input_rows(s, c, h, out):
     """Fill out[4, 3] with T(w), Eq (5)."""
     out[0, 0] = -c + s
@@ -120,7 +122,7 @@ def _input_rows(s, c, h, out):
         out[i, 2] = -h
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _sgn(z, eps):
     """sgn of Eq (6), regularised as z / sqrt(z^2 + eps^2); exact sign if eps <= 0."""
     if eps > 0.0:
@@ -128,7 +130,7 @@ def _sgn(z, eps):
     return (z > 0.0) - (z < 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _friction_generalised(q, T, v0, v1, v2, f, eps):
     """T^T F f (Eqs 6-8) with zeta_dot = T v / r (Eq 7); returns 3 components.
 
@@ -146,7 +148,7 @@ def _friction_generalised(q, T, v0, v1, v2, f, eps):
     return o0, o1, o2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
     """w_ddot from Eq (1) at state x = [w, w_dot]; writes out[3] and T = T(w).
 
