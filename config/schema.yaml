@@ -23,17 +23,23 @@ $defs:
         type: array
         items: {$ref: "#/$defs/point"}
         minItems: 2
-        description: list of [x, y] in m, at least two
+        maxItems: 1000
+        description: list of [x, y] in m, at least two (at most 1000; the paper's paths have 4 and 5)
       initial_pose:
         $ref: "#/$defs/number3"
         description: "[x m, y m, theta deg]"
       first_figure:
         type: integer
         minimum: 1
+        maximum: 99
         description: paper figure number of this scenario's XY plot (Figs 3 and 13)
       duration:
-        $ref: "#/$defs/positive"
-        description: optional trajectory duration in s (default length / trajectory.speed)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 3600
+        description: >
+          optional trajectory duration in s (default length / trajectory.speed); at most an hour,
+          90 times the paper's runs (also bounded by the work of one run, afhsm.config.MAX_RUN_STEPS)
 properties:
   uncertainty:
     type: number
@@ -87,15 +93,21 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      speed: {$ref: "#/$defs/positive", default: 1.0}
+      speed: {type: number, minimum: 0.001, maximum: 100, default: 1.0,
+              description: "m/s; 1 mm/s to 100 m/s (a slower path is a longer run, bounded by MAX_RUN_STEPS)"}
       heading: {enum: [tangent, constant], default: tangent}
       heading_deg: {type: number, default: 0.0}
-      hold_s: {type: number, minimum: 0, default: 10.0}
+      hold_s: {type: number, minimum: 0, maximum: 600, default: 10.0,
+               description: "s at rest after the motion; at most 10 min (the robot settles within 10 s)"}
     default: {}
   scenarios:
     type: object
     minProperties: 1
-    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9-]*$"}
+    maxProperties: 32
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9-]*$", maxLength: 40}
+    description: >
+      at most 32 scenarios; names become file names and shell words (matched in full by
+      afhsm.config.validate_config, since a JSON Schema pattern's $ also matches before a newline)
     additionalProperties: {$ref: "#/$defs/scenario"}
   controllers:
     description: the paper compares exactly these two (baselines are under robustness.baselines)
@@ -109,8 +121,10 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      rate_hz: {$ref: "#/$defs/positive", default: 1000}
-      substeps: {type: integer, minimum: 1, default: 1}
+      rate_hz: {type: number, minimum: 50, maximum: 20000, default: 1000,
+                description: "Hz; the paper's 1 kHz (assumption), 50 Hz-20 kHz as the control-rate study (verdicts.control_rates_hz)"}
+      substeps: {type: integer, minimum: 1, maximum: 64, default: 1,
+                 description: "plant RK4 steps per control step; the resolution study quadruples it, past 256 round-off dominates"}
       sigma: {type: number, minimum: 0, default: 0.1}
       tau_wheel_max: {$ref: "#/$defs/positive", default: 1.0}
       gain_margin: {type: number, minimum: 1, default: 1.2}
@@ -135,7 +149,8 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      actuator_lag_s: {type: number, minimum: 0, default: 0.0}
+      actuator_lag_s: {type: number, minimum: 0, maximum: 1.0, default: 0.0,
+                       description: "s; a lag of a second is 25 times the slowest motor of this class"}
       noise_w_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
       noise_w_dot_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
       seed: {type: integer, minimum: 0, default: 0}
@@ -147,12 +162,14 @@ properties:
     properties:
       method: {enum: [morris, sobol], default: morris}
       seed: {type: integer, minimum: 0, default: 20261216}
-      morris_trajectories: {type: integer, minimum: 2, default: 20}
-      morris_levels: {type: integer, minimum: 2, default: 4}
-      sobol_n: {type: integer, minimum: 2, default: 512}
-      shards: {type: integer, minimum: 1, default: 4}
-      flip_grid: {type: integer, minimum: 2, default: 17}
-      flip_bisections: {type: integer, minimum: 0, default: 2}
+      morris_trajectories: {type: integer, minimum: 2, maximum: 1000, default: 20}
+      morris_levels: {type: integer, minimum: 2, maximum: 64, default: 4}
+      sobol_n: {type: integer, minimum: 2, maximum: 16384, default: 512,
+                description: "Saltelli base sample; 16384 is 32 times README's N = 512 (the pipeline's work limit applies too)"}
+      shards: {type: integer, minimum: 1, maximum: 4096, default: 4}
+      flip_grid: {type: integer, minimum: 2, maximum: 257, default: 17}
+      flip_bisections: {type: integer, minimum: 0, maximum: 30, default: 2,
+                        description: "30 halvings of the unit range reach 1e-9, below any setting's meaning"}
       gain_rules:
         type: array
         minItems: 1
@@ -160,19 +177,20 @@ properties:
         items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min]}
         default: [fair]
       noise_seeds: {type: integer, minimum: 1, maximum: 64, default: 1}
-      flip_choices: {type: array, items: {type: string}, uniqueItems: true, default: []}
+      flip_choices: {type: array, items: {type: string, maxLength: 100}, maxItems: 200, uniqueItems: true, default: []}
     default: {}
   metrics:
     type: object
     additionalProperties: false
     properties:
-      transient_s: {type: number, minimum: 0, default: 5.0}
+      transient_s: {type: number, minimum: 0, maximum: 3600, default: 5.0,
+                    description: "s; shorter than every run (checked in afhsm.config.validate_config)"}
     default: {}
   estimator:
     type: object
     additionalProperties: false
     properties:
-      eq55_merge_gap_s: {type: number, minimum: 0, default: 0.5}
+      eq55_merge_gap_s: {type: number, minimum: 0, maximum: 60, default: 0.5}
     default: {}
   simulation:
     type: object
@@ -180,7 +198,7 @@ properties:
     properties:
       position_error_bound: {$ref: "#/$defs/positive", default: 10.0}
       heading_error_bound_deg: {$ref: "#/$defs/positive", default: 360.0}
-      record_every: {type: integer, minimum: 1, default: 10}
+      record_every: {type: integer, minimum: 1, maximum: 1000000, default: 10}
     default: {}
   saturation_check:
     type: object
@@ -199,6 +217,7 @@ properties:
         type: array
         items: {type: number, minimum: 50, maximum: 20000}
         minItems: 3
+        maxItems: 16
         uniqueItems: true
         default: [250, 500, 1000, 2000, 4000, 8000]
     default: {}
@@ -211,8 +230,9 @@ properties:
       gamma_scales: {type: integer, minimum: 2, maximum: 64, default: 16}
       adaptation_rates:
         type: array
-        items: {type: number, minimum: 0}
+        items: {type: number, minimum: 0, maximum: 10000}
         minItems: 1
+        maxItems: 64
         uniqueItems: true
         default: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
       baselines: {type: array, items: {enum: [sm_tanh, sta, ct_lqr]}, uniqueItems: true,
@@ -229,9 +249,10 @@ properties:
         type: array
         items: {type: number, minimum: 0, maximum: 0.95}
         minItems: 1
+        maxItems: 20
         default: [0.0, 0.2, 0.4, 0.6, 0.8]
-      draws_per_level: {type: integer, minimum: 1, default: 40}
-      shard_size: {type: integer, minimum: 1, default: 20}
+      draws_per_level: {type: integer, minimum: 1, maximum: 100000, default: 40}
+      shard_size: {type: integer, minimum: 1, maximum: 100000, default: 20}
       baselines:
         type: array
         items: {enum: [sm_tanh, sta, ct_lqr]}
@@ -258,6 +279,7 @@ properties:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
+            maxItems: 32
             default: [1.0, 0.15, 0.07, 0.05, 0.04, 0.03]
           projection_factor: {type: number, minimum: 1, default: 2.0}
         default: {}
@@ -269,11 +291,13 @@ properties:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
+            maxItems: 32
             default: [0.25, 0.5, 1.0, 2.0, 4.0]
           adaptation_rates:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
+            maxItems: 32
             default: [0.5, 2.0, 8.0, 32.0, 128.0]
         default: {}
     default: {}

@@ -16,6 +16,8 @@ import hashlib
 import json
 import math
 import os
+import re
+import reprlib
 from pathlib import Path
 from typing import Any
 
@@ -23,9 +25,89 @@ import yaml
 
 from .model import RobotParams, set_table2_defaults
 
-__all__ = ["default_config", "load_config", "validate_config", "config_path", "config_hash"]
+__all__ = [
+    "default_config",
+    "load_config",
+    "validate_config",
+    "config_path",
+    "config_hash",
+    "read_yaml",
+    "MAX_NODES",
+    "MAX_RUN_STEPS",
+    "MAX_RECORD_BYTES",
+    "MESSAGE_CHARS",
+]
 
 _PKG = Path(__file__).resolve().parent
+
+#: most values (mappings, lists and scalars, aliases expanded) a configuration may hold: the
+#: default has about 400 and the largest variant about 600, so this leaves room for any hand-written
+#: study while refusing an alias bomb before JSON Schema walks it (a 352-byte file expands to 1e9)
+MAX_NODES = 100_000
+#: most plant RK4 steps one closed-loop run may take (run length x control rate x substeps): at the
+#: measured 450 ns per step about 90 s of one core, 5000 times the paper's run (40 s at 1 kHz)
+MAX_RUN_STEPS = 200_000_000
+#: most bytes one run's recorded time series may take (steps / record_every x recorded columns x 8)
+MAX_RECORD_BYTES = 1 << 30
+#: longest quotation of a value in an error message
+MESSAGE_CHARS = 200
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9-]*")  # scenario names: file names and shell words
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader that refuses a key given twice in one mapping (the last would win)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark.line + 1)
+                except TypeError:  # an unhashable key: the base class names it
+                    break
+                if first != key_node.start_mark.line + 1:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {_short(key)} given twice (first on line {first})", key_node.start_mark
+                    )
+        return super().construct_mapping(node, deep)
+
+
+def read_yaml(path: str | os.PathLike):
+    """Parse a YAML file with :class:`_StrictLoader`; ``ValueError`` names the file, line and key."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{os.fspath(path)!r}: not a valid configuration file: {_cut(str(exc))}") from None
+
+
+def _cut(text: str, n: int = MESSAGE_CHARS) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def _short(value) -> str:
+    """``repr(value)`` cut to :data:`MESSAGE_CHARS` without building the whole repr."""
+    r = reprlib.Repr()  # keyword arguments only from Python 3.12
+    r.maxstring = r.maxother = MESSAGE_CHARS
+    r.maxlevel, r.maxdict, r.maxlist = 3, 8, 8
+    return _cut(r.repr(value))
+
+
+def _count_nodes(node, limit: int) -> int:
+    """Values in ``node`` (shared sub-trees counted each time they are used), stopping past ``limit``."""
+    n, todo = 0, [node]
+    while todo and n <= limit:
+        x = todo.pop()
+        n += 1
+        if isinstance(x, dict):
+            todo.extend(x.keys())
+            todo.extend(x.values())
+        elif isinstance(x, list):
+            todo.extend(x)
+    return n
 
 
 def _locate(name: str) -> Path:
@@ -84,24 +166,107 @@ def _check_finite(node: Any, path: list) -> None:
         raise ValueError(f"config key '{_where(path)}' = {node!r} is not a finite number")
 
 
+def _schema_message(err) -> str:
+    """One schema violation as a message naming the key and quoting (a cut of) the value."""
+    where = list(err.absolute_path)
+    if err.validator == "additionalProperties" and isinstance(err.instance, dict):
+        allowed = err.schema.get("properties", {})
+        unknown = [k for k in err.instance if k not in allowed]
+        if unknown:
+            key = _where(where + [unknown[0]])
+            return _cut(f"unknown config key '{key}' (allowed here: {', '.join(sorted(map(str, allowed)))})", 400)
+    if err.validator == "propertyNames":
+        bad = next((k for k in err.instance if not isinstance(k, str) or not _NAME.fullmatch(k)), None)
+        return f"invalid config key '{_where(where)}': name {_short(bad)} must match {_NAME.pattern}"
+    # jsonschema's own message quotes the whole instance: keep only what follows it
+    msg = err.message
+    text = repr(err.instance)[: MESSAGE_CHARS + 1] if not isinstance(err.instance, dict | list) else None
+    if text is not None and msg.startswith(text):
+        msg = msg[len(text) :].lstrip()
+    elif isinstance(err.instance, dict | list):
+        msg = f"{err.validator} {_short(err.validator_value)}"
+    return f"invalid config key '{_where(where)}' = {_short(err.instance)}: {_cut(msg)}"
+
+
+def _run_seconds(cfg: dict, name: str) -> float:
+    """Length of one run of scenario ``name``: the motion (chord length / speed, or its
+    ``duration``, as :class:`afhsm.trajectory.DesiredTrajectory`) plus the hold."""
+    sc, tr = cfg["scenarios"][name], cfg["trajectory"]
+    if "duration" in sc:
+        T = float(sc["duration"])
+    else:
+        wp = sc["waypoints"]
+        T = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(wp, wp[1:], strict=False)) / tr["speed"]
+    return T + tr["hold_s"]
+
+
+def _check_cross(cfg: dict) -> None:
+    """What no single key can say: names, figure numbers, the transient window, the work of a run."""
+    from ._kernel import NREC  # the recorded columns (no compile at import)
+
+    names = cfg["scenarios"]
+    for name in names:
+        if not _NAME.fullmatch(name):  # JSON Schema's pattern lets "sq\n" through ($ before a newline)
+            raise ValueError(f"config key 'scenarios': name {_short(name)} must match {_NAME.pattern} in full")
+    figs: dict = {}
+    for name, sc in names.items():
+        if "first_figure" in sc:
+            figs.setdefault(sc["first_figure"], []).append(name)
+    for number, who in figs.items():
+        if len(who) > 1:
+            raise ValueError(
+                f"config key 'scenarios.*.first_figure' = {number}: given to {len(who)} scenarios "
+                f"({', '.join(who)}); each scenario's figures need their own numbers"
+            )
+    ctl = cfg["control"]
+    transient = cfg["metrics"]["transient_s"]
+    for name in names:
+        run_s = _run_seconds(cfg, name)
+        if transient >= run_s:
+            raise ValueError(
+                f"config key 'metrics.transient_s' = {transient!r}: not shorter than the {name} run "
+                f"({run_s:.6g} s with the hold), so no sample would be judged after the transient"
+            )
+        steps = run_s * ctl["rate_hz"] * ctl["substeps"]
+        if steps > MAX_RUN_STEPS:
+            raise ValueError(
+                f"config: one {name} run would take {steps:.3g} plant steps ({run_s:.6g} s x "
+                f"control.rate_hz {ctl['rate_hz']!r} x control.substeps {ctl['substeps']!r}), over the "
+                f"limit of {MAX_RUN_STEPS:.0e} (about 90 s of one core per run)"
+            )
+        record = run_s * ctl["rate_hz"] / cfg["simulation"]["record_every"] * NREC * 8
+        if record > MAX_RECORD_BYTES:
+            raise ValueError(
+                f"config: one {name} run would record {record / 2**30:.3g} GiB of time series "
+                f"(control.rate_hz {ctl['rate_hz']!r}, simulation.record_every "
+                f"{cfg['simulation']['record_every']!r}), over the limit of 1 GiB"
+            )
+
+
 def validate_config(cfg: dict) -> dict:
     """Validate a configuration and fill in schema defaults.
 
-    Returns a validated deep copy.  Raises ``ValueError`` naming the offending
-    key and value for any schema violation, non-finite number, repeated
-    consecutive waypoint, or a psi that makes T(w) rank-deficient.
+    Returns a validated deep copy.  Raises ``ValueError`` naming the offending key and
+    quoting its value (cut to :data:`MESSAGE_CHARS`) for any schema violation,
+    non-finite number, repeated consecutive waypoint, psi that makes T(w)
+    rank-deficient, scenario name, repeated figure number, transient window not
+    shorter than a run, or run over :data:`MAX_RUN_STEPS` / :data:`MAX_RECORD_BYTES`.
     """
     import jsonschema
 
     if not isinstance(cfg, dict):
         raise ValueError(f"config must be a mapping, got {type(cfg).__name__}")
+    if _count_nodes(cfg, MAX_NODES) > MAX_NODES:
+        raise ValueError(
+            f"config holds more than {MAX_NODES} values (YAML aliases expanded): not a configuration "
+            "(the default holds about 400)"
+        )
     cfg = copy.deepcopy(cfg)
     schema = _schema()
     validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(cfg), key=lambda e: list(e.absolute_path))
+    errors = sorted(validator.iter_errors(cfg), key=lambda e: [str(p) for p in e.absolute_path])
     if errors:
-        err = errors[0]
-        raise ValueError(f"invalid config key '{_where(err.absolute_path)}' = {err.instance!r}: {err.message}")
+        raise ValueError(_schema_message(errors[0]))
     _check_finite(cfg, [])
     _fill_defaults(schema, cfg, schema)
     for name, sc in cfg["scenarios"].items():
@@ -117,14 +282,14 @@ def validate_config(cfg: dict) -> dict:
         raise ValueError(
             f"config key 'multiverse.gain_rules' = {rules!r}: the fair rule comes first (the headline verdicts)"
         )
+    _check_cross(cfg)
     RobotParams.from_config(cfg["robot"])  # raises on degenerate psi
     return cfg
 
 
 def raw_default_config() -> dict:
     """The default YAML as written, unvalidated (used to seed RobotParams defaults)."""
-    with open(config_path()) as fh:
-        return yaml.safe_load(fh)
+    return read_yaml(config_path())
 
 
 # RobotParams() is Table 2 as written in the default configuration: the values are handed
@@ -134,9 +299,7 @@ set_table2_defaults(raw_default_config()["robot"])
 
 @functools.lru_cache(maxsize=4)
 def _load_cached(path: str, mtime: float) -> dict:
-    with open(path) as fh:
-        raw = yaml.safe_load(fh)
-    return validate_config(raw)
+    return validate_config(read_yaml(path))
 
 
 def load_config(path: str | os.PathLike | None = None) -> dict:

@@ -15,7 +15,6 @@ import sys
 
 import yaml
 from snakemake.io import report as report_file  # `report(` opening a line is the report directive
-from snakemake.utils import validate
 
 #: the checkout, relative to the working directory (never absolute: Snakemake records
 #: each job's input paths, and an absolute one changes with the folder's name)
@@ -54,11 +53,18 @@ from afhsm.render.figures import figure_specs
 from afhsm.provenance import environment_hash
 
 try:
+    # Snakemake's loader lets a repeated key win silently: read every config file again with the
+    # strict loader (a YTE template, `__use_yte__`, is Python run by Snakemake and is read only by it)
+    for _path in workflow.configfiles:
+        with open(_path, encoding="utf-8") as _fh:
+            _yte = "__use_yte__" in _fh.read()
+        if not _yte:
+            afhsm.config.read_yaml(_path)
+    # one validation: JSON Schema config/schema.yaml with its defaults, then the semantic checks
     _validated = afhsm.validate_config(dict(config))
 except ValueError as exc:
     sys.stderr.write(f"\nconfig error: {exc}\n\n")
     raise SystemExit(1)
-validate(config, os.path.join(workflow.basedir, "config", "schema.yaml"))  # Snakemake's own check, fills defaults
 config.update(_validated)
 
 SCENARIOS = list(config["scenarios"])

@@ -1,0 +1,144 @@
+"""Config that validates but cannot be right is refused, with a short message naming key and value.
+
+Each bad input gets a ``ValueError`` that names the offending key, quotes the value cut to
+200 characters, and is short (never the whole configuration); each bound is also passed by a
+value just inside it, so the check is shown to pass as well as to fail.
+"""
+
+from pathlib import Path
+
+import pytest
+from snakemake.utils import update_config
+
+import afhsm
+from afhsm import config as C
+from tests.conftest import make_config
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = afhsm.default_config()
+
+
+def _refused(cfg, *needles):
+    with pytest.raises(ValueError) as exc:
+        afhsm.validate_config(cfg)
+    msg = str(exc.value)
+    assert len(msg) <= 500, msg[:600]
+    for n in needles:
+        assert n in msg, msg
+    return msg
+
+
+@pytest.mark.parametrize(
+    "key,bad,good",
+    [
+        ("control.rate_hz", 1e12, 20000),
+        ("control.substeps", 10**9, 64),
+        ("trajectory.hold_s", 1e12, 600),
+        ("trajectory.speed", 1e-6, 0.5),
+        ("realism.actuator_lag_s", 100.0, 0.05),
+        ("multiverse.morris_trajectories", 10**7, 40),
+        ("multiverse.sobol_n", 10**7, 1024),
+        ("multiverse.flip_grid", 10**6, 33),
+        ("multiverse.flip_bisections", 1000, 4),
+        ("multiverse.shards", 10**6, 16),
+        ("robustness.draws_per_level", 10**9, 100),
+        ("robustness.shard_size", 10**9, 50),
+        ("simulation.record_every", 10**9, 100),
+        ("metrics.transient_s", 1e9, 6.0),
+        ("estimator.eq55_merge_gap_s", 1e6, 1.0),
+    ],
+)
+def test_every_size_and_duration_has_an_upper_bound(key, bad, good):
+    _refused(make_config(BASE, **{key: bad}), key, repr(bad)[:12])
+    afhsm.validate_config(make_config(BASE, **{key: good}))
+
+
+def test_a_scenario_duration_is_bounded():
+    sc = dict(BASE["scenarios"]["triangle"], duration=1e9)
+    _refused(make_config(BASE, **{"scenarios.triangle": sc}), "scenarios.triangle.duration", "1000000000")
+
+
+def test_a_run_over_the_work_limit_is_refused_before_it_starts():
+    # every key inside its own bound, the product over MAX_RUN_STEPS
+    sc = dict(BASE["scenarios"]["triangle"], duration=3000.0)
+    cfg = make_config(BASE, **{"scenarios.triangle": sc, "control.rate_hz": 20000, "control.substeps": 64})
+    _refused(cfg, "triangle", "plant steps", "control.rate_hz", "control.substeps")
+    cfg = make_config(BASE, **{"scenarios.triangle": sc, "control.rate_hz": 20000, "simulation.record_every": 1})
+    _refused(cfg, "triangle", "GiB", "simulation.record_every")
+
+
+def test_transient_window_must_end_before_every_run():
+    """A window past the end leaves every maxss_* at its accumulator's 0.0 (a check on no data)."""
+    runs = {name: C._run_seconds(BASE, name) for name in BASE["scenarios"]}
+    shortest = min(runs, key=runs.get)
+    _refused(make_config(BASE, **{"metrics.transient_s": runs[shortest]}), "metrics.transient_s", shortest)
+    afhsm.validate_config(make_config(BASE, **{"metrics.transient_s": runs[shortest] - 0.5}))
+    # the run length counts the hold: without it the same window is too long
+    cfg = make_config(BASE, **{"metrics.transient_s": runs[shortest] - 0.5, "trajectory.hold_s": 0.0})
+    _refused(cfg, "metrics.transient_s", "with the hold")
+
+
+@pytest.mark.parametrize("name", ["sq\n", "sq\nrm -rf x", "1st", "a b", "x" * 41, "a/b"])
+def test_scenario_names_are_matched_in_full(name):
+    cfg = make_config(BASE, scenarios={name: BASE["scenarios"]["triangle"]})
+    _refused(cfg, "scenarios", repr(name)[:20])
+
+
+def test_scenario_names_that_are_words_pass():
+    afhsm.validate_config(make_config(BASE, scenarios={"L-path2": BASE["scenarios"]["triangle"]}))
+
+
+def test_first_figure_numbers_are_unique_with_the_scenarios_named():
+    sc = dict(BASE["scenarios"])
+    sc["triangle2"] = dict(sc["triangle"])
+    msg = _refused(make_config(BASE, scenarios=sc), "first_figure", "triangle", "triangle2")
+    assert str(sc["triangle"]["first_figure"]) in msg
+    sc["triangle2"]["first_figure"] = 40
+    afhsm.validate_config(make_config(BASE, scenarios=sc))
+
+
+def test_an_unknown_key_is_named_not_the_whole_config():
+    msg = _refused(dict(BASE, colour="blue"), "unknown config key 'colour'", "allowed here")
+    assert "waypoints" not in msg  # the config itself is not quoted
+    _refused(make_config(BASE, **{"control.gian": 1}), "unknown config key 'control.gian'")
+
+
+def test_a_huge_value_is_quoted_cut():
+    msg = _refused(make_config(BASE, **{"control.sigma": "x" * 100_000}), "control.sigma", "...")
+    assert len(msg) < 500
+
+
+def test_a_repeated_yaml_key_is_refused(tmp_path):
+    p = tmp_path / "dup.yaml"
+    p.write_text((ROOT / "config" / "config.yaml").read_text() + "\nuncertainty: 0.3\n")
+    with pytest.raises(ValueError, match=r"'uncertainty' given twice \(first on line \d+\)") as exc:
+        afhsm.load_config(p)
+    assert str(p) in str(exc.value)
+    nested = tmp_path / "nested.yaml"
+    nested.write_text("control:\n  sigma: 0.1\n  sigma: 0.2\n")
+    with pytest.raises(ValueError, match="'sigma' given twice"):
+        C.read_yaml(nested)
+    ok = tmp_path / "ok.yaml"
+    ok.write_text("control:\n  sigma: 0.1\nrealism:\n  sigma: 0.2\n")  # the same name in two mappings
+    assert C.read_yaml(ok) == {"control": {"sigma": 0.1}, "realism": {"sigma": 0.2}}
+
+
+def test_an_alias_bomb_is_refused_without_expanding_it(tmp_path):
+    lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    for i, name in enumerate("bcdefghi"):
+        prev = "abcdefghi"[i]
+        lines.append(f"{name}: &{name} [{', '.join(['*' + prev] * 9)}]")
+    lines.append("uncertainty: *i")
+    p = tmp_path / "bomb.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    assert len(p.read_bytes()) < 600
+    with pytest.raises(ValueError, match=f"more than {C.MAX_NODES} values") as exc:
+        afhsm.load_config(p)
+    assert len(str(exc.value)) < 300
+
+
+def test_every_shipped_config_validates():
+    for p in [ROOT / "config" / "config.yaml", *sorted((ROOT / "config" / "variants").glob("*.yaml"))]:
+        merged = C.read_yaml(ROOT / "config" / "config.yaml")
+        update_config(merged, C.read_yaml(p))  # as snakemake --configfile merges them
+        afhsm.validate_config(merged)
