@@ -124,3 +124,26 @@ def test_unknown_entry_module_is_a_clear_error(tree, tmp_path):
         tree.hash()
     with pytest.raises(ValueError, match="no __init__.py"):
         CodeTree({"nothing": tmp_path})
+
+
+def test_third_party_imports_of_the_closure(tmp_path):
+    """What a closure imports from outside: not ours, not the standard library, found in functions too."""
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("import os\n")
+    (pkg / "a.py").write_text("import numpy as np\nfrom . import b\n")
+    (pkg / "b.py").write_text("import json, math\n\ndef draw():\n    import matplotlib.pyplot as plt\n")
+    (pkg / "c.py").write_text("from scipy import stats\n")
+    t = CodeTree({"pkg": pkg})
+    assert t.third_party("a") == ["matplotlib", "numpy"]
+    assert t.third_party("b") == ["matplotlib"]
+    assert t.third_party("c") == ["scipy"]
+    assert t.third_party("pkg") == []
+
+
+def test_the_simulation_jobs_compute_without_matplotlib(tree):
+    """The versions a simulation job's params carry: a matplotlib update must not rerun it."""
+    assert "matplotlib" not in tree.third_party("run")
+    assert {"numpy", "numba", "scipy"} <= set(tree.third_party("run"))
+    assert "matplotlib" in tree.third_party("render.figures")
+    assert "SALib" in tree.third_party("study.multiverse_cli")

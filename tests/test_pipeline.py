@@ -92,9 +92,9 @@ def moved_copy(work: Path, dest: Path) -> Path:
     return dest
 
 
-def dry_run_jobs(workdir, *args) -> dict:
+def dry_run_jobs(workdir, *args, env=None) -> dict:
     """{rule: count} of the jobs a dry run would run ({} for "Nothing to be done")."""
-    res = snakemake(workdir, "--cores", "2", "-n", *args)
+    res = snakemake(workdir, "--cores", "2", "-n", *args, env=env)
     out = res.stdout + res.stderr
     if "Nothing to be done" in out:
         return {}
@@ -512,6 +512,35 @@ def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_ru
         assert jobs["notebook"] == 1  # only the edited notebook
 
 
+#: the jobs whose code imports matplotlib (the drawing), and what reads their outputs; the
+#: provenance job records the union of the computing packages
+MATPLOTLIB = FIGURES_ONLY | {"multiverse_figures", "notebook", "provenance"}
+
+
+def _fake_distribution(site: Path, name: str, version: str) -> None:
+    """A distribution found first on the path, as a new install of ``name`` would be."""
+    info = site / f"{name}-{version}.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: {version}\n")
+
+
+@pytest.mark.parametrize(
+    "name,version,expected",
+    [("unrelated-pkg", "1.0", set()), ("matplotlib", "99.0", MATPLOTLIB)],
+    ids=["unrelated", "matplotlib"],
+)
+def test_a_package_version_reruns_exactly_what_computes_with_it(full_run, tmp_path, name, version, expected):
+    """The environment is an input where it computes: a new matplotlib reruns the drawing and
+    what reads it, no simulation; a package no job's code imports reruns nothing."""
+    work, _, _ = full_run
+    site = tmp_path / "site"
+    _fake_distribution(site, name, version)
+    env = dict(os.environ, PYTHONPATH=f"{site}:{os.environ.get('PYTHONPATH', '')}")
+    jobs = dry_run_jobs(work, "--configfile", "tiny_sweep.yaml", env=env)
+    assert set(jobs) - {"all"} == expected
+    assert "simulate" not in jobs and "multiverse_shard" not in jobs
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -593,6 +622,13 @@ def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
         ({"controllers": ["sm", "mpc"]}, "controllers"),
         ({"controllers": ["afhsm"]}, "controllers"),
         ({"control": {"rate_hz": 0}}, "control.rate_hz"),
+        # valid by type, impossible by size: refused before results/config.yaml is rewritten
+        ({"control": {"rate_hz": 1e12}}, "control.rate_hz"),
+        ({"metrics": {"transient_s": 1000}}, "metrics.transient_s"),
+        (
+            {"scenarios": {"sq\n": {"waypoints": [[0, 0], [1, 1]], "initial_pose": [0, 0, 0]}}},
+            "must match",
+        ),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, patch, needle):
@@ -602,6 +638,17 @@ def test_bad_config_stops_before_any_job(tmp_path, patch, needle):
     out = res.stdout + res.stderr
     assert res.returncode != 0
     assert needle in out, out[-2000:]
+    assert not (tmp_path / "results").exists()
+
+
+def test_a_repeated_key_in_a_config_file_stops_before_any_job(tmp_path):
+    cfg = tmp_path / "dup.yaml"
+    cfg.write_text("control:\n  rate_hz: 500\n  rate_hz: 2000\n")  # Snakemake's loader keeps the last
+    res = snakemake(tmp_path, "--cores", "1", "--configfile", str(cfg), check=False, timeout=120)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert "'rate_hz' given twice (first on line 2)" in out, out[-2000:]
+    assert "Traceback" not in out
     assert not (tmp_path / "results").exists()
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import os
+import sys
 from collections.abc import Iterable, Mapping
 
 __all__ = ["CodeTree"]
@@ -41,6 +42,7 @@ class CodeTree:
                 raise ValueError(f"package root {name!r}: no __init__.py in {path!r}")
         self.default = next(iter(self.roots))
         self._edges: dict[str, frozenset[str]] = {}
+        self._foreign: dict[str, frozenset[str]] = {}
 
     # ------------------------------------------------------------------ modules
     def module_file(self, name: str) -> str | None:
@@ -106,6 +108,28 @@ class CodeTree:
             tree = self._parse(path)
             self._edges[name] = frozenset(m for node in ast.walk(tree) for m in self._resolve(node, name))
         return self._edges[name]
+
+    def foreign_imports(self, name: str) -> frozenset[str]:
+        """Top-level names of the third-party packages module ``name`` imports (not ours, not
+        the standard library), e.g. ``{"numpy", "numba"}``; relative imports are ours."""
+        if name not in self._foreign:
+            path = self.module_file(name)
+            if path is None:
+                raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
+            tops = set()
+            for node in ast.walk(self._parse(path)):
+                if isinstance(node, ast.Import):
+                    tops.update(a.name.split(".")[0] for a in node.names)
+                elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                    tops.add(node.module.split(".")[0])
+            self._foreign[name] = frozenset(
+                t for t in tops if t not in self.roots and t not in sys.stdlib_module_names and t != "__future__"
+            )
+        return self._foreign[name]
+
+    def third_party(self, *entry_modules: str, prune: Iterable[str] = ()) -> list[str]:
+        """Sorted top-level third-party packages imported anywhere in the closure (see :meth:`closure`)."""
+        return sorted(set().union(*(self.foreign_imports(m) for m in self.closure(*entry_modules, prune=prune))))
 
     def script_imports(self, path: str | os.PathLike) -> list[str]:
         """Our modules a script (e.g. a percent-format notebook) imports, sorted."""

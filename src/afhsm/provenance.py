@@ -8,6 +8,14 @@ version, the platform, the CPU model and core count, numba's compilation target
 (the host CPU name LLVM compiles for, and any NUMBA_CPU_NAME override), and the
 BLAS-related environment variables.  No timestamp, so an unchanged environment
 gives a byte-identical file.
+
+The environment is an input where it computes.  :data:`COMPUTING` names the packages
+whose versions can change a result; every pipeline job carries, as a Snakemake param,
+:func:`computing_environment` of those its code imports (``CodeTree.third_party`` of
+its import closure), so a new numpy reruns every simulation and a new matplotlib only
+what draws, while an unrelated package reruns nothing.  ``computed_by`` in the JSON is
+the union of those versions; ``packages`` lists everything installed when the file was
+written, for the record.
 """
 
 from __future__ import annotations
@@ -21,7 +29,16 @@ from pathlib import Path
 
 from ._io import atomic_write_json
 
-__all__ = ["collect", "environment_hash", "installed_packages", "main"]
+__all__ = ["COMPUTING", "collect", "computing_environment", "computing_versions", "installed_packages", "main"]
+
+#: the packages (top-level import names) whose versions can change a result: the
+#: simulations and studies compute with numpy, scipy, numba (compiling through llvmlite)
+#: and SALib, the figures draw with matplotlib.  A job's params hold the versions of
+#: those its code imports; YAML and JSON-Schema parsers, Jinja2 and the like do not
+#: change a number and are left out, so their updates rerun nothing.
+COMPUTING = ("numpy", "scipy", "numba", "SALib", "matplotlib")
+#: what a computing package computes through (numba compiles with llvmlite's LLVM)
+_THROUGH = {"numba": ("llvmlite",)}
 
 
 def _cpu_model() -> str:
@@ -61,12 +78,32 @@ def installed_packages() -> dict[str, str]:
     return dict(sorted(packages.items()))
 
 
-def environment_hash() -> str:
-    """A 16-hex-digit digest of :func:`installed_packages`: the provenance job reruns when it changes."""
-    import hashlib
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return "absent"
 
-    text = "\n".join(f"{name}=={version}" for name, version in installed_packages().items())
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+def computing_versions(imports=COMPUTING) -> dict[str, str]:
+    """``{distribution: version}`` of the :data:`COMPUTING` packages among ``imports``
+    (top-level import names), with what they compute through, plus numba's target."""
+    from . import _numba_cache
+
+    names = [n for n in COMPUTING if n in set(imports)]
+    out = {}
+    for n in names:
+        for dist in (n, *_THROUGH.get(n, ())):
+            out[dist] = _version(dist)
+    if "numba" in names:
+        out["numba_target"] = _numba_cache.target()
+    return dict(sorted(out.items(), key=lambda kv: kv[0].lower()))
+
+
+def computing_environment(imports=COMPUTING) -> str:
+    """:func:`computing_versions` as one param string, ``"llvmlite==0.43.0 numba==0.60.0 ..."``
+    (``""`` when the code imports none of them)."""
+    return " ".join(f"{k}={v}" if k == "numba_target" else f"{k}=={v}" for k, v in computing_versions(imports).items())
 
 
 def collect() -> dict:
@@ -83,6 +120,7 @@ def collect() -> dict:
         "cpu": {"model": _cpu_model(), "count": os.cpu_count()},
         "numba_target": _numba_target(),
         "environment": {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OMP_NUM_THREADS")},
+        "computed_by": computing_versions(),
         "packages": packages,
     }
 

@@ -50,7 +50,7 @@ shell.prefix(
 import afhsm
 from afhsm.codehash import CodeTree
 from afhsm.render.figures import figure_specs
-from afhsm.provenance import environment_hash
+from afhsm.provenance import computing_environment
 
 try:
     # Snakemake's loader lets a repeated key win silently: read every config file again with the
@@ -98,6 +98,14 @@ def code_hash(*entry_modules, prune=()):
     return CODE.hash(*entry_modules, prune=prune)
 
 
+def computed_by(*entry_modules, prune=()):
+    """Versions of the computing packages (afhsm.provenance.COMPUTING: numpy, scipy, numba with
+    llvmlite and its target, SALib, matplotlib) that the same import closure imports: a param,
+    so a changed version reruns exactly the jobs whose code computes with it, and a package
+    no job's code imports reruns nothing."""
+    return computing_environment(CODE.third_party(*entry_modules, prune=prune))
+
+
 #: afhsm.study.robustness runs several subcommands; paper_check is imported only by
 #: `aggregate` / `gainmap`
 ROBUST_CLAIMS_ONLY = ("paper_check",)
@@ -106,6 +114,20 @@ ROBUST_CLAIMS_ONLY = ("paper_check",)
 def script_code_hash(path):
     """Hash of the import closure of a script's (a notebook's) afhsm/paper_check imports."""
     return CODE.hash(*CODE.script_imports(path))
+
+
+def script_computed_by(path):
+    """:func:`computed_by` for a script: its own third-party imports and its closure's."""
+    import ast
+
+    tops = set()
+    for node in ast.walk(ast.parse(open(path, "rb").read(), filename=path)):
+        if isinstance(node, ast.Import):
+            tops.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            tops.add(node.module.split(".")[0])
+    ours = CODE.script_imports(path)
+    return computing_environment(tops | set(CODE.third_party(*ours) if ours else ()))
 
 
 def figure_files(scenario, exts=("png", "pdf")):

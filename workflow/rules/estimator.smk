@@ -21,6 +21,7 @@ rule estimator:
         runtime=10,
     params:
         code=code_hash("study.estimator"),
+        env=computed_by("study.estimator"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
         "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
@@ -45,5 +46,6 @@ rule estimator_figure:
         runtime=5,
     params:
         code=code_hash("render.estimator_report"),
+        env=computed_by("render.estimator_report"),
     shell:
         "afhsm estimator-figure --data {input} --out {output} > {log} 2>&1"

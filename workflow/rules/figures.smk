@@ -20,6 +20,7 @@ for _sc in SCENARIOS:
             runtime=5,
         params:
             code=code_hash("render.figures"),
+            env=computed_by("render.figures"),
             scenario=_sc,
             first=(
                 f"--first-figure {config['scenarios'][_sc]['first_figure']}"
@@ -62,5 +63,6 @@ rule diagrams:
         runtime=5,
     params:
         code=code_hash("render.diagrams"),
+        env=computed_by("render.diagrams"),
     shell:
         "afhsm diagrams --config {input.cfg} --out figures > {log} 2>&1"

@@ -26,6 +26,7 @@ rule multiverse_design:
         runtime=5,
     params:
         code=code_hash("study.multiverse_cli"),
+        env=computed_by("study.multiverse_cli"),
     shell:
         "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} --out {output} > {log} 2>&1"
 
@@ -50,6 +51,7 @@ rule multiverse_shard:
         runtime=60,
     params:
         code=code_hash("study.multiverse_cli"),
+        env=computed_by("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
@@ -77,6 +79,7 @@ rule multiverse_flips:
         runtime=60,
     params:
         code=code_hash("study.multiverse_cli"),
+        env=computed_by("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
@@ -138,6 +141,7 @@ rule multiverse_analyse:
         runtime=20,
     params:
         code=code_hash("study.multiverse_cli"),
+        env=computed_by("study.multiverse_cli"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
         "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
@@ -165,6 +169,7 @@ rule multiverse_figures:
         runtime=5,
     params:
         code=code_hash("render.multiverse_report"),
+        env=computed_by("render.multiverse_report"),
     shell:
         "afhsm multiverse-figures --results results/multiverse --out {output} > {log} 2>&1"
 
@@ -190,6 +195,7 @@ rule multiverse_specification_curve:
         runtime=5,
     params:
         code=code_hash("render.specification_curve"),
+        env=computed_by("render.specification_curve"),
     shell:
         "afhsm specification-curve --results $(dirname {input.verdicts}) --out {output.png} > {log} 2>&1"
 

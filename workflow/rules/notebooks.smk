@@ -22,6 +22,7 @@ rule notebook:
         runtime=10,
     params:
         code=lambda wc: script_code_hash(repo_path("notebooks", f"{wc.notebook}.py")),
+        env=lambda wc: script_computed_by(repo_path("notebooks", f"{wc.notebook}.py")),
     shell:
         "AFHSM_CONFIG={input.cfg} AFHSM_RESULTS=results MPLBACKEND=module://matplotlib_inline.backend_inline "
         "jupytext --to ipynb --execute --run-path . {input.src} -o {output.ipynb} > {log} 2>&1 && "

@@ -35,6 +35,7 @@ rule paper_check:
         runtime=2,
     params:
         code=code_hash("paper_check.cli"),  # the paper-check console script
+        env=computed_by("paper_check.cli"),
     shell:
         "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
         "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
@@ -57,5 +58,6 @@ rule paper_check_gate:
         runtime=2,
     params:
         code=code_hash("paper_check.cli"),
+        env=computed_by("paper_check.cli"),
     shell:
         "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"

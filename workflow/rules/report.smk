@@ -4,7 +4,8 @@
 
 
 rule provenance:
-    """The environment of this run: every installed package, Python, platform, CPU, numba target."""
+    """The environment of this run: what computed it (the union of the jobs' computing packages, which
+    reruns this job), and for the record every installed package, Python, platform, CPU, numba target."""
     output:
         "results/provenance.json",
     log:
@@ -14,8 +15,8 @@ rule provenance:
         mem_mb=200,
         runtime=2,
     params:
-        env=environment_hash(),
         code=code_hash("provenance"),
+        env=computing_environment(),
     shell:
         "afhsm provenance --out {output} > {log} 2>&1"
 
@@ -76,6 +77,7 @@ rule report:
         runtime=5,
     params:
         code=code_hash("render.report"),
+        env=computed_by("render.report"),
         repo=REPO,
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
@@ -120,6 +122,7 @@ rule compare_reference:
         runtime=2,
     params:
         code=code_hash("study.reference"),
+        env=computed_by("study.reference"),
         reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
         "afhsm reference compare --results results --figures figures --reference {params.reference} "
@@ -144,6 +147,7 @@ rule snakemake_report:
         runtime=2,
     params:
         code=code_hash("render.snakemake_report"),
+        env=computed_by("render.snakemake_report"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:

@@ -152,6 +152,7 @@ rule robustness_figures:
         runtime=5,
     params:
         code=code_hash("render.robustness_figures"),
+        env=computed_by("render.robustness_figures"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),

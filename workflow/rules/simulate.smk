@@ -35,6 +35,7 @@ rule simulate:
         runtime=10,
     params:
         code=code_hash("run"),  # `afhsm run` = afhsm.cli
+        env=computed_by("run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg} --npz {output.npz} --json {output.json} > {log} 2>&1"
@@ -54,6 +55,7 @@ rule simulate_saturation:
         runtime=10,
     params:
         code=code_hash("run"),  # `afhsm run --saturation-check`
+        env=computed_by("run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg} --saturation-check --json {output.json} > {log} 2>&1"

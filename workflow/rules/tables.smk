@@ -20,6 +20,7 @@ rule summary:
         runtime=2,
     params:
         code=code_hash("study.tables"),
+        env=computed_by("study.tables"),
     shell:
         "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
 
@@ -37,6 +38,7 @@ rule errata:
         runtime=5,
     params:
         code=code_hash("study.errata"),
+        env=computed_by("study.errata"),
     shell:
         "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
 
@@ -60,6 +62,7 @@ rule equal_gain:
         runtime=5,
     params:
         code=code_hash("study.ablation"),
+        env=computed_by("study.ablation"),
     shell:
         "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
 
@@ -77,6 +80,7 @@ rule summary_saturation:
         runtime=2,
     params:
         code=code_hash("study.tables", "metrics"),
+        env=computed_by("study.tables", "metrics"),
     shell:
         "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
 
@@ -100,6 +104,7 @@ rule gain_rules:
         runtime=10,
     params:
         code=code_hash("study.gain_rules"),
+        env=computed_by("study.gain_rules"),
     shell:
         "afhsm gain-rules --config {input.cfg} --csv {output} > {log} 2>&1"
 
@@ -119,6 +124,7 @@ rule resolution:
         runtime=10,
     params:
         code=code_hash("study.resolution"),
+        env=computed_by("study.resolution"),
     shell:
         "afhsm resolution --config {input.cfg} --gain-rules {input.gains} --csv {output} > {log} 2>&1"
 
@@ -142,6 +148,7 @@ rule control_rate:
         runtime=10,
     params:
         code=code_hash("study.control_rate"),
+        env=computed_by("study.control_rate"),
     shell:
         "afhsm control-rate --config {input.cfg} --csv {output} > {log} 2>&1"
 
@@ -166,6 +173,7 @@ rule control_rate_figure:
         runtime=5,
     params:
         code=code_hash("render.control_rate"),
+        env=computed_by("render.control_rate"),
     shell:
         "afhsm control-rate-figure --csv {input.csv} --config {input.cfg} --png {output.png} > {log} 2>&1"
 
@@ -186,6 +194,7 @@ rule fronts_run:
         runtime=10,
     params:
         code=code_hash("study.fronts"),
+        env=computed_by("study.fronts"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg} --scenario {wildcards.scenario} "
         "--out {output} > {log} 2>&1"
@@ -215,6 +224,7 @@ rule fronts_analyse:
         runtime=5,
     params:
         code=code_hash("study.fronts_analysis"),
+        env=computed_by("study.fronts_analysis"),
     shell:
         "afhsm fronts-analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
         "--outdir $(dirname {output.runs}) {input.runs} > {log} 2>&1"
@@ -240,6 +250,7 @@ rule fronts_figure:
         runtime=5,
     params:
         code=code_hash("render.fronts"),
+        env=computed_by("render.fronts"),
         draws=config["fronts"]["plant_draws"],
     shell:
         "afhsm fronts-figure --runs {input.runs} --summary {input.summary} --scenario {wildcards.scenario} "
