@@ -275,6 +275,8 @@ def _tiny(base_config):
             "scenarios.convex.waypoints": [[0, 0], [2, 0], [2, 2]],
             "trajectory.hold_s": 1.0,
             "control.rate_hz": 500,
+            # the runs are 5-6 s with the hold: the post-transient window must start inside them
+            "metrics.transient_s": 2.0,
         },
     )
     return cfg

@@ -266,6 +266,35 @@ def test_a_doctored_verdicts_json_reaches_no_report(full_run, tmp_path):
     assert res.returncode == 2 and "input 'summary' results/tables/summary.csv changed after the check" in res.stderr
 
 
+def test_the_report_reads_declared_inputs_only(full_run, tmp_path):
+    """Stray files of an earlier configuration next to the declared runs change nothing in the
+    report; a declared run that is missing is an error naming it."""
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    cmd = [
+        "afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+        "--notebooks", "results/notebooks/walkthrough.html", "results/notebooks/errata.html",
+    ]  # fmt: skip
+
+    def report(out):
+        res = subprocess.run([*cmd, "--out", str(out)], cwd=moved, capture_output=True, text=True, env=_env())
+        return res
+
+    assert report(tmp_path / "before.html").returncode == 0
+    sim = moved / "results" / "sim"
+    stray = json.loads((sim / "convex_afhsm.json").read_text())
+    stray["gamma"] = [123.0, 456.0, 789.0]
+    (sim / "convex_afhsm_old.json").write_text(json.dumps(stray))
+    subprocess.run(["cp", str(sim / "convex_sm.npz"), str(sim / "old_sm.npz")], check=True)
+    subprocess.run(["cp", str(moved / "figures" / "fig03.png"), str(moved / "figures" / "fronts_old.png")], check=True)
+    assert report(tmp_path / "after.html").returncode == 0
+    assert (tmp_path / "after.html").read_bytes() == (tmp_path / "before.html").read_bytes()
+    (sim / "convex_sm.json").unlink()
+    res = report(tmp_path / "missing.html")
+    assert res.returncode == 2 and "results/sim/convex_sm.json" in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "missing.html").exists()
+
+
 def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
     """``snakemake --report report.zip`` of the finished run: ({path: result record}, landing page HTML)."""
     import zipfile

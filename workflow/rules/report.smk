@@ -81,7 +81,8 @@ rule report:
         repo=REPO,
     shell:
         "afhsm report --config {input.cfg} --figures figures --results results "
-        "--assumptions {input.assumptions} --repo {params.repo:q} --out {output} > {log} 2>&1"
+        "--assumptions {input.assumptions} --repo {params.repo:q} --notebooks {input.notebooks:q} "
+        "--out {output} > {log} 2>&1"
 
 
 rule compare_reference:

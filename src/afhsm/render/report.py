@@ -631,7 +631,18 @@ def _by_rule(check: dict) -> str:
     )
 
 
-def _fronts(results: Path, figdir: Path) -> str:
+def _declared_runs(cfg: dict, results: Path, ext: str) -> list[Path]:
+    """The runs the pipeline declares, ``results/sim/<scenario>_<controller>.<ext>`` for the
+    configuration's scenarios and controllers: never a glob, so a stray file of an earlier
+    configuration cannot enter the report (a missing one is an error naming it)."""
+    paths = [results / "sim" / f"{sc}_{ctl}.{ext}" for sc in cfg["scenarios"] for ctl in cfg["controllers"]]
+    for p in paths:
+        if not p.is_file():
+            raise FileNotFoundError(f"the run {p.as_posix()!r} of this configuration is missing")
+    return paths
+
+
+def _fronts(results: Path, figdir: Path, scenarios) -> str:
     """The fronts: dominance per error claim and scenario, the all-claims-hold pairs, the figures."""
     d = results / "fronts"
     if not (d / "dominance.csv").is_file():
@@ -670,7 +681,8 @@ def _fronts(results: Path, figdir: Path) -> str:
     figs = "".join(
         f"<figure>{_img(p)}<figcaption>{_esc(p.stem.replace('fronts_', ''))}: error against effort over each "
         "controller's own tuning; staircases are the Pareto fronts, stars the fair-rule runs.</figcaption></figure>"
-        for p in sorted(figdir.glob("fronts_*.png"))
+        for p in (figdir / f"fronts_{sc}.png" for sc in scenarios)
+        if p.is_file()
     )
     return (
         "<p>No gain rule decides these verdicts. Each controller is run over its own tuning (γ = scale × SM's fair γ "
@@ -720,7 +732,7 @@ def _settling(cfg: dict, results: Path) -> str:
 
     hold = float(cfg["trajectory"].get("hold_s", 0.0))
     rows, growing = [], []
-    for p in sorted((results / "sim").glob("*.npz")):
+    for p in _declared_runs(cfg, results, "npz"):
         with np.load(p) as z:
             t, e = z["t"], z["w"] - z["w_d"]
         scen, ctl = p.stem.rsplit("_", 1)
@@ -1003,9 +1015,9 @@ def _offline(page: str) -> str:
     return _SCRIPT.sub(lambda m: "" if re.search(r"https?://", m.group(0)) else m.group(0), page)
 
 
-def _notebooks(results: Path) -> str:
+def _notebooks(notebooks) -> str:
     parts = []
-    for nb in sorted((results / "notebooks").glob("*.html")):
+    for nb in map(Path, notebooks):
         page = _offline(nb.read_text())
         parts.append(
             f"<details><summary><b>{_esc(nb.stem)}</b> (executed from notebooks/{_esc(nb.stem)}.py)"
@@ -1021,7 +1033,8 @@ def _multiverse(results: Path) -> str:
     return multiverse_section_html(results / "multiverse") + _reference_edge(results)
 
 
-def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
+def build_report(cfg: dict, figdir, results, assumptions, repo, notebooks=()) -> str:
+    """The HTML report from the declared results (``notebooks``: the executed notebook pages)."""
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
     # printed from a recomputation, never from the stored fields (paper_check.cli.recompute)
     check = recompute(results / "paper_check.json")
@@ -1029,7 +1042,7 @@ def build_report(cfg: dict, figdir, results, assumptions, repo) -> str:
     summary = (results / "tables" / "summary.html").read_text()
     equal_gain = _equal_gain(results / "tables" / "equal_gain.csv")
     runs = {}
-    for p in sorted((results / "sim").glob("*.json")):
+    for p in _declared_runs(cfg, results, "json"):
         d = json.loads(p.read_text())
         runs[(d["scenario"], d["controller"])] = d
     nav = " ".join(
@@ -1063,7 +1076,7 @@ the controllers know only Table 2. Every value of the configuration and its sour
 <h3 id="resolution">Numerical resolution of the judged metrics</h3>
 {_resolution(results / "tables" / "resolution.csv", check)}
 <h3 id="fronts">Error against effort: the verdict that needs no gain rule</h3>
-{_fronts(results, figdir)}
+{_fronts(results, figdir, cfg["scenarios"])}
 <h3 id="control-rate">The control rate: a physical choice, not a tolerance</h3>
 {_control_rate(results, figdir)}
 <h3 id="settling">Does any error still grow at the end?</h3>
@@ -1093,7 +1106,7 @@ the difference is the estimator's.</p>
 <p>Each printed variant is selectable by name in the configuration and was run here; the evidence is from this run.</p>
 {_errata(errata)}
 <h2 id="notebooks">Notebooks</h2>
-{_notebooks(results)}
+{_notebooks(notebooks)}
 <h2 id="provenance">Provenance</h2>
 {_provenance(cfg, repo, results)}
 """
@@ -1113,10 +1126,13 @@ def main(argv=None) -> int:
     ap.add_argument("--results", default="results")
     ap.add_argument("--assumptions", required=True)
     ap.add_argument("--repo", default=".")
+    ap.add_argument("--notebooks", nargs="*", default=[], help="executed notebook pages (HTML) to embed")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     try:
-        text = build_report(load_config(args.config), args.figures, args.results, args.assumptions, args.repo)
+        text = build_report(
+            load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
+        )
     except (OSError, ValueError, KeyError, InputError) as exc:
         print(f"afhsm.render.report: error: {exc}", file=sys.stderr)
         return 2

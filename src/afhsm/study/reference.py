@@ -100,13 +100,22 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _figures(figdir: Path) -> dict:
-    return {p.name: _sha(p) for p in sorted(figdir.glob("*.png"))}
+def _figures(figdir: Path, names=None) -> dict:
+    """sha256 of the figures ``names`` (every PNG of ``figdir`` when None: refresh only)."""
+    paths = sorted(figdir.glob("*.png")) if names is None else [figdir / n for n in sorted(names)]
+    return {p.name: _sha(p) for p in paths if p.is_file()}
 
 
-def _figure_data(figdir: Path) -> dict:
+def _figure_data(figdir: Path, names=None) -> dict:
+    """The figure-data summaries of ``names`` (every ``*.data.json`` of ``figdir`` when None)."""
     out = {}
-    for p in sorted(figdir.glob("*.data.json")):
+    if names is None:
+        paths = sorted(figdir.glob("*.data.json"))
+    else:
+        paths = [figdir / n.replace(".png", ".data.json") for n in sorted(names)]
+    for p in paths:
+        if not p.is_file():
+            continue
         try:
             out[p.name.replace(".data.json", ".png")] = json.loads(p.read_text())
         except ValueError:
@@ -402,7 +411,8 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
                 derived.append(f"{rel}: {', '.join(f'{k} {a.get(k)!r} -> {b.get(k)!r}' for k in big)[:400]}")
     # figures: by the data they draw; PNG bytes only as information
     ref_png, ref_data = manifest.get("figures", {}), manifest.get("figure_data", {})
-    run_png, run_data = _figures(figdir), _figure_data(figdir)
+    names = set(ref_png) | set(ref_data)  # what the reference records, and the rule declares
+    run_png, run_data = _figures(figdir, names), _figure_data(figdir, names)
     for name in sorted(set(ref_png) | set(ref_data)):
         if name not in run_png:
             out["figures"][name] = "missing"
