@@ -104,6 +104,20 @@ def run(tmp_path):
     (res / "paper_check.json").write_text(
         json.dumps({"verdicts": [{"claim": "energy", "scenario": "triangle", "status": "reproduced"}]})
     )
+    (res / "multiverse" / "joint.json").write_text(json.dumps({"fraction_all_hold": 0.0, "n_points": 3}))
+    _write_csv(
+        res / "multiverse" / "flip_points.csv",
+        ["claim", "scenario", "choice", "flip_at", "default"],
+        [
+            {
+                "claim": "energy",
+                "scenario": "triangle",
+                "choice": "control.adaptation_rate",
+                "flip_at": "0.71",
+                "default": "1",
+            }
+        ],
+    )
     _figure(figs / "fig03.png")
     R.refresh(res, figs, ref)
     return res, figs, ref
@@ -328,3 +342,22 @@ def test_runs_with_a_gain_rule_column_name_the_rule_and_explain_only_its_verdict
         _edit_csv(d / "multiverse" / "runs.csv", lambda c, rows: [r.update(gain_rule="equal_sm") for r in rows] and c)
     doc = _check(run)
     assert doc["class"] == "DIFFERENT" and any("verdicts.csv: 1/energy/triangle" in d for d in doc["differences"])
+
+
+def test_a_changed_joint_fraction_is_no_match(run):
+    res, _, _ = run
+    (res / "multiverse" / "joint.json").write_text(json.dumps({"fraction_all_hold": 0.9, "n_points": 3}))
+    doc = _check(run)
+    assert doc["class"] == "DIFFERENT" and not doc["match"] and not doc["exact"]
+    assert any("fraction_all_hold 0.0 -> 0.9" in d for d in doc["derived_differences"])
+
+
+def test_a_moved_flip_point_is_no_match(run):
+    res, _, _ = run
+    _edit_csv(res / "multiverse" / "flip_points.csv", lambda c, rows: rows[0].update(flip_at="0.74"))
+    doc = _check(run)
+    assert doc["class"] == "DIFFERENT" and not doc["match"]
+    assert any("flip_points.csv" in d and "flip_at" in d for d in doc["differences"])
+    # and the unchanged run still matches: the check can pass
+    _edit_csv(res / "multiverse" / "flip_points.csv", lambda c, rows: rows[0].update(flip_at="0.71"))
+    assert _check(run)["match"]
