@@ -19,6 +19,7 @@ def two_s(base_config):
                 "duration": 2.0,
             },
             "trajectory.hold_s": 0.0,
+            "metrics.transient_s": 0.5,  # inside the 1.5-2 s runs
         },
     )
 

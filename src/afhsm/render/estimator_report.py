@@ -252,8 +252,9 @@ def estimator_section_html(cfg: dict, results) -> str:
     Reads ``results/tables/estimator*.csv``, ``results/robustness/eq55*.csv`` and the
     figures ``results/estimator/{scenario}.png`` (embedded as base64).
     """
-    import base64
     import html
+
+    from .style import embed_png
 
     results = Path(results)
     est = _read_csv(results / "tables" / "estimator.csv")
@@ -266,9 +267,8 @@ def estimator_section_html(cfg: dict, results) -> str:
     for sc in scenario_order(cfg):
         p = results / "estimator" / f"{sc}.png"
         if p.exists():
-            b64 = base64.b64encode(p.read_bytes()).decode()
             figs.append(
-                f'<figure><img src="data:image/png;base64,{b64}" alt="estimator diagnostics {sc}">'
+                f"<figure>{embed_png(p, f'estimator diagnostics {sc}')}"
                 f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
                 "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
                 "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "

@@ -10,13 +10,14 @@ influence figure (one panel per comparative claim and scenario).
 from __future__ import annotations
 
 import argparse
-import base64
 import csv
 import html
 import json
 import math
 import sys
 from pathlib import Path
+
+from .style import embed_png
 
 __all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
 
@@ -287,19 +288,14 @@ def multiverse_section_html(results_dir) -> str:
         near_html = "<p>No design point has every comparative claim holding at once.</p>"
     spec = d / "specification_curve.png"
     spec_html = (
-        f'<figure><img alt="specification_curve.png" src="data:image/png;base64,'
-        f'{base64.b64encode(spec.read_bytes()).decode()}"><figcaption>Specification curves: every design point '
+        f"<figure>{embed_png(spec)}<figcaption>Specification curves: every design point "
         "sorted by each claim's response, marked by its verdict, with the level of the three most influential "
         "choices beneath.</figcaption></figure>"
         if spec.exists()
         else ""
     )
     png = d / "sensitivity.png"
-    img = (
-        f'<img alt="sensitivity.png" src="data:image/png;base64,{base64.b64encode(png.read_bytes()).decode()}">'
-        if png.exists()
-        else ""
-    )
+    img = embed_png(png) if png.exists() else ""
     return f"""
 <p>Every value the paper leaves open has a declared range (<code>config/assumptions.yaml</code>, field
 <code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint["n_points"]} points, both

@@ -11,7 +11,6 @@ errata with their numeric evidence, the executed notebooks, provenance.
 from __future__ import annotations
 
 import argparse
-import base64
 import html
 import json
 import platform
@@ -32,6 +31,7 @@ from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from .estimator_report import estimator_section_html
 from .figures import figure_specs
+from .style import embed_png
 
 __all__ = ["build_report"]
 
@@ -84,8 +84,7 @@ def _esc(x) -> str:
 
 
 def _img(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img alt="{_esc(path.name)}" src="data:image/png;base64,{data}">'
+    return embed_png(path)
 
 
 def _value(cfg: dict, key: str):

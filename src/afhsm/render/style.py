@@ -20,10 +20,40 @@ from pathlib import Path
 
 from . import figdata
 
-__all__ = ["DPI", "PDF_RASTER_DPI", "save_atomic", "style_context"]
+__all__ = ["DPI", "PDF_RASTER_DPI", "embed_png", "report_png", "save_atomic", "style_context"]
 
 DPI = 150
 PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
+
+
+def report_png(raw: bytes) -> bytes:
+    """A figure as the HTML reports embed it: the same pixels in a 256-colour palette PNG.
+
+    A plot holds a few line colours and their anti-aliasing; median-cut quantisation without
+    dithering keeps them and the figure's full resolution (labels stay sharp at 150 dpi), at
+    about a third of the bytes (the report's 44 images: 7.2 MB -> 2.6 MB).  Deterministic,
+    so an unchanged figure gives an unchanged report.  The PNG files themselves are untouched.
+    """
+    import io
+
+    from PIL import Image
+
+    with Image.open(io.BytesIO(raw)) as im:
+        rgba = im.convert("RGBA")
+    rgb = Image.alpha_composite(Image.new("RGBA", rgba.size, "white"), rgba).convert("RGB")
+    out = io.BytesIO()
+    rgb.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(out, "PNG", optimize=True)
+    return out.getvalue() if out.tell() < len(raw) else raw
+
+
+def embed_png(path: Path, alt: str | None = None) -> str:
+    """``<img>`` of the PNG at ``path`` as a data URI of :func:`report_png` (``alt``: the file name)."""
+    import base64
+    import html
+
+    path = Path(path)
+    data = base64.b64encode(report_png(path.read_bytes())).decode()
+    return f'<img alt="{html.escape(alt or path.name)}" src="data:image/png;base64,{data}">'
 
 
 def save_atomic(fig, path: Path, fmt: str) -> None:
