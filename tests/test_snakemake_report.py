@@ -58,11 +58,14 @@ def test_landing_page_states_counts_and_every_verdict_apart():
     )
     html = _html(rst)
     assert "1 are REPRODUCED, 1 NOT REPRODUCED" in html
-    claims_table, cons_table = html.split("Consistency checks (limits, not claims)", 1)
-    assert "errors-position" in claims_table and "torque-rms" in claims_table
-    assert "bounded-position" in cons_table and "bounded-position" not in claims_table
-    assert "AFHSM/SM = 7.3" in html
+    # every comparative verdict named under its status; the consistency checks only counted
+    # (the landing page is one screen, the full table is the Verdicts item)
+    listed = {line.split(":", 1)[0]: line for line in html.split("<p>") if line[:3] in ("REP", "NOT", "INC")}
+    assert any("errors-position" in t for t in listed.values()) and any("torque-rms" in t for t in listed.values())
+    assert "bounded-position" not in html and "consistent" in html
+    assert "under Verdicts" in html
     assert "The gate passes" in html and "Reference check: NUMERIC against reference/" in html
+    assert "list-table" not in rst and "<table" not in html
 
 
 def test_landing_page_counts_what_the_project_report_counts():
@@ -83,8 +86,7 @@ def test_landing_page_says_when_the_gate_fails_and_the_reference_differs():
 def test_markup_in_verdict_text_is_escaped():
     v = _verdict("torque_rms*`|", "tri_angle", "reproduced")
     rst = SR.landing_page("T\n=\n", dict(CHECK, verdicts=[v]), None)
-    assert "torque_rms*`|" in _html(rst)
-    assert "Consistency checks (limits, not claims): none in this run." in _html(rst)
+    assert "torque_rms*`|" in _html(rst) and "tri_angle" in _html(rst)
 
 
 def test_every_paper_figure_has_a_template_with_the_paper_caption():

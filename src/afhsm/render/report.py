@@ -76,6 +76,9 @@ nav a{margin-right:1em}code{background:#f5f5f5;padding:0 .2em}
 iframe{width:100%;height:900px;border:1px solid #ccc}
 .scroll{overflow-x:auto}img{max-width:100%}.byrule td{white-space:nowrap}
 details{margin:.6em 0}pre{white-space:pre-wrap;font-size:.85em;background:#fafafa;padding:.5em}
+.says{display:block;margin-top:.3em;font-size:.85em;color:#444}.says q{font-style:italic}
+@media (max-width:1100px){body{padding:0 .5em}table{font-size:.8em}.headline td:nth-child(4){min-width:0}
+.headline td:nth-child(2),.headline td:nth-child(3),.byrule td{white-space:normal}}
 """
 
 
@@ -229,8 +232,13 @@ def _verdicts(check: dict, results: Path | None = None) -> str:
         attribution = f"{eq_txt}<br><i>{_esc(v.get('cause', ''))}</i>" if eq else "–"
         deciding = _esc(_deciding(v, results)) if status != "not_checkable" else "–"
         evidence = _evidence_cell(v) if v["metrics"] else _esc(v.get("reason") or "")
+        # the paper's own words beside its verdict, open (claims.yaml, with where they are printed)
+        says = "".join(
+            f'<span class="says">the paper: <q>{_esc(q["quote"])}</q> ({_esc(q["where"])})</span>'
+            for q in v.get("paper") or ()
+        )
         rows.append(
-            f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small></td>"
+            f"<tr><td><b>{_esc(v['claim'])}</b><br><small>{_esc(v['title'])}</small>{says}</td>"
             f"<td>{_esc(v['scenario'])}</td>"
             f'<td class="{_STATUS_CLASS[status]}"><b>{_esc(label)}</b></td>'
             f"<td>{evidence}</td><td><small>{attribution}</small></td>"
@@ -1109,10 +1117,16 @@ the difference is the estimator's.</p>
 <h2 id="provenance">Provenance</h2>
 {_provenance(cfg, repo, results)}
 """
+    # a table wider than the window scrolls in its own box, never the page; one place for every table
+    body = _TABLE_OPEN.sub('<div class="scroll"><table', body).replace("</table>", "</table></div>")
     return (
-        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>AFHSM replication report'
+        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
+        f'<meta name="viewport" content="width=device-width, initial-scale=1"><title>AFHSM replication report'
         f"</title><style>{CSS}</style></head><body>{body}</body></html>\n"
     )
+
+
+_TABLE_OPEN = re.compile(r"<table(?=[\s>])")
 
 
 def main(argv=None) -> int:

@@ -109,21 +109,10 @@ def verdict_rows(check: dict) -> list[dict]:
     return rows
 
 
-def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
-    if not rows:  # an empty list-table is invalid rst
-        return f"{_esc(title)}: none in this run.\n"
-    lines = [f".. list-table:: {title}", "   :header-rows: 1", ""]
-    for row in [header, *rows]:
-        lines.append("   * - " + _esc(row[0]))
-        lines.extend("     - " + (_esc(cell) if cell else "–") for cell in row[1:])
-    return "\n".join(lines) + "\n"
-
-
 def landing_page(intro: str, check: dict, reference: dict | None) -> str:
     """The workflow-level page: ``intro`` (rst), then the verdicts and the reference check."""
     rows = verdict_rows(check)
     claims = [r for r in rows if r["kind"] == "claim"]
-    cons = [r for r in rows if r["kind"] != "claim"]
     n = check.get("counts", {})
     nc = check.get("consistency_counts", {})
     gate = "passes" if check.get("exit_code") == 0 else "FAILS"
@@ -149,20 +138,21 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
             + " (results/tables/verdicts_by_rule.csv; fronts over each controller's own tuning in the report)."
         )
     out += ["Verdicts of this run", "--------------------", "", _esc(head), ""]
-    out.append(
-        _list_table(
-            "Comparative claims (AFHSM against SM), fair gain rule",
-            ["claim", "scenario", "verdict", "evidence (this run)", "cause, from the run at equal switching gain"],
-            [[r["claim"], r["scenario"], r["status"], r["evidence"], r["cause"] or r["equal_gain"]] for r in claims],
-        )
-    )
-    out.append(
-        _list_table(
-            "Consistency checks (limits, not claims)",
-            ["check", "scenario", "status", "evidence"],
-            [[r["claim"], r["scenario"], r["status"], r["evidence"]] for r in cons],
-        )
-    )
+    # the landing page stays one screen (Snakemake's template centres a taller page in its
+    # scroll box, out of reach above the top): the verdicts by name, the table under Verdicts
+    by_status: dict = {}
+    for r in claims:
+        by_status.setdefault(r["status"], []).append(f"{r['claim']} ({r['scenario']})")
+    for status in ("REPRODUCED", "NOT REPRODUCED", "INCONCLUSIVE"):
+        if by_status.get(status):
+            out += [_esc(f"{status}: {', '.join(by_status[status])}."), ""]
+    out += [
+        _esc(
+            "The table of every verdict with its evidence and its cause (the run at equal switching gain) is "
+            "under Verdicts; the consistency checks are listed there too."
+        ),
+        "",
+    ]
     out += ["Reference results", "-----------------", ""]
     if reference is None:
         out.append("No reference comparison in this run.")
