@@ -7,7 +7,9 @@ JSON.  ``--gate JSON`` re-judges a written JSON without evaluating again.
 Exit status: 0 every status is as recorded in the claims file; 1 a status differs
 (outcome failed, xpass or changed), or with ``--strict`` a claim is not reproduced;
 2 an input is missing or malformed: then the JSON named by ``--json`` is removed, so
-no later gate can read a stale result.
+no later gate can read a stale result (and so it is after any other error, which exits 1).
+Errors are one line on stderr, without a traceback unless ``--debug`` (or
+``AFHSM_DEBUG=1``) is given: the wrapper every ``afhsm`` subcommand uses (:mod:`afhsm._cli`).
 """
 
 from __future__ import annotations
@@ -263,7 +265,7 @@ def write_json_atomic(doc: dict, path: str | Path) -> None:
 def _parser() -> argparse.ArgumentParser:
     """Argument parser of the CLI."""
     p = argparse.ArgumentParser(
-        prog="python -m paper_check", description=("Check the paper's claims against the replication's summary table.")
+        prog="paper-check", description=("Check the paper's claims against the replication's summary table.")
     )
     p.add_argument("--summary", type=Path, default=DEFAULT_SUMMARY, help=f"summary CSV (default: {DEFAULT_SUMMARY})")
     p.add_argument("--claims", type=Path, default=DEFAULT_CLAIMS, help="claims YAML (default: paper_check/claims.yaml)")
@@ -320,6 +322,7 @@ def _parser() -> argparse.ArgumentParser:
         "field keeps the status); input errors still exit 2.  The pipeline uses "
         "this so the report shows the verdicts, then gates on --gate",
     )
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error (or AFHSM_DEBUG=1)")
     p.add_argument(
         "--gate",
         type=Path,
@@ -332,9 +335,8 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _gate_error(path: Path, what: str) -> int:
-    print(f"paper_check: gate input error: {path}: {what}", file=sys.stderr)
-    return 2
+def _gate_error(path: Path, what: str) -> InputError:
+    return InputError(f"{path}: {what}")
 
 
 def gate(path: Path) -> int:
@@ -350,45 +352,45 @@ def gate(path: Path) -> int:
     try:
         doc = json.loads(Path(path).read_text())
     except (OSError, ValueError) as exc:
-        return _gate_error(path, f"cannot read the verdicts JSON: {exc}")
+        raise _gate_error(path, f"cannot read the verdicts JSON: {exc}") from None
     if not isinstance(doc, dict):
-        return _gate_error(path, "top level is not an object")
+        raise _gate_error(path, "top level is not an object")
     verdicts, strict = doc.get("verdicts"), doc.get("strict")
     if not isinstance(verdicts, list) or not verdicts:
-        return _gate_error(path, "field 'verdicts' must be a non-empty list")
+        raise _gate_error(path, "field 'verdicts' must be a non-empty list")
     if not isinstance(strict, bool):
-        return _gate_error(path, f"field 'strict' must be true or false, got {strict!r}")
+        raise _gate_error(path, f"field 'strict' must be true or false, got {strict!r}")
     if not isinstance(doc.get("exit_code"), int) or isinstance(doc.get("exit_code"), bool):
-        return _gate_error(path, f"field 'exit_code' must be an integer, got {doc.get('exit_code')!r}")
+        raise _gate_error(path, f"field 'exit_code' must be an integer, got {doc.get('exit_code')!r}")
     for i, v in enumerate(verdicts):
         if not isinstance(v, dict):
-            return _gate_error(path, f"verdicts[{i}] is not an object")
+            raise _gate_error(path, f"verdicts[{i}] is not an object")
         for key in ("claim", "scenario", "kind", "status", "expected", "outcome", "ok"):
             if key not in v:
-                return _gate_error(path, f"verdicts[{i}] has no field '{key}'")
+                raise _gate_error(path, f"verdicts[{i}] has no field '{key}'")
         want = outcome_of(str(v["status"]), str(v["expected"]))
         if v["outcome"] != want:
-            return _gate_error(
+            raise _gate_error(
                 path,
                 f"verdicts[{i}] ({v['claim']} / {v['scenario']}): recorded "
                 f"outcome {v['outcome']!r} but status {v['status']!r} vs "
                 f"expected {v['expected']!r} gives {want!r}",
             )
         if v["ok"] is not (v["status"] == v["expected"]):
-            return _gate_error(
+            raise _gate_error(
                 path,
                 f"verdicts[{i}] ({v['claim']} / {v['scenario']}): field 'ok' "
                 f"is {v['ok']!r}, inconsistent with its status and expected",
             )
     code = exit_code(verdicts, strict=strict)
     if code != doc["exit_code"]:
-        return _gate_error(
+        raise _gate_error(
             path, f"recorded exit_code {doc['exit_code']} but the verdicts give {code}: the file was edited or is stale"
         )
     try:  # every other field, and the inputs themselves, against a recomputation
         recompute(path)
     except InputError as exc:
-        return _gate_error(path, str(exc).removeprefix(f"{path}: "))
+        raise _gate_error(path, str(exc).removeprefix(f"{path}: ")) from None
     for v in verdicts:
         if v["outcome"] in BAD_OUTCOMES or (strict and v["status"] not in ("reproduced", "consistent")):
             print(
@@ -401,7 +403,17 @@ def gate(path: Path) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the check; print the table; write the JSON; return the exit status."""
+    """Run the check; print the table; write the JSON; return the exit status.
+
+    Every error is a message and exit 2 (bad input) or 1, through the command lines'
+    one wrapper, imported here so that importing paper_check does not load afhsm.
+    """
+    from afhsm._cli import run
+
+    return run("paper-check", _main, argv)
+
+
+def _main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     if args.gate is not None:
         return gate(args.gate)
@@ -410,10 +422,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise InputError("--gain-rules and --by-rule-csv go together")
         report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict)
         unjudged = report["unjudged_rows"]
-    except InputError as exc:
+    except Exception as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate
-        print(f"paper_check: input error: {exc} (removed {args.json})", file=sys.stderr)
-        return 2
+        exc.add_note(f"removed {args.json}")
+        raise
     if by_rule is not None:
         from afhsm._io import atomic_write_text
 

@@ -71,6 +71,9 @@ _RELATION_KEYS = {"lhs", "op", "rhs", "unit"}
 class InputError(Exception):
     """An input (summary, claims or config) is missing or malformed."""
 
+    #: the command lines' wrapper (afhsm._cli) exits 2, bad input, on it
+    cli_exit_code = 2
+
 
 def known_metrics() -> tuple[str, ...]:
     """Metric names of the summary contract, ``afhsm.metrics.METRIC_NAMES``.

@@ -6,6 +6,11 @@ Every step the pipeline runs is a subcommand, the ``main`` of one module
 rule's code hash follows the module it runs.  ``afhsm <subcommand> --help`` says
 what each one reads and writes.  Outputs are written atomically (temporary file,
 then rename), so a failed or interrupted step never leaves a partial file behind.
+
+Every error is one line on stderr naming the subcommand, the argument and its value,
+with exit status 2 for bad input and 1 for a failed computation (:mod:`afhsm._cli`,
+the wrapper every subcommand and ``paper-check`` share); ``afhsm --debug <subcommand>``
+or ``AFHSM_DEBUG=1`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -13,6 +18,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
+from ._cli import DEBUG_ENV, command
 
 __all__ = ["SUBCOMMANDS", "main"]
 
@@ -47,9 +54,9 @@ SUBCOMMANDS = {
 }
 
 
+@command("afhsm")
 def main(argv=None) -> int:
     """Dispatch ``argv[0]`` to its module's ``main(argv[1:])``; ``--help`` lists them."""
-    argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
         module = importlib.import_module(f"afhsm.{SUBCOMMANDS[argv[0]][0]}")
         return module.main(argv[1:])
@@ -59,9 +66,10 @@ def main(argv=None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="subcommands (each has --help):\n" + "\n".join(f"  {k:<17} {v[1]}" for k, v in SUBCOMMANDS.items()),
     )
-    ap.add_argument("subcommand", choices=sorted(SUBCOMMANDS), help="the step to run")
-    ap.parse_args(argv[:1])
-    return 2  # pragma: no cover - parse_args exits on a bad subcommand
+    ap.add_argument("--debug", action="store_true", help=f"show the traceback of an error (or {DEBUG_ENV}=1)")
+    ap.add_argument("subcommand", help="the step to run (listed below)")
+    name = ap.parse_args(argv[:1]).subcommand  # exits on --help or no subcommand
+    ap.error(f"unknown subcommand {name!r} (afhsm --help lists them)")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from ._cli import command
 from ._io import atomic_write_json
 
 __all__ = ["collect", "environment_hash", "installed_packages", "main"]
@@ -87,6 +88,7 @@ def collect() -> dict:
     }
 
 
+@command("afhsm provenance")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm provenance",

@@ -15,11 +15,12 @@ import sys
 
 import numpy as np
 
+from ._cli import command
 from ._io import atomic_savez, atomic_write_text
 from .config import default_config, load_config
 from .controllers import CONTROLLERS
 from .fullrate import full_rate_stats
-from .simulate import SimulationDiverged, _lyapunov, _record_every, simulate
+from .simulate import _lyapunov, _record_every, simulate
 
 
 def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
@@ -89,6 +90,7 @@ def _run(args) -> int:
     return 0
 
 
+@command("afhsm run")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm run",
@@ -125,12 +127,7 @@ def main(argv=None) -> int:
         "of the run after metrics.transient_s)",
     )
     r.add_argument("--quiet", action="store_true")
-    args = ap.parse_args(argv)
-    try:
-        return _run(args)
-    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm: error: {exc}", file=sys.stderr)
-        return 2
+    return _run(ap.parse_args(argv))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,6 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from .._cli import command
 from ..study.control_rate import read_rows, slopes
 
 __all__ = ["PANELS", "render", "main"]
@@ -87,6 +88,7 @@ def render(rows, default_rate: float | None = None):
     return fig
 
 
+@command("afhsm control-rate-figure")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm control-rate-figure",
@@ -96,18 +98,14 @@ def main(argv=None) -> int:
     ap.add_argument("--png", required=True, help="output PNG (figures/control_rate.png)")
     ap.add_argument("--config", default=None, help="YAML config whose control.rate_hz is marked (default: none)")
     args = ap.parse_args(argv)
-    try:
-        rate = None
-        if args.config:
-            from ..config import load_config
+    rate = None
+    if args.config:
+        from ..config import load_config
 
-            rate = float(load_config(args.config)["control"]["rate_hz"])
-        rows = read_rows(args.csv)
-        if not rows:
-            raise ValueError(f"{args.csv}: no rows")
-    except (OSError, KeyError, ValueError) as exc:
-        print(f"afhsm control-rate-figure: error: {exc}", file=sys.stderr)
-        return 2
+        rate = float(load_config(args.config)["control"]["rate_hz"])
+    rows = read_rows(args.csv)
+    if not rows:
+        raise ValueError(f"{args.csv}: no rows")
     from .style import save_atomic
 
     fig = render(rows, rate)

@@ -57,6 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _libm
+from .._cli import command
 from ..model import RobotParams, input_matrix
 from .style import save_atomic
 
@@ -906,6 +907,7 @@ def save_diagrams(
     return written
 
 
+@command("afhsm diagrams")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm diagrams",
@@ -916,18 +918,14 @@ def main(argv=None) -> int:
     ap.add_argument("--theta-deg", type=float, default=20.0, help="example heading of Fig. 1, degrees")
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     args = ap.parse_args(argv)
-    try:
-        params = None
-        if args.config is not None:
-            from ..config import load_config
+    params = None
+    if args.config is not None:
+        from ..config import load_config
 
-            params = RobotParams.from_config(load_config(args.config)["robot"])
-        formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
-        for p in save_diagrams(args.out, formats, params=params, theta_deg=args.theta_deg, config=args.config):
-            print(p)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.render.diagrams: error: {exc}", file=sys.stderr)
-        return 2
+        params = RobotParams.from_config(load_config(args.config)["robot"])
+    formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
+    for p in save_diagrams(args.out, formats, params=params, theta_deg=args.theta_deg, config=args.config):
+        print(p)
     return 0
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._cli import command
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "main"]
@@ -365,6 +366,7 @@ max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
 
 
 # ----------------------------------------------------------------------------- CLI
+@command("afhsm estimator-figure")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm estimator-figure",
@@ -373,11 +375,7 @@ def main(argv=None) -> int:
     ap.add_argument("--data", required=True, help="{scenario}.npz of afhsm estimator run")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    try:
-        estimator_figure(args.data, args.out)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm.render.estimator_report: error: {exc}", file=sys.stderr)
-        return 2
+    estimator_figure(args.data, args.out)
     return 0
 
 

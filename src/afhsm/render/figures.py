@@ -78,6 +78,7 @@ import numpy as np
 
 from .. import _libm
 from .. import fullrate as _fullrate
+from .._cli import command
 from .style import DPI, save_atomic, style_context
 
 __all__ = [
@@ -1460,6 +1461,7 @@ def _parse_first_figure(text: str):
         raise ValueError(f"--first-figure expects an integer or 'none', got {text!r}") from None
 
 
+@command("afhsm figures")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm figures",
@@ -1482,29 +1484,25 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     args = ap.parse_args(argv)
-    try:
-        npz = {}
-        if args.sm:
-            npz["sm"] = args.sm
-        if args.afhsm:
-            npz["afhsm"] = args.afhsm
-        for item in args.npz:
-            name, sep, path = item.partition("=")
-            if not sep or not name or not path:
-                raise ValueError(f"--npz expects CONTROLLER=PATH, got {item!r}")
-            npz[name] = path
-        if not npz:
-            raise ValueError("give at least one of --sm, --afhsm, --npz")
-        if args.first_figure == "config":
-            first = first_figure_from_config(args.scenario, args.config)
-        else:
-            first = _parse_first_figure(args.first_figure)
-        formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
-        for p in make_scenario_figures(args.scenario, npz, args.out, first, formats, config=args.config):
-            print(p)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.render.figures: error: {exc}", file=sys.stderr)
-        return 2
+    npz = {}
+    if args.sm:
+        npz["sm"] = args.sm
+    if args.afhsm:
+        npz["afhsm"] = args.afhsm
+    for item in args.npz:
+        name, sep, path = item.partition("=")
+        if not sep or not name or not path:
+            raise ValueError(f"--npz expects CONTROLLER=PATH, got {item!r}")
+        npz[name] = path
+    if not npz:
+        raise ValueError("give at least one of --sm, --afhsm, --npz")
+    if args.first_figure == "config":
+        first = first_figure_from_config(args.scenario, args.config)
+    else:
+        first = _parse_first_figure(args.first_figure)
+    formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
+    for p in make_scenario_figures(args.scenario, npz, args.out, first, formats, config=args.config):
+        print(p)
     return 0
 
 

@@ -17,6 +17,7 @@ import csv
 import sys
 from pathlib import Path
 
+from .._cli import command
 from ..study.fronts import finite_points, pareto, read_runs
 
 __all__ = ["PANELS", "render", "main"]
@@ -124,6 +125,7 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     return fig
 
 
+@command("afhsm fronts-figure")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm fronts-figure", description="Reads the fronts runs; draws one scenario's figure."
@@ -136,14 +138,10 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--png", required=True)
     args = ap.parse_args(argv)
-    try:
-        rows = read_runs([args.runs])
-        if not any(r["scenario"] == args.scenario for r in rows):
-            raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
-        summary = _summary(args.summary) if args.summary else None
-    except (OSError, KeyError, ValueError) as exc:
-        print(f"afhsm fronts-figure: error: {exc}", file=sys.stderr)
-        return 2
+    rows = read_runs([args.runs])
+    if not any(r["scenario"] == args.scenario for r in rows):
+        raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
+    summary = _summary(args.summary) if args.summary else None
     from .style import save_atomic
 
     save_atomic(render(rows, args.scenario, summary, args.plant_draws), Path(args.png), "png")

@@ -18,6 +18,8 @@ import math
 import sys
 from pathlib import Path
 
+from .._cli import command
+
 __all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
 
 TOP = 8  # choices per panel
@@ -328,6 +330,7 @@ change on the grid refined by bisection; where the verdict changes more than onc
 """
 
 
+@command("afhsm multiverse-figures")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="afhsm multiverse-figures", description=__doc__.splitlines()[0])
     ap.add_argument("--results", required=True)

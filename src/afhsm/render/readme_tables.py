@@ -20,6 +20,7 @@ import re
 import sys
 from pathlib import Path
 
+from .._cli import command
 from ..rules import GAIN_RULES
 
 __all__ = ["TABLES", "tables", "rewrite", "main"]
@@ -246,18 +247,15 @@ def rewrite(readme: str, generated: dict[str, str]) -> str:
     return readme
 
 
+@command("afhsm readme-tables")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="afhsm readme-tables", description=__doc__.splitlines()[0])
     ap.add_argument("--results", required=True, help="results/ of a finished run, or reference/")
     ap.add_argument("--readme", default="README.md")
     ap.add_argument("--check", action="store_true", help="do not write: exit 1 when README's tables differ")
     args = ap.parse_args(argv)
-    try:
-        text = Path(args.readme).read_text(encoding="utf-8")
-        new = rewrite(text, tables(Path(args.results)))
-    except (OSError, KeyError, ValueError) as exc:
-        print(f"afhsm readme-tables: error: {exc}", file=sys.stderr)
-        return 2
+    text = Path(args.readme).read_text(encoding="utf-8")
+    new = rewrite(text, tables(Path(args.results)))
     if args.check:
         if new != text:
             print(

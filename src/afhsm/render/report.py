@@ -24,9 +24,9 @@ from pathlib import Path
 import yaml
 
 from paper_check.cli import recompute
-from paper_check.inputs import InputError
 
 from .. import _libm
+from .._cli import command
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
@@ -1103,6 +1103,7 @@ the difference is the estimator's.</p>
     )
 
 
+@command("afhsm report")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm report",
@@ -1115,11 +1116,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repo", default=".")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    try:
-        text = build_report(load_config(args.config), args.figures, args.results, args.assumptions, args.repo)
-    except (OSError, ValueError, KeyError, InputError) as exc:
-        print(f"afhsm.render.report: error: {exc}", file=sys.stderr)
-        return 2
+    text = build_report(load_config(args.config), args.figures, args.results, args.assumptions, args.repo)
     out = atomic_write_text(args.out, text)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
     return 0

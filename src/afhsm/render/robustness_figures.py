@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import _libm  # noqa: E402
+from .._cli import command  # noqa: E402
 from .figures import COLOURS, LABELS  # noqa: E402
 from .style import save_atomic, style_context  # noqa: E402
 
@@ -347,6 +348,7 @@ def claim_map_figure(rows: list[dict], cfg: dict, path) -> Path:
 
 
 # ----------------------------------------------------------------------------- CLI
+@command("afhsm robustness-figures")
 def main(argv=None) -> int:
     from ..config import load_config
     from ..study.robustness import read_csv
@@ -364,18 +366,14 @@ def main(argv=None) -> int:
     ap.add_argument("shards", nargs="+")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
-    try:
-        d = Path(args.dir)
-        hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
-        distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
-        gm = read_csv([d / "gainmap.csv"])
-        gain_map_figure(gm, cfg, d / "gainmap.png")
-        claim_map_figure(gm, cfg, d / "gainmap_claims.png")
-        saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
-        theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.render.robustness_figures: error: {exc}", file=sys.stderr)
-        return 2
+    d = Path(args.dir)
+    hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
+    distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
+    gm = read_csv([d / "gainmap.csv"])
+    gain_map_figure(gm, cfg, d / "gainmap.png")
+    claim_map_figure(gm, cfg, d / "gainmap_claims.png")
+    saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
+    theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     return 0
 
 

@@ -32,12 +32,11 @@ import argparse
 import csv
 import io
 import json
-import sys
 from pathlib import Path
 
 from paper_check.cli import recompute
-from paper_check.inputs import InputError
 
+from .._cli import command
 from .._io import atomic_write_text
 
 __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
@@ -268,6 +267,7 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     return written
 
 
+@command("afhsm snakemake-report")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm snakemake-report",
@@ -285,12 +285,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from ..config import load_config
 
-    try:
-        cfg = load_config(args.config)
-        written = write_all(cfg, Path(args.results), Path(args.captions), Path(args.out))
-    except (OSError, ValueError, KeyError, InputError) as exc:
-        print(f"afhsm snakemake-report: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config)
+    written = write_all(cfg, Path(args.results), Path(args.captions), Path(args.out))
     for p in written:
         print(p)
     return 0

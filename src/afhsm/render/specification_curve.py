@@ -18,6 +18,8 @@ import csv
 import sys
 from pathlib import Path
 
+from .._cli import command
+
 __all__ = ["render", "main"]
 
 #: verdict -> (marker, face colour, label); shapes tell them apart in greyscale
@@ -118,6 +120,7 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
     return fig
 
 
+@command("afhsm specification-curve")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm specification-curve",
@@ -127,14 +130,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="output PNG")
     args = ap.parse_args(argv)
     d = Path(args.results)
-    try:
-        verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))
-        if not verdicts:
-            raise ValueError(f"{d / 'verdicts.csv'}: no rows")
-        fig = render(verdicts, design, sens)
-    except (OSError, KeyError, ValueError) as exc:
-        print(f"afhsm specification-curve: error: {exc}", file=sys.stderr)
-        return 2
+    verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))
+    if not verdicts:
+        raise ValueError(f"{d / 'verdicts.csv'}: no rows")
+    fig = render(verdicts, design, sens)
     from .style import save_atomic
 
     save_atomic(fig, Path(args.out), "png")

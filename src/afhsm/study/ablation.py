@@ -15,6 +15,7 @@ import argparse
 import html
 import sys
 
+from .._cli import command
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
@@ -89,6 +90,7 @@ def equal_gain_ratios(rows) -> dict:
     return out
 
 
+@command("afhsm ablation")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm ablation",
@@ -98,11 +100,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True)
     args = ap.parse_args(argv)
     cfg = load_config(args.config) if args.config else default_config()
-    try:
-        rows = equal_gain_rows(cfg)
-    except ValueError as exc:
-        print(f"afhsm.study.ablation: error: {exc}", file=sys.stderr)
-        return 2
+    rows = equal_gain_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     print(rows_csv(rows))
     return 0

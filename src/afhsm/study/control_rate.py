@@ -20,9 +20,10 @@ import csv
 import math
 import sys
 
+from .._cli import command
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
-from ..simulate import Setup, SimulationDiverged, simulate
+from ..simulate import Setup, simulate
 
 __all__ = ["METRICS", "rate_rows", "dt_slope", "slopes", "rows_csv", "read_rows"]
 
@@ -84,6 +85,7 @@ def read_rows(path) -> list[dict]:
     return rows
 
 
+@command("afhsm control-rate")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm control-rate",
@@ -95,12 +97,8 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/control_rate.csv)")
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config) if args.config else default_config()
-        rows = rate_rows(cfg)
-    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm control-rate: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config) if args.config else default_config()
+    rows = rate_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     for (sc, ctl, m), s in slopes(rows).items():
         print(f"{sc:<9} {ctl:<6} {m:<11} dt slope {s:.3f}" if s is not None else f"{sc} {ctl} {m}: no slope")

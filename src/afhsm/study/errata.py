@@ -18,6 +18,7 @@ import sys
 import numpy as np
 
 from .. import _libm
+from .._cli import command
 from .._io import atomic_write_text
 from ..config import default_config, load_config
 from ..model import (
@@ -187,6 +188,7 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     ]
 
 
+@command("afhsm errata")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm errata",
@@ -197,11 +199,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default=SCENARIO)
     args = ap.parse_args(argv)
     cfg = load_config(args.config) if args.config else default_config()
-    try:
-        ev = evidence(cfg, args.scenario)
-    except ValueError as exc:
-        print(f"afhsm.study.errata: error: {exc}", file=sys.stderr)
-        return 2
+    ev = evidence(cfg, args.scenario)
     atomic_write_text(args.json, json.dumps(ev, indent=2, sort_keys=True) + "\n")
     for e in ev:
         print(e["id"], json.dumps(e["evidence"])[:160])

@@ -48,6 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._cli import command
 from .._io import atomic_savez, atomic_write_text, csv_text
 from ..config import load_config
 
@@ -419,6 +420,7 @@ def rows_to_csv(rows: list[dict], columns=None) -> str:
 
 
 # ----------------------------------------------------------------------------- CLI
+@command("afhsm estimator")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm estimator",
@@ -431,21 +433,17 @@ def main(argv=None) -> int:
     for name in ("table", "runs", "rules", "eq55", "intervals"):
         r.add_argument(f"--{name}", required=True)
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config)
-        Path(args.out_dir).mkdir(parents=True, exist_ok=True)
-        res = run_diagnostics(cfg, args.out_dir)
-        atomic_write_text(args.table, rows_to_csv(res["estimator"]))
-        atomic_write_text(args.runs, rows_to_csv(res["runs"]))
-        atomic_write_text(args.rules, rows_to_csv(res["rules"]))
-        atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
-        atomic_write_text(
-            args.intervals,
-            rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
-        )
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm.study.estimator: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config)
+    Path(args.out_dir).mkdir(parents=True, exist_ok=True)
+    res = run_diagnostics(cfg, args.out_dir)
+    atomic_write_text(args.table, rows_to_csv(res["estimator"]))
+    atomic_write_text(args.runs, rows_to_csv(res["runs"]))
+    atomic_write_text(args.rules, rows_to_csv(res["rules"]))
+    atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
+    atomic_write_text(
+        args.intervals,
+        rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
+    )
     return 0
 
 

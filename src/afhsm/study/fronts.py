@@ -40,6 +40,7 @@ import sys
 
 import numpy as np
 
+from .._cli import command
 from .._io import atomic_write_text
 from .._io import csv_text as _csv_text
 from ..config import load_config
@@ -227,6 +228,7 @@ def read_runs(paths) -> list[dict]:
     return out
 
 
+@command("afhsm fronts")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm fronts",
@@ -236,14 +238,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--out", required=True, help="results/fronts/runs_<scenario>.csv")
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config)
-        if args.scenario not in cfg["scenarios"]:
-            raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
-        atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm fronts: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config)
+    if args.scenario not in cfg["scenarios"]:
+        raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
+    atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
     return 0
 
 

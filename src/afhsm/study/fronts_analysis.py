@@ -15,6 +15,7 @@ import math
 import sys
 from pathlib import Path
 
+from .._cli import command
 from .._io import atomic_write_text
 from ..config import load_config
 from .fronts import (
@@ -133,6 +134,7 @@ def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | No
     return out
 
 
+@command("afhsm fronts-analyse")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm fronts-analyse",
@@ -144,25 +146,18 @@ def main(argv=None) -> int:
     ap.add_argument("--outdir", required=True)
     ap.add_argument("runs", nargs="+")
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config)
-        from paper_check.inputs import InputError, load_claims, read_resolution_csv
+    cfg = load_config(args.config)
+    from paper_check.inputs import load_claims, read_resolution_csv
 
-        try:
-            doc = load_claims(args.claims)
-            res = read_resolution_csv(args.resolution) if args.resolution else None
-        except InputError as exc:
-            raise ValueError(str(exc)) from None
-        runs = read_runs(args.runs)
-        out = Path(args.outdir)
-        dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
-        pairs = all_hold_pairs(runs, doc, cfg, res)
-        atomic_write_text(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
-        atomic_write_text(out / "dominance.csv", csv_text(dom, DOMINANCE_COLUMNS))
-        atomic_write_text(out / "all_hold_pairs.csv", csv_text(pairs, PAIR_COLUMNS))
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm fronts-analyse: error: {exc}", file=sys.stderr)
-        return 2
+    doc = load_claims(args.claims)
+    res = read_resolution_csv(args.resolution) if args.resolution else None
+    runs = read_runs(args.runs)
+    out = Path(args.outdir)
+    dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
+    pairs = all_hold_pairs(runs, doc, cfg, res)
+    atomic_write_text(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
+    atomic_write_text(out / "dominance.csv", csv_text(dom, DOMINANCE_COLUMNS))
+    atomic_write_text(out / "all_hold_pairs.csv", csv_text(pairs, PAIR_COLUMNS))
     counts: dict = {}
     for d in dom:
         counts[d["verdict"]] = counts.get(d["verdict"], 0) + 1

@@ -36,6 +36,7 @@ import sys
 
 import numpy as np
 
+from .._cli import command
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
@@ -198,6 +199,7 @@ def rows_csv(rows) -> str:
     return csv_text(rows, COLUMNS, extra="ignore")
 
 
+@command("afhsm gain-rules")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm gain-rules",
@@ -209,12 +211,8 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/gain_rules.csv)")
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config) if args.config else default_config()
-        rows = rule_rows(cfg)
-    except (ValueError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm gain-rules: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config) if args.config else default_config()
+    rows = rule_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     for r in rows:
         if not r["defined"]:

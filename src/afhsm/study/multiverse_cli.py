@@ -22,6 +22,7 @@ import os
 import sys
 from pathlib import Path
 
+from .._cli import command
 from .._io import atomic_write_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
@@ -88,6 +89,7 @@ def _resolution(path):
     return read_resolution_csv(path)
 
 
+@command("afhsm multiverse")
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     cfg = load_config(args.config)
@@ -112,7 +114,7 @@ def main(argv=None) -> int:
         from .multiverse_analysis import comparative_doc, flip_points
 
         if not (0 <= args.part < args.parts):
-            raise SystemExit(f"--part {args.part} must be in [0, --parts {args.parts})")
+            raise ValueError(f"--part {args.part} must be in [0, --parts {args.parts})")
         doc, res = comparative_doc(args.claims), _resolution(args.resolution)
         rows = flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res)
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)

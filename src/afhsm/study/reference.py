@@ -57,6 +57,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from .._cli import command
 from .._io import atomic_write_json
 from ..config import config_hash, load_config
 
@@ -506,6 +507,7 @@ def refresh_variant(name: str, results: Path, reference: Path) -> dict:
     return manifest
 
 
+@command("afhsm reference")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm reference",
@@ -522,19 +524,15 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", default="reference")
     ap.add_argument("--out", default="results/reference_check.json")
     args = ap.parse_args(argv)
-    try:
-        if args.action == "refresh-variant":
-            m = refresh_variant(str(args.variant), Path(args.results), Path(args.reference))
-            print(f"refreshed {args.reference}/variants/{args.variant}: config {m['config_hash']}")
-            return 0
-        if args.action == "refresh":
-            m = refresh(Path(args.results), Path(args.figures), Path(args.reference))
-            print(f"refreshed {args.reference}: config {m['config_hash']}, {len(m['figures'])} figures")
-            return 0
-        doc = compare(Path(args.results), Path(args.figures), Path(args.reference))
-    except (FileNotFoundError, KeyError, ValueError) as exc:
-        print(f"afhsm reference: error: {exc}", file=sys.stderr)
-        return 2
+    if args.action == "refresh-variant":
+        m = refresh_variant(str(args.variant), Path(args.results), Path(args.reference))
+        print(f"refreshed {args.reference}/variants/{args.variant}: config {m['config_hash']}")
+        return 0
+    if args.action == "refresh":
+        m = refresh(Path(args.results), Path(args.figures), Path(args.reference))
+        print(f"refreshed {args.reference}: config {m['config_hash']}, {len(m['figures'])} figures")
+        return 0
+    doc = compare(Path(args.results), Path(args.figures), Path(args.reference))
     atomic_write_json(args.out, doc)
     print(
         f"reference check: {doc['class']}; {len(doc['differences'])} difference(s) beyond rtol={doc['rtol']:g}, "

@@ -40,11 +40,12 @@ import math
 import statistics
 import sys
 
+from .._cli import command
 from .._io import atomic_write_text, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAMMA_FROM
-from ..simulate import SimulationDiverged, simulate
+from ..simulate import simulate
 from .gain_rules import RULES, NoFixedPoint, rule_gains
 
 __all__ = [
@@ -200,6 +201,7 @@ def rows_csv(rows) -> str:
     return csv_text(rows, COLUMNS, extra="ignore")
 
 
+@command("afhsm resolution")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm resolution",
@@ -213,13 +215,9 @@ def main(argv=None) -> int:
     ap.add_argument("--gain-rules", default=None, help="gain_rules.csv (default: design each rule here)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
     args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config) if args.config else default_config()
-        gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
-        rows = resolution_rows(cfg, gains)
-    except (ValueError, KeyError, SimulationDiverged, FileNotFoundError) as exc:
-        print(f"afhsm resolution: error: {exc}", file=sys.stderr)
-        return 2
+    cfg = load_config(args.config) if args.config else default_config()
+    gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
+    rows = resolution_rows(cfg, gains)
     atomic_write_text(args.csv, rows_csv(rows))
     judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
     for src in GAMMA_FROM.values():

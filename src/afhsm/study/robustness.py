@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._cli import command
 from .._io import atomic_write_text, csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
@@ -372,14 +373,12 @@ def _resolution(path):
     """The fair rule's resolution of each ratio (paper_check's reader), or None."""
     if path is None:
         return None
-    from paper_check.inputs import InputError, read_resolution_csv
+    from paper_check.inputs import read_resolution_csv
 
-    try:
-        return read_resolution_csv(path)
-    except InputError as exc:
-        raise ValueError(str(exc)) from None
+    return read_resolution_csv(path)
 
 
+@command("afhsm robustness")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm robustness",
@@ -414,24 +413,20 @@ def main(argv=None) -> int:
     t.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
-    try:
-        if args.cmd == "shard":
-            atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
-        elif args.cmd == "aggregate":
-            rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
-            atomic_write_text(args.out, rows_to_csv(rows))
-        elif args.cmd == "gainmap":
-            rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
-            atomic_write_text(args.out, rows_to_csv(rows))
-        elif args.cmd == "baselines":
-            atomic_write_text(args.out, rows_to_csv(baselines(cfg)))
-        elif args.cmd == "saturation":
-            atomic_write_text(args.out, rows_to_csv(saturation_stress(cfg)))
-        elif args.cmd == "theory":
-            atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.study.robustness: error: {exc}", file=sys.stderr)
-        return 2
+    if args.cmd == "shard":
+        atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
+    elif args.cmd == "aggregate":
+        rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
+        atomic_write_text(args.out, rows_to_csv(rows))
+    elif args.cmd == "gainmap":
+        rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
+        atomic_write_text(args.out, rows_to_csv(rows))
+    elif args.cmd == "baselines":
+        atomic_write_text(args.out, rows_to_csv(baselines(cfg)))
+    elif args.cmd == "saturation":
+        atomic_write_text(args.out, rows_to_csv(saturation_stress(cfg)))
+    elif args.cmd == "theory":
+        atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
     return 0
 
 

@@ -19,6 +19,7 @@ import json
 import sys
 from pathlib import Path
 
+from .._cli import command
 from .._io import atomic_write_text
 from ..metrics import METRIC_NAMES
 
@@ -87,6 +88,7 @@ def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
     return rows
 
 
+@command("afhsm tables")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm tables",
@@ -96,11 +98,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True)
     ap.add_argument("--html", default=None)
     args = ap.parse_args(argv)
-    try:
-        rows = write_summary(args.runs, args.csv, args.html)
-    except (ValueError, FileNotFoundError, json.JSONDecodeError) as exc:
-        print(f"afhsm.study.tables: error: {exc}", file=sys.stderr)
-        return 2
+    rows = write_summary(args.runs, args.csv, args.html)
     print(f"wrote {args.csv} ({len(rows)} rows)")
     return 0
 
