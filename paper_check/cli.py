@@ -221,7 +221,8 @@ def recompute(path: str | Path) -> dict:
     try:
         doc = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: cannot read the verdicts JSON: {exc}") from None
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise InputError(f"{path}: cannot read the verdicts JSON: {why}") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("inputs"), dict):
         raise InputError(f"{path}: no field 'inputs' (not a paper_check verdicts JSON)")
     rec = doc["inputs"]
@@ -352,7 +353,8 @@ def gate(path: Path) -> int:
     try:
         doc = json.loads(Path(path).read_text())
     except (OSError, ValueError) as exc:
-        raise _gate_error(path, f"cannot read the verdicts JSON: {exc}") from None
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise _gate_error(path, f"cannot read the verdicts JSON: {why}") from None
     if not isinstance(doc, dict):
         raise _gate_error(path, "top level is not an object")
     verdicts, strict = doc.get("verdicts"), doc.get("strict")

@@ -5,20 +5,26 @@ flushes and fsyncs it, then renames it over the destination (``os.replace``, ato
 on POSIX); on any error the temporary file is removed.  An interrupted or failing
 job therefore never leaves a partial or corrupt output behind, and a reader sees
 either the old file or the complete new one.
+
+:func:`reading` is the other direction: inside it, a file whose content is malformed
+(bad JSON, YAML, CSV or NPZ, a missing column) raises ``ValueError`` naming the file,
+so that the command line's message says which input is at fault.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez", "csv_text"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez", "csv_text", "reading", "read_rows"]
 
 
 def _umask() -> int:
@@ -43,6 +49,8 @@ def atomic_write(path, write: Callable[[IO[bytes]], None]) -> Path:
         ``path``.
     """
     path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file to write", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -73,6 +81,57 @@ def atomic_write_json(path, doc) -> Path:
 def atomic_savez(path, **arrays) -> Path:
     """``numpy.savez_compressed`` atomically."""
     return atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
+
+
+@contextlib.contextmanager
+def reading(path, what: str = "") -> Iterator[None]:
+    """Read ``path`` (a ``what``: "CSV", "claims YAML", ...) inside this block.
+
+    An error of the content (a ValueError such as bad JSON or a non-number, a missing
+    key or column, a YAML, CSV or NPZ format error, or a TypeError / AttributeError /
+    IndexError from a document of the wrong shape) is raised again as ``ValueError``
+    ``"<path>: <what>: <message>"``; an OSError (missing, unreadable) passes unchanged,
+    as it names its file.
+    """
+    import csv
+    import zipfile
+
+    import yaml
+
+    from ._cli import describe
+
+    try:
+        yield
+    except OSError:
+        raise
+    except (
+        KeyError,
+        ValueError,
+        TypeError,
+        AttributeError,
+        IndexError,
+        EOFError,
+        csv.Error,
+        zipfile.BadZipFile,
+        yaml.YAMLError,
+    ) as exc:
+        if isinstance(exc, ValueError) and str(path) in str(exc):
+            raise  # names the file already
+        raise ValueError(f"{path}: {what + ': ' if what else ''}{describe(exc)}") from exc
+
+
+def read_rows(path, need=(), what: str = "CSV") -> list[dict]:
+    """The rows of a CSV file as dicts (cells as text); ValueError naming the file and the
+    column when a column of ``need`` is missing (a file of another table, or no header)."""
+    import csv
+
+    with open(path, newline="", encoding="utf-8") as fh, reading(path, what):
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+        missing = [c for c in need if c not in (reader.fieldnames or ())]
+        if missing:
+            raise ValueError(f"no column(s) {missing}")
+    return rows
 
 
 def csv_text(rows, columns=None, *, extra: str = "raise") -> str:

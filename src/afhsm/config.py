@@ -21,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from ._cli import shorten
 from .model import RobotParams, set_table2_defaults
 
 __all__ = ["default_config", "load_config", "validate_config", "config_path", "config_hash"]
@@ -101,7 +102,11 @@ def validate_config(cfg: dict) -> dict:
     errors = sorted(validator.iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
-        raise ValueError(f"invalid config key '{_where(err.absolute_path)}' = {err.instance!r}: {err.message}")
+        raise ValueError(
+            # cut: the value of a section is the whole section
+            f"invalid config key '{_where(err.absolute_path)}' = {shorten(repr(err.instance), 80)}: "
+            f"{shorten(err.message, 200)}"
+        )
     _check_finite(cfg, [])
     _fill_defaults(schema, cfg, schema)
     for name, sc in cfg["scenarios"].items():
@@ -140,9 +145,18 @@ def _load_cached(path: str, mtime: float) -> dict:
 
 
 def load_config(path: str | os.PathLike | None = None) -> dict:
-    """Read and validate a YAML configuration (default: :func:`config_path`)."""
+    """Read and validate a YAML configuration (default: :func:`config_path`).
+
+    Raises ``ValueError`` naming the file for malformed YAML or a value the schema
+    rejects, ``OSError`` (``FileNotFoundError``, ...) when the file cannot be read.
+    """
     p = Path(path) if path is not None else config_path()
-    return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
+    try:
+        return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
+    except yaml.YAMLError as exc:
+        raise ValueError(f"config {p}: not valid YAML: {exc}") from exc
+    except ValueError as exc:
+        raise ValueError(f"config {p}: {exc}") from exc
 
 
 def default_config() -> dict:

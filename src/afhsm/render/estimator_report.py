@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .._cli import command
+from .._io import reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "main"]
@@ -25,12 +26,13 @@ __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "ma
 
 # ----------------------------------------------------------------------------- figure
 def _load_fig(path) -> tuple[dict, dict]:
-    d = np.load(path)
-    meta = json.loads(str(d["meta"]))
-    data = {
-        lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
-        for lab in meta["labels"]
-    }
+    with reading(path, "estimator figure data (NPZ of afhsm estimator run)"):
+        d = np.load(path)
+        meta = json.loads(str(d["meta"]))
+        data = {
+            lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
+            for lab in meta["labels"]
+        }
     return meta, data
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import base64
-import csv
 import html
 import json
 import math
@@ -19,15 +18,15 @@ import sys
 from pathlib import Path
 
 from .._cli import command
+from .._io import read_rows
 
 __all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
 
 TOP = 8  # choices per panel
 
 
-def _rows(path) -> list[dict]:
-    with open(path) as fh:
-        return list(csv.DictReader(fh))
+def _rows(path, need=()) -> list[dict]:
+    return read_rows(path, need, "multiverse table")
 
 
 def _influence_key(r: dict) -> str:
@@ -116,8 +115,11 @@ def plot_sensitivity(results_dir, out) -> Path:
     import matplotlib.pyplot as plt
 
     d = Path(results_dir)
-    sens = _rows(d / "sensitivity.csv")
-    holds = {(r["claim"], r["scenario"]): r for r in _rows(d / "hold_fractions.csv")}
+    sens = _rows(d / "sensitivity.csv", ("claim", "scenario", "rank", "choice"))
+    hold_rows = _rows(d / "hold_fractions.csv", ("claim", "scenario", "fraction", "ci_low", "ci_high"))
+    if not hold_rows:
+        raise ValueError(f"{d / 'hold_fractions.csv'}: no rows")
+    holds = {(r["claim"], r["scenario"]): r for r in hold_rows}
     pairs = list(holds)
     ncol = 2
     nrow = math.ceil(len(pairs) / ncol)

@@ -237,12 +237,12 @@ def tables(results: Path) -> dict[str, str]:
     return {name: f(Path(results)) for name, f in TABLES.items()}
 
 
-def rewrite(readme: str, generated: dict[str, str]) -> str:
-    """README text with every marked block replaced; ValueError when a marker pair is missing."""
+def rewrite(readme: str, generated: dict[str, str], where: str = "README") -> str:
+    """README text with every marked block replaced; ValueError naming ``where`` when a marker pair is missing."""
     for name, body in generated.items():
         pat = re.compile(rf"(<!-- afhsm:{re.escape(name)} -->\n).*?(<!-- /afhsm:{re.escape(name)} -->)", re.S)
         if not pat.search(readme):
-            raise ValueError(f"README has no block <!-- afhsm:{name} --> ... <!-- /afhsm:{name} -->")
+            raise ValueError(f"{where} has no block <!-- afhsm:{name} --> ... <!-- /afhsm:{name} -->")
         readme = pat.sub(lambda m, body=body: m.group(1) + body + "\n" + m.group(2), readme)
     return readme
 
@@ -255,7 +255,7 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true", help="do not write: exit 1 when README's tables differ")
     args = ap.parse_args(argv)
     text = Path(args.readme).read_text(encoding="utf-8")
-    new = rewrite(text, tables(Path(args.results)))
+    new = rewrite(text, tables(Path(args.results)), args.readme)
     if args.check:
         if new != text:
             print(

@@ -14,11 +14,11 @@ choices sort the points that do from those that do not.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
 from .._cli import command
+from .._io import read_rows
 
 __all__ = ["render", "main"]
 
@@ -32,9 +32,16 @@ MARKS = {
 TOP = 3
 
 
+#: the columns each input of :func:`render` needs
+NEED = {
+    "verdicts.csv": ("claim", "scenario", "status", "holds", "y", "point"),
+    "design.csv": ("point",),
+    "sensitivity.csv": ("claim", "scenario", "rank", "choice"),
+}
+
+
 def _rows(path) -> list[dict]:
-    with open(path, newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+    return read_rows(path, NEED.get(Path(path).name, ()), "multiverse table")
 
 
 def _kind(v: dict) -> str:

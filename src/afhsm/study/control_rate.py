@@ -21,7 +21,7 @@ import math
 import sys
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, csv_text, reading
 from ..config import default_config, load_config
 from ..simulate import Setup, simulate
 
@@ -77,11 +77,11 @@ def rows_csv(rows) -> str:
 
 def read_rows(path) -> list[dict]:
     """Rows of ``control_rate.csv`` with numeric columns as floats."""
-    with open(path, newline="", encoding="utf-8") as fh:
+    with open(path, newline="", encoding="utf-8") as fh, reading(path, "control-rate CSV"):
         rows = list(csv.DictReader(fh))
-    for r in rows:
-        for k in ("rate_hz", "dt", *METRICS):
-            r[k] = float(r[k])
+        for r in rows:
+            for k in ("rate_hz", "dt", *METRICS):
+                r[k] = float(r[k])
     return rows
 
 

@@ -41,7 +41,7 @@ import sys
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, reading
 from .._io import csv_text as _csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
@@ -219,7 +219,7 @@ def read_runs(paths) -> list[dict]:
     """Rows of ``runs_*.csv`` files with numbers as floats (status as int)."""
     out = []
     for p in paths:
-        with open(p, newline="", encoding="utf-8") as fh:
+        with open(p, newline="", encoding="utf-8") as fh, reading(p, "fronts runs CSV"):
             for r in csv.DictReader(fh):
                 for k in ("gamma_scale", "gamma_x", "gamma_y", "gamma_theta", "eta", *METRIC_NAMES):
                     r[k] = float(r[k])

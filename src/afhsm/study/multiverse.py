@@ -48,7 +48,7 @@ import numpy as np
 import yaml
 
 from .. import _kernel as K
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES, NACC, finalize
 from ..simulate import Setup
 
@@ -149,7 +149,11 @@ def _default_level(kind, base, ref):
 
 def load_choices(assumptions, cfg: dict) -> list[Choice]:
     """The multiverse's choices: every ``range:`` of kind != none whose key is in ``cfg``."""
-    entries = yaml.safe_load(Path(assumptions).read_text())
+    text = Path(assumptions).read_text()
+    with reading(assumptions, "assumptions YAML"):
+        entries = yaml.safe_load(text)
+        if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+            raise ValueError("must be a list of entries {key, range, ...}")
     out = []
     for e in entries:
         rng = e.get("range")

@@ -41,7 +41,7 @@ import statistics
 import sys
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, csv_text, reading
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAMMA_FROM
@@ -184,7 +184,7 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
 def read_gains_csv(path) -> dict:
     """``{(rule, scenario): {controller: (gx, gy, gtheta)}}`` from ``gain_rules.csv``."""
     out: dict = {}
-    with open(path, newline="", encoding="utf-8") as fh:
+    with open(path, newline="", encoding="utf-8") as fh, reading(path, "gain-rules CSV"):
         for r in csv.DictReader(fh):
             if r["rule"] not in RULES:
                 raise ValueError(f"{path}: unknown gain rule {r['rule']!r}")

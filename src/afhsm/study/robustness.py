@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, csv_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
@@ -329,10 +329,12 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     out = []
     for sc in cfg["scenarios"]:
         for ctl in CONTROLLERS:
-            d = np.load(Path(sim_dir) / f"{sc}_{ctl}.npz")
-            meta = json.loads(str(d["meta"]))
-            gamma = np.array(meta["gamma"])
-            V, t = d["V"], d["t"]
+            path = Path(sim_dir) / f"{sc}_{ctl}.npz"
+            with reading(path, "NPZ of afhsm run"):
+                d = np.load(path)
+                meta = json.loads(str(d["meta"]))
+                gamma = np.array(meta["gamma"])
+                V, t = d["V"], d["t"]
             every = int(round((t[1] - t[0]) / float(meta["dt"]))) if t.size > 1 else 1
             dV = np.diff(V)
             held = np.abs(d["e_d"]) < gamma
@@ -364,9 +366,10 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
 
 # ----------------------------------------------------------------------------- CLI
 def _load_claims(path):
-    import yaml
+    """The claims file, validated before any run (paper_check's reader)."""
+    from paper_check.inputs import load_claims
 
-    return yaml.safe_load(Path(path).read_text())
+    return load_claims(path)
 
 
 def _resolution(path):

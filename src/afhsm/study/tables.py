@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, reading
 from ..metrics import METRIC_NAMES
 
 __all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
@@ -46,12 +46,12 @@ def read_runs(paths) -> list[dict]:
     """Rows ``{"scenario", "controller", <metrics>}`` from the CLI's JSON files."""
     rows = []
     for p in paths:
-        data = json.loads(Path(p).read_text())
-        try:
+        with reading(p, "metrics JSON of afhsm run"):
+            data = json.loads(Path(p).read_text())
+            if not isinstance(data, dict):
+                raise ValueError(f"top level is a {type(data).__name__}, not an object")
             row = {"scenario": data["scenario"], "controller": data["controller"]}
             row.update({k: data["metrics"][k] for k in METRIC_NAMES})
-        except KeyError as exc:
-            raise ValueError(f"{p}: missing key {exc}") from None
         rows.append(row)
     return rows
 
