@@ -90,6 +90,13 @@ def _run(args) -> int:
     return 0
 
 
+def _record_arg(text: str) -> str:
+    """``--record``: 'all' or a positive integer (checked before any run)."""
+    if text != "all" and not (text.isdigit() and int(text) >= 1):
+        raise argparse.ArgumentTypeError(f"expected 'all' or a positive integer, got {text!r}")
+    return text
+
+
 @command("afhsm run")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
@@ -112,7 +119,9 @@ def main(argv=None) -> int:
     )
     r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
     r.add_argument("--json", default=None, help="write the metrics here")
-    r.add_argument("--record", default=None, help="'all' or every k-th step (default: simulation.record_every)")
+    r.add_argument(
+        "--record", type=_record_arg, default=None, help="'all' or every k-th step (default: simulation.record_every)"
+    )
     r.add_argument(
         "--saturation-check",
         action="store_true",

@@ -199,6 +199,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default=SCENARIO)
     args = ap.parse_args(argv)
     cfg = load_config(args.config) if args.config else default_config()
+    if args.scenario not in cfg["scenarios"]:  # before any run
+        raise ValueError(
+            f"--scenario {args.scenario!r} is not a scenario of the config ({', '.join(cfg['scenarios'])})"
+        )
     ev = evidence(cfg, args.scenario)
     atomic_write_text(args.json, json.dumps(ev, indent=2, sort_keys=True) + "\n")
     for e in ev:

@@ -78,8 +78,10 @@ def n_shards(cfg: dict) -> int:
 def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
     """Metrics of every controller, scenario and draw of one shard (one row each)."""
     rb = cfg["robustness"]
+    if not 0 <= level < len(rb["levels"]):
+        raise ValueError(f"robustness level {level} does not exist (robustness.levels has {len(rb['levels'])})")
     n, size = int(rb["draws_per_level"]), int(rb["shard_size"])
-    idx = list(range(shard * size, min(n, (shard + 1) * size)))
+    idx = list(range(shard * size, min(n, (shard + 1) * size))) if shard >= 0 else []
     if not idx:
         raise ValueError(f"robustness shard {shard} is empty (draws_per_level={n}, shard_size={size})")
     factors, phases = draws(cfg, level, idx)
