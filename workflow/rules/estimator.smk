@@ -22,9 +22,9 @@ rule estimator:
     params:
         code=code_hash("study.estimator"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg} "
-        "--out-dir $(dirname {output.data[0]}) --table {output.table} --runs {output.runs} "
-        "--rules {output.rules} --eq55 {output.eq55} --intervals {output.intervals} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg:q} "
+        '--out-dir "$(dirname {output.data[0]:q})" --table {output.table:q} --runs {output.runs:q} '
+        "--rules {output.rules:q} --eq55 {output.eq55:q} --intervals {output.intervals:q} > {log:q} 2>&1"
 
 
 rule estimator_figure:
@@ -46,4 +46,4 @@ rule estimator_figure:
     params:
         code=code_hash("render.estimator_report"),
     shell:
-        "afhsm estimator-figure --data {input} --out {output} > {log} 2>&1"
+        "afhsm estimator-figure --data {input:q} --out {output:q} > {log:q} 2>&1"

@@ -27,8 +27,8 @@ for _sc in SCENARIOS:
                 else ""
             ),
         shell:
-            "afhsm figures --scenario {params.scenario} --sm {input.sm} "
-            "--afhsm {input.afhsm} --config {input.cfg} --out figures {params.first} > {log} 2>&1"
+            "afhsm figures --scenario {params.scenario} --sm {input.sm:q} "
+            "--afhsm {input.afhsm:q} --config {input.cfg:q} --out figures {params.first} > {log:q} 2>&1"
 
 
 rule diagrams:
@@ -63,4 +63,4 @@ rule diagrams:
     params:
         code=code_hash("render.diagrams"),
     shell:
-        "afhsm diagrams --config {input.cfg} --out figures > {log} 2>&1"
+        "afhsm diagrams --config {input.cfg:q} --out figures > {log:q} 2>&1"

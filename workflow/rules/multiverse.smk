@@ -27,7 +27,7 @@ rule multiverse_design:
     params:
         code=code_hash("study.multiverse_cli"),
     shell:
-        "afhsm multiverse design --config {input.cfg} --assumptions {input.assumptions} --out {output} > {log} 2>&1"
+        "afhsm multiverse design --config {input.cfg:q} --assumptions {input.assumptions:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_shard:
@@ -52,9 +52,9 @@ rule multiverse_shard:
         code=code_hash("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg} "
-        "--assumptions {input.assumptions} --design {input.design} --shard {wildcards.shard} "
-        "--shards {params.shards} --out {output} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg:q} "
+        "--assumptions {input.assumptions:q} --design {input.design:q} --shard {wildcards.shard} "
+        "--shards {params.shards} --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_flips:
@@ -79,9 +79,9 @@ rule multiverse_flips:
         code=code_hash("study.multiverse_cli"),
         shards=len(MV_SHARDS),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg} "
-        "--assumptions {input.assumptions} --claims {input.claims} --part {wildcards.shard} "
-        "--parts {params.shards} --resolution {input.resolution} --out {output} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg:q} "
+        "--assumptions {input.assumptions:q} --claims {input.claims:q} --part {wildcards.shard} "
+        "--parts {params.shards} --resolution {input.resolution:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_analyse:
@@ -139,10 +139,10 @@ rule multiverse_analyse:
     params:
         code=code_hash("study.multiverse_cli"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg} "
-        "--assumptions {input.assumptions} --claims {input.claims} --design {input.design} "
-        "--runs {input.runs} --flips {input.flips} --resolution {input.resolution} --outdir results/multiverse "
-        "--variant {output.variant} --by-rule {input.by_rule} --fronts-pairs {input.fronts_pairs} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg:q} "
+        "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
+        "--runs {input.runs:q} --flips {input.flips:q} --resolution {input.resolution:q} --outdir results/multiverse "
+        "--variant {output.variant:q} --by-rule {input.by_rule:q} --fronts-pairs {input.fronts_pairs:q} > {log:q} 2>&1"
 
 
 rule multiverse_figures:
@@ -166,7 +166,7 @@ rule multiverse_figures:
     params:
         code=code_hash("render.multiverse_report"),
     shell:
-        "afhsm multiverse-figures --results results/multiverse --out {output} > {log} 2>&1"
+        "afhsm multiverse-figures --results results/multiverse --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_specification_curve:
@@ -191,7 +191,7 @@ rule multiverse_specification_curve:
     params:
         code=code_hash("render.specification_curve"),
     shell:
-        "afhsm specification-curve --results $(dirname {input.verdicts}) --out {output.png} > {log} 2>&1"
+        'afhsm specification-curve --results "$(dirname {input.verdicts:q})" --out {output.png:q} > {log:q} 2>&1'
 
 
 MULTIVERSE_OUTPUTS = [

@@ -23,7 +23,7 @@ rule notebook:
     params:
         code=lambda wc: script_code_hash(repo_path("notebooks", f"{wc.notebook}.py")),
     shell:
-        "AFHSM_CONFIG={input.cfg} AFHSM_RESULTS=results MPLBACKEND=module://matplotlib_inline.backend_inline "
-        "jupytext --to ipynb --execute --run-path . {input.src} -o {output.ipynb} > {log} 2>&1 && "
-        "jupyter nbconvert --to html --no-prompt {output.ipynb} --output-dir $(dirname {output.html}) "
-        "--output {wildcards.notebook} >> {log} 2>&1"
+        "AFHSM_CONFIG={input.cfg:q} AFHSM_RESULTS=results MPLBACKEND=module://matplotlib_inline.backend_inline "
+        "jupytext --to ipynb --execute --run-path . {input.src:q} -o {output.ipynb:q} > {log:q} 2>&1 && "
+        'jupyter nbconvert --to html --no-prompt {output.ipynb:q} --output-dir "$(dirname {output.html:q})" '
+        "--output {wildcards.notebook} >> {log:q} 2>&1"

@@ -36,10 +36,10 @@ rule paper_check:
     params:
         code=code_hash("paper_check.cli"),  # the paper-check console script
     shell:
-        "paper-check --summary {input.summary} --claims {input.claims} --config {input.cfg} "
-        "--summary-saturation {input.summary_saturation} --resolution {input.resolution} "
-        "--equal-gain {input.equal_gain} --gain-rules {input.gain_rules} --by-rule-csv {output.by_rule} "
-        "--json {output.json} --no-fail > {output.txt} 2> {log}"
+        "paper-check --summary {input.summary:q} --claims {input.claims:q} --config {input.cfg:q} "
+        "--summary-saturation {input.summary_saturation:q} --resolution {input.resolution:q} "
+        "--equal-gain {input.equal_gain:q} --gain-rules {input.gain_rules:q} --by-rule-csv {output.by_rule:q} "
+        "--json {output.json:q} --no-fail > {output.txt:q} 2> {log:q}"
 
 
 rule paper_check_gate:
@@ -58,4 +58,4 @@ rule paper_check_gate:
     params:
         code=code_hash("paper_check.cli"),
     shell:
-        "cat {input.txt}; paper-check --gate {input.json} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"
+        "cat {input.txt:q}; paper-check --gate {input.json:q} 2>&1 | tee {log:q}; exit ${{PIPESTATUS[0]}}"

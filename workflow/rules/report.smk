@@ -17,7 +17,7 @@ rule provenance:
         env=environment_hash(),
         code=code_hash("provenance"),
     shell:
-        "afhsm provenance --out {output} > {log} 2>&1"
+        "afhsm provenance --out {output:q} > {log:q} 2>&1"
 
 
 rule report:
@@ -78,8 +78,8 @@ rule report:
         code=code_hash("render.report"),
         repo=REPO,
     shell:
-        "afhsm report --config {input.cfg} --figures figures --results results "
-        "--assumptions {input.assumptions} --repo {params.repo:q} --out {output} > {log} 2>&1"
+        "afhsm report --config {input.cfg:q} --figures figures --results results "
+        "--assumptions {input.assumptions:q} --repo {params.repo:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule compare_reference:
@@ -122,8 +122,8 @@ rule compare_reference:
         code=code_hash("study.reference"),
         reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
-        "afhsm reference compare --results results --figures figures --reference {params.reference} "
-        "--out {output} > {log} 2>&1"
+        "afhsm reference compare --results results --figures figures --reference {params.reference:q} "
+        "--out {output:q} > {log:q} 2>&1"
 
 
 rule snakemake_report:
@@ -147,5 +147,5 @@ rule snakemake_report:
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:
-        "afhsm snakemake-report --config {input.cfg} --results results --captions {params.templates} "
-        "--out {params.out_dir} > {log} 2>&1"
+        "afhsm snakemake-report --config {input.cfg:q} --results results --captions {params.templates:q} "
+        "--out {params.out_dir:q} > {log:q} 2>&1"

@@ -28,8 +28,8 @@ rule robustness_shard:
     params:
         code=ROBUST_DATA_CODE,
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg} "
-        "--level {wildcards.level} --shard {wildcards.shard} --out {output} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg:q} "
+        "--level {wildcards.level} --shard {wildcards.shard} --out {output:q} > {log:q} 2>&1"
 
 
 rule robustness_aggregate:
@@ -49,8 +49,8 @@ rule robustness_aggregate:
     params:
         code=ROBUST_CLAIMS_CODE,
     shell:
-        "afhsm robustness aggregate --config {input.cfg} --claims {input.claims} "
-        "--resolution {input.resolution} --out {output.csv} {input.shards} > {log} 2>&1"
+        "afhsm robustness aggregate --config {input.cfg:q} --claims {input.claims:q} "
+        "--resolution {input.resolution:q} --out {output.csv:q} {input.shards:q} > {log:q} 2>&1"
 
 
 rule gain_map:
@@ -69,8 +69,8 @@ rule gain_map:
     params:
         code=ROBUST_CLAIMS_CODE,
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg} "
-        "--claims {input.claims} --resolution {input.resolution} --out {output.csv} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm robustness gainmap --config {input.cfg:q} "
+        "--claims {input.claims:q} --resolution {input.resolution:q} --out {output.csv:q} > {log:q} 2>&1"
 
 
 rule theory:
@@ -88,8 +88,8 @@ rule theory:
     params:
         code=ROBUST_DATA_CODE,
     shell:
-        "afhsm robustness theory --config {input.cfg} --sim-dir $(dirname {input.sims[0]}) --out {output.csv} "
-        "> {log} 2>&1"
+        'afhsm robustness theory --config {input.cfg:q} --sim-dir "$(dirname {input.sims[0]:q})" --out {output.csv:q} '
+        "> {log:q} 2>&1"
 
 
 rule baselines:
@@ -106,7 +106,7 @@ rule baselines:
     params:
         code=ROBUST_DATA_CODE,
     shell:
-        "afhsm robustness baselines --config {input.cfg} --out {output} > {log} 2>&1"
+        "afhsm robustness baselines --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule saturation:
@@ -123,7 +123,7 @@ rule saturation:
     params:
         code=ROBUST_DATA_CODE,
     shell:
-        "afhsm robustness saturation --config {input.cfg} --out {output.csv} > {log} 2>&1"
+        "afhsm robustness saturation --config {input.cfg:q} --out {output.csv:q} > {log:q} 2>&1"
 
 
 rule robustness_figures:
@@ -156,6 +156,6 @@ rule robustness_figures:
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness-figures --config {input.cfg} --dir {params.out_dir} "
-        "--sim-dir {params.sim_dir} --estimator-dir {params.estimator_dir} "
-        "{input.shards} > {log} 2>&1"
+        "afhsm robustness-figures --config {input.cfg:q} --dir {params.out_dir:q} "
+        "--sim-dir {params.sim_dir:q} --estimator-dir {params.estimator_dir:q} "
+        "{input.shards:q} > {log:q} 2>&1"

@@ -16,7 +16,7 @@ rule effective_config:
     # a shell job, not `run:` -- Snakemake runs a `run:` job in a fresh Snakemake process that
     # parses the whole workflow again (4-14 s here, at the head of every other job)
     shell:
-        "printf '%s' {params.text:q} > {output} 2> {log}"
+        "printf '%s' {params.text:q} > {output:q} 2> {log:q}"
 
 
 rule simulate:
@@ -37,7 +37,7 @@ rule simulate:
         code=code_hash("run"),  # `afhsm run` = afhsm.cli
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
-        "--config {input.cfg} --npz {output.npz} --json {output.json} > {log} 2>&1"
+        "--config {input.cfg:q} --npz {output.npz:q} --json {output.json:q} > {log:q} 2>&1"
 
 
 rule simulate_saturation:
@@ -56,4 +56,4 @@ rule simulate_saturation:
         code=code_hash("run"),  # `afhsm run --saturation-check`
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
-        "--config {input.cfg} --saturation-check --json {output.json} > {log} 2>&1"
+        "--config {input.cfg:q} --saturation-check --json {output.json:q} > {log:q} 2>&1"

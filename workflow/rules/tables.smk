@@ -21,7 +21,7 @@ rule summary:
     params:
         code=code_hash("study.tables"),
     shell:
-        "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv:q} --html {output.html:q} {input:q} > {log:q} 2>&1"
 
 
 rule errata:
@@ -38,7 +38,7 @@ rule errata:
     params:
         code=code_hash("study.errata"),
     shell:
-        "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
+        "afhsm errata --config {input.cfg:q} --json {output:q} > {log:q} 2>&1"
 
 
 rule equal_gain:
@@ -61,7 +61,7 @@ rule equal_gain:
     params:
         code=code_hash("study.ablation"),
     shell:
-        "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm ablation --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule summary_saturation:
@@ -78,7 +78,7 @@ rule summary_saturation:
     params:
         code=code_hash("study.tables", "metrics"),
     shell:
-        "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
 
 
 rule gain_rules:
@@ -101,7 +101,7 @@ rule gain_rules:
     params:
         code=code_hash("study.gain_rules"),
     shell:
-        "afhsm gain-rules --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm gain-rules --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule resolution:
@@ -120,7 +120,7 @@ rule resolution:
     params:
         code=code_hash("study.resolution"),
     shell:
-        "afhsm resolution --config {input.cfg} --gain-rules {input.gains} --csv {output} > {log} 2>&1"
+        "afhsm resolution --config {input.cfg:q} --gain-rules {input.gains:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule control_rate:
@@ -143,7 +143,7 @@ rule control_rate:
     params:
         code=code_hash("study.control_rate"),
     shell:
-        "afhsm control-rate --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm control-rate --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule control_rate_figure:
@@ -167,7 +167,7 @@ rule control_rate_figure:
     params:
         code=code_hash("render.control_rate"),
     shell:
-        "afhsm control-rate-figure --csv {input.csv} --config {input.cfg} --png {output.png} > {log} 2>&1"
+        "afhsm control-rate-figure --csv {input.csv:q} --config {input.cfg:q} --png {output.png:q} > {log:q} 2>&1"
 
 
 rule fronts_run:
@@ -187,8 +187,8 @@ rule fronts_run:
     params:
         code=code_hash("study.fronts"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg} --scenario {wildcards.scenario} "
-        "--out {output} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg:q} --scenario {wildcards.scenario} "
+        "--out {output:q} > {log:q} 2>&1"
 
 
 rule fronts_analyse:
@@ -216,8 +216,8 @@ rule fronts_analyse:
     params:
         code=code_hash("study.fronts_analysis"),
     shell:
-        "afhsm fronts-analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
-        "--outdir $(dirname {output.runs}) {input.runs} > {log} 2>&1"
+        "afhsm fronts-analyse --config {input.cfg:q} --claims {input.claims:q} --resolution {input.resolution:q} "
+        '--outdir "$(dirname {output.runs:q})" {input.runs:q} > {log:q} 2>&1'
 
 
 rule fronts_figure:
@@ -242,5 +242,5 @@ rule fronts_figure:
         code=code_hash("render.fronts"),
         draws=config["fronts"]["plant_draws"],
     shell:
-        "afhsm fronts-figure --runs {input.runs} --summary {input.summary} --scenario {wildcards.scenario} "
-        "--plant-draws {params.draws} --png {output.png} > {log} 2>&1"
+        "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --scenario {wildcards.scenario} "
+        "--plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"
