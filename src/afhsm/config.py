@@ -81,7 +81,7 @@ def read_yaml(path: str | os.PathLike):
         with open(path, encoding="utf-8") as fh:
             return yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise ValueError(f"{os.fspath(path)!r}: not a valid configuration file: {_cut(str(exc))}") from None
+        raise ValueError(f"config {os.fspath(path)}: not valid YAML: {_cut(str(exc))}") from None
 
 
 def _cut(text: str, n: int = MESSAGE_CHARS) -> str:
@@ -303,9 +303,18 @@ def _load_cached(path: str, mtime: float) -> dict:
 
 
 def load_config(path: str | os.PathLike | None = None) -> dict:
-    """Read and validate a YAML configuration (default: :func:`config_path`)."""
+    """Read and validate a YAML configuration (default: :func:`config_path`).
+
+    Raises ``ValueError`` naming the file for malformed YAML or a value the schema
+    rejects, ``OSError`` (``FileNotFoundError``, ...) when the file cannot be read.
+    """
     p = Path(path) if path is not None else config_path()
-    return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
+    try:
+        return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
+    except ValueError as exc:
+        if str(exc).startswith(f"config {p}"):  # read_yaml named it already
+            raise
+        raise ValueError(f"config {p}: {exc}") from exc
 
 
 def default_config() -> dict:

@@ -27,6 +27,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from ._cli import command
 from ._io import atomic_write_json
 
 __all__ = ["COMPUTING", "collect", "computing_environment", "computing_versions", "installed_packages", "main"]
@@ -125,6 +126,7 @@ def collect() -> dict:
     }
 
 
+@command("afhsm provenance")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm provenance",

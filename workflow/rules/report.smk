@@ -18,7 +18,7 @@ rule provenance:
         code=code_hash("provenance"),
         env=computing_environment(),
     shell:
-        "afhsm provenance --out {output} > {log} 2>&1"
+        "afhsm provenance --out {output:q} > {log:q} 2>&1"
 
 
 rule report:
@@ -80,9 +80,9 @@ rule report:
         env=computed_by("render.report"),
         repo=REPO,
     shell:
-        "afhsm report --config {input.cfg} --figures figures --results results "
-        "--assumptions {input.assumptions} --repo {params.repo:q} --notebooks {input.notebooks:q} "
-        "--out {output} > {log} 2>&1"
+        "afhsm report --config {input.cfg:q} --figures figures --results results "
+        "--assumptions {input.assumptions:q} --repo {params.repo:q} --notebooks {input.notebooks:q} "
+        "--out {output:q} > {log:q} 2>&1"
 
 
 rule compare_reference:
@@ -126,8 +126,8 @@ rule compare_reference:
         env=computed_by("study.reference"),
         reference=lambda wildcards, input: os.path.dirname(input.manifest),
     shell:
-        "afhsm reference compare --results results --figures figures --reference {params.reference} "
-        "--out {output} > {log} 2>&1"
+        "afhsm reference compare --results results --figures figures --reference {params.reference:q} "
+        "--out {output:q} > {log:q} 2>&1"
 
 
 rule snakemake_report:
@@ -152,5 +152,5 @@ rule snakemake_report:
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:
-        "afhsm snakemake-report --config {input.cfg} --results results --captions {params.templates} "
-        "--out {params.out_dir} > {log} 2>&1"
+        "afhsm snakemake-report --config {input.cfg:q} --results results --captions {params.templates:q} "
+        "--out {params.out_dir:q} > {log:q} 2>&1"

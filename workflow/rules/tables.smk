@@ -22,7 +22,7 @@ rule summary:
         code=code_hash("study.tables"),
         env=computed_by("study.tables"),
     shell:
-        "afhsm tables --csv {output.csv} --html {output.html} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv:q} --html {output.html:q} {input:q} > {log:q} 2>&1"
 
 
 rule errata:
@@ -40,7 +40,7 @@ rule errata:
         code=code_hash("study.errata"),
         env=computed_by("study.errata"),
     shell:
-        "afhsm errata --config {input.cfg} --json {output} > {log} 2>&1"
+        "afhsm errata --config {input.cfg:q} --json {output:q} > {log:q} 2>&1"
 
 
 rule equal_gain:
@@ -64,7 +64,7 @@ rule equal_gain:
         code=code_hash("study.ablation"),
         env=computed_by("study.ablation"),
     shell:
-        "afhsm ablation --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm ablation --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule summary_saturation:
@@ -82,7 +82,7 @@ rule summary_saturation:
         code=code_hash("study.tables", "metrics"),
         env=computed_by("study.tables", "metrics"),
     shell:
-        "afhsm tables --csv {output.csv} {input} > {log} 2>&1"
+        "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
 
 
 rule gain_rules:
@@ -106,7 +106,7 @@ rule gain_rules:
         code=code_hash("study.gain_rules"),
         env=computed_by("study.gain_rules"),
     shell:
-        "afhsm gain-rules --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm gain-rules --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule resolution:
@@ -126,7 +126,7 @@ rule resolution:
         code=code_hash("study.resolution"),
         env=computed_by("study.resolution"),
     shell:
-        "afhsm resolution --config {input.cfg} --gain-rules {input.gains} --csv {output} > {log} 2>&1"
+        "afhsm resolution --config {input.cfg:q} --gain-rules {input.gains:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule control_rate:
@@ -150,7 +150,7 @@ rule control_rate:
         code=code_hash("study.control_rate"),
         env=computed_by("study.control_rate"),
     shell:
-        "afhsm control-rate --config {input.cfg} --csv {output} > {log} 2>&1"
+        "afhsm control-rate --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
 
 
 rule control_rate_figure:
@@ -175,7 +175,7 @@ rule control_rate_figure:
         code=code_hash("render.control_rate"),
         env=computed_by("render.control_rate"),
     shell:
-        "afhsm control-rate-figure --csv {input.csv} --config {input.cfg} --png {output.png} > {log} 2>&1"
+        "afhsm control-rate-figure --csv {input.csv:q} --config {input.cfg:q} --png {output.png:q} > {log:q} 2>&1"
 
 
 rule fronts_run:
@@ -196,8 +196,8 @@ rule fronts_run:
         code=code_hash("study.fronts"),
         env=computed_by("study.fronts"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg} --scenario {wildcards.scenario} "
-        "--out {output} > {log} 2>&1"
+        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg:q} --scenario {wildcards.scenario} "
+        "--out {output:q} > {log:q} 2>&1"
 
 
 rule fronts_analyse:
@@ -226,8 +226,8 @@ rule fronts_analyse:
         code=code_hash("study.fronts_analysis"),
         env=computed_by("study.fronts_analysis"),
     shell:
-        "afhsm fronts-analyse --config {input.cfg} --claims {input.claims} --resolution {input.resolution} "
-        "--outdir $(dirname {output.runs}) {input.runs} > {log} 2>&1"
+        "afhsm fronts-analyse --config {input.cfg:q} --claims {input.claims:q} --resolution {input.resolution:q} "
+        '--outdir "$(dirname {output.runs:q})" {input.runs:q} > {log:q} 2>&1'
 
 
 rule fronts_figure:
@@ -253,5 +253,5 @@ rule fronts_figure:
         env=computed_by("render.fronts"),
         draws=config["fronts"]["plant_draws"],
     shell:
-        "afhsm fronts-figure --runs {input.runs} --summary {input.summary} --scenario {wildcards.scenario} "
-        "--plant-draws {params.draws} --png {output.png} > {log} 2>&1"
+        "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --scenario {wildcards.scenario} "
+        "--plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._cli import command
+from .._io import reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "main"]
@@ -24,12 +26,13 @@ __all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "ma
 
 # ----------------------------------------------------------------------------- figure
 def _load_fig(path) -> tuple[dict, dict]:
-    d = np.load(path)
-    meta = json.loads(str(d["meta"]))
-    data = {
-        lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
-        for lab in meta["labels"]
-    }
+    with reading(path, "estimator figure data (NPZ of afhsm estimator run)"):
+        d = np.load(path)
+        meta = json.loads(str(d["meta"]))
+        data = {
+            lab: {k.split("__")[-1]: d[k] for k in d.files if k.startswith(lab.replace("/", "__") + "__")}
+            for lab in meta["labels"]
+        }
     return meta, data
 
 
@@ -365,6 +368,7 @@ max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
 
 
 # ----------------------------------------------------------------------------- CLI
+@command("afhsm estimator-figure")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm estimator-figure",
@@ -373,11 +377,7 @@ def main(argv=None) -> int:
     ap.add_argument("--data", required=True, help="{scenario}.npz of afhsm estimator run")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    try:
-        estimator_figure(args.data, args.out)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"afhsm.render.estimator_report: error: {exc}", file=sys.stderr)
-        return 2
+    estimator_figure(args.data, args.out)
     return 0
 
 

@@ -23,9 +23,9 @@ from pathlib import Path
 import yaml
 
 from paper_check.cli import recompute
-from paper_check.inputs import InputError
 
 from .. import _libm
+from .._cli import command
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
@@ -1129,6 +1129,7 @@ the difference is the estimator's.</p>
 _TABLE_OPEN = re.compile(r"<table(?=[\s>])")
 
 
+@command("afhsm report")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm report",
@@ -1142,13 +1143,9 @@ def main(argv=None) -> int:
     ap.add_argument("--notebooks", nargs="*", default=[], help="executed notebook pages (HTML) to embed")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    try:
-        text = build_report(
-            load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
-        )
-    except (OSError, ValueError, KeyError, InputError) as exc:
-        print(f"afhsm.render.report: error: {exc}", file=sys.stderr)
-        return 2
+    text = build_report(
+        load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
+    )
     out = atomic_write_text(args.out, text)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
     return 0

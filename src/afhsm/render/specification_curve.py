@@ -14,9 +14,11 @@ choices sort the points that do from those that do not.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
+
+from .._cli import command
+from .._io import read_rows
 
 __all__ = ["render", "main"]
 
@@ -30,9 +32,16 @@ MARKS = {
 TOP = 3
 
 
+#: the columns each input of :func:`render` needs
+NEED = {
+    "verdicts.csv": ("claim", "scenario", "status", "holds", "y", "point"),
+    "design.csv": ("point",),
+    "sensitivity.csv": ("claim", "scenario", "rank", "choice"),
+}
+
+
 def _rows(path) -> list[dict]:
-    with open(path, newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+    return read_rows(path, NEED.get(Path(path).name, ()), "multiverse table")
 
 
 def _kind(v: dict) -> str:
@@ -118,6 +127,7 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
     return fig
 
 
+@command("afhsm specification-curve")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm specification-curve",
@@ -127,14 +137,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="output PNG")
     args = ap.parse_args(argv)
     d = Path(args.results)
-    try:
-        verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))
-        if not verdicts:
-            raise ValueError(f"{d / 'verdicts.csv'}: no rows")
-        fig = render(verdicts, design, sens)
-    except (OSError, KeyError, ValueError) as exc:
-        print(f"afhsm specification-curve: error: {exc}", file=sys.stderr)
-        return 2
+    verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))
+    if not verdicts:
+        raise ValueError(f"{d / 'verdicts.csv'}: no rows")
+    fig = render(verdicts, design, sens)
     from .style import save_atomic
 
     save_atomic(fig, Path(args.out), "png")

@@ -36,7 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write_text, csv_text
+from .._cli import command
+from .._io import atomic_write_text, csv_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
@@ -77,8 +78,10 @@ def n_shards(cfg: dict) -> int:
 def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
     """Metrics of every controller, scenario and draw of one shard (one row each)."""
     rb = cfg["robustness"]
+    if not 0 <= level < len(rb["levels"]):
+        raise ValueError(f"robustness level {level} does not exist (robustness.levels has {len(rb['levels'])})")
     n, size = int(rb["draws_per_level"]), int(rb["shard_size"])
-    idx = list(range(shard * size, min(n, (shard + 1) * size)))
+    idx = list(range(shard * size, min(n, (shard + 1) * size))) if shard >= 0 else []
     if not idx:
         raise ValueError(f"robustness shard {shard} is empty (draws_per_level={n}, shard_size={size})")
     factors, phases = draws(cfg, level, idx)
@@ -328,10 +331,12 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     out = []
     for sc in cfg["scenarios"]:
         for ctl in CONTROLLERS:
-            d = np.load(Path(sim_dir) / f"{sc}_{ctl}.npz")
-            meta = json.loads(str(d["meta"]))
-            gamma = np.array(meta["gamma"])
-            V, t = d["V"], d["t"]
+            path = Path(sim_dir) / f"{sc}_{ctl}.npz"
+            with reading(path, "NPZ of afhsm run"):
+                d = np.load(path)
+                meta = json.loads(str(d["meta"]))
+                gamma = np.array(meta["gamma"])
+                V, t = d["V"], d["t"]
             every = int(round((t[1] - t[0]) / float(meta["dt"]))) if t.size > 1 else 1
             dV = np.diff(V)
             held = np.abs(d["e_d"]) < gamma
@@ -363,23 +368,22 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
 
 # ----------------------------------------------------------------------------- CLI
 def _load_claims(path):
-    import yaml
+    """The claims file, validated before any run (paper_check's reader)."""
+    from paper_check.inputs import load_claims
 
-    return yaml.safe_load(Path(path).read_text())
+    return load_claims(path)
 
 
 def _resolution(path):
     """The fair rule's resolution of each ratio (paper_check's reader), or None."""
     if path is None:
         return None
-    from paper_check.inputs import InputError, read_resolution_csv
+    from paper_check.inputs import read_resolution_csv
 
-    try:
-        return read_resolution_csv(path)
-    except InputError as exc:
-        raise ValueError(str(exc)) from None
+    return read_resolution_csv(path)
 
 
+@command("afhsm robustness")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm robustness",
@@ -414,24 +418,20 @@ def main(argv=None) -> int:
     t.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
-    try:
-        if args.cmd == "shard":
-            atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
-        elif args.cmd == "aggregate":
-            rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
-            atomic_write_text(args.out, rows_to_csv(rows))
-        elif args.cmd == "gainmap":
-            rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
-            atomic_write_text(args.out, rows_to_csv(rows))
-        elif args.cmd == "baselines":
-            atomic_write_text(args.out, rows_to_csv(baselines(cfg)))
-        elif args.cmd == "saturation":
-            atomic_write_text(args.out, rows_to_csv(saturation_stress(cfg)))
-        elif args.cmd == "theory":
-            atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"afhsm.study.robustness: error: {exc}", file=sys.stderr)
-        return 2
+    if args.cmd == "shard":
+        atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
+    elif args.cmd == "aggregate":
+        rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
+        atomic_write_text(args.out, rows_to_csv(rows))
+    elif args.cmd == "gainmap":
+        rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
+        atomic_write_text(args.out, rows_to_csv(rows))
+    elif args.cmd == "baselines":
+        atomic_write_text(args.out, rows_to_csv(baselines(cfg)))
+    elif args.cmd == "saturation":
+        atomic_write_text(args.out, rows_to_csv(saturation_stress(cfg)))
+    elif args.cmd == "theory":
+        atomic_write_text(args.out, rows_to_csv(theory_checks(cfg, args.sim_dir)))
     return 0
 
 

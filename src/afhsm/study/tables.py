@@ -19,7 +19,8 @@ import json
 import sys
 from pathlib import Path
 
-from .._io import atomic_write_text
+from .._cli import command
+from .._io import atomic_write_text, reading
 from ..metrics import METRIC_NAMES
 
 __all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
@@ -45,12 +46,12 @@ def read_runs(paths) -> list[dict]:
     """Rows ``{"scenario", "controller", <metrics>}`` from the CLI's JSON files."""
     rows = []
     for p in paths:
-        data = json.loads(Path(p).read_text())
-        try:
+        with reading(p, "metrics JSON of afhsm run"):
+            data = json.loads(Path(p).read_text())
+            if not isinstance(data, dict):
+                raise ValueError(f"top level is a {type(data).__name__}, not an object")
             row = {"scenario": data["scenario"], "controller": data["controller"]}
             row.update({k: data["metrics"][k] for k in METRIC_NAMES})
-        except KeyError as exc:
-            raise ValueError(f"{p}: missing key {exc}") from None
         rows.append(row)
     return rows
 
@@ -87,6 +88,7 @@ def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
     return rows
 
 
+@command("afhsm tables")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm tables",
@@ -96,11 +98,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True)
     ap.add_argument("--html", default=None)
     args = ap.parse_args(argv)
-    try:
-        rows = write_summary(args.runs, args.csv, args.html)
-    except (ValueError, FileNotFoundError, json.JSONDecodeError) as exc:
-        print(f"afhsm.study.tables: error: {exc}", file=sys.stderr)
-        return 2
+    rows = write_summary(args.runs, args.csv, args.html)
     print(f"wrote {args.csv} ({len(rows)} rows)")
     return 0
 
