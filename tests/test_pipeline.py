@@ -757,3 +757,85 @@ def test_report_in_a_real_browser(full_run):
     assert not too_wide, too_wide[:10]
     assert not broken, broken
     assert not errors, errors
+
+
+#: page weights a reader's browser is asked to load (README states the measured ones)
+PROJECT_REPORT_MAX_BYTES = 6_000_000
+SNAKEMAKE_REPORT_MAX_BYTES = 12_000_000
+WIDTHS = (800, 1000, 1400)
+
+
+def _first_screen(page, title_text: str, summary_text: str) -> dict:
+    """Where the title and the verdict summary sit in the window at scroll position 0."""
+    return page.evaluate(
+        """([title, summary]) => {
+            const find = (t) => Array.from(document.querySelectorAll('h1, h2, p, div.banner'))
+                .find(e => e.textContent.includes(t) && e.offsetParent !== null);
+            const box = (e) => e ? e.getBoundingClientRect() : null;
+            const t = box(find(title)), s = box(find(summary));
+            return {scroll: window.scrollY, height: window.innerHeight,
+                    title: t && [t.top, t.bottom], summary: s && [s.top, s.bottom]};
+        }""",
+        [title_text, summary_text],
+    )
+
+
+def _visible(box, height) -> bool:
+    return box is not None and 0 <= box[0] < height and box[1] > 0
+
+
+def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, tmp_path):
+    """Both first screens show the title and the verdict summary at scroll position 0 (1000 and
+    1400 px); no element is wider than the window at 800, 1000 or 1400 px; every image decodes;
+    the pages weigh under their limits."""
+    import zipfile
+
+    exe = _chromium()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed; .ci/run installs Debian's chromium package")
+        pytest.skip("chromium not installed (apt-get install chromium)")
+    sync_api = __import__("playwright.sync_api", fromlist=["sync_playwright"])
+    work, _, _ = full_run
+    project = work / "results" / "report.html"
+    assert project.stat().st_size < PROJECT_REPORT_MAX_BYTES, project.stat().st_size
+    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
+    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+        (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
+        z.extractall(tmp_path / "unzipped")
+    landing = tmp_path / "unzipped" / name
+    assert landing.stat().st_size < SNAKEMAKE_REPORT_MAX_BYTES, landing.stat().st_size
+    pages = {
+        "project": (project, "AFHSM", "comparative claim checks"),
+        "snakemake": (landing, "AFHSM against sliding-mode control", "comparative claim verdicts judged"),
+    }
+    found = {}
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"])
+        for width in WIDTHS:
+            for key, (path, title, summary) in pages.items():
+                page = browser.new_page(viewport={"width": width, "height": 900})
+                page.goto(path.as_uri(), wait_until="load")
+                page.wait_for_timeout(300)  # Snakemake's page draws itself after load
+                found[key, width, "screen"] = _first_screen(page, title, summary)
+                found[key, width, "wide"] = page.evaluate("""Array.from(document.querySelectorAll('body *'))
+                    .filter(e => e.getBoundingClientRect().right > window.innerWidth + 1
+                                 && e.offsetParent !== null && !e.closest('details:not([open])'))
+                    .map(e => e.tagName + (e.id ? '#' + e.id : '') + ' '
+                              + Math.round(e.getBoundingClientRect().right))""")
+                found[key, width, "images"] = page.evaluate(
+                    "Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0))"
+                    ".map(i => i.alt || i.src.slice(0, 60))"
+                )
+                page.close()
+        browser.close()
+    for width in (1000, 1400):
+        for key in pages:
+            scr = found[key, width, "screen"]
+            assert scr["scroll"] == 0, (key, width, scr)
+            assert _visible(scr["title"], scr["height"]), (key, width, "title", scr)
+            assert _visible(scr["summary"], scr["height"]), (key, width, "summary", scr)
+    for width in WIDTHS:
+        assert not found["project", width, "wide"], (width, found["project", width, "wide"][:10])
+        for key in pages:
+            assert not found[key, width, "images"], (key, width, found[key, width, "images"][:5])

@@ -63,11 +63,13 @@ rule report:
         assumptions=repo_path("config", "assumptions.yaml"),
         claims=repo_path("paper_check", "claims.yaml"),
     output:
-        report(
-            "results/report.html",
+        html="results/report.html",
+        # Snakemake's report embeds every figure already: it attaches the project report without them
+        text=report(
+            "results/report_text.html",
             caption="../report/report.rst",
             category="Report",
-            labels={"report": "project report"},
+            labels={"report": "project report (text; figures under Figures)"},
         ),
     log:
         "results/logs/report.log",
@@ -82,7 +84,7 @@ rule report:
     shell:
         "afhsm report --config {input.cfg:q} --figures figures --results results "
         "--assumptions {input.assumptions:q} --repo {params.repo:q} --notebooks {input.notebooks:q} "
-        "--out {output:q} > {log:q} 2>&1"
+        "--out {output.html:q} --text-out {output.text:q} > {log:q} 2>&1"
 
 
 rule compare_reference:

@@ -33,7 +33,7 @@ from .estimator_report import estimator_section_html
 from .figures import figure_specs
 from .style import embed_png
 
-__all__ = ["build_report"]
+__all__ = ["build_report", "without_images"]
 
 #: what the paper says of each kind of figure (Sec 4.3.1 / 4.3.2), by scenario index
 PAPER_SAYS = {
@@ -1127,6 +1127,19 @@ the difference is the estimator's.</p>
 
 
 _TABLE_OPEN = re.compile(r"<table(?=[\s>])")
+_IMG = re.compile(r'<img\b[^>]*?\balt="([^"]*)"[^>]*>')
+_IFRAME = re.compile(r"<iframe\b[^>]*></iframe>", re.S)
+
+
+def without_images(page: str) -> str:
+    """The report with every embedded figure replaced by its name, and the notebooks by a pointer:
+    what Snakemake's report attaches, which embeds the figures already (each figure once)."""
+    page = _IMG.sub(
+        lambda m: f'<span class="muted">[figure {m.group(1)}: under Figures in this report; drawn in '
+        "results/report.html]</span>",
+        page,
+    )
+    return _IFRAME.sub('<p class="muted">[the executed notebook: in results/report.html]</p>', page)
 
 
 @command("afhsm report")
@@ -1142,12 +1155,16 @@ def main(argv=None) -> int:
     ap.add_argument("--repo", default=".")
     ap.add_argument("--notebooks", nargs="*", default=[], help="executed notebook pages (HTML) to embed")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--text-out", help="also the report without its images (what Snakemake's report attaches)")
     args = ap.parse_args(argv)
     text = build_report(
         load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
     )
     out = atomic_write_text(args.out, text)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
+    if args.text_out:
+        lean = atomic_write_text(args.text_out, without_images(text))
+        print(f"wrote {lean} ({lean.stat().st_size / 1e6:.2f} MB)")
     return 0
 
 
