@@ -51,6 +51,7 @@ from paper_check.by_rule import rule_resolution as _rule_rows
 from paper_check.inputs import InputError
 
 from .._io import atomic_write_text
+from ._stats import wilson
 from .multiverse import CONTROLLERS, SPREAD_ROW, Choice, crn_seed, point_config, problem, run_point, write_csv
 
 __all__ = [
@@ -165,16 +166,6 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
                 "ratios": ratios,
             }
     return out
-
-
-def wilson(k: int, n: int) -> tuple[float, float]:
-    """95 % Wilson interval of a proportion k / n (scipy.stats.binomtest)."""
-    from scipy.stats import binomtest
-
-    if n == 0:
-        return (float("nan"), float("nan"))
-    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=0.95, method="wilson")
-    return (float(ci.low), float(ci.high))
 
 
 #: bootstrap replicates of a hold-fraction interval over Morris trajectories

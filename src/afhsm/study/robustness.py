@@ -41,6 +41,7 @@ from .._io import atomic_write_text, csv_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
+from ._stats import wilson
 
 __all__ = [
     "draws",
@@ -119,16 +120,6 @@ def read_csv(paths) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- statistics
-def wilson(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a proportion k/n (scipy's ``binomtest``); NaNs when n = 0."""
-    if n == 0:
-        return (math.nan, math.nan)
-    from scipy.stats import binomtest
-
-    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
-    return (float(ci.low), float(ci.high))
-
-
 def _claims_on(rows: list[dict], claims: dict, cfg: dict, resolution: dict | None = None) -> dict:
     """{(claim, scenario): holds} for one draw's rows (all scenarios x controllers).
 
