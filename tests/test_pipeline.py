@@ -102,17 +102,9 @@ def dry_run_jobs(workdir, *args, env=None) -> dict:
     return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
 
 
-#: the paper's configuration with a tiny robustness sweep (2 levels x 4 draws)
-TINY_SWEEP = {
-    "robustness": {
-        "levels": [0.0, 0.6],
-        "draws_per_level": 4,
-        "shard_size": 2,
-        "gain_map": {"gamma_scales": [0.5, 1.0], "adaptation_rates": [2.0, 8.0]},
-    },
-    # a tiny multiverse: 2 Morris trajectories, 2-point flip grid
-    "multiverse": {"morris_trajectories": 2, "shards": 2, "flip_grid": 2, "flip_bisections": 0},
-}
+#: the catalog's small test configuration (.test/config/config.yaml): the paper's runs, the
+#: studies cut to their smallest size (2 robustness levels x 4 draws, 2 Morris trajectories)
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
 
 #: sitecustomize for the full run: each Python process a job starts records, at exit,
@@ -133,7 +125,7 @@ def full_run(tmp_path_factory):
     base = tmp_path_factory.mktemp("pipeline")
     work = checkout_copy(base / "checkout")
     cfg = work / "tiny_sweep.yaml"
-    cfg.write_text(yaml.safe_dump(TINY_SWEEP))
+    shutil.copyfile(TEST_CONFIG, cfg)
     (base / "site").mkdir()
     (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
     (base / "imports").mkdir()
