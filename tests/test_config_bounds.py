@@ -138,7 +138,8 @@ def test_an_alias_bomb_is_refused_without_expanding_it(tmp_path):
 
 
 def test_every_shipped_config_validates():
-    for p in [ROOT / "config" / "config.yaml", *sorted((ROOT / "config" / "variants").glob("*.yaml"))]:
+    shipped = [ROOT / "config" / "config.yaml", ROOT / ".test" / "config" / "config.yaml"]
+    for p in shipped + sorted((ROOT / "config" / "variants").glob("*.yaml")):
         merged = C.read_yaml(ROOT / "config" / "config.yaml")
         update_config(merged, C.read_yaml(p))  # as snakemake --configfile merges them
         afhsm.validate_config(merged)
