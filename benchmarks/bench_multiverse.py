@@ -42,18 +42,15 @@ def _best(f, repeats):
 
 
 def single(repeats: int) -> dict:
-    import numpy as np
 
     import afhsm
-    from afhsm import _kernel as K
-    from afhsm.metrics import NACC
     from afhsm.simulate import Setup
 
     afhsm.simulate("convex", "afhsm", record=None)
     s = Setup.build("convex", "afhsm")
 
     def kernel():
-        K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), np.zeros(NACC), np.zeros((3, 7))))
+        s.run()
 
     out = {"steps": s.n_steps}
     # interleaved so that a change of machine load hits all three alike

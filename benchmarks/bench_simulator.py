@@ -33,7 +33,6 @@ import numpy as np
 import afhsm
 from afhsm import _kernel as K
 from afhsm.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, _control
-from afhsm.metrics import NACC
 from afhsm.model import _accel, _derived
 from afhsm.simulate import Setup
 
@@ -44,9 +43,8 @@ PHI = 0.01  # boundary layer (m/s) for the variable-step baselines
 def _kernel_seconds(setup: Setup, repeats: int) -> float:
     best = np.inf
     for _ in range(repeats):
-        args = setup.kernel_args(np.zeros((0, K.NREC)), np.zeros(NACC), np.zeros((3, 7)))
         t0 = time.perf_counter()
-        st, _ = K._run_one(*args)
+        st, _, _, _ = setup.run()
         best = min(best, time.perf_counter() - t0)
         assert st == K.OK
     return best

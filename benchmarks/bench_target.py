@@ -35,11 +35,10 @@ from afhsm.config import load_config
 from afhsm.study.multiverse import load_choices, make_design, point_config, point_seed, run_point
 repeats = int(sys.argv[1])
 s = Setup.build("convex", "afhsm")
-args = lambda: s.kernel_args(np.zeros((0, K.NREC)), np.zeros(NACC), np.zeros((3, 7)))
-K._run_one(*args())  # compile / load
+s.run()  # compile / load
 kernel = []
 for _ in range(repeats):
-    a = args(); t0 = time.perf_counter(); K._run_one(*a); kernel.append(time.perf_counter() - t0)
+    t0 = time.perf_counter(); s.run(); kernel.append(time.perf_counter() - t0)
 cfg = load_config("config/config.yaml")
 ch = load_choices("config/assumptions.yaml", cfg)
 u = make_design(ch, cfg["multiverse"])[7]

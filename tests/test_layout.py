@@ -217,3 +217,17 @@ def test_the_cycle_check_reports_a_circle_and_not_a_package_init(tmp_path):
     assert layer_violations(t) == []
     (tmp_path / "afhsm" / "c.py").write_text("Z = 1\n")  # the circle broken: nothing reported
     assert import_cycles(_fake(tmp_path, {})) == []
+
+
+def test_the_compiled_loop_has_one_entry_point():
+    """Setup.run is the one caller of the closed-loop kernel outside it (studies, benchmarks,
+    simulate and the tests go through Setup.run / run_metrics), so its 20 arguments are packed once."""
+    callers = [
+        p.relative_to(ROOT).as_posix()
+        for d in ("src", "benchmarks", "tests", "paper_check", "notebooks")
+        for p in (ROOT / d).rglob("*.py")
+        if "_run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_layout.py")
+    ]
+    assert callers == ["src/afhsm/simulate.py"], callers
+    text = (ROOT / "src" / "afhsm" / "simulate.py").read_text()
+    assert text.count("K._run_one(") == 1

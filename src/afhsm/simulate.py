@@ -29,7 +29,15 @@ from .metrics import NACC, finalize
 from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
 from .trajectory import DesiredTrajectory
 
-__all__ = ["Setup", "SimulationResult", "BatchResult", "SimulationDiverged", "simulate", "simulate_batch"]
+__all__ = [
+    "Setup",
+    "SimulationResult",
+    "BatchResult",
+    "SimulationDiverged",
+    "simulate",
+    "simulate_batch",
+    "run_metrics",
+]
 
 #: overrides accepted by Setup.build / simulate / simulate_batch
 SPEC_OVERRIDES = frozenset(
@@ -274,6 +282,19 @@ class Setup:
             K.noise_generator(kw["real"][K.RL_SEED]),
         )
 
+    def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
+        """Run the compiled closed loop once: the one entry point to :func:`afhsm._kernel._run_one`.
+
+        ``rec``: None (metrics only) or an (ceil(N/every), NREC) array filled with every
+        ``every``-th step.  Returns ``(status, stop, acc, Lam)``: the kernel's status
+        (``_kernel.OK`` / ``NONFINITE`` / ``ERROR_BOUND``), the step it stopped at, the
+        metric accumulator (NACC,) and the final adaptive parameters (3, 7).
+        """
+        rec = np.zeros((0, K.NREC)) if rec is None else rec
+        acc, Lam = np.zeros(NACC), np.zeros((3, 7))
+        status, stop = K._run_one(*self.kernel_args(rec, acc, Lam, every))
+        return int(status), int(stop), acc, Lam
+
     def describe_stop(self, status: int, step: int) -> str:
         what = "state became non-finite" if status == K.NONFINITE else "tracking error left its bound"
         sim = self.config["simulation"]
@@ -438,9 +459,7 @@ def simulate(
     every = _record_every(record, int(setup.config["simulation"]["record_every"]))
     n_rec = -(-setup.n_steps // every) if every else 0
     rec = np.zeros((n_rec, K.NREC))
-    acc = np.zeros(NACC)
-    Lam = np.zeros((3, 7))
-    status, stop = K._run_one(*setup.kernel_args(rec, acc, Lam, max(every, 1)))
+    status, stop, acc, Lam = setup.run(rec, max(every, 1))
     if status != K.OK and on_divergence == "raise":
         raise SimulationDiverged(setup.describe_stop(status, stop))
     if every:
@@ -474,6 +493,13 @@ class BatchResult:
     status: np.ndarray
     t_stop: np.ndarray
     plants: np.ndarray  # (B, 8)
+
+
+def run_metrics(setup: Setup) -> tuple[dict, int, int]:
+    """The metrics of one run of ``setup`` without a record: ``(metrics, status, stop)``;
+    ``metrics`` is ``{}`` when the run stopped before its first judged sample."""
+    status, stop, acc, _ = setup.run()
+    return (finalize(acc, setup.dt) if acc[-1] > 0 else {}), status, stop
 
 
 def simulate_batch(scenario: str, controller: str, factors, config=None, *, phases=None, **overrides) -> BatchResult:

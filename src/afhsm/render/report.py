@@ -1135,8 +1135,10 @@ def without_images(page: str) -> str:
     """The report with every embedded figure replaced by its name, and the notebooks by a pointer:
     what Snakemake's report attaches, which embeds the figures already (each figure once)."""
     page = _IMG.sub(
-        lambda m: f'<span class="muted">[figure {m.group(1)}: under Figures in this report; drawn in '
-        "results/report.html]</span>",
+        lambda m: (
+            f'<span class="muted">[figure {m.group(1)}: under Figures in this report; drawn in '
+            "results/report.html]</span>"
+        ),
         page,
     )
     return _IFRAME.sub('<p class="muted">[the executed notebook: in results/report.html]</p>', page)

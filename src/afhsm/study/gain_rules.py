@@ -81,11 +81,10 @@ def measured_bound(
     passes the point's one a priori design and its validated config).
     """
     from .. import _kernel as K
-    from ..metrics import NACC
 
     setup = Setup.build(scenario, controller, cfg, design=design, validated=validated, gamma=tuple(gamma))
     rec = np.zeros((setup.n_steps, K.NREC))
-    status, stop = K._run_one(*setup.kernel_args(rec, np.zeros(NACC), np.zeros((3, 7)), 1))
+    status, stop, _, _ = setup.run(rec)
     if status != K.OK:
         raise SimulationDiverged(setup.describe_stop(status, stop))
     c0, w = K.REC_LAYOUT["lambda_o"]

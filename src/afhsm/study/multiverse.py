@@ -49,8 +49,8 @@ import yaml
 
 from .. import _kernel as K
 from .._io import atomic_write_text, csv_text, reading
-from ..metrics import METRIC_NAMES, NACC, finalize
-from ..simulate import Setup
+from ..metrics import METRIC_NAMES
+from ..simulate import Setup, run_metrics
 
 __all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points"]
 
@@ -246,9 +246,8 @@ def _nan_row(scenario: str, controller: str, rule: str, status: str) -> dict:
 
 
 def _kernel_row(s: Setup, rule: str) -> dict:
-    acc = np.zeros(NACC)
-    st, stop = K._run_one(*s.kernel_args(np.zeros((0, K.NREC)), acc, np.zeros((3, 7))))
-    met = finalize(acc, s.dt) if acc[-1] > 0 else {m: float("nan") for m in METRIC_NAMES}
+    met, st, stop = run_metrics(s)
+    met = met or {m: float("nan") for m in METRIC_NAMES}
     return {
         "gain_rule": rule,
         "scenario": s.scenario,
