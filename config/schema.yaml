@@ -7,7 +7,7 @@ description: >
   Upper bounds: a duration or rate has its reason in its own description; a count (trajectories,
   levels, draws, shards, grid points, list lengths) without one is a sanity limit 10-1000 times the
   largest study this project ships (config/variants), refusing a typo such as 1e9 before any job.
-  What a run costs as a whole is bounded in afhsm.config (MAX_RUN_STEPS, MAX_RECORD_BYTES).
+  What a run costs as a whole is bounded in afhsm.config (MAX_RUN_STEPS, MAX_RECORD_SAMPLES).
 type: object
 additionalProperties: false
 $defs:

@@ -93,3 +93,20 @@ def test_simulate_defaults_read_the_pipeline_config(monkeypatch, tmp_path):
 def test_unknown_or_malformed_config_rejected(bad):
     with pytest.raises(ValueError):
         afhsm.validate_config(bad)
+
+
+def test_controller_defaults_are_the_schemas():
+    """One source for a default: ControllerSpec's defaults of configured settings are read from the schema."""
+    from afhsm.controllers import ControllerSpec
+
+    spec = ControllerSpec("afhsm")
+    props = SCHEMA["properties"]
+    assert spec.eta == props["control"]["properties"]["adaptation_rate"]["default"]
+    assert spec.sigma == props["control"]["properties"]["sigma"]["default"]
+    assert spec.tau_wheel_max == props["control"]["properties"]["tau_wheel_max"]["default"]
+    assert list(spec.centres) == props["control"]["properties"]["fuzzy_centres"]["default"]
+    assert spec.surface == props["control"]["properties"]["surface"]["default"]
+    assert spec.adaptation == props["control"]["properties"]["adaptation"]["default"]
+    assert spec.wheel_speed == props["friction"]["properties"]["wheel_speed"]["default"]
+    src = (ROOT / "src" / "afhsm" / "controllers.py").read_text()
+    assert "eta: float = 2.0" not in src and 'surface: str = "eq48"' not in src

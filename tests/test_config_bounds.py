@@ -64,7 +64,13 @@ def test_a_run_over_the_work_limit_is_refused_before_it_starts():
     cfg = make_config(BASE, **{"scenarios.triangle": sc, "control.rate_hz": 20000, "control.substeps": 64})
     _refused(cfg, "triangle", "plant steps", "control.rate_hz", "control.substeps")
     cfg = make_config(BASE, **{"scenarios.triangle": sc, "control.rate_hz": 20000, "simulation.record_every": 1})
-    _refused(cfg, "triangle", "GiB", "simulation.record_every")
+    _refused(cfg, "triangle", "samples", "simulation.record_every")
+
+
+def test_the_record_limit_is_under_a_gibibyte():
+    from afhsm import _kernel as K
+
+    assert K.NREC * 8 * C.MAX_RECORD_SAMPLES < 2**30
 
 
 def test_transient_window_must_end_before_every_run():

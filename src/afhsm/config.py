@@ -32,9 +32,10 @@ __all__ = [
     "config_path",
     "config_hash",
     "read_yaml",
+    "schema_default",
     "MAX_NODES",
     "MAX_RUN_STEPS",
-    "MAX_RECORD_BYTES",
+    "MAX_RECORD_SAMPLES",
     "MESSAGE_CHARS",
 ]
 
@@ -47,8 +48,10 @@ MAX_NODES = 100_000
 #: most plant RK4 steps one closed-loop run may take (run length x control rate x substeps): at the
 #: measured 450 ns per step about 90 s of one core, 5000 times the paper's run (40 s at 1 kHz)
 MAX_RUN_STEPS = 200_000_000
-#: most bytes one run's recorded time series may take (steps / record_every x recorded columns x 8)
-MAX_RECORD_BYTES = 1 << 30
+#: most recorded samples of one run (steps / record_every): each holds the kernel's recorded
+#: columns (``afhsm._kernel.NREC``, 74) as float64, so 1.5 million samples are about 0.9 GB
+#: (a test keeps ``NREC * 8 * MAX_RECORD_SAMPLES`` under 1 GiB); the paper's runs record 4000
+MAX_RECORD_SAMPLES = 1_500_000
 #: longest quotation of a value in an error message
 MESSAGE_CHARS = 200
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9-]*")  # scenario names: file names and shell words
@@ -129,6 +132,16 @@ def _schema() -> dict:
         return yaml.safe_load(fh)
 
 
+def schema_default(key: str):
+    """The schema's default of a dotted key (``"control.sigma"``): the one place a default is
+    written (lists come back as tuples, for frozen dataclasses)."""
+    node = _schema()
+    for part in key.split("."):
+        node = node["properties"][part]
+    value = copy.deepcopy(node["default"])
+    return tuple(value) if isinstance(value, list) else value
+
+
 def _fill_defaults(schema: dict, node: Any, root: dict) -> None:
     """Insert schema ``default`` values into ``node`` in place (recursively)."""
     if "$ref" in schema:
@@ -202,8 +215,6 @@ def _run_seconds(cfg: dict, name: str) -> float:
 
 def _check_cross(cfg: dict) -> None:
     """What no single key can say: names, figure numbers, the transient window, the work of a run."""
-    from ._kernel import NREC  # the recorded columns (no compile at import)
-
     names = cfg["scenarios"]
     for name in names:
         if not _NAME.fullmatch(name):  # JSON Schema's pattern lets "sq\n" through ($ before a newline)
@@ -234,12 +245,12 @@ def _check_cross(cfg: dict) -> None:
                 f"control.rate_hz {ctl['rate_hz']!r} x control.substeps {ctl['substeps']!r}), over the "
                 f"limit of {MAX_RUN_STEPS:.0e} (about 90 s of one core per run)"
             )
-        record = run_s * ctl["rate_hz"] / cfg["simulation"]["record_every"] * NREC * 8
-        if record > MAX_RECORD_BYTES:
+        samples = run_s * ctl["rate_hz"] / cfg["simulation"]["record_every"]
+        if samples > MAX_RECORD_SAMPLES:
             raise ValueError(
-                f"config: one {name} run would record {record / 2**30:.3g} GiB of time series "
-                f"(control.rate_hz {ctl['rate_hz']!r}, simulation.record_every "
-                f"{cfg['simulation']['record_every']!r}), over the limit of 1 GiB"
+                f"config: one {name} run would record {samples:.3g} samples (control.rate_hz "
+                f"{ctl['rate_hz']!r}, simulation.record_every {cfg['simulation']['record_every']!r}), over "
+                f"the limit of {MAX_RECORD_SAMPLES:.2g} (about 1 GiB of time series)"
             )
 
 
@@ -250,7 +261,7 @@ def validate_config(cfg: dict) -> dict:
     quoting its value (cut to :data:`MESSAGE_CHARS`) for any schema violation,
     non-finite number, repeated consecutive waypoint, psi that makes T(w)
     rank-deficient, scenario name, repeated figure number, transient window not
-    shorter than a run, or run over :data:`MAX_RUN_STEPS` / :data:`MAX_RECORD_BYTES`.
+    shorter than a run, or run over :data:`MAX_RUN_STEPS` / :data:`MAX_RECORD_SAMPLES`.
     """
     import jsonschema
 

@@ -115,6 +115,7 @@ from numba import njit
 
 from . import _libm
 from ._numba_cache import CACHE
+from .config import schema_default
 from .fuzzy import _basis
 from .model import (
     Q_H,
@@ -209,14 +210,15 @@ class ControllerSpec:
         all ones (default) = the paper's Eqs (57)-(64).  See :mod:`afhsm.fuzzy`.
     """
 
+    # the defaults of what the configuration also sets are the schema's (config/schema.yaml)
     name: str
     gamma: tuple = (0.0, 0.0, 0.0)
-    eta: float = 2.0
-    sigma: float = 0.1
-    tau_wheel_max: float = 1.0
-    centres: tuple = (0.1, 0.1, 0.1, 0.2, 0.2, 0.2)
-    surface: str = "eq48"
-    adaptation: str = "derived"
+    eta: float = schema_default("control.adaptation_rate")
+    sigma: float = schema_default("control.sigma")
+    tau_wheel_max: float = schema_default("control.tau_wheel_max")
+    centres: tuple = schema_default("control.fuzzy_centres")
+    surface: str = schema_default("control.surface")
+    adaptation: str = schema_default("control.adaptation")
     boundary_layer: float = 0.0
     rationale: dict = field(default_factory=dict, compare=False)
     sta_k1: tuple = (0.0, 0.0, 0.0)
@@ -224,7 +226,7 @@ class ControllerSpec:
     lqr_gain: tuple = (2.0, 2.0)
     projection: float = 0.0
     freeze_on_saturation: bool = False
-    wheel_speed: str = "velocity"
+    wheel_speed: str = schema_default("friction.wheel_speed")
     input_scale: tuple = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
 
     def __post_init__(self):
