@@ -43,29 +43,8 @@ _NEEDS_REASON = ("not_reproduced", "inconclusive", "not_checkable", "inconsisten
 #: comparison operators a relation may use
 OPS = ("<", "<=", ">", ">=")
 
-_CLAIM_KEYS = {
-    "id",
-    "kind",
-    "data",
-    "title",
-    "paper",
-    "interpretation",
-    "metrics",
-    "context_metrics",
-    "scenarios",
-    "relation",
-    "rationale",
-    "expected",
-    "reason",
-    "evidence",
-    "checkable",
-    "exercised_by",
-}
-_REQUIRED_CLAIM_KEYS = ("id", "kind", "title", "paper", "scenarios")
-_TOP_KEYS = {"schema_version", "proposed", "baseline", "controllers", "scenarios", "claims", "tie_rule", "data"}
 #: summary tables an entry may be judged on (``data``); ``paper`` is summary.csv
 DATA_TABLES = ("paper", "saturation")
-_RELATION_KEYS = {"lhs", "op", "rhs", "unit"}
 
 
 class InputError(Exception):
@@ -137,28 +116,15 @@ def validate_claims(doc: Any, name: str = "claims") -> ValidatedClaims:
         return doc  # already the output of this function
     if not isinstance(doc, Mapping):
         raise InputError(f"{name}: top level must be a mapping with a 'claims' list")
-    _no_unknown_keys(doc, _TOP_KEYS, f"{name}: top level")
+    # the structure (keys, types, enums, required fields) is the schema's alone; what follows
+    # are the cross-references and kind-dependent rules JSON Schema cannot express
     _schema_check(doc, name)
-    controllers = _str_list(doc.get("controllers"), f"{name}: 'controllers'")
-    proposed, baseline = doc.get("proposed"), doc.get("baseline")
+    controllers = list(doc["controllers"])
+    proposed, baseline = doc["proposed"], doc["baseline"]
     for key, val in (("proposed", proposed), ("baseline", baseline)):
         if val not in controllers:
             raise InputError(f"{name}: '{key}' must be one of controllers {controllers}, got {val!r}")
-    scenarios = doc.get("scenarios")
-    if not isinstance(scenarios, Mapping) or not scenarios:
-        raise InputError(f"{name}: 'scenarios' must be a non-empty mapping name -> description")
-    claims = doc.get("claims")
-    if not isinstance(claims, list) or not claims:
-        raise InputError(f"{name}: 'claims' must be a non-empty list")
-    tie = doc.get("tie_rule")
-    if not (
-        isinstance(tie, Mapping)
-        and set(tie) == {"safety_factor", "rationale"}
-        and _is_number(tie.get("safety_factor"))
-        and float(tie["safety_factor"]) >= 1
-        and _text(tie.get("rationale"))
-    ):
-        raise InputError(f"{name}: 'tie_rule' must be {{safety_factor: number >= 1, rationale: text}}, got {tie!r}")
+    scenarios, claims, tie = doc["scenarios"], doc["claims"], doc["tie_rule"]
     ctx = {"name": name, "controllers": controllers, "scenarios": list(scenarios), "metrics": known_metrics()}
     out, seen = [], set()
     for i, claim in enumerate(claims):
@@ -216,28 +182,14 @@ def _schema_check(doc: Mapping, name: str) -> None:
 def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
     """Validate one claim entry (see :func:`validate_claims`)."""
     name = ctx["name"]
-    if not isinstance(claim, Mapping):
-        raise InputError(f"{name}: claim #{index + 1} is not a mapping")
-    where = f"{name}: claim #{index + 1} ({claim.get('id', '<no id>')!s})"
-    _no_unknown_keys(claim, _CLAIM_KEYS, where)
-    for key in _REQUIRED_CLAIM_KEYS:
-        if key not in claim:
-            raise InputError(f"{where}: missing required field '{key}'")
-    if not isinstance(claim["id"], str) or not claim["id"].strip():
-        raise InputError(f"{where}: 'id' must be a non-empty string")
+    where = f"{name}: claim #{index + 1} ({claim['id']})"
     c = dict(claim)
-    if claim["kind"] not in EXPECTED_BY_KIND:
-        raise InputError(f"{where}: 'kind' must be one of {sorted(EXPECTED_BY_KIND)}, got {claim['kind']!r}")
     c["data"] = claim.get("data", "paper")
-    if c["data"] not in DATA_TABLES:
-        raise InputError(f"{where}: 'data' must be one of {DATA_TABLES}, got {c['data']!r}")
     c["checkable"] = claim.get("checkable", True)
-    if not isinstance(c["checkable"], bool):
-        raise InputError(f"{where}: 'checkable' must be true or false, got {c['checkable']!r}")
     if not c["checkable"] and c["kind"] != "claim":
         raise InputError(f"{where}: only a claim can be 'checkable: false'")
-    c["paper"] = _validate_paper(claim["paper"], where)
-    c["scenarios"] = _str_list(claim["scenarios"], f"{where}: 'scenarios'")
+    c["paper"] = [{"quote": str(q["quote"]).strip(), "where": str(q["where"]).strip()} for q in claim["paper"]]
+    c["scenarios"] = list(claim["scenarios"])
     for s in c["scenarios"]:
         if s not in ctx["scenarios"]:
             raise InputError(f"{where}: unknown scenario {s!r} (declared: {ctx['scenarios']})")
@@ -300,49 +252,26 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
 
 
 def _validate_exercised(ex: Any, where: str, known: tuple[str, ...]) -> dict:
-    """``exercised_by``: ``{metric, op, value}``: the checked path was active."""
-    if not (isinstance(ex, Mapping) and set(ex) == {"metric", "op", "value"}):
-        raise InputError(f"{where}: 'exercised_by' must be {{metric, op, value}}, got {ex!r}")
+    """``exercised_by``: ``{metric, op, value}`` (structure: the schema): the checked path was active."""
     if ex["metric"] not in known:
         raise InputError(f"{where}: exercised_by metric {ex['metric']!r} is not a summary metric")
-    if ex["op"] not in OPS or not _is_number(ex["value"]):
-        raise InputError(f"{where}: exercised_by needs an op in {OPS} and a number, got {ex!r}")
     return {"metric": ex["metric"], "op": ex["op"], "value": float(ex["value"])}
 
 
-def _validate_paper(paper: Any, where: str) -> list[dict]:
-    """``paper``: a non-empty list of ``{quote, where}`` (verbatim sentence, location)."""
-    if not isinstance(paper, list) or not paper:
-        raise InputError(f"{where}: 'paper' must be a non-empty list of {{quote, where}}")
-    for q in paper:
-        if not (isinstance(q, Mapping) and _text(q.get("quote")) and _text(q.get("where"))):
-            raise InputError(f"{where}: every 'paper' entry needs a 'quote' and a 'where'")
-    return [{"quote": str(q["quote"]).strip(), "where": str(q["where"]).strip()} for q in paper]
-
-
 def _validate_relation(rel: Any, where: str, controllers: list[str]) -> dict:
-    """``relation``: ``{lhs, op, rhs[, unit]}``; lhs controller(s), rhs controller or threshold."""
-    if not isinstance(rel, Mapping):
-        raise InputError(f"{where}: 'relation' must be a mapping {{lhs, op, rhs}}")
-    _no_unknown_keys(rel, _RELATION_KEYS, f"{where}: relation")
-    lhs = rel.get("lhs")
-    lhs = [lhs] if isinstance(lhs, str) else _str_list(lhs, f"{where}: relation 'lhs'")
+    """``relation``: ``{lhs, op, rhs[, unit]}`` (structure: the schema); lhs controller(s), rhs a
+    controller or a threshold."""
+    lhs = rel["lhs"]
+    lhs = [lhs] if isinstance(lhs, str) else list(lhs)
     for ctl in lhs:
         if ctl not in controllers:
             raise InputError(f"{where}: relation lhs {ctl!r} is not a controller {controllers}")
-    if rel.get("op") not in OPS:
-        raise InputError(f"{where}: relation 'op' must be one of {OPS}, got {rel.get('op')!r}")
-    rhs = rel.get("rhs")
+    rhs = rel["rhs"]
     if isinstance(rhs, str):
         if rhs not in controllers:
             raise InputError(f"{where}: relation rhs {rhs!r} is not a controller {controllers}")
         if rhs in lhs:
             raise InputError(f"{where}: relation compares {rhs!r} with itself")
-    elif isinstance(rhs, Mapping):
-        if set(rhs) != {"config"} or not _text(rhs.get("config")):
-            raise InputError(f"{where}: a config threshold is written {{config: dotted.key}}")
-    elif not _is_number(rhs):
-        raise InputError(f"{where}: relation rhs must be a controller, a number or {{config: key}}, got {rhs!r}")
     out = {"lhs": lhs, "op": rel["op"], "rhs": rhs}
     if "unit" in rel:
         out["unit"] = str(rel["unit"])
@@ -369,26 +298,12 @@ def _validate_expected(
 
 
 def _metric_list(val: Any, where: str, known: tuple[str, ...], empty: bool = False) -> list[str]:
-    """A list of metric names, each in the summary contract."""
-    names = _str_list(val, where, empty=empty)
+    """A list of metric names (structure: the schema), each in the summary contract."""
+    names = list(val)
     for m in names:
         if m not in known:
             raise InputError(f"{where}: unknown metric {m!r} (not in afhsm.metrics.METRIC_NAMES)")
     return names
-
-
-def _str_list(val: Any, where: str, empty: bool = False) -> list[str]:
-    """Validate a (non-empty unless ``empty``) list of non-empty strings."""
-    if not isinstance(val, list) or (not val and not empty) or not all(isinstance(v, str) and v for v in val):
-        raise InputError(f"{where} must be a {'' if empty else 'non-empty '}list of names")
-    return list(val)
-
-
-def _no_unknown_keys(mapping: Mapping, allowed: set, where: str) -> None:
-    """Reject misspelt keys (a typo in ``expected`` must not pass silently)."""
-    unknown = sorted(set(map(str, mapping)) - allowed)
-    if unknown:
-        raise InputError(f"{where}: unknown field(s) {unknown}; allowed: {sorted(allowed)}")
 
 
 def _text(val: Any) -> bool:

@@ -485,3 +485,13 @@ def test_validated_claims_are_recognised_by_type_not_by_a_marker_key():
     raw["_validated"] = True  # the old marker no longer bypasses validation
     with pytest.raises(paper_check.InputError, match="_validated"):
         paper_check.validate_claims(raw)
+
+
+def test_the_claims_structure_has_one_source():
+    """The schema alone says which keys exist (the code once allowed a top-level 'data' the schema rejects)."""
+    doc = shipped_claims()
+    doc["data"] = "paper"
+    with pytest.raises(paper_check.InputError, match="'data' was unexpected"):
+        paper_check.validate_claims(doc, name="claims.yaml")
+    src = (Path(paper_check.__file__).with_name("inputs.py")).read_text()
+    assert "_TOP_KEYS" not in src and "_CLAIM_KEYS" not in src and "_RELATION_KEYS" not in src
