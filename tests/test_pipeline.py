@@ -338,7 +338,7 @@ def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
         "results/multiverse/hold_fractions.csv",
         "results/multiverse/flip_points.csv",
         "results/multiverse/sensitivity.csv",
-        "results/report.html",
+        "results/report_text.html",
     ):
         assert table in results and (results[table]["caption"] or "").strip(), table
     check = json.loads((work / "results" / "paper_check.json").read_text())

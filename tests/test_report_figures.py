@@ -43,7 +43,13 @@ def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_pa
     simdir.mkdir()
     # the config lists scenario 2 first: the report must still show scenario 1 first
     cfg = {"scenarios": {"convex": {"first_figure": 13}, "triangle": {"first_figure": 3}}}
-    png = b"\x89PNG\r\n\x1a\n"
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.new("RGB", (4, 3), "white").save(buf, "PNG")  # a real (tiny) image: the report decodes each
+    png = buf.getvalue()
     for sc, first in (("convex", 13), ("triangle", 3)):
         for spec in figure_specs(sc, first):
             (figdir / f"{spec.stem}.png").write_bytes(png)

@@ -3,6 +3,7 @@ verdicts as paper_check recorded them, one caption per figure with the paper's c
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -60,10 +61,11 @@ def test_landing_page_states_counts_and_every_verdict_apart():
     assert "1 are REPRODUCED, 1 NOT REPRODUCED" in html
     # every comparative verdict named under its status; the consistency checks only counted
     # (the landing page is one screen, the full table is the Verdicts item)
-    listed = {line.split(":", 1)[0]: line for line in html.split("<p>") if line[:3] in ("REP", "NOT", "INC")}
-    assert any("errors-position" in t for t in listed.values()) and any("torque-rms" in t for t in listed.values())
-    assert "bounded-position" not in html and "consistent" in html
-    assert "under Verdicts" in html
+    text = re.sub(r"<[^>]+>", "", html)
+    assert "REPRODUCED: torque-rms (triangle)." in text
+    assert "NOT REPRODUCED: errors-position (triangle)." in text
+    assert "1 consistent, 0 inconsistent, 0 not exercised: bounded-position." in text
+    assert "Verdicts; the full study: Report" in text
     assert "The gate passes" in html and "Reference check: NUMERIC against reference/" in html
     assert "list-table" not in rst and "<table" not in html
 

@@ -108,72 +108,85 @@ def verdict_rows(check: dict) -> list[dict]:
     return rows
 
 
+#: Snakemake's template centres the landing page in a box of the window's height
+#: (``items-center justify-center h-screen overflow-auto``): a page taller than the window
+#: overflows above its top, where no scrolling reaches (the title sat at -1921 px).  This
+#: rule, in the page itself, aligns the box's content to its top so that it scrolls.
+_TOP_ALIGN = """.. raw:: html
+
+   <style>div.h-screen.items-center.justify-center.overflow-auto{align-items:flex-start;}</style>"""
+
+
+def _by_status(rows: list[dict]) -> dict[str, str]:
+    """{status: "torque-rms, energy (triangle, convex); errors-heading (convex)"}: claims grouped
+    by the scenarios they share, so the whole list stays a line or two."""
+    out: dict = {}
+    for status in dict.fromkeys(r["status"] for r in rows):
+        scen: dict = {}
+        for r in rows:
+            if r["status"] == status:
+                scen.setdefault(r["claim"], []).append(r["scenario"])
+        groups: dict = {}
+        for claim, sc in scen.items():
+            groups.setdefault(tuple(sc), []).append(claim)
+        out[status] = "; ".join(f"{', '.join(c)} ({', '.join(sc)})" for sc, c in groups.items())
+    return out
+
+
 def landing_page(intro: str, check: dict, reference: dict | None) -> str:
-    """The workflow-level page: ``intro`` (rst), then the verdicts and the reference check."""
+    """The workflow-level page: ``intro`` (rst), the verdicts by name and the reference check.
+
+    It must stay shorter than one window: Snakemake's template centres the page in a box of
+    the window's height, so whatever is taller sits above the top, out of reach.  The table
+    of every verdict with its evidence is the Verdicts item, the rest the project report.
+    """
     rows = verdict_rows(check)
     claims = [r for r in rows if r["kind"] == "claim"]
+    cons = [r for r in rows if r["kind"] != "claim"]
     n = check.get("counts", {})
     nc = check.get("consistency_counts", {})
     gate = "passes" if check.get("exit_code") == 0 else "FAILS"
-    out = [intro.rstrip("\n"), ""]
     # judged = every comparative verdict but the not-checkable ones: the project report's count
     judged = sum(v for k, v in n.items() if k != "not_checkable")
     head = (
         f"Of {judged} comparative claim verdicts judged, {n.get('reproduced', 0)} are REPRODUCED, "
-        f"{n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} INCONCLUSIVE (a tie within "
-        f"twice the measured numerical resolution); {n.get('not_checkable', 0)} more are NOT CHECKABLE. "
-        f"Consistency checks (limits, never counted as reproduced claims): {nc.get('consistent', 0)} consistent, "
-        f"{nc.get('inconsistent', 0)} inconsistent, {nc.get('not_exercised', 0)} not exercised. "
-        f"The gate {gate}: every verdict is {'as' if gate == 'passes' else 'not as'} recorded in "
-        "paper_check/claims.yaml."
+        f"{n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} INCONCLUSIVE (a tie); "
+        f"{n.get('not_checkable', 0)} more are NOT CHECKABLE. The gate {gate}."
     )
-    by = (check.get("by_rule") or {}).get("counts") or {}
-    if by:
-        head += (
-            " These are the verdicts under the fair gain rule (each controller's switching gain from its own "
-            "stability condition); the paper gives no gains, and the same claims judged under each gain rule "
-            "give: "
-            + "; ".join(f"{rule} {c.get('reproduced', 0)} of {judged} reproduced" for rule, c in by.items())
-            + " (results/tables/verdicts_by_rule.csv; fronts over each controller's own tuning in the report)."
-        )
-    out += ["Verdicts of this run", "--------------------", "", _esc(head), ""]
-    # the landing page stays one screen (Snakemake's template centres a taller page in its
-    # scroll box, out of reach above the top): the verdicts by name, the table under Verdicts
-    by_status: dict = {}
-    for r in claims:
-        by_status.setdefault(r["status"], []).append(f"{r['claim']} ({r['scenario']})")
-    for status in ("REPRODUCED", "NOT REPRODUCED", "INCONCLUSIVE"):
-        if by_status.get(status):
-            out += [_esc(f"{status}: {', '.join(by_status[status])}."), ""]
+    out = [intro.rstrip("\n"), "", _TOP_ALIGN, "", "Verdicts of this run", "--------------------", "", _esc(head), ""]
+    for status, text in _by_status(claims).items():
+        out += [f"**{_esc(status)}**: {_esc(text)}.", ""]
     out += [
         _esc(
-            "The table of every verdict with its evidence and its cause (the run at equal switching gain) is "
-            "under Verdicts; the consistency checks are listed there too."
+            f"Consistency checks (limits, not claims): {nc.get('consistent', 0)} consistent, "
+            f"{nc.get('inconsistent', 0)} inconsistent, {nc.get('not_exercised', 0)} not exercised: "
+            f"{', '.join(dict.fromkeys(r['claim'] for r in cons))}."
         ),
         "",
     ]
-    out += ["Reference results", "-----------------", ""]
+    by = (check.get("by_rule") or {}).get("counts") or {}
+    if by:
+        out += [
+            _esc(
+                "Gain rule fair (headline); reproduced under the others: "
+                + ", ".join(f"{rule} {c.get('reproduced', 0)}" for rule, c in by.items() if rule != "fair")
+                + f" of {judged}."
+            ),
+            "",
+        ]
     if reference is None:
-        out.append("No reference comparison in this run.")
+        ref = "No reference comparison in this run."
     elif not reference.get("comparable"):
-        out.append(_esc("This run's configuration differs from the reference run's: no comparison (reference/)."))
+        ref = "Reference check: not comparable (another configuration)."
     else:
         cls = reference.get("class", "?")
         what = {
-            "EXACT": "every table, verdict and figure byte-identical",
-            "NUMERIC": f"every number within rtol {reference.get('rtol')}, every verdict and figure's data the same",
-            "EDGE": f"every paper-level verdict the same; {len(reference.get('edge', []))} multiverse run(s) or "
-            "point(s) on the divergence edge or a verdict threshold moved",
-        }.get(cls, f"{len(reference.get('differences', []))} difference(s) beyond rtol {reference.get('rtol')}")
-        out.append(_esc(f"Reference check: {cls} against reference/ ({what}; results/reference_check.json)."))
-    out += [
-        "",
-        _esc(
-            "The project's own report (results/report.html, under Report) has the full tables, the paper's "
-            "sentences beside each verdict, the assumptions with their sources, and the multiverse study."
-        ),
-        "",
-    ]
+            "EXACT": "byte-identical",
+            "NUMERIC": f"every number within rtol {reference.get('rtol')}",
+            "EDGE": f"{len(reference.get('edge', []))} run(s) or point(s) on an edge moved",
+        }.get(cls, f"{len(reference.get('differences', []))} difference(s)")
+        ref = f"Reference check: {cls} against reference/ ({what})."
+    out += [_esc(ref + " Every verdict with its evidence: Verdicts; the full study: Report."), ""]
     return "\n".join(out)
 
 

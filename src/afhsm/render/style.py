@@ -27,12 +27,13 @@ PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
 
 
 def report_png(raw: bytes) -> bytes:
-    """A figure as the HTML reports embed it: the same pixels in a 256-colour palette PNG.
+    """A figure as it is saved and embedded: the same pixels in a 256-colour palette PNG.
 
     A plot holds a few line colours and their anti-aliasing; median-cut quantisation without
     dithering keeps them and the figure's full resolution (labels stay sharp at 150 dpi), at
-    about a third of the bytes (the report's 44 images: 7.2 MB -> 2.6 MB).  Deterministic,
-    so an unchanged figure gives an unchanged report.  The PNG files themselves are untouched.
+    about a third of the bytes (the report's 44 images: 7.2 MB -> 2.6 MB), for every reader of
+    the PNG files and of both reports (Snakemake's embeds the files as they are).  Deterministic,
+    so an unchanged figure gives unchanged bytes; a palette PNG passes through unchanged in size.
     """
     import io
 
@@ -71,8 +72,12 @@ def save_atomic(fig, path: Path, fmt: str) -> None:
         with os.fdopen(fd, "wb") as fh:
             if fmt == "pdf":
                 fig.savefig(fh, format="pdf", dpi=PDF_RASTER_DPI, metadata={"CreationDate": None, "ModDate": None})
-            else:
-                fig.savefig(fh, format="png", dpi=DPI, metadata={"Software": None})
+            else:  # a 256-colour palette PNG of the same pixels: a third of the bytes (report_png)
+                import io
+
+                buf = io.BytesIO()
+                fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
+                fh.write(report_png(buf.getvalue()))
         os.replace(tmp, path)
     except BaseException:
         try:
