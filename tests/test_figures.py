@@ -321,22 +321,38 @@ def test_torque_figure_without_full_rate_keys_names_the_key(npz, tmp_path):
         F.make_scenario_figures("triangle", {"sm": bad, "afhsm": npz["afhsm"]}, tmp_path / "o", 3, waypoints=[])
 
 
-def test_wheel_figure_has_limit_lines_at_tau_max(npz, first_run):
+def _limit_levels(ax):
+    return sorted(
+        float(ln.get_ydata()[0])
+        for ln in ax.get_lines()
+        if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-."
+    )
+
+
+def test_wheel_figure_fits_the_data_and_draws_or_names_the_limit(npz, first_run):
     out, written = first_run
     assert out / "triangle_wheel_torques.png" in written
     data = {c: F.load_series(p, c, "triangle") for c, p in npz.items()}
     spec = F.figure_specs("triangle", 3)[-1]
+    peak = max(float(np.max(np.abs(d[k]))) for d in data.values() for k in ("tau_wheel_env_lo", "tau_wheel_env_hi"))
+    # the limit far above the data (meta tau_wheel_max 0.7): panels fitted to the data, limit named off scale
+    assert 0.7 > F.LIMIT_ON_SCALE * peak
     fig = F.render_figure(spec, data)
     assert len(fig.axes) == 4
     for ax in fig.axes:
-        levels = sorted(
-            float(ln.get_ydata()[0])
-            for ln in ax.get_lines()
-            if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-."
-        )
-        assert levels == [-0.7, 0.7]  # meta tau_wheel_max of the runs
+        assert _limit_levels(ax) == []
         lo, hi = ax.get_ylim()
-        assert lo < -0.7 and hi > 0.7
+        assert hi == pytest.approx(-lo) and peak < hi <= 1.2 * peak
+        assert "off scale" in ax.get_title(loc="right") and "0.7" in ax.get_title(loc="right")
+    # the limit near the data: drawn, and inside the limits
+    for d in data.values():
+        d["meta"] = {**d["meta"], "tau_wheel_max": 1.2 * peak}
+    fig = F.render_figure(spec, data)
+    for ax in fig.axes:
+        assert _limit_levels(ax) == pytest.approx([-1.2 * peak, 1.2 * peak])
+        lo, hi = ax.get_ylim()
+        assert lo < -1.2 * peak and hi > 1.2 * peak and hi <= 1.4 * peak
+        assert ax.get_title(loc="right") == ""
     # inconsistent limits between the runs are an error
     data["afhsm"]["meta"] = {**data["afhsm"]["meta"], "tau_wheel_max": 2.0}
     with pytest.raises(ValueError, match="tau_wheel_max"):
@@ -501,8 +517,8 @@ def test_heading_arrows_do_not_overlap_at_corners():
     assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
 
 
-def test_pose_inset_covers_no_data():
-    """A pose figure whose curve fills every corner: the inset gets head room instead of covering data."""
+def test_pose_zoom_is_a_side_panel_and_the_main_panel_fits_the_data():
+    """A pose figure whose curve fills every corner: the zoom sits beside the main panel, which keeps no head room."""
     t = np.linspace(0, 10, 2001)
     data = {}
     for c, e in (("sm", 1e-4), ("afhsm", 3e-3)):
@@ -513,10 +529,15 @@ def test_pose_inset_covers_no_data():
         s["w"] = wd + e * np.column_stack([np.sin(t), np.sin(t), 0 * t])
         data[c] = {k: (json.loads(str(v)) if k == "meta" else np.asarray(v)) for k, v in s.items()}
     fig = F.render_figure(F.figure_specs("triangle", 3)[1], data)  # Fig 4, x
-    ax = fig.axes[0]
-    ins = ax.child_axes
-    assert len(ins) == 1
-    spot = tuple(ins[0].get_axes_locator()._bounds)  # axes fraction of the parent
-    xs = [d["t"] for d in data.values()]
-    ys = [d["w"][:, 0] for d in data.values()]
-    assert not F._inset_covers_data(ax, xs, ys, spot)
+    ax, axz = fig.axes
+    assert not ax.child_axes
+    assert axz.get_position().x0 > ax.get_position().x1  # beside, covering nothing
+    lo, hi = ax.get_ylim()
+    allv = np.concatenate([d["w"][:, 0] for d in data.values()])
+    assert hi - lo <= 1.15 * np.ptp(allv)
+    assert axz.get_title().startswith("zoom") and "AFHSM" in axz.get_title()
+    # the zoom window holds the largest deviation once settled, and both controllers' lines
+    k = int(np.argmax(np.abs(data["afhsm"]["w"][:, 0] - data["afhsm"]["w_d"][:, 0]) * (t >= 0.5)))
+    z0, z1 = axz.get_xlim()
+    assert z0 <= t[k] <= z1
+    assert len([ln for ln in axz.get_lines() if len(ln.get_xdata()) > 1]) == 3

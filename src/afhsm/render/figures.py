@@ -22,23 +22,31 @@ Presentation choices (the paper's figures are line plots; these keep them
 readable when the two controllers differ by orders of magnitude, in greyscale
 and for colour-blind readers):
 
-* desired trajectory dotted black, SM dark vermillion dashed, AFHSM light sky blue
-  solid (grey values 0.34 / 0.62, :func:`grey_value`);
-* XY and pose figures get an inset zooming on the largest tracking deviation when it is
-  too small to see at full scale, placed where it covers no data (head room is
-  added when there is no such place); heading arrows are spread along the arc
-  length and dropped where they would overlap (corners);
+* desired trajectory dotted black, SM dark vermillion dashed with open circles, AFHSM
+  light sky blue solid with filled triangles (grey values 0.34 / 0.62,
+  :func:`grey_value`; :data:`afhsm.render.style.CONTROLLER_STYLE`); where the two lines
+  overlap at full scale, sparse staggered markers tell them apart and the thinner line
+  lies on top of the wider one;
+* every panel is fitted to its data (no head room for an inset);
+* the XY figure gets an inset zooming on the largest tracking deviation when it is
+  too small to see at full scale, placed where it covers no data; heading arrows are
+  spread along the arc length and dropped where they would overlap (corners);
+* the pose figures get a zoom panel beside the main one on the largest deviation once
+  the initial transient has settled (:func:`_settled_from`), boxed on the main panel;
 * error figures have two panels: the signed error on a symmetric-log scale (linear
   within about the smaller controller's RMS error, so both controllers stay
-  visible) and, below, the running maximum of |e| over 0.5 s on a log scale; the
-  intervals where AFHSM's Eq (55) condition fails (:func:`eq55_fail_intervals`)
-  are shaded grey;
+  visible; every decade ticked, and the 2 and 5 of a partial top decade) and, below,
+  the running maximum of |e| over 0.5 s on a log scale; the intervals where AFHSM's
+  Eq (55) condition fails (:func:`eq55_fail_intervals`) are shaded grey;
 * torque and wheel figures draw the min-max envelope (SM hatched) and the centred
   0.5 s moving mean of the signal, both computed at the full control rate by
   ``afhsm run`` (:mod:`afhsm.fullrate`, NPZ keys ``tau_mean``, ``tau_env_lo`` ...):
-  the 10 ms samples of a 1 kHz switching signal alias.  A side panel shows 40 ms
-  of the raw 1 kHz signal (NPZ ``zoom_t``, ``zoom_tau``); the window is shaded on
-  the main panel.
+  the 10 ms samples of a 1 kHz switching signal alias.  The two means nearly
+  coincide: SM's thin dashed one lies on AFHSM's wide solid one.  A side panel shows
+  40 ms of the raw 1 kHz signal (NPZ ``zoom_t``, ``zoom_tau``); the window is shaded
+  on the main panel.  The wheel panels are fitted to the torques; the limit
+  ±tau_max is a line when it lies within :data:`LIMIT_ON_SCALE` of the peak, else
+  each panel names it as off scale.
 
 :func:`agreement_sentence` gives, per figure, one sentence saying whether it agrees
 with the paper's description (the report appends it to the caption).
@@ -78,7 +86,7 @@ import numpy as np
 
 from .. import _libm
 from .. import fullrate as _fullrate
-from .style import DPI, save_atomic, style_context
+from .style import CONTROLLER_STYLE, DPI, MIN_FONT_PT, decade_ticks, save_atomic, style_context
 
 __all__ = [
     "agreement_sentence",
@@ -101,17 +109,22 @@ PAPER_SCENARIOS = {"triangle": 1, "convex": 2}
 #: The pair survives greyscale and colour-blind reading: SM dark vermillion, dashed
 #: (grey value 0.34), AFHSM light sky blue, solid (grey value 0.62; Okabe-Ito blue).
 CONTROLLER_ORDER = ("sm", "afhsm")
-COLOURS = {"sm": "#B23A00", "afhsm": "#56B4E9"}
-LINESTYLES = {"sm": (0, (5, 1.8)), "afhsm": "-"}
-LABELS = {"sm": "SM", "afhsm": "AFHSM"}
+COLOURS = {c: st["color"] for c, st in CONTROLLER_STYLE.items()}
+LINESTYLES = {c: st["ls"] for c, st in CONTROLLER_STYLE.items()}
+MARKERS = {c: st["marker"] for c, st in CONTROLLER_STYLE.items()}
+LABELS = {c: st["label"] for c, st in CONTROLLER_STYLE.items()}
 _FALLBACK_COLOURS = ("#009E73", "#CC79A7", "#E69F00", "#0072B2", "#000000", "#F0E442")
 _FALLBACK_LINESTYLES = ("-.", (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
+_FALLBACK_MARKERS = ("s", "D", "v", "P", "X", "*")
+#: markers per line on the full-scale panels (where the two controllers' lines overlap)
+N_MARKERS = 12
 DESIRED_STYLE = {"color": "black", "linestyle": (0, (1, 1.3)), "linewidth": 1.5}
 #: grey shading of the intervals where AFHSM's Eq (55) condition fails
 EQ55_STYLE = {"color": "0.55", "alpha": 0.28, "lw": 0}
 
 FORMATS = ("png", "pdf")
 FIGSIZE = (7.0, 4.5)  # in
+FIGSIZE_POSE = (8.0, 4.5)  # main panel + zoom panel
 FIGSIZE_ERROR = (7.0, 5.6)  # two panels
 FIGSIZE_TAU = (8.0, 4.5)  # main panel + 1 kHz zoom panel
 FIGSIZE_WHEEL = (8.0, 6.0)  # four wheels
@@ -392,17 +405,37 @@ def _order(controllers) -> list[str]:
 
 
 def _style_of(controllers: list[str]) -> dict:
-    """Controller -> ``{"color", "ls", "label"}``: colour AND line style differ."""
+    """Controller -> ``{"color", "ls", "marker", "mfc", "label"}``: colour, line style and marker differ."""
     styles, k = {}, 0
     for c in controllers:
-        if c in COLOURS:
-            colour, ls = COLOURS[c], LINESTYLES[c]
-        else:
-            colour = _FALLBACK_COLOURS[k % len(_FALLBACK_COLOURS)]
-            ls = _FALLBACK_LINESTYLES[k % len(_FALLBACK_LINESTYLES)]
-            k += 1
-        styles[c] = {"color": colour, "ls": ls, "label": LABELS.get(c, c)}
+        if c in CONTROLLER_STYLE:
+            styles[c] = dict(CONTROLLER_STYLE[c])
+            continue
+        colour = _FALLBACK_COLOURS[k % len(_FALLBACK_COLOURS)]
+        styles[c] = {
+            "color": colour,
+            "ls": _FALLBACK_LINESTYLES[k % len(_FALLBACK_LINESTYLES)],
+            "marker": _FALLBACK_MARKERS[k % len(_FALLBACK_MARKERS)],
+            "mfc": colour,
+            "label": c,
+        }
+        k += 1
     return styles
+
+
+def _marks(st: dict, n: int, k: int, n_ctrl: int) -> dict:
+    """Line2D keywords of sparse markers for controller ``k`` of ``n_ctrl`` on a line of ``n`` points:
+    :data:`N_MARKERS` per line, staggered between the controllers so that they never coincide."""
+    step = max(n // N_MARKERS, 1)
+    start = min(int(step * (k + 0.5) / max(n_ctrl, 1)), n - 1)
+    return {
+        "marker": st["marker"],
+        "markevery": slice(start, None, step),
+        "ms": 5.5,
+        "mfc": st["mfc"],
+        "mec": "0.15" if st["mfc"] != "white" else st["color"],
+        "mew": 0.9,
+    }
 
 
 def grey_value(colour) -> float:
@@ -556,7 +589,7 @@ def _style_inset(ins):
 
     ins.xaxis.set_major_locator(MaxNLocator(4))
     ins.yaxis.set_major_locator(MaxNLocator(4))
-    ins.tick_params(labelsize=7, pad=2)
+    ins.tick_params(labelsize=MIN_FONT_PT, pad=2)
     ins.grid(True, alpha=0.35)
 
 
@@ -733,7 +766,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_aspect("equal", adjustable="box")
         _style_inset(ins)
         unit, f = _error_unit(emax, False)
-        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=7, pad=3)
+        ins.set_title(f"max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=MIN_FONT_PT, pad=3)
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
@@ -790,13 +823,47 @@ def _zoom_window(t, curves, err_abs, tmax_frac=0.05):
     return t0, t1
 
 
+def _after(t, transient_s: float) -> np.ndarray:
+    """Mask of the samples at or after ``transient_s`` (all samples when fewer than two are)."""
+    m = t >= transient_s
+    return m if np.count_nonzero(m) >= 2 else np.ones_like(t, dtype=bool)
+
+
+def _settled_from(data: dict, axis: str, transient_s: float) -> float:
+    """When every run has settled on ``axis``: the first time at or after ``transient_s`` at which
+    its |e| has fallen to twice its median after ``transient_s`` (the latest over the runs), so that
+    a zoom on the largest deviation shows a deviation, not the tail of the initial one."""
+    out = transient_s
+    for d in data.values():
+        m = _after(d["t"], transient_s)
+        e = np.abs(_error(d, axis))[m]
+        ok = np.flatnonzero(e <= 2.0 * float(np.median(e)))
+        if ok.size:
+            out = max(out, float(d["t"][m][ok[0]]))
+    return out
+
+
 def _draw_pose(fig, spec, data, styles):
+    """x, y or theta against time; a side panel zooms on the largest deviation once settled.
+
+    The main panel is fitted to the data.  When the largest deviation after the initial
+    transient (:func:`_settled_from`) is too small to see at full scale (below 2 % of the
+    plotted range), the panel on the right shows the window around it, where the
+    controllers can be told apart; the window is boxed on the main panel.
+    """
     axis = spec.axis
-    ax = fig.add_axes([0.11, 0.11, 0.86, 0.75])
-    first = data[next(iter(data))]
-    _, desired = _series(first, axis)
     ctrl = list(data)
-    widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}
+    first = data[ctrl[0]]
+    _, desired = _series(first, axis)
+    settled = _settled_from(data, axis, _transient_of(data))
+    errs = {c: np.where(_after(d["t"], settled), np.abs(_error(d, axis)), 0.0) for c, d in data.items()}
+    worst = max(errs, key=lambda c: float(errs[c].max()))
+    emax = float(errs[worst].max())
+    allv = np.concatenate([_series(d, axis)[0] for d in data.values()] + [desired])
+    span = max(float(np.ptp(allv)), 1e-12)
+    zoom = 0 < emax < 0.02 * span
+    ax = fig.add_axes([0.085, 0.11, 0.6 if zoom else 0.885, 0.72])
+    widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}  # the first (SM) widest, below
     for k, c in enumerate(ctrl):
         actual, _ = _series(data[c], axis)
         ax.plot(
@@ -807,6 +874,7 @@ def _draw_pose(fig, spec, data, styles):
             lw=max(widths[c], 1.3),
             label=styles[c]["label"],
             zorder=2 + k,
+            **_marks(styles[c], len(actual), k, len(ctrl)),
         )
     ax.plot(first["t"], desired, **DESIRED_STYLE, label="desired", zorder=5)
     # put "desired" first in the legend
@@ -817,55 +885,56 @@ def _draw_pose(fig, spec, data, styles):
     ax.set_ylabel(ylab)
     ax.set_xlim(first["t"][0], first["t"][-1])
     ax.grid(True, alpha=0.35)
-    _legend_above(ax, ncol=len(h), handles=h, labels=lab)
+    if not zoom:
+        _legend_above(ax, ncol=len(h), handles=h, labels=lab)
+        return
+    d = data[worst]
+    curves = [_series(d, axis)[0], _series(d, axis)[1]]
+    t0, t1 = _zoom_window(d["t"], curves, errs[worst])
+    vals = []
+    for c in ctrl:
+        m = (data[c]["t"] >= t0) & (data[c]["t"] <= t1)
+        vals.append(_series(data[c], axis)[0][m])
+    m = (first["t"] >= t0) & (first["t"] <= t1)
+    vals.append(desired[m])
+    vals = np.concatenate(vals)
+    lo, hi = float(vals.min()), float(vals.max())
+    padv = 0.12 * max(hi - lo, 1e-12)
+    # the window, boxed on the main panel (at least 1.5 % of its width and 5 % of its height)
+    from matplotlib.patches import Rectangle
 
-    # inset zoom on the largest deviation if it is invisible at full scale
-    errs = {c: np.abs(_error(d, axis)) for c, d in data.items()}
-    worst = max(errs, key=lambda c: float(errs[c].max()))
-    emax = float(errs[worst].max())
-    allv = np.concatenate([_series(d, axis)[0] for d in data.values()] + [desired])
-    span = max(float(np.ptp(allv)), 1e-12)
-    if 0 < emax < 0.02 * span:
-        d = data[worst]
-        curves = [_series(d, axis)[0], _series(d, axis)[1]]
-        t0, t1 = _zoom_window(d["t"], curves, errs[worst])
-        vals = []
-        for c in ctrl:
-            m = (data[c]["t"] >= t0) & (data[c]["t"] <= t1)
-            vals.append(_series(data[c], axis)[0][m])
-        m = (first["t"] >= t0) & (first["t"] <= t1)
-        vals.append(desired[m])
-        vals = np.concatenate(vals)
-        lo, hi = float(vals.min()), float(vals.max())
-        padv = 0.12 * max(hi - lo, 1e-12)
-        rect = (t0, t1, lo - padv, hi + padv)
-        xs = [data[c]["t"] for c in ctrl] + [first["t"]]
-        ys = [_series(data[c], axis)[0] for c in ctrl] + [desired]
-        spot = _pick_free_spot(ax, xs, ys, (0.3, 0.36), avoid=rect)
-        if _inset_covers_data(ax, xs, ys, spot):
-            # no free spot: add head room above the data so that the inset covers none
-            y0, y1 = ax.get_ylim()
-            need = spot[3] + _INSET_MARGINS + 0.01
-            ax.set_ylim(y0, y1 + (y1 - y0) * need / (1.0 - need))
-            spot = _pick_free_spot(ax, xs, ys, (0.3, 0.36), avoid=rect)
-        ins = ax.inset_axes(spot)
-        ins.ticklabel_format(useOffset=False)
-        for k, c in enumerate(ctrl):
-            ins.plot(
-                data[c]["t"],
-                _series(data[c], axis)[0],
-                color=styles[c]["color"],
-                ls=styles[c]["ls"],
-                lw=max(widths[c], 1.3),
-                zorder=2 + k,
-            )
-        ins.plot(first["t"], desired, **DESIRED_STYLE, zorder=5)
-        ins.set_xlim(t0, t1)
-        ins.set_ylim(rect[2], rect[3])
-        _style_inset(ins)
-        unit, f = _error_unit(emax, axis == "theta")
-        ins.set_title(f"zoom: max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=7, pad=3)
-        ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    bw, bh = max(t1 - t0, 0.015 * (x1 - x0)), max(hi - lo + 2 * padv, 0.05 * (y1 - y0))
+    bx, by = 0.5 * (t0 + t1) - 0.5 * bw, 0.5 * (lo + hi) - 0.5 * bh
+    h.append(ax.add_patch(Rectangle((bx, by), bw, bh, fill=False, ec="black", lw=1.2, zorder=8)))
+    lab.append("zoom window (right)")
+    _legend_above(ax, ncol=len(h), handles=h, labels=lab)
+    axz = fig.add_axes([0.775, 0.11, 0.21, 0.72])
+    axz.ticklabel_format(useOffset=False)
+    for k, c in enumerate(ctrl):
+        tc = data[c]["t"]
+        m = (tc >= t0 - 2 * _sample_period(tc)) & (tc <= t1 + 2 * _sample_period(tc))
+        axz.plot(
+            tc[m],
+            _series(data[c], axis)[0][m],
+            color=styles[c]["color"],
+            ls=styles[c]["ls"],
+            lw=max(widths[c], 1.3),
+            zorder=2 + k,
+            **_marks(styles[c], int(np.count_nonzero(m)), k, len(ctrl)),
+        )
+    tf = first["t"]
+    m = (tf >= t0 - 2 * _sample_period(tf)) & (tf <= t1 + 2 * _sample_period(tf))
+    axz.plot(tf[m], desired[m], **DESIRED_STYLE, zorder=5)
+    axz.set_xlim(t0, t1)
+    axz.set_ylim(lo - padv, hi + padv)
+    _style_inset(axz)
+    axz.set_xlabel("Time (s)")
+    unit, f = _error_unit(emax, axis == "theta")
+    after = f" for t ≥ {settled:.3g} s" if settled > 0 else ""
+    axz.set_title(
+        f"zoom: largest |e|{after}\n{emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=MIN_FONT_PT + 0.5, pad=4
+    )
 
 
 def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float, float]]]:
@@ -954,21 +1023,29 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     sym = {"x": "e_x = x - x_d", "y": "e_y = y - y_d", "theta": r"e_\theta = \theta - \theta_d"}[axis]
     unit_txt = "mdeg = 10⁻³ deg" if unit == "mdeg" else unit
     lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl}, _transient_of(data))
+    # the first controller (SM, dashed) wider and below: the thinner AFHSM line on top leaves it visible
+    widths = {c: max(1.9 - 0.8 * k, 1.0) for k, c in enumerate(ctrl)}
     for k, c in enumerate(ctrl):
         t = data[c]["t"]
         ax.plot(
-            t, errs[c] * f, color=styles[c]["color"], ls=styles[c]["ls"], lw=1.3, label=styles[c]["label"], zorder=2 + k
+            t,
+            errs[c] * f,
+            color=styles[c]["color"],
+            ls=styles[c]["ls"],
+            lw=widths[c],
+            label=styles[c]["label"],
+            zorder=2 + k,
+            **_marks(styles[c], len(t), k, len(ctrl)),
         )
     ax.axhline(0.0, color="0.4", lw=0.7, zorder=1)
     _shade(ax, intervals, label="AFHSM: Eq (55) fails, γ < |λ_o − λ̂|")
     ax.set_yscale("symlog", linthresh=lt, linscale=0.6)
-    from matplotlib.ticker import FuncFormatter
-
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{v:g}"))
     e_hi = max(float(np.max(errs[c])) for c in ctrl) * f
     e_lo = min(float(np.min(errs[c])) for c in ctrl) * f
     pad = lambda v: v * 1.6 if abs(v) > lt else math.copysign(1.6 * lt, v if v else 1.0)  # noqa: E731
-    ax.set_ylim(min(pad(e_lo), -1.6 * lt), max(pad(e_hi), 1.6 * lt))
+    ylo, yhi = min(pad(e_lo), -1.6 * lt), max(pad(e_hi), 1.6 * lt)
+    ax.set_ylim(ylo, yhi)
+    decade_ticks(ax.yaxis, ylo, yhi, linthresh=lt)
     ax.set_ylabel(f"${sym}$ ({unit_txt})")
     ax.set_title(
         f"signed error, symmetric log scale (linear within ±{lt:g} {unit})",
@@ -1008,8 +1085,9 @@ def _draw_error(fig, spec, data, styles, intervals=None):
                 np.maximum(envs[c], floor),
                 color=styles[c]["color"],
                 ls=styles[c]["ls"],
-                lw=1.5,
+                lw=widths[c] + 0.2,
                 zorder=2 + k,
+                **_marks(styles[c], len(envs[c]), k, len(ctrl)),
             )
         _log_axis(axl, floor, top * 1.5)
         axl.grid(True, which="major", alpha=0.35)
@@ -1057,18 +1135,24 @@ def _bands(ax, data, styles, key, j):
         )
     for k, c in enumerate(ctrl):
         d, st = data[c], styles[c]
-        # the first (SM, dashed) mean on top: the solid one shows through its gaps
-        z = 10 + 2 * (len(ctrl) - k)
-        # white halo keeps the mean readable on top of the other controller's band
-        ax.plot(d["t"], d[f"{key}_mean"][:, j], color="white", lw=3.2, alpha=0.9, zorder=z)
+        y = d[f"{key}_mean"][:, j]
+        # the means nearly coincide: the first (SM, dark, dashed) thin and on top, the others
+        # (AFHSM, light, solid) wide below it, so that both stay visible where they overlap;
+        # a white halo keeps a wide mean readable on the bands
+        if k == 0:
+            z, lw = 20, 1.4
+        else:
+            z, lw = 16 - 2 * k, max(3.0 - 0.5 * (k - 1), 1.8)
+            ax.plot(d["t"], y, color="white", lw=lw + 1.6, alpha=0.9, zorder=z - 1)
         ax.plot(
             d["t"],
-            d[f"{key}_mean"][:, j],
+            y,
             color=st["color"],
             ls=st["ls"],
-            lw=1.8,
-            zorder=z + 1,
+            lw=lw,
+            zorder=z,
             label=f"{st['label']} {MEAN_WINDOW_S:g} s mean",
+            **_marks(st, len(y), k, len(ctrl)),
         )
 
 
@@ -1153,15 +1237,27 @@ def _tau_limit(data) -> float:
     return float(next(iter(got.values())))
 
 
+#: the limit is drawn inside the wheel panels when it lies within this factor of the data's peak;
+#: beyond, the panels are fitted to the data and the limit is annotated as off scale
+LIMIT_ON_SCALE = 1.5
+
+
 def _draw_wheel(fig, spec, data, styles):
-    """The four wheel torques: full-rate envelope, 0.5 s mean, and the limit ±tau_max (Eq 27)."""
+    """The four wheel torques: full-rate envelope, 0.5 s mean, and the limit ±tau_max (Eq 27).
+
+    The panels are fitted to the data.  The limit is a line when it lies within
+    :data:`LIMIT_ON_SCALE` of the peak; otherwise each panel names it, off scale, with
+    the share of it that the peak reaches.
+    """
     ctrl = list(data)
     for c in ctrl:
         _require(data[c], WHEEL_KEYS, f"the wheel-torque figure of {c}")
     tmax = _tau_limit(data)
     peak = max(float(np.max(np.abs(data[c][k]))) for c in ctrl for k in ("tau_wheel_env_lo", "tau_wheel_env_hi"))
-    lim = 1.12 * max(tmax, peak)
+    on_scale = tmax <= LIMIT_ON_SCALE * peak
+    lim = 1.12 * (max(tmax, peak) if on_scale else max(peak, 1e-12))
     first = data[ctrl[0]]
+    limit_label = f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)"
     axes = []
     for i in range(4):
         r, col = divmod(i, 2)
@@ -1172,20 +1268,24 @@ def _draw_wheel(fig, spec, data, styles):
         )
         axes.append(ax)
         _bands(ax, data, styles, "tau_wheel", i)
-        for sgn in (1, -1):
-            ax.axhline(
-                sgn * tmax,
-                color="black",
-                ls="-.",
-                lw=1.2,
-                zorder=20,
-                label=f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)" if sgn > 0 else None,
+        if on_scale:
+            for sgn in (1, -1):
+                ax.axhline(
+                    sgn * tmax, color="black", ls="-.", lw=1.2, zorder=20, label=limit_label if sgn > 0 else None
+                )
+        else:
+            ax.set_title(
+                f"limit ±{tmax:g} N·m off scale (peak {100 * peak / tmax:.0f} %)",
+                loc="right",
+                fontsize=MIN_FONT_PT,
+                color="0.1",
+                pad=3,
             )
         ax.axhline(0.0, color="0.4", lw=0.7, zorder=0.5)
         ax.set_ylim(-lim, lim)
         ax.set_xlim(first["t"][0], first["t"][-1])
         ax.grid(True, alpha=0.35)
-        ax.set_title(f"wheel {i + 1}", fontsize=9, pad=3)
+        ax.set_title(f"wheel {i + 1}", loc="left" if not on_scale else "center", fontsize=9, pad=3)
         ax.set_ylabel(f"$\\tau_{{{i + 1}}}$ (N·m)")
         if r == 1:
             ax.set_xlabel("Time (s)")
@@ -1199,7 +1299,7 @@ def _draw_wheel(fig, spec, data, styles):
         [lab[i] for i in order],
         loc="upper center",
         bbox_to_anchor=(0.5, 0.935),
-        ncol=3,
+        ncol=n + 1 if on_scale else n,
         frameon=False,
         fontsize=8.5,
         handlelength=2.6,
@@ -1354,7 +1454,9 @@ def render_figure(spec: FigureSpec, data: dict, waypoints=None):
     ctrl = _order(data)
     data = {c: data[c] for c in ctrl}
     styles = _style_of(ctrl)
-    size = {"error": FIGSIZE_ERROR, "tau": FIGSIZE_TAU, "wheel": FIGSIZE_WHEEL}.get(spec.kind, FIGSIZE)
+    size = {"pose": FIGSIZE_POSE, "error": FIGSIZE_ERROR, "tau": FIGSIZE_TAU, "wheel": FIGSIZE_WHEEL}.get(
+        spec.kind, FIGSIZE
+    )
     with style_context():
         fig = _new_figure(size)
         if spec.kind == "xy":

@@ -9,21 +9,157 @@ matplotlibrc or notebook style, so they share fonts and sizes.  Every renderer
 the output folder renamed into place, so an interrupted run never leaves a partial
 figure; next to every PNG its figure data (:mod:`afhsm.render.figdata`), what the
 reference check compares.  Renderers import these from here, not from one another.
+
+The rules every figure keeps (tested on the drawn figures, ``tests/test_readability.py``):
+
+* SM and AFHSM differ in colour, in grey value and in line style (and marker where
+  their lines overlap): :data:`CONTROLLER_STYLE`, the same in every figure;
+* every text at least :data:`MIN_FONT_PT` at the size the report shows the figure
+  (:func:`report_scale`: the report shows a PNG at its pixel size, shrunk to the
+  page column of :data:`REPORT_WIDTH_PX`), PNGs at :data:`DPI`;
+* log and symlog axes tick every decade they show (:func:`decade_ticks`);
+* colour scales colour-blind safe (viridis / cividis, or the blue-orange
+  :data:`DIVERGING` map), never red-green.
 """
 
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import secrets
 from pathlib import Path
 
 from . import figdata
 
-__all__ = ["DPI", "PDF_RASTER_DPI", "save_atomic", "style_context"]
+__all__ = [
+    "CONTROLLER_STYLE",
+    "DIVERGING",
+    "DPI",
+    "MIN_FONT_PT",
+    "PDF_RASTER_DPI",
+    "REPORT_WIDTH_PX",
+    "decade_ticks",
+    "diverging_cmap",
+    "report_scale",
+    "save_atomic",
+    "smallest_font",
+    "style_context",
+    "text_colour_on",
+]
 
 DPI = 150
 PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
+#: smallest text, pt, at the size the report shows a figure
+MIN_FONT_PT = 8.0
+#: width of the report's page column for images, CSS px (results/report.html: body max-width 1180 px,
+#: less the figure's padding and border); a wider PNG is shrunk to it
+REPORT_WIDTH_PX = 1150
+#: CSS pixels per inch
+_CSS_PX_PER_IN = 96.0
+
+#: SM and AFHSM in every figure.  Colour, grey value (SM 0.34, AFHSM 0.62), line style and
+#: marker each tell them apart: SM dark vermillion dashed with open circles, AFHSM light sky
+#: blue (Okabe-Ito) solid with filled triangles.
+CONTROLLER_STYLE = {
+    "sm": {"color": "#B23A00", "ls": (0, (5, 1.8)), "marker": "o", "mfc": "white", "label": "SM"},
+    "afhsm": {"color": "#56B4E9", "ls": "-", "marker": "^", "mfc": "#56B4E9", "label": "AFHSM"},
+}
+#: blue-orange diverging colours (Okabe-Ito blue, white, orange): blue below the centre, orange above
+DIVERGING = ("#0072B2", "#F7F7F7", "#E69F00")
+
+
+def diverging_cmap():
+    """The colour-blind-safe blue-white-orange map of :data:`DIVERGING` (no red-green)."""
+    from matplotlib.colors import LinearSegmentedColormap
+
+    return LinearSegmentedColormap.from_list("afhsm_blue_orange", list(DIVERGING), N=256)
+
+
+def text_colour_on(rgba) -> str:
+    """``"black"`` or ``"white"``, whichever reads better on a cell of colour ``rgba`` (its luma)."""
+    r, g, b = rgba[:3]
+    return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
+
+
+def report_scale(fig) -> float:
+    """How large the report shows ``fig`` relative to its own size (1 = the PDF's size).
+
+    The report shows a PNG of ``DPI`` at its pixel size (96 CSS px per inch), shrunk to
+    :data:`REPORT_WIDTH_PX`: a figure up to 7.6 in wide appears enlarged (x 1.56), a
+    figure wider than 12 in shrunk.
+    """
+    w_in = float(fig.get_figwidth())
+    return min(w_in * DPI, REPORT_WIDTH_PX) / (_CSS_PX_PER_IN * w_in)
+
+
+def smallest_font(fig) -> tuple[float, str]:
+    """``(size, text)`` of the smallest visible, non-empty text of the drawn ``fig``, pt at the
+    size the report shows it, never above its own size (the PDF): ``size * min(1, report_scale)``."""
+    from matplotlib.text import Text
+
+    fig.draw_without_rendering()
+    scale = min(1.0, report_scale(fig))
+    best = (math.inf, "")
+    for t in fig.findobj(Text):
+        if not t.get_visible() or not t.get_text().strip():
+            continue
+        if t.axes is not None and not t.axes.get_visible():
+            continue
+        size = float(t.get_fontsize()) * scale
+        if size < best[0]:
+            best = (size, t.get_text())
+    return best
+
+
+def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> None:
+    """Major ticks on every decade of ``[lo, hi]`` that the ``axis`` (x or y of a log or symlog
+    axes) shows, labelled plainly; on a symlog axis (``linthresh``) also 0; on a side that
+    spans fewer than two decades the 2 and 5 in between, and on a wider one the largest 2 or 5
+    below the end when the last decade lies below half of it, so that the data's end is labelled."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    def side(a: float, b: float) -> tuple[list, list]:
+        """Positive major and minor ticks in [a, b], 0 < a < b."""
+        e0, e1 = math.floor(math.log10(a)), math.ceil(math.log10(b))
+        mult = (1.0,) if math.log10(b / a) >= 2.0 else (1.0, 2.0, 5.0)
+        inside = lambda v: a * (1 - 1e-9) <= v <= b * (1 + 1e-9)  # noqa: E731
+        major = [m * 10.0**e for e in range(e0, e1 + 1) for m in mult if inside(m * 10.0**e)]
+        top = [m * 10.0**e for e in range(e0, e1 + 1) for m in (2.0, 5.0) if inside(m * 10.0**e)]
+        if major and top and max(major) < 0.5 * b and max(top) > max(major):
+            major.append(max(top))  # label the partial decade at the top as well
+        minor = [m * 10.0**e for e in range(e0, e1 + 1) for m in range(2, 10) if a <= m * 10.0**e <= b]
+        return major, [v for v in minor if v not in major]
+
+    if linthresh is None:
+        major, minor = side(lo, hi)
+    else:
+        major, minor = [0.0], []
+        if hi > linthresh:
+            p, q = side(linthresh, hi)
+            major += p
+            minor += q
+        if lo < -linthresh:
+            p, q = side(linthresh, -lo)
+            major += [-v for v in p]
+            minor += [-v for v in q]
+        major = sorted(set(major))
+    axis.set_major_locator(FixedLocator(major))
+    axis.set_minor_locator(FixedLocator(sorted(minor)))
+    axis.set_major_formatter(FuncFormatter(_plain))
+    axis.set_minor_formatter(NullFormatter())
+
+
+def _plain(v, _pos=None) -> str:
+    """0.01, 0.1, 1, 10 ... written out; 10^k beyond 10^±3."""
+    if v == 0:
+        return "0"
+    e = math.floor(math.log10(abs(v)) + 1e-9)
+    if -3 <= e <= 3:
+        return f"{v:g}"
+    m = abs(v) / 10.0**e
+    head = "-" if v < 0 else ""
+    return f"${head}10^{{{e}}}$" if abs(m - 1) < 1e-9 else f"${head}{m:g}\\times10^{{{e}}}$"
 
 
 def save_atomic(fig, path: Path, fmt: str) -> None:
