@@ -541,3 +541,89 @@ def test_pose_zoom_is_a_side_panel_and_the_main_panel_fits_the_data():
     z0, z1 = axz.get_xlim()
     assert z0 <= t[k] <= z1
     assert len([ln for ln in axz.get_lines() if len(ln.get_xdata()) > 1]) == 3
+
+
+def _verdict(claim, metrics, label, equal_gain=None):
+    """A paper_check.json verdict row: ``metrics`` = {name: (sm, afhsm, tie, tie_limit)}."""
+    rows = []
+    for name, (sm, af, tie, lim) in metrics.items():
+        ratio = af / sm
+        rows.append(
+            {
+                "metric": name,
+                "values": {"sm": sm, "afhsm": af},
+                "ratio": ratio,
+                "checks": [{"op": "<", "holds": ratio < 1}],
+                "holds": ratio < 1,
+                "tie_limit": lim,
+                "rel_diff": abs(ratio - 1),
+                "tie": tie,
+            }
+        )
+    return {"claim": claim, "scenario": "convex", "label": label, "metrics": rows, "equal_gain": equal_gain or {}}
+
+
+def test_fig14_sentence_reads_the_verdict_tie_and_not_reproduced():
+    """The caption's opening is the verdict's status of the figure's metric, never a tie rule of its own."""
+    spec = F.figure_specs("convex", 13)[1]  # Fig 14: x against time
+    assert (spec.number, spec.kind, spec.axis) == (14, "pose", "x")
+    # the series alone disagree clearly (AFHSM 5x above SM): the verdict still decides
+    sm, af = _pair(1e-4, 5e-4)
+    assert F.agreement_sentence(spec.kind, spec.axis, sm, af).startswith("Disagrees")
+    # rmse_x a tie within the verdict's limit (5.6 % apart, limit 6 %): inconclusive, with the numbers
+    tie = _verdict(
+        "errors-position",
+        {"rmse_x": (1.3634e-4, 1.4398e-4, True, 0.06), "rmse_y": (1.458e-4, 3.214e-3, False, 5e-5)},
+        "NOT REPRODUCED",
+    )
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[tie])
+    assert s.startswith("Inconclusive") and "Disagrees" not in s
+    assert "tie limit 0.06" in s and "0.144 mm" in s and "0.136 mm" in s
+    assert "claim errors-position NOT REPRODUCED" in s
+    # the same metric decided (not a tie): disagrees, as the verdict
+    nr = _verdict(
+        "errors-position",
+        {"rmse_x": (1.3634e-4, 1.4398e-4, False, 1.3e-4), "rmse_y": (1.458e-4, 3.214e-3, False, 5e-5)},
+        "NOT REPRODUCED",
+    )
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[nr])
+    assert s.startswith("Disagrees with the paper") and "above SM's" in s and "tie" not in s
+    # and reproduced, though the series say otherwise
+    ok = _verdict("errors-position", {"rmse_x": (2e-4, 1e-4, False, 1e-4), "rmse_y": (2e-4, 1e-4, False, 1e-4)}, "OK")
+    assert F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[ok]).startswith("Agrees with the paper")
+    # the XY figure reads both axes of the claim
+    s = F.agreement_sentence("xy", None, sm, af, verdicts=[tie])
+    assert s.startswith("Disagrees") and "X error" in s and "Y error" in s
+    # heading: rad shown in mdeg
+    head = _verdict("errors-heading", {"rmse_theta": (2.4550e-4, 2.4086e-4, False, 8e-5)}, "REPRODUCED")
+    s = F.agreement_sentence("error", "theta", sm, af, verdicts=[head])
+    assert s.startswith("Agrees") and "13.8 mdeg" in s and "14.1 mdeg" in s
+    # no verdict of the figure's metric: the figure's own comparison, and it says so
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[head])
+    assert s.startswith("Disagrees") and "own comparison" in s
+
+
+def test_torque_sentence_names_the_equal_gain_finding():
+    sm, af = _pair(1e-3, 1e-3)
+    eg = {
+        c: {
+            "status": "not_reproduced",
+            "ratios": {"tau_rms_x": r1, "tv_x": r2},
+            "tie_limits": {"tau_rms_x": 1e-9, "tv_x": 1e-9},
+        }
+        for c, r1, r2 in (("sm", 1.0017, 1.0069), ("afhsm", 1.0074, 1.0238))
+    }
+    rms = _verdict("torque-rms", {"tau_rms_x": (3.04, 1.43, False, 6e-6)}, "REPRODUCED", eg)
+    tv = _verdict("smoothness", {"tv_x": (6.76e5, 2.17e5, False, 1e-6)}, "REPRODUCED", eg)
+    s = F.agreement_sentence("tau", "x", sm, af, verdicts=[rms, tv])
+    assert s.startswith("Agrees with the paper") and "47 % of SM's" in s and "32 % of SM's" in s
+    assert "claim torque-rms REPRODUCED; claim smoothness REPRODUCED" in s
+    assert "At equal switching gain (results/tables/equal_gain.csv) AFHSM is no longer lower" in s
+    assert "100.2 % and 100.7 % at SM's γ" in s and "100.7 % and 102.4 % at AFHSM's γ" in s
+    # a tie on one metric, the other reproduced: inconclusive
+    tv_tie = _verdict("smoothness", {"tv_x": (6.76e5, 6.75e5, True, 0.01)}, "INCONCLUSIVE", eg)
+    assert F.agreement_sentence("tau", "x", sm, af, verdicts=[rms, tv_tie]).startswith("Inconclusive")
+    # the wheel sentence names the consistency check
+    sat = {"claim": "torque-saturation", "scenario": "convex", "label": "NOT EXERCISED", "metrics": []}
+    s = F.agreement_sentence("wheel", None, sm, af, verdicts=[sat])
+    assert s.startswith("Not in the paper") and s.endswith("check torque-saturation NOT EXERCISED.")

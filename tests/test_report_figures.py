@@ -64,3 +64,33 @@ def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_pa
     assert "Disagrees with the paper" in fig7 and "Agrees with the paper" in fig17
     fig10 = next(c for c in scen if "<b>Figure 10.</b>" in c)
     assert "Agrees with the paper: AFHSM&#x27;s RMS generalised force" in fig10
+
+
+def test_figure_caption_and_verdict_never_disagree(tmp_path):
+    """Fig 14's caption reads the verdict: a tie of rmse_x there is "Inconclusive", whatever the series say."""
+    figdir, simdir = tmp_path / "fig", tmp_path / "sim"
+    figdir.mkdir()
+    simdir.mkdir()
+    cfg = {"scenarios": {"triangle": {"first_figure": 3}, "convex": {"first_figure": 13}}}
+    for sc, first in (("convex", 13), ("triangle", 3)):
+        for spec in figure_specs(sc, first):
+            (figdir / f"{spec.stem}.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+        _npz(simdir / f"{sc}_sm.npz", "sm", sc, 1e-4)
+        _npz(simdir / f"{sc}_afhsm.npz", "afhsm", sc, 3e-4)  # the series: AFHSM 3x above SM
+
+    def metric(name, sm, af, tie):
+        r = af / sm
+        return {"metric": name, "values": {"sm": sm, "afhsm": af}, "ratio": r, "holds": r < 1, "tie": tie,
+                "tie_limit": 0.06, "checks": [{"op": "<"}]}  # fmt: skip
+
+    def verdict(tie):
+        m = [metric("rmse_x", 1.3634e-4, 1.4398e-4, tie), metric("rmse_y", 1.458e-4, 3.214e-3, False)]
+        return {"claim": "errors-position", "scenario": "convex", "label": "NOT REPRODUCED", "metrics": m}
+
+    for tie, opening in ((True, "Inconclusive"), (False, "Disagrees with the paper")):
+        html = R._figures(cfg, figdir, {}, simdir, [verdict(tie)])
+        fig14 = html.split('<figure id="fig14">')[1].split("</figcaption>")[0]
+        said = fig14.rsplit("<b>", 1)[1]
+        assert said.startswith(opening), said
+        assert ("tie limit" in said) is tie
+        assert "Verdicts of the claims it bears on (paper_check): errors-position: NOT REPRODUCED" in fig14

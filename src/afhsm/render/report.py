@@ -410,8 +410,9 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
     Each scenario figure's caption ends with one sentence saying whether it agrees
     with the paper's description, computed from the runs (``simdir``:
     ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`), then
-    the verdicts of the claims it bears on (``verdicts``, paper_check's: the sentence uses
-    the figure's own quantity and a 1 % tie, the verdict the claim's metric and tie rule).
+    the verdicts of the claims it bears on (``verdicts``, paper_check's).  The sentence reads
+    the verdict of the figure's metric (its values and its status under the claim's tie
+    rule), so that caption and verdict cannot disagree.
     """
     from .figures import agreement_sentence, related_verdicts, scenario_label
 
@@ -432,6 +433,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
             + " (m/s², m/s², rad/s²).</p>"
         )
         series = figure_series(simdir, sc)
+        mine = [v for v in verdicts if v["scenario"] == sc]
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
             if not png.is_file():
@@ -442,8 +444,9 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
             quote = f'<span class="quote">The paper: {_esc(says)}</span> ' if says else ""
             verdict = ""
             if series is not None:
-                verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
-            said = related_verdicts(kind, axis, [v for v in verdicts if v["scenario"] == sc])
+                says_now = agreement_sentence(kind, axis, series["sm"], series["afhsm"], verdicts=mine)
+                verdict = f" <b>{_esc(says_now)}</b>"
+            said = related_verdicts(kind, axis, mine)
             if said:
                 verdict += f" <small>Verdicts of the claims it bears on (paper_check): {_esc(said)}.</small>"
             parts.append(

@@ -19,7 +19,7 @@ the captions are read as they are.  This command writes what depends on the run:
     One caption per scenario figure (Figs 3-22 and the wheel-torque additions): the
     paper's caption (``<captions>/figNN.rst``; ``scenario_figure.rst`` for a scenario
     without paper figures), what is plotted, what the paper says of it, and the
-    agreement sentence computed from the two runs
+    agreement sentence, which reads the paper_check verdict of the figure's metric
     (:func:`afhsm.render.figures.agreement_sentence`).
 
 The static captions (Figures 1-2, the robustness, estimator and multiverse figures,
@@ -204,7 +204,7 @@ def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: 
 
     ``verdicts``: the ``paper_check.json`` verdicts of the figure's scenario; those of the
     claims the figure bears on (:data:`afhsm.render.figures.FIGURE_CLAIMS`) are named after the agreement sentence,
-    which judges the figure's own quantity with a 1 % tie, not the claim's metric and tie rule.
+    which reads the verdict of the figure's own metric (``agreement_sentence(..., verdicts=...)``).
     """
     from .figures import related_verdicts
     from .report import PAPER_SAYS
@@ -261,8 +261,10 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
             series[sc] = figure_series(results / "sim", sc)
         s = series[sc]
         number, kind, axis, stem, _title = spec
-        agreement = agreement_sentence(kind, axis, s["sm"], s["afhsm"]) if s is not None else None
         scenario_verdicts = [v for v in check["verdicts"] if v["scenario"] == sc]
+        agreement = (
+            agreement_sentence(kind, axis, s["sm"], s["afhsm"], verdicts=scenario_verdicts) if s is not None else None
+        )
         text = scenario_caption(spec, _paper_caption(captions, number, kind), agreement, scenario_verdicts)
         written.append(atomic_write_text(out / "captions" / f"{stem}.rst", text))
     return written
