@@ -44,15 +44,28 @@ __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict
 
 #: what each kind of scenario figure plots (the paper's captions say "torques" for tau)
 PLOTTED = {
-    "xy": "The XY path: desired dotted black, SM dark dashed, AFHSM light solid; arrows give the heading θ.",
-    "pose": "x, y or θ against time: desired dotted black, SM dark dashed, AFHSM light solid.",
-    "error": "Tracking error against time (log scale where the two differ by orders of magnitude).",
+    "xy": (
+        "The XY path: desired dotted black, SM dark dashed, AFHSM light solid; arrows give the heading θ; an "
+        "inset zooms on the largest deviation when it is too small to see."
+    ),
+    "pose": (
+        "x, y or θ against time: desired dotted black, SM dark dashed with open circles, AFHSM light solid with "
+        "filled triangles; the panel at right zooms on the largest deviation once the initial transient has "
+        "settled (boxed at left)."
+    ),
+    "error": (
+        "Top: the signed tracking error on a symmetric log scale (linear near zero); below: the running maximum "
+        "of |e| over 0.5 s on a log scale; grey: where AFHSM's Eq (55) condition fails."
+    ),
     "tau": (
         "The generalised force τ = T(w)ᵀ τ_wheel / r (N for x and y, N·m for θ), which the paper calls "
-        "torque: min-max envelope and 0.5 s moving mean computed from every 1 kHz control step, and a 40 ms "
-        "zoom of the raw 1 kHz signal."
+        "torque: min-max envelope (SM hatched) and 0.5 s moving mean (SM thin dashed on AFHSM wide solid) "
+        "computed from every 1 kHz control step, and a 40 ms zoom of the raw 1 kHz signal."
     ),
-    "wheel": "The four wheel torques τ_1..τ_4 (N·m) at full rate, with the limit ±τ_max of Eq (27).",
+    "wheel": (
+        "The four wheel torques τ_1..τ_4 (N·m) at full rate, fitted to the data, with the limit ±τ_max of "
+        "Eq (27): a line when near the data, otherwise named off scale above each panel."
+    ),
 }
 
 _FIELDS = ["claim", "kind", "scenario", "status", "outcome", "recorded", "evidence", "equal_gain", "cause"]
