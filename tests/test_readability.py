@@ -23,6 +23,8 @@ from afhsm.render import style as S
 from .test_figures import _series
 
 SM, AF = S.CONTROLLER_STYLE["sm"]["color"].lower(), S.CONTROLLER_STYLE["afhsm"]["color"].lower()
+#: colour-blind-safe maps (no red-green)
+SAFE_MAPS = {"viridis", "cividis", "Greys", "afhsm_blue_orange"}
 
 
 def png_size(path) -> tuple[int, int]:
@@ -53,6 +55,8 @@ def assert_readable(fig, name: str = "") -> None:
             if scale == "symlog":
                 labelled = [t for t in axis.get_majorticklocs() if lo <= t <= hi]
                 assert max(labelled) >= 0.4 * hi, f"{name} axes {k} {which}: no labelled tick near the top {hi:g}"
+        for im in ax.get_images():
+            assert im.get_cmap().name in SAFE_MAPS, f"{name} axes {k}: colour map {im.get_cmap().name}"
         lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 1]
         sm = [ln for ln in lines if to_hex(ln.get_color()) == SM]
         af = [ln for ln in lines if to_hex(ln.get_color()) == AF]
@@ -153,3 +157,134 @@ def test_torque_means_thin_dark_on_top_of_wide_light(scenario_data):
     assert sm.get_zorder() > af.get_zorder() and sm.get_linewidth() < af.get_linewidth()
     assert sm.get_linestyle() != af.get_linestyle()
     assert sm.get_marker() != af.get_marker()
+
+
+# ----------------------------------------------------------------------------- robustness figures
+
+
+def _cfg():
+    return {
+        "scenarios": {"convex": {"first_figure": 13}, "triangle": {"first_figure": 3}},
+        "uncertainty": 0.6,
+        "control": {"adaptation_rate": 2.0, "membership_scaling": "none"},
+    }
+
+
+KINDS = {
+    "errors-position": "claim",
+    "energy": "claim",
+    "bounded-position": "consistency",
+    "bounded-heading": "consistency",
+}
+
+
+def test_hold_fractions_split_claims_from_checks_and_list_the_flat_ones(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import robustness_figures as RF
+
+    agg = []
+    for lv, u in enumerate((0.0, 0.3, 0.6)):
+        for sc in ("convex", "triangle"):
+            for claim, f in (("errors-position", 0.5 - 0.1 * lv), ("energy", 1.0), ("bounded-position", 1.0),
+                             ("bounded-heading", 1.0 if sc == "convex" else 0.9)):  # fmt: skip
+                agg.append({"level": lv, "u": u, "claim": claim, "scenario": sc, "holds": 40 * f, "valid_draws": 40,
+                            "draws": 40, "fraction": f, "ci_low": max(f - 0.1, 0), "ci_high": min(f + 0.1, 1)})  # fmt: skip
+    figs = []
+    monkeypatch.setattr(RF, "_save", lambda fig, path: figs.append(fig) or path)
+    RF.hold_figure(agg, _cfg(), tmp_path / "h.png", KINDS)
+    fig = figs[0]
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["errors-position", "bounded-heading"]  # the flat ones are not drawn
+    texts = " ".join(t.get_text() for t in fig.texts)
+    assert "Comparative claims (AFHSM against SM)" in texts and "Consistency checks (limits, not claims)" in texts
+    assert "Comparative claims holding in every valid draw" in texts and ": energy (" in texts
+    assert "Consistency checks holding in every valid draw" in texts and ": bounded-position (" in texts
+    # one line per scenario, scenario 1 (triangle) first, told apart by line style as well as colour
+    lines = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata()) > 1]
+    assert lines[0].get_linestyle() != lines[1].get_linestyle()
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["triangle", "convex"]
+    assert_readable(fig, "hold_fractions")
+    plt.close(fig)
+
+
+def _gain_rows():
+    rows = []
+    for grid, xk, yk in (("afhsm_gamma_x_eta", "afhsm_gamma_scale", "eta"),
+                         ("sm_gamma_x_afhsm_gamma", "afhsm_gamma_scale", "sm_gamma_scale")):  # fmt: skip
+        for x in (0.25, 0.5, 1, 2, 4):
+            for y in (0.5, 2, 8, 32, 128):
+                for sc in ("convex", "triangle"):
+                    r = {"grid": grid, "scenario": sc, xk: x, yk: y, "diverged": "False",
+                         "rmse_pos_ratio": 200.0 / (x * y), "energy_ratio": 0.3 * x}  # fmt: skip
+                    if grid == "afhsm_gamma_x_eta":
+                        r.setdefault("sm_gamma_scale", 1.0)
+                    else:
+                        r.setdefault("eta", 2.0)
+                    for c in KINDS:  # every claim fails somewhere: the longest cell labels
+                        r[f"holds:{c}"] = int(x * y > 4)
+                    rows.append(r)
+    return rows
+
+
+def test_gain_maps_are_colour_blind_safe_and_their_labels_fit_the_cells(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import robustness_figures as RF
+
+    figs = []
+    monkeypatch.setattr(RF, "_save", lambda fig, path: figs.append(fig) or path)
+    RF.gain_map_figure(_gain_rows(), _cfg(), tmp_path / "g.png")
+    RF.claim_map_figure(_gain_rows(), _cfg(), tmp_path / "c.png", KINDS)
+    for fig, name in zip(figs, ("gainmap", "gainmap_claims"), strict=True):
+        assert_readable(fig, name)
+        renderer = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            if not ax.get_images():
+                continue
+            im = ax.get_images()[0]
+            ny, nx = im.get_array().shape
+            box = ax.get_window_extent(renderer)
+            for t in ax.texts:  # every cell label inside its cell
+                ext = t.get_window_extent(renderer)
+                assert ext.width <= box.width / nx and ext.height <= box.height / ny, (name, t.get_text())
+                cell = im.get_cmap()(im.norm(im.get_array()[round(t.get_position()[1]), round(t.get_position()[0])]))
+                if not np.ma.is_masked(im.get_array()[round(t.get_position()[1]), round(t.get_position()[0])]):
+                    luma = 0.299 * cell[0] + 0.587 * cell[1] + 0.114 * cell[2]
+                    assert (t.get_color() == "white") == (luma <= 0.5), (name, t.get_text())
+        plt.close(fig)
+    # the claims map counts the comparative claims only and names the failing checks
+    claims_fig = figs[1]
+    assert "2/2" in [t.get_text() for t in claims_fig.axes[0].texts]
+    assert any("−Bpos" in t.get_text() for t in claims_fig.axes[0].texts)
+
+
+def test_theory_figure_draws_v_envelopes_fitted_to_the_data(tmp_path, monkeypatch):
+    """SM's V chatters over decades and starts at 1e-29: the panel shows 0.5 s maxima, a few decades."""
+    import json
+
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import robustness_figures as RF
+
+    t = np.arange(2000) * 0.01
+    for sc in ("convex", "triangle"):
+        for ctl in ("sm", "afhsm"):
+            if ctl == "sm":
+                V = np.where(np.arange(t.size) % 2 == 0, 1e-7, 1e-5)
+                V[0] = 1e-29
+            else:
+                V = 0.3 + 0.1 * np.exp(-t)
+            np.savez(tmp_path / f"{sc}_{ctl}.npz", t=t, V=V, e_d=0.1 + 0.05 * np.abs(np.sin(t))[:, None] * np.ones(3),
+                     meta=np.array(json.dumps({"gamma": [0.3, 0.3, 2.0]})))  # fmt: skip
+    figs = []
+    monkeypatch.setattr(RF, "_save", lambda fig, path: figs.append(fig) or path)
+    RF.theory_figure(_cfg(), tmp_path, tmp_path / "theory.png")
+    fig = figs[0]
+    for ax in fig.axes[::2]:  # the V panels
+        lo, hi = ax.get_ylim()
+        assert lo >= 1e-6 and math.log10(hi / lo) <= 6, (lo, hi)
+        styles = {to_hex(ln.get_color()): ln.get_linestyle() for ln in ax.get_lines()}
+        assert styles[SM] != styles[AF]
+    assert_readable(fig, "theory")
+    plt.close(fig)

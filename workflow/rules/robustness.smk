@@ -130,6 +130,7 @@ rule robustness_figures:
     """Every robustness figure, from the tables (a figure change reruns no simulation)."""
     input:
         cfg="results/config.yaml",
+        claims=repo_path("paper_check", "claims.yaml"),
         tables=expand("results/robustness/{name}.csv", name=["hold_fractions", "gainmap", "saturation", "theory"]),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
@@ -156,6 +157,6 @@ rule robustness_figures:
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness-figures --config {input.cfg} --dir {params.out_dir} "
+        "afhsm robustness-figures --config {input.cfg} --claims {input.claims} --dir {params.out_dir} "
         "--sim-dir {params.sim_dir} --estimator-dir {params.estimator_dir} "
         "{input.shards} > {log} 2>&1"

@@ -888,15 +888,32 @@ by <code>paper_check</code>'s one judging function with the same claims file and
 headline (the fair rule's numerical resolution; a tie does not hold); the table gives the fraction of draws
 where it holds with its 95 % Wilson interval.</p>
 {table}
-{fig("hold_fractions.png", "Hold fraction of each claim against the plant uncertainty level.")}
-{fig("distributions.png", "Distributions of the RMS position error and the control energy per controller.")}
+{
+        fig(
+            "hold_fractions.png",
+            "Hold fraction of each claim against the plant uncertainty level (comparative claims and consistency "
+            "checks apart; those holding in every draw are listed beneath, not drawn).",
+        )
+    }
+{
+        fig(
+            "distributions.png",
+            "Distributions of the RMS position error and the control energy per controller (SM hatched).",
+        )
+    }
 <h3>Gain sensitivity</h3>
 <p>The paper's conclusion could depend on the unstated gains. The map varies the AFHSM switching gain (as a
 multiple of its Eq (55) design value) and the adaptation rate η, with SM at its designed gain, in the paper's
-setting. Ratios below 1 (blue) are where AFHSM beats SM; the full grid, including SM gain × AFHSM gain and the
+setting. Ratios below 1 (blue; orange above 1) are where AFHSM beats SM; the full grid, including SM gain × AFHSM gain and the
 verdict of every claim per cell, is <code>results/robustness/gainmap.csv</code>.</p>
 {fig("gainmap.png", "AFHSM/SM ratio of the RMS position error (top) and the control energy (bottom).")}
-{fig("gainmap_claims.png", "How many of the paper's claims hold (in both scenarios) in each cell of both gain grids.")}
+{
+        fig(
+            "gainmap_claims.png",
+            "How many of the paper's comparative claims hold (in both scenarios) in each cell of both gain grids, "
+            "and which claims or checks fail there.",
+        )
+    }
 <h3>Stronger baselines in the same harness</h3>
 <p>Same surfaces, nominal model, saturation and integration; gains by documented rules
 (<code>afhsm.controllers</code>): <b>sm_tanh</b> boundary-layer SM (γ of SM, layer 10 sliding bands γ·dt);
@@ -940,8 +957,9 @@ The frac_faced columns test the condition on what the controller really faces, �
 {
         fig(
             "theory.png",
-            "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
-            "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.",
+            "Left: V(t) of the SM and AFHSM runs, running maxima over 0.5 s (SM's V chatters by decades); right, "
+            "AFHSM only: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the controller faces), "
+            "10 ms maxima of the 1 kHz signals.",
         )
     }
 """

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -20,8 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import _libm  # noqa: E402
-from .figures import COLOURS, LABELS  # noqa: E402
-from .style import save_atomic, style_context  # noqa: E402
+from .figures import LABELS  # noqa: E402
+from .style import (  # noqa: E402
+    CONTROLLER_STYLE,
+    decade_ticks,
+    diverging_cmap,
+    save_atomic,
+    style_context,
+    text_colour_on,
+)
 
 __all__ = [
     "hold_figure",
@@ -30,10 +38,9 @@ __all__ = [
     "claim_map_figure",
     "saturation_figure",
     "theory_figure",
+    "claim_kinds",
     "main",
 ]
-
-_SC_MARK = {0: "o", 1: "s", 2: "^", 3: "D"}
 
 
 def _save(fig, path) -> Path:
@@ -44,66 +51,154 @@ def _save(fig, path) -> Path:
     return path
 
 
-def hold_figure(agg: list[dict], cfg: dict, path) -> Path:
-    """Hold fraction of every claim against the uncertainty level, one panel per claim."""
+#: scenarios in every robustness figure: colour, line style and marker (Okabe-Ito, greyscale-distinct)
+_SC_STYLE = (
+    {"color": "#0072B2", "ls": "-", "marker": "o"},
+    {"color": "#E69F00", "ls": "--", "marker": "s"},
+    {"color": "#009E73", "ls": "-.", "marker": "^"},
+    {"color": "#CC79A7", "ls": ":", "marker": "D"},
+)
+
+#: paper_check's claims file, whose ``kind`` tells the comparative claims from the consistency checks
+CLAIMS_FILE = Path(__file__).resolve().parents[3] / "paper_check" / "claims.yaml"
+
+
+def claim_kinds(path=None) -> dict:
+    """``{claim id: "claim" | "consistency"}`` of a claims file (default :data:`CLAIMS_FILE`)."""
+    import yaml
+
+    doc = yaml.safe_load(Path(path or CLAIMS_FILE).read_text(encoding="utf-8"))
+    return {c["id"]: c.get("kind", "claim") for c in doc["claims"]}
+
+
+def _scenarios(cfg: dict, present) -> list[str]:
+    """The scenarios of ``present`` in the paper's order (scenario 1 first)."""
+    from ..study.estimator import scenario_order
+
+    order = [s for s in scenario_order(cfg) if s in present]
+    return order + sorted(s for s in present if s not in order)
+
+
+def hold_figure(agg: list[dict], cfg: dict, path, kinds: dict | None = None) -> Path:
+    """Hold fraction against the uncertainty level: comparative claims and consistency checks apart.
+
+    One panel per claim or check whose fraction is below 1 somewhere; those that hold in every
+    valid draw at every level are listed beneath, not drawn flat.  ``kinds``: claim id ->
+    ``"claim"`` / ``"consistency"`` (:func:`claim_kinds`; default: the repository's claims file).
+    """
+    kinds = claim_kinds() if kinds is None else kinds
     claims = list(dict.fromkeys(r["claim"] for r in agg))
-    scenarios = list(cfg["scenarios"])
+    scenarios = _scenarios(cfg, {r["scenario"] for r in agg})
+    flat = {c for c in claims if all(float(r["fraction"]) == 1.0 for r in agg if r["claim"] == c)}
+    groups = [
+        ("Comparative claims (AFHSM against SM)", [c for c in claims if kinds.get(c, "claim") == "claim"]),
+        ("Consistency checks (limits, not claims)", [c for c in claims if kinds.get(c, "claim") != "claim"]),
+    ]
+    drawn = [(title, [c for c in members if c not in flat]) for title, members in groups]
+    drawn = [(title, members) for title, members in drawn if members]
+    ncol = 3
+    rows = [
+        (title if i == 0 else "", members[i : i + ncol])
+        for title, members in drawn
+        for i in range(0, len(members), ncol)
+    ]
+    u_design = 100 * float(cfg["uncertainty"])
     with style_context():
-        ncol = 3
-        nrow = -(-len(claims) // ncol)
-        fig, axes = plt.subplots(nrow, ncol, figsize=(11, 2.6 * nrow), sharex=True, sharey=True, squeeze=False)
-        for ax, claim in zip(axes.flat, claims, strict=True):
-            for i, sc in enumerate(scenarios):
-                rs = sorted((r for r in agg if r["claim"] == claim and r["scenario"] == sc), key=lambda r: r["u"])
-                if not rs:
-                    continue
-                u = np.array([100 * float(r["u"]) for r in rs])
-                f = np.array([float(r["fraction"]) for r in rs])
-                lo = np.array([float(r["ci_low"]) for r in rs])
-                hi = np.array([float(r["ci_high"]) for r in rs])
-                off = (i - 0.5 * (len(scenarios) - 1)) * 1.2
-                ax.errorbar(
-                    u + off,
-                    f,
-                    yerr=[np.clip(f - lo, 0, None), np.clip(hi - f, 0, None)],
-                    marker=_SC_MARK.get(i, "o"),
-                    ms=4,
-                    capsize=2,
-                    lw=1,
-                    label=sc,
+        height = 3.0 * len(rows) + 2.4
+        fig = plt.figure(figsize=(11, height))
+        top, bottom = 1 - 1.25 / height, 1.3 / height
+        gs = fig.add_gridspec(len(rows), ncol, top=top, bottom=bottom, left=0.09, right=0.98, hspace=0.95, wspace=0.12)
+        first = None
+        for i, (title, members) in enumerate(rows):
+            for j, claim in enumerate(members):
+                ax = fig.add_subplot(gs[i, j], sharex=first, sharey=first)
+                first = first or ax
+                for k, sc in enumerate(scenarios):
+                    rs = sorted((r for r in agg if r["claim"] == claim and r["scenario"] == sc), key=lambda r: r["u"])
+                    if not rs:
+                        continue
+                    st = _SC_STYLE[k % len(_SC_STYLE)]
+                    u = np.array([100 * float(r["u"]) for r in rs])
+                    f = np.array([float(r["fraction"]) for r in rs])
+                    lo = np.array([float(r["ci_low"]) for r in rs])
+                    hi = np.array([float(r["ci_high"]) for r in rs])
+                    off = (k - 0.5 * (len(scenarios) - 1)) * 1.2
+                    ax.errorbar(
+                        u + off,
+                        f,
+                        yerr=[np.clip(f - lo, 0, None), np.clip(hi - f, 0, None)],
+                        color=st["color"],
+                        ls=st["ls"],
+                        marker=st["marker"],
+                        ms=5,
+                        capsize=2,
+                        lw=1.2,
+                        label=sc,
+                    )
+                ax.axvline(u_design, color="0.45", ls=":", lw=1)
+                ax.set_title(claim, fontsize=10)
+                ax.set_ylim(-0.05, 1.05)
+                ax.grid(alpha=0.3)
+                ax.set_xlabel("plant uncertainty level u (%)")
+                if j == 0:
+                    ax.set_ylabel("fraction of draws\nwhere it holds")
+                else:
+                    ax.tick_params(labelleft=False)
+                if j == 0 and title:
+                    box = ax.get_position()
+                    fig.text(
+                        box.x0, box.y1 + 0.42 / height, title, fontsize=10.5, weight="bold", ha="left", va="bottom"
+                    )
+        if first is not None:
+            fig.legend(
+                *first.get_legend_handles_labels(),
+                loc="lower right",
+                bbox_to_anchor=(0.98, top + 0.38 / height),
+                ncol=len(scenarios),
+                frameon=False,
+            )
+        # what holds everywhere, named rather than drawn as flat lines
+        import textwrap
+
+        notes = []
+        for title, members in groups:
+            always = [c for c in members if c in flat]
+            if always:
+                rs = [r for r in agg if r["claim"] in always]
+                n_min = min(int(r["valid_draws"]) for r in rs)
+                lo_min = min(float(r["ci_low"]) for r in rs)
+                notes.append(
+                    f"{title.split(' (')[0]} holding in every valid draw at every level in every scenario "
+                    f"(not drawn): {', '.join(always)} (at least {n_min} draws per level; 95 % Wilson lower "
+                    f"bound ≥ {lo_min:.2f})."
                 )
-            ax.axvline(100 * float(cfg["uncertainty"]), color="0.6", ls=":", lw=1)
-            ax.set_title(claim, fontsize=9)
-            ax.set_ylim(-0.05, 1.05)
-            ax.grid(alpha=0.3)
-        for ax in axes.flat[len(claims) :]:
-            ax.set_visible(False)
-        for ax in axes[-1]:
-            ax.set_xlabel("plant uncertainty level u (%)")
-        for ax in axes[:, 0]:
-            ax.set_ylabel("fraction of draws\nwhere the claim holds")
-        axes.flat[0].legend(fontsize=8, loc="lower left")
+        fig.text(0.012, 0.1 / height, "\n".join(textwrap.fill(n, 150) for n in notes), fontsize=9, va="bottom")
         fig.suptitle(
-            "Robustness: hold fraction of each paper claim vs uncertainty (95 % Wilson CI; "
-            f"controllers designed for u = {100 * float(cfg['uncertainty']):.0f} %, dotted)",
-            fontsize=10,
+            "Robustness: fraction of the Monte Carlo plant draws in which each claim holds, against the "
+            f"uncertainty level\n(95 % Wilson intervals; controllers designed for u = {u_design:.0f} %, dotted)",
+            fontsize=10.5,
+            y=1 - 0.08 / height,
+            va="top",
         )
-        fig.tight_layout()
         return _save(fig, path)
 
 
 def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
     """Distributions of the RMS position error and the control energy per controller and level."""
+    from matplotlib.patches import Patch
+
     levels = sorted({float(r["u"]) for r in rows})
-    scenarios = list(cfg["scenarios"])
+    scenarios = _scenarios(cfg, {r["scenario"] for r in rows})
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.5), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.8), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (metric, label) in enumerate(
                 (("rmse_pos", "RMS position error (m)"), ("energy", "control energy ∫‖τ_wheel‖²dt (N² m² s)"))
             ):
                 ax = axes[i, j]
+                lo, hi = math.inf, 0.0
                 for k, ctl in enumerate(("sm", "afhsm")):
+                    st = CONTROLLER_STYLE[ctl]
                     data = [
                         [
                             float(r[metric])
@@ -115,6 +210,9 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
                         ]
                         for u in levels
                     ]
+                    vals = [v for d in data for v in d if v > 0]
+                    if vals:
+                        lo, hi = min(lo, min(vals)), max(hi, max(vals))
                     pos = np.arange(len(levels)) + (k - 0.5) * 0.35
                     bp = ax.boxplot(
                         data,
@@ -122,29 +220,48 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
                         widths=0.3,
                         patch_artist=True,
                         showfliers=True,
-                        flierprops={"markersize": 2},
+                        flierprops={"markersize": 3, "marker": st["marker"], "markeredgecolor": "0.2"},
+                        medianprops={"color": "black", "lw": 1.6},
                     )
-                    for b in bp["boxes"]:
-                        b.set(facecolor=COLOURS[ctl], alpha=0.45)
-                    ax.plot([], [], color=COLOURS[ctl], lw=6, alpha=0.45, label=LABELS[ctl])
+                    for b in bp["boxes"]:  # SM hatched, as the torque bands: the boxes differ without colour
+                        b.set(facecolor=st["color"], alpha=0.55, hatch="////" if ctl == "sm" else None)
+                ax.legend(
+                    handles=[
+                        Patch(facecolor=CONTROLLER_STYLE[c]["color"], alpha=0.55, hatch=h, label=LABELS[c])
+                        for c, h in (("sm", "////"), ("afhsm", None))
+                    ]
+                    + [plt.Line2D([], [], color="black", lw=1.6, label="median")],
+                    fontsize=8.5,
+                )
                 ax.set_xticks(range(len(levels)), [f"{100 * u:.0f}" for u in levels])
                 ax.set_yscale("log")
+                if hi > 0:
+                    decade_ticks(ax.yaxis, *ax.get_ylim())
                 ax.set(xlabel="plant uncertainty level u (%)", ylabel=label, title=f"{sc}")
                 ax.grid(alpha=0.3, which="both")
-                ax.legend(fontsize=8)
-        fig.suptitle("Monte Carlo: error and energy distributions per controller (draws that finished)", fontsize=10)
+        fig.suptitle("Monte Carlo: error and energy distributions per controller (draws that finished)", fontsize=10.5)
         fig.tight_layout()
         return _save(fig, path)
 
 
+def _ratio_text(z: float) -> str:
+    """A ratio in a map cell: 2 significant figures, whole numbers from 10 on (no 1.3e+02)."""
+    if not np.isfinite(z):
+        return "div."
+    return f"{z:.0f}" if z >= 10 else f"{z:.2g}"
+
+
 def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
     """AFHSM/SM ratios over (AFHSM gain scale x adaptation rate): where error and energy claims hold."""
+    from matplotlib.colors import Normalize
+
     rows = [r for r in rows if r["grid"] == "afhsm_gamma_x_eta"]
     scales = sorted({float(r["afhsm_gamma_scale"]) for r in rows})
     rates = sorted({float(r["eta"]) for r in rows})
-    scenarios = list(cfg["scenarios"])
+    scenarios = _scenarios(cfg, {r["scenario"] for r in rows})
+    cmap = diverging_cmap()
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 7.5), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 7.8), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (key, label) in enumerate(
                 (("rmse_pos_ratio", "RMS position error AFHSM / SM"), ("energy_ratio", "control energy AFHSM / SM"))
@@ -156,17 +273,11 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                         Z[rates.index(float(r["eta"])), scales.index(float(r["afhsm_gamma_scale"]))] = float(r[key])
                 L = _libm.log10(Z)
                 vmax = np.nanmax(np.abs(L)) if np.isfinite(L).any() else 1.0
-                im = ax.imshow(L, origin="lower", cmap="RdBu_r", vmin=-vmax, vmax=vmax, aspect="auto")
+                norm = Normalize(-vmax, vmax)
+                im = ax.imshow(L, origin="lower", cmap=cmap, norm=norm, aspect="auto")
                 for (a, b), z in np.ndenumerate(Z):
-                    ax.text(
-                        b,
-                        a,
-                        "div." if not np.isfinite(z) else f"{z:.2g}",
-                        ha="center",
-                        va="center",
-                        fontsize=8,
-                        color="black",
-                    )
+                    colour = text_colour_on(cmap(norm(math.log10(z)))) if np.isfinite(z) and z > 0 else "black"
+                    ax.text(b, a, _ratio_text(z), ha="center", va="center", fontsize=9, color=colour)
                 ax.set_xticks(range(len(scales)), [f"{s:g}" for s in scales])
                 ax.set_yticks(range(len(rates)), [f"{e:g}" for e in rates])
                 ax.set(
@@ -174,11 +285,11 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                     ylabel="adaptation rate η (1/s²)",
                     title=f"{sc}: {label}",
                 )
-                fig.colorbar(im, ax=ax, label="log10 ratio (blue: AFHSM lower = claim holds)")
+                fig.colorbar(im, ax=ax, label="log10 ratio\n(blue: AFHSM lower, claim holds;\norange: SM lower)")
         fig.suptitle(
             "Gain sensitivity: where AFHSM beats SM (SM at its designed gain; "
             f"paper setting: scale 1, η = {cfg['control']['adaptation_rate']:g})",
-            fontsize=10,
+            fontsize=10.5,
         )
         fig.tight_layout()
         return _save(fig, path)
@@ -187,23 +298,45 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
 def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
     """V(t) of Eq (46) for both controllers, and |e_d| against gamma (Eq 55) for AFHSM.
 
+    V is drawn as its running maximum over 0.5 s of the 10 ms samples: SM's V chatters
+    by decades within each window, and the envelope is what the Lyapunov argument bounds.
     With ``estimator_dir`` (the ``{scenario}.npz`` of :mod:`afhsm.study.estimator`) the right
     panels show 10 ms maxima of the 1 kHz |e_d| and of what the controller faces,
     |lambda_o - lambda_hat|; without it |e_d| at the NPZ samples.
     """
     from ..study.estimator import scenario_order
+    from .figures import MEAN_WINDOW_S, running_max
 
     scenarios = scenario_order(cfg)  # scenario 1 first
+    axis_style = (("x", "#0072B2"), ("y", "#E69F00"), ("θ", "#CC79A7"))
     with style_context():
-        fig, axes = plt.subplots(len(scenarios), 2, figsize=(11, 3.4 * len(scenarios)), squeeze=False)
+        fig, axes = plt.subplots(len(scenarios), 2, figsize=(11, 3.9 * len(scenarios) + 0.6), squeeze=False)
         for i, sc in enumerate(scenarios):
             ax = axes[i, 0]
+            lo, hi = math.inf, 0.0
             for ctl in ("sm", "afhsm"):
                 d = np.load(Path(sim_dir) / f"{sc}_{ctl}.npz")
-                ax.semilogy(d["t"], d["V"], color=COLOURS[ctl], label=LABELS[ctl])
-            ax.set(xlabel="Time (s)", ylabel="V (Eq 46)", title=f"{sc}: Lyapunov function")
+                t, V = d["t"], d["V"]
+                n = max(int(round(MEAN_WINDOW_S / float(np.median(np.diff(t))))) | 1, 1)
+                env = running_max(V, n)
+                st = CONTROLLER_STYLE[ctl]
+                ax.plot(t, env, color=st["color"], ls=st["ls"], lw=1.8, label=f"{LABELS[ctl]}")
+                pos = env[env > 0]
+                if pos.size:
+                    lo, hi = min(lo, float(pos.min())), max(hi, float(pos.max()))
+            ax.set_yscale("log")
+            if hi > 0:
+                lo_e, hi_e = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
+                ax.set_ylim(10.0**lo_e, 10.0**hi_e)
+                decade_ticks(ax.yaxis, 10.0**lo_e, 10.0**hi_e)
+            ax.set(
+                xlabel="Time (s)",
+                ylabel="V (Eq 46), max over 0.5 s",
+                title=f"{sc}: Lyapunov function (SM: S1ᵀS1 + S2ᵀS2; AFHSM: with the trace term)",
+            )
+            ax.set_title(ax.get_title(), fontsize=9)
             ax.grid(alpha=0.3, which="both")
-            ax.legend(fontsize=8)
+            ax.legend(fontsize=9)
             ax = axes[i, 1]
             d = np.load(Path(sim_dir) / f"{sc}_afhsm.npz")
             gamma = np.array(json.loads(str(d["meta"]))["gamma"])
@@ -214,42 +347,55 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
                 est = load_figure_data(Path(estimator_dir) / f"{sc}.npz")[1][
                     "afhsm/" + str(cfg["control"].get("membership_scaling", "none"))
                 ]
-            for k, (a, c) in enumerate(zip(("x", "y", "θ"), ("C0", "C2", "C4"), strict=True)):
+            for k, (a, c) in enumerate(axis_style):
                 if est is None:
-                    ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.7, label=f"|e_d,{a}|")
+                    ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.8, label=f"|e_d,{a}|")
                 else:
                     ax.semilogy(
-                        est["t"], est["e_d_max"][:, k] + 1e-12, color=c, lw=0.7, ls=":", label=f"|e_d,{a}| (Eq 55)"
+                        est["t"], est["e_d_max"][:, k] + 1e-12, color=c, lw=0.8, ls=":", label=f"|e_d,{a}| (Eq 55)"
                     )
                     ax.semilogy(
-                        est["t"], est["gap_max"][:, k] + 1e-12, color=c, lw=0.9, label=f"|λ_o,{a} − λ̂_{a}| (faced)"
+                        est["t"], est["gap_max"][:, k] + 1e-12, color=c, lw=1.0, label=f"|λ_o,{a} − λ̂_{a}| (faced)"
                     )
-                ax.axhline(gamma[k], color=c, ls="--", lw=1.2, label=f"γ_{a} = {gamma[k]:.3g}")
+                ax.axhline(gamma[k], color=c, ls="--", lw=1.4, label=f"γ_{a} = {gamma[k]:.3g}")
             what = "γ > |e_d| along the AFHSM run" if est is None else "γ, |e_d|, |λ_o − λ̂|, AFHSM (10 ms max of 1 kHz)"
             ax.set(xlabel="Time (s)", ylabel="m/s², rad/s²", title=f"{sc}: Eq (55): {what}")
             ax.set_title(ax.get_title(), fontsize=9)
             ax.grid(alpha=0.3, which="both")
-            if est is not None:  # room for the legend above the data
-                ax.set_ylim(top=20.0 * float(np.max(gamma)))
-            ax.legend(fontsize=6.5, ncol=3, loc="upper center")
-        fig.suptitle("Theory checked numerically: V(t) and the switching-gain condition of Eq (55)", fontsize=10)
+            lo_r, hi_r = ax.get_ylim()
+            decade_ticks(ax.yaxis, lo_r, hi_r)
+            ax.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+        fig.suptitle(
+            "Theory checked numerically: V(t) of SM and AFHSM, and the switching-gain condition of Eq (55) for AFHSM",
+            fontsize=10.5,
+        )
         fig.tight_layout()
         return _save(fig, path)
 
 
+#: the saturation variants: colour, line style and marker (SM and AFHSM as in every figure)
+_VARIANT_STYLE = {
+    "sm": (CONTROLLER_STYLE["sm"]["color"], CONTROLLER_STYLE["sm"]["ls"], "o"),
+    "afhsm": (CONTROLLER_STYLE["afhsm"]["color"], CONTROLLER_STYLE["afhsm"]["ls"], "s"),
+    "afhsm+projection": ("#009E73", "-.", "^"),
+    "afhsm+freeze": ("#CC79A7", ":", "D"),
+}
+
+
 def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
     """RMS position error and final |Lambda| against the wheel-torque limit, per variant."""
-    scenarios = list(cfg["scenarios"])
-    styles = {
-        "sm": (COLOURS["sm"], "-", "o"),
-        "afhsm": (COLOURS["afhsm"], "-", "s"),
-        "afhsm+projection": ("#2ca02c", "--", "^"),
-        "afhsm+freeze": ("#9467bd", ":", "D"),
-    }
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    scenarios = _scenarios(cfg, {r["scenario"] for r in rows})
+    limits = sorted({float(r["tau_wheel_max"]) for r in rows})
+    labelled = []  # every limit tested is ticked; labels at least 0.14 decade apart (no overprinting)
+    for v in limits:
+        if not labelled or math.log10(v / labelled[-1]) >= 0.14:
+            labelled.append(v)
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.5), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.8), squeeze=False)
         for j, sc in enumerate(scenarios):
-            for var, (col, ls, mk) in styles.items():
+            for var, (col, ls, mk) in _VARIANT_STYLE.items():
                 rs = sorted(
                     (r for r in rows if r["scenario"] == sc and r["variant"] == var),
                     key=lambda r: -float(r["tau_wheel_max"]),
@@ -261,7 +407,7 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
                     if key == "max_abs_Lambda" and var == "sm":
                         continue
                     y = [max(float(r[key]), 1e-6) for r in rs]
-                    axes[i, j].plot(t, y, color=col, ls=ls, marker=mk, ms=4, label=var)
+                    axes[i, j].plot(t, y, color=col, ls=ls, marker=mk, ms=5, lw=1.6, label=var)
                     for tt, yy, r in zip(t, y, rs, strict=True):
                         if r["status"] == "diverged":
                             axes[i, j].plot(tt, yy, "x", color="k", ms=9, mew=2)
@@ -270,30 +416,52 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
                 ax.set_xscale("log")
                 ax.set_yscale("log")
                 ax.invert_xaxis()
+                ax.xaxis.set_major_locator(FixedLocator(limits))  # the limits tested
+                ax.xaxis.set_minor_locator(NullLocator())
+                ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{v:g}" if v in labelled else ""))
+                lo_r, hi_r = ax.get_ylim()
+                decade_ticks(ax.yaxis, lo_r, hi_r)
                 ax.set(xlabel="wheel-torque limit τ_max (N m)", ylabel=lab, title=f"{sc}")
                 ax.grid(alpha=0.3, which="both")
             axes[0, j].plot([], [], "x", color="k", ms=9, mew=2, label="diverged (stopped)")
-            axes[0, j].legend(fontsize=8)
-        fig.suptitle("Saturation stress: tighter wheel-torque limits, with and without anti-windup", fontsize=10)
+            axes[0, j].legend(fontsize=8.5)
+        fig.suptitle("Saturation stress: tighter wheel-torque limits, with and without anti-windup", fontsize=10.5)
         fig.tight_layout()
         return _save(fig, path)
 
 
+#: short codes of the claims in the cells of the claims map
 _SHORT = {
     "errors-position": "pos",
     "errors-heading": "head",
+    "errors-bound": "bnd",
     "torque-rms": "rms",
     "torque-peak": "peak",
     "energy": "E",
     "smoothness": "TV",
-    "bounded-position": "bpos",
-    "bounded-heading": "bhead",
+    "bounded-position": "Bpos",
+    "bounded-heading": "Bhead",
     "torque-saturation": "sat",
 }
 
 
-def claim_map_figure(rows: list[dict], cfg: dict, path) -> Path:
-    """Per gain-map cell: how many of the paper's claims hold in every scenario, and which fail."""
+def _pack(codes: list[str], width: int) -> list[str]:
+    """The codes on lines of at most ``width`` characters (a longer code on a line of its own)."""
+    lines: list[str] = []
+    for c in codes:
+        if lines and len(lines[-1]) + 1 + len(c) <= width:
+            lines[-1] += " " + c
+        else:
+            lines.append(c)
+    return lines
+
+
+def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = None) -> Path:
+    """Per gain-map cell: how many of the paper's comparative claims hold in every scenario, and which
+    claims or consistency checks fail there (``kinds``: :func:`claim_kinds`)."""
+    from matplotlib.colors import Normalize
+
+    kinds = claim_kinds() if kinds is None else kinds
     grids = (
         ("afhsm_gamma_x_eta", "afhsm_gamma_scale", "eta", "AFHSM γ / design value", "adaptation rate η (1/s²)"),
         (
@@ -304,45 +472,53 @@ def claim_map_figure(rows: list[dict], cfg: dict, path) -> Path:
             "SM γ / design value",
         ),
     )
-    claims = sorted({k.split(":", 1)[1] for r in rows for k in r if k.startswith("holds:")})
+    named = sorted({k.split(":", 1)[1] for r in rows for k in r if k.startswith("holds:")})
+    claims = [c for c in named if kinds.get(c, "claim") == "claim"]
+    checks = [c for c in named if kinds.get(c, "claim") != "claim"]
+    cmap = plt.get_cmap("cividis")
+    norm = Normalize(0, len(claims))
     with style_context():
-        fig, axes = plt.subplots(1, 2, figsize=(13, 6.5), squeeze=False)
+        fig, axes = plt.subplots(1, 2, figsize=(11.5, 6.6), squeeze=False)
         for ax, (grid, xk, yk, xl, yl) in zip(axes[0], grids, strict=True):
             rs = [r for r in rows if r["grid"] == grid]
             xs = sorted({float(r[xk]) for r in rs})
             ys = sorted({float(r[yk]) for r in rs})
             Z = np.full((len(ys), len(xs)), np.nan)
+            texts = {}
             for x in xs:
                 for y in ys:
                     cell = [r for r in rs if float(r[xk]) == x and float(r[yk]) == y]
+                    at = (ys.index(y), xs.index(x))
                     if not cell or any(str(r["diverged"]) in ("True", "1", "true") for r in cell):
-                        ax.text(xs.index(x), ys.index(y), "div.", ha="center", va="center", fontsize=8)
+                        texts[at] = "div."
                         continue
-                    held = [c for c in claims if all(int(float(r.get(f"holds:{c}", 0))) for r in cell)]
-                    Z[ys.index(y), xs.index(x)] = len(held)
-                    codes = ["−" + _SHORT.get(c, c) for c in claims if c not in held]
-                    fails = "\n".join(" ".join(codes[i : i + 2]) for i in range(0, len(codes), 2))
-                    ax.text(
-                        xs.index(x),
-                        ys.index(y),
-                        f"{len(held)}/{len(claims)}\n{fails}",
-                        ha="center",
-                        va="center",
-                        fontsize=6.5,
-                    )
-            im = ax.imshow(Z, origin="lower", cmap="RdYlGn", vmin=0, vmax=len(claims), aspect="auto")
+                    held = [c for c in named if all(int(float(r.get(f"holds:{c}", 0))) for r in cell)]
+                    Z[at] = sum(c in held for c in claims)
+                    codes = ["−" + _SHORT.get(c, c) for c in claims + checks if c not in held]
+                    fails = "\n".join(_pack(codes, 10))
+                    texts[at] = f"{int(Z[at])}/{len(claims)}" + (f"\n{fails}" if fails else "")
+            im = ax.imshow(Z, origin="lower", cmap=cmap, norm=norm, aspect="auto")
+            for (a, b), text in texts.items():
+                colour = text_colour_on(cmap(norm(Z[a, b]))) if np.isfinite(Z[a, b]) else "black"
+                ax.text(b, a, text, ha="center", va="center", fontsize=8, color=colour, linespacing=1.15)
             ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
             ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
             ax.set(xlabel=xl, ylabel=yl)
-            fig.colorbar(im, ax=ax, label="claims holding in every scenario")
-        axes[0, 0].set_title("AFHSM gain × adaptation rate (SM at its design)", fontsize=9)
-        axes[0, 1].set_title(f"SM gain × AFHSM gain (η = {cfg['control']['adaptation_rate']:g})", fontsize=9)
+            fig.colorbar(im, ax=ax, label="comparative claims holding in every scenario", fraction=0.05, pad=0.03)
+        axes[0, 0].set_title("AFHSM gain × adaptation rate (SM at its design)", fontsize=10)
+        axes[0, 1].set_title(f"SM gain × AFHSM gain (η = {cfg['control']['adaptation_rate']:g})", fontsize=10)
+        key = "codes: " + ", ".join(f"{_SHORT.get(c, c)} = {c}" for c in claims)
+        if checks:
+            key += "; consistency checks: " + ", ".join(f"{_SHORT.get(c, c)} = {c}" for c in checks)
+        import textwrap
+
+        fig.text(0.5, 0.01, textwrap.fill(key, 130), ha="center", va="bottom", fontsize=9)
         fig.suptitle(
-            "Gain sensitivity: which of the paper's claims hold in each cell (−x: claim x fails; "
-            "pos/head: errors, rms/peak/E: torque, TV: smoothness, b…: bounded, sat: limit)",
-            fontsize=9,
+            f"Gain sensitivity: how many of the {len(claims)} comparative claims hold in every scenario in each cell, "
+            "and which claims (−code) or consistency checks fail there",
+            fontsize=10,
         )
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.07, 1, 1))
         return _save(fig, path)
 
 
@@ -353,7 +529,7 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(
         prog="afhsm robustness-figures",
-        description="Draw every robustness figure: reads the config, the robustness CSVs, the Monte Carlo shards and the NPZ runs; writes the PNGs next to the CSVs (no simulation).",
+        description="Draw every robustness figure: reads the config, the robustness CSVs, the claims file, the Monte Carlo shards and the NPZ runs; writes the PNGs next to the CSVs (no simulation).",
     )
     ap.add_argument("--config", required=True)
     ap.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
@@ -361,16 +537,22 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--estimator-dir", default=None, help="folder of afhsm.study.estimator's {scenario}.npz (1 kHz data)"
     )
+    ap.add_argument(
+        "--claims",
+        default=None,
+        help="paper_check's claims file, whose kinds tell claims from consistency checks (default: the repository's)",
+    )
     ap.add_argument("shards", nargs="+")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     try:
         d = Path(args.dir)
-        hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png")
+        kinds = claim_kinds(args.claims)
+        hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png", kinds)
         distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
         gm = read_csv([d / "gainmap.csv"])
         gain_map_figure(gm, cfg, d / "gainmap.png")
-        claim_map_figure(gm, cfg, d / "gainmap_claims.png")
+        claim_map_figure(gm, cfg, d / "gainmap_claims.png", kinds)
         saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
         theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     except (ValueError, FileNotFoundError) as exc:

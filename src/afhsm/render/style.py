@@ -115,14 +115,15 @@ def smallest_font(fig) -> tuple[float, str]:
 def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> None:
     """Major ticks on every decade of ``[lo, hi]`` that the ``axis`` (x or y of a log or symlog
     axes) shows, labelled plainly; on a symlog axis (``linthresh``) also 0; on a side that
-    spans fewer than two decades the 2 and 5 in between, and on a wider one the largest 2 or 5
+    spans fewer than two decades the 2 and 5 in between (and the 3 below one decade), and on a wider one the largest 2 or 5
     below the end when the last decade lies below half of it, so that the data's end is labelled."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     def side(a: float, b: float) -> tuple[list, list]:
         """Positive major and minor ticks in [a, b], 0 < a < b."""
         e0, e1 = math.floor(math.log10(a)), math.ceil(math.log10(b))
-        mult = (1.0,) if math.log10(b / a) >= 2.0 else (1.0, 2.0, 5.0)
+        span = math.log10(b / a)
+        mult = (1.0,) if span >= 2.0 else (1.0, 2.0, 5.0) if span >= 1.0 else (1.0, 2.0, 3.0, 5.0)
         inside = lambda v: a * (1 - 1e-9) <= v <= b * (1 + 1e-9)  # noqa: E731
         major = [m * 10.0**e for e in range(e0, e1 + 1) for m in mult if inside(m * 10.0**e)]
         top = [m * 10.0**e for e in range(e0, e1 + 1) for m in (2.0, 5.0) if inside(m * 10.0**e)]
