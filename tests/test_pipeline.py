@@ -414,6 +414,7 @@ FIGURES_ONLY = {
     "control_rate_figure",
     "fronts_figure",
     "multiverse_specification_curve",
+    "multiverse_figures",
     "compare_reference",
     "report",
     "snakemake_report",
@@ -426,6 +427,7 @@ FIGURES_PY = FIGURES_ONLY - {
     "control_rate_figure",
     "fronts_figure",
     "multiverse_specification_curve",
+    "multiverse_figures",
 }
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables

@@ -288,3 +288,41 @@ def test_theory_figure_draws_v_envelopes_fitted_to_the_data(tmp_path, monkeypatc
         assert styles[SM] != styles[AF]
     assert_readable(fig, "theory")
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- multiverse sensitivity
+
+
+def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
+    """The figure was 90 dpi with 6-7 pt labels and only the unsigned mu*; now the signed mu is drawn,
+    its sign as the marker's direction, at 150 dpi and 8 pt or more."""
+    import csv
+
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import multiverse_report as MR
+
+    choices = [f"group.choice_{k}" for k in range(10)]
+    sens, holds = [], []
+    for claim in ("errors-position", "energy", "smoothness"):
+        for sc in ("triangle", "convex"):
+            holds.append({"claim": claim, "scenario": sc, "fraction": 0.4, "ci_low": 0.3, "ci_high": 0.5})
+            for rank, c in enumerate(choices, 1):
+                mu = (-1) ** rank * 1.0 / rank
+                sens.append({"claim": claim, "scenario": sc, "method": "morris", "rank": rank, "choice": c, "mu": mu,
+                             "mu_star": 1.2 / rank, "mu_star_conf": 0.2, "sigma": 1.5 / rank})  # fmt: skip
+    for name, rows in (("sensitivity.csv", sens), ("hold_fractions.csv", holds)):
+        with open(tmp_path / name, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    out = MR.plot_sensitivity(tmp_path, tmp_path / "sensitivity.png")
+    assert png_size(out)[0] == round(11.5 * S.DPI)
+    assert (tmp_path / "sensitivity.data.json").is_file()  # the figure data, as every figure's
+    fig = MR._sensitivity_figure(plt, MR._rows(tmp_path / "sensitivity.csv"), {(h["claim"], h["scenario"]): h for h in MR._rows(tmp_path / "hold_fractions.csv")})  # fmt: skip
+    assert_readable(fig, "sensitivity")
+    ax = fig.axes[0]
+    marks = {ln.get_marker(): ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_marker() in ("<", ">")}
+    assert marks["<"] < 0 < marks[">"]  # the direction of each effect is drawn
+    assert any(ln.get_xdata()[0] == 0 for ln in ax.get_lines() if ln.get_linestyle() == "-")  # the zero line
+    plt.close(fig)

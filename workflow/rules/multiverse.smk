@@ -151,12 +151,13 @@ rule multiverse_figures:
         flips="results/multiverse/flip_points.csv",
         holds="results/multiverse/hold_fractions.csv",
     output:
-        report(
+        png=report(
             "results/multiverse/sensitivity.png",
             caption="../report/multiverse.rst",
             category="Multiverse",
             labels={"figure": "sensitivity"},
         ),
+        data="results/multiverse/sensitivity.data.json",
     log:
         "results/logs/multiverse/figures.log",
     threads: 1
@@ -166,7 +167,7 @@ rule multiverse_figures:
     params:
         code=code_hash("render.multiverse_report"),
     shell:
-        "afhsm multiverse-figures --results results/multiverse --out {output} > {log} 2>&1"
+        "afhsm multiverse-figures --results results/multiverse --out {output.png} > {log} 2>&1"
 
 
 rule multiverse_specification_curve:

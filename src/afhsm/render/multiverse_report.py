@@ -105,66 +105,108 @@ def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
     return text
 
 
-def plot_sensitivity(results_dir, out) -> Path:
-    """Tornado-style panels: per (claim, scenario) the TOP choices by mu* (Morris, bars with their
-    95 % confidence, sigma as dots) or by ST (Sobol, S1 as dots), hold fraction in the title."""
-    import matplotlib
+#: signed Morris mean mu: its sign as the marker's direction and colour (blue-orange, colour-blind safe)
+_MU_STYLE = {-1: ("<", "#0072B2"), 1: (">", "#E69F00")}
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    d = Path(results_dir)
-    sens = _rows(d / "sensitivity.csv")
-    holds = {(r["claim"], r["scenario"]): r for r in _rows(d / "hold_fractions.csv")}
+def _sensitivity_figure(plt, sens: list[dict], holds: dict):
+    """The figure of :func:`plot_sensitivity` (no file written)."""
+    from matplotlib.lines import Line2D
+
     pairs = list(holds)
     ncol = 2
     nrow = math.ceil(len(pairs) / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(13, 2.6 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(11.5, 2.75 * nrow + 1.0), squeeze=False)
+    morris = bool(sens) and _influence_key(sens[0]) == "mu_star"
     for ax, (claim, scen) in zip(axes.ravel(), pairs, strict=True):
         ranked = _ranked(sens, claim, scen)[:TOP][::-1]
         names = [r["choice"] for r in ranked]
-        y = range(len(ranked))
-        if ranked and _influence_key(ranked[0]) == "mu_star":
+        y = list(range(len(ranked)))
+        if morris:
             ax.barh(
                 y,
                 [float(r["mu_star"]) for r in ranked],
                 xerr=[float(r["mu_star_conf"]) for r in ranked],
-                color="tab:blue",
-                alpha=0.8,
-                label="μ* (bar, 95 % conf.)",
+                color="#56B4E9",
+                alpha=0.85,
+                error_kw={"elinewidth": 1.0, "capsize": 2},
             )
-            ax.plot([float(r["sigma"]) for r in ranked], list(y), "o", color="tab:red", label="σ")
-            ax.set_xlabel("Morris index of max log(AFHSM/SM), dimensionless")
+            ax.plot([float(r["sigma"]) for r in ranked], y, "o", mfc="white", mec="black", ms=6, mew=1.2)
+            for yy, r in zip(y, ranked, strict=True):
+                mu = float(r["mu"])
+                mk, col = _MU_STYLE[-1 if mu < 0 else 1]
+                ax.plot(mu, yy, mk, color=col, mec="black", mew=0.8, ms=8, zorder=5)
+            ax.axvline(0.0, color="0.3", lw=0.9)
+            ax.set_xlabel("Morris index of max log(AFHSM/SM)")
         else:
             ax.barh(
                 y,
                 [float(r["ST"]) for r in ranked],
                 xerr=[float(r["ST_conf"]) for r in ranked],
-                color="tab:blue",
-                alpha=0.8,
-                label="ST (bar, 95 % conf.)",
+                color="#56B4E9",
+                alpha=0.85,
+                error_kw={"elinewidth": 1.0, "capsize": 2},
             )
-            ax.plot([float(r["S1"]) for r in ranked], list(y), "o", color="tab:red", label="S1")
-            ax.set_xlabel("Sobol index of max log(AFHSM/SM), dimensionless")
-        ax.set_yticks(list(y))
-        ax.set_yticklabels(names, fontsize=8)
+            ax.plot([float(r["S1"]) for r in ranked], y, "o", mfc="white", mec="black", ms=6, mew=1.2)
+            ax.set_xlabel("Sobol index of max log(AFHSM/SM)")
+        ax.set_yticks(y)
+        ax.set_yticklabels(names, fontsize=8.5)
         h = holds[(claim, scen)]
         ax.set_title(
             f"{claim} / {scen}: holds in {float(h['fraction']) * 100:.0f} % "
             f"[{float(h['ci_low']) * 100:.0f}, {float(h['ci_high']) * 100:.0f}]",
-            fontsize=10,
+            fontsize=9.5,
         )
-        ax.legend(fontsize=7, loc="lower right")
         ax.grid(axis="x", alpha=0.3)
     for ax in axes.ravel()[len(pairs) :]:
         ax.set_visible(False)
+    bar = plt.Rectangle((0, 0), 1, 1, color="#56B4E9", alpha=0.85)
+    sigma = Line2D([], [], ls="none", marker="o", mfc="white", mec="black", ms=6, mew=1.2)
+    if morris:
+        handles = [
+            bar,
+            Line2D([], [], ls="none", marker="<", color=_MU_STYLE[-1][1], mec="black", ms=8),
+            Line2D([], [], ls="none", marker=">", color=_MU_STYLE[1][1], mec="black", ms=8),
+            sigma,
+        ]
+        labels = [
+            "μ*: mean |effect| (bar; 95 % confidence)",
+            "μ < 0: the high end of the choice lowers AFHSM/SM (towards the claim)",
+            "μ > 0: the high end raises AFHSM/SM (against the claim)",
+            "σ: spread of the effects (interactions)",
+        ]
+    else:
+        handles, labels = [bar, sigma], ["ST: total index (bar; 95 % confidence)", "S1: first-order index"]
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1 - 0.55 / fig.get_figheight()), ncol=2,
+               frameon=False, fontsize=9)  # fmt: skip
     fig.suptitle(
-        "What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio", fontsize=12
+        "What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio",
+        fontsize=11,
+        y=1 - 0.1 / fig.get_figheight(),
     )
-    fig.tight_layout(rect=(0, 0, 1, 0.975))  # room for the suptitle
+    fig.tight_layout(rect=(0, 0, 1, 1 - 1.05 / fig.get_figheight()))
+    return fig
+
+
+def plot_sensitivity(results_dir, out) -> Path:
+    """Tornado-style panels: per (claim, scenario) the TOP choices by mu* (Morris: bars with their
+    95 % confidence, the signed mean mu as a triangle pointing to its sign, sigma as open circles) or
+    by ST (Sobol, S1 as open circles), hold fraction in the title; also writes the figure data beside."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .style import save_atomic, style_context
+
+    d = Path(results_dir)
+    sens = _rows(d / "sensitivity.csv")
+    holds = {(r["claim"], r["scenario"]): r for r in _rows(d / "hold_fractions.csv")}
+    with style_context():
+        fig = _sensitivity_figure(plt, sens, holds)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=90)
+    save_atomic(fig, out, "png")
     plt.close(fig)
     return out
 
