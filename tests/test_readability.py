@@ -326,3 +326,39 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
     assert marks["<"] < 0 < marks[">"]  # the direction of each effect is drawn
     assert any(ln.get_xdata()[0] == 0 for ln in ax.get_lines() if ln.get_linestyle() == "-")  # the zero line
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- estimator
+
+
+def test_estimator_figure_legends_and_lines(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import estimator_report as ER
+
+    t = np.arange(500) * 0.01
+    one = {
+        "t": t,
+        "lambda_o_min": np.column_stack([np.sin(t) - 0.5] * 3),
+        "lambda_o_max": np.column_stack([np.sin(t) + 0.5] * 3),
+        "lambda_o_mov": np.column_stack([np.sin(t)] * 3),
+        "lambda_hat": np.column_stack([0.01 * t] * 3),
+        "gap_max": np.column_stack([np.abs(np.sin(t))] * 3),
+        "gamma": np.array([0.9, 0.9, 2.0]),
+        "integral": np.column_stack([0.01 * t] * 3),
+    }
+    data = {"afhsm/none": one, "afhsm/error_scale": {**one, "lambda_hat": one["lambda_hat"] * 1.1}}
+    meta = {"scenario": "triangle", "moving_mean_s": 0.5, "labels": list(data),
+            "intervals": [{"controller": "afhsm/none", "axis": "x", "t0": 1.5, "t1": 1.6}]}  # fmt: skip
+    fig = ER._draw_estimator_figure(plt, meta, data)
+    assert_readable(fig, "estimator")
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    assert len(legends) == 2 and all(t.get_fontsize() >= 8.5 for lg in legends for t in lg.get_texts())
+    for ax in fig.axes:  # the two memberships differ in colour and line style, the thinner on top
+        a, b = (
+            [ln for ln in ax.get_lines() if to_hex(ln.get_color()) == ER._VARIANT[k]["color"].lower()]
+            for k in ("afhsm/none", "afhsm/error_scale")
+        )
+        assert a and b and a[0].get_linestyle() != b[0].get_linestyle()
+        assert a[0].get_linewidth() > b[0].get_linewidth() and a[0].get_zorder() < b[0].get_zorder()
+    plt.close(fig)

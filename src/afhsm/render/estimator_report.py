@@ -57,11 +57,18 @@ def load_figure_data(data_path) -> tuple[dict, dict]:
     return _load_fig(data_path)
 
 
+#: the two membership variants of the AFHSM re-runs: colour, line style, width (the thinner on top)
+_VARIANT = {
+    "afhsm/none": {"color": "#0072B2", "ls": "-", "lw": 2.2, "zorder": 3, "name": "paper's memberships"},
+    "afhsm/error_scale": {"color": "#D55E00", "ls": "--", "lw": 1.3, "zorder": 4, "name": "input-scaled memberships"},
+}
+
+
 def _draw_estimator_figure(plt, meta, data):
     sc = meta["scenario"]
     paper, scaled = data["afhsm/none"], data["afhsm/error_scale"]
     t = paper["t"]
-    fig, axes = plt.subplots(3, 2, figsize=(13, 9), sharex=True)
+    fig, axes = plt.subplots(3, 2, figsize=(11.5, 9.6), sharex=True)
     names = ("x", "y", "θ")
     for i in range(3):
         ax = axes[i, 0]
@@ -69,7 +76,7 @@ def _draw_estimator_figure(plt, meta, data):
             t,
             paper["lambda_o_min"][:, i],
             paper["lambda_o_max"][:, i],
-            color="0.75",
+            color="0.8",
             lw=0,
             label="λ_o envelope (1 kHz, 10 ms min–max; clipped)",
         )
@@ -78,18 +85,29 @@ def _draw_estimator_figure(plt, meta, data):
             paper["lambda_o_mov"][:, i],
             color="k",
             lw=1.0,
+            zorder=2,
             label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)",
         )
-        ax.plot(t, paper["lambda_hat"][:, i], color="#0072B2", lw=1.6, label="λ̂, paper's memberships")
+        for lab, d in (("afhsm/none", paper), ("afhsm/error_scale", scaled)):
+            st = _VARIANT[lab]
+            ax.plot(
+                d["t"],
+                d["lambda_hat"][:, i],
+                color=st["color"],
+                ls=st["ls"],
+                lw=st["lw"],
+                zorder=st["zorder"],
+                label=f"λ̂, {st['name']}",
+            )
         ax.plot(
-            scaled["t"],
-            scaled["lambda_hat"][:, i],
-            color="#D55E00",
-            lw=1.4,
-            ls="--",
-            label="λ̂, input-scaled memberships",
+            t,
+            paper["integral"][:, i],
+            color="#009E73",
+            lw=1.3,
+            ls=":",
+            zorder=5,
+            label="η|ψ̄|² ∫S2 dt (integral action, paper's)",
         )
-        ax.plot(t, paper["integral"][:, i], color="#009E73", lw=1.0, ls=":", label="η|ψ̄|² ∫S2 dt (integral action)")
         lo, hi = np.percentile(paper["lambda_o_mov"][:, i], [0.5, 99.5])
         both = np.concatenate([paper["lambda_hat"][:, i], scaled["lambda_hat"][:, i], [lo, hi]])
         pad = 0.15 * (both.max() - both.min() + 1e-9)
@@ -97,17 +115,27 @@ def _draw_estimator_figure(plt, meta, data):
         ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
         ax.grid(alpha=0.3)
         ax = axes[i, 1]
-        for lab, col, ls in (("afhsm/none", "#0072B2", "-"), ("afhsm/error_scale", "#D55E00", "--")):
-            d = data[lab]
+        for lab in ("afhsm/none", "afhsm/error_scale"):
+            d, st = data[lab], _VARIANT[lab]
             ax.plot(
                 d["t"],
                 d["gap_max"][:, i],
-                color=col,
-                lw=0.8,
-                ls=ls,
-                label="|λ_o − λ̂| (10 ms max of 1 kHz), " + ("paper" if lab.endswith("none") else "scaled"),
+                color=st["color"],
+                ls=st["ls"],
+                lw=st["lw"] - 0.6,
+                zorder=st["zorder"],
+                label=f"|λ_o − λ̂| (10 ms max of 1 kHz), {st['name']}",
             )
-        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label=f"γ_{names[i]} = {paper['gamma'][i]:.3g}")
+        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label="γ (the switching gain)")
+        ax.text(
+            0.01,
+            paper["gamma"][i],
+            f"γ_{names[i]} = {paper['gamma'][i]:.3g}",
+            transform=ax.get_yaxis_transform(),
+            ha="left",
+            va="bottom",
+            fontsize=8.5,
+        )
         for v in meta["intervals"]:
             if v["controller"] == "afhsm/none" and v["axis"] == AXES[i]:
                 ax.axvspan(v["t0"], max(v["t1"], v["t0"] + 0.2), color="#CC79A7", alpha=0.3, lw=0)
@@ -115,14 +143,18 @@ def _draw_estimator_figure(plt, meta, data):
         ax.set_ylim(0.0, 1.25 * max(paper["gamma"][i], paper["gap_max"][:, i].max()))
         ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
         ax.grid(alpha=0.3)
-    axes[0, 0].set_title("Fuzzy estimate λ̂ against the lumped uncertainty λ_o", fontsize=10)
-    axes[0, 1].set_title("Eq (55) on what the controller faces: γ > |λ_o − λ̂|", fontsize=10)
-    axes[0, 0].legend(fontsize=7, loc="best")
-    axes[0, 1].legend(fontsize=7, loc="lower left", framealpha=0.9)
+    for col, title in enumerate(
+        ("Fuzzy estimate λ̂ against the lumped uncertainty λ_o", "Eq (55) on what the controller faces: γ > |λ_o − λ̂|")
+    ):
+        axes[0, col].set_title(title, fontsize=10, pad=6)
+        h, lab = axes[0, col].get_legend_handles_labels()
+        axes[0, col].legend(
+            h, lab, fontsize=8.5, loc="lower left", bbox_to_anchor=(0.0, 1.11), ncol=1, frameon=False, borderaxespad=0
+        )
     for ax in axes[-1]:
         ax.set_xlabel("Time (s)")
     fig.suptitle(f"{sc}, AFHSM: estimator diagnostics (an addition to the paper's figures)", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.985))
     return fig
 
 
