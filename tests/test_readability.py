@@ -62,7 +62,10 @@ def assert_readable(fig, name: str = "") -> None:
         af = [ln for ln in lines if to_hex(ln.get_color()) == AF]
         for a in sm:
             for b in af:
-                assert a.get_linestyle() != b.get_linestyle(), f"{name} axes {k}: SM and AFHSM share a line style"
+                if a.get_linestyle() == b.get_linestyle() == "None":  # markers only: the markers differ
+                    assert a.get_marker() != b.get_marker(), f"{name} axes {k}: SM and AFHSM share a marker"
+                else:
+                    assert a.get_linestyle() != b.get_linestyle(), f"{name} axes {k}: SM and AFHSM share a line style"
 
 
 def test_controller_styles_differ_in_colour_grey_line_and_marker():
@@ -361,4 +364,50 @@ def test_estimator_figure_legends_and_lines(tmp_path):
         )
         assert a and b and a[0].get_linestyle() != b[0].get_linestyle()
         assert a[0].get_linewidth() > b[0].get_linewidth() and a[0].get_zorder() < b[0].get_zorder()
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- control rate, fronts, specification curves
+
+
+def test_control_rate_fronts_and_specification_curves_are_readable():
+    import matplotlib.pyplot as plt
+
+    from afhsm.render import control_rate, fronts, specification_curve
+    from afhsm.study.control_rate import METRICS
+
+    rows = []
+    for sc in ("convex", "triangle"):
+        for ctl, k in (("sm", 1.0), ("afhsm", 0.3)):
+            for rate in (250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0):
+                r = {"scenario": sc, "controller": ctl, "rate_hz": rate, "dt": 1 / rate}
+                r.update({m: 1e-4 * (1000 / rate) ** k * (1 + i) for i, m in enumerate(METRICS)})
+                rows.append(r)
+    fig = control_rate.render(rows, 1000.0)
+    assert_readable(fig, "control_rate")
+    plt.close(fig)
+
+    rng = np.random.default_rng(0)
+    runs = []
+    for ctl in ("sm", "afhsm", "sm_tanh", "sta", "ct_lqr"):
+        for _ in range(12):
+            r = {"scenario": "triangle", "controller": ctl, "status": 0}
+            r.update({m: float(rng.uniform(0.1, 10.0)) for p in fronts.PANELS for m in p[:2]})
+            runs.append(r)
+    fig = fronts.render(runs, "triangle")
+    assert_readable(fig, "fronts")
+    plt.close(fig)
+
+    verdicts, design, sens = [], [], []
+    choices = ("a.one", "b.two", "c.three")
+    for k in range(60):
+        design.append({"point": k, **{f"u:{c}": rng.uniform() for c in choices}})
+        for claim in ("errors-position", "energy"):
+            y = float(rng.normal())
+            verdicts.append({"claim": claim, "scenario": "convex", "point": k, "y": y, "status": "ok",
+                             "holds": str(y < 0)})  # fmt: skip
+    for claim in ("errors-position", "energy"):
+        sens += [{"claim": claim, "scenario": "convex", "rank": i + 1, "choice": c} for i, c in enumerate(choices)]
+    fig = specification_curve.render(verdicts, design, sens)
+    assert_readable(fig, "specification_curve")
     plt.close(fig)

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from ..study.control_rate import read_rows, slopes
+from .style import CONTROLLER_STYLE
 
 __all__ = ["PANELS", "render", "main"]
 
@@ -26,11 +27,9 @@ PANELS = (
     ("rmse_theta", "RMS heading error (rad)"),
     ("tv_x", "total variation of τ_x (N)"),
 )
-#: greyscale-safe styles: line style, marker and grey level tell the controllers apart
-STYLE = {
-    "sm": {"color": "0.0", "ls": "-", "marker": "o", "label": "SM"},
-    "afhsm": {"color": "0.5", "ls": "--", "marker": "s", "label": "AFHSM"},
-}
+#: the controllers as in every figure (afhsm.render.style.CONTROLLER_STYLE): colour, grey value, line
+#: style and marker tell them apart
+STYLE = {c: {k: st[k] for k in ("color", "ls", "marker", "mfc", "label")} for c, st in CONTROLLER_STYLE.items()}
 
 
 def render(rows, default_rate: float | None = None):
@@ -41,12 +40,12 @@ def render(rows, default_rate: float | None = None):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-    from .style import style_context
+    from .style import decade_ticks, style_context
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     fits = slopes(rows)
     with style_context():
-        fig, axes = plt.subplots(len(scenarios), len(PANELS), figsize=(13, 3.2 * len(scenarios)), squeeze=False)
+        fig, axes = plt.subplots(len(scenarios), len(PANELS), figsize=(11.5, 4.0 * len(scenarios)), squeeze=False)
         for i, sc in enumerate(scenarios):
             for j, (m, label) in enumerate(PANELS):
                 ax = axes[i][j]
@@ -63,8 +62,12 @@ def render(rows, default_rate: float | None = None):
                         [r[m] for r in mine],
                         color=st["color"],
                         ls=st["ls"],
+                        lw=2.2 if ctl == "sm" else 1.3,  # the wider SM below, AFHSM on top: both show
                         marker=st["marker"],
-                        mfc="white" if ctl == "afhsm" else st["color"],
+                        ms=6,
+                        mfc=st["mfc"],
+                        mec=st["color"] if st["mfc"] == "white" else "0.15",
+                        zorder=2 if ctl == "sm" else 3,
                         label=st["label"] + slope,
                     )
                 if default_rate:
@@ -75,10 +78,12 @@ def render(rows, default_rate: float | None = None):
                 ax.xaxis.set_major_locator(FixedLocator(rates))
                 ax.xaxis.set_minor_locator(NullLocator())
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 1000:g}k" if v >= 1000 else f"{v:g}"))
+                decade_ticks(ax.yaxis, *ax.get_ylim())
                 ax.set_xlabel("control rate (Hz)")
                 ax.set_ylabel(label)
                 ax.set_title(f"{sc}: {m}")
-                ax.legend(loc="best", fontsize=8)
+                # below the panel: inside, it covered data
+                ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.25), fontsize=8, frameon=False)
         fig.suptitle(
             "Errors and effort against the control rate (fair gains fixed; dotted line: the configured rate)\n"
             "The rate defines the sampled-data controller: a physical choice, not a numerical tolerance"

@@ -6,8 +6,9 @@
 Four (effort, error) pairs named by the claims, log-log: every AFHSM setting
 (gamma x eta) as faint dots, each controller's Pareto front (lower-left is better)
 as a staircase, the baselines' fronts for context, and the paper-default runs (the
-fair gain rule of ``summary.csv``) as stars.  Line style and marker tell the
-controllers apart in greyscale.
+fair gain rule of ``summary.csv``) as large black marks.  SM and AFHSM keep the colours,
+line styles and markers of every figure (:data:`afhsm.render.style.CONTROLLER_STYLE`); the
+baselines are grey, told apart by line style and marker.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import sys
 from pathlib import Path
 
 from ..study.fronts import finite_points, pareto, read_runs
+from .style import CONTROLLER_STYLE as _CS
 
 __all__ = ["PANELS", "render", "main"]
 
@@ -29,8 +31,8 @@ PANELS = (
     ("tv_x", "maxss_pos", "total variation of τ_x (N)", "max position error after the transient (m)"),
 )
 STYLE = {
-    "sm": {"color": "0.0", "ls": "-", "marker": "o", "label": "SM front"},
-    "afhsm": {"color": "0.45", "ls": "--", "marker": "s", "label": "AFHSM front (γ × η)"},
+    "sm": {**_CS["sm"], "label": "SM front"},
+    "afhsm": {**_CS["afhsm"], "label": "AFHSM front (γ × η)"},
     "sm_tanh": {"color": "0.6", "ls": ":", "marker": "^", "label": "boundary-layer SM"},
     "sta": {"color": "0.6", "ls": "-.", "marker": "D", "label": "super-twisting"},
     "ct_lqr": {"color": "0.3", "ls": "none", "marker": "X", "label": "computed torque + LQR"},
@@ -75,20 +77,24 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
                     where="post",
                     color=st["color"],
                     ls=st["ls"],
-                    lw=1.4 if ctl in ("sm", "afhsm") else 1.0,
+                    lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
                     zorder=3 if ctl in ("sm", "afhsm") else 2,
                 )
+                mfc = st.get("mfc", "white")
                 ax.plot(
                     x,
                     y,
                     ls="none",
                     marker=st["marker"],
-                    ms=4,
+                    ms=5,
                     color=st["color"],
-                    mfc="white" if ctl != "sm" else st["color"],
-                    label=st["label"],
+                    mfc=mfc,
+                    mec="0.15" if mfc not in ("white",) and ctl in ("sm", "afhsm") else st["color"],
                     zorder=4,
                 )
+                # the legend shows line and marker together
+                ax.plot([], [], color=st["color"], ls=st["ls"], marker=st["marker"], ms=5, mfc=mfc,
+                        lw=1.8 if ctl in ("sm", "afhsm") else 1.0, label=st["label"])  # fmt: skip
             for ctl, mk in (("sm", "*"), ("afhsm", "P")):
                 r = (summary or {}).get((scenario, ctl))
                 if r:

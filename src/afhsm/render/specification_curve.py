@@ -58,8 +58,11 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
     ncol = 2
     nrow = -(-len(pairs) // ncol)
     with style_context():
-        fig = plt.figure(figsize=(14, 3.1 * nrow))
-        outer = fig.add_gridspec(nrow, ncol, hspace=0.55, wspace=0.42, top=0.945, bottom=0.03, left=0.12, right=0.98)
+        height = 3.0 * nrow + 1.0
+        fig = plt.figure(figsize=(11.5, height))
+        outer = fig.add_gridspec(
+            nrow, ncol, hspace=0.45, wspace=0.62, top=1 - 1.0 / height, bottom=0.25 / height, left=0.165, right=0.99
+        )
         for k, (claim, sc) in enumerate(pairs):
             inner = outer[k // ncol, k % ncol].subgridspec(2, 1, height_ratios=(3, 1.2), hspace=0.05)
             ax, axc = fig.add_subplot(inner[0]), fig.add_subplot(inner[1])
@@ -76,7 +79,7 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
                         x[sel],
                         y[sel],
                         marker=mk,
-                        s=9,
+                        s=12,
                         facecolors=fc,
                         edgecolors="0.0",
                         linewidths=0.4,
@@ -84,11 +87,13 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
                     )
             ax.axhline(0.0, color="0.4", lw=0.8, ls="--")
             n_hold = kinds.count("holds")
-            ax.set_title(f"{claim} / {sc}: holds at {n_hold} of {len(mine)} points", fontsize=9)
-            ax.set_ylabel("max log(AFHSM/SM)", fontsize=8)
+            ax.set_title(f"{claim} / {sc}: holds at {n_hold} of {len(mine)} points", fontsize=9.5)
+            ax.set_ylabel("max log(AFHSM/SM)", fontsize=8.5)
             ax.set_xticks([])
             ax.set_xlim(-1, len(mine))
-            ax.legend(fontsize=6, loc="upper left", frameon=False, markerscale=1.5)
+            ax.legend(
+                fontsize=8, loc="upper left", frameon=False, markerscale=1.5, handletextpad=0.2, labelspacing=0.25
+            )
             top = [
                 r["choice"]
                 for r in sorted(
@@ -106,14 +111,16 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
                 extent=(-1, len(mine), len(top) - 0.5, -0.5),
             )
             axc.set_yticks(range(len(top)))
-            axc.set_yticklabels(top, fontsize=7)
-            axc.set_xlabel("design points, sorted by the response", fontsize=8)
+            axc.set_yticklabels(top, fontsize=8)
+            axc.set_xlabel("design points, sorted by the response", fontsize=8.5)
             axc.set_xticks([])
         fig.suptitle(
             "Specification curves: every design point sorted by the claim's response (below the dashed line the claim"
             " holds);\nbeneath, the level of the three most influential choices (white: low end of the declared"
             " range, black: high end)",
-            fontsize=11,
+            fontsize=10.5,
+            y=1 - 0.1 / height,
+            va="top",
         )
     return fig
 

@@ -134,6 +134,8 @@ def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> 
 
     if linthresh is None:
         major, minor = side(lo, hi)
+        if len(major) < 2:  # less than a decade with no 1-2-3-5 inside: Matplotlib's own labels
+            return
     else:
         major, minor = [0.0], []
         if hi > linthresh:
