@@ -89,8 +89,15 @@ def test_decade_ticks_label_the_partial_top_decade():
     ax.set_yscale("log")
     ax.set_ylim(2e-7, 3e-1)
     S.decade_ticks(ax.yaxis, 2e-7, 3e-1)
-    majors = list(ax.yaxis.get_majorticklocs())
+    majors = list(ax.yaxis.get_majorticklocs())  # every decade, and the 0.2 of the partial top one
     assert [round(math.log10(v)) for v in majors[:-1]] == list(range(-6, 0)) and majors[-1] == pytest.approx(0.2)
+    # labels too close for the axis are thinned, the decades kept
+    from afhsm.render.style import _thinned
+
+    assert _thinned(ax.yaxis, [0.1, 0.11, 0.2], 2e-7, 3e-1, None) == [0.1, 0.2]
+    ax.set_ylim(0.02, 0.5)
+    S.decade_ticks(ax.yaxis, 0.02, 0.5)
+    assert list(ax.yaxis.get_majorticklocs()) == pytest.approx([0.02, 0.05, 0.1, 0.2, 0.5])
     assert_readable(fig, "decades")
 
 

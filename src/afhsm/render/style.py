@@ -116,7 +116,8 @@ def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> 
     """Major ticks on every decade of ``[lo, hi]`` that the ``axis`` (x or y of a log or symlog
     axes) shows, labelled plainly; on a symlog axis (``linthresh``) also 0; on a side that
     spans fewer than two decades the 2 and 5 in between (and the 3 below one decade), and on a wider one the largest 2 or 5
-    below the end when the last decade lies below half of it, so that the data's end is labelled."""
+    below the end when the last decade lies below half of it, so that the data's end is labelled.
+    Labels closer than :data:`_MIN_LABEL_GAP` of the axis are thinned (decades kept first)."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     def side(a: float, b: float) -> tuple[list, list]:
@@ -147,10 +148,42 @@ def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> 
             major += [-v for v in p]
             minor += [-v for v in q]
         major = sorted(set(major))
+    major = _thinned(axis, major, lo, hi, linthresh)
     axis.set_major_locator(FixedLocator(major))
     axis.set_minor_locator(FixedLocator(sorted(minor)))
     axis.set_major_formatter(FuncFormatter(_plain))
     axis.set_minor_formatter(NullFormatter())
+
+
+#: the smallest gap between two labelled ticks, as a fraction of the axis length
+_MIN_LABEL_GAP = 0.04
+
+
+def _thinned(axis, ticks: list, lo: float, hi: float, linthresh: float | None) -> list:
+    """``ticks`` without those closer than :data:`_MIN_LABEL_GAP` of the axis to one kept before;
+    kept first: 0, the decades, +-linthresh, then the others from the ends inwards."""
+    import numpy as np
+
+    tr = axis.get_transform()
+    at = lambda v: float(tr.transform(np.array([[v]], dtype=float))[0, 0])  # noqa: E731
+    length = abs(at(hi) - at(lo))
+    if not ticks or not math.isfinite(length) or length == 0:
+        return ticks
+
+    def rank(v):
+        if v == 0:
+            return (0, 0.0)
+        if abs(math.log10(abs(v)) - round(math.log10(abs(v)))) < 1e-9:
+            return (1, -abs(v))
+        if linthresh is not None and math.isclose(abs(v), linthresh):
+            return (2, 0.0)
+        return (3, -abs(v))
+
+    kept: list = []
+    for v in sorted(ticks, key=rank):
+        if all(abs(at(v) - at(k)) >= _MIN_LABEL_GAP * length for k in kept):
+            kept.append(v)
+    return sorted(kept)
 
 
 def _plain(v, _pos=None) -> str:
