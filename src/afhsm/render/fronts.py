@@ -55,10 +55,12 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     from .style import style_context
 
     mine = [r for r in rows if r["scenario"] == scenario]
+    fronts_drawn: dict = {}
     with style_context():
         fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
         for ax, (fm, em, fl, el) in zip(axes.flat, PANELS, strict=True):
@@ -92,9 +94,11 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
                     mec="0.15" if mfc not in ("white",) and ctl in ("sm", "afhsm") else st["color"],
                     zorder=4,
                 )
-                # the legend shows line and marker together
-                ax.plot([], [], color=st["color"], ls=st["ls"], marker=st["marker"], ms=5, mfc=mfc,
-                        lw=1.8 if ctl in ("sm", "afhsm") else 1.0, label=st["label"])  # fmt: skip
+                if ax is axes.flat[0]:  # the legend shows line and marker together (not drawn in the axes)
+                    fronts_drawn[st["label"]] = Line2D(
+                        [], [], color=st["color"], ls=st["ls"], marker=st["marker"], ms=5, mfc=mfc,
+                        lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
+                    )  # fmt: skip
             for ctl, mk in (("sm", "*"), ("afhsm", "P")):
                 r = (summary or {}).get((scenario, ctl))
                 if r:
@@ -116,6 +120,7 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
             ax.set_ylabel(el)
             ax.set_title(f"{em} against {fm}")
         handles, labels = axes.flat[0].get_legend_handles_labels()
+        handles[1:1], labels[1:1] = list(fronts_drawn.values()), list(fronts_drawn)  # after "AFHSM settings"
         fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=9, frameon=False)
         fig.suptitle(
             f"{scenario}: error against effort over each controller's own tuning (lower left is better)\n"
