@@ -286,6 +286,7 @@ def multiverse_section_html(results_dir) -> str:
     sens = _rows(d / "sensitivity.csv")
     flips = _rows(d / "flip_points.csv")
     method = joint["method"]
+    method_is_morris = str(method).lower() == "morris"
     rows = []
     for h in holds:
         ranked_all = _ranked(sens, h["claim"], h["scenario"])
@@ -357,10 +358,18 @@ Morris trajectories (the independent units; the points of one trajectory are cor
 quasi-uniform Sobol design. Flip points: one choice at a time, the others at their defaults, every verdict
 change on the grid refined by bisection; where the verdict changes more than once in range it is a flip band.</p>
 <p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points
-[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 %, {_e(joint.get("interval_method", "wilson"))}). {_e(joint["note"])}</p>
+[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 %, {
+        _e(joint.get("interval_method", "wilson"))
+    }). {_e(joint["note"])}</p>
 {near_html}
 {by_rule_html(d, joint)}
-<figure>{img}<figcaption>Influence of each choice on each claim (top {TOP}).</figcaption></figure>
+<figure>{img}<figcaption>Influence of each choice on each claim (top {TOP} by {"μ*" if method_is_morris else "ST"}):
+{
+        "μ* as bars with their 95 % confidence; the signed mean μ as a triangle pointing to its sign (blue, left: "
+        "the high end of the choice lowers AFHSM/SM, towards the claim; orange, right: against it); σ as open circles."
+        if method_is_morris
+        else "ST as bars with their 95 % confidence, S1 as open circles."
+    }</figcaption></figure>
 {spec_html}
 <table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
 <th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{"".join(rows)}</tbody></table>
