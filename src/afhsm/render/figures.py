@@ -49,7 +49,8 @@ and for colour-blind readers):
   each panel names it as off scale.
 
 :func:`agreement_sentence` gives, per figure, one sentence saying whether it agrees
-with the paper's description (the report appends it to the caption).
+with the paper's description (the report appends it to the caption); given the paper_check
+verdicts it reads the verdict of the figure's metric, so that caption and verdict agree.
 
 Outputs are reproducible: the style is reset to Matplotlib's defaults for every
 figure (a user's matplotlibrc or notebook style has no effect), PNGs carry no
@@ -133,7 +134,8 @@ MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
 #: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's
 #: zoom window, ``zoom_t``): 40 control periods, so single switchings stay visible
 ZOOM_PLOT_S = 0.04
-#: [assumption] relative difference under which the agreement sentence calls two values a tie
+#: [assumption] relative difference under which the figure's own comparison calls two values a tie; used
+#: only without a paper_check verdict (the report's sentences read the verdict and its tie rule)
 TIE_REL = 0.01
 
 AXES = ("x", "y", "theta")
