@@ -321,22 +321,38 @@ def test_torque_figure_without_full_rate_keys_names_the_key(npz, tmp_path):
         F.make_scenario_figures("triangle", {"sm": bad, "afhsm": npz["afhsm"]}, tmp_path / "o", 3, waypoints=[])
 
 
-def test_wheel_figure_has_limit_lines_at_tau_max(npz, first_run):
+def _limit_levels(ax):
+    return sorted(
+        float(ln.get_ydata()[0])
+        for ln in ax.get_lines()
+        if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-."
+    )
+
+
+def test_wheel_figure_fits_the_data_and_draws_or_names_the_limit(npz, first_run):
     out, written = first_run
     assert out / "triangle_wheel_torques.png" in written
     data = {c: F.load_series(p, c, "triangle") for c, p in npz.items()}
     spec = F.figure_specs("triangle", 3)[-1]
+    peak = max(float(np.max(np.abs(d[k]))) for d in data.values() for k in ("tau_wheel_env_lo", "tau_wheel_env_hi"))
+    # the limit far above the data (meta tau_wheel_max 0.7): panels fitted to the data, limit named off scale
+    assert 0.7 > F.LIMIT_ON_SCALE * peak
     fig = F.render_figure(spec, data)
     assert len(fig.axes) == 4
     for ax in fig.axes:
-        levels = sorted(
-            float(ln.get_ydata()[0])
-            for ln in ax.get_lines()
-            if len(set(np.asarray(ln.get_ydata(), float))) == 1 and ln.get_linestyle() == "-."
-        )
-        assert levels == [-0.7, 0.7]  # meta tau_wheel_max of the runs
+        assert _limit_levels(ax) == []
         lo, hi = ax.get_ylim()
-        assert lo < -0.7 and hi > 0.7
+        assert hi == pytest.approx(-lo) and peak < hi <= 1.2 * peak
+        assert "off scale" in ax.get_title(loc="right") and "0.7" in ax.get_title(loc="right")
+    # the limit near the data: drawn, and inside the limits
+    for d in data.values():
+        d["meta"] = {**d["meta"], "tau_wheel_max": 1.2 * peak}
+    fig = F.render_figure(spec, data)
+    for ax in fig.axes:
+        assert _limit_levels(ax) == pytest.approx([-1.2 * peak, 1.2 * peak])
+        lo, hi = ax.get_ylim()
+        assert lo < -1.2 * peak and hi > 1.2 * peak and hi <= 1.4 * peak
+        assert ax.get_title(loc="right") == ""
     # inconsistent limits between the runs are an error
     data["afhsm"]["meta"] = {**data["afhsm"]["meta"], "tau_wheel_max": 2.0}
     with pytest.raises(ValueError, match="tau_wheel_max"):
@@ -501,8 +517,8 @@ def test_heading_arrows_do_not_overlap_at_corners():
     assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
 
 
-def test_pose_inset_covers_no_data():
-    """A pose figure whose curve fills every corner: the inset gets head room instead of covering data."""
+def test_pose_zoom_is_a_side_panel_and_the_main_panel_fits_the_data():
+    """A pose figure whose curve fills every corner: the zoom sits beside the main panel, which keeps no head room."""
     t = np.linspace(0, 10, 2001)
     data = {}
     for c, e in (("sm", 1e-4), ("afhsm", 3e-3)):
@@ -513,10 +529,101 @@ def test_pose_inset_covers_no_data():
         s["w"] = wd + e * np.column_stack([np.sin(t), np.sin(t), 0 * t])
         data[c] = {k: (json.loads(str(v)) if k == "meta" else np.asarray(v)) for k, v in s.items()}
     fig = F.render_figure(F.figure_specs("triangle", 3)[1], data)  # Fig 4, x
-    ax = fig.axes[0]
-    ins = ax.child_axes
-    assert len(ins) == 1
-    spot = tuple(ins[0].get_axes_locator()._bounds)  # axes fraction of the parent
-    xs = [d["t"] for d in data.values()]
-    ys = [d["w"][:, 0] for d in data.values()]
-    assert not F._inset_covers_data(ax, xs, ys, spot)
+    ax, axz = fig.axes
+    assert not ax.child_axes
+    assert axz.get_position().x0 > ax.get_position().x1  # beside, covering nothing
+    lo, hi = ax.get_ylim()
+    allv = np.concatenate([d["w"][:, 0] for d in data.values()])
+    assert hi - lo <= 1.15 * np.ptp(allv)
+    assert axz.get_title().startswith("zoom") and "AFHSM" in axz.get_title()
+    # the zoom window holds the largest deviation once settled, and both controllers' lines
+    k = int(np.argmax(np.abs(data["afhsm"]["w"][:, 0] - data["afhsm"]["w_d"][:, 0]) * (t >= 0.5)))
+    z0, z1 = axz.get_xlim()
+    assert z0 <= t[k] <= z1
+    assert len([ln for ln in axz.get_lines() if len(ln.get_xdata()) > 1]) == 3
+
+
+def _verdict(claim, metrics, label, equal_gain=None):
+    """A paper_check.json verdict row: ``metrics`` = {name: (sm, afhsm, tie, tie_limit)}."""
+    rows = []
+    for name, (sm, af, tie, lim) in metrics.items():
+        ratio = af / sm
+        rows.append(
+            {
+                "metric": name,
+                "values": {"sm": sm, "afhsm": af},
+                "ratio": ratio,
+                "checks": [{"op": "<", "holds": ratio < 1}],
+                "holds": ratio < 1,
+                "tie_limit": lim,
+                "rel_diff": abs(ratio - 1),
+                "tie": tie,
+            }
+        )
+    return {"claim": claim, "scenario": "convex", "label": label, "metrics": rows, "equal_gain": equal_gain or {}}
+
+
+def test_fig14_sentence_reads_the_verdict_tie_and_not_reproduced():
+    """The caption's opening is the verdict's status of the figure's metric, never a tie rule of its own."""
+    spec = F.figure_specs("convex", 13)[1]  # Fig 14: x against time
+    assert (spec.number, spec.kind, spec.axis) == (14, "pose", "x")
+    # the series alone disagree clearly (AFHSM 5x above SM): the verdict still decides
+    sm, af = _pair(1e-4, 5e-4)
+    assert F.agreement_sentence(spec.kind, spec.axis, sm, af).startswith("Disagrees")
+    # rmse_x a tie within the verdict's limit (5.6 % apart, limit 6 %): inconclusive, with the numbers
+    tie = _verdict(
+        "errors-position",
+        {"rmse_x": (1.3634e-4, 1.4398e-4, True, 0.06), "rmse_y": (1.458e-4, 3.214e-3, False, 5e-5)},
+        "NOT REPRODUCED",
+    )
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[tie])
+    assert s.startswith("Inconclusive") and "Disagrees" not in s
+    assert "tie limit 0.06" in s and "0.144 mm" in s and "0.136 mm" in s
+    assert "claim errors-position NOT REPRODUCED" in s
+    # the same metric decided (not a tie): disagrees, as the verdict
+    nr = _verdict(
+        "errors-position",
+        {"rmse_x": (1.3634e-4, 1.4398e-4, False, 1.3e-4), "rmse_y": (1.458e-4, 3.214e-3, False, 5e-5)},
+        "NOT REPRODUCED",
+    )
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[nr])
+    assert s.startswith("Disagrees with the paper") and "above SM's" in s and "tie" not in s
+    # and reproduced, though the series say otherwise
+    ok = _verdict("errors-position", {"rmse_x": (2e-4, 1e-4, False, 1e-4), "rmse_y": (2e-4, 1e-4, False, 1e-4)}, "OK")
+    assert F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[ok]).startswith("Agrees with the paper")
+    # the XY figure reads both axes of the claim
+    s = F.agreement_sentence("xy", None, sm, af, verdicts=[tie])
+    assert s.startswith("Disagrees") and "X error" in s and "Y error" in s
+    # heading: rad shown in mdeg
+    head = _verdict("errors-heading", {"rmse_theta": (2.4550e-4, 2.4086e-4, False, 8e-5)}, "REPRODUCED")
+    s = F.agreement_sentence("error", "theta", sm, af, verdicts=[head])
+    assert s.startswith("Agrees") and "13.8 mdeg" in s and "14.1 mdeg" in s
+    # no verdict of the figure's metric: the figure's own comparison, and it says so
+    s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[head])
+    assert s.startswith("Disagrees") and "own comparison" in s
+
+
+def test_torque_sentence_names_the_equal_gain_finding():
+    sm, af = _pair(1e-3, 1e-3)
+    eg = {
+        c: {
+            "status": "not_reproduced",
+            "ratios": {"tau_rms_x": r1, "tv_x": r2},
+            "tie_limits": {"tau_rms_x": 1e-9, "tv_x": 1e-9},
+        }
+        for c, r1, r2 in (("sm", 1.0017, 1.0069), ("afhsm", 1.0074, 1.0238))
+    }
+    rms = _verdict("torque-rms", {"tau_rms_x": (3.04, 1.43, False, 6e-6)}, "REPRODUCED", eg)
+    tv = _verdict("smoothness", {"tv_x": (6.76e5, 2.17e5, False, 1e-6)}, "REPRODUCED", eg)
+    s = F.agreement_sentence("tau", "x", sm, af, verdicts=[rms, tv])
+    assert s.startswith("Agrees with the paper") and "47 % of SM's" in s and "32 % of SM's" in s
+    assert "claim torque-rms REPRODUCED; claim smoothness REPRODUCED" in s
+    assert "At equal switching gain (results/tables/equal_gain.csv) AFHSM is no longer lower" in s
+    assert "100.2 % and 100.7 % at SM's γ" in s and "100.7 % and 102.4 % at AFHSM's γ" in s
+    # a tie on one metric, the other reproduced: inconclusive
+    tv_tie = _verdict("smoothness", {"tv_x": (6.76e5, 6.75e5, True, 0.01)}, "INCONCLUSIVE", eg)
+    assert F.agreement_sentence("tau", "x", sm, af, verdicts=[rms, tv_tie]).startswith("Inconclusive")
+    # the wheel sentence names the consistency check
+    sat = {"claim": "torque-saturation", "scenario": "convex", "label": "NOT EXERCISED", "metrics": []}
+    s = F.agreement_sentence("wheel", None, sm, af, verdicts=[sat])
+    assert s.startswith("Not in the paper") and s.endswith("check torque-saturation NOT EXERCISED.")

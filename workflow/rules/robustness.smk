@@ -130,6 +130,7 @@ rule robustness_figures:
     """Every robustness figure, from the tables (a figure change reruns no simulation)."""
     input:
         cfg="results/config.yaml",
+        claims=repo_path("paper_check", "claims.yaml"),
         tables=expand("results/robustness/{name}.csv", name=["hold_fractions", "gainmap", "saturation", "theory"]),
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
@@ -157,6 +158,6 @@ rule robustness_figures:
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness-figures --config {input.cfg:q} --dir {params.out_dir:q} "
+        "afhsm robustness-figures --config {input.cfg:q} --claims {input.claims:q} --dir {params.out_dir:q} "
         "--sim-dir {params.sim_dir:q} --estimator-dir {params.estimator_dir:q} "
         "{input.shards:q} > {log:q} 2>&1"

@@ -6,8 +6,9 @@
 Four (effort, error) pairs named by the claims, log-log: every AFHSM setting
 (gamma x eta) as faint dots, each controller's Pareto front (lower-left is better)
 as a staircase, the baselines' fronts for context, and the paper-default runs (the
-fair gain rule of ``summary.csv``) as stars.  Line style and marker tell the
-controllers apart in greyscale.
+fair gain rule of ``summary.csv``) as large black marks.  SM and AFHSM keep the colours,
+line styles and markers of every figure (:data:`afhsm.render.style.CONTROLLER_STYLE`); the
+baselines are grey, told apart by line style and marker.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 
 from .._cli import command
 from ..study.fronts import finite_points, pareto, read_runs
+from .style import CONTROLLER_STYLE as _CS
 
 __all__ = ["PANELS", "render", "main"]
 
@@ -30,8 +32,8 @@ PANELS = (
     ("tv_x", "maxss_pos", "total variation of τ_x (N)", "max position error after the transient (m)"),
 )
 STYLE = {
-    "sm": {"color": "0.0", "ls": "-", "marker": "o", "label": "SM front"},
-    "afhsm": {"color": "0.45", "ls": "--", "marker": "s", "label": "AFHSM front (γ × η)"},
+    "sm": {**_CS["sm"], "label": "SM front"},
+    "afhsm": {**_CS["afhsm"], "label": "AFHSM front (γ × η)"},
     "sm_tanh": {"color": "0.6", "ls": ":", "marker": "^", "label": "boundary-layer SM"},
     "sta": {"color": "0.6", "ls": "-.", "marker": "D", "label": "super-twisting"},
     "ct_lqr": {"color": "0.3", "ls": "none", "marker": "X", "label": "computed torque + LQR"},
@@ -54,10 +56,12 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     from .style import style_context
 
     mine = [r for r in rows if r["scenario"] == scenario]
+    fronts_drawn: dict = {}
     with style_context():
         fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
         for ax, (fm, em, fl, el) in zip(axes.flat, PANELS, strict=True):
@@ -76,20 +80,26 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
                     where="post",
                     color=st["color"],
                     ls=st["ls"],
-                    lw=1.4 if ctl in ("sm", "afhsm") else 1.0,
+                    lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
                     zorder=3 if ctl in ("sm", "afhsm") else 2,
                 )
+                mfc = st.get("mfc", "white")
                 ax.plot(
                     x,
                     y,
                     ls="none",
                     marker=st["marker"],
-                    ms=4,
+                    ms=5,
                     color=st["color"],
-                    mfc="white" if ctl != "sm" else st["color"],
-                    label=st["label"],
+                    mfc=mfc,
+                    mec="0.15" if mfc not in ("white",) and ctl in ("sm", "afhsm") else st["color"],
                     zorder=4,
                 )
+                if ax is axes.flat[0]:  # the legend shows line and marker together (not drawn in the axes)
+                    fronts_drawn[st["label"]] = Line2D(
+                        [], [], color=st["color"], ls=st["ls"], marker=st["marker"], ms=5, mfc=mfc,
+                        lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
+                    )  # fmt: skip
             for ctl, mk in (("sm", "*"), ("afhsm", "P")):
                 r = (summary or {}).get((scenario, ctl))
                 if r:
@@ -111,6 +121,7 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
             ax.set_ylabel(el)
             ax.set_title(f"{em} against {fm}")
         handles, labels = axes.flat[0].get_legend_handles_labels()
+        handles[1:1], labels[1:1] = list(fronts_drawn.values()), list(fronts_drawn)  # after "AFHSM settings"
         fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=9, frameon=False)
         fig.suptitle(
             f"{scenario}: error against effort over each controller's own tuning (lower left is better)\n"

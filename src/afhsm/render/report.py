@@ -417,8 +417,9 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
     Each scenario figure's caption ends with one sentence saying whether it agrees
     with the paper's description, computed from the runs (``simdir``:
     ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`), then
-    the verdicts of the claims it bears on (``verdicts``, paper_check's: the sentence uses
-    the figure's own quantity and a 1 % tie, the verdict the claim's metric and tie rule).
+    the verdicts of the claims it bears on (``verdicts``, paper_check's).  The sentence reads
+    the verdict of the figure's metric (its values and its status under the claim's tie
+    rule), so that caption and verdict cannot disagree.
     """
     from .figures import agreement_sentence, related_verdicts, scenario_label
 
@@ -439,6 +440,7 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
             + " (m/s², m/s², rad/s²).</p>"
         )
         series = figure_series(simdir, sc)
+        mine = [v for v in verdicts if v["scenario"] == sc]
         for number, kind, axis, stem, title in figure_specs(sc, scfg.get("first_figure")):
             png = figdir / f"{stem}.png"
             if not png.is_file():
@@ -449,8 +451,9 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
             quote = f'<span class="quote">The paper: {_esc(says)}</span> ' if says else ""
             verdict = ""
             if series is not None:
-                verdict = f" <b>{_esc(agreement_sentence(kind, axis, series['sm'], series['afhsm']))}</b>"
-            said = related_verdicts(kind, axis, [v for v in verdicts if v["scenario"] == sc])
+                says_now = agreement_sentence(kind, axis, series["sm"], series["afhsm"], verdicts=mine)
+                verdict = f" <b>{_esc(says_now)}</b>"
+            said = related_verdicts(kind, axis, mine)
             if said:
                 verdict += f" <small>Verdicts of the claims it bears on (paper_check): {_esc(said)}.</small>"
             parts.append(
@@ -904,15 +907,32 @@ by <code>paper_check</code>'s one judging function with the same claims file and
 headline (the fair rule's numerical resolution; a tie does not hold); the table gives the fraction of draws
 where it holds with its 95 % Wilson interval.</p>
 {table}
-{fig("hold_fractions.png", "Hold fraction of each claim against the plant uncertainty level.")}
-{fig("distributions.png", "Distributions of the RMS position error and the control energy per controller.")}
+{
+        fig(
+            "hold_fractions.png",
+            "Hold fraction of each claim against the plant uncertainty level (comparative claims and consistency "
+            "checks apart; those holding in every draw are listed beneath, not drawn).",
+        )
+    }
+{
+        fig(
+            "distributions.png",
+            "Distributions of the RMS position error and the control energy per controller (SM hatched).",
+        )
+    }
 <h3>Gain sensitivity</h3>
 <p>The paper's conclusion could depend on the unstated gains. The map varies the AFHSM switching gain (as a
 multiple of its Eq (55) design value) and the adaptation rate η, with SM at its designed gain, in the paper's
-setting. Ratios below 1 (blue) are where AFHSM beats SM; the full grid, including SM gain × AFHSM gain and the
+setting. Ratios below 1 (blue; orange above 1) are where AFHSM beats SM; the full grid, including SM gain × AFHSM gain and the
 verdict of every claim per cell, is <code>results/robustness/gainmap.csv</code>.</p>
 {fig("gainmap.png", "AFHSM/SM ratio of the RMS position error (top) and the control energy (bottom).")}
-{fig("gainmap_claims.png", "How many of the paper's claims hold (in both scenarios) in each cell of both gain grids.")}
+{
+        fig(
+            "gainmap_claims.png",
+            "How many of the paper's comparative claims hold (in both scenarios) in each cell of both gain grids, "
+            "and which claims or checks fail there.",
+        )
+    }
 <h3>Stronger baselines in the same harness</h3>
 <p>Same surfaces, nominal model, saturation and integration; gains by documented rules
 (<code>afhsm.controllers</code>): <b>sm_tanh</b> boundary-layer SM (γ of SM, layer 10 sliding bands γ·dt);
@@ -956,8 +976,9 @@ The frac_faced columns test the condition on what the controller really faces, �
 {
         fig(
             "theory.png",
-            "V(t) (left); right: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the "
-            "controller faces), 10 ms maxima of the 1 kHz signals, along the AFHSM runs.",
+            "Left: V(t) of the SM and AFHSM runs, running maxima over 0.5 s (SM's V chatters by decades); right, "
+            "AFHSM only: γ against |e_d| (the printed Eq 55) and against |λ_o − λ̂| (what the controller faces), "
+            "10 ms maxima of the 1 kHz signals.",
         )
     }
 """

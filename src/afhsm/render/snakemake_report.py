@@ -19,7 +19,7 @@ the captions are read as they are.  This command writes what depends on the run:
     One caption per scenario figure (Figs 3-22 and the wheel-torque additions): the
     paper's caption (``<captions>/figNN.rst``; ``scenario_figure.rst`` for a scenario
     without paper figures), what is plotted, what the paper says of it, and the
-    agreement sentence computed from the two runs
+    agreement sentence, which reads the paper_check verdict of the figure's metric
     (:func:`afhsm.render.figures.agreement_sentence`).
 
 The static captions (Figures 1-2, the robustness, estimator and multiverse figures,
@@ -43,15 +43,28 @@ __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict
 
 #: what each kind of scenario figure plots (the paper's captions say "torques" for tau)
 PLOTTED = {
-    "xy": "The XY path: desired dotted black, SM dark dashed, AFHSM light solid; arrows give the heading θ.",
-    "pose": "x, y or θ against time: desired dotted black, SM dark dashed, AFHSM light solid.",
-    "error": "Tracking error against time (log scale where the two differ by orders of magnitude).",
+    "xy": (
+        "The XY path: desired dotted black, SM dark dashed, AFHSM light solid; arrows give the heading θ; an "
+        "inset zooms on the largest deviation when it is too small to see."
+    ),
+    "pose": (
+        "x, y or θ against time: desired dotted black, SM dark dashed with open circles, AFHSM light solid with "
+        "filled triangles; the panel at right zooms on the largest deviation once the initial transient has "
+        "settled (boxed at left)."
+    ),
+    "error": (
+        "Top: the signed tracking error on a symmetric log scale (linear near zero); below: the running maximum "
+        "of |e| over 0.5 s on a log scale; grey: where AFHSM's Eq (55) condition fails."
+    ),
     "tau": (
         "The generalised force τ = T(w)ᵀ τ_wheel / r (N for x and y, N·m for θ), which the paper calls "
-        "torque: min-max envelope and 0.5 s moving mean computed from every 1 kHz control step, and a 40 ms "
-        "zoom of the raw 1 kHz signal."
+        "torque: min-max envelope (SM hatched) and 0.5 s moving mean (SM thin dashed on AFHSM wide solid) "
+        "computed from every 1 kHz control step, and a 40 ms zoom of the raw 1 kHz signal."
     ),
-    "wheel": "The four wheel torques τ_1..τ_4 (N·m) at full rate, with the limit ±τ_max of Eq (27).",
+    "wheel": (
+        "The four wheel torques τ_1..τ_4 (N·m) at full rate, fitted to the data, with the limit ±τ_max of "
+        "Eq (27): a line when near the data, otherwise named off scale above each panel."
+    ),
 }
 
 _FIELDS = ["claim", "kind", "scenario", "status", "outcome", "recorded", "evidence", "equal_gain", "cause"]
@@ -206,7 +219,7 @@ def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: 
 
     ``verdicts``: the ``paper_check.json`` verdicts of the figure's scenario; those of the
     claims the figure bears on (:data:`afhsm.render.figures.FIGURE_CLAIMS`) are named after the agreement sentence,
-    which judges the figure's own quantity with a 1 % tie, not the claim's metric and tie rule.
+    which reads the verdict of the figure's own metric (``agreement_sentence(..., verdicts=...)``).
     """
     from .figures import related_verdicts
     from .report import PAPER_SAYS
@@ -263,8 +276,10 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
             series[sc] = figure_series(results / "sim", sc)
         s = series[sc]
         number, kind, axis, stem, _title = spec
-        agreement = agreement_sentence(kind, axis, s["sm"], s["afhsm"]) if s is not None else None
         scenario_verdicts = [v for v in check["verdicts"] if v["scenario"] == sc]
+        agreement = (
+            agreement_sentence(kind, axis, s["sm"], s["afhsm"], verdicts=scenario_verdicts) if s is not None else None
+        )
         text = scenario_caption(spec, _paper_caption(captions, number, kind), agreement, scenario_verdicts)
         written.append(atomic_write_text(out / "captions" / f"{stem}.rst", text))
     return written
