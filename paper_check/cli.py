@@ -127,6 +127,7 @@ def build_report(
     strict: bool,
     unjudged: dict | None = None,
     tie_rule: dict | None = None,
+    runs=(),
 ) -> dict:
     """The JSON document: inputs (path + sha256), counts, exit status and verdicts.
 
@@ -148,6 +149,9 @@ def build_report(
         "tie_rule": tie_rule,
         "unjudged_rows": unjudged or {},
         "verdicts": verdicts,
+        # the runs the summary and the figures come from: not judged here, recorded so that a
+        # run edited after the check fails the gate and every report, named
+        **({"runs": {_display_path(r): _sha256(r) for r in runs}} if runs else {}),
     }
 
 
@@ -155,7 +159,7 @@ def build_report(
 INPUT_NAMES = ("summary", "claims", "config", "resolution", "equal_gain", "summary_saturation", "gain_rules")
 
 
-def document(inputs: dict, strict: bool) -> tuple[dict, list[dict] | None, list[dict]]:
+def document(inputs: dict, strict: bool, runs=()) -> tuple[dict, list[dict] | None, list[dict]]:
     """The verdicts JSON of ``inputs`` (name -> path or None): ``(doc, by_rule rows, verdicts)``.
 
     The one computation behind both the written JSON and every later reader's check
@@ -181,7 +185,7 @@ def document(inputs: dict, strict: bool) -> tuple[dict, list[dict] | None, list[
         )
         rows = verdicts_by_rule(read_csv_rows(inputs["gain_rules"], "gain-rules"), claims, cfg, res)
         by_rule = _fair_is_headline(rows, verdicts, inputs["gain_rules"])
-    report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"])
+    report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"], runs)
     if by_rule is not None:
         report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
     return report, by_rule, verdicts
@@ -245,11 +249,20 @@ def recompute(path: str | Path) -> dict:
                 f"{now} now): rerun paper_check"
             )
         inputs[name] = p
+    runs = doc.get("runs", {})
+    if not isinstance(runs, dict):
+        raise InputError(f"{path}: field 'runs' must be an object path -> sha256")
+    for p, sha in runs.items():
+        if not Path(p).is_file():
+            raise InputError(f"{path}: run {p} is missing (recorded sha256 {sha})")
+        now = _sha256(p)
+        if now != sha:
+            raise InputError(f"{path}: run {p} changed after the check (sha256 {sha} recorded, {now} now)")
     strict = doc.get("strict")
     if not isinstance(strict, bool):
         raise InputError(f"{path}: field 'strict' must be true or false, got {strict!r}")
     # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
-    again = json.loads(json.dumps(document(inputs, strict)[0], allow_nan=False))
+    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs])[0], allow_nan=False))
     diff = _first_difference(doc, again)
     if diff:
         raise InputError(f"{path}: field '{diff}' differs from its recomputation from the recorded inputs")
@@ -309,6 +322,13 @@ def _parser() -> argparse.ArgumentParser:
         type=Path,
         default=None,
         help="verdicts per gain rule to write (results/tables/verdicts_by_rule.csv: rule, claim, scenario, status)",
+    )
+    p.add_argument(
+        "--runs",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="run files (NPZ, JSON) the summary and figures come from: recorded with their sha256, not judged",
     )
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument(
@@ -422,7 +442,7 @@ def _main(argv: list[str]) -> int:
     try:
         if (args.gain_rules is None) != (args.by_rule_csv is None):
             raise InputError("--gain-rules and --by-rule-csv go together")
-        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict)
+        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs)
         unjudged = report["unjudged_rows"]
     except Exception as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate

@@ -258,6 +258,34 @@ def test_a_doctored_verdicts_json_reaches_no_report(full_run, tmp_path):
     assert res.returncode == 2 and "input 'summary' results/tables/summary.csv changed after the check" in res.stderr
 
 
+def test_a_run_edited_by_hand_fails_the_gate_and_the_reports(full_run, tmp_path):
+    """The attack: a number changed in a run's NPZ, its mtime restored (touch -r): Snakemake sees
+    nothing to do, but the gate and both reports recompute the recorded sha256 and name the file."""
+    import numpy as np
+
+    work, _, _ = full_run
+    moved = moved_copy(work, tmp_path / "moved")
+    npz = moved / "results" / "sim" / "convex_afhsm.npz"
+    keep = tmp_path / "stamp"
+    subprocess.run(["cp", "-p", str(npz), str(keep)], check=True)
+    with np.load(npz) as z:
+        data = dict(z)
+    data["tau"] = data["tau"] * 0.5
+    np.savez(npz, **data)
+    subprocess.run(["touch", "-r", str(keep), str(npz)], check=True)
+    assert dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml") == {}  # mtimes say nothing changed
+    for cmd in (
+        [sys.executable, "-m", "paper_check", "--gate", "results/paper_check.json"],
+        ["afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+         "--out", str(tmp_path / "r.html")],
+    ):  # fmt: skip
+        res = subprocess.run(cmd, cwd=moved, capture_output=True, text=True, env=_env())
+        assert res.returncode == 2, (cmd[:3], res.stderr[-500:])
+        assert "run results/sim/convex_afhsm.npz changed after the check" in res.stderr, res.stderr[-500:]
+        assert "Traceback" not in res.stderr
+    assert not (tmp_path / "r.html").exists()
+
+
 def test_the_report_reads_declared_inputs_only(full_run, tmp_path):
     """Stray files of an earlier configuration next to the declared runs change nothing in the
     report; a declared run that is missing is an error naming it."""

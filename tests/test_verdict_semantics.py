@@ -339,3 +339,26 @@ def test_resolution_table_errors(tmp_path, capsys):
     res.write_text("scenario,controller,metric,resolution\nconvex,afhsm/sm,energy,0.1\n")
     code, out = run_main(tmp_path, good_rows(), extra=["--resolution", str(res)])
     assert code == 2 and "no row for scenario='triangle'" in capsys.readouterr().err
+
+
+def test_gate_names_a_run_edited_after_the_check(tmp_path, capsys):
+    """The runs behind the summary and the figures are recorded (not judged): a hand-edited
+    NPZ, its mtime restored, fails the gate with the file named; the untouched run passes."""
+    import os
+
+    import numpy as np
+
+    run = tmp_path / "sim" / "convex_afhsm.npz"
+    run.parent.mkdir()
+    np.savez(run, t=np.linspace(0, 1, 5), w=np.zeros((5, 3)))
+    rows = set_metric(good_rows(), "convex", "afhsm", "tv_theta", 0.3)
+    code, out = run_main(tmp_path, rows, extra=["--no-fail", "--runs", str(run)])
+    assert code == 0 and str(run) in json.loads(out.read_text())["runs"]
+    assert pc_main(["--gate", str(out)]) == 1  # the recorded verdicts, judged: the unmarked failure
+    capsys.readouterr()
+    st = run.stat()
+    np.savez(run, t=np.linspace(0, 1, 5), w=np.ones((5, 3)))  # an edited run...
+    os.utime(run, ns=(st.st_atime_ns, st.st_mtime_ns))  # ...with its old time (touch -r)
+    assert pc_main(["--gate", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"run {run} changed after the check" in err and "Traceback" not in err

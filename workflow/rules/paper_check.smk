@@ -13,6 +13,13 @@ rule paper_check:
         gain_rules="results/tables/gain_rules.csv",
         claims=repo_path("paper_check", "claims.yaml"),
         cfg="results/config.yaml",
+        # recorded (sha256), not judged: a run edited after the check fails the gate and the reports
+        runs=expand(
+            "results/sim/{scenario}_{controller}.{ext}",
+            scenario=SCENARIOS,
+            controller=CONTROLLERS,
+            ext=("npz", "json"),
+        ),
     output:
         json="results/paper_check.json",
         by_rule=report(
@@ -40,7 +47,7 @@ rule paper_check:
         "paper-check --summary {input.summary:q} --claims {input.claims:q} --config {input.cfg:q} "
         "--summary-saturation {input.summary_saturation:q} --resolution {input.resolution:q} "
         "--equal-gain {input.equal_gain:q} --gain-rules {input.gain_rules:q} --by-rule-csv {output.by_rule:q} "
-        "--json {output.json:q} --no-fail > {output.txt:q} 2> {log:q}"
+        "--runs {input.runs:q} --json {output.json:q} --no-fail > {output.txt:q} 2> {log:q}"
 
 
 rule paper_check_gate:
