@@ -270,7 +270,7 @@ def test_a_run_edited_by_hand_fails_the_gate_and_the_reports(full_run, tmp_path)
     subprocess.run(["cp", "-p", str(npz), str(keep)], check=True)
     with np.load(npz) as z:
         data = dict(z)
-    data["tau"] = data["tau"] * 0.5
+    data["w"] = data["w"] + 1e-3
     np.savez(npz, **data)
     subprocess.run(["touch", "-r", str(keep), str(npz)], check=True)
     assert dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml") == {}  # mtimes say nothing changed
