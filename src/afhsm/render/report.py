@@ -77,8 +77,10 @@ iframe{width:100%;height:900px;border:1px solid #ccc}
 .scroll{overflow-x:auto}img{max-width:100%}.byrule td{white-space:nowrap}
 details{margin:.6em 0}pre{white-space:pre-wrap;font-size:.85em;background:#fafafa;padding:.5em}
 .says{display:block;margin-top:.3em;font-size:.85em;color:#444}.says q{font-style:italic}
-@media (max-width:1100px){body{padding:0 .5em}table{font-size:.8em}.headline td:nth-child(4){min-width:0}
+@media (max-width:1100px){body{padding:0 .5em}table{font-size:.8em}table.summary{font-size:.7em}
+th,td{padding:.25em .3em}th{overflow-wrap:anywhere}.headline td:nth-child(4){min-width:0}
 .headline td:nth-child(2),.headline td:nth-child(3),.byrule td{white-space:normal}}
+@media (max-width:900px){table:not(.summary) td{overflow-wrap:anywhere}}
 """
 
 
