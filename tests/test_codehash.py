@@ -31,7 +31,9 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
     (inside functions); paper_check's CLI every paper_check module."""
     assert {"afhsm.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(tree.closure("render.diagrams"))
     assert {
-        "afhsm.render.figures",
+        "afhsm.render.catalog",
+        "afhsm.render.series",
+        "afhsm.render.captions",
         "afhsm.config",
         "afhsm.study.robustness",
         "afhsm.study.ablation",

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from afhsm.fullrate import full_rate_stats
+from afhsm.render import catalog
 from afhsm.render import figures as F
 from afhsm.render.style import style_context
 
@@ -409,9 +410,9 @@ def test_agreement_sentence_agrees_and_disagrees():
 
 
 def test_styles_survive_greyscale():
-    g = {c: F.grey_value(F.COLOURS[c]) for c in ("sm", "afhsm")}
+    g = {c: F.grey_value(catalog.COLOURS[c]) for c in ("sm", "afhsm")}
     assert abs(g["sm"] - g["afhsm"]) >= 0.2, g
-    assert F.LINESTYLES["sm"] != F.LINESTYLES["afhsm"]
+    assert catalog.LINESTYLES["sm"] != catalog.LINESTYLES["afhsm"]
     assert F.grey_value("white") == pytest.approx(1.0) and F.grey_value("black") == 0.0
     # the drawn lines carry both differences
     data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
@@ -429,7 +430,7 @@ def test_styles_survive_greyscale():
     fig.savefig(buf, format="png", dpi=60)
     grey = np.asarray(Image.open(BytesIO(buf.getvalue())).convert("L"), dtype=float) / 255
     for c in ("sm", "afhsm"):
-        assert np.mean(np.abs(grey - F.grey_value(F.COLOURS[c])) < 0.03) > 1e-4, c
+        assert np.mean(np.abs(grey - F.grey_value(catalog.COLOURS[c])) < 0.03) > 1e-4, c
 
 
 _WRITTEN: dict = {}

@@ -469,7 +469,9 @@ FIGURES_ONLY = {
     "snakemake_report",
     "paper_check_gate",
 }
-#: figures.py itself: the paper's figures and what imports its names (colours, captions, specs)
+#: figures.py itself, the drawing of the paper's figures: the jobs that draw with it and what reads
+#: their PNGs; the catalogue, the series contract and the captions are modules of their own, so
+#: Snakemake's report texts (specs and captions only) do not rerun
 FIGURES_PY = FIGURES_ONLY - {
     "diagrams",
     "estimator_figure",
@@ -477,6 +479,7 @@ FIGURES_PY = FIGURES_ONLY - {
     "fronts_figure",
     "multiverse_specification_curve",
     "multiverse_figures",
+    "snakemake_report",
 }
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
@@ -565,7 +568,7 @@ def test_change_in_a_moved_copy_reruns_exactly_its_dependents(full_run, every_ru
 
 #: the jobs whose code imports matplotlib (the drawing), and what reads their outputs; the
 #: provenance job records the union of the computing packages
-MATPLOTLIB = FIGURES_ONLY | {"multiverse_figures", "notebook", "provenance"}
+MATPLOTLIB = FIGURES_ONLY | {"notebook", "provenance"}
 
 
 def _fake_distribution(site: Path, name: str, version: str) -> None:

@@ -1,4 +1,9 @@
-"""Paper Figures 3-22 regenerated from the simulation time series (NPZ files).
+"""Paper Figures 3-22 regenerated from the simulation time series (NPZ files): the drawing.
+
+Four modules, one idea each: :mod:`~afhsm.render.catalog` (which figures, their numbers,
+file names and the controllers' styles), :mod:`~afhsm.render.series` (the NPZ series
+contract, :func:`load_series`), :mod:`~afhsm.render.captions` (the agreement sentence of
+each figure, from the verdicts) and this one (drawing and saving, the command line).
 
 One scenario gives ten figures, in the paper's order (Sec 4.3); offsets from the
 scenario's first figure, then the paper's numbers for triangle / convex:
@@ -73,22 +78,52 @@ the XY figure; they are drawn only if they lie on the recorded desired path.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import re
 import sys
 import textwrap
-import warnings
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
 from .. import _libm
 from .. import fullrate as _fullrate
 from .._cli import command
-from .style import CONTROLLER_STYLE, DPI, MIN_FONT_PT, decade_ticks, save_atomic, style_context
+from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
+from .catalog import (
+    _AXIS_INDEX,
+    DESIRED_STYLE,
+    EQ55_STYLE,
+    FIGSIZE,
+    FIGSIZE_ERROR,
+    FIGSIZE_POSE,
+    FIGSIZE_TAU,
+    FIGSIZE_WHEEL,
+    FORMATS,
+    MEAN_WINDOW_S,
+    ZOOM_PLOT_S,
+    FigureSpec,
+    _waypoints_from_config,
+    _waypoints_on_path,
+    figure_specs,
+    first_figure_from_config,
+)
+from .series import (
+    _check_same_desired,
+    _error,
+    _error_unit,
+    _marks,
+    _order,
+    _require,
+    _series,
+    _stats_rate,
+    _style_of,
+    _tau_limit,
+    _transient_of,
+    grey_value,  # noqa: F401  (public, re-exported)
+    load_series,
+)
+from .style import DPI, MIN_FONT_PT, decade_ticks, save_atomic, style_context
 
 __all__ = [
     "agreement_sentence",
@@ -103,377 +138,7 @@ __all__ = [
     "main",
 ]
 
-# ----------------------------------------------------------------------------- constants
-
-#: paper scenario number of the config scenarios the paper shows (Sec 4.3.1, 4.3.2)
-PAPER_SCENARIOS = {"triangle": 1, "convex": 2}
-#: drawing order, colours and line styles; other controller names get the fallbacks.
-#: The pair survives greyscale and colour-blind reading: SM dark vermillion, dashed
-#: (grey value 0.34), AFHSM light sky blue, solid (grey value 0.62; Okabe-Ito blue).
-CONTROLLER_ORDER = ("sm", "afhsm")
-COLOURS = {c: st["color"] for c, st in CONTROLLER_STYLE.items()}
-LINESTYLES = {c: st["ls"] for c, st in CONTROLLER_STYLE.items()}
-MARKERS = {c: st["marker"] for c, st in CONTROLLER_STYLE.items()}
-LABELS = {c: st["label"] for c, st in CONTROLLER_STYLE.items()}
-_FALLBACK_COLOURS = ("#009E73", "#CC79A7", "#E69F00", "#0072B2", "#000000", "#F0E442")
-_FALLBACK_LINESTYLES = ("-.", (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
-_FALLBACK_MARKERS = ("s", "D", "v", "P", "X", "*")
-#: markers per line on the full-scale panels (where the two controllers' lines overlap)
-N_MARKERS = 12
-DESIRED_STYLE = {"color": "black", "linestyle": (0, (1, 1.3)), "linewidth": 1.5}
-#: grey shading of the intervals where AFHSM's Eq (55) condition fails
-EQ55_STYLE = {"color": "0.55", "alpha": 0.28, "lw": 0}
-
-FORMATS = ("png", "pdf")
-FIGSIZE = (7.0, 4.5)  # in
-FIGSIZE_POSE = (8.0, 4.5)  # main panel + zoom panel
-FIGSIZE_ERROR = (7.0, 5.6)  # two panels
-FIGSIZE_TAU = (8.0, 4.5)  # main panel + 1 kHz zoom panel
-FIGSIZE_WHEEL = (8.0, 6.0)  # four wheels
-#: moving mean / envelope of the torques (computed at 1 kHz by afhsm run) and running max of |e|, s
-MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
-#: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's
-#: zoom window, ``zoom_t``): 40 control periods, so single switchings stay visible
-ZOOM_PLOT_S = 0.04
-#: [assumption] relative difference under which the figure's own comparison calls two values a tie; used
-#: only without a paper_check verdict (the report's sentences read the verdict and its tie rule)
-TIE_REL = 0.01
-
-AXES = ("x", "y", "theta")
-_AXIS_INDEX = {"x": 0, "y": 1, "theta": 2}
-_AXIS_NAME = {"x": "X", "y": "Y", "theta": "θ"}
-
-# Titles follow the wording of the paper's captions (Figs 3-22).
-_CAPTIONS = {
-    ("xy", None): "Trajectory-tracking and heading performance",
-    ("pose", "x"): "Trajectory tracking along the X-axis",
-    ("pose", "y"): "Trajectory tracking along the Y-axis",
-    ("pose", "theta"): "Trajectory tracking of the heading angle θ",
-    ("error", "x"): "X-axis trajectory-tracking errors",
-    ("error", "y"): "Y-axis trajectory-tracking errors",
-    ("error", "theta"): "Heading angle θ trajectory-tracking errors",
-    # the paper calls them torques; what is plotted is the generalised force tau = T(w)' tau_wheel / r
-    ("tau", "x"): "X-axis trajectory-tracking torques (plotted: generalised force τ_X, N)",
-    ("tau", "y"): "Y-axis trajectory-tracking torques (plotted: generalised force τ_Y, N)",
-    ("tau", "theta"): "Heading angle θ trajectory-tracking torques (plotted: generalised force τ_θ, N·m)",
-    ("wheel", None): "Wheel torques τ_1-τ_4 (N·m) with the limit ±τ_max (an addition, not in the paper)",
-}
-_LAYOUT = [("xy", None)] + [(k, a) for k in ("pose", "error", "tau") for a in AXES]
-_STEM_SUFFIX = {("xy", None): "xy"}
-_STEM_SUFFIX.update({(k, a): f"{k}_{a}" for k in ("pose", "error", "tau") for a in AXES})
-#: figures without a paper number, drawn after the paper's ten
-_EXTRA = [("wheel", None)]
-_STEM_SUFFIX[("wheel", None)] = "wheel_torques"
-
-#: keys of the NPZ contract the figures need, with the trailing shape (n = len(t))
-REQUIRED_KEYS = {"t": (), "w": (3,), "w_d": (3,), "tau": (3,)}
-#: keys read when present (time series of length n, trailing shape); the torque and wheel
-#: figures require the full-rate statistics written by ``afhsm run`` (afhsm.fullrate)
-OPTIONAL_SERIES = {
-    "tau_wheel": (4,),
-    "lambda_o": (3,),
-    "lambda_hat": (3,),
-    "tau_mean": (3,),
-    "tau_env_lo": (3,),
-    "tau_env_hi": (3,),
-    "tau_wheel_mean": (4,),
-    "tau_wheel_env_lo": (4,),
-    "tau_wheel_env_hi": (4,),
-}
-#: other keys read when present: name -> shape (None = any length m along axis 0)
-OPTIONAL_OTHER = {
-    "tau_rms": (3,),
-    "tau_tv": (3,),
-    "tau_wheel_peak": (4,),
-    "zoom_t": (None,),
-    "zoom_tau": (None, 3),
-    "zoom_tau_wheel": (None, 4),
-    "stats_window_s": (),
-    "stats_dt": (),
-    "transient_s": (),
-}
-
-_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-
-
-# ----------------------------------------------------------------------------- specs
-
-
-class FigureSpec(NamedTuple):
-    """One figure: paper number (or None), kind, axis, file stem, title."""
-
-    number: int | None
-    kind: str  # "xy", "pose", "error", "tau"
-    axis: str | None  # None for "xy", else "x", "y", "theta"
-    stem: str  # file name without extension
-    title: str
-
-
-def _check_scenario_name(scenario) -> str:
-    if not isinstance(scenario, str) or not _SAFE_NAME.match(scenario):
-        raise ValueError(f"scenario name {scenario!r} must be a non-empty string of letters, digits, '_', '.', '-'")
-    return scenario
-
-
-def _check_first_figure(first_figure):
-    if first_figure is None:
-        return None
-    if isinstance(first_figure, bool) or not isinstance(first_figure, (int, np.integer)):
-        raise ValueError(f"first_figure must be a positive integer or None, got {first_figure!r}")
-    if first_figure < 1:
-        raise ValueError(f"first_figure must be a positive integer or None, got {first_figure!r}")
-    return int(first_figure)
-
-
-def scenario_label(scenario: str) -> str:
-    """``"scenario 1 (triangle)"`` for the paper's scenarios, ``"scenario 'name'"`` otherwise."""
-    if scenario in PAPER_SCENARIOS:
-        return f"scenario {PAPER_SCENARIOS[scenario]} ({scenario})"
-    return f"scenario '{scenario}'"
-
-
-def figure_specs(scenario: str, first_figure: int | None) -> list[FigureSpec]:
-    """The ten paper figures of one scenario, in paper order, then the additions.
-
-    Returns a list of :class:`FigureSpec` tuples ``(number, kind, axis, stem, title)``.
-    With ``first_figure = 3`` the numbers are 3..12 and the stems ``fig03`` ..
-    ``fig12``; with ``None`` the numbers are None and the stems ``{scenario}_xy``,
-    ``{scenario}_pose_x``, ..., ``{scenario}_error_x``, ..., ``{scenario}_tau_theta``.
-    The last spec is the wheel-torque figure (no paper number, stem
-    ``{scenario}_wheel_torques`` in both cases).
-    """
-    scenario = _check_scenario_name(scenario)
-    first_figure = _check_first_figure(first_figure)
-    specs = []
-    for offset, (kind, axis) in enumerate(_LAYOUT):
-        caption = f"{_CAPTIONS[(kind, axis)]}, {scenario_label(scenario)}"
-        if first_figure is None:
-            number, stem, title = None, f"{scenario}_{_STEM_SUFFIX[(kind, axis)]}", caption
-        else:
-            number = first_figure + offset
-            stem, title = f"fig{number:02d}", f"Fig. {number} — {caption}"
-        specs.append(FigureSpec(number, kind, axis, stem, title))
-    for kind, axis in _EXTRA:
-        caption = f"{_CAPTIONS[(kind, axis)]}, {scenario_label(scenario)}"
-        specs.append(FigureSpec(None, kind, axis, f"{scenario}_{_STEM_SUFFIX[(kind, axis)]}", caption))
-    return specs
-
-
-def _load_config(config):
-    from ..config import default_config, load_config
-
-    if config is None:
-        return default_config()
-    if isinstance(config, dict):
-        return config
-    return load_config(config)
-
-
-def first_figure_from_config(scenario: str, config=None) -> int | None:
-    """``scenarios.<scenario>.first_figure`` of the config (dict, path or None = default), or None."""
-    sc = _load_config(config).get("scenarios", {}).get(scenario, {})
-    return _check_first_figure(sc.get("first_figure"))
-
-
-def _waypoints_from_config(scenario: str, config) -> np.ndarray | None:
-    sc = _load_config(config).get("scenarios", {}).get(scenario)
-    if not sc or "waypoints" not in sc:
-        return None
-    return np.asarray(sc["waypoints"], dtype=float).reshape(-1, 2)
-
-
-def _waypoints_on_path(waypoints: np.ndarray, series: dict, scenario: str):
-    """The waypoints if the recorded desired path passes through all of them, else None.
-
-    Guards against marking the waypoints of another configuration than the one
-    that produced the NPZ files (the spline w_d interpolates its waypoints).
-    """
-    pd = series["w_d"][:, :2]
-    step = float(np.max(_libm.hypot(*np.diff(pd, axis=0).T))) if len(pd) > 1 else 0.0
-    tol = max(0.02, 2.0 * step)
-    dist = np.array([float(np.min(_libm.hypot(pd[:, 0] - x, pd[:, 1] - y))) for x, y in waypoints])
-    if np.all(dist <= tol):
-        return waypoints
-    k = int(np.argmax(dist))
-    warnings.warn(
-        f"scenario '{scenario}': waypoint {k + 1} ({waypoints[k, 0]:g}, {waypoints[k, 1]:g}) is "
-        f"{dist[k]:.3g} m off the "
-        "recorded desired path (another config?); the XY figure shows no waypoint markers",
-        stacklevel=3,
-    )
-    return None
-
-
-# ----------------------------------------------------------------------------- input
-
-
-def load_series(path, controller: str | None = None, scenario: str | None = None) -> dict:
-    """Read and validate one simulation NPZ; returns ``t, w, w_d, tau`` and ``meta``.
-
-    Raises ``ValueError`` naming the file (and the key) if the file is missing or
-    unreadable, a required key is missing, shapes or values are invalid, or the
-    embedded ``meta`` names another scenario / controller than expected.
-    """
-    path = Path(path)
-    who = f"{controller} " if controller else ""
-    if not path.is_file():
-        raise ValueError(f"{who}time series file '{path}' does not exist")
-    try:
-        npz = np.load(path, allow_pickle=False)
-    except Exception as exc:  # zipfile / pickle errors of a corrupt file
-        raise ValueError(f"{who}time series file '{path}' is not a readable NPZ file: {exc}") from exc
-    with npz:
-        files = set(npz.files)
-        out = {}
-        for key in REQUIRED_KEYS:
-            if key not in files:
-                raise ValueError(
-                    f"{who}time series file '{path}' has no key '{key}' "
-                    f"(needed: {', '.join(REQUIRED_KEYS)}; found: {', '.join(sorted(files)) or 'none'})"
-                )
-            try:
-                out[key] = np.asarray(npz[key], dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{who}time series file '{path}': key '{key}' is not numeric") from exc
-        for key in OPTIONAL_SERIES:
-            if key in files:
-                out[key] = np.asarray(npz[key], dtype=float)
-        for key in OPTIONAL_OTHER:
-            if key in files:
-                out[key] = np.asarray(npz[key], dtype=float)
-        meta = {}
-        if "meta" in files:
-            try:
-                meta = json.loads(str(npz["meta"][()]))
-            except Exception as exc:
-                raise ValueError(f"{who}time series file '{path}': key 'meta' is not a JSON string") from exc
-    t = out["t"]
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"{who}time series file '{path}': key 't' must have shape (n,), n >= 2, got {t.shape}")
-    n = t.size
-    for key, tail in REQUIRED_KEYS.items():
-        if out[key].shape != (n, *tail):
-            raise ValueError(
-                f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, expected {(n, *tail)}"
-            )
-        if not np.all(np.isfinite(out[key])):
-            raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
-    for key, tail in OPTIONAL_SERIES.items():
-        if key in out and out[key].shape != (n, *tail):
-            raise ValueError(
-                f"{who}time series file '{path}': key '{key}' has shape {out[key].shape}, expected {(n, *tail)}"
-            )
-    for key, shape in OPTIONAL_OTHER.items():
-        if key in out:
-            v = out[key]
-            ok = v.ndim == len(shape) and all(
-                want is None or got == want for got, want in zip(v.shape, shape, strict=True)
-            )
-            if not ok:
-                raise ValueError(
-                    f"{who}time series file '{path}': key '{key}' has shape {v.shape}, "
-                    f"expected {tuple('m' if x is None else x for x in shape)}"
-                )
-    for key in (*OPTIONAL_SERIES, *OPTIONAL_OTHER):
-        if key in out and not np.all(np.isfinite(out[key])):
-            raise ValueError(f"{who}time series file '{path}': key '{key}' has non-finite values")
-    if "zoom_t" in out and "zoom_tau" in out and out["zoom_tau"].shape[0] != out["zoom_t"].shape[0]:
-        raise ValueError(f"{who}time series file '{path}': keys 'zoom_t' and 'zoom_tau' differ in length")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError(f"{who}time series file '{path}': key 't' is not strictly increasing")
-    if isinstance(meta, dict):
-        for field, expected in (("scenario", scenario), ("controller", controller)):
-            if expected is not None and field in meta and meta[field] != expected:
-                raise ValueError(
-                    f"time series file '{path}': key 'meta' says {field} '{meta[field]}', expected '{expected}'"
-                )
-    out["meta"] = meta if isinstance(meta, dict) else {}
-    out["path"] = str(path)
-    return out
-
-
-def _require(d: dict, keys, what: str) -> None:
-    """Raise ``ValueError`` naming the file and the first missing key ``what`` needs."""
-    for key in keys:
-        if key not in d:
-            raise ValueError(
-                f"time series file '{d.get('path', '?')}' has no key '{key}', needed for {what} "
-                "(full-rate statistics written by 'afhsm run'; rerun the simulation)"
-            )
-
-
-def _order(controllers) -> list[str]:
-    known = [c for c in CONTROLLER_ORDER if c in controllers]
-    return known + sorted(c for c in controllers if c not in CONTROLLER_ORDER)
-
-
-def _style_of(controllers: list[str]) -> dict:
-    """Controller -> ``{"color", "ls", "marker", "mfc", "label"}``: colour, line style and marker differ."""
-    styles, k = {}, 0
-    for c in controllers:
-        if c in CONTROLLER_STYLE:
-            styles[c] = dict(CONTROLLER_STYLE[c])
-            continue
-        colour = _FALLBACK_COLOURS[k % len(_FALLBACK_COLOURS)]
-        styles[c] = {
-            "color": colour,
-            "ls": _FALLBACK_LINESTYLES[k % len(_FALLBACK_LINESTYLES)],
-            "marker": _FALLBACK_MARKERS[k % len(_FALLBACK_MARKERS)],
-            "mfc": colour,
-            "label": c,
-        }
-        k += 1
-    return styles
-
-
-def _marks(st: dict, n: int, k: int, n_ctrl: int) -> dict:
-    """Line2D keywords of sparse markers for controller ``k`` of ``n_ctrl`` on a line of ``n`` points:
-    :data:`N_MARKERS` per line, staggered between the controllers so that they never coincide."""
-    step = max(n // N_MARKERS, 1)
-    start = min(int(step * (k + 0.5) / max(n_ctrl, 1)), n - 1)
-    return {
-        "marker": st["marker"],
-        "markevery": slice(start, None, step),
-        "ms": 5.5,
-        "mfc": st["mfc"],
-        "mec": "0.15" if st["mfc"] != "white" else st["color"],
-        "mew": 0.9,
-    }
-
-
-def grey_value(colour) -> float:
-    """Luma (ITU-R BT.601: 0.299 R + 0.587 G + 0.114 B, in [0, 1]) of a Matplotlib colour.
-
-    What a greyscale printout or ``PIL.Image.convert("L")`` shows of that colour.
-    """
-    from matplotlib.colors import to_rgb
-
-    r, g, b = to_rgb(colour)
-    return 0.299 * r + 0.587 * g + 0.114 * b
-
-
-def _check_same_desired(data: dict, paths: dict) -> None:
-    names = list(data)
-    ref = data[names[0]]
-    scale = max(1.0, float(np.max(np.abs(ref["w_d"]))))
-    for c in names[1:]:
-        d = data[c]
-        m = min(ref["t"].size, d["t"].size)
-        if not (
-            np.allclose(ref["t"][:m], d["t"][:m], rtol=0, atol=1e-9)
-            and np.allclose(ref["w_d"][:m], d["w_d"][:m], rtol=0, atol=1e-9 * scale)
-        ):
-            raise ValueError(
-                f"key 'w_d' differs between '{paths[names[0]]}' and '{paths[c]}': "
-                "the runs do not follow the same desired trajectory (different scenario or config?)"
-            )
-
-
 # ----------------------------------------------------------------------------- helpers
-
-
-def _wrap_deg(a):
-    return (np.asarray(a) + 180.0) % 360.0 - 180.0
 
 
 def _sample_period(t) -> float:
@@ -506,32 +171,6 @@ def running_max(y, n: int) -> np.ndarray:
 def _window_samples(t, seconds: float) -> int:
     n = int(round(seconds / _sample_period(t)))
     return max(n | 1, 1)  # odd
-
-
-def _error_unit(peak: float, angular: bool):
-    """(unit label, factor from m or deg) giving readable numbers for ``peak``."""
-    if angular:
-        return ("deg", 1.0) if peak >= 0.1 else ("mdeg", 1e3)
-    if peak >= 0.1:
-        return "m", 1.0
-    if peak >= 1e-4:
-        return "mm", 1e3
-    return "µm", 1e6
-
-
-def _series(d: dict, axis: str):
-    """(actual, desired) of one axis in plot units (m, deg)."""
-    j = _AXIS_INDEX[axis]
-    w, wd = d["w"][:, j], d["w_d"][:, j]
-    if axis == "theta":
-        return np.degrees(w), np.degrees(wd)
-    return w, wd
-
-
-def _error(d: dict, axis: str) -> np.ndarray:
-    j = _AXIS_INDEX[axis]
-    e = d["w"][:, j] - d["w_d"][:, j]
-    return _wrap_deg(np.degrees(e)) if axis == "theta" else e
 
 
 def _pick_free_spot(ax, xs, ys, size, avoid=None):
@@ -1003,11 +642,6 @@ def _symlog_threshold(errs: dict, t_of: dict, transient_s: float) -> float:
     return max(m * e10 for m in (1.0, 2.0, 5.0) if m * e10 <= v)
 
 
-def _transient_of(data: dict) -> float:
-    vals = [float(d["transient_s"]) for d in data.values() if "transient_s" in d]
-    return vals[0] if vals else 0.0
-
-
 def _draw_error(fig, spec, data, styles, intervals=None):
     """Signed error on a symlog axis (both controllers visible) and running max |e| (log).
 
@@ -1159,15 +793,6 @@ def _bands(ax, data, styles, key, j):
         )
 
 
-def _stats_rate(data) -> str:
-    """``"1 kHz"`` (or ``"500 Hz"`` ...): the rate the NPZ statistics were computed at."""
-    dts = [float(d["stats_dt"]) for d in data.values() if "stats_dt" in d]
-    if not dts:
-        return "full rate"
-    hz = round(1.0 / dts[0], 6)
-    return f"{hz / 1e3:.4g} kHz" if hz >= 1e3 else f"{hz:.4g} Hz"
-
-
 def _draw_tau(fig, spec, data, styles):
     """Generalised force of one axis: full-rate envelope and 0.5 s mean, and a 1 kHz zoom panel."""
     axis = spec.axis
@@ -1228,16 +853,6 @@ def _draw_tau(fig, spec, data, styles):
     )
     axz.tick_params(labelsize=8)
     axz.grid(True, alpha=0.35)
-
-
-def _tau_limit(data) -> float:
-    vals = {c: d.get("meta", {}).get("tau_wheel_max") for c, d in data.items()}
-    got = {c: v for c, v in vals.items() if v is not None}
-    if not got:
-        raise ValueError("no run's meta has 'tau_wheel_max' (control.tau_wheel_max of the run's config)")
-    if len({float(v) for v in got.values()}) > 1:
-        raise ValueError(f"the runs have different tau_wheel_max: {got}")
-    return float(next(iter(got.values())))
 
 
 #: the limit is drawn inside the wheel panels when it lies within this factor of the data's peak;
@@ -1310,290 +925,6 @@ def _draw_wheel(fig, spec, data, styles):
 
 
 _DRAW = {"pose": _draw_pose, "error": _draw_error, "tau": _draw_tau, "wheel": _draw_wheel}
-
-
-#: the claims of paper_check/claims.yaml a figure of each kind (and axis) bears on
-FIGURE_CLAIMS = {
-    ("xy", None): ("errors-position", "errors-heading"),
-    ("pose", "x"): ("errors-position",),
-    ("pose", "y"): ("errors-position",),
-    ("pose", "theta"): ("errors-heading",),
-    ("error", "x"): ("errors-position", "errors-bound"),
-    ("error", "y"): ("errors-position", "errors-bound"),
-    ("error", "theta"): ("errors-heading", "errors-bound"),
-    ("tau", "x"): ("torque-rms", "torque-peak", "smoothness"),
-    ("tau", "y"): ("torque-rms", "torque-peak", "smoothness"),
-    ("tau", "theta"): ("torque-rms", "torque-peak", "smoothness"),
-    ("wheel", None): ("torque-saturation",),
-}
-
-
-def related_verdicts(kind: str, axis: str | None, verdicts) -> str:
-    """ "claim: LABEL; ..." of the ``paper_check.json`` verdicts (one scenario's) of the claims a
-    figure of ``kind`` / ``axis`` bears on (:data:`FIGURE_CLAIMS`); "" when there are none."""
-    related = [v for c in FIGURE_CLAIMS.get((kind, axis), ()) for v in verdicts if v["claim"] == c]
-    return "; ".join(f"{v['claim']}: {v['label']}" for v in related)
-
-
-# ----------------------------------------------------------------------------- agreement
-
-
-def _fmt_err(v: float, angular: bool) -> str:
-    unit, f = _error_unit(abs(v), angular)
-    return f"{v * f:.3g} {unit}"
-
-
-def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
-    """-1 if AFHSM's value is lower, +1 if higher, 0 if within ``tie_rel`` of SM's."""
-    sm, af = name_sm, name_af
-    if abs(af - sm) <= tie_rel * max(abs(sm), abs(af)):
-        return 0
-    return -1 if af < sm else 1
-
-
-#: every comparative sentence names the gain rule of the runs it reads (afhsm.rules)
-RULE_NOTE = ", both at their fair-rule gains"
-
-
-#: the paper_check metrics an agreement sentence reads: (claim, metric) per figure kind and axis
-SENTENCE_METRICS = {
-    ("xy", None): (("errors-position", "rmse_x"), ("errors-position", "rmse_y")),
-    **{(k, a): (("errors-position", f"rmse_{a}"),) for k in ("pose", "error") for a in ("x", "y")},
-    **{(k, "theta"): (("errors-heading", "rmse_theta"),) for k in ("pose", "error")},
-    **{("tau", a): (("torque-rms", f"tau_rms_{a}"), ("smoothness", f"tv_{a}")) for a in AXES},
-}
-_OPS = {"<": float.__lt__, "<=": float.__le__, ">": float.__gt__, ">=": float.__ge__}
-
-
-def _judged(ratio: float, tie_limit: float, op: str) -> str:
-    """paper_check's rule for one ratio AFHSM/SM (``paper_check.verdicts.judge_ratio``): a tie when
-    ``|ratio - 1| <= tie_limit``, else reproduced when ``ratio op 1`` holds."""
-    if abs(ratio - 1.0) <= tie_limit:
-        return "inconclusive"
-    return "reproduced" if _OPS[op](float(ratio), 1.0) else "not_reproduced"
-
-
-def _metric_status(m: dict) -> str:
-    """The status paper_check gave one metric of a verdict (its recorded ``tie`` and ``holds``)."""
-    if m.get("tie"):
-        return "inconclusive"
-    return "reproduced" if m.get("holds") else "not_reproduced"
-
-
-def _opening(statuses) -> str:
-    """The sentence's verdict from the statuses of the figure's metrics (paper_check's)."""
-    s = set(statuses)
-    if s == {"reproduced"}:
-        return "Agrees with the paper"
-    if "not_reproduced" in s:
-        return "Agrees only in part with the paper" if "reproduced" in s else "Disagrees with the paper"
-    return "Inconclusive (a tie within paper_check's tie limit, twice the measured resolution)"
-
-
-def _verdict_metrics(kind: str, axis: str | None, verdicts) -> list[tuple[dict, dict]] | None:
-    """``[(verdict, metric), ...]`` of :data:`SENTENCE_METRICS` found in ``verdicts``, or None if any is missing."""
-    out = []
-    for claim, metric in SENTENCE_METRICS.get((kind, axis), ()):
-        found = [
-            (v, m) for v in verdicts if v.get("claim") == claim for m in v.get("metrics", []) if m["metric"] == metric
-        ]
-        if not found or not {"sm", "afhsm"} <= set(found[0][1].get("values") or {}):
-            return None
-        out.append(found[0])
-    return out or None
-
-
-def _tie_note(m: dict) -> str:
-    if not m.get("tie"):
-        return ""
-    return f" (a tie: |AFHSM/SM − 1| = {abs(m['ratio'] - 1):.2g} ≤ tie limit {m['tie_limit']:.2g})"
-
-
-def _claims_said(pairs) -> str:
-    """`` paper_check: claim errors-position NOT REPRODUCED.`` for the verdicts the sentence read."""
-    rows = list({v["claim"]: v for v, _ in pairs}.values())
-    return " paper_check: " + "; ".join(f"claim {v['claim']} {v['label']}" for v in rows) + "."
-
-
-def _error_sentence(kind: str, pairs) -> str:
-    phrases = []
-    for _v, m in pairs:
-        a = m["metric"].rsplit("_", 1)[1]
-        angular = a == "theta"
-        val = {c: math.degrees(m["values"][c]) if angular else m["values"][c] for c in ("sm", "afhsm")}
-        st = _metric_status(m)
-        rel = {"reproduced": "below", "not_reproduced": "above", "inconclusive": "level with"}[st]
-        if st == "not_reproduced" and m["values"]["afhsm"] < m["values"]["sm"]:
-            rel = "not below"  # a relation other than "<" (never in the claims file)
-        phrases.append(
-            f"AFHSM's RMS {_AXIS_NAME[a]} error over the run, {_fmt_err(val['afhsm'], angular)}, is {rel} SM's "
-            f"{_fmt_err(val['sm'], angular)}{_tie_note(m)}"
-        )
-    opening = _opening(_metric_status(m) for _, m in pairs)
-    return f"{opening}: {'; '.join(phrases)}{RULE_NOTE}." + _claims_said(pairs)
-
-
-def _pct(r: float) -> str:
-    """A ratio near 1 as a percentage with the digits that show how near (99.96 %, 102.2 %)."""
-    return f"{100 * r:.4g} %" if abs(r - 1) < 0.1 else f"{100 * r:.3g} %"
-
-
-def _equal_gain_note(axis: str, pairs) -> str:
-    """What the runs at equal switching gain found for the figure's metrics (the verdicts' ``equal_gain``,
-    from results/tables/equal_gain.csv), or "" when the verdicts carry none."""
-    at = {}
-    for v, m in pairs:
-        for c, e in (v.get("equal_gain") or {}).items():
-            r, lim = (e.get("ratios") or {}).get(m["metric"]), (e.get("tie_limits") or {}).get(m["metric"])
-            if r is None or lim is None:
-                return ""
-            op = (m.get("checks") or [{}])[0].get("op", "<")
-            at.setdefault(c, []).append((float(r), _judged(float(r), float(lim), op)))
-    if not at or any(len(vals) != 2 for vals in at.values()):
-        return ""
-    statuses = {s for vals in at.values() for _, s in vals}
-    if statuses == {"reproduced"}:
-        verb = "stays lower"
-    elif "reproduced" in statuses:
-        verb = "stays lower only in part"
-    else:
-        verb = "is no longer lower"
-    sym = {"x": "τ_X", "y": "τ_Y", "theta": "τ_θ"}[axis]
-    parts = [f"{_pct(vals[0][0])} and {_pct(vals[1][0])} at {LABELS.get(c, c)}'s γ" for c, vals in at.items()]
-    return (
-        f" At equal switching gain (results/tables/equal_gain.csv) AFHSM {verb}: its RMS {sym} and total "
-        f"variation are, as shares of SM's, {' and '.join(parts)}."
-    )
-
-
-def _tau_sentence(axis: str, pairs, stats_rate: str) -> str:
-    (_v_rms, m_rms), (_v_tv, m_tv) = pairs
-    sym = {"x": "τ_X", "y": "τ_Y", "theta": "τ_θ"}[axis]
-    facts = (
-        f"AFHSM's RMS generalised force {sym} is {100 * m_rms['ratio']:.0f} % of SM's{_tie_note(m_rms)} and its "
-        f"total variation (at {stats_rate}) {100 * m_tv['ratio']:.0f} % of SM's{_tie_note(m_tv)}{RULE_NOTE}"
-    )
-    opening = _opening(_metric_status(m) for _, m in pairs)
-    return f"{opening}: {facts}." + _claims_said(pairs) + _equal_gain_note(axis, pairs)
-
-
-def agreement_sentence(
-    kind: str,
-    axis: str | None,
-    sm: dict,
-    afhsm: dict,
-    *,
-    transient_s: float | None = None,
-    tie_rel: float = TIE_REL,
-    verdicts=None,
-) -> str:
-    """One sentence: does the figure agree with what the paper says of it (Sec 4.3)?
-
-    The paper says SM has the larger tracking errors (Figs 4-9 / 14-19: AFHSM
-    "outperforms ... accuracy", SM "substantial deviations") and AFHSM the lower and
-    smoother torques (Figs 10-12 / 20-22).
-
-    With ``verdicts`` (the ``paper_check.json`` verdicts of the figure's scenario, as the
-    report passes them) the sentence reads the verdict of the figure's metrics
-    (:data:`SENTENCE_METRICS`): their values, and their status under paper_check's tie
-    rule (REPRODUCED, NOT REPRODUCED, or INCONCLUSIVE: a tie within twice the measured
-    resolution), so that caption and verdict cannot disagree; it names the claim's
-    verdict, and under a torque figure what the runs at equal switching gain found:
-
-    * ``xy``: ``rmse_x`` and ``rmse_y`` of claim errors-position;
-    * ``pose`` / ``error``: ``rmse_<axis>`` of errors-position (x, y) or errors-heading (θ);
-    * ``tau``: ``tau_rms_<axis>`` of torque-rms and ``tv_<axis>`` of smoothness;
-    * ``wheel`` (no paper counterpart): peak |tau_wheel| against the limit, and the
-      torque-saturation check.
-
-    Without ``verdicts``, or when they lack a metric, the sentence is the figure's own
-    comparison from the two runs' series (:func:`load_series` dicts) and says so: RMS
-    error after ``transient_s`` (default the NPZ's ``transient_s``, else 0), the
-    full-rate RMS and total variation of the generalised force (NPZ ``tau_rms``,
-    ``tau_tv``); values within ``tie_rel`` (relative) are a tie.
-    """
-    if kind not in ("xy", "pose", "error", "tau", "wheel"):
-        raise ValueError(f"unknown figure kind {kind!r}")
-    if kind in ("pose", "error", "tau") and axis not in _AXIS_INDEX:
-        raise ValueError(f"figure kind {kind!r} needs an axis x, y or theta, got {axis!r}")
-    data = {"sm": sm, "afhsm": afhsm}
-    if kind == "wheel":
-        for c, d in data.items():
-            _require(d, ("tau_wheel_peak",), f"the wheel-torque sentence of {c}")
-        tmax = _tau_limit(data)
-        p = {c: float(np.max(d["tau_wheel_peak"])) for c, d in data.items()}
-        checks = [v for v in verdicts or () if v.get("claim") == "torque-saturation"]
-        said = f" paper_check: check torque-saturation {checks[0]['label']}." if checks else ""
-        return (
-            f"Not in the paper (an addition): peak |τ_wheel| is {p['sm']:.3g} N·m for SM and "
-            f"{p['afhsm']:.3g} N·m for AFHSM, {100 * max(p.values()) / tmax:.0f} % of the limit "
-            f"{tmax:g} N·m at most." + said
-        )
-    pairs = _verdict_metrics(kind, axis, verdicts) if verdicts is not None else None
-    if pairs is not None:
-        if kind == "tau":
-            return _tau_sentence(axis, pairs, _stats_rate(data))
-        return _error_sentence(kind, pairs)
-    own = "" if verdicts is None else " (no paper_check verdict of this figure's metrics: the figure's own comparison)"
-    return _own_sentence(kind, axis, data, transient_s, tie_rel) + own
-
-
-def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
-    """The agreement sentence from the runs' series alone (no verdict): see :func:`agreement_sentence`."""
-    if kind == "tau":
-        j = _AXIS_INDEX[axis]
-        for c, d in data.items():
-            _require(d, ("tau_rms", "tau_tv"), f"the torque sentence of {c}")
-        rms = {c: float(d["tau_rms"][j]) for c, d in data.items()}
-        tv = {c: float(d["tau_tv"][j]) for c, d in data.items()}
-        c_rms, c_tv = _compare(rms["sm"], rms["afhsm"], tie_rel), _compare(tv["sm"], tv["afhsm"], tie_rel)
-        sym = {"x": "τ_X", "y": "τ_Y", "theta": "τ_θ"}[axis]
-        pr = f"{100 * rms['afhsm'] / rms['sm']:.0f} %" if rms["sm"] > 0 else "n/a"
-        pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
-        facts = (
-            f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
-            f"(at {_stats_rate(data)}) {pt} of SM's{RULE_NOTE}"
-        )
-        if c_rms < 0 and c_tv < 0:
-            return f"Agrees with the paper: {facts}."
-        if c_rms > 0 and c_tv > 0:
-            return f"Disagrees with the paper: {facts}."
-        if c_rms == 0 and c_tv == 0:
-            return f"Inconclusive (a tie within {100 * tie_rel:g} %): {facts}."
-        return f"Agrees only in part with the paper: {facts}."
-    if transient_s is None:
-        transient_s = _transient_of(data)
-
-    def rms_err(d):
-        m = d["t"] >= transient_s
-        if np.count_nonzero(m) < 2:
-            m = np.ones_like(d["t"], dtype=bool)
-        if kind == "xy":
-            e = _libm.hypot(*(d["w"][m, :2] - d["w_d"][m, :2]).T)
-        else:
-            e = _error(d, axis)[m]
-            if axis == "theta":
-                e = np.radians(e)  # back to rad, _fmt_err shows deg
-        return float(np.sqrt(np.mean(e * e)))
-
-    r = {c: rms_err(d) for c, d in data.items()}
-    angular = axis == "theta" and kind != "xy"
-    if angular:
-        r_disp = {c: math.degrees(v) for c, v in r.items()}
-    else:
-        r_disp = r
-    what = "position error" if kind == "xy" else f"{_AXIS_NAME[axis]} error"
-    after = f" after {transient_s:g} s" if transient_s > 0 else ""
-    sm_t, af_t = _fmt_err(r_disp["sm"], angular), _fmt_err(r_disp["afhsm"], angular)
-    cmp_ = _compare(r["sm"], r["afhsm"], tie_rel)
-    if cmp_ < 0:
-        return f"Agrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is below SM's {sm_t}{RULE_NOTE}."
-    if cmp_ > 0:
-        return f"Disagrees with the paper: AFHSM's RMS {what}{after}, {af_t}, is above SM's {sm_t}{RULE_NOTE}."
-    return (
-        f"Inconclusive (a tie within {100 * tie_rel:g} %): AFHSM's RMS {what}{after} is {af_t}, SM's {sm_t}{RULE_NOTE}."
-    )
-
 
 # ----------------------------------------------------------------------------- output
 

@@ -29,8 +29,8 @@ from .._cli import command
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
+from .catalog import figure_specs
 from .estimator_report import estimator_section_html
-from .figures import figure_specs
 from .style import embed_png
 
 __all__ = ["build_report", "without_images"]
@@ -403,7 +403,7 @@ def scenario_order(scenarios: dict) -> list[str]:
 
 def figure_series(simdir, sc: str) -> dict | None:
     """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
-    from .figures import load_series
+    from .series import load_series
 
     if simdir is None:
         return None
@@ -423,7 +423,8 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
     the verdict of the figure's metric (its values and its status under the claim's tie
     rule), so that caption and verdict cannot disagree.
     """
-    from .figures import agreement_sentence, related_verdicts, scenario_label
+    from .captions import agreement_sentence, related_verdicts
+    from .catalog import scenario_label
 
     parts = ["<h3>Figures 1 and 2 (model and architecture)</h3>"]
     for k, cap in FIG12_CAPTIONS.items():

@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 
 from .. import _libm  # noqa: E402
 from .._cli import command  # noqa: E402
-from .figures import LABELS  # noqa: E402
+from .catalog import LABELS  # noqa: E402
 from .style import (  # noqa: E402
     CONTROLLER_STYLE,
     decade_ticks,

@@ -205,7 +205,7 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
 
 def caption_stems(cfg: dict) -> list[tuple[str, object]]:
     """``(scenario, FigureSpec)`` of every scenario figure, in paper order."""
-    from .figures import figure_specs
+    from .catalog import figure_specs
     from .report import scenario_order
 
     out = []
@@ -221,7 +221,7 @@ def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: 
     claims the figure bears on (:data:`afhsm.render.figures.FIGURE_CLAIMS`) are named after the agreement sentence,
     which reads the verdict of the figure's own metric (``agreement_sentence(..., verdicts=...)``).
     """
-    from .figures import related_verdicts
+    from .captions import related_verdicts
     from .report import PAPER_SAYS
 
     number, kind, axis, _stem, title = spec
@@ -257,7 +257,7 @@ def _paper_caption(captions: Path, number, kind: str) -> str:
 
 def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]:
     """Write the landing page, the verdict table and every scenario figure caption; return the paths."""
-    from .figures import agreement_sentence
+    from .captions import agreement_sentence
     from .report import figure_series
 
     check = recompute(results / "paper_check.json")  # never the stored counts or labels
