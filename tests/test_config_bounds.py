@@ -75,7 +75,7 @@ def test_the_record_limit_is_under_a_gibibyte():
 
 def test_transient_window_must_end_before_every_run():
     """A window past the end leaves every maxss_* at its accumulator's 0.0 (a check on no data)."""
-    runs = {name: C._run_seconds(BASE, name) for name in BASE["scenarios"]}
+    runs = {name: C.run_seconds(BASE, name) for name in BASE["scenarios"]}
     shortest = min(runs, key=runs.get)
     _refused(make_config(BASE, **{"metrics.transient_s": runs[shortest]}), "metrics.transient_s", shortest)
     afhsm.validate_config(make_config(BASE, **{"metrics.transient_s": runs[shortest] - 0.5}))
@@ -149,3 +149,45 @@ def test_every_shipped_config_validates():
         merged = C.read_yaml(ROOT / "config" / "config.yaml")
         update_config(merged, C.read_yaml(p))  # as snakemake --configfile merges them
         afhsm.validate_config(merged)
+
+
+def _choices():
+    from afhsm.study.multiverse import load_choices
+
+    return len(load_choices(ROOT / "config" / "assumptions.yaml", BASE))
+
+
+def test_the_pipelines_work_estimate_refuses_past_its_limit(monkeypatch):
+    """Every count inside its own bound, the whole over the stated limit: refused, the largest part named."""
+    from afhsm.study import workload as W
+
+    k = _choices()
+    total = W.check(BASE, k)  # the default passes: about 1e9 plant steps (a few CPU-minutes)
+    assert 1e8 < total < 1e10
+    sobol = make_config(BASE, **{"multiverse.method": "sobol", "multiverse.sobol_n": 512})
+    assert W.check(sobol, k) > 5 * total  # README's N = 512 passes, and weighs more than the default
+    huge = make_config(
+        BASE, **{"multiverse.method": "sobol", "multiverse.sobol_n": 16384, "multiverse.noise_seeds": 64}
+    )
+    afhsm.validate_config(huge)  # every key within its bound...
+    with pytest.raises(ValueError, match=r"over the limit of 1e\+11; the largest part is the multiverse design") as exc:
+        W.check(huge, k)  # ...but not the whole
+    assert len(str(exc.value)) < 400 and W.LIMIT_ENV in str(exc.value)
+    monkeypatch.setenv(W.LIMIT_ENV, "1e14")  # a cluster run raises the limit
+    assert W.check(huge, k) > 1e11
+
+
+def test_the_estimate_grows_with_each_study_it_counts():
+    from afhsm.study import workload as W
+
+    k = _choices()
+    base = W.estimate(BASE, k)
+    for key, value, part in [
+        ("robustness.draws_per_level", 80, "robustness"),
+        ("multiverse.morris_trajectories", 40, "multiverse design"),
+        ("multiverse.flip_grid", 33, "multiverse flips"),
+        ("fronts.gamma_scales", 32, "fronts"),
+        ("control.substeps", 2, "paper runs and saturation runs"),
+    ]:
+        more = W.estimate(make_config(BASE, **{key: value}), k)
+        assert more[part] > base[part], key

@@ -683,6 +683,8 @@ def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
             {"scenarios": {"sq\n": {"waypoints": [[0, 0], [1, 1]], "initial_pose": [0, 0, 0]}}},
             "must match",
         ),
+        # every key within its bound, the whole pipeline over its work limit
+        ({"multiverse": {"method": "sobol", "sobol_n": 16384, "noise_seeds": 64}}, "over the limit"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, patch, needle):

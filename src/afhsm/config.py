@@ -201,7 +201,7 @@ def _schema_message(err) -> str:
     return f"invalid config key '{_where(where)}' = {_short(err.instance)}: {_cut(msg)}"
 
 
-def _run_seconds(cfg: dict, name: str) -> float:
+def run_seconds(cfg: dict, name: str) -> float:
     """Length of one run of scenario ``name``: the motion (chord length / speed, or its
     ``duration``, as :class:`afhsm.trajectory.DesiredTrajectory`) plus the hold."""
     sc, tr = cfg["scenarios"][name], cfg["trajectory"]
@@ -232,7 +232,7 @@ def _check_cross(cfg: dict) -> None:
     ctl = cfg["control"]
     transient = cfg["metrics"]["transient_s"]
     for name in names:
-        run_s = _run_seconds(cfg, name)
+        run_s = run_seconds(cfg, name)
         if transient >= run_s:
             raise ValueError(
                 f"config key 'metrics.transient_s' = {transient!r}: not shorter than the {name} run "
