@@ -470,8 +470,8 @@ FIGURES_ONLY = {
     "paper_check_gate",
 }
 #: figures.py itself, the drawing of the paper's figures: the jobs that draw with it and what reads
-#: their PNGs; the catalogue, the series contract and the captions are modules of their own, so
-#: Snakemake's report texts (specs and captions only) do not rerun
+#: their PNGs (the reference check, and Snakemake's report texts through the reference class they
+#: print; their own code imports only the catalogue and the captions)
 FIGURES_PY = FIGURES_ONLY - {
     "diagrams",
     "estimator_figure",
@@ -479,7 +479,6 @@ FIGURES_PY = FIGURES_ONLY - {
     "fronts_figure",
     "multiverse_specification_curve",
     "multiverse_figures",
-    "snakemake_report",
 }
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
