@@ -177,6 +177,18 @@ def test_the_pipelines_work_estimate_refuses_past_its_limit(monkeypatch):
     assert W.check(huge, k) > 1e11
 
 
+def test_the_choice_count_is_load_choices_and_never_refuses():
+    """The estimate counts the choices without judging the values: a default outside its declared
+    range (the SLURM check's 250 Hz) is the multiverse's business, not the work estimate's."""
+    from afhsm.study import workload as W
+
+    path = ROOT / "config" / "assumptions.yaml"
+    assert W.choice_count(path, BASE) == _choices()
+    slow = make_config(BASE, **{"control.rate_hz": 250})
+    assert W.choice_count(path, slow) == _choices()
+    W.check(slow, W.choice_count(path, slow))
+
+
 def test_the_estimate_grows_with_each_study_it_counts():
     from afhsm.study import workload as W
 

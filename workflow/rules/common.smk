@@ -63,10 +63,9 @@ try:
     # one validation: JSON Schema config/schema.yaml with its defaults, then the semantic checks
     _validated = afhsm.validate_config(dict(config))
     # and what the whole pipeline would cost, refused over its stated limit before any job
-    from afhsm.study.multiverse import load_choices
-    from afhsm.study.workload import check as _check_workload
+    from afhsm.study import workload as _workload
 
-    _check_workload(_validated, len(load_choices(repo_path("config", "assumptions.yaml"), _validated)))
+    _workload.check(_validated, _workload.choice_count(repo_path("config", "assumptions.yaml"), _validated))
 except ValueError as exc:
     sys.stderr.write(f"\nconfig error: {exc}\n\n")
     raise SystemExit(1)

@@ -11,11 +11,12 @@ measured 450 ns per step; a cluster run sets ``AFHSM_MAX_PLANT_STEPS`` higher.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 from ..config import run_seconds
 from ..rules import GAIN_RULES
 
-__all__ = ["MAX_TOTAL_STEPS", "LIMIT_ENV", "NS_PER_STEP", "estimate", "check"]
+__all__ = ["MAX_TOTAL_STEPS", "LIMIT_ENV", "NS_PER_STEP", "choice_count", "estimate", "check"]
 
 #: most plant steps of a whole pipeline (about 12 CPU-hours at NS_PER_STEP)
 MAX_TOTAL_STEPS = 1e11
@@ -51,6 +52,30 @@ def estimate(cfg: dict, n_choices: int) -> dict[str, float]:
         "multiverse design": points * per_point,
         "multiverse flips": flips * per_point,
     }
+
+
+def choice_count(assumptions, cfg: dict) -> int:
+    """The multiverse's number of choices, counted as :func:`afhsm.study.multiverse.load_choices`
+    selects them (a ``range:`` of kind != none whose key is in ``cfg``) without checking the
+    values: the estimate must not refuse a configuration whose defaults lie outside the ranges."""
+    import yaml
+
+    from .multiverse import _get
+
+    entries = yaml.safe_load(Path(assumptions).read_text()) or []
+    n = 0
+    for e in entries if isinstance(entries, list) else []:
+        rng = e.get("range") if isinstance(e, dict) else None
+        if not rng or rng.get("kind") == "none":
+            continue
+        keys = [f"{e['key']}.{k}" for k in rng["per_key"]] if "per_key" in rng else [e["key"]]
+        for key in keys:
+            try:
+                _get(cfg, key)
+            except KeyError:
+                continue
+            n += 1
+    return n
 
 
 def check(cfg: dict, n_choices: int) -> float:
