@@ -30,7 +30,6 @@ import numpy as np
 import afhsm
 from afhsm import _kernel as K
 from afhsm.simulate import Setup
-from afhsm.metrics import NACC
 from afhsm.config import load_config
 from afhsm.study.multiverse import load_choices, make_design, point_config, point_seed, run_point
 repeats = int(sys.argv[1])

@@ -274,12 +274,40 @@
   reason: Sign of the update law for which V decreases (erratum eq45_eq53_sign).
 - key: metrics.transient_s
   source: assumption
-  reason: Five time constants of the nominal error dynamics e'' + 2e' + 2e = 0 (decay rate 1/s).
+  reason: >-
+    The settled window's earliest start (afhsm.metrics): five time constants of the nominal error dynamics
+    e'' + 2e' + 2e = 0 (decay rate 1/s). The window itself starts per run and axis where the error has stopped
+    falling from its transient (metrics.settle_s), so this minimum only keeps the first seconds out.
   range:
     kind: none
     reason: >-
-      Enters only the after-transient maxima of the threshold claims (bounded-*), which are not comparative; not part
-      of the multiverse. Plausible span 2-10 s (2-10 time constants).
+      Enters only the after-transient maxima maxss_* (errors-bound and the bounded-* checks); with the settled window
+      a later minimum changes them only where the window starts before it. Not part of the multiverse. Plausible span
+      2-10 s (2-10 time constants).
+- key: metrics.settle_s
+  source: assumption
+  reason: >-
+    One time constant of the nominal error dynamics (decay rate 1/s): the settled window starts at the first t at
+    which the rest of the run, from t + settle_s on, reaches the largest |e| of [t, t + settle_s), so a maximum
+    after the transient is never the tail of the transient itself (on the triangle a fixed 5 s start read the
+    heading error at 5.72 mrad, still falling from its 45 deg start, where it settles near 0.44 mrad).
+  range:
+    kind: none
+    reason: >-
+      Enters only maxss_*; a longer span starts the window later and can only lower or keep maxss (the maximum lies
+      in the rest of the run), a shorter one can catch a slow transient. Not part of the multiverse. Plausible span
+      0.5-3 s.
+- key: metrics.grid_s
+  source: assumption
+  reason: >-
+    Candidate window starts every 0.1 s, a tenth of settle_s; the maxima are exact at the control rate (block maxima
+    of every sample), only the start is rounded up to this grid.
+  range:
+    kind: none
+    reason: >-
+      A resolution setting of the window start, not a physical one: the maximum lies at least settle_s after the
+      start, so a finer grid moves the start, not maxss; a grid as coarse as settle_s can step past a peak
+      (tests/test_settled_window.py).
 - key: control.membership_scaling
   source: assumption
   ref: Eqs (57)-(64)

@@ -145,9 +145,19 @@ realism:               # what the paper's simulation lacks; all OFF by default
   delay_steps: 0
 
 metrics:
-  # [assumption] window excluded from the "after transient" maxima: 5 time constants
-  # of the nominal error dynamics e1'' + 2 e1' + 2 e1 = 0 (decay rate 1/s).
+  # The "after transient" maxima maxss_* are taken over a settled window per run and
+  # axis (afhsm.metrics): it starts at the first t >= transient_s at which the rest of
+  # the run, from t + settle_s on, reaches at least the largest |e| of [t, t + settle_s),
+  # i.e. the error no longer falls from its transient.
+  # [assumption] earliest start: 5 time constants of the nominal error dynamics
+  # e1'' + 2 e1' + 2 e1 = 0 (decay rate 1/s).
   transient_s: 5.0
+  # [assumption] one time constant of the nominal error dynamics (decay rate 1/s): an
+  # error still falling from its transient falls over this span by a factor e.
+  settle_s: 1.0
+  # [assumption] candidate window starts every 0.1 s (a tenth of settle_s); the maxima
+  # themselves are exact at the control rate.
+  grid_s: 0.1
 
 estimator:              # estimator diagnostics and Eq (55) along the runs (afhsm.study.estimator)
   # [assumption] stretches where |lambda_o,i - lambda_hat_i| >= gamma_i closer than

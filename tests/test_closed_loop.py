@@ -9,7 +9,7 @@ import pytest
 
 import afhsm
 from afhsm import SimulationDiverged, simulate, simulate_batch
-from afhsm.metrics import from_history
+from afhsm.metrics import Window, from_history
 from afhsm.model import inertia_matrix
 from afhsm.simulate import Setup
 
@@ -185,7 +185,7 @@ def test_on_the_fly_metrics_equal_metrics_of_the_history(short_config):
         r.zeta_dot,
         r.saturated,
         r.setup.dt,
-        short_config["metrics"]["transient_s"],
+        Window.of(r.setup.config),
     )
     for k, v in m.items():
         assert r.metrics[k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
@@ -200,7 +200,7 @@ def test_metric_definitions_on_a_known_signal():
     tau[:, 2] = np.where(np.arange(1000) % 2, 1.0, -1.0)
     tw = np.full((1000, 4), 0.5)
     z = np.full((1000, 4), 2.0)
-    m = from_history(t, e, tau, tw, z, np.zeros(1000), 0.01, transient_s=5.0)
+    m = from_history(t, e, tau, tw, z, np.zeros(1000), 0.01, Window(5.0, 1.0, 0.1))
     assert m["rmse_x"] == pytest.approx(0.3) and m["iae_x"] == pytest.approx(3.0)
     assert m["max_y"] == 1.0 and m["maxss_y"] == pytest.approx(0.1)
     assert m["tv_theta"] == pytest.approx(2.0 * 999) and m["tau_rms_theta"] == pytest.approx(1.0)

@@ -184,7 +184,6 @@ def _run_one(
     acc,
     bound_pos,
     bound_th,
-    transient_steps,
     Lam,
     real,
     rng,
@@ -193,8 +192,8 @@ def _run_one(
 
     Returns ``(status, step)``: status OK, NONFINITE or ERROR_BOUND and the step
     at which the run stopped (N when it finished).  ``rec`` has shape
-    (ceil(N/every), NREC) or (0, NREC) for metrics only; ``acc`` (NACC,) is the
-    metric accumulator; ``Lam`` (3, 7) holds the adaptive parameters in and out;
+    (ceil(N/every), NREC) or (0, NREC) for metrics only; ``acc`` is the
+    metric accumulator (:func:`afhsm.metrics.new_acc` for N steps); ``Lam`` (3, 7) holds the adaptive parameters in and out;
     ``real`` (RL_SIZE,) the realism options (:func:`realism_array`): the controller
     reads the state of the previous instant (delay) plus Gaussian noise, and the
     wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero: the
@@ -338,7 +337,7 @@ def _run_one(
             ti = tw[i] * ir_true
             for j in range(3):
                 tau[j] += T[i, j] * ti
-        _accumulate(acc, e, tau, tw, zeta, co[CO_SAT], n >= transient_steps)
+        _accumulate(acc, e, tau, tw, zeta, co[CO_SAT], n)
         if record and n % every == 0:
             row = rec[n // every]
             row[R_T] = t
@@ -452,7 +451,6 @@ def _run_batch(
     acc,
     bound_pos,
     bound_th,
-    transient_steps,
     Lam,
     status,
     stop,
@@ -460,7 +458,7 @@ def _run_batch(
     rngs,
 ):
     """``_run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC), acc (B, NACC), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE),
+    rec (B, n_rec, NREC), acc (B, len), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE),
     rngs a typed list of B generators, one per robot)."""
     for b in prange(p_true.shape[0]):
         s, k = _run_one(
@@ -480,7 +478,6 @@ def _run_batch(
             acc[b],
             bound_pos,
             bound_th,
-            transient_steps,
             Lam[b],
             real[b],
             rngs[np.int64(b)],  # prange index is unsigned; the typed list wants a signed one

@@ -231,6 +231,12 @@ def _check_cross(cfg: dict) -> None:
             )
     ctl = cfg["control"]
     transient = cfg["metrics"]["transient_s"]
+    grid, settle = cfg["metrics"]["grid_s"], cfg["metrics"]["settle_s"]
+    if grid > settle:
+        raise ValueError(
+            f"config key 'metrics.grid_s' = {grid!r}: longer than metrics.settle_s = {settle!r}, so the "
+            "settled window could start only on every other span it judges"
+        )
     for name in names:
         run_s = run_seconds(cfg, name)
         if transient >= run_s:

@@ -11,11 +11,12 @@ wheel torques (N m) and ``zeta_dot`` the wheel speeds (rad/s), per axis
 =====================  =====================================================
 ``rmse_a``             sqrt(1/N sum_n e_a^2)
 ``max_a``              max_n |e_a|
-``maxss_a``            max |e_a| over t_n >= transient_s ("after transient")
+``maxss_a``            max |e_a| over the settled window t_n >= t_settle_a
+                       ("after the transient", rule below)
 ``iae_a``              sum_n |e_a| dt      (integral of |e|)
 ``ise_a``              sum_n e_a^2 dt      (integral of e^2)
 ``rmse_pos``           sqrt(1/N sum_n (e_x^2 + e_y^2))
-``max_pos``            max_n ||(e_x, e_y)||, ``maxss_pos`` after the transient
+``max_pos``            max_n ||(e_x, e_y)||, ``maxss_pos`` over t_n >= t_settle_pos
 ``tau_rms_a``          sqrt(1/N sum_n tau_a^2)
 ``tau_peak_a``         max_n |tau_a|
 ``energy_a``           sum_n tau_a^2 dt    (integral of tau_a^2; N^2 s or N^2 m^2 s)
@@ -29,6 +30,26 @@ wheel torques (N m) and ``zeta_dot`` the wheel speeds (rad/s), per axis
 ``sat_frac``           fraction of control instants with a wheel torque clipped
 =====================  =====================================================
 
+**The settled window** (per run and per axis a in x, y, theta, pos).  A fixed
+window start catches the tail of the initial transient: on the triangle the heading
+error is still falling at t = 5 s from its 45 degree start (5.7 mrad there, 0.44
+mrad once settled).  So the window starts at the first instant
+
+    t_settle_a = first t >= transient_s at which the largest |e_a| of the rest of the
+                 run (the samples from t + settle_s on) is at least the largest |e_a|
+                 of [t, t + settle_s),
+
+i.e. the error no longer falls from its transient: the rest of the run comes back to
+at least the level it has now.  ``maxss_a`` is then the largest |e_a| from
+``t_settle_a`` on, reached at ``t_maxss_a`` >= ``t_settle_a + settle_s``, never on the
+window's first sample.  The candidate starts lie on a grid of ``grid_s`` (the
+metrics.grid_s key); the maxima are exact at the control rate (block maxima of every
+sample, :data:`NBLK` numbers per block of grid_s).  A run whose error still falls at
+its end is judged on its last ``settle_s`` (and ``t_maxss_a - t_settle_a <
+settle_s`` shows it); a run that stops before ``transient_s`` has ``maxss_a = 0``.
+``t_settle_a`` and ``t_maxss_a`` (s) are returned beside the metrics
+(:data:`WINDOW_NAMES`), so the report can show where each maximum occurs.
+
 The total variation is the chattering index.  For a switching (sign) law it
 grows like 1/dt, so it is comparable only between runs at the same control rate.
 """
@@ -36,21 +57,38 @@ grows like 1/dt, so it is comparable only between runs at the same control rate.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.lib.stride_tricks import sliding_window_view
 
 from ._numba_cache import CACHE
 
-__all__ = ["AXES", "METRIC_NAMES", "finalize", "from_history", "NACC", "end_trend"]
+__all__ = [
+    "AXES",
+    "METRIC_NAMES",
+    "WINDOW_NAMES",
+    "Window",
+    "accumulated",
+    "end_trend",
+    "finalize",
+    "from_history",
+    "new_acc",
+]
 
 AXES = ("x", "y", "theta")
 
-A_E2, A_EMAX, A_ESS, A_EABS = 0, 3, 6, 9
-A_POS2, A_POSMAX, A_POSSS = 12, 13, 14
-A_T2, A_TMAX, A_TV, A_TPREV, A_HASPREV = 15, 18, 21, 24, 27
-A_W2, A_WMAX, A_WORK, A_SAT, A_N = 28, 29, 30, 31, 32
-NACC = 33
+# the accumulator: a header of NACC sums and maxima, then one block of NBLK per grid_s
+A_E2, A_EMAX, A_EABS = 0, 3, 6
+A_POS2, A_POSMAX = 9, 10
+A_T2, A_TMAX, A_TV, A_TPREV, A_HASPREV = 11, 14, 17, 20, 23
+A_W2, A_WMAX, A_WORK, A_SAT, A_N = 24, 25, 26, 27, 28
+A_BLOCK, A_BMIN, A_SETTLE = 29, 30, 31  # steps per block, first candidate block, blocks of settle_s
+NACC = 32
+#: per block: max |e_x|, |e_y|, |e_theta|, ||e_xy|| of its samples, then the step of each
+NBLK = 8
+WINDOW_AXES = ("x", "y", "theta", "pos")
 
 METRIC_NAMES = tuple(
     [f"{m}_{a}" for m in ("rmse", "max", "maxss", "iae", "ise") for a in AXES]
@@ -58,19 +96,61 @@ METRIC_NAMES = tuple(
     + [f"{m}_{a}" for m in ("tau_rms", "tau_peak", "energy", "tv") for a in AXES]
     + ["energy", "tau_wheel_rms", "tau_wheel_peak", "work", "sat_frac"]
 )
+#: where each settled window starts and where its maximum lies, s (module docstring)
+WINDOW_NAMES = tuple([f"t_settle_{a}" for a in WINDOW_AXES] + [f"t_maxss_{a}" for a in WINDOW_AXES])
+
+
+class Window(NamedTuple):
+    """The settled-window rule's settings, s (metrics.transient_s, settle_s, grid_s)."""
+
+    transient_s: float
+    settle_s: float
+    grid_s: float
+
+    @classmethod
+    def of(cls, cfg: dict) -> Window:
+        m = cfg["metrics"]
+        return cls(float(m["transient_s"]), float(m["settle_s"]), float(m["grid_s"]))
+
+    def steps(self, dt: float) -> tuple[int, int, int]:
+        """``(block, b_min, k)``: steps per block of grid_s, the first block starting at
+        or after transient_s, the blocks spanning settle_s (rounded up)."""
+        block = max(1, round(self.grid_s / dt))
+        min_steps = math.ceil(self.transient_s / dt - 1e-9)
+        settle_steps = max(1, math.ceil(self.settle_s / dt - 1e-9))
+        return block, -(-min_steps // block), max(1, -(-settle_steps // block))
+
+
+def new_acc(n_steps: int, dt: float, window: Window, batch: int | None = None) -> np.ndarray:
+    """A zeroed accumulator for runs of ``n_steps`` control steps: (NACC + NBLK nb,), or
+    (batch, ...) when ``batch`` is given.  Block maxima start at -1 (below any |e|), so a
+    block's first sample always sets its maximum and step."""
+    block, b_min, k = window.steps(dt)
+    nb = -(-int(n_steps) // block)
+    acc = np.zeros(NACC + NBLK * nb)
+    acc[A_BLOCK], acc[A_BMIN], acc[A_SETTLE] = block, b_min, k
+    acc[NACC:] = -1.0
+    return acc if batch is None else np.repeat(acc[None], batch, axis=0)
+
+
+def accumulated(acc: np.ndarray) -> int:
+    """The number of control instants in ``acc`` (0: the run stopped before its first)."""
+    return int(acc[A_N])
 
 
 @njit(cache=CACHE, inline="always")
-def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, after_transient):
-    """Add one control instant to the accumulator ``acc`` (NACC,)."""
+def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, n):
+    """Add control instant ``n`` to the accumulator ``acc`` (:func:`new_acc`)."""
+    blk = NACC + NBLK * (n // int(acc[A_BLOCK]))
     for j in range(3):
         ae = abs(e[j])
         acc[A_E2 + j] += e[j] * e[j]
         acc[A_EABS + j] += ae
         if ae > acc[A_EMAX + j]:
             acc[A_EMAX + j] = ae
-        if after_transient and ae > acc[A_ESS + j]:
-            acc[A_ESS + j] = ae
+        if ae > acc[blk + j]:
+            acc[blk + j] = ae
+            acc[blk + 4 + j] = n
         at = abs(tau[j])
         acc[A_T2 + j] += tau[j] * tau[j]
         if at > acc[A_TMAX + j]:
@@ -84,8 +164,9 @@ def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, after_transient):
     pe = math.sqrt(p2)
     if pe > acc[A_POSMAX]:
         acc[A_POSMAX] = pe
-    if after_transient and pe > acc[A_POSSS]:
-        acc[A_POSSS] = pe
+    if pe > acc[blk + 3]:
+        acc[blk + 3] = pe
+        acc[blk + 7] = n
     for i in range(4):
         acc[A_W2] += tau_wheel[i] * tau_wheel[i]
         aw = abs(tau_wheel[i])
@@ -96,21 +177,50 @@ def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, after_transient):
     acc[A_N] += 1.0
 
 
+def settled_window(v: np.ndarray, b_min: int, k: int) -> tuple[int, int]:
+    """The settled window of block maxima ``v`` (nb,): ``(b_s, b_max)``, the first block
+    ``b >= b_min`` with ``max v[b + k:] >= max v[b : b + k]`` and the block of the
+    largest ``v`` from there on (its first occurrence); without such a block, the last
+    ``k`` blocks (not before ``b_min``).  ``(nb, nb)`` when ``b_min >= nb``."""
+    nb = v.shape[0]
+    if b_min >= nb:
+        return nb, nb
+    if nb - k > b_min:
+        far = np.maximum.accumulate(v[::-1])[::-1][k:]  # far[b] = max v[b + k:]
+        near = sliding_window_view(v, k).max(axis=1)[: nb - k]  # near[b] = max v[b : b + k]
+        ok = np.flatnonzero(far[b_min:] >= near[b_min : nb - k])
+        if ok.size:
+            b_s = b_min + int(ok[0])
+            return b_s, b_s + k + int(np.argmax(v[b_s + k :]))
+    b_s = max(b_min, nb - k)
+    return b_s, b_s + int(np.argmax(v[b_s:]))
+
+
 def finalize(acc: np.ndarray, dt: float) -> dict:
-    """Metric dictionary from an accumulator (see the module table)."""
+    """Metric dictionary from an accumulator (see the module table): every name of
+    :data:`METRIC_NAMES`, then :data:`WINDOW_NAMES`."""
     n = acc[A_N]
     if n <= 0:
         raise ValueError("no control instant was accumulated")
+    block, b_min, k = int(acc[A_BLOCK]), int(acc[A_BMIN]), int(acc[A_SETTLE])
+    blocks = acc[NACC : NACC + NBLK * (-(-int(n) // block))].reshape(-1, NBLK)
     m = {}
+    for j, a in enumerate(WINDOW_AXES):
+        b_s, b_max = settled_window(blocks[:, j], b_min, k)
+        if b_s >= blocks.shape[0]:  # stopped before transient_s: no window
+            m[f"maxss_{a}"], m[f"t_settle_{a}"] = 0.0, b_min * block * dt
+            m[f"t_maxss_{a}"] = m[f"t_settle_{a}"]
+        else:
+            m[f"maxss_{a}"] = blocks[b_max, j]
+            m[f"t_settle_{a}"] = b_s * block * dt
+            m[f"t_maxss_{a}"] = blocks[b_max, 4 + j] * dt
     for j, a in enumerate(AXES):
         m[f"rmse_{a}"] = math.sqrt(acc[A_E2 + j] / n)
         m[f"max_{a}"] = acc[A_EMAX + j]
-        m[f"maxss_{a}"] = acc[A_ESS + j]
         m[f"iae_{a}"] = acc[A_EABS + j] * dt
         m[f"ise_{a}"] = acc[A_E2 + j] * dt
     m["rmse_pos"] = math.sqrt(acc[A_POS2] / n)
     m["max_pos"] = acc[A_POSMAX]
-    m["maxss_pos"] = acc[A_POSSS]
     for j, a in enumerate(AXES):
         m[f"tau_rms_{a}"] = math.sqrt(acc[A_T2 + j] / n)
         m[f"tau_peak_{a}"] = acc[A_TMAX + j]
@@ -121,26 +231,30 @@ def finalize(acc: np.ndarray, dt: float) -> dict:
     m["tau_wheel_peak"] = acc[A_WMAX]
     m["work"] = acc[A_WORK] * dt
     m["sat_frac"] = acc[A_SAT] / n
-    return {k: float(m[k]) for k in METRIC_NAMES}
+    return {k: float(m[k]) for k in METRIC_NAMES + WINDOW_NAMES}
 
 
 @njit(cache=CACHE)
-def _accumulate_history(acc, t, e, tau, tau_wheel, zeta_dot, sat, transient_s):
-    for n in range(t.shape[0]):
-        _accumulate(acc, e[n], tau[n], tau_wheel[n], zeta_dot[n], sat[n], t[n] >= transient_s)
+def _accumulate_history(acc, e, tau, tau_wheel, zeta_dot, sat):
+    for n in range(e.shape[0]):
+        _accumulate(acc, e[n], tau[n], tau_wheel[n], zeta_dot[n], sat[n], n)
 
 
-def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, transient_s) -> dict:
+def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, window: Window) -> dict:
     """Metrics of recorded histories, with the kernel's own accumulator.
 
     Parameters
     ----------
-    t : (n,) s; e : (n, 3); tau : (n, 3); tau_wheel : (n, 4); zeta_dot : (n, 4);
-    saturated : (n,) bool; dt : float, s (the sample spacing); transient_s : float, s.
+    t : (n,) s, the control instants n dt from 0; e : (n, 3); tau : (n, 3);
+    tau_wheel : (n, 4); zeta_dot : (n, 4); saturated : (n,) bool; dt : float, s (the
+    sample spacing); window : :class:`Window`, the settled-window rule.
     """
-    acc = np.zeros(NACC)
+    t = np.asarray(t, dtype=np.float64)
+    if t.ndim != 1 or t.size == 0 or abs(t[0]) > 1e-9 * dt or (t.size > 1 and not np.allclose(np.diff(t), dt)):
+        raise ValueError(f"t must be the control instants n dt from 0 with dt = {dt!r}")
+    acc = new_acc(t.size, dt, window)
     f = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
-    _accumulate_history(acc, f(t), f(e), f(tau), f(tau_wheel), f(zeta_dot), f(saturated), float(transient_s))
+    _accumulate_history(acc, f(e), f(tau), f(tau_wheel), f(zeta_dot), f(saturated))
     return finalize(acc, dt)
 
 

@@ -25,7 +25,7 @@ from ._io import atomic_savez
 from .config import config_hash, default_config, load_config, validate_config
 from .controllers import CONTROLLERS, ControllerSpec
 from .design import design_boundary_layer, design_lqr_gain, design_switching_gains
-from .metrics import NACC, finalize
+from .metrics import Window, accumulated, finalize, new_acc
 from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
 from .trajectory import DesiredTrajectory
 
@@ -246,15 +246,14 @@ class Setup:
             substeps=int(cfg["control"]["substeps"]),
             bound_pos=float(sim["position_error_bound"]),
             bound_th=math.radians(float(sim["heading_error_bound_deg"])),
-            transient_steps=int(math.ceil(float(cfg["metrics"]["transient_s"]) / self.dt - 1e-9)),
             real=K.realism_array(cfg.get("realism")),
         )
 
     def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
         """The arguments of :func:`afhsm._kernel._run_one` for this setup, in its order.
 
-        ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc`` (NACC,)
-        the metric accumulator, ``Lam`` (3, 7) the adaptive parameters (in and out).
+        ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc``
+        the metric accumulator (:meth:`new_acc`), ``Lam`` (3, 7) the adaptive parameters (in and out).
         The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm._kernel.noise_generator`):
         the same arguments give the same run.
         """
@@ -276,11 +275,15 @@ class Setup:
             acc,
             kw["bound_pos"],
             kw["bound_th"],
-            kw["transient_steps"],
             Lam,
             kw["real"],
             K.noise_generator(kw["real"][K.RL_SEED]),
         )
+
+    def new_acc(self, batch: int | None = None) -> np.ndarray:
+        """A zeroed metric accumulator for this setup's runs (:func:`afhsm.metrics.new_acc`,
+        the settled-window rule of ``metrics`` in the configuration)."""
+        return new_acc(self.n_steps, self.dt, Window.of(self.config), batch)
 
     def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
         """Run the compiled closed loop once: the one entry point to :func:`afhsm._kernel._run_one`.
@@ -288,10 +291,10 @@ class Setup:
         ``rec``: None (metrics only) or an (ceil(N/every), NREC) array filled with every
         ``every``-th step.  Returns ``(status, stop, acc, Lam)``: the kernel's status
         (``_kernel.OK`` / ``NONFINITE`` / ``ERROR_BOUND``), the step it stopped at, the
-        metric accumulator (NACC,) and the final adaptive parameters (3, 7).
+        metric accumulator (:meth:`new_acc`) and the final adaptive parameters (3, 7).
         """
         rec = np.zeros((0, K.NREC)) if rec is None else rec
-        acc, Lam = np.zeros(NACC), np.zeros((3, 7))
+        acc, Lam = self.new_acc(), np.zeros((3, 7))
         status, stop = K._run_one(*self.kernel_args(rec, acc, Lam, every))
         return int(status), int(stop), acc, Lam
 
@@ -470,7 +473,7 @@ def simulate(
     series["Lambda"] = series["Lambda"].reshape(-1, 3, 7)
     if every and len(series["t"]):
         _lyapunov(series, setup.spec)
-    metrics = finalize(acc, setup.dt) if acc[-1] > 0 else {}
+    metrics = finalize(acc, setup.dt) if accumulated(acc) else {}
     metrics["status"] = int(status)
     metrics["t_stop"] = stop * setup.dt
     series["Lambda_final"] = Lam
@@ -499,7 +502,7 @@ def run_metrics(setup: Setup) -> tuple[dict, int, int]:
     """The metrics of one run of ``setup`` without a record: ``(metrics, status, stop)``;
     ``metrics`` is ``{}`` when the run stopped before its first judged sample."""
     status, stop, acc, _ = setup.run()
-    return (finalize(acc, setup.dt) if acc[-1] > 0 else {}), status, stop
+    return (finalize(acc, setup.dt) if accumulated(acc) else {}), status, stop
 
 
 def simulate_batch(scenario: str, controller: str, factors, config=None, *, phases=None, **overrides) -> BatchResult:
@@ -525,7 +528,7 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
     kw = setup._common()
     real = _batch_realism(kw["real"], B)
-    acc = np.zeros((B, NACC))
+    acc = setup.new_acc(batch=B)
     status = np.zeros(B, dtype=np.int64)
     stop = np.zeros(B, dtype=np.int64)
     K._run_batch(
@@ -545,7 +548,6 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
         acc,
         kw["bound_pos"],
         kw["bound_th"],
-        kw["transient_steps"],
         np.zeros((B, 3, 7)),
         status,
         stop,

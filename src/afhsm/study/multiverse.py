@@ -247,14 +247,13 @@ def _nan_row(scenario: str, controller: str, rule: str, status: str) -> dict:
 
 def _kernel_row(s: Setup, rule: str) -> dict:
     met, st, stop = run_metrics(s)
-    met = met or {m: float("nan") for m in METRIC_NAMES}
     return {
         "gain_rule": rule,
         "scenario": s.scenario,
         "controller": s.controller,
         "status": STATUS[int(st)],
         "t_stop": stop * s.dt,
-        **met,
+        **{m: met.get(m, float("nan")) for m in METRIC_NAMES},  # the windows' times stay in the run's own record
     }
 
 

@@ -4,7 +4,8 @@
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
-:data:`afhsm.metrics.METRIC_NAMES` (units in :mod:`afhsm.metrics`).  Values are
+:data:`afhsm.metrics.METRIC_NAMES` (units in :mod:`afhsm.metrics`), then where each
+settled window starts and where its maximum lies (:data:`afhsm.metrics.WINDOW_NAMES`, s).  Values are
 written with ``repr`` precision so two runs of the same configuration give a
 byte-identical file.
 """
@@ -21,7 +22,9 @@ from pathlib import Path
 
 from .._cli import command
 from .._io import atomic_write_text, reading
-from ..metrics import METRIC_NAMES
+from ..metrics import METRIC_NAMES, WINDOW_NAMES
+
+COLUMNS = METRIC_NAMES + WINDOW_NAMES
 
 __all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
 
@@ -51,7 +54,7 @@ def read_runs(paths) -> list[dict]:
             if not isinstance(data, dict):
                 raise ValueError(f"top level is a {type(data).__name__}, not an object")
             row = {"scenario": data["scenario"], "controller": data["controller"]}
-            row.update({k: data["metrics"][k] for k in METRIC_NAMES})
+            row.update({k: data["metrics"][k] for k in COLUMNS})
         rows.append(row)
     return rows
 
@@ -59,9 +62,9 @@ def read_runs(paths) -> list[dict]:
 def summary_csv(rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["scenario", "controller", *METRIC_NAMES])
+    w.writerow(["scenario", "controller", *COLUMNS])
     for r in rows:
-        w.writerow([r["scenario"], r["controller"], *(repr(float(r[k])) for k in METRIC_NAMES)])
+        w.writerow([r["scenario"], r["controller"], *(repr(float(r[k])) for k in COLUMNS)])
     return buf.getvalue()
 
 
