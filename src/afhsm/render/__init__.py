@@ -6,6 +6,7 @@
 with the style and the atomic save of :mod:`~afhsm.render.style`.
 
 Rendering may import the core, paper_check and the studies; none of them imports rendering, and
-rendering does not import the command line (``tests/test_layout.py``).  Nothing is imported here: matplotlib is loaded only by the
-module that draws.
+rendering does not import the command line (import-linter's contracts in pyproject.toml,
+``tests/test_import_contracts.py``).  Nothing is imported here: matplotlib is loaded only by
+the module that draws.
 """

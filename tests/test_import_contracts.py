@@ -1,0 +1,271 @@
+"""The package's import contracts hold: import-linter checks ``[tool.importlinter]`` of pyproject.toml.
+
+Layers, lowest first: the core (the modules directly in src/afhsm), paper_check, the studies
+(afhsm.study), the rendering (afhsm.render), the command line (afhsm.cli, afhsm.__main__).  The
+contracts (import-linter, on grimp's static graph of every ``import``, function-level ones
+included): a lower layer imports no higher one, directly or through other modules; afhsm's
+``__init__``, which no layer can hold, imports only the core; no modules (nor subpackages) import
+each other round a circle; afhsm.model does not import afhsm.config.  The dispatcher afhsm.cli
+reaches the subcommands' modules through :func:`importlib.import_module`, which no static graph
+sees.
+
+The same contracts are run on small package trees made here, each with one kind of violation, to
+show that each contract can break and names the import that breaks it.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import grimp
+import pytest
+
+import afhsm
+
+ROOT = Path(__file__).resolve().parents[1]
+PYPROJECT = ROOT / "pyproject.toml"
+CONFIG = tomllib.loads(PYPROJECT.read_text())["tool"]["importlinter"]
+CONTRACTS = {c["id"]: c for c in CONFIG["contracts"]}
+
+
+def layer_modules() -> list[list[str]]:
+    """The layers contract's layers, highest first, each as its list of modules."""
+    return [[m.strip() for m in layer.replace("|", ":").split(":")] for layer in CONTRACTS["layers"]["layers"]]
+
+
+def top_modules(package_dir: Path, package: str) -> set[str]:
+    """The modules and subpackages directly in ``package_dir`` (package ``package``), dotted."""
+    out = {f"{package}.{p.stem}" for p in package_dir.glob("*.py") if p.stem != "__init__"}
+    return out | {f"{package}.{p.name}" for p in package_dir.iterdir() if (p / "__init__.py").is_file()}
+
+
+def unlisted_modules(src: Path) -> list[str]:
+    """Modules at the top of afhsm (folder ``src/afhsm``) in no layer: lint-imports would not check
+    their imports, so a new core module must be added to the core layer."""
+    listed = {m for layer in layer_modules() for m in layer}
+    return sorted(top_modules(src / "afhsm", "afhsm") - listed)
+
+
+def lint_imports(cwd: Path, pythonpath: list[Path]) -> tuple[int, str]:
+    """``lint-imports`` with pyproject.toml's contracts on the packages found first from ``cwd``
+    (which import-linter puts first on sys.path) and ``pythonpath``: exit code, output."""
+    exe = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which("lint-imports")
+    assert exe, "lint-imports not found: install the test extra (import-linter)"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env.update(COLUMNS="250", NO_COLOR="1")  # one line per contract, no colour codes
+    if pythonpath:
+        env["PYTHONPATH"] = os.pathsep.join(map(str, pythonpath))
+    res = subprocess.run(
+        [exe, "--no-cache", "--no-logo", str(PYPROJECT)],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    return res.returncode, res.stdout + res.stderr
+
+
+def verdicts(output: str) -> dict[str, str]:
+    """Each contract's id -> ``KEPT`` or ``BROKEN``, from the output of lint-imports."""
+    out = {}
+    for line in output.splitlines():
+        for cid, contract in CONTRACTS.items():
+            for word in ("KEPT", "BROKEN"):
+                if line.strip() == f"{contract['name']} {word}":
+                    out[cid] = word
+    return out
+
+
+def test_the_contracts_are_kept():
+    """lint-imports on afhsm (this checkout's src/) and paper_check: every contract kept."""
+    code, out = lint_imports(ROOT, [ROOT / "src", ROOT])
+    assert f"Contracts: {len(CONTRACTS)} kept, 0 broken." in out, out
+    assert code == 0, out
+    assert verdicts(out) == dict.fromkeys(CONTRACTS, "KEPT"), out
+
+
+def test_the_contracts_are_the_ones_the_layout_needs():
+    """The layers, lowest first: core, paper_check, study, render, cli; the circle check covers
+    both root packages; function-level imports are not left out (no TYPE_CHECKING exclusion)."""
+    assert set(CONFIG["root_packages"]) == {"afhsm", "paper_check"}
+    assert "exclude_type_checking_imports" not in CONFIG
+    layers = layer_modules()
+    assert layers[:4] == [["afhsm.cli", "afhsm.__main__"], ["afhsm.render"], ["afhsm.study"], ["paper_check"]]
+    assert len(layers) == 5 and all(m.startswith("afhsm.") and m.count(".") == 1 for m in layers[4])
+    assert CONTRACTS["acyclic"]["type"] == "acyclic_siblings"
+    assert set(CONTRACTS["acyclic"]["ancestors"]) == {"afhsm", "paper_check"}
+    assert CONTRACTS["model-config"]["source_modules"] == ["afhsm.model"]
+    assert CONTRACTS["model-config"]["forbidden_modules"] == ["afhsm.config"]
+
+
+def test_every_module_at_the_top_of_afhsm_is_in_a_layer(tmp_path):
+    """The core layer lists every module directly in src/afhsm (lint-imports checks no module left
+    out of the layers); a new one is reported."""
+    assert unlisted_modules(ROOT / "src") == []
+    (tmp_path / "afhsm").mkdir()
+    for m in top_modules(ROOT / "src" / "afhsm", "afhsm") | {"afhsm.newcore"}:
+        (tmp_path / "afhsm" / f"{m.split('.')[1]}.py").write_text("")
+    assert unlisted_modules(tmp_path) == ["afhsm.newcore"]
+
+
+def test_layout_has_the_core_the_studies_and_the_rendering():
+    """The simulation core at the top of the package, the studies and the rendering in subpackages."""
+    src = ROOT / "src" / "afhsm"
+    top, study = top_modules(src, "afhsm"), top_modules(src / "study", "afhsm.study")
+    render = top_modules(src / "render", "afhsm.render")
+    core = {"model", "trajectory", "fuzzy", "controllers", "_kernel", "_design", "design", "simulate", "metrics"}
+    core |= {"config"}
+    studies = {"robustness", "ablation", "errata", "multiverse", "multiverse_analysis", "multiverse_cli", "estimator"}
+    studies |= {"resolution"}
+    renderers = {"figures", "style", "diagrams", "robustness_figures", "report", "estimator_report"}
+    renderers |= {"multiverse_report"}
+    assert {f"afhsm.{m}" for m in core} <= top
+    assert {f"afhsm.study.{m}" for m in studies} <= study
+    assert {f"afhsm.render.{m}" for m in renderers} <= render
+    assert not {f"afhsm.{m}" for m in studies | renderers} & top, "a study or renderer left at the top"
+
+
+def test_config_imports_the_model():
+    """The direction the model-config contract keeps: config hands Table 2 to the model (grimp's
+    graph, the one import-linter checks, of the afhsm imported here)."""
+    assert Path(afhsm.__file__).parent == ROOT / "src" / "afhsm", afhsm.__file__
+    graph = grimp.build_graph("afhsm", cache_dir=None)
+    assert graph.direct_import_exists(importer="afhsm.config", imported="afhsm.model")
+    assert not graph.chain_exists(importer="afhsm.model", imported="afhsm.config")
+
+
+def test_the_compiled_loop_has_one_entry_point():
+    """Setup.run is the one caller of the closed-loop kernel outside it (studies, benchmarks,
+    simulate and the tests go through Setup.run / run_metrics), so its 20 arguments are packed once."""
+    callers = [
+        p.relative_to(ROOT).as_posix()
+        for d in ("src", "benchmarks", "tests", "paper_check", "notebooks")
+        for p in (ROOT / d).rglob("*.py")
+        if "_run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_import_contracts.py")
+    ]
+    assert callers == ["src/afhsm/simulate.py"], callers
+    text = (ROOT / "src" / "afhsm" / "simulate.py").read_text()
+    assert text.count("K._run_one(") == 1
+
+
+# --- the contracts on made-up package trees ------------------------------------------------
+
+#: lawful imports of every kind: down the layers (function-level ones too), within a layer, and a
+#: module importing its package while the package's __init__ imports it (no circle)
+LAWFUL = {
+    "afhsm/__init__.py": "from .simulate import simulate\n",
+    "afhsm/simulate.py": "import afhsm\nfrom . import model\n\n\ndef simulate():\n    return afhsm\n",
+    "afhsm/config.py": "from .model import RobotParams\n",
+    "afhsm/model.py": "RobotParams = object\n",
+    "afhsm/cli.py": "def main():\n    from .render import figures\n",
+    "afhsm/__main__.py": "from .cli import main\n",
+    "afhsm/render/figures.py": "from ..study import s\nimport paper_check.v\nX = 1\n",
+    "afhsm/study/s.py": "from .. import simulate\n\n\ndef run():\n    import paper_check.v\n",
+    "paper_check/v.py": "def g():\n    import afhsm.model\n    from afhsm import config\n",
+}
+
+#: one violation each: files changed, the contracts it breaks, what the report must name (a tuple:
+#: one of them).  An upward import mostly closes a circle too, since the higher layer imports the lower.
+VIOLATIONS = {
+    "core imports rendering (in a function)": (
+        {
+            "afhsm/model.py": "def f():\n    from .render.style import X\n    return X\n",
+            "afhsm/render/style.py": "X = 1\n",
+        },
+        {"layers", "acyclic"},  # render -> study -> simulate -> model -> render
+        ["afhsm.model is not allowed to import afhsm.render", "afhsm.model -> afhsm.render.style (l.2)"],
+    ),
+    "core imports paper_check": (
+        {"afhsm/metrics.py": "from paper_check import v\n"},
+        {"layers"},
+        ["afhsm.metrics is not allowed to import paper_check", "afhsm.metrics -> paper_check.v (l.1)"],
+    ),
+    "paper_check imports a study (in a function)": (
+        {"paper_check/v.py": "def g():\n    from afhsm.study import s\n"},
+        {"layers"},  # s imports v: a circle across the two root packages, which only the layers see
+        ["paper_check is not allowed to import afhsm.study", "paper_check.v -> afhsm.study.s (l.2)"],
+    ),
+    "a study imports rendering": (
+        {"afhsm/study/s.py": "from ..render.figures import X\n"},
+        {"layers", "acyclic"},  # figures imports s
+        ["afhsm.study.s -> afhsm.render.figures (l.1)", "No cycles are allowed in afhsm."],
+    ),
+    "rendering imports the command line": (
+        {"afhsm/render/r.py": "from .. import cli\n"},
+        {"layers", "acyclic"},  # cli imports figures
+        ["afhsm.render.r -> afhsm.cli (l.1)"],
+    ),
+    "the package __init__ imports rendering": (
+        {"afhsm/__init__.py": "from .render import figures\n"},
+        {"package-init", "layers"},  # simulate imports afhsm, whose __init__ runs first
+        ["afhsm -> afhsm.render.figures (l.1)", "afhsm.simulate -> afhsm (l.1)"],
+    ),
+    "core modules import each other round a circle (one in a function)": (
+        {
+            "afhsm/fuzzy.py": "from . import metrics\n",
+            "afhsm/metrics.py": "from . import trajectory\n",
+            "afhsm/trajectory.py": "def g():\n    import afhsm.fuzzy\n",
+        },
+        {"acyclic"},
+        ["No cycles are allowed in afhsm.", (".fuzzy -> .metrics", ".metrics -> .trajectory", ".trajectory -> .fuzzy")],
+    ),
+    "two studies import each other": (
+        {"afhsm/study/a.py": "from . import b\n", "afhsm/study/b.py": "from .a import X\n"},
+        {"acyclic"},
+        ["No cycles are allowed in afhsm.study.", (".a -> .b", ".b -> .a")],
+    ),
+    "model imports config through another module": (
+        {
+            "afhsm/model.py": "from . import trajectory\n",
+            "afhsm/trajectory.py": "from .config import Y\n",
+            "afhsm/config.py": "Y = 1\n",
+        },
+        {"model-config"},
+        ["afhsm.model -> afhsm.trajectory (l.1)", "afhsm.trajectory -> afhsm.config (l.1)"],
+    ),
+}
+
+
+def make_tree(root: Path, changes: dict[str, str]) -> None:
+    """Packages afhsm and paper_check in ``root``: an empty module for every one the layers name,
+    the :data:`LAWFUL` imports, then ``changes`` (path -> source)."""
+    for layer in layer_modules():
+        for m in layer:
+            parts = m.split(".")
+            if m in ("afhsm.study", "afhsm.render", "paper_check"):
+                path = root.joinpath(*parts, "__init__.py")
+            else:
+                path = root.joinpath(*parts[:-1], f"{parts[-1]}.py")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text("")
+    (root / "afhsm" / "__init__.py").write_text("")
+    for rel, text in {**LAWFUL, **changes}.items():
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        (root / rel).write_text(text)
+
+
+def test_a_made_up_tree_with_lawful_imports_keeps_every_contract(tmp_path):
+    make_tree(tmp_path, {})
+    code, out = lint_imports(tmp_path, [])
+    assert f"Analyzed {len(list(tmp_path.rglob('*.py')))} files" in out, out  # the made-up tree, not afhsm
+    assert verdicts(out) == dict.fromkeys(CONTRACTS, "KEPT"), out
+    assert code == 0, out
+
+
+@pytest.mark.parametrize("case", list(VIOLATIONS))
+def test_a_violation_breaks_its_contract_and_names_the_import(tmp_path, case):
+    changes, broken, named = VIOLATIONS[case]
+    make_tree(tmp_path, changes)
+    code, out = lint_imports(tmp_path, [])
+    assert code == 1, out
+    assert verdicts(out) == {cid: "BROKEN" if cid in broken else "KEPT" for cid in CONTRACTS}, out
+    flat = " ".join(out.split())
+    for text in named:
+        assert any(" ".join(t.split()) in flat for t in (text if isinstance(text, tuple) else (text,))), out
