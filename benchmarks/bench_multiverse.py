@@ -65,6 +65,15 @@ def single(repeats: int) -> dict:
     return out
 
 
+def control_steps(cfg: dict, choices, design, rows) -> int:
+    """Control steps the ``run_points`` rows actually simulated (a run that diverges stops early)."""
+    from afhsm.study import multiverse as M
+
+    points = {r["point"] for r in rows}
+    rate = {i: float(M.point_config(cfg, choices, design[i], 0)["control"]["rate_hz"]) for i in points}
+    return sum(int(round(r["t_stop"] * rate[r["point"]])) for r in rows)
+
+
 def _worker(args):
     mode, indices = args
     from afhsm.config import default_config
@@ -82,13 +91,10 @@ def _worker(args):
     t0 = time.perf_counter()
     rows = M.run_points(cfg, ch, design, indices, int(cfg["multiverse"]["seed"]))
     el = time.perf_counter() - t0
-    # control steps actually simulated (a run that diverges stops early)
-    rate = {i: float(M.point_config(cfg, ch, design[i], 0)["control"]["rate_hz"]) for i in indices}
-    steps = sum(int(round(r["t_stop"] * rate[r["point"]])) for r in rows)
     return {
         "runs": len(rows),
         "seconds": el,
-        "steps": steps,
+        "steps": control_steps(cfg, ch, design, rows),
         "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
 
