@@ -26,7 +26,8 @@ shard does), so a rate is per core.  Per process:
   design (``make_design``, the tree's ``config/assumptions.yaml``) and of the Sobol design
   (``multiverse.method = sobol``), after one warm-up point (the default point).
 
-The table gives the best over rounds and, in brackets, the worst; the JSON has every round.  ratio = this tree /
+The table gives the best over rounds and, in brackets, the worst (design points: each point's
+best or worst time over the rounds, summed); the JSON has every round.  ratio = this tree /
 previous (< 1 is faster for times, > 1 for rates).  Timings come from a shared 2-core
 machine: other jobs slow both trees alike only as far as the alternation spreads them.
 """
@@ -136,14 +137,16 @@ def design_points(tree: Path, method: str, points: int) -> dict:
     mv = dict(cfg["multiverse"], method=method)
     design = M.make_design(ch, mv)[:points]
     seed = int(mv["seed"])
-    supported = inspect.signature(M.run_points).parameters
-    kw = {k: mv[k] for k in ("gain_rules", "noise_seeds") if k in mv}
-    kw = {{"gain_rules": "rules"}.get(k, k): v for k, v in kw.items()}
-    kw = {k: v for k, v in kw.items() if k in supported}
+    # as `afhsm multiverse run` calls it, in a revision that has these settings
+    kw = {"rules": mv.get("gain_rules"), "noise_seeds": mv.get("noise_seeds")}
+    kw = {k: v for k, v in kw.items() if v is not None and k in inspect.signature(M.run_points).parameters}
     M.run_points(cfg, ch, np.array([[c.u0 for c in ch]]), [0], seed, **kw)  # warm-up: the default point
-    t0 = time.perf_counter()
-    rows = M.run_points(cfg, ch, design, range(len(design)), seed, **kw)
-    el = time.perf_counter() - t0
+    rows, point_s = [], []
+    for i in range(len(design)):  # one call per point (the caches carry over as in one call)
+        t0 = time.perf_counter()
+        rows += M.run_points(cfg, ch, design, [i], seed, **kw)
+        point_s.append(time.perf_counter() - t0)
+    el = sum(point_s)
     steps = control_steps(cfg, ch, design, rows)
     return {
         "method": method,
@@ -153,6 +156,7 @@ def design_points(tree: Path, method: str, points: int) -> dict:
         "not_ok": sum(r["status"] != "ok" for r in rows),
         "control_steps": steps,
         "seconds": el,
+        "point_s": point_s,
         "points_per_s": len(design) / el,
         "ns_per_control_step_all_in": 1e9 * el / max(steps, 1),
     }
@@ -261,14 +265,24 @@ def _json_call(tree: Path, *args: str) -> dict:
     return json.loads(_call(tree, *args).strip().splitlines()[-1])
 
 
-def summarise(a: list[dict], b: list[dict]) -> dict:
-    """Best and worst over rounds per metric (times: min, max; rates: max, min), ratio of the bests this / previous.
+def _points_rate(rounds: list[dict], key: str, pick) -> float:
+    """Points per second from each point's ``pick`` (min, max) time over the rounds."""
+    per_round = [r[key.split("_")[0]]["point_s"] for r in rounds]
+    return len(per_round[0]) / sum(pick(ts) for ts in zip(*per_round, strict=True))
 
-    setup / kernel is the ratio of the best setup to the best kernel of the tree."""
+
+def summarise(a: list[dict], b: list[dict]) -> dict:
+    """Best and worst over rounds per metric (times: min, max), the ratio of the bests this / previous.
+
+    setup / kernel is the ratio of the tree's best setup to its best kernel; a design's points per
+    second count each point at its best (worst) time over the rounds."""
     out = {}
     for key, *_ in METRICS:
         best, worst = (max, min) if key in HIGHER_IS_BETTER else (min, max)
-        if key == "setup_over_kernel":
+        if key in HIGHER_IS_BETTER:  # design points: each point's best (worst) time over rounds, summed
+            x, y = (_points_rate(rr, key, min) for rr in (a, b))
+            wx, wy = (_points_rate(rr, key, max) for rr in (a, b))
+        elif key == "setup_over_kernel":
             x, y = (out["setup_s"][s] / out["kernel_s"][s] for s in ("this", "previous"))
             wx, wy = (max(r["setup_over_kernel"] for r in rr) for rr in (a, b))
         else:
