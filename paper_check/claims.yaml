@@ -169,8 +169,11 @@ claims:
     interpretation: >
       "Within a narrow bound ... in stark contrast" to SM's "substantial deviations":
       the bound of an error is its maximum, so AFHSM's maximum position error
-      ||(e_x, e_y)|| and maximum heading error |e_theta| after the transient
-      (t >= metrics.transient_s, the hold at the end included) are below SM's, m and rad.
+      ||(e_x, e_y)|| and maximum heading error |e_theta| after the transient are below
+      SM's, m and rad.  "After the transient" is each run's settled window (afhsm.metrics:
+      from the first t >= metrics.transient_s at which the rest of the run comes back to
+      the error's level, the hold at the end included), so a maximum is never the tail of
+      the initial transient.
       The turning points are not windowed separately: the paper defines no window, and
       on these paths both controllers' post-transient maxima occur at the turns or at
       the final stop (the error figures show where).
@@ -322,8 +325,9 @@ claims:
         quote: "The comparative results clearly demonstrate that while both controllers enable the AMR to follow the desired path, the AFHSM controller significantly outperforms the SM controller in terms of robustness, accuracy, and energy efficiency."
     interpretation: >
       "Follow the desired path" = the position error ||(e_x, e_y)|| stays below a
-      fixed bound for t >= metrics.transient_s (the window the summary producer
-      applies; 5 s in config/config.yaml).  This checks boundedness (stability), not
+      fixed bound over the settled window (afhsm.metrics, the window the summary
+      producer applies; it starts at or after metrics.transient_s, 5 s in
+      config/config.yaml).  This checks boundedness (stability), not
       accuracy, which errors-position compares; asymptotic convergence is not tested
       (the disturbance delta(t) of the config never vanishes).
     metrics: [maxss_pos]
@@ -346,8 +350,8 @@ claims:
       - where: Conclusions
         quote: "Furthermore, the method demonstrates the robustness of the AMR trajectory-tracking system, ensuring stable operation despite various model uncertainties and external disturbances, highlighting its superior disturbance rejection capabilities."
     interpretation: >
-      "Stable heading regulation" = |theta - theta_d| stays below a fixed bound for
-      t >= metrics.transient_s.  Applied to both controllers: Sec. 4.3.1 says both
+      "Stable heading regulation" = |theta - theta_d| stays below a fixed bound over
+      the settled window (afhsm.metrics, from metrics.transient_s on at the earliest).  Applied to both controllers: Sec. 4.3.1 says both
       follow the path; SM's larger error is judged by errors-heading, not here.
     metrics: [maxss_theta]
     context_metrics: [max_theta]

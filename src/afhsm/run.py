@@ -20,6 +20,7 @@ from ._io import atomic_savez, atomic_write_text
 from .config import default_config, load_config
 from .controllers import CONTROLLERS
 from .fullrate import full_rate_stats
+from .metrics import WINDOW_AXES
 from .simulate import _lyapunov, _record_every, simulate
 
 
@@ -68,6 +69,7 @@ def _run(args) -> int:
             **series,
             **stats,
             transient_s=np.array(transient),
+            settled=np.array([[res.metrics[f"{k}_{a}"] for k in ("t_settle", "t_maxss", "maxss")] for a in WINDOW_AXES]),
             meta=np.array(json.dumps(meta, sort_keys=True)),
         )
     metrics = {k: v for k, v in res.metrics.items()}

@@ -102,6 +102,9 @@ OPTIONAL_OTHER = {
     "stats_window_s": (),
     "stats_dt": (),
     "transient_s": (),
+    # the settled windows of afhsm.metrics: rows x, y, theta, pos; columns t_settle (s),
+    # t_maxss (s), maxss (m or rad)
+    "settled": (4, 3),
 }
 
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")

@@ -714,6 +714,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     top = max(float(e.max()) for e in envs.values())
     pos = np.concatenate([e[e > 0] for e in envs.values()])
     _shade(axl, intervals)
+    marked = ""
     if top > 0 and pos.size:
         floor = max(float(pos.min()) * 0.7, top * 1e-7)
         for k, c in enumerate(ctrl):
@@ -726,6 +727,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
                 zorder=2 + k,
                 **_marks(styles[c], len(envs[c]), k, len(ctrl)),
             )
+        marked = _mark_settled_max(axl, data, styles, axis, f, floor)
         _log_axis(axl, floor, top * 1.5)
         axl.grid(True, which="major", alpha=0.35)
         axl.grid(True, which="minor", alpha=0.12)
@@ -737,12 +739,42 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     axl.set_ylabel(f"${name}$ ({unit})")
     axl.set_xlabel("Time (s)")
     axl.set_title(
-        f"magnitude: running maximum of |e| over {MEAN_WINDOW_S:g} s (log scale)",
+        f"magnitude: running maximum of |e| over {MEAN_WINDOW_S:g} s (log scale)"
+        + (f"\nlarge marks: maximum after the transient ({marked}); foot ticks: window starts" if marked else ""),
         loc="left",
         fontsize=8.5,
         color="0.25",
         pad=4,
     )
+
+
+def _mark_settled_max(ax, data, styles, axis: str, f: float, floor: float) -> None:
+    """Each controller's maximum after the transient (the NPZ's ``settled`` row of ``axis``:
+    afhsm.metrics' settled window) as its marker at (t_maxss, maxss), with a tick where the
+    window starts, so the figure shows where the maximum that errors-bound judges lies.
+    Returns the panel's words for them ("SM 74.5 s, AFHSM 75.0 s"), or ""."""
+    row = {"x": 0, "y": 1, "theta": 2}[axis]
+    words = []
+    for k, c in enumerate(data):
+        if "settled" not in data[c]:
+            continue
+        t_settle, t_max, peak = (float(v) for v in data[c]["settled"][row])
+        y = (math.degrees(peak) if axis == "theta" else peak) * f
+        st = styles[c]
+        ax.plot(
+            [t_max],
+            [max(y, floor)],
+            ls="None",
+            marker=st["marker"],
+            ms=8,
+            mfc=st["mfc"],
+            mec=st["color"],
+            mew=1.8,
+            zorder=30 + k,
+        )
+        ax.axvline(t_settle, ymax=0.12, color=st["color"], lw=1.6, ls=st["ls"], zorder=29)
+        words.append(f"{st['label']} {t_max:.1f} s")
+    return ", ".join(words)
 
 
 #: keys the torque figures need from the NPZ (full-rate statistics of afhsm run)
