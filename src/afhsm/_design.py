@@ -6,14 +6,16 @@ disturbance ``lambda_o0(t)`` (Eq 30 with e = 0, gamma = 0, Lambda = 0) and the
 input gain ``B(theta)`` of the loop.  Evaluated corner by corner in NumPy this
 cost about five closed-loop runs.  Here one compiled loop
 over the samples evaluates the nominal control law once per sample (it does not
-depend on the plant), the plant acceleration for each of the 8 corners, and keeps
+depend on the plant), the plant acceleration for each of the 8 corners
+(:func:`_corners_accel`, the arithmetic of :func:`afhsm.model._accel`), and keeps
 only the reductions the gain rule uses: max, min, and the largest rate of change
 of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / largest
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
 
 :func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
 coefficients of :class:`scipy.interpolate.CubicSpline`) on the control grid.
-Both reproduce the NumPy / SciPy results to float round-off (tested).
+Both reproduce the NumPy / SciPy results to float round-off (tested), and the corner
+dynamics equal the model's (``tests/test_design_dynamics.py``).
 """
 
 from __future__ import annotations
@@ -198,8 +200,8 @@ def _bounds_chunk(
                 b_abs_max[k, j, i] = 0.0
     tw_own = np.empty(4)
     tw = _borrow(tw_own)
-    h_prev = 0.0
-    fr0 = fr1 = fr2 = 0.0
+    acc_own = np.empty((C, 3))
+    acc = _borrow(acc_own)
     first = max(s0 - 1, 0)
     for s in range(first, s1):
         for j in range(6):
@@ -210,6 +212,8 @@ def _bounds_chunk(
             tw[i] = co[CO_TAU_WHEEL + i]
         sn, cs = math.sin(x[2]), math.cos(x[2])
         inv_dt = 1.0 / (times[s] - times[s - 1]) if s > first else 0.0
+        if not printed:
+            _corners_accel(qts, sn, cs, x, tw, delta, f, eps, ws_mode, T, acc)  # Eq (1), every corner
         for k in range(C):
             qt = qts[k]
             if printed:
@@ -219,31 +223,9 @@ def _bounds_chunk(
                 lam[1] = -sigma / (1 + sigma) + co[CO_DTAU + 1] + l1
                 lam[2] = -sigma / (1 + sigma) + co[CO_DTAU + 2] + l2
             else:
-                # Eq (1) for this corner, sharing sin/cos and the theta-dependent columns of T
-                # (T[:, 2] = -h depends on d, psi only; friction is recomputed only when h changes)
-                hk = qt[Q_H]
-                if k == 0 or hk != h_prev:
-                    _input_rows(sn, cs, hk, T)
-                    if ws_mode == 0:
-                        fr0, fr1, fr2 = _friction_generalised(qt, T, x[3], x[4], x[5], f, eps)
-                    else:
-                        fr0, fr1, fr2 = _friction_generalised(qt, T, x[0], x[1], x[2], f, eps)
-                    h_prev = hk
-                ir = qt[Q_INVR]
-                cw0, cw1 = _coriolis_times_wdot(qt, sn, cs, x[5])
-                a, b = _inertia_offdiag(qt, sn, cs)
-                g0 = delta[0] - cw0 - fr0
-                g1 = delta[1] - cw1 - fr1
-                g2 = delta[2] - fr2
-                for i in range(4):
-                    ti = tw[i] * ir
-                    g0 += T[i, 0] * ti
-                    g1 += T[i, 1] * ti
-                    g2 += T[i, 2] * ti
-                a0, a1, a2 = _solve_inertia(qt, a, b, g0, g1, g2)
-                lam[0] = a0 - co[CO_P] - co[CO_TAU_W]
-                lam[1] = a1 - co[CO_P + 1] - co[CO_TAU_W + 1]
-                lam[2] = a2 - co[CO_P + 2] - co[CO_TAU_W + 2]
+                lam[0] = acc[k, 0] - co[CO_P] - co[CO_TAU_W]
+                lam[1] = acc[k, 1] - co[CO_P + 1] - co[CO_TAU_W + 1]
+                lam[2] = acc[k, 2] - co[CO_P + 2] - co[CO_TAU_W + 2]
             for j in range(3):
                 v = lam[j]
                 if v > lam_max[k, j]:
@@ -258,8 +240,47 @@ def _bounds_chunk(
         if s % b_every == 0:
             _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max)
     _alive(
-        qn_own, qts_own, T_own, co_own, Lam_own, x_own, delta_own, prev_own, lam_own, tw_own
+        qn_own, qts_own, T_own, co_own, Lam_own, x_own, delta_own, prev_own, lam_own, tw_own, acc_own
     )  # the owners of the borrowed work arrays live to here
+
+
+@njit(cache=CACHE, inline="always")
+def _corners_accel(qts, sn, cs, x, tau_wheel, delta, f, eps, ws_mode, T, acc):
+    """w_ddot of Eq (1) for every plant ``qts[k]`` (derived constants, C rows): writes acc (C, 3).
+
+    The arithmetic of :func:`afhsm.model._accel` term for term, at the state x = [w, w_dot]
+    with ``sn, cs`` = sin, cos of x[2], wheel torques ``tau_wheel`` (N m) and disturbance
+    ``delta``.  What depends on the plant only through h (T(w), whose third column is -h)
+    and 1/r (the wheel speeds of the friction) is shared between consecutive plants with
+    the same h and r: the box corners differ in d, m2, I2, so pairs of them share h and all
+    share r.  T is left holding T(w) of the last plant.
+    """
+    h_prev = 0.0
+    ir_prev = 0.0
+    fr0 = fr1 = fr2 = 0.0
+    for k in range(qts.shape[0]):
+        qt = qts[k]
+        hk = qt[Q_H]
+        ir = qt[Q_INVR]
+        if k == 0 or hk != h_prev or ir != ir_prev:
+            _input_rows(sn, cs, hk, T)
+            if ws_mode == 0:
+                fr0, fr1, fr2 = _friction_generalised(qt, T, x[3], x[4], x[5], f, eps)
+            else:
+                fr0, fr1, fr2 = _friction_generalised(qt, T, x[0], x[1], x[2], f, eps)
+            h_prev = hk
+            ir_prev = ir
+        cw0, cw1 = _coriolis_times_wdot(qt, sn, cs, x[5])
+        a, b = _inertia_offdiag(qt, sn, cs)
+        g0 = delta[0] - cw0 - fr0
+        g1 = delta[1] - cw1 - fr1
+        g2 = delta[2] - fr2
+        for i in range(4):
+            ti = tau_wheel[i] * ir
+            g0 += T[i, 0] * ti
+            g1 += T[i, 1] * ti
+            g2 += T[i, 2] * ti
+        acc[k, 0], acc[k, 1], acc[k, 2] = _solve_inertia(qt, a, b, g0, g1, g2)
 
 
 @njit(cache=CACHE, inline="always")
