@@ -1,6 +1,11 @@
 """One source of truth: config.yaml, its schema defaults, RobotParams, the assumptions table."""
 
+import dataclasses
+import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -65,11 +70,74 @@ def test_schema_defaults_equal_the_config_values():
         assert value == default, f"schema default of {key} = {default!r}, config.yaml has {value!r}"
 
 
-def test_robotparams_defaults_are_table2_from_the_config():
-    p = RobotParams()
+def test_default_robot_is_table2_from_the_config():
+    p = afhsm.config.default_robot()
     for k in ("r", "l", "d", "m1", "m2", "I1", "I2"):
         assert getattr(p, k) == RAW["robot"][k]
     assert p.psi == math.radians(RAW["robot"]["psi_deg"])
+
+
+def test_robotparams_holds_no_copy_of_table2():
+    """Table 2 is handed in where the configuration is loaded: every field must be given."""
+    assert all(
+        f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        for f in dataclasses.fields(RobotParams)
+    )
+    with pytest.raises(TypeError):
+        RobotParams()
+
+
+#: imports afhsm.model without the package's __init__ (which imports afhsm.config), records
+#: the model's data (module-level values, RobotParams' field defaults, what RobotParams()
+#: gives), imports afhsm.config, then loads it again from another file (argv[1]; its robot
+#: differs), and prints the three records
+_MODEL_STATE = """
+import dataclasses, importlib, importlib.util, json, os, sys, types
+
+spec = importlib.util.find_spec("afhsm")
+pkg = types.ModuleType("afhsm")
+pkg.__path__ = list(spec.submodule_search_locations)
+sys.modules["afhsm"] = pkg
+model = importlib.import_module("afhsm.model")
+
+
+def state():
+    data = {k: repr(v) for k, v in vars(model).items() if not k.startswith("__") and not callable(v)
+            and not isinstance(v, types.ModuleType)}
+    defaults = [(f.name, repr(f.default), repr(f.default_factory)) for f in dataclasses.fields(model.RobotParams)]
+    try:
+        made = repr(model.RobotParams())
+    except Exception as exc:  # noqa: BLE001 - which error is part of the record
+        made = type(exc).__name__
+    return {"data": data, "defaults": defaults, "RobotParams()": made}
+
+
+out = [state()]
+assert "afhsm.config" not in sys.modules
+config = importlib.import_module("afhsm.config")
+out.append(state())
+os.environ["AFHSM_CONFIG"] = sys.argv[1]
+importlib.reload(config)
+config.load_config()
+out.append(state())
+print(json.dumps(out))
+"""
+
+
+def test_importing_the_config_does_not_change_the_model(tmp_path):
+    other = dict(RAW, robot=dict(RAW["robot"], d=2 * RAW["robot"]["d"]))
+    path = tmp_path / "other.yaml"
+    path.write_text(yaml.safe_dump(other))
+    env = dict(os.environ)
+    env.pop("AFHSM_CONFIG", None)
+    res = subprocess.run(
+        [sys.executable, "-c", _MODEL_STATE, str(path)], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    before, imported, reloaded = json.loads(res.stdout.splitlines()[-1])
+    assert before["data"], "no module-level data recorded: the probe is not looking at afhsm.model"
+    assert imported == before
+    assert reloaded == before
 
 
 def test_default_config_is_valid_and_names_the_paper_scenarios():

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from afhsm.model import RobotParams, inertia_matrix, input_matrix
+from afhsm.config import default_robot
+from afhsm.model import inertia_matrix, input_matrix
 from afhsm.render import diagrams as D
 
+TABLE2 = default_robot()
 EXPECTED = ["fig01.png", "fig01.pdf", "fig02.png", "fig02.pdf"]
 
 
@@ -99,7 +102,7 @@ def test_titles():
 
 @pytest.mark.parametrize("d", [0.25, 0.5])
 def test_wheel_centres_at_distance_d(d):
-    p = RobotParams(d=d)
+    p = replace(TABLE2, d=d)
     fig = D.draw_robot_geometry(p, theta_deg=20.0)
     g = fig.geometry
     assert fig.wheel_centres.shape == (4, 2)
@@ -110,7 +113,7 @@ def test_wheel_centres_at_distance_d(d):
 
 
 def test_default_geometry_is_table2():
-    p = RobotParams()
+    p = TABLE2
     assert (p.r, p.l, p.d, p.psi) == (0.05, 0.02, 0.25, 0.0)
     fig = D.draw_robot_geometry()
     g = fig.geometry
@@ -128,7 +131,7 @@ def test_default_geometry_is_table2():
 @pytest.mark.parametrize("theta_deg", [0.0, 20.0, -135.0])
 def test_layout_reproduces_input_matrix(psi_deg, theta_deg):
     """Row i of T(w): force along the drawn roller axis, moment p_i x force = T[i, 2]."""
-    p = RobotParams(psi=math.radians(psi_deg))
+    p = replace(TABLE2, psi=math.radians(psi_deg))
     th = math.radians(theta_deg)
     T = input_matrix(p, th)
     rel = D.wheel_centres(p, th)  # W at the origin
@@ -146,7 +149,7 @@ def test_layout_reproduces_input_matrix(psi_deg, theta_deg):
 @pytest.mark.parametrize("theta", [0.0, 0.35, -2.0])
 def test_com_offset_matches_inertia_matrix(theta):
     """W1 at body offset b = (-l, -l): I13 = -m2 (b_x sin + b_y cos), I23 = m2 (b_x cos - b_y sin)."""
-    p = RobotParams()
+    p = TABLE2
     b = D.platform_com(p, theta)  # global offset R(theta) (-l, -l)
     I = inertia_matrix(p, theta)
     # kinetic-energy cross terms with the global offset c = R b: I13 = -m2 c_y, I23 = m2 c_x
@@ -162,7 +165,7 @@ def test_l_exaggeration_is_reported():
     np.testing.assert_allclose(np.linalg.norm(g["W1"] - g["W"]), ls * math.sqrt(2) * 0.02, rtol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(g["W1_true"] - g["W"]), math.sqrt(2) * 0.02, rtol=1e-12)
     assert f"drawn $\\times${ls}" in _texts(fig)
-    big = D.draw_robot_geometry(RobotParams(l=0.1))
+    big = D.draw_robot_geometry(replace(TABLE2, l=0.1))
     assert big.geometry["l_scale"] == 1 and "to scale" in _texts(big)
 
 

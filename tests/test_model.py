@@ -1,13 +1,14 @@
 """Physics of the AMR model, Eqs (1)-(10)."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from afhsm.config import default_robot
 from afhsm.design import box_corners
 from afhsm.model import (
-    RobotParams,
     coriolis_matrix,
     forward_dynamics,
     inertia_matrix,
@@ -16,7 +17,7 @@ from afhsm.model import (
 )
 
 THETAS = np.linspace(-2 * np.pi, 2 * np.pi, 73)
-NOMINAL = RobotParams()
+NOMINAL = default_robot()
 
 
 def _plants():
@@ -25,7 +26,7 @@ def _plants():
 
 
 def test_table2_defaults():
-    p = RobotParams()
+    p = default_robot()
     assert (p.r, p.l, p.d, p.m1, p.m2, p.I1, p.I2) == (0.05, 0.02, 0.25, 0.35, 3.1, 6.25e-4, 0.032)
     assert p.psi == 0.0
 
@@ -160,13 +161,13 @@ def test_forward_dynamics_solves_eq1(rng):
 )
 def test_bad_parameters_raise(name, value):
     with pytest.raises(ValueError, match=name):
-        RobotParams(**{name: value})
+        replace(NOMINAL, **{name: value})
 
 
 @pytest.mark.parametrize("psi", [math.pi / 4, math.pi / 4 + math.pi, -3 * math.pi / 4])
 def test_degenerate_psi_rejected(psi):
     with pytest.raises(ValueError, match="psi.*rank-deficient"):
-        RobotParams(psi=psi)
+        replace(NOMINAL, psi=psi)
 
 
 def test_nan_state_rejected():

@@ -23,10 +23,11 @@ from typing import Any
 
 import yaml
 
-from .model import RobotParams, set_table2_defaults
+from .model import RobotParams
 
 __all__ = [
     "default_config",
+    "default_robot",
     "load_config",
     "validate_config",
     "config_path",
@@ -304,16 +305,6 @@ def validate_config(cfg: dict) -> dict:
     return cfg
 
 
-def raw_default_config() -> dict:
-    """The default YAML as written, unvalidated (used to seed RobotParams defaults)."""
-    return read_yaml(config_path())
-
-
-# RobotParams() is Table 2 as written in the default configuration: the values are handed
-# to the model here, where the configuration is read (afhsm.model does not import this module)
-set_table2_defaults(raw_default_config()["robot"])
-
-
 @functools.lru_cache(maxsize=4)
 def _load_cached(path: str, mtime: float) -> dict:
     return validate_config(read_yaml(path))
@@ -337,6 +328,12 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
 def default_config() -> dict:
     """The validated default configuration (``config/config.yaml``)."""
     return load_config(None)
+
+
+def default_robot() -> RobotParams:
+    """:class:`afhsm.model.RobotParams` of the default configuration: paper Table 2 as
+    written in ``config/config.yaml`` (``RobotParams.from_config(cfg["robot"])`` for another)."""
+    return RobotParams.from_config(default_config()["robot"])
 
 
 def config_hash(cfg: dict) -> str:

@@ -30,7 +30,7 @@ Derived facts used in the code (checked in ``tests/test_model.py``):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 from numba import njit
@@ -177,40 +177,14 @@ def _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
 # ----------------------------------------------------------------------------
 # Parameters
 # ----------------------------------------------------------------------------
-#: Table 2 defaults of :class:`RobotParams`, handed in by :mod:`afhsm.config` (the
-#: ``robot`` section of ``config/config.yaml``, read where the configuration is loaded)
-#: through :func:`set_table2_defaults`; this module does not read the configuration.
-_T2: dict[str, float] = {}
-
-
-def set_table2_defaults(robot: dict) -> None:
-    """Set the defaults of :class:`RobotParams` from a config ``robot`` section (``psi_deg`` in degrees)."""
-    vals = {k: float(robot[k]) for k in ("r", "l", "d", "m1", "m2", "I1", "I2")}
-    vals["psi"] = math.radians(float(robot["psi_deg"]))
-    _T2.clear()
-    _T2.update(vals)
-
-
-def _table2(name: str):
-    """Field whose default is ``_T2[name]``, looked up when a RobotParams is made."""
-
-    def default() -> float:
-        try:
-            return _T2[name]
-        except KeyError:
-            raise RuntimeError(
-                f"RobotParams.{name}: no default yet (afhsm.config hands in Table 2 when the package is imported)"
-            ) from None
-
-    return field(default_factory=default)
-
-
 @dataclass(frozen=True)
 class RobotParams:
     """Physical parameters of the AMR, SI units (paper Table 2).
 
-    Defaults are Table 2 as written in ``config/config.yaml`` (the single source of
-    truth), handed in by :mod:`afhsm.config` (:func:`set_table2_defaults`).
+    Every value is given: Table 2 is written once, in the ``robot`` section of
+    ``config/config.yaml``, and is handed in where a configuration is loaded
+    (:meth:`from_config`; :func:`afhsm.config.default_robot` for the default file).
+    This module holds no copy of it and does not read the configuration.
 
     Parameters
     ----------
@@ -235,14 +209,14 @@ class RobotParams:
         (``l`` may be zero), or ``psi`` makes T(w) rank-deficient.
     """
 
-    r: float = _table2("r")
-    l: float = _table2("l")
-    d: float = _table2("d")
-    m1: float = _table2("m1")
-    m2: float = _table2("m2")
-    I1: float = _table2("I1")
-    I2: float = _table2("I2")
-    psi: float = _table2("psi")
+    r: float
+    l: float
+    d: float
+    m1: float
+    m2: float
+    I1: float
+    I2: float
+    psi: float
 
     def __post_init__(self):
         for f in fields(self):

@@ -4,7 +4,7 @@
   with the global frame ``X, Y``, the body frame ``X_r, Y_r`` centred at ``W`` and
   turned by ``theta_w``, the platform's centre of mass ``W1``, the wheels at
   distance ``d`` with their rollers, and dimension marks for ``l, d, r, psi``.
-  Every length comes from :class:`afhsm.model.RobotParams` (defaults =
+  Every length comes from :class:`afhsm.model.RobotParams` (by default those of
   ``config/config.yaml`` = paper Table 2); only ``l`` is enlarged (the figure says
   by how much) and the wheel width, which the paper does not give, is illustrative.
 * **Fig. 2** (:func:`draw_architecture`): block diagram of the closed loop as
@@ -90,7 +90,9 @@ _WHEEL_WIDTH = 0.8
 
 def _params(params) -> RobotParams:
     if params is None:
-        return RobotParams()
+        from ..config import default_robot
+
+        return default_robot()
     if not isinstance(params, RobotParams):
         raise TypeError(f"params must be RobotParams or None, got {type(params).__name__}")
     return params

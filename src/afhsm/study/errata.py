@@ -14,15 +14,15 @@ import copy
 import json
 import math
 import sys
+from dataclasses import replace
 
 import numpy as np
 
 from .. import _libm
 from .._cli import command
 from .._io import atomic_write_text
-from ..config import default_config, load_config
+from ..config import default_config, default_robot, load_config
 from ..model import (
-    RobotParams,
     _derived,
     _inertia_offdiag,
     _solve_inertia,
@@ -115,11 +115,11 @@ def _eq7(cfg, scenario) -> dict:
 
 
 def _psi45() -> dict:
-    p = RobotParams()
+    p = default_robot()
     T = input_matrix(p, 0.3)
     sv_ok = np.linalg.svd(T, compute_uv=False)
     try:
-        RobotParams(psi=math.pi / 4)
+        replace(p, psi=math.pi / 4)
         rejected = False
     except ValueError:
         rejected = True
