@@ -87,13 +87,17 @@ def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
 
 @pytest.fixture
 def toy(tmp_path):
-    """pkg: a imports b inside a function, b imports c, d is unrelated."""
+    """pkg: a imports b inside a function, b imports c, d is unrelated (imports c only).
+    Third-party imports: a numpy, b matplotlib (inside a function), c scipy; the standard
+    library's (os in __init__, json and math in b) are not third-party."""
     pkg = tmp_path / "pkg"
     pkg.mkdir()
-    (pkg / "__init__.py").write_text("")
-    (pkg / "a.py").write_text("def f():\n    from . import b\n    return b.g()\n")
-    (pkg / "b.py").write_text("from .c import X\n\ndef g():\n    return X\n")
-    (pkg / "c.py").write_text("X = 1\n")
+    (pkg / "__init__.py").write_text("import os\n")
+    (pkg / "a.py").write_text("import numpy as np\n\ndef f():\n    from . import b\n    return b.g()\n")
+    (pkg / "b.py").write_text(
+        "import json, math\nfrom .c import X\n\ndef g():\n    import matplotlib.pyplot as plt\n    return X\n"
+    )
+    (pkg / "c.py").write_text("from scipy import stats\n\nX = 1\n")
     (pkg / "d.py").write_text("import pkg.c\n")
     return pkg
 
@@ -109,7 +113,7 @@ def test_hash_changes_with_a_module_in_the_closure_only(toy):
     h0 = CodeTree({"pkg": toy}).hash("a")
     (toy / "d.py").write_text("import pkg.c\n# unrelated edit\n")
     assert CodeTree({"pkg": toy}).hash("a") == h0
-    (toy / "c.py").write_text("X = 2\n")
+    (toy / "c.py").write_text("from scipy import stats\n\nX = 2\n")
     assert CodeTree({"pkg": toy}).hash("a") != h0
 
 
@@ -128,19 +132,14 @@ def test_unknown_entry_module_is_a_clear_error(tree, tmp_path):
         CodeTree({"nothing": tmp_path})
 
 
-def test_third_party_imports_of_the_closure(tmp_path):
+def test_third_party_imports_of_the_closure(toy):
     """What a closure imports from outside: not ours, not the standard library, found in functions too."""
-    pkg = tmp_path / "pkg"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text("import os\n")
-    (pkg / "a.py").write_text("import numpy as np\nfrom . import b\n")
-    (pkg / "b.py").write_text("import json, math\n\ndef draw():\n    import matplotlib.pyplot as plt\n")
-    (pkg / "c.py").write_text("from scipy import stats\n")
-    t = CodeTree({"pkg": pkg})
-    assert t.third_party("a") == ["matplotlib", "numpy"]
-    assert t.third_party("b") == ["matplotlib"]
-    assert t.third_party("c") == ["scipy"]
+    t = CodeTree({"pkg": toy})
+    assert t.third_party("a") == ["matplotlib", "numpy", "scipy"]
+    assert t.third_party("b") == ["matplotlib", "scipy"]
+    assert t.third_party("c") == t.third_party("d") == ["scipy"]
     assert t.third_party("pkg") == []
+    assert t.third_party("a", prune=("b",)) == ["numpy"]
 
 
 def test_the_simulation_jobs_compute_without_matplotlib(tree):
