@@ -142,6 +142,26 @@ def test_third_party_imports_of_the_closure(toy):
     assert t.third_party("a", prune=("b",)) == ["numpy"]
 
 
+def test_third_party_imports_of_a_script(toy, tmp_path):
+    """A script's (a notebook's) own third-party imports, at any depth, and its closure's."""
+    t = CodeTree({"pkg": toy})
+    script = tmp_path / "notebook.py"
+    script.write_text("import os\nimport yaml\nfrom pkg import d\n\ndef plot():\n    import pandas as pd\n")
+    assert t.script_third_party(script) == ["pandas", "scipy", "yaml"]
+    script.write_text("import pkg.a\n")
+    assert t.script_third_party(script) == t.third_party("a") == ["matplotlib", "numpy", "scipy"]
+    script.write_text("import json\nfrom numba import njit\n")  # none of ours
+    assert t.script_third_party(script) == ["numba"]
+
+
+def test_the_notebooks_compute_with_their_closures_packages(tree):
+    for nb in ("walkthrough", "errata"):
+        path = ROOT / "notebooks" / f"{nb}.py"
+        got = tree.script_third_party(path)
+        assert set(tree.third_party(*tree.script_imports(path))) <= set(got)
+        assert "matplotlib" in got and not {"afhsm", "paper_check", "os", "__future__"} & set(got)
+
+
 def test_the_simulation_jobs_compute_without_matplotlib(tree):
     """The versions a simulation job's params carry: a matplotlib update must not rerun it."""
     assert "matplotlib" not in tree.third_party("run")

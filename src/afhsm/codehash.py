@@ -116,16 +116,20 @@ class CodeTree:
             path = self.module_file(name)
             if path is None:
                 raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
-            tops = set()
-            for node in ast.walk(self._parse(path)):
-                if isinstance(node, ast.Import):
-                    tops.update(a.name.split(".")[0] for a in node.names)
-                elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
-                    tops.add(node.module.split(".")[0])
-            self._foreign[name] = frozenset(
-                t for t in tops if t not in self.roots and t not in sys.stdlib_module_names and t != "__future__"
-            )
+            self._foreign[name] = self._foreign_in(self._parse(path))
         return self._foreign[name]
+
+    def _foreign_in(self, tree: ast.Module) -> frozenset[str]:
+        """Top-level third-party names imported anywhere in one parsed file (see :meth:`foreign_imports`)."""
+        tops = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                tops.update(a.name.split(".")[0] for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                tops.add(node.module.split(".")[0])
+        return frozenset(
+            t for t in tops if t not in self.roots and t not in sys.stdlib_module_names and t != "__future__"
+        )
 
     def third_party(self, *entry_modules: str, prune: Iterable[str] = ()) -> list[str]:
         """Sorted top-level third-party packages imported anywhere in the closure (see :meth:`closure`)."""
@@ -135,6 +139,13 @@ class CodeTree:
         """Our modules a script (e.g. a percent-format notebook) imports, sorted."""
         tree = self._parse(os.fspath(path))
         return sorted({m for node in ast.walk(tree) for m in self._resolve(node, None)})
+
+    def script_third_party(self, path: str | os.PathLike) -> list[str]:
+        """Sorted top-level third-party packages a script (e.g. a percent-format notebook) imports:
+        its own imports and those of the closure of our modules it imports (:meth:`third_party`)."""
+        own = self._foreign_in(self._parse(os.fspath(path)))
+        ours = self.script_imports(path)
+        return sorted(own.union(self.third_party(*ours) if ours else ()))
 
     def closure(self, *entry_modules: str, prune: Iterable[str] = ()) -> list[str]:
         """Sorted transitive import closure of ``entry_modules`` and their packages.

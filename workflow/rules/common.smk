@@ -122,16 +122,7 @@ def script_code_hash(path):
 
 def script_computed_by(path):
     """:func:`computed_by` for a script: its own third-party imports and its closure's."""
-    import ast
-
-    tops = set()
-    for node in ast.walk(ast.parse(open(path, "rb").read(), filename=path)):
-        if isinstance(node, ast.Import):
-            tops.update(a.name.split(".")[0] for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
-            tops.add(node.module.split(".")[0])
-    ours = CODE.script_imports(path)
-    return computing_environment(tops | set(CODE.third_party(*ours) if ours else ()))
+    return computing_environment(CODE.script_third_party(path))
 
 
 def figure_files(scenario, exts=("png", "pdf")):
