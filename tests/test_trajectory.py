@@ -111,3 +111,24 @@ def test_simulation_runs_through_the_hold(short_config):
 def test_bad_hold(hold):
     with pytest.raises(ValueError, match="hold_s"):
         DesiredTrajectory([[0, 0], [1, 0]], hold_s=hold)
+
+
+def _config_variants(base):
+    """config.yaml as written, with its time keys changed, and with an explicit duration."""
+    yield base
+    yield make_config(base, **{"trajectory.speed": 0.37, "trajectory.hold_s": 0.0})
+    sc = {n: dict(s, duration=17.25) for n, s in base["scenarios"].items()}
+    yield make_config(base, scenarios=sc, **{"trajectory.hold_s": 2.5})
+
+
+def test_run_length_of_the_config_is_the_trajectorys(base_config):
+    """afhsm.config.run_seconds (the validation's and the work estimate's run length) is the
+    trajectory's t_final, bit for bit, for every scenario of config/config.yaml."""
+    from afhsm import config
+
+    assert config.run_seconds is afhsm.trajectory.run_seconds
+    assert set(base_config["scenarios"]) >= {"triangle", "convex"}
+    for cfg in _config_variants(base_config):
+        for name in cfg["scenarios"]:
+            traj = DesiredTrajectory.from_config(cfg, name)
+            assert config.run_seconds(cfg, name) == traj.t_final == traj.duration + cfg["trajectory"]["hold_s"]

@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from .model import RobotParams
+from .trajectory import run_seconds  # the length of a run, by the trajectory's own time rule
 
 __all__ = [
     "default_config",
@@ -200,18 +201,6 @@ def _schema_message(err) -> str:
     elif isinstance(err.instance, dict | list):
         msg = f"{err.validator} {_short(err.validator_value)}"
     return f"invalid config key '{_where(where)}' = {_short(err.instance)}: {_cut(msg)}"
-
-
-def run_seconds(cfg: dict, name: str) -> float:
-    """Length of one run of scenario ``name``: the motion (chord length / speed, or its
-    ``duration``, as :class:`afhsm.trajectory.DesiredTrajectory`) plus the hold."""
-    sc, tr = cfg["scenarios"][name], cfg["trajectory"]
-    if "duration" in sc:
-        T = float(sc["duration"])
-    else:
-        wp = sc["waypoints"]
-        T = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(wp, wp[1:], strict=False)) / tr["speed"]
-    return T + tr["hold_s"]
 
 
 def _check_cross(cfg: dict) -> None:

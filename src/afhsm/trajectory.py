@@ -33,7 +33,46 @@ from scipy.interpolate import CubicSpline
 
 from . import _libm
 
-__all__ = ["DesiredTrajectory"]
+__all__ = ["DesiredTrajectory", "run_seconds"]
+
+
+def _arc_and_duration(wp: np.ndarray, speed: float, duration) -> tuple[np.ndarray, float]:
+    """The time rule: cumulative chord length ``s`` (K,) of the waypoints ``wp`` (K, 2) and the
+    time ``T`` to the last one, ``s[-1] / speed`` or the explicit ``duration``."""
+    chord = _libm.hypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
+    if np.any(chord <= 0):
+        i = int(np.argmax(chord <= 0)) + 1
+        raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")
+    s = np.concatenate([[0.0], np.cumsum(chord)])
+    T = s[-1] / speed if duration is None else float(duration)
+    if not (math.isfinite(T) and T > 0):
+        raise ValueError(f"duration={duration!r} must be a finite number > 0")
+    return s, T
+
+
+def _config_arguments(cfg: dict, scenario: str) -> dict:
+    """The :class:`DesiredTrajectory` arguments of ``cfg['scenarios'][scenario]``."""
+    try:
+        sc = cfg["scenarios"][scenario]
+    except KeyError:
+        raise ValueError(f"unknown scenario {scenario!r}; config has {sorted(cfg['scenarios'])}") from None
+    tr = cfg["trajectory"]
+    return dict(
+        waypoints=sc["waypoints"],
+        speed=float(tr["speed"]),
+        heading=tr["heading"],
+        heading_deg=float(tr["heading_deg"]),
+        duration=sc.get("duration"),
+        hold_s=float(tr.get("hold_s", 0.0)),
+    )
+
+
+def run_seconds(cfg: dict, scenario: str) -> float:
+    """Length of one run of ``scenario``: ``DesiredTrajectory.from_config(cfg, scenario).t_final``
+    (the time to the last waypoint plus the hold) by the same rule, without building the splines."""
+    kw = _config_arguments(cfg, scenario)
+    _, T = _arc_and_duration(np.array(kw["waypoints"], dtype=np.float64), kw["speed"], kw["duration"])
+    return float(T) + kw["hold_s"]
 
 
 class DesiredTrajectory:
@@ -87,14 +126,7 @@ class DesiredTrajectory:
             raise ValueError(f"hold_s={hold_s!r} must be a finite number >= 0")
         if heading not in ("tangent", "constant"):
             raise ValueError(f"heading={heading!r}; expected 'tangent' or 'constant'")
-        chord = _libm.hypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
-        if np.any(chord <= 0):
-            i = int(np.argmax(chord <= 0)) + 1
-            raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")
-        s = np.concatenate([[0.0], np.cumsum(chord)])
-        T = s[-1] / speed if duration is None else float(duration)
-        if not (math.isfinite(T) and T > 0):
-            raise ValueError(f"duration={duration!r} must be a finite number > 0")
+        s, T = _arc_and_duration(wp, speed, duration)
         self.waypoints = wp
         self.knots = s / s[-1] * T
         self.duration = float(T)
@@ -117,19 +149,7 @@ class DesiredTrajectory:
     @classmethod
     def from_config(cls, cfg: dict, scenario: str) -> DesiredTrajectory:
         """Build the trajectory of ``cfg['scenarios'][scenario]``."""
-        try:
-            sc = cfg["scenarios"][scenario]
-        except KeyError:
-            raise ValueError(f"unknown scenario {scenario!r}; config has {sorted(cfg['scenarios'])}") from None
-        tr = cfg["trajectory"]
-        return cls(
-            sc["waypoints"],
-            speed=float(tr["speed"]),
-            heading=tr["heading"],
-            heading_deg=float(tr["heading_deg"]),
-            duration=sc.get("duration"),
-            hold_s=float(tr.get("hold_s", 0.0)),
-        )
+        return cls(**_config_arguments(cfg, scenario))
 
     def __call__(self, t, nu: int = 0) -> np.ndarray:
         """w_d (nu=0), w_d_dot (nu=1) or w_d_ddot (nu=2) at times t.
