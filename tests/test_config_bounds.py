@@ -8,6 +8,7 @@ value just inside it, so the check is shown to pass as well as to fail.
 from pathlib import Path
 
 import pytest
+import yaml
 from snakemake.utils import update_config
 
 import afhsm
@@ -127,6 +128,33 @@ def test_a_repeated_yaml_key_is_refused(tmp_path):
     ok = tmp_path / "ok.yaml"
     ok.write_text("control:\n  sigma: 0.1\nrealism:\n  sigma: 0.2\n")  # the same name in two mappings
     assert C.read_yaml(ok) == {"control": {"sigma": 0.1}, "realism": {"sigma": 0.2}}
+
+
+def _bad_files(folder: Path) -> list[tuple[str, str, str]]:
+    """(file name, content, start of the reason) of configs that fail to parse or to validate.
+    The one named ``key`` gives a reason that starts with the words "config key", as if named."""
+    raw = C.read_yaml(ROOT / "config" / "config.yaml")
+    same_figure = dict(raw, scenarios={n: dict(sc, first_figure=3) for n, sc in raw["scenarios"].items()})
+    return [
+        ("garbage.yaml", "control: [1, 2\n", "not valid YAML: "),
+        ("unknown.yaml", yaml.safe_dump(dict(raw, colour="blue")), "unknown config key 'colour'"),
+        ("key", yaml.safe_dump(same_figure), "config key 'scenarios.*.first_figure' = 3"),
+    ]
+
+
+@pytest.mark.parametrize("relative", [False, True], ids=["absolute", "relative"])
+def test_load_config_names_the_file_once_as_given(tmp_path, monkeypatch, relative):
+    """Every refusal of load_config is ``config <path as given>: <reason>``, whether the YAML does
+    not parse or a value is refused, and whatever the reason's own first words are."""
+    monkeypatch.chdir(tmp_path)
+    for name, text, reason in _bad_files(tmp_path):
+        (tmp_path / name).write_text(text)
+        p = Path(name) if relative else tmp_path / name
+        with pytest.raises(ValueError) as exc:
+            afhsm.load_config(p)
+        assert str(exc.value).startswith(f"config {p}: {reason}"), str(exc.value)[:300]
+    with pytest.raises(ValueError, match=r"^config \S*garbage.yaml: not valid YAML: "):
+        C.read_yaml(p.with_name("garbage.yaml"))  # read_yaml names the file it was given too
 
 
 def test_an_alias_bomb_is_refused_without_expanding_it(tmp_path):

@@ -80,13 +80,24 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
-def read_yaml(path: str | os.PathLike):
-    """Parse a YAML file with :class:`_StrictLoader`; ``ValueError`` names the file, line and key."""
+class _NotYAML(ValueError):
+    """A file that does not parse as YAML; the message is the reason (line and key), not the file."""
+
+
+def _parse_yaml(path: str | os.PathLike):
     try:
         with open(path, encoding="utf-8") as fh:
             return yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise ValueError(f"config {os.fspath(path)}: not valid YAML: {_cut(str(exc))}") from None
+        raise _NotYAML(f"not valid YAML: {_cut(str(exc))}") from None
+
+
+def read_yaml(path: str | os.PathLike):
+    """Parse a YAML file with :class:`_StrictLoader`; ``ValueError`` names the file, line and key."""
+    try:
+        return _parse_yaml(path)
+    except _NotYAML as exc:
+        raise ValueError(f"config {os.fspath(path)}: {exc}") from None
 
 
 def _cut(text: str, n: int = MESSAGE_CHARS) -> str:
@@ -296,21 +307,20 @@ def validate_config(cfg: dict) -> dict:
 
 @functools.lru_cache(maxsize=4)
 def _load_cached(path: str, mtime: float) -> dict:
-    return validate_config(read_yaml(path))
+    """The validated configuration in file ``path``; a ``ValueError`` says why, not which file."""
+    return validate_config(_parse_yaml(path))
 
 
 def load_config(path: str | os.PathLike | None = None) -> dict:
     """Read and validate a YAML configuration (default: :func:`config_path`).
 
-    Raises ``ValueError`` naming the file for malformed YAML or a value the schema
-    rejects, ``OSError`` (``FileNotFoundError``, ...) when the file cannot be read.
+    Raises ``ValueError`` naming the file (as given) once for malformed YAML or a value
+    the schema rejects, ``OSError`` (``FileNotFoundError``, ...) when the file cannot be read.
     """
     p = Path(path) if path is not None else config_path()
     try:
         return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
-    except ValueError as exc:
-        if str(exc).startswith(f"config {p}"):  # read_yaml named it already
-            raise
+    except ValueError as exc:  # neither the parse nor the validation names the file: name it here
         raise ValueError(f"config {p}: {exc}") from exc
 
 
