@@ -67,3 +67,36 @@ def test_snakemake_lint_only_the_deployment_warning():
     assert not others, text
     # the deployment lint is expected (one per rule); anything else makes it fail above
     assert res.returncode in (0, 1), text
+
+
+#: a ticket cited by number ("see issue N") where the code should say why in its own terms: the
+#: number means nothing to a reader of a copy of the repository, and the reason belongs here
+_TICKET = re.compile(r"\b[Ii]ssue[ #-]?[0-9]")
+_SAYS_WHY = ("src", "paper_check", "workflow", "Snakefile", "tests", "config", "benchmarks", ".ci")
+_SOURCE_SUFFIXES = {".py", ".smk", ".yaml", ".yml", ".sh", ".toml", ".cfg", ".rst"}
+
+
+def ticket_citations(root: Path, tops=_SAYS_WHY) -> list[str]:
+    """``path:line`` of every line under ``root``'s ``tops`` (source and configuration) that cites an issue number."""
+    hits = []
+    for top in tops:
+        base = root / top
+        files = [base] if base.is_file() else sorted(p for p in base.rglob("*") if p.is_file())
+        for p in files:
+            if "__pycache__" in p.parts or not (p.suffix in _SOURCE_SUFFIXES or p.name in ("Snakefile", "run")):
+                continue
+            for n, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
+                if _TICKET.search(line):
+                    hits.append(f"{p.relative_to(root)}:{n}")
+    return hits
+
+
+def test_no_comment_cites_an_issue_number():
+    assert ticket_citations(ROOT) == []
+
+
+def test_the_issue_number_check_finds_one(tmp_path):
+    (tmp_path / "src").mkdir()
+    (tmp_path / "src" / "a.py").write_text("x = 1\n# fixed for iss" + "ue 7\n")
+    (tmp_path / "Snakefile").write_text("# Iss" + "ue-3: why\n")
+    assert ticket_citations(tmp_path, ("src", "Snakefile")) == ["src/a.py:2", "Snakefile:1"]

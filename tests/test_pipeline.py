@@ -204,9 +204,9 @@ def test_verdicts_are_as_recorded(full_run):
 
 
 def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full_run, tmp_path):
-    """Issue 10 item 1, end to end: a claims file that marks a reproduced claim as a
-    known deviation makes the run exit non-zero; the report is still written and no
-    paper_check.passed is left."""
+    """End to end, a claim recorded wrongly is a failed run, not a quiet one: a claims file
+    that marks a reproduced claim as a known deviation makes the run exit non-zero; the
+    report, which shows why, is still written, and no paper_check.passed is left."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
     claims = moved / "paper_check" / "claims.yaml"
@@ -330,7 +330,7 @@ def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
 
 
 def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
-    """Issue 11 item 4: every figure in Snakemake's report has a non-empty caption of its own
+    """Snakemake's report is read on its own: every figure in it has a non-empty caption of its own
     (Figs 3-22 with the paper's caption and the agreement sentence), the tables and the
     project report are in it, and the landing page states the verdicts."""
     work, res, _ = full_run
@@ -398,7 +398,8 @@ def test_figure_change_does_not_rerun_simulations(full_run):
 
 
 def test_moved_copy_of_a_finished_run_has_nothing_to_do(full_run, tmp_path):
-    """Issue 12: cp -a of the finished checkout elsewhere; the dry run there is empty."""
+    """Every path is relative to the working directory, so a finished run copied elsewhere
+    (cp -a of the checkout) is up to date there: the dry run in the copy is empty."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
     res = snakemake(moved, "--cores", "2", "-n", "--configfile", "tiny_sweep.yaml")
@@ -599,7 +600,8 @@ def _sha256(path: Path) -> str:
 
 
 def test_killed_run_resumes_without_recomputing_finished_work(tmp_path):
-    """Issue 10 item 6: kill the run right after the first simulation job has finished
+    """An interrupted run resumes without redoing finished work: kill the run right after the
+    first simulation job has finished
     (Snakemake logs "Finished jobid" after recording its outputs), resume with
     --rerun-incomplete: that simulation is not recomputed (mtime and hash kept), the
     others run, and the summary equals an uninterrupted run's byte for byte."""
@@ -745,7 +747,7 @@ def _chromium():
 
 
 def test_report_in_a_real_browser(full_run):
-    """Issue 11 item 9: the pipeline test run's report in headless Chromium (Debian's
+    """The report as a reader's browser shows it: the pipeline test run's report in headless Chromium (Debian's
     package, driven by Playwright): every image decodes, nothing is wider than a
     1400 px viewport, every in-page link resolves, the console shows no error.
     Skips without Chromium on a workstation; under CI (.ci/run installs it) it fails."""

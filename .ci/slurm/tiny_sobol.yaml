@@ -1,4 +1,4 @@
-# A tiny Sobol multiverse for the SLURM check in CI (issue 9): short paths,
+# A tiny Sobol multiverse for the SLURM check in CI (it runs inside CI's time): short paths,
 # 500 Hz, Saltelli N = 2 (2 (k + 2) points), 3 shards, a 2-point flip grid.
 scenarios:
   triangle: {waypoints: [[0, 0], [2, 2], [4, 0]]}

@@ -2,7 +2,8 @@
 
 numba reference-counts every array bound to a new name, with atomic increments
 and decrements.  In a closed loop whose inlined helpers re-bind their array
-arguments several times per step, that bookkeeping was half the kernel's time.
+arguments several times per step, those atomic operations stand in the innermost
+loop, for arrays whose owners outlive the loop anyway.
 :func:`_borrow` returns the same array with a NULL memory-info pointer, so the
 bookkeeping becomes a null test; :func:`_alive` marks where the owners must still
 live.  The arithmetic is untouched.

@@ -3,9 +3,10 @@
 :func:`afhsm.design.design_switching_gains` needs, for every corner of the
 uncertainty box and along the whole desired trajectory, the feedforward total
 disturbance ``lambda_o0(t)`` (Eq 30 with e = 0, gamma = 0, Lambda = 0) and the
-input gain ``B(theta)`` of the loop.  Evaluated corner by corner in NumPy this
-cost about five closed-loop runs.  Here one compiled loop
-over the samples evaluates the nominal control law once per sample (it does not
+input gain ``B(theta)`` of the loop.  Corner by corner in NumPy that is 8 passes
+over arrays of length n (every sample of the run), each building its own
+temporaries, and a control law evaluated 8 times where once suffices.  Here one
+compiled loop over the samples evaluates the nominal control law once per sample (it does not
 depend on the plant), the plant acceleration for each of the 8 corners
 (:func:`_corners_accel`, the arithmetic of :func:`afhsm.model._accel`), and keeps
 only the reductions the gain rule uses: max, min, and the largest rate of change

@@ -136,9 +136,9 @@ class Setup:
         same config and scenario (``setup.design``); reusing it skips the a priori
         evaluation, which does not depend on the controller (the multiverse builds
         SM and AFHSM of a point from one design).  ``validated=True``: ``config`` is
-        the output of :func:`afhsm.config.validate_config` and is used as is (the
-        schema check costs about half a closed-loop run; the multiverse validates each
-        point once).
+        the output of :func:`afhsm.config.validate_config` and is used as is (validation
+        walks the whole configuration with JSON Schema and checks every scenario's run:
+        the multiverse validates each point once, not once per run of it).
         """
         cfg = config if (validated and isinstance(config, dict)) else _resolve_config(config)
         if controller not in CONTROLLERS:

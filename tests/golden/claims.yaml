@@ -4,7 +4,8 @@
 # loosening a relation or a threshold, or recording a new deviation, needs a visible
 # edit here.  Add one line to `changes` with the date and the reason for every edit.
 changes:
-  - "2026-12-16: schema 2 (issue 8): claims and consistency checks apart; errors-bound and
+  - "2026-12-16: schema 2: claims and consistency checks apart (a check of the replication's own
+    consistency is not a claim of the paper); errors-bound and
     heading-overshoot added; saturation judged on the saturation runs; statuses recorded after
     the default run with the 10 s hold."
 tie_rule:

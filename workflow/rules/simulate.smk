@@ -14,7 +14,8 @@ rule effective_config:
     params:
         text=yaml.safe_dump(config, sort_keys=True),
     # a shell job, not `run:` -- Snakemake runs a `run:` job in a fresh Snakemake process that
-    # parses the whole workflow again (4-14 s here, at the head of every other job)
+    # parses the whole workflow again (the config validation, the work estimate, every rule's
+    # code hash) before it writes this one file, at the head of every job that waits for it
     shell:
         "printf '%s' {params.text:q} > {output:q} 2> {log:q}"
 
