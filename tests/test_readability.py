@@ -111,6 +111,94 @@ def test_report_scale_and_smallest_font():
     assert S.smallest_font(wide)[0] == pytest.approx(10 * S.REPORT_WIDTH_PX / (96 * 16))
 
 
+# ----------------------------------------------------------------------------- paper Figs 1 and 2 (diagrams)
+
+
+def _drawn_texts(fig):
+    """The visible, non-empty texts of ``fig`` drawn on its canvas, with their extents (display px)."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [
+        t
+        for t in fig.findobj(Text)
+        if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())
+    ]
+    return [(t, t.get_window_extent(renderer)) for t in texts]
+
+
+def overlapping_texts(fig) -> list[tuple[str, str]]:
+    """Pairs of visible, non-empty texts of ``fig`` whose bounding boxes overlap (or touch)."""
+    drawn = _drawn_texts(fig)
+    return [
+        (a.get_text(), b.get_text()) for i, (a, ea) in enumerate(drawn) for b, eb in drawn[i + 1 :] if ea.overlaps(eb)
+    ]
+
+
+def texts_off_their_boxes(fig) -> list[str]:
+    """Texts that leave the rounded box (FancyBboxPatch) they are anchored in, or lie on one they are not."""
+    from matplotlib.patches import FancyBboxPatch
+
+    renderer = fig.canvas.get_renderer()
+    bad = []
+    for t, e in _drawn_texts(fig):
+        if t.axes is None:
+            continue
+        anchor = t.axes.transData.transform(t.get_position())
+        for p in t.axes.patches:
+            if not isinstance(p, FancyBboxPatch):
+                continue
+            box = p.get_window_extent(renderer)
+            if box.contains(*anchor):
+                inside = box.x0 < e.x0 and e.x1 < box.x1 and box.y0 < e.y0 and e.y1 < box.y1
+                if not inside:
+                    bad.append(f"{t.get_text()!r} leaves its box")
+            elif box.overlaps(e):
+                bad.append(f"{t.get_text()!r} lies on a box")
+    return bad
+
+
+def test_text_checks_catch_overlaps():
+    """The two checks below fail on a figure that has the defect: they are not vacuous."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import FancyBboxPatch
+
+    fig = Figure(figsize=(4, 3), dpi=S.DPI)
+    FigureCanvasAgg(fig)
+    fig.text(0.1, 0.5, "first label", fontsize=10)
+    fig.text(0.2, 0.52, "second label", fontsize=10)  # on top of the first
+    fig.text(0.1, 0.1, "far away", fontsize=10)
+    assert overlapping_texts(fig) == [("first label", "second label")]
+    ax = fig.add_axes([0, 0, 1, 1])
+    ax.set_xlim(0, 4)
+    ax.set_ylim(0, 3)
+    ax.set_axis_off()
+    ax.add_patch(FancyBboxPatch((2.0, 2.0), 1.0, 0.5, boxstyle="round,pad=0"))
+    ax.text(2.5, 2.25, "a block title far too long for it", ha="center", va="center", fontsize=10)
+    ax.text(1.9, 2.25, "wire", ha="right", va="center", fontsize=10)  # beside the box: fine
+    ax.text(2.0, 1.9, "on the edge", ha="center", va="bottom", fontsize=10)
+    assert texts_off_their_boxes(fig) == [
+        "'a block title far too long for it' leaves its box",
+        "'on the edge' lies on a box",
+    ]
+
+
+def test_diagrams_are_readable_in_the_report():
+    """Figs 1 and 2 (afhsm.render.diagrams): every text at least MIN_FONT_PT at the report's size; in
+    Fig 2's block diagram no two texts overlap and every text stays inside its block, off the others
+    (Fig 2 was 16 in wide, shown at 0.75 in the report: 6.4 pt notes)."""
+    from afhsm.render import diagrams as D
+
+    with D._style_context():  # drawn as save_diagrams draws them
+        fig1, fig2 = D.draw_robot_geometry(), D.draw_architecture()
+        assert_readable(fig1, "fig01")
+        assert_readable(fig2, "fig02")
+        assert overlapping_texts(fig2) == []
+        assert texts_off_their_boxes(fig2) == []
+
+
 @pytest.fixture(scope="module")
 def scenario_data():
     import json

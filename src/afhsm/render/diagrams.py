@@ -626,7 +626,13 @@ def draw_architecture(config=None):
     ad_sign = "" if adapt == "derived" else "-"
     ad_note = "sign from V of Eq 46" if adapt == "derived" else "sign as printed, Eq 53"
 
-    W_, H_ = 16.0, 8.9
+    # Four columns on a canvas narrower than the report's column (style.REPORT_WIDTH_PX at 96 px/in):
+    # the report shows it at its own size, every text at its own point size.
+    #   top:     notes                              | Adaptive law (E)
+    #   row 1:   Desired traj. (A) -> Tracking errors (B) -> Sliding surfaces (C) -> Fuzzy estimator (D)
+    #   row 2:   Control law (G, three columns)                                  -> Range reduction (Hb)
+    #   row 3:   Nominal model (F) <- AMR plant (K) <- Saturation (J) <- Wheel-torque map (I)
+    W_, H_ = 11.9, 10.1
     with _style_context():
         fig = _new_figure((W_, H_))
         ax = fig.add_axes([0, 0, 1, 1])
@@ -634,11 +640,13 @@ def draw_architecture(config=None):
         ax.set_ylim(0, H_)
         ax.set_axis_off()
 
-        bw, gap, x_start = 2.4, 0.8, 0.4
-        col = [x_start + k * (bw + gap) for k in range(5)]
-        y1, h1 = 6.05, 1.7  # top row
-        y2, h2 = 3.75, 1.3  # control law row
-        y3, h3 = 1.1, 1.75  # actuator / plant row
+        bw, gap, x_start = 2.3, 0.72, 0.3
+        col = [x_start + k * (bw + gap) for k in range(4)]
+        y3, h3 = 0.72, 1.75  # actuator / plant row
+        y2, h2 = 3.27, 1.3  # control law row
+        y1, h1 = 5.42, 1.7  # error / surface / estimator row
+        y0, h0 = 7.72, 1.4  # adaptive law
+        yb, xl, yfb = 0.34, 0.15, 7.5  # feedback wire: bottom, left edge, over the error row
 
         c_ref, c_ctl, c_fz, c_act, c_pl = "#e6f4ea", "#eef3fb", "#fdf0e0", "#fff8d6", "#f4e4e4"
 
@@ -664,7 +672,7 @@ def draw_architecture(config=None):
             fc=c_ctl,
         )
         C = _block(
-            ax, col[2], y1, bw, h1, "Sliding surfaces", r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl, fs=9.4
+            ax, col[2], y1, bw, h1, "Sliding surfaces", r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl, fs=9.2
         )
         D = _block(
             ax,
@@ -676,14 +684,14 @@ def draw_architecture(config=None):
             r"$\hat\lambda_d = \psi_d(S_1,S_2)\,\Lambda_d$" + "\n(Eqs 32–37)\n7 Gaussian rules (Eqs 57–64)\n"
             f"c = [{cent}]",
             fc=c_fz,
-            fs=9.6,
+            fs=9.2,
         )
         E = _block(
             ax,
-            col[4],
-            y1,
+            col[3],
+            y0,
             bw,
-            h1,
+            h0,
             "Adaptive law",
             rf"$\dot\Lambda_d = {ad_sign}\eta\,\psi_d^T S_2$" + f"\n$\\eta$ = {eta:g} 1/s²\n({ad_note})",
             fc=c_fz,
@@ -692,7 +700,7 @@ def draw_architecture(config=None):
             ax,
             col[0],
             y2,
-            col[3] + bw - col[0],
+            col[2] + bw - col[0],
             h2,
             "Control law (Eq 44)",
             r"$\tau_w = -e_1 - e_2 - S_2 - \gamma\,\mathrm{sign}(S_2) - \hat\lambda_d - p + \ddot w_d$"
@@ -704,7 +712,7 @@ def draw_architecture(config=None):
         )
         Hb = _block(
             ax,
-            col[4],
+            col[3],
             y2,
             bw,
             h2,
@@ -714,7 +722,7 @@ def draw_architecture(config=None):
         )
         I_ = _block(
             ax,
-            col[4],
+            col[3],
             y3,
             bw,
             h3,
@@ -724,11 +732,11 @@ def draw_architecture(config=None):
             + r"nominal $I(w)$, $T(w)$"
             + "\n(Eq 19 inverted)",
             fc=c_act,
-            fs=9.6,
+            fs=9.2,
         )
         J = _block(
             ax,
-            col[3],
+            col[2],
             y3,
             bw,
             h3,
@@ -739,7 +747,7 @@ def draw_architecture(config=None):
         )
         K = _block(
             ax,
-            col[2],
+            col[1],
             y3,
             bw,
             h3,
@@ -751,29 +759,29 @@ def draw_architecture(config=None):
             + true_txt
             + "\nintegrated by RK4",
             fc=c_pl,
-            fs=9.2,
+            fs=9.0,
         )
         F_ = _block(
             ax,
-            col[1],
+            col[0],
             y3,
             bw,
             h3,
             "Nominal model term",
             r"$p = I^{-1}(-C\dot w - T^TFf)$" + "\n(Eq 18), Table 2 values,\n" + r"measured $w,\ \dot w$",
             fc=c_ctl,
-            fs=9.6,
+            fs=9.2,
         )
 
-        # AFHSM-only group
+        # AFHSM-only group: the estimator and its adaptive law, the caption inside, above the law
         from matplotlib.patches import FancyBboxPatch
 
-        gx0, gy0 = D["l"] - 0.22, y1 - 0.42
+        gx0, gy0, gx1, gy1 = D["l"] - 0.12, D["b"] - 0.12, D["r"] + 0.12, E["t"] + 0.5
         ax.add_patch(
             FancyBboxPatch(
                 (gx0, gy0),
-                E["r"] + 0.2 - gx0,
-                y1 + h1 + 0.2 - gy0,
+                gx1 - gx0,
+                gy1 - gy0,
                 boxstyle="round,pad=0,rounding_size=0.15",
                 fc="none",
                 ec="#c0661b",
@@ -783,40 +791,66 @@ def draw_architecture(config=None):
             )
         )
         ax.text(
-            E["r"] + 0.1,
-            gy0 + 0.06,
-            r"AFHSM only — classical SM runs the same loop with $\hat\lambda_d \equiv 0$",
-            ha="right",
-            va="bottom",
+            0.5 * (gx0 + gx1),
+            gy1 - 0.07,
+            "AFHSM only — classical SM runs the\n" + r"same loop with $\hat\lambda_d \equiv 0$",
+            ha="center",
+            va="top",
             fontsize=8.8,
             color="#c0661b",
             style="italic",
+            linespacing=1.3,
             zorder=4,
         )
 
         ym1 = A["cy"]
-        # top row: A -> B -> C -> D <-> E
-        _wire(ax, [(A["r"], ym1 + 0.25), (B["l"], ym1 + 0.25)], r"$w_d,\ \dot w_d$", offset=(0, 0.06))
+        # error row: A -> B -> C -> D, and D <-> E upwards
+        _wire(ax, [(A["r"], ym1), (B["l"], ym1)], r"$w_d,\ \dot w_d$", offset=(0, 0.06))
         _wire(ax, [(B["r"], ym1), (C["l"], ym1)], r"$e_1,\ e_2$", offset=(0, 0.06))
-        _wire(ax, [(C["r"], ym1), (D["l"], ym1)], r"$S_1,\ S_2$", offset=(0, 0.06))
-        _wire(ax, [(D["r"], ym1 + 0.3), (E["l"], ym1 + 0.3)], r"$\psi_d$", offset=(0, 0.06))
-        _wire(ax, [(E["l"], ym1 - 0.3), (D["r"], ym1 - 0.3)], r"$\Lambda_d$", offset=(0, 0.06))
-        # S2 to the adaptive law, over the top
-        ytop = y1 + h1 + 0.42
+        _wire(ax, [(C["r"], ym1), (D["l"], ym1)], r"$S_1,\ S_2$", offset=(-0.05, 0.06))
         _wire(
             ax,
-            [(C["cx"] + 0.5, C["t"]), (C["cx"] + 0.5, ytop), (E["cx"], ytop), (E["cx"], E["t"])],
+            [(D["cx"] - 0.45, D["t"]), (D["cx"] - 0.45, E["b"])],
+            r"$\psi_d$",
+            offset=(-0.1, 0),
+            ha="right",
+            va="center",
+        )
+        _wire(
+            ax,
+            [(D["cx"] + 0.45, E["b"]), (D["cx"] + 0.45, D["t"])],
+            r"$\Lambda_d$",
+            offset=(0.1, 0),
+            ha="left",
+            va="center",
+        )
+        # S2 to the adaptive law, up from the surfaces
+        _wire(
+            ax,
+            [(C["cx"] + 0.5, C["t"]), (C["cx"] + 0.5, E["cy"]), (E["l"], E["cy"])],
             r"$S_2$",
             at=1,
             offset=(0, 0.05),
         )
         # into the control law
-        _wire(ax, [(A["cx"], A["b"]), (A["cx"], G["t"])], r"$\ddot w_d$", offset=(0.12, -0.12), ha="left", va="center")
+        _wire(ax, [(A["cx"], A["b"]), (A["cx"], G["t"])], r"$\ddot w_d$", offset=(0.12, 0.0), ha="left", va="center")
         _wire(
-            ax, [(C["cx"], C["b"]), (C["cx"], G["t"])], r"$e_1,\ e_2,\ S_2$", offset=(0.12, 0.0), ha="left", va="center"
+            ax,
+            [(C["cx"], C["b"]), (C["cx"], G["t"])],
+            r"$e_1,\ e_2,\ S_2$",
+            offset=(-0.12, 0.0),
+            ha="right",
+            va="center",
         )
+        xj, yj = G["r"] - 0.3, G["t"] + 0.3  # round Range reduction, into the law's top
         _wire(
-            ax, [(D["cx"], D["b"]), (D["cx"], G["t"])], r"$\hat\lambda_d$", offset=(0.12, -0.16), ha="left", va="center"
+            ax,
+            [(D["l"] + 0.35, D["b"]), (D["l"] + 0.35, yj), (xj, yj), (xj, G["t"])],
+            r"$\hat\lambda_d$",
+            at=0,
+            offset=(0.1, -0.04),
+            ha="left",
+            va="center",
         )
         _wire(ax, [(F_["cx"], F_["t"]), (F_["cx"], G["b"])], r"$p$", offset=(0.12, 0.0), ha="left", va="center")
         # actuator chain
@@ -835,7 +869,7 @@ def draw_architecture(config=None):
         # disturbance into the plant
         _wire(
             ax,
-            [(K["cx"] + 0.55, y2 - 0.08), (K["cx"] + 0.55, K["t"])],
+            [(K["cx"] + 0.55, G["b"] - 0.22), (K["cx"] + 0.55, K["t"])],
             r"$\delta(t)$ (Eq 10)",
             offset=(0.12, 0.02),
             ha="left",
@@ -846,10 +880,9 @@ def draw_architecture(config=None):
         jx = 0.5 * (F_["r"] + K["l"])
         _wire(ax, [(K["l"], ym3), (F_["r"], ym3)], r"$w,\ \dot w$", offset=(0, 0.06))
         _dot(ax, (jx, ym3))
-        yb, xl = 0.5, 0.16
         _wire(
             ax,
-            [(jx, ym3), (jx, yb), (xl, yb), (xl, ytop), (B["cx"], ytop), (B["cx"], B["t"])],
+            [(jx, ym3), (jx, yb), (xl, yb), (xl, yfb), (B["cx"], yfb), (B["cx"], B["t"])],
             r"measured $w,\ \dot w$ (feedback)",
             at=1,
             offset=(0, 0.05),
@@ -858,7 +891,7 @@ def draw_architecture(config=None):
         # notes in the free corner
         ax.text(
             col[0] + 0.05,
-            y3 + h3 - 0.05,
+            E["t"],
             "Signals are 3-vectors $[x, y, \\theta]$\n(accelerations in m/s², rad/s²)\n"
             "except the 4 wheel torques (N m).\n"
             "Controller: nominal Table 2\nparameters; plant: perturbed.",
@@ -869,7 +902,7 @@ def draw_architecture(config=None):
             linespacing=1.45,
         )
 
-        fig.text(0.5, 0.985, FIG2_TITLE, ha="center", va="top", fontsize=13, weight="bold")
+        fig.text(0.5, 0.99, FIG2_TITLE, ha="center", va="top", fontsize=13, weight="bold")
     return fig
 
 
