@@ -69,7 +69,9 @@ def _run(args) -> int:
             **series,
             **stats,
             transient_s=np.array(transient),
-            settled=np.array([[res.metrics[f"{k}_{a}"] for k in ("t_settle", "t_maxss", "maxss")] for a in WINDOW_AXES]),
+            settled=np.array(
+                [[res.metrics[f"{k}_{a}"] for k in ("t_settle", "t_maxss", "maxss")] for a in WINDOW_AXES]
+            ),
             meta=np.array(json.dumps(meta, sort_keys=True)),
         )
     metrics = {k: v for k, v in res.metrics.items()}
