@@ -151,7 +151,7 @@ claims:
         rmse_theta 0.0494 rad (SM) vs 0.0520 rad (AFHSM), ratio 1.052, beyond its tie limit
         8e-8 (the heading RMS is the initial error's decay, independent of the control rate:
         dt slope 0.00, results/tables/control_rate.csv); max |e_theta| after the transient
-        5.72 mrad vs 6.13 mrad (results/tables/summary.csv).  At equal gamma AFHSM's heading RMS
+        0.442 mrad vs 0.471 mrad (results/tables/summary.csv).  At equal gamma AFHSM's heading RMS
         is 0.02 % and 0.08 % below SM's (ratios 0.9998 at SM's gamma, 0.9992 at AFHSM's, each
         beyond its equal-gain tie limit, below 3e-8): the order flips with the gain, so the
         difference is the switching gain's.
@@ -189,13 +189,16 @@ claims:
       estimate leaves |lambda_o - lambda_hat| above gamma at the turns and at the final stop,
       where its error grows to tens of millimetres.  At equal gamma AFHSM's post-transient
       position maximum is the lower one (ratios 0.98-1.00 at SM's gamma, 0.74, 0.83 at
-      AFHSM's), so the position difference is the switching gain's.
+      AFHSM's), so the position difference is the switching gain's.  The heading maxima
+      differ by 3-7 % and AFHSM's stays the higher one at equal gamma on the triangle.
     evidence:
       triangle: >
         max ||e_xy|| after the transient 0.281 mm (SM) vs 16.6 mm (AFHSM), ratio 59; max
-        |e_theta| 5.72 mrad vs 6.13 mrad, ratio 1.07 (tie limit 8e-7)
-        (results/tables/summary.csv); equal gamma: maxss_pos 0.996, maxss_theta 0.998 at SM's
-        gamma and 0.74, 0.997 at AFHSM's gamma (limits at most 1.1e-6: AFHSM lower).
+        |e_theta| 0.442 mrad vs 0.471 mrad, ratio 1.065 (tie limit 2e-9), both at 100.3 s in
+        windows settled from 7.3 s (results/tables/summary.csv: t_settle_*, t_maxss_*; a
+        fixed window from 5 s read 5.72 vs 6.13 mrad, the tail of the 45 deg initial
+        transient); equal gamma: maxss_pos 0.996, maxss_theta 1.021 at SM's gamma and 0.74,
+        1.10 at AFHSM's gamma (limits below 1e-8: position lower, heading higher).
       convex: >
         max ||e_xy|| after the transient 0.295 mm (SM) vs 25.6 mm (AFHSM), ratio 87; max
         |e_theta| 0.403 vs 0.414 mrad, ratio 1.026 (limit 3e-9); equal gamma: 0.979, 0.998 at
