@@ -117,6 +117,23 @@ def test_hash_changes_with_a_module_in_the_closure_only(toy):
     assert CodeTree({"pkg": toy}).hash("a") != h0
 
 
+def test_a_packages_templates_are_hashed_with_it_and_nowhere_else(toy):
+    """A template (HTML, stylesheet) of package pkg.web reruns what imports pkg.web only."""
+    web = toy / "web"
+    (web / "templates").mkdir(parents=True)
+    (web / "__init__.py").write_text("")
+    (web / "templates" / "page.html.j2").write_text("<p>{{ x }}</p>\n")
+    (toy / "e.py").write_text("from . import web\n")
+    t = CodeTree({"pkg": toy})
+    assert t.templates("pkg.web") == [str(web / "templates" / "page.html.j2")]
+    assert t.templates("pkg.e") == [] and t.templates("pkg") == []
+    h_e, h_a = t.hash("e"), t.hash("a")
+    (web / "templates" / "page.html.j2").write_text("<p>{{ y }}</p>\n")
+    (web / "templates" / "style.css").write_text("p{}\n")
+    t = CodeTree({"pkg": toy})
+    assert t.hash("e") != h_e and t.hash("a") == h_a
+
+
 def test_notebook_imports_are_found(tree):
     mods = tree.script_imports(ROOT / "notebooks" / "walkthrough.py")
     assert {"afhsm", "afhsm.model", "afhsm.simulate", "afhsm.trajectory"} <= set(mods)

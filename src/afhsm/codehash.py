@@ -5,7 +5,10 @@ reruns a job when a param changes.  The closure is computed from the source (eve
 ``import`` / ``from ... import`` statement, at module level or inside a function,
 found with :mod:`ast`), not typed by hand, so a module a job imports cannot be left
 out.  Only the project's own packages are followed (third-party code is pinned by
-the environment, not by this hash).
+the environment, not by this hash).  A package's ``templates/`` folder (the HTML
+templates and stylesheet of :mod:`afhsm.render.html`) is source of that package: its
+files are hashed with the package's ``__init__``, so a template edit reruns exactly the
+jobs whose code imports the package that renders it.
 
 Standard library only: the Snakefile imports this before scheduling any job.
 """
@@ -19,6 +22,10 @@ import sys
 from collections.abc import Iterable, Mapping
 
 __all__ = ["CodeTree"]
+
+
+#: a package's folders that hold source which is not Python: hashed with the package
+TEMPLATE_DIRS = ("templates",)
 
 
 class CodeTree:
@@ -177,10 +184,29 @@ class CodeTree:
             todo.extend(self.imports(m) - seen)
         return sorted(seen)
 
+    def templates(self, name: str) -> list[str]:
+        """The files of package ``name``'s :data:`TEMPLATE_DIRS` (sorted paths; [] for a
+        plain module or a package without one): source that is not Python."""
+        if not self._is_package(name):
+            return []
+        base = os.path.dirname(self.module_file(name))
+        out = []
+        for sub in TEMPLATE_DIRS:
+            for folder, dirs, files in os.walk(os.path.join(base, sub)):
+                dirs[:] = sorted(d for d in dirs if d != "__pycache__")
+                out += [os.path.join(folder, f) for f in files if not f.endswith((".pyc", ".tmp"))]
+        return sorted(out)
+
     def hash(self, *entry_modules: str, prune: Iterable[str] = ()) -> str:
-        """sha256 (16 hex digits) of the closure's module names and source bytes."""
+        """sha256 (16 hex digits) of the closure's module names and source bytes (a package's
+        templates with it, each under its path relative to the package)."""
         h = hashlib.sha256()
         for m in self.closure(*entry_modules, prune=prune):
-            with open(self.module_file(m), "rb") as fh:
+            path = self.module_file(m)
+            with open(path, "rb") as fh:
                 h.update(m.encode() + b"\0" + fh.read() + b"\0")
+            for t in self.templates(m):
+                with open(t, "rb") as fh:
+                    rel = os.path.relpath(t, os.path.dirname(path)).replace(os.sep, "/")
+                    h.update(f"{m}:{rel}".encode() + b"\0" + fh.read() + b"\0")
         return h.hexdigest()[:16]
