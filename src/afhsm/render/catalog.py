@@ -216,3 +216,13 @@ def _waypoints_on_path(waypoints: np.ndarray, series: dict, scenario: str):
         stacklevel=3,
     )
     return None
+
+
+def scenario_order(scenarios: dict) -> list[str]:
+    """Scenario names in the paper's order: by ``first_figure`` (scenario 1 = Figs 3-12 first),
+    scenarios without a figure number after them in config order."""
+    names = list(scenarios)
+    return sorted(
+        names,
+        key=lambda n: (scenarios[n].get("first_figure") is None, scenarios[n].get("first_figure") or 0, names.index(n)),
+    )

@@ -29,8 +29,9 @@ from .._cli import command
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
-from .catalog import figure_specs
+from .catalog import figure_specs, scenario_order
 from .estimator_report import estimator_section_html
+from .series import figure_series
 from .style import embed_png
 
 __all__ = ["build_report", "without_images"]
@@ -389,28 +390,6 @@ FIG12_CAPTIONS = {
         "per-wheel saturation Eq (27), uncertain plant Eq (1)."
     ),
 }
-
-
-def scenario_order(scenarios: dict) -> list[str]:
-    """Scenario names in the paper's order: by ``first_figure`` (scenario 1 = Figs 3-12 first),
-    scenarios without a figure number after them in config order."""
-    names = list(scenarios)
-    return sorted(
-        names,
-        key=lambda n: (scenarios[n].get("first_figure") is None, scenarios[n].get("first_figure") or 0, names.index(n)),
-    )
-
-
-def figure_series(simdir, sc: str) -> dict | None:
-    """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
-    from .series import load_series
-
-    if simdir is None:
-        return None
-    paths = {c: Path(simdir) / f"{sc}_{c}.npz" for c in ("sm", "afhsm")}
-    if not all(p.is_file() for p in paths.values()):
-        return None
-    return {c: load_series(p, controller=c, scenario=sc) for c, p in paths.items()}
 
 
 def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> str:

@@ -238,3 +238,13 @@ def _tau_limit(data) -> float:
 
 def _wrap_deg(a):
     return (np.asarray(a) + 180.0) % 360.0 - 180.0
+
+
+def figure_series(simdir, sc: str) -> dict | None:
+    """The SM and AFHSM series of a scenario for the agreement sentences, or None if absent."""
+    if simdir is None:
+        return None
+    paths = {c: Path(simdir) / f"{sc}_{c}.npz" for c in ("sm", "afhsm")}
+    if not all(p.is_file() for p in paths.values()):
+        return None
+    return {c: load_series(p, controller=c, scenario=sc) for c, p in paths.items()}

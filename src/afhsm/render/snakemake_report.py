@@ -205,8 +205,7 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
 
 def caption_stems(cfg: dict) -> list[tuple[str, object]]:
     """``(scenario, FigureSpec)`` of every scenario figure, in paper order."""
-    from .catalog import figure_specs
-    from .report import scenario_order
+    from .catalog import figure_specs, scenario_order
 
     out = []
     for sc in scenario_order(cfg["scenarios"]):
@@ -258,7 +257,7 @@ def _paper_caption(captions: Path, number, kind: str) -> str:
 def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]:
     """Write the landing page, the verdict table and every scenario figure caption; return the paths."""
     from .captions import agreement_sentence
-    from .report import figure_series
+    from .series import figure_series
 
     check = recompute(results / "paper_check.json")  # never the stored counts or labels
     ref_path = results / "reference_check.json"
