@@ -8,6 +8,7 @@ import pytest
 
 from afhsm.fuzzy import fuzzy_basis
 from afhsm.render import estimator_report as ER
+from afhsm.render.html import render
 from afhsm.simulate import Setup, simulate
 from afhsm.study import estimator as E
 from afhsm.study import robustness as R
@@ -219,7 +220,7 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
             == 0
         )
         assert (tmp_path / "estimator" / f"{sc}.png").stat().st_size > 10_000
-    html = ER.estimator_section_html(tiny, tmp_path)
+    html = render("estimator.html.j2", est=ER.estimator_section(tiny, tmp_path), images=True)
     assert "integral action on S2" in html and "identity" in html
     assert html.count("<img") == 2 and "share γ_i &gt; |λ_o,i − λ̂_i|" in html
 

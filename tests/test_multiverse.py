@@ -369,13 +369,15 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     flips = list(csv.DictReader(open(out / "flip_points.csv")))
     assert {"claim", "scenario", "choice", "default", "flip_value"} <= set(flips[0])
     assert (out / "all_claims_hold.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
-    from afhsm.render.multiverse_report import deciding_choice, multiverse_section_html
+    from afhsm.render.html import render
+    from afhsm.render.multiverse_report import deciding_choice, multiverse_section
 
     assert deciding_choice("energy", "convex", out).split(" ")[0] in {r["choice"] for r in sens}
     assert deciding_choice("energy", "convex", out.parent) == deciding_choice("energy", "convex", out)
     with pytest.raises(ValueError, match="no-such-claim"):
         deciding_choice("no-such-claim", "convex", out)
-    assert "<table>" in multiverse_section_html(out)
+    html = render("multiverse.html.j2", mv=multiverse_section(out), images=True)
+    assert "<table>" in html and html.count("<img") == 1 + (out / "specification_curve.png").exists()
 
 
 def test_deciding_choice_marks_a_first_rank_carried_by_a_diverged_trajectory(tmp_path):

@@ -177,7 +177,11 @@ def test_the_rules_variant_is_a_valid_configuration(base_config):
 
 
 def test_the_report_shows_each_rule_side_by_side_or_says_where_they_are(tmp_path):
-    from afhsm.render.multiverse_report import by_rule_html
+    from afhsm.render.html import render
+    from afhsm.render.multiverse_report import by_rule_section
+
+    def by_rule_html(d, joint):
+        return render("multiverse_by_rule.html.j2", mv_by_rule=by_rule_section(d, joint))
 
     head = "gain_rule,claim,scenario,n,holds,fraction,ci_low,ci_high,interval_method,diverged,inconclusive,undefined\n"
     (tmp_path / "hold_fractions_by_rule.csv").write_text(

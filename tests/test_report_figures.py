@@ -74,7 +74,7 @@ def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_pa
     fig17 = next(c for c in scen if "<b>Figure 17.</b>" in c)
     assert "Disagrees with the paper" in fig7 and "Agrees with the paper" in fig17
     fig10 = next(c for c in scen if "<b>Figure 10.</b>" in c)
-    assert "Agrees with the paper: AFHSM&#x27;s RMS generalised force" in fig10
+    assert "Agrees with the paper: AFHSM&#39;s RMS generalised force" in fig10
 
 
 def test_figure_caption_and_verdict_never_disagree(tmp_path):

@@ -28,7 +28,6 @@ rule report:
         sims=expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
         npz=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         summary="results/tables/summary.csv",
-        summary_html="results/tables/summary.html",
         errata="results/tables/errata.json",
         equal_gain="results/tables/equal_gain.csv",
         robustness=[

@@ -2,7 +2,8 @@
 
 ``estimator_figure`` draws one scenario from the ``{scenario}.npz`` that
 :func:`afhsm.study.estimator.run_diagnostics` writes (10 ms bins of the 1 kHz signals);
-``estimator_section_html`` builds the report section from the CSV tables.
+``estimator_section`` gathers the report section's data from the CSV tables (the template
+``estimator.html.j2`` of :mod:`afhsm.render.html` draws it).
 
     afhsm estimator-figure --data results/estimator/triangle.npz --out results/estimator/triangle.png
 """
@@ -21,7 +22,7 @@ from .._cli import command
 from .._io import reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
-__all__ = ["estimator_figure", "load_figure_data", "estimator_section_html", "main"]
+__all__ = ["estimator_figure", "load_figure_data", "estimator_section", "main"]
 
 
 # ----------------------------------------------------------------------------- figure
@@ -184,17 +185,9 @@ def _cell(r: dict, c: str) -> str:
     return _f(r[c], _FORMATS.get(c, ".3g"))
 
 
-def _html_table(rows, cols, heads=None) -> str:
-    import html
-
-    heads = heads or cols
-    return (
-        '<div style="overflow-x:auto"><table class="summary"><thead><tr>'
-        + "".join(f"<th>{html.escape(h)}</th>" for h in heads)
-        + "</tr></thead><tbody>"
-        + "".join("<tr>" + "".join(f"<td>{html.escape(_cell(r, c))}</td>" for c in cols) + "</tr>" for r in rows)
-        + "</tbody></table></div>"
-    )
+def _table(rows, cols, heads=None) -> dict:
+    """A table's data for the ``table`` macro: ``heads`` (default ``cols``) over the formatted cells."""
+    return {"head": heads or cols, "rows": [[_cell(r, c) for c in cols] for r in rows]}
 
 
 RUN_HEADS = [
@@ -281,15 +274,14 @@ def _scaling_effect(runs: list[dict], est: list[dict]) -> str:
     return " ".join(out) + verdict
 
 
-def estimator_section_html(cfg: dict, results) -> str:
-    """HTML fragment: estimator diagnostics, input scaling, Eq (55) on the faced gap.
+def estimator_section(cfg: dict, results) -> dict:
+    """The section's data (``estimator.html.j2``): estimator diagnostics, input scaling, Eq (55)
+    on the faced gap.
 
     Reads ``results/tables/estimator*.csv``, ``results/robustness/eq55*.csv`` and the
-    figures ``results/estimator/{scenario}.png`` (embedded as base64).
+    figures ``results/estimator/{scenario}.png`` (the report embeds them).
     """
-    import html
-
-    from .style import embed_png
+    from .style import report_image
 
     results = Path(results)
     est = _read_csv(results / "tables" / "estimator.csv")
@@ -302,15 +294,7 @@ def estimator_section_html(cfg: dict, results) -> str:
     for sc in scenario_order(cfg):
         p = results / "estimator" / f"{sc}.png"
         if p.exists():
-            figs.append(
-                f"<figure>{embed_png(p, f'estimator diagnostics {sc}')}"
-                f"<figcaption>{html.escape(sc)}: left, λ̂ (blue: paper's memberships; orange dashed: "
-                "input-scaled) against the lumped uncertainty λ_o (grey: 1 kHz envelope; black: 0.5 s moving "
-                "mean of the 1 kHz signal) and the integral action η|ψ̄|²∫S2 (green dotted); right, the gap "
-                "|λ_o − λ̂| the switching term must dominate, against γ, with the intervals where Eq (55) "
-                "fails shaded. Not a figure of the paper: the paper shows no estimator signal."
-                "</figcaption></figure>"
-            )
+            figs.append({"image": report_image(p, f"estimator diagnostics {sc}"), "scenario": sc})
     gains = sorted({float(r["integral_gain"]) for r in runs if r.get("integral_gain")})
     ia = [float(r["integral_action_rel_error"]) for r in est if r["variant"] == "none"]
     run_cols = ["scenario", "variant", "status", "rel_spread_max", "rel_spread_max_after_transient", *CLAIM_METRICS]
@@ -345,58 +329,32 @@ def estimator_section_html(cfg: dict, results) -> str:
         "B_diag_max",
         "B_offdiag_max",
     ]
-    bmin = min(float(r["B_diag_min"]) for r in eq55)
-    bmax = max(float(r["B_diag_max"]) for r in eq55)
-    offm = max(float(r["B_offdiag_max"]) for r in eq55)
-    scale = ", ".join(f"{v:g}" for v in ctl["membership_input_scale"])
-    effect = _scaling_effect(runs, est)
-    return f"""
-<p><b>An addition to the paper.</b> The paper shows no estimator signal. Here, from full-rate (1 kHz, every
-control step) re-runs of the default AFHSM runs: the fuzzy estimate λ̂ = ψ·Λ (Eq 32) against the lumped
-uncertainty λ_o it is meant to learn (Eq 30), how much each rule's activation ψ_l moves, and how far Λ gets
-towards the optimal Λ* of Eq (38) (Λ*_i = c_i·1, c_i the mid-range of λ_o,i, as in the gain design).</p>
-<p><b>The printed rule base is integral action on S2.</b> Every rule uses unit-width Gaussians centred at
-k_l·c_j (Eqs 57-64), so ∏_j exp(−(e_j − k_l c_j)²) = exp(−|e|²)·exp(2k_l c·e − k_l²|c|²) and the common factor
-cancels in Eq (35): ψ_l = softmax_l(2k_l z − k_l²|c|²) with the scalar z = c·e (<code>afhsm.fuzzy</code>). The
-errors are millimetres, so z ≈ 0 and ψ(t) ≈ ψ̄, nearly constant. Then dλ̂_i/dt = ψ·Λ̇_i + Λ_i·ψ̇ ≈
-η|ψ̄|²S2_i (update law Λ̇_i = ηψS2_i), i.e. λ̂_i(t) ≈ η|ψ̄|²∫S2_i dt: an integral of S2 with gain
-η|ψ̄|² = {", ".join(f"{g:.3g}" for g in gains)} 1/s² (η = {eta:g}). Measured: λ̂ differs from that integral by
-at most {100 * max(ia):.2g} % of max|λ̂| (paper's memberships). Λ ends at the fraction of Λ* given below
-(norm ratio ‖Λ_i(T)‖/‖Λ*_i‖ and projection Λ_i(T)·Λ*_i/‖Λ*_i‖²). Λ* is the sup-norm optimum, the
-mid-range of the 1 kHz λ_o, which the switching term's ripple through B − I dominates on θ; the time mean of
-λ_o (the least-squares constant) and λ̂(T) as a fraction of it are given beside it.</p>
-<p><b>Input-scaled memberships</b> (<code>control.membership_scaling: error_scale</code>, off by default): each
-input e_j is divided by s_j = ({scale}) (m, m, rad, m/s, m/s, rad/s) before the memberships, so the
-post-transient errors span the ±3c_j range of the rule centres. The table shows what that changes: the
-activation spread (max − min of ψ_l over the run, relative to its mean; largest over the 7 rules) and the
-claim metrics (RMS errors in m, m, rad; energy; total variation of the generalised force, 1 kHz).</p>
-{_html_table(afr, run_cols, RUN_HEADS)}
-<p>Per axis (λ in m/s², rad/s² for θ):</p>
-{_html_table(est, est_cols, EST_HEADS)}
-<p>{effect}</p>
-{"".join(figs)}
-<h3>Eq (55) on what the controller faces</h3>
-<p>Substituting Eq (44) into Eq (43): e2_dot = −e1 − e2 − S2 − γ sign(S2) + (λ_o − λ̂). The switching term
-dominates what the controller really faces where γ_i &gt; |λ_o,i − λ̂_i| (SM: λ̂ = 0). The paper's Eq (55)
-uses e_d = λ_o − ψ_dΛ*, the residual after the optimal Λ* that the estimator does not reach; its share is kept
-beside it. Shares are over every control step (1 kHz). The proof of Eqs (46)-(55) takes the input gain as the
-identity; the loop's realised input gain B(θ(t)) (<code>afhsm.controllers.input_gain</code>) has diagonal
-{bmin:.3g}–{bmax:.3g} and off-diagonal row sums up to {offm:.3g} on these runs, so even the faced condition is
-not exactly the sliding condition (the gain design divides through B).</p>
-{_html_table(eq55, eq_cols, EQ_HEADS)}
-<p>Intervals where the faced condition fails (failing stretches closer than
-{float(cfg["estimator"]["eq55_merge_gap_s"]):g} s merged; t0, t1 first and last failing step; peak excess
-max(|λ_o − λ̂| − γ) in m/s², rad/s² for θ):</p>
-{
-        _html_table(
-            iv,
-            ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
-            ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"],
-        )
-        if iv
-        else "<p>none</p>"
+    return {
+        "figures": figs,
+        "gains": ", ".join(f"{g:.3g}" for g in gains),
+        "eta": f"{eta:g}",
+        "integral_error": f"{100 * max(ia):.2g}",
+        "scale": ", ".join(f"{v:g}" for v in ctl["membership_input_scale"]),
+        "runs": _table(afr, run_cols, RUN_HEADS),
+        "estimates": _table(est, est_cols, EST_HEADS),
+        "effect": _scaling_effect(runs, est),
+        "B_diag": (
+            f"{min(float(r['B_diag_min']) for r in eq55):.3g}",
+            f"{max(float(r['B_diag_max']) for r in eq55):.3g}",
+        ),
+        "B_offdiag": f"{max(float(r['B_offdiag_max']) for r in eq55):.3g}",
+        "eq55": _table(eq55, eq_cols, EQ_HEADS),
+        "merge_gap": f"{float(cfg['estimator']['eq55_merge_gap_s']):g}",
+        "intervals": (
+            _table(
+                iv,
+                ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"],
+                ["scenario", "run", "axis", "t0 (s)", "t1 (s)", "peak excess", "failing steps"],
+            )
+            if iv
+            else None
+        ),
     }
-"""
 
 
 # ----------------------------------------------------------------------------- CLI

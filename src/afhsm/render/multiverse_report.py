@@ -1,6 +1,7 @@
 """Report section "What decides each verdict" from ``results/multiverse/``.
 
-``multiverse_section_html(results_dir)`` -> HTML fragment (figure embedded);
+``multiverse_section(results_dir)`` -> the section's data (figures as files), which the
+template ``multiverse.html.j2`` of :mod:`afhsm.render.html` draws;
 ``deciding_choice(claim_id, scenario, results_dir)`` -> the most influential choice
 of a claim in a scenario, for the headline's "deciding assumption" column;
 ``afhsm multiverse-figures --results DIR --out sensitivity.png`` draws the
@@ -10,7 +11,6 @@ influence figure (one panel per comparative claim and scenario).
 from __future__ import annotations
 
 import argparse
-import html
 import json
 import math
 import sys
@@ -18,9 +18,9 @@ from pathlib import Path
 
 from .._cli import command
 from .._io import read_rows
-from .style import embed_png
+from .style import report_image
 
-__all__ = ["multiverse_section_html", "deciding_choice", "plot_sensitivity"]
+__all__ = ["by_rule_section", "multiverse_section", "deciding_choice", "plot_sensitivity"]
 
 TOP = 8  # choices per panel
 
@@ -223,159 +223,119 @@ def _flip_cell(f: dict) -> str:
     return _fmt_level(f["flip_value"]) if f["flip_value"] != "" else "no flip in range"
 
 
-def _e(x) -> str:
-    return html.escape(str(x))
-
-
-def by_rule_html(d: Path, joint: dict) -> str:
-    """Each gain rule's hold fractions over the design, side by side (never pooled)."""
+def by_rule_section(d: Path, joint: dict) -> dict:
+    """Each gain rule's hold fractions over the design, side by side (never pooled)
+    (``multiverse_by_rule.html.j2``): ``others``, the rules judged at the printed setting only;
+    ``rules`` / ``rows`` / ``joint``, the table when two rules or more ran over the design."""
     from ..rules import GAIN_RULES
 
     p = d / "hold_fractions_by_rule.csv"
     if not p.exists():
-        return ""
+        return {"others": [], "rules": None}
     rows = _rows(p)
     rules = list(dict.fromkeys(r["gain_rule"] for r in rows))
     by = joint.get("by_gain_rule") or {}
-    others = [r for r in by if r not in rules]
-    scope = (
-        f"<p>The other gain rules ({', '.join(_e(GAIN_RULES[r].label) for r in others)}) are judged at the "
-        "printed setting only in this run (the per-rule verdict table); "
-        "<code>config/variants/multiverse_rules.yaml</code> judges every rule over the design.</p>"
-        if others
-        else ""
-    )
+    others = [GAIN_RULES[r].label for r in by if r not in rules]
     if len(rules) < 2:
-        return scope
+        return {"others": others, "rules": None}
 
     def cell(r):
         if r["n"] in ("0", ""):
             return "undefined everywhere"
-        und = f", {_e(r['undefined'])} undefined" if int(r["undefined"]) else ""
+        und = f", {r['undefined']} undefined" if int(r["undefined"]) else ""
         return (
             f"{float(r['fraction']) * 100:.1f} % [{float(r['ci_low']) * 100:.1f}, {float(r['ci_high']) * 100:.1f}]"
-            f" of {_e(r['n'])}{und}"
+            f" of {r['n']}{und}"
         )
 
     keyed = {(r["gain_rule"], r["claim"], r["scenario"]): r for r in rows}
     pairs = list(dict.fromkeys((r["claim"], r["scenario"]) for r in rows))
-    body = "".join(
-        f"<tr><td>{_e(c)}</td><td>{_e(s)}</td>" + "".join(f"<td>{cell(keyed[(g, c, s)])}</td>" for g in rules) + "</tr>"
-        for c, s in pairs
-    )
-    joint_row = "".join(
-        "<td>"
-        + (
+    return {
+        "others": others,
+        "rules": [GAIN_RULES[g].label for g in rules],
+        "rows": [[c, s, *(cell(keyed[(g, c, s)]) for g in rules)] for c, s in pairs],
+        "joint": [
             "—"
             if not (by.get(g) or {}).get("design")
             else f"{by[g]['design']['n_all_hold']} of {by[g]['design']['n_defined']}"
-        )
-        + "</td>"
-        for g in rules
-    )
-    head = "".join(f"<th>{_e(GAIN_RULES[g].label)}</th>" for g in rules)
-    return f"""<h3 id="multiverse-by-rule">Hold fractions per gain rule</h3>
-<p>Each gain rule is a fork: its runs at every design point are judged against its own resolution rows, and the
-rules are shown side by side, never pooled. A rule without gains at a point (no fixed point of the measured
-rule) gives no verdict there; its fraction is over the points where it is defined.</p>{scope}
-<table><thead><tr><th>claim</th><th>scenario</th>{head}</tr></thead><tbody>{body}
-<tr><td colspan="2"><b>all comparative claims at once</b></td>{joint_row}</tr></tbody></table>"""
+            for g in rules
+        ],
+    }
 
 
-def multiverse_section_html(results_dir) -> str:
-    """The "What decides each verdict" section (an HTML fragment, figure embedded)."""
+def multiverse_section(results_dir) -> dict:
+    """The "What decides each verdict" section's data (``multiverse.html.j2``)."""
     d = Path(results_dir)
     joint = json.loads((d / "joint.json").read_text())
     holds = _rows(d / "hold_fractions.csv")
     sens = _rows(d / "sensitivity.csv")
     flips = _rows(d / "flip_points.csv")
     method = joint["method"]
-    method_is_morris = str(method).lower() == "morris"
     rows = []
     for h in holds:
         ranked_all = _ranked(sens, h["claim"], h["scenario"])
         ranked = ranked_all[:3]
         order = _clean_order(ranked_all)
-        tops = "<br>".join(
-            f"{_e(r['choice'])}: "
+        tops = [
+            f"{r['choice']}: "
             + (
-                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}{_e(_clean_text(order, r))}"
+                f"μ* {float(r['mu_star']):.3g}, σ {float(r['sigma']):.3g}{_clean_text(order, r)}"
                 if _influence_key(r) == "mu_star"
                 else f"ST {float(r['ST']):.3g} ± {float(r['ST_conf']):.2g}, "
                 f"S1 {float(r['S1']):.3g} ± {float(r['S1_conf']):.2g}"
             )
-            + f" ({_e(_flip_text(flips, h['claim'], h['scenario'], r['choice']))})"
+            + f" ({_flip_text(flips, h['claim'], h['scenario'], r['choice'])})"
             for r in ranked
-        )
+        ]
         rows.append(
-            f"<tr><td>{_e(h['claim'])}</td><td>{_e(h['scenario'])}</td>"
-            f"<td>{float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
-            f"{float(h['ci_high']) * 100:.1f}] of {_e(h['n'])}"
-            f"{' (' + _e(h['diverged']) + ' diverged)' if int(h['diverged']) else ''}</td><td>{tops}</td></tr>"
+            {
+                "claim": h["claim"],
+                "scenario": h["scenario"],
+                "holds": f"{float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
+                f"{float(h['ci_high']) * 100:.1f}] of {h['n']}"
+                + (f" ({h['diverged']} diverged)" if int(h["diverged"]) else ""),
+                "tops": tops,
+            }
         )
     frows = [
-        f"<tr><td>{_e(f['claim'])}</td><td>{_e(f['scenario'])}</td><td>{_e(f['choice'])}</td>"
-        f"<td>{_e(_fmt_level(f['default']))}</td><td>{'holds' if f['holds_at_default'] == 'True' else 'fails'}</td>"
-        f"<td>{_e(_flip_cell(f))}</td></tr>"
+        [
+            f["claim"],
+            f["scenario"],
+            f["choice"],
+            _fmt_level(f["default"]),
+            "holds" if f["holds_at_default"] == "True" else "fails",
+            _flip_cell(f),
+        ]
         for f in flips
         if f["flip_value"] != ""
     ]
-    nflip = len(flips) - len(frows)
     near = joint.get("nearest")
-    if near:
-        changed = ", ".join(f"<code>{_e(k)}</code> = {_e(_fmt_level(str(v)))}" for k, v in near["changed"].items())
-        near_html = (
-            f"<p>Nearest setting to the defaults where every comparative claim holds (range-normalised "
-            f"distance {near['distance']:.3g}): {changed}. Shipped as "
-            f"<code>config/variants/all_claims_hold.yaml</code> with its verdict table; a finding, not "
-            f"the default.</p>"
-        )
-    else:
-        near_html = "<p>No design point has every comparative claim holding at once.</p>"
     spec = d / "specification_curve.png"
-    spec_html = (
-        f"<figure>{embed_png(spec)}<figcaption>Specification curves: every design point "
-        "sorted by each claim's response, marked by its verdict, with the level of the three most influential "
-        "choices beneath.</figcaption></figure>"
-        if spec.exists()
-        else ""
-    )
     png = d / "sensitivity.png"
-    img = embed_png(png) if png.exists() else ""
-    return f"""
-<p>Every value the paper leaves open has a declared range (<code>config/assumptions.yaml</code>, field
-<code>range</code>); the multiverse varies all of them at once ({_e(method)} design, {joint["n_points"]} points, both
-scenarios, SM and AFHSM at every point) and judges each comparative claim with paper_check. The response is the
-worst metric of each claim, max<sub>k</sub> log(AFHSM/SM)<sub>k</sub> (the claim holds when it is below 0).
-Divergence is counted one way in the response and the verdict (holds exactly when the response is below 0):
-only SM diverged counts as −log 100 (AFHSM's error is the lower), AFHSM diverged as +log 100, both as 0 (no
-comparison, not holding). One such point can carry the Morris μ* of the choices stepped next to it, so where a
-trajectory holds a diverged run the table also gives μ* and the rank over the other trajectories: a rank that
-moves there is fragile. Every point reads the same noise sequence (common random numbers), so an elementary
-effect is the choice's, never a new draw. Hold-fraction intervals respect the design: a bootstrap over the
-Morris trajectories (the independent units; the points of one trajectory are correlated), Wilson only on the
-quasi-uniform Sobol design. Flip points: one choice at a time, the others at their defaults, every verdict
-change on the grid refined by bisection; where the verdict changes more than once in range it is a flip band.</p>
-<p><b>All comparative claims at once:</b> {joint["fraction_all_hold"] * 100:.1f} % of the design points
-[{joint["interval"][0] * 100:.1f}, {joint["interval"][1] * 100:.1f}] (95 %, {
-        _e(joint.get("interval_method", "wilson"))
-    }). {_e(joint["note"])}</p>
-{near_html}
-{by_rule_html(d, joint)}
-<figure>{img}<figcaption>Influence of each choice on each claim (top {TOP} by {"μ*" if method_is_morris else "ST"}):
-{
-        "μ* as bars with their 95 % confidence; the signed mean μ as a triangle pointing to its sign (blue, left: "
-        "the high end of the choice lowers AFHSM/SM, towards the claim; orange, right: against it); σ as open circles."
-        if method_is_morris
-        else "ST as bars with their 95 % confidence, S1 as open circles."
-    }</figcaption></figure>
-{spec_html}
-<table><thead><tr><th>claim</th><th>scenario</th><th>holds in (95 % interval)</th>
-<th>deciding choices (top 3) and their flip points</th></tr></thead><tbody>{"".join(rows)}</tbody></table>
-<details><summary>Flip points ({len(frows)} choice-claim pairs flip in range; {nflip} do not)</summary>
-<table><thead><tr><th>claim</th><th>scenario</th><th>choice</th><th>default</th><th>at default</th>
-<th>flips at</th></tr></thead><tbody>{"".join(frows)}</tbody></table></details>
-"""
+    return {
+        "method": method,
+        "morris": str(method).lower() == "morris",
+        "n_points": joint["n_points"],
+        "fraction": f"{joint['fraction_all_hold'] * 100:.1f}",
+        "interval": [f"{x * 100:.1f}" for x in joint["interval"][:2]],
+        "interval_method": joint.get("interval_method", "wilson"),
+        "note": joint["note"],
+        "nearest": (
+            {
+                "distance": f"{near['distance']:.3g}",
+                "changed": [(k, _fmt_level(str(v))) for k, v in near["changed"].items()],
+            }
+            if near
+            else None
+        ),
+        "by_rule": by_rule_section(d, joint),
+        "top": TOP,
+        "image": report_image(png) if png.exists() else None,
+        "specification_curve": report_image(spec) if spec.exists() else None,
+        "rows": rows,
+        "flips": frows,
+        "n_no_flip": len(flips) - len(frows),
+    }
 
 
 @command("afhsm multiverse-figures")

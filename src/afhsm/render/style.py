@@ -41,7 +41,7 @@ __all__ = [
     "REPORT_WIDTH_PX",
     "decade_ticks",
     "diverging_cmap",
-    "embed_png",
+    "report_image",
     "report_png",
     "report_scale",
     "save_atomic",
@@ -221,14 +221,11 @@ def report_png(raw: bytes) -> bytes:
     return out.getvalue() if out.tell() < len(raw) else raw
 
 
-def embed_png(path: Path, alt: str | None = None) -> str:
-    """``<img>`` of the PNG at ``path`` as a data URI of :func:`report_png` (``alt``: the file name)."""
-    import base64
-    import html
-
+def report_image(path, alt: str | None = None) -> dict:
+    """A figure as the report embeds it: ``{"path", "alt"}`` (``alt``: the file name); the HTML
+    templates (:mod:`afhsm.render.html`) embed the PNG as a data URI of :func:`report_png`."""
     path = Path(path)
-    data = base64.b64encode(report_png(path.read_bytes())).decode()
-    return f'<img alt="{html.escape(alt or path.name)}" src="data:image/png;base64,{data}">'
+    return {"path": path, "alt": alt or path.name}
 
 
 def save_atomic(fig, path: Path, fmt: str) -> None:

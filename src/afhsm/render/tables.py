@@ -1,0 +1,114 @@
+"""The study tables as the report shows them: the summary table and the equal-gain table.
+
+    afhsm summary-table --csv results/tables/summary.csv --out results/tables/summary.html
+
+The studies write the data (:mod:`afhsm.study.tables`: ``summary.csv``;
+:mod:`afhsm.study.ablation`: ``equal_gain.csv``); this module chooses the columns the
+report shows and formats them (four significant digits), and the templates
+``summary.html.j2`` / ``equal_gain.html.j2`` of :mod:`afhsm.render.html` draw them.
+``afhsm summary-table`` writes the summary table alone (``results/tables/summary.html``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .._cli import command
+from .._io import atomic_write_text, read_rows, reading
+from ..study.ablation import COLUMNS as EQUAL_GAIN_METRICS
+from ..study.ablation import equal_gain_ratios
+from .html import render
+
+__all__ = [
+    "EQUAL_GAIN_COLUMNS",
+    "SUMMARY_COLUMNS",
+    "equal_gain_table",
+    "main",
+    "read_summary",
+    "summary_html",
+    "summary_table",
+]
+
+#: the columns of the report's compact summary table, with units
+SUMMARY_COLUMNS = (
+    ("rmse_x", "RMSE x", "m"),
+    ("rmse_y", "RMSE y", "m"),
+    ("rmse_theta", "RMSE θ", "rad"),
+    ("maxss_pos", "max |e_xy| after transient", "m"),
+    ("tau_rms_x", "τ_X RMS", "N"),
+    ("tau_rms_y", "τ_Y RMS", "N"),
+    ("tau_rms_theta", "τ_θ RMS", "N m"),
+    ("tau_peak_x", "τ_X peak", "N"),
+    ("energy", "∫‖τ_wheel‖² dt", "N² m² s"),
+    ("tv_x", "TV τ_X", "N"),
+    ("work", "motor work", "J"),
+    ("sat_frac", "saturated", "–"),
+)
+
+#: the metrics of the report's compact equal-gain table
+EQUAL_GAIN_COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau_rms_theta", "energy", "tv_x")
+
+
+def summary_table(rows) -> dict:
+    """The summary table's data (``summary.html.j2``): ``rows`` of :func:`afhsm.study.tables.read_runs`
+    or of ``summary.csv``, each metric to four significant digits."""
+    return {
+        "columns": [(label, unit) for _, label, unit in SUMMARY_COLUMNS],
+        "rows": [
+            [r["scenario"], r["controller"], *(f"{float(r[k]):.4g}" for k, _, _ in SUMMARY_COLUMNS)] for r in rows
+        ],
+    }
+
+
+def read_summary(path) -> dict:
+    """:func:`summary_table` of ``summary.csv`` (ValueError naming the file for a table of another shape)."""
+    what = "summary table (CSV of afhsm tables)"
+    rows = read_rows(path, ("scenario", "controller", *(k for k, _, _ in SUMMARY_COLUMNS)), what)
+    with reading(path, what):
+        return summary_table(rows)
+
+
+def summary_html(rows) -> str:
+    """The summary table alone, as HTML (``results/tables/summary.html``)."""
+    return render("summary.html.j2", summary=summary_table(rows))
+
+
+def equal_gain_table(path) -> dict:
+    """The equal-gain table's data (``equal_gain.html.j2``) from ``equal_gain.csv``, and the
+    AFHSM/SM ratio range of each shown metric at equal gamma."""
+    what = "equal-gain table (CSV of afhsm ablation)"
+    need = ("scenario", "controller", "gamma_from", "gamma", *EQUAL_GAIN_METRICS)
+    with reading(path, what):
+        rows = [{**r, **{k: float(r[k]) for k in EQUAL_GAIN_METRICS}} for r in read_rows(path, need, what)]
+    ratios = {k: v for k, v in equal_gain_ratios(rows).items() if k in EQUAL_GAIN_COLUMNS}
+    return {
+        "columns": EQUAL_GAIN_COLUMNS,
+        "rows": [
+            {
+                "cells": [str(r[k]) for k in ("scenario", "controller", "gamma_from")],
+                "gamma": str(r["gamma"]).replace(" ", ", "),
+                "values": [f"{r[k]:.4g}" for k in EQUAL_GAIN_COLUMNS],
+            }
+            for r in rows
+        ],
+        "ratios": [(k, f"{lo:.3g}", f"{hi:.3g}") for k, (lo, hi) in ratios.items()],
+    }
+
+
+@command("afhsm summary-table")
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="afhsm summary-table",
+        description="Reads the summary table (CSV of `afhsm tables`); writes its compact HTML rendering.",
+    )
+    ap.add_argument("--csv", required=True, help="results/tables/summary.csv")
+    ap.add_argument("--out", required=True, help="the HTML table, e.g. results/tables/summary.html")
+    args = ap.parse_args(argv)
+    out = atomic_write_text(args.out, render("summary.html.j2", summary=read_summary(args.csv)))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
