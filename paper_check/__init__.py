@@ -11,8 +11,9 @@ Python API
     Verdicts, one per (claim, scenario), with per-metric evidence.
 ``check_files(summary, claims, config) -> list[dict]``
     The same from file paths.
-``render_text / render_markdown / render_html(verdicts) -> str``
-    Verdict tables for the terminal and the report.
+``render_text / render_markdown(verdicts) -> str``
+    Verdict tables for the terminal and for Markdown (the HTML report draws its own,
+    :mod:`afhsm.render.html`, from ``evidence_text`` and ``totals_text``).
 ``exit_code(verdicts, strict=False) -> int``
     0 when every verdict agrees with the claims file.
 ``InputError``
@@ -21,7 +22,7 @@ Python API
 
 from .cli import check_files, main, write_json_atomic
 from .inputs import InputError, ValidatedClaims, load_claims, read_summary_csv, validate_claims
-from .render import render_html, render_markdown, render_text
+from .render import render_markdown, render_text
 from .verdicts import LABELS, count_outcomes, evaluate, exit_code
 
 __all__ = [
@@ -34,7 +35,6 @@ __all__ = [
     "load_claims",
     "main",
     "read_summary_csv",
-    "render_html",
     "render_markdown",
     "render_text",
     "validate_claims",

@@ -1,25 +1,13 @@
-"""Verdict tables as plain text (CLI), Markdown and HTML (report)."""
+"""Verdict tables as plain text (CLI) and Markdown; the lines of evidence and totals the HTML
+report of afhsm (``afhsm.render.html``) prints in its own table."""
 
 from __future__ import annotations
 
-import html
 from collections.abc import Iterable, Mapping
 
 from .verdicts import count_statuses
 
-__all__ = ["render_text", "render_markdown", "render_html", "evidence_text", "totals_text"]
-
-#: inline styles per status, so the table reads the same inside any report template
-STATUS_STYLE = {
-    "reproduced": "background:#e6f4ea;color:#1e4620;font-weight:bold;",
-    "not_reproduced": "background:#fde7e9;color:#8a1020;font-weight:bold;",
-    "inconclusive": "background:#fff4ce;color:#5c3c00;font-weight:bold;",
-    "not_checkable": "background:#eeeeee;color:#333333;",
-    "consistent": "background:#eef3fb;color:#1f3a5f;",
-    "inconsistent": "background:#fde7e9;color:#8a1020;font-weight:bold;",
-    "not_exercised": "background:#eeeeee;color:#333333;",
-}
-_BAD_STYLE = "background:#8a1020;color:#ffffff;font-weight:bold;"
+__all__ = ["render_text", "render_markdown", "evidence_text", "totals_text"]
 
 
 def _num(x: float | None) -> str:
@@ -127,28 +115,3 @@ def render_markdown(verdicts: list[Mapping]) -> str:
         )
     lines += ["", f"Totals: {totals_text(verdicts)}"]
     return "\n".join(lines)
-
-
-def render_html(verdicts: list[Mapping]) -> str:
-    """An HTML ``<table class="paper-check">`` fragment (escaped, inline-styled verdicts)."""
-    e = html.escape
-    head = (
-        "<thead><tr><th>Claim</th><th>Scenario</th><th>Paper</th><th>Relation</th>"
-        "<th>Evidence</th><th>Expected</th><th>Verdict</th></tr></thead>"
-    )
-    body = []
-    for v in verdicts:
-        quotes = "".join(f"<li><q>{e(q['quote'])}</q> ({e(q['where'])})</li>" for q in v["paper"])
-        ev = "".join(f"<li>{e(evidence_text(x))}</li>" for x in v["metrics"])
-        notes = "".join(f'<div class="pc-{k}"><b>{k}:</b> {e(v[k])}</div>' for k in ("reason", "evidence") if v.get(k))
-        body.append(
-            f'<tr class="pc-{e(v["outcome"])}"><td><b>{e(v["claim"])}</b><br>{e(v["title"])}</td>'
-            f"<td>{e(v['scenario'])}</td><td><ul>{quotes}</ul></td>"
-            f"<td><code>{e(v['relation'])}</code></td><td><ul>{ev}</ul></td>"
-            f"<td>{e(v['expected'])}</td>"
-            f'<td style="{STATUS_STYLE[v["status"]] if v["ok"] else _BAD_STYLE}">'
-            f"{e(v['label'])}{'' if v['ok'] else ' (differs from the record: ' + e(v['expected']) + ')'}"
-            f"{notes}</td></tr>"
-        )
-    caption = f"<caption>Paper claims: {e(totals_text(verdicts))}</caption>"
-    return f'<table class="paper-check">{caption}{head}<tbody>' + "".join(body) + "</tbody></table>"

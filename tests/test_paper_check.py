@@ -452,10 +452,6 @@ def test_renderers_show_every_row_and_escape(tmp_path):
     md = paper_check.render_markdown(verdicts)
     assert md.count("\n| ") == len(verdicts)
     assert "**NOT REPRODUCED**" in md and "c \\| d" in md
-    html = paper_check.render_html(verdicts)
-    assert html.startswith('<table class="paper-check">') and html.endswith("</table>")
-    assert html.count('<tr class="pc-') == len(verdicts)
-    assert "a &lt;b&gt; &amp; c | d" in html and "<b> &" not in html
     text = paper_check.render_text(verdicts)
     assert "NOT REPRODUCED:" in text
 
