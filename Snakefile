@@ -46,6 +46,7 @@ rule all:
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         figures=all_figures(),
         summary="results/tables/summary.csv",
+        summary_html="results/tables/summary.html",
         check="results/paper_check.json",
         gate="results/paper_check.passed",
         report="results/report.html",

@@ -176,6 +176,10 @@ CASES = [
     ("tables: --csv under a file", ["tables", "{run.json}", "--csv", "{afile}/t.csv"], 2, ["--csv", "afile"]),
     ("tables: --csv is a folder", ["tables", "{run.json}", "--csv", "{out}"], 2, ["--csv", "folder"]),
     ("tables: failed computation", ["tables", "{run.json}", *OUT_CSV], 1, ["afhsm tables", "ZeroDivisionError"], ("afhsm.study.tables.summary_csv", _divide)),
+    # summary-table
+    ("summary-table: no --out", ["summary-table", "--csv", "{missing.csv}"], 2, ["afhsm summary-table", "--out"]),
+    ("summary-table: missing CSV", ["summary-table", "--csv", "{missing.csv}", "--out", "{out}/s.html"], 2, ["--csv", "missing.csv"]),
+    ("summary-table: other table", ["summary-table", "--csv", "{wrong_columns.csv}", "--out", "{out}/s.html"], 2, ["--csv", "'scenario'"]),
     # errata, ablation, gain-rules, resolution, control-rate: a config first, then runs
     ("errata: no --json", ["errata"], 2, ["afhsm errata", "--json"]),
     ("errata: missing config", ["errata", "--json", "{out}/e.json", "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml"]),

@@ -30,6 +30,7 @@ SUBCOMMANDS = {
     "diagrams": ("render.diagrams", "config -> Figures 1 and 2"),
     "figures": ("render.figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
     "tables": ("study.tables", "run JSON files -> summary table"),
+    "summary-table": ("render.tables", "summary table -> its HTML rendering"),
     "errata": ("study.errata", "config -> evidence of each erratum (JSON)"),
     "ablation": ("study.ablation", "config -> equal-gain table"),
     "gain-rules": ("study.gain_rules", "config -> SM and AFHSM under every gain-design rule"),

@@ -11,7 +11,6 @@ rule summary:
             category="Tables",
             labels={"table": "summary"},
         ),
-        html="results/tables/summary.html",
     log:
         "results/logs/summary.log",
     threads: 1
@@ -22,7 +21,26 @@ rule summary:
         code=code_hash("study.tables"),
         env=computed_by("study.tables"),
     shell:
-        "afhsm tables --csv {output.csv:q} --html {output.html:q} {input:q} > {log:q} 2>&1"
+        "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
+
+
+rule summary_table:
+    """The summary table's compact HTML rendering (the report's, four significant digits)."""
+    input:
+        "results/tables/summary.csv",
+    output:
+        "results/tables/summary.html",
+    log:
+        "results/logs/summary_table.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        code=code_hash("render.tables"),
+        env=computed_by("render.tables"),
+    shell:
+        "afhsm summary-table --csv {input:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule errata:

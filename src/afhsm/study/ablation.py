@@ -6,13 +6,13 @@ The two controllers differ in two things: the fuzzy adaptive estimator and the
 switching gain (each from its own stability condition).  For every scenario this
 runs the four combinations {SM, AFHSM} x {SM's gamma, AFHSM's gamma}, so that a
 difference at equal gamma is the estimator's and a difference at equal
-controller is the gain's.
+controller is the gain's.  The report's rendering of the table is
+:func:`afhsm.render.tables.equal_gain_table`.
 """
 
 from __future__ import annotations
 
 import argparse
-import html
 import sys
 
 from .._cli import command
@@ -21,7 +21,7 @@ from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate
 
-__all__ = ["equal_gain_rows", "rows_html"]
+__all__ = ["COLUMNS", "equal_gain_ratios", "equal_gain_rows", "rows_csv"]
 
 #: every metric, so that paper_check can judge each claim at equal gain (attribution)
 COLUMNS = METRIC_NAMES
@@ -49,25 +49,6 @@ def equal_gain_rows(cfg) -> list[dict]:
 
 def rows_csv(rows) -> str:
     return csv_text(rows, ["scenario", "controller", "gamma_from", "gamma", *COLUMNS])
-
-
-#: the columns of the report's compact rendering
-HTML_COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau_rms_theta", "energy", "tv_x")
-
-
-def rows_html(rows) -> str:
-    head = "".join(
-        f"<th>{html.escape(c)}</th>" for c in ("scenario", "controller", "γ from", "γ (x, y, θ)", *HTML_COLUMNS)
-    )
-    body = "".join(
-        "<tr>"
-        + "".join(f"<td>{html.escape(str(r[k]))}</td>" for k in ("scenario", "controller", "gamma_from"))
-        + f"<td><small>{html.escape(str(r['gamma']).replace(' ', ', '))}</small></td>"
-        + "".join(f"<td>{r[k]:.4g}</td>" for k in HTML_COLUMNS)
-        + "</tr>"
-        for r in rows
-    )
-    return f'<table class="summary"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
 def equal_gain_ratios(rows) -> dict:

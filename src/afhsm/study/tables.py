@@ -1,20 +1,20 @@
-"""Summary table of the runs: ``results/tables/summary.csv`` (+ an HTML rendering).
+"""Summary table of the runs: ``results/tables/summary.csv``.
 
-    python -m afhsm.study.tables --csv results/tables/summary.csv --html results/tables/summary.html \
+    python -m afhsm.study.tables --csv results/tables/summary.csv \
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
 :data:`afhsm.metrics.METRIC_NAMES` (units in :mod:`afhsm.metrics`), then where each
 settled window starts and where its maximum lies (:data:`afhsm.metrics.WINDOW_NAMES`, s).  Values are
 written with ``repr`` precision so two runs of the same configuration give a
-byte-identical file.
+byte-identical file.  The report's compact rendering (``results/tables/summary.html``,
+``afhsm summary-table``) is :mod:`afhsm.render.tables`.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import html
 import io
 import json
 import sys
@@ -26,23 +26,7 @@ from ..metrics import METRIC_NAMES, WINDOW_NAMES
 
 COLUMNS = METRIC_NAMES + WINDOW_NAMES
 
-__all__ = ["read_runs", "summary_csv", "summary_html", "write_summary"]
-
-#: the columns shown in the report's compact table, with units
-REPORT_COLUMNS = (
-    ("rmse_x", "RMSE x", "m"),
-    ("rmse_y", "RMSE y", "m"),
-    ("rmse_theta", "RMSE θ", "rad"),
-    ("maxss_pos", "max |e_xy| after transient", "m"),
-    ("tau_rms_x", "τ_X RMS", "N"),
-    ("tau_rms_y", "τ_Y RMS", "N"),
-    ("tau_rms_theta", "τ_θ RMS", "N m"),
-    ("tau_peak_x", "τ_X peak", "N"),
-    ("energy", "∫‖τ_wheel‖² dt", "N² m² s"),
-    ("tv_x", "TV τ_X", "N"),
-    ("work", "motor work", "J"),
-    ("sat_frac", "saturated", "–"),
-)
+__all__ = ["read_runs", "summary_csv", "write_summary"]
 
 
 def read_runs(paths) -> list[dict]:
@@ -68,26 +52,9 @@ def summary_csv(rows) -> str:
     return buf.getvalue()
 
 
-def summary_html(rows) -> str:
-    """A compact HTML table (the report's), four significant digits."""
-    head = "".join(
-        f"<th>{html.escape(label)}<br><small>{html.escape(unit)}</small></th>" for _, label, unit in REPORT_COLUMNS
-    )
-    body = []
-    for r in rows:
-        cells = "".join(f"<td>{float(r[k]):.4g}</td>" for k, _, _ in REPORT_COLUMNS)
-        body.append(f"<tr><td>{html.escape(r['scenario'])}</td><td>{html.escape(r['controller'])}</td>{cells}</tr>")
-    return (
-        f'<table class="summary"><thead><tr><th>scenario</th><th>controller</th>{head}</tr></thead>'
-        f"<tbody>{''.join(body)}</tbody></table>"
-    )
-
-
-def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
+def write_summary(json_paths, csv_path) -> list[dict]:
     rows = read_runs(json_paths)
     atomic_write_text(csv_path, summary_csv(rows))
-    if html_path:
-        atomic_write_text(html_path, summary_html(rows) + "\n")
     return rows
 
 
@@ -95,13 +62,13 @@ def write_summary(json_paths, csv_path, html_path=None) -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="afhsm tables",
-        description="Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV, optionally HTML).",
+        description="Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV; "
+        "its HTML rendering is `afhsm summary-table`).",
     )
     ap.add_argument("runs", nargs="+", help="metrics JSON files written by `afhsm run`")
     ap.add_argument("--csv", required=True)
-    ap.add_argument("--html", default=None)
     args = ap.parse_args(argv)
-    rows = write_summary(args.runs, args.csv, args.html)
+    rows = write_summary(args.runs, args.csv)
     print(f"wrote {args.csv} ({len(rows)} rows)")
     return 0
 
