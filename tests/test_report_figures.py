@@ -105,3 +105,31 @@ def test_figure_caption_and_verdict_never_disagree(tmp_path):
         assert said.startswith(opening), said
         assert ("tie limit" in said) is tie
         assert "Verdicts of the claims it bears on (paper_check): errors-position: NOT REPRODUCED" in fig14
+
+
+def test_what_the_paper_says_of_a_figure_is_quoted_from_the_claims_file():
+    """Both reports quote the claims file's sentences whose place names the figure (no copy of them in code)."""
+    from pathlib import Path
+
+    import yaml
+
+    from afhsm.render.captions import paper_quotes, paper_says
+    from afhsm.render.snakemake_report import scenario_caption
+
+    claims = yaml.safe_load(open(Path(__file__).resolve().parents[1] / "paper_check" / "claims.yaml"))["claims"]
+    verdicts = [{"claim": c["id"], "paper": c["paper"]} for c in claims]
+    quotes = {q["quote"] for c in claims for q in c["paper"]}
+    fig7 = paper_quotes(7, verdicts)
+    assert [q["where"] for q in fig7] == ["Sec. 4.3.1 (scenario 1), Figs 7-9"] * 2
+    assert all(q["quote"] in quotes for n in range(3, 23) for q in paper_quotes(n, verdicts))
+    assert {q["where"] for q in paper_quotes(9, verdicts)} == {
+        "Sec. 4.3.1 (scenario 1), Figs 7-9",
+        "Sec. 4.3.1 (scenario 1), Figs 3, 6, 9",
+    }
+    assert paper_quotes(14, verdicts) == [] and "names Figure 14" in paper_says(14, verdicts)
+    assert paper_says(None, verdicts) is None and paper_says(7, ()) is None
+    spec = figure_specs("triangle", 3)[4]
+    rst = scenario_caption(spec, "Caption.", "Agrees.", [], verdicts)
+    assert "**The paper says:** " in rst and "In stark contrast, the AFHSM controller maintains" in rst
+    wheel = [s for s in figure_specs("triangle", 3) if s.number is None][0]
+    assert "The paper says" not in scenario_caption(wheel, "Caption.", "Agrees.", [], verdicts)

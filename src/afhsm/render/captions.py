@@ -1,10 +1,12 @@
-"""Captions of the scenario figures: the claims each figure bears on and the one sentence
+"""Captions of the scenario figures: the claims each figure bears on, the paper's sentences
+about the figure (:func:`paper_quotes`, from paper_check/claims.yaml) and the one sentence
 saying whether it agrees with the paper, read from the paper_check verdict of its metric
 (:func:`agreement_sentence`)."""
 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -26,6 +28,47 @@ FIGURE_CLAIMS = {
     ("tau", "theta"): ("torque-rms", "torque-peak", "smoothness"),
     ("wheel", None): ("torque-saturation",),
 }
+
+
+#: "Figs 3-6", "Figs 3, 6, 9", "Fig 7" in a quote's ``where`` (claims.yaml)
+_FIGS = re.compile(r"\bFigs?\.?\s+(\d+(?:\s*(?:[-–,]|and)\s*\d+)*)")
+
+
+def _figure_numbers(where: str) -> set[int]:
+    """The figure numbers a quote's ``where`` names (ranges expanded)."""
+    out: set[int] = set()
+    for m in _FIGS.finditer(where):
+        for part in re.split(r"\s*(?:,|and)\s*", m.group(1)):
+            ends = [int(x) for x in re.split(r"\s*[-–]\s*", part)]
+            out.update(range(ends[0], ends[-1] + 1))
+    return out
+
+
+def paper_quotes(number: int | None, verdicts) -> list[dict]:
+    """The paper's sentences about Figure ``number``: the ``{quote, where}`` of the ``paper_check.json``
+    verdicts (the claims file's ``paper`` field, verbatim) whose ``where`` names the figure, each once,
+    in the claims file's order; [] for an unnumbered figure or when none names it."""
+    if not number:
+        return []
+    out, seen = [], set()
+    for v in verdicts:
+        for q in v.get("paper") or ():
+            if q["quote"] not in seen and number in _figure_numbers(q["where"]):
+                seen.add(q["quote"])
+                out.append({"quote": q["quote"], "where": q["where"]})
+    return out
+
+
+def paper_says(number: int | None, verdicts) -> str | None:
+    """What the paper says of Figure ``number``, both reports' words: its :func:`paper_quotes`,
+    each quoted with where it is printed, or that no quoted sentence names it; None for an
+    unnumbered figure (an addition) or without verdicts."""
+    if not number or not verdicts:
+        return None
+    quotes = paper_quotes(number, verdicts)
+    if not quotes:
+        return f"no sentence quoted in paper_check/claims.yaml names Figure {number}."
+    return "; ".join(f'"{q["quote"]}" ({q["where"]})' for q in quotes) + "."
 
 
 def related_verdicts(kind: str, axis: str | None, verdicts) -> str:

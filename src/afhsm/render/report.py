@@ -40,30 +40,6 @@ from .style import report_image as image
 
 __all__ = ["build_report", "render_report", "report_context"]
 
-#: what the paper says of each kind of figure (Sec 4.3.1 / 4.3.2), by scenario index
-PAPER_SAYS = {
-    "xy": (
-        'Figs 3-6 / 13-16: "while both controllers enable the AMR to follow the desired path, the AFHSM '
-        "controller significantly outperforms the SM controller in terms of robustness, accuracy, and "
-        'energy efficiency"; "the SM-controlled AMR frequently overshoots or oscillates during trajectory '
-        'correction, especially in segments with a sharp curvature".'
-    ),
-    "pose": (
-        'Figs 4-6 / 14-16: "the AFHSM controller significantly outperforms the SM controller in terms of '
-        'robustness, accuracy, and energy efficiency".'
-    ),
-    "error": (
-        'Figs 7-9 / 17-19: "the SM controller exhibited substantial deviations from the desired path, '
-        "particularly around turning points ... the AFHSM controller maintains tracking errors within a "
-        'narrow bound and ensures stable heading regulation".'
-    ),
-    "tau": (
-        'Figs 10-12 / 20-22: "the AFHSM controller consistently requires lower control torque magnitudes '
-        'compared to the SM method"; "The AFHSM controller produces smoother and more energy-efficient '
-        'torque profiles".'
-    ),
-}
-
 
 def _value(cfg: dict, key: str):
     node = cfg
@@ -363,14 +339,15 @@ def _figures(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> s
 def _figure_data(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) -> dict:
     """Figures 1-2, then each scenario's figures in paper order (scenario 1 first).
 
-    Each scenario figure's caption ends with one sentence saying whether it agrees
+    Each scenario figure's caption quotes what the paper says of it (the sentences of
+    paper_check/claims.yaml whose place names the figure), and ends with one sentence saying whether it agrees
     with the paper's description, computed from the runs (``simdir``:
     ``{scenario}_{sm,afhsm}.npz``; :func:`afhsm.render.figures.agreement_sentence`), then
     the verdicts of the claims it bears on (``verdicts``, paper_check's).  The sentence reads
     the verdict of the figure's metric (its values and its status under the claim's tie
     rule), so that caption and verdict cannot disagree.
     """
-    from .captions import agreement_sentence, related_verdicts
+    from .captions import agreement_sentence, paper_says, related_verdicts
     from .catalog import scenario_label
 
     fig12 = []
@@ -399,7 +376,8 @@ def _figure_data(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) 
                     "image": image(png),
                     "label": f"Figure {number}" if number else "Addition",
                     "title": title,
-                    "paper_says": PAPER_SAYS.get(kind, ""),
+                    # the paper's sentences about the figure (claims.yaml, through the verdicts)
+                    "paper_says": paper_says(number, verdicts),
                     "stem": stem,
                     "agreement": says_now,
                     "verdicts": related_verdicts(kind, axis, mine),

@@ -213,22 +213,26 @@ def caption_stems(cfg: dict) -> list[tuple[str, object]]:
     return out
 
 
-def scenario_caption(spec, paper_caption: str, agreement: str | None, verdicts: list[dict] = ()) -> str:
+def scenario_caption(
+    spec, paper_caption: str, agreement: str | None, verdicts: list[dict] = (), all_verdicts: list[dict] | None = None
+) -> str:
     """The caption of one scenario figure (rst).
 
     ``verdicts``: the ``paper_check.json`` verdicts of the figure's scenario; those of the
     claims the figure bears on (:data:`afhsm.render.figures.FIGURE_CLAIMS`) are named after the agreement sentence,
     which reads the verdict of the figure's own metric (``agreement_sentence(..., verdicts=...)``).
+    What the paper says of the figure is quoted from the claims file through ``all_verdicts``
+    (every scenario's; default ``verdicts``): :func:`afhsm.render.captions.paper_says`.
     """
-    from .captions import related_verdicts
-    from .report import PAPER_SAYS
+    from .captions import paper_says, related_verdicts
 
     number, kind, axis, _stem, title = spec
     label = f"Figure {number}" if number else "Addition (not in the paper)"
     parts = [f"**{label}.** " + _esc(paper_caption.strip()), "", "**Plotted here:** " + _esc(f"{title}. ")]
     parts[-1] += _esc(PLOTTED[kind])
-    if PAPER_SAYS.get(kind):
-        parts += ["", "**The paper says:** " + _esc(PAPER_SAYS[kind])]
+    says = paper_says(number, verdicts if all_verdicts is None else all_verdicts)
+    if says is not None:
+        parts += ["", "**The paper says:** " + _esc(says)]
     parts += ["", "**Agreement (this run):** " + _esc(agreement or "not computed (the runs are missing).")]
     said = related_verdicts(kind, axis, verdicts)
     if said:
@@ -279,7 +283,9 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
         agreement = (
             agreement_sentence(kind, axis, s["sm"], s["afhsm"], verdicts=scenario_verdicts) if s is not None else None
         )
-        text = scenario_caption(spec, _paper_caption(captions, number, kind), agreement, scenario_verdicts)
+        text = scenario_caption(
+            spec, _paper_caption(captions, number, kind), agreement, scenario_verdicts, check["verdicts"]
+        )
         written.append(atomic_write_text(out / "captions" / f"{stem}.rst", text))
     return written
 
