@@ -530,6 +530,11 @@ def every_rule(full_run):
             CLAIMS | MULTIVERSE_JUDGING | FRONTS_JUDGING,
         ),
         (lambda c: _append(c / "notebooks/errata.py", "\n# edited\n"), {"notebook", "report", "paper_check_gate"}),
+        # the HTML's stylesheet (a template, source of afhsm.render.html): what renders HTML, nothing else
+        (
+            lambda c: _append(c / "src/afhsm/render/html/templates/report.css", "\n/* edited */\n"),
+            {"report", "summary_table", "paper_check_gate"},
+        ),
         # the plant model: every job but the configuration's
         (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
         # a comment in the configuration changes no value: nothing reruns; a value: everything
@@ -542,6 +547,7 @@ def every_rule(full_run):
         "verdicts.py",
         "claims.yaml",
         "notebook",
+        "report.css",
         "model.py",
         "config-comment",
         "config-value",

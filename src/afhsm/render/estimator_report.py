@@ -281,7 +281,7 @@ def estimator_section(cfg: dict, results) -> dict:
     Reads ``results/tables/estimator*.csv``, ``results/robustness/eq55*.csv`` and the
     figures ``results/estimator/{scenario}.png`` (the report embeds them).
     """
-    from .style import report_image
+    from .embed import report_image
 
     results = Path(results)
     est = _read_csv(results / "tables" / "estimator.csv")

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .._cli import command
 from .._io import read_rows
-from .style import report_image
+from .embed import report_image
 
 __all__ = ["by_rule_section", "multiverse_section", "deciding_choice", "plot_sensitivity"]
 

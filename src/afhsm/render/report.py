@@ -33,10 +33,10 @@ from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from .catalog import figure_specs, scenario_order
+from .embed import report_image as image
 from .estimator_report import estimator_section
 from .html import render
 from .series import figure_series
-from .style import report_image as image
 
 __all__ = ["build_report", "render_report", "report_context"]
 

@@ -31,6 +31,7 @@ import secrets
 from pathlib import Path
 
 from . import figdata
+from .embed import report_png
 
 __all__ = [
     "CONTROLLER_STYLE",
@@ -41,7 +42,6 @@ __all__ = [
     "REPORT_WIDTH_PX",
     "decade_ticks",
     "diverging_cmap",
-    "report_image",
     "report_png",
     "report_scale",
     "save_atomic",
@@ -198,34 +198,6 @@ def _plain(v, _pos=None) -> str:
     m = abs(v) / 10.0**e
     head = "-" if v < 0 else ""
     return f"${head}10^{{{e}}}$" if abs(m - 1) < 1e-9 else f"${head}{m:g}\\times10^{{{e}}}$"
-
-
-def report_png(raw: bytes) -> bytes:
-    """A figure as it is saved and embedded: the same pixels in a 256-colour palette PNG.
-
-    A plot holds a few line colours and their anti-aliasing; median-cut quantisation without
-    dithering keeps them and the figure's full resolution (labels stay sharp at 150 dpi), at
-    about a third of the bytes (the report's 44 images: 7.2 MB -> 2.6 MB), for every reader of
-    the PNG files and of both reports (Snakemake's embeds the files as they are).  Deterministic,
-    so an unchanged figure gives unchanged bytes; a palette PNG passes through unchanged in size.
-    """
-    import io
-
-    from PIL import Image
-
-    with Image.open(io.BytesIO(raw)) as im:
-        rgba = im.convert("RGBA")
-    rgb = Image.alpha_composite(Image.new("RGBA", rgba.size, "white"), rgba).convert("RGB")
-    out = io.BytesIO()
-    rgb.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(out, "PNG", optimize=True)
-    return out.getvalue() if out.tell() < len(raw) else raw
-
-
-def report_image(path, alt: str | None = None) -> dict:
-    """A figure as the report embeds it: ``{"path", "alt"}`` (``alt``: the file name); the HTML
-    templates (:mod:`afhsm.render.html`) embed the PNG as a data URI of :func:`report_png`."""
-    path = Path(path)
-    return {"path": path, "alt": alt or path.name}
 
 
 def save_atomic(fig, path: Path, fmt: str) -> None:

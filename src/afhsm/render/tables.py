@@ -26,7 +26,6 @@ __all__ = [
     "equal_gain_table",
     "main",
     "read_summary",
-    "summary_html",
     "summary_table",
 ]
 
@@ -67,11 +66,6 @@ def read_summary(path) -> dict:
     rows = read_rows(path, ("scenario", "controller", *(k for k, _, _ in SUMMARY_COLUMNS)), what)
     with reading(path, what):
         return summary_table(rows)
-
-
-def summary_html(rows) -> str:
-    """The summary table alone, as HTML (``results/tables/summary.html``)."""
-    return render("summary.html.j2", summary=summary_table(rows))
 
 
 def equal_gain_table(path) -> dict:

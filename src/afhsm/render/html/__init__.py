@@ -11,8 +11,8 @@ its text version, the summary table ``results/tables/summary.html``) is a templa
 * one stylesheet, ``templates/report.css``, inlined into the page (the report is one
   self-contained file); the colour of each verdict status is a class of it, named by
   :data:`STATUS_CLASS`;
-* a figure is data (``{"path", "alt"}``, :func:`afhsm.render.style.report_image`); the ``img``
-  macro embeds it as the data URI of :func:`afhsm.render.style.report_png` (:func:`data_uri`),
+* a figure is data (``{"path", "alt"}``, :func:`afhsm.render.embed.report_image`); the ``img``
+  macro embeds it as the data URI of :func:`afhsm.render.embed.report_png` (:func:`data_uri`),
   or, in the text version of the report, names it.
 
 The templates are package data (the wheel carries them; ``afhsm.codehash`` hashes them
@@ -76,8 +76,8 @@ def stylesheet() -> str:
 
 
 def data_uri(path) -> str:
-    """The PNG at ``path`` as a ``data:`` URI of :func:`~afhsm.render.style.report_png` (the page is self-contained)."""
-    from ..style import report_png
+    """The PNG at ``path`` as a ``data:`` URI of :func:`~afhsm.render.embed.report_png` (the page is self-contained)."""
+    from ..embed import report_png
 
     data = base64.b64encode(report_png(Path(path).read_bytes())).decode()
     return f"data:image/png;base64,{data}"
