@@ -814,6 +814,7 @@ NAV = (
     ("by-rule", "Per gain rule"),
     ("fronts", "Fronts"),
     ("summary", "Summary"),
+    ("maxima", "Maxima"),
     ("equal-gain", "Equal gain"),
     ("figures", "Figures 1-22"),
     ("robustness", "Robustness"),
@@ -828,7 +829,7 @@ NAV = (
 def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=()) -> dict:
     """The data of every section of the report, from the declared results (``notebooks``: the
     executed notebook pages): what ``report.html.j2`` renders."""
-    from .tables import equal_gain_table, read_summary
+    from .tables import equal_gain_table, maxima_table, read_summary
 
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
     # printed from a recomputation, never from the stored fields (paper_check.cli.recompute)
@@ -850,6 +851,7 @@ def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=()) 
         "settling": _settling(cfg, results),
         # the summary table from the CSV paper_check verified (recompute)
         "summary": read_summary(results / "tables" / "summary.csv"),
+        "maxima": maxima_table(results / "tables" / "summary.csv", float(cfg["metrics"]["settle_s"])),
         "equal_gain": equal_gain_table(results / "tables" / "equal_gain.csv"),
         "figures": _figure_data(cfg, figdir, runs, results / "sim", check["verdicts"]),
         "robustness": _robustness(cfg, results),

@@ -25,6 +25,7 @@ __all__ = [
     "SUMMARY_COLUMNS",
     "equal_gain_table",
     "main",
+    "maxima_table",
     "read_summary",
     "summary_table",
 ]
@@ -66,6 +67,42 @@ def read_summary(path) -> dict:
     rows = read_rows(path, ("scenario", "controller", *(k for k, _, _ in SUMMARY_COLUMNS)), what)
     with reading(path, what):
         return summary_table(rows)
+
+
+#: the settled windows' axes as the maxima table names them, with the factor to its unit
+_WINDOW_AXES = (
+    ("x", "e_x", 1e3, "mm"),
+    ("y", "e_y", 1e3, "mm"),
+    ("theta", "e_θ", 1e3, "mrad"),
+    ("pos", "‖e_xy‖", 1e3, "mm"),
+)
+
+
+def maxima_table(path, settle_s: float) -> dict:
+    """Where each maximum after the transient lies (``maxima.html.j2``), from ``summary.csv``:
+    per run and axis the settled window's start ``t_settle``, the maximum ``maxss`` and its
+    time ``t_maxss`` (afhsm.metrics).  A maximum less than ``settle_s`` after its window's
+    start marks an error still falling at the run's end (the rule's fallback)."""
+    what = "summary table (CSV of afhsm tables)"
+    keys = [f"{m}_{a}" for a, *_ in _WINDOW_AXES for m in ("maxss", "t_settle", "t_maxss")]
+    rows = read_rows(path, ("scenario", "controller", *keys), what)
+    out = []
+    with reading(path, what):
+        for r in rows:
+            for a, name, f, unit in _WINDOW_AXES:
+                t0, t1, v = (float(r[f"{m}_{a}"]) for m in ("t_settle", "t_maxss", "maxss"))
+                out.append(
+                    [
+                        r["scenario"],
+                        r["controller"],
+                        name,
+                        f"{v * f:.3g} {unit}",
+                        f"{t0:.1f}",
+                        f"{t1:.3f}",
+                        "settled" if t1 - t0 >= settle_s - 1e-9 else "still falling at the end",
+                    ]
+                )
+    return {"rows": out}
 
 
 def equal_gain_table(path) -> dict:
