@@ -72,3 +72,37 @@ def test_committed_variant_runs_match_their_manifests():
         assert hashlib.sha256(variant.read_bytes()).hexdigest() == doc["variant_sha256"], (
             f"{doc['variant']} changed since its committed run: rerun it and `afhsm reference refresh-variant`"
         )
+
+
+def test_the_reference_run_was_made_under_todays_configuration():
+    """The committed default run's config hash is recomputed from config/config.yaml, not trusted."""
+    import json
+
+    from afhsm.study.reference import variant_config_hash
+
+    manifest = json.loads((ROOT / "reference" / "manifest.json").read_text())
+    assert manifest["config_hash"] == variant_config_hash(None), (
+        "reference/ was made under another configuration: rerun the default and `afhsm reference refresh`"
+    )
+
+
+def test_a_variant_table_says_when_its_run_predates_todays_configuration(tmp_path):
+    """A committed variant run whose manifest's config hash is not the one the variant gives today is
+    labelled as such above its table; one made under today's configuration is not."""
+    import json
+    import shutil
+
+    from afhsm.study.reference import variant_config_hash
+
+    src = ROOT / "reference" / "variants" / "fronts_robust"
+    v = tmp_path / "variants" / "fronts_robust"
+    shutil.copytree(src, v)
+    man = json.loads((v / "manifest.json").read_text())
+    man["config_hash"] = "0" * 16
+    (v / "manifest.json").write_text(json.dumps(man))
+    stale = R.fronts_robust(tmp_path)
+    assert stale.startswith("**Made under an earlier configuration** (config hash 0000000000000000;")
+    man["config_hash"] = variant_config_hash("fronts_robust")
+    (v / "manifest.json").write_text(json.dumps(man))
+    fresh = R.fronts_robust(tmp_path)
+    assert "earlier configuration" not in fresh and fresh == stale.split("\n\n", 1)[1]

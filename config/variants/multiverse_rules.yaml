@@ -13,6 +13,6 @@ multiverse:
   # sample standard deviation of each ratio joins that point's tie limit
   noise_seeds: 4
   # the flip search of every rule along the two choices that trade the error claims against the
-  # effort claims (eta and the gain margin); every choice under five rules with four seeds would be
-  # about 20 times the default run's search (every choice, under the fair rule, with one seed)
+  # effort claims (eta and the gain margin); every choice under five rules, with the seed spread,
+  # would cost about 2 h on two cores (the default run searches every choice under the fair rule)
   flip_choices: [control.adaptation_rate, control.gain_margin]

@@ -165,6 +165,24 @@ def _variant(d: Path, name: str, need: str) -> Path | None:
     return v if (v / need).is_file() else None
 
 
+def _made_under(v: Path, name: str) -> str:
+    """A line saying that the committed run ``v`` of variant ``name`` predates today's
+    configuration (its manifest's config hash against :func:`variant_config_hash`), or ""."""
+    from ..study.reference import variant_config_hash
+
+    man = v / "manifest.json"
+    if not man.is_file():
+        return ""
+    recorded, now = json.loads(man.read_text())["config_hash"], variant_config_hash(name)
+    if recorded == now:
+        return ""
+    return (
+        f"**Made under an earlier configuration** (config hash {recorded}; the variant over today's "
+        f"config/config.yaml gives {now}): the numbers below are that run's, not today's. Rerun "
+        f"config/variants/{name}.yaml and `afhsm reference refresh-variant --variant {name}`.\n\n"
+    )
+
+
 def multiverse_by_rule(d: Path) -> str:
     """Each gain rule over the design (the multiverse_rules variant's committed run)."""
     v = _variant(d, "multiverse_rules", "multiverse/hold_fractions_by_rule.csv")
@@ -180,7 +198,10 @@ def multiverse_by_rule(d: Path) -> str:
             return "undefined"
         return f"{float(r['fraction']) * 100:.1f} % [{float(r['ci_low']) * 100:.0f}, {float(r['ci_high']) * 100:.0f}]"
 
-    out = ["| claim / scenario | " + " | ".join(RULE_NAMES[r] for r in rules) + " |", "|---|" + "---|" * len(rules)]
+    out = [
+        _made_under(v, "multiverse_rules") + "| claim / scenario | " + " | ".join(RULE_NAMES[r] for r in rules) + " |"
+    ]
+    out.append("|---|" + "---|" * len(rules))
     for c, s in pairs:
         out.append(f"| {c} / {s} | " + " | ".join(cell(keyed[(g, c, s)]) for g in rules) + " |")
     joint = json.loads((v / "multiverse" / "joint.json").read_text())
@@ -220,7 +241,7 @@ def fronts_robust(d: Path) -> str:
     v = _variant(d, "fronts_robust", "fronts/dominance.csv")
     if v is None:
         return "(no committed run of config/variants/fronts_robust.yaml under reference/variants/)"
-    return fronts(v)
+    return _made_under(v, "fronts_robust") + fronts(v)
 
 
 TABLES = {

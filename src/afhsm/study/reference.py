@@ -490,6 +490,29 @@ VARIANT_FILES = {
 }
 
 
+def _merged(base: dict, over: dict) -> dict:
+    """``over`` merged into ``base`` key by key (nested mappings merged, other values replaced):
+    how Snakemake merges a ``--configfile`` over the Snakefile's configuration."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def variant_config_hash(name: str | None, repo: Path | None = None) -> str:
+    """The config hash a run of variant ``name`` (None: the default run) would record today:
+    ``config/config.yaml`` with the variant merged over it, validated with its defaults, as the
+    pipeline's ``results/config.yaml`` holds it.  Compared with a committed run's manifest, it
+    says whether that run was made under today's configuration."""
+    from ..config import read_yaml, validate_config
+
+    repo = Path(repo) if repo is not None else Path(__file__).resolve().parents[3]
+    cfg = read_yaml(repo / "config" / "config.yaml")
+    if name is not None:
+        cfg = _merged(cfg, read_yaml(repo / "config" / "variants" / f"{name}.yaml"))
+    return config_hash(validate_config(cfg))
+
+
 def refresh_variant(name: str, results: Path, reference: Path) -> dict:
     """Copy a variant run's result files into ``reference/variants/<name>/`` with a manifest.
 
