@@ -1,6 +1,6 @@
 # A FINDING, NOT THE DEFAULT: the most central setting of the multiverse at which every comparative
 # claim of the paper holds at once under the fair gain rule: of the design points where all hold, the one
-# with the widest margin (every claim's max log(AFHSM/SM) <= -0.355; tightest: errors-bound/convex).
+# with the widest margin (every claim's max log(AFHSM/SM) <= -0.359; tightest: torque-peak/convex).
 # Found by afhsm multiverse analyse (morris design, point 367 of 520); range-normalised distance from the defaults 2.62.
 # Changed from the replication's defaults:
 #   uncertainty_direction.d: -1 (default 1)
@@ -30,8 +30,8 @@
 #   errors-position / convex | reproduced | -0.899
 #   errors-heading / triangle | reproduced | -0.726
 #   errors-heading / convex | reproduced | -0.391
-#   errors-bound / triangle | reproduced | -0.692
-#   errors-bound / convex | reproduced | -0.355
+#   errors-bound / triangle | reproduced | -1.197
+#   errors-bound / convex | reproduced | -0.742
 #   torque-rms / triangle | reproduced | -0.637
 #   torque-rms / convex | reproduced | -0.667
 #   torque-peak / triangle | reproduced | -0.489
