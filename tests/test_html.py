@@ -140,4 +140,5 @@ def test_the_wheel_carries_every_template(tmp_path):
     (wheel,) = tmp_path.glob("afhsm-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     shipped = {f"afhsm/render/html/templates/{p.name}" for p in TEMPLATES.iterdir() if p.is_file()}
+    shipped.add("afhsm/render/templates/afhsm.mplstyle")  # the one matplotlib style (afhsm.render.style)
     assert shipped and shipped <= names, sorted(shipped - names)

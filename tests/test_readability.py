@@ -191,7 +191,7 @@ def test_diagrams_are_readable_in_the_report():
     (Fig 2 was 16 in wide, shown at 0.75 in the report: 6.4 pt notes)."""
     from afhsm.render import diagrams as D
 
-    with D._style_context():  # drawn as save_diagrams draws them
+    with S.style_context():  # drawn as save_diagrams draws them
         fig1, fig2 = D.draw_robot_geometry(), D.draw_architecture()
         assert_readable(fig1, "fig01")
         assert_readable(fig2, "fig02")
@@ -506,3 +506,28 @@ def test_control_rate_fronts_and_specification_curves_are_readable():
     fig = specification_curve.render(verdicts, design, sens)
     assert_readable(fig, "specification_curve")
     plt.close(fig)
+
+
+def test_one_style_file_for_every_renderer_over_any_user_style():
+    """Every figure takes its rcParams from the one style file (afhsm.render.style.STYLE_FILE), over
+    matplotlib's default: a reader's own matplotlib settings do not reach it, and no renderer sets
+    rcParams of its own."""
+    import re
+    from pathlib import Path
+
+    import matplotlib as mpl
+
+    assert S.STYLE_FILE.is_file() and S.STYLE_FILE.suffix == ".mplstyle"
+    written = mpl.rc_params_from_file(str(S.STYLE_FILE), use_default_template=False)
+    with mpl.rc_context({"font.size": 31.0, "lines.linewidth": 7.0, "axes.titlesize": 3.0}):
+        with S.style_context():
+            for key, value in written.items():
+                assert mpl.rcParams[key] == value, key
+            assert mpl.rcParams["lines.linewidth"] == mpl.rcParamsDefault["lines.linewidth"]
+    render = Path(S.__file__).parent
+    own = [
+        p.name
+        for p in render.rglob("*.py")
+        if p.name != "style.py" and re.search(r"rc_context\(|rcParams\[|style\.use\(", p.read_text())
+    ]
+    assert not own, f"renderers setting matplotlib style themselves: {own}"

@@ -48,7 +48,6 @@ Command line::
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
 import sys
 from collections.abc import Sequence
@@ -59,7 +58,7 @@ import numpy as np
 from .. import _libm
 from .._cli import command
 from ..model import RobotParams, input_matrix
-from .style import save_atomic
+from .style import save_atomic, style_context
 
 __all__ = [
     "FIG1_TITLE",
@@ -180,24 +179,6 @@ def _l_scale(p: RobotParams) -> int:
 
 
 # ----------------------------------------------------------------------------- style / output
-
-
-def _style() -> dict:
-    return {
-        "font.size": 10,
-        "pdf.fonttype": 3,
-        "svg.hashsalt": "afhsm",
-        "mathtext.fontset": "dejavusans",
-    }
-
-
-@contextlib.contextmanager
-def _style_context():
-    import matplotlib as mpl
-    import matplotlib.style as mstyle
-
-    with mstyle.context("default"), mpl.rc_context(_style()):
-        yield
 
 
 def _new_figure(size):
@@ -323,7 +304,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
     ex, ey = R[:, 0], R[:, 1]
     sa = max(p.r, 0.2 * p.d)  # size of the small annotations
 
-    with _style_context():
+    with style_context():
         fig = _new_figure((8.6, 8.9))
         ax = fig.add_axes([0.01, 0.235, 0.98, 0.71])
         ax.set_aspect("equal")
@@ -633,7 +614,7 @@ def draw_architecture(config=None):
     #   row 2:   Control law (G, three columns)                                  -> Range reduction (Hb)
     #   row 3:   Nominal model (F) <- AMR plant (K) <- Saturation (J) <- Wheel-torque map (I)
     W_, H_ = 11.9, 10.1
-    with _style_context():
+    with style_context():
         fig = _new_figure((W_, H_))
         ax = fig.add_axes([0, 0, 1, 1])
         ax.set_xlim(0, W_)
@@ -933,7 +914,7 @@ def save_diagrams(
     written = []
     makers = (lambda: draw_robot_geometry(params, theta_deg), lambda: draw_architecture(config))
     for stem, make in zip(STEMS, makers, strict=True):
-        with _style_context():
+        with style_context():
             fig = make()
             for fmt in formats:
                 path = out / f"{stem}.{fmt}"

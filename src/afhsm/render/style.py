@@ -40,6 +40,7 @@ __all__ = [
     "MIN_FONT_PT",
     "PDF_RASTER_DPI",
     "REPORT_WIDTH_PX",
+    "STYLE_FILE",
     "decade_ticks",
     "diverging_cmap",
     "report_png",
@@ -232,25 +233,15 @@ def save_atomic(fig, path: Path, fmt: str) -> None:
         figdata.save(fig, path)
 
 
-def _style():
-    return {
-        "font.size": 10,
-        "axes.titlesize": 10,
-        "axes.labelsize": 10,
-        "xtick.labelsize": 9,
-        "ytick.labelsize": 9,
-        "legend.fontsize": 9,
-        "pdf.fonttype": 3,
-        "svg.hashsalt": "afhsm",
-        "path.simplify": True,
-    }
+#: the one matplotlib style file of every renderer (package data of afhsm.render)
+STYLE_FILE = Path(__file__).resolve().parent / "templates" / "afhsm.mplstyle"
 
 
 @contextlib.contextmanager
 def style_context():
-    """Matplotlib's default style plus ours, independent of any matplotlibrc / notebook style."""
-    import matplotlib as mpl
+    """Matplotlib's default style plus :data:`STYLE_FILE`, independent of any matplotlibrc /
+    notebook style."""
     import matplotlib.style as mstyle
 
-    with mstyle.context("default"), mpl.rc_context(_style()):
+    with mstyle.context(["default", str(STYLE_FILE)]):
         yield
