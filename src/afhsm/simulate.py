@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import typed
@@ -98,6 +99,37 @@ def _resolve_config(config) -> dict:
     if isinstance(config, (str, os.PathLike)):
         return load_config(config)
     return validate_config(config)
+
+
+class KernelInputs(NamedTuple):
+    """What the compiled loop (:func:`afhsm._kernel._run_one`) reads of one setup, built by
+    :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
+    adaptive state are the run's own (:meth:`Setup.kernel_args`).
+
+    Attributes
+    ----------
+    cp : (CP_SIZE,) controller parameters (:meth:`afhsm.controllers.ControllerSpec.as_array`)
+    p_nom : (8,) nominal plant, Table 2 (:meth:`afhsm.model.RobotParams.as_array`)
+    f : (4,) friction coefficients; eps : float, m/s, the friction's smoothing speed
+    ws_mode : int, how the wheel speeds enter the friction (``WHEEL_SPEED_MODES``)
+    x0 : (6,) initial state [w, w_dot]; wd : (N, 9) desired trajectory at the control instants
+    dt : float, s, the control step; substeps : int, plant RK4 steps per control step
+    bound_pos : float, m, and bound_th : float, rad, the error bounds that stop a run
+    real : (RL_SIZE,) realism options (:func:`afhsm._kernel.realism_array`)
+    """
+
+    cp: np.ndarray
+    p_nom: np.ndarray
+    f: np.ndarray
+    eps: float
+    ws_mode: int
+    x0: np.ndarray
+    wd: np.ndarray
+    dt: float
+    substeps: int
+    bound_pos: float
+    bound_th: float
+    real: np.ndarray
 
 
 @dataclass
@@ -229,12 +261,12 @@ class Setup:
             scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist, friction, gains, design
         )
 
-    # kernel arguments shared by single and batch runs
-    def _common(self):
+    def inputs(self) -> KernelInputs:
+        """What the compiled loop reads of this setup, single and batch runs alike (:class:`KernelInputs`)."""
         cfg = self.config
         fr = cfg["friction"]
         sim = cfg["simulation"]
-        return dict(
+        return KernelInputs(
             cp=self.spec.as_array(),
             p_nom=self.nominal.as_array(),
             f=self.friction,
@@ -257,27 +289,27 @@ class Setup:
         The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm._kernel.noise_generator`):
         the same arguments give the same run.
         """
-        kw = self._common()
+        k = self.inputs()
         return (
-            kw["cp"],
-            kw["p_nom"],
+            k.cp,
+            k.p_nom,
             self.plant.as_array(),
-            kw["f"],
-            kw["eps"],
-            kw["ws_mode"],
+            k.f,
+            k.eps,
+            k.ws_mode,
             self.dist,
-            kw["x0"],
-            kw["wd"],
-            kw["dt"],
-            kw["substeps"],
+            k.x0,
+            k.wd,
+            k.dt,
+            k.substeps,
             every,
             rec,
             acc,
-            kw["bound_pos"],
-            kw["bound_th"],
+            k.bound_pos,
+            k.bound_th,
             Lam,
-            kw["real"],
-            K.noise_generator(kw["real"][K.RL_SEED]),
+            k.real,
+            K.noise_generator(k.real[K.RL_SEED]),
         )
 
     def new_acc(self, batch: int | None = None) -> np.ndarray:
@@ -526,28 +558,28 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     dist = np.repeat(setup.dist[None], B, axis=0)
     if phases is not None:
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
-    kw = setup._common()
-    real = _batch_realism(kw["real"], B)
+    k = setup.inputs()
+    real = _batch_realism(k.real, B)
     acc = setup.new_acc(batch=B)
     status = np.zeros(B, dtype=np.int64)
     stop = np.zeros(B, dtype=np.int64)
     K._run_batch(
-        kw["cp"],
-        kw["p_nom"],
+        k.cp,
+        k.p_nom,
         plants,
-        kw["f"],
-        kw["eps"],
-        kw["ws_mode"],
+        k.f,
+        k.eps,
+        k.ws_mode,
         dist,
-        kw["x0"],
-        kw["wd"],
-        kw["dt"],
-        kw["substeps"],
+        k.x0,
+        k.wd,
+        k.dt,
+        k.substeps,
         1,
         np.zeros((B, 0, K.NREC)),
         acc,
-        kw["bound_pos"],
-        kw["bound_th"],
+        k.bound_pos,
+        k.bound_th,
         np.zeros((B, 3, 7)),
         status,
         stop,
