@@ -11,8 +11,6 @@ of ``paper_check.json``.
 
 from __future__ import annotations
 
-import csv
-import io
 from collections.abc import Iterable, Mapping
 
 from .inputs import InputError, validate_claims
@@ -111,12 +109,9 @@ def verdicts_by_rule(
 
 
 def by_rule_csv(rows: Iterable[Mapping]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: r[k] for k in COLUMNS})
-    return buf.getvalue()
+    from afhsm._io import csv_text  # the project's one table writer
+
+    return csv_text(({k: r[k] for k in COLUMNS} for r in rows), COLUMNS)
 
 
 def counts_by_rule(rows: Iterable[Mapping]) -> dict:

@@ -71,3 +71,18 @@ def test_csv_text_round_trips_doubles_and_names_an_unknown_column():
         csv_text([{"a": 1.0, "z": 2.0}], ["a"])
     assert csv_text([{"a": 1.0, "z": 2.0}], ["a"], extra="ignore") == "a\n1.0\n"
     assert csv_text([{"a": 1.0}, {"b": 2}]) == "a,b\n1.0,\n,2\n"  # columns in first-seen order
+
+
+def test_one_table_writer():
+    """Every CSV the project writes goes through afhsm._io.csv_text (repr floats, one format)."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    writers = [
+        str(p.relative_to(root))
+        for base in (root / "src" / "afhsm", root / "paper_check")
+        for p in base.rglob("*.py")
+        if p.name != "_io.py" and re.search(r"csv\.(writer|DictWriter)\(", p.read_text(encoding="utf-8"))
+    ]
+    assert not writers, f"CSV written outside afhsm._io.csv_text: {writers}"

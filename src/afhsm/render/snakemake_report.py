@@ -29,15 +29,13 @@ the tables) are used by the rules directly from ``workflow/report/``.
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 from pathlib import Path
 
 from paper_check.cli import recompute
 
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, csv_text
 
 __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
 
@@ -268,11 +266,7 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     reference = json.loads(ref_path.read_text()) if ref_path.is_file() else None
     intro = (captions / "workflow.rst").read_text()
     written = [atomic_write_text(out / "workflow.rst", _raw(landing_page(intro, check, reference)))]
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=_FIELDS, lineterminator="\n")
-    w.writeheader()
-    w.writerows(verdict_rows(check))
-    written.append(atomic_write_text(out / "verdicts.csv", buf.getvalue()))
+    written.append(atomic_write_text(out / "verdicts.csv", csv_text(verdict_rows(check), _FIELDS)))
     series = {}
     for sc, spec in caption_stems(cfg):
         if sc not in series:

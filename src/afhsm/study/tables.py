@@ -14,14 +14,12 @@ byte-identical file.  The report's compact rendering (``results/tables/summary.h
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_text, reading
+from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES, WINDOW_NAMES
 
 COLUMNS = METRIC_NAMES + WINDOW_NAMES
@@ -44,12 +42,9 @@ def read_runs(paths) -> list[dict]:
 
 
 def summary_csv(rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["scenario", "controller", *COLUMNS])
-    for r in rows:
-        w.writerow([r["scenario"], r["controller"], *(repr(float(r[k])) for k in COLUMNS)])
-    return buf.getvalue()
+    """``summary.csv``: one row per run, every value with ``repr`` precision (:func:`afhsm._io.csv_text`)."""
+    head = ("scenario", "controller")
+    return csv_text(({**{k: r[k] for k in head}, **{k: float(r[k]) for k in COLUMNS}} for r in rows), [*head, *COLUMNS])
 
 
 def write_summary(json_paths, csv_path) -> list[dict]:
