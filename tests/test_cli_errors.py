@@ -38,7 +38,7 @@ class _Guard(AssertionError):
 @pytest.fixture(scope="module")
 def files(tmp_path_factory) -> dict[str, str]:
     """Bad (and a few good) input files, by name; ``{name}`` in a case's argv is replaced by the path."""
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.metrics import METRIC_NAMES, WINDOW_NAMES
     from afhsm.study.control_rate import METRICS as RATE_METRICS
     from afhsm.study.fronts import RUN_COLUMNS
 
@@ -74,7 +74,7 @@ def files(tmp_path_factory) -> dict[str, str]:
         "no_markers.md": "# a README without the generated blocks\n",
         "afile": "a regular file where a folder is expected\n",
         "run.json": json.dumps(
-            {"scenario": "triangle", "controller": "sm", "metrics": dict.fromkeys(METRIC_NAMES, 0.1)}
+            {"scenario": "triangle", "controller": "sm", "metrics": dict.fromkeys(METRIC_NAMES + WINDOW_NAMES, 0.1)}
         ),
         "no_metrics.json": json.dumps({"scenario": "triangle", "controller": "sm"}),
         "verdicts.json": json.dumps({"verdicts": [], "strict": False, "exit_code": 0}),
