@@ -552,7 +552,7 @@
   source: assumption
   reason: >-
     Study settings of the multiverse: Morris with r = 20 trajectories (enough for a stable ranking) in the default run,
-    Sobol with N = 512 (Saltelli) at scale; 4 shards; flip points from a 17-point grid refined by 2 bisections
+    Sobol with N = 512 (Saltelli) at scale; shards from the estimated work, about a minute of one core per job (an integer fixes them); flip points from a 17-point grid refined by 2 bisections
     (range / 64 resolution, as the 5-point grid with 4 bisections before it, but a band of opposite verdict
     wider than range / 16 is no longer stepped over: the 5-point grid missed a 0.06-wide band of eta). Results do not depend on the shards (tested). Gain rules over the design: the fair
     rule in the default run (every rule at the printed setting), all five in config/variants/multiverse_rules.yaml.

@@ -263,7 +263,9 @@ multiverse:             # "What decides each verdict"; study settings, all [assu
   morris_trajectories: 20         # r >= 20 (enough trajectories to rank); points = r (k + 1)
   morris_levels: 4
   sobol_n: 512                    # Saltelli base samples N; points = N (k + 2) (first + total order)
-  shards: 4                       # Snakemake jobs over the design (results do not depend on it)
+  # Snakemake jobs of the design runs and of the flip search (results do not depend on them):
+  # auto = from the estimated work, about a minute of one core per job (workload.shard_plan)
+  shards: auto
   flip_grid: 17                   # one-at-a-time grid per choice (range / 16), then bisection
   flip_bisections: 2              # range / 64
   # [assumption] the gain rules (paper_check.rules) each design point is judged under, fair

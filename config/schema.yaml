@@ -170,7 +170,14 @@ properties:
       morris_levels: {type: integer, minimum: 2, maximum: 64, default: 4}
       sobol_n: {type: integer, minimum: 2, maximum: 16384, default: 512,
                 description: "Saltelli base sample; 16384 is 32 times README's N = 512 (the pipeline's work limit applies too)"}
-      shards: {type: integer, minimum: 1, maximum: 4096, default: 4}
+      shards:
+        description: >-
+          Snakemake jobs of the design runs and of the flip search: an integer (that many of each),
+          or auto (afhsm.study.workload.shard_plan: about a minute of one core per job, from the design size)
+        oneOf:
+          - {type: integer, minimum: 1, maximum: 4096}
+          - {const: auto}
+        default: auto
       flip_grid: {type: integer, minimum: 2, maximum: 257, default: 17}
       flip_bisections: {type: integer, minimum: 0, maximum: 30, default: 2,
                         description: "30 halvings of the unit range reach 1e-9, below any setting's meaning"}

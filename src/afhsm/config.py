@@ -33,6 +33,7 @@ __all__ = [
     "validate_config",
     "config_path",
     "config_hash",
+    "EXECUTION_KEYS",
     "read_yaml",
     "schema_default",
     "MAX_NODES",
@@ -335,7 +336,17 @@ def default_robot() -> RobotParams:
     return RobotParams.from_config(default_config()["robot"])
 
 
+#: keys that say how the work is split into Snakemake jobs, not what is computed: the results
+#: do not depend on them (tests/test_multiverse.py, tests/test_robustness.py), so
+#: :func:`config_hash` leaves them out and a run split otherwise is the same experiment
+EXECUTION_KEYS = (("multiverse", "shards"), ("robustness", "shard_size"))
+
+
 def config_hash(cfg: dict) -> str:
-    """SHA-256 of the canonical JSON form of a configuration (provenance)."""
+    """SHA-256 of the canonical JSON form of a configuration without its :data:`EXECUTION_KEYS` (provenance)."""
+    cfg = dict(cfg)
+    for section, key in EXECUTION_KEYS:
+        if isinstance(cfg.get(section), dict) and key in cfg[section]:
+            cfg[section] = {k: v for k, v in cfg[section].items() if k != key}
     blob = json.dumps(cfg, sort_keys=True, separators=(",", ":")).encode()
     return hashlib.sha256(blob).hexdigest()[:16]

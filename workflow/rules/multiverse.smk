@@ -4,12 +4,15 @@
 # is seeded by its index: results do not depend on the number of shards (tested).
 # Method and size: config multiverse.* (Morris by default, config/variants/sobol.yaml).
 
-MV_SHARDS = list(range(config["multiverse"]["shards"]))
 MV_ASSUMPTIONS = repo_path("config", "assumptions.yaml")
+# job counts from the design size (multiverse.shards: auto) or as given
+MV_PLAN = _workload.shard_plan(config, _workload.choice_count(MV_ASSUMPTIONS, config))
+MV_SHARDS = list(range(MV_PLAN["design"]))
+MV_FLIP_PARTS = list(range(MV_PLAN["flips"]))
 MV_CLAIMS = repo_path("paper_check", "claims.yaml")
 
 
-# the multiverse shards are the longest jobs (about a minute each): scheduled first, so that
+# the multiverse shards are the longest jobs (about a minute of one core each): scheduled first, so that
 # the many short jobs fill the cores at the end (longest-processing-time first)
 rule multiverse_design:
     input:
@@ -80,11 +83,11 @@ rule multiverse_flips:
     params:
         code=code_hash("study.multiverse_cli"),
         env=computed_by("study.multiverse_cli"),
-        shards=len(MV_SHARDS),
+        parts=len(MV_FLIP_PARTS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --part {wildcards.shard} "
-        "--parts {params.shards} --resolution {input.resolution:q} --out {output:q} > {log:q} 2>&1"
+        "--parts {params.parts} --resolution {input.resolution:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_analyse:
@@ -95,7 +98,7 @@ rule multiverse_analyse:
         resolution="results/tables/resolution.csv",
         design="results/multiverse/design.csv",
         runs=expand("results/multiverse/shards/runs_{shard}.csv", shard=MV_SHARDS),
-        flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_SHARDS),
+        flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_FLIP_PARTS),
         by_rule="results/tables/verdicts_by_rule.csv",
         fronts_pairs="results/fronts/all_hold_pairs.csv",
     output:

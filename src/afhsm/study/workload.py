@@ -10,13 +10,26 @@ measured 450 ns per step; a cluster run sets ``AFHSM_MAX_PLANT_STEPS`` higher.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
 from ..config import run_seconds
 from ..rules import GAIN_RULES
 
-__all__ = ["MAX_TOTAL_STEPS", "LIMIT_ENV", "NS_PER_STEP", "choice_count", "estimate", "check"]
+__all__ = [
+    "MAX_TOTAL_STEPS",
+    "LIMIT_ENV",
+    "NS_PER_STEP",
+    "NS_PER_POINT_STEP",
+    "SHARD_SECONDS",
+    "SHARD_MIN_SECONDS",
+    "choice_count",
+    "design_points",
+    "estimate",
+    "check",
+    "shard_plan",
+]
 
 #: most plant steps of a whole pipeline (about 12 CPU-hours at NS_PER_STEP)
 MAX_TOTAL_STEPS = 1e11
@@ -24,8 +37,23 @@ MAX_TOTAL_STEPS = 1e11
 LIMIT_ENV = "AFHSM_MAX_PLANT_STEPS"
 #: the compiled loop's measured cost per plant step, ns (README, Speed)
 NS_PER_STEP = 450
+#: a multiverse design point's cost per plant step with its setup (validation, spline, the a
+#: priori corner pass) included, ns: 800-990 measured on the Morris points
+#: (benchmarks/bench_all.py, one numba thread); the upper end, so shards err short
+NS_PER_POINT_STEP = 1000
+#: estimated CPU seconds a multiverse job aims at: under the "about 2 minutes" limit with a
+#: factor 2 for the estimate's error, and long enough that a job's start (Python, imports, the
+#: numba cache: about 2 s) is a few per cent of it
+SHARD_SECONDS = 60.0
+#: no job is planned shorter than this (while the study has that much work)
+SHARD_MIN_SECONDS = 10.0
 #: the paper's comparative claims a flip search bisects (paper_check/claims.yaml)
 _CLAIMS = 7
+
+
+def design_points(mv: dict, k: int) -> int:
+    """Points of the multiverse design with ``k`` choices: Morris r (k + 1), Saltelli N (k + 2)."""
+    return mv["morris_trajectories"] * (k + 1) if mv["method"] == "morris" else mv["sobol_n"] * (k + 2)
 
 
 def estimate(cfg: dict, n_choices: int) -> dict[str, float]:
@@ -36,7 +64,7 @@ def estimate(cfg: dict, n_choices: int) -> dict[str, float]:
     pair = 2 * run  # SM and AFHSM on every scenario
     mv, rob, fr, ver = cfg["multiverse"], cfg["robustness"], cfg["fronts"], cfg["verdicts"]
     k = n_choices
-    points = mv["morris_trajectories"] * (k + 1) if mv["method"] == "morris" else mv["sobol_n"] * (k + 2)
+    points = design_points(mv, k)
     per_point = pair * len(mv["gain_rules"]) * mv["noise_seeds"]
     flips = len(mv["flip_choices"] or range(k)) * (mv["flip_grid"] + mv["flip_bisections"] * _CLAIMS)
     refine = sum({"substeps_double": 2, "substeps_quadruple": 4}[r] for r in ver["resolution_refinements"])
@@ -91,3 +119,40 @@ def check(cfg: dict, n_choices: int) -> float:
             f"A cluster run may raise the limit with {LIMIT_ENV}."
         )
     return total
+
+
+def _jobs(seconds: float, cap: int) -> int:
+    """Jobs for ``seconds`` of estimated work: each about :data:`SHARD_SECONDS` or less, none
+    under :data:`SHARD_MIN_SECONDS`, two at least when both would reach that (two cores), at most ``cap``."""
+    n = max(1, math.ceil(seconds / SHARD_SECONDS))
+    if seconds >= 2 * SHARD_MIN_SECONDS:
+        n = max(n, 2)
+    n = min(n, max(1, math.floor(seconds / SHARD_MIN_SECONDS)))
+    return max(1, min(n, cap))
+
+
+def shard_plan(cfg: dict, n_choices: int) -> dict[str, int]:
+    """Number of Snakemake jobs of the multiverse's design runs and of its flip search.
+
+    ``multiverse.shards`` an integer: that many of each (as before).  ``"auto"``: from the
+    estimated work of each (:func:`estimate`, weighed at :data:`NS_PER_POINT_STEP`), about
+    :data:`SHARD_SECONDS` of one core per job; the flip search is split by choice, so it has
+    at most one job per searched choice.  The results do not depend on either number (a
+    point's seed is its index; the flips are merged by choice).  Returns
+    ``{"design": shards, "flips": parts, "design_s": ..., "flips_s": ...}`` (the estimates, s).
+    """
+    parts = estimate(cfg, n_choices)
+    mv = cfg["multiverse"]
+    design_s = parts["multiverse design"] * NS_PER_POINT_STEP * 1e-9
+    flips_s = parts["multiverse flips"] * NS_PER_POINT_STEP * 1e-9
+    n_flip_choices = len(mv["flip_choices"] or range(n_choices))
+    if mv["shards"] != "auto":
+        n = int(mv["shards"])
+        return {"design": n, "flips": n, "design_s": design_s, "flips_s": flips_s}
+    points = design_points(mv, n_choices)
+    return {
+        "design": _jobs(design_s, max(1, points)),
+        "flips": _jobs(flips_s, max(1, n_flip_choices)),
+        "design_s": design_s,
+        "flips_s": flips_s,
+    }
