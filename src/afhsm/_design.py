@@ -204,14 +204,18 @@ def _bounds_chunk(
     acc_own = np.empty((C, 3))
     acc = _borrow(acc_own)
     first = max(s0 - 1, 0)
+    sn = cs = 0.0
     for s in range(first, s1):
-        for j in range(6):
-            x[j] = wd[s, j]
-        _control(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
+        # the nominal law depends on the sample only through wd[s]: during the hold (the
+        # reference at rest, every row equal) it is the previous sample's, not recomputed
+        if s == first or not _same_row(wd, s, s - 1):
+            for j in range(6):
+                x[j] = wd[s, j]
+            _control(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
+            for i in range(4):
+                tw[i] = co[CO_TAU_WHEEL + i]
+            sn, cs = math.sin(x[2]), math.cos(x[2])
         _disturbance(dist, times[s], delta)
-        for i in range(4):
-            tw[i] = co[CO_TAU_WHEEL + i]
-        sn, cs = math.sin(x[2]), math.cos(x[2])
         inv_dt = 1.0 / (times[s] - times[s - 1]) if s > first else 0.0
         if not printed:
             _corners_accel(qts, sn, cs, x, tw, delta, f, eps, ws_mode, T, acc)  # Eq (1), every corner
@@ -243,6 +247,15 @@ def _bounds_chunk(
     _alive(
         qn_own, qts_own, T_own, co_own, Lam_own, x_own, delta_own, prev_own, lam_own, tw_own, acc_own
     )  # the owners of the borrowed work arrays live to here
+
+
+@njit(cache=CACHE, inline="always")
+def _same_row(a, i, k):
+    """Rows i and k of a equal bit for bit (a NaN equals nothing; 0.0 and -0.0 differ)."""
+    for j in range(a.shape[1]):
+        if a[i, j] != a[k, j] or math.copysign(1.0, a[i, j]) != math.copysign(1.0, a[k, j]):
+            return False
+    return True
 
 
 @njit(cache=CACHE, inline="always")

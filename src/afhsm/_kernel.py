@@ -52,7 +52,7 @@ from .controllers import (
     CP_PROJ,
     _control,
 )
-from .metrics import _accumulate
+from .metrics import NACC, _accumulate, _next_block
 from .model import Q_INVR, _accel, _derived
 
 # Recorded columns: name -> (first column, width).
@@ -300,6 +300,7 @@ def _run_one(
     ta_own = np.zeros(4)
     ta = _borrow(ta_own)  # actuator output, at rest
     status, stop = OK, N
+    blk, in_block = NACC, 0  # the metric block of step n and the steps already in it
     for n in range(N):
         t = n * dt
         wdn = wd[n]
@@ -337,7 +338,8 @@ def _run_one(
             ti = tw[i] * ir_true
             for j in range(3):
                 tau[j] += T[i, j] * ti
-        _accumulate(acc, e, tau, tw, zeta, co[CO_SAT], n)
+        _accumulate(acc, e, tau, tw, zeta, co[CO_SAT], n, blk)
+        blk, in_block = _next_block(acc, blk, in_block)
         if record and n % every == 0:
             row = rec[n // every]
             row[R_T] = t

@@ -33,6 +33,8 @@ __all__ = [
     "LAMBDA_O_FORMULAS",
     "box_corners",
     "design_switching_gains",
+    "corner_bounds",
+    "switching_gains",
     "design_boundary_layer",
     "design_super_twisting",
     "sta_condition_holds",
@@ -139,6 +141,45 @@ def design_switching_gains(
         worst diagonal input gain they come from, ``"lambda_o_rate_corners"``,
         ``"input_gain_min_corners"`` (8, 3).
     """
+    bounds = corner_bounds(
+        nominal,
+        uncertainty,
+        wd,
+        times,
+        friction=friction,
+        smoothing_speed=smoothing_speed,
+        wheel_speed_mode=wheel_speed_mode,
+        dist=dist,
+        sigma=sigma,
+        tau_wheel_max=tau_wheel_max,
+        lambda_o_formula=lambda_o_formula,
+    )
+    return switching_gains(bounds, margin)
+
+
+def corner_bounds(
+    nominal: RobotParams,
+    uncertainty: float,
+    wd: np.ndarray,
+    times: np.ndarray,
+    *,
+    friction,
+    smoothing_speed: float,
+    wheel_speed_mode: int,
+    dist: np.ndarray,
+    sigma: float,
+    tau_wheel_max: float,
+    lambda_o_formula: str = "corrected",
+) -> dict:
+    """Steps 1 and 3 of :func:`design_switching_gains`: the compiled pass over the samples.
+
+    Per corner of the uncertainty box (8 rows): ``"lam_max"``, ``"lam_min"`` (8, 3) of
+    lambda_o0 (m/s^2, m/s^2, rad/s^2), ``"rate"`` (8, 3) its largest rate of change (m/s^3,
+    m/s^3, rad/s^3; consecutive samples differenced), and of the input gain B(theta)
+    ``"b_diag_min"``, ``"b_diag_max"`` (8, 3) and ``"b_abs_max"`` (8, 3, 3).  The safety
+    margin does not enter: :func:`switching_gains` applies it, so a configuration that
+    changes the margin only reuses this pass.
+    """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
 
@@ -172,6 +213,15 @@ def design_switching_gains(
     )
     if wd.shape[0] < 2:
         rate[:] = 0.0
+    return {"lam_max": lam_max, "lam_min": lam_min, "rate": rate, "b_diag_min": bdmin, "b_diag_max": bdmax, "b_abs_max": babs}
+
+
+def switching_gains(bounds: dict, margin: float) -> dict:
+    """Steps 2 and 3 of :func:`design_switching_gains` from :func:`corner_bounds`'s reductions, and
+    the baselines' gains; the returned dict is :func:`design_switching_gains`'."""
+    lam_max, lam_min, rate = bounds["lam_max"], bounds["lam_min"], bounds["rate"]
+    bdmin, bdmax, babs = bounds["b_diag_min"], bounds["b_diag_max"], bounds["b_abs_max"]
+    C = lam_max.shape[0]
     s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))  # sup_t |lambda_o0| per corner
     hr_k = 0.5 * (lam_max - lam_min)  # sup_t |e_d| with the best constant Lambda*
     g_sm = np.max([_gain_for_reduced(s_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)

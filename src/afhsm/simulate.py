@@ -25,7 +25,7 @@ from ._design import sample_trajectory
 from ._io import atomic_savez
 from .config import config_hash, default_config, load_config, validate_config
 from .controllers import CONTROLLERS, ControllerSpec
-from .design import design_boundary_layer, design_lqr_gain, design_switching_gains
+from .design import corner_bounds, design_boundary_layer, design_lqr_gain, switching_gains
 from .metrics import Window, accumulated, finalize, new_acc
 from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
 from .trajectory import DesiredTrajectory
@@ -64,15 +64,17 @@ class SimulationDiverged(RuntimeError):
 
 # Setup.build memoises the two deterministic, input-keyed steps of its setup: the
 # trajectory sampled on the control grid (keyed by the scenario and
-# trajectory sections, dt and the step count) and the a priori design (keyed by those
-# plus every input of design_switching_gains).  A hit returns the very object computed
+# trajectory sections, dt and the step count) and the a priori design: its pass over the
+# samples (corner_bounds, keyed by those plus every input of it) and the gains from that
+# pass and the margin (switching_gains).  A hit returns the very object computed
 # before -- the same numbers, bit for bit -- so Setup.wd and Setup.design are shared
 # between Setups and must be treated as read-only.  The multiverse's points repeat both
 # often (SM and AFHSM, the other scenario's choices, Morris steps along choices that do
 # not enter them).  A few entries only: a sampled trajectory is 72 bytes per step.
 _WD_CACHE: dict = {}
+_BOUNDS_CACHE: dict = {}
 _DESIGN_CACHE: dict = {}
-_CACHE_SIZE = {id(_WD_CACHE): 2, id(_DESIGN_CACHE): 8}
+_CACHE_SIZE = {id(_WD_CACHE): 2, id(_BOUNDS_CACHE): 8, id(_DESIGN_CACHE): 8}
 
 
 def _cached(cache: dict, key, compute):
@@ -90,6 +92,7 @@ def _cached(cache: dict, key, compute):
 def clear_setup_caches() -> None:
     """Forget the memoised trajectory samples and a priori designs of :meth:`Setup.build`."""
     _WD_CACHE.clear()
+    _BOUNDS_CACHE.clear()
     _DESIGN_CACHE.clear()
 
 
@@ -205,15 +208,17 @@ class Setup:
                 dist=dist,
                 sigma=float(ctl["sigma"]),
                 tau_wheel_max=float(ctl["tau_wheel_max"]),
-                margin=float(ctl["gain_margin"]),
             )
+            margin = float(ctl["gain_margin"])
             key = (
                 traj_key,
                 nominal,
                 u,
                 repr({k: (v.tobytes() if isinstance(v, np.ndarray) else v) for k, v in dkw.items()}),
             )
-            design = _cached(_DESIGN_CACHE, key, lambda: design_switching_gains(nominal, u, wd, times, **dkw))
+            # the pass over the samples does not see the margin: a new margin alone reuses it
+            bounds = _cached(_BOUNDS_CACHE, key, lambda: corner_bounds(nominal, u, wd, times, **dkw))
+            design = _cached(_DESIGN_CACHE, (key, margin), lambda: switching_gains(bounds, margin))
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
