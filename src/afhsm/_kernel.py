@@ -51,9 +51,10 @@ from .controllers import (
     CP_KIND,
     CP_PROJ,
     _control,
+    _control_sc,
 )
 from .metrics import NACC, _accumulate, _next_block
-from .model import Q_INVR, _accel, _derived
+from .model import Q_INVR, _accel_sc, _derived
 
 # Recorded columns: name -> (first column, width).
 REC_LAYOUT = {}
@@ -150,7 +151,13 @@ def _actuator_lag(ta, cmd, alpha):
 @njit(cache=CACHE, inline="always")
 def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
     """dx/dt of the state x = [w, w_dot] (Eqs 13-14) with delta already evaluated."""
-    _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc)
+    _deriv_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx, math.sin(x[2]), math.cos(x[2]))
+
+
+@njit(cache=CACHE, inline="always")
+def _deriv_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx, s, c):
+    """:func:`_deriv` with ``s, c`` = sin, cos of x[2] given."""
+    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, s, c)
     for j in range(3):
         dx[j] = x[3 + j]
         dx[3 + j] = acc[j]
@@ -312,6 +319,9 @@ def _run_one(
         if e[0] * e[0] + e[1] * e[1] > bound_pos2 or abs(e[2]) > bound_th:
             status, stop = ERROR_BOUND, n
             break
+        # the heading's sine and cosine at x: the control law's (unless it reads a measured
+        # state) and the first RK4 stage's, computed once
+        sn, cs = math.sin(x[2]), math.cos(x[2])
         if measured:  # what the controller reads (realism)
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]
@@ -321,7 +331,7 @@ def _run_one(
                     xprev[j] = x[j]
             _control(cp, qn, f, eps, xm, wdn, Lam, T, co)
         else:
-            _control(cp, qn, f, eps, x, wdn, Lam, T, co)
+            _control_sc(cp, qn, f, eps, x, wdn, Lam, T, co, sn, cs)
         for i in range(4):
             tw[i] = co[CO_TAU_WHEEL + i]
         if lag > 0.0:
@@ -329,7 +339,7 @@ def _run_one(
         # first RK4 stage = plant acceleration at t_n; T now holds the plant's T(w)
         for j in range(3):
             d0[j] = d1[j]  # delta(t_n), computed at the end of the last step
-        _deriv(qt, x, tw, d0, f, eps, ws_mode, T, acc3, k1)
+        _deriv_sc(qt, x, tw, d0, f, eps, ws_mode, T, acc3, k1, sn, cs)
         for j in range(3):
             lam_o[j] = k1[3 + j] - co[CO_P + j] - co[CO_TAU_W + j]
             tau[j] = 0.0

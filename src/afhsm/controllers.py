@@ -299,7 +299,15 @@ class ControllerSpec:
 
 @njit(cache=CACHE, inline="always")
 def _control(cp, qn, f, eps, x, wd, Lam, T, out):
-    """One evaluation of the control law at state x (6,) and reference wd (9,).
+    """One evaluation of the control law at state x (6,) and reference wd (9,):
+    :func:`_control_sc` with the sine and cosine of the heading x[2] computed here."""
+    _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, math.sin(x[2]), math.cos(x[2]))
+
+
+@njit(cache=CACHE, inline="always")
+def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
+    """One evaluation of the control law at state x (6,) and reference wd (9,), with
+    ``s, c`` = sin, cos of x[2] given (the closed loop computes them once per step).
 
     ``qn`` = ``_derived(p_nominal)``; ``Lam`` (3, 7) holds Lambda_d; ``T`` (4, 3)
     is a work array (left holding the nominal T(w)); results go to ``out``
@@ -316,7 +324,6 @@ def _control(cp, qn, f, eps, x, wd, Lam, T, out):
         else:
             out[CO_S2 + j] = e2 - e1  # S2 = S1_dot - S1 (Eq 26 as printed)
     # p of Eq (18) with the nominal model
-    s, c = math.sin(x[2]), math.cos(x[2])
     h = qn[Q_H]
     _input_rows(s, c, h, T)
     a, b = _inertia_offdiag(qn, s, c)

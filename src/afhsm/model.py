@@ -154,7 +154,13 @@ def _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
 
     tau_wheel in N m (Eq 9 divides by r); delta in N, N, N m.
     """
-    s, c = math.sin(x[2]), math.cos(x[2])
+    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, math.sin(x[2]), math.cos(x[2]))
+
+
+@njit(cache=CACHE, inline="always")
+def _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c):
+    """:func:`_accel` with ``s, c`` = sin, cos of the heading x[2] given by the caller (the
+    closed loop's first RK4 stage shares them with the control law at the same state)."""
     _input_rows(s, c, q[Q_H], T)
     a, b = _inertia_offdiag(q, s, c)
     cw0, cw1 = _coriolis_times_wdot(q, s, c, x[5])
