@@ -65,6 +65,12 @@ METRICS = (
     ("substep_ns", "kernel per plant RK4 substep (substeps = 4)", "ns", "{:.0f}"),
     ("substep_marginal_ns", "marginal cost of one more RK4 substep", "ns", "{:.0f}"),
     ("setup_over_kernel", "setup / kernel", "×", "{:.2f}"),
+    ("step_afhsm_ns", "one AFHSM control step, breakdown's own timing (bench_kernel_parts.py)", "ns", "{:.0f}"),
+    ("control_afhsm_ns", "… control law with the fuzzy basis", "ns", "{:.0f}"),
+    ("accel4_ns", "… plant acceleration × 4 RK4 stages", "ns", "{:.0f}"),
+    ("accumulate_ns", "… metric accumulator", "ns", "{:.0f}"),
+    ("rest_afhsm_ns", "… the rest (RK4 combinations, disturbance, checks, adaptation)", "ns", "{:.0f}"),
+    ("floor_afhsm_ns", "floor: the step's sin/cos, exp, sqrt, division calls", "ns", "{:.0f}"),
     ("morris_points_per_s", "Morris design points per second per core", "1/s", "{:.2f}"),
     ("sobol_points_per_s", "Sobol design points per second per core", "1/s", "{:.2f}"),
 )
@@ -162,6 +168,23 @@ def design_points(tree: Path, method: str, points: int) -> dict:
     }
 
 
+def kernel_parts(repeats: int) -> dict:
+    """The per-step breakdown of ``bench_kernel_parts.py`` (this file's folder), in this tree's code."""
+    import bench_kernel_parts as P
+
+    r = P.measure(repeats)
+    p, f = r["parts_ns"], r["floor_ns"]
+    return {
+        "step_afhsm_ns": p["step_afhsm"],
+        "control_afhsm_ns": p["control_afhsm"],
+        "accel4_ns": 4 * p["accel"],
+        "accumulate_ns": p["accumulate"],
+        "rest_afhsm_ns": p["rest_afhsm"],
+        "floor_afhsm_ns": f["total_afhsm"],
+        "kernel_parts": r,
+    }
+
+
 def worker(tree: Path, repeats: int, points: int) -> dict:
     import afhsm
 
@@ -171,6 +194,7 @@ def worker(tree: Path, repeats: int, points: int) -> dict:
     t0 = time.perf_counter()
     out = {"afhsm": str(where), "numba_threads": int(__import__("numba").get_num_threads())}
     out.update(setup_and_kernel(repeats))
+    out.update(kernel_parts(repeats))
     for method in ("morris", "sobol"):
         d = design_points(tree, method, points)
         out[method] = d

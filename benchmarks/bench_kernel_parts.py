@@ -42,7 +42,12 @@ from afhsm._borrow import _borrow  # noqa: E402
 from afhsm.config import default_config  # noqa: E402
 from afhsm.controllers import CO_SIZE, CO_TAU_W, _control  # noqa: E402
 from afhsm.fuzzy import _basis  # noqa: E402
-from afhsm.metrics import NACC, _accumulate, _next_block  # noqa: E402
+from afhsm.metrics import NACC, _accumulate  # noqa: E402
+
+try:  # the block counter of the accumulator; a revision before it (bench_all.py --vs) finds the block itself
+    from afhsm.metrics import _next_block
+except ImportError:  # pragma: no cover - older revisions only
+    _next_block = None
 from afhsm.model import _accel, _derived  # noqa: E402
 from afhsm.simulate import Setup  # noqa: E402
 
@@ -88,6 +93,14 @@ def _loop_accumulate(acc, E, TAU, TW, Z, SAT):
     for i in range(E.shape[0]):
         _accumulate(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i, blk)
         blk, in_block = _next_block(acc, blk, in_block)
+    return acc[0]
+
+
+@njit
+def _loop_accumulate_divided(acc, E, TAU, TW, Z, SAT):  # _accumulate(..., n) of older revisions
+    acc, E, TAU, TW, Z, SAT = _borrow(acc), _borrow(E), _borrow(TAU), _borrow(TW), _borrow(Z), _borrow(SAT)
+    for i in range(E.shape[0]):
+        _accumulate(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i)
     return acc[0]
 
 
@@ -171,9 +184,8 @@ def measure(repeats: int) -> dict:
     out["parts_ns"]["accel"] = (
         1e9 * _best(_loop_accel, qt, X, TW, D, k.f, k.eps, k.ws_mode, T, np.empty(3), repeats=repeats) / N
     )
-    out["parts_ns"]["accumulate"] = (
-        1e9 * _best(lambda: _loop_accumulate(su.new_acc(), E, TAU, TW, Z, SAT), repeats=repeats) / N
-    )
+    loop_acc = _loop_accumulate if _next_block is not None else _loop_accumulate_divided
+    out["parts_ns"]["accumulate"] = 1e9 * _best(lambda: loop_acc(su.new_acc(), E, TAU, TW, Z, SAT), repeats=repeats) / N
     # primitives, independent calls (throughput) on the run's own magnitudes
     th = np.ascontiguousarray(X[:, 2])
     ex = np.ascontiguousarray(-np.abs(V[:, 0]) * 10.0)

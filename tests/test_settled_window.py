@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from afhsm import metrics as M
 from afhsm import simulate
 from afhsm.metrics import WINDOW_AXES, Window, from_history, settled_window
 
@@ -120,3 +121,17 @@ def test_no_closed_loop_maximum_sits_on_its_windows_first_sample(scenario, contr
         assert m[f"t_settle_{a}"] >= WINDOW.transient_s - 1e-12
         assert m[f"t_maxss_{a}"] >= m[f"t_settle_{a}"] + WINDOW.settle_s - 1e-9, a
         assert 0.0 < m[f"maxss_{a}"] <= m[f"max_{a}"]
+
+
+@pytest.mark.parametrize("block", [1, 3, 100, 1000])
+def test_the_block_counter_is_the_division_it_replaces(block):
+    """``metrics._next_block`` advances the block offset of ``_accumulate`` by NBLK every
+    ``block`` instants: the offset of instant n is NACC + NBLK (n // block), for every n."""
+    from afhsm.metrics import NACC, NBLK, _next_block
+
+    acc = np.zeros(NACC)
+    acc[M.A_BLOCK] = block
+    blk, in_block = NACC, 0
+    for n in range(2500):
+        assert blk == NACC + NBLK * (n // block), (n, blk)
+        blk, in_block = _next_block(acc, blk, in_block)

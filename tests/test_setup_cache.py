@@ -54,3 +54,32 @@ def test_results_do_not_depend_on_the_cache(two_s):
     cold = afhsm.simulate("short", "afhsm", two_s, record=None).metrics
     warm = afhsm.simulate("short", "afhsm", two_s, record=None).metrics
     assert cold == warm
+
+
+def test_a_new_margin_reuses_the_pass_over_the_samples(two_s, monkeypatch):
+    """control.gain_margin scales the gains after the compiled pass (design.switching_gains): a
+    configuration that changes the margin alone runs no new pass, and its gains are the ones a
+    fresh design computes (bit for bit) -- while any input of the pass still misses."""
+    import importlib
+
+    S = importlib.import_module("afhsm.simulate")  # the module (afhsm.simulate is also the function)
+
+    clear_setup_caches()
+    a = Setup.build("short", "sm", two_s)
+    calls = []
+    real = S.corner_bounds
+    monkeypatch.setattr(S, "corner_bounds", lambda *a, **k: calls.append(1) or real(*a, **k))
+    wider = make_config(two_s, **{"control.gain_margin": 1.7})
+    b = Setup.build("short", "sm", wider)
+    assert calls == [] and b.design is not a.design
+    margin = two_s["control"]["gain_margin"]
+    np.testing.assert_array_equal(b.design["lambda_o_sup"], a.design["lambda_o_sup"])  # the same pass
+    np.testing.assert_allclose(b.design["sm"] / 1.7, a.design["sm"] / margin, rtol=1e-15)
+    assert not np.array_equal(b.design["sm"], a.design["sm"])
+    clear_setup_caches()
+    fresh = Setup.build("short", "sm", wider)
+    assert calls == [1]
+    for k in fresh.design:
+        np.testing.assert_array_equal(fresh.design[k], b.design[k])
+    Setup.build("short", "sm", make_config(wider, **{"control.sigma": 0.2}))  # an input of the pass
+    assert calls == [1, 1]
