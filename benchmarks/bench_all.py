@@ -69,7 +69,7 @@ METRICS = (
     ("control_afhsm_ns", "… control law with the fuzzy basis", "ns", "{:.0f}"),
     ("accel4_ns", "… plant acceleration × 4 RK4 stages", "ns", "{:.0f}"),
     ("accumulate_ns", "… metric accumulator", "ns", "{:.0f}"),
-    ("rest_afhsm_ns", "… the rest (RK4 combinations, disturbance, checks, adaptation)", "ns", "{:.0f}"),
+    ("sum_afhsm_ns", "… the three parts' sum, each timed alone (they overlap in the kernel)", "ns", "{:.0f}"),
     ("floor_afhsm_ns", "floor: the step's sin/cos, exp, sqrt, division calls", "ns", "{:.0f}"),
     ("morris_points_per_s", "Morris design points per second per core", "1/s", "{:.2f}"),
     ("sobol_points_per_s", "Sobol design points per second per core", "1/s", "{:.2f}"),
@@ -179,7 +179,7 @@ def kernel_parts(repeats: int) -> dict:
         "control_afhsm_ns": p["control_afhsm"],
         "accel4_ns": 4 * p["accel"],
         "accumulate_ns": p["accumulate"],
-        "rest_afhsm_ns": p["rest_afhsm"],
+        "sum_afhsm_ns": p["sum_afhsm"],
         "floor_afhsm_ns": f["total_afhsm"],
         "kernel_parts": r,
     }

@@ -13,6 +13,10 @@ One control step of :func:`afhsm._kernel._run_one` (substeps = 1, metrics only) 
 * the rest: the RK4 combinations, the disturbance's phase rotation, the finiteness and error
   bound checks, the adaptive update (AFHSM, 21 products), the loop.
 
+The parts timed alone add up to about the whole step or more: in the kernel the processor
+overlaps one part's arithmetic with the next part's (the out-of-order window spans the
+inlined helpers), so "the rest" is not measurable as a difference and is not reported.
+
 Each part is timed alone in a compiled loop over the states of the convex AFHSM paper run
 (every control step of it, so the branches of sign() and saturation are the run's), best of
 ``--repeats``, per call.  The floor counts the calls a step cannot avoid with this arithmetic
@@ -231,7 +235,7 @@ def table(r: dict) -> str:
         ("… of which the fuzzy basis `_basis` (7 exp)", p["basis"], 0.0),
         ("plant acceleration `_accel` × 4 RK4 stages", 4 * p["accel"], 4 * p["accel"]),
         ("metric accumulator `_accumulate`", p["accumulate"], p["accumulate"]),
-        ("the rest (RK4 combinations, disturbance rotation, checks, adaptation, loop)", p["rest_afhsm"], p["rest_sm"]),
+        ("sum of the three parts, each timed alone", p["sum_afhsm"], p["sum_sm"]),
         ("floor: sin/cos, exp, sqrt and division calls at their throughput", f["total_afhsm"], f["total_sm"]),
     ]
     lines = ["| part | AFHSM (ns per step) | SM (ns per step) |", "|---|---|---|"]
