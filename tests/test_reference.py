@@ -109,3 +109,31 @@ def test_the_reference_rule_declares_every_table_the_check_reads():
     declared = set(re.findall(r'"results/([^"]+)"', rule))
     missing = sorted((set(Ref.TABLES) | set(Ref.JSONS)) - declared)
     assert not missing, f"compare_reference does not declare {missing}"
+
+
+def test_the_variant_merge_is_snakemakes():
+    """``variant_config_hash`` merges a variant over config.yaml as ``snakemake --configfile`` does
+    (``snakemake.utils.update_config``): the same result for every committed variant and for the
+    edge cases (a mapping over a scalar, a new section, a list replaced whole), and the base is
+    left unchanged."""
+    import copy
+
+    from snakemake.utils import update_config
+
+    from afhsm.config import read_yaml
+    from afhsm.study.reference import _merged
+
+    base = read_yaml(ROOT / "config" / "config.yaml")
+    overs = [read_yaml(p) for p in sorted((ROOT / "config" / "variants").glob("*.yaml"))]
+    overs += [
+        {"uncertainty": {"nested": 1}},  # a mapping over a scalar
+        {"new_section": {"a": {"b": 2}}},
+        {"control": {"fuzzy_centres": [1.0]}, "multiverse": {"gain_rules": ["fair"], "shards": 3}},
+    ]
+    assert len(overs) > 3
+    for over in overs:
+        frozen = copy.deepcopy(base)
+        want = copy.deepcopy(base)
+        update_config(want, over)
+        assert _merged(base, over) == want, over
+        assert base == frozen  # not mutated
