@@ -62,7 +62,16 @@ SCENARIO = "convex"
 @njit
 def _loop_control(cp, qn, f, eps, X, WD, Lam, T, co):
     # borrowed views as in the kernel: no reference counting of the per-call views
-    cp, qn, f, X, WD, Lam, T, co = _borrow(cp), _borrow(qn), _borrow(f), _borrow(X), _borrow(WD), _borrow(Lam), _borrow(T), _borrow(co)
+    cp, qn, f, X, WD, Lam, T, co = (
+        _borrow(cp),
+        _borrow(qn),
+        _borrow(f),
+        _borrow(X),
+        _borrow(WD),
+        _borrow(Lam),
+        _borrow(T),
+        _borrow(co),
+    )
     s = 0.0
     for i in range(X.shape[0]):
         _control(cp, qn, f, eps, X[i], WD[i], Lam, T, co)

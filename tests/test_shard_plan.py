@@ -55,7 +55,9 @@ def test_the_shard_count_grows_with_the_design():
 
 
 def test_a_tiny_study_gets_one_job_not_jobs_of_a_second():
-    plan = W.shard_plan(_with(method="sobol", sobol_n=2, flip_grid=2, flip_bisections=0, flip_choices=["control.sigma"]), K)
+    plan = W.shard_plan(
+        _with(method="sobol", sobol_n=2, flip_grid=2, flip_bisections=0, flip_choices=["control.sigma"]), K
+    )
     assert plan["flips"] == 1
     assert plan["design"] == max(1, min(2, int(plan["design_s"] // W.SHARD_MIN_SECONDS))), plan
 
@@ -80,7 +82,11 @@ def test_the_config_hash_ignores_the_job_split_and_nothing_else():
         cfg = copy.deepcopy(BASE)
         cfg[key].update(value)
         assert config_hash(cfg) == h, key
-    for key, value in [("multiverse", {"seed": 1}), ("robustness", {"draws_per_level": 41}), ("control", {"rate_hz": 999})]:
+    for key, value in [
+        ("multiverse", {"seed": 1}),
+        ("robustness", {"draws_per_level": 41}),
+        ("control", {"rate_hz": 999}),
+    ]:
         cfg = copy.deepcopy(BASE)
         cfg[key].update(value)
         assert config_hash(cfg) != h, key

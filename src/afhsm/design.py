@@ -213,7 +213,14 @@ def corner_bounds(
     )
     if wd.shape[0] < 2:
         rate[:] = 0.0
-    return {"lam_max": lam_max, "lam_min": lam_min, "rate": rate, "b_diag_min": bdmin, "b_diag_max": bdmax, "b_abs_max": babs}
+    return {
+        "lam_max": lam_max,
+        "lam_min": lam_min,
+        "rate": rate,
+        "b_diag_min": bdmin,
+        "b_diag_max": bdmax,
+        "b_abs_max": babs,
+    }
 
 
 def switching_gains(bounds: dict, margin: float) -> dict:
