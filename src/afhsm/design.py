@@ -83,19 +83,7 @@ def _gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> n
 
 
 def design_switching_gains(
-    nominal: RobotParams,
-    uncertainty: float,
-    wd: np.ndarray,
-    times: np.ndarray,
-    *,
-    friction,
-    smoothing_speed: float,
-    wheel_speed_mode: int,
-    dist: np.ndarray,
-    sigma: float,
-    tau_wheel_max: float,
-    margin: float,
-    lambda_o_formula: str = "corrected",
+    nominal: RobotParams, uncertainty: float, wd: np.ndarray, times: np.ndarray, *, margin: float, **pass_kw
 ) -> dict:
     """Switching gains of SM and AFHSM from their stability conditions.
 
@@ -122,6 +110,9 @@ def design_switching_gains(
         Desired ``[w_d, w_d_dot, w_d_ddot]`` at ``times`` (n,).
     margin : float
         Safety factor >= 1 on both bounds.
+    **pass_kw
+        ``friction``, ``smoothing_speed``, ``wheel_speed_mode``, ``dist``, ``sigma``,
+        ``tau_wheel_max``, ``lambda_o_formula``: the inputs of the pass, :func:`corner_bounds`.
 
     The same evaluation gives the baselines' gains (module docstring):
     ``C = sup |d lambda_o0 / dt|`` (consecutive samples differenced) and, per corner,
@@ -141,20 +132,7 @@ def design_switching_gains(
         worst diagonal input gain they come from, ``"lambda_o_rate_corners"``,
         ``"input_gain_min_corners"`` (8, 3).
     """
-    bounds = corner_bounds(
-        nominal,
-        uncertainty,
-        wd,
-        times,
-        friction=friction,
-        smoothing_speed=smoothing_speed,
-        wheel_speed_mode=wheel_speed_mode,
-        dist=dist,
-        sigma=sigma,
-        tau_wheel_max=tau_wheel_max,
-        lambda_o_formula=lambda_o_formula,
-    )
-    return switching_gains(bounds, margin)
+    return switching_gains(corner_bounds(nominal, uncertainty, wd, times, **pass_kw), margin)
 
 
 def corner_bounds(
