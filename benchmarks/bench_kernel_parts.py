@@ -13,9 +13,10 @@ One control step of :func:`afhsm._kernel._run_one` (substeps = 1, metrics only) 
 * the rest: the RK4 combinations, the disturbance's phase rotation, the finiteness and error
   bound checks, the adaptive update (AFHSM, 21 products), the loop.
 
-The parts timed alone add up to about the whole step or more: in the kernel the processor
-overlaps one part's arithmetic with the next part's (the out-of-order window spans the
-inlined helpers), so "the rest" is not measurable as a difference and is not reported.
+The parts timed alone add up to about the whole step (90-115 % of it over sittings): in the
+kernel the processor overlaps one part's arithmetic with the next part's (the out-of-order
+window spans the inlined helpers), so "the rest" is not measurable as a difference and is not
+reported.
 
 Each part is timed alone in a compiled loop over the states of the convex AFHSM paper run
 (every control step of it, so the branches of sign() and saturation are the run's), best of
