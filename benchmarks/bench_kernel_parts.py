@@ -221,7 +221,6 @@ def measure(repeats: int) -> dict:
         out["floor_ns"][f"total_{ctl}"] = sum(out["floor_ns"][p] * n[ctl] for p, n in out["counts"].items())
         p = out["parts_ns"]
         out["parts_ns"][f"sum_{ctl}"] = p[f"control_{ctl}"] + 4 * p["accel"] + p["accumulate"]
-        out["parts_ns"][f"rest_{ctl}"] = p[f"step_{ctl}"] - p[f"sum_{ctl}"]
     out["steps"] = N
     out["machine"] = {"python": sys.version.split()[0], "platform": platform.platform(), "cpu": _cpu()}
     return out

@@ -58,8 +58,10 @@ def test_a_tiny_study_gets_one_job_not_jobs_of_a_second():
     plan = W.shard_plan(
         _with(method="sobol", sobol_n=2, flip_grid=2, flip_bisections=0, flip_choices=["control.sigma"]), K
     )
-    assert plan["flips"] == 1
-    assert plan["design"] == max(1, min(2, int(plan["design_s"] // W.SHARD_MIN_SECONDS))), plan
+    assert plan["flips"] == 1  # one choice searched: one job
+    # a few dozen seconds of work: one or two jobs, none planned under SHARD_MIN_SECONDS
+    assert plan["design_s"] < 3 * W.SHARD_SECONDS, plan
+    assert plan["design"] in (1, 2) and plan["design_s"] / plan["design"] >= W.SHARD_MIN_SECONDS, plan
 
 
 def test_an_integer_fixes_both_counts():
