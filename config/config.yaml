@@ -264,7 +264,8 @@ multiverse:             # "What decides each verdict"; study settings, all [assu
   morris_levels: 4
   sobol_n: 512                    # Saltelli base samples N; points = N (k + 2) (first + total order)
   # Snakemake jobs of the design runs and of the flip search (results do not depend on them):
-  # auto = from the estimated work, about a minute of one core per job (workload.shard_plan)
+  # auto = from the estimated work, about a minute of one core per job (workload.shard_plan);
+  # each design job runs a contiguous block of equal plant steps (shards/plan.json)
   shards: auto
   flip_grid: 17                   # one-at-a-time grid per choice (range / 16), then bisection
   flip_bisections: 2              # range / 64

@@ -100,6 +100,18 @@ def files(tmp_path_factory) -> dict[str, str]:
     (mv / "design.csv").write_text("point\n")
     (mv / "sensitivity.csv").write_text("claim,scenario,rank,choice\n")
     (mv / "hold_fractions.csv").write_text("claim,scenario,fraction,ci_low,ci_high\n")
+    from afhsm.config import load_config
+    from afhsm.study.multiverse import design_rows, load_choices, make_design, write_csv
+
+    cfg_v = load_config(CONFIG)
+    ch = load_choices(ASSUMPTIONS, cfg_v)
+    X = make_design(ch, cfg_v["multiverse"])
+    write_csv(d / "good_design.csv", design_rows(ch, X, 0))  # a valid design (SALib, no simulation)
+    n = len(X)
+    plan = {"shards": 3, "points": n, "bounds": [0, n // 3, 2 * n // 3, n], "plant_steps": [1.0, 1.0, 1.0]}
+    (d / "plan3.json").write_text(json.dumps(plan))
+    (d / "plan_bad_bounds.json").write_text(json.dumps({**plan, "shards": 1, "bounds": [0, n + 7]}))
+    (d / "plan_no_bounds.json").write_text(json.dumps({"shards": 1, "points": n}))
     mvw = d / "mv_wrong"  # tables of another shape
     mvw.mkdir()
     for name in ("verdicts.csv", "design.csv", "sensitivity.csv", "hold_fractions.csv"):
@@ -130,6 +142,7 @@ def _divide(*args, **kwargs):
 # argv: "{name}" is a path of ``files``, "{out}" the call's empty output folder
 RUN = ["run", "--scenario", "triangle", "--controller", "sm"]
 OUT_CSV = ["--csv", "{out}/t.csv"]
+MV_RUN = ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{good_design.csv}", "--shard", "0", "--out", "{out}/r.csv"]  # fmt: skip
 EST = ["--out-dir", "{out}/est"] + [
     x for n in ("table", "runs", "rules", "eq55", "intervals") for x in (f"--{n}", f"{{out}}/{n}.csv")
 ]
@@ -245,6 +258,12 @@ CASES = [
     ("multiverse design: scalar assumptions", ["multiverse", "design", "--config", "{config}", "--assumptions", "{scalars.yaml}", "--out", "{out}/d.csv"], 2, ["--assumptions", "list of entries"]),
     ("multiverse run: missing design", ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{missing.csv}", "--shard", "0", "--shards", "1", "--out", "{out}/r.csv"], 2, ["--design", "missing.csv"]),
     ("multiverse run: empty design", ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{empty.csv}", "--shard", "0", "--shards", "1", "--out", "{out}/r.csv"], 2, ["--design", "no design column"]),
+    ("multiverse run: plan for other shards", [*MV_RUN, "--shards", "2", "--plan", "{plan3.json}"], 2, ["--plan", "plan3.json", "3 shards", "--shards 2"]),
+    ("multiverse run: plan of bad bounds", [*MV_RUN, "--shards", "1", "--plan", "{plan_bad_bounds.json}"], 2, ["plan_bad_bounds.json", "contiguous blocks"]),
+    ("multiverse run: plan without bounds", [*MV_RUN, "--shards", "1", "--plan", "{plan_no_bounds.json}"], 2, ["plan_no_bounds.json", "bounds"]),
+    ("multiverse run: garbage plan", [*MV_RUN, "--shards", "1", "--plan", "{garbage.json}"], 2, ["--plan", "garbage.json"]),
+    ("multiverse design: --plan without --shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["--shards and --plan"]),
+    ("multiverse design: zero shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--shards", "0", "--plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["shards=0"]),
     ("multiverse run: non-numeric --shards", ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{empty.csv}", "--shard", "0", "--shards", "two", "--out", "{out}/r.csv"], 2, ["--shards", "'two'"]),
     ("multiverse flips: --part out of range", ["multiverse", "flips", *MV_FLIPS, "--part", "5", "--parts", "2"], 2, ["afhsm multiverse", "--part 5"]),
     # provenance, reference

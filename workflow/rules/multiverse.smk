@@ -12,6 +12,8 @@ MV_FLIP_PARTS = list(range(MV_PLAN["flips"]))
 MV_CLAIMS = repo_path("paper_check", "claims.yaml")
 
 
+# the design step weighs every point by its plant steps and cuts the design into contiguous blocks of
+# equal weight (shards/plan.json), so the shards take about the same time.
 # the multiverse shards are the longest jobs (about a minute of one core each): scheduled first, so that
 # the many short jobs fill the cores at the end (longest-processing-time first)
 rule multiverse_design:
@@ -19,7 +21,8 @@ rule multiverse_design:
         cfg="results/config.yaml",
         assumptions=MV_ASSUMPTIONS,
     output:
-        "results/multiverse/design.csv",
+        design="results/multiverse/design.csv",
+        plan="results/multiverse/shards/plan.json",
     log:
         "results/logs/multiverse/design.log",
     priority: 20
@@ -30,8 +33,10 @@ rule multiverse_design:
     params:
         code=code_hash("study.multiverse_cli"),
         env=computed_by("study.multiverse_cli"),
+        shards=len(MV_SHARDS),
     shell:
-        "afhsm multiverse design --config {input.cfg:q} --assumptions {input.assumptions:q} --out {output:q} > {log:q} 2>&1"
+        "afhsm multiverse design --config {input.cfg:q} --assumptions {input.assumptions:q} "
+        "--shards {params.shards} --plan {output.plan:q} --out {output.design:q} > {log:q} 2>&1"
 
 
 rule multiverse_shard:
@@ -39,6 +44,7 @@ rule multiverse_shard:
         cfg="results/config.yaml",
         assumptions=MV_ASSUMPTIONS,
         design="results/multiverse/design.csv",
+        plan="results/multiverse/shards/plan.json",
     output:
         "results/multiverse/shards/runs_{shard}.csv",
     log:
@@ -59,7 +65,7 @@ rule multiverse_shard:
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --design {input.design:q} --shard {wildcards.shard} "
-        "--shards {params.shards} --out {output:q} > {log:q} 2>&1"
+        "--shards {params.shards} --plan {input.plan:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule multiverse_flips:

@@ -42,6 +42,7 @@ import copy
 import csv
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -51,8 +52,19 @@ from .. import _kernel as K
 from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, run_metrics
+from ..trajectory import run_seconds
 
-__all__ = ["Choice", "load_choices", "make_design", "point_config", "run_point", "run_points"]
+__all__ = [
+    "Choice",
+    "load_choices",
+    "make_design",
+    "point_config",
+    "point_steps",
+    "balanced_bounds",
+    "shard_indices",
+    "run_point",
+    "run_points",
+]
 
 CONTROLLERS = ("sm", "afhsm")
 #: controller label of a point's seed-spread row (run_point with noise_seeds > 1)
@@ -363,11 +375,56 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     return rows
 
 
-def shard_indices(n: int, shard: int, shards: int) -> range:
-    """Contiguous block of point indices of shard ``shard`` (0-based) of ``shards``."""
+def point_steps(base: dict, choices: list[Choice], design: np.ndarray) -> np.ndarray:
+    """Plant RK4 steps of one run per scenario at each design point, shape (n_points,).
+
+    The run length by the trajectory's own rule (:func:`afhsm.trajectory.run_seconds`) times
+    the control rate and substeps of the point's configuration (:func:`point_config`): the
+    points of a Morris or Sobol design differ up to 6x in it (speed 0.5 m/s, 2 kHz, long holds),
+    and the kernel's and the a priori pass's time is proportional to it.
+    """
+    out = np.empty(len(design))
+    for i, u in enumerate(design):
+        cfg = point_config(base, choices, u, 0)  # the seed does not reach the length
+        ctl = cfg["control"]
+        out[i] = sum(run_seconds(cfg, n) for n in cfg["scenarios"]) * float(ctl["rate_hz"]) * int(ctl["substeps"])
+    return out
+
+
+def balanced_bounds(weights, shards: int) -> list[int]:
+    """Boundaries ``b_0 = 0 <= b_1 <= ... <= b_S = n`` of ``shards`` contiguous blocks of equal weight.
+
+    Point ``i`` goes to the block in which the middle of its weight falls, so a block's
+    weight exceeds ``total / shards`` by less than the largest single weight.  Contiguous
+    blocks keep consecutive points (a Morris trajectory moves one choice per step) in one
+    process, where they share the memoised trajectory and a priori design.
+    """
+    w = np.asarray(weights, dtype=np.float64)
+    if shards < 1:
+        raise ValueError(f"shards={shards!r} must be >= 1")
+    if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise ValueError(f"weights must be a 1-d array of finite numbers >= 0, got {w!r}")
+    total = float(w.sum())
+    if total <= 0.0:  # no work to balance: equal counts
+        return [len(w) * j // shards for j in range(shards + 1)]
+    mid = np.cumsum(w) - 0.5 * w
+    inner = [int(np.searchsorted(mid, total * j / shards, side="left")) for j in range(1, shards)]
+    return [0, *inner, len(w)]
+
+
+def shard_indices(n: int, shard: int, shards: int, bounds=None) -> range:
+    """Contiguous block of point indices of shard ``shard`` (0-based) of ``shards``.
+
+    Equal counts, or the blocks of ``bounds`` (:func:`balanced_bounds`) when given.
+    """
     if not (0 <= shard < shards):
         raise ValueError(f"shard={shard!r} must be in [0, shards={shards!r})")
-    return range(n * shard // shards, n * (shard + 1) // shards)
+    if bounds is None:
+        return range(n * shard // shards, n * (shard + 1) // shards)
+    b = list(bounds)
+    if len(b) != shards + 1 or b[0] != 0 or b[-1] != n or any(x > y for x, y in pairwise(b)):
+        raise ValueError(f"bounds={b!r} are not {shards} contiguous blocks covering {n} points")
+    return range(b[shard], b[shard + 1])
 
 
 def run_points(

@@ -2,12 +2,16 @@
 
 ::
 
-    afhsm multiverse design  --config C --assumptions A --out design.csv
-    afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S --out runs_j.csv
+    afhsm multiverse design  --config C --assumptions A --out design.csv [--shards S --plan plan.json]
+    afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S [--plan plan.json] --out runs_j.csv
     afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
     afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
 
-(``python -m afhsm.study.multiverse_cli ...`` works the same.)  The design and the runs
+(``python -m afhsm.study.multiverse_cli ...`` works the same.)  ``--plan``: the design step
+weighs every point by its plant steps once (:func:`~afhsm.study.multiverse.point_steps`) and
+writes contiguous blocks of equal weight for ``S`` shards; each ``run`` reads its block from
+it.  Without a plan the blocks have equal counts.  The blocks decide only which process runs
+a point: the analysis checks that the shards cover every point once.  The design and the runs
 are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
 both (the analysis is imported by the subcommands that use it, so a `run` shard starts
@@ -18,19 +22,23 @@ without paper_check).  The influence figure is the rendering's
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
+from itertools import pairwise
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from .multiverse import (
     FLIP_HEADER,
+    balanced_bounds,
     design_rows,
     load_choices,
     make_design,
+    point_steps,
     read_design,
     run_points,
     shard_indices,
@@ -49,10 +57,13 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--assumptions", required=True)
         if name == "design":
             p.add_argument("--out", required=True)
+            p.add_argument("--shards", type=int, default=None, help="with --plan: the number of run shards")
+            p.add_argument("--plan", default=None, help="write the shards' blocks of equal plant steps here (JSON)")
         if name == "run":
             p.add_argument("--design", required=True)
             p.add_argument("--shard", type=int, required=True)
             p.add_argument("--shards", type=int, required=True)
+            p.add_argument("--plan", default=None, help="plan.json of the design step: the shard's block")
             p.add_argument("--out", required=True)
         if name in ("flips", "analyse"):
             p.add_argument(
@@ -81,6 +92,23 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _plan_bounds(args, n: int):
+    """The shard blocks of ``--plan``, checked against ``--shards`` and the design's ``n`` points."""
+    if args.plan is None:
+        return None
+    with reading(args.plan, "shard plan JSON"), open(args.plan) as fh:
+        plan = json.load(fh)
+        shards, points, bounds = plan["shards"], plan["points"], plan["bounds"]
+    if shards != args.shards or points != n:
+        raise ValueError(
+            f"--plan {args.plan}: made for {shards!r} shards of {points!r} points, "
+            f"this run has --shards {args.shards} and a design of {n} points"
+        )
+    with reading(args.plan, "shard plan JSON"):
+        shard_indices(n, args.shard, shards, bounds=bounds)  # the blocks are a partition of the design
+    return bounds
+
+
 def _resolution(path):
     if not path:
         return None
@@ -96,10 +124,23 @@ def main(argv=None) -> int:
     choices = load_choices(args.assumptions, cfg)
     mv = cfg["multiverse"]
     if args.cmd == "design":
-        write_csv(args.out, design_rows(choices, make_design(choices, mv), int(mv["seed"])))
+        if (args.shards is None) != (args.plan is None):
+            raise ValueError("--shards and --plan go together")
+        design = make_design(choices, mv)
+        if args.plan is not None:  # before design.csv: a failed plan leaves neither file
+            steps = point_steps(cfg, choices, design)
+            bounds = balanced_bounds(steps, args.shards)
+            plan = {
+                "shards": args.shards,
+                "points": len(design),
+                "bounds": bounds,
+                "plant_steps": [float(steps[a:b].sum()) for a, b in pairwise(bounds)],
+            }
+            atomic_write_text(args.plan, json.dumps(plan, indent=1) + "\n")
+        write_csv(args.out, design_rows(choices, design, int(mv["seed"])))
     elif args.cmd == "run":
         design = read_design(args.design, choices)
-        idx = shard_indices(len(design), args.shard, args.shards)
+        idx = shard_indices(len(design), args.shard, args.shards, bounds=_plan_bounds(args, len(design)))
         rows = run_points(
             cfg, choices, design, idx, int(mv["seed"]), rules=mv["gain_rules"], noise_seeds=mv["noise_seeds"]
         )
