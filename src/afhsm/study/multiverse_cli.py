@@ -11,7 +11,8 @@
 weighs every point by its plant steps once (:func:`~afhsm.study.multiverse.point_steps`) and
 writes contiguous blocks of equal weight for ``S`` shards; each ``run`` reads its block from
 it.  Without a plan the blocks have equal counts.  The blocks decide only which process runs
-a point: the analysis checks that the shards cover every point once.  The design and the runs
+a point: each run checks that the plan's blocks partition the design, and the analysis that
+the shards' runs cover every point.  The design and the runs
 are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
 both (the analysis is imported by the subcommands that use it, so a `run` shard starts
