@@ -29,6 +29,7 @@ __all__ = [
     "InputFileError",
     "read_text",
     "read_keyed_rows",
+    "read_keyed_table",
     "refuse_duplicates",
     "refuse_missing",
     "key_text",
@@ -101,7 +102,9 @@ def refuse_duplicates(keyed: Iterable[tuple[tuple, str]], columns: Sequence[str]
     return seen
 
 
-def refuse_missing(seen: Mapping | Iterable, expect: Iterable[tuple], columns: Sequence[str], where: str) -> None:
+def refuse_missing(
+    seen: Mapping | Iterable, expect: Iterable[tuple], columns: Sequence[str], where: str, what: str = "row"
+) -> None:
     """:class:`InputFileError` naming ``where`` and the first keys of ``expect`` not in ``seen``."""
     have = seen if isinstance(seen, Mapping) else set(seen)
     expect = list(dict.fromkeys(expect))
@@ -110,12 +113,17 @@ def refuse_missing(seen: Mapping | Iterable, expect: Iterable[tuple], columns: S
         shown = "; ".join(key_text(columns, k) for k in missing[:SHOWN])
         more = f" and {len(missing) - SHOWN} more" if len(missing) > SHOWN else ""
         raise InputFileError(
-            f"{where}: no row {shown}{more} ({len(missing)} of the {len(expect)} expected rows of key "
+            f"{where}: no {what} {shown}{more} ({len(missing)} of the {len(expect)} expected {what}s of key "
             f"{', '.join(columns)} missing)"
         )
 
 
-def read_keyed_rows(
+def read_keyed_rows(paths, key: Sequence[str], **kw) -> list[dict]:
+    """The rows of :func:`read_keyed_table` (the same parameters)."""
+    return read_keyed_table(paths, key, **kw)[1]
+
+
+def read_keyed_table(
     paths,
     key: Sequence[str],
     *,
@@ -125,8 +133,9 @@ def read_keyed_rows(
     expect: Iterable[tuple] | None = None,
     defaults: Mapping[str, str] | None = None,
     encoding: str = "utf-8",
-) -> list[dict]:
-    """The rows (dicts of text cells) of one CSV file or of several concatenated, each key once.
+) -> tuple[list[str], list[dict]]:
+    """The header of the first file and the rows (dicts of text cells) of one CSV file or of
+    several concatenated, each key once.
 
     Parameters
     ----------
@@ -160,12 +169,14 @@ def read_keyed_rows(
     key = tuple(key)
     rows: list[dict] = []
     keyed: list[tuple[tuple, str]] = []
+    header: list[str] | None = None
     for p in paths:
         text = read_text(p, arg, what=what, empty=False, encoding=encoding)
         head = f"{_where(p, arg)}: {what}"
         reader = csv.DictReader(io.StringIO(text, newline=""))
         try:
-            fields = reader.fieldnames or []
+            fields = list(reader.fieldnames or [])
+            header = fields if header is None else header
             missing = [c for c in (*key, *need) if c not in fields and c not in defaults]
             if missing:
                 raise InputFileError(f"{head}: no column(s) {missing}")
@@ -184,7 +195,7 @@ def read_keyed_rows(
         raise InputFileError(f"{where if one else (f'argument {arg}: ' if arg else '') + what}: {exc}") from None
     if expect is not None:
         refuse_missing(seen, expect, key, where)
-    return rows
+    return header or [], rows
 
 
 def _files(paths: Sequence, arg: str | None) -> str:

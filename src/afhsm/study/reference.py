@@ -49,7 +49,6 @@ NaN, anything else against a non-finite value is a difference.
 from __future__ import annotations
 
 import argparse
-import csv
 import hashlib
 import json
 import math
@@ -60,6 +59,7 @@ from pathlib import Path
 from .._cli import command
 from .._io import atomic_write_json
 from ..config import config_hash, load_config
+from ..tables_io import InputFileError, read_keyed_table
 
 __all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "compare", "refresh", "main"]
 
@@ -125,9 +125,11 @@ def _figure_data(figdir: Path, names=None) -> dict:
 
 
 def _rows(path: Path, keys: tuple) -> tuple[list, dict]:
-    with path.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        return list(reader.fieldnames or []), {tuple(r.get(k, "") for k in keys): r for r in reader}
+    """The header and ``{key: row}`` of a table; :class:`~afhsm.tables_io.InputFileError` on a
+    key given twice (a dict would keep the last row, and hide an altered one before it).  A key
+    column the table does not have reads as "" (a table without ``gain_rule``: the fair rule)."""
+    cols, rows = read_keyed_table(path, keys, what="table", defaults=dict.fromkeys(keys, ""))
+    return cols, {tuple(r.get(k) or "" for k in keys): r for r in rows}
 
 
 def _num(a):
@@ -255,8 +257,11 @@ def _edge_points(ref: dict, run: dict, edge_runs: list) -> tuple[list, list]:
 def _holds_explained(ref_p: Path, run_p: Path, ref_v: dict, run_v: dict) -> list[str]:
     """The hold and divergence counts must move by exactly what the edge points account for."""
     out = []
-    _, ref_h = _rows(ref_p, TABLES["multiverse/hold_fractions.csv"])
-    _, run_h = _rows(run_p, TABLES["multiverse/hold_fractions.csv"])
+    try:
+        _, ref_h = _rows(ref_p, TABLES["multiverse/hold_fractions.csv"])
+        _, run_h = _rows(run_p, TABLES["multiverse/hold_fractions.csv"])
+    except InputFileError:
+        return out  # a hold_fractions.csv with a row twice is a difference of its own (compare)
 
     def count(v, claim, sc, test):
         return sum(bool(test(r)) for (_, c, s), r in v.items() if (c, s) == (claim, sc))
@@ -349,7 +354,12 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
             continue
         if ref_p.read_bytes() != run_p.read_bytes():
             exact = False
-        (ref_cols, ref), (run_cols, run) = _rows(ref_p, keys), _rows(run_p, keys)
+        try:
+            (ref_cols, ref), (run_cols, run) = _rows(ref_p, keys), _rows(run_p, keys)
+        except InputFileError as exc:  # a row twice: which of the two to compare is unknown
+            hard.append(f"{rel}: {exc}")
+            exact = False
+            continue
         rows[rel] = (ref, run)
         for col in sorted(set(ref_cols) ^ set(run_cols)):
             hard.append(f"{rel}: column {col!r} only in {'this run' if col in run_cols else 'the reference'}")

@@ -16,28 +16,46 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from .._cli import command
 from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES, WINDOW_NAMES
+from ..tables_io import read_text, refuse_duplicates, refuse_missing
 
 COLUMNS = METRIC_NAMES + WINDOW_NAMES
 
 __all__ = ["read_runs", "summary_csv", "write_summary"]
 
 
-def read_runs(paths) -> list[dict]:
-    """Rows ``{"scenario", "controller", <metrics>}`` from the CLI's JSON files."""
-    rows = []
-    for p in paths:
+KEY = ("scenario", "controller")
+
+
+def read_runs(paths, arg: str | None = "runs") -> list[dict]:
+    """Rows ``{"scenario", "controller", <metrics>}`` from the CLI's JSON files.
+
+    One run per (scenario, controller), and a run of every controller given for every
+    scenario given: a run given twice, or a pair no file gives, raises
+    :class:`~afhsm.tables_io.InputFileError` naming the key and the files.
+    """
+    rows, keyed = [], []
+    for i, p in enumerate(paths):
         with reading(p, "metrics JSON of afhsm run"):
-            data = json.loads(Path(p).read_text())
+            data = json.loads(read_text(p, arg, what="metrics JSON of afhsm run", empty=False))
             if not isinstance(data, dict):
                 raise ValueError(f"top level is a {type(data).__name__}, not an object")
             row = {"scenario": data["scenario"], "controller": data["controller"]}
             row.update({k: data["metrics"][k] for k in COLUMNS})
         rows.append(row)
+        keyed.append(((str(row["scenario"]), str(row["controller"])), f"{p} (run {i + 1} of {len(paths)})"))
+    seen = refuse_duplicates(keyed, KEY, what="run")
+    scenarios, controllers = (list(dict.fromkeys(k[j] for k in seen)) for j in (0, 1))
+    where = f"argument {arg}" if arg else "runs"
+    refuse_missing(
+        seen,
+        [(s, c) for s in scenarios for c in controllers],
+        KEY,
+        f"{where}: every scenario given needs a run of every controller given",
+    )
     return rows
 
 
