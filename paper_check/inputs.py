@@ -13,8 +13,6 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 __all__ = [
     "InputError",
     "EXPECTED_VALUES",
@@ -67,15 +65,19 @@ def known_metrics() -> tuple[str, ...]:
 
 
 def load_yaml(path: str | Path, what: str) -> Any:
-    """Parse a YAML file, raising :class:`InputError` naming ``what`` and ``path``."""
+    """Parse a YAML file with the project's strict loader, :func:`afhsm.strict_yaml.load_yaml` (a key
+    given twice in one mapping, or more than ``MAX_NODES`` values with the aliases expanded, is
+    refused), raising :class:`InputError` naming ``what``, ``path`` and the line."""
+    from afhsm.strict_yaml import StrictYAMLError
+    from afhsm.strict_yaml import load_yaml as strict_load  # lazily: ``afhsm`` pulls in numba
+
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{what} file not found: {p}")
     try:
-        with p.open(encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
-    except yaml.YAMLError as exc:
-        raise InputError(f"{what} file {p} is not valid YAML: {exc}") from exc
+        return strict_load(p)
+    except StrictYAMLError as exc:
+        raise InputError(f"{what} file {p}: {exc.reason}") from None
 
 
 def load_claims(path: str | Path) -> dict:
@@ -160,7 +162,7 @@ def _schema_check(doc: Mapping, name: str) -> None:
     """
     import jsonschema
 
-    schema = yaml.safe_load(CLAIMS_SCHEMA.read_text(encoding="utf-8"))
+    schema = load_yaml(CLAIMS_SCHEMA, "claims schema")
     errors = sorted(
         jsonschema.Draft202012Validator(schema).iter_errors(dict(doc)),
         key=lambda e: (-len(e.absolute_path), list(map(str, e.absolute_path))),

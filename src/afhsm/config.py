@@ -21,9 +21,8 @@ import reprlib
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .model import RobotParams
+from .strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
 from .trajectory import run_seconds  # the length of a run, by the trajectory's own time rule
 
 __all__ = [
@@ -44,10 +43,10 @@ __all__ = [
 
 _PKG = Path(__file__).resolve().parent
 
-#: most values (mappings, lists and scalars, aliases expanded) a configuration may hold: the
-#: default has about 400 and the largest variant about 600, so this leaves room for any hand-written
-#: study while refusing an alias bomb before JSON Schema walks it (a 352-byte file expands to 1e9)
-MAX_NODES = 100_000
+# MAX_NODES (afhsm.strict_yaml): most values (mappings, lists and scalars, aliases expanded) a
+# configuration may hold, in its file and as validated: the default has about 400 and the largest
+# variant about 600, so this leaves room for any hand-written study while refusing an alias bomb
+# before JSON Schema walks it (a 352-byte file expands to 1e9)
 #: most plant RK4 steps one closed-loop run may take (run length x control rate x substeps): at the
 #: measured 450 ns per step about 90 s of one core, 5000 times the paper's run (40 s at 1 kHz)
 MAX_RUN_STEPS = 200_000_000
@@ -60,41 +59,21 @@ MESSAGE_CHARS = 200
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9-]*")  # scenario names: file names and shell words
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader that refuses a key given twice in one mapping (the last would win)."""
-
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen: dict = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue
-                key = self.construct_object(key_node, deep=True)
-                try:
-                    first = seen.setdefault(key, key_node.start_mark.line + 1)
-                except TypeError:  # an unhashable key: the base class names it
-                    break
-                if first != key_node.start_mark.line + 1:
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"key {_short(key)} given twice (first on line {first})", key_node.start_mark
-                    )
-        return super().construct_mapping(node, deep)
-
-
 class _NotYAML(ValueError):
     """A file that does not parse as YAML; the message is the reason (line and key), not the file."""
 
 
 def _parse_yaml(path: str | os.PathLike):
+    """The file parsed by :func:`afhsm.strict_yaml.load_yaml` (a repeated key, an alias bomb refused)."""
     try:
-        with open(path, encoding="utf-8") as fh:
-            return yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as exc:
-        raise _NotYAML(f"not valid YAML: {_cut(str(exc))}") from None
+        return load_yaml(path)
+    except StrictYAMLError as exc:
+        raise _NotYAML(_cut(exc.reason, 400)) from None
 
 
 def read_yaml(path: str | os.PathLike):
-    """Parse a YAML file with :class:`_StrictLoader`; ``ValueError`` names the file, line and key."""
+    """Parse a YAML file with :func:`afhsm.strict_yaml.load_yaml`; ``ValueError`` names the file,
+    line and key."""
     try:
         return _parse_yaml(path)
     except _NotYAML as exc:
@@ -142,8 +121,7 @@ def config_path() -> Path:
 
 @functools.lru_cache(maxsize=1)
 def _schema() -> dict:
-    with open(_locate("schema.yaml")) as fh:
-        return yaml.safe_load(fh)
+    return load_yaml(_locate("schema.yaml"))
 
 
 def schema_default(key: str):

@@ -23,8 +23,6 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-import yaml
-
 from paper_check.cli import recompute
 
 from .. import _libm
@@ -32,6 +30,7 @@ from .._cli import command
 from .._io import atomic_write_text
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
+from ..strict_yaml import load_yaml
 from .catalog import figure_specs, scenario_order
 from .embed import report_image as image
 from .estimator_report import estimator_section
@@ -394,7 +393,7 @@ def _figure_data(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) 
 
 
 def _assumptions(cfg: dict, path: Path) -> list[dict]:
-    entries = yaml.safe_load(path.read_text())
+    entries = load_yaml(path)
     rows = []
     for e in entries:
         try:

@@ -66,9 +66,9 @@ CLAIMS_FILE = Path(__file__).resolve().parents[3] / "paper_check" / "claims.yaml
 
 def claim_kinds(path=None) -> dict:
     """``{claim id: "claim" | "consistency"}`` of a claims file (default :data:`CLAIMS_FILE`)."""
-    import yaml
+    from ..strict_yaml import load_yaml
 
-    doc = yaml.safe_load(Path(path or CLAIMS_FILE).read_text(encoding="utf-8"))
+    doc = load_yaml(Path(path or CLAIMS_FILE))
     return {c["id"]: c.get("kind", "claim") for c in doc["claims"]}
 
 

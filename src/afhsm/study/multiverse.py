@@ -43,15 +43,14 @@ import csv
 import math
 from dataclasses import dataclass
 from itertools import pairwise
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .. import _kernel as K
 from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, run_metrics
+from ..strict_yaml import load_yaml
 from ..trajectory import run_seconds
 
 __all__ = [
@@ -161,9 +160,8 @@ def _default_level(kind, base, ref):
 
 def load_choices(assumptions, cfg: dict) -> list[Choice]:
     """The multiverse's choices: every ``range:`` of kind != none whose key is in ``cfg``."""
-    text = Path(assumptions).read_text()
     with reading(assumptions, "assumptions YAML"):
-        entries = yaml.safe_load(text)
+        entries = load_yaml(assumptions)  # names the file and the line
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
             raise ValueError("must be a list of entries {key, range, ...}")
     out = []

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path
 
 from ..config import run_seconds
 from ..rules import GAIN_RULES
@@ -86,11 +85,10 @@ def choice_count(assumptions, cfg: dict) -> int:
     """The multiverse's number of choices, counted as :func:`afhsm.study.multiverse.load_choices`
     selects them (a ``range:`` of kind != none whose key is in ``cfg``) without checking the
     values: the estimate must not refuse a configuration whose defaults lie outside the ranges."""
-    import yaml
-
+    from ..strict_yaml import load_yaml
     from .multiverse import _get
 
-    entries = yaml.safe_load(Path(assumptions).read_text()) or []
+    entries = load_yaml(assumptions) or []
     n = 0
     for e in entries if isinstance(entries, list) else []:
         rng = e.get("range") if isinstance(e, dict) else None
