@@ -132,6 +132,7 @@ def read_keyed_table(
     need: Sequence[str] = (),
     expect: Iterable[tuple] | None = None,
     defaults: Mapping[str, str] | None = None,
+    empty: bool = False,
     encoding: str = "utf-8",
 ) -> tuple[list[str], list[dict]]:
     """The header of the first file and the rows (dicts of text cells) of one CSV file or of
@@ -154,6 +155,8 @@ def read_keyed_table(
     defaults : mapping, optional
         The value of a key column a file does not have (an older table without it); without
         one such a file is refused.
+    empty : bool
+        True: an empty file (no header) has no rows; by default it is refused.
 
     Raises
     ------
@@ -171,7 +174,9 @@ def read_keyed_table(
     keyed: list[tuple[tuple, str]] = []
     header: list[str] | None = None
     for p in paths:
-        text = read_text(p, arg, what=what, empty=False, encoding=encoding)
+        text = read_text(p, arg, what=what, empty=empty, encoding=encoding)
+        if not text.strip():
+            continue
         head = f"{_where(p, arg)}: {what}"
         reader = csv.DictReader(io.StringIO(text, newline=""))
         try:

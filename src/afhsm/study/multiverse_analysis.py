@@ -39,7 +39,6 @@ Outputs (``results/multiverse/``): ``runs.csv`` (column ``gain_rule``),
 from __future__ import annotations
 
 import copy
-import csv
 import json
 import math
 from pathlib import Path
@@ -51,6 +50,7 @@ from paper_check.by_rule import rule_resolution as _rule_rows
 from paper_check.inputs import InputError
 
 from .._io import atomic_write_text
+from ..tables_io import read_keyed_rows, refuse_missing
 from ._stats import wilson
 from .multiverse import CONTROLLERS, SPREAD_ROW, Choice, crn_seed, point_config, problem, run_point, write_csv
 
@@ -445,14 +445,19 @@ def rule_resolution(resolution: dict | None, rule: str) -> dict | None:
         return out
 
 
-def _read_runs(paths, rules=("fair",)) -> list[dict]:
+#: the key of a run's row in the shards' runs_*.csv
+RUN_KEY = ("point", "gain_rule", "scenario", "controller")
+#: the key of a row of the flip-point parts
+FLIP_KEY = ("gain_rule", "claim", "scenario", "choice")
+
+
+def _read_runs(paths, rules=("fair",), arg: str | None = None) -> list[dict]:
+    """The shards' runs, concatenated; a run given twice (in one shard or two) is refused,
+    naming both files and lines (:func:`afhsm.tables_io.read_keyed_rows`)."""
     rows = []
-    for p in paths:
-        with open(p) as fh:
-            for r in csv.DictReader(fh):
-                row = {k: (v if k in _TEXT_COLUMNS else (int(v) if k == "point" else float(v))) for k, v in r.items()}
-                row.setdefault("gain_rule", "fair")
-                rows.append(row)
+    # a shard without column gain_rule holds the fair rule's runs
+    for r in read_keyed_rows(paths, RUN_KEY, arg=arg, what="multiverse runs CSV", defaults={"gain_rule": "fair"}):
+        rows.append({k: (v if k in _TEXT_COLUMNS else (int(v) if k == "point" else float(v))) for k, v in r.items()})
     unknown = sorted({r["gain_rule"] for r in rows} - set(rules))
     if unknown:
         raise ValueError(f"runs of gain rule(s) {unknown} not in multiverse.gain_rules = {list(rules)}")
@@ -547,7 +552,7 @@ def analyse(
     doc = comparative_doc(claims)
     pairs = claim_pairs(doc)
     rules = tuple(mv["gain_rules"])
-    runs = _read_runs(run_paths, rules)
+    runs = _read_runs(run_paths, rules, arg="--runs")
     n = len(design)
     got = sorted({r["point"] for r in runs})
     if got != list(range(n)):
@@ -556,6 +561,15 @@ def analyse(
         missing = sorted(set(got) - {r["point"] for r in runs if r["gain_rule"] == rule})
         if missing:
             raise ValueError(f"gain rule {rule!r}: no runs at points {missing[:5]} (of {len(missing)})")
+    # every point has a run of each controller in each scenario under each rule
+    scenarios = list(cfg["scenarios"])
+    refuse_missing(
+        {(str(r["point"]), r["gain_rule"], r["scenario"], r["controller"]) for r in runs},
+        [(str(i), g, s, c) for i in range(n) for g in rules for s in scenarios for c in CONTROLLERS],
+        RUN_KEY,
+        "argument --runs: the shards' runs",
+        "run",
+    )
     write_csv(outdir / "runs.csv", runs)
     by_rule_point: dict = {}
     for r in runs:
@@ -637,13 +651,18 @@ def analyse(
             )
     write_csv(outdir / "sensitivity.csv", sens)
     if flip_paths:
-        flips = []
-        for p in flip_paths:
-            with open(p) as fh:
-                flips.extend(csv.DictReader(fh))
+        # a part without column gain_rule holds the fair rule's rows; a row twice is refused
+        flips = read_keyed_rows(
+            flip_paths, FLIP_KEY, arg="--flips", what="flip points CSV", defaults={"gain_rule": "fair"}
+        )
         order = {c.name: i for i, c in enumerate(choices)}
-        for r in flips:
-            r.setdefault("gain_rule", "fair")
+        names = list(mv.get("flip_choices") or [c.name for c in choices])
+        refuse_missing(
+            {tuple(r[k] for k in FLIP_KEY) for r in flips},
+            [(g, c, s, x) for g in rules for c, s in pairs for x in names],
+            FLIP_KEY,
+            "argument --flips: the flip-point parts",
+        )
         flips.sort(
             key=lambda r: (
                 rules.index(r["gain_rule"]),
@@ -726,8 +745,9 @@ def analyse(
         )
     joint["by_gain_rule"] = _joint_by_rule(by_rule, rule_joint) if by_rule else None
     if fronts_pairs:
-        with open(fronts_pairs, newline="", encoding="utf-8") as fh:
-            fp = list(csv.DictReader(fh))
+        fp = read_keyed_rows(
+            fronts_pairs, ("afhsm_setting", "sm_setting"), arg="--fronts-pairs", what="fronts pairs CSV"
+        )
         joint["fronts"] = {
             "n_all_hold_pairs": len(fp),
             "pairs": [f"AFHSM {r['afhsm_setting']} with SM {r['sm_setting']}" for r in fp],
@@ -794,8 +814,10 @@ def _rule_fractions(rule, H, status, pairs, mv, n_choices) -> tuple[list[dict], 
 def _joint_by_rule(path, design_joint: dict) -> dict:
     """Per gain rule: do all comparative claims hold at the printed setting (verdicts_by_rule.csv),
     and over the design where ``multiverse.gain_rules`` judged that rule (``design_joint``)?"""
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["kind"] == "claim" and r["status"] != "not_checkable"]
+    rows = read_keyed_rows(
+        path, ("rule", "claim", "scenario"), arg="--by-rule", what="verdicts by rule CSV", need=("kind", "status")
+    )
+    rows = [r for r in rows if r["kind"] == "claim" and r["status"] != "not_checkable"]
     out = {}
     for rule in dict.fromkeys(r["rule"] for r in rows):
         mine = [r for r in rows if r["rule"] == rule]

@@ -12,7 +12,9 @@ weighs every point by its plant steps once (:func:`~afhsm.study.multiverse.point
 writes contiguous blocks of equal weight for ``S`` shards; each ``run`` reads its block from
 it.  Without a plan the blocks have equal counts.  The blocks decide only which process runs
 a point: each run checks that the plan's blocks partition the design, and the analysis that
-the shards' runs cover every point.  The design and the runs
+the shards' runs hold every (point, gain rule, scenario, controller) exactly once (a run
+twice, in one shard or two, or missing is refused, naming the key, the files and lines:
+:func:`afhsm.tables_io.read_keyed_rows`).  The design and the runs
 are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
 both (the analysis is imported by the subcommands that use it, so a `run` shard starts
@@ -33,6 +35,7 @@ from .._cli import command
 from .._io import atomic_write_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
+from ..tables_io import read_text
 from .multiverse import (
     FLIP_HEADER,
     balanced_bounds,
@@ -97,8 +100,8 @@ def _plan_bounds(args, n: int):
     """The shard blocks of ``--plan``, checked against ``--shards`` and the design's ``n`` points."""
     if args.plan is None:
         return None
-    with reading(args.plan, "shard plan JSON"), open(args.plan) as fh:
-        plan = json.load(fh)
+    with reading(args.plan, "shard plan JSON"):
+        plan = json.loads(read_text(args.plan, "--plan", what="shard plan JSON", empty=False))
         shards, points, bounds = plan["shards"], plan["points"], plan["bounds"]
     if shards != args.shards or points != n:
         raise ValueError(
