@@ -33,6 +33,7 @@ __all__ = [
     "refuse_duplicates",
     "refuse_missing",
     "key_text",
+    "files_text",
 ]
 
 #: at most this many missing keys are listed in a message
@@ -193,7 +194,7 @@ def read_keyed_table(
                 keyed.append((tuple(r.get(c) or "" for c in key), line if one else f"{os.fspath(p)} {line}"))
         except csv.Error as exc:
             raise InputFileError(f"{head}: line {reader.line_num}: {exc}") from None
-    where = f"{_where(paths[0], arg)}: {what}" if one else f"{_files(paths, arg)}: {what}"
+    where = f"{_where(paths[0], arg)}: {what}" if one else f"{files_text(paths, arg)}: {what}"
     try:
         seen = refuse_duplicates(keyed, key)
     except InputFileError as exc:  # the places name the files of several
@@ -203,6 +204,8 @@ def read_keyed_table(
     return header or [], rows
 
 
-def _files(paths: Sequence, arg: str | None) -> str:
+def files_text(paths, arg: str | None = None) -> str:
+    """``argument <arg>: a.csv, b.csv ... (5 files)``: the files of a message."""
+    paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
     names = ", ".join(os.fspath(p) for p in paths[:2]) + (f" ... ({len(paths)} files)" if len(paths) > 2 else "")
     return f"argument {arg}: {names}" if arg else names

@@ -18,6 +18,7 @@ from pathlib import Path
 from .._cli import command
 from .._io import atomic_write_text
 from ..config import load_config
+from ..tables_io import files_text, read_keyed_rows, refuse_missing
 from .fronts import (
     DOMINANCE_COLUMNS,
     EFFORT_CLAIMS,
@@ -30,9 +31,31 @@ from .fronts import (
     staircase,
 )
 
-__all__ = ["dominance", "all_hold_pairs", "PAIR_COLUMNS", "main"]
+__all__ = ["dominance", "all_hold_pairs", "read_keyed_runs", "PAIR_COLUMNS", "RUN_KEY", "main"]
 
 PAIR_COLUMNS = ("afhsm_setting", "sm_setting", "afhsm_gamma_scale", "afhsm_eta", "sm_gamma_scale", "claims_judged")
+#: the key of a row of the fronts' runs
+RUN_KEY = ("scenario", "controller", "setting")
+
+
+def read_keyed_runs(paths, scenarios, arg: str | None = "runs") -> list[dict]:
+    """The runs of :func:`afhsm.study.fronts.read_runs`, each (scenario, controller, setting) once,
+    and every (controller, setting) of the runs in every one of ``scenarios``.
+
+    A run given twice (in one file or two) or missing raises
+    :class:`~afhsm.tables_io.InputFileError` naming the key, the files and the lines; so does a
+    file that is not UTF-8 or empty, naming ``arg``.
+    """
+    rows = read_keyed_rows(paths, RUN_KEY, arg=arg, what="fronts runs CSV", need=RUN_COLUMNS)
+    tunings = list(dict.fromkeys((r["controller"], r["setting"]) for r in rows))
+    refuse_missing(
+        {tuple(r[k] for k in RUN_KEY) for r in rows},
+        [(s, c, x) for s in scenarios for c, x in tunings],
+        RUN_KEY,
+        f"{files_text(paths, arg)}: every scenario needs a run of every setting",
+        "run",
+    )
+    return read_runs(paths)  # the numbers as the fronts' reader gives them
 
 
 def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
@@ -151,7 +174,7 @@ def main(argv=None) -> int:
 
     doc = load_claims(args.claims)
     res = read_resolution_csv(args.resolution) if args.resolution else None
-    runs = read_runs(args.runs)
+    runs = read_keyed_runs(args.runs, list(cfg["scenarios"]))
     out = Path(args.outdir)
     dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
     pairs = all_hold_pairs(runs, doc, cfg, res)

@@ -50,7 +50,7 @@ from paper_check.by_rule import rule_resolution as _rule_rows
 from paper_check.inputs import InputError
 
 from .._io import atomic_write_text
-from ..tables_io import read_keyed_rows, refuse_missing
+from ..tables_io import files_text, read_keyed_rows, refuse_missing
 from ._stats import wilson
 from .multiverse import CONTROLLERS, SPREAD_ROW, Choice, crn_seed, point_config, problem, run_point, write_csv
 
@@ -567,7 +567,7 @@ def analyse(
         {(str(r["point"]), r["gain_rule"], r["scenario"], r["controller"]) for r in runs},
         [(str(i), g, s, c) for i in range(n) for g in rules for s in scenarios for c in CONTROLLERS],
         RUN_KEY,
-        "argument --runs: the shards' runs",
+        files_text(run_paths, "--runs"),
         "run",
     )
     write_csv(outdir / "runs.csv", runs)
@@ -661,7 +661,7 @@ def analyse(
             {tuple(r[k] for k in FLIP_KEY) for r in flips},
             [(g, c, s, x) for g in rules for c, s in pairs for x in names],
             FLIP_KEY,
-            "argument --flips: the flip-point parts",
+            files_text(flip_paths, "--flips"),
         )
         flips.sort(
             key=lambda r: (

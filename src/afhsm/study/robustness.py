@@ -41,6 +41,7 @@ from .._io import atomic_write_text, csv_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
+from ..tables_io import files_text, read_keyed_rows, refuse_missing
 from ._stats import wilson
 
 __all__ = [
@@ -111,12 +112,58 @@ def rows_to_csv(rows: list[dict]) -> str:
     return csv_text(rows, list(rows[0]))
 
 
+#: the columns of hold_fractions.csv (aggregate)
+HOLD_COLUMNS = (
+    "level",
+    "u",
+    "claim",
+    "scenario",
+    "holds",
+    "valid_draws",
+    "draws",
+    "fraction",
+    "ci_low",
+    "ci_high",
+    "diverged_sm",
+    "diverged_afhsm",
+)
+#: the key of a row of the Monte Carlo shards
+SHARD_KEY = ("level", "draw", "scenario", "controller")
+
+
 def read_csv(paths) -> list[dict]:
+    """The rows of CSV files, concatenated (cells as text)."""
     out = []
     for p in paths:
         with open(p) as fh:
             out.extend(csv.DictReader(fh))
     return out
+
+
+def read_shards(paths, cfg: dict | None = None, arg: str | None = "shards") -> list[dict]:
+    """The rows of the Monte Carlo shards, concatenated, each (level, draw, scenario, controller) once.
+
+    With ``cfg``, every level of ``robustness.levels``, draw of ``draws_per_level``, scenario and
+    controller must have its row.  A row twice (in one shard or two) or missing, a shard that is
+    empty or not UTF-8, raises :class:`~afhsm.tables_io.InputFileError` naming the files, the
+    key and the lines.
+    """
+    rows = read_keyed_rows(paths, SHARD_KEY, arg=arg, what="Monte Carlo shard CSV", need=("status",))
+    if cfg is not None:
+        rb = cfg["robustness"]
+        refuse_missing(
+            {tuple(r[k] for k in SHARD_KEY) for r in rows},
+            [
+                (str(lv), str(k), sc, ctl)
+                for lv in range(len(rb["levels"]))
+                for k in range(int(rb["draws_per_level"]))
+                for sc in cfg["scenarios"]
+                for ctl in CONTROLLERS
+            ],
+            SHARD_KEY,
+            files_text(paths, arg),
+        )
+    return rows
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -412,8 +459,10 @@ def main(argv=None) -> int:
     if args.cmd == "shard":
         atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
     elif args.cmd == "aggregate":
-        rows = aggregate(read_csv(args.shards), _load_claims(args.claims), cfg, _resolution(args.resolution))
-        atomic_write_text(args.out, rows_to_csv(rows))
+        claims, res = _load_claims(args.claims), _resolution(args.resolution)  # the inputs first, the shards last
+        rows = aggregate(read_shards(args.shards, cfg), claims, cfg, res)
+        # no draw without a divergence: the table's header alone
+        atomic_write_text(args.out, rows_to_csv(rows) if rows else csv_text([], HOLD_COLUMNS))
     elif args.cmd == "gainmap":
         rows = gain_map(cfg, _load_claims(args.claims), _resolution(args.resolution))
         atomic_write_text(args.out, rows_to_csv(rows))
