@@ -14,7 +14,6 @@ README against it).
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import re
 import sys
@@ -22,6 +21,7 @@ from pathlib import Path
 
 from .._cli import command
 from ..rules import GAIN_RULES
+from ..tables_io import read_keyed_rows, read_text
 
 __all__ = ["TABLES", "tables", "rewrite", "main"]
 
@@ -30,9 +30,26 @@ RULE_ORDER = tuple(GAIN_RULES)
 RULE_NAMES = {name: r.label for name, r in GAIN_RULES.items()}
 
 
+#: the key of a row of each table read (the reference compare's, afhsm.study.reference.TABLES)
+KEYS = {
+    "verdicts_by_rule.csv": ("rule", "claim", "scenario"),
+    "dominance.csv": ("claim", "scenario", "error_metric", "effort_metric"),
+    "all_hold_pairs.csv": ("afhsm_setting", "sm_setting"),
+    "hold_fractions.csv": ("claim", "scenario"),
+    "sensitivity.csv": ("claim", "scenario", "choice"),
+    "flip_points.csv": ("claim", "scenario", "choice"),
+    "hold_fractions_by_rule.csv": ("gain_rule", "claim", "scenario"),
+    "flip_points_by_rule.csv": ("gain_rule", "claim", "scenario", "choice"),
+}
+
+
 def _rows(path: Path) -> list[dict]:
-    with path.open(newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+    """The rows of a table, each key once (a row twice is refused, naming the key and lines)."""
+    return read_keyed_rows(path, KEYS[path.name], what="table")
+
+
+def _json(path: Path):
+    return json.loads(read_text(path, what="JSON", empty=False))
 
 
 def _status(st: str) -> str:
@@ -138,7 +155,7 @@ def multiverse(d: Path) -> str:
             f"| {c} / {sc} | {float(h['fraction']) * 100:.1f} % [{float(h['ci_low']) * 100:.1f}, "
             f"{float(h['ci_high']) * 100:.1f}]{div} | {at} | {'<br>'.join(parts)} |"
         )
-    joint = json.loads((m / "joint.json").read_text())
+    joint = _json(m / "joint.json")
     out.append("")
     line = (
         f"Every comparative claim holds at once at {joint['n_all_hold']} of {joint['n_points']} points "
@@ -173,7 +190,7 @@ def _made_under(v: Path, name: str) -> str:
     man = v / "manifest.json"
     if not man.is_file():
         return ""
-    recorded, now = json.loads(man.read_text())["config_hash"], variant_config_hash(name)
+    recorded, now = _json(man)["config_hash"], variant_config_hash(name)
     if recorded == now:
         return ""
     return (
@@ -204,7 +221,7 @@ def multiverse_by_rule(d: Path) -> str:
     out.append("|---|" + "---|" * len(rules))
     for c, s in pairs:
         out.append(f"| {c} / {s} | " + " | ".join(cell(keyed[(g, c, s)]) for g in rules) + " |")
-    joint = json.loads((v / "multiverse" / "joint.json").read_text())
+    joint = _json(v / "multiverse" / "joint.json")
     by = joint.get("by_gain_rule") or {}
 
     def all_cell(g):
@@ -275,7 +292,7 @@ def main(argv=None) -> int:
     ap.add_argument("--readme", default="README.md")
     ap.add_argument("--check", action="store_true", help="do not write: exit 1 when README's tables differ")
     args = ap.parse_args(argv)
-    text = Path(args.readme).read_text(encoding="utf-8")
+    text = read_text(args.readme, "--readme")
     new = rewrite(text, tables(Path(args.results)), args.readme)
     if args.check:
         if new != text:
