@@ -39,7 +39,6 @@ this module); the command line over both is :mod:`afhsm.study.multiverse_cli`
 from __future__ import annotations
 
 import copy
-import csv
 import math
 from dataclasses import dataclass
 from itertools import pairwise
@@ -51,6 +50,7 @@ from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, run_metrics
 from ..strict_yaml import load_yaml
+from ..tables_io import read_keyed_rows
 from ..trajectory import run_seconds
 
 __all__ = [
@@ -457,9 +457,17 @@ def write_csv(path, rows: list[dict]) -> None:
 
 
 def read_design(path, choices: list[Choice]) -> np.ndarray:
-    """The unit-cube design from design.csv (columns ``u:<choice>``, exact floats)."""
-    with open(path) as fh:
-        rows = list(csv.DictReader(fh))
+    """The unit-cube design from design.csv (columns ``u:<choice>``, exact floats).
+
+    Row ``i`` is point ``i``: a point twice, missing or out of order is refused (the runs and
+    the analysis index the design by it).
+    """
+    rows = read_keyed_rows(path, ("point",), what="design CSV", empty=True)
+    for i, r in enumerate(rows):
+        if r["point"] != str(i):
+            raise ValueError(
+                f"{path}: design CSV: row {i + 1} is point {r['point']!r}, expected {i} (points 0, 1, ... in order)"
+            )
     missing = [c.name for c in choices if f"u:{c.name}" not in (rows[0] if rows else {})]
     if missing:
         raise ValueError(f"{path}: no design column for choice(s) {missing}")
