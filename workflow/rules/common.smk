@@ -10,6 +10,7 @@
 # working directory* ("." when Snakemake runs in the checkout).
 
 import os
+import re
 import shlex
 import sys
 
@@ -54,12 +55,18 @@ from afhsm.provenance import computing_environment
 
 try:
     # Snakemake's loader lets a repeated key win silently: read every config file again with the
-    # strict loader (a YTE template, `__use_yte__`, is Python run by Snakemake and is read only by it)
+    # strict loader (afhsm.strict_yaml: a key twice in one mapping, on one line or two, or an alias
+    # bomb is refused, naming the file and line).  A YTE template that the strict loader refuses is
+    # read only by Snakemake (it is Python run by Snakemake): YTE renders a file that sets
+    # `__use_yte__: true` at its top level, so that line, not a comment naming it, marks one.
     for _path in workflow.configfiles:
-        with open(_path, encoding="utf-8") as _fh:
-            _yte = "__use_yte__" in _fh.read()
-        if not _yte:
+        try:
             afhsm.config.read_yaml(_path)
+        except ValueError:
+            with open(_path, encoding="utf-8", errors="replace") as _fh:
+                _yte = re.search(r"(?m)^__use_yte__[ \t]*:[ \t]*(?:true|True|TRUE)[ \t]*(?:#.*)?$", _fh.read())
+            if not _yte:
+                raise
     # one validation: JSON Schema config/schema.yaml with its defaults, then the semantic checks
     _validated = afhsm.validate_config(dict(config))
     # and what the whole pipeline would cost, refused over its stated limit before any job
