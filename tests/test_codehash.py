@@ -55,6 +55,7 @@ def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
     )
 
 
+@pytest.mark.slow
 def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
     """Oracle: what Python really loads when importing each module (module-level
     imports, run in a fresh interpreter per module) is inside the static closure."""

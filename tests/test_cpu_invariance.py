@@ -165,6 +165,7 @@ def test_numpy_simd_dispatch_changes_no_bit(here):
     assert other == here
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not X86, reason="the x86-64 dispatch and numba targets")
 def test_another_numba_target_changes_no_bit(here):
     other_target = "x86-64-v2" if here["_target"] == "haswell" else "haswell"

@@ -295,6 +295,7 @@ def test_results_do_not_depend_on_the_sharding(base_config, choices):
     assert other != again  # the seed reaches the noise
 
 
+@pytest.mark.slow
 def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     cfg = {
         "scenarios": {

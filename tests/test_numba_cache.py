@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from afhsm import _numba_cache
 
 SRC = Path(_numba_cache.__file__).resolve().parent
@@ -81,6 +83,7 @@ def test_a_cache_dir_that_cannot_be_written_means_no_cache(tmp_path):
     assert _py(code, env) == ["False", "None", "NullCache"]
 
 
+@pytest.mark.slow
 def test_editing_an_inlined_function_changes_the_next_runs_numbers(tmp_path):
     """The attack: edit model.py (inlined into the kernel of _kernel.py), keep one cache."""
     pkg = _copy_package(tmp_path)
