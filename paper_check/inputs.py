@@ -7,6 +7,7 @@ the file, and the claim, column or row at fault; the CLI turns it into exit 2.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import numbers
 from collections.abc import Iterable, Mapping
@@ -327,22 +328,22 @@ def read_summary_csv(path: str | Path) -> list[dict]:
     Raises
     ------
     InputError
-        If the file is missing, empty or lacks the ``scenario``/``controller`` columns.
+        If the file is missing, empty, not UTF-8, lacks the ``scenario``/``controller``
+        columns or has a (scenario, controller) twice (both lines named).
     """
     p = Path(path)
     if not p.is_file():
         raise InputError(f"summary file not found: {p}")
-    with p.open(newline="", encoding="utf-8-sig") as fh:
-        reader = csv.DictReader(fh)
-        if not reader.fieldnames:
-            raise InputError(f"summary file {p} is empty (no header row)")
-        dup = sorted({c for c in reader.fieldnames if reader.fieldnames.count(c) > 1})
-        if dup:
-            raise InputError(f"summary file {p}: duplicate column(s) {dup} in the header")
-        rows = list(reader)
+    reader = csv.DictReader(io.StringIO(_file_text(p, "summary CSV", encoding="utf-8-sig"), newline=""))
+    if not reader.fieldnames:
+        raise InputError(f"summary file {p} is empty (no header row)")
+    dup = sorted({c for c in reader.fieldnames if reader.fieldnames.count(c) > 1})
+    if dup:
+        raise InputError(f"summary file {p}: duplicate column(s) {dup} in the header")
     for col in ("scenario", "controller"):
         if col not in reader.fieldnames:
             raise InputError(f"summary file {p}: missing column '{col}'")
+    rows = _unique_rows(reader, ("scenario", "controller"), f"summary file {p}")
     for row in rows:
         for col in reader.fieldnames:
             if col not in row:  # pragma: no cover - DictReader always fills
@@ -444,49 +445,97 @@ def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str
     p = Path(path)
     if not p.is_file():
         raise InputError(f"resolution file not found: {p}")
-    with p.open(newline="", encoding="utf-8") as fh:
-        reader = csv.DictReader(fh)
-        need = {"scenario", "controller", "metric", "resolution"}
-        if not reader.fieldnames or not need <= set(reader.fieldnames):
-            raise InputError(f"resolution file {p}: needs columns {sorted(need)}, has {reader.fieldnames}")
-        out = {}
-        for row in reader:
-            if row["controller"] != f"{proposed}/{baseline}" or not str(row["resolution"]).strip():
-                continue  # a controller's own row, or a ratio undefined (baseline 0)
-            try:
-                val = float(row["resolution"])
-            except ValueError:
-                raise InputError(
-                    f"resolution file {p}: resolution {row['resolution']!r} of "
-                    f"{row['scenario']}/{row['metric']} is not a number"
-                ) from None
-            if not (math.isfinite(val) and val >= 0):
-                raise InputError(
-                    f"resolution file {p}: resolution {val!r} of "
-                    f"{row['scenario']}/{row['metric']} must be finite and >= 0"
-                )
-            src = (row.get("gamma_from") or "own").strip()
-            if src == "own":
-                out[(row["scenario"], row["metric"])] = val
-            elif src in (proposed, baseline, *_extra_gain_rules()):
-                out[(row["scenario"], row["metric"], src)] = val
-            else:
-                raise InputError(
-                    f"resolution file {p}: gamma_from {src!r} of {row['scenario']}/{row['metric']} must be "
-                    f"'own', {baseline!r}, {proposed!r} or one of {list(_extra_gain_rules())}"
-                )
+    reader = csv.DictReader(io.StringIO(_file_text(p, "resolution CSV"), newline=""))
+    if not reader.fieldnames:
+        raise InputError(f"resolution file {p} is empty (no header row)")
+    need = {"scenario", "controller", "metric", "resolution"}
+    if not reader.fieldnames or not need <= set(reader.fieldnames):
+        raise InputError(f"resolution file {p}: needs columns {sorted(need)}, has {reader.fieldnames}")
+    # one row per ratio and gain source (no gamma_from: the fair rule's, "own")
+    key = ("scenario", "controller", "metric", "gamma_from")
+    rows = _unique_rows(reader, key, f"resolution file {p}", {"gamma_from": "own"})
+    out = {}
+    for row in rows:
+        if row["controller"] != f"{proposed}/{baseline}" or not str(row["resolution"]).strip():
+            continue  # a controller's own row, or a ratio undefined (baseline 0)
+        try:
+            val = float(row["resolution"])
+        except ValueError:
+            raise InputError(
+                f"resolution file {p}: resolution {row['resolution']!r} of "
+                f"{row['scenario']}/{row['metric']} is not a number"
+            ) from None
+        if not (math.isfinite(val) and val >= 0):
+            raise InputError(
+                f"resolution file {p}: resolution {val!r} of {row['scenario']}/{row['metric']} must be finite and >= 0"
+            )
+        src = (row.get("gamma_from") or "own").strip()
+        if src == "own":
+            out[(row["scenario"], row["metric"])] = val
+        elif src in (proposed, baseline, *_extra_gain_rules()):
+            out[(row["scenario"], row["metric"], src)] = val
+        else:
+            raise InputError(
+                f"resolution file {p}: gamma_from {src!r} of {row['scenario']}/{row['metric']} must be "
+                f"'own', {baseline!r}, {proposed!r} or one of {list(_extra_gain_rules())}"
+            )
     if not any(len(k) == 2 for k in out):
         raise InputError(f"resolution file {p}: no ratio rows ({proposed}/{baseline})")
     return out
 
 
-def read_csv_rows(path: str | Path, what: str) -> list[dict]:
-    """Rows of a CSV file as dictionaries, or :class:`InputError` naming ``what``."""
+#: the key of a row of the tables :func:`read_csv_rows` reads, by ``what``
+CSV_KEYS = {"equal-gain": ("scenario", "controller", "gamma_from"), "gain-rules": ("rule", "scenario", "controller")}
+
+
+def read_csv_rows(path: str | Path, what: str, key: tuple[str, ...] | None = None) -> list[dict]:
+    """Rows of a CSV file as dictionaries, or :class:`InputError` naming ``what``.
+
+    ``key`` (default :data:`CSV_KEYS` of ``what``): a row whose key another row has is
+    refused, naming the key and both lines (a table with no key column is left to its reader,
+    which names the column).  A file not UTF-8 or empty is refused, naming it.
+    """
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{what} file not found: {p}")
-    with p.open(newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+    reader = csv.DictReader(io.StringIO(_file_text(p, f"{what} CSV"), newline=""))
+    if not reader.fieldnames:
+        raise InputError(f"{what} file {p} is empty (no header row)")
+    key = CSV_KEYS.get(what, ()) if key is None else key
+    if not set(key) <= set(reader.fieldnames):
+        return list(reader)
+    return _unique_rows(reader, key, f"{what} file {p}")
+
+
+def _file_text(p: Path, what: str, encoding: str = "utf-8") -> str:
+    """The text of ``p`` (:func:`afhsm.tables_io.read_text`: a non-UTF-8 file named)."""
+    from afhsm.tables_io import InputFileError, read_text  # lazily: ``afhsm`` pulls in numba
+
+    try:
+        return read_text(p, what=what, encoding=encoding)
+    except InputFileError as exc:
+        raise InputError(str(exc)) from None
+
+
+def _unique_rows(reader: csv.DictReader, key: tuple[str, ...], where: str, blank: Mapping | None = None) -> list[dict]:
+    """The rows of ``reader``, each ``key`` once (:func:`afhsm.tables_io.refuse_duplicates`);
+    ``blank``: the value of a key column that is empty or absent."""
+    from afhsm.tables_io import InputFileError, refuse_duplicates
+
+    blank = blank or {}
+    rows, keyed = [], []
+    try:
+        for r in reader:
+            rows.append(r)
+            k = tuple((str(r.get(c) or "").strip() or blank.get(c, "")) for c in key)
+            keyed.append((k, f"line {reader.line_num}"))
+    except csv.Error as exc:
+        raise InputError(f"{where}: line {reader.line_num}: {exc}") from None
+    try:
+        refuse_duplicates(keyed, key)
+    except InputFileError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    return rows
 
 
 # --------------------------------------------------------------------------- config
