@@ -25,6 +25,30 @@ operation's IEEE rounding, so the target changes speed, not bits; fixing it
 removes the host from the question.  :data:`TARGET_ENV` names another target, only
 to show that invariance (``tests/test_cpu_invariance.py``, ``.ci/run``).
 
+A corrupt or partial cache is never fatal (a truncated, emptied or garbled ``.nbi``
+index or ``.nbc`` data file, from a full disk, a killed job, a copy gone wrong).
+numba itself would raise ``UnpicklingError`` at the first call of the function, on
+every run, since nothing replaces a folder keyed by the code.  So :func:`configure`
+wraps numba's loading of the files of the keyed folder (:func:`install_recovery`):
+
+* every file numba writes there ends in the SHA-256 of its content, checked when it
+  is read, so that a garbled file that still unpickles (a flipped byte of machine
+  code) is caught too, not run;
+* any error while numba loads from the folder (the digest, unpickling, rebuilding
+  the compiled library) sets the folder aside, renamed ``numba-<digest>.corrupt-<n>``
+  (kept, to look at; never deleted), says so in one line on stderr, and counts as a
+  cache miss: numba compiles again and fills a fresh folder.
+
+The check is done where numba reads, rather than by reading every file when the
+package is imported: it sees exactly the bytes that are loaded, when they are loaded
+(a file replaced by another job after the import included), and costs one SHA-256 of
+bytes read anyway instead of a second read and unpickling of the whole folder at
+every import; an unpickling check alone would pass a garbled payload.
+
+The target is refused when numba is told not to compile (``NUMBA_DISABLE_JIT=1``):
+the kernel uses a numba intrinsic (:mod:`afhsm._borrow`) that has no pure-Python
+form, and a run in pure Python would take hours.
+
 This module runs :func:`configure` when imported, before any module that defines a
 cached numba function (``afhsm/__init__`` imports it first; those modules read
 :data:`CACHE`).
@@ -32,12 +56,17 @@ cached numba function (``afhsm/__init__`` imports it first; those modules read
 
 from __future__ import annotations
 
+import errno
+import hashlib
+import io
 import os
+import pickle
 import re
 import sys
 import tempfile
 from pathlib import Path
 
+from . import envvars
 from .codehash import CodeTree
 
 __all__ = [
@@ -49,6 +78,8 @@ __all__ = [
     "source_digest",
     "cache_dir",
     "target",
+    "set_aside",
+    "install_recovery",
     "configure",
 ]
 
@@ -100,29 +131,183 @@ def _writable(path: Path) -> bool:
 
 
 def target() -> str:
-    """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else :data:`TARGET_CPU`."""
-    return os.environ.get(TARGET_ENV) or TARGET_CPU
+    """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else :data:`TARGET_CPU`.
+
+    A value LLVM does not know raises :class:`afhsm.envvars.EnvVarError` (LLVM would
+    print a warning and abort the process at the first compile)."""
+    return envvars.cpu_name(TARGET_ENV, TARGET_CPU)
+
+
+#: a file numba writes in the keyed folder ends in this many bytes: the SHA-256 of the rest
+_SEAL = hashlib.sha256().digest_size
+
+
+class CorruptCacheFile(Exception):
+    """A file of the keyed folder whose content is not the one numba wrote."""
+
+
+def _unseal(raw: bytes, path: str) -> bytes:
+    """``raw`` without its SHA-256 trailer; CorruptCacheFile when the trailer does not match."""
+    body, seal = raw[:-_SEAL], raw[-_SEAL:]
+    if len(raw) <= _SEAL or hashlib.sha256(body).digest() != seal:
+        raise CorruptCacheFile(f"{os.path.basename(path)}: content does not match its SHA-256 ({len(raw)} bytes)")
+    return body
+
+
+def set_aside(folder: Path) -> Path | None:
+    """Rename ``folder`` to ``<name>.corrupt-<n>`` (the first free n); the new path, or None
+    when it is gone already (another process set it aside first) or cannot be renamed."""
+    for n in range(1, 1000):
+        dest = folder.with_name(f"{folder.name}.corrupt-{n}")
+        if dest.exists():
+            continue
+        try:
+            os.rename(folder, dest)
+        except FileNotFoundError:
+            return None
+        except OSError as exc:
+            if exc.errno in (errno.ENOTEMPTY, errno.EEXIST):  # taken meanwhile by another process
+                continue
+            return None
+        return dest
+    return None
+
+
+#: the keyed folder whose loads are checked and recovered (set by :func:`install_recovery`)
+_RECOVERED: list[Path] = []
+
+
+def _ours(cache_path) -> bool:
+    return bool(_RECOVERED) and Path(cache_path).parent == _RECOVERED[0]
+
+
+def _recover(folder: Path, exc: BaseException) -> None:
+    """Set ``folder`` aside after ``exc`` and say so in one line."""
+    dest = set_aside(folder)
+    what = " ".join(f"{type(exc).__name__}: {exc}".split())
+    if dest is not None:
+        done = f"set aside as {dest}; compiling again"
+    elif not folder.exists():
+        done = "set aside by another process; compiling again"
+    else:
+        done = "it could not be renamed; compiling again, and overwriting what is compiled"
+    print(f"afhsm: numba cache {folder} is corrupt ({what}); {done}", file=sys.stderr, flush=True)
+
+
+def install_recovery(folder: Path) -> bool:
+    """Check and recover numba's loads from ``folder`` (see the module docstring).
+
+    Replaces, for the caches in ``folder`` only, numba's index-and-data file with one
+    whose files carry a SHA-256 trailer, and wraps ``Cache.load_overload`` so that an
+    error while loading sets the folder aside and counts as a miss.  Returns False
+    when numba's caching does not have the parts wrapped (another numba): then
+    nothing may be cached, rather than cached unchecked.
+    """
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return False
+    base = getattr(caching, "IndexDataCacheFile", None)
+    cache = getattr(caching, "Cache", None)
+    if not all(hasattr(base, n) for n in ("_dump", "_load_index", "_load_data", "_data_path")) or not hasattr(
+        cache, "load_overload"
+    ):
+        return False
+    _RECOVERED[:] = [Path(folder)]
+    if getattr(cache, "_afhsm_recovery", False):
+        return True
+
+    class SealedFile(base):
+        """numba's index and data files, each ending in the SHA-256 of its content."""
+
+        def _dump(self, obj):
+            body = super()._dump(obj)
+            return body + hashlib.sha256(body).digest()
+
+        def _load_index(self):
+            try:
+                with open(self._index_path, "rb") as fh:
+                    raw = fh.read()
+            except FileNotFoundError:
+                return {}
+            buf = io.BytesIO(raw)
+            if pickle.load(buf) != self._version:
+                return {}  # written by another numba: a miss, as numba has it
+            stamp, overloads = pickle.loads(_unseal(buf.read(), self._index_path))
+            return overloads if stamp == self._source_stamp else {}
+
+        def _load_data(self, name):
+            path = self._data_path(name)
+            with open(path, "rb") as fh:
+                raw = fh.read()
+            return pickle.loads(_unseal(raw, path))
+
+    init, load = cache.__init__, cache.load_overload
+
+    def __init__(self, py_func):
+        init(self, py_func)
+        if _ours(self._cache_path) and type(self._cache_file) is base:
+            self._cache_file.__class__ = SealedFile
+
+    def load_overload(self, sig, target_context):
+        if not _ours(self._cache_path):
+            return load(self, sig, target_context)
+        try:
+            return load(self, sig, target_context)
+        except Exception as exc:  # any failure to load is a miss: compiling again is always right
+            _recover(Path(self._cache_path).parent, exc)
+            return None
+
+    cache.__init__, cache.load_overload, cache._afhsm_recovery = __init__, load_overload, True
+    return True
+
+
+def _refuse_disabled_jit() -> None:
+    """EnvVarError when numba is told not to compile (``NUMBA_DISABLE_JIT``)."""
+    import numba
+
+    if numba.config.DISABLE_JIT:
+        raise envvars.EnvVarError(
+            "NUMBA_DISABLE_JIT",
+            os.environ.get("NUMBA_DISABLE_JIT", str(numba.config.DISABLE_JIT)),
+            "afhsm needs numba's compiler (its kernel uses a numba intrinsic with no pure-Python form, "
+            "and a run in pure Python would take hours); unset NUMBA_DISABLE_JIT",
+        )
 
 
 def configure(package: Path = PACKAGE) -> str | None:
     """Fix numba's target (:func:`target`, no extra features) and its cache folder
-    (:func:`cache_dir`).  Returns the folder, or None when it cannot be written (then
-    no function may be cached: :data:`CACHE` is False)."""
+    (:func:`cache_dir`), checked and recovered when corrupt (:func:`install_recovery`).
+    Returns the folder, or None when it cannot be written (then no function may be
+    cached: :data:`CACHE` is False).  A bad :data:`TARGET_ENV` or ``NUMBA_DISABLE_JIT``
+    raises :class:`afhsm.envvars.EnvVarError`."""
     cpu = target()
     os.environ["NUMBA_CPU_NAME"], os.environ["NUMBA_CPU_FEATURES"] = cpu, ""
     numba = sys.modules.get("numba")
     if numba is not None:  # imported before afhsm: set its live config too
         numba.config.CPU_NAME, numba.config.CPU_FEATURES = cpu, ""
     path = cache_dir(package)
-    if not _writable(path):
+    writable = _writable(path)
+    if writable:
+        os.environ["NUMBA_CACHE_DIR"] = str(path)
+        if numba is not None:
+            numba.config.CACHE_DIR = str(path)
+    _refuse_disabled_jit()  # imports numba, after its environment is set
+    if not writable or not install_recovery(path):
         return None
-    os.environ["NUMBA_CACHE_DIR"] = str(path)
-    if numba is not None:
-        numba.config.CACHE_DIR = str(path)
     return str(path)
 
 
+def _configure_at_import() -> str | None:
+    """:func:`configure`, with an environment error shown as a command line's one line."""
+    try:
+        return configure()
+    except envvars.EnvVarError as exc:
+        envvars.refuse_at_import(exc)
+        raise  # pragma: no cover - refuse_at_import raises
+
+
 #: the keyed cache folder in use, or None (no writable folder: nothing is cached)
-CACHE_DIR = configure()
+CACHE_DIR = _configure_at_import()
 #: the ``cache=`` argument of every compiled function of the package
 CACHE = CACHE_DIR is not None

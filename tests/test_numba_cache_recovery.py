@@ -1,0 +1,109 @@
+"""A corrupt or partial numba cache is never fatal: it is set aside, named, and compiled again.
+
+The attack of issue 34: the cache files truncated (or emptied, or garbled) made every
+command exit 1 with ``UnpicklingError`` at the first call of a cached function, and the
+folder is keyed by the code, so nothing ever replaced it.  Each case runs in a fresh
+process on a private ``NUMBA_CACHE_DIR``; the numbers must be bit-identical to a clean
+run, the folder must be kept under a ``.corrupt-<n>`` name, and stderr must name it.
+The ``_libm`` ufuncs (compiled when the package imports, about a second) carry the
+cheap cases; one case truncates the kernel's own file, as the attack did.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+#: numbers of every _libm ufunc (loaded or compiled when the package imports)
+LIBM = (
+    "import numpy as np\n"
+    "from afhsm import _libm\n"
+    "x = np.linspace(-3.0, 3.0, 7)\n"
+    "out = [f(np.abs(x) + 0.1) for f in (_libm.sin, _libm.cos, _libm.log10)]\n"
+    "out += [_libm.arctan2(x, x[::-1]), _libm.hypot(x, x[::-1])]\n"
+    "print(' '.join(repr(float(v)) for a in out for v in a))\n"
+)
+#: numbers of a short closed-loop run (the kernel, about 20 s to compile)
+KERNEL = (
+    "import afhsm\n"
+    "cfg = afhsm.default_config()\n"
+    "cfg['trajectory']['hold_s'] = 0.0\n"
+    "cfg['metrics']['transient_s'] = 1.0\n"
+    "r = afhsm.simulate('triangle', 'sm', cfg, record=None)\n"
+    "print(' '.join(repr(float(r.metrics[k])) for k in ('rmse_x', 'rmse_y', 'rmse_theta', 'energy')))\n"
+)
+
+
+def _run(code: str, base: Path) -> tuple[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
+    env["NUMBA_CACHE_DIR"] = str(base)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout.strip(), out.stderr
+
+
+def _truncate(f: Path) -> None:
+    f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
+
+
+def _empty(f: Path) -> None:
+    f.write_bytes(b"")
+
+
+def _garble_code(f: Path) -> None:
+    """Flip one byte of the compiled machine code: the file still unpickles, the code is wrong."""
+    raw = bytearray(f.read_bytes())
+    at = raw.index(b"\x7fELF") + 200
+    raw[at] ^= 0xFF
+    f.write_bytes(bytes(raw))
+
+
+def _garble(f: Path) -> None:
+    """Overwrite the middle third with noise (a copy gone wrong)."""
+    raw = bytearray(f.read_bytes())
+    n = len(raw)
+    raw[n // 3 : 2 * n // 3] = os.urandom(2 * n // 3 - n // 3)
+    f.write_bytes(bytes(raw))
+
+
+@pytest.mark.slow
+def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
+    base = tmp_path / "cache"
+    clean_kernel, _ = _run(KERNEL, base)  # compiles everything into the keyed folder
+    clean_libm, _ = _run(LIBM, base)
+    (keyed,) = [p for p in base.iterdir() if p.is_dir()]
+    pristine = tmp_path / "pristine"
+    shutil.copytree(keyed, pristine)
+
+    def restore():
+        for p in base.iterdir():
+            shutil.rmtree(p)
+        shutil.copytree(pristine, keyed)
+
+    cases = [
+        (_truncate, "_libm.sin-*.nbc", LIBM, clean_libm),
+        (_empty, "_libm.cos-*.nbi", LIBM, clean_libm),
+        (_garble_code, "_libm.log10-*.nbc", LIBM, clean_libm),
+        (_garble, "_libm.hypot-*.nbi", LIBM, clean_libm),
+        (_garble, "_libm.arctan2-*.nbc", LIBM, clean_libm),
+        (_truncate, "_kernel._run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
+    ]
+    for corrupt, pattern, code, clean in cases:
+        restore()
+        (target,) = keyed.glob(f"*/{pattern}")
+        corrupt(target)
+        numbers, err = _run(code, base)
+        what = f"{corrupt.__name__} {pattern}"
+        assert numbers == clean, what  # bit-identical to the clean run
+        aside = keyed.with_name(f"{keyed.name}.corrupt-1")
+        assert aside.is_dir() and (aside / target.parent.name / target.name).is_file(), what  # kept, not deleted
+        lines = [line for line in err.splitlines() if "corrupt" in line]
+        assert len(lines) == 1 and str(keyed) in lines[0] and str(aside) in lines[0], (what, err)
+        assert "Traceback" not in err, (what, err)
+        # the fresh folder serves the next run, with the same numbers and no complaint
+        again, err = _run(code, base)
+        assert again == clean and "corrupt" not in err, (what, err)
+        assert not keyed.with_name(f"{keyed.name}.corrupt-2").exists(), what
