@@ -154,8 +154,8 @@ def read_keyed_table(
     expect : iterable of tuples, optional
         Keys (tuples of text, in the order of ``key``) that must all be present.
     defaults : mapping, optional
-        The value of a key column a file does not have (an older table without it); without
-        one such a file is refused.
+        The value of a key column a file does not have (an older table without it), and of an
+        empty cell of it in the key; without one such a file is refused.
     empty : bool
         True: an empty file (no header) has no rows; by default it is refused.
 
@@ -191,7 +191,8 @@ def read_keyed_table(
                 r.update(absent)
                 rows.append(r)
                 line = f"line {reader.line_num}"
-                keyed.append((tuple(r.get(c) or "" for c in key), line if one else f"{os.fspath(p)} {line}"))
+                k = tuple(r.get(c) or defaults.get(c, "") for c in key)  # an empty cell: the default too
+                keyed.append((k, line if one else f"{os.fspath(p)} {line}"))
         except csv.Error as exc:
             raise InputFileError(f"{head}: line {reader.line_num}: {exc}") from None
     where = f"{_where(paths[0], arg)}: {what}" if one else f"{files_text(paths, arg)}: {what}"
