@@ -19,7 +19,9 @@ the value, with no traceback, and an exit status:
   raises it for inputs, and names them.)
 
 ``--debug`` anywhere before a ``--`` (``afhsm --debug run ...``), or ``AFHSM_DEBUG=1``
-in the environment, re-raises instead, so that the traceback shows.
+in the environment, re-raises instead, so that the traceback shows.  Any other value
+of ``AFHSM_DEBUG`` than 1/true/yes, 0/false/no or empty is refused, exit 2, before
+the command runs (:func:`afhsm.envvars.flag`).
 
 The text quoted from an exception is cut (head and tail kept), so that a message never
 dumps a whole config, row or file: at most :data:`VALUE_CHARS` characters of a value,
@@ -40,6 +42,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import yaml
+
+from . import envvars
 
 __all__ = [
     "DEBUG_ENV",
@@ -81,7 +85,10 @@ _debug: contextvars.ContextVar[bool] = contextvars.ContextVar("afhsm_cli_debug",
 
 def debug_enabled() -> bool:
     """True under ``--debug`` (of this call or an enclosing one) or ``AFHSM_DEBUG=1``."""
-    return _debug.get() or os.environ.get(DEBUG_ENV, "").strip().lower() in ("1", "true", "yes")
+    try:
+        return _debug.get() or envvars.flag(DEBUG_ENV)
+    except envvars.EnvVarError:
+        return False  # :func:`run` refuses it before the command runs; an error's handler must not raise
 
 
 def exit_code_of(exc: BaseException) -> int:
@@ -190,6 +197,11 @@ def _strip_debug(argv: Sequence[str]) -> tuple[list[str], bool]:
 def run(prog: str, func: Callable[[list[str]], int], argv: Sequence[str] | None = None) -> int:
     """``func(argv)`` with every exception turned into a message on stderr and an exit status."""
     argv, flag = _strip_debug(list(sys.argv[1:] if argv is None else argv))
+    try:
+        envvars.flag(DEBUG_ENV)  # a typo (AFHSM_DEBUG=ture) must not silently mean "no"
+    except envvars.EnvVarError as exc:
+        print(error_message(prog, argv, exc, 2), file=sys.stderr)
+        return 2
     token = _debug.set(_debug.get() or flag)
     try:
         return func(argv)

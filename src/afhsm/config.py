@@ -114,9 +114,11 @@ def _locate(name: str) -> Path:
 
 
 def config_path() -> Path:
-    """Path of the default configuration (``AFHSM_CONFIG`` overrides)."""
-    env = os.environ.get("AFHSM_CONFIG")
-    return Path(env) if env else _locate("config.yaml")
+    """Path of the default configuration (``AFHSM_CONFIG`` overrides; empty or not a file is
+    refused, naming the variable: :func:`afhsm.envvars.existing_file`)."""
+    from .envvars import existing_file
+
+    return existing_file("AFHSM_CONFIG") or _locate("config.yaml")
 
 
 @functools.lru_cache(maxsize=1)

@@ -11,9 +11,9 @@ measured 450 ns per step; a cluster run sets ``AFHSM_MAX_PLANT_STEPS`` higher.
 from __future__ import annotations
 
 import math
-import os
 
 from ..config import run_seconds
+from ..envvars import positive_number
 from ..rules import GAIN_RULES
 
 __all__ = [
@@ -108,7 +108,7 @@ def check(cfg: dict, n_choices: int) -> float:
     """The estimate's total, or ``ValueError`` naming the largest study when it exceeds the limit."""
     parts = estimate(cfg, n_choices)
     total = sum(parts.values())
-    limit = float(os.environ.get(LIMIT_ENV) or MAX_TOTAL_STEPS)
+    limit = positive_number(LIMIT_ENV, MAX_TOTAL_STEPS)  # nan, inf, 0, -1, abc refused by name
     if total > limit:
         big = max(parts, key=parts.get)
         raise ValueError(
