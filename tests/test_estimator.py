@@ -97,6 +97,27 @@ def test_eq55_intervals_of_a_synthetic_signal_are_exact():
     np.testing.assert_allclose(shares, [1 - 123 / 1000, 1.0, 0.9])
 
 
+def test_the_figures_shade_the_studys_intervals_equality_included():
+    """One Eq (55): the figures shade exactly the study's failing samples, each for one record
+    period, and a sample with |lambda_o - lambda_hat| == gamma fails in both (Y > |e_d|, strict)."""
+    from afhsm.render.figures import _eq55_shading
+
+    t, lo, lh, gamma = _synthetic_gap()
+    shaded = _eq55_shading(t, lo, lh, gamma)
+    assert shaded[0] == [(2.0, 3.01), (3.3, 3.51), (7.0, 7.01)]  # (7.0, 7.01): the equality sample
+    assert shaded[1] == []
+    assert shaded[2] == [(5.0, 6.0)]
+    # one sample exactly at equality, nothing else: the study and the figure both report it
+    eq = np.zeros((t.size, 3))
+    eq[500, 1] = gamma[1]
+    assert [(v["axis"], v["t0"], v["n_fail"]) for v in E.eq55_fail_intervals(t, eq, 0 * eq, gamma)] == [("y", 5.0, 1)]
+    assert _eq55_shading(t, eq, 0 * eq, gamma) == [[], [(5.0, 5.01)], []]
+    # just below equality: no interval in either
+    eq[500, 1] = np.nextafter(gamma[1], 0.0)
+    assert E.eq55_fail_intervals(t, eq, 0 * eq, gamma) == []
+    assert _eq55_shading(t, eq, 0 * eq, gamma) == [[], [], []]
+
+
 def test_eq55_rejects_bad_gamma():
     t, lo, lh, _ = _synthetic_gap()
     with pytest.raises(ValueError, match=r"-1\.0"):

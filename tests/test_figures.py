@@ -463,11 +463,11 @@ def test_eq55_fail_intervals_and_shading():
     lo[50, 1] = -1.5  # one sample on y
     lo[60:70, 2] = 0.9  # below gamma: holds
     lh = np.zeros((100, 3))
-    iv = F.eq55_fail_intervals(t, lo, lh, [1.0, 1.0, 1.0])
+    iv = F._eq55_shading(t, lo, lh, [1.0, 1.0, 1.0])
     assert iv == [[(2.0, 3.0)], [(5.0, 5.1)], []]
-    assert F.eq55_fail_intervals(t, lo, lo, [1.0, 1.0, 1.0]) == [[], [], []]
+    assert F._eq55_shading(t, lo, lo, [1.0, 1.0, 1.0]) == [[], [], []]
     with pytest.raises(ValueError, match="gamma"):
-        F.eq55_fail_intervals(t, lo, lh, [1.0, 1.0])
+        F._eq55_shading(t, lo, lh, [1.0, 1.0])
     # the error figure shades them (grey spans on both panels)
     data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
     spec = F.figure_specs("triangle", 3)[4]

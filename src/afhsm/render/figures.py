@@ -42,7 +42,7 @@ and for colour-blind readers):
   within about the smaller controller's RMS error, so both controllers stay
   visible; every decade ticked, and the 2 and 5 of a partial top decade) and, below,
   the running maximum of |e| over 0.5 s on a log scale; the intervals where AFHSM's
-  Eq (55) condition fails (:func:`eq55_fail_intervals`) are shaded grey;
+  Eq (55) condition fails (:func:`afhsm.study.estimator.eq55_fail_intervals`) are shaded grey;
 * torque and wheel figures draw the min-max envelope (SM hatched) and the centred
   0.5 s moving mean of the signal, both computed at the full control rate by
   ``afhsm run`` (:mod:`afhsm.fullrate`, NPZ keys ``tau_mean``, ``tau_env_lo`` ...):
@@ -89,6 +89,7 @@ import numpy as np
 from .. import _libm
 from .. import fullrate as _fullrate
 from .._cli import command
+from ..study.estimator import eq55_fail_intervals
 from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
 from .catalog import (
     _AXIS_INDEX,
@@ -127,7 +128,6 @@ from .style import DPI, MIN_FONT_PT, decade_ticks, save_atomic, style_context
 
 __all__ = [
     "agreement_sentence",
-    "eq55_fail_intervals",
     "grey_value",
     "FigureSpec",
     "figure_specs",
@@ -579,14 +579,14 @@ def _draw_pose(fig, spec, data, styles):
     )
 
 
-def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float, float]]]:
-    """Time intervals where AFHSM's Eq (55) condition fails, per axis.
+def _eq55_shading(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float, float]]]:
+    """The spans to shade where AFHSM's Eq (55) condition fails, per axis.
 
-    Eq (55) requires ``gamma_i > |lambda_o,i(t) - lambda_hat_i(t)|``: the switching gain
-    must dominate what the fuzzy estimate leaves of the lumped uncertainty (the
-    proof takes the input gain B = I).  A failing recorded sample k stands for
-    ``[t_k, t_k + dt)`` with dt the record period, so consecutive failing samples
-    merge into one interval ``(t_start, t_last + dt)``.
+    The intervals are the study's (:func:`afhsm.study.estimator.eq55_fail_intervals`, the
+    one definition: Eq (55) holds only where ``gamma_i > |lambda_o,i - lambda_hat_i|``, so
+    equality fails).  A failing recorded sample k stands for ``[t_k, t_k + dt)`` with dt
+    the record period, so an interval of samples ``t0 .. t1`` is shaded as
+    ``(t0, t1 + dt)``.
 
     Parameters
     ----------
@@ -601,23 +601,14 @@ def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float
     """
     t = np.asarray(t, dtype=float)
     lo, lh = np.asarray(lambda_o, dtype=float), np.asarray(lambda_hat, dtype=float)
-    g = np.asarray(gamma, dtype=float)
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t must have shape (n,), n >= 2, got {t.shape}")
     if lo.shape != (t.size, 3) or lh.shape != (t.size, 3):
         raise ValueError(f"lambda_o and lambda_hat must have shape ({t.size}, 3), got {lo.shape}, {lh.shape}")
-    if g.shape != (3,) or not np.all(np.isfinite(g)):
-        raise ValueError(f"gamma must be 3 finite numbers, got {gamma!r}")
     dt = _sample_period(t)
-    fails = g[None, :] < np.abs(lo - lh)
-    out = []
-    for i in range(3):
-        f = np.concatenate(([False], fails[:, i], [False])).astype(np.int8)
-        starts = np.flatnonzero(np.diff(f) == 1)
-        stops = np.flatnonzero(np.diff(f) == -1)  # exclusive
-        out.append(
-            [(round(float(t[a]), 9), round(float(t[b - 1] + dt), 9)) for a, b in zip(starts, stops, strict=True)]
-        )
+    out: list[list[tuple[float, float]]] = [[], [], []]
+    for iv in eq55_fail_intervals(t, lo, lh, gamma):
+        out[_AXIS_INDEX[iv["axis"]]].append((round(iv["t0"], 9), round(iv["t1"] + dt, 9)))
     return out
 
 
@@ -647,7 +638,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
 
     ``intervals``: optional list of (t0, t1) in s shaded on both panels, the
     intervals where AFHSM's Eq (55) condition fails on this axis
-    (:func:`eq55_fail_intervals`).
+    (:func:`_eq55_shading`).
     """
     axis = spec.axis
     angular = axis == "theta"
@@ -991,7 +982,7 @@ def _eq55_intervals_of(data: dict, axis: str):
     d = data.get("afhsm")
     if d is None or "lambda_o" not in d or "lambda_hat" not in d or "gamma" not in d.get("meta", {}):
         return None
-    return eq55_fail_intervals(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[_AXIS_INDEX[axis]]
+    return _eq55_shading(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[_AXIS_INDEX[axis]]
 
 
 def make_scenario_figures(

@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_savez, atomic_write_text, csv_text
+from .._io import atomic_savez, atomic_write_text, check_output, csv_text
 from ..config import load_config
 
 __all__ = [
@@ -151,8 +151,8 @@ def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma, merge_gap: float = 0.0) 
     t = np.asarray(t, dtype=np.float64).reshape(-1)
     lo = np.asarray(lambda_o, dtype=np.float64).reshape(t.size, 3)
     lh = np.asarray(lambda_hat, dtype=np.float64).reshape(t.size, 3)
-    g = np.asarray(gamma, dtype=np.float64).reshape(3)
-    if not (np.all(np.isfinite(g)) and np.all(g >= 0)):
+    g = np.asarray(gamma, dtype=np.float64)
+    if g.shape != (3,) or not (np.all(np.isfinite(g)) and np.all(g >= 0)):
         raise ValueError(f"gamma={g.tolist()!r} must be three finite numbers >= 0")
     if merge_gap < 0:
         raise ValueError(f"merge_gap={merge_gap!r} must be >= 0")
@@ -433,6 +433,9 @@ def main(argv=None) -> int:
     for name in ("table", "runs", "rules", "eq55", "intervals"):
         r.add_argument(f"--{name}", required=True)
     args = ap.parse_args(argv)
+    check_output(args.out_dir, folder=True)  # every output before the runs, not after them
+    for out in (args.table, args.runs, args.rules, args.eq55, args.intervals):
+        check_output(out)
     cfg = load_config(args.config)
     Path(args.out_dir).mkdir(parents=True, exist_ok=True)
     res = run_diagnostics(cfg, args.out_dir)
