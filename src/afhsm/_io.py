@@ -24,7 +24,16 @@ from typing import IO
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "atomic_savez", "csv_text", "reading", "read_rows"]
+__all__ = [
+    "atomic_write",
+    "atomic_write_text",
+    "atomic_write_json",
+    "atomic_savez",
+    "check_output",
+    "csv_text",
+    "reading",
+    "read_rows",
+]
 
 
 def _umask() -> int:
@@ -64,6 +73,47 @@ def atomic_write(path, write: Callable[[IO[bytes]], None]) -> Path:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    return path
+
+
+def check_output(path, folder: bool = False) -> Path:
+    """Refuse, before any computation, an output that could not be written after it.
+
+    Nothing is created: the nearest existing folder above ``path`` must be a folder this
+    process may write in (the rest is made when the output is written), and ``path``
+    itself must not be a folder (``folder=False``: a file to write) or a file
+    (``folder=True``: a folder to write in).  Each subcommand that computes before it
+    writes calls this on every output first, so that a bad path costs no simulation.
+
+    Parameters
+    ----------
+    path : path-like
+        The output given on the command line.
+    folder : bool
+        Whether the output is a folder (``--outdir``) rather than a file.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    IsADirectoryError, NotADirectoryError, PermissionError
+        Naming the path at fault (exit status 2 on the command line).
+    """
+    path = Path(path)
+    if not folder and path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file to write", str(path))
+    if folder and path.exists() and not path.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "is a file, not a folder to write in", str(path))
+    above = path if folder and path.is_dir() else path.parent
+    while not above.exists() and above != above.parent:  # the folders to be made
+        above = above.parent
+    if not above.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "is a file, not a folder (in the output path)", str(above))
+    if not os.access(above, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, "cannot write in this folder", str(above))
     return path
 
 

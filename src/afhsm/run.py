@@ -16,7 +16,7 @@ import sys
 import numpy as np
 
 from ._cli import command
-from ._io import atomic_savez, atomic_write_text
+from ._io import atomic_savez, atomic_write_text, check_output
 from .config import default_config, load_config
 from .controllers import CONTROLLERS
 from .fullrate import full_rate_stats
@@ -48,6 +48,9 @@ def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
 
 
 def _run(args) -> int:
+    for out in (args.npz, args.json):  # before the simulation, not after it
+        if out:
+            check_output(out)
     record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
     config = args.config
     if args.saturation_check:  # the saturation runs: the limit of config saturation_check

@@ -16,7 +16,7 @@ import argparse
 import sys
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, check_output, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate
@@ -80,6 +80,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None)
     ap.add_argument("--csv", required=True)
     args = ap.parse_args(argv)
+    check_output(args.csv)  # before the runs, not after them
     cfg = load_config(args.config) if args.config else default_config()
     rows = equal_gain_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))

@@ -21,7 +21,7 @@ import math
 import sys
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text, reading
+from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import default_config, load_config
 from ..simulate import Setup, simulate
 
@@ -97,6 +97,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/control_rate.csv)")
     args = ap.parse_args(argv)
+    check_output(args.csv)  # before the runs, not after them
     cfg = load_config(args.config) if args.config else default_config()
     rows = rate_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import _libm
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, check_output
 from ..config import default_config, default_robot, load_config
 from ..model import (
     _derived,
@@ -198,6 +198,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", required=True)
     ap.add_argument("--scenario", default=SCENARIO)
     args = ap.parse_args(argv)
+    check_output(args.json)  # before the runs, not after them
     cfg = load_config(args.config) if args.config else default_config()
     if args.scenario not in cfg["scenarios"]:  # before any run
         raise ValueError(

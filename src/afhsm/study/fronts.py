@@ -41,7 +41,7 @@ import sys
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_write_text, reading
+from .._io import atomic_write_text, check_output, reading
 from .._io import csv_text as _csv_text
 from ..config import load_config
 from ..metrics import METRIC_NAMES
@@ -238,6 +238,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--out", required=True, help="results/fronts/runs_<scenario>.csv")
     args = ap.parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
     cfg = load_config(args.config)
     if args.scenario not in cfg["scenarios"]:
         raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")

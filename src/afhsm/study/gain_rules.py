@@ -37,7 +37,7 @@ import sys
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, check_output, csv_text
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAIN_RULES
@@ -210,6 +210,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/gain_rules.csv)")
     args = ap.parse_args(argv)
+    check_output(args.csv)  # before the runs, not after them
     cfg = load_config(args.config) if args.config else default_config()
     rows = rule_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))

@@ -32,7 +32,7 @@ from itertools import pairwise
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_text, reading
+from .._io import atomic_write_text, check_output, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..tables_io import read_text
@@ -124,6 +124,12 @@ def _resolution(path):
 @command("afhsm multiverse")
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    for out in (getattr(args, "out", None), getattr(args, "plan", None) if args.cmd == "design" else None):
+        if out:  # before the runs, not after them
+            check_output(out)
+    if args.cmd == "analyse":
+        check_output(args.outdir, folder=True)
+        check_output(args.variant)
     cfg = load_config(args.config)
     choices = load_choices(args.assumptions, cfg)
     mv = cfg["multiverse"]

@@ -41,7 +41,7 @@ import statistics
 import sys
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text, reading
+from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import default_config, load_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAMMA_FROM
@@ -215,6 +215,7 @@ def main(argv=None) -> int:
     ap.add_argument("--gain-rules", default=None, help="gain_rules.csv (default: design each rule here)")
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
     args = ap.parse_args(argv)
+    check_output(args.csv)  # before the runs, not after them
     cfg = load_config(args.config) if args.config else default_config()
     gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
     rows = resolution_rows(cfg, gains)

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text, reading
+from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import load_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
@@ -455,6 +455,7 @@ def main(argv=None) -> int:
     t.add_argument("--sim-dir", required=True)
     t.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
     cfg = load_config(args.config)
     if args.cmd == "shard":
         atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))

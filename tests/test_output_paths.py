@@ -1,0 +1,136 @@
+"""Output paths are checked before any computation (issue 34: ``afhsm run --json <a folder>``
+was refused only after the 25 s simulation).
+
+Every subcommand that computes before it writes checks its outputs first
+(:func:`afhsm._io.check_output`).  In process, the subcommand's reading of the config
+(and ``afhsm run``'s simulation) is replaced by a function that fails the test: the
+refusal must come before it, with exit status 2 and the path named.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from afhsm import _io, cli, run
+from afhsm.study import (
+    ablation,
+    control_rate,
+    errata,
+    estimator,
+    fronts,
+    gain_rules,
+    multiverse_cli,
+    resolution,
+    robustness,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = str(ROOT / "config" / "config.yaml")
+ASSUMPTIONS = str(ROOT / "config" / "assumptions.yaml")
+CLAIMS = str(ROOT / "paper_check" / "claims.yaml")
+
+# (module whose reading of the config must not be reached, argv with "{dir}" where an output
+# file is a folder, "{file}" where an output folder or an output's folder is a file)
+CASES = [
+    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--json", "{dir}"]),
+    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--npz", "{file}/x/run.npz"]),
+    (errata, ["errata", "--json", "{dir}"]),
+    (ablation, ["ablation", "--csv", "{dir}"]),
+    (gain_rules, ["gain-rules", "--csv", "{dir}"]),
+    (resolution, ["resolution", "--csv", "{file}/resolution.csv"]),
+    (control_rate, ["control-rate", "--csv", "{dir}"]),
+    (fronts, ["fronts", "--config", CFG, "--scenario", "triangle", "--out", "{dir}"]),
+    (
+        estimator,
+        ["estimator", "run", "--config", CFG, "--out-dir", "{file}"]
+        + [a for n in ("table", "runs", "rules", "eq55", "intervals") for a in (f"--{n}", f"{{tmp}}/{n}.csv")],
+    ),
+    (
+        estimator,
+        ["estimator", "run", "--config", CFG, "--out-dir", "{tmp}/npz", "--table", "{dir}"]
+        + [a for n in ("runs", "rules", "eq55", "intervals") for a in (f"--{n}", f"{{tmp}}/{n}.csv")],
+    ),
+    (robustness, ["robustness", "shard", "--config", CFG, "--level", "0", "--shard", "0", "--out", "{dir}"]),
+    (robustness, ["robustness", "gainmap", "--config", CFG, "--claims", CLAIMS, "--out", "{dir}"]),
+    (robustness, ["robustness", "baselines", "--config", CFG, "--out", "{dir}"]),
+    (robustness, ["robustness", "saturation", "--config", CFG, "--out", "{dir}"]),
+    (multiverse_cli, ["multiverse", "design", "--config", CFG, "--assumptions", ASSUMPTIONS, "--out", "{dir}"]),
+    (
+        multiverse_cli,
+        ["multiverse", "run", "--config", CFG, "--assumptions", ASSUMPTIONS, "--design", "d.csv"]
+        + ["--shard", "0", "--shards", "1", "--out", "{dir}"],
+    ),
+    (
+        multiverse_cli,
+        ["multiverse", "analyse", "--config", CFG, "--assumptions", ASSUMPTIONS, "--flips", "f.csv"]
+        + ["--design", "d.csv", "--runs", "r.csv", "--claims", CLAIMS, "--outdir", "{file}", "--variant", "v.yaml"],
+    ),
+]
+
+
+def _fail(*args, **kwargs):
+    raise AssertionError("computed before the output was checked")
+
+
+@pytest.mark.parametrize(("module", "argv"), CASES, ids=[" ".join(a[:2]) + f" {i}" for i, (_, a) in enumerate(CASES)])
+def test_a_bad_output_is_refused_before_any_computation(monkeypatch, capsys, tmp_path, module, argv):
+    (tmp_path / "a-folder").mkdir()
+    (tmp_path / "a-file").write_text("")
+    fill = {"{dir}": str(tmp_path / "a-folder"), "{file}": str(tmp_path / "a-file"), "{tmp}": str(tmp_path)}
+    args = []
+    for a in argv:
+        for k, v in fill.items():
+            a = a.replace(k, v)
+        args.append(a)
+    for name in ("load_config", "default_config", "simulate"):
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, _fail)
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    code = cli.main(args)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "computed before" not in err
+    assert str(tmp_path / "a-folder") in err or str(tmp_path / "a-file") in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before  # nothing made, not even a folder
+
+
+def test_run_with_a_folder_as_json_is_refused_at_once(tmp_path):
+    """The attack, through the real command: exit 2 naming the path, no output nor partial file."""
+    (tmp_path / "out").mkdir()
+    out = subprocess.run(
+        [str(Path(sys.executable).with_name("afhsm")), "run", "--scenario", "triangle", "--controller", "sm"]
+        + ["--json", str(tmp_path / "out"), "--npz", str(tmp_path / "run.npz")],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2, out.stderr
+    assert (
+        out.stderr.strip() == f"afhsm run: error: argument --json: {tmp_path / 'out'}: is a folder, not a file to write"
+    )
+    assert [p.name for p in tmp_path.rglob("*")] == ["out"]  # no NPZ written before the JSON failed
+
+
+def test_check_output(tmp_path):
+    (tmp_path / "f").write_text("")
+    assert _io.check_output(tmp_path / "new" / "deeper" / "x.csv") == tmp_path / "new" / "deeper" / "x.csv"
+    assert not (tmp_path / "new").exists()  # nothing is made
+    assert _io.check_output(tmp_path / "f") == tmp_path / "f"  # an existing file is replaced
+    assert _io.check_output(tmp_path / "d", folder=True) == tmp_path / "d"
+    with pytest.raises(IsADirectoryError, match="is a folder"):
+        _io.check_output(tmp_path)
+    with pytest.raises(NotADirectoryError, match="is a file"):
+        _io.check_output(tmp_path / "f", folder=True)
+    with pytest.raises(NotADirectoryError) as err:
+        _io.check_output(tmp_path / "f" / "x" / "y.csv")
+    assert err.value.filename == str(tmp_path / "f")
+
+
+def test_check_output_refuses_a_folder_it_may_not_write_in(tmp_path, monkeypatch):
+    """Root may write anywhere whatever the mode says, so the refusal is shown with os.access replaced."""
+    monkeypatch.setattr(_io.os, "access", lambda path, mode: Path(path) != tmp_path)
+    with pytest.raises(PermissionError) as err:
+        _io.check_output(tmp_path / "sub" / "x.json")
+    assert err.value.filename == str(tmp_path)
