@@ -21,7 +21,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from . import made_by as _made_by
 from .by_rule import by_rule_csv, counts_by_rule, verdicts_by_rule
+from .fingerprint import lock_path_for, read_lock, record, write_lock
+from .fingerprint import verify as verify_claims
 from .inputs import (
     InputError,
     load_claims,
@@ -62,8 +65,8 @@ def check_files(
     return _check(summary, claims, config, resolution, equal_gain, summary_saturation)[0]
 
 
-def _check(summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None):
-    """Verdicts and the summary rows no entry judges."""
+def _check(summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None, claims_lock=None):
+    """Verdicts, the summary rows no entry judges and the claims lock (None: an unlocked claims file)."""
     rows = read_summary_csv(summary)  # cheap checks first: claims import afhsm (numba)
     tables = {}
     if summary_saturation is not None:
@@ -72,6 +75,7 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
     if not isinstance(cfg, dict):
         raise InputError(f"config file {config} is not a mapping")
     doc = load_claims(claims)
+    lock = verify_claims(doc, claims, claims_lock)  # the judged content against its committed fingerprint
     res = read_resolution_csv(resolution, doc["proposed"], doc["baseline"]) if resolution is not None else None
     eq = read_csv_rows(equal_gain, "equal-gain") if equal_gain is not None else None
     verdicts = evaluate(
@@ -92,7 +96,7 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
         extra = unjudged_rows(data_rows, need)
         if extra:
             unjudged[data] = extra
-    return verdicts, unjudged
+    return verdicts, unjudged, lock
 
 
 def _fair_is_headline(rows, verdicts, gain_rules) -> list[dict]:
@@ -155,25 +159,41 @@ def build_report(
     }
 
 
-#: the inputs a verdicts JSON records, in the order of the command line
-INPUT_NAMES = ("summary", "claims", "config", "resolution", "equal_gain", "summary_saturation", "gain_rules")
+#: the inputs a verdicts JSON records, in the order of the command line (claims_lock: the
+#: fingerprint of the claims' judged content, paper_check/claims.lock.json)
+INPUT_NAMES = (
+    "summary",
+    "claims",
+    "config",
+    "resolution",
+    "equal_gain",
+    "summary_saturation",
+    "gain_rules",
+    "claims_lock",
+)
 
 
-def document(inputs: dict, strict: bool, runs=()) -> tuple[dict, list[dict] | None, list[dict]]:
+def document(inputs: dict, strict: bool, runs=(), made_by=None) -> tuple[dict, list[dict] | None, list[dict]]:
     """The verdicts JSON of ``inputs`` (name -> path or None): ``(doc, by_rule rows, verdicts)``.
 
     The one computation behind both the written JSON and every later reader's check
     (:func:`recompute`): counts, labels, outcomes and the exit status all come from the
-    input files and the claims, never from a stored field.
+    input files and the claims, never from a stored field.  ``made_by`` is the spec of the
+    code that made the results (:mod:`paper_check.made_by`; default: paper-check's own).
     """
-    verdicts, unjudged = _check(
+    verdicts, unjudged, lock = _check(
         inputs["summary"],
         inputs["claims"],
         inputs["config"],
         inputs.get("resolution"),
         inputs.get("equal_gain"),
         inputs.get("summary_saturation"),
+        inputs.get("claims_lock"),
     )
+    if lock is not None and inputs.get("claims_lock") is None:
+        inputs = {**inputs, "claims_lock": lock_path_for(inputs["claims"])}
+    made = _made_by.compute(made_by if made_by is not None else _made_by.default_spec(), inputs["config"])
+    _made_by.check_runs(runs, made["config_hash"], inputs["config"])
     claims = load_claims(inputs["claims"])
     by_rule = None
     if inputs.get("gain_rules") is not None:
@@ -188,6 +208,9 @@ def document(inputs: dict, strict: bool, runs=()) -> tuple[dict, list[dict] | No
     report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"], runs)
     if by_rule is not None:
         report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
+    if lock is not None:  # the fingerprint checked, and every deliberate change of the claims since the paper's
+        report["claims_lock"] = {"path": _display_path(inputs["claims_lock"]), **lock}
+    report["made_by"] = made
     return report, by_rule, verdicts
 
 
@@ -261,8 +284,11 @@ def recompute(path: str | Path) -> dict:
     strict = doc.get("strict")
     if not isinstance(strict, bool):
         raise InputError(f"{path}: field 'strict' must be true or false, got {strict!r}")
+    # the code and config that made the results, against the checkout's now (named, with both hashes)
+    made = _made_by.check(doc.get("made_by"), str(path), inputs["config"])
+    spec = made["code"]
     # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
-    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs])[0], allow_nan=False))
+    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs], spec)[0], allow_nan=False))
     diff = _first_difference(doc, again)
     if diff:
         raise InputError(f"{path}: field '{diff}' differs from its recomputation from the recorded inputs")
@@ -329,6 +355,27 @@ def _parser() -> argparse.ArgumentParser:
         nargs="*",
         default=[],
         help="run files (NPZ, JSON) the summary and figures come from: recorded with their sha256, not judged",
+    )
+    p.add_argument(
+        "--claims-lock",
+        type=Path,
+        default=None,
+        help="fingerprint of the claims' judged content (default: claims.lock.json beside the claims file; "
+        "required for paper_check/claims.yaml): a claims file that differs from it is refused, exit 2",
+    )
+    p.add_argument(
+        "--record-claims",
+        action="store_true",
+        help="do not evaluate: record the claims file's judged content in its lock, with --reason; "
+        "a difference from the lock is logged in its 'changes' (shown by the verdicts JSON and the report)",
+    )
+    p.add_argument("--reason", default=None, help="with --record-claims: why the claims' judged content changed")
+    p.add_argument(
+        "--made-by",
+        default=None,
+        metavar="JSON",
+        help="the code of the jobs upstream of the verdicts, recorded in field made_by (the pipeline gives it: "
+        '{"roots": {package: folder}, "rules": {rule: [module, ...]}}); default: paper-check\'s own code',
     )
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument(
@@ -424,6 +471,28 @@ def gate(path: Path) -> int:
     return code
 
 
+def record_claims(claims: Path, lock: Path | None, reason: str | None) -> int:
+    """``--record-claims``: write the claims' judged content into its lock, logging a change with its reason."""
+    doc = load_claims(claims)
+    claims = Path(_display_path(claims))
+    lock = Path(_display_path(lock)) if lock is not None else lock_path_for(claims)
+    if lock.is_file():
+        read_lock(lock)  # a malformed lock is refused, not overwritten
+    new, diffs = record(doc, lock, reason, claims_name=Path(claims).name)
+    if lock.is_file() and not diffs:
+        print(f"claims {claims}: judged content as recorded in {lock}; nothing to record")
+        return 0
+    write_lock(new, lock)
+    if diffs:
+        listed = ", ".join(f"{c} {f}" for c, f, _a, _b in diffs)
+        print(
+            f"recorded a deliberate change of claims {claims} in {lock}: {listed}; reason: {new['changes'][-1]['reason']}"
+        )
+    else:
+        print(f"recorded the fingerprint of claims {claims} in {lock} (the original record, no change logged)")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the check; print the table; write the JSON; return the exit status.
 
@@ -439,10 +508,13 @@ def _main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     if args.gate is not None:
         return gate(args.gate)
+    if args.record_claims:
+        return record_claims(args.claims, args.claims_lock, args.reason)
     try:
         if (args.gain_rules is None) != (args.by_rule_csv is None):
             raise InputError("--gain-rules and --by-rule-csv go together")
-        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs)
+        spec = _made_by.parse_spec(args.made_by) if args.made_by is not None else None
+        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs, spec)
         unjudged = report["unjudged_rows"]
     except Exception as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate

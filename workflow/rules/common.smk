@@ -106,7 +106,14 @@ def code_hash(*entry_modules, prune=()):
     imported only by subcommands the rule does not run; they are not followed.  The
     dispatcher afhsm.cli (``afhsm <subcommand>``) only routes to the module and changes no
     output, so it is not hashed (adding a subcommand must not rerun every job)."""
-    return CODE.hash(*entry_modules, prune=prune)
+    h = CODE.hash(*entry_modules, prune=prune)
+    CODE_CLOSURES[h] = CODE.closure(*entry_modules, prune=prune)  # what the hash covers (paper_check.smk)
+    return h
+
+
+#: code hash -> the modules it covers (equal hashes cover equal closures): the verdicts record,
+#: per rule upstream of them, the modules of its code hash (paper_check.smk, paper_check.made_by)
+CODE_CLOSURES = {}
 
 
 def computed_by(*entry_modules, prune=()):

@@ -193,6 +193,7 @@ def _verdicts(check: dict, results: Path | None = None) -> dict:
     return {
         "banner": msg,
         "class": cls,
+        "claims_changes": claims_changes_text(check),
         "findings": _first_screen(check, results) if results is not None else None,
         "rows": rows,
         "consistency": consistency,
@@ -200,6 +201,24 @@ def _verdicts(check: dict, results: Path | None = None) -> dict:
         "full": full,
         "totals": totals_text(verdicts),
     }
+
+
+def claims_changes_text(check: dict) -> str | None:
+    """One line for the first screen when the claims were changed deliberately since the paper's
+    record (the change log of paper_check/claims.lock.json the verdicts carry), else None."""
+    lock = check.get("claims_lock") or {}
+    changes = lock.get("changes") or []
+    if not changes:
+        return None
+    parts = []
+    for c in changes:
+        fields = ", ".join(f"{cid}: " + ", ".join(names) for cid, names in c["fields"].items())
+        parts.append(f"“{c['reason']}” ({fields})")
+    listed = "; ".join(parts)
+    return (
+        f"The claims judged here differ from the paper's original record: {len(changes)} deliberate "
+        f"change(s) recorded in {lock.get('path', 'the claims lock')}: {listed}."
+    )
 
 
 def _first_screen(check: dict, results: Path) -> list[dict]:
