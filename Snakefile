@@ -7,10 +7,26 @@
 # Rules are thin: each calls the `afhsm` package (or `paper_check`) from the shell.
 
 import os
+import sys
+import tempfile
 
 from snakemake.utils import min_version
 
 min_version("9.0")
+
+
+# Snakemake keeps its state (.snakemake/) and this pipeline its results/ in the working
+# directory; a read-only one would end, even under -n, in Snakemake's own traceback
+# (PermissionError on .snakemake/iocache), so say it first, in one line.  Tried, as Snakemake
+# will, by making a file
+try:
+    with tempfile.TemporaryFile(dir=os.getcwd(), prefix=".snakemake-probe-"):
+        pass
+except OSError:
+    sys.exit(
+        f"Error: the working directory {os.getcwd()} must be writable (Snakemake keeps .snakemake/ and the "
+        "pipeline its results/ there); run in a writable copy of the checkout, or give one with --directory"
+    )
 
 
 configfile: os.path.join(workflow.basedir, "config", "config.yaml")
