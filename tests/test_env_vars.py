@@ -1,6 +1,6 @@
 """Every environment variable the project reads is checked, and a bad value is refused by name.
 
-Issue 34: ``AFHSM_MAX_PLANT_STEPS=nan`` (or ``inf``, ``1e400``) switched the work limit
+Before: ``AFHSM_MAX_PLANT_STEPS=nan`` (or ``inf``, ``1e400``) switched the work limit
 off, ``abc`` was refused without naming the variable, a misspelt ``AFHSM_DEBUG`` meant
 "no", an unknown ``AFHSM_NUMBA_CPU_NAME`` made LLVM abort at the first compile, an empty
 ``AFHSM_CONFIG`` meant the default, and ``NUMBA_DISABLE_JIT=1`` ended in numba's

@@ -1,6 +1,6 @@
 """A corrupt or partial numba cache is never fatal: it is set aside, named, and compiled again.
 
-The attack of issue 34: the cache files truncated (or emptied, or garbled) made every
+The attack: the cache files truncated (or emptied, or garbled) made every
 command exit 1 with ``UnpicklingError`` at the first call of a cached function, and the
 folder is keyed by the code, so nothing ever replaced it.  Each case runs in a fresh
 process on a private ``NUMBA_CACHE_DIR``; the numbers must be bit-identical to a clean

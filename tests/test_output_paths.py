@@ -1,4 +1,4 @@
-"""Output paths are checked before any computation (issue 34: ``afhsm run --json <a folder>``
+"""Output paths are checked before any computation (before, ``afhsm run --json <a folder>``
 was refused only after the 25 s simulation).
 
 Every subcommand that computes before it writes checks its outputs first
