@@ -570,6 +570,14 @@ def analyse(
         files_text(run_paths, "--runs"),
         "run",
     )
+    # every input read and checked before the first output is written
+    flips = _read_flips(flip_paths, rules, pairs, list(mv.get("flip_choices") or [c.name for c in choices]))
+    verdicts_by_rule = _read_by_rule(by_rule) if by_rule else None
+    fp = None
+    if fronts_pairs:
+        fp = read_keyed_rows(
+            fronts_pairs, ("afhsm_setting", "sm_setting"), arg="--fronts-pairs", what="fronts pairs CSV"
+        )
     write_csv(outdir / "runs.csv", runs)
     by_rule_point: dict = {}
     for r in runs:
@@ -650,19 +658,8 @@ def analyse(
                 }
             )
     write_csv(outdir / "sensitivity.csv", sens)
-    if flip_paths:
-        # a part without column gain_rule holds the fair rule's rows; a row twice is refused
-        flips = read_keyed_rows(
-            flip_paths, FLIP_KEY, arg="--flips", what="flip points CSV", defaults={"gain_rule": "fair"}
-        )
+    if flips is not None:
         order = {c.name: i for i, c in enumerate(choices)}
-        names = list(mv.get("flip_choices") or [c.name for c in choices])
-        refuse_missing(
-            {tuple(r[k] for k in FLIP_KEY) for r in flips},
-            [(g, c, s, x) for g in rules for c, s in pairs for x in names],
-            FLIP_KEY,
-            files_text(flip_paths, "--flips"),
-        )
         flips.sort(
             key=lambda r: (
                 rules.index(r["gain_rule"]),
@@ -743,11 +740,8 @@ def analyse(
             "# No design point of the multiverse has every comparative claim holding at once;\n"
             "# there is no all-claims-hold setting to ship (results/multiverse/joint.json).\n{}\n",
         )
-    joint["by_gain_rule"] = _joint_by_rule(by_rule, rule_joint) if by_rule else None
-    if fronts_pairs:
-        fp = read_keyed_rows(
-            fronts_pairs, ("afhsm_setting", "sm_setting"), arg="--fronts-pairs", what="fronts pairs CSV"
-        )
+    joint["by_gain_rule"] = _joint_by_rule(verdicts_by_rule, rule_joint) if by_rule else None
+    if fp is not None:
         joint["fronts"] = {
             "n_all_hold_pairs": len(fp),
             "pairs": [f"AFHSM {r['afhsm_setting']} with SM {r['sm_setting']}" for r in fp],
@@ -811,13 +805,34 @@ def _rule_fractions(rule, H, status, pairs, mv, n_choices) -> tuple[list[dict], 
     }
 
 
-def _joint_by_rule(path, design_joint: dict) -> dict:
-    """Per gain rule: do all comparative claims hold at the printed setting (verdicts_by_rule.csv),
-    and over the design where ``multiverse.gain_rules`` judged that rule (``design_joint``)?"""
+def _read_flips(paths, rules, pairs, names) -> list[dict] | None:
+    """The flip-point parts' rows (None without parts): each (rule, claim, scenario, choice) once,
+    and every one of ``rules`` x ``pairs`` x choices ``names`` there; a part without column
+    gain_rule holds the fair rule's rows."""
+    if not paths:
+        return None
+    flips = read_keyed_rows(paths, FLIP_KEY, arg="--flips", what="flip points CSV", defaults={"gain_rule": "fair"})
+    refuse_missing(
+        {tuple(r[k] for k in FLIP_KEY) for r in flips},
+        [(g, c, s, x) for g in rules for c, s in pairs for x in names],
+        FLIP_KEY,
+        files_text(paths, "--flips"),
+    )
+    return flips
+
+
+def _read_by_rule(path) -> list[dict]:
+    """The comparative claims' rows of verdicts_by_rule.csv, each (rule, claim, scenario) once."""
     rows = read_keyed_rows(
         path, ("rule", "claim", "scenario"), arg="--by-rule", what="verdicts by rule CSV", need=("kind", "status")
     )
-    rows = [r for r in rows if r["kind"] == "claim" and r["status"] != "not_checkable"]
+    return [r for r in rows if r["kind"] == "claim" and r["status"] != "not_checkable"]
+
+
+def _joint_by_rule(rows: list[dict], design_joint: dict) -> dict:
+    """Per gain rule: do all comparative claims hold at the printed setting (``rows``:
+    :func:`_read_by_rule`), and over the design where ``multiverse.gain_rules`` judged that
+    rule (``design_joint``)?"""
     out = {}
     for rule in dict.fromkeys(r["rule"] for r in rows):
         mine = [r for r in rows if r["rule"] == rule]

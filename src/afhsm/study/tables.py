@@ -55,6 +55,7 @@ def read_runs(paths, arg: str | None = "runs") -> list[dict]:
         [(s, c) for s in scenarios for c in controllers],
         KEY,
         f"{where}: every scenario given needs a run of every controller given",
+        "run",
     )
     return rows
 
