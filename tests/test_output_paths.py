@@ -70,8 +70,77 @@ CASES = [
 ]
 
 
+# the renderers and readers: their inputs are missing files, so a refusal that names the
+# output (not the input) shows that the output was checked first
+MISSING = "{tmp}/missing"
+RENDER_CASES = [
+    ("diagrams", ["diagrams", "--out", "{file}"]),
+    ("figures", ["figures", "--scenario", "triangle", "--sm", f"{MISSING}.npz", "--out", "{file}"]),
+    ("control_rate", ["control-rate-figure", "--csv", f"{MISSING}.csv", "--png", "{dir}"]),
+    ("fronts", ["fronts-figure", "--runs", f"{MISSING}.csv", "--scenario", "triangle", "--png", "{dir}"]),
+    ("specification_curve", ["specification-curve", "--results", MISSING, "--out", "{dir}"]),
+    (
+        "robustness_figures",
+        ["robustness-figures", "--config", CFG, "--dir", "{file}", "--sim-dir", MISSING, "--claims", CLAIMS]
+        + [f"{MISSING}.csv"],
+    ),
+    ("estimator_report", ["estimator-figure", "--data", f"{MISSING}.npz", "--out", "{dir}"]),
+    ("multiverse_report", ["multiverse-figures", "--results", MISSING, "--out", "{dir}"]),
+    ("snakemake_report", ["snakemake-report", "--config", CFG, "--results", MISSING, "--out", "{file}"]),
+    ("report", ["report", "--config", CFG, "--assumptions", ASSUMPTIONS, "--results", MISSING, "--out", "{dir}"]),
+    ("reference", ["reference", "compare", "--results", MISSING, "--reference", MISSING, "--out", "{dir}"]),
+    (
+        "fronts_analysis",
+        ["fronts-analyse", "--config", CFG, "--claims", CLAIMS, "--outdir", "{file}", f"{MISSING}.csv"],
+    ),
+    ("provenance", ["provenance", "--out", "{dir}"]),
+]
+#: what each of them computes or reads first: replaced by a function that fails the test
+PROBES = ("load_config", "default_config", "simulate", "save_diagrams", "read_rows", "read_runs", "estimator_figure")
+PROBES += (
+    "plot_sensitivity",
+    "collect",
+    "compare",
+    "report_context",
+    "write_all",
+    "claim_kinds",
+    "_rows",
+    "load_claims",
+)
+
+
 def _fail(*args, **kwargs):
     raise AssertionError("computed before the output was checked")
+
+
+def _fill(argv, tmp_path) -> list[str]:
+    (tmp_path / "a-folder").mkdir()
+    (tmp_path / "a-file").write_text("")
+    fill = {"{dir}": str(tmp_path / "a-folder"), "{file}": str(tmp_path / "a-file"), "{tmp}": str(tmp_path)}
+    out = []
+    for a in argv:
+        for k, v in fill.items():
+            a = a.replace(k, v)
+        out.append(a)
+    return out
+
+
+@pytest.mark.parametrize(("name", "argv"), RENDER_CASES, ids=[a[0] for _, a in RENDER_CASES])
+def test_a_renderer_checks_its_output_before_its_inputs(monkeypatch, capsys, tmp_path, name, argv):
+    import importlib
+
+    args = _fill(argv, tmp_path)
+    module = importlib.import_module(f"afhsm.{cli.SUBCOMMANDS[argv[0]][0]}")
+    for probe in PROBES:
+        if hasattr(module, probe):
+            monkeypatch.setattr(module, probe, _fail)
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    code = cli.main(args)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "computed before" not in err and "missing" not in err, err
+    assert str(tmp_path / "a-folder") in err or str(tmp_path / "a-file") in err, err
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before
 
 
 @pytest.mark.parametrize(("module", "argv"), CASES, ids=[" ".join(a[:2]) + f" {i}" for i, (_, a) in enumerate(CASES)])

@@ -28,7 +28,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ._cli import command
-from ._io import atomic_write_json
+from ._io import atomic_write_json, check_output
 
 __all__ = ["COMPUTING", "collect", "computing_environment", "computing_versions", "installed_packages", "main"]
 
@@ -137,6 +137,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--out", required=True, help="output JSON (results/provenance.json)")
     args = ap.parse_args(argv)
+    check_output(args.out)  # before the environment is collected, not after it
     doc = collect()
     atomic_write_json(args.out, doc)
     print(

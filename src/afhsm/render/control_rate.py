@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
+from .._io import check_output
 from ..study.control_rate import read_rows, slopes
 from .style import CONTROLLER_STYLE
 
@@ -103,6 +104,7 @@ def main(argv=None) -> int:
     ap.add_argument("--png", required=True, help="output PNG (figures/control_rate.png)")
     ap.add_argument("--config", default=None, help="YAML config whose control.rate_hz is marked (default: none)")
     args = ap.parse_args(argv)
+    check_output(args.png)  # before any rendering, not after it
     rate = None
     if args.config:
         from ..config import load_config

@@ -57,6 +57,7 @@ import numpy as np
 
 from .. import _libm
 from .._cli import command
+from .._io import check_output
 from ..model import RobotParams, input_matrix
 from .style import save_atomic, style_context
 
@@ -934,6 +935,7 @@ def main(argv=None) -> int:
     ap.add_argument("--theta-deg", type=float, default=20.0, help="example heading of Fig. 1, degrees")
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     args = ap.parse_args(argv)
+    check_output(args.out, folder=True)  # before any rendering, not after it
     params = None
     if args.config is not None:
         from ..config import load_config

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._cli import command
-from .._io import reading
+from .._io import check_output, reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section", "main"]
@@ -367,6 +367,7 @@ def main(argv=None) -> int:
     ap.add_argument("--data", required=True, help="{scenario}.npz of afhsm estimator run")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    check_output(args.out)  # before any rendering, not after it
     estimator_figure(args.data, args.out)
     return 0
 

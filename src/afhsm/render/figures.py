@@ -89,6 +89,7 @@ import numpy as np
 from .. import _libm
 from .. import fullrate as _fullrate
 from .._cli import command
+from .._io import check_output
 from ..study.estimator import eq55_fail_intervals
 from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
 from .catalog import (
@@ -1093,6 +1094,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     args = ap.parse_args(argv)
+    check_output(args.out, folder=True)  # before any rendering, not after it
     npz = {}
     if args.sm:
         npz["sm"] = args.sm

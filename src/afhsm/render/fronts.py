@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
+from .._io import check_output
 from ..study.fronts import finite_points, pareto, read_runs
 from .style import CONTROLLER_STYLE as _CS
 
@@ -149,6 +150,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--png", required=True)
     args = ap.parse_args(argv)
+    check_output(args.png)  # before any rendering, not after it
     rows = read_runs([args.runs])
     if not any(r["scenario"] == args.scenario for r in rows):
         raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")

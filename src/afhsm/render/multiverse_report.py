@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import read_rows
+from .._io import check_output, read_rows
 from .embed import report_image
 
 __all__ = ["by_rule_section", "multiverse_section", "deciding_choice", "plot_sensitivity"]
@@ -344,6 +344,7 @@ def main(argv=None) -> int:
     ap.add_argument("--results", required=True)
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    check_output(args.out)  # before any rendering, not after it
     plot_sensitivity(args.results, args.out)
     return 0
 

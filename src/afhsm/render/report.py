@@ -27,7 +27,7 @@ from paper_check.cli import recompute
 
 from .. import _libm
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, check_output
 from ..config import config_hash, load_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from ..strict_yaml import load_yaml
@@ -909,6 +909,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True)
     ap.add_argument("--text-out", help="also the report without its images (what Snakemake's report attaches)")
     args = ap.parse_args(argv)
+    for out in (args.out, args.text_out):  # before the report is built, not after it
+        if out:
+            check_output(out)
     context = report_context(
         load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
     )

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 
 from .. import _libm  # noqa: E402
 from .._cli import command  # noqa: E402
+from .._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
 from .style import (  # noqa: E402
     CONTROLLER_STYLE,
@@ -546,6 +547,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument("shards", nargs="+")
     args = ap.parse_args(argv)
+    check_output(Path(args.dir) / "hold_fractions.png")  # its figures go in --dir: before any rendering
     cfg = load_config(args.config)
     d = Path(args.dir)
     kinds = claim_kinds(args.claims)

@@ -35,7 +35,7 @@ from pathlib import Path
 from paper_check.cli import recompute
 
 from .._cli import command
-from .._io import atomic_write_text, csv_text
+from .._io import atomic_write_text, check_output, csv_text
 
 __all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
 
@@ -300,6 +300,7 @@ def main(argv=None) -> int:
     ap.add_argument("--captions", default="workflow/report", help="folder of the caption templates")
     ap.add_argument("--out", default="results/snakemake_report", help="output folder")
     args = ap.parse_args(argv)
+    check_output(args.out, folder=True)  # before any rendering, not after it
     from ..config import load_config
 
     cfg = load_config(args.config)

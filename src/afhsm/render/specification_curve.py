@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import read_rows
+from .._io import check_output, read_rows
 
 __all__ = ["render", "main"]
 
@@ -143,6 +143,7 @@ def main(argv=None) -> int:
     ap.add_argument("--results", required=True, help="results/multiverse")
     ap.add_argument("--out", required=True, help="output PNG")
     args = ap.parse_args(argv)
+    check_output(args.out)  # before any rendering, not after it
     d = Path(args.results)
     verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))
     if not verdicts:

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_text
+from .._io import atomic_write_text, check_output
 from ..config import load_config
 from ..tables_io import files_text, read_keyed_rows, refuse_missing
 from .fronts import (
@@ -169,6 +169,7 @@ def main(argv=None) -> int:
     ap.add_argument("--outdir", required=True)
     ap.add_argument("runs", nargs="+")
     args = ap.parse_args(argv)
+    check_output(args.outdir, folder=True)  # before the analysis, not after it
     cfg = load_config(args.config)
     from paper_check.inputs import load_claims, read_resolution_csv
 

@@ -57,7 +57,7 @@ import sys
 from pathlib import Path
 
 from .._cli import command
-from .._io import atomic_write_json
+from .._io import atomic_write_json, check_output
 from ..config import config_hash, load_config
 from ..tables_io import InputFileError, read_keyed_table
 
@@ -567,6 +567,8 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", default="reference")
     ap.add_argument("--out", default="results/reference_check.json")
     args = ap.parse_args(argv)
+    if args.action == "compare":  # before the comparison, not after it
+        check_output(args.out)
     if args.action == "refresh-variant":
         m = refresh_variant(str(args.variant), Path(args.results), Path(args.reference))
         print(f"refreshed {args.reference}/variants/{args.variant}: config {m['config_hash']}")
