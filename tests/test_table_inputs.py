@@ -1,10 +1,12 @@
 """Every reader of a table refuses a row given twice or missing, naming the key; an input that
 is not UTF-8 text, or is empty, is refused naming the file and the argument.
 
-The attacks of issue 34 (items 7 and 8): an altered duplicate row before the real one in the
-reference's summary table, ``afhsm tables`` given one run twice, shards, fronts runs and Monte
-Carlo draws with a row twice or missing, the paper check's tables with a row twice; a file of
-non-UTF-8 bytes given to each of the ten commands that read one; an empty file.  Each call
+What broke: an altered duplicate row placed before the real one in the reference's summary
+table was never compared (a dict of the rows kept the last one); ``afhsm tables`` given one run
+twice wrote it twice and left a pair out; shards, fronts runs and Monte Carlo draws with a row
+twice or missing, and the paper check's tables with a row twice, were read as if whole; a file
+of non-UTF-8 bytes given to each of the ten commands that read one got Python's codec message
+with no file or argument named; an empty shard was an IndexError.  Each call
 runs in-process (``afhsm.cli.main`` / ``paper_check.cli.main``, as tests/test_cli_errors.py)
 and must exit 2 with one short line naming what it says, and leave no output file.  The
 inputs are small or taken from ``reference/`` (the committed default run); no call reaches
