@@ -53,6 +53,7 @@ __all__ = [
     "describe",
     "error_message",
     "exit_code_of",
+    "refuse_at_import",
     "run",
     "shorten",
 ]
@@ -218,6 +219,38 @@ def run(prog: str, func: Callable[[list[str]], int], argv: Sequence[str] | None 
         return code
     finally:
         _debug.reset(token)
+
+
+def _command() -> str | None:
+    """The project's command line this process runs (``afhsm run``, ``paper-check``), or None."""
+    argv = list(getattr(sys, "orig_argv", sys.argv))
+    args = sys.argv[1:]
+    if "-m" in argv[:-1]:  # python -m afhsm ...: argv[0] is still "-m" while the package imports
+        prog = {"afhsm": "afhsm", "paper_check": "paper-check"}.get(argv[argv.index("-m") + 1])
+        args = argv[argv.index("-m") + 2 :]
+    else:
+        prog = Path(sys.argv[0]).name if Path(sys.argv[0]).name in ("afhsm", "paper-check") else None
+    if prog == "afhsm":
+        words = [a for a in args if a != "--debug"]
+        if words and not words[0].startswith("-"):
+            prog = f"afhsm {words[0]}"
+    return prog
+
+
+def refuse_at_import(exc: Exception) -> None:
+    """Raise ``exc``, met while the package imports; a command line of the project prints it instead.
+
+    :func:`run` turns an error into one line and exit status 2, but an error raised while
+    the package is imported (the numba target is fixed then) happens before it runs.
+    Under ``afhsm ...`` or ``paper-check ...`` (no ``--debug``, no ``AFHSM_DEBUG``) this
+    prints the line :func:`run` would and exits with status 2; in any other program
+    (Python, a test, a notebook, Snakemake) ``exc`` is raised.
+    """
+    prog = _command()
+    if prog is None or "--debug" in sys.argv[1:] or debug_enabled():
+        raise exc
+    print(error_message(prog, sys.argv[1:], exc, 2), file=sys.stderr)
+    raise SystemExit(2)
 
 
 def command(prog: str) -> Callable[[Callable[[list[str]], int]], Callable[..., int]]:

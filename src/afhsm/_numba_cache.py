@@ -78,6 +78,7 @@ __all__ = [
     "source_digest",
     "cache_dir",
     "target",
+    "CorruptCacheFile",
     "set_aside",
     "install_recovery",
     "configure",
@@ -303,7 +304,9 @@ def _configure_at_import() -> str | None:
     try:
         return configure()
     except envvars.EnvVarError as exc:
-        envvars.refuse_at_import(exc)
+        from ._cli import refuse_at_import
+
+        refuse_at_import(exc)
         raise  # pragma: no cover - refuse_at_import raises
 
 

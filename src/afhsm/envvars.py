@@ -15,7 +15,7 @@ off, a misspelt CPU name would make LLVM abort the process at the first compile.
 The readers are called where the value is used, so that a test (or a notebook) that
 sets a variable afterwards sees it.  An error raised while the package is imported
 (the numba target is fixed then) cannot reach the command line's error wrapper:
-:func:`refuse_at_import` prints it as the wrapper would.
+:func:`afhsm._cli.refuse_at_import` prints it as the wrapper would.
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ __all__ = [
     "positive_number",
     "existing_file",
     "cpu_name",
-    "refuse_at_import",
 ]
 
 #: the values of a yes/no variable, in lower case ("" is no: ``VAR=`` switches it off)
@@ -173,7 +172,10 @@ def _llvm_knows(cpu: str) -> bool:
     llvm.initialize_native_asmprinter()
     target = llvm.Target.from_default_triple()
     sys.stderr.flush()
-    saved = os.dup(2)
+    try:
+        saved = os.dup(2)
+    except OSError:  # no file descriptor 2 to listen on: the shape of the name is all that is checked
+        return True
     with tempfile.TemporaryFile() as err:
         try:
             os.dup2(err.fileno(), 2)
@@ -214,39 +216,3 @@ def cpu_name(name: str, default: str) -> str:
     if not _llvm_knows(value):
         raise EnvVarError(name, value, "LLVM knows no such CPU for this machine's architecture (e.g. haswell)")
     return value
-
-
-def _command() -> str | None:
-    """The project's command line this process runs (``afhsm run``, ``paper-check``), or None."""
-    argv = list(getattr(sys, "orig_argv", sys.argv))
-    args = sys.argv[1:]
-    if "-m" in argv[:-1]:  # python -m afhsm ...: argv[0] is still "-m" while the package imports
-        prog = {"afhsm": "afhsm", "paper_check": "paper-check"}.get(argv[argv.index("-m") + 1])
-        args = argv[argv.index("-m") + 2 :]
-    else:
-        prog = Path(sys.argv[0]).name if Path(sys.argv[0]).name in ("afhsm", "paper-check") else None
-    if prog == "afhsm":
-        words = [a for a in args if a != "--debug"]
-        if words and not words[0].startswith("-"):
-            prog = f"afhsm {words[0]}"
-    return prog
-
-
-def refuse_at_import(exc: EnvVarError) -> None:
-    """Raise ``exc``, met while the package imports; a command line of the project prints it instead.
-
-    The wrappers of :mod:`afhsm._cli` turn an error into one line and exit status 2, but
-    an error raised while the package is imported happens before they run.  Under
-    ``afhsm ...`` or ``paper-check ...`` (no ``--debug``, no ``AFHSM_DEBUG``) this prints
-    ``<command>: error: <message>`` and exits with status 2; in any other program
-    (Python, a test, a notebook, Snakemake) ``exc`` is raised.
-    """
-    prog = _command()
-    try:
-        debug = "--debug" in sys.argv[1:] or flag("AFHSM_DEBUG")
-    except EnvVarError:
-        debug = False  # refused by the wrapper, once it runs
-    if prog is None or debug:
-        raise exc
-    print(f"{prog}: error: {exc}", file=sys.stderr)
-    raise SystemExit(2)
