@@ -145,7 +145,7 @@ EMPTY_CASES = [
 
 ROW_CASES = [
     # afhsm tables: SM's run twice (and AFHSM's missing), and a scenario without AFHSM's run
-    ("tables: a run twice", ["tables", "{triangle_sm.json}", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--csv", "{out}/s.csv"], ["duplicate run scenario='triangle', controller='sm'", "triangle_sm.json (run 1 of 4) and", "(run 2 of 4)"]),
+    ("tables: a run twice", ["tables", "{triangle_sm.json}", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--csv", "{out}/s.csv"], ["argument runs", "duplicate run scenario='triangle', controller='sm'", "triangle_sm.json (run 1 of 4) and", "(run 2 of 4)"]),
     ("tables: a pair missing", ["tables", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--csv", "{out}/s.csv"], ["argument runs", "no run scenario='triangle', controller='afhsm'"]),
     # the multiverse: the design, the shards' runs, the flip-point parts, the verdicts by rule
     ("multiverse run: a design point twice", [*MVR, "--design", "{design_dup.csv}"], ["argument --design", "design_dup.csv", "duplicate row point='1'", "line 3 and line"]),

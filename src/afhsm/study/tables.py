@@ -20,7 +20,7 @@ import sys
 from .._cli import command
 from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES, WINDOW_NAMES
-from ..tables_io import read_text, refuse_duplicates, refuse_missing
+from ..tables_io import InputFileError, read_text, refuse_duplicates, refuse_missing
 
 COLUMNS = METRIC_NAMES + WINDOW_NAMES
 
@@ -47,9 +47,12 @@ def read_runs(paths, arg: str | None = "runs") -> list[dict]:
             row.update({k: data["metrics"][k] for k in COLUMNS})
         rows.append(row)
         keyed.append(((str(row["scenario"]), str(row["controller"])), f"{p} (run {i + 1} of {len(paths)})"))
-    seen = refuse_duplicates(keyed, KEY, what="run")
-    scenarios, controllers = (list(dict.fromkeys(k[j] for k in seen)) for j in (0, 1))
     where = f"argument {arg}" if arg else "runs"
+    try:
+        seen = refuse_duplicates(keyed, KEY, what="run")
+    except InputFileError as exc:
+        raise InputFileError(f"{where}: {exc}") from None
+    scenarios, controllers = (list(dict.fromkeys(k[j] for k in seen)) for j in (0, 1))
     refuse_missing(
         seen,
         [(s, c) for s in scenarios for c in controllers],
