@@ -107,3 +107,27 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         again, err = _run(code, base)
         assert again == clean and "corrupt" not in err, (what, err)
         assert not keyed.with_name(f"{keyed.name}.corrupt-2").exists(), what
+
+
+def test_a_folder_another_job_set_aside_and_refilled_is_left_alone(tmp_path, monkeypatch, capsys):
+    """Two jobs meet the same corrupt folder: the second must not set aside the first's fresh one."""
+    from afhsm import _numba_cache as c
+
+    folder = tmp_path / "numba-0123456789abcdef"
+    folder.mkdir()
+    monkeypatch.setattr(c, "_INODE", [c._inode(folder)])  # the folder as this process found it
+    os.rename(folder, tmp_path / f"{folder.name}.corrupt-1")  # the other job set it aside ...
+    folder.mkdir()
+    (folder / "fresh.nbc").write_text("")  # ... and compiled into a fresh one
+    c._recover(folder, ValueError("pickle data was truncated"))
+    assert (folder / "fresh.nbc").is_file() and not (tmp_path / f"{folder.name}.corrupt-2").exists()
+    assert "set aside by another process" in capsys.readouterr().err
+    monkeypatch.setattr(c, "_INODE", [c._inode(folder)])  # now this folder is the one found corrupt
+    c._recover(folder, ValueError("pickle data was truncated"))
+    aside = tmp_path / f"{folder.name}.corrupt-2"  # the next free number
+    assert (aside / "fresh.nbc").is_file() and not folder.exists()
+    err = capsys.readouterr().err.strip()
+    assert err == (
+        f"afhsm: numba cache {folder} is corrupt (ValueError: pickle data was truncated); "
+        f"set aside as {aside}; compiling again"
+    )

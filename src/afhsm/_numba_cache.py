@@ -176,6 +176,16 @@ def set_aside(folder: Path) -> Path | None:
 
 #: the keyed folder whose loads are checked and recovered (set by :func:`install_recovery`)
 _RECOVERED: list[Path] = []
+#: the inode of that folder as this process found it, None once this process set it aside:
+#: a folder of another inode is one that another job set aside and filled again, not ours to rename
+_INODE: list[int | None] = [None]
+
+
+def _inode(folder: Path) -> int | None:
+    try:
+        return folder.stat().st_ino
+    except OSError:
+        return None
 
 
 def _ours(cache_path) -> bool:
@@ -184,11 +194,16 @@ def _ours(cache_path) -> bool:
 
 def _recover(folder: Path, exc: BaseException) -> None:
     """Set ``folder`` aside after ``exc`` and say so in one line."""
-    dest = set_aside(folder)
+    found = _inode(folder)
+    # two jobs may meet the same corrupt folder: the second must not set aside the first's fresh one
+    mine = found is not None and _INODE[0] in (None, found)
+    dest = set_aside(folder) if mine else None
+    if dest is not None:
+        _INODE[0] = None
     what = " ".join(f"{type(exc).__name__}: {exc}".split())
     if dest is not None:
         done = f"set aside as {dest}; compiling again"
-    elif not folder.exists():
+    elif not mine:
         done = "set aside by another process; compiling again"
     else:
         done = "it could not be renamed; compiling again, and overwriting what is compiled"
@@ -215,6 +230,7 @@ def install_recovery(folder: Path) -> bool:
     ):
         return False
     _RECOVERED[:] = [Path(folder)]
+    _INODE[0] = _inode(Path(folder))
     if getattr(cache, "_afhsm_recovery", False):
         return True
 
