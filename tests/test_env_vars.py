@@ -160,3 +160,12 @@ def test_the_pipeline_refuses_a_nan_work_limit(tmp_path):
     text = out.stdout + out.stderr
     assert out.returncode != 0, text[-2000:]
     assert "AFHSM_MAX_PLANT_STEPS='nan': not a finite number" in text, text[-2000:]
+
+
+def test_a_library_user_gets_the_exception_not_an_exit():
+    """Outside the project's command lines (Python, a notebook, Snakemake) the import raises
+    EnvVarError, a ValueError; only ``afhsm`` and ``paper-check`` turn it into one line and exit 2."""
+    code = "import afhsm"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(NUMBA_DISABLE_JIT="1"))
+    assert out.returncode == 1, out.stderr
+    assert "afhsm.envvars.EnvVarError: environment variable NUMBA_DISABLE_JIT='1'" in out.stderr
