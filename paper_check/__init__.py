@@ -5,6 +5,13 @@ of its scenarios from ``results/tables/summary.csv`` (one row per scenario x
 controller).  Known deviations are marked in the claims file and reported as
 NOT REPRODUCED, with pytest's strict-xfail semantics (see :mod:`paper_check.verdicts`).
 
+The judged content of the claims (relations, thresholds, expected statuses) is pinned by
+``paper_check/claims.lock.json`` (:mod:`paper_check.fingerprint`): a claims file that differs
+is refused unless the change is recorded with ``paper-check --record-claims --reason "..."``.
+The verdicts record the code and the configuration that made them
+(:mod:`paper_check.made_by`); the gate and the reports refuse results made by other code or
+another config than the checkout's.
+
 Python API
 ----------
 ``evaluate(summary_rows, claims, config) -> list[dict]``

@@ -6,7 +6,10 @@ JSON.  ``--gate JSON`` re-judges a written JSON without evaluating again.
 
 Exit status: 0 every status is as recorded in the claims file; 1 a status differs
 (outcome failed, xpass or changed), or with ``--strict`` a claim is not reproduced;
-2 an input is missing or malformed: then the JSON named by ``--json`` is removed, so
+2 an input is missing or malformed -- also a claims file whose judged content differs from its
+fingerprint (``claims.lock.json``; ``--record-claims --reason`` records a deliberate change),
+and verdicts made by other code or another config than the checkout's (``made_by``) -- then
+the JSON named by ``--json`` is removed, so
 no later gate can read a stale result (and so it is after any other error, which exits 1).
 Errors are one line on stderr, without a traceback unless ``--debug`` (or
 ``AFHSM_DEBUG=1``) is given: the wrapper every ``afhsm`` subcommand uses (:mod:`afhsm._cli`).
@@ -173,7 +176,9 @@ INPUT_NAMES = (
 )
 
 
-def document(inputs: dict, strict: bool, runs=(), made_by=None) -> tuple[dict, list[dict] | None, list[dict]]:
+def document(
+    inputs: dict, strict: bool, runs=(), made_by=None, config_sources=None
+) -> tuple[dict, list[dict] | None, list[dict]]:
     """The verdicts JSON of ``inputs`` (name -> path or None): ``(doc, by_rule rows, verdicts)``.
 
     The one computation behind both the written JSON and every later reader's check
@@ -193,6 +198,15 @@ def document(inputs: dict, strict: bool, runs=(), made_by=None) -> tuple[dict, l
     if lock is not None and inputs.get("claims_lock") is None:
         inputs = {**inputs, "claims_lock": lock_path_for(inputs["claims"])}
     made = _made_by.compute(made_by if made_by is not None else _made_by.default_spec(), inputs["config"])
+    if config_sources is not None:  # the config files the run was made from: they must give the config judged
+        made["config_sources"] = config_sources
+        given = _made_by.sources_hash(config_sources)
+        if given != made["config_hash"]:
+            raise InputError(
+                f"config {_display_path(inputs['config'])} has config hash {made['config_hash']}, but the config "
+                f"files of this run ({', '.join(config_sources['files'])}) give {given}: it was not remade "
+                "(snakemake --touch?); make them agree: snakemake --cores 2 --forcerun effective_config"
+            )
     _made_by.check_runs(runs, made["config_hash"], inputs["config"])
     claims = load_claims(inputs["claims"])
     by_rule = None
@@ -286,9 +300,9 @@ def recompute(path: str | Path) -> dict:
         raise InputError(f"{path}: field 'strict' must be true or false, got {strict!r}")
     # the code and config that made the results, against the checkout's now (named, with both hashes)
     made = _made_by.check(doc.get("made_by"), str(path), inputs["config"])
-    spec = made["code"]
+    spec, sources = made["code"], made.get("config_sources")
     # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
-    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs], spec)[0], allow_nan=False))
+    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs], spec, sources)[0], allow_nan=False))
     diff = _first_difference(doc, again)
     if diff:
         raise InputError(f"{path}: field '{diff}' differs from its recomputation from the recorded inputs")
@@ -376,6 +390,13 @@ def _parser() -> argparse.ArgumentParser:
         metavar="JSON",
         help="the code of the jobs upstream of the verdicts, recorded in field made_by (the pipeline gives it: "
         '{"roots": {package: folder}, "rules": {rule: [module, ...]}}); default: paper-check\'s own code',
+    )
+    p.add_argument(
+        "--config-sources",
+        default=None,
+        metavar="JSON",
+        help='the config files the run merged and its --config values ({"files": [...], "overrides": {...}}; the '
+        "pipeline gives it): recorded in made_by, and the gate checks that they still give the config judged",
     )
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument(
@@ -514,7 +535,10 @@ def _main(argv: list[str]) -> int:
         if (args.gain_rules is None) != (args.by_rule_csv is None):
             raise InputError("--gain-rules and --by-rule-csv go together")
         spec = _made_by.parse_spec(args.made_by) if args.made_by is not None else None
-        report, by_rule, verdicts = document({k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs, spec)
+        sources = _made_by.parse_sources(args.config_sources) if args.config_sources is not None else None
+        report, by_rule, verdicts = document(
+            {k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs, spec, sources
+        )
         unjudged = report["unjudged_rows"]
     except Exception as exc:
         Path(args.json).unlink(missing_ok=True)  # no stale verdicts for a later --gate

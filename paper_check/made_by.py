@@ -2,22 +2,43 @@
 
 The pipeline's ``paper_check`` job is given (``--made-by``) the code roots of the checkout
 and, per rule upstream of the verdicts, the modules of its code hash (the import closure
-of :mod:`afhsm.codehash`, the same that Snakemake tracks as the rule's ``code`` param).  It
+of :mod:`afhsm.codehash`, the same that Snakemake tracks as the rule's ``code`` param), and
+(``--config-sources``) the config files Snakemake merged with the ``--config`` values.  It
 records in the verdicts JSON, field ``made_by``:
 
 * ``code.roots``: package -> folder (relative to the working directory);
 * ``code.rules``: rule -> ``{"hash", "modules"}``, the hash computed as
   :meth:`afhsm.codehash.CodeTree.hash` does, from the source the job ran with;
 * ``config_hash``: :func:`afhsm.config.config_hash` of the configuration file judged
-  (``results/config.yaml``), which every run JSON's ``meta.config_hash`` must equal.
+  (``results/config.yaml``), which every run JSON's ``meta.config_hash`` must equal;
+* ``config_sources``: the config files (in the order Snakemake applied them) and the
+  ``--config`` values, which must give that same config hash when merged and validated.
 
 Every reader (the gate, the reports: :func:`paper_check.cli.recompute`) hashes the same
-modules of the checkout again.  A difference means the results were not made by the code
-there now -- a code edit not yet rerun, or ``snakemake --touch`` after one (which records
-the new code hashes in Snakemake's metadata without running a job, so a plain
-``snakemake`` then has nothing to do) -- and is refused, naming each rule with both hashes
-and the command that makes them agree.  Without ``--made-by`` (paper-check run by hand)
-the record covers paper-check's own code.
+modules of the checkout again and merges the same config files again.  A difference means
+the results were not made by the code or the config there now and is refused (exit 2),
+naming the rule or the files, both hashes and the command that makes them agree.  Without
+``--made-by`` (paper-check run by hand) the record covers paper-check's own code.
+
+What is caught, and what is not
+-------------------------------
+* ``snakemake --touch`` after a change of code, config, params or inputs: refused by the
+  workflow's onstart hook before anything is touched (exit 1, the rules and both config
+  hashes named); ``--touch --no-hooks`` is refused when the Snakefile is parsed.
+* A code edit not yet rerun (or touched past the hook, e.g. through the Python API with
+  hooks off): the gate and the reports refuse the verdicts, naming each rule's two code
+  hashes; Snakemake already recorded the new hashes in such a touch, so the command named
+  is ``snakemake --cores 2 --forcerun <rules>``.  Only the rules upstream of the verdicts are
+  recorded: an edit of a figure's code is Snakemake's to rerun (its own code param).
+* An edit of a config file the run was made from (config/config.yaml, its --configfile):
+  the gate refuses, naming both config hashes.  A real ``snakemake`` (same --configfile)
+  reruns effective_config (its params change) and everything after it.
+* results/config.yaml remade while the runs are not (their ``meta.config_hash`` differs):
+  refused by the touch hook, by the gate (the judged config changed after the check) and by
+  a new evaluation.
+* Not caught: a config file never given to the run (``--configfile rate500.yaml`` given only to
+  a touch that got past the hook): the verdicts cannot know it.  The hook refuses that touch,
+  and the next ``snakemake --configfile rate500.yaml`` lists every job.
 """
 
 from __future__ import annotations
@@ -31,7 +52,7 @@ from typing import Any
 
 from .inputs import InputError
 
-__all__ = ["default_spec", "parse_spec", "compute", "check", "check_runs"]
+__all__ = ["default_spec", "parse_spec", "parse_sources", "sources_hash", "compute", "check", "check_runs"]
 
 #: a package's folders of non-Python source, hashed with it (afhsm.codehash.TEMPLATE_DIRS)
 _TEMPLATE_DIRS = ("templates",)
@@ -115,6 +136,55 @@ def _hash(roots: Mapping[str, str], modules: list[str]) -> str:
     return h.hexdigest()[:16]
 
 
+def parse_sources(text: str) -> dict:
+    """``--config-sources``: JSON ``{"files": [path, ...], "overrides": {...}}``, the config files
+    Snakemake merged (in the order it applied them) and the ``--config`` values applied last."""
+    try:
+        src = json.loads(text)
+    except ValueError as exc:
+        raise InputError(f"--config-sources: not JSON: {exc}") from None
+    return _checked_sources(src, "--config-sources")
+
+
+def _checked_sources(src: Any, where: str) -> dict:
+    if (
+        not isinstance(src, dict)
+        or not isinstance(src.get("files"), list)
+        or not all(isinstance(f, str) for f in src["files"])
+        or not isinstance(src.get("overrides", {}), dict)
+    ):
+        raise InputError(f"{where}: expected an object with 'files' (a list of paths) and 'overrides' (an object)")
+    return {"files": list(src["files"]), "overrides": dict(src.get("overrides", {}))}
+
+
+def _update(d: Any, u: Mapping) -> dict:
+    """Snakemake's merge of config files (snakemake.utils.update_config): mappings merged, values replaced."""
+    d = dict(d) if isinstance(d, Mapping) else {}
+    for k, v in u.items():
+        d[k] = _update(d.get(k, {}), v) if isinstance(v, Mapping) else v
+    return d
+
+
+def sources_hash(sources: Mapping) -> str:
+    """:func:`afhsm.config.config_hash` of the configuration the recorded config files give now
+    (merged as Snakemake merges them, then validated as the Snakefile validates it)."""
+    from afhsm.config import config_hash, validate_config
+    from afhsm.strict_yaml import load_yaml
+
+    cfg: dict = {}
+    for f in sources["files"]:
+        try:
+            doc = load_yaml(f)
+        except Exception as exc:  # missing, unreadable, refused by the strict loader
+            raise InputError(f"config file {f} (one the verdicts were made from): {exc}") from None
+        cfg = _update(cfg, doc or {})
+    cfg = _update(cfg, sources.get("overrides") or {})
+    try:
+        return config_hash(validate_config(cfg))
+    except ValueError as exc:
+        raise InputError(f"config files {', '.join(sources['files'])}: {exc}") from None
+
+
 def compute(spec: Mapping, config: str | Path) -> dict:
     """The ``made_by`` record of ``spec`` from the source on disk now, and the config file's hash."""
     roots = dict(spec["roots"])
@@ -155,6 +225,17 @@ def check(recorded: Any, where: str, config: str | Path) -> dict:
             f"{where}: made by other code: rule {name} code hash {was} recorded, {got} in this checkout{more}; "
             f"to make them agree: snakemake --cores 2 --forcerun {rules}"
         )
+    if recorded.get("config_sources") is not None:
+        src = _checked_sources(recorded["config_sources"], f"{where}: field 'made_by.config_sources'")
+        now["config_sources"] = src
+        given = sources_hash(src)
+        if given != now["config_hash"]:
+            extra = " ".join(src["files"][1:])
+            raise InputError(
+                f"{where}: made with config hash {now['config_hash']} ({config}), but its config files "
+                f"({', '.join(src['files'])}) give {given} now; make them agree: snakemake --cores 2"
+                + (f" --configfile {extra}" if extra else "")
+            )
     if recorded.get("config_hash") != now["config_hash"]:
         raise InputError(
             f"{where}: made with config hash {recorded.get('config_hash')}, but {config} has "

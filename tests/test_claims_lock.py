@@ -234,3 +234,29 @@ def test_a_run_made_with_another_config_is_refused(paper, capsys, tmp_path):
     assert _evaluate(paper, tmp_path / "o.json", "--runs", str(run)) == 2
     err = capsys.readouterr().err
     assert "was made with config hash 0123456789abcdef" in err and config_hash_of(CONFIG) in err
+
+
+def test_the_gate_refuses_verdicts_whose_config_files_changed(paper, capsys, tmp_path):
+    """--config-sources (the pipeline's): the config files of the run must still give the config judged."""
+    judged, source = tmp_path / "config.yaml", tmp_path / "source.yaml"
+    shutil.copy2(CONFIG, judged)
+    shutil.copy2(CONFIG, source)
+    sources = json.dumps({"files": [str(source)], "overrides": {}})
+    out = tmp_path / "out.json"
+    assert main(["--summary", str(SUMMARY), "--claims", str(paper), "--config", str(judged), "--json", str(out),
+                 "--config-sources", sources]) == 0  # fmt: skip
+    assert json.loads(out.read_text())["made_by"]["config_sources"]["files"] == [str(source)]
+    assert main(["--gate", str(out)]) == 0
+    capsys.readouterr()
+    from paper_check.made_by import config_hash_of, sources_hash
+
+    was = config_hash_of(judged)
+    _edit(source, "uncertainty: 0.6", "uncertainty: 0.5")
+    now = sources_hash({"files": [str(source)], "overrides": {}})
+    assert main(["--gate", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"made with config hash {was}" in err and f"give {now} now" in err and "snakemake --cores 2" in err
+    # and a check whose config files do not give the config it judges is refused
+    assert main(["--summary", str(SUMMARY), "--claims", str(paper), "--config", str(judged), "--json", str(out),
+                 "--config-sources", sources]) == 2  # fmt: skip
+    assert f"has config hash {was}, but the config files of this run" in capsys.readouterr().err

@@ -217,12 +217,16 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     (energy,) = [c for c in doc["claims"] if c["id"] == "energy"]
     energy.update(expected="not_reproduced", reason="wrong on purpose", evidence="none")
     claims.write_text(yaml.safe_dump(doc, sort_keys=False))
+    # recorded as a deliberate change (else paper-check refuses the claims file, exit 2: tests/test_claims_lock.py)
+    reason = ["--record-claims", "--reason", "energy recorded wrongly on purpose (test)"]
+    subprocess.run([sys.executable, "-m", "paper_check", *reason], cwd=moved, check=True, env=_env())
     report = moved / "results" / "report.html"
     before = report.stat().st_mtime_ns
     res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", check=False)
     assert res.returncode != 0
     assert "energy [triangle]" in res.stdout + res.stderr
     assert report.stat().st_mtime_ns > before  # the report shows the verdicts
+    assert "Claims changed." in report.read_text()  # and, on its first screen, the recorded change
     assert not (moved / "results" / "paper_check.passed").exists()
     check = json.loads((moved / "results" / "paper_check.json").read_text())
     assert check["exit_code"] == 1 and {v["outcome"] for v in check["verdicts"] if v["claim"] == "energy"} == {"xpass"}

@@ -11,6 +11,7 @@
 # as up to date jobs whose code or config changed (it records their new params without running
 # them), so it is refused below when any job it touches has such a change.
 
+import glob
 import json
 import re
 
@@ -43,6 +44,25 @@ def made_by_spec():
     closures["paper_check"] = CODE.closure("paper_check.cli")
     roots = {"afhsm": repo_path("src", "afhsm"), "paper_check": repo_path("paper_check")}
     return json.dumps({"roots": roots, "rules": closures}, sort_keys=True, separators=(",", ":"))
+
+
+def config_sources():
+    """``--config-sources`` of paper-check: the config files Snakemake merged, in the order it applied
+    them (the Snakefile's, then each --configfile), relative to the working directory, and the
+    --config values applied last; "" when a file is a YTE template (read by Snakemake alone)."""
+    cli = [os.path.abspath(f) for f in workflow.config_settings.configfiles]
+    own = [os.path.abspath(f) for f in workflow.configfiles if os.path.abspath(f) not in cli]
+    files = cli if workflow.config_settings.replace_workflow_config else own + cli
+    for f in files:
+        with open(f, encoding="utf-8") as fh:
+            if "__use_yte__" in fh.read():
+                return ""
+    plain = lambda v: {str(k): plain(x) for k, x in v.items()} if hasattr(v, "items") else v
+    overrides = plain(workflow.config_settings.config or {})
+    return json.dumps({"files": [os.path.relpath(f) for f in files], "overrides": overrides}, sort_keys=True)
+
+
+CONFIG_SOURCES = config_sources()
 
 
 rule paper_check:
@@ -86,9 +106,10 @@ rule paper_check:
         code=code_hash("paper_check.cli"),  # the paper-check console script
         env=computed_by("paper_check.cli"),
         made_by=made_by_spec(),
+        config_sources=f"--config-sources {shlex.quote(CONFIG_SOURCES)}" if CONFIG_SOURCES else "",
     shell:
         "paper-check --summary {input.summary:q} --claims {input.claims:q} --claims-lock {input.claims_lock:q} "
-        "--made-by {params.made_by:q} --config {input.cfg:q} "
+        "--made-by {params.made_by:q} {params.config_sources} --config {input.cfg:q} "
         "--summary-saturation {input.summary_saturation:q} --resolution {input.resolution:q} "
         "--equal-gain {input.equal_gain:q} --gain-rules {input.gain_rules:q} --by-rule-csv {output.by_rule:q} "
         "--runs {input.runs:q} --json {output.json:q} --no-fail > {output.txt:q} 2> {log:q}"
@@ -114,28 +135,43 @@ rule paper_check_gate:
         "cat {input.txt:q}; paper-check --gate {input.json:q} 2>&1 | tee {log:q}; exit ${{PIPESTATUS[0]}}"
 
 
+def touch_refusal():
+    """Why `snakemake --touch` must not run now, or None: a job it would touch has a changed code hash,
+    params (the config text), inputs or environment (Snakemake's reasons), or the results on disk
+    were made with another config than the one asked for now (results/config.yaml, the runs' meta)."""
+    from afhsm.config import config_hash
+
+    stale = sorted(
+        {job.rule.name for job in workflow.dag.needrun_jobs() if workflow.dag.reason(job).is_provenance_triggered()}
+    )
+    now, cfg, why = config_hash(dict(config)), "results/config.yaml", []
+    if os.path.isfile(cfg):
+        with open(cfg, encoding="utf-8") as fh:
+            was = config_hash(yaml.safe_load(fh))
+        if was != now:
+            why.append(f"config hash {was} recorded in {cfg}, {now} now")
+        for run in sorted(glob.glob("results/sim/*.json")):
+            with open(run, encoding="utf-8") as fh:
+                made = (json.load(fh).get("meta") or {}).get("config_hash")
+            if made not in (None, was):
+                why.append(f"{run} made with config hash {made}, {cfg} has {was}")
+                break
+    if stale:
+        why.append(f"the code, params, inputs or environment of rule(s) {', '.join(stale)} changed")
+    if not why:
+        return None
+    return (
+        f"snakemake --touch refused: {'; '.join(why)} (see `snakemake -n -r`); touching would certify "
+        "results that were never computed. Run them: snakemake --cores 2 (with the same --configfile)"
+    )
+
+
 onstart:
     # `snakemake --touch` runs no job but records every touched job's new params (code hashes, the
     # config text) in Snakemake's metadata: a job whose code, params, inputs or environment changed
     # would then look up to date forever.  Refused here, before anything is touched.
     if workflow.touch:
-        _stale = sorted(
-            {
-                job.rule.name
-                for job in workflow.dag.needrun_jobs()
-                if workflow.dag.reason(job).is_provenance_triggered()
-            }
-        )
-        if _stale:
-            from afhsm.config import config_hash as _config_hash
-
-            _cfg = "results/config.yaml"
-            _now = _config_hash(dict(config))
-            _was = _config_hash(yaml.safe_load(open(_cfg, encoding="utf-8"))) if os.path.isfile(_cfg) else None
-            _what = f"config hash {_was} recorded in {_cfg}, {_now} now; " if _was not in (None, _now) else ""
-            sys.stderr.write(
-                f"\nsnakemake --touch refused: the code, params, inputs or environment of rule(s) {', '.join(_stale)} "
-                f"changed ({_what}see `snakemake -n -r`); touching would certify results that were never computed. "
-                "Run them: snakemake --cores 2 (with the same --configfile)\n\n"
-            )
+        _why = touch_refusal()
+        if _why:
+            sys.stderr.write(f"\n{_why}\n\n")
             raise SystemExit(1)
