@@ -42,8 +42,24 @@ target and package versions of that run (``reference/manifest.json``).
 ``match`` is true for EXACT and NUMERIC; ``exact`` for EXACT.  ``differences``
 lists what is beyond the tolerance, ``edge`` the edge runs and points, ``figures``
 per PNG ``equal`` / ``png_differs`` (same data, other bytes) / ``data_differs`` /
-``missing``.  Non-finite values (NaN, Inf) are compared, never raised: NaN equals
-NaN, anything else against a non-finite value is a difference.
+``missing``.  ``difference_table`` has one row per entry of ``differences`` and then
+of ``derived_differences`` (``file``, ``row``, ``field``, ``recorded``, ``now``, ``rel``:
+the largest relative difference, None when the two differ in text; ``text``, the entry;
+``derived``), what the reports show.  Non-finite values (NaN, Inf) are compared, never
+raised: NaN equals NaN, anything else against a non-finite value is a difference.
+
+Numbers are judged as numbers wherever they are: in numeric cells, inside text cells
+(``fronts/runs.csv``'s ``overrides``: ``{"eta": 0.5, "gamma": [...]}``), in the JSON files
+(``multiverse/joint.json``'s lists included) and in the texts of the figure data
+(:func:`cell_rel`).  A cell that is a JSON object or array on both sides is compared as
+parsed JSON: the same keys, list lengths and texts, and every number within the
+tolerance.  Any other text is split by one tokenizer (:func:`tokens`: signed decimals with
+exponents, ``inf``, ``infinity``, ``nan``; digits glued to a name such as ``fig03`` stay
+text) and must have the same text between the same count of numbers, each within the
+tolerance.  A cell whose numbers all agree within :data:`RTOL` counts as NUMERIC, never
+DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's.
+Measured: an AVX-512 run's ``overrides`` held 813 numbers 6e-11 or less from the AVX2
+reference's; compared as text, they had made the run DIFFERENT.
 """
 
 from __future__ import annotations
@@ -52,6 +68,7 @@ import argparse
 import hashlib
 import json
 import math
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -61,7 +78,7 @@ from .._io import atomic_write_json, check_output
 from ..config import config_hash, load_config
 from ..tables_io import InputFileError, read_keyed_table
 
-__all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "compare", "refresh", "main"]
+__all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "cell_rel", "compare", "refresh", "main", "tokens"]
 
 #: relative tolerance of NUMERIC (see the module docstring)
 RTOL = 1e-6
@@ -133,10 +150,22 @@ def _rows(path: Path, keys: tuple) -> tuple[list, dict]:
 
 
 def _num(a):
+    if isinstance(a, bool):  # JSON's true and false are no numbers
+        return None
     try:
         return float(a)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return None
+
+
+def _rel_num(x: float, y: float) -> float:
+    """Relative difference of two numbers: 0 for equal ones and for NaN against NaN, inf for a
+    non-finite value against another value, else ``|x - y| / max(|x|, |y|)``."""
+    if x == y or (math.isnan(x) and math.isnan(y)):
+        return 0.0
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.inf
+    return abs(x - y) / max(abs(x), abs(y))
 
 
 def _rel(a, b) -> float | None:
@@ -144,11 +173,109 @@ def _rel(a, b) -> float | None:
     x, y = _num(a), _num(b)
     if x is None or y is None:
         return None
-    if x == y or (math.isnan(x) and math.isnan(y)):
+    return _rel_num(x, y)
+
+
+#: a number inside a text: an optional sign, then digits with an optional fraction and
+#: exponent (``1``, ``-0.5``, ``.5``, ``1.``, ``1.194321511660492``, ``6e-11``, ``+1E+05``), or
+#: ``inf``, ``infinity``, ``nan`` in any case (Python's and JSON's spellings).  Not a number when
+#: glued to a name or a number before it (``fig03``, ``s0.03_eta0.5``, ``gamma_x2``, the ``3`` of
+#: ``1.2.3`` stay text), nor inf / nan inside a word (``information``, ``nano``).
+_NUMBER = re.compile(
+    r"(?<![A-Za-z0-9_.])[-+]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?|(?:inf(?:inity)?|nan)(?![A-Za-z0-9_]))",
+    re.IGNORECASE,
+)
+
+
+def tokens(text: str) -> tuple[list[str], list[float]]:
+    """The texts between the numbers of ``text`` (one more than the numbers) and the numbers
+    (:data:`_NUMBER`): ``'{"eta": 0.5}'`` -> ``(['{"eta": ', '}'], [0.5])``."""
+    texts, numbers, at = [], [], 0
+    for m in _NUMBER.finditer(text):
+        texts.append(text[at : m.start()])
+        numbers.append(float(m.group()))
+        at = m.end()
+    texts.append(text[at:])
+    return texts, numbers
+
+
+def _text_rel(a: str, b: str) -> float | None:
+    """The largest relative difference of the numbers of two texts, 0 when they hold none; None
+    when their numbers differ in count or the text between them differs (no number comparison
+    then: the texts differ)."""
+    ta, na = tokens(a)
+    tb, nb = tokens(b)
+    if ta != tb:  # the same text between the numbers, hence the same count of numbers
+        return None
+    return max(map(_rel_num, na, nb), default=0.0)
+
+
+def _json_rel(x, y) -> float | None:
+    """The largest relative difference of the numbers of two parsed JSON values of the same shape
+    (the same keys, list lengths, and texts as :func:`_text_rel` judges them); None otherwise."""
+    if isinstance(x, bool) or isinstance(y, bool) or x is None or y is None:
+        return 0.0 if (x is y or (type(x) is type(y) and x == y)) else None
+    if isinstance(x, (int, float)) and isinstance(y, (int, float)):
+        return _rel_num(float(x), float(y))
+    if isinstance(x, str) and isinstance(y, str):
+        return 0.0 if x == y else _text_rel(x, y)
+    if isinstance(x, dict) and isinstance(y, dict):
+        if set(x) != set(y):
+            return None
+        pairs = [(x[k], y[k]) for k in x]
+    elif isinstance(x, list) and isinstance(y, list):
+        if len(x) != len(y):
+            return None
+        pairs = list(zip(x, y, strict=True))
+    else:
+        return None
+    worst = 0.0
+    for u, v in pairs:
+        d = _json_rel(u, v)
+        if d is None:
+            return None
+        worst = max(worst, d)
+    return worst
+
+
+_NOT_JSON = object()
+
+
+def _as_json(text: str):
+    """``text`` parsed when it is a JSON object or array, else :data:`_NOT_JSON`."""
+    t = text.strip()
+    if not t.startswith(("{", "[")):
+        return _NOT_JSON
+    try:
+        return json.loads(t)
+    except ValueError:
+        return _NOT_JSON
+
+
+def cell_rel(a, b) -> float | None:
+    """How far apart two cells are, as numbers: their relative difference when both are numbers
+    (:func:`_rel`), else the largest relative difference of the numbers inside them, both parsed as
+    JSON when both are a JSON object or array (:func:`_json_rel`), else both split by one
+    tokenizer (:func:`tokens`, :func:`_text_rel`).  0 for identical cells and for texts without
+    numbers that are equal; None when they differ otherwise than in their numbers (a text, a key,
+    a count of numbers): such cells differ whatever the tolerance."""
+    d = _rel(a, b)
+    if d is not None:
+        return d
+    if a is None or b is None or isinstance(a, bool) or isinstance(b, bool):
+        return 0.0 if a == b else None
+    if not isinstance(a, str) or not isinstance(b, str):
+        return _json_rel(a, b)
+    if a == b:
         return 0.0
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return math.inf
-    return abs(x - y) / max(abs(x), abs(y))
+    ja, jb = _as_json(a), _as_json(b)
+    if ja is not _NOT_JSON and jb is not _NOT_JSON:
+        return _json_rel(ja, jb)
+    return _text_rel(a, b)
+
+
+def _has_number(text) -> bool:
+    return isinstance(text, str) and _NUMBER.search(text) is not None
 
 
 def _json_num(d: float):
@@ -173,8 +300,8 @@ def _cells_equal(a: dict, b: dict, skip) -> bool:
     for c, v in a.items():
         if c in skip:
             continue
-        d = _rel(v, b.get(c))
-        if (v != b.get(c)) if d is None else (d > RTOL):
+        d = cell_rel(v, b.get(c))
+        if d is None or d > RTOL:
             return False
     return True
 
@@ -289,6 +416,29 @@ def _holds_explained(ref_p: Path, run_p: Path, ref_v: dict, run_v: dict) -> list
     return out
 
 
+def _short(value, n: int = 160):
+    """A recorded or new value as the difference table shows it (None: not a value)."""
+    if value is None:
+        return None
+    text = value if isinstance(value, str) else json.dumps(value)
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def _row(file: str, row: str, field: str, recorded, now, d) -> dict:
+    """One row of ``difference_table``: where (file, row, field), the recorded and the new value
+    (shortened), the largest relative difference of their numbers (None when they differ in
+    their text or in their count of numbers, ``"inf"`` against a non-finite value).  ``compare``
+    adds ``text``, the difference as ``differences`` gives it, and ``derived``."""
+    return {
+        "file": file,
+        "row": row,
+        "field": field,
+        "recorded": _short(recorded),
+        "now": _short(now),
+        "rel": None if d is None else _json_num(d),
+    }
+
+
 def _figure_differences(a: dict, b: dict, rtol: float) -> list[str]:
     """Differences between two figure data documents (``afhsm.render.figdata``) beyond ``rtol``.
 
@@ -299,8 +449,11 @@ def _figure_differences(a: dict, b: dict, rtol: float) -> list[str]:
     if a.get("sha256") == b.get("sha256"):
         return []
     out = []
-    if a.get("texts") != b.get("texts"):
-        out.append("texts differ")
+    ta, tb = a.get("texts"), b.get("texts")
+    if ta != tb:  # labels and annotations: their numbers judged as numbers, the rest as text
+        d = cell_rel(ta, tb)
+        if d is None or d > rtol:
+            out.append("texts differ")
     aa, bb = a.get("arrays", {}), b.get("arrays", {})
     for key in sorted(set(aa) | set(bb)):
         if key not in aa or key not in bb:
@@ -340,6 +493,7 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
         "edge": [],
     }
     exact = True
+    table = {}  # text of a difference -> its row of difference_table (when it is a cell's)
     hard = []  # differences no edge can explain
     derived = []  # differences of tables derived from the multiverse runs
     rows = {}
@@ -375,14 +529,23 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
                 if col in keys or col not in run_cols:
                     continue
                 new = run[key].get(col)
-                d = _rel(val, new)
-                if d is None:
-                    if new != val:
-                        sink.append(f"{rel}: {name} {col}: {val!r} -> {new!r}")
+                number = _rel(val, new) is not None
+                d = cell_rel(val, new)
+                if d is None:  # a text, key or count of numbers differs
+                    text = f"{rel}: {name} {col}: {val!r} -> {new!r}"
+                    sink.append(text)
+                    table[text] = _row(rel, name, col, val, new, None)
                     continue
-                diffs[f"{name}/{col}"] = _json_num(d)
+                if number or _has_number(val):  # a number, or a text holding numbers
+                    diffs[f"{name}/{col}"] = _json_num(d)
                 if d > rtol:
-                    sink.append(f"{rel}: {name} {col}: {val} -> {new} (rel {d:.3g})")
+                    text = (
+                        f"{rel}: {name} {col}: {val} -> {new} (rel {d:.3g})"
+                        if number
+                        else f"{rel}: {name} {col}: {val!r} -> {new!r} (largest rel {d:.3g})"
+                    )
+                    sink.append(text)
+                    table[text] = _row(rel, name, col, val, new, d)
         out["metrics"][rel] = diffs
     # multiverse runs and per-point verdicts: what differs must sit on an edge
     if "multiverse/runs.csv" in rows:
@@ -416,10 +579,14 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
                 exact = False
         elif a != b:
             exact = False
-            changed = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k) and _rel(a.get(k), b.get(k)) != 0.0)
-            big = [k for k in changed if (_rel(a.get(k), b.get(k)) is None or _rel(a.get(k), b.get(k)) > rtol)]
+            # every top-level field judged as numbers (nested lists and mappings included)
+            far = {k: cell_rel(a.get(k), b.get(k)) for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)}
+            big = [k for k, d in far.items() if d is None or d > rtol]
             if big:
-                derived.append(f"{rel}: {', '.join(f'{k} {a.get(k)!r} -> {b.get(k)!r}' for k in big)[:400]}")
+                text = f"{rel}: {', '.join(f'{k} {a.get(k)!r} -> {b.get(k)!r}' for k in big)[:400]}"
+                derived.append(text)
+                if len(big) == 1:
+                    table[text] = _row(rel, "", big[0], a.get(big[0]), b.get(big[0]), far[big[0]])
     # figures: by the data they draw; PNG bytes only as information
     ref_png, ref_data = manifest.get("figures", {}), manifest.get("figure_data", {})
     names = set(ref_png) | set(ref_data)  # what the reference records, and the rule declares
@@ -456,6 +623,14 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
         cls = "DIFFERENT"
     out["differences"] = hard
     out["derived_differences"] = derived
+    out["difference_table"] = [
+        dict(
+            table.get(text) or _row(text.split(": ", 1)[0], "", "", None, None, None),
+            text=text,
+            derived=text in derived,
+        )
+        for text in hard + derived
+    ]
     out["class"] = cls
     out["exact"] = cls == "EXACT"
     out["match"] = cls in ("EXACT", "NUMERIC")
