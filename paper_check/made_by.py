@@ -58,14 +58,6 @@ __all__ = ["default_spec", "parse_spec", "parse_sources", "sources_hash", "compu
 _TEMPLATE_DIRS = ("templates",)
 
 
-def _display(path: Path) -> str:
-    p = path.resolve()
-    try:
-        return p.relative_to(Path.cwd().resolve()).as_posix()
-    except ValueError:
-        return p.as_posix()
-
-
 def default_spec() -> dict:
     """paper-check's own code (paper_check.cli and its import closure), of the imported packages."""
     import afhsm
@@ -74,7 +66,7 @@ def default_spec() -> dict:
     roots = {"afhsm": Path(afhsm.__file__).parent, "paper_check": Path(__file__).parent}
     tree = CodeTree({k: str(v) for k, v in roots.items()})
     return {
-        "roots": {k: _display(v) for k, v in roots.items()},
+        "roots": {k: v.resolve().as_posix() for k, v in roots.items()},  # the installed packages, wherever run
         "rules": {"paper-check": tree.closure("paper_check.cli")},
     }
 
