@@ -11,7 +11,6 @@
 # as up to date jobs whose code or config changed (it records their new params without running
 # them), so it is refused below when any job it touches has such a change.
 
-import glob
 import json
 import re
 
@@ -150,7 +149,8 @@ def touch_refusal():
             was = config_hash(yaml.safe_load(fh))
         if was != now:
             why.append(f"config hash {was} recorded in {cfg}, {now} now")
-        for run in sorted(glob.glob("results/sim/*.json")):
+        runs = [f"results/sim/{sc}_{ctl}.json" for sc in SCENARIOS for ctl in CONTROLLERS]  # declared, not strays
+        for run in (r for r in runs if os.path.isfile(r)):
             with open(run, encoding="utf-8") as fh:
                 made = (json.load(fh).get("meta") or {}).get("config_hash")
             if made not in (None, was):
