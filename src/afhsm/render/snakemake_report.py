@@ -195,8 +195,13 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
             "EXACT": "byte-identical",
             "NUMERIC": f"every number within rtol {reference.get('rtol')}",
             "EDGE": f"{len(reference.get('edge', []))} run(s) or point(s) on an edge moved",
-        }.get(cls, f"{len(reference.get('differences', []))} difference(s)")
+        }.get(cls)
+        n = len(reference.get("differences", [])) + len(reference.get("derived_differences", []))
+        if what is None:
+            what = f"{n} difference(s)"
         ref = f"Reference check: {cls} against reference/ ({what})."
+        if n:  # the list has a section of its own in the project report, after the verdicts
+            ref += " The list: Report, section Differences from reference/ (#reference-differences)."
     out += [_esc(ref + " Every verdict with its evidence: Verdicts; the full study: Report."), ""]
     return "\n".join(out)
 
