@@ -562,6 +562,12 @@ def _main(argv: list[str]) -> int:
         print(f"\nNot judged ({data} table): " + ", ".join(f"{r['scenario']}/{r['controller']}" for r in rows))
     if args.resolution is None:
         print("\nNo resolution table given: ties are not detected (every comparison is decided by its sign).")
+    changes = (report.get("claims_lock") or {}).get("changes") or []
+    if changes:  # only then: the output of the paper's own claims is unchanged
+        print(
+            f"\nClaims changed deliberately since the paper's record ({report['claims_lock']['path']}): "
+            + "; ".join(f"{c['reason']} ({', '.join(c['fields'])})" for c in changes)
+        )
     print()
     print(f"Totals: {totals_text(verdicts)}")
     code = report["exit_code"]

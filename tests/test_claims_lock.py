@@ -129,7 +129,11 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert main(["--record-claims", "--claims", str(paper), "--reason", "nothing new here at all"]) == 0
     assert json.loads((paper.parent / "claims.lock.json").read_text()) == lock
     out = tmp_path / "out.json"
+    capsys.readouterr()
     assert _evaluate(paper, out) == 0
+    assert f"Claims changed deliberately since the paper's record (paper_check/claims.lock.json): {reason}" in (
+        capsys.readouterr().out
+    )
     doc = json.loads(out.read_text())
     assert doc["claims_lock"]["changes"] == lock["changes"] and doc["inputs"]["claims_lock"]["path"] == (
         "paper_check/claims.lock.json"
@@ -144,14 +148,14 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert "Claims changed." in first and reason in first and "errors-position: op" in first
 
 
-def test_the_unchanged_claims_show_no_change(paper, tmp_path):
+def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     from afhsm.render.html import render
     from afhsm.render.report import _verdicts
 
     out = tmp_path / "out.json"
     assert _evaluate(paper, out) == 0
     doc = json.loads(out.read_text())
-    assert doc["claims_lock"]["changes"] == []
+    assert doc["claims_lock"]["changes"] == [] and "Claims changed" not in capsys.readouterr().out
     assert "Claims changed" not in render("verdicts.html.j2", verdicts=_verdicts(doc))
 
 
