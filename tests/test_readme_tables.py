@@ -1,5 +1,6 @@
-"""README's result tables are generated from the committed reference run, never typed by hand."""
+"""The generated tables of README.md and docs/*.md come from the committed reference run, never typed by hand."""
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -9,22 +10,62 @@ from afhsm.render import readme_tables as R
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_readme_tables_are_those_of_the_reference_run():
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert R.rewrite(text, R.tables(ROOT / "reference")) == text, (
-        "README's tables differ from reference/: run `afhsm readme-tables --results reference`"
+def _pages() -> list[Path]:
+    return [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def test_readme_and_docs_tables_are_those_of_the_reference_run():
+    texts = {str(p): p.read_text(encoding="utf-8") for p in _pages()}
+    holding = [p for p, t in texts.items() if R.blocks(t, p)]
+    assert str(ROOT / "docs" / "findings.md") in holding and str(ROOT / "README.md") in holding, holding
+    assert R.rewrite_files(texts, R.tables(ROOT / "reference")) == texts, (
+        "the tables of README.md or docs/ differ from reference/: run `afhsm readme-tables --results reference`"
     )
 
 
+def test_the_command_checks_readme_and_docs_by_default(tmp_path, monkeypatch, capsys):
+    """Without --readme or --docs the command reads README.md and docs/*.md of the working directory."""
+    shutil.copyfile(ROOT / "README.md", tmp_path / "README.md")
+    shutil.copytree(ROOT / "docs", tmp_path / "docs")
+    monkeypatch.chdir(tmp_path)
+    assert R.main(["--results", str(ROOT / "reference"), "--check"]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "README.md" in out and "docs/findings.md" in out and "docs/multiverse.md" in out
+
+
 def test_check_fails_on_an_edited_table_and_rewrite_restores_it(tmp_path, capsys):
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    docs = tmp_path / "docs"
+    shutil.copytree(ROOT / "docs", docs)
+    shutil.copyfile(ROOT / "README.md", tmp_path / "README.md")
+    findings = docs / "findings.md"
+    text = findings.read_text(encoding="utf-8")
     edited = text.replace("| **reproduced** |", "| **reproduced (edited)** |", 1)
     assert edited != text
+    findings.write_text(edited, encoding="utf-8")
+    argv = ["--results", str(ROOT / "reference"), "--readme", str(tmp_path / "README.md"), "--docs", str(docs)]
+    assert R.main([*argv, "--check"]) == 1
+    assert f"{findings}: tables differ" in capsys.readouterr().err
+    assert R.main(argv) == 0
+    assert findings.read_text(encoding="utf-8") == text
+    assert R.main([*argv, "--check"]) == 0
+
+
+def test_a_table_without_a_block_in_any_file_and_an_unknown_block_are_refused(tmp_path, capsys):
+    """Every table needs a block in one of the files; a block of an unknown name is refused; a marker
+    quoted in prose (not on a line of its own) is no block."""
+    ref = str(ROOT / "reference")
     readme = tmp_path / "README.md"
-    readme.write_text(edited, encoding="utf-8")
-    assert R.main(["--results", str(ROOT / "reference"), "--readme", str(readme), "--check"]) == 1
-    assert R.main(["--results", str(ROOT / "reference"), "--readme", str(readme)]) == 0
-    assert readme.read_text(encoding="utf-8") == text
+    readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
+    assert R.main(["--results", ref, "--readme", str(readme), "--check"]) == 2
+    err = capsys.readouterr().err
+    assert "argument --readme" in err and "no block <!-- afhsm:verdicts-by-rule -->" in err, err
+    other = tmp_path / "other.md"
+    other.write_text("# x\n\nprose naming `<!-- afhsm:NAME -->`\n\n<!-- afhsm:nonsense -->\n<!-- /afhsm:nonsense -->\n")
+    assert R.main(["--results", ref, "--readme", str(other), "--check"]) == 2
+    assert "unknown block <!-- afhsm:nonsense -->" in capsys.readouterr().err
+    assert R.blocks("prose naming `<!-- afhsm:NAME -->`\n") == []
+    with pytest.raises(ValueError, match="no closing"):
+        R.blocks("<!-- afhsm:fronts -->\nno end\n", "x.md")
 
 
 def test_a_missing_block_is_named(tmp_path, capsys):

@@ -118,7 +118,7 @@ MVA = ["multiverse", "analyse", "--config", "{config}", "--assumptions", "{assum
 MVR = ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--shard", "0", "--shards", "1", "--out", "{out}/r.csv"]  # fmt: skip
 RA = ["robustness", "aggregate", "--config", "{rcfg.yaml}", "--claims", "{claims}", "--out", "{out}/h.csv"]
 FA = ["fronts-analyse", "--config", "{config}", "--claims", "{claims}", "--outdir", "{out}/fronts"]
-RT = ["readme-tables", "--readme", "{out}/README.md"]
+RT = ["readme-tables", "--readme", "{out}/README.md", "--docs", "{out}/docs"]
 
 # (id, argv, needles the one line of stderr must all contain)
 NOT_UTF8_CASES = [
@@ -179,7 +179,8 @@ def _check(template, needles, files, tmp_path, monkeypatch, capsys):
     out = tmp_path / "out"
     out.mkdir()
     if template[0] == "readme-tables" and "--check" not in template:
-        shutil.copyfile(ROOT / "README.md", out / "README.md")  # rewritten only on success
+        shutil.copyfile(ROOT / "README.md", out / "README.md")  # README and docs/: rewritten only on success
+        shutil.copytree(ROOT / "docs", out / "docs")
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     rc = call(_argv(template, files, out))
     err = capsys.readouterr().err
@@ -256,7 +257,7 @@ def test_an_altered_duplicate_row_before_the_real_one_is_different(finished, whe
 @pytest.mark.usefixtures("no_simulation")
 def test_valid_inputs_give_the_same_tables(files, tmp_path, monkeypatch, capsys):
     """The keyed readers change nothing on valid inputs: the fronts' tables of the reference's
-    runs are the reference's, byte for byte, and README's tables are those of reference/."""
+    runs are the reference's, byte for byte, and the tables of README and docs/ are those of reference/."""
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "fronts"
     argv = ["fronts-analyse", "--config", str(CONFIG), "--claims", str(CLAIMS)]
@@ -264,4 +265,5 @@ def test_valid_inputs_give_the_same_tables(files, tmp_path, monkeypatch, capsys)
     assert call([*argv, files["fronts_convex.csv"]]) == 0, capsys.readouterr().err
     for name in ("runs.csv", "dominance.csv", "all_hold_pairs.csv"):
         assert (out / name).read_bytes() == (REF / "fronts" / name).read_bytes(), name
-    assert call(["readme-tables", "--results", str(REF), "--readme", str(ROOT / "README.md"), "--check"]) == 0
+    docs = ["--readme", str(ROOT / "README.md"), "--docs", str(ROOT / "docs")]
+    assert call(["readme-tables", "--results", str(REF), *docs, "--check"]) == 0

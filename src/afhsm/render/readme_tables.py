@@ -1,14 +1,18 @@
-"""README's result tables, generated from a finished run (or from ``reference/``).
+"""The generated tables of README.md and docs/*.md, from a finished run (or from ``reference/``).
 
-    afhsm readme-tables --results reference --readme README.md          # rewrite the tables
-    afhsm readme-tables --results reference --readme README.md --check  # exit 1 when they differ
+    afhsm readme-tables --results reference            # rewrite the tables of README.md and docs/*.md
+    afhsm readme-tables --results reference --check    # exit 1 when any of them differs
+    afhsm readme-tables --results reference --readme docs/findings.md --check   # one file (or several)
 
-Each table lives between ``<!-- afhsm:NAME -->`` and ``<!-- /afhsm:NAME -->`` in
-README.md and is rewritten from the run's files, so that README never quotes a
-number the run it describes does not have.  ``--results`` is a folder laid out
-like ``results/`` (``tables/``, ``fronts/``, ``multiverse/``): ``results`` after a
-default run, or ``reference`` (the committed default run; the test suite checks
-README against it).
+Each table lives between ``<!-- afhsm:NAME -->`` and ``<!-- /afhsm:NAME -->`` (each
+marker on a line of its own) in one of the Markdown files and is rewritten from the
+run's files, so that the docs never quote a number the run they describe does not
+have.  The files are those given with ``--readme`` (one or several) and every ``*.md``
+of the folders given with ``--docs``; without either, README.md and docs/.  Every table
+must have a block in at least one of them, and a block of an unknown name is refused.
+``--results`` is a folder laid out like ``results/`` (``tables/``, ``fronts/``,
+``multiverse/``): ``results`` after a default run, or ``reference`` (the committed
+default run; the test suite checks README and docs/ against it).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from .._cli import command
 from ..rules import GAIN_RULES
 from ..tables_io import read_keyed_rows, read_text
 
-__all__ = ["TABLES", "tables", "rewrite", "main"]
+__all__ = ["TABLES", "tables", "blocks", "rewrite", "rewrite_files", "markdown_files", "main"]
 
 #: rules in the order README shows them, and their names (afhsm.rules)
 RULE_ORDER = tuple(GAIN_RULES)
@@ -261,52 +265,145 @@ def fronts_robust(d: Path) -> str:
     return _made_under(v, "fronts_robust") + fronts(v)
 
 
+def finding(d: Path) -> str:
+    """README's five-line finding, its numbers: claims reproduced per gain rule, the fronts' judged
+    pairs, and the design points at which every comparative claim holds."""
+    rows = [
+        r
+        for r in _rows(d / "tables" / "verdicts_by_rule.csv")
+        if r["kind"] == "claim" and r["status"] != "not_checkable"
+    ]
+    rules = [r for r in RULE_ORDER if any(x["rule"] == r for x in rows)]
+    n = len({(r["claim"], r["scenario"]) for r in rows})
+    per = "; ".join(
+        f"{RULE_NAMES[g]} {sum(x['status'] == 'reproduced' for x in rows if x['rule'] == g)}" for g in rules
+    )
+    dom = _rows(d / "fronts" / "dominance.csv")
+    lower = sum(r["verdict"] == "reproduced" for r in dom)
+    cross = sum(r["crossing"] == "True" for r in dom)
+    joint = _json(d / "multiverse" / "joint.json")
+    return (
+        f"* **In numbers** (generated from the run): claim rows reproduced, of {n}, per gain rule: {per}.  "
+        f"AFHSM's error-against-effort front is lower at every effort in {lower} of {len(dom)} judged pairs "
+        f"(the fronts cross in {cross}).  Every comparative claim holds at once at {joint['n_all_hold']} of "
+        f"{joint['n_points']} multiverse design points."
+    )
+
+
 TABLES = {
     "verdicts-by-rule": verdicts_by_rule,
     "fronts": fronts,
     "multiverse": multiverse,
     "multiverse-by-rule": multiverse_by_rule,
     "fronts-robust": fronts_robust,
+    "finding": finding,
 }
 
 
 def tables(results: Path) -> dict[str, str]:
-    """Every README table from a results-like folder."""
+    """Every generated table from a results-like folder."""
     return {name: f(Path(results)) for name, f in TABLES.items()}
 
 
+#: an opening marker, on a line of its own (a marker quoted in prose or code is no block)
+_OPEN = re.compile(r"^<!-- afhsm:([A-Za-z0-9_-]+) -->$", re.M)
+
+
+def _block(name: str) -> re.Pattern:
+    return re.compile(rf"(^<!-- afhsm:{re.escape(name)} -->\n).*?(^<!-- /afhsm:{re.escape(name)} -->$)", re.S | re.M)
+
+
+def blocks(text: str, where: str = "README") -> list[str]:
+    """The names of the blocks of ``text``, in order; ValueError naming ``where`` for an opening
+    marker without its closing one."""
+    names = _OPEN.findall(text)
+    for name in names:
+        if not _block(name).search(text):
+            raise ValueError(f"{where}: block <!-- afhsm:{name} --> has no closing <!-- /afhsm:{name} -->")
+    return names
+
+
 def rewrite(readme: str, generated: dict[str, str], where: str = "README") -> str:
-    """README text with every marked block replaced; ValueError naming ``where`` when a marker pair is missing."""
+    """Text with every block of ``generated`` replaced; ValueError naming ``where`` when a marker pair is missing."""
     for name, body in generated.items():
-        pat = re.compile(rf"(<!-- afhsm:{re.escape(name)} -->\n).*?(<!-- /afhsm:{re.escape(name)} -->)", re.S)
+        pat = _block(name)
         if not pat.search(readme):
             raise ValueError(f"{where} has no block <!-- afhsm:{name} --> ... <!-- /afhsm:{name} -->")
         readme = pat.sub(lambda m, body=body: m.group(1) + body + "\n" + m.group(2), readme)
     return readme
 
 
+def rewrite_files(texts: dict[str, str], generated: dict[str, str], arg: str = "--readme") -> dict[str, str]:
+    """The texts of several Markdown files (name -> text) with each file's blocks rewritten.
+
+    A block may stand in any of the files; every table of ``generated`` must have a block in
+    at least one, and every block must be a table of ``generated``.  ValueError otherwise,
+    naming the file(s) and the argument ``arg`` they were given with.
+    """
+    found: dict[str, list[str]] = {}
+    out = {}
+    for where, text in texts.items():
+        names = blocks(text, where)
+        unknown = [n for n in names if n not in generated]
+        if unknown:
+            raise ValueError(
+                f"argument {arg}: {where}: unknown block <!-- afhsm:{unknown[0]} --> "
+                f"(the tables are {', '.join(generated)})"
+            )
+        for n in names:
+            found.setdefault(n, []).append(where)
+        out[where] = rewrite(text, {n: generated[n] for n in dict.fromkeys(names)}, where)
+    missing = [n for n in generated if n not in found]
+    if missing:
+        raise ValueError(
+            f"argument {arg}: no block <!-- afhsm:{missing[0]} --> ... <!-- /afhsm:{missing[0]} --> "
+            f"in {', '.join(texts) or 'no file'}"
+            + (f" ({len(missing)} tables without a block: {', '.join(missing)})" if len(missing) > 1 else "")
+        )
+    return out
+
+
+def markdown_files(readme: list[str] | None, docs: list[str] | None) -> list[str]:
+    """The files given with ``--readme``, then every ``*.md`` of each ``--docs`` folder (sorted);
+    without either, README.md and the Markdown files of docs/."""
+    if readme is None and docs is None:
+        readme, docs = ["README.md"], ["docs"]
+    files = list(readme or [])
+    for folder in docs or []:
+        d = Path(folder)
+        if not d.is_dir():
+            raise NotADirectoryError(20, "not a folder of Markdown files", folder)
+        files += [str(p) for p in sorted(d.glob("*.md")) if str(p) not in files]
+    return files
+
+
 @command("afhsm readme-tables")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="afhsm readme-tables", description=__doc__.splitlines()[0])
     ap.add_argument("--results", required=True, help="results/ of a finished run, or reference/")
-    ap.add_argument("--readme", default="README.md")
-    ap.add_argument("--check", action="store_true", help="do not write: exit 1 when README's tables differ")
+    ap.add_argument(
+        "--readme", nargs="+", action="extend", default=None, help="Markdown file(s) holding blocks (README.md)"
+    )
+    ap.add_argument("--docs", action="append", default=None, help="a folder whose *.md files may hold blocks (docs)")
+    ap.add_argument("--check", action="store_true", help="do not write: exit 1 when any file's tables differ")
     args = ap.parse_args(argv)
-    text = read_text(args.readme, "--readme")
-    new = rewrite(text, tables(Path(args.results)), args.readme)
+    files = markdown_files(args.readme, args.docs)
+    arg = "--readme" if args.docs is None and args.readme is not None else "--readme/--docs"
+    texts = {f: read_text(f, "--docs" if args.readme is None or f not in args.readme else "--readme") for f in files}
+    new = rewrite_files(texts, tables(Path(args.results)), arg)
+    changed = [f for f in files if new[f] != texts[f]]
     if args.check:
-        if new != text:
-            print(
-                f"{args.readme}: tables differ from {args.results} (run afhsm readme-tables to rewrite)",
-                file=sys.stderr,
-            )
+        for f in changed:
+            print(f"{f}: tables differ from {args.results} (run afhsm readme-tables to rewrite)", file=sys.stderr)
+        if changed:
             return 1
-        print(f"{args.readme}: tables as in {args.results}")
+        print(f"{', '.join(files)}: tables as in {args.results}")
         return 0
     from .._io import atomic_write_text
 
-    atomic_write_text(args.readme, new)
-    print(f"rewrote {len(TABLES)} tables of {args.readme} from {args.results}")
+    for f in changed:
+        atomic_write_text(f, new[f])
+    print(f"rewrote the {len(TABLES)} tables from {args.results}: {', '.join(changed) or 'no file changed'}")
     return 0
 
 
