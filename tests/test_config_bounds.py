@@ -193,7 +193,7 @@ def test_the_pipelines_work_estimate_refuses_past_its_limit(monkeypatch):
     total = W.check(BASE, k)  # the default passes: about 1e9 plant steps (a few CPU-minutes)
     assert 1e8 < total < 1e10
     sobol = make_config(BASE, **{"multiverse.method": "sobol", "multiverse.sobol_n": 512})
-    assert W.check(sobol, k) > 5 * total  # README's N = 512 passes, and weighs more than the default
+    assert W.check(sobol, k) > 5 * total  # docs/multiverse.md's Sobol N = 512 passes, over 5x the default
     huge = make_config(
         BASE, **{"multiverse.method": "sobol", "multiverse.sobol_n": 16384, "multiverse.noise_seeds": 64}
     )

@@ -3,7 +3,7 @@
 Settings live in ``pyproject.toml`` (``[tool.ruff]``, ``[tool.snakefmt]``).  The one
 lint ``snakemake --lint`` may report is the software-deployment one ("Specify a conda
 environment or container for each rule"): the hashed lock ``requirements/lock.txt`` is
-this workflow's deployment, and README says why no conda file or container ships.
+this workflow's deployment, and docs/testing.md says why no conda file or container ships.
 """
 
 from __future__ import annotations

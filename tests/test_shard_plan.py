@@ -36,7 +36,7 @@ def _per_job(plan: dict) -> tuple[float, float]:
         {},  # the default Morris design
         {"morris_trajectories": 40},
         {"method": "sobol", "sobol_n": 64},
-        {"method": "sobol", "sobol_n": 512},  # README's Sobol variant
+        {"method": "sobol", "sobol_n": 512},  # the Sobol variant of docs/multiverse.md
         {"method": "sobol", "sobol_n": 4096},
     ],
 )
