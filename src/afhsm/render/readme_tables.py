@@ -29,7 +29,7 @@ from ..tables_io import read_keyed_rows, read_text
 
 __all__ = ["TABLES", "tables", "blocks", "rewrite", "rewrite_files", "markdown_files", "main"]
 
-#: rules in the order README shows them, and their names (afhsm.rules)
+#: rules in the order README and docs/ show them, and their names (afhsm.rules)
 RULE_ORDER = tuple(GAIN_RULES)
 RULE_NAMES = {name: r.label for name, r in GAIN_RULES.items()}
 
