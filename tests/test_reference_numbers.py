@@ -335,3 +335,28 @@ def test_the_reference_against_itself_is_exact(tmp_path):
         pytest.skip("config/config.yaml is no longer the reference's configuration")
     assert doc["class"] == "EXACT", doc["differences"][:3]
     assert doc["difference_table"] == []
+
+
+def test_the_overrides_this_cpu_computes_match_the_reference(fronts):
+    """The settings columns of reference/fronts/runs.csv recomputed here (``np.logspace`` is
+    NumPy's SIMD ``power``: on AVX-512 24 cells get other last bits than the AVX2 reference's):
+    EXACT or NUMERIC, never DIFFERENT."""
+    from afhsm.config import load_config
+    from afhsm.study import fronts as F
+
+    res = fronts[0]
+    cfg = load_config(res / "config.yaml")
+    with RUNS.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        cols, rows = reader.fieldnames, list(reader)
+    here = {(sc, ctl, sid): (s, kw) for sc in ("triangle", "convex") for ctl, sid, s, kw in F.settings(cfg, sc)}
+    for r in rows:
+        s, kw = here[(r["scenario"], r["controller"], r["setting"])]
+        r["overrides"] = json.dumps(kw, sort_keys=True)
+        r["gamma_scale"] = repr(float(s))
+    with (res / "fronts" / "runs.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    doc = R.compare(*fronts)
+    assert doc["class"] in ("EXACT", "NUMERIC"), doc["differences"][:3]

@@ -58,8 +58,10 @@ exponents, ``inf``, ``infinity``, ``nan``; digits glued to a name such as ``fig0
 text) and must have the same text between the same count of numbers, each within the
 tolerance.  A cell whose numbers all agree within :data:`RTOL` counts as NUMERIC, never
 DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's.
-Measured: an AVX-512 run's ``overrides`` held 813 numbers 6e-11 or less from the AVX2
-reference's; compared as text, they had made the run DIFFERENT.
+Measured on an AVX-512 CPU (AMD EPYC), where ``np.logspace`` gives other last bits than on
+the AVX2 CPU that made the reference: 24 ``overrides`` cells differ, by 78 numbers at most
+3.3e-16 relative.  Compared as text they made a default run DIFFERENT (24 differences); as
+numbers it is NUMERIC.
 """
 
 from __future__ import annotations
