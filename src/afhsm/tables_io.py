@@ -97,7 +97,9 @@ def refuse_duplicates(keyed: Iterable[tuple[tuple, str]], columns: Sequence[str]
         if key in seen:
             again = " (one file given twice)" if seen[key] == where else ""
             raise InputFileError(
-                f"duplicate {what} {key_text(columns, key)} (key {', '.join(columns)}): {seen[key]} and {where}{again}"
+                # the key's values name its columns: no "(key ...)" list, so that the places (which
+                # the cut of a long message would drop first, at its tail) stay in the one line
+                f"duplicate {what} {key_text(columns, key)}: {seen[key]} and {where}{again}"
             )
         seen[key] = where
     return seen
