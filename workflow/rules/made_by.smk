@@ -44,15 +44,14 @@ def touch_refusal():
     """Why `snakemake --touch` must not run now, or None: a job it would touch has a changed code hash,
     params (the config text), inputs or environment (Snakemake's reasons), or the results on disk
     were made with another config than the one asked for now (results/config.yaml, the runs' meta)."""
-    from afhsm.config import config_hash
+    from afhsm.config import config_hash, read_yaml
 
     stale = sorted(
         {job.rule.name for job in workflow.dag.needrun_jobs() if workflow.dag.reason(job).is_provenance_triggered()}
     )
     now, cfg, why = config_hash(dict(config)), "results/config.yaml", []
     if os.path.isfile(cfg):
-        with open(cfg, encoding="utf-8") as fh:
-            was = config_hash(yaml.safe_load(fh))
+        was = config_hash(read_yaml(cfg))  # the project's one strict loader
         if was != now:
             why.append(f"config hash {was} recorded in {cfg}, {now} now")
         runs = [f"results/sim/{sc}_{ctl}.json" for sc in SCENARIOS for ctl in CONTROLLERS]  # declared, not strays
