@@ -64,8 +64,9 @@ def test_landing_page_states_counts_and_every_verdict_apart():
     text = re.sub(r"<[^>]+>", "", html)
     assert "REPRODUCED: torque-rms (triangle)." in text
     assert "NOT REPRODUCED: errors-position (triangle)." in text
-    assert "1 consistent, 0 inconsistent, 0 not exercised: bounded-position." in text
-    assert "Verdicts; the full study: Report" in text
+    # the consistent checks only counted, the others named (test_the_consistency_sentence_...)
+    assert "1 consistent; 0 inconsistent; 0 not exercised." in text and "bounded-position" not in text
+    assert "evidence: 1 Verdicts; the full study: 9 Project report" in text
     assert "The gate passes" in html and "Reference check: NUMERIC against reference/" in html
     assert "list-table" not in rst and "<table" not in html
 
@@ -145,3 +146,110 @@ def test_every_claim_a_figure_names_exists_in_the_claims_file():
     ids = {c["id"] for c in paper_check.load_claims(ROOT / "paper_check" / "claims.yaml")["claims"]}
     named = {c for claims in F.FIGURE_CLAIMS.values() for c in claims}
     assert named <= ids, sorted(named - ids)
+
+
+def test_the_consistency_sentence_names_only_the_checks_not_exercised():
+    """The verdicts of the reference run: 8 consistent, 2 not exercised (torque-saturation in both
+    scenarios).  The sentence used to list all five checks after "2 not exercised:"."""
+    cons = [
+        _verdict(claim, sc, "consistent", kind="consistency")
+        for claim in ("bounded-position", "bounded-heading", "torque-saturation-active", "bounded-position-saturated")
+        for sc in ("triangle", "convex")
+    ]
+    cons += [
+        dict(_verdict("torque-saturation", sc, "consistent", kind="consistency"), status="not_exercised")
+        for sc in ("triangle", "convex")
+    ]
+    counts = {"consistent": 8, "inconsistent": 0, "not_exercised": 2}
+    check = dict(CHECK, consistency_counts=counts, verdicts=CHECK["verdicts"][:2] + cons)
+    text = re.sub(r"<[^>]+>", "", _html(SR.landing_page("T\n=\n", check, None)))
+    sentence = "8 consistent; 0 inconsistent; 2 not exercised: torque-saturation (triangle, convex)."
+    assert sentence in text
+    for name in ("bounded-position", "bounded-heading", "torque-saturation-active"):
+        assert name not in text, name
+    # an inconsistent check is named too, with its scenario
+    cons[0]["status"] = "inconsistent"
+    counts = {"consistent": 7, "inconsistent": 1, "not_exercised": 2}
+    assert SR.consistency_sentence(counts, cons) == (
+        "Consistency checks (limits, not claims): 7 consistent; 1 inconsistent: bounded-position (triangle); "
+        "2 not exercised: torque-saturation (triangle, convex)."
+    )
+
+
+def test_the_stylesheet_is_in_the_landing_page_as_valid_rst():
+    """workflow/report/snakemake_report.css, embedded by write_all: the landing page aligned to the top
+    left of its box (not under the sidebar) and the graph below the text (not a narrow column)."""
+    css = (TEMPLATES / SR.STYLESHEET).read_text()
+    assert "justify-content:flex-start" in css and "flex-direction:column" in css
+    html = _html(SR.landing_page((TEMPLATES / "workflow.rst").read_text(), CHECK, None, css))
+    style = re.search(r"<style>(.*?)</style>", html, re.S).group(1)
+    assert "div.grow.flex.items-center.justify-center.h-screen.overflow-auto{" in style
+    assert "flex-direction:column" in style and "/*" not in style
+    assert "<style>" not in _html(SR.landing_page("T\n=\n", CHECK, None))
+
+
+def _report_calls() -> list[tuple[str, dict]]:
+    """(rule file, {argument: source text}) of every report(...) / report_file(...) call of workflow/rules."""
+    calls = []
+    for path in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
+        text = path.read_text()
+        for m in re.finditer(r"\breport(?:_file)?\(\s*\n", text):
+            depth, i = 1, m.end()
+            while depth:
+                depth += {"(": 1, ")": -1}.get(text[i], 0)
+                i += 1
+            body = text[m.end() : i - 1]
+            args = dict(re.findall(r"^\s*(category|subcategory)=(.+?),?\s*$", body, re.M))
+            calls.append((path.name, args))
+    return calls
+
+
+def test_every_report_category_is_one_of_the_reading_order_and_they_sort_so():
+    """Snakemake's sidebar lists the categories by name (localeCompare): "1 Verdicts" first, then in
+    the project report's order; before, it was alphabetical, so Verdicts came last."""
+    calls = _report_calls()
+    assert len(calls) >= 20, calls  # every report() of the rule files is seen
+    used = set()
+    for name, args in calls:
+        assert "category" in args, (name, args)
+        cat = args["category"]
+        assert cat.startswith('"') and cat.endswith('"'), (name, cat)  # a literal, checkable here
+        used.add(cat.strip('"'))
+    assert used == set(SR.CATEGORIES), used ^ set(SR.CATEGORIES)
+    assert sorted(SR.CATEGORIES) == list(SR.CATEGORIES)
+    assert SR.CATEGORIES[0].endswith("Verdicts") and SR.FIGURES.endswith("Figures")
+    # every category name starts with its place, one digit: text order is number order
+    assert [c.split(" ")[0] for c in SR.CATEGORIES] == [str(k) for k in range(1, len(SR.CATEGORIES) + 1)]
+
+
+def test_figure_subcategories_and_labels_sort_in_paper_order():
+    """Figs 1-2, then Figs 3-12 (scenario 1), Figs 13-22, then the additions; before, the folders ran
+    convex, model, triangle, so Fig 13 came before Figs 1-12, and the wheel torques sat in between."""
+    from afhsm.config import load_config
+
+    scenarios = load_config(ROOT / "config" / "config.yaml")["scenarios"]
+    sub = SR.figure_subcategories(scenarios)
+    assert list(sub.values()) == [
+        "1 Figs 1-2 (model)",
+        "2 Figs 3-12 (triangle)",
+        "3 Figs 13-22 (convex)",
+        "4 Additions (wheel torques)",
+    ]
+    assert sorted(sub.values()) == list(sub.values())
+    # the rule files name the subcategories through FIGURE_SUBCATEGORIES only
+    subs = {args["subcategory"] for _, args in _report_calls() if "subcategory" in args}
+    assert subs == {'FIGURE_SUBCATEGORIES["model"]', 'FIGURE_SUBCATEGORIES[scenario if number else "additions"]'}
+    # labels: Fig 03 ... Fig 12, the addition after them; sorted as text = paper order
+    for sc in ("triangle", "convex"):
+        specs = figure_specs(sc, scenarios[sc]["first_figure"])
+        labels = [SR.figure_label(s, sc, scenarios) for s in specs]
+        assert labels == sorted(labels), labels
+        assert labels[0] == f"Fig {scenarios[sc]['first_figure']:02d}" and labels[-1].startswith("after Fig ")
+    # eleven scenarios: the places are zero-padded so that "02" sorts before "10"
+    many = {f"s{k}": {"first_figure": 3 + 10 * k} for k in range(11)}
+    names = list(SR.figure_subcategories(many).values())
+    assert names == sorted(names) and names[0].startswith("01 ") and len(names) == 13
+    # a scenario without paper numbers: its figures by place
+    odd = {"extra": {}}
+    assert SR.figure_subcategories(odd)["extra"] == "2 Scenario extra"
+    assert SR.figure_label(figure_specs("extra", None)[0], "extra", odd) == "extra 01"

@@ -51,6 +51,7 @@ shell.prefix(
 import afhsm
 from afhsm.codehash import CodeTree
 from afhsm.render.figures import figure_specs
+from afhsm.render.snakemake_report import figure_label, figure_subcategories
 from afhsm.provenance import computing_environment
 
 try:
@@ -79,6 +80,8 @@ except ValueError as exc:
 config.update(_validated)
 
 SCENARIOS = list(config["scenarios"])
+#: the subcategories of Snakemake's report under "5 Figures", named to sort in paper order
+FIGURE_SUBCATEGORIES = figure_subcategories(config["scenarios"])
 CONTROLLERS = list(config["controllers"])
 NOTEBOOKS = ["walkthrough", "errata"]
 
@@ -165,10 +168,11 @@ def generated_caption(stem):
 def scenario_figure_outputs(scenario):
     """A scenario's figure files, each PNG marked for Snakemake's report with its own caption and labels."""
     out = []
-    for number, kind, axis, stem, _title in figure_specs(scenario, config["scenarios"][scenario].get("first_figure")):
+    for spec in figure_specs(scenario, config["scenarios"][scenario].get("first_figure")):
+        number, kind, axis, stem, _title = spec
         labels = {
-            # Snakemake sorts the results by their labels as text: two digits put Fig. 03 before Fig. 10
-            "figure": f"Fig. {number:02d}" if number else "addition",
+            # Snakemake sorts the results by their labels as text: two digits put Fig 03 before Fig 10
+            "figure": figure_label(spec, scenario, config["scenarios"]),
             "scenario": scenario,
             "shows": _SHOWS[kind] + (f" {axis}" if axis else ""),
         }
@@ -176,8 +180,9 @@ def scenario_figure_outputs(scenario):
             report_file(
                 f"figures/{stem}.png",
                 caption=generated_caption(stem),
-                category="Figures",
-                subcategory=scenario,
+                category="5 Figures",
+                # the wheel torques (no paper number) after every paper figure
+                subcategory=FIGURE_SUBCATEGORIES[scenario if number else "additions"],
                 labels=labels,
             )
         )
@@ -198,7 +203,7 @@ def snakemake_report_outputs():
         caption=os.path.join(
             workflow.basedir, "workflow", "report", "tables", "verdicts.rst"
         ),  # called from any rule file
-        category="Verdicts",
+        category="1 Verdicts",
         labels={"table": "verdicts"},
     )
     return [os.path.join(SNAKEMAKE_REPORT_DIR, "workflow.rst"), verdicts] + captions
@@ -206,7 +211,7 @@ def snakemake_report_outputs():
 
 def caption_templates():
     """The caption templates the snakemake_report job reads (workflow/report/)."""
-    names = ["workflow.rst", "wheel_torques.rst", "scenario_figure.rst"]
+    names = ["workflow.rst", "wheel_torques.rst", "scenario_figure.rst", "snakemake_report.css"]
     for sc in SCENARIOS:
         names += [f"fig{s[0]:02d}.rst" for s in figure_specs(sc, config["scenarios"][sc].get("first_figure")) if s[0]]
     return [repo_path("workflow", "report", n) for n in names]

@@ -35,7 +35,7 @@ rule estimator_figure:
         report(
             "results/estimator/{scenario}.png",
             caption="../report/estimator.rst",
-            category="Estimator",
+            category="8 Estimator",
             labels={"figure": "estimator", "scenario": "{scenario}"},
         ),
     log:

@@ -52,13 +52,13 @@ rule paper_check:
         by_rule=report(
             "results/tables/verdicts_by_rule.csv",
             caption="../report/tables/verdicts_by_rule.rst",
-            category="Verdicts",
+            category="1 Verdicts",
             labels={"table": "verdicts per gain rule"},
         ),
         txt=report(
             "results/paper_check.txt",
             caption="../report/tables/paper_check.rst",
-            category="Verdicts",
+            category="1 Verdicts",
             labels={"table": "paper-check output"},
         ),
     log:

@@ -67,7 +67,7 @@ rule report:
         text=report(
             "results/report_text.html",
             caption="../report/report.rst",
-            category="Report",
+            category="9 Project report",
             labels={"report": "project report (text; figures under Figures)"},
         ),
     log:

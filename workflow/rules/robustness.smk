@@ -140,7 +140,7 @@ rule robustness_figures:
             report(
                 f"results/robustness/{name}.png",
                 caption=f"../report/robustness/{name}.rst",
-                category="Robustness",
+                category="6 Robustness",
                 labels={"figure": name.replace("_", " ")},
             )
             for name in ("hold_fractions", "distributions", "gainmap", "gainmap_claims", "saturation", "theory")

@@ -8,7 +8,7 @@ rule summary:
         csv=report(
             "results/tables/summary.csv",
             caption="../report/tables/summary.rst",
-            category="Tables",
+            category="4 Tables",
             labels={"table": "summary"},
         ),
     log:
@@ -69,7 +69,7 @@ rule equal_gain:
         report(
             "results/tables/equal_gain.csv",
             caption="../report/tables/equal_gain.rst",
-            category="Tables",
+            category="4 Tables",
             labels={"table": "equal gain"},
         ),
     log:
@@ -111,7 +111,7 @@ rule gain_rules:
         report(
             "results/tables/gain_rules.csv",
             caption="../report/tables/gain_rules.rst",
-            category="Tables",
+            category="4 Tables",
             labels={"table": "gain rules"},
         ),
     log:
@@ -155,7 +155,7 @@ rule control_rate:
         report(
             "results/tables/control_rate.csv",
             caption="../report/tables/control_rate.rst",
-            category="Tables",
+            category="3 Control rate",
             labels={"table": "control rate"},
         ),
     log:
@@ -179,7 +179,7 @@ rule control_rate_figure:
         png=report(
             "figures/control_rate.png",
             caption="../report/control_rate.rst",
-            category="Control rate",
+            category="3 Control rate",
             labels={"figure": "errors against control rate"},
         ),
         data="figures/control_rate.data.json",
@@ -230,7 +230,7 @@ rule fronts_analyse:
         dominance=report(
             "results/fronts/dominance.csv",
             caption="../report/tables/dominance.rst",
-            category="Fronts",
+            category="2 Fronts (error against effort)",
             labels={"table": "front dominance"},
         ),
         pairs="results/fronts/all_hold_pairs.csv",
@@ -256,7 +256,7 @@ rule fronts_figure:
         png=report(
             "figures/fronts_{scenario}.png",
             caption="../report/fronts.rst",
-            category="Fronts",
+            category="2 Fronts (error against effort)",
             labels={"figure": "fronts {scenario}"},
         ),
         data="figures/fronts_{scenario}.data.json",

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 from paper_check.cli import recompute
@@ -37,7 +38,36 @@ from paper_check.cli import recompute
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text
 
-__all__ = ["caption_stems", "landing_page", "main", "scenario_caption", "verdict_rows"]
+__all__ = [
+    "CATEGORIES",
+    "caption_stems",
+    "consistency_sentence",
+    "figure_label",
+    "figure_subcategories",
+    "landing_page",
+    "main",
+    "scenario_caption",
+    "verdict_rows",
+]
+
+#: The categories of ``report(..., category=)`` in workflow/rules/*.smk, in reading order (that of
+#: the project report: verdicts and the studies that judge them, tables, figures, the studies of
+#: robustness, the report itself).  Snakemake's sidebar lists categories and subcategories by name
+#: (``localeCompare``), so each name starts with its place; tests/test_snakemake_report.py checks
+#: that the names in the rule files are these and sort so.
+CATEGORIES = (
+    "1 Verdicts",
+    "2 Fronts (error against effort)",
+    "3 Control rate",
+    "4 Tables",
+    "5 Figures",
+    "6 Robustness",
+    "7 Multiverse",
+    "8 Estimator",
+    "9 Project report",
+)
+#: the landing page names the two categories a reader goes to next
+VERDICTS, FIGURES, REPORT = CATEGORIES[0], CATEGORIES[4], CATEGORIES[8]
 
 #: what each kind of scenario figure plots (the paper's captions say "torques" for tau)
 PLOTTED = {
@@ -119,13 +149,20 @@ def verdict_rows(check: dict) -> list[dict]:
     return rows
 
 
-#: Snakemake's template centres the landing page in a box of the window's height
-#: (``items-center justify-center h-screen overflow-auto``): a page taller than the window
-#: overflows above its top, where no scrolling reaches (the title sat at -1921 px).  This
-#: rule, in the page itself, aligns the box's content to its top so that it scrolls.
-_TOP_ALIGN = """.. raw:: html
+#: The stylesheet of Snakemake's report (``--captions``/snakemake_report.css), embedded in the landing
+#: page so that a plain ``snakemake --report`` gets it.  Snakemake's template centres the landing page
+#: in a box of the window (``items-center justify-center h-screen overflow-auto``): a page taller or
+#: wider than the box overflows above its top and to its left, under the sidebar, where no scrolling
+#: reaches (the title sat at -1921 px), and the text is a column beside the workflow graph (240 px
+#: wide in a 1000 px window).  The stylesheet aligns the box to its top left and puts the graph
+#: below the text.
+STYLESHEET = "snakemake_report.css"
 
-   <style>div.h-screen.items-center.justify-center.overflow-auto{align-items:flex-start;}</style>"""
+
+def _style(css: str) -> str:
+    """``css`` as a raw-HTML ``<style>`` block of the page (comments dropped, one rule a line)."""
+    rules = [line.strip() for line in re.sub(r"/\*.*?\*/", "", css, flags=re.S).splitlines() if line.strip()]
+    return ".. raw:: html\n\n   <style>\n" + "".join(f"   {r}\n" for r in rules) + "   </style>"
 
 
 def _by_status(rows: list[dict]) -> dict[str, str]:
@@ -144,8 +181,31 @@ def _by_status(rows: list[dict]) -> dict[str, str]:
     return out
 
 
-def landing_page(intro: str, check: dict, reference: dict | None) -> str:
-    """The workflow-level page: ``intro`` (rst), the verdicts by name and the reference check.
+def consistency_sentence(counts: dict, verdicts: list[dict]) -> str:
+    """The consistency checks in one sentence: the counts, then the checks that are not consistent
+    by name, each with its scenarios ("2 not exercised: torque-saturation (triangle, convex)"); the
+    consistent ones are only counted.  ``verdicts``: the consistency verdicts of paper_check.json."""
+
+    def named(status: str) -> str:
+        scen: dict = {}
+        for v in verdicts:
+            if v.get("status") == status:
+                scen.setdefault(v["claim"], []).append(v["scenario"])
+        return ", ".join(f"{claim} ({', '.join(sc)})" for claim, sc in scen.items())
+
+    parts = []
+    for status in ("consistent", "inconsistent", "not_exercised"):
+        n = counts.get(status, 0)
+        text = f"{n} {status.replace('_', ' ')}"
+        if n and status != "consistent" and named(status):
+            text += f": {named(status)}"
+        parts.append(text)
+    return f"Consistency checks (limits, not claims): {'; '.join(parts)}."
+
+
+def landing_page(intro: str, check: dict, reference: dict | None, css: str | None = None) -> str:
+    """The workflow-level page: ``intro`` (rst), the verdicts by name and the reference check;
+    ``css``, the report's stylesheet (:data:`STYLESHEET`), in a ``<style>`` block of the page.
 
     It must stay shorter than one window: Snakemake's template centres the page in a box of
     the window's height, so whatever is taller sits above the top, out of reach.  The table
@@ -153,7 +213,6 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
     """
     rows = verdict_rows(check)
     claims = [r for r in rows if r["kind"] == "claim"]
-    cons = [r for r in rows if r["kind"] != "claim"]
     n = check.get("counts", {})
     nc = check.get("consistency_counts", {})
     gate = "passes" if check.get("exit_code") == 0 else "FAILS"
@@ -164,17 +223,13 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
         f"{n.get('not_reproduced', 0)} NOT REPRODUCED and {n.get('inconclusive', 0)} INCONCLUSIVE (a tie); "
         f"{n.get('not_checkable', 0)} more are NOT CHECKABLE. The gate {gate}."
     )
-    out = [intro.rstrip("\n"), "", _TOP_ALIGN, "", "Verdicts of this run", "--------------------", "", _esc(head), ""]
+    out = [intro.rstrip("\n"), ""]
+    if css:
+        out += [_style(css), ""]
+    out += ["Verdicts of this run", "--------------------", "", _esc(head), ""]
     for status, text in _by_status(claims).items():
         out += [f"**{_esc(status)}**: {_esc(text)}.", ""]
-    out += [
-        _esc(
-            f"Consistency checks (limits, not claims): {nc.get('consistent', 0)} consistent, "
-            f"{nc.get('inconsistent', 0)} inconsistent, {nc.get('not_exercised', 0)} not exercised: "
-            f"{', '.join(dict.fromkeys(r['claim'] for r in cons))}."
-        ),
-        "",
-    ]
+    out += [_esc(consistency_sentence(nc, [v for v in check["verdicts"] if v.get("kind", "claim") != "claim"])), ""]
     by = (check.get("by_rule") or {}).get("counts") or {}
     if by:
         out += [
@@ -201,8 +256,8 @@ def landing_page(intro: str, check: dict, reference: dict | None) -> str:
             what = f"{n} difference(s)"
         ref = f"Reference check: {cls} against reference/ ({what})."
         if n:  # the list has a section of its own in the project report, after the verdicts
-            ref += " The list: Report, section Differences from reference/ (#reference-differences)."
-    out += [_esc(ref + " Every verdict with its evidence: Verdicts; the full study: Report."), ""]
+            ref += f" The list: {REPORT}, section Differences from reference/ (#reference-differences)."
+    out += [_esc(ref + f" Every verdict with its evidence: {VERDICTS}; the full study: {REPORT}."), ""]
     return "\n".join(out)
 
 
@@ -214,6 +269,40 @@ def caption_stems(cfg: dict) -> list[tuple[str, object]]:
     for sc in scenario_order(cfg["scenarios"]):
         out.extend((sc, spec) for spec in figure_specs(sc, cfg["scenarios"][sc].get("first_figure")))
     return out
+
+
+def figure_subcategories(scenarios: dict) -> dict[str, str]:
+    """The subcategories of :data:`FIGURES`, named so that they sort in paper order.
+
+    ``{"model": "1 Figs 1-2 (model)", "triangle": "2 Figs 3-12 (triangle)", "convex": "3 Figs 13-22
+    (convex)", "additions": "4 Additions (wheel torques)"}`` for the paper's configuration: Figures 1-2,
+    then each scenario's figures in :func:`~afhsm.render.catalog.scenario_order`, then the figures
+    not in the paper.  The places are zero-padded when there are ten or more (names sort as text).
+    """
+    from .catalog import figure_specs, scenario_order
+
+    names = {"model": "Figs 1-2 (model)"}
+    for sc in scenario_order(scenarios):
+        numbers = [s.number for s in figure_specs(sc, scenarios[sc].get("first_figure")) if s.number]
+        names[sc] = f"Figs {min(numbers)}-{max(numbers)} ({sc})" if numbers else f"Scenario {sc}"
+    names["additions"] = "Additions (wheel torques)"
+    width = len(str(len(names)))
+    return {key: f"{place:0{width}d} {name}" for place, (key, name) in enumerate(names.items(), start=1)}
+
+
+def figure_label(spec, scenario: str, scenarios: dict) -> str:
+    """The ``figure`` label of a scenario figure, which orders a subcategory (labels sort as text):
+    ``"Fig 03"``; an addition is named after the last paper figure of its scenario (``"after Fig 12"``);
+    a scenario without paper numbers gives its figures their place (``"name 01"``)."""
+    from .catalog import figure_specs
+
+    specs = figure_specs(scenario, scenarios[scenario].get("first_figure"))
+    if spec.number:
+        return f"Fig {spec.number:02d}"
+    numbers = [s.number for s in specs if s.number]
+    if numbers:
+        return f"after Fig {max(numbers):02d}"
+    return f"{scenario} {specs.index(spec) + 1:02d}"
 
 
 def scenario_caption(
@@ -270,7 +359,8 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     ref_path = results / "reference_check.json"
     reference = json.loads(ref_path.read_text()) if ref_path.is_file() else None
     intro = (captions / "workflow.rst").read_text()
-    written = [atomic_write_text(out / "workflow.rst", _raw(landing_page(intro, check, reference)))]
+    css = (captions / STYLESHEET).read_text()
+    written = [atomic_write_text(out / "workflow.rst", _raw(landing_page(intro, check, reference, css)))]
     written.append(atomic_write_text(out / "verdicts.csv", csv_text(verdict_rows(check), _FIELDS)))
     series = {}
     for sc, spec in caption_stems(cfg):
