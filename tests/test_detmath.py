@@ -154,8 +154,9 @@ RANGES = [
     ("exp10 [-300, 300]", dm.vexp10, lambda y: mp.power(10, y), _uniform(-300.0, 300.0), 1.0),
     ("pow x in [1, 1024], y in [0, 1] (multiverse)", dm.vpow, mp.power, _sweep_ratio, 1.0),
     ("pow x in [1e-3, 1e3], y in [-50, 50]", dm.vpow, mp.power, _pow_args(-10, 10, -50, 50), 1.0),
-    ("tanh [-22, 22]", dm.vtanh, mp.tanh, _uniform(-22.0, 22.0), 2.5),
-    ("tanh [-1, 1]", dm.vtanh, mp.tanh, _uniform(-1.0, 1.0), 2.5),
+    ("tanh [-22, 22]", dm.vtanh, mp.tanh, _uniform(-22.0, 22.0), 1.0),
+    ("tanh [-1, 1]", dm.vtanh, mp.tanh, _uniform(-1.0, 1.0), 1.0),
+    ("tanh [18, 22] (results next to 1)", dm.vtanh, mp.tanh, _uniform(18.0, 22.0), 1.0),
 ]
 IDS = [r[0] for r in RANGES]
 
@@ -168,12 +169,14 @@ def _accuracy(name, func, ref, sampler, bound, n):
     assert worst <= bound, f"{name}: {worst:.4f} ulp at {where} (bound {bound})"
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # hypot of two huge sides: +inf, rightly
 @pytest.mark.parametrize("name, func, ref, sampler, bound", RANGES, ids=IDS)
 def test_accuracy_fast(name, func, ref, sampler, bound):
     _accuracy(name, func, ref, sampler, bound, FAST_N)
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 @pytest.mark.parametrize("name, func, ref, sampler, bound", RANGES, ids=IDS)
 def test_accuracy_million(name, func, ref, sampler, bound):
     _accuracy(name, func, ref, sampler, bound, SLOW_N)
@@ -239,6 +242,7 @@ SPECIAL = [
     (dm.tanh, (-INF,), -1.0),
     (dm.tanh, (NAN,), NAN),
     (dm.tanh, (22.0,), 1.0),
+    (dm.tanh, (18.542287322862045,), 0.9999999999999999),  # exp(-2x) below 2**-53: 2**k - 1 in two parts
     (dm.exp10, (0.0,), 1.0),
     (dm.exp10, (-0.0,), 1.0),
     (dm.exp10, (INF,), INF),
@@ -440,7 +444,6 @@ _TARGET_SCRIPT = r"""
 import hashlib, json, sys
 import numpy as np
 from afhsm import detmath as dm
-import llvmlite.binding as llvm
 rng = np.random.default_rng(31)
 n = int(sys.argv[1])
 wide = rng.integers(np.iinfo(np.int64).min, np.iinfo(np.int64).max, n, dtype=np.int64).view(np.float64)
@@ -455,19 +458,22 @@ for x in (wide, near):
     s, c = dm.vsincos(x)
     out.setdefault("sincos", []).extend([s, c])
 hashes = {k: hashlib.sha256(b"".join(np.ascontiguousarray(a).tobytes() for a in v)).hexdigest() for k, v in out.items()}
-fma = []
+fma, vex = [], 0
 for f in (dm.sin, dm.cos, dm.exp, dm.log, dm.atan2, dm.hypot, dm.pow, dm.tanh):
-    f(0.5) if f not in (dm.atan2, dm.hypot, dm.pow) else f(0.5, 0.25)
+    f(0.5) if f not in (dm.atan2, dm.hypot, dm.pow) else f(0.5, 0.25)  # compiled here: a fresh cache folder
     for sig in f.signatures:
         asm = f.inspect_asm(sig)
-        fma += [f.__name__ for line in asm.splitlines() if "vfmadd" in line or "vfmsub" in line or "vfnmadd" in line]
-from afhsm import _numba_cache
-print(json.dumps({"hashes": hashes, "fma": fma, "cpu": _numba_cache.cpu_name() if hasattr(_numba_cache, "cpu_name") else None}))
+        vex += asm.count("vmulsd")  # VEX-encoded scalar multiplies: the haswell target took effect
+        fma += [f.__name__ for line in asm.splitlines() if "fmadd" in line or "fmsub" in line or "fnmadd" in line]
+import numba
+print(json.dumps({"hashes": hashes, "fma": fma, "vex": vex, "cpu": numba.config.CPU_NAME}))
 """
 
 
-def _run_target(cpu: str | None, n: int) -> dict:
+def _run_target(cpu: str | None, n: int, cache_base: Path) -> dict:
+    # a fresh cache base: numba compiles (it does not show the machine code of cached functions)
     env = {k: v for k, v in os.environ.items() if k != "AFHSM_NUMBA_CPU_NAME"}
+    env["NUMBA_CACHE_DIR"] = str(cache_base)
     if cpu:
         env["AFHSM_NUMBA_CPU_NAME"] = cpu
     out = subprocess.run(
@@ -477,11 +483,14 @@ def _run_target(cpu: str | None, n: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.slow
-def test_two_numba_targets_give_the_same_bits_and_no_fma():
-    """generic (the project's target) and haswell (AVX2 + FMA): identical hashes over 2 x 10**5 inputs."""
-    default = _run_target(None, 100_000)
-    haswell = _run_target("haswell", 100_000)
+def test_two_numba_targets_give_the_same_bits_and_no_fma(tmp_path):
+    """generic (the project's target) and haswell (AVX2 + FMA): identical hashes over 2 x 10**5 inputs.
+
+    Two fresh processes, about 4 s each with a cold cache (so not in the slow tier)."""
+    default = _run_target(None, 100_000, tmp_path / "generic")
+    haswell = _run_target("haswell", 100_000, tmp_path / "haswell")
+    assert default["cpu"] == "generic" and haswell["cpu"] == "haswell"
+    assert default["vex"] == 0 and haswell["vex"] > 100  # the two really are different machine code
     assert default["hashes"] == haswell["hashes"]
     assert haswell["fma"] == [] and default["fma"] == []
 

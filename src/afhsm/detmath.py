@@ -46,7 +46,8 @@ Algorithms
   quadrants, signed zeros and infinities of C99 Annex F, ``pi`` in two parts).
 * ``hypot``: scaled by exact powers of two, ``x*x + y*y`` in double-double, one Newton correction of
   the square root (nearly correctly rounded); ``hypot(±inf, NaN) = +inf``.
-* ``tanh``: fdlibm's ``s_tanh.c`` on fdlibm's ``s_expm1.c``.
+* ``tanh``: ``-t / (2 + t)`` with ``t = expm1(-2|x|)`` in double-double (the reduction of ``exp``) and
+  the quotient corrected by its remainder.
 
 Measured accuracy
 -----------------
@@ -255,8 +256,8 @@ _TWOM28 = 3.725290298461914e-09
 
 
 @jit
-def _exp_kernel(x, xl):
-    """``exp(x + xl)`` for finite ``x`` inside the thresholds, ``|xl|`` below an ulp of ``x``."""
+def _exp_parts(x, xl):
+    """``(k, s, se)`` with ``exp(x + xl) = 2**k (1 + s + se)``, ``|s| < 0.42`` (``x`` finite, in range)."""
     ax = abs(x)
     if ax >= _HALF_LN2:
         if ax < _THREE_HALF_LN2:
@@ -267,17 +268,24 @@ def _exp_kernel(x, xl):
         hi = x - t * _LN2_HI  # exact
         lo = t * _LN2_LO - xl
     else:
-        if ax < _TWOM28 and xl == 0.0:
-            return 1.0 + x
         k = 0
         hi = x
         lo = -xl
     r = hi - lo
     t = r * r
     c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
-    # fdlibm: y = 1 - ((lo - r c / (2 - c)) - hi); here 1 + hi + (r c / (2 - c) - lo) with the two
-    # large sums exact (Knuth, Dekker) and one rounding at the end: max error 0.82 -> 0.6 ulp
+    # fdlibm: exp(r) = 1 - ((lo - r c / (2 - c)) - hi); here exp(r) - 1 = hi + (r c / (2 - c) - lo) with
+    # the large sum exact (Knuth), so that 1 + s + se is rounded once (max error 0.82 -> 0.67 ulp)
     s, se = _two_sum(hi, (r * c) / (2.0 - c) - lo)
+    return k, s, se
+
+
+@jit
+def _exp_kernel(x, xl):
+    """``exp(x + xl)`` for finite ``x`` inside the thresholds, ``|xl|`` below an ulp of ``x``."""
+    if abs(x) < _TWOM28 and xl == 0.0:
+        return 1.0 + x
+    k, s, se = _exp_parts(x, xl)
     y, ye = _fast_two_sum(1.0, s)
     y = y + (ye + se)
     if k == 0:
@@ -1044,80 +1052,15 @@ def hypot(x, y):
 
 
 # ---------------------------------------------------------------------------------------------
-# tanh (fdlibm s_tanh.c on s_expm1.c)
-
-_Q1 = -3.33333333333331316428e-02
-_Q2 = 1.58730158725481460165e-03
-_Q3 = -7.93650757867487942473e-05
-_Q4 = 4.00821782732936239552e-06
-_Q5 = -2.01099218183624371326e-07
-_EXPM1_BIG = _hw(0x4043687A)  # |x| >= 56 ln2
-_TWOM54 = 5.551115123125783e-17
-
-
-@jit
-def _expm1(x):
-    """``exp(x) - 1`` (fdlibm s_expm1.c) for finite ``x <= 709.78``."""
-    ax = abs(x)
-    if ax >= _EXPM1_BIG and x < 0.0:
-        return -1.0
-    if ax >= _HALF_LN2:
-        if ax < _THREE_HALF_LN2:
-            if x > 0.0:
-                hi = x - _LN2_HI
-                lo = _LN2_LO
-                k = 1
-            else:
-                hi = x + _LN2_HI
-                lo = -_LN2_LO
-                k = -1
-        else:
-            k = int(_INVLN2 * x + (0.5 if x > 0.0 else -0.5))
-            t = float(k)
-            hi = x - t * _LN2_HI
-            lo = t * _LN2_LO
-        x = hi - lo
-        c = (hi - x) - lo
-    elif ax < _TWOM54:
-        return x
-    else:
-        k = 0
-        c = 0.0
-    hfx = 0.5 * x
-    hxs = x * hfx
-    r1 = 1.0 + hxs * (_Q1 + hxs * (_Q2 + hxs * (_Q3 + hxs * (_Q4 + hxs * _Q5))))
-    t = 3.0 - r1 * hfx
-    e = hxs * ((r1 - t) / (6.0 - x * t))
-    if k == 0:
-        return x - (x * e - hxs)
-    e = x * (e - c) - c
-    e = e - hxs
-    if k == -1:
-        return 0.5 * (x - e) - 0.5
-    if k == 1:
-        if x < -0.25:
-            return -2.0 * (e - (x + 0.5))
-        return 1.0 + 2.0 * (x - e)
-    if k <= -2 or k > 56:
-        y = 1.0 - (e - x)
-        if k == 1024:
-            y = y * 2.0 * _TWO1023
-        else:
-            y = y * _pow2(k)
-        return y - 1.0
-    if k < 20:
-        t = 1.0 - _pow2(-k)
-        y = t - (e - x)
-        return y * _pow2(k)
-    t = _pow2(-k)
-    y = x - (e + t)
-    y = y + 1.0
-    return y * _pow2(k)
+# tanh: -expm1(-2|x|) / (2 + expm1(-2|x|)) in double-double
 
 
 @jit
 def tanh(x):
-    """Hyperbolic tangent, the same bits everywhere.
+    """Hyperbolic tangent, the same bits everywhere (nearly correctly rounded).
+
+    ``t = expm1(-2|x|)`` in double-double (the reduction of :func:`exp`, its last sum kept in two
+    parts), then ``-t / (2 + t)`` with the quotient corrected by its remainder.
 
     Parameters
     ----------
@@ -1126,8 +1069,8 @@ def tanh(x):
     Returns
     -------
     float
-        ``tanh(x)``; ``±0`` and subnormals are returned as they are, ``±1`` at ``±inf`` and for
-        ``|x| >= 22``, NaN for NaN.
+        ``tanh(x)``; ``±0`` and ``|x| < 2**-28`` (subnormals included) are returned as they are, ``±1``
+        at ``±inf`` and for ``|x| >= 22``, NaN for NaN.
 
     Examples
     --------
@@ -1142,13 +1085,20 @@ def tanh(x):
         return 1.0 if x > 0.0 else -1.0
     if ax < _TWOM28:
         return x
-    if ax >= 1.0:
-        t = _expm1(2.0 * ax)
-        z = 1.0 - 2.0 / (t + 2.0)
+    k, s, se = _exp_parts(-2.0 * ax, 0.0)  # exp(-2|x|) = 2**k (1 + s + se), -64 <= k <= 0
+    if k == 0:
+        t, tl = s, se
     else:
-        t = _expm1(-2.0 * ax)
-        z = -t / (t + 2.0)
-    return z if x >= 0.0 else -z
+        p = _pow2(k)
+        u, ul = _fast_two_sum(-1.0, p)  # 2**k - 1 in two parts (one below k = -53)
+        t, tl = _two_sum(u, p * s)  # no cancellation: |s| < 0.42
+        tl = tl + (ul + p * se)
+    d, dl = _fast_two_sum(2.0, t)  # 2 + t, |t| < 1
+    dl = dl + tl
+    q = -t / d
+    pq, pe = _two_prod(q, d)
+    q = q + (((-t - pq) - pe) - (tl + q * dl)) / d  # the remainder -t - q (d + dl), over d
+    return q if x > 0.0 else -q
 
 
 # ---------------------------------------------------------------------------------------------
