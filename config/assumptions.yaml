@@ -391,6 +391,22 @@
   range:
     kind: none
     reason: A statistical resolution setting of the verdicts, not a modelling choice.
+- key: verdicts.practical_band
+  source: assumption
+  value: 0.05
+  read_by: paper_check
+  reason: >-
+    Practical-equivalence band of the comparative verdicts, read from this entry by paper_check (its one source; not
+    a key of config.yaml: it changes no run): a comparison whose ratio AFHSM / SM lies within [1/1.05, 1.05] is
+    EQUIVALENT, a practical tie, beside the numerical tie rule (tie_rule, paper_check/claims.yaml). 5 % on a ratio is
+    a common engineering convention for "no practical difference": below what a control engineer reading two
+    torque or error traces would call a difference (the paper prints no performance numbers, only figures, whose
+    spread could set it). The headline numbers were already known when the band was added (issue 30); the value is a
+    convention fixed before the band's verdicts were computed, not chosen from them, and it is not retuned to move a
+    verdict.
+  range:
+    kind: none
+    reason: A convention of the verdicts (how large a difference must be to count), not a modelling choice.
 - key: verdicts.control_rates_hz
   source: assumption
   reason: >-

@@ -17,6 +17,7 @@ $defs:
   status: {enum: [reproduced, not_reproduced, inconclusive, not_checkable, consistent, inconsistent,
                   not_exercised]}
   number: {type: number}
+  practical_status: {enum: [reproduced, not_reproduced, inconclusive, not_checkable, equivalent]}
 properties:
   schema_version: {const: 2}
   controllers: {$ref: "#/$defs/names", minItems: 2}
@@ -30,6 +31,16 @@ properties:
     properties:
       safety_factor: {type: number, minimum: 1}
       rationale: {$ref: "#/$defs/text"}
+  findings:
+    type: array
+    minItems: 1
+    items:
+      type: object
+      additionalProperties: false
+      required: [id, sentence]
+      properties:
+        id: {type: string, pattern: "^[a-z][a-z0-9-]*$"}
+        sentence: {$ref: "#/$defs/text"}
   claims:
     type: array
     minItems: 1
@@ -87,3 +98,9 @@ properties:
             - {type: object, minProperties: 1, additionalProperties: {$ref: "#/$defs/status"}}
         reason: {$ref: "#/$defs/text_or_map"}
         evidence: {$ref: "#/$defs/text_or_map"}
+        finding: {type: string, pattern: "^[a-z][a-z0-9-]*$"}
+        expected_practical:
+          oneOf:
+            - {$ref: "#/$defs/practical_status"}
+            - {type: object, minProperties: 1, additionalProperties: {$ref: "#/$defs/practical_status"}}
+        practical_reason: {$ref: "#/$defs/text_or_map"}

@@ -41,14 +41,40 @@
 #   rationale       why a threshold has its value (required for threshold relations)
 #   expected        the recorded status, one value or a mapping scenario -> value
 #                   (scenarios left out take reproduced / consistent)
+#   expected_practical  (claims only) the recorded status under the practical band (below):
+#                   one value or a mapping scenario -> value; scenarios left out take the
+#                   scenario's `expected`.  Values: those of `expected`, or equivalent
+#   practical_reason    required for every scenario whose expected_practical differs from its
+#                   expected: why (text or mapping scenario -> text)
+#   finding         (claims only) the id of the finding the claim belongs to (`findings`)
 #   reason          required for every scenario recorded with another status: why
 #   evidence        required likewise: the numbers / figures that show it
 #                   (`reason` and `evidence` may be mappings scenario -> text; a
 #                   mapping may only name scenarios the entry judges)
 #
+# Practical band.  Beside the numerical tie rule, every comparative verdict has a second
+# status under a practical-equivalence band b, declared in config/assumptions.yaml (entry
+# verdicts.practical_band, with its reason; paper-check --assumptions names another file):
+# a metric whose margin (the ratio lhs / rhs of the relation, AFHSM / SM) lies within
+# [1 / (1 + b), 1 + b] is EQUIVALENT (a practical tie: not reproduced as lower / higher);
+# outside it the relation decides, as under the numerical rule.  The band re-judges the
+# comparisons the numerical rule resolves: a numerical tie stays inconclusive.  Per row:
+# not_reproduced if a resolved metric fails outside the band, else inconclusive if a
+# metric is a numerical tie, else equivalent if a metric lies inside the band, else
+# reproduced.  The verdict's `margin` is its least
+# favourable metric's ratio (the largest for <, <=; the smallest for >, >=).  The two
+# statuses are reported side by side, never pooled.
+#
+# Findings.  The headline counts findings, not rows: the rows that share one mechanism
+# are one finding (`findings` below, `finding:` per claim).  A finding's status, under
+# each band apart: not_checkable if every member row is not_checkable; else, over its
+# checkable member rows, holds if every one is reproduced, fails if none is, mixed
+# otherwise (an equivalent or inconclusive row is not reproduced).
+#
 # The gate (`python -m paper_check --gate`) fails when a status differs from the one
-# recorded here (outcome failed, xpass or changed); --strict also fails on every
-# claim that is not reproduced.
+# recorded here (outcome failed, xpass or changed), under the numerical rule against
+# `expected` and under the practical band against `expected_practical`; --strict also
+# fails on every claim that is not reproduced (numerical rule).
 #
 # Expected statuses are NOT decided in advance: every entry is recorded with the
 # positive status until the full pipeline has run; a deviation is then recorded with
@@ -75,10 +101,25 @@ tie_rule:
     errors scale with dt), so it is a ranged physical choice, reported in
     results/tables/control_rate.csv, never a tolerance.
 
+findings:
+  - id: errors-position
+    sentence: AFHSM's x and y tracking errors are below SM's.
+  - id: errors-heading
+    sentence: AFHSM's heading error is below SM's.
+  - id: errors-bound
+    sentence: AFHSM keeps the post-transient position and heading errors within a narrower bound than SM.
+  - id: heading-overshoot
+    sentence: SM overshoots or oscillates during trajectory correction, AFHSM does not.
+  - id: effort
+    sentence: >-
+      AFHSM needs less control effort than SM (lower RMS and peak torques, less control energy, less
+      chattering); one mechanism: under the fair gain rule AFHSM's switching gain is about half of SM's.
+
 claims:
   # ------------------------------------------------------------------ tracking errors
   - id: errors-position
     kind: claim
+    finding: errors-position
     title: AFHSM x and y tracking errors are below SM's
     paper:
       - where: Abstract
@@ -125,6 +166,7 @@ claims:
 
   - id: errors-heading
     kind: claim
+    finding: errors-heading
     title: AFHSM heading error is below SM's
     paper:
       - where: Abstract
@@ -140,6 +182,13 @@ claims:
     scenarios: [triangle, convex]
     relation: {lhs: afhsm, op: "<", rhs: sm}
     expected: {triangle: not_reproduced, convex: reproduced}
+    expected_practical: {convex: equivalent}
+    practical_reason:
+      convex: >
+        AFHSM's heading RMS is 1.9 % below SM's (ratio 0.981: 0.241 vs 0.246 mrad), beyond the
+        numerical tie limit but inside the 5 % practical band (config/assumptions.yaml
+        verdicts.practical_band): a practical tie, not a lower heading error.  On the triangle the
+        ratio, 1.052, lies just outside the band, so it stays not reproduced under both rules.
     reason:
       triangle: >
         The heading RMS of scenario 1 is dominated by the 45 deg initial heading error
@@ -158,6 +207,7 @@ claims:
 
   - id: errors-bound
     kind: claim
+    finding: errors-bound
     title: AFHSM keeps the post-transient error within a narrower bound than SM
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 7-9"
@@ -207,6 +257,7 @@ claims:
 
   - id: heading-overshoot
     kind: claim
+    finding: heading-overshoot
     checkable: false
     title: SM overshoots or oscillates during trajectory correction, AFHSM does not
     paper:
@@ -231,6 +282,7 @@ claims:
   # ------------------------------------------------------------------ torque demand
   - id: torque-rms
     kind: claim
+    finding: effort
     title: AFHSM RMS control torques are below SM's
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 10-12"
@@ -254,6 +306,7 @@ claims:
 
   - id: torque-peak
     kind: claim
+    finding: effort
     title: AFHSM peak control torques are below SM's
     paper:
       - where: "Sec. 4.3.1 (scenario 1), Figs 10-12"
@@ -273,6 +326,7 @@ claims:
 
   - id: energy
     kind: claim
+    finding: effort
     title: AFHSM control energy (integral of squared wheel torques) is below SM's
     paper:
       - where: Abstract
@@ -298,6 +352,7 @@ claims:
   # ------------------------------------------------------------------ smoothness
   - id: smoothness
     kind: claim
+    finding: effort
     title: AFHSM torques chatter less than SM's (lower total variation)
     paper:
       - where: Abstract

@@ -33,12 +33,23 @@ from .inputs import (
     load_claims,
     load_yaml,
     read_csv_rows,
+    read_practical_band,
     read_resolution_csv,
     read_summary_csv,
     unjudged_rows,
 )
-from .render import render_text, totals_text
-from .verdicts import BAD_OUTCOMES, count_outcomes, count_statuses, evaluate, exit_code, outcome_of
+from .render import headline_text, render_text, totals_text
+from .verdicts import (
+    BAD_OUTCOMES,
+    count_findings,
+    count_outcomes,
+    count_practical,
+    count_statuses,
+    evaluate,
+    exit_code,
+    findings,
+    outcome_of,
+)
 
 __all__ = ["DEFAULT_CLAIMS", "check_files", "write_json_atomic", "build_report", "main"]
 
@@ -47,6 +58,8 @@ DEFAULT_CLAIMS = Path(__file__).resolve().with_name("claims.yaml")
 DEFAULT_SUMMARY = Path("results/tables/summary.csv")
 DEFAULT_CONFIG = Path("config/config.yaml")
 DEFAULT_JSON = Path("results/paper_check.json")
+#: the checkout's declared assumptions: the one source of the practical band (verdicts.practical_band)
+DEFAULT_ASSUMPTIONS = Path(__file__).resolve().parents[1] / "config" / "assumptions.yaml"
 
 
 def check_files(
@@ -57,19 +70,25 @@ def check_files(
     resolution: str | Path | None = None,
     equal_gain: str | Path | None = None,
     summary_saturation: str | Path | None = None,
+    assumptions: str | Path | None = DEFAULT_ASSUMPTIONS,
 ) -> list[dict]:
-    """Load the input files and return the verdicts (see ``evaluate``).
+    """Load the input files and return the verdicts (see ``evaluate``); ``assumptions``: the file
+    declaring the practical band (None: no practical statuses).
 
     Raises
     ------
     InputError
         A file is missing or malformed.
     """
-    return _check(summary, claims, config, resolution, equal_gain, summary_saturation)[0]
+    band = read_practical_band(assumptions, _display_path(assumptions)) if assumptions is not None else None
+    return _check(summary, claims, config, resolution, equal_gain, summary_saturation, band=band)[0]
 
 
-def _check(summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None, claims_lock=None):
-    """Verdicts, the summary rows no entry judges and the claims lock (None: an unlocked claims file)."""
+def _check(
+    summary, claims, config, resolution=None, equal_gain=None, summary_saturation=None, claims_lock=None, band=None
+):
+    """Verdicts, the summary rows no entry judges and the claims lock (None: an unlocked claims file);
+    ``band``: the practical band of :func:`paper_check.inputs.read_practical_band` (None: none)."""
     rows = read_summary_csv(summary)  # cheap checks first: claims import afhsm (numba)
     tables = {}
     if summary_saturation is not None:
@@ -92,6 +111,7 @@ def _check(summary, claims, config, resolution=None, equal_gain=None, summary_sa
         summary_name=_display_path(summary),
         claims_name=_display_path(claims),
         config_name=_display_path(config),
+        practical_band=None if band is None else band["value"],
     )
     unjudged = {}
     for data, data_rows in [("paper", rows), *tables.items()]:
@@ -135,14 +155,21 @@ def build_report(
     unjudged: dict | None = None,
     tie_rule: dict | None = None,
     runs=(),
+    band: dict | None = None,
+    claims: dict | None = None,
 ) -> dict:
     """The JSON document: inputs (path + sha256), counts, exit status and verdicts.
 
     ``counts`` counts the comparative claims only, by status; the consistency checks
     are counted apart in ``consistency_counts``; ``outcomes`` counts every row by
-    outcome.  Deterministic (no timestamp): the same inputs give a byte-identical file.
+    outcome.  Beside them, never pooled: ``practical_band`` (value, key, path, reason),
+    ``counts_practical`` (the comparative rows by status under the band), ``findings``
+    (rows sharing one mechanism, with their members, margins and both statuses) and
+    ``counts_findings`` / ``counts_findings_practical``.  Deterministic (no timestamp):
+    the same inputs give a byte-identical file.
     """
     code = exit_code(verdicts, strict=strict)
+    found = findings(verdicts, claims) if claims is not None else []
     return {
         "tool": "paper_check",
         "schema_version": 2,
@@ -154,6 +181,11 @@ def build_report(
         "consistency_counts": count_statuses(verdicts, "consistency"),
         "outcomes": count_outcomes(verdicts),
         "tie_rule": tie_rule,
+        "practical_band": band,
+        "counts_practical": count_practical(verdicts) if band is not None else None,
+        "findings": found,
+        "counts_findings": count_findings(found, "status"),
+        "counts_findings_practical": count_findings(found, "practical_status") if band is not None else None,
         "unjudged_rows": unjudged or {},
         "verdicts": verdicts,
         # the runs the summary and the figures come from: not judged here, recorded so that a
@@ -177,7 +209,7 @@ INPUT_NAMES = (
 
 
 def document(
-    inputs: dict, strict: bool, runs=(), made_by=None, config_sources=None
+    inputs: dict, strict: bool, runs=(), made_by=None, config_sources=None, assumptions=DEFAULT_ASSUMPTIONS
 ) -> tuple[dict, list[dict] | None, list[dict]]:
     """The verdicts JSON of ``inputs`` (name -> path or None): ``(doc, by_rule rows, verdicts)``.
 
@@ -185,7 +217,9 @@ def document(
     (:func:`recompute`): counts, labels, outcomes and the exit status all come from the
     input files and the claims, never from a stored field.  ``made_by`` is the spec of the
     code that made the results (:mod:`paper_check.made_by`; default: paper-check's own).
+    ``assumptions``: the file declaring the practical band (:data:`DEFAULT_ASSUMPTIONS`).
     """
+    band = read_practical_band(assumptions, _display_path(assumptions))
     verdicts, unjudged, lock = _check(
         inputs["summary"],
         inputs["claims"],
@@ -194,6 +228,7 @@ def document(
         inputs.get("equal_gain"),
         inputs.get("summary_saturation"),
         inputs.get("claims_lock"),
+        band=band,
     )
     if lock is not None and inputs.get("claims_lock") is None:
         inputs = {**inputs, "claims_lock": lock_path_for(inputs["claims"])}
@@ -219,7 +254,7 @@ def document(
         )
         rows = verdicts_by_rule(read_csv_rows(inputs["gain_rules"], "gain-rules"), claims, cfg, res)
         by_rule = _fair_is_headline(rows, verdicts, inputs["gain_rules"])
-    report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"], runs)
+    report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"], runs, band, claims)
     if by_rule is not None:
         report["by_rule"] = {"counts": counts_by_rule(by_rule), "rows": by_rule}
     if lock is not None:  # the fingerprint checked, and every deliberate change of the claims since the paper's
@@ -302,7 +337,18 @@ def recompute(path: str | Path) -> dict:
     made = _made_by.check(doc.get("made_by"), str(path), inputs["config"])
     spec, sources = made["code"], made.get("config_sources")
     # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
-    again = json.loads(json.dumps(document(inputs, strict, [Path(p) for p in runs], spec, sources)[0], allow_nan=False))
+    band = doc.get("practical_band")
+    if not isinstance(band, dict) or not isinstance(band.get("path"), str):
+        raise InputError(
+            f"{path}: field 'practical_band' must be an object with a 'path' (made before the band: rerun)"
+        )
+    if not Path(band["path"]).is_file():
+        raise InputError(f"{path}: the practical band's file {band['path']} is missing")
+    again = json.loads(
+        json.dumps(
+            document(inputs, strict, [Path(p) for p in runs], spec, sources, Path(band["path"]))[0], allow_nan=False
+        )
+    )
     diff = _first_difference(doc, again)
     if diff:
         raise InputError(f"{path}: field '{diff}' differs from its recomputation from the recorded inputs")
@@ -398,6 +444,13 @@ def _parser() -> argparse.ArgumentParser:
         help='the config files the run merged and its --config values ({"files": [...], "overrides": {...}}; the '
         "pipeline gives it): recorded in made_by, and the gate checks that they still give the config judged",
     )
+    p.add_argument(
+        "--assumptions",
+        type=Path,
+        default=DEFAULT_ASSUMPTIONS,
+        help="declared assumptions holding the practical-equivalence band (entry verdicts.practical_band; "
+        "default: the checkout's config/assumptions.yaml)",
+    )
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, help=f"verdicts JSON to write (default: {DEFAULT_JSON})")
     p.add_argument(
         "--strict",
@@ -466,6 +519,15 @@ def gate(path: Path) -> int:
                 f"outcome {v['outcome']!r} but status {v['status']!r} vs "
                 f"expected {v['expected']!r} gives {want!r}",
             )
+        if v.get("practical_status") is not None:
+            want_p = outcome_of(str(v["practical_status"]), str(v.get("expected_practical")))
+            if v.get("practical_outcome") != want_p:
+                raise _gate_error(
+                    path,
+                    f"verdicts[{i}] ({v['claim']} / {v['scenario']}): recorded practical_outcome "
+                    f"{v.get('practical_outcome')!r} but practical_status {v['practical_status']!r} vs "
+                    f"expected_practical {v.get('expected_practical')!r} gives {want_p!r}",
+                )
         if v["ok"] is not (v["status"] == v["expected"]):
             raise _gate_error(
                 path,
@@ -486,6 +548,12 @@ def gate(path: Path) -> int:
             print(
                 f"paper_check: {v['outcome']}: {v['claim']} [{v['scenario']}] status "
                 f"{v['status']}, recorded {v['expected']}",
+                file=sys.stderr,
+            )
+        if v.get("practical_outcome") in BAD_OUTCOMES:
+            print(
+                f"paper_check: practical band {v['practical_outcome']}: {v['claim']} [{v['scenario']}] "
+                f"practical_status {v['practical_status']}, recorded {v['expected_practical']}",
                 file=sys.stderr,
             )
     print(f"paper_check gate: exit {code} ({'FAIL' if code else 'OK'}), from {path}")
@@ -537,7 +605,7 @@ def _main(argv: list[str]) -> int:
         spec = _made_by.parse_spec(args.made_by) if args.made_by is not None else None
         sources = _made_by.parse_sources(args.config_sources) if args.config_sources is not None else None
         report, by_rule, verdicts = document(
-            {k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs, spec, sources
+            {k: getattr(args, k) for k in INPUT_NAMES}, args.strict, args.runs, spec, sources, args.assumptions
         )
         unjudged = report["unjudged_rows"]
     except Exception as exc:
@@ -549,7 +617,7 @@ def _main(argv: list[str]) -> int:
 
         atomic_write_text(args.by_rule_csv, by_rule_csv(by_rule))
     write_json_atomic(report, args.json)
-    print(render_text(verdicts))
+    print(render_text(verdicts, report))
     if by_rule is not None:
         print(
             "\nComparative claims per gain rule (never pooled): "
@@ -570,10 +638,11 @@ def _main(argv: list[str]) -> int:
         )
     print()
     print(f"Totals: {totals_text(verdicts)}")
+    print(f"Headline (never pooled): {headline_text(report)}")
     code = report["exit_code"]
     if code and args.strict and not any(v["outcome"] in BAD_OUTCOMES for v in verdicts):
         why = "--strict: every claim must be reproduced"
     else:
-        why = "a status differs from the claims file" if code else "all statuses as recorded"
+        why = "a status differs from the claims file" if code else "all statuses as recorded (both bands)"
     print(f"Result: {'FAIL' if code else 'OK'} (exit {code}; {why}); JSON: {args.json}")
     return 0 if args.no_fail else code

@@ -2,8 +2,10 @@
 
 What is judged in a claims file is a small part of it: per entry its kind, the table it
 is judged on, whether it is checkable, the metrics, the scenarios, the relation (lhs, op,
-rhs -- a controller, a threshold or a config key -- and unit), the exercise condition
-and the expected status per scenario; for the document the controllers, which one is
+rhs -- a controller, a threshold or a config key -- and unit), the exercise condition,
+the expected status per scenario under the numerical rule and under the practical band
+(``expected_practical``), and the finding the claim is counted in (``finding``: the
+grouping of the headline); for the document the controllers, which one is
 proposed and which the baseline (the direction of every ratio) and the tie rule's safety
 factor.  The prose (titles, quotes, interpretation, reasons, evidence) is not judged.
 
@@ -79,6 +81,9 @@ def judged_content(doc: Mapping) -> dict:
                 "unit": rel.get("unit"),
                 "exercised_by": c.get("exercised_by"),
                 "expected": dict(c["expected"]),
+                # the practical band's recorded status and the finding the row is counted in
+                "expected_practical": None if c.get("expected_practical") is None else dict(c["expected_practical"]),
+                "finding": c.get("finding"),
             }
         )
     document = _canon(

@@ -29,6 +29,9 @@ __all__ = [
     "unjudged_rows",
     "read_resolution_csv",
     "read_csv_rows",
+    "read_practical_band",
+    "PRACTICAL_BAND_KEY",
+    "PRACTICAL_VALUES",
 ]
 
 #: admissible values of an entry's ``expected`` field (or of its per-scenario values), per kind
@@ -37,6 +40,10 @@ EXPECTED_BY_KIND = {
     "consistency": ("consistent", "inconsistent", "not_exercised"),
 }
 EXPECTED_VALUES = EXPECTED_BY_KIND["claim"] + EXPECTED_BY_KIND["consistency"]
+#: admissible values of a claim's ``expected_practical``: a claim's statuses and the practical tie
+PRACTICAL_VALUES = EXPECTED_BY_KIND["claim"] + ("equivalent",)
+#: the entry of config/assumptions.yaml that declares the practical-equivalence band
+PRACTICAL_BAND_KEY = "verdicts.practical_band"
 #: statuses that are not the positive one and so need a recorded reason and evidence
 _NEEDS_REASON = ("not_reproduced", "inconclusive", "not_checkable", "inconsistent", "not_exercised")
 #: comparison operators a relation may use
@@ -136,6 +143,7 @@ def validate_claims(doc: Any, name: str = "claims") -> ValidatedClaims:
             raise InputError(f"{name}: duplicate claim id {c['id']!r}")
         seen.add(c["id"])
         out.append(c)
+    findings = _validate_findings(doc.get("findings"), out, name)
     return ValidatedClaims(
         {
             "proposed": proposed,
@@ -147,8 +155,36 @@ def validate_claims(doc: Any, name: str = "claims") -> ValidatedClaims:
                 "safety_factor": float(tie["safety_factor"]),
                 "rationale": " ".join(str(tie["rationale"]).split()),
             },
+            "findings": findings,
         }
     )
+
+
+def _validate_findings(declared: Any, claims: list[dict], name: str) -> list[dict]:
+    """The findings ``[{id, sentence}]``: the declared ones (each comparative claim names one in
+    ``finding``), or, when none are declared, one per claim (its id
+    and title)."""
+    comparative = [c for c in claims if c["kind"] == "claim"]
+    if declared is None:
+        for c in comparative:
+            if c.get("finding") is not None:
+                raise InputError(
+                    f"{name}: claim {c['id']!r} names finding {c['finding']!r} but no 'findings' are declared"
+                )
+            c["finding"] = c["id"]
+        return [{"id": c["id"], "sentence": " ".join(c["title"].split())} for c in comparative]
+    out, ids = [], []
+    for f in declared:
+        if f["id"] in ids:
+            raise InputError(f"{name}: duplicate finding id {f['id']!r}")
+        ids.append(f["id"])
+        out.append({"id": f["id"], "sentence": " ".join(str(f["sentence"]).split())})
+    for c in comparative:
+        if c.get("finding") is None:
+            raise InputError(f"{name}: claim {c['id']!r} has no 'finding' (one of {ids})")
+        if c["finding"] not in ids:
+            raise InputError(f"{name}: claim {c['id']!r} names finding {c['finding']!r}, not one of {ids}")
+    return out  # a declared finding without a member claim is listed nowhere (paper_check.verdicts.findings)
 
 
 #: the JSON Schema of the claims file (structure; cross-references are checked in code)
@@ -235,6 +271,7 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
     )
     if not c["checkable"] and set(c["expected"].values()) != {"not_checkable"}:
         raise InputError(f"{where}: a claim with 'checkable: false' is expected not_checkable")
+    _validate_practical(claim, c, where)
     flagged = [s for s, v in c["expected"].items() if v in _NEEDS_REASON]
     for key in ("reason", "evidence"):
         val = claim.get(key)
@@ -252,6 +289,46 @@ def _validate_claim(claim: Any, index: int, ctx: dict) -> dict:
                     f"a non-empty '{key}'" + (f" entry for {s!r}" if isinstance(val, Mapping) else "")
                 )
     return c
+
+
+def _validate_practical(claim: Mapping, c: dict, where: str) -> None:
+    """``finding``, ``expected_practical`` (default: ``expected``) and ``practical_reason`` of a
+    claim; a consistency check has none of them (``finding`` and ``expected_practical`` None)."""
+    if c["kind"] != "claim":
+        for key in ("finding", "expected_practical", "practical_reason"):
+            if key in claim:
+                raise InputError(f"{where}: '{key}' belongs to a comparative claim, not a consistency check")
+        c["finding"], c["expected_practical"] = None, None
+        return
+    c["finding"] = claim.get("finding")
+    raw = claim.get("expected_practical", {})
+    if isinstance(raw, str):
+        raw = {s: raw for s in c["scenarios"]}
+    for s, v in raw.items():
+        if s not in c["scenarios"]:
+            raise InputError(
+                f"{where}: 'expected_practical' names scenario {s!r}, not in the claim's scenarios {c['scenarios']}"
+            )
+        if v not in PRACTICAL_VALUES:
+            raise InputError(f"{where}: expected_practical value {v!r} for {s!r} is not one of {PRACTICAL_VALUES}")
+    c["expected_practical"] = {s: raw.get(s, c["expected"][s]) for s in c["scenarios"]}
+    if not c["checkable"] and set(c["expected_practical"].values()) != {"not_checkable"}:
+        raise InputError(f"{where}: a claim with 'checkable: false' is expected_practical not_checkable")
+    val = claim.get("practical_reason")
+    if isinstance(val, Mapping):
+        extra = sorted(set(map(str, val)) - set(c["scenarios"]))
+        if extra:
+            raise InputError(
+                f"{where}: 'practical_reason' names scenario(s) {extra} that the claim does not judge ({c['scenarios']})"
+            )
+    for s in c["scenarios"]:
+        if c["expected_practical"][s] != c["expected"][s]:
+            text = val.get(s) if isinstance(val, Mapping) else val
+            if not _text(text):
+                raise InputError(
+                    f"{where}: scenario {s!r} is recorded {c['expected'][s]} under the numerical rule and "
+                    f"{c['expected_practical'][s]} under the practical band: it needs a 'practical_reason'"
+                )
 
 
 def _validate_exercised(ex: Any, where: str, known: tuple[str, ...]) -> dict:
@@ -536,6 +613,34 @@ def _unique_rows(reader: csv.DictReader, key: tuple[str, ...], where: str, blank
     except InputFileError as exc:
         raise InputError(f"{where}: {exc}") from None
     return rows
+
+
+# --------------------------------------------------------------------------- practical band
+def read_practical_band(path: str | Path, shown: str | None = None) -> dict:
+    """The practical-equivalence band declared in ``path`` (config/assumptions.yaml, entry
+    :data:`PRACTICAL_BAND_KEY`): ``{"value", "key", "path", "reason"}``.
+
+    The one source of the band: a finite number > 0 (a relative margin on a ratio), with its
+    reason.  A missing file or entry, a value that is not such a number or an entry without a
+    reason is an :class:`InputError` naming the file.
+    """
+    shown = shown or str(path)
+    entries = load_yaml(path, "assumptions")
+    if not isinstance(entries, list):
+        raise InputError(f"assumptions file {shown}: must be a list of entries {{key, source, reason, ...}}")
+    mine = [e for e in entries if isinstance(e, Mapping) and e.get("key") == PRACTICAL_BAND_KEY]
+    if len(mine) != 1:
+        raise InputError(
+            f"assumptions file {shown}: {len(mine)} entries {PRACTICAL_BAND_KEY!r} (the practical-equivalence "
+            "band of the verdicts); exactly one is needed"
+        )
+    e = mine[0]
+    val = e.get("value")
+    if not _is_number(val) or not float(val) > 0:
+        raise InputError(f"assumptions file {shown}: {PRACTICAL_BAND_KEY} value {val!r} must be a finite number > 0")
+    if not _text(e.get("reason")):
+        raise InputError(f"assumptions file {shown}: {PRACTICAL_BAND_KEY} needs its 'reason'")
+    return {"value": float(val), "key": PRACTICAL_BAND_KEY, "path": shown, "reason": " ".join(str(e["reason"]).split())}
 
 
 # --------------------------------------------------------------------------- config

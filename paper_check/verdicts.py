@@ -37,6 +37,15 @@ xpass           differs: the record says a deviation, the run reproduces
 changed         differs in another way (e.g. recorded inconclusive, now decisive)
 ==============  =====================================================================
 
+Practical band.  With a band ``b`` (``config/assumptions.yaml`` entry
+``verdicts.practical_band``, :func:`paper_check.inputs.read_practical_band`) every
+comparative verdict also gets a ``practical_status``: a metric whose ratio lies within
+``[1/(1+b), 1+b]`` is ``equivalent`` (a practical tie), outside it the relation decides
+(:func:`practical_status_of`); its ``margin`` is the least favourable metric's ratio.  The
+practical status is gated against ``expected_practical`` (``practical_outcome``), beside,
+never pooled with, the numerical one.  Rows that share one mechanism form one *finding*
+(:func:`findings`): holds / mixed / fails under each band.
+
 Attribution.  Given the equal-gain table (both controllers at SM's gamma and at
 AFHSM's gamma, ``results/tables/equal_gain.csv``), each comparative verdict also
 gets the verdict at each equal gain and a one-line ``cause``: the switching gain
@@ -66,10 +75,21 @@ __all__ = [
     "relation_text",
     "attribute",
     "judge_ratio",
+    "PRACTICAL_STATUSES",
+    "FINDING_STATUSES",
+    "practical_status_of",
+    "finding_status",
+    "findings",
+    "count_findings",
+    "count_practical",
 ]
 
 CLAIM_STATUSES = ("reproduced", "not_reproduced", "inconclusive", "not_checkable")
 CONSISTENCY_STATUSES = ("consistent", "inconsistent", "not_exercised")
+#: statuses of a comparative row under the practical band (``equivalent``: a practical tie)
+PRACTICAL_STATUSES = ("reproduced", "not_reproduced", "equivalent", "inconclusive", "not_checkable")
+#: statuses of a finding (:func:`finding_status`)
+FINDING_STATUSES = ("holds", "mixed", "fails", "not_checkable")
 STATUS_LABELS = {
     "reproduced": "REPRODUCED",
     "not_reproduced": "NOT REPRODUCED",
@@ -78,6 +98,7 @@ STATUS_LABELS = {
     "consistent": "CONSISTENT",
     "inconsistent": "INCONSISTENT",
     "not_exercised": "NOT EXERCISED",
+    "equivalent": "EQUIVALENT (within the practical band)",
 }
 LABELS = {
     "passed": "as recorded",
@@ -122,6 +143,7 @@ def evaluate(
     summary_name: str = "summary",
     claims_name: str = "claims",
     config_name: str = "config",
+    practical_band: float | None = None,
 ) -> list[dict]:
     """Verdicts of every entry in every one of its scenarios.
 
@@ -144,6 +166,10 @@ def evaluate(
     tables : mapping, optional
         Further summary tables by data name (e.g. ``{"saturation": rows}``); an entry
         whose ``data`` table is not given is skipped.
+    practical_band : float, optional
+        The practical-equivalence band ``b`` (declared in config/assumptions.yaml); with it
+        every comparative row gets ``practical_status`` and ``practical_outcome`` (without
+        it they are None).  ``margin`` is recorded either way.
 
     Returns
     -------
@@ -171,9 +197,11 @@ def evaluate(
         threshold = _threshold(claim["relation"]["rhs"], config, config_name)
         for scenario in claim["scenarios"]:
             values = {c: indexed[claim["data"]][(scenario, c)] for c in doc["controllers"]}
-            v = _verdict(claim, scenario, values, threshold, doc, resolution, tie["safety_factor"])
+            v = _verdict(claim, scenario, values, threshold, doc, resolution, tie["safety_factor"], practical_band)
             if eq is not None and claim["kind"] == "claim" and claim["checkable"]:
-                v["equal_gain"], v["cause"] = attribute(claim, scenario, v, eq, doc, resolution, tie["safety_factor"])
+                v["equal_gain"], v["cause"] = attribute(
+                    claim, scenario, v, eq, doc, resolution, tie["safety_factor"], practical_band
+                )
             verdicts.append(v)
     return verdicts
 
@@ -236,6 +264,106 @@ def judge_ratio(ratio: float, tie_limit: float, op: str = "<") -> str:
     return _comparative_status([{"holds": holds, "tie": tie}])
 
 
+def _within(ratio: float | None, band: float) -> bool:
+    """``ratio`` inside the practical band ``[1/(1+band), 1+band]``."""
+    return ratio is not None and 1.0 / (1.0 + band) <= ratio <= 1.0 + band
+
+
+def practical_status_of(evidence: list[dict], band: float) -> str:
+    """Status of a comparative row under the practical band (per-metric ``evidence``).
+
+    The band re-judges the comparisons the numerical rule resolves: a numerical tie stays a
+    tie (inconclusive); a resolved metric inside the band is a practical tie (equivalent);
+    outside it the relation decides.  The row: not_reproduced if a resolved metric fails
+    outside the band, else inconclusive if a metric is a numerical tie, else equivalent if a
+    metric lies inside the band, else reproduced.
+    """
+    inside = [_within(e["ratio"], band) and not e.get("tie") for e in evidence]
+    if any(not e["holds"] and not e.get("tie") and not i for e, i in zip(evidence, inside, strict=True)):
+        return "not_reproduced"
+    if any(e.get("tie") for e in evidence):
+        return "inconclusive"
+    if any(inside):
+        return "equivalent"
+    return "reproduced"
+
+
+def _margin(evidence: list[dict], op: str) -> tuple[float | None, str | None]:
+    """The least favourable ratio lhs / rhs over the metrics and lhs controllers, and its metric
+    (the largest for ``<``, ``<=``; the smallest for ``>``, ``>=``); None when a ratio is undefined."""
+    pairs = [(ch["ratio"], e["metric"]) for e in evidence for ch in e["checks"]]
+    if not pairs or any(r is None for r, _m in pairs):
+        return None, None
+    return (max if op in ("<", "<=") else min)(pairs, key=lambda p: p[0])
+
+
+def finding_status(statuses: Iterable[str | None]) -> str | None:
+    """A finding's status from its member rows' statuses (one band): not_checkable when every
+    member is; else, over the checkable members, holds if every one is reproduced, fails if none
+    is, mixed otherwise.  None when a member has no status (no band given)."""
+    statuses = list(statuses)
+    if any(s is None for s in statuses):
+        return None
+    judged = [s for s in statuses if s != "not_checkable"]
+    if not judged:
+        return "not_checkable"
+    n = sum(s == "reproduced" for s in judged)
+    return "holds" if n == len(judged) else ("fails" if n == 0 else "mixed")
+
+
+def findings(verdicts: Iterable[Mapping], doc: Mapping) -> list[dict]:
+    """One entry per finding of the claims file: ``id``, ``sentence``, ``members`` (its rows: claim,
+    scenario, status, practical_status, margin, margin_metric, ratios), ``status`` and
+    ``practical_status`` (:func:`finding_status`).  Findings without a judged row are left out."""
+    doc = validate_claims(doc)
+    rows = [v for v in verdicts if v["kind"] == "claim"]
+    out = []
+    for f in doc["findings"]:
+        members = [
+            {
+                "claim": v["claim"],
+                "scenario": v["scenario"],
+                "status": v["status"],
+                "practical_status": v.get("practical_status"),
+                "margin": v.get("margin"),
+                "margin_metric": v.get("margin_metric"),
+                "ratios": {e["metric"]: e["ratio"] for e in v["metrics"]},
+            }
+            for v in rows
+            if v.get("finding") == f["id"]
+        ]
+        if not members:
+            continue
+        out.append(
+            {
+                "id": f["id"],
+                "sentence": f["sentence"],
+                "status": finding_status(m["status"] for m in members),
+                "practical_status": finding_status(m["practical_status"] for m in members),
+                "members": members,
+            }
+        )
+    return out
+
+
+def count_findings(items: Iterable[Mapping], key: str = "status") -> dict[str, int]:
+    """Number of findings per status (``key``: ``status`` or ``practical_status``)."""
+    counts = dict.fromkeys(FINDING_STATUSES, 0)
+    for f in items:
+        if f[key] is not None:
+            counts[f[key]] += 1
+    return counts
+
+
+def count_practical(verdicts: Iterable[Mapping]) -> dict[str, int]:
+    """Number of comparative rows per status under the practical band."""
+    counts = dict.fromkeys(PRACTICAL_STATUSES, 0)
+    for v in verdicts:
+        if v["kind"] == "claim" and v.get("practical_status") is not None:
+            counts[v["practical_status"]] += 1
+    return counts
+
+
 def _consistency_status(claim: Mapping, evidence: list[dict], values: Mapping) -> str:
     """consistent / inconsistent / not_exercised."""
     ex = claim.get("exercised_by")
@@ -254,6 +382,7 @@ def _verdict(
     doc: Mapping,
     resolution: Mapping | None,
     safety: float,
+    band: float | None = None,
 ) -> dict:
     """The verdict dict of one entry in one scenario.
 
@@ -262,7 +391,10 @@ def _verdict(
     as recorded), ``metrics`` (per-metric evidence, see :func:`_metric_evidence`),
     ``context`` (reported, not judged), ``paper`` (quotes), ``interpretation``,
     ``rationale``, ``reason``, ``evidence``; for claims also ``equal_gain`` and
-    ``cause`` when the equal-gain table was given.
+    ``cause`` when the equal-gain table was given.  Every row also has ``finding``, ``margin``,
+    ``margin_metric``, ``practical_status``, ``expected_practical``, ``practical_outcome``,
+    ``practical_ok`` and ``practical_label`` (None for a consistency check, and the practical
+    ones None without a band).
     """
     if claim["checkable"]:
         evidence = [
@@ -287,6 +419,17 @@ def _verdict(
         status = _consistency_status(claim, evidence, values)
     expected = claim["expected"][scenario]
     outcome = outcome_of(status, expected)
+    margin = margin_metric = practical = expected_p = outcome_p = None
+    if claim["kind"] == "claim":
+        expected_p = claim["expected_practical"][scenario]
+        if claim["checkable"]:
+            margin, margin_metric = _margin(evidence, claim["relation"]["op"])
+            if band is not None:
+                for e in evidence:
+                    e["equivalent"] = _within(e["ratio"], band) and not e.get("tie")
+        if band is not None:
+            practical = practical_status_of(evidence, band) if claim["checkable"] else "not_checkable"
+            outcome_p = outcome_of(practical, expected_p)
     ctx = {m: {c: values[c][m] for c in values} for m in claim["context_metrics"]}
     if claim.get("exercised_by"):
         m = claim["exercised_by"]["metric"]
@@ -303,6 +446,14 @@ def _verdict(
         "outcome": outcome,
         "label": STATUS_LABELS[status],
         "ok": status == expected,
+        "finding": claim.get("finding"),
+        "margin": margin,
+        "margin_metric": margin_metric,
+        "practical_status": practical,
+        "expected_practical": expected_p,
+        "practical_outcome": outcome_p,
+        "practical_ok": None if practical is None else practical == expected_p,
+        "practical_label": None if practical is None else STATUS_LABELS[practical],
         "metrics": evidence,
         "context": ctx,
         "paper": claim["paper"],
@@ -310,6 +461,7 @@ def _verdict(
         "rationale": _scenario_text(claim.get("rationale"), scenario),
         "reason": _scenario_text(claim.get("reason"), scenario),
         "evidence": _scenario_text(claim.get("evidence"), scenario),
+        "practical_reason": _scenario_text(claim.get("practical_reason"), scenario),
     }
 
 
@@ -403,6 +555,7 @@ def attribute(
     doc: Mapping,
     resolution: Mapping | None,
     safety: float,
+    band: float | None = None,
 ) -> tuple[dict, str]:
     """Verdicts at equal switching gain and the one-line cause of the fair verdict.
 
@@ -437,6 +590,8 @@ def attribute(
             ev.append(_metric_evidence(m, claim["relation"], vals, None, doc, r, safety))
             sources.add(source)
         out[src] = {"status": _comparative_status(ev), "ratios": {e["metric"]: e["ratio"] for e in ev}}
+        if band is not None:  # beside the numerical status, never in the cause (which is the numerical rule's)
+            out[src]["practical_status"] = practical_status_of(ev, band)
         if resolution is not None:
             out[src]["tie_limits"] = {e["metric"]: e.get("tie_limit") for e in ev}
             out[src]["resolution_from"] = " / ".join(sorted(s for s in sources if s))
@@ -506,12 +661,15 @@ def count_statuses(verdicts: Iterable[Mapping], kind: str) -> dict[str, int]:
 def exit_code(verdicts: Iterable[Mapping], strict: bool = False) -> int:
     """0 when every status is as recorded in the claims file, else 1.
 
+    Both bands are gated: the numerical status against ``expected`` (``outcome``) and the
+    practical one against ``expected_practical`` (``practical_outcome``, when a band was given).
+
     With ``strict`` every comparative claim must also be reproduced (a recorded
     deviation, tie or uncheckable claim gives 1) and every consistency check
     consistent.
     """
     for v in verdicts:
-        if v["outcome"] in BAD_OUTCOMES:
+        if v["outcome"] in BAD_OUTCOMES or v.get("practical_outcome") in BAD_OUTCOMES:
             return 1
         if strict and v["status"] not in _POSITIVE:
             return 1

@@ -117,13 +117,24 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert main(["--record-claims", "--claims", str(paper), "--reason", reason]) == 0
     assert "errors-position op" in capsys.readouterr().out
     lock = json.loads((paper.parent / "claims.lock.json").read_text())
-    assert lock["original"] == json.loads(LOCK.read_text())["fingerprint"] != lock["fingerprint"]
+    committed = json.loads(LOCK.read_text())  # its own change log (e.g. issue 30's practical band) comes first
+    assert lock["original"] == committed["original"] and committed["fingerprint"] != lock["fingerprint"]
     assert lock["changes"] == [
+        *committed["changes"],
         {
             "reason": reason,
-            "fields": {"errors-position": ["op", "expected.triangle", "expected.convex"]},
+            # expected_practical follows expected where the claim records no practical status of its own
+            "fields": {
+                "errors-position": [
+                    "op",
+                    "expected.triangle",
+                    "expected.convex",
+                    "expected_practical.triangle",
+                    "expected_practical.convex",
+                ]
+            },
             "fingerprint": lock["fingerprint"],
-        }
+        },
     ]
     # recording again changes nothing
     assert main(["--record-claims", "--claims", str(paper), "--reason", "nothing new here at all"]) == 0
@@ -131,9 +142,9 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     out = tmp_path / "out.json"
     capsys.readouterr()
     assert _evaluate(paper, out) == 0
-    assert f"Claims changed deliberately since the paper's record (paper_check/claims.lock.json): {reason}" in (
-        capsys.readouterr().out
-    )
+    shown = capsys.readouterr().out
+    assert "Claims changed deliberately since the paper's record (paper_check/claims.lock.json): " in shown
+    assert reason in shown
     doc = json.loads(out.read_text())
     assert doc["claims_lock"]["changes"] == lock["changes"] and doc["inputs"]["claims_lock"]["path"] == (
         "paper_check/claims.lock.json"
@@ -152,6 +163,11 @@ def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     from afhsm.render.html import render
     from afhsm.render.report import _verdicts
 
+    # a lock recorded afresh is its own original record, with an empty change log (the committed
+    # lock carries issue 30's recorded change, shown by the previous test)
+    (paper.parent / "claims.lock.json").unlink()
+    assert main(["--record-claims", "--claims", str(paper), "--reason", "a fresh original record"]) == 0
+    capsys.readouterr()
     out = tmp_path / "out.json"
     assert _evaluate(paper, out) == 0
     doc = json.loads(out.read_text())
@@ -170,7 +186,7 @@ def test_a_lock_edited_by_hand_is_refused(paper, capsys, tmp_path):
     # with every hash made consistent, the log must still say why the lock left the original
     doc = paper_check.load_claims(paper)
     fp = fingerprint.fingerprint(doc)
-    lock.update(fingerprint=fp["fingerprint"], document=fp["document"], claims=fp["claims"])
+    lock.update(fingerprint=fp["fingerprint"], document=fp["document"], claims=fp["claims"], changes=[])
     lock_p.write_text(json.dumps(lock))
     assert _evaluate(paper, tmp_path / "o.json") == 2
     assert "no change is recorded in 'changes'" in capsys.readouterr().err

@@ -52,6 +52,11 @@ def test_every_config_value_has_a_source():
     missing = [k for k in _leaves(RAW) if not covered(k)]
     assert not missing, f"config keys without an entry in config/assumptions.yaml: {missing}"
     pending = {e["key"] for e in ASSUMPTIONS if e.get("pending")}  # ranges declared before the key lands
+    # conventions of the verdicts declared here with their value, read from this file by their reader
+    # (verdicts.practical_band: paper_check), not keys of config.yaml: they change no run
+    own = {e["key"] for e in ASSUMPTIONS if e.get("read_by") and "value" in e}
+    pending |= own
+    assert not [k for k in own if any(k == x or x.startswith(k + ".") for x in _leaves(RAW))], "declared twice"
     stale = [e for e in listed - pending if not any(k == e or k.startswith(e + ".") for k in _leaves(RAW))]
     assert not stale, f"assumptions.yaml lists keys that config.yaml does not have: {stale}"
     for e in ASSUMPTIONS:

@@ -74,7 +74,7 @@ def shipped_claims() -> dict:
     doc = yaml.safe_load(CLAIMS.read_text(encoding="utf-8"))
     for c in doc["claims"]:
         if c.get("checkable", True):  # an uncheckable claim keeps its recorded reason
-            for key in ("expected", "reason", "evidence"):
+            for key in ("expected", "reason", "evidence", "expected_practical", "practical_reason"):
                 c.pop(key, None)
     return doc
 
