@@ -450,6 +450,7 @@ def _verdict(
         "margin": margin,
         "margin_metric": margin_metric,
         "practical_status": practical,
+        "practical_band": band if claim["kind"] == "claim" else None,
         "expected_practical": expected_p,
         "practical_outcome": outcome_p,
         "practical_ok": None if practical is None else practical == expected_p,
