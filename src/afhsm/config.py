@@ -26,6 +26,9 @@ from .strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
 from .trajectory import run_seconds  # the length of a run, by the trajectory's own time rule
 
 __all__ = [
+    "ValidatedConfig",
+    "resolve_config",
+    "with_seed",
     "default_config",
     "default_robot",
     "load_config",
@@ -242,10 +245,101 @@ def _check_cross(cfg: dict) -> None:
             )
 
 
-def validate_config(cfg: dict) -> dict:
+def _digest(cfg: dict) -> bytes:
+    """A fingerprint of the whole nested content of ``cfg`` (its ``repr``: keys in order, types
+    such as tuple against list and int against float kept apart, floats exactly)."""
+    return hashlib.blake2b(repr(cfg).encode(), digest_size=16).digest()
+
+
+class ValidatedConfig(dict):
+    """A configuration as :func:`validate_config` returns it: schema-checked, defaults filled in.
+
+    :func:`validate_config` and :func:`resolve_config` return a ``ValidatedConfig`` given one
+    unchanged (the same object), so a configuration validated once (the multiverse validates each
+    point once) is not walked by JSON Schema again on every ``Setup.build`` of it.  The type, not
+    a marker key or a ``validated=True`` flag, says that it was validated.
+
+    Reading it is reading a ``dict``.  Changing it is allowed but makes it raw input again: the
+    instance keeps a fingerprint of its content taken at validation, and one whose content no
+    longer matches is validated again as any plain mapping would be (so a value mutated after
+    validation is never let through unchecked).  Copies (``copy.copy``, ``copy.deepcopy``,
+    ``dict(cfg)``) are plain ``dict`` objects, raw input like any other.  Pickling keeps the
+    type and the fingerprint (a worker process does not validate a point again).
+    """
+
+    __slots__ = ("_fingerprint",)
+
+    def __init__(self, *args, **kwargs):  # only validate_config (and with_seed) construct one
+        super().__init__(*args, **kwargs)
+        self._fingerprint = _digest(self)
+
+    def is_intact(self) -> bool:
+        """Whether the content is still what was validated (see the class docstring)."""
+        try:
+            return _digest(self) == self._fingerprint
+        except Exception:  # noqa: BLE001 - a value whose repr fails: not what was validated
+            return False
+
+    def __copy__(self) -> dict:
+        return dict(self)
+
+    def __deepcopy__(self, memo) -> dict:
+        return copy.deepcopy(dict(self), memo)
+
+    def __reduce__(self):
+        return (_restore_validated, (dict(self), self._fingerprint))
+
+
+def _restore_validated(content: dict, fingerprint: bytes) -> ValidatedConfig:
+    """Unpickle a :class:`ValidatedConfig` (content and fingerprint as pickled, not re-taken)."""
+    out = ValidatedConfig.__new__(ValidatedConfig)
+    dict.update(out, content)
+    out._fingerprint = fingerprint
+    return out
+
+
+def with_seed(cfg: ValidatedConfig, seed: int) -> ValidatedConfig:
+    """``cfg`` with ``realism.seed`` set to ``seed``, still validated, without validating it again.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig
+        A validated configuration (as :func:`validate_config` returns it).
+    seed : int
+        The new seed of the realism noise: any integer >= 0 (the schema's only condition on
+        ``realism.seed``, which no cross-check reads).
+
+    Returns
+    -------
+    ValidatedConfig
+        A shallow copy of ``cfg`` with a new ``realism`` section.
+
+    Raises
+    ------
+    TypeError
+        If ``cfg`` is not an intact :class:`ValidatedConfig`.
+    ValueError
+        If ``seed`` is not an integer >= 0.
+
+    Examples
+    --------
+    >>> from afhsm.config import default_config, with_seed
+    >>> cfg = default_config()
+    >>> with_seed(cfg, cfg["realism"]["seed"] + 1)["realism"]["seed"] == cfg["realism"]["seed"] + 1
+    True
+    """
+    if not (isinstance(cfg, ValidatedConfig) and cfg.is_intact()):
+        raise TypeError("with_seed needs a ValidatedConfig (the output of validate_config), unchanged")
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ValueError(f"realism.seed must be an integer >= 0, got {seed!r}")
+    return ValidatedConfig(dict(cfg, realism={**cfg["realism"], "seed": int(seed)}))
+
+
+def validate_config(cfg: dict) -> ValidatedConfig:
     """Validate a configuration and fill in schema defaults.
 
-    Returns a validated deep copy.  Raises ``ValueError`` naming the offending key and
+    Returns a validated deep copy (a :class:`ValidatedConfig`); an intact
+    ``ValidatedConfig`` is returned unchanged.  Raises ``ValueError`` naming the offending key and
     quoting its value (cut to :data:`MESSAGE_CHARS`) for any schema violation,
     non-finite number, repeated consecutive waypoint, psi that makes T(w)
     rank-deficient, scenario name, repeated figure number, transient window not
@@ -253,6 +347,10 @@ def validate_config(cfg: dict) -> dict:
     """
     import jsonschema
 
+    if isinstance(cfg, ValidatedConfig):
+        if cfg.is_intact():
+            return cfg  # already the output of this function
+        cfg = dict(cfg)  # changed since: raw input again
     if not isinstance(cfg, dict):
         raise ValueError(f"config must be a mapping, got {type(cfg).__name__}")
     if _count_nodes(cfg, MAX_NODES) > MAX_NODES:
@@ -283,31 +381,89 @@ def validate_config(cfg: dict) -> dict:
         )
     _check_cross(cfg)
     RobotParams.from_config(cfg["robot"])  # raises on degenerate psi
-    return cfg
+    return ValidatedConfig(cfg)
 
 
 @functools.lru_cache(maxsize=4)
 def _load_cached(path: str, mtime: float) -> dict:
-    """The validated configuration in file ``path``; a ``ValueError`` says why, not which file."""
-    return validate_config(_parse_yaml(path))
+    """The validated configuration in file ``path`` (a plain ``dict``, never handed out: callers
+    get a copy); a ``ValueError`` says why, not which file."""
+    return dict(validate_config(_parse_yaml(path)))
 
 
-def load_config(path: str | os.PathLike | None = None) -> dict:
+def load_config(path: str | os.PathLike | None = None) -> ValidatedConfig:
     """Read and validate a YAML configuration (default: :func:`config_path`).
 
-    Raises ``ValueError`` naming the file (as given) once for malformed YAML or a value
-    the schema rejects, ``OSError`` (``FileNotFoundError``, ...) when the file cannot be read.
+    Returns a fresh :class:`ValidatedConfig` on each call (the file is validated once per
+    path and modification time).  Raises ``ValueError`` naming the file (as given) once for
+    malformed YAML or a value the schema rejects, ``OSError`` (``FileNotFoundError``, ...) when
+    the file cannot be read.
     """
     p = Path(path) if path is not None else config_path()
     try:
-        return copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime))
+        return ValidatedConfig(copy.deepcopy(_load_cached(str(p.resolve()), p.stat().st_mtime)))
     except ValueError as exc:  # neither the parse nor the validation names the file: name it here
         raise ValueError(f"config {p}: {exc}") from exc
 
 
-def default_config() -> dict:
-    """The validated default configuration (``config/config.yaml``)."""
+def default_config() -> ValidatedConfig:
+    """The validated default configuration (``config/config.yaml``, or ``AFHSM_CONFIG``)."""
     return load_config(None)
+
+
+def resolve_config(config: ValidatedConfig | dict | str | os.PathLike | None = None) -> ValidatedConfig:
+    """The validated configuration that ``config`` names: the one door from "a config, a file or
+    nothing" to a :class:`ValidatedConfig`.
+
+    Parameters
+    ----------
+    config : ValidatedConfig, dict, str, os.PathLike or None
+        ``None``: the default configuration (:func:`default_config`).  A ``str`` or path: that
+        YAML file (:func:`load_config`; an empty string is a file name, not "absent").  A
+        :class:`ValidatedConfig` left unchanged since its validation: itself.  Any other
+        ``dict`` (a plain one, a copy or a changed ``ValidatedConfig``): validated
+        (:func:`validate_config`).
+
+    Returns
+    -------
+    ValidatedConfig
+        Schema-checked, with the schema's defaults filled in.
+
+    Raises
+    ------
+    ValueError
+        If the configuration is invalid (the message names the key; for a file also the file)
+        or ``config`` is of none of the types above ("config must be a mapping").
+    OSError
+        If the file cannot be read (``FileNotFoundError``, ...).
+
+    See Also
+    --------
+    load_config, validate_config, ValidatedConfig
+
+    Examples
+    --------
+    >>> from afhsm.config import ValidatedConfig, config_path, resolve_config
+    >>> cfg = resolve_config(None)  # the default configuration
+    >>> isinstance(cfg, ValidatedConfig)
+    True
+    >>> resolve_config(cfg) is cfg  # validated once, not again
+    True
+    >>> resolve_config(config_path()) == cfg  # a file
+    True
+    >>> raw = dict(cfg, uncertainty=0.25)  # a plain dict: validated again
+    >>> resolve_config(raw)["uncertainty"]
+    0.25
+    >>> resolve_config({"uncertainty": "high"})
+    Traceback (most recent call last):
+    ...
+    ValueError: invalid config key ...
+    """
+    if config is None:
+        return default_config()
+    if isinstance(config, (str, os.PathLike)):
+        return load_config(config)
+    return validate_config(config)
 
 
 def default_robot() -> RobotParams:
