@@ -230,7 +230,7 @@ rule fronts_analyse:
         dominance=report(
             "results/fronts/dominance.csv",
             caption="../report/tables/dominance.rst",
-            category="2 Fronts (error against effort)",
+            category="2 Fronts",
             labels={"table": "front dominance"},
         ),
         pairs="results/fronts/all_hold_pairs.csv",
@@ -256,7 +256,7 @@ rule fronts_figure:
         png=report(
             "figures/fronts_{scenario}.png",
             caption="../report/fronts.rst",
-            category="2 Fronts (error against effort)",
+            category="2 Fronts",
             labels={"figure": "fronts {scenario}"},
         ),
         data="figures/fronts_{scenario}.data.json",

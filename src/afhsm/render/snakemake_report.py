@@ -57,7 +57,7 @@ __all__ = [
 #: that the names in the rule files are these and sort so.
 CATEGORIES = (
     "1 Verdicts",
-    "2 Fronts (error against effort)",
+    "2 Fronts",
     "3 Control rate",
     "4 Tables",
     "5 Figures",
