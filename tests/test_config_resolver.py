@@ -6,6 +6,7 @@ import pickle
 
 import pytest
 
+import afhsm
 import afhsm.config as C
 from afhsm.simulate import Setup
 
@@ -101,6 +102,11 @@ def test_the_resolver_names_what_it_refuses(tmp_path):
         C.resolve_config(tmp_path / "missing.yaml")
     with pytest.raises(ValueError, match="unknown config key"):
         C.resolve_config({"no_such_key": 1})
+
+
+def test_no_validated_flag_is_left():
+    with pytest.raises(ValueError, match="validated"):  # an unknown override, not a flag
+        Setup.build("triangle", "sm", afhsm.default_config(), validated=True)
 
 
 def test_the_examples_of_the_config_module_run():

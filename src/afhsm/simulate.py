@@ -13,7 +13,6 @@ every designed number is in ``Setup.gains``.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -23,7 +22,7 @@ from numba import typed
 from . import _kernel as K
 from ._design import sample_trajectory
 from ._io import atomic_savez
-from .config import config_hash, default_config, load_config, validate_config
+from .config import ValidatedConfig, config_hash, resolve_config
 from .controllers import CONTROLLERS, ControllerSpec
 from .design import corner_bounds, design_boundary_layer, design_lqr_gain, switching_gains
 from .metrics import Window, accumulated, finalize, new_acc
@@ -96,14 +95,6 @@ def clear_setup_caches() -> None:
     _DESIGN_CACHE.clear()
 
 
-def _resolve_config(config) -> dict:
-    if config is None:
-        return default_config()
-    if isinstance(config, (str, os.PathLike)):
-        return load_config(config)
-    return validate_config(config)
-
-
 class KernelInputs(NamedTuple):
     """What the compiled loop (:func:`afhsm._kernel._run_one`) reads of one setup, built by
     :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
@@ -141,7 +132,7 @@ class Setup:
 
     scenario: str
     controller: str
-    config: dict
+    config: ValidatedConfig
     nominal: RobotParams
     plant: RobotParams
     trajectory: DesiredTrajectory
@@ -156,7 +147,7 @@ class Setup:
     design: dict = field(default_factory=dict, repr=False)  # design_switching_gains output (reusable)
 
     @classmethod
-    def build(cls, scenario: str, controller: str, config=None, *, design=None, validated=False, **overrides) -> Setup:
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> Setup:
         """Assemble a run from the configuration.
 
         ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
@@ -170,12 +161,13 @@ class Setup:
         ``design``: the ``design_switching_gains`` result of an earlier Setup of the
         same config and scenario (``setup.design``); reusing it skips the a priori
         evaluation, which does not depend on the controller (the multiverse builds
-        SM and AFHSM of a point from one design).  ``validated=True``: ``config`` is
-        the output of :func:`afhsm.config.validate_config` and is used as is (validation
-        walks the whole configuration with JSON Schema and checks every scenario's run:
-        the multiverse validates each point once, not once per run of it).
+        SM and AFHSM of a point from one design).  ``config``: as
+        :func:`afhsm.config.resolve_config` (a dict, a path or None = the default); a
+        :class:`afhsm.config.ValidatedConfig` is used as is (validation walks the whole
+        configuration with JSON Schema and checks every scenario's run: the multiverse
+        validates each point once, not once per run of it).
         """
-        cfg = config if (validated and isinstance(config, dict)) else _resolve_config(config)
+        cfg = resolve_config(config)
         if controller not in CONTROLLERS:
             raise ValueError(f"unknown controller {controller!r}; expected one of {sorted(CONTROLLERS)}")
         traj = DesiredTrajectory.from_config(cfg, scenario)

@@ -38,7 +38,7 @@ import numpy as np
 
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text
-from ..config import default_config, load_config
+from ..config import ValidatedConfig, resolve_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAIN_RULES
 from ..simulate import Setup, SimulationDiverged, simulate
@@ -69,20 +69,18 @@ class NoFixedPoint(ValueError):
     """The measured rule's iteration did not settle (the bound grows with the gain, or jitters with noise)."""
 
 
-def measured_bound(
-    scenario: str, controller: str, cfg: dict, gamma, *, design=None, validated: bool = False
-) -> np.ndarray:
+def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
     """sup_t of the bound a controller's switching term must cover along its run (3,).
 
     SM: |lambda_o,i| (Eq 30); AFHSM: |e_d,i| = |lambda_o,i - Lambda*_i| with the
     constant Lambda* of :func:`afhsm.simulate._lyapunov` (Eqs 38-40).  Every control
     step is recorded: lambda_o carries the wheel-speed chattering of the 1 kHz loop.
-    ``design`` / ``validated``: as :meth:`afhsm.simulate.Setup.build` (the multiverse
-    passes the point's one a priori design and its validated config).
+    ``cfg`` / ``design``: as :meth:`afhsm.simulate.Setup.build` (the multiverse passes its
+    point's :class:`~afhsm.config.ValidatedConfig` and one a priori design).
     """
     from .. import _kernel as K
 
-    setup = Setup.build(scenario, controller, cfg, design=design, validated=validated, gamma=tuple(gamma))
+    setup = Setup.build(scenario, controller, cfg, design=design, gamma=tuple(gamma))
     rec = np.zeros((setup.n_steps, K.NREC))
     status, stop, _, _ = setup.run(rec)
     if status != K.OK:
@@ -98,13 +96,13 @@ def _apriori_bound(design: dict, controller: str) -> np.ndarray:
     return np.asarray(design["lambda_o_sup"] if controller == "sm" else design["e_d_sup"], dtype=np.float64)
 
 
-def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin_factor: float, validated=False):
+def _fixed_point(scenario: str, controller: str, cfg: ValidatedConfig, design: dict, margin_factor: float):
     """gamma = fair gamma * measured bound(gamma) / a priori bound, iterated; (gamma, iterations)."""
     fair = np.asarray(design[controller], dtype=np.float64) * margin_factor
     prior = _apriori_bound(design, controller)
     gamma = fair.copy()
     for it in range(1, FIXED_POINT_MAX_ITER + 1):
-        new = fair * measured_bound(scenario, controller, cfg, gamma, design=design, validated=validated) / prior
+        new = fair * measured_bound(scenario, controller, cfg, gamma, design=design) / prior
         done = bool(np.all(np.abs(new - gamma) <= FIXED_POINT_RTOL * np.abs(gamma)))
         gamma = new
         if done:
@@ -115,16 +113,18 @@ def _fixed_point(scenario: str, controller: str, cfg: dict, design: dict, margin
     )
 
 
-def rule_gains(cfg: dict, scenario: str, rule: str, *, design=None, validated: bool = False) -> dict:
+def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=None) -> dict:
     """``{"sm": gamma (3,), "afhsm": gamma (3,), "iterations": {controller: n}}`` of one rule.
 
     ``design``: the a priori design of ``cfg`` and ``scenario`` (``Setup.design``), when the
-    caller has it; ``validated``: ``cfg`` is already validated (both as ``Setup.build``).
+    caller has it; ``cfg``: as :func:`afhsm.config.resolve_config` (resolved once here, not
+    once per run of the fixed point).
     """
     if rule not in RULES:
         raise ValueError(f"unknown gain rule {rule!r}; expected one of {sorted(RULES)}")
+    cfg = resolve_config(cfg)
     if design is None:
-        design = Setup.build(scenario, "sm", cfg, validated=validated).design
+        design = Setup.build(scenario, "sm", cfg).design
     fair = {c: np.asarray(design[c], dtype=np.float64) for c in ("sm", "afhsm")}
     its = {"sm": 0, "afhsm": 0}
     if rule == "fair":
@@ -135,21 +135,22 @@ def rule_gains(cfg: dict, scenario: str, rule: str, *, design=None, validated: b
     elif rule == "measured":
         g, its = {}, {}
         for c in ("sm", "afhsm"):
-            g[c], its[c] = _fixed_point(scenario, c, cfg, design, 1.0, validated)
+            g[c], its[c] = _fixed_point(scenario, c, cfg, design, 1.0)
     else:  # sm_min
-        sm, n = _fixed_point(scenario, "sm", cfg, design, 1.0 / float(cfg["control"]["gain_margin"]), validated)
+        sm, n = _fixed_point(scenario, "sm", cfg, design, 1.0 / float(cfg["control"]["gain_margin"]))
         g, its = {"sm": sm, "afhsm": fair["afhsm"]}, {"sm": n, "afhsm": 0}
     return {"sm": g["sm"], "afhsm": g["afhsm"], "iterations": its}
 
 
-def rule_rows(cfg: dict, rules=tuple(RULES)) -> list[dict]:
+def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
     """One row per rule x scenario x controller: gamma and every metric.
 
     A rule whose measured fixed point does not exist at this setting (:class:`NoFixedPoint`),
     or whose iteration or runs leave the error bound, gets rows with ``defined`` False and
     no gamma or metrics: it gives no verdict here, and paper_check says so (never a silent
-    fallback to another rule).
+    fallback to another rule).  ``cfg``: as :func:`afhsm.config.resolve_config` (resolved once).
     """
+    cfg = resolve_config(cfg)
     rows = []
     for rule in rules:
         for sc in cfg["scenarios"]:
@@ -211,7 +212,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/gain_rules.csv)")
     args = ap.parse_args(argv)
     check_output(args.csv)  # before the runs, not after them
-    cfg = load_config(args.config) if args.config else default_config()
+    cfg = resolve_config(args.config or None)
     rows = rule_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     for r in rows:

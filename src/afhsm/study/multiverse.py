@@ -47,6 +47,7 @@ import numpy as np
 
 from .. import _kernel as K
 from .._io import atomic_write_text, csv_text, reading
+from ..config import ValidatedConfig, validate_config, with_seed
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, run_metrics
 from ..strict_yaml import load_yaml
@@ -267,7 +268,9 @@ def _kernel_row(s: Setup, rule: str) -> dict:
     }
 
 
-def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict, base: dict, n_seeds: int) -> dict:
+def _seed_spread_row(
+    cfg: ValidatedConfig, scenario: str, rule: str, g: dict, design: dict, base: dict, n_seeds: int
+) -> dict:
     """The seed-to-seed spread of each AFHSM/SM ratio at a noisy point (one row).
 
     ``base``: the two runs at the point's own (common) seed.  Seeds ``seed + 1 ...
@@ -283,10 +286,9 @@ def _seed_spread_row(cfg: dict, scenario: str, rule: str, g: dict, design: dict,
     ratios = [{m: _ratio(base["afhsm"][m], base["sm"][m]) for m in METRIC_NAMES}]
     ok = all(base[c]["status"] == "ok" for c in CONTROLLERS)
     for k in range(1, n_seeds):
-        ck = dict(cfg, realism={**cfg["realism"], "seed": int(cfg["realism"]["seed"]) + k})
+        ck = with_seed(cfg, int(cfg["realism"]["seed"]) + k)  # still validated: only the seed changes
         runs = {
-            c: _kernel_row(Setup.build(scenario, c, ck, design=design, validated=True, gamma=tuple(g[c])), rule)
-            for c in CONTROLLERS
+            c: _kernel_row(Setup.build(scenario, c, ck, design=design, gamma=tuple(g[c])), rule) for c in CONTROLLERS
         }
         ok = ok and all(runs[c]["status"] == "ok" for c in CONTROLLERS)
         ratios.append({m: _ratio(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
@@ -318,7 +320,6 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     per rule and scenario, controller ``afhsm/sm``, with the seed spread of each ratio
     (:func:`_seed_spread_row`), which the judge adds to the tie limit of that point.
     """
-    from ..config import validate_config
     from ..simulate import SimulationDiverged
     from .gain_rules import NoFixedPoint, rule_gains
     from .resolution import noise_on
@@ -341,7 +342,7 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
         design, fair = None, {}
         for ctl in CONTROLLERS:
             try:
-                s = Setup.build(scenario, ctl, cfg, design=design, validated=True)
+                s = Setup.build(scenario, ctl, cfg, design=design)
             except ValueError as exc:
                 fair[ctl] = _nan_row(scenario, ctl, "fair", f"setup_error: {exc}")
                 continue
@@ -356,7 +357,7 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
             rows.append(_seed_spread_row(cfg, scenario, "fair", g, design, fair, int(noise_seeds)))
         for rule in rules[1:]:
             try:
-                g = rule_gains(cfg, scenario, rule, design=design, validated=True)
+                g = rule_gains(cfg, scenario, rule, design=design)
             except (NoFixedPoint, SimulationDiverged) as exc:
                 rows += [_nan_row(scenario, c, rule, f"undefined: {exc}") for c in CONTROLLERS]
                 continue
@@ -365,7 +366,7 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
                 if np.array_equal(np.asarray(g[ctl], dtype=np.float64), np.asarray(design[ctl], dtype=np.float64)):
                     mine[ctl] = {**fair[ctl], "gain_rule": rule}
                 else:
-                    s = Setup.build(scenario, ctl, cfg, design=design, validated=True, gamma=tuple(g[ctl]))
+                    s = Setup.build(scenario, ctl, cfg, design=design, gamma=tuple(g[ctl]))
                     mine[ctl] = _kernel_row(s, rule)
             rows += [mine[c] for c in CONTROLLERS]
             if spread:
