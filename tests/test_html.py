@@ -4,6 +4,7 @@ one table builder, one stylesheet; no Python module builds markup."""
 from __future__ import annotations
 
 import ast
+import json
 import re
 import subprocess
 import sys
@@ -142,3 +143,206 @@ def test_the_wheel_carries_every_template(tmp_path):
     shipped = {f"afhsm/render/html/templates/{p.name}" for p in TEMPLATES.iterdir() if p.is_file()}
     shipped.add("afhsm/render/templates/afhsm.mplstyle")  # the one matplotlib style (afhsm.render.style)
     assert shipped and shipped <= names, sorted(shipped - names)
+
+
+# --- the first screen and the navigation: a report a reviewer can read in five minutes
+
+REFERENCE = ROOT / "reference"
+#: the long sections, collapsed (<details>): one self-contained file, not a multi-page site
+LONG_SECTIONS = ("robustness", "multiverse", "assumptions", "errata", "provenance")
+
+
+def _png(path: Path, size=(60, 40)) -> Path:
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.new("RGB", size, "white").save(path)
+    return path
+
+
+def _page_template() -> str:
+    return (TEMPLATES / "report.html.j2").read_text()
+
+
+def test_the_contents_bar_is_sticky_and_every_link_lands_on_an_anchor():
+    """A sticky contents bar (in the flow, so it covers no text at rest; anchors land below it)
+    that links every section of the report, and a back-to-top link in every section heading."""
+    css = H.stylesheet()
+    bar = re.search(r"nav\.toc\{([^}]*)\}", css)
+    assert bar and "position:sticky" in bar.group(1) and "top:0" in bar.group(1), "a sticky contents bar"
+    assert re.search(r"\[id\]\{scroll-margin-top:[0-9.]+em\}", css), "anchors land below the bar"
+    page = _page_template()
+    assert '<nav class="toc"' in page and page.index('<nav class="toc"') < page.index("<h1")
+    ids = set(re.findall(r'\bid="([a-z0-9-]+)"', "".join(p.read_text() for p in TEMPLATES.glob("*.j2"))))
+    anchors = [a for a, _ in R.NAV]
+    assert {"verdicts", "fronts", "figures", *LONG_SECTIONS} <= set(anchors)
+    assert set(anchors) <= ids, sorted(set(anchors) - ids)
+    assert '<body id="top">' in page
+    # every section heading of the page has its back-to-top link
+    heads = re.findall(r"<h2 id=[^>]*>.*?</h2>", page)
+    assert len(heads) >= 8 and all('<a class="totop" href="#top">' in h for h in heads), heads
+
+
+def test_the_long_sections_are_collapsed_details():
+    """Robustness, multiverse, assumptions, errata and provenance are each one closed <details>
+    whose summary is the section heading; nothing of a later section is inside it."""
+    page = _page_template()
+    for anchor in LONG_SECTIONS:
+        opening = f'<details class="section"><summary><h2 id="{anchor}">'
+        assert opening in page, anchor
+        body = page[page.index(opening) + len(opening) :]
+        body = body[body.index("</summary>") :]
+        # the section closes before the next section heading opens
+        end = body.index("</details>\n<")
+        nxt = [body.find(m) for m in ("<h2 ", '<details class="section">') if body.find(m) >= 0]
+        assert not nxt or end < min(nxt), (anchor, body[: end + 20][-200:])
+        # its inner <details> (if any) are balanced inside it
+        inner = body[:end]
+        assert inner.count("<details") == inner.count("</details>"), anchor
+
+
+def _figure_run(tmp_path):
+    """Tiny PNG (and PDF) files of every figure of both paper scenarios and Figs 1-2."""
+    from afhsm.render.figures import figure_specs
+
+    figdir = tmp_path / "figures"
+    for sc, first in (("triangle", 3), ("convex", 13)):
+        for spec in figure_specs(sc, first):
+            _png(figdir / f"{spec.stem}.png")
+            (figdir / f"{spec.stem}.pdf").write_bytes(b"%PDF-1.4\n")
+    for k in (1, 2):
+        _png(figdir / f"fig0{k}.png")
+    cfg = {"scenarios": {"triangle": {"first_figure": 3}, "convex": {"first_figure": 13}}}
+    return cfg, figdir
+
+
+def test_the_figure_index_has_22_thumbnails_linking_to_existing_figures(tmp_path):
+    cfg, figdir = _figure_run(tmp_path)
+    data = R._figure_data(cfg, figdir, {}, None)
+    html = H.render("figures.html.j2", figures=data, images=True)
+    index = html.split('<nav class="figindex"', 1)[1].split("</nav>", 1)[0]
+    links = re.findall(
+        r'<a href="#(fig\d\d)"><img class="thumb" alt="" src="data:image/png;base64,[^"]+"><span>Fig (\d+)</span></a>',
+        index,
+    )
+    assert [a for a, _ in links] == [f"fig{n:02d}" for n in range(1, 23)]
+    assert [int(n) for _, n in links] == list(range(1, 23))
+    ids = set(re.findall(r'<figure id="([^"]+)"', html))
+    assert {a for a, _ in links} <= ids
+    # the index comes before the first figure; the additions are linked by name
+    assert html.index('<nav class="figindex"') < html.index("<figure")
+    assert '<a href="#triangle_wheel_torques">' in html and '<a href="#convex_wheel_torques">' in html
+    # a thumbnail is a small copy, not the figure again
+    big = _png(tmp_path / "big.png", (1500, 1000))
+    assert len(H.thumb_uri(big)) < len(H.data_uri(big)) or len(H.thumb_uri(big)) < 4000
+    # the text version: the index is text links only
+    lean = H.render("figures.html.j2", figures=data, images=False)
+    assert "<img" not in lean and lean.count('<a href="#fig') >= 22
+
+
+def test_every_figure_links_its_full_size_png_and_pdf(tmp_path):
+    """Each figure of the report links its PNG and PDF relative to the page (results/report.html ->
+    ../figures/...), beside the embedded image; the text version links none."""
+    cfg, figdir = _figure_run(tmp_path)
+    out_dir = tmp_path / "results"
+    out_dir.mkdir()
+    data = R._figure_data(cfg, figdir, {}, None)
+    html = H.render("figures.html.j2", figures=data, images=True, out_dir=out_dir)
+    figures = re.findall(r"<figure id=\"([^\"]+)\">(.*?)</figure>", html, re.S)
+    assert len(figures) == 2 + 2 * 11  # Figs 1-22 and the two wheel-torque additions
+    for fid, body in figures:
+        assert 'src="data:image/png;base64,' in body, fid  # still embedded
+        links = dict((label, href) for href, label in re.findall(r'<a href="([^"]+)">(PNG|PDF)</a>', body))
+        assert links.get("PNG") == f"../figures/{fid}.png", (fid, links)
+        assert (out_dir / links["PNG"]).is_file()
+        if fid in ("fig01", "fig02"):  # no PDF written here: no link to one
+            assert "PDF" not in links
+        else:
+            assert links.get("PDF") == f"../figures/{fid}.pdf" and (out_dir / links["PDF"]).is_file()
+    lean = H.render("figures.html.j2", figures=data, images=False, out_dir=out_dir)
+    assert 'class="files"' not in lean
+
+
+def _first_screen(tmp_path, check: dict) -> str:
+    from afhsm.render.finding import finding_numbers, finding_sentence, read_rows
+
+    rows = read_rows(REFERENCE)
+    fronts = {"figures": [{"image": {"path": _png(tmp_path / "fronts_triangle.png"), "alt": "f"}, "name": "triangle"}]}
+    context = {
+        "finding": {"sentence": finding_sentence(rows), "numbers": finding_numbers(rows)},
+        "overview": R.overview(check, ["triangle", "convex"]),
+        "reference": {"kind": "EXACT", "n_figures": 44, "target": "generic"},
+        "fronts": fronts,
+        "images": True,
+    }
+    # the first screen as report.html.j2 includes it
+    names = re.findall(r'\{% include "([a-z_]+\.html\.j2)" %\}', _page_template().split("<h2", 1)[0])
+    assert names == ["finding.html.j2", "reference.html.j2", "overview.html.j2"], names
+    return "".join(H.render(n, **context) for n in names)
+
+
+def _text(html: str) -> str:
+    from html import unescape
+
+    return unescape(
+        re.sub(r"\s+", " ", re.sub(r"<br>|<[^>]+>", lambda m: " " if m.group(0) == "<br>" else "", html)).strip()
+    )
+
+
+def test_the_first_screen_says_the_finding_then_the_verdicts_by_finding_and_the_fronts(tmp_path):
+    """The page opens with the finding sentence (the one README's finding opens with: one function
+    writes both), the reference class in one line, the verdicts grouped by finding with their
+    ratios per scenario (fair rule and at SM's γ), and a thumbnail of the fronts linking to them."""
+    from afhsm.render import readme_tables
+
+    check = json.loads((REFERENCE / "paper_check.json").read_text())
+    html = _first_screen(tmp_path, check)
+    page = _page_template()
+    assert page.index('{% include "overview.html.j2" %}') < page.index('<h2 id="verdicts">')
+    sentence = _text(html.split('<p class="finding">', 1)[1].split("</b>", 1)[0])
+    assert sentence.startswith("AFHSM does not beat sliding-mode control on every count")
+    # README's finding opens with the same sentence, from the same function
+    assert readme_tables.finding_sentence(REFERENCE) == f"* **{sentence}**"
+    readme = (ROOT / "README.md").read_text()
+    assert f"<!-- afhsm:finding-sentence -->\n* **{sentence}**\n" in readme
+    assert html.index('class="finding"') < html.index('class="banner') < html.index('class="overview-table"')
+    table = html.split('<table class="overview-table">', 1)[1].split("</table>", 1)[0]
+    rows = table.split("<tr>")[2:]
+    assert len(rows) == 4  # position, heading, bound errors; the effort claims as one finding
+    effort = next(r for r in rows if "torque-rms, torque-peak, energy, smoothness" in r)
+    assert effort.count('<td class="good"><b>REPRODUCED, 4 of 4</b><br><small>') == 2
+    assert "0.219–0.653" in effort and "NOT REPRODUCED, 0 of 4" in effort  # ratios; at SM's γ
+    position = next(r for r in rows if "errors-position" in r)
+    assert "<b>NOT REPRODUCED</b><br><small>7.34–12.5</small>" in position
+    assert "Not checkable: heading-overshoot" in _text(html)
+    assert re.search(r'<a class="ov-fronts" href="#fronts"><img class="thumb" alt="fronts, triangle" src="data:', html)
+
+
+def test_the_first_screen_uses_paper_checks_findings_and_margins_when_it_has_them(tmp_path):
+    """With ``findings`` (members by finding) and per-verdict ``margin`` / ``practical_status``
+    (paper_check's practical band), the summary groups by them and prints the margins."""
+    check = json.loads((REFERENCE / "paper_check.json").read_text())
+    for v in check["verdicts"]:
+        if v["kind"] == "claim" and v["metrics"]:
+            v["margin"] = max(m["ratio"] for m in v["metrics"])
+            v["margin_metric"] = max(v["metrics"], key=lambda m: m["ratio"])["metric"]
+            v["practical_status"] = "equivalent" if v["claim"] == "errors-heading" else v["status"]
+    check["findings"] = [
+        {"id": "errors", "sentence": "AFHSM tracks closer (position and heading).", "members": [
+            {"claim": c, "scenario": s} for c in ("errors-position", "errors-heading") for s in ("triangle", "convex")]},
+        {"id": "effort", "sentence": "AFHSM needs less control effort than SM (lower torques); one mechanism.",
+         "members": [{"claim": c, "scenario": "triangle"} for c in ("torque-rms", "torque-peak", "energy", "smoothness")]},
+    ]  # fmt: skip
+    html = _first_screen(tmp_path, check)
+    table = html.split('<table class="overview-table">', 1)[1].split("</table>", 1)[0]
+    rows = table.split("<tr>")[2:]
+    titles = [_text(r.split("</td>", 1)[0]) for r in rows]
+    assert titles[:2] == [
+        "AFHSM tracks closer errors-position, errors-heading",
+        "AFHSM needs less control effort than SM torque-rms, torque-peak, energy, smoothness",
+    ]
+    assert "errors-bound" in titles[2]  # a claim of no finding keeps a row of its own
+    assert "margins " in rows[1] and "NOT REPRODUCED, 0 of 2; practically 1 equivalent" in rows[0]
+    assert "its margin, the least favourable AFHSM/SM ratio" in html
+    bound = rows[2]
+    assert "margin 59.1 (maxss_pos)" in bound

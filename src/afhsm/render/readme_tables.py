@@ -290,7 +290,17 @@ def finding(d: Path) -> str:
     )
 
 
+def finding_sentence(d: Path) -> str:
+    """README's first line of the finding: the plain sentence the project report's first screen
+    opens with too (:func:`afhsm.render.finding.finding_sentence`, one source for both)."""
+    from .finding import finding_sentence as sentence
+    from .finding import read_rows
+
+    return f"* **{sentence(read_rows(d))}**"
+
+
 TABLES = {
+    "finding-sentence": finding_sentence,
     "verdicts-by-rule": verdicts_by_rule,
     "fronts": fronts,
     "multiverse": multiverse,

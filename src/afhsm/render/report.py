@@ -34,6 +34,7 @@ from ..strict_yaml import load_yaml
 from .catalog import figure_specs, scenario_order
 from .embed import report_image as image
 from .estimator_report import estimator_section
+from .html import STATUS_CLASS as STATUS_CLASS_OF
 from .html import render
 from .series import figure_series
 
@@ -316,6 +317,150 @@ def _first_screen(check: dict, results: Path) -> list[dict]:
     return items
 
 
+#: the claims one finding groups when paper_check's verdicts carry no ``findings``: the effort
+#: claims share one mechanism (AFHSM's smaller switching gain under the fair rule)
+EFFORT_FINDING = "AFHSM needs less effort"
+
+
+def _finding_groups(check: dict) -> list[tuple[str, list[str]]]:
+    """(title, claim ids) of each finding, in the verdicts' order: paper_check's ``findings`` when
+    the verdicts carry them (each with ``title``/``name``/``id`` and its ``claims``), else one
+    finding per error claim and one for every effort claim together."""
+    claims = list(dict.fromkeys(v["claim"] for v in check["verdicts"] if v["kind"] == "claim"))
+    titles = {v["claim"]: v["title"] for v in check["verdicts"]}
+    groups: dict[str, list[str]] = {}
+    for f in check.get("findings") or ():
+        if not isinstance(f, dict):
+            continue
+        ids = f.get("claims") or f.get("members") or f.get("rows") or ()
+        ids = [x if isinstance(x, str) else x.get("claim") for x in ids]
+        title = _short_title(str(f.get("title") or f.get("sentence") or f.get("name") or f.get("id") or ""))
+        title = title or ", ".join(map(str, ids))
+        for c in ids:
+            if c in claims and c not in groups.setdefault(title, []):
+                groups[title].append(c)
+    grouped = {c for ids in groups.values() for c in ids}
+    for c in claims:
+        if c in grouped:
+            continue
+        if not groups.get(EFFORT_FINDING) and c in EFFORT_CLAIMS and not check.get("findings"):
+            groups[EFFORT_FINDING] = [e for e in claims if e in EFFORT_CLAIMS]
+            grouped |= set(groups[EFFORT_FINDING])
+        else:
+            groups[titles[c]] = [c]
+    return [(t, ids) for t, ids in groups.items() if ids]
+
+
+def _short_title(sentence: str) -> str:
+    """A finding's sentence up to its first parenthesis, semicolon or colon, without the full stop."""
+    return re.split(r" \(|; |: ", sentence, maxsplit=1)[0].strip().rstrip(".")
+
+
+def _number(m):
+    return m if isinstance(m, (int, float)) and not isinstance(m, bool) else None
+
+
+def _margin_text(v: dict) -> str:
+    """A verdict's margin as the summary shows it: paper_check's ``margin`` (its least favourable
+    metric's AFHSM/SM ratio) when the verdict has one, else the range of its AFHSM/SM ratios."""
+    m = _number(v.get("margin"))
+    if m is not None:
+        return f"margin {m:.3g}" + (f" ({v['margin_metric']})" if v.get("margin_metric") else "")
+    return _ratio_range([x["ratio"] for x in v["metrics"] if x.get("ratio") is not None])
+
+
+def _ratio_range(ratios) -> str:
+    if not ratios:
+        return ""
+    lo, hi = f"{min(ratios):.3g}", f"{max(ratios):.3g}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _group_cell(vs: list[dict]) -> dict | None:
+    """The summary's cell of one finding on one scenario: one status (the members' own when they
+    agree, else ``k of n`` reproduced) and the margin or the range of the AFHSM/SM ratios."""
+    vs = [v for v in vs if v["status"] != "not_checkable"]
+    if not vs:
+        return None
+    status = [v["status"] for v in vs]
+    # paper_check's practical-equivalence reading, where it differs from the status
+    practical = [v["practical_status"] for v in vs if v.get("practical_status") not in (None, v["status"])]
+    if len(vs) == 1:
+        text, margin = vs[0]["label"], _margin_text(vs[0])
+    else:
+        k = status.count("reproduced")
+        text = ("REPRODUCED" if k == len(vs) else "NOT REPRODUCED" if k == 0 else "MIXED") + f", {k} of {len(vs)}"
+        margins = [_number(v.get("margin")) for v in vs]
+        if all(m is not None for m in margins):
+            margin = "margins " + _ratio_range(margins)
+        else:
+            margin = _ratio_range([x["ratio"] for v in vs for x in v["metrics"] if x.get("ratio") is not None])
+    if practical:
+        text += "; practically " + ", ".join(
+            f"{n} {p.replace('_', ' ')}" if len(vs) > 1 else p.replace("_", " ")
+            for p, n in ((p, practical.count(p)) for p in dict.fromkeys(practical))
+        )
+    return {
+        "class": STATUS_CLASS_OF.get(status[0], "muted") if len(set(status)) == 1 else "mixed",
+        "text": text,
+        "margin": margin,
+    }
+
+
+def _rule_cell(rows: list[dict]) -> dict | None:
+    """The summary's cell of one finding on one scenario under another gain rule (verdicts_by_rule rows)."""
+    rows = [r for r in rows if r["status"] != "not_checkable"]
+    if not rows:
+        return None
+    k = sum(r["status"] == "reproduced" for r in rows)
+    one = {r["status"] for r in rows}
+    text = rows[0]["status"].replace("_", " ").upper() if len(one) == 1 else "MIXED"
+    if len(rows) > 1:
+        text += f", {k} of {len(rows)}"
+    ratios = [float(x) for r in rows for x in str(r.get("ratios") or "").split() if x not in ("", "nan")]
+    return {
+        "class": STATUS_CLASS_OF.get(next(iter(one)), "muted") if len(one) == 1 else "mixed",
+        "text": text,
+        "margin": _ratio_range(ratios),
+    }
+
+
+def overview(check: dict, scenarios) -> dict:
+    """The first screen's verdict summary: per finding (claims grouped; paper_check's ``findings``
+    when present) its status and margin per scenario under the fair rule, and at SM's switching gain
+    (``equal_sm`` of ``by_rule``); the claims no run can check, named apart."""
+    from .catalog import scenario_label
+
+    claims = [v for v in check["verdicts"] if v["kind"] == "claim"]
+    scs = [s for s in scenarios if any(v["scenario"] == s for v in claims)]
+    scs += [s for s in dict.fromkeys(v["scenario"] for v in claims) if s not in scs]
+    eq = [r for r in (check.get("by_rule") or {}).get("rows", ()) if r["rule"] == "equal_sm" and r["kind"] == "claim"]
+    rows, unchecked = [], []
+    for title, ids in _finding_groups(check):
+        mine = [v for v in claims if v["claim"] in ids]
+        if all(v["status"] == "not_checkable" for v in mine):
+            unchecked.append(", ".join(ids))
+            continue
+        rows.append(
+            {
+                "title": title,
+                "claims": ", ".join(ids),
+                "cells": [_group_cell([v for v in mine if v["scenario"] == s]) for s in scs],
+                "equal": [_rule_cell([r for r in eq if r["claim"] in ids and r["scenario"] == s]) for s in scs]
+                if eq
+                else None,
+            }
+        )
+    head = ["finding (AFHSM against SM)", *(scenario_label(s) for s in scs)]
+    return {
+        "head": head + ([f"at SM's γ: {s}" for s in scs] if eq else []),
+        "rows": rows,
+        "equal": bool(eq),
+        "margins": any(_number(v.get("margin")) is not None for v in claims),
+        "unchecked": unchecked,
+    }
+
+
 def _other_rules_in_design(joint: dict) -> str:
     """The all-claims-hold count of each other gain rule over the design, or where it is judged."""
     by = joint.get("by_gain_rule") or {}
@@ -392,6 +537,7 @@ def _figure_data(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) 
                 {
                     "id": stem,
                     "image": image(png),
+                    "number": number,
                     "label": f"Figure {number}" if number else "Addition",
                     "title": title,
                     # the paper's sentences about the figure (claims.yaml, through the verdicts)
@@ -408,7 +554,13 @@ def _figure_data(cfg: dict, figdir: Path, runs: dict, simdir=None, verdicts=()) 
                 "figures": figs,
             }
         )
-    return {"fig12": fig12, "scenarios": scenarios}
+    # the thumbnail index: the paper's figures in number order, then the additions by name
+    numbered = [*fig12, *(f for sc in scenarios for f in sc["figures"] if f["number"])]
+    index = sorted(
+        ({"id": f["id"], "number": f["number"], "image": f["image"]} for f in numbered), key=lambda f: f["number"]
+    )
+    additions = [{"id": f["id"], "title": f["title"]} for sc in scenarios for f in sc["figures"] if not f["number"]]
+    return {"fig12": fig12, "scenarios": scenarios, "index": index, "additions": additions}
 
 
 def _assumptions(cfg: dict, path: Path) -> list[dict]:
@@ -879,17 +1031,18 @@ def _multiverse(results: Path) -> dict:
     return multiverse_section(results / "multiverse")
 
 
-#: the contents line at the top: (anchor, title)
+#: the sticky contents bar: (anchor, title)
 NAV = (
+    ("top", "Top"),
     ("verdicts", "Verdicts"),
-    ("by-rule", "Per gain rule"),
+    ("by-rule", "Gain rules"),
     ("fronts", "Fronts"),
     ("summary", "Summary"),
-    ("maxima", "Maxima"),
     ("equal-gain", "Equal gain"),
     ("figures", "Figures 1-22"),
     ("robustness", "Robustness"),
-    ("multiverse", "What decides each verdict"),
+    ("multiverse", "Multiverse"),
+    ("estimator", "Estimator"),
     ("assumptions", "Assumptions"),
     ("errata", "Errata"),
     ("notebooks", "Notebooks"),
@@ -897,9 +1050,23 @@ NAV = (
 )
 
 
-def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=()) -> dict:
+def _finding(check: dict, results: Path) -> dict:
+    """The first screen's plain sentence and its numbers (afhsm.render.finding, README's source
+    too), from ``tables/verdicts_by_rule.csv`` or, without it, the same rows of the verdicts."""
+    from .finding import finding_numbers, finding_sentence, read_rows
+
+    if (results / "tables" / "verdicts_by_rule.csv").is_file():
+        rows = read_rows(results)
+    else:
+        by = (check.get("by_rule") or {}).get("rows")
+        rows = by or [dict(v, rule="fair") for v in check["verdicts"]]
+    return {"sentence": finding_sentence(rows), "numbers": finding_numbers(rows)}
+
+
+def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=(), out_dir=None) -> dict:
     """The data of every section of the report, from the declared results (``notebooks``: the
-    executed notebook pages): what ``report.html.j2`` renders."""
+    executed notebook pages): what ``report.html.j2`` renders.  ``out_dir``: the page's folder,
+    which its links to the full-size figures are relative to (default ``results``)."""
     from .tables import equal_gain_table, maxima_table, read_summary
 
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
@@ -913,6 +1080,9 @@ def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=()) 
     return {
         "cfg": cfg,
         "nav": NAV,
+        "out_dir": Path(out_dir) if out_dir is not None else results,
+        "finding": _finding(check, results),
+        "overview": overview(check, scenario_order(cfg["scenarios"])),
         "reference": _reference(results),
         "verdicts": _verdicts(check, results),
         "by_rule": _by_rule(check),
@@ -966,7 +1136,13 @@ def main(argv=None) -> int:
         if out:
             check_output(out)
     context = report_context(
-        load_config(args.config), args.figures, args.results, args.assumptions, args.repo, args.notebooks
+        load_config(args.config),
+        args.figures,
+        args.results,
+        args.assumptions,
+        args.repo,
+        args.notebooks,
+        out_dir=Path(args.out).parent,
     )
     out = atomic_write_text(args.out, render_report(context))
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

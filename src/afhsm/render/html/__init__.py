@@ -13,7 +13,9 @@ its text version, the summary table ``results/tables/summary.html``) is a templa
   :data:`STATUS_CLASS`;
 * a figure is data (``{"path", "alt"}``, :func:`afhsm.render.embed.report_image`); the ``img``
   macro embeds it as the data URI of :func:`afhsm.render.embed.report_png` (:func:`data_uri`),
-  or, in the text version of the report, names it.
+  or, in the text version of the report, names it; the ``figure`` macro links its full-size
+  PNG and PDF relative to the page (:func:`file_links`, the page's folder ``out_dir``), and the
+  thumbnail index and the first screen embed small copies (:func:`thumb_uri`).
 
 The templates are package data (the wheel carries them; ``afhsm.codehash`` hashes them
 with this package, so a template edit reruns exactly the jobs that render HTML).
@@ -23,11 +25,12 @@ from __future__ import annotations
 
 import base64
 import functools
+import os
 from pathlib import Path
 
 import jinja2
 
-__all__ = ["STATUS_CLASS", "data_uri", "environment", "render", "stylesheet"]
+__all__ = ["STATUS_CLASS", "data_uri", "environment", "file_links", "render", "stylesheet", "thumb_uri"]
 
 #: the stylesheet's class of each status of a verdict or check (its colour is the stylesheet's)
 STATUS_CLASS = {
@@ -61,6 +64,8 @@ def environment() -> jinja2.Environment:
     )
     env.filters["fmt"] = _fmt
     env.filters["data_uri"] = data_uri
+    env.filters["thumb_uri"] = thumb_uri
+    env.filters["file_links"] = file_links
     env.globals["STATUS_CLASS"] = STATUS_CLASS
     return env
 
@@ -81,3 +86,40 @@ def data_uri(path) -> str:
 
     data = base64.b64encode(report_png(Path(path).read_bytes())).decode()
     return f"data:image/png;base64,{data}"
+
+
+#: the width of a thumbnail (px): the figure index and the first screen's fronts
+THUMB_WIDTH = 240
+
+
+def thumb_uri(path, width: int = THUMB_WIDTH) -> str:
+    """A small copy of the PNG at ``path`` (``width`` px wide, palette PNG) as a ``data:`` URI:
+    the thumbnails cost a few kB each, not a second copy of every figure."""
+    path = Path(path)
+    return _thumb(str(path), path.stat().st_mtime_ns, int(width))
+
+
+@functools.lru_cache(maxsize=256)
+def _thumb(path: str, _mtime: int, width: int) -> str:
+    import io
+
+    from PIL import Image
+
+    with Image.open(path) as im:
+        rgb = im.convert("RGB")
+    height = max(1, round(rgb.height * width / rgb.width))
+    small = rgb.resize((width, height), Image.Resampling.LANCZOS)
+    out = io.BytesIO()
+    small.quantize(128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(out, "PNG", optimize=True)
+    return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode()
+
+
+def file_links(path, out_dir) -> list[tuple[str, str]]:
+    """``[("PNG", href), ("PDF", href)]``: the full-size files of the figure at ``path``, each that
+    exists, as links relative to the page's folder ``out_dir`` (the report links, never copies)."""
+    png = Path(path)
+    out = []
+    for label, p in (("PNG", png), ("PDF", png.with_suffix(".pdf"))):
+        if p.is_file():
+            out.append((label, Path(os.path.relpath(p.resolve(), Path(out_dir).resolve())).as_posix()))
+    return out

@@ -1,0 +1,92 @@
+"""The replication's finding in plain words, from a run's files: one source for README and the report.
+
+:func:`finding_sentence` is the first bullet of README's "The finding" (the ``finding-sentence``
+block that ``afhsm readme-tables`` writes from ``reference/``) and the first sentence of the
+project report's first screen (written from ``results/``); :func:`finding_numbers` is the
+sentence beneath it on the report's first screen.  Both read the comparative verdicts per gain
+rule, ``tables/verdicts_by_rule.csv`` (or the same rows from ``paper_check.json``'s
+``by_rule``), so README and the report of the same run cannot say different things.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..rules import EFFORT_CLAIMS, GAIN_RULES
+from ..tables_io import read_keyed_rows
+
+__all__ = ["finding_numbers", "finding_sentence", "judged_rows", "read_rows"]
+
+#: the headline gain rule, and the one at which both controllers share SM's switching gain
+HEADLINE, EQUAL = "fair", "equal_sm"
+
+
+def read_rows(results) -> list[dict]:
+    """The rows of ``tables/verdicts_by_rule.csv`` of a results-like folder (``results/`` or ``reference/``)."""
+    path = Path(results) / "tables" / "verdicts_by_rule.csv"
+    return read_keyed_rows(path, ("rule", "claim", "scenario"), what="table")
+
+
+def judged_rows(rows) -> list[dict]:
+    """The comparative rows that were judged (claims, not consistency checks; not NOT CHECKABLE)."""
+    return [r for r in rows if r["kind"] == "claim" and r["status"] != "not_checkable"]
+
+
+def _reproduced(rows, rule: str) -> frozenset:
+    return frozenset((r["claim"], r["scenario"]) for r in rows if r["rule"] == rule and r["status"] == "reproduced")
+
+
+def finding_sentence(rows) -> str:
+    """What the replication finds, in one plain sentence, from the verdicts per gain rule ``rows``
+    (:func:`read_rows`): whether AFHSM beats SM on every count, and whether the gain rule decides it."""
+    rows = judged_rows(rows)
+    rules = [g for g in GAIN_RULES if any(r["rule"] == g for r in rows)]
+    if not rules:
+        return "No comparative claim of the paper could be judged in this run."
+    cells = {(r["claim"], r["scenario"]) for r in rows}
+    held = {g: _reproduced(rows, g) for g in rules}
+    if all(held[g] == cells for g in rules):
+        return (
+            "AFHSM beats sliding-mode control on every count the paper claims, under every gain rule "
+            "checked: every comparative claim reproduces."
+        )
+    if not any(held.values()):
+        return (
+            "AFHSM does not beat sliding-mode control on any count the paper claims, under any gain rule "
+            "checked: no comparative claim reproduces."
+        )
+    if len(rules) == 1 or len(set(held.values())) == 1:
+        k = len(held[rules[0]])
+        return (
+            f"AFHSM does not beat sliding-mode control on every count: {k} of the {len(cells)} comparative "
+            "claim rows reproduce, the same ones under every gain rule checked."
+        )
+    return (
+        "AFHSM does not beat sliding-mode control on every count: which of the paper's claims reproduce is "
+        "decided by how the two controllers' switching gains are chosen, which the paper does not say."
+    )
+
+
+def finding_numbers(rows) -> str | None:
+    """The effort and error rows that reproduce under the headline rule and at SM's switching gain,
+    one sentence (None without the headline rule)."""
+    rows = judged_rows(rows)
+    if not any(r["rule"] == HEADLINE for r in rows):
+        return None
+
+    def counts(rule):
+        mine = [r for r in rows if r["rule"] == rule]
+        eff = [r for r in mine if r["claim"] in EFFORT_CLAIMS]
+        err = [r for r in mine if r["claim"] not in EFFORT_CLAIMS]
+        n = lambda vs: sum(v["status"] == "reproduced" for v in vs)  # noqa: E731
+        return n(eff), len(eff), n(err), len(err)
+
+    e, ne, r, nr = counts(HEADLINE)
+    text = (
+        f"Under the fair gain rule (the headline) {e} of {ne} effort rows "
+        f"(AFHSM needs less) and {r} of {nr} error rows (AFHSM tracks closer) reproduce"
+    )
+    if any(x["rule"] == EQUAL for x in rows):
+        e2, ne2, r2, nr2 = counts(EQUAL)
+        text += f"; with both controllers at SM's switching gain, {e2} of {ne2} and {r2} of {nr2}"
+    return text + "."
