@@ -12,7 +12,8 @@ the captions are read as they are.  This command writes what depends on the run:
     then the verdicts of ``results/paper_check.json`` (comparative claims and the
     consistency checks apart, with counts, evidence, the verdict at equal switching
     gain and its cause), and whether this rerun reproduced ``reference/``
-    (``results/reference_check.json``).
+    (``results/reference_check.json``), with the report's stylesheet (``<captions>/snakemake_report.css``:
+    the page at the top left of its box, the workflow graph below the text) in a ``<style>`` block.
 ``<out>/verdicts.csv``
     The same verdicts as a table (one row per claim or check and scenario).
 ``<out>/captions/<stem>.rst``
@@ -21,6 +22,9 @@ the captions are read as they are.  This command writes what depends on the run:
     without paper figures), what is plotted, what the paper says of it, and the
     agreement sentence, which reads the paper_check verdict of the figure's metric
     (:func:`afhsm.render.figures.agreement_sentence`).
+
+The categories of the ``report()`` calls in workflow/rules are :data:`CATEGORIES`, in reading order;
+the figure subcategories and labels come from :func:`figure_subcategories` and :func:`figure_label`.
 
 The static captions (Figures 1-2, the robustness, estimator and multiverse figures,
 the tables) are used by the rules directly from ``workflow/report/``.
