@@ -86,6 +86,7 @@ def test_rule_rows_and_their_verdicts(short, tmp_path):
         c["scenarios"] = ["short"]
         if c.get("checkable", True):
             c.pop("expected", None), c.pop("reason", None), c.pop("evidence", None)
+            c.pop("expected_practical", None), c.pop("practical_reason", None)
         else:
             c["expected"] = "not_checkable"
             c["reason"], c["evidence"] = "the test's scenario", "none"
@@ -132,6 +133,7 @@ def test_a_rule_without_fixed_point_is_undefined_not_replaced(short, monkeypatch
     for c in doc["claims"]:
         c["scenarios"] = ["short"]
         c.pop("expected", None), c.pop("reason", None), c.pop("evidence", None)
+        c.pop("expected_practical", None), c.pop("practical_reason", None)
     v = verdicts_by_rule(parsed, doc, short, None)
     assert {r["status"] for r in v if r["rule"] == "measured"} == {"undefined"}
     assert "undefined" not in {r["status"] for r in v if r["rule"] == "fair"}
