@@ -806,18 +806,23 @@ SNAKEMAKE_REPORT_MAX_BYTES = 12_000_000
 WIDTHS = (800, 1000, 1400)
 
 
-def _first_screen(page, title_text: str, summary_text: str) -> dict:
-    """Where the title and the verdict summary sit in the window at scroll position 0."""
+def _first_screen(page, parts: dict) -> dict:
+    """Where each part sits in the window at scroll position 0: ``parts`` maps a name to the text
+    the part contains (among h1, h2, p and banners), or to ``(selector, text)``; each box is
+    ``[top, bottom]`` or None."""
+    spec = {k: (v if isinstance(v, (tuple, list)) else ("h1, h2, p, div.banner", v)) for k, v in parts.items()}
     return page.evaluate(
-        """([title, summary]) => {
-            const find = (t) => Array.from(document.querySelectorAll('h1, h2, p, div.banner'))
-                .find(e => e.textContent.includes(t) && e.offsetParent !== null);
-            const box = (e) => e ? e.getBoundingClientRect() : null;
-            const t = box(find(title)), s = box(find(summary));
-            return {scroll: window.scrollY, height: window.innerHeight,
-                    title: t && [t.top, t.bottom], summary: s && [s.top, s.bottom]};
+        """(spec) => {
+            const out = {scroll: window.scrollY, height: window.innerHeight};
+            for (const [name, [sel, text]] of Object.entries(spec)) {
+                const e = Array.from(document.querySelectorAll(sel))
+                    .find(e => e.textContent.includes(text) && e.offsetParent !== null);
+                const b = e ? e.getBoundingClientRect() : null;
+                out[name] = b && [b.top, b.bottom];
+            }
+            return out;
         }""",
-        [title_text, summary_text],
+        spec,
     )
 
 
@@ -826,10 +831,17 @@ def _visible(box, height) -> bool:
 
 
 def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, tmp_path):
-    """Both first screens show the title and the verdict summary at scroll position 0 (1000 and
-    1400 px); no element is wider than the window at 800, 1000 or 1400 px; every image decodes;
-    the pages weigh under their limits."""
+    """At scroll position 0 the project report shows, at 800, 1000 and 1400 px, the title, the
+    finding sentence (the run's, afhsm.render.finding: README's too), the verdicts by finding and
+    the fronts thumbnail whole; Snakemake's shows its title and verdict summary (1000 and 1400 px);
+    no element is wider than the window at 800, 1000 or 1400 px; every image decodes; the pages
+    weigh under their limits."""
     import zipfile
+
+    from afhsm.render.finding import finding_sentence, read_rows
+
+    def inside(box, height) -> bool:  # the whole box, not only its top
+        return box is not None and 0 <= box[0] < box[1] <= height
 
     exe = _chromium()
     if exe is None:
@@ -846,19 +858,31 @@ def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_sa
         z.extractall(tmp_path / "unzipped")
     landing = tmp_path / "unzipped" / name
     assert landing.stat().st_size < SNAKEMAKE_REPORT_MAX_BYTES, landing.stat().st_size
+    sentence = finding_sentence(read_rows(work / "results"))
     pages = {
-        "project": (project, "AFHSM", "comparative claim checks"),
-        "snakemake": (landing, "AFHSM against sliding-mode control", "comparative claim verdicts judged"),
+        "project": (
+            project,
+            {
+                "title": ("h1", "AFHSM"),
+                "finding": ("p.finding", sentence),
+                "summary": ("table.overview-table", "errors-position"),
+                "fronts": ("a.ov-fronts img", ""),
+            },
+        ),
+        "snakemake": (
+            landing,
+            {"title": "AFHSM against sliding-mode control", "summary": "comparative claim verdicts judged"},
+        ),
     }
     found = {}
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"])
         for width in WIDTHS:
-            for key, (path, title, summary) in pages.items():
+            for key, (path, parts) in pages.items():
                 page = browser.new_page(viewport={"width": width, "height": 900})
                 page.goto(path.as_uri(), wait_until="load")
                 page.wait_for_timeout(300)  # Snakemake's page draws itself after load
-                found[key, width, "screen"] = _first_screen(page, title, summary)
+                found[key, width, "screen"] = _first_screen(page, parts)
                 found[key, width, "wide"] = page.evaluate("""Array.from(document.querySelectorAll('body *'))
                     .filter(e => e.getBoundingClientRect().right > window.innerWidth + 1
                                  && e.offsetParent !== null && !e.closest('details:not([open])'))
@@ -870,12 +894,16 @@ def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_sa
                 )
                 page.close()
         browser.close()
+    for width in WIDTHS:  # the project report's first screen, whole, at every width
+        scr = found["project", width, "screen"]
+        assert scr["scroll"] == 0, (width, scr)
+        for part in ("title", "finding", "summary", "fronts"):
+            assert inside(scr[part], scr["height"]), (width, part, scr)
     for width in (1000, 1400):
-        for key in pages:
-            scr = found[key, width, "screen"]
-            assert scr["scroll"] == 0, (key, width, scr)
-            assert _visible(scr["title"], scr["height"]), (key, width, "title", scr)
-            assert _visible(scr["summary"], scr["height"]), (key, width, "summary", scr)
+        scr = found["snakemake", width, "screen"]
+        assert scr["scroll"] == 0, (width, scr)
+        assert _visible(scr["title"], scr["height"]), (width, "title", scr)
+        assert _visible(scr["summary"], scr["height"]), (width, "summary", scr)
     for width in WIDTHS:
         assert not found["project", width, "wide"], (width, found["project", width, "wide"][:10])
         for key in pages:
