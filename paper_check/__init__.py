@@ -5,6 +5,11 @@ of its scenarios from ``results/tables/summary.csv`` (one row per scenario x
 controller).  Known deviations are marked in the claims file and reported as
 NOT REPRODUCED, with pytest's strict-xfail semantics (see :mod:`paper_check.verdicts`).
 
+Beside the numerical tie rule every comparative verdict is judged under a practical-equivalence
+band (``config/assumptions.yaml``, entry ``verdicts.practical_band``): its ``margin`` and
+``practical_status`` stand next to its ``status``, never pooled, and rows sharing one mechanism
+are counted as one finding (``findings`` of the verdicts JSON).
+
 The judged content of the claims (relations, thresholds, expected statuses) is pinned by
 ``paper_check/claims.lock.json`` (:mod:`paper_check.fingerprint`): a claims file that differs
 is refused unless the change is recorded with ``paper-check --record-claims --reason "..."``.

@@ -192,6 +192,10 @@ def render_markdown(verdicts: list[Mapping]) -> str:
             label += f" -- differs from the record ({v['expected']})"
         if v.get("reason") and v["outcome"] != "passed":
             label += f" ({v['reason']})"
+        if v.get("practical_status") is not None:  # beside the numerical verdict, never pooled with it
+            label += f"; margin {_m(v.get('margin'))}, practical band: {v['practical_label']}"
+            if v.get("practical_ok") is False:
+                label += f" -- differs from the record ({v['expected_practical']})"
         ev = "<br>".join(_md(evidence_text(e)) for e in v["metrics"])
         lines.append(
             f"| {_md(v['claim'])} | {_md(v['scenario'])} | `{_md(v['relation'])}` | "
