@@ -253,3 +253,18 @@ def test_figure_subcategories_and_labels_sort_in_paper_order():
     odd = {"extra": {}}
     assert SR.figure_subcategories(odd)["extra"] == "2 Scenario extra"
     assert SR.figure_label(figure_specs("extra", None)[0], "extra", odd) == "extra 01"
+
+
+def test_scenario_places_sort_in_paper_order():
+    """The fronts and estimator results of each scenario: scenario 1 (triangle) before scenario 2
+    (convex); before, their label was the bare name, so convex came first."""
+    from afhsm.config import load_config
+
+    scenarios = load_config(ROOT / "config" / "config.yaml")["scenarios"]
+    places = SR.scenario_places(scenarios)
+    assert places == {"triangle": "scenario 1 (triangle)", "convex": "scenario 2 (convex)"}
+    many = {f"s{k}": {"first_figure": 3 + 10 * k} for k in range(11)}
+    labels = list(SR.scenario_places(many).values())
+    assert labels == sorted(labels) and labels[0] == "scenario 01 (s0)"
+    for name in ("tables.smk", "estimator.smk"):
+        assert "SCENARIO_PLACES[wildcards.scenario]" in (ROOT / "workflow" / "rules" / name).read_text(), name

@@ -51,7 +51,7 @@ shell.prefix(
 import afhsm
 from afhsm.codehash import CodeTree
 from afhsm.render.figures import figure_specs
-from afhsm.render.snakemake_report import figure_label, figure_subcategories
+from afhsm.render.snakemake_report import figure_label, figure_subcategories, scenario_places
 from afhsm.provenance import computing_environment
 
 try:
@@ -82,6 +82,8 @@ config.update(_validated)
 SCENARIOS = list(config["scenarios"])
 #: the subcategories of Snakemake's report under "5 Figures", named to sort in paper order
 FIGURE_SUBCATEGORIES = figure_subcategories(config["scenarios"])
+#: the scenario label of its other per-scenario results ("scenario 1 (triangle)"): scenario 1 first
+SCENARIO_PLACES = scenario_places(config["scenarios"])
 CONTROLLERS = list(config["controllers"])
 NOTEBOOKS = ["walkthrough", "errata"]
 

@@ -36,7 +36,7 @@ rule estimator_figure:
             "results/estimator/{scenario}.png",
             caption="../report/estimator.rst",
             category="8 Estimator",
-            labels={"figure": "estimator", "scenario": "{scenario}"},
+            labels=lambda wildcards: {"figure": "estimator", "scenario": SCENARIO_PLACES[wildcards.scenario]},
         ),
     log:
         "results/logs/estimator/{scenario}_figure.log",

@@ -257,7 +257,7 @@ rule fronts_figure:
             "figures/fronts_{scenario}.png",
             caption="../report/fronts.rst",
             category="2 Fronts",
-            labels={"figure": "fronts {scenario}"},
+            labels=lambda wildcards: {"figure": "fronts", "scenario": SCENARIO_PLACES[wildcards.scenario]},
         ),
         data="figures/fronts_{scenario}.data.json",
     log:

@@ -51,6 +51,7 @@ __all__ = [
     "landing_page",
     "main",
     "scenario_caption",
+    "scenario_places",
     "verdict_rows",
 ]
 
@@ -292,6 +293,17 @@ def figure_subcategories(scenarios: dict) -> dict[str, str]:
     names["additions"] = "Additions (wheel torques)"
     width = len(str(len(names)))
     return {key: f"{place:0{width}d} {name}" for place, (key, name) in enumerate(names.items(), start=1)}
+
+
+def scenario_places(scenarios: dict) -> dict[str, str]:
+    """``{"triangle": "scenario 1 (triangle)", "convex": "scenario 2 (convex)"}``: the ``scenario`` label
+    of the per-scenario results outside the figures (fronts, estimator), which sorts in
+    :func:`~afhsm.render.catalog.scenario_order` (zero-padded from ten scenarios on)."""
+    from .catalog import scenario_order
+
+    order = scenario_order(scenarios)
+    width = len(str(len(order)))
+    return {sc: f"scenario {place:0{width}d} ({sc})" for place, sc in enumerate(order, start=1)}
 
 
 def figure_label(spec, scenario: str, scenarios: dict) -> str:
