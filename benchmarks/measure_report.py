@@ -107,6 +107,12 @@ def measure(report: Path, shots: Path | None = None, label: str = "") -> dict:
                 shots.mkdir(parents=True, exist_ok=True)
                 page.screenshot(path=str(shots / f"first_screen_{label or 'report'}_{width}.png"))
             nav = page.evaluate(NAV_JS)
+            # the page with every collapsed section open (what a reader who opens them all scrolls)
+            screen["height_open"] = page.evaluate(
+                "() => { const d = Array.from(document.querySelectorAll('details.section:not([open])'));"
+                " d.forEach(x => x.open = true); const h = document.documentElement.scrollHeight;"
+                " d.forEach(x => x.open = false); return h; }"
+            )
             jumps = {}
             for href in nav["contents"]:  # a reader clicks each contents link
                 anchor = href[1:]
@@ -135,7 +141,8 @@ def summary(m: dict) -> str:
         s, nav = w["screen"], w["nav"]
         shown = [k for k, v in s["parts"].items() if v and v["inside"]]
         lines.append(
-            f"  {width} px: page {s['height']} px ({s['height'] / HEIGHT:.1f} screens); first screen: {', '.join(shown)}"
+            f"  {width} px: page {s['height']} px ({s['height'] / HEIGHT:.1f} screens; {s['height_open']} px with "
+            f"every section open); first screen: {', '.join(shown)}"
         )
         for k, v in s["parts"].items():
             where = "-" if v is None else f"{v['top']}..{v['bottom']}"
