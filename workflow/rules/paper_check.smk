@@ -39,6 +39,8 @@ rule paper_check:
         gain_rules="results/tables/gain_rules.csv",
         claims=repo_path("paper_check", "claims.yaml"),
         claims_lock=repo_path("paper_check", "claims.lock.json"),
+        # the declared practical-equivalence band (verdicts.practical_band): an edit reruns the check
+        assumptions=repo_path("config", "assumptions.yaml"),
         cfg="results/config.yaml",
         # recorded (sha256), not judged: a run edited after the check fails the gate and the reports
         runs=expand(
@@ -74,7 +76,7 @@ rule paper_check:
         config_sources=f"--config-sources {shlex.quote(CONFIG_SOURCES)}" if CONFIG_SOURCES else "",
     shell:
         "paper-check --summary {input.summary:q} --claims {input.claims:q} --claims-lock {input.claims_lock:q} "
-        "--made-by {params.made_by:q} {params.config_sources} --config {input.cfg:q} "
+        "--made-by {params.made_by:q} {params.config_sources} --config {input.cfg:q} --assumptions {input.assumptions:q} "
         "--summary-saturation {input.summary_saturation:q} --resolution {input.resolution:q} "
         "--equal-gain {input.equal_gain:q} --gain-rules {input.gain_rules:q} --by-rule-csv {output.by_rule:q} "
         "--runs {input.runs:q} --json {output.json:q} --no-fail > {output.txt:q} 2> {log:q}"
