@@ -17,7 +17,7 @@ import numpy as np
 
 from ._cli import command
 from ._io import atomic_savez, atomic_write_text, check_output
-from .config import default_config, load_config
+from .config import resolve_config
 from .controllers import CONTROLLERS
 from .fullrate import full_rate_stats
 from .metrics import WINDOW_AXES
@@ -54,7 +54,7 @@ def _run(args) -> int:
     record = "config" if args.record is None else ("all" if args.record == "all" else int(args.record))
     config = args.config
     if args.saturation_check:  # the saturation runs: the limit of config saturation_check
-        config = load_config(args.config) if args.config else default_config()
+        config = resolve_config(args.config or None)
         config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
     # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
     res = simulate(args.scenario, args.controller, config, record="all" if args.npz else record)

@@ -173,24 +173,18 @@ def figure_specs(scenario: str, first_figure: int | None) -> list[FigureSpec]:
     return specs
 
 
-def _load_config(config):
-    from ..config import default_config, load_config
-
-    if config is None:
-        return default_config()
-    if isinstance(config, dict):
-        return config
-    return load_config(config)
-
-
 def first_figure_from_config(scenario: str, config=None) -> int | None:
     """``scenarios.<scenario>.first_figure`` of the config (dict, path or None = default), or None."""
-    sc = _load_config(config).get("scenarios", {}).get(scenario, {})
+    from ..config import resolve_config
+
+    sc = resolve_config(config).get("scenarios", {}).get(scenario, {})
     return _check_first_figure(sc.get("first_figure"))
 
 
 def _waypoints_from_config(scenario: str, config) -> np.ndarray | None:
-    sc = _load_config(config).get("scenarios", {}).get(scenario)
+    from ..config import resolve_config
+
+    sc = resolve_config(config).get("scenarios", {}).get(scenario)
     if not sc or "waypoints" not in sc:
         return None
     return np.asarray(sc["waypoints"], dtype=float).reshape(-1, 2)

@@ -581,9 +581,9 @@ def draw_architecture(config=None):
     rate, uncertainty) are read from ``config`` (a dict, a path, or None = the
     default configuration).  Returns a Matplotlib ``Figure`` (Agg, no pyplot).
     """
-    from ..config import default_config, load_config
+    from ..config import resolve_config
 
-    cfg = default_config() if config is None else (config if isinstance(config, dict) else load_config(config))
+    cfg = resolve_config(config)
     ctl = cfg["control"]
     sigma = float(ctl["sigma"])
     tmax = float(ctl["tau_wheel_max"])

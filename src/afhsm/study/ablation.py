@@ -17,7 +17,7 @@ import sys
 
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text
-from ..config import default_config, load_config
+from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate
 
@@ -81,7 +81,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True)
     args = ap.parse_args(argv)
     check_output(args.csv)  # before the runs, not after them
-    cfg = load_config(args.config) if args.config else default_config()
+    cfg = resolve_config(args.config or None)
     rows = equal_gain_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     print(rows_csv(rows))

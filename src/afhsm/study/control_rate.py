@@ -22,7 +22,7 @@ import sys
 
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text, reading
-from ..config import default_config, load_config
+from ..config import resolve_config
 from ..simulate import Setup, simulate
 
 __all__ = ["METRICS", "rate_rows", "dt_slope", "slopes", "rows_csv", "read_rows"]
@@ -98,7 +98,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/control_rate.csv)")
     args = ap.parse_args(argv)
     check_output(args.csv)  # before the runs, not after them
-    cfg = load_config(args.config) if args.config else default_config()
+    cfg = resolve_config(args.config or None)
     rows = rate_rows(cfg)
     atomic_write_text(args.csv, rows_csv(rows))
     for (sc, ctl, m), s in slopes(rows).items():

@@ -21,7 +21,7 @@ import numpy as np
 from .. import _libm
 from .._cli import command
 from .._io import atomic_write_text, check_output
-from ..config import default_config, default_robot, load_config
+from ..config import default_robot, resolve_config
 from ..model import (
     _derived,
     _inertia_offdiag,
@@ -135,7 +135,7 @@ def _psi45() -> dict:
 
 def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     """The errata list with its numeric evidence (see module docstring)."""
-    cfg = default_config() if cfg is None else cfg
+    cfg = resolve_config(cfg)
     derived = _variant(cfg)
     eq31 = _eq31(cfg, scenario)
     eq7 = _eq7(cfg, scenario)
@@ -199,7 +199,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default=SCENARIO)
     args = ap.parse_args(argv)
     check_output(args.json)  # before the runs, not after them
-    cfg = load_config(args.config) if args.config else default_config()
+    cfg = resolve_config(args.config or None)
     if args.scenario not in cfg["scenarios"]:  # before any run
         raise ValueError(
             f"--scenario {args.scenario!r} is not a scenario of the config ({', '.join(cfg['scenarios'])})"

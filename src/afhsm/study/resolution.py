@@ -42,7 +42,7 @@ import sys
 
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text, reading
-from ..config import default_config, load_config
+from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAMMA_FROM
 from ..simulate import simulate
@@ -216,7 +216,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
     args = ap.parse_args(argv)
     check_output(args.csv)  # before the runs, not after them
-    cfg = load_config(args.config) if args.config else default_config()
+    cfg = resolve_config(args.config or None)
     gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
     rows = resolution_rows(cfg, gains)
     atomic_write_text(args.csv, rows_csv(rows))
