@@ -401,7 +401,7 @@
     EQUIVALENT, a practical tie, beside the numerical tie rule (tie_rule, paper_check/claims.yaml). 5 % on a ratio is
     a common engineering convention for "no practical difference": below what a control engineer reading two
     torque or error traces would call a difference (the paper prints no performance numbers, only figures, whose
-    spread could set it). The headline numbers were already known when the band was added (issue 30); the value is a
+    spread could set it). The headline numbers were already known when the band was added; the value is a
     convention fixed before the band's verdicts were computed, not chosen from them, and it is not retuned to move a
     verdict.
   range:

@@ -117,7 +117,7 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert main(["--record-claims", "--claims", str(paper), "--reason", reason]) == 0
     assert "errors-position op" in capsys.readouterr().out
     lock = json.loads((paper.parent / "claims.lock.json").read_text())
-    committed = json.loads(LOCK.read_text())  # its own change log (e.g. issue 30's practical band) comes first
+    committed = json.loads(LOCK.read_text())  # its own change log (the practical band's recorded fields) comes first
     assert lock["original"] == committed["original"] and committed["fingerprint"] != lock["fingerprint"]
     assert lock["changes"] == [
         *committed["changes"],
@@ -164,7 +164,7 @@ def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     from afhsm.render.report import _verdicts
 
     # a lock recorded afresh is its own original record, with an empty change log (the committed
-    # lock carries issue 30's recorded change, shown by the previous test)
+    # lock carries the practical band's recorded change, shown by the previous test)
     (paper.parent / "claims.lock.json").unlink()
     assert main(["--record-claims", "--claims", str(paper), "--reason", "a fresh original record"]) == 0
     capsys.readouterr()

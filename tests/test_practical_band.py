@@ -1,5 +1,5 @@
-"""The practical-equivalence band beside the numerical tie rule, and findings, not rows (issue 30,
-items 5 and 6): fast, on constructed summary rows (no simulation).
+"""The practical-equivalence band beside the numerical tie rule, and findings, not rows: fast, on
+constructed summary rows (no simulation).
 
 A ratio AFHSM/SM of 0.96 lies inside a 5 % band: EQUIVALENT under the band, REPRODUCED under the
 numerical rule (it is far outside the tie limit); 0.90 is reproduced under both; 1.02 is NOT
