@@ -41,7 +41,10 @@ SUBCOMMANDS = {
     "fronts-analyse": ("study.fronts_analysis", "fronts runs -> dominance per claim pair, all-claims-hold pairs"),
     "fronts-figure": ("render.fronts", "fronts runs -> one figure per scenario"),
     "specification-curve": ("render.specification_curve", "multiverse verdicts -> specification curves"),
-    "readme-tables": ("render.readme_tables", "results (or reference/) -> the result tables of README.md and docs/*.md"),
+    "readme-tables": (
+        "render.readme_tables",
+        "results (or reference/) -> the result tables of README.md and docs/*.md",
+    ),
     "robustness": ("study.robustness", "config -> Monte Carlo, gain map, theory, baselines, saturation"),
     "robustness-figures": ("render.robustness_figures", "robustness tables + runs -> the robustness figures"),
     "estimator": ("study.estimator", "config -> estimator diagnostics, Eq 55 tables and figure data"),
