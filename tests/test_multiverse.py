@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from afhsm.config import get_key
 from afhsm.study import multiverse as M
 from afhsm.study.multiverse_analysis import (
     Y_CLIP,
@@ -68,7 +69,7 @@ def test_every_assumption_declares_a_range():
 def test_defaults_map_back_to_the_configuration(base_config, choices):
     cfg = M.point_config(base_config, choices, [c.u0 for c in choices], seed=0)
     for c in choices:
-        assert M._get(cfg, c.name) == pytest.approx(M._get(base_config, c.name)), c.name
+        assert get_key(cfg, c.name) == pytest.approx(get_key(base_config, c.name)), c.name
 
 
 @pytest.mark.parametrize("method", ["morris", "sobol"])
@@ -81,7 +82,7 @@ def test_design_respects_the_declared_ranges(base_config, choices, method):
     for u in design[:12]:
         cfg = M.point_config(base_config, choices, u, seed=1)
         for c, ui in zip(choices, u, strict=True):
-            lvl, val = c.level(ui), M._get(cfg, c.name)
+            lvl, val = c.level(ui), get_key(cfg, c.name)
             if c.kind == "choice":
                 assert lvl in c.values and val == lvl
                 continue

@@ -29,6 +29,8 @@ __all__ = [
     "ValidatedConfig",
     "resolve_config",
     "with_seed",
+    "get_key",
+    "set_key",
     "default_config",
     "default_robot",
     "load_config",
@@ -333,6 +335,40 @@ def with_seed(cfg: ValidatedConfig, seed: int) -> ValidatedConfig:
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"realism.seed must be an integer >= 0, got {seed!r}")
     return ValidatedConfig(dict(cfg, realism={**cfg["realism"], "seed": int(seed)}))
+
+
+def get_key(cfg: dict, key: str):
+    """The value at the dotted ``key`` of ``cfg`` (``"control.sigma"``); ``KeyError(key)`` if absent.
+
+    Examples
+    --------
+    >>> get_key({"control": {"sigma": 0.1}}, "control.sigma")
+    0.1
+    """
+    node = cfg
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise KeyError(key)
+        node = node[part]
+    return node
+
+
+def set_key(cfg: dict, key: str, value) -> None:
+    """Set the dotted ``key`` of ``cfg`` to ``value`` in place (its parents must exist); a
+    :class:`ValidatedConfig` so changed is raw input again.
+
+    Examples
+    --------
+    >>> cfg = {"control": {"sigma": 0.1}}
+    >>> set_key(cfg, "control.sigma", 0.0)
+    >>> cfg
+    {'control': {'sigma': 0.0}}
+    """
+    *parents, last = key.split(".")
+    node = cfg
+    for p in parents:
+        node = node[p]
+    node[last] = value
 
 
 def validate_config(cfg: dict) -> ValidatedConfig:

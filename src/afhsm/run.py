@@ -21,7 +21,7 @@ from .config import resolve_config
 from .controllers import CONTROLLERS
 from .fullrate import full_rate_stats
 from .metrics import WINDOW_AXES
-from .simulate import _lyapunov, _record_every, simulate
+from .simulate import add_lyapunov, record_stride, simulate
 
 
 def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
@@ -43,7 +43,7 @@ def _decimate(series: dict, every: int, n_full: int, spec) -> dict:
         for k, v in series.items()
     }
     if every > 1 and len(out["t"]):
-        _lyapunov(out, spec)
+        add_lyapunov(out, spec)
     return out
 
 
@@ -61,7 +61,7 @@ def _run(args) -> int:
     meta = res.meta()
     if args.npz:
         cfg = res.setup.config
-        every = _record_every(record, int(cfg["simulation"]["record_every"]))
+        every = record_stride(record, int(cfg["simulation"]["record_every"]))
         full = res.series
         transient = float(cfg["metrics"]["transient_s"])
         zoom_at = args.zoom_at if args.zoom_at is not None else 0.5 * (transient + float(full["t"][-1]))

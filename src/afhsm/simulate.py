@@ -338,7 +338,10 @@ class Setup:
         )
 
 
-def _record_every(record, default: int) -> int:
+def record_stride(record, default: int) -> int:
+    """Every how many control steps a run records: 0 for ``None``/``False`` (no record),
+    ``default`` (the config's ``simulation.record_every``) for ``"config"``/``True``, 1 for
+    ``"all"``, else ``record`` itself (a positive int); ``ValueError`` for anything else."""
     if record is None or record is False:
         return 0
     if record is True or record == "config":
@@ -359,7 +362,7 @@ class SimulationResult:
     ``S1, S2, lambda_hat, lambda_o, tau_w, delta_tau (n, 3)``; ``psi (n, 7)``;
     ``Lambda (n, 3, 7)``; ``saturated (n,)``; ``sta_v (n, 3)`` the super-twisting
     integrator v ("sta"; zeros otherwise); ``V (n,)`` of Eq (46) and ``e_d (n, 3)``
-    (Eq 40) with Lambda* of Eq (38) over constant-output parameters (see ``_lyapunov``).
+    (Eq 40) with Lambda* of Eq (38) over constant-output parameters (see :func:`add_lyapunov`).
     """
 
     setup: Setup
@@ -426,7 +429,7 @@ class SimulationResult:
         atomic_savez(path, **self.series)
 
 
-def _lyapunov(series: dict, spec: ControllerSpec) -> None:
+def add_lyapunov(series: dict, spec: ControllerSpec) -> None:
     """Add Lambda*, e_d (Eqs 38-40) and V (Eq 46) to a recorded series.
 
     Eq (38) leaves the set phi_Lambda open, and over a run psi_d varies so little
@@ -488,7 +491,7 @@ def simulate(
     setup = Setup.build(scenario, controller, config, **overrides)
     if plant is not None:
         setup.plant = plant
-    every = _record_every(record, int(setup.config["simulation"]["record_every"]))
+    every = record_stride(record, int(setup.config["simulation"]["record_every"]))
     n_rec = -(-setup.n_steps // every) if every else 0
     rec = np.zeros((n_rec, K.NREC))
     status, stop, acc, Lam = setup.run(rec, max(every, 1))
@@ -501,7 +504,7 @@ def simulate(
     series["saturated"] = series["saturated"][:, 0] > 0.5
     series["Lambda"] = series["Lambda"].reshape(-1, 3, 7)
     if every and len(series["t"]):
-        _lyapunov(series, setup.spec)
+        add_lyapunov(series, setup.spec)
     metrics = finalize(acc, setup.dt) if accumulated(acc) else {}
     metrics["status"] = int(status)
     metrics["t_stop"] = stop * setup.dt

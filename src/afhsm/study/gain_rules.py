@@ -73,7 +73,7 @@ def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, 
     """sup_t of the bound a controller's switching term must cover along its run (3,).
 
     SM: |lambda_o,i| (Eq 30); AFHSM: |e_d,i| = |lambda_o,i - Lambda*_i| with the
-    constant Lambda* of :func:`afhsm.simulate._lyapunov` (Eqs 38-40).  Every control
+    constant Lambda* of :func:`afhsm.simulate.add_lyapunov` (Eqs 38-40).  Every control
     step is recorded: lambda_o carries the wheel-speed chattering of the 1 kHz loop.
     ``cfg`` / ``design``: as :meth:`afhsm.simulate.Setup.build` (the multiverse passes its
     point's :class:`~afhsm.config.ValidatedConfig` and one a priori design).
@@ -87,7 +87,7 @@ def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, 
         raise SimulationDiverged(setup.describe_stop(status, stop))
     c0, w = K.REC_LAYOUT["lambda_o"]
     lam_o = rec[:, c0 : c0 + w]
-    if controller == "afhsm":  # e_d = lambda_o - Lambda* with the mid-range constant (simulate._lyapunov)
+    if controller == "afhsm":  # e_d = lambda_o - Lambda* with the mid-range constant (simulate.add_lyapunov)
         lam_o = lam_o - 0.5 * (lam_o.max(axis=0) + lam_o.min(axis=0))
     return np.abs(lam_o).max(axis=0)
 

@@ -47,7 +47,7 @@ import numpy as np
 
 from .. import _kernel as K
 from .._io import atomic_write_text, csv_text, reading
-from ..config import ValidatedConfig, validate_config, with_seed
+from ..config import ValidatedConfig, get_key, set_key, validate_config, with_seed
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, run_metrics
 from ..strict_yaml import load_yaml
@@ -75,23 +75,6 @@ FLIP_HEADER = (
     "crossings,flip_band_low,flip_band_high,resolution_u\n"
 )
 KINDS = ("value", "log_value", "factor", "log_factor", "offset", "span", "choice")
-
-
-def _get(cfg: dict, key: str):
-    node = cfg
-    for part in key.split("."):
-        if not isinstance(node, dict) or part not in node:
-            raise KeyError(key)
-        node = node[part]
-    return node
-
-
-def _set(cfg: dict, key: str, value) -> None:
-    *parents, last = key.split(".")
-    node = cfg
-    for p in parents:
-        node = node[p]
-    node[last] = value
 
 
 @dataclass(frozen=True)
@@ -145,7 +128,7 @@ class Choice:
         return (level - self.low) / (self.high - self.low)
 
     def apply(self, cfg: dict, u: float) -> None:
-        _set(cfg, self.name, self.value(u))
+        set_key(cfg, self.name, self.value(u))
 
 
 def _default_level(kind, base, ref):
@@ -176,7 +159,7 @@ def load_choices(assumptions, cfg: dict) -> list[Choice]:
         keys = [f"{e['key']}.{k}" for k in rng["per_key"]] if "per_key" in rng else [e["key"]]
         for key in keys:
             try:
-                base = _get(cfg, key)
+                base = get_key(cfg, key)
             except KeyError:
                 if e.get("pending"):
                     continue  # declared ahead of its key

@@ -85,8 +85,8 @@ def choice_count(assumptions, cfg: dict) -> int:
     """The multiverse's number of choices, counted as :func:`afhsm.study.multiverse.load_choices`
     selects them (a ``range:`` of kind != none whose key is in ``cfg``) without checking the
     values: the estimate must not refuse a configuration whose defaults lie outside the ranges."""
+    from ..config import get_key
     from ..strict_yaml import load_yaml
-    from .multiverse import _get
 
     entries = load_yaml(assumptions) or []
     n = 0
@@ -97,7 +97,7 @@ def choice_count(assumptions, cfg: dict) -> int:
         keys = [f"{e['key']}.{k}" for k in rng["per_key"]] if "per_key" in rng else [e["key"]]
         for key in keys:
             try:
-                _get(cfg, key)
+                get_key(cfg, key)
             except KeyError:
                 continue
             n += 1
