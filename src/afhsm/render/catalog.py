@@ -181,7 +181,9 @@ def first_figure_from_config(scenario: str, config=None) -> int | None:
     return _check_first_figure(sc.get("first_figure"))
 
 
-def _waypoints_from_config(scenario: str, config) -> np.ndarray | None:
+def waypoints_from_config(scenario: str, config) -> np.ndarray | None:
+    """The waypoints (n, 2) of ``scenarios.<scenario>`` of the config (as
+    :func:`afhsm.config.resolve_config`: dict, path or None = default), or None."""
     from ..config import resolve_config
 
     sc = resolve_config(config).get("scenarios", {}).get(scenario)

@@ -105,10 +105,10 @@ from .catalog import (
     MEAN_WINDOW_S,
     ZOOM_PLOT_S,
     FigureSpec,
-    _waypoints_from_config,
     _waypoints_on_path,
     figure_specs,
     first_figure_from_config,
+    waypoints_from_config,
 )
 from .series import (
     _check_same_desired,
@@ -1036,7 +1036,7 @@ def make_scenario_figures(
     _check_same_desired({c: data[c] for c in _order(data)}, paths)
     if waypoints is None:
         try:
-            waypoints = _waypoints_from_config(scenario, config)
+            waypoints = waypoints_from_config(scenario, config)
         except FileNotFoundError:
             if config is not None:  # a config the caller named must exist
                 raise ValueError(f"config file '{config}' does not exist") from None
