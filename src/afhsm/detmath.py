@@ -13,15 +13,18 @@ scheme; the two-part sums of fdlibm written out), so nothing is left to a compil
 
 One source, two evaluations: each function is plain Python, compiled by numba (``njit``, fastmath off,
 ``error_model='numpy'`` so that loops over it can vectorise; no division in it can be by zero, so the
-model changes nothing).  The compiled function and its ``.py_func`` give identical bits (tested), and
-so do two numba targets (``generic`` and ``haswell``, tested in subprocesses).
+model changes nothing).  The compiled functions and the same source run by the interpreter
+(:func:`pure_python`: every helper undecorated too; a ``.py_func`` alone still calls compiled helpers)
+give identical bits, and so do two numba targets (``generic`` and ``haswell``, in fresh processes); both
+are tested.
 
 Algorithms
 ----------
 * ``exp``: fdlibm's ``e_exp.c`` (Cody–Waite reduction ``x = k ln2 + r`` with ln2 split in a 32-bit head,
-  so ``k * ln2_hi`` is exact, and a tail; the degree-5 minimax rational form of ``exp(r)``); results
-  below ``2**-1022`` are formed as ``y * 2**(k + 1000) * 2**-1000``, one rounding, so gradual underflow
-  is exact to the last subnormal bit.  ``exp(x)`` is ``+inf`` above 709.782712893384 and ``+0`` below
+  so ``k * ln2_hi`` is exact, and a tail; the degree-5 minimax rational form of ``exp(r)``, whose last
+  two sums are kept exact here so that ``exp(r)`` is rounded once: 0.82 ulp in fdlibm, 0.75 here); results
+  below ``2**-1022`` are formed as ``y * 2**(k + 1000) * 2**-1000`` (gradual underflow: the product
+  rounds once to the subnormal grid, within 1 ulp of that grid's spacing).  ``exp(x)`` is ``+inf`` above 709.782712893384 and ``+0`` below
   -745.1332191019411 (the IEEE thresholds).
 * ``log``: a double-double logarithm ``log(x) = e ln2 + 2 atanh(s)``, ``s = f / (2 + f)``,
   ``1 + f`` in ``(sqrt(1/2), sqrt 2]``; the quotient, ``s**3`` and the sums in Dekker's exact
@@ -40,10 +43,12 @@ Algorithms
   nearest(x 2/pi)``, ``pi/2`` in three 33-bit parts (Cody–Waite, a second and third part only when
   cancellation needs them), valid for ``|x| < 2**20 pi/2`` (about 1.647e6).  **Beyond that** the
   functions return NaN: a Payne–Hanek reduction is not built, and the project's angles (headings,
-  disturbance phases ``omega t + phi`` over a run, at most about 1e5 rad) are far inside; a NaN reaches
-  the kernel's divergence test instead of a silently wrong value.
+  disturbance phases ``omega t + phi`` over a run of minutes) stay far inside; a NaN reaches the
+  kernel's divergence test instead of a silently wrong value.
 * ``atan2``: fdlibm's ``s_atan.c`` (four breakpoints, degree-11 odd minimax) and ``e_atan2.c`` (the
-  quadrants, signed zeros and infinities of C99 Annex F, ``pi`` in two parts).
+  quadrants, signed zeros and infinities of C99 Annex F, ``pi`` in two parts); here the quotient
+  ``|y/x|`` is corrected by its exact remainder, and atan's last sum and ``pi - z`` are kept in two
+  parts (1.29 ulp with fdlibm's atan2, 0.71 here).
 * ``hypot``: scaled by exact powers of two, ``x*x + y*y`` in double-double, one Newton correction of
   the square root (nearly correctly rounded); ``hypot(±inf, NaN) = +inf``.
 * ``tanh``: ``-t / (2 + t)`` with ``t = expm1(-2|x|)`` in double-double (the reduction of ``exp``) and
@@ -55,24 +60,43 @@ Largest error in ulps of the correctly rounded result (mpmath, 80 bits of workin
 seeded samples (``tests/test_detmath.py``; 10**6 inputs per range in the slow tier, 2·10**4 in the fast
 tier):
 
-=============================================  ==========  ================
-function and range                             bound       max seen (2e4)
-=============================================  ==========  ================
-sin, ``[-8 pi, 8 pi]`` / ``[-1e5, 1e5]``        < 1 ulp     0.709 / 0.711
-sin, ``|x| < 2**20 pi/2``                      < 1 ulp     0.696
-cos, ``[-8 pi, 8 pi]`` / ``[-1e5, 1e5]``        < 1 ulp     0.716 / 0.720
-cos, ``|x| < 2**20 pi/2``                      < 1 ulp     0.727
-exp, ``[-745, 709.78]`` / ``[-50, 0]``          < 1 ulp     0.662 / 0.669
-exp, ``[-745, -708]`` (subnormal results)      < 1 ulp     0.750
-log, ``(0, inf)`` / subnormal / ``[0.5, 2]``    0.51 ulp    0.500
-log10, ``(0, inf)`` / ``[0.01, 10]``            0.51 ulp    0.500
-atan2, normal pairs / any finite pairs         < 1 ulp     0.666 / 0.567
-hypot, ratio <= 2**30 / any finite             0.51 / 1    0.500 / 0.498
-exp10, ``[-1.53, 0.48]`` / ``[-300, 300]``      < 1 ulp     0.624 / 0.622
-pow, x in [1, 1024], y in [0, 1]               < 1 ulp     0.627
-pow, x in [1e-3, 1e3], y in [-50, 50]          < 1 ulp     0.666
-tanh, ``[-22, 22]`` / ``[-1, 1]``               2.5 ulp     1.80 / 2.03
-=============================================  ==========  ================
+========================================================  ========  ==============
+function, range (inputs)                                  bound     max seen, 1e6
+========================================================  ========  ==============
+sin, ``[-8 pi, 8 pi]``                                    1 ulp     0.756
+sin, ``[-1e5, 1e5]``                                      1 ulp     0.779
+sin, ``|x| < 2**20 pi/2``                                 1 ulp     0.754
+cos, ``[-8 pi, 8 pi]``                                    1 ulp     0.765
+cos, ``[-1e5, 1e5]``                                      1 ulp     0.769
+cos, ``|x| < 2**20 pi/2``                                 1 ulp     0.750
+exp, ``[-745, 709.78]``                                   1 ulp     0.746
+exp, ``[-50, 0]`` (the fuzzy basis)                       1 ulp     0.678
+exp, ``[-1, 1]``                                          1 ulp     0.649
+exp, ``[-745, -708]`` (subnormal results)                 1 ulp     0.768
+log, ``(0, inf)`` (binary exponent uniform)               0.51 ulp  0.500
+log, ``[0.5, 2]``                                         0.51 ulp  0.5002
+log, subnormal ``x``                                      0.51 ulp  0.500
+log10, ``(0, inf)``                                       0.51 ulp  0.500
+log10, ``[0.01, 10]`` (the sweeps' ends)                  0.51 ulp  0.500
+atan2, ``N(0, 1)`` pairs, all quadrants                   1 ulp     0.714
+atan2, any finite pairs, all quadrants                    1 ulp     0.664
+hypot, ``|x| / |y|`` up to ``2**30``                      0.51 ulp  0.500
+hypot, any finite pairs (subnormal results)               1 ulp     0.670
+exp10, ``[-1.53, 0.48]`` (the fronts' scales)             1 ulp     0.677
+exp10, ``[-300, 300]``                                    1 ulp     0.683
+pow, ``x`` in [1, 1024], ``y`` in [0, 1] (multiverse)     1 ulp     0.683
+pow, ``x`` in [1e-3, 1e3], ``y`` in [-50, 50]             1 ulp     0.684
+tanh, ``[-22, 22]``                                       1 ulp     0.817
+tanh, ``[-1, 1]``                                         1 ulp     0.878
+tanh, ``[18, 22]`` (results next to 1)                    1 ulp     0.500
+========================================================  ========  ==============
+
+The fast tier (2·10**4 inputs per range) takes about 10 s of CPU for all 26 ranges, the slow tier
+(10**6) about 9 min of CPU (mpmath is the cost: about 20 µs per reference value).  ``pow``'s
+``y log x`` carries the tail of ``log`` (good to about ``2**-64`` relative), so the error stays below
+1 ulp where ``|y log x|`` is large too: 0.72 ulp seen for ``x`` in [1.3, 1.414], ``y`` in [1000, 2000],
+and 0.62 ulp for ``x`` in [1 + 1e-7, 1 + 1e-5], ``y`` up to 6e7 (3000 inputs each, outside the tests).
+Outside ``|x| < 2**20 pi/2`` sin and cos are NaN (see above).
 
 Arrays
 ------
