@@ -281,7 +281,10 @@ _TWOM28 = 3.725290298461914e-09
 
 @jit
 def _exp_parts(x, xl):
-    """``(k, s, se)`` with ``exp(x + xl) = 2**k (1 + s + se)``, ``|s| < 0.42`` (``x`` finite, in range)."""
+    """``(k, s, se)`` with ``exp(x + xl) = 2**k (1 + s + se)``, ``|s| < 0.42`` (``x`` finite, in range).
+
+    :func:`exp`'s reduction and rational form with ``exp(r) - 1`` kept in two parts (for :func:`tanh`).
+    """
     ax = abs(x)
     if ax >= _HALF_LN2:
         if ax < _THREE_HALF_LN2:
@@ -298,20 +301,36 @@ def _exp_parts(x, xl):
     r = hi - lo
     t = r * r
     c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
-    # fdlibm: exp(r) = 1 - ((lo - r c / (2 - c)) - hi); here exp(r) - 1 = hi + (r c / (2 - c) - lo) with
-    # the large sum exact (Knuth), so that 1 + s + se is rounded once (max error 0.82 -> 0.67 ulp)
-    s, se = _two_sum(hi, (r * c) / (2.0 - c) - lo)
+    s, se = _two_sum(hi, (r * c) / (2.0 - c) - lo)  # exp(r) - 1 = hi + (r c / (2 - c) - lo)
     return k, s, se
 
 
 @jit
 def _exp_kernel(x, xl):
     """``exp(x + xl)`` for finite ``x`` inside the thresholds, ``|xl|`` below an ulp of ``x``."""
-    if abs(x) < _TWOM28 and xl == 0.0:
-        return 1.0 + x
-    k, s, se = _exp_parts(x, xl)
-    y, ye = _fast_two_sum(1.0, s)
-    y = y + (ye + se)
+    ax = abs(x)
+    if ax >= _HALF_LN2:
+        if ax < _THREE_HALF_LN2:
+            k = 1 if x > 0.0 else -1
+        else:
+            k = int(_INVLN2 * x + (0.5 if x > 0.0 else -0.5))  # truncation: nearest
+        t = float(k)
+        hi = x - t * _LN2_HI  # exact
+        lo = t * _LN2_LO - xl
+    else:
+        if ax < _TWOM28 and xl == 0.0:
+            return 1.0 + x
+        k = 0
+        hi = x
+        lo = -xl
+    r = hi - lo
+    t = r * r
+    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    # fdlibm: exp(r) = 1 - ((lo - r c / (2 - c)) - hi).  Here 1 + hi is split exactly (Dekker, |hi| <
+    # 0.35) and the small rest added to its tail, so that exp(r) is rounded once: 0.82 -> 0.67 ulp, at
+    # three more additions
+    y, ye = _fast_two_sum(1.0, hi)
+    y = y + (ye + ((r * c) / (2.0 - c) - lo))
     if k == 0:
         return y
     if k >= -1021:
