@@ -791,14 +791,11 @@ def sin(x):
     if not ax < _MEDIUM:  # inf, NaN, out of range
         return NAN
     n, y0, y1 = _rem_pio2(x)
-    q = n & 3
-    if q == 0:
-        return _ksin(y0, y1)
-    if q == 1:
-        return _kcos(y0, y1)
-    if q == 2:
-        return -_ksin(y0, y1)
-    return -_kcos(y0, y1)
+    # both kernels, then selects: the quadrant is no branch to mispredict (nor to keep lanes apart)
+    s = _ksin(y0, y1)
+    c = _kcos(y0, y1)
+    v = c if (n & 1) == 1 else s
+    return -v if (n & 2) == 2 else v
 
 
 @jit
@@ -829,14 +826,10 @@ def cos(x):
     if not ax < _MEDIUM:
         return NAN
     n, y0, y1 = _rem_pio2(x)
-    q = n & 3
-    if q == 0:
-        return _kcos(y0, y1)
-    if q == 1:
-        return -_ksin(y0, y1)
-    if q == 2:
-        return -_kcos(y0, y1)
-    return _ksin(y0, y1)
+    s = _ksin(y0, y1)
+    c = _kcos(y0, y1)
+    v = s if (n & 1) == 1 else c
+    return -v if ((n + 1) & 2) == 2 else v  # quadrants 1, 2 negative
 
 
 @jit
