@@ -1148,6 +1148,16 @@ _BINARY = ["float64(float64, float64)"]
 def vsin(x):
     """:func:`sin` over an array.
 
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
+
     Examples
     --------
     >>> import numpy as np
@@ -1161,6 +1171,16 @@ def vsin(x):
 @_vectorize(_UNARY)
 def vcos(x):
     """:func:`cos` over an array.
+
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
 
     Examples
     --------
@@ -1176,6 +1196,16 @@ def vcos(x):
 def vexp(x):
     """:func:`exp` over an array.
 
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
+
     Examples
     --------
     >>> import numpy as np
@@ -1189,6 +1219,16 @@ def vexp(x):
 @_vectorize(_UNARY)
 def vlog(x):
     """:func:`log` over an array.
+
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
 
     Examples
     --------
@@ -1204,6 +1244,16 @@ def vlog(x):
 def vlog10(x):
     """:func:`log10` over an array.
 
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
+
     Examples
     --------
     >>> import numpy as np
@@ -1217,6 +1267,16 @@ def vlog10(x):
 @_vectorize(_UNARY)
 def vexp10(x):
     """:func:`exp10` over an array.
+
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
 
     Examples
     --------
@@ -1232,6 +1292,16 @@ def vexp10(x):
 def vtanh(x):
     """:func:`tanh` over an array.
 
+    Parameters
+    ----------
+    x : array_like
+        float64 (broadcast, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
+
     Examples
     --------
     >>> import numpy as np
@@ -1245,6 +1315,16 @@ def vtanh(x):
 @_vectorize(_BINARY)
 def vatan2(y, x):
     """:func:`atan2` over arrays (broadcast).
+
+    Parameters
+    ----------
+    y, x : array_like
+        float64 (broadcast together, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
 
     Examples
     --------
@@ -1260,6 +1340,16 @@ def vatan2(y, x):
 def vhypot(x, y):
     """:func:`hypot` over arrays (broadcast).
 
+    Parameters
+    ----------
+    x, y : array_like
+        float64 (broadcast together, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
+
     Examples
     --------
     >>> import numpy as np
@@ -1273,6 +1363,16 @@ def vhypot(x, y):
 @_vectorize(_BINARY)
 def vpow(x, y):
     """:func:`pow` over arrays (broadcast).
+
+    Parameters
+    ----------
+    x, y : array_like
+        float64 (broadcast together, any shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, the broadcast shape; a NumPy scalar for scalar input.
 
     Examples
     --------
