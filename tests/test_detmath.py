@@ -1,8 +1,9 @@
 """afhsm.detmath: deterministic elementary functions, their accuracy, special values and bit identity.
 
 * Accuracy: the largest error in ulps of the correctly rounded result, against mpmath at 80 bits, over
-  seeded samples of every range the project uses (2·10**4 inputs per range in the fast tier, 10**6 in
-  the slow one); the bounds are the module docstring's table.
+  seeded samples of every range the project uses (2·10**4 inputs per range in the fast tier; 10**6 in
+  the slow one, screened against long double and the worst 64 measured with mpmath); the bounds are
+  the module docstring's table.
 * Special values: ±0 (sign kept), ±inf, NaN, subnormal inputs and outputs, the overflow and underflow
   thresholds of exp, atan2's and pow's cases of C99 Annex F, compared bit for bit.
 * Bit identity: the compiled functions against the same source evaluated by the interpreter
@@ -175,11 +176,93 @@ def test_accuracy_fast(name, func, ref, sampler, bound):
     _accuracy(name, func, ref, sampler, bound, FAST_N)
 
 
+# The 10**6-input tier: mpmath costs about 20 us a value (9 CPU-minutes for every range), so each
+# output is first measured against NumPy's long double functions (64-bit significand: 11 bits beyond
+# a double's, within LD_SLACK ulp of the exact value, which the fast tier checks against mpmath),
+# and the TOP_K worst candidates are then measured exactly with mpmath.  Any other input's exact
+# error is at most the K-th screened one plus LD_SLACK, so the asserted bound covers all 10**6.
+LD_SLACK = 0.004  # long double holds 11 bits past a double (0.0005 ulp steps); tanhl errs ~2 of them
+TOP_K = 64
+_LD = {
+    "sin": lambda x: np.sin(x),
+    "cos": lambda x: np.cos(x),
+    "exp": lambda x: np.exp(x),
+    "log": lambda x: np.log(x),
+    "log10": lambda x: np.log10(x),
+    "atan2": lambda y, x: np.arctan2(y, x),
+    "hypot": lambda a, b: np.hypot(a, b),
+    "exp10": lambda y: np.power(np.longdouble(10), y),
+    "pow": lambda x, y: np.power(x, y),
+    "tanh": lambda x: np.tanh(x),
+}
+HAVE_LD = np.finfo(np.longdouble).nmant >= 63  # x86-64's 80-bit format (or IEEE quad)
+
+
+def _ld_ulp_errors(name: str, out: np.ndarray, args) -> np.ndarray:
+    """|out - f(args)| in ulps of a double at the long double value of f(args)."""
+    ld = _LD[name.split()[0]](*(np.asarray(a, dtype=np.longdouble) for a in args))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        _, e = np.frexp(ld)  # |ld| in [2**(e-1), 2**e)
+        ulp = np.ldexp(np.longdouble(1), np.maximum(e.astype(np.int64) - 53, -1074))
+        err = np.abs(out.astype(np.longdouble) - ld) / ulp
+    both_inf = np.isinf(out) & np.isinf(ld) & (np.sign(out) == np.sign(ld))
+    return np.where(both_inf, 0.0, err).astype(np.float64)
+
+
+def _accuracy_screened(name, func, ref, sampler, bound, n):
+    rng = np.random.default_rng(int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "little"))
+    args = sampler(rng, n)
+    out = np.asarray(func(*args), dtype=np.float64)
+    screened = _ld_ulp_errors(name, out, args)
+    order = np.argsort(screened)[::-1]
+    top, rest = order[:TOP_K], order[TOP_K:]
+    worst, where = max_ulp_error(lambda *a: out[top], ref, *(np.asarray(a)[top] for a in args))
+    beyond = float(screened[rest[0]]) + LD_SLACK if rest.size else 0.0
+    print(f"\n| {name} | {n} | {worst:.4f} | {where} | others <= {beyond:.4f} |")
+    assert worst <= bound, f"{name}: {worst:.4f} ulp at {where} (bound {bound})"
+    assert beyond <= bound, f"{name}: an input outside the {TOP_K} checked may reach {beyond:.4f} ulp"
+
+
+@pytest.mark.skipif(not HAVE_LD, reason="long double is no wider than double here")
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+@pytest.mark.parametrize("name, func, ref, sampler, bound", RANGES, ids=IDS)
+def test_the_long_double_screen_is_within_its_slack_of_mpmath(name, func, ref, sampler, bound):
+    """The screen's premise, checked on 2000 inputs per range: long double errors within LD_SLACK / 2
+    of mpmath's exact ones (a wrong sinl, or a range where the screen is not fit, fails here)."""
+    rng = np.random.default_rng(int.from_bytes(hashlib.sha256(b"ld" + name.encode()).digest()[:8], "little"))
+    args = sampler(rng, 2000)
+    out = np.asarray(func(*args), dtype=np.float64)
+    screened = _ld_ulp_errors(name, out, args)
+    with mp.workprec(PREC):
+        for i in range(out.size):
+            a = tuple(float(v[i]) for v in args)
+            y = float(out[i])
+            if math.isinf(y):
+                continue
+            e = ref(*(mp.mpf(v) for v in a))
+            exact = float(abs(mp.mpf(y) - e) / _ulp(e))
+            assert abs(exact - screened[i]) <= LD_SLACK / 2, (name, a, exact, screened[i])
+
+
 @pytest.mark.slow
+@pytest.mark.skipif(not HAVE_LD, reason="long double is no wider than double here")
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 @pytest.mark.parametrize("name, func, ref, sampler, bound", RANGES, ids=IDS)
 def test_accuracy_million(name, func, ref, sampler, bound):
-    _accuracy(name, func, ref, sampler, bound, SLOW_N)
+    _accuracy_screened(name, func, ref, sampler, bound, SLOW_N)
+
+
+def test_the_screened_measure_fails_on_a_function_off_by_two_ulps():
+    """The million-input check can fail: exp nudged 2 ulps up at one input in 10**4 is caught."""
+    name, func, ref, sampler, bound = next(r for r in RANGES if r[0].startswith("exp [-1, 1]"))
+
+    def nudged(x):
+        y = func(x).copy()
+        y[::10_000] = np.nextafter(np.nextafter(y[::10_000], np.inf), np.inf)
+        return y
+
+    with pytest.raises(AssertionError, match="exp"):
+        _accuracy_screened(name, nudged, ref, sampler, bound, 100_000)
 
 
 # ---------------------------------------------------------------------------------------------
