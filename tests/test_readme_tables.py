@@ -72,7 +72,9 @@ def test_a_missing_block_is_named(tmp_path, capsys):
     readme = tmp_path / "README.md"
     readme.write_text("# nothing here\n", encoding="utf-8")
     assert R.main(["--results", str(ROOT / "reference"), "--readme", str(readme)]) == 2
-    assert "afhsm:verdicts-by-rule" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    # the first missing block in full, then every table without one, by name
+    assert "<!-- afhsm:finding-sentence -->" in err and "verdicts-by-rule, fronts" in err, err
     with pytest.raises(ValueError, match="afhsm:fronts"):
         R.rewrite("<!-- afhsm:verdicts-by-rule -->\n<!-- /afhsm:verdicts-by-rule -->\n", {"fronts": "x"})
 
