@@ -313,6 +313,16 @@ def test_the_first_screen_says_the_finding_then_the_verdicts_by_finding_and_the_
     assert effort.count('<td class="good"><b>REPRODUCED, 4 of 4</b><br><small>') == 2
     assert "0.219–0.653" in effort and "NOT REPRODUCED, 0 of 4" in effort  # ratios; at SM's γ
     position = next(r for r in rows if "errors-position" in r)
+    # the reference's verdicts carry paper_check's margins: the least favourable ratio and its metric
+    assert "<b>NOT REPRODUCED</b><br><small>margin 12.5 (rmse_y)</small>" in position
+    # a verdicts JSON without them (an older paper_check) falls back to each scenario's ratio range
+    for key in ("findings", "counts_findings", "counts_findings_practical"):
+        check.pop(key, None)
+    for v in check["verdicts"]:
+        for key in ("margin", "margin_metric", "practical_status", "finding"):
+            v.pop(key, None)
+    older = _first_screen(tmp_path / "older", check).split('<table class="overview-table">', 1)[1]
+    position = next(r for r in older.split("</table>", 1)[0].split("<tr>")[2:] if "errors-position" in r)
     assert "<b>NOT REPRODUCED</b><br><small>7.34–12.5</small>" in position
     assert "Not checkable: heading-overshoot" in _text(html)
     assert re.search(r'<a class="ov-fronts" href="#fronts"><img class="thumb" alt="fronts, triangle" src="data:', html)

@@ -381,8 +381,11 @@ def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
     text = re.sub(r"<[^>]+>", " ", desc)
     assert "Verdicts of this run" in text
     assert f"{n['reproduced']} are REPRODUCED" in text and f"{n['not_reproduced']} NOT REPRODUCED" in text
+    # every comparative claim by name; a consistency check only when it is not consistent (the
+    # consistent ones are counted: "8 consistent; 0 inconsistent; 2 not exercised: torque-saturation")
     for v in check["verdicts"]:
-        assert v["claim"] in text, v["claim"]
+        if v["kind"] == "claim" or v["status"] != "consistent":
+            assert v["claim"] in text, v["claim"]
 
 
 def test_rerun_does_nothing(full_run):
