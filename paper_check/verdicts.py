@@ -180,6 +180,29 @@ def evaluate(
     ------
     InputError
         A missing/malformed input (column, row, NaN, config key, claims structure).
+
+    See Also
+    --------
+    paper_check.cli.check_files : reads the input files and calls this.
+    exit_code, count_outcomes, findings : what is made of the verdicts.
+
+    Examples
+    --------
+    A made-up summary in which AFHSM halves SM's every metric, judged on the shipped claims:
+
+    >>> from pathlib import Path
+    >>> import yaml, afhsm, paper_check
+    >>> from afhsm.metrics import METRIC_NAMES
+    >>> claims = yaml.safe_load((Path(paper_check.__file__).parent / "claims.yaml").read_text())
+    >>> rows = [{"scenario": s, "controller": c, **dict.fromkeys(METRIC_NAMES, v)}
+    ...         for s in ("triangle", "convex") for c, v in (("sm", 0.2), ("afhsm", 0.1))]
+    >>> v = paper_check.evaluate(rows, claims, afhsm.default_config())
+    >>> v[0]["kind"], v[0]["scenario"], v[0]["status"]
+    ('claim', 'triangle', 'reproduced')
+    >>> paper_check.evaluate(rows[:1], claims, afhsm.default_config())
+    Traceback (most recent call last):
+    ...
+    paper_check.inputs.InputError: summary: missing row scenario='triangle', controller='afhsm'
     """
     doc = validate_claims(claims, name=claims_name)  # idempotent on validated input
     data_rows = {"paper": list(summary_rows), **{k: list(v) for k, v in (tables or {}).items()}}

@@ -90,6 +90,10 @@ NACC = 32
 NBLK = 8
 WINDOW_AXES = ("x", "y", "theta", "pos")
 
+#: the 35 metric names, in the order :func:`finalize` returns them (module table above):
+#: error metrics per axis (rmse, max, maxss, iae, ise of x, y, theta), the position's
+#: (rmse_pos, max_pos, maxss_pos), the effort per axis (tau_rms, tau_peak, energy, tv)
+#: and the wheels' (energy, tau_wheel_rms, tau_wheel_peak, work, sat_frac)
 METRIC_NAMES = tuple(
     [f"{m}_{a}" for m in ("rmse", "max", "maxss", "iae", "ise") for a in AXES]
     + ["rmse_pos", "max_pos", "maxss_pos"]
@@ -101,7 +105,14 @@ WINDOW_NAMES = tuple([f"t_settle_{a}" for a in WINDOW_AXES] + [f"t_maxss_{a}" fo
 
 
 class Window(NamedTuple):
-    """The settled-window rule's settings, s (metrics.transient_s, settle_s, grid_s)."""
+    """The settled-window rule's settings, s (metrics.transient_s, settle_s, grid_s).
+
+    Examples
+    --------
+    >>> from afhsm.metrics import Window
+    >>> Window(transient_s=1.0, settle_s=0.5, grid_s=0.1).steps(0.001)  # (block, b_min, k)
+    (100, 10, 5)
+    """
 
     transient_s: float
     settle_s: float
@@ -122,9 +133,40 @@ class Window(NamedTuple):
 
 
 def new_acc(n_steps: int, dt: float, window: Window, batch: int | None = None) -> np.ndarray:
-    """A zeroed accumulator for runs of ``n_steps`` control steps: (NACC + NBLK nb,), or
-    (batch, ...) when ``batch`` is given.  Block maxima start at -1 (below any |e|), so a
-    block's first sample always sets its maximum and step."""
+    """A zeroed accumulator for runs of ``n_steps`` control steps.
+
+    Block maxima start at -1 (below any |e|), so a block's first sample always sets its
+    maximum and step.
+
+    Parameters
+    ----------
+    n_steps : int
+        Control instants of the run.
+    dt : float
+        Control step, s.
+    window : Window
+        The settled-window rule (its ``grid_s`` sets the block count nb).
+    batch : int, optional
+        Number of runs; None for one.
+
+    Returns
+    -------
+    ndarray, shape (NACC + NBLK nb,), or (batch, NACC + NBLK nb)
+        Filled by the kernel (or :func:`from_history`), read by :func:`finalize`.
+
+    See Also
+    --------
+    accumulated, finalize
+
+    Examples
+    --------
+    >>> from afhsm.metrics import Window, accumulated, new_acc
+    >>> w = Window(1.0, 0.5, 0.1)
+    >>> new_acc(3000, 0.001, w).shape, new_acc(3000, 0.001, w, batch=4).shape
+    ((272,), (4, 272))
+    >>> accumulated(new_acc(3000, 0.001, w))
+    0
+    """
     block, b_min, k = window.steps(dt)
     nb = -(-int(n_steps) // block)
     acc = np.zeros(NACC + NBLK * nb)
@@ -201,8 +243,38 @@ def settled_window(v: np.ndarray, b_min: int, k: int) -> tuple[int, int]:
 
 
 def finalize(acc: np.ndarray, dt: float) -> dict:
-    """Metric dictionary from an accumulator (see the module table): every name of
-    :data:`METRIC_NAMES`, then :data:`WINDOW_NAMES`."""
+    """Metric dictionary from an accumulator (see the module table).
+
+    Parameters
+    ----------
+    acc : ndarray, shape (NACC + NBLK nb,)
+        One run's accumulator (:func:`new_acc`), filled by the kernel.
+    dt : float
+        Control step, s.
+
+    Returns
+    -------
+    dict
+        Every name of :data:`METRIC_NAMES`, then :data:`WINDOW_NAMES`, as floats in the
+        units of the module table (m, rad, N, N m, s, J).
+
+    Raises
+    ------
+    ValueError
+        When no control instant was accumulated.
+
+    See Also
+    --------
+    from_history : the same metrics from recorded arrays.
+
+    Examples
+    --------
+    >>> from afhsm.metrics import Window, finalize, new_acc
+    >>> finalize(new_acc(3000, 0.001, Window(1.0, 0.5, 0.1)), 0.001)
+    Traceback (most recent call last):
+    ...
+    ValueError: no control instant was accumulated
+    """
     n = acc[A_N]
     if n <= 0:
         raise ValueError("no control instant was accumulated")
@@ -261,9 +333,50 @@ def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, window: Window) 
 
     Parameters
     ----------
-    t : (n,) s, the control instants n dt from 0; e : (n, 3); tau : (n, 3);
-    tau_wheel : (n, 4); zeta_dot : (n, 4); saturated : (n,) bool; dt : float, s (the
-    sample spacing); window : :class:`Window`, the settled-window rule.
+    t : array_like, shape (n,)
+        The control instants n dt from 0, s.
+    e : array_like, shape (n, 3)
+        Tracking error w - w_d (m, m, rad).
+    tau : array_like, shape (n, 3)
+        Generalised force applied (N, N, N m).
+    tau_wheel : array_like, shape (n, 4)
+        Wheel torques, N m.
+    zeta_dot : array_like, shape (n, 4)
+        Wheel speeds, rad/s.
+    saturated : array_like of bool, shape (n,)
+        Whether a wheel torque was clipped at each instant.
+    dt : float
+        Sample spacing, s.
+    window : Window
+        The settled-window rule.
+
+    Returns
+    -------
+    dict
+        As :func:`finalize`.
+
+    Raises
+    ------
+    ValueError
+        When ``t`` is not the instants n dt from 0.
+
+    See Also
+    --------
+    finalize, afhsm.simulate : whose ``metrics`` come from the same accumulator.
+
+    Examples
+    --------
+    A constant 1 cm error in x for 3 s, unit forces, wheels at 0.5 N m and 2 rad/s:
+
+    >>> import numpy as np
+    >>> from afhsm.metrics import Window, from_history
+    >>> n, dt = 3000, 0.001
+    >>> t = np.arange(n) * dt
+    >>> e = np.zeros((n, 3)); e[:, 0] = 0.01
+    >>> m = from_history(t, e, np.ones((n, 3)), np.full((n, 4), 0.5), np.full((n, 4), 2.0),
+    ...                  np.zeros(n, bool), dt, Window(1.0, 0.5, 0.1))
+    >>> [round(m[k], 6) for k in ("rmse_x", "iae_x", "tau_rms_y", "energy", "work", "sat_frac")]
+    [0.01, 0.03, 1.0, 3.0, 12.0, 0.0]
     """
     t = np.asarray(t, dtype=np.float64)
     if t.ndim != 1 or t.size == 0 or abs(t[0]) > 1e-9 * dt or (t.size > 1 and not np.allclose(np.diff(t), dt)):
@@ -290,6 +403,22 @@ def end_trend(t, err_abs, window_s: float = 2.0, growth: float = 0.05) -> dict:
     -------
     dict
         ``last_max``, ``previous_max`` and ``growing`` (last > (1 + growth) previous).
+
+    Raises
+    ------
+    ValueError
+        When ``t`` and ``err_abs`` are not 1-D of one length >= 2, or the run is shorter
+        than ``2 window_s``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afhsm.metrics import end_trend
+    >>> t = np.linspace(0.0, 4.0, 401)
+    >>> end_trend(t, 0.01 * np.exp(-t), window_s=1.0)["growing"]
+    False
+    >>> end_trend(t, 0.01 * t, window_s=1.0)["growing"]
+    True
     """
     t = np.asarray(t, dtype=float)
     err = np.asarray(err_abs, dtype=float)

@@ -110,6 +110,20 @@ class KernelInputs(NamedTuple):
     dt : float, s, the control step; substeps : int, plant RK4 steps per control step
     bound_pos : float, m, and bound_th : float, rad, the error bounds that stop a run
     real : (RL_SIZE,) realism options (:func:`afhsm._kernel.realism_array`)
+
+    See Also
+    --------
+    Setup.inputs : builds it.
+    Setup.kernel_args : adds the run's own arrays, in the kernel's order.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> from afhsm.simulate import Setup
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> k = Setup.build("triangle", "afhsm", cfg).inputs()
+    >>> k.wd.shape[1], k.x0.shape, k.dt, k.substeps
+    (9, (6,), 0.001, 1)
     """
 
     cp: np.ndarray
@@ -128,7 +142,56 @@ class KernelInputs(NamedTuple):
 
 @dataclass
 class Setup:
-    """Everything one scenario x controller run needs (built by :meth:`build`)."""
+    """Everything one scenario x controller run needs (built by :meth:`build`).
+
+    Attributes
+    ----------
+    scenario, controller : str
+        The run's scenario (a key of ``config['scenarios']``) and controller.
+    config : ValidatedConfig
+        The configuration it was built from.
+    nominal, plant : RobotParams
+        The controller's model (Table 2) and the perturbed plant it drives.
+    trajectory : DesiredTrajectory
+        The scenario's desired motion.
+    spec : ControllerSpec
+        The controller's settings, gains included.
+    dt : float
+        Control step, s (``1 / control.rate_hz``).
+    n_steps : int
+        Control steps of the run (motion, then the hold).
+    wd : ndarray, shape (n_steps, 9)
+        Desired trajectory at the control instants (read-only: shared between Setups).
+    x0 : ndarray, shape (6,)
+        Initial state [x m, y m, theta rad, and their rates].
+    dist : ndarray, shape (4, 3)
+        Disturbance rows: bias, amplitude, omega (rad/s), phase (rad) per axis.
+    friction : ndarray, shape (4,)
+        Friction coefficients.
+    gains : dict
+        Every designed number (switching gains per controller, boundary layer, LQR, ...).
+    design : dict
+        The ``design_switching_gains`` result, reusable by another :meth:`build`.
+
+    See Also
+    --------
+    simulate : builds a Setup and runs it with a record.
+    simulate_batch : builds a Setup and runs it for B plants.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> from afhsm.simulate import Setup
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> s = Setup.build("short", "afhsm", cfg)
+    >>> s.n_steps, s.wd.shape, s.dt
+    (22000, (22000, 9), 0.001)
+    >>> status, stop, acc, Lam = s.run()
+    >>> status, stop, Lam.shape
+    (0, 22000, (3, 7))
+    """
 
     scenario: str
     controller: str
@@ -166,6 +229,49 @@ class Setup:
         :class:`afhsm.config.ValidatedConfig` is used as is (validation walks the whole
         configuration with JSON Schema and checks every scenario's run: the multiverse
         validates each point once, not once per run of it).
+
+        Parameters
+        ----------
+        scenario : str
+            A key of ``config['scenarios']``.
+        controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+            The controller (:data:`afhsm.controllers.CONTROLLERS`).
+        config : ValidatedConfig, dict, path or None
+            As :func:`afhsm.config.resolve_config`; None is the default configuration.
+        design : dict, optional
+            ``setup.design`` of an earlier Setup of the same config and scenario.
+        **overrides
+            Controller-spec entries (``SPEC_OVERRIDES``) and, for "ct_lqr", ``lqr_q``
+            and ``lqr_r`` (``LQR_OVERRIDES``), as above.
+
+        Returns
+        -------
+        Setup
+            Ready to :meth:`run`; its ``wd`` and ``design`` may be shared with other
+            Setups (memoised) and are read-only.
+
+        Raises
+        ------
+        ValueError
+            An unknown scenario, controller or override, an LQR override for another
+            controller, a rate giving fewer than 2 steps, or a configuration the schema
+            rejects.
+
+        See Also
+        --------
+        afhsm.config.resolve_config, afhsm.design.switching_gains
+
+        Examples
+        --------
+        >>> import afhsm
+        >>> from afhsm.simulate import Setup
+        >>> s = Setup.build("triangle", "sm", afhsm.default_config(), gamma=(1.0, 1.0, 2.0))
+        >>> s.spec.gamma
+        (1.0, 1.0, 2.0)
+        >>> Setup.build("triangle", "pid")
+        Traceback (most recent call last):
+        ...
+        ValueError: unknown controller 'pid'; expected one of [...]
         """
         cfg = resolve_config(config)
         if controller not in CONTROLLERS:
@@ -487,6 +593,49 @@ def simulate(
         ``sta_k2``, ``lqr_gain`` (``lqr_q``, ``lqr_r`` for "ct_lqr"), and for AFHSM the
         anti-windup options ``projection`` (> 0: box bound on every Lambda_il) and
         ``freeze_on_saturation`` (see :meth:`Setup.build`).
+
+    Returns
+    -------
+    SimulationResult
+        ``metrics``: every name of :data:`afhsm.metrics.METRIC_NAMES` (an empty set of
+        them when the run stopped before its first judged sample) plus ``status`` (0 =
+        ran to the end) and ``t_stop`` (s); ``series``: the recorded arrays, shape (n, ...)
+        for n recorded samples (see :class:`SimulationResult`; empty with ``record=None``),
+        also readable as attributes (``result.t``, ``result.tau``).
+
+    Raises
+    ------
+    SimulationDiverged
+        With ``on_divergence="raise"``, when the state became non-finite or the tracking
+        error left ``simulation.position_error_bound`` / ``heading_error_bound_deg``.
+    ValueError
+        An unknown scenario, controller, override or ``record`` (see :meth:`Setup.build`).
+
+    See Also
+    --------
+    simulate_batch : B plants at once, metrics only.
+    Setup.build : the assembly step, for repeated runs of one setup.
+    afhsm.metrics.finalize : the metric definitions.
+
+    Examples
+    --------
+    A 12 s L-shaped path (then the hold), metrics only:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> r = afhsm.simulate("short", "afhsm", cfg, record=None)
+    >>> r.metrics["status"], r.metrics["t_stop"]
+    (0, 22.0)
+    >>> round(r.metrics["rmse_x"], 4)
+    0.0553...
+
+    With the configured record (every ``simulation.record_every``-th step):
+
+    >>> r = afhsm.simulate("short", "sm", cfg)
+    >>> r.t.shape, r.tau.shape, r.Lambda.shape
+    ((2200,), (2200, 3), (2200, 3, 7))
     """
     setup = Setup.build(scenario, controller, config, **overrides)
     if plant is not None:
@@ -542,10 +691,47 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
 
     Parameters
     ----------
+    scenario : str
+        A key of ``config['scenarios']``.
+    controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+        As :func:`simulate`.
     factors : array_like, shape (B, 3)
         Multipliers of the nominal (d, m2, I2) for each robot's plant.
+    config : ValidatedConfig, dict, path or None
+        As :func:`afhsm.config.resolve_config`; None is the default configuration.
     phases : array_like, shape (B, 3), optional
         Disturbance phases in rad per robot (default: the configured phases).
+    **overrides
+        As :meth:`Setup.build`.
+
+    Returns
+    -------
+    BatchResult
+        ``metrics[name]`` shape (B,) for every name of :data:`afhsm.metrics.METRIC_NAMES`;
+        ``status`` (B,) int (0 = ran to the end); ``t_stop`` (B,) s; ``plants`` (B, 8).
+        Robot b draws its measurement noise from ``realism.seed + b``.  A diverged robot
+        does not raise: its ``status`` says so.
+
+    Raises
+    ------
+    ValueError
+        ``factors`` not a (B, 3) array of positive finite numbers, or as :meth:`Setup.build`.
+
+    See Also
+    --------
+    simulate : one robot, with a record.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> b = afhsm.simulate_batch("short", "afhsm", [[1, 1, 1], [1.1, 0.9, 1.2]], cfg)
+    >>> b.status, b.t_stop, b.plants.shape
+    (array([0, 0]), array([22., 22.]), (2, 8))
+    >>> [round(float(v), 3) for v in b.metrics["rmse_x"]]
+    [0.055, 0.055]
     """
     setup = Setup.build(scenario, controller, config, **overrides)
     factors = np.asarray(factors, dtype=np.float64)

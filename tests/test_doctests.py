@@ -1,0 +1,31 @@
+"""The Examples sections of the public API's docstrings run as doctests (numpydoc style).
+
+Each module listed here is run through :func:`doctest.testmod`; a module in
+``WITH_EXAMPLES`` must hold at least one example, and none may fail.  The examples
+are kept cheap: a 12 s L-shaped scenario at most, numbers rounded to a few digits.
+"""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+
+import pytest
+
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+#: modules whose docstrings carry Examples sections
+WITH_EXAMPLES = (
+    "afhsm.simulate",
+    "afhsm.metrics",
+    "paper_check.verdicts",
+)
+
+
+@pytest.mark.parametrize("name", WITH_EXAMPLES)
+def test_docstring_examples_run(name):
+    # importlib: ``afhsm.simulate`` the attribute is the function, not the module
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=FLAGS, report=True)
+    assert result.attempted > 0, f"{name}: no doctest found"
+    assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
