@@ -133,9 +133,9 @@ def noise_generator(seed) -> np.random.Generator:
     """The measurement-noise generator of a run: PCG64 seeded through ``SeedSequence(seed)``
     (``numpy.random.default_rng(seed)``).  A fresh one per run, so a run is reproducible
     from its seed alone.  numba draws from it in compiled code with NumPy's ziggurat,
-    about 3 ns per normal; the legacy ``np.random.standard_normal`` of MT19937 and the
-    polar method, used before, took 20-30 ns, 4-6 draws per step at the multiverse's
-    noisy points.  The stream differs from the legacy one; both are white N(0, 1)."""
+    faster than the legacy ``np.random.standard_normal`` of MT19937 and the polar
+    method, used before (docs/performance.md).  The stream differs from the legacy one;
+    both are white N(0, 1)."""
     return np.random.default_rng(int(seed))
 
 

@@ -7,7 +7,7 @@ edit there would leave a stale compiled kernel that silently runs the old code. 
 the cache lives in a folder named after the code hash of the import closure of every
 module that defines a cached function (:data:`CACHED_MODULES`, closure by
 :class:`afhsm.codehash.CodeTree`); an edit to any of them gives a fresh folder and a
-fresh compile (about 20 s, once).  Editing a study or a renderer does not.
+fresh compile (once).  Editing a study or a renderer does not.
 
 The folder is the project's whatever the environment says: a user's
 ``NUMBA_CACHE_DIR`` is the *base* under which the keyed folder is made

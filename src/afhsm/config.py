@@ -52,8 +52,8 @@ _PKG = Path(__file__).resolve().parent
 # configuration may hold, in its file and as validated: the default has about 400 and the largest
 # variant about 600, so this leaves room for any hand-written study while refusing an alias bomb
 # before JSON Schema walks it (a 352-byte file expands to 1e9)
-#: most plant RK4 steps one closed-loop run may take (run length x control rate x substeps): at the
-#: measured 450 ns per step about 90 s of one core, 5000 times the paper's run (40 s at 1 kHz)
+#: most plant RK4 steps one closed-loop run may take (run length x control rate x substeps):
+#: 5000 times the paper's run (40 s at 1 kHz); its cost per step is in docs/performance.md
 MAX_RUN_STEPS = 200_000_000
 #: most recorded samples of one run (steps / record_every): each holds the kernel's recorded
 #: columns (``afhsm._kernel.NREC``, 74) as float64, so 1.5 million samples are about 0.9 GB

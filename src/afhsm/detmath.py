@@ -91,8 +91,7 @@ tanh, ``[-1, 1]``                                         1 ulp     0.878
 tanh, ``[18, 22]`` (results next to 1)                    1 ulp     0.500
 ========================================================  ========  ==============
 
-The fast tier (2·10**4 inputs per range) takes about 10 s of CPU for all 26 ranges, the slow tier
-(10**6) about 9 min of CPU (mpmath is the cost: about 20 µs per reference value).  ``pow``'s
+The fast tier has 2·10**4 inputs per range, the slow tier 10**6 (their times: docs/testing.md).  ``pow``'s
 ``y log x`` carries the tail of ``log`` (good to about ``2**-64`` relative), so the error stays below
 1 ulp where ``|y log x|`` is large too: 0.72 ulp seen for ``x`` in [1.3, 1.414], ``y`` in [1000, 2000],
 and 0.62 ulp for ``x`` in [1 + 1e-7, 1 + 1e-5], ``y`` up to 6e7 (3000 inputs each, outside the tests).

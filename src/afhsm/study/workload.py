@@ -4,8 +4,9 @@ Each study's closed-loop runs are counted from the configuration (the same loops
 studies run, to within their inner details) and weighed in plant RK4 steps (run length ×
 control rate × substeps).  :func:`check` refuses a pipeline whose estimate exceeds
 :data:`MAX_TOTAL_STEPS`: a typo such as ``sobol_n: 1000000`` stops with the number
-named instead of occupying two cores for days.  The limit is about 12 CPU-hours at the
-measured 450 ns per step; a cluster run sets ``AFHSM_MAX_PLANT_STEPS`` higher.
+named instead of occupying two cores for days.  The limit is about 12 CPU-hours at
+:data:`NS_PER_STEP` (measured in docs/performance.md); a cluster run sets
+``AFHSM_MAX_PLANT_STEPS`` higher.
 """
 
 from __future__ import annotations
