@@ -19,13 +19,30 @@ WITH_EXAMPLES = (
     "afhsm.simulate",
     "afhsm.metrics",
     "paper_check.verdicts",
+    "afhsm.study.workload",
+)
+#: study modules whose entry point is documented without a runnable example (it would need a
+#: full study run: "Examples: see tests/..."); any doctest they gain must pass too
+WITHOUT_EXAMPLES = (
+    "afhsm.study.ablation",
+    "afhsm.study.control_rate",
+    "afhsm.study.errata",
+    "afhsm.study.estimator",
+    "afhsm.study.fronts",
+    "afhsm.study.gain_rules",
+    "afhsm.study.multiverse",
+    "afhsm.study.multiverse_analysis",
+    "afhsm.study.resolution",
+    "afhsm.study.robustness",
+    "afhsm.study.tables",
 )
 
 
-@pytest.mark.parametrize("name", WITH_EXAMPLES)
+@pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
 def test_docstring_examples_run(name):
     # importlib: ``afhsm.simulate`` the attribute is the function, not the module
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=FLAGS, report=True)
-    assert result.attempted > 0, f"{name}: no doctest found"
+    if name in WITH_EXAMPLES:
+        assert result.attempted > 0, f"{name}: no doctest found"
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"

@@ -28,7 +28,31 @@ COLUMNS = METRIC_NAMES
 
 
 def equal_gain_rows(cfg) -> list[dict]:
-    """One row per scenario x controller x gain source."""
+    """One row per scenario x controller x gain source: SM and AFHSM at each other's gamma.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (:func:`afhsm.config.resolve_config`).
+
+    Returns
+    -------
+    list of dict
+        ``scenario``, ``controller``, ``gamma_from`` ("sm" or "afhsm": whose a priori
+        gamma was used), ``gamma`` (three numbers, N, N, N m) and the metrics of
+        ``COLUMNS`` (units of :mod:`afhsm.metrics`); the rows of ``equal_gain.csv``.
+
+    Raises
+    ------
+    afhsm.simulate.SimulationDiverged
+        When a run leaves its error bound.
+
+    See Also
+    --------
+    equal_gain_ratios, paper_check.evaluate : which attributes verdicts with these rows.
+
+    Examples: see tests/test_resolution.py (a full run per scenario and controller).
+    """
     rows = []
     for sc in cfg["scenarios"]:
         gains = Setup.build(sc, "sm", cfg).gains

@@ -33,7 +33,29 @@ COLUMNS = ("scenario", "controller", "rate_hz", "dt", *METRICS)
 
 
 def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
-    """One row per scenario x controller x control rate."""
+    """One row per scenario x controller x control rate of ``verdicts.control_rates_hz``.
+
+    Each controller keeps the gamma designed at the configured rate, so only dt varies.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (:func:`afhsm.config.resolve_config`).
+    controllers : sequence of str
+        Controllers to run (default SM and AFHSM).
+
+    Returns
+    -------
+    list of dict
+        ``scenario``, ``controller``, ``rate_hz`` (Hz), ``dt`` (s) and the metrics of
+        ``METRICS`` (units of :mod:`afhsm.metrics`); the rows of ``control_rate.csv``.
+
+    See Also
+    --------
+    slopes : the log-log slope of each metric against dt.
+
+    Examples: see tests/test_control_rate.py (full runs at every rate).
+    """
     rows = []
     gains = {sc: Setup.build(sc, "sm", cfg).gains for sc in cfg["scenarios"]}
     for rate in cfg["verdicts"]["control_rates_hz"]:

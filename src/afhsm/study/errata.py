@@ -134,7 +134,28 @@ def _psi45() -> dict:
 
 
 def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
-    """The errata list with its numeric evidence (see module docstring)."""
+    """The errata list with its numeric evidence (see module docstring).
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig, dict, path or None
+        As :func:`afhsm.config.resolve_config`; None is the default configuration.
+    scenario : str
+        The scenario whose runs give the evidence.
+
+    Returns
+    -------
+    list of dict
+        One entry per erratum: ``id``, ``equation``, ``printed``, ``used``, ``why`` and
+        ``evidence`` (the metrics of the printed and the derived variant).
+
+    See Also
+    --------
+    afhsm.simulate : runs each variant.
+
+    Examples: none (a full run of each printed variant); the variants are tested in
+    tests/test_closed_loop.py.
+    """
     cfg = resolve_config(cfg)
     derived = _variant(cfg)
     eq31 = _eq31(cfg, scenario)

@@ -272,9 +272,25 @@ def _variant_config(cfg: dict, variant: str) -> dict:
 def run_diagnostics(cfg: dict, out_dir=None) -> dict:
     """Full-rate runs and every diagnostic table (see the module docstring).
 
-    Returns ``{"estimator": rows, "runs": rows, "rules": rows, "eq55": rows, "intervals": rows}``;
-    with ``out_dir`` also writes ``{scenario}.npz`` (10 ms bins of the 1 kHz signals) for
-    :func:`afhsm.render.estimator_report.estimator_figure`.
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (:func:`afhsm.config.resolve_config`).
+    out_dir : path, optional
+        Folder for ``{scenario}.npz`` (10 ms bins of the 1 kHz signals) for
+        :func:`afhsm.render.estimator_report.estimator_figure`; None writes nothing.
+
+    Returns
+    -------
+    dict
+        ``{"estimator": rows, "runs": rows, "rules": rows, "eq55": rows, "intervals": rows}``,
+        each a list of dicts (the CSV tables of ``afhsm estimator run``).
+
+    See Also
+    --------
+    eq55_fail_intervals, activation_spread, lambda_star_fraction : the diagnostics.
+
+    Examples: see tests/test_estimator.py (full-rate runs of every scenario).
     """
     from ..simulate import simulate
 

@@ -149,7 +149,29 @@ def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
 
 
 def run_scenario(cfg: dict, scenario: str) -> list[dict]:
-    """Every run of one scenario (rows of ``runs.csv``)."""
+    """Every run of one scenario (rows of ``runs.csv``): each setting's worst plant.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (:func:`afhsm.config.resolve_config`).
+    scenario : str
+        A key of ``cfg['scenarios']``.
+
+    Returns
+    -------
+    list of dict
+        One row per controller x setting: ``scenario``, ``controller``, ``setting``,
+        ``gamma_scale``, ``gamma_x``, ``gamma_y``, ``gamma_theta`` (N, N, N m), ``eta``,
+        ``status`` (0 = every plant ran to the end), ``overrides`` (JSON) and every
+        name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined).
+
+    See Also
+    --------
+    settings, plants, pareto
+
+    Examples: see tests/test_fronts.py (one run per setting and plant).
+    """
     rows = []
     plant_list = plants(cfg)
     for ctl, sid, scale, kw in settings(cfg, scenario):

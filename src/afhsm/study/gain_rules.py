@@ -149,6 +149,26 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
     or whose iteration or runs leave the error bound, gets rows with ``defined`` False and
     no gamma or metrics: it gives no verdict here, and paper_check says so (never a silent
     fallback to another rule).  ``cfg``: as :func:`afhsm.config.resolve_config` (resolved once).
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The configuration.
+    rules : sequence of str
+        Gain rules (keys of ``RULES``), all by default.
+
+    Returns
+    -------
+    list of dict
+        ``rule``, ``scenario``, ``controller``, ``defined``, ``gamma_x``, ``gamma_y``,
+        ``gamma_theta`` (N, N, N m), ``iterations`` and the metrics; the rows of
+        ``gain_rules.csv``.
+
+    See Also
+    --------
+    rule_gains : the gains of one rule; measured_bound : the fixed point's bound.
+
+    Examples: see tests/test_gain_rules.py (fixed-point iterations of full runs).
     """
     cfg = resolve_config(cfg)
     rows = []

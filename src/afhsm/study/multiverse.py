@@ -302,6 +302,28 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     ``noise_seeds`` > 1 at a point whose controllers read a noisy state: one more row
     per rule and scenario, controller ``afhsm/sm``, with the seed spread of each ratio
     (:func:`_seed_spread_row`), which the judge adds to the tie limit of that point.
+
+    Parameters
+    ----------
+    cfg : dict
+        The point's configuration (:func:`point_config`).
+    scenarios : sequence of str, optional
+        Scenarios to run; None for every scenario of ``cfg``.
+    rules : sequence of str
+        Gain rules (:mod:`afhsm.study.gain_rules`).
+    noise_seeds : int
+        Seeds per noisy point (>= 1).
+
+    Returns
+    -------
+    list of dict
+        The rows above, one per rule x scenario x controller.
+
+    See Also
+    --------
+    run_points : a shard of points; afhsm.study.multiverse_analysis.judge : the verdicts.
+
+    Examples: see tests/test_multiverse.py (full runs per point).
     """
     from ..simulate import SimulationDiverged
     from .gain_rules import NoFixedPoint, rule_gains

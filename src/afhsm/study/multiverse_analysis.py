@@ -546,6 +546,47 @@ def analyse(
     ``by_rule`` (verdicts_by_rule.csv) and ``fronts_pairs`` (the fronts'
     all_hold_pairs.csv), when given, add the joint answer per gain rule at the printed
     setting and the one of the fronts (no gain rule) to ``joint.json``.
+
+    Parameters
+    ----------
+    cfg : dict
+        The validated base configuration (its ``multiverse`` section).
+    choices : list of Choice
+        The multiverse's choices (:func:`afhsm.study.multiverse.load_choices`).
+    design : ndarray, shape (n_points, n_choices)
+        The design points, in [0, 1] per choice (:func:`afhsm.study.multiverse.read_design`).
+    run_paths : iterable of path
+        The design shards' ``runs`` CSVs, covering every point under every gain rule.
+    claims : mapping or path
+        The claims document (its comparative claims are judged).
+    outdir : path
+        Folder of the outputs (``runs.csv``, ``verdicts.csv``, ``hold_fractions.csv``,
+        ``sensitivity.csv``, ``joint.json``, ...).
+    variant : path
+        The ``all_claims_hold.yaml`` written: the variant config of the central point where
+        every comparative claim holds, or a commented empty mapping when no point has one.
+    flip_paths : iterable of path, optional
+        The flip jobs' parts (``flip_points_by_rule.csv`` is written with them).
+    resolution : dict, optional
+        Tie limits as :func:`paper_check.evaluate` reads them.
+    by_rule, fronts_pairs : path, optional
+        As above.
+
+    Returns
+    -------
+    dict
+        The content of ``joint.json``.
+
+    Raises
+    ------
+    ValueError
+        Runs that do not cover every point of the design, or a gain rule without runs.
+
+    See Also
+    --------
+    judge : the verdicts of one point; afhsm.study.multiverse.run_point : its rows.
+
+    Examples: see tests/test_multiverse.py (the tiny multiverse; a full study run).
     """
     outdir = Path(outdir)
     mv = cfg["multiverse"]

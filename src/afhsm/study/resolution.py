@@ -129,6 +129,30 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
 
     ``gains``: ``{(rule, scenario): {controller: gamma}}`` (e.g. read from
     ``gain_rules.csv``); rules left out are designed here (:func:`rule_gains`).
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (:func:`afhsm.config.resolve_config`).
+    gains : dict, optional
+        As above; None designs every rule here.
+    proposed, baseline : str
+        The controllers whose ratio proposed / baseline is resolved.
+
+    Returns
+    -------
+    list of dict
+        The rows of ``resolution.csv``: ``scenario``, ``controller`` (or the ratio
+        ``"afhsm/sm"``), ``metric``, ``value``, ``gamma_from``, ``value_<refinement>`` and
+        ``rel_<refinement>`` per refinement, ``seed_spread``, ``n_seeds`` and
+        ``resolution``, the largest of the relative changes and the seed spread (None
+        when one is undefined).
+
+    See Also
+    --------
+    paper_check.evaluate : reads these as the tie limits.
+
+    Examples: see tests/test_resolution.py (full runs at each refinement).
     """
     refinements = list(cfg["verdicts"]["resolution_refinements"])
     configs = [("base", cfg)] + [(r, refined_config(cfg, r)) for r in refinements]

@@ -78,7 +78,36 @@ def n_shards(cfg: dict) -> int:
 
 
 def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
-    """Metrics of every controller, scenario and draw of one shard (one row each)."""
+    """Metrics of every controller, scenario and draw of one shard (one row each).
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (its ``robustness`` section).
+    level : int
+        Index into ``robustness.levels`` (the uncertainty level).
+    shard : int
+        Which block of ``robustness.shard_size`` draws of that level.
+
+    Returns
+    -------
+    list of dict
+        One row per scenario x controller x draw: ``level``, ``u``, ``draw``,
+        ``scenario``, ``controller``, ``status`` (0 = ran to the end), the plant's factors
+        ``f_d``, ``f_m2``, ``f_I2`` and every name of :data:`afhsm.metrics.METRIC_NAMES`
+        (:func:`rows_to_csv` writes them).
+
+    Raises
+    ------
+    ValueError
+        A level that does not exist or an empty shard.
+
+    See Also
+    --------
+    draws : the plants and phases of a level; aggregate : the claims over the rows.
+
+    Examples: see tests/test_robustness.py (full runs per draw).
+    """
     rb = cfg["robustness"]
     if not 0 <= level < len(rb["levels"]):
         raise ValueError(f"robustness level {level} does not exist (robustness.levels has {len(rb['levels'])})")

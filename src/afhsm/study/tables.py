@@ -70,6 +70,31 @@ def summary_csv(rows) -> str:
 
 
 def write_summary(json_paths, csv_path) -> list[dict]:
+    """Write the summary table of the runs' JSON files (what ``afhsm tables`` does).
+
+    Parameters
+    ----------
+    json_paths : iterable of path
+        One JSON per scenario x controller run (``afhsm run --json``).
+    csv_path : path
+        The ``summary.csv`` written (atomically).
+
+    Returns
+    -------
+    list of dict
+        The rows written (:func:`read_runs`).
+
+    Raises
+    ------
+    afhsm.tables_io.InputFileError
+        A run given twice, or a scenario x controller pair no file gives (:func:`read_runs`).
+
+    See Also
+    --------
+    paper_check.evaluate : judges these rows.
+
+    Examples: see tests/test_paper_check.py.
+    """
     rows = read_runs(json_paths)
     atomic_write_text(csv_path, summary_csv(rows))
     return rows

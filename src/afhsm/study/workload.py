@@ -106,7 +106,33 @@ def choice_count(assumptions, cfg: dict) -> int:
 
 
 def check(cfg: dict, n_choices: int) -> float:
-    """The estimate's total, or ``ValueError`` naming the largest study when it exceeds the limit."""
+    """The estimate's total, or ``ValueError`` naming the largest study when it exceeds the limit.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration.
+    n_choices : int
+        The multiverse's number of choices (:func:`choice_count`).
+
+    Returns
+    -------
+    float
+        Plant RK4 steps of the whole pipeline (:func:`estimate`, summed).
+
+    Raises
+    ------
+    ValueError
+        Over :data:`MAX_TOTAL_STEPS` (or ``AFHSM_MAX_PLANT_STEPS``), naming the largest study.
+
+    Examples
+    --------
+    >>> import afhsm
+    >>> from afhsm.study.workload import check
+    >>> total = check(afhsm.default_config(), 12)  # the default's 12 choices
+    >>> 1e8 < total < 1e11
+    True
+    """
     parts = estimate(cfg, n_choices)
     total = sum(parts.values())
     limit = positive_number(LIMIT_ENV, MAX_TOTAL_STEPS)  # nan, inf, 0, -1, abc refused by name
