@@ -681,7 +681,37 @@ class BatchResult:
 
 def run_metrics(setup: Setup) -> tuple[dict, int, int]:
     """The metrics of one run of ``setup`` without a record: ``(metrics, status, stop)``;
-    ``metrics`` is ``{}`` when the run stopped before its first judged sample."""
+    ``metrics`` is ``{}`` when the run stopped before its first judged sample.
+
+    Parameters
+    ----------
+    setup : Setup
+        A built setup (:meth:`Setup.build`); it may be run again.
+
+    Returns
+    -------
+    metrics : dict
+        As :func:`afhsm.metrics.finalize`, without ``status`` and ``t_stop``.
+    status : int
+        The kernel's status (``_kernel.OK`` = 0, ``NONFINITE``, ``ERROR_BOUND``); never raises.
+    stop : int
+        The control step it stopped at (``setup.n_steps`` when it ran to the end).
+
+    See Also
+    --------
+    simulate : the same run with a record and :class:`SimulationDiverged`.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> from afhsm.simulate import Setup, run_metrics
+    >>> cfg = copy.deepcopy(afhsm.default_config())  # a plain dict: validated by build
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> m, status, stop = run_metrics(Setup.build("short", "sm", cfg))
+    >>> status, stop, round(m["rmse_x"], 3)
+    (0, 22000, 0.054)
+    """
     status, stop, acc, _ = setup.run()
     return (finalize(acc, setup.dt) if accumulated(acc) else {}), status, stop
 

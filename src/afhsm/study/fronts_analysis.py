@@ -59,7 +59,35 @@ def read_keyed_runs(paths, scenarios, arg: str | None = "runs") -> list[dict]:
 
 
 def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
-    """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric)."""
+    """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The fronts' runs (:func:`afhsm.study.fronts.run_scenario`, every scenario).
+    doc : dict
+        The claims document (its error and effort claims are paired).
+    resolution : dict or None
+        Tie limits as :func:`paper_check.evaluate` reads them; None: no ties.
+    scenario : str
+        The scenario whose fronts are compared.
+
+    Returns
+    -------
+    list of dict
+        ``claim``, ``scenario``, ``error_metric``, ``effort_metric``, the point counts,
+        ``tie_limit``, the common effort range (``effort_lo``, ``effort_hi``), the
+        ratio range of AFHSM's front to SM's over it (``ratio_min``, ``ratio_max``),
+        ``hypervolume_difference``, ``crossing`` (the fronts cross beyond the tie) and
+        ``verdict`` (:func:`paper_check.verdicts.judge_ratio` of ``ratio_max``, or
+        ``not_comparable`` when a front is empty).
+
+    See Also
+    --------
+    all_hold_pairs, afhsm.study.fronts.pareto
+
+    Examples: see tests/test_fronts.py (needs the fronts' runs).
+    """
     from paper_check.verdicts import judge_ratio
 
     claims = {c["id"]: c for c in doc["claims"]}

@@ -476,7 +476,34 @@ def _figure_differences(a: dict, b: dict, rtol: float) -> list[str]:
 
 
 def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) -> dict:
-    """The reference check document (see the module docstring)."""
+    """The reference check document (see the module docstring).
+
+    Parameters
+    ----------
+    results : path
+        This run's ``results/`` folder (its ``config.yaml``, tables and JSON).
+    figdir : path
+        This run's figures (PNG and their figure data).
+    reference : path
+        The reference folder (``reference/``, with ``manifest.json``).
+    rtol : float
+        Relative tolerance of the NUMERIC class (:data:`RTOL`).
+
+    Returns
+    -------
+    dict
+        ``class`` (``EXACT``, ``NUMERIC``, ``EDGE``, ...) and ``exact``, ``comparable``
+        (same config hash as the reference), ``metrics``, ``figures`` (per figure:
+        ``equal``, ``png_differs``, ``data_differs`` or ``differs``), ``differences``,
+        ``derived_differences``, ``edge`` and ``difference_table``; written as
+        ``results/reference_check.json`` by the CLI.
+
+    See Also
+    --------
+    refresh : writes the reference from a run.
+
+    Examples: see tests/test_reference_classes.py (needs a whole run's outputs).
+    """
     results, figdir, reference = Path(results), Path(figdir), Path(reference)
     manifest = json.loads((reference / "manifest.json").read_text())
     cfg = load_config(results / "config.yaml")
