@@ -423,10 +423,28 @@ class Setup:
     def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
         """Run the compiled closed loop once: the one entry point to :func:`afhsm._kernel._run_one`.
 
-        ``rec``: None (metrics only) or an (ceil(N/every), NREC) array filled with every
-        ``every``-th step.  Returns ``(status, stop, acc, Lam)``: the kernel's status
-        (``_kernel.OK`` / ``NONFINITE`` / ``ERROR_BOUND``), the step it stopped at, the
-        metric accumulator (:meth:`new_acc`) and the final adaptive parameters (3, 7).
+        Parameters
+        ----------
+        rec : ndarray, shape (ceil(n_steps / every), NREC), optional
+            Filled with every ``every``-th step (columns: ``_kernel.REC_LAYOUT``); None
+            records nothing (metrics only).
+        every : int
+            Record stride, control steps.
+
+        Returns
+        -------
+        status : int
+            The kernel's status: ``_kernel.OK`` (0), ``NONFINITE`` or ``ERROR_BOUND``.
+        stop : int
+            The control step it stopped at (``n_steps`` when it ran to the end).
+        acc : ndarray, shape (NACC + NBLK nb,)
+            The metric accumulator (:meth:`new_acc`; :func:`afhsm.metrics.finalize` reads it).
+        Lam : ndarray, shape (3, 7)
+            The final adaptive parameters.
+
+        See Also
+        --------
+        run_metrics : the metrics of one run; simulate : with a record.
         """
         rec = np.zeros((0, K.NREC)) if rec is None else rec
         acc, Lam = self.new_acc(), np.zeros((3, 7))
