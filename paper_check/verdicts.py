@@ -190,10 +190,11 @@ def evaluate(
     --------
     A made-up summary in which AFHSM halves SM's every metric, judged on the shipped claims:
 
-    >>> from pathlib import Path
-    >>> import yaml, afhsm, paper_check
+    >>> import afhsm, paper_check
     >>> from afhsm.metrics import METRIC_NAMES
-    >>> claims = yaml.safe_load((Path(paper_check.__file__).parent / "claims.yaml").read_text())
+    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> from paper_check.inputs import load_claims
+    >>> claims = load_claims(DEFAULT_CLAIMS)
     >>> rows = [{"scenario": s, "controller": c, **dict.fromkeys(METRIC_NAMES, v)}
     ...         for s in ("triangle", "convex") for c, v in (("sm", 0.2), ("afhsm", 0.1))]
     >>> v = paper_check.evaluate(rows, claims, afhsm.default_config())
