@@ -73,11 +73,15 @@ def default_spec() -> dict:
 
 def parse_spec(text: str) -> dict:
     """The ``--made-by`` argument: JSON ``{"roots": {pkg: dir}, "rules": {rule: [module, ...]}}``."""
+    return _checked_spec(_json_argument(text, "--made-by"), "--made-by")
+
+
+def _json_argument(text: str, arg: str) -> Any:
+    """The JSON value of a command-line argument; not JSON is an :class:`InputError` naming ``arg``."""
     try:
-        spec = json.loads(text)
+        return json.loads(text)
     except ValueError as exc:
-        raise InputError(f"--made-by: not JSON: {exc}") from None
-    return _checked_spec(spec, "--made-by")
+        raise InputError(f"{arg}: not JSON: {exc}") from None
 
 
 def _checked_spec(spec: Any, where: str) -> dict:
@@ -131,11 +135,7 @@ def _hash(roots: Mapping[str, str], modules: list[str]) -> str:
 def parse_sources(text: str) -> dict:
     """``--config-sources``: JSON ``{"files": [path, ...], "overrides": {...}}``, the config files
     Snakemake merged (in the order it applied them) and the ``--config`` values applied last."""
-    try:
-        src = json.loads(text)
-    except ValueError as exc:
-        raise InputError(f"--config-sources: not JSON: {exc}") from None
-    return _checked_sources(src, "--config-sources")
+    return _checked_sources(_json_argument(text, "--config-sources"), "--config-sources")
 
 
 def _checked_sources(src: Any, where: str) -> dict:

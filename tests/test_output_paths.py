@@ -145,14 +145,7 @@ def test_a_renderer_checks_its_output_before_its_inputs(monkeypatch, capsys, tmp
 
 @pytest.mark.parametrize(("module", "argv"), CASES, ids=[" ".join(a[:2]) + f" {i}" for i, (_, a) in enumerate(CASES)])
 def test_a_bad_output_is_refused_before_any_computation(monkeypatch, capsys, tmp_path, module, argv):
-    (tmp_path / "a-folder").mkdir()
-    (tmp_path / "a-file").write_text("")
-    fill = {"{dir}": str(tmp_path / "a-folder"), "{file}": str(tmp_path / "a-file"), "{tmp}": str(tmp_path)}
-    args = []
-    for a in argv:
-        for k, v in fill.items():
-            a = a.replace(k, v)
-        args.append(a)
+    args = _fill(argv, tmp_path)
     for name in ("load_config", "default_config", "simulate"):
         if hasattr(module, name):
             monkeypatch.setattr(module, name, _fail)
