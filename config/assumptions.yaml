@@ -425,8 +425,21 @@
   range: {kind: none, reason: A setting of the fronts study; the fronts themselves range the gain.}
 - key: fronts.gamma_scales
   source: assumption
-  reason: Number of log-spaced gamma values of the fronts (at least 16).
+  reason: >-
+    Number of log-spaced gamma scales of the fronts, the same grid for every controller (at least 48, issue 30):
+    each controller's fair-rule and paper-default gains are added to it as exact points, and every verdict is
+    checked again at half this density.
   range: {kind: none, reason: A resolution setting of the fronts study.}
+- key: fronts.min_overlap
+  source: assumption
+  reason: >-
+    Smallest overlap at which a front pair is judged: the common effort range must cover at least half (0.5) of
+    each controller's own effort range, measured in decades of effort along its Pareto front. A claim "lower at
+    every effort" compares the controllers where both can be tuned; on less than half of either one's range the
+    verdict describes where a sweep ends more than the controllers, so such a pair is NOT COMPARABLE, never
+    reproduced. One half is a convention (the majority of each range), fixed before the equal-sampling verdicts
+    were computed and not retuned to move a verdict.
+  range: {kind: none, reason: A convention of the fronts' verdicts (when a comparison counts), not a modelling choice.}
 - key: fronts.adaptation_rates
   source: assumption
   reason: AFHSM's eta over the declared range of control.adaptation_rate (0.5-128), in octaves.
