@@ -205,15 +205,23 @@ verdicts:
   control_rates_hz: [250, 500, 1000, 2000, 4000, 8000]
 
 fronts:                 # error-versus-effort fronts over each controller's own tuning; all [assumption]
-  # gamma = scale x SM's fair gamma of the scenario (one absolute grid for every controller,
-  # so that AFHSM at eta = 0 and SM meet at equal gamma), scales log-spaced over two
-  # decades around the designed gains: from far below AFHSM's fair gamma (~0.5 of SM's) to
-  # three times SM's.  16 values (the verdicts issue's minimum).
+  # gamma = scale x SM's fair gamma of the scenario: ONE grid for every controller (SM,
+  # AFHSM at each eta, sm_tanh, sta), so that AFHSM at eta = 0 and SM meet at equal gamma
+  # and no controller is sampled more densely than another (issue 30).  Scales log-spaced
+  # over two decades around the designed gains, from far below AFHSM's fair gamma (~0.5 of
+  # SM's) to three times SM's; 48 values (issue 30's minimum), plus the exact design points
+  # (scale 1 = SM's fair gamma; AFHSM's fair gamma axis by axis).  Every verdict is judged
+  # again on every other scale (half density): a verdict that moves is resolution-limited.
   gamma_scale_min: 0.03
   gamma_scale_max: 3.0
-  gamma_scales: 16
+  gamma_scales: 48
+  # a pair of fronts is judged only where the common effort range covers at least this
+  # share of each controller's effort range (decades along its front); below it the pair
+  # is "not comparable" (config/assumptions.yaml: fronts.min_overlap)
+  min_overlap: 0.5
   # AFHSM's adaptation rate eta over its declared range (config/assumptions.yaml:
-  # control.adaptation_rate, 0.5-128), in octaves; 2 is the paper's Eq (53)
+  # control.adaptation_rate, 0.5-128), in octaves; 2 is the paper's Eq (53) (the paper's
+  # rate is added if absent, so AFHSM's paper-default point lies on its sweep)
   adaptation_rates: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
   # the baselines swept the same way where they have a gain: sm_tanh (gamma, layer
   # factor x gamma x dt), sta (k2 x scale, k1 x sqrt(scale): the super-twisting design for

@@ -242,7 +242,8 @@ properties:
     properties:
       gamma_scale_min: {$ref: "#/$defs/positive", default: 0.03}
       gamma_scale_max: {$ref: "#/$defs/positive", default: 3.0}
-      gamma_scales: {type: integer, minimum: 2, maximum: 64, default: 16}
+      gamma_scales: {type: integer, minimum: 2, maximum: 256, default: 48}
+      min_overlap: {type: number, minimum: 0, maximum: 1, default: 0.5}
       adaptation_rates:
         type: array
         items: {type: number, minimum: 0, maximum: 10000}

@@ -59,12 +59,14 @@ def small(short_config):
 def test_every_row_is_reproduced_by_simulate(small):
     rows = F.run_scenario(small, "short")
     assert {r["controller"] for r in rows} == {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
-    assert len(rows) == 2 * (1 + 2 + 1 + 1) + 1
+    # 2 log-spaced scales + the exact scale 1 + AFHSM's fair gamma, each for sm, afhsm x 2 eta
+    # (the paper's 2 among them), sm_tanh and sta; ct_lqr once
+    assert len(rows) == 4 * (1 + 2 + 1 + 1) + 1
     for r in rows:
         m = simulate("short", r["controller"], small, record=None, **json.loads(r["overrides"])).metrics
         assert all(r[k] == float(m[k]) for k in METRIC_NAMES), (r["controller"], r["setting"])
-    scales = sorted({r["gamma_scale"] for r in rows if r["controller"] == "sm"})
-    assert scales == pytest.approx([0.03, 3.0])
+    scales = sorted({r["gamma_scale"] for r in rows if r["controller"] == "sm" and r["setting"] != "afhsm_fair"})
+    assert scales == [0.03, 1.0, 3.0]
 
 
 def test_afhsm_without_adaptation_is_sm_on_the_front(small):

@@ -4,22 +4,41 @@
     afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
 
 No gain rule decides these verdicts.  For every scenario each controller is run
-over its own tuning (config ``fronts``): gamma = scale x SM's fair gamma of the
-scenario on one log-spaced grid for every controller (so AFHSM at eta = 0 meets SM
-at equal gamma), AFHSM also over its adaptation rate eta; the baselines sm_tanh
-(gamma, its layer following gamma) and sta (k2 x scale, k1 x sqrt(scale)) the same
-way, ct_lqr (no robust gain) as one point.  From the same runs:
+over its own tuning (config ``fronts``) on ONE grid of per-axis gamma scales, the same
+for every controller (:func:`grid`): gamma = scale x SM's fair gamma of the scenario,
+the scales log-spaced (:func:`afhsm.detmath.logspace`, the same bits on every CPU) plus
+exact points, so that each controller's fair-rule and paper-default gains lie on its
+own sweep: the scale 1 (SM's fair gamma; sm_tanh and sta are designed from it) and
+AFHSM's fair gamma as a per-axis point (its ratio to SM's differs axis by axis, so no
+single scale holds it).  AFHSM also runs over its adaptation rate eta (the paper's
+rate among them); the baselines sm_tanh (gamma, its layer following gamma) and sta
+(k2 x scale, k1 x sqrt(scale), axis by axis) on the same points, ct_lqr (no robust
+gain) as one point.  Every point says whether it belongs to the half-density grid
+(every other log-spaced scale, both ends and the exact points kept), on which the
+analysis judges every pair again.  The grid is not refined where a front bends:
+a refinement driven by one controller's front would sample the controllers unalike
+(the bias this grid removes) and make the grid depend on the results; the verdict
+is instead checked against half the density.  From the same runs:
 
 ``runs.csv``
     one row per scenario x controller x setting, with ``gamma_x``, ``gamma_y``,
     ``gamma_theta``, ``eta``, the simulate keyword arguments that reproduce it
-    (``overrides``, JSON) and every metric of :data:`afhsm.metrics.METRIC_NAMES`;
+    (``overrides``, JSON), every metric of :data:`afhsm.metrics.METRIC_NAMES`, the
+    per-axis scales (``scale_x``, ``scale_y``, ``scale_theta``; ``gamma_scale`` is
+    their geometric mean), ``exact`` (an inserted design point, not a log-spaced one)
+    and ``half_grid`` (the point belongs to the half-density grid);
 ``dominance.csv``
     per (error claim, effort claim) pair and judged metric pair: along the common
     effort range, the best AFHSM error at or below each effort against the best SM
     error (the Pareto fronts as staircases); the largest ratio is judged by
-    paper_check's tie rule (``verdict`` reproduced when AFHSM's front is lower at every
-    effort), ``crossing`` when the fronts cross decisively, and
+    paper_check's tie rule (``tie_verdict``: reproduced when AFHSM's front is lower at
+    every effort); ``verdict`` is that verdict unless the pair is ``not_comparable``
+    (the common range covers less than ``fronts.min_overlap`` of either controller's
+    effort range, in decades: ``overlap_afhsm``, ``overlap_sm``, ``overlap`` the
+    smaller) or ``resolution_limited`` (the half-density grid judges otherwise:
+    ``verdict_half``); ``beyond_low`` / ``beyond_high`` name the controller whose front
+    reaches lower / higher efforts than the other's and ``*_decades`` how far;
+    ``crossing`` when the fronts cross decisively, and
     ``hypervolume_difference`` = integral of log10(SM best / AFHSM best) over
     log10(effort) on the common range (decades^2; > 0: AFHSM's front is lower);
 ``all_hold_pairs.csv``
@@ -40,6 +59,7 @@ import sys
 
 import numpy as np
 
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output, reading
 from .._io import csv_text as _csv_text
@@ -50,6 +70,7 @@ from ..simulate import Setup, simulate
 
 __all__ = [
     "gamma_scales",
+    "grid",
     "settings",
     "run_scenario",
     "pareto",
@@ -73,6 +94,11 @@ RUN_COLUMNS = (
     "status",
     "overrides",
     *METRIC_NAMES,
+    "scale_x",
+    "scale_y",
+    "scale_theta",
+    "exact",
+    "half_grid",
 )
 DOMINANCE_COLUMNS = (
     "claim",
@@ -89,36 +115,121 @@ DOMINANCE_COLUMNS = (
     "hypervolume_difference",
     "afhsm_points",
     "sm_points",
+    # added with the equal grid (issue 30): the judged verdict above is never "reproduced"
+    # below the minimum overlap or when half the density judges otherwise
+    "tie_verdict",
+    "verdict_half",
+    "ratio_max_half",
+    "afhsm_points_half",
+    "sm_points_half",
+    "afhsm_effort_lo",
+    "afhsm_effort_hi",
+    "sm_effort_lo",
+    "sm_effort_hi",
+    "overlap_afhsm",
+    "overlap_sm",
+    "overlap",
+    "min_overlap",
+    "beyond_low",
+    "beyond_low_decades",
+    "beyond_high",
+    "beyond_high_decades",
 )
 
 
 def gamma_scales(cfg: dict) -> list[float]:
-    """The log-spaced gamma scales of config ``fronts``."""
+    """The log-spaced gamma scales of config ``fronts`` (:func:`afhsm.detmath.logspace`).
+
+    ``np.logspace`` is not used: NumPy's CPU-dispatched ``power`` gives other bits on
+    AVX-512 CPUs, and the scales are simulate inputs.
+    """
     f = cfg["fronts"]
     lo, hi, n = float(f["gamma_scale_min"]), float(f["gamma_scale_max"]), int(f["gamma_scales"])
     if not lo < hi:
         raise ValueError(f"fronts.gamma_scale_min={lo!r} must be below fronts.gamma_scale_max={hi!r}")
-    return [float(x) for x in np.logspace(math.log10(lo), math.log10(hi), n)]
+    out = [float(x) for x in detmath.logspace(detmath.log10(lo), detmath.log10(hi), n)]
+    out[0], out[-1] = lo, hi  # the declared ends exactly (10**log10(0.03) is 0.029999999999999995)
+    return out
 
 
-def settings(cfg: dict, scenario: str) -> list[tuple[str, str, float, dict]]:
-    """``(controller, setting id, gamma scale, simulate overrides)`` of every run of a scenario."""
+def _sid(s: float) -> str:
+    return f"s{s:.4g}"
+
+
+def grid(cfg: dict, scenario: str) -> list[dict]:
+    """The one grid of per-axis gamma scales every controller of a scenario runs on.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The validated configuration (config ``fronts``).
+    scenario : str
+        A key of ``cfg['scenarios']`` (the fair gains are the scenario's).
+
+    Returns
+    -------
+    list of dict
+        By increasing ``gamma_scale``: ``point`` (the setting id, the same in every
+        scenario), ``scales`` (x, y, theta multiples of SM's fair gamma), ``gamma_scale``
+        (their geometric mean), ``exact`` and ``half_grid``.  The log-spaced scales are
+        :func:`gamma_scales`; the exact points are the scale 1 (SM's fair gamma, which
+        sm_tanh and sta are designed from: replaces a log-spaced scale within 1e-9 of it)
+        and ``afhsm_fair``, AFHSM's fair gamma over SM's axis by axis.  ``half_grid``:
+        every other log-spaced scale, both ends and every exact point.
+    """
+    base = gamma_scales(cfg)
+    g = Setup.build(scenario, "sm", cfg).gains
+    sm, af = np.asarray(g["sm"], dtype=np.float64), np.asarray(g["afhsm"], dtype=np.float64)
+    pts = []
+    for i, s in enumerate(base):
+        half = i % 2 == 0 or i == len(base) - 1
+        pts.append({"point": _sid(s), "scales": (s, s, s), "gamma_scale": s, "exact": False, "half_grid": half})
+    near = [p for p in pts if abs(math.log(p["gamma_scale"])) < 1e-9]
+    for p in near:  # the design point replaces a log-spaced scale it nearly equals (same density)
+        pts.remove(p)
+    pts.append({"point": _sid(1.0), "scales": (1.0, 1.0, 1.0), "gamma_scale": 1.0, "exact": True, "half_grid": True})
+    r = tuple(float(a / b) for a, b in zip(af, sm, strict=True))
+    if len(set(r)) == 1 and any(p["scales"] == r for p in pts):
+        pass  # AFHSM's fair gamma is already a point of the grid
+    else:
+        gm = float(math.exp(sum(math.log(v) for v in r) / 3.0))
+        pts.append({"point": "afhsm_fair", "scales": r, "gamma_scale": gm, "exact": True, "half_grid": True})
+    return sorted(pts, key=lambda p: p["gamma_scale"])
+
+
+def adaptation_rates(cfg: dict) -> list[float]:
+    """AFHSM's eta of the fronts: config ``fronts.adaptation_rates`` with the paper's
+    ``control.adaptation_rate`` added when absent (AFHSM's paper-default point lies on its sweep)."""
+    etas = [float(e) for e in cfg["fronts"]["adaptation_rates"]]
+    eta0 = float(cfg["control"]["adaptation_rate"])
+    return etas if eta0 in etas else sorted([*etas, eta0])
+
+
+def settings(cfg: dict, scenario: str) -> list[tuple[str, str, dict, dict]]:
+    """``(controller, setting id, grid point, simulate overrides)`` of every run of a scenario.
+
+    Every controller with a gain runs at every point of :func:`grid`; AFHSM at every
+    eta of :func:`adaptation_rates` too.
+    """
     g = Setup.build(scenario, "sm", cfg).gains
     base = np.asarray(g["sm"], dtype=np.float64)
     out = []
-    for s in gamma_scales(cfg):
-        gamma = [float(v) for v in s * base]
-        out.append(("sm", f"s{s:.4g}", s, {"gamma": gamma}))
-        for eta in cfg["fronts"]["adaptation_rates"]:
-            out.append(("afhsm", f"s{s:.4g}_eta{float(eta):g}", s, {"gamma": gamma, "eta": float(eta)}))
+    for p in grid(cfg, scenario):
+        sc = np.asarray(p["scales"], dtype=np.float64)
+        gamma = [float(v) for v in sc * base]
+        sid = p["point"]
+        out.append(("sm", sid, p, {"gamma": gamma}))
+        for eta in adaptation_rates(cfg):
+            out.append(("afhsm", f"{sid}_eta{eta:g}", p, {"gamma": gamma, "eta": eta}))
         if "sm_tanh" in cfg["fronts"]["baselines"]:
-            out.append(("sm_tanh", f"s{s:.4g}", s, {"gamma": gamma}))
+            out.append(("sm_tanh", sid, p, {"gamma": gamma}))
         if "sta" in cfg["fronts"]["baselines"]:
-            k1 = [float(v) for v in math.sqrt(s) * np.asarray(g["sta_k1"])]
-            k2 = [float(v) for v in s * np.asarray(g["sta_k2"])]
-            out.append(("sta", f"s{s:.4g}", s, {"sta_k1": k1, "sta_k2": k2}))
+            k1 = [float(math.sqrt(s) * v) for s, v in zip(sc, np.asarray(g["sta_k1"]), strict=True)]
+            k2 = [float(s * v) for s, v in zip(sc, np.asarray(g["sta_k2"]), strict=True)]
+            out.append(("sta", sid, p, {"sta_k1": k1, "sta_k2": k2}))
     if "ct_lqr" in cfg["fronts"]["baselines"]:
-        out.append(("ct_lqr", "designed", 1.0, {}))
+        one = {"point": "designed", "scales": (1.0, 1.0, 1.0), "gamma_scale": 1.0, "exact": True, "half_grid": True}
+        out.append(("ct_lqr", "designed", one, {}))
     return out
 
 
@@ -163,19 +274,22 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     list of dict
         One row per controller x setting: ``scenario``, ``controller``, ``setting``,
         ``gamma_scale``, ``gamma_x``, ``gamma_y``, ``gamma_theta`` (N, N, N m), ``eta``,
-        ``status`` (0 = every plant ran to the end), ``overrides`` (JSON) and every
-        name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined).
+        ``status`` (0 = every plant ran to the end), ``overrides`` (JSON), every
+        name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined), the per-axis
+        scales ``scale_x``, ``scale_y``, ``scale_theta``, ``exact`` and ``half_grid``
+        (:func:`grid`).
 
     See Also
     --------
-    settings, plants, pareto
+    grid, settings, plants, pareto
 
     Examples: see tests/test_fronts.py (one run per setting and plant).
     """
     rows = []
     plant_list = plants(cfg)
-    for ctl, sid, scale, kw in settings(cfg, scenario):
+    for ctl, sid, point, kw in settings(cfg, scenario):
         m = _worst(cfg, scenario, ctl, kw, plant_list)
+        scale = point["gamma_scale"]
         gamma = kw.get("gamma", [math.nan] * 3)
         eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
         rows.append(
@@ -191,6 +305,11 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
                 "status": int(m["status"]),
                 "overrides": json.dumps(kw, sort_keys=True),
                 **{k: float(m.get(k, math.nan)) for k in METRIC_NAMES},
+                "scale_x": float(point["scales"][0]),
+                "scale_y": float(point["scales"][1]),
+                "scale_theta": float(point["scales"][2]),
+                "exact": bool(point["exact"]),
+                "half_grid": bool(point["half_grid"]),
             }
         )
     return rows
@@ -246,6 +365,10 @@ def read_runs(paths) -> list[dict]:
                 for k in ("gamma_scale", "gamma_x", "gamma_y", "gamma_theta", "eta", *METRIC_NAMES):
                     r[k] = float(r[k])
                 r["status"] = int(r["status"])
+                for k in ("scale_x", "scale_y", "scale_theta"):  # absent from runs of before the equal grid
+                    r[k] = float(r[k]) if r.get(k) not in (None, "") else r["gamma_scale"]
+                r["exact"] = r.get("exact") == "True"
+                r["half_grid"] = r.get("half_grid", "True") in ("True", "")  # older runs: one grid only
                 out.append(r)
     return out
 

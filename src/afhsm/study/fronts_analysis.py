@@ -31,7 +31,7 @@ from .fronts import (
     staircase,
 )
 
-__all__ = ["dominance", "all_hold_pairs", "read_keyed_runs", "PAIR_COLUMNS", "RUN_KEY", "main"]
+__all__ = ["dominance", "judge_pair", "overlap", "all_hold_pairs", "read_keyed_runs", "PAIR_COLUMNS", "RUN_KEY", "main"]
 
 PAIR_COLUMNS = ("afhsm_setting", "sm_setting", "afhsm_gamma_scale", "afhsm_eta", "sm_gamma_scale", "claims_judged")
 #: the key of a row of the fronts' runs
@@ -58,7 +58,9 @@ def read_keyed_runs(paths, scenarios, arg: str | None = "runs") -> list[dict]:
     return read_runs(paths)  # the numbers as the fronts' reader gives them
 
 
-def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: str) -> list[dict]:
+def dominance(
+    rows: list[dict], doc: dict, resolution: dict | None, scenario: str, min_overlap: float = 0.5
+) -> list[dict]:
     """One ``dominance.csv`` row per (error claim, effort claim, error metric, effort metric).
 
     Parameters
@@ -71,6 +73,9 @@ def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: st
         Tie limits as :func:`paper_check.evaluate` reads them; None: no ties.
     scenario : str
         The scenario whose fronts are compared.
+    min_overlap : float
+        Config ``fronts.min_overlap``: below this share of either controller's effort
+        range (decades along its front) the pair is ``not_comparable``.
 
     Returns
     -------
@@ -78,22 +83,25 @@ def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: st
         ``claim``, ``scenario``, ``error_metric``, ``effort_metric``, the point counts,
         ``tie_limit``, the common effort range (``effort_lo``, ``effort_hi``), the
         ratio range of AFHSM's front to SM's over it (``ratio_min``, ``ratio_max``),
-        ``hypervolume_difference``, ``crossing`` (the fronts cross beyond the tie) and
-        ``verdict`` (:func:`paper_check.verdicts.judge_ratio` of ``ratio_max``, or
-        ``not_comparable`` when a front is empty).
+        ``hypervolume_difference``, ``crossing`` (the fronts cross beyond the tie),
+        ``tie_verdict`` (:func:`paper_check.verdicts.judge_ratio` of ``ratio_max``,
+        ``not_comparable`` when the fronts share no effort), the overlaps and the
+        reach beyond the other front (:func:`overlap`), the same judgement on the
+        half-density grid (``verdict_half``, ``ratio_max_half``) and ``verdict``:
+        ``not_comparable`` below ``min_overlap``, else ``resolution_limited`` when the
+        half density judges otherwise, else ``tie_verdict``.
 
     See Also
     --------
-    all_hold_pairs, afhsm.study.fronts.pareto
+    all_hold_pairs, overlap, judge_pair, afhsm.study.fronts.pareto
 
     Examples: see tests/test_fronts.py (needs the fronts' runs).
     """
-    from paper_check.verdicts import judge_ratio
-
     claims = {c["id"]: c for c in doc["claims"]}
     safety = float(doc["tie_rule"]["safety_factor"])
     out = []
     mine = [r for r in rows if r["scenario"] == scenario]
+    half = [r for r in mine if r.get("half_grid", True)]
     for ec in ERROR_CLAIMS:
         for fc in EFFORT_CLAIMS:
             if ec not in claims or fc not in claims:
@@ -101,13 +109,11 @@ def dominance(rows: list[dict], doc: dict, resolution: dict | None, scenario: st
             for em in claims[ec]["metrics"]:
                 tie = safety * float((resolution or {}).get((scenario, em), 0.0))
                 for fm in claims[fc]["metrics"]:
-                    a = pareto(finite_points(mine, "afhsm", fm, em))
-                    s = pareto(finite_points(mine, "sm", fm, em))
                     row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
-                    row |= _compare_fronts(a, s, tie)
-                    row["verdict"] = (
-                        judge_ratio(row["ratio_max"], tie) if row["ratio_max"] is not None else "not_comparable"
-                    )
+                    fronts = [
+                        tuple(pareto(finite_points(rs, c, fm, em)) for c in ("afhsm", "sm")) for rs in (mine, half)
+                    ]
+                    row |= judge_pair(fronts[0], fronts[1], tie, min_overlap)
                     out.append(row)
     return out
 
@@ -146,6 +152,120 @@ def _compare_fronts(a, s, tie) -> dict:
         "hypervolume_difference": hv,
         "crossing": bool(rmin < 1 - tie and rmax > 1 + tie),
     }
+
+
+def overlap(a, s) -> dict:
+    """How much of each front's effort range the other reaches, and who reaches beyond.
+
+    Parameters
+    ----------
+    a, s : list of (effort, error)
+        AFHSM's and SM's Pareto fronts (:func:`afhsm.study.fronts.pareto`), non-empty.
+
+    Returns
+    -------
+    dict
+        ``afhsm_effort_lo`` / ``_hi``, ``sm_effort_lo`` / ``_hi`` (each front's effort
+        range); ``overlap_afhsm``: the share of AFHSM's range, in decades, that SM's
+        range covers (``overlap_sm`` the converse; a one-point range counts 1 when the
+        other range holds the point, else 0); ``overlap`` the smaller; ``beyond_low``:
+        ``afhsm`` or ``sm``, whose front starts at a lower effort (``""`` when equal),
+        ``beyond_low_decades`` how many decades lower; ``beyond_high`` /
+        ``beyond_high_decades`` the same at the high end.
+    """
+    la = (math.log10(a[0][0]), math.log10(a[-1][0]))
+    ls = (math.log10(s[0][0]), math.log10(s[-1][0]))
+    lo, hi = max(la[0], ls[0]), min(la[1], ls[1])
+    common = max(0.0, hi - lo)
+
+    def share(r):
+        width = r[1] - r[0]
+        if width > 0:
+            return common / width
+        return 1.0 if lo <= r[0] <= hi else 0.0  # a one-point front: held by the other or not
+
+    oa, os_ = share(la), share(ls)
+    low = la[0] - ls[0]  # > 0: SM starts lower
+    high = la[1] - ls[1]  # > 0: AFHSM reaches higher
+    return {
+        "afhsm_effort_lo": a[0][0],
+        "afhsm_effort_hi": a[-1][0],
+        "sm_effort_lo": s[0][0],
+        "sm_effort_hi": s[-1][0],
+        "overlap_afhsm": oa,
+        "overlap_sm": os_,
+        "overlap": min(oa, os_),
+        "beyond_low": "sm" if low > 0 else "afhsm" if low < 0 else "",
+        "beyond_low_decades": abs(low),
+        "beyond_high": "afhsm" if high > 0 else "sm" if high < 0 else "",
+        "beyond_high_decades": abs(high),
+    }
+
+
+def _tie_verdict(cmp: dict, tie: float) -> str:
+    """paper_check's tie rule on the largest ratio (the one judge of every verdict)."""
+    from paper_check.verdicts import judge_ratio
+
+    return judge_ratio(cmp["ratio_max"], tie) if cmp["ratio_max"] is not None else "not_comparable"
+
+
+def judge_pair(full, half, tie: float, min_overlap: float) -> dict:
+    """The verdict of one pair of fronts at full and half density, with its overlap.
+
+    Parameters
+    ----------
+    full, half : tuple of (AFHSM front, SM front)
+        The Pareto fronts on the full grid and on the half-density grid.
+    tie : float
+        The tie limit of the error metric (paper_check's rule).
+    min_overlap : float
+        Below this ``overlap`` (:func:`overlap`) the pair is ``not_comparable``.
+
+    Returns
+    -------
+    dict
+        The fields of :func:`_compare_fronts` at full density, ``tie_verdict``,
+        ``verdict_half``, ``ratio_max_half``, the half-density point counts, the fields
+        of :func:`overlap` (empty when a front is empty), ``min_overlap`` and ``verdict``.
+    """
+    if not 0.0 <= min_overlap <= 1.0:
+        raise ValueError(f"fronts.min_overlap={min_overlap!r} must lie in [0, 1]")
+    row = _compare_fronts(*full, tie)
+    row["tie_verdict"] = _tie_verdict(row, tie)
+    row["min_overlap"] = min_overlap
+    ov = overlap(*full) if full[0] and full[1] else dict.fromkeys(_OVERLAP_FIELDS)
+    row |= ov
+    h = _compare_fronts(*half, tie)
+    row["ratio_max_half"] = h["ratio_max"]
+    row["afhsm_points_half"], row["sm_points_half"] = h["afhsm_points"], h["sm_points"]
+    row["verdict_half"] = _judged(_tie_verdict(h, tie), overlap(*half) if half[0] and half[1] else None, min_overlap)
+    judged = _judged(row["tie_verdict"], ov if full[0] and full[1] else None, min_overlap)
+    if judged != "not_comparable" and row["verdict_half"] != judged:
+        judged = "resolution_limited"  # the verdict moves with the density: never "reproduced"
+    row["verdict"] = judged
+    return row
+
+
+_OVERLAP_FIELDS = (
+    "afhsm_effort_lo",
+    "afhsm_effort_hi",
+    "sm_effort_lo",
+    "sm_effort_hi",
+    "overlap_afhsm",
+    "overlap_sm",
+    "overlap",
+    "beyond_low",
+    "beyond_low_decades",
+    "beyond_high",
+    "beyond_high_decades",
+)
+
+
+def _judged(tie_verdict: str, ov: dict | None, min_overlap: float) -> str:
+    """The tie verdict, or ``not_comparable`` when a front is empty or the overlap is short."""
+    if ov is None or ov["overlap"] < min_overlap:
+        return "not_comparable"
+    return tie_verdict
 
 
 def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None) -> list[dict]:
@@ -205,7 +325,8 @@ def main(argv=None) -> int:
     res = read_resolution_csv(args.resolution) if args.resolution else None
     runs = read_keyed_runs(args.runs, list(cfg["scenarios"]))
     out = Path(args.outdir)
-    dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc)]
+    mo = float(cfg["fronts"]["min_overlap"])
+    dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc, mo)]
     pairs = all_hold_pairs(runs, doc, cfg, res)
     atomic_write_text(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
     atomic_write_text(out / "dominance.csv", csv_text(dom, DOMINANCE_COLUMNS))
