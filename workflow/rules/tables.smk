@@ -249,9 +249,11 @@ rule fronts_analyse:
 
 
 rule fronts_figure:
+    """One scenario's fronts: a panel per error claim with its verdict and overlap (render.fronts)."""
     input:
         runs="results/fronts/runs.csv",
         summary="results/tables/summary.csv",
+        dominance="results/fronts/dominance.csv",
     output:
         png=report(
             "figures/fronts_{scenario}.png",
@@ -271,5 +273,32 @@ rule fronts_figure:
         env=computed_by("render.fronts"),
         draws=config["fronts"]["plant_draws"],
     shell:
-        "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --scenario {wildcards.scenario} "
-        "--plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"
+        "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --dominance {input.dominance:q} "
+        "--scenario {wildcards.scenario} --plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"
+
+
+rule fronts_matrix:
+    """Every judged front pair of every scenario, coloured by its verdict (render.fronts)."""
+    input:
+        runs="results/fronts/runs.csv",
+        dominance="results/fronts/dominance.csv",
+    output:
+        png=report(
+            "figures/fronts_matrix.png",
+            caption="../report/fronts_matrix.rst",
+            category="2 Fronts",
+            labels={"figure": "fronts verdicts", "scenario": "all"},
+        ),
+        data="figures/fronts_matrix.data.json",
+    log:
+        "results/logs/fronts/matrix.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        code=code_hash("render.fronts"),
+        env=computed_by("render.fronts"),
+    shell:
+        "afhsm fronts-figure --runs {input.runs:q} --dominance {input.dominance:q} --matrix "
+        "--png {output.png:q} > {log:q} 2>&1"

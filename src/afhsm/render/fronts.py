@@ -1,44 +1,84 @@
-"""Figures of the error-versus-effort fronts: ``figures/fronts_{scenario}.png``.
+"""Figures of the error-versus-effort fronts: ``figures/fronts_{scenario}.png`` and ``figures/fronts_matrix.png``.
 
     afhsm fronts-figure --runs results/fronts/runs.csv --summary results/tables/summary.csv \\
-        --scenario triangle --png figures/fronts_triangle.png
+        --dominance results/fronts/dominance.csv --scenario triangle --png figures/fronts_triangle.png
+    afhsm fronts-figure --runs results/fronts/runs.csv --dominance results/fronts/dominance.csv \\
+        --matrix --png figures/fronts_matrix.png
 
-Four (effort, error) pairs named by the claims, log-log: every AFHSM setting
-(gamma x eta) as faint dots, each controller's Pareto front (lower-left is better)
-as a staircase, the baselines' fronts for context, and the paper-default runs (the
-fair gain rule of ``summary.csv``) as large black marks.  SM and AFHSM keep the colours,
-line styles and markers of every figure (:data:`afhsm.render.style.CONTROLLER_STYLE`); the
-baselines are grey, told apart by line style and marker.
+``fronts_{scenario}.png``: one panel per error claim, log-log, on the judged pair least
+favourable to AFHSM (the largest ratio of AFHSM's front to SM's among the claim's pairs,
+so that a crossing, when there is one, is the one shown): every AFHSM setting
+(gamma x eta) as faint dots, each controller's Pareto front (lower-left is better) as a
+staircase, the paper-default runs (the fair gain rule of ``summary.csv``) as large marks
+in the controller's colour, the efforts where AFHSM's front lies above SM's beyond the tie
+shaded, and the pair's verdict and overlap printed in the panel.  The axes span SM's and
+AFHSM's points; a baseline that reaches beyond them is marked at the edge with an arrow
+and its value, so that no decade is spent on one point.
+
+``fronts_matrix.png``: every judged pair (rows) in every scenario (columns), coloured by
+its verdict (reproduced, not reproduced, inconclusive, resolution-limited, not
+comparable), each cell with its largest ratio and its overlap.
+
+Colours and markers: :data:`afhsm.render.style.CONTROLLER_PALETTE`, the same in every figure.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 import sys
 from pathlib import Path
 
 from .._cli import command
 from .._io import check_output
-from ..study.fronts import finite_points, pareto, read_runs
+from ..study.fronts import ERROR_CLAIMS, finite_points, pareto, read_runs, staircase
+from .style import CONTROLLER_PALETTE as _PAL
 from .style import CONTROLLER_STYLE as _CS
+from .style import decade_ticks
 
-__all__ = ["PANELS", "render", "main"]
+__all__ = ["PANELS", "METRIC_WORDS", "VERDICT_COLOURS", "render", "render_matrix", "pick_pairs", "main"]
 
-#: (effort metric, error metric, effort label, error label)
-PANELS = (
-    ("tau_rms_x", "rmse_x", "RMS τ_x (N)", "RMS x error (m)"),
-    ("energy", "rmse_y", "control energy ∫‖τ_wheel‖²dt (N² m² s)", "RMS y error (m)"),
-    ("tau_rms_theta", "rmse_theta", "RMS τ_θ (N m)", "RMS heading error (rad)"),
-    ("tv_x", "maxss_pos", "total variation of τ_x (N)", "max position error after the transient (m)"),
-)
-STYLE = {
-    "sm": {**_CS["sm"], "label": "SM front"},
-    "afhsm": {**_CS["afhsm"], "label": "AFHSM front (γ × η)"},
-    "sm_tanh": {"color": "0.6", "ls": ":", "marker": "^", "label": "boundary-layer SM"},
-    "sta": {"color": "0.6", "ls": "-.", "marker": "D", "label": "super-twisting"},
-    "ct_lqr": {"color": "0.3", "ls": "none", "marker": "X", "label": "computed torque + LQR"},
+#: metric -> (words, unit) for the titles and axes
+METRIC_WORDS = {
+    "rmse_x": ("position error (RMS, x)", "m"),
+    "rmse_y": ("position error (RMS, y)", "m"),
+    "rmse_theta": ("heading error (RMS)", "rad"),
+    "maxss_pos": ("largest position error after the transient", "m"),
+    "maxss_theta": ("largest heading error after the transient", "rad"),
+    "tau_rms_x": ("input force τx (RMS)", "N"),
+    "tau_rms_y": ("input force τy (RMS)", "N"),
+    "tau_rms_theta": ("input torque τθ (RMS)", "N m"),
+    "tau_peak_x": ("input force τx (peak)", "N"),
+    "tau_peak_y": ("input force τy (peak)", "N"),
+    "tau_peak_theta": ("input torque τθ (peak)", "N m"),
+    "energy": ("control energy ∫‖τ_wheel‖² dt", "N² m² s"),
+    "tv_x": ("total variation of τx", "N"),
+    "tv_y": ("total variation of τy", "N"),
+    "tv_theta": ("total variation of τθ", "N m"),
 }
+#: verdict -> (cell colour, words); colour-blind safe (Okabe-Ito), never red against green alone
+VERDICT_COLOURS = {
+    "reproduced": ("#0072B2", "reproduced"),
+    "not_reproduced": ("#E69F00", "not reproduced"),
+    "inconclusive": ("#F0E442", "inconclusive (tie)"),
+    "resolution_limited": ("#CC79A7", "resolution-limited"),
+    "not_comparable": ("#BBBBBB", "not comparable (overlap)"),
+}
+_BASELINES = ("sm_tanh", "sta", "ct_lqr")
+#: line styles of the fronts: SM's and AFHSM's of every figure, the baselines dotted / dash-dotted
+_LS = {"sm": _CS["sm"]["ls"], "afhsm": _CS["afhsm"]["ls"], "sm_tanh": ":", "sta": "-.", "ct_lqr": "-"}
+#: (effort metric, error metric, error claim) drawn when no dominance.csv is given
+PANELS = (
+    ("tau_rms_x", "rmse_x", "errors-position"),
+    ("tau_rms_theta", "rmse_theta", "errors-heading"),
+    ("tv_x", "maxss_pos", "errors-bound"),
+)
+
+
+def _words(metric: str) -> str:
+    w, u = METRIC_WORDS.get(metric, (metric, ""))
+    return f"{w[0].upper()}{w[1:]}" + (f" ({u})" if u else "")
 
 
 def _summary(path) -> dict:
@@ -46,105 +86,256 @@ def _summary(path) -> dict:
         return {(r["scenario"], r["controller"]): r for r in csv.DictReader(fh)}
 
 
-def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 0):
-    """The Matplotlib figure of one scenario's fronts (no file written).
+def read_dominance(path) -> list[dict]:
+    """Rows of ``dominance.csv`` (strings as written)."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
 
-    ``plant_draws`` > 0: the fronts are each setting's worst case over that many plants
-    drawn in the box (config ``fronts.plant_draws``), while the paper-default marks are
-    the headline runs on the one design plant; the title and legend say so.
+
+def _num(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def pick_pairs(dom: list[dict], scenario: str) -> list[dict]:
+    """Per error claim of ``scenario``, the judged pair least favourable to AFHSM (largest
+    ``ratio_max``; a pair without a common range only when the claim has no other)."""
+    out = []
+    for ec in ERROR_CLAIMS:
+        mine = [d for d in dom if d["scenario"] == scenario and d["claim"].split("/")[0] == ec]
+        if not mine:
+            continue
+        judged = [d for d in mine if math.isfinite(_num(d["ratio_max"]))]
+        out.append(max(judged, key=lambda d: _num(d["ratio_max"])) if judged else mine[0])
+    return out
+
+
+def _limits(values: list[float]) -> tuple[float, float]:
+    lo, hi = min(values), max(values)
+    pad = 10 ** (0.06 * max(math.log10(hi / lo), 0.5))
+    return lo / pad, hi * pad
+
+
+def _panel(ax, mine, d, summary, scenario, tie, fs):
+    """One pair: settings, fronts, shading where AFHSM's front is above SM's, edge marks."""
+    fm, em = d["effort_metric"], d["error_metric"]
+    core = {c: finite_points(mine, c, fm, em) for c in ("sm", "afhsm")}
+    xs = [p[0] for c in core.values() for p in c]
+    ys = [p[1] for c in core.values() for p in c]
+    for c in ("sm", "afhsm"):
+        r = (summary or {}).get((scenario, c))
+        if r and math.isfinite(_num(r[fm])) and math.isfinite(_num(r[em])):
+            xs.append(float(r[fm]))
+            ys.append(float(r[em]))
+    if not xs:
+        ax.text(0.5, 0.5, "no finite runs", transform=ax.transAxes, ha="center", fontsize=fs)
+        return
+    xlo, xhi = _limits(xs)
+    ylo, yhi = _limits(ys)
+    pts = core["afhsm"]
+    ax.plot(*zip(*pts, strict=True), ls="none", marker=".", ms=2.5, color="#9ECAE1", zorder=1)
+    fronts = {}
+    beyond: list[str] = []
+    for ctl in ("sm", "afhsm", *_BASELINES):
+        front = pareto(finite_points(mine, ctl, fm, em))
+        if not front:
+            continue
+        fronts[ctl] = front
+        st = _PAL[ctl]
+        x, y = zip(*front, strict=True)
+        main = ctl in ("sm", "afhsm")
+        ax.step(
+            x,
+            y,
+            where="post",
+            color=st["color"],
+            ls=_LS[ctl],
+            lw=1.8 if main else 1.0,
+            zorder=3 if main else 2,
+            alpha=1 if main else 0.8,
+        )
+        ax.plot(x, y, ls="none", marker=st["marker"], ms=4 if main else 3.5, color=st["color"],
+                mfc=st["color"] if ctl != "sm" else "white", zorder=4)  # fmt: skip
+        if not main:  # beyond the axes: a mark at the edge and a note with the value, not wasted decades
+            best = min(front, key=lambda p: p[1])
+            if best[1] < ylo or best[0] < xlo or best[0] > xhi:
+                bx = min(max(best[0], xlo), xhi)
+                by = min(max(best[1], ylo), yhi)
+                ax.plot(bx, by, marker=st["marker"], ms=7, color=st["color"], mec="black", ls="none", zorder=6,
+                        clip_on=False)  # fmt: skip
+                down = best[1] < ylo
+                ax.annotate("", xy=(bx, by), xytext=(0, 16 if down else 0), textcoords="offset points",
+                            arrowprops={"arrowstyle": "<-" if down else "-", "color": st["color"], "lw": 1.4},
+                            zorder=6, annotation_clip=False)  # fmt: skip
+                beyond.append(f"{st['label']} (edge mark): {best[1]:.2g} at {best[0]:.2g}")
+    if "sm" in fronts and "afhsm" in fronts:  # where AFHSM's staircase is above SM's beyond the tie
+        a, s = fronts["afhsm"], fronts["sm"]
+        lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
+        knots = sorted({e for e, _ in a + s if lo <= e <= hi} | {lo, hi})
+        label = "AFHSM's front above SM's"
+        for e0, e1 in zip(knots[:-1], knots[1:], strict=True):
+            if staircase(a, e0) > staircase(s, e0) * (1 + tie):
+                ax.axvspan(e0, e1, color=VERDICT_COLOURS["not_reproduced"][0], alpha=0.22, lw=0, zorder=0, label=label)
+                label = None
+        worst = max(knots, key=lambda e: staircase(a, e) / staircase(s, e))
+        if staircase(a, worst) > staircase(s, worst) * (1 + tie):  # a narrow stretch stays visible
+            ax.axvline(worst, color=VERDICT_COLOURS["not_reproduced"][0], lw=1.3, ls=":", zorder=0)
+    for ctl in ("sm", "afhsm"):
+        r = (summary or {}).get((scenario, ctl))
+        if r:
+            st = _PAL[ctl]
+            ax.plot(float(r[fm]), float(r[em]), marker="*", ms=14, color=st["color"], mec="black", mew=0.8,
+                    ls="none", zorder=5)  # fmt: skip
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo, yhi)
+    decade_ticks(ax.xaxis, xlo, xhi)
+    decade_ticks(ax.yaxis, ylo, yhi)
+    ax.set_xlabel(_words(fm), fontsize=fs)
+    ax.set_ylabel(_words(em), fontsize=fs)
+    ax.tick_params(labelsize=fs)
+    w_f = METRIC_WORDS.get(fm, (fm, ""))
+    v = d["verdict"]
+    colour, words = VERDICT_COLOURS.get(v, ("0.3", v or "not judged"))
+    ov = _num(d.get("overlap"))
+    head = f"{d['claim'].split('/')[0]}: {_words(em)}\nagainst {w_f[0]}" + (f" ({w_f[1]})" if w_f[1] else "")
+    ax.set_title(head + "\n ", fontsize=fs)  # the blank line holds the verdict, drawn in its colour
+    ax.text(0.5, 1.012, f"{words.split(' (')[0]} · ratio {_num(d['ratio_max']):.3g} · overlap {ov:.2f}",
+            transform=ax.transAxes, ha="center", va="bottom", fontsize=fs - 0.5, color="black",
+            bbox={"boxstyle": "round,pad=0.15", "fc": colour, "ec": "none", "alpha": 0.45})  # fmt: skip
+    notes = []
+    for side in ("high", "low"):
+        who, dec = d.get(f"beyond_{side}"), _num(d.get(f"beyond_{side}_decades"))
+        if who and dec > 0.05:
+            notes.append(f"{who.upper()} reaches {dec:.1f} decades {'higher' if side == 'high' else 'lower'} effort")
+    notes += beyond
+    if notes:
+        ax.text(0.0, -0.2, "\n".join(notes), transform=ax.transAxes, ha="left", va="top", fontsize=fs - 0.5)
+
+
+def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 0, dominance=None):
+    """The Matplotlib figure of one scenario's fronts (no file written): a panel per error claim.
+
+    ``dominance``: rows of ``dominance.csv`` (:func:`read_dominance`); each panel shows the
+    claim's pair least favourable to AFHSM (:func:`pick_pairs`) with its verdict and overlap.
+    Without it, the claims' first metric pairs are drawn with no verdict.  ``plant_draws``
+    > 0: the fronts are each setting's worst case over that many plants drawn in the box
+    (config ``fronts.plant_draws``), while the paper-default marks are the headline runs on
+    the one design plant; the title says so.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     from .style import style_context
 
     mine = [r for r in rows if r["scenario"] == scenario]
-    fronts_drawn: dict = {}
+    if dominance is None:
+        dominance = [
+            {"claim": f"{c}/-", "scenario": scenario, "error_metric": em, "effort_metric": fm, "verdict": "",
+             "ratio_max": "", "overlap": ""}
+            for fm, em, c in PANELS
+        ]  # fmt: skip
+    pairs = pick_pairs(dominance, scenario)
+    fs = 9.5  # >= 8 pt where the report shows the 8 in figure (760 px column at an 800 px window)
     with style_context():
-        fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
-        for ax, (fm, em, fl, el) in zip(axes.flat, PANELS, strict=True):
-            pts = finite_points(mine, "afhsm", fm, em)
-            ax.plot(
-                *zip(*pts, strict=True), ls="none", marker=".", ms=3, color="0.75", label="AFHSM settings", zorder=1
-            )
-            for ctl, st in STYLE.items():
-                front = pareto(finite_points(mine, ctl, fm, em))
-                if not front:
-                    continue
-                x, y = zip(*front, strict=True)
-                ax.step(
-                    x,
-                    y,
-                    where="post",
-                    color=st["color"],
-                    ls=st["ls"],
-                    lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
-                    zorder=3 if ctl in ("sm", "afhsm") else 2,
-                )
-                mfc = st.get("mfc", "white")
-                ax.plot(
-                    x,
-                    y,
-                    ls="none",
-                    marker=st["marker"],
-                    ms=5,
-                    color=st["color"],
-                    mfc=mfc,
-                    mec="0.15" if mfc not in ("white",) and ctl in ("sm", "afhsm") else st["color"],
-                    zorder=4,
-                )
-                if ax is axes.flat[0]:  # the legend shows line and marker together (not drawn in the axes)
-                    fronts_drawn[st["label"]] = Line2D(
-                        [], [], color=st["color"], ls=st["ls"], marker=st["marker"], ms=5, mfc=mfc,
-                        lw=1.8 if ctl in ("sm", "afhsm") else 1.0,
-                    )  # fmt: skip
-            for ctl, mk in (("sm", "*"), ("afhsm", "P")):
-                r = (summary or {}).get((scenario, ctl))
-                if r:
-                    ax.plot(
-                        float(r[fm]),
-                        float(r[em]),
-                        marker=mk,
-                        ms=13,
-                        color="black",
-                        mfc="white" if ctl == "afhsm" else "black",
-                        ls="none",
-                        label=f"{ctl.upper()} paper default (fair rule"
-                        + (", design plant only)" if plant_draws else ")"),
-                        zorder=5,
-                    )
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel(fl)
-            ax.set_ylabel(el)
-            ax.set_title(f"{em} against {fm}")
-        handles, labels = axes.flat[0].get_legend_handles_labels()
-        handles[1:1], labels[1:1] = list(fronts_drawn.values()), list(fronts_drawn)  # after "AFHSM settings"
-        fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=9, frameon=False)
+        fig, axes = plt.subplots(2, 2, figsize=(8.0, 10.0))
+        for ax, d in zip(axes.flat, pairs, strict=False):
+            _panel(ax, mine, d, summary, scenario, _num(d.get("tie_limit")) if d.get("tie_limit") else 0.0, fs)
+        leg = axes.flat[-1]
+        leg.axis("off")
+        for ax in list(axes.flat)[len(pairs) : -1]:
+            ax.axis("off")
+        handles = [Line2D([], [], ls="none", marker=".", ms=6, color="#9ECAE1", label="AFHSM settings (γ × η)")]
+        for ctl in ("sm", "afhsm", *_BASELINES):
+            if any(r["controller"] == ctl for r in mine):
+                st = _PAL[ctl]
+                handles.append(Line2D([], [], color=st["color"], marker=st["marker"], ms=5, ls=_LS[ctl],
+                                      mfc="white" if ctl == "sm" else st["color"], label=f"{st['label']} front"))  # fmt: skip
+        for ctl in ("sm", "afhsm"):
+            handles.append(Line2D([], [], ls="none", marker="*", ms=12, color=_PAL[ctl]["color"], mec="black",
+                                  label=f"{_PAL[ctl]['label']} paper default (fair rule"
+                                  + (", design plant)" if plant_draws else ")")))  # fmt: skip
+        handles.append(Patch(color=VERDICT_COLOURS["not_reproduced"][0], alpha=0.3, label="AFHSM's front above SM's"))
+        leg.legend(handles=handles, loc="center", fontsize=fs, frameon=False)
         fig.suptitle(
             f"{scenario}: error against effort over each controller's own tuning (lower left is better)\n"
-            "γ = scale × SM's fair γ on one grid; AFHSM also over η; no gain rule decides these fronts"
-            + (
-                f"\nevery setting's worst case over {plant_draws} plants drawn in the uncertainty box"
-                if plant_draws
-                else ""
-            )
+            "one γ grid for every controller; each panel the claim's pair least favourable to AFHSM"
+            + (f"\nevery setting's worst case over {plant_draws} plants drawn in the box" if plant_draws else ""),
+            fontsize=fs + 0.5,
         )
-        fig.tight_layout(rect=(0, 0.07, 1, 1))
+        fig.tight_layout()
+    return fig
+
+
+def render_matrix(dominance: list[dict]):
+    """The pair x verdict matrix: every judged pair (rows) per scenario (columns), coloured by verdict."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch, Rectangle
+
+    from .style import style_context
+
+    scenarios = list(dict.fromkeys(d["scenario"] for d in dominance))
+    keys = list(dict.fromkeys((d["claim"], d["error_metric"], d["effort_metric"]) for d in dominance))
+    by = {(d["claim"], d["error_metric"], d["effort_metric"], d["scenario"]): d for d in dominance}
+    fs = 8.5
+    h = 0.19 * len(keys) + 1.6
+    with style_context():
+        fig, ax = plt.subplots(figsize=(8.0, h))
+        for i, k in enumerate(keys):
+            for j, sc in enumerate(scenarios):
+                d = by.get((*k, sc))
+                if d is None:
+                    continue
+                col = VERDICT_COLOURS.get(d["verdict"], ("white", d["verdict"]))[0]
+                ax.add_patch(Rectangle((j, i), 1, 1, fc=col, ec="white", lw=1))
+                r, ov = _num(d["ratio_max"]), _num(d.get("overlap"))
+                ax.text(j + 0.5, i + 0.5, f"ratio {r:.3g}, overlap {ov:.2f}" if math.isfinite(r) else "no common effort",
+                        ha="center", va="center", fontsize=fs - 0.5,
+                        color="white" if d["verdict"] in ("reproduced",) else "black")  # fmt: skip
+        ax.set_xlim(0, len(scenarios))
+        ax.set_ylim(len(keys), 0)
+        ax.set_xticks([j + 0.5 for j in range(len(scenarios))], scenarios, fontsize=fs + 0.5)
+        ax.xaxis.tick_top()
+        labels = [f"{c.split('/')[0]} · {c.split('/')[1]}: {em} / {fm}" for c, em, fm in keys]
+        ax.set_yticks([i + 0.5 for i in range(len(keys))], labels, fontsize=fs - 0.5)
+        ax.tick_params(length=0)
+        for s in ax.spines.values():
+            s.set_visible(False)
+        present = dict.fromkeys(d["verdict"] for d in dominance)
+        ax.legend(
+            handles=[Patch(color=c, label=w) for v, (c, w) in VERDICT_COLOURS.items() if v in present],
+            loc="upper center", bbox_to_anchor=(0.35, -0.005), ncol=3, fontsize=fs, frameon=False,
+        )  # fmt: skip
+        fig.suptitle(
+            "Every judged front pair (error metric / effort metric, per claim pair) by verdict:\n"
+            "the largest ratio of AFHSM's front to SM's on the common effort range, and the overlap",
+            fontsize=fs + 0.5,
+        )
+        fig.tight_layout()
     return fig
 
 
 @command("afhsm fronts-figure")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
-        prog="afhsm fronts-figure", description="Reads the fronts runs; draws one scenario's figure."
+        prog="afhsm fronts-figure",
+        description="Reads the fronts runs (and their verdicts); draws one scenario's figure or the verdict matrix.",
     )
     ap.add_argument("--runs", required=True, help="results/fronts/runs.csv")
     ap.add_argument("--summary", default=None, help="summary.csv: marks the paper-default runs")
-    ap.add_argument("--scenario", required=True)
+    ap.add_argument("--dominance", default=None, help="dominance.csv: the verdicts printed in the panels")
+    ap.add_argument("--scenario", default=None)
+    ap.add_argument("--matrix", action="store_true", help="the pair x verdict matrix of every scenario")
     ap.add_argument(
         "--plant-draws", type=int, default=0, help="fronts.plant_draws of the run (the fronts are worst cases)"
     )
@@ -152,12 +343,21 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     check_output(args.png)  # before any rendering, not after it
     rows = read_runs([args.runs])
-    if not any(r["scenario"] == args.scenario for r in rows):
-        raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
-    summary = _summary(args.summary) if args.summary else None
+    dom = read_dominance(args.dominance) if args.dominance else None
     from .style import save_atomic
 
-    save_atomic(render(rows, args.scenario, summary, args.plant_draws), Path(args.png), "png")
+    if args.matrix:
+        if not dom:
+            raise ValueError("--matrix needs --dominance with at least one judged pair")
+        fig = render_matrix(dom)
+    else:
+        if args.scenario is None:
+            raise ValueError("--scenario is needed unless --matrix")
+        if not any(r["scenario"] == args.scenario for r in rows):
+            raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
+        summary = _summary(args.summary) if args.summary else None
+        fig = render(rows, args.scenario, summary, args.plant_draws, dom)
+    save_atomic(fig, Path(args.png), "png")
     print(f"wrote {args.png}")
     return 0
 

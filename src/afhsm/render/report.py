@@ -804,7 +804,7 @@ def _fronts(results: Path, figdir: Path, scenarios) -> dict | None:
     )
     figs = [
         {"image": image(p), "name": p.stem.replace("fronts_", "")}
-        for p in (figdir / f"fronts_{sc}.png" for sc in scenarios)
+        for p in [*(figdir / f"fronts_{sc}.png" for sc in scenarios), figdir / "fronts_matrix.png"]
         if p.is_file()
     ]
     return {"rows": rows, "n_pairs": len(pairs), "pairs": plist, "figures": figs}

@@ -33,7 +33,22 @@ from pathlib import Path
 from . import figdata
 from .embed import report_png
 
+#: Every controller's colour and marker, the one palette of the comparison figures (issue 32.4):
+#: Okabe-Ito colours, each controller with its own marker so that grey prints tell them apart too.
+#: SM and AFHSM keep :data:`CONTROLLER_STYLE`'s colours; AFHSM's adaptation rates eta are shades
+#: of its blue (its ``eta_cmap``, light = small eta).  ``sm_int`` (SM + integral action) is a
+#: placeholder for the baseline issue 30.4 adds.
+CONTROLLER_PALETTE = {
+    "sm": {"color": "#B23A00", "marker": "o", "label": "SM"},
+    "afhsm": {"color": "#56B4E9", "marker": "^", "label": "AFHSM", "eta_cmap": "Blues"},
+    "sm_tanh": {"color": "#009E73", "marker": "s", "label": "boundary-layer SM"},
+    "sta": {"color": "#CC79A7", "marker": "D", "label": "super-twisting"},
+    "sm_int": {"color": "#E69F00", "marker": "v", "label": "SM + integral action"},
+    "ct_lqr": {"color": "#000000", "marker": "X", "label": "computed torque + LQR"},
+}
+
 __all__ = [
+    "CONTROLLER_PALETTE",
     "CONTROLLER_STYLE",
     "DIVERGING",
     "DPI",
