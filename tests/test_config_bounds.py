@@ -226,7 +226,7 @@ def test_the_estimate_grows_with_each_study_it_counts():
         ("robustness.draws_per_level", 80, "robustness"),
         ("multiverse.morris_trajectories", 40, "multiverse design"),
         ("multiverse.flip_grid", 33, "multiverse flips"),
-        ("fronts.gamma_scales", 32, "fronts"),
+        ("fronts.gamma_scales", 96, "fronts"),  # above the default of 48
         ("control.substeps", 2, "paper runs and saturation runs"),
     ]:
         more = W.estimate(make_config(BASE, **{key: value}), k)
