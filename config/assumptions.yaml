@@ -434,7 +434,9 @@
   source: assumption
   reason: >-
     Smallest overlap at which a front pair is judged: the common effort range must cover at least half (0.5) of
-    each controller's own effort range, measured in decades of effort along its Pareto front. A claim "lower at
+    each controller's own effort range, in decades of the efforts its sweep reaches (first written as the range
+    along its Pareto front; changed to the sweep's range, with the value 0.5 kept, because a front's high end sits
+    at its lowest error and on a plateau of nearly equal errors jumps with the sampling). A claim "lower at
     every effort" compares the controllers where both can be tuned; on less than half of either one's range the
     verdict describes where a sweep ends more than the controllers, so such a pair is NOT COMPARABLE, never
     reproduced. One half is a convention (the majority of each range), fixed before the equal-sampling verdicts

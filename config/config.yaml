@@ -216,7 +216,7 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   gamma_scale_max: 3.0
   gamma_scales: 48
   # a pair of fronts is judged only where the common effort range covers at least this
-  # share of each controller's effort range (decades along its front); below it the pair
+  # share of each controller's effort range (decades its sweep reaches); below it the pair
   # is "not comparable" (config/assumptions.yaml: fronts.min_overlap)
   min_overlap: 0.5
   # AFHSM's adaptation rate eta over its declared range (config/assumptions.yaml:

@@ -75,7 +75,7 @@ def dominance(
         The scenario whose fronts are compared.
     min_overlap : float
         Config ``fronts.min_overlap``: below this share of either controller's effort
-        range (decades along its front) the pair is ``not_comparable``.
+        range (decades of effort its sweep reaches) the pair is ``not_comparable``.
 
     Returns
     -------
@@ -110,16 +110,23 @@ def dominance(
                 tie = safety * float((resolution or {}).get((scenario, em), 0.0))
                 for fm in claims[fc]["metrics"]:
                     row = {"claim": f"{ec}/{fc}", "scenario": scenario, "error_metric": em, "effort_metric": fm}
-                    fronts = [
-                        tuple(pareto(finite_points(rs, c, fm, em)) for c in ("afhsm", "sm")) for rs in (mine, half)
-                    ]
+                    fronts = []
+                    for rs in (mine, half):
+                        pa, ps = (finite_points(rs, c, fm, em) for c in ("afhsm", "sm"))
+                        reach = (_reach(pa), _reach(ps)) if pa and ps else None
+                        fronts.append((pareto(pa), pareto(ps), reach))
                     row |= judge_pair(fronts[0], fronts[1], tie, min_overlap)
                     out.append(row)
     return out
 
 
-def _compare_fronts(a, s, tie) -> dict:
-    """Ratios of the staircases on the common effort range and the hypervolume difference."""
+def _compare_fronts(a, s, tie, reach=None) -> dict:
+    """Ratios of the staircases on the common effort range and the hypervolume difference.
+
+    ``reach``: the ((lo, hi) AFHSM, (lo, hi) SM) effort ranges of the sweeps; the common range
+    ends at the smaller ``hi`` (a staircase stays at its best error up to its sweep's end).
+    None: the fronts' own ends.
+    """
     base = {"afhsm_points": len(a), "sm_points": len(s), "tie_limit": tie}
     if not a or not s:
         return (
@@ -127,7 +134,10 @@ def _compare_fronts(a, s, tie) -> dict:
             | dict.fromkeys(("ratio_max", "ratio_min", "effort_lo", "effort_hi", "hypervolume_difference"))
             | {"crossing": False}
         )
-    lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
+    if reach is None:
+        lo, hi = max(a[0][0], s[0][0]), min(a[-1][0], s[-1][0])
+    else:
+        lo, hi = max(a[0][0], s[0][0]), min(reach[0][1], reach[1][1])
     if lo > hi:  # the fronts share no effort: no comparison at equal effort
         return (
             base
@@ -154,18 +164,28 @@ def _compare_fronts(a, s, tie) -> dict:
     }
 
 
-def overlap(a, s) -> dict:
+def _reach(pts) -> tuple[float, float] | None:
+    """(smallest, largest) effort of a sweep's points (None when empty)."""
+    return (min(e for e, _ in pts), max(e for e, _ in pts)) if pts else None
+
+
+def overlap(a, s, reach=None) -> dict:
     """How much of each front's effort range the other reaches, and who reaches beyond.
 
     Parameters
     ----------
     a, s : list of (effort, error)
         AFHSM's and SM's Pareto fronts (:func:`afhsm.study.fronts.pareto`), non-empty.
+    reach : tuple of (lo, hi), optional
+        The effort ranges of the two sweeps (every finite run); None: the fronts' own.
+        The sweeps' ranges are what the controllers reach: a front's high end sits at
+        its lowest error, which on a plateau of nearly equal errors jumps with the
+        sampling, while the sweep's ends are the grid's ends, kept at every density.
 
     Returns
     -------
     dict
-        ``afhsm_effort_lo`` / ``_hi``, ``sm_effort_lo`` / ``_hi`` (each front's effort
+        ``afhsm_effort_lo`` / ``_hi``, ``sm_effort_lo`` / ``_hi`` (each controller's effort
         range); ``overlap_afhsm``: the share of AFHSM's range, in decades, that SM's
         range covers (``overlap_sm`` the converse; a one-point range counts 1 when the
         other range holds the point, else 0); ``overlap`` the smaller; ``beyond_low``:
@@ -173,8 +193,9 @@ def overlap(a, s) -> dict:
         ``beyond_low_decades`` how many decades lower; ``beyond_high`` /
         ``beyond_high_decades`` the same at the high end.
     """
-    la = (math.log10(a[0][0]), math.log10(a[-1][0]))
-    ls = (math.log10(s[0][0]), math.log10(s[-1][0]))
+    ra, rs = reach if reach is not None else ((a[0][0], a[-1][0]), (s[0][0], s[-1][0]))
+    la = (math.log10(ra[0]), math.log10(ra[1]))
+    ls = (math.log10(rs[0]), math.log10(rs[1]))
     lo, hi = max(la[0], ls[0]), min(la[1], ls[1])
     common = max(0.0, hi - lo)
 
@@ -188,10 +209,10 @@ def overlap(a, s) -> dict:
     low = la[0] - ls[0]  # > 0: SM starts lower
     high = la[1] - ls[1]  # > 0: AFHSM reaches higher
     return {
-        "afhsm_effort_lo": a[0][0],
-        "afhsm_effort_hi": a[-1][0],
-        "sm_effort_lo": s[0][0],
-        "sm_effort_hi": s[-1][0],
+        "afhsm_effort_lo": ra[0],
+        "afhsm_effort_hi": ra[1],
+        "sm_effort_lo": rs[0],
+        "sm_effort_hi": rs[1],
         "overlap_afhsm": oa,
         "overlap_sm": os_,
         "overlap": min(oa, os_),
@@ -214,8 +235,9 @@ def judge_pair(full, half, tie: float, min_overlap: float) -> dict:
 
     Parameters
     ----------
-    full, half : tuple of (AFHSM front, SM front)
-        The Pareto fronts on the full grid and on the half-density grid.
+    full, half : tuple of (AFHSM front, SM front[, reach])
+        The Pareto fronts on the full grid and on the half-density grid, optionally with
+        the sweeps' effort ranges ((lo, hi) AFHSM, (lo, hi) SM; :func:`overlap`).
     tie : float
         The tie limit of the error metric (paper_check's rule).
     min_overlap : float
@@ -230,15 +252,19 @@ def judge_pair(full, half, tie: float, min_overlap: float) -> dict:
     """
     if not 0.0 <= min_overlap <= 1.0:
         raise ValueError(f"fronts.min_overlap={min_overlap!r} must lie in [0, 1]")
-    row = _compare_fronts(*full, tie)
+    full, rfull = (full[:2], full[2]) if len(full) > 2 else (full, None)
+    half, rhalf = (half[:2], half[2]) if len(half) > 2 else (half, None)
+    row = _compare_fronts(*full, tie, rfull)
     row["tie_verdict"] = _tie_verdict(row, tie)
     row["min_overlap"] = min_overlap
-    ov = overlap(*full) if full[0] and full[1] else dict.fromkeys(_OVERLAP_FIELDS)
+    ov = overlap(*full, rfull) if full[0] and full[1] else dict.fromkeys(_OVERLAP_FIELDS)
     row |= ov
-    h = _compare_fronts(*half, tie)
+    h = _compare_fronts(*half, tie, rhalf)
     row["ratio_max_half"] = h["ratio_max"]
     row["afhsm_points_half"], row["sm_points_half"] = h["afhsm_points"], h["sm_points"]
-    row["verdict_half"] = _judged(_tie_verdict(h, tie), overlap(*half) if half[0] and half[1] else None, min_overlap)
+    row["verdict_half"] = _judged(
+        _tie_verdict(h, tie), overlap(*half, rhalf) if half[0] and half[1] else None, min_overlap
+    )
     judged = _judged(row["tie_verdict"], ov if full[0] and full[1] else None, min_overlap)
     if judged != "not_comparable" and row["verdict_half"] != judged:
         judged = "resolution_limited"  # the verdict moves with the density: never "reproduced"
