@@ -146,9 +146,10 @@ def _panel(ax, mine, d, summary, scenario, tie, fs):
         st = _PAL[ctl]
         x, y = zip(*front, strict=True)
         main = ctl in ("sm", "afhsm")
+        end = max(e for e, _ in finite_points(mine, ctl, fm, em))  # the staircase holds to the sweep's end
         ax.step(
-            x,
-            y,
+            (*x, end),
+            (*y, y[-1]),
             where="post",
             color=st["color"],
             ls=_LS[ctl],
