@@ -269,6 +269,9 @@ multiverse:             # "What decides each verdict"; study settings, all [assu
   shards: auto
   flip_grid: 17                   # one-at-a-time grid per choice (range / 16), then bisection
   flip_bisections: 2              # range / 64
+  # [assumption] the one-change band's edges (issue 30.7) on the flip grid, then 5 bisections:
+  # range / 512, a factor 1.011 on adaptation_rate's log range, finer than the 3 % between eta = 124 and 128
+  band_bisections: 5
   # [assumption] the gain rules (paper_check.rules) each design point is judged under, fair
   # first (the headline); never pooled.  The default run judges every rule at the printed
   # setting only (results/tables/verdicts_by_rule.csv), the variant

@@ -181,6 +181,8 @@ properties:
       flip_grid: {type: integer, minimum: 2, maximum: 257, default: 17}
       flip_bisections: {type: integer, minimum: 0, maximum: 30, default: 2,
                         description: "30 halvings of the unit range reach 1e-9, below any setting's meaning"}
+      band_bisections: {type: integer, minimum: 0, maximum: 30, default: 5,
+                        description: "bisections per edge of the one-change band (afhsm multiverse one-change)"}
       gain_rules:
         type: array
         minItems: 1

@@ -370,7 +370,8 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     assert {"claim", "scenario", "choice", "mu_star", "sigma"} <= set(sens[0])
     flips = list(csv.DictReader(open(out / "flip_points.csv")))
     assert {"claim", "scenario", "choice", "default", "flip_value"} <= set(flips[0])
-    assert (out / "all_claims_hold.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
+    # analyse writes the central all-hold point; the shipped minimal variant is the one-change rule's
+    assert (out / "all_claims_central.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
     from afhsm.render.html import render
     from afhsm.render.multiverse_report import deciding_choice, multiverse_section
 

@@ -141,7 +141,8 @@ rule multiverse_analyse:
             labels={"table": "flip points per gain rule"},
         ),
         joint="results/multiverse/joint.json",
-        variant="results/multiverse/all_claims_hold.yaml",
+        # the most central all-hold design point; the shipped variant is the minimal one below
+        variant="results/multiverse/all_claims_central.yaml",
     log:
         "results/logs/multiverse/analyse.log",
     threads: 1
@@ -156,6 +157,44 @@ rule multiverse_analyse:
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
         "--runs {input.runs:q} --flips {input.flips:q} --resolution {input.resolution:q} --outdir results/multiverse "
         "--variant {output.variant:q} --by-rule {input.by_rule:q} --fronts-pairs {input.fronts_pairs:q} > {log:q} 2>&1"
+
+
+rule multiverse_one_change:
+    # issue 30.7: eta's band at the printed setting, and the fewest changes that make every
+    # comparative claim hold (from the most central all-hold point); one_change.json is the one
+    # source of every sentence about them (the variant's header, README, the report)
+    input:
+        cfg="results/config.yaml",
+        assumptions=MV_ASSUMPTIONS,
+        claims=MV_CLAIMS,
+        resolution="results/tables/resolution.csv",
+        design="results/multiverse/design.csv",
+        joint="results/multiverse/joint.json",
+    output:
+        band=report(
+            "results/multiverse/one_change.csv",
+            caption="../report/tables/multiverse.rst",
+            category="7 Multiverse",
+            labels={"table": "one change: the band"},
+        ),
+        evaluations="results/multiverse/one_change_evaluations.csv",
+        steps="results/multiverse/one_change_steps.csv",
+        summary="results/multiverse/one_change.json",
+        variant="results/multiverse/all_claims_hold.yaml",
+    log:
+        "results/logs/multiverse/one_change.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    params:
+        code=code_hash("study.multiverse_cli"),
+        env=computed_by("study.multiverse_cli"),
+    shell:
+        "NUMBA_NUM_THREADS={threads} afhsm multiverse one-change --config {input.cfg:q} "
+        "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
+        "--joint {input.joint:q} --resolution {input.resolution:q} --outdir results/multiverse "
+        "--variant {output.variant:q} > {log:q} 2>&1"
 
 
 rule multiverse_figures:
@@ -219,5 +258,8 @@ MULTIVERSE_OUTPUTS = [
     "results/multiverse/flip_points.csv",
     "results/multiverse/joint.json",
     "results/multiverse/all_claims_hold.yaml",
+    "results/multiverse/all_claims_central.yaml",
+    "results/multiverse/one_change.csv",
+    "results/multiverse/one_change.json",
     "results/multiverse/sensitivity.png",
 ]

@@ -10,12 +10,13 @@ rule, ``tables/verdicts_by_rule.csv`` (or the same rows from ``paper_check.json`
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from ..tables_io import read_keyed_rows
 
-__all__ = ["finding_numbers", "finding_sentence", "judged_rows", "read_rows"]
+__all__ = ["finding_numbers", "finding_sentence", "judged_rows", "one_change", "read_rows"]
 
 #: the headline gain rule, and the one at which both controllers share SM's switching gain
 HEADLINE, EQUAL = "fair", "equal_sm"
@@ -90,3 +91,18 @@ def finding_numbers(rows) -> str | None:
         e2, ne2, r2, nr2 = counts(EQUAL)
         text += f"; with both controllers at SM's switching gain, {e2} of {ne2} and {r2} of {nr2}"
     return text + "."
+
+
+def one_change(results) -> dict | None:
+    """``{"band": sentence, "variant": sentence}`` of ``<results>/multiverse/one_change.json``, or None
+    without it (a run without the multiverse).  The sentences are the file's own
+    (:func:`afhsm.study.multiverse_analysis.band_sentence` and ``variant_sentence``, the variant's
+    header too): README, the report and the YAML cannot describe different points."""
+    path = Path(results) / "multiverse" / "one_change.json"
+    if not path.is_file():
+        return None
+    try:
+        doc = json.loads(path.read_text())
+        return {"band": doc["band_sentence"], "variant": doc["variant_sentence"]}
+    except (ValueError, KeyError) as e:
+        raise ValueError(f"{path}: not a one-change summary ({e})") from None

@@ -309,7 +309,11 @@ def multiverse_section(results_dir) -> dict:
         for f in flips
         if f["flip_value"] != ""
     ]
-    near = joint.get("nearest")
+    from .finding import one_change
+    from .specification_curve import BINS as SC_BINS
+    from .specification_curve import Y_CLIP_PLOT as SC_CLIP
+
+    oc = one_change(d.parent)  # the shipped variant's one source: the README and first screen say the same
     spec = d / "specification_curve.png"
     png = d / "sensitivity.png"
     return {
@@ -320,14 +324,9 @@ def multiverse_section(results_dir) -> dict:
         "interval": [f"{x * 100:.1f}" for x in joint["interval"][:2]],
         "interval_method": joint.get("interval_method", "wilson"),
         "note": joint["note"],
-        "nearest": (
-            {
-                "distance": f"{near['distance']:.3g}",
-                "changed": [(k, _fmt_level(str(v))) for k, v in near["changed"].items()],
-            }
-            if near
-            else None
-        ),
+        "one_change": oc,
+        "spec_clip": f"{SC_CLIP:g}",
+        "spec_bins": SC_BINS,
         "by_rule": by_rule_section(d, joint),
         "top": TOP,
         "image": report_image(png) if png.exists() else None,

@@ -166,14 +166,12 @@ def multiverse(d: Path) -> str:
         f"({joint['fraction_all_hold'] * 100:.1f} % [{joint['interval'][0] * 100:.1f}, {joint['interval'][1] * 100:.1f}], "
         f"{joint.get('interval_method', 'wilson')})"
     )
-    cen = joint.get("central")
-    if cen:
-        line += (
-            f"; the most central of them (margin {cen['margin']:.3f} in log ratio, tightest {cen['tightest_claim']}) "
-            f"changes {len(cen['from_printed'])} choices, among them `control.adaptation_rate` "
-            f"{cen['from_printed'].get('control.adaptation_rate', 'unchanged')}"
-        )
     out.append(line + ".")
+    from .finding import one_change
+
+    oc = one_change(d)  # the band and the shipped variant: the same sentences as the report and the YAML
+    if oc:
+        out += ["", oc["band"], "", oc["variant"]]
     return "\n".join(out)
 
 
@@ -286,8 +284,16 @@ def finding(d: Path) -> str:
         f"* **In numbers** (generated from the run): claim rows reproduced, of {n}, per gain rule: {per}.  "
         f"AFHSM's error-against-effort front is lower at every effort in {lower} of {len(dom)} judged pairs "
         f"(the fronts cross in {cross}).  Every comparative claim holds at once at {joint['n_all_hold']} of "
-        f"{joint['n_points']} multiverse design points."
+        f"{joint['n_points']} multiverse design points." + _one_change_line(d)
     )
+
+
+def _one_change_line(d: Path) -> str:
+    """The one change that makes every claim hold (multiverse/one_change.json), or nothing without it."""
+    from .finding import one_change
+
+    oc = one_change(d)
+    return f"\n* **The one change**: {oc['band']} {oc['variant']}" if oc else ""
 
 
 def finding_sentence(d: Path) -> str:

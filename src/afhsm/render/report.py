@@ -296,14 +296,10 @@ def _first_screen(check: dict, results: Path) -> list[dict]:
     jp = results / "multiverse" / "joint.json"
     if jp.is_file():
         joint = json.loads(jp.read_text())
-        cen = joint.get("central")
-        where = ""
-        if cen:
-            where = (
-                " The most central all-hold point changes "
-                + "; ".join(f"{k}: {v}" for k, v in cen.get("from_printed", {}).items())
-                + " (config/variants/all_claims_hold.yaml)."
-            )
+        from .finding import one_change
+
+        oc = one_change(results)  # the shipped variant's one source (multiverse/one_change.json)
+        where = f" {oc['variant']}" if oc else ""
         items.append(
             {
                 "head": "Somewhere in the declared space",
@@ -1053,14 +1049,14 @@ NAV = (
 def _finding(check: dict, results: Path) -> dict:
     """The first screen's plain sentence and its numbers (afhsm.render.finding, README's source
     too), from ``tables/verdicts_by_rule.csv`` or, without it, the same rows of the verdicts."""
-    from .finding import finding_numbers, finding_sentence, read_rows
+    from .finding import finding_numbers, finding_sentence, one_change, read_rows
 
     if (results / "tables" / "verdicts_by_rule.csv").is_file():
         rows = read_rows(results)
     else:
         by = (check.get("by_rule") or {}).get("rows")
         rows = by or [dict(v, rule="fair") for v in check["verdicts"]]
-    return {"sentence": finding_sentence(rows), "numbers": finding_numbers(rows)}
+    return {"sentence": finding_sentence(rows), "numbers": finding_numbers(rows), "one_change": one_change(results)}
 
 
 def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=(), out_dir=None) -> dict:

@@ -935,7 +935,7 @@ def _write_variant(path, cfg, choices, point, joint, pairs, seed):
         f"{joint['n_points']}); range-normalised distance from the defaults {cen['distance']:.3g}.",
         "# Changed from the replication's defaults:",
         *(f"#   {k}: {v}" for k, v in cen["from_printed"].items()),
-        "# Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
+        "# Not the shipped variant: config/variants/all_claims_hold.yaml is the minimal one (afhsm multiverse one-change).",
         "#",
         "# Verdicts at this setting (paper_check on the multiverse's runs):",
         "#   claim / scenario | status | worst log(AFHSM/SM)",
@@ -975,6 +975,7 @@ def holding_band(holds, grid, lo_u: float = 0.0, hi_u: float = 1.0, bisections: 
         ``intervals``: list of ``[a, b]`` (unit coordinates; an end inside the range is the
         flip's midpoint, so it is known to within ``resolution``), ``flips``, ``resolution``
         (the bisected bracket's width, the coarsest grid step halved ``bisections`` times),
+        ``brackets`` (per flip, the evaluated coordinates just below and above it),
         ``at_low_end`` / ``at_high_end`` (whether the first / last interval runs to the
         range's end: the band may go on outside the declared range).
 
@@ -1001,8 +1002,12 @@ def holding_band(holds, grid, lo_u: float = 0.0, hi_u: float = 1.0, bisections: 
             intervals.append([edges[i], edges[i + 1]])
         state = not state
     step = max(b - a for a, b in pairwise(pts)) if len(pts) > 1 else 0.0
+    seen = sorted(cache)
+    # the evaluated coordinates either side of each flip: the verdict is known there, not estimated
+    brackets = [(max(u for u in seen if u < f), min(u for u in seen if u > f)) for f in flips]
     return {
         "intervals": intervals,
+        "brackets": brackets,
         "flips": flips,
         "resolution": step / 2 ** int(bisections),
         "at_low_end": bool(intervals) and intervals[0][0] == pts[0],
@@ -1080,6 +1085,7 @@ def minimise_changes(evaluate, start: dict, printed: dict, order=None, singles: 
         if not reverted_any:
             break
     kept = [k for k in changed if current[k] != printed[k]]
+    greedy_kept = list(kept)
     if singles and len(kept) > 1:
         # greedy reverting finds a set where every change is needed given the others, not
         # always the smallest: a change of the start alone may already make every claim hold
@@ -1092,6 +1098,7 @@ def minimise_changes(evaluate, start: dict, printed: dict, order=None, singles: 
                 break
     return {
         "kept": kept,
+        "greedy_kept": greedy_kept,
         "setting": current,
         "inert": inert,
         "steps": steps,
@@ -1188,7 +1195,7 @@ def one_change(
 
         if c.kind == "choice":
             hold_levels = [v for v in c.values if holds(c.unit(v))]
-            band = {"intervals": [[c.unit(v), c.unit(v)] for v in hold_levels], "resolution": 0.0}
+            band = {"intervals": [[c.unit(v), c.unit(v)] for v in hold_levels], "resolution": 0.0, "brackets": []}
             band.update(at_low_end=False, at_high_end=False)
         else:
             band = holding_band(holds, np.linspace(0.0, 1.0, max(n_grid, 2)), bisections=n_bis)
@@ -1222,6 +1229,16 @@ def one_change(
 
 
 def _band_row(c: Choice, iv, band: dict, n_pairs: int) -> dict:
+    def known(edge, inside: bool):
+        # the evaluated level just inside (holds) or outside (fails) a band edge within the range
+        if iv is None or edge in (0.0, 1.0):
+            return ""
+        for lo, hi in band.get("brackets", []):
+            if lo <= edge <= hi:
+                at_low = edge == iv[0]
+                return c.level(hi if at_low == inside else lo)
+        return ""
+
     return {
         "choice": c.name,
         "kind": c.kind,
@@ -1233,6 +1250,11 @@ def _band_row(c: Choice, iv, band: dict, n_pairs: int) -> dict:
         "u_low": "" if iv is None else iv[0],
         "u_high": "" if iv is None else iv[1],
         "resolution_u": band["resolution"],
+        # the levels evaluated either side of each edge inside the range (the edge is their midpoint)
+        "low_holds_at": "" if iv is None else known(iv[0], True),
+        "low_fails_at": "" if iv is None else known(iv[0], False),
+        "high_holds_at": "" if iv is None else known(iv[1], True),
+        "high_fails_at": "" if iv is None else known(iv[1], False),
         "at_range_low": bool(iv is not None and iv[0] == 0.0),
         "at_range_high": bool(iv is not None and iv[1] == 1.0),
         "contains_printed": bool(iv is not None and iv[0] <= c.u0 <= iv[1]),
@@ -1291,6 +1313,7 @@ def one_change_summary(cfg, choices, result: dict, pairs, start: dict | None, gr
         out["minimal"] = {
             "changes": {k: m["levels"][k] for k in m["kept"]},
             "reverted": [k for k in m["start_changes"] if k not in m["kept"]],
+            "greedy_kept": m["greedy_kept"],
             "inert": m["inert"],
             "start": start,
             "start_changes": m["start_changes"],
@@ -1300,6 +1323,15 @@ def one_change_summary(cfg, choices, result: dict, pairs, start: dict | None, gr
             "n_hold": sum(bool(v[p]["holds"]) for p in pairs),
         }
     return out
+
+
+def _known(r: dict) -> str:
+    bits = []
+    if r.get("low_holds_at", "") != "":
+        bits.append(f"holds at {_fmt(r['low_holds_at'])}, not at {_fmt(r['low_fails_at'])}")
+    if r.get("high_holds_at", "") != "":
+        bits.append(f"holds at {_fmt(r['high_holds_at'])}, not at {_fmt(r['high_fails_at'])}")
+    return f" ({'; '.join(bits)})" if bits else ""
 
 
 def band_sentence(summary: dict) -> str:
@@ -1320,7 +1352,7 @@ def band_sentence(summary: dict) -> str:
         if r0["band_low"] == "":
             parts.append(f"no single value of {name} in {rng} makes all {n} comparative claims hold{tail}")
             continue
-        ivs = " and ".join(f"[{_fmt(r['band_low'])}, {_fmt(r['band_high'])}]" for r in rows)
+        ivs = " and ".join(f"[{_fmt(r['band_low'])}, {_fmt(r['band_high'])}]{_known(r)}" for r in rows)
         edge = " (up to the top of the range: the band may go on beyond it)" if rows[-1]["at_range_high"] else ""
         parts.append(
             f"changing only {name} makes all {n} comparative claims hold for {name} in {ivs} of {rng}{edge}{tail}"
@@ -1337,12 +1369,22 @@ def variant_sentence(summary: dict) -> str:
         return f"No design point has every comparative claim holding: {summary['variant']} ships no setting."
     ch = ", ".join(f"{k} = {_fmt(v['level'])} (printed {_fmt(v['printed'])})" for k, v in m["changes"].items())
     st = m["start"] or {}
+    y = m.get("y") or {}
+    tight = max(y, key=y.get) if y else None
     text = (
         f"{summary['variant']} is the minimal all-claims variant: {len(m['changes'])} change(s) from the printed "
-        f"setting, {ch}; {m['n_hold']} of {summary['n_pairs']} comparative claims reproduce there. It was found by "
-        f"reverting, one at a time, every change of the most central all-hold design point "
-        f"(point {st.get('design_point', '?')}, {len(m['start_changes'])} changes) that was not needed"
+        f"setting, {ch}; {m['n_hold']} of {summary['n_pairs']} comparative claims reproduce there"
     )
+    if tight is not None:
+        text += f" (tightest {tight}, ln(AFHSM/SM) = {y[tight]:+.3f})"
+    gk = m.get("greedy_kept", list(m["changes"]))
+    text += (
+        f". From the most central all-hold design point (point {st.get('design_point', '?')}, "
+        f"{len(m['start_changes'])} changes), reverting every change not needed, one at a time, kept {len(gk)} "
+        f"({', '.join(gk)})"
+    )
+    if sorted(gk) != sorted(m["changes"]):
+        text += f"; tried alone, {', '.join(m['changes'])} makes every claim hold by itself"
     if m["inert"]:
         text += f"; inert there (its revert changed no run): {', '.join(m['inert'])}"
     return text + "."
