@@ -504,7 +504,13 @@ CLAIMS = {
     "paper_check_gate",
 }
 #: the multiverse judges every design point with paper_check; the reference check reads the verdicts
-MULTIVERSE_JUDGING = {"multiverse_flips", "multiverse_analyse", "multiverse_figures", "compare_reference"}
+MULTIVERSE_JUDGING = {
+    "multiverse_flips",
+    "multiverse_analyse",
+    "multiverse_one_change",
+    "multiverse_figures",
+    "compare_reference",
+}
 
 
 def _append(path: Path, text: str):

@@ -114,6 +114,9 @@ _DERIVED = (
     "multiverse/joint.json",
 )
 JSONS = ("paper_check.json", "multiverse/joint.json")
+#: kept in reference/ for README's and docs' generated sentences (afhsm readme-tables), not compared:
+#: the one-change search is a finding built on the multiverse's verdicts, which are compared
+KEPT = ("multiverse/one_change.json", "multiverse/one_change.csv")
 
 
 def _sha(path: Path) -> str:
@@ -669,7 +672,7 @@ def compare(results: Path, figdir: Path, reference: Path, rtol: float = RTOL) ->
 def refresh(results: Path, figdir: Path, reference: Path) -> dict:
     """Copy this run's tables and figure data into ``reference/`` and write its manifest."""
     results, figdir, reference = Path(results), Path(figdir), Path(reference)
-    for rel in list(TABLES) + list(JSONS):
+    for rel in list(TABLES) + list(JSONS) + list(KEPT):
         src = results / rel
         if src.is_file():
             (reference / rel).parent.mkdir(parents=True, exist_ok=True)
