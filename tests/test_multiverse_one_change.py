@@ -110,7 +110,7 @@ def test_sentences_come_from_the_summary():
     assert "[124.9, 128]" in s and "9 of 14" in s and "top of the range" in s
     assert "no single value" in band_sentence(_summary(band_low=""))
     v = variant_sentence(_summary())
-    assert "1 change(s)" in v and "14 of 14" in v and "point 367, 19 changes" in v
+    assert "1 change from" in v and "14 of 14" in v and "point 367, 19 changes" in v
     assert "control.membership_input_scale" in v
 
 

@@ -94,7 +94,7 @@ def finding_numbers(rows) -> str | None:
 
 
 def one_change(results) -> dict | None:
-    """``{"band": sentence, "variant": sentence}`` of ``<results>/multiverse/one_change.json``, or None
+    """``{"band": sentence, "variant": text, "variant_short": its first sentence}`` of ``<results>/multiverse/one_change.json``, or None
     without it (a run without the multiverse).  The sentences are the file's own
     (:func:`afhsm.study.multiverse_analysis.band_sentence` and ``variant_sentence``, the variant's
     header too): README, the report and the YAML cannot describe different points."""
@@ -103,6 +103,10 @@ def one_change(results) -> dict | None:
         return None
     try:
         doc = json.loads(path.read_text())
-        return {"band": doc["band_sentence"], "variant": doc["variant_sentence"]}
+        variant = doc["variant_sentence"]
+        # the short form (first sentence: what the variant changes, what holds there) for the
+        # first screen and README's five lines; the whole text in the Multiverse section and the YAML
+        short = variant.split(". From the most central", 1)[0].rstrip(".") + "."
+        return {"band": doc["band_sentence"], "variant": variant, "variant_short": short}
     except (ValueError, KeyError) as e:
         raise ValueError(f"{path}: not a one-change summary ({e})") from None

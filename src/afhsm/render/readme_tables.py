@@ -293,7 +293,7 @@ def _one_change_line(d: Path) -> str:
     from .finding import one_change
 
     oc = one_change(d)
-    return f"\n* **The one change**: {oc['band']} {oc['variant']}" if oc else ""
+    return f"\n* **The one change**: {oc['band']} {oc['variant_short']}" if oc else ""
 
 
 def finding_sentence(d: Path) -> str:

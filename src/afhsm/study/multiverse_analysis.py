@@ -1372,7 +1372,8 @@ def variant_sentence(summary: dict) -> str:
     y = m.get("y") or {}
     tight = max(y, key=y.get) if y else None
     text = (
-        f"{summary['variant']} is the minimal all-claims variant: {len(m['changes'])} change(s) from the printed "
+        f"{summary['variant']} is the minimal all-claims variant: {len(m['changes'])} "
+        f"change{'s' if len(m['changes']) != 1 else ''} from the printed "
         f"setting, {ch}; {m['n_hold']} of {summary['n_pairs']} comparative claims reproduce there"
     )
     if tight is not None:
