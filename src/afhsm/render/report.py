@@ -299,7 +299,7 @@ def _first_screen(check: dict, results: Path) -> list[dict]:
         from .finding import one_change
 
         oc = one_change(results)  # the shipped variant's one source (multiverse/one_change.json)
-        where = f" {oc['variant']}" if oc else ""
+        where = f" {oc['variant_short']}" if oc else ""
         items.append(
             {
                 "head": "Somewhere in the declared space",
