@@ -122,3 +122,10 @@ def test_single_change_beats_a_greedy_set_of_two():
     assert r["kept"] == ["a"] and r["setting"] == {"a": 1, "b": 0, "c": 0}
     g = minimise_changes(ev, {"a": 1, "b": 1, "c": 1}, {"a": 0, "b": 0, "c": 0}, singles=False)
     assert g["kept"] == ["b", "c"]
+
+
+def test_the_divergence_clip_is_detmaths_ln_100():
+    from afhsm import detmath
+    from afhsm.study.multiverse_analysis import Y_CLIP
+
+    assert Y_CLIP == float(detmath.log(100.0))

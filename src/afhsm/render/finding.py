@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .._io import reading
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from ..tables_io import read_keyed_rows
 
@@ -94,19 +95,17 @@ def finding_numbers(rows) -> str | None:
 
 
 def one_change(results) -> dict | None:
-    """``{"band": sentence, "variant": text, "variant_short": its first sentence}`` of ``<results>/multiverse/one_change.json``, or None
-    without it (a run without the multiverse).  The sentences are the file's own
+    """``{"band": sentence, "variant": text, "variant_short": its first sentence}`` of
+    ``<results>/multiverse/one_change.json``, or None without it (a run without the multiverse).  The sentences are the file's own
     (:func:`afhsm.study.multiverse_analysis.band_sentence` and ``variant_sentence``, the variant's
     header too): README, the report and the YAML cannot describe different points."""
     path = Path(results) / "multiverse" / "one_change.json"
     if not path.is_file():
         return None
-    try:
+    with reading(path, "one-change JSON"):  # names the file on a bad or partial summary
         doc = json.loads(path.read_text())
-        variant = doc["variant_sentence"]
-        # the short form (first sentence: what the variant changes, what holds there) for the
-        # first screen and README's five lines; the whole text in the Multiverse section and the YAML
-        short = variant.split(". From the most central", 1)[0].rstrip(".") + "."
-        return {"band": doc["band_sentence"], "variant": variant, "variant_short": short}
-    except (ValueError, KeyError) as e:
-        raise ValueError(f"{path}: not a one-change summary ({e})") from None
+        band, variant = doc["band_sentence"], doc["variant_sentence"]
+    # the short form (first sentence: what the variant changes, what holds there) for the
+    # first screen and README's five lines; the whole text in the Multiverse section and the YAML
+    short = variant.split(". From the most central", 1)[0].rstrip(".") + "."
+    return {"band": band, "variant": variant, "variant_short": short}

@@ -75,7 +75,10 @@ __all__ = [
     "variant_sentence",
 ]
 
-Y_CLIP = float(detmath.log(100.0))  # log-ratio given to a point where a run diverged (AFHSM: +, SM: -)
+#: log-ratio given to a point where a run diverged (AFHSM: +, SM: -): ln 100, written out so that
+#: importing this module compiles nothing (a bad call stops before any numba compile);
+#: tests/test_multiverse_one_change.py checks it equals detmath.log(100.0) bit for bit
+Y_CLIP = 4.605170185988092
 
 
 def comparative_doc(claims) -> dict:
