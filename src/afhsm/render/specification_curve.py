@@ -79,7 +79,7 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
         height = 2.9 * nrow + 1.1
         fig = plt.figure(figsize=(FIG_WIDTH_IN, height))
         outer = fig.add_gridspec(
-            nrow, ncol, hspace=0.42, wspace=0.55, top=1 - 1.1 / height, bottom=0.3 / height, left=0.16, right=0.985
+            nrow, ncol, hspace=0.42, wspace=0.72, top=1 - 1.1 / height, bottom=0.3 / height, left=0.205, right=0.985
         )
         for k, (claim, sc) in enumerate(pairs):
             inner = outer[k // ncol, k % ncol].subgridspec(2, 1, height_ratios=(3, 1.2), hspace=0.08)
