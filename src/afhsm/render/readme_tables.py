@@ -44,6 +44,7 @@ KEYS = {
     "flip_points.csv": ("claim", "scenario", "choice"),
     "hold_fractions_by_rule.csv": ("gain_rule", "claim", "scenario"),
     "flip_points_by_rule.csv": ("gain_rule", "claim", "scenario", "choice"),
+    "one_change.csv": ("choice", "band_low"),  # a non-monotone band has one row per interval
 }
 
 
@@ -305,6 +306,40 @@ def finding_sentence(d: Path) -> str:
     return f"* **{sentence(read_rows(d))}**"
 
 
+def one_change_block(d: Path) -> str:
+    """docs/findings.md's "somewhere in the declared space": the design points where every comparative
+    claim holds, the band of one choice at the printed setting (its table) and the shipped minimal
+    variant, all from ``multiverse/joint.json`` and ``multiverse/one_change.json`` (the variant's header
+    says the same)."""
+    from .finding import one_change
+
+    joint = _json(d / "multiverse" / "joint.json")
+    out = [
+        f"* **Somewhere in the declared space** (the multiverse, fair rule): every comparative claim holds at "
+        f"once at {joint['n_all_hold']} of the {joint['n_points']} design points."
+    ]
+    oc = one_change(d)
+    if oc is None:
+        out.append(
+            "* **The one change**: not in this run (no `multiverse/one_change.json`; "
+            "`afhsm multiverse one-change`, rule `multiverse_one_change`)."
+        )
+        return "\n".join(out)
+    out += [f"* **The one change**: {oc['band']}", f"* **The shipped variant**: {oc['variant']}", ""]
+    out += ["| choice | printed | declared range | band where all hold | evaluated either side of its lower edge |"]
+    out += ["|---|---|---|---|---|"]
+    for r in _rows(d / "multiverse" / "one_change.csv"):
+        band = f"[{_level(r['band_low'])}, {_level(r['band_high'])}]" if r["band_low"] else "none"
+        edge = (
+            f"holds at {_level(r['low_holds_at'])}, not at {_level(r['low_fails_at'])}" if r.get("low_holds_at") else ""
+        )
+        out.append(
+            f"| `{r['choice']}` | {_level(r['printed'])} | [{_level(r['range_low'])}, {_level(r['range_high'])}] "
+            f"| {band} | {edge} |"
+        )
+    return "\n".join(out)
+
+
 TABLES = {
     "finding-sentence": finding_sentence,
     "verdicts-by-rule": verdicts_by_rule,
@@ -313,6 +348,7 @@ TABLES = {
     "multiverse-by-rule": multiverse_by_rule,
     "fronts-robust": fronts_robust,
     "finding": finding,
+    "one-change": one_change_block,
 }
 
 
