@@ -33,7 +33,17 @@ that point's tie limit.
 Outputs (``results/multiverse/``): ``runs.csv`` (column ``gain_rule``),
 ``verdicts.csv`` (point, claim, scenario, status, holds, y), ``hold_fractions.csv``,
 ``hold_fractions_by_rule.csv``, ``sensitivity.csv``, ``flip_points.csv``,
-``flip_points_by_rule.csv``, ``joint.json``, and the variant ``all_claims_hold.yaml``.
+``flip_points_by_rule.csv``, ``joint.json``, and the central all-hold point's variant
+(``all_claims_central.yaml`` in the pipeline).
+
+The one change (issue 30.7, :func:`one_change`, ``afhsm multiverse one-change``): the band of
+one choice at the printed setting where every comparative claim holds (:func:`holding_band`,
+the flip search), and the fewest changes from the printed setting that make every claim hold,
+from the central point (:func:`minimise_changes`); ``one_change.csv``,
+``one_change_evaluations.csv``, ``one_change_steps.csv``, ``one_change.json`` (its sentences,
+:func:`band_sentence` and :func:`variant_sentence`, are the one source of README's, the
+report's and the variant's text) and the shipped ``all_claims_hold.yaml``
+(:func:`write_minimal_variant`).
 """
 
 from __future__ import annotations
