@@ -6,6 +6,8 @@
     afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S [--plan plan.json] --out runs_j.csv
     afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
     afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
+    afhsm multiverse one-change --config C --assumptions A --claims K --design D --joint J [--resolution R]
+                                [--choices N... --grid G --bisections B] --outdir O --variant V
 
 (``python -m afhsm.study.multiverse_cli ...`` works the same.)  ``--plan``: the design step
 weighs every point by its plant steps once (:func:`~afhsm.study.multiverse.point_steps`) and
@@ -55,7 +57,7 @@ __all__ = ["main"]
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="afhsm multiverse", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    for name in ("design", "run", "flips", "analyse"):
+    for name in ("design", "run", "flips", "analyse", "one-change"):
         p = sub.add_parser(name)
         p.add_argument("--config", required=True)
         p.add_argument("--assumptions", required=True)
@@ -69,7 +71,7 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--shards", type=int, required=True)
             p.add_argument("--plan", default=None, help="plan.json of the design step: the shard's block")
             p.add_argument("--out", required=True)
-        if name in ("flips", "analyse"):
+        if name in ("flips", "analyse", "one-change"):
             p.add_argument(
                 "--resolution",
                 default=None,
@@ -93,7 +95,77 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument(
                 "--fronts-pairs", default=None, help="fronts all_hold_pairs.csv: the answer without a gain rule"
             )
+        if name == "one-change":
+            p.add_argument("--claims", required=True)
+            p.add_argument("--design", required=True)
+            p.add_argument("--joint", required=True, help="joint.json of analyse: its central all-hold point")
+            p.add_argument(
+                "--choices", nargs="+", default=["control.adaptation_rate"], help="choices whose band is searched"
+            )
+            p.add_argument("--grid", type=int, default=None, help="band grid per range (default multiverse.flip_grid)")
+            p.add_argument("--bisections", type=int, default=None, help="default multiverse.band_bisections")
+            p.add_argument("--outdir", required=True, help="one_change.csv, one_change_steps.csv, one_change.json")
+            p.add_argument("--variant", required=True, help="where to write the minimal all_claims_hold.yaml")
     return ap
+
+
+def _one_change(args, cfg, choices) -> None:
+    """The band of each --choices value and the minimal all-claims variant (issue 30.7)."""
+    from .multiverse_analysis import (
+        band_sentence,
+        claim_pairs,
+        comparative_doc,
+        one_change,
+        one_change_summary,
+        variant_sentence,
+        write_minimal_variant,
+    )
+
+    mv = cfg["multiverse"]
+    doc = comparative_doc(args.claims)
+    pairs = claim_pairs(doc)
+    design = read_design(args.design, choices)
+    with reading(args.joint, "multiverse joint JSON"):
+        joint = json.loads(read_text(args.joint, "--joint", what="multiverse joint JSON", empty=False))
+        central = joint.get("central")
+        if central is not None and not (0 <= int(central["design_point"]) < len(design)):
+            raise ValueError(
+                f"central design_point {central['design_point']} outside the design's {len(design)} points"
+            )
+    start_u = None if central is None else design[int(central["design_point"])]
+    grid = int(args.grid if args.grid is not None else mv["flip_grid"])
+    bis = int(args.bisections if args.bisections is not None else mv.get("band_bisections", mv["flip_bisections"]))
+    result = one_change(cfg, choices, doc, start_u, _resolution(args.resolution), args.choices, grid, bis)
+    start = None if central is None else {"design_point": int(central["design_point"]), "distance": central["distance"]}
+    summary = one_change_summary(cfg, choices, result, pairs, start, grid, bis)
+    summary["band_sentence"] = band_sentence(summary)
+    summary["variant_sentence"] = variant_sentence(summary)
+    out = Path(args.outdir)
+    write_csv(out / "one_change.csv", result["band_rows"])
+    write_csv(out / "one_change_evaluations.csv", result["evaluations"])
+    steps = result["minimal"]["steps"] if result["minimal"] is not None else []
+    if steps:
+        write_csv(out / "one_change_steps.csv", steps)
+    else:  # no all-hold point, or nothing to revert: the header alone
+        atomic_write_text(out / "one_change_steps.csv", "pass,key,all_hold,reverted,inert\n")
+    if result["minimal"] is not None:
+        header = [
+            "A FINDING, NOT THE DEFAULT. Generated by afhsm multiverse one-change from results/multiverse/one_change.json",
+            "(the README and the report state the same sentence from that file):",
+            *_wrap(summary["variant_sentence"]),
+            "Use: snakemake --cores 2 --configfile config/variants/all_claims_hold.yaml",
+            "",
+        ]
+        write_minimal_variant(args.variant, cfg, choices, result, pairs, header)
+    else:
+        atomic_write_text(args.variant, f"# {summary['variant_sentence']}\n{{}}\n")
+    atomic_write_text(out / "one_change.json", json.dumps(summary, indent=2, default=str) + "\n")
+
+
+def _wrap(text: str, width: int = 100) -> list[str]:
+    import textwrap
+
+    return textwrap.wrap(text, width)
 
 
 def _plan_bounds(args, n: int):
@@ -127,7 +199,7 @@ def main(argv=None) -> int:
     for out in (getattr(args, "out", None), getattr(args, "plan", None) if args.cmd == "design" else None):
         if out:  # before the runs, not after them
             check_output(out)
-    if args.cmd == "analyse":
+    if args.cmd in ("analyse", "one-change"):
         check_output(args.outdir, folder=True)
         check_output(args.variant)
     cfg = load_config(args.config)
@@ -169,6 +241,8 @@ def main(argv=None) -> int:
         doc, res = comparative_doc(args.claims), _resolution(args.resolution)
         rows = flip_points(cfg, choices, doc, mv, args.part, args.parts, resolution=res)
         write_csv(args.out, rows) if rows else atomic_write_text(args.out, FLIP_HEADER)
+    elif args.cmd == "one-change":
+        _one_change(args, cfg, choices)
     else:
         from .multiverse_analysis import analyse
 
