@@ -271,7 +271,7 @@ def test_helpers():
     assert F._error_unit(0.035, False) == ("mm", 1e3)
     assert F._error_unit(2e-5, False)[0] == "µm"
     assert F._error_unit(45.0, True) == ("deg", 1.0)
-    assert F._error_unit(0.02, True)[0] == "mdeg"
+    assert F._error_unit(0.02, True) == ("deg", 1.0)  # heading always in deg: Figs 9 and 19 in one unit
     y = np.array([1.0, -1.0] * 50)
     np.testing.assert_allclose(F.moving_mean(y, 11)[5:-5], (-y / 11)[5:-5])
     assert F.moving_mean(np.ones(7), 5).tolist() == [1.0] * 7
@@ -595,10 +595,10 @@ def test_fig14_sentence_reads_the_verdict_tie_and_not_reproduced():
     # the XY figure reads both axes of the claim
     s = F.agreement_sentence("xy", None, sm, af, verdicts=[tie])
     assert s.startswith("Disagrees") and "X error" in s and "Y error" in s
-    # heading: rad shown in mdeg
+    # heading: rad shown in deg, the one unit of the heading figures
     head = _verdict("errors-heading", {"rmse_theta": (2.4550e-4, 2.4086e-4, False, 8e-5)}, "REPRODUCED")
     s = F.agreement_sentence("error", "theta", sm, af, verdicts=[head])
-    assert s.startswith("Agrees") and "13.8 mdeg" in s and "14.1 mdeg" in s
+    assert s.startswith("Agrees") and "0.0138 deg" in s and "0.0141 deg" in s
     # no verdict of the figure's metric: the figure's own comparison, and it says so
     s = F.agreement_sentence(spec.kind, spec.axis, sm, af, verdicts=[head])
     assert s.startswith("Disagrees") and "own comparison" in s

@@ -37,10 +37,12 @@ EQ55_STYLE = {"color": "0.55", "alpha": 0.28, "lw": 0}
 
 FORMATS = ("png", "pdf")
 FIGSIZE = (7.0, 4.5)  # in
-FIGSIZE_POSE = (8.0, 4.5)  # main panel + zoom panel
+# at most 7.9 in wide: the report's image column in an 800 px window is 763 CSS px (7.95 in at
+# 96 px/in, afhsm.render.style.REPORT_WIDTH_PX), so a wider figure is shrunk and its 8 pt text with it
+FIGSIZE_POSE = (7.9, 4.5)  # main panel + zoom panel
 FIGSIZE_ERROR = (7.0, 5.6)  # two panels
-FIGSIZE_TAU = (8.0, 4.5)  # main panel + 1 kHz zoom panel
-FIGSIZE_WHEEL = (8.0, 6.0)  # four wheels
+FIGSIZE_TAU = (7.9, 4.5)  # main panel + 1 kHz zoom panel
+FIGSIZE_WHEEL = (7.9, 6.0)  # four wheels
 #: moving mean / envelope of the torques (computed at 1 kHz by afhsm run) and running max of |e|, s
 MEAN_WINDOW_S = _fullrate.MEAN_WINDOW_S
 #: length of the 1 kHz zoom panel of the torque figures, s (the first part of the NPZ's

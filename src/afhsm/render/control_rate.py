@@ -27,7 +27,7 @@ PANELS = (
     ("rmse_x", "RMS x error (m)"),
     ("rmse_y", "RMS y error (m)"),
     ("rmse_theta", "RMS heading error (rad)"),
-    ("tv_x", "total variation of τ_x (N)"),
+    ("tv_x", r"total variation of $\tau_x$ (N)"),
 )
 #: the controllers as in every figure (afhsm.render.style.CONTROLLER_STYLE): colour, grey value, line
 #: style and marker tell them apart
@@ -42,15 +42,21 @@ def render(rows, default_rate: float | None = None):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-    from .style import decade_ticks, style_context
+    from .style import FIG_WIDTH_IN, decade_ticks, style_context
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     fits = slopes(rows)
     with style_context():
-        fig, axes = plt.subplots(len(scenarios), len(PANELS), figsize=(11.5, 4.0 * len(scenarios)), squeeze=False)
+        # two panels across the report's column (style.FIG_WIDTH_IN): a scenario's four metrics in
+        # two rows, the scenarios one under the other
+        per_row = 2
+        n_rows = -(-len(PANELS) // per_row)
+        fig, axes = plt.subplots(
+            n_rows * len(scenarios), per_row, figsize=(FIG_WIDTH_IN, 3.5 * n_rows * len(scenarios) + 1.0), squeeze=False
+        )
         for i, sc in enumerate(scenarios):
             for j, (m, label) in enumerate(PANELS):
-                ax = axes[i][j]
+                ax = axes[i * n_rows + j // per_row][j % per_row]
                 for ctl, st in STYLE.items():
                     mine = sorted(
                         (r for r in rows if r["scenario"] == sc and r["controller"] == ctl), key=lambda r: r["rate_hz"]
@@ -83,14 +89,14 @@ def render(rows, default_rate: float | None = None):
                 decade_ticks(ax.yaxis, *ax.get_ylim())
                 ax.set_xlabel("control rate (Hz)")
                 ax.set_ylabel(label)
-                ax.set_title(f"{sc}: {m}")
+                ax.set_title(f"{sc}: {label.split(' (')[0]}", fontsize=9.5)
                 # below the panel: inside, it covered data
                 ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.25), fontsize=8, frameon=False)
         fig.suptitle(
-            "Errors and effort against the control rate (fair gains fixed; dotted line: the configured rate)\n"
-            "The rate defines the sampled-data controller: a physical choice, not a numerical tolerance"
+            "Errors and effort against the control rate\n(fair gains fixed; dotted line: the configured rate)\n"
+            "The rate defines the sampled-data controller:\na physical choice, not a numerical tolerance"
         )
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0, 1, 0.985))
     return fig
 
 

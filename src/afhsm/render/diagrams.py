@@ -59,7 +59,7 @@ from .. import _libm
 from .._cli import command
 from .._io import check_output
 from ..model import RobotParams, input_matrix
-from .style import save_atomic, style_context
+from .style import FIG_WIDTH_IN, save_atomic, style_context
 
 __all__ = [
     "FIG1_TITLE",
@@ -306,8 +306,10 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
     sa = max(p.r, 0.2 * p.d)  # size of the small annotations
 
     with style_context():
-        fig = _new_figure((8.6, 8.9))
-        ax = fig.add_axes([0.01, 0.235, 0.98, 0.71])
+        # the report column's width at 800 px (style.FIG_WIDTH_IN): the report shows every text at its
+        # own size; the notes beneath wrapped to it
+        fig = _new_figure((FIG_WIDTH_IN, 9.8))
+        ax = fig.add_axes([0.01, 0.265, 0.98, 0.685])
         ax.set_aspect("equal")
         ax.set_axis_off()
         ax.set_xlim(-0.25 * extent, 3.75 * extent)
@@ -463,7 +465,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         )
 
         # --- captions: title, parameters, conventions
-        fig.text(0.5, 0.975, FIG1_TITLE, ha="center", va="top", fontsize=11.5, weight="bold")
+        fig.text(0.5, 0.98, FIG1_TITLE, ha="center", va="top", fontsize=10.5, weight="bold")
         scale_note = f"$W_1$ offset drawn $\\times${ls} ($l$ not to scale)" if ls > 1 else "$W_1$ offset to scale"
         params_txt = (
             f"RobotParams (config/config.yaml = Table 2):  $r$ = {_num(p.r)} m,  $d$ = {_num(p.d)} m,  "
@@ -472,22 +474,23 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
             f"$\\psi$ = {math.degrees(p.psi):g}°;  example heading $\\theta_w$ = {theta_deg:g}°.\n"
             f"To scale except: {scale_note}; wheel width ({_WHEEL_WIDTH:g} $r$) illustrative."
         )
-        fig.text(0.035, 0.222, params_txt, ha="left", va="top", fontsize=8.6, linespacing=1.6)
+        fig.text(0.035, 0.262, params_txt, ha="left", va="top", fontsize=8.6, linespacing=1.6)
         notes = (
-            "•  $W_1$ = platform centre of mass at body offset $(-l,-l)$, so $|WW_1| = \\sqrt{2}\\,l$: this is what "
-            "$I_{13} = m_2 l(\\sin\\theta_w+\\cos\\theta_w)$,\n"
-            "    $I_{23} = m_2 l(\\sin\\theta_w-\\cos\\theta_w)$ and the $m_2\\,2l^2$ of $I_{33}$ (Eq 3) imply "
-            "(Table 1 calls $l$ the W–W$_1$ distance).\n"
-            "•  Row $i$ of $T(w)$ (Eq 5): force $\\sqrt{2}\\,\\tau_i/r$ along the contact roller axis (a ±45° body "
-            "diagonal, drawn as the roller lines, 45° to\n"
-            "    the wheel plane) and moment $-\\sqrt{2}\\,d\\sin(\\pi/4-\\psi)\\,\\tau_i/r$ about $W$. "
-            "A wheel at distance $d$ gives that moment when the angle between\n"
-            "    its radius and its roller axis is $\\pi/4-\\psi$: for the code's $\\psi = 0$ the wheels sit on the "
-            "body axes and the lever arm is $d$\n"
-            "    ($\\psi = -45°$ would be the square layout). Wheel planes drawn at +45° to the roller axis "
-            "(tangential for ψ = 0); Eq (5) leaves them free."
+            "•  $W_1$ = platform centre of mass at body offset $(-l,-l)$, so $|WW_1| = \\sqrt{2}\\,l$: this is what\n"
+            "    $I_{13} = m_2 l(\\sin\\theta_w+\\cos\\theta_w)$, $I_{23} = m_2 l(\\sin\\theta_w-\\cos\\theta_w)$ "
+            "and the $m_2\\,2l^2$ of $I_{33}$ (Eq 3)\n"
+            "    imply (Table 1 calls $l$ the W–W$_1$ distance).\n"
+            "•  Row $i$ of $T(w)$ (Eq 5): force $\\sqrt{2}\\,\\tau_i/r$ along the contact roller axis (a ±45° body\n"
+            "    diagonal, drawn as the roller lines, 45° to the wheel plane) and moment\n"
+            "    $-\\sqrt{2}\\,d\\sin(\\pi/4-\\psi)\\,\\tau_i/r$ about $W$. "
+            "A wheel at distance $d$ gives that moment when the angle\n"
+            "    between its radius and its roller axis is $\\pi/4-\\psi$: for the code's $\\psi = 0$ the wheels "
+            "sit on the\n"
+            "    body axes and the lever arm is $d$ ($\\psi = -45°$ would be the square layout). Wheel planes "
+            "drawn\n"
+            "    at +45° to the roller axis (tangential for ψ = 0); Eq (5) leaves them free."
         )
-        fig.text(0.035, 0.142, notes, ha="left", va="top", fontsize=8.3, linespacing=1.55)
+        fig.text(0.035, 0.19, notes, ha="left", va="top", fontsize=8.3, linespacing=1.55)
 
     fig.geometry = {
         "W": W,

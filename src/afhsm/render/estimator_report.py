@@ -72,8 +72,12 @@ def _draw_estimator_figure(plt, meta, data):
     sc = meta["scenario"]
     paper, scaled = data["afhsm/none"], data["afhsm/error_scale"]
     t = paper["t"]
-    fig, axes = plt.subplots(3, 2, figsize=(11.5, 9.6), sharex=True)
+    from .style import FIG_WIDTH_IN
+
+    # the report column's width (style.FIG_WIDTH_IN); legends above each column, labels in mathtext
+    fig, axes = plt.subplots(3, 2, figsize=(FIG_WIDTH_IN, 10.8), sharex=True)
     names = ("x", "y", "θ")
+    sub = ("x", "y", r"\theta")
     for i in range(3):
         ax = axes[i, 0]
         ax.fill_between(
@@ -82,7 +86,7 @@ def _draw_estimator_figure(plt, meta, data):
             paper["lambda_o_max"][:, i],
             color="0.8",
             lw=0,
-            label="λ_o envelope (1 kHz, 10 ms min–max; clipped)",
+            label="$\\lambda_o$ envelope (10 ms min–max\nof 1 kHz; clipped)",
         )
         ax.plot(
             t,
@@ -90,7 +94,7 @@ def _draw_estimator_figure(plt, meta, data):
             color="k",
             lw=1.0,
             zorder=2,
-            label=f"λ_o, {meta['moving_mean_s']:g} s moving mean (1 kHz)",
+            label=f"$\\lambda_o$, {meta['moving_mean_s']:g} s moving mean (1 kHz)",
         )
         for lab, d in (("afhsm/none", paper), ("afhsm/error_scale", scaled)):
             st = _VARIANT[lab]
@@ -101,7 +105,7 @@ def _draw_estimator_figure(plt, meta, data):
                 ls=st["ls"],
                 lw=st["lw"],
                 zorder=st["zorder"],
-                label=f"λ̂, {st['name']}",
+                label=f"$\\hat\\lambda$, {st['name']}",
             )
         ax.plot(
             t,
@@ -110,7 +114,7 @@ def _draw_estimator_figure(plt, meta, data):
             lw=1.3,
             ls=":",
             zorder=5,
-            label="η|ψ̄|² ∫S2 dt (integral action, paper's)",
+            label=r"$\eta|\bar\psi|^2\int S_2\,dt$ (integral action)",
         )
         lo, hi = np.percentile(paper["lambda_o_mov"][:, i], [0.5, 99.5])
         both = np.concatenate([paper["lambda_hat"][:, i], scaled["lambda_hat"][:, i], [lo, hi]])
@@ -128,13 +132,13 @@ def _draw_estimator_figure(plt, meta, data):
                 ls=st["ls"],
                 lw=st["lw"] - 0.6,
                 zorder=st["zorder"],
-                label=f"|λ_o − λ̂| (10 ms max of 1 kHz), {st['name']}",
+                label=f"$|\\lambda_o - \\hat\\lambda|$, {st['name']}",
             )
-        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label="γ (the switching gain)")
+        ax.axhline(paper["gamma"][i], color="k", ls="-.", lw=1.2, label=r"$\gamma$ (the switching gain)")
         ax.text(
             0.01,
             paper["gamma"][i],
-            f"γ_{names[i]} = {paper['gamma'][i]:.3g}",
+            f"$\\gamma_{{{sub[i]}}}$ = {paper['gamma'][i]:.3g}",
             transform=ax.get_yaxis_transform(),
             ha="left",
             va="bottom",
@@ -143,21 +147,36 @@ def _draw_estimator_figure(plt, meta, data):
         for v in meta["intervals"]:
             if v["controller"] == "afhsm/none" and v["axis"] == AXES[i]:
                 ax.axvspan(v["t0"], max(v["t1"], v["t0"] + 0.2), color="#CC79A7", alpha=0.3, lw=0)
-        ax.axvspan(np.nan, np.nan, color="#CC79A7", alpha=0.3, label="Eq (55) fails (paper's memberships)")
+        ax.axvspan(np.nan, np.nan, color="#CC79A7", alpha=0.3, label="Eq (55) fails\n(paper's memberships)")
         ax.set_ylim(0.0, 1.25 * max(paper["gamma"][i], paper["gap_max"][:, i].max()))
         ax.set_ylabel(f"{names[i]}: {UNITS[i]}")
         ax.grid(alpha=0.3)
     for col, title in enumerate(
-        ("Fuzzy estimate λ̂ against the lumped uncertainty λ_o", "Eq (55) on what the controller faces: γ > |λ_o − λ̂|")
+        (
+            "Fuzzy estimate $\\hat\\lambda$ against\nthe lumped uncertainty $\\lambda_o$",
+            "Eq (55) on what the controller faces:\n"
+            r"$\gamma > |\lambda_o - \hat\lambda|$ (10 ms max of 1 kHz)",
+        )
     ):
-        axes[0, col].set_title(title, fontsize=10, pad=6)
+        # the column's title heads its legend, both above the panel (a title above a legend of
+        # fixed offset overlapped it once the title took two lines)
         h, lab = axes[0, col].get_legend_handles_labels()
         axes[0, col].legend(
-            h, lab, fontsize=8.5, loc="lower left", bbox_to_anchor=(0.0, 1.11), ncol=1, frameon=False, borderaxespad=0
+            h,
+            lab,
+            title=title,
+            title_fontsize=10,
+            alignment="left",
+            fontsize=8.5,
+            loc="lower left",
+            bbox_to_anchor=(0.0, 1.02),
+            ncol=1,
+            frameon=False,
+            borderaxespad=0,
         )
     for ax in axes[-1]:
         ax.set_xlabel("Time (s)")
-    fig.suptitle(f"{sc}, AFHSM: estimator diagnostics (an addition to the paper's figures)", fontsize=11)
+    fig.suptitle(f"{sc}, AFHSM: estimator diagnostics\n(an addition to the paper's figures)", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
     return fig
 

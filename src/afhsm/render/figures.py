@@ -274,8 +274,30 @@ def _legend_above(ax, ncol, handles=None, labels=None):
     )
 
 
+#: the symbols of the figure titles (afhsm.render.catalog, plain text where the report's HTML
+#: captions use them) in mathtext on the figure: no raw underscores
+_MATH_TITLE = (
+    ("τ_1-τ_4", r"$\tau_1$–$\tau_4$"),
+    ("±τ_max", r"$\pm\tau_\mathrm{max}$"),
+    ("τ_X", r"$\tau_X$"),
+    ("τ_Y", r"$\tau_Y$"),
+    ("τ_θ", r"$\tau_\theta$"),
+)
+
+
+def _math_title(text: str) -> str:
+    """``text`` with the symbols of :data:`_MATH_TITLE` in mathtext."""
+    for plain, math_ in _MATH_TITLE:
+        text = text.replace(plain, math_)
+    return text
+
+
 def _title(fig, spec: FigureSpec):
-    fig.suptitle("\n".join(textwrap.wrap(spec.title, 84)), fontsize=11, y=0.985)
+    title = spec.title
+    if getattr(fig, "_limit_off_scale", False):  # the wheel figure whose limit lies off scale: no promise of it
+        title = title.replace(" with the limit ±τ_max", "; the limit ±τ_max is off scale, named in each panel")
+    # wrapped to the figure's width at 11 pt (about 10.6 characters per inch)
+    fig.suptitle("\n".join(textwrap.wrap(_math_title(title), int(10.6 * fig.get_figwidth()))), fontsize=11, y=0.985)
 
 
 def _new_figure(size):
@@ -552,7 +574,8 @@ def _draw_pose(fig, spec, data, styles):
     h.append(ax.add_patch(Rectangle((bx, by), bw, bh, fill=False, ec="black", lw=1.2, zorder=8)))
     lab.append("zoom window (right)")
     _legend_above(ax, ncol=len(h), handles=h, labels=lab)
-    axz = fig.add_axes([0.775, 0.11, 0.21, 0.72])
+    # ticks and label on the right: the zoom panel has its own y scale, named like the main one's
+    axz = fig.add_axes([0.735, 0.11, 0.175, 0.72])
     axz.ticklabel_format(useOffset=False)
     for k, c in enumerate(ctrl):
         tc = data[c]["t"]
@@ -572,6 +595,9 @@ def _draw_pose(fig, spec, data, styles):
     axz.set_xlim(t0, t1)
     axz.set_ylim(lo - padv, hi + padv)
     _style_inset(axz)
+    axz.yaxis.tick_right()
+    axz.yaxis.set_label_position("right")
+    axz.set_ylabel(ylab.replace("Heading angle θ", "θ"))
     axz.set_xlabel("Time (s)")
     unit, f = _error_unit(emax, axis == "theta")
     after = f" for t ≥ {settled:.3g} s" if settled > 0 else ""
@@ -899,7 +925,8 @@ def _draw_wheel(fig, spec, data, styles):
     on_scale = tmax <= LIMIT_ON_SCALE * peak
     lim = 1.12 * (max(tmax, peak) if on_scale else max(peak, 1e-12))
     first = data[ctrl[0]]
-    limit_label = f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)"
+    limit_label = rf"$\pm\tau_\mathrm{{max}}$ = {tmax:g} N·m (control.tau_wheel_max)"
+    fig._limit_off_scale = not on_scale  # read by _title
     axes = []
     for i in range(4):
         r, col = divmod(i, 2)

@@ -26,6 +26,7 @@ from .._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
 from .style import (  # noqa: E402
     CONTROLLER_STYLE,
+    FIG_WIDTH_IN,
     decade_ticks,
     diverging_cmap,
     save_atomic,
@@ -53,12 +54,14 @@ def _save(fig, path) -> Path:
     return path
 
 
-#: scenarios in every robustness figure: colour, line style and marker (Okabe-Ito, greyscale-distinct)
+#: scenarios in every robustness figure: colour, line style and marker (Okabe-Ito, greyscale-distinct).
+#: Not blue and orange: the sensitivity figure gives those to the sign of mu (multiverse_report), and
+#: not the controllers' vermillion / sky blue (style.CONTROLLER_STYLE)
 _SC_STYLE = (
-    {"color": "#0072B2", "ls": "-", "marker": "o"},
-    {"color": "#E69F00", "ls": "--", "marker": "s"},
-    {"color": "#009E73", "ls": "-.", "marker": "^"},
-    {"color": "#CC79A7", "ls": ":", "marker": "D"},
+    {"color": "#009E73", "ls": "-", "marker": "o"},
+    {"color": "#CC79A7", "ls": "--", "marker": "s"},
+    {"color": "#000000", "ls": "-.", "marker": "^"},
+    {"color": "#F0E442", "ls": ":", "marker": "D"},
 )
 
 #: paper_check's claims file, whose ``kind`` tells the comparative claims from the consistency checks
@@ -98,7 +101,7 @@ def hold_figure(agg: list[dict], cfg: dict, path, kinds: dict | None = None) -> 
     ]
     drawn = [(title, [c for c in members if c not in flat]) for title, members in groups]
     drawn = [(title, members) for title, members in drawn if members]
-    ncol = 3
+    ncol = 2  # two panels across the report's 7.9 in column (REPORT_WIDTH_PX)
     rows = [
         (title if i == 0 else "", members[i : i + ncol])
         for title, members in drawn
@@ -106,10 +109,10 @@ def hold_figure(agg: list[dict], cfg: dict, path, kinds: dict | None = None) -> 
     ]
     u_design = 100 * float(cfg["uncertainty"])
     with style_context():
-        height = 3.0 * len(rows) + 2.4
-        fig = plt.figure(figsize=(11, height))
-        top, bottom = 1 - 1.25 / height, 1.3 / height
-        gs = fig.add_gridspec(len(rows), ncol, top=top, bottom=bottom, left=0.09, right=0.98, hspace=0.95, wspace=0.12)
+        height = 3.0 * len(rows) + 2.6
+        fig = plt.figure(figsize=(FIG_WIDTH_IN, height))
+        top, bottom = 1 - 1.45 / height, 1.5 / height
+        gs = fig.add_gridspec(len(rows), ncol, top=top, bottom=bottom, left=0.12, right=0.98, hspace=0.95, wspace=0.12)
         first = None
         for i, (title, members) in enumerate(rows):
             for j, claim in enumerate(members):
@@ -174,10 +177,16 @@ def hold_figure(agg: list[dict], cfg: dict, path, kinds: dict | None = None) -> 
                     f"(not drawn): {', '.join(always)} (at least {n_min} draws per level; 95 % Wilson lower "
                     f"bound ≥ {lo_min:.2f})."
                 )
-        fig.text(0.012, 0.1 / height, "\n".join(textwrap.fill(n, 150) for n in notes), fontsize=9, va="bottom")
+        fig.text(
+            0.012,
+            0.1 / height,
+            "\n".join(textwrap.fill(n, 105, break_on_hyphens=False) for n in notes),
+            fontsize=9,
+            va="bottom",
+        )
         fig.suptitle(
-            "Robustness: fraction of the Monte Carlo plant draws in which each claim holds, against the "
-            f"uncertainty level\n(95 % Wilson intervals; controllers designed for u = {u_design:.0f} %, dotted)",
+            "Robustness: fraction of the Monte Carlo plant draws in which each claim\nholds, against the "
+            f"uncertainty level (95 % Wilson intervals; controllers\ndesigned for u = {u_design:.0f} %, dotted)",
             fontsize=10.5,
             y=1 - 0.08 / height,
             va="top",
@@ -192,10 +201,13 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
     levels = sorted({float(r["u"]) for r in rows})
     scenarios = _scenarios(cfg, {r["scenario"] for r in rows})
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.8), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(FIG_WIDTH_IN, 7.2), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (metric, label) in enumerate(
-                (("rmse_pos", "RMS position error (m)"), ("energy", "control energy ∫‖τ_wheel‖²dt (N² m² s)"))
+                (
+                    ("rmse_pos", "RMS position error (m)"),
+                    ("energy", "control energy\n" r"$\int\Vert\tau_\mathrm{wheel}\Vert^2\,dt$ (N² m² s)"),
+                )
             ):
                 ax = axes[i, j]
                 lo, hi = math.inf, 0.0
@@ -241,7 +253,7 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
                     decade_ticks(ax.yaxis, *ax.get_ylim())
                 ax.set(xlabel="plant uncertainty level u (%)", ylabel=label, title=f"{sc}")
                 ax.grid(alpha=0.3, which="both")
-        fig.suptitle("Monte Carlo: error and energy distributions per controller (draws that finished)", fontsize=10.5)
+        fig.suptitle("Monte Carlo: error and energy distributions per controller\n(draws that finished)", fontsize=10.5)
         fig.tight_layout()
         return _save(fig, path)
 
@@ -263,7 +275,7 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
     scenarios = _scenarios(cfg, {r["scenario"] for r in rows})
     cmap = diverging_cmap()
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 7.8), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(FIG_WIDTH_IN, 8.4), squeeze=False)
         for j, sc in enumerate(scenarios):
             for i, (key, label) in enumerate(
                 (("rmse_pos_ratio", "RMS position error AFHSM / SM"), ("energy_ratio", "control energy AFHSM / SM"))
@@ -283,13 +295,15 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                 ax.set_xticks(range(len(scales)), [f"{s:g}" for s in scales])
                 ax.set_yticks(range(len(rates)), [f"{e:g}" for e in rates])
                 ax.set(
-                    xlabel="AFHSM switching gain / its Eq (55) design value",
+                    xlabel="AFHSM switching gain /\nits Eq (55) design value",
                     ylabel="adaptation rate η (1/s²)",
-                    title=f"{sc}: {label}",
+                    title=f"{sc}:\n{label}",
                 )
-                fig.colorbar(im, ax=ax, label="log10 ratio\n(blue: AFHSM lower, claim holds;\norange: SM lower)")
+                fig.colorbar(
+                    im, ax=ax, label=r"$\log_{10}$ ratio (blue: AFHSM lower," "\nclaim holds; orange: SM lower)"
+                )
         fig.suptitle(
-            "Gain sensitivity: where AFHSM beats SM (SM at its designed gain; "
+            "Gain sensitivity: where AFHSM beats SM (SM at its designed gain;\n"
             f"paper setting: scale 1, η = {cfg['control']['adaptation_rate']:g})",
             fontsize=10.5,
         )
@@ -312,7 +326,11 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
     scenarios = scenario_order(cfg)  # scenario 1 first
     axis_style = (("x", "#0072B2"), ("y", "#E69F00"), ("θ", "#CC79A7"))
     with style_context():
-        fig, axes = plt.subplots(len(scenarios), 2, figsize=(11, 3.9 * len(scenarios) + 0.6), squeeze=False)
+        # one column at the report's width: per scenario the V panel, then the Eq (55) panel
+        fig, flat = plt.subplots(
+            2 * len(scenarios), 1, figsize=(FIG_WIDTH_IN, 3.6 * 2 * len(scenarios) + 0.8), squeeze=False
+        )
+        axes = flat.reshape(len(scenarios), 2)
         for i, sc in enumerate(scenarios):
             ax = axes[i, 0]
             lo, hi = math.inf, 0.0
@@ -334,7 +352,7 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
             ax.set(
                 xlabel="Time (s)",
                 ylabel="V (Eq 46), max over 0.5 s",
-                title=f"{sc}: Lyapunov function (SM: S1ᵀS1 + S2ᵀS2; AFHSM: with the trace term)",
+                title=f"{sc}: Lyapunov function (SM: $S_1^T S_1 + S_2^T S_2$; AFHSM: with the trace term)",
             )
             ax.set_title(ax.get_title(), fontsize=9)
             ax.grid(alpha=0.3, which="both")
@@ -350,28 +368,42 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
                     "afhsm/" + str(cfg["control"].get("membership_scaling", "none"))
                 ]
             for k, (a, c) in enumerate(axis_style):
+                m = {"x": "x", "y": "y", "θ": r"\theta"}[a]  # mathtext subscripts, no raw underscores
                 if est is None:
-                    ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.8, label=f"|e_d,{a}|")
+                    ax.semilogy(d["t"], np.abs(d["e_d"][:, k]) + 1e-12, color=c, lw=0.8, label=f"$|e_{{d,{m}}}|$")
                 else:
                     ax.semilogy(
-                        est["t"], est["e_d_max"][:, k] + 1e-12, color=c, lw=0.8, ls=":", label=f"|e_d,{a}| (Eq 55)"
+                        est["t"],
+                        est["e_d_max"][:, k] + 1e-12,
+                        color=c,
+                        lw=0.8,
+                        ls=":",
+                        label=f"$|e_{{d,{m}}}|$ (Eq 55)",
                     )
                     ax.semilogy(
-                        est["t"], est["gap_max"][:, k] + 1e-12, color=c, lw=1.0, label=f"|λ_o,{a} − λ̂_{a}| (faced)"
+                        est["t"],
+                        est["gap_max"][:, k] + 1e-12,
+                        color=c,
+                        lw=1.0,
+                        label=f"$|\\lambda_{{o,{m}}} - \\hat\\lambda_{{{m}}}|$ (faced)",
                     )
-                ax.axhline(gamma[k], color=c, ls="--", lw=1.4, label=f"γ_{a} = {gamma[k]:.3g}")
-            what = "γ > |e_d| along the AFHSM run" if est is None else "γ, |e_d|, |λ_o − λ̂|, AFHSM (10 ms max of 1 kHz)"
+                ax.axhline(gamma[k], color=c, ls="--", lw=1.4, label=f"$\\gamma_{{{m}}}$ = {gamma[k]:.3g}")
+            what = (
+                r"$\gamma > |e_d|$ along the AFHSM run"
+                if est is None
+                else r"$\gamma$, $|e_d|$, $|\lambda_o - \hat\lambda|$, AFHSM (10 ms max of 1 kHz)"
+            )
             ax.set(xlabel="Time (s)", ylabel="m/s², rad/s²", title=f"{sc}: Eq (55): {what}")
             ax.set_title(ax.get_title(), fontsize=9)
             ax.grid(alpha=0.3, which="both")
             lo_r, hi_r = ax.get_ylim()
             decade_ticks(ax.yaxis, lo_r, hi_r)
-            ax.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+            ax.legend(fontsize=8.5, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
         fig.suptitle(
-            "Theory checked numerically: V(t) of SM and AFHSM, and the switching-gain condition of Eq (55) for AFHSM",
+            "Theory checked numerically: V(t) of SM and AFHSM, and the\nswitching-gain condition of Eq (55) for AFHSM",
             fontsize=10.5,
         )
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0, 1, 0.98))
         return _save(fig, path)
 
 
@@ -395,7 +427,7 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
         if not labelled or math.log10(v / labelled[-1]) >= 0.14:
             labelled.append(v)
     with style_context():
-        fig, axes = plt.subplots(2, len(scenarios), figsize=(11, 6.8), squeeze=False)
+        fig, axes = plt.subplots(2, len(scenarios), figsize=(FIG_WIDTH_IN, 7.4), squeeze=False)
         for j, sc in enumerate(scenarios):
             for var, (col, ls, mk) in _VARIANT_STYLE.items():
                 rs = sorted(
@@ -423,11 +455,11 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{v:g}" if v in labelled else ""))
                 lo_r, hi_r = ax.get_ylim()
                 decade_ticks(ax.yaxis, lo_r, hi_r)
-                ax.set(xlabel="wheel-torque limit τ_max (N m)", ylabel=lab, title=f"{sc}")
+                ax.set(xlabel=r"wheel-torque limit $\tau_\mathrm{max}$ (N m)", ylabel=lab, title=f"{sc}")
                 ax.grid(alpha=0.3, which="both")
             axes[0, j].plot([], [], "x", color="k", ms=9, mew=2, label="diverged (stopped)")
             axes[0, j].legend(fontsize=8.5)
-        fig.suptitle("Saturation stress: tighter wheel-torque limits, with and without anti-windup", fontsize=10.5)
+        fig.suptitle("Saturation stress: tighter wheel-torque limits,\nwith and without anti-windup", fontsize=10.5)
         fig.tight_layout()
         return _save(fig, path)
 
@@ -480,7 +512,9 @@ def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = Non
     cmap = plt.get_cmap("cividis")
     norm = Normalize(0, len(claims))
     with style_context():
-        fig, axes = plt.subplots(1, 2, figsize=(11.5, 6.6), squeeze=False)
+        # the two grids stacked, each the report column's width: the cells' 8 pt labels fit
+        fig, axes = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 11.0), squeeze=False)
+        axes = axes.T
         for ax, (grid, xk, yk, xl, yl) in zip(axes[0], grids, strict=True):
             rs = [r for r in rows if r["grid"] == grid]
             xs = sorted({float(r[xk]) for r in rs})
@@ -514,10 +548,10 @@ def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = Non
             key += "; consistency checks: " + ", ".join(f"{_SHORT.get(c, c)} = {c}" for c in checks)
         import textwrap
 
-        fig.text(0.5, 0.01, textwrap.fill(key, 130), ha="center", va="bottom", fontsize=9)
+        fig.text(0.5, 0.01, textwrap.fill(key, 95), ha="center", va="bottom", fontsize=9)
         fig.suptitle(
-            f"Gain sensitivity: how many of the {len(claims)} comparative claims hold in every scenario in each cell, "
-            "and which claims (−code) or consistency checks fail there",
+            f"Gain sensitivity: how many of the {len(claims)} comparative claims hold in every scenario\n"
+            "in each cell, and which claims (−code) or consistency checks fail there",
             fontsize=10,
         )
         fig.tight_layout(rect=(0, 0.07, 1, 1))

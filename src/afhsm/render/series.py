@@ -188,8 +188,8 @@ def _check_same_desired(data: dict, paths: dict) -> None:
 
 def _error_unit(peak: float, angular: bool):
     """(unit label, factor from m or deg) giving readable numbers for ``peak``."""
-    if angular:
-        return ("deg", 1.0) if peak >= 0.1 else ("mdeg", 1e3)
+    if angular:  # always deg: Figs 9 and 19 (and every caption) in one unit, whatever the peak
+        return "deg", 1.0
     if peak >= 0.1:
         return "m", 1.0
     if peak >= 1e-4:

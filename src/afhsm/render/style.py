@@ -16,7 +16,7 @@ The rules every figure keeps (tested on the drawn figures, ``tests/test_readabil
   their lines overlap): :data:`CONTROLLER_STYLE`, the same in every figure;
 * every text at least :data:`MIN_FONT_PT` at the size the report shows the figure
   (:func:`report_scale`: the report shows a PNG at its pixel size, shrunk to the
-  page column of :data:`REPORT_WIDTH_PX`), PNGs at :data:`DPI`;
+  image column of an 800 px window, :data:`REPORT_WIDTH_PX`, as Chromium measures it), PNGs at :data:`DPI`;
 * log and symlog axes tick every decade they show (:func:`decade_ticks`);
 * colour scales colour-blind safe (viridis / cividis, or the blue-orange
   :data:`DIVERGING` map), never red-green.
@@ -37,6 +37,7 @@ __all__ = [
     "CONTROLLER_STYLE",
     "DIVERGING",
     "DPI",
+    "FIG_WIDTH_IN",
     "MIN_FONT_PT",
     "PDF_RASTER_DPI",
     "REPORT_WIDTH_PX",
@@ -55,9 +56,15 @@ DPI = 150
 PDF_RASTER_DPI = 200  # torque bands are rasterised inside the PDF
 #: smallest text, pt, at the size the report shows a figure
 MIN_FONT_PT = 8.0
-#: width of the report's page column for images, CSS px (results/report.html: body max-width 1180 px,
-#: less the figure's padding and border); a wider PNG is shrunk to it
-REPORT_WIDTH_PX = 1150
+#: width of the report's image column, CSS px, in the narrowest window the report is read in (800 px):
+#: what Chromium shows (body padding .5em and the figure's padding and border taken off), measured by
+#: tests/test_readability.py::test_figure_text_in_chromium_at_800_px, which fails if the page's CSS
+#: moves it.  A wider PNG is shrunk to it.  (It was 1150 px, the column of a 1400 px window: a figure
+#: readable there showed 5.5-6.1 pt text at 800 px.)
+REPORT_WIDTH_PX = 763
+#: the widest figure, in, whose text the report shows at its own size in that column (763 px at
+#: 96 px/in is 7.95 in): the figures of the report are drawn this wide, with text of MIN_FONT_PT or more
+FIG_WIDTH_IN = 7.9
 #: CSS pixels per inch
 _CSS_PX_PER_IN = 96.0
 
@@ -85,24 +92,30 @@ def text_colour_on(rgba) -> str:
     return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
 
 
-def report_scale(fig) -> float:
+def report_scale(fig, shown_px: float | None = None) -> float:
     """How large the report shows ``fig`` relative to its own size (1 = the PDF's size).
 
-    The report shows a PNG of ``DPI`` at its pixel size (96 CSS px per inch), shrunk to
-    :data:`REPORT_WIDTH_PX`: a figure up to 7.6 in wide appears enlarged (x 1.56), a
-    figure wider than 12 in shrunk.
+    ``shown_px``: the width, CSS px, the browser shows the image at (as measured); by default
+    the report's: a PNG of ``DPI`` at its pixel size (96 CSS px per inch), shrunk to
+    :data:`REPORT_WIDTH_PX`: a figure up to 5.1 in wide appears enlarged (x 1.56), a wider
+    one shrunk (a 7.95 in figure shows its own size).
     """
     w_in = float(fig.get_figwidth())
-    return min(w_in * DPI, REPORT_WIDTH_PX) / (_CSS_PX_PER_IN * w_in)
+    if shown_px is None:
+        shown_px = min(w_in * DPI, REPORT_WIDTH_PX)
+    if not shown_px > 0:
+        raise ValueError(f"shown_px must be a positive width in CSS px, not {shown_px!r}")
+    return float(shown_px) / (_CSS_PX_PER_IN * w_in)
 
 
-def smallest_font(fig) -> tuple[float, str]:
+def smallest_font(fig, shown_px: float | None = None) -> tuple[float, str]:
     """``(size, text)`` of the smallest visible, non-empty text of the drawn ``fig``, pt at the
-    size the report shows it, never above its own size (the PDF): ``size * min(1, report_scale)``."""
+    size the report shows it (``shown_px`` CSS px wide, by default :func:`report_scale`'s),
+    never above its own size (the PDF): ``size * min(1, report_scale)``."""
     from matplotlib.text import Text
 
     fig.draw_without_rendering()
-    scale = min(1.0, report_scale(fig))
+    scale = min(1.0, report_scale(fig, shown_px))
     best = (math.inf, "")
     for t in fig.findobj(Text):
         if not t.get_visible() or not t.get_text().strip():
