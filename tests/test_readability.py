@@ -695,3 +695,22 @@ def test_figure_text_in_chromium_at_800_px(tmp_path, scenario_data, monkeypatch)
     assert max(shown.values()) == pytest.approx(S.REPORT_WIDTH_PX, abs=1.0), shown
     for fig in figs.values():
         plt.close(fig)
+
+
+def test_short_log_axes_are_labelled_plainly():
+    """Within one decade with no 1-2-3-5 inside, Matplotlib labels a log axis "2×10⁰", "3×10⁰":
+    decade_ticks labels a few round values plainly instead."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4, 3))
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [1.6, 4.4])
+    ax.set_yscale("log")
+    ax.set_ylim(1.6, 4.4)
+    fig.draw_without_rendering()
+    before = [t.get_text() for t in ax.get_yticklabels(minor=True) + ax.get_yticklabels() if t.get_text()]
+    assert any("times" in t for t in before), before  # the defect, as Matplotlib draws it
+    S.decade_ticks(ax.yaxis, 1.6, 4.4)
+    fig.draw_without_rendering()
+    after = [t.get_text() for t in ax.get_yticklabels(minor=True) + ax.get_yticklabels() if t.get_text()]
+    assert len(after) >= 2 and not any("times" in t or "10^" in t for t in after), after

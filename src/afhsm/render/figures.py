@@ -365,7 +365,9 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         "headlength": 5.0,
         "headaxislength": 4.5,
     }
-    groups = [(first["w_d"], first["t"], "black")] + [(data[c]["w"], data[c]["t"], styles[c]["color"]) for c in ctrl]
+    # one colour for every set of arrows, the legend's: each set lies on its own path, which tells them apart
+    arrow_colour = "0.2"
+    groups = [(first["w_d"], first["t"], arrow_colour)] + [(data[c]["w"], data[c]["t"], arrow_colour) for c in ctrl]
     picks = _arrow_indices([(w, tt) for w, tt, _ in groups], arrow, n_arrows)
     for (w, _tt, colour), i in zip(groups, picks, strict=True):
         th = w[i, 2]
@@ -373,8 +375,8 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     from matplotlib.lines import Line2D
 
     handles, labels = list(lines), [ln.get_label() for ln in lines]
-    handles.append(Line2D([], [], color="0.3", marker=r"$\rightarrow$", markersize=14, lw=0))
-    labels.append("heading θ (arrows)")
+    handles.append(Line2D([], [], color=arrow_colour, marker=r"$\rightarrow$", markersize=14, lw=0))
+    labels.append("heading θ on each path (arrows)")
     if waypoints is not None and len(waypoints):
         handles.append(
             ax.plot(
@@ -431,7 +433,18 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_aspect("equal", adjustable="box")
         _style_inset(ins)
         unit, f = _error_unit(emax, False)
-        ins.set_title(f"max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=MIN_FONT_PT, pad=3)
+        # the inset's title inside its box, on two lines (above it, it overhung the inset)
+        ins.text(
+            0.5,
+            0.96,
+            f"max |e| {emax * f:.3g} {unit}\n({styles[worst]['label']})",
+            transform=ins.transAxes,
+            ha="center",
+            va="top",
+            fontsize=MIN_FONT_PT,
+            zorder=10,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
+        )
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 

@@ -151,8 +151,11 @@ def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> 
 
     if linthresh is None:
         major, minor = side(lo, hi)
-        if len(major) < 2:  # less than a decade with no 1-2-3-5 inside: Matplotlib's own labels
-            return
+        if len(major) < 2:  # less than a decade with no 1-2-3-5 inside: a few round values, labelled
+            from matplotlib.ticker import MaxNLocator  # plainly (Matplotlib's own read "2×10⁰")
+
+            nice = [float(v) for v in MaxNLocator(4).tick_values(lo, hi) if lo <= v <= hi and v > 0]
+            major, minor = sorted(set(major) | set(nice)), []
     else:
         major, minor = [0.0], []
         if hi > linthresh:

@@ -40,7 +40,7 @@ SUMMARY_COLUMNS = (
     ("tau_rms_y", "τ_Y RMS", "N"),
     ("tau_rms_theta", "τ_θ RMS", "N m"),
     ("tau_peak_x", "τ_X peak", "N"),
-    ("energy", "∫‖τ_wheel‖² dt", "N² m² s"),
+    ("energy", "wheel ∫‖τ‖² dt", "N² m² s"),  # short words: the header breaks between them
     ("tv_x", "TV τ_X", "N"),
     ("work", "motor work", "J"),
     ("sat_frac", "saturated", "–"),
@@ -50,13 +50,25 @@ SUMMARY_COLUMNS = (
 EQUAL_GAIN_COLUMNS = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tau_rms_x", "tau_rms_theta", "energy", "tv_x")
 
 
+#: the units the report shows, from those of summary.csv: errors in mm and mrad, as the verdict and
+#: maxima tables show them (millimetre-scale errors read without leading zeros; one unit per
+#: quantity across the report's tables); the CSV keeps SI units
+_SHOWN_UNIT = {"m": ("mm", 1e3), "rad": ("mrad", 1e3)}
+
+
 def summary_table(rows) -> dict:
     """The summary table's data (``summary.html.j2``): ``rows`` of :func:`afhsm.study.tables.read_runs`
-    or of ``summary.csv``, each metric to four significant digits."""
+    or of ``summary.csv``, each metric to four significant digits, in the units of :data:`_SHOWN_UNIT`."""
+    shown = [_SHOWN_UNIT.get(unit, (unit, 1.0)) for _, _, unit in SUMMARY_COLUMNS]
     return {
-        "columns": [(label, unit) for _, label, unit in SUMMARY_COLUMNS],
+        "columns": [(label, u) for (_, label, _), (u, _f) in zip(SUMMARY_COLUMNS, shown, strict=True)],
         "rows": [
-            [r["scenario"], r["controller"], *(f"{float(r[k]):.4g}" for k, _, _ in SUMMARY_COLUMNS)] for r in rows
+            [
+                r["scenario"],
+                r["controller"],
+                *(f"{float(r[k]) * f:.4g}" for (k, _, _), (_u, f) in zip(SUMMARY_COLUMNS, shown, strict=True)),
+            ]
+            for r in rows
         ],
     }
 
