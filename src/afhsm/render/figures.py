@@ -295,9 +295,9 @@ def _math_title(text: str) -> str:
 def _title(fig, spec: FigureSpec):
     title = spec.title
     if getattr(fig, "_limit_off_scale", False):  # the wheel figure whose limit lies off scale: no promise of it
-        title = title.replace(" with the limit ±τ_max", "; the limit ±τ_max is off scale, named in each panel")
-    # wrapped to the figure's width at 11 pt (about 10.6 characters per inch)
-    fig.suptitle("\n".join(textwrap.wrap(_math_title(title), int(10.6 * fig.get_figwidth()))), fontsize=11, y=0.985)
+        title = title.replace(" with the limit ±τ_max", ", limit ±τ_max off scale")
+    # wrapped to the figure's width at 11 pt (about 12 characters per inch: 84 on the 7 in figures)
+    fig.suptitle("\n".join(textwrap.wrap(_math_title(title), int(12 * fig.get_figwidth()))), fontsize=11, y=0.985)
 
 
 def _new_figure(size):

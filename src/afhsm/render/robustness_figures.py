@@ -112,7 +112,7 @@ def hold_figure(agg: list[dict], cfg: dict, path, kinds: dict | None = None) -> 
         height = 3.0 * len(rows) + 2.6
         fig = plt.figure(figsize=(FIG_WIDTH_IN, height))
         top, bottom = 1 - 1.45 / height, 1.5 / height
-        gs = fig.add_gridspec(len(rows), ncol, top=top, bottom=bottom, left=0.12, right=0.98, hspace=0.95, wspace=0.12)
+        gs = fig.add_gridspec(len(rows), ncol, top=top, bottom=bottom, left=0.12, right=0.98, hspace=0.6, wspace=0.12)
         first = None
         for i, (title, members) in enumerate(rows):
             for j, claim in enumerate(members):
