@@ -203,10 +203,7 @@ def test_diagrams_are_readable_in_the_report():
         assert_readable(fig1, "fig01")
         assert overlapping_texts(fig2) == []
         assert texts_off_their_boxes(fig2) == []
-        # Fig 2 is readable at the 1150 px column of a 1400 px window, not yet at 800 px (11.9 in
-        # wide: 5.7 pt at 763 px; it needs a narrower layout): strict, so its fix removes this
-        assert S.smallest_font(fig2, shown_px=1150)[0] >= S.MIN_FONT_PT
-        assert S.smallest_font(fig2)[0] < S.MIN_FONT_PT, "Fig 2 is readable at 800 px now: assert it"
+        assert_readable(fig2, "fig02")  # 7.9 in wide since issue 32 (was 11.9: 5.7 pt at 800 px)
 
 
 @pytest.fixture(scope="module")
@@ -648,8 +645,8 @@ def _shown_widths(html_path, width: int) -> dict:
 
 
 #: figures still under MIN_FONT_PT at 800 px, named so that the test fails when one is fixed (or
-#: another breaks): Fig 2's block diagram is 11.9 in wide (5.7 pt in the 763 px column)
-_NOT_YET_READABLE = {"fig02"}
+#: another breaks); none since Fig 2 is drawn 7.9 in wide (it was 11.9 in: 5.7 pt at 763 px)
+_NOT_YET_READABLE: set = set()
 
 
 #: the page of the report that holds figures: its stylesheet, a figure in the flow and one in a

@@ -50,6 +50,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -509,7 +510,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
 # ----------------------------------------------------------------------------- Fig. 2
 
 
-def _block(ax, x0, y0, w, h, title, body="", *, fc="#eef3fb", ec="#34495e", fs=10, title_fs=11, lw=1.2):
+def _block(ax, x0, y0, w, h, title, body="", *, fc="#eef3fb", ec="#34495e", fs=8.5, title_fs=9.5, lw=1.2):
     from matplotlib.patches import FancyBboxPatch
 
     ax.add_patch(
@@ -534,7 +535,7 @@ def _wire(
     ha="center",
     va="bottom",
     color="#222222",
-    fs=9.5,
+    fs=8.5,
     arrow=True,
     lw=1.2,
 ):
@@ -598,26 +599,26 @@ def draw_architecture(config=None):
     dirs = cfg.get("uncertainty_direction", {})
     facs = {k: 1.0 + unc * float(dirs.get(k, 1.0)) for k in ("d", "m2", "I2")}
     if len(set(facs.values())) == 1:
-        true_txt = rf"true $d, m_2, I_2$ = {facs['d']:g} × nominal"
+        true_txt = r"true $d, m_2, I_2$" + f"\n= {facs['d']:g} × nominal"
     else:
-        true_txt = rf"true $d$×{facs['d']:g}, $m_2$×{facs['m2']:g}, $I_2$×{facs['I2']:g}"
+        true_txt = rf"true $d$×{facs['d']:g}, $m_2$×{facs['m2']:g}," + "\n" + rf"$I_2$×{facs['I2']:g}"
     surf = ctl.get("surface", "eq48")
     adapt = ctl.get("adaptation", "derived")
     s2_txt = (
-        r"$S_2 = \dot S_1 + S_1 = e_2 + e_1$ (Eq 48)"
+        r"$S_2 = \dot S_1 + S_1$" + "\n" + r"$\ \ \ \ = e_2 + e_1$ (Eq 48)"
         if surf == "eq48"
-        else r"$S_2 = \dot S_1 - S_1 = e_2 - e_1$ (Eq 26)"
+        else r"$S_2 = \dot S_1 - S_1$" + "\n" + r"$\ \ \ \ = e_2 - e_1$ (Eq 26)"
     )
     ad_sign = "" if adapt == "derived" else "-"
     ad_note = "sign from V of Eq 46" if adapt == "derived" else "sign as printed, Eq 53"
 
-    # Four columns on a canvas narrower than the report's column (style.REPORT_WIDTH_PX at 96 px/in):
-    # the report shows it at its own size, every text at its own point size.
+    # Four columns on the report column's width at 800 px (style.FIG_WIDTH_IN): the report shows it
+    # at its own size, every text at its own point size (8.5 pt or more).
     #   top:     notes                              | Adaptive law (E)
     #   row 1:   Desired traj. (A) -> Tracking errors (B) -> Sliding surfaces (C) -> Fuzzy estimator (D)
     #   row 2:   Control law (G, three columns)                                  -> Range reduction (Hb)
     #   row 3:   Nominal model (F) <- AMR plant (K) <- Saturation (J) <- Wheel-torque map (I)
-    W_, H_ = 11.9, 10.1
+    W_, H_ = FIG_WIDTH_IN, 10.1
     with style_context():
         fig = _new_figure((W_, H_))
         ax = fig.add_axes([0, 0, 1, 1])
@@ -625,13 +626,13 @@ def draw_architecture(config=None):
         ax.set_ylim(0, H_)
         ax.set_axis_off()
 
-        bw, gap, x_start = 2.3, 0.72, 0.3
+        bw, gap, x_start = 1.48, 0.56, 0.22
         col = [x_start + k * (bw + gap) for k in range(4)]
         y3, h3 = 0.72, 1.75  # actuator / plant row
         y2, h2 = 3.27, 1.3  # control law row
         y1, h1 = 5.42, 1.7  # error / surface / estimator row
         y0, h0 = 7.72, 1.4  # adaptive law
-        yb, xl, yfb = 0.34, 0.15, 7.5  # feedback wire: bottom, left edge, over the error row
+        yb, xl, yfb = 0.34, 0.09, 7.5  # feedback wire: bottom, left edge, over the error row
 
         c_ref, c_ctl, c_fz, c_act, c_pl = "#e6f4ea", "#eef3fb", "#fdf0e0", "#fff8d6", "#f4e4e4"
 
@@ -642,7 +643,7 @@ def draw_architecture(config=None):
             bw,
             h1,
             "Desired trajectory",
-            "cubic splines through the\nwaypoints (Tables 3, 5)\n"
+            "cubic splines through\nthe waypoints\n(Tables 3, 5)\n"
             r"$w_d,\ \dot w_d,\ \ddot w_d$  ($C^2$)",
             fc=c_ref,
         )
@@ -656,9 +657,7 @@ def draw_architecture(config=None):
             r"$e_1 = w - w_d$  (Eq 21)" + "\n" + r"$e_2 = \dot w - \dot w_d$  (Eq 22)",
             fc=c_ctl,
         )
-        C = _block(
-            ax, col[2], y1, bw, h1, "Sliding surfaces", r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl, fs=9.2
-        )
+        C = _block(ax, col[2], y1, bw, h1, "Sliding surfaces", r"$S_1 = e_1$  (Eq 25)" + "\n" + s2_txt, fc=c_ctl)
         D = _block(
             ax,
             col[3],
@@ -666,10 +665,10 @@ def draw_architecture(config=None):
             bw,
             h1,
             "Fuzzy estimator",
-            r"$\hat\lambda_d = \psi_d(S_1,S_2)\,\Lambda_d$" + "\n(Eqs 32–37)\n7 Gaussian rules (Eqs 57–64)\n"
-            f"c = [{cent}]",
+            r"$\hat\lambda_d = \psi_d(S_1,S_2)\,\Lambda_d$"
+            + "\n(Eqs 32–37)\n7 Gaussian rules\n(Eqs 57–64)\n"
+            + "\n".join(textwrap.wrap(f"c = [{cent}]", 20)),
             fc=c_fz,
-            fs=9.2,
         )
         E = _block(
             ax,
@@ -690,10 +689,9 @@ def draw_architecture(config=None):
             "Control law (Eq 44)",
             r"$\tau_w = -e_1 - e_2 - S_2 - \gamma\,\mathrm{sign}(S_2) - \hat\lambda_d - p + \ddot w_d$"
             + "\n"
-            + f"γ per axis from the a-priori bound of Eq (55) × {margin:g} margin;  "
+            + f"γ per axis from the a-priori bound of Eq (55) × {margin:g} margin;\n"
             f"computed at {rate:g} Hz, zero-order hold",
             fc=c_ctl,
-            fs=10,
         )
         Hb = _block(
             ax,
@@ -712,12 +710,13 @@ def draw_architecture(config=None):
             bw,
             h3,
             "Wheel-torque map",
-            r"$\tau_{wheel} = r\,T(T^TT)^{-1} I\,\tau_{local}$"
+            r"$\tau_{wheel} =$"
+            + "\n"
+            + r"$r\,T(T^TT)^{-1} I\,\tau_{local}$"
             + "\n"
             + r"nominal $I(w)$, $T(w)$"
             + "\n(Eq 19 inverted)",
             fc=c_act,
-            fs=9.2,
         )
         J = _block(
             ax,
@@ -737,14 +736,15 @@ def draw_architecture(config=None):
             bw,
             h3,
             "AMR plant (Eq 1)",
-            r"$I\ddot w + C\dot w + T^TFf = T^T\tau + \delta$"
+            r"$I\ddot w + C\dot w + T^TFf$"
             + "\n"
-            + r"$\tau = \bar\tau_s / r$ (Eq 9), Coulomb $f$"
+            + r"$\ \ \ = T^T\tau + \delta$"
             + "\n"
+            + r"$\tau = \bar\tau_s / r$ (Eq 9),"
+            + "\nCoulomb $f$; "
             + true_txt
             + "\nintegrated by RK4",
             fc=c_pl,
-            fs=9.0,
         )
         F_ = _block(
             ax,
@@ -752,16 +752,15 @@ def draw_architecture(config=None):
             y3,
             bw,
             h3,
-            "Nominal model term",
-            r"$p = I^{-1}(-C\dot w - T^TFf)$" + "\n(Eq 18), Table 2 values,\n" + r"measured $w,\ \dot w$",
+            "Nominal model",
+            r"$p = I^{-1}(-C\dot w - T^TFf)$" + "\n(Eq 18), Table 2\nvalues, " + r"measured $w,\ \dot w$",
             fc=c_ctl,
-            fs=9.2,
         )
 
         # AFHSM-only group: the estimator and its adaptive law, the caption inside, above the law
         from matplotlib.patches import FancyBboxPatch
 
-        gx0, gy0, gx1, gy1 = D["l"] - 0.12, D["b"] - 0.12, D["r"] + 0.12, E["t"] + 0.5
+        gx0, gy0, gx1, gy1 = D["l"] - 0.12, D["b"] - 0.12, D["r"] + 0.12, E["t"] + 0.62
         ax.add_patch(
             FancyBboxPatch(
                 (gx0, gy0),
@@ -778,10 +777,10 @@ def draw_architecture(config=None):
         ax.text(
             0.5 * (gx0 + gx1),
             gy1 - 0.07,
-            "AFHSM only — classical SM runs the\n" + r"same loop with $\hat\lambda_d \equiv 0$",
+            "AFHSM only — classical\nSM runs the same loop\n" + r"with $\hat\lambda_d \equiv 0$",
             ha="center",
             va="top",
-            fontsize=8.8,
+            fontsize=8.5,
             color="#c0661b",
             style="italic",
             linespacing=1.3,
@@ -790,7 +789,7 @@ def draw_architecture(config=None):
 
         ym1 = A["cy"]
         # error row: A -> B -> C -> D, and D <-> E upwards
-        _wire(ax, [(A["r"], ym1), (B["l"], ym1)], r"$w_d,\ \dot w_d$", offset=(0, 0.06))
+        _wire(ax, [(A["r"], ym1), (B["l"], ym1)], r"$w_d,$" + "\n" + r"$\dot w_d$", offset=(0, 0.06))
         _wire(ax, [(B["r"], ym1), (C["l"], ym1)], r"$e_1,\ e_2$", offset=(0, 0.06))
         _wire(ax, [(C["r"], ym1), (D["l"], ym1)], r"$S_1,\ S_2$", offset=(-0.05, 0.06))
         _wire(
@@ -849,8 +848,8 @@ def draw_architecture(config=None):
             va="center",
         )
         ym3 = I_["cy"]
-        _wire(ax, [(I_["l"], ym3), (J["r"], ym3)], r"$\tau_{wheel}$" + "\n(4 wheels)", offset=(0, 0.06), fs=8.8)
-        _wire(ax, [(J["l"], ym3), (K["r"], ym3)], r"$\bar\tau_s$" + "\n(limited)", offset=(0, 0.06), fs=8.8)
+        _wire(ax, [(I_["l"], ym3), (J["r"], ym3)], r"$\tau_{wheel}$" + "\n(×4)", offset=(0, 0.06))
+        _wire(ax, [(J["l"], ym3), (K["r"], ym3)], r"$\bar\tau_s$" + "\n(limit)", offset=(0, 0.06))
         # disturbance into the plant
         _wire(
             ax,
@@ -882,12 +881,12 @@ def draw_architecture(config=None):
             "Controller: nominal Table 2\nparameters; plant: perturbed.",
             ha="left",
             va="top",
-            fontsize=8.6,
+            fontsize=8.5,
             color="0.25",
             linespacing=1.45,
         )
 
-        fig.text(0.5, 0.99, FIG2_TITLE, ha="center", va="top", fontsize=13, weight="bold")
+        fig.text(0.5, 0.99, FIG2_TITLE, ha="center", va="top", fontsize=11, weight="bold")
     return fig
 
 
