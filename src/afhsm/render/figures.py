@@ -274,8 +274,30 @@ def _legend_above(ax, ncol, handles=None, labels=None):
     )
 
 
+#: the symbols of the figure titles (afhsm.render.catalog, plain text where the report's HTML
+#: captions use them) in mathtext on the figure: no raw underscores
+_MATH_TITLE = (
+    ("τ_1-τ_4", r"$\tau_1$–$\tau_4$"),
+    ("±τ_max", r"$\pm\tau_\mathrm{max}$"),
+    ("τ_X", r"$\tau_X$"),
+    ("τ_Y", r"$\tau_Y$"),
+    ("τ_θ", r"$\tau_\theta$"),
+)
+
+
+def _math_title(text: str) -> str:
+    """``text`` with the symbols of :data:`_MATH_TITLE` in mathtext."""
+    for plain, math_ in _MATH_TITLE:
+        text = text.replace(plain, math_)
+    return text
+
+
 def _title(fig, spec: FigureSpec):
-    fig.suptitle("\n".join(textwrap.wrap(spec.title, 84)), fontsize=11, y=0.985)
+    title = spec.title
+    if getattr(fig, "_limit_off_scale", False):  # the wheel figure whose limit lies off scale: no promise of it
+        title = title.replace(" with the limit ±τ_max", ", limit ±τ_max off scale")
+    # wrapped to the figure's width at 11 pt (about 12 characters per inch: 84 on the 7 in figures)
+    fig.suptitle("\n".join(textwrap.wrap(_math_title(title), int(12 * fig.get_figwidth()))), fontsize=11, y=0.985)
 
 
 def _new_figure(size):
@@ -343,7 +365,9 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         "headlength": 5.0,
         "headaxislength": 4.5,
     }
-    groups = [(first["w_d"], first["t"], "black")] + [(data[c]["w"], data[c]["t"], styles[c]["color"]) for c in ctrl]
+    # one colour for every set of arrows, the legend's: each set lies on its own path, which tells them apart
+    arrow_colour = "0.2"
+    groups = [(first["w_d"], first["t"], arrow_colour)] + [(data[c]["w"], data[c]["t"], arrow_colour) for c in ctrl]
     picks = _arrow_indices([(w, tt) for w, tt, _ in groups], arrow, n_arrows)
     for (w, _tt, colour), i in zip(groups, picks, strict=True):
         th = w[i, 2]
@@ -351,8 +375,8 @@ def _draw_xy(fig, spec, data, styles, waypoints):
     from matplotlib.lines import Line2D
 
     handles, labels = list(lines), [ln.get_label() for ln in lines]
-    handles.append(Line2D([], [], color="0.3", marker=r"$\rightarrow$", markersize=14, lw=0))
-    labels.append("heading θ (arrows)")
+    handles.append(Line2D([], [], color=arrow_colour, marker=r"$\rightarrow$", markersize=14, lw=0))
+    labels.append("heading θ on each path (arrows)")
     if waypoints is not None and len(waypoints):
         handles.append(
             ax.plot(
@@ -409,7 +433,18 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_aspect("equal", adjustable="box")
         _style_inset(ins)
         unit, f = _error_unit(emax, False)
-        ins.set_title(f"max |e| {emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=MIN_FONT_PT, pad=3)
+        # the inset's title inside its box, on two lines (above it, it overhung the inset)
+        ins.text(
+            0.5,
+            0.96,
+            f"max |e| {emax * f:.3g} {unit}\n({styles[worst]['label']})",
+            transform=ins.transAxes,
+            ha="center",
+            va="top",
+            fontsize=MIN_FONT_PT,
+            zorder=10,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
+        )
         ax.indicate_inset_zoom(ins, edgecolor="0.3", alpha=0.8)
 
 
@@ -552,7 +587,8 @@ def _draw_pose(fig, spec, data, styles):
     h.append(ax.add_patch(Rectangle((bx, by), bw, bh, fill=False, ec="black", lw=1.2, zorder=8)))
     lab.append("zoom window (right)")
     _legend_above(ax, ncol=len(h), handles=h, labels=lab)
-    axz = fig.add_axes([0.775, 0.11, 0.21, 0.72])
+    # ticks and label on the right: the zoom panel has its own y scale, named like the main one's
+    axz = fig.add_axes([0.735, 0.11, 0.175, 0.72])
     axz.ticklabel_format(useOffset=False)
     for k, c in enumerate(ctrl):
         tc = data[c]["t"]
@@ -572,6 +608,9 @@ def _draw_pose(fig, spec, data, styles):
     axz.set_xlim(t0, t1)
     axz.set_ylim(lo - padv, hi + padv)
     _style_inset(axz)
+    axz.yaxis.tick_right()
+    axz.yaxis.set_label_position("right")
+    axz.set_ylabel(ylab.replace("Heading angle θ", "θ"))
     axz.set_xlabel("Time (s)")
     unit, f = _error_unit(emax, axis == "theta")
     after = f" for t ≥ {settled:.3g} s" if settled > 0 else ""
@@ -899,7 +938,8 @@ def _draw_wheel(fig, spec, data, styles):
     on_scale = tmax <= LIMIT_ON_SCALE * peak
     lim = 1.12 * (max(tmax, peak) if on_scale else max(peak, 1e-12))
     first = data[ctrl[0]]
-    limit_label = f"±τ_max = {tmax:g} N·m (control.tau_wheel_max)"
+    limit_label = rf"$\pm\tau_\mathrm{{max}}$ = {tmax:g} N·m (control.tau_wheel_max)"
+    fig._limit_off_scale = not on_scale  # read by _title
     axes = []
     for i in range(4):
         r, col = divmod(i, 2)
