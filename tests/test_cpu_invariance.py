@@ -3,8 +3,9 @@
 Three things could make a result depend on the machine, and each is closed here:
 
 * NumPy's float64 transcendental loops are dispatched by CPU feature (AVX-512 takes
-  SVML kernels): every value whose bits reach an output goes through ``afhsm._libm``
-  (the C library's scalar functions), which must equal Python's ``math`` bit for bit;
+  SVML kernels), and the C library's scalar functions differ by libm and CPU (FMA
+  variants): every value whose bits reach an output goes through ``afhsm.detmath``
+  (``afhsm._libm`` keeps its names for the array forms), IEEE arithmetic only;
   a static audit keeps NumPy's transcendental ufuncs, matrix products and
   ``np.linalg`` out of the modules that compute compared outputs.
 * OpenBLAS picks its kernels by CPU model: the same audit keeps BLAS out.
@@ -44,18 +45,28 @@ X = np.concatenate([np.linspace(-40.0, 40.0, 4001), [0.0, -0.0, 1e-300, 7.5e5, m
 
 
 @pytest.mark.parametrize("name, fn", [("sin", math.sin), ("cos", math.cos)])
-def test_unary_loops_are_the_c_librarys_functions(name, fn):
-    assert getattr(_libm, name)(X).tobytes() == np.array([fn(v) for v in X]).tobytes()
+def test_unary_loops_are_the_projects_functions(name, fn):
+    """``_libm``'s loops are :mod:`afhsm.detmath`'s (IEEE arithmetic only), within 1 ulp of the C library's."""
+    from afhsm import detmath
+
+    got = getattr(_libm, name)(X)
+    assert got.tobytes() == np.array([getattr(detmath, name)(float(v)) for v in X]).tobytes()
+    np.testing.assert_array_max_ulp(got, np.array([fn(v) for v in X]), maxulp=1)
 
 
-def test_log_and_binary_loops_are_the_c_librarys_functions():
+def test_log_and_binary_loops_are_the_projects_functions():
+    from afhsm import detmath
+
     pos = np.abs(X) + 1e-3
-    assert _libm.log10(pos).tobytes() == np.array([math.log10(v) for v in pos]).tobytes()
+    assert _libm.log10(pos).tobytes() == np.array([detmath.log10(float(v)) for v in pos]).tobytes()
+    np.testing.assert_array_max_ulp(_libm.log10(pos), np.array([math.log10(v) for v in pos]), maxulp=1)
     assert np.isneginf(_libm.log10(0.0)) and np.isnan(_libm.log10(-1.0))
     y = X[::-1].copy()
-    assert _libm.arctan2(y, X).tobytes() == np.array([math.atan2(a, b) for a, b in zip(y, X, strict=True)]).tobytes()
-    # hypot is IEEE arithmetic (a scaled sqrt): within 1 ulp of CPython's correctly rounded hypot
-    ref = np.array([math.hypot(a, b) for a, b in zip(y, X, strict=True)])
+    pairs = list(zip(y.tolist(), X.tolist(), strict=True))
+    assert _libm.arctan2(y, X).tobytes() == np.array([detmath.atan2(a, b) for a, b in pairs]).tobytes()
+    np.testing.assert_array_max_ulp(_libm.arctan2(y, X), np.array([math.atan2(a, b) for a, b in pairs]), maxulp=1)
+    # hypot: within 1 ulp of CPython's correctly rounded hypot
+    ref = np.array([math.hypot(a, b) for a, b in pairs])
     np.testing.assert_array_max_ulp(_libm.hypot(y, X), ref, maxulp=1)
     assert _libm.hypot(3.0, -4.0) == 5.0 and _libm.hypot(0.0, 0.0) == 0.0 and _libm.hypot(np.inf, np.nan) == np.inf
     assert np.isnan(_libm.hypot(1.0, np.nan)) and _libm.hypot(1e300, 1e300) == pytest.approx(math.sqrt(2) * 1e300)

@@ -14,7 +14,7 @@ of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / large
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
 
 :func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
-coefficients of :class:`scipy.interpolate.CubicSpline`) on the control grid.
+coefficients of :class:`afhsm.trajectory.ClampedCubicSpline`) on the control grid.
 Both reproduce the NumPy / SciPy results to float round-off (tested), and the corner
 dynamics equal the model's (``tests/test_design_dynamics.py``).
 """
@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import detmath
 from ._borrow import _alive, _borrow
 from ._numba_cache import CACHE
 from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
@@ -214,7 +215,7 @@ def _bounds_chunk(
             _control(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
             for i in range(4):
                 tw[i] = co[CO_TAU_WHEEL + i]
-            sn, cs = math.sin(x[2]), math.cos(x[2])
+            sn, cs = detmath.sincos(x[2])
         _disturbance(dist, times[s], delta)
         inv_dt = 1.0 / (times[s] - times[s - 1]) if s > first else 0.0
         if not printed:

@@ -30,6 +30,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import detmath
 from ._borrow import _alive, _borrow
 from ._numba_cache import CACHE
 from .controllers import (
@@ -151,7 +152,8 @@ def _actuator_lag(ta, cmd, alpha):
 @njit(cache=CACHE, inline="always")
 def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
     """dx/dt of the state x = [w, w_dot] (Eqs 13-14) with delta already evaluated."""
-    _deriv_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx, math.sin(x[2]), math.cos(x[2]))
+    s, c = detmath.sincos(x[2])
+    _deriv_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx, s, c)
 
 
 @njit(cache=CACHE, inline="always")
@@ -281,10 +283,8 @@ def _run_one(
     rot_c_own = np.empty(3)
     rot_c = _borrow(rot_c_own)
     for i in range(3):
-        ph_s[i] = math.sin(dist[3, i])
-        ph_c[i] = math.cos(dist[3, i])
-        rot_s[i] = math.sin(0.5 * h * dist[2, i])
-        rot_c[i] = math.cos(0.5 * h * dist[2, i])
+        ph_s[i], ph_c[i] = detmath.sincos(dist[3, i])
+        rot_s[i], rot_c[i] = detmath.sincos(0.5 * h * dist[2, i])
         d1[i] = dist[0, i] + dist[1, i] * ph_s[i]
     kind = int(cp[CP_KIND])
     rate = cp[CP_ETA] * cp[CP_ADAPT]
@@ -293,7 +293,7 @@ def _run_one(
     record = rec.shape[0] > 0
     bound_pos2 = bound_pos * bound_pos
     lag = real[RL_LAG]
-    alpha = 1.0 - math.exp(-dt / lag) if lag > 0.0 else 1.0
+    alpha = 1.0 - detmath.exp(-dt / lag) if lag > 0.0 else 1.0
     delay = real[RL_DELAY] > 0.0
     noisy = False
     for j in range(6):
@@ -321,7 +321,7 @@ def _run_one(
             break
         # the heading's sine and cosine at x: the control law's (unless it reads a measured
         # state) and the first RK4 stage's, computed once
-        sn, cs = math.sin(x[2]), math.cos(x[2])
+        sn, cs = detmath.sincos(x[2])
         if measured:  # what the controller reads (realism)
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]

@@ -113,7 +113,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import _libm
+from . import detmath
 from ._numba_cache import CACHE
 from .config import schema_default
 from .fuzzy import _basis
@@ -301,7 +301,8 @@ class ControllerSpec:
 def _control(cp, qn, f, eps, x, wd, Lam, T, out):
     """One evaluation of the control law at state x (6,) and reference wd (9,):
     :func:`_control_sc` with the sine and cosine of the heading x[2] computed here."""
-    _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, math.sin(x[2]), math.cos(x[2]))
+    s, c = detmath.sincos(x[2])
+    _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c)
 
 
 @njit(cache=CACHE, inline="always")
@@ -360,7 +361,7 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
             else:
                 phi = cp[CP_PHIS + j]
                 if phi > 0.0:
-                    sg = math.tanh(s2 / phi)  # boundary-layer variant (sm_tanh)
+                    sg = detmath.tanh(s2 / phi)  # boundary-layer variant (sm_tanh)
                 else:
                     sg = (s2 > 0.0) - (s2 < 0.0)  # sign(S2), Eq (44)
                 sw = cp[CP_GAMMA + j] * sg
@@ -405,7 +406,7 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
 def _disturbance(dist, t, out):
     """delta(t) = bias + amplitude * sin(omega t + phase), Eq (10); dist (4, 3)."""
     for i in range(3):
-        out[i] = dist[0, i] + dist[1, i] * math.sin(dist[2, i] * t + dist[3, i])
+        out[i] = dist[0, i] + dist[1, i] * detmath.sin(dist[2, i] * t + dist[3, i])
 
 
 @njit(cache=CACHE)
@@ -430,7 +431,8 @@ def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed
         _control(cp, qn, f, eps, x, wd[n], Lam, T, co)
         _disturbance(dist, times[n], delta)
         if printed:
-            a, b = _inertia_offdiag(qt, math.sin(x[2]), math.cos(x[2]))
+            sn, cs = detmath.sincos(x[2])
+            a, b = _inertia_offdiag(qt, sn, cs)
             l0, l1, l2 = _solve_inertia(qt, a, b, delta[0], delta[1], delta[2])
             out[n, 0] = -sigma / (1 + sigma) + co[CO_DTAU] + l0
             out[n, 1] = -sigma / (1 + sigma) + co[CO_DTAU + 1] + l1
@@ -451,7 +453,7 @@ def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) ->
     """
     qp, qn = _derived(plant.as_array()), _derived(nominal.as_array())
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
-    s, c = _libm.sin(th), _libm.cos(th)  # libm: the same bits on every CPU
+    s, c = detmath.vsincos(th)  # IEEE + - * / only: the same bits on every CPU and libm
     an, bn = _inertia_offdiag(qn, s, c)  # Eq (3), nominal
     ap, bp = _inertia_offdiag(qp, s, c)  # Eq (3), plant
     g2 = qp[Q_H] / qn[Q_H]

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from . import _design, _libm
+from . import _design, _libm, detmath
 from ._design import _bounds_along  # compiled single pass over samples and corners
 from .controllers import ControllerSpec
 from .model import WHEEL_SPEED_MODES, RobotParams
@@ -295,7 +295,8 @@ def sta_condition_holds(k1, k2, rate_bound, input_gain_min) -> np.ndarray:
     b = np.atleast_2d(np.asarray(input_gain_min, dtype=np.float64))
     k1, k2 = np.asarray(k1, dtype=np.float64), np.asarray(k2, dtype=np.float64)
     with np.errstate(divide="ignore"):
-        rhs = 3.0 * C + np.where(C > 0, 2.0 * C * C / (b * k1) ** 2, 0.0)
+        bk = b * k1
+        rhs = 3.0 * C + np.where(C > 0, 2.0 * C * C / (bk * bk), 0.0)  # bk * bk: the bits of ** 2
     return np.all((b * k2 > rhs) | (C == 0), axis=0)
 
 
@@ -322,7 +323,9 @@ def _lqr(q: tuple, r: float):
     if not (p1 > 0.0 and p1 * p3 > p2 * p2):
         raise ValueError(f"LQR weights Q={[[q11, q12], [q12, q22]]}, R={r!r}: the Riccati solution is not positive")
     k1, k2 = p2 / r, p3 / r
-    disc = complex(k2 * k2 - 4.0 * k1) ** 0.5
+    # complex ``** 0.5`` is CPython's exp(log) power (a 1e-16 real part for a negative real); the
+    # square root from IEEE sqrt is exact in form and the same everywhere
+    disc = detmath.csqrt(complex(k2 * k2 - 4.0 * k1))
     poles = np.array([0.5 * (-k2 - disc), 0.5 * (-k2 + disc)])
     return np.array([k1, k2]), poles
 
@@ -350,7 +353,7 @@ def design_lqr_gain(q, r: float) -> dict:
         raise ValueError(f"LQR weights Q={Q.tolist()}, R={r!r} must be finite with R > 0")
     # smallest eigenvalue of the symmetric part, in closed form (np.linalg runs on CPU-selected kernels)
     a, b, c = Q[0, 0], 0.5 * (Q[0, 1] + Q[1, 0]), Q[1, 1]
-    if 0.5 * (a + c) - math.hypot(0.5 * (a - c), b) < -1e-12:
+    if 0.5 * (a + c) - detmath.hypot(0.5 * (a - c), b) < -1e-12:
         raise ValueError(f"LQR weight Q={Q.tolist()} must be positive semidefinite")
     K, E = _lqr(tuple(Q.ravel().tolist()), r)
     return {"K": K.copy(), "Q": Q, "R": r, "poles": E.copy()}

@@ -104,30 +104,30 @@ scalar (any shape, broadcasting, the same bits): :func:`vsin`, :func:`vcos`, :fu
 :func:`vlog`, :func:`vlog10`, :func:`vatan2`, :func:`vhypot`, :func:`vpow`, :func:`vexp10`,
 :func:`vtanh`; :func:`vsincos` returns both arrays; :func:`logspace` builds the sweep's scales.
 
-Still to wire (this module changes no result yet)
--------------------------------------------------
-Where the computing code calls libm or a NumPy ufunc today (``grep`` of ``src/afhsm`` at this commit):
+Wired, and still to wire
+------------------------
+Wired (``tests/test_detmath_wiring.py`` scans these modules' source for libm, NumPy ufunc, ``@``,
+``np.linalg``, SciPy and non-integer ``**``): the kernel (``_kernel.py``: heading, disturbance phases,
+half-step rotation, actuator lag), the a priori pass (``_design.py``), ``model.py``, ``controllers.py``
+(heading, disturbance, ``sm_tanh``, ``input_gain``), ``fuzzy.py`` (the basis' ``exp``), ``trajectory.py``
+(chords, tangent headings, and the spline itself: the project's own clamped cubic, Thomas algorithm,
+instead of SciPy's LAPACK solve), ``design.py`` (``hypot``; the poles' complex square root is
+:func:`csqrt`), ``_libm.py`` (its ``sin``, ``cos``, ``log10``, ``arctan2``, ``hypot`` are this module's
+array forms), ``metrics.py``, ``simulate.py``, ``fullrate.py`` (no elementary function left in them).
 
-* ``_kernel.py``: ``math.sin`` / ``math.cos`` of the heading (``_deriv_sc`` call, the RK4 loop), of the
-  disturbance phases and of the half-step rotation; ``math.exp(-dt / lag)`` (actuator lag).
-* ``_design.py`` (a priori corner pass): ``math.sin`` / ``math.cos`` of the heading.
-* ``model.py``: ``math.sin`` / ``math.cos`` of the heading (``_accel``, ``_derived``, ``_input_rows``,
-  ``_inertia_offdiag`` callers), ``math.sin(pi/4 - psi)``.
-* ``controllers.py``: ``math.sin`` / ``math.cos`` of the heading, ``math.sin`` of the disturbance
-  ``omega t + phi``, ``math.tanh`` (``sm_tanh``), ``_libm.sin`` / ``_libm.cos``.
-* ``fuzzy.py``: ``math.exp`` of the Gaussian basis (arguments in about ``[-50, 0]``).
-* ``trajectory.py``: ``_libm.hypot`` (chords), ``_libm.arctan2`` and ``math.atan2`` (tangent heading).
-* ``design.py``: ``math.hypot`` (the Riccati check), ``** 0.5`` of a complex (the poles; a complex
-  square root, left to the wiring).
-* ``_libm.py``: ``sin``, ``cos``, ``log10``, ``arctan2`` are loops of libm; replace them by
-  :func:`vsin`, :func:`vcos`, :func:`vlog10`, :func:`vatan2` (its ``hypot`` by :func:`vhypot`).
+Still to wire (owned elsewhere; ``grep`` of ``src/afhsm`` at this commit):
+
 * ``study/fronts.py``: ``np.logspace(math.log10(lo), math.log10(hi), n)`` → :func:`logspace` of
   :func:`log10`.
 * ``study/multiverse.py``: ``low * (high / low) ** u`` → :func:`pow`; ``math.log`` → :func:`log`.
 * ``study/multiverse_analysis.py``, ``study/control_rate.py``: ``math.log``;
-  ``study/fronts_analysis.py``: ``math.log10``; ``study/errata.py``: ``_libm.sin`` / ``_libm.cos``.
+  ``study/fronts_analysis.py``: ``math.log10``.  (``study/errata.py`` calls ``_libm.sin`` / ``cos``,
+  which are now this module's.)
 * ``render/*``: ``math.cos`` / ``sin`` / ``atan2`` / ``log10`` of figure geometry and axis limits
-  (figure data only where a number reaches ``figdata``).
+  (figure data only where a number reaches ``figdata``); their ``_libm`` calls are wired.
+* Reductions are left to NumPy: ``np.sum`` / ``np.mean`` (pairwise summation in a fixed blocking,
+  not CPU-dispatched) and ``np.cumsum`` (sequential) in ``simulate.py`` / ``fullrate.py`` /
+  ``trajectory.py``; ``np.unwrap`` of the tangent headings (``fmod``, exact, and one IEEE sum).
 """
 
 from __future__ import annotations
@@ -142,6 +142,7 @@ from ._numba_cache import CACHE
 __all__ = [
     "atan2",
     "cos",
+    "csqrt",
     "exp",
     "exp10",
     "hypot",
@@ -1134,6 +1135,52 @@ def tanh(x):
     pq, pe = _two_prod(q, d)
     q = q + (((-t - pq) - pe) - (tl + q * dl)) / d  # the remainder -t - q (d + dl), over d
     return q if x > 0.0 else -q
+
+
+def csqrt(z):
+    """Principal square root of a complex number from IEEE ``sqrt`` and :func:`hypot`, the same bits everywhere.
+
+    CPython's ``z ** 0.5`` goes through ``exp`` and ``log`` of libm (``complex(-4) ** 0.5`` is
+    ``(1.2246467991473532e-16+2j)``).  Here the standard formula (Kahan's): with
+    ``t = sqrt((|x| + hypot(x, y)) / 2)``, the root is ``(t, y / (2 t))`` for ``x >= 0`` and
+    ``(|y| / (2 t), copysign(t, y))`` for ``x < 0``, so no difference of close numbers is formed and the
+    imaginary part keeps the sign of ``y`` (the branch cut on the negative real axis, as C99's ``csqrt``).
+    Plain Python (complex numbers do not reach compiled code).
+
+    Parameters
+    ----------
+    z : complex
+        Finite real and imaginary parts (``|z|`` below ``2**1023``, so ``|x| + hypot`` cannot overflow).
+
+    Returns
+    -------
+    complex
+        The root, real part ``>= 0``; ``0j`` for ``z == 0``.
+
+    Raises
+    ------
+    ValueError
+        If a part of ``z`` is not finite or ``|z|`` reaches ``2**1023``.
+
+    Examples
+    --------
+    >>> from afhsm import detmath
+    >>> detmath.csqrt(complex(-4.0)), detmath.csqrt(3 + 4j), detmath.csqrt(complex(-4.0, -0.0))
+    (2j, (2+1j), -2j)
+    """
+    z = complex(z)
+    x, y = z.real, z.imag
+    if not (x - x == 0.0 and y - y == 0.0):  # finite (inf - inf and NaN - NaN are NaN)
+        raise ValueError(f"csqrt: z={z!r} must have finite parts")
+    if x == 0.0 and y == 0.0:
+        return complex(0.0, y)
+    r = hypot(x, y)
+    if not r < _TWO1023:
+        raise ValueError(f"csqrt: |z| = {r!r} of z={z!r} must be below 2**1023")
+    t = math.sqrt((abs(x) + r) * 0.5)
+    if x >= 0.0:
+        return complex(t, y / (2.0 * t))
+    return complex(abs(y) / (2.0 * t), math.copysign(t, y))
 
 
 # ---------------------------------------------------------------------------------------------

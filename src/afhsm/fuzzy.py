@@ -29,6 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import detmath
 from ._numba_cache import CACHE
 
 __all__ = ["N_RULES", "RULE_OFFSETS", "fuzzy_basis", "psi_d"]
@@ -65,7 +66,7 @@ def _basis(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
             amax = a
     tot = 0.0
     for l in range(7):
-        e = math.exp(out[i_out + l] - amax)
+        e = detmath.exp(out[i_out + l] - amax)
         out[i_out + l] = e
         tot += e
     inv = 1.0 / tot

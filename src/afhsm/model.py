@@ -35,6 +35,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 from numba import njit
 
+from . import detmath
 from ._numba_cache import CACHE
 
 __all__ = [
@@ -73,7 +74,7 @@ def _derived(p):
     """Constants of the model: q[NQ] (see the Q_* offsets)."""
     r, l, d, m1, m2, I1, I2, psi = p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]
     mw = m1 + I1 / (r * r)
-    k = math.sin(0.25 * math.pi - psi)
+    k = detmath.sin(0.25 * math.pi - psi)
     q = np.empty(NQ)
     q[Q_R] = r
     q[Q_M] = 4.0 * mw + m2  # I11 = I22, Eq (3)
@@ -154,7 +155,8 @@ def _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
 
     tau_wheel in N m (Eq 9 divides by r); delta in N, N, N m.
     """
-    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, math.sin(x[2]), math.cos(x[2]))
+    s, c = detmath.sincos(x[2])
+    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c)
 
 
 @njit(cache=CACHE, inline="always")
@@ -239,7 +241,7 @@ class RobotParams:
                 raise ValueError(f"RobotParams.{name}={getattr(self, name)!r} must be > 0")
         if self.l < 0.0:
             raise ValueError(f"RobotParams.l={self.l!r} must be >= 0")
-        k = math.sin(math.pi / 4 - self.psi)
+        k = detmath.sin(math.pi / 4 - self.psi)
         if abs(k) < _MIN_SINGULAR_RATIO:
             raise ValueError(
                 f"RobotParams.psi={self.psi!r} rad ({math.degrees(self.psi):.6g} deg) makes "
@@ -289,7 +291,7 @@ def inertia_matrix(params: RobotParams, theta: float) -> np.ndarray:
     """Inertia matrix I(w), Eq (3), shape (3, 3), SI units (kg, kg m, kg m^2)."""
     q = _derived(_p(params))
     th = float(_finite("theta", theta))
-    a, b = _inertia_offdiag(q, math.sin(th), math.cos(th))
+    a, b = _inertia_offdiag(q, *detmath.sincos(th))
     M, J = q[Q_M], q[Q_J]
     return np.array([[M, 0.0, a], [0.0, M, b], [a, b, J]])
 
@@ -298,7 +300,7 @@ def coriolis_matrix(params: RobotParams, theta: float, theta_dot: float) -> np.n
     """Coriolis and centripetal matrix C(w, w_dot), Eq (4), shape (3, 3)."""
     theta = float(_finite("theta", theta))
     theta_dot = float(_finite("theta_dot", theta_dot))
-    s, c = math.sin(theta), math.cos(theta)
+    s, c = detmath.sincos(theta)
     C = np.zeros((3, 3))
     C[0, 2] = params.m2 * theta_dot * (params.l * c - params.l * s)
     C[1, 2] = params.m2 * theta_dot * (params.l * s + params.l * c)
@@ -310,7 +312,7 @@ def input_matrix(params: RobotParams, theta: float) -> np.ndarray:
     q = _derived(_p(params))
     th = float(_finite("theta", theta))
     T = np.empty((4, 3))
-    _input_rows(math.sin(th), math.cos(th), q[Q_H], T)
+    _input_rows(*detmath.sincos(th), q[Q_H], T)
     return T
 
 

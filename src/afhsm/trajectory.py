@@ -20,8 +20,13 @@ here (config ``trajectory``, all marked as assumptions there):
   cubic spline arrives at rest with a finite deceleration), a step the controllers'
   feedforward term w_d_ddot (Eq 44) sees once.
 
-Everything is C^2 with analytic first and second derivatives from
-:class:`scipy.interpolate.CubicSpline` (no finite differences).
+Everything is C^2 with analytic first and second derivatives of the cubic pieces (no finite
+differences).  The splines are the project's own (:class:`ClampedCubicSpline`): SciPy's
+``CubicSpline`` solves its system through LAPACK / BLAS kernels chosen by CPU, which made an
+aarch64 run differ from the first sample of ``w_d_dot`` on; here the tridiagonal system is
+solved by the Thomas algorithm in a fixed order of IEEE operations, and the tangent headings
+and chords come from :mod:`afhsm.detmath`.  The result agrees with SciPy's to about 1e-15
+relative (``tests/test_detmath_wiring.py``).
 """
 
 from __future__ import annotations
@@ -29,17 +34,133 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
-from . import _libm
+from . import detmath
 
-__all__ = ["DesiredTrajectory", "run_seconds"]
+__all__ = ["ClampedCubicSpline", "DesiredTrajectory", "run_seconds"]
+
+
+class ClampedCubicSpline:
+    """Cubic spline interpolant with zero first derivative at both ends, in fixed-order arithmetic.
+
+    The same interpolant as ``scipy.interpolate.CubicSpline(x, y, bc_type="clamped", axis=0)``
+    (the same pieces in the same layout), computed without LAPACK, BLAS or ``np.linalg``: the
+    knot slopes ``m`` solve, for ``i = 1 .. K-2``,
+
+    ``dx[i] m[i-1] + 2 (dx[i-1] + dx[i]) m[i] + dx[i-1] m[i+1] = 3 (dx[i] d[i-1] + dx[i-1] d[i])``
+
+    (``dx[i] = x[i+1] - x[i]``, ``d[i]`` the chord slope of piece ``i``; SciPy's rows) with
+    ``m[0] = m[K-1] = 0``.  The matrix is strictly diagonally dominant, so the Thomas algorithm
+    (elimination without pivoting, a forward and a backward sweep) is stable; every operation is
+    an IEEE ``+ - * /`` in an order fixed here, so the bits are the same on every CPU.  The pieces
+    are SciPy's Hermite form: ``c[0] = t / dx``, ``c[1] = (d - m[:-1]) / dx - t``, ``c[2] = m[:-1]``,
+    ``c[3] = y[:-1]`` with ``t = (m[:-1] + m[1:] - 2 d) / dx``.
+
+    Parameters
+    ----------
+    x : array_like, shape (K,)
+        Strictly increasing breaks, K >= 2.
+    y : array_like, shape (K,) or (K, n)
+        Values at the breaks (one column per interpolated coordinate).
+
+    Attributes
+    ----------
+    x : ndarray, shape (K,)
+        The breaks.
+    c : ndarray, shape (4, K-1) + y.shape[1:]
+        Coefficients of the pieces, highest power first (SciPy's ``PPoly`` layout, which
+        :func:`afhsm._design.sample_trajectory` reads).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afhsm.trajectory import ClampedCubicSpline
+    >>> sp = ClampedCubicSpline([0.0, 1.0, 2.0], [0.0, 1.0, 0.0])
+    >>> sp(np.array([0.0, 1.0, 2.0])).tolist(), sp(np.array([0.0, 2.0]), 1).tolist()
+    ([0.0, 1.0, 0.0], [0.0, 0.0])
+    """
+
+    def __init__(self, x, y):
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        if x.ndim != 1 or x.shape[0] < 2:
+            raise ValueError(f"ClampedCubicSpline: x must be 1-D with >= 2 breaks, got shape {x.shape}")
+        if y.shape[:1] != x.shape:
+            raise ValueError(f"ClampedCubicSpline: y of shape {y.shape} does not match x of shape {x.shape}")
+        dx = np.diff(x)
+        if not np.all(dx > 0):
+            i = int(np.argmax(~(dx > 0)))
+            raise ValueError(
+                f"ClampedCubicSpline: breaks must increase strictly, x[{i}]={float(x[i])!r} >= x[{i + 1}]={float(x[i + 1])!r}"
+            )
+        if not np.all(np.isfinite(y)):
+            raise ValueError("ClampedCubicSpline: y must be finite")
+        K = x.shape[0]
+        dxr = dx.reshape((K - 1,) + (1,) * (y.ndim - 1))
+        d = (y[1:] - y[:-1]) / dxr  # chord slopes (elementwise IEEE: the same bits everywhere)
+        m = np.zeros_like(y)  # knot slopes; clamped: m[0] = m[K-1] = 0
+        if K > 2:
+            # Thomas algorithm on rows 1 .. K-2 (m[0] = m[K-1] = 0 drop out of the first and last rows)
+            cp = np.empty(K - 1)  # modified super-diagonal
+            dp = np.empty_like(y)  # modified right-hand side
+            for i in range(1, K - 1):
+                lo, di, up = dx[i], 2.0 * (dx[i - 1] + dx[i]), dx[i - 1]
+                rhs = 3.0 * (dx[i] * d[i - 1] + dx[i - 1] * d[i])
+                if i == 1:
+                    w = di
+                    dp[i] = rhs / w
+                else:
+                    w = di - lo * cp[i - 1]
+                    dp[i] = (rhs - lo * dp[i - 1]) / w
+                cp[i] = up / w
+            m[K - 2] = dp[K - 2]
+            for i in range(K - 3, 0, -1):
+                m[i] = dp[i] - cp[i] * m[i + 1]
+        t = (m[:-1] + m[1:] - 2.0 * d) / dxr
+        c = np.empty((4, K - 1) + y.shape[1:])
+        c[0] = t / dxr
+        c[1] = (d - m[:-1]) / dxr - t
+        c[2] = m[:-1]
+        c[3] = y[:-1]
+        self.x = x
+        self.c = c
+
+    def __call__(self, t, nu: int = 0) -> np.ndarray:
+        """The interpolant (nu=0) or its first or second derivative (nu=1, 2) at times t.
+
+        Piece ``i`` holds ``x[i] <= t < x[i+1]`` (the last piece also ``t >= x[K-1]``, the first
+        ``t < x[0]``: extrapolation by the end pieces), evaluated by Horner's scheme in the order of
+        :func:`afhsm._design._cubic`, so both give the same bits.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+        nu : {0, 1, 2}
+
+        Returns
+        -------
+        ndarray, shape (n,) + y.shape[1:]
+        """
+        if nu not in (0, 1, 2):
+            raise ValueError(f"ClampedCubicSpline: derivative order nu={nu!r}; expected 0, 1 or 2")
+        t = np.asarray(t, dtype=np.float64)
+        K = self.x.shape[0]
+        seg = np.clip(np.searchsorted(self.x, t, side="right") - 1, 0, K - 2)
+        h = t - self.x[seg]
+        if self.c.ndim > 2:
+            h = h.reshape(h.shape + (1,) * (self.c.ndim - 2))
+        c3, c2, c1, c0 = self.c[0][seg], self.c[1][seg], self.c[2][seg], self.c[3][seg]
+        if nu == 0:
+            return ((c3 * h + c2) * h + c1) * h + c0
+        if nu == 1:
+            return (3.0 * c3 * h + 2.0 * c2) * h + c1
+        return 6.0 * c3 * h + 2.0 * c2
 
 
 def _arc_and_duration(wp: np.ndarray, speed: float, duration) -> tuple[np.ndarray, float]:
     """The time rule: cumulative chord length ``s`` (K,) of the waypoints ``wp`` (K, 2) and the
     time ``T`` to the last one, ``s[-1] / speed`` or the explicit ``duration``."""
-    chord = _libm.hypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
+    chord = detmath.vhypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
     if np.any(chord <= 0):
         i = int(np.argmax(chord <= 0)) + 1
         raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")
@@ -133,18 +254,18 @@ class DesiredTrajectory:
         self.hold_s = float(hold_s)
         self.t_final = self.duration + self.hold_s
         self.length = float(s[-1])
-        self._xy = CubicSpline(self.knots, wp, bc_type="clamped", axis=0)
+        self._xy = ClampedCubicSpline(self.knots, wp)
         if heading == "tangent":
             v = self._xy(self.knots, 1)
-            th = _libm.arctan2(v[:, 1], v[:, 0])
+            th = detmath.vatan2(v[:, 1], v[:, 0])
             d0, d1 = wp[1] - wp[0], wp[-1] - wp[-2]
-            th[0] = math.atan2(d0[1], d0[0])
-            th[-1] = math.atan2(d1[1], d1[0])
+            th[0] = detmath.atan2(float(d0[1]), float(d0[0]))
+            th[-1] = detmath.atan2(float(d1[1]), float(d1[0]))
             th = np.unwrap(th)
         else:
             th = np.full(len(wp), math.radians(heading_deg))
         self.heading_knots = th
-        self._th = CubicSpline(self.knots, th, bc_type="clamped")
+        self._th = ClampedCubicSpline(self.knots, th)
 
     @classmethod
     def from_config(cls, cfg: dict, scenario: str) -> DesiredTrajectory:
