@@ -258,7 +258,6 @@ def test_fuzzy_basis_compiled_equals_plain_python(py_detmath, monkeypatch):
 
 def test_model_constants_compiled_equal_plain_python(py_detmath, monkeypatch):
     from afhsm import model
-
     from afhsm.config import default_config
 
     p = model.RobotParams.from_config(default_config()["robot"]).as_array()
