@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-#: numbers of every _libm ufunc (loaded or compiled when the package imports)
+#: numbers of every _libm ufunc (detmath's array forms, loaded or compiled when the package imports)
 LIBM = (
     "import numpy as np\n"
     "from afhsm import _libm\n"
@@ -84,11 +84,11 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         shutil.copytree(pristine, keyed)
 
     cases = [
-        (_truncate, "_libm.sin-*.nbc", LIBM, clean_libm),
-        (_empty, "_libm.cos-*.nbi", LIBM, clean_libm),
-        (_garble_code, "_libm.log10-*.nbc", LIBM, clean_libm),
-        (_garble, "_libm.hypot-*.nbi", LIBM, clean_libm),
-        (_garble, "_libm.arctan2-*.nbc", LIBM, clean_libm),
+        (_truncate, "detmath.vsin-*.nbc", LIBM, clean_libm),
+        (_empty, "detmath.vcos-*.nbi", LIBM, clean_libm),
+        (_garble_code, "detmath.vlog10-*.nbc", LIBM, clean_libm),
+        (_garble, "detmath.vhypot-*.nbi", LIBM, clean_libm),
+        (_garble, "detmath.vatan2-*.nbc", LIBM, clean_libm),
         (_truncate, "_kernel._run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
     ]
     for corrupt, pattern, code, clean in cases:
