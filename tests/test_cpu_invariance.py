@@ -9,8 +9,8 @@ Three things could make a result depend on the machine, and each is closed here:
   a static audit keeps NumPy's transcendental ufuncs, matrix products and
   ``np.linalg`` out of the modules that compute compared outputs.
 * OpenBLAS picks its kernels by CPU model: the same audit keeps BLAS out.
-* numba compiles for the host CPU: the project fixes the target
-  (``afhsm._numba_cache``); another target must give the same bits.
+* numba compiles for the host CPU by its resolved name (``afhsm._numba_cache``);
+  ``generic`` and another target must give the same bits.
 
 The end-to-end check runs the four paper runs and a multiverse shard in fresh
 processes with NumPy's SIMD dispatch above the baseline turned off
@@ -190,7 +190,22 @@ def test_the_project_fixes_numba_target_whatever_the_shell_says():
     env = dict(os.environ, NUMBA_CPU_NAME="znver3", NUMBA_CPU_FEATURES="+avx2")
     env.pop(_numba_cache.TARGET_ENV, None)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
-    assert out.split() == [_numba_cache.TARGET_CPU, "''"]
+    assert out.split() == [_numba_cache.host_cpu(), "''"]  # the host's resolved name, no extra features
+
+
+@pytest.mark.slow
+def test_generic_and_host_builds_give_the_same_bits():
+    """Issue 31 item 4: the four paper runs (and four multiverse points) compiled for LLVM's baseline
+    ``generic`` and for the host's own name (the default), in fresh interpreters: identical bits of
+    every metric.  The two builds are different machine code (``tests/test_detmath.py`` counts the
+    VEX instructions of two such targets)."""
+    host = _numba_cache.host_cpu()
+    if host == _numba_cache.TARGET_CPU:
+        pytest.skip("LLVM resolves this host to 'generic': nothing to compare")
+    generic = _probe(**{_numba_cache.TARGET_ENV: "generic"})
+    native = _probe(**{_numba_cache.TARGET_ENV: host})
+    assert generic.pop("_target") == "generic" and native.pop("_target") == host
+    assert generic == native
 
 
 def test_provenance_records_the_target():

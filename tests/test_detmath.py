@@ -7,8 +7,8 @@
 * Special values: ±0 (sign kept), ±inf, NaN, subnormal inputs and outputs, the overflow and underflow
   thresholds of exp, atan2's and pow's cases of C99 Annex F, compared bit for bit.
 * Bit identity: the compiled functions against the same source evaluated by the interpreter
-  (``detmath.pure_python()``), the array forms against the scalars, and two numba targets (the
-  project's ``generic`` and ``haswell``, which has FMA) in fresh processes; no FMA instruction in the
+  (``detmath.pure_python()``), the array forms against the scalars, and two numba targets
+  (LLVM's baseline ``generic`` and ``haswell``, which has FMA) in fresh processes; no FMA instruction in the
   haswell machine code.
 * The source uses no libm function (``math.<f>`` other than sqrt / copysign) and no NumPy ufunc.
 * Ordinary use: sin**2 + cos**2 = 1, exp(log x) = x, monotonic exp / log / log10 / exp10 / tanh.
@@ -567,10 +567,10 @@ def _run_target(cpu: str | None, n: int, cache_base: Path) -> dict:
 
 
 def test_two_numba_targets_give_the_same_bits_and_no_fma(tmp_path):
-    """generic (the project's target) and haswell (AVX2 + FMA): identical hashes over 2 x 10**5 inputs.
+    """generic (LLVM's baseline) and haswell (AVX2 + FMA): identical hashes over 2 x 10**5 inputs.
 
     Two fresh processes, about 4 s each with a cold cache (so not in the slow tier)."""
-    default = _run_target(None, 100_000, tmp_path / "generic")
+    default = _run_target("generic", 100_000, tmp_path / "generic")  # the default is the host's name now
     haswell = _run_target("haswell", 100_000, tmp_path / "haswell")
     assert default["cpu"] == "generic" and haswell["cpu"] == "haswell"
     assert default["vex"] == 0 and haswell["vex"] > 100  # the two really are different machine code

@@ -1,6 +1,7 @@
 """results/provenance.json: the full environment, deterministic."""
 
 import json
+import os
 
 from afhsm import provenance
 
@@ -27,7 +28,9 @@ def test_provenance_file_is_deterministic(tmp_path):
 def test_computing_versions_name_the_packages_that_compute(tmp_path):
     v = provenance.computing_versions(["numpy", "numba", "yaml", "jsonschema"])
     assert set(v) == {"numpy", "numba", "llvmlite", "numba_target"}  # numba compiles through llvmlite
-    assert v["numba_target"] == "generic"
+    assert v["numba_target"] == (
+        "host" if not os.environ.get("AFHSM_NUMBA_CPU_NAME") else os.environ["AFHSM_NUMBA_CPU_NAME"]
+    )
     assert provenance.computing_environment([]) == ""
     env = provenance.computing_environment(["matplotlib", "numpy"])
     assert env.startswith("matplotlib==") and " numpy==" in env

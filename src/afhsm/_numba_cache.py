@@ -16,14 +16,19 @@ be created and written means no on-disk cache at all (:data:`CACHE` is False and
 every ``@njit`` compiles in memory), never numba's fall-back to another folder
 (``__pycache__`` next to the source, which goes stale the same way).
 
-The compilation target is fixed here too, not by the host or the user's shell:
-numba compiles for the host CPU by default (``znver3``, ``rocketlake``, ...), so
-two reviewers' machines would run two different machine codes.  The project
-compiles for :data:`TARGET_CPU` with no extra features (``NUMBA_CPU_NAME`` and
-``NUMBA_CPU_FEATURES`` are overwritten).  Without fast-math LLVM keeps every
-operation's IEEE rounding, so the target changes speed, not bits; fixing it
-removes the host from the question.  :data:`TARGET_ENV` names another target, only
-to show that invariance (``tests/test_cpu_invariance.py``, ``.ci/run``).
+The compilation target is set here too, not by the user's shell: the project compiles
+for the host CPU by its resolved LLVM name (:func:`host_cpu`, ``llvmlite``'s
+``get_host_cpu_name()``: ``znver3``, ``skylake-avx512``, ...; ``NUMBA_CPU_NAME=host``
+itself crashed LLVM on this machine) with no extra features and fast-math off
+(``NUMBA_CPU_NAME`` and ``NUMBA_CPU_FEATURES`` are overwritten).  Every compiled
+function is built from IEEE ``+ - * /`` and ``sqrt`` (:mod:`afhsm.detmath` for the
+elementary functions, no libm call) and LLVM contracts nothing into an FMA without
+fast-math, so the target changes speed, not bits: ``tests/test_cpu_invariance.py``
+runs the paper's runs under ``generic`` (LLVM's baseline, SSE2 on x86-64) and under
+the host's name in fresh interpreters and compares their bits.  Until the elementary
+functions were the project's own the target was fixed to ``generic``.
+:data:`TARGET_ENV` names another target (tests, ``.ci/run``); the target compiled for
+is recorded in provenance (``numba_target.compiled_for``).
 
 A corrupt or partial cache is never fatal (a truncated, emptied or garbled ``.nbi``
 index or ``.nbc`` data file, from a full disk, a killed job, a copy gone wrong).
@@ -77,6 +82,7 @@ __all__ = [
     "CACHE_DIR",
     "source_digest",
     "cache_dir",
+    "host_cpu",
     "target",
     "CorruptCacheFile",
     "set_aside",
@@ -84,7 +90,8 @@ __all__ = [
     "configure",
 ]
 
-#: LLVM's baseline CPU of the host architecture (SSE2 on x86-64): every x86-64 runs it
+#: LLVM's baseline CPU of the host architecture (SSE2 on x86-64): every x86-64 runs it; the
+#: target when the host's name cannot be resolved (see :func:`host_cpu`)
 TARGET_CPU = "generic"
 #: environment variable naming another numba target (e.g. ``haswell``) to test invariance
 TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
@@ -131,12 +138,33 @@ def _writable(path: Path) -> bool:
     return True
 
 
+def host_cpu() -> str:
+    """The host CPU's LLVM name (``llvmlite.binding.get_host_cpu_name()``), :data:`TARGET_CPU` if unresolved.
+
+    numba's own ``NUMBA_CPU_NAME=host`` made LLVM crash here, so the name is resolved before numba
+    sees it.  An empty or ``generic`` answer (an unknown CPU) gives :data:`TARGET_CPU`.
+
+    Returns
+    -------
+    str
+    """
+    import llvmlite.binding as ll
+
+    name = ll.get_host_cpu_name() or ""
+    return name if envvars.CPU_PATTERN.fullmatch(name) else TARGET_CPU
+
+
 def target() -> str:
-    """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else :data:`TARGET_CPU`.
+    """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else the host's (:func:`host_cpu`).
 
     A value LLVM does not know raises :class:`afhsm.envvars.EnvVarError` (LLVM would
-    print a warning and abort the process at the first compile)."""
-    return envvars.cpu_name(TARGET_ENV, TARGET_CPU)
+    print a warning and abort the process at the first compile).
+
+    Returns
+    -------
+    str
+    """
+    return envvars.cpu_name(TARGET_ENV, host_cpu())
 
 
 #: a file numba writes in the keyed folder ends in this many bytes: the SHA-256 of the rest

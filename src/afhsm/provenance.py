@@ -5,7 +5,8 @@
 Records what a rerun in five years needs to tell whether it ran the same thing: the
 full list of installed distributions with versions, the Python implementation and
 version, the platform, the CPU model and core count, numba's compilation target
-(the host CPU name LLVM compiles for, and any NUMBA_CPU_NAME override), and the
+(``compiled_for``: the host CPU's LLVM name the project compiles for, or the one
+``AFHSM_NUMBA_CPU_NAME`` selects; and the NUMBA_CPU_NAME the project set), and the
 BLAS-related environment variables.  No timestamp, so an unchanged environment
 gives a byte-identical file.
 
@@ -63,7 +64,7 @@ def _numba_target() -> dict:
     return {
         "numba": numba.__version__,
         "llvm_host_cpu": ll.get_host_cpu_name(),
-        "compiled_for": _numba_cache.target(),  # fixed by the project (afhsm._numba_cache)
+        "compiled_for": _numba_cache.target(),  # the host's name or AFHSM_NUMBA_CPU_NAME (afhsm._numba_cache)
         "NUMBA_CPU_NAME": os.environ.get("NUMBA_CPU_NAME"),
         "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS"),
     }
@@ -88,7 +89,13 @@ def _version(dist: str) -> str:
 
 def computing_versions(imports=COMPUTING) -> dict[str, str]:
     """``{distribution: version}`` of the :data:`COMPUTING` packages among ``imports``
-    (top-level import names), with what they compute through, plus numba's target."""
+    (top-level import names), with what they compute through, plus numba's target policy.
+
+    ``numba_target`` is ``"host"`` when the project compiles for the host CPU (its name is in
+    :func:`collect`'s ``numba_target.compiled_for``): the target changes no bit
+    (``tests/test_cpu_invariance.py``), so two machines give the same params and rerun nothing.
+    A target selected by ``AFHSM_NUMBA_CPU_NAME`` is named.
+    """
     from . import _numba_cache
 
     names = [n for n in COMPUTING if n in set(imports)]
@@ -97,7 +104,8 @@ def computing_versions(imports=COMPUTING) -> dict[str, str]:
         for dist in (n, *_THROUGH.get(n, ())):
             out[dist] = _version(dist)
     if "numba" in names:
-        out["numba_target"] = _numba_cache.target()
+        chosen = os.environ.get(_numba_cache.TARGET_ENV, "").strip()
+        out["numba_target"] = _numba_cache.target() if chosen else "host"
     return dict(sorted(out.items(), key=lambda kv: kv[0].lower()))
 
 
