@@ -3,13 +3,14 @@
 Three things could make a result depend on the machine, and each is closed here:
 
 * NumPy's float64 transcendental loops are dispatched by CPU feature (AVX-512 takes
-  SVML kernels): every value whose bits reach an output goes through ``afhsm._libm``
-  (the C library's scalar functions), which must equal Python's ``math`` bit for bit;
+  SVML kernels), and the C library's scalar functions differ by libm and CPU (FMA
+  variants): every value whose bits reach an output goes through ``afhsm.detmath``
+  (``afhsm._libm`` keeps its names for the array forms), IEEE arithmetic only;
   a static audit keeps NumPy's transcendental ufuncs, matrix products and
   ``np.linalg`` out of the modules that compute compared outputs.
 * OpenBLAS picks its kernels by CPU model: the same audit keeps BLAS out.
-* numba compiles for the host CPU: the project fixes the target
-  (``afhsm._numba_cache``); another target must give the same bits.
+* numba compiles for the host CPU by its resolved name (``afhsm._numba_cache``);
+  ``generic`` and another target must give the same bits.
 
 The end-to-end check runs the four paper runs and a multiverse shard in fresh
 processes with NumPy's SIMD dispatch above the baseline turned off
@@ -44,18 +45,28 @@ X = np.concatenate([np.linspace(-40.0, 40.0, 4001), [0.0, -0.0, 1e-300, 7.5e5, m
 
 
 @pytest.mark.parametrize("name, fn", [("sin", math.sin), ("cos", math.cos)])
-def test_unary_loops_are_the_c_librarys_functions(name, fn):
-    assert getattr(_libm, name)(X).tobytes() == np.array([fn(v) for v in X]).tobytes()
+def test_unary_loops_are_the_projects_functions(name, fn):
+    """``_libm``'s loops are :mod:`afhsm.detmath`'s (IEEE arithmetic only), within 1 ulp of the C library's."""
+    from afhsm import detmath
+
+    got = getattr(_libm, name)(X)
+    assert got.tobytes() == np.array([getattr(detmath, name)(float(v)) for v in X]).tobytes()
+    np.testing.assert_array_max_ulp(got, np.array([fn(v) for v in X]), maxulp=1)
 
 
-def test_log_and_binary_loops_are_the_c_librarys_functions():
+def test_log_and_binary_loops_are_the_projects_functions():
+    from afhsm import detmath
+
     pos = np.abs(X) + 1e-3
-    assert _libm.log10(pos).tobytes() == np.array([math.log10(v) for v in pos]).tobytes()
+    assert _libm.log10(pos).tobytes() == np.array([detmath.log10(float(v)) for v in pos]).tobytes()
+    np.testing.assert_array_max_ulp(_libm.log10(pos), np.array([math.log10(v) for v in pos]), maxulp=1)
     assert np.isneginf(_libm.log10(0.0)) and np.isnan(_libm.log10(-1.0))
     y = X[::-1].copy()
-    assert _libm.arctan2(y, X).tobytes() == np.array([math.atan2(a, b) for a, b in zip(y, X, strict=True)]).tobytes()
-    # hypot is IEEE arithmetic (a scaled sqrt): within 1 ulp of CPython's correctly rounded hypot
-    ref = np.array([math.hypot(a, b) for a, b in zip(y, X, strict=True)])
+    pairs = list(zip(y.tolist(), X.tolist(), strict=True))
+    assert _libm.arctan2(y, X).tobytes() == np.array([detmath.atan2(a, b) for a, b in pairs]).tobytes()
+    np.testing.assert_array_max_ulp(_libm.arctan2(y, X), np.array([math.atan2(a, b) for a, b in pairs]), maxulp=1)
+    # hypot: within 1 ulp of CPython's correctly rounded hypot
+    ref = np.array([math.hypot(a, b) for a, b in pairs])
     np.testing.assert_array_max_ulp(_libm.hypot(y, X), ref, maxulp=1)
     assert _libm.hypot(3.0, -4.0) == 5.0 and _libm.hypot(0.0, 0.0) == 0.0 and _libm.hypot(np.inf, np.nan) == np.inf
     assert np.isnan(_libm.hypot(1.0, np.nan)) and _libm.hypot(1e300, 1e300) == pytest.approx(math.sqrt(2) * 1e300)
@@ -179,7 +190,22 @@ def test_the_project_fixes_numba_target_whatever_the_shell_says():
     env = dict(os.environ, NUMBA_CPU_NAME="znver3", NUMBA_CPU_FEATURES="+avx2")
     env.pop(_numba_cache.TARGET_ENV, None)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
-    assert out.split() == [_numba_cache.TARGET_CPU, "''"]
+    assert out.split() == [_numba_cache.host_cpu(), "''"]  # the host's resolved name, no extra features
+
+
+@pytest.mark.slow
+def test_generic_and_host_builds_give_the_same_bits():
+    """Issue 31 item 4: the four paper runs (and four multiverse points) compiled for LLVM's baseline
+    ``generic`` and for the host's own name (the default), in fresh interpreters: identical bits of
+    every metric.  The two builds are different machine code (``tests/test_detmath.py`` counts the
+    VEX instructions of two such targets)."""
+    host = _numba_cache.host_cpu()
+    if host == _numba_cache.TARGET_CPU:
+        pytest.skip("LLVM resolves this host to 'generic': nothing to compare")
+    generic = _probe(**{_numba_cache.TARGET_ENV: "generic"})
+    native = _probe(**{_numba_cache.TARGET_ENV: host})
+    assert generic.pop("_target") == "generic" and native.pop("_target") == host
+    assert generic == native
 
 
 def test_provenance_records_the_target():
