@@ -64,7 +64,7 @@ def test_the_fair_rule_comes_first_and_unknown_rules_are_named(base_config):
 def test_each_rule_runs_its_own_gains_and_the_fair_runs_are_unchanged(base_config):
     cfg = _tiny(base_config)
     fair = M.run_point(cfg)
-    rows = M.run_point(cfg, rules=("fair", "equal_sm", "equal_afhsm", "sm_min"))
+    rows = M.run_point(cfg, rules=("fair", "equal_sm", "equal_afhsm", "sm_min", "afhsm_min"))
     assert [r for r in rows if r["gain_rule"] == "fair"] == fair
     by = {(r["gain_rule"], r["scenario"], r["controller"]): r for r in rows}
     for sc in cfg["scenarios"]:
@@ -75,21 +75,22 @@ def test_each_rule_runs_its_own_gains_and_the_fair_runs_are_unchanged(base_confi
         assert {m: by[("equal_sm", sc, "afhsm")][m] for m in METRIC_NAMES} == {m: ref[m] for m in METRIC_NAMES}
         ref = afhsm.simulate(sc, "sm", cfg, record=None, gamma=tuple(design["afhsm"])).metrics
         assert by[("equal_afhsm", sc, "sm")]["rmse_x"] == ref["rmse_x"]
-        # sm_min: the rule's own fixed point (afhsm.study.gain_rules), AFHSM fair
-        g = G.rule_gains(cfg, sc, "sm_min")
-        ref = afhsm.simulate(sc, "sm", cfg, record=None, gamma=tuple(g["sm"])).metrics
-        assert by[("sm_min", sc, "sm")]["tau_rms_x"] == ref["tau_rms_x"]
-        assert by[("sm_min", sc, "sm")]["tau_rms_x"] != by[("fair", sc, "sm")]["tau_rms_x"]
-        assert by[("sm_min", sc, "afhsm")] == {**by[("fair", sc, "afhsm")], "gain_rule": "sm_min"}
+        # sm_min / afhsm_min: that controller at the rule's one-shot gain (afhsm.study.gain_rules), the other fair
+        for rule, mine, other in (("sm_min", "sm", "afhsm"), ("afhsm_min", "afhsm", "sm")):
+            g = G.rule_gains(cfg, sc, rule)
+            ref = afhsm.simulate(sc, mine, cfg, record=None, gamma=tuple(g[mine])).metrics
+            assert by[(rule, sc, mine)]["tau_rms_x"] == ref["tau_rms_x"]
+            assert by[(rule, sc, mine)]["tau_rms_x"] != by[("fair", sc, mine)]["tau_rms_x"]
+            assert by[(rule, sc, other)] == {**by[("fair", sc, other)], "gain_rule": rule}
 
 
 def test_a_rule_without_gains_at_a_point_is_undefined_there(base_config, monkeypatch):
     cfg = _tiny(base_config)
 
-    def no_fixed_point(*a, **k):
-        raise G.NoFixedPoint("gain rule 'measured': no fixed point (constructed)")
+    def no_gain(*a, **k):
+        raise G.RuleUndefined("gain rule 'measured': no switching gain (constructed)")
 
-    monkeypatch.setattr(G, "rule_gains", no_fixed_point)
+    monkeypatch.setattr(G, "rule_gains", no_gain)
     rows = M.run_point(cfg, rules=("fair", "measured"))
     bad = [r for r in rows if r["gain_rule"] == "measured"]
     assert len(bad) == 4 and all(r["status"].startswith("undefined: gain rule 'measured'") for r in bad)

@@ -34,7 +34,7 @@ def test_resolution_rows_on_a_short_run(short_config):
     cfg["scenarios"] = {"short": cfg["scenarios"]["short"]}
     rows = resolution_rows(cfg)
     assert len({(r["gamma_from"], r["controller"], r["metric"]) for r in rows}) == len(rows)
-    assert {r["gamma_from"] for r in rows} == {"own", "sm", "afhsm", "measured", "sm_min"}
+    assert {r["gamma_from"] for r in rows} == {"own", "sm", "afhsm", "measured", "sm_min", "afhsm_min"}
     by = {(r["controller"], r["metric"]): r for r in rows if r["gamma_from"] == "own"}
     sm, af, ratio = by[("sm", "energy")], by[("afhsm", "energy")], by[("afhsm/sm", "energy")]
     assert ratio["value"] == pytest.approx(af["value"] / sm["value"])

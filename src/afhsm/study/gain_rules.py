@@ -15,14 +15,20 @@ the a priori rule).  Every rule below is reported side by side and never pooled:
     one gamma for both controllers: SM's / AFHSM's fair gamma (the equal-gain
     experiment of :mod:`afhsm.study.ablation`);
 ``measured``
-    as a practitioner tunes: each controller's fair gamma rescaled, per axis, by the
-    ratio of the bound measured along its own run (full rate, the whole run: SM
-    sup|lambda_o,i|, AFHSM sup|e_d,i| of Eqs 38-40) to the bound the a priori design
-    evaluated, rerun with that gamma and iterated to a fixed point;
-``sm_min``
-    AFHSM fair; SM at the smallest gamma of that measured rule, without the margin
-    (``gain_margin`` divided out): the least gain whose sliding condition the
-    measured bound still meets.
+    as a practitioner tunes: each controller's gamma sized in one shot from ONE run at
+    its fair gamma (full rate, the whole run).  Along it the part ``zeta`` of lambda_o
+    (Eq 30) that the switching term does not put there is measured
+    (:func:`gamma_free_disturbance`), its bound taken (SM sup|zeta_i|, AFHSM the
+    residual sup|zeta_i - Lambda*_i| of Eqs 38-40, 55), and gamma solved from the sliding
+    condition ``(B gamma)_i >= bound_i`` with the run's input gain B, times
+    ``control.gain_margin``.  No iteration: gamma is not on the right-hand side.
+    (It was once a fixed point on the whole sup|lambda_o|, which holds
+    ``(B - I) gamma sign(S2)``: it multiplied gamma at every iterate and was undefined
+    at most multiverse points; issue 30.)
+``sm_min`` / ``afhsm_min``
+    one controller at that measured gamma without the margin (the least gain whose
+    sliding condition the measured bound still meets), the other fair: the two forks
+    are symmetric.
 
 Each rule gives one row per scenario x controller with the gamma used and every
 metric of :data:`afhsm.metrics.METRIC_NAMES`: the table paper_check judges per rule
@@ -43,15 +49,21 @@ from ..metrics import METRIC_NAMES
 from ..rules import GAIN_RULES
 from ..simulate import Setup, SimulationDiverged, simulate
 
-__all__ = ["RULES", "rule_gains", "rule_rows", "rows_csv", "measured_bound"]
+__all__ = [
+    "RULES",
+    "RuleUndefined",
+    "rule_gains",
+    "rule_rows",
+    "rows_csv",
+    "measured_bound",
+    "gamma_free_disturbance",
+    "gain_for_measured",
+]
 
 #: rule name -> one-line description (the report's legend; the table is afhsm.rules)
 RULES = {name: r.description for name, r in GAIN_RULES.items()}
-#: fixed-point iteration of the measured rule: it stops when no gamma moves by more than
-#: this relative change; the measured sup jitters by ~1e-3 between iterates (it is the peak
-#: of a chattering 1 kHz signal), so a tighter tolerance would chase that jitter
-FIXED_POINT_RTOL = 3e-3
-FIXED_POINT_MAX_ITER = 40
+#: the rules sized from a measured run, and the one controller each measures (None: both)
+MEASURED_RULES = {"measured": None, "sm_min": "sm", "afhsm_min": "afhsm"}
 COLUMNS = (
     "rule",
     "scenario",
@@ -65,19 +77,17 @@ COLUMNS = (
 )
 
 
-class NoFixedPoint(ValueError):
-    """The measured rule's iteration did not settle (the bound grows with the gain, or jitters with noise)."""
+class RuleUndefined(ValueError):
+    """A measured rule gives no gain here: its measuring run leaves the error bound, or no
+    positive gain meets the sliding condition with the measured bound and input gain."""
 
 
-def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
-    """sup_t of the bound a controller's switching term must cover along its run (3,).
+#: the name this exception had while the measured rule was a fixed point (afhsm.study.multiverse reads it)
+NoFixedPoint = RuleUndefined
 
-    SM: |lambda_o,i| (Eq 30); AFHSM: |e_d,i| = |lambda_o,i - Lambda*_i| with the
-    constant Lambda* of :func:`afhsm.simulate.add_lyapunov` (Eqs 38-40).  Every control
-    step is recorded: lambda_o carries the wheel-speed chattering of the 1 kHz loop.
-    ``cfg`` / ``design``: as :meth:`afhsm.simulate.Setup.build` (the multiverse passes its
-    point's :class:`~afhsm.config.ValidatedConfig` and one a priori design).
-    """
+
+def _record(scenario: str, controller: str, cfg, gamma, design) -> tuple:
+    """One full-rate run at ``gamma``: (Setup, record (n_steps, NREC)); raises SimulationDiverged."""
     from .. import _kernel as K
 
     setup = Setup.build(scenario, controller, cfg, design=design, gamma=tuple(gamma))
@@ -85,40 +95,131 @@ def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, 
     status, stop, _, _ = setup.run(rec)
     if status != K.OK:
         raise SimulationDiverged(setup.describe_stop(status, stop))
-    c0, w = K.REC_LAYOUT["lambda_o"]
-    lam_o = rec[:, c0 : c0 + w]
-    if controller == "afhsm":  # e_d = lambda_o - Lambda* with the mid-range constant (simulate.add_lyapunov)
-        lam_o = lam_o - 0.5 * (lam_o.max(axis=0) + lam_o.min(axis=0))
-    return np.abs(lam_o).max(axis=0)
+    return setup, rec
 
 
-def _apriori_bound(design: dict, controller: str) -> np.ndarray:
-    return np.asarray(design["lambda_o_sup"] if controller == "sm" else design["e_d_sup"], dtype=np.float64)
+def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The part of the recorded lambda_o that the switching gain does not put there, and B(theta).
+
+    Why: Eq (30) defines lambda_o by ``x2_dot = p + tau_w + lambda_o``, and tau_w itself
+    holds ``-gamma sign(S2) - lambda_hat`` (Eq 44).  On the plant, x2_dot = p_plant +
+    B tau_w + lambda + Delta tau (Eqs 17-20, 27-29; B the input gain of
+    :func:`afhsm.controllers.input_gain`, I / (1 + sigma) on the nominal plant, which is
+    where the corrected Eq 31's ``-sigma/(1+sigma) tau_w`` comes from), so
+
+        lambda_o = zeta - (B - I) (gamma sign(S2) + lambda_hat),
+        zeta     = (p_plant - p) + (B - I) u0 + lambda + Delta tau,
+
+    with ``u0 = -e1 - e2 - S2 - p + x2d_dot``, the law's part without the switching term
+    and the estimate.  Substituted in Eq (43): ``e2_dot = -e1 - e2 - S2 - B gamma
+    sign(S2) - B lambda_hat + zeta``.  The sliding condition is therefore
+    ``(B gamma)_i > |zeta_i|`` (SM) or ``> |zeta_i - Lambda*_i|`` (AFHSM, Eq 55 with the
+    constant Lambda* of Eq 38): ``zeta`` is the bound's input, and the term
+    ``(B - I) gamma sign(S2)``, which grows with gamma, is covered by B on the left, as
+    the a priori design covers it (:func:`afhsm.design.design_switching_gains`, step 3).
+    Bounding the whole lambda_o instead puts a gamma-proportional term on the right: the
+    old fixed point that multiplied gamma at every iterate.
+
+    What is left of gamma in ``zeta``: only through the state (the chattering band of
+    S2, ~ gamma dt, enters u0 and the friction) and through Delta tau when a wheel torque
+    is clipped (Eq 28 of the whole tau_w).  tests/test_gain_rules.py measures how little
+    it moves when gamma is scaled.  B is evaluated at the recorded (true) heading; with
+    measurement noise the controller's heading differs by the noise, which B's smooth
+    theta-dependence turns into a relative error of the noise's order.
+
+    Parameters
+    ----------
+    setup : Setup
+        The run's setup (its nominal and true plant, sigma, gamma).
+    rec : ndarray, shape (n_steps, NREC)
+        Its full-rate record (:meth:`Setup.run`).
+
+    Returns
+    -------
+    zeta : ndarray, shape (n_steps, 3)
+        m/s^2, m/s^2, rad/s^2.
+    B : ndarray, shape (n_steps, 3, 3)
+        The input gain along the run (dimensionless).
+    """
+    from .. import _kernel as K
+    from ..controllers import input_gain
+
+    def col(name):
+        c0, w = K.REC_LAYOUT[name]
+        return rec[:, c0 : c0 + w]
+
+    B = input_gain(setup.nominal, setup.plant, col("w")[:, 2], float(setup.spec.sigma))
+    gamma = np.asarray(setup.spec.gamma, dtype=np.float64)
+    from ..controllers import CP_PHIS
+
+    # what the controller added to u0: gamma sign(S2) + lambda_hat (Eq 44; lambda_hat = 0 for SM),
+    # with the control law's own switching function (tanh(S2 / phi) where a boundary layer is set)
+    phi = setup.spec.as_array()[CP_PHIS : CP_PHIS + 3]
+    s2 = col("S2")
+    sw = np.where(phi > 0, np.tanh(s2 / np.where(phi > 0, phi, 1.0)), np.sign(s2))
+    v = gamma * sw + col("lambda_hat")
+    bmi = B - np.eye(3)
+    return col("lambda_o") + np.einsum("nij,nj->ni", bmi, v), B
 
 
-def _fixed_point(scenario: str, controller: str, cfg: ValidatedConfig, design: dict, margin_factor: float):
-    """gamma = fair gamma * measured bound(gamma) / a priori bound, iterated; (gamma, iterations)."""
-    fair = np.asarray(design[controller], dtype=np.float64) * margin_factor
-    prior = _apriori_bound(design, controller)
-    gamma = fair.copy()
-    for it in range(1, FIXED_POINT_MAX_ITER + 1):
-        new = fair * measured_bound(scenario, controller, cfg, gamma, design=design) / prior
-        done = bool(np.all(np.abs(new - gamma) <= FIXED_POINT_RTOL * np.abs(gamma)))
-        gamma = new
-        if done:
-            return gamma, it
-    raise NoFixedPoint(
-        f"gain rule 'measured': gamma of {controller!r} on {scenario!r} did not reach a fixed point in "
-        f"{FIXED_POINT_MAX_ITER} iterations (last gamma {np.round(gamma, 4).tolist()})"
-    )
+def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
+    """sup_t of the gamma-free bound a controller's switching term must cover along its run (3,).
+
+    SM: ``sup |zeta_i|``; AFHSM: ``sup |zeta_i - Lambda*_i|`` with the mid-range constant
+    Lambda* (Eqs 38-40, as the a priori design's half range), ``zeta`` the part of lambda_o
+    of Eq (30) the switching term does not put there (:func:`gamma_free_disturbance`).
+    Every control step is recorded.  ``cfg`` / ``design``: as :meth:`afhsm.simulate.Setup.build`
+    (the multiverse passes its point's :class:`~afhsm.config.ValidatedConfig` and one a
+    priori design).
+    """
+    setup, rec = _record(scenario, controller, cfg, gamma, design)
+    zeta, _ = gamma_free_disturbance(setup, rec)
+    return _bound_of(zeta, controller)
+
+
+def _bound_of(zeta: np.ndarray, controller: str) -> np.ndarray:
+    if controller == "afhsm":  # e_d = zeta - Lambda* with the mid-range constant (Eqs 38-40)
+        return 0.5 * (zeta.max(axis=0) - zeta.min(axis=0))
+    return np.abs(zeta).max(axis=0)
+
+
+def gain_for_measured(bound, B: np.ndarray) -> np.ndarray:
+    """Smallest gamma with ``(B gamma)_i >= bound_i`` at every sample, in the worst case.
+
+    The sliding condition of :func:`gamma_free_disturbance`: with the worst diagonal
+    ``D_i = min_t B_ii`` and the worst couplings ``O_ij = max_t |B_ij|`` along the run it is
+    the linear system ``(D - O) gamma = bound`` of the a priori design
+    (:func:`afhsm.design._gain_for_reduced`, its fixed elimination order).  No gamma on the
+    right: one solve, no iteration.  Raises :class:`RuleUndefined` if it has no positive
+    solution (the input gain's couplings outweigh its diagonal).
+    """
+    from ..design import _gain_for_reduced
+
+    B = np.asarray(B, dtype=np.float64)
+    diag = B[:, np.arange(3), np.arange(3)].min(axis=0)
+    try:
+        return np.asarray(_gain_for_reduced(np.asarray(bound, dtype=np.float64), diag, np.abs(B).max(axis=0)))
+    except ValueError as exc:
+        raise RuleUndefined(f"gain rule 'measured': {exc}") from None
+
+
+def _one_shot(scenario: str, controller: str, cfg: ValidatedConfig, design: dict, margin_factor: float):
+    """gamma = margin_factor * (D - O)^-1 sup(gamma-free bound), measured along ONE run at the fair gamma."""
+    try:
+        setup, rec = _record(scenario, controller, cfg, design[controller], design)
+    except SimulationDiverged as exc:
+        raise RuleUndefined(f"gain rule 'measured': the measuring run at the fair gamma failed: {exc}") from None
+    zeta, B = gamma_free_disturbance(setup, rec)
+    return margin_factor * gain_for_measured(_bound_of(zeta, controller), B)
 
 
 def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=None) -> dict:
     """``{"sm": gamma (3,), "afhsm": gamma (3,), "iterations": {controller: n}}`` of one rule.
 
+    ``iterations``: the number of measuring runs behind a controller's gamma (1 under a
+    measured rule, 0 otherwise; the column keeps its name from the former fixed point).
     ``design``: the a priori design of ``cfg`` and ``scenario`` (``Setup.design``), when the
-    caller has it; ``cfg``: as :func:`afhsm.config.resolve_config` (resolved once here, not
-    once per run of the fixed point).
+    caller has it; ``cfg``: as :func:`afhsm.config.resolve_config`.
     """
     if rule not in RULES:
         raise ValueError(f"unknown gain rule {rule!r}; expected one of {sorted(RULES)}")
@@ -126,27 +227,26 @@ def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=
     if design is None:
         design = Setup.build(scenario, "sm", cfg).design
     fair = {c: np.asarray(design[c], dtype=np.float64) for c in ("sm", "afhsm")}
-    its = {"sm": 0, "afhsm": 0}
-    if rule == "fair":
-        g = fair
-    elif rule.startswith("equal_"):
+    g, its = dict(fair), {"sm": 0, "afhsm": 0}
+    if rule.startswith("equal_"):
         src = rule.removeprefix("equal_")
         g = {"sm": fair[src], "afhsm": fair[src]}
-    elif rule == "measured":
-        g, its = {}, {}
-        for c in ("sm", "afhsm"):
-            g[c], its[c] = _fixed_point(scenario, c, cfg, design, 1.0)
-    else:  # sm_min
-        sm, n = _fixed_point(scenario, "sm", cfg, design, 1.0 / float(cfg["control"]["gain_margin"]))
-        g, its = {"sm": sm, "afhsm": fair["afhsm"]}, {"sm": n, "afhsm": 0}
+    elif rule in MEASURED_RULES:
+        # measured: with the gain margin, as the fair rule; sm_min / afhsm_min: that
+        # controller without it (the least gain the measured bound admits), the other fair
+        only = MEASURED_RULES[rule]
+        factor = float(cfg["control"]["gain_margin"]) if only is None else 1.0
+        for c in ("sm", "afhsm") if only is None else (only,):
+            g[c], its[c] = _one_shot(scenario, c, cfg, design, factor), 1
     return {"sm": g["sm"], "afhsm": g["afhsm"], "iterations": its}
 
 
 def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
     """One row per rule x scenario x controller: gamma and every metric.
 
-    A rule whose measured fixed point does not exist at this setting (:class:`NoFixedPoint`),
-    or whose iteration or runs leave the error bound, gets rows with ``defined`` False and
+    A measured rule that gives no gain at this setting (:class:`RuleUndefined`: its
+    measuring run leaves the error bound, or no positive gain meets the sliding
+    condition), or whose runs at the rule's gains leave the error bound, gets rows with ``defined`` False and
     no gamma or metrics: it gives no verdict here, and paper_check says so (never a silent
     fallback to another rule).  ``cfg``: as :func:`afhsm.config.resolve_config` (resolved once).
 
@@ -161,14 +261,14 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
     -------
     list of dict
         ``rule``, ``scenario``, ``controller``, ``defined``, ``gamma_x``, ``gamma_y``,
-        ``gamma_theta`` (N, N, N m), ``iterations`` and the metrics; the rows of
+        ``gamma_theta`` (N, N, N m), ``iterations`` (measuring runs) and the metrics; the rows of
         ``gain_rules.csv``.
 
     See Also
     --------
-    rule_gains : the gains of one rule; measured_bound : the fixed point's bound.
+    rule_gains : the gains of one rule; measured_bound : the measured rule's bound.
 
-    Examples: see tests/test_gain_rules.py (fixed-point iterations of full runs).
+    Examples: see tests/test_gain_rules.py (full runs).
     """
     cfg = resolve_config(cfg)
     rows = []
@@ -177,7 +277,7 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
             try:
                 g = rule_gains(cfg, sc, rule)
                 ms = {c: simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics for c in ("sm", "afhsm")}
-            except (NoFixedPoint, SimulationDiverged) as exc:
+            except (RuleUndefined, SimulationDiverged) as exc:
                 print(f"afhsm gain-rules: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
                 nan = float("nan")
                 rows += [
@@ -189,7 +289,7 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
                         "gamma_x": nan,
                         "gamma_y": nan,
                         "gamma_theta": nan,
-                        "iterations": FIXED_POINT_MAX_ITER,
+                        "iterations": 0,
                         **dict.fromkeys(METRIC_NAMES, nan),
                     }
                     for c in ("sm", "afhsm")
@@ -237,7 +337,7 @@ def main(argv=None) -> int:
     atomic_write_text(args.csv, rows_csv(rows))
     for r in rows:
         if not r["defined"]:
-            print(f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} undefined (no fixed point)")
+            print(f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} undefined")
             continue
         print(
             f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} gamma "

@@ -27,7 +27,7 @@ that the multiverse ranges and :mod:`afhsm.study.control_rate` reports.
 Column ``gamma_from`` names the gains the runs used: ``own`` (rule ``fair``: each
 controller its own designed gain, the headline verdicts), ``sm`` / ``afhsm`` (rules
 ``equal_sm`` / ``equal_afhsm``: both at that controller's gain, the equal-gain
-experiment) and ``measured`` / ``sm_min``.  Controller rows are written for ``own``
+experiment) and ``measured`` / ``sm_min`` / ``afhsm_min``.  Controller rows are written for ``own``
 only.
 """
 
@@ -46,7 +46,7 @@ from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..rules import GAMMA_FROM
 from ..simulate import simulate
-from .gain_rules import RULES, NoFixedPoint, rule_gains
+from .gain_rules import RULES, RuleUndefined, rule_gains
 
 __all__ = [
     "REFINEMENTS",
@@ -164,10 +164,10 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
     for sc in cfg["scenarios"]:
         for rule, src in GAMMA_FROM.items():
             if gains is not None and (rule, sc) in gains and gains[(rule, sc)] is None:
-                continue  # the rule is undefined here (gain_rules: no fixed point)
+                continue  # the rule is undefined here (gain_rules.RuleUndefined)
             try:
                 g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule)
-            except NoFixedPoint:
+            except RuleUndefined:
                 continue  # undefined at this setting, as in gain_rules.csv
             runs = {
                 name: {c: simulate(sc, c, cc, record=None, gamma=tuple(g[c])).metrics for c in controllers}
@@ -213,7 +213,7 @@ def read_gains_csv(path) -> dict:
             if r["rule"] not in RULES:
                 raise ValueError(f"{path}: unknown gain rule {r['rule']!r}")
             if r.get("defined", "True") != "True":
-                out[(r["rule"], r["scenario"])] = None  # no fixed point: no runs to refine
+                out[(r["rule"], r["scenario"])] = None  # the rule is undefined there: no runs to refine
                 continue
             g = tuple(float(r[k]) for k in ("gamma_x", "gamma_y", "gamma_theta"))
             out.setdefault((r["rule"], r["scenario"]), {})[r["controller"]] = g
