@@ -185,7 +185,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min]}
+        items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min, afhsm_min]}
         default: [fair]
       noise_seeds: {type: integer, minimum: 1, maximum: 64, default: 1}
       flip_choices: {type: array, items: {type: string, maxLength: 100}, maxItems: 200, uniqueItems: true, default: []}

@@ -516,7 +516,7 @@ def read_resolution_csv(path: str | Path, proposed: str = "afhsm", baseline: str
     is integrated more finely, and its seed spread where noise is on), a finite number
     >= 0.  Column ``gamma_from`` (optional; absent means ``own``) says which gains the
     runs used: ``own`` (the fair rule), a controller name (both at that controller's
-    gain: the equal-gain experiment), or another gain rule (``measured``, ``sm_min``);
+    gain: the equal-gain experiment), or another gain rule (``measured``, ``sm_min``, ``afhsm_min``);
     each is judged against its own rows.
     """
     p = Path(path)

@@ -31,9 +31,14 @@ GAIN_RULES = {
     "equal_sm": GainRule("sm", "equal γ, SM's", "both controllers at SM's fair gamma"),
     "equal_afhsm": GainRule("afhsm", "equal γ, AFHSM's", "both controllers at AFHSM's fair gamma"),
     "measured": GainRule(
-        "measured", "measured", "each fair gamma rescaled to the bound measured along its own run (fixed point)"
+        "measured",
+        "measured",
+        "each gamma sized in one shot from the gamma-free bound measured along its own fair run, with the gain margin",
     ),
     "sm_min": GainRule("sm_min", "SM at its minimum", "AFHSM fair; SM at the measured bound without the gain margin"),
+    "afhsm_min": GainRule(
+        "afhsm_min", "AFHSM at its minimum", "SM fair; AFHSM at the measured bound without the gain margin"
+    ),
 }
 #: gain rule -> its ``gamma_from`` label
 GAMMA_FROM = {name: r.gamma_from for name, r in GAIN_RULES.items()}

@@ -104,7 +104,7 @@ rule summary_saturation:
 
 
 rule gain_rules:
-    """SM and AFHSM under every gain-design rule (fair, equal, measured, sm_min)."""
+    """SM and AFHSM under every gain-design rule (fair, equal, measured, sm_min, afhsm_min)."""
     input:
         cfg="results/config.yaml",
     output:
