@@ -27,7 +27,21 @@ def _gamma_from() -> dict:
     return GAMMA_FROM
 
 
-COLUMNS = ("rule", "claim", "scenario", "kind", "status", "metrics", "ratios", "tie_limits")
+#: the first eight are the table's columns since it was written; the practical-band columns follow
+#: (the main verdicts' ``margin``, ``margin_metric`` and ``practical_status``, :func:`paper_check.evaluate`)
+COLUMNS = (
+    "rule",
+    "claim",
+    "scenario",
+    "kind",
+    "status",
+    "metrics",
+    "ratios",
+    "tie_limits",
+    "margin",
+    "margin_metric",
+    "practical_status",
+)
 
 
 def rule_resolution(resolution: Mapping | None, rule: str) -> dict | None:
@@ -44,13 +58,20 @@ def rule_resolution(resolution: Mapping | None, rule: str) -> dict | None:
 
 
 def verdicts_by_rule(
-    gain_rows: Iterable[Mapping], doc: Mapping, config: Mapping, resolution: Mapping | None
+    gain_rows: Iterable[Mapping],
+    doc: Mapping,
+    config: Mapping,
+    resolution: Mapping | None,
+    practical_band: float | None = None,
 ) -> list[dict]:
     """One row per gain rule x entry x scenario judged on the paper's runs.
 
     ``gain_rows``: rows of ``gain_rules.csv`` (``rule``, ``scenario``, ``controller`` and
     every metric).  Entries judged on another table (the saturation runs) are not
-    rule-dependent in this sense and are left out.
+    rule-dependent in this sense and are left out.  ``practical_band``: the declared band
+    (:func:`paper_check.inputs.read_practical_band`'s value), passed on to :func:`evaluate`,
+    the one function that computes ``margin`` and ``practical_status`` (None: no practical
+    status, the margin is kept).  An undefined rule has neither (empty cells).
     """
     doc = validate_claims(doc)
     by: dict = {}
@@ -69,7 +90,7 @@ def verdicts_by_rule(
         if rule not in by:
             continue
         if any(str(r.get("defined", "True")) != "True" for r in by[rule]):
-            # no fixed point of the rule at this setting (afhsm.study.gain_rules): no verdict
+            # the rule gives no gain at this setting (afhsm.study.gain_rules.RuleUndefined): no verdict
             for c in doc["claims"]:
                 if c["data"] != "paper":
                     continue
@@ -84,11 +105,19 @@ def verdicts_by_rule(
                             "metrics": " ".join(c["metrics"]),
                             "ratios": "",
                             "tie_limits": "",
+                            "margin": "",
+                            "margin_metric": "",
+                            "practical_status": "",
                         }
                     )
             continue
         for v in evaluate(
-            by[rule], doc, config, resolution=rule_resolution(resolution, rule), summary_name=f"gain rule {rule}"
+            by[rule],
+            doc,
+            config,
+            resolution=rule_resolution(resolution, rule),
+            summary_name=f"gain rule {rule}",
+            practical_band=practical_band,
         ):
             if v["data"] != "paper":
                 continue
@@ -103,6 +132,9 @@ def verdicts_by_rule(
                     "metrics": " ".join(e["metric"] for e in ev),
                     "ratios": " ".join("" if e["ratio"] is None else f"{e['ratio']:.6g}" for e in ev),
                     "tie_limits": " ".join(f"{e['tie_limit']:.3g}" for e in ev if e.get("tie_limit") is not None),
+                    "margin": "" if v.get("margin") is None else f"{v['margin']:.6g}",
+                    "margin_metric": v.get("margin_metric") or "",
+                    "practical_status": v.get("practical_status") or "",
                 }
             )
     return out

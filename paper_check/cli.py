@@ -252,7 +252,9 @@ def document(
             if inputs.get("resolution")
             else None
         )
-        rows = verdicts_by_rule(read_csv_rows(inputs["gain_rules"], "gain-rules"), claims, cfg, res)
+        rows = verdicts_by_rule(
+            read_csv_rows(inputs["gain_rules"], "gain-rules"), claims, cfg, res, practical_band=band["value"]
+        )
         by_rule = _fair_is_headline(rows, verdicts, inputs["gain_rules"])
     report = build_report(verdicts, inputs, strict, unjudged, claims["tie_rule"], runs, band, claims)
     if by_rule is not None:

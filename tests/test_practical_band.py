@@ -257,3 +257,43 @@ def test_the_paper_claims_group_the_effort_rows_into_one_finding():
     assert effort == ["torque-rms", "torque-peak", "energy", "smoothness"]  # 8 rows over the two scenarios
     errors = [c for c in doc["claims"] if c["kind"] == "claim" and c["id"].startswith("errors-")]
     assert all(c["finding"] == c["id"] for c in errors)
+
+
+def test_verdicts_by_rule_carry_the_practical_band_of_the_one_function():
+    """verdicts_by_rule.csv: its eight columns kept, then margin, margin_metric and practical_status,
+    the values paper_check.evaluate gives the same rows (not a second computation); an undefined rule
+    has empty cells."""
+    from paper_check.by_rule import COLUMNS, by_rule_csv, rule_resolution, verdicts_by_rule
+
+    assert COLUMNS[:8] == ("rule", "claim", "scenario", "kind", "status", "metrics", "ratios", "tie_limits")
+    assert COLUMNS[8:] == ("margin", "margin_metric", "practical_status")
+    doc = claims_doc()
+    fair = rows({(s, "energy"): 0.96 for s in SCENARIOS})  # inside the band: equivalent, numerically reproduced
+    other = rows({(s, "energy"): 0.90 for s in SCENARIOS})
+    gain = [{**r, "rule": "fair", "defined": "True"} for r in fair]
+    gain += [{**r, "rule": "afhsm_min", "defined": "True"} for r in other]
+    gain += [{**r, "rule": "sm_min", "defined": "False"} for r in other]
+    res = {**resolution(), **{(s, m, g): TIE for s in SCENARIOS for m in METRIC_NAMES for g in ("afhsm_min", "sm_min")}}
+    cfg = yaml.safe_load(CONFIG.read_text())
+    band = 0.05
+    out = verdicts_by_rule(gain, doc, cfg, res, practical_band=band)
+    for rule, summary in (("fair", fair), ("afhsm_min", other)):
+        want = evaluate(summary, doc, cfg, resolution=rule_resolution(res, rule), practical_band=band)
+        for v in want:
+            (r,) = [r for r in out if r["rule"] == rule and r["claim"] == v["claim"] and r["scenario"] == v["scenario"]]
+            assert r["practical_status"] == v["practical_status"] and r["margin"] == f"{v['margin']:.6g}"
+            assert r["margin_metric"] == v["margin_metric"]
+    e = [r for r in out if r["claim"] == "energy" and r["scenario"] == "triangle"]
+    by = {r["rule"]: r for r in e}
+    assert (by["fair"]["status"], by["fair"]["practical_status"], by["fair"]["margin"]) == (
+        "reproduced",
+        "equivalent",
+        "0.96",
+    )
+    assert by["afhsm_min"]["practical_status"] == "reproduced" and by["afhsm_min"]["margin"] == "0.9"
+    assert (by["sm_min"]["status"], by["sm_min"]["practical_status"], by["sm_min"]["margin"]) == ("undefined", "", "")
+    text = by_rule_csv(out)
+    assert text.splitlines()[0] == ",".join(COLUMNS)
+    # without a band: the margin stays, no practical status
+    bare = verdicts_by_rule(gain, doc, cfg, res)
+    assert {r["practical_status"] for r in bare} == {""} and any(r["margin"] for r in bare)

@@ -735,6 +735,9 @@ def _by_rule(check: dict) -> dict | None:
                     "status": r["status"],
                     "text": r["status"].replace("_", " "),
                     "ratios": r["ratios"].replace(" ", ", "),
+                    # the practical band's status and margin (paper_check.by_rule; absent in older checks)
+                    "practical": (r.get("practical_status") or "").replace("_", " "),
+                    "margin": r.get("margin") or "",
                 }
             )
         rows.append({"claim": claim, "scenario": sc, "cells": tds})
