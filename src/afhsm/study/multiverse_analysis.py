@@ -22,7 +22,7 @@ fair rule (the headline) alone feeds ``verdicts.csv``, ``hold_fractions.csv``, t
 sensitivity, ``flip_points.csv`` and the all-claims-hold point.  Every rule gets its
 hold fractions (``hold_fractions_by_rule.csv``), its flip points
 (``flip_points_by_rule.csv``) and its joint fraction (``joint.json`` ``by_gain_rule``).
-A rule undefined at a point (no fixed point of the measured rule) gives no verdict
+A rule undefined at a point (no gain of a measured rule, or its runs leave the bound) gives no verdict
 there: its fractions are over the points where it is defined, with the count of the
 others.
 

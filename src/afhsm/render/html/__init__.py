@@ -41,7 +41,7 @@ STATUS_CLASS = {
     "consistent": "muted",
     "inconsistent": "bad",
     "not_exercised": "muted",
-    "undefined": "muted",  # a gain rule without a fixed point at this setting
+    "undefined": "muted",  # a gain rule without gains at this setting (afhsm.study.gain_rules.RuleUndefined)
 }
 
 
