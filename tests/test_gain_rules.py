@@ -90,11 +90,14 @@ def test_one_shot_gain_has_the_closed_form():
     assert np.allclose(G._bound_of(zeta, "afhsm"), 0.0, atol=1e-14)  # a constant is all Lambda*'s
 
 
-def test_gamma_free_part_does_not_move_with_gamma(short_config):
-    """zeta's bound stays put when gamma doubles; the whole sup|lambda_o| (the old rule's bound) grows with it."""
+@pytest.mark.parametrize("lag", [0.0, 0.005])
+def test_gamma_free_part_does_not_move_with_gamma(short_config, lag):
+    """zeta's bound stays put when gamma doubles; the whole sup|lambda_o| (the old rule's bound) grows with it.
+    With an actuator lag (a multiverse choice) the switching term reaches the plant filtered."""
     from afhsm import _kernel as K
 
-    cfg = make_config(short_config, **{"trajectory.hold_s": 1.0})  # the paper's 1 kHz: the band gamma dt is small
+    # the paper's 1 kHz: the band gamma dt is small
+    cfg = make_config(short_config, **{"trajectory.hold_s": 1.0, "realism.actuator_lag_s": lag})
     cfg["scenarios"] = {"short": cfg["scenarios"]["short"]}
     cfg = G.resolve_config(cfg)
     design = Setup.build("short", "sm", cfg).gains
@@ -108,7 +111,7 @@ def test_gamma_free_part_does_not_move_with_gamma(short_config):
             raw.append(G._bound_of(rec[:, c0 : c0 + w], c))
         rel = np.abs(zb[1] / zb[0] - 1)
         grow = raw[1] / raw[0] - 1
-        print(c, "zeta bound moves by", rel, "whole lambda_o bound by", grow)
+        print(lag, c, "zeta bound moves by", rel, "whole lambda_o bound by", grow)
         assert np.all(rel < INVARIANCE_RTOL), (c, rel)
         assert np.all(grow > WHOLE_GROWTH_MIN), (c, grow)  # the check can fail: the old rule's bound fails it
 

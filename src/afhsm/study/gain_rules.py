@@ -38,6 +38,7 @@ metric of :data:`afhsm.metrics.METRIC_NAMES`: the table paper_check judges per r
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 import numpy as np
@@ -120,6 +121,10 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     Bounding the whole lambda_o instead puts a gamma-proportional term on the right: the
     old fixed point that multiplied gamma at every iterate.
 
+    With an actuator lag the plant sees the switching term through the lag filter, so
+    ``zeta = lambda_o + B L[v] - v`` (``v = gamma sign(S2) + lambda_hat``, L the kernel's
+    filter); without one it is the expression above.
+
     What is left of gamma in ``zeta``: only through the state (the chattering band of
     S2, ~ gamma dt, enters u0 and the friction) and through Delta tau when a wheel torque
     is clipped (Eq 28 of the whole tau_w).  tests/test_gain_rules.py measures how little
@@ -158,8 +163,18 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     s2 = col("S2")
     sw = np.where(phi > 0, np.tanh(s2 / np.where(phi > 0, phi, 1.0)), np.sign(s2))
     v = gamma * sw + col("lambda_hat")
-    bmi = B - np.eye(3)
-    return col("lambda_o") + np.einsum("nij,nj->ni", bmi, v), B
+    lag = float(K.realism_array(setup.config.get("realism"))[K.RL_LAG]) if hasattr(setup, "config") else 0.0
+    applied = v
+    if lag > 0.0:
+        # an actuator lag (realism.actuator_lag_s) delivers the wheel torques through the kernel's
+        # first-order filter (_kernel._actuator_lag, from rest): the plant saw the filtered switching
+        # term, so it is that one B multiplies.  The filter acts on the wheel torques, B's theta-dependence
+        # is slow: filtering v itself is exact up to that commutation
+        from scipy.signal import lfilter
+
+        alpha = 1.0 - math.exp(-float(setup.dt) / lag)
+        applied = lfilter([alpha], [1.0, alpha - 1.0], v, axis=0)
+    return col("lambda_o") + np.einsum("nij,nj->ni", B, applied) - v, B
 
 
 def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
