@@ -174,7 +174,12 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
 
         alpha = 1.0 - math.exp(-float(setup.dt) / lag)
         applied = lfilter([alpha], [1.0, alpha - 1.0], v, axis=0)
-    return col("lambda_o") + np.einsum("nij,nj->ni", B, applied) - v, B
+    # B applied row by row in a fixed order of elementwise products and sums (no einsum / BLAS, whose
+    # kernels and summation order depend on the CPU): gamma's bits reach every verdict
+    Bv = np.stack(
+        [B[:, i, 0] * applied[:, 0] + B[:, i, 1] * applied[:, 1] + B[:, i, 2] * applied[:, 2] for i in range(3)], axis=1
+    )
+    return col("lambda_o") + Bv - v, B
 
 
 def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
