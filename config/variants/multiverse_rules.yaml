@@ -7,8 +7,8 @@
 #   snakemake --cores 2 results/multiverse/hold_fractions_by_rule.csv --configfile config/variants/multiverse_rules.yaml
 # Every value is an assumption (config/assumptions.yaml, key multiverse):
 multiverse:
-  # the six rules of afhsm.rules, fair first
-  gain_rules: [fair, equal_sm, equal_afhsm, measured, sm_min, afhsm_min]
+  # the five rules of paper_check.rules, fair first
+  gain_rules: [fair, equal_sm, equal_afhsm, measured, sm_min]
   # four seeds at each point with measurement noise on (the CRN seed and three more): the
   # sample standard deviation of each ratio joins that point's tie limit
   noise_seeds: 4
