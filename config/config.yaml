@@ -225,8 +225,9 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   adaptation_rates: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
   # the baselines swept the same way where they have a gain: sm_tanh (gamma, layer
   # factor x gamma x dt), sta (k2 x scale, k1 x sqrt(scale): the super-twisting design for
-  # a bound scale x C); ct_lqr has no robust gain and is one point
-  baselines: [sm_tanh, sta, ct_lqr]
+  # a bound scale x C), sm_int (gamma; its integral gain k_I as designed); ct_lqr has no
+  # robust gain and is one point
+  baselines: [sm_tanh, sta, sm_int, ct_lqr]
   # 0: every setting runs on the headline plant.  N > 0 (config/variants/fronts_robust.yaml):
   # every setting runs on N plants drawn in the uncertainty box (d, m2, I2 x U[1 - u, 1 + u],
   # u = `uncertainty`; draw k uses rng([plant_seed, k])), controllers designed once for the

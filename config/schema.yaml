@@ -251,8 +251,8 @@ properties:
         maxItems: 64
         uniqueItems: true
         default: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
-      baselines: {type: array, items: {enum: [sm_tanh, sta, ct_lqr]}, uniqueItems: true,
-                  default: [sm_tanh, sta, ct_lqr]}
+      baselines: {type: array, items: {enum: [sm_tanh, sta, sm_int, ct_lqr]}, uniqueItems: true,
+                  default: [sm_tanh, sta, sm_int, ct_lqr]}
       plant_draws: {type: integer, minimum: 0, maximum: 200, default: 0}
       plant_seed: {type: integer, minimum: 0, default: 20261217}
     default: {}

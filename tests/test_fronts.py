@@ -58,10 +58,10 @@ def small(short_config):
 
 def test_every_row_is_reproduced_by_simulate(small):
     rows = F.run_scenario(small, "short")
-    assert {r["controller"] for r in rows} == {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+    assert {r["controller"] for r in rows} == {"sm", "afhsm", "sm_tanh", "sta", "sm_int", "ct_lqr"}
     # 2 log-spaced scales + the exact scale 1 + AFHSM's fair gamma, each for sm, afhsm x 2 eta
-    # (the paper's 2 among them), sm_tanh and sta; ct_lqr once
-    assert len(rows) == 4 * (1 + 2 + 1 + 1) + 1
+    # (the paper's 2 among them), sm_tanh, sta and sm_int; ct_lqr once
+    assert len(rows) == 4 * (1 + 2 + 1 + 1 + 1) + 1
     for r in rows:
         m = simulate("short", r["controller"], small, record=None, **json.loads(r["overrides"])).metrics
         assert all(r[k] == float(m[k]) for k in METRIC_NAMES), (r["controller"], r["setting"])

@@ -10,8 +10,9 @@ After the controller, the controller states are advanced at the control rate
 (explicit Euler, the wheel torques already computed): Lambda of AFHSM by its
 update law -- optionally skipped at saturated instants (``freeze_on_saturation``)
 and projected onto the box ``[-projection, projection]`` -- and the
-super-twisting integrator ``v_dot = -k2 sign(S2)`` of "sta" (kept in the
-controller output vector at CO_V, recorded as ``sta_v``).
+super-twisting integrator ``v_dot = -k2 sign(S2)`` of "sta" or the integral
+``v_dot = S2`` of "sm_int" (kept in the controller output vector at CO_V,
+recorded as ``sta_v``).
 
 Everything a run needs is in flat float64 arrays so one robot or a batch of
 robots (``prange`` over robots) runs the same code.
@@ -248,7 +249,7 @@ def _run_one(
     co_own = np.empty(CO_SIZE)
     co = _borrow(co_own)
     for j in range(3):
-        co[CO_V + j] = 0.0  # super-twisting integrator v(0) = 0
+        co[CO_V + j] = 0.0  # super-twisting integrator v(0) = 0 (sm_int: int S2 dt from 0)
     k1_own = np.empty(6)
     k1 = _borrow(k1_own)
     k2_own = np.empty(6)
@@ -395,6 +396,10 @@ def _run_one(
             for j in range(3):
                 s2 = co[CO_S2 + j]
                 co[CO_V + j] -= dt * cp[CP_K2 + j] * ((s2 > 0.0) - (s2 < 0.0))
+        elif kind == 5:
+            # integral of S2 of "sm_int", forward Euler at the control rate as the update law
+            for j in range(3):
+                co[CO_V + j] += dt * co[CO_S2 + j]
         # plant: `substeps` RK4 steps with the wheel torques held (ZOH)
         for s in range(substeps):
             if s > 0:

@@ -143,8 +143,8 @@ __all__ = [
 ]
 
 #: controller name -> kind code of the kernel
-CONTROLLERS = {"sm": 0, "afhsm": 1, "sm_tanh": 2, "sta": 3, "ct_lqr": 4}
-KIND_SM, KIND_AFHSM, KIND_SM_TANH, KIND_STA, KIND_CT_LQR = 0.0, 1.0, 2.0, 3.0, 4.0
+CONTROLLERS = {"sm": 0, "afhsm": 1, "sm_tanh": 2, "sta": 3, "ct_lqr": 4, "sm_int": 5}
+KIND_SM, KIND_AFHSM, KIND_SM_TANH, KIND_STA, KIND_CT_LQR, KIND_SM_INT = 0.0, 1.0, 2.0, 3.0, 4.0, 5.0
 SURFACES = {"eq48": 0, "eq26": 1}
 ADAPTATIONS = {"derived": 1.0, "eq53": -1.0}
 
@@ -154,11 +154,12 @@ CP_KIND, CP_GAMMA, CP_ETA, CP_SIGMA, CP_TAUMAX, CP_C, CP_SURF, CP_ADAPT, CP_PHI 
 CP_K1, CP_K2, CP_LQR, CP_PROJ, CP_FREEZE, CP_PHIS = 16, 19, 22, 24, 25, 26
 CP_WS = 29  # wheel-speed form of the friction term in p (Eq 7): WHEEL_SPEED_MODES
 CP_MINV = 30  # 1 / membership input scale s_j (6 entries; ones = paper's memberships)
-CP_SIZE = 36
+CP_KI = 36  # integral gain k_I of "sm_int" (3 entries)
+CP_SIZE = 39
 
 # Layout of the controller output vector.  CO_V holds the super-twisting
-# integrator v: state, not output -- _control reads it, the kernel integrates it
-# (zero it before the first call).
+# integrator v ("sta") or the integral of S2 ("sm_int"): state, not output --
+# _control reads it, the kernel integrates it (zero it before the first call).
 CO_TAU_WHEEL, CO_TAU_W, CO_TAU_LOCAL, CO_DTAU = 0, 4, 7, 10
 CO_S1, CO_S2, CO_LHAT, CO_P, CO_PSI, CO_SAT = 13, 16, 19, 22, 25, 32
 CO_V = 33
@@ -171,10 +172,10 @@ class ControllerSpec:
 
     Parameters
     ----------
-    name : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+    name : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
     gamma : array_like, shape (3,)
         Switching gains of Eq (44) per axis, m/s^2, m/s^2, rad/s^2 (sm, afhsm,
-        sm_tanh; unused by sta and ct_lqr).
+        sm_tanh, sm_int; unused by sta and ct_lqr).
     eta : float
         Adaptation rate of the update law, 1/s^2 (AFHSM only).
     sigma : float
@@ -195,6 +196,9 @@ class ControllerSpec:
         (rad/s^3).
     lqr_gain : array_like, shape (2,)
         State feedback ``[K_e1, K_e2]`` of "ct_lqr" (1/s^2, 1/s), same on each axis.
+    int_gain : array_like, shape (3,)
+        Integral gain k_I of "sm_int" per axis, 1/s (``lambda_hat_i = k_I,i int S2_i dt``;
+        S2 in m/s, rad/s).  0 makes "sm_int" SM bit for bit.
     projection : float
         AFHSM only: > 0 clips every Lambda_il to [-projection, projection] after each
         update (phi_Lambda of Eq 38); 0 = off.
@@ -228,6 +232,7 @@ class ControllerSpec:
     freeze_on_saturation: bool = False
     wheel_speed: str = schema_default("friction.wheel_speed")
     input_scale: tuple = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    int_gain: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if self.name not in CONTROLLERS:
@@ -254,7 +259,7 @@ class ControllerSpec:
         if self.name == "sm_tanh" and np.any(bl <= 0):
             raise ValueError(f"sm_tanh needs boundary_layer > 0 on every axis, got {self.boundary_layer!r}")
         vec = {}
-        for name, n in (("sta_k1", 3), ("sta_k2", 3), ("lqr_gain", 2)):
+        for name, n in (("sta_k1", 3), ("sta_k2", 3), ("lqr_gain", 2), ("int_gain", 3)):
             a = np.asarray(getattr(self, name), dtype=float).reshape(-1)
             if a.shape != (n,) or not np.all(np.isfinite(a)) or np.any(a < 0):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be {n} finite numbers >= 0")
@@ -294,6 +299,7 @@ class ControllerSpec:
         cp[CP_FREEZE] = 1.0 if self.freeze_on_saturation else 0.0
         cp[CP_WS] = WHEEL_SPEED_MODES[self.wheel_speed]
         cp[CP_MINV : CP_MINV + 6] = 1.0 / np.asarray(self.input_scale)
+        cp[CP_KI : CP_KI + 3] = self.int_gain
         return cp
 
 
@@ -313,7 +319,7 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
     ``qn`` = ``_derived(p_nominal)``; ``Lam`` (3, 7) holds Lambda_d; ``T`` (4, 3)
     is a work array (left holding the nominal T(w)); results go to ``out``
     (CO_SIZE,), see the CO_* offsets.  For "sta" ``out[CO_V:CO_V+3]`` must hold
-    the integrator state v (read, not written).
+    the integrator state v, for "sm_int" the integral of S2 (read, not written).
     """
     kind = cp[CP_KIND]
     for j in range(3):
@@ -343,6 +349,11 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
             for l in range(7):
                 acc += out[CO_PSI + l] * Lam[i, l]
             out[CO_LHAT + i] = acc
+    elif kind == KIND_SM_INT:  # integral action: lambda_hat_i = k_I,i int S2_i dt
+        for l in range(7):
+            out[CO_PSI + l] = 0.0
+        for i in range(3):
+            out[CO_LHAT + i] = cp[CP_KI + i] * out[CO_V + i]
     else:
         for l in range(7):
             out[CO_PSI + l] = 0.0

@@ -11,7 +11,9 @@ into gains live here, above both, so that the imports run one way
 * :func:`design_boundary_layer`: the boundary layer of "sm_tanh";
 * :func:`design_super_twisting`, :func:`sta_condition_holds`: the super-twisting
   gains and their Moreno-Osorio condition;
-* :func:`design_lqr_gain`: the LQR gain of "ct_lqr".
+* :func:`design_lqr_gain`: the LQR gain of "ct_lqr";
+* :func:`design_integral_gain`: the integral gain of "sm_int" (its gamma is AFHSM's,
+  set by ``Setup.build``).
 
 The reasoning behind each rule is in the docstring of :mod:`afhsm.controllers`.
 """
@@ -27,6 +29,7 @@ import numpy as np
 from . import _design, _libm, detmath
 from ._design import _bounds_along  # compiled single pass over samples and corners
 from .controllers import ControllerSpec
+from .fuzzy import fuzzy_basis
 from .model import WHEEL_SPEED_MODES, RobotParams
 
 __all__ = [
@@ -39,6 +42,7 @@ __all__ = [
     "design_super_twisting",
     "sta_condition_holds",
     "design_lqr_gain",
+    "design_integral_gain",
 ]
 
 LAMBDA_O_FORMULAS = ("corrected", "eq31_printed")
@@ -357,3 +361,39 @@ def design_lqr_gain(q, r: float) -> dict:
         raise ValueError(f"LQR weight Q={Q.tolist()} must be positive semidefinite")
     K, E = _lqr(tuple(Q.ravel().tolist()), r)
     return {"K": K.copy(), "Q": Q, "R": r, "poles": E.copy()}
+
+
+def design_integral_gain(eta: float, centres) -> np.ndarray:
+    """Integral gain k_I of "sm_int" (SM + integral action): ``k_I = eta |psi(0)|^2`` on each axis, 1/s.
+
+    Construction: SM plus AFHSM's estimator with the fuzzy basis replaced by the
+    constant ``psi0 = psi(S1 = 0, S2 = 0)`` (:func:`afhsm.fuzzy.fuzzy_basis`).  Then
+    ``lambda_hat_i = psi0 . Lambda_i`` and ``Lambda_i_dot = eta psi0 S2_i`` give
+    ``lambda_hat_i = eta |psi0|^2 int S2_i dt``: a plain integral of S2.  Why this and
+    not a PI sliding surface: the basis is a softmax of the scalar ``z = c . e``
+    (:func:`afhsm.fuzzy._basis`), and the millimetre errors of these runs keep ``z``
+    near 0 (``control.membership_scaling: none``), so AFHSM's estimator is close to
+    this integral; "sm_int" asks what AFHSM adds over that, with everything else equal
+    (the same eta, centres, update sign and rate, and the same switching-gain rule:
+    an integral of S2 estimates a constant Lambda*, so its Lyapunov condition is
+    AFHSM's Eq (55), ``gamma = margin x half the range of lambda_o``).
+
+    Parameters
+    ----------
+    eta : float
+        Adaptation rate of the update law, 1/s^2 (``control.adaptation_rate``), >= 0.
+    centres : array_like, shape (6,)
+        Membership centres of Eq (64).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
+    eta = float(eta)
+    if not (math.isfinite(eta) and eta >= 0):
+        raise ValueError(f"adaptation rate eta={eta!r} must be finite and >= 0")
+    psi0 = fuzzy_basis(np.zeros(3), np.zeros(3), centres)  # the constant the construction fixes
+    sq = 0.0
+    for v in psi0.tolist():  # a fixed summation order (np.dot may reach CPU-selected BLAS kernels)
+        sq += v * v
+    return np.full(3, eta * sq)

@@ -119,7 +119,7 @@ def main(argv=None) -> int:
         "--controller",
         required=True,
         choices=sorted(CONTROLLERS),
-        help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr (baselines)",
+        help="sm, afhsm (the paper's); sm_tanh, sta, ct_lqr, sm_int (baselines)",
     )
     r.add_argument(
         "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"

@@ -5,8 +5,8 @@ controller name into the arrays the compiled kernel (:mod:`afhsm._kernel`)
 needs: nominal and true parameters, the desired trajectory sampled at the
 control instants, the disturbance, and a :class:`~afhsm.controllers.ControllerSpec`
 whose switching gain comes from :func:`~afhsm.design.design_switching_gains`.
-The baselines "sm_tanh", "sta" and "ct_lqr" get their documented gains the same
-way (:mod:`afhsm.design`: boundary layer, super-twisting gains, LQR gain);
+The baselines "sm_tanh", "sta", "ct_lqr" and "sm_int" get their documented gains the same
+way (:mod:`afhsm.design`: boundary layer, super-twisting gains, LQR gain, integral gain);
 every designed number is in ``Setup.gains``.
 """
 
@@ -24,7 +24,7 @@ from ._design import sample_trajectory
 from ._io import atomic_savez
 from .config import ValidatedConfig, config_hash, resolve_config
 from .controllers import CONTROLLERS, ControllerSpec
-from .design import corner_bounds, design_boundary_layer, design_lqr_gain, switching_gains
+from .design import corner_bounds, design_boundary_layer, design_integral_gain, design_lqr_gain, switching_gains
 from .metrics import Window, accumulated, finalize, new_acc
 from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
 from .trajectory import DesiredTrajectory
@@ -52,6 +52,7 @@ SPEC_OVERRIDES = frozenset(
         "lqr_gain",
         "projection",
         "freeze_on_saturation",
+        "int_gain",
     }
 )
 LQR_OVERRIDES = frozenset({"lqr_q", "lqr_r"})
@@ -234,7 +235,7 @@ class Setup:
         ----------
         scenario : str
             A key of ``config['scenarios']``.
-        controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+        controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
             The controller (:data:`afhsm.controllers.CONTROLLERS`).
         config : ValidatedConfig, dict, path or None
             As :func:`afhsm.config.resolve_config`; None is the default configuration.
@@ -333,7 +334,10 @@ class Setup:
         lqr_w = {k: overrides.pop(k) for k in LQR_OVERRIDES & set(overrides)}
         if lqr_w and controller != "ct_lqr":
             raise ValueError(f"override(s) {sorted(lqr_w)} apply to 'ct_lqr' only, not {controller!r}")
-        gamma = gains[controller] if controller in ("sm", "afhsm", "sm_tanh") else np.zeros(3)
+        # sm_int: SM + integral action, designed as AFHSM (afhsm.design.design_integral_gain)
+        gains["sm_int"] = np.asarray(gains["afhsm"], dtype=np.float64).copy()
+        gains["sm_int_ki"] = design_integral_gain(float(ctl["adaptation_rate"]), ctl["fuzzy_centres"])
+        gamma = gains[controller] if controller in ("sm", "afhsm", "sm_tanh", "sm_int") else np.zeros(3)
         kw = dict(
             gamma=tuple(gamma),
             eta=float(ctl["adaptation_rate"]),
@@ -352,6 +356,8 @@ class Setup:
             kw["boundary_layer"] = tuple(design_boundary_layer(g_used, dt, factor=float(bset["boundary_layer_factor"])))
         elif controller == "sta":
             kw["sta_k1"], kw["sta_k2"] = tuple(gains["sta_k1"]), tuple(gains["sta_k2"])
+        elif controller == "sm_int":
+            kw["int_gain"] = tuple(gains["sm_int_ki"])
         elif controller == "ct_lqr":
             lqr = design_lqr_gain(lqr_w.get("lqr_q", tuple(bset["lqr_q"])), lqr_w.get("lqr_r", float(bset["lqr_r"])))
             gains.update(
@@ -485,7 +491,7 @@ class SimulationResult:
     ``tau (n, 3)`` generalised force applied (N, N, N m); ``tau_wheel (n, 4)`` N m;
     ``S1, S2, lambda_hat, lambda_o, tau_w, delta_tau (n, 3)``; ``psi (n, 7)``;
     ``Lambda (n, 3, 7)``; ``saturated (n,)``; ``sta_v (n, 3)`` the super-twisting
-    integrator v ("sta"; zeros otherwise); ``V (n,)`` of Eq (46) and ``e_d (n, 3)``
+    integrator v ("sta"), the integral of S2 ("sm_int"; zeros otherwise); ``V (n,)`` of Eq (46) and ``e_d (n, 3)``
     (Eq 40) with Lambda* of Eq (38) over constant-output parameters (see :func:`add_lyapunov`).
     """
 
@@ -540,6 +546,8 @@ class SimulationResult:
             out["lambda_o_rate_sup"] = self.setup.gains["lambda_o_rate_sup"].tolist()
         if sp.name == "ct_lqr":
             out["lqr_gain"] = list(sp.lqr_gain)
+        if sp.name == "sm_int":
+            out["int_gain"] = list(sp.int_gain)
         if sp.projection > 0.0:
             out["projection"] = sp.projection
         if sp.freeze_on_saturation:
@@ -593,7 +601,7 @@ def simulate(
     ----------
     scenario : str
         A key of ``config['scenarios']`` (``"triangle"``, ``"convex"`` by default).
-    controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+    controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
         Classical SM and AFHSM of the paper, and the baselines (boundary-layer SM,
         super-twisting SM, computed torque with LQR gain), see :mod:`afhsm.controllers`.
     config : dict, path or None
@@ -741,7 +749,7 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     ----------
     scenario : str
         A key of ``config['scenarios']``.
-    controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr"}
+    controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
         As :func:`simulate`.
     factors : array_like, shape (B, 3)
         Multipliers of the nominal (d, m2, I2) for each robot's plant.

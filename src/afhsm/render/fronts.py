@@ -65,9 +65,16 @@ VERDICT_COLOURS = {
     "resolution_limited": ("#CC79A7", "resolution-limited"),
     "not_comparable": ("#BBBBBB", "not comparable (overlap)"),
 }
-_BASELINES = ("sm_tanh", "sta", "ct_lqr")
+_BASELINES = ("sm_tanh", "sta", "sm_int", "ct_lqr")
 #: line styles of the fronts: SM's and AFHSM's of every figure, the baselines dotted / dash-dotted
-_LS = {"sm": _CS["sm"]["ls"], "afhsm": _CS["afhsm"]["ls"], "sm_tanh": ":", "sta": "-.", "ct_lqr": "-"}
+_LS = {
+    "sm": _CS["sm"]["ls"],
+    "afhsm": _CS["afhsm"]["ls"],
+    "sm_tanh": ":",
+    "sta": "-.",
+    "sm_int": (0, (3, 1, 1, 1, 1, 1)),
+    "ct_lqr": "-",
+}
 #: (effort metric, error metric, error claim) drawn when no dominance.csv is given
 PANELS = (
     ("tau_rms_x", "rmse_x", "errors-position"),

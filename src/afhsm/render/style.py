@@ -36,8 +36,8 @@ from .embed import report_png
 #: Every controller's colour and marker, the one palette of the comparison figures (issue 32.4):
 #: Okabe-Ito colours, each controller with its own marker so that grey prints tell them apart too.
 #: SM and AFHSM keep :data:`CONTROLLER_STYLE`'s colours; AFHSM's adaptation rates eta are shades
-#: of its blue (its ``eta_cmap``, light = small eta).  ``sm_int`` (SM + integral action) is a
-#: placeholder for the baseline issue 30.4 adds.
+#: of its blue (its ``eta_cmap``, light = small eta).  ``sm_int``: SM + integral action
+#: (:func:`afhsm.design.design_integral_gain`).
 CONTROLLER_PALETTE = {
     "sm": {"color": "#B23A00", "marker": "o", "label": "SM"},
     "afhsm": {"color": "#56B4E9", "marker": "^", "label": "AFHSM", "eta_cmap": "Blues"},

@@ -12,7 +12,8 @@ own sweep: the scale 1 (SM's fair gamma; sm_tanh and sta are designed from it) a
 AFHSM's fair gamma as a per-axis point (its ratio to SM's differs axis by axis, so no
 single scale holds it).  AFHSM also runs over its adaptation rate eta (the paper's
 rate among them); the baselines sm_tanh (gamma, its layer following gamma) and sta
-(k2 x scale, k1 x sqrt(scale), axis by axis) on the same points, ct_lqr (no robust
+(k2 x scale, k1 x sqrt(scale), axis by axis) and sm_int (gamma, its integral gain as
+designed; its fair gamma is AFHSM's, on the grid) on the same points, ct_lqr (no robust
 gain) as one point.  Every point says whether it belongs to the half-density grid
 (every other log-spaced scale, both ends and the exact points kept), on which the
 analysis judges every pair again.  The grid is not refined where a front bends:
@@ -227,6 +228,8 @@ def settings(cfg: dict, scenario: str) -> list[tuple[str, str, dict, dict]]:
             k1 = [float(math.sqrt(s) * v) for s, v in zip(sc, np.asarray(g["sta_k1"]), strict=True)]
             k2 = [float(s * v) for s, v in zip(sc, np.asarray(g["sta_k2"]), strict=True)]
             out.append(("sta", sid, p, {"sta_k1": k1, "sta_k2": k2}))
+        if "sm_int" in cfg["fronts"]["baselines"]:  # SM + integral action, its k_I as designed
+            out.append(("sm_int", sid, p, {"gamma": gamma}))
     if "ct_lqr" in cfg["fronts"]["baselines"]:
         one = {"point": "designed", "scales": (1.0, 1.0, 1.0), "gamma_scale": 1.0, "exact": True, "half_grid": True}
         out.append(("ct_lqr", "designed", one, {}))
