@@ -63,6 +63,7 @@ rule all:
         figures=all_figures(),
         summary="results/tables/summary.csv",
         summary_html="results/tables/summary.html",
+        matched_effort="results/tables/matched_effort.csv",
         check="results/paper_check.json",
         gate="results/paper_check.passed",
         report="results/report.html",

@@ -37,6 +37,10 @@ SUBCOMMANDS = {
     "resolution": ("study.resolution", "config + gain rules -> numerical resolution of every metric"),
     "control-rate": ("study.control_rate", "config -> errors and effort against the control rate (table)"),
     "control-rate-figure": ("render.control_rate", "control-rate table -> its figure"),
+    "matched-effort": (
+        "study.matched_effort",
+        "config -> every baseline at AFHSM's effort per axis (torque rms, energy): matched-effort table",
+    ),
     "fronts": ("study.fronts", "config + scenario -> every run of the error-versus-effort fronts"),
     "fronts-analyse": ("study.fronts_analysis", "fronts runs -> dominance per claim pair, all-claims-hold pairs"),
     "fronts-figure": ("render.fronts", "fronts runs -> one figure per scenario"),

@@ -302,3 +302,27 @@ rule fronts_matrix:
     shell:
         "afhsm fronts-figure --runs {input.runs:q} --dominance {input.dominance:q} --matrix "
         "--png {output.png:q} > {log:q} 2>&1"
+
+
+rule matched_effort:
+    """Every baseline at AFHSM's effort, per axis, in torque rms and in energy (bisection on one gain scale)."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        report(
+            "results/tables/matched_effort.csv",
+            caption="../report/tables/matched_effort.rst",
+            category="4 Tables",
+            labels={"table": "matched effort"},
+        ),
+    log:
+        "results/logs/matched_effort.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    params:
+        code=code_hash("study.matched_effort"),
+        env=computed_by("study.matched_effort"),
+    shell:
+        "afhsm matched-effort --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
