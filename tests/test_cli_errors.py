@@ -204,6 +204,9 @@ CASES = [
     ("resolution: unknown gain rule", ["resolution", *OUT_CSV, "--gain-rules", "{magic_rule.csv}"], 2, ["--gain-rules", "'magic'"]),
     ("control-rate: no --csv", ["control-rate"], 2, ["afhsm control-rate", "--csv"]),
     ("control-rate: garbage config", ["control-rate", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
+    ("matched-effort: no --csv", ["matched-effort"], 2, ["afhsm matched-effort", "--csv"]),
+    ("matched-effort: garbage config", ["matched-effort", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
+    ("matched-effort: unknown scenario", ["matched-effort", *OUT_CSV, "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),
     # control-rate-figure
     ("control-rate-figure: missing CSV", ["control-rate-figure", "--csv", "{missing.csv}", "--png", "{out}/c.png"], 2, ["--csv", "missing.csv"]),
     ("control-rate-figure: empty CSV", ["control-rate-figure", "--csv", "{empty.csv}", "--png", "{out}/c.png"], 2, ["--csv", "no rows"]),
