@@ -523,6 +523,19 @@
   range:
     kind: none
     reason: A setting of the robustness study, not of the experiment the claims are judged on.
+- key: robustness.baseline_settings.sta_rate_bound
+  source: assumption
+  reason: >-
+    The Moreno-Osorio condition of the super-twisting design needs a Lipschitz bound C of the perturbation
+    (|rho_dot| <= C). lambda_o0 is smooth except at the start of the hold, where the reference acceleration
+    w_d_ddot jumps (0.17 m/s^2 triangle, 0.69 m/s^2 convex): differenced over one sample that jump reads as
+    C = jump / dt (55-221 m/s^3 at 1 kHz, against 0.35-1.4 m/s^3 on the smooth pieces), so the old design
+    scaled as 1/dt. A jump is not a rate: it resets the STA's integral state by a bounded amount, after
+    which the STA reconverges in finite time. "smooth" designs from the bound on the smooth pieces, which does
+    not depend on dt; "per_sample" keeps the old rule.
+  range:
+    kind: none
+    reason: A setting of the robustness study, not of the experiment the claims are judged on.
 - key: robustness.baseline_settings.lqr_r
   source: assumption
   reason: See lqr_q.

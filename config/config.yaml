@@ -254,6 +254,11 @@ robustness:             # "Robustness of the claims"; all [assumption]
     # R = 1 give K = [2, 2], exactly the linear part of Eq (44) (no robust term)
     lqr_q: [4.0, 0.0]
     lqr_r: 1.0
+    # sta: the bound C of |d lambda_o0 / dt| the super-twisting gains are designed from.
+    # smooth: the Lipschitz bound on the smooth pieces of lambda_o0, the jump at the start
+    # of the hold (w_d_ddot is discontinuous there) left out, so C does not depend on dt;
+    # per_sample: every sample pair differenced, the jump included (C = jump / dt)
+    sta_rate_bound: smooth
   saturation:                     # wheel-torque limits of the stress test, N m
     tau_limits: [1.0, 0.15, 0.07, 0.05, 0.04, 0.03]
     # projection box of the anti-windup variant: factor * max_i sup|lambda_o,i|; it

@@ -286,6 +286,7 @@ properties:
             maxItems: 2
             default: [4.0, 0.0]
           lqr_r: {type: number, exclusiveMinimum: 0, default: 1.0}
+          sta_rate_bound: {enum: [smooth, per_sample], default: smooth}
         default: {}
       saturation:
         type: object

@@ -76,7 +76,12 @@ the term replacing ``gamma sign(S2)`` in Eq (44) differs:
   ``|rho_dot| <= C`` in the integral channel): ``b k2 > 3 C + 2 C^2 / (b k1)^2``.
   :func:`afhsm.design.design_super_twisting`: ``C_i = sup |d lambda_o,i / dt|`` a priori, as for
   the SM gain (feedforward alone along the desired trajectory, 8 corners,
-  consecutive samples differenced), b the worst diagonal of the input gain B;
+  consecutive samples differenced) on the smooth pieces of lambda_o0: the pair across
+  the start of the hold, where w_d_ddot and so lambda_o0 jump, is left out, since a
+  jump J differenced over one sample reads J / dt, a bound that grows as dt shrinks
+  (config ``robustness.baseline_settings.sta_rate_bound``, :func:`afhsm.design.switching_gains`;
+  the jump resets the STA's integral state by a bounded amount, after which it
+  reconverges in finite time); b the worst diagonal of the input gain B;
   ``k2 = margin * 4 C / b`` and ``k1 = max(1.5 sqrt(k2), sqrt(2 C) / b)`` (Levant's
   ratio k1 = 1.5 sqrt(k2) unless the condition needs more), so ``(b k1)^2 >= 2 C``
   and ``b k2 >= 4 margin C > 3 C + 2 C^2/(b k1)^2``.  Levant's differentiator

@@ -10,7 +10,10 @@ into gains live here, above both, so that the imports run one way
   same evaluation, the super-twisting gains), worst case over :func:`box_corners`;
 * :func:`design_boundary_layer`: the boundary layer of "sm_tanh";
 * :func:`design_super_twisting`, :func:`sta_condition_holds`: the super-twisting
-  gains and their Moreno-Osorio condition;
+  gains and their Moreno-Osorio condition, from a bound C of |d lambda_o0 / dt| that
+  does not depend on dt: the Lipschitz bound on the smooth pieces of lambda_o0, the
+  jump at the start of the hold left out (:func:`switching_gains`; before issue 30.4 C
+  was that jump / dt, ~1/dt);
 * :func:`design_lqr_gain`: the LQR gain of "ct_lqr";
 * :func:`design_integral_gain`: the integral gain of "sm_int" (its gamma is AFHSM's,
   set by ``Setup.build``).
@@ -43,6 +46,7 @@ __all__ = [
     "sta_condition_holds",
     "design_lqr_gain",
     "design_integral_gain",
+    "STA_RATE_BOUNDS",
 ]
 
 LAMBDA_O_FORMULAS = ("corrected", "eq31_printed")
@@ -119,7 +123,8 @@ def design_switching_gains(
         ``tau_wheel_max``, ``lambda_o_formula``: the inputs of the pass, :func:`corner_bounds`.
 
     The same evaluation gives the baselines' gains (module docstring):
-    ``C = sup |d lambda_o0 / dt|`` (consecutive samples differenced) and, per corner,
+    ``C = sup |d lambda_o0 / dt|`` (consecutive samples differenced on the smooth pieces
+    of lambda_o0, the jump at the start of the hold left out: :func:`switching_gains`) and, per corner,
     the worst diagonal of B give the super-twisting gains
     (:func:`design_super_twisting`).  The boundary layer of "sm_tanh" and the
     projection bound of the anti-windup variant are added by ``Setup.build`` from
@@ -152,6 +157,7 @@ def corner_bounds(
     sigma: float,
     tau_wheel_max: float,
     lambda_o_formula: str = "corrected",
+    breaks=(),
 ) -> dict:
     """Steps 1 and 3 of :func:`design_switching_gains`: the compiled pass over the samples.
 
@@ -161,6 +167,13 @@ def corner_bounds(
     ``"b_diag_min"``, ``"b_diag_max"`` (8, 3) and ``"b_abs_max"`` (8, 3, 3).  The safety
     margin does not enter: :func:`switching_gains` applies it, so a configuration that
     changes the margin only reuses this pass.
+
+    ``breaks``: sample indices where the reference acceleration w_d_ddot is discontinuous
+    (the start of the hold).  There lambda_o0 jumps, and a jump J differenced over one
+    sample reads as a rate J / dt that grows without bound as dt shrinks.
+    ``"rate_smooth"`` (8, 3) is the largest rate with the sample pairs across a break left
+    out: the Lipschitz bound of lambda_o0 on its smooth pieces, which does not depend
+    on dt; ``"jump"`` (8, 3) the largest |lambda_o0| change across a break.
     """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
@@ -195,7 +208,45 @@ def corner_bounds(
     )
     if wd.shape[0] < 2:
         rate[:] = 0.0
+    # the rate on each smooth piece between breaks: the same pass on each piece, only its rate kept
+    n = wd.shape[0]
+    cuts = sorted({int(b) for b in breaks if 0 < int(b) < n})
+    rate_smooth = np.zeros((C, 3)) if cuts else rate.copy()
+    jump = np.zeros((C, 3))
+    if cuts:
+        bounds_p = [0, *cuts, n]
+        for a, b in zip(bounds_p[:-1], bounds_p[1:], strict=True):
+            if b - a < 2:
+                continue
+            lx, ln, rt, d1, d2 = (np.empty((C, 3)) for _ in range(5))
+            ba = np.empty((C, 3, 3))
+            _bounds_along(
+                cp,
+                nominal.as_array(),
+                corners,
+                np.asarray(friction, dtype=np.float64),
+                float(smoothing_speed),
+                int(wheel_speed_mode),
+                np.ascontiguousarray(dist, dtype=np.float64),
+                np.ascontiguousarray(wd[a:b], dtype=np.float64),
+                np.ascontiguousarray(times[a:b], dtype=np.float64),
+                lambda_o_formula == "eq31_printed",
+                10,
+                _design.setup_chunks(),
+                lx,
+                ln,
+                rt,
+                d1,
+                d2,
+                ba,
+            )
+            rate_smooth = np.maximum(rate_smooth, rt)
+        dt = float(times[1] - times[0])
+        # the jump: where the per-sample rate exceeds the pieces', the pair across the break, times dt
+        jump = np.where(rate > rate_smooth, rate * dt, 0.0)
     return {
+        "rate_smooth": rate_smooth,
+        "jump": jump,
         "lam_max": lam_max,
         "lam_min": lam_min,
         "rate": rate,
@@ -205,10 +256,27 @@ def corner_bounds(
     }
 
 
-def switching_gains(bounds: dict, margin: float) -> dict:
+#: bounds C of the super-twisting design (robustness.baseline_settings.sta_rate_bound)
+STA_RATE_BOUNDS = ("smooth", "per_sample")
+
+
+def switching_gains(bounds: dict, margin: float, sta_rate_bound: str = "smooth") -> dict:
     """Steps 2 and 3 of :func:`design_switching_gains` from :func:`corner_bounds`'s reductions, and
-    the baselines' gains; the returned dict is :func:`design_switching_gains`'."""
-    lam_max, lam_min, rate = bounds["lam_max"], bounds["lam_min"], bounds["rate"]
+    the baselines' gains; the returned dict is :func:`design_switching_gains`'.
+
+    ``sta_rate_bound``: the C of the super-twisting design.  "smooth" (default): the
+    Lipschitz bound of lambda_o0 on its smooth pieces (``bounds["rate_smooth"]``), which
+    does not depend on dt; the jump of lambda_o0 at the start of the hold is a bounded
+    reset of the STA's integral state, after which it reconverges in finite time (the
+    Moreno-Osorio Lyapunov function is finite at every state), not a rate.
+    "per_sample": every pair of consecutive samples differenced, jumps included, so
+    C = jump / dt ~ 1/dt (the rule before issue 30.4).
+    """
+    if sta_rate_bound not in STA_RATE_BOUNDS:
+        raise ValueError(f"sta_rate_bound={sta_rate_bound!r}; expected one of {STA_RATE_BOUNDS}")
+    lam_max, lam_min = bounds["lam_max"], bounds["lam_min"]
+    rate_ps = bounds["rate"]
+    rate = bounds.get("rate_smooth", rate_ps) if sta_rate_bound == "smooth" else rate_ps
     bdmin, bdmax, babs = bounds["b_diag_min"], bounds["b_diag_max"], bounds["b_abs_max"]
     C = lam_max.shape[0]
     s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))  # sup_t |lambda_o0| per corner
@@ -229,6 +297,8 @@ def switching_gains(bounds: dict, margin: float) -> dict:
         "input_gain_min": bmin,
         "sm_tanh": g_sm.copy(),
         "lambda_o_rate_sup": rate_sup,
+        "lambda_o_rate_per_sample_sup": rate_ps.max(axis=0),
+        "lambda_o_jump_sup": bounds.get("jump", np.zeros_like(rate_ps)).max(axis=0),
         "input_gain_max": bmax,
         "sta_k1": sta["k1"],
         "sta_k2": sta["k2"],

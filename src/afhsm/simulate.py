@@ -58,6 +58,22 @@ SPEC_OVERRIDES = frozenset(
 LQR_OVERRIDES = frozenset({"lqr_q", "lqr_r"})
 
 
+def _hold_break(wd: np.ndarray, traj, dt: float) -> tuple:
+    """``(k,)``: the first sample of the hold, where w_d_ddot jumps; ``()`` without a hold.
+
+    Which sample of ``t = duration`` still belongs to the motion depends on the
+    rounding of ``duration / dt``: the break is the sample within two of it where
+    w_d_ddot changes most."""
+    n = wd.shape[0]
+    if not (0 < traj.duration < traj.t_final) or n < 3:
+        return ()
+    k0 = int(round(traj.duration / dt))
+    ks = [k for k in range(k0 - 2, k0 + 3) if 1 <= k < n]
+    if not ks:
+        return ()
+    return (max(ks, key=lambda k: float(np.abs(wd[k, 6:9] - wd[k - 1, 6:9]).sum())),)
+
+
 class SimulationDiverged(RuntimeError):
     """A run whose state became non-finite or whose tracking error left its bound."""
 
@@ -307,8 +323,11 @@ class Setup:
                 dist=dist,
                 sigma=float(ctl["sigma"]),
                 tau_wheel_max=float(ctl["tau_wheel_max"]),
+                # the start of the hold: w_d_ddot jumps there (afhsm.design.corner_bounds)
+                breaks=_hold_break(wd, traj, dt),
             )
             margin = float(ctl["gain_margin"])
+            sta_rb = str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"])
             key = (
                 traj_key,
                 nominal,
@@ -317,7 +336,7 @@ class Setup:
             )
             # the pass over the samples does not see the margin: a new margin alone reuses it
             bounds = _cached(_BOUNDS_CACHE, key, lambda: corner_bounds(nominal, u, wd, times, **dkw))
-            design = _cached(_DESIGN_CACHE, (key, margin), lambda: switching_gains(bounds, margin))
+            design = _cached(_DESIGN_CACHE, (key, margin, sta_rb), lambda: switching_gains(bounds, margin, sta_rb))
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
