@@ -225,8 +225,9 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   adaptation_rates: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
   # the baselines swept the same way where they have a gain: sm_tanh (gamma, layer
   # factor x gamma x dt), sta (k2 x scale, k1 x sqrt(scale): the super-twisting design for
-  # a bound scale x C); ct_lqr has no robust gain and is one point
-  baselines: [sm_tanh, sta, ct_lqr]
+  # a bound scale x C), sm_int (gamma; its integral gain k_I as designed); ct_lqr has no
+  # robust gain and is one point
+  baselines: [sm_tanh, sta, sm_int, ct_lqr]
   # 0: every setting runs on the headline plant.  N > 0 (config/variants/fronts_robust.yaml):
   # every setting runs on N plants drawn in the uncertainty box (d, m2, I2 x U[1 - u, 1 + u],
   # u = `uncertainty`; draw k uses rng([plant_seed, k])), controllers designed once for the
@@ -253,6 +254,11 @@ robustness:             # "Robustness of the claims"; all [assumption]
     # R = 1 give K = [2, 2], exactly the linear part of Eq (44) (no robust term)
     lqr_q: [4.0, 0.0]
     lqr_r: 1.0
+    # sta: the bound C of |d lambda_o0 / dt| the super-twisting gains are designed from.
+    # smooth: the Lipschitz bound on the smooth pieces of lambda_o0, the jump at the start
+    # of the hold (w_d_ddot is discontinuous there) left out, so C does not depend on dt;
+    # per_sample: every sample pair differenced, the jump included (C = jump / dt)
+    sta_rate_bound: smooth
   saturation:                     # wheel-torque limits of the stress test, N m
     tau_limits: [1.0, 0.15, 0.07, 0.05, 0.04, 0.03]
     # projection box of the anti-windup variant: factor * max_i sup|lambda_o,i|; it
