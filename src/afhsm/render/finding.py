@@ -17,7 +17,7 @@ from .._io import reading
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from ..tables_io import read_keyed_rows
 
-__all__ = ["finding_numbers", "finding_sentence", "judged_rows", "one_change", "read_rows"]
+__all__ = ["baselines_sentence", "finding_numbers", "finding_sentence", "judged_rows", "one_change", "read_rows"]
 
 #: the headline gain rule, and the one at which both controllers share SM's switching gain
 HEADLINE, EQUAL = "fair", "equal_sm"
@@ -109,3 +109,83 @@ def one_change(results) -> dict | None:
     # first screen and README's five lines; the whole text in the Multiverse section and the YAML
     short = variant.split(". From the most central", 1)[0].rstrip(".") + "."
     return {"band": band, "variant": variant, "variant_short": short}
+
+
+def _span(values, fmt="{:.2f}") -> str:
+    lo, hi = min(values), max(values)
+    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else f"{fmt.format(lo)}–{fmt.format(hi)}"
+
+
+def baselines_sentence(results) -> str | None:
+    """Where AFHSM stands among the baselines at its own effort, one paragraph from
+    ``<results>/tables/matched_effort.csv`` (:mod:`afhsm.study.matched_effort`), or None without it.
+
+    Every number is the table's: each baseline's switching gain scaled until its torque rms on one axis
+    equals AFHSM's fair run's (the ``tau_rms`` rows), the ratio baseline / AFHSM of the rms error on that
+    axis, over both scenarios and the three axes.  A baseline whose gain cannot reach AFHSM's effort is
+    said so, with its ratio at its own fair gains instead.  The practical band of the run's verdicts
+    (``paper_check.json``'s ``practical_band``) says whether a ratio is a practical tie.
+    """
+    results = Path(results)
+    path = results / "tables" / "matched_effort.csv"
+    if not path.is_file():
+        return None
+    rows = read_keyed_rows(path, ("scenario", "controller", "quantity", "axis"), what="table")
+    band = None
+    verdicts = results / "paper_check.json"
+    if verdicts.is_file():
+        with reading(verdicts, "verdicts JSON"):
+            band = (json.loads(verdicts.read_text()).get("practical_band") or {}).get("value")
+
+    def ratios(ctl, quantity="tau_rms"):
+        return [
+            float(r["ratio_rmse"])
+            for r in rows
+            if r["controller"] == ctl and r["quantity"] == quantity and r["status"] == "matched"
+        ]
+
+    def scales(ctl):
+        return [
+            float(r["scale"])
+            for r in rows
+            if r["controller"] == ctl and r["quantity"] == "tau_rms" and r["status"] == "matched"
+        ]
+
+    names = {
+        "sm": "SM",
+        "sm_int": "SM with integral action (AFHSM's estimator with its fuzzy basis held constant)",
+        "sta": "super-twisting",
+        "sm_tanh": "boundary-layer SM",
+    }
+    parts = []
+    for ctl in ("sm_int", "sm", "sta", "sm_tanh"):
+        if not any(r["controller"] == ctl for r in rows):
+            continue
+        got = ratios(ctl)
+        n_cases = sum(1 for r in rows if r["controller"] == ctl and r["quantity"] == "tau_rms")
+        if got and len(got) == n_cases:
+            text = (
+                f"{names[ctl]}, at AFHSM's torque rms (gain ×{_span(scales(ctl), '{:.3g}')}), has "
+                f"{_span(got, '{:.3g}')}× AFHSM's rms error"
+            )
+            if band is not None and all(1.0 / (1.0 + band) <= x <= 1.0 + band for x in got):
+                text += (
+                    f" (inside the declared {band * 100:.0f} % practical band: AFHSM adds nothing measurable over it)"
+                )
+            parts.append(text)
+        elif not got:
+            fair = ratios(ctl, "fair") or [
+                float(r["ratio_rmse"]) for r in rows if r["controller"] == ctl and r["quantity"] == "fair"
+            ]
+            parts.append(
+                f"{names[ctl]} cannot be brought to AFHSM's torque rms by its gain on any axis"
+                + (f" (at its own fair gains: {_span(fair, '{:.3g}')}× AFHSM's rms error)" if fair else "")
+            )
+        else:
+            parts.append(
+                f"{names[ctl]} reaches AFHSM's torque rms on {len(got)} of {n_cases} axes, with "
+                f"{_span(got, '{:.3g}')}× AFHSM's rms error there"
+            )
+    if not parts:
+        return None
+    return "Among the baselines (matched effort, both paths, per axis): " + "; ".join(parts) + "."

@@ -306,6 +306,19 @@ def finding_sentence(d: Path) -> str:
     return f"* **{sentence(read_rows(d))}**"
 
 
+def baselines_block(d: Path) -> str:
+    """README's line of where AFHSM stands among the baselines at matched effort
+    (:func:`afhsm.render.finding.baselines_sentence`, the report's first screen says the same)."""
+    from .finding import baselines_sentence
+
+    text = baselines_sentence(d)
+    return (
+        f"* **Among the baselines**: {text.split(': ', 1)[1]}"
+        if text
+        else ("* **Among the baselines**: not in this run (no `tables/matched_effort.csv`; rule `matched_effort`).")
+    )
+
+
 def one_change_block(d: Path) -> str:
     """docs/findings.md's "somewhere in the declared space": the design points where every comparative
     claim holds, the band of one choice at the printed setting (its table) and the shipped minimal
@@ -342,6 +355,7 @@ def one_change_block(d: Path) -> str:
 
 TABLES = {
     "finding-sentence": finding_sentence,
+    "finding-baselines": baselines_block,
     "verdicts-by-rule": verdicts_by_rule,
     "fronts": fronts,
     "multiverse": multiverse,

@@ -1052,14 +1052,19 @@ NAV = (
 def _finding(check: dict, results: Path) -> dict:
     """The first screen's plain sentence and its numbers (afhsm.render.finding, README's source
     too), from ``tables/verdicts_by_rule.csv`` or, without it, the same rows of the verdicts."""
-    from .finding import finding_numbers, finding_sentence, one_change, read_rows
+    from .finding import baselines_sentence, finding_numbers, finding_sentence, one_change, read_rows
 
     if (results / "tables" / "verdicts_by_rule.csv").is_file():
         rows = read_rows(results)
     else:
         by = (check.get("by_rule") or {}).get("rows")
         rows = by or [dict(v, rule="fair") for v in check["verdicts"]]
-    return {"sentence": finding_sentence(rows), "numbers": finding_numbers(rows), "one_change": one_change(results)}
+    return {
+        "sentence": finding_sentence(rows),
+        "numbers": finding_numbers(rows),
+        "one_change": one_change(results),
+        "baselines": baselines_sentence(results),
+    }
 
 
 def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=(), out_dir=None) -> dict:

@@ -95,6 +95,7 @@ TABLES = {
     "tables/verdicts_by_rule.csv": ("rule", "claim", "scenario"),
     "tables/resolution.csv": ("scenario", "controller", "metric", "gamma_from"),
     "tables/control_rate.csv": ("scenario", "controller", "rate_hz"),
+    "tables/matched_effort.csv": ("scenario", "controller", "quantity", "axis"),
     "fronts/runs.csv": ("scenario", "controller", "setting"),
     "fronts/dominance.csv": ("claim", "scenario", "error_metric", "effort_metric"),
     "fronts/all_hold_pairs.csv": ("afhsm_setting", "sm_setting"),
