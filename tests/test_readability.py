@@ -398,29 +398,24 @@ def test_theory_figure_draws_v_envelopes_fitted_to_the_data(tmp_path, monkeypatc
 # ----------------------------------------------------------------------------- multiverse sensitivity
 
 
-#: figures drawn by other renderers (afhsm.render.multiverse_report, fronts, specification_curve) that
-#: were readable at the 1150 px column and are not yet at the 800 px window's 763 px (issue 32 items
-#: 3-5, their own renderers' work): their checks stay, marked, so they pass once those land
-_NOT_YET_AT_800 = pytest.mark.xfail(
-    reason="issue 32: text under 8 pt at the 763 px column of an 800 px window (renderer outside render/figures)",
-    strict=False,
-)
-
-
-@_NOT_YET_AT_800
 def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
     """The figure was 90 dpi with 6-7 pt labels and only the unsigned mu*; now the signed mu is drawn,
-    its sign as the marker's direction, at 150 dpi and 8 pt or more."""
+    its sign as the marker's direction, at 150 dpi and 8 pt or more. Its 14 panels at 11.5 in showed
+    at 5.9 pt in the 800 px window's column (issue 32): now one figure per scenario, FIG_WIDTH_IN wide,
+    the first at sensitivity.png, long choice names broken after their group, whole."""
     import csv
 
     import matplotlib.pyplot as plt
 
     from afhsm.render import multiverse_report as MR
 
-    choices = [f"group.choice_{k}" for k in range(10)]
+    choices = [f"group.choice_{k}" for k in range(9)]
+    choices.insert(2, "uncertainty_direction.a_long_choice_name")  # in the top 8
     sens, holds = [], []
-    for claim in ("errors-position", "energy", "smoothness"):
-        for sc in ("triangle", "convex"):
+    # three panels in one scenario (the legend in the spare slot), four in the other (legend above)
+    for claim, scenarios in (("errors-position", ("triangle", "convex")), ("energy", ("triangle", "convex")),
+                             ("smoothness", ("triangle", "convex")), ("torque-rms", ("convex",))):  # fmt: skip
+        for sc in scenarios:
             holds.append({"claim": claim, "scenario": sc, "fraction": 0.4, "ci_low": 0.3, "ci_high": 0.5})
             for rank, c in enumerate(choices, 1):
                 mu = (-1) ** rank * 1.0 / rank
@@ -431,16 +426,35 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
-    out = MR.plot_sensitivity(tmp_path, tmp_path / "sensitivity.png")
-    assert png_size(out)[0] == round(11.5 * S.DPI)
-    assert (tmp_path / "sensitivity.data.json").is_file()  # the figure data, as every figure's
-    fig = MR._sensitivity_figure(plt, MR._rows(tmp_path / "sensitivity.csv"), {(h["claim"], h["scenario"]): h for h in MR._rows(tmp_path / "hold_fractions.csv")})  # fmt: skip
-    assert_readable(fig, "sensitivity")
-    ax = fig.axes[0]
-    marks = {ln.get_marker(): ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_marker() in ("<", ">")}
-    assert marks["<"] < 0 < marks[">"]  # the direction of each effect is drawn
-    assert any(ln.get_xdata()[0] == 0 for ln in ax.get_lines() if ln.get_linestyle() == "-")  # the zero line
-    plt.close(fig)
+    parts = MR.plot_sensitivity(tmp_path, tmp_path / "sensitivity.png")
+    assert parts == [tmp_path / "sensitivity.png", tmp_path / "sensitivity_convex.png"]  # first scenario first
+    for p in parts:
+        assert png_size(p)[0] == round(S.FIG_WIDTH_IN * S.DPI)  # shown at its own size in the 763 px column
+        assert p.with_name(p.stem + ".data.json").is_file()  # the figure data, as every figure's
+    rows = MR._rows(tmp_path / "sensitivity.csv")
+    every = {(h["claim"], h["scenario"]): h for h in MR._rows(tmp_path / "hold_fractions.csv")}
+    for scenario, n_panels in (("triangle", 3), ("convex", 4)):
+        fig = MR._sensitivity_figure(plt, rows, {k: h for k, h in every.items() if k[1] == scenario})
+        assert_readable(fig, f"sensitivity {scenario}")
+        panels = [ax for ax in fig.axes if ax.axison]
+        assert len(panels) == n_panels
+        ticks = [t.get_text() for t in panels[0].get_yticklabels()]
+        assert "uncertainty_direction.\na_long_choice_name" in ticks  # broken after the group, the name whole
+        assert "group.choice_1" in ticks  # a short name on one line
+        legend = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+        assert len(legend) == 1 and len(legend[0].get_texts()) == 4
+        ax = panels[0]
+        marks = {ln.get_marker(): ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_marker() in ("<", ">")}
+        assert marks["<"] < 0 < marks[">"]  # the direction of each effect is drawn
+        assert any(ln.get_xdata()[0] == 0 for ln in ax.get_lines() if ln.get_linestyle() == "-")  # the zero line
+        # the check can fail: the same figure at the former 11.5 in shows its text under 8 pt
+        fig.set_size_inches(11.5, fig.get_figheight())
+        assert S.smallest_font(fig)[0] < S.MIN_FONT_PT
+        plt.close(fig)
+    assert (
+        MR._tick_name("friction.f") == "friction.f"
+        and MR._tick_name("no_group_but_long_name") == "no_group_but_long_name"
+    )
 
 
 # ----------------------------------------------------------------------------- estimator
@@ -505,7 +519,6 @@ def test_control_rate_figure_is_readable():
     plt.close(fig)
 
 
-@_NOT_YET_AT_800
 def test_fronts_and_specification_curves_are_readable():
     import matplotlib.pyplot as plt
 

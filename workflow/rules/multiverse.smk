@@ -210,6 +210,15 @@ rule multiverse_figures:
             labels={"figure": "sensitivity"},
         ),
         data="results/multiverse/sensitivity.data.json",
+        # one figure per scenario (readable at the report's column, issue 32): the first is sensitivity.png,
+        # each later one sensitivity_<scenario>.png (afhsm.render.multiverse_report.part_path)
+        parts=report(
+            expand("results/multiverse/sensitivity_{s}.png", s=SCENARIOS[1:]),
+            caption="../report/multiverse.rst",
+            category="7 Multiverse",
+            labels={"figure": "sensitivity, " + ", ".join(SCENARIOS[1:])},
+        ),
+        parts_data=expand("results/multiverse/sensitivity_{s}.data.json", s=SCENARIOS[1:]),
     log:
         "results/logs/multiverse/figures.log",
     threads: 1
@@ -262,4 +271,5 @@ MULTIVERSE_OUTPUTS = [
     "results/multiverse/one_change.csv",
     "results/multiverse/one_change.json",
     "results/multiverse/sensitivity.png",
+    *expand("results/multiverse/sensitivity_{s}.png", s=SCENARIOS[1:]),
 ]

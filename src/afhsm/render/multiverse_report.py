@@ -110,16 +110,40 @@ def deciding_choice(claim_id: str, scenario: str, results_dir) -> str:
 _MU_STYLE = {-1: ("<", "#0072B2"), 1: (">", "#E69F00")}
 
 
+#: a y tick label longer than this breaks after the group ("control." above "membership_input_scale"):
+#: the full name stays on the figure, in two lines, so a 30-character name fits a half-width panel at 8 pt
+_WRAP_CHARS = 16
+
+
+def _tick_name(choice: str) -> str:
+    """``"control.membership_input_scale"`` -> ``"control.\\nmembership_input_scale"`` (names over
+    :data:`_WRAP_CHARS` only; a name without a group is left whole)."""
+    group, dot, leaf = choice.partition(".")
+    return f"{group}.\n{leaf}" if dot and len(choice) > _WRAP_CHARS else choice
+
+
 def _sensitivity_figure(plt, sens: list[dict], holds: dict):
-    """The figure of :func:`plot_sensitivity` (no file written)."""
+    """One part of :func:`plot_sensitivity` (no file written): a panel per (claim, scenario) of
+    ``holds``, two columns, drawn :data:`~afhsm.render.style.FIG_WIDTH_IN` wide so that its 8 pt text
+    shows at 8 pt in the report's image column (the 14 panels of both scenarios at 11.5 in showed at
+    5.9 pt in an 800 px window: issue 32)."""
     from matplotlib.lines import Line2D
 
+    from .style import FIG_WIDTH_IN
+
     pairs = list(holds)
+    if not pairs:
+        raise ValueError("no (claim, scenario) pairs to draw")
+    scenarios = list(dict.fromkeys(s for _, s in pairs))
+    one_scenario = len(scenarios) == 1
     ncol = 2
     nrow = math.ceil(len(pairs) / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(11.5, 2.75 * nrow + 1.0), squeeze=False)
+    spare = nrow * ncol > len(pairs)  # an odd count leaves a slot: the legend goes there
+    # tight_layout makes room for the suptitle itself; without a spare slot, the legend above the panels
+    head_in = 0.0 if spare else 0.95
+    fig, axes = plt.subplots(nrow, ncol, figsize=(FIG_WIDTH_IN, 2.9 * nrow + head_in), squeeze=False)
     morris = bool(sens) and _influence_key(sens[0]) == "mu_star"
-    for ax, (claim, scen) in zip(axes.ravel(), pairs, strict=True):
+    for ax, (claim, scen) in zip(axes.ravel()[: len(pairs)], pairs, strict=True):
         ranked = _ranked(sens, claim, scen)[:TOP][::-1]
         names = [r["choice"] for r in ranked]
         y = list(range(len(ranked)))
@@ -132,13 +156,13 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
                 alpha=0.85,
                 error_kw={"elinewidth": 1.0, "capsize": 2},
             )
-            ax.plot([float(r["sigma"]) for r in ranked], y, "o", mfc="white", mec="black", ms=6, mew=1.2)
+            ax.plot([float(r["sigma"]) for r in ranked], y, "o", mfc="white", mec="black", ms=5, mew=1.1)
             for yy, r in zip(y, ranked, strict=True):
                 mu = float(r["mu"])
                 mk, col = _MU_STYLE[-1 if mu < 0 else 1]
-                ax.plot(mu, yy, mk, color=col, mec="black", mew=0.8, ms=8, zorder=5)
+                ax.plot(mu, yy, mk, color=col, mec="black", mew=0.8, ms=7, zorder=5)
             ax.axvline(0.0, color="0.3", lw=0.9)
-            ax.set_xlabel("Morris index of max log(AFHSM/SM)")
+            ax.set_xlabel("Morris index of max ln(AFHSM/SM) (–)")
         else:
             ax.barh(
                 y,
@@ -148,51 +172,69 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
                 alpha=0.85,
                 error_kw={"elinewidth": 1.0, "capsize": 2},
             )
-            ax.plot([float(r["S1"]) for r in ranked], y, "o", mfc="white", mec="black", ms=6, mew=1.2)
-            ax.set_xlabel("Sobol index of max log(AFHSM/SM)")
+            ax.plot([float(r["S1"]) for r in ranked], y, "o", mfc="white", mec="black", ms=5, mew=1.1)
+            ax.set_xlabel("Sobol index of max ln(AFHSM/SM) (–)")
         ax.set_yticks(y)
-        ax.set_yticklabels(names, fontsize=8.5)
+        ax.set_yticklabels([_tick_name(n) for n in names], fontsize=8, linespacing=0.95)
+        ax.set_ylim(-0.6, max(len(ranked), 1) - 0.4)
+        ax.tick_params(axis="both", labelsize=8)
         h = holds[(claim, scen)]
+        where = claim if one_scenario else f"{claim} / {scen}"
         ax.set_title(
-            f"{claim} / {scen}: holds in {float(h['fraction']) * 100:.0f} % "
+            f"{where}: holds in {float(h['fraction']) * 100:.0f} % "
             f"[{float(h['ci_low']) * 100:.0f}, {float(h['ci_high']) * 100:.0f}]",
-            fontsize=9.5,
+            fontsize=9,
         )
         ax.grid(axis="x", alpha=0.3)
     for ax in axes.ravel()[len(pairs) :]:
-        ax.set_visible(False)
+        ax.axis("off")
     bar = plt.Rectangle((0, 0), 1, 1, color="#56B4E9", alpha=0.85)
-    sigma = Line2D([], [], ls="none", marker="o", mfc="white", mec="black", ms=6, mew=1.2)
-    if morris:
+    sigma = Line2D([], [], ls="none", marker="o", mfc="white", mec="black", ms=5, mew=1.1)
+    if morris:  # in two columns (filled column-wise): the unsigned pair on the left, the signs on the right
         handles = [
             bar,
-            Line2D([], [], ls="none", marker="<", color=_MU_STYLE[-1][1], mec="black", ms=8),
-            Line2D([], [], ls="none", marker=">", color=_MU_STYLE[1][1], mec="black", ms=8),
             sigma,
+            Line2D([], [], ls="none", marker="<", color=_MU_STYLE[-1][1], mec="black", ms=7),
+            Line2D([], [], ls="none", marker=">", color=_MU_STYLE[1][1], mec="black", ms=7),
         ]
         labels = [
-            "μ*: mean |effect| (bar; 95 % confidence)",
-            "μ < 0: the high end of the choice lowers AFHSM/SM (towards the claim)",
-            "μ > 0: the high end raises AFHSM/SM (against the claim)",
-            "σ: spread of the effects (interactions)",
+            "μ*: mean |effect|\n(bar; 95 % confidence)",
+            "σ: spread of the effects\n(interactions)",
+            "μ < 0: the choice's high end lowers\nAFHSM/SM (towards the claim)",
+            "μ > 0: the high end raises AFHSM/SM\n(against the claim)",
         ]
     else:
         handles, labels = [bar, sigma], ["ST: total index (bar; 95 % confidence)", "S1: first-order index"]
-    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1 - 0.55 / fig.get_figheight()), ncol=2,
-               frameon=False, fontsize=9)  # fmt: skip
+    h_in = fig.get_figheight()
+    if spare:
+        axes.ravel()[-1].legend(handles, labels, loc="center", frameon=False, fontsize=8.5, labelspacing=1.0)
+    else:
+        fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1 - 0.5 / h_in), ncol=2,
+                   frameon=False, fontsize=8.5, columnspacing=1.5, handletextpad=0.5)  # fmt: skip
+    what = f"scenario {scenarios[0]}" if one_scenario else "each claim"
     fig.suptitle(
-        "What decides each verdict: influence of each unstated choice on the claim's AFHSM/SM ratio",
-        fontsize=11,
-        y=1 - 0.1 / fig.get_figheight(),
+        f"What decides each verdict, {what}:\ninfluence of each unstated choice on the claim's AFHSM/SM ratio",
+        fontsize=10,
+        y=1 - 0.04 / h_in,
     )
-    fig.tight_layout(rect=(0, 0, 1, 1 - 1.05 / fig.get_figheight()))
+    fig.tight_layout(rect=(0, 0, 1, 1 - head_in / h_in), h_pad=0.8, w_pad=1.0)
     return fig
 
 
-def plot_sensitivity(results_dir, out) -> Path:
+def part_path(out, scenario: str, first: bool) -> Path:
+    """Where the part of one scenario goes: ``out`` itself for the first scenario (the report's
+    embed and outside readers keep ``sensitivity.png``), ``sensitivity_<scenario>.png`` beside it
+    for each later one."""
+    out = Path(out)
+    return out if first else out.with_name(f"{out.stem}_{scenario}{out.suffix}")
+
+
+def plot_sensitivity(results_dir, out) -> list[Path]:
     """Tornado-style panels: per (claim, scenario) the TOP choices by mu* (Morris: bars with their
     95 % confidence, the signed mean mu as a triangle pointing to its sign, sigma as open circles) or
-    by ST (Sobol, S1 as open circles), hold fraction in the title; also writes the figure data beside."""
+    by ST (Sobol, S1 as open circles), hold fraction in the title; one figure per scenario (seven
+    panels each, readable at the report's column), the first at ``out`` and each later one at
+    :func:`part_path`; also writes each figure's data beside it. Returns the paths, first first."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -206,13 +248,17 @@ def plot_sensitivity(results_dir, out) -> Path:
     if not hold_rows:
         raise ValueError(f"{d / 'hold_fractions.csv'}: no rows")
     holds = {(r["claim"], r["scenario"]): r for r in hold_rows}
-    with style_context():
-        fig = _sensitivity_figure(plt, sens, holds)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    save_atomic(fig, out, "png")
-    plt.close(fig)
-    return out
+    scenarios = list(dict.fromkeys(s for _, s in holds))  # the order of hold_fractions.csv (claims.yaml's)
+    paths = []
+    for k, scen in enumerate(scenarios):
+        path = part_path(out, scen, k == 0)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with style_context():
+            fig = _sensitivity_figure(plt, sens, {key: h for key, h in holds.items() if key[1] == scen})
+        save_atomic(fig, path, "png")
+        plt.close(fig)
+        paths.append(path)
+    return paths
 
 
 def _flip_cell(f: dict) -> str:
@@ -316,6 +362,8 @@ def multiverse_section(results_dir) -> dict:
     oc = one_change(d.parent)  # the shipped variant's one source: the README and first screen say the same
     spec = d / "specification_curve.png"
     png = d / "sensitivity.png"
+    scenarios = list(dict.fromkeys(h["scenario"] for h in holds))  # the parts of plot_sensitivity
+    more = [(s, part_path(png, s, False)) for s in scenarios[1:]]
     return {
         "method": method,
         "morris": str(method).lower() == "morris",
@@ -330,6 +378,8 @@ def multiverse_section(results_dir) -> dict:
         "by_rule": by_rule_section(d, joint),
         "top": TOP,
         "image": report_image(png) if png.exists() else None,
+        "first_scenario": scenarios[0] if scenarios else "",
+        "more_images": [{"scenario": s, "image": report_image(p)} for s, p in more if p.exists()],
         "specification_curve": report_image(spec) if spec.exists() else None,
         "rows": rows,
         "flips": frows,
