@@ -410,7 +410,7 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
     from afhsm.render import multiverse_report as MR
 
     choices = [f"group.choice_{k}" for k in range(9)]
-    choices.insert(2, "uncertainty_direction.a_long_choice_name")  # in the top 8
+    choices.insert(2, "control.membership_input_scale")  # in the top 8
     sens, holds = [], []
     # three panels in one scenario (the legend in the spare slot), four in the other (legend above)
     for claim, scenarios in (("errors-position", ("triangle", "convex")), ("energy", ("triangle", "convex")),
@@ -439,10 +439,14 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
         panels = [ax for ax in fig.axes if ax.axison]
         assert len(panels) == n_panels
         ticks = [t.get_text() for t in panels[0].get_yticklabels()]
-        assert "uncertainty_direction.\na_long_choice_name" in ticks  # broken after the group, the name whole
+        assert "control.\nmembership_input_scale" in ticks  # broken after the group, the name whole
         assert "group.choice_1" in ticks  # a short name on one line
         legend = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
         assert len(legend) == 1 and len(legend[0].get_texts()) == 4
+        renderer = fig.canvas.get_renderer()  # no label or legend entry cut at the figure's edge
+        for a in fig.axes:
+            box = a.get_tightbbox(renderer).transformed(fig.dpi_scale_trans.inverted())
+            assert box.x0 >= -1e-6 and box.x1 <= S.FIG_WIDTH_IN + 1e-6, (a.get_title(), box)
         ax = panels[0]
         marks = {ln.get_marker(): ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_marker() in ("<", ">")}
         assert marks["<"] < 0 < marks[">"]  # the direction of each effect is drawn

@@ -162,7 +162,7 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
                 mk, col = _MU_STYLE[-1 if mu < 0 else 1]
                 ax.plot(mu, yy, mk, color=col, mec="black", mew=0.8, ms=7, zorder=5)
             ax.axvline(0.0, color="0.3", lw=0.9)
-            ax.set_xlabel("Morris index of max ln(AFHSM/SM) (–)")
+            ax.set_xlabel("Morris index of max ln(AFHSM/SM) (–)", fontsize=9)
         else:
             ax.barh(
                 y,
@@ -173,7 +173,7 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
                 error_kw={"elinewidth": 1.0, "capsize": 2},
             )
             ax.plot([float(r["S1"]) for r in ranked], y, "o", mfc="white", mec="black", ms=5, mew=1.1)
-            ax.set_xlabel("Sobol index of max ln(AFHSM/SM) (–)")
+            ax.set_xlabel("Sobol index of max ln(AFHSM/SM) (–)", fontsize=9)
         ax.set_yticks(y)
         ax.set_yticklabels([_tick_name(n) for n in names], fontsize=8, linespacing=0.95)
         ax.set_ylim(-0.6, max(len(ranked), 1) - 0.4)
@@ -200,8 +200,8 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
         labels = [
             "μ*: mean |effect|\n(bar; 95 % confidence)",
             "σ: spread of the effects\n(interactions)",
-            "μ < 0: the choice's high end lowers\nAFHSM/SM (towards the claim)",
-            "μ > 0: the high end raises AFHSM/SM\n(against the claim)",
+            "μ < 0: the choice's high end\nlowers AFHSM/SM\n(towards the claim)",
+            "μ > 0: the high end raises\nAFHSM/SM\n(against the claim)",
         ]
     else:
         handles, labels = [bar, sigma], ["ST: total index (bar; 95 % confidence)", "S1: first-order index"]
@@ -217,7 +217,8 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
         fontsize=10,
         y=1 - 0.04 / h_in,
     )
-    fig.tight_layout(rect=(0, 0, 1, 1 - head_in / h_in), h_pad=0.8, w_pad=1.0)
+    for _ in range(2):  # a second pass: the first one's panel widths move the centred x labels
+        fig.tight_layout(rect=(0, 0, 1, 1 - head_in / h_in), h_pad=0.8, w_pad=1.0)
     return fig
 
 
