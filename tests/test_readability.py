@@ -401,7 +401,7 @@ def test_theory_figure_draws_v_envelopes_fitted_to_the_data(tmp_path, monkeypatc
 def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
     """The figure was 90 dpi with 6-7 pt labels and only the unsigned mu*; now the signed mu is drawn,
     its sign as the marker's direction, at 150 dpi and 8 pt or more. Its 14 panels at 11.5 in showed
-    at 5.9 pt in the 800 px window's column (issue 32): now one figure per scenario, FIG_WIDTH_IN wide,
+    at 5.9 pt in the 800 px window's column: now one figure per scenario, FIG_WIDTH_IN wide,
     the first at sensitivity.png, long choice names broken after their group, whole."""
     import csv
 

@@ -210,7 +210,7 @@ rule multiverse_figures:
             labels={"figure": "sensitivity"},
         ),
         data="results/multiverse/sensitivity.data.json",
-        # one figure per scenario (readable at the report's column, issue 32): the first is sensitivity.png,
+        # one figure per scenario (readable at the report's 763 px column): the first is sensitivity.png,
         # each later one sensitivity_<scenario>.png (afhsm.render.multiverse_report.part_path)
         parts=report(
             expand("results/multiverse/sensitivity_{s}.png", s=SCENARIOS[1:]),

@@ -126,7 +126,7 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
     """One part of :func:`plot_sensitivity` (no file written): a panel per (claim, scenario) of
     ``holds``, two columns, drawn :data:`~afhsm.render.style.FIG_WIDTH_IN` wide so that its 8 pt text
     shows at 8 pt in the report's image column (the 14 panels of both scenarios at 11.5 in showed at
-    5.9 pt in an 800 px window: issue 32)."""
+    5.9 pt in an 800 px window)."""
     from matplotlib.lines import Line2D
 
     from .style import FIG_WIDTH_IN
