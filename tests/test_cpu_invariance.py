@@ -73,39 +73,253 @@ def test_solve3_solves_and_reports_a_singular_system():
 
 
 # ----------------------------------------------------------------------------- static audit
-#: NumPy calls whose float64 results depend on the CPU (SIMD dispatch or BLAS kernels)
+#: NumPy functions whose float64 results depend on the CPU or its libm: SIMD-dispatched
+#: transcendental ufuncs (``power`` also under ``logspace``/``geomspace``), BLAS/LAPACK products
+#: and solves, and helpers built on them (``polyfit``: ``lstsq``; ``angle``: ``arctan2``)
 DISPATCHED = {
     "sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sinh", "cosh", "tanh",
-    "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "power", "float_power", "cbrt", "hypot",
-    "dot", "vdot", "matmul", "inner", "outer", "tensordot", "einsum", "linalg",
+    "arcsinh", "arccosh", "arctanh", "asin", "acos", "atan", "atan2", "asinh", "acosh", "atanh",
+    "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "logaddexp", "logaddexp2",
+    "power", "pow", "float_power", "cbrt", "hypot", "sinc", "angle", "logspace", "geomspace",
+    "dot", "vdot", "matmul", "inner", "outer", "tensordot", "einsum", "linalg", "polyfit",
 }  # fmt: skip
-#: modules whose outputs reach reference/ (tables, verdicts, figure data) or the kernel
-AUDITED = sorted(
-    [p for p in SRC.glob("*.py")]
-    + [SRC / "study" / f for f in ("multiverse.py", "multiverse_analysis.py", "tables.py", "resolution.py")]
-    + [SRC / "render" / f for f in ("figures.py", "style.py", "diagrams.py", "figdata.py")]
-)
+#: ``math`` functions that call the C library (glibc picks FMA variants; other libms differ).
+#: ``sqrt``, ``fabs``, ``floor``, ``copysign``, ``fsum``, ``ldexp``, ``frexp`` are exact or
+#: correctly rounded and are allowed.
+MATH_LIBM = {
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "asinh", "acosh",
+    "atanh", "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "pow", "hypot", "cbrt", "erf",
+    "erfc", "gamma", "lgamma", "dist",
+}  # fmt: skip
+#: SciPy subpackages whose numbers come from LAPACK/BLAS, libm or compiled special functions
+SCIPY_DISPATCHED = {"interpolate", "linalg", "special", "stats", "integrate", "optimize", "signal", "fft"}
+#: module-level names bound to numpy / math / scipy by ``import ... as``
+_ALIASES = {"np": "numpy", "numpy": "numpy", "math": "math", "scipy": "scipy", "sp": "scipy"}
+
+#: Modules that do not compute a number that reaches a result, and why they are not audited.
+NOT_AUDITED = {
+    "__init__.py": "re-exports only",
+    "__main__.py": "CLI entry point",
+    "_cli.py": "argument parsing and dispatch",
+    "cli.py": "argument parsing and dispatch",
+    "_io.py": "file reading/writing (atomic writes, npz layout)",
+    "codehash.py": "hashes source text",
+    "envvars.py": "parses environment variables",
+    "provenance.py": "records host, versions and times (excluded from every comparison)",
+    "strict_yaml.py": "the YAML loader",
+    "_numba_cache.py": "numba's cache folder and target",
+    "detmath.py": "the deterministic functions themselves; tests/test_detmath.py audits its source",
+    "study/__init__.py": "re-exports only",
+    "study/multiverse_cli.py": "argument parsing for the multiverse study",
+    "render/__init__.py": "re-exports only",
+    "render/embed.py": "embeds files in HTML",
+    "render/html/__init__.py": "HTML escaping and templating",
+    "render/snakemake_report.py": "Snakemake's report wiring",
+}
 
 
-def _dispatched_calls(path: Path):
+def _audited_modules() -> list[Path]:
+    return sorted(
+        p for p in SRC.rglob("*.py") if p.relative_to(SRC).as_posix() not in NOT_AUDITED and "templates" not in p.parts
+    )
+
+
+def _int_literal(node: ast.AST) -> bool:
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        node = node.operand
+    return isinstance(node, ast.Constant) and type(node.value) is int
+
+
+def _cpu_dependent_calls(path: Path):
+    """Yield ``(kind, name, line)`` for every CPU- or libm-dependent operation in a module.
+
+    kinds: ``np`` (a NumPy function of :data:`DISPATCHED`, also ``from numpy import``),
+    ``math`` (:data:`MATH_LIBM`), ``scipy`` (an import or attribute of :data:`SCIPY_DISPATCHED`),
+    ``@`` (matrix product), ``.dot`` (an array's ``dot`` method), ``**`` (a power whose
+    exponent is not an integer literal: ``x ** 2`` is one multiplication, ``x ** 0.5`` and
+    ``x ** n`` call ``pow``) and ``pow`` (the builtin, likewise).
+    """
     tree = ast.parse(path.read_text())
     for node in ast.walk(tree):
-        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "np":
-            if node.attr in DISPATCHED:
-                yield node.attr, node.lineno
+        if isinstance(node, ast.Attribute):
+            lib = _ALIASES.get(node.value.id) if isinstance(node.value, ast.Name) else None
+            if lib == "numpy" and node.attr in DISPATCHED:
+                yield "np", node.attr, node.lineno
+            elif lib == "math" and node.attr in MATH_LIBM:
+                yield "math", node.attr, node.lineno
+            elif lib == "scipy" and node.attr in SCIPY_DISPATCHED:
+                yield "scipy", node.attr, node.lineno
+            elif lib is None and node.attr == "dot":  # an array's .dot method: BLAS
+                yield ".dot", "dot", node.lineno
         elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.MatMult):
-            yield "@", node.lineno
+            yield "@", "@", node.lineno
+        elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow) and not _int_literal(node.right):
+            yield "**", "**", node.lineno
+        elif isinstance(node, ast.AugAssign) and isinstance(node.op, ast.Pow) and not _int_literal(node.value):
+            yield "**", "**=", node.lineno
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "pow":
+            if len(node.args) < 2 or not _int_literal(node.args[1]):
+                yield "pow", "pow", node.lineno
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            mod = node.module.split(".")
+            for a in node.names:
+                if mod[0] == "numpy" and (a.name in DISPATCHED or "linalg" in mod):
+                    yield "np", a.name, node.lineno
+                elif mod == ["math"] and a.name in MATH_LIBM:
+                    yield "math", a.name, node.lineno
+                elif mod[0] == "scipy" and (set(mod[1:2]) & SCIPY_DISPATCHED or a.name in SCIPY_DISPATCHED):
+                    yield "scipy", f"{node.module}.{a.name}", node.lineno
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                mod = a.name.split(".")
+                if mod[0] == "scipy" and set(mod[1:2]) & SCIPY_DISPATCHED:
+                    yield "scipy", a.name, node.lineno
+                elif a.name == "numpy.linalg":
+                    yield "np", a.name, node.lineno
 
 
-def test_no_cpu_dispatched_numpy_in_the_computing_modules():
-    found = [f"{p.relative_to(SRC)}:{line} np.{name}" for p in AUDITED for name, line in _dispatched_calls(p)]
-    assert not found, "CPU-dependent NumPy calls (use afhsm._libm): " + ", ".join(found)
+def _site(path: Path, kind: str, name: str) -> str:
+    return f"{path.relative_to(SRC).as_posix()}: {kind} {name}"
 
 
-def test_the_audit_catches_a_dispatched_call(tmp_path):
+#: Known sites, one entry per (module, kind, name) with how many times it occurs there.
+#: They are being wired to :mod:`afhsm.detmath` (issue 31, item 2; the module docstring's
+#: "Still to wire"): this list may only shrink.  A new site, or one more occurrence of a
+#: listed one, fails the audit; a listed site that is gone fails it too, so that the list
+#: is kept exact (delete the entry).  The lead empties it after merging the wiring.
+PENDING: dict[str, int] = {
+    # the compiled core and the trajectory: being wired by issue 31's detmath work (h/detmath)
+    "_design.py: math cos": 1,
+    "_design.py: math sin": 1,
+    "_kernel.py: math cos": 4,
+    "_kernel.py: math exp": 1,
+    "_kernel.py: math sin": 4,
+    "_libm.py: math atan2": 1,
+    "_libm.py: math cos": 1,
+    "_libm.py: math log10": 1,
+    "_libm.py: math sin": 1,
+    "controllers.py: math cos": 2,
+    "controllers.py: math sin": 3,
+    "controllers.py: math tanh": 1,
+    "design.py: ** **": 1,
+    "design.py: math hypot": 1,
+    "fuzzy.py: math exp": 1,
+    "model.py: math cos": 4,
+    "model.py: math sin": 6,
+    "trajectory.py: math atan2": 2,
+    "trajectory.py: scipy scipy.interpolate.CubicSpline": 1,
+    # figure geometry, axis limits and log ticks: they reach figures/*.data.json (figdata records
+    # every drawn array and the limits); not yet wired by anyone
+    "render/diagrams.py: ** **": 1,
+    "render/diagrams.py: math atan2": 2,
+    "render/diagrams.py: math cos": 4,
+    "render/diagrams.py: math log10": 1,
+    "render/diagrams.py: math sin": 3,
+    "render/figures.py: ** **": 4,
+    "render/figures.py: math log10": 4,
+    "render/robustness_figures.py: ** **": 4,
+    "render/robustness_figures.py: math log10": 4,
+    "render/style.py: ** **": 7,
+    "render/style.py: math log10": 6,
+    # studies: fronts' gamma scales (np.logspace), analyses' log scales, the estimator's norms,
+    # errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
+    "study/_stats.py: scipy scipy.stats.binomtest": 1,
+    "study/errata.py: np linalg": 2,
+    "study/estimator.py: @ @": 1,
+    "study/estimator.py: np linalg": 2,
+    "study/fronts.py: math log10": 2,
+    "study/fronts.py: np logspace": 1,
+    "study/fronts_analysis.py: math log10": 3,
+    "study/multiverse_analysis.py: ** **": 1,
+    "study/multiverse_analysis.py: math log": 2,
+}
+
+
+def _census() -> dict[str, int]:
+    found: dict[str, int] = {}
+    for p in _audited_modules():
+        for kind, name, _ in _cpu_dependent_calls(p):
+            key = _site(p, kind, name)
+            found[key] = found.get(key, 0) + 1
+    return found
+
+
+def test_no_new_cpu_dependent_operation_in_the_computing_modules():
+    found = _census()
+    lines = {
+        _site(p, k, n): line for p in _audited_modules() for k, n, line in _cpu_dependent_calls(p)
+    }  # the last line of each site, to point at
+    new = {k: v for k, v in found.items() if v > PENDING.get(k, 0)}
+    gone = {k: v for k, v in PENDING.items() if found.get(k, 0) < v}
+    assert not new, "CPU- or libm-dependent operations (use afhsm.detmath): " + ", ".join(
+        f"{k} x{v - PENDING.get(k, 0)} (line {lines[k]})" for k, v in sorted(new.items())
+    )
+    assert not gone, "fewer sites than PENDING lists (shrink PENDING): " + ", ".join(
+        f"{k}: {found.get(k, 0)} of {v}" for k, v in sorted(gone.items())
+    )
+
+
+def test_every_module_is_audited_or_excluded_with_a_reason():
+    names = {p.relative_to(SRC).as_posix() for p in SRC.rglob("*.py") if "templates" not in p.parts}
+    assert set(NOT_AUDITED) <= names, sorted(set(NOT_AUDITED) - names)
+    assert {p.relative_to(SRC).as_posix() for p in _audited_modules()} == names - set(NOT_AUDITED)
+    for core in ("_kernel.py", "_design.py", "model.py", "controllers.py", "fuzzy.py", "trajectory.py",
+                 "design.py", "metrics.py", "study/fronts.py", "study/multiverse.py", "render/figdata.py"):  # fmt: skip
+        assert core not in NOT_AUDITED
+
+
+PLANTED = """\
+import math
+import numpy as np
+import scipy.linalg
+from numpy import logspace
+from scipy.interpolate import CubicSpline
+from scipy import special
+
+def f(x, A, lo, hi, n, u):
+    a = np.arctan2(x, 1.0) + A @ x + np.linalg.norm(x) + np.logspace(0, 1, 4)
+    b = np.geomspace(1, 2, 3) + np.power(x, 1.5) + np.dot(A, x) + A.dot(x)
+    c = math.sin(x) + math.atan2(x, 1.0) + math.exp(-x) + math.tanh(x)
+    d = lo * (hi / lo) ** u + x ** 0.5 + x ** n + pow(x, 0.5)
+    x **= 0.5
+    ok = x ** 2 + x ** -1 + math.sqrt(x) + np.sqrt(x) + abs(x) + math.copysign(1.0, x) + pow(x, 2)
+    return a + b + c + d + ok
+"""
+
+
+def test_the_audit_catches_each_kind(tmp_path):
     p = tmp_path / "bad.py"
-    p.write_text("import numpy as np\n\ndef f(x, A):\n    return np.arctan2(x, 1.0) + A @ x + np.linalg.norm(x)\n")
-    assert sorted(n for n, _ in _dispatched_calls(p)) == ["@", "arctan2", "linalg"]
+    p.write_text(PLANTED)
+    got = sorted((k, n) for k, n, _ in _cpu_dependent_calls(p))
+    assert got == sorted(
+        [
+            ("scipy", "scipy.linalg"), ("np", "logspace"), ("scipy", "scipy.interpolate.CubicSpline"),
+            ("scipy", "scipy.special"), ("np", "arctan2"), ("@", "@"), ("np", "linalg"), ("np", "logspace"),
+            ("np", "geomspace"), ("np", "power"), ("np", "dot"), (".dot", "dot"), ("math", "sin"),
+            ("math", "atan2"), ("math", "exp"), ("math", "tanh"), ("**", "**"), ("**", "**"), ("**", "**"),
+            ("pow", "pow"), ("**", "**="),
+        ]
+    )  # fmt: skip
+
+
+def test_the_audit_fails_on_a_new_site_and_on_a_stale_allowlist(tmp_path, monkeypatch):
+    """The census test itself goes red on a planted site, and on a PENDING entry that is gone."""
+    src = tmp_path / "afhsm"
+    src.mkdir()
+    (src / "model.py").write_text("import math\n\ndef f(x):\n    return math.sqrt(x)\n")
+    monkeypatch.setattr(sys.modules[__name__], "SRC", src)
+    monkeypatch.setattr(sys.modules[__name__], "PENDING", {})
+    test_no_new_cpu_dependent_operation_in_the_computing_modules()  # clean: passes
+    (src / "model.py").write_text("import math\n\ndef f(x):\n    return math.sin(x) + x ** 0.5\n")
+    with pytest.raises(AssertionError, match=r"model.py: math sin x1 \(line 4\)"):
+        test_no_new_cpu_dependent_operation_in_the_computing_modules()
+    monkeypatch.setattr(sys.modules[__name__], "PENDING", {"model.py: math sin": 1, "model.py: ** **": 1})
+    test_no_new_cpu_dependent_operation_in_the_computing_modules()  # listed: passes
+    monkeypatch.setattr(
+        sys.modules[__name__], "PENDING", {"model.py: math sin": 1, "model.py: ** **": 1, "model.py: math exp": 1}
+    )
+    with pytest.raises(AssertionError, match="shrink PENDING"):
+        test_no_new_cpu_dependent_operation_in_the_computing_modules()
 
 
 # ----------------------------------------------------------------------------- end to end
