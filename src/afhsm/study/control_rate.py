@@ -20,6 +20,7 @@ import csv
 import math
 import sys
 
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import resolve_config
@@ -75,8 +76,9 @@ def dt_slope(dts, values) -> float | None:
     """Least-squares slope of log(value) against log(dt); None when a value is not > 0."""
     if any(not (v > 0 and math.isfinite(v)) for v in values) or len(dts) < 2:
         return None
-    x = [math.log(d) for d in dts]
-    y = [math.log(v) for v in values]
+    # detmath's log: the slope's bits do not depend on the C library
+    x = [detmath.log(float(d)) for d in dts]
+    y = [detmath.log(float(v)) for v in values]
     mx, my = sum(x) / len(x), sum(y) / len(y)
     sxx = sum((a - mx) ** 2 for a in x)
     return sum((a - mx) * (b - my) for a, b in zip(x, y, strict=True)) / sxx

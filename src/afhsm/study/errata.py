@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import _libm
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output
 from ..config import default_robot, resolve_config
@@ -65,9 +65,9 @@ def eq31_forms(res) -> tuple[np.ndarray, np.ndarray]:
     """
     s = res.setup
     sig = s.spec.sigma
-    delta = s.dist[0] + s.dist[1] * _libm.sin(s.dist[2] * res.t[:, None] + s.dist[3])
+    delta = s.dist[0] + s.dist[1] * detmath.vsin(s.dist[2] * res.t[:, None] + s.dist[3])
     q = _derived(s.plant.as_array())
-    a, b = _inertia_offdiag(q, _libm.sin(res.w[:, 2]), _libm.cos(res.w[:, 2]))
+    a, b = _inertia_offdiag(q, detmath.vsin(res.w[:, 2]), detmath.vcos(res.w[:, 2]))
     lam = np.column_stack(_solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2]))  # I^-1 delta, Eq (3)
     return -sig / (1 + sig) * res.tau_w + res.delta_tau + lam, -sig / (1 + sig) + res.delta_tau + lam
 
@@ -103,7 +103,7 @@ def _eq7(cfg, scenario) -> dict:
         I = inertia_matrix(s.plant, w[2])
         for mode in p:
             af = forward_dynamics(s.plant, w, wd, np.zeros(4), friction=f, smoothing_speed=eps, wheel_speed=mode)
-            p[mode].append(float(wd @ I @ (af - a0)))
+            p[mode].append(_power(wd, I, af - a0))
     out = {}
     for mode, vals in p.items():
         v = np.array(vals)
@@ -112,6 +112,13 @@ def _eq7(cfg, scenario) -> dict:
             "max_friction_power_W": float(v.max()),
         }
     return out
+
+
+def _power(wd, inertia, da) -> float:
+    """``wd @ inertia @ da`` summed in a fixed order (no BLAS: its kernels differ by CPU)."""
+    n = len(wd)
+    row = [sum(float(wd[i]) * float(inertia[i, j]) for i in range(n)) for j in range(n)]
+    return sum(row[j] * float(da[j]) for j in range(n))
 
 
 def _psi45() -> dict:

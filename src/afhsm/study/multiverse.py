@@ -46,6 +46,7 @@ from itertools import pairwise
 import numpy as np
 
 from .. import _kernel as K
+from .. import detmath
 from .._io import atomic_write_text, csv_text, reading
 from ..config import ValidatedConfig, get_key, set_key, validate_config, with_seed
 from ..metrics import METRIC_NAMES
@@ -104,7 +105,8 @@ class Choice:
         if self.kind == "choice":
             return self.values[min(int(math.floor(u * len(self.values))), len(self.values) - 1)]
         if self.kind in ("log_value", "log_factor"):
-            return float(self.low * (self.high / self.low) ** u)
+            # detmath's pow, not ``**`` (libm's pow differs between libms by an ulp)
+            return float(self.low * detmath.pow(self.high / self.low, u))
         return float(self.low + u * (self.high - self.low))
 
     def value(self, u: float):
@@ -124,7 +126,7 @@ class Choice:
             i = list(self.values).index(level)
             return (i + 0.5) / len(self.values)
         if self.kind in ("log_value", "log_factor"):
-            return math.log(level / self.low) / math.log(self.high / self.low)
+            return detmath.log(level / self.low) / detmath.log(self.high / self.low)
         return (level - self.low) / (self.high - self.low)
 
     def apply(self, cfg: dict, u: float) -> None:
