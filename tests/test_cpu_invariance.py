@@ -400,3 +400,41 @@ def test_provenance_records_the_target():
     from afhsm.provenance import collect
 
     assert collect()["numba_target"]["compiled_for"] == _numba_cache.target()
+
+
+# ----------------------------------------------------------------------------- the dynamic test's comparer
+def _comparer():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("compare_outputs", ROOT / ".ci" / "compare_outputs.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its dataclass looks its module up there
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_output_comparer_passes_equal_trees_and_names_each_difference(tmp_path):
+    """``.ci/determinism.sh``'s comparison: identical trees pass, and one ulp anywhere is named."""
+    cmp = _comparer()
+    for run in ("a", "b"):
+        r = tmp_path / run / "results"
+        (r / "tables").mkdir(parents=True)
+        (r / "tables" / "summary.csv").write_text("scenario,rms\ntriangle,0.1\n")
+        (r / "sim.json").write_text(json.dumps({"x": [1.0, 2.0], "created": run}))
+        np.savez(r / "sim.npz", t=np.linspace(0.0, 1.0, 5))
+        (r / "report.html").write_text(run)  # rendered: not compared
+        (r / "provenance.json").write_text(json.dumps({"host": run}))  # provenance: not compared
+    n, diffs = cmp.compare_trees(tmp_path / "a" / "results", tmp_path / "b" / "results")
+    assert (n, diffs) == (3, [])
+    b = tmp_path / "b" / "results"
+    (b / "tables" / "summary.csv").write_text("scenario,rms\ntriangle,0.10000000000000002\n")
+    (b / "sim.json").write_text(json.dumps({"x": [1.0, 2.0000000000000004], "created": "b"}))
+    np.savez(b / "sim.npz", t=np.nextafter(np.linspace(0.0, 1.0, 5), 2.0))
+    n, diffs = cmp.compare_trees(tmp_path / "a" / "results", b)
+    got = {d.path: d.what for d in diffs}
+    assert set(got) == {"tables/summary.csv", "sim.json", "sim.npz"}
+    assert "column 'rms': '0.1' vs '0.10000000000000002'" in got["tables/summary.csv"]
+    assert got["sim.json"] == "$.x[1]: 2.0 vs 2.0000000000000004 (1 ulp)"
+    assert "t[0] 0.0 vs" in got["sim.npz"] and "5 of 5 values differ" in got["sim.npz"]
+    assert cmp.main([str(tmp_path / "a" / "results"), str(b)]) == 1
+    assert cmp.main([str(tmp_path / "a" / "results"), str(tmp_path / "a" / "results")]) == 0
