@@ -6,7 +6,7 @@ programs), by ``.ci/aarch64.sh`` on aarch64 and on x86-64, and by ``.ci/determin
 compares two such files bit for bit.
 
 Usage: ``python .ci/bits_probe.py OUT.npz`` (from the checkout's root).
-Every float metric of each run is a 0-d array ``<scenario>/<controller>/metric/<name>``,
+The fronts' gamma scales are ``fronts/gamma_scales``; every float metric of each run is a 0-d array ``<scenario>/<controller>/metric/<name>``,
 each recorded series ``<scenario>/<controller>/series/<name>``, each multiverse row
 ``mv/<point>/<scenario>/<controller>/<name>``; ``_info`` names the machine and libraries.
 """
@@ -23,6 +23,7 @@ import scipy
 
 import afhsm
 from afhsm.config import load_config
+from afhsm.study.fronts import gamma_scales
 from afhsm.study.multiverse import load_choices, make_design, run_points
 
 
@@ -39,6 +40,8 @@ def main(out: str) -> None:
                 if a.dtype.kind in "fiub":
                     arrays[f"{sc}/{ctl}/series/{k}"] = a
     cfg = load_config("config/config.yaml")
+    # the fronts' gamma scales (a sweep grid: np.logspace is NumPy's dispatched power today)
+    arrays["fronts/gamma_scales"] = np.asarray(gamma_scales(cfg), dtype=float)
     choices = load_choices("config/assumptions.yaml", cfg)
     design = make_design(choices, cfg["multiverse"])
     arrays["mv/design"] = np.asarray(design, dtype=float)
