@@ -240,7 +240,7 @@ def _summary(diffs: list[str]) -> str:
     for d in diffs:
         key = d.split(":")[0].split("[")[0]
         parts = key.split("/")
-        kind = "/".join(parts[2:3]) if parts[0] != "mv" else "mv"
+        kind = parts[2] if parts[0] != "mv" and len(parts) > 2 else parts[0]
         groups[kind] = groups.get(kind, 0) + 1
     return ", ".join(f"{v} {k}" for k, v in sorted(groups.items()))
 

@@ -40,6 +40,7 @@ import sys
 
 import numpy as np
 
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output, reading
 from .._io import csv_text as _csv_text
@@ -98,7 +99,8 @@ def gamma_scales(cfg: dict) -> list[float]:
     lo, hi, n = float(f["gamma_scale_min"]), float(f["gamma_scale_max"]), int(f["gamma_scales"])
     if not lo < hi:
         raise ValueError(f"fronts.gamma_scale_min={lo!r} must be below fronts.gamma_scale_max={hi!r}")
-    return [float(x) for x in np.logspace(math.log10(lo), math.log10(hi), n)]
+    # detmath's logspace/log10: np.logspace is NumPy's CPU-dispatched power (another last bit on AVX-512)
+    return [float(x) for x in detmath.logspace(detmath.log10(lo), detmath.log10(hi), n)]
 
 
 def settings(cfg: dict, scenario: str) -> list[tuple[str, str, float, dict]]:
