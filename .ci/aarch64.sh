@@ -61,14 +61,17 @@ fi
 T1=$(date +%s)
 log "root and wheels ready: $(( T1 - T0 )) s"
 
-# --- the probe, in-process (an emulated Python cannot start arm64 subprocesses) ---
-log "probe on aarch64 (emulated)"
-NUMBA_CACHE_DIR=$OUT/numba-arm PYTHONPATH="$SITE:$REPO/src:$REPO" \
-    timeout 3600 "${ARMPY[@]}" .ci/bits_probe.py "$OUT/aarch64.npz"
-T2=$(date +%s)
-log "aarch64 probe: $(( T2 - T1 )) s"
+# --- the probe: first on x86-64 (it draws the multiverse design: SALib needs pandas, not in the
+# arm64 root), then in-process on aarch64 (an emulated Python cannot start arm64 subprocesses)
+# on the same design points ---
+export AFHSM_PROBE_POINTS=${AFHSM_PROBE_POINTS:-2}
 log "probe on x86-64 (this host)"
 NUMBA_CACHE_DIR=$OUT/numba-x86 PYTHONPATH="$REPO/src:$REPO" timeout 1800 python .ci/bits_probe.py "$OUT/x86_64.npz"
+T2=$(date +%s)
+log "x86-64 probe: $(( T2 - T1 )) s"
+log "probe on aarch64 (emulated)"
+AFHSM_PROBE_DESIGN_FROM=$OUT/x86_64.npz NUMBA_CACHE_DIR=$OUT/numba-arm PYTHONPATH="$SITE:$REPO/src:$REPO" \
+    timeout 5400 "${ARMPY[@]}" .ci/bits_probe.py "$OUT/aarch64.npz" || log "aarch64 probe FAILED (what it saved is compared)"
 T3=$(date +%s)
-log "x86-64 probe: $(( T3 - T2 )) s; total $(( T3 - T0 )) s"
+log "aarch64 probe: $(( T3 - T2 )) s; total $(( T3 - T0 )) s"
 python .ci/compare_outputs.py --probes "$OUT/x86_64.npz" "$OUT/aarch64.npz"

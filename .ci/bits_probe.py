@@ -9,11 +9,15 @@ Usage: ``python .ci/bits_probe.py OUT.npz`` (from the checkout's root).
 The fronts' gamma scales are ``fronts/gamma_scales``; every float metric of each run is a 0-d array ``<scenario>/<controller>/metric/<name>``,
 each recorded series ``<scenario>/<controller>/series/<name>``, each multiverse row
 ``mv/<point>/<scenario>/<controller>/<name>``; ``_info`` names the machine and libraries.
+``AFHSM_PROBE_POINTS`` sets how many multiverse points (default 4); ``AFHSM_PROBE_DESIGN_FROM``
+names an earlier probe whose Morris design is used instead of drawing one (SALib needs pandas,
+which the aarch64 root does not have; the design is then an input, not a result compared).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 
@@ -43,10 +47,17 @@ def main(out: str) -> None:
     # the fronts' gamma scales (a sweep grid: np.logspace is NumPy's dispatched power today)
     arrays["fronts/gamma_scales"] = np.asarray(gamma_scales(cfg), dtype=float)
     choices = load_choices("config/assumptions.yaml", cfg)
-    design = make_design(choices, cfg["multiverse"])
+    np.savez(out, **arrays)  # the paper runs are kept even if the shard fails
+    given = os.environ.get("AFHSM_PROBE_DESIGN_FROM")
+    if given:  # the design drawn elsewhere (the aarch64 root has no SALib/pandas): run its points
+        with np.load(given) as z:
+            design = z["mv/design"]
+    else:
+        design = make_design(choices, cfg["multiverse"])
     arrays["mv/design"] = np.asarray(design, dtype=float)
-    # a small shard: 4 design points, every scenario x controller row of each
-    for r in run_points(cfg, choices, design, range(0, 20, 5), int(cfg["multiverse"]["seed"])):
+    # a small shard: AFHSM_PROBE_POINTS design points (default 4), every scenario x controller row
+    points = range(0, 5 * int(os.environ.get("AFHSM_PROBE_POINTS", "4")), 5)
+    for r in run_points(cfg, choices, design, points, int(cfg["multiverse"]["seed"])):
         for k, v in r.items():
             if isinstance(v, float):
                 arrays[f"mv/{r['point']}/{r['scenario']}/{r['controller']}/{k}"] = np.float64(v)
