@@ -148,6 +148,7 @@ def gamma_scales(cfg: dict) -> list[float]:
     lo, hi, n = float(f["gamma_scale_min"]), float(f["gamma_scale_max"]), int(f["gamma_scales"])
     if not lo < hi:
         raise ValueError(f"fronts.gamma_scale_min={lo!r} must be below fronts.gamma_scale_max={hi!r}")
+    # detmath's logspace/log10: np.logspace is NumPy's CPU-dispatched power (another last bit on AVX-512)
     out = [float(x) for x in detmath.logspace(detmath.log10(lo), detmath.log10(hi), n)]
     out[0], out[-1] = lo, hi  # the declared ends exactly (10**log10(0.03) is 0.029999999999999995)
     return out
