@@ -199,26 +199,6 @@ def _site(path: Path, kind: str, name: str) -> str:
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
 PENDING: dict[str, int] = {
-    # the compiled core and the trajectory: being wired by issue 31's detmath work (h/detmath)
-    "_design.py: math cos": 1,
-    "_design.py: math sin": 1,
-    "_kernel.py: math cos": 4,
-    "_kernel.py: math exp": 1,
-    "_kernel.py: math sin": 4,
-    "_libm.py: math atan2": 1,
-    "_libm.py: math cos": 1,
-    "_libm.py: math log10": 1,
-    "_libm.py: math sin": 1,
-    "controllers.py: math cos": 2,
-    "controllers.py: math sin": 3,
-    "controllers.py: math tanh": 1,
-    "design.py: ** **": 1,
-    "design.py: math hypot": 1,
-    "fuzzy.py: math exp": 1,
-    "model.py: math cos": 4,
-    "model.py: math sin": 6,
-    "trajectory.py: math atan2": 2,
-    "trajectory.py: scipy scipy.interpolate.CubicSpline": 1,
     # figure geometry, axis limits and log ticks: they reach figures/*.data.json (figdata records
     # every drawn array and the limits); not yet wired by anyone
     "render/diagrams.py: ** **": 1,
@@ -232,15 +212,12 @@ PENDING: dict[str, int] = {
     "render/robustness_figures.py: math log10": 4,
     "render/style.py: ** **": 7,
     "render/style.py: math log10": 6,
-    # studies: the analyses' log scales, the estimator's norms,
+    # studies: the estimator's norms,
     # errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
     "study/_stats.py: scipy scipy.stats.binomtest": 1,
     "study/errata.py: np linalg": 2,
     "study/estimator.py: @ @": 1,
     "study/estimator.py: np linalg": 2,
-    "study/fronts_analysis.py: math log10": 3,
-    "study/multiverse_analysis.py: ** **": 1,
-    "study/multiverse_analysis.py: math log": 2,
 }
 
 

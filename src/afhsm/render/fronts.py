@@ -30,6 +30,7 @@ import math
 import sys
 from pathlib import Path
 
+from .. import detmath
 from .._cli import command
 from .._io import check_output
 from ..study.fronts import ERROR_CLAIMS, finite_points, pareto, read_runs, staircase
@@ -121,7 +122,7 @@ def pick_pairs(dom: list[dict], scenario: str) -> list[dict]:
 
 def _limits(values: list[float]) -> tuple[float, float]:
     lo, hi = min(values), max(values)
-    pad = 10 ** (0.06 * max(math.log10(hi / lo), 0.5))
+    pad = detmath.exp10(0.06 * max(detmath.log10(hi / lo), 0.5))
     return lo / pad, hi * pad
 
 

@@ -186,7 +186,7 @@ def grid(cfg: dict, scenario: str) -> list[dict]:
     for i, s in enumerate(base):
         half = i % 2 == 0 or i == len(base) - 1
         pts.append({"point": _sid(s), "scales": (s, s, s), "gamma_scale": s, "exact": False, "half_grid": half})
-    near = [p for p in pts if abs(math.log(p["gamma_scale"])) < 1e-9]
+    near = [p for p in pts if abs(detmath.log(p["gamma_scale"])) < 1e-9]
     for p in near:  # the design point replaces a log-spaced scale it nearly equals (same density)
         pts.remove(p)
     pts.append({"point": _sid(1.0), "scales": (1.0, 1.0, 1.0), "gamma_scale": 1.0, "exact": True, "half_grid": True})
@@ -194,7 +194,7 @@ def grid(cfg: dict, scenario: str) -> list[dict]:
     if len(set(r)) == 1 and any(p["scales"] == r for p in pts):
         pass  # AFHSM's fair gamma is already a point of the grid
     else:
-        gm = float(math.exp(sum(math.log(v) for v in r) / 3.0))
+        gm = float(detmath.exp(sum(detmath.log(v) for v in r) / 3.0))
         pts.append({"point": "afhsm_fair", "scales": r, "gamma_scale": gm, "exact": True, "half_grid": True})
     return sorted(pts, key=lambda p: p["gamma_scale"])
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import argparse
 import copy
-import math
 import sys
 from pathlib import Path
 
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output
 from ..config import load_config
@@ -152,7 +152,7 @@ def _compare_fronts(a, s, tie, reach=None) -> dict:
     ratios = [staircase(a, e) / staircase(s, e) for e in knots]
     hv = 0.0
     for e0, e1 in zip(knots[:-1], knots[1:], strict=True):  # both staircases constant on [e0, e1)
-        hv += (math.log10(e1) - math.log10(e0)) * math.log10(staircase(s, e0) / staircase(a, e0))
+        hv += (detmath.log10(e1) - detmath.log10(e0)) * detmath.log10(staircase(s, e0) / staircase(a, e0))
     rmax, rmin = max(ratios), min(ratios)
     return base | {
         "ratio_max": rmax,
@@ -194,8 +194,8 @@ def overlap(a, s, reach=None) -> dict:
         ``beyond_high_decades`` the same at the high end.
     """
     ra, rs = reach if reach is not None else ((a[0][0], a[-1][0]), (s[0][0], s[-1][0]))
-    la = (math.log10(ra[0]), math.log10(ra[1]))
-    ls = (math.log10(rs[0]), math.log10(rs[1]))
+    la = (detmath.log10(ra[0]), detmath.log10(ra[1]))
+    ls = (detmath.log10(rs[0]), detmath.log10(rs[1]))
     lo, hi = max(la[0], ls[0]), min(la[1], ls[1])
     common = max(0.0, hi - lo)
 

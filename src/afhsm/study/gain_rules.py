@@ -38,11 +38,11 @@ metric of :data:`afhsm.metrics.METRIC_NAMES`: the table paper_check judges per r
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 import numpy as np
 
+from .. import detmath
 from .._cli import command
 from .._io import atomic_write_text, check_output, csv_text
 from ..config import ValidatedConfig, resolve_config
@@ -161,7 +161,7 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     # with the control law's own switching function (tanh(S2 / phi) where a boundary layer is set)
     phi = setup.spec.as_array()[CP_PHIS : CP_PHIS + 3]
     s2 = col("S2")
-    sw = np.where(phi > 0, np.tanh(s2 / np.where(phi > 0, phi, 1.0)), np.sign(s2))
+    sw = np.where(phi > 0, detmath.vtanh(s2 / np.where(phi > 0, phi, 1.0)), np.sign(s2))
     v = gamma * sw + col("lambda_hat")
     lag = float(K.realism_array(setup.config.get("realism"))[K.RL_LAG]) if hasattr(setup, "config") else 0.0
     applied = v
@@ -170,10 +170,14 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
         # first-order filter (_kernel._actuator_lag, from rest): the plant saw the filtered switching
         # term, so it is that one B multiplies.  The filter acts on the wheel torques, B's theta-dependence
         # is slow: filtering v itself is exact up to that commutation
-        from scipy.signal import lfilter
-
-        alpha = 1.0 - math.exp(-float(setup.dt) / lag)
-        applied = lfilter([alpha], [1.0, alpha - 1.0], v, axis=0)
+        alpha = 1.0 - detmath.exp(-float(setup.dt) / lag)
+        # the kernel's own update, in its order: ta <- ta + alpha (cmd - ta), from rest (no
+        # scipy.signal.lfilter, whose recursion is another arithmetic)
+        applied = np.empty_like(v)
+        ta = np.zeros(v.shape[1])
+        for n in range(v.shape[0]):
+            ta = ta + alpha * (v[n] - ta)
+            applied[n] = ta
     # B applied row by row in a fixed order of elementwise products and sums (no einsum / BLAS, whose
     # kernels and summation order depend on the CPU): gamma's bits reach every verdict
     Bv = np.stack(

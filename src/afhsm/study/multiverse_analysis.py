@@ -440,7 +440,7 @@ def flip_points(
                         "flip_band_high": band[-1] if len(band) > 1 else "",
                         "resolution_u": ""
                         if c.kind == "choice"
-                        else 1.0 / ((len(grid) - 1) * 2 ** int(mv["flip_bisections"])),
+                        else 1.0 / ((len(grid) - 1) * (1 << int(mv["flip_bisections"]))),
                     }
                 )
     return rows
@@ -1022,7 +1022,7 @@ def holding_band(holds, grid, lo_u: float = 0.0, hi_u: float = 1.0, bisections: 
         "intervals": intervals,
         "brackets": brackets,
         "flips": flips,
-        "resolution": step / 2 ** int(bisections),
+        "resolution": step / (1 << int(bisections)),
         "at_low_end": bool(intervals) and intervals[0][0] == pts[0],
         "at_high_end": bool(intervals) and intervals[-1][1] == pts[-1],
     }
