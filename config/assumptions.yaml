@@ -426,7 +426,7 @@
 - key: fronts.gamma_scales
   source: assumption
   reason: >-
-    Number of log-spaced gamma scales of the fronts, the same grid for every controller (at least 48, issue 30):
+    Number of log-spaced gamma scales of the fronts, the same grid for every controller (at least 48, so that no controller's front is resolved more coarsely than another's):
     each controller's fair-rule and paper-default gains are added to it as exact points, and every verdict is
     checked again at half this density.
   range: {kind: none, reason: A resolution setting of the fronts study.}

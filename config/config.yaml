@@ -207,9 +207,9 @@ verdicts:
 fronts:                 # error-versus-effort fronts over each controller's own tuning; all [assumption]
   # gamma = scale x SM's fair gamma of the scenario: ONE grid for every controller (SM,
   # AFHSM at each eta, sm_tanh, sta), so that AFHSM at eta = 0 and SM meet at equal gamma
-  # and no controller is sampled more densely than another (issue 30).  Scales log-spaced
+  # and no controller is sampled more densely than another.  Scales log-spaced
   # over two decades around the designed gains, from far below AFHSM's fair gamma (~0.5 of
-  # SM's) to three times SM's; 48 values (issue 30's minimum), plus the exact design points
+  # SM's) to three times SM's; 48 values (the declared minimum), plus the exact design points
   # (scale 1 = SM's fair gamma; AFHSM's fair gamma axis by axis).  Every verdict is judged
   # again on every other scale (half density): a verdict that moves is resolution-limited.
   gamma_scale_min: 0.03
@@ -283,7 +283,7 @@ multiverse:             # "What decides each verdict"; study settings, all [assu
   shards: auto
   flip_grid: 17                   # one-at-a-time grid per choice (range / 16), then bisection
   flip_bisections: 2              # range / 64
-  # [assumption] the one-change band's edges (issue 30.7) on the flip grid, then 5 bisections:
+  # [assumption] the one-change band's edges on the flip grid, then 5 bisections:
   # range / 512, a factor 1.011 on adaptation_rate's log range, finer than the 3 % between eta = 124 and 128
   band_bisections: 5
   # [assumption] the gain rules (paper_check.rules) each design point is judged under, fair

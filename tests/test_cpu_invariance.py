@@ -194,7 +194,7 @@ def _site(path: Path, kind: str, name: str) -> str:
 
 
 #: Known sites, one entry per (module, kind, name) with how many times it occurs there.
-#: They are being wired to :mod:`afhsm.detmath` (issue 31, item 2; the module docstring's
+#: They are being wired to :mod:`afhsm.detmath` (the module docstring's
 #: "Still to wire"): this list may only shrink.  A new site, or one more occurrence of a
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
@@ -384,7 +384,7 @@ def test_the_project_fixes_numba_target_whatever_the_shell_says():
 
 @pytest.mark.slow
 def test_generic_and_host_builds_give_the_same_bits():
-    """Issue 31 item 4: the four paper runs (and four multiverse points) compiled for LLVM's baseline
+    """The host target: the four paper runs (and four multiverse points) compiled for LLVM's baseline
     ``generic`` and for the host's own name (the default), in fresh interpreters: identical bits of
     every metric.  The two builds are different machine code (``tests/test_detmath.py`` counts the
     VEX instructions of two such targets)."""

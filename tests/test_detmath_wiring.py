@@ -1,4 +1,4 @@
-"""The computing modules take their elementary functions from :mod:`afhsm.detmath` (issue 31, item 2).
+"""The computing modules take their elementary functions from :mod:`afhsm.detmath`.
 
 * A static scan (AST) of the wired modules: no ``math.sin`` / ``cos`` / ``exp`` / ``log`` / ``atan2`` /
   ``tanh`` / ``hypot`` / ``pow`` ..., no NumPy transcendental ufunc, ``np.logspace`` / ``np.power``,
@@ -25,7 +25,7 @@ from afhsm import detmath
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "afhsm"
 
-#: the modules wired to detmath (issue 31 item 2, this branch's part)
+#: the modules wired to detmath (the compiled core, the trajectory and the design)
 WIRED = [
     "_kernel.py",
     "_design.py",

@@ -1,4 +1,4 @@
-"""The fronts sampled alike (issue 30): one grid for every controller with the design points on it,
+"""The fronts sampled alike: one grid for every controller with the design points on it,
 verdicts that name their overlap, and verdicts checked against half the density."""
 
 import math

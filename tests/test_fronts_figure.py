@@ -1,4 +1,4 @@
-"""The fronts figures (issue 32.4): a panel per error claim with its verdict, the pair x verdict
+"""The fronts figures: a panel per error claim with its verdict, the pair x verdict
 matrix, readable where the report shows them; the pair shown is the one least favourable to AFHSM."""
 
 import matplotlib.pyplot as plt

@@ -1,4 +1,4 @@
-"""The one change (issue 30.7): the band search and the greedy minimiser on constructed verdicts.
+"""The one change: the band search and the greedy minimiser on constructed verdicts.
 
 Both run on verdict functions built here, so what they must find is known exactly; the
 multiverse's own runs are not needed (the pipeline's one-change rule runs them).

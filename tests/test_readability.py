@@ -203,7 +203,7 @@ def test_diagrams_are_readable_in_the_report():
         assert_readable(fig1, "fig01")
         assert overlapping_texts(fig2) == []
         assert texts_off_their_boxes(fig2) == []
-        assert_readable(fig2, "fig02")  # 7.9 in wide since issue 32 (was 11.9: 5.7 pt at 800 px)
+        assert_readable(fig2, "fig02")  # 7.9 in wide, the 800 px window's column (was 11.9: 5.7 pt at 800 px)
 
 
 @pytest.fixture(scope="module")
@@ -582,7 +582,7 @@ def test_one_style_file_for_every_renderer_over_any_user_style():
 # ----------------------------------------------------------------------------- the column Chromium shows
 
 #: the report's figures the browser test draws, from the synthetic inputs above: one of each kind
-#: and every figure of issue 32's list that is drawn in afhsm.render (the fronts and the
+#: and every figure the readability review listed that is drawn in afhsm.render (the fronts and the
 #: specification curve are tested with their renderers)
 _COLUMN_FIGURES = ("fig01", "fig02", "fig03", "fig04", "fig07", "fig10", "wheel", "gainmap", "gainmap_claims",
                    "hold_fractions", "theory", "estimator", "control_rate")  # fmt: skip

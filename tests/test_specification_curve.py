@@ -1,4 +1,4 @@
-"""The specification curves (issue 32.5): coloured by verdict, y clipped and said so, strips binned, ln stated."""
+"""The specification curves: coloured by verdict, y clipped and said so, strips binned, ln stated."""
 
 from __future__ import annotations
 

@@ -12,7 +12,7 @@ into gains live here, above both, so that the imports run one way
 * :func:`design_super_twisting`, :func:`sta_condition_holds`: the super-twisting
   gains and their Moreno-Osorio condition, from a bound C of |d lambda_o0 / dt| that
   does not depend on dt: the Lipschitz bound on the smooth pieces of lambda_o0, the
-  jump at the start of the hold left out (:func:`switching_gains`; before issue 30.4 C
+  jump at the start of the hold left out (:func:`switching_gains`; before the dt-free bound C
   was that jump / dt, ~1/dt);
 * :func:`design_lqr_gain`: the LQR gain of "ct_lqr";
 * :func:`design_integral_gain`: the integral gain of "sm_int" (its gamma is AFHSM's,
@@ -270,7 +270,7 @@ def switching_gains(bounds: dict, margin: float, sta_rate_bound: str = "smooth")
     reset of the STA's integral state, after which it reconverges in finite time (the
     Moreno-Osorio Lyapunov function is finite at every state), not a rate.
     "per_sample": every pair of consecutive samples differenced, jumps included, so
-    C = jump / dt ~ 1/dt (the rule before issue 30.4).
+    C = jump / dt ~ 1/dt (the earlier per-sample rule).
     """
     if sta_rate_bound not in STA_RATE_BOUNDS:
         raise ValueError(f"sta_rate_bound={sta_rate_bound!r}; expected one of {STA_RATE_BOUNDS}")

@@ -221,5 +221,7 @@ def caption_templates():
 
 def all_figures():
     diagrams = [f"figures/fig0{k}.{ext}" for k in (1, 2) for ext in ("png", "pdf")]
-    studies = ["figures/control_rate.png"] + [f"figures/fronts_{sc}.png" for sc in SCENARIOS] + ["figures/fronts_matrix.png"]  # beyond the paper
+    studies = (
+        ["figures/control_rate.png"] + [f"figures/fronts_{sc}.png" for sc in SCENARIOS] + ["figures/fronts_matrix.png"]
+    )  # beyond the paper
     return diagrams + [f for sc in SCENARIOS for f in figure_files(sc)] + studies

@@ -160,7 +160,7 @@ rule multiverse_analyse:
 
 
 rule multiverse_one_change:
-    # issue 30.7: eta's band at the printed setting, and the fewest changes that make every
+    # The one change: eta's band at the printed setting, and the fewest changes that make every
     # comparative claim hold (from the most central all-hold point); one_change.json is the one
     # source of every sentence about them (the variant's header, README, the report)
     input:

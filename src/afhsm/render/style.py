@@ -33,7 +33,7 @@ from pathlib import Path
 from . import figdata
 from .embed import report_png
 
-#: Every controller's colour and marker, the one palette of the comparison figures (issue 32.4):
+#: Every controller's colour and marker, the one palette of the comparison figures:
 #: Okabe-Ito colours, each controller with its own marker so that grey prints tell them apart too.
 #: SM and AFHSM keep :data:`CONTROLLER_STYLE`'s colours; AFHSM's adaptation rates eta are shades
 #: of its blue (its ``eta_cmap``, light = small eta).  ``sm_int``: SM + integral action

@@ -116,7 +116,7 @@ DOMINANCE_COLUMNS = (
     "hypervolume_difference",
     "afhsm_points",
     "sm_points",
-    # added with the equal grid (issue 30): the judged verdict above is never "reproduced"
+    # added with the equal grid: the judged verdict above is never "reproduced"
     # below the minimum overlap or when half the density judges otherwise
     "tie_verdict",
     "verdict_half",

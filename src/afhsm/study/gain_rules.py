@@ -24,7 +24,7 @@ the a priori rule).  Every rule below is reported side by side and never pooled:
     ``control.gain_margin``.  No iteration: gamma is not on the right-hand side.
     (It was once a fixed point on the whole sup|lambda_o|, which holds
     ``(B - I) gamma sign(S2)``: it multiplied gamma at every iterate and was undefined
-    at most multiverse points; issue 30.)
+    at most multiverse points.)
 ``sm_min`` / ``afhsm_min``
     one controller at that measured gamma without the margin (the least gain whose
     sliding condition the measured bound still meets), the other fair: the two forks

@@ -36,7 +36,7 @@ Outputs (``results/multiverse/``): ``runs.csv`` (column ``gain_rule``),
 ``flip_points_by_rule.csv``, ``joint.json``, and the central all-hold point's variant
 (``all_claims_central.yaml`` in the pipeline).
 
-The one change (issue 30.7, :func:`one_change`, ``afhsm multiverse one-change``): the band of
+The one change (:func:`one_change`, ``afhsm multiverse one-change``): the band of
 one choice at the printed setting where every comparative claim holds (:func:`holding_band`,
 the flip search), and the fewest changes from the printed setting that make every claim hold,
 from the central point (:func:`minimise_changes`); ``one_change.csv``,
@@ -960,7 +960,7 @@ def _write_variant(path, cfg, choices, point, joint, pairs, seed):
     atomic_write_text(path, text)
 
 
-# ------------------------------------------------------------------ the one change (issue 30.7)
+# ------------------------------------------------------------------ the one change
 def holding_band(holds, grid, lo_u: float = 0.0, hi_u: float = 1.0, bisections: int = 0, cache=None) -> dict:
     """The intervals of one coordinate where ``holds(u)`` is true, by the flip search.
 

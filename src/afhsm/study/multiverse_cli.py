@@ -110,7 +110,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _one_change(args, cfg, choices) -> None:
-    """The band of each --choices value and the minimal all-claims variant (issue 30.7)."""
+    """The band of each --choices value and the minimal all-claims variant."""
     from .multiverse_analysis import (
         band_sentence,
         claim_pairs,
