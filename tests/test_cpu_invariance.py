@@ -199,19 +199,6 @@ def _site(path: Path, kind: str, name: str) -> str:
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
 PENDING: dict[str, int] = {
-    # figure geometry, axis limits and log ticks: they reach figures/*.data.json (figdata records
-    # every drawn array and the limits); not yet wired by anyone
-    "render/diagrams.py: ** **": 1,
-    "render/diagrams.py: math atan2": 2,
-    "render/diagrams.py: math cos": 4,
-    "render/diagrams.py: math log10": 1,
-    "render/diagrams.py: math sin": 3,
-    "render/figures.py: ** **": 4,
-    "render/figures.py: math log10": 4,
-    "render/robustness_figures.py: ** **": 4,
-    "render/robustness_figures.py: math log10": 4,
-    "render/style.py: ** **": 7,
-    "render/style.py: math log10": 6,
     # studies: the estimator's norms,
     # errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
     "study/_stats.py: scipy scipy.stats.binomtest": 1,

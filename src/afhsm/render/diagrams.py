@@ -56,11 +56,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _libm
+from .. import _libm, detmath
 from .._cli import command
 from .._io import check_output
 from ..model import RobotParams, input_matrix
-from .style import FIG_WIDTH_IN, save_atomic, style_context
+from .style import FIG_WIDTH_IN, pow10, save_atomic, style_context
 
 __all__ = [
     "FIG1_TITLE",
@@ -114,7 +114,7 @@ def _mm(a, b):
 
 
 def _rot(theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
+    c, s = detmath.cos(theta), detmath.sin(theta)
     return np.array([[c, -s], [s, c]])
 
 
@@ -166,8 +166,8 @@ def platform_com(
 def _num(v: float) -> str:
     """Compact number for labels: 0.05, 3.1, 6.25$\\times10^{-4}$."""
     if v != 0.0 and (abs(v) < 1e-3 or abs(v) >= 1e4):
-        e = math.floor(math.log10(abs(v)))
-        m = v / 10.0**e
+        e = math.floor(detmath.log10(abs(v)))
+        m = v / pow10(e)
         return f"{m:.3g}$\\times10^{{{e}}}$"
     return f"{v:g}"
 
@@ -359,7 +359,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
         if abs(th) > 1e-9:
             _arc(ax, W, r_arc, 0.0, th, color=blue)
         mid = 0.5 * th
-        lab = W + (r_arc + 0.25 * sa) * np.array([math.cos(mid), math.sin(mid)])
+        lab = W + (r_arc + 0.25 * sa) * np.array([detmath.cos(mid), detmath.sin(mid)])
         ax.text(
             lab[0],
             lab[1],
@@ -435,12 +435,12 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
             ls=(0, (6, 2, 1, 2)),
             zorder=6,
         )
-        a_out = math.atan2(out3[1], out3[0])
-        a_rol = math.atan2(ro3[1], ro3[0])
+        a_out = detmath.atan2(out3[1], out3[0])
+        a_rol = detmath.atan2(ro3[1], ro3[0])
         da = (a_rol - a_out + math.pi) % (2 * math.pi) - math.pi
         _arc(ax, c3, 1.75 * sa, a_out, a_out + da, color="#2e7d32")
         am = a_out + 0.5 * da
-        txt = c3 + 2.15 * sa * np.array([math.cos(am), math.sin(am)])
+        txt = c3 + 2.15 * sa * np.array([detmath.cos(am), detmath.sin(am)])
         ang = math.degrees(math.pi / 4 - p.psi)
         ax.text(
             txt[0],
@@ -448,7 +448,7 @@ def draw_robot_geometry(params: RobotParams | None = None, theta_deg: float = 20
             rf"$\pi/4-\psi = {ang:g}^\circ$" + "\n" + rf"($\psi = {math.degrees(p.psi):g}^\circ$)",
             color="#2e7d32",
             fontsize=9,
-            ha="right" if math.cos(am) < 0 else "left",
+            ha="right" if detmath.cos(am) < 0 else "left",
             va="center",
             zorder=7,
         )

@@ -86,7 +86,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _libm
+from .. import _libm, detmath
 from .. import fullrate as _fullrate
 from .._cli import command
 from .._io import check_output
@@ -125,7 +125,7 @@ from .series import (
     grey_value,  # noqa: F401  (public, re-exported)
     load_series,
 )
-from .style import DPI, MIN_FONT_PT, decade_ticks, save_atomic, style_context
+from .style import DPI, MIN_FONT_PT, decade_ticks, pow10, save_atomic, style_context
 
 __all__ = [
     "agreement_sentence",
@@ -240,18 +240,18 @@ def _log_axis(ax, lo, hi):
     """Log y axis over whole decades with plain labels (0.01, 0.1, 1, 10 ...)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    lo_e, hi_e = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
+    lo_e, hi_e = math.floor(detmath.log10(lo)), math.ceil(detmath.log10(hi))
     if hi_e - lo_e < 2:
         lo_e = hi_e - 2
     ax.set_yscale("log")
-    ax.set_ylim(10.0**lo_e, 10.0**hi_e)
+    ax.set_ylim(pow10(lo_e), pow10(hi_e))
     step = max(1, math.ceil((hi_e - lo_e) / 6))
-    ax.yaxis.set_major_locator(LogLocator(base=10.0**step))
+    ax.yaxis.set_major_locator(LogLocator(base=pow10(step)))
     ax.yaxis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 5.0) if step == 1 else (1.0,)))
     ax.yaxis.set_minor_formatter(NullFormatter())
 
     def fmt(v, _pos):
-        e = round(math.log10(v))
+        e = round(detmath.log10(v))
         return f"{v:g}" if -3 <= e <= 3 else f"$10^{{{e}}}$"
 
     ax.yaxis.set_major_formatter(FuncFormatter(fmt))
@@ -669,7 +669,7 @@ def _symlog_threshold(errs: dict, t_of: dict, transient_s: float) -> float:
     if not rms:
         return 1.0
     v = min(rms)
-    e10 = 10.0 ** math.floor(math.log10(v))
+    e10 = pow10(math.floor(detmath.log10(v)))
     return max(m * e10 for m in (1.0, 2.0, 5.0) if m * e10 <= v)
 
 

@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .. import _libm  # noqa: E402
+from .. import _libm, detmath  # noqa: E402
 from .._cli import command  # noqa: E402
 from .._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
@@ -29,6 +29,7 @@ from .style import (  # noqa: E402
     FIG_WIDTH_IN,
     decade_ticks,
     diverging_cmap,
+    pow10,
     save_atomic,
     style_context,
     text_colour_on,
@@ -290,7 +291,7 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                 norm = Normalize(-vmax, vmax)
                 im = ax.imshow(L, origin="lower", cmap=cmap, norm=norm, aspect="auto")
                 for (a, b), z in np.ndenumerate(Z):
-                    colour = text_colour_on(cmap(norm(math.log10(z)))) if np.isfinite(z) and z > 0 else "black"
+                    colour = text_colour_on(cmap(norm(detmath.log10(z)))) if np.isfinite(z) and z > 0 else "black"
                     ax.text(b, a, _ratio_text(z), ha="center", va="center", fontsize=9, color=colour)
                 ax.set_xticks(range(len(scales)), [f"{s:g}" for s in scales])
                 ax.set_yticks(range(len(rates)), [f"{e:g}" for e in rates])
@@ -346,9 +347,9 @@ def theory_figure(cfg: dict, sim_dir, path, estimator_dir=None) -> Path:
                     lo, hi = min(lo, float(pos.min())), max(hi, float(pos.max()))
             ax.set_yscale("log")
             if hi > 0:
-                lo_e, hi_e = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
-                ax.set_ylim(10.0**lo_e, 10.0**hi_e)
-                decade_ticks(ax.yaxis, 10.0**lo_e, 10.0**hi_e)
+                lo_e, hi_e = math.floor(detmath.log10(lo)), math.ceil(detmath.log10(hi))
+                ax.set_ylim(pow10(lo_e), pow10(hi_e))
+                decade_ticks(ax.yaxis, pow10(lo_e), pow10(hi_e))
             ax.set(
                 xlabel="Time (s)",
                 ylabel="V (Eq 46), max over 0.5 s",
@@ -424,7 +425,7 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
     limits = sorted({float(r["tau_wheel_max"]) for r in rows})
     labelled = []  # every limit tested is ticked; labels at least 0.14 decade apart (no overprinting)
     for v in limits:
-        if not labelled or math.log10(v / labelled[-1]) >= 0.14:
+        if not labelled or detmath.log10(v / labelled[-1]) >= 0.14:
             labelled.append(v)
     with style_context():
         fig, axes = plt.subplots(2, len(scenarios), figsize=(FIG_WIDTH_IN, 7.4), squeeze=False)

@@ -30,6 +30,7 @@ import os
 import secrets
 from pathlib import Path
 
+from .. import detmath
 from . import figdata
 from .embed import report_png
 
@@ -59,6 +60,7 @@ __all__ = [
     "STYLE_FILE",
     "decade_ticks",
     "diverging_cmap",
+    "pow10",
     "report_png",
     "report_scale",
     "save_atomic",
@@ -143,6 +145,30 @@ def smallest_font(fig, shown_px: float | None = None) -> tuple[float, str]:
     return best
 
 
+def pow10(e: int) -> float:
+    """``10**e`` for an integer ``e``, by :func:`afhsm.detmath.exp10` (exact for ``|e| <= 22``).
+
+    Python's ``10.0**e`` calls the C library's ``pow``, whose last bit is the libm's; axis limits and
+    ticks reach ``figures/*.data.json``, so they take the same bits on every machine.
+
+    Parameters
+    ----------
+    e : int
+        The decade.
+
+    Returns
+    -------
+    float
+        ``10**e``; the exact power, or its correctly rounded reciprocal, for ``|e| <= 22``.
+
+    Examples
+    --------
+    >>> pow10(3), pow10(-2)
+    (1000.0, 0.01)
+    """
+    return detmath.exp10(float(e))
+
+
 def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> None:
     """Major ticks on every decade of ``[lo, hi]`` that the ``axis`` (x or y of a log or symlog
     axes) shows, labelled plainly; on a symlog axis (``linthresh``) also 0; on a side that
@@ -153,15 +179,15 @@ def decade_ticks(axis, lo: float, hi: float, linthresh: float | None = None) -> 
 
     def side(a: float, b: float) -> tuple[list, list]:
         """Positive major and minor ticks in [a, b], 0 < a < b."""
-        e0, e1 = math.floor(math.log10(a)), math.ceil(math.log10(b))
-        span = math.log10(b / a)
+        e0, e1 = math.floor(detmath.log10(a)), math.ceil(detmath.log10(b))
+        span = detmath.log10(b / a)
         mult = (1.0,) if span >= 2.0 else (1.0, 2.0, 5.0) if span >= 1.0 else (1.0, 2.0, 3.0, 5.0)
         inside = lambda v: a * (1 - 1e-9) <= v <= b * (1 + 1e-9)  # noqa: E731
-        major = [m * 10.0**e for e in range(e0, e1 + 1) for m in mult if inside(m * 10.0**e)]
-        top = [m * 10.0**e for e in range(e0, e1 + 1) for m in (2.0, 5.0) if inside(m * 10.0**e)]
+        major = [m * pow10(e) for e in range(e0, e1 + 1) for m in mult if inside(m * pow10(e))]
+        top = [m * pow10(e) for e in range(e0, e1 + 1) for m in (2.0, 5.0) if inside(m * pow10(e))]
         if major and top and max(major) < 0.5 * b and max(top) > max(major):
             major.append(max(top))  # label the partial decade at the top as well
-        minor = [m * 10.0**e for e in range(e0, e1 + 1) for m in range(2, 10) if a <= m * 10.0**e <= b]
+        minor = [m * pow10(e) for e in range(e0, e1 + 1) for m in range(2, 10) if a <= m * pow10(e) <= b]
         return major, [v for v in minor if v not in major]
 
     if linthresh is None:
@@ -207,7 +233,7 @@ def _thinned(axis, ticks: list, lo: float, hi: float, linthresh: float | None) -
     def rank(v):
         if v == 0:
             return (0, 0.0)
-        if abs(math.log10(abs(v)) - round(math.log10(abs(v)))) < 1e-9:
+        if abs(detmath.log10(abs(v)) - round(detmath.log10(abs(v)))) < 1e-9:
             return (1, -abs(v))
         if linthresh is not None and math.isclose(abs(v), linthresh):
             return (2, 0.0)
@@ -224,10 +250,10 @@ def _plain(v, _pos=None) -> str:
     """0.01, 0.1, 1, 10 ... written out; 10^k beyond 10^±3."""
     if v == 0:
         return "0"
-    e = math.floor(math.log10(abs(v)) + 1e-9)
+    e = math.floor(detmath.log10(abs(v)) + 1e-9)
     if -3 <= e <= 3:
         return f"{v:g}"
-    m = abs(v) / 10.0**e
+    m = abs(v) / pow10(e)
     head = "-" if v < 0 else ""
     return f"${head}10^{{{e}}}$" if abs(m - 1) < 1e-9 else f"${head}{m:g}\\times10^{{{e}}}$"
 
