@@ -199,12 +199,9 @@ def _site(path: Path, kind: str, name: str) -> str:
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
 PENDING: dict[str, int] = {
-    # studies: the estimator's norms,
-    # errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
+    # studies: errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
     "study/_stats.py: scipy scipy.stats.binomtest": 1,
     "study/errata.py: np linalg": 2,
-    "study/estimator.py: @ @": 1,
-    "study/estimator.py: np linalg": 2,
 }
 
 

@@ -117,12 +117,32 @@ def lambda_star_fraction(Lambda_T, Lambda_star) -> dict:
     """
     L = np.asarray(Lambda_T, dtype=np.float64).reshape(3, 7)
     S = np.asarray(Lambda_star, dtype=np.float64).reshape(3, 7)
-    ns = np.linalg.norm(S, axis=1)
+    ns = np.sqrt(_row_dot(S, S))
     ok = ns > 0
     safe = np.where(ok, ns, 1.0)
-    norm = np.where(ok, np.linalg.norm(L, axis=1) / safe, np.nan)
-    proj = np.where(ok, np.sum(L * S, axis=1) / safe**2, np.nan)
+    norm = np.where(ok, np.sqrt(_row_dot(L, L)) / safe, np.nan)
+    proj = np.where(ok, _row_dot(L, S) / safe**2, np.nan)
     return {"norm": norm, "projection": proj}
+
+
+def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products ``sum_j a[i, j] b[i, j]``, summed left to right over ``j``.
+
+    An explicit fixed-order sum of IEEE products instead of ``np.linalg.norm`` / ``@`` (BLAS picks its
+    kernel, and so its summation order, by CPU): the same bits on every machine.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (m, n)
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    out = np.zeros(a.shape[0])
+    for j in range(a.shape[1]):
+        out = out + a[:, j] * b[:, j]
+    return out
 
 
 def eq55_fail_intervals(t, lambda_o, lambda_hat, gamma, merge_gap: float = 0.0) -> list[dict]:
@@ -225,7 +245,7 @@ def integral_action_check(t, S2, psi, lambda_hat, eta: float) -> dict:
     """
     t = np.asarray(t, dtype=np.float64)
     psi_bar = np.asarray(psi, dtype=np.float64).mean(axis=0)
-    gain = float(eta) * float(psi_bar @ psi_bar)
+    gain = float(eta) * float(_row_dot(psi_bar[None, :], psi_bar[None, :])[0])
     dt = np.diff(t, prepend=t[0])
     # left Riemann sum = the kernel's explicit Euler update (lambda_hat(t_n) uses S2 up to t_{n-1})
     S2 = np.asarray(S2, dtype=np.float64)
