@@ -199,8 +199,7 @@ def _site(path: Path, kind: str, name: str) -> str:
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
 PENDING: dict[str, int] = {
-    # studies: errata's 3x3 singular values (LAPACK), the binomial test's p-value (scipy.stats)
-    "study/_stats.py: scipy scipy.stats.binomtest": 1,
+    # studies: errata's 3x3 singular values (LAPACK)
     "study/errata.py: np linalg": 2,
 }
 
