@@ -198,10 +198,7 @@ def _site(path: Path, kind: str, name: str) -> str:
 #: "Still to wire"): this list may only shrink.  A new site, or one more occurrence of a
 #: listed one, fails the audit; a listed site that is gone fails it too, so that the list
 #: is kept exact (delete the entry).  The lead empties it after merging the wiring.
-PENDING: dict[str, int] = {
-    # studies: errata's 3x3 singular values (LAPACK)
-    "study/errata.py: np linalg": 2,
-}
+PENDING: dict[str, int] = {}  # every site is wired (issue 31 item 2)
 
 
 def _census() -> dict[str, int]:

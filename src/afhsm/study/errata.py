@@ -121,10 +121,66 @@ def _power(wd, inertia, da) -> float:
     return sum(row[j] * float(da[j]) for j in range(n))
 
 
+#: sweeps of the one-sided Jacobi SVD: convergence is quadratic, and 3 columns converge to the last
+#: bit in 3-4 sweeps; a fixed count keeps the operation sequence (and so the bits) independent of data
+_JACOBI_SWEEPS = 12
+
+
+def _singular_values(a) -> list[float]:
+    """Singular values of a small matrix, descending, by a fixed-sweep one-sided Jacobi (Hestenes).
+
+    ``np.linalg.svd`` calls LAPACK, whose kernels (and so last bits) depend on the CPU.  Here each
+    pair of columns ``(p, q)`` is rotated in cyclic order until orthogonal, ``t = sign(z) / (|z| +
+    sqrt(1 + z^2))`` with ``z = (|a_q|^2 - |a_p|^2) / (2 a_p . a_q)``, ``c = 1 / sqrt(1 + t^2)``,
+    ``s = c t`` (IEEE ``+ - * /`` and ``sqrt`` only, every sum in a fixed order), for
+    :data:`_JACOBI_SWEEPS` sweeps; the singular values are then the column norms.  One-sided Jacobi
+    is accurate to a few ulps relative to the largest singular value (``tests/test_errata_svd.py``
+    compares with NumPy).
+
+    Parameters
+    ----------
+    a : array_like, shape (m, n)
+
+    Returns
+    -------
+    list of float
+        The ``min(m, n)`` singular values, largest first.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim != 2 or a.size == 0:
+        raise ValueError(f"_singular_values: need a non-empty 2-D matrix, got shape {a.shape}")
+    if a.shape[0] < a.shape[1]:
+        a = a.T
+    m, n = a.shape
+    cols = [[float(a[i, j]) for i in range(m)] for j in range(n)]
+
+    def dot(u, v):
+        acc = 0.0
+        for i in range(m):
+            acc = acc + u[i] * v[i]
+        return acc
+
+    for _ in range(_JACOBI_SWEEPS):
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                g = dot(cols[p], cols[q])
+                if g == 0.0:
+                    continue
+                z = (dot(cols[q], cols[q]) - dot(cols[p], cols[p])) / (2.0 * g)
+                # |z| > 1e150: z^2 would overflow, and t = 1/(2z) to the last bit there
+                t = 0.5 / z if abs(z) > 1e150 else math.copysign(1.0, z) / (abs(z) + math.sqrt(1.0 + z * z))
+                c = 1.0 / math.sqrt(1.0 + t * t)
+                s = c * t
+                up, uq = cols[p], cols[q]
+                cols[p] = [c * up[i] - s * uq[i] for i in range(m)]
+                cols[q] = [s * up[i] + c * uq[i] for i in range(m)]
+    return sorted((math.sqrt(dot(u, u)) for u in cols), reverse=True)
+
+
 def _psi45() -> dict:
     p = default_robot()
     T = input_matrix(p, 0.3)
-    sv_ok = np.linalg.svd(T, compute_uv=False)
+    sv_ok = _singular_values(T)
     try:
         replace(p, psi=math.pi / 4)
         rejected = False
@@ -134,8 +190,8 @@ def _psi45() -> dict:
     T45 = T.copy()
     T45[:, 2] = 0.0
     return {
-        "singular_values_psi0": sv_ok.tolist(),
-        "singular_values_psi45": np.linalg.svd(T45, compute_uv=False).tolist(),
+        "singular_values_psi0": sv_ok,
+        "singular_values_psi45": _singular_values(T45),
         "psi45_rejected": rejected,
     }
 
