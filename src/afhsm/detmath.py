@@ -115,19 +115,21 @@ instead of SciPy's LAPACK solve), ``design.py`` (``hypot``; the poles' complex s
 :func:`csqrt`), ``_libm.py`` (its ``sin``, ``cos``, ``log10``, ``arctan2``, ``hypot`` are this module's
 array forms), ``metrics.py``, ``simulate.py``, ``fullrate.py`` (no elementary function left in them).
 
-Still to wire (owned elsewhere; ``grep`` of ``src/afhsm`` at this commit):
+Every other computing module is wired too: ``tests/test_cpu_invariance.py`` audits all of them (each
+module of ``src/afhsm`` that is not excluded there with a reason), and its allowlist ``PENDING`` of
+sites still to wire is empty.  The studies' grids, draws and fits (``study/fronts.py``' scales by
+:func:`logspace`, ``study/multiverse.py``' scaling by :func:`pow`, :func:`log` / :func:`log10` in the
+analyses), the figure geometry, axis limits and log ticks (``render/*``: :func:`sin`, :func:`cos`,
+:func:`atan2`, :func:`log10`, and ``render.style.pow10`` = :func:`exp10` of an integer), and the few
+small linear-algebra and statistics steps, written out in fixed-order IEEE arithmetic where they are
+used: the estimator's norms and dot products (``study/estimator.py``), the input matrix's singular
+values by a fixed-sweep one-sided Jacobi (``study/errata.py``), and the Wilson interval's normal
+quantile by Wichura's AS 241 with :func:`log` (``study/_stats.py``, instead of SciPy's ``ndtri``).
 
-* ``study/fronts.py``: ``np.logspace(math.log10(lo), math.log10(hi), n)`` → :func:`logspace` of
-  :func:`log10`.
-* ``study/multiverse.py``: ``low * (high / low) ** u`` → :func:`pow`; ``math.log`` → :func:`log`.
-* ``study/multiverse_analysis.py``, ``study/control_rate.py``: ``math.log``;
-  ``study/fronts_analysis.py``: ``math.log10``.  (``study/errata.py`` calls ``_libm.sin`` / ``cos``,
-  which are now this module's.)
-* ``render/*``: ``math.cos`` / ``sin`` / ``atan2`` / ``log10`` of figure geometry and axis limits
-  (figure data only where a number reaches ``figdata``); their ``_libm`` calls are wired.
-* Reductions are left to NumPy: ``np.sum`` / ``np.mean`` (pairwise summation in a fixed blocking,
-  not CPU-dispatched) and ``np.cumsum`` (sequential) in ``simulate.py`` / ``fullrate.py`` /
-  ``trajectory.py``; ``np.unwrap`` of the tangent headings (``fmod``, exact, and one IEEE sum).
+Still to wire: nothing.  Left to NumPy on purpose: the reductions ``np.sum`` / ``np.mean`` (pairwise
+summation in a fixed blocking, not CPU-dispatched) and ``np.cumsum`` (sequential) in ``simulate.py`` /
+``fullrate.py`` / ``trajectory.py``; ``np.unwrap`` of the tangent headings (``fmod``, exact, and one
+IEEE sum); ``np.sqrt`` (correctly rounded).
 """
 
 from __future__ import annotations
