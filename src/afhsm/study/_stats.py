@@ -74,7 +74,7 @@ def normal_quantile(p: float) -> float:
     Examples
     --------
     >>> round(normal_quantile(0.975), 12)
-    1.959963984540
+    1.95996398454
     """
     p = float(p)
     if not 0.0 < p < 1.0:
