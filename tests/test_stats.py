@@ -1,5 +1,7 @@
 """study/_stats.py: the Wilson interval and normal quantile in fixed-order arithmetic, against SciPy."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.special as sp
@@ -20,6 +22,18 @@ def test_normal_quantile_matches_scipy_ndtri():
     assert normal_quantile(0.3) == -normal_quantile(0.7)
 
 
+def test_normal_quantile_within_6_ulps_of_mpmath():
+    mp = pytest.importorskip("mpmath")
+    rng = np.random.default_rng(1)
+    ps = np.concatenate([rng.uniform(0.0, 1.0, 80), 10.0 ** rng.uniform(-300.0, -1.0, 20), [0.975, 0.025]])
+    worst = 0.0
+    for p in ps:
+        with mp.workprec(1200):  # 2p - 1 exact for p down to 1e-300
+            true = mp.sqrt(2) * mp.erfinv(2 * mp.mpf(float(p)) - 1)
+        worst = max(worst, abs(float((mp.mpf(normal_quantile(p)) - true) / math.ulp(float(true)))))
+    assert worst < 6.0, worst
+
+
 @pytest.mark.parametrize("p", [0.0, 1.0, -0.1, 1.5, float("nan")])
 def test_normal_quantile_rejects_a_non_probability(p):
     with pytest.raises(ValueError, match="not a probability"):
@@ -36,7 +50,7 @@ def test_wilson_matches_scipy_binomtest_on_a_grid():
                     assert (a == 0.0) == (b == 0.0) and (a == 1.0) == (b == 1.0)
                     if b != 0.0:
                         worst = max(worst, abs(a / b - 1.0))
-    assert worst < 1e-12, worst
+    assert worst < 5e-14, worst  # seen 1.2e-14 (z differs by an ulp; lo = center - delta cancels)
 
 
 def test_wilson_edges_and_bad_input():
