@@ -1,11 +1,44 @@
-"""Shared fixtures: small configurations derived from config/config.yaml."""
+"""Shared fixtures: small configurations derived from config/config.yaml; the order and
+grouping of the tests on several processes (README's ``python -m pytest -q -n 2 --dist loadgroup
+--no-loadscope-reorder``)."""
 
 import copy
+from collections import Counter
 
 import numpy as np
 import pytest
 
 import afhsm
+
+#: fixture scopes that hold their value across tests: the tests using one must share a process
+_SHARED_SCOPES = ("module", "class", "package")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Slow tests first, and on several processes the tests of a module-scoped fixture together.
+
+    * The files holding a test marked ``slow`` (minutes of fresh processes: the pipeline,
+      recompiles) run before the rest, each file whole, the most slow tests first: on ``-n 2``
+      the longest work starts first and the short tests fill in around it, instead of the
+      pipeline module starting last and running alone.
+    * A test that uses a module-, class- or package-scoped fixture (the pipeline's
+      finished run, a multiverse, a fresh-interpreter probe) is put in the ``xdist_group``
+      of its file, so that fixture is built once, by one worker.  Every other test is
+      scheduled alone and goes to whichever worker is free (``--dist loadgroup``;
+      ``--no-loadscope-reorder`` keeps this order, where xdist would put the largest group
+      first).  ``--dist load``, xdist's default for ``-n``, ignores the groups: a
+      module-scoped fixture (the pipeline's finished run) would be built once per worker.
+    """
+    # whole files move (stable sort): a module's tests stay together, so its fixtures are built
+    # once; the file with the most slow tests first (the pipeline module, else it may start last)
+    slow = Counter(item.path for item in items if item.get_closest_marker("slow"))
+    items.sort(key=lambda item: -slow[item.path])
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None or item.get_closest_marker("xdist_group"):
+            continue
+        if any(d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
 
 
 @pytest.fixture(scope="session")
