@@ -14,6 +14,29 @@ import afhsm
 _SHARED_SCOPES = ("module", "class", "package")
 
 
+def pytest_sessionstart(session):
+    """On ``-n N``, compile the closed-loop kernel once, before the workers start.
+
+    numba's on-disk cache is empty on a fresh clone; every process that starts before it
+    is filled (each worker, each job of a pipeline test) compiles the same kernel itself.
+    One short run here, in the controlling process (xdist starts its workers after this
+    hook), fills it, and every later process loads it.  A run that fails is left to the
+    tests to report (they simulate too), not raised from this hook.
+    """
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return  # a worker, or a run on one process: the first test to simulate compiles
+    cfg = make_config(
+        afhsm.default_config(),
+        **{"scenarios.short": {"waypoints": [[0, 0], [1, 0]], "initial_pose": [0.0, 0.0, 0.0], "duration": 1.0}},
+    )
+    for controller in ("sm", "afhsm"):
+        try:
+            afhsm.simulate("short", controller, cfg, record=None)
+        except Exception:  # noqa: BLE001 - reported by the tests that simulate
+            return
+
+
 def pytest_collection_modifyitems(config, items):
     """Slow tests first, and on several processes the tests of a module-scoped fixture together.
 
