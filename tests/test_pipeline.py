@@ -133,6 +133,8 @@ def full_run(tmp_path_factory):
     (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
     (base / "imports").mkdir()
     t0 = time.perf_counter()
+    # 30 min, not the helper's 10: the whole .test DAG (212 s alone on 2 idle cores) shares the
+    # cores with the other xdist worker, and took over 600 s on a loaded machine (seven sessions)
     res = snakemake(
         work,
         "--cores",
@@ -140,6 +142,7 @@ def full_run(tmp_path_factory):
         "--configfile",
         cfg.name,
         check=False,
+        timeout=1800,
         env={"PYTHONPATH": str(base / "site"), "AFHSM_IMPORT_LOG": str(base / "imports")},
     )
     return work, res, time.perf_counter() - t0
