@@ -1,11 +1,67 @@
-"""Shared fixtures: small configurations derived from config/config.yaml."""
+"""Shared fixtures: small configurations derived from config/config.yaml; the order and
+grouping of the tests on several processes (README's ``python -m pytest -q -n 2 --dist loadgroup
+--no-loadscope-reorder``)."""
 
 import copy
+from collections import Counter
 
 import numpy as np
 import pytest
 
 import afhsm
+
+#: fixture scopes that hold their value across tests: the tests using one must share a process
+_SHARED_SCOPES = ("module", "class", "package")
+
+
+def pytest_sessionstart(session):
+    """On ``-n N``, compile the closed-loop kernel once, before the workers start.
+
+    numba's on-disk cache is empty on a fresh clone; every process that starts before it
+    is filled (each worker, each job of a pipeline test) compiles the same kernel itself.
+    One short run here, in the controlling process (xdist starts its workers after this
+    hook), fills it, and every later process loads it.  A run that fails is left to the
+    tests to report (they simulate too), not raised from this hook.
+    """
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return  # a worker, or a run on one process: the first test to simulate compiles
+    cfg = make_config(
+        afhsm.default_config(),
+        **{"scenarios.short": {"waypoints": [[0, 0], [1, 0]], "initial_pose": [0.0, 0.0, 0.0], "duration": 1.0}},
+    )
+    for controller in ("sm", "afhsm"):
+        try:
+            afhsm.simulate("short", controller, cfg, record=None)
+        except Exception:  # noqa: BLE001 - reported by the tests that simulate
+            return
+
+
+def pytest_collection_modifyitems(config, items):
+    """Slow tests first, and on several processes the tests of a module-scoped fixture together.
+
+    * The files holding a test marked ``slow`` (minutes of fresh processes: the pipeline,
+      recompiles) run before the rest, each file whole, the most slow tests first: on ``-n 2``
+      the longest work starts first and the short tests fill in around it, instead of the
+      pipeline module starting last and running alone.
+    * A test that uses a module-, class- or package-scoped fixture (the pipeline's
+      finished run, a multiverse, a fresh-interpreter probe) is put in the ``xdist_group``
+      of its file, so that fixture is built once, by one worker.  Every other test is
+      scheduled alone and goes to whichever worker is free (``--dist loadgroup``;
+      ``--no-loadscope-reorder`` keeps this order, where xdist would put the largest group
+      first).  ``--dist load``, xdist's default for ``-n``, ignores the groups: a
+      module-scoped fixture (the pipeline's finished run) would be built once per worker.
+    """
+    # whole files move (stable sort): a module's tests stay together, so its fixtures are built
+    # once; the file with the most slow tests first (the pipeline module, else it may start last)
+    slow = Counter(item.path for item in items if item.get_closest_marker("slow"))
+    items.sort(key=lambda item: -slow[item.path])
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None or item.get_closest_marker("xdist_group"):
+            continue
+        if any(d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
 
 
 @pytest.fixture(scope="session")
