@@ -289,6 +289,13 @@ def _text(html: str) -> str:
     )
 
 
+def _least_margin(check: dict, claim: str) -> str:
+    """The first screen's margin cell of a claim whose scenarios all fail: the smallest of their
+    margins (the one nearest a reproduction), with its metric, recomputed from the verdicts."""
+    v = min((v for v in check["verdicts"] if v["claim"] == claim), key=lambda v: v["margin"])
+    return f"margin {v['margin']:.3g} ({v['margin_metric']})"
+
+
 def test_the_first_screen_says_the_finding_then_the_verdicts_by_finding_and_the_fronts(tmp_path):
     """The page opens with the finding sentence (the one README's finding opens with: one function
     writes both), the reference class in one line, the verdicts grouped by finding with their
@@ -314,16 +321,20 @@ def test_the_first_screen_says_the_finding_then_the_verdicts_by_finding_and_the_
     assert "0.219–0.653" in effort and "NOT REPRODUCED, 0 of 4" in effort  # ratios; at SM's γ
     position = next(r for r in rows if "errors-position" in r)
     # the reference's verdicts carry paper_check's margins: the least favourable ratio and its metric
-    assert "<b>NOT REPRODUCED</b><br><small>margin 12.5 (rmse_y)</small>" in position
+    assert f"<b>NOT REPRODUCED</b><br><small>{_least_margin(check, 'errors-position')}</small>" in position
     # a verdicts JSON without them (an older paper_check) falls back to each scenario's ratio range
     for key in ("findings", "counts_findings", "counts_findings_practical"):
         check.pop(key, None)
+    # the triangle's range of AFHSM/SM over the claim's metrics, recomputed from the verdict's values
+    tri = next(v for v in check["verdicts"] if v["claim"] == "errors-position" and v["scenario"] == "triangle")
+    ratios = [m["values"]["afhsm"] / m["values"]["sm"] for m in tri["metrics"]]
+    ratio_range = f"{min(ratios):.3g}–{max(ratios):.3g}"
     for v in check["verdicts"]:
         for key in ("margin", "margin_metric", "practical_status", "finding"):
             v.pop(key, None)
     older = _first_screen(tmp_path / "older", check).split('<table class="overview-table">', 1)[1]
     position = next(r for r in older.split("</table>", 1)[0].split("<tr>")[2:] if "errors-position" in r)
-    assert "<b>NOT REPRODUCED</b><br><small>7.34–12.5</small>" in position
+    assert f"<b>NOT REPRODUCED</b><br><small>{ratio_range}</small>" in position
     assert "Not checkable: heading-overshoot" in _text(html)
     assert re.search(r'<a class="ov-fronts" href="#fronts"><img class="thumb" alt="fronts, triangle" src="data:', html)
 
@@ -355,4 +366,4 @@ def test_the_first_screen_uses_paper_checks_findings_and_margins_when_it_has_the
     assert "margins " in rows[1] and "NOT REPRODUCED, 0 of 2; practically 1 equivalent" in rows[0]
     assert "its margin, the least favourable AFHSM/SM ratio" in html
     bound = rows[2]
-    assert "margin 59.1 (maxss_pos)" in bound
+    assert _least_margin(check, "errors-bound") in bound

@@ -28,7 +28,7 @@ RUNS = ROOT / "reference" / "fronts" / "runs.csv"
 NEAR = '{"gamma_scale": 1.1943215116604917}'  # this run (AVX-512)
 FAR = '{"gamma_scale": 1.194321511660492}'  # the reference (AVX2)
 #: rows of reference/fronts/runs.csv with numbers in their overrides (all but the two default runs)
-N_MOVED = 384
+N_MOVED = 1300
 COLS = ["scenario", "controller", "setting", "gamma_scale", "overrides"]
 
 
@@ -351,9 +351,9 @@ def test_the_overrides_this_cpu_computes_match_the_reference(fronts):
         cols, rows = reader.fieldnames, list(reader)
     here = {(sc, ctl, sid): (s, kw) for sc in ("triangle", "convex") for ctl, sid, s, kw in F.settings(cfg, sc)}
     for r in rows:
-        s, kw = here[(r["scenario"], r["controller"], r["setting"])]
+        point, kw = here[(r["scenario"], r["controller"], r["setting"])]
         r["overrides"] = json.dumps(kw, sort_keys=True)
-        r["gamma_scale"] = repr(float(s))
+        r["gamma_scale"] = repr(float(point["gamma_scale"]))
     with (res / "fronts" / "runs.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols, lineterminator="\n")
         w.writeheader()

@@ -11,18 +11,18 @@
 #
 # Verdicts at this setting (paper_check on the multiverse's runs):
 #   claim / scenario | status | worst log(AFHSM/SM)
-#   errors-position / triangle | reproduced | -0.612
+#   errors-position / triangle | reproduced | -0.607
 #   errors-position / convex | reproduced | -0.501
 #   errors-heading / triangle | reproduced | -0.029
-#   errors-heading / convex | reproduced | -0.470
-#   errors-bound / triangle | reproduced | -0.056
-#   errors-bound / convex | reproduced | -0.274
+#   errors-heading / convex | reproduced | -0.506
+#   errors-bound / triangle | reproduced | -0.038
+#   errors-bound / convex | reproduced | -0.302
 #   torque-rms / triangle | reproduced | -0.619
 #   torque-rms / convex | reproduced | -0.330
-#   torque-peak / triangle | reproduced | -0.214
-#   torque-peak / convex | reproduced | -0.166
-#   energy / triangle | reproduced | -1.341
-#   energy / convex | reproduced | -0.975
+#   torque-peak / triangle | reproduced | -0.216
+#   torque-peak / convex | reproduced | -0.178
+#   energy / triangle | reproduced | -1.340
+#   energy / convex | reproduced | -0.976
 #   smoothness / triangle | reproduced | -0.652
 #   smoothness / convex | reproduced | -0.357
 control: {adaptation_rate: 128.0}
