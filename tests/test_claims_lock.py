@@ -7,6 +7,7 @@ field; a change recorded with ``--record-claims --reason`` is accepted, carried 
 JSON and shown on the report's first screen.
 """
 
+import csv
 import json
 import shutil
 from pathlib import Path
@@ -68,10 +69,30 @@ ATTACKS = {
 }
 
 
-def _evaluate(claims, out, *extra):
+def _evaluate(claims, out, *extra, summary=SUMMARY):
     return main(
-        ["--summary", str(SUMMARY), "--claims", str(claims), "--config", str(CONFIG), "--json", str(out), *extra]
+        ["--summary", str(summary), "--claims", str(claims), "--config", str(CONFIG), "--json", str(out), *extra]
     )
+
+
+def _position_reversed_summary(tmp_path) -> Path:
+    """The default run's summary with AFHSM's rms position errors set to twice SM's on both paths:
+    constructed data on which the turned-round errors-position (POSITION_OP) clearly holds, under the
+    numerical rule and the practical band alike, whatever the committed run's ratios are."""
+    with SUMMARY.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        cols, rows = reader.fieldnames, list(reader)
+    sm = {r["scenario"]: r for r in rows if r["controller"] == "sm"}
+    for r in rows:
+        if r["controller"] == "afhsm":
+            for m in ("rmse_x", "rmse_y"):
+                r[m] = repr(2.0 * float(sm[r["scenario"]][m]))
+    path = tmp_path / "summary_position_reversed.csv"
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    return path
 
 
 def test_the_committed_lock_is_the_committed_claims():
@@ -141,7 +162,7 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert json.loads((paper.parent / "claims.lock.json").read_text()) == lock
     out = tmp_path / "out.json"
     capsys.readouterr()
-    assert _evaluate(paper, out) == 0
+    assert _evaluate(paper, out, summary=_position_reversed_summary(tmp_path)) == 0
     shown = capsys.readouterr().out
     assert "Claims changed deliberately since the paper's record (paper_check/claims.lock.json): " in shown
     assert reason in shown
@@ -203,7 +224,7 @@ def test_another_claims_file_without_a_lock_is_judged_unlocked(tmp_path, monkeyp
     monkeypatch.chdir(tmp_path)
     shutil.copy2(CLAIMS, tmp_path / "claims.yaml")
     _edit(tmp_path / "claims.yaml", *POSITION_OP)
-    assert _evaluate(tmp_path / "claims.yaml", tmp_path / "o.json") == 0
+    assert _evaluate(tmp_path / "claims.yaml", tmp_path / "o.json", summary=_position_reversed_summary(tmp_path)) == 0
     doc = json.loads((tmp_path / "o.json").read_text())
     assert "claims_lock" not in doc and "claims_lock" not in doc["inputs"]
 

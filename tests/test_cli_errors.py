@@ -304,10 +304,16 @@ def _argv(template: list[str], files: dict, out: Path) -> list[str]:
 
 @pytest.fixture
 def no_simulation(monkeypatch):
-    """Any numba compilation raises: no bad call may start a simulation (or its gain design)."""
+    """Any numba compilation raises: no bad call may start a simulation (or its gain design).
+    The elementary functions (afhsm.detmath, compiled too) are what every table reader's numbers go
+    through, a log scale or a ratio, not a simulation: compiling one of them is allowed."""
     from numba.core.dispatcher import Dispatcher
 
-    def guard(*args, **kwargs):
+    original = Dispatcher._compile_for_args
+
+    def guard(self, *args, **kwargs):
+        if getattr(self, "py_func", None) is not None and self.py_func.__module__ == "afhsm.detmath":
+            return original(self, *args, **kwargs)
         raise _Guard("a bad call compiled a numba function (started a simulation)")
 
     monkeypatch.setattr(Dispatcher, "_compile_for_args", guard)

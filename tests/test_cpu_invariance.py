@@ -193,12 +193,10 @@ def _site(path: Path, kind: str, name: str) -> str:
     return f"{path.relative_to(SRC).as_posix()}: {kind} {name}"
 
 
-#: Known sites, one entry per (module, kind, name) with how many times it occurs there.
-#: They are being wired to :mod:`afhsm.detmath` (the module docstring's
-#: "Still to wire"): this list may only shrink.  A new site, or one more occurrence of a
-#: listed one, fails the audit; a listed site that is gone fails it too, so that the list
-#: is kept exact (delete the entry).  The lead empties it after merging the wiring.
-PENDING: dict[str, int] = {}  # every site is wired (issue 31 item 2)
+#: Known sites not yet on :mod:`afhsm.detmath`, one entry per (module, kind, name) with how many
+#: times it occurs there.  Empty: every computing module is wired.  A new site fails the audit,
+#: and so does an entry whose site is gone (the list is kept exact), should one ever be added.
+PENDING: dict[str, int] = {}
 
 
 def _census() -> dict[str, int]:

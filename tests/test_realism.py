@@ -1,7 +1,6 @@
 """Realism options of the kernel: actuator lag, measurement noise, delay."""
 
 import math
-import platform
 
 import numpy as np
 import pytest
@@ -11,19 +10,19 @@ from afhsm import _kernel as K
 from afhsm.model import UNCERTAIN_PARAMS
 from tests.conftest import make_config
 
-# The ideal loop before the realism options existed (the kernel of the setup-speed commit, this
-# configuration): realism off must reproduce it bit for bit.  An intended change of
-# the ideal loop (model, controller) changes these numbers; regenerate them then.
-# They hold on every x86-64 CPU (afhsm._libm, the fixed numba target: tests/test_cpu_invariance.py);
-# on another architecture the C library's libm may round differently.
+# The ideal loop (this configuration): realism off must reproduce it bit for bit.  An intended
+# change of the ideal loop (model, controller, elementary functions) changes these numbers;
+# regenerate them then (last: the kernel on afhsm.detmath, where w is unchanged and the wheel
+# torques moved in their last bits).  They hold on every CPU and architecture: no libm, no FMA
+# (tests/test_cpu_invariance.py, .ci/determinism.sh, .ci/aarch64.sh).
 GOLDEN = {
     "sm": (
         [4.00095005346692, 3.999892634838055, 1.5712828188442387],
-        [0.2329042625872119, 0.30094418040105747, -0.11859966155172708, -0.18663957936557266],
+        [0.2329042625872118, 0.3009441804010573, -0.11859966155172715, -0.18663957936557263],
     ),
     "afhsm": (
         [4.000949501744746, 4.00070539053276, 1.5712877429972993],
-        [0.2574492741149053, 0.042753917271467726, -0.30291570593715134, -0.08822034909371372],
+        [0.2574492741149053, 0.04275391727146772, -0.30291570593715134, -0.08822034909371373],
     ),
 }
 
@@ -45,7 +44,6 @@ def six_s(base_config):
 
 @pytest.mark.parametrize("controller", ["sm", "afhsm"])
 @pytest.mark.cpu_invariance
-@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="golden bits recorded on x86-64 (glibc libm)")
 def test_realism_off_is_bit_identical_to_the_ideal_loop(six_s, controller):
     r = afhsm.simulate("short", controller, six_s, record="all")
     w, tw = GOLDEN[controller]

@@ -157,7 +157,7 @@ ROW_CASES = [
     ("multiverse analyse: a flip row missing", [*MVA, "--runs", "{mv_runs.csv}", "--flips", "{flips_miss.csv}"], ["argument --flips", "flips_miss.csv", "no row gain_rule='fair'"]),
     ("multiverse analyse: a verdict by rule twice", [*MVA, "--runs", "{mv_runs.csv}", "--flips", "{flips.csv}", "--by-rule", "{by_rule_dup.csv}"], ["argument --by-rule", "by_rule_dup.csv", "duplicate row rule='fair'"]),
     # the fronts
-    ("fronts-analyse: a run twice", [*FA, "{fronts_triangle.csv}", "{fronts_convex_dup.csv}"], ["argument runs", "fronts_convex_dup.csv", "duplicate row scenario='convex'", "fronts_convex_dup.csv line 6 and", "line 195"]),
+    ("fronts-analyse: a run twice", [*FA, "{fronts_triangle.csv}", "{fronts_convex_dup.csv}"], ["argument runs", "fronts_convex_dup.csv", "duplicate row scenario='convex'", "fronts_convex_dup.csv line 6 and", "line 653"]),
     ("fronts-analyse: a run missing", [*FA, "{fronts_triangle.csv}", "{fronts_convex_miss.csv}"], ["argument runs", "fronts_convex_miss.csv", "no run scenario='convex'"]),
     # the Monte Carlo
     ("robustness aggregate: a draw twice", [*RA, "{mc_dup.csv}"], ["argument shards", "mc_dup.csv", "duplicate row level='0', draw='0', scenario='convex', controller='sm'", "line 4 and line 18"]),
@@ -165,7 +165,7 @@ ROW_CASES = [
     ("robustness aggregate: a draw missing", [*RA, "{mc_miss.csv}"], ["argument shards", "mc_miss.csv", "no row level='0', draw='1', scenario='triangle', controller='afhsm'"]),
     # the paper check
     ("paper-check: a summary row twice", [*PC, "--summary", "{summary_dup.csv}"], ["argument --summary", "summary_dup.csv", "duplicate row scenario='triangle', controller='sm'", "line 2 and line 6"]),
-    ("paper-check: a resolution row twice", [*PC, "--summary", "{summary}", "--resolution", "{resolution_dup.csv}"], ["argument --resolution", "resolution_dup.csv", "duplicate row scenario='convex', controller='sm', metric='rmse_x', gamma_from='own'", "line 2 and line 492"]),
+    ("paper-check: a resolution row twice", [*PC, "--summary", "{summary}", "--resolution", "{resolution_dup.csv}"], ["argument --resolution", "resolution_dup.csv", "duplicate row scenario='convex', controller='sm', metric='rmse_x', gamma_from='own'", "line 2 and line 562"]),
     ("paper-check: an equal-gain row twice", [*PCS, "--equal-gain", "{equal_gain_dup.csv}"], ["argument --equal-gain", "equal_gain_dup.csv", "duplicate row scenario='convex', controller='sm', gamma_from='sm'", "line 2 and line 10"]),
     # README's tables
     ("readme-tables: a table row twice", [*RT, "--results", "{res_dup}"], ["argument --results", "hold_fractions.csv", "duplicate row claim=", "line 2 and line 16"]),

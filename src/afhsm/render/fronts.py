@@ -36,7 +36,7 @@ from .._io import check_output
 from ..study.fronts import ERROR_CLAIMS, finite_points, pareto, read_runs, staircase
 from .style import CONTROLLER_PALETTE as _PAL
 from .style import CONTROLLER_STYLE as _CS
-from .style import decade_ticks
+from .style import FIG_WIDTH_IN, decade_ticks
 
 __all__ = ["PANELS", "METRIC_WORDS", "VERDICT_COLOURS", "render", "render_matrix", "pick_pairs", "main"]
 
@@ -254,7 +254,7 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     pairs = pick_pairs(dominance, scenario)
     fs = 9.5  # >= 8 pt where the report shows the 8 in figure (760 px column at an 800 px window)
     with style_context():
-        fig, axes = plt.subplots(2, 2, figsize=(8.0, 10.0))
+        fig, axes = plt.subplots(2, 2, figsize=(FIG_WIDTH_IN, 10.0))
         for ax, d in zip(axes.flat, pairs, strict=False):
             _panel(ax, mine, d, summary, scenario, _num(d.get("tie_limit")) if d.get("tie_limit") else 0.0, fs)
         leg = axes.flat[-1]
@@ -299,7 +299,7 @@ def render_matrix(dominance: list[dict]):
     fs = 8.5
     h = 0.19 * len(keys) + 1.6
     with style_context():
-        fig, ax = plt.subplots(figsize=(8.0, h))
+        fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, h))
         for i, k in enumerate(keys):
             for j, sc in enumerate(scenarios):
                 d = by.get((*k, sc))
