@@ -476,6 +476,7 @@ FIGURES_ONLY = {
     # the study figures beyond the paper draw with render.style's style and atomic save
     "control_rate_figure",
     "fronts_figure",
+    "fronts_matrix",
     "multiverse_specification_curve",
     "multiverse_figures",
     "compare_reference",
@@ -491,12 +492,13 @@ FIGURES_PY = FIGURES_ONLY - {
     "estimator_figure",
     "control_rate_figure",
     "fronts_figure",
+    "fronts_matrix",
     "multiverse_specification_curve",
     "multiverse_figures",
 }
 #: the fronts are judged by paper_check (the runs are not); their figures and the
 #: specification curves follow the judged tables
-FRONTS_JUDGING = {"fronts_analyse", "fronts_figure", "multiverse_specification_curve"}
+FRONTS_JUDGING = {"fronts_analyse", "fronts_figure", "fronts_matrix", "multiverse_specification_curve"}
 CLAIMS = {
     "paper_check",
     "robustness_aggregate",

@@ -52,6 +52,7 @@ import afhsm
 from afhsm.codehash import CodeTree
 from afhsm.render.figures import figure_specs
 from afhsm.render.snakemake_report import figure_label, figure_subcategories, scenario_places
+from afhsm.render.multiverse_report import part_order
 from afhsm.provenance import computing_environment
 
 try:

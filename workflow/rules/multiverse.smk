@@ -211,14 +211,14 @@ rule multiverse_figures:
         ),
         data="results/multiverse/sensitivity.data.json",
         # one figure per scenario (readable at the report's 763 px column): the first is sensitivity.png,
-        # each later one sensitivity_<scenario>.png (afhsm.render.multiverse_report.part_path)
+        # each later one sensitivity_<scenario>.png (afhsm.render.multiverse_report.part_path, in part_order)
         parts=report(
-            expand("results/multiverse/sensitivity_{s}.png", s=SCENARIOS[1:]),
-            caption="../report/multiverse.rst",
+            expand("results/multiverse/sensitivity_{s}.png", s=part_order(SCENARIOS)[1:]),
+            caption="../report/multiverse_part.rst",
             category="7 Multiverse",
-            labels={"figure": "sensitivity, " + ", ".join(SCENARIOS[1:])},
+            labels={"figure": "sensitivity, " + ", ".join(part_order(SCENARIOS)[1:])},
         ),
-        parts_data=expand("results/multiverse/sensitivity_{s}.data.json", s=SCENARIOS[1:]),
+        parts_data=expand("results/multiverse/sensitivity_{s}.data.json", s=part_order(SCENARIOS)[1:]),
     log:
         "results/logs/multiverse/figures.log",
     threads: 1
@@ -271,5 +271,5 @@ MULTIVERSE_OUTPUTS = [
     "results/multiverse/one_change.csv",
     "results/multiverse/one_change.json",
     "results/multiverse/sensitivity.png",
-    *expand("results/multiverse/sensitivity_{s}.png", s=SCENARIOS[1:]),
+    *expand("results/multiverse/sensitivity_{s}.png", s=part_order(SCENARIOS)[1:]),
 ]

@@ -222,6 +222,17 @@ def _sensitivity_figure(plt, sens: list[dict], holds: dict):
     return fig
 
 
+#: the paper's scenario numbers (Sec 4.3.1, 4.3.2): the sensitivity figure's parts go in this order
+_PAPER_ORDER = {"triangle": 1, "convex": 2}
+
+
+def part_order(scenarios) -> list[str]:
+    """The scenarios of the sensitivity figure's parts, first part first: the paper's order, then by
+    name.  One rule for the renderer, the report and the pipeline's declared outputs, whatever order
+    a configuration or the claims list them in."""
+    return sorted(dict.fromkeys(scenarios), key=lambda s: (_PAPER_ORDER.get(s, len(_PAPER_ORDER) + 1), s))
+
+
 def part_path(out, scenario: str, first: bool) -> Path:
     """Where the part of one scenario goes: ``out`` itself for the first scenario (the report's
     embed and outside readers keep ``sensitivity.png``), ``sensitivity_<scenario>.png`` beside it
@@ -249,7 +260,7 @@ def plot_sensitivity(results_dir, out) -> list[Path]:
     if not hold_rows:
         raise ValueError(f"{d / 'hold_fractions.csv'}: no rows")
     holds = {(r["claim"], r["scenario"]): r for r in hold_rows}
-    scenarios = list(dict.fromkeys(s for _, s in holds))  # the order of hold_fractions.csv (claims.yaml's)
+    scenarios = part_order(s for _, s in holds)
     paths = []
     for k, scen in enumerate(scenarios):
         path = part_path(out, scen, k == 0)
@@ -363,7 +374,7 @@ def multiverse_section(results_dir) -> dict:
     oc = one_change(d.parent)  # the shipped variant's one source: the README and first screen say the same
     spec = d / "specification_curve.png"
     png = d / "sensitivity.png"
-    scenarios = list(dict.fromkeys(h["scenario"] for h in holds))  # the parts of plot_sensitivity
+    scenarios = part_order(h["scenario"] for h in holds)  # the parts of plot_sensitivity
     more = [(s, part_path(png, s, False)) for s in scenarios[1:]]
     return {
         "method": method,
