@@ -253,7 +253,51 @@ def multiverse_by_rule(d: Path) -> str:
             xs = [f"{float(x):.3g}" for x in f["crossings"].split()]
             cells.append(f"{at} at {_level(f['default'])}; " + (("flips at " + ", ".join(xs)) if xs else "no flip"))
         out.append(f"| {c} / {s} | " + " | ".join(cells) + " |")
+    n_points = int(joint.get("n_points") or max(int(r["n"]) + int(r["undefined"]) for r in rows))
+    out += ["", *_by_rule_reading(rows, by, n_points)]
     return "\n".join(out)
+
+
+def _by_rule_reading(rows: list[dict], by: dict, n_points: int) -> list[str]:
+    """How to read the table of each rule over the design, in numbers taken from it: the range of the
+    error claims' and of the effort claims' hold fractions at equal gamma and under the fair rule, where
+    each other rule is defined, and the fair rule's all-hold points with the variant's seed spread."""
+    from ..rules import EFFORT_CLAIMS
+
+    def span(rules, effort):
+        fr = [
+            float(r["fraction"]) * 100
+            for r in rows
+            if r["gain_rule"] in rules and int(r["n"]) > 0 and (r["claim"] in EFFORT_CLAIMS) == effort
+        ]
+        return f"{min(fr):.0f}–{max(fr):.0f} %" if fr else "—"
+
+    present = {r["gain_rule"] for r in rows}
+    out = []
+    equal = [g for g in ("equal_sm", "equal_afhsm") if g in present]
+    if equal and "fair" in present:
+        out.append(
+            f"* **The gain rule decides which family of claims holds**, over the whole design and not only at the "
+            f"printed setting. At equal γ the error claims hold at {span(equal, False)} of the points and the effort "
+            f"claims at {span(equal, True)}; under the fair rule at {span(['fair'], False)} and {span(['fair'], True)}."
+        )
+    defined = []
+    for g in ("measured", "sm_min", "afhsm_min"):
+        ns = [int(r["n"]) for r in rows if r["gain_rule"] == g]
+        if ns and max(ns) < n_points:
+            defined.append(f"{RULE_NAMES[g]} at {max(ns)}")
+    if defined:
+        out.append(
+            f"* **Defined at few points** (of the {n_points}): " + ", ".join(defined) + ". Elsewhere the rule gives "
+            "no gain and the points count as undefined, not as failures; the fractions are over the defined points."
+        )
+    fair = (by.get("fair") or {}).get("design")
+    if fair:
+        out.append(
+            f"* **With the seed spread in the tie limit**, every comparative claim holds at once under the fair rule "
+            f"at {fair['n_all_hold']} of the {fair['n_defined']} points of this run."
+        )
+    return out
 
 
 def fronts_robust(d: Path) -> str:
