@@ -380,7 +380,10 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     with pytest.raises(ValueError, match="no-such-claim"):
         deciding_choice("no-such-claim", "convex", out)
     html = render("multiverse.html.j2", mv=multiverse_section(out), images=True)
-    assert "<table>" in html and html.count("<img") == 1 + (out / "specification_curve.png").exists()
+    # one image per scenario's sensitivity part (sensitivity.png, sensitivity_<scenario>.png) and the curves
+    parts = len(list(out.glob("sensitivity*.png")))
+    assert parts == 2  # the two scenarios of the tiny run
+    assert "<table>" in html and html.count("<img") == parts + (out / "specification_curve.png").exists()
 
 
 def test_deciding_choice_marks_a_first_rank_carried_by_a_diverged_trajectory(tmp_path):
