@@ -96,7 +96,7 @@ def _timed(f, *args, **kw) -> float:
 
 def setup_and_kernel(repeats: int) -> dict:
     from afhsm.config import default_config, validate_config
-    from afhsm.simulate import Setup
+    from afhsm.engine.simulate import Setup
 
     if not hasattr(Setup, "run"):
         raise SystemExit("this revision has no Setup.run (19e2536 added it): choose a later --vs")
@@ -207,7 +207,7 @@ def prepare() -> dict:
     """Compile or load the tree's numba cache (one build and run; not timed by the table)."""
     t0 = time.perf_counter()
     import afhsm
-    from afhsm.simulate import Setup
+    from afhsm.engine.simulate import Setup
 
     Setup.build(SCENARIO, CONTROLLER).run()
     return {"first_call_s": time.perf_counter() - t0, "afhsm": afhsm.__file__}
@@ -216,7 +216,7 @@ def prepare() -> dict:
 def profile_setup(n: int, top: int = 25) -> str:
     """cProfile of ``Setup.build`` over ``n`` new configurations (after warm-up)."""
     from afhsm.config import default_config
-    from afhsm.simulate import Setup
+    from afhsm.engine.simulate import Setup
 
     fresh = _new_configs(default_config())
     Setup.build(SCENARIO, CONTROLLER, next(fresh)).run()

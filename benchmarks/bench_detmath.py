@@ -1,4 +1,4 @@
-"""Speed of afhsm.detmath's functions against the C library's, side by side in one process.
+"""Speed of afhsm.numerics.detmath's functions against the C library's, side by side in one process.
 
     python benchmarks/bench_detmath.py [--n 100000] [--repeats 7]
 
@@ -111,7 +111,7 @@ def main(argv=None) -> int:
     import llvmlite.binding as ll
     import numba
 
-    from afhsm import detmath as dm
+    from afhsm.numerics import detmath as dm
 
     rng = np.random.default_rng(31)
     print(f"CPU: {cpu_name()} (LLVM: {ll.get_host_cpu_name()}); numba target: {numba.config.CPU_NAME or 'host'}")

@@ -2,14 +2,14 @@
 
     python benchmarks/bench_kernel_parts.py [--repeats 7] [--json PATH]
 
-One control step of :func:`afhsm._kernel._run_one` (substeps = 1, metrics only) is
+One control step of :func:`afhsm.engine._kernel._run_one` (substeps = 1, metrics only) is
 
-* the control law :func:`afhsm.controllers._control` once (for AFHSM with the fuzzy basis
-  :func:`afhsm.fuzzy._basis`, Eq 67: 7 exp);
-* the plant acceleration :func:`afhsm.model._accel` (Eq 1) four times, one per RK4 stage
+* the control law :func:`afhsm.physics.controllers._control` once (for AFHSM with the fuzzy basis
+  :func:`afhsm.physics.fuzzy._basis`, Eq 67: 7 exp);
+* the plant acceleration :func:`afhsm.physics.model._accel` (Eq 1) four times, one per RK4 stage
   (each: sin and cos of the heading, the wheel map T(w), friction with 4 square roots and
   4 divisions, the closed-form inertia solve);
-* the metric accumulator :func:`afhsm.metrics._accumulate` once;
+* the metric accumulator :func:`afhsm.physics.metrics._accumulate` once;
 * the rest: the RK4 combinations, the disturbance's phase rotation, the finiteness and error
   bound checks, the adaptive update (AFHSM, 21 products), the loop.
 
@@ -23,7 +23,7 @@ Each part is timed alone in a compiled loop over the states of the convex AFHSM 
 ``--repeats``, per call.  The floor counts the calls a step cannot avoid with this arithmetic
 (sin/cos, exp, sqrt, division) at their measured cost on this machine, each timed in a loop of
 independent calls (throughput, the best case).  Numba compiles for the project's fixed
-target (:mod:`afhsm._numba_cache`), without fast-math, as the kernel is.
+target (:mod:`afhsm.numerics._numba_cache`), without fast-math, as the kernel is.
 """
 
 from __future__ import annotations
@@ -41,20 +41,20 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-import afhsm._numba_cache  # noqa: E402,F401  (fixes the target before anything compiles)
-from afhsm import _kernel as K  # noqa: E402
-from afhsm._borrow import _borrow  # noqa: E402
+import afhsm.numerics._numba_cache  # noqa: E402,F401  (fixes the target before anything compiles)
 from afhsm.config import default_config  # noqa: E402
-from afhsm.controllers import CO_SIZE, CO_TAU_W, _control  # noqa: E402
-from afhsm.fuzzy import _basis  # noqa: E402
-from afhsm.metrics import NACC, _accumulate  # noqa: E402
+from afhsm.engine import _kernel as K  # noqa: E402
+from afhsm.numerics._borrow import _borrow  # noqa: E402
+from afhsm.physics.controllers import CO_SIZE, CO_TAU_W, _control  # noqa: E402
+from afhsm.physics.fuzzy import _basis  # noqa: E402
+from afhsm.physics.metrics import NACC, _accumulate  # noqa: E402
 
 try:  # the block counter of the accumulator; a revision before it (bench_all.py --vs) finds the block itself
-    from afhsm.metrics import _next_block
+    from afhsm.physics.metrics import _next_block
 except ImportError:  # pragma: no cover - older revisions only
     _next_block = None
-from afhsm.model import _accel, _derived  # noqa: E402
-from afhsm.simulate import Setup  # noqa: E402
+from afhsm.engine.simulate import Setup  # noqa: E402
+from afhsm.physics.model import _accel, _derived  # noqa: E402
 
 SCENARIO = "convex"
 
@@ -191,7 +191,7 @@ def measure(repeats: int) -> dict:
             1e9 * _best(_loop_control, cp, qn, k.f, k.eps, X, WD, Lam, T, co, repeats=repeats) / N
         )
     cpa = su.spec.as_array()
-    from afhsm.controllers import CP_C, CP_MINV
+    from afhsm.physics.controllers import CP_C, CP_MINV
 
     c, w = np.ascontiguousarray(cpa[CP_C : CP_C + 6]), np.ascontiguousarray(cpa[CP_MINV : CP_MINV + 6])
     out["parts_ns"]["basis"] = 1e9 * _best(_loop_basis, V, c, w, np.empty(7), repeats=repeats) / N

@@ -44,7 +44,7 @@ def _best(f, repeats):
 def single(repeats: int) -> dict:
 
     import afhsm
-    from afhsm.simulate import Setup
+    from afhsm.engine.simulate import Setup
 
     afhsm.simulate("convex", "afhsm", record=None)
     s = Setup.build("convex", "afhsm")

@@ -31,10 +31,10 @@ from pathlib import Path
 import numpy as np
 
 import afhsm
-from afhsm import _kernel as K
-from afhsm.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, _control
-from afhsm.model import _accel, _derived
-from afhsm.simulate import Setup
+from afhsm.engine import _kernel as K
+from afhsm.engine.simulate import Setup
+from afhsm.physics.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, _control
+from afhsm.physics.model import _accel, _derived
 
 SCENARIO = "convex"
 PHI = 0.01  # boundary layer (m/s) for the variable-step baselines

@@ -28,8 +28,8 @@ WORKER = r"""
 import json, sys, time
 import numpy as np
 import afhsm
-from afhsm import _kernel as K
-from afhsm.simulate import Setup
+from afhsm.engine import _kernel as K
+from afhsm.engine.simulate import Setup
 from afhsm.config import load_config
 from afhsm.study.multiverse import load_choices, make_design, point_config, point_seed, run_point
 repeats = int(sys.argv[1])

@@ -275,7 +275,7 @@
 - key: metrics.transient_s
   source: assumption
   reason: >-
-    The settled window's earliest start (afhsm.metrics): five time constants of the nominal error dynamics
+    The settled window's earliest start (afhsm.physics.metrics): five time constants of the nominal error dynamics
     e'' + 2e' + 2e = 0 (decay rate 1/s). The window itself starts per run and axis where the error has stopped
     falling from its transient (metrics.settle_s), so this minimum only keeps the first seconds out.
   range:
@@ -497,7 +497,7 @@
 - key: robustness.baselines
   source: assumption
   reason: >-
-    Stronger baselines than classical SM; their gains follow documented rules in afhsm.controllers
+    Stronger baselines than classical SM; their gains follow documented rules in afhsm.physics.controllers
     (boundary layer 10 sliding bands; super-twisting from the Moreno-Osorio condition on sup |d lambda_o/dt|;
     computed torque with control.lqr, Q = diag(4, 0), R = 1, which reproduces Eq (44)'s linear part).
   range:

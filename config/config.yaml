@@ -96,7 +96,7 @@ control:
   # motors on ~5 kg Mecanum platforms (the nominal run needs ~0.2 N m).
   tau_wheel_max: 1.0              # N m
   # Switching gains gamma, per axis, follow each controller's own stability
-  # condition (afhsm.design.design_switching_gains):
+  # condition (afhsm.engine.design.design_switching_gains):
   #   SM:    (B gamma)_i > sup |lambda_o,i|      (V = S1'S1 + S2'S2)
   #   AFHSM: (B gamma)_i > sup |e_d,i|  [paper Eq 55]
   # with B the input gain the uncertain plant applies to tau_w.  Bounds and B are
@@ -115,7 +115,7 @@ control:
   #               "eq53"    Lambda_dot = -eta psi_d' S2 (as printed, with Eq 45's sign)
   surface: eq48
   adaptation: derived
-  # [assumption, not in the paper] input scaling of the memberships (afhsm.fuzzy).
+  # [assumption, not in the paper] input scaling of the memberships (afhsm.physics.fuzzy).
   # With the printed unit-width Gaussians centred at k c_j (Eqs 57-64) the
   # millimetre errors of these runs leave every rule's activation nearly constant
   # (the basis is a softmax of the scalar c.e), so the estimator acts as a plain
@@ -146,7 +146,7 @@ realism:               # what the paper's simulation lacks; all OFF by default
 
 metrics:
   # The "after transient" maxima maxss_* are taken over a settled window per run and
-  # axis (afhsm.metrics): it starts at the first t >= transient_s at which the rest of
+  # axis (afhsm.physics.metrics): it starts at the first t >= transient_s at which the rest of
   # the run, from t + settle_s on, reaches at least the largest |e| of [t, t + settle_s),
   # i.e. the error no longer falls from its transient.
   # [assumption] earliest start: 5 time constants of the nominal error dynamics
@@ -243,7 +243,7 @@ robustness:             # "Robustness of the claims"; all [assumption]
   levels: [0.0, 0.2, 0.4, 0.6, 0.8]
   draws_per_level: 40             # default run; raise for tighter intervals
   shard_size: 20                  # draws per Snakemake job (results do not depend on it)
-  # stronger baselines in the same harness (afhsm.controllers): boundary-layer SM,
+  # stronger baselines in the same harness (afhsm.physics.controllers): boundary-layer SM,
   # super-twisting SM, computed torque with python-control LQR gains
   baselines: [sm_tanh, sta, ct_lqr]
   baseline_settings:

@@ -199,9 +199,9 @@ properties:
       transient_s: {type: number, minimum: 0, maximum: 3600, default: 5.0,
                     description: "s; the settled window's earliest start, shorter than every run (checked in afhsm.config.validate_config)"}
       settle_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 1.0,
-                 description: "s; the settled window starts where the rest of the run, from settle_s on, comes back to the error's level (afhsm.metrics)"}
+                 description: "s; the settled window starts where the rest of the run, from settle_s on, comes back to the error's level (afhsm.physics.metrics)"}
       grid_s: {type: number, minimum: 0.05, maximum: 10, default: 0.1,
-               description: "s; the grid of candidate window starts, not longer than settle_s (afhsm.metrics)"}
+               description: "s; the grid of candidate window starts, not longer than settle_s (afhsm.physics.metrics)"}
     default: {}
   estimator:
     type: object

@@ -28,9 +28,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import afhsm
-from afhsm.model import RobotParams, inertia_matrix, input_matrix
-from afhsm.simulate import Setup
-from afhsm.trajectory import DesiredTrajectory
+from afhsm.engine.simulate import Setup
+from afhsm.physics.model import RobotParams, inertia_matrix, input_matrix
+from afhsm.physics.trajectory import DesiredTrajectory
 
 cfg = afhsm.default_config()  # honours AFHSM_CONFIG
 results = Path(os.environ.get("AFHSM_RESULTS", "results"))

@@ -20,9 +20,9 @@ __all__ = ["rule_resolution", "verdicts_by_rule", "by_rule_csv", "COLUMNS"]
 
 
 def _gamma_from() -> dict:
-    """gain rule -> the ``gamma_from`` of its resolution rows (:mod:`afhsm.rules`, read lazily:
+    """gain rule -> the ``gamma_from`` of its resolution rows (:mod:`afhsm.plumbing.rules`, read lazily:
     importing paper_check loads no simulation code)."""
-    from afhsm.rules import GAMMA_FROM
+    from afhsm.plumbing.rules import GAMMA_FROM
 
     return GAMMA_FROM
 
@@ -141,7 +141,7 @@ def verdicts_by_rule(
 
 
 def by_rule_csv(rows: Iterable[Mapping]) -> str:
-    from afhsm._io import csv_text  # the project's one table writer
+    from afhsm.plumbing._io import csv_text  # the project's one table writer
 
     return csv_text(({k: r[k] for k in COLUMNS} for r in rows), COLUMNS)
 

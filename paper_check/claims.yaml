@@ -2,7 +2,7 @@
 #
 # Read by `python -m paper_check` (see paper_check/__init__.py).  Each entry is
 # evaluated in each of its scenarios on a summary table (one row per scenario x
-# controller, metric columns of afhsm.metrics.METRIC_NAMES) and gives one verdict row
+# controller, metric columns of afhsm.physics.metrics.METRIC_NAMES) and gives one verdict row
 # per (entry, scenario) with per-metric evidence in the JSON.
 #
 # Two kinds of entries, never counted together (paper_check/verdicts.py):
@@ -220,7 +220,7 @@ claims:
       "Within a narrow bound ... in stark contrast" to SM's "substantial deviations":
       the bound of an error is its maximum, so AFHSM's maximum position error
       ||(e_x, e_y)|| and maximum heading error |e_theta| after the transient are below
-      SM's, m and rad.  "After the transient" is each run's settled window (afhsm.metrics:
+      SM's, m and rad.  "After the transient" is each run's settled window (afhsm.physics.metrics:
       from the first t >= metrics.transient_s at which the rest of the run comes back to
       the error's level, the hold at the end included), so a maximum is never the tail of
       the initial transient.
@@ -383,7 +383,7 @@ claims:
         quote: "The comparative results clearly demonstrate that while both controllers enable the AMR to follow the desired path, the AFHSM controller significantly outperforms the SM controller in terms of robustness, accuracy, and energy efficiency."
     interpretation: >
       "Follow the desired path" = the position error ||(e_x, e_y)|| stays below a
-      fixed bound over the settled window (afhsm.metrics, the window the summary
+      fixed bound over the settled window (afhsm.physics.metrics, the window the summary
       producer applies; it starts at or after metrics.transient_s, 5 s in
       config/config.yaml).  This checks boundedness (stability), not
       accuracy, which errors-position compares; asymptotic convergence is not tested
@@ -409,7 +409,7 @@ claims:
         quote: "Furthermore, the method demonstrates the robustness of the AMR trajectory-tracking system, ensuring stable operation despite various model uncertainties and external disturbances, highlighting its superior disturbance rejection capabilities."
     interpretation: >
       "Stable heading regulation" = |theta - theta_d| stays below a fixed bound over
-      the settled window (afhsm.metrics, from metrics.transient_s on at the earliest).  Applied to both controllers: Sec. 4.3.1 says both
+      the settled window (afhsm.physics.metrics, from metrics.transient_s on at the earliest).  Applied to both controllers: Sec. 4.3.1 says both
       follow the path; SM's larger error is judged by errors-heading, not here.
     metrics: [maxss_theta]
     context_metrics: [max_theta]

@@ -12,7 +12,7 @@ and verdicts made by other code or another config than the checkout's (``made_by
 the JSON named by ``--json`` is removed, so
 no later gate can read a stale result (and so it is after any other error, which exits 1).
 Errors are one line on stderr, without a traceback unless ``--debug`` (or
-``AFHSM_DEBUG=1``) is given: the wrapper every ``afhsm`` subcommand uses (:mod:`afhsm._cli`).
+``AFHSM_DEBUG=1``) is given: the wrapper every ``afhsm`` subcommand uses (:mod:`afhsm.plumbing._cli`).
 """
 
 from __future__ import annotations
@@ -338,7 +338,7 @@ def recompute(path: str | Path) -> dict:
     # the code and config that made the results, against the checkout's now (named, with both hashes)
     made = _made_by.check(doc.get("made_by"), str(path), inputs["config"])
     spec, sources = made["code"], made.get("config_sources")
-    # as written (afhsm._io.atomic_write_json): tuples become lists, ints stay ints
+    # as written (afhsm.plumbing._io.atomic_write_json): tuples become lists, ints stay ints
     band = doc.get("practical_band")
     if not isinstance(band, dict) or not isinstance(band.get("path"), str):
         raise InputError(
@@ -358,8 +358,8 @@ def recompute(path: str | Path) -> dict:
 
 
 def write_json_atomic(doc: dict, path: str | Path) -> None:
-    """Write ``doc`` as strict JSON atomically (the project's one helper, afhsm._io)."""
-    from afhsm._io import atomic_write_json
+    """Write ``doc`` as strict JSON atomically (the project's one helper, afhsm.plumbing._io)."""
+    from afhsm.plumbing._io import atomic_write_json
 
     atomic_write_json(path, doc)
 
@@ -590,7 +590,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     Every error is a message and exit 2 (bad input) or 1, through the command lines'
     one wrapper, imported here so that importing paper_check does not load afhsm.
     """
-    from afhsm._cli import run
+    from afhsm.plumbing._cli import run
 
     return run("paper-check", _main, argv)
 
@@ -615,7 +615,7 @@ def _main(argv: list[str]) -> int:
         exc.add_note(f"removed {args.json}")
         raise
     if by_rule is not None:
-        from afhsm._io import atomic_write_text
+        from afhsm.plumbing._io import atomic_write_text
 
         atomic_write_text(args.by_rule_csv, by_rule_csv(by_rule))
     write_json_atomic(report, args.json)

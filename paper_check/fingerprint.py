@@ -278,6 +278,6 @@ def record(doc: Mapping, lock: str | Path, reason: str, claims_name: str = "clai
 
 def write_lock(lock: Mapping, path: str | Path) -> None:
     """Write a lock as indented, key-ordered JSON (one canonical text per content)."""
-    from afhsm._io import atomic_write_text
+    from afhsm.plumbing._io import atomic_write_text
 
     atomic_write_text(path, json.dumps(lock, indent=1, sort_keys=False, ensure_ascii=False) + "\n")

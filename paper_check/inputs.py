@@ -56,28 +56,28 @@ DATA_TABLES = ("paper", "saturation")
 class InputError(Exception):
     """An input (summary, claims or config) is missing or malformed."""
 
-    #: the command lines' wrapper (afhsm._cli) exits 2, bad input, on it
+    #: the command lines' wrapper (afhsm.plumbing._cli) exits 2, bad input, on it
     cli_exit_code = 2
 
 
 def known_metrics() -> tuple[str, ...]:
-    """Metric names of the summary contract, ``afhsm.metrics.METRIC_NAMES``.
+    """Metric names of the summary contract, ``afhsm.physics.metrics.METRIC_NAMES``.
 
     Imported lazily: ``afhsm`` pulls in numba, which only the claims validation needs.
     """
     try:
-        from afhsm.metrics import METRIC_NAMES
+        from afhsm.physics.metrics import METRIC_NAMES
     except Exception as exc:  # pragma: no cover - depends on the environment
-        raise InputError(f"cannot import afhsm.metrics.METRIC_NAMES: {exc}") from exc
+        raise InputError(f"cannot import afhsm.physics.metrics.METRIC_NAMES: {exc}") from exc
     return tuple(METRIC_NAMES)
 
 
 def load_yaml(path: str | Path, what: str) -> Any:
-    """Parse a YAML file with the project's strict loader, :func:`afhsm.strict_yaml.load_yaml` (a key
+    """Parse a YAML file with the project's strict loader, :func:`afhsm.plumbing.strict_yaml.load_yaml` (a key
     given twice in one mapping, or more than ``MAX_NODES`` values with the aliases expanded, is
     refused), raising :class:`InputError` naming ``what``, ``path`` and the line."""
-    from afhsm.strict_yaml import StrictYAMLError
-    from afhsm.strict_yaml import load_yaml as strict_load  # lazily: ``afhsm`` pulls in numba
+    from afhsm.plumbing.strict_yaml import StrictYAMLError
+    from afhsm.plumbing.strict_yaml import load_yaml as strict_load  # lazily: ``afhsm`` pulls in numba
 
     p = Path(path)
     if not p.is_file():
@@ -382,7 +382,7 @@ def _metric_list(val: Any, where: str, known: tuple[str, ...], empty: bool = Fal
     names = list(val)
     for m in names:
         if m not in known:
-            raise InputError(f"{where}: unknown metric {m!r} (not in afhsm.metrics.METRIC_NAMES)")
+            raise InputError(f"{where}: unknown metric {m!r} (not in afhsm.physics.metrics.METRIC_NAMES)")
     return names
 
 
@@ -501,8 +501,8 @@ def unjudged_rows(rows: Iterable[Mapping], needed: Iterable[tuple[str, str]]) ->
 
 
 def _extra_gain_rules() -> tuple:
-    """gamma_from labels besides the fair rule's and the two controllers' (:mod:`afhsm.rules`, lazily)."""
-    from afhsm.rules import GAMMA_FROM
+    """gamma_from labels besides the fair rule's and the two controllers' (:mod:`afhsm.plumbing.rules`, lazily)."""
+    from afhsm.plumbing.rules import GAMMA_FROM
 
     return tuple(g for g in GAMMA_FROM.values() if g not in ("own", "sm", "afhsm"))
 
@@ -585,8 +585,8 @@ def read_csv_rows(path: str | Path, what: str, key: tuple[str, ...] | None = Non
 
 
 def _file_text(p: Path, what: str, encoding: str = "utf-8") -> str:
-    """The text of ``p`` (:func:`afhsm.tables_io.read_text`: a non-UTF-8 file named)."""
-    from afhsm.tables_io import InputFileError, read_text  # lazily: ``afhsm`` pulls in numba
+    """The text of ``p`` (:func:`afhsm.plumbing.tables_io.read_text`: a non-UTF-8 file named)."""
+    from afhsm.plumbing.tables_io import InputFileError, read_text  # lazily: ``afhsm`` pulls in numba
 
     try:
         return read_text(p, what=what, encoding=encoding)
@@ -595,9 +595,9 @@ def _file_text(p: Path, what: str, encoding: str = "utf-8") -> str:
 
 
 def _unique_rows(reader: csv.DictReader, key: tuple[str, ...], where: str, blank: Mapping | None = None) -> list[dict]:
-    """The rows of ``reader``, each ``key`` once (:func:`afhsm.tables_io.refuse_duplicates`);
+    """The rows of ``reader``, each ``key`` once (:func:`afhsm.plumbing.tables_io.refuse_duplicates`);
     ``blank``: the value of a key column that is empty or absent."""
-    from afhsm.tables_io import InputFileError, refuse_duplicates
+    from afhsm.plumbing.tables_io import InputFileError, refuse_duplicates
 
     blank = blank or {}
     rows, keyed = [], []

@@ -2,13 +2,13 @@
 
 The pipeline's ``paper_check`` job is given (``--made-by``) the code roots of the checkout
 and, per rule upstream of the verdicts, the modules of its code hash (the import closure
-of :mod:`afhsm.codehash`, the same that Snakemake tracks as the rule's ``code`` param), and
+of :mod:`afhsm.plumbing.codehash`, the same that Snakemake tracks as the rule's ``code`` param), and
 (``--config-sources``) the config files Snakemake merged with the ``--config`` values.  It
 records in the verdicts JSON, field ``made_by``:
 
 * ``code.roots``: package -> folder (relative to the working directory);
 * ``code.rules``: rule -> ``{"hash", "modules"}``, the hash computed as
-  :meth:`afhsm.codehash.CodeTree.hash` does, from the source the job ran with;
+  :meth:`afhsm.plumbing.codehash.CodeTree.hash` does, from the source the job ran with;
 * ``config_hash``: :func:`afhsm.config.config_hash` of the configuration file judged
   (``results/config.yaml``), which every run JSON's ``meta.config_hash`` must equal;
 * ``config_sources``: the config files (in the order Snakemake applied them) and the
@@ -54,14 +54,14 @@ from .inputs import InputError
 
 __all__ = ["default_spec", "parse_spec", "parse_sources", "sources_hash", "compute", "check", "check_runs"]
 
-#: a package's folders of non-Python source, hashed with it (afhsm.codehash.TEMPLATE_DIRS)
+#: a package's folders of non-Python source, hashed with it (afhsm.plumbing.codehash.TEMPLATE_DIRS)
 _TEMPLATE_DIRS = ("templates",)
 
 
 def default_spec() -> dict:
     """paper-check's own code (paper_check.cli and its import closure), of the imported packages."""
     import afhsm
-    from afhsm.codehash import CodeTree
+    from afhsm.plumbing.codehash import CodeTree
 
     roots = {"afhsm": Path(afhsm.__file__).parent, "paper_check": Path(__file__).parent}
     tree = CodeTree({k: str(v) for k, v in roots.items()})
@@ -161,7 +161,7 @@ def sources_hash(sources: Mapping) -> str:
     """:func:`afhsm.config.config_hash` of the configuration the recorded config files give now
     (merged as Snakemake merges them, then validated as the Snakefile validates it)."""
     from afhsm.config import config_hash, validate_config
-    from afhsm.strict_yaml import load_yaml
+    from afhsm.plumbing.strict_yaml import load_yaml
 
     cfg: dict = {}
     for f in sources["files"]:

@@ -191,7 +191,7 @@ def evaluate(
     A made-up summary in which AFHSM halves SM's every metric, judged on the shipped claims:
 
     >>> import afhsm, paper_check
-    >>> from afhsm.metrics import METRIC_NAMES
+    >>> from afhsm.physics.metrics import METRIC_NAMES
     >>> from paper_check.cli import DEFAULT_CLAIMS
     >>> from paper_check.inputs import load_claims
     >>> claims = load_claims(DEFAULT_CLAIMS)

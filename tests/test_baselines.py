@@ -8,7 +8,9 @@ import pytest
 
 import afhsm
 from afhsm import simulate, simulate_batch
-from afhsm.controllers import (
+from afhsm.engine.design import design_lqr_gain, sta_condition_holds
+from afhsm.engine.simulate import Setup
+from afhsm.physics.controllers import (
     CONTROLLERS,
     CP_FREEZE,
     CP_K1,
@@ -16,8 +18,6 @@ from afhsm.controllers import (
     CP_SIZE,
     ControllerSpec,
 )
-from afhsm.design import design_lqr_gain, sta_condition_holds
-from afhsm.simulate import Setup
 
 from .conftest import make_config
 
@@ -105,7 +105,7 @@ def test_closed_form_lqr_equals_python_control(q, r):
     """The closed-form Riccati solution (CPU-independent bits) is python-control's LQR."""
     import control
 
-    from afhsm.design import _lqr
+    from afhsm.engine.design import _lqr
 
     K, poles = _lqr(q, r)
     Kc, _, Ec = control.lqr(

@@ -38,7 +38,7 @@ class _Guard(AssertionError):
 @pytest.fixture(scope="module")
 def files(tmp_path_factory) -> dict[str, str]:
     """Bad (and a few good) input files, by name; ``{name}`` in a case's argv is replaced by the path."""
-    from afhsm.metrics import METRIC_NAMES, WINDOW_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES, WINDOW_NAMES
     from afhsm.study.control_rate import METRICS as RATE_METRICS
     from afhsm.study.fronts import RUN_COLUMNS
 
@@ -125,7 +125,7 @@ def files(tmp_path_factory) -> dict[str, str]:
 
 
 def _diverge(*args, **kwargs):
-    from afhsm.simulate import SimulationDiverged
+    from afhsm.engine.simulate import SimulationDiverged
 
     raise SimulationDiverged("scenario='triangle' controller='sm': position error 9.9 m above its bound at t=1.234 s")
 
@@ -164,7 +164,7 @@ CASES = [
     ("run: text where a number goes in config", [*RUN, "--config", "{text_uncertainty.yaml}"], 2, ["--config", "uncertainty", "'lots'"]),
     ("run: bad --record", [*RUN, "--record", "often"], 2, ["--record", "'often'"]),
     ("run: non-numeric --zoom-at", [*RUN, "--zoom-at", "noon"], 2, ["--zoom-at", "'noon'"]),
-    ("run: diverged", [*RUN, "--quiet", "--json", "{out}/r.json"], 1, ["afhsm run", "SimulationDiverged", "t=1.234"], ("afhsm.run.simulate", _diverge)),
+    ("run: diverged", [*RUN, "--quiet", "--json", "{out}/r.json"], 1, ["afhsm run", "SimulationDiverged", "t=1.234"], ("afhsm.engine.run.simulate", _diverge)),
     # diagrams
     ("diagrams: no --out", ["diagrams"], 2, ["afhsm diagrams", "--out"]),
     ("diagrams: unknown format", ["diagrams", "--out", "{out}", "--formats", "gif"], 2, ["afhsm diagrams", "gif"]),
@@ -305,14 +305,14 @@ def _argv(template: list[str], files: dict, out: Path) -> list[str]:
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Any numba compilation raises: no bad call may start a simulation (or its gain design).
-    The elementary functions (afhsm.detmath, compiled too) are what every table reader's numbers go
+    The elementary functions (afhsm.numerics.detmath, compiled too) are what every table reader's numbers go
     through, a log scale or a ratio, not a simulation: compiling one of them is allowed."""
     from numba.core.dispatcher import Dispatcher
 
     original = Dispatcher._compile_for_args
 
     def guard(self, *args, **kwargs):
-        if getattr(self, "py_func", None) is not None and self.py_func.__module__ == "afhsm.detmath":
+        if getattr(self, "py_func", None) is not None and self.py_func.__module__ == "afhsm.numerics.detmath":
             return original(self, *args, **kwargs)
         raise _Guard("a bad call compiled a numba function (started a simulation)")
 
@@ -427,7 +427,7 @@ def test_long_values_and_messages_are_cut(files, tmp_path, monkeypatch, capsys):
 
 
 def test_every_command_goes_through_the_one_wrapper():
-    """Each subcommand's main and paper-check's are wrapped by afhsm._cli; no module keeps a
+    """Each subcommand's main and paper-check's are wrapped by afhsm.plumbing._cli; no module keeps a
     copy of its own (an ``except (...) as exc: print(... error: {exc}); return 2``)."""
     import importlib
 
@@ -437,7 +437,7 @@ def test_every_command_goes_through_the_one_wrapper():
     for sub, (module, _) in SUBCOMMANDS.items():
         main = importlib.import_module(f"afhsm.{module}").main
         assert getattr(main, "__wrapped__", None) is not None, sub
-    assert "afhsm._cli" in Path(paper_check.cli.__file__).read_text()
+    assert "afhsm.plumbing._cli" in Path(paper_check.cli.__file__).read_text()
     own = re.compile(r'print\(f?"[^"]*: error: |except \(ValueError')
     for p in [*(ROOT / "src" / "afhsm").rglob("*.py"), *(ROOT / "paper_check").rglob("*.py")]:
         if p.name != "_cli.py":

@@ -9,9 +9,9 @@ import pytest
 
 import afhsm
 from afhsm import SimulationDiverged, simulate, simulate_batch
-from afhsm.metrics import Window, from_history
-from afhsm.model import inertia_matrix
-from afhsm.simulate import Setup
+from afhsm.engine.simulate import Setup
+from afhsm.physics.metrics import Window, from_history
+from afhsm.physics.model import inertia_matrix
 
 from .conftest import make_config
 
@@ -37,7 +37,7 @@ def test_controller_and_plant_use_the_same_wheel_speed_form(nominal_config, whee
 
 
 def test_controller_spec_rejects_an_unknown_wheel_speed_form():
-    from afhsm.controllers import ControllerSpec
+    from afhsm.physics.controllers import ControllerSpec
 
     with pytest.raises(ValueError, match="wheel_speed='positions'"):
         ControllerSpec("sm", wheel_speed="positions")

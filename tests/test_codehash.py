@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from afhsm.codehash import CodeTree
+from afhsm.plumbing.codehash import CodeTree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,7 +29,7 @@ def _modules(root: Path, pkg: str) -> list[str]:
 def test_closure_has_the_imports_the_hand_lists_missed(tree):
     """diagrams imports model and the figure style; report figures, config and paper_check.render
     (inside functions); paper_check's CLI every paper_check module."""
-    assert {"afhsm.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(tree.closure("render.diagrams"))
+    assert {"afhsm.physics.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(tree.closure("render.diagrams"))
     assert {
         "afhsm.render.catalog",
         "afhsm.render.series",
@@ -41,7 +41,7 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
     } <= set(tree.closure("render.report"))
     assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
     # every job imports the package, whose __init__ imports the simulator
-    assert {"afhsm", "afhsm.simulate", "afhsm._kernel"} <= set(tree.closure("study.tables"))
+    assert {"afhsm", "afhsm.engine.simulate", "afhsm.engine._kernel"} <= set(tree.closure("study.tables"))
 
 
 def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
@@ -137,7 +137,7 @@ def test_a_packages_templates_are_hashed_with_it_and_nowhere_else(toy):
 
 def test_notebook_imports_are_found(tree):
     mods = tree.script_imports(ROOT / "notebooks" / "walkthrough.py")
-    assert {"afhsm", "afhsm.model", "afhsm.simulate", "afhsm.trajectory"} <= set(mods)
+    assert {"afhsm", "afhsm.physics.model", "afhsm.engine.simulate", "afhsm.physics.trajectory"} <= set(mods)
     assert "afhsm.study.errata" in tree.script_imports(ROOT / "notebooks" / "errata.py")
 
 
@@ -182,7 +182,7 @@ def test_the_notebooks_compute_with_their_closures_packages(tree):
 
 def test_the_simulation_jobs_compute_without_matplotlib(tree):
     """The versions a simulation job's params carry: a matplotlib update must not rerun it."""
-    assert "matplotlib" not in tree.third_party("run")
-    assert {"numpy", "numba", "scipy"} <= set(tree.third_party("run"))
+    assert "matplotlib" not in tree.third_party("engine.run")
+    assert {"numpy", "numba", "scipy"} <= set(tree.third_party("engine.run"))
     assert "matplotlib" in tree.third_party("render.figures")
     assert "SALib" in tree.third_party("study.multiverse_cli")

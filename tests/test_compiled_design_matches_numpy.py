@@ -1,4 +1,4 @@
-"""The compiled setup (afhsm._design) reproduces the NumPy implementation it replaced.
+"""The compiled setup (afhsm.engine._design) reproduces the NumPy implementation it replaced.
 
 ``_reference_gains`` is the corner-by-corner NumPy code of
 ``design_switching_gains`` before it was compiled, kept here verbatim as the oracle.
@@ -7,13 +7,13 @@
 import numpy as np
 import pytest
 
-from afhsm import _design
 from afhsm.config import default_config
-from afhsm.controllers import ControllerSpec, _lambda_o_along, input_gain
-from afhsm.design import _gain_for_bound, box_corners, design_super_twisting, design_switching_gains
-from afhsm.model import WHEEL_SPEED_MODES, RobotParams
-from afhsm.simulate import Setup
-from afhsm.trajectory import DesiredTrajectory
+from afhsm.engine import _design
+from afhsm.engine.design import _gain_for_bound, box_corners, design_super_twisting, design_switching_gains
+from afhsm.engine.simulate import Setup
+from afhsm.physics.controllers import ControllerSpec, _lambda_o_along, input_gain
+from afhsm.physics.model import WHEEL_SPEED_MODES, RobotParams
+from afhsm.physics.trajectory import DesiredTrajectory
 
 
 def _reference_gains(

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import afhsm
-from afhsm.model import RobotParams
+from afhsm.physics.model import RobotParams
 
 ROOT = Path(__file__).resolve().parents[1]
 RAW = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -92,7 +92,7 @@ def test_robotparams_holds_no_copy_of_table2():
         RobotParams()
 
 
-#: imports afhsm.model without the package's __init__ (which imports afhsm.config), records
+#: imports afhsm.physics.model without the package's __init__ (which imports afhsm.config), records
 #: the model's data (module-level values, RobotParams' field defaults, what RobotParams()
 #: gives), imports afhsm.config, then loads it again from another file (argv[1]; its robot
 #: differs), and prints the three records
@@ -103,7 +103,7 @@ spec = importlib.util.find_spec("afhsm")
 pkg = types.ModuleType("afhsm")
 pkg.__path__ = list(spec.submodule_search_locations)
 sys.modules["afhsm"] = pkg
-model = importlib.import_module("afhsm.model")
+model = importlib.import_module("afhsm.physics.model")
 
 
 def state():
@@ -140,7 +140,7 @@ def test_importing_the_config_does_not_change_the_model(tmp_path):
     )
     assert res.returncode == 0, res.stderr[-3000:]
     before, imported, reloaded = json.loads(res.stdout.splitlines()[-1])
-    assert before["data"], "no module-level data recorded: the probe is not looking at afhsm.model"
+    assert before["data"], "no module-level data recorded: the probe is not looking at afhsm.physics.model"
     assert imported == before
     assert reloaded == before
 
@@ -170,7 +170,7 @@ def test_unknown_or_malformed_config_rejected(bad):
 
 def test_controller_defaults_are_the_schemas():
     """One source for a default: ControllerSpec's defaults of configured settings are read from the schema."""
-    from afhsm.controllers import ControllerSpec
+    from afhsm.physics.controllers import ControllerSpec
 
     spec = ControllerSpec("afhsm")
     props = SCHEMA["properties"]
@@ -181,5 +181,5 @@ def test_controller_defaults_are_the_schemas():
     assert spec.surface == props["control"]["properties"]["surface"]["default"]
     assert spec.adaptation == props["control"]["properties"]["adaptation"]["default"]
     assert spec.wheel_speed == props["friction"]["properties"]["wheel_speed"]["default"]
-    src = (ROOT / "src" / "afhsm" / "controllers.py").read_text()
+    src = (ROOT / "src" / "afhsm" / "physics/controllers.py").read_text()
     assert "eta: float = 2.0" not in src and 'surface: str = "eq48"' not in src

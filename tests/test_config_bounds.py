@@ -69,7 +69,7 @@ def test_a_run_over_the_work_limit_is_refused_before_it_starts():
 
 
 def test_the_record_limit_is_under_a_gibibyte():
-    from afhsm import _kernel as K
+    from afhsm.engine import _kernel as K
 
     assert K.NREC * 8 * C.MAX_RECORD_SAMPLES < 2**30
 

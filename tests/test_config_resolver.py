@@ -8,7 +8,7 @@ import pytest
 
 import afhsm
 import afhsm.config as C
-from afhsm.simulate import Setup
+from afhsm.engine.simulate import Setup
 
 
 @pytest.fixture

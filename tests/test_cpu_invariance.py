@@ -4,12 +4,12 @@ Three things could make a result depend on the machine, and each is closed here:
 
 * NumPy's float64 transcendental loops are dispatched by CPU feature (AVX-512 takes
   SVML kernels), and the C library's scalar functions differ by libm and CPU (FMA
-  variants): every value whose bits reach an output goes through ``afhsm.detmath``
-  (``afhsm._libm`` keeps its names for the array forms), IEEE arithmetic only;
+  variants): every value whose bits reach an output goes through ``afhsm.numerics.detmath``
+  (``afhsm.numerics._libm`` keeps its names for the array forms), IEEE arithmetic only;
   a static audit keeps NumPy's transcendental ufuncs, matrix products and
   ``np.linalg`` out of the modules that compute compared outputs.
 * OpenBLAS picks its kernels by CPU model: the same audit keeps BLAS out.
-* numba compiles for the host CPU by its resolved name (``afhsm._numba_cache``);
+* numba compiles for the host CPU by its resolved name (``afhsm.numerics._numba_cache``);
   ``generic`` and another target must give the same bits.
 
 The end-to-end check runs the four paper runs and a multiverse shard in fresh
@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm import _libm, _numba_cache
+from afhsm.numerics import _libm, _numba_cache
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "afhsm"
@@ -46,8 +46,8 @@ X = np.concatenate([np.linspace(-40.0, 40.0, 4001), [0.0, -0.0, 1e-300, 7.5e5, m
 
 @pytest.mark.parametrize("name, fn", [("sin", math.sin), ("cos", math.cos)])
 def test_unary_loops_are_the_projects_functions(name, fn):
-    """``_libm``'s loops are :mod:`afhsm.detmath`'s (IEEE arithmetic only), within 1 ulp of the C library's."""
-    from afhsm import detmath
+    """``_libm``'s loops are :mod:`afhsm.numerics.detmath`'s (IEEE arithmetic only), within 1 ulp of the C library's."""
+    from afhsm.numerics import detmath
 
     got = getattr(_libm, name)(X)
     assert got.tobytes() == np.array([getattr(detmath, name)(float(v)) for v in X]).tobytes()
@@ -55,7 +55,7 @@ def test_unary_loops_are_the_projects_functions(name, fn):
 
 
 def test_log_and_binary_loops_are_the_projects_functions():
-    from afhsm import detmath
+    from afhsm.numerics import detmath
 
     pos = np.abs(X) + 1e-3
     assert _libm.log10(pos).tobytes() == np.array([detmath.log10(float(v)) for v in pos]).tobytes()
@@ -111,15 +111,15 @@ _ALIASES = {"np": "numpy", "numpy": "numpy", "math": "math", "scipy": "scipy", "
 NOT_AUDITED = {
     "__init__.py": "re-exports only",
     "__main__.py": "CLI entry point",
-    "_cli.py": "argument parsing and dispatch",
+    "plumbing/_cli.py": "argument parsing and dispatch",
     "cli.py": "argument parsing and dispatch",
-    "_io.py": "file reading/writing (atomic writes, npz layout)",
-    "codehash.py": "hashes source text",
-    "envvars.py": "parses environment variables",
-    "provenance.py": "records host, versions and times (excluded from every comparison)",
-    "strict_yaml.py": "the YAML loader",
-    "_numba_cache.py": "numba's cache folder and target",
-    "detmath.py": "the deterministic functions themselves; tests/test_detmath.py audits its source",
+    "plumbing/_io.py": "file reading/writing (atomic writes, npz layout)",
+    "plumbing/codehash.py": "hashes source text",
+    "plumbing/envvars.py": "parses environment variables",
+    "engine/provenance.py": "records host, versions and times (excluded from every comparison)",
+    "plumbing/strict_yaml.py": "the YAML loader",
+    "numerics/_numba_cache.py": "numba's cache folder and target",
+    "numerics/detmath.py": "the deterministic functions themselves; tests/test_detmath.py audits its source",
     "study/__init__.py": "re-exports only",
     "study/multiverse_cli.py": "argument parsing for the multiverse study",
     "render/__init__.py": "re-exports only",
@@ -193,7 +193,7 @@ def _site(path: Path, kind: str, name: str) -> str:
     return f"{path.relative_to(SRC).as_posix()}: {kind} {name}"
 
 
-#: Known sites not yet on :mod:`afhsm.detmath`, one entry per (module, kind, name) with how many
+#: Known sites not yet on :mod:`afhsm.numerics.detmath`, one entry per (module, kind, name) with how many
 #: times it occurs there.  Empty: every computing module is wired.  A new site fails the audit,
 #: and so does an entry whose site is gone (the list is kept exact), should one ever be added.
 PENDING: dict[str, int] = {}
@@ -215,7 +215,7 @@ def test_no_new_cpu_dependent_operation_in_the_computing_modules():
     }  # the last line of each site, to point at
     new = {k: v for k, v in found.items() if v > PENDING.get(k, 0)}
     gone = {k: v for k, v in PENDING.items() if found.get(k, 0) < v}
-    assert not new, "CPU- or libm-dependent operations (use afhsm.detmath): " + ", ".join(
+    assert not new, "CPU- or libm-dependent operations (use afhsm.numerics.detmath): " + ", ".join(
         f"{k} x{v - PENDING.get(k, 0)} (line {lines[k]})" for k, v in sorted(new.items())
     )
     assert not gone, "fewer sites than PENDING lists (shrink PENDING): " + ", ".join(
@@ -227,8 +227,8 @@ def test_every_module_is_audited_or_excluded_with_a_reason():
     names = {p.relative_to(SRC).as_posix() for p in SRC.rglob("*.py") if "templates" not in p.parts}
     assert set(NOT_AUDITED) <= names, sorted(set(NOT_AUDITED) - names)
     assert {p.relative_to(SRC).as_posix() for p in _audited_modules()} == names - set(NOT_AUDITED)
-    for core in ("_kernel.py", "_design.py", "model.py", "controllers.py", "fuzzy.py", "trajectory.py",
-                 "design.py", "metrics.py", "study/fronts.py", "study/multiverse.py", "render/figdata.py"):  # fmt: skip
+    for core in ("engine/_kernel.py", "engine/_design.py", "physics/model.py", "physics/controllers.py", "physics/fuzzy.py", "physics/trajectory.py",
+                 "engine/design.py", "physics/metrics.py", "study/fronts.py", "study/multiverse.py", "render/figdata.py"):  # fmt: skip
         assert core not in NOT_AUDITED
 
 
@@ -376,7 +376,7 @@ def test_generic_and_host_builds_give_the_same_bits():
 
 
 def test_provenance_records_the_target():
-    from afhsm.provenance import collect
+    from afhsm.engine.provenance import collect
 
     assert collect()["numba_target"]["compiled_for"] == _numba_cache.target()
 

@@ -1,4 +1,4 @@
-"""The setup pass's plant dynamics (afhsm._design._corners_accel) are the model's (afhsm.model._accel).
+"""The setup pass's plant dynamics (afhsm.engine._design._corners_accel) are the model's (afhsm.physics.model._accel).
 
 The a priori gain bounds evaluate Eq (1) for every corner of the uncertainty box with
 its own copy of the arithmetic of ``_accel`` (it shares T(w) and the friction between
@@ -15,10 +15,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from afhsm import _design
-from afhsm import model as M
 from afhsm.config import default_config
-from afhsm.design import box_corners
+from afhsm.engine import _design
+from afhsm.engine.design import box_corners
+from afhsm.physics import model as M
 
 RTOL = 1e-12
 N_SETS = 60

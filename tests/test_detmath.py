@@ -1,4 +1,4 @@
-"""afhsm.detmath: deterministic elementary functions, their accuracy, special values and bit identity.
+"""afhsm.numerics.detmath: deterministic elementary functions, their accuracy, special values and bit identity.
 
 * Accuracy: the largest error in ulps of the correctly rounded result, against mpmath at 80 bits, over
   seeded samples of every range the project uses (2·10**4 inputs per range in the fast tier; 10**6 in
@@ -29,10 +29,10 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from afhsm import detmath as dm
+from afhsm.numerics import detmath as dm
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCE = ROOT / "src" / "afhsm" / "detmath.py"
+SOURCE = ROOT / "src" / "afhsm" / "numerics/detmath.py"
 FAST_N = 20_000
 SLOW_N = 1_000_000
 TINY = 5e-324
@@ -526,7 +526,7 @@ def test_sincos_and_logspace_compiled_and_interpreted_agree(interpreted):
 _TARGET_SCRIPT = r"""
 import hashlib, json, sys
 import numpy as np
-from afhsm import detmath as dm
+from afhsm.numerics import detmath as dm
 rng = np.random.default_rng(31)
 n = int(sys.argv[1])
 wide = rng.integers(np.iinfo(np.int64).min, np.iinfo(np.int64).max, n, dtype=np.int64).view(np.float64)

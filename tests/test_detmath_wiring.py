@@ -1,15 +1,15 @@
-"""The computing modules take their elementary functions from :mod:`afhsm.detmath`.
+"""The computing modules take their elementary functions from :mod:`afhsm.numerics.detmath`.
 
 * A static scan (AST) of the wired modules: no ``math.sin`` / ``cos`` / ``exp`` / ``log`` / ``atan2`` /
   ``tanh`` / ``hypot`` / ``pow`` ..., no NumPy transcendental ufunc, ``np.logspace`` / ``np.power``,
   no ``np.linalg``, no ``@``, no ``cmath``, no SciPy import, no ``**`` with a non-integer exponent.  The scan
   is shown to catch planted calls in a temporary file, and to pass a clean one.
-* The trajectory's own clamped cubic spline (:class:`afhsm.trajectory.ClampedCubicSpline`, Thomas
+* The trajectory's own clamped cubic spline (:class:`afhsm.physics.trajectory.ClampedCubicSpline`, Thomas
   algorithm): against SciPy's ``CubicSpline(bc_type="clamped")`` on the paper's waypoints (values, first
   and second derivatives), and a closed form (a cubic with zero end slopes is reproduced exactly, up to
   rounding, since the clamped spline is unique).
 * Compiled and plain-Python evaluations of the same source give identical bits (the spline sampler,
-  the fuzzy basis, the model's constants), and :func:`afhsm.detmath.csqrt` against its definition.
+  the fuzzy basis, the model's constants), and :func:`afhsm.numerics.detmath.csqrt` against its definition.
 """
 
 from __future__ import annotations
@@ -21,23 +21,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm import detmath
+from afhsm.numerics import detmath
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "afhsm"
 
 #: the modules wired to detmath (the compiled core, the trajectory and the design)
 WIRED = [
-    "_kernel.py",
-    "_design.py",
-    "model.py",
-    "controllers.py",
-    "fuzzy.py",
-    "trajectory.py",
-    "design.py",
-    "_libm.py",
-    "metrics.py",
-    "simulate.py",
-    "fullrate.py",
+    "engine/_kernel.py",
+    "engine/_design.py",
+    "physics/model.py",
+    "physics/controllers.py",
+    "physics/fuzzy.py",
+    "physics/trajectory.py",
+    "engine/design.py",
+    "numerics/_libm.py",
+    "physics/metrics.py",
+    "engine/simulate.py",
+    "physics/fullrate.py",
 ]
 
 #: math.<f> that call libm (sqrt is IEEE correctly rounded; copysign, isfinite ... are exact)
@@ -55,7 +55,7 @@ _NUMPY_BANNED = {
     "vdot", "tensordot", "linalg",
 }  # fmt: skip
 # fullrate.py's scipy.ndimage running max / min filters compare floats only (exact operations)
-_SCIPY_ALLOWED = {"fullrate.py": {"scipy.ndimage"}}
+_SCIPY_ALLOWED = {"physics/fullrate.py": {"scipy.ndimage"}}
 
 
 def _dotted(node) -> str | None:
@@ -158,7 +158,7 @@ def _scipy_clamped(x, y):
 @pytest.mark.parametrize("scenario", ["triangle", "convex"])
 def test_spline_agrees_with_scipy_on_the_paper_waypoints(scenario):
     from afhsm.config import default_config
-    from afhsm.trajectory import DesiredTrajectory
+    from afhsm.physics.trajectory import DesiredTrajectory
 
     tr = DesiredTrajectory.from_config(default_config(), scenario)
     t = np.linspace(0.0, tr.duration, 4001)
@@ -176,7 +176,7 @@ def test_spline_agrees_with_scipy_on_the_paper_waypoints(scenario):
 def test_spline_reproduces_a_cubic_with_zero_end_slopes():
     """p(x) = 3 u^2 - 2 u^3 with u = (x - a) / (b - a) has p'(a) = p'(b) = 0: the clamped spline through
     any breaks is p itself (the clamped interpolant is unique and p is one)."""
-    from afhsm.trajectory import ClampedCubicSpline
+    from afhsm.physics.trajectory import ClampedCubicSpline
 
     rng = np.random.default_rng(31)
     a, b = -1.5, 4.0
@@ -204,7 +204,7 @@ def test_spline_reproduces_a_cubic_with_zero_end_slopes():
 
 
 def test_spline_rejects_bad_input_by_value():
-    from afhsm.trajectory import ClampedCubicSpline
+    from afhsm.physics.trajectory import ClampedCubicSpline
 
     with pytest.raises(ValueError, match=r"x\[1\]=1.0 >= x\[2\]=1.0"):
         ClampedCubicSpline([0.0, 1.0, 1.0], [0.0, 1.0, 2.0])
@@ -220,9 +220,9 @@ def test_spline_rejects_bad_input_by_value():
 def test_compiled_sampler_equals_the_numpy_spline_bit_for_bit(scenario):
     """The kernel's reference (``_design.sample_trajectory``, compiled) and ``DesiredTrajectory.sample``
     (NumPy) evaluate the same pieces in the same Horner order."""
-    from afhsm._design import sample_trajectory
     from afhsm.config import default_config
-    from afhsm.trajectory import DesiredTrajectory
+    from afhsm.engine._design import sample_trajectory
+    from afhsm.physics.trajectory import DesiredTrajectory
 
     tr = DesiredTrajectory.from_config(default_config(), scenario)
     t = np.linspace(-1.0, tr.t_final + 1.0, 5001)
@@ -239,7 +239,7 @@ def py_detmath():
 
 
 def test_fuzzy_basis_compiled_equals_plain_python(py_detmath, monkeypatch):
-    from afhsm import fuzzy
+    from afhsm.physics import fuzzy
 
     rng = np.random.default_rng(7)
     n = 2000
@@ -257,8 +257,8 @@ def test_fuzzy_basis_compiled_equals_plain_python(py_detmath, monkeypatch):
 
 
 def test_model_constants_compiled_equal_plain_python(py_detmath, monkeypatch):
-    from afhsm import model
     from afhsm.config import default_config
+    from afhsm.physics import model
 
     p = model.RobotParams.from_config(default_config()["robot"]).as_array()
     got = model._derived(p)

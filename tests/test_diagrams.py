@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from afhsm.config import default_robot
-from afhsm.model import inertia_matrix, input_matrix
+from afhsm.physics.model import inertia_matrix, input_matrix
 from afhsm.render import diagrams as D
 
 TABLE2 = default_robot()

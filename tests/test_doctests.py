@@ -16,8 +16,8 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 #: modules whose docstrings carry Examples sections
 WITH_EXAMPLES = (
-    "afhsm.simulate",
-    "afhsm.metrics",
+    "afhsm.engine.simulate",
+    "afhsm.physics.metrics",
     "paper_check.verdicts",
     "afhsm.study.workload",
 )

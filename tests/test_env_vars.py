@@ -4,7 +4,7 @@ Before: ``AFHSM_MAX_PLANT_STEPS=nan`` (or ``inf``, ``1e400``) switched the work 
 off, ``abc`` was refused without naming the variable, a misspelt ``AFHSM_DEBUG`` meant
 "no", an unknown ``AFHSM_NUMBA_CPU_NAME`` made LLVM abort at the first compile, an empty
 ``AFHSM_CONFIG`` meant the default, and ``NUMBA_DISABLE_JIT=1`` ended in numba's
-``NotImplementedError``.  The parsers (:mod:`afhsm.envvars`) are tested in process, each
+``NotImplementedError``.  The parsers (:mod:`afhsm.plumbing.envvars`) are tested in process, each
 variable once through the real command.
 """
 
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from afhsm import _cli, envvars
 from afhsm.config import config_path
+from afhsm.plumbing import _cli, envvars
 from afhsm.study import workload
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -168,4 +168,4 @@ def test_a_library_user_gets_the_exception_not_an_exit():
     code = "import afhsm"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(NUMBA_DISABLE_JIT="1"))
     assert out.returncode == 1, out.stderr
-    assert "afhsm.envvars.EnvVarError: environment variable NUMBA_DISABLE_JIT='1'" in out.stderr
+    assert "afhsm.plumbing.envvars.EnvVarError: environment variable NUMBA_DISABLE_JIT='1'" in out.stderr

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from afhsm.config import default_robot
-from afhsm.model import input_matrix
+from afhsm.physics.model import input_matrix
 from afhsm.study.errata import _singular_values
 
 

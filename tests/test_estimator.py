@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from afhsm.fuzzy import fuzzy_basis
+from afhsm.engine.simulate import Setup, simulate
+from afhsm.physics.fuzzy import fuzzy_basis
 from afhsm.render import estimator_report as ER
 from afhsm.render.html import render
-from afhsm.simulate import Setup, simulate
 from afhsm.study import estimator as E
 from afhsm.study import robustness as R
 

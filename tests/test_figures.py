@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm.fullrate import full_rate_stats
+from afhsm.physics.fullrate import full_rate_stats
 from afhsm.render import catalog
 from afhsm.render import figures as F
 from afhsm.render.style import style_context

@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from afhsm.metrics import METRIC_NAMES
-from afhsm.simulate import simulate
+from afhsm.engine.simulate import simulate
+from afhsm.physics.metrics import METRIC_NAMES
 from afhsm.study import fronts as F
 from afhsm.study import fronts_analysis as A
 from paper_check.verdicts import judge_ratio
@@ -98,7 +98,7 @@ def test_robust_fronts_take_the_worst_plant_of_the_box(small):
     cfg = make_config(small, **{"fronts.plant_draws": 3})
     ps = F.plants(cfg)
     assert len(ps) == 3 and len({(p.d, p.m2, p.I2) for p in ps}) == 3
-    from afhsm.model import RobotParams
+    from afhsm.physics.model import RobotParams
 
     nom = RobotParams.from_config(cfg["robot"])
     u = cfg["uncertainty"]

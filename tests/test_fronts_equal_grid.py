@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from afhsm.simulate import Setup
+from afhsm.engine.simulate import Setup
 from afhsm.study import fronts as F
 from afhsm.study import fronts_analysis as A
 from tests.conftest import make_config

@@ -1,11 +1,11 @@
-"""Full-rate statistics of the chattering control signals (afhsm.fullrate, afhsm run NPZ keys)."""
+"""Full-rate statistics of the chattering control signals (afhsm.physics.fullrate, afhsm run NPZ keys)."""
 
 import numpy as np
 import pytest
 import yaml
 
-from afhsm import fullrate as FR
-from afhsm.simulate import simulate
+from afhsm.engine.simulate import simulate
+from afhsm.physics import fullrate as FR
 
 EVERY = 10
 DT = 1e-3

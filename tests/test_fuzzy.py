@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from afhsm.fuzzy import RULE_OFFSETS, fuzzy_basis, psi_d
+from afhsm.physics.fuzzy import RULE_OFFSETS, fuzzy_basis, psi_d
 
 C = np.array([0.1, 0.1, 0.1, 0.2, 0.2, 0.2])  # Eq (64)
 

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afhsm.metrics import METRIC_NAMES
-from afhsm.simulate import Setup, simulate
+from afhsm.engine.simulate import Setup, simulate
+from afhsm.physics.metrics import METRIC_NAMES
 from afhsm.study import gain_rules as G
 from tests.conftest import make_config
 
@@ -58,9 +58,9 @@ def test_one_shot_gain_has_the_closed_form():
     switching term's (B - I) gamma sign(S2) plus a constant c gives zeta = c, so gamma = |c| / b."""
     from types import SimpleNamespace
 
-    from afhsm import _kernel as K
     from afhsm.config import default_robot
-    from afhsm.controllers import ControllerSpec
+    from afhsm.engine import _kernel as K
+    from afhsm.physics.controllers import ControllerSpec
 
     B = np.array([[2.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 4.0]])
     Bs = np.stack([B, B * [[1.5], [1.0], [1.0]]])  # the second sample: a larger x-row; D, O are the worst
@@ -94,7 +94,7 @@ def test_one_shot_gain_has_the_closed_form():
 def test_gamma_free_part_does_not_move_with_gamma(short_config, lag):
     """zeta's bound stays put when gamma doubles; the whole sup|lambda_o| (the old rule's bound) grows with it.
     With an actuator lag (a multiverse choice) the switching term reaches the plant filtered."""
-    from afhsm import _kernel as K
+    from afhsm.engine import _kernel as K
 
     # the paper's 1 kHz: the band gamma dt is small
     cfg = make_config(short_config, **{"trajectory.hold_s": 1.0, "realism.actuator_lag_s": lag})
@@ -191,7 +191,7 @@ def test_a_rule_without_gain_is_undefined_not_replaced(short, monkeypatch):
 
     import yaml
 
-    from afhsm.simulate import SimulationDiverged
+    from afhsm.engine.simulate import SimulationDiverged
     from afhsm.study.resolution import read_gains_csv, resolution_rows
     from paper_check.by_rule import verdicts_by_rule
 
@@ -228,7 +228,7 @@ def test_a_rule_without_gain_is_undefined_not_replaced(short, monkeypatch):
 
 
 def test_a_rule_whose_runs_diverge_is_undefined(short, monkeypatch):
-    from afhsm.simulate import SimulationDiverged
+    from afhsm.engine.simulate import SimulationDiverged
 
     real = G.rule_gains
 

@@ -101,7 +101,7 @@ def test_the_text_version_names_each_figure_and_embeds_none(tmp_path):
 
 
 def test_summary_table_command_writes_the_reports_table(tmp_path):
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES
 
     csv = tmp_path / "summary.csv"
     csv.write_text(

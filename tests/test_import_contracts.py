@@ -1,11 +1,12 @@
 """The package's import contracts hold: import-linter checks ``[tool.importlinter]`` of pyproject.toml.
 
-Layers, lowest first: the core (the modules directly in src/afhsm), paper_check, the studies
-(afhsm.study), the rendering (afhsm.render), the command line (afhsm.cli, afhsm.__main__).  The
+Layers, lowest first: the core in five subpackages (afhsm.plumbing, afhsm.numerics,
+afhsm.physics, afhsm.config, afhsm.engine), paper_check, the studies (afhsm.study), the rendering
+(afhsm.render), the command line (afhsm.cli, afhsm.__main__).  The
 contracts (import-linter, on grimp's static graph of every ``import``, function-level ones
 included): a lower layer imports no higher one, directly or through other modules; afhsm's
 ``__init__``, which no layer can hold, imports only the core; no modules (nor subpackages) import
-each other round a circle; afhsm.model does not import afhsm.config.  The dispatcher afhsm.cli
+each other round a circle; afhsm.physics.model does not import afhsm.config.  The dispatcher afhsm.cli
 reaches the subcommands' modules through :func:`importlib.import_module`, which no static graph
 sees.
 
@@ -92,16 +93,16 @@ def test_the_contracts_are_kept():
 
 
 def test_the_contracts_are_the_ones_the_layout_needs():
-    """The layers, lowest first: core, paper_check, study, render, cli; the circle check covers
+    """The layers, lowest first: the core's five, paper_check, study, render, cli; the circle check covers
     both root packages; function-level imports are not left out (no TYPE_CHECKING exclusion)."""
     assert set(CONFIG["root_packages"]) == {"afhsm", "paper_check"}
     assert "exclude_type_checking_imports" not in CONFIG
     layers = layer_modules()
     assert layers[:4] == [["afhsm.cli", "afhsm.__main__"], ["afhsm.render"], ["afhsm.study"], ["paper_check"]]
-    assert len(layers) == 5 and all(m.startswith("afhsm.") and m.count(".") == 1 for m in layers[4])
+    assert layers[4:] == [["afhsm.engine"], ["afhsm.config"], ["afhsm.physics"], ["afhsm.numerics"], ["afhsm.plumbing"]]
     assert CONTRACTS["acyclic"]["type"] == "acyclic_siblings"
     assert set(CONTRACTS["acyclic"]["ancestors"]) == {"afhsm", "paper_check"}
-    assert CONTRACTS["model-config"]["source_modules"] == ["afhsm.model"]
+    assert CONTRACTS["model-config"]["source_modules"] == ["afhsm.physics.model"]
     assert CONTRACTS["model-config"]["forbidden_modules"] == ["afhsm.config"]
 
 
@@ -116,17 +117,22 @@ def test_every_module_at_the_top_of_afhsm_is_in_a_layer(tmp_path):
 
 
 def test_layout_has_the_core_the_studies_and_the_rendering():
-    """The simulation core at the top of the package, the studies and the rendering in subpackages."""
+    """The core split by idea (the physics, the compiled engine, the numerics, the plumbing), the
+    studies and the rendering in subpackages; nothing else at the top but config and the CLI."""
     src = ROOT / "src" / "afhsm"
     top, study = top_modules(src, "afhsm"), top_modules(src / "study", "afhsm.study")
     render = top_modules(src / "render", "afhsm.render")
-    core = {"model", "trajectory", "fuzzy", "controllers", "_kernel", "_design", "design", "simulate", "metrics"}
-    core |= {"config"}
+    core = {"physics.model", "physics.trajectory", "physics.fuzzy", "physics.controllers", "physics.metrics"}
+    core |= {"engine._kernel", "engine._design", "engine.design", "engine.simulate", "numerics.detmath"}
+    core |= {"plumbing._io", "plumbing.codehash"}
+    packages = {"physics", "engine", "numerics", "plumbing", "study", "render"}
+    assert top == {f"afhsm.{m}" for m in packages | {"config", "cli", "__main__"}}, top
+    assert {f"afhsm.{m}" for m in core} <= {f"afhsm.{p}.{m}" for p in packages for m in
+                                              (x.stem for x in (src / p).glob("*.py"))}  # fmt: skip
     studies = {"robustness", "ablation", "errata", "multiverse", "multiverse_analysis", "multiverse_cli", "estimator"}
     studies |= {"resolution"}
     renderers = {"figures", "style", "diagrams", "robustness_figures", "report", "estimator_report"}
     renderers |= {"multiverse_report"}
-    assert {f"afhsm.{m}" for m in core} <= top
     assert {f"afhsm.study.{m}" for m in studies} <= study
     assert {f"afhsm.render.{m}" for m in renderers} <= render
     assert not {f"afhsm.{m}" for m in studies | renderers} & top, "a study or renderer left at the top"
@@ -137,8 +143,8 @@ def test_config_imports_the_model():
     graph, the one import-linter checks, of the afhsm imported here)."""
     assert Path(afhsm.__file__).parent == ROOT / "src" / "afhsm", afhsm.__file__
     graph = grimp.build_graph("afhsm", cache_dir=None)
-    assert graph.direct_import_exists(importer="afhsm.config", imported="afhsm.model")
-    assert not graph.chain_exists(importer="afhsm.model", imported="afhsm.config")
+    assert graph.direct_import_exists(importer="afhsm.config", imported="afhsm.physics.model")
+    assert not graph.chain_exists(importer="afhsm.physics.model", imported="afhsm.config")
 
 
 def test_the_compiled_loop_has_one_entry_point():
@@ -150,8 +156,8 @@ def test_the_compiled_loop_has_one_entry_point():
         for p in (ROOT / d).rglob("*.py")
         if "_run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_import_contracts.py")
     ]
-    assert callers == ["src/afhsm/simulate.py"], callers
-    text = (ROOT / "src" / "afhsm" / "simulate.py").read_text()
+    assert callers == ["src/afhsm/engine/simulate.py"], callers
+    text = (ROOT / "src" / "afhsm" / "engine/simulate.py").read_text()
     assert text.count("K._run_one(") == 1
 
 
@@ -160,15 +166,18 @@ def test_the_compiled_loop_has_one_entry_point():
 #: lawful imports of every kind: down the layers (function-level ones too), within a layer, and a
 #: module importing its package while the package's __init__ imports it (no circle)
 LAWFUL = {
-    "afhsm/__init__.py": "from .simulate import simulate\n",
-    "afhsm/simulate.py": "import afhsm\nfrom . import model\n\n\ndef simulate():\n    return afhsm\n",
-    "afhsm/config.py": "from .model import RobotParams\n",
-    "afhsm/model.py": "RobotParams = object\n",
+    "afhsm/__init__.py": "from .engine.simulate import simulate\n",
+    "afhsm/engine/simulate.py": "import afhsm\nfrom ..physics import model\nfrom .. import config\n\n\ndef simulate():\n    return afhsm\n",
+    "afhsm/config.py": "from .physics.model import RobotParams\n",
+    "afhsm/physics/controllers.py": "from ..numerics import detmath\nfrom ..plumbing.schema import D\n",
+    "afhsm/numerics/detmath.py": "from ..plumbing import envvars\n",
+    "afhsm/plumbing/schema.py": "D = 1\n",
+    "afhsm/physics/model.py": "RobotParams = object\n",
     "afhsm/cli.py": "def main():\n    from .render import figures\n",
     "afhsm/__main__.py": "from .cli import main\n",
     "afhsm/render/figures.py": "from ..study import s\nimport paper_check.v\nX = 1\n",
-    "afhsm/study/s.py": "from .. import simulate\n\n\ndef run():\n    import paper_check.v\n",
-    "paper_check/v.py": "def g():\n    import afhsm.model\n    from afhsm import config\n",
+    "afhsm/study/s.py": "from ..engine import simulate\n\n\ndef run():\n    import paper_check.v\n",
+    "paper_check/v.py": "def g():\n    import afhsm.physics.model\n    from afhsm import config\n",
 }
 
 #: one violation each: files changed, the contracts it breaks, what the report must name (a tuple:
@@ -176,16 +185,19 @@ LAWFUL = {
 VIOLATIONS = {
     "core imports rendering (in a function)": (
         {
-            "afhsm/model.py": "def f():\n    from .render.style import X\n    return X\n",
+            "afhsm/physics/model.py": "def f():\n    from ..render.style import X\n    return X\n",
             "afhsm/render/style.py": "X = 1\n",
         },
         {"layers", "acyclic"},  # render -> study -> simulate -> model -> render
-        ["afhsm.model is not allowed to import afhsm.render", "afhsm.model -> afhsm.render.style (l.2)"],
+        [
+            "afhsm.physics is not allowed to import afhsm.render",
+            "afhsm.physics.model -> afhsm.render.style (l.2)",
+        ],
     ),
     "core imports paper_check": (
-        {"afhsm/metrics.py": "from paper_check import v\n"},
+        {"afhsm/physics/metrics.py": "from paper_check import v\n"},
         {"layers"},
-        ["afhsm.metrics is not allowed to import paper_check", "afhsm.metrics -> paper_check.v (l.1)"],
+        ["afhsm.physics is not allowed to import paper_check", "afhsm.physics.metrics -> paper_check.v (l.1)"],
     ),
     "paper_check imports a study (in a function)": (
         {"paper_check/v.py": "def g():\n    from afhsm.study import s\n"},
@@ -205,13 +217,13 @@ VIOLATIONS = {
     "the package __init__ imports rendering": (
         {"afhsm/__init__.py": "from .render import figures\n"},
         {"package-init", "layers"},  # simulate imports afhsm, whose __init__ runs first
-        ["afhsm -> afhsm.render.figures (l.1)", "afhsm.simulate -> afhsm (l.1)"],
+        ["afhsm -> afhsm.render.figures (l.1)", "afhsm.engine.simulate -> afhsm (l.1)"],
     ),
     "core modules import each other round a circle (one in a function)": (
         {
-            "afhsm/fuzzy.py": "from . import metrics\n",
-            "afhsm/metrics.py": "from . import trajectory\n",
-            "afhsm/trajectory.py": "def g():\n    import afhsm.fuzzy\n",
+            "afhsm/physics/fuzzy.py": "from . import metrics\n",
+            "afhsm/physics/metrics.py": "from . import trajectory\n",
+            "afhsm/physics/trajectory.py": "def g():\n    import afhsm.physics.fuzzy\n",
         },
         {"acyclic"},
         ["No cycles are allowed in afhsm.", (".fuzzy -> .metrics", ".metrics -> .trajectory", ".trajectory -> .fuzzy")],
@@ -223,12 +235,12 @@ VIOLATIONS = {
     ),
     "model imports config through another module": (
         {
-            "afhsm/model.py": "from . import trajectory\n",
-            "afhsm/trajectory.py": "from .config import Y\n",
+            "afhsm/physics/model.py": "from . import trajectory\n",
+            "afhsm/physics/trajectory.py": "from ..config import Y\n",
             "afhsm/config.py": "Y = 1\n",
         },
-        {"model-config"},
-        ["afhsm.model -> afhsm.trajectory (l.1)", "afhsm.trajectory -> afhsm.config (l.1)"],
+        {"model-config", "layers"},  # config is the layer above the physics
+        ["afhsm.physics.model -> afhsm.physics.trajectory (l.1)", "afhsm.physics.trajectory -> afhsm.config (l.1)"],
     ),
 }
 
@@ -239,7 +251,7 @@ def make_tree(root: Path, changes: dict[str, str]) -> None:
     for layer in layer_modules():
         for m in layer:
             parts = m.split(".")
-            if m in ("afhsm.study", "afhsm.render", "paper_check"):
+            if m.count(".") <= 1 and m not in ("afhsm.config", "afhsm.cli", "afhsm.__main__"):
                 path = root.joinpath(*parts, "__init__.py")
             else:
                 path = root.joinpath(*parts[:-1], f"{parts[-1]}.py")

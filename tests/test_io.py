@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from afhsm._io import atomic_savez, atomic_write, atomic_write_json, atomic_write_text
+from afhsm.plumbing._io import atomic_savez, atomic_write, atomic_write_json, atomic_write_text
 
 
 def test_write_replaces_and_leaves_no_temp(tmp_path):
@@ -43,7 +43,7 @@ def test_outputs_get_the_mode_the_umask_gives(tmp_path, umask, mode):
     import os
     import stat
 
-    from afhsm._io import atomic_write_text
+    from afhsm.plumbing._io import atomic_write_text
 
     old = os.umask(umask)
     try:
@@ -59,7 +59,7 @@ def test_csv_text_round_trips_doubles_and_names_an_unknown_column():
 
     import numpy as np
 
-    from afhsm._io import csv_text
+    from afhsm.plumbing._io import csv_text
 
     x = [0.1 + 0.2, 1e-300, -2.5, np.float64(1 / 3)]
     t = csv_text([{"a": v, "b": None, "c": "s"} for v in x], ["a", "b", "c"])
@@ -74,7 +74,7 @@ def test_csv_text_round_trips_doubles_and_names_an_unknown_column():
 
 
 def test_one_table_writer():
-    """Every CSV the project writes goes through afhsm._io.csv_text (repr floats, one format)."""
+    """Every CSV the project writes goes through afhsm.plumbing._io.csv_text (repr floats, one format)."""
     import re
     from pathlib import Path
 
@@ -85,4 +85,4 @@ def test_one_table_writer():
         for p in base.rglob("*.py")
         if p.name != "_io.py" and re.search(r"csv\.(writer|DictWriter)\(", p.read_text(encoding="utf-8"))
     ]
-    assert not writers, f"CSV written outside afhsm._io.csv_text: {writers}"
+    assert not writers, f"CSV written outside afhsm.plumbing._io.csv_text: {writers}"

@@ -17,7 +17,7 @@ import pytest
 from numba import njit
 
 import afhsm
-from afhsm._borrow import _alive, _borrow
+from afhsm.numerics._borrow import _alive, _borrow
 
 ROOT = Path(__file__).resolve().parents[1]
 

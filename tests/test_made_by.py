@@ -3,7 +3,7 @@
 The small configuration (.test/config/config.yaml) runs up to results/paper_check.json in a
 checkout-like copy (about a minute on one core); copies of that finished folder are attacked:
 
-* a code edit (src/afhsm/model.py), then ``snakemake --touch``: refused (exit 1, nothing
+* a code edit (src/afhsm/physics/model.py), then ``snakemake --touch``: refused (exit 1, nothing
   touched, the rules named); the gate refuses the results (exit 2), naming the rule and both
   code hashes and the ``--forcerun`` command; ``--touch --no-hooks`` is refused too;
 * a config change (``--configfile rate500.yaml``), then ``--touch``: refused naming both config
@@ -68,7 +68,7 @@ def test_the_verdicts_record_the_code_of_every_rule_upstream(verdicts_run):
 def test_touch_after_a_code_edit_is_refused_and_the_gate_names_both_hashes(verdicts_run, tmp_path, monkeypatch):
     work, _ = verdicts_run
     moved = moved_copy(work, tmp_path / "moved")
-    with open(moved / "src/afhsm/model.py", "a") as fh:
+    with open(moved / "src/afhsm/physics/model.py", "a") as fh:
         fh.write("\n# edited\n")
     before = _mtimes(moved)
     res = _touch(moved)

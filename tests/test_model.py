@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from afhsm.config import default_robot
-from afhsm.design import box_corners
-from afhsm.model import (
+from afhsm.engine.design import box_corners
+from afhsm.physics.model import (
     coriolis_matrix,
     forward_dynamics,
     inertia_matrix,

@@ -236,7 +236,7 @@ def test_wilson_interval():
 
 
 def _row(scenario, ctl, status="ok", scale=1.0):
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES
 
     return {
         "scenario": scenario,

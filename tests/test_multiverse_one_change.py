@@ -125,7 +125,7 @@ def test_single_change_beats_a_greedy_set_of_two():
 
 
 def test_the_divergence_clip_is_detmaths_ln_100():
-    from afhsm import detmath
+    from afhsm.numerics import detmath
     from afhsm.study.multiverse_analysis import Y_CLIP
 
     assert Y_CLIP == float(detmath.log(100.0))

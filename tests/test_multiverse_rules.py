@@ -8,9 +8,9 @@ import pytest
 import yaml
 
 import afhsm
-from afhsm.metrics import METRIC_NAMES
-from afhsm.rules import GAIN_RULES
-from afhsm.simulate import Setup
+from afhsm.engine.simulate import Setup
+from afhsm.physics.metrics import METRIC_NAMES
+from afhsm.plumbing.rules import GAIN_RULES
 from afhsm.study import gain_rules as G
 from afhsm.study import multiverse as M
 from afhsm.study import multiverse_analysis as A

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from afhsm import _numba_cache
+from afhsm.numerics import _numba_cache
 
-SRC = Path(_numba_cache.__file__).resolve().parent
+SRC = Path(_numba_cache.__file__).resolve().parents[1]  # src/afhsm
 ROOT = SRC.parents[1]
 
 
@@ -37,8 +37,8 @@ def _py(code: str, env: dict) -> list[str]:
 
 def test_every_module_with_a_cached_function_keys_the_cache():
     cached = sorted(
-        p.stem
-        for p in SRC.glob("*.py")
+        p.relative_to(SRC).with_suffix("").as_posix().replace("/", ".")
+        for p in SRC.rglob("*.py")
         if re.search(r"cache\s*=\s*(True|CACHE)", p.read_text()) and p.stem != "_numba_cache"
     )
     assert cached == sorted(_numba_cache.CACHED_MODULES)
@@ -52,7 +52,7 @@ def test_digest_follows_an_inlined_module_and_ignores_a_renderer(tmp_path):
     assert d0 == _numba_cache.source_digest(SRC)
     (pkg / "render" / "figures.py").write_text((pkg / "render" / "figures.py").read_text() + "\n# edit\n")
     assert _numba_cache.source_digest(pkg) == d0  # a figure edit recompiles nothing
-    model = pkg / "model.py"
+    model = pkg / "physics/model.py"
     model.write_text(model.read_text().replace("return z / math.sqrt", "return 0.5 * z / math.sqrt"))
     d1 = _numba_cache.source_digest(pkg)
     assert d1 != d0
@@ -77,7 +77,7 @@ def test_a_cache_dir_that_cannot_be_written_means_no_cache(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "a-file" / "cache")  # below a file: cannot be created, even by root
     code = (
-        "import afhsm; from afhsm import _numba_cache as c, model;"
+        "import afhsm; from afhsm.numerics import _numba_cache as c; from afhsm.physics import model;"
         "print(c.CACHE, c.CACHE_DIR, type(model._derived._cache).__name__)"
     )
     assert _py(code, env) == ["False", "None", "NullCache"]
@@ -99,7 +99,7 @@ def test_editing_an_inlined_function_changes_the_next_runs_numbers(tmp_path):
     )
     first = _py(code, env)
     assert _py(code, env) == first  # the cache serves the same code
-    model = pkg / "model.py"
+    model = pkg / "physics/model.py"
     model.write_text(model.read_text().replace("return z / math.sqrt", "return 0.5 * z / math.sqrt"))
     edited = _py(code, env)
     assert edited[1] != first[1]  # a new keyed folder, under the same base

@@ -111,7 +111,7 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
 
 def test_a_folder_another_job_set_aside_and_refilled_is_left_alone(tmp_path, monkeypatch, capsys):
     """Two jobs meet the same corrupt folder: the second must not set aside the first's fresh one."""
-    from afhsm import _numba_cache as c
+    from afhsm.numerics import _numba_cache as c
 
     folder = tmp_path / "numba-0123456789abcdef"
     folder.mkdir()

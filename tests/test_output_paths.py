@@ -2,7 +2,7 @@
 was refused only after the 25 s simulation).
 
 Every subcommand that computes before it writes checks its outputs first
-(:func:`afhsm._io.check_output`).  In process, the subcommand's reading of the config
+(:func:`afhsm.plumbing._io.check_output`).  In process, the subcommand's reading of the config
 (and ``afhsm run``'s simulation) is replaced by a function that fails the test: the
 refusal must come before it, with exit status 2 and the path named.
 """
@@ -13,7 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from afhsm import _io, cli, run
+from afhsm import cli
+from afhsm.engine import run
+from afhsm.plumbing import _io
 from afhsm.study import (
     ablation,
     control_rate,

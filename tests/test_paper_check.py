@@ -23,7 +23,7 @@ if str(ROOT) not in sys.path:  # paper_check is a top-level package of the repos
     sys.path.insert(0, str(ROOT))
 
 import paper_check  # noqa: E402
-from afhsm.metrics import METRIC_NAMES  # noqa: E402
+from afhsm.physics.metrics import METRIC_NAMES  # noqa: E402
 
 CLAIMS = ROOT / "paper_check" / "claims.yaml"
 CONFIG = ROOT / "config" / "config.yaml"

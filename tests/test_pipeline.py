@@ -423,7 +423,7 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     """Run-time oracle for the computed closures and for the subcommand pruning of
     afhsm.study.robustness: every module a job's Python process really imported is covered
     by the code hash of its entry module (with the pruning its rule uses)."""
-    from afhsm.codehash import CodeTree
+    from afhsm.plumbing.codehash import CodeTree
 
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
@@ -457,7 +457,7 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
         assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
         seen.add((entry, sub))
     assert {
-        ("afhsm.run", None),
+        ("afhsm.engine.run", None),
         ("afhsm.render.figures", None),
         ("afhsm.render.report", None),
         ("paper_check.cli", None),
@@ -557,7 +557,7 @@ def every_rule(full_run):
             {"report", "summary_table", "paper_check_gate"},
         ),
         # the plant model: every job but the configuration's
-        (lambda c: _append(c / "src/afhsm/model.py", "\n# edited\n"), "all_but_effective_config"),
+        (lambda c: _append(c / "src/afhsm/physics/model.py", "\n# edited\n"), "all_but_effective_config"),
         # a comment in the configuration changes no value: nothing reruns; a value: everything
         (lambda c: _append(c / "config/config.yaml", "\n# edited\n"), set()),
         (lambda c: _set_uncertainty(c / "config/config.yaml"), "everything"),
@@ -569,7 +569,7 @@ def every_rule(full_run):
         "claims.yaml",
         "notebook",
         "report.css",
-        "model.py",
+        "physics/model.py",
         "config-comment",
         "config-value",
     ],

@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 import paper_check
-from afhsm.metrics import METRIC_NAMES
+from afhsm.physics.metrics import METRIC_NAMES
 from paper_check.cli import DEFAULT_ASSUMPTIONS, main
 from paper_check.inputs import PRACTICAL_BAND_KEY, read_practical_band
 from paper_check.verdicts import evaluate, findings

@@ -3,7 +3,7 @@
 import json
 import os
 
-from afhsm import provenance
+from afhsm.engine import provenance
 
 
 def test_provenance_lists_every_installed_package(tmp_path):
@@ -53,7 +53,7 @@ def test_a_changed_version_changes_the_param(tmp_path):
     (fake / "unrelated_pkg-1.0.dist-info" / "METADATA").write_text(
         "Metadata-Version: 2.1\nName: unrelated-pkg\nVersion: 1.0\n"
     )
-    code = "from afhsm import provenance as p; print(p.computing_environment())"
+    code = "from afhsm.engine import provenance as p; print(p.computing_environment())"
     base = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     import os
 

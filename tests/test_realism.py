@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 import afhsm
-from afhsm import _kernel as K
-from afhsm.model import UNCERTAIN_PARAMS
+from afhsm.engine import _kernel as K
+from afhsm.physics.model import UNCERTAIN_PARAMS
 from tests.conftest import make_config
 
 # The ideal loop (this configuration): realism off must reproduce it bit for bit.  An intended
 # change of the ideal loop (model, controller, elementary functions) changes these numbers;
-# regenerate them then (last: the kernel on afhsm.detmath, where w is unchanged and the wheel
+# regenerate them then (last: the kernel on afhsm.numerics.detmath, where w is unchanged and the wheel
 # torques moved in their last bits).  They hold on every CPU and architecture: no libm, no FMA
 # (tests/test_cpu_invariance.py, .ci/determinism.sh, .ci/aarch64.sh).
 GOLDEN = {

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from afhsm._io import atomic_write_json  # noqa: E402
+from afhsm.plumbing._io import atomic_write_json  # noqa: E402
 from afhsm.render import figdata  # noqa: E402
 from afhsm.study import reference as R  # noqa: E402
 

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from afhsm.fullrate import full_rate_stats
+from afhsm.physics.fullrate import full_rate_stats
 from afhsm.render import report as R
 from afhsm.render.figures import figure_specs
 

@@ -66,7 +66,7 @@ def test_resolution_rows_on_a_short_run(short_config):
 def test_end_trend_detects_a_growing_error():
     import numpy as np
 
-    from afhsm.metrics import end_trend
+    from afhsm.physics.metrics import end_trend
 
     t = np.linspace(0, 10, 1001)
     assert end_trend(t, 0.01 * t)["growing"]  # ramps up to the end

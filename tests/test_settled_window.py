@@ -1,4 +1,4 @@
-"""The settled window of the after-transient maxima (afhsm.metrics: maxss_*, t_settle_*, t_maxss_*).
+"""The settled window of the after-transient maxima (afhsm.physics.metrics: maxss_*, t_settle_*, t_maxss_*).
 
 The rule: the window of an axis starts at the first t >= transient_s at which the rest of the
 run, from t + settle_s on, reaches at least the largest |e| of [t, t + settle_s).  Checked on
@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from afhsm import metrics as M
 from afhsm import simulate
-from afhsm.metrics import WINDOW_AXES, Window, from_history, settled_window
+from afhsm.physics import metrics as M
+from afhsm.physics.metrics import WINDOW_AXES, Window, from_history, settled_window
 
 DT = 0.001
 WINDOW = Window(transient_s=5.0, settle_s=1.0, grid_s=0.1)
@@ -127,7 +127,7 @@ def test_no_closed_loop_maximum_sits_on_its_windows_first_sample(scenario, contr
 def test_the_block_counter_is_the_division_it_replaces(block):
     """``metrics._next_block`` advances the block offset of ``_accumulate`` by NBLK every
     ``block`` instants: the offset of instant n is NACC + NBLK (n // block), for every n."""
-    from afhsm.metrics import NACC, NBLK, _next_block
+    from afhsm.physics.metrics import NACC, NBLK, _next_block
 
     acc = np.zeros(NACC)
     acc[M.A_BLOCK] = block

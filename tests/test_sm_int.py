@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from afhsm import simulate
-from afhsm.design import design_integral_gain
-from afhsm.fuzzy import fuzzy_basis
-from afhsm.simulate import Setup
+from afhsm.engine.design import design_integral_gain
+from afhsm.engine.simulate import Setup
+from afhsm.physics.fuzzy import fuzzy_basis
 
 
 def test_integral_gain_is_eta_times_basis_norm():

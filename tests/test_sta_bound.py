@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from afhsm.design import switching_gains
-from afhsm.simulate import Setup
+from afhsm.engine.design import switching_gains
+from afhsm.engine.simulate import Setup
 
 from .conftest import make_config
 

@@ -1,4 +1,4 @@
-"""Every YAML file the project reads goes through one strict loader, :mod:`afhsm.strict_yaml`.
+"""Every YAML file the project reads goes through one strict loader, :mod:`afhsm.plumbing.strict_yaml`.
 
 A key given twice in one mapping is refused wherever it stands (a flow mapping on one line
 included), a file of more than ``MAX_NODES`` values with its aliases expanded is refused
@@ -25,7 +25,7 @@ import pytest
 
 import afhsm
 import afhsm.config as C
-from afhsm.strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
+from afhsm.plumbing.strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # paper_check is a top-level package of the repository
@@ -330,7 +330,7 @@ def test_paper_check_refuses_a_claims_bomb_within_a_memory_limit(tmp_path):
 
 
 # --------------------------------------------------------------------------- one loader
-#: a YAML read other than through afhsm.strict_yaml
+#: a YAML read other than through afhsm.plumbing.strict_yaml
 _RAW_LOAD = re.compile(
     r"\byaml\s*\.\s*(?:safe_|full_|unsafe_)?(?:load|load_all|compose|compose_all|parse)\s*\("
     r"|\bfrom\s+yaml\s+import\b[^\n]*\b(?:safe_|full_|unsafe_)?(?:load|compose)\b"

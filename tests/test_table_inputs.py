@@ -53,7 +53,7 @@ def _variants(d: Path, name: str, source: Path, dup: int, drop: int) -> None:
 def files(tmp_path_factory) -> dict[str, str]:
     """Inputs by name; ``{name}`` in a case's argv is replaced by the path."""
     from afhsm.config import load_config
-    from afhsm.metrics import METRIC_NAMES, WINDOW_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES, WINDOW_NAMES
     from afhsm.study.multiverse import design_rows, load_choices, make_design, write_csv
 
     d = tmp_path_factory.mktemp("table_inputs")

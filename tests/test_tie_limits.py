@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from afhsm.config import default_config
-from afhsm.metrics import METRIC_NAMES
-from afhsm.rules import GAMMA_FROM as RULE_GAMMA_FROM
+from afhsm.physics.metrics import METRIC_NAMES
+from afhsm.plumbing.rules import GAMMA_FROM as RULE_GAMMA_FROM
 from paper_check import evaluate
 from paper_check.by_rule import rule_resolution
 from paper_check.inputs import load_claims, read_resolution_csv

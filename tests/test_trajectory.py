@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import afhsm
-from afhsm.trajectory import DesiredTrajectory
+from afhsm.physics.trajectory import DesiredTrajectory
 from tests.conftest import make_config
 
 
@@ -126,7 +126,7 @@ def test_run_length_of_the_config_is_the_trajectorys(base_config):
     trajectory's t_final, bit for bit, for every scenario of config/config.yaml."""
     from afhsm import config
 
-    assert config.run_seconds is afhsm.trajectory.run_seconds
+    assert config.run_seconds is afhsm.physics.trajectory.run_seconds
     assert set(base_config["scenarios"]) >= {"triangle", "convex"}
     for cfg in _config_variants(base_config):
         for name in cfg["scenarios"]:

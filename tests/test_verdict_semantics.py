@@ -28,7 +28,7 @@ CFG = yaml.safe_load(CONFIG.read_text())
 
 def _resolution(value: float) -> dict:
     """Every (scenario, metric) ratio resolved to ``value``."""
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES
 
     return {(s, m): value for s in SCENARIOS for m in METRIC_NAMES}
 
@@ -126,7 +126,7 @@ def test_gate_records_inconclusive_like_any_verdict(tmp_path):
 
 # ------------------------------------------------------------------ attribution
 def _equal_gain_rows(ratio_at_sm_gain: float, ratio_at_afhsm_gain: float) -> list[dict]:
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES
 
     out = []
     for s in SCENARIOS:
@@ -307,7 +307,7 @@ def test_metric_values_are_range_checked(tmp_path, capsys, metric, value, needle
 
 
 def test_duplicate_header_is_rejected(tmp_path, capsys):
-    from afhsm.metrics import METRIC_NAMES
+    from afhsm.physics.metrics import METRIC_NAMES
 
     p = tmp_path / "summary.csv"
     cols = ["scenario", "controller", *METRIC_NAMES, "energy"]

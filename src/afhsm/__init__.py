@@ -4,11 +4,11 @@ Public entry points: :func:`simulate`, :func:`simulate_batch`, :class:`RobotPara
 :class:`DesiredTrajectory`, :func:`load_config`.  See README.md.
 """
 
-from . import _numba_cache  # noqa: F401  first: fixes numba's target and keyed cache folder before any @njit
 from .config import default_config, load_config, validate_config
-from .model import RobotParams
-from .simulate import SimulationDiverged, simulate, simulate_batch
-from .trajectory import DesiredTrajectory
+from .engine.simulate import SimulationDiverged, simulate, simulate_batch
+from .numerics import _numba_cache  # noqa: F401  first: fixes numba's target and keyed cache folder before any @njit
+from .physics.model import RobotParams
+from .physics.trajectory import DesiredTrajectory
 
 __version__ = "0.1.0"
 

@@ -1,14 +1,14 @@
 """The one command line of the package: ``afhsm <subcommand> ...`` (or ``python -m afhsm``).
 
 Every step the pipeline runs is a subcommand, the ``main`` of one module
-(``afhsm run`` is :func:`afhsm.run.main`, ``afhsm figures`` is
+(``afhsm run`` is :func:`afhsm.engine.run.main`, ``afhsm figures`` is
 :func:`afhsm.render.figures.main`, ...), imported only when called, so that a Snakemake
 rule's code hash follows the module it runs.  ``afhsm <subcommand> --help`` says
 what each one reads and writes.  Outputs are written atomically (temporary file,
 then rename), so a failed or interrupted step never leaves a partial file behind.
 
 Every error is one line on stderr naming the subcommand, the argument and its value,
-with exit status 2 for bad input and 1 for a failed computation (:mod:`afhsm._cli`,
+with exit status 2 for bad input and 1 for a failed computation (:mod:`afhsm.plumbing._cli`,
 the wrapper every subcommand and ``paper-check`` share); ``afhsm --debug <subcommand>``
 or ``AFHSM_DEBUG=1`` shows the traceback instead.
 """
@@ -19,14 +19,14 @@ import argparse
 import importlib
 import sys
 
-from ._cli import DEBUG_ENV, command
+from .plumbing._cli import DEBUG_ENV, command
 
 __all__ = ["SUBCOMMANDS", "main"]
 
 #: subcommand -> (module of afhsm whose ``main(argv)`` it runs, what it reads and writes):
 #: the simulation core at the top, the studies in afhsm.study, the rendering in afhsm.render
 SUBCOMMANDS = {
-    "run": ("run", "config -> one scenario x controller: time series (NPZ) and metrics (JSON)"),
+    "run": ("engine.run", "config -> one scenario x controller: time series (NPZ) and metrics (JSON)"),
     "diagrams": ("render.diagrams", "config -> Figures 1 and 2"),
     "figures": ("render.figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
     "tables": ("study.tables", "run JSON files -> summary table"),
@@ -55,7 +55,7 @@ SUBCOMMANDS = {
     "estimator-figure": ("render.estimator_report", "estimator figure data of a scenario -> its figure"),
     "multiverse": ("study.multiverse_cli", "config -> multiverse design, runs and analysis"),
     "multiverse-figures": ("render.multiverse_report", "multiverse sensitivity -> the influence figure"),
-    "provenance": ("provenance", "environment -> provenance JSON"),
+    "provenance": ("engine.provenance", "environment -> provenance JSON"),
     "reference": ("study.reference", "results + reference/ -> did this rerun reproduce the reference?"),
     "report": ("render.report", "all results -> the HTML report"),
     "snakemake-report": ("render.snakemake_report", "verdicts + runs -> the texts of Snakemake's report"),

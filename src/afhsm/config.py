@@ -21,9 +21,10 @@ import reprlib
 from pathlib import Path
 from typing import Any
 
-from .model import RobotParams
-from .strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
-from .trajectory import run_seconds  # the length of a run, by the trajectory's own time rule
+from .physics.model import RobotParams
+from .physics.trajectory import run_seconds  # the length of a run, by the trajectory's own time rule
+from .plumbing.schema import load_schema, locate, schema_default
+from .plumbing.strict_yaml import MAX_NODES, StrictYAMLError, load_yaml
 
 __all__ = [
     "ValidatedConfig",
@@ -46,9 +47,7 @@ __all__ = [
     "MESSAGE_CHARS",
 ]
 
-_PKG = Path(__file__).resolve().parent
-
-# MAX_NODES (afhsm.strict_yaml): most values (mappings, lists and scalars, aliases expanded) a
+# MAX_NODES (afhsm.plumbing.strict_yaml): most values (mappings, lists and scalars, aliases expanded) a
 # configuration may hold, in its file and as validated: the default has about 400 and the largest
 # variant about 600, so this leaves room for any hand-written study while refusing an alias bomb
 # before JSON Schema walks it (a 352-byte file expands to 1e9)
@@ -56,7 +55,7 @@ _PKG = Path(__file__).resolve().parent
 #: 5000 times the paper's run (40 s at 1 kHz); its cost per step is in docs/performance.md
 MAX_RUN_STEPS = 200_000_000
 #: most recorded samples of one run (steps / record_every): each holds the kernel's recorded
-#: columns (``afhsm._kernel.NREC``, 74) as float64, so 1.5 million samples are about 0.9 GB
+#: columns (``afhsm.engine._kernel.NREC``, 74) as float64, so 1.5 million samples are about 0.9 GB
 #: (a test keeps ``NREC * 8 * MAX_RECORD_SAMPLES`` under 1 GiB); the paper's runs record 4000
 MAX_RECORD_SAMPLES = 1_500_000
 #: longest quotation of a value in an error message
@@ -69,7 +68,7 @@ class _NotYAML(ValueError):
 
 
 def _parse_yaml(path: str | os.PathLike):
-    """The file parsed by :func:`afhsm.strict_yaml.load_yaml` (a repeated key, an alias bomb refused)."""
+    """The file parsed by :func:`afhsm.plumbing.strict_yaml.load_yaml` (a repeated key, an alias bomb refused)."""
     try:
         return load_yaml(path)
     except StrictYAMLError as exc:
@@ -77,7 +76,7 @@ def _parse_yaml(path: str | os.PathLike):
 
 
 def read_yaml(path: str | os.PathLike):
-    """Parse a YAML file with :func:`afhsm.strict_yaml.load_yaml`; ``ValueError`` names the file,
+    """Parse a YAML file with :func:`afhsm.plumbing.strict_yaml.load_yaml`; ``ValueError`` names the file,
     line and key."""
     try:
         return _parse_yaml(path)
@@ -111,34 +110,12 @@ def _count_nodes(node, limit: int) -> int:
     return n
 
 
-def _locate(name: str) -> Path:
-    for cand in (_PKG.parents[1] / "config" / name, _PKG / "_data" / name):
-        if cand.is_file():
-            return cand
-    raise FileNotFoundError(f"cannot find config/{name} next to the afhsm package ({_PKG})")
-
-
 def config_path() -> Path:
     """Path of the default configuration (``AFHSM_CONFIG`` overrides; empty or not a file is
-    refused, naming the variable: :func:`afhsm.envvars.existing_file`)."""
-    from .envvars import existing_file
+    refused, naming the variable: :func:`afhsm.plumbing.envvars.existing_file`)."""
+    from .plumbing.envvars import existing_file
 
-    return existing_file("AFHSM_CONFIG") or _locate("config.yaml")
-
-
-@functools.lru_cache(maxsize=1)
-def _schema() -> dict:
-    return load_yaml(_locate("schema.yaml"))
-
-
-def schema_default(key: str):
-    """The schema's default of a dotted key (``"control.sigma"``): the one place a default is
-    written (lists come back as tuples, for frozen dataclasses)."""
-    node = _schema()
-    for part in key.split("."):
-        node = node["properties"][part]
-    value = copy.deepcopy(node["default"])
-    return tuple(value) if isinstance(value, list) else value
+    return existing_file("AFHSM_CONFIG") or locate("config.yaml")
 
 
 def _fill_defaults(schema: dict, node: Any, root: dict) -> None:
@@ -395,7 +372,7 @@ def validate_config(cfg: dict) -> ValidatedConfig:
             "(the default holds about 400)"
         )
     cfg = copy.deepcopy(cfg)
-    schema = _schema()
+    schema = load_schema()
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(cfg), key=lambda e: [str(p) for p in e.absolute_path])
     if errors:
@@ -503,7 +480,7 @@ def resolve_config(config: ValidatedConfig | dict | str | os.PathLike | None = N
 
 
 def default_robot() -> RobotParams:
-    """:class:`afhsm.model.RobotParams` of the default configuration: paper Table 2 as
+    """:class:`afhsm.physics.model.RobotParams` of the default configuration: paper Table 2 as
     written in ``config/config.yaml`` (``RobotParams.from_config(cfg["robot"])`` for another)."""
     return RobotParams.from_config(default_config()["robot"])
 

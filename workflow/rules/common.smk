@@ -49,15 +49,15 @@ shell.prefix(
 )
 
 import afhsm
-from afhsm.codehash import CodeTree
+from afhsm.plumbing.codehash import CodeTree
 from afhsm.render.figures import figure_specs
 from afhsm.render.snakemake_report import figure_label, figure_subcategories, scenario_places
 from afhsm.render.multiverse_report import part_order
-from afhsm.provenance import computing_environment
+from afhsm.engine.provenance import computing_environment
 
 try:
     # Snakemake's loader lets a repeated key win silently: read every config file again with the
-    # strict loader (afhsm.strict_yaml: a key twice in one mapping, on one line or two, or an alias
+    # strict loader (afhsm.plumbing.strict_yaml: a key twice in one mapping, on one line or two, or an alias
     # bomb is refused, naming the file and line).  A YTE template that the strict loader refuses is
     # read only by Snakemake (it is Python run by Snakemake): YTE renders a file that sets
     # `__use_yte__: true` at its top level, so that line, not a comment naming it, marks one.
@@ -108,7 +108,7 @@ CODE = CodeTree(
 
 def code_hash(*entry_modules, prune=()):
     """Hash of the import closure of ``entry_modules`` ("render.figures" = afhsm.render.figures,
-    "run" = afhsm.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
+    "engine.run" = afhsm.engine.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
     imported only by subcommands the rule does not run; they are not followed.  The
     dispatcher afhsm.cli (``afhsm <subcommand>``) only routes to the module and changes no
     output, so it is not hashed (adding a subcommand must not rerun every job)."""
@@ -123,7 +123,7 @@ CODE_CLOSURES = {}
 
 
 def computed_by(*entry_modules, prune=()):
-    """Versions of the computing packages (afhsm.provenance.COMPUTING: numpy, scipy, numba with
+    """Versions of the computing packages (afhsm.engine.provenance.COMPUTING: numpy, scipy, numba with
     llvmlite and its target, SALib, matplotlib) that the same import closure imports: a param,
     so a changed version reruns exactly the jobs whose code computes with it, and a package
     no job's code imports reruns nothing."""

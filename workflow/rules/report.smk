@@ -15,7 +15,7 @@ rule provenance:
         mem_mb=200,
         runtime=2,
     params:
-        code=code_hash("provenance"),
+        code=code_hash("engine.provenance"),
         env=computing_environment(),
     shell:
         "afhsm provenance --out {output:q} > {log:q} 2>&1"

@@ -35,8 +35,8 @@ rule simulate:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("run"),  # `afhsm run` = afhsm.cli
-        env=computed_by("run"),
+        code=code_hash("engine.run"),  # `afhsm run` = afhsm.cli
+        env=computed_by("engine.run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg:q} --npz {output.npz:q} --json {output.json:q} > {log:q} 2>&1"
@@ -55,8 +55,8 @@ rule simulate_saturation:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("run"),  # `afhsm run --saturation-check`
-        env=computed_by("run"),
+        code=code_hash("engine.run"),  # `afhsm run --saturation-check`
+        env=computed_by("engine.run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
         "--config {input.cfg:q} --saturation-check --json {output.json:q} > {log:q} 2>&1"

@@ -97,8 +97,8 @@ rule summary_saturation:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("study.tables", "metrics"),
-        env=computed_by("study.tables", "metrics"),
+        code=code_hash("study.tables", "physics.metrics"),
+        env=computed_by("study.tables", "physics.metrics"),
     shell:
         "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
 

@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 
-from .. import _libm
+from ..numerics import _libm
 from .catalog import _AXIS_INDEX, _AXIS_NAME, AXES, LABELS, TIE_REL
 from .series import _error, _error_unit, _require, _stats_rate, _tau_limit, _transient_of
 
@@ -94,7 +94,7 @@ def _compare(name_sm: float, name_af: float, tie_rel: float) -> int:
     return -1 if af < sm else 1
 
 
-#: every comparative sentence names the gain rule of the runs it reads (afhsm.rules)
+#: every comparative sentence names the gain rule of the runs it reads (afhsm.plumbing.rules)
 RULE_NOTE = ", both at their fair-rule gains"
 
 

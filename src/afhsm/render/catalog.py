@@ -10,8 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import _libm
-from .. import fullrate as _fullrate
+from ..numerics import _libm
+from ..physics import fullrate as _fullrate
 from .style import CONTROLLER_STYLE
 
 # ----------------------------------------------------------------------------- constants
@@ -81,7 +81,7 @@ _STEM_SUFFIX[("wheel", None)] = "wheel_torques"
 #: keys of the NPZ contract the figures need, with the trailing shape (n = len(t))
 REQUIRED_KEYS = {"t": (), "w": (3,), "w_d": (3,), "tau": (3,)}
 #: keys read when present (time series of length n, trailing shape); the torque and wheel
-#: figures require the full-rate statistics written by ``afhsm run`` (afhsm.fullrate)
+#: figures require the full-rate statistics written by ``afhsm run`` (afhsm.physics.fullrate)
 OPTIONAL_SERIES = {
     "tau_wheel": (4,),
     "lambda_o": (3,),
@@ -104,7 +104,7 @@ OPTIONAL_OTHER = {
     "stats_window_s": (),
     "stats_dt": (),
     "transient_s": (),
-    # the settled windows of afhsm.metrics: rows x, y, theta, pos; columns t_settle (s),
+    # the settled windows of afhsm.physics.metrics: rows x, y, theta, pos; columns t_settle (s),
     # t_maxss (s), maxss (m or rad)
     "settled": (4, 3),
 }

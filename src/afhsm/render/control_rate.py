@@ -15,8 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._cli import command
-from .._io import check_output
+from ..plumbing._cli import command
+from ..plumbing._io import check_output
 from ..study.control_rate import read_rows, slopes
 from .style import CONTROLLER_STYLE
 

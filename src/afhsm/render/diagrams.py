@@ -4,11 +4,11 @@
   with the global frame ``X, Y``, the body frame ``X_r, Y_r`` centred at ``W`` and
   turned by ``theta_w``, the platform's centre of mass ``W1``, the wheels at
   distance ``d`` with their rollers, and dimension marks for ``l, d, r, psi``.
-  Every length comes from :class:`afhsm.model.RobotParams` (by default those of
+  Every length comes from :class:`afhsm.physics.model.RobotParams` (by default those of
   ``config/config.yaml`` = paper Table 2); only ``l`` is enlarged (the figure says
   by how much) and the wheel width, which the paper does not give, is illustrative.
 * **Fig. 2** (:func:`draw_architecture`): block diagram of the closed loop as
-  implemented in :mod:`afhsm.controllers` / :mod:`afhsm.simulate`, with the
+  implemented in :mod:`afhsm.physics.controllers` / :mod:`afhsm.simulate`, with the
   controller settings read from the configuration.
 
 Geometry conventions derived from the model (see :func:`wheel_layout`):
@@ -56,10 +56,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _libm, detmath
-from .._cli import command
-from .._io import check_output
-from ..model import RobotParams, input_matrix
+from ..numerics import _libm, detmath
+from ..physics.model import RobotParams, input_matrix
+from ..plumbing._cli import command
+from ..plumbing._io import check_output
 from .style import FIG_WIDTH_IN, pow10, save_atomic, style_context
 
 __all__ = [
@@ -100,7 +100,7 @@ def _params(params) -> RobotParams:
 
 
 def _norm(v) -> float:
-    """Length of a 2-vector (:func:`afhsm._libm.hypot`; np.linalg.norm goes through a CPU-selected BLAS dot)."""
+    """Length of a 2-vector (:func:`afhsm.numerics._libm.hypot`; np.linalg.norm goes through a CPU-selected BLAS dot)."""
     v = np.asarray(v, float)
     return float(_libm.hypot(v[0], v[1]))
 
@@ -119,7 +119,7 @@ def _rot(theta: float) -> np.ndarray:
 
 
 def wheel_layout(params: RobotParams | None = None) -> dict:
-    """Body-frame wheel geometry implied by ``T(w)`` (Eq 5) of :mod:`afhsm.model`.
+    """Body-frame wheel geometry implied by ``T(w)`` (Eq 5) of :mod:`afhsm.physics.model`.
 
     Returns a dict of arrays (body frame, metres / unit vectors, one row per wheel):
 

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
-from .._io import check_output, reading
+from ..plumbing._cli import command
+from ..plumbing._io import check_output, reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
 __all__ = ["estimator_figure", "load_figure_data", "estimator_section", "main"]

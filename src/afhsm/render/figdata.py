@@ -105,6 +105,6 @@ def data_path(png) -> Path:
 
 def save(fig, png) -> Path:
     """Write :func:`figure_data` of ``fig`` beside ``png`` (atomically)."""
-    from .._io import atomic_write_text
+    from ..plumbing._io import atomic_write_text
 
     return atomic_write_text(data_path(png), json.dumps(figure_data(fig), indent=1, allow_nan=False) + "\n")

@@ -45,7 +45,7 @@ and for colour-blind readers):
   Eq (55) condition fails (:func:`afhsm.study.estimator.eq55_fail_intervals`) are shaded grey;
 * torque and wheel figures draw the min-max envelope (SM hatched) and the centred
   0.5 s moving mean of the signal, both computed at the full control rate by
-  ``afhsm run`` (:mod:`afhsm.fullrate`, NPZ keys ``tau_mean``, ``tau_env_lo`` ...):
+  ``afhsm run`` (:mod:`afhsm.physics.fullrate`, NPZ keys ``tau_mean``, ``tau_env_lo`` ...):
   the 10 ms samples of a 1 kHz switching signal alias.  The two means nearly
   coincide: SM's thin dashed one lies on AFHSM's wide solid one.  A side panel shows
   40 ms of the raw 1 kHz signal (NPZ ``zoom_t``, ``zoom_tau``); the window is shaded
@@ -86,10 +86,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _libm, detmath
-from .. import fullrate as _fullrate
-from .._cli import command
-from .._io import check_output
+from ..numerics import _libm, detmath
+from ..physics import fullrate as _fullrate
+from ..plumbing._cli import command
+from ..plumbing._io import check_output
 from ..study.estimator import eq55_fail_intervals
 from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
 from .catalog import (
@@ -155,7 +155,7 @@ def _fmt_period(dt: float) -> str:
 def moving_mean(y, n: int) -> np.ndarray:
     """Centred moving mean over ``n`` samples (odd; the window shrinks at the ends).
 
-    Same as :func:`afhsm.fullrate.moving_mean`.  For a chattering signal call it on
+    Same as :func:`afhsm.physics.fullrate.moving_mean`.  For a chattering signal call it on
     the full-rate record (``afhsm run`` does, key ``tau_mean``), never on the
     decimated samples, which alias.
     """
@@ -781,7 +781,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
 
 def _mark_settled_max(ax, data, styles, axis: str, f: float, floor: float) -> None:
     """Each controller's maximum after the transient (the NPZ's ``settled`` row of ``axis``:
-    afhsm.metrics' settled window) as its marker at (t_maxss, maxss), with a tick where the
+    afhsm.physics.metrics' settled window) as its marker at (t_maxss, maxss), with a tick where the
     window starts, so the figure shows where the maximum that errors-bound judges lies.
     Returns the panel's words for them ("SM 74.5 s, AFHSM 75.0 s"), or ""."""
     row = {"x": 0, "y": 1, "theta": 2}[axis]

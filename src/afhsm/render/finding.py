@@ -13,9 +13,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .._io import reading
-from ..rules import EFFORT_CLAIMS, GAIN_RULES
-from ..tables_io import read_keyed_rows
+from ..plumbing._io import reading
+from ..plumbing.rules import EFFORT_CLAIMS, GAIN_RULES
+from ..plumbing.tables_io import read_keyed_rows
 
 __all__ = ["baselines_sentence", "finding_numbers", "finding_sentence", "judged_rows", "one_change", "read_rows"]
 

@@ -30,9 +30,9 @@ import math
 import sys
 from pathlib import Path
 
-from .. import detmath
-from .._cli import command
-from .._io import check_output
+from ..numerics import detmath
+from ..plumbing._cli import command
+from ..plumbing._io import check_output
 from ..study.fronts import ERROR_CLAIMS, finite_points, pareto, read_runs, staircase
 from .style import CONTROLLER_PALETTE as _PAL
 from .style import CONTROLLER_STYLE as _CS

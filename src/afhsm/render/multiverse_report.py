@@ -16,8 +16,8 @@ import math
 import sys
 from pathlib import Path
 
-from .._cli import command
-from .._io import check_output, read_rows
+from ..plumbing._cli import command
+from ..plumbing._io import check_output, read_rows
 from .embed import report_image
 
 __all__ = ["by_rule_section", "multiverse_section", "deciding_choice", "plot_sensitivity"]
@@ -285,7 +285,7 @@ def by_rule_section(d: Path, joint: dict) -> dict:
     """Each gain rule's hold fractions over the design, side by side (never pooled)
     (``multiverse_by_rule.html.j2``): ``others``, the rules judged at the printed setting only;
     ``rules`` / ``rows`` / ``joint``, the table when two rules or more ran over the design."""
-    from ..rules import GAIN_RULES
+    from ..plumbing.rules import GAIN_RULES
 
     p = d / "hold_fractions_by_rule.csv"
     if not p.exists():

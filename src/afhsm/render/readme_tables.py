@@ -23,13 +23,13 @@ import re
 import sys
 from pathlib import Path
 
-from .._cli import command
-from ..rules import GAIN_RULES
-from ..tables_io import read_keyed_rows, read_text
+from ..plumbing._cli import command
+from ..plumbing.rules import GAIN_RULES
+from ..plumbing.tables_io import read_keyed_rows, read_text
 
 __all__ = ["TABLES", "tables", "blocks", "rewrite", "rewrite_files", "markdown_files", "main"]
 
-#: rules in the order README and docs/ show them, and their names (afhsm.rules)
+#: rules in the order README and docs/ show them, and their names (afhsm.plumbing.rules)
 RULE_ORDER = tuple(GAIN_RULES)
 RULE_NAMES = {name: r.label for name, r in GAIN_RULES.items()}
 
@@ -262,7 +262,7 @@ def _by_rule_reading(rows: list[dict], by: dict, n_points: int) -> list[str]:
     """How to read the table of each rule over the design, in numbers taken from it: the range of the
     error claims' and of the effort claims' hold fractions at equal gamma and under the fair rule, where
     each other rule is defined, and the fair rule's all-hold points with the variant's seed spread."""
-    from ..rules import EFFORT_CLAIMS
+    from ..plumbing.rules import EFFORT_CLAIMS
 
     def span(rules, effort):
         fr = [
@@ -509,7 +509,7 @@ def main(argv=None) -> int:
             return 1
         print(f"{', '.join(files)}: tables as in {args.results}")
         return 0
-    from .._io import atomic_write_text
+    from ..plumbing._io import atomic_write_text
 
     for f in changed:
         atomic_write_text(f, new[f])

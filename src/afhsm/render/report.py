@@ -25,12 +25,12 @@ from pathlib import Path
 
 from paper_check.cli import recompute
 
-from .. import _libm
-from .._cli import command
-from .._io import atomic_write_text, check_output
 from ..config import config_hash, load_config
-from ..rules import EFFORT_CLAIMS, GAIN_RULES
-from ..strict_yaml import load_yaml
+from ..numerics import _libm
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output
+from ..plumbing.rules import EFFORT_CLAIMS, GAIN_RULES
+from ..plumbing.strict_yaml import load_yaml
 from .catalog import figure_specs, scenario_order
 from .embed import report_image as image
 from .estimator_report import estimator_section
@@ -705,7 +705,7 @@ def _resolution(path: Path, check: dict) -> dict | None:
 
 
 #: how each gain rule is named in the report, and the claims whose verdicts share one
-#: mechanism (AFHSM's smaller switching gain under the fair rule): afhsm.rules
+#: mechanism (AFHSM's smaller switching gain under the fair rule): afhsm.plumbing.rules
 RULE_LABELS = {name: r.label for name, r in GAIN_RULES.items()}
 
 
@@ -833,7 +833,7 @@ def _settling(cfg: dict, results: Path) -> dict:
     """Whether any error still grows at the end of the hold (from the runs' NPZ)."""
     import numpy as np
 
-    from ..metrics import end_trend
+    from ..physics.metrics import end_trend
 
     hold = float(cfg["trajectory"].get("hold_s", 0.0))
     rows, growing = [], []

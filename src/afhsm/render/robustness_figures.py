@@ -20,9 +20,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .. import _libm, detmath  # noqa: E402
-from .._cli import command  # noqa: E402
-from .._io import check_output  # noqa: E402
+from ..numerics import _libm, detmath  # noqa: E402
+from ..plumbing._cli import command  # noqa: E402
+from ..plumbing._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
 from .style import (  # noqa: E402
     CONTROLLER_STYLE,
@@ -71,7 +71,7 @@ CLAIMS_FILE = Path(__file__).resolve().parents[3] / "paper_check" / "claims.yaml
 
 def claim_kinds(path=None) -> dict:
     """``{claim id: "claim" | "consistency"}`` of a claims file (default :data:`CLAIMS_FILE`)."""
-    from ..strict_yaml import load_yaml
+    from ..plumbing.strict_yaml import load_yaml
 
     doc = load_yaml(Path(path or CLAIMS_FILE))
     return {c["id"]: c.get("kind", "claim") for c in doc["claims"]}

@@ -37,8 +37,8 @@ import json
 import re
 from pathlib import Path
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text
 
 __all__ = [
     "CATEGORIES",

@@ -19,8 +19,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._cli import command
-from .._io import check_output, read_rows
+from ..plumbing._cli import command
+from ..plumbing._io import check_output, read_rows
 
 __all__ = ["render", "main"]
 

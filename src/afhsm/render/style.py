@@ -30,7 +30,7 @@ import os
 import secrets
 from pathlib import Path
 
-from .. import detmath
+from ..numerics import detmath
 from . import figdata
 from .embed import report_png
 
@@ -38,7 +38,7 @@ from .embed import report_png
 #: Okabe-Ito colours, each controller with its own marker so that grey prints tell them apart too.
 #: SM and AFHSM keep :data:`CONTROLLER_STYLE`'s colours; AFHSM's adaptation rates eta are shades
 #: of its blue (its ``eta_cmap``, light = small eta).  ``sm_int``: SM + integral action
-#: (:func:`afhsm.design.design_integral_gain`).
+#: (:func:`afhsm.engine.design.design_integral_gain`).
 CONTROLLER_PALETTE = {
     "sm": {"color": "#B23A00", "marker": "o", "label": "SM"},
     "afhsm": {"color": "#56B4E9", "marker": "^", "label": "AFHSM", "eta_cmap": "Blues"},
@@ -146,7 +146,7 @@ def smallest_font(fig, shown_px: float | None = None) -> tuple[float, str]:
 
 
 def pow10(e: int) -> float:
-    """``10**e`` for an integer ``e``, by :func:`afhsm.detmath.exp10` (exact for ``|e| <= 22``).
+    """``10**e`` for an integer ``e``, by :func:`afhsm.numerics.detmath.exp10` (exact for ``|e| <= 22``).
 
     Python's ``10.0**e`` calls the C library's ``pow``, whose last bit is the libm's; axis limits and
     ticks reach ``figures/*.data.json``, so they take the same bits on every machine.

@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._cli import command
-from .._io import atomic_write_text, read_rows, reading
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, read_rows, reading
 from ..study.ablation import COLUMNS as EQUAL_GAIN_METRICS
 from ..study.ablation import equal_gain_ratios
 from .html import render
@@ -93,7 +93,7 @@ _WINDOW_AXES = (
 def maxima_table(path, settle_s: float) -> dict:
     """Where each maximum after the transient lies (``maxima.html.j2``), from ``summary.csv``:
     per run and axis the settled window's start ``t_settle``, the maximum ``maxss`` and its
-    time ``t_maxss`` (afhsm.metrics).  A maximum less than ``settle_s`` after its window's
+    time ``t_maxss`` (afhsm.physics.metrics).  A maximum less than ``settle_s`` after its window's
     start marks an error still falling at the run's end (the rule's fallback)."""
     what = "summary table (CSV of afhsm tables)"
     keys = [f"{m}_{a}" for a, *_ in _WINDOW_AXES for m in ("maxss", "t_settle", "t_maxss")]

@@ -9,7 +9,7 @@ line :mod:`~afhsm.study.multiverse_cli` (every unstated choice), :mod:`~afhsm.st
 (summary table of the runs) and :mod:`~afhsm.study.reference` (did this rerun reproduce the
 reference?).
 
-A study imports the core (:mod:`afhsm.simulate`, :mod:`afhsm.metrics`, :mod:`afhsm.config`,
+A study imports the core (:mod:`afhsm.simulate`, :mod:`afhsm.physics.metrics`, :mod:`afhsm.config`,
 ...) and paper_check, never the rendering: a study's figures are drawn by the renderers
 (:mod:`afhsm.render`), which read the study's tables; the core never imports a study
 (import-linter's contracts in pyproject.toml, ``tests/test_import_contracts.py``).  Nothing

@@ -3,7 +3,7 @@
 The Wilson score interval needs the standard normal quantile ``z``.  SciPy's ``binomtest`` takes it
 from ``scipy.special.ndtri`` (Cephes, compiled C whose last bit is the compiler's and the libm's);
 here it is Wichura's AS 241 (``PPND16``, relative accuracy about 1e-16) written out with Horner's
-scheme, :func:`afhsm.detmath.log` and the correctly rounded ``sqrt``, so the interval has the same
+scheme, :func:`afhsm.numerics.detmath.log` and the correctly rounded ``sqrt``, so the interval has the same
 bits on every machine.  ``tests/test_stats.py`` compares both with SciPy.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from .. import detmath
+from ..numerics import detmath
 
 __all__ = ["normal_quantile", "wilson"]
 

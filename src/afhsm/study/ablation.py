@@ -15,11 +15,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text
 from ..config import resolve_config
-from ..metrics import METRIC_NAMES
-from ..simulate import Setup, simulate
+from ..engine.simulate import Setup, simulate
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text
 
 __all__ = ["COLUMNS", "equal_gain_ratios", "equal_gain_rows", "rows_csv"]
 
@@ -40,11 +40,11 @@ def equal_gain_rows(cfg) -> list[dict]:
     list of dict
         ``scenario``, ``controller``, ``gamma_from`` ("sm" or "afhsm": whose a priori
         gamma was used), ``gamma`` (three numbers, N, N, N m) and the metrics of
-        ``COLUMNS`` (units of :mod:`afhsm.metrics`); the rows of ``equal_gain.csv``.
+        ``COLUMNS`` (units of :mod:`afhsm.physics.metrics`); the rows of ``equal_gain.csv``.
 
     Raises
     ------
-    afhsm.simulate.SimulationDiverged
+    afhsm.engine.simulate.SimulationDiverged
         When a run leaves its error bound.
 
     See Also

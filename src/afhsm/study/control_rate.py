@@ -20,11 +20,11 @@ import csv
 import math
 import sys
 
-from .. import detmath
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import resolve_config
-from ..simulate import Setup, simulate
+from ..engine.simulate import Setup, simulate
+from ..numerics import detmath
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text, reading
 
 __all__ = ["METRICS", "rate_rows", "dt_slope", "slopes", "rows_csv", "read_rows"]
 
@@ -49,7 +49,7 @@ def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
     -------
     list of dict
         ``scenario``, ``controller``, ``rate_hz`` (Hz), ``dt`` (s) and the metrics of
-        ``METRICS`` (units of :mod:`afhsm.metrics`); the rows of ``control_rate.csv``.
+        ``METRICS`` (units of :mod:`afhsm.physics.metrics`); the rows of ``control_rate.csv``.
 
     See Also
     --------

@@ -18,11 +18,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import detmath
-from .._cli import command
-from .._io import atomic_write_text, check_output
 from ..config import default_robot, resolve_config
-from ..model import (
+from ..engine.simulate import simulate
+from ..numerics import detmath
+from ..physics.model import (
     _derived,
     _inertia_offdiag,
     _solve_inertia,
@@ -30,7 +29,8 @@ from ..model import (
     inertia_matrix,
     input_matrix,
 )
-from ..simulate import simulate
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output
 
 __all__ = ["evidence"]
 

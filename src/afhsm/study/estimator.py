@@ -12,7 +12,7 @@ Each scenario's figure is drawn from its ``{scenario}.npz`` by the rendering
 Every number here comes from full-rate (1 kHz, every control step) runs: the job
 re-simulates the default AFHSM and SM runs with ``record="all"`` (the pipeline's
 NPZ files keep every 10th step only) and AFHSM once more with the input-scaled
-memberships (``control.membership_scaling: error_scale``, :mod:`afhsm.fuzzy`).
+memberships (``control.membership_scaling: error_scale``, :mod:`afhsm.physics.fuzzy`).
 
 What the controller faces.  Substituting Eq (44) into Eq (43) gives per axis
 
@@ -24,10 +24,10 @@ paper's Eq (55) writes ``gamma_i > |e_d,i|`` with ``e_d = lambda_o - psi_d Lambd
 the residual after the *optimal* parameters Lambda* (Eq 38); that is what the
 controller faces only once Lambda has converged to Lambda*.  Both are reported.
 The proof of Eqs (46)-(55) also takes the input gain as the identity; the loop's
-realised input gain B (:func:`afhsm.controllers.input_gain`) is reported beside it.
+realised input gain B (:func:`afhsm.physics.controllers.input_gain`) is reported beside it.
 
 Why the printed rule base barely moves.  The basis is a softmax of the scalar
-``z = c . e`` (:func:`afhsm.fuzzy._basis`).  For millimetre errors ``z`` stays near 0,
+``z = c . e`` (:func:`afhsm.physics.fuzzy._basis`).  For millimetre errors ``z`` stays near 0,
 so ``psi(t) ~ psi_bar`` (constant), and with the update law
 ``Lambda_i_dot = eta psi S2_i``
 
@@ -48,9 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
-from .._io import atomic_savez, atomic_write_text, check_output, csv_text
 from ..config import load_config
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_savez, atomic_write_text, check_output, csv_text
 
 __all__ = [
     "AXES",
@@ -264,11 +264,11 @@ def suggest_input_scale(t, S1, S2, centres, transient_s: float) -> np.ndarray:
 
 
 def input_gain_range(setup, theta) -> dict:
-    """Realised input gain B(theta(t)) of a run's plant (:func:`afhsm.controllers.input_gain`).
+    """Realised input gain B(theta(t)) of a run's plant (:func:`afhsm.physics.controllers.input_gain`).
 
     Returns ``diag_min``, ``diag_max`` (3,) and ``offdiag_max`` (3,) = max_t sum_{j != i} |B_ij|.
     """
-    from ..controllers import input_gain
+    from ..physics.controllers import input_gain
 
     B = input_gain(setup.nominal, setup.plant, np.asarray(theta), setup.spec.sigma)
     d = B[:, np.arange(3), np.arange(3)]
@@ -312,7 +312,7 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
 
     Examples: see tests/test_estimator.py (full-rate runs of every scenario).
     """
-    from ..simulate import simulate
+    from ..engine.simulate import simulate
 
     transient = float(cfg["metrics"]["transient_s"])
     merge = float(cfg["estimator"]["eq55_merge_gap_s"])

@@ -6,7 +6,7 @@
 No gain rule decides these verdicts.  For every scenario each controller is run
 over its own tuning (config ``fronts``) on ONE grid of per-axis gamma scales, the same
 for every controller (:func:`grid`): gamma = scale x SM's fair gamma of the scenario,
-the scales log-spaced (:func:`afhsm.detmath.logspace`, the same bits on every CPU) plus
+the scales log-spaced (:func:`afhsm.numerics.detmath.logspace`, the same bits on every CPU) plus
 exact points, so that each controller's fair-rule and paper-default gains lie on its
 own sweep: the scale 1 (SM's fair gamma; sm_tanh and sta are designed from it) and
 AFHSM's fair gamma as a per-axis point (its ratio to SM's differs axis by axis, so no
@@ -24,7 +24,7 @@ is instead checked against half the density.  From the same runs:
 ``runs.csv``
     one row per scenario x controller x setting, with ``gamma_x``, ``gamma_y``,
     ``gamma_theta``, ``eta``, the simulate keyword arguments that reproduce it
-    (``overrides``, JSON), every metric of :data:`afhsm.metrics.METRIC_NAMES`, the
+    (``overrides``, JSON), every metric of :data:`afhsm.physics.metrics.METRIC_NAMES`, the
     per-axis scales (``scale_x``, ``scale_y``, ``scale_theta``; ``gamma_scale`` is
     their geometric mean), ``exact`` (an inserted design point, not a log-spaced one)
     and ``half_grid`` (the point belongs to the half-density grid);
@@ -60,14 +60,14 @@ import sys
 
 import numpy as np
 
-from .. import detmath
-from .._cli import command
-from .._io import atomic_write_text, check_output, reading
-from .._io import csv_text as _csv_text
 from ..config import load_config
-from ..metrics import METRIC_NAMES
-from ..rules import EFFORT_CLAIMS, ERROR_CLAIMS
-from ..simulate import Setup, simulate
+from ..engine.simulate import Setup, simulate
+from ..numerics import detmath
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, reading
+from ..plumbing._io import csv_text as _csv_text
+from ..plumbing.rules import EFFORT_CLAIMS, ERROR_CLAIMS
 
 __all__ = [
     "gamma_scales",
@@ -139,7 +139,7 @@ DOMINANCE_COLUMNS = (
 
 
 def gamma_scales(cfg: dict) -> list[float]:
-    """The log-spaced gamma scales of config ``fronts`` (:func:`afhsm.detmath.logspace`).
+    """The log-spaced gamma scales of config ``fronts`` (:func:`afhsm.numerics.detmath.logspace`).
 
     ``np.logspace`` is not used: NumPy's CPU-dispatched ``power`` gives other bits on
     AVX-512 CPUs, and the scales are simulate inputs.
@@ -243,7 +243,7 @@ def plants(cfg: dict) -> list:
     n = int(f["plant_draws"])
     if n == 0:
         return [None]
-    from ..model import UNCERTAIN_PARAMS, RobotParams
+    from ..physics.model import UNCERTAIN_PARAMS, RobotParams
 
     nominal = RobotParams.from_config(cfg["robot"])
     u = float(cfg["uncertainty"])
@@ -279,7 +279,7 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
         One row per controller x setting: ``scenario``, ``controller``, ``setting``,
         ``gamma_scale``, ``gamma_x``, ``gamma_y``, ``gamma_theta`` (N, N, N m), ``eta``,
         ``status`` (0 = every plant ran to the end), ``overrides`` (JSON), every
-        name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined), the per-axis
+        name of :data:`afhsm.physics.metrics.METRIC_NAMES` (NaN where undefined), the per-axis
         scales ``scale_x``, ``scale_y``, ``scale_theta``, ``exact`` and ``half_grid``
         (:func:`grid`).
 
@@ -356,7 +356,7 @@ def finite_points(rows, ctl, x, y):
 
 # ----------------------------------------------------------------------------- files
 def csv_text(rows, columns) -> str:
-    """CSV text of ``rows`` (``repr`` floats, empty cells for None): :func:`afhsm._io.csv_text`."""
+    """CSV text of ``rows`` (``repr`` floats, empty cells for None): :func:`afhsm.plumbing._io.csv_text`."""
     return _csv_text(rows, columns, extra="ignore")
 
 

@@ -14,11 +14,11 @@ import copy
 import sys
 from pathlib import Path
 
-from .. import detmath
-from .._cli import command
-from .._io import atomic_write_text, check_output
 from ..config import load_config
-from ..tables_io import files_text, read_keyed_rows, refuse_missing
+from ..numerics import detmath
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output
+from ..plumbing.tables_io import files_text, read_keyed_rows, refuse_missing
 from .fronts import (
     DOMINANCE_COLUMNS,
     EFFORT_CLAIMS,
@@ -43,7 +43,7 @@ def read_keyed_runs(paths, scenarios, arg: str | None = "runs") -> list[dict]:
     and every (controller, setting) of the runs in every one of ``scenarios``.
 
     A run given twice (in one file or two) or missing raises
-    :class:`~afhsm.tables_io.InputFileError` naming the key, the files and the lines; so does a
+    :class:`~afhsm.plumbing.tables_io.InputFileError` naming the key, the files and the lines; so does a
     file that is not UTF-8 or empty, naming ``arg``.
     """
     rows = read_keyed_rows(paths, RUN_KEY, arg=arg, what="fronts runs CSV", need=RUN_COLUMNS)

@@ -10,7 +10,7 @@ the a priori rule).  Every rule below is reported side by side and never pooled:
 ``fair``
     each controller's gamma from its own stability condition, evaluated a priori
     over the 8 corners of the uncertainty box, times ``control.gain_margin``
-    (:func:`afhsm.design.design_switching_gains`; the headline verdicts);
+    (:func:`afhsm.engine.design.design_switching_gains`; the headline verdicts);
 ``equal_sm`` / ``equal_afhsm``
     one gamma for both controllers: SM's / AFHSM's fair gamma (the equal-gain
     experiment of :mod:`afhsm.study.ablation`);
@@ -31,7 +31,7 @@ the a priori rule).  Every rule below is reported side by side and never pooled:
     are symmetric.
 
 Each rule gives one row per scenario x controller with the gamma used and every
-metric of :data:`afhsm.metrics.METRIC_NAMES`: the table paper_check judges per rule
+metric of :data:`afhsm.physics.metrics.METRIC_NAMES`: the table paper_check judges per rule
 (``results/tables/verdicts_by_rule.csv``).
 """
 
@@ -42,13 +42,13 @@ import sys
 
 import numpy as np
 
-from .. import detmath
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text
 from ..config import ValidatedConfig, resolve_config
-from ..metrics import METRIC_NAMES
-from ..rules import GAIN_RULES
-from ..simulate import Setup, SimulationDiverged, simulate
+from ..engine.simulate import Setup, SimulationDiverged, simulate
+from ..numerics import detmath
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text
+from ..plumbing.rules import GAIN_RULES
 
 __all__ = [
     "RULES",
@@ -61,7 +61,7 @@ __all__ = [
     "gain_for_measured",
 ]
 
-#: rule name -> one-line description (the report's legend; the table is afhsm.rules)
+#: rule name -> one-line description (the report's legend; the table is afhsm.plumbing.rules)
 RULES = {name: r.description for name, r in GAIN_RULES.items()}
 #: the rules sized from a measured run, and the one controller each measures (None: both)
 MEASURED_RULES = {"measured": None, "sm_min": "sm", "afhsm_min": "afhsm"}
@@ -89,7 +89,7 @@ NoFixedPoint = RuleUndefined
 
 def _record(scenario: str, controller: str, cfg, gamma, design) -> tuple:
     """One full-rate run at ``gamma``: (Setup, record (n_steps, NREC)); raises SimulationDiverged."""
-    from .. import _kernel as K
+    from ..engine import _kernel as K
 
     setup = Setup.build(scenario, controller, cfg, design=design, gamma=tuple(gamma))
     rec = np.zeros((setup.n_steps, K.NREC))
@@ -105,7 +105,7 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     Why: Eq (30) defines lambda_o by ``x2_dot = p + tau_w + lambda_o``, and tau_w itself
     holds ``-gamma sign(S2) - lambda_hat`` (Eq 44).  On the plant, x2_dot = p_plant +
     B tau_w + lambda + Delta tau (Eqs 17-20, 27-29; B the input gain of
-    :func:`afhsm.controllers.input_gain`, I / (1 + sigma) on the nominal plant, which is
+    :func:`afhsm.physics.controllers.input_gain`, I / (1 + sigma) on the nominal plant, which is
     where the corrected Eq 31's ``-sigma/(1+sigma) tau_w`` comes from), so
 
         lambda_o = zeta - (B - I) (gamma sign(S2) + lambda_hat),
@@ -117,7 +117,7 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     ``(B gamma)_i > |zeta_i|`` (SM) or ``> |zeta_i - Lambda*_i|`` (AFHSM, Eq 55 with the
     constant Lambda* of Eq 38): ``zeta`` is the bound's input, and the term
     ``(B - I) gamma sign(S2)``, which grows with gamma, is covered by B on the left, as
-    the a priori design covers it (:func:`afhsm.design.design_switching_gains`, step 3).
+    the a priori design covers it (:func:`afhsm.engine.design.design_switching_gains`, step 3).
     Bounding the whole lambda_o instead puts a gamma-proportional term on the right: the
     old fixed point that multiplied gamma at every iterate.
 
@@ -146,8 +146,8 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     B : ndarray, shape (n_steps, 3, 3)
         The input gain along the run (dimensionless).
     """
-    from .. import _kernel as K
-    from ..controllers import input_gain
+    from ..engine import _kernel as K
+    from ..physics.controllers import input_gain
 
     def col(name):
         c0, w = K.REC_LAYOUT[name]
@@ -155,7 +155,7 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
 
     B = input_gain(setup.nominal, setup.plant, col("w")[:, 2], float(setup.spec.sigma))
     gamma = np.asarray(setup.spec.gamma, dtype=np.float64)
-    from ..controllers import CP_PHIS
+    from ..physics.controllers import CP_PHIS
 
     # what the controller added to u0: gamma sign(S2) + lambda_hat (Eq 44; lambda_hat = 0 for SM),
     # with the control law's own switching function (tanh(S2 / phi) where a boundary layer is set)
@@ -192,7 +192,7 @@ def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, 
     SM: ``sup |zeta_i|``; AFHSM: ``sup |zeta_i - Lambda*_i|`` with the mid-range constant
     Lambda* (Eqs 38-40, as the a priori design's half range), ``zeta`` the part of lambda_o
     of Eq (30) the switching term does not put there (:func:`gamma_free_disturbance`).
-    Every control step is recorded.  ``cfg`` / ``design``: as :meth:`afhsm.simulate.Setup.build`
+    Every control step is recorded.  ``cfg`` / ``design``: as :meth:`afhsm.engine.simulate.Setup.build`
     (the multiverse passes its point's :class:`~afhsm.config.ValidatedConfig` and one a
     priori design).
     """
@@ -213,11 +213,11 @@ def gain_for_measured(bound, B: np.ndarray) -> np.ndarray:
     The sliding condition of :func:`gamma_free_disturbance`: with the worst diagonal
     ``D_i = min_t B_ii`` and the worst couplings ``O_ij = max_t |B_ij|`` along the run it is
     the linear system ``(D - O) gamma = bound`` of the a priori design
-    (:func:`afhsm.design._gain_for_reduced`, its fixed elimination order).  No gamma on the
+    (:func:`afhsm.engine.design._gain_for_reduced`, its fixed elimination order).  No gamma on the
     right: one solve, no iteration.  Raises :class:`RuleUndefined` if it has no positive
     solution (the input gain's couplings outweigh its diagonal).
     """
-    from ..design import _gain_for_reduced
+    from ..engine.design import _gain_for_reduced
 
     B = np.asarray(B, dtype=np.float64)
     diag = B[:, np.arange(3), np.arange(3)].min(axis=0)

@@ -8,7 +8,7 @@ from that smaller gain rather than from its estimator.  This study removes the
 difference in effort.  For every scenario, every baseline controller (SM,
 boundary-layer SM ``sm_tanh``, super-twisting ``sta``, SM + integral action
 ``sm_int``) has its switching gain multiplied by one scale ``s`` until its effort
-equals AFHSM's fair run's (:mod:`afhsm.metrics`), in two ways:
+equals AFHSM's fair run's (:mod:`afhsm.physics.metrics`), in two ways:
 
 * ``tau_rms``, per axis ``a``: only axis ``a``'s gain is scaled (the other axes keep
   their fair gains) until ``tau_rms_a`` equals AFHSM's.  (The per-axis energy
@@ -47,10 +47,10 @@ import argparse
 import math
 import sys
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text
 from ..config import resolve_config
-from ..simulate import Setup, simulate
+from ..engine.simulate import Setup, simulate
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text
 
 __all__ = [
     "CONTROLLERS",

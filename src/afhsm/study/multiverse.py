@@ -45,15 +45,15 @@ from itertools import pairwise
 
 import numpy as np
 
-from .. import _kernel as K
-from .. import detmath
-from .._io import atomic_write_text, csv_text, reading
 from ..config import ValidatedConfig, get_key, set_key, validate_config, with_seed
-from ..metrics import METRIC_NAMES
-from ..simulate import Setup, run_metrics
-from ..strict_yaml import load_yaml
-from ..tables_io import read_keyed_rows
-from ..trajectory import run_seconds
+from ..engine import _kernel as K
+from ..engine.simulate import Setup, run_metrics
+from ..numerics import detmath
+from ..physics.metrics import METRIC_NAMES
+from ..physics.trajectory import run_seconds
+from ..plumbing._io import atomic_write_text, csv_text, reading
+from ..plumbing.strict_yaml import load_yaml
+from ..plumbing.tables_io import read_keyed_rows
 
 __all__ = [
     "Choice",
@@ -327,7 +327,7 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
 
     Examples: see tests/test_multiverse.py (full runs per point).
     """
-    from ..simulate import SimulationDiverged
+    from ..engine.simulate import SimulationDiverged
     from .gain_rules import NoFixedPoint, rule_gains
     from .resolution import noise_on
 
@@ -384,7 +384,7 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
 def point_steps(base: dict, choices: list[Choice], design: np.ndarray) -> np.ndarray:
     """Plant RK4 steps of one run per scenario at each design point, shape (n_points,).
 
-    The run length by the trajectory's own rule (:func:`afhsm.trajectory.run_seconds`) times
+    The run length by the trajectory's own rule (:func:`afhsm.physics.trajectory.run_seconds`) times
     the control rate and substeps of the point's configuration (:func:`point_config`): the
     points of a Morris or Sobol design differ up to 6x in it (speed 0.5 m/s, 2 kHz, long holds),
     and the kernel's and the a priori pass's time is proportional to it.

@@ -1,7 +1,7 @@
 """Judging the multiverse: hold fractions, sensitivity, flip points, the joint question.
 
 Claims are judged by :func:`paper_check.evaluate` itself on per-point summary
-rows (one per scenario x controller, the metrics of :mod:`afhsm.metrics`), so the
+rows (one per scenario x controller, the metrics of :mod:`afhsm.physics.metrics`), so the
 claim definitions stay in ``paper_check/claims.yaml``.  Only *comparative*
 claims enter (their relation's ``rhs`` is a controller name, e.g. ``afhsm < sm``);
 a claim holds at a point only when its status is ``"reproduced"``.
@@ -16,7 +16,7 @@ the Morris mu* of the choices stepped next to it, ``sensitivity.csv`` also gives
 and sigma over the trajectories without a diverged run (``mu_star_no_diverged``,
 ``sigma_no_diverged``, ``trajectories_no_diverged``; :func:`morris_without_diverged`).
 
-Gain rules (``multiverse.gain_rules``, :mod:`afhsm.rules`) are forks, never
+Gain rules (``multiverse.gain_rules``, :mod:`afhsm.plumbing.rules`) are forks, never
 pooled: every rule's runs are judged against that rule's own resolution rows, and the
 fair rule (the headline) alone feeds ``verdicts.csv``, ``hold_fractions.csv``, the
 sensitivity, ``flip_points.csv`` and the all-claims-hold point.  Every rule gets its
@@ -60,9 +60,9 @@ import yaml
 from paper_check.by_rule import rule_resolution as _rule_rows
 from paper_check.inputs import InputError
 
-from .. import detmath
-from .._io import atomic_write_text
-from ..tables_io import files_text, read_keyed_rows, refuse_missing
+from ..numerics import detmath
+from ..plumbing._io import atomic_write_text
+from ..plumbing.tables_io import files_text, read_keyed_rows, refuse_missing
 from ._stats import wilson
 from .multiverse import CONTROLLERS, SPREAD_ROW, Choice, crn_seed, point_config, problem, run_point, write_csv
 
@@ -475,7 +475,7 @@ FLIP_KEY = ("gain_rule", "claim", "scenario", "choice")
 
 def _read_runs(paths, rules=("fair",), arg: str | None = None) -> list[dict]:
     """The shards' runs, concatenated; a run given twice (in one shard or two) is refused,
-    naming both files and lines (:func:`afhsm.tables_io.read_keyed_rows`)."""
+    naming both files and lines (:func:`afhsm.plumbing.tables_io.read_keyed_rows`)."""
     rows = []
     # a shard without column gain_rule holds the fair rule's runs
     for r in read_keyed_rows(paths, RUN_KEY, arg=arg, what="multiverse runs CSV", defaults={"gain_rule": "fair"}):

@@ -16,7 +16,7 @@ it.  Without a plan the blocks have equal counts.  The blocks decide only which 
 a point: each run checks that the plan's blocks partition the design, and the analysis that
 the shards' runs hold every (point, gain rule, scenario, controller) exactly once (a run
 twice, in one shard or two, or missing is refused, naming the key, the files and lines:
-:func:`afhsm.tables_io.read_keyed_rows`).  The design and the runs
+:func:`afhsm.plumbing.tables_io.read_keyed_rows`).  The design and the runs
 are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
 both (the analysis is imported by the subcommands that use it, so a `run` shard starts
@@ -33,11 +33,11 @@ import sys
 from itertools import pairwise
 from pathlib import Path
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, reading
 from ..config import load_config
-from ..metrics import METRIC_NAMES
-from ..tables_io import read_text
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, reading
+from ..plumbing.tables_io import read_text
 from .multiverse import (
     FLIP_HEADER,
     balanced_bounds,

@@ -75,10 +75,10 @@ import shutil
 import sys
 from pathlib import Path
 
-from .._cli import command
-from .._io import atomic_write_json, check_output
 from ..config import config_hash, load_config
-from ..tables_io import InputFileError, read_keyed_table
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_json, check_output
+from ..plumbing.tables_io import InputFileError, read_keyed_table
 
 __all__ = ["RTOL", "EDGE_DISTANCE", "TABLES", "CLASSES", "cell_rel", "compare", "refresh", "main", "tokens"]
 
@@ -148,7 +148,7 @@ def _figure_data(figdir: Path, names=None) -> dict:
 
 
 def _rows(path: Path, keys: tuple) -> tuple[list, dict]:
-    """The header and ``{key: row}`` of a table; :class:`~afhsm.tables_io.InputFileError` on a
+    """The header and ``{key: row}`` of a table; :class:`~afhsm.plumbing.tables_io.InputFileError` on a
     key given twice (a dict would keep the last row, and hide an altered one before it).  A key
     column the table does not have reads as "" (a table without ``gain_rule``: the fair rule)."""
     cols, rows = read_keyed_table(path, keys, what="table", defaults=dict.fromkeys(keys, ""))

@@ -8,7 +8,7 @@ A tie rule may only count numerical error.  Each run of every gain rule
 at the same control instants and the same gains (config
 ``verdicts.resolution_refinements``: ``substeps_double``, ``substeps_quadruple``):
 the closed loop keeps its definition, only the RK4 error of the plant between two
-control instants changes.  For every metric ``m`` of :data:`afhsm.metrics.METRIC_NAMES`
+control instants changes.  For every metric ``m`` of :data:`afhsm.physics.metrics.METRIC_NAMES`
 
     rel_<refinement> = |m_refined - m| / |m|,
 
@@ -40,12 +40,12 @@ import math
 import statistics
 import sys
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import resolve_config
-from ..metrics import METRIC_NAMES
-from ..rules import GAMMA_FROM
-from ..simulate import simulate
+from ..engine.simulate import simulate
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text, reading
+from ..plumbing.rules import GAMMA_FROM
 from .gain_rules import RULES, RuleUndefined, rule_gains
 
 __all__ = [

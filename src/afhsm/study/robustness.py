@@ -36,12 +36,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
-from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import load_config
-from ..metrics import METRIC_NAMES
-from ..simulate import Setup, simulate, simulate_batch
-from ..tables_io import files_text, read_keyed_rows, refuse_missing
+from ..engine.simulate import Setup, simulate, simulate_batch
+from ..physics.metrics import METRIC_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, check_output, csv_text, reading
+from ..plumbing.tables_io import files_text, read_keyed_rows, refuse_missing
 from ._stats import wilson
 
 __all__ = [
@@ -94,7 +94,7 @@ def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
     list of dict
         One row per scenario x controller x draw: ``level``, ``u``, ``draw``,
         ``scenario``, ``controller``, ``status`` (0 = ran to the end), the plant's factors
-        ``f_d``, ``f_m2``, ``f_I2`` and every name of :data:`afhsm.metrics.METRIC_NAMES`
+        ``f_d``, ``f_m2``, ``f_I2`` and every name of :data:`afhsm.physics.metrics.METRIC_NAMES`
         (:func:`rows_to_csv` writes them).
 
     Raises
@@ -174,7 +174,7 @@ def read_shards(paths, cfg: dict | None = None, arg: str | None = "shards") -> l
 
     With ``cfg``, every level of ``robustness.levels``, draw of ``draws_per_level``, scenario and
     controller must have its row.  A row twice (in one shard or two) or missing, a shard that is
-    empty or not UTF-8, raises :class:`~afhsm.tables_io.InputFileError` naming the files, the
+    empty or not UTF-8, raises :class:`~afhsm.plumbing.tables_io.InputFileError` naming the files, the
     key and the lines.
     """
     rows = read_keyed_rows(paths, SHARD_KEY, arg=arg, what="Monte Carlo shard CSV", need=("status",))
@@ -391,7 +391,7 @@ def theory_checks(cfg: dict, sim_dir) -> list[dict]:
     ``sampling``); the 1 kHz shares and the failure intervals are
     ``results/robustness/eq55.csv`` / ``eq55_intervals.csv``.  The gain design is
     stricter (it divides through the input gain B, see
-    :func:`afhsm.design.design_switching_gains`).
+    :func:`afhsm.engine.design.design_switching_gains`).
     """
     from .estimator import eq55_shares
 

@@ -4,8 +4,8 @@
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
-:data:`afhsm.metrics.METRIC_NAMES` (units in :mod:`afhsm.metrics`), then where each
-settled window starts and where its maximum lies (:data:`afhsm.metrics.WINDOW_NAMES`, s).  Values are
+:data:`afhsm.physics.metrics.METRIC_NAMES` (units in :mod:`afhsm.physics.metrics`), then where each
+settled window starts and where its maximum lies (:data:`afhsm.physics.metrics.WINDOW_NAMES`, s).  Values are
 written with ``repr`` precision so two runs of the same configuration give a
 byte-identical file.  The report's compact rendering (``results/tables/summary.html``,
 ``afhsm summary-table``) is :mod:`afhsm.render.tables`.
@@ -17,10 +17,10 @@ import argparse
 import json
 import sys
 
-from .._cli import command
-from .._io import atomic_write_text, csv_text, reading
-from ..metrics import METRIC_NAMES, WINDOW_NAMES
-from ..tables_io import InputFileError, read_text, refuse_duplicates, refuse_missing
+from ..physics.metrics import METRIC_NAMES, WINDOW_NAMES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_text, csv_text, reading
+from ..plumbing.tables_io import InputFileError, read_text, refuse_duplicates, refuse_missing
 
 COLUMNS = METRIC_NAMES + WINDOW_NAMES
 
@@ -35,7 +35,7 @@ def read_runs(paths, arg: str | None = "runs") -> list[dict]:
 
     One run per (scenario, controller), and a run of every controller given for every
     scenario given: a run given twice, or a pair no file gives, raises
-    :class:`~afhsm.tables_io.InputFileError` naming the key and the files.
+    :class:`~afhsm.plumbing.tables_io.InputFileError` naming the key and the files.
     """
     rows, keyed = [], []
     for i, p in enumerate(paths):
@@ -64,7 +64,7 @@ def read_runs(paths, arg: str | None = "runs") -> list[dict]:
 
 
 def summary_csv(rows) -> str:
-    """``summary.csv``: one row per run, every value with ``repr`` precision (:func:`afhsm._io.csv_text`)."""
+    """``summary.csv``: one row per run, every value with ``repr`` precision (:func:`afhsm.plumbing._io.csv_text`)."""
     head = ("scenario", "controller")
     return csv_text(({**{k: r[k] for k in head}, **{k: float(r[k]) for k in COLUMNS}} for r in rows), [*head, *COLUMNS])
 
@@ -86,7 +86,7 @@ def write_summary(json_paths, csv_path) -> list[dict]:
 
     Raises
     ------
-    afhsm.tables_io.InputFileError
+    afhsm.plumbing.tables_io.InputFileError
         A run given twice, or a scenario x controller pair no file gives (:func:`read_runs`).
 
     See Also

@@ -14,8 +14,8 @@ from __future__ import annotations
 import math
 
 from ..config import run_seconds
-from ..envvars import positive_number
-from ..rules import GAIN_RULES
+from ..plumbing.envvars import positive_number
+from ..plumbing.rules import GAIN_RULES
 
 __all__ = [
     "MAX_TOTAL_STEPS",
@@ -87,7 +87,7 @@ def choice_count(assumptions, cfg: dict) -> int:
     selects them (a ``range:`` of kind != none whose key is in ``cfg``) without checking the
     values: the estimate must not refuse a configuration whose defaults lie outside the ranges."""
     from ..config import get_key
-    from ..strict_yaml import load_yaml
+    from ..plumbing.strict_yaml import load_yaml
 
     entries = load_yaml(assumptions) or []
     n = 0

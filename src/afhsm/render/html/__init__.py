@@ -17,7 +17,7 @@ its text version, the summary table ``results/tables/summary.html``) is a templa
   PNG and PDF relative to the page (:func:`file_links`, the page's folder ``out_dir``), and the
   thumbnail index and the first screen embed small copies (:func:`thumb_uri`).
 
-The templates are package data (the wheel carries them; ``afhsm.codehash`` hashes them
+The templates are package data (the wheel carries them; ``afhsm.plumbing.codehash`` hashes them
 with this package, so a template edit reruns exactly the jobs that render HTML).
 """
 

@@ -2,9 +2,9 @@
 
 =========================  ==============================================================
 ``AFHSM_CONFIG``           the default configuration file (:func:`afhsm.config.config_path`)
-``AFHSM_DEBUG``            show tracebacks instead of one-line errors (:mod:`afhsm._cli`)
+``AFHSM_DEBUG``            show tracebacks instead of one-line errors (:mod:`afhsm.plumbing._cli`)
 ``AFHSM_MAX_PLANT_STEPS``  the pipeline's work limit (:func:`afhsm.study.workload.check`)
-``AFHSM_NUMBA_CPU_NAME``   another numba target, to test invariance (:mod:`afhsm._numba_cache`)
+``AFHSM_NUMBA_CPU_NAME``   another numba target, to test invariance (:mod:`afhsm.numerics._numba_cache`)
 =========================  ==============================================================
 
 A value that cannot be used is refused with :class:`EnvVarError`, a ValueError (exit
@@ -15,7 +15,7 @@ off, a misspelt CPU name would make LLVM abort the process at the first compile.
 The readers are called where the value is used, so that a test (or a notebook) that
 sets a variable afterwards sees it.  An error raised while the package is imported
 (the numba target is fixed then) cannot reach the command line's error wrapper:
-:func:`afhsm._cli.refuse_at_import` prints it as the wrapper would.
+:func:`afhsm.plumbing._cli.refuse_at_import` prints it as the wrapper would.
 """
 
 from __future__ import annotations

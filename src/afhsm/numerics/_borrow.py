@@ -1,4 +1,4 @@
-"""Array views without reference counting, for the compiled loops (:mod:`afhsm._kernel`, :mod:`afhsm._design`).
+"""Array views without reference counting, for the compiled loops (:mod:`afhsm.engine._kernel`, :mod:`afhsm.engine._design`).
 
 numba reference-counts every array bound to a new name, with atomic increments
 and decrements.  In a closed loop whose inlined helpers re-bind their array

@@ -123,7 +123,7 @@ class _Loader(yaml.SafeLoader):
             raise _TooBig(
                 None,
                 None,
-                f"more than {self._max_nodes} values (the limit MAX_NODES of afhsm.strict_yaml; "
+                f"more than {self._max_nodes} values (the limit MAX_NODES of afhsm.plumbing.strict_yaml; "
                 "YAML aliases expanded): refused before it is built",
                 mark,
             )

@@ -359,7 +359,7 @@ def exp(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.exp(0.0), detmath.exp(-1.0)
     (1.0, 0.36787944117144233)
     >>> detmath.exp(-745.0), detmath.exp(710.0)
@@ -451,7 +451,7 @@ def log(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.log(1.0), detmath.log(2.718281828459045)
     (0.0, 1.0)
     >>> detmath.log(0.0), detmath.log(5e-324)
@@ -486,7 +486,7 @@ def log10(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.log10(1000.0), detmath.log10(0.03)
     (3.0, -1.5228787452803376)
     >>> detmath.log10(-1.0)
@@ -541,7 +541,7 @@ def pow(x, y):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.pow(2.0, 10.0), detmath.pow(-2.0, 3.0), detmath.pow(100.0, 0.5)
     (1024.0, -8.0, 10.0)
     >>> detmath.pow(0.0, -1.0), detmath.pow(-0.0, -3.0), detmath.pow(-8.0, 1.0 / 3.0)
@@ -619,7 +619,7 @@ def exp10(y):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.exp10(3.0), detmath.exp10(-2.0), detmath.exp10(-1.5)
     (1000.0, 0.01, 0.03162277660168379)
     """
@@ -660,7 +660,7 @@ def logspace(start, stop, num):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.logspace(0.0, 2.0, 3)
     array([  1.,  10., 100.])
     >>> detmath.logspace(detmath.log10(0.03), detmath.log10(3.0), 3).round(12).tolist()
@@ -779,7 +779,7 @@ def sin(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.sin(0.5), detmath.sin(-0.0)
     (0.479425538604203, -0.0)
     >>> detmath.sin(1e7)
@@ -816,7 +816,7 @@ def cos(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.cos(0.0), detmath.cos(0.5), detmath.cos(-3.0)
     (1.0, 0.8775825618903728, -0.9899924966004454)
     """
@@ -850,7 +850,7 @@ def sincos(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.sincos(0.5)
     (0.479425538604203, 0.8775825618903728)
     """
@@ -966,7 +966,7 @@ def atan2(y, x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.atan2(1.0, 1.0), detmath.atan2(1.0, -1.0)
     (0.7853981633974483, 2.356194490192345)
     >>> detmath.atan2(0.0, -0.0), detmath.atan2(-0.0, 1.0)
@@ -1055,7 +1055,7 @@ def hypot(x, y):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.hypot(3.0, 4.0), detmath.hypot(-1e300, 1e300), detmath.hypot(5e-324, 0.0)
     (5.0, 1.4142135623730952e+300, 5e-324)
     """
@@ -1112,7 +1112,7 @@ def tanh(x):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.tanh(0.5), detmath.tanh(-30.0), detmath.tanh(-0.0)
     (0.46211715726000974, -1.0, -0.0)
     """
@@ -1166,7 +1166,7 @@ def csqrt(z):
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.csqrt(complex(-4.0)), detmath.csqrt(3 + 4j), detmath.csqrt(complex(-4.0, -0.0))
     (2j, (2+1j), -2j)
     """
@@ -1209,7 +1209,7 @@ def vsin(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vsin(np.array([0.0, 0.5]))
     array([0.        , 0.47942554])
     """
@@ -1233,7 +1233,7 @@ def vcos(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vcos(np.array([[0.0], [0.5]])).shape
     (2, 1)
     """
@@ -1257,7 +1257,7 @@ def vexp(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vexp(np.array([0.0, 1.0]))
     array([1.        , 2.71828183])
     """
@@ -1281,7 +1281,7 @@ def vlog(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vlog(np.array([1.0, 0.0]))
     array([  0., -inf])
     """
@@ -1305,7 +1305,7 @@ def vlog10(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vlog10(np.array([1.0, 100.0]))
     array([0., 2.])
     """
@@ -1329,7 +1329,7 @@ def vexp10(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vexp10(np.array([0.0, 2.0]))
     array([  1., 100.])
     """
@@ -1353,7 +1353,7 @@ def vtanh(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vtanh(np.array([0.0, 30.0]))
     array([0., 1.])
     """
@@ -1377,7 +1377,7 @@ def vatan2(y, x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vatan2(np.array([0.0, 1.0]), 1.0)
     array([0.        , 0.78539816])
     """
@@ -1401,7 +1401,7 @@ def vhypot(x, y):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vhypot(np.array([3.0, 5.0]), np.array([4.0, 12.0]))
     array([ 5., 13.])
     """
@@ -1425,7 +1425,7 @@ def vpow(x, y):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> detmath.vpow(2.0, np.array([0.0, 3.0, -1.0])).tolist()
     [1.0, 8.0, 0.5]
     """
@@ -1452,7 +1452,7 @@ def vsincos(x):
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> s, c = detmath.vsincos(np.zeros((2, 3)))
     >>> s.shape, float(c[1, 2])
     ((2, 3), 1.0)
@@ -1477,7 +1477,7 @@ def pure_python():
 
     Examples
     --------
-    >>> from afhsm import detmath
+    >>> from afhsm.numerics import detmath
     >>> py = detmath.pure_python()
     >>> py.exp(1.0) == detmath.exp(1.0), type(py.exp).__name__
     (True, 'function')

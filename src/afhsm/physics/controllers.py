@@ -32,7 +32,7 @@ switching gain:
   ``V_dot = -2|S1|^2 - 2|S2|^2 - 2 gamma|S2|_1 + 2 S2' e_d``, negative when
   ``gamma > |e_d|`` (Eq 55), only for the ``+`` update law.
 
-Switching gains (:func:`afhsm.design.design_switching_gains`): each controller's gain
+Switching gains (:func:`afhsm.engine.design.design_switching_gains`): each controller's gain
 follows its own stability condition, evaluated a priori along the desired
 trajectory for the 8 corners of the uncertainty box:
 
@@ -57,7 +57,7 @@ the term replacing ``gamma sign(S2)`` in Eq (44) differs:
   wider than that band, and inside it the law is the linear feedback
   ``(gamma_i / phi_i) S2_i``, whose discrete closed loop at the control rate
   converges monotonically only if ``b (gamma_i / phi_i) dt < 1`` (b ~ 0.6-1.8 the
-  input gain).  :func:`afhsm.design.design_boundary_layer`: ``phi_i = boundary_layer_factor *
+  input gain).  :func:`afhsm.engine.design.design_boundary_layer`: ``phi_i = boundary_layer_factor *
   gamma_i * dt`` with factor 10, i.e. 10 sliding bands wide and ``b gamma dt /
   phi <= 0.18``; per axis because S2 is in m/s for x, y and rad/s for theta.
   The price is a steady ``|S2_i| <~ phi_i atanh(1 / margin)`` (~1.2 phi_i).
@@ -74,12 +74,12 @@ the term replacing ``gamma sign(S2)`` in Eq (44) differs:
   "Strict Lyapunov functions for the super-twisting algorithm", IEEE TAC 57(4),
   2012, quadratic Lyapunov function in ``(|s|^1/2 sign s, z)``, perturbation
   ``|rho_dot| <= C`` in the integral channel): ``b k2 > 3 C + 2 C^2 / (b k1)^2``.
-  :func:`afhsm.design.design_super_twisting`: ``C_i = sup |d lambda_o,i / dt|`` a priori, as for
+  :func:`afhsm.engine.design.design_super_twisting`: ``C_i = sup |d lambda_o,i / dt|`` a priori, as for
   the SM gain (feedforward alone along the desired trajectory, 8 corners,
   consecutive samples differenced) on the smooth pieces of lambda_o0: the pair across
   the start of the hold, where w_d_ddot and so lambda_o0 jump, is left out, since a
   jump J differenced over one sample reads J / dt, a bound that grows as dt shrinks
-  (config ``robustness.baseline_settings.sta_rate_bound``, :func:`afhsm.design.switching_gains`;
+  (config ``robustness.baseline_settings.sta_rate_bound``, :func:`afhsm.engine.design.switching_gains`;
   the jump resets the STA's integral state by a bounded amount, after which it
   reconverges in finite time); b the worst diagonal of the input gain B;
   ``k2 = margin * 4 C / b`` and ``k1 = max(1.5 sqrt(k2), sqrt(2 C) / b)`` (Levant's
@@ -90,7 +90,7 @@ the term replacing ``gamma sign(S2)`` in Eq (44) differs:
   ``B_dot`` (the diagonal of B varies by < 5 % along a run, with theta only).
 * ``"ct_lqr"`` -- computed torque, ``tau_w = -K [e1; e2] - p + x2d_dot`` per axis
   (no switching term, no estimator), K from ``control.lqr`` on the error double
-  integrator ``A = [[0, 1], [0, 0]], B = [[0], [1]]`` (:func:`afhsm.design.design_lqr_gain`).
+  integrator ``A = [[0, 1], [0, 0]], B = [[0], [1]]`` (:func:`afhsm.engine.design.design_lqr_gain`).
   The default ``Q = diag(4, 0), R = 1`` gives ``K = [2, 2]``, exactly the linear
   part of Eq (44) (``-e1 - e2 - S2 = -2 e1 - 2 e2``): ct_lqr is SM with gamma = 0.
   Override with ``lqr_q=``, ``lqr_r=`` or ``lqr_gain=``.
@@ -118,9 +118,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import detmath
-from ._numba_cache import CACHE
-from .config import schema_default
+from ..numerics import detmath
+from ..numerics._numba_cache import CACHE
+from ..plumbing.schema import schema_default
 from .fuzzy import _basis
 from .model import (
     Q_H,
@@ -216,7 +216,7 @@ class ControllerSpec:
         and plant use the same form.
     input_scale : array_like, shape (6,)
         AFHSM only: the memberships see ``e_j / s_j`` (m, m, rad, m/s, m/s, rad/s);
-        all ones (default) = the paper's Eqs (57)-(64).  See :mod:`afhsm.fuzzy`.
+        all ones (default) = the paper's Eqs (57)-(64).  See :mod:`afhsm.physics.fuzzy`.
     """
 
     # the defaults of what the configuration also sets are the schema's (config/schema.yaml)

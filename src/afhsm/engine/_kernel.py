@@ -17,7 +17,7 @@ recorded as ``sta_v``).
 Everything a run needs is in flat float64 arrays so one robot or a batch of
 robots (``prange`` over robots) runs the same code.
 
-The controller (:func:`afhsm.controllers._control`, inlined here) reads all of
+The controller (:func:`afhsm.physics.controllers._control`, inlined here) reads all of
 its settings from the parameter vector ``cp``, including the membership input
 scales ``cp[CP_MINV:CP_MINV + 6]`` of ``control.membership_scaling``.  numba's
 on-disk cache of this module is invalidated only by changes to this file, not
@@ -31,10 +31,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import detmath
-from ._borrow import _alive, _borrow
-from ._numba_cache import CACHE
-from .controllers import (
+from ..numerics import detmath
+from ..numerics._borrow import _alive, _borrow
+from ..numerics._numba_cache import CACHE
+from ..physics.controllers import (
     CO_DTAU,
     CO_LHAT,
     CO_P,
@@ -55,8 +55,8 @@ from .controllers import (
     _control,
     _control_sc,
 )
-from .metrics import NACC, _accumulate, _next_block
-from .model import Q_INVR, _accel_sc, _derived
+from ..physics.metrics import NACC, _accumulate, _next_block
+from ..physics.model import Q_INVR, _accel_sc, _derived
 
 # Recorded columns: name -> (first column, width).
 REC_LAYOUT = {}
@@ -203,7 +203,7 @@ def _run_one(
     Returns ``(status, step)``: status OK, NONFINITE or ERROR_BOUND and the step
     at which the run stopped (N when it finished).  ``rec`` has shape
     (ceil(N/every), NREC) or (0, NREC) for metrics only; ``acc`` is the
-    metric accumulator (:func:`afhsm.metrics.new_acc` for N steps); ``Lam`` (3, 7) holds the adaptive parameters in and out;
+    metric accumulator (:func:`afhsm.physics.metrics.new_acc` for N steps); ``Lam`` (3, 7) holds the adaptive parameters in and out;
     ``real`` (RL_SIZE,) the realism options (:func:`realism_array`): the controller
     reads the state of the previous instant (delay) plus Gaussian noise, and the
     wheel torques pass a first-order lag (:func:`_actuator_lag`).  All zero: the

@@ -14,14 +14,14 @@ the value, with no traceback, and an exit status:
   and any exception whose class sets ``cli_exit_code = 2``, as
   :class:`paper_check.inputs.InputError` does).  argparse's usage errors exit 2 too,
   through its own ``SystemExit``, which passes through untouched.
-* 1, a failed computation: :class:`afhsm.simulate.SimulationDiverged` or any other
+* 1, a failed computation: :class:`afhsm.engine.simulate.SimulationDiverged` or any other
   exception.  (A ValueError counts as bad input wherever it comes from: the package
   raises it for inputs, and names them.)
 
 ``--debug`` anywhere before a ``--`` (``afhsm --debug run ...``), or ``AFHSM_DEBUG=1``
 in the environment, re-raises instead, so that the traceback shows.  Any other value
 of ``AFHSM_DEBUG`` than 1/true/yes, 0/false/no or empty is refused, exit 2, before
-the command runs (:func:`afhsm.envvars.flag`).
+the command runs (:func:`afhsm.plumbing.envvars.flag`).
 
 The text quoted from an exception is cut (head and tail kept), so that a message never
 dumps a whole config, row or file: at most :data:`VALUE_CHARS` characters of a value,

@@ -29,8 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
-from . import detmath
-from ._numba_cache import CACHE
+from ..numerics import detmath
+from ..numerics._numba_cache import CACHE
 
 __all__ = ["N_RULES", "RULE_OFFSETS", "fuzzy_basis", "psi_d"]
 

@@ -11,7 +11,7 @@ an external disturbance ``delta`` (Eq 10, N, N, N m).
 The low-level functions prefixed ``_`` are numba kernels taking the parameter
 vector ``p = [r, l, d, m1, m2, I1, I2, psi]`` (see :data:`PARAM_NAMES`); they are
 the single implementation used both by the public NumPy functions below and by
-the compiled closed-loop simulator (:mod:`afhsm._kernel`).
+the compiled closed-loop simulator (:mod:`afhsm.engine._kernel`).
 
 Derived facts used in the code (checked in ``tests/test_model.py``):
 
@@ -35,8 +35,8 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 from numba import njit
 
-from . import detmath
-from ._numba_cache import CACHE
+from ..numerics import detmath
+from ..numerics._numba_cache import CACHE
 
 __all__ = [
     "PARAM_NAMES",

@@ -1,6 +1,6 @@
 """Provenance of a run: ``results/provenance.json``.
 
-    python -m afhsm.provenance --out results/provenance.json
+    python -m afhsm.engine.provenance --out results/provenance.json
 
 Records what a rerun in five years needs to tell whether it ran the same thing: the
 full list of installed distributions with versions, the Python implementation and
@@ -28,8 +28,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from ._cli import command
-from ._io import atomic_write_json, check_output
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_write_json, check_output
 
 __all__ = ["COMPUTING", "collect", "computing_environment", "computing_versions", "installed_packages", "main"]
 
@@ -59,12 +59,12 @@ def _numba_target() -> dict:
         import numba
     except ImportError as exc:  # pragma: no cover - numba is a dependency
         return {"error": str(exc)}
-    from . import _numba_cache
+    from ..numerics import _numba_cache
 
     return {
         "numba": numba.__version__,
         "llvm_host_cpu": ll.get_host_cpu_name(),
-        "compiled_for": _numba_cache.target(),  # the host's name or AFHSM_NUMBA_CPU_NAME (afhsm._numba_cache)
+        "compiled_for": _numba_cache.target(),  # the host's name or AFHSM_NUMBA_CPU_NAME (afhsm.numerics._numba_cache)
         "NUMBA_CPU_NAME": os.environ.get("NUMBA_CPU_NAME"),
         "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS"),
     }
@@ -96,7 +96,7 @@ def computing_versions(imports=COMPUTING) -> dict[str, str]:
     (``tests/test_cpu_invariance.py``), so two machines give the same params and rerun nothing.
     A target selected by ``AFHSM_NUMBA_CPU_NAME`` is named.
     """
-    from . import _numba_cache
+    from ..numerics import _numba_cache
 
     names = [n for n in COMPUTING if n in set(imports)]
     out = {}

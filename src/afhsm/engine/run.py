@@ -3,7 +3,7 @@
     afhsm run --scenario convex --controller afhsm --npz out.npz --json out.json
 
 The NPZ holds the time series at the record instants plus the full-rate torque
-statistics (:mod:`afhsm.fullrate`); the JSON holds the metrics and the run's
+statistics (:mod:`afhsm.physics.fullrate`); the JSON holds the metrics and the run's
 settings.  Both are written atomically.
 """
 
@@ -15,12 +15,12 @@ import sys
 
 import numpy as np
 
-from ._cli import command
-from ._io import atomic_savez, atomic_write_text, check_output
-from .config import resolve_config
-from .controllers import CONTROLLERS
-from .fullrate import full_rate_stats
-from .metrics import WINDOW_AXES
+from ..config import resolve_config
+from ..physics.controllers import CONTROLLERS
+from ..physics.fullrate import full_rate_stats
+from ..physics.metrics import WINDOW_AXES
+from ..plumbing._cli import command
+from ..plumbing._io import atomic_savez, atomic_write_text, check_output
 from .simulate import add_lyapunov, record_stride, simulate
 
 
@@ -56,7 +56,7 @@ def _run(args) -> int:
     if args.saturation_check:  # the saturation runs: the limit of config saturation_check
         config = resolve_config(args.config or None)
         config["control"]["tau_wheel_max"] = float(config["saturation_check"]["tau_wheel_max"])
-    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.fullrate)
+    # full-rate record, so that means / envelopes of the 1 kHz torques never alias (afhsm.physics.fullrate)
     res = simulate(args.scenario, args.controller, config, record="all" if args.npz else record)
     meta = res.meta()
     if args.npz:

@@ -1,12 +1,12 @@
 """Closed-loop simulation: ``afhsm.simulate(scenario, controller, config=None)``.
 
 A :class:`Setup` turns a validated configuration, a scenario name and a
-controller name into the arrays the compiled kernel (:mod:`afhsm._kernel`)
+controller name into the arrays the compiled kernel (:mod:`afhsm.engine._kernel`)
 needs: nominal and true parameters, the desired trajectory sampled at the
-control instants, the disturbance, and a :class:`~afhsm.controllers.ControllerSpec`
-whose switching gain comes from :func:`~afhsm.design.design_switching_gains`.
+control instants, the disturbance, and a :class:`~afhsm.physics.controllers.ControllerSpec`
+whose switching gain comes from :func:`~afhsm.engine.design.design_switching_gains`.
 The baselines "sm_tanh", "sta", "ct_lqr" and "sm_int" get their documented gains the same
-way (:mod:`afhsm.design`: boundary layer, super-twisting gains, LQR gain, integral gain);
+way (:mod:`afhsm.engine.design`: boundary layer, super-twisting gains, LQR gain, integral gain);
 every designed number is in ``Setup.gains``.
 """
 
@@ -19,15 +19,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import typed
 
+from ..config import ValidatedConfig, config_hash, resolve_config
+from ..physics.controllers import CONTROLLERS, ControllerSpec
+from ..physics.metrics import Window, accumulated, finalize, new_acc
+from ..physics.model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
+from ..physics.trajectory import DesiredTrajectory
+from ..plumbing._io import atomic_savez
 from . import _kernel as K
 from ._design import sample_trajectory
-from ._io import atomic_savez
-from .config import ValidatedConfig, config_hash, resolve_config
-from .controllers import CONTROLLERS, ControllerSpec
 from .design import corner_bounds, design_boundary_layer, design_integral_gain, design_lqr_gain, switching_gains
-from .metrics import Window, accumulated, finalize, new_acc
-from .model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
-from .trajectory import DesiredTrajectory
 
 __all__ = [
     "Setup",
@@ -113,20 +113,20 @@ def clear_setup_caches() -> None:
 
 
 class KernelInputs(NamedTuple):
-    """What the compiled loop (:func:`afhsm._kernel._run_one`) reads of one setup, built by
+    """What the compiled loop (:func:`afhsm.engine._kernel._run_one`) reads of one setup, built by
     :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
     adaptive state are the run's own (:meth:`Setup.kernel_args`).
 
     Attributes
     ----------
-    cp : (CP_SIZE,) controller parameters (:meth:`afhsm.controllers.ControllerSpec.as_array`)
-    p_nom : (8,) nominal plant, Table 2 (:meth:`afhsm.model.RobotParams.as_array`)
+    cp : (CP_SIZE,) controller parameters (:meth:`afhsm.physics.controllers.ControllerSpec.as_array`)
+    p_nom : (8,) nominal plant, Table 2 (:meth:`afhsm.physics.model.RobotParams.as_array`)
     f : (4,) friction coefficients; eps : float, m/s, the friction's smoothing speed
     ws_mode : int, how the wheel speeds enter the friction (``WHEEL_SPEED_MODES``)
     x0 : (6,) initial state [w, w_dot]; wd : (N, 9) desired trajectory at the control instants
     dt : float, s, the control step; substeps : int, plant RK4 steps per control step
     bound_pos : float, m, and bound_th : float, rad, the error bounds that stop a run
-    real : (RL_SIZE,) realism options (:func:`afhsm._kernel.realism_array`)
+    real : (RL_SIZE,) realism options (:func:`afhsm.engine._kernel.realism_array`)
 
     See Also
     --------
@@ -136,7 +136,7 @@ class KernelInputs(NamedTuple):
     Examples
     --------
     >>> import copy, afhsm
-    >>> from afhsm.simulate import Setup
+    >>> from afhsm.engine.simulate import Setup
     >>> cfg = copy.deepcopy(afhsm.default_config())
     >>> k = Setup.build("triangle", "afhsm", cfg).inputs()
     >>> k.wd.shape[1], k.x0.shape, k.dt, k.substeps
@@ -198,7 +198,7 @@ class Setup:
     Examples
     --------
     >>> import copy, afhsm
-    >>> from afhsm.simulate import Setup
+    >>> from afhsm.engine.simulate import Setup
     >>> cfg = copy.deepcopy(afhsm.default_config())
     >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
     ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
@@ -252,7 +252,7 @@ class Setup:
         scenario : str
             A key of ``config['scenarios']``.
         controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
-            The controller (:data:`afhsm.controllers.CONTROLLERS`).
+            The controller (:data:`afhsm.physics.controllers.CONTROLLERS`).
         config : ValidatedConfig, dict, path or None
             As :func:`afhsm.config.resolve_config`; None is the default configuration.
         design : dict, optional
@@ -276,12 +276,12 @@ class Setup:
 
         See Also
         --------
-        afhsm.config.resolve_config, afhsm.design.switching_gains
+        afhsm.config.resolve_config, afhsm.engine.design.switching_gains
 
         Examples
         --------
         >>> import afhsm
-        >>> from afhsm.simulate import Setup
+        >>> from afhsm.engine.simulate import Setup
         >>> s = Setup.build("triangle", "sm", afhsm.default_config(), gamma=(1.0, 1.0, 2.0))
         >>> s.spec.gamma
         (1.0, 1.0, 2.0)
@@ -323,7 +323,7 @@ class Setup:
                 dist=dist,
                 sigma=float(ctl["sigma"]),
                 tau_wheel_max=float(ctl["tau_wheel_max"]),
-                # the start of the hold: w_d_ddot jumps there (afhsm.design.corner_bounds)
+                # the start of the hold: w_d_ddot jumps there (afhsm.engine.design.corner_bounds)
                 breaks=_hold_break(wd, traj, dt),
             )
             margin = float(ctl["gain_margin"])
@@ -353,7 +353,7 @@ class Setup:
         lqr_w = {k: overrides.pop(k) for k in LQR_OVERRIDES & set(overrides)}
         if lqr_w and controller != "ct_lqr":
             raise ValueError(f"override(s) {sorted(lqr_w)} apply to 'ct_lqr' only, not {controller!r}")
-        # sm_int: SM + integral action, designed as AFHSM (afhsm.design.design_integral_gain)
+        # sm_int: SM + integral action, designed as AFHSM (afhsm.engine.design.design_integral_gain)
         gains["sm_int"] = np.asarray(gains["afhsm"], dtype=np.float64).copy()
         gains["sm_int_ki"] = design_integral_gain(float(ctl["adaptation_rate"]), ctl["fuzzy_centres"])
         gamma = gains[controller] if controller in ("sm", "afhsm", "sm_tanh", "sm_int") else np.zeros(3)
@@ -368,7 +368,7 @@ class Setup:
             wheel_speed=fr["wheel_speed"],
         )  # p of Eq 18 as the plant
         if controller == "afhsm" and ctl["membership_scaling"] == "error_scale":
-            kw["input_scale"] = tuple(ctl["membership_input_scale"])  # afhsm.fuzzy: mu(e_j / s_j)
+            kw["input_scale"] = tuple(ctl["membership_input_scale"])  # afhsm.physics.fuzzy: mu(e_j / s_j)
         if controller == "sm_tanh":
             # the layer is factor x gamma x dt of the gamma in use, so a gamma override scales it too
             g_used = overrides.get("gamma", gains["sm_tanh"])
@@ -410,11 +410,11 @@ class Setup:
         )
 
     def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
-        """The arguments of :func:`afhsm._kernel._run_one` for this setup, in its order.
+        """The arguments of :func:`afhsm.engine._kernel._run_one` for this setup, in its order.
 
         ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc``
         the metric accumulator (:meth:`new_acc`), ``Lam`` (3, 7) the adaptive parameters (in and out).
-        The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm._kernel.noise_generator`):
+        The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm.engine._kernel.noise_generator`):
         the same arguments give the same run.
         """
         k = self.inputs()
@@ -441,12 +441,12 @@ class Setup:
         )
 
     def new_acc(self, batch: int | None = None) -> np.ndarray:
-        """A zeroed metric accumulator for this setup's runs (:func:`afhsm.metrics.new_acc`,
+        """A zeroed metric accumulator for this setup's runs (:func:`afhsm.physics.metrics.new_acc`,
         the settled-window rule of ``metrics`` in the configuration)."""
         return new_acc(self.n_steps, self.dt, Window.of(self.config), batch)
 
     def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
-        """Run the compiled closed loop once: the one entry point to :func:`afhsm._kernel._run_one`.
+        """Run the compiled closed loop once: the one entry point to :func:`afhsm.engine._kernel._run_one`.
 
         Parameters
         ----------
@@ -463,7 +463,7 @@ class Setup:
         stop : int
             The control step it stopped at (``n_steps`` when it ran to the end).
         acc : ndarray, shape (NACC + NBLK nb,)
-            The metric accumulator (:meth:`new_acc`; :func:`afhsm.metrics.finalize` reads it).
+            The metric accumulator (:meth:`new_acc`; :func:`afhsm.physics.metrics.finalize` reads it).
         Lam : ndarray, shape (3, 7)
             The final adaptive parameters.
 
@@ -622,7 +622,7 @@ def simulate(
         A key of ``config['scenarios']`` (``"triangle"``, ``"convex"`` by default).
     controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
         Classical SM and AFHSM of the paper, and the baselines (boundary-layer SM,
-        super-twisting SM, computed torque with LQR gain), see :mod:`afhsm.controllers`.
+        super-twisting SM, computed torque with LQR gain), see :mod:`afhsm.physics.controllers`.
     config : dict, path or None
         Configuration; None reads ``config/config.yaml`` (the pipeline's file).
     record : "config", "all", int or None
@@ -642,7 +642,7 @@ def simulate(
     Returns
     -------
     SimulationResult
-        ``metrics``: every name of :data:`afhsm.metrics.METRIC_NAMES` (an empty set of
+        ``metrics``: every name of :data:`afhsm.physics.metrics.METRIC_NAMES` (an empty set of
         them when the run stopped before its first judged sample) plus ``status`` (0 =
         ran to the end) and ``t_stop`` (s); ``series``: the recorded arrays, shape (n, ...)
         for n recorded samples (see :class:`SimulationResult`; empty with ``record=None``),
@@ -660,7 +660,7 @@ def simulate(
     --------
     simulate_batch : B plants at once, metrics only.
     Setup.build : the assembly step, for repeated runs of one setup.
-    afhsm.metrics.finalize : the metric definitions.
+    afhsm.physics.metrics.finalize : the metric definitions.
 
     Examples
     --------
@@ -736,7 +736,7 @@ def run_metrics(setup: Setup) -> tuple[dict, int, int]:
     Returns
     -------
     metrics : dict
-        As :func:`afhsm.metrics.finalize`, without ``status`` and ``t_stop``.
+        As :func:`afhsm.physics.metrics.finalize`, without ``status`` and ``t_stop``.
     status : int
         The kernel's status (``_kernel.OK`` = 0, ``NONFINITE``, ``ERROR_BOUND``); never raises.
     stop : int
@@ -749,7 +749,7 @@ def run_metrics(setup: Setup) -> tuple[dict, int, int]:
     Examples
     --------
     >>> import copy, afhsm
-    >>> from afhsm.simulate import Setup, run_metrics
+    >>> from afhsm.engine.simulate import Setup, run_metrics
     >>> cfg = copy.deepcopy(afhsm.default_config())  # a plain dict: validated by build
     >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
     ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
@@ -782,7 +782,7 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     Returns
     -------
     BatchResult
-        ``metrics[name]`` shape (B,) for every name of :data:`afhsm.metrics.METRIC_NAMES`;
+        ``metrics[name]`` shape (B,) for every name of :data:`afhsm.physics.metrics.METRIC_NAMES`;
         ``status`` (B,) int (0 = ran to the end); ``t_stop`` (B,) s; ``plants`` (B, 8).
         Robot b draws its measurement noise from ``realism.seed + b``.  A diverged robot
         does not raise: its ``status`` says so.

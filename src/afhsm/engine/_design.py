@@ -1,6 +1,6 @@
 """Compiled setup: the a priori gain bounds of all 8 box corners in one pass.
 
-:func:`afhsm.design.design_switching_gains` needs, for every corner of the
+:func:`afhsm.engine.design.design_switching_gains` needs, for every corner of the
 uncertainty box and along the whole desired trajectory, the feedforward total
 disturbance ``lambda_o0(t)`` (Eq 30 with e = 0, gamma = 0, Lambda = 0) and the
 input gain ``B(theta)`` of the loop.  Corner by corner in NumPy that is 8 passes
@@ -8,13 +8,13 @@ over arrays of length n (every sample of the run), each building its own
 temporaries, and a control law evaluated 8 times where once suffices.  Here one
 compiled loop over the samples evaluates the nominal control law once per sample (it does not
 depend on the plant), the plant acceleration for each of the 8 corners
-(:func:`_corners_accel`, the arithmetic of :func:`afhsm.model._accel`), and keeps
+(:func:`_corners_accel`, the arithmetic of :func:`afhsm.physics.model._accel`), and keeps
 only the reductions the gain rule uses: max, min, and the largest rate of change
 of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / largest
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
 
 :func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
-coefficients of :class:`afhsm.trajectory.ClampedCubicSpline`) on the control grid.
+coefficients of :class:`afhsm.physics.trajectory.ClampedCubicSpline`) on the control grid.
 Both reproduce the NumPy / SciPy results to float round-off (tested), and the corner
 dynamics equal the model's (``tests/test_design_dynamics.py``).
 """
@@ -26,11 +26,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import detmath
-from ._borrow import _alive, _borrow
-from ._numba_cache import CACHE
-from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
-from .model import (
+from ..numerics import detmath
+from ..numerics._borrow import _alive, _borrow
+from ..numerics._numba_cache import CACHE
+from ..physics.controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
+from ..physics.model import (
     Q_H,
     Q_INVR,
     Q_J,
@@ -263,7 +263,7 @@ def _same_row(a, i, k):
 def _corners_accel(qts, sn, cs, x, tau_wheel, delta, f, eps, ws_mode, T, acc):
     """w_ddot of Eq (1) for every plant ``qts[k]`` (derived constants, C rows): writes acc (C, 3).
 
-    The arithmetic of :func:`afhsm.model._accel` term for term, at the state x = [w, w_dot]
+    The arithmetic of :func:`afhsm.physics.model._accel` term for term, at the state x = [w, w_dot]
     with ``sn, cs`` = sin, cos of x[2], wheel torques ``tau_wheel`` (N m) and disturbance
     ``delta``.  What depends on the plant only through h (T(w), whose third column is -h)
     and 1/r (the wheel speeds of the friction) is shared between consecutive plants with
@@ -376,7 +376,7 @@ def _spline_sample(bxy, cxy, bth, cth, t, out):
 def sample_trajectory(traj, times) -> np.ndarray:
     """``traj.sample(times)`` (shape (n, 9)) from the spline pieces, compiled.
 
-    Same clipping as :meth:`afhsm.trajectory.DesiredTrajectory.__call__`: times are
+    Same clipping as :meth:`afhsm.physics.trajectory.DesiredTrajectory.__call__`: times are
     clipped to [0, duration] (the reference rests at the last waypoint during the
     hold) and the derivatives are zero outside that interval.
     """

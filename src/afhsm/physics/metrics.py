@@ -63,7 +63,7 @@ import numpy as np
 from numba import njit
 from numpy.lib.stride_tricks import sliding_window_view
 
-from ._numba_cache import CACHE
+from ..numerics._numba_cache import CACHE
 
 __all__ = [
     "AXES",
@@ -109,7 +109,7 @@ class Window(NamedTuple):
 
     Examples
     --------
-    >>> from afhsm.metrics import Window
+    >>> from afhsm.physics.metrics import Window
     >>> Window(transient_s=1.0, settle_s=0.5, grid_s=0.1).steps(0.001)  # (block, b_min, k)
     (100, 10, 5)
     """
@@ -160,7 +160,7 @@ def new_acc(n_steps: int, dt: float, window: Window, batch: int | None = None) -
 
     Examples
     --------
-    >>> from afhsm.metrics import Window, accumulated, new_acc
+    >>> from afhsm.physics.metrics import Window, accumulated, new_acc
     >>> w = Window(1.0, 0.5, 0.1)
     >>> new_acc(3000, 0.001, w).shape, new_acc(3000, 0.001, w, batch=4).shape
     ((272,), (4, 272))
@@ -269,7 +269,7 @@ def finalize(acc: np.ndarray, dt: float) -> dict:
 
     Examples
     --------
-    >>> from afhsm.metrics import Window, finalize, new_acc
+    >>> from afhsm.physics.metrics import Window, finalize, new_acc
     >>> finalize(new_acc(3000, 0.001, Window(1.0, 0.5, 0.1)), 0.001)
     Traceback (most recent call last):
     ...
@@ -369,7 +369,7 @@ def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, window: Window) 
     A constant 1 cm error in x for 3 s, unit forces, wheels at 0.5 N m and 2 rad/s:
 
     >>> import numpy as np
-    >>> from afhsm.metrics import Window, from_history
+    >>> from afhsm.physics.metrics import Window, from_history
     >>> n, dt = 3000, 0.001
     >>> t = np.arange(n) * dt
     >>> e = np.zeros((n, 3)); e[:, 0] = 0.01
@@ -413,7 +413,7 @@ def end_trend(t, err_abs, window_s: float = 2.0, growth: float = 0.05) -> dict:
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm.metrics import end_trend
+    >>> from afhsm.physics.metrics import end_trend
     >>> t = np.linspace(0.0, 4.0, 401)
     >>> end_trend(t, 0.01 * np.exp(-t), window_s=1.0)["growing"]
     False

@@ -37,7 +37,7 @@ class CodeTree:
         Top-level package name -> its folder, e.g.
         ``{"afhsm": "src/afhsm", "paper_check": "paper_check"}``.  The first
         package is the default for names that do not start with a package root
-        (``"render.figures"`` = ``afhsm.render.figures``, ``"run"`` = ``afhsm.run``).
+        (``"render.figures"`` = ``afhsm.render.figures``, ``"run"`` = ``afhsm.engine.run``).
     """
 
     def __init__(self, roots: Mapping[str, str | os.PathLike]):

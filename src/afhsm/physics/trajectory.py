@@ -25,7 +25,7 @@ differences).  The splines are the project's own (:class:`ClampedCubicSpline`): 
 ``CubicSpline`` solves its system through LAPACK / BLAS kernels chosen by CPU, which made an
 aarch64 run differ from the first sample of ``w_d_dot`` on; here the tridiagonal system is
 solved by the Thomas algorithm in a fixed order of IEEE operations, and the tangent headings
-and chords come from :mod:`afhsm.detmath`.  The result agrees with SciPy's to about 1e-15
+and chords come from :mod:`afhsm.numerics.detmath`.  The result agrees with SciPy's to about 1e-15
 relative (``tests/test_detmath_wiring.py``).
 """
 
@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from . import detmath
+from ..numerics import detmath
 
 __all__ = ["ClampedCubicSpline", "DesiredTrajectory", "run_seconds"]
 
@@ -69,12 +69,12 @@ class ClampedCubicSpline:
         The breaks.
     c : ndarray, shape (4, K-1) + y.shape[1:]
         Coefficients of the pieces, highest power first (SciPy's ``PPoly`` layout, which
-        :func:`afhsm._design.sample_trajectory` reads).
+        :func:`afhsm.engine._design.sample_trajectory` reads).
 
     Examples
     --------
     >>> import numpy as np
-    >>> from afhsm.trajectory import ClampedCubicSpline
+    >>> from afhsm.physics.trajectory import ClampedCubicSpline
     >>> sp = ClampedCubicSpline([0.0, 1.0, 2.0], [0.0, 1.0, 0.0])
     >>> sp(np.array([0.0, 1.0, 2.0])).tolist(), sp(np.array([0.0, 2.0]), 1).tolist()
     ([0.0, 1.0, 0.0], [0.0, 0.0])
@@ -130,7 +130,7 @@ class ClampedCubicSpline:
 
         Piece ``i`` holds ``x[i] <= t < x[i+1]`` (the last piece also ``t >= x[K-1]``, the first
         ``t < x[0]``: extrapolation by the end pieces), evaluated by Horner's scheme in the order of
-        :func:`afhsm._design._cubic`, so both give the same bits.
+        :func:`afhsm.engine._design._cubic`, so both give the same bits.
 
         Parameters
         ----------

@@ -1,8 +1,8 @@
 """Gain design: every designed number of the controllers, from their stability conditions.
 
-The control laws and their parameter layout are :mod:`afhsm.controllers`; the
+The control laws and their parameter layout are :mod:`afhsm.physics.controllers`; the
 compiled a priori pass over the corners of the uncertainty box is
-:mod:`afhsm._design`, which inlines the control law.  The rules that turn that pass
+:mod:`afhsm.engine._design`, which inlines the control law.  The rules that turn that pass
 into gains live here, above both, so that the imports run one way
 (controllers <- _design <- design).
 
@@ -18,7 +18,7 @@ into gains live here, above both, so that the imports run one way
 * :func:`design_integral_gain`: the integral gain of "sm_int" (its gamma is AFHSM's,
   set by ``Setup.build``).
 
-The reasoning behind each rule is in the docstring of :mod:`afhsm.controllers`.
+The reasoning behind each rule is in the docstring of :mod:`afhsm.physics.controllers`.
 """
 
 from __future__ import annotations
@@ -29,11 +29,12 @@ import math
 
 import numpy as np
 
-from . import _design, _libm, detmath
+from ..numerics import _libm, detmath
+from ..physics.controllers import ControllerSpec
+from ..physics.fuzzy import fuzzy_basis
+from ..physics.model import WHEEL_SPEED_MODES, RobotParams
+from . import _design
 from ._design import _bounds_along  # compiled single pass over samples and corners
-from .controllers import ControllerSpec
-from .fuzzy import fuzzy_basis
-from .model import WHEEL_SPEED_MODES, RobotParams
 
 __all__ = [
     "LAMBDA_O_FORMULAS",
@@ -101,7 +102,7 @@ def design_switching_gains(
        (e = 0, gamma = 0, Lambda = 0), from the plant (Eq 30);
     2. the bounds: SM ``sup_t |lambda_o0|``; AFHSM (Eq 55) ``sup_t |e_d|`` with the
        best constant Lambda*, i.e. half the range of lambda_o0;
-    3. the input gain B(theta) (:func:`afhsm.controllers.input_gain`): the switching term itself
+    3. the input gain B(theta) (:func:`afhsm.physics.controllers.input_gain`): the switching term itself
        reaches the plant as B gamma sign(S2), so lambda_o contains (B - I) gamma
        sign(S2) and the sliding condition is ``(B gamma)_i > bound_i`` in the worst
        case (:func:`_gain_for_bound`).
@@ -437,11 +438,11 @@ def design_integral_gain(eta: float, centres) -> np.ndarray:
     """Integral gain k_I of "sm_int" (SM + integral action): ``k_I = eta |psi(0)|^2`` on each axis, 1/s.
 
     Construction: SM plus AFHSM's estimator with the fuzzy basis replaced by the
-    constant ``psi0 = psi(S1 = 0, S2 = 0)`` (:func:`afhsm.fuzzy.fuzzy_basis`).  Then
+    constant ``psi0 = psi(S1 = 0, S2 = 0)`` (:func:`afhsm.physics.fuzzy.fuzzy_basis`).  Then
     ``lambda_hat_i = psi0 . Lambda_i`` and ``Lambda_i_dot = eta psi0 S2_i`` give
     ``lambda_hat_i = eta |psi0|^2 int S2_i dt``: a plain integral of S2.  Why this and
     not a PI sliding surface: the basis is a softmax of the scalar ``z = c . e``
-    (:func:`afhsm.fuzzy._basis`), and the millimetre errors of these runs keep ``z``
+    (:func:`afhsm.physics.fuzzy._basis`), and the millimetre errors of these runs keep ``z``
     near 0 (``control.membership_scaling: none``), so AFHSM's estimator is close to
     this integral; "sm_int" asks what AFHSM adds over that, with everything else equal
     (the same eta, centres, update sign and rate, and the same switching-gain rule:

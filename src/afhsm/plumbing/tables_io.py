@@ -14,7 +14,7 @@ no row has (``expect``).  :func:`refuse_duplicates` and :func:`refuse_missing` a
 same checks for rows that come from elsewhere (JSON files).
 
 Every error is an :class:`InputFileError`, a ``ValueError`` that the command lines
-(:mod:`afhsm._cli`) turn into exit 2, bad input.
+(:mod:`afhsm.plumbing._cli`) turn into exit 2, bad input.
 """
 
 from __future__ import annotations

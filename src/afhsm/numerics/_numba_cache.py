@@ -6,7 +6,7 @@ functions of ``controllers.py``, ``model.py``, ``fuzzy.py`` and ``metrics.py``: 
 edit there would leave a stale compiled kernel that silently runs the old code.  So
 the cache lives in a folder named after the code hash of the import closure of every
 module that defines a cached function (:data:`CACHED_MODULES`, closure by
-:class:`afhsm.codehash.CodeTree`); an edit to any of them gives a fresh folder and a
+:class:`afhsm.plumbing.codehash.CodeTree`); an edit to any of them gives a fresh folder and a
 fresh compile (once).  Editing a study or a renderer does not.
 
 The folder is the project's whatever the environment says: a user's
@@ -21,7 +21,7 @@ for the host CPU by its resolved LLVM name (:func:`host_cpu`, ``llvmlite``'s
 ``get_host_cpu_name()``: ``znver3``, ``skylake-avx512``, ...; ``NUMBA_CPU_NAME=host``
 itself crashed LLVM on this machine) with no extra features and fast-math off
 (``NUMBA_CPU_NAME`` and ``NUMBA_CPU_FEATURES`` are overwritten).  Every compiled
-function is built from IEEE ``+ - * /`` and ``sqrt`` (:mod:`afhsm.detmath` for the
+function is built from IEEE ``+ - * /`` and ``sqrt`` (:mod:`afhsm.numerics.detmath` for the
 elementary functions, no libm call) and LLVM contracts nothing into an FMA without
 fast-math, so the target changes speed, not bits: ``tests/test_cpu_invariance.py``
 runs the paper's runs under ``generic`` (LLVM's baseline, SSE2 on x86-64) and under
@@ -51,7 +51,7 @@ bytes read anyway instead of a second read and unpickling of the whole folder at
 every import; an unpickling check alone would pass a garbled payload.
 
 The target is refused when numba is told not to compile (``NUMBA_DISABLE_JIT=1``):
-the kernel uses a numba intrinsic (:mod:`afhsm._borrow`) that has no pure-Python
+the kernel uses a numba intrinsic (:mod:`afhsm.numerics._borrow`) that has no pure-Python
 form, and a run in pure Python would take hours.
 
 This module runs :func:`configure` when imported, before any module that defines a
@@ -71,8 +71,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from . import envvars
-from .codehash import CodeTree
+from ..plumbing import envvars
+from ..plumbing.codehash import CodeTree
 
 __all__ = [
     "CACHED_MODULES",
@@ -97,9 +97,18 @@ TARGET_CPU = "generic"
 TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
 #: the modules of the package that define ``@njit(cache=CACHE)`` / ``@vectorize(cache=CACHE)``
 #: functions (a test keeps this list complete); their import closure keys the cache
-CACHED_MODULES = ("_kernel", "_design", "_borrow", "detmath", "model", "fuzzy", "metrics", "controllers")
+CACHED_MODULES = (
+    "engine._kernel",
+    "engine._design",
+    "numerics._borrow",
+    "numerics.detmath",
+    "physics.model",
+    "physics.fuzzy",
+    "physics.metrics",
+    "physics.controllers",
+)
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]  # src/afhsm: this module lives in afhsm/numerics
 _KEYED = re.compile(r"numba-[0-9a-f]{16}")
 
 
@@ -157,7 +166,7 @@ def host_cpu() -> str:
 def target() -> str:
     """The CPU name numba compiles for: :data:`TARGET_ENV` if set, else the host's (:func:`host_cpu`).
 
-    A value LLVM does not know raises :class:`afhsm.envvars.EnvVarError` (LLVM would
+    A value LLVM does not know raises :class:`afhsm.plumbing.envvars.EnvVarError` (LLVM would
     print a warning and abort the process at the first compile).
 
     Returns
@@ -325,7 +334,7 @@ def configure(package: Path = PACKAGE) -> str | None:
     (:func:`cache_dir`), checked and recovered when corrupt (:func:`install_recovery`).
     Returns the folder, or None when it cannot be written (then no function may be
     cached: :data:`CACHE` is False).  A bad :data:`TARGET_ENV` or ``NUMBA_DISABLE_JIT``
-    raises :class:`afhsm.envvars.EnvVarError`."""
+    raises :class:`afhsm.plumbing.envvars.EnvVarError`."""
     cpu = target()
     os.environ["NUMBA_CPU_NAME"], os.environ["NUMBA_CPU_FEATURES"] = cpu, ""
     numba = sys.modules.get("numba")
@@ -348,7 +357,7 @@ def _configure_at_import() -> str | None:
     try:
         return configure()
     except envvars.EnvVarError as exc:
-        from ._cli import refuse_at_import
+        from ..plumbing._cli import refuse_at_import
 
         refuse_at_import(exc)
         raise  # pragma: no cover - refuse_at_import raises

@@ -10,10 +10,10 @@ kernels are chosen by CPU model too.
 
 This module keeps its historical names for the callers (figures, captions, the
 errata study): ``sin``, ``cos``, ``log10``, ``arctan2`` and ``hypot`` are the array
-forms of :mod:`afhsm.detmath` (built from IEEE ``+ - * /`` and ``sqrt`` only, within
+forms of :mod:`afhsm.numerics.detmath` (built from IEEE ``+ - * /`` and ``sqrt`` only, within
 1 ulp of the correctly rounded result; NumPy ufuncs, broadcasting as NumPy's do), and
 :func:`solve3` solves small systems in a fixed order of operations.  New code should
-call :mod:`afhsm.detmath` directly.
+call :mod:`afhsm.numerics.detmath` directly.
 """
 
 from __future__ import annotations
