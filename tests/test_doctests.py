@@ -18,6 +18,10 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 WITH_EXAMPLES = (
     "afhsm.simulate",
     "afhsm.metrics",
+    "afhsm.model",
+    "afhsm.controllers",
+    "afhsm.trajectory",
+    "afhsm.fuzzy",
     "paper_check.verdicts",
     "afhsm.study.workload",
 )

@@ -217,6 +217,33 @@ class ControllerSpec:
     input_scale : array_like, shape (6,)
         AFHSM only: the memberships see ``e_j / s_j`` (m, m, rad, m/s, m/s, rad/s);
         all ones (default) = the paper's Eqs (57)-(64).  See :mod:`afhsm.fuzzy`.
+
+    Raises
+    ------
+    ValueError
+        An unknown name, surface, adaptation or wheel-speed form, or a value out of
+        range (negative gains, a non-positive torque limit, "sm_tanh" without a layer).
+    TypeError
+        ``freeze_on_saturation`` is not a bool.
+
+    See Also
+    --------
+    afhsm.simulate.Setup.build : builds the spec of a run, its gains designed.
+    as_array : the vector the compiled loop reads.
+
+    Examples
+    --------
+    The defaults of what the configuration also sets are the schema's:
+
+    >>> spec = ControllerSpec("afhsm", gamma=(1.0, 1.0, 2.0))
+    >>> spec.gamma, spec.eta, spec.sigma, spec.tau_wheel_max
+    ((1.0, 1.0, 2.0), 2.0, 0.1, 1.0)
+    >>> spec.as_array().shape
+    (39,)
+    >>> ControllerSpec("sm_tanh")
+    Traceback (most recent call last):
+    ...
+    ValueError: sm_tanh needs boundary_layer > 0 on every axis, got 0.0
     """
 
     # the defaults of what the configuration also sets are the schema's (config/schema.yaml)
@@ -466,6 +493,35 @@ def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) ->
     ``B = I_plant^-1 T_plant^T T_nom (T_nom^T T_nom)^-1 I_nom / (1 + sigma)`` and
     ``T_plant^T T_nom (T_nom^T T_nom)^-1 = diag(1, 1, h_plant / h_nom)`` for every theta.
     Shape (n, 3, 3) for theta of shape (n,).
+
+    Parameters
+    ----------
+    nominal, plant : RobotParams
+        The controller's model and the plant it drives.
+    theta : float or array_like, shape (n,)
+        Headings, rad.
+    sigma : float
+        Range parameter of Eq (29), >= 0.
+
+    Returns
+    -------
+    ndarray, shape (n, 3, 3)
+        B at each heading (dimensionless); the identity / (1 + sigma) when plant = nominal.
+
+    See Also
+    --------
+    afhsm.design.design_switching_gains : the a priori gains, whose sliding condition reads ``B gamma``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afhsm.config import default_robot
+    >>> p = default_robot()
+    >>> bool(np.allclose(input_gain(p, p, 0.0, 0.0)[0], np.eye(3)))
+    True
+    >>> B = input_gain(p, p.perturbed({"m2": 1.6}), [0.0, 1.0], 0.1)
+    >>> B.shape, B[0].diagonal().round(4)
+    ((2, 3, 3), array([0.6802, 0.6802, 0.9067]))
     """
     qp, qn = _derived(plant.as_array()), _derived(nominal.as_array())
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))

@@ -87,6 +87,36 @@ def fuzzy_basis(S1, S2, centres, input_scale=None) -> np.ndarray:
         Input scales s_j (units of the inputs, > 0): the memberships see e_j / s_j
         (``control.membership_scaling: error_scale``).  None = all ones, the
         paper's memberships.
+
+    Returns
+    -------
+    ndarray, shape (7,)
+        psi_l, l = 1..7 (dimensionless, >= 0, summing to 1), rule l centred at
+        ``RULE_OFFSETS[l] * c``.
+
+    Raises
+    ------
+    ValueError
+        A non-finite input or a non-positive ``input_scale``.
+
+    See Also
+    --------
+    psi_d : the block-diagonal matrix of Eq (65) built from it.
+    afhsm.controllers.ControllerSpec : ``centres`` and ``input_scale`` of a run.
+
+    Examples
+    --------
+    At zero error the middle rule (k = 0) fires most, symmetrically; an error far outside
+    the centres' range leaves one rule, and the basis stays finite:
+
+    >>> import afhsm
+    >>> c = afhsm.default_config()["control"]["fuzzy_centres"]
+    >>> c
+    [0.1, 0.1, 0.1, 0.2, 0.2, 0.2]
+    >>> fuzzy_basis([0, 0, 0], [0, 0, 0], c).round(4)
+    array([0.0598, 0.1265, 0.1984, 0.2305, 0.1984, 0.1265, 0.0598])
+    >>> fuzzy_basis([1e3, 0, 0], [0, 0, 0], c).round(4)
+    array([1., 0., 0., 0., 0., 0., 0.])
     """
     S1 = np.asarray(S1, dtype=np.float64).reshape(3)
     S2 = np.asarray(S2, dtype=np.float64).reshape(3)
@@ -103,7 +133,32 @@ def fuzzy_basis(S1, S2, centres, input_scale=None) -> np.ndarray:
 
 
 def psi_d(S1, S2, centres, input_scale=None) -> np.ndarray:
-    """Parameter matrix psi_d(S1, S2) of Eq (65), shape (3, 21)."""
+    """Parameter matrix psi_d(S1, S2) of Eq (65), shape (3, 21).
+
+    Parameters
+    ----------
+    S1, S2, centres, input_scale
+        As :func:`fuzzy_basis`.
+
+    Returns
+    -------
+    ndarray, shape (3, 21)
+        ``blockdiag(psi^T, psi^T, psi^T)``, so ``lambda_hat = psi_d @ Lambda.ravel()``
+        for the (3, 7) adaptive parameters Lambda (Eq 32).
+
+    Raises
+    ------
+    ValueError
+        As :func:`fuzzy_basis`.
+
+    Examples
+    --------
+    >>> import afhsm
+    >>> c = afhsm.default_config()["control"]["fuzzy_centres"]
+    >>> P = psi_d([0.1, 0, 0], [0.2, 0, 0], c)
+    >>> P.shape, P[1, 7:14].round(4).tolist() == fuzzy_basis([0.1, 0, 0], [0.2, 0, 0], c).round(4).tolist()
+    ((3, 21), True)
+    """
     psi = fuzzy_basis(S1, S2, centres, input_scale)
     out = np.zeros((3, 3 * N_RULES))
     for i in range(3):

@@ -215,6 +215,24 @@ class RobotParams:
     ValueError
         If a value is not finite, a length/mass/inertia is not positive
         (``l`` may be zero), or ``psi`` makes T(w) rank-deficient.
+
+    See Also
+    --------
+    afhsm.config.default_robot : Table 2 from the default configuration.
+    forward_dynamics : the equation of motion with these parameters.
+
+    Examples
+    --------
+    >>> from afhsm.config import default_robot
+    >>> p = default_robot()
+    >>> p
+    RobotParams(r=0.05, l=0.02, d=0.25, m1=0.35, m2=3.1, I1=0.000625, I2=0.032, psi=0.0)
+    >>> p.as_array().shape, round(p.perturbed({"m2": 1.6}).m2, 6)
+    ((8,), 4.96)
+    >>> RobotParams(**{**p.to_dict(), "psi": 0.7853981633974483})
+    Traceback (most recent call last):
+    ...
+    ValueError: RobotParams.psi=0.7853981633974483 rad (45 deg) makes T(w) rank-deficient: ...
     """
 
     r: float
@@ -254,7 +272,35 @@ class RobotParams:
         return np.array([getattr(self, n) for n in PARAM_NAMES], dtype=np.float64)
 
     def perturbed(self, factors: dict[str, float]) -> RobotParams:
-        """Copy with ``p -> p * factors[p]`` for the named uncertain parameters."""
+        """Copy with ``p -> p * factors[p]`` for the named uncertain parameters.
+
+        Parameters
+        ----------
+        factors : dict of str to float
+            Multipliers (dimensionless) keyed by names of :data:`UNCERTAIN_PARAMS`
+            (``"d"``, ``"m2"``, ``"I2"``); a parameter not named keeps its value.
+
+        Returns
+        -------
+        RobotParams
+            The perturbed plant (validated like any other).
+
+        Raises
+        ------
+        ValueError
+            A name outside :data:`UNCERTAIN_PARAMS`, or a product the constructor rejects.
+
+        Examples
+        --------
+        >>> from afhsm.config import default_robot
+        >>> p = default_robot().perturbed({"d": 1.6, "I2": 0.4})
+        >>> round(p.d, 6), round(p.I2, 6), p.m2
+        (0.4, 0.0128, 3.1)
+        >>> default_robot().perturbed({"r": 2.0})
+        Traceback (most recent call last):
+        ...
+        ValueError: perturbed(): unknown uncertain parameter(s) ['r']
+        """
         unknown = set(factors) - set(UNCERTAIN_PARAMS)
         if unknown:
             raise ValueError(f"perturbed(): unknown uncertain parameter(s) {sorted(unknown)}")
@@ -262,7 +308,14 @@ class RobotParams:
 
     @classmethod
     def from_config(cls, robot: dict) -> RobotParams:
-        """From the ``robot`` section of the config (``psi_deg`` in degrees)."""
+        """From the ``robot`` section of the config (``psi_deg`` in degrees).
+
+        Examples
+        --------
+        >>> import afhsm
+        >>> RobotParams.from_config(afhsm.default_config()["robot"]).r
+        0.05
+        """
         vals = {k: robot[k] for k in ("r", "l", "d", "m1", "m2", "I1", "I2")}
         vals["psi"] = math.radians(float(robot["psi_deg"]))
         return cls(**vals)
@@ -288,7 +341,38 @@ def _finite(name, value):
 # Public NumPy API
 # ----------------------------------------------------------------------------
 def inertia_matrix(params: RobotParams, theta: float) -> np.ndarray:
-    """Inertia matrix I(w), Eq (3), shape (3, 3), SI units (kg, kg m, kg m^2)."""
+    """Inertia matrix I(w), Eq (3), shape (3, 3), SI units (kg, kg m, kg m^2).
+
+    Parameters
+    ----------
+    params : RobotParams
+    theta : float
+        Heading theta_w, rad.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``[[M, 0, a], [0, M, b], [a, b, J]]``: M in kg, a and b in kg m, J in kg m^2.
+
+    Raises
+    ------
+    TypeError
+        ``params`` is not a :class:`RobotParams`.
+    ValueError
+        ``theta`` is not finite.
+
+    See Also
+    --------
+    coriolis_matrix, input_matrix, forward_dynamics
+
+    Examples
+    --------
+    >>> from afhsm.config import default_robot
+    >>> inertia_matrix(default_robot(), 0.0).round(4)
+    array([[ 5.5   ,  0.    ,  0.062 ],
+           [ 0.    ,  5.5   , -0.062 ],
+           [ 0.062 , -0.062 ,  0.1845]])
+    """
     q = _derived(_p(params))
     th = float(_finite("theta", theta))
     a, b = _inertia_offdiag(q, *detmath.sincos(th))
@@ -297,7 +381,39 @@ def inertia_matrix(params: RobotParams, theta: float) -> np.ndarray:
 
 
 def coriolis_matrix(params: RobotParams, theta: float, theta_dot: float) -> np.ndarray:
-    """Coriolis and centripetal matrix C(w, w_dot), Eq (4), shape (3, 3)."""
+    """Coriolis and centripetal matrix C(w, w_dot), Eq (4), shape (3, 3).
+
+    Parameters
+    ----------
+    params : RobotParams
+    theta : float
+        Heading, rad.
+    theta_dot : float
+        Heading rate, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Only the third column is non-zero (kg m/s): ``C w_dot`` is the centripetal force
+        of the offset platform mass, N.
+
+    Raises
+    ------
+    ValueError
+        ``theta`` or ``theta_dot`` is not finite.
+
+    See Also
+    --------
+    inertia_matrix, forward_dynamics
+
+    Examples
+    --------
+    >>> from afhsm.config import default_robot
+    >>> coriolis_matrix(default_robot(), 0.0, 1.0).round(4)
+    array([[0.   , 0.   , 0.062],
+           [0.   , 0.   , 0.062],
+           [0.   , 0.   , 0.   ]])
+    """
     theta = float(_finite("theta", theta))
     theta_dot = float(_finite("theta_dot", theta_dot))
     s, c = detmath.sincos(theta)
@@ -308,7 +424,40 @@ def coriolis_matrix(params: RobotParams, theta: float, theta_dot: float) -> np.n
 
 
 def input_matrix(params: RobotParams, theta: float) -> np.ndarray:
-    """Input transformation matrix T(w), Eq (5), shape (4, 3)."""
+    """Input transformation matrix T(w), Eq (5), shape (4, 3).
+
+    Parameters
+    ----------
+    params : RobotParams
+    theta : float
+        Heading, rad.
+
+    Returns
+    -------
+    ndarray, shape (4, 3)
+        Dimensionless in its first two columns, m in the third (``-h``,
+        ``h = sqrt(2) d sin(pi/4 - psi)``); ``T^T T = diag(4, 4, 4 h^2)``.
+
+    Raises
+    ------
+    TypeError
+        ``params`` is not a :class:`RobotParams`.
+    ValueError
+        ``theta`` is not finite.
+
+    See Also
+    --------
+    wheel_speeds : Eq (7), ``T(w) w_dot / r``.
+
+    Examples
+    --------
+    >>> from afhsm.config import default_robot
+    >>> input_matrix(default_robot(), 0.0)
+    array([[-1.  , -1.  , -0.25],
+           [-1.  ,  1.  , -0.25],
+           [ 1.  ,  1.  , -0.25],
+           [ 1.  , -1.  , -0.25]])
+    """
     q = _derived(_p(params))
     th = float(_finite("theta", theta))
     T = np.empty((4, 3))
@@ -321,6 +470,37 @@ def wheel_speeds(params: RobotParams, w, w_dot, mode: str = "velocity") -> np.nd
 
     ``mode="velocity"`` (derived) uses ``T(w) w_dot / r``; ``"eq7_printed"``
     multiplies the positions ``w`` as Eq (7) is printed.
+
+    Parameters
+    ----------
+    params : RobotParams
+    w : array_like, shape (3,)
+        Pose (m, m, rad).
+    w_dot : array_like, shape (3,)
+        Velocity (m/s, m/s, rad/s); not read with ``mode="eq7_printed"``.
+    mode : {"velocity", "eq7_printed"}
+
+    Returns
+    -------
+    ndarray, shape (4,)
+        Wheel speeds, rad/s.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``mode``, or a non-finite ``w`` / ``w_dot``.
+
+    See Also
+    --------
+    input_matrix
+
+    Examples
+    --------
+    1 m/s along x at heading 0 turns the wheels at 20 rad/s (r = 0.05 m):
+
+    >>> from afhsm.config import default_robot
+    >>> wheel_speeds(default_robot(), [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+    array([-20., -20.,  20.,  20.])
     """
     if mode not in WHEEL_SPEED_MODES:
         raise ValueError(f"wheel_speed mode={mode!r}; expected one of {sorted(WHEEL_SPEED_MODES)}")
@@ -356,6 +536,36 @@ def forward_dynamics(
         ``sgn`` of Eq (6) is ``zeta_dot / sqrt(zeta_dot^2 + smoothing_speed^2)``;
         0 = exact sign.
     wheel_speed : {"velocity", "eq7_printed"}
+        Wheel speeds in the friction term: from ``w_dot`` (derived) or, as Eq (7) is
+        printed, from ``w`` (:func:`wheel_speeds`).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        w_ddot, m/s^2, m/s^2, rad/s^2.
+
+    Raises
+    ------
+    TypeError
+        ``params`` is not a :class:`RobotParams`.
+    ValueError
+        An unknown ``wheel_speed`` or a non-finite input.
+
+    See Also
+    --------
+    inertia_matrix, coriolis_matrix, input_matrix : the terms of Eq (1).
+    afhsm.simulate : the closed loop, which integrates this by RK4.
+
+    Examples
+    --------
+    Equal torques on the four wheels turn the robot (the platform's offset ``l`` couples a little
+    into x and y); a pattern in the null space of T^T moves nothing:
+
+    >>> from afhsm.config import default_robot
+    >>> forward_dynamics(default_robot(), [0, 0, 0], [0, 0, 0], [1.0, 1.0, 1.0, 1.0]).round(4)
+    array([   1.2314,   -1.2314, -109.2406])
+    >>> forward_dynamics(default_robot(), [0, 0, 0], [0, 0, 0], [0.5, -0.5, 0.5, -0.5])
+    array([0., 0., 0.])
     """
     if wheel_speed not in WHEEL_SPEED_MODES:
         raise ValueError(f"wheel_speed={wheel_speed!r}; expected one of {sorted(WHEEL_SPEED_MODES)}")

@@ -190,7 +190,33 @@ def _config_arguments(cfg: dict, scenario: str) -> dict:
 
 def run_seconds(cfg: dict, scenario: str) -> float:
     """Length of one run of ``scenario``: ``DesiredTrajectory.from_config(cfg, scenario).t_final``
-    (the time to the last waypoint plus the hold) by the same rule, without building the splines."""
+    (the time to the last waypoint plus the hold) by the same rule, without building the splines.
+
+    Parameters
+    ----------
+    cfg : dict
+        A configuration with ``scenarios`` and ``trajectory`` sections.
+    scenario : str
+        A key of ``cfg['scenarios']``.
+
+    Returns
+    -------
+    float
+        Seconds of simulated time.
+
+    Raises
+    ------
+    ValueError
+        An unknown scenario, repeated waypoints or a non-positive duration.
+
+    Examples
+    --------
+    The paper's triangle: 141.4 m at 1 m/s, then the 10 s hold:
+
+    >>> import afhsm
+    >>> round(run_seconds(afhsm.default_config(), "triangle"), 4)
+    151.4214
+    """
     kw = _config_arguments(cfg, scenario)
     _, T = _arc_and_duration(np.array(kw["waypoints"], dtype=np.float64), kw["speed"], kw["duration"])
     return float(T) + kw["hold_s"]
@@ -224,6 +250,33 @@ class DesiredTrajectory:
         Hold at the last waypoint, s.
     t_final : float
         End of the run, ``duration + hold_s``, s.
+    length : float
+        Chord length of the waypoint polygon, m.
+
+    Raises
+    ------
+    ValueError
+        Waypoints not of shape (K, 2) with K >= 2, a non-finite or repeated waypoint, or
+        ``speed``, ``duration``, ``hold_s`` or ``heading`` out of range.
+
+    See Also
+    --------
+    from_config : from a scenario of the configuration.
+    afhsm.simulate.Setup : samples it at the control instants.
+
+    Examples
+    --------
+    An L-shaped path reached in 12 s, then held for 2 s:
+
+    >>> tr = DesiredTrajectory([[0, 0], [4, 0], [4, 4]], duration=12.0, hold_s=2.0)
+    >>> tr.knots.tolist(), tr.duration, tr.t_final, tr.length
+    ([0.0, 6.0, 12.0], 12.0, 14.0, 8.0)
+    >>> tr([0.0, 6.0, 13.0]).round(4)
+    array([[0.    , 0.    , 0.    ],
+           [4.    , 0.    , 0.7854],
+           [4.    , 4.    , 1.5708]])
+    >>> tr.sample([0.0, 6.0]).shape
+    (2, 9)
     """
 
     def __init__(self, waypoints, speed=1.0, heading="tangent", heading_deg=0.0, duration=None, hold_s=0.0):
@@ -269,7 +322,20 @@ class DesiredTrajectory:
 
     @classmethod
     def from_config(cls, cfg: dict, scenario: str) -> DesiredTrajectory:
-        """Build the trajectory of ``cfg['scenarios'][scenario]``."""
+        """Build the trajectory of ``cfg['scenarios'][scenario]`` (with ``cfg['trajectory']``).
+
+        Raises
+        ------
+        ValueError
+            An unknown scenario, or arguments the constructor rejects.
+
+        Examples
+        --------
+        >>> import afhsm
+        >>> tr = DesiredTrajectory.from_config(afhsm.default_config(), "triangle")
+        >>> round(tr.duration, 4), round(tr.t_final, 4), tr.knots.shape
+        (141.4214, 151.4214, (11,))
+        """
         return cls(**_config_arguments(cfg, scenario))
 
     def __call__(self, t, nu: int = 0) -> np.ndarray:
