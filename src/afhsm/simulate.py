@@ -504,14 +504,46 @@ def record_stride(record, default: int) -> int:
 
 @dataclass
 class SimulationResult:
-    """Time series and metrics of one closed-loop run.
+    """Time series and metrics of one closed-loop run (what :func:`simulate` returns).
 
     Arrays (n = recorded samples): ``t (n,)`` s; ``w, w_dot, w_d, w_d_dot (n, 3)``;
     ``tau (n, 3)`` generalised force applied (N, N, N m); ``tau_wheel (n, 4)`` N m;
+    ``zeta_dot (n, 4)`` wheel speeds, rad/s;
     ``S1, S2, lambda_hat, lambda_o, tau_w, delta_tau (n, 3)``; ``psi (n, 7)``;
     ``Lambda (n, 3, 7)``; ``saturated (n,)``; ``sta_v (n, 3)`` the super-twisting
     integrator v ("sta"), the integral of S2 ("sm_int"; zeros otherwise); ``V (n,)`` of Eq (46) and ``e_d (n, 3)``
     (Eq 40) with Lambda* of Eq (38) over constant-output parameters (see :func:`add_lyapunov`).
+
+    Attributes
+    ----------
+    setup : Setup
+        The run's setup (configuration, plant, gains).
+    metrics : dict
+        Every name of :data:`afhsm.metrics.METRIC_NAMES` (units there), ``status`` (0 = ran
+        to the end) and ``t_stop`` (s).
+    series : dict of str to ndarray
+        The arrays above, each also an attribute (``result.tau``), plus ``Lambda_final``
+        (3, 7) and, with a record, ``Lambda_star`` (3, 7).
+    scenario, controller : str
+        ``setup.scenario`` and ``setup.controller``.
+
+    See Also
+    --------
+    simulate : makes it.
+    BatchResult : the metrics of many plants, without series.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> r = afhsm.simulate("short", "afhsm", cfg)
+    >>> r.scenario, r.controller, r.t[:3].tolist(), r.psi.shape, r.V.shape, r.saturated.dtype
+    ('short', 'afhsm', [0.0, 0.01, 0.02], (2200, 7), (2200,), dtype('bool'))
+    >>> m = r.meta()
+    >>> m["dt"], m["t_final"], [round(g, 4) for g in m["gamma"]]
+    (0.001, 22.0, [0.2965, 0.3808, 1.6584])
     """
 
     setup: Setup
@@ -533,6 +565,11 @@ class SimulationResult:
         return self.setup.controller
 
     def meta(self) -> dict:
+        """The run's settings as JSON-ready values: scenario, controller, ``dt`` (s), the
+        trajectory's ``duration``, ``hold_s`` and ``t_final`` (s), the controller's gains and
+        options, ``plant`` and ``nominal`` (Table 2 names, SI units), the a priori bounds
+        ``lambda_o_sup`` and ``e_d_sup`` (m/s^2, m/s^2, rad/s^2) and ``config_hash``; a
+        baseline's own settings too."""
         s = self.setup
         return {
             "scenario": s.scenario,
@@ -715,7 +752,35 @@ def _batch_realism(real: np.ndarray, B: int) -> np.ndarray:
 
 @dataclass
 class BatchResult:
-    """Metrics of a batch of robots: ``metrics[name]`` has shape (B,)."""
+    """Metrics of a batch of robots: ``metrics[name]`` has shape (B,).
+
+    Attributes
+    ----------
+    setup : Setup
+        The batch's setup (its ``plant`` is unused: each robot has its own).
+    metrics : dict of str to ndarray, shape (B,)
+        Every name of :data:`afhsm.metrics.METRIC_NAMES` (units there).
+    status : ndarray of int, shape (B,)
+        0 = ran to the end; else the kernel's ``NONFINITE`` or ``ERROR_BOUND``.
+    t_stop : ndarray, shape (B,)
+        Simulated time at which each robot stopped, s.
+    plants : ndarray, shape (B, 8)
+        Each robot's parameter vector ``[r, l, d, m1, m2, I1, I2, psi]`` (SI units, rad).
+
+    See Also
+    --------
+    simulate_batch : makes it.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> b = afhsm.simulate_batch("short", "sm", [[1, 1, 1], [1.6, 1.6, 1.6]], cfg)
+    >>> b.setup.controller, b.metrics["rmse_x"].shape, b.plants[:, 2].tolist()
+    ('sm', (2,), [0.25, 0.4])
+    """
 
     setup: Setup
     metrics: dict
