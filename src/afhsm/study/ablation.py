@@ -39,7 +39,7 @@ def equal_gain_rows(cfg) -> list[dict]:
     -------
     list of dict
         ``scenario``, ``controller``, ``gamma_from`` ("sm" or "afhsm": whose a priori
-        gamma was used), ``gamma`` (three numbers, N, N, N m) and the metrics of
+        gamma was used), ``gamma`` (three numbers, m/s^2, m/s^2, rad/s^2, as text) and the metrics of
         ``COLUMNS`` (units of :mod:`afhsm.metrics`); the rows of ``equal_gain.csv``.
 
     Raises
@@ -51,7 +51,18 @@ def equal_gain_rows(cfg) -> list[dict]:
     --------
     equal_gain_ratios, paper_check.evaluate : which attributes verdicts with these rows.
 
-    Examples: see tests/test_resolution.py (a full run per scenario and controller).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold) instead of the paper's two:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> rows = equal_gain_rows(cfg)
+    >>> [(r["controller"], r["gamma_from"], r["gamma"], round(r["rmse_x"], 4)) for r in rows]
+    [('sm', 'sm', '0.4979 0.698 3.53', 0.0537), ('sm', 'afhsm', '0.2965 0.3808 1.658', 0.0558),
+     ('afhsm', 'sm', '0.4979 0.698 3.53', 0.0536), ('afhsm', 'afhsm', '0.2965 0.3808 1.658', 0.0553)]
     """
     rows = []
     for sc in cfg["scenarios"]:

@@ -55,7 +55,24 @@ def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
     --------
     slopes : the log-log slope of each metric against dt.
 
-    Examples: see tests/test_control_rate.py (full runs at every rate).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold) instead of the paper's two, at three rates:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> cfg["verdicts"]["control_rates_hz"] = [500, 1000, 2000]
+    >>> rows = rate_rows(cfg)
+    >>> [(r["controller"], r["rate_hz"], r["dt"]) for r in rows][:3]
+    [('sm', 500.0, 0.002), ('afhsm', 500.0, 0.002), ('sm', 1000.0, 0.001)]
+
+    The total variation of a sign() law grows as 1/dt (slope -1 against dt):
+
+    >>> s = slopes(rows)
+    >>> round(s[("short", "sm", "tv_x")], 2), round(s[("short", "afhsm", "tv_x")], 2)
+    (-1.0, -1.0)
     """
     rows = []
     gains = {sc: Setup.build(sc, "sm", cfg).gains for sc in cfg["scenarios"]}

@@ -216,8 +216,21 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     --------
     afhsm.simulate : runs each variant.
 
-    Examples: none (a full run of each printed variant); the variants are tested in
-    tests/test_closed_loop.py.
+    Examples
+    --------
+    On one 12 s L-shaped scenario (then the 10 s hold) instead of the paper's convex path; the
+    printed surface of Eq (26) diverges:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> ev = evidence(cfg, "short")
+    >>> [e["id"] for e in ev]
+    ['eq26_surface', 'eq45_eq53_sign', 'eq31_factor', 'eq7_positions', 'psi_degenerate']
+    >>> surface = ev[0]["evidence"]
+    >>> surface["derived"]["short"]["status"], surface["printed"]["short"]["status"], surface["printed"]["short"]["t_stop_s"]
+    ('finished', 'diverged', 6.19)
     """
     cfg = resolve_config(cfg)
     derived = _variant(cfg)

@@ -310,7 +310,19 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
     --------
     eq55_fail_intervals, activation_spread, lambda_star_fraction : the diagnostics.
 
-    Examples: see tests/test_estimator.py (full-rate runs of every scenario).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold) instead of the paper's two:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> d = run_diagnostics(cfg)
+    >>> {k: len(v) for k, v in d.items()}
+    {'estimator': 6, 'runs': 3, 'rules': 14, 'eq55': 9, 'intervals': 5}
+    >>> [(r["controller"], r["variant"], r["status"], round(r["rmse_x"], 4)) for r in d["runs"]]
+    [('sm', 'none', 0, 0.0537), ('afhsm', 'none', 0, 0.0553), ('afhsm', 'error_scale', 0, 0.0543)]
     """
     from ..simulate import simulate
 

@@ -277,7 +277,7 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     -------
     list of dict
         One row per controller x setting: ``scenario``, ``controller``, ``setting``,
-        ``gamma_scale``, ``gamma_x``, ``gamma_y``, ``gamma_theta`` (N, N, N m), ``eta``,
+        ``gamma_scale``, ``gamma_x``, ``gamma_y``, ``gamma_theta`` (m/s^2, m/s^2, rad/s^2), ``eta`` (1/s^2),
         ``status`` (0 = every plant ran to the end), ``overrides`` (JSON), every
         name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined), the per-axis
         scales ``scale_x``, ``scale_y``, ``scale_theta``, ``exact`` and ``half_grid``
@@ -287,7 +287,22 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     --------
     grid, settings, plants, pareto
 
-    Examples: see tests/test_fronts.py (one run per setting and plant).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold), three log-spaced scales, AFHSM at the
+    paper's eta only, ct_lqr as the one baseline:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> cfg["fronts"].update(gamma_scales=3, adaptation_rates=[2.0], baselines=["ct_lqr"])
+    >>> rows = run_scenario(cfg, "short")
+    >>> [(r["controller"], r["setting"], r["status"]) for r in rows][:4]
+    [('sm', 's0.03', 0), ('afhsm', 's0.03_eta2', 0), ('sm', 's0.3', 0), ('afhsm', 's0.3_eta2', 0)]
+    >>> [(r["setting"], round(r["rmse_pos"], 4), round(r["energy"], 4)) for r in rows if r["controller"] == "sm"]
+    [('s0.03', 0.1654, 0.0749), ('s0.3', 0.0925, 0.0884), ('afhsm_fair', 0.0648, 0.1311),
+     ('s1', 0.0631, 0.3567), ('s3', 0.059, 2.9904)]
     """
     rows = []
     plant_list = plants(cfg)

@@ -95,7 +95,22 @@ def dominance(
     --------
     all_hold_pairs, overlap, judge_pair, afhsm.study.fronts.pareto
 
-    Examples: see tests/test_fronts.py (needs the fronts' runs).
+    Examples
+    --------
+    The fronts of one 12 s L-shaped scenario (then the 10 s hold) over three log-spaced
+    scales, judged on the shipped claims without tie limits:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> from afhsm.config import read_yaml
+    >>> from afhsm.study.fronts import run_scenario
+    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> cfg["fronts"].update(gamma_scales=3, adaptation_rates=[2.0], baselines=[])
+    >>> rows = dominance(run_scenario(cfg, "short"), read_yaml(DEFAULT_CLAIMS), None, "short")
+    >>> [(r["error_metric"], r["effort_metric"], round(r["ratio_max"], 4), r["verdict"]) for r in rows][:2]
+    [('rmse_x', 'tau_rms_x', 1.0941, 'not_reproduced'), ('rmse_x', 'tau_rms_y', 1.0941, 'not_reproduced')]
     """
     claims = {c["id"]: c for c in doc["claims"]}
     safety = float(doc["tie_rule"]["safety_factor"])

@@ -285,14 +285,25 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
     -------
     list of dict
         ``rule``, ``scenario``, ``controller``, ``defined``, ``gamma_x``, ``gamma_y``,
-        ``gamma_theta`` (N, N, N m), ``iterations`` (measuring runs) and the metrics; the rows of
+        ``gamma_theta`` (m/s^2, m/s^2, rad/s^2), ``iterations`` (measuring runs) and the metrics; the rows of
         ``gain_rules.csv``.
 
     See Also
     --------
     rule_gains : the gains of one rule; measured_bound : the measured rule's bound.
 
-    Examples: see tests/test_gain_rules.py (full runs).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold) instead of the paper's two, under two rules:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> rows = rule_rows(cfg, rules=("fair", "measured"))
+    >>> [(r["rule"], r["controller"], r["defined"], round(r["gamma_x"], 4), r["iterations"]) for r in rows]
+    [('fair', 'sm', True, 0.4979, 0), ('fair', 'afhsm', True, 0.2965, 0),
+     ('measured', 'sm', True, 0.4345, 1), ('measured', 'afhsm', True, 0.2549, 1)]
     """
     cfg = resolve_config(cfg)
     rows = []

@@ -232,10 +232,36 @@ def matched_rows(cfg, scenarios=None, controllers=CONTROLLERS, quantities=tuple(
     controllers, quantities : sequence of str
         Subsets of :data:`CONTROLLERS` and :data:`QUANTITIES`.
 
+    Returns
+    -------
+    list of dict
+        Per scenario x controller x axis: a ``fair`` row (the controller at its own fair
+        gains, not matched) and one per quantity, with ``status``, the gain ``scale`` found,
+        the bisection's ``runs``, each compared metric, AFHSM's and their ratio (columns of
+        :data:`COLUMNS`).
+
     Raises
     ------
     ValueError
         An unknown scenario, controller or quantity (named).
+
+    See Also
+    --------
+    bisect_scale : the search for the matching scale.
+
+    Examples
+    --------
+    SM matched to AFHSM's wheel energy on one 12 s L-shaped scenario (then the 10 s hold):
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> rows = matched_rows(cfg, controllers=("sm",), quantities=("energy",))
+    >>> [(r["quantity"], r["axis"], r["status"], round(r["scale"], 4), r["runs"]) for r in rows][2:4]
+    [('fair', 'theta', 'fair gains, not matched', 1.0, 1), ('energy', 'x', 'matched', 0.5531, 13)]
+    >>> round(rows[3]["ratio_rmse"], 4)
+    1.0224
     """
     cfg = resolve_config(cfg)
     scenarios = list(cfg["scenarios"]) if scenarios is None else list(scenarios)

@@ -325,7 +325,17 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     --------
     run_points : a shard of points; afhsm.study.multiverse_analysis.judge : the verdicts.
 
-    Examples: see tests/test_multiverse.py (full runs per point).
+    Examples
+    --------
+    A point whose configuration holds one 12 s L-shaped scenario (then the 10 s hold):
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> rows = run_point(cfg)
+    >>> [(r["gain_rule"], r["controller"], r["status"], r["t_stop"], round(r["rmse_x"], 4)) for r in rows]
+    [('fair', 'sm', 'ok', 22.0, 0.0537), ('fair', 'afhsm', 'ok', 22.0, 0.0553)]
     """
     from ..simulate import SimulationDiverged
     from .gain_rules import NoFixedPoint, rule_gains

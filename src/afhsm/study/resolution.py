@@ -152,7 +152,20 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
     --------
     paper_check.evaluate : reads these as the tie limits.
 
-    Examples: see tests/test_resolution.py (full runs at each refinement).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold), the fair rule only (the others given as
+    undefined) and one refinement:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> cfg["verdicts"]["resolution_refinements"] = ["substeps_double"]
+    >>> skip = {(rule, "short"): None for rule in GAMMA_FROM if rule != "fair"}
+    >>> rows = resolution_rows(cfg, skip)
+    >>> [(r["controller"], f'{r["resolution"]:.1e}') for r in rows if r["metric"] == "rmse_x"]
+    [('sm', '1.2e-10'), ('afhsm', '8.8e-11'), ('afhsm/sm', '3.4e-11')]
     """
     refinements = list(cfg["verdicts"]["resolution_refinements"])
     configs = [("base", cfg)] + [(r, refined_config(cfg, r)) for r in refinements]

@@ -106,7 +106,19 @@ def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
     --------
     draws : the plants and phases of a level; aggregate : the claims over the rows.
 
-    Examples: see tests/test_robustness.py (full runs per draw).
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold), SM and AFHSM only, the first two draws
+    of the 80 % level:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> cfg["robustness"].update(shard_size=2, baselines=[])
+    >>> rows = run_shard(cfg, 4, 0)
+    >>> [(r["controller"], r["u"], r["draw"], r["status"], round(float(r["f_d"]), 4)) for r in rows]
+    [('sm', 0.8, 0, 0, 0.8141), ('sm', 0.8, 1, 0, 1.3918), ('afhsm', 0.8, 0, 0, 0.8141), ('afhsm', 0.8, 1, 0, 1.3918)]
     """
     rb = cfg["robustness"]
     if not 0 <= level < len(rb["levels"]):

@@ -93,7 +93,31 @@ def write_summary(json_paths, csv_path) -> list[dict]:
     --------
     paper_check.evaluate : judges these rows.
 
-    Examples: see tests/test_paper_check.py.
+    Examples
+    --------
+    Two runs of one 12 s L-shaped scenario (then the 10 s hold), written as ``afhsm run --json``
+    writes them (its ``meta`` left out), then summarised:
+
+    >>> import copy, json, pathlib, tempfile, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> paths = []
+    >>> for ctl in ("sm", "afhsm"):
+    ...     m = afhsm.simulate("short", ctl, cfg, record=None).metrics
+    ...     paths.append(pathlib.Path(tmp.name, f"short_{ctl}.json"))
+    ...     _ = paths[-1].write_text(json.dumps({"scenario": "short", "controller": ctl, "metrics": m}))
+    >>> rows = write_summary(paths, pathlib.Path(tmp.name, "summary.csv"))
+    >>> [(r["controller"], round(r["rmse_x"], 4)) for r in rows]
+    [('sm', 0.0537), ('afhsm', 0.0553)]
+    >>> pathlib.Path(tmp.name, "summary.csv").read_text().splitlines()[0][:40]
+    'scenario,controller,rmse_x,rmse_y,rmse_t'
+    >>> write_summary(paths[:1] * 2, pathlib.Path(tmp.name, "twice.csv"))
+    Traceback (most recent call last):
+    ...
+    afhsm.tables_io.InputFileError: argument runs: duplicate run scenario='short', controller='sm': ...
+    >>> tmp.cleanup()
     """
     rows = read_runs(json_paths)
     atomic_write_text(csv_path, summary_csv(rows))
