@@ -134,10 +134,10 @@ def realism_array(realism: dict | None) -> np.ndarray:
 def noise_generator(seed) -> np.random.Generator:
     """The measurement-noise generator of a run: PCG64 seeded through ``SeedSequence(seed)``
     (``numpy.random.default_rng(seed)``).  A fresh one per run, so a run is reproducible
-    from its seed alone.  numba draws from it in compiled code with NumPy's ziggurat,
-    faster than the legacy ``np.random.standard_normal`` of MT19937 and the polar
-    method, used before (docs/performance.md).  The stream differs from the legacy one;
-    both are white N(0, 1)."""
+    from its seed alone.  numba draws from it in compiled code with NumPy's ziggurat; the
+    legacy ``np.random.standard_normal`` of MT19937 and the polar method was used before
+    (their costs: docs/performance.md, "Other measurements").  The stream differs from the
+    legacy one; both are white N(0, 1)."""
     return np.random.default_rng(int(seed))
 
 

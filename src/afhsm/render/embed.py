@@ -18,7 +18,7 @@ def report_png(raw: bytes) -> bytes:
 
     A plot holds a few line colours and their anti-aliasing; median-cut quantisation without
     dithering keeps them and the figure's full resolution (labels stay sharp at 150 dpi), at
-    about a third of the bytes (the report's 44 images: 7.2 MB -> 2.6 MB), for every reader of
+    a fraction of the bytes (measured: docs/performance.md, "Other measurements"), for every reader of
     the PNG files and of both reports (Snakemake's embeds the files as they are).  Deterministic,
     so an unchanged figure gives unchanged bytes; a palette PNG passes through unchanged in size.
     """

@@ -18,7 +18,7 @@ target and package versions of that run (``reference/manifest.json``).
     every number within the relative tolerance :data:`RTOL` and every verdict,
     hold count, flip point and figure's data the same (PNG bytes may differ: they
     follow the fonts).  1e-6 is far above the round-off of another CPU, compiler
-    or libm (1e-12 measured) and far below any difference a verdict hinges on.
+    or libm (measured: docs/reproducibility.md) and far below any difference a verdict hinges on.
 ``EDGE``
     the only differences come from multiverse runs on the divergence edge or from
     design points on a verdict threshold, each listed in ``edge`` with its
@@ -57,11 +57,8 @@ tolerance.  Any other text is split by one tokenizer (:func:`tokens`: signed dec
 exponents, ``inf``, ``infinity``, ``nan``; digits glued to a name such as ``fig03`` stay
 text) and must have the same text between the same count of numbers, each within the
 tolerance.  A cell whose numbers all agree within :data:`RTOL` counts as NUMERIC, never
-DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's.
-Measured on an AVX-512 CPU (AMD EPYC), where ``np.logspace`` gives other last bits than on
-the AVX2 CPU that made the reference: 24 ``overrides`` cells differ, by 78 numbers at most
-3.3e-16 relative.  Compared as text they made a default run DIFFERENT (24 differences); as
-numbers it is NUMERIC.
+DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's (a case
+measured on another CPU: docs/reproducibility.md, "Numbers are compared as numbers").
 """
 
 from __future__ import annotations

@@ -35,11 +35,11 @@ __all__ = [
 MAX_TOTAL_STEPS = 1e11
 #: environment variable that raises the limit (a cluster run)
 LIMIT_ENV = "AFHSM_MAX_PLANT_STEPS"
-#: the compiled loop's measured cost per plant step, ns (README, Speed)
+#: the compiled loop's cost per plant step, ns, rounded up from docs/performance.md's measurement
 NS_PER_STEP = 450
 #: a multiverse design point's cost per plant step with its setup (validation, spline, the a
-#: priori corner pass) included, ns: 800-990 measured on the Morris points
-#: (benchmarks/bench_all.py, one numba thread); the upper end, so shards err short
+#: priori corner pass) included, ns: the upper end of what docs/performance.md records for the
+#: Morris points ("Other measurements"), so shards err short
 NS_PER_POINT_STEP = 1000
 #: estimated CPU seconds a multiverse job aims at: under the "about 2 minutes" limit with a
 #: factor 2 for the estimate's error, and long enough that a job's start (Python, imports, the
