@@ -107,9 +107,25 @@ WINDOW_NAMES = tuple([f"t_settle_{a}" for a in WINDOW_AXES] + [f"t_maxss_{a}" fo
 class Window(NamedTuple):
     """The settled-window rule's settings, s (metrics.transient_s, settle_s, grid_s).
 
+    Attributes
+    ----------
+    transient_s : float
+        No settled window starts before this time, s.
+    settle_s : float
+        Length of the window whose maximum a later maximum must reach, s.
+    grid_s : float
+        Block length of the window's grid, s.
+
+    See Also
+    --------
+    new_acc : an accumulator with this rule.
+
     Examples
     --------
+    >>> import afhsm
     >>> from afhsm.metrics import Window
+    >>> Window.of(afhsm.default_config())
+    Window(transient_s=5.0, settle_s=1.0, grid_s=0.1)
     >>> Window(transient_s=1.0, settle_s=0.5, grid_s=0.1).steps(0.001)  # (block, b_min, k)
     (100, 10, 5)
     """
@@ -120,6 +136,7 @@ class Window(NamedTuple):
 
     @classmethod
     def of(cls, cfg: dict) -> Window:
+        """The rule of a configuration's ``metrics`` section."""
         m = cfg["metrics"]
         return cls(float(m["transient_s"]), float(m["settle_s"]), float(m["grid_s"]))
 
