@@ -8,11 +8,14 @@ scenarios for it and shrinks its grid through the configuration), numbers rounde
 
 from __future__ import annotations
 
+import ast
 import doctest
 import importlib
+from pathlib import Path
 
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 #: modules whose docstrings carry Examples sections
@@ -38,7 +41,14 @@ WITH_EXAMPLES = (
     "afhsm.study.robustness",
     "afhsm.study.tables",
     "afhsm.study.workload",
+    "afhsm.study._stats",
+    "afhsm.render.style",
 )
+#: modules whose doctests another test runs (with its own option flags)
+DOCTESTED_ELSEWHERE = {
+    "afhsm.detmath": "tests/test_detmath.py",
+    "afhsm.config": "tests/test_config_resolver.py",
+}
 #: study modules whose entry point is documented without a runnable example (it compares a
 #: whole run's output folder with reference/: "Examples: see tests/..."); any doctest they
 #: gain must pass too
@@ -68,3 +78,27 @@ def test_every_study_module_is_listed():
         if not m.name.startswith("_") and not m.name.endswith("_cli")  # command lines hold no computation
     }
     assert not studies - listed, f"study modules in neither list: {sorted(studies - listed)}"
+
+
+def _modules_with_examples() -> set[str]:
+    """Modules of src/afhsm and paper_check holding a docstring with a ``>>>`` example."""
+    out = set()
+    # paper_check sits beside src/ today; under src/ after the layout change
+    for base, top in ((ROOT / "src", "afhsm"), (ROOT / "src", "paper_check"), (ROOT, "paper_check")):
+        for path in sorted((base / top).rglob("*.py")):
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            nodes = [tree, *(n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.ClassDef)))]
+            if any(">>> " in (ast.get_docstring(n) or "") for n in nodes):
+                parts = path.relative_to(base).with_suffix("").parts
+                out.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return out
+
+
+def test_every_example_runs():
+    """No docstring example is left out of the suite: its module is listed here or run by another test."""
+    found = _modules_with_examples()
+    assert "afhsm.simulate" in found  # the scan sees the examples
+    left_out = found - set(WITH_EXAMPLES) - set(DOCTESTED_ELSEWHERE)
+    assert not left_out, f"modules whose examples no test runs: {sorted(left_out)}"
+    for name, test in DOCTESTED_ELSEWHERE.items():
+        assert "testmod" in (ROOT / test).read_text(encoding="utf-8"), (name, test)
