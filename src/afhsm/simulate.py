@@ -490,7 +490,17 @@ class Setup:
 def record_stride(record, default: int) -> int:
     """Every how many control steps a run records: 0 for ``None``/``False`` (no record),
     ``default`` (the config's ``simulation.record_every``) for ``"config"``/``True``, 1 for
-    ``"all"``, else ``record`` itself (a positive int); ``ValueError`` for anything else."""
+    ``"all"``, else ``record`` itself (a positive int); ``ValueError`` for anything else.
+
+    Examples
+    --------
+    >>> [record_stride(r, 10) for r in (None, "config", "all", 5)]
+    [0, 10, 1, 5]
+    >>> record_stride(0, 10)
+    Traceback (most recent call last):
+    ...
+    ValueError: record=0; expected 'all', 'config', a positive int or None
+    """
     if record is None or record is False:
         return 0
     if record is True or record == "config":
