@@ -41,6 +41,7 @@ WITH_EXAMPLES = (
     "afhsm.study.robustness",
     "afhsm.study.tables",
     "afhsm.study.workload",
+    "afhsm.study.reference",
     "afhsm.study._stats",
     "afhsm.render.style",
 )
@@ -49,10 +50,10 @@ DOCTESTED_ELSEWHERE = {
     "afhsm.detmath": "tests/test_detmath.py",
     "afhsm.config": "tests/test_config_resolver.py",
 }
-#: study modules whose entry point is documented without a runnable example (it compares a
-#: whole run's output folder with reference/: "Examples: see tests/..."); any doctest they
-#: gain must pass too
-WITHOUT_EXAMPLES = ("afhsm.study.reference",)
+#: study modules documented without a runnable example; any doctest they gain must pass too.
+#: None today (reference.compare needs a whole run's outputs and names its tests, but the
+#: module's cell comparison, cell_rel and tokens, has examples)
+WITHOUT_EXAMPLES: tuple[str, ...] = ()
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)

@@ -192,7 +192,15 @@ _NUMBER = re.compile(
 
 def tokens(text: str) -> tuple[list[str], list[float]]:
     """The texts between the numbers of ``text`` (one more than the numbers) and the numbers
-    (:data:`_NUMBER`): ``'{"eta": 0.5}'`` -> ``(['{"eta": ', '}'], [0.5])``."""
+    (:data:`_NUMBER`): ``'{"eta": 0.5}'`` -> ``(['{"eta": ', '}'], [0.5])``.
+
+    Examples
+    --------
+    >>> tokens('{"eta": 0.5, "gamma": [1e-3, -2]}')
+    (['{"eta": ', ', "gamma": [', ', ', ']}'], [0.5, 0.001, -2.0])
+    >>> tokens("fig03")  # digits glued to a name stay text
+    (['fig03'], [])
+    """
     texts, numbers, at = [], [], 0
     for m in _NUMBER.finditer(text):
         texts.append(text[at : m.start()])
@@ -261,7 +269,20 @@ def cell_rel(a, b) -> float | None:
     JSON when both are a JSON object or array (:func:`_json_rel`), else both split by one
     tokenizer (:func:`tokens`, :func:`_text_rel`).  0 for identical cells and for texts without
     numbers that are equal; None when they differ otherwise than in their numbers (a text, a key,
-    a count of numbers): such cells differ whatever the tolerance."""
+    a count of numbers): such cells differ whatever the tolerance.
+
+    Examples
+    --------
+    A fronts ``overrides`` cell whose gamma scale took another last bit (NumPy's AVX-512
+    ``power`` against AVX2's) is far inside :data:`RTOL`; another rule name is no number:
+
+    >>> a = '{"eta": 0.5, "gamma": [1.1943215116604917, 2.0]}'
+    >>> b = '{"eta": 0.5, "gamma": [1.194321511660492, 2.0]}'
+    >>> f"{cell_rel(a, b):.2e}", cell_rel(a, b) <= RTOL
+    ('1.86e-16', True)
+    >>> cell_rel("fair", "measured") is None, cell_rel("fig03", "fig04") is None
+    (True, True)
+    """
     d = _rel(a, b)
     if d is not None:
         return d
