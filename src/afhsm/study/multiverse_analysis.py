@@ -137,6 +137,42 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
     a seed-spread row of a scenario (controller ``afhsm/sm``) raises that scenario's
     resolution to the spread where the spread is larger.  A rule undefined at the
     point (status ``undefined: ...``) gives status ``undefined``, not holding, y = 0.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One gain rule's :func:`afhsm.study.multiverse.run_point` rows.
+    doc : dict
+        The comparative claims (:func:`comparative_doc`).
+    cfg : dict
+        The point's configuration (thresholds written ``{config: key}``).
+    resolution : dict, optional
+        ``{(scenario, metric): r}``, as :func:`paper_check.evaluate` reads it.
+
+    Returns
+    -------
+    dict
+        ``{(claim, scenario): {"status", "holds", "y", "ratios"}}``: paper_check's status,
+        whether it is ``reproduced``, the response ``y`` (the largest log ratio
+        AFHSM / SM of the claim's metrics, < 0 when every metric favours AFHSM; +-Y_CLIP
+        when one controller diverged) and the ratios by metric.
+
+    See Also
+    --------
+    analyse : every point of the design; paper_check.evaluate : the judge.
+
+    Examples
+    --------
+    The paper's point on the triangle (one run per controller):
+
+    >>> import afhsm
+    >>> from afhsm.study.multiverse import run_point
+    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> cfg = afhsm.default_config()
+    >>> v = judge(run_point(cfg, scenarios=["triangle"]), comparative_doc(DEFAULT_CLAIMS), cfg)
+    >>> [(claim, r["status"], round(r["y"], 2)) for (claim, _), r in v.items()][:4]
+    [('errors-position', 'not_reproduced', 2.52), ('errors-heading', 'not_reproduced', 0.05),
+     ('errors-bound', 'not_reproduced', 4.07), ('torque-rms', 'reproduced', -0.74)]
     """
     from paper_check import evaluate
 
