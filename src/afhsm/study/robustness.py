@@ -227,7 +227,47 @@ def _claims_on(rows: list[dict], claims: dict, cfg: dict, resolution: dict | Non
 
 
 def aggregate(rows: list[dict], claims: dict, cfg: dict, resolution: dict | None = None) -> list[dict]:
-    """Hold fraction per (level, claim, scenario) with its Wilson interval."""
+    """Hold fraction per (level, claim, scenario) with its Wilson interval.
+
+    A draw in which a run diverged is left out of the claims' counts and counted in
+    ``diverged_sm`` / ``diverged_afhsm`` instead.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`run_shard` rows of every shard (or :func:`read_shards`).
+    claims : dict
+        The claims document.
+    cfg : dict
+        The configuration (its ``robustness.levels``).
+    resolution : dict, optional
+        Tie limits as :func:`paper_check.evaluate` reads them.
+
+    Returns
+    -------
+    list of dict
+        Per level, claim and scenario: ``level``, ``u``, ``claim``, ``scenario``, ``holds``
+        (draws where the claim is reproduced or consistent), ``valid_draws``, ``draws``,
+        ``fraction``, the 95 % Wilson interval ``ci_low``, ``ci_high`` and the diverged counts.
+
+    See Also
+    --------
+    run_shard : the rows; afhsm.study._stats.wilson : the interval.
+
+    Examples
+    --------
+    One draw of the 60 % level in the paper's two scenarios:
+
+    >>> import copy, afhsm
+    >>> from afhsm.config import read_yaml
+    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["robustness"].update(shard_size=1, baselines=[])
+    >>> out = aggregate(run_shard(cfg, 3, 0), read_yaml(DEFAULT_CLAIMS), cfg)
+    >>> [(r["claim"], r["scenario"], r["holds"], r["valid_draws"], round(r["ci_high"], 3)) for r in out][6:10]
+    [('errors-bound', 'convex', 0, 1, 0.793), ('errors-bound', 'triangle', 0, 1, 0.793),
+     ('errors-heading', 'convex', 1, 1, 1.0), ('errors-heading', 'triangle', 0, 1, 0.793)]
+    """
     by_draw: dict = {}
     for r in rows:
         by_draw.setdefault((int(r["level"]), int(r["draw"])), []).append(r)
@@ -338,7 +378,33 @@ BASELINE_COLUMNS = (
 
 
 def baselines(cfg: dict) -> list[dict]:
-    """The paper's two controllers and the stronger baselines, same harness, paper setting."""
+    """The paper's two controllers and the stronger baselines, same harness, paper setting.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The configuration (its ``robustness.baselines``).
+
+    Returns
+    -------
+    list of dict
+        Per scenario and controller: ``scenario``, ``controller``, ``status`` (0 = ran to
+        the end) and the metrics of ``BASELINE_COLUMNS`` (units of :mod:`afhsm.metrics`).
+
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold): the boundary layer removes nearly all of
+    the sign() law's chattering (total variation ``tv_x``, N) at SM's error; computed torque,
+    without a robust term, chatters little at more than twice the error:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> [(r["controller"], r["status"], round(r["rmse_x"], 4), round(r["tv_x"])) for r in baselines(cfg)]
+    [('sm', 0, 0.0537, 66648), ('afhsm', 0, 0.0553, 28347), ('sm_tanh', 0, 0.0537, 21),
+     ('sta', 0, 0.048, 701), ('ct_lqr', 0, 0.1248, 17)]
+    """
     out = []
     for sc in cfg["scenarios"]:
         for ctl in ("sm", "afhsm", *cfg["robustness"]["baselines"]):
@@ -355,7 +421,34 @@ def baselines(cfg: dict) -> list[dict]:
 
 
 def saturation_stress(cfg: dict) -> list[dict]:
-    """Tighter wheel-torque limits: SM, AFHSM and AFHSM with each anti-windup option."""
+    """Tighter wheel-torque limits: SM, AFHSM and AFHSM with each anti-windup option.
+
+    Parameters
+    ----------
+    cfg : ValidatedConfig or dict
+        The configuration (its ``robustness.saturation.tau_limits``, N m).
+
+    Returns
+    -------
+    list of dict
+        Per scenario, limit and variant (``sm``, ``afhsm``, ``afhsm+projection``,
+        ``afhsm+freeze``): ``tau_wheel_max`` (N m), ``projection_bound``, ``status``
+        ("finished" or "diverged"), ``t_stop`` (s), ``rmse_pos``, ``maxss_pos`` (m),
+        ``rmse_theta`` (rad), ``sat_frac``, ``energy`` and ``max_abs_Lambda``.
+
+    Examples
+    --------
+    One 12 s L-shaped scenario (then the 10 s hold) at a 0.1 N m limit:
+
+    >>> import copy, afhsm
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"] = {"short": {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
+    >>> cfg["robustness"]["saturation"]["tau_limits"] = [0.1]
+    >>> [(r["variant"], r["status"], round(r["sat_frac"], 3)) for r in saturation_stress(cfg)]
+    [('sm', 'finished', 0.644), ('afhsm', 'finished', 0.009), ('afhsm+projection', 'finished', 0.009),
+     ('afhsm+freeze', 'finished', 0.009)]
+    """
     out = []
     for sc in cfg["scenarios"]:
         proj = float(Setup.build(sc, "afhsm", cfg).gains["projection_suggested"])
