@@ -103,3 +103,21 @@ def test_every_example_runs():
     assert not left_out, f"modules whose examples no test runs: {sorted(left_out)}"
     for name, test in DOCTESTED_ELSEWHERE.items():
         assert "testmod" in (ROOT / test).read_text(encoding="utf-8"), (name, test)
+
+
+def count_examples() -> tuple[int, int]:
+    """``(Examples sections, doctest statements in them)`` of the docstrings the suite runs."""
+    import re
+
+    sections = statements = 0
+    for name in (*WITH_EXAMPLES, *WITHOUT_EXAMPLES, *DOCTESTED_ELSEWHERE):
+        for test in doctest.DocTestFinder().find(importlib.import_module(name)):
+            if test.examples and re.search(r"^\s*Examples\n\s*-{3,}", test.docstring or "", re.M):
+                sections += 1
+                statements += len(test.examples)
+    return sections, statements
+
+
+if __name__ == "__main__":  # python tests/test_doctests.py: the count the closing note quotes
+    sections, statements = count_examples()
+    print(f"doctested Examples sections: {sections}; doctest statements in them: {statements}")
