@@ -90,7 +90,13 @@ def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
 
 
 def dt_slope(dts, values) -> float | None:
-    """Least-squares slope of log(value) against log(dt); None when a value is not > 0."""
+    """Least-squares slope of log(value) against log(dt); None when a value is not > 0.
+
+    Examples
+    --------
+    >>> round(dt_slope([0.001, 0.002, 0.004], [1.0, 2.0, 4.0]), 12), dt_slope([0.001, 0.002], [0.0, 1.0])
+    (1.0, None)
+    """
     if any(not (v > 0 and math.isfinite(v)) for v in values) or len(dts) < 2:
         return None
     # detmath's log: the slope's bits do not depend on the C library

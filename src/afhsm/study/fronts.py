@@ -336,7 +336,13 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
 
 # ----------------------------------------------------------------------------- fronts
 def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """The non-dominated (effort, error) points, by increasing effort (both minimised)."""
+    """The non-dominated (effort, error) points, by increasing effort (both minimised).
+
+    Examples
+    --------
+    >>> pareto([(1.0, 0.5), (2.0, 0.4), (1.5, 0.6), (3.0, 0.1)])
+    [(1.0, 0.5), (2.0, 0.4), (3.0, 0.1)]
+    """
     out: list[tuple[float, float]] = []
     for e, err in sorted(points):
         if not out or err < out[-1][1]:
@@ -345,7 +351,14 @@ def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
 
 
 def staircase(front: list[tuple[float, float]], effort: float) -> float:
-    """The best error at effort <= ``effort`` on a front (inf when none)."""
+    """The best error at effort <= ``effort`` on a front (inf when none).
+
+    Examples
+    --------
+    >>> front = [(1.0, 0.5), (2.0, 0.4), (3.0, 0.1)]
+    >>> staircase(front, 2.5), staircase(front, 3.0), staircase(front, 0.5)
+    (0.4, 0.1, inf)
+    """
     best = math.inf
     for e, err in front:
         if e <= effort:
