@@ -241,7 +241,7 @@ def test_a_verdicts_json_stripped_of_its_lock_fails_the_gate(paper, capsys, tmp_
 
 # ----------------------------------------------------------------------- what made the verdicts
 def _spec(root: Path) -> str:
-    return json.dumps({"roots": {"afhsm": str(root)}, "rules": {"simulate": ["afhsm.model"]}})
+    return json.dumps({"roots": {"afhsm": str(root)}, "rules": {"simulate": ["afhsm.physics.model"]}})
 
 
 def test_the_gate_refuses_verdicts_made_by_other_code(paper, capsys, tmp_path):
@@ -260,7 +260,7 @@ def test_the_gate_refuses_verdicts_made_by_other_code(paper, capsys, tmp_path):
     err = capsys.readouterr().err
     from paper_check.made_by import compute
 
-    now = compute({"roots": {"afhsm": str(pkg)}, "rules": {"simulate": ["afhsm.model"]}}, CONFIG)
+    now = compute({"roots": {"afhsm": str(pkg)}, "rules": {"simulate": ["afhsm.physics.model"]}}, CONFIG)
     got = now["code"]["rules"]["simulate"]["hash"]
     assert was != got
     assert f"rule simulate code hash {was} recorded, {got} in this checkout" in err

@@ -2,28 +2,31 @@
 
 Each module listed here is run through :func:`doctest.testmod`; a module in
 ``WITH_EXAMPLES`` must hold at least one example, and none may fail.  The examples
-are kept cheap: a 12 s L-shaped scenario at most, numbers rounded to a few digits.
+are kept cheap: a 12 s L-shaped scenario at most (a study's example swaps the paper's two
+scenarios for it and shrinks its grid through the configuration), numbers rounded to a few digits.
 """
 
 from __future__ import annotations
 
+import ast
 import doctest
 import importlib
+from pathlib import Path
 
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 #: modules whose docstrings carry Examples sections
 WITH_EXAMPLES = (
     "afhsm.engine.simulate",
     "afhsm.physics.metrics",
+    "afhsm.physics.model",
+    "afhsm.physics.controllers",
+    "afhsm.physics.trajectory",
+    "afhsm.physics.fuzzy",
     "paper_check.verdicts",
-    "afhsm.study.workload",
-)
-#: study modules whose entry point is documented without a runnable example (it would need a
-#: full study run: "Examples: see tests/..."); any doctest they gain must pass too
-WITHOUT_EXAMPLES = (
     "afhsm.study.ablation",
     "afhsm.study.control_rate",
     "afhsm.study.errata",
@@ -31,13 +34,26 @@ WITHOUT_EXAMPLES = (
     "afhsm.study.fronts",
     "afhsm.study.fronts_analysis",
     "afhsm.study.gain_rules",
+    "afhsm.study.matched_effort",
     "afhsm.study.multiverse",
     "afhsm.study.multiverse_analysis",
-    "afhsm.study.reference",
     "afhsm.study.resolution",
     "afhsm.study.robustness",
     "afhsm.study.tables",
+    "afhsm.study.workload",
+    "afhsm.study.reference",
+    "afhsm.study._stats",
+    "afhsm.render.style",
 )
+#: modules whose doctests another test runs (with its own option flags)
+DOCTESTED_ELSEWHERE = {
+    "afhsm.numerics.detmath": "tests/test_detmath.py",
+    "afhsm.config": "tests/test_config_resolver.py",
+}
+#: study modules documented without a runnable example; any doctest they gain must pass too.
+#: None today (reference.compare needs a whole run's outputs and names its tests, but the
+#: module's cell comparison, cell_rel and tokens, has examples)
+WITHOUT_EXAMPLES: tuple[str, ...] = ()
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
@@ -48,3 +64,60 @@ def test_docstring_examples_run(name):
     if name in WITH_EXAMPLES:
         assert result.attempted > 0, f"{name}: no doctest found"
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
+
+
+def test_every_study_module_is_listed():
+    """A new study module is doctested or named above as without examples, never left out."""
+    import pkgutil
+
+    import afhsm.study
+
+    listed = set(WITH_EXAMPLES + WITHOUT_EXAMPLES)
+    studies = {
+        f"afhsm.study.{m.name}"
+        for m in pkgutil.iter_modules(afhsm.study.__path__)
+        if not m.name.startswith("_") and not m.name.endswith("_cli")  # command lines hold no computation
+    }
+    assert not studies - listed, f"study modules in neither list: {sorted(studies - listed)}"
+
+
+def _modules_with_examples() -> set[str]:
+    """Modules of src/afhsm and paper_check holding a docstring with a ``>>>`` example."""
+    out = set()
+    # paper_check sits beside src/ today; under src/ after the layout change
+    for base, top in ((ROOT / "src", "afhsm"), (ROOT / "src", "paper_check"), (ROOT, "paper_check")):
+        for path in sorted((base / top).rglob("*.py")):
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            nodes = [tree, *(n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.ClassDef)))]
+            if any(">>> " in (ast.get_docstring(n) or "") for n in nodes):
+                parts = path.relative_to(base).with_suffix("").parts
+                out.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return out
+
+
+def test_every_example_runs():
+    """No docstring example is left out of the suite: its module is listed here or run by another test."""
+    found = _modules_with_examples()
+    assert "afhsm.engine.simulate" in found  # the scan sees the examples
+    left_out = found - set(WITH_EXAMPLES) - set(DOCTESTED_ELSEWHERE)
+    assert not left_out, f"modules whose examples no test runs: {sorted(left_out)}"
+    for name, test in DOCTESTED_ELSEWHERE.items():
+        assert "testmod" in (ROOT / test).read_text(encoding="utf-8"), (name, test)
+
+
+def count_examples() -> tuple[int, int]:
+    """``(Examples sections, doctest statements in them)`` of the docstrings the suite runs."""
+    import re
+
+    sections = statements = 0
+    for name in (*WITH_EXAMPLES, *WITHOUT_EXAMPLES, *DOCTESTED_ELSEWHERE):
+        for test in doctest.DocTestFinder().find(importlib.import_module(name)):
+            if test.examples and re.search(r"^\s*Examples\n\s*-{3,}", test.docstring or "", re.M):
+                sections += 1
+                statements += len(test.examples)
+    return sections, statements
+
+
+if __name__ == "__main__":  # python tests/test_doctests.py: the count the closing note quotes
+    sections, statements = count_examples()
+    print(f"doctested Examples sections: {sections}; doctest statements in them: {statements}")

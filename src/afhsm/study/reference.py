@@ -18,7 +18,7 @@ target and package versions of that run (``reference/manifest.json``).
     every number within the relative tolerance :data:`RTOL` and every verdict,
     hold count, flip point and figure's data the same (PNG bytes may differ: they
     follow the fonts).  1e-6 is far above the round-off of another CPU, compiler
-    or libm (1e-12 measured) and far below any difference a verdict hinges on.
+    or libm (measured: docs/reproducibility.md) and far below any difference a verdict hinges on.
 ``EDGE``
     the only differences come from multiverse runs on the divergence edge or from
     design points on a verdict threshold, each listed in ``edge`` with its
@@ -57,11 +57,8 @@ tolerance.  Any other text is split by one tokenizer (:func:`tokens`: signed dec
 exponents, ``inf``, ``infinity``, ``nan``; digits glued to a name such as ``fig03`` stay
 text) and must have the same text between the same count of numbers, each within the
 tolerance.  A cell whose numbers all agree within :data:`RTOL` counts as NUMERIC, never
-DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's.
-Measured on an AVX-512 CPU (AMD EPYC), where ``np.logspace`` gives other last bits than on
-the AVX2 CPU that made the reference: 24 ``overrides`` cells differ, by 78 numbers at most
-3.3e-16 relative.  Compared as text they made a default run DIFFERENT (24 differences); as
-numbers it is NUMERIC.
+DIFFERENT; its largest relative difference goes into ``metrics`` as a numeric cell's (a case
+measured on another CPU: docs/reproducibility.md, "Numbers are compared as numbers").
 """
 
 from __future__ import annotations
@@ -195,7 +192,15 @@ _NUMBER = re.compile(
 
 def tokens(text: str) -> tuple[list[str], list[float]]:
     """The texts between the numbers of ``text`` (one more than the numbers) and the numbers
-    (:data:`_NUMBER`): ``'{"eta": 0.5}'`` -> ``(['{"eta": ', '}'], [0.5])``."""
+    (:data:`_NUMBER`): ``'{"eta": 0.5}'`` -> ``(['{"eta": ', '}'], [0.5])``.
+
+    Examples
+    --------
+    >>> tokens('{"eta": 0.5, "gamma": [1e-3, -2]}')
+    (['{"eta": ', ', "gamma": [', ', ', ']}'], [0.5, 0.001, -2.0])
+    >>> tokens("fig03")  # digits glued to a name stay text
+    (['fig03'], [])
+    """
     texts, numbers, at = [], [], 0
     for m in _NUMBER.finditer(text):
         texts.append(text[at : m.start()])
@@ -264,7 +269,20 @@ def cell_rel(a, b) -> float | None:
     JSON when both are a JSON object or array (:func:`_json_rel`), else both split by one
     tokenizer (:func:`tokens`, :func:`_text_rel`).  0 for identical cells and for texts without
     numbers that are equal; None when they differ otherwise than in their numbers (a text, a key,
-    a count of numbers): such cells differ whatever the tolerance."""
+    a count of numbers): such cells differ whatever the tolerance.
+
+    Examples
+    --------
+    A fronts ``overrides`` cell whose gamma scale took another last bit (NumPy's AVX-512
+    ``power`` against AVX2's) is far inside :data:`RTOL`; another rule name is no number:
+
+    >>> a = '{"eta": 0.5, "gamma": [1.1943215116604917, 2.0]}'
+    >>> b = '{"eta": 0.5, "gamma": [1.194321511660492, 2.0]}'
+    >>> f"{cell_rel(a, b):.2e}", cell_rel(a, b) <= RTOL
+    ('1.86e-16', True)
+    >>> cell_rel("fair", "measured") is None, cell_rel("fig03", "fig04") is None
+    (True, True)
+    """
     d = _rel(a, b)
     if d is not None:
         return d
