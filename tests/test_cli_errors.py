@@ -1,4 +1,4 @@
-"""Every command-line error is a message: bad calls of every subcommand and of paper-check.
+"""Every command-line error is a message: bad calls of every command and of paper-check.
 
 Each call of :data:`CASES` runs in-process (``afhsm.cli.main`` / ``paper_check.cli.main``)
 and must exit with exactly its code -- 2 for bad input, 1 for a failed computation
@@ -141,21 +141,25 @@ def _divide(*args, **kwargs):
 # (id, argv, exit code, needles stderr must all contain[, (module attribute, replacement)])
 # argv: "{name}" is a path of ``files``, "{out}" the call's empty output folder
 RUN = ["run", "--scenario", "triangle", "--controller", "sm"]
-OUT_CSV = ["--csv", "{out}/t.csv"]
+OUT_CSV = ["--out", "{out}/t.csv"]
 MV_RUN = ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{good_design.csv}", "--shard", "0", "--out", "{out}/r.csv"]  # fmt: skip
-EST = ["--out-dir", "{out}/est"] + [
-    x for n in ("table", "runs", "rules", "eq55", "intervals") for x in (f"--{n}", f"{{out}}/{n}.csv")
+EST = ["--out", "{out}/est"] + [
+    x for n in ("table", "runs", "rules", "eq55", "intervals") for x in (f"--out-{n}", f"{{out}}/{n}.csv")
 ]
 MV_FLIPS = ["--config", "{config}", "--assumptions", "{assumptions}", "--claims", "{claims}", "--out", "{out}/f.csv"]
 PC = ["paper-check", "--config", "{config}", "--json", "{out}/pc.json"]
 CASES = [
     # the dispatcher
-    ("no subcommand", [], 2, ["afhsm", "subcommand"]),
-    ("unknown subcommand", ["frobnicate"], 2, ["afhsm", "frobnicate"]),
+    ("no command", [], 2, ["afhsm", "study"]),
+    ("unknown command", ["frobnicate"], 2, ["afhsm", "frobnicate"]),
+    ("a renamed command", ["fronts-analyse", "--out", "{out}"], 2, ["afhsm", "'fronts-analyse'", "afhsm fronts analyse", "cli-renames.md"]),
+    ("a study without its verb", ["fronts", "--config", "{config}"], 2, ["afhsm fronts", "give a verb", "run, analyse, figure"]),
+    ("a study's unknown verb", ["fronts", "draw"], 2, ["afhsm fronts", "'draw'", "run, analyse, figure"]),
+    ("a renamed verb", ["robustness", "shard", "--level", "0"], 2, ["afhsm robustness", "'shard'", "afhsm robustness run"]),
     # run
     ("run: no --scenario", ["run", "--controller", "sm"], 2, ["afhsm run", "--scenario"]),
     ("run: unknown controller", ["run", "--scenario", "triangle", "--controller", "pid"], 2, ["--controller", "'pid'"]),
-    ("run: unknown scenario", ["run", "--scenario", "nowhere", "--controller", "sm", "--json", "{out}/r.json"], 2, ["afhsm run", "'nowhere'"]),
+    ("run: unknown scenario", ["run", "--scenario", "nowhere", "--controller", "sm", "--out-json", "{out}/r.json"], 2, ["afhsm run", "'nowhere'"]),
     ("run: missing config", [*RUN, "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml", "No such file"]),
     ("run: config is a folder", [*RUN, "--config", "{folder}"], 2, ["--config", "folder"]),
     ("run: garbage YAML config", [*RUN, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml", "not valid YAML"]),
@@ -164,98 +168,100 @@ CASES = [
     ("run: text where a number goes in config", [*RUN, "--config", "{text_uncertainty.yaml}"], 2, ["--config", "uncertainty", "'lots'"]),
     ("run: bad --record", [*RUN, "--record", "often"], 2, ["--record", "'often'"]),
     ("run: non-numeric --zoom-at", [*RUN, "--zoom-at", "noon"], 2, ["--zoom-at", "'noon'"]),
-    ("run: diverged", [*RUN, "--quiet", "--json", "{out}/r.json"], 1, ["afhsm run", "SimulationDiverged", "t=1.234"], ("afhsm.run.simulate", _diverge)),
+    ("run: diverged", [*RUN, "--quiet", "--out-json", "{out}/r.json"], 1, ["afhsm run", "SimulationDiverged", "t=1.234"], ("afhsm.run.simulate", _diverge)),
     # diagrams
-    ("diagrams: no --out", ["diagrams"], 2, ["afhsm diagrams", "--out"]),
-    ("diagrams: unknown format", ["diagrams", "--out", "{out}", "--formats", "gif"], 2, ["afhsm diagrams", "gif"]),
-    ("diagrams: non-numeric --theta-deg", ["diagrams", "--out", "{out}", "--theta-deg", "steep"], 2, ["--theta-deg", "'steep'"]),
-    ("diagrams: unknown key in config", ["diagrams", "--out", "{out}", "--config", "{unknown_key.yaml}"], 2, ["--config", "bogus_section"]),
+    ("paper diagram: no --out", ["paper", "diagram"], 2, ["afhsm paper diagram", "--out"]),
+    ("paper diagram: unknown format", ["paper", "diagram", "--out", "{out}", "--formats", "gif"], 2, ["afhsm paper diagram", "gif"]),
+    ("paper diagram: non-numeric --theta-deg", ["paper", "diagram", "--out", "{out}", "--theta-deg", "steep"], 2, ["--theta-deg", "'steep'"]),
+    ("paper diagram: unknown key in config", ["paper", "diagram", "--out", "{out}", "--config", "{unknown_key.yaml}"], 2, ["--config", "bogus_section"]),
     # figures
-    ("figures: no run given", ["figures", "--scenario", "triangle", "--out", "{out}"], 2, ["afhsm figures", "--sm"]),
-    ("figures: --npz without =", ["figures", "--scenario", "triangle", "--npz", "sm", "--out", "{out}"], 2, ["--npz", "'sm'"]),
-    ("figures: missing NPZ", ["figures", "--scenario", "triangle", "--sm", "{missing.npz}", "--out", "{out}"], 2, ["--sm", "missing.npz"]),
-    ("figures: empty NPZ", ["figures", "--scenario", "triangle", "--sm", "{empty.npz}", "--out", "{out}"], 2, ["--sm", "empty.npz"]),
-    ("figures: garbage NPZ", ["figures", "--scenario", "triangle", "--afhsm", "{garbage.npz}", "--out", "{out}"], 2, ["--afhsm", "garbage.npz"]),
-    ("figures: NPZ without keys", ["figures", "--scenario", "triangle", "--sm", "{no_keys.npz}", "--out", "{out}"], 2, ["--sm", "no_keys.npz", "no key"]),
-    ("figures: bad --first-figure", ["figures", "--scenario", "triangle", "--sm", "{no_keys.npz}", "--first-figure", "three", "--out", "{out}"], 2, ["--first-figure", "'three'"]),
+    ("paper figure: no run given", ["paper", "figure", "--scenario", "triangle", "--out", "{out}"], 2, ["afhsm paper figure", "--sm"]),
+    ("paper figure: --npz without =", ["paper", "figure", "--scenario", "triangle", "--npz", "sm", "--out", "{out}"], 2, ["--npz", "'sm'"]),
+    ("paper figure: missing NPZ", ["paper", "figure", "--scenario", "triangle", "--sm", "{missing.npz}", "--out", "{out}"], 2, ["--sm", "missing.npz"]),
+    ("paper figure: empty NPZ", ["paper", "figure", "--scenario", "triangle", "--sm", "{empty.npz}", "--out", "{out}"], 2, ["--sm", "empty.npz"]),
+    ("paper figure: garbage NPZ", ["paper", "figure", "--scenario", "triangle", "--afhsm", "{garbage.npz}", "--out", "{out}"], 2, ["--afhsm", "garbage.npz"]),
+    ("paper figure: NPZ without keys", ["paper", "figure", "--scenario", "triangle", "--sm", "{no_keys.npz}", "--out", "{out}"], 2, ["--sm", "no_keys.npz", "no key"]),
+    ("paper figure: bad --first-figure", ["paper", "figure", "--scenario", "triangle", "--sm", "{no_keys.npz}", "--first-figure", "three", "--out", "{out}"], 2, ["--first-figure", "'three'"]),
     # tables
-    ("tables: no runs", ["tables", *OUT_CSV], 2, ["afhsm tables", "runs"]),
-    ("tables: missing JSON", ["tables", "{missing.json}", *OUT_CSV], 2, ["afhsm tables", "missing.json"]),
-    ("tables: garbage JSON", ["tables", "{garbage.json}", *OUT_CSV], 2, ["afhsm tables", "garbage.json"]),
-    ("tables: JSON list", ["tables", "{list.json}", *OUT_CSV], 2, ["list.json", "not an object"]),
-    ("tables: JSON without metrics", ["tables", "{run.json}", "{no_metrics.json}", *OUT_CSV], 2, ["no_metrics.json", "'metrics'"]),
-    ("tables: file name too long", ["tables", "{out}/" + "x" * 300 + ".json", *OUT_CSV], 2, ["afhsm tables", "File name too long"]),
-    ("tables: folder as run", ["tables", "{folder}", *OUT_CSV], 2, ["afhsm tables", "folder"]),
-    ("tables: --csv under a file", ["tables", "{run.json}", "--csv", "{afile}/t.csv"], 2, ["--csv", "afile"]),
-    ("tables: --csv is a folder", ["tables", "{run.json}", "--csv", "{out}"], 2, ["--csv", "folder"]),
-    ("tables: failed computation", ["tables", "{run.json}", *OUT_CSV], 1, ["afhsm tables", "ZeroDivisionError"], ("afhsm.study.tables.summary_csv", _divide)),
+    ("summary analyse: no runs", ["summary", "analyse", *OUT_CSV], 2, ["afhsm summary analyse", "runs"]),
+    ("summary analyse: missing JSON", ["summary", "analyse", "{missing.json}", *OUT_CSV], 2, ["afhsm summary analyse", "missing.json"]),
+    ("summary analyse: garbage JSON", ["summary", "analyse", "{garbage.json}", *OUT_CSV], 2, ["afhsm summary analyse", "garbage.json"]),
+    ("summary analyse: JSON list", ["summary", "analyse", "{list.json}", *OUT_CSV], 2, ["list.json", "not an object"]),
+    ("summary analyse: JSON without metrics", ["summary", "analyse", "{run.json}", "{no_metrics.json}", *OUT_CSV], 2, ["no_metrics.json", "'metrics'"]),
+    ("summary analyse: file name too long", ["summary", "analyse", "{out}/" + "x" * 300 + ".json", *OUT_CSV], 2, ["afhsm summary analyse", "File name too long"]),
+    ("summary analyse: folder as run", ["summary", "analyse", "{folder}", *OUT_CSV], 2, ["afhsm summary analyse", "folder"]),
+    ("summary analyse: --out under a file", ["summary", "analyse", "{run.json}", "--out", "{afile}/t.csv"], 2, ["--out", "afile"]),
+    ("summary analyse: --out is a folder", ["summary", "analyse", "{run.json}", "--out", "{out}"], 2, ["--out", "folder"]),
+    ("summary analyse: failed computation", ["summary", "analyse", "{run.json}", *OUT_CSV], 1, ["afhsm summary analyse", "ZeroDivisionError"], ("afhsm.study.tables.summary_csv", _divide)),
     # summary-table
-    ("summary-table: no --out", ["summary-table", "--csv", "{missing.csv}"], 2, ["afhsm summary-table", "--out"]),
-    ("summary-table: missing CSV", ["summary-table", "--csv", "{missing.csv}", "--out", "{out}/s.html"], 2, ["--csv", "missing.csv"]),
-    ("summary-table: other table", ["summary-table", "--csv", "{wrong_columns.csv}", "--out", "{out}/s.html"], 2, ["--csv", "'scenario'"]),
+    ("summary render: no --out", ["summary", "render", "--summary", "{missing.csv}"], 2, ["afhsm summary render", "--out"]),
+    ("summary render: missing CSV", ["summary", "render", "--summary", "{missing.csv}", "--out", "{out}/s.html"], 2, ["--summary", "missing.csv"]),
+    ("summary render: other table", ["summary", "render", "--summary", "{wrong_columns.csv}", "--out", "{out}/s.html"], 2, ["--summary", "'scenario'"]),
     # errata, ablation, gain-rules, resolution, control-rate: a config first, then runs
-    ("errata: no --json", ["errata"], 2, ["afhsm errata", "--json"]),
-    ("errata: missing config", ["errata", "--json", "{out}/e.json", "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml"]),
-    ("errata: unknown scenario", ["errata", "--json", "{out}/e.json", "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),
-    ("ablation: repeated waypoint", ["ablation", *OUT_CSV, "--config", "{repeated_waypoint.yaml}"], 2, ["--config", "scenarios.triangle.waypoints"]),
-    ("gain-rules: empty config", ["gain-rules", *OUT_CSV, "--config", "{empty.txt}"], 2, ["--config", "empty.txt", "mapping"]),
-    ("resolution: missing --gain-rules", ["resolution", *OUT_CSV, "--gain-rules", "{missing.csv}"], 2, ["--gain-rules", "missing.csv"]),
-    ("resolution: --gain-rules of another table", ["resolution", *OUT_CSV, "--gain-rules", "{wrong_columns.csv}"], 2, ["--gain-rules", "'rule'"]),
-    ("resolution: unknown gain rule", ["resolution", *OUT_CSV, "--gain-rules", "{magic_rule.csv}"], 2, ["--gain-rules", "'magic'"]),
-    ("control-rate: no --csv", ["control-rate"], 2, ["afhsm control-rate", "--csv"]),
-    ("control-rate: garbage config", ["control-rate", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
-    ("matched-effort: no --csv", ["matched-effort"], 2, ["afhsm matched-effort", "--csv"]),
-    ("matched-effort: garbage config", ["matched-effort", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
-    ("matched-effort: unknown scenario", ["matched-effort", *OUT_CSV, "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),
+    ("errata run: no --out", ["errata", "run"], 2, ["afhsm errata run", "--out"]),
+    ("errata run: missing config", ["errata", "run", "--out", "{out}/e.json", "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml"]),
+    ("errata run: unknown scenario", ["errata", "run", "--out", "{out}/e.json", "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),
+    ("ablation run: repeated waypoint", ["ablation", "run", *OUT_CSV, "--config", "{repeated_waypoint.yaml}"], 2, ["--config", "scenarios.triangle.waypoints"]),
+    ("gain-rules run: empty config", ["gain-rules", "run", *OUT_CSV, "--config", "{empty.txt}"], 2, ["--config", "empty.txt", "mapping"]),
+    ("resolution run: missing --gain-rules", ["resolution", "run", *OUT_CSV, "--gain-rules", "{missing.csv}"], 2, ["--gain-rules", "missing.csv"]),
+    ("resolution run: --gain-rules of another table", ["resolution", "run", *OUT_CSV, "--gain-rules", "{wrong_columns.csv}"], 2, ["--gain-rules", "'rule'"]),
+    ("resolution run: unknown gain rule", ["resolution", "run", *OUT_CSV, "--gain-rules", "{magic_rule.csv}"], 2, ["--gain-rules", "'magic'"]),
+    ("control-rate run: no --out", ["control-rate", "run"], 2, ["afhsm control-rate run", "--out"]),
+    ("control-rate run: garbage config", ["control-rate", "run", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
+    ("matched-effort run: no --out", ["matched-effort", "run"], 2, ["afhsm matched-effort run", "--out"]),
+    ("matched-effort run: garbage config", ["matched-effort", "run", *OUT_CSV, "--config", "{garbage.yaml}"], 2, ["--config", "garbage.yaml"]),
+    ("matched-effort run: unknown scenario", ["matched-effort", "run", *OUT_CSV, "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),
     # control-rate-figure
-    ("control-rate-figure: missing CSV", ["control-rate-figure", "--csv", "{missing.csv}", "--png", "{out}/c.png"], 2, ["--csv", "missing.csv"]),
-    ("control-rate-figure: empty CSV", ["control-rate-figure", "--csv", "{empty.csv}", "--png", "{out}/c.png"], 2, ["--csv", "no rows"]),
-    ("control-rate-figure: other table", ["control-rate-figure", "--csv", "{wrong_columns.csv}", "--png", "{out}/c.png"], 2, ["--csv", "'rate_hz'"]),
-    ("control-rate-figure: text numbers", ["control-rate-figure", "--csv", "{text_rates.csv}", "--png", "{out}/c.png"], 2, ["--csv", "'fast'"]),
-    ("control-rate-figure: bad config", ["control-rate-figure", "--csv", "{text_rates.csv}", "--png", "{out}/c.png", "--config", "{bad_rate.yaml}"], 2, ["--config", "rate_hz"]),
+    ("control-rate figure: missing CSV", ["control-rate", "figure", "--table", "{missing.csv}", "--out", "{out}/c.png"], 2, ["--table", "missing.csv"]),
+    ("control-rate figure: empty CSV", ["control-rate", "figure", "--table", "{empty.csv}", "--out", "{out}/c.png"], 2, ["--table", "no rows"]),
+    ("control-rate figure: other table", ["control-rate", "figure", "--table", "{wrong_columns.csv}", "--out", "{out}/c.png"], 2, ["--table", "'rate_hz'"]),
+    ("control-rate figure: text numbers", ["control-rate", "figure", "--table", "{text_rates.csv}", "--out", "{out}/c.png"], 2, ["--table", "'fast'"]),
+    ("control-rate figure: bad config", ["control-rate", "figure", "--table", "{text_rates.csv}", "--out", "{out}/c.png", "--config", "{bad_rate.yaml}"], 2, ["--config", "rate_hz"]),
     # fronts, fronts-analyse, fronts-figure
-    ("fronts: no --config", ["fronts", "--scenario", "triangle", "--out", "{out}/f.csv"], 2, ["afhsm fronts", "--config"]),
-    ("fronts: unknown scenario", ["fronts", "--config", "{config}", "--scenario", "nowhere", "--out", "{out}/f.csv"], 2, ["--scenario", "'nowhere'"]),
-    ("fronts-analyse: garbage claims", ["fronts-analyse", "--config", "{config}", "--claims", "{garbage.yaml}", "--outdir", "{out}", "{header_only_runs.csv}"], 2, ["--claims", "garbage.yaml"]),
-    ("fronts-analyse: missing resolution", ["fronts-analyse", "--config", "{config}", "--claims", "{claims}", "--resolution", "{missing.csv}", "--outdir", "{out}", "{header_only_runs.csv}"], 2, ["--resolution", "missing.csv"]),
-    ("fronts-analyse: runs of another table", ["fronts-analyse", "--config", "{config}", "--claims", "{claims}", "--outdir", "{out}", "{wrong_columns.csv}"], 2, ["wrong_columns.csv", "'gamma_scale'"]),
-    ("fronts-figure: missing runs", ["fronts-figure", "--runs", "{missing.csv}", "--scenario", "triangle", "--png", "{out}/f.png"], 2, ["--runs", "missing.csv"]),
-    ("fronts-figure: no runs of the scenario", ["fronts-figure", "--runs", "{header_only_runs.csv}", "--scenario", "triangle", "--png", "{out}/f.png"], 2, ["--runs", "'triangle'"]),
-    ("fronts-figure: non-numeric --plant-draws", ["fronts-figure", "--runs", "{header_only_runs.csv}", "--scenario", "triangle", "--png", "{out}/f.png", "--plant-draws", "many"], 2, ["--plant-draws", "'many'"]),
+    ("fronts run: no --scenario", ["fronts", "run", "--out", "{out}/f.csv"], 2, ["afhsm fronts run", "--scenario"]),
+    ("fronts run: unknown scenario", ["fronts", "run", "--config", "{config}", "--scenario", "nowhere", "--out", "{out}/f.csv"], 2, ["--scenario", "'nowhere'"]),
+    ("fronts analyse: garbage claims", ["fronts", "analyse", "--config", "{config}", "--claims", "{garbage.yaml}", "--out", "{out}", "{header_only_runs.csv}"], 2, ["--claims", "garbage.yaml"]),
+    ("fronts analyse: missing resolution", ["fronts", "analyse", "--config", "{config}", "--claims", "{claims}", "--resolution", "{missing.csv}", "--out", "{out}", "{header_only_runs.csv}"], 2, ["--resolution", "missing.csv"]),
+    ("fronts analyse: runs of another table", ["fronts", "analyse", "--config", "{config}", "--claims", "{claims}", "--out", "{out}", "{wrong_columns.csv}"], 2, ["wrong_columns.csv", "'gamma_scale'"]),
+    ("fronts figure: missing runs", ["fronts", "figure", "--runs", "{missing.csv}", "--scenario", "triangle", "--out", "{out}/f.png"], 2, ["--runs", "missing.csv"]),
+    ("fronts figure: no runs of the scenario", ["fronts", "figure", "--runs", "{header_only_runs.csv}", "--scenario", "triangle", "--out", "{out}/f.png"], 2, ["--runs", "'triangle'"]),
+    ("fronts figure: non-numeric --plant-draws", ["fronts", "figure", "--runs", "{header_only_runs.csv}", "--scenario", "triangle", "--out", "{out}/f.png", "--plant-draws", "many"], 2, ["--plant-draws", "'many'"]),
     # multiverse renderers
-    ("specification-curve: missing results", ["specification-curve", "--results", "{missing_dir}", "--out", "{out}/s.png"], 2, ["--results", "verdicts.csv"]),
-    ("specification-curve: no verdicts", ["specification-curve", "--results", "{mv_empty}", "--out", "{out}/s.png"], 2, ["--results", "no rows"]),
-    ("specification-curve: tables of another shape", ["specification-curve", "--results", "{mv_wrong}", "--out", "{out}/s.png"], 2, ["--results", "'claim'"]),
-    ("multiverse-figures: results is a file", ["multiverse-figures", "--results", "{afile}", "--out", "{out}/m.png"], 2, ["--results", "afile"]),
-    ("multiverse-figures: no hold fractions", ["multiverse-figures", "--results", "{mv_empty}", "--out", "{out}/m.png"], 2, ["--results", "no rows"]),
-    ("multiverse-figures: tables of another shape", ["multiverse-figures", "--results", "{mv_wrong}", "--out", "{out}/m.png"], 2, ["--results", "'claim'"]),
+    ("multiverse specification-curve: missing results", ["multiverse", "specification-curve", "--results", "{missing_dir}", "--out", "{out}/s.png"], 2, ["--results", "verdicts.csv"]),
+    ("multiverse specification-curve: no verdicts", ["multiverse", "specification-curve", "--results", "{mv_empty}", "--out", "{out}/s.png"], 2, ["--results", "no rows"]),
+    ("multiverse specification-curve: tables of another shape", ["multiverse", "specification-curve", "--results", "{mv_wrong}", "--out", "{out}/s.png"], 2, ["--results", "'claim'"]),
+    ("multiverse figure: results is a file", ["multiverse", "figure", "--results", "{afile}", "--out", "{out}/m.png"], 2, ["--results", "afile"]),
+    ("multiverse figure: no hold fractions", ["multiverse", "figure", "--results", "{mv_empty}", "--out", "{out}/m.png"], 2, ["--results", "no rows"]),
+    ("multiverse figure: tables of another shape", ["multiverse", "figure", "--results", "{mv_wrong}", "--out", "{out}/m.png"], 2, ["--results", "'claim'"]),
     # readme-tables
-    ("readme-tables: missing README", ["readme-tables", "--results", "{reference}", "--readme", "{missing_dir}/README.md"], 2, ["--readme", "README.md"]),
-    ("readme-tables: missing results", ["readme-tables", "--results", "{missing_dir}", "--readme", "{no_markers.md}"], 2, ["--results", "missing_dir"]),
-    ("readme-tables: README without blocks", ["readme-tables", "--results", "{reference}", "--readme", "{no_markers.md}", "--check"], 2, ["--readme", "no block"]),
+    ("docs update: missing README", ["docs", "update", "--results", "{reference}", "--readme", "{missing_dir}/README.md"], 2, ["--readme", "README.md"]),
+    ("docs update: missing results", ["docs", "update", "--results", "{missing_dir}", "--readme", "{no_markers.md}"], 2, ["--results", "missing_dir"]),
+    ("docs update: README without blocks", ["docs", "update", "--results", "{reference}", "--readme", "{no_markers.md}", "--check"], 2, ["--readme", "no block"]),
     # robustness, robustness-figures
-    ("robustness: no subcommand", ["robustness"], 2, ["afhsm robustness", "cmd"]),
-    ("robustness shard: non-numeric --level", ["robustness", "shard", "--config", "{config}", "--level", "high", "--shard", "0", "--out", "{out}/s.csv"], 2, ["--level", "'high'"]),
-    ("robustness shard: level out of range", ["robustness", "shard", "--config", "{config}", "--level", "99", "--shard", "0", "--out", "{out}/s.csv"], 2, ["afhsm robustness", "level 99"]),
-    ("robustness shard: empty shard", ["robustness", "shard", "--config", "{config}", "--level", "0", "--shard", "999", "--out", "{out}/s.csv"], 2, ["afhsm robustness", "shard 999"]),
-    ("robustness aggregate: missing shard", ["robustness", "aggregate", "--config", "{config}", "--claims", "{claims}", "--out", "{out}/h.csv", "{missing.csv}"], 2, ["afhsm robustness", "missing.csv"]),
-    ("robustness aggregate: scalar claims", ["robustness", "aggregate", "--config", "{config}", "--claims", "{scalars.yaml}", "--out", "{out}/h.csv", "{empty.csv}"], 2, ["--claims", "scalars.yaml"]),
+    ("robustness: no verb", ["robustness"], 2, ["afhsm robustness", "verb"]),
+    ("robustness run: non-numeric --level", ["robustness", "run", "--config", "{config}", "--level", "high", "--shard", "0", "--out", "{out}/s.csv"], 2, ["--level", "'high'"]),
+    ("robustness run: level out of range", ["robustness", "run", "--config", "{config}", "--level", "99", "--shard", "0", "--out", "{out}/s.csv"], 2, ["afhsm robustness", "level 99"]),
+    ("robustness run: empty shard", ["robustness", "run", "--config", "{config}", "--level", "0", "--shard", "999", "--out", "{out}/s.csv"], 2, ["afhsm robustness", "shard 999"]),
+    ("robustness analyse: missing shard", ["robustness", "analyse", "--config", "{config}", "--claims", "{claims}", "--out", "{out}/h.csv", "{missing.csv}"], 2, ["afhsm robustness", "missing.csv"]),
+    ("robustness analyse: scalar claims", ["robustness", "analyse", "--config", "{config}", "--claims", "{scalars.yaml}", "--out", "{out}/h.csv", "{empty.csv}"], 2, ["--claims", "scalars.yaml"]),
     ("robustness gainmap: garbage resolution", ["robustness", "gainmap", "--config", "{config}", "--claims", "{claims}", "--out", "{out}/g.csv", "--resolution", "{wrong_columns.csv}"], 2, ["--resolution", "wrong_columns.csv"]),
+    ("robustness baselines: garbage config", ["robustness", "baselines", "--config", "{garbage.yaml}", "--out", "{out}/b.csv"], 2, ["--config", "garbage.yaml"]),
+    ("robustness saturation: list config", ["robustness", "saturation", "--config", "{list.yaml}", "--out", "{out}/s.csv"], 2, ["--config", "list.yaml"]),
     ("robustness theory: missing --sim-dir", ["robustness", "theory", "--config", "{config}", "--sim-dir", "{missing_dir}", "--out", "{out}/t.csv"], 2, ["--sim-dir", "missing_dir"]),
     ("robustness theory: empty NPZ", ["robustness", "theory", "--config", "{config}", "--sim-dir", "{sim_empty}", "--out", "{out}/t.csv"], 2, ["--sim-dir", "sim_empty", "No data left"]),
-    ("robustness-figures: missing config", ["robustness-figures", "--config", "{missing.yaml}", "--dir", "{out}", "--sim-dir", "{out}", "{missing.csv}"], 2, ["--config", "missing.yaml"]),
-    ("robustness-figures: no tables", ["robustness-figures", "--config", "{config}", "--dir", "{empty_results}", "--sim-dir", "{out}", "{missing.csv}"], 2, ["--dir", "hold_fractions.csv"]),
+    ("robustness figure: missing config", ["robustness", "figure", "--config", "{missing.yaml}", "--out", "{out}", "--sim-dir", "{out}", "{missing.csv}"], 2, ["--config", "missing.yaml"]),
+    ("robustness figure: no tables", ["robustness", "figure", "--config", "{config}", "--out", "{empty_results}", "--sim-dir", "{out}", "{missing.csv}"], 2, ["--out", "hold_fractions.csv"]),
     # estimator, estimator-figure
-    ("estimator: no subcommand", ["estimator"], 2, ["afhsm estimator", "cmd"]),
-    ("estimator run: missing outputs", ["estimator", "run", "--config", "{config}"], 2, ["afhsm estimator run", "--out-dir"]),
+    ("estimator: no verb", ["estimator"], 2, ["afhsm estimator", "verb"]),
+    ("estimator run: missing outputs", ["estimator", "run", "--config", "{config}"], 2, ["afhsm estimator run", "--out", "--out-table"]),
     ("estimator run: list config", ["estimator", "run", "--config", "{list.yaml}", *EST], 2, ["--config", "list.yaml"]),
-    ("estimator run: --out-dir is a file", ["estimator", "run", "--config", "{config}", *EST[2:], "--out-dir", "{afile}"], 2, ["--out-dir", "afile"]),
-    ("estimator-figure: missing data", ["estimator-figure", "--data", "{missing.npz}", "--out", "{out}/e.png"], 2, ["--data", "missing.npz"]),
-    ("estimator-figure: empty data", ["estimator-figure", "--data", "{empty.npz}", "--out", "{out}/e.png"], 2, ["--data", "empty.npz"]),
-    ("estimator-figure: not a zip", ["estimator-figure", "--data", "{zipjunk.npz}", "--out", "{out}/e.png"], 2, ["--data", "zipjunk.npz"]),
-    ("estimator-figure: no meta", ["estimator-figure", "--data", "{no_keys.npz}", "--out", "{out}/e.png"], 2, ["--data", "meta"]),
+    ("estimator run: --out is a file", ["estimator", "run", "--config", "{config}", *EST[2:], "--out", "{afile}"], 2, ["--out", "afile"]),
+    ("estimator figure: missing data", ["estimator", "figure", "--data", "{missing.npz}", "--out", "{out}/e.png"], 2, ["--data", "missing.npz"]),
+    ("estimator figure: empty data", ["estimator", "figure", "--data", "{empty.npz}", "--out", "{out}/e.png"], 2, ["--data", "empty.npz"]),
+    ("estimator figure: not a zip", ["estimator", "figure", "--data", "{zipjunk.npz}", "--out", "{out}/e.png"], 2, ["--data", "zipjunk.npz"]),
+    ("estimator figure: no meta", ["estimator", "figure", "--data", "{no_keys.npz}", "--out", "{out}/e.png"], 2, ["--data", "meta"]),
     # multiverse
-    ("multiverse: no subcommand", ["multiverse"], 2, ["afhsm multiverse", "cmd"]),
+    ("multiverse: no verb", ["multiverse"], 2, ["afhsm multiverse", "verb"]),
     ("multiverse design: missing assumptions", ["multiverse", "design", "--config", "{config}", "--assumptions", "{missing.yaml}", "--out", "{out}/d.csv"], 2, ["--assumptions", "missing.yaml"]),
     ("multiverse design: garbage assumptions", ["multiverse", "design", "--config", "{config}", "--assumptions", "{garbage.yaml}", "--out", "{out}/d.csv"], 2, ["--assumptions", "garbage.yaml"]),
     ("multiverse design: scalar assumptions", ["multiverse", "design", "--config", "{config}", "--assumptions", "{scalars.yaml}", "--out", "{out}/d.csv"], 2, ["--assumptions", "list of entries"]),
@@ -265,23 +271,26 @@ CASES = [
     ("multiverse run: plan of bad bounds", [*MV_RUN, "--shards", "1", "--plan", "{plan_bad_bounds.json}"], 2, ["plan_bad_bounds.json", "contiguous blocks"]),
     ("multiverse run: plan without bounds", [*MV_RUN, "--shards", "1", "--plan", "{plan_no_bounds.json}"], 2, ["plan_no_bounds.json", "bounds"]),
     ("multiverse run: garbage plan", [*MV_RUN, "--shards", "1", "--plan", "{garbage.json}"], 2, ["--plan", "garbage.json"]),
-    ("multiverse design: --plan without --shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["--shards and --plan"]),
-    ("multiverse design: zero shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--shards", "0", "--plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["shards=0"]),
+    ("multiverse design: --out-plan without --shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--out-plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["--shards and --out-plan"]),
+    ("multiverse design: zero shards", ["multiverse", "design", "--config", "{config}", "--assumptions", "{assumptions}", "--shards", "0", "--out-plan", "{out}/p.json", "--out", "{out}/d.csv"], 2, ["shards=0"]),
     ("multiverse run: non-numeric --shards", ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--design", "{empty.csv}", "--shard", "0", "--shards", "two", "--out", "{out}/r.csv"], 2, ["--shards", "'two'"]),
     ("multiverse flips: --part out of range", ["multiverse", "flips", *MV_FLIPS, "--part", "5", "--parts", "2"], 2, ["afhsm multiverse", "--part 5"]),
+    ("multiverse analyse: missing design", ["multiverse", "analyse", "--config", "{config}", "--assumptions", "{assumptions}", "--claims", "{claims}", "--design", "{missing.csv}", "--runs", "{empty.csv}", "--flips", "{empty.csv}", "--out", "{out}", "--out-variant", "{out}/v.yaml"], 2, ["--design", "missing.csv"]),
+    ("multiverse one-change: garbage joint", ["multiverse", "one-change", "--config", "{config}", "--assumptions", "{assumptions}", "--claims", "{claims}", "--design", "{good_design.csv}", "--joint", "{garbage.json}", "--out", "{out}", "--out-variant", "{out}/v.yaml"], 2, ["--joint", "garbage.json"]),
     # provenance, reference
-    ("provenance: no --out", ["provenance"], 2, ["afhsm provenance", "--out"]),
-    ("provenance: --out under a file", ["provenance", "--out", "{afile}/p.json"], 2, ["--out", "afile"]),
-    ("reference: no action", ["reference"], 2, ["afhsm reference", "action"]),
-    ("reference: unknown action", ["reference", "publish"], 2, ["afhsm reference", "'publish'"]),
+    ("report provenance: no --out", ["report", "provenance"], 2, ["afhsm report provenance", "--out"]),
+    ("report provenance: --out under a file", ["report", "provenance", "--out", "{afile}/p.json"], 2, ["--out", "afile"]),
+    ("reference: no verb", ["reference"], 2, ["afhsm reference", "verb"]),
+    ("reference: unknown verb", ["reference", "publish"], 2, ["afhsm reference", "'publish'"]),
     ("reference: unknown variant", ["reference", "refresh-variant", "--variant", "nope", "--results", "{out}", "--reference", "{out}"], 2, ["afhsm reference", "'nope'"]),
+    ("reference refresh: missing results", ["reference", "refresh", "--results", "{missing_dir}", "--figures", "{missing_dir}", "--reference", "{out}/ref"], 2, ["afhsm reference refresh", "missing_dir"]),
     ("reference compare: missing reference", ["reference", "compare", "--reference", "{missing_dir}", "--results", "{out}", "--out", "{out}/r.json"], 2, ["--reference", "manifest.json"]),
     # report, snakemake-report
-    ("report: no --assumptions", ["report", "--config", "{config}", "--out", "{out}/r.html"], 2, ["afhsm report", "--assumptions"]),
-    ("report: garbage config", ["report", "--config", "{garbage.yaml}", "--assumptions", "{assumptions}", "--out", "{out}/r.html"], 2, ["--config", "garbage.yaml"]),
-    ("report: results without verdicts", ["report", "--config", "{config}", "--assumptions", "{assumptions}", "--results", "{empty_results}", "--out", "{out}/r.html"], 2, ["--results", "paper_check.json"]),
-    ("snakemake-report: missing config", ["snakemake-report", "--config", "{missing.yaml}", "--out", "{out}"], 2, ["--config", "missing.yaml"]),
-    ("snakemake-report: results without verdicts", ["snakemake-report", "--config", "{config}", "--results", "{empty_results}", "--out", "{out}"], 2, ["--results", "paper_check.json"]),
+    ("report render: no --assumptions", ["report", "render", "--config", "{config}", "--out", "{out}/r.html"], 2, ["afhsm report render", "--assumptions"]),
+    ("report render: garbage config", ["report", "render", "--config", "{garbage.yaml}", "--assumptions", "{assumptions}", "--out", "{out}/r.html"], 2, ["--config", "garbage.yaml"]),
+    ("report render: results without verdicts", ["report", "render", "--config", "{config}", "--assumptions", "{assumptions}", "--results", "{empty_results}", "--out", "{out}/r.html"], 2, ["--results", "paper_check.json"]),
+    ("report snakemake: missing config", ["report", "snakemake", "--config", "{missing.yaml}", "--out", "{out}"], 2, ["--config", "missing.yaml"]),
+    ("report snakemake: results without verdicts", ["report", "snakemake", "--config", "{config}", "--results", "{empty_results}", "--out", "{out}"], 2, ["--results", "paper_check.json"]),
     # paper-check
     ("paper-check: missing summary", [*PC, "--summary", "{missing.csv}"], 2, ["paper-check", "--summary", "missing.csv"]),
     ("paper-check: empty summary", [*PC, "--summary", "{empty.csv}"], 2, ["--summary", "empty"]),
@@ -331,11 +340,22 @@ def call(argv: list[str]) -> int:
         return exc.code
 
 
-def test_the_table_covers_every_subcommand_and_both_codes():
-    from afhsm.cli import SUBCOMMANDS
+def _command_of(argv: list[str]) -> tuple[str, ...]:
+    """The command an argv calls: ``("paper-check",)``, ``("run",)``, ``("fronts", "run")``; ``()`` for none."""
+    from afhsm.cli import STUDIES, VERBS
 
-    called = {c[1][0] for c in CASES if c[1]}
-    assert set(SUBCOMMANDS) | {"paper-check"} <= called, sorted(set(SUBCOMMANDS) - called)
+    if argv[:1] == ["paper-check"] or (argv and argv[0] in VERBS):
+        return (argv[0],)
+    if len(argv) > 1 and argv[0] in STUDIES and argv[1] in STUDIES[argv[0]]:
+        return (argv[0], argv[1])
+    return ()
+
+
+def test_the_table_covers_every_command_and_both_codes():
+    from afhsm.cli import leaves
+
+    called = {_command_of(c[1]) for c in CASES}
+    assert {*leaves(), ("paper-check",)} <= called, sorted(set(leaves()) - called)
     assert len({c[0] for c in CASES}) == len({tuple(c[1]) for c in CASES}) == len(CASES) >= 62
     codes = [c[2] for c in CASES]
     assert set(codes) == {1, 2} and codes.count(1) >= 1
@@ -357,10 +377,18 @@ def test_bad_call_is_one_short_message(case, files, tmp_path, monkeypatch, capsy
     err = capsys.readouterr().err
     assert rc == code, err
     assert "Traceback" not in err and "_Guard" not in err, err
-    from afhsm.cli import SUBCOMMANDS
+    from afhsm.cli import STUDIES
 
-    sub = template[0] if template else ""
-    prog = sub if sub == "paper-check" else f"afhsm {sub}" if sub in SUBCOMMANDS else "afhsm"
+    path = _command_of(template)
+    prog = (
+        "paper-check"
+        if path == ("paper-check",)
+        else f"afhsm {' '.join(path)}"
+        if path
+        else f"afhsm {template[0]}"
+        if template[:1] and template[0] in STUDIES
+        else "afhsm"
+    )
     for needle in [prog, *needles]:
         assert needle in err, (needle, err)
     lines = err.strip().splitlines()
@@ -375,9 +403,9 @@ def _run(args: list[str], **env) -> subprocess.CompletedProcess:
 
 
 def test_a_real_process_gets_the_message_and_no_traceback(files, tmp_path):
-    res = _run(["-m", "afhsm", "tables", files["garbage.json"], "--csv", str(tmp_path / "t.csv")])
+    res = _run(["-m", "afhsm", "summary", "analyse", files["garbage.json"], "--out", str(tmp_path / "t.csv")])
     assert res.returncode == 2, res.stderr
-    assert res.stderr.startswith("afhsm tables: error: ") and "garbage.json" in res.stderr
+    assert res.stderr.startswith("afhsm summary analyse: error: ") and "garbage.json" in res.stderr
     assert "Traceback" not in res.stderr and len(res.stderr.splitlines()) == 1
     res = _run(["-m", "paper_check", "--summary", files["missing.csv"], "--json", str(tmp_path / "pc.json")])
     assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
@@ -386,7 +414,7 @@ def test_a_real_process_gets_the_message_and_no_traceback(files, tmp_path):
 
 
 def test_debug_shows_the_traceback(files, tmp_path):
-    args = ["-m", "afhsm", "tables", files["garbage.json"], "--csv", str(tmp_path / "t.csv")]
+    args = ["-m", "afhsm", "summary", "analyse", files["garbage.json"], "--out", str(tmp_path / "t.csv")]
     for res in (_run([*args[:2], "--debug", *args[2:]]), _run(args, AFHSM_DEBUG="1")):
         assert res.returncode == 1, res.stderr  # Python's exit status of an uncaught exception
         assert "Traceback (most recent call last)" in res.stderr and "garbage.json" in res.stderr
@@ -398,8 +426,10 @@ def test_debug_in_process_reraises(files, tmp_path, monkeypatch):
     from afhsm.cli import main
 
     with pytest.raises(ValueError, match="garbage.json"):
-        main(["--debug", "tables", files["garbage.json"], "--csv", str(tmp_path / "t.csv")])
-    assert main(["tables", files["garbage.json"], "--csv", str(tmp_path / "t.csv")]) == 2  # the flag does not stick
+        main(["--debug", "summary", "analyse", files["garbage.json"], "--out", str(tmp_path / "t.csv")])
+    assert (
+        main(["summary", "analyse", files["garbage.json"], "--out", str(tmp_path / "t.csv")]) == 2
+    )  # the flag does not stick
 
 
 def test_long_values_and_messages_are_cut(files, tmp_path, monkeypatch, capsys):
@@ -409,34 +439,34 @@ def test_long_values_and_messages_are_cut(files, tmp_path, monkeypatch, capsys):
 
     monkeypatch.delenv("AFHSM_DEBUG", raising=False)
     long = str(tmp_path.joinpath(*["x" * 50] * 12, "run.json"))
-    assert call(["tables", long, "--csv", str(tmp_path / "t.csv")]) == 2
+    assert call(["summary", "analyse", long, "--out", str(tmp_path / "t.csv")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("afhsm tables: error: ") and "No such file" in err
+    assert err.startswith("afhsm summary analyse: error: ") and "No such file" in err
     assert "x" * 201 not in err and len(err.strip()) <= MAX_LINE and err.count("\n") == 1
 
     def dump(rows):
         raise ValueError(f"row {rows[0]!r} " + "and so on, " * 500 + "END OF THE MESSAGE")
 
     monkeypatch.setattr(tables, "summary_csv", dump)
-    assert call(["tables", files["run.json"], "--csv", str(tmp_path / "t.csv")]) == 2
+    assert call(["summary", "analyse", files["run.json"], "--out", str(tmp_path / "t.csv")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("afhsm tables: error: row {'scenario': 'triangle'") and err.strip().endswith(
+    assert err.startswith("afhsm summary analyse: error: row {'scenario': 'triangle'") and err.strip().endswith(
         "END OF THE MESSAGE"
     )
     assert len(err.strip()) <= MAX_LINE and err.count("\n") == 1 and not (tmp_path / "t.csv").exists()
 
 
 def test_every_command_goes_through_the_one_wrapper():
-    """Each subcommand's main and paper-check's are wrapped by afhsm._cli; no module keeps a
+    """Each command's main and paper-check's are wrapped by afhsm._cli; no module keeps a
     copy of its own (an ``except (...) as exc: print(... error: {exc}); return 2``)."""
     import importlib
 
     import paper_check.cli
-    from afhsm.cli import SUBCOMMANDS
+    from afhsm.cli import leaves, module_of
 
-    for sub, (module, _) in SUBCOMMANDS.items():
-        main = importlib.import_module(f"afhsm.{module}").main
-        assert getattr(main, "__wrapped__", None) is not None, sub
+    for path in leaves():
+        main = importlib.import_module(f"afhsm.{module_of(path)}").main
+        assert getattr(main, "__wrapped__", None) is not None, path
     assert "afhsm._cli" in Path(paper_check.cli.__file__).read_text()
     own = re.compile(r'print\(f?"[^"]*: error: |except \(ValueError')
     for p in [*(ROOT / "src" / "afhsm").rglob("*.py"), *(ROOT / "paper_check").rglob("*.py")]:

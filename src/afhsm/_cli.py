@@ -1,6 +1,6 @@
-"""The one error wrapper of every command line: ``afhsm <subcommand>`` and ``paper-check``.
+"""The one error wrapper of every command line: ``afhsm <study> <verb>`` and ``paper-check``.
 
-Each subcommand's ``main(argv) -> int`` is decorated with :func:`command`; the
+Each command's ``main(argv) -> int`` is decorated with :func:`command`; the
 dispatcher (:mod:`afhsm.cli`) and ``paper-check`` (:mod:`paper_check.cli`) go through
 the same wrapper.  An exception that leaves ``main`` becomes one line on stderr::
 
@@ -53,6 +53,7 @@ __all__ = [
     "describe",
     "error_message",
     "exit_code_of",
+    "output",
     "refuse_at_import",
     "run",
     "shorten",
@@ -222,7 +223,8 @@ def run(prog: str, func: Callable[[list[str]], int], argv: Sequence[str] | None 
 
 
 def _command() -> str | None:
-    """The project's command line this process runs (``afhsm run``, ``paper-check``), or None."""
+    """The project's command line this process runs (``afhsm run``, ``afhsm fronts run``, ``paper-check``),
+    or None."""
     argv = list(getattr(sys, "orig_argv", sys.argv))
     args = sys.argv[1:]
     if "-m" in argv[:-1]:  # python -m afhsm ...: argv[0] is still "-m" while the package imports
@@ -230,10 +232,11 @@ def _command() -> str | None:
         args = argv[argv.index("-m") + 2 :]
     else:
         prog = Path(sys.argv[0]).name if Path(sys.argv[0]).name in ("afhsm", "paper-check") else None
-    if prog == "afhsm":
+    if prog == "afhsm":  # afhsm <study> <verb>, or the top-level verb afhsm run
         words = [a for a in args if a != "--debug"]
         if words and not words[0].startswith("-"):
-            prog = f"afhsm {words[0]}"
+            two = len(words) > 1 and words[0] != "run" and not words[1].startswith("-")
+            prog = f"afhsm {' '.join(words[:2])}" if two else f"afhsm {words[0]}"
     return prog
 
 
@@ -253,13 +256,36 @@ def refuse_at_import(exc: Exception) -> None:
     raise SystemExit(2)
 
 
-def command(prog: str) -> Callable[[Callable[[list[str]], int]], Callable[..., int]]:
-    """Decorator: ``main(argv=None) -> int`` of the command ``prog`` goes through :func:`run`."""
+#: how an output flag is spelled: ``--out`` (a command's one output, file or folder) or
+#: ``--out-<what>`` (each of several); the scheme of :mod:`afhsm.cli`
+OUTPUT_FLAG = re.compile(r"--out(-[a-z0-9]+)*")
+
+
+def output(parser, *flags: str, **kwargs):
+    """``parser.add_argument(*flags, **kwargs)`` for an output (a file or folder the command writes),
+    marked ``is_output`` so that the scheme's test finds it; ``flags`` spelled as :data:`OUTPUT_FLAG`."""
+    bad = [f for f in flags if not OUTPUT_FLAG.fullmatch(f)]
+    if bad or not flags:
+        raise ValueError(f"output flag {bad or flags!r}: spell it --out or --out-<what> (afhsm.cli)")
+    action = parser.add_argument(*flags, **kwargs)
+    action.is_output = True
+    return action
+
+
+def command(prog: str, verbs: bool = False) -> Callable[[Callable[[list[str]], int]], Callable[..., int]]:
+    """Decorator: ``main(argv=None) -> int`` of the command ``prog`` goes through :func:`run`.
+
+    ``verbs``: ``main`` serves several verbs of a study, its first argument (``afhsm multiverse``
+    gets ``design ...``); an error names the command with its verb (``afhsm multiverse design``).
+    """
 
     def wrap(func: Callable[[list[str]], int]) -> Callable[..., int]:
         @functools.wraps(func)
         def main(argv: Sequence[str] | None = None) -> int:
-            return run(prog, func, argv)
+            argv = list(sys.argv[1:] if argv is None else argv)
+            words = [a for a in argv if a != "--debug"]
+            verb = words[0] if verbs and words and not words[0].startswith("-") else None
+            return run(f"{prog} {verb}" if verb else prog, func, argv)
 
         return main
 

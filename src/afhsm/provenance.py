@@ -28,7 +28,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from ._cli import command
+from ._cli import command, output
 from ._io import atomic_write_json, check_output
 
 __all__ = ["COMPUTING", "collect", "computing_environment", "computing_versions", "installed_packages", "main"]
@@ -134,17 +134,22 @@ def collect() -> dict:
     }
 
 
-@command("afhsm provenance")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm report provenance``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm provenance",
+        prog="afhsm report provenance",
         description=(
             "Reads the running environment; writes the installed packages, Python, platform, CPU and "
             "numba's target as JSON."
         ),
     )
-    ap.add_argument("--out", required=True, help="output JSON (results/provenance.json)")
-    args = ap.parse_args(argv)
+    output(ap, "--out", required=True, help="output JSON (results/provenance.json)")
+    return ap
+
+
+@command("afhsm report provenance")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before the environment is collected, not after it
     doc = collect()
     atomic_write_json(args.out, doc)

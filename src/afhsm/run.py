@@ -1,6 +1,6 @@
 """``afhsm run``: simulate one scenario x controller and write its NPZ / JSON.
 
-    afhsm run --scenario convex --controller afhsm --npz out.npz --json out.json
+    afhsm run --scenario convex --controller afhsm --out-npz out.npz --out-json out.json
 
 The NPZ holds the time series at the record instants plus the full-rate torque
 statistics (:mod:`afhsm.fullrate`); the JSON holds the metrics and the run's
@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from ._cli import command
+from ._cli import command, output
 from ._io import atomic_savez, atomic_write_text, check_output
 from .config import resolve_config
 from .controllers import CONTROLLERS
@@ -104,8 +104,8 @@ def _record_arg(text: str) -> str:
     return text
 
 
-@command("afhsm run")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm run``."""
     ap = argparse.ArgumentParser(
         prog="afhsm run",
         description=(
@@ -124,8 +124,14 @@ def main(argv=None) -> int:
     r.add_argument(
         "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"
     )
-    r.add_argument("--npz", default=None, help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)")
-    r.add_argument("--json", default=None, help="write the metrics here")
+    output(
+        r,
+        "--out-npz",
+        dest="npz",
+        default=None,
+        help="write the time series here (keys t, w, w_d, tau, tau_wheel, ...)",
+    )
+    output(r, "--out-json", dest="json", default=None, help="write the metrics here")
     r.add_argument(
         "--record", type=_record_arg, default=None, help="'all' or every k-th step (default: simulation.record_every)"
     )
@@ -143,7 +149,12 @@ def main(argv=None) -> int:
         "of the run after metrics.transient_s)",
     )
     r.add_argument("--quiet", action="store_true")
-    return _run(ap.parse_args(argv))
+    return ap
+
+
+@command("afhsm run")
+def main(argv=None) -> int:
+    return _run(cli_parser().parse_args(argv))
 
 
 if __name__ == "__main__":  # pragma: no cover

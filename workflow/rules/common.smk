@@ -110,7 +110,7 @@ def code_hash(*entry_modules, prune=()):
     """Hash of the import closure of ``entry_modules`` ("render.figures" = afhsm.render.figures,
     "run" = afhsm.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
     imported only by subcommands the rule does not run; they are not followed.  The
-    dispatcher afhsm.cli (``afhsm <subcommand>``) only routes to the module and changes no
+    dispatcher afhsm.cli (``afhsm <study> <verb>``) only routes to the module and changes no
     output, so it is not hashed (adding a subcommand must not rerun every job)."""
     h = CODE.hash(*entry_modules, prune=prune)
     CODE_CLOSURES[h] = CODE.closure(*entry_modules, prune=prune)  # what the hash covers (paper_check.smk)
@@ -151,7 +151,7 @@ def figure_files(scenario, exts=("png", "pdf")):
     return [f"figures/{spec[3]}.{ext}" for spec in figure_specs(scenario, first) for ext in exts]
 
 
-#: where `afhsm snakemake-report` writes the run-dependent texts of Snakemake's report
+#: where `afhsm report snakemake` writes the run-dependent texts of Snakemake's report
 SNAKEMAKE_REPORT_DIR = "results/snakemake_report"
 _SHOWS = {
     "xy": "XY path",

@@ -24,8 +24,8 @@ rule estimator:
         env=computed_by("study.estimator"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg:q} "
-        '--out-dir "$(dirname {output.data[0]:q})" --table {output.table:q} --runs {output.runs:q} '
-        "--rules {output.rules:q} --eq55 {output.eq55:q} --intervals {output.intervals:q} > {log:q} 2>&1"
+        '--out "$(dirname {output.data[0]:q})" --out-table {output.table:q} --out-runs {output.runs:q} '
+        "--out-rules {output.rules:q} --out-eq55 {output.eq55:q} --out-intervals {output.intervals:q} > {log:q} 2>&1"
 
 
 rule estimator_figure:
@@ -48,4 +48,4 @@ rule estimator_figure:
         code=code_hash("render.estimator_report"),
         env=computed_by("render.estimator_report"),
     shell:
-        "afhsm estimator-figure --data {input:q} --out {output:q} > {log:q} 2>&1"
+        "afhsm estimator figure --data {input:q} --out {output:q} > {log:q} 2>&1"

@@ -28,7 +28,7 @@ for _sc in SCENARIOS:
                 else ""
             ),
         shell:
-            "afhsm figures --scenario {params.scenario} --sm {input.sm:q} "
+            "afhsm paper figure --scenario {params.scenario} --sm {input.sm:q} "
             "--afhsm {input.afhsm:q} --config {input.cfg:q} --out figures {params.first} > {log:q} 2>&1"
 
 
@@ -65,4 +65,4 @@ rule diagrams:
         code=code_hash("render.diagrams"),
         env=computed_by("render.diagrams"),
     shell:
-        "afhsm diagrams --config {input.cfg:q} --out figures > {log:q} 2>&1"
+        "afhsm paper diagram --config {input.cfg:q} --out figures > {log:q} 2>&1"

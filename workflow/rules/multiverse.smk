@@ -36,7 +36,7 @@ rule multiverse_design:
         shards=len(MV_SHARDS),
     shell:
         "afhsm multiverse design --config {input.cfg:q} --assumptions {input.assumptions:q} "
-        "--shards {params.shards} --plan {output.plan:q} --out {output.design:q} > {log:q} 2>&1"
+        "--shards {params.shards} --out-plan {output.plan:q} --out {output.design:q} > {log:q} 2>&1"
 
 
 rule multiverse_shard:
@@ -155,8 +155,8 @@ rule multiverse_analyse:
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
-        "--runs {input.runs:q} --flips {input.flips:q} --resolution {input.resolution:q} --outdir results/multiverse "
-        "--variant {output.variant:q} --by-rule {input.by_rule:q} --fronts-pairs {input.fronts_pairs:q} > {log:q} 2>&1"
+        "--runs {input.runs:q} --flips {input.flips:q} --resolution {input.resolution:q} --out results/multiverse "
+        "--out-variant {output.variant:q} --by-rule {input.by_rule:q} --fronts-pairs {input.fronts_pairs:q} > {log:q} 2>&1"
 
 
 rule multiverse_one_change:
@@ -193,8 +193,8 @@ rule multiverse_one_change:
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse one-change --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
-        "--joint {input.joint:q} --resolution {input.resolution:q} --outdir results/multiverse "
-        "--variant {output.variant:q} > {log:q} 2>&1"
+        "--joint {input.joint:q} --resolution {input.resolution:q} --out results/multiverse "
+        "--out-variant {output.variant:q} > {log:q} 2>&1"
 
 
 rule multiverse_figures:
@@ -229,7 +229,7 @@ rule multiverse_figures:
         code=code_hash("render.multiverse_report"),
         env=computed_by("render.multiverse_report"),
     shell:
-        "afhsm multiverse-figures --results results/multiverse --out {output.png:q} > {log:q} 2>&1"
+        "afhsm multiverse figure --results results/multiverse --out {output.png:q} > {log:q} 2>&1"
 
 
 rule multiverse_specification_curve:
@@ -255,7 +255,7 @@ rule multiverse_specification_curve:
         code=code_hash("render.specification_curve"),
         env=computed_by("render.specification_curve"),
     shell:
-        'afhsm specification-curve --results "$(dirname {input.verdicts:q})" --out {output.png:q} > {log:q} 2>&1'
+        'afhsm multiverse specification-curve --results "$(dirname {input.verdicts:q})" --out {output.png:q} > {log:q} 2>&1'
 
 
 MULTIVERSE_OUTPUTS = [

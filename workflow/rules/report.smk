@@ -18,7 +18,7 @@ rule provenance:
         code=code_hash("provenance"),
         env=computing_environment(),
     shell:
-        "afhsm provenance --out {output:q} > {log:q} 2>&1"
+        "afhsm report provenance --out {output:q} > {log:q} 2>&1"
 
 
 rule report:
@@ -82,9 +82,9 @@ rule report:
         env=computed_by("render.report"),
         repo=REPO,
     shell:
-        "afhsm report --config {input.cfg:q} --figures figures --results results "
+        "afhsm report render --config {input.cfg:q} --figures figures --results results "
         "--assumptions {input.assumptions:q} --repo {params.repo:q} --notebooks {input.notebooks:q} "
-        "--out {output.html:q} --text-out {output.text:q} > {log:q} 2>&1"
+        "--out {output.html:q} --out-text {output.text:q} > {log:q} 2>&1"
 
 
 rule compare_reference:
@@ -155,5 +155,5 @@ rule snakemake_report:
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:
-        "afhsm snakemake-report --config {input.cfg:q} --results results --captions {params.templates:q} "
+        "afhsm report snakemake --config {input.cfg:q} --results results --captions {params.templates:q} "
         "--out {params.out_dir:q} > {log:q} 2>&1"

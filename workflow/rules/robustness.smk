@@ -28,7 +28,7 @@ rule robustness_shard:
     params:
         code=ROBUST_DATA_CODE,
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm robustness shard --config {input.cfg:q} "
+        "NUMBA_NUM_THREADS={threads} afhsm robustness run --config {input.cfg:q} "
         "--level {wildcards.level} --shard {wildcards.shard} --out {output:q} > {log:q} 2>&1"
 
 
@@ -49,7 +49,7 @@ rule robustness_aggregate:
     params:
         code=ROBUST_CLAIMS_CODE,
     shell:
-        "afhsm robustness aggregate --config {input.cfg:q} --claims {input.claims:q} "
+        "afhsm robustness analyse --config {input.cfg:q} --claims {input.claims:q} "
         "--resolution {input.resolution:q} --out {output.csv:q} {input.shards:q} > {log:q} 2>&1"
 
 
@@ -158,6 +158,6 @@ rule robustness_figures:
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),
     shell:
-        "afhsm robustness-figures --config {input.cfg:q} --claims {input.claims:q} --dir {params.out_dir:q} "
+        "afhsm robustness figure --config {input.cfg:q} --claims {input.claims:q} --out {params.out_dir:q} "
         "--sim-dir {params.sim_dir:q} --estimator-dir {params.estimator_dir:q} "
         "{input.shards:q} > {log:q} 2>&1"

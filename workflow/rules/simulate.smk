@@ -35,11 +35,11 @@ rule simulate:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("run"),  # `afhsm run` = afhsm.cli
+        code=code_hash("run"),  # `afhsm run` = afhsm.run.main (afhsm.cli dispatches)
         env=computed_by("run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
-        "--config {input.cfg:q} --npz {output.npz:q} --json {output.json:q} > {log:q} 2>&1"
+        "--config {input.cfg:q} --out-npz {output.npz:q} --out-json {output.json:q} > {log:q} 2>&1"
 
 
 rule simulate_saturation:
@@ -59,4 +59,4 @@ rule simulate_saturation:
         env=computed_by("run"),
     shell:
         "afhsm run --scenario {wildcards.scenario} --controller {wildcards.controller} "
-        "--config {input.cfg:q} --saturation-check --json {output.json:q} > {log:q} 2>&1"
+        "--config {input.cfg:q} --saturation-check --out-json {output.json:q} > {log:q} 2>&1"

@@ -21,7 +21,7 @@ rule summary:
         code=code_hash("study.tables"),
         env=computed_by("study.tables"),
     shell:
-        "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
+        "afhsm summary analyse --out {output.csv:q} {input:q} > {log:q} 2>&1"
 
 
 rule summary_table:
@@ -40,7 +40,7 @@ rule summary_table:
         code=code_hash("render.tables"),
         env=computed_by("render.tables"),
     shell:
-        "afhsm summary-table --csv {input:q} --out {output:q} > {log:q} 2>&1"
+        "afhsm summary render --summary {input:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule errata:
@@ -58,7 +58,7 @@ rule errata:
         code=code_hash("study.errata"),
         env=computed_by("study.errata"),
     shell:
-        "afhsm errata --config {input.cfg:q} --json {output:q} > {log:q} 2>&1"
+        "afhsm errata run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule equal_gain:
@@ -82,7 +82,7 @@ rule equal_gain:
         code=code_hash("study.ablation"),
         env=computed_by("study.ablation"),
     shell:
-        "afhsm ablation --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
+        "afhsm ablation run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule summary_saturation:
@@ -100,7 +100,7 @@ rule summary_saturation:
         code=code_hash("study.tables", "metrics"),
         env=computed_by("study.tables", "metrics"),
     shell:
-        "afhsm tables --csv {output.csv:q} {input:q} > {log:q} 2>&1"
+        "afhsm summary analyse --out {output.csv:q} {input:q} > {log:q} 2>&1"
 
 
 rule gain_rules:
@@ -124,7 +124,7 @@ rule gain_rules:
         code=code_hash("study.gain_rules"),
         env=computed_by("study.gain_rules"),
     shell:
-        "afhsm gain-rules --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
+        "afhsm gain-rules run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule resolution:
@@ -144,7 +144,7 @@ rule resolution:
         code=code_hash("study.resolution"),
         env=computed_by("study.resolution"),
     shell:
-        "afhsm resolution --config {input.cfg:q} --gain-rules {input.gains:q} --csv {output:q} > {log:q} 2>&1"
+        "afhsm resolution run --config {input.cfg:q} --gain-rules {input.gains:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule control_rate:
@@ -168,7 +168,7 @@ rule control_rate:
         code=code_hash("study.control_rate"),
         env=computed_by("study.control_rate"),
     shell:
-        "afhsm control-rate --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
+        "afhsm control-rate run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule control_rate_figure:
@@ -193,7 +193,7 @@ rule control_rate_figure:
         code=code_hash("render.control_rate"),
         env=computed_by("render.control_rate"),
     shell:
-        "afhsm control-rate-figure --csv {input.csv:q} --config {input.cfg:q} --png {output.png:q} > {log:q} 2>&1"
+        "afhsm control-rate figure --table {input.csv:q} --config {input.cfg:q} --out {output.png:q} > {log:q} 2>&1"
 
 
 rule fronts_run:
@@ -214,7 +214,7 @@ rule fronts_run:
         code=code_hash("study.fronts"),
         env=computed_by("study.fronts"),
     shell:
-        "NUMBA_NUM_THREADS={threads} afhsm fronts --config {input.cfg:q} --scenario {wildcards.scenario} "
+        "NUMBA_NUM_THREADS={threads} afhsm fronts run --config {input.cfg:q} --scenario {wildcards.scenario} "
         "--out {output:q} > {log:q} 2>&1"
 
 
@@ -244,8 +244,8 @@ rule fronts_analyse:
         code=code_hash("study.fronts_analysis"),
         env=computed_by("study.fronts_analysis"),
     shell:
-        "afhsm fronts-analyse --config {input.cfg:q} --claims {input.claims:q} --resolution {input.resolution:q} "
-        '--outdir "$(dirname {output.runs:q})" {input.runs:q} > {log:q} 2>&1'
+        "afhsm fronts analyse --config {input.cfg:q} --claims {input.claims:q} --resolution {input.resolution:q} "
+        '--out "$(dirname {output.runs:q})" {input.runs:q} > {log:q} 2>&1'
 
 
 rule fronts_figure:
@@ -273,8 +273,8 @@ rule fronts_figure:
         env=computed_by("render.fronts"),
         draws=config["fronts"]["plant_draws"],
     shell:
-        "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --dominance {input.dominance:q} "
-        "--scenario {wildcards.scenario} --plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"
+        "afhsm fronts figure --runs {input.runs:q} --summary {input.summary:q} --dominance {input.dominance:q} "
+        "--scenario {wildcards.scenario} --plant-draws {params.draws} --out {output.png:q} > {log:q} 2>&1"
 
 
 rule fronts_matrix:
@@ -300,8 +300,8 @@ rule fronts_matrix:
         code=code_hash("render.fronts"),
         env=computed_by("render.fronts"),
     shell:
-        "afhsm fronts-figure --runs {input.runs:q} --dominance {input.dominance:q} --matrix "
-        "--png {output.png:q} > {log:q} 2>&1"
+        "afhsm fronts figure --runs {input.runs:q} --dominance {input.dominance:q} --matrix "
+        "--out {output.png:q} > {log:q} 2>&1"
 
 
 rule matched_effort:
@@ -325,4 +325,4 @@ rule matched_effort:
         code=code_hash("study.matched_effort"),
         env=computed_by("study.matched_effort"),
     shell:
-        "afhsm matched-effort --config {input.cfg:q} --csv {output:q} > {log:q} 2>&1"
+        "afhsm matched-effort run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"

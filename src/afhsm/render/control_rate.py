@@ -15,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output
 from ..study.control_rate import read_rows, slopes
 from .style import CONTROLLER_STYLE
@@ -100,30 +100,37 @@ def render(rows, default_rate: float | None = None):
     return fig
 
 
-@command("afhsm control-rate-figure")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm control-rate figure``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm control-rate-figure",
+        prog="afhsm control-rate figure",
         description="Reads results/tables/control_rate.csv; draws the control-rate figure (PNG + data summary).",
     )
-    ap.add_argument("--csv", required=True, help="control_rate.csv of afhsm control-rate")
-    ap.add_argument("--png", required=True, help="output PNG (figures/control_rate.png)")
-    ap.add_argument("--config", default=None, help="YAML config whose control.rate_hz is marked (default: none)")
-    args = ap.parse_args(argv)
-    check_output(args.png)  # before any rendering, not after it
-    rate = None
-    if args.config:
-        from ..config import load_config
+    ap.add_argument("--table", required=True, help="control_rate.csv of afhsm control-rate run")
+    output(ap, "--out", required=True, help="output PNG (figures/control_rate.png)")
+    ap.add_argument(
+        "--config",
+        default=None,
+        help="YAML config whose control.rate_hz is marked (default: $AFHSM_CONFIG, else config/config.yaml)",
+    )
+    return ap
 
-        rate = float(load_config(args.config)["control"]["rate_hz"])
-    rows = read_rows(args.csv)
+
+@command("afhsm control-rate figure")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before any rendering, not after it
+    from ..config import resolve_config
+
+    rate = float(resolve_config(args.config)["control"]["rate_hz"])
+    rows = read_rows(args.table)
     if not rows:
-        raise ValueError(f"{args.csv}: no rows")
+        raise ValueError(f"{args.table}: no rows")
     from .style import save_atomic
 
     fig = render(rows, rate)
-    save_atomic(fig, Path(args.png), "png")
-    print(f"wrote {args.png}")
+    save_atomic(fig, Path(args.out), "png")
+    print(f"wrote {args.out}")
     return 0
 
 

@@ -57,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _libm, detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output
 from ..model import RobotParams, input_matrix
 from .style import FIG_WIDTH_IN, pow10, save_atomic, style_context
@@ -926,23 +926,26 @@ def save_diagrams(
     return written
 
 
-@command("afhsm diagrams")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm paper diagram``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm diagrams",
+        prog="afhsm paper diagram",
         description="Reads the config; writes Figures 1 (robot geometry) and 2 (control architecture), redrawn from the code's parameters (PNG + PDF).",
     )
-    ap.add_argument("--out", required=True, help="output folder")
+    output(ap, "--out", required=True, help="output folder")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
     ap.add_argument("--theta-deg", type=float, default=20.0, help="example heading of Fig. 1, degrees")
-    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
-    args = ap.parse_args(argv)
-    check_output(args.out, folder=True)  # before any rendering, not after it
-    params = None
-    if args.config is not None:
-        from ..config import load_config
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    return ap
 
-        params = RobotParams.from_config(load_config(args.config)["robot"])
+
+@command("afhsm paper diagram")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out, folder=True)  # before any rendering, not after it
+    from ..config import resolve_config
+
+    params = RobotParams.from_config(resolve_config(args.config)["robot"])
     formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
     for p in save_diagrams(args.out, formats, params=params, theta_deg=args.theta_deg, config=args.config):
         print(p)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output, reading
 from ..study.estimator import AXES, CLAIM_METRICS, UNITS, VARIANTS, scenario_order
 
@@ -377,15 +377,20 @@ def estimator_section(cfg: dict, results) -> dict:
 
 
 # ----------------------------------------------------------------------------- CLI
-@command("afhsm estimator-figure")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm estimator figure``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm estimator-figure",
+        prog="afhsm estimator figure",
         description="Draw one scenario's estimator figure: reads its NPZ (afhsm estimator run), writes the PNG.",
     )
     ap.add_argument("--data", required=True, help="{scenario}.npz of afhsm estimator run")
-    ap.add_argument("--out", required=True)
-    args = ap.parse_args(argv)
+    output(ap, "--out", required=True, help="output PNG")
+    return ap
+
+
+@command("afhsm estimator figure")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before any rendering, not after it
     estimator_figure(args.data, args.out)
     return 0

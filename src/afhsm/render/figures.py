@@ -88,7 +88,7 @@ import numpy as np
 
 from .. import _libm, detmath
 from .. import fullrate as _fullrate
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output
 from ..study.estimator import eq55_fail_intervals
 from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
@@ -1111,10 +1111,10 @@ def _parse_first_figure(text: str):
         raise ValueError(f"--first-figure expects an integer or 'none', got {text!r}") from None
 
 
-@command("afhsm figures")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm paper figure``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm figures",
+        prog="afhsm paper figure",
         description="Reads the two runs' NPZ files of one scenario and the run's config; writes the paper's ten figures of that scenario and the wheel-torque figure (PNG + PDF).",
     )
     ap.add_argument("--scenario", required=True, help="scenario name (triangle, convex, ...)")
@@ -1123,7 +1123,7 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--npz", action="append", default=[], metavar="CONTROLLER=PATH", help="NPZ of another controller (repeatable)"
     )
-    ap.add_argument("--out", required=True, help="output folder")
+    output(ap, "--out", required=True, help="output folder")
     ap.add_argument(
         "--first-figure",
         default="none",
@@ -1133,7 +1133,12 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
     ap.add_argument("--formats", default=",".join(FORMATS), help="comma-separated: png,pdf")
-    args = ap.parse_args(argv)
+    return ap
+
+
+@command("afhsm paper figure")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out, folder=True)  # before any rendering, not after it
     npz = {}
     if args.sm:

@@ -31,7 +31,7 @@ import sys
 from pathlib import Path
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output
 from ..study.fronts import ERROR_CLAIMS, finite_points, pareto, read_runs, staircase
 from .style import CONTROLLER_PALETTE as _PAL
@@ -334,10 +334,10 @@ def render_matrix(dominance: list[dict]):
     return fig
 
 
-@command("afhsm fronts-figure")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm fronts figure``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm fronts-figure",
+        prog="afhsm fronts figure",
         description="Reads the fronts runs (and their verdicts); draws one scenario's figure or the verdict matrix.",
     )
     ap.add_argument("--runs", required=True, help="results/fronts/runs.csv")
@@ -348,9 +348,14 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--plant-draws", type=int, default=0, help="fronts.plant_draws of the run (the fronts are worst cases)"
     )
-    ap.add_argument("--png", required=True)
-    args = ap.parse_args(argv)
-    check_output(args.png)  # before any rendering, not after it
+    output(ap, "--out", required=True, help="output PNG")
+    return ap
+
+
+@command("afhsm fronts figure")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before any rendering, not after it
     rows = read_runs([args.runs])
     dom = read_dominance(args.dominance) if args.dominance else None
     from .style import save_atomic
@@ -366,8 +371,8 @@ def main(argv=None) -> int:
             raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
         summary = _summary(args.summary) if args.summary else None
         fig = render(rows, args.scenario, summary, args.plant_draws, dom)
-    save_atomic(fig, Path(args.png), "png")
-    print(f"wrote {args.png}")
+    save_atomic(fig, Path(args.out), "png")
+    print(f"wrote {args.out}")
     return 0
 
 

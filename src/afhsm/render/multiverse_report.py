@@ -16,7 +16,7 @@ import math
 import sys
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output, read_rows
 from .embed import report_image
 
@@ -399,12 +399,17 @@ def multiverse_section(results_dir) -> dict:
     }
 
 
-@command("afhsm multiverse-figures")
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm multiverse figure``."""
+    ap = argparse.ArgumentParser(prog="afhsm multiverse figure", description=__doc__.splitlines()[0])
+    ap.add_argument("--results", required=True, help="results/multiverse")
+    output(ap, "--out", required=True, help="output PNG (one per scenario part: its name + _<part>)")
+    return ap
+
+
+@command("afhsm multiverse figure")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm multiverse-figures", description=__doc__.splitlines()[0])
-    ap.add_argument("--results", required=True)
-    ap.add_argument("--out", required=True)
-    args = ap.parse_args(argv)
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before any rendering, not after it
     plot_sensitivity(args.results, args.out)
     return 0

@@ -487,16 +487,21 @@ def markdown_files(readme: list[str] | None, docs: list[str] | None) -> list[str
     return files
 
 
-@command("afhsm readme-tables")
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afhsm readme-tables", description=__doc__.splitlines()[0])
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm docs update`` (it rewrites the files of --readme and --docs in place)."""
+    ap = argparse.ArgumentParser(prog="afhsm docs update", description=__doc__.splitlines()[0])
     ap.add_argument("--results", required=True, help="results/ of a finished run, or reference/")
     ap.add_argument(
         "--readme", nargs="+", action="extend", default=None, help="Markdown file(s) holding blocks (README.md)"
     )
     ap.add_argument("--docs", action="append", default=None, help="a folder whose *.md files may hold blocks (docs)")
     ap.add_argument("--check", action="store_true", help="do not write: exit 1 when any file's tables differ")
-    args = ap.parse_args(argv)
+    return ap
+
+
+@command("afhsm docs update")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     files = markdown_files(args.readme, args.docs)
     arg = "--readme" if args.docs is None and args.readme is not None else "--readme/--docs"
     texts = {f: read_text(f, "--docs" if args.readme is None or f not in args.readme else "--readme") for f in files}
@@ -504,7 +509,7 @@ def main(argv=None) -> int:
     changed = [f for f in files if new[f] != texts[f]]
     if args.check:
         for f in changed:
-            print(f"{f}: tables differ from {args.results} (run afhsm readme-tables to rewrite)", file=sys.stderr)
+            print(f"{f}: tables differ from {args.results} (run afhsm docs update to rewrite)", file=sys.stderr)
         if changed:
             return 1
         print(f"{', '.join(files)}: tables as in {args.results}")

@@ -26,9 +26,9 @@ from pathlib import Path
 from paper_check.cli import recompute
 
 from .. import _libm
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output
-from ..config import config_hash, load_config
+from ..config import config_hash, resolve_config
 from ..rules import EFFORT_CLAIMS, GAIN_RULES
 from ..strict_yaml import load_yaml
 from .catalog import figure_specs, scenario_order
@@ -1121,26 +1121,31 @@ def build_report(cfg: dict, figdir, results, assumptions, repo, notebooks=(), im
     return render_report(report_context(cfg, figdir, results, assumptions, repo, notebooks), images=images)
 
 
-@command("afhsm report")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm report render``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm report",
+        prog="afhsm report render",
         description="Reads every result of the pipeline (figures, tables, verdicts, notebooks, provenance); writes the self-contained HTML report.",
     )
-    ap.add_argument("--config", required=True)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
     ap.add_argument("--figures", default="figures")
     ap.add_argument("--results", default="results")
     ap.add_argument("--assumptions", required=True)
     ap.add_argument("--repo", default=".")
     ap.add_argument("--notebooks", nargs="*", default=[], help="executed notebook pages (HTML) to embed")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--text-out", help="also the report without its images (what Snakemake's report attaches)")
-    args = ap.parse_args(argv)
-    for out in (args.out, args.text_out):  # before the report is built, not after it
+    output(ap, "--out", required=True, help="the HTML report (results/report.html)")
+    output(ap, "--out-text", help="also the report without its images (what Snakemake's report attaches)")
+    return ap
+
+
+@command("afhsm report render")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    for out in (args.out, args.out_text):  # before the report is built, not after it
         if out:
             check_output(out)
     context = report_context(
-        load_config(args.config),
+        resolve_config(args.config),
         args.figures,
         args.results,
         args.assumptions,
@@ -1150,8 +1155,8 @@ def main(argv=None) -> int:
     )
     out = atomic_write_text(args.out, render_report(context))
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
-    if args.text_out:
-        lean = atomic_write_text(args.text_out, render_report(context, images=False))
+    if args.out_text:
+        lean = atomic_write_text(args.out_text, render_report(context, images=False))
         print(f"wrote {lean} ({lean.stat().st_size / 1e6:.2f} MB)")
     return 0
 

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import _libm, detmath  # noqa: E402
-from .._cli import command  # noqa: E402
+from .._cli import command, output  # noqa: E402
 from .._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
 from .style import (  # noqa: E402
@@ -560,17 +560,17 @@ def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = Non
 
 
 # ----------------------------------------------------------------------------- CLI
-@command("afhsm robustness-figures")
-def main(argv=None) -> int:
-    from ..config import load_config
-    from ..study.robustness import read_csv
-
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm robustness figure``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm robustness-figures",
-        description="Draw every robustness figure: reads the config, the robustness CSVs, the claims file, the Monte Carlo shards and the NPZ runs; writes the PNGs next to the CSVs (no simulation).",
+        prog="afhsm robustness figure",
+        description="Draw every robustness figure: reads the config, the robustness CSVs, the claims file, the Monte Carlo shards and the NPZ runs; writes the PNGs (no simulation).",
     )
-    ap.add_argument("--config", required=True)
-    ap.add_argument("--dir", required=True, help="folder of hold_fractions/gainmap/saturation CSVs")
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output folder of the PNGs (results/robustness)")
+    ap.add_argument(
+        "--tables", default=None, help="folder of the hold_fractions/gainmap/saturation CSVs (default: --out)"
+    )
     ap.add_argument("--sim-dir", required=True)
     ap.add_argument(
         "--estimator-dir", default=None, help="folder of afhsm.study.estimator's {scenario}.npz (1 kHz data)"
@@ -581,17 +581,25 @@ def main(argv=None) -> int:
         help="paper_check's claims file, whose kinds tell claims from consistency checks (default: the repository's)",
     )
     ap.add_argument("shards", nargs="+")
-    args = ap.parse_args(argv)
-    check_output(Path(args.dir) / "hold_fractions.png")  # its figures go in --dir: before any rendering
-    cfg = load_config(args.config)
-    d = Path(args.dir)
+    return ap
+
+
+@command("afhsm robustness figure")
+def main(argv=None) -> int:
+    from ..config import resolve_config
+    from ..study.robustness import read_csv
+
+    args = cli_parser().parse_args(argv)
+    check_output(Path(args.out) / "hold_fractions.png")  # its figures go in --out: before any rendering
+    cfg = resolve_config(args.config)
+    d, t = Path(args.out), Path(args.tables if args.tables is not None else args.out)
     kinds = claim_kinds(args.claims)
-    hold_figure(read_csv([d / "hold_fractions.csv"]), cfg, d / "hold_fractions.png", kinds)
+    hold_figure(read_csv([t / "hold_fractions.csv"]), cfg, d / "hold_fractions.png", kinds)
     distribution_figure(read_csv(args.shards), cfg, d / "distributions.png")
-    gm = read_csv([d / "gainmap.csv"])
+    gm = read_csv([t / "gainmap.csv"])
     gain_map_figure(gm, cfg, d / "gainmap.png")
     claim_map_figure(gm, cfg, d / "gainmap_claims.png", kinds)
-    saturation_figure(read_csv([d / "saturation.csv"]), cfg, d / "saturation.png")
+    saturation_figure(read_csv([t / "saturation.csv"]), cfg, d / "saturation.png")
     theory_figure(cfg, args.sim_dir, d / "theory.png", estimator_dir=args.estimator_dir)
     return 0
 

@@ -37,7 +37,7 @@ import json
 import re
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text
 
 __all__ = [
@@ -396,10 +396,10 @@ def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]
     return written
 
 
-@command("afhsm snakemake-report")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm report snakemake``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm snakemake-report",
+        prog="afhsm report snakemake",
         description=(
             "Write the run-dependent texts of Snakemake's report. Reads <results>/paper_check.json, "
             "<results>/reference_check.json (if present), <results>/sim/{scenario}_{sm,afhsm}.npz, the caption "
@@ -407,15 +407,22 @@ def main(argv=None) -> int:
             "<out>/verdicts.csv and <out>/captions/<figure stem>.rst."
         ),
     )
-    ap.add_argument("--config", required=True, help="effective configuration (results/config.yaml)")
+    ap.add_argument(
+        "--config", default=None, help="effective configuration (results/config.yaml; default: the default config)"
+    )
     ap.add_argument("--results", default="results", help="results folder")
     ap.add_argument("--captions", default="workflow/report", help="folder of the caption templates")
-    ap.add_argument("--out", default="results/snakemake_report", help="output folder")
-    args = ap.parse_args(argv)
-    check_output(args.out, folder=True)  # before any rendering, not after it
-    from ..config import load_config
+    output(ap, "--out", default="results/snakemake_report", help="output folder")
+    return ap
 
-    cfg = load_config(args.config)
+
+@command("afhsm report snakemake")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out, folder=True)  # before any rendering, not after it
+    from ..config import resolve_config
+
+    cfg = resolve_config(args.config)
     written = write_all(cfg, Path(args.results), Path(args.captions), Path(args.out))
     for p in written:
         print(p)

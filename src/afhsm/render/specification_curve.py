@@ -19,7 +19,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import check_output, read_rows
 
 __all__ = ["render", "main"]
@@ -156,15 +156,20 @@ def render(verdicts: list[dict], design: list[dict], sens: list[dict]):
     return fig
 
 
-@command("afhsm specification-curve")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm multiverse specification-curve``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm specification-curve",
+        prog="afhsm multiverse specification-curve",
         description="Reads the multiverse's verdicts, design and sensitivity; draws the specification curves.",
     )
     ap.add_argument("--results", required=True, help="results/multiverse")
-    ap.add_argument("--out", required=True, help="output PNG")
-    args = ap.parse_args(argv)
+    output(ap, "--out", required=True, help="output PNG")
+    return ap
+
+
+@command("afhsm multiverse specification-curve")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before any rendering, not after it
     d = Path(args.results)
     verdicts, design, sens = (_rows(d / n) for n in ("verdicts.csv", "design.csv", "sensitivity.csv"))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, read_rows, reading
 from ..study.ablation import COLUMNS as EQUAL_GAIN_METRICS
 from ..study.ablation import equal_gain_ratios
@@ -139,16 +139,21 @@ def equal_gain_table(path) -> dict:
     }
 
 
-@command("afhsm summary-table")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm summary render``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm summary-table",
-        description="Reads the summary table (CSV of `afhsm tables`); writes its compact HTML rendering.",
+        prog="afhsm summary render",
+        description="Reads the summary table (CSV of `afhsm summary analyse`); writes its compact HTML rendering.",
     )
-    ap.add_argument("--csv", required=True, help="results/tables/summary.csv")
-    ap.add_argument("--out", required=True, help="the HTML table, e.g. results/tables/summary.html")
-    args = ap.parse_args(argv)
-    out = atomic_write_text(args.out, render("summary.html.j2", summary=read_summary(args.csv)))
+    ap.add_argument("--summary", required=True, help="results/tables/summary.csv")
+    output(ap, "--out", required=True, help="the HTML table, e.g. results/tables/summary.html")
+    return ap
+
+
+@command("afhsm summary render")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    out = atomic_write_text(args.out, render("summary.html.j2", summary=read_summary(args.summary)))
     print(f"wrote {out}")
     return 0
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text
 from ..config import resolve_config
 from ..metrics import METRIC_NAMES
@@ -95,19 +95,24 @@ def equal_gain_ratios(rows) -> dict:
     return out
 
 
-@command("afhsm ablation")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm ablation run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm ablation",
+        prog="afhsm ablation run",
         description="Reads the config; runs both controllers at both switching gains; writes the equal-gain table (CSV).",
     )
-    ap.add_argument("--config", default=None)
-    ap.add_argument("--csv", required=True)
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/equal_gain.csv)")
+    return ap
+
+
+@command("afhsm ablation run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     rows = equal_gain_rows(cfg)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     print(rows_csv(rows))
     return 0
 

@@ -21,7 +21,7 @@ import math
 import sys
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import resolve_config
 from ..simulate import Setup, simulate
@@ -109,22 +109,27 @@ def read_rows(path) -> list[dict]:
     return rows
 
 
-@command("afhsm control-rate")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm control-rate run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm control-rate",
+        prog="afhsm control-rate run",
         description=(
             "Reads a config; runs SM and AFHSM of every scenario at every rate of verdicts.control_rates_hz; "
             "writes the errors and effort per rate (CSV) and prints each metric's dt slope."
         ),
     )
-    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/control_rate.csv)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/control_rate.csv)")
+    return ap
+
+
+@command("afhsm control-rate run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     rows = rate_rows(cfg)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     for (sc, ctl, m), s in slopes(rows).items():
         print(f"{sc:<9} {ctl:<6} {m:<11} dt slope {s:.3f}" if s is not None else f"{sc} {ctl} {m}: no slope")
     return 0

@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output
 from ..config import default_robot, resolve_config
 from ..model import (
@@ -272,24 +272,29 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     ]
 
 
-@command("afhsm errata")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm errata run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm errata",
+        prog="afhsm errata run",
         description="Reads the config; runs each printed variant of the equations; writes the numeric evidence of every erratum (JSON).",
     )
-    ap.add_argument("--config", default=None)
-    ap.add_argument("--json", required=True)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output JSON (results/tables/errata.json)")
     ap.add_argument("--scenario", default=SCENARIO)
-    args = ap.parse_args(argv)
-    check_output(args.json)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    return ap
+
+
+@command("afhsm errata run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     if args.scenario not in cfg["scenarios"]:  # before any run
         raise ValueError(
             f"--scenario {args.scenario!r} is not a scenario of the config ({', '.join(cfg['scenarios'])})"
         )
     ev = evidence(cfg, args.scenario)
-    atomic_write_text(args.json, json.dumps(ev, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(args.out, json.dumps(ev, indent=2, sort_keys=True) + "\n")
     for e in ev:
         print(e["id"], json.dumps(e["evidence"])[:160])
     return 0

@@ -48,9 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_savez, atomic_write_text, check_output, csv_text
-from ..config import load_config
+from ..config import resolve_config
 
 __all__ = [
     "AXES",
@@ -456,31 +456,44 @@ def rows_to_csv(rows: list[dict], columns=None) -> str:
 
 
 # ----------------------------------------------------------------------------- CLI
-@command("afhsm estimator")
-def main(argv=None) -> int:
+#: the tables of ``afhsm estimator run``: flag --out-<name> (attribute out_<name>) -> what it holds
+TABLE_OUTPUTS = {
+    "table": "the estimator table (results/estimator/estimator.csv)",
+    "runs": "the full-rate runs' metrics",
+    "rules": "the gain rules' table",
+    "eq55": "the Eq (55) table",
+    "intervals": "the Eq (55) failure intervals",
+}
+
+
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm estimator run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm estimator",
-        description="Estimator diagnostics and Eq (55): reads the config; writes the estimator tables, the Eq 55 tables and the figure data (one NPZ per scenario; `afhsm estimator-figure` draws it).",
+        prog="afhsm estimator run",
+        description="Estimator diagnostics and Eq (55): full-rate runs; reads the config; writes the estimator tables, the Eq 55 tables and the figure data (one NPZ per scenario; `afhsm estimator figure` draws it).",
     )
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="full-rate runs, estimator and Eq (55) tables, figure data")
-    r.add_argument("--config", required=True)
-    r.add_argument("--out-dir", required=True, help="folder for {scenario}.npz (figure data)")
-    for name in ("table", "runs", "rules", "eq55", "intervals"):
-        r.add_argument(f"--{name}", required=True)
-    args = ap.parse_args(argv)
-    check_output(args.out_dir, folder=True)  # every output before the runs, not after them
-    for out in (args.table, args.runs, args.rules, args.eq55, args.intervals):
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="folder for {scenario}.npz (figure data)")
+    for name, what in TABLE_OUTPUTS.items():
+        output(ap, f"--out-{name}", required=True, help=f"output CSV: {what}")
+    return ap
+
+
+@command("afhsm estimator run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out, folder=True)  # every output before the runs, not after them
+    for out in (args.out_table, args.out_runs, args.out_rules, args.out_eq55, args.out_intervals):
         check_output(out)
-    cfg = load_config(args.config)
-    Path(args.out_dir).mkdir(parents=True, exist_ok=True)
-    res = run_diagnostics(cfg, args.out_dir)
-    atomic_write_text(args.table, rows_to_csv(res["estimator"]))
-    atomic_write_text(args.runs, rows_to_csv(res["runs"]))
-    atomic_write_text(args.rules, rows_to_csv(res["rules"]))
-    atomic_write_text(args.eq55, rows_to_csv(res["eq55"]))
+    cfg = resolve_config(args.config)
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    res = run_diagnostics(cfg, args.out)
+    atomic_write_text(args.out_table, rows_to_csv(res["estimator"]))
+    atomic_write_text(args.out_runs, rows_to_csv(res["runs"]))
+    atomic_write_text(args.out_rules, rows_to_csv(res["rules"]))
+    atomic_write_text(args.out_eq55, rows_to_csv(res["eq55"]))
     atomic_write_text(
-        args.intervals,
+        args.out_intervals,
         rows_to_csv(res["intervals"], ["scenario", "controller", "axis", "t0", "t1", "peak_excess", "n_fail"]),
     )
     return 0

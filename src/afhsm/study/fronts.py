@@ -61,10 +61,10 @@ import sys
 import numpy as np
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, reading
 from .._io import csv_text as _csv_text
-from ..config import load_config
+from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..rules import EFFORT_CLAIMS, ERROR_CLAIMS
 from ..simulate import Setup, simulate
@@ -377,20 +377,25 @@ def read_runs(paths) -> list[dict]:
     return out
 
 
-@command("afhsm fronts")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm fronts run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm fronts",
+        prog="afhsm fronts run",
         description="Every run of the error-versus-effort fronts of one scenario (each controller over its own tuning).",
     )
-    ap.add_argument("--config", required=True)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
     ap.add_argument("--scenario", required=True)
-    ap.add_argument("--out", required=True, help="results/fronts/runs_<scenario>.csv")
-    args = ap.parse_args(argv)
+    output(ap, "--out", required=True, help="results/fronts/runs_<scenario>.csv")
+    return ap
+
+
+@command("afhsm fronts run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before the runs, not after them
-    cfg = load_config(args.config)
+    cfg = resolve_config(args.config)
     if args.scenario not in cfg["scenarios"]:
-        raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
+        raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config or 'the default config'}")
     atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
     return 0
 

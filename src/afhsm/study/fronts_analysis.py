@@ -15,9 +15,9 @@ import sys
 from pathlib import Path
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output
-from ..config import load_config
+from ..config import resolve_config
 from ..tables_io import files_text, read_keyed_rows, refuse_missing
 from .fronts import (
     DOMINANCE_COLUMNS,
@@ -331,26 +331,31 @@ def all_hold_pairs(rows: list[dict], doc: dict, cfg: dict, resolution: dict | No
     return out
 
 
-@command("afhsm fronts-analyse")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm fronts analyse``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm fronts-analyse",
+        prog="afhsm fronts analyse",
         description="Reads the fronts' runs; writes runs.csv, dominance.csv and all_hold_pairs.csv (paper_check's tie rule).",
     )
-    ap.add_argument("--config", required=True)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
     ap.add_argument("--claims", required=True)
     ap.add_argument("--resolution", default=None, help="resolution.csv: the tie rule of paper_check")
-    ap.add_argument("--outdir", required=True)
+    output(ap, "--out", required=True, help="output folder (runs.csv, dominance.csv, all_hold_pairs.csv)")
     ap.add_argument("runs", nargs="+")
-    args = ap.parse_args(argv)
-    check_output(args.outdir, folder=True)  # before the analysis, not after it
-    cfg = load_config(args.config)
+    return ap
+
+
+@command("afhsm fronts analyse")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out, folder=True)  # before the analysis, not after it
+    cfg = resolve_config(args.config)
     from paper_check.inputs import load_claims, read_resolution_csv
 
     doc = load_claims(args.claims)
     res = read_resolution_csv(args.resolution) if args.resolution else None
     runs = read_keyed_runs(args.runs, list(cfg["scenarios"]))
-    out = Path(args.outdir)
+    out = Path(args.out)
     mo = float(cfg["fronts"]["min_overlap"])
     dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc, mo)]
     pairs = all_hold_pairs(runs, doc, cfg, res)

@@ -43,7 +43,7 @@ import sys
 import numpy as np
 
 from .. import detmath
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text
 from ..config import ValidatedConfig, resolve_config
 from ..metrics import METRIC_NAMES
@@ -343,22 +343,27 @@ def rows_csv(rows) -> str:
     return csv_text(rows, COLUMNS, extra="ignore")
 
 
-@command("afhsm gain-rules")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm gain-rules run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm gain-rules",
+        prog="afhsm gain-rules run",
         description=(
             "Reads a config; runs SM and AFHSM of every scenario under each gain-design rule "
             f"({', '.join(RULES)}); writes one row per rule x scenario x controller (CSV)."
         ),
     )
-    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/gain_rules.csv)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/gain_rules.csv)")
+    return ap
+
+
+@command("afhsm gain-rules run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     rows = rule_rows(cfg)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     for r in rows:
         if not r["defined"]:
             print(f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} undefined")

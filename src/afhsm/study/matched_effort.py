@@ -47,7 +47,7 @@ import argparse
 import math
 import sys
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text
 from ..config import resolve_config
 from ..simulate import Setup, simulate
@@ -297,18 +297,22 @@ def matched_rows(cfg, scenarios=None, controllers=CONTROLLERS, quantities=tuple(
     return rows
 
 
-@command("afhsm matched-effort")
-def main(argv=None) -> int:
-    """``afhsm matched-effort --config C --csv OUT [--scenario S ...]``."""
-    ap = argparse.ArgumentParser(prog="afhsm matched-effort", description=__doc__.splitlines()[0])
-    ap.add_argument("--config", default=None, help="configuration YAML (default: the package's)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/matched_effort.csv)")
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm matched-effort run --config C --out OUT [--scenario S ...]``."""
+    ap = argparse.ArgumentParser(prog="afhsm matched-effort run", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/matched_effort.csv)")
     ap.add_argument("--scenario", action="append", default=None, help="scenario (repeatable; default all)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)
+    return ap
+
+
+@command("afhsm matched-effort run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)
     rows = matched_rows(args.config, args.scenario)
-    atomic_write_text(args.csv, csv_text(rows, COLUMNS))
-    print(f"{len(rows)} rows -> {args.csv}")
+    atomic_write_text(args.out, csv_text(rows, COLUMNS))
+    print(f"{len(rows)} rows -> {args.out}")
     return 0
 
 

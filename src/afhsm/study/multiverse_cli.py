@@ -2,14 +2,15 @@
 
 ::
 
-    afhsm multiverse design  --config C --assumptions A --out design.csv [--shards S --plan plan.json]
+    afhsm multiverse design  --config C --assumptions A --out design.csv [--shards S --out-plan plan.json]
     afhsm multiverse run     --config C --assumptions A --design design.csv --shard j --shards S [--plan plan.json] --out runs_j.csv
     afhsm multiverse flips   --config C --assumptions A --claims K --part j --parts S [--resolution R] --out flips_j.csv
-    afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --outdir O --variant V
+    afhsm multiverse analyse --config C --assumptions A --claims K --design D --runs R... --flips F... --out O --out-variant V
     afhsm multiverse one-change --config C --assumptions A --claims K --design D --joint J [--resolution R]
-                                [--choices N... --grid G --bisections B] --outdir O --variant V
+                                [--choices N... --grid G --bisections B] --out O --out-variant V
 
-(``python -m afhsm.study.multiverse_cli ...`` works the same.)  ``--plan``: the design step
+(``python -m afhsm.study.multiverse_cli <verb> ...`` works the same; ``--config`` is optional, the
+default config when absent.)  ``--out-plan`` / ``--plan``: the design step
 weighs every point by its plant steps once (:func:`~afhsm.study.multiverse.point_steps`) and
 writes contiguous blocks of equal weight for ``S`` shards; each ``run`` reads its block from
 it.  Without a plan the blocks have equal counts.  The blocks decide only which process runs
@@ -21,7 +22,7 @@ are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
 both (the analysis is imported by the subcommands that use it, so a `run` shard starts
 without paper_check).  The influence figure is the rendering's
-(``afhsm multiverse-figures``, :mod:`afhsm.render.multiverse_report`).
+(``afhsm multiverse figure``, :mod:`afhsm.render.multiverse_report`).
 """
 
 from __future__ import annotations
@@ -33,9 +34,9 @@ import sys
 from itertools import pairwise
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, reading
-from ..config import load_config
+from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..tables_io import read_text
 from .multiverse import (
@@ -54,23 +55,30 @@ from .multiverse import (
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm multiverse <verb>``: a subparser per verb."""
     ap = argparse.ArgumentParser(prog="afhsm multiverse", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     for name in ("design", "run", "flips", "analyse", "one-change"):
         p = sub.add_parser(name)
-        p.add_argument("--config", required=True)
+        p.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
         p.add_argument("--assumptions", required=True)
         if name == "design":
-            p.add_argument("--out", required=True)
-            p.add_argument("--shards", type=int, default=None, help="with --plan: the number of run shards")
-            p.add_argument("--plan", default=None, help="write the shards' blocks of equal plant steps here (JSON)")
+            output(p, "--out", required=True, help="design.csv")
+            p.add_argument("--shards", type=int, default=None, help="with --out-plan: the number of run shards")
+            output(
+                p,
+                "--out-plan",
+                dest="plan",
+                default=None,
+                help="write the shards' blocks of equal plant steps here (JSON)",
+            )
         if name == "run":
             p.add_argument("--design", required=True)
             p.add_argument("--shard", type=int, required=True)
             p.add_argument("--shards", type=int, required=True)
             p.add_argument("--plan", default=None, help="plan.json of the design step: the shard's block")
-            p.add_argument("--out", required=True)
+            output(p, "--out", required=True, help="runs_<shard>.csv")
         if name in ("flips", "analyse", "one-change"):
             p.add_argument(
                 "--resolution",
@@ -81,14 +89,14 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument("--claims", required=True)
             p.add_argument("--part", type=int, required=True)
             p.add_argument("--parts", type=int, required=True)
-            p.add_argument("--out", required=True)
+            output(p, "--out", required=True, help="flips_<part>.csv")
         if name == "analyse":
             p.add_argument("--flips", nargs="+", required=True)
             p.add_argument("--design", required=True)
             p.add_argument("--runs", nargs="+", required=True)
             p.add_argument("--claims", required=True)
-            p.add_argument("--outdir", required=True)
-            p.add_argument("--variant", required=True, help="where to write all_claims_hold.yaml")
+            output(p, "--out", required=True, help="output folder (verdicts, sensitivity, joint.json, ...)")
+            output(p, "--out-variant", dest="variant", required=True, help="where to write all_claims_hold.yaml")
             p.add_argument(
                 "--by-rule", default=None, help="verdicts_by_rule.csv: joint.json gains the answer per gain rule"
             )
@@ -104,8 +112,16 @@ def _parser() -> argparse.ArgumentParser:
             )
             p.add_argument("--grid", type=int, default=None, help="band grid per range (default multiverse.flip_grid)")
             p.add_argument("--bisections", type=int, default=None, help="default multiverse.band_bisections")
-            p.add_argument("--outdir", required=True, help="one_change.csv, one_change_steps.csv, one_change.json")
-            p.add_argument("--variant", required=True, help="where to write the minimal all_claims_hold.yaml")
+            output(
+                p, "--out", required=True, help="output folder: one_change.csv, one_change_steps.csv, one_change.json"
+            )
+            output(
+                p,
+                "--out-variant",
+                dest="variant",
+                required=True,
+                help="where to write the minimal all_claims_hold.yaml",
+            )
     return ap
 
 
@@ -140,7 +156,7 @@ def _one_change(args, cfg, choices) -> None:
     summary = one_change_summary(cfg, choices, result, pairs, start, grid, bis)
     summary["band_sentence"] = band_sentence(summary)
     summary["variant_sentence"] = variant_sentence(summary)
-    out = Path(args.outdir)
+    out = Path(args.out)
     write_csv(out / "one_change.csv", result["band_rows"])
     write_csv(out / "one_change_evaluations.csv", result["evaluations"])
     steps = result["minimal"]["steps"] if result["minimal"] is not None else []
@@ -193,21 +209,22 @@ def _resolution(path):
     return read_resolution_csv(path)
 
 
-@command("afhsm multiverse")
+@command("afhsm multiverse", verbs=True)
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
-    for out in (getattr(args, "out", None), getattr(args, "plan", None) if args.cmd == "design" else None):
-        if out:  # before the runs, not after them
-            check_output(out)
-    if args.cmd in ("analyse", "one-change"):
-        check_output(args.outdir, folder=True)
+    args = cli_parser().parse_args(argv)
+    if args.cmd in ("analyse", "one-change"):  # every output before the runs, not after them
+        check_output(args.out, folder=True)
         check_output(args.variant)
-    cfg = load_config(args.config)
+    else:
+        for out in (args.out, args.plan if args.cmd == "design" else None):
+            if out:
+                check_output(out)
+    cfg = resolve_config(args.config)
     choices = load_choices(args.assumptions, cfg)
     mv = cfg["multiverse"]
     if args.cmd == "design":
         if (args.shards is None) != (args.plan is None):
-            raise ValueError("--shards and --plan go together")
+            raise ValueError("--shards and --out-plan go together")
         design = make_design(choices, mv)
         if args.plan is not None:  # before design.csv: a failed plan leaves neither file
             steps = point_steps(cfg, choices, design)
@@ -252,7 +269,7 @@ def main(argv=None) -> int:
             read_design(args.design, choices),
             args.runs,
             args.claims,
-            args.outdir,
+            args.out,
             args.variant,
             flip_paths=args.flips,
             resolution=_resolution(args.resolution),

@@ -75,7 +75,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_json, check_output
 from ..config import config_hash, load_config
 from ..tables_io import InputFileError, read_keyed_table
@@ -758,8 +758,8 @@ def refresh_variant(name: str, results: Path, reference: Path) -> dict:
     return manifest
 
 
-@command("afhsm reference")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm reference compare|refresh|refresh-variant``: a subparser per verb."""
     ap = argparse.ArgumentParser(
         prog="afhsm reference",
         description=(
@@ -768,13 +768,23 @@ def main(argv=None) -> int:
             "into reference/ (run it after a default `snakemake --cores 2` under the lock)."
         ),
     )
-    ap.add_argument("action", choices=("compare", "refresh", "refresh-variant"))
-    ap.add_argument("--variant", default=None, help=f"refresh-variant: one of {sorted(VARIANT_FILES)}")
-    ap.add_argument("--results", default="results")
-    ap.add_argument("--figures", default="figures")
-    ap.add_argument("--reference", default="reference")
-    ap.add_argument("--out", default="results/reference_check.json")
-    args = ap.parse_args(argv)
+    sub = ap.add_subparsers(dest="action", required=True)
+    compare_p = sub.add_parser("compare", help="this run against reference/ -> reference_check.json")
+    refresh_p = sub.add_parser("refresh", help="this run's tables and figure hashes -> reference/")
+    variant_p = sub.add_parser("refresh-variant", help="a variant's tables -> reference/variants/<variant>")
+    variant_p.add_argument("--variant", required=True, help=f"one of {sorted(VARIANT_FILES)}")
+    for p in (compare_p, refresh_p, variant_p):
+        p.add_argument("--results", default="results")
+        p.add_argument("--reference", default="reference")
+    for p in (compare_p, refresh_p):
+        p.add_argument("--figures", default="figures")
+    output(compare_p, "--out", default="results/reference_check.json", help="output JSON")
+    return ap
+
+
+@command("afhsm reference", verbs=True)
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     if args.action == "compare":  # before the comparison, not after it
         check_output(args.out)
     if args.action == "refresh-variant":

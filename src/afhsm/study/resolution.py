@@ -40,7 +40,7 @@ import math
 import statistics
 import sys
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text, reading
 from ..config import resolve_config
 from ..metrics import METRIC_NAMES
@@ -225,25 +225,30 @@ def rows_csv(rows) -> str:
     return csv_text(rows, COLUMNS, extra="ignore")
 
 
-@command("afhsm resolution")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm resolution run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm resolution",
+        prog="afhsm resolution run",
         description=(
             "Reads a config (and the gains of each gain rule); reruns each scenario x controller with the "
             "plant integrated more finely at the same control instants and gains, and over noise seeds where "
             "noise is on; writes the relative change of every metric and of every AFHSM/SM ratio (CSV)."
         ),
     )
-    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
     ap.add_argument("--gain-rules", default=None, help="gain_rules.csv (default: design each rule here)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/resolution.csv)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    output(ap, "--out", required=True, help="output CSV (results/tables/resolution.csv)")
+    return ap
+
+
+@command("afhsm resolution run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     gains = read_gains_csv(args.gain_rules) if args.gain_rules else None
     rows = resolution_rows(cfg, gains)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     judged = [r for r in rows if "/" in r["controller"] and r["resolution"] is not None]
     for src in GAMMA_FROM.values():
         mine = [r for r in judged if r["gamma_from"] == src]
@@ -255,7 +260,7 @@ def main(argv=None) -> int:
             f"gamma_from={src:<9} largest ratio resolution {worst['resolution']:.3g} "
             f"({worst['scenario']}, {worst['metric']})"
         )
-    print(f"wrote {args.csv} ({len(rows)} rows)")
+    print(f"wrote {args.out} ({len(rows)} rows)")
     return 0
 
 

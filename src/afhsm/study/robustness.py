@@ -1,13 +1,13 @@
 """Where do the paper's claims hold?  Monte Carlo over the uncertainty, gain maps, theory checks.
 
-    python -m afhsm.study.robustness shard --config C --level I --shard J --out results/robustness/mc/LI_SJ.csv
-    python -m afhsm.study.robustness aggregate --config C --claims paper_check/claims.yaml --out results/robustness/hold_fractions.csv MC...
-    python -m afhsm.study.robustness gainmap --config C --claims paper_check/claims.yaml --out results/robustness/gainmap.csv
-    python -m afhsm.study.robustness baselines | saturation --config C --out CSV
-    python -m afhsm.study.robustness theory --config C --sim-dir results/sim --out results/robustness/theory.csv
+    afhsm robustness run --config C --level I --shard J --out results/robustness/mc/LI_SJ.csv
+    afhsm robustness analyse --config C --claims paper_check/claims.yaml --out results/robustness/hold_fractions.csv MC...
+    afhsm robustness gainmap --config C --claims paper_check/claims.yaml --out results/robustness/gainmap.csv
+    afhsm robustness baselines | saturation --config C --out CSV
+    afhsm robustness theory --config C --sim-dir results/sim --out results/robustness/theory.csv
 
-The figures are drawn from these tables by the rendering
-(:mod:`afhsm.render.robustness_figures`, ``afhsm robustness-figures``).
+(``--config`` is optional: the default config when absent.)  The figures are drawn from these
+tables by the rendering (:mod:`afhsm.render.robustness_figures`, ``afhsm robustness figure``).
 
 Design of the Monte Carlo (config ``robustness``):
 
@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, check_output, csv_text, reading
-from ..config import load_config
+from ..config import resolve_config
 from ..metrics import METRIC_NAMES
 from ..simulate import Setup, simulate, simulate_batch
 from ..tables_io import files_text, read_keyed_rows, refuse_missing
@@ -450,45 +450,41 @@ def _resolution(path):
     return read_resolution_csv(path)
 
 
-@command("afhsm robustness")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm robustness <verb>``: a subparser per verb."""
     ap = argparse.ArgumentParser(
         prog="afhsm robustness",
-        description="Robustness of the claims. Subcommands read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines and saturation study (`afhsm robustness-figures` draws them).",
+        description="Robustness of the claims. The verbs read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines and saturation study (`afhsm robustness figure` draws them).",
     )
     sub = ap.add_subparsers(dest="cmd", required=True)
-    s = sub.add_parser("shard")
-    s.add_argument("--config", required=True)
+    s = sub.add_parser("run", help="one Monte Carlo shard")
     s.add_argument("--level", type=int, required=True)
     s.add_argument("--shard", type=int, required=True)
-    s.add_argument("--out", required=True)
-    a = sub.add_parser("aggregate")
-    a.add_argument("--config", required=True)
+    a = sub.add_parser("analyse", help="the shards' hold fractions")
     a.add_argument("--claims", required=True)
-    a.add_argument("--out", required=True)
     a.add_argument("--resolution", default=None, help="resolution.csv: ties judged as in paper_check")
     a.add_argument("shards", nargs="+")
-    g = sub.add_parser("gainmap")
-    g.add_argument("--config", required=True)
+    g = sub.add_parser("gainmap", help="the gain map")
     g.add_argument("--claims", required=True)
-    g.add_argument("--out", required=True)
     g.add_argument("--resolution", default=None, help="resolution.csv: ties judged as in paper_check")
-    b = sub.add_parser("baselines")
-    b.add_argument("--config", required=True)
-    b.add_argument("--out", required=True)
-    st = sub.add_parser("saturation")
-    st.add_argument("--config", required=True)
-    st.add_argument("--out", required=True)
-    t = sub.add_parser("theory")
-    t.add_argument("--config", required=True)
+    b = sub.add_parser("baselines", help="the baselines' metrics")
+    st = sub.add_parser("saturation", help="the saturation study")
+    t = sub.add_parser("theory", help="the theory checks")
     t.add_argument("--sim-dir", required=True)
-    t.add_argument("--out", required=True)
-    args = ap.parse_args(argv)
+    for p in (s, a, g, b, st, t):
+        p.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+        output(p, "--out", required=True, help="output CSV")
+    return ap
+
+
+@command("afhsm robustness", verbs=True)
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before the runs, not after them
-    cfg = load_config(args.config)
-    if args.cmd == "shard":
+    cfg = resolve_config(args.config)
+    if args.cmd == "run":
         atomic_write_text(args.out, rows_to_csv(run_shard(cfg, args.level, args.shard)))
-    elif args.cmd == "aggregate":
+    elif args.cmd == "analyse":
         claims, res = _load_claims(args.claims), _resolution(args.resolution)  # the inputs first, the shards last
         rows = aggregate(read_shards(args.shards, cfg), claims, cfg, res)
         # no draw without a divergence: the table's header alone

@@ -17,7 +17,7 @@ import argparse
 import json
 import sys
 
-from .._cli import command
+from .._cli import command, output
 from .._io import atomic_write_text, csv_text, reading
 from ..metrics import METRIC_NAMES, WINDOW_NAMES
 from ..tables_io import InputFileError, read_text, refuse_duplicates, refuse_missing
@@ -100,18 +100,23 @@ def write_summary(json_paths, csv_path) -> list[dict]:
     return rows
 
 
-@command("afhsm tables")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm summary analyse``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm tables",
+        prog="afhsm summary analyse",
         description="Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV; "
-        "its HTML rendering is `afhsm summary-table`).",
+        "its HTML rendering is `afhsm summary render`).",
     )
     ap.add_argument("runs", nargs="+", help="metrics JSON files written by `afhsm run`")
-    ap.add_argument("--csv", required=True)
-    args = ap.parse_args(argv)
-    rows = write_summary(args.runs, args.csv)
-    print(f"wrote {args.csv} ({len(rows)} rows)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/summary.csv)")
+    return ap
+
+
+@command("afhsm summary analyse")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    rows = write_summary(args.runs, args.out)
+    print(f"wrote {args.out} ({len(rows)} rows)")
     return 0
 
 
