@@ -131,7 +131,14 @@ def test_the_command_refuses_a_bad_debug_flag():
 @pytest.mark.parametrize("value", ["", "no/such/config.yaml"])
 def test_the_command_refuses_a_bad_config_variable(value, tmp_path):
     out = _afhsm(
-        "run", "--scenario", "triangle", "--controller", "sm", "--json", str(tmp_path / "m.json"), AFHSM_CONFIG=value
+        "run",
+        "--scenario",
+        "triangle",
+        "--controller",
+        "sm",
+        "--out-json",
+        str(tmp_path / "m.json"),
+        AFHSM_CONFIG=value,
     )
     _one_line_naming(out, "AFHSM_CONFIG", value)
     assert not list(tmp_path.iterdir())
@@ -141,7 +148,7 @@ def test_the_command_refuses_numba_without_its_compiler(tmp_path):
     """NUMBA_DISABLE_JIT=1 ended in NotImplementedError (<intrinsic _borrow>); refused by name instead."""
     for args in (
         ["--help"],
-        ["run", "--scenario", "triangle", "--controller", "sm", "--json", str(tmp_path / "m.json")],
+        ["run", "--scenario", "triangle", "--controller", "sm", "--out-json", str(tmp_path / "m.json")],
     ):
         out = _afhsm(*args, NUMBA_DISABLE_JIT="1")
         _one_line_naming(out, "NUMBA_DISABLE_JIT", "1")

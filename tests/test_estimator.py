@@ -216,9 +216,9 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
             ("intervals", "robustness/eq55_intervals.csv"),
         )
     }
-    args = ["run", "--config", str(cfgp), "--out-dir", str(tmp_path / "estimator")]
+    args = ["--config", str(cfgp), "--out", str(tmp_path / "estimator")]
     for k, p in out.items():
-        args += [f"--{k}", str(p)]
+        args += [f"--out-{k}", str(p)]
     assert E.main(args) == 0
     rows = list(csv.DictReader(open(out["table"])))
     assert {(r["scenario"], r["variant"], r["axis"]) for r in rows} == {
@@ -249,8 +249,8 @@ def test_cli_tables_figure_and_section(tiny, tmp_path):
 def test_cli_reports_a_bad_config(tmp_path, capsys):
     p = tmp_path / "bad.yaml"
     p.write_text("uncertainty: 0.6\nrobot: {}\nscenarios: {}\ncontrol: {membership_scaling: wide}\n")
-    args = ["run", "--config", str(p), "--out-dir", str(tmp_path)] + sum(
-        ([f"--{k}", str(tmp_path / f"{k}.csv")] for k in ("table", "runs", "rules", "eq55", "intervals")), []
+    args = ["--config", str(p), "--out", str(tmp_path)] + sum(
+        ([f"--out-{k}", str(tmp_path / f"{k}.csv")] for k in ("table", "runs", "rules", "eq55", "intervals")), []
     )
     assert E.main(args) == 2
     assert "wide" in capsys.readouterr().err

@@ -78,7 +78,9 @@ def cli_npz(short_config, tmp_path_factory):
     cfg.write_text(yaml.safe_dump(short_config))
     out = d / "short_sm.npz"
     assert (
-        main(["run", "--scenario", "short", "--controller", "sm", "--config", str(cfg), "--npz", str(out), "--quiet"])
+        main(
+            ["run", "--scenario", "short", "--controller", "sm", "--config", str(cfg), "--out-npz", str(out), "--quiet"]
+        )
         == 0
     )
     return out

@@ -110,7 +110,7 @@ def test_summary_table_command_writes_the_reports_table(tmp_path):
         + ",".join(["tri<angle", "sm", *("0.123456789" for _ in METRIC_NAMES)])
         + "\n"
     )
-    assert T.main(["--csv", str(csv), "--out", str(tmp_path / "s.html")]) == 0
+    assert T.main(["--summary", str(csv), "--out", str(tmp_path / "s.html")]) == 0
     page = (tmp_path / "s.html").read_text()
     assert page.startswith('<div class="scroll"><table class="summary">')
     assert "<td>tri&lt;angle</td><td>sm</td><td>123.5</td>" in page  # rmse_x, 0.123 m shown in mm

@@ -1,7 +1,7 @@
-"""Output paths are checked before any computation (before, ``afhsm run --json <a folder>``
+"""Output paths are checked before any computation (before, ``afhsm run --out-json <a folder>``
 was refused only after the 25 s simulation).
 
-Every subcommand that computes before it writes checks its outputs first
+Every command that computes before it writes checks its outputs first
 (:func:`afhsm._io.check_output`).  In process, the subcommand's reading of the config
 (and ``afhsm run``'s simulation) is replaced by a function that fails the test: the
 refusal must come before it, with exit status 2 and the path named.
@@ -34,29 +34,44 @@ CLAIMS = str(ROOT / "paper_check" / "claims.yaml")
 # (module whose reading of the config must not be reached, argv with "{dir}" where an output
 # file is a folder, "{file}" where an output folder or an output's folder is a file)
 CASES = [
-    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--json", "{dir}"]),
-    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--npz", "{file}/x/run.npz"]),
-    (errata, ["errata", "--json", "{dir}"]),
-    (ablation, ["ablation", "--csv", "{dir}"]),
-    (gain_rules, ["gain-rules", "--csv", "{dir}"]),
-    (resolution, ["resolution", "--csv", "{file}/resolution.csv"]),
-    (control_rate, ["control-rate", "--csv", "{dir}"]),
-    (fronts, ["fronts", "--config", CFG, "--scenario", "triangle", "--out", "{dir}"]),
+    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--out-json", "{dir}"]),
+    (run, ["run", "--scenario", "triangle", "--controller", "sm", "--out-npz", "{file}/x/run.npz"]),
+    (errata, ["errata", "run", "--out", "{dir}"]),
+    (ablation, ["ablation", "run", "--out", "{dir}"]),
+    (gain_rules, ["gain-rules", "run", "--out", "{dir}"]),
+    (resolution, ["resolution", "run", "--out", "{file}/resolution.csv"]),
+    (control_rate, ["control-rate", "run", "--out", "{dir}"]),
+    (fronts, ["fronts", "run", "--scenario", "triangle", "--out", "{dir}"]),
     (
         estimator,
-        ["estimator", "run", "--config", CFG, "--out-dir", "{file}"]
-        + [a for n in ("table", "runs", "rules", "eq55", "intervals") for a in (f"--{n}", f"{{tmp}}/{n}.csv")],
+        ["estimator", "run", "--config", CFG, "--out", "{file}"]
+        + [a for n in ("table", "runs", "rules", "eq55", "intervals") for a in (f"--out-{n}", f"{{tmp}}/{n}.csv")],
     ),
     (
         estimator,
-        ["estimator", "run", "--config", CFG, "--out-dir", "{tmp}/npz", "--table", "{dir}"]
-        + [a for n in ("runs", "rules", "eq55", "intervals") for a in (f"--{n}", f"{{tmp}}/{n}.csv")],
+        ["estimator", "run", "--out", "{tmp}/npz", "--out-table", "{dir}"]
+        + [a for n in ("runs", "rules", "eq55", "intervals") for a in (f"--out-{n}", f"{{tmp}}/{n}.csv")],
     ),
-    (robustness, ["robustness", "shard", "--config", CFG, "--level", "0", "--shard", "0", "--out", "{dir}"]),
+    (robustness, ["robustness", "run", "--config", CFG, "--level", "0", "--shard", "0", "--out", "{dir}"]),
     (robustness, ["robustness", "gainmap", "--config", CFG, "--claims", CLAIMS, "--out", "{dir}"]),
-    (robustness, ["robustness", "baselines", "--config", CFG, "--out", "{dir}"]),
+    (robustness, ["robustness", "baselines", "--out", "{dir}"]),
     (robustness, ["robustness", "saturation", "--config", CFG, "--out", "{dir}"]),
     (multiverse_cli, ["multiverse", "design", "--config", CFG, "--assumptions", ASSUMPTIONS, "--out", "{dir}"]),
+    (
+        multiverse_cli,
+        [
+            "multiverse",
+            "design",
+            "--assumptions",
+            ASSUMPTIONS,
+            "--out",
+            "d.csv",
+            "--shards",
+            "2",
+            "--out-plan",
+            "{dir}",
+        ],
+    ),
     (
         multiverse_cli,
         ["multiverse", "run", "--config", CFG, "--assumptions", ASSUMPTIONS, "--design", "d.csv"]
@@ -65,7 +80,7 @@ CASES = [
     (
         multiverse_cli,
         ["multiverse", "analyse", "--config", CFG, "--assumptions", ASSUMPTIONS, "--flips", "f.csv"]
-        + ["--design", "d.csv", "--runs", "r.csv", "--claims", CLAIMS, "--outdir", "{file}", "--variant", "v.yaml"],
+        + ["--design", "d.csv", "--runs", "r.csv", "--claims", CLAIMS, "--out", "{file}", "--out-variant", "v.yaml"],
     ),
 ]
 
@@ -74,29 +89,42 @@ CASES = [
 # output (not the input) shows that the output was checked first
 MISSING = "{tmp}/missing"
 RENDER_CASES = [
-    ("diagrams", ["diagrams", "--out", "{file}"]),
-    ("figures", ["figures", "--scenario", "triangle", "--sm", f"{MISSING}.npz", "--out", "{file}"]),
-    ("control_rate", ["control-rate-figure", "--csv", f"{MISSING}.csv", "--png", "{dir}"]),
-    ("fronts", ["fronts-figure", "--runs", f"{MISSING}.csv", "--scenario", "triangle", "--png", "{dir}"]),
-    ("specification_curve", ["specification-curve", "--results", MISSING, "--out", "{dir}"]),
+    ("diagrams", ["paper", "diagram", "--out", "{file}"]),
+    ("figures", ["paper", "figure", "--scenario", "triangle", "--sm", f"{MISSING}.npz", "--out", "{file}"]),
+    ("control_rate", ["control-rate", "figure", "--table", f"{MISSING}.csv", "--out", "{dir}"]),
+    ("fronts", ["fronts", "figure", "--runs", f"{MISSING}.csv", "--scenario", "triangle", "--out", "{dir}"]),
+    ("specification_curve", ["multiverse", "specification-curve", "--results", MISSING, "--out", "{dir}"]),
     (
         "robustness_figures",
-        ["robustness-figures", "--config", CFG, "--dir", "{file}", "--sim-dir", MISSING, "--claims", CLAIMS]
-        + [f"{MISSING}.csv"],
+        ["robustness", "figure", "--out", "{file}", "--sim-dir", MISSING, "--claims", CLAIMS] + [f"{MISSING}.csv"],
     ),
-    ("estimator_report", ["estimator-figure", "--data", f"{MISSING}.npz", "--out", "{dir}"]),
-    ("multiverse_report", ["multiverse-figures", "--results", MISSING, "--out", "{dir}"]),
-    ("snakemake_report", ["snakemake-report", "--config", CFG, "--results", MISSING, "--out", "{file}"]),
-    ("report", ["report", "--config", CFG, "--assumptions", ASSUMPTIONS, "--results", MISSING, "--out", "{dir}"]),
+    ("estimator_report", ["estimator", "figure", "--data", f"{MISSING}.npz", "--out", "{dir}"]),
+    ("multiverse_report", ["multiverse", "figure", "--results", MISSING, "--out", "{dir}"]),
+    ("snakemake_report", ["report", "snakemake", "--results", MISSING, "--out", "{file}"]),
+    ("report", ["report", "render", "--assumptions", ASSUMPTIONS, "--results", MISSING, "--out", "{dir}"]),
+    (
+        "report text",
+        ["report", "render", "--assumptions", ASSUMPTIONS, "--results", MISSING, "--out", "r.html"]
+        + ["--out-text", "{dir}"],
+    ),
     ("reference", ["reference", "compare", "--results", MISSING, "--reference", MISSING, "--out", "{dir}"]),
     (
         "fronts_analysis",
-        ["fronts-analyse", "--config", CFG, "--claims", CLAIMS, "--outdir", "{file}", f"{MISSING}.csv"],
+        ["fronts", "analyse", "--config", CFG, "--claims", CLAIMS, "--out", "{file}", f"{MISSING}.csv"],
     ),
-    ("provenance", ["provenance", "--out", "{dir}"]),
+    ("provenance", ["report", "provenance", "--out", "{dir}"]),
 ]
 #: what each of them computes or reads first: replaced by a function that fails the test
-PROBES = ("load_config", "default_config", "simulate", "save_diagrams", "read_rows", "read_runs", "estimator_figure")
+PROBES = (
+    "load_config",
+    "default_config",
+    "resolve_config",
+    "simulate",
+    "save_diagrams",
+    "read_rows",
+    "read_runs",
+    "estimator_figure",
+)
 PROBES += (
     "plot_sensitivity",
     "collect",
@@ -125,12 +153,13 @@ def _fill(argv, tmp_path) -> list[str]:
     return out
 
 
-@pytest.mark.parametrize(("name", "argv"), RENDER_CASES, ids=[a[0] for _, a in RENDER_CASES])
+@pytest.mark.parametrize(("name", "argv"), RENDER_CASES, ids=[n for n, _ in RENDER_CASES])
 def test_a_renderer_checks_its_output_before_its_inputs(monkeypatch, capsys, tmp_path, name, argv):
     import importlib
 
     args = _fill(argv, tmp_path)
-    module = importlib.import_module(f"afhsm.{cli.SUBCOMMANDS[argv[0]][0]}")
+    path = (argv[0],) if argv[0] in cli.VERBS else (argv[0], argv[1])
+    module = importlib.import_module(f"afhsm.{cli.module_of(path)}")
     for probe in PROBES:
         if hasattr(module, probe):
             monkeypatch.setattr(module, probe, _fail)
@@ -146,7 +175,7 @@ def test_a_renderer_checks_its_output_before_its_inputs(monkeypatch, capsys, tmp
 @pytest.mark.parametrize(("module", "argv"), CASES, ids=[" ".join(a[:2]) + f" {i}" for i, (_, a) in enumerate(CASES)])
 def test_a_bad_output_is_refused_before_any_computation(monkeypatch, capsys, tmp_path, module, argv):
     args = _fill(argv, tmp_path)
-    for name in ("load_config", "default_config", "simulate"):
+    for name in ("load_config", "default_config", "resolve_config", "simulate"):
         if hasattr(module, name):
             monkeypatch.setattr(module, name, _fail)
     before = sorted(p.name for p in tmp_path.rglob("*"))
@@ -164,13 +193,14 @@ def test_run_with_a_folder_as_json_is_refused_at_once(tmp_path):
     (tmp_path / "out").mkdir()
     out = subprocess.run(
         [str(Path(sys.executable).with_name("afhsm")), "run", "--scenario", "triangle", "--controller", "sm"]
-        + ["--json", str(tmp_path / "out"), "--npz", str(tmp_path / "run.npz")],
+        + ["--out-json", str(tmp_path / "out"), "--out-npz", str(tmp_path / "run.npz")],
         capture_output=True,
         text=True,
     )
     assert out.returncode == 2, out.stderr
     assert (
-        out.stderr.strip() == f"afhsm run: error: argument --json: {tmp_path / 'out'}: is a folder, not a file to write"
+        out.stderr.strip()
+        == f"afhsm run: error: argument --out-json: {tmp_path / 'out'}: is a folder, not a file to write"
     )
     assert [p.name for p in tmp_path.rglob("*")] == ["out"]  # no NPZ written before the JSON failed
 

@@ -250,10 +250,10 @@ def test_a_doctored_verdicts_json_reaches_no_report(full_run, tmp_path):
     cmds = {
         "gate": [sys.executable, "-m", "paper_check", "--gate", "results/paper_check.json"],
         "report": [
-            "afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+            "afhsm", "report", "render", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
             "--out", str(tmp_path / "r.html"),
         ],
-        "snakemake-report": ["afhsm", "snakemake-report", "--config", "results/config.yaml", "--out", str(tmp_path / "s")],
+        "report snakemake": ["afhsm", "report", "snakemake", "--config", "results/config.yaml", "--out", str(tmp_path / "s")],
     }  # fmt: skip
     for name, cmd in cmds.items():
         res = subprocess.run(cmd, cwd=moved, capture_output=True, text=True, env=_env())
@@ -286,7 +286,7 @@ def test_a_run_edited_by_hand_fails_the_gate_and_the_reports(full_run, tmp_path)
     assert dry_run_jobs(moved, "--configfile", "tiny_sweep.yaml") == {}  # mtimes say nothing changed
     for cmd in (
         [sys.executable, "-m", "paper_check", "--gate", "results/paper_check.json"],
-        ["afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+        ["afhsm", "report", "render", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
          "--out", str(tmp_path / "r.html")],
     ):  # fmt: skip
         res = subprocess.run(cmd, cwd=moved, capture_output=True, text=True, env=_env())
@@ -302,7 +302,7 @@ def test_the_report_reads_declared_inputs_only(full_run, tmp_path):
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
     cmd = [
-        "afhsm", "report", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
+        "afhsm", "report", "render", "--config", "results/config.yaml", "--assumptions", "config/assumptions.yaml",
         "--notebooks", "results/notebooks/walkthrough.html", "results/notebooks/errata.html",
     ]  # fmt: skip
 
@@ -428,22 +428,22 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     work, _, _ = full_run
     tree = CodeTree({"afhsm": work / "src" / "afhsm", "paper_check": work / "paper_check"})
     prune = {
-        "shard": ("paper_check",),
+        "run": ("paper_check",),
         "theory": ("paper_check",),
         "baselines": ("paper_check",),
         "saturation": ("paper_check",),
-        "aggregate": (),
+        "analyse": (),
         "gainmap": (),
     }
     seen = set()
     for rec in map(json.loads, (p.read_text() for p in (work.parent / "imports").glob("*.json"))):
         exe = Path(rec["argv"][0])
         argv = rec["argv"]
-        if exe.name == "afhsm":  # console script: afhsm <subcommand> (afhsm.cli)
-            from afhsm.cli import SUBCOMMANDS
+        if exe.name == "afhsm":  # console script: afhsm <study> <verb> (afhsm.cli)
+            from afhsm.cli import VERBS, module_of
 
-            entry = "afhsm." + SUBCOMMANDS[argv[1]][0]
-            argv = argv[1:]
+            entry = "afhsm." + module_of((argv[1],) if argv[1] in VERBS else (argv[1], argv[2]))
+            argv = argv[1:]  # argv[1]: the verb of afhsm robustness <verb>
         elif exe.name == "paper-check":  # console script: paper_check.cli
             entry = "paper_check.cli"
         elif exe.is_relative_to(work / "src") or exe.is_relative_to(work / "paper_check"):
@@ -461,8 +461,8 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
         ("afhsm.render.figures", None),
         ("afhsm.render.report", None),
         ("paper_check.cli", None),
-        ("afhsm.study.robustness", "shard"),
-        ("afhsm.study.robustness", "aggregate"),
+        ("afhsm.study.robustness", "run"),
+        ("afhsm.study.robustness", "analyse"),
         ("afhsm.render.robustness_figures", None),
     } <= seen, sorted(seen, key=str)
 

@@ -19,7 +19,7 @@ def test_readme_and_docs_tables_are_those_of_the_reference_run():
     holding = [p for p, t in texts.items() if R.blocks(t, p)]
     assert str(ROOT / "docs" / "findings.md") in holding and str(ROOT / "README.md") in holding, holding
     assert R.rewrite_files(texts, R.tables(ROOT / "reference")) == texts, (
-        "the tables of README.md or docs/ differ from reference/: run `afhsm readme-tables --results reference`"
+        "the tables of README.md or docs/ differ from reference/: run `afhsm docs update --results reference`"
     )
 
 

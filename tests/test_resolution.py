@@ -108,6 +108,6 @@ def test_the_cli_reports_a_rule_without_rows(short_config, tmp_path, capsys, mon
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
     real = R.resolution_rows
     monkeypatch.setattr(R, "resolution_rows", lambda c, g=None: [r for r in real(c, g) if r["gamma_from"] != "sm_min"])
-    assert R.main(["--config", str(tmp_path / "c.yaml"), "--csv", str(tmp_path / "r.csv")]) == 0
+    assert R.main(["--config", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "r.csv")]) == 0
     assert "gamma_from=sm_min    no rows" in capsys.readouterr().out
     assert (tmp_path / "r.csv").is_file()

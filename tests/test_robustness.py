@@ -71,14 +71,14 @@ def test_empty_shard_is_an_error(tiny):
 
 
 def test_figures_are_the_render_layers_command(tiny, tmp_path, capsys):
-    """`afhsm robustness-figures` (afhsm.render.robustness_figures) draws the figures;
+    """`afhsm robustness figure` (afhsm.render.robustness_figures) draws the figures;
     the study's own command line has no figure subcommand any more."""
     from afhsm.cli import main
 
     cfgp = tmp_path / "config.yaml"
     cfgp.write_text(yaml.safe_dump(tiny))
-    args = ["--config", str(cfgp), "--dir", str(tmp_path), "--sim-dir", str(tmp_path), str(tmp_path / "L0_S0.csv")]
-    assert main(["robustness-figures", *args]) == 2  # no tables in tmp_path: named, no traceback
+    args = ["--config", str(cfgp), "--out", str(tmp_path), "--sim-dir", str(tmp_path), str(tmp_path / "L0_S0.csv")]
+    assert main(["robustness", "figure", *args]) == 2  # no tables in tmp_path: named, no traceback
     assert "hold_fractions.csv" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         R.main(["figures", *args])

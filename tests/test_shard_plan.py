@@ -174,7 +174,7 @@ def test_the_design_step_writes_a_plan_the_runs_follow(tmp_path):
     A = ROOT / "config" / "assumptions.yaml"
     plan = tmp_path / "plan.json"
     assert main(["multiverse", "design", "--config", str(cfg), "--assumptions", str(A), "--shards", "5",
-                 "--plan", str(plan), "--out", str(tmp_path / "design.csv")]) == 0  # fmt: skip
+                 "--out-plan", str(plan), "--out", str(tmp_path / "design.csv")]) == 0  # fmt: skip
     p = json.loads(plan.read_text())
     choices = M.load_choices(A, BASE)
     X = M.read_design(tmp_path / "design.csv", choices)

@@ -2,7 +2,7 @@
 is not UTF-8 text, or is empty, is refused naming the file and the argument.
 
 What broke: an altered duplicate row placed before the real one in the reference's summary
-table was never compared (a dict of the rows kept the last one); ``afhsm tables`` given one run
+table was never compared (a dict of the rows kept the last one); ``afhsm summary analyse`` given one run
 twice wrote it twice and left a pair out; shards, fronts runs and Monte Carlo draws with a row
 twice or missing, and the paper check's tables with a row twice, were read as if whole; a file
 of non-UTF-8 bytes given to each of the ten commands that read one got Python's codec message
@@ -93,7 +93,7 @@ def files(tmp_path_factory) -> dict[str, str]:
     # the paper check's tables with a row twice
     for name in ("summary", "resolution", "equal_gain"):
         _variants(d, name, REF / "tables" / f"{name}.csv", dup=1, drop=1)
-    # afhsm tables: the metrics JSON of four runs
+    # afhsm summary analyse: the metrics JSON of four runs
     for sc in ("triangle", "convex"):
         for ctl in ("sm", "afhsm"):
             doc = {"scenario": sc, "controller": ctl, "metrics": dict.fromkeys(METRIC_NAMES + WINDOW_NAMES, 0.1)}
@@ -114,11 +114,11 @@ def files(tmp_path_factory) -> dict[str, str]:
 
 PC = ["paper-check", "--config", "{config}", "--json", "{out}/pc.json"]
 PCS = [*PC, "--summary", "{summary}", "--resolution", "{resolution}"]
-MVA = ["multiverse", "analyse", "--config", "{config}", "--assumptions", "{assumptions}", "--claims", "{claims}", "--design", "{design.csv}", "--outdir", "{out}/mv", "--variant", "{out}/mv/v.yaml"]  # fmt: skip
+MVA = ["multiverse", "analyse", "--config", "{config}", "--assumptions", "{assumptions}", "--claims", "{claims}", "--design", "{design.csv}", "--out", "{out}/mv", "--out-variant", "{out}/mv/v.yaml"]  # fmt: skip
 MVR = ["multiverse", "run", "--config", "{config}", "--assumptions", "{assumptions}", "--shard", "0", "--shards", "1", "--out", "{out}/r.csv"]  # fmt: skip
-RA = ["robustness", "aggregate", "--config", "{rcfg.yaml}", "--claims", "{claims}", "--out", "{out}/h.csv"]
-FA = ["fronts-analyse", "--config", "{config}", "--claims", "{claims}", "--outdir", "{out}/fronts"]
-RT = ["readme-tables", "--readme", "{out}/README.md", "--docs", "{out}/docs"]
+RA = ["robustness", "analyse", "--config", "{rcfg.yaml}", "--claims", "{claims}", "--out", "{out}/h.csv"]
+FA = ["fronts", "analyse", "--config", "{config}", "--claims", "{claims}", "--out", "{out}/fronts"]
+RT = ["docs", "update", "--readme", "{out}/README.md", "--docs", "{out}/docs"]
 
 # (id, argv, needles the one line of stderr must all contain)
 NOT_UTF8_CASES = [
@@ -126,27 +126,27 @@ NOT_UTF8_CASES = [
     ("paper-check --claims", [*PCS, "--claims", "{bad.yaml}"], ["argument --claims", "bad.yaml"]),
     ("paper-check --resolution", [*PC, "--summary", "{summary}", "--resolution", "{bad.csv}"], ["argument --resolution", "bad.csv"]),
     ("paper-check --equal-gain", [*PCS, "--equal-gain", "{bad.csv}"], ["argument --equal-gain", "bad.csv"]),
-    ("robustness aggregate", [*RA, "{mc.csv}", "{bad.csv}"], ["argument shards", "bad.csv"]),
+    ("robustness analyse", [*RA, "{mc.csv}", "{bad.csv}"], ["argument shards", "bad.csv"]),
     ("multiverse design", ["multiverse", "design", "--config", "{config}", "--assumptions", "{bad.yaml}", "--out", "{out}/d.csv"], ["argument --assumptions", "bad.yaml"]),
     ("multiverse run", [*MVR, "--design", "{bad.csv}"], ["argument --design", "bad.csv"]),
     ("multiverse analyse", [*MVA, "--runs", "{mv_runs.csv}", "{bad.csv}", "--flips", "{flips.csv}"], ["argument --runs", "bad.csv"]),
-    ("fronts-analyse", [*FA, "{fronts_triangle.csv}", "{bad.csv}"], ["argument runs", "bad.csv"]),
-    ("readme-tables --readme", ["readme-tables", "--results", "{reference}", "--readme", "{bad.md}", "--check"], ["argument --readme", "bad.md"]),
-    ("readme-tables --results", [*RT, "--results", "{res_bad}"], ["argument --results", "joint.json"]),
+    ("fronts analyse", [*FA, "{fronts_triangle.csv}", "{bad.csv}"], ["argument runs", "bad.csv"]),
+    ("docs update --readme", ["docs", "update", "--results", "{reference}", "--readme", "{bad.md}", "--check"], ["argument --readme", "bad.md"]),
+    ("docs update --results", [*RT, "--results", "{res_bad}"], ["argument --results", "joint.json"]),
 ]  # fmt: skip
 
 EMPTY_CASES = [
-    ("robustness aggregate", [*RA, "{empty.csv}"], ["argument shards", "empty.csv", "empty"]),
-    ("fronts-analyse", [*FA, "{fronts_triangle.csv}", "{empty.csv}"], ["argument runs", "empty.csv", "empty"]),
+    ("robustness analyse", [*RA, "{empty.csv}"], ["argument shards", "empty.csv", "empty"]),
+    ("fronts analyse", [*FA, "{fronts_triangle.csv}", "{empty.csv}"], ["argument runs", "empty.csv", "empty"]),
     ("multiverse analyse --runs", [*MVA, "--runs", "{mv_runs.csv}", "{empty.csv}", "--flips", "{flips.csv}"], ["argument --runs", "empty.csv", "empty"]),
     ("paper-check --equal-gain", [*PCS, "--equal-gain", "{empty.csv}"], ["argument --equal-gain", "empty.csv", "empty"]),
-    ("readme-tables --results", [*RT, "--results", "{res_empty}"], ["argument --results", "hold_fractions.csv", "empty"]),
+    ("docs update --results", [*RT, "--results", "{res_empty}"], ["argument --results", "hold_fractions.csv", "empty"]),
 ]  # fmt: skip
 
 ROW_CASES = [
-    # afhsm tables: SM's run twice (and AFHSM's missing), and a scenario without AFHSM's run
-    ("tables: a run twice", ["tables", "{triangle_sm.json}", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--csv", "{out}/s.csv"], ["argument runs", "duplicate run scenario='triangle', controller='sm'", "triangle_sm.json (run 1 of 4) and", "(run 2 of 4)"]),
-    ("tables: a pair missing", ["tables", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--csv", "{out}/s.csv"], ["argument runs", "no run scenario='triangle', controller='afhsm'"]),
+    # afhsm summary analyse: SM's run twice (and AFHSM's missing), and a scenario without AFHSM's run
+    ("summary analyse: a run twice", ["summary", "analyse", "{triangle_sm.json}", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--out", "{out}/s.csv"], ["argument runs", "duplicate run scenario='triangle', controller='sm'", "triangle_sm.json (run 1 of 4) and", "(run 2 of 4)"]),
+    ("summary analyse: a pair missing", ["summary", "analyse", "{triangle_sm.json}", "{convex_sm.json}", "{convex_afhsm.json}", "--out", "{out}/s.csv"], ["argument runs", "no run scenario='triangle', controller='afhsm'"]),
     # the multiverse: the design, the shards' runs, the flip-point parts, the verdicts by rule
     ("multiverse run: a design point twice", [*MVR, "--design", "{design_dup.csv}"], ["argument --design", "design_dup.csv", "duplicate row point='1'", "line 3 and line"]),
     ("multiverse run: a design point missing", [*MVR, "--design", "{design_miss.csv}"], ["argument --design", "design_miss.csv", "is point '2', expected 1"]),
@@ -157,18 +157,18 @@ ROW_CASES = [
     ("multiverse analyse: a flip row missing", [*MVA, "--runs", "{mv_runs.csv}", "--flips", "{flips_miss.csv}"], ["argument --flips", "flips_miss.csv", "no row gain_rule='fair'"]),
     ("multiverse analyse: a verdict by rule twice", [*MVA, "--runs", "{mv_runs.csv}", "--flips", "{flips.csv}", "--by-rule", "{by_rule_dup.csv}"], ["argument --by-rule", "by_rule_dup.csv", "duplicate row rule='fair'"]),
     # the fronts
-    ("fronts-analyse: a run twice", [*FA, "{fronts_triangle.csv}", "{fronts_convex_dup.csv}"], ["argument runs", "fronts_convex_dup.csv", "duplicate row scenario='convex'", "fronts_convex_dup.csv line 6 and", "line 653"]),
-    ("fronts-analyse: a run missing", [*FA, "{fronts_triangle.csv}", "{fronts_convex_miss.csv}"], ["argument runs", "fronts_convex_miss.csv", "no run scenario='convex'"]),
+    ("fronts analyse: a run twice", [*FA, "{fronts_triangle.csv}", "{fronts_convex_dup.csv}"], ["argument runs", "fronts_convex_dup.csv", "duplicate row scenario='convex'", "fronts_convex_dup.csv line 6 and", "line 653"]),
+    ("fronts analyse: a run missing", [*FA, "{fronts_triangle.csv}", "{fronts_convex_miss.csv}"], ["argument runs", "fronts_convex_miss.csv", "no run scenario='convex'"]),
     # the Monte Carlo
-    ("robustness aggregate: a draw twice", [*RA, "{mc_dup.csv}"], ["argument shards", "mc_dup.csv", "duplicate row level='0', draw='0', scenario='convex', controller='sm'", "line 4 and line 18"]),
-    ("robustness aggregate: a shard twice", [*RA, "{mc.csv}", "{mc.csv}"], ["argument shards", "mc.csv line 2 and", "one file given twice"]),
-    ("robustness aggregate: a draw missing", [*RA, "{mc_miss.csv}"], ["argument shards", "mc_miss.csv", "no row level='0', draw='1', scenario='triangle', controller='afhsm'"]),
+    ("robustness analyse: a draw twice", [*RA, "{mc_dup.csv}"], ["argument shards", "mc_dup.csv", "duplicate row level='0', draw='0', scenario='convex', controller='sm'", "line 4 and line 18"]),
+    ("robustness analyse: a shard twice", [*RA, "{mc.csv}", "{mc.csv}"], ["argument shards", "mc.csv line 2 and", "one file given twice"]),
+    ("robustness analyse: a draw missing", [*RA, "{mc_miss.csv}"], ["argument shards", "mc_miss.csv", "no row level='0', draw='1', scenario='triangle', controller='afhsm'"]),
     # the paper check
     ("paper-check: a summary row twice", [*PC, "--summary", "{summary_dup.csv}"], ["argument --summary", "summary_dup.csv", "duplicate row scenario='triangle', controller='sm'", "line 2 and line 6"]),
     ("paper-check: a resolution row twice", [*PC, "--summary", "{summary}", "--resolution", "{resolution_dup.csv}"], ["argument --resolution", "resolution_dup.csv", "duplicate row scenario='convex', controller='sm', metric='rmse_x', gamma_from='own'", "line 2 and line 562"]),
     ("paper-check: an equal-gain row twice", [*PCS, "--equal-gain", "{equal_gain_dup.csv}"], ["argument --equal-gain", "equal_gain_dup.csv", "duplicate row scenario='convex', controller='sm', gamma_from='sm'", "line 2 and line 10"]),
     # README's tables
-    ("readme-tables: a table row twice", [*RT, "--results", "{res_dup}"], ["argument --results", "hold_fractions.csv", "duplicate row claim=", "line 2 and line 16"]),
+    ("docs update: a table row twice", [*RT, "--results", "{res_dup}"], ["argument --results", "hold_fractions.csv", "duplicate row claim=", "line 2 and line 16"]),
 ]  # fmt: skip
 
 
@@ -178,7 +178,7 @@ def _check(template, needles, files, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "out"
     out.mkdir()
-    if template[0] == "readme-tables" and "--check" not in template:
+    if template[:2] == ["docs", "update"] and "--check" not in template:
         shutil.copyfile(ROOT / "README.md", out / "README.md")  # README and docs/: rewritten only on success
         shutil.copytree(ROOT / "docs", out / "docs")
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
@@ -260,10 +260,10 @@ def test_valid_inputs_give_the_same_tables(files, tmp_path, monkeypatch, capsys)
     runs are the reference's, byte for byte, and the tables of README and docs/ are those of reference/."""
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "fronts"
-    argv = ["fronts-analyse", "--config", str(CONFIG), "--claims", str(CLAIMS)]
-    argv += ["--resolution", files["resolution"], "--outdir", str(out), files["fronts_triangle.csv"]]
+    argv = ["fronts", "analyse", "--config", str(CONFIG), "--claims", str(CLAIMS)]
+    argv += ["--resolution", files["resolution"], "--out", str(out), files["fronts_triangle.csv"]]
     assert call([*argv, files["fronts_convex.csv"]]) == 0, capsys.readouterr().err
     for name in ("runs.csv", "dominance.csv", "all_hold_pairs.csv"):
         assert (out / name).read_bytes() == (REF / "fronts" / name).read_bytes(), name
     docs = ["--readme", str(ROOT / "README.md"), "--docs", str(ROOT / "docs")]
-    assert call(["readme-tables", "--results", str(REF), *docs, "--check"]) == 0
+    assert call(["docs", "update", "--results", str(REF), *docs, "--check"]) == 0

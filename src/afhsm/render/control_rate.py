@@ -1,6 +1,6 @@
 """Figure of the control-rate study: ``figures/control_rate.png``.
 
-    afhsm control-rate-figure --csv results/tables/control_rate.csv --png figures/control_rate.png
+    afhsm control-rate figure --table results/tables/control_rate.csv --out figures/control_rate.png
 
 Both controllers' position and heading RMS errors and the x-torque total
 variation against the control rate (log-log), one row per scenario, with the

@@ -42,7 +42,7 @@ each file is written to a temporary name in its folder and renamed.
 
 Command line::
 
-    python -m afhsm.render.diagrams --out figures [--formats png,pdf]
+    afhsm paper diagram --out figures [--formats png,pdf]
 """
 
 from __future__ import annotations

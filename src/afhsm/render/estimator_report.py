@@ -5,7 +5,7 @@
 ``estimator_section`` gathers the report section's data from the CSV tables (the template
 ``estimator.html.j2`` of :mod:`afhsm.render.html` draws it).
 
-    afhsm estimator-figure --data results/estimator/triangle.npz --out results/estimator/triangle.png
+    afhsm estimator figure --data results/estimator/triangle.npz --out results/estimator/triangle.png
 """
 
 from __future__ import annotations

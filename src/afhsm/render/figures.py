@@ -66,7 +66,7 @@ No pyplot and no GUI backend is used (Figure objects are rendered with Agg).
 
 Command line::
 
-    python -m afhsm.render.figures --scenario triangle --sm results/sim/triangle_sm.npz \\
+    afhsm paper figure --scenario triangle --sm results/sim/triangle_sm.npz \\
         --afhsm results/sim/triangle_afhsm.npz --out figures --first-figure 3
 
 Without ``--first-figure`` the files get the descriptive names; ``--first-figure

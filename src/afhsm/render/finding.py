@@ -1,7 +1,7 @@
 """The replication's finding in plain words, from a run's files: one source for README and the report.
 
 :func:`finding_sentence` is the first bullet of README's "The finding" (the ``finding-sentence``
-block that ``afhsm readme-tables`` writes from ``reference/``) and the first sentence of the
+block that ``afhsm docs update`` writes from ``reference/``) and the first sentence of the
 project report's first screen (written from ``results/``); :func:`finding_numbers` is the
 sentence beneath it on the report's first screen.  Both read the comparative verdicts per gain
 rule, ``tables/verdicts_by_rule.csv`` (or the same rows from ``paper_check.json``'s

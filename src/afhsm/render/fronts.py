@@ -1,9 +1,9 @@
 """Figures of the error-versus-effort fronts: ``figures/fronts_{scenario}.png`` and ``figures/fronts_matrix.png``.
 
-    afhsm fronts-figure --runs results/fronts/runs.csv --summary results/tables/summary.csv \\
-        --dominance results/fronts/dominance.csv --scenario triangle --png figures/fronts_triangle.png
-    afhsm fronts-figure --runs results/fronts/runs.csv --dominance results/fronts/dominance.csv \\
-        --matrix --png figures/fronts_matrix.png
+    afhsm fronts figure --runs results/fronts/runs.csv --summary results/tables/summary.csv \\
+        --dominance results/fronts/dominance.csv --scenario triangle --out figures/fronts_triangle.png
+    afhsm fronts figure --runs results/fronts/runs.csv --dominance results/fronts/dominance.csv \\
+        --matrix --out figures/fronts_matrix.png
 
 ``fronts_{scenario}.png``: one panel per error claim, log-log, on the judged pair least
 favourable to AFHSM (the largest ratio of AFHSM's front to SM's among the claim's pairs,

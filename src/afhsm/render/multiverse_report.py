@@ -4,7 +4,7 @@
 template ``multiverse.html.j2`` of :mod:`afhsm.render.html` draws;
 ``deciding_choice(claim_id, scenario, results_dir)`` -> the most influential choice
 of a claim in a scenario, for the headline's "deciding assumption" column;
-``afhsm multiverse-figures --results DIR --out sensitivity.png`` draws the
+``afhsm multiverse figure --results DIR --out sensitivity.png`` draws the
 influence figure (one panel per comparative claim and scenario).
 """
 

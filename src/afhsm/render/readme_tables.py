@@ -1,8 +1,8 @@
 """The generated tables of README.md and docs/*.md, from a finished run (or from ``reference/``).
 
-    afhsm readme-tables --results reference            # rewrite the tables of README.md and docs/*.md
-    afhsm readme-tables --results reference --check    # exit 1 when any of them differs
-    afhsm readme-tables --results reference --readme docs/findings.md --check   # one file (or several)
+    afhsm docs update --results reference            # rewrite the tables of README.md and docs/*.md
+    afhsm docs update --results reference --check    # exit 1 when any of them differs
+    afhsm docs update --results reference --readme docs/findings.md --check   # one file (or several)
 
 Each table lives between ``<!-- afhsm:NAME -->`` and ``<!-- /afhsm:NAME -->`` (each
 marker on a line of its own) in one of the Markdown files and is rewritten from the

@@ -1,6 +1,6 @@
 """The reviewer's report: one self-contained HTML file (figures embedded).
 
-    python -m afhsm.render.report --config results/config.yaml --figures figures --results results \
+    afhsm report render --config results/config.yaml --figures figures --results results \
         --assumptions config/assumptions.yaml --repo . --out results/report.html
 
 Sections: verdicts of paper_check, summary table, Figures 3-22 (each with the

@@ -1,6 +1,6 @@
 """Figures of the robustness study (report section "Robustness of the claims").
 
-    afhsm robustness-figures --config C --dir results/robustness --sim-dir results/sim \\
+    afhsm robustness figure --config C --out results/robustness --sim-dir results/sim \\
         [--estimator-dir results/estimator] MC...
 
 draws every figure from the tables of :mod:`afhsm.study.robustness` (no simulation).

@@ -1,6 +1,6 @@
 """The texts of Snakemake's own report (``snakemake --report report.zip``).
 
-    afhsm snakemake-report --config results/config.yaml --results results --figures figures \\
+    afhsm report snakemake --config results/config.yaml --results results --figures figures \\
         --captions workflow/report --out results/snakemake_report
 
 Snakemake renders a caption file per result marked with ``report()`` and one

@@ -1,6 +1,6 @@
 """Specification curves of the multiverse: ``results/multiverse/specification_curve.png``.
 
-    afhsm specification-curve --results results/multiverse --out results/multiverse/specification_curve.png
+    afhsm multiverse specification-curve --results results/multiverse --out results/multiverse/specification_curve.png
 
 One panel per comparative claim and scenario (Simonsohn, Simmons and Nelson 2020):
 every design point sorted by the claim's response max_k ln(AFHSM/SM)_k (natural log;

@@ -1,12 +1,12 @@
 """The study tables as the report shows them: the summary table and the equal-gain table.
 
-    afhsm summary-table --csv results/tables/summary.csv --out results/tables/summary.html
+    afhsm summary render --summary results/tables/summary.csv --out results/tables/summary.html
 
 The studies write the data (:mod:`afhsm.study.tables`: ``summary.csv``;
 :mod:`afhsm.study.ablation`: ``equal_gain.csv``); this module chooses the columns the
 report shows and formats them (four significant digits), and the templates
 ``summary.html.j2`` / ``equal_gain.html.j2`` of :mod:`afhsm.render.html` draw them.
-``afhsm summary-table`` writes the summary table alone (``results/tables/summary.html``).
+``afhsm summary render`` writes the summary table alone (``results/tables/summary.html``).
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def summary_table(rows) -> dict:
 
 def read_summary(path) -> dict:
     """:func:`summary_table` of ``summary.csv`` (ValueError naming the file for a table of another shape)."""
-    what = "summary table (CSV of afhsm tables)"
+    what = "summary table (CSV of afhsm summary analyse)"
     rows = read_rows(path, ("scenario", "controller", *(k for k, _, _ in SUMMARY_COLUMNS)), what)
     with reading(path, what):
         return summary_table(rows)
@@ -95,7 +95,7 @@ def maxima_table(path, settle_s: float) -> dict:
     per run and axis the settled window's start ``t_settle``, the maximum ``maxss`` and its
     time ``t_maxss`` (afhsm.metrics).  A maximum less than ``settle_s`` after its window's
     start marks an error still falling at the run's end (the rule's fallback)."""
-    what = "summary table (CSV of afhsm tables)"
+    what = "summary table (CSV of afhsm summary analyse)"
     keys = [f"{m}_{a}" for a, *_ in _WINDOW_AXES for m in ("maxss", "t_settle", "t_maxss")]
     rows = read_rows(path, ("scenario", "controller", *keys), what)
     out = []
@@ -120,7 +120,7 @@ def maxima_table(path, settle_s: float) -> dict:
 def equal_gain_table(path) -> dict:
     """The equal-gain table's data (``equal_gain.html.j2``) from ``equal_gain.csv``, and the
     AFHSM/SM ratio range of each shown metric at equal gamma."""
-    what = "equal-gain table (CSV of afhsm ablation)"
+    what = "equal-gain table (CSV of afhsm ablation run)"
     need = ("scenario", "controller", "gamma_from", "gamma", *EQUAL_GAIN_METRICS)
     with reading(path, what):
         rows = [{**r, **{k: float(r[k]) for k in EQUAL_GAIN_METRICS}} for r in read_rows(path, need, what)]

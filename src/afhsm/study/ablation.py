@@ -1,6 +1,6 @@
 """Where does the SM / AFHSM difference come from?  Equal-gain control experiment.
 
-    python -m afhsm.study.ablation --config results/config.yaml --csv results/tables/equal_gain.csv
+    afhsm ablation run --config results/config.yaml --out results/tables/equal_gain.csv
 
 The two controllers differ in two things: the fuzzy adaptive estimator and the
 switching gain (each from its own stability condition).  For every scenario this

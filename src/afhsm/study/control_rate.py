@@ -1,6 +1,6 @@
 """Errors and effort against the control rate: ``results/tables/control_rate.csv``.
 
-    afhsm control-rate --config results/config.yaml --csv results/tables/control_rate.csv
+    afhsm control-rate run --config results/config.yaml --out results/tables/control_rate.csv
 
 The control period dt of a sampled-data controller is part of its definition,
 not a numerical tolerance: a sign() law's discrete sliding band is ~gamma b dt, so

@@ -1,6 +1,6 @@
 """Numeric evidence for every deviation from the printed equations.
 
-    python -m afhsm.study.errata --config results/config.yaml --json results/tables/errata.json
+    afhsm errata run --config results/config.yaml --out results/tables/errata.json
 
 Each entry runs the printed variant next to the derived one, in the paper's
 setting unless stated, and records what happened.  The errata notebook

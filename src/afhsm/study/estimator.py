@@ -1,12 +1,12 @@
 """Estimator diagnostics and Eq (55) on what the controller faces (an addition to the paper).
 
-    python -m afhsm.study.estimator run --config C --out-dir results/estimator \\
-        --table results/tables/estimator.csv --runs results/tables/estimator_runs.csv \\
-        --rules results/tables/estimator_rules.csv \\
-        --eq55 results/robustness/eq55.csv --intervals results/robustness/eq55_intervals.csv
+    afhsm estimator run --config C --out results/estimator \\
+        --out-table results/tables/estimator.csv --out-runs results/tables/estimator_runs.csv \\
+        --out-rules results/tables/estimator_rules.csv \\
+        --out-eq55 results/robustness/eq55.csv --out-intervals results/robustness/eq55_intervals.csv
 
 Each scenario's figure is drawn from its ``{scenario}.npz`` by the rendering
-(:mod:`afhsm.render.estimator_report`, ``afhsm estimator-figure --data results/estimator/triangle.npz
+(:mod:`afhsm.render.estimator_report`, ``afhsm estimator figure --data results/estimator/triangle.npz
 --out results/estimator/triangle.png``).
 
 Every number here comes from full-rate (1 kHz, every control step) runs: the job

@@ -1,7 +1,7 @@
 """Error-versus-effort fronts over each controller's own tuning: ``results/fronts/``.
 
-    afhsm fronts         --config C --scenario S --out results/fronts/runs_S.csv
-    afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+    afhsm fronts run     --config C --scenario S --out results/fronts/runs_S.csv
+    afhsm fronts analyse --config C --claims K --resolution R --out results/fronts runs_*.csv
 
 No gain rule decides these verdicts.  For every scenario each controller is run
 over its own tuning (config ``fronts``) on ONE grid of per-axis gamma scales, the same

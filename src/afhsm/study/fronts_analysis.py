@@ -1,6 +1,6 @@
 """Judging the error-versus-effort fronts: ``dominance.csv`` and ``all_hold_pairs.csv``.
 
-    afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+    afhsm fronts analyse --config C --claims K --resolution R --out results/fronts runs_*.csv
 
 Reads the runs of :mod:`afhsm.study.fronts` and judges them with paper_check's tie rule
 (:func:`paper_check.verdicts.judge_ratio`, :func:`paper_check.evaluate`); see that module's

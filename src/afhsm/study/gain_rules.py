@@ -1,6 +1,6 @@
 """The gain-design rule as a declared fork: ``results/tables/gain_rules.csv``.
 
-    afhsm gain-rules --config results/config.yaml --csv results/tables/gain_rules.csv
+    afhsm gain-rules run --config results/config.yaml --out results/tables/gain_rules.csv
 
 The paper gives no switching gains, and the rule that sizes them decides the
 trade-off between the error claims and the torque claims (SM's condition bounds
@@ -302,7 +302,7 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
                 g = rule_gains(cfg, sc, rule)
                 ms = {c: simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics for c in ("sm", "afhsm")}
             except (RuleUndefined, SimulationDiverged) as exc:
-                print(f"afhsm gain-rules: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
+                print(f"afhsm gain-rules run: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
                 nan = float("nan")
                 rows += [
                     {

@@ -1,6 +1,6 @@
 """Every controller at AFHSM's effort: ``results/tables/matched_effort.csv``.
 
-    afhsm matched-effort --config results/config.yaml --csv results/tables/matched_effort.csv
+    afhsm matched-effort run --config results/config.yaml --out results/tables/matched_effort.csv
 
 Under the fair rule each controller's switching gain follows its own stability
 condition, and AFHSM's comes out about half of SM's: AFHSM's lower effort may come

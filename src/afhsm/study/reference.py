@@ -115,7 +115,7 @@ _DERIVED = (
     "multiverse/joint.json",
 )
 JSONS = ("paper_check.json", "multiverse/joint.json")
-#: kept in reference/ for README's and docs' generated sentences (afhsm readme-tables), not compared:
+#: kept in reference/ for README's and docs' generated sentences (afhsm docs update), not compared:
 #: the one-change search is a finding built on the multiverse's verdicts, which are compared
 KEPT = ("multiverse/one_change.json", "multiverse/one_change.csv")
 

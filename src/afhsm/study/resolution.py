@@ -1,7 +1,7 @@
 """Numerical resolution of every judged metric: ``results/tables/resolution.csv``.
 
-    afhsm resolution --config results/config.yaml --gain-rules results/tables/gain_rules.csv \\
-        --csv results/tables/resolution.csv
+    afhsm resolution run --config results/config.yaml --gain-rules results/tables/gain_rules.csv \\
+        --out results/tables/resolution.csv
 
 A tie rule may only count numerical error.  Each run of every gain rule
 (:mod:`afhsm.study.gain_rules`) is repeated with the plant integrated more finely

@@ -1,6 +1,6 @@
 """Summary table of the runs: ``results/tables/summary.csv``.
 
-    python -m afhsm.study.tables --csv results/tables/summary.csv \
+    afhsm summary analyse --out results/tables/summary.csv \
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
@@ -8,7 +8,7 @@ Columns: ``scenario``, ``controller``, then every metric of
 settled window starts and where its maximum lies (:data:`afhsm.metrics.WINDOW_NAMES`, s).  Values are
 written with ``repr`` precision so two runs of the same configuration give a
 byte-identical file.  The report's compact rendering (``results/tables/summary.html``,
-``afhsm summary-table``) is :mod:`afhsm.render.tables`.
+``afhsm summary render``) is :mod:`afhsm.render.tables`.
 """
 
 from __future__ import annotations
@@ -70,12 +70,12 @@ def summary_csv(rows) -> str:
 
 
 def write_summary(json_paths, csv_path) -> list[dict]:
-    """Write the summary table of the runs' JSON files (what ``afhsm tables`` does).
+    """Write the summary table of the runs' JSON files (what ``afhsm summary analyse`` does).
 
     Parameters
     ----------
     json_paths : iterable of path
-        One JSON per scenario x controller run (``afhsm run --json``).
+        One JSON per scenario x controller run (``afhsm run --out-json``).
     csv_path : path
         The ``summary.csv`` written (atomically).
 
