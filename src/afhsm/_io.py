@@ -82,7 +82,7 @@ def check_output(path, folder: bool = False) -> Path:
     Nothing is created: the nearest existing folder above ``path`` must be a folder this
     process may write in (the rest is made when the output is written), and ``path``
     itself must not be a folder (``folder=False``: a file to write) or a file
-    (``folder=True``: a folder to write in).  Each subcommand that computes before it
+    (``folder=True``: a folder to write in).  Each command that computes before it
     writes calls this on every output first, so that a bad path costs no simulation.
 
     Parameters
@@ -90,7 +90,7 @@ def check_output(path, folder: bool = False) -> Path:
     path : path-like
         The output given on the command line.
     folder : bool
-        Whether the output is a folder (``--outdir``) rather than a file.
+        Whether the output is a folder (an ``--out`` folder) rather than a file.
 
     Returns
     -------

@@ -109,9 +109,9 @@ CODE = CodeTree(
 def code_hash(*entry_modules, prune=()):
     """Hash of the import closure of ``entry_modules`` ("render.figures" = afhsm.render.figures,
     "run" = afhsm.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
-    imported only by subcommands the rule does not run; they are not followed.  The
+    imported only by verbs the rule does not run; they are not followed.  The
     dispatcher afhsm.cli (``afhsm <study> <verb>``) only routes to the module and changes no
-    output, so it is not hashed (adding a subcommand must not rerun every job)."""
+    output, so it is not hashed (adding a command must not rerun every job)."""
     h = CODE.hash(*entry_modules, prune=prune)
     CODE_CLOSURES[h] = CODE.closure(*entry_modules, prune=prune)  # what the hash covers (paper_check.smk)
     return h
@@ -130,8 +130,8 @@ def computed_by(*entry_modules, prune=()):
     return computing_environment(CODE.third_party(*entry_modules, prune=prune))
 
 
-#: afhsm.study.robustness runs several subcommands; paper_check is imported only by
-#: `aggregate` / `gainmap`
+#: afhsm.study.robustness runs several verbs; paper_check is imported only by
+#: `analyse` / `gainmap`
 ROBUST_CLAIMS_ONLY = ("paper_check",)
 
 

@@ -13,5 +13,5 @@ A study imports the core (:mod:`afhsm.simulate`, :mod:`afhsm.metrics`, :mod:`afh
 ...) and paper_check, never the rendering: a study's figures are drawn by the renderers
 (:mod:`afhsm.render`), which read the study's tables; the core never imports a study
 (import-linter's contracts in pyproject.toml, ``tests/test_import_contracts.py``).  Nothing
-is imported here: each study is its own subcommand.
+is imported here: each study is its own command (``afhsm <study> <verb>``).
 """

@@ -20,7 +20,7 @@ twice, in one shard or two, or missing is refused, naming the key, the files and
 :func:`afhsm.tables_io.read_keyed_rows`).  The design and the runs
 are :mod:`afhsm.study.multiverse`, the flip points and the analysis
 :mod:`afhsm.study.multiverse_analysis`, which imports the former; this module sits above
-both (the analysis is imported by the subcommands that use it, so a `run` shard starts
+both (the analysis is imported by the verbs that use it, so a `run` shard starts
 without paper_check).  The influence figure is the rendering's
 (``afhsm multiverse figure``, :mod:`afhsm.render.multiverse_report`).
 """
