@@ -58,9 +58,16 @@ __all__ = ["main"]
 def cli_parser() -> argparse.ArgumentParser:
     """The parser of ``afhsm multiverse <verb>``: a subparser per verb."""
     ap = argparse.ArgumentParser(prog="afhsm multiverse", description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    for name in ("design", "run", "flips", "analyse", "one-change"):
-        p = sub.add_parser(name)
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="verb")
+    verbs = {
+        "design": "the design (and the shards' plan)",
+        "run": "one shard's runs",
+        "flips": "one part of the flip points",
+        "analyse": "verdicts, sensitivity, the joint answer",
+        "one-change": "the one change's band, the minimal variant",
+    }
+    for name, what in verbs.items():
+        p = sub.add_parser(name, help=what)
         p.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
         p.add_argument("--assumptions", required=True)
         if name == "design":

@@ -768,7 +768,7 @@ def cli_parser() -> argparse.ArgumentParser:
             "into reference/ (run it after a default `snakemake --cores 2` under the lock)."
         ),
     )
-    sub = ap.add_subparsers(dest="action", required=True)
+    sub = ap.add_subparsers(dest="action", required=True, metavar="verb")
     compare_p = sub.add_parser("compare", help="this run against reference/ -> reference_check.json")
     refresh_p = sub.add_parser("refresh", help="this run's tables and figure hashes -> reference/")
     variant_p = sub.add_parser("refresh-variant", help="a variant's tables -> reference/variants/<variant>")

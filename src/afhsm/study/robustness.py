@@ -456,7 +456,7 @@ def cli_parser() -> argparse.ArgumentParser:
         prog="afhsm robustness",
         description="Robustness of the claims. The verbs read the config (and shards, NPZ runs, the claims file) and write the Monte Carlo shards, hold fractions, gain map, theory checks, baselines and saturation study (`afhsm robustness figure` draws them).",
     )
-    sub = ap.add_subparsers(dest="cmd", required=True)
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="verb")
     s = sub.add_parser("run", help="one Monte Carlo shard")
     s.add_argument("--level", type=int, required=True)
     s.add_argument("--shard", type=int, required=True)
