@@ -241,7 +241,7 @@ def test_a_verdicts_json_stripped_of_its_lock_fails_the_gate(paper, capsys, tmp_
 
 # ----------------------------------------------------------------------- what made the verdicts
 def _spec(root: Path) -> str:
-    return json.dumps({"roots": {"afhsm": str(root)}, "rules": {"simulate": ["afhsm.physics.model"]}})
+    return json.dumps({"roots": {"afhsm": str(root)}, "rules": {"simulate": ["afhsm.plant"]}})
 
 
 def test_the_gate_refuses_verdicts_made_by_other_code(paper, capsys, tmp_path):
@@ -249,18 +249,18 @@ def test_the_gate_refuses_verdicts_made_by_other_code(paper, capsys, tmp_path):
     both hashes and the command that makes them agree named."""
     pkg = tmp_path / "pkg"
     pkg.mkdir()
-    (pkg / "model.py").write_text("X = 1\n")
+    (pkg / "plant.py").write_text("X = 1\n")
     out = tmp_path / "out.json"
     assert _evaluate(paper, out, "--made-by", _spec(pkg)) == 0
     was = json.loads(out.read_text())["made_by"]["code"]["rules"]["simulate"]["hash"]
     assert main(["--gate", str(out)]) == 0
     capsys.readouterr()
-    (pkg / "model.py").write_text("X = 2\n")
+    (pkg / "plant.py").write_text("X = 2\n")
     assert main(["--gate", str(out)]) == 2
     err = capsys.readouterr().err
     from paper_check.made_by import compute
 
-    now = compute({"roots": {"afhsm": str(pkg)}, "rules": {"simulate": ["afhsm.physics.model"]}}, CONFIG)
+    now = compute({"roots": {"afhsm": str(pkg)}, "rules": {"simulate": ["afhsm.plant"]}}, CONFIG)
     got = now["code"]["rules"]["simulate"]["hash"]
     assert was != got
     assert f"rule simulate code hash {was} recorded, {got} in this checkout" in err

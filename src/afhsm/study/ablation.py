@@ -1,6 +1,6 @@
 """Where does the SM / AFHSM difference come from?  Equal-gain control experiment.
 
-    python -m afhsm.study.ablation --config results/config.yaml --csv results/tables/equal_gain.csv
+    afhsm ablation run --config results/config.yaml --out results/tables/equal_gain.csv
 
 The two controllers differ in two things: the fuzzy adaptive estimator and the
 switching gain (each from its own stability condition).  For every scenario this
@@ -18,7 +18,7 @@ import sys
 from ..config import resolve_config
 from ..engine.simulate import Setup, simulate
 from ..physics.metrics import METRIC_NAMES
-from ..plumbing._cli import command
+from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, csv_text
 
 __all__ = ["COLUMNS", "equal_gain_ratios", "equal_gain_rows", "rows_csv"]
@@ -106,19 +106,24 @@ def equal_gain_ratios(rows) -> dict:
     return out
 
 
-@command("afhsm ablation")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm ablation run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm ablation",
+        prog="afhsm ablation run",
         description="Reads the config; runs both controllers at both switching gains; writes the equal-gain table (CSV).",
     )
-    ap.add_argument("--config", default=None)
-    ap.add_argument("--csv", required=True)
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/equal_gain.csv)")
+    return ap
+
+
+@command("afhsm ablation run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     rows = equal_gain_rows(cfg)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     print(rows_csv(rows))
     return 0
 

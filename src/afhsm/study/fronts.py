@@ -1,7 +1,7 @@
 """Error-versus-effort fronts over each controller's own tuning: ``results/fronts/``.
 
-    afhsm fronts         --config C --scenario S --out results/fronts/runs_S.csv
-    afhsm fronts-analyse --config C --claims K --resolution R --outdir results/fronts runs_*.csv
+    afhsm fronts run     --config C --scenario S --out results/fronts/runs_S.csv
+    afhsm fronts analyse --config C --claims K --resolution R --out results/fronts runs_*.csv
 
 No gain rule decides these verdicts.  For every scenario each controller is run
 over its own tuning (config ``fronts``) on ONE grid of per-axis gamma scales, the same
@@ -60,11 +60,11 @@ import sys
 
 import numpy as np
 
-from ..config import load_config
+from ..config import resolve_config
 from ..engine.simulate import Setup, simulate
 from ..numerics import detmath
 from ..physics.metrics import METRIC_NAMES
-from ..plumbing._cli import command
+from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, reading
 from ..plumbing._io import csv_text as _csv_text
 from ..plumbing.rules import EFFORT_CLAIMS, ERROR_CLAIMS
@@ -405,20 +405,25 @@ def read_runs(paths) -> list[dict]:
     return out
 
 
-@command("afhsm fronts")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm fronts run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm fronts",
+        prog="afhsm fronts run",
         description="Every run of the error-versus-effort fronts of one scenario (each controller over its own tuning).",
     )
-    ap.add_argument("--config", required=True)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
     ap.add_argument("--scenario", required=True)
-    ap.add_argument("--out", required=True, help="results/fronts/runs_<scenario>.csv")
-    args = ap.parse_args(argv)
+    output(ap, "--out", required=True, help="results/fronts/runs_<scenario>.csv")
+    return ap
+
+
+@command("afhsm fronts run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
     check_output(args.out)  # before the runs, not after them
-    cfg = load_config(args.config)
+    cfg = resolve_config(args.config)
     if args.scenario not in cfg["scenarios"]:
-        raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
+        raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config or 'the default config'}")
     atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
     return 0
 

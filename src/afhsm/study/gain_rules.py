@@ -1,6 +1,6 @@
 """The gain-design rule as a declared fork: ``results/tables/gain_rules.csv``.
 
-    afhsm gain-rules --config results/config.yaml --csv results/tables/gain_rules.csv
+    afhsm gain-rules run --config results/config.yaml --out results/tables/gain_rules.csv
 
 The paper gives no switching gains, and the rule that sizes them decides the
 trade-off between the error claims and the torque claims (SM's condition bounds
@@ -46,7 +46,7 @@ from ..config import ValidatedConfig, resolve_config
 from ..engine.simulate import Setup, SimulationDiverged, simulate
 from ..numerics import detmath
 from ..physics.metrics import METRIC_NAMES
-from ..plumbing._cli import command
+from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, csv_text
 from ..plumbing.rules import GAIN_RULES
 
@@ -313,7 +313,7 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
                 g = rule_gains(cfg, sc, rule)
                 ms = {c: simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics for c in ("sm", "afhsm")}
             except (RuleUndefined, SimulationDiverged) as exc:
-                print(f"afhsm gain-rules: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
+                print(f"afhsm gain-rules run: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
                 nan = float("nan")
                 rows += [
                     {
@@ -354,22 +354,27 @@ def rows_csv(rows) -> str:
     return csv_text(rows, COLUMNS, extra="ignore")
 
 
-@command("afhsm gain-rules")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm gain-rules run``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm gain-rules",
+        prog="afhsm gain-rules run",
         description=(
             "Reads a config; runs SM and AFHSM of every scenario under each gain-design rule "
             f"({', '.join(RULES)}); writes one row per rule x scenario x controller (CSV)."
         ),
     )
-    ap.add_argument("--config", default=None, help="YAML config (default: config/config.yaml)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/gain_rules.csv)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)  # before the runs, not after them
-    cfg = resolve_config(args.config or None)
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/gain_rules.csv)")
+    return ap
+
+
+@command("afhsm gain-rules run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)  # before the runs, not after them
+    cfg = resolve_config(args.config)
     rows = rule_rows(cfg)
-    atomic_write_text(args.csv, rows_csv(rows))
+    atomic_write_text(args.out, rows_csv(rows))
     for r in rows:
         if not r["defined"]:
             print(f"{r['rule']:<12} {r['scenario']:<9} {r['controller']:<6} undefined")

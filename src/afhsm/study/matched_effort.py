@@ -1,6 +1,6 @@
 """Every controller at AFHSM's effort: ``results/tables/matched_effort.csv``.
 
-    afhsm matched-effort --config results/config.yaml --csv results/tables/matched_effort.csv
+    afhsm matched-effort run --config results/config.yaml --out results/tables/matched_effort.csv
 
 Under the fair rule each controller's switching gain follows its own stability
 condition, and AFHSM's comes out about half of SM's: AFHSM's lower effort may come
@@ -49,7 +49,7 @@ import sys
 
 from ..config import resolve_config
 from ..engine.simulate import Setup, simulate
-from ..plumbing._cli import command
+from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, csv_text
 
 __all__ = [
@@ -323,18 +323,22 @@ def matched_rows(cfg, scenarios=None, controllers=CONTROLLERS, quantities=tuple(
     return rows
 
 
-@command("afhsm matched-effort")
-def main(argv=None) -> int:
-    """``afhsm matched-effort --config C --csv OUT [--scenario S ...]``."""
-    ap = argparse.ArgumentParser(prog="afhsm matched-effort", description=__doc__.splitlines()[0])
-    ap.add_argument("--config", default=None, help="configuration YAML (default: the package's)")
-    ap.add_argument("--csv", required=True, help="output CSV (results/tables/matched_effort.csv)")
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm matched-effort run --config C --out OUT [--scenario S ...]``."""
+    ap = argparse.ArgumentParser(prog="afhsm matched-effort run", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else config/config.yaml)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/matched_effort.csv)")
     ap.add_argument("--scenario", action="append", default=None, help="scenario (repeatable; default all)")
-    args = ap.parse_args(argv)
-    check_output(args.csv)
+    return ap
+
+
+@command("afhsm matched-effort run")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)
     rows = matched_rows(args.config, args.scenario)
-    atomic_write_text(args.csv, csv_text(rows, COLUMNS))
-    print(f"{len(rows)} rows -> {args.csv}")
+    atomic_write_text(args.out, csv_text(rows, COLUMNS))
+    print(f"{len(rows)} rows -> {args.out}")
     return 0
 
 

@@ -1,6 +1,6 @@
 """Summary table of the runs: ``results/tables/summary.csv``.
 
-    python -m afhsm.study.tables --csv results/tables/summary.csv \
+    afhsm summary analyse --out results/tables/summary.csv \
         results/sim/triangle_sm.json results/sim/triangle_afhsm.json ...
 
 Columns: ``scenario``, ``controller``, then every metric of
@@ -8,7 +8,7 @@ Columns: ``scenario``, ``controller``, then every metric of
 settled window starts and where its maximum lies (:data:`afhsm.physics.metrics.WINDOW_NAMES`, s).  Values are
 written with ``repr`` precision so two runs of the same configuration give a
 byte-identical file.  The report's compact rendering (``results/tables/summary.html``,
-``afhsm summary-table``) is :mod:`afhsm.render.tables`.
+``afhsm summary render``) is :mod:`afhsm.render.tables`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import json
 import sys
 
 from ..physics.metrics import METRIC_NAMES, WINDOW_NAMES
-from ..plumbing._cli import command
+from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, csv_text, reading
 from ..plumbing.tables_io import InputFileError, read_text, refuse_duplicates, refuse_missing
 
@@ -70,12 +70,12 @@ def summary_csv(rows) -> str:
 
 
 def write_summary(json_paths, csv_path) -> list[dict]:
-    """Write the summary table of the runs' JSON files (what ``afhsm tables`` does).
+    """Write the summary table of the runs' JSON files (what ``afhsm summary analyse`` does).
 
     Parameters
     ----------
     json_paths : iterable of path
-        One JSON per scenario x controller run (``afhsm run --json``).
+        One JSON per scenario x controller run (``afhsm run --out-json``).
     csv_path : path
         The ``summary.csv`` written (atomically).
 
@@ -124,18 +124,23 @@ def write_summary(json_paths, csv_path) -> list[dict]:
     return rows
 
 
-@command("afhsm tables")
-def main(argv=None) -> int:
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of ``afhsm summary analyse``."""
     ap = argparse.ArgumentParser(
-        prog="afhsm tables",
+        prog="afhsm summary analyse",
         description="Reads the metrics JSON files written by `afhsm run`; writes the summary table (CSV; "
-        "its HTML rendering is `afhsm summary-table`).",
+        "its HTML rendering is `afhsm summary render`).",
     )
     ap.add_argument("runs", nargs="+", help="metrics JSON files written by `afhsm run`")
-    ap.add_argument("--csv", required=True)
-    args = ap.parse_args(argv)
-    rows = write_summary(args.runs, args.csv)
-    print(f"wrote {args.csv} ({len(rows)} rows)")
+    output(ap, "--out", required=True, help="output CSV (results/tables/summary.csv)")
+    return ap
+
+
+@command("afhsm summary analyse")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    rows = write_summary(args.runs, args.out)
+    print(f"wrote {args.out} ({len(rows)} rows)")
     return 0
 
 
