@@ -29,23 +29,530 @@ from numba import njit, prange
 from . import detmath
 from ._borrow import _alive, _borrow
 from ._numba_cache import CACHE
-from .controllers import CO_DTAU, CO_P, CO_SIZE, CO_TAU_W, CO_TAU_WHEEL, CP_SIGMA, _control, _disturbance
+from .controllers import (
+    CO_DTAU,
+    CO_P,
+    CO_SIZE,
+    CO_TAU_W,
+    CO_TAU_WHEEL,
+    CP_GAMMA,
+    CP_KIND,
+    CP_PHIS,
+    CP_SIGMA,
+    CP_SURF,
+    CP_TAUMAX,
+    CP_WS,
+    KIND_SM,
+    _control,
+    _disturbance,
+)
 from .model import (
     Q_H,
     Q_INVR,
     Q_J,
     Q_M,
+    Q_R,
     _coriolis_times_wdot,
     _derived,
     _friction_generalised,
     _inertia_offdiag,
     _input_rows,
+    _sgn,
     _solve_inertia,
 )
 
 
-@njit(cache=CACHE, parallel=True)
+# ---------------------------------------------------------------------------------------------
+# the pass on sample lanes
+
+#: samples evaluated together (a multiple of the vector width: 2 zmm / 4 ymm registers of float64)
+LANES = 16
+
+
+def _inline_detmath():
+    """:mod:`afhsm.detmath`'s own source of ``sin`` and ``cos``, compiled ``inline="always"``.
+
+    The compiled ``detmath.sin`` is a separate numba library: a loop calling it keeps the call and
+    stays scalar.  Inlined at numba's IR level the same source becomes part of the lane loop, and
+    LLVM turns its branches (the range tests, the quadrant) into selects over the lanes.  The
+    functions are detmath's, evaluated by :func:`afhsm.detmath.pure_python`'s copy of the module
+    (every helper a plain function), with those the two call decorated here: the same arithmetic,
+    the same bits (``tests/test_design_lanes.py`` compares them with ``detmath.sin`` / ``cos``).
+    """
+    mod = detmath.pure_python()
+    for name in ("_bits", "_ksin", "_kcos", "_rem_pio2", "sin", "cos"):
+        mod.__dict__[name] = njit(inline="always", error_model="numpy")(mod.__dict__[name])
+    return mod.sin, mod.cos
+
+
+_isin, _icos = _inline_detmath()
+
+
+@njit(cache=CACHE)
 def _bounds_along(
+    cp,
+    p_nom,
+    p_corners,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    wd,
+    times,
+    printed,
+    b_every,
+    n_chunks,
+    lam_max,
+    lam_min,
+    rate_max,
+    b_diag_min,
+    b_diag_max,
+    b_abs_max,
+):
+    """Reductions of lambda_o0 and B over the samples, for every corner: :func:`_bounds_along_cut`
+    with no break (the outputs of :func:`_bounds_along_scalar`, bit for bit)."""
+    rate_smooth = np.empty_like(rate_max)
+    _bounds_along_cut(
+        cp,
+        p_nom,
+        p_corners,
+        f,
+        eps,
+        ws_mode,
+        dist,
+        wd,
+        times,
+        printed,
+        b_every,
+        np.empty(0, dtype=np.int64),
+        n_chunks,
+        lam_max,
+        lam_min,
+        rate_max,
+        rate_smooth,
+        b_diag_min,
+        b_diag_max,
+        b_abs_max,
+    )
+
+
+@njit(cache=CACHE, parallel=True)
+def _bounds_along_cut(
+    cp,
+    p_nom,
+    p_corners,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    wd,
+    times,
+    printed,
+    b_every,
+    cuts,
+    n_chunks,
+    lam_max,
+    lam_min,
+    rate_max,
+    rate_smooth,
+    b_diag_min,
+    b_diag_max,
+    b_abs_max,
+):
+    """Reductions of lambda_o0 and B over the samples, for every corner, on sample lanes.
+
+    The outputs of :func:`_bounds_along_scalar` (today's pass, kept as the reference), bit for bit,
+    and ``rate_smooth`` (C, 3): the largest rate with the sample pairs (s - 1, s), s in ``cuts``
+    (int64), left out, which is the largest of the rates the scalar pass gives on each piece
+    between the cuts.  The samples are split into ``n_chunks`` contiguous chunks as there
+    (:func:`_bounds_lanes`), reduced in parallel and merged in the same order by the same code.
+    """
+    C = p_corners.shape[0]
+    n = wd.shape[0]
+    nc = max(1, min(n_chunks, n))
+    parts = np.empty((nc, 7, C, 3, 3))
+    for c in prange(nc):
+        s0 = (n * c) // nc
+        s1 = (n * (c + 1)) // nc
+        _bounds_lanes(
+            cp,
+            p_nom,
+            p_corners,
+            f,
+            eps,
+            ws_mode,
+            dist,
+            wd,
+            times,
+            printed,
+            b_every,
+            cuts,
+            s0,
+            s1,
+            parts[c, 0, :, :, 0],
+            parts[c, 1, :, :, 0],
+            parts[c, 2, :, :, 0],
+            parts[c, 6, :, :, 0],
+            parts[c, 3, :, :, 0],
+            parts[c, 4, :, :, 0],
+            parts[c, 5],
+        )
+    for k in range(C):
+        for j in range(3):
+            lam_max[k, j] = parts[0, 0, k, j, 0]
+            lam_min[k, j] = parts[0, 1, k, j, 0]
+            rate_max[k, j] = parts[0, 2, k, j, 0]
+            rate_smooth[k, j] = parts[0, 6, k, j, 0]
+            b_diag_min[k, j] = parts[0, 3, k, j, 0]
+            b_diag_max[k, j] = parts[0, 4, k, j, 0]
+            for i in range(3):
+                b_abs_max[k, j, i] = parts[0, 5, k, j, i]
+            for c in range(1, nc):
+                lam_max[k, j] = max(lam_max[k, j], parts[c, 0, k, j, 0])
+                lam_min[k, j] = min(lam_min[k, j], parts[c, 1, k, j, 0])
+                rate_max[k, j] = max(rate_max[k, j], parts[c, 2, k, j, 0])
+                rate_smooth[k, j] = max(rate_smooth[k, j], parts[c, 6, k, j, 0])
+                b_diag_min[k, j] = min(b_diag_min[k, j], parts[c, 3, k, j, 0])
+                b_diag_max[k, j] = max(b_diag_max[k, j], parts[c, 4, k, j, 0])
+                for i in range(3):
+                    b_abs_max[k, j, i] = max(b_abs_max[k, j, i], parts[c, 5, k, j, i])
+
+
+@njit(cache=CACHE, inline="always")
+def _friction_row(t0, t1, t2, v0, v1, v2, ir, fw, eps):
+    """One wheel's term of :func:`afhsm.model._friction_generalised`: sgn(T_i . v / r) f_i."""
+    return _sgn((t0 * v0 + t1 * v1 + t2 * v2) * ir, eps) * fw
+
+
+@njit(cache=CACHE, inline="always")
+def _friction_lane(s, c, h, ir, v0, v1, v2, f, eps):
+    """:func:`afhsm.model._friction_generalised` with T(w) (:func:`afhsm.model._input_rows`) written
+    out entry by entry, term for term in the same order (a lane holds no (4, 3) array)."""
+    t00, t01 = -c + s, -c - s
+    t10, t11 = -c - s, c - s
+    t20, t21 = c - s, c + s
+    t30, t31 = c + s, -c + s
+    t2 = -h
+    f0 = _friction_row(t00, t01, t2, v0, v1, v2, ir, f[0], eps)
+    f1 = _friction_row(t10, t11, t2, v0, v1, v2, ir, f[1], eps)
+    f2 = _friction_row(t20, t21, t2, v0, v1, v2, ir, f[2], eps)
+    f3 = _friction_row(t30, t31, t2, v0, v1, v2, ir, f[3], eps)
+    o0 = 0.0 + t00 * f0
+    o1 = 0.0 + t01 * f0
+    o2 = 0.0 + t2 * f0
+    o0 += t10 * f1
+    o1 += t11 * f1
+    o2 += t2 * f1
+    o0 += t20 * f2
+    o1 += t21 * f2
+    o2 += t2 * f2
+    o0 += t30 * f3
+    o1 += t31 * f3
+    o2 += t2 * f3
+    return o0, o1, o2
+
+
+@njit(cache=CACHE, inline="always")
+def _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU):
+    """The nominal control law at x = wd[:6] on every lane: :func:`afhsm.controllers._control_sc`
+    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_lanes` checks it),
+    term for term, branches as selects.
+
+    ``X`` (9, L): the lanes' reference rows.  Writes ``SN, CS`` (L,): sin, cos of the heading;
+    ``TWH`` (4, L) the wheel torques, ``P`` (3, L) p of Eq (18), ``TAUW`` (3, L) tau_w and
+    ``DTAU`` (3, L) Delta tau of Eq (28), as ``out[CO_TAU_WHEEL]``, ``out[CO_P]``,
+    ``out[CO_TAU_W]``, ``out[CO_DTAU]`` of the scalar law.
+    """
+    L = X.shape[1]
+    surf = cp[CP_SURF]
+    wsm = cp[CP_WS]
+    g0, g1, g2 = cp[CP_GAMMA], cp[CP_GAMMA + 1], cp[CP_GAMMA + 2]
+    scale = 1.0 / (1.0 + cp[CP_SIGMA])
+    h = qn[Q_H]
+    M, J = qn[Q_M], qn[Q_J]
+    r = qn[Q_R]
+    ir = qn[Q_INVR]
+    i4h2 = 0.25 / (h * h)
+    tmax = cp[CP_TAUMAX]
+    for ln in range(L):
+        x0, x1, x2, x3, x4, x5 = X[0, ln], X[1, ln], X[2, ln], X[3, ln], X[4, ln], X[5, ln]
+        d0, d1, d2, d3, d4, d5 = x0, x1, x2, x3, x4, x5  # x = wd[:6]: the reference is the state
+        s = _isin(x2)
+        c = _icos(x2)
+        SN[ln] = s
+        CS[ln] = c
+        e10 = x0 - d0
+        e11 = x1 - d1
+        e12 = x2 - d2
+        e20 = x3 - d3
+        e21 = x4 - d4
+        e22 = x5 - d5
+        s20 = e20 + e10 if surf == 0.0 else e20 - e10
+        s21 = e21 + e11 if surf == 0.0 else e21 - e11
+        s22 = e22 + e12 if surf == 0.0 else e22 - e12
+        a, b = _inertia_offdiag(qn, s, c)
+        cw0, cw1 = _coriolis_times_wdot(qn, s, c, x5)
+        if wsm == 0.0:
+            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x3, x4, x5, f, eps)
+        else:
+            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x0, x1, x2, f, eps)
+        p0, p1, p2 = _solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
+        P[0, ln], P[1, ln], P[2, ln] = p0, p1, p2
+        # Eq (44) with sign(S2) and lambda_hat = 0 ("sm"), then Eq (29)
+        sg0 = 1.0 if s20 > 0.0 else (-1.0 if s20 < 0.0 else 0.0)
+        sg1 = 1.0 if s21 > 0.0 else (-1.0 if s21 < 0.0 else 0.0)
+        sg2 = 1.0 if s22 > 0.0 else (-1.0 if s22 < 0.0 else 0.0)
+        tw0 = -e10 - (x3 - d3) - s20 - g0 * sg0 - 0.0 - p0 + X[6, ln]
+        tw1 = -e11 - (x4 - d4) - s21 - g1 * sg1 - 0.0 - p1 + X[7, ln]
+        tw2 = -e12 - (x5 - d5) - s22 - g2 * sg2 - 0.0 - p2 + X[8, ln]
+        TAUW[0, ln], TAUW[1, ln], TAUW[2, ln] = tw0, tw1, tw2
+        tl0 = tw0 * scale
+        tl1 = tw1 * scale
+        tl2 = tw2 * scale
+        F0 = M * tl0 + a * tl2
+        F1 = M * tl1 + b * tl2
+        F2 = a * tl0 + b * tl1 + J * tl2
+        t00, t01 = -c + s, -c - s
+        t10, t11 = -c - s, c - s
+        t20, t21 = c - s, c + s
+        t30, t31 = c + s, -c + s
+        t2 = -h
+        tq0 = r * ((t00 * F0 + t01 * F1) * 0.25 + t2 * F2 * i4h2)
+        tq1 = r * ((t10 * F0 + t11 * F1) * 0.25 + t2 * F2 * i4h2)
+        tq2 = r * ((t20 * F0 + t21 * F1) * 0.25 + t2 * F2 * i4h2)
+        tq3 = r * ((t30 * F0 + t31 * F1) * 0.25 + t2 * F2 * i4h2)
+        tq0 = tmax if tq0 > tmax else (-tmax if tq0 < -tmax else tq0)  # Eq (27), per wheel
+        tq1 = tmax if tq1 > tmax else (-tmax if tq1 < -tmax else tq1)
+        tq2 = tmax if tq2 > tmax else (-tmax if tq2 < -tmax else tq2)
+        tq3 = tmax if tq3 > tmax else (-tmax if tq3 < -tmax else tq3)
+        TWH[0, ln], TWH[1, ln], TWH[2, ln], TWH[3, ln] = tq0, tq1, tq2, tq3
+        q0 = 0.0 + t00 * tq0 * ir
+        q1 = 0.0 + t01 * tq0 * ir
+        q2 = 0.0 + t2 * tq0 * ir
+        q0 += t10 * tq1 * ir
+        q1 += t11 * tq1 * ir
+        q2 += t2 * tq1 * ir
+        q0 += t20 * tq2 * ir
+        q1 += t21 * tq2 * ir
+        q2 += t2 * tq2 * ir
+        q0 += t30 * tq3 * ir
+        q1 += t31 * tq3 * ir
+        q2 += t2 * tq3 * ir
+        u0, u1, u2 = _solve_inertia(qn, a, b, q0, q1, q2)
+        DTAU[0, ln] = u0 - tl0
+        DTAU[1, ln] = u1 - tl1
+        DTAU[2, ln] = u2 - tl2
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _bounds_lanes(
+    cp,
+    p_nom,
+    p_corners,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    wd,
+    times,
+    printed,
+    b_every,
+    cuts,
+    s0,
+    s1,
+    lam_max,
+    lam_min,
+    rate_max,
+    rate_smooth,
+    b_diag_min,
+    b_diag_max,
+    b_abs_max,
+):
+    """:func:`_bounds_chunk_scalar` on lanes of :data:`LANES` consecutive samples, bit for bit.
+
+    Per block of samples: the nominal law (:func:`_nominal_lanes`), the disturbance, and for
+    each corner the plant acceleration and lambda_o0, every one a loop over the lanes with
+    branches as selects, which LLVM vectorises (``error_model="numpy"``: no zero-division
+    branch; the work arrays are the function's own, so they alias nothing).  The nominal law is
+    evaluated at every sample (the scalar pass reuses it while the reference rests: a pure
+    function of the row, the same bits).  The last block repeats its last sample in the unused
+    lanes, whose rates are masked.
+
+    The reductions keep one accumulator per lane, with the scalar pass's comparisons: a max /
+    min over non-NaN values does not depend on the order, except which zero (+0 or -0) is kept
+    on a tie at zero: the scalar pass keeps the first.  So each lane also records the block where
+    its extremum was first reached, and the lanes are merged to the one reached first (block,
+    then lane: the sample order).  The rates are >= +0 (abs), so their order does not matter.
+    B is folded in sample by sample by the scalar code (:func:`_input_gain_reduce`) at the
+    samples s with s % b_every == 0, in order.  ``rate_smooth``: as ``rate_max`` with the pairs
+    (s - 1, s), s in ``cuts``, left out.  Other arguments and outputs as :func:`_bounds_chunk_scalar`.
+    """
+    if cp[CP_KIND] != KIND_SM or not (cp[CP_PHIS] <= 0.0 and cp[CP_PHIS + 1] <= 0.0 and cp[CP_PHIS + 2] <= 0.0):
+        raise ValueError("the a priori pass evaluates the 'sm' law with sign(S2) (no boundary layer)")
+    L = LANES
+    C = p_corners.shape[0]
+    CK = 3 * C
+    qn = _derived(p_nom)
+    qts = np.empty((C, qn.shape[0]))
+    for k in range(C):
+        qts[k] = _derived(p_corners[k])
+    sigma = cp[CP_SIGMA]
+    X = np.empty((9, L))
+    TS = np.empty(L)
+    TP = np.empty(L)
+    SN = np.empty(L)
+    CS = np.empty(L)
+    DL = np.empty((3, L))
+    TWH = np.empty((4, L))
+    P = np.empty((3, L))
+    TAUW = np.empty((3, L))
+    DTAU = np.empty((3, L))
+    FR = np.empty((3, L))
+    INV = np.empty(L)
+    ROK = np.empty(L, dtype=np.bool_)
+    SOK = np.empty(L, dtype=np.bool_)
+    LAM = np.zeros((CK, L + 1))  # column 0: the previous block's last sample
+    MX = np.full((CK, L), -np.inf)
+    MN = np.full((CK, L), np.inf)
+    MXB = np.full((CK, L), np.inf)  # block of the first sample reaching the lane's extremum
+    MNB = np.full((CK, L), np.inf)
+    RM = np.zeros((CK, L))
+    RS = np.zeros((CK, L))
+    for k in range(C):
+        for j in range(3):
+            b_diag_min[k, j] = np.inf
+            b_diag_max[k, j] = -np.inf
+            for i in range(3):
+                b_abs_max[k, j, i] = 0.0
+    first = max(s0 - 1, 0)
+    nblk = (s1 - first + L - 1) // L
+    for blk in range(nblk):
+        sb = first + blk * L
+        m = min(L, s1 - sb)
+        fblk = float(blk)
+        for ln in range(L):
+            s = sb + ln if ln < m else s1 - 1
+            for j in range(9):
+                X[j, ln] = wd[s, j]
+            TS[ln] = times[s]
+            TP[ln] = times[s - 1] if s > 0 else times[s]
+            ok = ln < m and s > first
+            ROK[ln] = ok
+            for ci in range(cuts.shape[0]):
+                if s == cuts[ci]:
+                    ok = False
+            SOK[ln] = ok
+        _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU)
+        for ln in range(L):
+            t = TS[ln]
+            DL[0, ln] = dist[0, 0] + dist[1, 0] * _isin(dist[2, 0] * t + dist[3, 0])  # Eq (10)
+            DL[1, ln] = dist[0, 1] + dist[1, 1] * _isin(dist[2, 1] * t + dist[3, 1])
+            DL[2, ln] = dist[0, 2] + dist[1, 2] * _isin(dist[2, 2] * t + dist[3, 2])
+            INV[ln] = 1.0 / (t - TP[ln])
+        h_prev = 0.0
+        ir_prev = 0.0
+        for k in range(C):
+            hk = qts[k, Q_H]
+            ir = qts[k, Q_INVR]
+            if k == 0 or hk != h_prev or ir != ir_prev:  # friction: shared by plants with equal h, r
+                for ln in range(L):
+                    if ws_mode == 0:
+                        v0, v1, v2 = X[3, ln], X[4, ln], X[5, ln]
+                    else:
+                        v0, v1, v2 = X[0, ln], X[1, ln], X[2, ln]
+                    FR[0, ln], FR[1, ln], FR[2, ln] = _friction_lane(SN[ln], CS[ln], hk, ir, v0, v1, v2, f, eps)
+                h_prev = hk
+                ir_prev = ir
+            qt = qts[k]
+            if printed:
+                for ln in range(L):
+                    a, b = _inertia_offdiag(qt, SN[ln], CS[ln])
+                    l0, l1, l2 = _solve_inertia(qt, a, b, DL[0, ln], DL[1, ln], DL[2, ln])
+                    LAM[3 * k, ln + 1] = -sigma / (1 + sigma) + DTAU[0, ln] + l0
+                    LAM[3 * k + 1, ln + 1] = -sigma / (1 + sigma) + DTAU[1, ln] + l1
+                    LAM[3 * k + 2, ln + 1] = -sigma / (1 + sigma) + DTAU[2, ln] + l2
+            else:
+                for ln in range(L):  # Eq (1) for this plant: afhsm.model._accel_sc term for term
+                    s = SN[ln]
+                    c = CS[ln]
+                    t00, t01 = -c + s, -c - s
+                    t10, t11 = -c - s, c - s
+                    t20, t21 = c - s, c + s
+                    t30, t31 = c + s, -c + s
+                    t2 = -hk
+                    cw0, cw1 = _coriolis_times_wdot(qt, s, c, X[5, ln])
+                    a, b = _inertia_offdiag(qt, s, c)
+                    q0 = DL[0, ln] - cw0 - FR[0, ln]
+                    q1 = DL[1, ln] - cw1 - FR[1, ln]
+                    q2 = DL[2, ln] - FR[2, ln]
+                    ti = TWH[0, ln] * ir
+                    q0 += t00 * ti
+                    q1 += t01 * ti
+                    q2 += t2 * ti
+                    ti = TWH[1, ln] * ir
+                    q0 += t10 * ti
+                    q1 += t11 * ti
+                    q2 += t2 * ti
+                    ti = TWH[2, ln] * ir
+                    q0 += t20 * ti
+                    q1 += t21 * ti
+                    q2 += t2 * ti
+                    ti = TWH[3, ln] * ir
+                    q0 += t30 * ti
+                    q1 += t31 * ti
+                    q2 += t2 * ti
+                    u0, u1, u2 = _solve_inertia(qt, a, b, q0, q1, q2)
+                    LAM[3 * k, ln + 1] = u0 - P[0, ln] - TAUW[0, ln]
+                    LAM[3 * k + 1, ln + 1] = u1 - P[1, ln] - TAUW[1, ln]
+                    LAM[3 * k + 2, ln + 1] = u2 - P[2, ln] - TAUW[2, ln]
+        for kj in range(CK):
+            for ln in range(L):  # loads, selects, unconditional stores: one vector loop
+                v = LAM[kj, ln + 1]
+                mx, mxb, mn, mnb = MX[kj, ln], MXB[kj, ln], MN[kj, ln], MNB[kj, ln]
+                rm, rs = RM[kj, ln], RS[kj, ln]
+                up = v > mx
+                dn = v < mn
+                r = abs(v - LAM[kj, ln]) * INV[ln]
+                MX[kj, ln] = v if up else mx
+                MXB[kj, ln] = fblk if up else mxb
+                MN[kj, ln] = v if dn else mn
+                MNB[kj, ln] = fblk if dn else mnb
+                RM[kj, ln] = r if (ROK[ln] & (r > rm)) else rm
+                RS[kj, ln] = r if (SOK[ln] & (r > rs)) else rs
+            LAM[kj, 0] = LAM[kj, m]
+        for ln in range(m):
+            if (sb + ln) % b_every == 0:
+                _input_gain_reduce(qn, qts, SN[ln], CS[ln], sigma, b_diag_min, b_diag_max, b_abs_max)
+    for k in range(C):
+        for j in range(3):
+            kj = 3 * k + j
+            best = -np.inf
+            bb = np.inf
+            low = np.inf
+            lb = np.inf
+            rm = 0.0
+            rs = 0.0
+            for ln in range(L):
+                v = MX[kj, ln]
+                if v > best or (v == best and MXB[kj, ln] < bb):
+                    best = v
+                    bb = MXB[kj, ln]
+                v = MN[kj, ln]
+                if v < low or (v == low and MNB[kj, ln] < lb):
+                    low = v
+                    lb = MNB[kj, ln]
+                if RM[kj, ln] > rm:
+                    rm = RM[kj, ln]
+                if RS[kj, ln] > rs:
+                    rs = RS[kj, ln]
+            lam_max[k, j] = best
+            lam_min[k, j] = low
+            rate_max[k, j] = rm
+            rate_smooth[k, j] = rs
+
+
+@njit(cache=CACHE, parallel=True)
+def _bounds_along_scalar(
     cp,
     p_nom,
     p_corners,
@@ -78,7 +585,7 @@ def _bounds_along(
     for c in prange(nc):
         s0 = (n * c) // nc
         s1 = (n * (c + 1)) // nc
-        _bounds_chunk(
+        _bounds_chunk_scalar(
             cp,
             p_nom,
             p_corners,
@@ -119,7 +626,7 @@ def _bounds_along(
 
 
 @njit(cache=CACHE)
-def _bounds_chunk(
+def _bounds_chunk_scalar(
     cp,
     p_nom,
     p_corners,
