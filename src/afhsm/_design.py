@@ -48,9 +48,12 @@ from .controllers import (
 )
 from .model import (
     Q_H,
+    Q_INVM,
     Q_INVR,
+    Q_INVSCHUR,
     Q_J,
     Q_M,
+    Q_M2L,
     Q_R,
     _coriolis_times_wdot,
     _derived,
@@ -86,6 +89,40 @@ def _inline_detmath():
 
 
 _isin, _icos = _inline_detmath()
+
+#: The lane pass's work buffers W and R (:func:`_bounds_lanes`): rows of _S = LANES + 1 floats, lane
+#: ln of a row at column ln (of the lambda_o0 rows at ln + 1, column 0 holding the previous block's
+#: last sample).  A few buffers at constant row offsets, rather than one array per quantity, so
+#: that LLVM sees that the loads and stores of a lane loop do not overlap (separate arrays need one
+#: runtime overlap check per pair, too many: the loop then stays scalar); a loop whose stores move
+#: with the corner writes to R and reads W (one check).  W's rows: the reference rows X (9),
+#: sin and cos of the heading, the disturbance (3), the nominal law's wheel torques (4), p (3),
+#: tau_w (3), Delta tau (3), the plant's friction term (3), 1 / dt of the rate and of the smooth
+#: rate (0 where the pair (s - 1, s) does not count: the rate is then +0 or NaN, never above an
+#: accumulator >= +0), the times t[s] and t[s - 1]; R's: lambda_o0 per corner and axis, and six
+#: accumulators per corner and axis (max, the block of the first sample reaching it, min, its
+#: block, rate, smooth rate).
+_MAX_CORNERS = 8
+_CKMAX = 3 * _MAX_CORNERS
+_S = LANES + 1
+_R_X = 0
+_R_SN = 9
+_R_CS = 10
+_R_DL = 11
+_R_TWH = 14
+_R_P = 18
+_R_TAUW = 21
+_R_DTAU = 24
+_R_FR = 27
+_R_INV = 30
+_R_TS = 32
+_R_TP = 33
+_W_ROWS = 34
+# the second buffer R: lambda_o0 (row kj = 3 k + j for corner k, axis j) and the accumulators
+# (accumulator f of corner-axis kj: row _R_ACC + f * _CKMAX + kj)
+_R_LAM = 0
+_R_ACC = _CKMAX
+_R_ROWS = _R_ACC + 6 * _CKMAX
 
 
 @njit(cache=CACHE)
@@ -218,6 +255,29 @@ def _bounds_along_cut(
                     b_abs_max[k, j, i] = max(b_abs_max[k, j, i], parts[c, 5, k, j, i])
 
 
+# The model's primitives (afhsm.model) with the plant constants as scalars instead of the q array,
+# formula for formula: inside a lane loop a read of q could be a read of the buffer being written.
+
+
+@njit(cache=CACHE, inline="always")
+def _offdiag_s(m2l, s, c):
+    """:func:`afhsm.model._inertia_offdiag` with ``m2l = q[Q_M2L]``."""
+    return m2l * (s + c), m2l * (s - c)
+
+
+@njit(cache=CACHE, inline="always")
+def _coriolis_s(m2l, s, c, thdot):
+    """:func:`afhsm.model._coriolis_times_wdot` with ``m2l = q[Q_M2L]``."""
+    return m2l * thdot * (c - s) * thdot, m2l * thdot * (s + c) * thdot
+
+
+@njit(cache=CACHE, inline="always")
+def _solve_s(iM, isch, a, b, q0, q1, q2):
+    """:func:`afhsm.model._solve_inertia` with ``iM = q[Q_INVM]``, ``isch = q[Q_INVSCHUR]``."""
+    u2 = (q2 - (a * q0 + b * q1) * iM) * isch
+    return (q0 - a * u2) * iM, (q1 - b * u2) * iM, u2
+
+
 @njit(cache=CACHE, inline="always")
 def _friction_row(t0, t1, t2, v0, v1, v2, ir, fw, eps):
     """One wheel's term of :func:`afhsm.model._friction_generalised`: sgn(T_i . v / r) f_i."""
@@ -225,18 +285,19 @@ def _friction_row(t0, t1, t2, v0, v1, v2, ir, fw, eps):
 
 
 @njit(cache=CACHE, inline="always")
-def _friction_lane(s, c, h, ir, v0, v1, v2, f, eps):
+def _friction_lane(s, c, h, ir, v0, v1, v2, fa, fb, fc, fd, eps):
     """:func:`afhsm.model._friction_generalised` with T(w) (:func:`afhsm.model._input_rows`) written
-    out entry by entry, term for term in the same order (a lane holds no (4, 3) array)."""
+    out entry by entry, term for term in the same order (a lane holds no (4, 3) array);
+    ``fa..fd`` the wheels' friction coefficients."""
     t00, t01 = -c + s, -c - s
     t10, t11 = -c - s, c - s
     t20, t21 = c - s, c + s
     t30, t31 = c + s, -c + s
     t2 = -h
-    f0 = _friction_row(t00, t01, t2, v0, v1, v2, ir, f[0], eps)
-    f1 = _friction_row(t10, t11, t2, v0, v1, v2, ir, f[1], eps)
-    f2 = _friction_row(t20, t21, t2, v0, v1, v2, ir, f[2], eps)
-    f3 = _friction_row(t30, t31, t2, v0, v1, v2, ir, f[3], eps)
+    f0 = _friction_row(t00, t01, t2, v0, v1, v2, ir, fa, eps)
+    f1 = _friction_row(t10, t11, t2, v0, v1, v2, ir, fb, eps)
+    f2 = _friction_row(t20, t21, t2, v0, v1, v2, ir, fc, eps)
+    f3 = _friction_row(t30, t31, t2, v0, v1, v2, ir, fd, eps)
     o0 = 0.0 + t00 * f0
     o1 = 0.0 + t01 * f0
     o2 = 0.0 + t2 * f0
@@ -253,34 +314,37 @@ def _friction_lane(s, c, h, ir, v0, v1, v2, f, eps):
 
 
 @njit(cache=CACHE, inline="always")
-def _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU):
+def _nominal_lanes(cp, qn, f, eps, W):
     """The nominal control law at x = wd[:6] on every lane: :func:`afhsm.controllers._control_sc`
-    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_lanes` checks it),
-    term for term, branches as selects.
+    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_lanes` checks
+    it), term for term, branches as selects.
 
-    ``X`` (9, L): the lanes' reference rows.  Writes ``SN, CS`` (L,): sin, cos of the heading;
-    ``TWH`` (4, L) the wheel torques, ``P`` (3, L) p of Eq (18), ``TAUW`` (3, L) tau_w and
-    ``DTAU`` (3, L) Delta tau of Eq (28), as ``out[CO_TAU_WHEEL]``, ``out[CO_P]``,
-    ``out[CO_TAU_W]``, ``out[CO_DTAU]`` of the scalar law.
+    Reads the reference rows X of the buffer W (:data:`_R_X`); writes sin and cos of the heading,
+    the wheel torques, p of Eq (18), tau_w and Delta tau of Eq (28) (``out[CO_TAU_WHEEL]``,
+    ``out[CO_P]``, ``out[CO_TAU_W]``, ``out[CO_DTAU]`` of the scalar law).
     """
-    L = X.shape[1]
+    L = LANES
+    S = _S
     surf = cp[CP_SURF]
     wsm = cp[CP_WS]
     g0, g1, g2 = cp[CP_GAMMA], cp[CP_GAMMA + 1], cp[CP_GAMMA + 2]
     scale = 1.0 / (1.0 + cp[CP_SIGMA])
+    tmax = cp[CP_TAUMAX]
     h = qn[Q_H]
     M, J = qn[Q_M], qn[Q_J]
     r = qn[Q_R]
     ir = qn[Q_INVR]
+    m2l, iM, isch = qn[Q_M2L], qn[Q_INVM], qn[Q_INVSCHUR]
+    fa, fb, fc, fd = f[0], f[1], f[2], f[3]
     i4h2 = 0.25 / (h * h)
-    tmax = cp[CP_TAUMAX]
     for ln in range(L):
-        x0, x1, x2, x3, x4, x5 = X[0, ln], X[1, ln], X[2, ln], X[3, ln], X[4, ln], X[5, ln]
+        x0, x1, x2 = W[_R_X * S + ln], W[(_R_X + 1) * S + ln], W[(_R_X + 2) * S + ln]
+        x3, x4, x5 = W[(_R_X + 3) * S + ln], W[(_R_X + 4) * S + ln], W[(_R_X + 5) * S + ln]
         d0, d1, d2, d3, d4, d5 = x0, x1, x2, x3, x4, x5  # x = wd[:6]: the reference is the state
         s = _isin(x2)
         c = _icos(x2)
-        SN[ln] = s
-        CS[ln] = c
+        W[_R_SN * S + ln] = s
+        W[_R_CS * S + ln] = c
         e10 = x0 - d0
         e11 = x1 - d1
         e12 = x2 - d2
@@ -290,22 +354,26 @@ def _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU):
         s20 = e20 + e10 if surf == 0.0 else e20 - e10
         s21 = e21 + e11 if surf == 0.0 else e21 - e11
         s22 = e22 + e12 if surf == 0.0 else e22 - e12
-        a, b = _inertia_offdiag(qn, s, c)
-        cw0, cw1 = _coriolis_times_wdot(qn, s, c, x5)
+        a, b = _offdiag_s(m2l, s, c)
+        cw0, cw1 = _coriolis_s(m2l, s, c, x5)
         if wsm == 0.0:
-            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x3, x4, x5, f, eps)
+            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x3, x4, x5, fa, fb, fc, fd, eps)
         else:
-            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x0, x1, x2, f, eps)
-        p0, p1, p2 = _solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
-        P[0, ln], P[1, ln], P[2, ln] = p0, p1, p2
+            fr0, fr1, fr2 = _friction_lane(s, c, h, ir, x0, x1, x2, fa, fb, fc, fd, eps)
+        p0, p1, p2 = _solve_s(iM, isch, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
+        W[_R_P * S + ln] = p0
+        W[(_R_P + 1) * S + ln] = p1
+        W[(_R_P + 2) * S + ln] = p2
         # Eq (44) with sign(S2) and lambda_hat = 0 ("sm"), then Eq (29)
         sg0 = 1.0 if s20 > 0.0 else (-1.0 if s20 < 0.0 else 0.0)
         sg1 = 1.0 if s21 > 0.0 else (-1.0 if s21 < 0.0 else 0.0)
         sg2 = 1.0 if s22 > 0.0 else (-1.0 if s22 < 0.0 else 0.0)
-        tw0 = -e10 - (x3 - d3) - s20 - g0 * sg0 - 0.0 - p0 + X[6, ln]
-        tw1 = -e11 - (x4 - d4) - s21 - g1 * sg1 - 0.0 - p1 + X[7, ln]
-        tw2 = -e12 - (x5 - d5) - s22 - g2 * sg2 - 0.0 - p2 + X[8, ln]
-        TAUW[0, ln], TAUW[1, ln], TAUW[2, ln] = tw0, tw1, tw2
+        tw0 = -e10 - (x3 - d3) - s20 - g0 * sg0 - 0.0 - p0 + W[(_R_X + 6) * S + ln]
+        tw1 = -e11 - (x4 - d4) - s21 - g1 * sg1 - 0.0 - p1 + W[(_R_X + 7) * S + ln]
+        tw2 = -e12 - (x5 - d5) - s22 - g2 * sg2 - 0.0 - p2 + W[(_R_X + 8) * S + ln]
+        W[_R_TAUW * S + ln] = tw0
+        W[(_R_TAUW + 1) * S + ln] = tw1
+        W[(_R_TAUW + 2) * S + ln] = tw2
         tl0 = tw0 * scale
         tl1 = tw1 * scale
         tl2 = tw2 * scale
@@ -325,7 +393,10 @@ def _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU):
         tq1 = tmax if tq1 > tmax else (-tmax if tq1 < -tmax else tq1)
         tq2 = tmax if tq2 > tmax else (-tmax if tq2 < -tmax else tq2)
         tq3 = tmax if tq3 > tmax else (-tmax if tq3 < -tmax else tq3)
-        TWH[0, ln], TWH[1, ln], TWH[2, ln], TWH[3, ln] = tq0, tq1, tq2, tq3
+        W[_R_TWH * S + ln] = tq0
+        W[(_R_TWH + 1) * S + ln] = tq1
+        W[(_R_TWH + 2) * S + ln] = tq2
+        W[(_R_TWH + 3) * S + ln] = tq3
         q0 = 0.0 + t00 * tq0 * ir
         q1 = 0.0 + t01 * tq0 * ir
         q2 = 0.0 + t2 * tq0 * ir
@@ -338,10 +409,10 @@ def _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU):
         q0 += t30 * tq3 * ir
         q1 += t31 * tq3 * ir
         q2 += t2 * tq3 * ir
-        u0, u1, u2 = _solve_inertia(qn, a, b, q0, q1, q2)
-        DTAU[0, ln] = u0 - tl0
-        DTAU[1, ln] = u1 - tl1
-        DTAU[2, ln] = u2 - tl2
+        u0, u1, u2 = _solve_s(iM, isch, a, b, q0, q1, q2)
+        W[_R_DTAU * S + ln] = u0 - tl0
+        W[(_R_DTAU + 1) * S + ln] = u1 - tl1
+        W[(_R_DTAU + 2) * S + ln] = u2 - tl2
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -373,10 +444,9 @@ def _bounds_lanes(
     Per block of samples: the nominal law (:func:`_nominal_lanes`), the disturbance, and for
     each corner the plant acceleration and lambda_o0, every one a loop over the lanes with
     branches as selects, which LLVM vectorises (``error_model="numpy"``: no zero-division
-    branch; the work arrays are the function's own, so they alias nothing).  The nominal law is
-    evaluated at every sample (the scalar pass reuses it while the reference rests: a pure
-    function of the row, the same bits).  The last block repeats its last sample in the unused
-    lanes, whose rates are masked.
+    branch; one work buffer, :data:`_R_X`).  The nominal law is evaluated at every sample (the
+    scalar pass reuses it while the reference rests: a pure function of the row, the same bits).
+    The last block repeats its last sample in the unused lanes, whose rates are masked.
 
     The reductions keep one accumulator per lane, with the scalar pass's comparisons: a max /
     min over non-NaN values does not depend on the order, except which zero (+0 or -0) is kept
@@ -390,34 +460,29 @@ def _bounds_lanes(
     if cp[CP_KIND] != KIND_SM or not (cp[CP_PHIS] <= 0.0 and cp[CP_PHIS + 1] <= 0.0 and cp[CP_PHIS + 2] <= 0.0):
         raise ValueError("the a priori pass evaluates the 'sm' law with sign(S2) (no boundary layer)")
     L = LANES
+    S = _S
     C = p_corners.shape[0]
+    if C > _MAX_CORNERS:
+        raise ValueError("the a priori pass takes at most 8 plants (the corners of the uncertainty box)")
     CK = 3 * C
     qn = _derived(p_nom)
     qts = np.empty((C, qn.shape[0]))
     for k in range(C):
         qts[k] = _derived(p_corners[k])
     sigma = cp[CP_SIGMA]
-    X = np.empty((9, L))
-    TS = np.empty(L)
-    TP = np.empty(L)
-    SN = np.empty(L)
-    CS = np.empty(L)
-    DL = np.empty((3, L))
-    TWH = np.empty((4, L))
-    P = np.empty((3, L))
-    TAUW = np.empty((3, L))
-    DTAU = np.empty((3, L))
-    FR = np.empty((3, L))
-    INV = np.empty(L)
-    ROK = np.empty(L, dtype=np.bool_)
-    SOK = np.empty(L, dtype=np.bool_)
-    LAM = np.zeros((CK, L + 1))  # column 0: the previous block's last sample
-    MX = np.full((CK, L), -np.inf)
-    MN = np.full((CK, L), np.inf)
-    MXB = np.full((CK, L), np.inf)  # block of the first sample reaching the lane's extremum
-    MNB = np.full((CK, L), np.inf)
-    RM = np.zeros((CK, L))
-    RS = np.zeros((CK, L))
+    fa, fb, fc, fd = f[0], f[1], f[2], f[3]
+    b00, b01, b02 = dist[0, 0], dist[0, 1], dist[0, 2]
+    a10, a11, a12 = dist[1, 0], dist[1, 1], dist[1, 2]
+    w20, w21, w22 = dist[2, 0], dist[2, 1], dist[2, 2]
+    p30, p31, p32 = dist[3, 0], dist[3, 1], dist[3, 2]
+    W = np.zeros(_W_ROWS * S)
+    R = np.zeros(_R_ROWS * S)
+    for kj in range(CK):
+        for ln in range(L):
+            R[(_R_ACC + kj) * S + ln] = -np.inf
+            R[(_R_ACC + _CKMAX + kj) * S + ln] = np.inf
+            R[(_R_ACC + 2 * _CKMAX + kj) * S + ln] = np.inf
+            R[(_R_ACC + 3 * _CKMAX + kj) * S + ln] = np.inf
     for k in range(C):
         for j in range(3):
             b_diag_min[k, j] = np.inf
@@ -433,99 +498,119 @@ def _bounds_lanes(
         for ln in range(L):
             s = sb + ln if ln < m else s1 - 1
             for j in range(9):
-                X[j, ln] = wd[s, j]
-            TS[ln] = times[s]
-            TP[ln] = times[s - 1] if s > 0 else times[s]
+                W[(_R_X + j) * S + ln] = wd[s, j]
+            ts = times[s]
+            tp = times[s - 1] if s > 0 else ts
+            W[_R_TS * S + ln] = ts
+            W[_R_TP * S + ln] = tp
             ok = ln < m and s > first
-            ROK[ln] = ok
+            inv = 1.0 / (ts - tp)
+            W[_R_INV * S + ln] = inv if ok else 0.0
             for ci in range(cuts.shape[0]):
                 if s == cuts[ci]:
                     ok = False
-            SOK[ln] = ok
-        _nominal_lanes(cp, qn, f, eps, X, SN, CS, TWH, P, TAUW, DTAU)
-        for ln in range(L):
-            t = TS[ln]
-            DL[0, ln] = dist[0, 0] + dist[1, 0] * _isin(dist[2, 0] * t + dist[3, 0])  # Eq (10)
-            DL[1, ln] = dist[0, 1] + dist[1, 1] * _isin(dist[2, 1] * t + dist[3, 1])
-            DL[2, ln] = dist[0, 2] + dist[1, 2] * _isin(dist[2, 2] * t + dist[3, 2])
-            INV[ln] = 1.0 / (t - TP[ln])
+            W[(_R_INV + 1) * S + ln] = inv if ok else 0.0
+        _nominal_lanes(cp, qn, f, eps, W)
+        for ln in range(L):  # Eq (10)
+            t = W[_R_TS * S + ln]
+            W[_R_DL * S + ln] = b00 + a10 * _isin(w20 * t + p30)
+            W[(_R_DL + 1) * S + ln] = b01 + a11 * _isin(w21 * t + p31)
+            W[(_R_DL + 2) * S + ln] = b02 + a12 * _isin(w22 * t + p32)
         h_prev = 0.0
         ir_prev = 0.0
         for k in range(C):
             hk = qts[k, Q_H]
             ir = qts[k, Q_INVR]
+            m2l, iM, isch = qts[k, Q_M2L], qts[k, Q_INVM], qts[k, Q_INVSCHUR]
             if k == 0 or hk != h_prev or ir != ir_prev:  # friction: shared by plants with equal h, r
                 for ln in range(L):
+                    s = W[_R_SN * S + ln]
+                    c = W[_R_CS * S + ln]
                     if ws_mode == 0:
-                        v0, v1, v2 = X[3, ln], X[4, ln], X[5, ln]
+                        v0, v1, v2 = W[(_R_X + 3) * S + ln], W[(_R_X + 4) * S + ln], W[(_R_X + 5) * S + ln]
                     else:
-                        v0, v1, v2 = X[0, ln], X[1, ln], X[2, ln]
-                    FR[0, ln], FR[1, ln], FR[2, ln] = _friction_lane(SN[ln], CS[ln], hk, ir, v0, v1, v2, f, eps)
+                        v0, v1, v2 = W[_R_X * S + ln], W[(_R_X + 1) * S + ln], W[(_R_X + 2) * S + ln]
+                    fr0, fr1, fr2 = _friction_lane(s, c, hk, ir, v0, v1, v2, fa, fb, fc, fd, eps)
+                    W[_R_FR * S + ln] = fr0
+                    W[(_R_FR + 1) * S + ln] = fr1
+                    W[(_R_FR + 2) * S + ln] = fr2
                 h_prev = hk
                 ir_prev = ir
-            qt = qts[k]
+            o0 = 3 * k * S + (_R_LAM * S + 1)
+            o1 = o0 + S
+            o2 = o1 + S
             if printed:
                 for ln in range(L):
-                    a, b = _inertia_offdiag(qt, SN[ln], CS[ln])
-                    l0, l1, l2 = _solve_inertia(qt, a, b, DL[0, ln], DL[1, ln], DL[2, ln])
-                    LAM[3 * k, ln + 1] = -sigma / (1 + sigma) + DTAU[0, ln] + l0
-                    LAM[3 * k + 1, ln + 1] = -sigma / (1 + sigma) + DTAU[1, ln] + l1
-                    LAM[3 * k + 2, ln + 1] = -sigma / (1 + sigma) + DTAU[2, ln] + l2
+                    a, b = _offdiag_s(m2l, W[_R_SN * S + ln], W[_R_CS * S + ln])
+                    dl0, dl1, dl2 = W[_R_DL * S + ln], W[(_R_DL + 1) * S + ln], W[(_R_DL + 2) * S + ln]
+                    l0, l1, l2 = _solve_s(iM, isch, a, b, dl0, dl1, dl2)
+                    R[o0 + ln] = -sigma / (1 + sigma) + W[_R_DTAU * S + ln] + l0
+                    R[o1 + ln] = -sigma / (1 + sigma) + W[(_R_DTAU + 1) * S + ln] + l1
+                    R[o2 + ln] = -sigma / (1 + sigma) + W[(_R_DTAU + 2) * S + ln] + l2
             else:
                 for ln in range(L):  # Eq (1) for this plant: afhsm.model._accel_sc term for term
-                    s = SN[ln]
-                    c = CS[ln]
+                    s = W[_R_SN * S + ln]
+                    c = W[_R_CS * S + ln]
                     t00, t01 = -c + s, -c - s
                     t10, t11 = -c - s, c - s
                     t20, t21 = c - s, c + s
                     t30, t31 = c + s, -c + s
                     t2 = -hk
-                    cw0, cw1 = _coriolis_times_wdot(qt, s, c, X[5, ln])
-                    a, b = _inertia_offdiag(qt, s, c)
-                    q0 = DL[0, ln] - cw0 - FR[0, ln]
-                    q1 = DL[1, ln] - cw1 - FR[1, ln]
-                    q2 = DL[2, ln] - FR[2, ln]
-                    ti = TWH[0, ln] * ir
+                    cw0, cw1 = _coriolis_s(m2l, s, c, W[(_R_X + 5) * S + ln])
+                    a, b = _offdiag_s(m2l, s, c)
+                    q0 = W[_R_DL * S + ln] - cw0 - W[_R_FR * S + ln]
+                    q1 = W[(_R_DL + 1) * S + ln] - cw1 - W[(_R_FR + 1) * S + ln]
+                    q2 = W[(_R_DL + 2) * S + ln] - W[(_R_FR + 2) * S + ln]
+                    ti = W[_R_TWH * S + ln] * ir
                     q0 += t00 * ti
                     q1 += t01 * ti
                     q2 += t2 * ti
-                    ti = TWH[1, ln] * ir
+                    ti = W[(_R_TWH + 1) * S + ln] * ir
                     q0 += t10 * ti
                     q1 += t11 * ti
                     q2 += t2 * ti
-                    ti = TWH[2, ln] * ir
+                    ti = W[(_R_TWH + 2) * S + ln] * ir
                     q0 += t20 * ti
                     q1 += t21 * ti
                     q2 += t2 * ti
-                    ti = TWH[3, ln] * ir
+                    ti = W[(_R_TWH + 3) * S + ln] * ir
                     q0 += t30 * ti
                     q1 += t31 * ti
                     q2 += t2 * ti
-                    u0, u1, u2 = _solve_inertia(qt, a, b, q0, q1, q2)
-                    LAM[3 * k, ln + 1] = u0 - P[0, ln] - TAUW[0, ln]
-                    LAM[3 * k + 1, ln + 1] = u1 - P[1, ln] - TAUW[1, ln]
-                    LAM[3 * k + 2, ln + 1] = u2 - P[2, ln] - TAUW[2, ln]
+                    u0, u1, u2 = _solve_s(iM, isch, a, b, q0, q1, q2)
+                    R[o0 + ln] = u0 - W[_R_P * S + ln] - W[_R_TAUW * S + ln]
+                    R[o1 + ln] = u1 - W[(_R_P + 1) * S + ln] - W[(_R_TAUW + 1) * S + ln]
+                    R[o2 + ln] = u2 - W[(_R_P + 2) * S + ln] - W[(_R_TAUW + 2) * S + ln]
         for kj in range(CK):
+            o = kj * S + _R_LAM * S  # sums of constants, not (row + kj) * S: LLVM then sees
+            oa = o + _R_ACC * S  # the constant distances between the rows (no overlap)
             for ln in range(L):  # loads, selects, unconditional stores: one vector loop
-                v = LAM[kj, ln + 1]
-                mx, mxb, mn, mnb = MX[kj, ln], MXB[kj, ln], MN[kj, ln], MNB[kj, ln]
-                rm, rs = RM[kj, ln], RS[kj, ln]
+                v = R[o + ln + 1]
+                mx = R[oa + ln]
+                mxb = R[oa + _CKMAX * S + ln]
+                mn = R[oa + 2 * _CKMAX * S + ln]
+                mnb = R[oa + 3 * _CKMAX * S + ln]
+                rm = R[oa + 4 * _CKMAX * S + ln]
+                rs = R[oa + 5 * _CKMAX * S + ln]
                 up = v > mx
                 dn = v < mn
-                r = abs(v - LAM[kj, ln]) * INV[ln]
-                MX[kj, ln] = v if up else mx
-                MXB[kj, ln] = fblk if up else mxb
-                MN[kj, ln] = v if dn else mn
-                MNB[kj, ln] = fblk if dn else mnb
-                RM[kj, ln] = r if (ROK[ln] & (r > rm)) else rm
-                RS[kj, ln] = r if (SOK[ln] & (r > rs)) else rs
-            LAM[kj, 0] = LAM[kj, m]
+                dv = abs(v - R[o + ln])
+                r = dv * W[_R_INV * S + ln]
+                rsm = dv * W[(_R_INV + 1) * S + ln]
+                R[oa + ln] = v if up else mx
+                R[oa + _CKMAX * S + ln] = fblk if up else mxb
+                R[oa + 2 * _CKMAX * S + ln] = v if dn else mn
+                R[oa + 3 * _CKMAX * S + ln] = fblk if dn else mnb
+                R[oa + 4 * _CKMAX * S + ln] = r if r > rm else rm
+                R[oa + 5 * _CKMAX * S + ln] = rsm if rsm > rs else rs
+            R[o] = R[o + m]  # the block's last sample: the previous one of the next block's lane 0
         for ln in range(m):
             if (sb + ln) % b_every == 0:
-                _input_gain_reduce(qn, qts, SN[ln], CS[ln], sigma, b_diag_min, b_diag_max, b_abs_max)
+                sn, cs = W[_R_SN * S + ln], W[_R_CS * S + ln]
+                _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max)
     for k in range(C):
         for j in range(3):
-            kj = 3 * k + j
+            oa = (3 * k + j) * S + _R_ACC * S
             best = -np.inf
             bb = np.inf
             low = np.inf
@@ -533,18 +618,18 @@ def _bounds_lanes(
             rm = 0.0
             rs = 0.0
             for ln in range(L):
-                v = MX[kj, ln]
-                if v > best or (v == best and MXB[kj, ln] < bb):
+                v = R[oa + ln]
+                if v > best or (v == best and R[oa + _CKMAX * S + ln] < bb):
                     best = v
-                    bb = MXB[kj, ln]
-                v = MN[kj, ln]
-                if v < low or (v == low and MNB[kj, ln] < lb):
+                    bb = R[oa + _CKMAX * S + ln]
+                v = R[oa + 2 * _CKMAX * S + ln]
+                if v < low or (v == low and R[oa + 3 * _CKMAX * S + ln] < lb):
                     low = v
-                    lb = MNB[kj, ln]
-                if RM[kj, ln] > rm:
-                    rm = RM[kj, ln]
-                if RS[kj, ln] > rs:
-                    rs = RS[kj, ln]
+                    lb = R[oa + 3 * _CKMAX * S + ln]
+                if R[oa + 4 * _CKMAX * S + ln] > rm:
+                    rm = R[oa + 4 * _CKMAX * S + ln]
+                if R[oa + 5 * _CKMAX * S + ln] > rs:
+                    rs = R[oa + 5 * _CKMAX * S + ln]
             lam_max[k, j] = best
             lam_min[k, j] = low
             rate_max[k, j] = rm
