@@ -64,7 +64,6 @@ from .model import (
     _solve_inertia,
 )
 
-
 # ---------------------------------------------------------------------------------------------
 # the pass on sample lanes
 
@@ -415,6 +414,38 @@ def _nominal_lanes(cp, qn, f, eps, W):
         W[(_R_DTAU + 2) * S + ln] = u2 - tl2
 
 
+@njit(cache=CACHE, inline="always")
+def _first_max(v, acc, acc_blk, blk):
+    """One lane's running max in sample order, as the scalar pass keeps it (``if v > acc``), and
+    the block ``blk`` of the first sample that reached it: ``(acc', acc_blk')``, as selects."""
+    up = v > acc
+    return (v if up else acc), (blk if up else acc_blk)
+
+
+@njit(cache=CACHE, inline="always")
+def _first_min(v, acc, acc_blk, blk):
+    """:func:`_first_max` for the min (``if v < acc``)."""
+    dn = v < acc
+    return (v if dn else acc), (blk if dn else acc_blk)
+
+
+@njit(cache=CACHE, inline="always")
+def _merge_first(R, o, ob, is_max):
+    """The lanes' running extrema ``R[o:o + LANES]`` (blocks ``R[ob:ob + LANES]``) merged into the
+    scalar pass's result: the extremum first reached in sample order (block, then lane).  Equal
+    extrema have equal bits except the zeros, +0 == -0: the first in sample order is kept, as the
+    scalar pass keeps it.  All lanes at their initial +-inf (no non-NaN value) give that value."""
+    best = -np.inf if is_max else np.inf
+    bb = np.inf
+    for ln in range(LANES):
+        v = R[o + ln]
+        better = v > best if is_max else v < best
+        if better or (v == best and R[ob + ln] < bb):
+            best = v
+            bb = R[ob + ln]
+    return best
+
+
 @njit(cache=CACHE, error_model="numpy")
 def _bounds_lanes(
     cp,
@@ -510,6 +541,9 @@ def _bounds_lanes(
                 if s == cuts[ci]:
                     ok = False
             W[(_R_INV + 1) * S + ln] = inv if ok else 0.0
+        if blk > 0:  # the previous block's last sample (lane L - 1): lane 0's previous one
+            for kj in range(CK):  # (copied here, a block after its store, not right after it)
+                R[kj * S + _R_LAM * S] = R[kj * S + (_R_LAM * S + L)]
         _nominal_lanes(cp, qn, f, eps, W)
         for ln in range(L):  # Eq (10)
             t = W[_R_TS * S + ln]
@@ -592,18 +626,13 @@ def _bounds_lanes(
                 mnb = R[oa + 3 * _CKMAX * S + ln]
                 rm = R[oa + 4 * _CKMAX * S + ln]
                 rs = R[oa + 5 * _CKMAX * S + ln]
-                up = v > mx
-                dn = v < mn
                 dv = abs(v - R[o + ln])
                 r = dv * W[_R_INV * S + ln]
                 rsm = dv * W[(_R_INV + 1) * S + ln]
-                R[oa + ln] = v if up else mx
-                R[oa + _CKMAX * S + ln] = fblk if up else mxb
-                R[oa + 2 * _CKMAX * S + ln] = v if dn else mn
-                R[oa + 3 * _CKMAX * S + ln] = fblk if dn else mnb
+                R[oa + ln], R[oa + _CKMAX * S + ln] = _first_max(v, mx, mxb, fblk)
+                R[oa + 2 * _CKMAX * S + ln], R[oa + 3 * _CKMAX * S + ln] = _first_min(v, mn, mnb, fblk)
                 R[oa + 4 * _CKMAX * S + ln] = r if r > rm else rm
                 R[oa + 5 * _CKMAX * S + ln] = rsm if rsm > rs else rs
-            R[o] = R[o + m]  # the block's last sample: the previous one of the next block's lane 0
         for ln in range(m):
             if (sb + ln) % b_every == 0:
                 sn, cs = W[_R_SN * S + ln], W[_R_CS * S + ln]
@@ -611,27 +640,15 @@ def _bounds_lanes(
     for k in range(C):
         for j in range(3):
             oa = (3 * k + j) * S + _R_ACC * S
-            best = -np.inf
-            bb = np.inf
-            low = np.inf
-            lb = np.inf
             rm = 0.0
             rs = 0.0
             for ln in range(L):
-                v = R[oa + ln]
-                if v > best or (v == best and R[oa + _CKMAX * S + ln] < bb):
-                    best = v
-                    bb = R[oa + _CKMAX * S + ln]
-                v = R[oa + 2 * _CKMAX * S + ln]
-                if v < low or (v == low and R[oa + 3 * _CKMAX * S + ln] < lb):
-                    low = v
-                    lb = R[oa + 3 * _CKMAX * S + ln]
                 if R[oa + 4 * _CKMAX * S + ln] > rm:
                     rm = R[oa + 4 * _CKMAX * S + ln]
                 if R[oa + 5 * _CKMAX * S + ln] > rs:
                     rs = R[oa + 5 * _CKMAX * S + ln]
-            lam_max[k, j] = best
-            lam_min[k, j] = low
+            lam_max[k, j] = _merge_first(R, oa, oa + _CKMAX * S, True)
+            lam_min[k, j] = _merge_first(R, oa + 2 * _CKMAX * S, oa + 3 * _CKMAX * S, False)
             rate_max[k, j] = rm
             rate_smooth[k, j] = rs
 

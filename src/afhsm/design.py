@@ -30,7 +30,6 @@ import math
 import numpy as np
 
 from . import _design, _libm, detmath
-from ._design import _bounds_along  # compiled single pass over samples and corners
 from .controllers import ControllerSpec
 from .fuzzy import fuzzy_basis
 from .model import WHEEL_SPEED_MODES, RobotParams
@@ -159,7 +158,8 @@ def corner_bounds(
     lambda_o_formula: str = "corrected",
     breaks=(),
 ) -> dict:
-    """Steps 1 and 3 of :func:`design_switching_gains`: the compiled pass over the samples.
+    """Steps 1 and 3 of :func:`design_switching_gains`: the compiled pass over the samples, on
+    sample lanes (:func:`afhsm._design._bounds_along_cut`), once for the whole run.
 
     Per corner of the uncertainty box (8 rows): ``"lam_max"``, ``"lam_min"`` (8, 3) of
     lambda_o0 (m/s^2, m/s^2, rad/s^2), ``"rate"`` (8, 3) its largest rate of change (m/s^3,
@@ -173,7 +173,86 @@ def corner_bounds(
     sample reads as a rate J / dt that grows without bound as dt shrinks.
     ``"rate_smooth"`` (8, 3) is the largest rate with the sample pairs across a break left
     out: the Lipschitz bound of lambda_o0 on its smooth pieces, which does not depend
-    on dt; ``"jump"`` (8, 3) the largest |lambda_o0| change across a break.
+    on dt; ``"jump"`` (8, 3) the largest |lambda_o0| change across a break.  The same pass gives
+    both (the pairs across a break are left out of ``"rate_smooth"`` only): every field equals
+    that of :func:`_corner_bounds_scalar`, today's scalar pass run on the whole run and again on
+    each piece, bit for bit (``tests/test_design_lanes.py``).
+    """
+    if lambda_o_formula not in LAMBDA_O_FORMULAS:
+        raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
+
+    ws_name = {v: k for k, v in WHEEL_SPEED_MODES.items()}[int(wheel_speed_mode)]
+    spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max, wheel_speed=ws_name)  # p as the plant
+    cp = spec.as_array()
+    corners = np.stack([c.as_array() for c in box_corners(nominal, uncertainty)])
+    C = corners.shape[0]
+    lam_max, lam_min, rate, rate_smooth, bdmin, bdmax = (np.empty((C, 3)) for _ in range(6))
+    babs = np.empty((C, 3, 3))
+    n = wd.shape[0]
+    # the rate on each smooth piece between breaks: the pairs (b - 1, b) across a break left out
+    cuts = sorted({int(b) for b in breaks if 0 < int(b) < n})
+    # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
+    _design._bounds_along_cut(
+        cp,
+        nominal.as_array(),
+        corners,
+        np.asarray(friction, dtype=np.float64),
+        float(smoothing_speed),
+        int(wheel_speed_mode),
+        np.ascontiguousarray(dist, dtype=np.float64),
+        np.ascontiguousarray(wd, dtype=np.float64),
+        np.ascontiguousarray(times, dtype=np.float64),
+        lambda_o_formula == "eq31_printed",
+        10,
+        np.array(cuts, dtype=np.int64),
+        _design.setup_chunks(),
+        lam_max,
+        lam_min,
+        rate,
+        rate_smooth,
+        bdmin,
+        bdmax,
+        babs,
+    )
+    if n < 2:
+        rate[:] = 0.0
+        rate_smooth[:] = 0.0
+    jump = np.zeros((C, 3))
+    if cuts:
+        dt = float(times[1] - times[0])
+        # the jump: where the per-sample rate exceeds the pieces', the pair across the break, times dt
+        jump = np.where(rate > rate_smooth, rate * dt, 0.0)
+    return {
+        "rate_smooth": rate_smooth,
+        "jump": jump,
+        "lam_max": lam_max,
+        "lam_min": lam_min,
+        "rate": rate,
+        "b_diag_min": bdmin,
+        "b_diag_max": bdmax,
+        "b_abs_max": babs,
+    }
+
+
+def _corner_bounds_scalar(
+    nominal: RobotParams,
+    uncertainty: float,
+    wd: np.ndarray,
+    times: np.ndarray,
+    *,
+    friction,
+    smoothing_speed: float,
+    wheel_speed_mode: int,
+    dist: np.ndarray,
+    sigma: float,
+    tau_wheel_max: float,
+    lambda_o_formula: str = "corrected",
+    breaks=(),
+) -> dict:
+    """:func:`corner_bounds` as it was before the pass ran on lanes: today's scalar pass
+    (:func:`afhsm._design._bounds_along_scalar`) on the whole run, then again on each smooth piece
+    for its rate.  Kept as the reference of ``tests/test_design_lanes.py`` and
+    ``benchmarks/bench_apriori.py``; nothing else calls it.
     """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
@@ -186,7 +265,7 @@ def corner_bounds(
     lam_max, lam_min, rate, bdmin, bdmax = (np.empty((C, 3)) for _ in range(5))
     babs = np.empty((C, 3, 3))
     # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
-    _bounds_along(
+    _design._bounds_along_scalar(
         cp,
         nominal.as_array(),
         corners,
@@ -220,7 +299,7 @@ def corner_bounds(
                 continue
             lx, ln, rt, d1, d2 = (np.empty((C, 3)) for _ in range(5))
             ba = np.empty((C, 3, 3))
-            _bounds_along(
+            _design._bounds_along_scalar(
                 cp,
                 nominal.as_array(),
                 corners,
