@@ -124,6 +124,13 @@ _R_ACC = _CKMAX
 _R_ROWS = _R_ACC + 6 * _CKMAX
 
 
+@njit(cache=CACHE, inline="always")
+def _lanes_apply(cp):
+    """The law the lane pass evaluates (:func:`_nominal_lanes`): "sm" with sign(S2), no boundary
+    layer, which is what :func:`afhsm.design.corner_bounds` builds."""
+    return cp[CP_KIND] == KIND_SM and cp[CP_PHIS] <= 0.0 and cp[CP_PHIS + 1] <= 0.0 and cp[CP_PHIS + 2] <= 0.0
+
+
 @njit(cache=CACHE)
 def _bounds_along(
     cp,
@@ -204,6 +211,11 @@ def _bounds_along_cut(
     (:func:`_bounds_lanes`), reduced in parallel and merged in the same order by the same code.
     """
     C = p_corners.shape[0]
+    # checked here, not in the parallel loop (an exception raised there does not propagate)
+    if not _lanes_apply(cp):
+        raise ValueError("the a priori pass evaluates the 'sm' law with sign(S2) (no boundary layer)")
+    if C > _MAX_CORNERS:
+        raise ValueError("the a priori pass takes at most 8 plants (the corners of the uncertainty box)")
     n = wd.shape[0]
     nc = max(1, min(n_chunks, n))
     parts = np.empty((nc, 7, C, 3, 3))
@@ -315,7 +327,7 @@ def _friction_lane(s, c, h, ir, v0, v1, v2, fa, fb, fc, fd, eps):
 @njit(cache=CACHE, inline="always")
 def _nominal_lanes(cp, qn, f, eps, W):
     """The nominal control law at x = wd[:6] on every lane: :func:`afhsm.controllers._control_sc`
-    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_lanes` checks
+    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_along_cut` checks
     it), term for term, branches as selects.
 
     Reads the reference rows X of the buffer W (:data:`_R_X`); writes sin and cos of the heading,
@@ -488,13 +500,9 @@ def _bounds_lanes(
     samples s with s % b_every == 0, in order.  ``rate_smooth``: as ``rate_max`` with the pairs
     (s - 1, s), s in ``cuts``, left out.  Other arguments and outputs as :func:`_bounds_chunk_scalar`.
     """
-    if cp[CP_KIND] != KIND_SM or not (cp[CP_PHIS] <= 0.0 and cp[CP_PHIS + 1] <= 0.0 and cp[CP_PHIS + 2] <= 0.0):
-        raise ValueError("the a priori pass evaluates the 'sm' law with sign(S2) (no boundary layer)")
     L = LANES
     S = _S
     C = p_corners.shape[0]
-    if C > _MAX_CORNERS:
-        raise ValueError("the a priori pass takes at most 8 plants (the corners of the uncertainty box)")
     CK = 3 * C
     qn = _derived(p_nom)
     qts = np.empty((C, qn.shape[0]))

@@ -1,0 +1,229 @@
+"""The a priori pass on sample lanes (afhsm._design._bounds_lanes) gives today's bits.
+
+The reference is today's pass, kept: :func:`afhsm.design._corner_bounds_scalar`, which runs the
+scalar kernel (:func:`afhsm._design._bounds_along_scalar`, unchanged) on the whole run and again
+on each smooth piece.  Every field of :func:`afhsm.design.corner_bounds` and of the design a
+Setup carries must be equal to it bit for bit (``tobytes``: -0.0 differs from 0.0, a NaN from a
+number), on the paper's scenarios at the default configuration and at other settings of what the
+pass takes.
+"""
+
+import sys
+
+import numpy as np
+import pytest
+from numba import njit
+
+import afhsm.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
+from afhsm import _design, design, detmath
+from afhsm.simulate import Setup, clear_setup_caches
+from tests.conftest import make_config
+
+SIM = sys.modules["afhsm.simulate"]
+FIELDS = ("lam_max", "lam_min", "rate", "rate_smooth", "jump", "b_diag_min", "b_diag_max", "b_abs_max")
+
+
+def _pass_inputs(cfg, scenario, monkeypatch):
+    """What Setup.build hands to corner_bounds for this configuration and scenario."""
+    seen = {}
+
+    def spy(*args, **kw):
+        seen["args"], seen["kw"] = args, kw
+        return design.corner_bounds(*args, **kw)
+
+    clear_setup_caches()
+    with monkeypatch.context() as m:
+        m.setattr(SIM, "corner_bounds", spy)
+        Setup.build(scenario, "sm", cfg)
+    clear_setup_caches()
+    return seen["args"], seen["kw"]
+
+
+def _differences(a: dict, b: dict, keys) -> list:
+    return [k for k in keys if np.asarray(a[k]).tobytes() != np.asarray(b[k]).tobytes()]
+
+
+SETTINGS = {
+    "default": {},
+    "uncertainty 0.3": {"uncertainty": 0.3},
+    "uncertainty 0": {"uncertainty": 0.0},
+    "500 Hz": {"control.rate_hz": 500.0},
+    "2 kHz": {"control.rate_hz": 2000.0},
+    "wheel speed Eq 7 as printed": {"friction.wheel_speed": "eq7_printed"},
+    "exact sign friction": {"friction.smoothing_speed": 0.0},
+    "saturating": {"control.tau_wheel_max": 0.5},
+    "sigma 0": {"control.sigma": 0.0},
+    "no disturbance": {"disturbance.amplitude": [0.0, 0.0, 0.0], "disturbance.bias": [0.0, 0.0, 0.0]},
+}
+
+
+@pytest.mark.parametrize("scenario", ["triangle", "convex"])
+@pytest.mark.parametrize("setting", list(SETTINGS))
+def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting, monkeypatch):
+    cfg = make_config(base_config, **SETTINGS[setting])
+    args, kw = _pass_inputs(cfg, scenario, monkeypatch)
+    assert len(kw["breaks"]) == 1  # the start of the hold: the smooth-piece rate is exercised
+    new = design.corner_bounds(*args, **kw)
+    old = design._corner_bounds_scalar(*args, **kw)
+    assert _differences(new, old, FIELDS) == []
+
+
+@pytest.mark.parametrize("formula", ["corrected", "eq31_printed"])
+@pytest.mark.parametrize("chunks", [1, 2, 7])
+def test_the_lane_pass_gives_todays_bounds_for_each_formula_and_chunking(base_config, formula, chunks, monkeypatch):
+    args, kw = _pass_inputs(base_config, "convex", monkeypatch)
+    monkeypatch.setattr(_design, "setup_chunks", lambda: chunks)
+    kw = dict(kw, lambda_o_formula=formula)
+    assert _differences(design.corner_bounds(*args, **kw), design._corner_bounds_scalar(*args, **kw), FIELDS) == []
+
+
+def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
+    """Fewer samples than a block, a last block of one sample, breaks at 1 and n - 1."""
+    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle", monkeypatch)
+    for n, breaks in ((1, ()), (2, (1,)), (3, (1, 2)), (17, (16,)), (33, (1, 17, 32)), (40, (0, 40, 99))):
+        w, t = wd[4000 : 4000 + n], times[4000 : 4000 + n]
+        k = dict(kw, breaks=breaks)
+        assert (
+            _differences(
+                design.corner_bounds(nominal, u, w, t, **k), design._corner_bounds_scalar(nominal, u, w, t, **k), FIELDS
+            )
+            == []
+        ), n
+
+
+@pytest.mark.parametrize("scenario", ["triangle", "convex"])
+def test_setup_designs_the_same_gains(base_config, scenario, monkeypatch):
+    """Every field of a Setup's design and gains, lane pass against today's pass."""
+    clear_setup_caches()
+    new = Setup.build(scenario, "afhsm", base_config)
+    clear_setup_caches()
+    with monkeypatch.context() as m:
+        m.setattr(SIM, "corner_bounds", design._corner_bounds_scalar)
+        old = Setup.build(scenario, "afhsm", base_config)
+    clear_setup_caches()
+    assert set(new.design) == set(old.design) and set(new.gains) == set(old.gains)
+    assert _differences(new.design, old.design, sorted(new.design)) == []
+    assert _differences(new.gains, old.gains, sorted(new.gains)) == []
+    assert new.spec == old.spec
+
+
+def test_the_comparison_sees_a_last_bit_and_a_zero_sign():
+    """The check above can fail: one ulp, and -0.0 against 0.0, are differences."""
+    a = {"x": np.array([1.0, 0.0])}
+    assert _differences(a, {"x": np.array([np.nextafter(1.0, 2.0), 0.0])}, ["x"]) == ["x"]
+    assert _differences(a, {"x": np.array([1.0, -0.0])}, ["x"]) == ["x"]
+    assert _differences(a, {"x": np.array([1.0, 0.0])}, ["x"]) == []
+
+
+def test_the_inlined_sine_and_cosine_are_detmaths():
+    x = np.concatenate(
+        [
+            np.linspace(-40.0, 40.0, 20001),
+            np.linspace(-2.0e5, 2.0e5, 2001),
+            [0.0, -0.0, 1e-300, -5e-324, 1e-9, 7.5e5, 1.6e6, 1.7e6, np.inf, -np.inf, np.nan, np.pi / 4, np.pi / 2],
+        ]
+    )
+
+    @njit
+    def lanes(x, s, c):
+        for i in range(x.shape[0]):
+            s[i] = _design._isin(x[i])
+            c[i] = _design._icos(x[i])
+
+    s, c = np.empty_like(x), np.empty_like(x)
+    lanes(x, s, c)
+    assert s.tobytes() == detmath.vsin(x).tobytes()
+    assert c.tobytes() == detmath.vcos(x).tobytes()
+
+
+@njit
+def _lanes_then_merge(v, is_max):
+    """The lane pass's reduction of a sequence v: one running extremum per lane of LANES
+    consecutive samples (_first_max / _first_min), then _merge_first."""
+    L = _design.LANES
+    R = np.empty(2 * L)
+    for ln in range(L):
+        R[ln] = -np.inf if is_max else np.inf
+        R[L + ln] = np.inf
+    for blk in range((v.shape[0] + L - 1) // L):
+        for ln in range(L):
+            s = blk * L + ln
+            if s < v.shape[0]:
+                if is_max:
+                    R[ln], R[L + ln] = _design._first_max(v[s], R[ln], R[L + ln], float(blk))
+                else:
+                    R[ln], R[L + ln] = _design._first_min(v[s], R[ln], R[L + ln], float(blk))
+    return _design._merge_first(R, 0, L, is_max)
+
+
+def _sequential(v, is_max):
+    """The scalar pass's reduction: ``if v > m: m = v`` in sample order."""
+    m = -np.inf if is_max else np.inf
+    for x in v:
+        if (x > m) if is_max else (x < m):
+            m = x
+    return m
+
+
+def test_the_lane_merge_keeps_the_first_zero_as_the_scalar_pass_does():
+    """Constructed data the dynamics do not give: extrema that tie at +0 / -0 in different lanes
+    and blocks, NaNs, all-NaN and empty sequences.  A merge by value alone fails this."""
+    rng = np.random.default_rng(7)
+    seen_neg_zero = seen_pos_zero = 0
+    for trial in range(400):
+        n = int(rng.integers(0, 90))
+        v = -rng.random(n) if trial % 2 else rng.random(n)
+        for i in rng.choice(n, size=min(n, 5), replace=False) if n else []:
+            v[i] = -0.0 if rng.random() < 0.5 else 0.0
+        if n and trial % 7 == 0:
+            v[rng.integers(0, n)] = np.nan
+        if n and trial % 11 == 0:
+            v[:] = np.nan
+        for is_max in (True, False):
+            want = _sequential(v, is_max)
+            got = _lanes_then_merge(v, is_max)
+            assert np.array([got]).tobytes() == np.array([want]).tobytes(), (trial, is_max, v)
+            if want == 0.0:
+                seen_neg_zero += bool(np.signbit(want))
+                seen_pos_zero += not np.signbit(want)
+    assert seen_neg_zero > 10 and seen_pos_zero > 10  # the zero ties were exercised, both signs
+
+
+def test_a_merge_by_value_alone_would_fail():
+    """The tie rule matters: lane 0 reaches -0 in block 1, lane 3 reaches +0 in block 0."""
+    L = _design.LANES
+    v = np.full(2 * L, -1.0)
+    v[3] = 0.0
+    v[L] = -0.0
+    assert np.signbit(_sequential(v, True)) == np.signbit(_lanes_then_merge(v, True)) == False  # noqa: E712
+    R = np.full(2 * L, -1.0)
+    R[0], R[L + 0] = -0.0, 1.0
+    R[3], R[L + 3] = 0.0, 0.0
+    assert not np.signbit(_design._merge_first(R, 0, L, True))  # by block: +0 (block 0) first
+    R[L + 3] = 2.0
+    assert np.signbit(_design._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
+
+
+def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config, monkeypatch):
+    from afhsm.controllers import ControllerSpec
+
+    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle", monkeypatch)
+    corners = np.stack([c.as_array() for c in design.box_corners(nominal, u)])
+    outs = [np.empty((8, 3)) for _ in range(5)] + [np.empty((8, 3, 3))]
+    for cp in (ControllerSpec("afhsm").as_array(), ControllerSpec("sm", boundary_layer=0.1).as_array()):
+        with pytest.raises(ValueError, match="'sm' law"):
+            _design._bounds_along(
+                cp,
+                nominal.as_array(),
+                corners,
+                np.full(4, 0.2),
+                0.1,
+                0,
+                kw["dist"],
+                wd[:50],
+                times[:50],
+                False,
+                10,
+                1,
+                *outs,
+            )
