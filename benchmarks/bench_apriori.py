@@ -13,7 +13,7 @@ configuration, then, alternating old / new, best of ``--repeats``:
 * ``Setup.build(scenario, "afhsm")`` with its caches cleared before each call (a new configuration:
   trajectory sampling, the a priori pass and the gains), with ``corner_bounds`` as today's and as now.
 
-Wall time (``perf_counter``) and the thread's CPU time (``thread_time``: on a shared machine the
+Wall time (``perf_counter``) and the process's CPU time (``process_time``: on a shared machine the
 other processes' load stretches the wall time, not the CPU time) are both printed; the ratios are
 old / new.  ``--threads`` numba threads (default 1: per core; the pass splits the run in that many
 chunks).  Then the lane pass is compiled afresh in memory and its machine code searched for packed
@@ -45,9 +45,9 @@ def _cpu_model() -> str:
 def _best(fn, repeats):
     wall, cpu = [], []
     for _ in range(repeats):
-        w0, c0 = time.perf_counter(), time.thread_time()
+        w0, c0 = time.perf_counter(), time.process_time()
         fn()
-        cpu.append(time.thread_time() - c0)
+        cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - w0)
     return min(wall), min(cpu)
 
