@@ -122,6 +122,16 @@ _W_ROWS = 34
 _R_LAM = 0
 _R_ACC = _CKMAX
 _R_ROWS = _R_ACC + 6 * _CKMAX
+# the third buffer BQ, B on corner lanes (corner k at column k): the plants' m2 l, 1 / M, 1 / Schur
+# complement and h, then the running min and max of each diagonal entry and max |b_ij| (row-major)
+_B_M2L = 0
+_B_INVM = 1
+_B_INVSCHUR = 2
+_B_H = 3
+_B_DMIN = 4
+_B_DMAX = 7
+_B_ABS = 10
+_B_ROWS = 19
 
 
 @njit(cache=CACHE, inline="always")
@@ -427,6 +437,59 @@ def _nominal_lanes(cp, qn, f, eps, W):
 
 
 @njit(cache=CACHE, inline="always")
+def _input_gain_corners(qn, C, sn, cs, sigma, BQ):
+    """:func:`_input_gain_reduce` with the corners on lanes: the plants' constants and the running
+    reductions are rows of ``BQ`` (:data:`_B_ROWS`), corner k at column k; the same arithmetic and
+    comparisons per corner, as selects, in the same sample order."""
+    S = _S
+    an, bn = _inertia_offdiag(qn, sn, cs)
+    M, J = qn[Q_M], qn[Q_J]
+    hn = qn[Q_H]
+    scale = 1.0 / (1.0 + sigma)
+    for k in range(C):
+        m2l = BQ[_B_M2L * S + k]
+        iM = BQ[_B_INVM * S + k]
+        isch = BQ[_B_INVSCHUR * S + k]
+        g2 = BQ[_B_H * S + k] / hn
+        ap, bp = _offdiag_s(m2l, sn, cs)
+        # columns of I_n (Eq 3): [M, 0, a], [0, M, b], [a, b, J]
+        u00, u10, u20 = _solve_s(iM, isch, ap, bp, M, 0.0, g2 * an)
+        u01, u11, u21 = _solve_s(iM, isch, ap, bp, 0.0, M, g2 * bn)
+        u02, u12, u22 = _solve_s(iM, isch, ap, bp, an, bn, g2 * J)
+        v00, v10, v20 = u00 * scale, u10 * scale, u20 * scale
+        v01, v11, v21 = u01 * scale, u11 * scale, u21 * scale
+        v02, v12, v22 = u02 * scale, u12 * scale, u22 * scale
+        d = BQ[_B_DMIN * S + k]
+        BQ[_B_DMIN * S + k] = v00 if v00 < d else d
+        d = BQ[(_B_DMIN + 1) * S + k]
+        BQ[(_B_DMIN + 1) * S + k] = v11 if v11 < d else d
+        d = BQ[(_B_DMIN + 2) * S + k]
+        BQ[(_B_DMIN + 2) * S + k] = v22 if v22 < d else d
+        d = BQ[_B_DMAX * S + k]
+        BQ[_B_DMAX * S + k] = v00 if v00 > d else d
+        d = BQ[(_B_DMAX + 1) * S + k]
+        BQ[(_B_DMAX + 1) * S + k] = v11 if v11 > d else d
+        d = BQ[(_B_DMAX + 2) * S + k]
+        BQ[(_B_DMAX + 2) * S + k] = v22 if v22 > d else d
+        _abs_max_row(BQ, (_B_ABS + 0) * S + k, abs(v00))
+        _abs_max_row(BQ, (_B_ABS + 1) * S + k, abs(v01))
+        _abs_max_row(BQ, (_B_ABS + 2) * S + k, abs(v02))
+        _abs_max_row(BQ, (_B_ABS + 3) * S + k, abs(v10))
+        _abs_max_row(BQ, (_B_ABS + 4) * S + k, abs(v11))
+        _abs_max_row(BQ, (_B_ABS + 5) * S + k, abs(v12))
+        _abs_max_row(BQ, (_B_ABS + 6) * S + k, abs(v20))
+        _abs_max_row(BQ, (_B_ABS + 7) * S + k, abs(v21))
+        _abs_max_row(BQ, (_B_ABS + 8) * S + k, abs(v22))
+
+
+@njit(cache=CACHE, inline="always")
+def _abs_max_row(BQ, i, av):
+    """``if av > BQ[i]: BQ[i] = av`` as a select and an unconditional store."""
+    d = BQ[i]
+    BQ[i] = av if av > d else d
+
+
+@njit(cache=CACHE, inline="always")
 def _first_max(v, acc, acc_blk, blk):
     """One lane's running max in sample order, as the scalar pass keeps it (``if v > acc``), and
     the block ``blk`` of the first sample that reached it: ``(acc', acc_blk')``, as selects."""
@@ -522,12 +585,16 @@ def _bounds_lanes(
             R[(_R_ACC + _CKMAX + kj) * S + ln] = np.inf
             R[(_R_ACC + 2 * _CKMAX + kj) * S + ln] = np.inf
             R[(_R_ACC + 3 * _CKMAX + kj) * S + ln] = np.inf
+    # B on corner lanes: the plants' constants and the running reductions, rows of the buffer BQ
+    BQ = np.zeros(_B_ROWS * S)
     for k in range(C):
+        BQ[_B_M2L * S + k] = qts[k, Q_M2L]
+        BQ[_B_INVM * S + k] = qts[k, Q_INVM]
+        BQ[_B_INVSCHUR * S + k] = qts[k, Q_INVSCHUR]
+        BQ[_B_H * S + k] = qts[k, Q_H]
         for j in range(3):
-            b_diag_min[k, j] = np.inf
-            b_diag_max[k, j] = -np.inf
-            for i in range(3):
-                b_abs_max[k, j, i] = 0.0
+            BQ[(_B_DMIN + j) * S + k] = np.inf
+            BQ[(_B_DMAX + j) * S + k] = -np.inf
     first = max(s0 - 1, 0)
     nblk = (s1 - first + L - 1) // L
     for blk in range(nblk):
@@ -643,8 +710,7 @@ def _bounds_lanes(
                 R[oa + 5 * _CKMAX * S + ln] = rsm if rsm > rs else rs
         for ln in range(m):
             if (sb + ln) % b_every == 0:
-                sn, cs = W[_R_SN * S + ln], W[_R_CS * S + ln]
-                _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max)
+                _input_gain_corners(qn, C, W[_R_SN * S + ln], W[_R_CS * S + ln], sigma, BQ)
     for k in range(C):
         for j in range(3):
             oa = (3 * k + j) * S + _R_ACC * S
@@ -655,6 +721,10 @@ def _bounds_lanes(
                     rm = R[oa + 4 * _CKMAX * S + ln]
                 if R[oa + 5 * _CKMAX * S + ln] > rs:
                     rs = R[oa + 5 * _CKMAX * S + ln]
+            b_diag_min[k, j] = BQ[(_B_DMIN + j) * S + k]
+            b_diag_max[k, j] = BQ[(_B_DMAX + j) * S + k]
+            for i in range(3):
+                b_abs_max[k, j, i] = BQ[(_B_ABS + 3 * j + i) * S + k]
             lam_max[k, j] = _merge_first(R, oa, oa + _CKMAX * S, True)
             lam_min[k, j] = _merge_first(R, oa + 2 * _CKMAX * S, oa + 3 * _CKMAX * S, False)
             rate_max[k, j] = rm
