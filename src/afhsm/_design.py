@@ -437,7 +437,7 @@ def _nominal_lanes(cp, qn, f, eps, W):
 
 
 @njit(cache=CACHE, inline="always")
-def _input_gain_corners(qn, C, sn, cs, sigma, BQ):
+def _input_gain_corners(qn, sn, cs, sigma, BQ):
     """:func:`_input_gain_reduce` with the corners on lanes: the plants' constants and the running
     reductions are rows of ``BQ`` (:data:`_B_ROWS`), corner k at column k; the same arithmetic and
     comparisons per corner, as selects, in the same sample order."""
@@ -446,7 +446,7 @@ def _input_gain_corners(qn, C, sn, cs, sigma, BQ):
     M, J = qn[Q_M], qn[Q_J]
     hn = qn[Q_H]
     scale = 1.0 / (1.0 + sigma)
-    for k in range(C):
+    for k in range(_MAX_CORNERS):  # a constant count (LLVM vectorises it); columns >= C unused
         m2l = BQ[_B_M2L * S + k]
         iM = BQ[_B_INVM * S + k]
         isch = BQ[_B_INVSCHUR * S + k]
@@ -710,7 +710,7 @@ def _bounds_lanes(
                 R[oa + 5 * _CKMAX * S + ln] = rsm if rsm > rs else rs
         for ln in range(m):
             if (sb + ln) % b_every == 0:
-                _input_gain_corners(qn, C, W[_R_SN * S + ln], W[_R_CS * S + ln], sigma, BQ)
+                _input_gain_corners(qn, W[_R_SN * S + ln], W[_R_CS * S + ln], sigma, BQ)
     for k in range(C):
         for j in range(3):
             oa = (3 * k + j) * S + _R_ACC * S
