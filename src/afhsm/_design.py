@@ -13,6 +13,17 @@ only the reductions the gain rule uses: max, min, and the largest rate of change
 of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / largest
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
 
+The pass runs on lanes of :data:`LANES` consecutive samples (:func:`_bounds_lanes`; B on lanes
+of the 8 corners): every branch a select, every lane loop vectorised by LLVM (AVX-512 / AVX2 on
+the host's target; no FMA without fast-math), with the scalar pass's arithmetic term for term and
+its reductions in an order that gives the same bits (max / min over lanes, the first of tied zeros
+kept).  Samples, not corners, are the lanes: the nominal law, the disturbance's sines and the
+heading's sine and cosine are per sample, so on corner lanes they would stay scalar code run once
+per sample; on sample lanes everything but the loading of the reference rows is vector code, and
+16 lanes are two AVX-512 / four AVX2 registers of float64.
+Today's scalar pass is kept as the reference (:func:`_bounds_along_scalar`,
+:func:`_bounds_chunk_scalar`; ``tests/test_design_lanes.py`` compares them bit for bit).
+
 :func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
 coefficients of :class:`afhsm.trajectory.ClampedCubicSpline`) on the control grid.
 Both reproduce the NumPy / SciPy results to float round-off (tested), and the corner
