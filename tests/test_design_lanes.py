@@ -227,3 +227,44 @@ def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config, monkeypatch):
                 1,
                 *outs,
             )
+
+
+def _sample_trajectory_before(traj, times):
+    """Today's sample_trajectory before the clipping and zeroing moved into the compiled loop."""
+    t = np.ascontiguousarray(np.atleast_1d(np.asarray(times, dtype=np.float64)))
+    tc = np.clip(t, 0.0, traj.duration)
+    out = np.empty((t.size, 9))
+    xy, th = traj._xy, traj._th
+    cxy = np.ascontiguousarray(xy.c, dtype=np.float64)
+    cth = np.ascontiguousarray(th.c, dtype=np.float64).reshape(th.c.shape[0], th.c.shape[1], 1)
+    _design._spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
+    outside = (t < 0) | (t > traj.duration)
+    out[outside, 3:] = 0.0
+    return out
+
+
+@pytest.mark.parametrize("scenario", ["triangle", "convex"])
+def test_the_trajectory_sampling_gives_todays_bits(base_config, scenario):
+    from afhsm.trajectory import DesiredTrajectory
+
+    traj = DesiredTrajectory.from_config(base_config, scenario)
+    T = traj.duration
+    grid = np.arange(int(round(traj.t_final / 1e-3))) * 1e-3
+    edges = np.array(
+        [
+            -1.0,
+            -1e-300,
+            -0.0,
+            0.0,
+            1e-300,
+            T,
+            np.nextafter(T, 0.0),
+            np.nextafter(T, 2 * T),
+            T + 5.0,
+            np.nan,
+            np.inf,
+            -np.inf,
+        ]
+    )
+    for t in (grid, edges, np.concatenate([edges, grid[::7], edges])):
+        assert _design.sample_trajectory(traj, t).tobytes() == _sample_trajectory_before(traj, t).tobytes()

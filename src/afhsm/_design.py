@@ -1071,22 +1071,47 @@ def _spline_sample(bxy, cxy, bth, cth, t, out):
             row[3 * nu + 2] = _cubic(cth, sth, 0, dth, nu)
 
 
+@njit(cache=CACHE)
+def _spline_sample_clipped(bxy, cxy, bth, cth, t, duration, out):
+    """:func:`_spline_sample` at ``t`` clipped to [0, duration] as ``np.clip`` clips (NaN stays NaN,
+    -0.0 becomes +0.0), with the derivative columns 3..8 zero where t < 0 or t > duration: the
+    clipping, the sampling and the zeroing in one pass over the (n, 9) array instead of three."""
+    sxy = 0
+    sth = 0
+    for s in range(t.shape[0]):
+        ts = t[s]
+        tc = ts if (ts != ts or ts > 0.0) else 0.0  # NumPy's clip: max(t, 0) then min(., duration)
+        tc = tc if (tc != tc or tc < duration) else duration
+        sxy = _segment(bxy, sxy, tc)
+        sth = _segment(bth, sth, tc)
+        dxy = tc - bxy[sxy]
+        dth = tc - bth[sth]
+        row = out[s]
+        for nu in range(3):
+            row[3 * nu] = _cubic(cxy, sxy, 0, dxy, nu)
+            row[3 * nu + 1] = _cubic(cxy, sxy, 1, dxy, nu)
+            row[3 * nu + 2] = _cubic(cth, sth, 0, dth, nu)
+        if ts < 0.0 or ts > duration:
+            for j in range(3, 9):
+                row[j] = 0.0
+
+
 def sample_trajectory(traj, times) -> np.ndarray:
     """``traj.sample(times)`` (shape (n, 9)) from the spline pieces, compiled.
 
     Same clipping as :meth:`afhsm.trajectory.DesiredTrajectory.__call__`: times are
     clipped to [0, duration] (the reference rests at the last waypoint during the
-    hold) and the derivatives are zero outside that interval.
+    hold) and the derivatives are zero outside that interval
+    (:func:`_spline_sample_clipped`; the same bits as ``np.clip``, :func:`_spline_sample` and the
+    zeroing as separate steps, ``tests/test_design_lanes.py``).
     """
     t = np.ascontiguousarray(np.atleast_1d(np.asarray(times, dtype=np.float64)))
-    tc = np.clip(t, 0.0, traj.duration)
     out = np.empty((t.size, 9))
     xy, th = traj._xy, traj._th
     cxy = np.ascontiguousarray(xy.c, dtype=np.float64)
     cth = np.ascontiguousarray(th.c, dtype=np.float64).reshape(th.c.shape[0], th.c.shape[1], 1)
-    _spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
-    outside = (t < 0) | (t > traj.duration)
-    out[outside, 3:] = 0.0
+    bxy, bth = np.ascontiguousarray(xy.x), np.ascontiguousarray(th.x)
+    _spline_sample_clipped(bxy, cxy, bth, cth, t.reshape(-1), float(traj.duration), out)
     return out
 
 
