@@ -234,6 +234,13 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   # nominal model, and each metric is its worst case (largest value) over the draws.
   plant_draws: 0
   plant_seed: 20261217
+  # false: the plants above.  true (config/variants/fronts_robust.yaml): every setting is judged by
+  # its worst case (largest value) over the 8 corners of the box (d, m2, I2 at nominal x (1 +- u),
+  # afhsm.design.box_corners), controllers designed once for the nominal model as today; the
+  # plant_draws drawn plants then only give each metric's envelope (the figure's bands), never a
+  # judged value.  Off in the default run because of its cost: 8 corners and 20 draws are 28 runs
+  # per setting where the default runs 1 (docs/performance.md, the 1.5x rule of issue 30).
+  box_corners: false
 
 robustness:             # "Robustness of the claims"; all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept

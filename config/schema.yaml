@@ -257,6 +257,7 @@ properties:
                   default: [sm_tanh, sta, sm_int, ct_lqr]}
       plant_draws: {type: integer, minimum: 0, maximum: 200, default: 0}
       plant_seed: {type: integer, minimum: 0, default: 20261217}
+      box_corners: {type: boolean, default: false}
     default: {}
   robustness:
     type: object

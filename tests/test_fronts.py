@@ -109,3 +109,61 @@ def test_robust_fronts_take_the_worst_plant_of_the_box(small):
     worst = F._worst(cfg, "short", "sm", kw, ps)
     each = [simulate("short", "sm", cfg, record=None, plant=p, **kw).metrics for p in ps]
     assert all(worst[k] == max(m[k] for m in each) for k in ("rmse_x", "energy", "tv_x"))
+
+
+def test_box_corners_are_the_worst_case_of_eight_single_corner_runs(small):
+    """fronts.box_corners: each metric is the largest of 8 separate runs of the fronts, one per corner
+    of the box as the headline plant (uncertainty_direction = the corner's signs), and every drawn
+    plant lies inside the envelope kept for the bands."""
+    cfg = make_config(small, **{"fronts.box_corners": True, "fronts.plant_draws": 2, "fronts.baselines": ["sta"]})
+    box = F.run_scenario(cfg, "short")
+    assert set(F.band_columns()) <= set(box[0]) and F.run_columns(cfg)[-len(F.band_columns()) :] == F.band_columns()
+    single = {}
+    for signs in F.CORNER_SIGNS:
+        one = make_config(small, **{"fronts.baselines": ["sta"]})
+        one["uncertainty_direction"] = dict(zip(("d", "m2", "I2"), signs, strict=True))
+        single[F.corner_label(signs)] = {(r["controller"], r["setting"]): r for r in F.run_scenario(one, "short")}
+    assert len(single) == 8 and len(box) == len(next(iter(single.values())))
+    moved = 0
+    for r in box:
+        key = (r["controller"], r["setting"])
+        each = {c: runs[key] for c, runs in single.items()}
+        assert r["status"] == 0 and all(e["status"] == 0 for e in each.values())
+        for k in METRIC_NAMES:
+            vals = [e[k] for e in each.values()]
+            want = math.nan if any(math.isnan(v) for v in vals) else max(vals)
+            assert r[k] == want or (math.isnan(r[k]) and math.isnan(want)), (key, k)
+        for k in F.BAND_METRICS:
+            assert each[r[f"{k}_corner"]][k] == r[k], (key, k)  # the corner named is the worst one
+            assert r[f"{k}_draws_lo"] <= r[f"{k}_draws_hi"]
+        moved += r["rmse_x"] != each["+++"]["rmse_x"]  # the all-heavier corner (the default) is not always the worst
+    assert moved > 0
+    # the drawn plants' envelope: the min and max of one simulate per drawn plant
+    from afhsm.model import RobotParams
+
+    nom = RobotParams.from_config(cfg["robot"])
+    r = next(x for x in box if x["controller"] == "sm" and x["setting"] == "s1")
+    ps = [nom.perturbed(dict(zip(("d", "m2", "I2"), f, strict=True))) for f in F.draw_factors(cfg)]
+    each = [simulate("short", "sm", cfg, record=None, plant=p, **json.loads(r["overrides"])).metrics for p in ps]
+    assert r["draws_ok"] == 2 and r["rmse_x_draws_lo"] == min(m["rmse_x"] for m in each)
+    assert r["tv_x_draws_hi"] == max(m["tv_x"] for m in each)
+    assert [p for p in ps] == F.plants(cfg)  # the same draws as the drawn-plants worst case
+
+
+def test_box_corners_off_leaves_the_runs_as_they_were(small):
+    """The option's default writes the same columns and rows as before it existed."""
+    assert F.run_columns(small) == F.RUN_COLUMNS and "box_corners" in small["fronts"]
+    assert not small["fronts"]["box_corners"]
+    rows = F.run_scenario(small, "short")
+    assert all(set(r) == set(F.RUN_COLUMNS) for r in rows)
+
+
+def test_box_factors_are_the_design_corners(small):
+    from afhsm.design import box_corners
+    from afhsm.model import RobotParams
+
+    nom = RobotParams.from_config(small["robot"])
+    u = float(small["uncertainty"])
+    made = [nom.perturbed(dict(zip(("d", "m2", "I2"), f, strict=True))) for f in F.box_factors(small)]
+    assert made == box_corners(nom, u)
+    assert F.corner_label(F.CORNER_SIGNS[-1]) == "+++" and len(set(map(F.corner_label, F.CORNER_SIGNS))) == 8

@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import json
 import math
 import sys
@@ -79,6 +80,9 @@ __all__ = [
     "csv_text",
     "read_runs",
     "finite_points",
+    "box_factors",
+    "band_columns",
+    "BAND_METRICS",
     "ERROR_CLAIMS",
     "EFFORT_CLAIMS",
 ]
@@ -100,6 +104,25 @@ RUN_COLUMNS = (
     "scale_theta",
     "exact",
     "half_grid",
+)
+#: the metrics the fronts judge (paper_check/claims.yaml: the metrics of ERROR_CLAIMS and EFFORT_CLAIMS):
+#: with ``fronts.box_corners`` each gets its worst corner and the drawn plants' envelope (:func:`band_columns`)
+BAND_METRICS = (
+    "rmse_x",
+    "rmse_y",
+    "rmse_theta",
+    "maxss_pos",
+    "maxss_theta",
+    "tau_rms_x",
+    "tau_rms_y",
+    "tau_rms_theta",
+    "tau_peak_x",
+    "tau_peak_y",
+    "tau_peak_theta",
+    "energy",
+    "tv_x",
+    "tv_y",
+    "tv_theta",
 )
 DOMINANCE_COLUMNS = (
     "claim",
@@ -237,21 +260,55 @@ def settings(cfg: dict, scenario: str) -> list[tuple[str, str, dict, dict]]:
     return out
 
 
+def draw_factors(cfg: dict) -> list[list[float]]:
+    """The (d, m2, I2) multipliers of the ``fronts.plant_draws`` plants drawn in the box:
+    U[1 - u, 1 + u] each, u = ``uncertainty``; draw k uses rng([plant_seed, k])."""
+    f = cfg["fronts"]
+    u = float(cfg["uncertainty"])
+    return [
+        [float(v) for v in np.random.default_rng([int(f["plant_seed"]), k]).uniform(1.0 - u, 1.0 + u, 3)]
+        for k in range(int(f["plant_draws"]))
+    ]
+
+
 def plants(cfg: dict) -> list:
     """The plants of config ``fronts.plant_draws`` (None: the headline plant only)."""
-    f = cfg["fronts"]
-    n = int(f["plant_draws"])
-    if n == 0:
+    if int(cfg["fronts"]["plant_draws"]) == 0:
         return [None]
     from ..model import UNCERTAIN_PARAMS, RobotParams
 
     nominal = RobotParams.from_config(cfg["robot"])
+    return [nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True))) for fac in draw_factors(cfg)]
+
+
+#: the signs of (d, m2, I2) at the 8 corners of the box, in the order of :func:`afhsm.design.box_corners`
+CORNER_SIGNS = tuple(itertools.product((-1.0, 1.0), repeat=3))
+
+
+def corner_label(signs) -> str:
+    """``'+-+'``: d, m2, I2 at nominal x (1 + u), (1 - u), (1 + u)."""
+    return "".join("+" if s > 0 else "-" for s in signs)
+
+
+def box_factors(cfg: dict) -> list[list[float]]:
+    """The (d, m2, I2) multipliers of the 8 corners of the ``uncertainty`` box, 1 +- u, in
+    :data:`CORNER_SIGNS` order: the plants of :func:`afhsm.design.box_corners`, and the
+    headline plant of ``uncertainty_direction`` = those signs (the same products)."""
     u = float(cfg["uncertainty"])
-    out = []
-    for k in range(n):
-        fac = np.random.default_rng([int(f["plant_seed"]), k]).uniform(1.0 - u, 1.0 + u, len(UNCERTAIN_PARAMS))
-        out.append(nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True))))
-    return out
+    return [[1.0 + s * u for s in signs] for signs in CORNER_SIGNS]
+
+
+def band_columns() -> tuple[str, ...]:
+    """The columns ``runs_<S>.csv`` gains with ``fronts.box_corners``: ``draws_ok`` (drawn plants
+    that ran to the end) and per metric of :data:`BAND_METRICS` ``<m>_corner`` (the corner of
+    the worst value, :func:`corner_label`; empty when a corner diverged), ``<m>_draws_lo`` and
+    ``<m>_draws_hi`` (the smallest and largest value over the drawn plants that ran to the end)."""
+    return ("draws_ok", *(f"{m}_{k}" for m in BAND_METRICS for k in ("corner", "draws_lo", "draws_hi")))
+
+
+def run_columns(cfg: dict) -> tuple[str, ...]:
+    """The columns of ``runs_<S>.csv``: :data:`RUN_COLUMNS`, and :func:`band_columns` with ``fronts.box_corners``."""
+    return RUN_COLUMNS + band_columns() if cfg["fronts"].get("box_corners", False) else RUN_COLUMNS
 
 
 def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
@@ -261,6 +318,58 @@ def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
     if bad:
         return bad[0]
     return {"status": 0, **{k: max(float(m[k]) for m in ms) for k in METRIC_NAMES}}
+
+
+def _largest(values: list[float]) -> float:
+    """The largest value; NaN when any is NaN (a metric undefined at one corner has no worst case)."""
+    return math.nan if any(math.isnan(v) for v in values) else max(values)
+
+
+def _box(cfg: dict, scenario: str, ctl: str, kw: dict, corners: list, draws: list) -> dict:
+    """Metrics of one setting as the worst case over the 8 corners, with the drawn plants' envelope.
+
+    One batch (:func:`afhsm.simulate.simulate_batch`, the same bits as one :func:`simulate` per
+    plant; one run per plant where measurement noise is on, since a batch seeds robot b's noise
+    with seed + b) runs the corners and the draws.  The judged metrics are the largest over the
+    corners (NaN where a corner's is NaN); a diverged corner gives that corner's status and
+    metrics, as :func:`_worst` does.  The draws only give the envelope of :func:`band_columns`
+    (the figure's bands, over their finite values), never a judged value.
+    """
+    from ..simulate import simulate_batch
+
+    nc = len(corners)
+    real = cfg.get("realism", {})
+    if any(float(v) > 0 for v in [*real.get("noise_w_std", ()), *real.get("noise_w_dot_std", ())]):
+        # a batch draws robot b's noise from seed + b: one run per plant keeps every plant's noise the same
+        from ..model import UNCERTAIN_PARAMS, RobotParams
+
+        nominal = RobotParams.from_config(cfg["robot"])
+        ms = [
+            simulate(scenario, ctl, cfg, record=None, on_divergence="return", **kw,
+                     plant=nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, f, strict=True)))).metrics
+            for f in corners + draws
+        ]  # fmt: skip
+        metrics = {k: [float(m.get(k, math.nan)) for m in ms] for k in METRIC_NAMES}
+        st = [int(m["status"]) for m in ms]
+    else:
+        b = simulate_batch(scenario, ctl, corners + draws, cfg, **kw)
+        metrics = {k: [float(v) for v in b.metrics[k]] for k in METRIC_NAMES}
+        st = [int(v) for v in b.status]
+    bad = [i for i in range(nc) if st[i] != 0]
+    if bad:
+        out = {"status": st[bad[0]], **{k: metrics[k][bad[0]] for k in METRIC_NAMES}}
+    else:
+        out = {"status": 0, **{k: _largest(metrics[k][:nc]) for k in METRIC_NAMES}}
+    ok = [i for i in range(nc, len(st)) if st[i] == 0]
+    out["draws_ok"] = len(ok)
+    for k in BAND_METRICS:
+        v = metrics[k][:nc]
+        w = _largest(v)
+        out[f"{k}_corner"] = "" if bad or math.isnan(w) else corner_label(CORNER_SIGNS[v.index(w)])
+        d = [metrics[k][i] for i in ok if not math.isnan(metrics[k][i])]
+        out[f"{k}_draws_lo"] = min(d) if d else math.nan
+        out[f"{k}_draws_hi"] = max(d) if d else math.nan
+    return out
 
 
 def run_scenario(cfg: dict, scenario: str) -> list[dict]:
@@ -281,18 +390,25 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
         ``status`` (0 = every plant ran to the end), ``overrides`` (JSON), every
         name of :data:`afhsm.metrics.METRIC_NAMES` (NaN where undefined), the per-axis
         scales ``scale_x``, ``scale_y``, ``scale_theta``, ``exact`` and ``half_grid``
-        (:func:`grid`).
+        (:func:`grid`).  With config ``fronts.box_corners`` the metrics are each setting's
+        worst case over the 8 corners of the box (``status`` 0: every corner ran to the end)
+        and the row has the :func:`band_columns` too (its worst corner per metric, the
+        ``fronts.plant_draws`` drawn plants' envelope).
 
     See Also
     --------
-    grid, settings, plants, pareto
+    grid, settings, plants, box_factors, pareto
 
     Examples: see tests/test_fronts.py (one run per setting and plant).
     """
     rows = []
-    plant_list = plants(cfg)
+    box = bool(cfg["fronts"].get("box_corners", False))
+    if box:
+        corners, draws = box_factors(cfg), draw_factors(cfg)
+    else:
+        plant_list = plants(cfg)
     for ctl, sid, point, kw in settings(cfg, scenario):
-        m = _worst(cfg, scenario, ctl, kw, plant_list)
+        m = _box(cfg, scenario, ctl, kw, corners, draws) if box else _worst(cfg, scenario, ctl, kw, plant_list)
         scale = point["gamma_scale"]
         gamma = kw.get("gamma", [math.nan] * 3)
         eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
@@ -314,6 +430,7 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
                 "scale_theta": float(point["scales"][2]),
                 "exact": bool(point["exact"]),
                 "half_grid": bool(point["half_grid"]),
+                **({k: m[k] for k in band_columns()} if box else {}),
             }
         )
     return rows
@@ -373,6 +490,10 @@ def read_runs(paths) -> list[dict]:
                     r[k] = float(r[k]) if r.get(k) not in (None, "") else r["gamma_scale"]
                 r["exact"] = r.get("exact") == "True"
                 r["half_grid"] = r.get("half_grid", "True") in ("True", "")  # older runs: one grid only
+                if "draws_ok" in r:  # fronts.box_corners: the drawn plants' envelope (band_columns)
+                    r["draws_ok"] = int(r["draws_ok"])
+                    for k in BAND_METRICS:
+                        r[f"{k}_draws_lo"], r[f"{k}_draws_hi"] = float(r[f"{k}_draws_lo"]), float(r[f"{k}_draws_hi"])
                 out.append(r)
     return out
 
@@ -391,7 +512,7 @@ def main(argv=None) -> int:
     cfg = load_config(args.config)
     if args.scenario not in cfg["scenarios"]:
         raise ValueError(f"--scenario {args.scenario!r} is not a scenario of {args.config}")
-    atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), RUN_COLUMNS))
+    atomic_write_text(args.out, csv_text(run_scenario(cfg, args.scenario), run_columns(cfg)))
     return 0
 
 

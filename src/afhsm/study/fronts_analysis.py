@@ -24,6 +24,7 @@ from .fronts import (
     EFFORT_CLAIMS,
     ERROR_CLAIMS,
     RUN_COLUMNS,
+    band_columns,
     csv_text,
     finite_points,
     pareto,
@@ -354,7 +355,9 @@ def main(argv=None) -> int:
     mo = float(cfg["fronts"]["min_overlap"])
     dom = [d for sc in dict.fromkeys(r["scenario"] for r in runs) for d in dominance(runs, doc, res, sc, mo)]
     pairs = all_hold_pairs(runs, doc, cfg, res)
-    atomic_write_text(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
+    # the drawn plants' envelope of fronts.box_corners (band_columns) passes through for the figure
+    cols = RUN_COLUMNS + band_columns() if runs and all("draws_ok" in r for r in runs) else RUN_COLUMNS
+    atomic_write_text(out / "runs.csv", csv_text(runs, cols))
     atomic_write_text(out / "dominance.csv", csv_text(dom, DOMINANCE_COLUMNS))
     atomic_write_text(out / "all_hold_pairs.csv", csv_text(pairs, PAIR_COLUMNS))
     counts: dict = {}
