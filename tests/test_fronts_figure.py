@@ -63,3 +63,48 @@ def test_the_palette_names_every_controller_of_the_fronts():
     assert {"sm", "afhsm", "sm_tanh", "sta", "sm_int", "ct_lqr"} <= set(CONTROLLER_PALETTE)
     marks = [v["marker"] for v in CONTROLLER_PALETTE.values()]
     assert len(set(marks)) == len(marks)  # a marker each: told apart without colour
+
+
+def _box_runs():
+    """Runs with fronts.box_corners' envelope: every drawn plant between 0.5x and 0.9x of the corner worst."""
+    runs = _runs()
+    for r in runs:
+        r["draws_ok"] = 20
+        for m in [m for p in fronts.PANELS for m in p[:2]]:
+            r[f"{m}_draws_lo"], r[f"{m}_draws_hi"] = 0.5 * r[m], 0.9 * r[m]
+    return runs
+
+
+def test_the_box_figure_draws_the_drawn_plants_band_behind_the_corner_worst_fronts():
+    from matplotlib.collections import PolyCollection
+
+    dom = _dom([("reproduced", 0.5), ("not_reproduced", 2.0), ("reproduced", 0.7)])
+    fig = fronts.render(_box_runs(), "triangle", None, 20, dom, box_corners=True, uncertainty=0.6)
+    polys = [c for ax in fig.axes[:3] for c in ax.collections if isinstance(c, PolyCollection)]
+    assert len(polys) == 6  # SM's and AFHSM's band in each of the 3 panels
+    lo, hi = polys[0].get_paths()[0].vertices[:, 1].min(), polys[0].get_paths()[0].vertices[:, 1].max()
+    assert 0 < lo < hi
+    labels = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
+    assert "SM: fronts of the 20 drawn plants" in labels and "AFHSM: fronts of the 20 drawn plants" in labels
+    assert "8 corners of the ±60 % box" in fig._suptitle.get_text()
+    assert_readable(fig, "fronts_box")
+    plt.close(fig)
+    plain = fronts.render(_box_runs(), "triangle", None, 0, dom)  # without the option: no band
+    assert not [c for ax in plain.axes for c in ax.collections if isinstance(c, PolyCollection)]
+    plt.close(plain)
+
+
+def test_a_band_holds_every_drawn_plants_front():
+    """Each drawn plant's points lie between the lo and hi envelopes, so its front lies inside the band."""
+    from afhsm.study.fronts import pareto, staircase
+
+    rng = np.random.default_rng(3)
+    plants = rng.uniform(0.5, 2.0, size=(5, 30, 2))  # 5 plants x 30 settings x (effort, error)
+    runs = [{"controller": "sm", "draws_ok": 5, "e_draws_lo": float(plants[:, k, 0].min()),
+             "e_draws_hi": float(plants[:, k, 0].max()), "r_draws_lo": float(plants[:, k, 1].min()),
+             "r_draws_hi": float(plants[:, k, 1].max())} for k in range(30)]  # fmt: skip
+    best, worst = fronts._band(runs, "sm", "e", "r")
+    for p in plants:
+        f = pareto([tuple(x) for x in p])
+        for e in np.linspace(worst[0][0], 2.0, 50):
+            assert staircase(best, e) <= staircase(f, e) <= staircase(worst, e)

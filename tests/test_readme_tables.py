@@ -152,3 +152,34 @@ def test_a_variant_table_says_when_its_run_predates_todays_configuration(tmp_pat
     (v / "manifest.json").write_text(json.dumps(man))
     fresh = R.fronts_robust(tmp_path)
     assert "earlier configuration" not in fresh and fresh == stale.split("\n\n", 1)[1]
+
+
+def test_a_variants_front_verdicts_are_counted_against_the_default_runs(tmp_path):
+    """fronts_robust's block counts reproduced / not / resolution-limited / not comparable per error claim
+    and scenario, the variant's beside the default run's, and names every pair whose verdict differs."""
+    import csv
+
+    def write(folder, verdicts):
+        (folder / "fronts").mkdir(parents=True)
+        with open(folder / "fronts" / "dominance.csv", "w", newline="") as fh:
+            w = csv.DictWriter(fh, ["claim", "scenario", "error_metric", "effort_metric", "verdict", "crossing",
+                                    "ratio_max", "hypervolume_difference"])  # fmt: skip
+            w.writeheader()
+            for (em, fm), v in verdicts.items():
+                w.writerow({"claim": "errors-position/torque-rms", "scenario": "convex", "error_metric": em,
+                            "effort_metric": fm, "verdict": v, "crossing": "False", "ratio_max": "0.5",
+                            "hypervolume_difference": "0.1"})  # fmt: skip
+        with open(folder / "fronts" / "all_hold_pairs.csv", "w") as fh:
+            fh.write("afhsm_setting,sm_setting,afhsm_gamma_scale,afhsm_eta,sm_gamma_scale,claims_judged\n")
+
+    base = {("rmse_x", "tau_rms_x"): "reproduced", ("rmse_y", "tau_rms_y"): "reproduced"}
+    write(tmp_path, base)
+    v = tmp_path / "variants" / "fronts_robust"
+    write(v, {**base, ("rmse_y", "tau_rms_y"): "not_comparable"})
+    text = R.fronts_robust(tmp_path)
+    assert "| errors-position / convex | 1 / 0 / 0 / 1 | 2 / 0 / 0 / 0 |" in text
+    assert "torque-rms rmse_y / tau_rms_y: reproduced → not comparable (0.5)" in text
+    assert "1 of 2 pairs change verdict" in text
+    write(tmp_path / "same", base)
+    shutil.copytree(tmp_path / "same" / "fronts", tmp_path / "same" / "variants" / "fronts_robust" / "fronts")
+    assert "0 of 2 pairs change verdict" in R.fronts_robust(tmp_path / "same")

@@ -1,15 +1,16 @@
-# The error-versus-effort fronts (results/fronts/) repeated under a stated realism bundle and as
-# the worst case over plants drawn in the 60 % uncertainty box; controllers designed once for the
-# nominal model (as in the headline runs).  Use:
-#   snakemake --cores 2 --configfile config/variants/fronts_robust.yaml results/fronts/dominance.csv
-# (the fronts of this variant only; the whole pipeline with it also reruns every study under the
-# realism bundle).  Every value is an assumption, inside its declared range (config/assumptions.yaml):
-realism:
-  # a 5 ms first-order lag on each wheel torque (a motor current loop; range 0-20 ms)
-  actuator_lag_s: 0.005
-  # encoder-class measurement noise: 0.1 mm / 0.1 mrad on w, 1 mm/s / 1 mrad/s on w_dot
-  noise_w_std: [0.0001, 0.0001, 0.0001]
-  noise_w_dot_std: [0.001, 0.001, 0.001]
+# The error-versus-effort fronts (results/fronts/) over the whole 60 % uncertainty box (issue 30.3):
+# every setting judged by its worst case over the 8 corners of the box (d, m2, I2 at nominal x
+# (1 +- 0.6)), and SM's and AFHSM's fronts on 20 plants drawn in the box drawn as bands; controllers
+# designed once for the nominal model, as in the headline runs.  Everything else is today's
+# config/config.yaml, so its verdicts compare one to one with the default run's (which uses the
+# all-heavier corner only).  Not in the default run: 28 runs per setting cost more than the 1.5x of
+# the default run's CPU time that issue 30 allows (docs/performance.md).  Use:
+#   snakemake --cores 2 --configfile config/variants/fronts_robust.yaml results/fronts/dominance.csv \
+#     figures/fronts_triangle.png figures/fronts_convex.png figures/fronts_matrix.png
+# (the fronts of this variant only; `afhsm reference refresh-variant --variant fronts_robust` commits
+# its tables to reference/variants/fronts_robust/).  Every value is an assumption:
 fronts:
-  # every setting on 20 plants drawn in the box (d, m2, I2 x U[0.4, 1.6]), judged by its worst case
+  # the judged fronts: each setting's worst case (largest value) over the 8 corners of the box
+  box_corners: true
+  # the bands: 20 plants drawn in the box (d, m2, I2 x U[0.4, 1.6], rng([plant_seed, k])), never judged
   plant_draws: 20

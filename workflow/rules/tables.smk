@@ -272,9 +272,11 @@ rule fronts_figure:
         code=code_hash("render.fronts"),
         env=computed_by("render.fronts"),
         draws=config["fronts"]["plant_draws"],
+        # fronts.box_corners: the fronts are worst cases over the box's corners, the draws bands
+        box=f"--box-corners {config['uncertainty']!r} " if config["fronts"].get("box_corners", False) else "",
     shell:
         "afhsm fronts-figure --runs {input.runs:q} --summary {input.summary:q} --dominance {input.dominance:q} "
-        "--scenario {wildcards.scenario} --plant-draws {params.draws} --png {output.png:q} > {log:q} 2>&1"
+        "--scenario {wildcards.scenario} --plant-draws {params.draws} {params.box}--png {output.png:q} > {log:q} 2>&1"
 
 
 rule fronts_matrix:

@@ -126,8 +126,24 @@ def _limits(values: list[float]) -> tuple[float, float]:
     return lo / pad, hi * pad
 
 
-def _panel(ax, mine, d, summary, scenario, tie, fs):
-    """One pair: settings, fronts, shading where AFHSM's front is above SM's, edge marks."""
+def _band(mine, ctl, fm, em):
+    """The drawn plants' band of ``ctl``'s front (config ``fronts.box_corners``): the Pareto fronts of
+    every setting's smallest and of its largest (effort, error) over the drawn plants.  A drawn
+    plant's every point lies between the two, so its front does too."""
+    out = []
+    for side in ("lo", "hi"):
+        pts = [
+            (float(r[f"{fm}_draws_{side}"]), float(r[f"{em}_draws_{side}"]))
+            for r in mine
+            if r["controller"] == ctl and r.get("draws_ok", 0) > 0
+        ]
+        out.append(pareto([(e, v) for e, v in pts if math.isfinite(e) and math.isfinite(v) and e > 0 and v > 0]))
+    return tuple(out)
+
+
+def _panel(ax, mine, d, summary, scenario, tie, fs, band=False):
+    """One pair: settings, fronts, shading where AFHSM's front is above SM's, edge marks; with
+    ``band`` the drawn plants' band of SM's and AFHSM's fronts behind them (:func:`_band`)."""
     fm, em = d["effort_metric"], d["error_metric"]
     core = {c: finite_points(mine, c, fm, em) for c in ("sm", "afhsm")}
     xs = [p[0] for c in core.values() for p in c]
@@ -137,11 +153,21 @@ def _panel(ax, mine, d, summary, scenario, tie, fs):
         if r and math.isfinite(_num(r[fm])) and math.isfinite(_num(r[em])):
             xs.append(float(r[fm]))
             ys.append(float(r[em]))
+    bands = {c: _band(mine, c, fm, em) for c in ("sm", "afhsm")} if band else {}
+    for lo_hi in bands.values():
+        for front in lo_hi:
+            xs += [p[0] for p in front]
+            ys += [p[1] for p in front]
     if not xs:
         ax.text(0.5, 0.5, "no finite runs", transform=ax.transAxes, ha="center", fontsize=fs)
         return
     xlo, xhi = _limits(xs)
     ylo, yhi = _limits(ys)
+    for c, (best, worst) in bands.items():  # every drawn plant's front lies between these two staircases
+        if best and worst:
+            knots = sorted({e for e, _ in best + worst if e >= worst[0][0]} | {xhi})
+            ax.fill_between(knots, [staircase(best, e) for e in knots], [staircase(worst, e) for e in knots],
+                            step="post", color=_PAL[c]["color"], alpha=0.16, lw=0, zorder=0.5)  # fmt: skip
     pts = core["afhsm"]
     ax.plot(*zip(*pts, strict=True), ls="none", marker=".", ms=2.5, color="#9ECAE1", zorder=1)
     fronts = {}
@@ -225,7 +251,15 @@ def _panel(ax, mine, d, summary, scenario, tie, fs):
         ax.text(0.0, -0.2, "\n".join(notes), transform=ax.transAxes, ha="left", va="top", fontsize=fs - 0.5)
 
 
-def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 0, dominance=None):
+def render(
+    rows,
+    scenario: str,
+    summary: dict | None = None,
+    plant_draws: int = 0,
+    dominance=None,
+    box_corners: bool = False,
+    uncertainty: float = 0.6,
+):
     """The Matplotlib figure of one scenario's fronts (no file written): a panel per error claim.
 
     ``dominance``: rows of ``dominance.csv`` (:func:`read_dominance`); each panel shows the
@@ -233,7 +267,9 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     Without it, the claims' first metric pairs are drawn with no verdict.  ``plant_draws``
     > 0: the fronts are each setting's worst case over that many plants drawn in the box
     (config ``fronts.plant_draws``), while the paper-default marks are the headline runs on
-    the one design plant; the title says so.
+    the one design plant; the title says so.  ``box_corners`` (config ``fronts.box_corners``):
+    the fronts are each setting's worst case over the 8 corners of the box, and SM's and AFHSM's
+    fronts over the ``plant_draws`` drawn plants are drawn as bands (:func:`_band`).
     """
     import matplotlib
 
@@ -256,7 +292,8 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
     with style_context():
         fig, axes = plt.subplots(2, 2, figsize=(FIG_WIDTH_IN, 10.0))
         for ax, d in zip(axes.flat, pairs, strict=False):
-            _panel(ax, mine, d, summary, scenario, _num(d.get("tie_limit")) if d.get("tie_limit") else 0.0, fs)
+            tie = _num(d.get("tie_limit")) if d.get("tie_limit") else 0.0
+            _panel(ax, mine, d, summary, scenario, tie, fs, band=box_corners and plant_draws > 0)
         leg = axes.flat[-1]
         leg.axis("off")
         for ax in list(axes.flat)[len(pairs) : -1]:
@@ -270,13 +307,23 @@ def render(rows, scenario: str, summary: dict | None = None, plant_draws: int = 
         for ctl in ("sm", "afhsm"):
             handles.append(Line2D([], [], ls="none", marker="*", ms=12, color=_PAL[ctl]["color"], mec="black",
                                   label=f"{_PAL[ctl]['label']} paper default (fair rule"
-                                  + (", design plant)" if plant_draws else ")")))  # fmt: skip
+                                  + (", design plant)" if plant_draws or box_corners else ")")))  # fmt: skip
+        if box_corners and plant_draws:
+            for ctl in ("sm", "afhsm"):
+                handles.append(Patch(color=_PAL[ctl]["color"], alpha=0.25,
+                                     label=f"{_PAL[ctl]['label']}: fronts of the {plant_draws} drawn plants"))  # fmt: skip
         handles.append(Patch(color=VERDICT_COLOURS["not_reproduced"][0], alpha=0.3, label="AFHSM's front above SM's"))
         leg.legend(handles=handles, loc="center", fontsize=fs, frameon=False)
         fig.suptitle(
             f"{scenario}: error against effort over each controller's own tuning (lower left is better)\n"
             "one γ grid for every controller; each panel the claim's pair least favourable to AFHSM"
-            + (f"\nevery setting's worst case over {plant_draws} plants drawn in the box" if plant_draws else ""),
+            + (
+                "\nfronts: every setting's worst case over the 8 corners of the ±"
+                f"{uncertainty * 100:g} % box (d, m2, I2)"
+                + (f"; bands: its fronts on {plant_draws} plants drawn in the box" if plant_draws else "")
+                if box_corners
+                else (f"\nevery setting's worst case over {plant_draws} plants drawn in the box" if plant_draws else "")
+            ),
             fontsize=fs + 0.5,
         )
         fig.tight_layout()
@@ -348,6 +395,13 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--plant-draws", type=int, default=0, help="fronts.plant_draws of the run (the fronts are worst cases)"
     )
+    ap.add_argument(
+        "--box-corners",
+        type=float,
+        default=None,
+        metavar="U",
+        help="fronts.box_corners of the run: the fronts are worst cases over the corners of the +-U box",
+    )
     ap.add_argument("--png", required=True)
     args = ap.parse_args(argv)
     check_output(args.png)  # before any rendering, not after it
@@ -365,7 +419,8 @@ def main(argv=None) -> int:
         if not any(r["scenario"] == args.scenario for r in rows):
             raise ValueError(f"{args.runs}: no runs of scenario {args.scenario!r}")
         summary = _summary(args.summary) if args.summary else None
-        fig = render(rows, args.scenario, summary, args.plant_draws, dom)
+        box = args.box_corners is not None
+        fig = render(rows, args.scenario, summary, args.plant_draws, dom, box, args.box_corners if box else 0.6)
     save_atomic(fig, Path(args.png), "png")
     print(f"wrote {args.png}")
     return 0

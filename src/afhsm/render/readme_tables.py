@@ -300,12 +300,69 @@ def _by_rule_reading(rows: list[dict], by: dict, n_points: int) -> list[str]:
     return out
 
 
+#: the verdicts of dominance.csv in the order the tables count them
+FRONT_VERDICTS = ("reproduced", "not_reproduced", "resolution_limited", "not_comparable")
+
+
+def _verdict_counts(rows: list[dict]) -> str:
+    n = {v: sum(r["verdict"] == v for r in rows) for v in FRONT_VERDICTS}
+    other = len(rows) - sum(n.values())
+    return " / ".join(str(n[v]) for v in FRONT_VERDICTS) + (f" (+{other} other)" if other else "")
+
+
+def fronts_against(v: Path, d: Path) -> str:
+    """A variant's front verdicts (``v/fronts/dominance.csv``) against the default run's (``d``), per
+    error claim and scenario: the counts of reproduced / not reproduced / resolution-limited / not
+    comparable in each, and the pairs whose verdict differs."""
+    mine = _rows(v / "fronts" / "dominance.csv")
+    base_path = d / "fronts" / "dominance.csv"
+    if not base_path.is_file():
+        return ""
+    key = ("claim", "scenario", "error_metric", "effort_metric")
+    base = {tuple(r[k] for k in key): r for r in _rows(base_path)}
+    words = {"reproduced": "reproduced", "not_reproduced": "not reproduced", "resolution_limited":
+             "resolution-limited", "not_comparable": "not comparable"}  # fmt: skip
+    out = [
+        "| error claim / scenario | this variant: reproduced / not / resolution-limited / not comparable "
+        "| default run (all-heavier corner) | pairs whose verdict differs (default → this variant) |",
+        "|---|---|---|---|",
+    ]
+    groups: dict = {}
+    for r in mine:
+        groups.setdefault((r["claim"].split("/")[0], r["scenario"]), []).append(r)
+    changed_all = 0
+    for (claim, sc), rs in groups.items():
+        bs = [base[tuple(r[k] for k in key)] for r in rs if tuple(r[k] for k in key) in base]
+        changed = [
+            (r, base[tuple(r[k] for k in key)])
+            for r in rs
+            if tuple(r[k] for k in key) in base and base[tuple(r[k] for k in key)]["verdict"] != r["verdict"]
+        ]
+        changed_all += len(changed)
+        cells = "<br>".join(
+            f"{r['claim'].split('/')[1]} {r['error_metric']} / {r['effort_metric']}: "
+            f"{words.get(b['verdict'], b['verdict'])} → {words.get(r['verdict'], r['verdict'])} "
+            f"({_level(r['ratio_max']) if r['ratio_max'] else '—'})"
+            for r, b in changed
+        )
+        out.append(f"| {claim} / {sc} | {_verdict_counts(rs)} | {_verdict_counts(bs)} | {cells or '—'} |")
+    out += [
+        "",
+        f"All pairs: this variant {_verdict_counts(mine)}, the default run {_verdict_counts(list(base.values()))} "
+        f"(reproduced / not reproduced / resolution-limited / not comparable); {changed_all} of {len(mine)} "
+        "pairs change verdict (the ratio in brackets: the largest of AFHSM's front to SM's, this variant).",
+    ]
+    return "\n".join(out)
+
+
 def fronts_robust(d: Path) -> str:
-    """The fronts under the realism bundle and 20 plant draws (the fronts_robust variant's committed run)."""
+    """The fronts as the worst case over the 8 corners of the box, 20 drawn plants as bands (the
+    fronts_robust variant's committed run), and its verdicts against the default run's."""
     v = _variant(d, "fronts_robust", "fronts/dominance.csv")
     if v is None:
         return "(no committed run of config/variants/fronts_robust.yaml under reference/variants/)"
-    return _made_under(v, "fronts_robust") + fronts(v)
+    against = fronts_against(v, d)
+    return _made_under(v, "fronts_robust") + fronts(v) + ("\n\n" + against if against else "")
 
 
 def finding(d: Path) -> str:
