@@ -452,12 +452,21 @@
   range: {kind: none, reason: A setting of the fronts study.}
 - key: fronts.plant_draws
   source: assumption
-  reason: Number of plants in the uncertainty box over which each front setting is judged by its worst case (0 = the headline plant).
+  reason: Number of plants in the uncertainty box over which each front setting is judged by its worst case (0 = the headline plant); with fronts.box_corners they are the figure's bands instead, never judged.
   range: {kind: none, reason: A setting of the fronts study (its robust variant).}
 - key: fronts.plant_seed
   source: assumption
   reason: Seed of the fronts' plant draws (draw k uses rng([plant_seed, k])).
   range: {kind: none, reason: A seed.}
+- key: fronts.box_corners
+  source: assumption
+  reason: >-
+    true judges every front setting by its worst case over the 8 corners of the uncertainty box (d, m2, I2 at
+    nominal x (1 +- uncertainty), the corners the gain design already covers), the plant_draws draws giving only
+    the figure's bands; false (the default run) keeps the plants above. Off in the default run because 8 corners
+    and 20 draws multiply the fronts' CPU time by about 28, beyond the 1.5x of the default run's CPU time that
+    issue 30 allows; config/variants/fronts_robust.yaml turns it on.
+  range: {kind: none, reason: A setting of the fronts study (its whole-box variant).}
 - key: robustness.seed
   source: assumption
   reason: Any fixed seed; every draw is a function of (seed, level, draw index) only.
