@@ -320,7 +320,7 @@ def render(
             + (
                 "\nfronts: every setting's worst case over the 8 corners of the ±"
                 f"{uncertainty * 100:g} % box (d, m2, I2)"
-                + (f"; bands: its fronts on {plant_draws} plants drawn in the box" if plant_draws else "")
+                + (f"\nbands: SM's and AFHSM's fronts on {plant_draws} plants drawn in the box" if plant_draws else "")
                 if box_corners
                 else (f"\nevery setting's worst case over {plant_draws} plants drawn in the box" if plant_draws else "")
             ),
