@@ -228,10 +228,10 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   # a bound scale x C), sm_int (gamma; its integral gain k_I as designed); ct_lqr has no
   # robust gain and is one point
   baselines: [sm_tanh, sta, sm_int, ct_lqr]
-  # 0: every setting runs on the headline plant.  N > 0 (config/variants/fronts_robust.yaml):
-  # every setting runs on N plants drawn in the uncertainty box (d, m2, I2 x U[1 - u, 1 + u],
-  # u = `uncertainty`; draw k uses rng([plant_seed, k])), controllers designed once for the
-  # nominal model, and each metric is its worst case (largest value) over the draws.
+  # 0: every setting runs on the headline plant.  N > 0: every setting runs on N plants drawn in
+  # the uncertainty box (d, m2, I2 x U[1 - u, 1 + u], u = `uncertainty`; draw k uses
+  # rng([plant_seed, k])), controllers designed once for the nominal model, and each metric is its
+  # worst case (largest value) over the draws; with box_corners below, the draws are bands only.
   plant_draws: 0
   plant_seed: 20261217
   # false: the plants above.  true (config/variants/fronts_robust.yaml): every setting is judged by
