@@ -228,12 +228,19 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   # a bound scale x C), sm_int (gamma; its integral gain k_I as designed); ct_lqr has no
   # robust gain and is one point
   baselines: [sm_tanh, sta, sm_int, ct_lqr]
-  # 0: every setting runs on the headline plant.  N > 0 (config/variants/fronts_robust.yaml):
-  # every setting runs on N plants drawn in the uncertainty box (d, m2, I2 x U[1 - u, 1 + u],
-  # u = `uncertainty`; draw k uses rng([plant_seed, k])), controllers designed once for the
-  # nominal model, and each metric is its worst case (largest value) over the draws.
+  # 0: every setting runs on the headline plant.  N > 0: every setting runs on N plants drawn in
+  # the uncertainty box (d, m2, I2 x U[1 - u, 1 + u], u = `uncertainty`; draw k uses
+  # rng([plant_seed, k])), controllers designed once for the nominal model, and each metric is its
+  # worst case (largest value) over the draws; with box_corners below, the draws are bands only.
   plant_draws: 0
   plant_seed: 20261217
+  # false: the plants above.  true (config/variants/fronts_robust.yaml): every setting is judged by
+  # its worst case (largest value) over the 8 corners of the box (d, m2, I2 at nominal x (1 +- u),
+  # afhsm.engine.design.box_corners), controllers designed once for the nominal model as today; the
+  # plant_draws drawn plants then only give each metric's envelope (the figure's bands), never a
+  # judged value.  Off in the default run because of its cost: 8 corners and 20 draws are 28 runs
+  # per setting where the default runs 1 (docs/performance.md, the 1.5x rule of issue 30).
+  box_corners: false
 
 robustness:             # "Robustness of the claims"; all [assumption]
   # Monte Carlo: controllers designed for `uncertainty` (the paper's 60 %) and kept

@@ -10,11 +10,11 @@ pass takes.
 
 import sys
 
-import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
 import numpy as np
 import pytest
 from numba import njit
 
+import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
 from afhsm.engine import _design, design
 from afhsm.engine.simulate import Setup, clear_setup_caches
 from afhsm.numerics import detmath
