@@ -168,13 +168,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     os.environ.setdefault("NUMBA_NUM_THREADS", str(args.threads))
 
-    import afhsm.engine.simulate  # noqa: F401
     import llvmlite.binding as llvm
     import numba
     import numpy as np
     from numba import njit
 
     import afhsm
+    import afhsm.engine.simulate  # noqa: F401
     from afhsm.engine import _design, design
     from afhsm.engine.simulate import Setup, clear_setup_caches
     from afhsm.physics.controllers import ControllerSpec

@@ -465,7 +465,7 @@
     nominal x (1 +- uncertainty), the corners the gain design already covers), the plant_draws draws giving only
     the figure's bands; false (the default run) keeps the plants above. Off in the default run because 8 corners
     and 20 draws multiply the fronts' CPU time by 24.6 (measured, convex: 487 against 19.8 CPU s), the default
-    run's by about 2.5, beyond the 1.5x that issue 30 allows (docs/performance.md); config/variants/fronts_robust.yaml
+    run's by about 2.5, beyond the 1.5x of the default run a study may add to it (docs/performance.md); config/variants/fronts_robust.yaml
     turns it on.
   range: {kind: none, reason: A setting of the fronts study (its whole-box variant).}
 - key: robustness.seed

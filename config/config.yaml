@@ -239,7 +239,7 @@ fronts:                 # error-versus-effort fronts over each controller's own 
   # afhsm.engine.design.box_corners), controllers designed once for the nominal model as today; the
   # plant_draws drawn plants then only give each metric's envelope (the figure's bands), never a
   # judged value.  Off in the default run because of its cost: 8 corners and 20 draws are 28 runs
-  # per setting where the default runs 1 (docs/performance.md, the 1.5x rule of issue 30).
+  # per setting where the default runs 1 (docs/performance.md: more than the 1.5x of the default run a study may add to it).
   box_corners: false
 
 robustness:             # "Robustness of the claims"; all [assumption]

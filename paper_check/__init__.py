@@ -32,7 +32,8 @@ Python API
     Raised for a missing or malformed input.
 """
 
-from .cli import check_files, main, write_json_atomic
+from .check import check_files, write_json_atomic
+from .cli import main
 from .inputs import InputError, ValidatedClaims, load_claims, read_summary_csv, validate_claims
 from .render import render_markdown, render_text
 from .verdicts import LABELS, count_outcomes, evaluate, exit_code

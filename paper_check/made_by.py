@@ -14,7 +14,7 @@ records in the verdicts JSON, field ``made_by``:
 * ``config_sources``: the config files (in the order Snakemake applied them) and the
   ``--config`` values, which must give that same config hash when merged and validated.
 
-Every reader (the gate, the reports: :func:`paper_check.cli.recompute`) hashes the same
+Every reader (the gate, the reports: :func:`paper_check.check.recompute`) hashes the same
 modules of the checkout again and merges the same config files again.  A difference means
 the results were not made by the code or the config there now and is refused (exit 2),
 naming the rule or the files, both hashes and the command that makes them agree.  Without

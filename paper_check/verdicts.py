@@ -183,7 +183,7 @@ def evaluate(
 
     See Also
     --------
-    paper_check.cli.check_files : reads the input files and calls this.
+    paper_check.check.check_files : reads the input files and calls this.
     exit_code, count_outcomes, findings : what is made of the verdicts.
 
     Examples
@@ -192,7 +192,7 @@ def evaluate(
 
     >>> import afhsm, paper_check
     >>> from afhsm.physics.metrics import METRIC_NAMES
-    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> from paper_check.check import DEFAULT_CLAIMS
     >>> from paper_check.inputs import load_claims
     >>> claims = load_claims(DEFAULT_CLAIMS)
     >>> rows = [{"scenario": s, "controller": c, **dict.fromkeys(METRIC_NAMES, v)}

@@ -20,7 +20,8 @@ import yaml
 
 import paper_check
 from afhsm.physics.metrics import METRIC_NAMES
-from paper_check.cli import DEFAULT_ASSUMPTIONS, main
+from paper_check.check import DEFAULT_ASSUMPTIONS
+from paper_check.cli import main
 from paper_check.inputs import PRACTICAL_BAND_KEY, read_practical_band
 from paper_check.verdicts import evaluate, findings
 

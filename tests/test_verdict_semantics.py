@@ -268,7 +268,7 @@ def test_gate_names_an_input_edited_after_the_check(written, capsys):
 
 
 def test_recompute_returns_the_document_a_reader_prints(written):
-    from paper_check.cli import recompute
+    from paper_check.check import recompute
 
     assert recompute(written) == json.loads(written.read_text())
 

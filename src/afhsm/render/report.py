@@ -23,7 +23,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from paper_check.cli import recompute
+from paper_check.check import recompute
 
 from ..config import config_hash, resolve_config
 from ..numerics import _libm
@@ -1074,7 +1074,7 @@ def report_context(cfg: dict, figdir, results, assumptions, repo, notebooks=(), 
     from .tables import equal_gain_table, maxima_table, read_summary
 
     figdir, results, repo = Path(figdir), Path(results), Path(repo)
-    # printed from a recomputation, never from the stored fields (paper_check.cli.recompute)
+    # printed from a recomputation, never from the stored fields (paper_check.check.recompute)
     check = recompute(results / "paper_check.json")
     errata = json.loads((results / "tables" / "errata.json").read_text())
     runs = {}

@@ -367,7 +367,7 @@ def _paper_caption(captions: Path, number, kind: str) -> str:
 def write_all(cfg: dict, results: Path, captions: Path, out: Path) -> list[Path]:
     """Write the landing page, the verdict table and every scenario figure caption; return the paths."""
     # imported here: the rule files import this module's names at parse time, which must not need paper_check
-    from paper_check.cli import recompute
+    from paper_check.check import recompute
 
     from .captions import agreement_sentence
     from .series import figure_series

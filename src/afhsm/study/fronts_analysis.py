@@ -107,7 +107,7 @@ def dominance(
     ...                               "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}}
     >>> from afhsm.config import read_yaml
     >>> from afhsm.study.fronts import run_scenario
-    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> from paper_check.check import DEFAULT_CLAIMS
     >>> cfg["fronts"].update(gamma_scales=3, adaptation_rates=[2.0], baselines=[])
     >>> rows = dominance(run_scenario(cfg, "short"), read_yaml(DEFAULT_CLAIMS), None, "short")
     >>> [(r["error_metric"], r["effort_metric"], round(r["ratio_max"], 4), r["verdict"]) for r in rows][:2]

@@ -167,7 +167,7 @@ def judge(rows: list[dict], doc: dict, cfg: dict, resolution: dict | None = None
 
     >>> import afhsm
     >>> from afhsm.study.multiverse import run_point
-    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> from paper_check.check import DEFAULT_CLAIMS
     >>> cfg = afhsm.default_config()
     >>> v = judge(run_point(cfg, scenarios=["triangle"]), comparative_doc(DEFAULT_CLAIMS), cfg)
     >>> [(claim, r["status"], round(r["y"], 2)) for (claim, _), r in v.items()][:4]

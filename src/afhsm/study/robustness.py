@@ -260,7 +260,7 @@ def aggregate(rows: list[dict], claims: dict, cfg: dict, resolution: dict | None
 
     >>> import copy, afhsm
     >>> from afhsm.config import read_yaml
-    >>> from paper_check.cli import DEFAULT_CLAIMS
+    >>> from paper_check.check import DEFAULT_CLAIMS
     >>> cfg = copy.deepcopy(afhsm.default_config())
     >>> cfg["robustness"].update(shard_size=1, baselines=[])
     >>> out = aggregate(run_shard(cfg, 3, 0), read_yaml(DEFAULT_CLAIMS), cfg)
