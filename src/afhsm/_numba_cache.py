@@ -97,7 +97,7 @@ TARGET_CPU = "generic"
 TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
 #: the modules of the package that define ``@njit(cache=CACHE)`` / ``@vectorize(cache=CACHE)``
 #: functions (a test keeps this list complete); their import closure keys the cache
-CACHED_MODULES = ("_kernel", "_design", "_borrow", "detmath", "model", "fuzzy", "metrics", "controllers")
+CACHED_MODULES = ("_kernel", "_lanes", "_design", "_borrow", "detmath", "model", "fuzzy", "metrics", "controllers")
 
 PACKAGE = Path(__file__).resolve().parent
 _KEYED = re.compile(r"numba-[0-9a-f]{16}")

@@ -1,0 +1,898 @@
+"""The closed loop on a lane axis: runs that share the control rate and step count advance together.
+
+:func:`run_batch` takes the arguments of :func:`afhsm._kernel._run_batch` (one controller ``cp``, one
+nominal model, one trajectory ``wd``; per run the plant ``p_true``, the disturbance ``dist``, the
+realism options ``real`` and a noise generator) and gives every run the very bits of the single-run
+kernel :func:`afhsm._kernel._run_one`: the status, the stop step, the record, the metric accumulator
+and the adaptive parameters Lambda (``tests/test_lanes.py`` checks each controller and realism option,
+with a run that diverges in the middle of a batch).
+
+Layout.  The runs of a chunk of at most :data:`CHUNK` are the lanes of struct-of-arrays state: every
+quantity is a row of a ``(rows, L)`` array allocated here, the lane axis innermost and contiguous, and
+every phase of a control step (the heading's sine and cosine, the control law, the first RK4 stage and
+the metrics, the update laws, each further RK4 stage) is one loop over the lanes.  ``L`` is the chunk's
+run count rounded up to a multiple of :data:`LANE_WIDTH` (8 doubles, one AVX-512 register; two AVX2
+ones): the padding lanes compute copies of the chunk's first run and are never read out.  Branches on
+settings that all lanes share (the controller kind, the surface, the wheel-speed form, eps > 0) are
+uniform; the per-lane ones (sign, saturation, the accumulator's maxima, freeze, projection) are
+comparisons whose results select.  A run that stops (non-finite state or the error bound, tested at the
+top of a step as in the single-run kernel) has its accumulator and Lambda copied out at that moment and
+is masked out of the record and of the noise draws; its lane goes on computing numbers nobody reads,
+so the hot loops carry no mask.  The chunk ends when every lane has stopped or at the last step.
+
+Bits.  Every lane evaluates the single-run kernel's expressions in its order, without fast-math or FMA
+(numba's target and options as :mod:`afhsm._kernel`, :mod:`afhsm._numba_cache`): IEEE ``+ - * /`` and
+``sqrt`` give the same result in a vector register as in a scalar one.  The elementary functions are
+:mod:`afhsm.detmath`'s: ``sincos`` and ``tanh`` called as compiled there, ``exp`` of the fuzzy basis
+as the same source compiled inline (:func:`_inline_detmath`), so that the loop over lanes can hold it.
+The noise of lane b is drawn from its own generator in the single-run order (step, then axis 0..5).
+"""
+
+from __future__ import annotations
+
+import math
+import types
+
+import numpy as np
+from numba import njit, prange
+
+from . import detmath
+from ._kernel import (
+    ERROR_BOUND,
+    NONFINITE,
+    OK,
+    R_DTAU,
+    R_LAM,
+    R_LHAT,
+    R_LO,
+    R_PSI,
+    R_S1,
+    R_S2,
+    R_SAT,
+    R_T,
+    R_TAU,
+    R_TAUW,
+    R_TW,
+    R_V,
+    R_W,
+    R_WD,
+    R_WDDOT,
+    R_WDOT,
+    R_ZETA,
+    RL_DELAY,
+    RL_LAG,
+    RL_NOISE_W,
+)
+from ._numba_cache import CACHE
+from .controllers import (
+    CP_ADAPT,
+    CP_C,
+    CP_ETA,
+    CP_FREEZE,
+    CP_GAMMA,
+    CP_K1,
+    CP_K2,
+    CP_KI,
+    CP_KIND,
+    CP_LQR,
+    CP_MINV,
+    CP_PHIS,
+    CP_PROJ,
+    CP_SIGMA,
+    CP_SURF,
+    CP_TAUMAX,
+    CP_WS,
+)
+from .metrics import (
+    A_BLOCK,
+    A_E2,
+    A_EABS,
+    A_EMAX,
+    A_HASPREV,
+    A_N,
+    A_POS2,
+    A_POSMAX,
+    A_SAT,
+    A_T2,
+    A_TMAX,
+    A_TPREV,
+    A_TV,
+    A_W2,
+    A_WMAX,
+    A_WORK,
+    NACC,
+    NBLK,
+)
+from .model import NQ, Q_H, Q_INVM, Q_INVR, Q_INVSCHUR, Q_J, Q_M, Q_M2L, Q_R, _derived, _sgn
+
+__all__ = ["CHUNK", "LANE_WIDTH", "lanes_for", "run_batch"]
+
+#: lanes are padded to a multiple of this (float64 per AVX-512 register)
+LANE_WIDTH = 8
+#: runs per lane chunk: the chunk's state stays in the first-level cache
+CHUNK = 32
+
+
+def lanes_for(n: int) -> int:
+    """The lane count of a chunk of ``n`` runs: ``n`` rounded up to a multiple of :data:`LANE_WIDTH`."""
+    return -(-int(n) // LANE_WIDTH) * LANE_WIDTH
+
+
+def _inline_detmath():
+    """:mod:`afhsm.detmath`'s source executed again (:func:`afhsm.detmath.pure_python`) with every
+    function compiled ``inline="always"``: the same operations in the same order (the same bits, which
+    the tests compare), but inlined into the caller's loop instead of called, so that LLVM can
+    vectorise a loop over lanes that evaluates one (``exp`` of the fuzzy basis)."""
+    mod = detmath.pure_python()
+    for name, value in list(vars(mod).items()):
+        if isinstance(value, types.FunctionType) and value.__module__ == mod.__name__:
+            if name in ("pure_python", "csqrt", "logspace") or name.startswith("v"):
+                continue
+            setattr(mod, name, njit(inline="always", fastmath=False, error_model="numpy")(value))
+    return mod
+
+
+_dm = _inline_detmath()
+_exp = _dm.exp
+
+_JIT = {"cache": CACHE, "fastmath": False, "error_model": "numpy"}
+
+
+@njit(inline="always", **_JIT)
+def _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1, f2, f3, eps):
+    """:func:`afhsm.model._friction_generalised` on scalars (T(w) by its entries, ``T[i, 2] = T2``)."""
+    o0 = 0.0
+    o1 = 0.0
+    o2 = 0.0
+    fi = _sgn((T00 * v0 + T01 * v1 + T2 * v2) * ir, eps) * f0
+    o0 += T00 * fi
+    o1 += T01 * fi
+    o2 += T2 * fi
+    fi = _sgn((T10 * v0 + T11 * v1 + T2 * v2) * ir, eps) * f1
+    o0 += T10 * fi
+    o1 += T11 * fi
+    o2 += T2 * fi
+    fi = _sgn((T20 * v0 + T21 * v1 + T2 * v2) * ir, eps) * f2
+    o0 += T20 * fi
+    o1 += T21 * fi
+    o2 += T2 * fi
+    fi = _sgn((T30 * v0 + T31 * v1 + T2 * v2) * ir, eps) * f3
+    o0 += T30 * fi
+    o1 += T31 * fi
+    o2 += T2 * fi
+    return o0, o1, o2
+
+
+@njit(inline="always", **_JIT)
+def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0, d1, d2, f0, f1, f2, f3, eps, ws):
+    """:func:`afhsm.model._accel_sc` on scalars: w_ddot of the plant (constants m2 l, h, 1/M, 1/Schur,
+    1/r) at x with wheel torques w0..w3 and disturbance d0..d2; ``s, c`` = sin, cos of x2."""
+    # T(w), Eq (5) (model._input_rows)
+    T00 = -c + s
+    T01 = -c - s
+    T10 = -c - s
+    T11 = c - s
+    T20 = c - s
+    T21 = c + s
+    T30 = c + s
+    T31 = -c + s
+    T2 = -h
+    a = m2l * (s + c)  # model._inertia_offdiag
+    b = m2l * (s - c)
+    cw0 = m2l * x5 * (c - s) * x5  # model._coriolis_times_wdot
+    cw1 = m2l * x5 * (s + c) * x5
+    if ws == 0:
+        fr0, fr1, fr2 = _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, x3, x4, x5, ir, f0, f1, f2, f3, eps)
+    else:
+        fr0, fr1, fr2 = _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, x0, x1, x2, ir, f0, f1, f2, f3, eps)
+    q0 = d0 - cw0 - fr0
+    q1 = d1 - cw1 - fr1
+    q2 = d2 - fr2
+    ti = w0 * ir
+    q0 += T00 * ti
+    q1 += T01 * ti
+    q2 += T2 * ti
+    ti = w1 * ir
+    q0 += T10 * ti
+    q1 += T11 * ti
+    q2 += T2 * ti
+    ti = w2 * ir
+    q0 += T20 * ti
+    q1 += T21 * ti
+    q2 += T2 * ti
+    ti = w3 * ir
+    q0 += T30 * ti
+    q1 += T31 * ti
+    q2 += T2 * ti
+    u2 = (q2 - (a * q0 + b * q1) * im) * isc  # model._solve_inertia
+    return (q0 - a * u2) * im, (q1 - b * u2) * im, u2
+
+
+@njit(**_JIT)
+def _run_lanes(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    Lam,
+    status,
+    stop,
+    real,
+    rngs,
+    b0,
+    nb,
+):
+    """Runs b0 .. b0 + nb - 1 of the batch on L = lanes_for(nb) lanes (arguments as :func:`run_batch`)."""
+    L = -(-nb // 8) * 8
+    N = wd.shape[0]
+    nacc = acc.shape[1]
+    record = rec.shape[1] > 0
+    h = dt / substeps
+    # --- shared settings ------------------------------------------------------------------------
+    qn = _derived(p_nom)
+    rn, Mn, m2ln, Jn, hn, imn, iscn, irn = (
+        qn[Q_R],
+        qn[Q_M],
+        qn[Q_M2L],
+        qn[Q_J],
+        qn[Q_H],
+        qn[Q_INVM],
+        qn[Q_INVSCHUR],
+        qn[Q_INVR],
+    )
+    kind = cp[CP_KIND]
+    ikind = int(kind)
+    surf = cp[CP_SURF]
+    ws_c = cp[CP_WS]
+    g0, g1, g2 = cp[CP_GAMMA], cp[CP_GAMMA + 1], cp[CP_GAMMA + 2]
+    ph0, ph1, ph2 = cp[CP_PHIS], cp[CP_PHIS + 1], cp[CP_PHIS + 2]
+    sk0, sk1, sk2 = cp[CP_K1], cp[CP_K1 + 1], cp[CP_K1 + 2]
+    sq0, sq1, sq2 = cp[CP_K2], cp[CP_K2 + 1], cp[CP_K2 + 2]
+    ki0, ki1, ki2 = cp[CP_KI], cp[CP_KI + 1], cp[CP_KI + 2]
+    lq0, lq1 = cp[CP_LQR], cp[CP_LQR + 1]
+    scale = 1.0 / (1.0 + cp[CP_SIGMA])
+    tmax = cp[CP_TAUMAX]
+    i4h2 = 0.25 / (hn * hn)
+    rate = cp[CP_ETA] * cp[CP_ADAPT]
+    proj = cp[CP_PROJ]
+    freeze = cp[CP_FREEZE] > 0.0
+    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
+    bound_pos2 = bound_pos * bound_pos
+    # the fuzzy basis' weights c_j / s_j and |c|^2 (fuzzy._basis), the same for every lane
+    cw = np.empty(6)
+    for j in range(6):
+        cw[j] = cp[CP_C + j]
+    cc = 0.0
+    for j in range(3):
+        cc += cw[j] * cw[j] + cw[3 + j] * cw[3 + j]
+    # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
+    QT = np.empty((NQ, L))
+    X = np.empty((6, L))
+    XP = np.empty((6, L))  # the previous instant's state (delay)
+    LAM = np.empty((21, L))
+    ACC = np.empty((nacc, L))
+    PHS = np.empty((3, L))
+    PHC = np.empty((3, L))
+    ROS = np.empty((3, L))
+    ROC = np.empty((3, L))
+    DB = np.empty((3, L))  # disturbance bias, amplitude
+    DA = np.empty((3, L))
+    D1 = np.empty((3, L))  # delta at the end of the last (sub)step
+    DM = np.empty((3, L))  # delta at the half step
+    ALPHA = np.empty(L)
+    LAG = np.zeros(L, dtype=np.bool_)
+    TA = np.zeros((4, L))
+    NOISE = np.zeros((6, L))
+    DELAY = np.zeros(L, dtype=np.bool_)
+    MEAS = np.zeros(L, dtype=np.bool_)
+    NOISY = np.zeros(L, dtype=np.bool_)
+    ACT = np.zeros(L, dtype=np.bool_)
+    any_meas = False
+    any_lag = False
+    for l in range(L):
+        b = b0 + (l if l < nb else 0)
+        ACT[l] = l < nb
+        qt = _derived(p_true[b])
+        for k in range(NQ):
+            QT[k, l] = qt[k]
+        for j in range(6):
+            X[j, l] = x0[j]
+            XP[j, l] = x0[j]
+        for i in range(3):
+            for k in range(7):
+                LAM[7 * i + k, l] = Lam[b, i, k]
+        for k in range(nacc):
+            ACC[k, l] = acc[b, k]
+        for i in range(3):
+            PHS[i, l], PHC[i, l] = detmath.sincos(dist[b, 3, i])
+            ROS[i, l], ROC[i, l] = detmath.sincos(0.5 * h * dist[b, 2, i])
+            DB[i, l] = dist[b, 0, i]
+            DA[i, l] = dist[b, 1, i]
+            D1[i, l] = dist[b, 0, i] + dist[b, 1, i] * PHS[i, l]
+        lag = real[b, RL_LAG]
+        ALPHA[l] = 1.0 - detmath.exp(-dt / lag) if lag > 0.0 else 1.0
+        LAG[l] = lag > 0.0
+        DELAY[l] = real[b, RL_DELAY] > 0.0
+        for j in range(6):
+            NOISE[j, l] = real[b, RL_NOISE_W + j]
+            if NOISE[j, l] > 0.0:
+                NOISY[l] = True
+        MEAS[l] = NOISY[l] or DELAY[l]
+        if ACT[l]:
+            any_meas = any_meas or MEAS[l]
+            any_lag = any_lag or LAG[l]
+    # --- work rows ---------------------------------------------------------------------------------
+    XM = np.empty((6, L))  # what the controller reads (realism)
+    SN = np.empty(L)  # sin, cos of the heading of x
+    CS = np.empty(L)
+    SNM = np.empty(L)  # ... of the measured heading
+    CSM = np.empty(L)
+    TWC = np.empty((4, L))  # commanded wheel torques
+    TWA = np.empty((4, L))  # applied (after the lag)
+    TAUW = np.empty((3, L))
+    DTAU = np.empty((3, L))
+    S1 = np.empty((3, L))
+    S2 = np.empty((3, L))
+    LH = np.empty((3, L))
+    PP = np.empty((3, L))
+    PSI = np.empty((7, L))
+    SAT = np.empty(L)
+    V = np.zeros((3, L))  # super-twisting integrator / integral of S2
+    K1 = np.empty((6, L))
+    K2 = np.empty((6, L))
+    K3 = np.empty((6, L))
+    K4 = np.empty((6, L))
+    XS = np.empty((6, L))
+    LO = np.empty((3, L))
+    ZETA = np.empty((4, L))
+    TAU = np.empty((3, L))
+    E = np.empty((3, L))
+    n_act = nb
+    blk, in_block = NACC, 0
+    steps_per_block = ACC[A_BLOCK, 0]
+    n = 0
+    while n < N and n_act > 0:
+        t = n * dt
+        wd0, wd1, wd2, wd3, wd4, wd5, wd6, wd7, wd8 = (
+            wd[n, 0],
+            wd[n, 1],
+            wd[n, 2],
+            wd[n, 3],
+            wd[n, 4],
+            wd[n, 5],
+            wd[n, 6],
+            wd[n, 7],
+            wd[n, 8],
+        )
+        # the stop tests of the single-run kernel; a stopping lane's accumulator and Lambda are read out
+        for l in range(nb):
+            if ACT[l]:
+                e0 = X[0, l] - wd0
+                e1 = X[1, l] - wd1
+                e2 = X[2, l] - wd2
+                st = OK
+                if not math.isfinite(X[0, l] + X[1, l] + X[2, l] + X[3, l] + X[4, l] + X[5, l]):
+                    st = NONFINITE
+                elif e0 * e0 + e1 * e1 > bound_pos2 or abs(e2) > bound_th:
+                    st = ERROR_BOUND
+                if st != OK:
+                    b = b0 + l
+                    status[b] = st
+                    stop[b] = n
+                    ACT[l] = False
+                    n_act -= 1
+                    for k in range(nacc):
+                        acc[b, k] = ACC[k, l]
+                    for i in range(3):
+                        for k in range(7):
+                            Lam[b, i, k] = LAM[7 * i + k, l]
+        if n_act == 0:
+            break
+        for l in range(L):
+            SN[l], CS[l] = detmath.sincos(X[2, l])
+        if any_meas:  # what the controller reads: the previous state (delay) plus noise
+            for l in range(L):
+                for j in range(6):
+                    if MEAS[l]:
+                        XM[j, l] = XP[j, l] if DELAY[l] else X[j, l]
+                        if NOISY[l] and ACT[l] and NOISE[j, l] > 0.0:
+                            XM[j, l] += NOISE[j, l] * rngs[np.int64(b0 + l)].standard_normal()
+                        if DELAY[l]:
+                            XP[j, l] = X[j, l]
+                    else:
+                        XM[j, l] = X[j, l]
+            for l in range(L):
+                SNM[l], CSM[l] = detmath.sincos(XM[2, l])
+            XR, SR, CR = XM, SNM, CSM
+        else:
+            XR, SR, CR = X, SN, CS
+        # --- the control law (controllers._control_sc), lane by lane --------------------------------
+        for l in range(L):
+            xr0, xr1, xr2, xr3, xr4, xr5 = XR[0, l], XR[1, l], XR[2, l], XR[3, l], XR[4, l], XR[5, l]
+            s = SR[l]
+            c = CR[l]
+            a10 = xr0 - wd0
+            a11 = xr1 - wd1
+            a12 = xr2 - wd2
+            a20 = xr3 - wd3
+            a21 = xr4 - wd4
+            a22 = xr5 - wd5
+            if surf == 0.0:
+                s20 = a20 + a10
+                s21 = a21 + a11
+                s22 = a22 + a12
+            else:
+                s20 = a20 - a10
+                s21 = a21 - a11
+                s22 = a22 - a12
+            S1[0, l], S1[1, l], S1[2, l] = a10, a11, a12
+            S2[0, l], S2[1, l], S2[2, l] = s20, s21, s22
+            T00 = -c + s
+            T01 = -c - s
+            T10 = -c - s
+            T11 = c - s
+            T20 = c - s
+            T21 = c + s
+            T30 = c + s
+            T31 = -c + s
+            T2 = -hn
+            a = m2ln * (s + c)
+            bb = m2ln * (s - c)
+            cw0 = m2ln * xr5 * (c - s) * xr5
+            cw1 = m2ln * xr5 * (s + c) * xr5
+            if ws_c == 0.0:
+                fr0, fr1, fr2 = _friction(
+                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr3, xr4, xr5, irn, f0, f1, f2, f3, eps
+                )
+            else:
+                fr0, fr1, fr2 = _friction(
+                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr0, xr1, xr2, irn, f0, f1, f2, f3, eps
+                )
+            q0 = -cw0 - fr0
+            q1 = -cw1 - fr1
+            q2 = -fr2
+            u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
+            p0 = (q0 - a * u2) * imn
+            p1 = (q1 - bb * u2) * imn
+            p2 = u2
+            PP[0, l], PP[1, l], PP[2, l] = p0, p1, p2
+            if ikind == 1:  # fuzzy estimate, fuzzy._basis and Eq (32)
+                z = 0.0
+                z += cw[0] * a10 * cp[CP_MINV] + cw[3] * s20 * cp[CP_MINV + 3]
+                z += cw[1] * a11 * cp[CP_MINV + 1] + cw[4] * s21 * cp[CP_MINV + 4]
+                z += cw[2] * a12 * cp[CP_MINV + 2] + cw[5] * s22 * cp[CP_MINV + 5]
+                amax = -math.inf
+                for k in range(7):
+                    kk = 3.0 - k
+                    av = 2.0 * kk * z - kk * kk * cc
+                    PSI[k, l] = av
+                    if av > amax:
+                        amax = av
+                tot = 0.0
+                for k in range(7):
+                    ev = _exp(PSI[k, l] - amax)
+                    PSI[k, l] = ev
+                    tot += ev
+                inv = 1.0 / tot
+                for k in range(7):
+                    PSI[k, l] *= inv
+                for i in range(3):
+                    lh = 0.0
+                    for k in range(7):
+                        lh += PSI[k, l] * LAM[7 * i + k, l]
+                    LH[i, l] = lh
+            elif ikind == 5:  # integral action
+                for k in range(7):
+                    PSI[k, l] = 0.0
+                LH[0, l] = ki0 * V[0, l]
+                LH[1, l] = ki1 * V[1, l]
+                LH[2, l] = ki2 * V[2, l]
+            else:
+                for k in range(7):
+                    PSI[k, l] = 0.0
+                LH[0, l] = 0.0
+                LH[1, l] = 0.0
+                LH[2, l] = 0.0
+            # control law, Eq (44), per axis
+            tw0 = _law(ikind, a10, a20, s20, LH[0, l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
+            tw1 = _law(ikind, a11, a21, s21, LH[1, l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
+            tw2 = _law(ikind, a12, a22, s22, LH[2, l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
+            TAUW[0, l], TAUW[1, l], TAUW[2, l] = tw0, tw1, tw2
+            tl0 = tw0 * scale
+            tl1 = tw1 * scale
+            tl2 = tw2 * scale
+            F0 = Mn * tl0 + a * tl2
+            F1 = Mn * tl1 + bb * tl2
+            F2 = a * tl0 + bb * tl1 + Jn * tl2
+            sat = 0.0
+            q0 = 0.0
+            q1 = 0.0
+            q2 = 0.0
+            tq = rn * ((T00 * F0 + T01 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC[0, l] = tq
+            q0 += T00 * tq * irn
+            q1 += T01 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T10 * F0 + T11 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC[1, l] = tq
+            q0 += T10 * tq * irn
+            q1 += T11 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T20 * F0 + T21 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC[2, l] = tq
+            q0 += T20 * tq * irn
+            q1 += T21 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T30 * F0 + T31 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC[3, l] = tq
+            q0 += T30 * tq * irn
+            q1 += T31 * tq * irn
+            q2 += T2 * tq * irn
+            SAT[l] = sat
+            u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
+            DTAU[0, l] = (q0 - a * u2) * imn - tl0
+            DTAU[1, l] = (q1 - bb * u2) * imn - tl1
+            DTAU[2, l] = u2 - tl2
+        # --- the actuator lag ----------------------------------------------------------------------
+        if any_lag:
+            for l in range(L):
+                for i in range(4):
+                    if LAG[l]:
+                        TA[i, l] += ALPHA[l] * (TWC[i, l] - TA[i, l])
+                        TWA[i, l] = TA[i, l]
+                    else:
+                        TWA[i, l] = TWC[i, l]
+            TW = TWA
+        else:
+            TW = TWC
+        # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
+        for l in range(L):
+            _stage(QT, X, SN, CS, TW, D1, K1, l, f0, f1, f2, f3, eps, ws_mode)
+            s = SN[l]
+            c = CS[l]
+            hq = QT[Q_H, l]
+            ir = QT[Q_INVR, l]
+            LO[0, l] = K1[3, l] - PP[0, l] - TAUW[0, l]
+            LO[1, l] = K1[4, l] - PP[1, l] - TAUW[1, l]
+            LO[2, l] = K1[5, l] - PP[2, l] - TAUW[2, l]
+            T00 = -c + s
+            T01 = -c - s
+            T10 = -c - s
+            T11 = c - s
+            T20 = c - s
+            T21 = c + s
+            T30 = c + s
+            T31 = -c + s
+            T2 = -hq
+            x3, x4, x5 = X[3, l], X[4, l], X[5, l]
+            ZETA[0, l] = (T00 * x3 + T01 * x4 + T2 * x5) * ir
+            ZETA[1, l] = (T10 * x3 + T11 * x4 + T2 * x5) * ir
+            ZETA[2, l] = (T20 * x3 + T21 * x4 + T2 * x5) * ir
+            ZETA[3, l] = (T30 * x3 + T31 * x4 + T2 * x5) * ir
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            ti = TW[0, l] * ir
+            t0 += T00 * ti
+            t1 += T01 * ti
+            t2 += T2 * ti
+            ti = TW[1, l] * ir
+            t0 += T10 * ti
+            t1 += T11 * ti
+            t2 += T2 * ti
+            ti = TW[2, l] * ir
+            t0 += T20 * ti
+            t1 += T21 * ti
+            t2 += T2 * ti
+            ti = TW[3, l] * ir
+            t0 += T30 * ti
+            t1 += T31 * ti
+            t2 += T2 * ti
+            TAU[0, l], TAU[1, l], TAU[2, l] = t0, t1, t2
+            E[0, l] = X[0, l] - wd0
+            E[1, l] = X[1, l] - wd1
+            E[2, l] = X[2, l] - wd2
+        # --- the metric accumulator (metrics._accumulate), lane by lane -------------------------------
+        fn = float(n)
+        for l in range(L):
+            for j in range(3):
+                ej = E[j, l]
+                ae = abs(ej)
+                ACC[A_E2 + j, l] += ej * ej
+                ACC[A_EABS + j, l] += ae
+                if ae > ACC[A_EMAX + j, l]:
+                    ACC[A_EMAX + j, l] = ae
+                if ae > ACC[blk + j, l]:
+                    ACC[blk + j, l] = ae
+                    ACC[blk + 4 + j, l] = fn
+                tj = TAU[j, l]
+                at = abs(tj)
+                ACC[A_T2 + j, l] += tj * tj
+                if at > ACC[A_TMAX + j, l]:
+                    ACC[A_TMAX + j, l] = at
+                if ACC[A_HASPREV, l] > 0.0:
+                    ACC[A_TV + j, l] += abs(tj - ACC[A_TPREV + j, l])
+                ACC[A_TPREV + j, l] = tj
+            ACC[A_HASPREV, l] = 1.0
+            p2 = E[0, l] * E[0, l] + E[1, l] * E[1, l]
+            ACC[A_POS2, l] += p2
+            pe = math.sqrt(p2)
+            if pe > ACC[A_POSMAX, l]:
+                ACC[A_POSMAX, l] = pe
+            if pe > ACC[blk + 3, l]:
+                ACC[blk + 3, l] = pe
+                ACC[blk + 7, l] = fn
+            for i in range(4):
+                twi = TW[i, l]
+                ACC[A_W2, l] += twi * twi
+                aw = abs(twi)
+                if aw > ACC[A_WMAX, l]:
+                    ACC[A_WMAX, l] = aw
+                ACC[A_WORK, l] += abs(twi * ZETA[i, l])
+            ACC[A_SAT, l] += SAT[l]
+            ACC[A_N, l] += 1.0
+        in_block += 1  # metrics._next_block
+        if in_block == steps_per_block:
+            blk, in_block = blk + NBLK, 0
+        if record and n % every == 0:
+            r = n // every
+            for l in range(nb):
+                if ACT[l]:
+                    row = rec[b0 + l, r]
+                    row[R_T] = t
+                    for j in range(3):
+                        row[R_W + j] = X[j, l]
+                        row[R_WDOT + j] = X[3 + j, l]
+                        row[R_WD + j] = wd[n, j]
+                        row[R_WDDOT + j] = wd[n, 3 + j]
+                        row[R_TAU + j] = TAU[j, l]
+                        row[R_TAUW + j] = TAUW[j, l]
+                        row[R_DTAU + j] = DTAU[j, l]
+                        row[R_S1 + j] = S1[j, l]
+                        row[R_S2 + j] = S2[j, l]
+                        row[R_LHAT + j] = LH[j, l]
+                        row[R_LO + j] = LO[j, l]
+                    for i in range(4):
+                        row[R_TW + i] = TW[i, l]
+                        row[R_ZETA + i] = ZETA[i, l]
+                    for k in range(7):
+                        row[R_PSI + k] = PSI[k, l]
+                    for k in range(21):
+                        row[R_LAM + k] = LAM[k, l]
+                    row[R_SAT] = SAT[l]
+                    for j in range(3):
+                        row[R_V + j] = V[j, l]
+        # --- the update laws at the control rate ------------------------------------------------------
+        if ikind == 1:
+            for l in range(L):
+                if not (freeze and SAT[l] > 0.0):
+                    for i in range(3):
+                        gi = dt * rate * S2[i, l]
+                        for k in range(7):
+                            LAM[7 * i + k, l] += gi * PSI[k, l]
+                    if proj > 0.0:
+                        for k in range(21):
+                            if LAM[k, l] > proj:
+                                LAM[k, l] = proj
+                            elif LAM[k, l] < -proj:
+                                LAM[k, l] = -proj
+        elif ikind == 3:
+            for l in range(L):
+                s2 = S2[0, l]
+                V[0, l] -= dt * sq0 * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = S2[1, l]
+                V[1, l] -= dt * sq1 * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = S2[2, l]
+                V[2, l] -= dt * sq2 * ((s2 > 0.0) - (s2 < 0.0))
+        elif ikind == 5:
+            for l in range(L):
+                V[0, l] += dt * S2[0, l]
+                V[1, l] += dt * S2[1, l]
+                V[2, l] += dt * S2[2, l]
+        # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
+        for sub in range(substeps):
+            if sub > 0:
+                for l in range(L):
+                    SN[l], CS[l] = detmath.sincos(X[2, l])
+                for l in range(L):
+                    _stage(QT, X, SN, CS, TW, D1, K1, l, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):  # the disturbance phases by two half steps (_kernel._advance_phase)
+                for i in range(3):
+                    sv = PHS[i, l] * ROC[i, l] + PHC[i, l] * ROS[i, l]
+                    PHC[i, l] = PHC[i, l] * ROC[i, l] - PHS[i, l] * ROS[i, l]
+                    PHS[i, l] = sv
+                    DM[i, l] = DB[i, l] + DA[i, l] * sv
+                    sv = PHS[i, l] * ROC[i, l] + PHC[i, l] * ROS[i, l]
+                    PHC[i, l] = PHC[i, l] * ROC[i, l] - PHS[i, l] * ROS[i, l]
+                    PHS[i, l] = sv
+                    D1[i, l] = DB[i, l] + DA[i, l] * sv
+            for l in range(L):
+                for j in range(6):
+                    XS[j, l] = X[j, l] + 0.5 * h * K1[j, l]
+            for l in range(L):
+                SN[l], CS[l] = detmath.sincos(XS[2, l])
+            for l in range(L):
+                _stage(QT, XS, SN, CS, TW, DM, K2, l, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):
+                for j in range(6):
+                    XS[j, l] = X[j, l] + 0.5 * h * K2[j, l]
+            for l in range(L):
+                SN[l], CS[l] = detmath.sincos(XS[2, l])
+            for l in range(L):
+                _stage(QT, XS, SN, CS, TW, DM, K3, l, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):
+                for j in range(6):
+                    XS[j, l] = X[j, l] + h * K3[j, l]
+            for l in range(L):
+                SN[l], CS[l] = detmath.sincos(XS[2, l])
+            for l in range(L):
+                _stage(QT, XS, SN, CS, TW, D1, K4, l, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):
+                for j in range(6):
+                    X[j, l] += h / 6.0 * (K1[j, l] + 2.0 * K2[j, l] + 2.0 * K3[j, l] + K4[j, l])
+        n += 1
+    # the lanes that ran to the end (or to n = N with every other lane stopped)
+    for l in range(nb):
+        if ACT[l]:
+            b = b0 + l
+            status[b] = OK
+            stop[b] = N
+            for k in range(nacc):
+                acc[b, k] = ACC[k, l]
+            for i in range(3):
+                for k in range(7):
+                    Lam[b, i, k] = LAM[7 * i + k, l]
+
+
+@njit(inline="always", **_JIT)
+def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
+    """tau_w of one axis (controllers._control_sc, Eq 44 and the baselines' terms)."""
+    if ikind == 4:  # computed torque
+        return -lq0 * e1 - lq1 * e2 - p + wdd
+    if ikind == 3:  # super-twisting
+        sg = (s2 > 0.0) - (s2 < 0.0)
+        sw = k1 * math.sqrt(abs(s2)) * sg - v
+    else:
+        if phi > 0.0:
+            sw = g * detmath.tanh(s2 / phi)
+        else:
+            sw = g * ((s2 > 0.0) - (s2 < 0.0))
+    return -e1 - e2 - s2 - sw - lh - p + wdd
+
+
+@njit(inline="always", **_JIT)
+def _stage(QT, XA, SN, CS, TW, D, K, l, f0, f1, f2, f3, eps, ws):
+    """One RK4 stage of lane l: K[:, l] = dx/dt at XA[:, l] (kernel._deriv_sc)."""
+    a0, a1, a2 = _accel(
+        QT[Q_M2L, l],
+        QT[Q_H, l],
+        QT[Q_INVM, l],
+        QT[Q_INVSCHUR, l],
+        QT[Q_INVR, l],
+        SN[l],
+        CS[l],
+        XA[0, l],
+        XA[1, l],
+        XA[2, l],
+        XA[3, l],
+        XA[4, l],
+        XA[5, l],
+        TW[0, l],
+        TW[1, l],
+        TW[2, l],
+        TW[3, l],
+        D[0, l],
+        D[1, l],
+        D[2, l],
+        f0,
+        f1,
+        f2,
+        f3,
+        eps,
+        ws,
+    )
+    K[0, l] = XA[3, l]
+    K[1, l] = XA[4, l]
+    K[2, l] = XA[5, l]
+    K[3, l] = a0
+    K[4, l] = a1
+    K[5, l] = a2
+
+
+@njit(parallel=True, **_JIT)
+def run_batch(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    Lam,
+    status,
+    stop,
+    real,
+    rngs,
+):
+    """The runs b = 0..B-1 of a batch on lanes, chunks of :data:`CHUNK` runs in parallel.
+
+    Arguments and results as :func:`afhsm._kernel._run_batch`: p_true (B, 8), dist (B, 4, 3),
+    rec (B, n_rec, NREC) or (B, 0, NREC), acc (B, len) from :func:`afhsm.metrics.new_acc`, Lam
+    (B, 3, 7) in and out, status/stop (B,) out, real (B, RL_SIZE), rngs a typed list of B
+    generators; the rest shared by the runs.  Each run's results are those of the single-run kernel.
+    """
+    B = p_true.shape[0]
+    nchunk = -(-B // CHUNK)
+    for ci in prange(nchunk):
+        b0 = np.int64(ci) * CHUNK
+        nb = min(CHUNK, B - b0)
+        _run_lanes(
+            cp,
+            p_nom,
+            p_true,
+            f,
+            eps,
+            ws_mode,
+            dist,
+            x0,
+            wd,
+            dt,
+            substeps,
+            every,
+            rec,
+            acc,
+            bound_pos,
+            bound_th,
+            Lam,
+            status,
+            stop,
+            real,
+            rngs,
+            b0,
+            nb,
+        )
