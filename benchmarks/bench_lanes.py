@@ -1,0 +1,137 @@
+"""The lane kernel (:mod:`afhsm._lanes`) against today's scalar loop, side by side in one process.
+
+Run-steps per second per core (one numba thread) of :func:`afhsm._lanes.run_batch` and of
+:func:`afhsm._kernel._run_batch` (each run the single-run kernel, one after another: the scalar
+loop ``simulate_batch`` called before the lane kernel), on the same inputs: one setup of the
+default configuration, B plants drawn as the Monte Carlo draws them (factors in [1, 1.6]^3, random
+disturbance phases), metrics only.  The two results are compared bit for bit before anything is
+timed.  Each timing is the best of ``--repeat`` alternating runs (the machine is shared).  The CPU is
+named by LLVM's host name, the target numba compiles for.
+
+    python benchmarks/bench_lanes.py [--scenario convex] [--controller afhsm sm] [--runs 32] [--repeat 3]
+        [--asm]
+
+``--asm`` counts the packed double-precision instructions (``v...pd`` on ``ymm`` / ``zmm``) against
+the scalar ones (``v...sd``) in the lane kernel's machine code, to see whether LLVM vectorised it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import re
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # per core
+
+import llvmlite.binding as llb  # noqa: E402
+import numpy as np  # noqa: E402
+from numba import typed  # noqa: E402
+
+import afhsm  # noqa: E402
+from afhsm import _kernel as K  # noqa: E402
+from afhsm import _lanes  # noqa: E402
+from afhsm._numba_cache import target  # noqa: E402
+from afhsm.model import UNCERTAIN_PARAMS  # noqa: E402
+from afhsm.simulate import Setup, _batch_realism  # noqa: E402
+
+
+def batch_args(setup: Setup, runs: int, seed: int = 0) -> tuple:
+    """The arguments of ``run_batch`` / ``_run_batch`` for ``runs`` plants of ``setup`` (no record)."""
+    g = np.random.default_rng(seed)
+    factors = 1.0 + 0.6 * g.random((runs, 3))
+    plants = np.stack(
+        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, r, strict=True))).as_array() for r in factors]
+    )
+    dist = np.repeat(setup.dist[None], runs, axis=0)
+    dist[:, 3, :] = 2.0 * np.pi * g.random((runs, 3))
+    k = setup.inputs()
+    real = _batch_realism(k.real, runs)
+    return (
+        k.cp,
+        k.p_nom,
+        plants,
+        k.f,
+        k.eps,
+        k.ws_mode,
+        dist,
+        k.x0,
+        k.wd,
+        k.dt,
+        k.substeps,
+        1,
+        np.zeros((runs, 0, K.NREC)),
+        setup.new_acc(batch=runs),
+        k.bound_pos,
+        k.bound_th,
+        np.zeros((runs, 3, 7)),
+        np.zeros(runs, np.int64),
+        np.zeros(runs, np.int64),
+        real,
+    )
+
+
+def fresh(args: tuple) -> tuple:
+    """Copies of the output arrays, new generators: the same inputs for every timed call."""
+    out = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+    return out + (typed.List([K.noise_generator(s) for s in out[-1][:, K.RL_SEED]]),)
+
+
+def timed(fn, args: tuple) -> tuple[float, tuple]:
+    a = fresh(args)
+    t0 = time.perf_counter()
+    fn(*a)
+    return time.perf_counter() - t0, a
+
+
+def packed_counts(dispatcher) -> dict:
+    asm = "\n".join(dispatcher.inspect_asm().values())
+    return {
+        "zmm_pd": len(re.findall(r"\bv\w+pd\s+[^\n]*zmm", asm)),
+        "ymm_pd": len(re.findall(r"\bv\w+pd\s+[^\n]*ymm", asm)),
+        "scalar_sd": len(re.findall(r"\bv\w+sd\b", asm)),
+        "fma": len(re.findall(r"\bvfn?m(add|sub)", asm)),
+    }
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="convex")
+    ap.add_argument("--controller", nargs="+", default=["afhsm", "sm"])
+    ap.add_argument("--runs", type=int, default=32)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--asm", action="store_true")
+    opts = ap.parse_args(argv)
+    print(f"CPU (LLVM host name): {llb.get_host_cpu_name()}; numba target: {target()}; numba threads: 1")
+    cfg = copy.deepcopy(afhsm.default_config())
+    for ctl in opts.controller:
+        setup = Setup.build(opts.scenario, ctl, cfg)
+        args = batch_args(setup, opts.runs)
+        small = batch_args(setup, 2)
+        timed(K._run_batch, small)  # compile / load both before timing
+        timed(_lanes.run_batch, small)
+        best = {"scalar": np.inf, "lanes": np.inf}
+        res = {}
+        for _ in range(opts.repeat):
+            for name, fn in (("scalar", K._run_batch), ("lanes", _lanes.run_batch)):
+                dt, out = timed(fn, args)
+                best[name] = min(best[name], dt)
+                res[name] = out
+        for i in (12, 13, 16, 17, 18):  # rec, acc, Lam, status, stop
+            assert np.array_equal(res["scalar"][i], res["lanes"][i]), f"lane kernel differs in argument {i}"
+        steps = int(res["scalar"][18].sum())
+        rate = {k: steps / v for k, v in best.items()}
+        print(
+            f"{opts.scenario}/{ctl}: {opts.runs} runs, {steps} run-steps, bit-identical; "
+            f"scalar {rate['scalar'] / 1e6:.3f} M run-steps/s ({1e9 / rate['scalar']:.0f} ns/step), "
+            f"lanes {rate['lanes'] / 1e6:.3f} M run-steps/s ({1e9 / rate['lanes']:.0f} ns/step): "
+            f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
+        )
+    if opts.asm:
+        print("lane kernel machine code:", packed_counts(_lanes._run_lanes))
+        print("scalar kernel machine code:", packed_counts(K._run_one))
+
+
+if __name__ == "__main__":
+    main()
