@@ -20,6 +20,7 @@ import numpy as np
 from numba import typed
 
 from . import _kernel as K
+from . import _lanes
 from ._design import sample_trajectory
 from ._io import atomic_savez
 from .config import ValidatedConfig, config_hash, resolve_config
@@ -764,6 +765,9 @@ def run_metrics(setup: Setup) -> tuple[dict, int, int]:
 def simulate_batch(scenario: str, controller: str, factors, config=None, *, phases=None, **overrides) -> BatchResult:
     """Simulate B robots in parallel, metrics computed on the fly (no histories).
 
+    The robots advance together on the lanes of :func:`afhsm._lanes.run_batch`; each robot's numbers
+    are those of its single run (:meth:`Setup.run` with that plant, phases and noise seed), bit for bit.
+
     Parameters
     ----------
     scenario : str
@@ -824,7 +828,7 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     acc = setup.new_acc(batch=B)
     status = np.zeros(B, dtype=np.int64)
     stop = np.zeros(B, dtype=np.int64)
-    K._run_batch(
+    _lanes.run_batch(  # the runs on lanes, each bit-identical to the single-run kernel
         k.cp,
         k.p_nom,
         plants,

@@ -1,0 +1,236 @@
+"""The lane kernel (afhsm._lanes) gives every run the single-run kernel's bits.
+
+Reference: ``_kernel._run_batch``, which runs each robot of a batch through the single-run kernel
+(``_run_one``) on its own.  Both get the same inputs (per run a plant, disturbance phases, realism
+options and a fresh noise generator of its seed) and every output is compared bit for bit: status,
+stop step, the record (every column), the metric accumulator and the adaptive parameters Lambda.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numba import typed
+
+import afhsm
+from afhsm import _kernel as K
+from afhsm import _lanes
+from afhsm.model import UNCERTAIN_PARAMS
+from afhsm.simulate import Setup, _batch_realism, run_metrics
+from tests.conftest import make_config
+
+OUTPUTS = ("rec", "acc", "Lam", "status", "stop")
+
+
+@pytest.fixture(scope="module")
+def six_s(base_config):
+    """A 6 s path without a hold (6000 control steps)."""
+    return make_config(
+        base_config,
+        **{
+            "scenarios.short": {
+                "waypoints": [[0, 0], [4, 0], [4, 4]],
+                "initial_pose": [0.3, -0.2, 10.0],
+                "duration": 6.0,
+            },
+            "trajectory.hold_s": 0.0,
+        },
+    )
+
+
+def batch(setup: Setup, runs: int, *, every: int = 3, seed: int = 0, amplify=None) -> dict:
+    """The batch kernels' arguments for ``runs`` plants of ``setup`` (factors in [1, 1.6]^3, random
+    phases; ``amplify`` = {run: factor} multiplies that run's disturbance amplitude)."""
+    g = np.random.default_rng(seed)
+    factors = 1.0 + 0.6 * g.random((runs, 3))
+    plants = np.stack(
+        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, r, strict=True))).as_array() for r in factors]
+    )
+    dist = np.repeat(setup.dist[None], runs, axis=0)
+    dist[:, 3, :] = 2.0 * np.pi * g.random((runs, 3))
+    for b, k in (amplify or {}).items():
+        dist[b, 1, :] *= k
+    k = setup.inputs()
+    n_rec = -(-setup.n_steps // every)
+    return dict(
+        cp=k.cp,
+        p_nom=k.p_nom,
+        p_true=plants,
+        f=k.f,
+        eps=k.eps,
+        ws_mode=k.ws_mode,
+        dist=dist,
+        x0=k.x0,
+        wd=k.wd,
+        dt=k.dt,
+        substeps=k.substeps,
+        every=every,
+        rec=np.zeros((runs, n_rec, K.NREC)),
+        acc=setup.new_acc(batch=runs),
+        bound_pos=k.bound_pos,
+        bound_th=k.bound_th,
+        Lam=np.zeros((runs, 3, 7)),
+        status=np.full(runs, -1, np.int64),
+        stop=np.full(runs, -1, np.int64),
+        real=_batch_realism(k.real, runs),
+    )
+
+
+def run(kernel, args: dict) -> dict:
+    """``kernel`` on copies of ``args`` with fresh generators; the outputs."""
+    a = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in args.items()}
+    kernel(*a.values(), typed.List([K.noise_generator(s) for s in a["real"][:, K.RL_SEED]]))
+    return {k: a[k] for k in OUTPUTS}
+
+
+def bits(a: np.ndarray) -> np.ndarray:
+    return a.view(np.int64) if a.dtype == np.float64 else a
+
+
+def assert_same_bits(ref: dict, new: dict) -> None:
+    """Every output bit for bit, except that a NaN equals any NaN: IEEE 754 leaves the sign and payload
+    of a NaN result open and LLVM commutes the operands of + and * (the non-finite run's record)."""
+    for k in OUTPUTS:
+        assert ref[k].shape == new[k].shape, k
+        differ = bits(ref[k]) != bits(new[k])
+        if ref[k].dtype == np.float64:
+            differ &= ~(np.isnan(ref[k]) & np.isnan(new[k]))
+        bad = np.argwhere(differ)
+        assert bad.size == 0, f"{k} differs at {bad[:5].tolist()} ({bad.shape[0]} entries)"
+
+
+def compare(setup: Setup, runs: int = 9, **kw) -> dict:
+    args = batch(setup, runs, **kw)
+    ref = run(K._run_batch, args)
+    assert_same_bits(ref, run(_lanes.run_batch, args))
+    return ref
+
+
+CASES = {
+    "sm": ("sm", {}, {}),
+    "afhsm": ("afhsm", {}, {}),
+    "sm_tanh": ("sm_tanh", {}, {}),
+    "sta": ("sta", {}, {}),
+    "ct_lqr": ("ct_lqr", {}, {}),
+    "sm_int": ("sm_int", {}, {}),
+    # AFHSM's anti-windup (projection, freeze) with wheel torques that saturate
+    "afhsm_antiwindup": ("afhsm", {"control.tau_wheel_max": 0.15}, {"projection": 0.008, "freeze_on_saturation": True}),
+    # Eq (26)'s surface and Eq (53)'s update law as printed, Eq (7)'s wheel speeds as printed
+    "afhsm_printed": (
+        "afhsm",
+        {"control.surface": "eq26", "friction.wheel_speed": "eq7_printed"},
+        {"adaptation": "eq53"},
+    ),
+    "afhsm_scaled_two_substeps": (
+        "afhsm",
+        {"control.membership_scaling": "error_scale", "control.substeps": 2},
+        {},
+    ),
+    "sm_exact_sign_friction": ("sm", {"friction.smoothing_speed": 0.0}, {}),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_controller_is_bit_identical_on_lanes(six_s, case):
+    ctl, changes, overrides = CASES[case]
+    setup = Setup.build("short", ctl, make_config(six_s, **changes), **overrides)
+    ref = compare(setup)
+    if case == "afhsm_printed":  # the printed surface and law leave the error bound, bit for bit alike
+        assert (ref["status"] == K.ERROR_BOUND).all() and (ref["stop"] > 0).all(), ref["status"]
+    else:
+        assert (ref["status"] == K.OK).all() and (ref["stop"] == setup.n_steps).all(), ref["status"]
+    if case == "afhsm_antiwindup":  # the clip and the freeze did act
+        assert (ref["acc"][:, 27] > 0).all()  # metrics.A_SAT: saturated instants
+        assert np.abs(ref["rec"][:, :, K.R_LAM : K.R_LAM + 21]).max() == 0.008  # the projection clipped
+
+
+REALISM = {
+    "lag": {"realism.actuator_lag_s": 0.02},
+    "noise": {
+        "realism.noise_w_std": [1e-3, 0.0, 5e-4],
+        "realism.noise_w_dot_std": [0.0, 1e-2, 1e-2],
+        "realism.seed": 7,
+    },
+    "delay": {"realism.delay_steps": 1},
+    "all": {
+        "realism.actuator_lag_s": 0.01,
+        "realism.noise_w_std": [1e-3, 1e-3, 1e-3],
+        "realism.delay_steps": 1,
+        "realism.seed": 3,
+    },
+}
+
+
+@pytest.mark.parametrize("ctl", ["sm", "afhsm", "sta", "sm_int"])
+@pytest.mark.parametrize("option", sorted(REALISM))
+def test_every_realism_option_is_bit_identical_on_lanes(six_s, option, ctl):
+    setup = Setup.build("short", ctl, make_config(six_s, **REALISM[option]))
+    ref = compare(setup)
+    assert (ref["status"] == K.OK).all()
+
+
+@pytest.mark.parametrize("ctl", ["sm", "afhsm"])
+def test_a_run_that_diverges_mid_batch_stops_alone(six_s, ctl):
+    """Run 3's disturbance, 100 times larger, drives it out of the error bound in the middle of the
+    run; run 5's plant is NaN (non-finite from the first step on); the others run to the end."""
+    setup = Setup.build("short", ctl, make_config(six_s, **{"realism.noise_w_std": [1e-3, 1e-3, 1e-3]}))
+    args = batch(setup, 11, amplify={3: 100.0})
+    args["p_true"][5, 2] = np.nan
+    ref = run(K._run_batch, args)
+    assert ref["status"][3] == K.ERROR_BOUND and 0 < ref["stop"][3] < setup.n_steps - 1000, ref["stop"]
+    assert ref["status"][5] == K.NONFINITE and ref["stop"][5] == 1
+    others = [b for b in range(11) if b not in (3, 5)]
+    assert (ref["status"][others] == K.OK).all() and (ref["stop"][others] == setup.n_steps).all()
+    assert_same_bits(ref, run(_lanes.run_batch, args))
+
+
+def test_all_runs_stopping_ends_the_batch(six_s):
+    setup = Setup.build("short", "sm", six_s)
+    args = batch(setup, 3, amplify={0: 100.0, 1: 300.0, 2: 1000.0})
+    ref = run(K._run_batch, args)
+    assert (ref["status"] == K.ERROR_BOUND).all()
+    assert_same_bits(ref, run(_lanes.run_batch, args))
+
+
+@pytest.mark.parametrize("runs", [1, 8, 33])
+def test_lane_counts_around_the_width_and_the_chunk(six_s, runs):
+    """One run (seven padding lanes), exactly the width, and a second chunk of one run."""
+    compare(Setup.build("short", "afhsm", six_s), runs=runs, every=1)
+
+
+def test_a_change_to_one_run_changes_that_run_only(six_s):
+    """The comparison can fail: one ulp more of run 2's first phase changes run 2's bits and no other
+    run's (the lanes do not mix)."""
+    setup = Setup.build("short", "sm", six_s)
+    args = batch(setup, 9)
+    base = run(_lanes.run_batch, args)
+    args["dist"][2, 3, 0] = np.nextafter(args["dist"][2, 3, 0], np.inf)
+    moved = run(_lanes.run_batch, args)
+    with pytest.raises(AssertionError, match="rec differs"):
+        assert_same_bits(base, moved)
+    for k in OUTPUTS:
+        for b in range(9):
+            same = np.array_equal(bits(base[k][b]), bits(moved[k][b]))
+            assert same == (b != 2 or k in ("status", "stop", "Lam")), (k, b)
+
+
+def test_simulate_batch_equals_each_single_run(six_s):
+    """The wired path: simulate_batch's metrics equal run_metrics of each robot's own Setup (the single-run door)."""
+    cfg = make_config(six_s, **{"realism.noise_w_dot_std": [1e-2, 1e-2, 1e-2], "realism.seed": 5})
+    factors = [[1.0, 1.0, 1.0], [1.6, 1.2, 0.9], [1.3, 1.6, 1.6]]
+    phases = [[0.0, 0.5, 1.0], [2.0, 1.0, 0.0], [0.1, 0.2, 0.3]]
+    b = afhsm.simulate_batch("short", "afhsm", factors, cfg, phases=phases)
+    for i, (fac, ph) in enumerate(zip(factors, phases, strict=True)):
+        one = Setup.build("short", "afhsm", make_config(cfg, **{"realism.seed": 5 + i}))
+        one.plant = one.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True)))
+        one.dist = one.dist.copy()
+        one.dist[3, :] = ph
+        m, status, stop = run_metrics(one)
+        assert b.status[i] == status and b.t_stop[i] == stop * one.dt
+        for name, v in m.items():
+            assert b.metrics[name][i] == v, (i, name)
+
+
+def test_lanes_for_pads_to_the_width():
+    assert [_lanes.lanes_for(n) for n in (1, 7, 8, 9, 32)] == [8, 8, 8, 16, 32]
+    assert _lanes.CHUNK % _lanes.LANE_WIDTH == 0
