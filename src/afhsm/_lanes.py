@@ -135,10 +135,8 @@ def _inline_detmath():
 _dm = _inline_detmath()
 _exp = _dm.exp
 
-_JIT = {"cache": CACHE, "fastmath": False, "error_model": "numpy"}
 
-
-@njit(inline="always", **_JIT)
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1, f2, f3, eps):
     """:func:`afhsm.model._friction_generalised` on scalars (T(w) by its entries, ``T[i, 2] = T2``)."""
     o0 = 0.0
@@ -163,7 +161,7 @@ def _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1
     return o0, o1, o2
 
 
-@njit(inline="always", **_JIT)
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0, d1, d2, f0, f1, f2, f3, eps, ws):
     """:func:`afhsm.model._accel_sc` on scalars: w_ddot of the plant (constants m2 l, h, 1/M, 1/Schur,
     1/r) at x with wheel torques w0..w3 and disturbance d0..d2; ``s, c`` = sin, cos of x2."""
@@ -208,7 +206,7 @@ def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0
     return (q0 - a * u2) * im, (q1 - b * u2) * im, u2
 
 
-@njit(**_JIT)
+@njit(cache=CACHE, fastmath=False, error_model="numpy")
 def _run_lanes(
     cp,
     p_nom,
@@ -780,7 +778,7 @@ def _run_lanes(
                     Lam[b, i, k] = LAM[7 * i + k, l]
 
 
-@njit(inline="always", **_JIT)
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
     """tau_w of one axis (controllers._control_sc, Eq 44 and the baselines' terms)."""
     if ikind == 4:  # computed torque
@@ -796,7 +794,7 @@ def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
     return -e1 - e2 - s2 - sw - lh - p + wdd
 
 
-@njit(inline="always", **_JIT)
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _stage(QT, XA, SN, CS, TW, D, K, l, f0, f1, f2, f3, eps, ws):
     """One RK4 stage of lane l: K[:, l] = dx/dt at XA[:, l] (kernel._deriv_sc)."""
     a0, a1, a2 = _accel(
@@ -835,7 +833,7 @@ def _stage(QT, XA, SN, CS, TW, D, K, l, f0, f1, f2, f3, eps, ws):
     K[5, l] = a2
 
 
-@njit(parallel=True, **_JIT)
+@njit(cache=CACHE, parallel=True, fastmath=False, error_model="numpy")
 def run_batch(
     cp,
     p_nom,
