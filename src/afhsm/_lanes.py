@@ -348,11 +348,12 @@ def _run_lanes(
     PSI = np.empty((7, L))
     SAT = np.empty(L)
     V = np.zeros((3, L))  # super-twisting integrator / integral of S2
-    K1 = np.empty((6, L))
-    K2 = np.empty((6, L))
-    K3 = np.empty((6, L))
-    K4 = np.empty((6, L))
-    XS = np.empty((6, L))
+    A1 = np.empty((3, L))  # the plant's accelerations at the four RK4 stages
+    A2 = np.empty((3, L))
+    A3 = np.empty((3, L))
+    A4 = np.empty((3, L))
+    XS = np.empty((6, L))  # a stage's state
+    XN = np.empty((6, L))  # the state after the step
     LO = np.empty((3, L))
     ZETA = np.empty((4, L))
     TAU = np.empty((3, L))
@@ -580,15 +581,15 @@ def _run_lanes(
         else:
             TW = TWC
         # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
+        _accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
         for l in range(L):
-            _stage(QT, X, SN, CS, TW, D1, K1, l, f0, f1, f2, f3, eps, ws_mode)
             s = SN[l]
             c = CS[l]
             hq = QT[Q_H, l]
             ir = QT[Q_INVR, l]
-            LO[0, l] = K1[3, l] - PP[0, l] - TAUW[0, l]
-            LO[1, l] = K1[4, l] - PP[1, l] - TAUW[1, l]
-            LO[2, l] = K1[5, l] - PP[2, l] - TAUW[2, l]
+            LO[0, l] = A1[0, l] - PP[0, l] - TAUW[0, l]
+            LO[1, l] = A1[1, l] - PP[1, l] - TAUW[1, l]
+            LO[2, l] = A1[2, l] - PP[2, l] - TAUW[2, l]
             T00 = -c + s
             T01 = -c - s
             T10 = -c - s
@@ -728,42 +729,61 @@ def _run_lanes(
             if sub > 0:
                 for l in range(L):
                     SN[l], CS[l] = detmath.sincos(X[2, l])
-                for l in range(L):
-                    _stage(QT, X, SN, CS, TW, D1, K1, l, f0, f1, f2, f3, eps, ws_mode)
-            for l in range(L):  # the disturbance phases by two half steps (_kernel._advance_phase)
-                for i in range(3):
-                    sv = PHS[i, l] * ROC[i, l] + PHC[i, l] * ROS[i, l]
-                    PHC[i, l] = PHC[i, l] * ROC[i, l] - PHS[i, l] * ROS[i, l]
-                    PHS[i, l] = sv
-                    DM[i, l] = DB[i, l] + DA[i, l] * sv
-                    sv = PHS[i, l] * ROC[i, l] + PHC[i, l] * ROS[i, l]
-                    PHC[i, l] = PHC[i, l] * ROC[i, l] - PHS[i, l] * ROS[i, l]
-                    PHS[i, l] = sv
-                    D1[i, l] = DB[i, l] + DA[i, l] * sv
+                _accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
+            for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
+                _rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
+            # stage m's state xs = x + c h k_(m-1), with k_(m-1) = [velocities of its state, A_(m-1)]:
+            # kernel._run_one's XS, recomputed from x and the accelerations (the same operations)
             for l in range(L):
-                for j in range(6):
-                    XS[j, l] = X[j, l] + 0.5 * h * K1[j, l]
+                XS[0, l] = X[0, l] + 0.5 * h * X[3, l]
+                XS[1, l] = X[1, l] + 0.5 * h * X[4, l]
+                XS[2, l] = X[2, l] + 0.5 * h * X[5, l]
+            for l in range(L):
+                XS[3, l] = X[3, l] + 0.5 * h * A1[0, l]
+                XS[4, l] = X[4, l] + 0.5 * h * A1[1, l]
+                XS[5, l] = X[5, l] + 0.5 * h * A1[2, l]
             for l in range(L):
                 SN[l], CS[l] = detmath.sincos(XS[2, l])
+            _accel_lanes(QT, XS, SN, CS, TW, DM, A2, L, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):  # k2 = [X[3:] + h/2 A1, A2]
+                XS[0, l] = X[0, l] + 0.5 * h * (X[3, l] + 0.5 * h * A1[0, l])
+                XS[1, l] = X[1, l] + 0.5 * h * (X[4, l] + 0.5 * h * A1[1, l])
+                XS[2, l] = X[2, l] + 0.5 * h * (X[5, l] + 0.5 * h * A1[2, l])
             for l in range(L):
-                _stage(QT, XS, SN, CS, TW, DM, K2, l, f0, f1, f2, f3, eps, ws_mode)
-            for l in range(L):
-                for j in range(6):
-                    XS[j, l] = X[j, l] + 0.5 * h * K2[j, l]
-            for l in range(L):
-                SN[l], CS[l] = detmath.sincos(XS[2, l])
-            for l in range(L):
-                _stage(QT, XS, SN, CS, TW, DM, K3, l, f0, f1, f2, f3, eps, ws_mode)
-            for l in range(L):
-                for j in range(6):
-                    XS[j, l] = X[j, l] + h * K3[j, l]
+                XS[3, l] = X[3, l] + 0.5 * h * A2[0, l]
+                XS[4, l] = X[4, l] + 0.5 * h * A2[1, l]
+                XS[5, l] = X[5, l] + 0.5 * h * A2[2, l]
             for l in range(L):
                 SN[l], CS[l] = detmath.sincos(XS[2, l])
+            _accel_lanes(QT, XS, SN, CS, TW, DM, A3, L, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):  # k3 = [X[3:] + h/2 A2, A3]
+                XS[0, l] = X[0, l] + h * (X[3, l] + 0.5 * h * A2[0, l])
+                XS[1, l] = X[1, l] + h * (X[4, l] + 0.5 * h * A2[1, l])
+                XS[2, l] = X[2, l] + h * (X[5, l] + 0.5 * h * A2[2, l])
             for l in range(L):
-                _stage(QT, XS, SN, CS, TW, D1, K4, l, f0, f1, f2, f3, eps, ws_mode)
+                XS[3, l] = X[3, l] + h * A3[0, l]
+                XS[4, l] = X[4, l] + h * A3[1, l]
+                XS[5, l] = X[5, l] + h * A3[2, l]
             for l in range(L):
-                for j in range(6):
-                    X[j, l] += h / 6.0 * (K1[j, l] + 2.0 * K2[j, l] + 2.0 * K3[j, l] + K4[j, l])
+                SN[l], CS[l] = detmath.sincos(XS[2, l])
+            _accel_lanes(QT, XS, SN, CS, TW, D1, A4, L, f0, f1, f2, f3, eps, ws_mode)
+            # x += h/6 (k1 + 2 k2 + 2 k3 + k4); k4 = [X[3:] + h A3, A4]
+            for l in range(L):
+                XN[0, l] = X[0, l] + h / 6.0 * (
+                    X[3, l] + 2.0 * (X[3, l] + 0.5 * h * A1[0, l]) + 2.0 * (X[3, l] + 0.5 * h * A2[0, l]) + XS[3, l]
+                )
+                XN[1, l] = X[1, l] + h / 6.0 * (
+                    X[4, l] + 2.0 * (X[4, l] + 0.5 * h * A1[1, l]) + 2.0 * (X[4, l] + 0.5 * h * A2[1, l]) + XS[4, l]
+                )
+                XN[2, l] = X[2, l] + h / 6.0 * (
+                    X[5, l] + 2.0 * (X[5, l] + 0.5 * h * A1[2, l]) + 2.0 * (X[5, l] + 0.5 * h * A2[2, l]) + XS[5, l]
+                )
+            for l in range(L):
+                XN[3, l] = X[3, l] + h / 6.0 * (A1[0, l] + 2.0 * A2[0, l] + 2.0 * A3[0, l] + A4[0, l])
+                XN[4, l] = X[4, l] + h / 6.0 * (A1[1, l] + 2.0 * A2[1, l] + 2.0 * A3[1, l] + A4[1, l])
+                XN[5, l] = X[5, l] + h / 6.0 * (A1[2, l] + 2.0 * A2[2, l] + 2.0 * A3[2, l] + A4[2, l])
+            for j in range(6):
+                _copy_row(XN[j], X[j], L)
         n += 1
     # the lanes that ran to the end (or to n = N with every other lane stopped)
     for l in range(nb):
@@ -795,42 +815,64 @@ def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
-def _stage(QT, XA, SN, CS, TW, D, K, l, f0, f1, f2, f3, eps, ws):
-    """One RK4 stage of lane l: K[:, l] = dx/dt at XA[:, l] (kernel._deriv_sc)."""
-    a0, a1, a2 = _accel(
-        QT[Q_M2L, l],
-        QT[Q_H, l],
-        QT[Q_INVM, l],
-        QT[Q_INVSCHUR, l],
-        QT[Q_INVR, l],
-        SN[l],
-        CS[l],
-        XA[0, l],
-        XA[1, l],
-        XA[2, l],
-        XA[3, l],
-        XA[4, l],
-        XA[5, l],
-        TW[0, l],
-        TW[1, l],
-        TW[2, l],
-        TW[3, l],
-        D[0, l],
-        D[1, l],
-        D[2, l],
-        f0,
-        f1,
-        f2,
-        f3,
-        eps,
-        ws,
-    )
-    K[0, l] = XA[3, l]
-    K[1, l] = XA[4, l]
-    K[2, l] = XA[5, l]
-    K[3, l] = a0
-    K[4, l] = a1
-    K[5, l] = a2
+def _accel_lanes(QT, XA, SN, CS, TW, D, A, L, f0, f1, f2, f3, eps, ws):
+    """One RK4 stage on every lane: A[:, l] = w_ddot at XA[:, l] (kernel._deriv_sc's accelerations).
+
+    Inlined with the loop inside, so that its array arguments are bound (reference-counted) once per
+    stage, not once per lane, and the loop over lanes holds nothing but the arithmetic."""
+    for l in range(L):
+        a0, a1, a2 = _accel(
+            QT[Q_M2L, l],
+            QT[Q_H, l],
+            QT[Q_INVM, l],
+            QT[Q_INVSCHUR, l],
+            QT[Q_INVR, l],
+            SN[l],
+            CS[l],
+            XA[0, l],
+            XA[1, l],
+            XA[2, l],
+            XA[3, l],
+            XA[4, l],
+            XA[5, l],
+            TW[0, l],
+            TW[1, l],
+            TW[2, l],
+            TW[3, l],
+            D[0, l],
+            D[1, l],
+            D[2, l],
+            f0,
+            f1,
+            f2,
+            f3,
+            eps,
+            ws,
+        )
+        A[0, l] = a0
+        A[1, l] = a1
+        A[2, l] = a2
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _rotate(ph_s, ph_c, rot_s, rot_c, bias, amp, dm, d1, L):
+    """kernel._advance_phase twice on every lane (one axis): delta at the half step into dm, at the
+    end of the step into d1."""
+    for l in range(L):
+        sv = ph_s[l] * rot_c[l] + ph_c[l] * rot_s[l]
+        ph_c[l] = ph_c[l] * rot_c[l] - ph_s[l] * rot_s[l]
+        ph_s[l] = sv
+        dm[l] = bias[l] + amp[l] * sv
+        sv = ph_s[l] * rot_c[l] + ph_c[l] * rot_s[l]
+        ph_c[l] = ph_c[l] * rot_c[l] - ph_s[l] * rot_s[l]
+        ph_s[l] = sv
+        d1[l] = bias[l] + amp[l] * sv
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _copy_row(src, dst, L):
+    for l in range(L):
+        dst[l] = src[l]
 
 
 @njit(cache=CACHE, parallel=True, fastmath=False, error_model="numpy")
