@@ -275,6 +275,9 @@ def _run_lanes(
     cc = 0.0
     for j in range(3):
         cc += cw[j] * cw[j] + cw[3 + j] * cw[3 + j]
+    bw0, bw1, bw2, bw3, bw4, bw5 = cw[0], cw[1], cw[2], cw[3], cw[4], cw[5]  # the basis weights c_j
+    mi0, mi1, mi2 = cp[CP_MINV], cp[CP_MINV + 1], cp[CP_MINV + 2]
+    mi3, mi4, mi5 = cp[CP_MINV + 3], cp[CP_MINV + 4], cp[CP_MINV + 5]
     # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
     QT = np.empty((NQ, L))
     X = np.empty((6, L))
@@ -291,7 +294,7 @@ def _run_lanes(
     DM = np.empty((3, L))  # delta at the half step
     ALPHA = np.empty(L)
     LAG = np.zeros(L, dtype=np.bool_)
-    TA = np.zeros((4, L))
+    TA = (np.zeros(L), np.zeros(L), np.zeros(L), np.zeros(L))
     NOISE = np.zeros((6, L))
     DELAY = np.zeros(L, dtype=np.bool_)
     MEAS = np.zeros(L, dtype=np.bool_)
@@ -337,15 +340,15 @@ def _run_lanes(
     CS = np.empty(L)
     SNM = np.empty(L)  # ... of the measured heading
     CSM = np.empty(L)
-    TWC = np.empty((4, L))  # commanded wheel torques
-    TWA = np.empty((4, L))  # applied (after the lag)
-    TAUW = np.empty((3, L))
-    DTAU = np.empty((3, L))
-    S1 = np.empty((3, L))
-    S2 = np.empty((3, L))
-    LH = np.empty((3, L))
-    PP = np.empty((3, L))
-    PSI = np.empty((7, L))
+    TWC = _rows4(L)  # commanded wheel torques
+    TWA = _rows4(L)  # applied (after the lag)
+    TAUW = _rows3(L)
+    DTAU = _rows3(L)
+    S1 = _rows3(L)
+    S2 = _rows3(L)
+    LH = _rows3(L)
+    PP = _rows3(L)
+    PSI = _rows7(L)
     SAT = np.empty(L)
     V = np.zeros((3, L))  # super-twisting integrator / integral of S2
     A1 = np.empty((3, L))  # the plant's accelerations at the four RK4 stages
@@ -354,10 +357,10 @@ def _run_lanes(
     A4 = np.empty((3, L))
     XS = np.empty((6, L))  # a stage's state
     XN = np.empty((6, L))  # the state after the step
-    LO = np.empty((3, L))
-    ZETA = np.empty((4, L))
-    TAU = np.empty((3, L))
-    E = np.empty((3, L))
+    LO = _rows3(L)
+    ZETA = _rows4(L)
+    TAU = _rows3(L)
+    E = _rows3(L)
     n_act = nb
     blk, in_block = NACC, 0
     steps_per_block = ACC[A_BLOCK, 0]
@@ -436,8 +439,8 @@ def _run_lanes(
                 s20 = a20 - a10
                 s21 = a21 - a11
                 s22 = a22 - a12
-            S1[0, l], S1[1, l], S1[2, l] = a10, a11, a12
-            S2[0, l], S2[1, l], S2[2, l] = s20, s21, s22
+            S1[0][l], S1[1][l], S1[2][l] = a10, a11, a12
+            S2[0][l], S2[1][l], S2[2][l] = s20, s21, s22
             T00 = -c + s
             T01 = -c - s
             T10 = -c - s
@@ -466,49 +469,86 @@ def _run_lanes(
             p0 = (q0 - a * u2) * imn
             p1 = (q1 - bb * u2) * imn
             p2 = u2
-            PP[0, l], PP[1, l], PP[2, l] = p0, p1, p2
-            if ikind == 1:  # fuzzy estimate, fuzzy._basis and Eq (32)
+            PP[0][l], PP[1][l], PP[2][l] = p0, p1, p2
+            if ikind == 1:  # fuzzy estimate, fuzzy._basis and Eq (32), its loop over the 7 rules unrolled
                 z = 0.0
-                z += cw[0] * a10 * cp[CP_MINV] + cw[3] * s20 * cp[CP_MINV + 3]
-                z += cw[1] * a11 * cp[CP_MINV + 1] + cw[4] * s21 * cp[CP_MINV + 4]
-                z += cw[2] * a12 * cp[CP_MINV + 2] + cw[5] * s22 * cp[CP_MINV + 5]
+                z += bw0 * a10 * mi0 + bw3 * s20 * mi3
+                z += bw1 * a11 * mi1 + bw4 * s21 * mi4
+                z += bw2 * a12 * mi2 + bw5 * s22 * mi5
                 amax = -math.inf
-                for k in range(7):
-                    kk = 3.0 - k
-                    av = 2.0 * kk * z - kk * kk * cc
-                    PSI[k, l] = av
-                    if av > amax:
-                        amax = av
+                v0 = 2.0 * 3.0 * z - 3.0 * 3.0 * cc
+                if v0 > amax:
+                    amax = v0
+                v1 = 2.0 * 2.0 * z - 2.0 * 2.0 * cc
+                if v1 > amax:
+                    amax = v1
+                v2 = 2.0 * 1.0 * z - 1.0 * 1.0 * cc
+                if v2 > amax:
+                    amax = v2
+                v3 = 2.0 * 0.0 * z - 0.0 * 0.0 * cc
+                if v3 > amax:
+                    amax = v3
+                v4 = 2.0 * -1.0 * z - -1.0 * -1.0 * cc
+                if v4 > amax:
+                    amax = v4
+                v5 = 2.0 * -2.0 * z - -2.0 * -2.0 * cc
+                if v5 > amax:
+                    amax = v5
+                v6 = 2.0 * -3.0 * z - -3.0 * -3.0 * cc
+                if v6 > amax:
+                    amax = v6
                 tot = 0.0
-                for k in range(7):
-                    ev = _exp(PSI[k, l] - amax)
-                    PSI[k, l] = ev
-                    tot += ev
+                v0 = _exp(v0 - amax)
+                tot += v0
+                v1 = _exp(v1 - amax)
+                tot += v1
+                v2 = _exp(v2 - amax)
+                tot += v2
+                v3 = _exp(v3 - amax)
+                tot += v3
+                v4 = _exp(v4 - amax)
+                tot += v4
+                v5 = _exp(v5 - amax)
+                tot += v5
+                v6 = _exp(v6 - amax)
+                tot += v6
                 inv = 1.0 / tot
-                for k in range(7):
-                    PSI[k, l] *= inv
+                v0 *= inv
+                v1 *= inv
+                v2 *= inv
+                v3 *= inv
+                v4 *= inv
+                v5 *= inv
+                v6 *= inv
+                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = v0, v1, v2, v3, v4, v5, v6
                 for i in range(3):
+                    m = 7 * i
                     lh = 0.0
-                    for k in range(7):
-                        lh += PSI[k, l] * LAM[7 * i + k, l]
-                    LH[i, l] = lh
+                    lh += v0 * LAM[m, l]
+                    lh += v1 * LAM[m + 1, l]
+                    lh += v2 * LAM[m + 2, l]
+                    lh += v3 * LAM[m + 3, l]
+                    lh += v4 * LAM[m + 4, l]
+                    lh += v5 * LAM[m + 5, l]
+                    lh += v6 * LAM[m + 6, l]
+                    LH[i][l] = lh
             elif ikind == 5:  # integral action
                 for k in range(7):
-                    PSI[k, l] = 0.0
-                LH[0, l] = ki0 * V[0, l]
-                LH[1, l] = ki1 * V[1, l]
-                LH[2, l] = ki2 * V[2, l]
+                    PSI[k][l] = 0.0
+                LH[0][l] = ki0 * V[0, l]
+                LH[1][l] = ki1 * V[1, l]
+                LH[2][l] = ki2 * V[2, l]
             else:
                 for k in range(7):
-                    PSI[k, l] = 0.0
-                LH[0, l] = 0.0
-                LH[1, l] = 0.0
-                LH[2, l] = 0.0
+                    PSI[k][l] = 0.0
+                LH[0][l] = 0.0
+                LH[1][l] = 0.0
+                LH[2][l] = 0.0
             # control law, Eq (44), per axis
-            tw0 = _law(ikind, a10, a20, s20, LH[0, l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
-            tw1 = _law(ikind, a11, a21, s21, LH[1, l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
-            tw2 = _law(ikind, a12, a22, s22, LH[2, l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
-            TAUW[0, l], TAUW[1, l], TAUW[2, l] = tw0, tw1, tw2
+            tw0 = _law(ikind, a10, a20, s20, LH[0][l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
+            tw1 = _law(ikind, a11, a21, s21, LH[1][l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
+            tw2 = _law(ikind, a12, a22, s22, LH[2][l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
+            TAUW[0][l], TAUW[1][l], TAUW[2][l] = tw0, tw1, tw2
             tl0 = tw0 * scale
             tl1 = tw1 * scale
             tl2 = tw2 * scale
@@ -526,7 +566,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[0, l] = tq
+            TWC[0][l] = tq
             q0 += T00 * tq * irn
             q1 += T01 * tq * irn
             q2 += T2 * tq * irn
@@ -537,7 +577,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[1, l] = tq
+            TWC[1][l] = tq
             q0 += T10 * tq * irn
             q1 += T11 * tq * irn
             q2 += T2 * tq * irn
@@ -548,7 +588,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[2, l] = tq
+            TWC[2][l] = tq
             q0 += T20 * tq * irn
             q1 += T21 * tq * irn
             q2 += T2 * tq * irn
@@ -559,24 +599,24 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[3, l] = tq
+            TWC[3][l] = tq
             q0 += T30 * tq * irn
             q1 += T31 * tq * irn
             q2 += T2 * tq * irn
             SAT[l] = sat
             u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
-            DTAU[0, l] = (q0 - a * u2) * imn - tl0
-            DTAU[1, l] = (q1 - bb * u2) * imn - tl1
-            DTAU[2, l] = u2 - tl2
+            DTAU[0][l] = (q0 - a * u2) * imn - tl0
+            DTAU[1][l] = (q1 - bb * u2) * imn - tl1
+            DTAU[2][l] = u2 - tl2
         # --- the actuator lag ----------------------------------------------------------------------
         if any_lag:
             for l in range(L):
                 for i in range(4):
                     if LAG[l]:
-                        TA[i, l] += ALPHA[l] * (TWC[i, l] - TA[i, l])
-                        TWA[i, l] = TA[i, l]
+                        TA[i][l] += ALPHA[l] * (TWC[i][l] - TA[i][l])
+                        TWA[i][l] = TA[i][l]
                     else:
-                        TWA[i, l] = TWC[i, l]
+                        TWA[i][l] = TWC[i][l]
             TW = TWA
         else:
             TW = TWC
@@ -587,9 +627,9 @@ def _run_lanes(
             c = CS[l]
             hq = QT[Q_H, l]
             ir = QT[Q_INVR, l]
-            LO[0, l] = A1[0, l] - PP[0, l] - TAUW[0, l]
-            LO[1, l] = A1[1, l] - PP[1, l] - TAUW[1, l]
-            LO[2, l] = A1[2, l] - PP[2, l] - TAUW[2, l]
+            LO[0][l] = A1[0, l] - PP[0][l] - TAUW[0][l]
+            LO[1][l] = A1[1, l] - PP[1][l] - TAUW[1][l]
+            LO[2][l] = A1[2, l] - PP[2][l] - TAUW[2][l]
             T00 = -c + s
             T01 = -c - s
             T10 = -c - s
@@ -600,38 +640,38 @@ def _run_lanes(
             T31 = -c + s
             T2 = -hq
             x3, x4, x5 = X[3, l], X[4, l], X[5, l]
-            ZETA[0, l] = (T00 * x3 + T01 * x4 + T2 * x5) * ir
-            ZETA[1, l] = (T10 * x3 + T11 * x4 + T2 * x5) * ir
-            ZETA[2, l] = (T20 * x3 + T21 * x4 + T2 * x5) * ir
-            ZETA[3, l] = (T30 * x3 + T31 * x4 + T2 * x5) * ir
+            ZETA[0][l] = (T00 * x3 + T01 * x4 + T2 * x5) * ir
+            ZETA[1][l] = (T10 * x3 + T11 * x4 + T2 * x5) * ir
+            ZETA[2][l] = (T20 * x3 + T21 * x4 + T2 * x5) * ir
+            ZETA[3][l] = (T30 * x3 + T31 * x4 + T2 * x5) * ir
             t0 = 0.0
             t1 = 0.0
             t2 = 0.0
-            ti = TW[0, l] * ir
+            ti = TW[0][l] * ir
             t0 += T00 * ti
             t1 += T01 * ti
             t2 += T2 * ti
-            ti = TW[1, l] * ir
+            ti = TW[1][l] * ir
             t0 += T10 * ti
             t1 += T11 * ti
             t2 += T2 * ti
-            ti = TW[2, l] * ir
+            ti = TW[2][l] * ir
             t0 += T20 * ti
             t1 += T21 * ti
             t2 += T2 * ti
-            ti = TW[3, l] * ir
+            ti = TW[3][l] * ir
             t0 += T30 * ti
             t1 += T31 * ti
             t2 += T2 * ti
-            TAU[0, l], TAU[1, l], TAU[2, l] = t0, t1, t2
-            E[0, l] = X[0, l] - wd0
-            E[1, l] = X[1, l] - wd1
-            E[2, l] = X[2, l] - wd2
+            TAU[0][l], TAU[1][l], TAU[2][l] = t0, t1, t2
+            E[0][l] = X[0, l] - wd0
+            E[1][l] = X[1, l] - wd1
+            E[2][l] = X[2, l] - wd2
         # --- the metric accumulator (metrics._accumulate), lane by lane -------------------------------
         fn = float(n)
         for l in range(L):
             for j in range(3):
-                ej = E[j, l]
+                ej = E[j][l]
                 ae = abs(ej)
                 ACC[A_E2 + j, l] += ej * ej
                 ACC[A_EABS + j, l] += ae
@@ -640,7 +680,7 @@ def _run_lanes(
                 if ae > ACC[blk + j, l]:
                     ACC[blk + j, l] = ae
                     ACC[blk + 4 + j, l] = fn
-                tj = TAU[j, l]
+                tj = TAU[j][l]
                 at = abs(tj)
                 ACC[A_T2 + j, l] += tj * tj
                 if at > ACC[A_TMAX + j, l]:
@@ -649,7 +689,7 @@ def _run_lanes(
                     ACC[A_TV + j, l] += abs(tj - ACC[A_TPREV + j, l])
                 ACC[A_TPREV + j, l] = tj
             ACC[A_HASPREV, l] = 1.0
-            p2 = E[0, l] * E[0, l] + E[1, l] * E[1, l]
+            p2 = E[0][l] * E[0][l] + E[1][l] * E[1][l]
             ACC[A_POS2, l] += p2
             pe = math.sqrt(p2)
             if pe > ACC[A_POSMAX, l]:
@@ -658,12 +698,12 @@ def _run_lanes(
                 ACC[blk + 3, l] = pe
                 ACC[blk + 7, l] = fn
             for i in range(4):
-                twi = TW[i, l]
+                twi = TW[i][l]
                 ACC[A_W2, l] += twi * twi
                 aw = abs(twi)
                 if aw > ACC[A_WMAX, l]:
                     ACC[A_WMAX, l] = aw
-                ACC[A_WORK, l] += abs(twi * ZETA[i, l])
+                ACC[A_WORK, l] += abs(twi * ZETA[i][l])
             ACC[A_SAT, l] += SAT[l]
             ACC[A_N, l] += 1.0
         in_block += 1  # metrics._next_block
@@ -680,18 +720,18 @@ def _run_lanes(
                         row[R_WDOT + j] = X[3 + j, l]
                         row[R_WD + j] = wd[n, j]
                         row[R_WDDOT + j] = wd[n, 3 + j]
-                        row[R_TAU + j] = TAU[j, l]
-                        row[R_TAUW + j] = TAUW[j, l]
-                        row[R_DTAU + j] = DTAU[j, l]
-                        row[R_S1 + j] = S1[j, l]
-                        row[R_S2 + j] = S2[j, l]
-                        row[R_LHAT + j] = LH[j, l]
-                        row[R_LO + j] = LO[j, l]
+                        row[R_TAU + j] = TAU[j][l]
+                        row[R_TAUW + j] = TAUW[j][l]
+                        row[R_DTAU + j] = DTAU[j][l]
+                        row[R_S1 + j] = S1[j][l]
+                        row[R_S2 + j] = S2[j][l]
+                        row[R_LHAT + j] = LH[j][l]
+                        row[R_LO + j] = LO[j][l]
                     for i in range(4):
-                        row[R_TW + i] = TW[i, l]
-                        row[R_ZETA + i] = ZETA[i, l]
+                        row[R_TW + i] = TW[i][l]
+                        row[R_ZETA + i] = ZETA[i][l]
                     for k in range(7):
-                        row[R_PSI + k] = PSI[k, l]
+                        row[R_PSI + k] = PSI[k][l]
                     for k in range(21):
                         row[R_LAM + k] = LAM[k, l]
                     row[R_SAT] = SAT[l]
@@ -702,9 +742,9 @@ def _run_lanes(
             for l in range(L):
                 if not (freeze and SAT[l] > 0.0):
                     for i in range(3):
-                        gi = dt * rate * S2[i, l]
+                        gi = dt * rate * S2[i][l]
                         for k in range(7):
-                            LAM[7 * i + k, l] += gi * PSI[k, l]
+                            LAM[7 * i + k, l] += gi * PSI[k][l]
                     if proj > 0.0:
                         for k in range(21):
                             if LAM[k, l] > proj:
@@ -713,17 +753,17 @@ def _run_lanes(
                                 LAM[k, l] = -proj
         elif ikind == 3:
             for l in range(L):
-                s2 = S2[0, l]
+                s2 = S2[0][l]
                 V[0, l] -= dt * sq0 * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2[1, l]
+                s2 = S2[1][l]
                 V[1, l] -= dt * sq1 * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2[2, l]
+                s2 = S2[2][l]
                 V[2, l] -= dt * sq2 * ((s2 > 0.0) - (s2 < 0.0))
         elif ikind == 5:
             for l in range(L):
-                V[0, l] += dt * S2[0, l]
-                V[1, l] += dt * S2[1, l]
-                V[2, l] += dt * S2[2, l]
+                V[0, l] += dt * S2[0][l]
+                V[1, l] += dt * S2[1][l]
+                V[2, l] += dt * S2[2][l]
         # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
         for sub in range(substeps):
             if sub > 0:
@@ -835,10 +875,10 @@ def _accel_lanes(QT, XA, SN, CS, TW, D, A, L, f0, f1, f2, f3, eps, ws):
             XA[3, l],
             XA[4, l],
             XA[5, l],
-            TW[0, l],
-            TW[1, l],
-            TW[2, l],
-            TW[3, l],
+            TW[0][l],
+            TW[1][l],
+            TW[2][l],
+            TW[3][l],
             D[0, l],
             D[1, l],
             D[2, l],
@@ -867,6 +907,23 @@ def _rotate(ph_s, ph_c, rot_s, rot_c, bias, amp, dm, d1, L):
         ph_c[l] = ph_c[l] * rot_c[l] - ph_s[l] * rot_s[l]
         ph_s[l] = sv
         d1[l] = bias[l] + amp[l] * sv
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _rows3(L):
+    """Three rows of L lanes, each an allocation of its own: LLVM then knows that a loop over lanes
+    writing them needs no test of overlap between them (rows of one 2-D array have a run-time stride)."""
+    return np.empty(L), np.empty(L), np.empty(L)
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _rows4(L):
+    return np.empty(L), np.empty(L), np.empty(L), np.empty(L)
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _rows7(L):
+    return np.empty(L), np.empty(L), np.empty(L), np.empty(L), np.empty(L), np.empty(L), np.empty(L)
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
