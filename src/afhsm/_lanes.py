@@ -134,6 +134,7 @@ def _inline_detmath():
 
 _dm = _inline_detmath()
 _exp = _dm.exp
+_tanh = _dm.tanh
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
@@ -521,26 +522,32 @@ def _run_lanes(
                 v5 *= inv
                 v6 *= inv
                 PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = v0, v1, v2, v3, v4, v5, v6
-                for i in range(3):
-                    m = 7 * i
-                    lh = 0.0
-                    lh += v0 * LAM[m, l]
-                    lh += v1 * LAM[m + 1, l]
-                    lh += v2 * LAM[m + 2, l]
-                    lh += v3 * LAM[m + 3, l]
-                    lh += v4 * LAM[m + 4, l]
-                    lh += v5 * LAM[m + 5, l]
-                    lh += v6 * LAM[m + 6, l]
-                    LH[i][l] = lh
+                LH[0][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 0, l)
+                LH[1][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 7, l)
+                LH[2][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 14, l)
             elif ikind == 5:  # integral action
-                for k in range(7):
-                    PSI[k][l] = 0.0
+                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = (
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                )
                 LH[0][l] = ki0 * V[0, l]
                 LH[1][l] = ki1 * V[1, l]
                 LH[2][l] = ki2 * V[2, l]
             else:
-                for k in range(7):
-                    PSI[k][l] = 0.0
+                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = (
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                )
                 LH[0][l] = 0.0
                 LH[1][l] = 0.0
                 LH[2][l] = 0.0
@@ -623,50 +630,48 @@ def _run_lanes(
         # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
         _accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
         for l in range(L):
-            s = SN[l]
-            c = CS[l]
-            hq = QT[Q_H, l]
-            ir = QT[Q_INVR, l]
+            E[0][l] = X[0, l] - wd0
+            E[1][l] = X[1, l] - wd1
+            E[2][l] = X[2, l] - wd2
+        for l in range(L):
             LO[0][l] = A1[0, l] - PP[0][l] - TAUW[0][l]
             LO[1][l] = A1[1, l] - PP[1][l] - TAUW[1][l]
             LO[2][l] = A1[2, l] - PP[2][l] - TAUW[2][l]
-            T00 = -c + s
-            T01 = -c - s
-            T10 = -c - s
-            T11 = c - s
-            T20 = c - s
-            T21 = c + s
-            T30 = c + s
-            T31 = -c + s
-            T2 = -hq
+        for l in range(L):  # zeta_dot = T(w) w_dot / r with the plant's T at x (Eq 7)
+            s = SN[l]
+            c = CS[l]
+            T2 = -QT[Q_H, l]
+            ir = QT[Q_INVR, l]
             x3, x4, x5 = X[3, l], X[4, l], X[5, l]
-            ZETA[0][l] = (T00 * x3 + T01 * x4 + T2 * x5) * ir
-            ZETA[1][l] = (T10 * x3 + T11 * x4 + T2 * x5) * ir
-            ZETA[2][l] = (T20 * x3 + T21 * x4 + T2 * x5) * ir
-            ZETA[3][l] = (T30 * x3 + T31 * x4 + T2 * x5) * ir
+            ZETA[0][l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
+            ZETA[1][l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
+            ZETA[2][l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
+            ZETA[3][l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
+        for l in range(L):  # tau = T(w)^T tau_wheel / r, the generalised force applied
+            s = SN[l]
+            c = CS[l]
+            T2 = -QT[Q_H, l]
+            ir = QT[Q_INVR, l]
             t0 = 0.0
             t1 = 0.0
             t2 = 0.0
             ti = TW[0][l] * ir
-            t0 += T00 * ti
-            t1 += T01 * ti
+            t0 += (-c + s) * ti
+            t1 += (-c - s) * ti
             t2 += T2 * ti
             ti = TW[1][l] * ir
-            t0 += T10 * ti
-            t1 += T11 * ti
+            t0 += (-c - s) * ti
+            t1 += (c - s) * ti
             t2 += T2 * ti
             ti = TW[2][l] * ir
-            t0 += T20 * ti
-            t1 += T21 * ti
+            t0 += (c - s) * ti
+            t1 += (c + s) * ti
             t2 += T2 * ti
             ti = TW[3][l] * ir
-            t0 += T30 * ti
-            t1 += T31 * ti
+            t0 += (c + s) * ti
+            t1 += (-c + s) * ti
             t2 += T2 * ti
             TAU[0][l], TAU[1][l], TAU[2][l] = t0, t1, t2
-            E[0][l] = X[0, l] - wd0
-            E[1][l] = X[1, l] - wd1
-            E[2][l] = X[2, l] - wd2
         # --- the metric accumulator (metrics._accumulate), lane by lane -------------------------------
         fn = float(n)
         for l in range(L):
@@ -839,6 +844,20 @@ def _run_lanes(
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, m, l):
+    """psi . Lambda_i of Eq (32) for lane l, Lambda_i in rows m .. m + 6 (the single-run order)."""
+    lh = 0.0
+    lh += v0 * LAM[m, l]
+    lh += v1 * LAM[m + 1, l]
+    lh += v2 * LAM[m + 2, l]
+    lh += v3 * LAM[m + 3, l]
+    lh += v4 * LAM[m + 4, l]
+    lh += v5 * LAM[m + 5, l]
+    lh += v6 * LAM[m + 6, l]
+    return lh
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
     """tau_w of one axis (controllers._control_sc, Eq 44 and the baselines' terms)."""
     if ikind == 4:  # computed torque
@@ -848,7 +867,7 @@ def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
         sw = k1 * math.sqrt(abs(s2)) * sg - v
     else:
         if phi > 0.0:
-            sw = g * detmath.tanh(s2 / phi)
+            sw = g * _tanh(s2 / phi)
         else:
             sw = g * ((s2 > 0.0) - (s2 < 0.0))
     return -e1 - e2 - s2 - sw - lh - p + wdd
