@@ -135,6 +135,7 @@ def _inline_detmath():
 _dm = _inline_detmath()
 _exp = _dm.exp
 _tanh = _dm.tanh
+_sincos = _dm.sincos
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
@@ -404,7 +405,7 @@ def _run_lanes(
         if n_act == 0:
             break
         for l in range(L):
-            SN[l], CS[l] = detmath.sincos(X[2, l])
+            SN[l], CS[l] = _sincos(X[2, l])
         if any_meas:  # what the controller reads: the previous state (delay) plus noise
             for l in range(L):
                 for j in range(6):
@@ -417,7 +418,7 @@ def _run_lanes(
                     else:
                         XM[j, l] = X[j, l]
             for l in range(L):
-                SNM[l], CSM[l] = detmath.sincos(XM[2, l])
+                SNM[l], CSM[l] = _sincos(XM[2, l])
             XR, SR, CR = XM, SNM, CSM
         else:
             XR, SR, CR = X, SN, CS
@@ -773,7 +774,7 @@ def _run_lanes(
         for sub in range(substeps):
             if sub > 0:
                 for l in range(L):
-                    SN[l], CS[l] = detmath.sincos(X[2, l])
+                    SN[l], CS[l] = _sincos(X[2, l])
                 _accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
             for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
                 _rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
@@ -788,7 +789,7 @@ def _run_lanes(
                 XS[4, l] = X[4, l] + 0.5 * h * A1[1, l]
                 XS[5, l] = X[5, l] + 0.5 * h * A1[2, l]
             for l in range(L):
-                SN[l], CS[l] = detmath.sincos(XS[2, l])
+                SN[l], CS[l] = _sincos(XS[2, l])
             _accel_lanes(QT, XS, SN, CS, TW, DM, A2, L, f0, f1, f2, f3, eps, ws_mode)
             for l in range(L):  # k2 = [X[3:] + h/2 A1, A2]
                 XS[0, l] = X[0, l] + 0.5 * h * (X[3, l] + 0.5 * h * A1[0, l])
@@ -799,7 +800,7 @@ def _run_lanes(
                 XS[4, l] = X[4, l] + 0.5 * h * A2[1, l]
                 XS[5, l] = X[5, l] + 0.5 * h * A2[2, l]
             for l in range(L):
-                SN[l], CS[l] = detmath.sincos(XS[2, l])
+                SN[l], CS[l] = _sincos(XS[2, l])
             _accel_lanes(QT, XS, SN, CS, TW, DM, A3, L, f0, f1, f2, f3, eps, ws_mode)
             for l in range(L):  # k3 = [X[3:] + h/2 A2, A3]
                 XS[0, l] = X[0, l] + h * (X[3, l] + 0.5 * h * A2[0, l])
@@ -810,7 +811,7 @@ def _run_lanes(
                 XS[4, l] = X[4, l] + h * A3[1, l]
                 XS[5, l] = X[5, l] + h * A3[2, l]
             for l in range(L):
-                SN[l], CS[l] = detmath.sincos(XS[2, l])
+                SN[l], CS[l] = _sincos(XS[2, l])
             _accel_lanes(QT, XS, SN, CS, TW, D1, A4, L, f0, f1, f2, f3, eps, ws_mode)
             # x += h/6 (k1 + 2 k2 + 2 k3 + k4); k4 = [X[3:] + h A3, A4]
             for l in range(L):
