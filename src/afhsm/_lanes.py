@@ -363,6 +363,21 @@ def _run_lanes(
     ZETA = _rows4(L)
     TAU = _rows3(L)
     E = _rows3(L)
+    # the rows bound to names once: a row taken from its tuple inside a loop is a reference count
+    S1_0, S1_1, S1_2 = S1
+    S2_0, S2_1, S2_2 = S2
+    PP_0, PP_1, PP_2 = PP
+    LH_0, LH_1, LH_2 = LH
+    TAUW_0, TAUW_1, TAUW_2 = TAUW
+    DTAU_0, DTAU_1, DTAU_2 = DTAU
+    PSI_0, PSI_1, PSI_2, PSI_3, PSI_4, PSI_5, PSI_6 = PSI
+    TWC_0, TWC_1, TWC_2, TWC_3 = TWC
+    TWA_0, TWA_1, TWA_2, TWA_3 = TWA
+    TA_0, TA_1, TA_2, TA_3 = TA
+    LO_0, LO_1, LO_2 = LO
+    ZETA_0, ZETA_1, ZETA_2, ZETA_3 = ZETA
+    TAU_0, TAU_1, TAU_2 = TAU
+    E_0, E_1, E_2 = E
     n_act = nb
     blk, in_block = NACC, 0
     steps_per_block = ACC[A_BLOCK, 0]
@@ -441,8 +456,8 @@ def _run_lanes(
                 s20 = a20 - a10
                 s21 = a21 - a11
                 s22 = a22 - a12
-            S1[0][l], S1[1][l], S1[2][l] = a10, a11, a12
-            S2[0][l], S2[1][l], S2[2][l] = s20, s21, s22
+            S1_0[l], S1_1[l], S1_2[l] = a10, a11, a12
+            S2_0[l], S2_1[l], S2_2[l] = s20, s21, s22
             T00 = -c + s
             T01 = -c - s
             T10 = -c - s
@@ -471,7 +486,7 @@ def _run_lanes(
             p0 = (q0 - a * u2) * imn
             p1 = (q1 - bb * u2) * imn
             p2 = u2
-            PP[0][l], PP[1][l], PP[2][l] = p0, p1, p2
+            PP_0[l], PP_1[l], PP_2[l] = p0, p1, p2
             if ikind == 1:  # fuzzy estimate, fuzzy._basis and Eq (32), its loop over the 7 rules unrolled
                 z = 0.0
                 z += bw0 * a10 * mi0 + bw3 * s20 * mi3
@@ -522,12 +537,12 @@ def _run_lanes(
                 v4 *= inv
                 v5 *= inv
                 v6 *= inv
-                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = v0, v1, v2, v3, v4, v5, v6
-                LH[0][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 0, l)
-                LH[1][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 7, l)
-                LH[2][l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 14, l)
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = v0, v1, v2, v3, v4, v5, v6
+                LH_0[l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 0, l)
+                LH_1[l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 7, l)
+                LH_2[l] = _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 14, l)
             elif ikind == 5:  # integral action
-                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = (
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
                     0.0,
                     0.0,
                     0.0,
@@ -536,11 +551,11 @@ def _run_lanes(
                     0.0,
                     0.0,
                 )
-                LH[0][l] = ki0 * V[0, l]
-                LH[1][l] = ki1 * V[1, l]
-                LH[2][l] = ki2 * V[2, l]
+                LH_0[l] = ki0 * V[0, l]
+                LH_1[l] = ki1 * V[1, l]
+                LH_2[l] = ki2 * V[2, l]
             else:
-                PSI[0][l], PSI[1][l], PSI[2][l], PSI[3][l], PSI[4][l], PSI[5][l], PSI[6][l] = (
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
                     0.0,
                     0.0,
                     0.0,
@@ -549,14 +564,14 @@ def _run_lanes(
                     0.0,
                     0.0,
                 )
-                LH[0][l] = 0.0
-                LH[1][l] = 0.0
-                LH[2][l] = 0.0
+                LH_0[l] = 0.0
+                LH_1[l] = 0.0
+                LH_2[l] = 0.0
             # control law, Eq (44), per axis
-            tw0 = _law(ikind, a10, a20, s20, LH[0][l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
-            tw1 = _law(ikind, a11, a21, s21, LH[1][l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
-            tw2 = _law(ikind, a12, a22, s22, LH[2][l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
-            TAUW[0][l], TAUW[1][l], TAUW[2][l] = tw0, tw1, tw2
+            tw0 = _law(ikind, a10, a20, s20, LH_0[l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
+            tw1 = _law(ikind, a11, a21, s21, LH_1[l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
+            tw2 = _law(ikind, a12, a22, s22, LH_2[l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
+            TAUW_0[l], TAUW_1[l], TAUW_2[l] = tw0, tw1, tw2
             tl0 = tw0 * scale
             tl1 = tw1 * scale
             tl2 = tw2 * scale
@@ -574,7 +589,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[0][l] = tq
+            TWC_0[l] = tq
             q0 += T00 * tq * irn
             q1 += T01 * tq * irn
             q2 += T2 * tq * irn
@@ -585,7 +600,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[1][l] = tq
+            TWC_1[l] = tq
             q0 += T10 * tq * irn
             q1 += T11 * tq * irn
             q2 += T2 * tq * irn
@@ -596,7 +611,7 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[2][l] = tq
+            TWC_2[l] = tq
             q0 += T20 * tq * irn
             q1 += T21 * tq * irn
             q2 += T2 * tq * irn
@@ -607,15 +622,15 @@ def _run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC[3][l] = tq
+            TWC_3[l] = tq
             q0 += T30 * tq * irn
             q1 += T31 * tq * irn
             q2 += T2 * tq * irn
             SAT[l] = sat
             u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
-            DTAU[0][l] = (q0 - a * u2) * imn - tl0
-            DTAU[1][l] = (q1 - bb * u2) * imn - tl1
-            DTAU[2][l] = u2 - tl2
+            DTAU_0[l] = (q0 - a * u2) * imn - tl0
+            DTAU_1[l] = (q1 - bb * u2) * imn - tl1
+            DTAU_2[l] = u2 - tl2
         # --- the actuator lag ----------------------------------------------------------------------
         if any_lag:
             for l in range(L):
@@ -628,26 +643,27 @@ def _run_lanes(
             TW = TWA
         else:
             TW = TWC
+        tw_0, tw_1, tw_2, tw_3 = TW
         # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
         _accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
         for l in range(L):
-            E[0][l] = X[0, l] - wd0
-            E[1][l] = X[1, l] - wd1
-            E[2][l] = X[2, l] - wd2
+            E_0[l] = X[0, l] - wd0
+            E_1[l] = X[1, l] - wd1
+            E_2[l] = X[2, l] - wd2
         for l in range(L):
-            LO[0][l] = A1[0, l] - PP[0][l] - TAUW[0][l]
-            LO[1][l] = A1[1, l] - PP[1][l] - TAUW[1][l]
-            LO[2][l] = A1[2, l] - PP[2][l] - TAUW[2][l]
+            LO_0[l] = A1[0, l] - PP_0[l] - TAUW_0[l]
+            LO_1[l] = A1[1, l] - PP_1[l] - TAUW_1[l]
+            LO_2[l] = A1[2, l] - PP_2[l] - TAUW_2[l]
         for l in range(L):  # zeta_dot = T(w) w_dot / r with the plant's T at x (Eq 7)
             s = SN[l]
             c = CS[l]
             T2 = -QT[Q_H, l]
             ir = QT[Q_INVR, l]
             x3, x4, x5 = X[3, l], X[4, l], X[5, l]
-            ZETA[0][l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
-            ZETA[1][l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
-            ZETA[2][l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
-            ZETA[3][l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
+            ZETA_0[l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
+            ZETA_1[l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
+            ZETA_2[l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
+            ZETA_3[l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
         for l in range(L):  # tau = T(w)^T tau_wheel / r, the generalised force applied
             s = SN[l]
             c = CS[l]
@@ -656,23 +672,23 @@ def _run_lanes(
             t0 = 0.0
             t1 = 0.0
             t2 = 0.0
-            ti = TW[0][l] * ir
+            ti = tw_0[l] * ir
             t0 += (-c + s) * ti
             t1 += (-c - s) * ti
             t2 += T2 * ti
-            ti = TW[1][l] * ir
+            ti = tw_1[l] * ir
             t0 += (-c - s) * ti
             t1 += (c - s) * ti
             t2 += T2 * ti
-            ti = TW[2][l] * ir
+            ti = tw_2[l] * ir
             t0 += (c - s) * ti
             t1 += (c + s) * ti
             t2 += T2 * ti
-            ti = TW[3][l] * ir
+            ti = tw_3[l] * ir
             t0 += (c + s) * ti
             t1 += (-c + s) * ti
             t2 += T2 * ti
-            TAU[0][l], TAU[1][l], TAU[2][l] = t0, t1, t2
+            TAU_0[l], TAU_1[l], TAU_2[l] = t0, t1, t2
         # --- the metric accumulator (metrics._accumulate), lane by lane -------------------------------
         fn = float(n)
         for l in range(L):
@@ -695,7 +711,7 @@ def _run_lanes(
                     ACC[A_TV + j, l] += abs(tj - ACC[A_TPREV + j, l])
                 ACC[A_TPREV + j, l] = tj
             ACC[A_HASPREV, l] = 1.0
-            p2 = E[0][l] * E[0][l] + E[1][l] * E[1][l]
+            p2 = E_0[l] * E_0[l] + E_1[l] * E_1[l]
             ACC[A_POS2, l] += p2
             pe = math.sqrt(p2)
             if pe > ACC[A_POSMAX, l]:
@@ -747,10 +763,45 @@ def _run_lanes(
         if ikind == 1:
             for l in range(L):
                 if not (freeze and SAT[l] > 0.0):
-                    for i in range(3):
-                        gi = dt * rate * S2[i][l]
-                        for k in range(7):
-                            LAM[7 * i + k, l] += gi * PSI[k][l]
+                    _update7(
+                        LAM,
+                        0,
+                        l,
+                        dt * rate * S2_0[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
+                    _update7(
+                        LAM,
+                        7,
+                        l,
+                        dt * rate * S2_1[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
+                    _update7(
+                        LAM,
+                        14,
+                        l,
+                        dt * rate * S2_2[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
                     if proj > 0.0:
                         for k in range(21):
                             if LAM[k, l] > proj:
@@ -759,17 +810,17 @@ def _run_lanes(
                                 LAM[k, l] = -proj
         elif ikind == 3:
             for l in range(L):
-                s2 = S2[0][l]
+                s2 = S2_0[l]
                 V[0, l] -= dt * sq0 * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2[1][l]
+                s2 = S2_1[l]
                 V[1, l] -= dt * sq1 * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2[2][l]
+                s2 = S2_2[l]
                 V[2, l] -= dt * sq2 * ((s2 > 0.0) - (s2 < 0.0))
         elif ikind == 5:
             for l in range(L):
-                V[0, l] += dt * S2[0][l]
-                V[1, l] += dt * S2[1][l]
-                V[2, l] += dt * S2[2][l]
+                V[0, l] += dt * S2_0[l]
+                V[1, l] += dt * S2_1[l]
+                V[2, l] += dt * S2_2[l]
         # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
         for sub in range(substeps):
             if sub > 0:
@@ -845,6 +896,18 @@ def _run_lanes(
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def _update7(LAM, m, l, g, p0, p1, p2, p3, p4, p5, p6):
+    """Lambda_i += g psi of lane l, Lambda_i in rows m .. m + 6 (the update law, in the single-run order)."""
+    LAM[m, l] += g * p0
+    LAM[m + 1, l] += g * p1
+    LAM[m + 2, l] += g * p2
+    LAM[m + 3, l] += g * p3
+    LAM[m + 4, l] += g * p4
+    LAM[m + 5, l] += g * p5
+    LAM[m + 6, l] += g * p6
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, m, l):
     """psi . Lambda_i of Eq (32) for lane l, Lambda_i in rows m .. m + 6 (the single-run order)."""
     lh = 0.0
@@ -880,6 +943,7 @@ def _accel_lanes(QT, XA, SN, CS, TW, D, A, L, f0, f1, f2, f3, eps, ws):
 
     Inlined with the loop inside, so that its array arguments are bound (reference-counted) once per
     stage, not once per lane, and the loop over lanes holds nothing but the arithmetic."""
+    tw0, tw1, tw2, tw3 = TW
     for l in range(L):
         a0, a1, a2 = _accel(
             QT[Q_M2L, l],
@@ -895,10 +959,10 @@ def _accel_lanes(QT, XA, SN, CS, TW, D, A, L, f0, f1, f2, f3, eps, ws):
             XA[3, l],
             XA[4, l],
             XA[5, l],
-            TW[0][l],
-            TW[1][l],
-            TW[2][l],
-            TW[3][l],
+            tw0[l],
+            tw1[l],
+            tw2[l],
+            tw3[l],
             D[0, l],
             D[1, l],
             D[2, l],
