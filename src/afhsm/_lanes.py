@@ -281,23 +281,23 @@ def _run_lanes(
     mi0, mi1, mi2 = cp[CP_MINV], cp[CP_MINV + 1], cp[CP_MINV + 2]
     mi3, mi4, mi5 = cp[CP_MINV + 3], cp[CP_MINV + 4], cp[CP_MINV + 5]
     # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
-    QT = np.empty((NQ, L))
-    X = np.empty((6, L))
-    XP = np.empty((6, L))  # the previous instant's state (delay)
-    LAM = np.empty((21, L))
-    ACC = np.empty((nacc, L))
-    PHS = np.empty((3, L))
-    PHC = np.empty((3, L))
-    ROS = np.empty((3, L))
-    ROC = np.empty((3, L))
-    DB = np.empty((3, L))  # disturbance bias, amplitude
-    DA = np.empty((3, L))
-    D1 = np.empty((3, L))  # delta at the end of the last (sub)step
-    DM = np.empty((3, L))  # delta at the half step
+    QT = np.empty((NQ, CHUNK))
+    X = np.empty((6, CHUNK))
+    XP = np.empty((6, CHUNK))  # the previous instant's state (delay)
+    LAM = np.empty((21, CHUNK))
+    ACC = np.empty((nacc, CHUNK))
+    PHS = np.empty((3, CHUNK))
+    PHC = np.empty((3, CHUNK))
+    ROS = np.empty((3, CHUNK))
+    ROC = np.empty((3, CHUNK))
+    DB = np.empty((3, CHUNK))  # disturbance bias, amplitude
+    DA = np.empty((3, CHUNK))
+    D1 = np.empty((3, CHUNK))  # delta at the end of the last (sub)step
+    DM = np.empty((3, CHUNK))  # delta at the half step
     ALPHA = np.empty(L)
     LAG = np.zeros(L, dtype=np.bool_)
     TA = (np.zeros(L), np.zeros(L), np.zeros(L), np.zeros(L))
-    NOISE = np.zeros((6, L))
+    NOISE = np.zeros((6, CHUNK))
     DELAY = np.zeros(L, dtype=np.bool_)
     MEAS = np.zeros(L, dtype=np.bool_)
     NOISY = np.zeros(L, dtype=np.bool_)
@@ -337,7 +337,7 @@ def _run_lanes(
             any_meas = any_meas or MEAS[l]
             any_lag = any_lag or LAG[l]
     # --- work rows ---------------------------------------------------------------------------------
-    XM = np.empty((6, L))  # what the controller reads (realism)
+    XM = np.empty((6, CHUNK))  # what the controller reads (realism)
     SN = np.empty(L)  # sin, cos of the heading of x
     CS = np.empty(L)
     SNM = np.empty(L)  # ... of the measured heading
@@ -352,13 +352,13 @@ def _run_lanes(
     PP = _rows3(L)
     PSI = _rows7(L)
     SAT = np.empty(L)
-    V = np.zeros((3, L))  # super-twisting integrator / integral of S2
-    A1 = np.empty((3, L))  # the plant's accelerations at the four RK4 stages
-    A2 = np.empty((3, L))
-    A3 = np.empty((3, L))
-    A4 = np.empty((3, L))
-    XS = np.empty((6, L))  # a stage's state
-    XN = np.empty((6, L))  # the state after the step
+    V = np.zeros((3, CHUNK))  # super-twisting integrator / integral of S2
+    A1 = np.empty((3, CHUNK))  # the plant's accelerations at the four RK4 stages
+    A2 = np.empty((3, CHUNK))
+    A3 = np.empty((3, CHUNK))
+    A4 = np.empty((3, CHUNK))
+    XS = np.empty((6, CHUNK))  # a stage's state
+    XN = np.empty((6, CHUNK))  # the state after the step
     LO = _rows3(L)
     ZETA = _rows4(L)
     TAU = _rows3(L)
