@@ -12,7 +12,9 @@ named by LLVM's host name, the target numba compiles for.
         [--asm]
 
 ``--asm`` counts the packed double-precision instructions (``v...pd`` on ``ymm`` / ``zmm``) against
-the scalar ones (``v...sd``) in the lane kernel's machine code, to see whether LLVM vectorised it.
+the scalar ones (``v...sd``) in the lane kernel's machine code, to see whether LLVM vectorised it.  A
+kernel loaded from numba's cache has no machine code to show: run it with a fresh cache
+(``NUMBA_CACHE_DIR=$(mktemp -d)``).
 """
 
 from __future__ import annotations
@@ -129,8 +131,10 @@ def main(argv=None) -> None:
             f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
         )
     if opts.asm:
-        print("lane kernel machine code:", packed_counts(_lanes._run_lanes))
-        print("scalar kernel machine code:", packed_counts(K._run_one))
+        for name, fn in (("lane kernel", _lanes._run_lanes), ("scalar kernel", K._run_one)):
+            counts = packed_counts(fn)
+            note = " (loaded from the cache: set a fresh NUMBA_CACHE_DIR)" if not any(counts.values()) else ""
+            print(f"{name} machine code: {counts}{note}")
 
 
 if __name__ == "__main__":
