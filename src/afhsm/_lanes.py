@@ -23,9 +23,17 @@ so the hot loops carry no mask.  The chunk ends when every lane has stopped or a
 Bits.  Every lane evaluates the single-run kernel's expressions in its order, without fast-math or FMA
 (numba's target and options as :mod:`afhsm._kernel`, :mod:`afhsm._numba_cache`): IEEE ``+ - * /`` and
 ``sqrt`` give the same result in a vector register as in a scalar one.  The elementary functions are
-:mod:`afhsm.detmath`'s: ``sincos`` and ``tanh`` called as compiled there, ``exp`` of the fuzzy basis
-as the same source compiled inline (:func:`_inline_detmath`), so that the loop over lanes can hold it.
-The noise of lane b is drawn from its own generator in the single-run order (step, then axis 0..5).
+:mod:`afhsm.detmath`'s, in the lane loops as the same source compiled inline (:func:`_inline_detmath`:
+``sincos`` of the heading, ``exp`` of the fuzzy basis, ``tanh`` of the boundary layer), so that a loop
+over lanes holds no call; ``sincos`` of the setup is detmath's compiled one.  The noise of lane b is drawn
+from its own generator in the single-run order (step, then axis 0..5).  A NaN's sign and payload are
+the one thing IEEE 754 leaves open (LLVM commutes the operands of ``+`` and ``*``): a run that turned
+non-finite may record another NaN than the single-run kernel, in the record of its last step.
+
+Speed (``benchmarks/bench_lanes.py``, docs/performance.md): LLVM vectorises the RK4 plant stages, the
+stage states, the disturbance rotation and the first stage's outputs; the heading's ``sincos`` (its
+quadrant and reduction branches), the control law's loop, the metric accumulator and the update law stay
+scalar.
 """
 
 from __future__ import annotations
