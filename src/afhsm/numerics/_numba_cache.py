@@ -100,6 +100,7 @@ TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
 CACHED_MODULES = (
     "engine._kernel",
     "engine._design",
+    "engine._lanes",
     "numerics._borrow",
     "numerics.detmath",
     "physics.model",
