@@ -12,6 +12,8 @@ import afhsm
 
 #: fixture scopes that hold their value across tests: the tests using one must share a process
 _SHARED_SCOPES = ("module", "class", "package")
+#: session fixtures shared by several files, and the one xdist_group of every test that uses them
+_SHARED_SESSION = {"full_run": "tests/test_pipeline.py"}
 
 
 def pytest_sessionstart(session):
@@ -51,6 +53,9 @@ def pytest_collection_modifyitems(config, items):
       ``--no-loadscope-reorder`` keeps this order, where xdist would put the largest group
       first).  ``--dist load``, xdist's default for ``-n``, ignores the groups: a
       module-scoped fixture (the pipeline's finished run) would be built once per worker.
+    * A session fixture that several files share (:data:`_SHARED_SESSION`: the pipeline's
+      finished run, which tests/test_made_by.py attacks too) puts every test using it in one
+      group, whatever its file: one process builds it once.
     """
     # whole files move (stable sort): a module's tests stay together, so its fixtures are built
     # once; the file with the most slow tests first (the pipeline module, else it may start last)
@@ -60,8 +65,20 @@ def pytest_collection_modifyitems(config, items):
         info = getattr(item, "_fixtureinfo", None)
         if info is None or item.get_closest_marker("xdist_group"):
             continue
-        if any(d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs):
+        shared = [_SHARED_SESSION[n] for n in info.names_closure if n in _SHARED_SESSION]
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))
+        elif any(d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
+
+
+@pytest.fixture(scope="session")
+def full_run(tmp_path_factory):
+    """The ``.test`` pipeline's finished run (tests/test_pipeline.py, tests/test_made_by.py): built
+    once per session, and on ``-n 2`` in the one process that runs every test using it."""
+    from tests.test_pipeline import finished_test_run
+
+    return finished_test_run(tmp_path_factory)
 
 
 @pytest.fixture(scope="session")

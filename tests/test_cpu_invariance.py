@@ -361,16 +361,17 @@ def test_the_project_fixes_numba_target_whatever_the_shell_says():
 
 
 @pytest.mark.slow
-def test_generic_and_host_builds_give_the_same_bits():
+def test_generic_and_host_builds_give_the_same_bits(here):
     """The host target: the four paper runs (and four multiverse points) compiled for LLVM's baseline
     ``generic`` and for the host's own name (the default), in fresh interpreters: identical bits of
     every metric.  The two builds are different machine code (``tests/test_detmath.py`` counts the
-    VEX instructions of two such targets)."""
+    VEX instructions of two such targets).  The host's probe is the module's ``here`` when that
+    compiled for the host (the default; the same fresh-interpreter probe), else a probe of its own."""
     host = _numba_cache.host_cpu()
     if host == _numba_cache.TARGET_CPU:
         pytest.skip("LLVM resolves this host to 'generic': nothing to compare")
     generic = _probe(**{_numba_cache.TARGET_ENV: "generic"})
-    native = _probe(**{_numba_cache.TARGET_ENV: host})
+    native = dict(here) if here["_target"] == host else _probe(**{_numba_cache.TARGET_ENV: host})
     assert generic.pop("_target") == "generic" and native.pop("_target") == host
     assert generic == native
 

@@ -1,7 +1,8 @@
 """Results know what made them, end to end: ``snakemake --touch`` after a code or a config change.
 
-The small configuration (.test/config/config.yaml) runs up to results/paper_check.json in a
-checkout-like copy (about a minute on one core); copies of that finished folder are attacked:
+The small configuration's finished run (.test/config/config.yaml, the session fixture
+``full_run`` that tests/test_pipeline.py checks: its whole DAG, results/paper_check.json and
+what made it included) is not run again here; copies of that finished folder are attacked:
 
 * a code edit (src/afhsm/model.py), then ``snakemake --touch``: refused (exit 1, nothing
   touched, the rules named); the gate refuses the results (exit 2), naming the rule and both
@@ -14,15 +15,13 @@ checkout-like copy (about a minute on one core); copies of that finished folder 
 """
 
 import json
-import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from tests.test_pipeline import TEST_CONFIG, _env, checkout_copy, dry_run_jobs, moved_copy, snakemake
+from tests.test_pipeline import RUN_CONFIG, _env, dry_run_jobs, moved_copy, snakemake
 
 pytestmark = pytest.mark.slow
 
@@ -30,11 +29,11 @@ TARGET = "results/paper_check.json"
 
 
 @pytest.fixture(scope="module")
-def verdicts_run(tmp_path_factory):
-    work = checkout_copy(tmp_path_factory.mktemp("made_by") / "checkout")
-    shutil.copyfile(TEST_CONFIG, work / "tiny.yaml")
-    res = snakemake(work, "--cores", "1", TARGET, "--configfile", "tiny.yaml", timeout=1200)
-    return work, res
+def verdicts_run(full_run):
+    """The finished .test run, and {rule: count} of the jobs that make TARGET in it from nothing."""
+    work, res, _ = full_run
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return work, dry_run_jobs(work, TARGET, "--forceall", "--configfile", RUN_CONFIG)
 
 
 def _gate(work: Path):
@@ -49,15 +48,14 @@ def _mtimes(work: Path) -> dict:
 
 def _touch(work: Path, *configfiles, extra=()):
     return snakemake(
-        work, "--cores", "1", "--touch", *extra, TARGET, "--configfile", "tiny.yaml", *configfiles, check=False
+        work, "--cores", "1", "--touch", *extra, TARGET, "--configfile", RUN_CONFIG, *configfiles, check=False
     )
 
 
 def test_the_verdicts_record_the_code_of_every_rule_upstream(verdicts_run):
-    work, res = verdicts_run
+    work, upstream = verdicts_run
     made = json.loads((work / TARGET).read_text())["made_by"]
-    table = (res.stdout + res.stderr).split("Job stats:", 1)[1].split("total", 1)[0]
-    ran = {m.group(1) for m in re.finditer(r"^(\w+)\s+\d+\s*$", table, re.M)}
+    ran = set(upstream) - {"all"}
     assert set(made["code"]["rules"]) == ran - {"effective_config"}  # effective_config runs no project code
     assert made["code"]["roots"] == {"afhsm": "src/afhsm", "paper_check": "paper_check"}
     run = json.loads((work / "results/sim/triangle_sm.json").read_text())
@@ -75,7 +73,7 @@ def test_touch_after_a_code_edit_is_refused_and_the_gate_names_both_hashes(verdi
     assert res.returncode == 1
     assert "snakemake --touch refused" in res.stderr and "simulate" in res.stderr
     assert _mtimes(moved) == before  # nothing touched
-    assert "simulate" in dry_run_jobs(moved, TARGET, "--configfile", "tiny.yaml")
+    assert "simulate" in dry_run_jobs(moved, TARGET, "--configfile", RUN_CONFIG)
     res = _touch(moved, extra=("--no-hooks",))
     assert res.returncode == 1 and "--touch --no-hooks refused" in res.stderr
     assert _mtimes(moved) == before
@@ -103,8 +101,8 @@ def test_a_code_edit_of_the_check_itself_is_refused_until_it_is_rerun(verdicts_r
     assert _touch(moved).returncode == 1
     gate = _gate(moved)
     assert gate.returncode == 2 and "rule paper_check code hash" in gate.stderr, gate.stderr
-    assert set(dry_run_jobs(moved, TARGET, "--configfile", "tiny.yaml")) == {"paper_check"}
-    snakemake(moved, "--cores", "1", TARGET, "--configfile", "tiny.yaml")
+    assert set(dry_run_jobs(moved, TARGET, "--configfile", RUN_CONFIG)) == {"paper_check"}
+    snakemake(moved, "--cores", "1", TARGET, "--configfile", RUN_CONFIG)
     assert _gate(moved).returncode == 0
 
 
@@ -119,12 +117,12 @@ def test_touch_after_a_config_change_is_refused_naming_both_config_hashes(verdic
     assert res.returncode == 1
     assert f"config hash {made['config_hash']} recorded in results/config.yaml" in res.stderr
     assert _mtimes(moved) == before and (moved / "results/config.yaml").read_bytes() == config
-    jobs = dry_run_jobs(moved, TARGET, "--configfile", "tiny.yaml", "rate500.yaml")
+    jobs = dry_run_jobs(moved, TARGET, "--configfile", RUN_CONFIG, "rate500.yaml")
     assert {"effective_config", "simulate", "paper_check"} <= set(jobs)
     # the results are what they say: made with rate 1000, and the gate certifies only that
     assert "rate_hz: 1000" in config.decode() and _gate(moved).returncode == 0
     # results/config.yaml remade for 500 Hz while the runs are not: the touch and the gate refuse
-    snakemake(moved, "--cores", "1", "results/config.yaml", "--configfile", "tiny.yaml", "rate500.yaml")
+    snakemake(moved, "--cores", "1", "results/config.yaml", "--configfile", RUN_CONFIG, "rate500.yaml")
     res = _touch(moved, "rate500.yaml")
     assert res.returncode == 1 and f"made with config hash {made['config_hash']}" in res.stderr, res.stderr
     gate = _gate(moved)
@@ -137,8 +135,8 @@ def test_touch_after_an_edit_of_the_runs_config_file_is_refused_and_the_gate_nam
     work, _ = verdicts_run
     moved = moved_copy(work, tmp_path / "moved")
     made = json.loads((moved / TARGET).read_text())["made_by"]
-    assert made["config_sources"] == {"files": ["config/config.yaml", "tiny.yaml"], "overrides": {}}
-    tiny = moved / "tiny.yaml"
+    assert made["config_sources"] == {"files": ["config/config.yaml", RUN_CONFIG], "overrides": {}}
+    tiny = moved / RUN_CONFIG
     assert "draws_per_level: 4" in tiny.read_text()
     tiny.write_text(tiny.read_text().replace("draws_per_level: 4", "draws_per_level: 3"))
     res = _touch(moved)
@@ -146,5 +144,5 @@ def test_touch_after_an_edit_of_the_runs_config_file_is_refused_and_the_gate_nam
     gate = _gate(moved)
     assert gate.returncode == 2
     first = gate.stderr.splitlines()[0]
-    assert f"made with config hash {made['config_hash']}" in first and "config/config.yaml, tiny.yaml" in first
-    assert "snakemake --cores 2 --configfile tiny.yaml" in first
+    assert f"made with config hash {made['config_hash']}" in first and f"config/config.yaml, {RUN_CONFIG}" in first
+    assert f"snakemake --cores 2 --configfile {RUN_CONFIG}" in first

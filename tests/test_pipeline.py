@@ -123,11 +123,19 @@ if os.environ.get("AFHSM_IMPORT_LOG"):
 """
 
 
-@pytest.fixture(scope="module")
-def full_run(tmp_path_factory):
+#: the name of the .test configuration in the finished run's checkout (what its records name)
+RUN_CONFIG = "tiny_sweep.yaml"
+
+
+def finished_test_run(tmp_path_factory):
+    """The whole ``.test`` DAG run once in a checkout-like copy: (folder, Snakemake's result, seconds).
+
+    The session fixture ``full_run`` (tests/conftest.py) calls this once for this module and
+    tests/test_made_by.py, which attack copies of the same finished folder; on ``-n 2`` both
+    files' tests of it run in one process (the conftest's ``xdist_group``)."""
     base = tmp_path_factory.mktemp("pipeline")
     work = checkout_copy(base / "checkout")
-    cfg = work / "tiny_sweep.yaml"
+    cfg = work / RUN_CONFIG
     shutil.copyfile(TEST_CONFIG, cfg)
     (base / "site").mkdir()
     (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
@@ -325,12 +333,19 @@ def test_the_report_reads_declared_inputs_only(full_run, tmp_path):
     assert not (tmp_path / "missing.html").exists()
 
 
-def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
-    """``snakemake --report report.zip`` of the finished run: ({path: result record}, landing page HTML)."""
+@pytest.fixture(scope="module")
+def report_zip(full_run, tmp_path_factory) -> Path:
+    """``snakemake --report report.zip`` of the finished run, made once for the tests that read it."""
+    out = tmp_path_factory.mktemp("snakemake_report") / "report.zip"
+    snakemake(full_run[0], "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(out))
+    return out
+
+
+def _snakemake_report(report_zip: Path) -> tuple[dict, str]:
+    """Snakemake's report of the finished run: ({path: result record}, landing page HTML)."""
     import zipfile
 
-    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
-    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+    with zipfile.ZipFile(report_zip) as z:
         # the report's own page (the project report is attached under data/raw/)
         (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
         html = z.read(name).decode()
@@ -339,13 +354,13 @@ def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
     return results, desc
 
 
-def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
+def test_snakemake_report_every_figure_has_its_own_caption(full_run, report_zip):
     """Snakemake's report is read on its own: every figure in it has a non-empty caption of its own
     (Figs 3-22 with the paper's caption and the agreement sentence), the tables and the
     project report are in it, and the landing page states the verdicts."""
     work, res, _ = full_run
     assert res.returncode == 0
-    results, desc = _snakemake_report(work, tmp_path)
+    results, desc = _snakemake_report(report_zip)
     figures = {p: r for p, r in results.items() if p.endswith(".png")}
     expected = {f"figures/fig{k:02d}.png" for k in range(1, 23)} | {
         f"results/robustness/{n}.png"
@@ -844,7 +859,7 @@ def _visible(box, height) -> bool:
     return box is not None and 0 <= box[0] < height and box[1] > 0
 
 
-def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, tmp_path):
+def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, report_zip, tmp_path):
     """At scroll position 0 the project report shows, at 800, 1000 and 1400 px, the title, the
     finding sentence (the run's, afhsm.render.finding: README's too), the verdicts by finding and
     the fronts thumbnail whole; Snakemake's shows its title and verdict summary (1000 and 1400 px);
@@ -866,8 +881,7 @@ def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_sa
     work, _, _ = full_run
     project = work / "results" / "report.html"
     assert project.stat().st_size < PROJECT_REPORT_MAX_BYTES, project.stat().st_size
-    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
-    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+    with zipfile.ZipFile(report_zip) as z:
         (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
         z.extractall(tmp_path / "unzipped")
     landing = tmp_path / "unzipped" / name
