@@ -220,7 +220,13 @@ def test_verdicts_are_as_recorded(full_run):
 def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full_run, tmp_path):
     """End to end, a claim recorded wrongly is a failed run, not a quiet one: a claims file
     that marks a reproduced claim as a known deviation makes the run exit non-zero; the
-    report, which shows why, is still written, and no paper_check.passed is left."""
+    report, which shows why, is still written, and no paper_check.passed is left.
+
+    The run reruns the check, the report and the gate only (``--allowed-rules``): the other 15
+    jobs that read the claims file (robustness aggregate and gain map, fronts, multiverse flips
+    and analysis, their figures, the reference check) keep their outputs; with them the test
+    took 302 s on a loaded machine, without them 45 s.  Which jobs a claims edit reruns is
+    ``test_change_in_a_moved_copy_reruns_exactly_its_dependents[claims.yaml]``'s check."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
     claims = moved / "paper_check" / "claims.yaml"
@@ -233,7 +239,8 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     subprocess.run([sys.executable, "-m", "paper_check", *reason], cwd=moved, check=True, env=_env())
     report = moved / "results" / "report.html"
     before = report.stat().st_mtime_ns
-    res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", check=False)
+    judging = ("paper_check", "report", "paper_check_gate")
+    res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", "--allowed-rules", *judging, check=False)
     assert res.returncode != 0
     assert "energy [triangle]" in res.stdout + res.stderr
     assert report.stat().st_mtime_ns > before  # the report shows the verdicts
