@@ -420,6 +420,11 @@ def test_rerun_does_nothing(full_run):
 
 
 def test_second_clean_run_gives_a_byte_identical_summary(full_run, tmp_path):
+    """A second clean run of the paper's four runs, on the default configuration (no
+    --configfile), gives the .test run's summary byte for byte.  The one pipeline test on the
+    default configuration, and only its summary (four paper runs and the table, not the DAG):
+    .test leaves the paper's runs as they are, so the bytes must agree, and they are the runs
+    the paper's verdicts are judged on (a shortened run would not be)."""
     work, _, _ = full_run
     snakemake(tmp_path, "--cores", "2", "results/tables/summary.csv")
     assert (tmp_path / "results/tables/summary.csv").read_bytes() == (work / "results/tables/summary.csv").read_bytes()
