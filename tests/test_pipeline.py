@@ -123,11 +123,19 @@ if os.environ.get("AFHSM_IMPORT_LOG"):
 """
 
 
-@pytest.fixture(scope="module")
-def full_run(tmp_path_factory):
+#: the name of the .test configuration in the finished run's checkout (what its records name)
+RUN_CONFIG = "tiny_sweep.yaml"
+
+
+def finished_test_run(tmp_path_factory):
+    """The whole ``.test`` DAG run once in a checkout-like copy: (folder, Snakemake's result, seconds).
+
+    The session fixture ``full_run`` (tests/conftest.py) calls this once for this module and
+    tests/test_made_by.py, which attack copies of the same finished folder; on ``-n 2`` both
+    files' tests of it run in one process (the conftest's ``xdist_group``)."""
     base = tmp_path_factory.mktemp("pipeline")
     work = checkout_copy(base / "checkout")
-    cfg = work / "tiny_sweep.yaml"
+    cfg = work / RUN_CONFIG
     shutil.copyfile(TEST_CONFIG, cfg)
     (base / "site").mkdir()
     (base / "site" / "sitecustomize.py").write_text(IMPORT_LOGGER)
@@ -212,7 +220,13 @@ def test_verdicts_are_as_recorded(full_run):
 def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full_run, tmp_path):
     """End to end, a claim recorded wrongly is a failed run, not a quiet one: a claims file
     that marks a reproduced claim as a known deviation makes the run exit non-zero; the
-    report, which shows why, is still written, and no paper_check.passed is left."""
+    report, which shows why, is still written, and no paper_check.passed is left.
+
+    The run reruns the check, the report and the gate only (``--allowed-rules``): the other 15
+    jobs that read the claims file (robustness aggregate and gain map, fronts, multiverse flips
+    and analysis, their figures, the reference check) keep their outputs; with them the test
+    took 302 s on a loaded machine, without them 45 s.  Which jobs a claims edit reruns is
+    ``test_change_in_a_moved_copy_reruns_exactly_its_dependents[claims.yaml]``'s check."""
     work, _, _ = full_run
     moved = moved_copy(work, tmp_path / "moved")
     claims = moved / "paper_check" / "claims.yaml"
@@ -225,7 +239,8 @@ def test_a_wrongly_recorded_claim_fails_the_run_and_still_writes_the_report(full
     subprocess.run([sys.executable, "-m", "paper_check", *reason], cwd=moved, check=True, env=_env())
     report = moved / "results" / "report.html"
     before = report.stat().st_mtime_ns
-    res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", check=False)
+    judging = ("paper_check", "report", "paper_check_gate")
+    res = snakemake(moved, "--cores", "2", "--configfile", "tiny_sweep.yaml", "--allowed-rules", *judging, check=False)
     assert res.returncode != 0
     assert "energy [triangle]" in res.stdout + res.stderr
     assert report.stat().st_mtime_ns > before  # the report shows the verdicts
@@ -325,12 +340,19 @@ def test_the_report_reads_declared_inputs_only(full_run, tmp_path):
     assert not (tmp_path / "missing.html").exists()
 
 
-def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
-    """``snakemake --report report.zip`` of the finished run: ({path: result record}, landing page HTML)."""
+@pytest.fixture(scope="module")
+def report_zip(full_run, tmp_path_factory) -> Path:
+    """``snakemake --report report.zip`` of the finished run, made once for the tests that read it."""
+    out = tmp_path_factory.mktemp("snakemake_report") / "report.zip"
+    snakemake(full_run[0], "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(out))
+    return out
+
+
+def _snakemake_report(report_zip: Path) -> tuple[dict, str]:
+    """Snakemake's report of the finished run: ({path: result record}, landing page HTML)."""
     import zipfile
 
-    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
-    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+    with zipfile.ZipFile(report_zip) as z:
         # the report's own page (the project report is attached under data/raw/)
         (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
         html = z.read(name).decode()
@@ -339,13 +361,13 @@ def _snakemake_report(work: Path, tmp_path: Path) -> tuple[dict, str]:
     return results, desc
 
 
-def test_snakemake_report_every_figure_has_its_own_caption(full_run, tmp_path):
+def test_snakemake_report_every_figure_has_its_own_caption(full_run, report_zip):
     """Snakemake's report is read on its own: every figure in it has a non-empty caption of its own
     (Figs 3-22 with the paper's caption and the agreement sentence), the tables and the
     project report are in it, and the landing page states the verdicts."""
     work, res, _ = full_run
     assert res.returncode == 0
-    results, desc = _snakemake_report(work, tmp_path)
+    results, desc = _snakemake_report(report_zip)
     figures = {p: r for p, r in results.items() if p.endswith(".png")}
     expected = {f"figures/fig{k:02d}.png" for k in range(1, 23)} | {
         f"results/robustness/{n}.png"
@@ -398,6 +420,11 @@ def test_rerun_does_nothing(full_run):
 
 
 def test_second_clean_run_gives_a_byte_identical_summary(full_run, tmp_path):
+    """A second clean run of the paper's four runs, on the default configuration (no
+    --configfile), gives the .test run's summary byte for byte.  The one pipeline test on the
+    default configuration, and only its summary (four paper runs and the table, not the DAG):
+    .test leaves the paper's runs as they are, so the bytes must agree, and they are the runs
+    the paper's verdicts are judged on (a shortened run would not be)."""
     work, _, _ = full_run
     snakemake(tmp_path, "--cores", "2", "results/tables/summary.csv")
     assert (tmp_path / "results/tables/summary.csv").read_bytes() == (work / "results/tables/summary.csv").read_bytes()
@@ -844,7 +871,7 @@ def _visible(box, height) -> bool:
     return box is not None and 0 <= box[0] < height and box[1] > 0
 
 
-def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, tmp_path):
+def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, report_zip, tmp_path):
     """At scroll position 0 the project report shows, at 800, 1000 and 1400 px, the title, the
     finding sentence (the run's, afhsm.render.finding: README's too), the verdicts by finding and
     the fronts thumbnail whole; Snakemake's shows its title and verdict summary (1000 and 1400 px);
@@ -866,8 +893,7 @@ def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_sa
     work, _, _ = full_run
     project = work / "results" / "report.html"
     assert project.stat().st_size < PROJECT_REPORT_MAX_BYTES, project.stat().st_size
-    snakemake(work, "--cores", "1", "--configfile", "tiny_sweep.yaml", "--report", str(tmp_path / "report.zip"))
-    with zipfile.ZipFile(tmp_path / "report.zip") as z:
+    with zipfile.ZipFile(report_zip) as z:
         (name,) = [n for n in z.namelist() if n.endswith("report.html") and "/data/" not in n]
         z.extractall(tmp_path / "unzipped")
     landing = tmp_path / "unzipped" / name
