@@ -20,7 +20,7 @@ import pytest
 #: numbers of every _libm ufunc (detmath's array forms, loaded or compiled when the package imports)
 LIBM = (
     "import numpy as np\n"
-    "from afhsm import _libm\n"
+    "from afhsm.numerics import _libm\n"
     "x = np.linspace(-3.0, 3.0, 7)\n"
     "out = [f(np.abs(x) + 0.1) for f in (_libm.sin, _libm.cos, _libm.log10)]\n"
     "out += [_libm.arctan2(x, x[::-1]), _libm.hypot(x, x[::-1])]\n"
