@@ -5,7 +5,7 @@
 For each scenario, the inputs Setup.build hands to :func:`afhsm.engine.design.corner_bounds` at the default
 configuration, then, alternating old / new, best of ``--repeats``:
 
-* the compiled pass over the whole run: today's :func:`afhsm.engine._design._bounds_along_scalar` against
+* the compiled pass over the whole run: today's :func:`afhsm.engine._design.bounds_along_scalar` against
   the lane pass :func:`afhsm.engine._design._bounds_along`, in ns per corner-sample (pass time / (samples x
   8 corners)), one chunk;
 * ``corner_bounds`` itself: today's (:func:`afhsm.engine.design._corner_bounds_scalar`: the pass on the whole
@@ -113,7 +113,7 @@ def _scenario(scenario, cfg, repeats, m):
 
     o_old, o_new = outs(), outs()
     (w_o, c_o), (w_n, c_n) = _pair(
-        lambda: _design._bounds_along_scalar(*pargs, *o_old),
+        lambda: _design.bounds_along_scalar(*pargs, *o_old),
         lambda: _design._bounds_along(*pargs, *o_new),
         repeats,
     )

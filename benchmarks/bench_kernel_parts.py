@@ -2,14 +2,14 @@
 
     python benchmarks/bench_kernel_parts.py [--repeats 7] [--json PATH]
 
-One control step of :func:`afhsm.engine._kernel._run_one` (substeps = 1, metrics only) is
+One control step of :func:`afhsm.engine._kernel.run_one` (substeps = 1, metrics only) is
 
-* the control law :func:`afhsm.physics.controllers._control` once (for AFHSM with the fuzzy basis
-  :func:`afhsm.physics.fuzzy._basis`, Eq 67: 7 exp);
-* the plant acceleration :func:`afhsm.physics.model._accel` (Eq 1) four times, one per RK4 stage
+* the control law :func:`afhsm.physics.controllers.control_law` once (for AFHSM with the fuzzy basis
+  :func:`afhsm.physics.fuzzy.basis_values`, Eq 67: 7 exp);
+* the plant acceleration :func:`afhsm.physics.model.plant_accel` (Eq 1) four times, one per RK4 stage
   (each: sin and cos of the heading, the wheel map T(w), friction with 4 square roots and
   4 divisions, the closed-form inertia solve);
-* the metric accumulator :func:`afhsm.physics.metrics._accumulate` once;
+* the metric accumulator :func:`afhsm.physics.metrics.accumulate_step` once;
 * the rest: the RK4 combinations, the disturbance's phase rotation, the finiteness and error
   bound checks, the adaptive update (AFHSM, 21 products), the loop.
 
@@ -44,17 +44,17 @@ from numba import njit  # noqa: E402
 import afhsm.numerics._numba_cache  # noqa: E402,F401  (fixes the target before anything compiles)
 from afhsm.config import default_config  # noqa: E402
 from afhsm.engine import _kernel as K  # noqa: E402
-from afhsm.numerics._borrow import _borrow  # noqa: E402
-from afhsm.physics.controllers import CO_SIZE, CO_TAU_W, _control  # noqa: E402
-from afhsm.physics.fuzzy import _basis  # noqa: E402
-from afhsm.physics.metrics import NACC, _accumulate  # noqa: E402
+from afhsm.numerics.borrow import borrow  # noqa: E402
+from afhsm.physics.controllers import CO_SIZE, CO_TAU_W, control_law  # noqa: E402
+from afhsm.physics.fuzzy import basis_values  # noqa: E402
+from afhsm.physics.metrics import NACC, accumulate_step  # noqa: E402
 
 try:  # the block counter of the accumulator; a revision before it (bench_all.py --vs) finds the block itself
-    from afhsm.physics.metrics import _next_block
+    from afhsm.physics.metrics import next_block
 except ImportError:  # pragma: no cover - older revisions only
-    _next_block = None
+    next_block = None
 from afhsm.engine.simulate import Setup  # noqa: E402
-from afhsm.physics.model import _accel, _derived  # noqa: E402
+from afhsm.physics.model import derived_constants, plant_accel  # noqa: E402
 
 SCENARIO = "convex"
 
@@ -64,57 +64,57 @@ SCENARIO = "convex"
 def _loop_control(cp, qn, f, eps, X, WD, Lam, T, co):
     # borrowed views as in the kernel: no reference counting of the per-call views
     cp, qn, f, X, WD, Lam, T, co = (
-        _borrow(cp),
-        _borrow(qn),
-        _borrow(f),
-        _borrow(X),
-        _borrow(WD),
-        _borrow(Lam),
-        _borrow(T),
-        _borrow(co),
+        borrow(cp),
+        borrow(qn),
+        borrow(f),
+        borrow(X),
+        borrow(WD),
+        borrow(Lam),
+        borrow(T),
+        borrow(co),
     )
     s = 0.0
     for i in range(X.shape[0]):
-        _control(cp, qn, f, eps, X[i], WD[i], Lam, T, co)
+        control_law(cp, qn, f, eps, X[i], WD[i], Lam, T, co)
         s += co[CO_TAU_W]
     return s
 
 
 @njit
 def _loop_basis(V, c, w, out):
-    V, c, w, out = _borrow(V), _borrow(c), _borrow(w), _borrow(out)
+    V, c, w, out = borrow(V), borrow(c), borrow(w), borrow(out)
     s = 0.0
     for i in range(V.shape[0]):
-        _basis(V[i], 0, 3, c, 0, w, 0, out, 0)
+        basis_values(V[i], 0, 3, c, 0, w, 0, out, 0)
         s += out[3]
     return s
 
 
 @njit
 def _loop_accel(qt, X, TW, D, f, eps, ws_mode, T, out):
-    qt, X, TW, D, f, T, out = _borrow(qt), _borrow(X), _borrow(TW), _borrow(D), _borrow(f), _borrow(T), _borrow(out)
+    qt, X, TW, D, f, T, out = borrow(qt), borrow(X), borrow(TW), borrow(D), borrow(f), borrow(T), borrow(out)
     s = 0.0
     for i in range(X.shape[0]):
-        _accel(qt, X[i], TW[i], D[i], f, eps, ws_mode, T, out)
+        plant_accel(qt, X[i], TW[i], D[i], f, eps, ws_mode, T, out)
         s += out[0]
     return s
 
 
 @njit
 def _loop_accumulate(acc, E, TAU, TW, Z, SAT):
-    acc, E, TAU, TW, Z, SAT = _borrow(acc), _borrow(E), _borrow(TAU), _borrow(TW), _borrow(Z), _borrow(SAT)
+    acc, E, TAU, TW, Z, SAT = borrow(acc), borrow(E), borrow(TAU), borrow(TW), borrow(Z), borrow(SAT)
     blk, in_block = NACC, 0
     for i in range(E.shape[0]):
-        _accumulate(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i, blk)
-        blk, in_block = _next_block(acc, blk, in_block)
+        accumulate_step(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i, blk)
+        blk, in_block = next_block(acc, blk, in_block)
     return acc[0]
 
 
 @njit
-def _loop_accumulate_divided(acc, E, TAU, TW, Z, SAT):  # _accumulate(..., n) of older revisions
-    acc, E, TAU, TW, Z, SAT = _borrow(acc), _borrow(E), _borrow(TAU), _borrow(TW), _borrow(Z), _borrow(SAT)
+def _loop_accumulate_divided(acc, E, TAU, TW, Z, SAT):  # accumulate_step(..., n) of older revisions
+    acc, E, TAU, TW, Z, SAT = borrow(acc), borrow(E), borrow(TAU), borrow(TW), borrow(Z), borrow(SAT)
     for i in range(E.shape[0]):
-        _accumulate(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i)
+        accumulate_step(acc, E[i], TAU[i], TW[i], Z[i], SAT[i], i)
     return acc[0]
 
 
@@ -179,7 +179,7 @@ def measure(repeats: int) -> dict:
     t = np.arange(N) * su.dt
     D = np.ascontiguousarray(su.dist[0] + su.dist[1] * np.sin(su.dist[2] * t[:, None] + su.dist[3]))  # Eq (10)
     k = su.inputs()
-    qn, qt = _derived(k.p_nom), _derived(su.plant.as_array())
+    qn, qt = derived_constants(k.p_nom), derived_constants(su.plant.as_array())
     T, co, Lam = np.empty((4, 3)), np.zeros(CO_SIZE), np.zeros((3, 7))
     # whole steps: the kernel itself, metrics only
     for ctl in ("afhsm", "sm"):
@@ -198,7 +198,7 @@ def measure(repeats: int) -> dict:
     out["parts_ns"]["accel"] = (
         1e9 * _best(_loop_accel, qt, X, TW, D, k.f, k.eps, k.ws_mode, T, np.empty(3), repeats=repeats) / N
     )
-    loop_acc = _loop_accumulate if _next_block is not None else _loop_accumulate_divided
+    loop_acc = _loop_accumulate if next_block is not None else _loop_accumulate_divided
     out["parts_ns"]["accumulate"] = 1e9 * _best(lambda: loop_acc(su.new_acc(), E, TAU, TW, Z, SAT), repeats=repeats) / N
     # primitives, independent calls (throughput) on the run's own magnitudes
     th = np.ascontiguousarray(X[:, 2])
@@ -240,10 +240,10 @@ def table(r: dict) -> str:
     p, f = r["parts_ns"], r["floor_ns"]
     rows = [
         ("one control step (the kernel, metrics only)", p["step_afhsm"], p["step_sm"]),
-        ("control law `_control` (AFHSM: with the fuzzy basis)", p["control_afhsm"], p["control_sm"]),
-        ("… of which the fuzzy basis `_basis` (7 exp)", p["basis"], 0.0),
-        ("plant acceleration `_accel` × 4 RK4 stages", 4 * p["accel"], 4 * p["accel"]),
-        ("metric accumulator `_accumulate`", p["accumulate"], p["accumulate"]),
+        ("control law `control_law` (AFHSM: with the fuzzy basis)", p["control_afhsm"], p["control_sm"]),
+        ("… of which the fuzzy basis `basis_values` (7 exp)", p["basis"], 0.0),
+        ("plant acceleration `plant_accel` × 4 RK4 stages", 4 * p["accel"], 4 * p["accel"]),
+        ("metric accumulator `accumulate_step`", p["accumulate"], p["accumulate"]),
         ("sum of the three parts, each timed alone", p["sum_afhsm"], p["sum_sm"]),
         ("floor: sin/cos, exp, sqrt and division calls at their throughput", f["total_afhsm"], f["total_sm"]),
     ]

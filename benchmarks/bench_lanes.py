@@ -131,7 +131,7 @@ def main(argv=None) -> None:
             f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
         )
     if opts.asm:
-        for name, fn in (("lane kernel", _lanes._run_lanes), ("scalar kernel", K._run_one)):
+        for name, fn in (("lane kernel", _lanes._run_lanes), ("scalar kernel", K.run_one)):
             counts = packed_counts(fn)
             note = " (loaded from the cache: set a fresh NUMBA_CACHE_DIR)" if not any(counts.values()) else ""
             print(f"{name} machine code: {counts}{note}")

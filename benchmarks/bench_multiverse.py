@@ -4,7 +4,7 @@
 
 Measured side by side in one run, after warm-up (compiled kernels loaded):
 
-1. ``kernel``: the compiled closed loop alone (``_kernel._run_one``), convex
+1. ``kernel``: the compiled closed loop alone (``_kernel.run_one``), convex
    scenario with the default configuration (100 s path + hold, 1 kHz);
 2. ``setup``: ``Setup.build`` (trajectory sampling + a priori gains over the 8 corners);
 3. ``public``: one ``afhsm.simulate("convex", "afhsm", record=None)``; the target is

@@ -33,8 +33,8 @@ import numpy as np
 import afhsm
 from afhsm.engine import _kernel as K
 from afhsm.engine.simulate import Setup
-from afhsm.physics.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, _control
-from afhsm.physics.model import _accel, _derived
+from afhsm.physics.controllers import CO_PSI, CO_S2, CO_SIZE, CO_TAU_WHEEL, control_law
+from afhsm.physics.model import derived_constants, plant_accel
 
 SCENARIO = "convex"
 PHI = 0.01  # boundary layer (m/s) for the variable-step baselines
@@ -114,7 +114,7 @@ def batch_peak_memory(n_robots: int) -> dict:
 def _ode_rhs(setup: Setup):
     """Continuous closed loop (no ZOH): state [w, w_dot, Lambda (21)], tanh boundary layer."""
     cp = setup.spec.as_array()
-    qn, qt = _derived(setup.nominal.as_array()), _derived(setup.plant.as_array())
+    qn, qt = derived_constants(setup.nominal.as_array()), derived_constants(setup.plant.as_array())
     f, eps = setup.friction, float(setup.config["friction"]["smoothing_speed"])
     traj, dist, eta = setup.trajectory, setup.dist, setup.spec.eta
     T, co, acc = np.empty((4, 3)), np.empty(CO_SIZE), np.empty(3)
@@ -122,9 +122,9 @@ def _ode_rhs(setup: Setup):
     def rhs(t, z):
         wd = traj.sample([t])[0]
         lam = z[6:].reshape(3, 7)
-        _control(cp, qn, f, eps, z[:6], wd, lam, T, co)
+        control_law(cp, qn, f, eps, z[:6], wd, lam, T, co)
         delta = dist[0] + dist[1] * np.sin(dist[2] * t + dist[3])
-        _accel(qt, z[:6], co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, 0, T, acc)
+        plant_accel(qt, z[:6], co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, 0, T, acc)
         dlam = (
             eta * np.outer(co[CO_S2 : CO_S2 + 3], co[CO_PSI : CO_PSI + 7])
             if setup.controller == "afhsm"

@@ -547,7 +547,7 @@ def _metric_evidence(
             "op": rel["op"],
             "rhs": rhs_name,
             "rhs_value": rhs_value,
-            "ratio": _ratio(vals[c], rhs_value),
+            "ratio": ratio_or_none(vals[c], rhs_value),
             "holds": bool(_OPS[rel["op"]](vals[c], rhs_value)),
         }
         for c in rel["lhs"]
@@ -555,7 +555,7 @@ def _metric_evidence(
     out = {
         "metric": metric,
         "values": vals,
-        "ratio": _ratio(vals[doc["proposed"]], vals[doc["baseline"]]),
+        "ratio": ratio_or_none(vals[doc["proposed"]], vals[doc["baseline"]]),
         "ratio_of": f"{doc['proposed']}/{doc['baseline']}",
         "checks": checks,
         "holds": all(ch["holds"] for ch in checks),
@@ -635,7 +635,7 @@ def attribute(
     return out, cause
 
 
-def _ratio(num: float, den: float) -> float | None:
+def ratio_or_none(num: float, den: float) -> float | None:
     """num / den, or None when undefined (den == 0)."""
     if den == 0.0:
         return None

@@ -1,7 +1,7 @@
-"""The setup pass's plant dynamics (afhsm.engine._design._corners_accel) are the model's (afhsm.physics.model._accel).
+"""The setup pass's plant dynamics (afhsm.engine._design._corners_accel) are the model's (afhsm.physics.model.plant_accel).
 
 The a priori gain bounds evaluate Eq (1) for every corner of the uncertainty box with
-its own copy of the arithmetic of ``_accel`` (it shares T(w) and the friction between
+its own copy of the arithmetic of ``plant_accel`` (it shares T(w) and the friction between
 corners of equal h and r).  Here both are evaluated at random states, torques,
 disturbances, friction settings and parameter sets (the box corners of random nominal
 robots and of Table 2, and plants that differ in r too), and must agree to 1e-12
@@ -51,7 +51,7 @@ def _plant_sets(rng):
         mixed = corners[:3] + [other_r] + [_random_robot(rng) for _ in range(2)] + corners[3:5]
         sets.append(mixed)
         sets.append([mixed[i] for i in rng.permutation(len(mixed))])
-    return [np.stack([M._derived(p.as_array()) for p in plants]) for plants in sets]
+    return [np.stack([M.derived_constants(p.as_array()) for p in plants]) for plants in sets]
 
 
 def _cases(seed=20261219):
@@ -67,7 +67,7 @@ def _cases(seed=20261219):
 
 
 def _worst_mismatch(corners_accel) -> float:
-    """Largest |corners_accel - _accel| / |_accel| over all cases (per plant, max-norm)."""
+    """Largest |corners_accel - plant_accel| / |plant_accel| over all cases (per plant, max-norm)."""
     worst = 0.0
     T = np.empty((4, 3))
     out = np.empty(3)
@@ -75,7 +75,7 @@ def _worst_mismatch(corners_accel) -> float:
         acc = np.empty((qts.shape[0], 3))
         corners_accel(qts, math.sin(x[2]), math.cos(x[2]), x, tau, delta, f, eps, ws, np.empty((4, 3)), acc)
         for k in range(qts.shape[0]):
-            M._accel(qts[k], x, tau, delta, f, eps, ws, T, out)
+            M.plant_accel(qts[k], x, tau, delta, f, eps, ws, T, out)
             scale = max(np.abs(out).max(), 1e-300)
             worst = max(worst, float(np.abs(acc[k] - out).max() / scale))
     return worst
@@ -91,25 +91,25 @@ def test_setup_dynamics_equal_the_model_uncompiled():
 
 
 def _coriolis_sign_flipped(q, s, c, thdot):
-    a, b = M._coriolis_times_wdot(q, s, c, thdot)
+    a, b = M.coriolis_times_wdot(q, s, c, thdot)
     return -a, -b
 
 
 def _friction_off_by_1e9(q, T, v0, v1, v2, f, eps):
-    return tuple(v * (1.0 + 1e-9) for v in M._friction_generalised(q, T, v0, v1, v2, f, eps))
+    return tuple(v * (1.0 + 1e-9) for v in M.friction_generalised(q, T, v0, v1, v2, f, eps))
 
 
 def _offdiag_swapped(q, s, c):
-    a, b = M._inertia_offdiag(q, s, c)
+    a, b = M.inertia_offdiag(q, s, c)
     return b, a
 
 
 @pytest.mark.parametrize(
     "name, wrong",
     [
-        ("_coriolis_times_wdot", _coriolis_sign_flipped),
-        ("_friction_generalised", _friction_off_by_1e9),
-        ("_inertia_offdiag", _offdiag_swapped),
+        ("coriolis_times_wdot", _coriolis_sign_flipped),
+        ("friction_generalised", _friction_off_by_1e9),
+        ("inertia_offdiag", _offdiag_swapped),
     ],
 )
 def test_a_perturbed_term_fails_the_comparison(monkeypatch, name, wrong):

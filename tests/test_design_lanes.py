@@ -1,7 +1,7 @@
 """The a priori pass on sample lanes (afhsm.engine._design._bounds_lanes) gives today's bits.
 
 The reference is today's pass, kept: :func:`afhsm.engine.design._corner_bounds_scalar`, which runs the
-scalar kernel (:func:`afhsm.engine._design._bounds_along_scalar`, unchanged) on the whole run and again
+scalar kernel (:func:`afhsm.engine._design.bounds_along_scalar`, unchanged) on the whole run and again
 on each smooth piece.  Every field of :func:`afhsm.engine.design.corner_bounds` and of the design a
 Setup carries must be equal to it bit for bit (``tobytes``: -0.0 differs from 0.0, a NaN from a
 number), on the paper's scenarios at the default configuration and at other settings of what the

@@ -248,11 +248,11 @@ def test_fuzzy_basis_compiled_equals_plain_python(py_detmath, monkeypatch):
     w = rng.uniform(0.5, 2.0, size=6)
     got = np.empty((n, 7))
     for i in range(n):
-        fuzzy._basis(v[i], 0, 3, c, 0, w, 0, got[i], 0)
+        fuzzy.basis_values(v[i], 0, 3, c, 0, w, 0, got[i], 0)
     monkeypatch.setattr(fuzzy, "detmath", py_detmath)  # py_func reads the module global: all Python
     want = np.empty((n, 7))
     for i in range(n):
-        fuzzy._basis.py_func(v[i], 0, 3, c, 0, w, 0, want[i], 0)
+        fuzzy.basis_values.py_func(v[i], 0, 3, c, 0, w, 0, want[i], 0)
     assert np.array_equal(got, want)
 
 
@@ -261,9 +261,9 @@ def test_model_constants_compiled_equal_plain_python(py_detmath, monkeypatch):
     from afhsm.physics import model
 
     p = model.RobotParams.from_config(default_config()["robot"]).as_array()
-    got = model._derived(p)
+    got = model.derived_constants(p)
     monkeypatch.setattr(model, "detmath", py_detmath)
-    assert np.array_equal(got, model._derived.py_func(p))
+    assert np.array_equal(got, model.derived_constants.py_func(p))
 
 
 def test_csqrt_is_the_principal_root():

@@ -145,7 +145,7 @@ def test_the_command_refuses_a_bad_config_variable(value, tmp_path):
 
 
 def test_the_command_refuses_numba_without_its_compiler(tmp_path):
-    """NUMBA_DISABLE_JIT=1 ended in NotImplementedError (<intrinsic _borrow>); refused by name instead."""
+    """NUMBA_DISABLE_JIT=1 ended in NotImplementedError (<intrinsic borrow>); refused by name instead."""
     for args in (
         ["--help"],
         ["run", "--scenario", "triangle", "--controller", "sm", "--out-json", str(tmp_path / "m.json")],

@@ -171,7 +171,7 @@ def test_membership_scaling_option_reaches_the_spec(short_config):
 
 def test_input_scaling_makes_the_rules_discriminate_in_the_kernel(short_config):
     """With the paper's memberships the activations barely move; scaled they do, and the kernel's
-    psi is the scaled basis of its own S1, S2 (fails if the option is not wired into _control)."""
+    psi is the scaled basis of its own S1, S2 (fails if the option is not wired into control_law)."""
     on = make_config(short_config, **{"control.membership_scaling": "error_scale"})
     spread = {}
     for name, cfg in (("none", short_config), ("error_scale", on)):

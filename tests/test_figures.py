@@ -18,7 +18,7 @@ N = 300  # samples (3 s at 10 ms)
 DT = 0.01
 
 
-def _series(controller: str, scenario: str = "triangle", err_scale: float = 1e-3) -> dict:
+def axis_series(controller: str, scenario: str = "triangle", err_scale: float = 1e-3) -> dict:
     """Analytic arc trajectory, a decaying heading transient, chattering torques."""
     t = np.arange(N) * DT
     s = 2.0 * t
@@ -71,15 +71,15 @@ def _write(path: Path, series: dict) -> Path:
 
 def _on_path():
     """Three points of the synthetic desired path (waypoints the XY figure will mark)."""
-    return _series("sm")["w_d"][[0, N // 2, N - 1], :2]
+    return axis_series("sm")["w_d"][[0, N // 2, N - 1], :2]
 
 
 @pytest.fixture(scope="module")
 def npz(tmp_path_factory):
     d = tmp_path_factory.mktemp("npz")
     return {
-        "sm": _write(d / "triangle_sm.npz", _series("sm", err_scale=2e-4)),
-        "afhsm": _write(d / "triangle_afhsm.npz", _series("afhsm", err_scale=3e-2)),
+        "sm": _write(d / "triangle_sm.npz", axis_series("sm", err_scale=2e-4)),
+        "afhsm": _write(d / "triangle_afhsm.npz", axis_series("afhsm", err_scale=3e-2)),
     }
 
 
@@ -147,13 +147,13 @@ def test_output_is_byte_identical(npz, first_run, tmp_path):
 
 def test_waypoints_of_another_config_are_not_marked(npz):
     series = F.load_series(npz["sm"], "sm", "triangle")
-    np.testing.assert_array_equal(F._waypoints_on_path(_on_path(), series, "triangle"), _on_path())
+    np.testing.assert_array_equal(F.waypoints_on_path(_on_path(), series, "triangle"), _on_path())
     with pytest.warns(UserWarning, match="off the recorded desired path"):
-        assert F._waypoints_on_path(np.array([[0.0, 0.0], [100.0, 0.0]]), series, "triangle") is None
+        assert F.waypoints_on_path(np.array([[0.0, 0.0], [100.0, 0.0]]), series, "triangle") is None
 
 
 def test_missing_key_raises_and_writes_nothing(npz, tmp_path):
-    series = _series("afhsm")
+    series = axis_series("afhsm")
     del series["tau"]
     bad = _write(tmp_path / "triangle_afhsm.npz", series)
     out = tmp_path / "out"
@@ -167,7 +167,7 @@ def test_missing_file_and_bad_inputs(npz, tmp_path):
     missing = tmp_path / "nope.npz"
     with pytest.raises(ValueError, match="nope.npz"):
         F.make_scenario_figures("triangle", {"sm": npz["sm"], "afhsm": missing}, tmp_path / "o")
-    bad_shape = _series("sm")
+    bad_shape = axis_series("sm")
     bad_shape["w"] = bad_shape["w"][:, :2]
     p = _write(tmp_path / "shape.npz", bad_shape)
     with pytest.raises(ValueError, match=r"'w'.*shape"):
@@ -212,7 +212,7 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(F, "render_figure", cheap)
     d = tmp_path / "in"
     d.mkdir()
-    files = {c: _write(d / f"zigzag_{c}.npz", _series(c, scenario="zigzag")) for c in ("sm", "afhsm")}
+    files = {c: _write(d / f"zigzag_{c}.npz", axis_series(c, scenario="zigzag")) for c in ("sm", "afhsm")}
     out = tmp_path / "out"
     # a user scenario without a figure number: descriptive names
     rc = F.main(
@@ -268,10 +268,10 @@ def test_cli(npz, tmp_path, capsys, monkeypatch):
 
 
 def test_helpers():
-    assert F._error_unit(0.035, False) == ("mm", 1e3)
-    assert F._error_unit(2e-5, False)[0] == "µm"
-    assert F._error_unit(45.0, True) == ("deg", 1.0)
-    assert F._error_unit(0.02, True) == ("deg", 1.0)  # heading always in deg: Figs 9 and 19 in one unit
+    assert F.error_unit(0.035, False) == ("mm", 1e3)
+    assert F.error_unit(2e-5, False)[0] == "µm"
+    assert F.error_unit(45.0, True) == ("deg", 1.0)
+    assert F.error_unit(0.02, True) == ("deg", 1.0)  # heading always in deg: Figs 9 and 19 in one unit
     y = np.array([1.0, -1.0] * 50)
     np.testing.assert_allclose(F.moving_mean(y, 11)[5:-5], (-y / 11)[5:-5])
     assert F.moving_mean(np.ones(7), 5).tolist() == [1.0] * 7
@@ -293,7 +293,7 @@ def test_torque_figure_draws_the_full_rate_mean_not_the_decimated_one():
     tau_full = np.column_stack([y, y, y])
     data = {}
     for c in ("sm", "afhsm"):
-        s = _series(c)
+        s = axis_series(c)
         s["t"] = t_full[::every]
         s["tau"] = tau_full[::every]  # the decimated samples: constant +1
         s.update(full_rate_stats(t_full, tau_full, np.zeros((n_full, 4)), every))
@@ -315,7 +315,7 @@ def test_torque_figure_draws_the_full_rate_mean_not_the_decimated_one():
 
 
 def test_torque_figure_without_full_rate_keys_names_the_key(npz, tmp_path):
-    s = _series("sm")
+    s = axis_series("sm")
     del s["tau_mean"]
     bad = _write(tmp_path / "triangle_sm.npz", s)
     with pytest.raises(ValueError, match=r"'tau_mean'.*afhsm run"):
@@ -441,7 +441,7 @@ def _write_tmp(c, _cache=_WRITTEN):
 
     if c not in _cache:
         d = Path(tempfile.mkdtemp())
-        _cache[c] = _write(d / f"triangle_{c}.npz", _series(c, err_scale=2e-4 if c == "sm" else 3e-2))
+        _cache[c] = _write(d / f"triangle_{c}.npz", axis_series(c, err_scale=2e-4 if c == "sm" else 3e-2))
     return _cache[c]
 
 
@@ -452,7 +452,7 @@ def test_error_scale_shows_both_controllers():
     assert ax.get_yscale() == "symlog"
     # the linear part of the symlog axis is at or below SM's (the smaller) RMS error
     lt = ax.yaxis.get_transform().linthresh
-    sm_rms_mm = 1e3 * np.sqrt(np.mean(F._error(data["sm"], "x")[data["sm"]["t"] >= 0.5] ** 2))
+    sm_rms_mm = 1e3 * np.sqrt(np.mean(F.axis_error(data["sm"], "x")[data["sm"]["t"] >= 0.5] ** 2))
     assert lt <= sm_rms_mm
 
 
@@ -475,7 +475,7 @@ def test_eq55_fail_intervals_and_shading():
 
     with style_context():
         fig = Figure(figsize=F.FIGSIZE_ERROR)
-        F._draw_error(fig, spec, data, F._style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
+        F._draw_error(fig, spec, data, F.style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
     spans = [p for ax in fig.axes[:2] for p in ax.patches if p.get_facecolor()[:3] == pytest.approx((0.55,) * 3)]
     assert len(spans) == 4
     # render_figure computes them from the NPZ (lambda_o, lambda_hat, meta gamma)
@@ -523,7 +523,7 @@ def test_pose_zoom_is_a_side_panel_and_the_main_panel_fits_the_data():
     t = np.linspace(0, 10, 2001)
     data = {}
     for c, e in (("sm", 1e-4), ("afhsm", 3e-3)):
-        s = _series(c)
+        s = axis_series(c)
         s["t"] = t
         wd = np.column_stack([np.sin(3 * t) * 5, t, t])  # oscillates over the whole height
         s["w_d"] = wd

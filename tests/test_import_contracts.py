@@ -154,11 +154,11 @@ def test_the_compiled_loop_has_one_entry_point():
         p.relative_to(ROOT).as_posix()
         for d in ("src", "benchmarks", "tests", "paper_check", "notebooks")
         for p in (ROOT / d).rglob("*.py")
-        if "_run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_import_contracts.py")
+        if "run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_import_contracts.py")
     ]
     assert callers == ["src/afhsm/engine/simulate.py"], callers
     text = (ROOT / "src" / "afhsm" / "engine/simulate.py").read_text()
-    assert text.count("K._run_one(") == 1
+    assert text.count("K.run_one(") == 1
 
 
 # --- the contracts on made-up package trees ------------------------------------------------

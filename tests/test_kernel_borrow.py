@@ -1,6 +1,6 @@
 """The kernel's borrowed (reference-count-free) array views change no number.
 
-``_kernel._borrow`` gives a view of an array without its memory-info pointer, so
+``_kernel.borrow`` gives a view of an array without its memory-info pointer, so
 that numba's atomic reference counting of the arrays the inlined helpers re-bind
 every step becomes a null test.  A view must write to its owner's memory, and the
 default runs must still reproduce the committed reference results.
@@ -17,19 +17,19 @@ import pytest
 from numba import njit
 
 import afhsm
-from afhsm.numerics._borrow import _alive, _borrow
+from afhsm.numerics.borrow import borrow, keep_alive
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @njit
 def _write_through_view(owner, value):
-    view = _borrow(owner)
+    view = borrow(owner)
     for i in range(view.shape[0]):
         view[i] = value + i
-    row = _borrow(owner.reshape((2, 2)))[1]  # a slice of a borrowed view borrows too
+    row = borrow(owner.reshape((2, 2)))[1]  # a slice of a borrowed view borrows too
     row[0] = -1.0
-    _alive(owner)
+    keep_alive(owner)
     return view.shape[0]
 
 
@@ -44,7 +44,7 @@ def test_borrow_rejects_what_is_not_an_array():
 
     @njit
     def bad(x):
-        return _borrow(x)
+        return borrow(x)
 
     with pytest.raises(TypingError):
         bad(1.0)

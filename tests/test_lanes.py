@@ -1,7 +1,7 @@
 """The lane kernel (afhsm.engine._lanes) gives every run the single-run kernel's bits.
 
 Reference: ``_kernel._run_batch``, which runs each robot of a batch through the single-run kernel
-(``_run_one``) on its own.  Both get the same inputs (per run a plant, disturbance phases, realism
+(``run_one``) on its own.  Both get the same inputs (per run a plant, disturbance phases, realism
 options and a fresh noise generator of its seed) and every output is compared bit for bit: status,
 stop step, the record (every column), the metric accumulator and the adaptive parameters Lambda.
 """

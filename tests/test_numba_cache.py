@@ -78,7 +78,7 @@ def test_a_cache_dir_that_cannot_be_written_means_no_cache(tmp_path):
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "a-file" / "cache")  # below a file: cannot be created, even by root
     code = (
         "import afhsm; from afhsm.numerics import _numba_cache as c; from afhsm.physics import model;"
-        "print(c.CACHE, c.CACHE_DIR, type(model._derived._cache).__name__)"
+        "print(c.CACHE, c.CACHE_DIR, type(model.derived_constants._cache).__name__)"
     )
     assert _py(code, env) == ["False", "None", "NullCache"]
 

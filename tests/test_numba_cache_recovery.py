@@ -89,7 +89,7 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         (_garble_code, "detmath.vlog10-*.nbc", LIBM, clean_libm),
         (_garble, "detmath.vhypot-*.nbi", LIBM, clean_libm),
         (_garble, "detmath.vatan2-*.nbc", LIBM, clean_libm),
-        (_truncate, "_kernel._run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
+        (_truncate, "_kernel.run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
     ]
     for corrupt, pattern, code, clean in cases:
         restore()

@@ -20,7 +20,7 @@ from matplotlib.colors import to_hex
 from afhsm.render import figures as F
 from afhsm.render import style as S
 
-from .test_figures import _series
+from .test_figures import axis_series
 
 SM, AF = S.CONTROLLER_STYLE["sm"]["color"].lower(), S.CONTROLLER_STYLE["afhsm"]["color"].lower()
 #: colour-blind-safe maps (no red-green)
@@ -212,7 +212,7 @@ def scenario_data():
 
     out = {}
     for c, e in (("sm", 2e-4), ("afhsm", 3e-2)):
-        s = _series(c, err_scale=e)
+        s = axis_series(c, err_scale=e)
         out[c] = {k: (json.loads(str(v)) if k == "meta" else np.asarray(v)) for k, v in s.items()}
         out[c]["path"] = "synthetic"
     return out
@@ -229,7 +229,7 @@ def test_scenario_figures_are_readable(scenario_data, offset):
 def test_scenario_pngs_are_150_dpi(tmp_path):
     from .test_figures import _write
 
-    npz = {c: _write(tmp_path / f"triangle_{c}.npz", _series(c)) for c in ("sm", "afhsm")}
+    npz = {c: _write(tmp_path / f"triangle_{c}.npz", axis_series(c)) for c in ("sm", "afhsm")}
     written = F.make_scenario_figures("triangle", npz, tmp_path / "out", 3, ("png",), waypoints=[])
     for p in written:
         w, _h = png_size(p)
@@ -246,7 +246,7 @@ def test_pose_figures_zoom_where_the_controllers_differ(scenario_data):
         fig = F.render_figure(spec, scenario_data)
         ax = fig.axes[0]
         lo, hi = ax.get_ylim()
-        j = F._AXIS_INDEX[spec.axis]
+        j = F.AXIS_INDEX[spec.axis]
         vals = np.concatenate([d["w"][:, j] for d in scenario_data.values()])
         vals = np.degrees(vals) if spec.axis == "theta" else vals
         assert hi - lo <= 1.15 * np.ptp(vals), spec.stem

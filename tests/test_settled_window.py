@@ -125,13 +125,13 @@ def test_no_closed_loop_maximum_sits_on_its_windows_first_sample(scenario, contr
 
 @pytest.mark.parametrize("block", [1, 3, 100, 1000])
 def test_the_block_counter_is_the_division_it_replaces(block):
-    """``metrics._next_block`` advances the block offset of ``_accumulate`` by NBLK every
+    """``metrics.next_block`` advances the block offset of ``accumulate_step`` by NBLK every
     ``block`` instants: the offset of instant n is NACC + NBLK (n // block), for every n."""
-    from afhsm.physics.metrics import NACC, NBLK, _next_block
+    from afhsm.physics.metrics import NACC, NBLK, next_block
 
     acc = np.zeros(NACC)
     acc[M.A_BLOCK] = block
     blk, in_block = NACC, 0
     for n in range(2500):
         assert blk == NACC + NBLK * (n // block), (n, blk)
-        blk, in_block = _next_block(acc, blk, in_block)
+        blk, in_block = next_block(acc, blk, in_block)

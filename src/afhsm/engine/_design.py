@@ -8,7 +8,7 @@ over arrays of length n (every sample of the run), each building its own
 temporaries, and a control law evaluated 8 times where once suffices.  Here one
 compiled loop over the samples evaluates the nominal control law once per sample (it does not
 depend on the plant), the plant acceleration for each of the 8 corners
-(:func:`_corners_accel`, the arithmetic of :func:`afhsm.physics.model._accel`), and keeps
+(:func:`_corners_accel`, the arithmetic of :func:`afhsm.physics.model.plant_accel`), and keeps
 only the reductions the gain rule uses: max, min, and the largest rate of change
 of lambda_o0 per axis, and over every ``b_every``-th sample the smallest / largest
 diagonal and the largest absolute entry of B.  Nothing of length n is stored.
@@ -21,7 +21,7 @@ kept).  Samples, not corners, are the lanes: the nominal law, the disturbance's 
 heading's sine and cosine are per sample, so on corner lanes they would stay scalar code run once
 per sample; on sample lanes everything but the loading of the reference rows is vector code, and
 16 lanes are two AVX-512 / four AVX2 registers of float64.
-Today's scalar pass is kept as the reference (:func:`_bounds_along_scalar`,
+Today's scalar pass is kept as the reference (:func:`bounds_along_scalar`,
 :func:`_bounds_chunk_scalar`; ``tests/test_design_lanes.py`` compares them bit for bit).
 
 :func:`_spline_sample` evaluates the desired trajectory's cubic pieces (the
@@ -38,8 +38,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..numerics import detmath
-from ..numerics._borrow import _alive, _borrow
 from ..numerics._numba_cache import CACHE
+from ..numerics.borrow import borrow, keep_alive
 from ..physics.controllers import (
     CO_DTAU,
     CO_P,
@@ -54,8 +54,8 @@ from ..physics.controllers import (
     CP_TAUMAX,
     CP_WS,
     KIND_SM,
-    _control,
-    _disturbance,
+    control_law,
+    disturbance_at,
 )
 from ..physics.model import (
     Q_H,
@@ -66,13 +66,13 @@ from ..physics.model import (
     Q_M,
     Q_M2L,
     Q_R,
-    _coriolis_times_wdot,
-    _derived,
-    _friction_generalised,
-    _inertia_offdiag,
-    _input_rows,
-    _sgn,
-    _solve_inertia,
+    coriolis_times_wdot,
+    derived_constants,
+    friction_generalised,
+    inertia_offdiag,
+    input_rows,
+    sgn_regularised,
+    solve_inertia,
 )
 
 # ---------------------------------------------------------------------------------------------
@@ -173,10 +173,10 @@ def _bounds_along(
     b_diag_max,
     b_abs_max,
 ):
-    """Reductions of lambda_o0 and B over the samples, for every corner: :func:`_bounds_along_cut`
-    with no break (the outputs of :func:`_bounds_along_scalar`, bit for bit)."""
+    """Reductions of lambda_o0 and B over the samples, for every corner: :func:`bounds_along_cut`
+    with no break (the outputs of :func:`bounds_along_scalar`, bit for bit)."""
     rate_smooth = np.empty_like(rate_max)
-    _bounds_along_cut(
+    bounds_along_cut(
         cp,
         p_nom,
         p_corners,
@@ -201,7 +201,7 @@ def _bounds_along(
 
 
 @njit(cache=CACHE, parallel=True)
-def _bounds_along_cut(
+def bounds_along_cut(
     cp,
     p_nom,
     p_corners,
@@ -225,7 +225,7 @@ def _bounds_along_cut(
 ):
     """Reductions of lambda_o0 and B over the samples, for every corner, on sample lanes.
 
-    The outputs of :func:`_bounds_along_scalar` (today's pass, kept as the reference), bit for bit,
+    The outputs of :func:`bounds_along_scalar` (today's pass, kept as the reference), bit for bit,
     and ``rate_smooth`` (C, 3): the largest rate with the sample pairs (s - 1, s), s in ``cuts``
     (int64), left out, which is the largest of the rates the scalar pass gives on each piece
     between the cuts.  The samples are split into ``n_chunks`` contiguous chunks as there
@@ -293,32 +293,32 @@ def _bounds_along_cut(
 
 @njit(cache=CACHE, inline="always")
 def _offdiag_s(m2l, s, c):
-    """:func:`afhsm.physics.model._inertia_offdiag` with ``m2l = q[Q_M2L]``."""
+    """:func:`afhsm.physics.model.inertia_offdiag` with ``m2l = q[Q_M2L]``."""
     return m2l * (s + c), m2l * (s - c)
 
 
 @njit(cache=CACHE, inline="always")
 def _coriolis_s(m2l, s, c, thdot):
-    """:func:`afhsm.physics.model._coriolis_times_wdot` with ``m2l = q[Q_M2L]``."""
+    """:func:`afhsm.physics.model.coriolis_times_wdot` with ``m2l = q[Q_M2L]``."""
     return m2l * thdot * (c - s) * thdot, m2l * thdot * (s + c) * thdot
 
 
 @njit(cache=CACHE, inline="always")
 def _solve_s(iM, isch, a, b, q0, q1, q2):
-    """:func:`afhsm.physics.model._solve_inertia` with ``iM = q[Q_INVM]``, ``isch = q[Q_INVSCHUR]``."""
+    """:func:`afhsm.physics.model.solve_inertia` with ``iM = q[Q_INVM]``, ``isch = q[Q_INVSCHUR]``."""
     u2 = (q2 - (a * q0 + b * q1) * iM) * isch
     return (q0 - a * u2) * iM, (q1 - b * u2) * iM, u2
 
 
 @njit(cache=CACHE, inline="always")
 def _friction_row(t0, t1, t2, v0, v1, v2, ir, fw, eps):
-    """One wheel's term of :func:`afhsm.physics.model._friction_generalised`: sgn(T_i . v / r) f_i."""
-    return _sgn((t0 * v0 + t1 * v1 + t2 * v2) * ir, eps) * fw
+    """One wheel's term of :func:`afhsm.physics.model.friction_generalised`: sgn(T_i . v / r) f_i."""
+    return sgn_regularised((t0 * v0 + t1 * v1 + t2 * v2) * ir, eps) * fw
 
 
 @njit(cache=CACHE, inline="always")
 def _friction_lane(s, c, h, ir, v0, v1, v2, fa, fb, fc, fd, eps):
-    """:func:`afhsm.physics.model._friction_generalised` with T(w) (:func:`afhsm.physics.model._input_rows`) written
+    """:func:`afhsm.physics.model.friction_generalised` with T(w) (:func:`afhsm.physics.model.input_rows`) written
     out entry by entry, term for term in the same order (a lane holds no (4, 3) array);
     ``fa..fd`` the wheels' friction coefficients."""
     t00, t01 = -c + s, -c - s
@@ -347,8 +347,8 @@ def _friction_lane(s, c, h, ir, v0, v1, v2, fa, fb, fc, fd, eps):
 
 @njit(cache=CACHE, inline="always")
 def _nominal_lanes(cp, qn, f, eps, W):
-    """The nominal control law at x = wd[:6] on every lane: :func:`afhsm.physics.controllers._control_sc`
-    for the "sm" law without boundary layer (what the pass evaluates; :func:`_bounds_along_cut` checks
+    """The nominal control law at x = wd[:6] on every lane: :func:`afhsm.physics.controllers.control_sc`
+    for the "sm" law without boundary layer (what the pass evaluates; :func:`bounds_along_cut` checks
     it), term for term, branches as selects.
 
     Reads the reference rows X of the buffer W (:data:`_R_X`); writes sin and cos of the heading,
@@ -453,7 +453,7 @@ def _input_gain_corners(qn, sn, cs, sigma, BQ):
     reductions are rows of ``BQ`` (:data:`_B_ROWS`), corner k at column k; the same arithmetic and
     comparisons per corner, as selects, in the same sample order."""
     S = _S
-    an, bn = _inertia_offdiag(qn, sn, cs)
+    an, bn = inertia_offdiag(qn, sn, cs)
     M, J = qn[Q_M], qn[Q_J]
     hn = qn[Q_H]
     scale = 1.0 / (1.0 + sigma)
@@ -578,10 +578,10 @@ def _bounds_lanes(
     S = _S
     C = p_corners.shape[0]
     CK = 3 * C
-    qn = _derived(p_nom)
+    qn = derived_constants(p_nom)
     qts = np.empty((C, qn.shape[0]))
     for k in range(C):
-        qts[k] = _derived(p_corners[k])
+        qts[k] = derived_constants(p_corners[k])
     sigma = cp[CP_SIGMA]
     fa, fb, fc, fd = f[0], f[1], f[2], f[3]
     b00, b01, b02 = dist[0, 0], dist[0, 1], dist[0, 2]
@@ -668,7 +668,7 @@ def _bounds_lanes(
                     R[o1 + ln] = -sigma / (1 + sigma) + W[(_R_DTAU + 1) * S + ln] + l1
                     R[o2 + ln] = -sigma / (1 + sigma) + W[(_R_DTAU + 2) * S + ln] + l2
             else:
-                for ln in range(L):  # Eq (1) for this plant: afhsm.physics.model._accel_sc term for term
+                for ln in range(L):  # Eq (1) for this plant: afhsm.physics.model.plant_accel_sc term for term
                     s = W[_R_SN * S + ln]
                     c = W[_R_CS * S + ln]
                     t00, t01 = -c + s, -c - s
@@ -743,7 +743,7 @@ def _bounds_lanes(
 
 
 @njit(cache=CACHE, parallel=True)
-def _bounds_along_scalar(
+def bounds_along_scalar(
     cp,
     p_nom,
     p_corners,
@@ -854,40 +854,40 @@ def _bounds_chunk_scalar(
     (rate in .../s, consecutive samples differenced); ``b_diag_min, b_diag_max`` (C, 3)
     and ``b_abs_max`` (C, 3, 3), dimensionless.
     """
-    cp = _borrow(cp)
-    p_nom = _borrow(p_nom)
-    p_corners = _borrow(p_corners)
-    f = _borrow(f)
-    dist = _borrow(dist)
-    wd = _borrow(wd)
-    times = _borrow(times)
-    lam_max = _borrow(lam_max)
-    lam_min = _borrow(lam_min)
-    rate_max = _borrow(rate_max)
-    b_diag_min = _borrow(b_diag_min)
-    b_diag_max = _borrow(b_diag_max)
-    b_abs_max = _borrow(b_abs_max)
+    cp = borrow(cp)
+    p_nom = borrow(p_nom)
+    p_corners = borrow(p_corners)
+    f = borrow(f)
+    dist = borrow(dist)
+    wd = borrow(wd)
+    times = borrow(times)
+    lam_max = borrow(lam_max)
+    lam_min = borrow(lam_min)
+    rate_max = borrow(rate_max)
+    b_diag_min = borrow(b_diag_min)
+    b_diag_max = borrow(b_diag_max)
+    b_abs_max = borrow(b_abs_max)
     C = p_corners.shape[0]
-    qn_own = _derived(p_nom)
-    qn = _borrow(qn_own)
+    qn_own = derived_constants(p_nom)
+    qn = borrow(qn_own)
     qts_own = np.empty((C, qn.shape[0]))
-    qts = _borrow(qts_own)
+    qts = borrow(qts_own)
     for k in range(C):
-        qts[k] = _derived(p_corners[k])
+        qts[k] = derived_constants(p_corners[k])
     T_own = np.empty((4, 3))
-    T = _borrow(T_own)
+    T = borrow(T_own)
     co_own = np.empty(CO_SIZE)
-    co = _borrow(co_own)
+    co = borrow(co_own)
     Lam_own = np.zeros((3, 7))
-    Lam = _borrow(Lam_own)
+    Lam = borrow(Lam_own)
     x_own = np.empty(6)
-    x = _borrow(x_own)
+    x = borrow(x_own)
     delta_own = np.empty(3)
-    delta = _borrow(delta_own)
+    delta = borrow(delta_own)
     prev_own = np.empty((C, 3))
-    prev = _borrow(prev_own)
+    prev = borrow(prev_own)
     lam_own = np.empty(3)
-    lam = _borrow(lam_own)
+    lam = borrow(lam_own)
     sigma = cp[CP_SIGMA]
     for k in range(C):
         for j in range(3):
@@ -899,9 +899,9 @@ def _bounds_chunk_scalar(
             for i in range(3):
                 b_abs_max[k, j, i] = 0.0
     tw_own = np.empty(4)
-    tw = _borrow(tw_own)
+    tw = borrow(tw_own)
     acc_own = np.empty((C, 3))
-    acc = _borrow(acc_own)
+    acc = borrow(acc_own)
     first = max(s0 - 1, 0)
     sn = cs = 0.0
     for s in range(first, s1):
@@ -910,19 +910,19 @@ def _bounds_chunk_scalar(
         if s == first or not _same_row(wd, s, s - 1):
             for j in range(6):
                 x[j] = wd[s, j]
-            _control(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
+            control_law(cp, qn, f, eps, x, wd[s], Lam, T, co)  # nominal: same for every corner
             for i in range(4):
                 tw[i] = co[CO_TAU_WHEEL + i]
             sn, cs = detmath.sincos(x[2])
-        _disturbance(dist, times[s], delta)
+        disturbance_at(dist, times[s], delta)
         inv_dt = 1.0 / (times[s] - times[s - 1]) if s > first else 0.0
         if not printed:
             _corners_accel(qts, sn, cs, x, tw, delta, f, eps, ws_mode, T, acc)  # Eq (1), every corner
         for k in range(C):
             qt = qts[k]
             if printed:
-                a, b = _inertia_offdiag(qt, sn, cs)
-                l0, l1, l2 = _solve_inertia(qt, a, b, delta[0], delta[1], delta[2])
+                a, b = inertia_offdiag(qt, sn, cs)
+                l0, l1, l2 = solve_inertia(qt, a, b, delta[0], delta[1], delta[2])
                 lam[0] = -sigma / (1 + sigma) + co[CO_DTAU] + l0
                 lam[1] = -sigma / (1 + sigma) + co[CO_DTAU + 1] + l1
                 lam[2] = -sigma / (1 + sigma) + co[CO_DTAU + 2] + l2
@@ -943,7 +943,7 @@ def _bounds_chunk_scalar(
                 prev[k, j] = v
         if s % b_every == 0:
             _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max)
-    _alive(
+    keep_alive(
         qn_own, qts_own, T_own, co_own, Lam_own, x_own, delta_own, prev_own, lam_own, tw_own, acc_own
     )  # the owners of the borrowed work arrays live to here
 
@@ -961,7 +961,7 @@ def _same_row(a, i, k):
 def _corners_accel(qts, sn, cs, x, tau_wheel, delta, f, eps, ws_mode, T, acc):
     """w_ddot of Eq (1) for every plant ``qts[k]`` (derived constants, C rows): writes acc (C, 3).
 
-    The arithmetic of :func:`afhsm.physics.model._accel` term for term, at the state x = [w, w_dot]
+    The arithmetic of :func:`afhsm.physics.model.plant_accel` term for term, at the state x = [w, w_dot]
     with ``sn, cs`` = sin, cos of x[2], wheel torques ``tau_wheel`` (N m) and disturbance
     ``delta``.  What depends on the plant only through h (T(w), whose third column is -h)
     and 1/r (the wheel speeds of the friction) is shared between consecutive plants with
@@ -976,15 +976,15 @@ def _corners_accel(qts, sn, cs, x, tau_wheel, delta, f, eps, ws_mode, T, acc):
         hk = qt[Q_H]
         ir = qt[Q_INVR]
         if k == 0 or hk != h_prev or ir != ir_prev:
-            _input_rows(sn, cs, hk, T)
+            input_rows(sn, cs, hk, T)
             if ws_mode == 0:
-                fr0, fr1, fr2 = _friction_generalised(qt, T, x[3], x[4], x[5], f, eps)
+                fr0, fr1, fr2 = friction_generalised(qt, T, x[3], x[4], x[5], f, eps)
             else:
-                fr0, fr1, fr2 = _friction_generalised(qt, T, x[0], x[1], x[2], f, eps)
+                fr0, fr1, fr2 = friction_generalised(qt, T, x[0], x[1], x[2], f, eps)
             h_prev = hk
             ir_prev = ir
-        cw0, cw1 = _coriolis_times_wdot(qt, sn, cs, x[5])
-        a, b = _inertia_offdiag(qt, sn, cs)
+        cw0, cw1 = coriolis_times_wdot(qt, sn, cs, x[5])
+        a, b = inertia_offdiag(qt, sn, cs)
         g0 = delta[0] - cw0 - fr0
         g1 = delta[1] - cw1 - fr1
         g2 = delta[2] - fr2
@@ -993,13 +993,13 @@ def _corners_accel(qts, sn, cs, x, tau_wheel, delta, f, eps, ws_mode, T, acc):
             g0 += T[i, 0] * ti
             g1 += T[i, 1] * ti
             g2 += T[i, 2] * ti
-        acc[k, 0], acc[k, 1], acc[k, 2] = _solve_inertia(qt, a, b, g0, g1, g2)
+        acc[k, 0], acc[k, 1], acc[k, 2] = solve_inertia(qt, a, b, g0, g1, g2)
 
 
 @njit(cache=CACHE, inline="always")
 def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max):
     """B = I_p^-1 diag(1, 1, h_p/h_n) I_n / (1 + sigma) at one heading, folded into the reductions."""
-    an, bn = _inertia_offdiag(qn, sn, cs)
+    an, bn = inertia_offdiag(qn, sn, cs)
     M, J = qn[Q_M], qn[Q_J]
     # columns of I_n (Eq 3): [M, 0, a], [0, M, b], [a, b, J]
     c0 = (M, 0.0, an)
@@ -1009,10 +1009,10 @@ def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max
     for k in range(qts.shape[0]):
         qp = qts[k]
         g2 = qp[Q_H] / qn[Q_H]
-        ap, bp = _inertia_offdiag(qp, sn, cs)
+        ap, bp = inertia_offdiag(qp, sn, cs)
         for col in range(3):
             cc = c0 if col == 0 else (c1 if col == 1 else c2)
-            u0, u1, u2 = _solve_inertia(qp, ap, bp, cc[0], cc[1], g2 * cc[2])
+            u0, u1, u2 = solve_inertia(qp, ap, bp, cc[0], cc[1], g2 * cc[2])
             for row in range(3):
                 v = (u0 if row == 0 else (u1 if row == 1 else u2)) * scale
                 if row == col:
@@ -1026,7 +1026,7 @@ def _input_gain_reduce(qn, qts, sn, cs, sigma, b_diag_min, b_diag_max, b_abs_max
 
 
 @njit(cache=CACHE, inline="always")
-def _cubic(coefs, seg, j, dx, nu):
+def cubic_at(coefs, seg, j, dx, nu):
     """The nu-th derivative (0, 1, 2) of cubic piece ``seg``, column j, at offset dx."""
     c3, c2, c1, c0 = coefs[0, seg, j], coefs[1, seg, j], coefs[2, seg, j], coefs[3, seg, j]
     if nu == 0:
@@ -1066,9 +1066,9 @@ def _spline_sample(bxy, cxy, bth, cth, t, out):
         dth = ts - bth[sth]
         row = out[s]
         for nu in range(3):
-            row[3 * nu] = _cubic(cxy, sxy, 0, dxy, nu)
-            row[3 * nu + 1] = _cubic(cxy, sxy, 1, dxy, nu)
-            row[3 * nu + 2] = _cubic(cth, sth, 0, dth, nu)
+            row[3 * nu] = cubic_at(cxy, sxy, 0, dxy, nu)
+            row[3 * nu + 1] = cubic_at(cxy, sxy, 1, dxy, nu)
+            row[3 * nu + 2] = cubic_at(cth, sth, 0, dth, nu)
 
 
 @njit(cache=CACHE)
@@ -1088,9 +1088,9 @@ def _spline_sample_clipped(bxy, cxy, bth, cth, t, duration, out):
         dth = tc - bth[sth]
         row = out[s]
         for nu in range(3):
-            row[3 * nu] = _cubic(cxy, sxy, 0, dxy, nu)
-            row[3 * nu + 1] = _cubic(cxy, sxy, 1, dxy, nu)
-            row[3 * nu + 2] = _cubic(cth, sth, 0, dth, nu)
+            row[3 * nu] = cubic_at(cxy, sxy, 0, dxy, nu)
+            row[3 * nu + 1] = cubic_at(cxy, sxy, 1, dxy, nu)
+            row[3 * nu + 2] = cubic_at(cth, sth, 0, dth, nu)
         if ts < 0.0 or ts > duration:
             for j in range(3, 9):
                 row[j] = 0.0

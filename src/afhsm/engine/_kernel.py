@@ -1,6 +1,6 @@
 """Compiled closed-loop simulator: fixed control rate, zero-order hold, RK4 plant.
 
-At every control instant ``t_n = n dt`` the controller (:func:`_control`) reads
+At every control instant ``t_n = n dt`` the controller (:func:`control_law`) reads
 the true state and the reference, the wheel torques are held for ``dt``, and the
 plant of Eq (1) is advanced by ``substeps`` classical RK4 steps.  The first RK4
 stage is the plant acceleration at ``t_n``, from which the realised total
@@ -17,7 +17,7 @@ recorded as ``sta_v``).
 Everything a run needs is in flat float64 arrays so one robot or a batch of
 robots (``prange`` over robots) runs the same code.
 
-The controller (:func:`afhsm.physics.controllers._control`, inlined here) reads all of
+The controller (:func:`afhsm.physics.controllers.control_law`, inlined here) reads all of
 its settings from the parameter vector ``cp``, including the membership input
 scales ``cp[CP_MINV:CP_MINV + 6]`` of ``control.membership_scaling``.  numba's
 on-disk cache of this module is invalidated only by changes to this file, not
@@ -32,8 +32,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..numerics import detmath
-from ..numerics._borrow import _alive, _borrow
 from ..numerics._numba_cache import CACHE
+from ..numerics.borrow import borrow, keep_alive
 from ..physics.controllers import (
     CO_DTAU,
     CO_LHAT,
@@ -52,11 +52,11 @@ from ..physics.controllers import (
     CP_K2,
     CP_KIND,
     CP_PROJ,
-    _control,
-    _control_sc,
+    control_law,
+    control_sc,
 )
-from ..physics.metrics import NACC, _accumulate, _next_block
-from ..physics.model import Q_INVR, _accel_sc, _derived
+from ..physics.metrics import NACC, accumulate_step, next_block
+from ..physics.model import Q_INVR, derived_constants, plant_accel_sc
 
 # Recorded columns: name -> (first column, width).
 REC_LAYOUT = {}
@@ -160,7 +160,7 @@ def _deriv(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx):
 @njit(cache=CACHE, inline="always")
 def _deriv_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, dx, s, c):
     """:func:`_deriv` with ``s, c`` = sin, cos of x[2] given."""
-    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, s, c)
+    plant_accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, acc, s, c)
     for j in range(3):
         dx[j] = x[3 + j]
         dx[3 + j] = acc[j]
@@ -177,7 +177,7 @@ def _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, out):
 
 
 @njit(cache=CACHE)
-def _run_one(
+def run_one(
     cp,
     p_nom,
     p_true,
@@ -213,76 +213,76 @@ def _run_one(
     ``standard_normal()`` times the std, so the noise a run reads is
     ``noise_generator(seed).standard_normal(...)`` in NumPy, draw for draw.
 
-    Every array is used through a borrowed view (:func:`_borrow`): the inlined
+    Every array is used through a borrowed view (:func:`borrow`): the inlined
     helpers re-bind their array arguments several times per step, and numba's
     atomic reference counting of those bindings was half the kernel's time.  The
     arithmetic is untouched (results bit-identical); the work arrays' owners are
-    kept alive to the single exit (:func:`_alive`).
+    kept alive to the single exit (:func:`keep_alive`).
     """
-    cp = _borrow(cp)
-    p_nom = _borrow(p_nom)
-    p_true = _borrow(p_true)
-    f = _borrow(f)
-    dist = _borrow(dist)
-    wd = _borrow(wd)
-    rec = _borrow(rec)
-    acc = _borrow(acc)
-    Lam = _borrow(Lam)
-    real = _borrow(real)
+    cp = borrow(cp)
+    p_nom = borrow(p_nom)
+    p_true = borrow(p_true)
+    f = borrow(f)
+    dist = borrow(dist)
+    wd = borrow(wd)
+    rec = borrow(rec)
+    acc = borrow(acc)
+    Lam = borrow(Lam)
+    real = borrow(real)
     N = wd.shape[0]
     x_own = x0.copy()
-    x = _borrow(x_own)
-    qn_own = _derived(p_nom)
-    qn = _borrow(qn_own)
-    qt_own = _derived(p_true)
-    qt = _borrow(qt_own)
+    x = borrow(x_own)
+    qn_own = derived_constants(p_nom)
+    qn = borrow(qn_own)
+    qt_own = derived_constants(p_true)
+    qt = borrow(qt_own)
     T_own = np.empty((4, 3))
-    T = _borrow(T_own)
+    T = borrow(T_own)
     d0_own = np.empty(3)  # delta(t_s), delta(t_s + h/2), delta(t_s + h)
-    d0 = _borrow(d0_own)
+    d0 = borrow(d0_own)
     dm_own = np.empty(3)
-    dm = _borrow(dm_own)
+    dm = borrow(dm_own)
     d1_own = np.empty(3)
-    d1 = _borrow(d1_own)
+    d1 = borrow(d1_own)
     acc3_own = np.empty(3)
-    acc3 = _borrow(acc3_own)
+    acc3 = borrow(acc3_own)
     co_own = np.empty(CO_SIZE)
-    co = _borrow(co_own)
+    co = borrow(co_own)
     for j in range(3):
         co[CO_V + j] = 0.0  # super-twisting integrator v(0) = 0 (sm_int: int S2 dt from 0)
     k1_own = np.empty(6)
-    k1 = _borrow(k1_own)
+    k1 = borrow(k1_own)
     k2_own = np.empty(6)
-    k2 = _borrow(k2_own)
+    k2 = borrow(k2_own)
     k3_own = np.empty(6)
-    k3 = _borrow(k3_own)
+    k3 = borrow(k3_own)
     k4_own = np.empty(6)
-    k4 = _borrow(k4_own)
+    k4 = borrow(k4_own)
     xs_own = np.empty(6)
-    xs = _borrow(xs_own)
+    xs = borrow(xs_own)
     e_own = np.empty(3)
-    e = _borrow(e_own)
+    e = borrow(e_own)
     tau_own = np.empty(3)
-    tau = _borrow(tau_own)
+    tau = borrow(tau_own)
     zeta_own = np.empty(4)
-    zeta = _borrow(zeta_own)
+    zeta = borrow(zeta_own)
     lam_o_own = np.empty(3)
-    lam_o = _borrow(lam_o_own)
+    lam_o = borrow(lam_o_own)
     tw_own = np.empty(4)
-    tw = _borrow(tw_own)
+    tw = borrow(tw_own)
     ir_true = qt[Q_INVR]
     h = dt / substeps
     # delta_i(t) = bias_i + amp_i sin(omega_i t + phase_i), Eq (10), advanced by
     # rotating (sin, cos) of the phase by omega_i h/2 per half step (no sin()
     # calls on the hot path; drift ~1e-16 per rotation)
     ph_s_own = np.empty(3)
-    ph_s = _borrow(ph_s_own)
+    ph_s = borrow(ph_s_own)
     ph_c_own = np.empty(3)
-    ph_c = _borrow(ph_c_own)
+    ph_c = borrow(ph_c_own)
     rot_s_own = np.empty(3)
-    rot_s = _borrow(rot_s_own)
+    rot_s = borrow(rot_s_own)
     rot_c_own = np.empty(3)
-    rot_c = _borrow(rot_c_own)
+    rot_c = borrow(rot_c_own)
     for i in range(3):
         ph_s[i], ph_c[i] = detmath.sincos(dist[3, i])
         rot_s[i], rot_c[i] = detmath.sincos(0.5 * h * dist[2, i])
@@ -302,11 +302,11 @@ def _run_one(
             noisy = True
     measured = noisy or delay
     xm_own = np.empty(6)
-    xm = _borrow(xm_own)
+    xm = borrow(xm_own)
     xprev_own = x0.copy()
-    xprev = _borrow(xprev_own)
+    xprev = borrow(xprev_own)
     ta_own = np.zeros(4)
-    ta = _borrow(ta_own)  # actuator output, at rest
+    ta = borrow(ta_own)  # actuator output, at rest
     status, stop = OK, N
     blk, in_block = NACC, 0  # the metric block of step n and the steps already in it
     for n in range(N):
@@ -330,9 +330,9 @@ def _run_one(
                     xm[j] += real[RL_NOISE_W + j] * rng.standard_normal()
                 if delay:
                     xprev[j] = x[j]
-            _control(cp, qn, f, eps, xm, wdn, Lam, T, co)
+            control_law(cp, qn, f, eps, xm, wdn, Lam, T, co)
         else:
-            _control_sc(cp, qn, f, eps, x, wdn, Lam, T, co, sn, cs)
+            control_sc(cp, qn, f, eps, x, wdn, Lam, T, co, sn, cs)
         for i in range(4):
             tw[i] = co[CO_TAU_WHEEL + i]
         if lag > 0.0:
@@ -349,8 +349,8 @@ def _run_one(
             ti = tw[i] * ir_true
             for j in range(3):
                 tau[j] += T[i, j] * ti
-        _accumulate(acc, e, tau, tw, zeta, co[CO_SAT], n, blk)
-        blk, in_block = _next_block(acc, blk, in_block)
+        accumulate_step(acc, e, tau, tw, zeta, co[CO_SAT], n, blk)
+        blk, in_block = next_block(acc, blk, in_block)
         if record and n % every == 0:
             row = rec[n // every]
             row[R_T] = t
@@ -419,7 +419,7 @@ def _run_one(
             _deriv(qt, xs, tw, d1, f, eps, ws_mode, T, acc3, k4)
             for j in range(6):
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    _alive(
+    keep_alive(
         x_own,
         T_own,
         d0_own,
@@ -474,11 +474,11 @@ def _run_batch(
     real,
     rngs,
 ):
-    """``_run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
+    """``run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
     rec (B, n_rec, NREC), acc (B, len), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE),
     rngs a typed list of B generators, one per robot)."""
     for b in prange(p_true.shape[0]):
-        s, k = _run_one(
+        s, k = run_one(
             cp,
             p_nom,
             p_true[b],

@@ -3,7 +3,7 @@
 :func:`run_batch` takes the arguments of :func:`afhsm.engine._kernel._run_batch` (one controller ``cp``, one
 nominal model, one trajectory ``wd``; per run the plant ``p_true``, the disturbance ``dist``, the
 realism options ``real`` and a noise generator) and gives every run the very bits of the single-run
-kernel :func:`afhsm.engine._kernel._run_one`: the status, the stop step, the record, the metric accumulator
+kernel :func:`afhsm.engine._kernel.run_one`: the status, the stop step, the record, the metric accumulator
 and the adaptive parameters Lambda (``tests/test_lanes.py`` checks each controller and realism option,
 with a run that diverges in the middle of a batch).
 
@@ -85,7 +85,19 @@ from ..physics.metrics import (
     NACC,
     NBLK,
 )
-from ..physics.model import NQ, Q_H, Q_INVM, Q_INVR, Q_INVSCHUR, Q_J, Q_M, Q_M2L, Q_R, _derived, _sgn
+from ..physics.model import (
+    NQ,
+    Q_H,
+    Q_INVM,
+    Q_INVR,
+    Q_INVSCHUR,
+    Q_J,
+    Q_M,
+    Q_M2L,
+    Q_R,
+    derived_constants,
+    sgn_regularised,
+)
 from ._kernel import (
     ERROR_BOUND,
     NONFINITE,
@@ -148,23 +160,23 @@ _sincos = _dm.sincos
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1, f2, f3, eps):
-    """:func:`afhsm.physics.model._friction_generalised` on scalars (T(w) by its entries, ``T[i, 2] = T2``)."""
+    """:func:`afhsm.physics.model.friction_generalised` on scalars (T(w) by its entries, ``T[i, 2] = T2``)."""
     o0 = 0.0
     o1 = 0.0
     o2 = 0.0
-    fi = _sgn((T00 * v0 + T01 * v1 + T2 * v2) * ir, eps) * f0
+    fi = sgn_regularised((T00 * v0 + T01 * v1 + T2 * v2) * ir, eps) * f0
     o0 += T00 * fi
     o1 += T01 * fi
     o2 += T2 * fi
-    fi = _sgn((T10 * v0 + T11 * v1 + T2 * v2) * ir, eps) * f1
+    fi = sgn_regularised((T10 * v0 + T11 * v1 + T2 * v2) * ir, eps) * f1
     o0 += T10 * fi
     o1 += T11 * fi
     o2 += T2 * fi
-    fi = _sgn((T20 * v0 + T21 * v1 + T2 * v2) * ir, eps) * f2
+    fi = sgn_regularised((T20 * v0 + T21 * v1 + T2 * v2) * ir, eps) * f2
     o0 += T20 * fi
     o1 += T21 * fi
     o2 += T2 * fi
-    fi = _sgn((T30 * v0 + T31 * v1 + T2 * v2) * ir, eps) * f3
+    fi = sgn_regularised((T30 * v0 + T31 * v1 + T2 * v2) * ir, eps) * f3
     o0 += T30 * fi
     o1 += T31 * fi
     o2 += T2 * fi
@@ -172,10 +184,10 @@ def _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
-def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0, d1, d2, f0, f1, f2, f3, eps, ws):
-    """:func:`afhsm.physics.model._accel_sc` on scalars: w_ddot of the plant (constants m2 l, h, 1/M, 1/Schur,
+def plant_accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0, d1, d2, f0, f1, f2, f3, eps, ws):
+    """:func:`afhsm.physics.model.plant_accel_sc` on scalars: w_ddot of the plant (constants m2 l, h, 1/M, 1/Schur,
     1/r) at x with wheel torques w0..w3 and disturbance d0..d2; ``s, c`` = sin, cos of x2."""
-    # T(w), Eq (5) (model._input_rows)
+    # T(w), Eq (5) (model.input_rows)
     T00 = -c + s
     T01 = -c - s
     T10 = -c - s
@@ -185,9 +197,9 @@ def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0
     T30 = c + s
     T31 = -c + s
     T2 = -h
-    a = m2l * (s + c)  # model._inertia_offdiag
+    a = m2l * (s + c)  # model.inertia_offdiag
     b = m2l * (s - c)
-    cw0 = m2l * x5 * (c - s) * x5  # model._coriolis_times_wdot
+    cw0 = m2l * x5 * (c - s) * x5  # model.coriolis_times_wdot
     cw1 = m2l * x5 * (s + c) * x5
     if ws == 0:
         fr0, fr1, fr2 = _friction(T00, T01, T10, T11, T20, T21, T30, T31, T2, x3, x4, x5, ir, f0, f1, f2, f3, eps)
@@ -212,7 +224,7 @@ def _accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w3, d0
     q0 += T30 * ti
     q1 += T31 * ti
     q2 += T2 * ti
-    u2 = (q2 - (a * q0 + b * q1) * im) * isc  # model._solve_inertia
+    u2 = (q2 - (a * q0 + b * q1) * im) * isc  # model.solve_inertia
     return (q0 - a * u2) * im, (q1 - b * u2) * im, u2
 
 
@@ -249,7 +261,7 @@ def _run_lanes(
     record = rec.shape[1] > 0
     h = dt / substeps
     # --- shared settings ------------------------------------------------------------------------
-    qn = _derived(p_nom)
+    qn = derived_constants(p_nom)
     rn, Mn, m2ln, Jn, hn, imn, iscn, irn = (
         qn[Q_R],
         qn[Q_M],
@@ -278,7 +290,7 @@ def _run_lanes(
     freeze = cp[CP_FREEZE] > 0.0
     f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
     bound_pos2 = bound_pos * bound_pos
-    # the fuzzy basis' weights c_j / s_j and |c|^2 (fuzzy._basis), the same for every lane
+    # the fuzzy basis' weights c_j / s_j and |c|^2 (fuzzy.basis_values), the same for every lane
     cw = np.empty(6)
     for j in range(6):
         cw[j] = cp[CP_C + j]
@@ -315,7 +327,7 @@ def _run_lanes(
     for l in range(L):
         b = b0 + (l if l < nb else 0)
         ACT[l] = l < nb
-        qt = _derived(p_true[b])
+        qt = derived_constants(p_true[b])
         for k in range(NQ):
             QT[k, l] = qt[k]
         for j in range(6):
@@ -445,7 +457,7 @@ def _run_lanes(
             XR, SR, CR = XM, SNM, CSM
         else:
             XR, SR, CR = X, SN, CS
-        # --- the control law (controllers._control_sc), lane by lane --------------------------------
+        # --- the control law (controllers.control_sc), lane by lane --------------------------------
         for l in range(L):
             xr0, xr1, xr2, xr3, xr4, xr5 = XR[0, l], XR[1, l], XR[2, l], XR[3, l], XR[4, l], XR[5, l]
             s = SR[l]
@@ -495,7 +507,7 @@ def _run_lanes(
             p1 = (q1 - bb * u2) * imn
             p2 = u2
             PP_0[l], PP_1[l], PP_2[l] = p0, p1, p2
-            if ikind == 1:  # fuzzy estimate, fuzzy._basis and Eq (32), its loop over the 7 rules unrolled
+            if ikind == 1:  # fuzzy estimate, fuzzy.basis_values and Eq (32), its loop over the 7 rules unrolled
                 z = 0.0
                 z += bw0 * a10 * mi0 + bw3 * s20 * mi3
                 z += bw1 * a11 * mi1 + bw4 * s21 * mi4
@@ -697,7 +709,7 @@ def _run_lanes(
             t1 += (-c + s) * ti
             t2 += T2 * ti
             TAU_0[l], TAU_1[l], TAU_2[l] = t0, t1, t2
-        # --- the metric accumulator (metrics._accumulate), lane by lane -------------------------------
+        # --- the metric accumulator (metrics.accumulate_step), lane by lane -------------------------------
         fn = float(n)
         for l in range(L):
             for j in range(3):
@@ -736,7 +748,7 @@ def _run_lanes(
                 ACC[A_WORK, l] += abs(twi * ZETA[i][l])
             ACC[A_SAT, l] += SAT[l]
             ACC[A_N, l] += 1.0
-        in_block += 1  # metrics._next_block
+        in_block += 1  # metrics.next_block
         if in_block == steps_per_block:
             blk, in_block = blk + NBLK, 0
         if record and n % every == 0:
@@ -838,7 +850,7 @@ def _run_lanes(
             for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
                 _rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
             # stage m's state xs = x + c h k_(m-1), with k_(m-1) = [velocities of its state, A_(m-1)]:
-            # kernel._run_one's XS, recomputed from x and the accelerations (the same operations)
+            # kernel.run_one's XS, recomputed from x and the accelerations (the same operations)
             for l in range(L):
                 XS[0, l] = X[0, l] + 0.5 * h * X[3, l]
                 XS[1, l] = X[1, l] + 0.5 * h * X[4, l]
@@ -931,7 +943,7 @@ def _dot7(v0, v1, v2, v3, v4, v5, v6, LAM, m, l):
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
 def _law(ikind, e1, e2, s2, lh, p, wdd, g, phi, k1, v, lq0, lq1):
-    """tau_w of one axis (controllers._control_sc, Eq 44 and the baselines' terms)."""
+    """tau_w of one axis (controllers.control_sc, Eq 44 and the baselines' terms)."""
     if ikind == 4:  # computed torque
         return -lq0 * e1 - lq1 * e2 - p + wdd
     if ikind == 3:  # super-twisting
@@ -953,7 +965,7 @@ def _accel_lanes(QT, XA, SN, CS, TW, D, A, L, f0, f1, f2, f3, eps, ws):
     stage, not once per lane, and the loop over lanes holds nothing but the arithmetic."""
     tw0, tw1, tw2, tw3 = TW
     for l in range(L):
-        a0, a1, a2 = _accel(
+        a0, a1, a2 = plant_accel(
             QT[Q_M2L, l],
             QT[Q_H, l],
             QT[Q_INVM, l],

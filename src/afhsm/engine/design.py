@@ -73,10 +73,10 @@ def _gain_for_bound(bound: np.ndarray, B: np.ndarray) -> np.ndarray:
     system (D - O) gamma = bound.  Raises ValueError if it has no positive solution
     (the uncertainty can invert the input gain: no sliding mode exists).
     """
-    return _gain_for_reduced(bound, B[:, np.arange(3), np.arange(3)].min(axis=0), np.abs(B).max(axis=0))
+    return gain_for_reduced(bound, B[:, np.arange(3), np.arange(3)].min(axis=0), np.abs(B).max(axis=0))
 
 
-def _gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> np.ndarray:
+def gain_for_reduced(bound: np.ndarray, diag: np.ndarray, off: np.ndarray) -> np.ndarray:
     """:func:`_gain_for_bound` from the reductions: ``diag`` (3,) = min_t b_ii, ``off`` (3, 3) = max_t |b_ij|."""
     A = -np.array(off, dtype=np.float64)
     A[np.arange(3), np.arange(3)] = diag
@@ -160,7 +160,7 @@ def corner_bounds(
     breaks=(),
 ) -> dict:
     """Steps 1 and 3 of :func:`design_switching_gains`: the compiled pass over the samples, on
-    sample lanes (:func:`afhsm.engine._design._bounds_along_cut`), once for the whole run.
+    sample lanes (:func:`afhsm.engine._design.bounds_along_cut`), once for the whole run.
 
     Per corner of the uncertainty box (8 rows): ``"lam_max"``, ``"lam_min"`` (8, 3) of
     lambda_o0 (m/s^2, m/s^2, rad/s^2), ``"rate"`` (8, 3) its largest rate of change (m/s^3,
@@ -193,7 +193,7 @@ def corner_bounds(
     # the rate on each smooth piece between breaks: the pairs (b - 1, b) across a break left out
     cuts = sorted({int(b) for b in breaks if 0 < int(b) < n})
     # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
-    _design._bounds_along_cut(
+    _design.bounds_along_cut(
         cp,
         nominal.as_array(),
         corners,
@@ -251,7 +251,7 @@ def _corner_bounds_scalar(
     breaks=(),
 ) -> dict:
     """:func:`corner_bounds` as it was before the pass ran on lanes: today's scalar pass
-    (:func:`afhsm.engine._design._bounds_along_scalar`) on the whole run, then again on each smooth piece
+    (:func:`afhsm.engine._design.bounds_along_scalar`) on the whole run, then again on each smooth piece
     for its rate.  Kept as the reference of ``tests/test_design_lanes.py`` and
     ``benchmarks/bench_apriori.py``; nothing else calls it.
     """
@@ -266,7 +266,7 @@ def _corner_bounds_scalar(
     lam_max, lam_min, rate, bdmin, bdmax = (np.empty((C, 3)) for _ in range(5))
     babs = np.empty((C, 3, 3))
     # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
-    _design._bounds_along_scalar(
+    _design.bounds_along_scalar(
         cp,
         nominal.as_array(),
         corners,
@@ -300,7 +300,7 @@ def _corner_bounds_scalar(
                 continue
             lx, ln, rt, d1, d2 = (np.empty((C, 3)) for _ in range(5))
             ba = np.empty((C, 3, 3))
-            _design._bounds_along_scalar(
+            _design.bounds_along_scalar(
                 cp,
                 nominal.as_array(),
                 corners,
@@ -361,8 +361,8 @@ def switching_gains(bounds: dict, margin: float, sta_rate_bound: str = "smooth")
     C = lam_max.shape[0]
     s_k = np.maximum(np.abs(lam_max), np.abs(lam_min))  # sup_t |lambda_o0| per corner
     hr_k = 0.5 * (lam_max - lam_min)  # sup_t |e_d| with the best constant Lambda*
-    g_sm = np.max([_gain_for_reduced(s_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
-    g_af = np.max([_gain_for_reduced(hr_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
+    g_sm = np.max([gain_for_reduced(s_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
+    g_af = np.max([gain_for_reduced(hr_k[k], bdmin[k], babs[k]) for k in range(C)], axis=0)
     sup, half_range = s_k.max(axis=0), hr_k.max(axis=0)
     bmin, bmax = bdmin.min(axis=0), bdmax.max(axis=0)
     rate_sup = rate.max(axis=0)
@@ -521,7 +521,7 @@ def design_integral_gain(eta: float, centres) -> np.ndarray:
     ``lambda_hat_i = psi0 . Lambda_i`` and ``Lambda_i_dot = eta psi0 S2_i`` give
     ``lambda_hat_i = eta |psi0|^2 int S2_i dt``: a plain integral of S2.  Why this and
     not a PI sliding surface: the basis is a softmax of the scalar ``z = c . e``
-    (:func:`afhsm.physics.fuzzy._basis`), and the millimetre errors of these runs keep ``z``
+    (:func:`afhsm.physics.fuzzy.basis_values`), and the millimetre errors of these runs keep ``z``
     near 0 (``control.membership_scaling: none``), so AFHSM's estimator is close to
     this integral; "sm_int" asks what AFHSM adds over that, with everything else equal
     (the same eta, centres, update sign and rate, and the same switching-gain rule:

@@ -114,7 +114,7 @@ def clear_setup_caches() -> None:
 
 
 class KernelInputs(NamedTuple):
-    """What the compiled loop (:func:`afhsm.engine._kernel._run_one`) reads of one setup, built by
+    """What the compiled loop (:func:`afhsm.engine._kernel.run_one`) reads of one setup, built by
     :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
     adaptive state are the run's own (:meth:`Setup.kernel_args`).
 
@@ -411,7 +411,7 @@ class Setup:
         )
 
     def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
-        """The arguments of :func:`afhsm.engine._kernel._run_one` for this setup, in its order.
+        """The arguments of :func:`afhsm.engine._kernel.run_one` for this setup, in its order.
 
         ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc``
         the metric accumulator (:meth:`new_acc`), ``Lam`` (3, 7) the adaptive parameters (in and out).
@@ -447,7 +447,7 @@ class Setup:
         return new_acc(self.n_steps, self.dt, Window.of(self.config), batch)
 
     def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
-        """Run the compiled closed loop once: the one entry point to :func:`afhsm.engine._kernel._run_one`.
+        """Run the compiled closed loop once: the one entry point to :func:`afhsm.engine._kernel.run_one`.
 
         Parameters
         ----------
@@ -474,7 +474,7 @@ class Setup:
         """
         rec = np.zeros((0, K.NREC)) if rec is None else rec
         acc, Lam = self.new_acc(), np.zeros((3, 7))
-        status, stop = K._run_one(*self.kernel_args(rec, acc, Lam, every))
+        status, stop = K.run_one(*self.kernel_args(rec, acc, Lam, every))
         return int(status), int(stop), acc, Lam
 
     def describe_stop(self, status: int, step: int) -> str:

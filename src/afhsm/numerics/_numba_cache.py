@@ -51,7 +51,7 @@ bytes read anyway instead of a second read and unpickling of the whole folder at
 every import; an unpickling check alone would pass a garbled payload.
 
 The target is refused when numba is told not to compile (``NUMBA_DISABLE_JIT=1``):
-the kernel uses a numba intrinsic (:mod:`afhsm.numerics._borrow`) that has no pure-Python
+the kernel uses a numba intrinsic (:mod:`afhsm.numerics.borrow`) that has no pure-Python
 form, and a run in pure Python would take hours.
 
 This module runs :func:`configure` when imported, before any module that defines a
@@ -101,7 +101,7 @@ CACHED_MODULES = (
     "engine._kernel",
     "engine._design",
     "engine._lanes",
-    "numerics._borrow",
+    "numerics.borrow",
     "numerics.detmath",
     "physics.model",
     "physics.fuzzy",

@@ -121,7 +121,7 @@ from numba import njit
 from ..numerics import detmath
 from ..numerics._numba_cache import CACHE
 from ..plumbing.schema import schema_default
-from .fuzzy import _basis
+from .fuzzy import basis_values
 from .model import (
     Q_H,
     Q_INVR,
@@ -130,13 +130,13 @@ from .model import (
     Q_R,
     WHEEL_SPEED_MODES,
     RobotParams,
-    _accel,
-    _coriolis_times_wdot,
-    _derived,
-    _friction_generalised,
-    _inertia_offdiag,
-    _input_rows,
-    _solve_inertia,
+    coriolis_times_wdot,
+    derived_constants,
+    friction_generalised,
+    inertia_offdiag,
+    input_rows,
+    plant_accel,
+    solve_inertia,
 )
 
 __all__ = [
@@ -164,7 +164,7 @@ CP_SIZE = 39
 
 # Layout of the controller output vector.  CO_V holds the super-twisting
 # integrator v ("sta") or the integral of S2 ("sm_int"): state, not output --
-# _control reads it, the kernel integrates it (zero it before the first call).
+# control_law reads it, the kernel integrates it (zero it before the first call).
 CO_TAU_WHEEL, CO_TAU_W, CO_TAU_LOCAL, CO_DTAU = 0, 4, 7, 10
 CO_S1, CO_S2, CO_LHAT, CO_P, CO_PSI, CO_SAT = 13, 16, 19, 22, 25, 32
 CO_V = 33
@@ -336,19 +336,19 @@ class ControllerSpec:
 
 
 @njit(cache=CACHE, inline="always")
-def _control(cp, qn, f, eps, x, wd, Lam, T, out):
+def control_law(cp, qn, f, eps, x, wd, Lam, T, out):
     """One evaluation of the control law at state x (6,) and reference wd (9,):
-    :func:`_control_sc` with the sine and cosine of the heading x[2] computed here."""
+    :func:`control_sc` with the sine and cosine of the heading x[2] computed here."""
     s, c = detmath.sincos(x[2])
-    _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c)
+    control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c)
 
 
 @njit(cache=CACHE, inline="always")
-def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
+def control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
     """One evaluation of the control law at state x (6,) and reference wd (9,), with
     ``s, c`` = sin, cos of x[2] given (the closed loop computes them once per step).
 
-    ``qn`` = ``_derived(p_nominal)``; ``Lam`` (3, 7) holds Lambda_d; ``T`` (4, 3)
+    ``qn`` = ``derived_constants(p_nominal)``; ``Lam`` (3, 7) holds Lambda_d; ``T`` (4, 3)
     is a work array (left holding the nominal T(w)); results go to ``out``
     (CO_SIZE,), see the CO_* offsets.  For "sta" ``out[CO_V:CO_V+3]`` must hold
     the integrator state v, for "sm_int" the integral of S2 (read, not written).
@@ -364,18 +364,18 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
             out[CO_S2 + j] = e2 - e1  # S2 = S1_dot - S1 (Eq 26 as printed)
     # p of Eq (18) with the nominal model
     h = qn[Q_H]
-    _input_rows(s, c, h, T)
-    a, b = _inertia_offdiag(qn, s, c)
-    cw0, cw1 = _coriolis_times_wdot(qn, s, c, x[5])
+    input_rows(s, c, h, T)
+    a, b = inertia_offdiag(qn, s, c)
+    cw0, cw1 = coriolis_times_wdot(qn, s, c, x[5])
     if cp[CP_WS] == 0.0:  # wheel speeds from w_dot (Eq 7 corrected)
-        fr0, fr1, fr2 = _friction_generalised(qn, T, x[3], x[4], x[5], f, eps)
+        fr0, fr1, fr2 = friction_generalised(qn, T, x[3], x[4], x[5], f, eps)
     else:  # from w, Eq (7) as printed (as the plant)
-        fr0, fr1, fr2 = _friction_generalised(qn, T, x[0], x[1], x[2], f, eps)
-    p0, p1, p2 = _solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
+        fr0, fr1, fr2 = friction_generalised(qn, T, x[0], x[1], x[2], f, eps)
+    p0, p1, p2 = solve_inertia(qn, a, b, -cw0 - fr0, -cw1 - fr1, -fr2)
     out[CO_P], out[CO_P + 1], out[CO_P + 2] = p0, p1, p2
     # fuzzy estimate lambda_hat = psi_d Lambda_d, Eq (32)
     if kind == KIND_AFHSM:
-        _basis(out, CO_S1, CO_S2, cp, CP_C, cp, CP_MINV, out, CO_PSI)
+        basis_values(out, CO_S1, CO_S2, cp, CP_C, cp, CP_MINV, out, CO_PSI)
         for i in range(3):
             acc = 0.0
             for l in range(7):
@@ -439,14 +439,14 @@ def _control_sc(cp, qn, f, eps, x, wd, Lam, T, out, s, c):
         q2 += T[i, 2] * tq * ir
     out[CO_SAT] = sat
     # Delta tau = tau_bar_s - tau_local (Eq 28), in generalised acceleration
-    u0, u1, u2 = _solve_inertia(qn, a, b, q0, q1, q2)
+    u0, u1, u2 = solve_inertia(qn, a, b, q0, q1, q2)
     out[CO_DTAU] = u0 - tl0
     out[CO_DTAU + 1] = u1 - tl1
     out[CO_DTAU + 2] = u2 - tl2
 
 
 @njit(cache=CACHE, inline="always")
-def _disturbance(dist, t, out):
+def disturbance_at(dist, t, out):
     """delta(t) = bias + amplitude * sin(omega t + phase), Eq (10); dist (4, 3)."""
     for i in range(3):
         out[i] = dist[0, i] + dist[1, i] * detmath.sin(dist[2, i] * t + dist[3, i])
@@ -459,8 +459,8 @@ def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed
     lambda_o = w_ddot(plant) - p_nom - tau_w (Eq 30).  With ``printed`` the
     printed Eq (31), ``-sigma/(1+sigma) + Delta tau + I^-1 delta``, is returned.
     """
-    qn = _derived(p_nom)
-    qt = _derived(p_true)
+    qn = derived_constants(p_nom)
+    qt = derived_constants(p_true)
     T = np.empty((4, 3))
     co = np.empty(CO_SIZE)
     Lam = np.zeros((3, 7))
@@ -471,17 +471,17 @@ def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed
     for n in range(wd.shape[0]):
         for j in range(6):
             x[j] = wd[n, j]
-        _control(cp, qn, f, eps, x, wd[n], Lam, T, co)
-        _disturbance(dist, times[n], delta)
+        control_law(cp, qn, f, eps, x, wd[n], Lam, T, co)
+        disturbance_at(dist, times[n], delta)
         if printed:
             sn, cs = detmath.sincos(x[2])
-            a, b = _inertia_offdiag(qt, sn, cs)
-            l0, l1, l2 = _solve_inertia(qt, a, b, delta[0], delta[1], delta[2])
+            a, b = inertia_offdiag(qt, sn, cs)
+            l0, l1, l2 = solve_inertia(qt, a, b, delta[0], delta[1], delta[2])
             out[n, 0] = -sigma / (1 + sigma) + co[CO_DTAU] + l0
             out[n, 1] = -sigma / (1 + sigma) + co[CO_DTAU + 1] + l1
             out[n, 2] = -sigma / (1 + sigma) + co[CO_DTAU + 2] + l2
         else:
-            _accel(qt, x, co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, ws_mode, T, acc)
+            plant_accel(qt, x, co[CO_TAU_WHEEL : CO_TAU_WHEEL + 4], delta, f, eps, ws_mode, T, acc)
             for j in range(3):
                 out[n, j] = acc[j] - co[CO_P + j] - co[CO_TAU_W + j]
 
@@ -489,7 +489,7 @@ def _lambda_o_along(cp, p_nom, p_true, f, eps, ws_mode, dist, wd, times, printed
 def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) -> np.ndarray:
     """Input-gain matrix B(theta) of the loop: the plant's w_ddot responds to tau_w as B tau_w.
 
-    With the nominal wheel-torque map of :func:`_control` (no clipping),
+    With the nominal wheel-torque map of :func:`control_law` (no clipping),
     ``B = I_plant^-1 T_plant^T T_nom (T_nom^T T_nom)^-1 I_nom / (1 + sigma)`` and
     ``T_plant^T T_nom (T_nom^T T_nom)^-1 = diag(1, 1, h_plant / h_nom)`` for every theta.
     Shape (n, 3, 3) for theta of shape (n,).
@@ -523,16 +523,16 @@ def input_gain(nominal: RobotParams, plant: RobotParams, theta, sigma: float) ->
     >>> B.shape, B[0].diagonal().round(4)
     ((2, 3, 3), array([0.6802, 0.6802, 0.9067]))
     """
-    qp, qn = _derived(plant.as_array()), _derived(nominal.as_array())
+    qp, qn = derived_constants(plant.as_array()), derived_constants(nominal.as_array())
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
     s, c = detmath.vsincos(th)  # IEEE + - * / only: the same bits on every CPU and libm
-    an, bn = _inertia_offdiag(qn, s, c)  # Eq (3), nominal
-    ap, bp = _inertia_offdiag(qp, s, c)  # Eq (3), plant
+    an, bn = inertia_offdiag(qn, s, c)  # Eq (3), nominal
+    ap, bp = inertia_offdiag(qp, s, c)  # Eq (3), plant
     g2 = qp[Q_H] / qn[Q_H]
     zero, M = np.zeros(th.size), np.full(th.size, qn[Q_M])
     out = np.empty((th.size, 3, 3))
     # column j of G I_nom (Eq 3), solved through the plant's inertia in closed form
     for j, col in enumerate(((M, zero, g2 * an), (zero, M, g2 * bn), (an, bn, np.full(th.size, g2 * qn[Q_J])))):
-        u0, u1, u2 = _solve_inertia(qp, ap, bp, *col)
+        u0, u1, u2 = solve_inertia(qp, ap, bp, *col)
         out[:, 0, j], out[:, 1, j], out[:, 2, j] = u0, u1, u2
     return out / (1.0 + sigma)

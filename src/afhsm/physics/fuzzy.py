@@ -40,7 +40,7 @@ RULE_OFFSETS = np.array([3.0, 2.0, 1.0, 0.0, -1.0, -2.0, -3.0])
 
 
 @njit(cache=CACHE, inline="always")
-def _basis(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
+def basis_values(v, i_s1, i_s2, c, i_c, w, i_w, out, i_out):
     """Normalised firing strengths psi_l, Eq (67), of the inputs
     S1 = v[i_s1:i_s1+3], S2 = v[i_s2:i_s2+3] with centres c[i_c:i_c+6], each
     input first multiplied by w[i_w:i_w+6] (1 / input scale s_j; all ones = the
@@ -128,7 +128,7 @@ def fuzzy_basis(S1, S2, centres, input_scale=None) -> np.ndarray:
     if np.any(s <= 0):
         raise ValueError(f"input_scale={s.tolist()!r} must be positive")
     out = np.empty(7)
-    _basis(np.concatenate([S1, S2]), 0, 3, c, 0, 1.0 / s, 0, out, 0)
+    basis_values(np.concatenate([S1, S2]), 0, 3, c, 0, 1.0 / s, 0, out, 0)
     return out
 
 

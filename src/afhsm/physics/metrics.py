@@ -198,11 +198,11 @@ def accumulated(acc: np.ndarray) -> int:
 
 
 @njit(cache=CACHE, inline="always")
-def _accumulate(acc, e, tau, tau_wheel, zeta_dot, sat, n, blk):
+def accumulate_step(acc, e, tau, tau_wheel, zeta_dot, sat, n, blk):
     """Add control instant ``n`` to the accumulator ``acc`` (:func:`new_acc`).
 
     ``blk`` = ``NACC + NBLK * (n // block)``, the offset of the instant's block, which the
-    caller advances by NBLK every ``block`` instants (:func:`_next_block`): no integer
+    caller advances by NBLK every ``block`` instants (:func:`next_block`): no integer
     division on the per-step path.
     """
     for j in range(3):
@@ -328,8 +328,8 @@ def finalize(acc: np.ndarray, dt: float) -> dict:
 
 
 @njit(cache=CACHE, inline="always")
-def _next_block(acc, blk, in_block):
-    """``(blk, in_block)`` after one more instant: the block offset of :func:`_accumulate` and
+def next_block(acc, blk, in_block):
+    """``(blk, in_block)`` after one more instant: the block offset of :func:`accumulate_step` and
     the instants already in that block; a block holds ``acc[A_BLOCK]`` instants."""
     in_block += 1
     if in_block == acc[A_BLOCK]:
@@ -341,8 +341,8 @@ def _next_block(acc, blk, in_block):
 def _accumulate_history(acc, e, tau, tau_wheel, zeta_dot, sat):
     blk, in_block = NACC, 0
     for n in range(e.shape[0]):
-        _accumulate(acc, e[n], tau[n], tau_wheel[n], zeta_dot[n], sat[n], n, blk)
-        blk, in_block = _next_block(acc, blk, in_block)
+        accumulate_step(acc, e[n], tau[n], tau_wheel[n], zeta_dot[n], sat[n], n, blk)
+        blk, in_block = next_block(acc, blk, in_block)
 
 
 def from_history(t, e, tau, tau_wheel, zeta_dot, saturated, dt, window: Window) -> dict:

@@ -63,14 +63,14 @@ _MIN_SINGULAR_RATIO = 1e-6
 # ----------------------------------------------------------------------------
 # numba primitives
 #   p: float64[8] = [r, l, d, m1, m2, I1, I2, psi]          (physical parameters)
-#   q: float64[NQ] = _derived(p), constants of Eqs (3)-(5) computed once per run
+#   q: float64[NQ] = derived_constants(p), constants of Eqs (3)-(5) computed once per run
 # ----------------------------------------------------------------------------
 Q_R, Q_M, Q_M2L, Q_J, Q_H, Q_INVM, Q_INVSCHUR, Q_INVR = range(8)
 NQ = 8
 
 
 @njit(cache=CACHE)
-def _derived(p):
+def derived_constants(p):
     """Constants of the model: q[NQ] (see the Q_* offsets)."""
     r, l, d, m1, m2, I1, I2, psi = p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]
     mw = m1 + I1 / (r * r)
@@ -89,13 +89,13 @@ def _derived(p):
 
 
 @njit(cache=CACHE, inline="always")
-def _inertia_offdiag(q, s, c):
+def inertia_offdiag(q, s, c):
     """I13 = m2 (l sin + l cos), I23 = m2 (-l cos + l sin), Eq (3)."""
     return q[Q_M2L] * (s + c), q[Q_M2L] * (s - c)
 
 
 @njit(cache=CACHE, inline="always")
-def _solve_inertia(q, a, b, q0, q1, q2):
+def solve_inertia(q, a, b, q0, q1, q2):
     """Solve I(w) u = [q0, q1, q2] for I = [[M,0,a],[0,M,b],[a,b,J]] (Eq 3)."""
     iM = q[Q_INVM]
     u2 = (q2 - (a * q0 + b * q1) * iM) * q[Q_INVSCHUR]
@@ -103,13 +103,13 @@ def _solve_inertia(q, a, b, q0, q1, q2):
 
 
 @njit(cache=CACHE, inline="always")
-def _coriolis_times_wdot(q, s, c, thdot):
+def coriolis_times_wdot(q, s, c, thdot):
     """C(w, w_dot) w_dot, Eq (4): only the third column of C is non-zero."""
     return q[Q_M2L] * thdot * (c - s) * thdot, q[Q_M2L] * thdot * (s + c) * thdot
 
 
 @njit(cache=CACHE, inline="always")
-def _input_rows(s, c, h, out):
+def input_rows(s, c, h, out):
     """Fill out[4, 3] with T(w), Eq (5)."""
     out[0, 0] = -c + s
     out[0, 1] = -c - s
@@ -124,7 +124,7 @@ def _input_rows(s, c, h, out):
 
 
 @njit(cache=CACHE, inline="always")
-def _sgn(z, eps):
+def sgn_regularised(z, eps):
     """sgn of Eq (6), regularised as z / sqrt(z^2 + eps^2); exact sign if eps <= 0."""
     if eps > 0.0:
         return z / math.sqrt(z * z + eps * eps)
@@ -132,7 +132,7 @@ def _sgn(z, eps):
 
 
 @njit(cache=CACHE, inline="always")
-def _friction_generalised(q, T, v0, v1, v2, f, eps):
+def friction_generalised(q, T, v0, v1, v2, f, eps):
     """T^T F f (Eqs 6-8) with zeta_dot = T v / r (Eq 7); returns 3 components.
 
     ``v`` is w_dot (derived) or w (Eq 7 as printed).
@@ -142,7 +142,7 @@ def _friction_generalised(q, T, v0, v1, v2, f, eps):
     o2 = 0.0
     ir = q[Q_INVR]
     for i in range(4):
-        fi = _sgn((T[i, 0] * v0 + T[i, 1] * v1 + T[i, 2] * v2) * ir, eps) * f[i]
+        fi = sgn_regularised((T[i, 0] * v0 + T[i, 1] * v1 + T[i, 2] * v2) * ir, eps) * f[i]
         o0 += T[i, 0] * fi
         o1 += T[i, 1] * fi
         o2 += T[i, 2] * fi
@@ -150,26 +150,26 @@ def _friction_generalised(q, T, v0, v1, v2, f, eps):
 
 
 @njit(cache=CACHE, inline="always")
-def _accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
+def plant_accel(q, x, tau_wheel, delta, f, eps, ws_mode, T, out):
     """w_ddot from Eq (1) at state x = [w, w_dot]; writes out[3] and T = T(w).
 
     tau_wheel in N m (Eq 9 divides by r); delta in N, N, N m.
     """
     s, c = detmath.sincos(x[2])
-    _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c)
+    plant_accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c)
 
 
 @njit(cache=CACHE, inline="always")
-def _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c):
-    """:func:`_accel` with ``s, c`` = sin, cos of the heading x[2] given by the caller (the
+def plant_accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c):
+    """:func:`plant_accel` with ``s, c`` = sin, cos of the heading x[2] given by the caller (the
     closed loop's first RK4 stage shares them with the control law at the same state)."""
-    _input_rows(s, c, q[Q_H], T)
-    a, b = _inertia_offdiag(q, s, c)
-    cw0, cw1 = _coriolis_times_wdot(q, s, c, x[5])
+    input_rows(s, c, q[Q_H], T)
+    a, b = inertia_offdiag(q, s, c)
+    cw0, cw1 = coriolis_times_wdot(q, s, c, x[5])
     if ws_mode == 0:
-        fr0, fr1, fr2 = _friction_generalised(q, T, x[3], x[4], x[5], f, eps)
+        fr0, fr1, fr2 = friction_generalised(q, T, x[3], x[4], x[5], f, eps)
     else:
-        fr0, fr1, fr2 = _friction_generalised(q, T, x[0], x[1], x[2], f, eps)
+        fr0, fr1, fr2 = friction_generalised(q, T, x[0], x[1], x[2], f, eps)
     ir = q[Q_INVR]
     q0 = delta[0] - cw0 - fr0
     q1 = delta[1] - cw1 - fr1
@@ -179,7 +179,7 @@ def _accel_sc(q, x, tau_wheel, delta, f, eps, ws_mode, T, out, s, c):
         q0 += T[i, 0] * ti
         q1 += T[i, 1] * ti
         q2 += T[i, 2] * ti
-    out[0], out[1], out[2] = _solve_inertia(q, a, b, q0, q1, q2)
+    out[0], out[1], out[2] = solve_inertia(q, a, b, q0, q1, q2)
 
 
 # ----------------------------------------------------------------------------
@@ -373,9 +373,9 @@ def inertia_matrix(params: RobotParams, theta: float) -> np.ndarray:
            [ 0.    ,  5.5   , -0.062 ],
            [ 0.062 , -0.062 ,  0.1845]])
     """
-    q = _derived(_p(params))
+    q = derived_constants(_p(params))
     th = float(_finite("theta", theta))
-    a, b = _inertia_offdiag(q, *detmath.sincos(th))
+    a, b = inertia_offdiag(q, *detmath.sincos(th))
     M, J = q[Q_M], q[Q_J]
     return np.array([[M, 0.0, a], [0.0, M, b], [a, b, J]])
 
@@ -458,10 +458,10 @@ def input_matrix(params: RobotParams, theta: float) -> np.ndarray:
            [ 1.  ,  1.  , -0.25],
            [ 1.  , -1.  , -0.25]])
     """
-    q = _derived(_p(params))
+    q = derived_constants(_p(params))
     th = float(_finite("theta", theta))
     T = np.empty((4, 3))
-    _input_rows(*detmath.sincos(th), q[Q_H], T)
+    input_rows(*detmath.sincos(th), q[Q_H], T)
     return T
 
 
@@ -574,8 +574,8 @@ def forward_dynamics(
     dl = _finite("delta", delta).astype(np.float64).reshape(3)
     fr = _finite("friction", friction).astype(np.float64).reshape(4)
     out = np.empty(3)
-    _accel(
-        _derived(_p(params)),
+    plant_accel(
+        derived_constants(_p(params)),
         x,
         tw,
         dl,

@@ -130,7 +130,7 @@ class ClampedCubicSpline:
 
         Piece ``i`` holds ``x[i] <= t < x[i+1]`` (the last piece also ``t >= x[K-1]``, the first
         ``t < x[0]``: extrapolation by the end pieces), evaluated by Horner's scheme in the order of
-        :func:`afhsm.engine._design._cubic`, so both give the same bits.
+        :func:`afhsm.engine._design.cubic_at`, so both give the same bits.
 
         Parameters
         ----------

@@ -11,8 +11,8 @@ import re
 import numpy as np
 
 from ..numerics import _libm
-from .catalog import _AXIS_INDEX, _AXIS_NAME, AXES, LABELS, TIE_REL
-from .series import _error, _error_unit, _require, _stats_rate, _tau_limit, _transient_of
+from .catalog import AXES, AXIS_INDEX, AXIS_NAME, LABELS, TIE_REL
+from .series import axis_error, error_unit, require, stats_rate_text, tau_limit, transient_of
 
 #: the claims of paper_check/claims.yaml a figure of each kind (and axis) bears on
 FIGURE_CLAIMS = {
@@ -82,7 +82,7 @@ def related_verdicts(kind: str, axis: str | None, verdicts) -> str:
 
 
 def _fmt_err(v: float, angular: bool) -> str:
-    unit, f = _error_unit(abs(v), angular)
+    unit, f = error_unit(abs(v), angular)
     return f"{v * f:.3g} {unit}"
 
 
@@ -169,7 +169,7 @@ def _error_sentence(kind: str, pairs) -> str:
         if st == "not_reproduced" and m["values"]["afhsm"] < m["values"]["sm"]:
             rel = "not below"  # a relation other than "<" (never in the claims file)
         phrases.append(
-            f"AFHSM's RMS {_AXIS_NAME[a]} error over the run, {_fmt_err(val['afhsm'], angular)}, is {rel} SM's "
+            f"AFHSM's RMS {AXIS_NAME[a]} error over the run, {_fmt_err(val['afhsm'], angular)}, is {rel} SM's "
             f"{_fmt_err(val['sm'], angular)}{_tie_note(m)}"
         )
     opening = _opening(_metric_status(m) for _, m in pairs)
@@ -257,13 +257,13 @@ def agreement_sentence(
     """
     if kind not in ("xy", "pose", "error", "tau", "wheel"):
         raise ValueError(f"unknown figure kind {kind!r}")
-    if kind in ("pose", "error", "tau") and axis not in _AXIS_INDEX:
+    if kind in ("pose", "error", "tau") and axis not in AXIS_INDEX:
         raise ValueError(f"figure kind {kind!r} needs an axis x, y or theta, got {axis!r}")
     data = {"sm": sm, "afhsm": afhsm}
     if kind == "wheel":
         for c, d in data.items():
-            _require(d, ("tau_wheel_peak",), f"the wheel-torque sentence of {c}")
-        tmax = _tau_limit(data)
+            require(d, ("tau_wheel_peak",), f"the wheel-torque sentence of {c}")
+        tmax = tau_limit(data)
         p = {c: float(np.max(d["tau_wheel_peak"])) for c, d in data.items()}
         checks = [v for v in verdicts or () if v.get("claim") == "torque-saturation"]
         said = f" paper_check: check torque-saturation {checks[0]['label']}." if checks else ""
@@ -275,7 +275,7 @@ def agreement_sentence(
     pairs = _verdict_metrics(kind, axis, verdicts) if verdicts is not None else None
     if pairs is not None:
         if kind == "tau":
-            return _tau_sentence(axis, pairs, _stats_rate(data))
+            return _tau_sentence(axis, pairs, stats_rate_text(data))
         return _error_sentence(kind, pairs)
     own = "" if verdicts is None else " (no paper_check verdict of this figure's metrics: the figure's own comparison)"
     return _own_sentence(kind, axis, data, transient_s, tie_rel) + own
@@ -284,9 +284,9 @@ def agreement_sentence(
 def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
     """The agreement sentence from the runs' series alone (no verdict): see :func:`agreement_sentence`."""
     if kind == "tau":
-        j = _AXIS_INDEX[axis]
+        j = AXIS_INDEX[axis]
         for c, d in data.items():
-            _require(d, ("tau_rms", "tau_tv"), f"the torque sentence of {c}")
+            require(d, ("tau_rms", "tau_tv"), f"the torque sentence of {c}")
         rms = {c: float(d["tau_rms"][j]) for c, d in data.items()}
         tv = {c: float(d["tau_tv"][j]) for c, d in data.items()}
         c_rms, c_tv = _compare(rms["sm"], rms["afhsm"], tie_rel), _compare(tv["sm"], tv["afhsm"], tie_rel)
@@ -295,7 +295,7 @@ def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
         pt = f"{100 * tv['afhsm'] / tv['sm']:.0f} %" if tv["sm"] > 0 else "n/a"
         facts = (
             f"AFHSM's RMS generalised force {sym} is {pr} of SM's and its total variation "
-            f"(at {_stats_rate(data)}) {pt} of SM's{RULE_NOTE}"
+            f"(at {stats_rate_text(data)}) {pt} of SM's{RULE_NOTE}"
         )
         if c_rms < 0 and c_tv < 0:
             return f"Agrees with the paper: {facts}."
@@ -305,7 +305,7 @@ def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
             return f"Inconclusive (a tie within {100 * tie_rel:g} %): {facts}."
         return f"Agrees only in part with the paper: {facts}."
     if transient_s is None:
-        transient_s = _transient_of(data)
+        transient_s = transient_of(data)
 
     def rms_err(d):
         m = d["t"] >= transient_s
@@ -314,7 +314,7 @@ def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
         if kind == "xy":
             e = _libm.hypot(*(d["w"][m, :2] - d["w_d"][m, :2]).T)
         else:
-            e = _error(d, axis)[m]
+            e = axis_error(d, axis)[m]
             if axis == "theta":
                 e = np.radians(e)  # back to rad, _fmt_err shows deg
         return float(np.sqrt(np.mean(e * e)))
@@ -325,7 +325,7 @@ def _own_sentence(kind, axis, data, transient_s, tie_rel) -> str:
         r_disp = {c: math.degrees(v) for c, v in r.items()}
     else:
         r_disp = r
-    what = "position error" if kind == "xy" else f"{_AXIS_NAME[axis]} error"
+    what = "position error" if kind == "xy" else f"{AXIS_NAME[axis]} error"
     after = f" after {transient_s:g} s" if transient_s > 0 else ""
     sm_t, af_t = _fmt_err(r_disp["sm"], angular), _fmt_err(r_disp["afhsm"], angular)
     cmp_ = _compare(r["sm"], r["afhsm"], tie_rel)

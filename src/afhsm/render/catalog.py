@@ -26,9 +26,9 @@ COLOURS = {c: st["color"] for c, st in CONTROLLER_STYLE.items()}
 LINESTYLES = {c: st["ls"] for c, st in CONTROLLER_STYLE.items()}
 MARKERS = {c: st["marker"] for c, st in CONTROLLER_STYLE.items()}
 LABELS = {c: st["label"] for c, st in CONTROLLER_STYLE.items()}
-_FALLBACK_COLOURS = ("#009E73", "#CC79A7", "#E69F00", "#0072B2", "#000000", "#F0E442")
-_FALLBACK_LINESTYLES = ("-.", (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
-_FALLBACK_MARKERS = ("s", "D", "v", "P", "X", "*")
+FALLBACK_COLOURS = ("#009E73", "#CC79A7", "#E69F00", "#0072B2", "#000000", "#F0E442")
+FALLBACK_LINESTYLES = ("-.", (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
+FALLBACK_MARKERS = ("s", "D", "v", "P", "X", "*")
 #: markers per line on the full-scale panels (where the two controllers' lines overlap)
 N_MARKERS = 12
 DESIRED_STYLE = {"color": "black", "linestyle": (0, (1, 1.3)), "linewidth": 1.5}
@@ -53,8 +53,8 @@ ZOOM_PLOT_S = 0.04
 TIE_REL = 0.01
 
 AXES = ("x", "y", "theta")
-_AXIS_INDEX = {"x": 0, "y": 1, "theta": 2}
-_AXIS_NAME = {"x": "X", "y": "Y", "theta": "θ"}
+AXIS_INDEX = {"x": 0, "y": 1, "theta": 2}
+AXIS_NAME = {"x": "X", "y": "Y", "theta": "θ"}
 
 # Titles follow the wording of the paper's captions (Figs 3-22).
 _CAPTIONS = {
@@ -194,7 +194,7 @@ def waypoints_from_config(scenario: str, config) -> np.ndarray | None:
     return np.asarray(sc["waypoints"], dtype=float).reshape(-1, 2)
 
 
-def _waypoints_on_path(waypoints: np.ndarray, series: dict, scenario: str):
+def waypoints_on_path(waypoints: np.ndarray, series: dict, scenario: str):
     """The waypoints if the recorded desired path passes through all of them, else None.
 
     Guards against marking the waypoints of another configuration than the one

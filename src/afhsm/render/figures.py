@@ -93,7 +93,7 @@ from ..plumbing._io import check_output
 from ..study.estimator import eq55_fail_intervals
 from .captions import FIGURE_CLAIMS, agreement_sentence, related_verdicts  # noqa: F401  (public, re-exported)
 from .catalog import (
-    _AXIS_INDEX,
+    AXIS_INDEX,
     DESIRED_STYLE,
     EQ55_STYLE,
     FIGSIZE,
@@ -105,25 +105,25 @@ from .catalog import (
     MEAN_WINDOW_S,
     ZOOM_PLOT_S,
     FigureSpec,
-    _waypoints_on_path,
     figure_specs,
     first_figure_from_config,
     waypoints_from_config,
+    waypoints_on_path,
 )
 from .series import (
-    _check_same_desired,
-    _error,
-    _error_unit,
-    _marks,
-    _order,
-    _require,
-    _series,
-    _stats_rate,
-    _style_of,
-    _tau_limit,
-    _transient_of,
+    axis_error,
+    axis_series,
+    check_same_desired,
+    controller_order,
+    error_unit,
     grey_value,  # noqa: F401  (public, re-exported)
     load_series,
+    require,
+    sparse_marks,
+    stats_rate_text,
+    style_of,
+    tau_limit,
+    transient_of,
 )
 from .style import DPI, MIN_FONT_PT, decade_ticks, pow10, save_atomic, style_context
 
@@ -432,7 +432,7 @@ def _draw_xy(fig, spec, data, styles, waypoints):
         ins.set_ylim(rect[2], rect[3])
         ins.set_aspect("equal", adjustable="box")
         _style_inset(ins)
-        unit, f = _error_unit(emax, False)
+        unit, f = error_unit(emax, False)
         # the inset's title inside its box, on two lines (above it, it overhung the inset)
         ins.text(
             0.5,
@@ -514,7 +514,7 @@ def _settled_from(data: dict, axis: str, transient_s: float) -> float:
     out = transient_s
     for d in data.values():
         m = _after(d["t"], transient_s)
-        e = np.abs(_error(d, axis))[m]
+        e = np.abs(axis_error(d, axis))[m]
         ok = np.flatnonzero(e <= 2.0 * float(np.median(e)))
         if ok.size:
             out = max(out, float(d["t"][m][ok[0]]))
@@ -532,18 +532,18 @@ def _draw_pose(fig, spec, data, styles):
     axis = spec.axis
     ctrl = list(data)
     first = data[ctrl[0]]
-    _, desired = _series(first, axis)
-    settled = _settled_from(data, axis, _transient_of(data))
-    errs = {c: np.where(_after(d["t"], settled), np.abs(_error(d, axis)), 0.0) for c, d in data.items()}
+    _, desired = axis_series(first, axis)
+    settled = _settled_from(data, axis, transient_of(data))
+    errs = {c: np.where(_after(d["t"], settled), np.abs(axis_error(d, axis)), 0.0) for c, d in data.items()}
     worst = max(errs, key=lambda c: float(errs[c].max()))
     emax = float(errs[worst].max())
-    allv = np.concatenate([_series(d, axis)[0] for d in data.values()] + [desired])
+    allv = np.concatenate([axis_series(d, axis)[0] for d in data.values()] + [desired])
     span = max(float(np.ptp(allv)), 1e-12)
     zoom = 0 < emax < 0.02 * span
     ax = fig.add_axes([0.085, 0.11, 0.6 if zoom else 0.885, 0.72])
     widths = {c: 3.0 - 1.2 * k for k, c in enumerate(ctrl)}  # the first (SM) widest, below
     for k, c in enumerate(ctrl):
-        actual, _ = _series(data[c], axis)
+        actual, _ = axis_series(data[c], axis)
         ax.plot(
             data[c]["t"],
             actual,
@@ -552,7 +552,7 @@ def _draw_pose(fig, spec, data, styles):
             lw=max(widths[c], 1.3),
             label=styles[c]["label"],
             zorder=2 + k,
-            **_marks(styles[c], len(actual), k, len(ctrl)),
+            **sparse_marks(styles[c], len(actual), k, len(ctrl)),
         )
     ax.plot(first["t"], desired, **DESIRED_STYLE, label="desired", zorder=5)
     # put "desired" first in the legend
@@ -567,12 +567,12 @@ def _draw_pose(fig, spec, data, styles):
         _legend_above(ax, ncol=len(h), handles=h, labels=lab)
         return
     d = data[worst]
-    curves = [_series(d, axis)[0], _series(d, axis)[1]]
+    curves = [axis_series(d, axis)[0], axis_series(d, axis)[1]]
     t0, t1 = _zoom_window(d["t"], curves, errs[worst])
     vals = []
     for c in ctrl:
         m = (data[c]["t"] >= t0) & (data[c]["t"] <= t1)
-        vals.append(_series(data[c], axis)[0][m])
+        vals.append(axis_series(data[c], axis)[0][m])
     m = (first["t"] >= t0) & (first["t"] <= t1)
     vals.append(desired[m])
     vals = np.concatenate(vals)
@@ -595,12 +595,12 @@ def _draw_pose(fig, spec, data, styles):
         m = (tc >= t0 - 2 * _sample_period(tc)) & (tc <= t1 + 2 * _sample_period(tc))
         axz.plot(
             tc[m],
-            _series(data[c], axis)[0][m],
+            axis_series(data[c], axis)[0][m],
             color=styles[c]["color"],
             ls=styles[c]["ls"],
             lw=max(widths[c], 1.3),
             zorder=2 + k,
-            **_marks(styles[c], int(np.count_nonzero(m)), k, len(ctrl)),
+            **sparse_marks(styles[c], int(np.count_nonzero(m)), k, len(ctrl)),
         )
     tf = first["t"]
     m = (tf >= t0 - 2 * _sample_period(tf)) & (tf <= t1 + 2 * _sample_period(tf))
@@ -612,7 +612,7 @@ def _draw_pose(fig, spec, data, styles):
     axz.yaxis.set_label_position("right")
     axz.set_ylabel(ylab.replace("Heading angle θ", "θ"))
     axz.set_xlabel("Time (s)")
-    unit, f = _error_unit(emax, axis == "theta")
+    unit, f = error_unit(emax, axis == "theta")
     after = f" for t ≥ {settled:.3g} s" if settled > 0 else ""
     axz.set_title(
         f"zoom: largest |e|{after}\n{emax * f:.3g} {unit} ({styles[worst]['label']})", fontsize=MIN_FONT_PT + 0.5, pad=4
@@ -648,7 +648,7 @@ def _eq55_shading(t, lambda_o, lambda_hat, gamma) -> list[list[tuple[float, floa
     dt = _sample_period(t)
     out: list[list[tuple[float, float]]] = [[], [], []]
     for iv in eq55_fail_intervals(t, lo, lh, gamma):
-        out[_AXIS_INDEX[iv["axis"]]].append((round(iv["t0"], 9), round(iv["t1"] + dt, 9)))
+        out[AXIS_INDEX[iv["axis"]]].append((round(iv["t0"], 9), round(iv["t1"] + dt, 9)))
     return out
 
 
@@ -685,12 +685,12 @@ def _draw_error(fig, spec, data, styles, intervals=None):
     ax = fig.add_axes([0.12, 0.45, 0.85, 0.40])
     axl = fig.add_axes([0.12, 0.085, 0.85, 0.29], sharex=ax)
     ctrl = list(data)
-    errs = {c: _error(data[c], axis) for c in ctrl}
+    errs = {c: axis_error(data[c], axis) for c in ctrl}
     peak = max(float(np.max(np.abs(e))) for e in errs.values())
-    unit, f = _error_unit(peak, angular)
+    unit, f = error_unit(peak, angular)
     sym = {"x": "e_x = x - x_d", "y": "e_y = y - y_d", "theta": r"e_\theta = \theta - \theta_d"}[axis]
     unit_txt = "mdeg = 10⁻³ deg" if unit == "mdeg" else unit
-    lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl}, _transient_of(data))
+    lt = _symlog_threshold({c: errs[c] * f for c in ctrl}, {c: data[c]["t"] for c in ctrl}, transient_of(data))
     # the first controller (SM, dashed) wider and below: the thinner AFHSM line on top leaves it visible
     widths = {c: max(1.9 - 0.8 * k, 1.0) for k, c in enumerate(ctrl)}
     for k, c in enumerate(ctrl):
@@ -703,7 +703,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
             lw=widths[c],
             label=styles[c]["label"],
             zorder=2 + k,
-            **_marks(styles[c], len(t), k, len(ctrl)),
+            **sparse_marks(styles[c], len(t), k, len(ctrl)),
         )
     ax.axhline(0.0, color="0.4", lw=0.7, zorder=1)
     _shade(ax, intervals, label="AFHSM: Eq (55) fails, γ < |λ_o − λ̂|")
@@ -756,7 +756,7 @@ def _draw_error(fig, spec, data, styles, intervals=None):
                 ls=styles[c]["ls"],
                 lw=widths[c] + 0.2,
                 zorder=2 + k,
-                **_marks(styles[c], len(envs[c]), k, len(ctrl)),
+                **sparse_marks(styles[c], len(envs[c]), k, len(ctrl)),
             )
         marked = _mark_settled_max(axl, data, styles, axis, f, floor)
         _log_axis(axl, floor, top * 1.5)
@@ -852,17 +852,17 @@ def _bands(ax, data, styles, key, j):
             lw=lw,
             zorder=z,
             label=f"{st['label']} {MEAN_WINDOW_S:g} s mean",
-            **_marks(st, len(y), k, len(ctrl)),
+            **sparse_marks(st, len(y), k, len(ctrl)),
         )
 
 
 def _draw_tau(fig, spec, data, styles):
     """Generalised force of one axis: full-rate envelope and 0.5 s mean, and a 1 kHz zoom panel."""
     axis = spec.axis
-    j = _AXIS_INDEX[axis]
+    j = AXIS_INDEX[axis]
     ctrl = list(data)
     for c in ctrl:
-        _require(data[c], TAU_KEYS, f"the {spec.kind} figure of {c}")
+        require(data[c], TAU_KEYS, f"the {spec.kind} figure of {c}")
     ax = fig.add_axes([0.09, 0.11, 0.64, 0.66])
     axz = fig.add_axes([0.815, 0.11, 0.17, 0.66])
     _bands(ax, data, styles, "tau", j)
@@ -893,7 +893,7 @@ def _draw_tau(fig, spec, data, styles):
         borderaxespad=0.2,
     )
     ax.set_title(
-        f"computed from every control step ({_stats_rate(data)})", loc="left", fontsize=8, color="0.25", pad=30
+        f"computed from every control step ({stats_rate_text(data)})", loc="left", fontsize=8, color="0.25", pad=30
     )
     # zoom panel: the raw 1 kHz signal (zero-order hold) in the window marked on the left
     for k, c in enumerate(ctrl):
@@ -912,7 +912,7 @@ def _draw_tau(fig, spec, data, styles):
     axz.set_xlabel(f"ms after t = {zt[0]:.4g} s")
     axz.set_ylabel(f"{sym} ({unit})", labelpad=1)
     axz.set_title(
-        f"raw at {_stats_rate(data)}: {(zt[-1] - zt[0]) * 1e3:.0f} ms\n(shaded band at left)", fontsize=8.5, pad=4
+        f"raw at {stats_rate_text(data)}: {(zt[-1] - zt[0]) * 1e3:.0f} ms\n(shaded band at left)", fontsize=8.5, pad=4
     )
     axz.tick_params(labelsize=8)
     axz.grid(True, alpha=0.35)
@@ -932,8 +932,8 @@ def _draw_wheel(fig, spec, data, styles):
     """
     ctrl = list(data)
     for c in ctrl:
-        _require(data[c], WHEEL_KEYS, f"the wheel-torque figure of {c}")
-    tmax = _tau_limit(data)
+        require(data[c], WHEEL_KEYS, f"the wheel-torque figure of {c}")
+    tmax = tau_limit(data)
     peak = max(float(np.max(np.abs(data[c][k]))) for c in ctrl for k in ("tau_wheel_env_lo", "tau_wheel_env_hi"))
     on_scale = tmax <= LIMIT_ON_SCALE * peak
     lim = 1.12 * (max(tmax, peak) if on_scale else max(peak, 1e-12))
@@ -1000,9 +1000,9 @@ def render_figure(spec: FigureSpec, data: dict, waypoints=None):
     Useful in notebooks (``display(fig)``); files are written by
     :func:`make_scenario_figures`.
     """
-    ctrl = _order(data)
+    ctrl = controller_order(data)
     data = {c: data[c] for c in ctrl}
-    styles = _style_of(ctrl)
+    styles = style_of(ctrl)
     size = {"pose": FIGSIZE_POSE, "error": FIGSIZE_ERROR, "tau": FIGSIZE_TAU, "wheel": FIGSIZE_WHEEL}.get(
         spec.kind, FIGSIZE
     )
@@ -1023,7 +1023,7 @@ def _eq55_intervals_of(data: dict, axis: str):
     d = data.get("afhsm")
     if d is None or "lambda_o" not in d or "lambda_hat" not in d or "gamma" not in d.get("meta", {}):
         return None
-    return _eq55_shading(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[_AXIS_INDEX[axis]]
+    return _eq55_shading(d["t"], d["lambda_o"], d["lambda_hat"], d["meta"]["gamma"])[AXIS_INDEX[axis]]
 
 
 def make_scenario_figures(
@@ -1073,7 +1073,7 @@ def make_scenario_figures(
         raise ValueError("npz_by_controller must be a non-empty dict controller -> NPZ path")
     paths = {str(c): Path(p) for c, p in npz_by_controller.items()}
     data = {c: load_series(p, controller=c, scenario=scenario) for c, p in paths.items()}
-    _check_same_desired({c: data[c] for c in _order(data)}, paths)
+    check_same_desired({c: data[c] for c in controller_order(data)}, paths)
     if waypoints is None:
         try:
             waypoints = waypoints_from_config(scenario, config)
@@ -1084,7 +1084,7 @@ def make_scenario_figures(
     else:
         waypoints = np.asarray(waypoints, dtype=float).reshape(-1, 2)
     if waypoints is not None and len(waypoints):
-        waypoints = _waypoints_on_path(waypoints, data[_order(data)[0]], scenario)
+        waypoints = waypoints_on_path(waypoints, data[controller_order(data)[0]], scenario)
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from .catalog import (
-    _AXIS_INDEX,
-    _FALLBACK_COLOURS,
-    _FALLBACK_LINESTYLES,
-    _FALLBACK_MARKERS,
+    AXIS_INDEX,
     CONTROLLER_ORDER,
+    FALLBACK_COLOURS,
+    FALLBACK_LINESTYLES,
+    FALLBACK_MARKERS,
     N_MARKERS,
     OPTIONAL_OTHER,
     OPTIONAL_SERIES,
@@ -109,7 +109,7 @@ def load_series(path, controller: str | None = None, scenario: str | None = None
     return out
 
 
-def _require(d: dict, keys, what: str) -> None:
+def require(d: dict, keys, what: str) -> None:
     """Raise ``ValueError`` naming the file and the first missing key ``what`` needs."""
     for key in keys:
         if key not in d:
@@ -119,23 +119,23 @@ def _require(d: dict, keys, what: str) -> None:
             )
 
 
-def _order(controllers) -> list[str]:
+def controller_order(controllers) -> list[str]:
     known = [c for c in CONTROLLER_ORDER if c in controllers]
     return known + sorted(c for c in controllers if c not in CONTROLLER_ORDER)
 
 
-def _style_of(controllers: list[str]) -> dict:
+def style_of(controllers: list[str]) -> dict:
     """Controller -> ``{"color", "ls", "marker", "mfc", "label"}``: colour, line style and marker differ."""
     styles, k = {}, 0
     for c in controllers:
         if c in CONTROLLER_STYLE:
             styles[c] = dict(CONTROLLER_STYLE[c])
             continue
-        colour = _FALLBACK_COLOURS[k % len(_FALLBACK_COLOURS)]
+        colour = FALLBACK_COLOURS[k % len(FALLBACK_COLOURS)]
         styles[c] = {
             "color": colour,
-            "ls": _FALLBACK_LINESTYLES[k % len(_FALLBACK_LINESTYLES)],
-            "marker": _FALLBACK_MARKERS[k % len(_FALLBACK_MARKERS)],
+            "ls": FALLBACK_LINESTYLES[k % len(FALLBACK_LINESTYLES)],
+            "marker": FALLBACK_MARKERS[k % len(FALLBACK_MARKERS)],
             "mfc": colour,
             "label": c,
         }
@@ -143,7 +143,7 @@ def _style_of(controllers: list[str]) -> dict:
     return styles
 
 
-def _marks(st: dict, n: int, k: int, n_ctrl: int) -> dict:
+def sparse_marks(st: dict, n: int, k: int, n_ctrl: int) -> dict:
     """Line2D keywords of sparse markers for controller ``k`` of ``n_ctrl`` on a line of ``n`` points:
     :data:`N_MARKERS` per line, staggered between the controllers so that they never coincide."""
     step = max(n // N_MARKERS, 1)
@@ -169,7 +169,7 @@ def grey_value(colour) -> float:
     return 0.299 * r + 0.587 * g + 0.114 * b
 
 
-def _check_same_desired(data: dict, paths: dict) -> None:
+def check_same_desired(data: dict, paths: dict) -> None:
     names = list(data)
     ref = data[names[0]]
     scale = max(1.0, float(np.max(np.abs(ref["w_d"]))))
@@ -186,7 +186,7 @@ def _check_same_desired(data: dict, paths: dict) -> None:
             )
 
 
-def _error_unit(peak: float, angular: bool):
+def error_unit(peak: float, angular: bool):
     """(unit label, factor from m or deg) giving readable numbers for ``peak``."""
     if angular:  # always deg: Figs 9 and 19 (and every caption) in one unit, whatever the peak
         return "deg", 1.0
@@ -197,27 +197,27 @@ def _error_unit(peak: float, angular: bool):
     return "µm", 1e6
 
 
-def _series(d: dict, axis: str):
+def axis_series(d: dict, axis: str):
     """(actual, desired) of one axis in plot units (m, deg)."""
-    j = _AXIS_INDEX[axis]
+    j = AXIS_INDEX[axis]
     w, wd = d["w"][:, j], d["w_d"][:, j]
     if axis == "theta":
         return np.degrees(w), np.degrees(wd)
     return w, wd
 
 
-def _error(d: dict, axis: str) -> np.ndarray:
-    j = _AXIS_INDEX[axis]
+def axis_error(d: dict, axis: str) -> np.ndarray:
+    j = AXIS_INDEX[axis]
     e = d["w"][:, j] - d["w_d"][:, j]
     return _wrap_deg(np.degrees(e)) if axis == "theta" else e
 
 
-def _transient_of(data: dict) -> float:
+def transient_of(data: dict) -> float:
     vals = [float(d["transient_s"]) for d in data.values() if "transient_s" in d]
     return vals[0] if vals else 0.0
 
 
-def _stats_rate(data) -> str:
+def stats_rate_text(data) -> str:
     """``"1 kHz"`` (or ``"500 Hz"`` ...): the rate the NPZ statistics were computed at."""
     dts = [float(d["stats_dt"]) for d in data.values() if "stats_dt" in d]
     if not dts:
@@ -226,7 +226,7 @@ def _stats_rate(data) -> str:
     return f"{hz / 1e3:.4g} kHz" if hz >= 1e3 else f"{hz:.4g} Hz"
 
 
-def _tau_limit(data) -> float:
+def tau_limit(data) -> float:
     vals = {c: d.get("meta", {}).get("tau_wheel_max") for c, d in data.items()}
     got = {c: v for c, v in vals.items() if v is not None}
     if not got:

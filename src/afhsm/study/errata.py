@@ -22,12 +22,12 @@ from ..config import default_robot, resolve_config
 from ..engine.simulate import simulate
 from ..numerics import detmath
 from ..physics.model import (
-    _derived,
-    _inertia_offdiag,
-    _solve_inertia,
+    derived_constants,
     forward_dynamics,
     inertia_matrix,
+    inertia_offdiag,
     input_matrix,
+    solve_inertia,
 )
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output
@@ -66,9 +66,9 @@ def eq31_forms(res) -> tuple[np.ndarray, np.ndarray]:
     s = res.setup
     sig = s.spec.sigma
     delta = s.dist[0] + s.dist[1] * detmath.vsin(s.dist[2] * res.t[:, None] + s.dist[3])
-    q = _derived(s.plant.as_array())
-    a, b = _inertia_offdiag(q, detmath.vsin(res.w[:, 2]), detmath.vcos(res.w[:, 2]))
-    lam = np.column_stack(_solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2]))  # I^-1 delta, Eq (3)
+    q = derived_constants(s.plant.as_array())
+    a, b = inertia_offdiag(q, detmath.vsin(res.w[:, 2]), detmath.vcos(res.w[:, 2]))
+    lam = np.column_stack(solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2]))  # I^-1 delta, Eq (3)
     return -sig / (1 + sig) * res.tau_w + res.delta_tau + lam, -sig / (1 + sig) + res.delta_tau + lam
 
 

@@ -27,7 +27,7 @@ The proof of Eqs (46)-(55) also takes the input gain as the identity; the loop's
 realised input gain B (:func:`afhsm.physics.controllers.input_gain`) is reported beside it.
 
 Why the printed rule base barely moves.  The basis is a softmax of the scalar
-``z = c . e`` (:func:`afhsm.physics.fuzzy._basis`).  For millimetre errors ``z`` stays near 0,
+``z = c . e`` (:func:`afhsm.physics.fuzzy.basis_values`).  For millimetre errors ``z`` stays near 0,
 so ``psi(t) ~ psi_bar`` (constant), and with the update law
 ``Lambda_i_dot = eta psi S2_i``
 

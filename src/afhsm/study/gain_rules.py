@@ -213,16 +213,16 @@ def gain_for_measured(bound, B: np.ndarray) -> np.ndarray:
     The sliding condition of :func:`gamma_free_disturbance`: with the worst diagonal
     ``D_i = min_t B_ii`` and the worst couplings ``O_ij = max_t |B_ij|`` along the run it is
     the linear system ``(D - O) gamma = bound`` of the a priori design
-    (:func:`afhsm.engine.design._gain_for_reduced`, its fixed elimination order).  No gamma on the
+    (:func:`afhsm.engine.design.gain_for_reduced`, its fixed elimination order).  No gamma on the
     right: one solve, no iteration.  Raises :class:`RuleUndefined` if it has no positive
     solution (the input gain's couplings outweigh its diagonal).
     """
-    from ..engine.design import _gain_for_reduced
+    from ..engine.design import gain_for_reduced
 
     B = np.asarray(B, dtype=np.float64)
     diag = B[:, np.arange(3), np.arange(3)].min(axis=0)
     try:
-        return np.asarray(_gain_for_reduced(np.asarray(bound, dtype=np.float64), diag, np.abs(B).max(axis=0)))
+        return np.asarray(gain_for_reduced(np.asarray(bound, dtype=np.float64), diag, np.abs(B).max(axis=0)))
     except ValueError as exc:
         raise RuleUndefined(f"gain rule 'measured': {exc}") from None
 

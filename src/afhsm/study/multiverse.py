@@ -266,9 +266,9 @@ def _seed_spread_row(
     spread: every comparison of that metric is then a tie, because the verdict
     depends on the draw.
     """
-    from .resolution import _ratio, seed_spread
+    from .resolution import ratio_or_none, seed_spread
 
-    ratios = [{m: _ratio(base["afhsm"][m], base["sm"][m]) for m in METRIC_NAMES}]
+    ratios = [{m: ratio_or_none(base["afhsm"][m], base["sm"][m]) for m in METRIC_NAMES}]
     ok = all(base[c]["status"] == "ok" for c in CONTROLLERS)
     for k in range(1, n_seeds):
         ck = with_seed(cfg, int(cfg["realism"]["seed"]) + k)  # still validated: only the seed changes
@@ -276,7 +276,7 @@ def _seed_spread_row(
             c: _kernel_row(Setup.build(scenario, c, ck, design=design, gamma=tuple(g[c])), rule) for c in CONTROLLERS
         }
         ok = ok and all(runs[c]["status"] == "ok" for c in CONTROLLERS)
-        ratios.append({m: _ratio(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
+        ratios.append({m: ratio_or_none(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
     spread = {}
     for m in METRIC_NAMES:
         s = seed_spread([r[m] for r in ratios]) if ok else None

@@ -102,7 +102,7 @@ def noise_on(cfg: dict) -> bool:
     return any(float(v) > 0 for k in ("noise_w_std", "noise_w_dot_std") for v in real.get(k, ()))
 
 
-def _ratio(a: float, b: float) -> float | None:
+def ratio_or_none(a: float, b: float) -> float | None:
     return a / b if b != 0.0 else None
 
 
@@ -190,7 +190,9 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
                 {c: simulate(sc, c, cs, record=None, gamma=tuple(g[c])).metrics for c in controllers} for cs in seeds
             ]
             series = {
-                ratio: {n: {m: _ratio(r[proposed][m], r[baseline][m]) for m in METRIC_NAMES} for n, r in runs.items()}
+                ratio: {
+                    n: {m: ratio_or_none(r[proposed][m], r[baseline][m]) for m in METRIC_NAMES} for n, r in runs.items()
+                }
             }
             if rule == "fair":
                 series = {c: {n: runs[n][c] for n in runs} for c in controllers} | series
@@ -208,7 +210,8 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
                     spread = 0.0
                     if seeded:
                         vals = [base] + [
-                            (_ratio(s[proposed][m], s[baseline][m]) if who == ratio else s[who][m]) for s in seeded
+                            (ratio_or_none(s[proposed][m], s[baseline][m]) if who == ratio else s[who][m])
+                            for s in seeded
                         ]
                         spread = seed_spread(vals)
                     row["seed_spread"], row["n_seeds"] = spread, n_seeds

@@ -4,8 +4,8 @@ numba reference-counts every array bound to a new name, with atomic increments
 and decrements.  In a closed loop whose inlined helpers re-bind their array
 arguments several times per step, those atomic operations stand in the innermost
 loop, for arrays whose owners outlive the loop anyway.
-:func:`_borrow` returns the same array with a NULL memory-info pointer, so the
-bookkeeping becomes a null test; :func:`_alive` marks where the owners must still
+:func:`borrow` returns the same array with a NULL memory-info pointer, so the
+bookkeeping becomes a null test; :func:`keep_alive` marks where the owners must still
 live.  The arithmetic is untouched.
 """
 
@@ -17,11 +17,11 @@ from numba.extending import intrinsic
 
 from ._numba_cache import CACHE
 
-__all__ = ["_alive", "_borrow"]
+__all__ = ["keep_alive", "borrow"]
 
 
 @intrinsic
-def _borrow(typingctx, arr):
+def borrow(typingctx, arr):
     """A view of ``arr`` that holds no reference to its memory (meminfo NULL).
 
     numba reference-counts every array bound to a new name, with atomic
@@ -29,7 +29,7 @@ def _borrow(typingctx, arr):
     arguments, several calls per step.  Views without a memory-info pointer make
     those increments a null test.  The owner must outlive the view: the kernel
     borrows only its arguments (owned by the caller) and its own work arrays,
-    which it keeps alive to the end (:func:`_alive`).
+    which it keeps alive to the end (:func:`keep_alive`).
     """
     if not isinstance(arr, types.Array):
         return None
@@ -42,6 +42,6 @@ def _borrow(typingctx, arr):
 
 
 @njit(cache=CACHE)
-def _alive(*owners):
-    """Uses its arguments: the arrays borrowed from (:func:`_borrow`) are not freed before this point."""
+def keep_alive(*owners):
+    """Uses its arguments: the arrays borrowed from (:func:`borrow`) are not freed before this point."""
     return len(owners)
