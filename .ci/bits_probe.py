@@ -9,6 +9,8 @@ Usage: ``python .ci/bits_probe.py OUT.npz`` (from the checkout's root).
 The fronts' gamma scales are ``fronts/gamma_scales``; every float metric of each run is a 0-d array ``<scenario>/<controller>/metric/<name>``,
 each recorded series ``<scenario>/<controller>/series/<name>``, each multiverse row
 ``mv/<point>/<scenario>/<controller>/<name>``; ``_info`` names the machine and libraries.
+each run of a lane batch (``afhsm.simulate_batch``: the 8 corners of the uncertainty box and the
+nominal plant, 9 runs on 16 lanes, so padded lanes run too) ``batch/<scenario>/<controller>/<b>/<name>``;
 ``AFHSM_PROBE_POINTS`` sets how many multiverse points (default 4); ``AFHSM_PROBE_DESIGN_FROM``
 names an earlier probe whose Morris design is used instead of drawing one (SALib needs pandas,
 which the aarch64 root does not have; the design is then an input, not a result compared).
@@ -27,7 +29,7 @@ import scipy
 
 import afhsm
 from afhsm.config import load_config
-from afhsm.study.fronts import gamma_scales
+from afhsm.study.fronts import box_factors, gamma_scales
 from afhsm.study.multiverse import load_choices, make_design, run_points
 
 
@@ -61,6 +63,16 @@ def main(out: str) -> None:
         for k, v in r.items():
             if isinstance(v, float):
                 arrays[f"mv/{r['point']}/{r['scenario']}/{r['controller']}/{k}"] = np.float64(v)
+    np.savez(out, **arrays)  # the shard is kept even if the batch fails
+    # the lane kernel (afhsm.engine._lanes): its vector code is the one most likely to differ by CPU
+    factors = box_factors(cfg) + [[1.0, 1.0, 1.0]]
+    for ctl in ("sm", "afhsm"):
+        b = afhsm.simulate_batch("triangle", ctl, factors, cfg)
+        for i in range(len(factors)):
+            arrays[f"batch/triangle/{ctl}/{i}/status"] = np.int64(b.status[i])
+            arrays[f"batch/triangle/{ctl}/{i}/t_stop"] = np.float64(b.t_stop[i])
+            for k, v in b.metrics.items():
+                arrays[f"batch/triangle/{ctl}/{i}/{k}"] = np.float64(v[i])
     info = {
         "machine": platform.machine(),
         "numpy": np.__version__,
