@@ -49,14 +49,14 @@ properties:
     type: number
     minimum: 0
     maximum: 0.95
-    default: 0.6
+    default: "@config.yaml"
   uncertainty_direction:
     type: object
     additionalProperties: false
     properties:
-      d: {type: number, minimum: -1, maximum: 1, default: 1.0}
-      m2: {type: number, minimum: -1, maximum: 1, default: 1.0}
-      I2: {type: number, minimum: -1, maximum: 1, default: 1.0}
+      d: {type: number, minimum: -1, maximum: 1, default: "@config.yaml"}
+      m2: {type: number, minimum: -1, maximum: 1, default: "@config.yaml"}
+      I2: {type: number, minimum: -1, maximum: 1, default: "@config.yaml"}
     default: {}
   robot:
     type: object
@@ -80,28 +80,28 @@ properties:
         items: {type: number, minimum: 0}
         minItems: 4
         maxItems: 4
-        default: [0.2, 0.2, 0.2, 0.2]
-      smoothing_speed: {type: number, minimum: 0, default: 0.1}
-      wheel_speed: {enum: [velocity, eq7_printed], default: velocity}
+        default: "@config.yaml"
+      smoothing_speed: {type: number, minimum: 0, default: "@config.yaml"}
+      wheel_speed: {enum: [velocity, eq7_printed], default: "@config.yaml"}
     default: {}
   disturbance:
     type: object
     additionalProperties: false
     properties:
-      bias: {$ref: "#/$defs/number3", default: [1.0, 1.0, 0.1]}
-      amplitude: {$ref: "#/$defs/number3", default: [0.5, 0.5, 0.05]}
-      omega: {$ref: "#/$defs/number3", default: [0.5, 0.7, 0.9]}
-      phase_deg: {$ref: "#/$defs/number3", default: [0.0, 0.0, 0.0]}
+      bias: {$ref: "#/$defs/number3", default: "@config.yaml"}
+      amplitude: {$ref: "#/$defs/number3", default: "@config.yaml"}
+      omega: {$ref: "#/$defs/number3", default: "@config.yaml"}
+      phase_deg: {$ref: "#/$defs/number3", default: "@config.yaml"}
     default: {}
   trajectory:
     type: object
     additionalProperties: false
     properties:
-      speed: {type: number, minimum: 0.001, maximum: 100, default: 1.0,
+      speed: {type: number, minimum: 0.001, maximum: 100, default: "@config.yaml",
               description: "m/s; 1 mm/s to 100 m/s (a slower path is a longer run, bounded by MAX_RUN_STEPS)"}
-      heading: {enum: [tangent, constant], default: tangent}
-      heading_deg: {type: number, default: 0.0}
-      hold_s: {type: number, minimum: 0, maximum: 600, default: 10.0,
+      heading: {enum: [tangent, constant], default: "@config.yaml"}
+      heading_deg: {type: number, default: "@config.yaml"}
+      hold_s: {type: number, minimum: 0, maximum: 600, default: "@config.yaml",
                description: "s at rest after the motion; at most 10 min (the robot settles within 10 s)"}
     default: {}
   scenarios:
@@ -120,55 +120,55 @@ properties:
     minItems: 2
     maxItems: 2
     uniqueItems: true
-    default: [sm, afhsm]
+    default: "@config.yaml"
   control:
     type: object
     additionalProperties: false
     properties:
-      rate_hz: {type: number, minimum: 50, maximum: 20000, default: 1000,
+      rate_hz: {type: number, minimum: 50, maximum: 20000, default: "@config.yaml",
                 description: "Hz; the paper's 1 kHz (assumption), 50 Hz-20 kHz as the control-rate study (verdicts.control_rates_hz)"}
-      substeps: {type: integer, minimum: 1, maximum: 64, default: 1,
+      substeps: {type: integer, minimum: 1, maximum: 64, default: "@config.yaml",
                  description: "plant RK4 steps per control step; the resolution study quadruples it, past 256 round-off dominates"}
-      sigma: {type: number, minimum: 0, default: 0.1}
-      tau_wheel_max: {$ref: "#/$defs/positive", default: 1.0}
-      gain_margin: {type: number, minimum: 1, default: 1.2}
-      adaptation_rate: {$ref: "#/$defs/positive", default: 2.0}
+      sigma: {type: number, minimum: 0, default: "@config.yaml"}
+      tau_wheel_max: {$ref: "#/$defs/positive", default: "@config.yaml"}
+      gain_margin: {type: number, minimum: 1, default: "@config.yaml"}
+      adaptation_rate: {$ref: "#/$defs/positive", default: "@config.yaml"}
       fuzzy_centres:
         type: array
         items: {type: number}
         minItems: 6
         maxItems: 6
-        default: [0.1, 0.1, 0.1, 0.2, 0.2, 0.2]
-      surface: {enum: [eq48, eq26], default: eq48}
-      adaptation: {enum: [derived, eq53], default: derived}
-      membership_scaling: {enum: [none, error_scale], default: none}
+        default: "@config.yaml"
+      surface: {enum: [eq48, eq26], default: "@config.yaml"}
+      adaptation: {enum: [derived, eq53], default: "@config.yaml"}
+      membership_scaling: {enum: [none, error_scale], default: "@config.yaml"}
       membership_input_scale:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         minItems: 6
         maxItems: 6
-        default: [0.03, 0.09, 0.02, 0.03, 0.06, 0.003]
+        default: "@config.yaml"
     default: {}
   realism:
     type: object
     additionalProperties: false
     properties:
-      actuator_lag_s: {type: number, minimum: 0, maximum: 1.0, default: 0.0,
+      actuator_lag_s: {type: number, minimum: 0, maximum: 1.0, default: "@config.yaml",
                        description: "s; a lag of a second is 25 times the slowest motor of this class"}
-      noise_w_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
-      noise_w_dot_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}
-      seed: {type: integer, minimum: 0, default: 0}
-      delay_steps: {enum: [0, 1], default: 0}
+      noise_w_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: "@config.yaml"}
+      noise_w_dot_std: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: "@config.yaml"}
+      seed: {type: integer, minimum: 0, default: "@config.yaml"}
+      delay_steps: {enum: [0, 1], default: "@config.yaml"}
     default: {}
   multiverse:
     type: object
     additionalProperties: false
     properties:
-      method: {enum: [morris, sobol], default: morris}
-      seed: {type: integer, minimum: 0, default: 20261216}
-      morris_trajectories: {type: integer, minimum: 2, maximum: 1000, default: 20}
-      morris_levels: {type: integer, minimum: 2, maximum: 64, default: 4}
-      sobol_n: {type: integer, minimum: 2, maximum: 16384, default: 512,
+      method: {enum: [morris, sobol], default: "@config.yaml"}
+      seed: {type: integer, minimum: 0, default: "@config.yaml"}
+      morris_trajectories: {type: integer, minimum: 2, maximum: 1000, default: "@config.yaml"}
+      morris_levels: {type: integer, minimum: 2, maximum: 64, default: "@config.yaml"}
+      sobol_n: {type: integer, minimum: 2, maximum: 16384, default: "@config.yaml",
                 description: "Saltelli base sample; 16384 is 32 times README's N = 512 (the pipeline's work limit applies too)"}
       shards:
         description: >-
@@ -177,119 +177,119 @@ properties:
         oneOf:
           - {type: integer, minimum: 1, maximum: 4096}
           - {const: auto}
-        default: auto
-      flip_grid: {type: integer, minimum: 2, maximum: 257, default: 17}
-      flip_bisections: {type: integer, minimum: 0, maximum: 30, default: 2,
+        default: "@config.yaml"
+      flip_grid: {type: integer, minimum: 2, maximum: 257, default: "@config.yaml"}
+      flip_bisections: {type: integer, minimum: 0, maximum: 30, default: "@config.yaml",
                         description: "30 halvings of the unit range reach 1e-9, below any setting's meaning"}
-      band_bisections: {type: integer, minimum: 0, maximum: 30, default: 5,
+      band_bisections: {type: integer, minimum: 0, maximum: 30, default: "@config.yaml",
                         description: "bisections per edge of the one-change band (afhsm multiverse one-change)"}
       gain_rules:
         type: array
         minItems: 1
         uniqueItems: true
         items: {enum: [fair, equal_sm, equal_afhsm, measured, sm_min, afhsm_min]}
-        default: [fair]
-      noise_seeds: {type: integer, minimum: 1, maximum: 64, default: 1}
-      flip_choices: {type: array, items: {type: string, maxLength: 100}, maxItems: 200, uniqueItems: true, default: []}
+        default: "@config.yaml"
+      noise_seeds: {type: integer, minimum: 1, maximum: 64, default: "@config.yaml"}
+      flip_choices: {type: array, items: {type: string, maxLength: 100}, maxItems: 200, uniqueItems: true, default: "@config.yaml"}
     default: {}
   metrics:
     type: object
     additionalProperties: false
     properties:
-      transient_s: {type: number, minimum: 0, maximum: 3600, default: 5.0,
+      transient_s: {type: number, minimum: 0, maximum: 3600, default: "@config.yaml",
                     description: "s; the settled window's earliest start, shorter than every run (checked in afhsm.config.validate_config)"}
-      settle_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 1.0,
+      settle_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: "@config.yaml",
                  description: "s; the settled window starts where the rest of the run, from settle_s on, comes back to the error's level (afhsm.physics.metrics)"}
-      grid_s: {type: number, minimum: 0.05, maximum: 10, default: 0.1,
+      grid_s: {type: number, minimum: 0.05, maximum: 10, default: "@config.yaml",
                description: "s; the grid of candidate window starts, not longer than settle_s (afhsm.physics.metrics)"}
     default: {}
   estimator:
     type: object
     additionalProperties: false
     properties:
-      eq55_merge_gap_s: {type: number, minimum: 0, maximum: 60, default: 0.5}
+      eq55_merge_gap_s: {type: number, minimum: 0, maximum: 60, default: "@config.yaml"}
     default: {}
   simulation:
     type: object
     additionalProperties: false
     properties:
-      position_error_bound: {$ref: "#/$defs/positive", default: 10.0}
-      heading_error_bound_deg: {$ref: "#/$defs/positive", default: 360.0}
-      record_every: {type: integer, minimum: 1, maximum: 1000000, default: 10}
+      position_error_bound: {$ref: "#/$defs/positive", default: "@config.yaml"}
+      heading_error_bound_deg: {$ref: "#/$defs/positive", default: "@config.yaml"}
+      record_every: {type: integer, minimum: 1, maximum: 1000000, default: "@config.yaml"}
     default: {}
   saturation_check:
     type: object
     additionalProperties: false
     properties:
-      tau_wheel_max: {$ref: "#/$defs/positive", default: 0.08}
+      tau_wheel_max: {$ref: "#/$defs/positive", default: "@config.yaml"}
     default: {}
   verdicts:
     type: object
     additionalProperties: false
     properties:
       resolution_refinements: {type: array, items: {enum: [substeps_double, substeps_quadruple]}, minItems: 1,
-                               uniqueItems: true, default: [substeps_double, substeps_quadruple]}
-      noise_seeds: {type: integer, minimum: 2, maximum: 64, default: 8}
+                               uniqueItems: true, default: "@config.yaml"}
+      noise_seeds: {type: integer, minimum: 2, maximum: 64, default: "@config.yaml"}
       control_rates_hz:
         type: array
         items: {type: number, minimum: 50, maximum: 20000}
         minItems: 3
         maxItems: 16
         uniqueItems: true
-        default: [250, 500, 1000, 2000, 4000, 8000]
+        default: "@config.yaml"
     default: {}
   fronts:
     type: object
     additionalProperties: false
     properties:
-      gamma_scale_min: {$ref: "#/$defs/positive", default: 0.03}
-      gamma_scale_max: {$ref: "#/$defs/positive", default: 3.0}
-      gamma_scales: {type: integer, minimum: 2, maximum: 256, default: 48}
-      min_overlap: {type: number, minimum: 0, maximum: 1, default: 0.5}
+      gamma_scale_min: {$ref: "#/$defs/positive", default: "@config.yaml"}
+      gamma_scale_max: {$ref: "#/$defs/positive", default: "@config.yaml"}
+      gamma_scales: {type: integer, minimum: 2, maximum: 256, default: "@config.yaml"}
+      min_overlap: {type: number, minimum: 0, maximum: 1, default: "@config.yaml"}
       adaptation_rates:
         type: array
         items: {type: number, minimum: 0, maximum: 10000}
         minItems: 1
         maxItems: 64
         uniqueItems: true
-        default: [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+        default: "@config.yaml"
       baselines: {type: array, items: {enum: [sm_tanh, sta, sm_int, ct_lqr]}, uniqueItems: true,
-                  default: [sm_tanh, sta, sm_int, ct_lqr]}
-      plant_draws: {type: integer, minimum: 0, maximum: 200, default: 0}
-      plant_seed: {type: integer, minimum: 0, default: 20261217}
-      box_corners: {type: boolean, default: false}
+                  default: "@config.yaml"}
+      plant_draws: {type: integer, minimum: 0, maximum: 200, default: "@config.yaml"}
+      plant_seed: {type: integer, minimum: 0, default: "@config.yaml"}
+      box_corners: {type: boolean, default: "@config.yaml"}
     default: {}
   robustness:
     type: object
     additionalProperties: false
     properties:
-      seed: {type: integer, minimum: 0, default: 20261213}
+      seed: {type: integer, minimum: 0, default: "@config.yaml"}
       levels:
         type: array
         items: {type: number, minimum: 0, maximum: 0.95}
         minItems: 1
         maxItems: 20
-        default: [0.0, 0.2, 0.4, 0.6, 0.8]
-      draws_per_level: {type: integer, minimum: 1, maximum: 100000, default: 40}
-      shard_size: {type: integer, minimum: 1, maximum: 100000, default: 20}
+        default: "@config.yaml"
+      draws_per_level: {type: integer, minimum: 1, maximum: 100000, default: "@config.yaml"}
+      shard_size: {type: integer, minimum: 1, maximum: 100000, default: "@config.yaml"}
       baselines:
         type: array
         items: {enum: [sm_tanh, sta, ct_lqr]}
         uniqueItems: true
-        default: [sm_tanh, sta, ct_lqr]
+        default: "@config.yaml"
       baseline_settings:
         type: object
         additionalProperties: false
         properties:
-          boundary_layer_factor: {type: number, exclusiveMinimum: 0, default: 10.0}
+          boundary_layer_factor: {type: number, exclusiveMinimum: 0, default: "@config.yaml"}
           lqr_q:
             type: array
             items: {type: number, minimum: 0}
             minItems: 2
             maxItems: 2
-            default: [4.0, 0.0]
-          lqr_r: {type: number, exclusiveMinimum: 0, default: 1.0}
-          sta_rate_bound: {enum: [smooth, per_sample], default: smooth}
+            default: "@config.yaml"
+          lqr_r: {type: number, exclusiveMinimum: 0, default: "@config.yaml"}
+          sta_rate_bound: {enum: [smooth, per_sample], default: "@config.yaml"}
         default: {}
       saturation:
         type: object
@@ -300,8 +300,8 @@ properties:
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
             maxItems: 32
-            default: [1.0, 0.15, 0.07, 0.05, 0.04, 0.03]
-          projection_factor: {type: number, minimum: 1, default: 2.0}
+            default: "@config.yaml"
+          projection_factor: {type: number, minimum: 1, default: "@config.yaml"}
         default: {}
       gain_map:
         type: object
@@ -312,13 +312,13 @@ properties:
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
             maxItems: 32
-            default: [0.25, 0.5, 1.0, 2.0, 4.0]
+            default: "@config.yaml"
           adaptation_rates:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
             maxItems: 32
-            default: [0.5, 2.0, 8.0, 32.0, 128.0]
+            default: "@config.yaml"
         default: {}
     default: {}
 required: [uncertainty, robot, scenarios]

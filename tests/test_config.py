@@ -65,14 +65,40 @@ def test_every_config_value_has_a_source():
             assert e.get("reason"), f"{e['key']}: an assumption or correction needs a reason"
 
 
-def test_schema_defaults_equal_the_config_values():
-    """The schema's defaults may not become a second, diverging copy of a parameter."""
-    for key, default in _schema_defaults(SCHEMA):
-        try:
-            value = _get(RAW, key)
-        except KeyError:
-            continue
-        assert value == default, f"schema default of {key} = {default!r}, config.yaml has {value!r}"
+def test_schema_defaults_are_written_once_in_config_yaml():
+    """The schema holds no second copy of a parameter: every default of a key is the marker
+    ``"@config.yaml"``, and the schema the package reads has config.yaml's value there."""
+    from afhsm.plumbing.schema import FROM_CONFIG, load_schema
+
+    literal = [(k, d) for k, d in _schema_defaults(SCHEMA) if d != FROM_CONFIG]
+    assert not literal, f"schema.yaml writes defaults of its own (write them in config.yaml): {literal}"
+    resolved = dict(_schema_defaults(load_schema()))
+    assert len(resolved) == len(list(_schema_defaults(SCHEMA))) > 70
+    for key, default in resolved.items():
+        assert default == _get(RAW, key) and type(default) is type(_get(RAW, key)), key
+    assert resolved["control.adaptation_rate"] == 2.0 and resolved["fronts.box_corners"] is False
+
+
+def test_a_schema_default_with_no_config_value_is_refused_by_its_key():
+    from afhsm.plumbing.schema import FROM_CONFIG, resolve_defaults
+
+    leaf = {"type": "number", "default": FROM_CONFIG}
+    schema = {"properties": {"control": {"type": "object", "default": {}, "properties": {"sigma": leaf}}}}
+    assert (
+        resolve_defaults(schema, {"control": {"sigma": 0.25}})["properties"]["control"]["properties"]["sigma"][
+            "default"
+        ]
+        == 0.25
+    )
+    assert schema["properties"]["control"]["properties"]["sigma"]["default"] == FROM_CONFIG  # input untouched
+    with pytest.raises(ValueError, match=r"'control.sigma'.*config.yaml has no key 'control.sigma'"):
+        resolve_defaults(schema, {"control": {}})
+    with pytest.raises(ValueError, match=r"'control.sigma'"):
+        resolve_defaults(schema, {})
+    # a marker where no key names a value (a pattern's schema) is refused, not left as the string
+    odd = {"properties": {"scenarios": {"type": "object", "additionalProperties": {"properties": {"speed": leaf}}}}}
+    with pytest.raises(ValueError, match=r"/properties/scenarios/additionalProperties/properties/speed"):
+        resolve_defaults(odd, {"scenarios": {}})
 
 
 def test_default_robot_is_table2_from_the_config():
@@ -171,9 +197,10 @@ def test_unknown_or_malformed_config_rejected(bad):
 def test_controller_defaults_are_the_schemas():
     """One source for a default: ControllerSpec's defaults of configured settings are read from the schema."""
     from afhsm.physics.controllers import ControllerSpec
+    from afhsm.plumbing.schema import load_schema
 
     spec = ControllerSpec("afhsm")
-    props = SCHEMA["properties"]
+    props = load_schema()["properties"]
     assert spec.eta == props["control"]["properties"]["adaptation_rate"]["default"]
     assert spec.sigma == props["control"]["properties"]["sigma"]["default"]
     assert spec.tau_wheel_max == props["control"]["properties"]["tau_wheel_max"]["default"]

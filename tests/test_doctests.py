@@ -44,6 +44,7 @@ WITH_EXAMPLES = (
     "afhsm.study.reference",
     "afhsm.study._stats",
     "afhsm.render.style",
+    "afhsm.plumbing.schema",
 )
 #: modules whose doctests another test runs (with its own option flags)
 DOCTESTED_ELSEWHERE = {
