@@ -100,7 +100,7 @@ def test_eq55_intervals_of_a_synthetic_signal_are_exact():
 def test_the_figures_shade_the_studys_intervals_equality_included():
     """One Eq (55): the figures shade exactly the study's failing samples, each for one record
     period, and a sample with |lambda_o - lambda_hat| == gamma fails in both (Y > |e_d|, strict)."""
-    from afhsm.render.figures import _eq55_shading
+    from afhsm.render.error_figures import eq55_shading as _eq55_shading
 
     t, lo, lh, gamma = _synthetic_gap()
     shaded = _eq55_shading(t, lo, lh, gamma)

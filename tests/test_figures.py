@@ -12,6 +12,7 @@ import pytest
 from afhsm.physics.fullrate import full_rate_stats
 from afhsm.render import catalog
 from afhsm.render import figures as F
+from afhsm.render import trajectory_figures as TF
 from afhsm.render.style import style_context
 
 N = 300  # samples (3 s at 10 ms)
@@ -463,11 +464,11 @@ def test_eq55_fail_intervals_and_shading():
     lo[50, 1] = -1.5  # one sample on y
     lo[60:70, 2] = 0.9  # below gamma: holds
     lh = np.zeros((100, 3))
-    iv = F._eq55_shading(t, lo, lh, [1.0, 1.0, 1.0])
+    iv = F.eq55_shading(t, lo, lh, [1.0, 1.0, 1.0])
     assert iv == [[(2.0, 3.0)], [(5.0, 5.1)], []]
-    assert F._eq55_shading(t, lo, lo, [1.0, 1.0, 1.0]) == [[], [], []]
+    assert F.eq55_shading(t, lo, lo, [1.0, 1.0, 1.0]) == [[], [], []]
     with pytest.raises(ValueError, match="gamma"):
-        F._eq55_shading(t, lo, lh, [1.0, 1.0])
+        F.eq55_shading(t, lo, lh, [1.0, 1.0])
     # the error figure shades them (grey spans on both panels)
     data = {c: F.load_series(_write_tmp(c), c, "triangle") for c in ("sm", "afhsm")}
     spec = F.figure_specs("triangle", 3)[4]
@@ -475,7 +476,7 @@ def test_eq55_fail_intervals_and_shading():
 
     with style_context():
         fig = Figure(figsize=F.FIGSIZE_ERROR)
-        F._draw_error(fig, spec, data, F.style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
+        F.draw_error(fig, spec, data, F.style_of(["sm", "afhsm"]), intervals=[(1.0, 1.5), (2.0, 2.2)])
     spans = [p for ax in fig.axes[:2] for p in ax.patches if p.get_facecolor()[:3] == pytest.approx((0.55,) * 3)]
     assert len(spans) == 4
     # render_figure computes them from the NPZ (lambda_o, lambda_hat, meta gamma)
@@ -511,11 +512,11 @@ def test_heading_arrows_do_not_overlap_at_corners():
             for b in range(a)
         )
 
-    picks = F._arrow_indices(groups, length, 8)
+    picks = TF._arrow_indices(groups, length, 8)
     assert all(len(idx) >= 2 for idx in picks)  # every group keeps arrows
     assert min_gap(picks) >= 0.35 * length - 1e-9
     # without the clearance rule the legs' arrows overlap
-    assert min_gap(F._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
+    assert min_gap(TF._arrow_indices(groups, length, 8, clearance=0.0)) < 0.35 * length
 
 
 def test_pose_zoom_is_a_side_panel_and_the_main_panel_fits_the_data():
