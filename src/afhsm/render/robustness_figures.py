@@ -24,6 +24,7 @@ from ..numerics import _libm, detmath  # noqa: E402
 from ..plumbing._cli import command, output  # noqa: E402
 from ..plumbing._io import check_output  # noqa: E402
 from .catalog import LABELS  # noqa: E402
+from .robustness_cells import SHORT, pack, ratio_text  # noqa: E402
 from .style import (  # noqa: E402
     CONTROLLER_STYLE,
     FIG_WIDTH_IN,
@@ -259,13 +260,6 @@ def distribution_figure(rows: list[dict], cfg: dict, path) -> Path:
         return _save(fig, path)
 
 
-def _ratio_text(z: float) -> str:
-    """A ratio in a map cell: 2 significant figures, whole numbers from 10 on (no 1.3e+02)."""
-    if not np.isfinite(z):
-        return "div."
-    return f"{z:.0f}" if z >= 10 else f"{z:.2g}"
-
-
 def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
     """AFHSM/SM ratios over (AFHSM gain scale x adaptation rate): where error and energy claims hold."""
     from matplotlib.colors import Normalize
@@ -292,7 +286,7 @@ def gain_map_figure(rows: list[dict], cfg: dict, path) -> Path:
                 im = ax.imshow(L, origin="lower", cmap=cmap, norm=norm, aspect="auto")
                 for (a, b), z in np.ndenumerate(Z):
                     colour = text_colour_on(cmap(norm(detmath.log10(z)))) if np.isfinite(z) and z > 0 else "black"
-                    ax.text(b, a, _ratio_text(z), ha="center", va="center", fontsize=9, color=colour)
+                    ax.text(b, a, ratio_text(z), ha="center", va="center", fontsize=9, color=colour)
                 ax.set_xticks(range(len(scales)), [f"{s:g}" for s in scales])
                 ax.set_yticks(range(len(rates)), [f"{e:g}" for e in rates])
                 ax.set(
@@ -465,32 +459,6 @@ def saturation_figure(rows: list[dict], cfg: dict, path) -> Path:
         return _save(fig, path)
 
 
-#: short codes of the claims in the cells of the claims map
-_SHORT = {
-    "errors-position": "pos",
-    "errors-heading": "head",
-    "errors-bound": "bnd",
-    "torque-rms": "rms",
-    "torque-peak": "peak",
-    "energy": "E",
-    "smoothness": "TV",
-    "bounded-position": "Bpos",
-    "bounded-heading": "Bhead",
-    "torque-saturation": "sat",
-}
-
-
-def _pack(codes: list[str], width: int) -> list[str]:
-    """The codes on lines of at most ``width`` characters (a longer code on a line of its own)."""
-    lines: list[str] = []
-    for c in codes:
-        if lines and len(lines[-1]) + 1 + len(c) <= width:
-            lines[-1] += " " + c
-        else:
-            lines.append(c)
-    return lines
-
-
 def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = None) -> Path:
     """Per gain-map cell: how many of the paper's comparative claims hold in every scenario, and which
     claims or consistency checks fail there (``kinds``: :func:`claim_kinds`)."""
@@ -531,8 +499,8 @@ def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = Non
                         continue
                     held = [c for c in named if all(int(float(r.get(f"holds:{c}", 0))) for r in cell)]
                     Z[at] = sum(c in held for c in claims)
-                    codes = ["−" + _SHORT.get(c, c) for c in claims + checks if c not in held]
-                    fails = "\n".join(_pack(codes, 10))
+                    codes = ["−" + SHORT.get(c, c) for c in claims + checks if c not in held]
+                    fails = "\n".join(pack(codes, 10))
                     texts[at] = f"{int(Z[at])}/{len(claims)}" + (f"\n{fails}" if fails else "")
             im = ax.imshow(Z, origin="lower", cmap=cmap, norm=norm, aspect="auto")
             for (a, b), text in texts.items():
@@ -544,9 +512,9 @@ def claim_map_figure(rows: list[dict], cfg: dict, path, kinds: dict | None = Non
             fig.colorbar(im, ax=ax, label="comparative claims holding in every scenario", fraction=0.05, pad=0.03)
         axes[0, 0].set_title("AFHSM gain × adaptation rate (SM at its design)", fontsize=10)
         axes[0, 1].set_title(f"SM gain × AFHSM gain (η = {cfg['control']['adaptation_rate']:g})", fontsize=10)
-        key = "codes: " + ", ".join(f"{_SHORT.get(c, c)} = {c}" for c in claims)
+        key = "codes: " + ", ".join(f"{SHORT.get(c, c)} = {c}" for c in claims)
         if checks:
-            key += "; consistency checks: " + ", ".join(f"{_SHORT.get(c, c)} = {c}" for c in checks)
+            key += "; consistency checks: " + ", ".join(f"{SHORT.get(c, c)} = {c}" for c in checks)
         import textwrap
 
         fig.text(0.5, 0.01, textwrap.fill(key, 95), ha="center", va="bottom", fontsize=9)
