@@ -204,3 +204,34 @@ def test_architecture_shows_config_values(base_config):
     cfg["control"]["tau_wheel_max"] = 2.5
     txt = _texts(D.draw_architecture(cfg))
     assert "σ = 0.25" in txt and "= 2.5 N m" in txt
+
+
+def test_diagram_tables_fill_every_label_and_resolve_every_route():
+    """Figs 1 and 2 are tables (fig1_data, fig2_data) drawn by diagram_kit: a label's placeholder
+    without a value is an error, not a '<key>' printed on the figure; a route's coordinate is an
+    edge of a block, a named point, an edge plus a distance or a midpoint."""
+    from afhsm.render import fig1_data, fig2_data
+    from afhsm.render.diagram_kit import coordinate, draw_items, fill
+
+    assert fill("$d$ = <d> m", {"d": "0.25"}) == "$d$ = 0.25 m"
+    with pytest.raises(KeyError, match="<eta>"):
+        fill(r"$\eta$ = <eta> 1/s²", {"d": "0.25"})
+    edges = {"A": {"l": 1.0, "cx": 2.0}, "yb": 0.5}
+    assert coordinate("A.l", edges) == 1.0 and coordinate("yb", edges) == 0.5 and coordinate(3, edges) == 3
+    assert coordinate(("A.cx", -0.45), edges) == 2.0 - 0.45
+    assert coordinate(("mid", "A.l", "yb"), edges) == 0.75
+    with pytest.raises(ValueError, match="unknown item kind 'blob'"):
+        draw_items(None, [("blob", "W")], {}, {})
+
+    # every block of Fig 2 is wired: each block name appears in some route
+    def blocks_of(e):
+        if isinstance(e, tuple):
+            return set().union(*(blocks_of(x) for x in (e[1:] if e[0] == "mid" else e[:1])))
+        return {e.split(".")[0]} if isinstance(e, str) and "." in e else set()
+
+    names = {b[0] for b in fig2_data.BLOCKS}
+    routed = set().union(*(blocks_of(e) for w in fig2_data.WIRES for p in w.get("route", ()) for e in p))
+    assert names <= routed, names - routed
+    # the four wheels of Fig 1 are drawn, each with its number
+    assert [i[1] for i in fig1_data.ITEMS if i[0] == "wheel"] == ["c1", "c2", "c3", "c4"]
+    assert [i[2] for i in fig1_data.ITEMS if i[0] == "text" and i[1].startswith("tag")] == ["1", "2", "3", "4"]
