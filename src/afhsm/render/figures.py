@@ -41,7 +41,7 @@ and for colour-blind readers):
   too small to see at full scale, placed where it covers no data; heading arrows are
   spread along the arc length and dropped where they would overlap (corners);
 * the pose figures get a zoom panel beside the main one on the largest deviation once
-  the initial transient has settled (:func:`_settled_from`), boxed on the main panel;
+  the initial transient has settled (:mod:`~afhsm.render.trajectory_figures`), boxed on the main panel;
 * error figures have two panels: the signed error on a symmetric-log scale (linear
   within about the smaller controller's RMS error, so both controllers stay
   visible; every decade ticked, and the 2 and 5 of a partial top decade) and, below,
