@@ -102,7 +102,7 @@ CACHED_MODULES = (
     "engine._design",
     "engine._lanes",
     "numerics.borrow",
-    "numerics.detmath",
+    "numerics.detmath._core",  # the package's compile switch; its closure (the package's __init__) is every module
     "physics.model",
     "physics.fuzzy",
     "physics.metrics",
