@@ -321,7 +321,7 @@ def no_simulation(monkeypatch):
     original = Dispatcher._compile_for_args
 
     def guard(self, *args, **kwargs):
-        if getattr(self, "py_func", None) is not None and self.py_func.__module__ == "afhsm.numerics.detmath":
+        if getattr(self, "py_func", None) is not None and self.py_func.__module__.startswith("afhsm.numerics.detmath."):
             return original(self, *args, **kwargs)
         raise _Guard("a bad call compiled a numba function (started a simulation)")
 

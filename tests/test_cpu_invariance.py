@@ -119,7 +119,6 @@ NOT_AUDITED = {
     "engine/provenance.py": "records host, versions and times (excluded from every comparison)",
     "plumbing/strict_yaml.py": "the YAML loader",
     "numerics/_numba_cache.py": "numba's cache folder and target",
-    "numerics/detmath.py": "the deterministic functions themselves; tests/test_detmath.py audits its source",
     "study/__init__.py": "re-exports only",
     "study/multiverse_cli.py": "argument parsing for the multiverse study",
     "render/__init__.py": "re-exports only",

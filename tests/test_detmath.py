@@ -32,7 +32,8 @@ import pytest
 from afhsm.numerics import detmath as dm
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCE = ROOT / "src" / "afhsm" / "numerics/detmath.py"
+#: the package's modules (the families, the array forms, the compile switch, the interpreted copy)
+SOURCES = sorted((ROOT / "src" / "afhsm" / "numerics" / "detmath").glob("*.py"))
 FAST_N = 20_000
 SLOW_N = 1_000_000
 TINY = 5e-324
@@ -583,12 +584,15 @@ def test_two_numba_targets_give_the_same_bits_and_no_fma(tmp_path):
 
 ALLOWED_MATH = {"sqrt", "copysign"}  # correctly rounded / exact
 ALLOWED_NP = {"float64", "int64", "empty", "empty_like", "ascontiguousarray", "vectorize"}
+#: modules the package may import: none computes a float (``ast``, ``os``, ``types``: the interpreted
+#: copy and the ufunc template), besides its own modules (``from ._core import ...``, audited here too)
+ALLOWED_IMPORTS = {"math", "numpy", "ast", "os", "types"}
 
 
-def test_the_source_calls_no_libm_function_and_no_numpy_ufunc():
-    tree = ast.parse(SOURCE.read_text())
+def _libm_and_ufunc_sites(source: str) -> list[str]:
+    """Every ``math.<f>`` but sqrt / copysign, NumPy function but the allowed, ``**`` and foreign import."""
     bad = []
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
             if node.value.id == "math" and node.attr not in ALLOWED_MATH:
                 bad.append(f"math.{node.attr} (line {node.lineno})")
@@ -596,12 +600,35 @@ def test_the_source_calls_no_libm_function_and_no_numpy_ufunc():
                 bad.append(f"np.{node.attr} (line {node.lineno})")
         if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
             bad.append(f"** (line {node.lineno})")
-        if isinstance(node, ast.ImportFrom) and node.module not in ("__future__", "numba", "_numba_cache"):
-            bad.append(f"from {node.module} import (line {node.lineno})")
-        if isinstance(node, ast.Import) and any(a.name not in ("math", "numpy", "importlib.util") for a in node.names):
+        if isinstance(node, ast.ImportFrom) and node.level != 1:
+            if node.module not in ("__future__", "numba", "_numba_cache"):
+                bad.append(f"from {node.module} import (line {node.lineno})")
+        if isinstance(node, ast.Import) and any(a.name not in ALLOWED_IMPORTS for a in node.names):
             bad.append(f"import {[a.name for a in node.names]} (line {node.lineno})")
+    return bad
+
+
+def test_the_source_calls_no_libm_function_and_no_numpy_ufunc():
+    names = {p.stem for p in SOURCES}
+    assert {"__init__", "_core", "_explog", "_trig", "_atan2_hypot", "_arrays", "_interpreted"} <= names, names
+    bad = {p.name: sites for p in SOURCES if (sites := _libm_and_ufunc_sites(p.read_text()))}
     assert not bad, bad
     assert not [a for a in ALLOWED_NP if isinstance(getattr(np, a), np.ufunc)]
+
+
+def test_the_source_audit_finds_planted_libm_calls():
+    planted = (
+        "import math\nimport numpy as np\nimport scipy.special\nfrom ..physics import model\n"
+        "from ._core import jit\nfrom .._numba_cache import CACHE\n"
+        "a = math.exp(1.0) + math.sqrt(2.0)\nb = np.sin(a) + np.float64(a)\nc = a ** 0.5\n"
+    )
+    assert sorted(_libm_and_ufunc_sites(planted)) == [
+        "** (line 9)",
+        "from physics import (line 4)",
+        "import ['scipy.special'] (line 3)",
+        "math.exp (line 7)",
+        "np.sin (line 8)",
+    ]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -658,6 +685,11 @@ def test_array_forms_take_any_shape_and_broadcast():
 
 def test_the_docstring_examples_run():
     import doctest
+    import importlib
 
-    failures, tried = doctest.testmod(dm, optionflags=doctest.NORMALIZE_WHITESPACE)
+    failures = tried = 0
+    for p in SOURCES:  # the package and each of its modules (the functions live in these)
+        name = "afhsm.numerics.detmath" + ("" if p.stem == "__init__" else f".{p.stem}")
+        f, t = doctest.testmod(importlib.import_module(name), optionflags=doctest.NORMALIZE_WHITESPACE)
+        failures, tried = failures + f, tried + t
     assert tried > 20 and failures == 0

@@ -47,7 +47,12 @@ WITH_EXAMPLES = (
 )
 #: modules whose doctests another test runs (with its own option flags)
 DOCTESTED_ELSEWHERE = {
-    "afhsm.numerics.detmath": "tests/test_detmath.py",
+    "afhsm.numerics.detmath": "tests/test_detmath.py",  # the package and its modules
+    "afhsm.numerics.detmath._explog": "tests/test_detmath.py",
+    "afhsm.numerics.detmath._trig": "tests/test_detmath.py",
+    "afhsm.numerics.detmath._atan2_hypot": "tests/test_detmath.py",
+    "afhsm.numerics.detmath._arrays": "tests/test_detmath.py",
+    "afhsm.numerics.detmath._interpreted": "tests/test_detmath.py",
     "afhsm.config": "tests/test_config_resolver.py",
 }
 #: study modules documented without a runnable example; any doctest they gain must pass too.

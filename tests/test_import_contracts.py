@@ -124,11 +124,11 @@ def test_layout_has_the_core_the_studies_and_the_rendering():
     render = top_modules(src / "render", "afhsm.render")
     core = {"physics.model", "physics.trajectory", "physics.fuzzy", "physics.controllers", "physics.metrics"}
     core |= {"engine._kernel", "engine._design", "engine.design", "engine.simulate", "numerics.detmath"}
-    core |= {"plumbing._io", "plumbing.codehash"}
+    core |= {"plumbing._io", "plumbing.codehash"}  # modules or packages (numerics.detmath)
     packages = {"physics", "engine", "numerics", "plumbing", "study", "render"}
     assert top == {f"afhsm.{m}" for m in packages | {"config", "cli", "__main__"}}, top
-    assert {f"afhsm.{m}" for m in core} <= {f"afhsm.{p}.{m}" for p in packages for m in
-                                              (x.stem for x in (src / p).glob("*.py"))}  # fmt: skip
+    assert {f"afhsm.{m}" for m in core} <= {f"afhsm.{p}.{x.stem}" for p in packages for x in (src / p).iterdir()
+                                              if x.suffix == ".py" or (x / "__init__.py").is_file()}  # fmt: skip
     studies = {"robustness", "ablation", "errata", "multiverse", "multiverse_analysis", "multiverse_cli", "estimator"}
     studies |= {"resolution"}
     renderers = {"figures", "style", "diagrams", "robustness_figures", "report", "estimator_report"}

@@ -84,11 +84,11 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         shutil.copytree(pristine, keyed)
 
     cases = [
-        (_truncate, "detmath.vsin-*.nbc", LIBM, clean_libm),
-        (_empty, "detmath.vcos-*.nbi", LIBM, clean_libm),
-        (_garble_code, "detmath.vlog10-*.nbc", LIBM, clean_libm),
-        (_garble, "detmath.vhypot-*.nbi", LIBM, clean_libm),
-        (_garble, "detmath.vatan2-*.nbc", LIBM, clean_libm),
+        (_truncate, "_arrays.vsin-*.nbc", LIBM, clean_libm),
+        (_empty, "_arrays.vcos-*.nbi", LIBM, clean_libm),
+        (_garble_code, "_arrays.vlog10-*.nbc", LIBM, clean_libm),
+        (_garble, "_arrays.vhypot-*.nbi", LIBM, clean_libm),
+        (_garble, "_arrays.vatan2-*.nbc", LIBM, clean_libm),
         (_truncate, "_kernel.run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
     ]
     for corrupt, pattern, code, clean in cases:
