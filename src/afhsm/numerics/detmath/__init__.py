@@ -7,7 +7,7 @@ here are built from IEEE 754 ``+ - * /`` and ``sqrt`` only, which are correctly 
 same bits everywhere, plus exact operations: comparisons, ``abs``, ``copysign``, truncation of a float to
 an integer, and reading or writing the bits of a float (``_bits`` / ``_from_bits``, the exact
 power-of-two scaling of ``frexp`` / ``ldexp``).  No FMA (numba without fastmath never contracts), no libm
-call, no NumPy ufunc: ``tests/test_detmath.py`` checks the module's source for ``math.<f>`` other than
+call, no NumPy ufunc: ``tests/test_detmath.py`` checks the package's source for ``math.<f>`` other than
 ``sqrt`` / ``copysign`` and for NumPy ufuncs.  Every operation is written in a fixed order (Horner's
 scheme; the two-part sums of fdlibm written out), so nothing is left to a compiler or a library.
 
@@ -103,6 +103,15 @@ Each scalar function has an array form, a NumPy ufunc made by ``numba.vectorize`
 scalar (any shape, broadcasting, the same bits): :func:`vsin`, :func:`vcos`, :func:`vexp`,
 :func:`vlog`, :func:`vlog10`, :func:`vatan2`, :func:`vhypot`, :func:`vpow`, :func:`vexp10`,
 :func:`vtanh`; :func:`vsincos` returns both arrays; :func:`logspace` builds the sweep's scales.
+
+Modules
+-------
+The package is split by idea; every name is imported from it (``from afhsm.numerics import
+detmath``), not from these: ``_core`` (the compile switch, the shared constants, the exact helpers:
+``_bits``, Dekker's ``_two_sum`` / ``_two_prod``, ``_pow2``), ``_explog`` (``exp``, ``log``, ``log10``,
+``pow``, ``exp10``, ``logspace``, ``tanh``), ``_trig`` (``sin``, ``cos``, ``sincos``), ``_atan2_hypot``
+(``atan2``, ``hypot``, ``csqrt``), ``_arrays`` (the ufuncs and ``vsincos``) and ``_interpreted``
+(:func:`pure_python`, which runs the others in one namespace).
 
 Wired, and still to wire
 ------------------------
