@@ -173,16 +173,16 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert {v["status"] for v in doc["verdicts"] if v["claim"] == "errors-position"} == {"reproduced"}
     assert main(["--gate", str(out)]) == 0
     from afhsm.render.html import render
-    from afhsm.render.report import _verdicts
+    from afhsm.render.report import verdicts_section
 
-    html = render("verdicts.html.j2", verdicts=_verdicts(doc))
+    html = render("verdicts.html.j2", verdicts=verdicts_section(doc))
     first = html[: html.index("<table")]  # before the first table: the first screen's banner
     assert "Claims changed." in first and reason in first and "errors-position: op" in first
 
 
 def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     from afhsm.render.html import render
-    from afhsm.render.report import _verdicts
+    from afhsm.render.report import verdicts_section
 
     # a lock recorded afresh is its own original record, with an empty change log (the committed
     # lock carries the practical band's recorded change, shown by the previous test)
@@ -193,7 +193,7 @@ def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     assert _evaluate(paper, out) == 0
     doc = json.loads(out.read_text())
     assert doc["claims_lock"]["changes"] == [] and "Claims changed" not in capsys.readouterr().out
-    assert "Claims changed" not in render("verdicts.html.j2", verdicts=_verdicts(doc))
+    assert "Claims changed" not in render("verdicts.html.j2", verdicts=verdicts_section(doc))
 
 
 def test_a_lock_edited_by_hand_is_refused(paper, capsys, tmp_path):

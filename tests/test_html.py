@@ -58,9 +58,12 @@ def test_one_stylesheet_defines_every_status_colour_once():
     assert not list(TEMPLATES.rglob("*.css"))[1:], "one stylesheet"
     # colours live in the stylesheet only: no template writes a style attribute, and neither do the
     # modules that wrote HTML before the templates
-    writers = ["render/report.py", "render/multiverse_report.py", "render/estimator_report.py", "render/tables.py"]
+    writers = ["render/multiverse_report.py", "render/estimator_report.py", "render/tables.py"]
+    report = sorted((ROOT / "src" / "afhsm" / "render" / "report").glob("*.py"))  # the package of the report
+    assert len(report) > 1, report
     for p in [
         *TEMPLATES.glob("*.j2"),
+        *report,
         *(ROOT / "src" / "afhsm" / w for w in writers),
         ROOT / "paper_check" / "render.py",
     ]:
@@ -74,7 +77,7 @@ def _verdicts():
 
 def test_the_verdict_tables_escape_every_value_and_show_every_row():
     verdicts = _verdicts()
-    page = H.render("verdicts.html.j2", verdicts=R._verdicts({"verdicts": verdicts}))
+    page = H.render("verdicts.html.j2", verdicts=R.verdicts_section({"verdicts": verdicts}))
     assert "a &lt;b&gt; &amp; c | d" in page and "<b> &" not in page
     full = page.split('<table class="paper-check">')[1].split("</table>")[0]
     assert full.count("<tr>") == len(verdicts) + 1  # the header and one row per verdict
@@ -218,7 +221,7 @@ def _figure_run(tmp_path):
 
 def test_the_figure_index_has_22_thumbnails_linking_to_existing_figures(tmp_path):
     cfg, figdir = _figure_run(tmp_path)
-    data = R._figure_data(cfg, figdir, {}, None)
+    data = R.figures_section(cfg, figdir, {}, None)
     html = H.render("figures.html.j2", figures=data, images=True)
     index = html.split('<nav class="figindex"', 1)[1].split("</nav>", 1)[0]
     links = re.findall(
@@ -246,7 +249,7 @@ def test_every_figure_links_its_full_size_png_and_pdf(tmp_path):
     cfg, figdir = _figure_run(tmp_path)
     out_dir = tmp_path / "results"
     out_dir.mkdir()
-    data = R._figure_data(cfg, figdir, {}, None)
+    data = R.figures_section(cfg, figdir, {}, None)
     html = H.render("figures.html.j2", figures=data, images=True, out_dir=out_dir)
     figures = re.findall(r"<figure id=\"([^\"]+)\">(.*?)</figure>", html, re.S)
     assert len(figures) == 2 + 2 * 11  # Figs 1-22 and the two wheel-torque additions

@@ -69,7 +69,7 @@ def _check(n: int, derived: int = 0) -> dict:
 
 def _context(tmp_path: Path, doc: dict) -> dict:
     (tmp_path / "reference_check.json").write_text(json.dumps(doc))
-    return RP._reference(tmp_path)
+    return RP.reference_section(tmp_path)
 
 
 def _text(html: str) -> str:

@@ -7,6 +7,7 @@ import numpy as np
 from afhsm.physics.fullrate import full_rate_stats
 from afhsm.render import report as R
 from afhsm.render.figures import figure_specs
+from afhsm.render.report.figure_section import figures_html
 
 N = 400
 
@@ -61,7 +62,7 @@ def test_figures_section_scenario_1_first_and_captions_end_with_a_verdict(tmp_pa
         # AFHSM's error larger on triangle, smaller on convex
         _npz(simdir / f"{sc}_sm.npz", "sm", sc, 1e-4 if sc == "triangle" else 1e-3)
         _npz(simdir / f"{sc}_afhsm.npz", "afhsm", sc, 1e-3 if sc == "triangle" else 1e-4)
-    html = R._figures(cfg, figdir, {}, simdir)
+    html = figures_html(cfg, figdir, {}, simdir)
     assert html.index("Scenario 1 (triangle)") < html.index("Scenario 2 (convex)")
     assert html.index("<b>Figure 3.</b>") < html.index("<b>Figure 12.</b>") < html.index("<b>Figure 13.</b>")
     captions = [c.split("</figcaption>")[0] for c in html.split("<figcaption>")[1:]]
@@ -99,7 +100,7 @@ def test_figure_caption_and_verdict_never_disagree(tmp_path):
         return {"claim": "errors-position", "scenario": "convex", "label": "NOT REPRODUCED", "metrics": m}
 
     for tie, opening in ((True, "Inconclusive"), (False, "Disagrees with the paper")):
-        html = R._figures(cfg, figdir, {}, simdir, [verdict(tie)])
+        html = figures_html(cfg, figdir, {}, simdir, [verdict(tie)])
         fig14 = html.split('<figure id="fig14">')[1].split("</figcaption>")[0]
         said = fig14.rsplit("<b>", 1)[1]
         assert said.startswith(opening), said
