@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
-from .inputs import validate_claims
+from .claims_file import validate_claims
 
 #: statuses of a comparative row under the practical band (``equivalent``: a practical tie)
 PRACTICAL_STATUSES = ("reproduced", "not_reproduced", "equivalent", "inconclusive", "not_checkable")

@@ -217,7 +217,7 @@ def evaluate(
     >>> paper_check.evaluate(rows[:1], claims, afhsm.default_config())
     Traceback (most recent call last):
     ...
-    paper_check.inputs.InputError: summary: missing row scenario='triangle', controller='afhsm'
+    paper_check.errors.InputError: summary: missing row scenario='triangle', controller='afhsm'
     """
     doc = validate_claims(claims, name=claims_name)  # idempotent on validated input
     data_rows = {"paper": list(summary_rows), **{k: list(v) for k, v in (tables or {}).items()}}
