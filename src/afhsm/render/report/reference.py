@@ -8,7 +8,6 @@ from pathlib import Path
 
 #: rows of the reference differences shown (the rest: results/reference_check.json)
 REFERENCE_ROWS = 400
-
 #: more rows than this and the list is collapsed (<details>)
 REFERENCE_OPEN_ROWS = 5
 
