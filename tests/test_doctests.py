@@ -36,7 +36,8 @@ WITH_EXAMPLES = (
     "afhsm.study.gain_rules",
     "afhsm.study.matched_effort",
     "afhsm.study.multiverse",
-    "afhsm.study.multiverse_analysis",
+    "afhsm.study.multiverse_analysis.verdicts",
+    "afhsm.study.multiverse_analysis.band",
     "afhsm.study.resolution",
     "afhsm.study.robustness",
     "afhsm.study.tables",
@@ -51,9 +52,10 @@ DOCTESTED_ELSEWHERE = {
     "afhsm.config": "tests/test_config_resolver.py",
 }
 #: study modules documented without a runnable example; any doctest they gain must pass too.
-#: None today (reference.compare needs a whole run's outputs and names its tests, but the
+#: The packages split by idea, whose examples sit in their modules listed above
+#: (reference.compare needs a whole run's outputs and names its tests, but the
 #: module's cell comparison, cell_rel and tokens, has examples)
-WITHOUT_EXAMPLES: tuple[str, ...] = ()
+WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse_analysis",)
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
