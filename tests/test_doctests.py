@@ -42,7 +42,7 @@ WITH_EXAMPLES = (
     "afhsm.study.robustness",
     "afhsm.study.tables",
     "afhsm.study.workload",
-    "afhsm.study.reference",
+    "afhsm.study.reference.cells",
     "afhsm.study._stats",
     "afhsm.render.style",
 )
@@ -54,8 +54,8 @@ DOCTESTED_ELSEWHERE = {
 #: study modules documented without a runnable example; any doctest they gain must pass too.
 #: The packages split by idea, whose examples sit in their modules listed above
 #: (reference.compare needs a whole run's outputs and names its tests, but the
-#: module's cell comparison, cell_rel and tokens, has examples)
-WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse_analysis",)
+#: package's cell comparison, cell_rel and tokens in reference.cells, has examples)
+WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse_analysis", "afhsm.study.reference")
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
