@@ -28,6 +28,7 @@ WITH_EXAMPLES = (
     "afhsm.physics.fuzzy",
     "paper_check.verdicts",
     "afhsm.study.ablation",
+    "afhsm.study.baselines",
     "afhsm.study.control_rate",
     "afhsm.study.errata",
     "afhsm.study.estimator",
