@@ -348,119 +348,151 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
                 **{k: m[k] for k in CLAIM_METRICS},
             }
             gap = np.abs(s["lambda_o"] - s["lambda_hat"])
+            ia = None
             if ctl == "afhsm":
-                sp = activation_spread(s["psi"])
-                spa = activation_spread(s["psi"][after]) if after.any() else sp
-                fr = lambda_star_fraction(s["Lambda_final"], s["Lambda_star"])
-                ia = integral_action_check(t, s["S2"], s["psi"], s["lambda_hat"], r.setup.spec.eta)
-                sug = suggest_input_scale(t, s["S1"], s["S2"], r.setup.spec.centres, transient)
-                run.update(
-                    {
-                        "spread_max": float(sp["spread"].max()),
-                        "rel_spread_max": float(sp["relative"].max()),
-                        "spread_max_after_transient": float(spa["spread"].max()),
-                        "rel_spread_max_after_transient": float(spa["relative"].max()),
-                        "integral_gain": ia["gain"],
-                        **{f"suggested_scale_{j}": float(v) for j, v in enumerate(sug)},
-                    }
-                )
-                for l in range(7):
-                    rules.append(
-                        {
-                            "scenario": sc,
-                            "variant": variant,
-                            "rule": l + 1,
-                            "psi_mean": float(sp["mean"][l]),
-                            "psi_min": float(s["psi"][:, l].min()),
-                            "psi_max": float(s["psi"][:, l].max()),
-                            "spread": float(sp["spread"][l]),
-                            "relative_spread": float(sp["relative"][l]),
-                            "spread_after_transient": float(spa["spread"][l]),
-                        }
-                    )
-                for i, ax in enumerate(AXES):
-                    rows.append(
-                        {
-                            "scenario": sc,
-                            "variant": variant,
-                            "axis": ax,
-                            "spread_max": run["spread_max"],
-                            "rel_spread_max": run["rel_spread_max"],
-                            "rel_spread_max_after_transient": run["rel_spread_max_after_transient"],
-                            "lambda_star": float(s["Lambda_star"][i, 0]),
-                            "lambda_hat_end": float(s["lambda_hat"][-1, i]),
-                            "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
-                            "frac_Lambda_star_norm": float(fr["norm"][i]),
-                            "frac_Lambda_star_projection": float(fr["projection"][i]),
-                            # least-squares constant instead of the sup-norm Lambda*: the time mean
-                            "lambda_o_mean": float(s["lambda_o"][:, i].mean()),
-                            "frac_lambda_o_mean": float(s["lambda_hat"][-1, i] / s["lambda_o"][:, i].mean()),
-                            "integral_action_rel_error": float(ia["rel_error"][i]),
-                            **{k: m[k] for k in CLAIM_METRICS},
-                        }
-                    )
+                ia = _afhsm_rows(sc, variant, r, after, transient, run, rules, rows)
             runs.append(run)
-            # Eq (55): what the controller faces, and e_d as the paper writes it
-            B = input_gain_range(r.setup, t[::every] if t.size else t)
-            held = eq55_shares(gap, gamma)
-            held_after = eq55_shares(gap, gamma, after)
-            held_ed = eq55_shares(np.abs(s["e_d"]), gamma)
-            iv = eq55_fail_intervals(t, s["lambda_o"], s["lambda_hat"], gamma, merge_gap=merge)
-            for i, ax in enumerate(AXES):
-                eq55.append(
-                    {
-                        "scenario": sc,
-                        "controller": label,
-                        "axis": ax,
-                        "gamma": float(gamma[i]),
-                        "share_faced": float(held[i]),
-                        "share_faced_after_transient": float(held_after[i]),
-                        "share_e_d": float(held_ed[i]),
-                        "max_gap": float(gap[:, i].max()),
-                        "max_abs_e_d": float(np.abs(s["e_d"][:, i]).max()),
-                        "n_intervals": sum(1 for v in iv if v["axis"] == ax),
-                        "B_diag_min": float(B["diag_min"][i]),
-                        "B_diag_max": float(B["diag_max"][i]),
-                        "B_offdiag_max": float(B["offdiag_max"][i]),
-                        "sampling": "1 kHz (every step)",
-                    }
-                )
-            intervals += [{"scenario": sc, "controller": label, **v} for v in iv]
-            # 10 ms bins of the 1 kHz signals for the figure
-            lo_min, lo_max, _ = bin_envelope(s["lambda_o"], every)
-            _, gap_max, _ = bin_envelope(gap, every)
-            _, ed_max, _ = bin_envelope(np.abs(s["e_d"]), every)
-            mov = moving_mean(s["lambda_o"], max(1, int(round(MOVING_MEAN_S / r.setup.dt))))[::every]
-            fig[label] = {
-                "t": t[::every],
-                "lambda_o_min": lo_min,
-                "lambda_o_max": lo_max,
-                "lambda_o_mov": mov,
-                "lambda_hat": s["lambda_hat"][::every],
-                "gap_max": gap_max,
-                "e_d_max": ed_max,
-                "gamma": gamma,
-                "integral": (ia["integral"][::every] if ctl == "afhsm" else np.zeros((0, 3))),
-            }
+            _eq55_rows(sc, label, r, after, gamma, gap, every, merge, eq55, intervals)
+            fig[label] = _figure_bins(r, gap, gamma, every, ia)
         if out_dir is not None:
-            flat = {f"{lab.replace('/', '__')}__{k}": v for lab, d in fig.items() for k, v in d.items()}
-            ivs = [v for v in intervals if v["scenario"] == sc]
-            atomic_savez(
-                Path(out_dir) / f"{sc}.npz",
-                **flat,
-                meta=np.array(
-                    json.dumps(
-                        {
-                            "scenario": sc,
-                            "labels": list(fig),
-                            "every": every,
-                            "moving_mean_s": MOVING_MEAN_S,
-                            "intervals": ivs,
-                        }
-                    )
-                ),
-            )
+            _write_figure_data(out_dir, sc, fig, intervals, every)
     return {"estimator": rows, "runs": runs, "rules": rules, "eq55": eq55, "intervals": intervals}
+
+
+def _afhsm_rows(sc, variant, r, after, transient, run, rules, rows) -> dict:
+    """An AFHSM run's diagnostics: its activation spread, Lambda* fraction, integral action and
+    suggested input scale (added to ``run``), its rows of the rules and estimator tables (appended
+    to ``rules`` and ``rows``); the integral action check returned (the figure draws it)."""
+    s, m = r.series, r.metrics
+    t = s["t"]
+    sp = activation_spread(s["psi"])
+    spa = activation_spread(s["psi"][after]) if after.any() else sp
+    fr = lambda_star_fraction(s["Lambda_final"], s["Lambda_star"])
+    ia = integral_action_check(t, s["S2"], s["psi"], s["lambda_hat"], r.setup.spec.eta)
+    sug = suggest_input_scale(t, s["S1"], s["S2"], r.setup.spec.centres, transient)
+    run.update(
+        {
+            "spread_max": float(sp["spread"].max()),
+            "rel_spread_max": float(sp["relative"].max()),
+            "spread_max_after_transient": float(spa["spread"].max()),
+            "rel_spread_max_after_transient": float(spa["relative"].max()),
+            "integral_gain": ia["gain"],
+            **{f"suggested_scale_{j}": float(v) for j, v in enumerate(sug)},
+        }
+    )
+    for l in range(7):
+        rules.append(
+            {
+                "scenario": sc,
+                "variant": variant,
+                "rule": l + 1,
+                "psi_mean": float(sp["mean"][l]),
+                "psi_min": float(s["psi"][:, l].min()),
+                "psi_max": float(s["psi"][:, l].max()),
+                "spread": float(sp["spread"][l]),
+                "relative_spread": float(sp["relative"][l]),
+                "spread_after_transient": float(spa["spread"][l]),
+            }
+        )
+    for i, ax in enumerate(AXES):
+        rows.append(
+            {
+                "scenario": sc,
+                "variant": variant,
+                "axis": ax,
+                "spread_max": run["spread_max"],
+                "rel_spread_max": run["rel_spread_max"],
+                "rel_spread_max_after_transient": run["rel_spread_max_after_transient"],
+                "lambda_star": float(s["Lambda_star"][i, 0]),
+                "lambda_hat_end": float(s["lambda_hat"][-1, i]),
+                "Lambda_end_mean": float(s["Lambda_final"][i].mean()),
+                "frac_Lambda_star_norm": float(fr["norm"][i]),
+                "frac_Lambda_star_projection": float(fr["projection"][i]),
+                # least-squares constant instead of the sup-norm Lambda*: the time mean
+                "lambda_o_mean": float(s["lambda_o"][:, i].mean()),
+                "frac_lambda_o_mean": float(s["lambda_hat"][-1, i] / s["lambda_o"][:, i].mean()),
+                "integral_action_rel_error": float(ia["rel_error"][i]),
+                **{k: m[k] for k in CLAIM_METRICS},
+            }
+        )
+    return ia
+
+
+def _eq55_rows(sc, label, r, after, gamma, gap, every, merge, eq55, intervals) -> None:
+    """Eq (55) of one run, what the controller faces and e_d as the paper writes it: its rows of
+    the eq55 table and its failure intervals (appended to ``eq55`` and ``intervals``)."""
+    s = r.series
+    t = s["t"]
+    # Eq (55): what the controller faces, and e_d as the paper writes it
+    B = input_gain_range(r.setup, t[::every] if t.size else t)
+    held = eq55_shares(gap, gamma)
+    held_after = eq55_shares(gap, gamma, after)
+    held_ed = eq55_shares(np.abs(s["e_d"]), gamma)
+    iv = eq55_fail_intervals(t, s["lambda_o"], s["lambda_hat"], gamma, merge_gap=merge)
+    for i, ax in enumerate(AXES):
+        eq55.append(
+            {
+                "scenario": sc,
+                "controller": label,
+                "axis": ax,
+                "gamma": float(gamma[i]),
+                "share_faced": float(held[i]),
+                "share_faced_after_transient": float(held_after[i]),
+                "share_e_d": float(held_ed[i]),
+                "max_gap": float(gap[:, i].max()),
+                "max_abs_e_d": float(np.abs(s["e_d"][:, i]).max()),
+                "n_intervals": sum(1 for v in iv if v["axis"] == ax),
+                "B_diag_min": float(B["diag_min"][i]),
+                "B_diag_max": float(B["diag_max"][i]),
+                "B_offdiag_max": float(B["offdiag_max"][i]),
+                "sampling": "1 kHz (every step)",
+            }
+        )
+    intervals += [{"scenario": sc, "controller": label, **v} for v in iv]
+
+
+def _figure_bins(r, gap, gamma, every, ia) -> dict:
+    """10 ms bins of one run's 1 kHz signals for the figure (``ia``: the integral action check of
+    an AFHSM run, None for SM)."""
+    s = r.series
+    t = s["t"]
+    # 10 ms bins of the 1 kHz signals for the figure
+    lo_min, lo_max, _ = bin_envelope(s["lambda_o"], every)
+    _, gap_max, _ = bin_envelope(gap, every)
+    _, ed_max, _ = bin_envelope(np.abs(s["e_d"]), every)
+    mov = moving_mean(s["lambda_o"], max(1, int(round(MOVING_MEAN_S / r.setup.dt))))[::every]
+    return {
+        "t": t[::every],
+        "lambda_o_min": lo_min,
+        "lambda_o_max": lo_max,
+        "lambda_o_mov": mov,
+        "lambda_hat": s["lambda_hat"][::every],
+        "gap_max": gap_max,
+        "e_d_max": ed_max,
+        "gamma": gamma,
+        "integral": (ia["integral"][::every] if ia is not None else np.zeros((0, 3))),
+    }
+
+
+def _write_figure_data(out_dir, sc, fig, intervals, every) -> None:
+    """``{out_dir}/{sc}.npz``: the figure's binned signals per run and their metadata."""
+    flat = {f"{lab.replace('/', '__')}__{k}": v for lab, d in fig.items() for k, v in d.items()}
+    ivs = [v for v in intervals if v["scenario"] == sc]
+    atomic_savez(
+        Path(out_dir) / f"{sc}.npz",
+        **flat,
+        meta=np.array(
+            json.dumps(
+                {
+                    "scenario": sc,
+                    "labels": list(fig),
+                    "every": every,
+                    "moving_mean_s": MOVING_MEAN_S,
+                    "intervals": ivs,
+                }
+            )
+        ),
+    )
 
 
 def rows_to_csv(rows: list[dict], columns=None) -> str:
