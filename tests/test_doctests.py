@@ -28,6 +28,7 @@ WITH_EXAMPLES = (
     "afhsm.physics.fuzzy",
     "paper_check.verdicts",
     "afhsm.study.ablation",
+    "afhsm.study.baselines",
     "afhsm.study.control_rate",
     "afhsm.study.errata",
     "afhsm.study.estimator",
@@ -36,12 +37,13 @@ WITH_EXAMPLES = (
     "afhsm.study.gain_rules",
     "afhsm.study.matched_effort",
     "afhsm.study.multiverse",
-    "afhsm.study.multiverse_analysis",
+    "afhsm.study.multiverse_analysis.verdicts",
+    "afhsm.study.multiverse_analysis.band",
     "afhsm.study.resolution",
     "afhsm.study.robustness",
     "afhsm.study.tables",
     "afhsm.study.workload",
-    "afhsm.study.reference",
+    "afhsm.study.reference.cells",
     "afhsm.study._stats",
     "afhsm.render.style",
     "afhsm.plumbing.schema",
@@ -57,9 +59,10 @@ DOCTESTED_ELSEWHERE = {
     "afhsm.config": "tests/test_config_resolver.py",
 }
 #: study modules documented without a runnable example; any doctest they gain must pass too.
-#: None today (reference.compare needs a whole run's outputs and names its tests, but the
-#: module's cell comparison, cell_rel and tokens, has examples)
-WITHOUT_EXAMPLES: tuple[str, ...] = ()
+#: The packages split by idea, whose examples sit in their modules listed above
+#: (reference.compare needs a whole run's outputs and names its tests, but the
+#: package's cell comparison, cell_rel and tokens in reference.cells, has examples)
+WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse_analysis", "afhsm.study.reference")
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
