@@ -77,7 +77,10 @@ def test_static_closure_contains_every_module_a_fresh_import_loads(tree):
         text=True,
         cwd=ROOT,
         env={"PYTHONPATH": f"{ROOT / 'src'}:{ROOT}", "PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"},
-        timeout=300,
+        # a hang guard, not a speed check: every module's fresh import re-runs afhsm/__init__ (the core,
+        # about 1 s of CPU), about 150 modules since the split by idea; at a load of 10 on 2 cores that
+        # took over 300 s of wall
+        timeout=1200,
     )
     assert res.returncode == 0, res.stderr[-3000:]
     loaded = json.loads(res.stdout.splitlines()[-1])
