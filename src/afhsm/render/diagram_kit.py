@@ -192,7 +192,8 @@ def fill(template: str, values: dict) -> str:
     import re
 
     for key, value in values.items():
-        template = template.replace(f"<{key}>", value)
+        # a label's placeholder, not markup (the figures are Matplotlib text; HTML is the templates')
+        template = template.replace("<" + key + ">", value)
     left = re.findall(r"<\w+>", template)
     if left:
         raise KeyError(f"no value for {', '.join(left)} in the label {template!r}")
