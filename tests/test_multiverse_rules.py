@@ -174,11 +174,7 @@ def test_the_rules_variant_is_a_valid_configuration(base_config):
     cfg = copy.deepcopy(base_config)
     cfg["multiverse"].update(v["multiverse"])
     cfg = afhsm.config.validate_config(cfg)
-    # afhsm_min came after the variant's committed run (reference/variants/multiverse_rules/, the fixed-point
-    # measured rule): the file stays the one that run used, as its manifest's sha256 pins it, until the
-    # variant is rerun (about 1.5 h on two cores) and refreshed; README's table says it predates today's code
-    pending_rerun = ["afhsm_min"]
-    assert cfg["multiverse"]["gain_rules"] + pending_rerun == list(GAIN_RULES) and cfg["multiverse"]["noise_seeds"] == 4
+    assert cfg["multiverse"]["gain_rules"] == list(GAIN_RULES) and cfg["multiverse"]["noise_seeds"] == 4
 
 
 def test_the_report_shows_each_rule_side_by_side_or_says_where_they_are(tmp_path):
