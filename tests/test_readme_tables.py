@@ -101,7 +101,7 @@ def test_variant_tables_name_a_missing_run_and_read_a_committed_one(tmp_path):
     assert "**6 of 520**" in t and "520 undefined" in t
     assert "holds at 2; flips at 0.7, 0.9" in t
     # the reading beneath the tables: its numbers are the tables' (a rule defined nowhere is said so)
-    assert "**Defined at few points** (of the 520): measured at 0." in t
+    assert "**Not defined at every point** (of the 520, the points where each rule is): measured at 0." in t
     assert "under the fair rule at 6 of the 520 points of this run" in t
 
 

@@ -288,7 +288,9 @@ def _by_rule_reading(rows: list[dict], by: dict, n_points: int) -> list[str]:
             defined.append(f"{RULE_NAMES[g]} at {max(ns)}")
     if defined:
         out.append(
-            f"* **Defined at few points** (of the {n_points}): " + ", ".join(defined) + ". Elsewhere the rule gives "
+            f"* **Not defined at every point** (of the {n_points}, the points where each rule is): "
+            + ", ".join(defined)
+            + ". Elsewhere the rule gives "
             "no gain and the points count as undefined, not as failures; the fractions are over the defined points."
         )
     fair = (by.get("fair") or {}).get("design")
