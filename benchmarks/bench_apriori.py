@@ -5,10 +5,10 @@
 For each scenario, the inputs Setup.build hands to :func:`afhsm.engine.design.corner_bounds` at the default
 configuration, then, alternating old / new, best of ``--repeats``:
 
-* the compiled pass over the whole run: today's :func:`afhsm.engine._design.bounds_along_scalar` against
+* the compiled pass over the whole run: today's ``bounds_along_scalar`` (``tests/_reference_kernels.py``) against
   the lane pass :func:`afhsm.engine._design._bounds_along`, in ns per corner-sample (pass time / (samples x
   8 corners)), one chunk;
-* ``corner_bounds`` itself: today's (:func:`afhsm.engine.design._corner_bounds_scalar`: the pass on the whole
+* ``corner_bounds`` itself: today's (``corner_bounds_scalar`` of ``tests/_reference_kernels.py``: the pass on the whole
   run and again on each smooth piece) against the lane pass once;
 * ``Setup.build(scenario, "afhsm")`` with its caches cleared before each call (a new configuration:
   trajectory sampling, the a priori pass and the gains), with ``corner_bounds`` as today's and as now.
@@ -30,6 +30,9 @@ import platform
 import re
 import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' reference kernels
 
 
 def _cpu_model() -> str:
@@ -74,7 +77,7 @@ def _asm_counts(asm: str) -> dict:
 
 def _scenario(scenario, cfg, repeats, m):
     """The three rows of one scenario; returns the pass's arguments (for the machine code)."""
-    np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES = m
+    np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES, ref = m
     seen = {}
 
     def spy(*a, **kw):
@@ -113,7 +116,7 @@ def _scenario(scenario, cfg, repeats, m):
 
     o_old, o_new = outs(), outs()
     (w_o, c_o), (w_n, c_n) = _pair(
-        lambda: _design.bounds_along_scalar(*pargs, *o_old),
+        lambda: ref.bounds_along_scalar(*pargs, *o_old),
         lambda: _design._bounds_along(*pargs, *o_new),
         repeats,
     )
@@ -125,13 +128,13 @@ def _scenario(scenario, cfg, repeats, m):
         f"   cpu {c_o * per:6.2f} -> {c_n * per:6.2f}  ({c_o / c_n:4.2f} x)   outputs bit-identical: {same}"
     )
     (w_o, c_o), (w_n, c_n) = _pair(
-        lambda: design._corner_bounds_scalar(nominal, u, wd, times, **kw),
+        lambda: ref.corner_bounds_scalar(nominal, u, wd, times, **kw),
         lambda: design.corner_bounds(nominal, u, wd, times, **kw),
         repeats,
     )
     new, old = (
         design.corner_bounds(nominal, u, wd, times, **kw),
-        design._corner_bounds_scalar(nominal, u, wd, times, **kw),
+        ref.corner_bounds_scalar(nominal, u, wd, times, **kw),
     )
     same = all(np.asarray(new[k]).tobytes() == np.asarray(old[k]).tobytes() for k in old)
     print(
@@ -141,7 +144,7 @@ def _scenario(scenario, cfg, repeats, m):
 
     def build_old():
         clear_setup_caches()
-        sim.corner_bounds = design._corner_bounds_scalar
+        sim.corner_bounds = ref.corner_bounds_scalar
         try:
             return Setup.build(scenario, "afhsm", cfg)
         finally:
@@ -179,6 +182,7 @@ def main(argv=None) -> int:
     from afhsm.engine.simulate import Setup, clear_setup_caches
     from afhsm.physics.controllers import ControllerSpec
     from afhsm.physics.model import WHEEL_SPEED_MODES
+    from tests import _reference_kernels as ref
 
     sim = sys.modules["afhsm.engine.simulate"]
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
@@ -187,7 +191,7 @@ def main(argv=None) -> int:
         f"{os.environ.get('NUMBA_CPU_NAME', '?')}; numba threads {numba.get_num_threads()}; lanes {_design.LANES}"
     )
     cfg = afhsm.default_config()
-    m = (np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES)
+    m = (np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES, ref)
     for scenario in args.scenarios:
         pargs, C, n = _scenario(scenario, cfg, args.repeats, m)
     # the machine code of the lane pass, compiled afresh (a cached function keeps no assembly)
@@ -195,7 +199,7 @@ def main(argv=None) -> int:
     lo = [np.empty((C, 3)) for _ in range(6)] + [np.empty((C, 3, 3))]
     fresh(*pargs[:11], np.empty(0, dtype=np.int64), 0, min(n, 100), *lo)
     lanes = _asm_counts("\n".join(fresh.inspect_asm().values()))
-    fresh_old = njit(_design._bounds_chunk_scalar.py_func)
+    fresh_old = njit(ref.bounds_chunk_scalar.py_func)
     fresh_old(*pargs[:11], 0, min(n, 100), *lo[:3], *lo[4:])
     scalar = _asm_counts("\n".join(fresh_old.inspect_asm().values()))
     print(f"\nmachine code, lane pass:   {lanes}")

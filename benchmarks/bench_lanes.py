@@ -1,8 +1,8 @@
 """The lane kernel (:mod:`afhsm.engine._lanes`) against today's scalar loop, side by side in one process.
 
 Run-steps per second per core (one numba thread) of :func:`afhsm.engine._lanes.run_batch` and of
-:func:`afhsm.engine._kernel._run_batch` (each run the single-run kernel, one after another: the scalar
-loop ``simulate_batch`` called before the lane kernel), on the same inputs: one setup of the
+the reference ``run_batch_scalar`` of ``tests/_reference_kernels.py`` (each run the single-run kernel, one after
+another: the scalar loop ``simulate_batch`` called before the lane kernel), on the same inputs: one setup of the
 default configuration, B plants drawn as the Monte Carlo draws them (factors in [1, 1.6]^3, random
 disturbance phases), metrics only.  The two results are compared bit for bit before anything is
 timed.  Each timing is the best of ``--repeat`` alternating runs (the machine is shared).  The CPU is
@@ -23,8 +23,11 @@ import argparse
 import copy
 import os
 import re
+import sys
 import time
+from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' reference kernels
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # per core
 
 import llvmlite.binding as llb  # noqa: E402
@@ -37,10 +40,11 @@ from afhsm.engine import _lanes  # noqa: E402
 from afhsm.engine.simulate import Setup, _batch_realism  # noqa: E402
 from afhsm.numerics._numba_cache import target  # noqa: E402
 from afhsm.physics.model import UNCERTAIN_PARAMS  # noqa: E402
+from tests._reference_kernels import run_batch_scalar  # noqa: E402
 
 
 def batch_args(setup: Setup, runs: int, seed: int = 0) -> tuple:
-    """The arguments of ``run_batch`` / ``_run_batch`` for ``runs`` plants of ``setup`` (no record)."""
+    """The arguments of ``run_batch`` / ``run_batch_scalar`` for ``runs`` plants of ``setup`` (no record)."""
     g = np.random.default_rng(seed)
     factors = 1.0 + 0.6 * g.random((runs, 3))
     plants = np.stack(
@@ -111,12 +115,12 @@ def main(argv=None) -> None:
         setup = Setup.build(opts.scenario, ctl, cfg)
         args = batch_args(setup, opts.runs)
         small = batch_args(setup, 2)
-        timed(K._run_batch, small)  # compile / load both before timing
+        timed(run_batch_scalar, small)  # compile / load both before timing
         timed(_lanes.run_batch, small)
         best = {"scalar": np.inf, "lanes": np.inf}
         res = {}
         for _ in range(opts.repeat):
-            for name, fn in (("scalar", K._run_batch), ("lanes", _lanes.run_batch)):
+            for name, fn in (("scalar", run_batch_scalar), ("lanes", _lanes.run_batch)):
                 dt, out = timed(fn, args)
                 best[name] = min(best[name], dt)
                 res[name] = out

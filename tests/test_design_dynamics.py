@@ -1,4 +1,5 @@
-"""The setup pass's plant dynamics (afhsm.engine._design._corners_accel) are the model's (afhsm.physics.model.plant_accel).
+"""The scalar setup pass's plant dynamics (``corners_accel`` of tests/_reference_kernels.py, the reference
+of the lane pass) are the model's (afhsm.physics.model.plant_accel).
 
 The a priori gain bounds evaluate Eq (1) for every corner of the uncertainty box with
 its own copy of the arithmetic of ``plant_accel`` (it shares T(w) and the friction between
@@ -16,9 +17,9 @@ import numpy as np
 import pytest
 
 from afhsm.config import default_config
-from afhsm.engine import _design
 from afhsm.engine.design import box_corners
 from afhsm.physics import model as M
+from tests import _reference_kernels as ref
 
 RTOL = 1e-12
 N_SETS = 60
@@ -82,12 +83,12 @@ def _worst_mismatch(corners_accel) -> float:
 
 
 def test_setup_dynamics_equal_the_model():
-    assert _worst_mismatch(_design._corners_accel) <= RTOL
+    assert _worst_mismatch(ref.corners_accel) <= RTOL
 
 
 def test_setup_dynamics_equal_the_model_uncompiled():
     """The Python body of the helper (what the perturbations below edit) passes too."""
-    assert _worst_mismatch(_design._corners_accel.py_func) <= RTOL
+    assert _worst_mismatch(ref.corners_accel.py_func) <= RTOL
 
 
 def _coriolis_sign_flipped(q, s, c, thdot):
@@ -113,5 +114,5 @@ def _offdiag_swapped(q, s, c):
     ],
 )
 def test_a_perturbed_term_fails_the_comparison(monkeypatch, name, wrong):
-    monkeypatch.setattr(_design, name, wrong)  # the helper's Python body reads _design's globals
-    assert _worst_mismatch(_design._corners_accel.py_func) > RTOL
+    monkeypatch.setattr(ref, name, wrong)  # the helper's Python body reads the module's globals
+    assert _worst_mismatch(ref.corners_accel.py_func) > RTOL

@@ -1,7 +1,7 @@
 """The a priori pass on sample lanes (afhsm.engine._design._bounds_lanes) gives today's bits.
 
-The reference is today's pass, kept: :func:`afhsm.engine.design._corner_bounds_scalar`, which runs the
-scalar kernel (:func:`afhsm.engine._design.bounds_along_scalar`, unchanged) on the whole run and again
+The reference is today's pass, kept in the tests: ``corner_bounds_scalar`` (``tests/_reference_kernels.py``),
+which runs the scalar kernel (``bounds_along_scalar`` there, unchanged) on the whole run and again
 on each smooth piece.  Every field of :func:`afhsm.engine.design.corner_bounds` and of the design a
 Setup carries must be equal to it bit for bit (``tobytes``: -0.0 differs from 0.0, a NaN from a
 number), on the paper's scenarios at the default configuration and at other settings of what the
@@ -18,6 +18,7 @@ import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the 
 from afhsm.engine import _design, design
 from afhsm.engine.simulate import Setup, clear_setup_caches
 from afhsm.numerics import detmath
+from tests._reference_kernels import corner_bounds_scalar, spline_sample
 from tests.conftest import make_config
 
 SIM = sys.modules["afhsm.engine.simulate"]
@@ -65,7 +66,7 @@ def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting, monke
     args, kw = _pass_inputs(cfg, scenario, monkeypatch)
     assert len(kw["breaks"]) == 1  # the start of the hold: the smooth-piece rate is exercised
     new = design.corner_bounds(*args, **kw)
-    old = design._corner_bounds_scalar(*args, **kw)
+    old = corner_bounds_scalar(*args, **kw)
     assert _differences(new, old, FIELDS) == []
 
 
@@ -75,7 +76,7 @@ def test_the_lane_pass_gives_todays_bounds_for_each_formula_and_chunking(base_co
     args, kw = _pass_inputs(base_config, "convex", monkeypatch)
     monkeypatch.setattr(_design, "setup_chunks", lambda: chunks)
     kw = dict(kw, lambda_o_formula=formula)
-    assert _differences(design.corner_bounds(*args, **kw), design._corner_bounds_scalar(*args, **kw), FIELDS) == []
+    assert _differences(design.corner_bounds(*args, **kw), corner_bounds_scalar(*args, **kw), FIELDS) == []
 
 
 def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
@@ -86,7 +87,7 @@ def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
         k = dict(kw, breaks=breaks)
         assert (
             _differences(
-                design.corner_bounds(nominal, u, w, t, **k), design._corner_bounds_scalar(nominal, u, w, t, **k), FIELDS
+                design.corner_bounds(nominal, u, w, t, **k), corner_bounds_scalar(nominal, u, w, t, **k), FIELDS
             )
             == []
         ), n
@@ -99,7 +100,7 @@ def test_setup_designs_the_same_gains(base_config, scenario, monkeypatch):
     new = Setup.build(scenario, "afhsm", base_config)
     clear_setup_caches()
     with monkeypatch.context() as m:
-        m.setattr(SIM, "corner_bounds", design._corner_bounds_scalar)
+        m.setattr(SIM, "corner_bounds", corner_bounds_scalar)
         old = Setup.build(scenario, "afhsm", base_config)
     clear_setup_caches()
     assert set(new.design) == set(old.design) and set(new.gains) == set(old.gains)
@@ -238,7 +239,7 @@ def _sample_trajectory_before(traj, times):
     xy, th = traj._xy, traj._th
     cxy = np.ascontiguousarray(xy.c, dtype=np.float64)
     cth = np.ascontiguousarray(th.c, dtype=np.float64).reshape(th.c.shape[0], th.c.shape[1], 1)
-    _design._spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
+    spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
     outside = (t < 0) | (t > traj.duration)
     out[outside, 3:] = 0.0
     return out

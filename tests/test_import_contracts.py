@@ -149,12 +149,15 @@ def test_config_imports_the_model():
 
 def test_the_compiled_loop_has_one_entry_point():
     """Setup.run is the one caller of the closed-loop kernel outside it (studies, benchmarks,
-    simulate and the tests go through Setup.run / run_metrics), so its 20 arguments are packed once."""
+    simulate and the tests go through Setup.run / run_metrics), so its 20 arguments are packed once.  The
+    scalar batch reference of the lane kernel (tests/_reference_kernels.py, once _kernel._run_batch) calls it
+    inside compiled code with the batch kernels' own arguments, as it did in _kernel.py."""
     callers = [
         p.relative_to(ROOT).as_posix()
         for d in ("src", "benchmarks", "tests", "paper_check", "notebooks")
         for p in (ROOT / d).rglob("*.py")
-        if "run_one(" in p.read_text() and p.name not in ("_kernel.py", "test_import_contracts.py")
+        if "run_one(" in p.read_text()
+        and p.name not in ("_kernel.py", "_reference_kernels.py", "test_import_contracts.py")
     ]
     assert callers == ["src/afhsm/engine/simulate.py"], callers
     text = (ROOT / "src" / "afhsm" / "engine/simulate.py").read_text()

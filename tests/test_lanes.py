@@ -1,6 +1,7 @@
 """The lane kernel (afhsm.engine._lanes) gives every run the single-run kernel's bits.
 
-Reference: ``_kernel._run_batch``, which runs each robot of a batch through the single-run kernel
+Reference: ``run_batch_scalar`` (``tests/_reference_kernels.py``, once ``_kernel._run_batch``), which runs
+each robot of a batch through the single-run kernel
 (``run_one``) on its own.  Both get the same inputs (per run a plant, disturbance phases, realism
 options and a fresh noise generator of its seed) and every output is compared bit for bit: status,
 stop step, the record (every column), the metric accumulator and the adaptive parameters Lambda.
@@ -17,6 +18,7 @@ from afhsm.engine import _kernel as K
 from afhsm.engine import _lanes
 from afhsm.engine.simulate import Setup, _batch_realism, run_metrics
 from afhsm.physics.model import UNCERTAIN_PARAMS
+from tests._reference_kernels import run_batch_scalar
 from tests.conftest import make_config
 
 OUTPUTS = ("rec", "acc", "Lam", "status", "stop")
@@ -101,7 +103,7 @@ def assert_same_bits(ref: dict, new: dict) -> None:
 
 def compare(setup: Setup, runs: int = 9, **kw) -> dict:
     args = batch(setup, runs, **kw)
-    ref = run(K._run_batch, args)
+    ref = run(run_batch_scalar, args)
     assert_same_bits(ref, run(_lanes.run_batch, args))
     return ref
 
@@ -176,7 +178,7 @@ def test_a_run_that_diverges_mid_batch_stops_alone(six_s, ctl):
     setup = Setup.build("short", ctl, make_config(six_s, **{"realism.noise_w_std": [1e-3, 1e-3, 1e-3]}))
     args = batch(setup, 11, amplify={3: 100.0})
     args["p_true"][5, 2] = np.nan
-    ref = run(K._run_batch, args)
+    ref = run(run_batch_scalar, args)
     assert ref["status"][3] == K.ERROR_BOUND and 0 < ref["stop"][3] < setup.n_steps - 1000, ref["stop"]
     assert ref["status"][5] == K.NONFINITE and ref["stop"][5] == 1
     others = [b for b in range(11) if b not in (3, 5)]
@@ -187,7 +189,7 @@ def test_a_run_that_diverges_mid_batch_stops_alone(six_s, ctl):
 def test_all_runs_stopping_ends_the_batch(six_s):
     setup = Setup.build("short", "sm", six_s)
     args = batch(setup, 3, amplify={0: 100.0, 1: 300.0, 2: 1000.0})
-    ref = run(K._run_batch, args)
+    ref = run(run_batch_scalar, args)
     assert (ref["status"] == K.ERROR_BOUND).all()
     assert_same_bits(ref, run(_lanes.run_batch, args))
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..numerics import detmath
 from ..numerics._numba_cache import CACHE
@@ -448,56 +448,3 @@ def run_one(
         qt_own,
     )  # the owners of the borrowed work arrays live to here
     return status, stop
-
-
-@njit(cache=CACHE, parallel=True)
-def _run_batch(
-    cp,
-    p_nom,
-    p_true,
-    f,
-    eps,
-    ws_mode,
-    dist,
-    x0,
-    wd,
-    dt,
-    substeps,
-    every,
-    rec,
-    acc,
-    bound_pos,
-    bound_th,
-    Lam,
-    status,
-    stop,
-    real,
-    rngs,
-):
-    """``run_one`` for robots b = 0..B-1 in parallel (p_true (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC), acc (B, len), Lam (B, 3, 7), status/stop (B,), real (B, RL_SIZE),
-    rngs a typed list of B generators, one per robot)."""
-    for b in prange(p_true.shape[0]):
-        s, k = run_one(
-            cp,
-            p_nom,
-            p_true[b],
-            f,
-            eps,
-            ws_mode,
-            dist[b],
-            x0,
-            wd,
-            dt,
-            substeps,
-            every,
-            rec[b],
-            acc[b],
-            bound_pos,
-            bound_th,
-            Lam[b],
-            real[b],
-            rngs[np.int64(b)],  # prange index is unsigned; the typed list wants a signed one
-        )
-        status[b] = s
-        stop[b] = k

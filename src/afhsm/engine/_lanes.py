@@ -1,8 +1,8 @@
 """The closed loop on a lane axis: runs that share the control rate and step count advance together.
 
-:func:`run_batch` takes the arguments of :func:`afhsm.engine._kernel._run_batch` (one controller ``cp``, one
-nominal model, one trajectory ``wd``; per run the plant ``p_true``, the disturbance ``dist``, the
-realism options ``real`` and a noise generator) and gives every run the very bits of the single-run
+:func:`run_batch` takes the arguments of the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``;
+one controller ``cp``, one nominal model, one trajectory ``wd``; per run the plant ``p_true``, the
+disturbance ``dist``, the realism options ``real`` and a noise generator) and gives every run the very bits of the single-run
 kernel :func:`afhsm.engine._kernel.run_one`: the status, the stop step, the record, the metric accumulator
 and the adaptive parameters Lambda (``tests/test_lanes.py`` checks each controller and realism option,
 with a run that diverges in the middle of a batch).
@@ -1062,7 +1062,8 @@ def run_batch(
 ):
     """The runs b = 0..B-1 of a batch on lanes, chunks of :data:`CHUNK` runs in parallel.
 
-    Arguments and results as :func:`afhsm.engine._kernel._run_batch`: p_true (B, 8), dist (B, 4, 3),
+    Arguments and results as the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``): p_true
+    (B, 8), dist (B, 4, 3),
     rec (B, n_rec, NREC) or (B, 0, NREC), acc (B, len) from :func:`afhsm.physics.metrics.new_acc`, Lam
     (B, 3, 7) in and out, status/stop (B,) out, real (B, RL_SIZE), rngs a typed list of B
     generators; the rest shared by the runs.  Each run's results are those of the single-run kernel.

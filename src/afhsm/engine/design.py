@@ -176,8 +176,8 @@ def corner_bounds(
     out: the Lipschitz bound of lambda_o0 on its smooth pieces, which does not depend
     on dt; ``"jump"`` (8, 3) the largest |lambda_o0| change across a break.  The same pass gives
     both (the pairs across a break are left out of ``"rate_smooth"`` only): every field equals
-    that of :func:`_corner_bounds_scalar`, today's scalar pass run on the whole run and again on
-    each piece, bit for bit (``tests/test_design_lanes.py``).
+    that of ``corner_bounds_scalar`` (``tests/_reference_kernels.py``), today's scalar pass run on the
+    whole run and again on each piece, bit for bit (``tests/test_design_lanes.py``).
     """
     if lambda_o_formula not in LAMBDA_O_FORMULAS:
         raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
@@ -220,107 +220,6 @@ def corner_bounds(
         rate_smooth[:] = 0.0
     jump = np.zeros((C, 3))
     if cuts:
-        dt = float(times[1] - times[0])
-        # the jump: where the per-sample rate exceeds the pieces', the pair across the break, times dt
-        jump = np.where(rate > rate_smooth, rate * dt, 0.0)
-    return {
-        "rate_smooth": rate_smooth,
-        "jump": jump,
-        "lam_max": lam_max,
-        "lam_min": lam_min,
-        "rate": rate,
-        "b_diag_min": bdmin,
-        "b_diag_max": bdmax,
-        "b_abs_max": babs,
-    }
-
-
-def _corner_bounds_scalar(
-    nominal: RobotParams,
-    uncertainty: float,
-    wd: np.ndarray,
-    times: np.ndarray,
-    *,
-    friction,
-    smoothing_speed: float,
-    wheel_speed_mode: int,
-    dist: np.ndarray,
-    sigma: float,
-    tau_wheel_max: float,
-    lambda_o_formula: str = "corrected",
-    breaks=(),
-) -> dict:
-    """:func:`corner_bounds` as it was before the pass ran on lanes: today's scalar pass
-    (:func:`afhsm.engine._design.bounds_along_scalar`) on the whole run, then again on each smooth piece
-    for its rate.  Kept as the reference of ``tests/test_design_lanes.py`` and
-    ``benchmarks/bench_apriori.py``; nothing else calls it.
-    """
-    if lambda_o_formula not in LAMBDA_O_FORMULAS:
-        raise ValueError(f"lambda_o_formula={lambda_o_formula!r}; expected one of {LAMBDA_O_FORMULAS}")
-
-    ws_name = {v: k for k, v in WHEEL_SPEED_MODES.items()}[int(wheel_speed_mode)]
-    spec = ControllerSpec("sm", sigma=sigma, tau_wheel_max=tau_wheel_max, wheel_speed=ws_name)  # p as the plant
-    cp = spec.as_array()
-    corners = np.stack([c.as_array() for c in box_corners(nominal, uncertainty)])
-    C = corners.shape[0]
-    lam_max, lam_min, rate, bdmin, bdmax = (np.empty((C, 3)) for _ in range(5))
-    babs = np.empty((C, 3, 3))
-    # B(theta) is smooth in theta (only a, b of Eq 3 vary): every 10th sample
-    _design.bounds_along_scalar(
-        cp,
-        nominal.as_array(),
-        corners,
-        np.asarray(friction, dtype=np.float64),
-        float(smoothing_speed),
-        int(wheel_speed_mode),
-        np.ascontiguousarray(dist, dtype=np.float64),
-        np.ascontiguousarray(wd, dtype=np.float64),
-        np.ascontiguousarray(times, dtype=np.float64),
-        lambda_o_formula == "eq31_printed",
-        10,
-        _design.setup_chunks(),
-        lam_max,
-        lam_min,
-        rate,
-        bdmin,
-        bdmax,
-        babs,
-    )
-    if wd.shape[0] < 2:
-        rate[:] = 0.0
-    # the rate on each smooth piece between breaks: the same pass on each piece, only its rate kept
-    n = wd.shape[0]
-    cuts = sorted({int(b) for b in breaks if 0 < int(b) < n})
-    rate_smooth = np.zeros((C, 3)) if cuts else rate.copy()
-    jump = np.zeros((C, 3))
-    if cuts:
-        bounds_p = [0, *cuts, n]
-        for a, b in zip(bounds_p[:-1], bounds_p[1:], strict=True):
-            if b - a < 2:
-                continue
-            lx, ln, rt, d1, d2 = (np.empty((C, 3)) for _ in range(5))
-            ba = np.empty((C, 3, 3))
-            _design.bounds_along_scalar(
-                cp,
-                nominal.as_array(),
-                corners,
-                np.asarray(friction, dtype=np.float64),
-                float(smoothing_speed),
-                int(wheel_speed_mode),
-                np.ascontiguousarray(dist, dtype=np.float64),
-                np.ascontiguousarray(wd[a:b], dtype=np.float64),
-                np.ascontiguousarray(times[a:b], dtype=np.float64),
-                lambda_o_formula == "eq31_printed",
-                10,
-                _design.setup_chunks(),
-                lx,
-                ln,
-                rt,
-                d1,
-                d2,
-                ba,
-            )
-            rate_smooth = np.maximum(rate_smooth, rt)
         dt = float(times[1] - times[0])
         # the jump: where the per-sample rate exceeds the pieces', the pair across the break, times dt
         jump = np.where(rate > rate_smooth, rate * dt, 0.0)
