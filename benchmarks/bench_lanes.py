@@ -32,56 +32,28 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # per core
 
 import llvmlite.binding as llb  # noqa: E402
 import numpy as np  # noqa: E402
-from numba import typed  # noqa: E402
 
 import afhsm  # noqa: E402
 from afhsm.engine import _kernel as K  # noqa: E402
 from afhsm.engine import _lanes  # noqa: E402
-from afhsm.engine.simulate import Setup, _batch_realism  # noqa: E402
+from afhsm.engine.simulate import Setup, batch_args, noise_generators  # noqa: E402
 from afhsm.numerics._numba_cache import target  # noqa: E402
-from afhsm.physics.model import UNCERTAIN_PARAMS  # noqa: E402
 from tests._reference_kernels import run_batch_scalar  # noqa: E402
 
 
-def batch_args(setup: Setup, runs: int, seed: int = 0) -> tuple:
-    """The arguments of ``run_batch`` / ``run_batch_scalar`` for ``runs`` plants of ``setup`` (no record)."""
+def random_batch(setup: Setup, runs: int, seed: int = 0) -> tuple:
+    """The arguments of ``run_batch`` / ``run_batch_scalar`` for ``runs`` plants of ``setup`` (no record):
+    factors in [1, 1.6]^3 and phases in [0, 2 pi)^3 drawn as the Monte Carlo draws them."""
     g = np.random.default_rng(seed)
     factors = 1.0 + 0.6 * g.random((runs, 3))
-    plants = np.stack(
-        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, r, strict=True))).as_array() for r in factors]
-    )
-    dist = np.repeat(setup.dist[None], runs, axis=0)
-    dist[:, 3, :] = 2.0 * np.pi * g.random((runs, 3))
-    k = setup.inputs()
-    real = _batch_realism(k.real, runs)
-    return (
-        k.cp,
-        k.p_nom,
-        plants,
-        k.f,
-        k.eps,
-        k.ws_mode,
-        dist,
-        k.x0,
-        k.wd,
-        k.dt,
-        k.substeps,
-        1,
-        np.zeros((runs, 0, K.NREC)),
-        setup.new_acc(batch=runs),
-        k.bound_pos,
-        k.bound_th,
-        np.zeros((runs, 3, 7)),
-        np.zeros(runs, np.int64),
-        np.zeros(runs, np.int64),
-        real,
-    )
+    phases = 2.0 * np.pi * g.random((runs, 3))
+    return tuple(batch_args(setup, factors, phases))
 
 
 def fresh(args: tuple) -> tuple:
     """Copies of the output arrays, new generators: the same inputs for every timed call."""
     out = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
-    return out + (typed.List([K.noise_generator(s) for s in out[-1][:, K.RL_SEED]]),)
+    return out + (noise_generators(out[-1]),)
 
 
 def timed(fn, args: tuple) -> tuple[float, tuple]:
@@ -113,8 +85,8 @@ def main(argv=None) -> None:
     cfg = copy.deepcopy(afhsm.default_config())
     for ctl in opts.controller:
         setup = Setup.build(opts.scenario, ctl, cfg)
-        args = batch_args(setup, opts.runs)
-        small = batch_args(setup, 2)
+        args = random_batch(setup, opts.runs)
+        small = random_batch(setup, 2)
         timed(run_batch_scalar, small)  # compile / load both before timing
         timed(_lanes.run_batch, small)
         best = {"scalar": np.inf, "lanes": np.inf}

@@ -761,6 +761,82 @@ def _batch_realism(real: np.ndarray, B: int) -> np.ndarray:
     return out
 
 
+class BatchArgs(NamedTuple):
+    """The arguments of the batch kernels (:func:`afhsm.engine._lanes.run_batch`, and of its scalar
+    reference in the tests) for B robots of one setup, metrics only, in the kernels' order, less the
+    noise generators (:func:`noise_generators`, the last argument).  Built by :func:`batch_args`; the
+    kernels write ``acc``, ``Lam``, ``status`` and ``stop``."""
+
+    cp: np.ndarray
+    p_nom: np.ndarray
+    p_true: np.ndarray  # (B, 8)
+    f: np.ndarray
+    eps: float
+    ws_mode: int
+    dist: np.ndarray  # (B, 4, 3)
+    x0: np.ndarray
+    wd: np.ndarray
+    dt: float
+    substeps: int
+    every: int
+    rec: np.ndarray  # (B, 0, NREC): no record
+    acc: np.ndarray  # (B, len)
+    bound_pos: float
+    bound_th: float
+    Lam: np.ndarray  # (B, 3, 7)
+    status: np.ndarray  # (B,)
+    stop: np.ndarray  # (B,)
+    real: np.ndarray  # (B, RL_SIZE)
+
+
+def batch_args(setup: Setup, factors, phases=None) -> BatchArgs:
+    """The batch kernels' arguments (:class:`BatchArgs`) for B robots of ``setup``, no record.
+
+    Robot b's plant is the nominal one with (d, m2, I2) times ``factors[b]`` ((B, 3), as given: checked
+    by the caller), its disturbance the configured one with the phases ``phases[b]`` rad ((B, 3); None:
+    the configured phases), its noise seeded ``realism.seed + b``; zeroed accumulators, Lambda,
+    status and stop receive the results.  The one packing of :func:`simulate_batch` and
+    ``benchmarks/bench_lanes.py``.
+    """
+    factors = np.asarray(factors, dtype=np.float64)
+    B = factors.shape[0]
+    plants = np.stack(
+        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, row, strict=True))).as_array() for row in factors]
+    )
+    dist = np.repeat(setup.dist[None], B, axis=0)
+    if phases is not None:
+        dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
+    k = setup.inputs()
+    real = _batch_realism(k.real, B)
+    return BatchArgs(
+        k.cp,
+        k.p_nom,
+        plants,
+        k.f,
+        k.eps,
+        k.ws_mode,
+        dist,
+        k.x0,
+        k.wd,
+        k.dt,
+        k.substeps,
+        1,
+        np.zeros((B, 0, K.NREC)),
+        setup.new_acc(batch=B),
+        k.bound_pos,
+        k.bound_th,
+        np.zeros((B, 3, 7)),
+        np.zeros(B, dtype=np.int64),
+        np.zeros(B, dtype=np.int64),
+        real,
+    )
+
+
+def noise_generators(real: np.ndarray) -> typed.List:
+    """The batch kernels' last argument: a fresh generator per robot, of its seed (``real`` (B, RL_SIZE))."""
+    return typed.List([K.noise_generator(s) for s in real[:, K.RL_SEED]])
+
+
 @dataclass
 class BatchResult:
     """Metrics of a batch of robots: ``metrics[name]`` has shape (B,).
@@ -891,41 +967,8 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     factors = np.asarray(factors, dtype=np.float64)
     if factors.ndim != 2 or factors.shape[1] != 3 or not np.all(np.isfinite(factors)) or np.any(factors <= 0):
         raise ValueError(f"factors must be a (B, 3) array of positive finite numbers, got shape {factors.shape}")
-    B = factors.shape[0]
-    plants = np.stack(
-        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, row, strict=True))).as_array() for row in factors]
-    )
-    dist = np.repeat(setup.dist[None], B, axis=0)
-    if phases is not None:
-        dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
-    k = setup.inputs()
-    real = _batch_realism(k.real, B)
-    acc = setup.new_acc(batch=B)
-    status = np.zeros(B, dtype=np.int64)
-    stop = np.zeros(B, dtype=np.int64)
-    _lanes.run_batch(  # the runs on lanes, each bit-identical to the single-run kernel
-        k.cp,
-        k.p_nom,
-        plants,
-        k.f,
-        k.eps,
-        k.ws_mode,
-        dist,
-        k.x0,
-        k.wd,
-        k.dt,
-        k.substeps,
-        1,
-        np.zeros((B, 0, K.NREC)),
-        acc,
-        k.bound_pos,
-        k.bound_th,
-        np.zeros((B, 3, 7)),
-        status,
-        stop,
-        real,
-        typed.List([K.noise_generator(s) for s in real[:, K.RL_SEED]]),
-    )
-    rows = [finalize(a, setup.dt) for a in acc]
+    a = batch_args(setup, factors, phases)
+    _lanes.run_batch(*a, noise_generators(a.real))  # the runs on lanes, each bit-identical to the single-run kernel
+    rows = [finalize(acc, setup.dt) for acc in a.acc]
     metrics = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    return BatchResult(setup, metrics, status, stop * setup.dt, plants)
+    return BatchResult(setup, metrics, a.status, a.stop * setup.dt, a.p_true)
