@@ -195,7 +195,7 @@ def main(argv=None) -> int:
     for scenario in args.scenarios:
         pargs, C, n = _scenario(scenario, cfg, args.repeats, m)
     # the machine code of the lane pass, compiled afresh (a cached function keeps no assembly)
-    fresh = njit(error_model="numpy")(_design._bounds_lanes.py_func)
+    fresh = njit(error_model="numpy")(_design.bounds_lanes.py_func)
     lo = [np.empty((C, 3)) for _ in range(6)] + [np.empty((C, 3, 3))]
     fresh(*pargs[:11], np.empty(0, dtype=np.int64), 0, min(n, 100), *lo)
     lanes = _asm_counts("\n".join(fresh.inspect_asm().values()))

@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 
 import afhsm  # noqa: E402
 from afhsm.engine import _kernel as K  # noqa: E402
-from afhsm.engine import _lanes  # noqa: E402
+from afhsm.engine import _lane_loop, _lanes  # noqa: E402
 from afhsm.engine.simulate import Setup, batch_args, noise_generators  # noqa: E402
 from afhsm.numerics._numba_cache import target  # noqa: E402
 from tests._reference_kernels import run_batch_scalar  # noqa: E402
@@ -107,7 +107,7 @@ def main(argv=None) -> None:
             f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
         )
     if opts.asm:
-        for name, fn in (("lane kernel", _lanes._run_lanes), ("scalar kernel", K.run_one)):
+        for name, fn in (("lane kernel", _lane_loop.run_lanes), ("scalar kernel", K.run_one)):
             counts = packed_counts(fn)
             note = " (loaded from the cache: set a fresh NUMBA_CACHE_DIR)" if not any(counts.values()) else ""
             print(f"{name} machine code: {counts}{note}")

@@ -28,8 +28,8 @@ import numpy as np
 from numba import njit, prange
 
 from afhsm.engine import _design
-from afhsm.engine._design import _segment, cubic_at
 from afhsm.engine._kernel import run_one
+from afhsm.engine._spline import _segment, cubic_at
 from afhsm.engine.design import LAMBDA_O_FORMULAS, box_corners
 from afhsm.numerics import detmath
 from afhsm.numerics._numba_cache import CACHE

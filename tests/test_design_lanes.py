@@ -1,4 +1,4 @@
-"""The a priori pass on sample lanes (afhsm.engine._design._bounds_lanes) gives today's bits.
+"""The a priori pass on sample lanes (afhsm.engine._design_lanes.bounds_lanes) gives today's bits.
 
 The reference is today's pass, kept in the tests: ``corner_bounds_scalar`` (``tests/_reference_kernels.py``),
 which runs the scalar kernel (``bounds_along_scalar`` there, unchanged) on the whole run and again
@@ -15,7 +15,7 @@ import pytest
 from numba import njit
 
 import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
-from afhsm.engine import _design, design
+from afhsm.engine import _design, _design_lanes, design
 from afhsm.engine.simulate import Setup, clear_setup_caches
 from afhsm.numerics import detmath
 from tests._reference_kernels import corner_bounds_scalar, spline_sample
@@ -129,8 +129,8 @@ def test_the_inlined_sine_and_cosine_are_detmaths():
     @njit
     def lanes(x, s, c):
         for i in range(x.shape[0]):
-            s[i] = _design._isin(x[i])
-            c[i] = _design._icos(x[i])
+            s[i] = _design_lanes._isin(x[i])
+            c[i] = _design_lanes._icos(x[i])
 
     s, c = np.empty_like(x), np.empty_like(x)
     lanes(x, s, c)
@@ -152,10 +152,10 @@ def _lanes_then_merge(v, is_max):
             s = blk * L + ln
             if s < v.shape[0]:
                 if is_max:
-                    R[ln], R[L + ln] = _design._first_max(v[s], R[ln], R[L + ln], float(blk))
+                    R[ln], R[L + ln] = _design_lanes._first_max(v[s], R[ln], R[L + ln], float(blk))
                 else:
-                    R[ln], R[L + ln] = _design._first_min(v[s], R[ln], R[L + ln], float(blk))
-    return _design._merge_first(R, 0, L, is_max)
+                    R[ln], R[L + ln] = _design_lanes._first_min(v[s], R[ln], R[L + ln], float(blk))
+    return _design_lanes._merge_first(R, 0, L, is_max)
 
 
 def _sequential(v, is_max):
@@ -201,9 +201,9 @@ def test_a_merge_by_value_alone_would_fail():
     R = np.full(2 * L, -1.0)
     R[0], R[L + 0] = -0.0, 1.0
     R[3], R[L + 3] = 0.0, 0.0
-    assert not np.signbit(_design._merge_first(R, 0, L, True))  # by block: +0 (block 0) first
+    assert not np.signbit(_design_lanes._merge_first(R, 0, L, True))  # by block: +0 (block 0) first
     R[L + 3] = 2.0
-    assert np.signbit(_design._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
+    assert np.signbit(_design_lanes._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
 
 
 def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config, monkeypatch):

@@ -100,7 +100,12 @@ TARGET_ENV = "AFHSM_NUMBA_CPU_NAME"
 CACHED_MODULES = (
     "engine._kernel",
     "engine._design",
+    "engine._design_lanes",
+    "engine._lane_loop",
+    "engine._lane_ops",
     "engine._lanes",
+    "engine._scalar_model",
+    "engine._spline",
     "numerics.borrow",
     "numerics.detmath",
     "physics.model",

@@ -1,0 +1,796 @@
+"""The closed loop on lanes, one chunk: :func:`run_lanes` advances the runs of a chunk together
+(:func:`afhsm.engine._lanes.run_batch` hands it the chunks; the layout, the bits and the speed are
+described there), its steps inlined from :mod:`afhsm.engine._lane_ops` and
+:mod:`afhsm.engine._scalar_model`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..numerics import detmath
+from ..numerics._numba_cache import CACHE
+from ..physics.controllers import (
+    CP_ADAPT,
+    CP_C,
+    CP_ETA,
+    CP_FREEZE,
+    CP_GAMMA,
+    CP_K1,
+    CP_K2,
+    CP_KI,
+    CP_KIND,
+    CP_LQR,
+    CP_MINV,
+    CP_PHIS,
+    CP_PROJ,
+    CP_SIGMA,
+    CP_SURF,
+    CP_TAUMAX,
+    CP_WS,
+)
+from ..physics.metrics import (
+    A_BLOCK,
+    A_E2,
+    A_EABS,
+    A_EMAX,
+    A_HASPREV,
+    A_N,
+    A_POS2,
+    A_POSMAX,
+    A_SAT,
+    A_T2,
+    A_TMAX,
+    A_TPREV,
+    A_TV,
+    A_W2,
+    A_WMAX,
+    A_WORK,
+    NACC,
+    NBLK,
+)
+from ..physics.model import (
+    NQ,
+    Q_H,
+    Q_INVM,
+    Q_INVR,
+    Q_INVSCHUR,
+    Q_J,
+    Q_M,
+    Q_M2L,
+    Q_R,
+    derived_constants,
+)
+from ._kernel import (
+    ERROR_BOUND,
+    NONFINITE,
+    OK,
+    R_DTAU,
+    R_LAM,
+    R_LHAT,
+    R_LO,
+    R_PSI,
+    R_S1,
+    R_S2,
+    R_SAT,
+    R_T,
+    R_TAU,
+    R_TAUW,
+    R_TW,
+    R_V,
+    R_W,
+    R_WD,
+    R_WDDOT,
+    R_WDOT,
+    R_ZETA,
+    RL_DELAY,
+    RL_LAG,
+    RL_NOISE_W,
+)
+from ._lane_ops import (
+    CHUNK,
+    accel_lanes,
+    copy_row,
+    detmath_inline,
+    dot7,
+    law,
+    rotate,
+    rows3,
+    rows4,
+    rows7,
+    update7,
+)
+from ._scalar_model import friction_entries
+
+_exp = detmath_inline.exp
+_sincos = detmath_inline.sincos
+
+
+@njit(cache=CACHE, fastmath=False, error_model="numpy")
+def run_lanes(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    Lam,
+    status,
+    stop,
+    real,
+    rngs,
+    b0,
+    nb,
+):
+    """Runs b0 .. b0 + nb - 1 of the batch on L = lanes_for(nb) lanes (arguments as :func:`run_batch`)."""
+    L = -(-nb // 8) * 8
+    N = wd.shape[0]
+    nacc = acc.shape[1]
+    record = rec.shape[1] > 0
+    h = dt / substeps
+    # --- shared settings ------------------------------------------------------------------------
+    qn = derived_constants(p_nom)
+    rn, Mn, m2ln, Jn, hn, imn, iscn, irn = (
+        qn[Q_R],
+        qn[Q_M],
+        qn[Q_M2L],
+        qn[Q_J],
+        qn[Q_H],
+        qn[Q_INVM],
+        qn[Q_INVSCHUR],
+        qn[Q_INVR],
+    )
+    kind = cp[CP_KIND]
+    ikind = int(kind)
+    surf = cp[CP_SURF]
+    ws_c = cp[CP_WS]
+    g0, g1, g2 = cp[CP_GAMMA], cp[CP_GAMMA + 1], cp[CP_GAMMA + 2]
+    ph0, ph1, ph2 = cp[CP_PHIS], cp[CP_PHIS + 1], cp[CP_PHIS + 2]
+    sk0, sk1, sk2 = cp[CP_K1], cp[CP_K1 + 1], cp[CP_K1 + 2]
+    sq0, sq1, sq2 = cp[CP_K2], cp[CP_K2 + 1], cp[CP_K2 + 2]
+    ki0, ki1, ki2 = cp[CP_KI], cp[CP_KI + 1], cp[CP_KI + 2]
+    lq0, lq1 = cp[CP_LQR], cp[CP_LQR + 1]
+    scale = 1.0 / (1.0 + cp[CP_SIGMA])
+    tmax = cp[CP_TAUMAX]
+    i4h2 = 0.25 / (hn * hn)
+    rate = cp[CP_ETA] * cp[CP_ADAPT]
+    proj = cp[CP_PROJ]
+    freeze = cp[CP_FREEZE] > 0.0
+    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
+    bound_pos2 = bound_pos * bound_pos
+    # the fuzzy basis' weights c_j / s_j and |c|^2 (fuzzy.basis_values), the same for every lane
+    cw = np.empty(6)
+    for j in range(6):
+        cw[j] = cp[CP_C + j]
+    cc = 0.0
+    for j in range(3):
+        cc += cw[j] * cw[j] + cw[3 + j] * cw[3 + j]
+    bw0, bw1, bw2, bw3, bw4, bw5 = cw[0], cw[1], cw[2], cw[3], cw[4], cw[5]  # the basis weights c_j
+    mi0, mi1, mi2 = cp[CP_MINV], cp[CP_MINV + 1], cp[CP_MINV + 2]
+    mi3, mi4, mi5 = cp[CP_MINV + 3], cp[CP_MINV + 4], cp[CP_MINV + 5]
+    # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
+    QT = np.empty((NQ, CHUNK))
+    X = np.empty((6, CHUNK))
+    XP = np.empty((6, CHUNK))  # the previous instant's state (delay)
+    LAM = np.empty((21, CHUNK))
+    ACC = np.empty((nacc, CHUNK))
+    PHS = np.empty((3, CHUNK))
+    PHC = np.empty((3, CHUNK))
+    ROS = np.empty((3, CHUNK))
+    ROC = np.empty((3, CHUNK))
+    DB = np.empty((3, CHUNK))  # disturbance bias, amplitude
+    DA = np.empty((3, CHUNK))
+    D1 = np.empty((3, CHUNK))  # delta at the end of the last (sub)step
+    DM = np.empty((3, CHUNK))  # delta at the half step
+    ALPHA = np.empty(L)
+    LAG = np.zeros(L, dtype=np.bool_)
+    TA = (np.zeros(L), np.zeros(L), np.zeros(L), np.zeros(L))
+    NOISE = np.zeros((6, CHUNK))
+    DELAY = np.zeros(L, dtype=np.bool_)
+    MEAS = np.zeros(L, dtype=np.bool_)
+    NOISY = np.zeros(L, dtype=np.bool_)
+    ACT = np.zeros(L, dtype=np.bool_)
+    any_meas = False
+    any_lag = False
+    for l in range(L):
+        b = b0 + (l if l < nb else 0)
+        ACT[l] = l < nb
+        qt = derived_constants(p_true[b])
+        for k in range(NQ):
+            QT[k, l] = qt[k]
+        for j in range(6):
+            X[j, l] = x0[j]
+            XP[j, l] = x0[j]
+        for i in range(3):
+            for k in range(7):
+                LAM[7 * i + k, l] = Lam[b, i, k]
+        for k in range(nacc):
+            ACC[k, l] = acc[b, k]
+        for i in range(3):
+            PHS[i, l], PHC[i, l] = detmath.sincos(dist[b, 3, i])
+            ROS[i, l], ROC[i, l] = detmath.sincos(0.5 * h * dist[b, 2, i])
+            DB[i, l] = dist[b, 0, i]
+            DA[i, l] = dist[b, 1, i]
+            D1[i, l] = dist[b, 0, i] + dist[b, 1, i] * PHS[i, l]
+        lag = real[b, RL_LAG]
+        ALPHA[l] = 1.0 - detmath.exp(-dt / lag) if lag > 0.0 else 1.0
+        LAG[l] = lag > 0.0
+        DELAY[l] = real[b, RL_DELAY] > 0.0
+        for j in range(6):
+            NOISE[j, l] = real[b, RL_NOISE_W + j]
+            if NOISE[j, l] > 0.0:
+                NOISY[l] = True
+        MEAS[l] = NOISY[l] or DELAY[l]
+        if ACT[l]:
+            any_meas = any_meas or MEAS[l]
+            any_lag = any_lag or LAG[l]
+    # --- work rows ---------------------------------------------------------------------------------
+    XM = np.empty((6, CHUNK))  # what the controller reads (realism)
+    SN = np.empty(L)  # sin, cos of the heading of x
+    CS = np.empty(L)
+    SNM = np.empty(L)  # ... of the measured heading
+    CSM = np.empty(L)
+    TWC = rows4(L)  # commanded wheel torques
+    TWA = rows4(L)  # applied (after the lag)
+    TAUW = rows3(L)
+    DTAU = rows3(L)
+    S1 = rows3(L)
+    S2 = rows3(L)
+    LH = rows3(L)
+    PP = rows3(L)
+    PSI = rows7(L)
+    SAT = np.empty(L)
+    V = np.zeros((3, CHUNK))  # super-twisting integrator / integral of S2
+    A1 = np.empty((3, CHUNK))  # the plant's accelerations at the four RK4 stages
+    A2 = np.empty((3, CHUNK))
+    A3 = np.empty((3, CHUNK))
+    A4 = np.empty((3, CHUNK))
+    XS = np.empty((6, CHUNK))  # a stage's state
+    XN = np.empty((6, CHUNK))  # the state after the step
+    LO = rows3(L)
+    ZETA = rows4(L)
+    TAU = rows3(L)
+    E = rows3(L)
+    # the rows bound to names once: a row taken from its tuple inside a loop is a reference count
+    S1_0, S1_1, S1_2 = S1
+    S2_0, S2_1, S2_2 = S2
+    PP_0, PP_1, PP_2 = PP
+    LH_0, LH_1, LH_2 = LH
+    TAUW_0, TAUW_1, TAUW_2 = TAUW
+    DTAU_0, DTAU_1, DTAU_2 = DTAU
+    PSI_0, PSI_1, PSI_2, PSI_3, PSI_4, PSI_5, PSI_6 = PSI
+    TWC_0, TWC_1, TWC_2, TWC_3 = TWC
+    TWA_0, TWA_1, TWA_2, TWA_3 = TWA
+    TA_0, TA_1, TA_2, TA_3 = TA
+    LO_0, LO_1, LO_2 = LO
+    ZETA_0, ZETA_1, ZETA_2, ZETA_3 = ZETA
+    TAU_0, TAU_1, TAU_2 = TAU
+    E_0, E_1, E_2 = E
+    n_act = nb
+    blk, in_block = NACC, 0
+    steps_per_block = ACC[A_BLOCK, 0]
+    n = 0
+    while n < N and n_act > 0:
+        t = n * dt
+        wd0, wd1, wd2, wd3, wd4, wd5, wd6, wd7, wd8 = (
+            wd[n, 0],
+            wd[n, 1],
+            wd[n, 2],
+            wd[n, 3],
+            wd[n, 4],
+            wd[n, 5],
+            wd[n, 6],
+            wd[n, 7],
+            wd[n, 8],
+        )
+        # the stop tests of the single-run kernel; a stopping lane's accumulator and Lambda are read out
+        for l in range(nb):
+            if ACT[l]:
+                e0 = X[0, l] - wd0
+                e1 = X[1, l] - wd1
+                e2 = X[2, l] - wd2
+                st = OK
+                if not math.isfinite(X[0, l] + X[1, l] + X[2, l] + X[3, l] + X[4, l] + X[5, l]):
+                    st = NONFINITE
+                elif e0 * e0 + e1 * e1 > bound_pos2 or abs(e2) > bound_th:
+                    st = ERROR_BOUND
+                if st != OK:
+                    b = b0 + l
+                    status[b] = st
+                    stop[b] = n
+                    ACT[l] = False
+                    n_act -= 1
+                    for k in range(nacc):
+                        acc[b, k] = ACC[k, l]
+                    for i in range(3):
+                        for k in range(7):
+                            Lam[b, i, k] = LAM[7 * i + k, l]
+        if n_act == 0:
+            break
+        for l in range(L):
+            SN[l], CS[l] = _sincos(X[2, l])
+        if any_meas:  # what the controller reads: the previous state (delay) plus noise
+            for l in range(L):
+                for j in range(6):
+                    if MEAS[l]:
+                        XM[j, l] = XP[j, l] if DELAY[l] else X[j, l]
+                        if NOISY[l] and ACT[l] and NOISE[j, l] > 0.0:
+                            XM[j, l] += NOISE[j, l] * rngs[np.int64(b0 + l)].standard_normal()
+                        if DELAY[l]:
+                            XP[j, l] = X[j, l]
+                    else:
+                        XM[j, l] = X[j, l]
+            for l in range(L):
+                SNM[l], CSM[l] = _sincos(XM[2, l])
+            XR, SR, CR = XM, SNM, CSM
+        else:
+            XR, SR, CR = X, SN, CS
+        # --- the control law (controllers.control_sc), lane by lane --------------------------------
+        for l in range(L):
+            xr0, xr1, xr2, xr3, xr4, xr5 = XR[0, l], XR[1, l], XR[2, l], XR[3, l], XR[4, l], XR[5, l]
+            s = SR[l]
+            c = CR[l]
+            a10 = xr0 - wd0
+            a11 = xr1 - wd1
+            a12 = xr2 - wd2
+            a20 = xr3 - wd3
+            a21 = xr4 - wd4
+            a22 = xr5 - wd5
+            if surf == 0.0:
+                s20 = a20 + a10
+                s21 = a21 + a11
+                s22 = a22 + a12
+            else:
+                s20 = a20 - a10
+                s21 = a21 - a11
+                s22 = a22 - a12
+            S1_0[l], S1_1[l], S1_2[l] = a10, a11, a12
+            S2_0[l], S2_1[l], S2_2[l] = s20, s21, s22
+            T00 = -c + s
+            T01 = -c - s
+            T10 = -c - s
+            T11 = c - s
+            T20 = c - s
+            T21 = c + s
+            T30 = c + s
+            T31 = -c + s
+            T2 = -hn
+            a = m2ln * (s + c)
+            bb = m2ln * (s - c)
+            cw0 = m2ln * xr5 * (c - s) * xr5
+            cw1 = m2ln * xr5 * (s + c) * xr5
+            if ws_c == 0.0:
+                fr0, fr1, fr2 = friction_entries(
+                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr3, xr4, xr5, irn, f0, f1, f2, f3, eps
+                )
+            else:
+                fr0, fr1, fr2 = friction_entries(
+                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr0, xr1, xr2, irn, f0, f1, f2, f3, eps
+                )
+            q0 = -cw0 - fr0
+            q1 = -cw1 - fr1
+            q2 = -fr2
+            u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
+            p0 = (q0 - a * u2) * imn
+            p1 = (q1 - bb * u2) * imn
+            p2 = u2
+            PP_0[l], PP_1[l], PP_2[l] = p0, p1, p2
+            if ikind == 1:  # fuzzy estimate, fuzzy.basis_values and Eq (32), its loop over the 7 rules unrolled
+                z = 0.0
+                z += bw0 * a10 * mi0 + bw3 * s20 * mi3
+                z += bw1 * a11 * mi1 + bw4 * s21 * mi4
+                z += bw2 * a12 * mi2 + bw5 * s22 * mi5
+                amax = -math.inf
+                v0 = 2.0 * 3.0 * z - 3.0 * 3.0 * cc
+                if v0 > amax:
+                    amax = v0
+                v1 = 2.0 * 2.0 * z - 2.0 * 2.0 * cc
+                if v1 > amax:
+                    amax = v1
+                v2 = 2.0 * 1.0 * z - 1.0 * 1.0 * cc
+                if v2 > amax:
+                    amax = v2
+                v3 = 2.0 * 0.0 * z - 0.0 * 0.0 * cc
+                if v3 > amax:
+                    amax = v3
+                v4 = 2.0 * -1.0 * z - -1.0 * -1.0 * cc
+                if v4 > amax:
+                    amax = v4
+                v5 = 2.0 * -2.0 * z - -2.0 * -2.0 * cc
+                if v5 > amax:
+                    amax = v5
+                v6 = 2.0 * -3.0 * z - -3.0 * -3.0 * cc
+                if v6 > amax:
+                    amax = v6
+                tot = 0.0
+                v0 = _exp(v0 - amax)
+                tot += v0
+                v1 = _exp(v1 - amax)
+                tot += v1
+                v2 = _exp(v2 - amax)
+                tot += v2
+                v3 = _exp(v3 - amax)
+                tot += v3
+                v4 = _exp(v4 - amax)
+                tot += v4
+                v5 = _exp(v5 - amax)
+                tot += v5
+                v6 = _exp(v6 - amax)
+                tot += v6
+                inv = 1.0 / tot
+                v0 *= inv
+                v1 *= inv
+                v2 *= inv
+                v3 *= inv
+                v4 *= inv
+                v5 *= inv
+                v6 *= inv
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = v0, v1, v2, v3, v4, v5, v6
+                LH_0[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 0, l)
+                LH_1[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 7, l)
+                LH_2[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 14, l)
+            elif ikind == 5:  # integral action
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                )
+                LH_0[l] = ki0 * V[0, l]
+                LH_1[l] = ki1 * V[1, l]
+                LH_2[l] = ki2 * V[2, l]
+            else:
+                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                )
+                LH_0[l] = 0.0
+                LH_1[l] = 0.0
+                LH_2[l] = 0.0
+            # control law, Eq (44), per axis
+            tw0 = law(ikind, a10, a20, s20, LH_0[l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
+            tw1 = law(ikind, a11, a21, s21, LH_1[l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
+            tw2 = law(ikind, a12, a22, s22, LH_2[l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
+            TAUW_0[l], TAUW_1[l], TAUW_2[l] = tw0, tw1, tw2
+            tl0 = tw0 * scale
+            tl1 = tw1 * scale
+            tl2 = tw2 * scale
+            F0 = Mn * tl0 + a * tl2
+            F1 = Mn * tl1 + bb * tl2
+            F2 = a * tl0 + bb * tl1 + Jn * tl2
+            sat = 0.0
+            q0 = 0.0
+            q1 = 0.0
+            q2 = 0.0
+            tq = rn * ((T00 * F0 + T01 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC_0[l] = tq
+            q0 += T00 * tq * irn
+            q1 += T01 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T10 * F0 + T11 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC_1[l] = tq
+            q0 += T10 * tq * irn
+            q1 += T11 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T20 * F0 + T21 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC_2[l] = tq
+            q0 += T20 * tq * irn
+            q1 += T21 * tq * irn
+            q2 += T2 * tq * irn
+            tq = rn * ((T30 * F0 + T31 * F1) * 0.25 + T2 * F2 * i4h2)
+            if tq > tmax:
+                tq = tmax
+                sat = 1.0
+            elif tq < -tmax:
+                tq = -tmax
+                sat = 1.0
+            TWC_3[l] = tq
+            q0 += T30 * tq * irn
+            q1 += T31 * tq * irn
+            q2 += T2 * tq * irn
+            SAT[l] = sat
+            u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
+            DTAU_0[l] = (q0 - a * u2) * imn - tl0
+            DTAU_1[l] = (q1 - bb * u2) * imn - tl1
+            DTAU_2[l] = u2 - tl2
+        # --- the actuator lag ----------------------------------------------------------------------
+        if any_lag:
+            for l in range(L):
+                for i in range(4):
+                    if LAG[l]:
+                        TA[i][l] += ALPHA[l] * (TWC[i][l] - TA[i][l])
+                        TWA[i][l] = TA[i][l]
+                    else:
+                        TWA[i][l] = TWC[i][l]
+            TW = TWA
+        else:
+            TW = TWC
+        tw_0, tw_1, tw_2, tw_3 = TW
+        # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
+        accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
+        for l in range(L):
+            E_0[l] = X[0, l] - wd0
+            E_1[l] = X[1, l] - wd1
+            E_2[l] = X[2, l] - wd2
+        for l in range(L):
+            LO_0[l] = A1[0, l] - PP_0[l] - TAUW_0[l]
+            LO_1[l] = A1[1, l] - PP_1[l] - TAUW_1[l]
+            LO_2[l] = A1[2, l] - PP_2[l] - TAUW_2[l]
+        for l in range(L):  # zeta_dot = T(w) w_dot / r with the plant's T at x (Eq 7)
+            s = SN[l]
+            c = CS[l]
+            T2 = -QT[Q_H, l]
+            ir = QT[Q_INVR, l]
+            x3, x4, x5 = X[3, l], X[4, l], X[5, l]
+            ZETA_0[l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
+            ZETA_1[l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
+            ZETA_2[l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
+            ZETA_3[l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
+        for l in range(L):  # tau = T(w)^T tau_wheel / r, the generalised force applied
+            s = SN[l]
+            c = CS[l]
+            T2 = -QT[Q_H, l]
+            ir = QT[Q_INVR, l]
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            ti = tw_0[l] * ir
+            t0 += (-c + s) * ti
+            t1 += (-c - s) * ti
+            t2 += T2 * ti
+            ti = tw_1[l] * ir
+            t0 += (-c - s) * ti
+            t1 += (c - s) * ti
+            t2 += T2 * ti
+            ti = tw_2[l] * ir
+            t0 += (c - s) * ti
+            t1 += (c + s) * ti
+            t2 += T2 * ti
+            ti = tw_3[l] * ir
+            t0 += (c + s) * ti
+            t1 += (-c + s) * ti
+            t2 += T2 * ti
+            TAU_0[l], TAU_1[l], TAU_2[l] = t0, t1, t2
+        # --- the metric accumulator (metrics.accumulate_step), lane by lane -------------------------------
+        fn = float(n)
+        for l in range(L):
+            for j in range(3):
+                ej = E[j][l]
+                ae = abs(ej)
+                ACC[A_E2 + j, l] += ej * ej
+                ACC[A_EABS + j, l] += ae
+                if ae > ACC[A_EMAX + j, l]:
+                    ACC[A_EMAX + j, l] = ae
+                if ae > ACC[blk + j, l]:
+                    ACC[blk + j, l] = ae
+                    ACC[blk + 4 + j, l] = fn
+                tj = TAU[j][l]
+                at = abs(tj)
+                ACC[A_T2 + j, l] += tj * tj
+                if at > ACC[A_TMAX + j, l]:
+                    ACC[A_TMAX + j, l] = at
+                if ACC[A_HASPREV, l] > 0.0:
+                    ACC[A_TV + j, l] += abs(tj - ACC[A_TPREV + j, l])
+                ACC[A_TPREV + j, l] = tj
+            ACC[A_HASPREV, l] = 1.0
+            p2 = E_0[l] * E_0[l] + E_1[l] * E_1[l]
+            ACC[A_POS2, l] += p2
+            pe = math.sqrt(p2)
+            if pe > ACC[A_POSMAX, l]:
+                ACC[A_POSMAX, l] = pe
+            if pe > ACC[blk + 3, l]:
+                ACC[blk + 3, l] = pe
+                ACC[blk + 7, l] = fn
+            for i in range(4):
+                twi = TW[i][l]
+                ACC[A_W2, l] += twi * twi
+                aw = abs(twi)
+                if aw > ACC[A_WMAX, l]:
+                    ACC[A_WMAX, l] = aw
+                ACC[A_WORK, l] += abs(twi * ZETA[i][l])
+            ACC[A_SAT, l] += SAT[l]
+            ACC[A_N, l] += 1.0
+        in_block += 1  # metrics.next_block
+        if in_block == steps_per_block:
+            blk, in_block = blk + NBLK, 0
+        if record and n % every == 0:
+            r = n // every
+            for l in range(nb):
+                if ACT[l]:
+                    row = rec[b0 + l, r]
+                    row[R_T] = t
+                    for j in range(3):
+                        row[R_W + j] = X[j, l]
+                        row[R_WDOT + j] = X[3 + j, l]
+                        row[R_WD + j] = wd[n, j]
+                        row[R_WDDOT + j] = wd[n, 3 + j]
+                        row[R_TAU + j] = TAU[j][l]
+                        row[R_TAUW + j] = TAUW[j][l]
+                        row[R_DTAU + j] = DTAU[j][l]
+                        row[R_S1 + j] = S1[j][l]
+                        row[R_S2 + j] = S2[j][l]
+                        row[R_LHAT + j] = LH[j][l]
+                        row[R_LO + j] = LO[j][l]
+                    for i in range(4):
+                        row[R_TW + i] = TW[i][l]
+                        row[R_ZETA + i] = ZETA[i][l]
+                    for k in range(7):
+                        row[R_PSI + k] = PSI[k][l]
+                    for k in range(21):
+                        row[R_LAM + k] = LAM[k, l]
+                    row[R_SAT] = SAT[l]
+                    for j in range(3):
+                        row[R_V + j] = V[j, l]
+        # --- the update laws at the control rate ------------------------------------------------------
+        if ikind == 1:
+            for l in range(L):
+                if not (freeze and SAT[l] > 0.0):
+                    update7(
+                        LAM,
+                        0,
+                        l,
+                        dt * rate * S2_0[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
+                    update7(
+                        LAM,
+                        7,
+                        l,
+                        dt * rate * S2_1[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
+                    update7(
+                        LAM,
+                        14,
+                        l,
+                        dt * rate * S2_2[l],
+                        PSI_0[l],
+                        PSI_1[l],
+                        PSI_2[l],
+                        PSI_3[l],
+                        PSI_4[l],
+                        PSI_5[l],
+                        PSI_6[l],
+                    )
+                    if proj > 0.0:
+                        for k in range(21):
+                            if LAM[k, l] > proj:
+                                LAM[k, l] = proj
+                            elif LAM[k, l] < -proj:
+                                LAM[k, l] = -proj
+        elif ikind == 3:
+            for l in range(L):
+                s2 = S2_0[l]
+                V[0, l] -= dt * sq0 * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = S2_1[l]
+                V[1, l] -= dt * sq1 * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = S2_2[l]
+                V[2, l] -= dt * sq2 * ((s2 > 0.0) - (s2 < 0.0))
+        elif ikind == 5:
+            for l in range(L):
+                V[0, l] += dt * S2_0[l]
+                V[1, l] += dt * S2_1[l]
+                V[2, l] += dt * S2_2[l]
+        # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
+        for sub in range(substeps):
+            if sub > 0:
+                for l in range(L):
+                    SN[l], CS[l] = _sincos(X[2, l])
+                accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
+            for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
+                rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
+            # stage m's state xs = x + c h k_(m-1), with k_(m-1) = [velocities of its state, A_(m-1)]:
+            # kernel.run_one's XS, recomputed from x and the accelerations (the same operations)
+            for l in range(L):
+                XS[0, l] = X[0, l] + 0.5 * h * X[3, l]
+                XS[1, l] = X[1, l] + 0.5 * h * X[4, l]
+                XS[2, l] = X[2, l] + 0.5 * h * X[5, l]
+            for l in range(L):
+                XS[3, l] = X[3, l] + 0.5 * h * A1[0, l]
+                XS[4, l] = X[4, l] + 0.5 * h * A1[1, l]
+                XS[5, l] = X[5, l] + 0.5 * h * A1[2, l]
+            for l in range(L):
+                SN[l], CS[l] = _sincos(XS[2, l])
+            accel_lanes(QT, XS, SN, CS, TW, DM, A2, L, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):  # k2 = [X[3:] + h/2 A1, A2]
+                XS[0, l] = X[0, l] + 0.5 * h * (X[3, l] + 0.5 * h * A1[0, l])
+                XS[1, l] = X[1, l] + 0.5 * h * (X[4, l] + 0.5 * h * A1[1, l])
+                XS[2, l] = X[2, l] + 0.5 * h * (X[5, l] + 0.5 * h * A1[2, l])
+            for l in range(L):
+                XS[3, l] = X[3, l] + 0.5 * h * A2[0, l]
+                XS[4, l] = X[4, l] + 0.5 * h * A2[1, l]
+                XS[5, l] = X[5, l] + 0.5 * h * A2[2, l]
+            for l in range(L):
+                SN[l], CS[l] = _sincos(XS[2, l])
+            accel_lanes(QT, XS, SN, CS, TW, DM, A3, L, f0, f1, f2, f3, eps, ws_mode)
+            for l in range(L):  # k3 = [X[3:] + h/2 A2, A3]
+                XS[0, l] = X[0, l] + h * (X[3, l] + 0.5 * h * A2[0, l])
+                XS[1, l] = X[1, l] + h * (X[4, l] + 0.5 * h * A2[1, l])
+                XS[2, l] = X[2, l] + h * (X[5, l] + 0.5 * h * A2[2, l])
+            for l in range(L):
+                XS[3, l] = X[3, l] + h * A3[0, l]
+                XS[4, l] = X[4, l] + h * A3[1, l]
+                XS[5, l] = X[5, l] + h * A3[2, l]
+            for l in range(L):
+                SN[l], CS[l] = _sincos(XS[2, l])
+            accel_lanes(QT, XS, SN, CS, TW, D1, A4, L, f0, f1, f2, f3, eps, ws_mode)
+            # x += h/6 (k1 + 2 k2 + 2 k3 + k4); k4 = [X[3:] + h A3, A4]
+            for l in range(L):
+                XN[0, l] = X[0, l] + h / 6.0 * (
+                    X[3, l] + 2.0 * (X[3, l] + 0.5 * h * A1[0, l]) + 2.0 * (X[3, l] + 0.5 * h * A2[0, l]) + XS[3, l]
+                )
+                XN[1, l] = X[1, l] + h / 6.0 * (
+                    X[4, l] + 2.0 * (X[4, l] + 0.5 * h * A1[1, l]) + 2.0 * (X[4, l] + 0.5 * h * A2[1, l]) + XS[4, l]
+                )
+                XN[2, l] = X[2, l] + h / 6.0 * (
+                    X[5, l] + 2.0 * (X[5, l] + 0.5 * h * A1[2, l]) + 2.0 * (X[5, l] + 0.5 * h * A2[2, l]) + XS[5, l]
+                )
+            for l in range(L):
+                XN[3, l] = X[3, l] + h / 6.0 * (A1[0, l] + 2.0 * A2[0, l] + 2.0 * A3[0, l] + A4[0, l])
+                XN[4, l] = X[4, l] + h / 6.0 * (A1[1, l] + 2.0 * A2[1, l] + 2.0 * A3[1, l] + A4[1, l])
+                XN[5, l] = X[5, l] + h / 6.0 * (A1[2, l] + 2.0 * A2[2, l] + 2.0 * A3[2, l] + A4[2, l])
+            for j in range(6):
+                copy_row(XN[j], X[j], L)
+        n += 1
+    # the lanes that ran to the end (or to n = N with every other lane stopped)
+    for l in range(nb):
+        if ACT[l]:
+            b = b0 + l
+            status[b] = OK
+            stop[b] = N
+            for k in range(nacc):
+                acc[b, k] = ACC[k, l]
+            for i in range(3):
+                for k in range(7):
+                    Lam[b, i, k] = LAM[7 * i + k, l]
