@@ -177,14 +177,14 @@ def main(argv=None) -> int:
     from numba import njit
 
     import afhsm
-    import afhsm.engine.simulate  # noqa: F401
+    import afhsm.engine.setup  # noqa: F401
     from afhsm.engine import _design, design
     from afhsm.engine.simulate import Setup, clear_setup_caches
     from afhsm.physics.controllers import ControllerSpec
     from afhsm.physics.model import WHEEL_SPEED_MODES
     from tests import _reference_kernels as ref
 
-    sim = sys.modules["afhsm.engine.simulate"]
+    sim = sys.modules["afhsm.engine.setup"]  # Setup.build reads corner_bounds there
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     print(
         f"CPU: {_cpu_model()}; LLVM host name {llvm.get_host_cpu_name()}; numba target "

@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
+import afhsm.engine.setup  # noqa: F401  (Setup.build reads corner_bounds from this module)
 from afhsm.engine import _design, _design_lanes, design
 from afhsm.engine.simulate import Setup, clear_setup_caches
 from afhsm.numerics import detmath
 from tests._reference_kernels import corner_bounds_scalar, spline_sample
 from tests.conftest import make_config
 
-SIM = sys.modules["afhsm.engine.simulate"]
+SIM = sys.modules["afhsm.engine.setup"]
 FIELDS = ("lam_max", "lam_min", "rate", "rate_smooth", "jump", "b_diag_min", "b_diag_max", "b_abs_max")
 
 

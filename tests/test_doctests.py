@@ -21,6 +21,8 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 #: modules whose docstrings carry Examples sections
 WITH_EXAMPLES = (
     "afhsm.engine.simulate",
+    "afhsm.engine.setup",
+    "afhsm.engine.batch",
     "afhsm.physics.metrics",
     "afhsm.physics.model",
     "afhsm.physics.controllers",

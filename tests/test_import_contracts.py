@@ -159,8 +159,8 @@ def test_the_compiled_loop_has_one_entry_point():
         if "run_one(" in p.read_text()
         and p.name not in ("_kernel.py", "_reference_kernels.py", "test_import_contracts.py")
     ]
-    assert callers == ["src/afhsm/engine/simulate.py"], callers
-    text = (ROOT / "src" / "afhsm" / "engine/simulate.py").read_text()
+    assert callers == ["src/afhsm/engine/setup.py"], callers
+    text = (ROOT / "src" / "afhsm" / "engine/setup.py").read_text()
     assert text.count("K.run_one(") == 1
 
 

@@ -16,7 +16,8 @@ from numba import typed
 import afhsm
 from afhsm.engine import _kernel as K
 from afhsm.engine import _lanes
-from afhsm.engine.simulate import Setup, _batch_realism, run_metrics
+from afhsm.engine.batch import _batch_realism
+from afhsm.engine.simulate import Setup, run_metrics
 from afhsm.physics.model import UNCERTAIN_PARAMS
 from tests._reference_kernels import run_batch_scalar
 from tests.conftest import make_config

@@ -62,7 +62,7 @@ def test_a_new_margin_reuses_the_pass_over_the_samples(two_s, monkeypatch):
     fresh design computes (bit for bit) -- while any input of the pass still misses."""
     import importlib
 
-    S = importlib.import_module("afhsm.engine.simulate")  # the module (afhsm.simulate is also the function)
+    S = importlib.import_module("afhsm.engine.setup")  # the module whose corner_bounds Setup.build calls
 
     clear_setup_caches()
     a = Setup.build("short", "sm", two_s)

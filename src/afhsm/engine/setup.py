@@ -1,0 +1,497 @@
+"""The setup of a run: a :class:`Setup` turns a validated configuration, a scenario name and a
+controller name into the arrays the compiled kernel (:mod:`afhsm.engine._kernel`) needs: nominal and
+true parameters, the desired trajectory sampled at the control instants, the disturbance, and a
+:class:`~afhsm.physics.controllers.ControllerSpec` whose switching gain comes from
+:func:`~afhsm.engine.design.design_switching_gains`.  The baselines "sm_tanh", "sta", "ct_lqr" and
+"sm_int" get their documented gains the same way (:mod:`afhsm.engine.design`: boundary layer,
+super-twisting gains, LQR gain, integral gain); every designed number is in ``Setup.gains``.
+:meth:`Setup.run` is the one entry point to the compiled loop (:func:`afhsm.engine._kernel.run_one`);
+:mod:`afhsm.engine.simulate` re-exports every name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from ..config import ValidatedConfig, resolve_config
+from ..physics.controllers import CONTROLLERS, ControllerSpec
+from ..physics.metrics import Window, new_acc
+from ..physics.model import UNCERTAIN_PARAMS, WHEEL_SPEED_MODES, RobotParams
+from ..physics.trajectory import DesiredTrajectory
+from . import _kernel as K
+from ._design import sample_trajectory
+from .design import corner_bounds, design_boundary_layer, design_integral_gain, design_lqr_gain, switching_gains
+
+__all__ = ["Setup", "KernelInputs", "SPEC_OVERRIDES", "LQR_OVERRIDES", "clear_setup_caches"]
+
+
+#: overrides accepted by Setup.build / simulate / simulate_batch
+SPEC_OVERRIDES = frozenset(
+    {
+        "gamma",
+        "eta",
+        "surface",
+        "adaptation",
+        "boundary_layer",
+        "sta_k1",
+        "sta_k2",
+        "lqr_gain",
+        "projection",
+        "freeze_on_saturation",
+        "int_gain",
+    }
+)
+
+
+LQR_OVERRIDES = frozenset({"lqr_q", "lqr_r"})
+
+
+def _hold_break(wd: np.ndarray, traj, dt: float) -> tuple:
+    """``(k,)``: the first sample of the hold, where w_d_ddot jumps; ``()`` without a hold.
+
+    Which sample of ``t = duration`` still belongs to the motion depends on the
+    rounding of ``duration / dt``: the break is the sample within two of it where
+    w_d_ddot changes most."""
+    n = wd.shape[0]
+    if not (0 < traj.duration < traj.t_final) or n < 3:
+        return ()
+    k0 = int(round(traj.duration / dt))
+    ks = [k for k in range(k0 - 2, k0 + 3) if 1 <= k < n]
+    if not ks:
+        return ()
+    return (max(ks, key=lambda k: float(np.abs(wd[k, 6:9] - wd[k - 1, 6:9]).sum())),)
+
+
+# Setup.build memoises the two deterministic, input-keyed steps of its setup: the
+# trajectory sampled on the control grid (keyed by the scenario and
+# trajectory sections, dt and the step count) and the a priori design: its pass over the
+# samples (corner_bounds, keyed by those plus every input of it) and the gains from that
+# pass and the margin (switching_gains).  A hit returns the very object computed
+# before -- the same numbers, bit for bit -- so Setup.wd and Setup.design are shared
+# between Setups and must be treated as read-only.  The multiverse's points repeat both
+# often (SM and AFHSM, the other scenario's choices, Morris steps along choices that do
+# not enter them).  A few entries only: a sampled trajectory is 72 bytes per step.
+_WD_CACHE: dict = {}
+
+
+_BOUNDS_CACHE: dict = {}
+
+
+_DESIGN_CACHE: dict = {}
+
+
+_CACHE_SIZE = {id(_WD_CACHE): 2, id(_BOUNDS_CACHE): 8, id(_DESIGN_CACHE): 8}
+
+
+def _cached(cache: dict, key, compute):
+    """``cache[key]``, computed by ``compute()`` on a miss (oldest entry dropped when full)."""
+    try:
+        value = cache.pop(key)
+    except KeyError:
+        value = compute()
+        while len(cache) >= _CACHE_SIZE[id(cache)]:
+            cache.pop(next(iter(cache)))
+    cache[key] = value  # most recently used last
+    return value
+
+
+def clear_setup_caches() -> None:
+    """Forget the memoised trajectory samples and a priori designs of :meth:`Setup.build`."""
+    _WD_CACHE.clear()
+    _BOUNDS_CACHE.clear()
+    _DESIGN_CACHE.clear()
+
+
+class KernelInputs(NamedTuple):
+    """What the compiled loop (:func:`afhsm.engine._kernel.run_one`) reads of one setup, built by
+    :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
+    adaptive state are the run's own (:meth:`Setup.kernel_args`).
+
+    Attributes
+    ----------
+    cp : (CP_SIZE,) controller parameters (:meth:`afhsm.physics.controllers.ControllerSpec.as_array`)
+    p_nom : (8,) nominal plant, Table 2 (:meth:`afhsm.physics.model.RobotParams.as_array`)
+    f : (4,) friction coefficients; eps : float, m/s, the friction's smoothing speed
+    ws_mode : int, how the wheel speeds enter the friction (``WHEEL_SPEED_MODES``)
+    x0 : (6,) initial state [w, w_dot]; wd : (N, 9) desired trajectory at the control instants
+    dt : float, s, the control step; substeps : int, plant RK4 steps per control step
+    bound_pos : float, m, and bound_th : float, rad, the error bounds that stop a run
+    real : (RL_SIZE,) realism options (:func:`afhsm.engine._kernel.realism_array`)
+
+    See Also
+    --------
+    Setup.inputs : builds it.
+    Setup.kernel_args : adds the run's own arrays, in the kernel's order.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> from afhsm.engine.simulate import Setup
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> k = Setup.build("triangle", "afhsm", cfg).inputs()
+    >>> k.wd.shape[1], k.x0.shape, k.dt, k.substeps
+    (9, (6,), 0.001, 1)
+    """
+
+    cp: np.ndarray
+    p_nom: np.ndarray
+    f: np.ndarray
+    eps: float
+    ws_mode: int
+    x0: np.ndarray
+    wd: np.ndarray
+    dt: float
+    substeps: int
+    bound_pos: float
+    bound_th: float
+    real: np.ndarray
+
+
+@dataclass
+class Setup:
+    """Everything one scenario x controller run needs (built by :meth:`build`).
+
+    Attributes
+    ----------
+    scenario, controller : str
+        The run's scenario (a key of ``config['scenarios']``) and controller.
+    config : ValidatedConfig
+        The configuration it was built from.
+    nominal, plant : RobotParams
+        The controller's model (Table 2) and the perturbed plant it drives.
+    trajectory : DesiredTrajectory
+        The scenario's desired motion.
+    spec : ControllerSpec
+        The controller's settings, gains included.
+    dt : float
+        Control step, s (``1 / control.rate_hz``).
+    n_steps : int
+        Control steps of the run (motion, then the hold).
+    wd : ndarray, shape (n_steps, 9)
+        Desired trajectory at the control instants (read-only: shared between Setups).
+    x0 : ndarray, shape (6,)
+        Initial state [x m, y m, theta rad, and their rates].
+    dist : ndarray, shape (4, 3)
+        Disturbance rows: bias, amplitude, omega (rad/s), phase (rad) per axis.
+    friction : ndarray, shape (4,)
+        Friction coefficients.
+    gains : dict
+        Every designed number (switching gains per controller, boundary layer, LQR, ...).
+    design : dict
+        The ``design_switching_gains`` result, reusable by another :meth:`build`.
+
+    See Also
+    --------
+    simulate : builds a Setup and runs it with a record.
+    simulate_batch : builds a Setup and runs it for B plants.
+
+    Examples
+    --------
+    >>> import copy, afhsm
+    >>> from afhsm.engine.simulate import Setup
+    >>> cfg = copy.deepcopy(afhsm.default_config())
+    >>> cfg["scenarios"]["short"] = {"waypoints": [[0, 0], [4, 0], [4, 4]],
+    ...                              "initial_pose": [0.3, -0.2, 10.0], "duration": 12.0}
+    >>> s = Setup.build("short", "afhsm", cfg)
+    >>> s.n_steps, s.wd.shape, s.dt
+    (22000, (22000, 9), 0.001)
+    >>> status, stop, acc, Lam = s.run()
+    >>> status, stop, Lam.shape
+    (0, 22000, (3, 7))
+    """
+
+    scenario: str
+    controller: str
+    config: ValidatedConfig
+    nominal: RobotParams
+    plant: RobotParams
+    trajectory: DesiredTrajectory
+    spec: ControllerSpec
+    dt: float
+    n_steps: int
+    wd: np.ndarray  # (n_steps, 9)
+    x0: np.ndarray  # (6,)
+    dist: np.ndarray  # (4, 3): bias, amplitude, omega, phase (rad)
+    friction: np.ndarray  # (4,)
+    gains: dict = field(default_factory=dict)
+    design: dict = field(default_factory=dict, repr=False)  # design_switching_gains output (reusable)
+
+    @classmethod
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> Setup:
+        """Assemble a run from the configuration.
+
+        ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
+        ``adaptation``, ``boundary_layer`` (scalar or (3,)), ``sta_k1``, ``sta_k2``
+        (3,), ``lqr_gain`` (2,), ``projection`` or ``freeze_on_saturation`` of the
+        controller spec; for "ct_lqr" also the LQR weights ``lqr_q`` (diagonal (2,)
+        or (2, 2)) and ``lqr_r``, from which K is redesigned (``lqr_gain`` wins).  For
+        "sm_tanh" the boundary layer follows the gamma in use (factor x gamma x dt) unless
+        ``boundary_layer`` is given.
+
+        ``design``: the ``design_switching_gains`` result of an earlier Setup of the
+        same config and scenario (``setup.design``); reusing it skips the a priori
+        evaluation, which does not depend on the controller (the multiverse builds
+        SM and AFHSM of a point from one design).  ``config``: as
+        :func:`afhsm.config.resolve_config` (a dict, a path or None = the default); a
+        :class:`afhsm.config.ValidatedConfig` is used as is (validation walks the whole
+        configuration with JSON Schema and checks every scenario's run: the multiverse
+        validates each point once, not once per run of it).
+
+        Parameters
+        ----------
+        scenario : str
+            A key of ``config['scenarios']``.
+        controller : {"sm", "afhsm", "sm_tanh", "sta", "ct_lqr", "sm_int"}
+            The controller (:data:`afhsm.physics.controllers.CONTROLLERS`).
+        config : ValidatedConfig, dict, path or None
+            As :func:`afhsm.config.resolve_config`; None is the default configuration.
+        design : dict, optional
+            ``setup.design`` of an earlier Setup of the same config and scenario.
+        **overrides
+            Controller-spec entries (``SPEC_OVERRIDES``) and, for "ct_lqr", ``lqr_q``
+            and ``lqr_r`` (``LQR_OVERRIDES``), as above.
+
+        Returns
+        -------
+        Setup
+            Ready to :meth:`run`; its ``wd`` and ``design`` may be shared with other
+            Setups (memoised) and are read-only.
+
+        Raises
+        ------
+        ValueError
+            An unknown scenario, controller or override, an LQR override for another
+            controller, a rate giving fewer than 2 steps, or a configuration the schema
+            rejects.
+
+        See Also
+        --------
+        afhsm.config.resolve_config, afhsm.engine.design.switching_gains
+
+        Examples
+        --------
+        >>> import afhsm
+        >>> from afhsm.engine.simulate import Setup
+        >>> s = Setup.build("triangle", "sm", afhsm.default_config(), gamma=(1.0, 1.0, 2.0))
+        >>> s.spec.gamma
+        (1.0, 1.0, 2.0)
+        >>> Setup.build("triangle", "pid")
+        Traceback (most recent call last):
+        ...
+        ValueError: unknown controller 'pid'; expected one of [...]
+        """
+        cfg = resolve_config(config)
+        if controller not in CONTROLLERS:
+            raise ValueError(f"unknown controller {controller!r}; expected one of {sorted(CONTROLLERS)}")
+        traj = DesiredTrajectory.from_config(cfg, scenario)
+        nominal = RobotParams.from_config(cfg["robot"])
+        u = float(cfg["uncertainty"])
+        dirs = cfg["uncertainty_direction"]
+        plant = nominal.perturbed({k: 1.0 + u * float(dirs.get(k, 1.0)) for k in UNCERTAIN_PARAMS})
+        ctl = cfg["control"]
+        dt = 1.0 / float(ctl["rate_hz"])
+        n_steps = int(round(traj.t_final / dt))  # motion, then the hold
+        if n_steps < 2:
+            raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
+        times = np.arange(n_steps) * dt
+        traj_key = (repr(cfg["scenarios"][scenario]), repr(cfg["trajectory"]), dt, n_steps)
+        wd = _cached(_WD_CACHE, traj_key, lambda: sample_trajectory(traj, times))  # = traj.sample(times)
+        dcfg = cfg["disturbance"]
+        dist = np.array(
+            [dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64
+        )
+        fr = cfg["friction"]
+        friction = np.asarray(fr["f"], dtype=np.float64)
+        pose = cfg["scenarios"][scenario]["initial_pose"]
+        x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])
+        # a priori gains from each controller's stability condition
+        if design is None:
+            design = _a_priori_design(cfg, traj, traj_key, nominal, u, wd, times, dt, dist, friction)
+        gains = dict(design)
+        # settings of the baselines and of the anti-windup bound (config robustness.*)
+        rb = cfg["robustness"]
+        bset = rb["baseline_settings"]
+        gains["boundary_layer"] = design_boundary_layer(
+            gains["sm_tanh"], dt, factor=float(bset["boundary_layer_factor"])
+        )
+        gains["projection_suggested"] = float(rb["saturation"]["projection_factor"]) * float(
+            gains["lambda_o_sup"].max()
+        )
+        unknown = set(overrides) - SPEC_OVERRIDES - LQR_OVERRIDES
+        if unknown:
+            raise ValueError(f"unknown override(s) {sorted(unknown)}")
+        lqr_w = {k: overrides.pop(k) for k in LQR_OVERRIDES & set(overrides)}
+        if lqr_w and controller != "ct_lqr":
+            raise ValueError(f"override(s) {sorted(lqr_w)} apply to 'ct_lqr' only, not {controller!r}")
+        # sm_int: SM + integral action, designed as AFHSM (afhsm.engine.design.design_integral_gain)
+        gains["sm_int"] = np.asarray(gains["afhsm"], dtype=np.float64).copy()
+        gains["sm_int_ki"] = design_integral_gain(float(ctl["adaptation_rate"]), ctl["fuzzy_centres"])
+        kw = _spec_settings(controller, cfg, gains, overrides, lqr_w, dt)
+        spec = ControllerSpec(controller, **kw)
+        return cls(
+            scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist, friction, gains, design
+        )
+
+    def inputs(self) -> KernelInputs:
+        """What the compiled loop reads of this setup, single and batch runs alike (:class:`KernelInputs`)."""
+        cfg = self.config
+        fr = cfg["friction"]
+        sim = cfg["simulation"]
+        return KernelInputs(
+            cp=self.spec.as_array(),
+            p_nom=self.nominal.as_array(),
+            f=self.friction,
+            eps=float(fr["smoothing_speed"]),
+            ws_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+            x0=self.x0,
+            wd=self.wd,
+            dt=self.dt,
+            substeps=int(cfg["control"]["substeps"]),
+            bound_pos=float(sim["position_error_bound"]),
+            bound_th=math.radians(float(sim["heading_error_bound_deg"])),
+            real=K.realism_array(cfg.get("realism")),
+        )
+
+    def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
+        """The arguments of :func:`afhsm.engine._kernel.run_one` for this setup, in its order.
+
+        ``rec`` (ceil(N/every), NREC) or (0, NREC) receives the record, ``acc``
+        the metric accumulator (:meth:`new_acc`), ``Lam`` (3, 7) the adaptive parameters (in and out).
+        The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm.engine._kernel.noise_generator`):
+        the same arguments give the same run.
+        """
+        k = self.inputs()
+        return (
+            k.cp,
+            k.p_nom,
+            self.plant.as_array(),
+            k.f,
+            k.eps,
+            k.ws_mode,
+            self.dist,
+            k.x0,
+            k.wd,
+            k.dt,
+            k.substeps,
+            every,
+            rec,
+            acc,
+            k.bound_pos,
+            k.bound_th,
+            Lam,
+            k.real,
+            K.noise_generator(k.real[K.RL_SEED]),
+        )
+
+    def new_acc(self, batch: int | None = None) -> np.ndarray:
+        """A zeroed metric accumulator for this setup's runs (:func:`afhsm.physics.metrics.new_acc`,
+        the settled-window rule of ``metrics`` in the configuration)."""
+        return new_acc(self.n_steps, self.dt, Window.of(self.config), batch)
+
+    def run(self, rec=None, every: int = 1) -> tuple[int, int, np.ndarray, np.ndarray]:
+        """Run the compiled closed loop once: the one entry point to :func:`afhsm.engine._kernel.run_one`.
+
+        Parameters
+        ----------
+        rec : ndarray, shape (ceil(n_steps / every), NREC), optional
+            Filled with every ``every``-th step (columns: ``_kernel.REC_LAYOUT``); None
+            records nothing (metrics only).
+        every : int
+            Record stride, control steps.
+
+        Returns
+        -------
+        status : int
+            The kernel's status: ``_kernel.OK`` (0), ``NONFINITE`` or ``ERROR_BOUND``.
+        stop : int
+            The control step it stopped at (``n_steps`` when it ran to the end).
+        acc : ndarray, shape (NACC + NBLK nb,)
+            The metric accumulator (:meth:`new_acc`; :func:`afhsm.physics.metrics.finalize` reads it).
+        Lam : ndarray, shape (3, 7)
+            The final adaptive parameters.
+
+        See Also
+        --------
+        run_metrics : the metrics of one run; simulate : with a record.
+        """
+        rec = np.zeros((0, K.NREC)) if rec is None else rec
+        acc, Lam = self.new_acc(), np.zeros((3, 7))
+        status, stop = K.run_one(*self.kernel_args(rec, acc, Lam, every))
+        return int(status), int(stop), acc, Lam
+
+    def describe_stop(self, status: int, step: int) -> str:
+        what = "state became non-finite" if status == K.NONFINITE else "tracking error left its bound"
+        sim = self.config["simulation"]
+        return (
+            f"scenario={self.scenario!r} controller={self.controller!r} (surface={self.spec.surface}, "
+            f"adaptation={self.spec.adaptation}): {what} at t={step * self.dt:.3f} s "
+            f"(bounds: position {sim['position_error_bound']} m, heading "
+            f"{sim['heading_error_bound_deg']} deg)"
+        )
+
+
+def _a_priori_design(cfg, traj, traj_key, nominal, u, wd, times, dt, dist, friction) -> dict:
+    """:meth:`Setup.build`'s a priori design: the pass over the samples (:func:`corner_bounds`) and the
+    gains from it and the margin (:func:`switching_gains`), each memoised."""
+    fr = cfg["friction"]
+    ctl = cfg["control"]
+    dkw = dict(
+        friction=friction,
+        smoothing_speed=float(fr["smoothing_speed"]),
+        wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+        dist=dist,
+        sigma=float(ctl["sigma"]),
+        tau_wheel_max=float(ctl["tau_wheel_max"]),
+        # the start of the hold: w_d_ddot jumps there (afhsm.engine.design.corner_bounds)
+        breaks=_hold_break(wd, traj, dt),
+    )
+    margin = float(ctl["gain_margin"])
+    sta_rb = str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"])
+    key = (
+        traj_key,
+        nominal,
+        u,
+        repr({k: (v.tobytes() if isinstance(v, np.ndarray) else v) for k, v in dkw.items()}),
+    )
+    # the pass over the samples does not see the margin: a new margin alone reuses it
+    bounds = _cached(_BOUNDS_CACHE, key, lambda: corner_bounds(nominal, u, wd, times, **dkw))
+    return _cached(_DESIGN_CACHE, (key, margin, sta_rb), lambda: switching_gains(bounds, margin, sta_rb))
+
+
+def _spec_settings(controller: str, cfg, gains: dict, overrides: dict, lqr_w: dict, dt: float) -> dict:
+    """:meth:`Setup.build`'s controller-spec entries: the configured settings, the designed gains of
+    ``controller`` (for "ct_lqr" the LQR design, which it adds to ``gains``), then ``overrides``."""
+    ctl = cfg["control"]
+    fr = cfg["friction"]
+    bset = cfg["robustness"]["baseline_settings"]
+    gamma = gains[controller] if controller in ("sm", "afhsm", "sm_tanh", "sm_int") else np.zeros(3)
+    kw = dict(
+        gamma=tuple(gamma),
+        eta=float(ctl["adaptation_rate"]),
+        sigma=float(ctl["sigma"]),
+        tau_wheel_max=float(ctl["tau_wheel_max"]),
+        centres=tuple(ctl["fuzzy_centres"]),
+        surface=ctl["surface"],
+        adaptation=ctl["adaptation"],
+        wheel_speed=fr["wheel_speed"],
+    )  # p of Eq 18 as the plant
+    if controller == "afhsm" and ctl["membership_scaling"] == "error_scale":
+        kw["input_scale"] = tuple(ctl["membership_input_scale"])  # afhsm.physics.fuzzy: mu(e_j / s_j)
+    if controller == "sm_tanh":
+        # the layer is factor x gamma x dt of the gamma in use, so a gamma override scales it too
+        g_used = overrides.get("gamma", gains["sm_tanh"])
+        kw["boundary_layer"] = tuple(design_boundary_layer(g_used, dt, factor=float(bset["boundary_layer_factor"])))
+    elif controller == "sta":
+        kw["sta_k1"], kw["sta_k2"] = tuple(gains["sta_k1"]), tuple(gains["sta_k2"])
+    elif controller == "sm_int":
+        kw["int_gain"] = tuple(gains["sm_int_ki"])
+    elif controller == "ct_lqr":
+        lqr = design_lqr_gain(lqr_w.get("lqr_q", tuple(bset["lqr_q"])), lqr_w.get("lqr_r", float(bset["lqr_r"])))
+        gains.update({"ct_lqr_K": lqr["K"], "ct_lqr_Q": lqr["Q"], "ct_lqr_R": lqr["R"], "ct_lqr_poles": lqr["poles"]})
+        kw["lqr_gain"] = tuple(lqr["K"])
+    kw.update(overrides)
+    return kw
