@@ -400,6 +400,13 @@ def bounds_lanes(
     B is folded in sample by sample on corner lanes (:func:`_input_gain_corners`) at the
     samples s with s % b_every == 0, in order.  ``rate_smooth``: as ``rate_max`` with the pairs
     (s - 1, s), s in ``cuts``, left out.  Other arguments and outputs as ``bounds_chunk_scalar``.
+
+    One function of ~210 lines, over issue 33's 120: what is left is the block loop and the corner
+    loop over the buffers W, R and BQ and a dozen per-chunk scalars bound once; the per-lane
+    arithmetic is already in ``inline="always"`` helpers (:func:`_nominal_lanes`,
+    :func:`_input_gain_corners`, :func:`_first_max` ...).  A further split would pass the buffers and
+    the scalars to more helpers, as the experiment on the lane loop did
+    (:func:`afhsm.engine._lane_loop.run_lanes`); not split and not measured in this change.
     """
     L = LANES
     S = _S
