@@ -146,7 +146,7 @@ def run_lanes(
     niced, on a shared 2-core znver5 at load 8 to 9, lanes / scalar per run-step): the control-law
     loop moved verbatim into an inline helper of 21 arguments (tuples of rows and of scalars unpacked
     inside) gave the same bits (afhsm, sm) and 2.92x (afhsm) / 1.93x (sm) against 1.75x / 2.20x for
-    this function as it is.  Not conclusive at that load (sm slower, afhsm much faster), and the
+    this function as it was before the move into this module and 1.82x / 2.23x after it.  Not conclusive at that load (sm slower, afhsm much faster), and the
     full bit test (``tests/test_lanes.py``, every controller and realism option) was not run on it,
     so the split is left to a measured follow-up rather than guessed.
     """
