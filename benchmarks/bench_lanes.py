@@ -1,8 +1,8 @@
 """The lane kernel (:mod:`afhsm.engine._lanes`) against today's scalar loop, side by side in one process.
 
 Run-steps per second per core (one numba thread) of :func:`afhsm.engine._lanes.run_batch` and of
-:func:`afhsm.engine._kernel._run_batch` (each run the single-run kernel, one after another: the scalar
-loop ``simulate_batch`` called before the lane kernel), on the same inputs: one setup of the
+the reference ``run_batch_scalar`` of ``tests/_reference_kernels.py`` (each run the single-run kernel, one after
+another: the scalar loop ``simulate_batch`` called before the lane kernel), on the same inputs: one setup of the
 default configuration, B plants drawn as the Monte Carlo draws them (factors in [1, 1.6]^3, random
 disturbance phases), metrics only.  The two results are compared bit for bit before anything is
 timed.  Each timing is the best of ``--repeat`` alternating runs (the machine is shared).  The CPU is
@@ -23,61 +23,37 @@ import argparse
 import copy
 import os
 import re
+import sys
 import time
+from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' reference kernels
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # per core
 
 import llvmlite.binding as llb  # noqa: E402
 import numpy as np  # noqa: E402
-from numba import typed  # noqa: E402
 
 import afhsm  # noqa: E402
 from afhsm.engine import _kernel as K  # noqa: E402
-from afhsm.engine import _lanes  # noqa: E402
-from afhsm.engine.simulate import Setup, _batch_realism  # noqa: E402
+from afhsm.engine import _lane_loop, _lanes  # noqa: E402
+from afhsm.engine.simulate import Setup, batch_args, noise_generators  # noqa: E402
 from afhsm.numerics._numba_cache import target  # noqa: E402
-from afhsm.physics.model import UNCERTAIN_PARAMS  # noqa: E402
+from tests._reference_kernels import run_batch_scalar  # noqa: E402
 
 
-def batch_args(setup: Setup, runs: int, seed: int = 0) -> tuple:
-    """The arguments of ``run_batch`` / ``_run_batch`` for ``runs`` plants of ``setup`` (no record)."""
+def random_batch(setup: Setup, runs: int, seed: int = 0) -> tuple:
+    """The arguments of ``run_batch`` / ``run_batch_scalar`` for ``runs`` plants of ``setup`` (no record):
+    factors in [1, 1.6]^3 and phases in [0, 2 pi)^3 drawn as the Monte Carlo draws them."""
     g = np.random.default_rng(seed)
     factors = 1.0 + 0.6 * g.random((runs, 3))
-    plants = np.stack(
-        [setup.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, r, strict=True))).as_array() for r in factors]
-    )
-    dist = np.repeat(setup.dist[None], runs, axis=0)
-    dist[:, 3, :] = 2.0 * np.pi * g.random((runs, 3))
-    k = setup.inputs()
-    real = _batch_realism(k.real, runs)
-    return (
-        k.cp,
-        k.p_nom,
-        plants,
-        k.f,
-        k.eps,
-        k.ws_mode,
-        dist,
-        k.x0,
-        k.wd,
-        k.dt,
-        k.substeps,
-        1,
-        np.zeros((runs, 0, K.NREC)),
-        setup.new_acc(batch=runs),
-        k.bound_pos,
-        k.bound_th,
-        np.zeros((runs, 3, 7)),
-        np.zeros(runs, np.int64),
-        np.zeros(runs, np.int64),
-        real,
-    )
+    phases = 2.0 * np.pi * g.random((runs, 3))
+    return tuple(batch_args(setup, factors, phases))
 
 
 def fresh(args: tuple) -> tuple:
     """Copies of the output arrays, new generators: the same inputs for every timed call."""
     out = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
-    return out + (typed.List([K.noise_generator(s) for s in out[-1][:, K.RL_SEED]]),)
+    return out + (noise_generators(out[-1]),)
 
 
 def timed(fn, args: tuple) -> tuple[float, tuple]:
@@ -109,14 +85,14 @@ def main(argv=None) -> None:
     cfg = copy.deepcopy(afhsm.default_config())
     for ctl in opts.controller:
         setup = Setup.build(opts.scenario, ctl, cfg)
-        args = batch_args(setup, opts.runs)
-        small = batch_args(setup, 2)
-        timed(K._run_batch, small)  # compile / load both before timing
+        args = random_batch(setup, opts.runs)
+        small = random_batch(setup, 2)
+        timed(run_batch_scalar, small)  # compile / load both before timing
         timed(_lanes.run_batch, small)
         best = {"scalar": np.inf, "lanes": np.inf}
         res = {}
         for _ in range(opts.repeat):
-            for name, fn in (("scalar", K._run_batch), ("lanes", _lanes.run_batch)):
+            for name, fn in (("scalar", run_batch_scalar), ("lanes", _lanes.run_batch)):
                 dt, out = timed(fn, args)
                 best[name] = min(best[name], dt)
                 res[name] = out
@@ -131,7 +107,7 @@ def main(argv=None) -> None:
             f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
         )
     if opts.asm:
-        for name, fn in (("lane kernel", _lanes._run_lanes), ("scalar kernel", K.run_one)):
+        for name, fn in (("lane kernel", _lane_loop.run_lanes), ("scalar kernel", K.run_one)):
             counts = packed_counts(fn)
             note = " (loaded from the cache: set a fresh NUMBA_CACHE_DIR)" if not any(counts.values()) else ""
             print(f"{name} machine code: {counts}{note}")

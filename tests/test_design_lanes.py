@@ -1,7 +1,7 @@
-"""The a priori pass on sample lanes (afhsm.engine._design._bounds_lanes) gives today's bits.
+"""The a priori pass on sample lanes (afhsm.engine._design_lanes.bounds_lanes) gives today's bits.
 
-The reference is today's pass, kept: :func:`afhsm.engine.design._corner_bounds_scalar`, which runs the
-scalar kernel (:func:`afhsm.engine._design.bounds_along_scalar`, unchanged) on the whole run and again
+The reference is today's pass, kept in the tests: ``corner_bounds_scalar`` (``tests/_reference_kernels.py``),
+which runs the scalar kernel (``bounds_along_scalar`` there, unchanged) on the whole run and again
 on each smooth piece.  Every field of :func:`afhsm.engine.design.corner_bounds` and of the design a
 Setup carries must be equal to it bit for bit (``tobytes``: -0.0 differs from 0.0, a NaN from a
 number), on the paper's scenarios at the default configuration and at other settings of what the
@@ -14,13 +14,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-import afhsm.engine.simulate  # noqa: F401  (the module: ``afhsm.simulate`` the name is the function)
-from afhsm.engine import _design, design
+import afhsm.engine.setup  # noqa: F401  (Setup.build reads corner_bounds from this module)
+from afhsm.engine import _design, _design_lanes, design
 from afhsm.engine.simulate import Setup, clear_setup_caches
 from afhsm.numerics import detmath
+from tests._reference_kernels import corner_bounds_scalar, spline_sample
 from tests.conftest import make_config
 
-SIM = sys.modules["afhsm.engine.simulate"]
+SIM = sys.modules["afhsm.engine.setup"]
 FIELDS = ("lam_max", "lam_min", "rate", "rate_smooth", "jump", "b_diag_min", "b_diag_max", "b_abs_max")
 
 
@@ -65,7 +66,7 @@ def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting, monke
     args, kw = _pass_inputs(cfg, scenario, monkeypatch)
     assert len(kw["breaks"]) == 1  # the start of the hold: the smooth-piece rate is exercised
     new = design.corner_bounds(*args, **kw)
-    old = design._corner_bounds_scalar(*args, **kw)
+    old = corner_bounds_scalar(*args, **kw)
     assert _differences(new, old, FIELDS) == []
 
 
@@ -75,7 +76,7 @@ def test_the_lane_pass_gives_todays_bounds_for_each_formula_and_chunking(base_co
     args, kw = _pass_inputs(base_config, "convex", monkeypatch)
     monkeypatch.setattr(_design, "setup_chunks", lambda: chunks)
     kw = dict(kw, lambda_o_formula=formula)
-    assert _differences(design.corner_bounds(*args, **kw), design._corner_bounds_scalar(*args, **kw), FIELDS) == []
+    assert _differences(design.corner_bounds(*args, **kw), corner_bounds_scalar(*args, **kw), FIELDS) == []
 
 
 def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
@@ -86,7 +87,7 @@ def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
         k = dict(kw, breaks=breaks)
         assert (
             _differences(
-                design.corner_bounds(nominal, u, w, t, **k), design._corner_bounds_scalar(nominal, u, w, t, **k), FIELDS
+                design.corner_bounds(nominal, u, w, t, **k), corner_bounds_scalar(nominal, u, w, t, **k), FIELDS
             )
             == []
         ), n
@@ -99,7 +100,7 @@ def test_setup_designs_the_same_gains(base_config, scenario, monkeypatch):
     new = Setup.build(scenario, "afhsm", base_config)
     clear_setup_caches()
     with monkeypatch.context() as m:
-        m.setattr(SIM, "corner_bounds", design._corner_bounds_scalar)
+        m.setattr(SIM, "corner_bounds", corner_bounds_scalar)
         old = Setup.build(scenario, "afhsm", base_config)
     clear_setup_caches()
     assert set(new.design) == set(old.design) and set(new.gains) == set(old.gains)
@@ -128,8 +129,8 @@ def test_the_inlined_sine_and_cosine_are_detmaths():
     @njit
     def lanes(x, s, c):
         for i in range(x.shape[0]):
-            s[i] = _design._isin(x[i])
-            c[i] = _design._icos(x[i])
+            s[i] = _design_lanes._isin(x[i])
+            c[i] = _design_lanes._icos(x[i])
 
     s, c = np.empty_like(x), np.empty_like(x)
     lanes(x, s, c)
@@ -151,10 +152,10 @@ def _lanes_then_merge(v, is_max):
             s = blk * L + ln
             if s < v.shape[0]:
                 if is_max:
-                    R[ln], R[L + ln] = _design._first_max(v[s], R[ln], R[L + ln], float(blk))
+                    R[ln], R[L + ln] = _design_lanes._first_max(v[s], R[ln], R[L + ln], float(blk))
                 else:
-                    R[ln], R[L + ln] = _design._first_min(v[s], R[ln], R[L + ln], float(blk))
-    return _design._merge_first(R, 0, L, is_max)
+                    R[ln], R[L + ln] = _design_lanes._first_min(v[s], R[ln], R[L + ln], float(blk))
+    return _design_lanes._merge_first(R, 0, L, is_max)
 
 
 def _sequential(v, is_max):
@@ -200,9 +201,9 @@ def test_a_merge_by_value_alone_would_fail():
     R = np.full(2 * L, -1.0)
     R[0], R[L + 0] = -0.0, 1.0
     R[3], R[L + 3] = 0.0, 0.0
-    assert not np.signbit(_design._merge_first(R, 0, L, True))  # by block: +0 (block 0) first
+    assert not np.signbit(_design_lanes._merge_first(R, 0, L, True))  # by block: +0 (block 0) first
     R[L + 3] = 2.0
-    assert np.signbit(_design._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
+    assert np.signbit(_design_lanes._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
 
 
 def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config, monkeypatch):
@@ -238,7 +239,7 @@ def _sample_trajectory_before(traj, times):
     xy, th = traj._xy, traj._th
     cxy = np.ascontiguousarray(xy.c, dtype=np.float64)
     cth = np.ascontiguousarray(th.c, dtype=np.float64).reshape(th.c.shape[0], th.c.shape[1], 1)
-    _design._spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
+    spline_sample(np.ascontiguousarray(xy.x), cxy, np.ascontiguousarray(th.x), cth, tc, out)
     outside = (t < 0) | (t > traj.duration)
     out[outside, 3:] = 0.0
     return out
