@@ -401,12 +401,12 @@ def bounds_lanes(
     samples s with s % b_every == 0, in order.  ``rate_smooth``: as ``rate_max`` with the pairs
     (s - 1, s), s in ``cuts``, left out.  Other arguments and outputs as ``bounds_chunk_scalar``.
 
-    One function of ~210 lines, over issue 33's 120: what is left is the block loop and the corner
+    One function of ~210 lines, over the project's 120-line limit: what is left is the block loop and the corner
     loop over the buffers W, R and BQ and a dozen per-chunk scalars bound once; the per-lane
     arithmetic is already in ``inline="always"`` helpers (:func:`_nominal_lanes`,
     :func:`_input_gain_corners`, :func:`_first_max` ...).  A further split would pass the buffers and
-    the scalars to more helpers, as the experiment on the lane loop did
-    (:func:`afhsm.engine._lane_loop.run_lanes`); not split and not measured in this change.
+    the scalars to more helpers, as the trial on the lane loop did
+    (:func:`afhsm.engine._lane_loop.run_lanes`, docs/performance.md); not split.
     """
     L = LANES
     S = _S

@@ -219,12 +219,11 @@ def run_one(
     arithmetic is untouched (results bit-identical); the work arrays' owners are
     kept alive to the single exit (:func:`keep_alive`).
 
-    One function of ~270 lines, over issue 33's 120: the step loop's state (the borrowed work
+    One function of ~270 lines, over the project's 120-line limit: the step loop's state (the borrowed work
     arrays, the disturbance phases, the controller outputs, the RK4 stages) is bound once, and its
     parts are already ``inline="always"`` helpers (:func:`_deriv_sc`, :func:`_advance_phase`, the
     control law); a further split would pass those arrays to more helpers, re-binding them at every
-    call, the reference counting the borrowed views removed.  Not split and not measured in this
-    change (the lane kernel's measurement: :func:`afhsm.engine._lane_loop.run_lanes`).
+    call, the reference counting the borrowed views removed.  Not split (the lane kernel's trial: docs/performance.md).
     """
     cp = borrow(cp)
     p_nom = borrow(p_nom)

@@ -137,18 +137,14 @@ def run_lanes(
 ):
     """Runs b0 .. b0 + nb - 1 of the batch on L = lanes_for(nb) lanes (arguments as :func:`run_batch`).
 
-    One function of ~690 lines, over issue 33's 120, on purpose for now: a control step is a sequence
-    of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 60 shared scalars
-    (the plant's constants, the gains, the fuzzy weights), all bound to local names once per chunk so
-    that no loop re-binds or reference-counts an array (see :func:`afhsm.engine._lane_ops.accel_lanes`).
-    A phase moved out must take all of them: numba inlines an ``inline="always"`` helper at its IR, a
-    plain call re-binds its array arguments at every call.  Measured (``benchmarks/bench_lanes.py``,
-    niced, on a shared 2-core znver5 at load 8 to 9, lanes / scalar per run-step): the control-law
-    loop moved verbatim into an inline helper of 21 arguments (tuples of rows and of scalars unpacked
-    inside) gave the same bits (afhsm, sm) and 2.92x (afhsm) / 1.93x (sm) against 1.75x / 2.20x for
-    this function as it was before the move into this module and 1.82x / 2.23x after it.  Not conclusive at that load (sm slower, afhsm much faster), and the
-    full bit test (``tests/test_lanes.py``, every controller and realism option) was not run on it,
-    so the split is left to a measured follow-up rather than guessed.
+    One function of ~690 lines, over the project's 120-line limit on purpose: a control step is a
+    sequence of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 60 shared
+    scalars (the plant's constants, the gains, the fuzzy weights), all bound to local names once per
+    chunk so that no loop re-binds or reference-counts an array (see
+    :func:`afhsm.engine._lane_ops.accel_lanes`).  A phase moved out must take all of them: numba inlines
+    an ``inline="always"`` helper at its IR, a plain call re-binds its array arguments at every call.
+    Whether a split into inline helpers keeps the speed is measured, not assumed: docs/performance.md
+    (the lane kernel) holds the trial and its numbers.
     """
     L = -(-nb // 8) * 8
     N = wd.shape[0]
