@@ -1,5 +1,5 @@
 """The array forms: NumPy ufuncs made by ``numba.vectorize`` over the compiled scalars (any shape,
-broadcasting, the same bits), and :func:`vsincos`.
+broadcasting, the same bits), each made on its first call, and :func:`vsincos`.
 
 Each ufunc is one of two template loops, ``_unary`` and ``_binary``, whose only global ``_scalar`` is
 bound to its scalar function (:func:`_ufunc`): a new function object on the template's code with its
@@ -56,22 +56,39 @@ _DOC = """:func:`{scalar}` over {over}.
 
 
 def _ufunc(name, scalar, args, example):
-    """The ufunc ``name``: :func:`scalar` elementwise over arrays of ``args`` (``"x"`` or ``"y, x"``...).
+    """The array form ``name``: :func:`scalar` elementwise over arrays of ``args`` (``"x"`` or ``"y, x"``...).
 
-    ``example`` is the docstring's example, its call and its output on the next line.
+    ``example`` is the docstring's example, its call and its output on the next line.  The ufunc is made
+    on the first call, not at import: loading ten ufuncs from numba's cache cost every process that
+    imports the package (each pipeline job, each Snakemake start) about two CPU-seconds, most of them
+    for ufuncs it never calls.  The function returned calls it with the same arguments; the ufunc
+    itself is its ``ufunc()``.
     """
     unary = "," not in args
     template = _unary if unary else _binary
     f = types.FunctionType(template.__code__, {"__name__": __name__, "_scalar": scalar}, name)
     f.__qualname__ = name  # numba names the cache files by the qualname: one index per ufunc
-    f.__doc__ = _DOC.format(
+    made = []
+
+    def ufunc():
+        if not made:
+            made.append(_vectorize(_UNARY if unary else _BINARY)(f))
+        return made[0]
+
+    def array_form(*xs):
+        return (made[0] if made else ufunc())(*xs)
+
+    array_form.__name__ = array_form.__qualname__ = name
+    array_form.__module__ = __name__
+    array_form.ufunc = ufunc
+    array_form.__doc__ = _DOC.format(
         scalar=scalar.__name__,
         over="an array" if unary else "arrays (broadcast)",
         args=args,
         broadcast="broadcast" if unary else "broadcast together",
         example=example.replace("\n", "\n    "),
     )
-    return _vectorize(_UNARY if unary else _BINARY)(f)
+    return array_form
 
 
 vsin = _ufunc("vsin", sin, "x", "detmath.vsin(np.array([0.0, 0.5]))\narray([0.        , 0.47942554])")
