@@ -5,7 +5,7 @@ command exit 1 with ``UnpicklingError`` at the first call of a cached function, 
 folder is keyed by the code, so nothing ever replaced it.  Each case runs in a fresh
 process on a private ``NUMBA_CACHE_DIR``; the numbers must be bit-identical to a clean
 run, the folder must be kept under a ``.corrupt-<n>`` name, and stderr must name it.
-The ``_libm`` ufuncs (compiled when the package imports, about a second) carry the
+The ``_libm`` ufuncs (each loaded or compiled on its first call) carry the
 cheap cases; one case truncates the kernel's own file, as the attack did.
 """
 
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-#: numbers of every _libm ufunc (detmath's array forms, loaded or compiled when the package imports)
+#: numbers of every _libm ufunc (detmath's array forms, each loaded or compiled on its first call)
 LIBM = (
     "import numpy as np\n"
     "from afhsm.numerics import _libm\n"
