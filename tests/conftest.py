@@ -3,7 +3,11 @@ grouping of the tests on several processes (README's ``python -m pytest -q -n 2 
 --no-loadscope-reorder``)."""
 
 import copy
+import os
+import shutil
+import tempfile
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +18,25 @@ import afhsm
 _SHARED_SCOPES = ("module", "class", "package")
 #: session fixtures shared by several files, and the one xdist_group of every test that uses them
 _SHARED_SESSION = {"full_run": "tests/test_pipeline.py"}
+
+
+def pytest_configure(config):
+    """Shadow SLURM's ``scontrol`` for the tests' processes (a command that fails at once).
+
+    Snakemake's SLURM executor plugin runs ``scontrol show config`` when it is imported, at every
+    Snakemake start, to word a help text; with SLURM's client installed and no controller up (this
+    machine between CI's SLURM stages) it waits 9 s for the timeout, every time: 9 of a dry run's 20 s
+    of wall.  A failing ``scontrol`` is what the plugin takes for "no SLURM" when none is installed.
+    No test runs SLURM: ``.ci/slurm.sh`` runs the pipeline on a real one, outside pytest.  Done in the
+    controlling process and in each xdist worker (every process's children inherit ``PATH``).
+    """
+    if shutil.which("scontrol") is None:
+        return
+    shim = Path(tempfile.mkdtemp(prefix="afhsm-no-scontrol-"))
+    (shim / "scontrol").write_text("#!/bin/sh\nexit 1\n")
+    (shim / "scontrol").chmod(0o755)
+    os.environ["PATH"] = f"{shim}{os.pathsep}{os.environ.get('PATH', '')}"
+    config.add_cleanup(lambda: shutil.rmtree(shim, ignore_errors=True))
 
 
 def pytest_sessionstart(session):
