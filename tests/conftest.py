@@ -16,8 +16,8 @@ import afhsm
 
 #: fixture scopes that hold their value across tests: the tests using one must share a process
 _SHARED_SCOPES = ("module", "class", "package")
-#: session fixtures shared by several files, and the one xdist_group of every test that uses them
-_SHARED_SESSION = {"full_run": "tests/test_pipeline.py"}
+#: the session fixture every process shares (built once, by the first to need it: tests/test_pipeline.py)
+_SHARED_RUN = "full_run"
 
 
 def pytest_configure(config):
@@ -63,42 +63,58 @@ def pytest_sessionstart(session):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Slow tests first, and on several processes the tests of a module-scoped fixture together.
+    """The longest work first, and on several processes the tests of a module-scoped fixture together.
 
-    * The files holding a test marked ``slow`` (minutes of fresh processes: the pipeline,
-      recompiles) run before the rest, each file whole, the most slow tests first: on ``-n 2``
-      the longest work starts first and the short tests fill in around it, instead of the
-      pipeline module starting last and running alone.
-    * A test that uses a module-, class- or package-scoped fixture (the pipeline's
-      finished run, a multiverse, a fresh-interpreter probe) is put in the ``xdist_group``
-      of its file, so that fixture is built once, by one worker.  Every other test is
-      scheduled alone and goes to whichever worker is free (``--dist loadgroup``;
-      ``--no-loadscope-reorder`` keeps this order, where xdist would put the largest group
-      first).  ``--dist load``, xdist's default for ``-n``, ignores the groups: a
-      module-scoped fixture (the pipeline's finished run) would be built once per worker.
-    * A session fixture that several files share (:data:`_SHARED_SESSION`: the pipeline's
-      finished run, which tests/test_made_by.py attacks too) puts every test using it in one
-      group, whatever its file: one process builds it once.
+    * The order (``--no-loadscope-reorder`` keeps it; ``--dist loadgroup`` hands each worker the
+      next test, or group, as it frees up): the first test of the pipeline's finished run (its
+      process builds the run, :data:`_SHARED_RUN`, for minutes), then every other ``slow`` test
+      (minutes of fresh processes: recompiles, the resume, the refused configs), the files with
+      the most first, so the other process works through them while the run is built; then the
+      finished run's other tests, which both processes share; then the rest.  Within each part a
+      file's tests stay together (a stable sort), so its fixtures are built once.
+    * A test that uses a module-, class- or package-scoped fixture (a report of the finished run,
+      a multiverse, a fresh-interpreter probe) is put in the ``xdist_group`` of its file, so that
+      fixture is built once, by one worker.  Every other test is scheduled alone and goes to
+      whichever worker is free.  ``--dist load``, xdist's default for ``-n``, ignores the groups.
+    * The finished run itself is shared, not grouped: the first process to need it builds it,
+      the other waits for it and reads it (``tests.test_pipeline.finished_test_run``).
     """
-    # whole files move (stable sort): a module's tests stay together, so its fixtures are built
-    # once; the file with the most slow tests first (the pipeline module, else it may start last)
+
+    def names(item):
+        info = getattr(item, "_fixtureinfo", None)
+        return info.names_closure if info is not None else ()
+
+    def grouped(item):  # uses a fixture that holds its value across tests (grouped below)
+        info = getattr(item, "_fixtureinfo", None)
+        return info is not None and any(
+            d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs
+        )
+
     slow = Counter(item.path for item in items if item.get_closest_marker("slow"))
-    items.sort(key=lambda item: -slow[item.path])
+    # the builder: a test of the run alone, not a group, so its process is free again once it is built
+    of_run = [item for item in items if _SHARED_RUN in names(item)]
+    first_of_run = next((item for item in of_run if not grouped(item)), of_run[0] if of_run else None)
+
+    def part(item):
+        if item is first_of_run:
+            return 0
+        if _SHARED_RUN in names(item):
+            return 2
+        return 1 if item.get_closest_marker("slow") else 3
+
+    items.sort(key=lambda item: (part(item), -slow[item.path]))
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None or item.get_closest_marker("xdist_group"):
             continue
-        shared = [_SHARED_SESSION[n] for n in info.names_closure if n in _SHARED_SESSION]
-        if shared:
-            item.add_marker(pytest.mark.xdist_group(shared[0]))
-        elif any(d.scope in _SHARED_SCOPES for defs in info.name2fixturedefs.values() for d in defs):
+        if grouped(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
 
 
 @pytest.fixture(scope="session")
 def full_run(tmp_path_factory):
     """The ``.test`` pipeline's finished run (tests/test_pipeline.py, tests/test_made_by.py): built
-    once per session, and on ``-n 2`` in the one process that runs every test using it."""
+    once per session, on ``-n 2`` by the first process to need it and read by the other."""
     from tests.test_pipeline import finished_test_run
 
     return finished_test_run(tmp_path_factory)

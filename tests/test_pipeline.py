@@ -7,6 +7,8 @@ serve the moved-run and code-tracking tests (dry runs only).  A short configurat
 serves the resume and bad-config tests.
 """
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
@@ -50,7 +52,8 @@ def snakemake(workdir, *args, timeout=600, check=True, env=None):
         str(workdir),
         *args,
     ]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(env), cwd=workdir)
+    with holding(workdir):
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=_env(env), cwd=workdir)
     if check and res.returncode != 0:
         raise AssertionError(
             f"snakemake {' '.join(args)} failed ({res.returncode}):\n{res.stdout[-4000:]}\n{res.stderr[-4000:]}"
@@ -91,8 +94,43 @@ def checkout_copy(dest: Path) -> Path:
 
 def moved_copy(work: Path, dest: Path) -> Path:
     """``cp -a`` of a finished folder, results and Snakemake's records included."""
-    subprocess.run(["cp", "-a", str(work), str(dest)], check=True)
+    with holding(work):
+        subprocess.run(["cp", "-a", str(work), str(dest)], check=True)
     return dest
+
+
+#: this process's depth of :func:`holding` per lock file (re-entrant: the build runs Snakemake in it)
+_HELD: dict[str, int] = {}
+
+
+@contextlib.contextmanager
+def holding(folder):
+    """Use of ``folder`` by this process alone, while it is the shared finished run (a
+    ``<folder>.lock`` file beside it); for any other folder, nothing.
+
+    On ``-n 2`` both processes take the one finished ``.test`` run (:func:`finished_test_run`).
+    Reading its files needs nothing; a Snakemake start in it does (a dry run writes
+    ``.snakemake/locks`` while it checks the DAG, and refuses a folder another holds), and so does
+    a copy of it (which would carry those lock files away).  An exclusive ``flock`` across the
+    processes, re-entrant within one.
+    """
+    lock = Path(folder).with_name(Path(folder).name + ".lock")
+    key = str(lock)
+    if not lock.is_file() or _HELD.get(key):
+        _HELD[key] = _HELD.get(key, 0) + 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    with open(lock, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        _HELD[key] = 1
+        try:
+            yield
+        finally:
+            _HELD[key] = 0
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 def dry_run_jobs(workdir, *args, env=None) -> dict:
@@ -128,13 +166,37 @@ RUN_CONFIG = "tiny_sweep.yaml"
 
 
 def finished_test_run(tmp_path_factory):
-    """The whole ``.test`` DAG run once in a checkout-like copy: (folder, Snakemake's result, seconds).
+    """The whole ``.test`` DAG run once per test session in a checkout-like copy: (folder,
+    Snakemake's result, seconds).
 
-    The session fixture ``full_run`` (tests/conftest.py) calls this once for this module and
-    tests/test_made_by.py, which attack copies of the same finished folder; on ``-n 2`` both
-    files' tests of it run in one process (the conftest's ``xdist_group``)."""
-    base = tmp_path_factory.mktemp("pipeline")
-    work = checkout_copy(base / "checkout")
+    The session fixture ``full_run`` (tests/conftest.py) calls this in each process that runs a
+    test of it (this module, tests/test_made_by.py).  On ``-n 2`` the two processes share one run:
+    it lives in the session's common temporary folder (the parent of each worker's own), the
+    first process to arrive builds it under the folder's lock (:func:`holding`) and records
+    Snakemake's result beside it, the other waits for the lock and reads the record.  So the
+    tests of the finished run spread over both processes instead of queueing behind its build
+    in one."""
+    shared = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = shared.parent  # the session's folder, above popen-gw0, popen-gw1 ...
+    base = shared / "finished-test-run"
+    work = base / "checkout"
+    record = base / "snakemake.json"
+    base.mkdir(exist_ok=True)
+    (base / "checkout.lock").touch()
+    with holding(work):
+        if not record.is_file():
+            for part in ("checkout", "site", "imports"):  # what a build that raised (a timeout) left
+                shutil.rmtree(base / part, ignore_errors=True)
+            _build_test_run(base, work, record)
+        rec = json.loads(record.read_text())
+    res = subprocess.CompletedProcess(rec["args"], rec["returncode"], rec["stdout"], rec["stderr"])
+    return work, res, rec["seconds"]
+
+
+def _build_test_run(base: Path, work: Path, record: Path) -> None:
+    """Run the ``.test`` DAG in ``base / "checkout"`` and record Snakemake's result in ``record``."""
+    checkout_copy(work)
     cfg = work / RUN_CONFIG
     shutil.copyfile(TEST_CONFIG, cfg)
     (base / "site").mkdir()
@@ -153,7 +215,11 @@ def finished_test_run(tmp_path_factory):
         timeout=1800,
         env={"PYTHONPATH": str(base / "site"), "AFHSM_IMPORT_LOG": str(base / "imports")},
     )
-    return work, res, time.perf_counter() - t0
+    rec = {"args": res.args, "returncode": res.returncode, "stdout": res.stdout, "stderr": res.stderr}
+    rec["seconds"] = time.perf_counter() - t0
+    tmp = record.with_suffix(".tmp")
+    tmp.write_text(json.dumps(rec))
+    tmp.replace(record)
 
 
 def test_full_run_produces_every_output(full_run):
@@ -555,10 +621,18 @@ def _set_uncertainty(path: Path):
     path.write_text(re.sub(r"^uncertainty: 0\.6\b", "uncertainty: 0.5", text, flags=re.M))
 
 
-@pytest.fixture(scope="module")
+#: {finished folder: every_rule's answer}, once per process (a module-scoped fixture would hold
+#: its twelve tests in one process, the conftest's grouping; this lets them spread over two)
+_EVERY_RULE: dict[Path, dict] = {}
+
+
+@pytest.fixture
 def every_rule(full_run):
-    """{rule: count} of the whole DAG (forced dry run in the finished folder)."""
-    return dry_run_jobs(full_run[0], "--forceall", "--configfile", "tiny_sweep.yaml")
+    """{rule: count} of the whole DAG (forced dry run in the finished folder), once per process."""
+    work = full_run[0]
+    if work not in _EVERY_RULE:
+        _EVERY_RULE[work] = dry_run_jobs(work, "--forceall", "--configfile", "tiny_sweep.yaml")
+    return _EVERY_RULE[work]
 
 
 @pytest.mark.parametrize(
