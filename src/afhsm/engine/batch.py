@@ -32,8 +32,9 @@ def _batch_realism(real: np.ndarray, B: int) -> np.ndarray:
 class BatchArgs(NamedTuple):
     """The arguments of the batch kernels (:func:`afhsm.engine._lanes.run_batch`, and of its scalar
     reference in the tests) for B robots of one setup, metrics only, in the kernels' order, less the
-    noise generators (:func:`noise_generators`, the last argument).  Built by :func:`batch_args`; the
-    kernels write ``acc``, ``Lam``, ``status`` and ``stop``."""
+    noise generators (:func:`noise_generators`, the last argument).  Built by :func:`batch_args`: the
+    setup's :class:`~afhsm.engine.setup.KernelInputs` with a plant, a disturbance and a realism vector
+    per robot, and the batch's own arrays; the kernels write ``acc``, ``Lam``, ``status`` and ``stop``."""
 
     cp: np.ndarray
     p_nom: np.ndarray
@@ -75,28 +76,15 @@ def batch_args(setup: Setup, factors, phases=None) -> BatchArgs:
     if phases is not None:
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
     k = setup.inputs()
-    real = _batch_realism(k.real, B)
+    per_robot = k._replace(p_true=plants, dist=dist, real=_batch_realism(k.real, B))._asdict()
     return BatchArgs(
-        k.cp,
-        k.p_nom,
-        plants,
-        k.f,
-        k.eps,
-        k.ws_mode,
-        dist,
-        k.x0,
-        k.wd,
-        k.dt,
-        k.substeps,
-        1,
-        np.zeros((B, 0, K.NREC)),
-        setup.new_acc(batch=B),
-        k.bound_pos,
-        k.bound_th,
-        np.zeros((B, 3, 7)),
-        np.zeros(B, dtype=np.int64),
-        np.zeros(B, dtype=np.int64),
-        real,
+        **per_robot,
+        every=1,
+        rec=np.zeros((B, 0, K.NREC)),
+        acc=setup.new_acc(batch=B),
+        Lam=np.zeros((B, 3, 7)),
+        status=np.zeros(B, dtype=np.int64),
+        stop=np.zeros(B, dtype=np.int64),
     )
 
 

@@ -11,6 +11,7 @@ super-twisting gains, LQR gain, integral gain); every designed number is in ``Se
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -107,41 +108,75 @@ def clear_setup_caches() -> None:
 
 
 class KernelInputs(NamedTuple):
-    """What the compiled loop (:func:`afhsm.engine._kernel.run_one`) reads of one setup, built by
-    :meth:`Setup.inputs`; the plant, the disturbance, the record, the accumulator and the
-    adaptive state are the run's own (:meth:`Setup.kernel_args`).
+    """Everything of one setup that the compiled loop (:func:`afhsm.engine._kernel.run_one`) reads,
+    built once when the :class:`Setup` is made and read-only; only the run's own arrays (the record,
+    the accumulator, the adaptive state, the noise generator) and the record stride are not in it
+    (:meth:`arguments` adds them).
+
+    The fields are named as the kernel's parameters and come in its order.  Every array is a
+    read-only view: of the Setup's ``friction``, ``dist``, ``x0`` and ``wd``, and of arrays made for
+    it from the frozen ``spec``, ``nominal`` and ``plant`` and the configuration.  A Setup is frozen
+    (a field cannot be re-assigned) and ``dataclasses.replace`` makes a new one with its own
+    KernelInputs, so a Setup's KernelInputs is always the one its fields give.
 
     Attributes
     ----------
-    cp : (CP_SIZE,) controller parameters (:meth:`afhsm.physics.controllers.ControllerSpec.as_array`)
-    p_nom : (8,) nominal plant, Table 2 (:meth:`afhsm.physics.model.RobotParams.as_array`)
-    f : (4,) friction coefficients; eps : float, m/s, the friction's smoothing speed
-    ws_mode : int, how the wheel speeds enter the friction (``WHEEL_SPEED_MODES``)
-    x0 : (6,) initial state [w, w_dot]; wd : (N, 9) desired trajectory at the control instants
-    dt : float, s, the control step; substeps : int, plant RK4 steps per control step
-    bound_pos : float, m, and bound_th : float, rad, the error bounds that stop a run
-    real : (RL_SIZE,) realism options (:func:`afhsm.engine._kernel.realism_array`)
+    cp : ndarray, shape (CP_SIZE,)
+        Controller parameters (:meth:`afhsm.physics.controllers.ControllerSpec.as_array`).
+    p_nom, p_true : ndarray, shape (8,)
+        Nominal plant (Table 2) and the plant driven, ``[r, l, d, m1, m2, I1, I2, psi]`` SI units, rad
+        (:meth:`afhsm.physics.model.RobotParams.as_array`).
+    f : ndarray, shape (4,)
+        Friction coefficients.
+    eps : float
+        The friction's smoothing speed, m/s.
+    ws_mode : int
+        How the wheel speeds enter the friction (``WHEEL_SPEED_MODES``).
+    dist : ndarray, shape (4, 3)
+        Disturbance rows: bias, amplitude, omega (rad/s), phase (rad) per axis.
+    x0 : ndarray, shape (6,)
+        Initial state [w, w_dot].
+    wd : ndarray, shape (N, 9)
+        Desired trajectory at the N control instants.
+    dt : float
+        The control step, s.
+    substeps : int
+        Plant RK4 steps per control step.
+    bound_pos : float
+        Position error bound that stops a run, m.
+    bound_th : float
+        Heading error bound that stops a run, rad.
+    real : ndarray, shape (RL_SIZE,)
+        Realism options (:func:`afhsm.engine._kernel.realism_array`); its seed seeds the noise.
 
     See Also
     --------
-    Setup.inputs : builds it.
-    Setup.kernel_args : adds the run's own arrays, in the kernel's order.
+    Setup.inputs : a Setup's KernelInputs.
+    Setup.run : runs the kernel on them.
 
     Examples
     --------
-    >>> import copy, afhsm
+    >>> import copy, dataclasses, afhsm
     >>> from afhsm.engine.simulate import Setup
     >>> cfg = copy.deepcopy(afhsm.default_config())
-    >>> k = Setup.build("triangle", "afhsm", cfg).inputs()
-    >>> k.wd.shape[1], k.x0.shape, k.dt, k.substeps
-    (9, (6,), 0.001, 1)
+    >>> s = Setup.build("triangle", "afhsm", cfg)
+    >>> k = s.inputs()
+    >>> k.wd.shape[1], k.x0.shape, k.p_true.shape, k.dist.shape, k.dt, k.substeps
+    (9, (6,), (8,), (4, 3), 0.001, 1)
+    >>> k.wd.flags.writeable
+    False
+    >>> s2 = dataclasses.replace(s, plant=s.nominal)  # a new Setup: its own KernelInputs
+    >>> bool((s2.inputs().p_true == s.nominal.as_array()).all()), s.inputs() is k
+    (True, True)
     """
 
     cp: np.ndarray
     p_nom: np.ndarray
+    p_true: np.ndarray
     f: np.ndarray
     eps: float
     ws_mode: int
+    dist: np.ndarray
     x0: np.ndarray
     wd: np.ndarray
     dt: float
@@ -150,8 +185,56 @@ class KernelInputs(NamedTuple):
     bound_th: float
     real: np.ndarray
 
+    @classmethod
+    def of(cls, setup: Setup) -> KernelInputs:
+        """Build them from ``setup``'s fields (done once, when the Setup is made)."""
+        cfg = setup.config
+        fr = cfg["friction"]
+        sim = cfg["simulation"]
+        return cls(
+            cp=_read_only(setup.spec.as_array()),
+            p_nom=_read_only(setup.nominal.as_array()),
+            p_true=_read_only(setup.plant.as_array()),
+            f=_read_only(setup.friction),
+            eps=float(fr["smoothing_speed"]),
+            ws_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+            dist=_read_only(setup.dist),
+            x0=_read_only(setup.x0),
+            wd=_read_only(setup.wd),
+            dt=setup.dt,
+            substeps=int(cfg["control"]["substeps"]),
+            bound_pos=float(sim["position_error_bound"]),
+            bound_th=math.radians(float(sim["heading_error_bound_deg"])),
+            real=_read_only(K.realism_array(cfg.get("realism"))),
+        )
 
-@dataclass
+    def arguments(self, kernel, **own) -> tuple:
+        """``kernel``'s positional arguments: each parameter named as a field is that field, the
+        others come from ``own`` (the run's own arrays).  The one place a kernel's order is spelled:
+        its own signature."""
+        return tuple(own[p] if p in own else getattr(self, p) for p in _parameters(kernel))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (``a`` itself keeps its flags)."""
+    v = np.asarray(a).view()
+    v.flags.writeable = False
+    return v
+
+
+def _parameters(kernel) -> tuple:
+    """The parameter names of a compiled kernel (its Python function's), in order."""
+    try:
+        return _PARAMETERS[kernel]
+    except KeyError:
+        names = tuple(inspect.signature(getattr(kernel, "py_func", kernel)).parameters)
+        return _PARAMETERS.setdefault(kernel, names)
+
+
+_PARAMETERS: dict = {}
+
+
+@dataclass(frozen=True)
 class Setup:
     """Everything one scenario x controller run needs (built by :meth:`build`).
 
@@ -183,6 +266,12 @@ class Setup:
         Every designed number (switching gains per controller, boundary layer, LQR, ...).
     design : dict
         The ``design_switching_gains`` result, reusable by another :meth:`build`.
+    kernel : KernelInputs
+        What the compiled loop reads of it, made with the Setup (:meth:`inputs`).
+
+    A Setup is frozen: ``dataclasses.replace(setup, plant=...)`` makes a modified one, with its own
+    :class:`KernelInputs`.  The configuration is read when the Setup is made; changing it afterwards
+    changes nothing of the Setup (build another).
 
     See Also
     --------
@@ -219,6 +308,11 @@ class Setup:
     friction: np.ndarray  # (4,)
     gains: dict = field(default_factory=dict)
     design: dict = field(default_factory=dict, repr=False)  # design_switching_gains output (reusable)
+    kernel: KernelInputs = field(init=False, repr=False, compare=False)  # made from the fields above
+
+    def __post_init__(self):
+        # once per Setup, dataclasses.replace included (a frozen Setup cannot change after it)
+        object.__setattr__(self, "kernel", KernelInputs.of(self))
 
     @classmethod
     def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> Setup:
@@ -332,29 +426,14 @@ class Setup:
         gains["sm_int_ki"] = design_integral_gain(float(ctl["adaptation_rate"]), ctl["fuzzy_centres"])
         kw = _spec_settings(controller, cfg, gains, overrides, lqr_w, dt)
         spec = ControllerSpec(controller, **kw)
-        return cls(
+        return cls(  # and its KernelInputs (__post_init__)
             scenario, controller, cfg, nominal, plant, traj, spec, dt, n_steps, wd, x0, dist, friction, gains, design
         )
 
     def inputs(self) -> KernelInputs:
-        """What the compiled loop reads of this setup, single and batch runs alike (:class:`KernelInputs`)."""
-        cfg = self.config
-        fr = cfg["friction"]
-        sim = cfg["simulation"]
-        return KernelInputs(
-            cp=self.spec.as_array(),
-            p_nom=self.nominal.as_array(),
-            f=self.friction,
-            eps=float(fr["smoothing_speed"]),
-            ws_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
-            x0=self.x0,
-            wd=self.wd,
-            dt=self.dt,
-            substeps=int(cfg["control"]["substeps"]),
-            bound_pos=float(sim["position_error_bound"]),
-            bound_th=math.radians(float(sim["heading_error_bound_deg"])),
-            real=K.realism_array(cfg.get("realism")),
-        )
+        """What the compiled loop reads of this setup, single and batch runs alike (:class:`KernelInputs`,
+        made with the Setup: ``self.kernel``)."""
+        return self.kernel
 
     def kernel_args(self, rec, acc, Lam, every: int = 1) -> tuple:
         """The arguments of :func:`afhsm.engine._kernel.run_one` for this setup, in its order.
@@ -364,28 +443,9 @@ class Setup:
         The noise generator is a fresh one of ``realism.seed`` (:func:`afhsm.engine._kernel.noise_generator`):
         the same arguments give the same run.
         """
-        k = self.inputs()
-        return (
-            k.cp,
-            k.p_nom,
-            self.plant.as_array(),
-            k.f,
-            k.eps,
-            k.ws_mode,
-            self.dist,
-            k.x0,
-            k.wd,
-            k.dt,
-            k.substeps,
-            every,
-            rec,
-            acc,
-            k.bound_pos,
-            k.bound_th,
-            Lam,
-            k.real,
-            K.noise_generator(k.real[K.RL_SEED]),
-        )
+        k = self.kernel
+        rng = K.noise_generator(k.real[K.RL_SEED])
+        return k.arguments(K.run_one, every=every, rec=rec, acc=acc, Lam=Lam, rng=rng)
 
     def new_acc(self, batch: int | None = None) -> np.ndarray:
         """A zeroed metric accumulator for this setup's runs (:func:`afhsm.physics.metrics.new_acc`,

@@ -16,7 +16,7 @@ The setup is :mod:`afhsm.engine.setup`, the runs without a record (:func:`run_me
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -290,7 +290,7 @@ def simulate(
     """
     setup = Setup.build(scenario, controller, config, **overrides)
     if plant is not None:
-        setup.plant = plant
+        setup = replace(setup, plant=plant)  # a new Setup, with its own KernelInputs
     every = record_stride(record, int(setup.config["simulation"]["record_every"]))
     n_rec = -(-setup.n_steps // every) if every else 0
     rec = np.zeros((n_rec, K.NREC))
