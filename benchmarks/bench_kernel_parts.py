@@ -179,7 +179,7 @@ def measure(repeats: int) -> dict:
     t = np.arange(N) * su.dt
     D = np.ascontiguousarray(su.dist[0] + su.dist[1] * np.sin(su.dist[2] * t[:, None] + su.dist[3]))  # Eq (10)
     k = su.inputs()
-    qn, qt = derived_constants(k.p_nom), derived_constants(su.plant.as_array())
+    qn, qt = derived_constants(k.p_nom), derived_constants(k.p_true)
     T, co, Lam = np.empty((4, 3)), np.zeros(CO_SIZE), np.zeros((3, 7))
     # whole steps: the kernel itself, metrics only
     for ctl in ("afhsm", "sm"):

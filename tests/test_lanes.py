@@ -9,6 +9,8 @@ stop step, the record (every column), the metric accumulator and the adaptive pa
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from numba import typed
@@ -16,7 +18,7 @@ from numba import typed
 import afhsm
 from afhsm.engine import _kernel as K
 from afhsm.engine import _lanes
-from afhsm.engine.batch import _batch_realism
+from afhsm.engine.batch import BatchArgs, _batch_realism
 from afhsm.engine.simulate import Setup, run_metrics
 from afhsm.physics.model import UNCERTAIN_PARAMS
 from tests._reference_kernels import run_batch_scalar
@@ -55,33 +57,22 @@ def batch(setup: Setup, runs: int, *, every: int = 3, seed: int = 0, amplify=Non
         dist[b, 1, :] *= k
     k = setup.inputs()
     n_rec = -(-setup.n_steps // every)
-    return dict(
-        cp=k.cp,
-        p_nom=k.p_nom,
-        p_true=plants,
-        f=k.f,
-        eps=k.eps,
-        ws_mode=k.ws_mode,
-        dist=dist,
-        x0=k.x0,
-        wd=k.wd,
-        dt=k.dt,
-        substeps=k.substeps,
+    per_robot = k._replace(p_true=plants, dist=dist, real=_batch_realism(k.real, runs))._asdict()
+    return BatchArgs(
+        **per_robot,
         every=every,
         rec=np.zeros((runs, n_rec, K.NREC)),
         acc=setup.new_acc(batch=runs),
-        bound_pos=k.bound_pos,
-        bound_th=k.bound_th,
         Lam=np.zeros((runs, 3, 7)),
         status=np.full(runs, -1, np.int64),
         stop=np.full(runs, -1, np.int64),
-        real=_batch_realism(k.real, runs),
-    )
+    )._asdict()
 
 
 def run(kernel, args: dict) -> dict:
-    """``kernel`` on copies of ``args`` with fresh generators; the outputs."""
-    a = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in args.items()}
+    """``kernel`` on copies of ``args`` with fresh generators; the outputs.  The setup's read-only
+    arrays (:class:`~afhsm.engine.setup.KernelInputs`) are passed as they are, as the library does."""
+    a = {k: (v.copy() if isinstance(v, np.ndarray) and v.flags.writeable else v) for k, v in args.items()}
     kernel(*a.values(), typed.List([K.noise_generator(s) for s in a["real"][:, K.RL_SEED]]))
     return {k: a[k] for k in OUTPUTS}
 
@@ -225,9 +216,9 @@ def test_simulate_batch_equals_each_single_run(six_s):
     b = afhsm.simulate_batch("short", "afhsm", factors, cfg, phases=phases)
     for i, (fac, ph) in enumerate(zip(factors, phases, strict=True)):
         one = Setup.build("short", "afhsm", make_config(cfg, **{"realism.seed": 5 + i}))
-        one.plant = one.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True)))
-        one.dist = one.dist.copy()
-        one.dist[3, :] = ph
+        dist = one.dist.copy()
+        dist[3, :] = ph
+        one = replace(one, plant=one.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, fac, strict=True))), dist=dist)
         m, status, stop = run_metrics(one)
         assert b.status[i] == status and b.t_stop[i] == stop * one.dt
         for name, v in m.items():

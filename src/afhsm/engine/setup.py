@@ -211,8 +211,15 @@ class KernelInputs(NamedTuple):
     def arguments(self, kernel, **own) -> tuple:
         """``kernel``'s positional arguments: each parameter named as a field is that field, the
         others come from ``own`` (the run's own arrays).  The one place a kernel's order is spelled:
-        its own signature."""
-        return tuple(own[p] if p in own else getattr(self, p) for p in _parameters(kernel))
+        its own signature.  A parameter that is neither, or an ``own`` entry that is no parameter (or is a
+        field), raises ``TypeError``."""
+        params = _parameters(kernel)
+        wrong = sorted(
+            (set(params) - set(own) - set(self._fields)) | (set(own) - set(params)) | (set(own) & set(self._fields))
+        )
+        if wrong:
+            raise TypeError(f"{getattr(kernel, '__name__', kernel)}: not given or not its own: {wrong}")
+        return tuple(own[p] if p in own else getattr(self, p) for p in params)
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
