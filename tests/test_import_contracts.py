@@ -149,8 +149,8 @@ def test_config_imports_the_model():
 
 def test_the_compiled_loop_has_one_entry_point():
     """Setup.run is the one caller of the closed-loop kernel outside it (studies, benchmarks,
-    simulate and the tests go through Setup.run / run_metrics), so its 19 arguments are packed once (KernelInputs.arguments).  The
-    scalar batch reference of the lane kernel (tests/_reference_kernels.py, once _kernel._run_batch) calls it
+    simulate and the tests go through Setup.run / run_metrics), so its 19 arguments are packed once
+    (KernelInputs.arguments).  The scalar batch reference of the lane kernel (tests/_reference_kernels.py, once _kernel._run_batch) calls it
     inside compiled code with the batch kernels' own arguments, as it did in _kernel.py."""
     callers = [
         p.relative_to(ROOT).as_posix()
