@@ -12,7 +12,8 @@ super-twisting gains, LQR gain, integral gain); every designed number is in ``Se
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import struct
+from dataclasses import astuple, dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -26,7 +27,7 @@ from . import _kernel as K
 from ._design import sample_trajectory
 from .design import corner_bounds, design_boundary_layer, design_integral_gain, design_lqr_gain, switching_gains
 
-__all__ = ["Setup", "KernelInputs", "SPEC_OVERRIDES", "LQR_OVERRIDES", "clear_setup_caches"]
+__all__ = ["Setup", "KernelInputs", "Prepared", "prepare", "SPEC_OVERRIDES", "LQR_OVERRIDES", "clear_setup_caches"]
 
 
 #: overrides accepted by Setup.build / simulate / simulate_batch
@@ -66,44 +67,186 @@ def _hold_break(wd: np.ndarray, traj, dt: float) -> tuple:
     return (max(ks, key=lambda k: float(np.abs(wd[k, 6:9] - wd[k - 1, 6:9]).sum())),)
 
 
-# Setup.build memoises the two deterministic, input-keyed steps of its setup: the
-# trajectory sampled on the control grid (keyed by the scenario and
-# trajectory sections, dt and the step count) and the a priori design: its pass over the
-# samples (corner_bounds, keyed by those plus every input of it) and the gains from that
-# pass and the margin (switching_gains).  A hit returns the very object computed
-# before -- the same numbers, bit for bit -- so Setup.wd and Setup.design are shared
-# between Setups and must be treated as read-only.  The multiverse's points repeat both
-# often (SM and AFHSM, the other scenario's choices, Morris steps along choices that do
-# not enter them).  A few entries only: a sampled trajectory is 72 bytes per step.
-_WD_CACHE: dict = {}
+def _same(a, b) -> bool:
+    """Whether two inputs of a setup step are the same, bit for bit: same types, same keys, the
+    same float bits (so ``-0.0`` is not ``0.0``), arrays of the same dtype, shape and bytes."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float):
+        return struct.pack("<d", a) == struct.pack("<d", b)
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, RobotParams):
+        return _same(astuple(a), astuple(b))
+    return a == b
 
 
-_BOUNDS_CACHE: dict = {}
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """What :meth:`Setup.build` derives from a configuration and a scenario before any controller:
+    the desired trajectory sampled on the control grid and the a priori design (:func:`prepare`).
+
+    Built once for a point and passed to every Setup of it (``Setup.build(prepared=...)``: SM and
+    AFHSM, every gain rule, every seed); a search that moves one choice builds the next point's
+    with ``prepare(cfg, scenario, near=...)``, which takes each step whose inputs the move left
+    unchanged from the point before and computes only the others.  Each step keeps the inputs it
+    was computed from (``*_from``), so a Prepared can be checked against a configuration
+    (:meth:`check`).  ``wd`` and ``design`` are shared by the Setups built from it: read-only.
+
+    Attributes
+    ----------
+    scenario : str
+        The scenario.
+    samples_from : tuple
+        The sampling's inputs: the scenario's and the trajectory sections, dt (s) and the step count.
+    wd : ndarray, shape (n_steps, 9)
+        The desired trajectory at the control instants.
+    bounds_from : tuple
+        The pass over the samples' further inputs (nominal plant, uncertainty, friction,
+        disturbance, sigma, torque limit, the hold's break).
+    bounds : dict
+        :func:`afhsm.engine.design.corner_bounds` of the samples.
+    design_from : tuple
+        ``(control.gain_margin, robustness.baseline_settings.sta_rate_bound)``.
+    design : dict
+        :func:`afhsm.engine.design.switching_gains` of the bounds: ``Setup.design``.
+    """
+
+    scenario: str
+    samples_from: tuple
+    wd: np.ndarray
+    bounds_from: tuple
+    bounds: dict
+    design_from: tuple
+    design: dict
+
+    def check(self, config, scenario: str) -> None:
+        """Raise ValueError unless this is what :func:`prepare` computes for ``config`` and ``scenario``."""
+        self._check(_Steps(resolve_config(config), scenario), scenario)
+
+    def _check(self, steps: _Steps, scenario: str) -> None:
+        if not (
+            scenario == self.scenario
+            and _same(steps.samples_from, self.samples_from)
+            and _same(steps.bounds_from(self.wd), self.bounds_from)
+            and _same(steps.design_from, self.design_from)
+        ):
+            raise ValueError(
+                f"Setup.build(prepared=...): prepared for scenario {self.scenario!r} of another configuration, "
+                f"not for {scenario!r} of this one"
+            )
 
 
-_DESIGN_CACHE: dict = {}
+class _Steps:
+    """The inputs of the sampling and of the a priori design of ``cfg`` and ``scenario``, read as
+    :meth:`Setup.build` reads them (the one place that says which configuration entries they see)."""
+
+    def __init__(self, cfg, scenario: str):
+        self.cfg = cfg
+        self.traj = DesiredTrajectory.from_config(cfg, scenario)
+        self.nominal = RobotParams.from_config(cfg["robot"])
+        self.u = u = float(cfg["uncertainty"])
+        dirs = cfg["uncertainty_direction"]
+        self.plant = self.nominal.perturbed({k: 1.0 + u * float(dirs.get(k, 1.0)) for k in UNCERTAIN_PARAMS})
+        ctl = cfg["control"]
+        self.dt = 1.0 / float(ctl["rate_hz"])
+        self.n_steps = int(round(self.traj.t_final / self.dt))  # motion, then the hold
+        if self.n_steps < 2:
+            raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
+        self.times = np.arange(self.n_steps) * self.dt
+        self.samples_from = (cfg["scenarios"][scenario], cfg["trajectory"], self.dt, self.n_steps)
+        self.dist, self.friction = _disturbance(cfg), np.asarray(cfg["friction"]["f"], dtype=np.float64)
+        self.design_from = (
+            float(ctl["gain_margin"]),
+            str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"]),
+        )
+
+    def pass_kwargs(self, wd) -> dict:
+        """The keyword arguments of :func:`corner_bounds` besides the plant, the box and the samples."""
+        fr = self.cfg["friction"]
+        ctl = self.cfg["control"]
+        return dict(
+            friction=self.friction,
+            smoothing_speed=float(fr["smoothing_speed"]),
+            wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
+            dist=self.dist,
+            sigma=float(ctl["sigma"]),
+            tau_wheel_max=float(ctl["tau_wheel_max"]),
+            # the start of the hold: w_d_ddot jumps there (afhsm.engine.design.corner_bounds)
+            breaks=_hold_break(wd, self.traj, self.dt),
+        )
+
+    def bounds_from(self, wd) -> tuple:
+        return (self.nominal, self.u, self.pass_kwargs(wd))
 
 
-_CACHE_SIZE = {id(_WD_CACHE): 2, id(_BOUNDS_CACHE): 8, id(_DESIGN_CACHE): 8}
+def _disturbance(cfg) -> np.ndarray:
+    """(4, 3) disturbance rows of the configuration: bias, amplitude, omega, phase (rad)."""
+    dcfg = cfg["disturbance"]
+    return np.array([dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64)
 
 
-def _cached(cache: dict, key, compute):
-    """``cache[key]``, computed by ``compute()`` on a miss (oldest entry dropped when full)."""
-    try:
-        value = cache.pop(key)
-    except KeyError:
-        value = compute()
-        while len(cache) >= _CACHE_SIZE[id(cache)]:
-            cache.pop(next(iter(cache)))
-    cache[key] = value  # most recently used last
-    return value
+def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prepared:
+    """The sampled trajectory and the a priori design of ``scenario`` under ``config`` (:class:`Prepared`).
+
+    Parameters
+    ----------
+    scenario : str
+        A key of ``config['scenarios']``.
+    config : ValidatedConfig, dict, path or None
+        As :func:`afhsm.config.resolve_config`.
+    near : Prepared, optional
+        The Prepared of a neighbouring configuration (one choice moved): each step whose
+        inputs equal its inputs bit for bit is taken from it (the same objects), the others
+        are computed.  The result is the same numbers as without it.
+
+    Returns
+    -------
+    Prepared
+        For ``Setup.build(scenario, controller, config, prepared=...)``.
+
+    Raises
+    ------
+    ValueError
+        An unknown scenario, a rate giving fewer than 2 steps, or no a priori design (as
+        :meth:`Setup.build`).
+
+    Examples
+    --------
+    >>> import afhsm
+    >>> from afhsm.config import resolve_config
+    >>> cfg = resolve_config(None)
+    >>> p = prepare("triangle", cfg)
+    >>> s = Setup.build("triangle", "afhsm", cfg, prepared=p)
+    >>> s.wd is p.wd, s.design is p.design
+    (True, True)
+    """
+    cfg = resolve_config(config)
+    steps = _Steps(cfg, scenario)
+    near = near if near is not None and near.scenario == scenario else None
+    if near is not None and _same(steps.samples_from, near.samples_from):
+        wd = near.wd
+    else:
+        wd, near = sample_trajectory(steps.traj, steps.times), None  # = traj.sample(times)
+    bounds_from = steps.bounds_from(wd)
+    if near is not None and _same(bounds_from, near.bounds_from):
+        bounds = near.bounds
+    else:
+        bounds, near = corner_bounds(steps.nominal, steps.u, wd, steps.times, **bounds_from[2]), None
+    if near is not None and _same(steps.design_from, near.design_from):
+        design = near.design  # the pass over the samples does not see the margin
+    else:
+        design = switching_gains(bounds, *steps.design_from)
+    return Prepared(scenario, steps.samples_from, wd, bounds_from, bounds, steps.design_from, design)
 
 
 def clear_setup_caches() -> None:
-    """Forget the memoised trajectory samples and a priori designs of :meth:`Setup.build`."""
-    _WD_CACHE.clear()
-    _BOUNDS_CACHE.clear()
-    _DESIGN_CACHE.clear()
+    """Kept for its callers: :meth:`Setup.build` memoises nothing any more (a caller that builds
+    several Setups of one point passes them one :class:`Prepared`), so there is nothing to clear."""
 
 
 class KernelInputs(NamedTuple):
@@ -221,7 +364,7 @@ class Setup:
     design: dict = field(default_factory=dict, repr=False)  # design_switching_gains output (reusable)
 
     @classmethod
-    def build(cls, scenario: str, controller: str, config=None, *, design=None, **overrides) -> Setup:
+    def build(cls, scenario: str, controller: str, config=None, *, design=None, prepared=None, **overrides) -> Setup:
         """Assemble a run from the configuration.
 
         ``overrides`` may replace ``gamma`` (3,), ``eta``, ``surface``,
@@ -251,6 +394,10 @@ class Setup:
             As :func:`afhsm.config.resolve_config`; None is the default configuration.
         design : dict, optional
             ``setup.design`` of an earlier Setup of the same config and scenario.
+        prepared : Prepared, optional
+            The sampled trajectory and a priori design of this config and scenario
+            (:func:`prepare`), shared by every Setup of a point; checked against the
+            configuration (a Prepared of another one raises ValueError).  ``design`` wins over its design.
         **overrides
             Controller-spec entries (``SPEC_OVERRIDES``) and, for "ct_lqr", ``lqr_q``
             and ``lqr_r`` (``LQR_OVERRIDES``), as above.
@@ -259,7 +406,7 @@ class Setup:
         -------
         Setup
             Ready to :meth:`run`; its ``wd`` and ``design`` may be shared with other
-            Setups (memoised) and are read-only.
+            Setups (``design`` and ``prepared``) and are read-only.
 
         Raises
         ------
@@ -287,30 +434,21 @@ class Setup:
         cfg = resolve_config(config)
         if controller not in CONTROLLERS:
             raise ValueError(f"unknown controller {controller!r}; expected one of {sorted(CONTROLLERS)}")
-        traj = DesiredTrajectory.from_config(cfg, scenario)
-        nominal = RobotParams.from_config(cfg["robot"])
-        u = float(cfg["uncertainty"])
-        dirs = cfg["uncertainty_direction"]
-        plant = nominal.perturbed({k: 1.0 + u * float(dirs.get(k, 1.0)) for k in UNCERTAIN_PARAMS})
+        steps = _Steps(cfg, scenario)
+        traj, nominal, plant, dt, n_steps = steps.traj, steps.nominal, steps.plant, steps.dt, steps.n_steps
         ctl = cfg["control"]
-        dt = 1.0 / float(ctl["rate_hz"])
-        n_steps = int(round(traj.t_final / dt))  # motion, then the hold
-        if n_steps < 2:
-            raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
-        times = np.arange(n_steps) * dt
-        traj_key = (repr(cfg["scenarios"][scenario]), repr(cfg["trajectory"]), dt, n_steps)
-        wd = _cached(_WD_CACHE, traj_key, lambda: sample_trajectory(traj, times))  # = traj.sample(times)
-        dcfg = cfg["disturbance"]
-        dist = np.array(
-            [dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64
-        )
-        fr = cfg["friction"]
-        friction = np.asarray(fr["f"], dtype=np.float64)
+        if prepared is not None:  # the point's one sampling and a priori design
+            prepared._check(steps, scenario)
+            wd = prepared.wd
+            design = prepared.design if design is None else design
+        else:
+            wd = sample_trajectory(traj, steps.times)  # = traj.sample(times)
+        dist, friction = steps.dist, steps.friction
         pose = cfg["scenarios"][scenario]["initial_pose"]
         x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])
         # a priori gains from each controller's stability condition
         if design is None:
-            design = _a_priori_design(cfg, traj, traj_key, nominal, u, wd, times, dt, dist, friction)
+            design = _a_priori_design(steps, wd)
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
@@ -434,32 +572,11 @@ class Setup:
         )
 
 
-def _a_priori_design(cfg, traj, traj_key, nominal, u, wd, times, dt, dist, friction) -> dict:
+def _a_priori_design(steps: _Steps, wd: np.ndarray) -> dict:
     """:meth:`Setup.build`'s a priori design: the pass over the samples (:func:`corner_bounds`) and the
-    gains from it and the margin (:func:`switching_gains`), each memoised."""
-    fr = cfg["friction"]
-    ctl = cfg["control"]
-    dkw = dict(
-        friction=friction,
-        smoothing_speed=float(fr["smoothing_speed"]),
-        wheel_speed_mode=WHEEL_SPEED_MODES[fr["wheel_speed"]],
-        dist=dist,
-        sigma=float(ctl["sigma"]),
-        tau_wheel_max=float(ctl["tau_wheel_max"]),
-        # the start of the hold: w_d_ddot jumps there (afhsm.engine.design.corner_bounds)
-        breaks=_hold_break(wd, traj, dt),
-    )
-    margin = float(ctl["gain_margin"])
-    sta_rb = str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"])
-    key = (
-        traj_key,
-        nominal,
-        u,
-        repr({k: (v.tobytes() if isinstance(v, np.ndarray) else v) for k, v in dkw.items()}),
-    )
-    # the pass over the samples does not see the margin: a new margin alone reuses it
-    bounds = _cached(_BOUNDS_CACHE, key, lambda: corner_bounds(nominal, u, wd, times, **dkw))
-    return _cached(_DESIGN_CACHE, (key, margin, sta_rb), lambda: switching_gains(bounds, margin, sta_rb))
+    gains from it and the margin (:func:`switching_gains`)."""
+    bounds = corner_bounds(steps.nominal, steps.u, wd, steps.times, **steps.pass_kwargs(wd))
+    return switching_gains(bounds, *steps.design_from)
 
 
 def _spec_settings(controller: str, cfg, gains: dict, overrides: dict, lqr_w: dict, dt: float) -> dict:
