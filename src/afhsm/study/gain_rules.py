@@ -43,6 +43,7 @@ import sys
 import numpy as np
 
 from ..config import ValidatedConfig, resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, SimulationDiverged, simulate
 from ..numerics import detmath
 from ..physics.metrics import METRIC_NAMES
@@ -87,11 +88,11 @@ class RuleUndefined(ValueError):
 NoFixedPoint = RuleUndefined
 
 
-def _record(scenario: str, controller: str, cfg, gamma, design) -> tuple:
+def _record(scenario: str, controller: str, cfg, gamma, design, prepared=None) -> tuple:
     """One full-rate run at ``gamma``: (Setup, record (n_steps, NREC)); raises SimulationDiverged."""
     from ..engine import _kernel as K
 
-    setup = Setup.build(scenario, controller, cfg, design=design, gamma=tuple(gamma))
+    setup = Setup.build(scenario, controller, cfg, design=design, prepared=prepared, gamma=tuple(gamma))
     rec = np.zeros((setup.n_steps, K.NREC))
     status, stop, _, _ = setup.run(rec)
     if status != K.OK:
@@ -186,17 +187,19 @@ def gamma_free_disturbance(setup: Setup, rec: np.ndarray) -> tuple[np.ndarray, n
     return col("lambda_o") + Bv - v, B
 
 
-def measured_bound(scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None) -> np.ndarray:
+def measured_bound(
+    scenario: str, controller: str, cfg: ValidatedConfig | dict, gamma, *, design=None, prepared=None
+) -> np.ndarray:
     """sup_t of the gamma-free bound a controller's switching term must cover along its run (3,).
 
     SM: ``sup |zeta_i|``; AFHSM: ``sup |zeta_i - Lambda*_i|`` with the mid-range constant
     Lambda* (Eqs 38-40, as the a priori design's half range), ``zeta`` the part of lambda_o
     of Eq (30) the switching term does not put there (:func:`gamma_free_disturbance`).
-    Every control step is recorded.  ``cfg`` / ``design``: as :meth:`afhsm.engine.simulate.Setup.build`
-    (the multiverse passes its point's :class:`~afhsm.config.ValidatedConfig` and one a
-    priori design).
+    Every control step is recorded.  ``cfg`` / ``design`` / ``prepared``: as
+    :meth:`afhsm.engine.simulate.Setup.build` (the multiverse passes its point's
+    :class:`~afhsm.config.ValidatedConfig` and its one :class:`~afhsm.engine.setup.Prepared`).
     """
-    setup, rec = _record(scenario, controller, cfg, gamma, design)
+    setup, rec = _record(scenario, controller, cfg, gamma, design, prepared)
     zeta, _ = gamma_free_disturbance(setup, rec)
     return _bound_of(zeta, controller)
 
@@ -227,29 +230,33 @@ def gain_for_measured(bound, B: np.ndarray) -> np.ndarray:
         raise RuleUndefined(f"gain rule 'measured': {exc}") from None
 
 
-def _one_shot(scenario: str, controller: str, cfg: ValidatedConfig, design: dict, margin_factor: float):
+def _one_shot(scenario: str, controller: str, cfg: ValidatedConfig, design: dict, margin_factor: float, prepared):
     """gamma = margin_factor * (D - O)^-1 sup(gamma-free bound), measured along ONE run at the fair gamma."""
     try:
-        setup, rec = _record(scenario, controller, cfg, design[controller], design)
+        setup, rec = _record(scenario, controller, cfg, design[controller], design, prepared)
     except SimulationDiverged as exc:
         raise RuleUndefined(f"gain rule 'measured': the measuring run at the fair gamma failed: {exc}") from None
     zeta, B = gamma_free_disturbance(setup, rec)
     return margin_factor * gain_for_measured(_bound_of(zeta, controller), B)
 
 
-def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=None) -> dict:
+def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=None, prepared=None) -> dict:
     """``{"sm": gamma (3,), "afhsm": gamma (3,), "iterations": {controller: n}}`` of one rule.
 
     ``iterations``: the number of measuring runs behind a controller's gamma (1 under a
     measured rule, 0 otherwise; the column keeps its name from the former fixed point).
     ``design``: the a priori design of ``cfg`` and ``scenario`` (``Setup.design``), when the
-    caller has it; ``cfg``: as :func:`afhsm.config.resolve_config`.
+    caller has it; ``prepared``: the :class:`~afhsm.engine.setup.Prepared` of ``cfg`` and
+    ``scenario`` (:func:`afhsm.engine.setup.prepare`), shared with the measuring runs (its
+    design is ``design`` when that is not given); ``cfg``: as :func:`afhsm.config.resolve_config`.
     """
     if rule not in RULES:
         raise ValueError(f"unknown gain rule {rule!r}; expected one of {sorted(RULES)}")
     cfg = resolve_config(cfg)
+    if prepared is None and design is None:
+        prepared = prepare(scenario, cfg)
     if design is None:
-        design = Setup.build(scenario, "sm", cfg).design
+        design = prepared.design
     fair = {c: np.asarray(design[c], dtype=np.float64) for c in ("sm", "afhsm")}
     g, its = dict(fair), {"sm": 0, "afhsm": 0}
     if rule.startswith("equal_"):
@@ -261,7 +268,7 @@ def rule_gains(cfg: ValidatedConfig | dict, scenario: str, rule: str, *, design=
         only = MEASURED_RULES[rule]
         factor = float(cfg["control"]["gain_margin"]) if only is None else 1.0
         for c in ("sm", "afhsm") if only is None else (only,):
-            g[c], its[c] = _one_shot(scenario, c, cfg, design, factor), 1
+            g[c], its[c] = _one_shot(scenario, c, cfg, design, factor, prepared), 1
     return {"sm": g["sm"], "afhsm": g["afhsm"], "iterations": its}
 
 
@@ -306,12 +313,17 @@ def rule_rows(cfg: ValidatedConfig | dict, rules=tuple(RULES)) -> list[dict]:
      ('measured', 'sm', True, 0.4345, 1), ('measured', 'afhsm', True, 0.2549, 1)]
     """
     cfg = resolve_config(cfg)
-    rows = []
+    rows, preps = [], {}
     for rule in rules:
         for sc in cfg["scenarios"]:
             try:
-                g = rule_gains(cfg, sc, rule)
-                ms = {c: simulate(sc, c, cfg, record=None, gamma=tuple(g[c])).metrics for c in ("sm", "afhsm")}
+                if sc not in preps:  # the samples and the a priori design: once per scenario, for every rule
+                    preps[sc] = prepare(sc, cfg)
+                g = rule_gains(cfg, sc, rule, prepared=preps[sc])
+                ms = {
+                    c: simulate(sc, c, cfg, record=None, prepared=preps[sc], gamma=tuple(g[c])).metrics
+                    for c in ("sm", "afhsm")
+                }
             except (RuleUndefined, SimulationDiverged) as exc:
                 print(f"afhsm gain-rules run: {exc}: rule {rule!r} is undefined on {sc!r}", file=sys.stderr)
                 nan = float("nan")

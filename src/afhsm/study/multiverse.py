@@ -42,11 +42,13 @@ import copy
 import math
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import NamedTuple
 
 import numpy as np
 
 from ..config import ValidatedConfig, get_key, set_key, validate_config, with_seed
 from ..engine import _kernel as K
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, run_metrics
 from ..numerics import detmath
 from ..physics.metrics import METRIC_NAMES
@@ -64,6 +66,8 @@ __all__ = [
     "balanced_bounds",
     "shard_indices",
     "run_point",
+    "point_runs",
+    "PointRuns",
     "run_points",
 ]
 
@@ -254,12 +258,13 @@ def _kernel_row(s: Setup, rule: str) -> dict:
 
 
 def _seed_spread_row(
-    cfg: ValidatedConfig, scenario: str, rule: str, g: dict, design: dict, base: dict, n_seeds: int
+    cfg: ValidatedConfig, scenario: str, rule: str, g: dict, design: dict, base: dict, n_seeds: int, prepared=None
 ) -> dict:
     """The seed-to-seed spread of each AFHSM/SM ratio at a noisy point (one row).
 
     ``base``: the two runs at the point's own (common) seed.  Seeds ``seed + 1 ...
-    seed + n_seeds - 1`` rerun both controllers with the same gains; the spread of a
+    seed + n_seeds - 1`` rerun both controllers with the same gains (and the point's one
+    :class:`~afhsm.engine.setup.Prepared`: the seed enters neither); the spread of a
     metric is the sample standard deviation of its ratio over the ``n_seeds`` seeds
     over |ratio at the point's seed| (as ``resolution.csv``'s ``seed_spread``).  A
     seed whose run diverges, or a ratio undefined at some seed, gives an infinite
@@ -273,7 +278,8 @@ def _seed_spread_row(
     for k in range(1, n_seeds):
         ck = with_seed(cfg, int(cfg["realism"]["seed"]) + k)  # still validated: only the seed changes
         runs = {
-            c: _kernel_row(Setup.build(scenario, c, ck, design=design, gamma=tuple(g[c])), rule) for c in CONTROLLERS
+            c: _kernel_row(Setup.build(scenario, c, ck, design=design, prepared=prepared, gamma=tuple(g[c])), rule)
+            for c in CONTROLLERS
         }
         ok = ok and all(runs[c]["status"] == "ok" for c in CONTROLLERS)
         ratios.append({m: ratio_or_none(runs["afhsm"][m], runs["sm"][m]) for m in METRIC_NAMES})
@@ -291,7 +297,7 @@ def _seed_spread_row(
     }
 
 
-def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) -> list[dict]:
+def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1, *, near=None) -> list[dict]:
     """SM and AFHSM in every scenario of ``cfg`` (metrics only) under each gain rule, one row per run.
 
     Rows: ``gain_rule, scenario, controller, status`` ("ok", "nonfinite",
@@ -300,6 +306,11 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     ``t_stop`` s and every metric.  Every rule starts from the point's one a priori
     design; a controller whose gamma under a rule equals its fair gamma reuses the fair
     run (the same Setup, so the same numbers).
+
+    Each scenario's trajectory samples and a priori design are computed once for the point
+    (:func:`afhsm.engine.setup.prepare`) and passed to each of its Setups; ``near`` (scenario ->
+    :class:`~afhsm.engine.setup.Prepared` of a neighbouring point, :func:`point_runs`) lends the
+    steps whose inputs the move between the points left unchanged.
 
     ``noise_seeds`` > 1 at a point whose controllers read a noisy state: one more row
     per rule and scenario, controller ``afhsm/sm``, with the seed spread of each ratio
@@ -315,6 +326,8 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
         Gain rules (:mod:`afhsm.study.gain_rules`).
     noise_seeds : int
         Seeds per noisy point (>= 1).
+    near : dict, optional
+        ``{scenario: Prepared}`` of a neighbouring point (the same numbers as without it).
 
     Returns
     -------
@@ -323,7 +336,8 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
 
     See Also
     --------
-    run_points : a shard of points; afhsm.study.multiverse_analysis.judge : the verdicts.
+    point_runs : the rows and the point's Prepared objects; run_points : a shard of points;
+    afhsm.study.multiverse_analysis.judge : the verdicts.
 
     Examples
     --------
@@ -337,29 +351,51 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
     >>> [(r["gain_rule"], r["controller"], r["status"], r["t_stop"], round(r["rmse_x"], 4)) for r in rows]
     [('fair', 'sm', 'ok', 22.0, 0.0537), ('fair', 'afhsm', 'ok', 22.0, 0.0553)]
     """
+    return point_runs(cfg, scenarios, rules, noise_seeds, near=near).rows
+
+
+class PointRuns(NamedTuple):
+    """What :func:`point_runs` returns: the rows of :func:`run_point` and, per scenario, the point's
+    :class:`~afhsm.engine.setup.Prepared` (absent where it has no a priori design), which the next point of a
+    search passes back as ``near``."""
+
+    rows: list
+    prepared: dict
+
+
+def point_runs(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1, *, near=None) -> PointRuns:
+    """:func:`run_point`, with the point's Prepared objects (:class:`PointRuns`): a search that moves one
+    choice at a time passes them as ``near`` to the next point, which then recomputes only the steps
+    the move reaches (a move of ``control.adaptation_rate`` reaches neither the samples nor the design)."""
     from ..engine.simulate import SimulationDiverged
     from .gain_rules import NoFixedPoint, rule_gains
     from .resolution import noise_on
 
+    near = near or {}
     rules = tuple(rules)
     if rules[:1] != ("fair",):
         raise ValueError(f"gain rules {list(rules)!r}: the fair rule comes first (the headline)")
     try:
         cfg = validate_config(cfg)  # once per point, not per Setup
     except ValueError as exc:
-        return [
+        rows = [
             _nan_row(s, c, rule, f"setup_error: {exc}")
             for rule in rules
             for s in (scenarios or list(cfg["scenarios"]))
             for c in CONTROLLERS
         ]
+        return PointRuns(rows, {})
     spread = int(noise_seeds) > 1 and noise_on(cfg)
-    rows = []
+    rows, preps = [], {}
     for scenario in scenarios or list(cfg["scenarios"]):
+        try:
+            p = preps[scenario] = prepare(scenario, cfg, near=near.get(scenario))
+        except ValueError:
+            p = None  # no a priori design: each Setup.build below says why, as it always did
         design, fair = None, {}
         for ctl in CONTROLLERS:
             try:
-                s = Setup.build(scenario, ctl, cfg, design=design)
+                s = Setup.build(scenario, ctl, cfg, design=design, prepared=p)
             except ValueError as exc:
                 fair[ctl] = _nan_row(scenario, ctl, "fair", f"setup_error: {exc}")
                 continue
@@ -371,10 +407,10 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
             continue
         if spread:
             g = {c: tuple(design[c]) for c in CONTROLLERS}
-            rows.append(_seed_spread_row(cfg, scenario, "fair", g, design, fair, int(noise_seeds)))
+            rows.append(_seed_spread_row(cfg, scenario, "fair", g, design, fair, int(noise_seeds), p))
         for rule in rules[1:]:
             try:
-                g = rule_gains(cfg, scenario, rule, design=design)
+                g = rule_gains(cfg, scenario, rule, design=design, prepared=p)
             except (NoFixedPoint, SimulationDiverged) as exc:
                 rows += [_nan_row(scenario, c, rule, f"undefined: {exc}") for c in CONTROLLERS]
                 continue
@@ -383,12 +419,12 @@ def run_point(cfg: dict, scenarios=None, rules=("fair",), noise_seeds: int = 1) 
                 if np.array_equal(np.asarray(g[ctl], dtype=np.float64), np.asarray(design[ctl], dtype=np.float64)):
                     mine[ctl] = {**fair[ctl], "gain_rule": rule}
                 else:
-                    s = Setup.build(scenario, ctl, cfg, design=design, gamma=tuple(g[ctl]))
+                    s = Setup.build(scenario, ctl, cfg, design=design, prepared=p, gamma=tuple(g[ctl]))
                     mine[ctl] = _kernel_row(s, rule)
             rows += [mine[c] for c in CONTROLLERS]
             if spread:
-                rows.append(_seed_spread_row(cfg, scenario, rule, g, design, mine, int(noise_seeds)))
-    return rows
+                rows.append(_seed_spread_row(cfg, scenario, rule, g, design, mine, int(noise_seeds), p))
+    return PointRuns(rows, preps)
 
 
 def point_steps(base: dict, choices: list[Choice], design: np.ndarray) -> np.ndarray:
@@ -413,7 +449,7 @@ def balanced_bounds(weights, shards: int) -> list[int]:
     Point ``i`` goes to the block in which the middle of its weight falls, so a block's
     weight exceeds ``total / shards`` by less than the largest single weight.  Contiguous
     blocks keep consecutive points (a Morris trajectory moves one choice per step) in one
-    process, where they share the memoised trajectory and a priori design.
+    process, where each point lends its trajectory samples and a priori design to the next (:func:`run_points`).
     """
     w = np.asarray(weights, dtype=np.float64)
     if shards < 1:
@@ -446,11 +482,16 @@ def shard_indices(n: int, shard: int, shards: int, bounds=None) -> range:
 def run_points(
     base: dict, choices: list[Choice], design: np.ndarray, indices, seed: int, rules=("fair",), noise_seeds: int = 1
 ) -> list[dict]:
-    """Rows of :func:`run_point` for the design points ``indices``, tagged with ``point``."""
-    out = []
+    """Rows of :func:`run_point` for the design points ``indices``, tagged with ``point``.
+
+    Consecutive points of a Morris trajectory differ in one choice: each point lends its
+    Prepared objects to the next (:func:`point_runs`), which recomputes only what the move reaches.
+    """
+    out, near = [], {}
     for i in indices:
         cfg = point_config(base, choices, design[i], crn_seed(seed))
-        for row in run_point(cfg, rules=rules, noise_seeds=noise_seeds):
+        rows, near = point_runs(cfg, rules=rules, noise_seeds=noise_seeds, near=near)
+        for row in rows:
             out.append({"point": int(i), **row})
     return out
 

@@ -8,7 +8,7 @@ import numpy as np
 import yaml
 
 from ...plumbing._io import atomic_write_text
-from ..multiverse import Choice, crn_seed, point_config, run_point
+from ..multiverse import Choice, crn_seed, point_config, point_runs
 from .verdicts import claim_pairs, judge
 
 
@@ -23,10 +23,12 @@ def _nearest_all_hold(base, choices, design, all_hold, doc, mv, bisections, reso
     best = int(idx[np.argmin(dist)])
     seed = crn_seed(int(mv["seed"]))  # the design's one noise seed: its verdicts reproduce
     pairs = claim_pairs(doc)
+    last = {"near": {}}  # the point judged before lends what the next one shares with it (point_runs)
 
     def all_at(u):
         cfg = point_config(base, choices, u, seed)
-        v = judge(run_point(cfg, noise_seeds=int(mv["noise_seeds"])), doc, cfg, resolution)
+        rows, last["near"] = point_runs(cfg, noise_seeds=int(mv["noise_seeds"]), near=last["near"])
+        v = judge(rows, doc, cfg, resolution)
         return all(v[p]["holds"] for p in pairs), v
 
     # along u(t) = u0 + t (u_best - u0): the smallest t found by bisection where all hold

@@ -9,7 +9,7 @@ import numpy as np
 import yaml
 
 from ...plumbing._io import atomic_write_text
-from ..multiverse import Choice, crn_seed, point_config, run_point
+from ..multiverse import Choice, crn_seed, point_config, point_runs
 from .all_hold import _moved, _nested
 from .flips import find_flips
 from .verdicts import claim_pairs, judge, rule_resolution
@@ -233,12 +233,13 @@ def one_change(
     if unknown:
         raise ValueError(f"band choices {unknown} are not choices with a declared range")
     memo: dict = {}
+    last = {"near": {}}  # the setting judged before lends what its neighbour shares with it (point_runs)
 
     def judge_u(u):
         key = tuple(round(float(x), 15) for x in u)
         if key not in memo:
             c_u = point_config(cfg, choices, np.asarray(u, dtype=float), seed)
-            rows = run_point(c_u, noise_seeds=int(mv["noise_seeds"]))
+            rows, last["near"] = point_runs(c_u, noise_seeds=int(mv["noise_seeds"]), near=last["near"])
             v = judge(rows, doc, c_u, res)
             memo[key] = (v, rows)
         return memo[key]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..multiverse import Choice, crn_seed, point_config, run_point
+from ..multiverse import Choice, crn_seed, point_config, point_runs
 from .verdicts import judge, rule_resolution
 
 
@@ -69,6 +69,10 @@ def flip_points(
     defined.  A configuration is run once for every rule (the runs are shared; each
     rule's verdicts are its own).  ``multiverse.flip_choices`` (empty: every choice)
     names the choices searched.
+
+    Built once per scenario and passed down: the default point's trajectory samples and a
+    priori design (:func:`afhsm.study.multiverse.point_runs`); a point that moves one choice
+    recomputes only the steps that choice reaches (none for most choices), then its runs.
     """
     rules = tuple(rules if rules is not None else mv["gain_rules"])
     res = {r: rule_resolution(resolution, r) for r in rules}
@@ -82,18 +86,24 @@ def flip_points(
     seed = crn_seed(int(mv["seed"]))  # the design's one noise seed (common random numbers)
     grid = np.linspace(0.0, 1.0, int(mv["flip_grid"]))
     scenarios = sorted({s for c in doc["claims"] for s in c["scenarios"]})
-    raw, memo = {}, {}
+    raw, memo, near = {}, {}, {}
+
+    def run(key, uu, scenario):
+        cfg = point_config(base, choices, uu, seed)
+        rows, prepared = point_runs(cfg, [scenario], run_rules, nseeds, near=near.get(scenario))
+        raw[key] = (cfg, rows)
+        return prepared
 
     def verdicts(ci, u, scenario, rule):
         # every choice at its default is one configuration: one key for all ci
         at_default = float(u) == float(u0[ci])
         key = (-1, scenario) if at_default else (ci, round(float(u), 15), scenario)
+        if (-1, scenario) not in raw:  # the default point first: every other point borrows from it
+            near[scenario] = run((-1, scenario), u0.copy(), scenario)
         if key not in raw:
             uu = u0.copy()
-            if not at_default:
-                uu[ci] = u
-            cfg = point_config(base, choices, uu, seed)
-            raw[key] = (cfg, run_point(cfg, [scenario], run_rules, nseeds))
+            uu[ci] = u
+            run(key, uu, scenario)
         if (rule, key) not in memo:
             cfg, rows = raw[key]
             memo[(rule, key)] = judge([r for r in rows if r["gain_rule"] == rule], doc, cfg, res[rule])
