@@ -41,7 +41,9 @@ def test_measured_rule_is_one_shot_on_its_fair_run(short, monkeypatch):
     design = Setup.build("short", "sm", short).gains
     calls = []
     real = G._record
-    monkeypatch.setattr(G, "_record", lambda sc, c, cfg, g, d: calls.append((c, tuple(g))) or real(sc, c, cfg, g, d))
+    monkeypatch.setattr(
+        G, "_record", lambda sc, c, cfg, g, d, *p: calls.append((c, tuple(g))) or real(sc, c, cfg, g, d, *p)
+    )
     g = G.rule_gains(short, "short", "measured")
     assert calls == [(c, tuple(design[c])) for c in ("sm", "afhsm")]
     margin = float(short["control"]["gain_margin"])
@@ -128,7 +130,7 @@ def test_min_rules_are_symmetric(short, monkeypatch):
     assert np.array_equal(margin * smin["sm"], meas["sm"]) and np.array_equal(margin * amin["afhsm"], meas["afhsm"])
     # constructed: a measured gain that depends only on the controller's fair gain; swapping the
     # two controllers' designs turns sm_min into afhsm_min, with the roles swapped
-    monkeypatch.setattr(G, "_one_shot", lambda sc, c, cfg, d, f: f * np.sqrt(np.asarray(d[c])) + 0.1)
+    monkeypatch.setattr(G, "_one_shot", lambda sc, c, cfg, d, f, *p: f * np.sqrt(np.asarray(d[c])) + 0.1)
     fake = {"sm": np.array([1.0, 2.0, 3.0]), "afhsm": np.array([0.4, 0.5, 0.6])}
     swapped = {"sm": fake["afhsm"], "afhsm": fake["sm"]}
     a = G.rule_gains(short, "short", "sm_min", design=fake)
@@ -232,10 +234,10 @@ def test_a_rule_whose_runs_diverge_is_undefined(short, monkeypatch):
 
     real = G.rule_gains
 
-    def diverging(cfg, sc, rule):
+    def diverging(cfg, sc, rule, **kw):
         if rule == "sm_min":
             raise SimulationDiverged("scenario='short' controller='sm': tracking error left its bound")
-        return real(cfg, sc, rule)
+        return real(cfg, sc, rule, **kw)
 
     monkeypatch.setattr(G, "rule_gains", diverging)
     rows = G.rule_rows(short, rules=("fair", "sm_min"))
