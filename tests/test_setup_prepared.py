@@ -131,3 +131,11 @@ def test_results_do_not_depend_on_the_path(two_s):
     cold = afhsm.simulate("short", "afhsm", two_s, record=None).metrics
     via = afhsm.simulate("short", "afhsm", two_s, record=None, prepared=prepare("short", two_s)).metrics
     assert cold == via
+
+
+def test_a_configuration_changed_in_place_later_does_not_pass_the_check(two_s):
+    cfg = make_config(two_s)
+    p = prepare("short", cfg)
+    cfg["scenarios"]["short"]["duration"] = 1.5  # the caller's dict, changed after prepare
+    with pytest.raises(ValueError, match="another configuration"):
+        p.check(cfg, "short")

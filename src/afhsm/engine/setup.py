@@ -11,6 +11,7 @@ super-twisting gains, LQR gain, integral gain); every designed number is in ``Se
 
 from __future__ import annotations
 
+import copy
 import math
 import struct
 from dataclasses import astuple, dataclass, field
@@ -158,7 +159,9 @@ class _Steps:
         if self.n_steps < 2:
             raise ValueError(f"control.rate_hz={ctl['rate_hz']!r} gives fewer than 2 steps")
         self.times = np.arange(self.n_steps) * self.dt
-        self.samples_from = (cfg["scenarios"][scenario], cfg["trajectory"], self.dt, self.n_steps)
+        # copies: a configuration changed in place later cannot change what a Prepared was built from
+        sections = copy.deepcopy((cfg["scenarios"][scenario], cfg["trajectory"]))
+        self.samples_from = (*sections, self.dt, self.n_steps)
         self.dist, self.friction = _disturbance(cfg), np.asarray(cfg["friction"]["f"], dtype=np.float64)
         self.design_from = (
             float(ctl["gain_margin"]),
