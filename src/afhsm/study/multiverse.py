@@ -27,8 +27,11 @@ morris``) or Saltelli/Sobol samples (``sobol``) in the unit cube.  Point ``i``
 draws its measurement noise from ``SeedSequence([multiverse.seed, i])``, so a
 point's result does not depend on how the design is sharded (:func:`run_points`).
 
-Each point runs every scenario with SM and AFHSM (metrics only); the two
-controllers share the a priori design of the point (``Setup.build(design=...)``).
+Each point runs every scenario with SM and AFHSM (metrics only); every Setup of a
+point (both controllers, every gain rule and seed) shares the point's one trajectory
+sampling and a priori design (:func:`afhsm.engine.setup.prepare`,
+``Setup.build(prepared=...)``), and a point next to another (a Morris step, a flip-search
+step) recomputes only what its move reaches (:func:`point_runs`).
 A run that diverges is recorded with its status and the metrics up to its stop.
 
 The analysis of the runs is :mod:`afhsm.study.multiverse_analysis` (which imports
