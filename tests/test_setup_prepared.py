@@ -69,15 +69,26 @@ def test_setups_of_one_prepared_share_it_and_equal_fresh_ones(two_s, calls):
     assert fresh.run()[2].tobytes() == a.run()[2].tobytes()  # the same run, bit for bit
 
 
-def test_nothing_is_memoised_without_it(two_s, calls):
-    clear_setup_caches()  # kept for its callers: a no-op
+def test_a_build_without_prepared_borrows_only_from_the_last_of_its_scenario(two_s, calls):
+    """The one memo left (engine.setup._RECENT), for callers that pass neither prepared nor design."""
+    clear_setup_caches()
     a = Setup.build("short", "sm", two_s)
-    b = Setup.build("short", "sm", two_s)
-    assert calls == {"sample_trajectory": 2, "corner_bounds": 2, "switching_gains": 2}
-    assert a.wd is not b.wd
-    _equal_setups(a, b)
-    Setup.build("short", "afhsm", two_s, design=a.design)  # the design given: no pass, one sampling
-    assert calls == {"sample_trajectory": 3, "corner_bounds": 2, "switching_gains": 2}
+    b = Setup.build("short", "afhsm", two_s)
+    assert calls == {"sample_trajectory": 1, "corner_bounds": 1, "switching_gains": 1}
+    assert b.wd is a.wd and b.design is a.design
+    fr = Setup.build("short", "sm", validate_config(make_config(two_s, **{"friction.f": [0.3, 0.2, 0.2, 0.2]})))
+    assert calls == {"sample_trajectory": 1, "corner_bounds": 2, "switching_gains": 2}  # the pass sees friction
+    assert fr.wd is a.wd and not np.array_equal(fr.design["sm"], a.design["sm"])
+    clear_setup_caches()
+    c = Setup.build("short", "sm", two_s)
+    assert calls == {"sample_trajectory": 2, "corner_bounds": 3, "switching_gains": 3} and c.wd is not a.wd
+    _equal_setups(c, a)
+    Setup.build("short", "afhsm", two_s, design=a.design)  # a design given: the samples only, borrowed
+    assert calls == {"sample_trajectory": 2, "corner_bounds": 3, "switching_gains": 3}
+    clear_setup_caches()
+    Setup.build("short", "afhsm", two_s, design=a.design)
+    assert calls == {"sample_trajectory": 3, "corner_bounds": 3, "switching_gains": 3}
+    assert S._RECENT == {}  # a design without its Prepared is not remembered
 
 
 @pytest.mark.parametrize(

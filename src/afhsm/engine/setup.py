@@ -247,9 +247,31 @@ def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prep
     return Prepared(scenario, steps.samples_from, wd, bounds_from, bounds, steps.design_from, design)
 
 
+#: The one memo left, and only for the callers that give :meth:`Setup.build` neither ``prepared`` nor
+#: ``design``: the last :class:`Prepared` of each of the latest few scenarios, which the next build of
+#: that scenario takes as ``near`` (:func:`prepare`: each step reused only when its inputs are the same
+#: bit for bit).  Why it stays: the studies that call ``simulate`` / ``simulate_batch`` in a loop over
+#: one configuration (fronts, resolution, matched_effort, robustness, baselines, ablation,
+#: control_rate) would otherwise sample the trajectory and run the a priori pass again on every call
+#: (about 10 ms against about 1 ms); once they prepare each scenario once and pass ``prepared=``
+#: (simulate forwards it to build), it can go.  The multiverse and the gain rules pass their Prepared
+#: and never read or fill it.
+_RECENT: dict[str, Prepared] = {}
+_RECENT_SCENARIOS = 4
+
+
+def _remember(p: Prepared) -> Prepared:
+    _RECENT.pop(p.scenario, None)
+    _RECENT[p.scenario] = p  # the latest last
+    while len(_RECENT) > _RECENT_SCENARIOS:
+        _RECENT.pop(next(iter(_RECENT)))
+    return p
+
+
 def clear_setup_caches() -> None:
-    """Kept for its callers: :meth:`Setup.build` memoises nothing any more (a caller that builds
-    several Setups of one point passes them one :class:`Prepared`), so there is nothing to clear."""
+    """Forget the last :class:`Prepared` of each scenario that :meth:`Setup.build` keeps for the
+    callers passing it neither ``prepared`` nor ``design`` (``_RECENT``)."""
+    _RECENT.clear()
 
 
 class KernelInputs(NamedTuple):
@@ -442,16 +464,18 @@ class Setup:
         ctl = cfg["control"]
         if prepared is not None:  # the point's one sampling and a priori design
             prepared._check(steps, scenario)
+        elif design is None:  # a caller without one: the last of this scenario lends what it shares
+            prepared = _remember(prepare(scenario, cfg, near=_RECENT.get(scenario)))
+        if prepared is not None:
             wd = prepared.wd
             design = prepared.design if design is None else design
-        else:
-            wd = sample_trajectory(traj, steps.times)  # = traj.sample(times)
+        else:  # a design given without its Prepared: the samples only
+            recent = _RECENT.get(scenario)
+            same = recent is not None and _same(steps.samples_from, recent.samples_from)
+            wd = recent.wd if same else sample_trajectory(traj, steps.times)  # = traj.sample(times)
         dist, friction = steps.dist, steps.friction
         pose = cfg["scenarios"][scenario]["initial_pose"]
         x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])
-        # a priori gains from each controller's stability condition
-        if design is None:
-            design = _a_priori_design(steps, wd)
         gains = dict(design)
         # settings of the baselines and of the anti-windup bound (config robustness.*)
         rb = cfg["robustness"]
@@ -573,13 +597,6 @@ class Setup:
             f"(bounds: position {sim['position_error_bound']} m, heading "
             f"{sim['heading_error_bound_deg']} deg)"
         )
-
-
-def _a_priori_design(steps: _Steps, wd: np.ndarray) -> dict:
-    """:meth:`Setup.build`'s a priori design: the pass over the samples (:func:`corner_bounds`) and the
-    gains from it and the margin (:func:`switching_gains`)."""
-    bounds = corner_bounds(steps.nominal, steps.u, wd, steps.times, **steps.pass_kwargs(wd))
-    return switching_gains(bounds, *steps.design_from)
 
 
 def _spec_settings(controller: str, cfg, gains: dict, overrides: dict, lqr_w: dict, dt: float) -> dict:
