@@ -92,29 +92,11 @@ class Prepared:
     the desired trajectory sampled on the control grid and the a priori design (:func:`prepare`).
 
     Built once for a point and passed to every Setup of it (``Setup.build(prepared=...)``: SM and
-    AFHSM, every gain rule, every seed); a search that moves one choice builds the next point's
-    with ``prepare(cfg, scenario, near=...)``, which takes each step whose inputs the move left
-    unchanged from the point before and computes only the others.  Each step keeps the inputs it
-    was computed from (``*_from``), so a Prepared can be checked against a configuration
-    (:meth:`check`).  ``wd`` and ``design`` are shared by the Setups built from it: read-only.
-
-    Attributes
-    ----------
-    scenario : str
-        The scenario.
-    samples_from : tuple
-        The sampling's inputs: the scenario's and the trajectory sections, dt (s) and the step count.
-    wd : ndarray, shape (n_steps, 9)
-        The desired trajectory at the control instants.
-    bounds_from : tuple
-        The pass over the samples' further inputs (nominal plant, uncertainty, friction,
-        disturbance, sigma, torque limit, the hold's break).
-    bounds : dict
-        :func:`afhsm.engine.design.corner_bounds` of the samples.
-    design_from : tuple
-        ``(control.gain_margin, robustness.baseline_settings.sta_rate_bound)``.
-    design : dict
-        :func:`afhsm.engine.design.switching_gains` of the bounds: ``Setup.design``.
+    AFHSM, every gain rule, every seed); the next point of a search that moves one choice is
+    ``prepare(scenario, cfg, near=...)``, which recomputes only the steps whose inputs the move
+    changed.  ``wd`` (n_steps, 9), ``bounds`` (:func:`afhsm.engine.design.corner_bounds`) and ``design``
+    (:func:`afhsm.engine.design.switching_gains`, ``Setup.design``) each keep the inputs they were
+    computed from (``samples_from``, ``bounds_from``, ``design_from``; :meth:`check`).  Read-only: shared.
     """
 
     scenario: str
@@ -143,8 +125,7 @@ class Prepared:
 
 
 class _Steps:
-    """The inputs of the sampling and of the a priori design of ``cfg`` and ``scenario``, read as
-    :meth:`Setup.build` reads them (the one place that says which configuration entries they see)."""
+    """The inputs of the sampling and the a priori design of ``cfg`` and ``scenario``: the one place that reads them."""
 
     def __init__(self, cfg, scenario: str):
         self.cfg = cfg
@@ -162,16 +143,17 @@ class _Steps:
         # copies: a configuration changed in place later cannot change what a Prepared was built from
         sections = copy.deepcopy((cfg["scenarios"][scenario], cfg["trajectory"]))
         self.samples_from = (*sections, self.dt, self.n_steps)
-        self.dist, self.friction = _disturbance(cfg), np.asarray(cfg["friction"]["f"], dtype=np.float64)
-        self.design_from = (
-            float(ctl["gain_margin"]),
-            str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"]),
+        dcfg = cfg["disturbance"]  # (4, 3): bias, amplitude, omega, phase (rad)
+        self.dist = np.array(
+            [dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64
         )
+        self.friction = np.asarray(cfg["friction"]["f"], dtype=np.float64)
+        sta_rb = cfg["robustness"]["baseline_settings"]["sta_rate_bound"]
+        self.design_from = (float(ctl["gain_margin"]), str(sta_rb))
 
     def pass_kwargs(self, wd) -> dict:
         """The keyword arguments of :func:`corner_bounds` besides the plant, the box and the samples."""
-        fr = self.cfg["friction"]
-        ctl = self.cfg["control"]
+        fr, ctl = self.cfg["friction"], self.cfg["control"]
         return dict(
             friction=self.friction,
             smoothing_speed=float(fr["smoothing_speed"]),
@@ -187,12 +169,6 @@ class _Steps:
         return (self.nominal, self.u, self.pass_kwargs(wd))
 
 
-def _disturbance(cfg) -> np.ndarray:
-    """(4, 3) disturbance rows of the configuration: bias, amplitude, omega, phase (rad)."""
-    dcfg = cfg["disturbance"]
-    return np.array([dcfg["bias"], dcfg["amplitude"], dcfg["omega"], np.radians(dcfg["phase_deg"])], dtype=np.float64)
-
-
 def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prepared:
     """The sampled trajectory and the a priori design of ``scenario`` under ``config`` (:class:`Prepared`).
 
@@ -203,9 +179,8 @@ def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prep
     config : ValidatedConfig, dict, path or None
         As :func:`afhsm.config.resolve_config`.
     near : Prepared, optional
-        The Prepared of a neighbouring configuration (one choice moved): each step whose
-        inputs equal its inputs bit for bit is taken from it (the same objects), the others
-        are computed.  The result is the same numbers as without it.
+        Of a neighbouring configuration: each step whose inputs equal its inputs bit for bit is
+        taken from it (the same objects), the others computed; the same numbers as without it.
 
     Returns
     -------
@@ -230,32 +205,23 @@ def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prep
     """
     cfg = resolve_config(config)
     steps = _Steps(cfg, scenario)
-    near = near if near is not None and near.scenario == scenario else None
-    if near is not None and _same(steps.samples_from, near.samples_from):
-        wd = near.wd
-    else:
-        wd, near = sample_trajectory(steps.traj, steps.times), None  # = traj.sample(times)
+    # each step is lent only when its own inputs and every earlier step's are the same
+    same = near is not None and near.scenario == scenario and _same(steps.samples_from, near.samples_from)
+    wd = near.wd if same else sample_trajectory(steps.traj, steps.times)  # = traj.sample(times)
     bounds_from = steps.bounds_from(wd)
-    if near is not None and _same(bounds_from, near.bounds_from):
-        bounds = near.bounds
-    else:
-        bounds, near = corner_bounds(steps.nominal, steps.u, wd, steps.times, **bounds_from[2]), None
-    if near is not None and _same(steps.design_from, near.design_from):
-        design = near.design  # the pass over the samples does not see the margin
-    else:
-        design = switching_gains(bounds, *steps.design_from)
+    same = same and _same(bounds_from, near.bounds_from)
+    bounds = near.bounds if same else corner_bounds(steps.nominal, steps.u, wd, steps.times, **bounds_from[2])
+    same = same and _same(steps.design_from, near.design_from)  # the pass does not see the margin
+    design = near.design if same else switching_gains(bounds, *steps.design_from)
     return Prepared(scenario, steps.samples_from, wd, bounds_from, bounds, steps.design_from, design)
 
 
-#: The one memo left, and only for the callers that give :meth:`Setup.build` neither ``prepared`` nor
-#: ``design``: the last :class:`Prepared` of each of the latest few scenarios, which the next build of
-#: that scenario takes as ``near`` (:func:`prepare`: each step reused only when its inputs are the same
-#: bit for bit).  Why it stays: the studies that call ``simulate`` / ``simulate_batch`` in a loop over
-#: one configuration (fronts, resolution, matched_effort, robustness, baselines, ablation,
-#: control_rate) would otherwise sample the trajectory and run the a priori pass again on every call
-#: (about 10 ms against about 1 ms); once they prepare each scenario once and pass ``prepared=``
-#: (simulate forwards it to build), it can go.  The multiverse and the gain rules pass their Prepared
-#: and never read or fill it.
+#: The one memo left, for callers that give Setup.build neither ``prepared`` nor ``design``: the last
+#: Prepared of each of the latest scenarios, lent as ``near`` (exact input check, :func:`prepare`).  It
+#: stays for the studies that call ``simulate`` / ``simulate_batch`` in a loop over one configuration
+#: (fronts, resolution, matched_effort, robustness, baselines, ...), which would otherwise sample and
+#: run the a priori pass on every call; once they pass ``prepared=`` it can go.  The multiverse and
+#: the gain rules never touch it.
 _RECENT: dict[str, Prepared] = {}
 _RECENT_SCENARIOS = 4
 
@@ -269,8 +235,7 @@ def _remember(p: Prepared) -> Prepared:
 
 
 def clear_setup_caches() -> None:
-    """Forget the last :class:`Prepared` of each scenario that :meth:`Setup.build` keeps for the
-    callers passing it neither ``prepared`` nor ``design`` (``_RECENT``)."""
+    """Forget the Prepared objects :meth:`Setup.build` keeps for callers that pass none (``_RECENT``)."""
     _RECENT.clear()
 
 
@@ -420,9 +385,8 @@ class Setup:
         design : dict, optional
             ``setup.design`` of an earlier Setup of the same config and scenario.
         prepared : Prepared, optional
-            The sampled trajectory and a priori design of this config and scenario
-            (:func:`prepare`), shared by every Setup of a point; checked against the
-            configuration (a Prepared of another one raises ValueError).  ``design`` wins over its design.
+            This config's and scenario's :func:`prepare`, shared by every Setup of a point; checked
+            (a Prepared of another configuration raises ValueError).  ``design`` wins over its design.
         **overrides
             Controller-spec entries (``SPEC_OVERRIDES``) and, for "ct_lqr", ``lqr_q``
             and ``lqr_r`` (``LQR_OVERRIDES``), as above.
