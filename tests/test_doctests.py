@@ -22,6 +22,7 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 WITH_EXAMPLES = (
     "afhsm.engine.simulate",
     "afhsm.engine.setup",
+    "afhsm.engine.kernel_inputs",
     "afhsm.engine.batch",
     "afhsm.physics.metrics",
     "afhsm.physics.model",

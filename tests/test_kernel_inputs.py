@@ -10,7 +10,8 @@ import pytest
 
 import afhsm
 from afhsm.engine import _kernel as K
-from afhsm.engine.setup import KernelInputs, Setup, _parameters
+from afhsm.engine.kernel_inputs import _parameters
+from afhsm.engine.setup import KernelInputs, Setup
 from afhsm.physics.metrics import finalize
 from afhsm.physics.model import UNCERTAIN_PARAMS
 from tests.conftest import make_config
