@@ -28,6 +28,7 @@ from ..physics.controllers import (
     CP_PHIS,
     CP_PROJ,
     CP_SIGMA,
+    CP_SIZE,
     CP_SURF,
     CP_TAUMAX,
     CP_WS,
@@ -163,36 +164,19 @@ def run_lanes(
         qn[Q_INVSCHUR],
         qn[Q_INVR],
     )
-    kind = cp[CP_KIND]
-    ikind = int(kind)
-    surf = cp[CP_SURF]
-    ws_c = cp[CP_WS]
-    g0, g1, g2 = cp[CP_GAMMA], cp[CP_GAMMA + 1], cp[CP_GAMMA + 2]
-    ph0, ph1, ph2 = cp[CP_PHIS], cp[CP_PHIS + 1], cp[CP_PHIS + 2]
-    sk0, sk1, sk2 = cp[CP_K1], cp[CP_K1 + 1], cp[CP_K1 + 2]
-    sq0, sq1, sq2 = cp[CP_K2], cp[CP_K2 + 1], cp[CP_K2 + 2]
-    ki0, ki1, ki2 = cp[CP_KI], cp[CP_KI + 1], cp[CP_KI + 2]
-    lq0, lq1 = cp[CP_LQR], cp[CP_LQR + 1]
-    scale = 1.0 / (1.0 + cp[CP_SIGMA])
-    tmax = cp[CP_TAUMAX]
+    # the controller kind is the chunk's (run_batch checks that a batch has one); every other
+    # controller setting is the lane's own (CPL, its row CP_* of cp[b] for lane b, read in the lane loops)
+    ikind = int(cp[b0, CP_KIND])
     i4h2 = 0.25 / (hn * hn)
-    rate = cp[CP_ETA] * cp[CP_ADAPT]
-    proj = cp[CP_PROJ]
-    freeze = cp[CP_FREEZE] > 0.0
     f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
-    bound_pos2 = bound_pos * bound_pos
-    # the fuzzy basis' weights c_j / s_j and |c|^2 (fuzzy.basis_values), the same for every lane
-    cw = np.empty(6)
-    for j in range(6):
-        cw[j] = cp[CP_C + j]
-    cc = 0.0
-    for j in range(3):
-        cc += cw[j] * cw[j] + cw[3 + j] * cw[3 + j]
-    bw0, bw1, bw2, bw3, bw4, bw5 = cw[0], cw[1], cw[2], cw[3], cw[4], cw[5]  # the basis weights c_j
-    mi0, mi1, mi2 = cp[CP_MINV], cp[CP_MINV + 1], cp[CP_MINV + 2]
-    mi3, mi4, mi5 = cp[CP_MINV + 3], cp[CP_MINV + 4], cp[CP_MINV + 5]
     # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
     QT = np.empty((NQ, CHUNK))
+    CPL = np.empty((CP_SIZE, CHUNK))  # the lanes' controller settings
+    SCALE = np.empty(L)  # 1 / (1 + sigma)
+    RATE = np.empty(L)  # eta x the update law's factor
+    CC = np.empty(L)  # |c|^2 of the fuzzy basis' weights (fuzzy.basis_values)
+    BP2 = np.empty(L)  # the error bounds: position squared, heading
+    BTH = np.empty(L)
     X = np.empty((6, CHUNK))
     XP = np.empty((6, CHUNK))  # the previous instant's state (delay)
     LAM = np.empty((21, CHUNK))
@@ -221,9 +205,19 @@ def run_lanes(
         qt = derived_constants(p_true[b])
         for k in range(NQ):
             QT[k, l] = qt[k]
+        for k in range(CP_SIZE):
+            CPL[k, l] = cp[b, k]
+        SCALE[l] = 1.0 / (1.0 + cp[b, CP_SIGMA])
+        RATE[l] = cp[b, CP_ETA] * cp[b, CP_ADAPT]
+        cc = 0.0
+        for j in range(3):
+            cc += cp[b, CP_C + j] * cp[b, CP_C + j] + cp[b, CP_C + 3 + j] * cp[b, CP_C + 3 + j]
+        CC[l] = cc
+        BP2[l] = bound_pos[b] * bound_pos[b]
+        BTH[l] = bound_th[b]
         for j in range(6):
-            X[j, l] = x0[j]
-            XP[j, l] = x0[j]
+            X[j, l] = x0[b, j]
+            XP[j, l] = x0[b, j]
         for i in range(3):
             for k in range(7):
                 LAM[7 * i + k, l] = Lam[b, i, k]
@@ -315,7 +309,7 @@ def run_lanes(
                 st = OK
                 if not math.isfinite(X[0, l] + X[1, l] + X[2, l] + X[3, l] + X[4, l] + X[5, l]):
                     st = NONFINITE
-                elif e0 * e0 + e1 * e1 > bound_pos2 or abs(e2) > bound_th:
+                elif e0 * e0 + e1 * e1 > BP2[l] or abs(e2) > BTH[l]:
                     st = ERROR_BOUND
                 if st != OK:
                     b = b0 + l
@@ -350,6 +344,10 @@ def run_lanes(
             XR, SR, CR = X, SN, CS
         # --- the control law (controllers.control_sc), lane by lane --------------------------------
         for l in range(L):
+            surf = CPL[CP_SURF, l]
+            ws_c = CPL[CP_WS, l]
+            tmax = CPL[CP_TAUMAX, l]
+            scale = SCALE[l]
             xr0, xr1, xr2, xr3, xr4, xr5 = XR[0, l], XR[1, l], XR[2, l], XR[3, l], XR[4, l], XR[5, l]
             s = SR[l]
             c = CR[l]
@@ -399,6 +397,11 @@ def run_lanes(
             p2 = u2
             PP_0[l], PP_1[l], PP_2[l] = p0, p1, p2
             if ikind == 1:  # fuzzy estimate, fuzzy.basis_values and Eq (32), its loop over the 7 rules unrolled
+                bw0, bw1, bw2 = CPL[CP_C, l], CPL[CP_C + 1, l], CPL[CP_C + 2, l]  # the basis weights c_j
+                bw3, bw4, bw5 = CPL[CP_C + 3, l], CPL[CP_C + 4, l], CPL[CP_C + 5, l]
+                mi0, mi1, mi2 = CPL[CP_MINV, l], CPL[CP_MINV + 1, l], CPL[CP_MINV + 2, l]
+                mi3, mi4, mi5 = CPL[CP_MINV + 3, l], CPL[CP_MINV + 4, l], CPL[CP_MINV + 5, l]
+                cc = CC[l]
                 z = 0.0
                 z += bw0 * a10 * mi0 + bw3 * s20 * mi3
                 z += bw1 * a11 * mi1 + bw4 * s21 * mi4
@@ -462,9 +465,9 @@ def run_lanes(
                     0.0,
                     0.0,
                 )
-                LH_0[l] = ki0 * V[0, l]
-                LH_1[l] = ki1 * V[1, l]
-                LH_2[l] = ki2 * V[2, l]
+                LH_0[l] = CPL[CP_KI + 0, l] * V[0, l]
+                LH_1[l] = CPL[CP_KI + 1, l] * V[1, l]
+                LH_2[l] = CPL[CP_KI + 2, l] * V[2, l]
             else:
                 PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
                     0.0,
@@ -479,6 +482,10 @@ def run_lanes(
                 LH_1[l] = 0.0
                 LH_2[l] = 0.0
             # control law, Eq (44), per axis
+            lq0, lq1 = CPL[CP_LQR, l], CPL[CP_LQR + 1, l]
+            g0, g1, g2 = CPL[CP_GAMMA, l], CPL[CP_GAMMA + 1, l], CPL[CP_GAMMA + 2, l]
+            ph0, ph1, ph2 = CPL[CP_PHIS, l], CPL[CP_PHIS + 1, l], CPL[CP_PHIS + 2, l]
+            sk0, sk1, sk2 = CPL[CP_K1, l], CPL[CP_K1 + 1, l], CPL[CP_K1 + 2, l]
             tw0 = law(ikind, a10, a20, s20, LH_0[l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
             tw1 = law(ikind, a11, a21, s21, LH_1[l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
             tw2 = law(ikind, a12, a22, s22, LH_2[l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
@@ -673,7 +680,9 @@ def run_lanes(
         # --- the update laws at the control rate ------------------------------------------------------
         if ikind == 1:
             for l in range(L):
-                if not (freeze and SAT[l] > 0.0):
+                rate = RATE[l]
+                proj = CPL[CP_PROJ, l]
+                if not (CPL[CP_FREEZE, l] > 0.0 and SAT[l] > 0.0):
                     update7(
                         LAM,
                         0,
@@ -722,11 +731,11 @@ def run_lanes(
         elif ikind == 3:
             for l in range(L):
                 s2 = S2_0[l]
-                V[0, l] -= dt * sq0 * ((s2 > 0.0) - (s2 < 0.0))
+                V[0, l] -= dt * CPL[CP_K2 + 0, l] * ((s2 > 0.0) - (s2 < 0.0))
                 s2 = S2_1[l]
-                V[1, l] -= dt * sq1 * ((s2 > 0.0) - (s2 < 0.0))
+                V[1, l] -= dt * CPL[CP_K2 + 1, l] * ((s2 > 0.0) - (s2 < 0.0))
                 s2 = S2_2[l]
-                V[2, l] -= dt * sq2 * ((s2 > 0.0) - (s2 < 0.0))
+                V[2, l] -= dt * CPL[CP_K2 + 2, l] * ((s2 > 0.0) - (s2 < 0.0))
         elif ikind == 5:
             for l in range(L):
                 V[0, l] += dt * S2_0[l]

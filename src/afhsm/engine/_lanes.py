@@ -45,6 +45,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..numerics._numba_cache import CACHE
+from ..physics.controllers import CP_KIND
+from ..physics.metrics import A_BLOCK
 from ._lane_loop import run_lanes
 from ._lane_ops import CHUNK, LANE_WIDTH, lanes_for
 
@@ -52,7 +54,7 @@ __all__ = ["CHUNK", "LANE_WIDTH", "lanes_for", "run_batch"]
 
 
 @njit(cache=CACHE, parallel=True, fastmath=False, error_model="numpy")
-def run_batch(
+def _run_chunks(
     cp,
     p_nom,
     p_true,
@@ -75,14 +77,7 @@ def run_batch(
     real,
     rngs,
 ):
-    """The runs b = 0..B-1 of a batch on lanes, chunks of :data:`CHUNK` runs in parallel.
-
-    Arguments and results as the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``): p_true
-    (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC) or (B, 0, NREC), acc (B, len) from :func:`afhsm.physics.metrics.new_acc`, Lam
-    (B, 3, 7) in and out, status/stop (B,) out, real (B, RL_SIZE), rngs a typed list of B
-    generators; the rest shared by the runs.  Each run's results are those of the single-run kernel.
-    """
+    """:func:`run_batch` with its per-run arguments as arrays: chunks of :data:`CHUNK` runs in parallel."""
     B = p_true.shape[0]
     nchunk = -(-B // CHUNK)
     for ci in prange(nchunk):
@@ -113,3 +108,74 @@ def run_batch(
             b0,
             nb,
         )
+
+
+def run_batch(
+    cp,
+    p_nom,
+    p_true,
+    f,
+    eps,
+    ws_mode,
+    dist,
+    x0,
+    wd,
+    dt,
+    substeps,
+    every,
+    rec,
+    acc,
+    bound_pos,
+    bound_th,
+    Lam,
+    status,
+    stop,
+    real,
+    rngs,
+):
+    """The runs b = 0..B-1 of a batch on lanes, chunks of :data:`CHUNK` runs in parallel.
+
+    Arguments and results as the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``): p_true
+    (B, 8), dist (B, 4, 3),
+    rec (B, n_rec, NREC) or (B, 0, NREC), acc (B, len) from :func:`afhsm.physics.metrics.new_acc`, Lam
+    (B, 3, 7) in and out, status/stop (B,) out, real (B, RL_SIZE), rngs a typed list of B
+    generators; the rest shared by the runs, except that the controller settings ``cp`` may be
+    (B, CP_SIZE), the initial state ``x0`` (B, 6) and the error bounds ``bound_pos``, ``bound_th`` (B,):
+    one row per run (a (CP_SIZE,), (6,) or scalar one is every run's).  The runs of a batch share the
+    controller kind (``cp[:, CP_KIND]``; ValueError otherwise), the nominal model, the friction, the
+    trajectory ``wd``, the control step, the substeps, the record stride and the accumulator's layout
+    (``acc``'s block length).  Each run's results are those of the single-run kernel with its own row.
+    """
+    B = p_true.shape[0]
+    cp = np.asarray(cp, dtype=np.float64)
+    cp = np.ascontiguousarray(np.broadcast_to(cp, (B, cp.shape[-1])))
+    x0 = np.ascontiguousarray(np.broadcast_to(np.asarray(x0, dtype=np.float64), (B, 6)))
+    bound_pos = np.ascontiguousarray(np.broadcast_to(np.asarray(bound_pos, dtype=np.float64), (B,)))
+    bound_th = np.ascontiguousarray(np.broadcast_to(np.asarray(bound_th, dtype=np.float64), (B,)))
+    if B and not np.all(cp[:, CP_KIND] == cp[0, CP_KIND]):
+        raise ValueError(f"a lane batch runs one controller kind, got kinds {sorted(set(cp[:, CP_KIND].tolist()))}")
+    if B and not np.all(acc[:, A_BLOCK] == acc[0, A_BLOCK]):
+        raise ValueError("a lane batch runs one accumulator layout (metrics.A_BLOCK differs between runs)")
+    _run_chunks(
+        cp,
+        p_nom,
+        p_true,
+        f,
+        eps,
+        ws_mode,
+        dist,
+        x0,
+        wd,
+        dt,
+        substeps,
+        every,
+        rec,
+        acc,
+        bound_pos,
+        bound_th,
+        Lam,
+        status,
+        stop,
+        real,
+        rngs,
+    )
