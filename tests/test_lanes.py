@@ -18,6 +18,22 @@ from afhsm.engine import _kernel as K
 from afhsm.engine import _lanes
 from afhsm.engine.batch import _batch_realism
 from afhsm.engine.simulate import Setup, run_metrics
+from afhsm.physics.controllers import (
+    CP_C,
+    CP_ETA,
+    CP_FREEZE,
+    CP_GAMMA,
+    CP_K1,
+    CP_K2,
+    CP_KI,
+    CP_LQR,
+    CP_MINV,
+    CP_PHIS,
+    CP_PROJ,
+    CP_SURF,
+    CP_TAUMAX,
+    CP_WS,
+)
 from afhsm.physics.model import UNCERTAIN_PARAMS
 from tests._reference_kernels import run_batch_scalar
 from tests.conftest import make_config
@@ -237,3 +253,152 @@ def test_simulate_batch_equals_each_single_run(six_s):
 def test_lanes_for_pads_to_the_width():
     assert [_lanes.lanes_for(n) for n in (1, 7, 8, 9, 32)] == [8, 8, 8, 16, 32]
     assert _lanes.CHUNK % _lanes.LANE_WIDTH == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# per-lane controller settings, initial states and error bounds (runs that share only the trajectory)
+
+
+def run_each(args: dict) -> dict:
+    """The reference for per-run arguments: ``run_one`` on each run with its own row of ``cp``, ``x0``,
+    ``bound_pos`` and ``bound_th`` (and of the per-run arrays), one run after another."""
+    a = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in args.items()}
+    for b in range(a["p_true"].shape[0]):
+        a["status"][b], a["stop"][b] = K.run_one(
+            a["cp"][b],
+            a["p_nom"],
+            a["p_true"][b],
+            a["f"],
+            a["eps"],
+            a["ws_mode"],
+            a["dist"][b],
+            a["x0"][b],
+            a["wd"],
+            a["dt"],
+            a["substeps"],
+            a["every"],
+            a["rec"][b],
+            a["acc"][b],
+            a["bound_pos"][b],
+            a["bound_th"][b],
+            a["Lam"][b],
+            a["real"][b],
+            K.noise_generator(a["real"][b, K.RL_SEED]),
+        )
+    return {k: a[k] for k in OUTPUTS}
+
+
+#: the controller settings a lane may have of its own, scaled run by run (the kind stays the batch's)
+LANE_GAINS = (
+    *range(CP_GAMMA, CP_GAMMA + 3),
+    CP_ETA,
+    *range(CP_K1, CP_K1 + 3),
+    *range(CP_K2, CP_K2 + 3),
+    *range(CP_KI, CP_KI + 3),
+    CP_LQR,
+    CP_LQR + 1,
+    *range(CP_PHIS, CP_PHIS + 3),
+    CP_PROJ,
+    CP_TAUMAX,
+)
+
+
+def per_lane(setup: Setup, runs: int = 9, *, x0: bool = True, **kw) -> dict:
+    """:func:`batch` with every run's own controller settings (run b's gains x (0.6 + 0.1 b), its
+    anti-windup freeze on every other run), initial state and error bounds."""
+    args = batch(setup, runs, **kw)
+    cp = np.repeat(args["cp"][None], runs, axis=0)
+    for b in range(runs):
+        cp[b, list(LANE_GAINS)] *= 0.6 + 0.1 * b
+        if cp[b, CP_FREEZE] > 0.0 and b % 2:
+            cp[b, CP_FREEZE] = 0.0
+    args["cp"] = cp
+    args["x0"] = np.repeat(args["x0"][None], runs, axis=0)
+    if x0:
+        args["x0"][:, 0] += 0.01 * np.arange(runs)
+        args["x0"][:, 2] -= 0.02 * np.arange(runs)
+    args["bound_pos"] = args["bound_pos"] * (1.0 + 0.1 * np.arange(runs))
+    args["bound_th"] = np.full(runs, args["bound_th"])
+    return args
+
+
+def compare_each(args: dict) -> dict:
+    ref = run_each(args)
+    assert_same_bits(ref, run(_lanes.run_batch, args))
+    return ref
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_controller_with_settings_per_lane_is_bit_identical(six_s, case):
+    ctl, changes, overrides = CASES[case]
+    setup = Setup.build("short", ctl, make_config(six_s, **changes), **overrides)
+    args = per_lane(setup)
+    assert len({r.tobytes() for r in args["cp"]}) == 9  # every lane its own settings
+    ref = compare_each(args)
+    if case != "afhsm_printed":
+        assert (ref["status"] == K.OK).sum() >= 5, ref["status"]
+
+
+@pytest.mark.parametrize("ctl", ["sm", "afhsm", "sta", "sm_int"])
+@pytest.mark.parametrize("option", sorted(REALISM))
+def test_every_realism_option_with_settings_per_lane_is_bit_identical(six_s, option, ctl):
+    setup = Setup.build("short", ctl, make_config(six_s, **REALISM[option]))
+    ref = compare_each(per_lane(setup))
+    assert (ref["status"] == K.OK).sum() >= 5, ref["status"]
+
+
+def test_the_settings_a_batch_shared_may_differ_lane_by_lane(six_s):
+    """The surface, the wheel-speed form of p, the membership scales and the fuzzy centres of AFHSM's
+    cp, taken lane by lane from differently configured setups, in one batch."""
+    variants = [
+        {},
+        {"control.surface": "eq26"},
+        {"control.membership_scaling": "error_scale"},
+        {"friction.wheel_speed": "eq7_printed"},
+        {"control.fuzzy_centres": [0.15, 0.1, 0.05, 0.3, 0.2, 0.1]},
+    ]
+    cps = [Setup.build("short", "afhsm", make_config(six_s, **v)).inputs().cp for v in variants]
+    setup = Setup.build("short", "afhsm", six_s)
+    args = per_lane(setup, runs=10, x0=False)
+    args["cp"] = np.stack([cps[b % len(cps)] for b in range(10)])
+    for i in (CP_SURF, CP_WS, CP_MINV, CP_C):
+        assert len({float(v) for v in args["cp"][:, i]}) > 1, i
+    compare_each(args)
+
+
+@pytest.mark.parametrize("ctl", ["sm", "afhsm"])
+def test_a_lane_with_its_own_settings_diverging_mid_batch_stops_alone(six_s, ctl):
+    """Run 4 (its own gains, its disturbance 100 times larger) leaves the error bound in the middle of
+    the run; run 6's initial state is NaN (non-finite at the first step); the others run to the end."""
+    setup = Setup.build("short", ctl, six_s)
+    args = per_lane(setup, runs=11, amplify={4: 100.0})
+    args["x0"][6, 1] = np.nan
+    ref = run_each(args)
+    assert ref["status"][4] == K.ERROR_BOUND and 0 < ref["stop"][4] < setup.n_steps - 500, ref["stop"]
+    assert ref["status"][6] == K.NONFINITE and ref["stop"][6] == 0
+    others = [b for b in range(11) if b not in (4, 6)]
+    assert (ref["status"][others] == K.OK).all() and (ref["stop"][others] == setup.n_steps).all(), ref["status"]
+    assert_same_bits(ref, run(_lanes.run_batch, args))
+
+
+def test_one_lane_s_settings_change_that_lane_only(six_s):
+    """The per-lane comparison can fail: one ulp more of run 2's gamma_x moves run 2's bits only."""
+    setup = Setup.build("short", "afhsm", six_s)
+    args = per_lane(setup)
+    base = run(_lanes.run_batch, args)
+    args["cp"][2, CP_GAMMA] = np.nextafter(args["cp"][2, CP_GAMMA], np.inf)
+    moved = run(_lanes.run_batch, args)
+    with pytest.raises(AssertionError, match="differs"):
+        assert_same_bits(base, moved)
+    for b in range(9):
+        assert np.array_equal(bits(base["rec"][b]), bits(moved["rec"][b])) == (b != 2), b
+    # and the reference sees the same: run 2's own row is used, not run 0's
+    assert_same_bits(run_each(args), moved)
+
+
+def test_a_batch_of_mixed_controller_kinds_is_refused(six_s):
+    sm, af = (Setup.build("short", c, six_s) for c in ("sm", "afhsm"))
+    args = batch(sm, 3)
+    args["cp"] = np.stack([sm.inputs().cp, af.inputs().cp, sm.inputs().cp])
+    with pytest.raises(ValueError, match="one controller kind"):
+        run(_lanes.run_batch, args)
