@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import itertools
 import json
 import math
@@ -62,9 +63,10 @@ import sys
 import numpy as np
 
 from ..config import resolve_config
-from ..engine.simulate import Setup, simulate
+from ..engine.lane_groups import run_many
+from ..engine.simulate import Setup
 from ..numerics import detmath
-from ..physics.metrics import METRIC_NAMES
+from ..physics.metrics import METRIC_NAMES, accumulated, finalize
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, reading
 from ..plumbing._io import csv_text as _csv_text
@@ -311,9 +313,17 @@ def run_columns(cfg: dict) -> tuple[str, ...]:
     return RUN_COLUMNS + band_columns() if cfg["fronts"].get("box_corners", False) else RUN_COLUMNS
 
 
-def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
-    """Metrics of one setting: the headline plant's, or the worst case over the drawn plants."""
-    ms = [simulate(scenario, ctl, cfg, record=None, on_divergence="return", plant=p, **kw).metrics for p in plant_list]
+def _run_metrics(setup, status: int, stop: int, acc) -> dict:
+    """``simulate(..., record=None, on_divergence="return").metrics`` of a run of ``setup`` (its accumulator)."""
+    metrics = finalize(acc, setup.dt) if accumulated(acc) else {}
+    metrics["status"] = int(status)
+    metrics["t_stop"] = stop * setup.dt
+    return metrics
+
+
+def _worst(ms: list[dict]) -> dict:
+    """Metrics of one setting: the headline plant's, or the worst case over the drawn plants
+    (``ms``: each plant's ``simulate(..., record=None, on_divergence="return").metrics``)."""
     bad = [m for m in ms if int(m["status"]) != 0]
     if bad:
         return bad[0]
@@ -325,36 +335,31 @@ def _largest(values: list[float]) -> float:
     return math.nan if any(math.isnan(v) for v in values) else max(values)
 
 
-def _box(cfg: dict, scenario: str, ctl: str, kw: dict, corners: list, draws: list) -> dict:
+def _noisy(cfg: dict) -> bool:
+    real = cfg.get("realism", {})
+    return any(float(v) > 0 for v in [*real.get("noise_w_std", ()), *real.get("noise_w_dot_std", ())])
+
+
+def _box(cfg: dict, runs: list, nc: int) -> dict:
     """Metrics of one setting as the worst case over the 8 corners, with the drawn plants' envelope.
 
-    One batch (:func:`afhsm.engine.simulate.simulate_batch`, the same bits as one :func:`simulate` per
-    plant; one run per plant where measurement noise is on, since a batch seeds robot b's noise
-    with seed + b) runs the corners and the draws.  The judged metrics are the largest over the
-    corners (NaN where a corner's is NaN); a diverged corner gives that corner's status and
-    metrics, as :func:`_worst` does.  The draws only give the envelope of :func:`band_columns`
-    (the figure's bands, over their finite values), never a judged value.
+    ``runs``: ``(setup, status, stop, acc)`` of the corners (the first ``nc``), then of the draws,
+    each plant's run with its own noise seeded as a single run (the metrics are those of one
+    :func:`simulate` per plant where measurement noise is on, else of one
+    :func:`afhsm.engine.simulate.simulate_batch` of the plants, whose robot b seeds its noise with
+    seed + b: without noise the two are the same bits, and a batch finalises the accumulator of a
+    run that stopped before its first judged sample too).  The judged metrics are the largest over
+    the corners (NaN where a corner's is NaN); a diverged corner gives that corner's status and
+    metrics, as :func:`_worst` does.  The draws only give the envelope of :func:`band_columns` (the
+    figure's bands, over their finite values), never a judged value.
     """
-    from ..engine.simulate import simulate_batch
-
-    nc = len(corners)
-    real = cfg.get("realism", {})
-    if any(float(v) > 0 for v in [*real.get("noise_w_std", ()), *real.get("noise_w_dot_std", ())]):
-        # a batch draws robot b's noise from seed + b: one run per plant keeps every plant's noise the same
-        from ..physics.model import UNCERTAIN_PARAMS, RobotParams
-
-        nominal = RobotParams.from_config(cfg["robot"])
-        ms = [
-            simulate(scenario, ctl, cfg, record=None, on_divergence="return", **kw,
-                     plant=nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, f, strict=True)))).metrics
-            for f in corners + draws
-        ]  # fmt: skip
+    if _noisy(cfg):
+        ms = [_run_metrics(s, st, stop, acc) for s, st, stop, acc in runs]
         metrics = {k: [float(m.get(k, math.nan)) for m in ms] for k in METRIC_NAMES}
-        st = [int(m["status"]) for m in ms]
     else:
-        b = simulate_batch(scenario, ctl, corners + draws, cfg, **kw)
-        metrics = {k: [float(v) for v in b.metrics[k]] for k in METRIC_NAMES}
-        st = [int(v) for v in b.status]
+        rows = [finalize(acc, s.dt) for s, _, _, acc in runs]
+        metrics = {k: [float(r[k]) for r in rows] for k in METRIC_NAMES}
+    st = [int(r[1]) for r in runs]
     bad = [i for i in range(nc) if st[i] != 0]
     if bad:
         out = {"status": st[bad[0]], **{k: metrics[k][bad[0]] for k in METRIC_NAMES}}
@@ -370,6 +375,19 @@ def _box(cfg: dict, scenario: str, ctl: str, kw: dict, corners: list, draws: lis
         out[f"{k}_draws_lo"] = min(d) if d else math.nan
         out[f"{k}_draws_hi"] = max(d) if d else math.nan
     return out
+
+
+def _setting_runs(cfg: dict, scenario: str, all_settings: list, plant_list: list) -> list[list]:
+    """``(setup, status, stop, acc)`` of every setting on every plant of ``plant_list`` (None: the
+    headline plant), the runs of all settings at once on lanes (:func:`afhsm.engine.lane_groups.run_many`:
+    each run the bits of ``simulate(..., record=None, plant=p, **overrides)``)."""
+    setups = []
+    for ctl, _, _, kw in all_settings:
+        base = Setup.build(scenario, ctl, cfg, **kw)
+        setups.append([base if p is None else dataclasses.replace(base, plant=p) for p in plant_list])
+    flat = [s for row in setups for s in row]
+    res = iter(run_many(flat))
+    return [[(s, *next(res)[:3]) for s in row] for row in setups]
 
 
 def run_scenario(cfg: dict, scenario: str) -> list[dict]:
@@ -418,12 +436,18 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     """
     rows = []
     box = bool(cfg["fronts"].get("box_corners", False))
+    all_settings = settings(cfg, scenario)
     if box:
+        from ..physics.model import UNCERTAIN_PARAMS, RobotParams
+
         corners, draws = box_factors(cfg), draw_factors(cfg)
+        nominal = RobotParams.from_config(cfg["robot"])
+        plant_list = [nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, f, strict=True))) for f in corners + draws]
     else:
         plant_list = plants(cfg)
-    for ctl, sid, point, kw in settings(cfg, scenario):
-        m = _box(cfg, scenario, ctl, kw, corners, draws) if box else _worst(cfg, scenario, ctl, kw, plant_list)
+    runs = _setting_runs(cfg, scenario, all_settings, plant_list)
+    for (ctl, sid, point, kw), rs in zip(all_settings, runs, strict=True):
+        m = _box(cfg, rs, len(corners)) if box else _worst([_run_metrics(*r) for r in rs])
         scale = point["gamma_scale"]
         gamma = kw.get("gamma", [math.nan] * 3)
         eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
