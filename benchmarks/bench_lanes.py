@@ -11,6 +11,10 @@ named by LLVM's host name, the target numba compiles for.
     python benchmarks/bench_lanes.py [--scenario convex] [--controller afhsm sm] [--runs 32] [--repeat 3]
         [--asm]
 
+A third timing, ``own``, runs the same batch with every run's own controller settings (``cp`` of shape
+(B, CP_SIZE): run b's gains x (0.9 + 0.2 b / B), as the fronts' sweeps and the multiverse give them),
+compared bit for bit with each run alone through the reference kernel with its own row.
+
 ``--asm`` counts the packed double-precision instructions (``v...pd`` on ``ymm`` / ``zmm``) against
 the scalar ones (``v...sd``) in the lane kernel's machine code, to see whether LLVM vectorised it.  A
 kernel loaded from numba's cache has no machine code to show: run it with a fresh cache
@@ -56,6 +60,28 @@ def fresh(args: tuple) -> tuple:
     return out + (noise_generators(out[-1]),)
 
 
+def own_settings(args: tuple) -> tuple:
+    """``args`` with every run's own controller settings: run b's gains x (0.9 + 0.2 b / B)."""
+    from afhsm.physics.controllers import CP_ETA, CP_GAMMA, CP_K1, CP_K2, CP_KI, CP_LQR, CP_PHIS
+
+    B = args[2].shape[0]
+    cp = np.repeat(np.asarray(args[0])[None], B, axis=0)
+    gains = [*range(CP_GAMMA, CP_GAMMA + 3), CP_ETA, *range(CP_K1, CP_K1 + 3), *range(CP_K2, CP_K2 + 3)]
+    gains += [*range(CP_KI, CP_KI + 3), CP_LQR, CP_LQR + 1, *range(CP_PHIS, CP_PHIS + 3)]
+    for b in range(B):
+        cp[b, gains] *= 0.9 + 0.2 * b / B
+    return (cp, *args[1:])
+
+
+def each_alone(*a) -> None:
+    """The reference of per-run settings: each run alone (a batch of one of ``run_batch_scalar``) with its row."""
+    per_run = (2, 6, 12, 13, 16, 17, 18, 19)  # p_true, dist, rec, acc, Lam, status, stop, real
+    for b in range(a[2].shape[0]):
+        one = [v[b : b + 1] if i in per_run else v for i, v in enumerate(a[:-1])]
+        one[0] = a[0][b]
+        run_batch_scalar(*one, noise_generators(a[19][b : b + 1]))
+
+
 def timed(fn, args: tuple) -> tuple[float, tuple]:
     a = fresh(args)
     t0 = time.perf_counter()
@@ -89,22 +115,32 @@ def main(argv=None) -> None:
         small = random_batch(setup, 2)
         timed(run_batch_scalar, small)  # compile / load both before timing
         timed(_lanes.run_batch, small)
-        best = {"scalar": np.inf, "lanes": np.inf}
+        own = own_settings(args)
+        timed(_lanes.run_batch, own_settings(small))
+        best = {"scalar": np.inf, "lanes": np.inf, "own": np.inf}
         res = {}
         for _ in range(opts.repeat):
-            for name, fn in (("scalar", run_batch_scalar), ("lanes", _lanes.run_batch)):
-                dt, out = timed(fn, args)
+            for name, fn, a in (
+                ("scalar", run_batch_scalar, args),
+                ("lanes", _lanes.run_batch, args),
+                ("own", _lanes.run_batch, own),
+            ):
+                dt, out = timed(fn, a)
                 best[name] = min(best[name], dt)
                 res[name] = out
+        _, alone = timed(each_alone, own)
         for i in (12, 13, 16, 17, 18):  # rec, acc, Lam, status, stop
             assert np.array_equal(res["scalar"][i], res["lanes"][i]), f"lane kernel differs in argument {i}"
+            assert np.array_equal(alone[i], res["own"][i]), f"lane kernel (own settings) differs in argument {i}"
         steps = int(res["scalar"][18].sum())
-        rate = {k: steps / v for k, v in best.items()}
+        own_steps = int(res["own"][18].sum())
+        rate = {k: (own_steps if k == "own" else steps) / v for k, v in best.items()}
         print(
             f"{opts.scenario}/{ctl}: {opts.runs} runs, {steps} run-steps, bit-identical; "
             f"scalar {rate['scalar'] / 1e6:.3f} M run-steps/s ({1e9 / rate['scalar']:.0f} ns/step), "
             f"lanes {rate['lanes'] / 1e6:.3f} M run-steps/s ({1e9 / rate['lanes']:.0f} ns/step): "
-            f"ratio {rate['lanes'] / rate['scalar']:.2f}x"
+            f"ratio {rate['lanes'] / rate['scalar']:.2f}x; "
+            f"own settings per run {1e9 / rate['own']:.0f} ns/step ({own_steps} run-steps, bit-identical)"
         )
     if opts.asm:
         for name, fn in (("lane kernel", _lane_loop.run_lanes), ("scalar kernel", K.run_one)):

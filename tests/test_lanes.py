@@ -260,31 +260,15 @@ def test_lanes_for_pads_to_the_width():
 
 
 def run_each(args: dict) -> dict:
-    """The reference for per-run arguments: ``run_one`` on each run with its own row of ``cp``, ``x0``,
-    ``bound_pos`` and ``bound_th`` (and of the per-run arrays), one run after another."""
+    """The reference for per-run arguments: each run alone through the single-run kernel (a batch of one
+    of ``run_batch_scalar``) with its own row of ``cp``, ``x0``, ``bound_pos`` and ``bound_th`` and of
+    the per-run arrays, one run after another."""
     a = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in args.items()}
+    per_run = ("p_true", "dist", "rec", "acc", "Lam", "status", "stop", "real")
     for b in range(a["p_true"].shape[0]):
-        a["status"][b], a["stop"][b] = K.run_one(
-            a["cp"][b],
-            a["p_nom"],
-            a["p_true"][b],
-            a["f"],
-            a["eps"],
-            a["ws_mode"],
-            a["dist"][b],
-            a["x0"][b],
-            a["wd"],
-            a["dt"],
-            a["substeps"],
-            a["every"],
-            a["rec"][b],
-            a["acc"][b],
-            a["bound_pos"][b],
-            a["bound_th"][b],
-            a["Lam"][b],
-            a["real"][b],
-            K.noise_generator(a["real"][b, K.RL_SEED]),
-        )
+        one = {k: (v[b : b + 1] if k in per_run else v) for k, v in a.items()}  # views: the outputs land in a
+        one.update(cp=a["cp"][b], x0=a["x0"][b], bound_pos=float(a["bound_pos"][b]), bound_th=float(a["bound_th"][b]))
+        run_batch_scalar(*one.values(), typed.List([K.noise_generator(a["real"][b, K.RL_SEED])]))
     return {k: a[k] for k in OUTPUTS}
 
 
