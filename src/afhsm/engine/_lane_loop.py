@@ -139,9 +139,9 @@ def run_lanes(
     """Runs b0 .. b0 + nb - 1 of the batch on L = lanes_for(nb) lanes (arguments as :func:`run_batch`).
 
     One function of ~690 lines, over the project's 120-line limit on purpose: a control step is a
-    sequence of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 60 shared
-    scalars (the plant's constants, the gains, the fuzzy weights), all bound to local names once per
-    chunk so that no loop re-binds or reference-counts an array (see
+    sequence of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 40 shared
+    scalars (the nominal model's constants, the friction, the trajectory's row), all bound to local names
+    once per chunk (a lane's controller settings are its column of ``CPL``, bound in the lane loops) so that no loop re-binds or reference-counts an array (see
     :func:`afhsm.engine._lane_ops.accel_lanes`).  A phase moved out must take all of them: numba inlines
     an ``inline="always"`` helper at its IR, a plain call re-binds its array arguments at every call.
     Whether a split into inline helpers keeps the speed is measured, not assumed: docs/performance.md

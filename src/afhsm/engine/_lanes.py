@@ -1,11 +1,14 @@
 """The closed loop on a lane axis: runs that share the control rate and step count advance together.
 
 :func:`run_batch` takes the arguments of the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``;
-one controller ``cp``, one nominal model, one trajectory ``wd``; per run the plant ``p_true``, the
-disturbance ``dist``, the realism options ``real`` and a noise generator) and gives every run the very
-bits of the single-run kernel :func:`afhsm.engine._kernel.run_one`: the status, the stop step, the
-record, the metric accumulator and the adaptive parameters Lambda (``tests/test_lanes.py`` checks each
-controller and realism option, with a run that diverges in the middle of a batch).
+one controller kind, one nominal model, one trajectory ``wd``; per run the plant ``p_true``, the
+disturbance ``dist``, the realism options ``real``, a noise generator and, where given as one row per
+run, the controller settings ``cp``, the initial state ``x0`` and the error bounds) and gives every
+run the very bits of the single-run kernel :func:`afhsm.engine._kernel.run_one` with its own
+arguments: the status, the stop step, the record, the metric accumulator and the adaptive parameters
+Lambda (``tests/test_lanes.py`` checks each controller and realism option, with shared and with
+per-run settings, with a run that diverges in the middle of a batch).  :mod:`afhsm.engine.lane_groups`
+groups a list of setups into such batches.
 
 Layout.  The runs of a chunk of at most :data:`CHUNK` are the lanes of struct-of-arrays state: every
 quantity is a row of a ``(rows, L)`` array allocated by the chunk's loop
@@ -15,8 +18,9 @@ control law, the first RK4 stage and the metrics, the update laws, each further 
 over the lanes.  ``L`` is the chunk's
 run count rounded up to a multiple of :data:`LANE_WIDTH` (8 doubles, one AVX-512 register; two AVX2
 ones): the padding lanes compute copies of the chunk's first run and are never read out.  Branches on
-settings that all lanes share (the controller kind, the surface, the wheel-speed form, eps > 0) are
-uniform; the per-lane ones (sign, saturation, the accumulator's maxima, freeze, projection) are
+settings that all lanes share (the controller kind, eps > 0) are uniform; the lane's own controller
+settings (gains, surface, wheel-speed form, fuzzy weights, limits) are read from its row of the
+chunk's settings, inside the lane loops; the per-lane ones (sign, saturation, the accumulator's maxima, freeze, projection) are
 comparisons whose results select.  A run that stops (non-finite state or the error bound, tested at the
 top of a step as in the single-run kernel) has its accumulator and Lambda copied out at that moment and
 is masked out of the record and of the noise draws; its lane goes on computing numbers nobody reads,
