@@ -223,3 +223,11 @@ def test_the_fronts_rows_are_those_of_one_simulate_per_setting(six_s, variant):
             assert repr(row[k]) == repr(ref[k]), (ctl, sid, k)
     if "tight" in variant:
         assert any(r["status"] != 0 for r in rows) and any(r["status"] == 0 for r in rows)
+
+
+def test_the_entry_points_examples():
+    """lane_groups' doctests (tests/test_doctests.py lists the older modules)."""
+    import doctest
+
+    failed, tried = doctest.testmod(G, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert tried > 0 and failed == 0
