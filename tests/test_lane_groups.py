@@ -162,7 +162,7 @@ def reference_row_metrics(cfg, scenario, ctl, kw) -> dict:
         afhsm.simulate(scenario, ctl, cfg, record=None, on_divergence="return", plant=p, **kw).metrics
         for p in F.plants(cfg)
     ]
-    return F._worst(ms)
+    return F._worst_of(ms)
 
 
 def _box_from(cfg, metrics, runs, nc):

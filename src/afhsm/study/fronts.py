@@ -321,9 +321,13 @@ def _run_metrics(setup, status: int, stop: int, acc) -> dict:
     return metrics
 
 
-def _worst(ms: list[dict]) -> dict:
-    """Metrics of one setting: the headline plant's, or the worst case over the drawn plants
-    (``ms``: each plant's ``simulate(..., record=None, on_divergence="return").metrics``)."""
+def _worst(cfg: dict, scenario: str, ctl: str, kw: dict, plant_list) -> dict:
+    """Metrics of one setting: the headline plant's, or the worst case over the drawn plants."""
+    return _worst_of([_run_metrics(*r) for r in _setting_runs(cfg, scenario, [(ctl, "", {}, kw)], plant_list)[0]])
+
+
+def _worst_of(ms: list[dict]) -> dict:
+    """:func:`_worst` of each plant's ``simulate(..., record=None, on_divergence="return").metrics``."""
     bad = [m for m in ms if int(m["status"]) != 0]
     if bad:
         return bad[0]
@@ -350,7 +354,7 @@ def _box(cfg: dict, runs: list, nc: int) -> dict:
     seed + b: without noise the two are the same bits, and a batch finalises the accumulator of a
     run that stopped before its first judged sample too).  The judged metrics are the largest over
     the corners (NaN where a corner's is NaN); a diverged corner gives that corner's status and
-    metrics, as :func:`_worst` does.  The draws only give the envelope of :func:`band_columns` (the
+    metrics, as :func:`_worst_of` does.  The draws only give the envelope of :func:`band_columns` (the
     figure's bands, over their finite values), never a judged value.
     """
     if _noisy(cfg):
@@ -447,7 +451,7 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
         plant_list = plants(cfg)
     runs = _setting_runs(cfg, scenario, all_settings, plant_list)
     for (ctl, sid, point, kw), rs in zip(all_settings, runs, strict=True):
-        m = _box(cfg, rs, len(corners)) if box else _worst([_run_metrics(*r) for r in rs])
+        m = _box(cfg, rs, len(corners)) if box else _worst_of([_run_metrics(*r) for r in rs])
         scale = point["gamma_scale"]
         gamma = kw.get("gamma", [math.nan] * 3)
         eta = kw.get("eta", float(cfg["control"]["adaptation_rate"]) if ctl == "afhsm" else math.nan)
