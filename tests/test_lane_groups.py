@@ -3,6 +3,7 @@ the fronts' sweeps routed through it give the rows of one simulate per setting a
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -73,10 +74,10 @@ def mixed_setups(cfg) -> list[Setup]:
             ("ct_lqr", {}),
         ):
             s = Setup.build("short", ctl, noisy if i == 1 else cfg, **kw)
-            s.plant = s.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, (1.0 + 0.2 * i, 1.4, 1.0 - 0.1 * i), strict=True)))
-            s.dist = s.dist.copy()
-            s.dist[3, :] = [0.3 * i, 1.0, 2.0]
-            out.append(s)
+            dist = np.array(s.dist)
+            dist[3, :] = [0.3 * i, 1.0, 2.0]
+            plant = s.nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, (1.0 + 0.2 * i, 1.4, 1.0 - 0.1 * i), strict=True)))
+            out.append(dataclasses.replace(s, plant=plant, dist=dist))
     out.append(Setup.build("otherstart", "afhsm", cfg))  # another x0 (its own, equal trajectory)
     out.append(Setup.build("longer", "afhsm", cfg))  # another step count: a group of its own
     out.append(Setup.build("short", "sm", make_config(cfg, **{"control.rate_hz": 500.0})))  # another dt
@@ -111,8 +112,9 @@ def test_run_metrics_many_is_run_metrics_of_each(six_s):
 def test_a_run_that_diverges_in_a_group_stops_alone(six_s):
     tight = make_config(six_s, **{"simulation.heading_error_bound_deg": 12.0})
     setups = [Setup.build("short", "sm", tight, gamma=[g, g, 2 * g]) for g in (0.001, 0.5, 1.0, 2.0)]
-    setups[2].x0 = setups[2].x0.copy()
-    setups[2].x0[4] = math.nan
+    x0 = np.array(setups[2].x0)
+    x0[4] = math.nan
+    setups[2] = dataclasses.replace(setups[2], x0=x0)
     many = G.run_many(setups)
     assert many[0][0] != 0 and 0 < many[0][1] < setups[0].n_steps  # too weak: leaves the bound mid-run
     assert many[2][0] != 0 and many[2][1] == 0  # NaN initial state
