@@ -59,6 +59,7 @@ DOCTESTED_ELSEWHERE = {
     "afhsm.numerics.detmath._arrays": "tests/test_detmath.py",
     "afhsm.numerics.detmath._interpreted": "tests/test_detmath.py",
     "afhsm.config": "tests/test_config_resolver.py",
+    "afhsm.engine.lane_groups": "tests/test_lane_groups.py",
 }
 #: study modules documented without a runnable example; any doctest they gain must pass too.
 #: The packages split by idea, whose examples sit in their modules listed above
