@@ -151,11 +151,12 @@ def run_batch(
     (``acc``'s block length).  Each run's results are those of the single-run kernel with its own row.
     """
     B = p_true.shape[0]
+    # own writable C-ordered copies (a broadcast view is read-only: another numba type, another compile)
     cp = np.asarray(cp, dtype=np.float64)
-    cp = np.ascontiguousarray(np.broadcast_to(cp, (B, cp.shape[-1])))
-    x0 = np.ascontiguousarray(np.broadcast_to(np.asarray(x0, dtype=np.float64), (B, 6)))
-    bound_pos = np.ascontiguousarray(np.broadcast_to(np.asarray(bound_pos, dtype=np.float64), (B,)))
-    bound_th = np.ascontiguousarray(np.broadcast_to(np.asarray(bound_th, dtype=np.float64), (B,)))
+    cp = np.array(np.broadcast_to(cp, (B, cp.shape[-1])), dtype=np.float64, order="C")
+    x0 = np.array(np.broadcast_to(np.asarray(x0, dtype=np.float64), (B, 6)), order="C")
+    bound_pos = np.array(np.broadcast_to(np.asarray(bound_pos, dtype=np.float64), (B,)), order="C")
+    bound_th = np.array(np.broadcast_to(np.asarray(bound_th, dtype=np.float64), (B,)), order="C")
     if B and not np.all(cp[:, CP_KIND] == cp[0, CP_KIND]):
         raise ValueError(f"a lane batch runs one controller kind, got kinds {sorted(set(cp[:, CP_KIND].tolist()))}")
     if B and not np.all(acc[:, A_BLOCK] == acc[0, A_BLOCK]):
