@@ -15,7 +15,7 @@ shard does), so a rate is per core.  Per process:
   dict (schema validation, spline fit, trajectory sampling on the control grid, a priori
   gains over the 8 corners of the uncertainty box).  Each repetition multiplies
   ``trajectory.speed`` by ``1 + 1e-9 k``: a configuration not seen before, as a multiverse
-  point is, so ``Setup.build``'s memoised sampling and design miss (the step count does
+  point is, so no earlier sampling or design is reused (``prepare``; the step count does
   not change); best of ``--repeats``.  ``validate_config`` of such a config is timed alone.
 * **kernel**: ``Setup.run()`` of the convex AFHSM run (110 s incl. the hold, 1 kHz,
   metrics only) on the compiled kernel, best of ``--repeats``, per control step; the same
