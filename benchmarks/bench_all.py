@@ -96,7 +96,8 @@ def _timed(f, *args, **kw) -> float:
 
 def setup_and_kernel(repeats: int) -> dict:
     from afhsm.config import default_config, validate_config
-    from afhsm.engine.simulate import Setup
+
+    Setup = _setup_class()
 
     if not hasattr(Setup, "run"):
         raise SystemExit("this revision has no Setup.run (19e2536 added it): choose a later --vs")
@@ -170,9 +171,13 @@ def design_points(tree: Path, method: str, points: int) -> dict:
 
 def kernel_parts(repeats: int) -> dict:
     """The per-step breakdown of ``bench_kernel_parts.py`` (this file's folder), in this tree's code."""
-    import bench_kernel_parts as P
+    try:
+        import bench_kernel_parts as P
 
-    r = P.measure(repeats)
+        r = P.measure(repeats)
+    except ModuleNotFoundError:  # a tree before issue 33's layout: the breakdown names today's modules
+        keys = ("step_afhsm_ns", "control_afhsm_ns", "accel4_ns", "accumulate_ns", "sum_afhsm_ns", "floor_afhsm_ns")
+        return {**dict.fromkeys(keys, float("nan")), "kernel_parts": None}
     p, f = r["parts_ns"], r["floor_ns"]
     return {
         "step_afhsm_ns": p["step_afhsm"],
@@ -203,11 +208,22 @@ def worker(tree: Path, repeats: int, points: int) -> dict:
     return out
 
 
+def _setup_class():
+    """``Setup`` of the tree measured: ``afhsm.engine.simulate`` since issue 33's layout,
+    ``afhsm.simulate`` before it (58ac735, the issue 31 baseline)."""
+    try:
+        from afhsm.engine.simulate import Setup
+    except ModuleNotFoundError:
+        from afhsm.simulate import Setup
+    return Setup
+
+
 def prepare() -> dict:
     """Compile or load the tree's numba cache (one build and run; not timed by the table)."""
     t0 = time.perf_counter()
     import afhsm
-    from afhsm.engine.simulate import Setup
+
+    Setup = _setup_class()
 
     Setup.build(SCENARIO, CONTROLLER).run()
     return {"first_call_s": time.perf_counter() - t0, "afhsm": afhsm.__file__}
@@ -216,7 +232,8 @@ def prepare() -> dict:
 def profile_setup(n: int, top: int = 25) -> str:
     """cProfile of ``Setup.build`` over ``n`` new configurations (after warm-up)."""
     from afhsm.config import default_config
-    from afhsm.engine.simulate import Setup
+
+    Setup = _setup_class()
 
     fresh = _new_configs(default_config())
     Setup.build(SCENARIO, CONTROLLER, next(fresh)).run()
