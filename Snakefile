@@ -38,6 +38,7 @@ report: os.path.abspath("results/snakemake_report/workflow.rst")
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/kernels.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/tables.smk"

@@ -6,6 +6,7 @@
 rule estimator:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         table="results/tables/estimator.csv",
         runs="results/tables/estimator_runs.csv",
@@ -30,7 +31,8 @@ rule estimator:
 
 rule estimator_figure:
     input:
-        "results/estimator/{scenario}.npz",
+        data="results/estimator/{scenario}.npz",
+        kernels=kernels_done(),
     output:
         report(
             "results/estimator/{scenario}.png",
@@ -48,4 +50,4 @@ rule estimator_figure:
         code=code_hash("render.estimator_report"),
         env=computed_by("render.estimator_report"),
     shell:
-        "afhsm estimator figure --data {input:q} --out {output:q} > {log:q} 2>&1"
+        "afhsm estimator figure --data {input.data:q} --out {output:q} > {log:q} 2>&1"

@@ -10,6 +10,7 @@ for _sc in SCENARIOS:
             sm=f"results/sim/{_sc}_sm.npz",
             afhsm=f"results/sim/{_sc}_afhsm.npz",
             cfg="results/config.yaml",
+            kernels=kernels_done(),
         output:
             scenario_figure_outputs(_sc),
         log:
@@ -36,6 +37,7 @@ rule diagrams:
     """Figures 1 and 2 redrawn from the code's own parameters (robot geometry, architecture)."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         report(
             "figures/fig01.png",

@@ -20,6 +20,7 @@ rule multiverse_design:
     input:
         cfg="results/config.yaml",
         assumptions=MV_ASSUMPTIONS,
+        kernels=kernels_done(),
     output:
         design="results/multiverse/design.csv",
         plan="results/multiverse/shards/plan.json",
@@ -45,6 +46,7 @@ rule multiverse_shard:
         assumptions=MV_ASSUMPTIONS,
         design="results/multiverse/design.csv",
         plan="results/multiverse/shards/plan.json",
+        kernels=kernels_done(),
     output:
         "results/multiverse/shards/runs_{shard}.csv",
     log:
@@ -74,6 +76,7 @@ rule multiverse_flips:
         assumptions=MV_ASSUMPTIONS,
         claims=MV_CLAIMS,
         resolution="results/tables/resolution.csv",
+        kernels=kernels_done(),
     output:
         "results/multiverse/shards/flips_{shard}.csv",
     log:
@@ -107,6 +110,7 @@ rule multiverse_analyse:
         flips=expand("results/multiverse/shards/flips_{shard}.csv", shard=MV_FLIP_PARTS),
         by_rule="results/tables/verdicts_by_rule.csv",
         fronts_pairs="results/fronts/all_hold_pairs.csv",
+        kernels=kernels_done(),
     output:
         runs="results/multiverse/runs.csv",
         verdicts="results/multiverse/verdicts.csv",
@@ -170,6 +174,7 @@ rule multiverse_one_change:
         resolution="results/tables/resolution.csv",
         design="results/multiverse/design.csv",
         joint="results/multiverse/joint.json",
+        kernels=kernels_done(),
     output:
         band=report(
             "results/multiverse/one_change.csv",
@@ -202,6 +207,7 @@ rule multiverse_figures:
         sensitivity="results/multiverse/sensitivity.csv",
         flips="results/multiverse/flip_points.csv",
         holds="results/multiverse/hold_fractions.csv",
+        kernels=kernels_done(),
     output:
         png=report(
             "results/multiverse/sensitivity.png",
@@ -237,6 +243,7 @@ rule multiverse_specification_curve:
         verdicts="results/multiverse/verdicts.csv",
         design="results/multiverse/design.csv",
         sensitivity="results/multiverse/sensitivity.csv",
+        kernels=kernels_done(),
     output:
         png=report(
             "results/multiverse/specification_curve.png",

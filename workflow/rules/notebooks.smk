@@ -9,6 +9,7 @@ rule notebook:
         cfg="results/config.yaml",
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         errata="results/tables/errata.json",
+        kernels=kernels_done(),
     output:
         ipynb="results/notebooks/{notebook}.ipynb",
         html="results/notebooks/{notebook}.html",

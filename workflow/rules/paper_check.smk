@@ -12,8 +12,10 @@
 # them), so it is refused when any job it touches has such a change (made_by.smk, onstart below).
 
 #: the rules upstream of the verdicts whose code makes them (tests/test_made_by.py checks the list
-#: against the DAG of results/paper_check.json); effective_config runs no project code
+#: against the DAG of results/paper_check.json); effective_config runs no project code.  The warm-up
+#: (compile_kernels) makes no data the verdicts read, but it compiles the machine code the runs load
 MADE_BY_RULES = (
+    "compile_kernels",
     "simulate",
     "simulate_saturation",
     "summary",
@@ -49,6 +51,7 @@ rule paper_check:
             controller=CONTROLLERS,
             ext=("npz", "json"),
         ),
+        kernels=kernels_done(),
     output:
         json="results/paper_check.json",
         by_rule=report(
@@ -87,6 +90,7 @@ rule paper_check_gate:
         json="results/paper_check.json",
         txt="results/paper_check.txt",
         report="results/report.html",
+        kernels=kernels_done(),
     output:
         touch("results/paper_check.passed"),
     log:

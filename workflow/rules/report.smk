@@ -6,6 +6,8 @@
 rule provenance:
     """The environment of this run: what computed it (the union of the jobs' computing packages, which
     reruns this job), and for the record every installed package, Python, platform, CPU, numba target."""
+    input:
+        kernels=kernels_done(),
     output:
         "results/provenance.json",
     log:
@@ -62,6 +64,7 @@ rule report:
         notebooks=expand("results/notebooks/{notebook}.html", notebook=NOTEBOOKS),
         assumptions=repo_path("config", "assumptions.yaml"),
         claims=repo_path("paper_check", "claims.yaml"),
+        kernels=kernels_done(),
     output:
         html="results/report.html",
         # Snakemake's report embeds every figure already: it attaches the project report without them
@@ -116,6 +119,7 @@ rule compare_reference:
         provenance="results/provenance.json",
         manifest=repo_path("reference", "manifest.json"),
         reference=reference_files(),
+        kernels=kernels_done(),
     output:
         "results/reference_check.json",
     log:
@@ -141,6 +145,7 @@ rule snakemake_report:
         reference_check="results/reference_check.json",
         npz=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         templates=caption_templates(),
+        kernels=kernels_done(),
     output:
         snakemake_report_outputs(),
     log:

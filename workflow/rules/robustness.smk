@@ -12,6 +12,7 @@ ROBUST_CLAIMS_CODE = code_hash("study.robustness")
 rule robustness_shard:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         "results/robustness/mc/L{level}_S{shard}.csv",
     log:
@@ -38,6 +39,7 @@ rule robustness_aggregate:
         claims=repo_path("paper_check", "claims.yaml"),
         resolution="results/tables/resolution.csv",
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
+        kernels=kernels_done(),
     output:
         csv="results/robustness/hold_fractions.csv",
     log:
@@ -58,6 +60,7 @@ rule gain_map:
         cfg="results/config.yaml",
         claims=repo_path("paper_check", "claims.yaml"),
         resolution="results/tables/resolution.csv",
+        kernels=kernels_done(),
     output:
         csv="results/robustness/gainmap.csv",
     log:
@@ -77,6 +80,7 @@ rule theory:
     input:
         cfg="results/config.yaml",
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
+        kernels=kernels_done(),
     output:
         csv="results/robustness/theory.csv",
     log:
@@ -95,6 +99,7 @@ rule theory:
 rule baselines:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         "results/robustness/baselines.csv",
     log:
@@ -112,6 +117,7 @@ rule baselines:
 rule saturation:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         csv="results/robustness/saturation.csv",
     log:
@@ -135,6 +141,7 @@ rule robustness_figures:
         shards=expand("results/robustness/mc/L{level}_S{shard}.csv", level=LEVELS, shard=SHARDS),
         sims=expand("results/sim/{scenario}_{controller}.npz", scenario=SCENARIOS, controller=CONTROLLERS),
         estimator=expand("results/estimator/{scenario}.npz", scenario=SCENARIOS),
+        kernels=kernels_done(),
     output:
         [
             report(

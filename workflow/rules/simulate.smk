@@ -23,6 +23,7 @@ rule effective_config:
 rule simulate:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         npz="results/sim/{scenario}_{controller}.npz",
         json="results/sim/{scenario}_{controller}.json",
@@ -46,6 +47,7 @@ rule simulate_saturation:
     """The same runs with the wheel-torque limit of config saturation_check (limit active)."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         json="results/sim/saturation/{scenario}_{controller}.json",
     log:

@@ -3,7 +3,8 @@
 
 rule summary:
     input:
-        expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        runs=expand("results/sim/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        kernels=kernels_done(),
     output:
         csv=report(
             "results/tables/summary.csv",
@@ -21,13 +22,14 @@ rule summary:
         code=code_hash("study.tables"),
         env=computed_by("study.tables"),
     shell:
-        "afhsm summary analyse --out {output.csv:q} {input:q} > {log:q} 2>&1"
+        "afhsm summary analyse --out {output.csv:q} {input.runs:q} > {log:q} 2>&1"
 
 
 rule summary_table:
     """The summary table's compact HTML rendering (the report's, four significant digits)."""
     input:
-        "results/tables/summary.csv",
+        summary="results/tables/summary.csv",
+        kernels=kernels_done(),
     output:
         "results/tables/summary.html",
     log:
@@ -40,12 +42,13 @@ rule summary_table:
         code=code_hash("render.tables"),
         env=computed_by("render.tables"),
     shell:
-        "afhsm summary render --summary {input:q} --out {output:q} > {log:q} 2>&1"
+        "afhsm summary render --summary {input.summary:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule errata:
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         "results/tables/errata.json",
     log:
@@ -65,6 +68,7 @@ rule equal_gain:
     """Both controllers with both gains: separates the estimator's effect from the gain's."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         report(
             "results/tables/equal_gain.csv",
@@ -87,7 +91,8 @@ rule equal_gain:
 
 rule summary_saturation:
     input:
-        expand("results/sim/saturation/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        runs=expand("results/sim/saturation/{scenario}_{controller}.json", scenario=SCENARIOS, controller=CONTROLLERS),
+        kernels=kernels_done(),
     output:
         csv="results/tables/summary_saturation.csv",
     log:
@@ -100,13 +105,14 @@ rule summary_saturation:
         code=code_hash("study.tables", "physics.metrics"),
         env=computed_by("study.tables", "physics.metrics"),
     shell:
-        "afhsm summary analyse --out {output.csv:q} {input:q} > {log:q} 2>&1"
+        "afhsm summary analyse --out {output.csv:q} {input.runs:q} > {log:q} 2>&1"
 
 
 rule gain_rules:
     """SM and AFHSM under every gain-design rule (fair, equal, measured, sm_min, afhsm_min)."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         report(
             "results/tables/gain_rules.csv",
@@ -132,6 +138,7 @@ rule resolution:
     input:
         cfg="results/config.yaml",
         gains="results/tables/gain_rules.csv",
+        kernels=kernels_done(),
     output:
         "results/tables/resolution.csv",
     log:
@@ -151,6 +158,7 @@ rule control_rate:
     """Both controllers' errors against the control rate: a physical choice, reported with its dt slopes."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         report(
             "results/tables/control_rate.csv",
@@ -175,6 +183,7 @@ rule control_rate_figure:
     input:
         csv="results/tables/control_rate.csv",
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         png=report(
             "figures/control_rate.png",
@@ -200,6 +209,7 @@ rule fronts_run:
     """Every run of the error-versus-effort fronts of one scenario (each controller over its own tuning)."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         "results/fronts/runs_{scenario}.csv",
     log:
@@ -225,6 +235,7 @@ rule fronts_analyse:
         claims=repo_path("paper_check", "claims.yaml"),
         resolution="results/tables/resolution.csv",
         runs=expand("results/fronts/runs_{scenario}.csv", scenario=SCENARIOS),
+        kernels=kernels_done(),
     output:
         runs="results/fronts/runs.csv",
         dominance=report(
@@ -254,6 +265,7 @@ rule fronts_figure:
         runs="results/fronts/runs.csv",
         summary="results/tables/summary.csv",
         dominance="results/fronts/dominance.csv",
+        kernels=kernels_done(),
     output:
         png=report(
             "figures/fronts_{scenario}.png",
@@ -284,6 +296,7 @@ rule fronts_matrix:
     input:
         runs="results/fronts/runs.csv",
         dominance="results/fronts/dominance.csv",
+        kernels=kernels_done(),
     output:
         png=report(
             "figures/fronts_matrix.png",
@@ -310,6 +323,7 @@ rule matched_effort:
     """Every baseline at AFHSM's effort, per axis, in torque rms and in energy (bisection on one gain scale)."""
     input:
         cfg="results/config.yaml",
+        kernels=kernels_done(),
     output:
         report(
             "results/tables/matched_effort.csv",

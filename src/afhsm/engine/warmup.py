@@ -1,0 +1,146 @@
+"""The pipeline's warm-up: fill numba's on-disk cache with every compiled kernel, once, before the fan-out.
+
+    python -m afhsm.engine.warmup --config results/config.yaml --out results/kernels.json
+
+numba compiles a kernel the first time a process calls it and keeps it in the keyed cache folder
+(:mod:`afhsm.numerics._numba_cache`); on a fresh checkout (or after an edit to a kernel's module) the
+folder is empty, and every job that starts before it is filled compiles the same kernels itself, two at
+a time on two cores (the closed-loop kernel alone is about a minute of one core).  The pipeline's
+``compile_kernels`` rule runs this module first and every job that runs project code waits for it: the
+kernels are compiled once, and every later job loads them.
+
+What it calls is what the studies call, through the same doors, so the compiled signatures are theirs:
+each controller of :data:`afhsm.physics.controllers.CONTROLLERS` once through :func:`afhsm.simulate`
+(the a priori design on lanes and on cuts, the spline, the single-run kernel with a record) and once
+through :func:`afhsm.simulate_batch` (the kernel on lanes), on a short scenario of the run's own
+configuration (its plant, realism, metrics), and every elementary function of
+:mod:`afhsm.numerics.detmath` on a float (the ufuncs compile when the package is imported).  A run
+of the pipeline checks that it was enough: no job after this one writes a file into the cache
+folder (docs/performance.md).
+
+The output records what was compiled for, not when: the cache folder's key, numba's target and
+version, and every cached function with its signatures (no timings, no paths: an unchanged tree
+gives a byte-identical file).  Which were compiled here and which were loaded, with the time it
+took, goes to stdout (the job's log).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import time
+
+from ..config import resolve_config, validate_config
+from ..numerics import _numba_cache, detmath
+from ..physics.controllers import CONTROLLERS
+from ..plumbing._cli import command, output
+from ..plumbing._io import atomic_write_json, check_output
+from .simulate import simulate, simulate_batch
+
+__all__ = ["WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
+
+#: the scenario the warm-up adds to the run's configuration: a 1 s straight line (the kernels' types
+#: do not depend on the path, only their run time does)
+WARMUP_SCENARIO = {"waypoints": [[0.0, 0.0], [1.0, 0.0]], "initial_pose": [0.0, 0.0, 0.0], "duration": 1.0}
+_NAME = "warmup"
+#: the scalar elementary functions called from Python (each on float64 arguments)
+_SCALAR = {"sin": 1, "cos": 1, "sincos": 1, "exp": 1, "exp10": 1, "log": 1, "log10": 1, "tanh": 1}
+_BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
+
+
+def cached_dispatchers() -> dict:
+    """Every numba function of the package that numba caches on disk, by ``module.qualname``: the
+    cached dispatchers (and the dispatchers of the cached ufuncs) of every imported module of afhsm."""
+    from numba.core.dispatcher import Dispatcher
+    from numba.np.ufunc.dufunc import DUFunc
+
+    out = {}
+    for name, mod in sorted(sys.modules.items()):
+        if not (name == "afhsm" or name.startswith("afhsm.")) or mod is None:
+            continue
+        for attr, value in vars(mod).items():
+            disp = getattr(value, "_dispatcher", value) if isinstance(value, DUFunc) else value
+            if isinstance(disp, Dispatcher) and disp.targetoptions.get("cache") and disp.__module__ == name:
+                out[f"{name.removeprefix('afhsm.')}.{attr}"] = disp
+    return dict(sorted(out.items()))
+
+
+def _config(config) -> dict:
+    """The run's configuration with the warm-up scenario added, validated."""
+    cfg = copy.deepcopy(dict(resolve_config(config)))
+    cfg["scenarios"] = {**cfg["scenarios"], _NAME: dict(WARMUP_SCENARIO)}
+    return validate_config(cfg)
+
+
+def warm(config=None) -> dict:
+    """Call every compiled kernel once (see the module docstring); what was cached, per function.
+
+    Returns
+    -------
+    dict
+        ``module.qualname`` -> ``{"signatures": [...], "compiled": n, "loaded": n}``: the signatures
+        this process holds, how many of them it compiled (cache misses) and how many it loaded.
+    """
+    cfg = _config(config)
+    for controller in CONTROLLERS:
+        simulate(_NAME, controller, cfg, record="all", on_divergence="return")
+        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg)
+    for name, arity in {**_SCALAR, **_BINARY}.items():
+        getattr(detmath, name)(*([0.5] * arity))
+    out = {}
+    for name, disp in cached_dispatchers().items():
+        sigs = [str(tuple(sig)) for sig in disp.signatures]
+        if sigs:
+            out[name] = {
+                "signatures": sigs,
+                "compiled": int(sum(disp._cache_misses.values())),
+                "loaded": int(sum(disp._cache_hits.values())),
+            }
+    return out
+
+
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of the warm-up (``python -m afhsm.engine.warmup``)."""
+    ap = argparse.ArgumentParser(
+        prog="python -m afhsm.engine.warmup",
+        description=(
+            "Reads the config; compiles (or loads) every numba kernel the pipeline's jobs call into the "
+            "on-disk cache; writes what was cached (the cache key, numba's target, each function's "
+            "signatures) as JSON."
+        ),
+    )
+    ap.add_argument(
+        "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"
+    )
+    output(ap, "--out", required=True, help="output JSON (results/kernels.json)")
+    return ap
+
+
+@command("python -m afhsm.engine.warmup")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)
+    t0, c0 = time.perf_counter(), time.process_time()
+    kernels = warm(args.config)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    compiled = {k: v["compiled"] for k, v in kernels.items() if v["compiled"]}
+    doc = {
+        "cache_key": _numba_cache.source_digest(),
+        "cached": _numba_cache.CACHE,
+        "numba_target": _numba_cache.target(),
+        "numba": __import__("numba").__version__,
+        "kernels": {k: v["signatures"] for k, v in kernels.items()},
+    }
+    atomic_write_json(args.out, doc)
+    print(
+        f"wrote {args.out}: {len(kernels)} cached functions, {sum(compiled.values())} signatures compiled here "
+        f"in {wall:.1f} s ({cpu:.1f} CPU-s), the rest loaded; cache folder {_numba_cache.CACHE_DIR}"
+    )
+    for k, v in compiled.items():
+        print(f"  compiled {k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

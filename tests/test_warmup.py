@@ -1,0 +1,186 @@
+"""The warm-up before the fan-out (workflow/rules/kernels.smk, :mod:`afhsm.engine.warmup`).
+
+* The DAG: every job whose shell runs the project's code (``afhsm``, ``paper-check``, ``python``,
+  a notebook through ``jupytext``) has the warm-up's marker ``results/kernels.json`` as an input,
+  so numba compiles each kernel once, in the warm-up, before the jobs that load it.  Read from
+  ``snakemake -n -p --forceall`` of the ``.test`` configuration; the check fails on a copy of the
+  workflow with one rule's marker dropped, and on a dry-run listing with one job's marker taken out.
+* The warm-up itself: what it records (the cache key, numba's target, each cached function's
+  signatures; no timings or paths) and that a second call compiles nothing (everything loaded).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+KERNELS = "results/kernels.json"
+#: the programs that run the project's code (and so load, or compile, its numba kernels)
+PROJECT_PROGRAMS = {"afhsm", "paper-check", "jupytext", "python", "python3"}
+_ASSIGNMENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*=\S*$")
+
+
+def dry_run_jobs(text: str) -> list[dict]:
+    """The jobs of ``snakemake -n -p`` output: ``{"rule", "inputs", "shell"}`` each."""
+    jobs = []
+    for block in re.split(r"(?m)^\[[^\]\n]+\]\n", text)[1:]:
+        m = re.match(r"(?:local)?rule (\w+):\n", block)
+        if not m:
+            continue
+        inp = re.search(r"(?m)^    input: (.*)$", block)
+        shell = block.split("Shell command: ", 1)[1] if "Shell command: " in block else ""
+        jobs.append({"rule": m.group(1), "inputs": inp.group(1).split(", ") if inp else [], "shell": shell.strip()})
+    return jobs
+
+
+def programs(shell: str) -> list[str]:
+    """The programs a shell command starts: the first word of each ``&&`` / ``;`` / ``|`` part,
+    after its ``VAR=value`` assignments (the quoted text of effective_config's printf is one word)."""
+    out = []
+    for part in re.split(r"\s*(?:&&|\|\||;|\|)\s*", shell.split("\n", 1)[0]):
+        words = [w for w in part.split() if not _ASSIGNMENT.match(w)]
+        if words:
+            out.append(words[0])
+    return out
+
+
+def missing_warmup(jobs: list[dict]) -> list[str]:
+    """The rules of the jobs that run the project's code without the warm-up's marker as an input
+    (the warm-up itself excepted); a DAG without the warm-up job misses it everywhere."""
+    if not any(j["rule"] == "compile_kernels" for j in jobs):
+        return sorted({j["rule"] for j in jobs if PROJECT_PROGRAMS & set(programs(j["shell"]))})
+    return sorted(
+        {
+            j["rule"]
+            for j in jobs
+            if j["rule"] != "compile_kernels"
+            and PROJECT_PROGRAMS & set(programs(j["shell"]))
+            and KERNELS not in j["inputs"]
+        }
+    )
+
+
+def _dry_run(snakefile: Path, workdir: Path) -> str:
+    workdir.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(TEST_CONFIG, workdir / "tiny.yaml")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "PYTHONPATH"}
+    env["PATH"] = str(Path(sys.executable).parent) + ":" + env.get("PATH", "")
+    res = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(workdir)]
+        + ["--cores", "2", "-n", "-p", "--forceall", "--configfile", "tiny.yaml"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+        cwd=workdir,
+    )
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return res.stdout + res.stderr
+
+
+@pytest.fixture(scope="module")
+def dag(tmp_path_factory) -> list[dict]:
+    """The jobs of the whole ``.test`` DAG (forced dry run in an empty working folder)."""
+    return dry_run_jobs(_dry_run(ROOT / "Snakefile", tmp_path_factory.mktemp("dag")))
+
+
+@pytest.mark.slow
+def test_every_job_that_runs_project_code_waits_for_the_warmup(dag):
+    rules = [j["rule"] for j in dag]
+    assert rules.count("compile_kernels") == 1
+    warm = next(j for j in dag if j["rule"] == "compile_kernels")
+    assert warm["inputs"] == ["results/config.yaml"] and programs(warm["shell"]) == ["python"]
+    project = [j for j in dag if PROJECT_PROGRAMS & set(programs(j["shell"]))]
+    # the parse found the DAG: the kernel jobs, the figures, the report, the notebooks, the gate
+    assert {"simulate", "multiverse_shard", "robustness_shard", "figures_triangle", "report", "notebook"} <= {
+        j["rule"] for j in project
+    }
+    assert len(project) >= 50, len(project)
+    assert missing_warmup(dag) == []
+    # what runs no project code needs no warm-up: the config's printf (and the warm-up's own input)
+    assert {j["rule"] for j in dag if not PROJECT_PROGRAMS & set(programs(j["shell"]))} == {"effective_config"}
+
+
+@pytest.mark.slow
+def test_the_check_fails_on_a_listing_with_one_marker_taken_out(dag):
+    """Constructed from the real listing: one job's marker dropped, or the warm-up job gone."""
+    cut = [dict(j) for j in dag]
+    victim = next(j for j in cut if j["rule"] == "theory")
+    victim["inputs"] = [f for f in victim["inputs"] if f != KERNELS]
+    assert missing_warmup(cut) == ["theory"]
+    gone = [j for j in dag if j["rule"] != "compile_kernels"]
+    assert "simulate" in missing_warmup(gone) and "report" in missing_warmup(gone)
+
+
+@pytest.mark.slow
+def test_the_check_fails_on_a_workflow_with_a_rule_without_the_marker(tmp_path):
+    """A copy of the workflow whose rule ``theory`` lost its ``kernels=kernels_done()`` input: the DAG
+    check names it, and only it (the rest of the checkout is linked, not copied)."""
+    copy = tmp_path / "checkout"
+    copy.mkdir()
+    shutil.copy2(ROOT / "Snakefile", copy / "Snakefile")
+    shutil.copytree(ROOT / "workflow", copy / "workflow")
+    for name in ("src", "config", "paper_check", "notebooks", "reference"):
+        (copy / name).symlink_to(ROOT / name)
+    smk = copy / "workflow" / "rules" / "robustness.smk"
+    text = smk.read_text()
+    rule = text.index("rule theory:")
+    end = text.index("\nrule ", rule)
+    body = text[rule:end]
+    assert body.count("        kernels=kernels_done(),\n") == 1
+    smk.write_text(text[:rule] + body.replace("        kernels=kernels_done(),\n", "") + text[end:])
+    jobs = dry_run_jobs(_dry_run(copy / "Snakefile", tmp_path / "work"))
+    assert missing_warmup(jobs) == ["theory"]
+
+
+def test_the_parse_reads_programs_and_inputs():
+    text = (
+        "Building DAG of jobs...\n[Thu Dec 24 14:20:03 2026]\nlocalrule effective_config:\n"
+        "    output: results/config.yaml\n    jobid: 2\nShell command: printf '%s' 'controllers:\n"
+        "  - afhsm && python\n' > results/config.yaml\n\n[Thu Dec 24 14:20:03 2026]\nrule notebook:\n"
+        "    input: notebooks/errata.py, results/config.yaml, results/kernels.json\n"
+        "Shell command: AFHSM_CONFIG=results/config.yaml MPLBACKEND=x jupytext --to ipynb a.py && "
+        "jupyter nbconvert a.ipynb\n\n[Thu Dec 24 14:20:03 2026]\nrule paper_check_gate:\n"
+        "    input: results/paper_check.json\nShell command: cat x; paper-check --gate y 2>&1 | tee z\n"
+    )
+    jobs = dry_run_jobs(text)
+    assert [j["rule"] for j in jobs] == ["effective_config", "notebook", "paper_check_gate"]
+    assert programs(jobs[0]["shell"]) == ["printf"]
+    assert programs(jobs[1]["shell"]) == ["jupytext", "jupyter"]
+    assert programs(jobs[2]["shell"]) == ["cat", "paper-check", "tee"]
+    assert jobs[1]["inputs"][-1] == KERNELS
+    # no warm-up job in the listing: every job running project code misses it
+    assert missing_warmup(jobs) == ["notebook", "paper_check_gate"]
+    jobs.append(
+        {"rule": "compile_kernels", "inputs": ["results/config.yaml"], "shell": "python -m afhsm.engine.warmup"}
+    )
+    assert missing_warmup(jobs) == ["paper_check_gate"]
+
+
+def test_the_warmup_records_what_it_compiled_for_and_a_second_call_loads_everything(tmp_path):
+    """The record: cache key, target, every cached function's signatures (the closed-loop kernel,
+    the kernel on lanes, the a priori pass); no path, no timing.  In this process everything is
+    compiled or loaded by now, so a second call compiles nothing."""
+    from afhsm.engine import warmup
+    from afhsm.numerics import _numba_cache
+
+    out = tmp_path / "kernels.json"
+    assert warmup.main(["--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["cache_key"] == _numba_cache.source_digest() and doc["numba_target"] == _numba_cache.target()
+    for name in ("engine._kernel.run_one", "engine._lanes.run_batch", "engine._design_lanes.bounds_lanes"):
+        assert doc["kernels"].get(name), name
+    assert str(tmp_path) not in out.read_text() and str(ROOT) not in out.read_text()
+    again = warmup.warm()
+    before = {k: v["compiled"] for k, v in again.items()}
+    third = warmup.warm()
+    assert {k: v["compiled"] for k, v in third.items()} == before  # nothing compiled by the third call
+    assert {k: v["signatures"] for k, v in third.items()} == doc["kernels"]

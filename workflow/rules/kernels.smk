@@ -1,0 +1,41 @@
+# The warm-up before the fan-out: every numba kernel the jobs call is compiled once, into the keyed
+# on-disk cache (afhsm.numerics._numba_cache), before any job that runs the project's code starts.
+# Without it, on a fresh checkout (or after an edit to a kernel's module) the first jobs, two at a
+# time on two cores, each compiled the same kernels (docs/performance.md, "The warm-up").
+#
+# Every rule whose shell runs the project's code (afhsm, paper-check, the notebooks) takes
+# kernels_done() as an input (tests/test_warmup.py checks the DAG).  It is ancient(): the marker
+# orders the jobs and holds no data, so a rerun of the warm-up (its code hash changed) reruns no
+# other job by itself; a job whose own code changed reruns by its own code hash, after it.
+
+#: the warm-up's output: what was compiled for (cache key, numba target and version, each cached
+#: function's signatures), no timings or paths
+KERNELS = "results/kernels.json"
+
+
+def kernels_done():
+    """The warm-up's marker as an input: orders the job after it, never reruns it (ancient)."""
+    return ancient(KERNELS)
+
+
+rule compile_kernels:
+    """Compile (or load) every numba kernel the pipeline calls, once, before the jobs that call them."""
+    input:
+        cfg="results/config.yaml",
+    output:
+        KERNELS,
+    log:
+        "results/logs/compile_kernels.log",
+    benchmark:
+        "results/benchmarks/compile_kernels.tsv"
+    # before everything that can run beside it (the multiverse design is 20)
+    priority: 30
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        code=code_hash("engine.warmup"),  # `python -m afhsm.engine.warmup`
+        env=computed_by("engine.warmup"),
+    shell:
+        "python -m afhsm.engine.warmup --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
