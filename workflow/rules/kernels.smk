@@ -28,9 +28,10 @@ rule compile_kernels:
         "results/logs/compile_kernels.log",
     benchmark:
         "results/benchmarks/compile_kernels.tsv"
-    # before everything that can run beside it (the multiverse design is 20)
+    # before everything that can run beside it (the multiverse design is 20); two processes: the
+    # kernel on lanes compiles beside the single-run kernel (afhsm.engine.warmup.warm)
     priority: 30
-    threads: 1
+    threads: 2
     resources:
         mem_mb=1000,
         runtime=10,
@@ -38,4 +39,4 @@ rule compile_kernels:
         code=code_hash("engine.warmup"),  # `python -m afhsm.engine.warmup`
         env=computed_by("engine.warmup"),
     shell:
-        "python -m afhsm.engine.warmup --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
+        "python -m afhsm.engine.warmup --config {input.cfg:q} --jobs {threads} --out {output:q} > {log:q} 2>&1"

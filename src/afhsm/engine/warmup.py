@@ -13,8 +13,9 @@ What it calls is what the studies call, through the same doors, so the compiled 
 each controller of :data:`afhsm.physics.controllers.CONTROLLERS` once through :func:`afhsm.simulate`
 (the a priori design on lanes and on cuts, the spline, the single-run kernel with a record) and once
 through :func:`afhsm.simulate_batch` (the kernel on lanes), on a short scenario of the run's own
-configuration (its plant, realism, metrics), and every elementary function of
-:mod:`afhsm.numerics.detmath` on a float (the ufuncs compile when the package is imported).  A run
+configuration (its plant, realism, metrics), the model's functions as the studies and notebooks call
+them from Python (:mod:`afhsm.physics.model`, :func:`afhsm.physics.controllers.input_gain`), and every
+elementary function of :mod:`afhsm.numerics.detmath` on a float (the ufuncs compile when the package is imported).  A run
 of the pipeline checks that it was enough: no job after this one writes a file into the cache
 folder (docs/performance.md).
 
@@ -33,10 +34,11 @@ import time
 
 from ..config import resolve_config, validate_config
 from ..numerics import _numba_cache, detmath
-from ..physics.controllers import CONTROLLERS
+from ..physics import model
+from ..physics.controllers import CONTROLLERS, input_gain
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_json, check_output
-from .simulate import simulate, simulate_batch
+from .simulate import Setup, simulate, simulate_batch
 
 __all__ = ["WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
 
@@ -73,8 +75,42 @@ def _config(config) -> dict:
     return validate_config(cfg)
 
 
-def warm(config=None) -> dict:
+def _single(cfg) -> None:
+    """The single-run kernel with a record, each controller."""
+    for controller in CONTROLLERS:
+        simulate(_NAME, controller, cfg, record="all", on_divergence="return")
+
+
+def _batch(cfg) -> None:
+    """The kernel on lanes, each controller (two plants)."""
+    for controller in CONTROLLERS:
+        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg)
+
+
+def _python_api(cfg) -> None:
+    """The model's functions as the studies, notebooks and diagrams call them from Python, and
+    detmath's scalar functions."""
+    setup = Setup.build(_NAME, "afhsm", cfg)
+    nominal, plant = setup.nominal, setup.plant
+    w, w_dot = [0.1, 0.2, 0.3], [0.0, 0.1, 0.0]
+    model.inertia_matrix(plant, 0.1)
+    model.coriolis_matrix(plant, 0.1, 0.2)
+    model.input_matrix(plant, 0.1)
+    for mode in model.WHEEL_SPEED_MODES:
+        model.wheel_speeds(plant, w, w_dot, mode)
+        model.forward_dynamics(plant, w, w_dot, [0.1, 0.2, 0.3, 0.4], wheel_speed=mode)
+    input_gain(nominal, plant, [0.0, 0.1], 0.1)
+    input_gain(nominal, plant, 0.0, 0.0)
+    for name, arity in {**_SCALAR, **_BINARY}.items():
+        getattr(detmath, name)(*([0.5] * arity))
+
+
+def warm(config=None, jobs: int = 1) -> dict:
     """Call every compiled kernel once (see the module docstring); what was cached, per function.
+
+    The a priori design (and the spline) first, for every controller; then the single-run kernel
+    and, with ``jobs`` > 1, beside it in a second process the kernel on lanes (the two longest
+    compiles), which this process then loads to record its signatures.
 
     Returns
     -------
@@ -84,10 +120,22 @@ def warm(config=None) -> dict:
     """
     cfg = _config(config)
     for controller in CONTROLLERS:
-        simulate(_NAME, controller, cfg, record="all", on_divergence="return")
-        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg)
-    for name, arity in {**_SCALAR, **_BINARY}.items():
-        getattr(detmath, name)(*([0.5] * arity))
+        Setup.build(_NAME, controller, cfg)
+    child = None
+    if jobs > 1:
+        import multiprocessing
+
+        child = multiprocessing.get_context("spawn").Process(target=_batch, args=(cfg,), name="warmup-batch")
+        child.start()
+    _single(cfg)
+    _python_api(cfg)
+    if child is not None:
+        child.join()
+        if child.exitcode != 0:
+            raise RuntimeError(
+                f"the warm-up's second process (the kernel on lanes) failed: exit status {child.exitcode}"
+            )
+    _batch(cfg)  # compiled by the second process: loaded here
     out = {}
     for name, disp in cached_dispatchers().items():
         sigs = [str(tuple(sig)) for sig in disp.signatures]
@@ -113,6 +161,9 @@ def cli_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"
     )
+    ap.add_argument(
+        "--jobs", type=int, default=1, help="processes (2: the kernel on lanes compiles beside the single-run kernel)"
+    )
     output(ap, "--out", required=True, help="output JSON (results/kernels.json)")
     return ap
 
@@ -122,7 +173,7 @@ def main(argv=None) -> int:
     args = cli_parser().parse_args(argv)
     check_output(args.out)
     t0, c0 = time.perf_counter(), time.process_time()
-    kernels = warm(args.config)
+    kernels = warm(args.config, jobs=args.jobs)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     compiled = {k: v["compiled"] for k, v in kernels.items() if v["compiled"]}
     doc = {
