@@ -4,7 +4,10 @@
 #   snakemake --cores 2                      # everything, ends in results/report.html
 #   snakemake --cores 2 --configfile my.yaml # another configuration (same schema)
 #
-# Rules are thin: each calls the `afhsm` package (or `paper_check`) from the shell.
+# Rules are thin: each calls the `afhsm` package (or `paper_check`) from the shell.  The first job
+# after the configuration, compile_kernels (workflow/rules/kernels.smk), compiles numba's kernels once
+# into the on-disk cache; every job that runs the project's code waits for it, so that two jobs never
+# compile the same kernel at once (docs/performance.md, "The warm-up before the fan-out").
 
 import os
 import sys

@@ -165,10 +165,12 @@ def test_the_parse_reads_programs_and_inputs():
     assert missing_warmup(jobs) == ["paper_check_gate"]
 
 
-def test_the_warmup_records_what_it_compiled_for_and_a_second_call_loads_everything(tmp_path):
+@pytest.mark.slow
+def test_the_warmup_records_what_it_compiled_for_and_a_second_call_compiles_nothing(tmp_path):
     """The record: cache key, target, every cached function's signatures (the closed-loop kernel,
-    the kernel on lanes, the a priori pass); no path, no timing.  In this process everything is
-    compiled or loaded by now, so a second call compiles nothing."""
+    the kernel on lanes, the a priori pass, the model's functions); no path, no timing.  After it,
+    everything the warm-up calls is compiled or loaded in this process: a second call compiles
+    nothing more and holds the same signatures."""
     from afhsm.engine import warmup
     from afhsm.numerics import _numba_cache
 
@@ -176,11 +178,16 @@ def test_the_warmup_records_what_it_compiled_for_and_a_second_call_loads_everyth
     assert warmup.main(["--out", str(out)]) == 0
     doc = json.loads(out.read_text())
     assert doc["cache_key"] == _numba_cache.source_digest() and doc["numba_target"] == _numba_cache.target()
-    for name in ("engine._kernel.run_one", "engine._lanes.run_batch", "engine._design_lanes.bounds_lanes"):
+    for name in (
+        "engine._kernel.run_one",
+        "engine._lanes.run_batch",
+        "engine._design_lanes.bounds_lanes",
+        "physics.model.derived_constants",
+        "numerics.detmath._trig.sin",
+    ):
         assert doc["kernels"].get(name), name
     assert str(tmp_path) not in out.read_text() and str(ROOT) not in out.read_text()
+    first = {k: v["compiled"] for k, v in warmup.warm().items()}
     again = warmup.warm()
-    before = {k: v["compiled"] for k, v in again.items()}
-    third = warmup.warm()
-    assert {k: v["compiled"] for k, v in third.items()} == before  # nothing compiled by the third call
-    assert {k: v["signatures"] for k, v in third.items()} == doc["kernels"]
+    assert {k: v["compiled"] for k, v in again.items()} == first  # the second call compiled nothing
+    assert {k: v["signatures"] for k, v in again.items()} == doc["kernels"]

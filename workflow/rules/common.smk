@@ -94,6 +94,17 @@ wildcard_constraints:
     controller="|".join(CONTROLLERS),
 
 
+#: the warm-up's output (rule compile_kernels, kernels.smk): what was compiled for (the cache key,
+#: numba's target and version, each cached function's signatures), no timings or paths
+KERNELS = "results/kernels.json"
+
+
+def kernels_done():
+    """The warm-up's marker as an input of every job that runs the project's code: it orders the job
+    after the warm-up (numba's kernels compiled once) and, ancient, never reruns it."""
+    return ancient(KERNELS)
+
+
 #: Code tracking by construction: a rule's code hash covers the transitive import
 #: closure (module-level and function-level imports, found with ast) of the modules
 #: it runs, within afhsm and paper_check.  Snakemake tracks params, so a change to any

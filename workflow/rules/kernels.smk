@@ -1,21 +1,13 @@
 # The warm-up before the fan-out: every numba kernel the jobs call is compiled once, into the keyed
 # on-disk cache (afhsm.numerics._numba_cache), before any job that runs the project's code starts.
 # Without it, on a fresh checkout (or after an edit to a kernel's module) the first jobs, two at a
-# time on two cores, each compiled the same kernels (docs/performance.md, "The warm-up").
+# time on two cores, each compiled the same kernels (docs/performance.md, "The warm-up before the fan-out").
 #
 # Every rule whose shell runs the project's code (afhsm, paper-check, the notebooks) takes
 # kernels_done() as an input (tests/test_warmup.py checks the DAG).  It is ancient(): the marker
 # orders the jobs and holds no data, so a rerun of the warm-up (its code hash changed) reruns no
 # other job by itself; a job whose own code changed reruns by its own code hash, after it.
-
-#: the warm-up's output: what was compiled for (cache key, numba target and version, each cached
-#: function's signatures), no timings or paths
-KERNELS = "results/kernels.json"
-
-
-def kernels_done():
-    """The warm-up's marker as an input: orders the job after it, never reruns it (ancient)."""
-    return ancient(KERNELS)
+# KERNELS and kernels_done() are in common.smk (a rule file holds no functions: snakemake --lint).
 
 
 rule compile_kernels:
