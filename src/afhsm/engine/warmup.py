@@ -54,6 +54,7 @@ _BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
 def cached_dispatchers() -> dict:
     """Every numba function of the package that numba caches on disk, by ``module.qualname``: the
     cached dispatchers (and the dispatchers of the cached ufuncs) of every imported module of afhsm."""
+    from numba.core.caching import NullCache
     from numba.core.dispatcher import Dispatcher
     from numba.np.ufunc.dufunc import DUFunc
 
@@ -63,7 +64,10 @@ def cached_dispatchers() -> dict:
             continue
         for attr, value in vars(mod).items():
             disp = getattr(value, "_dispatcher", value) if isinstance(value, DUFunc) else value
-            if isinstance(disp, Dispatcher) and disp.targetoptions.get("cache") and disp.__module__ == name:
+            cached = isinstance(disp, Dispatcher) and not isinstance(
+                getattr(disp, "_cache", None), (NullCache, type(None))
+            )
+            if cached and disp.__module__ == name:
                 out[f"{name.removeprefix('afhsm.')}.{attr}"] = disp
     return dict(sorted(out.items()))
 
@@ -174,7 +178,10 @@ def main(argv=None) -> int:
     check_output(args.out)
     t0, c0 = time.perf_counter(), time.process_time()
     kernels = warm(args.config, jobs=args.jobs)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    import resource
+
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + children.ru_utime + children.ru_stime
     compiled = {k: v["compiled"] for k, v in kernels.items() if v["compiled"]}
     doc = {
         "cache_key": _numba_cache.source_digest(),
@@ -186,7 +193,7 @@ def main(argv=None) -> int:
     atomic_write_json(args.out, doc)
     print(
         f"wrote {args.out}: {len(kernels)} cached functions, {sum(compiled.values())} signatures compiled here "
-        f"in {wall:.1f} s ({cpu:.1f} CPU-s), the rest loaded; cache folder {_numba_cache.CACHE_DIR}"
+        f"in {wall:.1f} s ({cpu:.1f} CPU-s, both processes), the rest loaded; cache folder {_numba_cache.CACHE_DIR}"
     )
     for k, v in compiled.items():
         print(f"  compiled {k}: {v}")
