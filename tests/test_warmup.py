@@ -105,8 +105,8 @@ def test_every_job_that_runs_project_code_waits_for_the_warmup(dag):
     }
     assert len(project) >= 50, len(project)
     assert missing_warmup(dag) == []
-    # what runs no project code needs no warm-up: the config's printf (and the warm-up's own input)
-    assert {j["rule"] for j in dag if not PROJECT_PROGRAMS & set(programs(j["shell"]))} == {"effective_config"}
+    # what runs no project code needs no warm-up: the config's printf, and `all` (no shell)
+    assert {j["rule"] for j in dag if not PROJECT_PROGRAMS & set(programs(j["shell"]))} == {"effective_config", "all"}
 
 
 @pytest.mark.slow

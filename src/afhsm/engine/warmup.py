@@ -32,6 +32,8 @@ import copy
 import sys
 import time
 
+import numpy as np
+
 from ..config import resolve_config, validate_config
 from ..numerics import _numba_cache, detmath
 from ..physics import model
@@ -105,6 +107,13 @@ def _python_api(cfg) -> None:
         model.forward_dynamics(plant, w, w_dot, [0.1, 0.2, 0.3, 0.4], wheel_speed=mode)
     input_gain(nominal, plant, [0.0, 0.1], 0.1)
     input_gain(nominal, plant, 0.0, 0.0)
+    # the errata's I^-1 delta: columns of a (n, 3) array (strided, numba's layout 'A')
+    q = model.derived_constants(plant.as_array())
+    th = np.array([0.0, 0.1])
+    a, b = model.inertia_offdiag(q, detmath.vsin(th), detmath.vcos(th))
+    delta = np.ones((2, 3))
+    model.solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2])
+    detmath.logspace(0.0, 1.0, 3)  # the fronts' gain grids
     for name, arity in {**_SCALAR, **_BINARY}.items():
         getattr(detmath, name)(*([0.5] * arity))
 
