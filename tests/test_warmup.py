@@ -178,16 +178,14 @@ def test_the_warmup_records_what_it_compiled_for_and_a_second_call_compiles_noth
     assert warmup.main(["--out", str(out)]) == 0
     doc = json.loads(out.read_text())
     assert doc["cache_key"] == _numba_cache.source_digest() and doc["numba_target"] == _numba_cache.target()
-    for name in (
-        "engine._kernel.run_one",
-        "engine._lanes.run_batch",
-        "engine._design_lanes.bounds_lanes",
-        "physics.model.derived_constants",
-        "numerics.detmath._trig.sin",
-    ):
-        assert doc["kernels"].get(name), name
+    assert list(doc["kernels"]) == list(warmup.ENTRY_POINTS) and all(doc["kernels"].values())
+    for name in ("engine._kernel.run_one", "engine._lanes.run_batch", "engine._design.bounds_along_cut"):
+        assert doc["kernels"][name], name
     assert str(tmp_path) not in out.read_text() and str(ROOT) not in out.read_text()
     first = {k: v["compiled"] for k, v in warmup.warm().items()}
     again = warmup.warm()
     assert {k: v["compiled"] for k, v in again.items()} == first  # the second call compiled nothing
-    assert {k: v["signatures"] for k, v in again.items()} == doc["kernels"]
+    assert {k: again[k]["signatures"] for k in warmup.ENTRY_POINTS} == doc["kernels"]
+    # the record does not depend on the cache's state: a second main writes the same bytes
+    out2 = tmp_path / "again.json"
+    assert warmup.main(["--out", str(out2)]) == 0 and out2.read_bytes() == out.read_bytes()

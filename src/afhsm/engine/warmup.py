@@ -20,8 +20,8 @@ of the pipeline checks that it was enough: no job after this one writes a file i
 folder (docs/performance.md).
 
 The output records what was compiled for, not when: the cache folder's key, numba's target and
-version, and every cached function with its signatures (no timings, no paths: an unchanged tree
-gives a byte-identical file).  Which were compiled here and which were loaded, with the time it
+version, and the signatures of every cached function it calls from Python (:data:`ENTRY_POINTS`; no
+timings, no paths: an unchanged tree gives a byte-identical file, cold cache or warm).  Which were compiled here and which were loaded, with the time it
 took, goes to stdout (the job's log).
 """
 
@@ -42,7 +42,7 @@ from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_json, check_output
 from .simulate import Setup, simulate, simulate_batch
 
-__all__ = ["WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
+__all__ = ["ENTRY_POINTS", "WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
 
 #: the scenario the warm-up adds to the run's configuration: a 1 s straight line (the kernels' types
 #: do not depend on the path, only their run time does)
@@ -51,6 +51,37 @@ _NAME = "warmup"
 #: the scalar elementary functions called from Python (each on float64 arguments)
 _SCALAR = {"sin": 1, "cos": 1, "sincos": 1, "exp": 1, "exp10": 1, "log": 1, "log10": 1, "tanh": 1}
 _BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
+
+
+#: the cached functions the warm-up calls from Python, whose signatures the record lists: each holds
+#: its signatures whether it was compiled or loaded (a function called only from compiled code, such
+#: as the lane loop inside ``run_batch``, holds them only when its caller was compiled, so listing it
+#: would make the record depend on the cache's state)
+ENTRY_POINTS = (
+    "engine._design.bounds_along_cut",
+    "engine._kernel.run_one",
+    "engine._lanes.run_batch",
+    "engine._spline._spline_sample_clipped",
+    "numerics.detmath._arrays._sincos_flat",
+    "numerics.detmath._atan2_hypot.atan2",
+    "numerics.detmath._atan2_hypot.hypot",
+    "numerics.detmath._explog.exp",
+    "numerics.detmath._explog.exp10",
+    "numerics.detmath._explog.log",
+    "numerics.detmath._explog.log10",
+    "numerics.detmath._explog.logspace",
+    "numerics.detmath._explog.pow",
+    "numerics.detmath._explog.tanh",
+    "numerics.detmath._trig.cos",
+    "numerics.detmath._trig.sin",
+    "numerics.detmath._trig.sincos",
+    "physics.fuzzy.basis_values",
+    "physics.model.derived_constants",
+    "physics.model.inertia_offdiag",
+    "physics.model.input_rows",
+    "physics.model.plant_accel",
+    "physics.model.solve_inertia",
+)
 
 
 def cached_dispatchers() -> dict:
@@ -187,6 +218,9 @@ def main(argv=None) -> int:
     check_output(args.out)
     t0, c0 = time.perf_counter(), time.process_time()
     kernels = warm(args.config, jobs=args.jobs)
+    missing = [name for name in ENTRY_POINTS if name not in kernels]
+    if missing:
+        raise RuntimeError(f"the warm-up did not reach {', '.join(missing)} (renamed? update ENTRY_POINTS)")
     import resource
 
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -197,7 +231,7 @@ def main(argv=None) -> int:
         "cached": _numba_cache.CACHE,
         "numba_target": _numba_cache.target(),
         "numba": __import__("numba").__version__,
-        "kernels": {k: v["signatures"] for k, v in kernels.items()},
+        "kernels": {name: kernels[name]["signatures"] for name in ENTRY_POINTS},
     }
     atomic_write_json(args.out, doc)
     print(
