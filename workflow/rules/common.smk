@@ -94,7 +94,7 @@ wildcard_constraints:
     controller="|".join(CONTROLLERS),
 
 
-#: the warm-up's output (rule compile_kernels, kernels.smk): what was compiled for (the cache key,
+#: the warm-up's output (compile_kernels in kernels.smk), what was compiled for (the cache key,
 #: numba's target and version, each cached function's signatures), no timings or paths
 KERNELS = "results/kernels.json"
 
