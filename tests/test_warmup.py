@@ -1,7 +1,7 @@
 """The warm-up before the fan-out (workflow/rules/kernels.smk, :mod:`afhsm.engine.warmup`).
 
 * The DAG: every job whose shell runs the project's code (``afhsm``, ``paper-check``, ``python``,
-  a notebook through ``jupytext``) has the warm-up's marker ``results/kernels.json`` as an input,
+  a notebook through ``jupytext``; not ``provenance``, which calls no compiled function) has the warm-up's marker ``results/kernels.json`` as an input,
   so numba compiles each kernel once, in the warm-up, before the jobs that load it.  Read from
   ``snakemake -n -p --forceall`` of the ``.test`` configuration; the check fails on a copy of the
   workflow with one rule's marker dropped, and on a dry-run listing with one job's marker taken out.
@@ -52,20 +52,18 @@ def programs(shell: str) -> list[str]:
     return out
 
 
+#: runs the project's code but calls no compiled function: ``afhsm report provenance`` reads versions
+#: (the ufuncs an import of afhsm compiles are compiled by Snakemake's own process, building the DAG)
+NO_KERNEL = {"provenance"}
+
+
 def missing_warmup(jobs: list[dict]) -> list[str]:
     """The rules of the jobs that run the project's code without the warm-up's marker as an input
-    (the warm-up itself excepted); a DAG without the warm-up job misses it everywhere."""
+    (the warm-up itself and :data:`NO_KERNEL` excepted); a DAG without the warm-up job misses it everywhere."""
+    runs = [j for j in jobs if PROJECT_PROGRAMS & set(programs(j["shell"])) and j["rule"] not in NO_KERNEL]
     if not any(j["rule"] == "compile_kernels" for j in jobs):
-        return sorted({j["rule"] for j in jobs if PROJECT_PROGRAMS & set(programs(j["shell"]))})
-    return sorted(
-        {
-            j["rule"]
-            for j in jobs
-            if j["rule"] != "compile_kernels"
-            and PROJECT_PROGRAMS & set(programs(j["shell"]))
-            and KERNELS not in j["inputs"]
-        }
-    )
+        return sorted({j["rule"] for j in runs})
+    return sorted({j["rule"] for j in runs if j["rule"] != "compile_kernels" and KERNELS not in j["inputs"]})
 
 
 def _dry_run(snakefile: Path, workdir: Path) -> str:
@@ -100,11 +98,18 @@ def test_every_job_that_runs_project_code_waits_for_the_warmup(dag):
     assert warm["inputs"] == ["results/config.yaml"] and programs(warm["shell"]) == ["python"]
     project = [j for j in dag if PROJECT_PROGRAMS & set(programs(j["shell"]))]
     # the parse found the DAG: the kernel jobs, the figures, the report, the notebooks, the gate
-    assert {"simulate", "multiverse_shard", "robustness_shard", "figures_triangle", "report", "notebook"} <= {
-        j["rule"] for j in project
-    }
+    assert {
+        "simulate",
+        "multiverse_shard",
+        "robustness_shard",
+        "figures_triangle",
+        "report",
+        "notebook",
+        "provenance",
+    } <= {j["rule"] for j in project}
     assert len(project) >= 50, len(project)
     assert missing_warmup(dag) == []
+    assert KERNELS not in next(j for j in dag if j["rule"] == "provenance")["inputs"]  # a config change keeps it
     # what runs no project code needs no warm-up: the config's printf, and `all` (no shell)
     assert {j["rule"] for j in dag if not PROJECT_PROGRAMS & set(programs(j["shell"]))} == {"effective_config", "all"}
 

@@ -100,9 +100,12 @@ KERNELS = "results/kernels.json"
 
 
 def kernels_done():
-    """The warm-up's marker as an input of every job that runs the project's code: it orders the job
-    after the warm-up (numba's kernels compiled once) and, ancient, never reruns it."""
-    return ancient(KERNELS)
+    """The warm-up's marker as an input of every job that calls the project's compiled code: the job
+    runs after the warm-up (numba's kernels compiled once).  A plain input, not ancient(): Snakemake
+    does not check the own reasons (code hash, params) of the jobs downstream of a job that must
+    run, and skips those behind an ancient input, so an edit to the model would rerun the warm-up
+    alone (seen in tests/test_pipeline.py)."""
+    return KERNELS
 
 
 #: Code tracking by construction: a rule's code hash covers the transitive import

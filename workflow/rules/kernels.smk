@@ -4,9 +4,10 @@
 # time on two cores, each compiled the same kernels (docs/performance.md, "The warm-up before the fan-out").
 #
 # Every rule whose shell runs the project's code (afhsm, paper-check, the notebooks) takes
-# kernels_done() as an input (tests/test_warmup.py checks the DAG).  It is ancient(): the marker
-# orders the jobs and holds no data, so a rerun of the warm-up (its code hash changed) reruns no
-# other job by itself; a job whose own code changed reruns by its own code hash, after it.
+# kernels_done() as an input (tests/test_warmup.py checks the DAG), except provenance, which calls no
+# compiled function (the ufuncs every import of afhsm compiles are compiled by Snakemake's own process,
+# which imports afhsm to build the DAG).  A rerun of the warm-up (its code hash or the config changed)
+# reruns every job after it: an edit to the model or the config reruns them anyway.
 # KERNELS and kernels_done() are in common.smk (a rule file holds no functions: snakemake --lint).
 
 

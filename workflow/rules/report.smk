@@ -6,8 +6,8 @@
 rule provenance:
     """The environment of this run: what computed it (the union of the jobs' computing packages, which
     reruns this job), and for the record every installed package, Python, platform, CPU, numba target."""
-    input:
-        kernels=kernels_done(),
+
+    # no warm-up input: it calls no compiled function (kernels.smk), and a config change does not rerun it
     output:
         "results/provenance.json",
     log:
