@@ -94,6 +94,20 @@ wildcard_constraints:
     controller="|".join(CONTROLLERS),
 
 
+#: the warm-up's output (compile_kernels in kernels.smk), what was compiled for (the cache key,
+#: numba's target and version, each cached function's signatures), no timings or paths
+KERNELS = "results/kernels.json"
+
+
+def kernels_done():
+    """The warm-up's marker as an input of every job that calls the project's compiled code: the job
+    runs after the warm-up (numba's kernels compiled once).  A plain input, not ancient(): Snakemake
+    does not check the own reasons (code hash, params) of the jobs downstream of a job that must
+    run, and skips those behind an ancient input, so an edit to the model would rerun the warm-up
+    alone (seen in tests/test_pipeline.py)."""
+    return KERNELS
+
+
 #: Code tracking by construction: a rule's code hash covers the transitive import
 #: closure (module-level and function-level imports, found with ast) of the modules
 #: it runs, within afhsm and paper_check.  Snakemake tracks params, so a change to any

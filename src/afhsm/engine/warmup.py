@@ -1,0 +1,247 @@
+"""The pipeline's warm-up: fill numba's on-disk cache with every compiled kernel, once, before the fan-out.
+
+    python -m afhsm.engine.warmup --config results/config.yaml --out results/kernels.json
+
+numba compiles a kernel the first time a process calls it and keeps it in the keyed cache folder
+(:mod:`afhsm.numerics._numba_cache`); on a fresh checkout (or after an edit to a kernel's module) the
+folder is empty, and every job that starts before it is filled compiles the same kernels itself, two at
+a time on two cores (the closed-loop kernel alone is about a minute of one core).  The pipeline's
+``compile_kernels`` rule runs this module first and every job that runs project code waits for it: the
+kernels are compiled once, and every later job loads them.
+
+What it calls is what the studies call, through the same doors, so the compiled signatures are theirs:
+each controller of :data:`afhsm.physics.controllers.CONTROLLERS` once through :func:`afhsm.simulate`
+(the a priori design on lanes and on cuts, the spline, the single-run kernel with a record) and once
+through :func:`afhsm.simulate_batch` (the kernel on lanes), on a short scenario of the run's own
+configuration (its plant, realism, metrics), the model's functions as the studies and notebooks call
+them from Python (:mod:`afhsm.physics.model`, :func:`afhsm.physics.controllers.input_gain`), and every
+elementary function of :mod:`afhsm.numerics.detmath` on a float (the ufuncs compile when the package is imported).  A run
+of the pipeline checks that it was enough: no job after this one writes a file into the cache
+folder (docs/performance.md).
+
+The output records what was compiled for, not when: the cache folder's key, numba's target and
+version, and the signatures of every cached function it calls from Python (:data:`ENTRY_POINTS`; no
+timings, no paths: an unchanged tree gives a byte-identical file, cold cache or warm).  Which were compiled here and which were loaded, with the time it
+took, goes to stdout (the job's log).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import time
+
+import numpy as np
+
+from ..config import resolve_config, validate_config
+from ..numerics import _numba_cache, detmath
+from ..physics import model
+from ..physics.controllers import CONTROLLERS, input_gain
+from ..plumbing._cli import command, output
+from ..plumbing._io import atomic_write_json, check_output
+from .simulate import Setup, simulate, simulate_batch
+
+__all__ = ["ENTRY_POINTS", "WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
+
+#: the scenario the warm-up adds to the run's configuration: a 1 s straight line (the kernels' types
+#: do not depend on the path, only their run time does)
+WARMUP_SCENARIO = {"waypoints": [[0.0, 0.0], [1.0, 0.0]], "initial_pose": [0.0, 0.0, 0.0], "duration": 1.0}
+_NAME = "warmup"
+#: the scalar elementary functions called from Python (each on float64 arguments)
+_SCALAR = {"sin": 1, "cos": 1, "sincos": 1, "exp": 1, "exp10": 1, "log": 1, "log10": 1, "tanh": 1}
+_BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
+
+
+#: the cached functions the warm-up calls from Python, whose signatures the record lists: each holds
+#: its signatures whether it was compiled or loaded (a function called only from compiled code, such
+#: as the lane loop inside ``run_batch``, holds them only when its caller was compiled, so listing it
+#: would make the record depend on the cache's state)
+ENTRY_POINTS = (
+    "engine._design.bounds_along_cut",
+    "engine._kernel.run_one",
+    "engine._lanes.run_batch",
+    "engine._spline._spline_sample_clipped",
+    "numerics.detmath._arrays._sincos_flat",
+    "numerics.detmath._atan2_hypot.atan2",
+    "numerics.detmath._atan2_hypot.hypot",
+    "numerics.detmath._explog.exp",
+    "numerics.detmath._explog.exp10",
+    "numerics.detmath._explog.log",
+    "numerics.detmath._explog.log10",
+    "numerics.detmath._explog.logspace",
+    "numerics.detmath._explog.pow",
+    "numerics.detmath._explog.tanh",
+    "numerics.detmath._trig.cos",
+    "numerics.detmath._trig.sin",
+    "numerics.detmath._trig.sincos",
+    "physics.fuzzy.basis_values",
+    "physics.model.derived_constants",
+    "physics.model.inertia_offdiag",
+    "physics.model.input_rows",
+    "physics.model.plant_accel",
+    "physics.model.solve_inertia",
+)
+
+
+def cached_dispatchers() -> dict:
+    """Every numba function of the package that numba caches on disk, by ``module.qualname``: the
+    cached dispatchers (and the dispatchers of the cached ufuncs) of every imported module of afhsm."""
+    from numba.core.caching import NullCache
+    from numba.core.dispatcher import Dispatcher
+    from numba.np.ufunc.dufunc import DUFunc
+
+    out = {}
+    for name, mod in sorted(sys.modules.items()):
+        if not (name == "afhsm" or name.startswith("afhsm.")) or mod is None:
+            continue
+        for attr, value in vars(mod).items():
+            disp = getattr(value, "_dispatcher", value) if isinstance(value, DUFunc) else value
+            cached = isinstance(disp, Dispatcher) and not isinstance(
+                getattr(disp, "_cache", None), (NullCache, type(None))
+            )
+            if cached and disp.__module__ == name:
+                out[f"{name.removeprefix('afhsm.')}.{attr}"] = disp
+    return dict(sorted(out.items()))
+
+
+def _config(config) -> dict:
+    """The run's configuration with the warm-up scenario added, validated."""
+    cfg = copy.deepcopy(dict(resolve_config(config)))
+    cfg["scenarios"] = {**cfg["scenarios"], _NAME: dict(WARMUP_SCENARIO)}
+    return validate_config(cfg)
+
+
+def _single(cfg) -> None:
+    """The single-run kernel with a record, each controller."""
+    for controller in CONTROLLERS:
+        simulate(_NAME, controller, cfg, record="all", on_divergence="return")
+
+
+def _batch(cfg) -> None:
+    """The kernel on lanes, each controller (two plants)."""
+    for controller in CONTROLLERS:
+        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg)
+
+
+def _python_api(cfg) -> None:
+    """The model's functions as the studies, notebooks and diagrams call them from Python, and
+    detmath's scalar functions."""
+    setup = Setup.build(_NAME, "afhsm", cfg)
+    nominal, plant = setup.nominal, setup.plant
+    w, w_dot = [0.1, 0.2, 0.3], [0.0, 0.1, 0.0]
+    model.inertia_matrix(plant, 0.1)
+    model.coriolis_matrix(plant, 0.1, 0.2)
+    model.input_matrix(plant, 0.1)
+    for mode in model.WHEEL_SPEED_MODES:
+        model.wheel_speeds(plant, w, w_dot, mode)
+        model.forward_dynamics(plant, w, w_dot, [0.1, 0.2, 0.3, 0.4], wheel_speed=mode)
+    input_gain(nominal, plant, [0.0, 0.1], 0.1)
+    input_gain(nominal, plant, 0.0, 0.0)
+    # the errata's I^-1 delta: columns of a (n, 3) array (strided, numba's layout 'A')
+    q = model.derived_constants(plant.as_array())
+    th = np.array([0.0, 0.1])
+    a, b = model.inertia_offdiag(q, detmath.vsin(th), detmath.vcos(th))
+    delta = np.ones((2, 3))
+    model.solve_inertia(q, a, b, delta[:, 0], delta[:, 1], delta[:, 2])
+    detmath.logspace(0.0, 1.0, 3)  # the fronts' gain grids
+    for name, arity in {**_SCALAR, **_BINARY}.items():
+        getattr(detmath, name)(*([0.5] * arity))
+
+
+def warm(config=None, jobs: int = 1) -> dict:
+    """Call every compiled kernel once (see the module docstring); what was cached, per function.
+
+    The a priori design (and the spline) first, for every controller; then the single-run kernel
+    and, with ``jobs`` > 1, beside it in a second process the kernel on lanes (the two longest
+    compiles), which this process then loads to record its signatures.
+
+    Returns
+    -------
+    dict
+        ``module.qualname`` -> ``{"signatures": [...], "compiled": n, "loaded": n}``: the signatures
+        this process holds, how many of them it compiled (cache misses) and how many it loaded.
+    """
+    cfg = _config(config)
+    for controller in CONTROLLERS:
+        Setup.build(_NAME, controller, cfg)
+    child = None
+    if jobs > 1:
+        import multiprocessing
+
+        child = multiprocessing.get_context("spawn").Process(target=_batch, args=(cfg,), name="warmup-batch")
+        child.start()
+    _single(cfg)
+    _python_api(cfg)
+    if child is not None:
+        child.join()
+        if child.exitcode != 0:
+            raise RuntimeError(
+                f"the warm-up's second process (the kernel on lanes) failed: exit status {child.exitcode}"
+            )
+    _batch(cfg)  # compiled by the second process: loaded here
+    out = {}
+    for name, disp in cached_dispatchers().items():
+        sigs = [str(tuple(sig)) for sig in disp.signatures]
+        if sigs:
+            out[name] = {
+                "signatures": sigs,
+                "compiled": int(sum(disp._cache_misses.values())),
+                "loaded": int(sum(disp._cache_hits.values())),
+            }
+    return out
+
+
+def cli_parser() -> argparse.ArgumentParser:
+    """The parser of the warm-up (``python -m afhsm.engine.warmup``)."""
+    ap = argparse.ArgumentParser(
+        prog="python -m afhsm.engine.warmup",
+        description=(
+            "Reads the config; compiles (or loads) every numba kernel the pipeline's jobs call into the "
+            "on-disk cache; writes what was cached (the cache key, numba's target, each function's "
+            "signatures) as JSON."
+        ),
+    )
+    ap.add_argument(
+        "--config", default=None, help="YAML config (default: $AFHSM_CONFIG, else the repository's config/config.yaml)"
+    )
+    ap.add_argument(
+        "--jobs", type=int, default=1, help="processes (2: the kernel on lanes compiles beside the single-run kernel)"
+    )
+    output(ap, "--out", required=True, help="output JSON (results/kernels.json)")
+    return ap
+
+
+@command("python -m afhsm.engine.warmup")
+def main(argv=None) -> int:
+    args = cli_parser().parse_args(argv)
+    check_output(args.out)
+    t0, c0 = time.perf_counter(), time.process_time()
+    kernels = warm(args.config, jobs=args.jobs)
+    missing = [name for name in ENTRY_POINTS if name not in kernels]
+    if missing:
+        raise RuntimeError(f"the warm-up did not reach {', '.join(missing)} (renamed? update ENTRY_POINTS)")
+    import resource
+
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + children.ru_utime + children.ru_stime
+    compiled = {k: v["compiled"] for k, v in kernels.items() if v["compiled"]}
+    doc = {
+        "cache_key": _numba_cache.source_digest(),
+        "cached": _numba_cache.CACHE,
+        "numba_target": _numba_cache.target(),
+        "numba": __import__("numba").__version__,
+        "kernels": {name: kernels[name]["signatures"] for name in ENTRY_POINTS},
+    }
+    atomic_write_json(args.out, doc)
+    print(
+        f"wrote {args.out}: {len(kernels)} cached functions, {sum(compiled.values())} signatures compiled here "
+        f"in {wall:.1f} s ({cpu:.1f} CPU-s, both processes), the rest loaded; cache folder {_numba_cache.CACHE_DIR}"
+    )
+    for k, v in compiled.items():
+        print(f"  compiled {k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
