@@ -15,7 +15,8 @@ each controller of :data:`afhsm.physics.controllers.CONTROLLERS` once through :f
 through :func:`afhsm.simulate_batch` (the kernel on lanes), on a short scenario of the run's own
 configuration (its plant, realism, metrics), the model's functions as the studies and notebooks call
 them from Python (:mod:`afhsm.physics.model`, :func:`afhsm.physics.controllers.input_gain`), and every
-elementary function of :mod:`afhsm.numerics.detmath` on a float (the ufuncs compile when the package is imported).  A run
+elementary function of :mod:`afhsm.numerics.detmath` on a float and each of its array forms on an array
+(each makes its ufunc at its first call, not when the package is imported).  A run
 of the pipeline checks that it was enough: no job after this one writes a file into the cache
 folder (docs/performance.md).
 
@@ -51,6 +52,10 @@ _NAME = "warmup"
 #: the scalar elementary functions called from Python (each on float64 arguments)
 _SCALAR = {"sin": 1, "cos": 1, "sincos": 1, "exp": 1, "exp10": 1, "log": 1, "log10": 1, "tanh": 1}
 _BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
+#: detmath's array forms (afhsm.numerics.detmath._arrays), by their arity
+_ARRAY_FORMS = {f"v{name}": arity for name, arity in {**_SCALAR, **_BINARY}.items() if name != "sincos"} | {
+    "vsincos": 1
+}
 
 
 #: the cached functions the warm-up calls from Python, whose signatures the record lists: each holds
@@ -60,7 +65,7 @@ _BINARY = {"pow": 2, "atan2": 2, "hypot": 2}
 ENTRY_POINTS = (
     "engine._design.bounds_along_cut",
     "engine._kernel.run_one",
-    "engine._lanes.run_batch",
+    "engine._lanes._run_chunks",
     "engine._spline._spline_sample_clipped",
     "numerics.detmath._arrays._sincos_flat",
     "numerics.detmath._atan2_hypot.atan2",
@@ -140,6 +145,10 @@ def _python_api(cfg) -> None:
     input_gain(nominal, plant, 0.0, 0.0)
     # the errata's I^-1 delta: columns of a (n, 3) array (strided, numba's layout 'A')
     q = model.derived_constants(plant.as_array())
+    # and on a read-only array, as the compiled kernels pass theirs (KernelInputs): a cold cache compiles
+    # that signature with the kernel that calls it, a warm one loads the kernel whole, so without this
+    # call the record would list it only when the cache was cold
+    model.derived_constants(setup.inputs().p_true)
     th = np.array([0.0, 0.1])
     a, b = model.inertia_offdiag(q, detmath.vsin(th), detmath.vcos(th))
     delta = np.ones((2, 3))
@@ -147,6 +156,9 @@ def _python_api(cfg) -> None:
     detmath.logspace(0.0, 1.0, 3)  # the fronts' gain grids
     for name, arity in {**_SCALAR, **_BINARY}.items():
         getattr(detmath, name)(*([0.5] * arity))
+    # the array forms: each makes its ufunc (loads or compiles it) at its first call, not at import
+    for name, arity in _ARRAY_FORMS.items():
+        getattr(detmath, name)(*([np.array([0.5])] * arity))
 
 
 def warm(config=None, jobs: int = 1) -> dict:
