@@ -184,7 +184,7 @@ def test_the_warmup_records_what_it_compiled_for_and_a_second_call_compiles_noth
     doc = json.loads(out.read_text())
     assert doc["cache_key"] == _numba_cache.source_digest() and doc["numba_target"] == _numba_cache.target()
     assert list(doc["kernels"]) == list(warmup.ENTRY_POINTS) and all(doc["kernels"].values())
-    for name in ("engine._kernel.run_one", "engine._lanes.run_batch", "engine._design.bounds_along_cut"):
+    for name in ("engine._kernel.run_one", "engine._lanes._run_chunks", "engine._design.bounds_along_cut"):
         assert doc["kernels"][name], name
     assert str(tmp_path) not in out.read_text() and str(ROOT) not in out.read_text()
     first = {k: v["compiled"] for k, v in warmup.warm().items()}
