@@ -175,7 +175,7 @@ def kernel_parts(repeats: int) -> dict:
         import bench_kernel_parts as P
 
         r = P.measure(repeats)
-    except ModuleNotFoundError:  # a tree before issue 33's layout: the breakdown names today's modules
+    except ModuleNotFoundError:  # a tree with the flat layout (58ac735): the breakdown names today's modules
         keys = ("step_afhsm_ns", "control_afhsm_ns", "accel4_ns", "accumulate_ns", "sum_afhsm_ns", "floor_afhsm_ns")
         return {**dict.fromkeys(keys, float("nan")), "kernel_parts": None}
     p, f = r["parts_ns"], r["floor_ns"]
@@ -209,8 +209,8 @@ def worker(tree: Path, repeats: int, points: int) -> dict:
 
 
 def _setup_class():
-    """``Setup`` of the tree measured: ``afhsm.engine.simulate`` since issue 33's layout,
-    ``afhsm.simulate`` before it (58ac735, the issue 31 baseline)."""
+    """``Setup`` of the tree measured: ``afhsm.engine.simulate`` since the package's layout by idea,
+    ``afhsm.simulate`` before it (the flat layout, as at 58ac735)."""
     try:
         from afhsm.engine.simulate import Setup
     except ModuleNotFoundError:
