@@ -198,6 +198,10 @@ CASES = [
     ("summary render: missing CSV", ["summary", "render", "--summary", "{missing.csv}", "--out", "{out}/s.html"], 2, ["--summary", "missing.csv"]),
     ("summary render: other table", ["summary", "render", "--summary", "{wrong_columns.csv}", "--out", "{out}/s.html"], 2, ["--summary", "'scenario'"]),
     # errata, ablation, gain-rules, resolution, control-rate: a config first, then runs
+    ("kernels compile: no --out", ["kernels", "compile"], 2, ["afhsm kernels compile", "--out"]),
+    ("kernels compile: missing config", ["kernels", "compile", "--out", "{out}/k.json", "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml"]),
+    ("kernels compile: bad config", ["kernels", "compile", "--out", "{out}/k.json", "--config", "{bad_rate.yaml}"], 2, ["--config", "control.rate_hz", "-5"]),
+    ("kernels compile: failed computation", ["kernels", "compile", "--out", "{out}/k.json"], 1, ["afhsm kernels compile", "RuntimeError", "constructed failure"], ("afhsm.engine.warmup.warm", _fail)),
     ("errata run: no --out", ["errata", "run"], 2, ["afhsm errata run", "--out"]),
     ("errata run: missing config", ["errata", "run", "--out", "{out}/e.json", "--config", "{missing.yaml}"], 2, ["--config", "missing.yaml"]),
     ("errata run: unknown scenario", ["errata", "run", "--out", "{out}/e.json", "--scenario", "nowhere"], 2, ["--scenario", "'nowhere'"]),

@@ -164,9 +164,7 @@ def test_the_parse_reads_programs_and_inputs():
     assert jobs[1]["inputs"][-1] == KERNELS
     # no warm-up job in the listing: every job running project code misses it
     assert missing_warmup(jobs) == ["notebook", "paper_check_gate"]
-    jobs.append(
-        {"rule": "compile_kernels", "inputs": ["results/config.yaml"], "shell": "python -m afhsm.engine.warmup"}
-    )
+    jobs.append({"rule": "compile_kernels", "inputs": ["results/config.yaml"], "shell": "afhsm kernels compile"})
     assert missing_warmup(jobs) == ["paper_check_gate"]
 
 

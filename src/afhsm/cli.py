@@ -62,6 +62,9 @@ STUDIES = {
         "analyse": ("study.tables", "run JSON files -> summary table (CSV)"),
         "render": ("render.tables", "summary table -> its HTML rendering"),
     },
+    "kernels": {
+        "compile": ("engine.warmup", "config -> every numba kernel compiled once into the cache (a record, JSON)")
+    },
     "errata": {"run": ("study.errata", "config -> evidence of each erratum (JSON)")},
     "ablation": {"run": ("study.ablation", "config -> equal-gain table")},
     "gain-rules": {"run": ("study.gain_rules", "config -> SM and AFHSM under every gain-design rule")},

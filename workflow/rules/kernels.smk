@@ -29,7 +29,7 @@ rule compile_kernels:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("engine.warmup"),  # `python -m afhsm.engine.warmup`
+        code=code_hash("engine.warmup"),  # `afhsm kernels compile`
         env=computed_by("engine.warmup"),
     shell:
-        "python -m afhsm.engine.warmup --config {input.cfg:q} --jobs {threads} --out {output:q} > {log:q} 2>&1"
+        "afhsm kernels compile --config {input.cfg:q} --jobs {threads} --out {output:q} > {log:q} 2>&1"

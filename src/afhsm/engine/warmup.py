@@ -1,6 +1,6 @@
 """The pipeline's warm-up: fill numba's on-disk cache with every compiled kernel, once, before the fan-out.
 
-    python -m afhsm.engine.warmup --config results/config.yaml --out results/kernels.json
+    afhsm kernels compile --config results/config.yaml --out results/kernels.json
 
 numba compiles a kernel the first time a process calls it and keeps it in the keyed cache folder
 (:mod:`afhsm.numerics._numba_cache`); on a fresh checkout (or after an edit to a kernel's module) the
@@ -205,9 +205,9 @@ def warm(config=None, jobs: int = 1) -> dict:
 
 
 def cli_parser() -> argparse.ArgumentParser:
-    """The parser of the warm-up (``python -m afhsm.engine.warmup``)."""
+    """The parser of the warm-up (``afhsm kernels compile``)."""
     ap = argparse.ArgumentParser(
-        prog="python -m afhsm.engine.warmup",
+        prog="afhsm kernels compile",
         description=(
             "Reads the config; compiles (or loads) every numba kernel the pipeline's jobs call into the "
             "on-disk cache; writes what was cached (the cache key, numba's target, each function's "
@@ -224,7 +224,7 @@ def cli_parser() -> argparse.ArgumentParser:
     return ap
 
 
-@command("python -m afhsm.engine.warmup")
+@command("afhsm kernels compile")
 def main(argv=None) -> int:
     args = cli_parser().parse_args(argv)
     check_output(args.out)
