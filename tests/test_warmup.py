@@ -95,7 +95,7 @@ def test_every_job_that_runs_project_code_waits_for_the_warmup(dag):
     rules = [j["rule"] for j in dag]
     assert rules.count("compile_kernels") == 1
     warm = next(j for j in dag if j["rule"] == "compile_kernels")
-    assert warm["inputs"] == ["results/config.yaml"] and programs(warm["shell"]) == ["python"]
+    assert warm["inputs"] == ["results/config.yaml"] and programs(warm["shell"]) == ["afhsm"]
     project = [j for j in dag if PROJECT_PROGRAMS & set(programs(j["shell"]))]
     # the parse found the DAG: the kernel jobs, the figures, the report, the notebooks, the gate
     assert {
