@@ -40,52 +40,66 @@ import numpy as np  # noqa: E402
 import afhsm  # noqa: E402
 from afhsm.engine import _kernel as K  # noqa: E402
 from afhsm.engine import _lane_loop, _lanes  # noqa: E402
-from afhsm.engine.simulate import Setup, batch_args, noise_generators  # noqa: E402
+from afhsm.engine.kernel_inputs import _parameters  # noqa: E402
+from afhsm.engine.lane_inputs import LaneOutputs  # noqa: E402
+from afhsm.engine.simulate import BatchArgs, Setup, batch_args, noise_generators  # noqa: E402
 from afhsm.numerics._numba_cache import target  # noqa: E402
 from tests._reference_kernels import run_batch_scalar  # noqa: E402
 
 
-def random_batch(setup: Setup, runs: int, seed: int = 0) -> tuple:
-    """The arguments of ``run_batch`` / ``run_batch_scalar`` for ``runs`` plants of ``setup`` (no record):
-    factors in [1, 1.6]^3 and phases in [0, 2 pi)^3 drawn as the Monte Carlo draws them."""
+def random_batch(setup: Setup, runs: int, seed: int = 0) -> BatchArgs:
+    """The lane kernel's arguments for ``runs`` plants of ``setup`` (no record): factors in [1, 1.6]^3
+    and phases in [0, 2 pi)^3 drawn as the Monte Carlo draws them."""
     g = np.random.default_rng(seed)
     factors = 1.0 + 0.6 * g.random((runs, 3))
     phases = 2.0 * np.pi * g.random((runs, 3))
-    return tuple(batch_args(setup, factors, phases))
+    return batch_args(setup, factors, phases)
 
 
-def fresh(args: tuple) -> tuple:
-    """Copies of the output arrays, new generators: the same inputs for every timed call."""
-    out = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
-    return out + (noise_generators(out[-1]),)
+def fresh(args: BatchArgs) -> BatchArgs:
+    """Copies of the output arrays: the same inputs for every timed call (each call makes new generators)."""
+    return args._replace(outputs=LaneOutputs(*(a.copy() for a in args.outputs)))
 
 
-def own_settings(args: tuple) -> tuple:
+def own_settings(args: BatchArgs) -> BatchArgs:
     """``args`` with every run's own controller settings: run b's gains x (0.9 + 0.2 b / B)."""
     from afhsm.physics.controllers import CP_ETA, CP_GAMMA, CP_K1, CP_K2, CP_KI, CP_LQR, CP_PHIS
 
-    B = args[2].shape[0]
-    cp = np.repeat(np.asarray(args[0])[None], B, axis=0)
+    B = args.inputs.runs
+    cp = args.inputs.cp.copy()
     gains = [*range(CP_GAMMA, CP_GAMMA + 3), CP_ETA, *range(CP_K1, CP_K1 + 3), *range(CP_K2, CP_K2 + 3)]
     gains += [*range(CP_KI, CP_KI + 3), CP_LQR, CP_LQR + 1, *range(CP_PHIS, CP_PHIS + 3)]
     for b in range(B):
         cp[b, gains] *= 0.9 + 0.2 * b / B
-    return (cp, *args[1:])
+    return args._replace(inputs=args.inputs.replace(cp=cp))
 
 
-def each_alone(*a) -> None:
+def lanes(a: BatchArgs) -> None:
+    _lanes.run_batch(a.inputs, a.outputs)
+
+
+def scalar(a: BatchArgs, b0: int = 0, nb: int | None = None) -> None:
+    """The reference on the runs b0 .. b0 + nb - 1 of ``a``: their plants, disturbances, realism and
+    outputs, and run b0's controller settings, initial state and error bounds (the reference's are shared)."""
+    i, o = a.inputs, a.outputs
+    rows = slice(b0, i.runs if nb is None else b0 + nb)
+    args = {n: getattr(i, n) for n in i._fields} | {n: v[rows] for n, v in o._asdict().items()}
+    args |= {n: getattr(i, n)[rows] for n in ("p_true", "dist", "real")}
+    args |= {"cp": i.cp[b0], "x0": i.x0[b0], "bound_pos": float(i.bound_pos[b0]), "bound_th": float(i.bound_th[b0])}
+    args |= {"every": 1, "rngs": noise_generators(i.real[rows])}
+    run_batch_scalar(*(args[p] for p in _parameters(run_batch_scalar)))
+
+
+def each_alone(a: BatchArgs) -> None:
     """The reference of per-run settings: each run alone (a batch of one of ``run_batch_scalar``) with its row."""
-    per_run = (2, 6, 12, 13, 16, 17, 18, 19)  # p_true, dist, rec, acc, Lam, status, stop, real
-    for b in range(a[2].shape[0]):
-        one = [v[b : b + 1] if i in per_run else v for i, v in enumerate(a[:-1])]
-        one[0] = a[0][b]
-        run_batch_scalar(*one, noise_generators(a[19][b : b + 1]))
+    for b in range(a.inputs.runs):
+        scalar(a, b, 1)
 
 
-def timed(fn, args: tuple) -> tuple[float, tuple]:
+def timed(fn, args: BatchArgs) -> tuple[float, BatchArgs]:
     a = fresh(args)
     t0 = time.perf_counter()
-    fn(*a)
+    fn(a)
     return time.perf_counter() - t0, a
 
 
@@ -113,27 +127,31 @@ def main(argv=None) -> None:
         setup = Setup.build(opts.scenario, ctl, cfg)
         args = random_batch(setup, opts.runs)
         small = random_batch(setup, 2)
-        timed(run_batch_scalar, small)  # compile / load both before timing
-        timed(_lanes.run_batch, small)
+        timed(scalar, small)  # compile / load both before timing
+        timed(lanes, small)
         own = own_settings(args)
-        timed(_lanes.run_batch, own_settings(small))
+        timed(lanes, own_settings(small))
         best = {"scalar": np.inf, "lanes": np.inf, "own": np.inf}
         res = {}
         for _ in range(opts.repeat):
             for name, fn, a in (
-                ("scalar", run_batch_scalar, args),
-                ("lanes", _lanes.run_batch, args),
-                ("own", _lanes.run_batch, own),
+                ("scalar", scalar, args),
+                ("lanes", lanes, args),
+                ("own", lanes, own),
             ):
                 dt, out = timed(fn, a)
                 best[name] = min(best[name], dt)
                 res[name] = out
         _, alone = timed(each_alone, own)
-        for i in (12, 13, 16, 17, 18):  # rec, acc, Lam, status, stop
-            assert np.array_equal(res["scalar"][i], res["lanes"][i]), f"lane kernel differs in argument {i}"
-            assert np.array_equal(alone[i], res["own"][i]), f"lane kernel (own settings) differs in argument {i}"
-        steps = int(res["scalar"][18].sum())
-        own_steps = int(res["own"][18].sum())
+        for n in LaneOutputs._fields:
+            assert np.array_equal(getattr(res["scalar"].outputs, n), getattr(res["lanes"].outputs, n)), (
+                f"lane kernel differs in {n}"
+            )
+            assert np.array_equal(getattr(alone.outputs, n), getattr(res["own"].outputs, n)), (
+                f"lane kernel (own settings) differs in {n}"
+            )
+        steps = int(res["scalar"].outputs.stop.sum())
+        own_steps = int(res["own"].outputs.stop.sum())
         rate = {k: (own_steps if k == "own" else steps) / v for k, v in best.items()}
         print(
             f"{opts.scenario}/{ctl}: {opts.runs} runs, {steps} run-steps, bit-identical; "

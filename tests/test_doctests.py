@@ -24,6 +24,7 @@ WITH_EXAMPLES = (
     "afhsm.engine.setup",
     "afhsm.engine.kernel_inputs",
     "afhsm.engine.batch",
+    "afhsm.engine.lane_inputs",
     "afhsm.physics.metrics",
     "afhsm.physics.model",
     "afhsm.physics.controllers",

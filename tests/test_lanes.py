@@ -18,7 +18,9 @@ from numba import typed
 import afhsm
 from afhsm.engine import _kernel as K
 from afhsm.engine import _lanes
-from afhsm.engine.batch import BatchArgs, _batch_realism
+from afhsm.engine.batch import _batch_realism
+from afhsm.engine.kernel_inputs import _parameters
+from afhsm.engine.lane_inputs import LaneInputs, LaneOutputs
 from afhsm.engine.simulate import Setup, run_metrics
 from afhsm.physics.controllers import (
     CP_C,
@@ -74,22 +76,32 @@ def batch(setup: Setup, runs: int, *, every: int = 3, seed: int = 0, amplify=Non
     k = setup.inputs()
     n_rec = -(-setup.n_steps // every)
     per_robot = k._replace(p_true=plants, dist=dist, real=_batch_realism(k.real, runs))._asdict()
-    return BatchArgs(
+    return {
         **per_robot,
-        every=every,
-        rec=np.zeros((runs, n_rec, K.NREC)),
-        acc=setup.new_acc(batch=runs),
-        Lam=np.zeros((runs, 3, 7)),
-        status=np.full(runs, -1, np.int64),
-        stop=np.full(runs, -1, np.int64),
-    )._asdict()
+        "every": every,
+        "rec": np.zeros((runs, n_rec, K.NREC)),
+        "acc": setup.new_acc(batch=runs),
+        "Lam": np.zeros((runs, 3, 7)),
+        "status": np.full(runs, -1, np.int64),
+        "stop": np.full(runs, -1, np.int64),
+    }
+
+
+def call(kernel, a: dict, rngs) -> None:
+    """``kernel`` on the arguments ``a`` (by name) and ``rngs``: the lane kernel on them whole (a
+    :class:`LaneInputs` and its :class:`LaneOutputs`), a reference kernel in its own signature's order."""
+    if kernel is _lanes.run_batch:
+        inputs = LaneInputs(**{n: a[n] for n in LaneInputs._fields})
+        kernel(inputs, LaneOutputs(**{n: a[n] for n in LaneOutputs._fields}), every=a["every"], rngs=rngs)
+    else:
+        kernel(*({**a, "rngs": rngs}[p] for p in _parameters(kernel)))
 
 
 def run(kernel, args: dict) -> dict:
     """``kernel`` on copies of ``args`` with fresh generators; the outputs.  The setup's read-only
     arrays (:class:`~afhsm.engine.setup.KernelInputs`) are passed as they are, as the library does."""
     a = {k: (v.copy() if isinstance(v, np.ndarray) and v.flags.writeable else v) for k, v in args.items()}
-    kernel(*a.values(), typed.List([K.noise_generator(s) for s in a["real"][:, K.RL_SEED]]))
+    call(kernel, a, typed.List([K.noise_generator(s) for s in a["real"][:, K.RL_SEED]]))
     return {k: a[k] for k in OUTPUTS}
 
 
@@ -259,7 +271,7 @@ def run_each(args: dict) -> dict:
     for b in range(a["p_true"].shape[0]):
         one = {k: (v[b : b + 1] if k in per_run else v) for k, v in a.items()}  # views: the outputs land in a
         one.update(cp=a["cp"][b], x0=a["x0"][b], bound_pos=float(a["bound_pos"][b]), bound_th=float(a["bound_th"][b]))
-        run_batch_scalar(*one.values(), typed.List([K.noise_generator(a["real"][b, K.RL_SEED])]))
+        call(run_batch_scalar, one, typed.List([K.noise_generator(a["real"][b, K.RL_SEED])]))
     return {k: a[k] for k in OUTPUTS}
 
 

@@ -1,9 +1,9 @@
 """The closed loop on a lane axis: runs that share the control rate and step count advance together.
 
-:func:`run_batch` takes the arguments of the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``;
-one controller kind, one nominal model, one trajectory ``wd``; per run the plant ``p_true``, the
-disturbance ``dist``, the realism options ``real``, a noise generator and, where given as one row per
-run, the controller settings ``cp``, the initial state ``x0`` and the error bounds) and gives every
+:func:`run_batch` takes what the runs of a batch read, whole (:class:`afhsm.engine.lane_inputs.LaneInputs`:
+one controller kind, one nominal model, one trajectory ``wd``; per run the controller settings ``cp``,
+the plant ``p_true``, the disturbance ``dist``, the initial state ``x0``, the error bounds and the
+realism options ``real``), the arrays they fill and a noise generator per run, and gives every
 run the very bits of the single-run kernel :func:`afhsm.engine._kernel.run_one` with its own
 arguments: the status, the stop step, the record, the metric accumulator and the adaptive parameters
 Lambda (``tests/test_lanes.py`` checks each controller and realism option, with shared and with
@@ -49,7 +49,6 @@ import numpy as np
 from numba import njit, prange
 
 from ..numerics._numba_cache import CACHE
-from ..physics.controllers import CP_KIND
 from ..physics.metrics import A_BLOCK
 from ._lane_loop import run_lanes
 from ._lane_ops import CHUNK, LANE_WIDTH, lanes_for
@@ -114,73 +113,22 @@ def _run_chunks(
         )
 
 
-def run_batch(
-    cp,
-    p_nom,
-    p_true,
-    f,
-    eps,
-    ws_mode,
-    dist,
-    x0,
-    wd,
-    dt,
-    substeps,
-    every,
-    rec,
-    acc,
-    bound_pos,
-    bound_th,
-    Lam,
-    status,
-    stop,
-    real,
-    rngs,
-):
+def run_batch(inputs, outputs, *, every: int = 1, rngs=None) -> None:
     """The runs b = 0..B-1 of a batch on lanes, chunks of :data:`CHUNK` runs in parallel.
 
-    Arguments and results as the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``): p_true
-    (B, 8), dist (B, 4, 3),
-    rec (B, n_rec, NREC) or (B, 0, NREC), acc (B, len) from :func:`afhsm.physics.metrics.new_acc`, Lam
-    (B, 3, 7) in and out, status/stop (B,) out, real (B, RL_SIZE), rngs a typed list of B
-    generators; the rest shared by the runs, except that the controller settings ``cp`` may be
-    (B, CP_SIZE), the initial state ``x0`` (B, 6) and the error bounds ``bound_pos``, ``bound_th`` (B,):
-    one row per run (a (CP_SIZE,), (6,) or scalar one is every run's).  The runs of a batch share the
-    controller kind (``cp[:, CP_KIND]``; ValueError otherwise), the nominal model, the friction, the
-    trajectory ``wd``, the control step, the substeps, the record stride and the accumulator's layout
-    (``acc``'s block length).  Each run's results are those of the single-run kernel with its own row.
+    ``inputs`` is what the runs read, a :class:`afhsm.engine.lane_inputs.LaneInputs` (one controller kind,
+    the nominal model, the friction, the trajectory ``wd``, the control step and the substeps shared; the
+    controller settings, plant, disturbance, initial state, error bounds and realism options one row per
+    run); ``outputs`` the arrays the runs fill, a :class:`afhsm.engine.lane_inputs.LaneOutputs` (the
+    record (B, n_rec, NREC) or (B, 0, NREC) every ``every`` steps, the accumulators (B, len) of one
+    layout (``acc``'s block length; ValueError otherwise), Lambda (B, 3, 7) in and out, status and stop
+    (B,)); ``rngs`` a typed list of B noise generators (default: a fresh one per run of its seed,
+    :meth:`LaneInputs.noise_generators`).  Each run's results are those of the single-run kernel with its
+    own row, as the reference ``run_batch_scalar`` (``tests/_reference_kernels.py``) gives them.  The
+    compiled kernel's arguments are ``inputs.arguments(...)``: ordered by its own signature.
     """
-    B = p_true.shape[0]
-    # own writable C-ordered copies (a broadcast view is read-only: another numba type, another compile)
-    cp = np.asarray(cp, dtype=np.float64)
-    cp = np.array(np.broadcast_to(cp, (B, cp.shape[-1])), dtype=np.float64, order="C")
-    x0 = np.array(np.broadcast_to(np.asarray(x0, dtype=np.float64), (B, 6)), order="C")
-    bound_pos = np.array(np.broadcast_to(np.asarray(bound_pos, dtype=np.float64), (B,)), order="C")
-    bound_th = np.array(np.broadcast_to(np.asarray(bound_th, dtype=np.float64), (B,)), order="C")
-    if B and not np.all(cp[:, CP_KIND] == cp[0, CP_KIND]):
-        raise ValueError(f"a lane batch runs one controller kind, got kinds {sorted(set(cp[:, CP_KIND].tolist()))}")
-    if B and not np.all(acc[:, A_BLOCK] == acc[0, A_BLOCK]):
+    acc = outputs.acc
+    if acc.shape[0] and not np.all(acc[:, A_BLOCK] == acc[0, A_BLOCK]):
         raise ValueError("a lane batch runs one accumulator layout (metrics.A_BLOCK differs between runs)")
-    _run_chunks(
-        cp,
-        p_nom,
-        p_true,
-        f,
-        eps,
-        ws_mode,
-        dist,
-        x0,
-        wd,
-        dt,
-        substeps,
-        every,
-        rec,
-        acc,
-        bound_pos,
-        bound_th,
-        Lam,
-        status,
-        stop,
-        real,
-        rngs,
-    )
+    rngs = inputs.noise_generators() if rngs is None else rngs
+    _run_chunks(*inputs.arguments(_run_chunks, every=every, rngs=rngs, **outputs._asdict()))

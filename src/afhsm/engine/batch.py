@@ -1,7 +1,7 @@
 """Runs without a record, metrics computed on the fly: :func:`run_metrics` (one run of a
 :class:`~afhsm.engine.setup.Setup`) and :func:`simulate_batch` (B robots of one setup on the lanes of
 :func:`afhsm.engine._lanes.run_batch`, each with the bits of its single run), with the packing of the
-batch kernels' arguments (:func:`batch_args`, :func:`noise_generators`).  :mod:`afhsm.engine.simulate`
+lane kernel's arguments (:func:`batch_args`, :func:`noise_generators`).  :mod:`afhsm.engine.simulate`
 re-exports every name.
 """
 
@@ -11,12 +11,12 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import typed
 
 from ..physics.metrics import accumulated, finalize
 from ..physics.model import UNCERTAIN_PARAMS
 from . import _kernel as K
 from . import _lanes
+from .lane_inputs import LaneInputs, LaneOutputs, noise_generators
 from .setup import Setup
 
 __all__ = ["BatchArgs", "BatchResult", "batch_args", "noise_generators", "run_metrics", "simulate_batch"]
@@ -30,36 +30,16 @@ def _batch_realism(real: np.ndarray, B: int) -> np.ndarray:
 
 
 class BatchArgs(NamedTuple):
-    """The arguments of the batch kernels (:func:`afhsm.engine._lanes.run_batch`, and of its scalar
-    reference in the tests) for B robots of one setup, metrics only, in the kernels' order, less the
-    noise generators (:func:`noise_generators`, the last argument).  Built by :func:`batch_args`: the
-    setup's :class:`~afhsm.engine.setup.KernelInputs` with a plant, a disturbance and a realism vector
-    per robot, and the batch's own arrays; the kernels write ``acc``, ``Lam``, ``status`` and ``stop``."""
+    """The lane kernel's arguments (:func:`afhsm.engine._lanes.run_batch`) for B robots of one setup,
+    metrics only, less the noise generators (:func:`noise_generators`): what the runs read and the
+    arrays they fill.  Built by :func:`batch_args`."""
 
-    cp: np.ndarray
-    p_nom: np.ndarray
-    p_true: np.ndarray  # (B, 8)
-    f: np.ndarray
-    eps: float
-    ws_mode: int
-    dist: np.ndarray  # (B, 4, 3)
-    x0: np.ndarray
-    wd: np.ndarray
-    dt: float
-    substeps: int
-    every: int
-    rec: np.ndarray  # (B, 0, NREC): no record
-    acc: np.ndarray  # (B, len)
-    bound_pos: float
-    bound_th: float
-    Lam: np.ndarray  # (B, 3, 7)
-    status: np.ndarray  # (B,)
-    stop: np.ndarray  # (B,)
-    real: np.ndarray  # (B, RL_SIZE)
+    inputs: LaneInputs  # the setup's KernelInputs with a plant, a disturbance and a realism vector per robot
+    outputs: LaneOutputs  # the kernel writes acc, Lam, status and stop; no record
 
 
 def batch_args(setup: Setup, factors, phases=None) -> BatchArgs:
-    """The batch kernels' arguments (:class:`BatchArgs`) for B robots of ``setup``, no record.
+    """The lane kernel's arguments (:class:`BatchArgs`) for B robots of ``setup``, no record.
 
     Robot b's plant is the nominal one with (d, m2, I2) times ``factors[b]`` ((B, 3), as given: checked
     by the caller), its disturbance the configured one with the phases ``phases[b]`` rad ((B, 3); None:
@@ -76,21 +56,8 @@ def batch_args(setup: Setup, factors, phases=None) -> BatchArgs:
     if phases is not None:
         dist[:, 3, :] = np.asarray(phases, dtype=np.float64).reshape(B, 3)
     k = setup.inputs()
-    per_robot = k._replace(p_true=plants, dist=dist, real=_batch_realism(k.real, B))._asdict()
-    return BatchArgs(
-        **per_robot,
-        every=1,
-        rec=np.zeros((B, 0, K.NREC)),
-        acc=setup.new_acc(batch=B),
-        Lam=np.zeros((B, 3, 7)),
-        status=np.zeros(B, dtype=np.int64),
-        stop=np.zeros(B, dtype=np.int64),
-    )
-
-
-def noise_generators(real: np.ndarray) -> typed.List:
-    """The batch kernels' last argument: a fresh generator per robot, of its seed (``real`` (B, RL_SIZE))."""
-    return typed.List([K.noise_generator(s) for s in real[:, K.RL_SEED]])
+    inputs = LaneInputs.of(k, p_true=plants, dist=dist, real=_batch_realism(k.real, B))
+    return BatchArgs(inputs, LaneOutputs.new(setup.new_acc(batch=B)))
 
 
 @dataclass
@@ -223,8 +190,10 @@ def simulate_batch(scenario: str, controller: str, factors, config=None, *, phas
     factors = np.asarray(factors, dtype=np.float64)
     if factors.ndim != 2 or factors.shape[1] != 3 or not np.all(np.isfinite(factors)) or np.any(factors <= 0):
         raise ValueError(f"factors must be a (B, 3) array of positive finite numbers, got shape {factors.shape}")
-    a = batch_args(setup, factors, phases)
-    _lanes.run_batch(*a, noise_generators(a.real))  # the runs on lanes, each bit-identical to the single-run kernel
-    rows = [finalize(acc, setup.dt) for acc in a.acc]
+    inputs, out = batch_args(setup, factors, phases)
+    _lanes.run_batch(
+        inputs, out
+    )  # the runs on lanes (robot b's noise of seed + b), each bit-identical to its single run
+    rows = [finalize(acc, setup.dt) for acc in out.acc]
     metrics = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    return BatchResult(setup, metrics, a.status, a.stop * setup.dt, a.p_true)
+    return BatchResult(setup, metrics, out.status, out.stop * setup.dt, inputs.p_true)

@@ -13,12 +13,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numba import typed
 
 from ..physics.controllers import CP_KIND
 from ..physics.metrics import A_BLOCK, accumulated, finalize
-from . import _kernel as K
 from . import _lanes
+from .lane_inputs import LaneInputs, LaneOutputs
 from .setup import Setup
 
 __all__ = ["group_key", "run_many", "run_metrics_many"]
@@ -69,45 +68,11 @@ def _wd_ids(inputs: list) -> list[int]:
 
 
 def _run_group(setups: list[Setup], inputs: list) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
-    """One lane batch of runs that share :func:`group_key`: :meth:`Setup.run` of each, in order."""
-    B = len(setups)
-    k0 = inputs[0]
-    cp = np.stack([k.cp for k in inputs])
-    plants = np.stack([s.plant.as_array() for s in setups])
-    dist = np.stack([np.asarray(s.dist, dtype=np.float64) for s in setups])
-    x0 = np.stack([np.asarray(k.x0, dtype=np.float64) for k in inputs])
-    bound_pos = np.array([k.bound_pos for k in inputs], dtype=np.float64)
-    bound_th = np.array([k.bound_th for k in inputs], dtype=np.float64)
-    real = np.stack([k.real for k in inputs])
-    acc = np.stack([s.new_acc() for s in setups])
-    Lam = np.zeros((B, 3, 7))
-    status = np.zeros(B, dtype=np.int64)
-    stop = np.zeros(B, dtype=np.int64)
-    rngs = typed.List([K.noise_generator(k.real[K.RL_SEED]) for k in inputs])  # each run's own, as Setup.run
-    _lanes.run_batch(
-        cp,
-        k0.p_nom,
-        plants,
-        k0.f,
-        k0.eps,
-        k0.ws_mode,
-        dist,
-        x0,
-        k0.wd,
-        k0.dt,
-        k0.substeps,
-        1,
-        np.zeros((B, 0, K.NREC)),
-        acc,
-        bound_pos,
-        bound_th,
-        Lam,
-        status,
-        stop,
-        real,
-        rngs,
-    )
-    return [(int(status[b]), int(stop[b]), acc[b], Lam[b]) for b in range(B)]
+    """One lane batch of runs that share :func:`group_key`: :meth:`Setup.run` of each, in order (each
+    run's noise from its own seed, as Setup.run)."""
+    out = LaneOutputs.new(np.stack([s.new_acc() for s in setups]))
+    _lanes.run_batch(LaneInputs.stack(inputs), out)
+    return [(int(out.status[b]), int(out.stop[b]), out.acc[b], out.Lam[b]) for b in range(len(setups))]
 
 
 def run_many(setups: Sequence[Setup]) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
