@@ -111,8 +111,6 @@ def test_a_point_prepares_each_scenario_once_for_every_rule(tiny, count):
     assert count["sample_trajectory"] == 2 and count["corner_bounds"] == 2  # two scenarios, once each
 
 
-def test_the_multiverse_path_neither_reads_nor_fills_the_legacy_memo(tiny, count):
-    S.clear_setup_caches()
+def test_the_multiverse_path_prepares_each_scenario_once(tiny, count):
     M.run_point(tiny, rules=("fair", "measured"))
-    assert S._RECENT == {}
-    assert count["sample_trajectory"] == 2  # and nothing was borrowed from it either
+    assert count["sample_trajectory"] == 2  # two scenarios, once each (no memo to borrow from)

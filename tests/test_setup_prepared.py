@@ -69,26 +69,20 @@ def test_setups_of_one_prepared_share_it_and_equal_fresh_ones(two_s, calls):
     assert fresh.run()[2].tobytes() == a.run()[2].tobytes()  # the same run, bit for bit
 
 
-def test_a_build_without_prepared_borrows_only_from_the_last_of_its_scenario(two_s, calls):
-    """The one memo left (engine.setup._RECENT), for callers that pass neither prepared nor design."""
-    clear_setup_caches()
+def test_a_build_without_prepared_prepares_its_own(two_s, calls):
+    """No memo: a build given neither prepared nor design samples and designs afresh, every time
+    (the same numbers as a shared Prepared); given a design, it samples only."""
     a = Setup.build("short", "sm", two_s)
     b = Setup.build("short", "afhsm", two_s)
-    assert calls == {"sample_trajectory": 1, "corner_bounds": 1, "switching_gains": 1}
-    assert b.wd is a.wd and b.design is a.design
-    fr = Setup.build("short", "sm", validate_config(make_config(two_s, **{"friction.f": [0.3, 0.2, 0.2, 0.2]})))
-    assert calls == {"sample_trajectory": 1, "corner_bounds": 2, "switching_gains": 2}  # the pass sees friction
-    assert fr.wd is a.wd and not np.array_equal(fr.design["sm"], a.design["sm"])
-    clear_setup_caches()
-    c = Setup.build("short", "sm", two_s)
-    assert calls == {"sample_trajectory": 2, "corner_bounds": 3, "switching_gains": 3} and c.wd is not a.wd
-    _equal_setups(c, a)
-    Setup.build("short", "afhsm", two_s, design=a.design)  # a design given: the samples only, borrowed
-    assert calls == {"sample_trajectory": 2, "corner_bounds": 3, "switching_gains": 3}
-    clear_setup_caches()
-    Setup.build("short", "afhsm", two_s, design=a.design)
+    assert calls == {"sample_trajectory": 2, "corner_bounds": 2, "switching_gains": 2}
+    assert b.wd is not a.wd and b.design is not a.design
+    _equal_setups(Setup.build("short", "sm", two_s, prepared=prepare("short", two_s)), a)
     assert calls == {"sample_trajectory": 3, "corner_bounds": 3, "switching_gains": 3}
-    assert S._RECENT == {}  # a design without its Prepared is not remembered
+    c = Setup.build("short", "afhsm", two_s, design=a.design)  # a design given: the samples only
+    assert calls == {"sample_trajectory": 4, "corner_bounds": 3, "switching_gains": 3}
+    assert c.design is a.design and c.wd is not a.wd
+    clear_setup_caches()  # nothing to forget (kept for callers that cleared the memo there was)
+    assert not hasattr(S, "_RECENT")
 
 
 @pytest.mark.parametrize(

@@ -49,7 +49,7 @@ def group_key(setup: Setup, inputs=None, wd_id: int | None = None) -> tuple:
 
 def _wd_ids(inputs: list) -> list[int]:
     """A group number per run: runs whose trajectories hold the same bits get the same one (the
-    memoised trajectory is one array shared by many setups; a copy of it compares equal)."""
+    trajectory of one Prepared is one array shared by its setups; a copy of it compares equal)."""
     firsts: list[np.ndarray] = []
     by_id: dict[int, int] = {}
     out = []

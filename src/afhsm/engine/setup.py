@@ -216,27 +216,11 @@ def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prep
     return Prepared(scenario, steps.samples_from, wd, bounds_from, bounds, steps.design_from, design)
 
 
-#: The one memo left, for callers that give Setup.build neither ``prepared`` nor ``design``: the last
-#: Prepared of each of the latest scenarios, lent as ``near`` (exact input check, :func:`prepare`).  It
-#: stays for the studies that call ``simulate`` / ``simulate_batch`` in a loop over one configuration
-#: (fronts, resolution, matched_effort, robustness, baselines, ...), which would otherwise sample and
-#: run the a priori pass on every call; once they pass ``prepared=`` it can go.  The multiverse and
-#: the gain rules never touch it.
-_RECENT: dict[str, Prepared] = {}
-_RECENT_SCENARIOS = 4
-
-
-def _remember(p: Prepared) -> Prepared:
-    _RECENT.pop(p.scenario, None)
-    _RECENT[p.scenario] = p  # the latest last
-    while len(_RECENT) > _RECENT_SCENARIOS:
-        _RECENT.pop(next(iter(_RECENT)))
-    return p
-
-
 def clear_setup_caches() -> None:
-    """Forget the Prepared objects :meth:`Setup.build` keeps for callers that pass none (``_RECENT``)."""
-    _RECENT.clear()
+    """Nothing to forget: :meth:`Setup.build` keeps nothing between calls (a caller that builds many
+    Setups of one scenario and configuration passes their :func:`prepare` as ``prepared=``).  Kept for
+    callers written when it kept the last Prepared of each scenario (``benchmarks/bench_apriori.py``
+    times trees that had it)."""
 
 
 @dataclass(frozen=True)
@@ -394,15 +378,13 @@ class Setup:
         ctl = cfg["control"]
         if prepared is not None:  # the point's one sampling and a priori design
             prepared._check(steps, scenario)
-        elif design is None:  # a caller without one: the last of this scenario lends what it shares
-            prepared = _remember(prepare(scenario, cfg, near=_RECENT.get(scenario)))
+        elif design is None:  # a caller without one: this Setup's own
+            prepared = prepare(scenario, cfg)
         if prepared is not None:
             wd = prepared.wd
             design = prepared.design if design is None else design
         else:  # a design given without its Prepared: the samples only
-            recent = _RECENT.get(scenario)
-            same = recent is not None and _same(steps.samples_from, recent.samples_from)
-            wd = recent.wd if same else sample_trajectory(traj, steps.times)  # = traj.sample(times)
+            wd = sample_trajectory(traj, steps.times)  # = traj.sample(times)
         dist, friction = steps.dist, steps.friction
         pose = cfg["scenarios"][scenario]["initial_pose"]
         x0 = np.array([pose[0], pose[1], math.radians(pose[2]), 0.0, 0.0, 0.0])

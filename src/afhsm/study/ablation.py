@@ -16,6 +16,7 @@ import argparse
 import sys
 
 from ..config import resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, simulate
 from ..physics.metrics import METRIC_NAMES
 from ..plumbing._cli import command, output
@@ -66,10 +67,11 @@ def equal_gain_rows(cfg) -> list[dict]:
     """
     rows = []
     for sc in cfg["scenarios"]:
-        gains = Setup.build(sc, "sm", cfg).gains
+        p = prepare(sc, cfg)  # the scenario's samples and a priori design, once for its five Setups
+        gains = Setup.build(sc, "sm", cfg, prepared=p).gains
         for ctl in ("sm", "afhsm"):
             for src in ("sm", "afhsm"):
-                m = simulate(sc, ctl, cfg, record=None, gamma=tuple(gains[src])).metrics
+                m = simulate(sc, ctl, cfg, record=None, prepared=p, gamma=tuple(gains[src])).metrics
                 rows.append(
                     {
                         "scenario": sc,

@@ -7,6 +7,7 @@ import copy
 
 import numpy as np
 
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, simulate
 
 BASELINE_COLUMNS = (
@@ -53,8 +54,9 @@ def baselines(cfg: dict) -> list[dict]:
     """
     out = []
     for sc in cfg["scenarios"]:
+        p = prepare(sc, cfg)  # once for every controller of the scenario
         for ctl in ("sm", "afhsm", *cfg["robustness"]["baselines"]):
-            r = simulate(sc, ctl, cfg, record=None, on_divergence="return")
+            r = simulate(sc, ctl, cfg, record=None, on_divergence="return", prepared=p)
             out.append(
                 {
                     "scenario": sc,
@@ -97,7 +99,8 @@ def saturation_stress(cfg: dict) -> list[dict]:
     """
     out = []
     for sc in cfg["scenarios"]:
-        proj = float(Setup.build(sc, "afhsm", cfg).gains["projection_suggested"])
+        p = prepare(sc, cfg)
+        proj = float(Setup.build(sc, "afhsm", cfg, prepared=p).gains["projection_suggested"])
         variants = (
             ("sm", "sm", {}),
             ("afhsm", "afhsm", {}),
@@ -107,8 +110,9 @@ def saturation_stress(cfg: dict) -> list[dict]:
         for tmax in cfg["robustness"]["saturation"]["tau_limits"]:
             c = copy.deepcopy(cfg)
             c["control"]["tau_wheel_max"] = float(tmax)
+            pc = prepare(sc, c, near=p)  # the samples lent; the pass sees the limit
             for label, ctl, kw in variants:
-                r = simulate(sc, ctl, c, record=None, on_divergence="return", **kw)
+                r = simulate(sc, ctl, c, record=None, on_divergence="return", prepared=pc, **kw)
                 m = r.metrics
                 out.append(
                     {

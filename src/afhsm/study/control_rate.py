@@ -21,6 +21,7 @@ import math
 import sys
 
 from ..config import resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, simulate
 from ..numerics import detmath
 from ..plumbing._cli import command, output
@@ -75,13 +76,15 @@ def rate_rows(cfg: dict, controllers=("sm", "afhsm")) -> list[dict]:
     (-1.0, -1.0)
     """
     rows = []
-    gains = {sc: Setup.build(sc, "sm", cfg).gains for sc in cfg["scenarios"]}
+    base = {sc: prepare(sc, cfg) for sc in cfg["scenarios"]}
+    gains = {sc: Setup.build(sc, "sm", cfg, prepared=base[sc]).gains for sc in cfg["scenarios"]}
     for rate in cfg["verdicts"]["control_rates_hz"]:
         c = copy.deepcopy(cfg)
         c["control"]["rate_hz"] = float(rate)
         for sc in cfg["scenarios"]:
+            p = prepare(sc, c, near=base[sc])  # this rate's samples and a priori design, once for its controllers
             for ctl in controllers:
-                m = simulate(sc, ctl, c, record=None, gamma=tuple(gains[sc][ctl])).metrics
+                m = simulate(sc, ctl, c, record=None, prepared=p, gamma=tuple(gains[sc][ctl])).metrics
                 rows.append(
                     {"scenario": sc, "controller": ctl, "rate_hz": float(rate), "dt": 1.0 / float(rate)}
                     | {k: float(m[k]) for k in METRICS}

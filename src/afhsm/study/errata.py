@@ -19,6 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..config import default_robot, resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import simulate
 from ..numerics import detmath
 from ..physics.model import (
@@ -48,10 +49,11 @@ def _run_summary(res) -> dict:
     return out
 
 
-def _variant(cfg, **override) -> dict:
-    """The AFHSM run of every scenario with a printed variant (derived if no override)."""
+def _variant(cfg, prep: dict, **override) -> dict:
+    """The AFHSM run of every scenario with a printed variant (derived if no override); ``prep``: each
+    scenario's :func:`~afhsm.engine.setup.prepare` of ``cfg``."""
     return {
-        sc: _run_summary(simulate(sc, "afhsm", cfg, record=10, on_divergence="return", **override))
+        sc: _run_summary(simulate(sc, "afhsm", cfg, record=10, on_divergence="return", prepared=prep[sc], **override))
         for sc in cfg["scenarios"]
     }
 
@@ -91,9 +93,9 @@ def _eq31(cfg, scenario) -> dict:
     }
 
 
-def _eq7(cfg, scenario) -> dict:
+def _eq7(cfg, scenario, prepared=None) -> dict:
     """Power of the friction term along the derived run, with wheel speeds from w_dot or w."""
-    r = simulate(scenario, "afhsm", cfg, record=10)
+    r = simulate(scenario, "afhsm", cfg, record=10, prepared=prepared)
     s = r.setup
     f = s.friction
     eps = float(cfg["friction"]["smoothing_speed"])
@@ -233,9 +235,10 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
     ('finished', 'diverged', 6.19)
     """
     cfg = resolve_config(cfg)
-    derived = _variant(cfg)
+    prep = {sc: prepare(sc, cfg) for sc in cfg["scenarios"]}  # once for the derived and printed runs of each
+    derived = _variant(cfg, prep)
     eq31 = _eq31(cfg, scenario)
-    eq7 = _eq7(cfg, scenario)
+    eq7 = _eq7(cfg, scenario, prep.get(scenario))
     return [
         {
             "id": "eq26_surface",
@@ -244,7 +247,7 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
             "used": "S2 = S1_dot + S1",
             "why": "Eqs (48)-(50) differentiate S2 = S1_dot + S1; on S2 = S1_dot - S1 = 0 the error obeys "
             "e1_dot = +e1 and grows exponentially.",
-            "evidence": {"derived": derived, "printed": _variant(cfg, surface="eq26")},
+            "evidence": {"derived": derived, "printed": _variant(cfg, prep, surface="eq26")},
         },
         {
             "id": "eq45_eq53_sign",
@@ -253,7 +256,7 @@ def evidence(cfg=None, scenario: str = SCENARIO) -> list[dict]:
             "used": "e2_dot = ... - psi_d Lambda_tilde;  Lambda_dot = +eta psi_d' S2",
             "why": "Substituting Eq (44) into Eq (43) with Eqs (40)-(41) gives -psi_d Lambda_tilde; with the "
             "printed update law the estimate moves away from the disturbance (positive feedback).",
-            "evidence": {"derived": derived, "printed": _variant(cfg, adaptation="eq53")},
+            "evidence": {"derived": derived, "printed": _variant(cfg, prep, adaptation="eq53")},
         },
         {
             "id": "eq31_factor",

@@ -324,17 +324,22 @@ def run_diagnostics(cfg: dict, out_dir=None) -> dict:
     >>> [(r["controller"], r["variant"], r["status"], round(r["rmse_x"], 4)) for r in d["runs"]]
     [('sm', 'none', 0, 0.0537), ('afhsm', 'none', 0, 0.0553), ('afhsm', 'error_scale', 0, 0.0543)]
     """
+    from ..engine.setup import prepare
     from ..engine.simulate import simulate
 
     transient = float(cfg["metrics"]["transient_s"])
     merge = float(cfg["estimator"]["eq55_merge_gap_s"])
     every = int(cfg["simulation"]["record_every"])
     rows, runs, rules, eq55, intervals = [], [], [], [], []
+    variants = {v: _variant_config(cfg, v) for v in ("none", "error_scale")}
     for sc in scenario_order(cfg):
         fig = {}
+        # each variant's samples and a priori design, once (the membership scaling enters neither: lent)
+        base = prepare(sc, variants["none"])
+        prep = {v: base if v == "none" else prepare(sc, c, near=base) for v, c in variants.items()}
         for ctl, variant in (("sm", "none"), ("afhsm", "none"), ("afhsm", "error_scale")):
             label = "sm" if ctl == "sm" else f"afhsm/{variant}"
-            r = simulate(sc, ctl, _variant_config(cfg, variant), record="all", on_divergence="return")
+            r = simulate(sc, ctl, variants[variant], record="all", on_divergence="return", prepared=prep[variant])
             s, m = r.series, r.metrics
             t = s["t"]
             after = t >= transient

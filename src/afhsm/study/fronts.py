@@ -64,6 +64,7 @@ import numpy as np
 
 from ..config import resolve_config
 from ..engine.lane_groups import run_many
+from ..engine.setup import prepare
 from ..engine.simulate import Setup
 from ..numerics import detmath
 from ..physics.metrics import METRIC_NAMES, accumulated, finalize
@@ -183,7 +184,7 @@ def _sid(s: float) -> str:
     return f"s{s:.4g}"
 
 
-def grid(cfg: dict, scenario: str) -> list[dict]:
+def grid(cfg: dict, scenario: str, prepared=None) -> list[dict]:
     """The one grid of per-axis gamma scales every controller of a scenario runs on.
 
     Parameters
@@ -205,7 +206,7 @@ def grid(cfg: dict, scenario: str) -> list[dict]:
         every other log-spaced scale, both ends and every exact point.
     """
     base = gamma_scales(cfg)
-    g = Setup.build(scenario, "sm", cfg).gains
+    g = Setup.build(scenario, "sm", cfg, prepared=prepared).gains
     sm, af = np.asarray(g["sm"], dtype=np.float64), np.asarray(g["afhsm"], dtype=np.float64)
     pts = []
     for i, s in enumerate(base):
@@ -232,16 +233,17 @@ def adaptation_rates(cfg: dict) -> list[float]:
     return etas if eta0 in etas else sorted([*etas, eta0])
 
 
-def settings(cfg: dict, scenario: str) -> list[tuple[str, str, dict, dict]]:
+def settings(cfg: dict, scenario: str, prepared=None) -> list[tuple[str, str, dict, dict]]:
     """``(controller, setting id, grid point, simulate overrides)`` of every run of a scenario.
 
     Every controller with a gain runs at every point of :func:`grid`; AFHSM at every
-    eta of :func:`adaptation_rates` too.
+    eta of :func:`adaptation_rates` too.  ``prepared``: the scenario's
+    :func:`~afhsm.engine.setup.prepare` of ``cfg``, when the caller has it.
     """
-    g = Setup.build(scenario, "sm", cfg).gains
+    g = Setup.build(scenario, "sm", cfg, prepared=prepared).gains
     base = np.asarray(g["sm"], dtype=np.float64)
     out = []
-    for p in grid(cfg, scenario):
+    for p in grid(cfg, scenario, prepared):
         sc = np.asarray(p["scales"], dtype=np.float64)
         gamma = [float(v) for v in sc * base]
         sid = p["point"]
@@ -381,13 +383,15 @@ def _box(cfg: dict, runs: list, nc: int) -> dict:
     return out
 
 
-def _setting_runs(cfg: dict, scenario: str, all_settings: list, plant_list: list) -> list[list]:
+def _setting_runs(cfg: dict, scenario: str, all_settings: list, plant_list: list, prepared=None) -> list[list]:
     """``(setup, status, stop, acc)`` of every setting on every plant of ``plant_list`` (None: the
     headline plant), the runs of all settings at once on lanes (:func:`afhsm.engine.lane_groups.run_many`:
-    each run the bits of ``simulate(..., record=None, plant=p, **overrides)``)."""
+    each run the bits of ``simulate(..., record=None, plant=p, **overrides)``); every Setup of one
+    ``prepared`` (the scenario's :func:`~afhsm.engine.setup.prepare`, made here when not given)."""
+    prepared = prepare(scenario, cfg) if prepared is None else prepared
     setups = []
     for ctl, _, _, kw in all_settings:
-        base = Setup.build(scenario, ctl, cfg, **kw)
+        base = Setup.build(scenario, ctl, cfg, prepared=prepared, **kw)
         setups.append([base if p is None else dataclasses.replace(base, plant=p) for p in plant_list])
     flat = [s for row in setups for s in row]
     res = iter(run_many(flat))
@@ -440,7 +444,8 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
     """
     rows = []
     box = bool(cfg["fronts"].get("box_corners", False))
-    all_settings = settings(cfg, scenario)
+    prepared = prepare(scenario, cfg)  # once for every setting of the scenario
+    all_settings = settings(cfg, scenario, prepared)
     if box:
         from ..physics.model import UNCERTAIN_PARAMS, RobotParams
 
@@ -449,7 +454,7 @@ def run_scenario(cfg: dict, scenario: str) -> list[dict]:
         plant_list = [nominal.perturbed(dict(zip(UNCERTAIN_PARAMS, f, strict=True))) for f in corners + draws]
     else:
         plant_list = plants(cfg)
-    runs = _setting_runs(cfg, scenario, all_settings, plant_list)
+    runs = _setting_runs(cfg, scenario, all_settings, plant_list, prepared)
     for (ctl, sid, point, kw), rs in zip(all_settings, runs, strict=True):
         m = _box(cfg, rs, len(corners)) if box else _worst_of([_run_metrics(*r) for r in rs])
         scale = point["gamma_scale"]

@@ -48,6 +48,7 @@ import math
 import sys
 
 from ..config import resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, simulate
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output, csv_text
@@ -274,11 +275,12 @@ def matched_rows(cfg, scenarios=None, controllers=CONTROLLERS, quantities=tuple(
         raise ValueError(f"unknown scenario(s) {bad}; expected among {sorted(cfg['scenarios'])}")
     rows = []
     for sc in scenarios:
-        ref = simulate(sc, "afhsm", cfg, record=None).metrics
+        prep = prepare(sc, cfg)  # once for every run of the scenario (each bisection's too)
+        ref = simulate(sc, "afhsm", cfg, record=None, prepared=prep).metrics
         for ctl in controllers:
-            gains = Setup.build(sc, ctl, cfg).gains
+            gains = Setup.build(sc, ctl, cfg, prepared=prep).gains
             # context: the controller at its own fair gains (scale 1), not matched
-            fair = simulate(sc, ctl, cfg, record=None, on_divergence="return").metrics
+            fair = simulate(sc, ctl, cfg, record=None, on_divergence="return", prepared=prep).metrics
             for ax in AXES:
                 row = {"scenario": sc, "controller": ctl, "quantity": "fair", "matched_on": "", "axis": ax}
                 row.update(status="fair gains, not matched", scale=1.0, runs=1)
@@ -290,9 +292,9 @@ def matched_rows(cfg, scenarios=None, controllers=CONTROLLERS, quantities=tuple(
                 for key, scaled, shown in _cases(q):
                     cache = {}
 
-                    def run(s, sc=sc, ctl=ctl, gains=gains, scaled=scaled, cache=cache):
+                    def run(s, sc=sc, ctl=ctl, gains=gains, scaled=scaled, cache=cache, prep=prep):
                         ov = overrides_at(ctl, gains, scaled, s)
-                        m = simulate(sc, ctl, cfg, record=None, on_divergence="return", **ov).metrics
+                        m = simulate(sc, ctl, cfg, record=None, on_divergence="return", prepared=prep, **ov).metrics
                         if m["status"] != 0:
                             raise _Diverged(s)
                         cache[s] = m

@@ -41,6 +41,7 @@ import statistics
 import sys
 
 from ..config import resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import simulate
 from ..physics.metrics import METRIC_NAMES
 from ..plumbing._cli import command, output
@@ -175,19 +176,28 @@ def resolution_rows(cfg: dict, gains: dict | None = None, proposed="afhsm", base
     controllers = (baseline, proposed)
     rows = []
     for sc in cfg["scenarios"]:
+        # each configuration's samples and a priori design, once for every rule and controller (the
+        # substeps of a refinement and a noise seed enter neither step: the base's are lent)
+        base = prepare(sc, cfg)
+        prep = {name: base if cc is cfg else prepare(sc, cc, near=base) for name, cc in configs}
+        prep_seeded = [prepare(sc, cs, near=base) for cs in seeds]
         for rule, src in GAMMA_FROM.items():
             if gains is not None and (rule, sc) in gains and gains[(rule, sc)] is None:
                 continue  # the rule is undefined here (gain_rules.RuleUndefined)
             try:
-                g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule)
+                g = (gains or {}).get((rule, sc)) or rule_gains(cfg, sc, rule, prepared=base)
             except RuleUndefined:
                 continue  # undefined at this setting, as in gain_rules.csv
             runs = {
-                name: {c: simulate(sc, c, cc, record=None, gamma=tuple(g[c])).metrics for c in controllers}
+                name: {
+                    c: simulate(sc, c, cc, record=None, prepared=prep[name], gamma=tuple(g[c])).metrics
+                    for c in controllers
+                }
                 for name, cc in configs
             }
             seeded = [
-                {c: simulate(sc, c, cs, record=None, gamma=tuple(g[c])).metrics for c in controllers} for cs in seeds
+                {c: simulate(sc, c, cs, record=None, prepared=p, gamma=tuple(g[c])).metrics for c in controllers}
+                for cs, p in zip(seeds, prep_seeded, strict=True)
             ]
             series = {
                 ratio: {

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import resolve_config
+from ..engine.setup import prepare
 from ..engine.simulate import Setup, simulate, simulate_batch
 from ..physics.metrics import METRIC_NAMES
 from ..plumbing._cli import command, output
@@ -131,8 +132,9 @@ def run_shard(cfg: dict, level: int, shard: int) -> list[dict]:
     factors, phases = draws(cfg, level, idx)
     rows = []
     for sc in cfg["scenarios"]:
+        p = prepare(sc, cfg)  # once for every controller of the scenario
         for ctl in CONTROLLERS:
-            b = simulate_batch(sc, ctl, factors, cfg, phases=phases)
+            b = simulate_batch(sc, ctl, factors, cfg, phases=phases, prepared=p)
             for j, k in enumerate(idx):
                 row = {
                     "level": level,
@@ -314,13 +316,14 @@ def gain_map(cfg: dict, claims: dict, resolution: dict | None = None) -> list[di
     rb = cfg["robustness"]["gain_map"]
     scales, rates = [float(s) for s in rb["gamma_scales"]], [float(e) for e in rb["adaptation_rates"]]
     eta0 = float(cfg["control"]["adaptation_rate"])
-    gains = {sc: Setup.build(sc, "sm", cfg).gains for sc in cfg["scenarios"]}
+    prep = {sc: prepare(sc, cfg) for sc in cfg["scenarios"]}  # once per scenario for every run of the map
+    gains = {sc: Setup.build(sc, "sm", cfg, prepared=prep[sc]).gains for sc in cfg["scenarios"]}
 
     def run(sc, ctl, scale, eta=None):
         kw = {"gamma": tuple(scale * np.asarray(gains[sc][ctl]))}
         if eta is not None:
             kw["eta"] = eta
-        m = simulate(sc, ctl, cfg, record=None, on_divergence="return", **kw).metrics
+        m = simulate(sc, ctl, cfg, record=None, on_divergence="return", prepared=prep[sc], **kw).metrics
         return {"scenario": sc, "controller": ctl, **{k: m[k] for k in METRIC_NAMES}, "status": m["status"]}
 
     cache: dict = {}
