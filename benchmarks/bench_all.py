@@ -169,6 +169,18 @@ def design_points(tree: Path, method: str, points: int) -> dict:
     }
 
 
+#: the rows of the per-step breakdown: key -> (section, entry, factor) of ``bench_kernel_parts.measure()``'s
+#: result (the plant acceleration is timed per RK4 stage, four a step)
+KERNEL_PARTS = {
+    "step_afhsm_ns": ("parts_ns", "step_afhsm", 1),
+    "control_afhsm_ns": ("parts_ns", "control_afhsm", 1),
+    "accel4_ns": ("parts_ns", "accel", 4),
+    "accumulate_ns": ("parts_ns", "accumulate", 1),
+    "sum_afhsm_ns": ("parts_ns", "sum_afhsm", 1),
+    "floor_afhsm_ns": ("floor_ns", "total_afhsm", 1),
+}
+
+
 def kernel_parts(repeats: int) -> dict:
     """The per-step breakdown of ``bench_kernel_parts.py`` (this file's folder), in this tree's code."""
     try:
@@ -176,18 +188,8 @@ def kernel_parts(repeats: int) -> dict:
 
         r = P.measure(repeats)
     except ModuleNotFoundError:  # a tree with the flat layout (58ac735): the breakdown names today's modules
-        keys = ("step_afhsm_ns", "control_afhsm_ns", "accel4_ns", "accumulate_ns", "sum_afhsm_ns", "floor_afhsm_ns")
-        return {**dict.fromkeys(keys, float("nan")), "kernel_parts": None}
-    p, f = r["parts_ns"], r["floor_ns"]
-    return {
-        "step_afhsm_ns": p["step_afhsm"],
-        "control_afhsm_ns": p["control_afhsm"],
-        "accel4_ns": 4 * p["accel"],
-        "accumulate_ns": p["accumulate"],
-        "sum_afhsm_ns": p["sum_afhsm"],
-        "floor_afhsm_ns": f["total_afhsm"],
-        "kernel_parts": r,
-    }
+        return {**dict.fromkeys(KERNEL_PARTS, float("nan")), "kernel_parts": None}
+    return {**{key: f * r[part][name] for key, (part, name, f) in KERNEL_PARTS.items()}, "kernel_parts": r}
 
 
 def worker(tree: Path, repeats: int, points: int) -> dict:
