@@ -29,8 +29,8 @@ import scipy
 
 import afhsm
 from afhsm.config import load_config
-from afhsm.study.fronts import box_factors, gamma_scales
-from afhsm.study.multiverse import load_choices, make_design, run_points
+from afhsm.study.fronts.runs import box_factors, gamma_scales
+from afhsm.study.multiverse.runs import load_choices, make_design, run_points
 
 
 def main(out: str) -> None:

@@ -137,7 +137,7 @@ def design_points(tree: Path, method: str, points: int) -> dict:
     import numpy as np
 
     from afhsm.config import default_config
-    from afhsm.study import multiverse as M
+    from afhsm.study.multiverse import runs as M
 
     cfg = default_config()
     ch = M.load_choices(tree / "config" / "assumptions.yaml", cfg)

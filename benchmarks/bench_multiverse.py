@@ -67,7 +67,7 @@ def single(repeats: int) -> dict:
 
 def control_steps(cfg: dict, choices, design, rows) -> int:
     """Control steps the ``run_points`` rows actually simulated (a run that diverges stops early)."""
-    from afhsm.study import multiverse as M
+    from afhsm.study.multiverse import runs as M
 
     points = {r["point"] for r in rows}
     rate = {i: float(M.point_config(cfg, choices, design[i], 0)["control"]["rate_hz"]) for i in points}
@@ -77,7 +77,7 @@ def control_steps(cfg: dict, choices, design, rows) -> int:
 def _worker(args):
     mode, indices = args
     from afhsm.config import default_config
-    from afhsm.study import multiverse as M
+    from afhsm.study.multiverse import runs as M
 
     cfg = default_config()
     ch = M.load_choices(ROOT / "config" / "assumptions.yaml", cfg)

@@ -31,7 +31,7 @@ import afhsm
 from afhsm.engine import _kernel as K
 from afhsm.engine.simulate import Setup
 from afhsm.config import load_config
-from afhsm.study.multiverse import load_choices, make_design, point_config, point_seed, run_point
+from afhsm.study.multiverse.runs import load_choices, make_design, point_config, point_seed, run_point
 repeats = int(sys.argv[1])
 s = Setup.build("convex", "afhsm")
 s.run()  # compile / load

@@ -39,8 +39,8 @@ class _Guard(AssertionError):
 def files(tmp_path_factory) -> dict[str, str]:
     """Bad (and a few good) input files, by name; ``{name}`` in a case's argv is replaced by the path."""
     from afhsm.physics.metrics import METRIC_NAMES, WINDOW_NAMES
-    from afhsm.study.control_rate import METRICS as RATE_METRICS
-    from afhsm.study.fronts import RUN_COLUMNS
+    from afhsm.study.control_rate.runs import METRICS as RATE_METRICS
+    from afhsm.study.fronts.runs import RUN_COLUMNS
 
     d = tmp_path_factory.mktemp("bad_inputs")
     cfg = yaml.safe_load(CONFIG.read_text())
@@ -101,7 +101,7 @@ def files(tmp_path_factory) -> dict[str, str]:
     (mv / "sensitivity.csv").write_text("claim,scenario,rank,choice\n")
     (mv / "hold_fractions.csv").write_text("claim,scenario,fraction,ci_low,ci_high\n")
     from afhsm.config import load_config
-    from afhsm.study.multiverse import design_rows, load_choices, make_design, write_csv
+    from afhsm.study.multiverse.runs import design_rows, load_choices, make_design, write_csv
 
     cfg_v = load_config(CONFIG)
     ch = load_choices(ASSUMPTIONS, cfg_v)
@@ -192,7 +192,7 @@ CASES = [
     ("summary analyse: folder as run", ["summary", "analyse", "{folder}", *OUT_CSV], 2, ["afhsm summary analyse", "folder"]),
     ("summary analyse: --out under a file", ["summary", "analyse", "{run.json}", "--out", "{afile}/t.csv"], 2, ["--out", "afile"]),
     ("summary analyse: --out is a folder", ["summary", "analyse", "{run.json}", "--out", "{out}"], 2, ["--out", "folder"]),
-    ("summary analyse: failed computation", ["summary", "analyse", "{run.json}", *OUT_CSV], 1, ["afhsm summary analyse", "ZeroDivisionError"], ("afhsm.study.tables.summary_csv", _divide)),
+    ("summary analyse: failed computation", ["summary", "analyse", "{run.json}", *OUT_CSV], 1, ["afhsm summary analyse", "ZeroDivisionError"], ("afhsm.study.summary.table.summary_csv", _divide)),
     # summary-table
     ("summary render: no --out", ["summary", "render", "--summary", "{missing.csv}"], 2, ["afhsm summary render", "--out"]),
     ("summary render: missing CSV", ["summary", "render", "--summary", "{missing.csv}", "--out", "{out}/s.html"], 2, ["--summary", "missing.csv"]),
@@ -439,7 +439,7 @@ def test_debug_in_process_reraises(files, tmp_path, monkeypatch):
 def test_long_values_and_messages_are_cut(files, tmp_path, monkeypatch, capsys):
     """A 600-character path shows at most 200 characters of it; a message quoting a whole table
     row is cut to one line of at most 400 characters, its head and tail kept."""
-    from afhsm.study import tables
+    from afhsm.study.summary import table as tables
 
     monkeypatch.delenv("AFHSM_DEBUG", raising=False)
     long = str(tmp_path.joinpath(*["x" * 50] * 12, "run.json"))

@@ -29,30 +29,35 @@ def _modules(root: Path, pkg: str) -> list[str]:
 def test_closure_has_the_imports_the_hand_lists_missed(tree):
     """diagrams imports model and the figure style; report figures, config and paper_check.render
     (inside functions); paper_check's CLI every paper_check module."""
-    assert {"afhsm.physics.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(tree.closure("render.diagrams"))
+    assert {"afhsm.physics.model", "afhsm.render.style", "afhsm.render.figdata"} <= set(
+        tree.closure("study.paper.diagrams")
+    )
     assert {
-        "afhsm.render.catalog",
-        "afhsm.render.series",
-        "afhsm.render.captions",
+        "afhsm.study.paper.catalog",
+        "afhsm.study.paper.series",
+        "afhsm.study.paper.captions",
         "afhsm.config",
-        "afhsm.study.robustness",
+        "afhsm.study.robustness.runs",
         "afhsm.study.ablation",
         "paper_check.render",
-    } <= set(tree.closure("render.report"))
+    } <= set(tree.closure("report"))
     assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
     # every job imports the package, whose __init__ imports the simulator
-    assert {"afhsm", "afhsm.engine.simulate", "afhsm.engine._kernel"} <= set(tree.closure("study.tables"))
+    assert {"afhsm", "afhsm.engine.simulate", "afhsm.engine._kernel"} <= set(tree.closure("study.summary.table"))
 
 
 def test_claims_evaluating_jobs_cover_paper_check_and_pruning_is_explicit(tree):
-    claims = set(tree.closure("study.robustness"))
-    data = set(tree.closure("study.robustness", prune=("paper_check",)))
+    claims = set(tree.closure("study.robustness.runs"))
+    data = set(tree.closure("study.robustness.runs", prune=("paper_check",)))
     assert "paper_check.verdicts" in claims and not {m for m in claims if m.startswith("afhsm.render")}
     assert not {m for m in data if m.startswith("paper_check")}
     # the figures job: the renderer, the study's CSV reader and what the study imports
-    assert {"afhsm.render.figures", "afhsm.render.style", "afhsm.study.robustness", "paper_check.verdicts"} <= set(
-        tree.closure("render.robustness_figures")
-    )
+    assert {
+        "afhsm.study.paper.figures",
+        "afhsm.render.style",
+        "afhsm.study.robustness.runs",
+        "paper_check.verdicts",
+    } <= set(tree.closure("study.robustness.figures"))
 
 
 @pytest.mark.slow
@@ -187,5 +192,5 @@ def test_the_simulation_jobs_compute_without_matplotlib(tree):
     """The versions a simulation job's params carry: a matplotlib update must not rerun it."""
     assert "matplotlib" not in tree.third_party("engine.run")
     assert {"numpy", "numba", "scipy"} <= set(tree.third_party("engine.run"))
-    assert "matplotlib" in tree.third_party("render.figures")
-    assert "SALib" in tree.third_party("study.multiverse_cli")
+    assert "matplotlib" in tree.third_party("study.paper.figures")
+    assert "SALib" in tree.third_party("study.multiverse.cli")

@@ -180,7 +180,7 @@ def test_every_shipped_config_validates():
 
 
 def _choices():
-    from afhsm.study.multiverse import load_choices
+    from afhsm.study.multiverse.runs import load_choices
 
     return len(load_choices(ROOT / "config" / "assumptions.yaml", BASE))
 

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from afhsm.study.control_rate import dt_slope, rate_rows, slopes
+from afhsm.study.control_rate.runs import dt_slope, rate_rows, slopes
 from tests.conftest import make_config
 
 

@@ -120,11 +120,11 @@ NOT_AUDITED = {
     "plumbing/strict_yaml.py": "the YAML loader",
     "numerics/_numba_cache.py": "numba's cache folder and target",
     "study/__init__.py": "re-exports only",
-    "study/multiverse_cli.py": "argument parsing for the multiverse study",
+    "study/multiverse/cli.py": "argument parsing for the multiverse study",
     "render/__init__.py": "re-exports only",
     "render/embed.py": "embeds files in HTML",
     "render/html/__init__.py": "HTML escaping and templating",
-    "render/snakemake_report.py": "Snakemake's report wiring",
+    "report/snakemake.py": "Snakemake's report wiring",
 }
 
 
@@ -227,7 +227,7 @@ def test_every_module_is_audited_or_excluded_with_a_reason():
     assert set(NOT_AUDITED) <= names, sorted(set(NOT_AUDITED) - names)
     assert {p.relative_to(SRC).as_posix() for p in _audited_modules()} == names - set(NOT_AUDITED)
     for core in ("engine/_kernel.py", "engine/_design.py", "physics/model.py", "physics/controllers.py", "physics/fuzzy.py", "physics/trajectory.py",
-                 "engine/design.py", "physics/metrics.py", "study/fronts.py", "study/multiverse.py", "render/figdata.py"):  # fmt: skip
+                 "engine/design.py", "physics/metrics.py", "study/fronts/runs.py", "study/multiverse/runs.py", "render/figdata.py"):  # fmt: skip
         assert core not in NOT_AUDITED
 
 
@@ -291,7 +291,7 @@ import hashlib, json, sys
 import numpy as np
 import afhsm
 from afhsm.config import load_config
-from afhsm.study.multiverse import load_choices, make_design, run_points
+from afhsm.study.multiverse.runs import load_choices, make_design, run_points
 
 def h(d):
     items = sorted((k, np.float64(v).tobytes().hex()) for k, v in d.items() if isinstance(v, float))

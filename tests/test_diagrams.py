@@ -1,4 +1,4 @@
-"""Tests of afhsm.render.diagrams: paper Figs 1 and 2 redrawn from the package parameters (fast)."""
+"""Tests of afhsm.study.paper.diagrams: paper Figs 1 and 2 redrawn from the package parameters (fast)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 
 from afhsm.config import default_robot
 from afhsm.physics.model import inertia_matrix, input_matrix
-from afhsm.render import diagrams as D
+from afhsm.study.paper import diagrams as D
 
 TABLE2 = default_robot()
 EXPECTED = ["fig01.png", "fig01.pdf", "fig02.png", "fig02.pdf"]
@@ -210,8 +210,8 @@ def test_diagram_tables_fill_every_label_and_resolve_every_route():
     """Figs 1 and 2 are tables (fig1_data, fig2_data) drawn by diagram_kit: a label's placeholder
     without a value is an error, not a '<key>' printed on the figure; a route's coordinate is an
     edge of a block, a named point, an edge plus a distance or a midpoint."""
-    from afhsm.render import fig1_data, fig2_data
-    from afhsm.render.diagram_kit import coordinate, draw_items, fill
+    from afhsm.study.paper import fig1_data, fig2_data
+    from afhsm.study.paper.diagram_kit import coordinate, draw_items, fill
 
     assert fill("$d$ = <d> m", {"d": "0.25"}) == "$d$ = 0.25 m"
     with pytest.raises(KeyError, match="<eta>"):

@@ -31,20 +31,20 @@ WITH_EXAMPLES = (
     "afhsm.physics.fuzzy",
     "paper_check.verdicts",
     "afhsm.study.ablation",
-    "afhsm.study.baselines",
-    "afhsm.study.control_rate",
+    "afhsm.study.robustness.baselines",
+    "afhsm.study.control_rate.runs",
     "afhsm.study.errata",
-    "afhsm.study.estimator",
-    "afhsm.study.fronts",
-    "afhsm.study.fronts_analysis",
+    "afhsm.study.estimator.runs",
+    "afhsm.study.fronts.runs",
+    "afhsm.study.fronts.analysis",
     "afhsm.study.gain_rules",
     "afhsm.study.matched_effort",
-    "afhsm.study.multiverse",
-    "afhsm.study.multiverse_analysis.verdicts",
-    "afhsm.study.multiverse_analysis.band",
+    "afhsm.study.multiverse.runs",
+    "afhsm.study.multiverse.analysis.verdicts",
+    "afhsm.study.multiverse.analysis.band",
     "afhsm.study.resolution",
-    "afhsm.study.robustness",
-    "afhsm.study.tables",
+    "afhsm.study.robustness.runs",
+    "afhsm.study.summary.table",
     "afhsm.study.workload",
     "afhsm.study.reference.cells",
     "afhsm.study._stats",
@@ -66,7 +66,7 @@ DOCTESTED_ELSEWHERE = {
 #: The packages split by idea, whose examples sit in their modules listed above
 #: (reference.compare needs a whole run's outputs and names its tests, but the
 #: package's cell comparison, cell_rel and tokens in reference.cells, has examples)
-WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse_analysis", "afhsm.study.reference")
+WITHOUT_EXAMPLES: tuple[str, ...] = ("afhsm.study.multiverse.analysis", "afhsm.study.reference")
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES + WITHOUT_EXAMPLES)
@@ -79,18 +79,39 @@ def test_docstring_examples_run(name):
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
 
 
-def test_every_study_module_is_listed():
-    """A new study module is doctested or named above as without examples, never left out."""
+#: a study's modules that draw, write text or parse, not compute: its figures (and their cells), the
+#: multiverse's finding sentences, its command line,
+#: the paper's figures (afhsm.study.paper) and the summary's HTML
+NOT_COMPUTING = ("figures", "cells", "specification_curve", "finding", "cli", "paper", "html", "__main__")
+
+
+def study_computations() -> set[str]:
+    """Every module of afhsm.study that computes: a study of one module, or a study package's runs and
+    analysis (and the other modules it computes with), with the packages that hold them (the
+    multiverse's analysis, the reference) as one name each when listed so."""
     import pkgutil
 
     import afhsm.study
 
+    out = set()
+    for m in pkgutil.walk_packages(afhsm.study.__path__, "afhsm.study."):
+        parts = m.name.split(".")[2:]
+        if any(p.startswith("_") and p != "_stats" for p in parts) or any(p in NOT_COMPUTING for p in parts):
+            continue
+        if m.ispkg and m.name.count(".") == 2 and m.name not in WITHOUT_EXAMPLES:
+            continue  # a study package: its modules are listed, not it
+        if any(m.name.startswith(f"{w}.") for w in WITHOUT_EXAMPLES):
+            continue  # inside a package listed whole
+        out.add(m.name)
+    return out
+
+
+def test_every_study_module_is_listed():
+    """A new study module (or a study package's runs or analysis) is doctested or named above as without
+    examples, never left out."""
     listed = set(WITH_EXAMPLES + WITHOUT_EXAMPLES)
-    studies = {
-        f"afhsm.study.{m.name}"
-        for m in pkgutil.iter_modules(afhsm.study.__path__)
-        if not m.name.startswith("_") and not m.name.endswith("_cli")  # command lines hold no computation
-    }
+    studies = study_computations()
+    assert {"afhsm.study.fronts.runs", "afhsm.study.ablation", "afhsm.study.multiverse.analysis"} <= studies
     assert not studies - listed, f"study modules in neither list: {sorted(studies - listed)}"
 
 

@@ -8,10 +8,10 @@ import pytest
 
 from afhsm.engine.simulate import Setup, simulate
 from afhsm.physics.fuzzy import fuzzy_basis
-from afhsm.render import estimator_report as ER
 from afhsm.render.html import render
-from afhsm.study import estimator as E
-from afhsm.study import robustness as R
+from afhsm.study.estimator import figures as ER
+from afhsm.study.estimator import runs as E
+from afhsm.study.robustness import runs as R
 
 from .conftest import make_config
 
@@ -100,7 +100,7 @@ def test_eq55_intervals_of_a_synthetic_signal_are_exact():
 def test_the_figures_shade_the_studys_intervals_equality_included():
     """One Eq (55): the figures shade exactly the study's failing samples, each for one record
     period, and a sample with |lambda_o - lambda_hat| == gamma fails in both (Y > |e_d|, strict)."""
-    from afhsm.render.error_figures import eq55_shading as _eq55_shading
+    from afhsm.study.paper.error_figures import eq55_shading as _eq55_shading
 
     t, lo, lh, gamma = _synthetic_gap()
     shaded = _eq55_shading(t, lo, lh, gamma)

@@ -1,4 +1,4 @@
-"""Tests of afhsm.render.figures on small synthetic time series (fast, no simulation)."""
+"""Tests of afhsm.study.paper.figures on small synthetic time series (fast, no simulation)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from afhsm.physics.fullrate import full_rate_stats
-from afhsm.render import catalog
-from afhsm.render import figures as F
-from afhsm.render import trajectory_figures as TF
 from afhsm.render.style import style_context
+from afhsm.study.paper import catalog
+from afhsm.study.paper import figures as F
+from afhsm.study.paper import trajectory_figures as TF
 
 N = 300  # samples (3 s at 10 ms)
 DT = 0.01

@@ -1,12 +1,12 @@
 """Where AFHSM stands among the baselines, as README and the report's first screen say it
-(afhsm.render.finding.baselines_sentence): every number from the matched-effort table, the practical
+(afhsm.study.multiverse.finding.baselines_sentence): every number from the matched-effort table, the practical
 tie judged by the run's declared band, a baseline that cannot reach AFHSM's effort said so."""
 
 import csv
 import json
 
-from afhsm.render.finding import baselines_sentence
 from afhsm.study.matched_effort import COLUMNS
+from afhsm.study.multiverse.finding import baselines_sentence
 
 
 def _table(tmp_path, ratios: dict, band=0.05):

@@ -7,8 +7,8 @@ import pytest
 
 from afhsm.engine.simulate import simulate
 from afhsm.physics.metrics import METRIC_NAMES
-from afhsm.study import fronts as F
-from afhsm.study import fronts_analysis as A
+from afhsm.study.fronts import analysis as A
+from afhsm.study.fronts import runs as F
 from paper_check.verdicts import judge_ratio
 from tests.conftest import make_config
 

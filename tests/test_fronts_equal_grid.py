@@ -6,8 +6,8 @@ import math
 import pytest
 
 from afhsm.engine.simulate import Setup
-from afhsm.study import fronts as F
-from afhsm.study import fronts_analysis as A
+from afhsm.study.fronts import analysis as A
+from afhsm.study.fronts import runs as F
 from tests.conftest import make_config
 
 TIE = 1e-3

@@ -4,8 +4,8 @@ matrix, readable where the report shows them; the pair shown is the one least fa
 import matplotlib.pyplot as plt
 import numpy as np
 
-from afhsm.render import fronts
 from afhsm.render.style import CONTROLLER_PALETTE
+from afhsm.study.fronts import figures as fronts
 from tests.test_readability import assert_readable
 
 
@@ -96,7 +96,7 @@ def test_the_box_figure_draws_the_drawn_plants_band_behind_the_corner_worst_fron
 
 def test_a_band_holds_every_drawn_plants_front():
     """Each drawn plant's points lie between the lo and hi envelopes, so its front lies inside the band."""
-    from afhsm.study.fronts import pareto, staircase
+    from afhsm.study.fronts.runs import pareto, staircase
 
     rng = np.random.default_rng(3)
     plants = rng.uniform(0.5, 2.0, size=(5, 30, 2))  # 5 plants x 30 settings x (effort, error)

@@ -15,9 +15,9 @@ import pytest
 import yaml
 
 import paper_check
+from afhsm import report as R
 from afhsm.render import html as H
-from afhsm.render import report as R
-from afhsm.render import tables as T
+from afhsm.study.summary import html as T
 
 from .test_paper_check import CONFIG, mark, shipped_claims, tv_theta_worse
 
@@ -58,8 +58,8 @@ def test_one_stylesheet_defines_every_status_colour_once():
     assert not list(TEMPLATES.rglob("*.css"))[1:], "one stylesheet"
     # colours live in the stylesheet only: no template writes a style attribute, and neither do the
     # modules that wrote HTML before the templates
-    writers = ["render/multiverse_report.py", "render/estimator_report.py", "render/tables.py"]
-    report = sorted((ROOT / "src" / "afhsm" / "render" / "report").glob("*.py"))  # the package of the report
+    writers = ["study/multiverse/figures.py", "study/estimator/figures.py", "study/summary/html.py"]
+    report = sorted((ROOT / "src" / "afhsm" / "report").glob("*.py"))  # the package of the report
     assert len(report) > 1, report
     for p in [
         *TEMPLATES.glob("*.j2"),
@@ -206,7 +206,7 @@ def test_the_long_sections_are_collapsed_details():
 
 def _figure_run(tmp_path):
     """Tiny PNG (and PDF) files of every figure of both paper scenarios and Figs 1-2."""
-    from afhsm.render.figures import figure_specs
+    from afhsm.study.paper.figures import figure_specs
 
     figdir = tmp_path / "figures"
     for sc, first in (("triangle", 3), ("convex", 13)):
@@ -267,7 +267,7 @@ def test_every_figure_links_its_full_size_png_and_pdf(tmp_path):
 
 
 def _first_screen(tmp_path, check: dict) -> str:
-    from afhsm.render.finding import finding_numbers, finding_sentence, read_rows
+    from afhsm.study.multiverse.finding import finding_numbers, finding_sentence, read_rows
 
     rows = read_rows(REFERENCE)
     fronts = {"figures": [{"image": {"path": _png(tmp_path / "fronts_triangle.png"), "alt": "f"}, "name": "triangle"}]}
@@ -303,7 +303,7 @@ def test_the_first_screen_says_the_finding_then_the_verdicts_by_finding_and_the_
     """The page opens with the finding sentence (the one README's finding opens with: one function
     writes both), the reference class in one line, the verdicts grouped by finding with their
     ratios per scenario (fair rule and at SM's γ), and a thumbnail of the fronts linking to them."""
-    from afhsm.render import readme_tables
+    from afhsm.report import readme_tables
 
     check = json.loads((REFERENCE / "paper_check.json").read_text())
     html = _first_screen(tmp_path, check)

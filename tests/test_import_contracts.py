@@ -1,12 +1,14 @@
 """The package's import contracts hold: import-linter checks ``[tool.importlinter]`` of pyproject.toml.
 
 Layers, lowest first: the core in five subpackages (afhsm.plumbing, afhsm.numerics,
-afhsm.physics, afhsm.config, afhsm.engine), paper_check, the studies (afhsm.study), the rendering
-(afhsm.render), the command line (afhsm.cli, afhsm.__main__).  The
+afhsm.physics, afhsm.config, afhsm.engine), paper_check, the plotting kit (afhsm.render), the studies
+(afhsm.study), the report (afhsm.report), the command line (afhsm.cli, afhsm.__main__).  The
 contracts (import-linter, on grimp's static graph of every ``import``, function-level ones
 included): a lower layer imports no higher one, directly or through other modules; afhsm's
-``__init__``, which no layer can hold, imports only the core; no modules (nor subpackages) import
-each other round a circle; afhsm.physics.model does not import afhsm.config.  The dispatcher afhsm.cli
+``__init__``, which no layer can hold, imports only the core; inside a study's package the command
+line imports the figures, the figures the analysis, the analysis the runs, never upward; a study's runs
+and analysis never import the plotting kit; no modules (nor subpackages) import each other round a
+circle; afhsm.physics.model does not import afhsm.config.  The dispatcher afhsm.cli
 reaches the subcommands' modules through :func:`importlib.import_module`, which no static graph
 sees.
 
@@ -93,13 +95,19 @@ def test_the_contracts_are_kept():
 
 
 def test_the_contracts_are_the_ones_the_layout_needs():
-    """The layers, lowest first: the core's five, paper_check, study, render, cli; the circle check covers
-    both root packages; function-level imports are not left out (no TYPE_CHECKING exclusion)."""
+    """The layers, lowest first: the core's five, paper_check, render (the kit), study, report, cli; inside
+    a study's package cli, figures, analysis, runs; the circle check covers both root packages;
+    function-level imports are not left out (no TYPE_CHECKING exclusion)."""
     assert set(CONFIG["root_packages"]) == {"afhsm", "paper_check"}
     assert "exclude_type_checking_imports" not in CONFIG
     layers = layer_modules()
-    assert layers[:4] == [["afhsm.cli", "afhsm.__main__"], ["afhsm.render"], ["afhsm.study"], ["paper_check"]]
-    assert layers[4:] == [["afhsm.engine"], ["afhsm.config"], ["afhsm.physics"], ["afhsm.numerics"], ["afhsm.plumbing"]]
+    assert layers[:5] == [["afhsm.cli", "afhsm.__main__"], ["afhsm.report"], ["afhsm.study"], ["afhsm.render"],
+                          ["paper_check"]]  # fmt: skip
+    assert layers[5:] == [["afhsm.engine"], ["afhsm.config"], ["afhsm.physics"], ["afhsm.numerics"], ["afhsm.plumbing"]]
+    packages = CONTRACTS["study-packages"]
+    assert packages["layers"] == ["(cli)", "(figures)", "(analysis)", "(runs)"]
+    assert set(packages["containers"]) == {f"afhsm.study.{p}" for p in study_packages()}
+    assert CONTRACTS["study-computes-without-drawing"]["forbidden_modules"] == ["afhsm.render", "afhsm.render.**"]
     assert CONTRACTS["acyclic"]["type"] == "acyclic_siblings"
     assert set(CONTRACTS["acyclic"]["ancestors"]) == {"afhsm", "paper_check"}
     assert CONTRACTS["model-config"]["source_modules"] == ["afhsm.physics.model"]
@@ -116,26 +124,37 @@ def test_every_module_at_the_top_of_afhsm_is_in_a_layer(tmp_path):
     assert unlisted_modules(tmp_path) == ["afhsm.newcore"]
 
 
-def test_layout_has_the_core_the_studies_and_the_rendering():
+def study_packages() -> set[str]:
+    """The studies that are packages (besides the paper's figures, the summary and the reference, whose
+    modules are not runs, analysis and figures)."""
+    src = ROOT / "src" / "afhsm" / "study"
+    return {p.name for p in src.iterdir() if (p / "__init__.py").is_file()} - {"paper", "summary", "reference"}
+
+
+def test_layout_has_the_core_the_studies_the_kit_and_the_report():
     """The core split by idea (the physics, the compiled engine, the numerics, the plumbing), the
-    studies and the rendering in subpackages; nothing else at the top but config and the CLI."""
+    studies (each a package or a module), the plotting kit and the report in subpackages; nothing
+    else at the top but config and the CLI."""
     src = ROOT / "src" / "afhsm"
     top, study = top_modules(src, "afhsm"), top_modules(src / "study", "afhsm.study")
     render = top_modules(src / "render", "afhsm.render")
     core = {"physics.model", "physics.trajectory", "physics.fuzzy", "physics.controllers", "physics.metrics"}
     core |= {"engine._kernel", "engine._design", "engine.design", "engine.simulate", "numerics.detmath"}
     core |= {"plumbing._io", "plumbing.codehash"}  # modules or packages (numerics.detmath)
-    packages = {"physics", "engine", "numerics", "plumbing", "study", "render"}
+    packages = {"physics", "engine", "numerics", "plumbing", "study", "render", "report"}
     assert top == {f"afhsm.{m}" for m in packages | {"config", "cli", "__main__"}}, top
     assert {f"afhsm.{m}" for m in core} <= {f"afhsm.{p}.{x.stem}" for p in packages for x in (src / p).iterdir()
                                               if x.suffix == ".py" or (x / "__init__.py").is_file()}  # fmt: skip
-    studies = {"robustness", "ablation", "errata", "multiverse", "multiverse_analysis", "multiverse_cli", "estimator"}
-    studies |= {"resolution"}
-    renderers = {"figures", "style", "diagrams", "robustness_figures", "report", "estimator_report"}
-    renderers |= {"multiverse_report"}
+    studies = {"robustness", "ablation", "errata", "multiverse", "estimator", "fronts", "control_rate", "paper"}
+    studies |= {"resolution", "summary", "reference"}
+    kit = {"style", "figdata", "embed", "html"}
     assert {f"afhsm.study.{m}" for m in studies} <= study
-    assert {f"afhsm.render.{m}" for m in renderers} <= render
-    assert not {f"afhsm.{m}" for m in studies | renderers} & top, "a study or renderer left at the top"
+    assert render == {f"afhsm.render.{m}" for m in kit}, "the kit holds no figure of a study"
+    for pkg in study_packages():  # each holds its computation and its figures
+        assert {f"afhsm.study.{pkg}.runs", f"afhsm.study.{pkg}.figures"} <= top_modules(
+            src / "study" / pkg, f"afhsm.study.{pkg}"
+        ), pkg
+    assert not {f"afhsm.{m}" for m in studies | kit} & top, "a study or the kit left at the top"
 
 
 def test_config_imports_the_model():
@@ -176,9 +195,14 @@ LAWFUL = {
     "afhsm/numerics/detmath.py": "from ..plumbing import envvars\n",
     "afhsm/plumbing/schema.py": "D = 1\n",
     "afhsm/physics/model.py": "RobotParams = object\n",
-    "afhsm/cli.py": "def main():\n    from .render import figures\n",
+    "afhsm/cli.py": "def main():\n    from .report import page\n",
     "afhsm/__main__.py": "from .cli import main\n",
-    "afhsm/render/figures.py": "from ..study import s\nimport paper_check.v\nX = 1\n",
+    "afhsm/report/page.py": "from ..study.fronts import figures\nimport paper_check.v\n",
+    "afhsm/render/style.py": "from ..numerics import detmath\nX = 1\n",
+    "afhsm/study/fronts/cli.py": "from . import figures\n",
+    "afhsm/study/fronts/figures.py": "from . import analysis\nfrom ...render.style import X\n",
+    "afhsm/study/fronts/analysis.py": "from .runs import R\n",
+    "afhsm/study/fronts/runs.py": "from ...engine import simulate\nR = 1\n",
     "afhsm/study/s.py": "from ..engine import simulate\n\n\ndef run():\n    import paper_check.v\n",
     "paper_check/v.py": "def g():\n    import afhsm.physics.model\n    from afhsm import config\n",
 }
@@ -186,12 +210,9 @@ LAWFUL = {
 #: one violation each: files changed, the contracts it breaks, what the report must name (a tuple:
 #: one of them).  An upward import mostly closes a circle too, since the higher layer imports the lower.
 VIOLATIONS = {
-    "core imports rendering (in a function)": (
-        {
-            "afhsm/physics/model.py": "def f():\n    from ..render.style import X\n    return X\n",
-            "afhsm/render/style.py": "X = 1\n",
-        },
-        {"layers", "acyclic"},  # render -> study -> simulate -> model -> render
+    "core imports the plotting kit (in a function)": (
+        {"afhsm/physics/model.py": "def f():\n    from ..render.style import X\n    return X\n"},
+        {"layers", "study-computes-without-drawing"},  # a study's runs import the core, the core the kit
         [
             "afhsm.physics is not allowed to import afhsm.render",
             "afhsm.physics.model -> afhsm.render.style (l.2)",
@@ -207,20 +228,36 @@ VIOLATIONS = {
         {"layers"},  # s imports v: a circle across the two root packages, which only the layers see
         ["paper_check is not allowed to import afhsm.study", "paper_check.v -> afhsm.study.s (l.2)"],
     ),
-    "a study imports rendering": (
-        {"afhsm/study/s.py": "from ..render.figures import X\n"},
-        {"layers", "acyclic"},  # figures imports s
-        ["afhsm.study.s -> afhsm.render.figures (l.1)", "No cycles are allowed in afhsm."],
+    "the plotting kit imports a study": (
+        {"afhsm/render/style.py": "from ..study import s\nX = 1\n"},
+        {"layers", "acyclic"},  # a study's figures import the kit
+        ["afhsm.render.style -> afhsm.study.s (l.1)", "No cycles are allowed in afhsm."],
     ),
-    "rendering imports the command line": (
-        {"afhsm/render/r.py": "from .. import cli\n"},
-        {"layers", "acyclic"},  # cli imports figures
-        ["afhsm.render.r -> afhsm.cli (l.1)"],
+    "a study imports the report": (
+        {"afhsm/study/s.py": "from ..report.page import X\n"},
+        {"layers", "acyclic"},  # the report imports the study
+        ["afhsm.study.s -> afhsm.report.page (l.1)", "No cycles are allowed in afhsm."],
     ),
-    "the package __init__ imports rendering": (
-        {"afhsm/__init__.py": "from .render import figures\n"},
+    "the report imports the command line": (
+        {"afhsm/report/r.py": "from .. import cli\n"},
+        {"layers", "acyclic"},  # cli imports the report
+        ["afhsm.report.r -> afhsm.cli (l.1)"],
+    ),
+    "a study's runs import the plotting kit": (
+        {"afhsm/study/fronts/runs.py": "from ...render.style import X\nR = 1\n"},
+        {"study-computes-without-drawing"},
+        ["afhsm.study.fronts.runs -> afhsm.render.style (l.1)"],
+    ),
+    "a study's analysis imports its figures": (
+        {"afhsm/study/fronts/analysis.py": "from .runs import R\n\n\ndef f():\n    from .figures import Y\n"},
+        # the figures import the analysis, and the kit: the analysis now reaches the kit through them
+        {"study-packages", "acyclic", "study-computes-without-drawing"},
+        ["afhsm.study.fronts.analysis -> afhsm.study.fronts.figures (l.5)"],
+    ),
+    "the package __init__ imports a study": (
+        {"afhsm/__init__.py": "from .study import s\n"},
         {"package-init", "layers"},  # simulate imports afhsm, whose __init__ runs first
-        ["afhsm -> afhsm.render.figures (l.1)", "afhsm.engine.simulate -> afhsm (l.1)"],
+        ["afhsm -> afhsm.study.s (l.1)", "afhsm.engine.simulate -> afhsm (l.1)"],
     ),
     "core modules import each other round a circle (one in a function)": (
         {
@@ -261,6 +298,18 @@ def make_tree(root: Path, changes: dict[str, str]) -> None:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text("")
     (root / "afhsm" / "__init__.py").write_text("")
+    # the study packages the containers contract names, and the modules the forbidden one names
+    for m in CONTRACTS["study-packages"]["containers"] + [
+        m for m in CONTRACTS["study-computes-without-drawing"]["source_modules"] if "*" not in m
+    ]:
+        parts = m.split(".")
+        path = (
+            root.joinpath(*parts, "__init__.py")
+            if m in CONTRACTS["study-packages"]["containers"]
+            else root.joinpath(*parts[:-1], f"{parts[-1]}.py")
+        )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("")
     for rel, text in {**LAWFUL, **changes}.items():
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
         (root / rel).write_text(text)

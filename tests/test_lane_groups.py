@@ -16,7 +16,7 @@ from afhsm.engine import lane_groups as G
 from afhsm.engine.simulate import Setup, run_metrics
 from afhsm.physics.metrics import METRIC_NAMES
 from afhsm.physics.model import UNCERTAIN_PARAMS, RobotParams
-from afhsm.study import fronts as F
+from afhsm.study.fronts import runs as F
 from tests.conftest import make_config
 
 

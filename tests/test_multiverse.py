@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 from afhsm.config import get_key
-from afhsm.study import multiverse as M
-from afhsm.study.multiverse_analysis import (
+from afhsm.study.multiverse import runs as M
+from afhsm.study.multiverse.analysis import (
     Y_CLIP,
     comparative_doc,
     find_flip,
@@ -155,7 +155,7 @@ def test_flip_search_takes_the_change_nearest_the_default():
 
 
 def test_every_crossing_in_range_is_listed_as_a_band():
-    from afhsm.study.multiverse_analysis import find_flips
+    from afhsm.study.multiverse.analysis import find_flips
 
     # the verdict changes at 0.3, 0.45 and 0.7: three crossings, a flip band [0.3, 0.7]
     flips, h0 = find_flips(lambda u: u < 0.3 or 0.45 < u < 0.7, np.linspace(0, 1, 21), 0.1, bisections=12)
@@ -167,7 +167,7 @@ def test_every_crossing_in_range_is_listed_as_a_band():
 
 
 def test_trajectory_bootstrap_treats_a_trajectory_as_one_unit():
-    from afhsm.study.multiverse_analysis import fraction_interval, trajectory_bootstrap, wilson
+    from afhsm.study.multiverse.analysis import fraction_interval, trajectory_bootstrap, wilson
 
     block, r = 26, 20
     # half the trajectories hold everywhere, half nowhere: 260 of 520 points hold, but only 20 units
@@ -373,7 +373,7 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
     # analyse writes the central all-hold point; the shipped minimal variant is the one-change rule's
     assert (out / "all_claims_central.yaml").exists() and (out / "sensitivity.png").stat().st_size > 10000
     from afhsm.render.html import render
-    from afhsm.render.multiverse_report import deciding_choice, multiverse_section
+    from afhsm.study.multiverse.figures import deciding_choice, multiverse_section
 
     assert deciding_choice("energy", "convex", out).split(" ")[0] in {r["choice"] for r in sens}
     assert deciding_choice("energy", "convex", out.parent) == deciding_choice("energy", "convex", out)
@@ -387,7 +387,7 @@ def test_pipeline_runs_a_tiny_multiverse_end_to_end(tmp_path):
 
 
 def test_deciding_choice_marks_a_first_rank_carried_by_a_diverged_trajectory(tmp_path):
-    from afhsm.render.multiverse_report import deciding_choice
+    from afhsm.study.multiverse.figures import deciding_choice
 
     def write(rows):
         head = "claim,scenario,method,rank,choice,mu,mu_star,mu_star_conf,sigma,"
@@ -425,7 +425,7 @@ def test_shipped_variants_are_valid_configurations(base_config):
 
 
 def test_the_shipped_point_is_the_widest_margin_not_the_nearest_edge():
-    from afhsm.study.multiverse_analysis import _central_all_hold
+    from afhsm.study.multiverse.analysis import _central_all_hold
 
     Y = np.array([[-0.01, -0.02], [-0.5, -0.3], [0.2, -1.0], [-0.4, -0.35]])
     design = np.arange(8.0).reshape(4, 2)

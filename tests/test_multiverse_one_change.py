@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from afhsm.study.multiverse_analysis import band_sentence, holding_band, minimise_changes, variant_sentence
+from afhsm.study.multiverse.analysis import band_sentence, holding_band, minimise_changes, variant_sentence
 
 GRID = [i / 8 for i in range(9)]
 
@@ -126,6 +126,6 @@ def test_single_change_beats_a_greedy_set_of_two():
 
 def test_the_divergence_clip_is_detmaths_ln_100():
     from afhsm.numerics import detmath
-    from afhsm.study.multiverse_analysis import Y_CLIP
+    from afhsm.study.multiverse.analysis import Y_CLIP
 
     assert Y_CLIP == float(detmath.log(100.0))

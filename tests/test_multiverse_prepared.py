@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from afhsm.study import multiverse as M
-from afhsm.study import multiverse_analysis as A
+from afhsm.study.multiverse import analysis as A
+from afhsm.study.multiverse import runs as M
 from tests.conftest import make_config
 
 ROOT = Path(__file__).resolve().parents[1]
 S = importlib.import_module("afhsm.engine.setup")
-F = importlib.import_module("afhsm.study.multiverse_analysis.flips")
+F = importlib.import_module("afhsm.study.multiverse.analysis.flips")
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,8 @@ from afhsm.engine.simulate import Setup
 from afhsm.physics.metrics import METRIC_NAMES
 from afhsm.plumbing.rules import GAIN_RULES
 from afhsm.study import gain_rules as G
-from afhsm.study import multiverse as M
-from afhsm.study import multiverse_analysis as A
+from afhsm.study.multiverse import analysis as A
+from afhsm.study.multiverse import runs as M
 from tests.conftest import make_config
 from tests.test_multiverse import CLAIMS, ROOT, _tiny
 
@@ -179,7 +179,7 @@ def test_the_rules_variant_is_a_valid_configuration(base_config):
 
 def test_the_report_shows_each_rule_side_by_side_or_says_where_they_are(tmp_path):
     from afhsm.render.html import render
-    from afhsm.render.multiverse_report import by_rule_section
+    from afhsm.study.multiverse.figures import by_rule_section
 
     def by_rule_html(d, joint):
         return render("multiverse_by_rule.html.j2", mv_by_rule=by_rule_section(d, joint))

@@ -50,7 +50,9 @@ def test_digest_follows_an_inlined_module_and_ignores_a_renderer(tmp_path):
     pkg = _copy_package(tmp_path)
     d0 = _numba_cache.source_digest(pkg)
     assert d0 == _numba_cache.source_digest(SRC)
-    (pkg / "render" / "figures.py").write_text((pkg / "render" / "figures.py").read_text() + "\n# edit\n")
+    (pkg / "study" / "paper" / "figures.py").write_text(
+        (pkg / "study" / "paper" / "figures.py").read_text() + "\n# edit\n"
+    )
     assert _numba_cache.source_digest(pkg) == d0  # a figure edit recompiles nothing
     model = pkg / "physics/model.py"
     model.write_text(model.read_text().replace("return z / math.sqrt", "return 0.5 * z / math.sqrt"))

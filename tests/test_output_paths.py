@@ -16,17 +16,12 @@ import pytest
 from afhsm import cli
 from afhsm.engine import run
 from afhsm.plumbing import _io
-from afhsm.study import (
-    ablation,
-    control_rate,
-    errata,
-    estimator,
-    fronts,
-    gain_rules,
-    multiverse_cli,
-    resolution,
-    robustness,
-)
+from afhsm.study import ablation, errata, gain_rules, resolution
+from afhsm.study.control_rate import runs as control_rate
+from afhsm.study.estimator import runs as estimator
+from afhsm.study.fronts import runs as fronts
+from afhsm.study.multiverse import cli as multiverse_cli
+from afhsm.study.robustness import runs as robustness
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = str(ROOT / "config" / "config.yaml")

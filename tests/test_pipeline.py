@@ -514,7 +514,7 @@ def test_moved_copy_of_a_finished_run_has_nothing_to_do(full_run, tmp_path):
 
 def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     """Run-time oracle for the computed closures and for the subcommand pruning of
-    afhsm.study.robustness: every module a job's Python process really imported is covered
+    afhsm.study.robustness.runs: every module a job's Python process really imported is covered
     by the code hash of its entry module (with the pruning its rule uses)."""
     from afhsm.plumbing.codehash import CodeTree
 
@@ -544,19 +544,19 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
             entry = ".".join(rel.with_suffix("").parts)
         else:
             continue  # snakemake, jupyter, ...
-        sub = argv[1] if entry == "afhsm.study.robustness" else None
+        sub = argv[1] if entry == "afhsm.study.robustness.runs" else None
         covered = set(tree.closure(entry, prune=prune[sub] if sub else ())) | set(tree.closure("afhsm.cli"))
         missing = set(rec["modules"]) - covered
         assert not missing, f"{entry} {sub or ''}: imported but not hashed: {sorted(missing)}"
         seen.add((entry, sub))
     assert {
         ("afhsm.engine.run", None),
-        ("afhsm.render.figures", None),
-        ("afhsm.render.report", None),
+        ("afhsm.study.paper.figures", None),
+        ("afhsm.report", None),
         ("paper_check.cli", None),
-        ("afhsm.study.robustness", "run"),
-        ("afhsm.study.robustness", "analyse"),
-        ("afhsm.render.robustness_figures", None),
+        ("afhsm.study.robustness.runs", "run"),
+        ("afhsm.study.robustness.runs", "analyse"),
+        ("afhsm.study.robustness.figures", None),
     } <= seen, sorted(seen, key=str)
 
 
@@ -640,7 +640,7 @@ def every_rule(full_run):
     [
         # a module only figures import: no simulation reruns
         (lambda c: _append(c / "src/afhsm/render/style.py", "\n# edited\n"), FIGURES_ONLY),
-        (lambda c: _append(c / "src/afhsm/render/figures.py", "\n# edited\n"), FIGURES_PY),
+        (lambda c: _append(c / "src/afhsm/study/paper/figures.py", "\n# edited\n"), FIGURES_PY),
         # claims evaluation code, missing from every hand-typed list before
         (
             lambda c: _append(c / "paper_check/verdicts.py", "\n# edited\n"),
@@ -947,13 +947,13 @@ def _visible(box, height) -> bool:
 
 def test_both_reports_open_at_their_top_fit_every_width_and_weigh_what_readme_says(full_run, report_zip, tmp_path):
     """At scroll position 0 the project report shows, at 800, 1000 and 1400 px, the title, the
-    finding sentence (the run's, afhsm.render.finding: README's too), the verdicts by finding and
+    finding sentence (the run's, afhsm.study.multiverse.finding: README's too), the verdicts by finding and
     the fronts thumbnail whole; Snakemake's shows its title and verdict summary (1000 and 1400 px);
     no element is wider than the window at 800, 1000 or 1400 px; every image decodes; the pages
     weigh under their limits."""
     import zipfile
 
-    from afhsm.render.finding import finding_sentence, read_rows
+    from afhsm.study.multiverse.finding import finding_sentence, read_rows
 
     def inside(box, height) -> bool:  # the whole box, not only its top
         return box is not None and 0 <= box[0] < box[1] <= height

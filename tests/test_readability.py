@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_hex
 
-from afhsm.render import figures as F
 from afhsm.render import style as S
+from afhsm.study.paper import figures as F
 
 from .test_figures import axis_series
 
@@ -193,10 +193,10 @@ def test_text_checks_catch_overlaps():
 
 
 def test_diagrams_are_readable_in_the_report():
-    """Figs 1 and 2 (afhsm.render.diagrams): every text at least MIN_FONT_PT at the report's size; in
+    """Figs 1 and 2 (afhsm.study.paper.diagrams): every text at least MIN_FONT_PT at the report's size; in
     Fig 2's block diagram no two texts overlap and every text stays inside its block, off the others
     (Fig 2 was 16 in wide, shown at 0.75 in the report: 6.4 pt notes)."""
-    from afhsm.render import diagrams as D
+    from afhsm.study.paper import diagrams as D
 
     with S.style_context():  # drawn as save_diagrams draws them
         fig1, fig2 = D.draw_robot_geometry(), D.draw_architecture()
@@ -286,7 +286,7 @@ KINDS = {
 def test_hold_fractions_split_claims_from_checks_and_list_the_flat_ones(tmp_path, monkeypatch):
     import matplotlib.pyplot as plt
 
-    from afhsm.render import robustness_figures as RF
+    from afhsm.study.robustness import figures as RF
 
     agg = []
     for lv, u in enumerate((0.0, 0.3, 0.6)):
@@ -335,7 +335,7 @@ def _gain_rows():
 def test_gain_maps_are_colour_blind_safe_and_their_labels_fit_the_cells(tmp_path, monkeypatch):
     import matplotlib.pyplot as plt
 
-    from afhsm.render import robustness_figures as RF
+    from afhsm.study.robustness import figures as RF
 
     figs = []
     monkeypatch.setattr(RF, "_save", lambda fig, path: figs.append(fig) or path)
@@ -370,7 +370,7 @@ def test_theory_figure_draws_v_envelopes_fitted_to_the_data(tmp_path, monkeypatc
 
     import matplotlib.pyplot as plt
 
-    from afhsm.render import robustness_figures as RF
+    from afhsm.study.robustness import figures as RF
 
     t = np.arange(2000) * 0.01
     for sc in ("convex", "triangle"):
@@ -407,7 +407,7 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
 
     import matplotlib.pyplot as plt
 
-    from afhsm.render import multiverse_report as MR
+    from afhsm.study.multiverse import figures as MR
 
     choices = [f"group.choice_{k}" for k in range(9)]
     choices.insert(2, "control.membership_input_scale")  # in the top 8
@@ -467,7 +467,7 @@ def test_sensitivity_figure_shows_the_signed_mean_at_150_dpi(tmp_path):
 def test_estimator_figure_legends_and_lines(tmp_path):
     import matplotlib.pyplot as plt
 
-    from afhsm.render import estimator_report as ER
+    from afhsm.study.estimator import figures as ER
 
     t = np.arange(500) * 0.01
     one = {
@@ -505,8 +505,8 @@ def test_control_rate_figure_is_readable():
 
     import matplotlib.pyplot as plt
 
-    from afhsm.render import control_rate
-    from afhsm.study.control_rate import METRICS
+    from afhsm.study.control_rate import figures as control_rate
+    from afhsm.study.control_rate.runs import METRICS
 
     rows = []
     for sc in ("convex", "triangle"):
@@ -526,7 +526,8 @@ def test_control_rate_figure_is_readable():
 def test_fronts_and_specification_curves_are_readable():
     import matplotlib.pyplot as plt
 
-    from afhsm.render import fronts, specification_curve
+    from afhsm.study.fronts import figures as fronts
+    from afhsm.study.multiverse import specification_curve
 
     rng = np.random.default_rng(0)
     runs = []
@@ -592,11 +593,11 @@ def _column_figures(tmp_path, scenario_data, monkeypatch) -> dict:
     """``{name: Figure}`` of :data:`_COLUMN_FIGURES`, drawn as their renderers draw them."""
     import matplotlib.pyplot as plt
 
-    from afhsm.render import control_rate
-    from afhsm.render import diagrams as D
-    from afhsm.render import estimator_report as ER
-    from afhsm.render import robustness_figures as RF
-    from afhsm.study.control_rate import METRICS
+    from afhsm.study.control_rate import figures as control_rate
+    from afhsm.study.control_rate.runs import METRICS
+    from afhsm.study.estimator import figures as ER
+    from afhsm.study.paper import diagrams as D
+    from afhsm.study.robustness import figures as RF
 
     out = {}
     with S.style_context():

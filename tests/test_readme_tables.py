@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from afhsm.render import readme_tables as R
+from afhsm.report import readme_tables as R
 
 ROOT = Path(__file__).resolve().parents[1]
 

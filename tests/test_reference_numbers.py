@@ -342,7 +342,7 @@ def test_the_overrides_this_cpu_computes_match_the_reference(fronts):
     NumPy's SIMD ``power``: on AVX-512 24 cells get other last bits than the AVX2 reference's):
     EXACT or NUMERIC, never DIFFERENT."""
     from afhsm.config import load_config
-    from afhsm.study import fronts as F
+    from afhsm.study.fronts import runs as F
 
     res = fronts[0]
     cfg = load_config(res / "config.yaml")

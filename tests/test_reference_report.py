@@ -11,9 +11,9 @@ import json
 import re
 from pathlib import Path
 
+from afhsm import report as RP
 from afhsm.render import html as H
-from afhsm.render import report as RP
-from afhsm.render import snakemake_report as SR
+from afhsm.report import snakemake as SR
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATES = ROOT / "src" / "afhsm" / "render" / "html" / "templates"

@@ -4,10 +4,10 @@ import json
 
 import numpy as np
 
+from afhsm import report as R
 from afhsm.physics.fullrate import full_rate_stats
-from afhsm.render import report as R
-from afhsm.render.figures import figure_specs
-from afhsm.render.report.figure_section import figures_html
+from afhsm.report.figure_section import figures_html
+from afhsm.study.paper.figures import figure_specs
 
 N = 400
 
@@ -114,8 +114,8 @@ def test_what_the_paper_says_of_a_figure_is_quoted_from_the_claims_file():
 
     import yaml
 
-    from afhsm.render.captions import paper_quotes, paper_says
-    from afhsm.render.snakemake_report import scenario_caption
+    from afhsm.report.snakemake import scenario_caption
+    from afhsm.study.paper.captions import paper_quotes, paper_says
 
     claims = yaml.safe_load(open(Path(__file__).resolve().parents[1] / "paper_check" / "claims.yaml"))["claims"]
     verdicts = [{"claim": c["id"], "paper": c["paper"]} for c in claims]

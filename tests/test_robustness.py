@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from afhsm.study import robustness as R
+from afhsm.study.robustness import runs as R
 
 from .conftest import make_config
 
@@ -71,7 +71,7 @@ def test_empty_shard_is_an_error(tiny):
 
 
 def test_figures_are_the_render_layers_command(tiny, tmp_path, capsys):
-    """`afhsm robustness figure` (afhsm.render.robustness_figures) draws the figures;
+    """`afhsm robustness figure` (afhsm.study.robustness.figures) draws the figures;
     the study's own command line has no figure subcommand any more."""
     from afhsm.cli import main
 

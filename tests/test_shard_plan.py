@@ -100,7 +100,7 @@ def test_the_config_hash_ignores_the_job_split_and_nothing_else():
 
 # ------------------------------------------------ which points a shard runs (balanced blocks)
 from afhsm.physics.trajectory import DesiredTrajectory  # noqa: E402
-from afhsm.study import multiverse as M  # noqa: E402
+from afhsm.study.multiverse import runs as M  # noqa: E402
 
 
 def _partition_ok(bounds, n, shards):

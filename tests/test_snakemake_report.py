@@ -1,4 +1,4 @@
-"""The run-dependent texts of Snakemake's report (afhsm.render.snakemake_report): valid rst, the
+"""The run-dependent texts of Snakemake's report (afhsm.report.snakemake): valid rst, the
 verdicts as paper_check recorded them, one caption per figure with the paper's caption."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from docutils.core import publish_parts
 
-from afhsm.render import figures as F
-from afhsm.render import snakemake_report as SR
-from afhsm.render.figures import figure_specs
+from afhsm.report import snakemake as SR
+from afhsm.study.paper import figures as F
+from afhsm.study.paper.figures import figure_specs
 
 ROOT = Path(__file__).resolve().parents[1]
 #: docutils 0.22 deprecates the writer_name argument that Snakemake itself still uses

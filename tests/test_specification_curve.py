@@ -9,7 +9,7 @@ matplotlib = pytest.importorskip("matplotlib")
 
 from matplotlib.colors import to_hex  # noqa: E402
 
-from afhsm.render import specification_curve as SC  # noqa: E402
+from afhsm.study.multiverse import specification_curve as SC  # noqa: E402
 
 
 def _inputs(n=120, seed=0):

@@ -154,7 +154,7 @@ def test_expected_given_twice_in_one_claim_is_refused(tmp_path):
 
 def test_a_key_given_twice_in_the_assumptions_is_refused(tmp_path):
     from afhsm.study import workload
-    from afhsm.study.multiverse import load_choices
+    from afhsm.study.multiverse.runs import load_choices
 
     text = ASSUMPTIONS.read_text()
     first = text.index("\n  source:") + 1
@@ -270,9 +270,9 @@ BOMB_SCRIPT = textwrap.dedent(
     import afhsm
     from afhsm.config import read_yaml
     from afhsm.study import workload
-    from afhsm.study.multiverse import load_choices
+    from afhsm.study.multiverse.runs import load_choices
     from afhsm.study.reference import variant_config_hash
-    from afhsm.render.robustness_figures import claim_kinds
+    from afhsm.study.robustness.figures import claim_kinds
     import paper_check
 
     attempt("load_config", lambda: afhsm.load_config(d / "config.yaml"))

@@ -54,7 +54,7 @@ def files(tmp_path_factory) -> dict[str, str]:
     """Inputs by name; ``{name}`` in a case's argv is replaced by the path."""
     from afhsm.config import load_config
     from afhsm.physics.metrics import METRIC_NAMES, WINDOW_NAMES
-    from afhsm.study.multiverse import design_rows, load_choices, make_design, write_csv
+    from afhsm.study.multiverse.runs import design_rows, load_choices, make_design, write_csv
 
     d = tmp_path_factory.mktemp("table_inputs")
     (d / "bad.csv").write_bytes(NOT_UTF8)

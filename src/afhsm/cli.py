@@ -22,9 +22,9 @@ One scheme (``docs/cli-renames.md`` lists every command it renamed):
   :func:`afhsm.config.resolve_config`.
 
 Every command is the ``main`` of one module (``afhsm run`` is :func:`afhsm.engine.run.main`,
-``afhsm paper figure`` is :func:`afhsm.render.figures.main`, ...), imported only when called, so
+``afhsm paper figure`` is :func:`afhsm.study.paper.figures.main`, ...), imported only when called, so
 that a Snakemake rule's code hash follows the module it runs; a module serving several verbs of
-a study (``afhsm.study.multiverse_cli``) gets the verb as its first argument.  Each module's
+a study (``afhsm.study.multiverse.cli``) gets the verb as its first argument.  Each module's
 ``cli_parser()`` builds its parser (``afhsm <study> <verb> --help`` says what the command reads
 and writes).  Outputs are written atomically (temporary file, then rename), so a failed or
 interrupted step never leaves a partial file behind.
@@ -52,15 +52,15 @@ VERBS = {
 }
 
 #: study -> verb -> (module of afhsm whose ``main(argv)`` it runs, what it reads and writes):
-#: the studies' computations in afhsm.study, their figures and texts in afhsm.render
+#: the studies in afhsm.study (each package its runs, analysis, figures), the report and texts in afhsm.report
 STUDIES = {
     "paper": {
-        "figure": ("render.figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
-        "diagram": ("render.diagrams", "config -> Figures 1 and 2"),
+        "figure": ("study.paper.figures", "NPZ runs of a scenario -> Figures 3-22 and the wheel-torque figure"),
+        "diagram": ("study.paper.diagrams", "config -> Figures 1 and 2"),
     },
     "summary": {
-        "analyse": ("study.tables", "run JSON files -> summary table (CSV)"),
-        "render": ("render.tables", "summary table -> its HTML rendering"),
+        "analyse": ("study.summary.table", "run JSON files -> summary table (CSV)"),
+        "render": ("study.summary.html", "summary table -> its HTML rendering"),
     },
     "kernels": {
         "compile": ("engine.warmup", "config -> every numba kernel compiled once into the cache (a record, JSON)")
@@ -70,8 +70,8 @@ STUDIES = {
     "gain-rules": {"run": ("study.gain_rules", "config -> SM and AFHSM under every gain-design rule")},
     "resolution": {"run": ("study.resolution", "config + gain rules -> numerical resolution of every metric")},
     "control-rate": {
-        "run": ("study.control_rate", "config -> errors and effort against the control rate (table)"),
-        "figure": ("render.control_rate", "control-rate table -> its figure"),
+        "run": ("study.control_rate.runs", "config -> errors and effort against the control rate (table)"),
+        "figure": ("study.control_rate.figures", "control-rate table -> its figure"),
     },
     "matched-effort": {
         "run": (
@@ -80,31 +80,31 @@ STUDIES = {
         ),
     },
     "fronts": {
-        "run": ("study.fronts", "config + scenario -> every run of the error-versus-effort fronts"),
-        "analyse": ("study.fronts_analysis", "fronts runs -> dominance per claim pair, all-claims-hold pairs"),
-        "figure": ("render.fronts", "fronts runs -> one figure per scenario, or the verdict matrix"),
+        "run": ("study.fronts.runs", "config + scenario -> every run of the error-versus-effort fronts"),
+        "analyse": ("study.fronts.analysis", "fronts runs -> dominance per claim pair, all-claims-hold pairs"),
+        "figure": ("study.fronts.figures", "fronts runs -> one figure per scenario, or the verdict matrix"),
     },
     "robustness": {
-        "run": ("study.robustness", "config -> one Monte Carlo shard"),
-        "analyse": ("study.robustness", "Monte Carlo shards + claims -> hold fractions"),
-        "gainmap": ("study.robustness", "config + claims -> the gain map"),
-        "baselines": ("study.robustness", "config -> the baselines' metrics"),
-        "saturation": ("study.robustness", "config -> the saturation study"),
-        "theory": ("study.robustness", "config + runs -> the theory checks"),
-        "figure": ("render.robustness_figures", "robustness tables + runs -> the robustness figures"),
+        "run": ("study.robustness.runs", "config -> one Monte Carlo shard"),
+        "analyse": ("study.robustness.runs", "Monte Carlo shards + claims -> hold fractions"),
+        "gainmap": ("study.robustness.runs", "config + claims -> the gain map"),
+        "baselines": ("study.robustness.runs", "config -> the baselines' metrics"),
+        "saturation": ("study.robustness.runs", "config -> the saturation study"),
+        "theory": ("study.robustness.runs", "config + runs -> the theory checks"),
+        "figure": ("study.robustness.figures", "robustness tables + runs -> the robustness figures"),
     },
     "estimator": {
-        "run": ("study.estimator", "config -> estimator diagnostics, Eq 55 tables and figure data"),
-        "figure": ("render.estimator_report", "estimator figure data of a scenario -> its figure"),
+        "run": ("study.estimator.runs", "config -> estimator diagnostics, Eq 55 tables and figure data"),
+        "figure": ("study.estimator.figures", "estimator figure data of a scenario -> its figure"),
     },
     "multiverse": {
-        "design": ("study.multiverse_cli", "config + assumptions -> the design (and the shards' plan)"),
-        "run": ("study.multiverse_cli", "design -> one shard's runs"),
-        "flips": ("study.multiverse_cli", "config + claims -> one part of the flip points"),
-        "analyse": ("study.multiverse_cli", "runs + flips -> verdicts, sensitivity, joint answer"),
-        "one-change": ("study.multiverse_cli", "joint answer -> the one change's band, the minimal variant"),
-        "figure": ("render.multiverse_report", "multiverse sensitivity -> the influence figure"),
-        "specification-curve": ("render.specification_curve", "multiverse verdicts -> specification curves"),
+        "design": ("study.multiverse.cli", "config + assumptions -> the design (and the shards' plan)"),
+        "run": ("study.multiverse.cli", "design -> one shard's runs"),
+        "flips": ("study.multiverse.cli", "config + claims -> one part of the flip points"),
+        "analyse": ("study.multiverse.cli", "runs + flips -> verdicts, sensitivity, joint answer"),
+        "one-change": ("study.multiverse.cli", "joint answer -> the one change's band, the minimal variant"),
+        "figure": ("study.multiverse.figures", "multiverse sensitivity -> the influence figure"),
+        "specification-curve": ("study.multiverse.specification_curve", "multiverse verdicts -> specification curves"),
     },
     "reference": {
         "compare": ("study.reference", "results + reference/ -> did this rerun reproduce the reference?"),
@@ -112,13 +112,13 @@ STUDIES = {
         "refresh-variant": ("study.reference", "a variant's results -> reference/variants/<variant>"),
     },
     "report": {
-        "render": ("render.report", "all results -> the HTML report"),
-        "snakemake": ("render.snakemake_report", "verdicts + runs -> the texts of Snakemake's report"),
+        "render": ("report", "all results -> the HTML report"),
+        "snakemake": ("report.snakemake", "verdicts + runs -> the texts of Snakemake's report"),
         "provenance": ("engine.provenance", "environment -> provenance JSON"),
     },
     "docs": {
         "update": (
-            "render.readme_tables",
+            "report.readme_tables",
             "results (or reference/) -> the result tables of README.md and docs/*.md (in place; --check)",
         ),
     },

@@ -50,9 +50,9 @@ shell.prefix(
 
 import afhsm
 from afhsm.plumbing.codehash import CodeTree
-from afhsm.render.figures import figure_specs
-from afhsm.render.snakemake_report import figure_label, figure_subcategories, scenario_places
-from afhsm.render.multiverse_report import part_order
+from afhsm.study.paper.figures import figure_specs
+from afhsm.report.snakemake import figure_label, figure_subcategories, scenario_places
+from afhsm.study.multiverse.figures import part_order
 from afhsm.engine.provenance import computing_environment
 
 try:
@@ -121,7 +121,7 @@ CODE = CodeTree(
 
 
 def code_hash(*entry_modules, prune=()):
-    """Hash of the import closure of ``entry_modules`` ("render.figures" = afhsm.render.figures,
+    """Hash of the import closure of ``entry_modules`` ("study.paper.figures" = afhsm.study.paper.figures,
     "run" = afhsm.engine.run; names under paper_check such as "paper_check.__main__" as they are).  ``prune`` names modules
     imported only by verbs the rule does not run; they are not followed.  The
     dispatcher afhsm.cli (``afhsm <study> <verb>``) only routes to the module and changes no
@@ -144,7 +144,7 @@ def computed_by(*entry_modules, prune=()):
     return computing_environment(CODE.third_party(*entry_modules, prune=prune))
 
 
-#: afhsm.study.robustness runs several verbs; paper_check is imported only by
+#: afhsm.study.robustness.runs runs several verbs; paper_check is imported only by
 #: `analyse` / `gainmap`
 ROBUST_CLAIMS_ONLY = ("paper_check",)
 

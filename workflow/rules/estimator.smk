@@ -1,5 +1,5 @@
 # Estimator diagnostics and Eq (55) on what the controller faces (an addition to the
-# paper, afhsm.study.estimator): full-rate (1 kHz) re-runs of the default SM and AFHSM runs
+# paper, afhsm.study.estimator.runs): full-rate (1 kHz) re-runs of the default SM and AFHSM runs
 # and of AFHSM with input-scaled memberships; tables, then one figure per scenario.
 
 
@@ -21,8 +21,8 @@ rule estimator:
         mem_mb=2000,
         runtime=10,
     params:
-        code=code_hash("study.estimator"),
-        env=computed_by("study.estimator"),
+        code=code_hash("study.estimator.runs"),
+        env=computed_by("study.estimator.runs"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm estimator run --config {input.cfg:q} "
         '--out "$(dirname {output.data[0]:q})" --out-table {output.table:q} --out-runs {output.runs:q} '
@@ -47,7 +47,7 @@ rule estimator_figure:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.estimator_report"),
-        env=computed_by("render.estimator_report"),
+        code=code_hash("study.estimator.figures"),
+        env=computed_by("study.estimator.figures"),
     shell:
         "afhsm estimator figure --data {input.data:q} --out {output:q} > {log:q} 2>&1"

@@ -20,8 +20,8 @@ for _sc in SCENARIOS:
             mem_mb=1000,
             runtime=5,
         params:
-            code=code_hash("render.figures"),
-            env=computed_by("render.figures"),
+            code=code_hash("study.paper.figures"),
+            env=computed_by("study.paper.figures"),
             scenario=_sc,
             first=(
                 f"--first-figure {config['scenarios'][_sc]['first_figure']}"
@@ -64,7 +64,7 @@ rule diagrams:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_hash("render.diagrams"),
-        env=computed_by("render.diagrams"),
+        code=code_hash("study.paper.diagrams"),
+        env=computed_by("study.paper.diagrams"),
     shell:
         "afhsm paper diagram --config {input.cfg:q} --out figures > {log:q} 2>&1"

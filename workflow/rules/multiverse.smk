@@ -32,8 +32,8 @@ rule multiverse_design:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_hash("study.multiverse_cli"),
-        env=computed_by("study.multiverse_cli"),
+        code=code_hash("study.multiverse.cli"),
+        env=computed_by("study.multiverse.cli"),
         shards=len(MV_SHARDS),
     shell:
         "afhsm multiverse design --config {input.cfg:q} --assumptions {input.assumptions:q} "
@@ -61,8 +61,8 @@ rule multiverse_shard:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("study.multiverse_cli"),
-        env=computed_by("study.multiverse_cli"),
+        code=code_hash("study.multiverse.cli"),
+        env=computed_by("study.multiverse.cli"),
         shards=len(MV_SHARDS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse run --config {input.cfg:q} "
@@ -90,8 +90,8 @@ rule multiverse_flips:
         mem_mb=1000,
         runtime=60,
     params:
-        code=code_hash("study.multiverse_cli"),
-        env=computed_by("study.multiverse_cli"),
+        code=code_hash("study.multiverse.cli"),
+        env=computed_by("study.multiverse.cli"),
         parts=len(MV_FLIP_PARTS),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse flips --config {input.cfg:q} "
@@ -154,8 +154,8 @@ rule multiverse_analyse:
         mem_mb=1000,
         runtime=20,
     params:
-        code=code_hash("study.multiverse_cli"),
-        env=computed_by("study.multiverse_cli"),
+        code=code_hash("study.multiverse.cli"),
+        env=computed_by("study.multiverse.cli"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse analyse --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
@@ -193,8 +193,8 @@ rule multiverse_one_change:
         mem_mb=1000,
         runtime=30,
     params:
-        code=code_hash("study.multiverse_cli"),
-        env=computed_by("study.multiverse_cli"),
+        code=code_hash("study.multiverse.cli"),
+        env=computed_by("study.multiverse.cli"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm multiverse one-change --config {input.cfg:q} "
         "--assumptions {input.assumptions:q} --claims {input.claims:q} --design {input.design:q} "
@@ -217,7 +217,7 @@ rule multiverse_figures:
         ),
         data="results/multiverse/sensitivity.data.json",
         # one figure per scenario (readable at the report's 763 px column): the first is sensitivity.png,
-        # each later one sensitivity_<scenario>.png (afhsm.render.multiverse_report.part_path, in part_order)
+        # each later one sensitivity_<scenario>.png (afhsm.study.multiverse.figures.part_path, in part_order)
         parts=report(
             expand("results/multiverse/sensitivity_{s}.png", s=part_order(SCENARIOS)[1:]),
             caption="../report/multiverse_part.rst",
@@ -232,8 +232,8 @@ rule multiverse_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.multiverse_report"),
-        env=computed_by("render.multiverse_report"),
+        code=code_hash("study.multiverse.figures"),
+        env=computed_by("study.multiverse.figures"),
     shell:
         "afhsm multiverse figure --results results/multiverse --out {output.png:q} > {log:q} 2>&1"
 
@@ -259,8 +259,8 @@ rule multiverse_specification_curve:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.specification_curve"),
-        env=computed_by("render.specification_curve"),
+        code=code_hash("study.multiverse.specification_curve"),
+        env=computed_by("study.multiverse.specification_curve"),
     shell:
         'afhsm multiverse specification-curve --results "$(dirname {input.verdicts:q})" --out {output.png:q} > {log:q} 2>&1'
 

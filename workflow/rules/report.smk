@@ -81,8 +81,8 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.report"),
-        env=computed_by("render.report"),
+        code=code_hash("report"),
+        env=computed_by("report"),
         repo=REPO,
     shell:
         "afhsm report render --config {input.cfg:q} --figures figures --results results "
@@ -155,8 +155,8 @@ rule snakemake_report:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("render.snakemake_report"),
-        env=computed_by("render.snakemake_report"),
+        code=code_hash("report.snakemake"),
+        env=computed_by("report.snakemake"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         templates=lambda wildcards, input: os.path.dirname(input.templates[0]),
     shell:

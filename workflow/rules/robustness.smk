@@ -5,8 +5,8 @@
 LEVELS = list(range(len(config["robustness"]["levels"])))
 SHARDS = list(range(-(-config["robustness"]["draws_per_level"] // config["robustness"]["shard_size"])))
 #: the data jobs that evaluate no claim, and those that do (the figures are afhsm.render's)
-ROBUST_DATA_CODE = code_hash("study.robustness", prune=ROBUST_CLAIMS_ONLY)
-ROBUST_CLAIMS_CODE = code_hash("study.robustness")
+ROBUST_DATA_CODE = code_hash("study.robustness.runs", prune=ROBUST_CLAIMS_ONLY)
+ROBUST_CLAIMS_CODE = code_hash("study.robustness.runs")
 
 
 rule robustness_shard:
@@ -159,8 +159,8 @@ rule robustness_figures:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.robustness_figures"),
-        env=computed_by("render.robustness_figures"),
+        code=code_hash("study.robustness.figures"),
+        env=computed_by("study.robustness.figures"),
         out_dir=lambda wildcards, output: os.path.dirname(output[0]),
         sim_dir=lambda wildcards, input: os.path.dirname(input.sims[0]),
         estimator_dir=lambda wildcards, input: os.path.dirname(input.estimator[0]),

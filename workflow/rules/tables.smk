@@ -19,8 +19,8 @@ rule summary:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("study.tables"),
-        env=computed_by("study.tables"),
+        code=code_hash("study.summary.table"),
+        env=computed_by("study.summary.table"),
     shell:
         "afhsm summary analyse --out {output.csv:q} {input.runs:q} > {log:q} 2>&1"
 
@@ -39,8 +39,8 @@ rule summary_table:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("render.tables"),
-        env=computed_by("render.tables"),
+        code=code_hash("study.summary.html"),
+        env=computed_by("study.summary.html"),
     shell:
         "afhsm summary render --summary {input.summary:q} --out {output:q} > {log:q} 2>&1"
 
@@ -102,8 +102,8 @@ rule summary_saturation:
         mem_mb=500,
         runtime=2,
     params:
-        code=code_hash("study.tables", "physics.metrics"),
-        env=computed_by("study.tables", "physics.metrics"),
+        code=code_hash("study.summary.table", "physics.metrics"),
+        env=computed_by("study.summary.table", "physics.metrics"),
     shell:
         "afhsm summary analyse --out {output.csv:q} {input.runs:q} > {log:q} 2>&1"
 
@@ -173,8 +173,8 @@ rule control_rate:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("study.control_rate"),
-        env=computed_by("study.control_rate"),
+        code=code_hash("study.control_rate.runs"),
+        env=computed_by("study.control_rate.runs"),
     shell:
         "afhsm control-rate run --config {input.cfg:q} --out {output:q} > {log:q} 2>&1"
 
@@ -199,8 +199,8 @@ rule control_rate_figure:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.control_rate"),
-        env=computed_by("render.control_rate"),
+        code=code_hash("study.control_rate.figures"),
+        env=computed_by("study.control_rate.figures"),
     shell:
         "afhsm control-rate figure --table {input.csv:q} --config {input.cfg:q} --out {output.png:q} > {log:q} 2>&1"
 
@@ -221,8 +221,8 @@ rule fronts_run:
         mem_mb=1000,
         runtime=10,
     params:
-        code=code_hash("study.fronts"),
-        env=computed_by("study.fronts"),
+        code=code_hash("study.fronts.runs"),
+        env=computed_by("study.fronts.runs"),
     shell:
         "NUMBA_NUM_THREADS={threads} afhsm fronts run --config {input.cfg:q} --scenario {wildcards.scenario} "
         "--out {output:q} > {log:q} 2>&1"
@@ -252,15 +252,15 @@ rule fronts_analyse:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("study.fronts_analysis"),
-        env=computed_by("study.fronts_analysis"),
+        code=code_hash("study.fronts.analysis"),
+        env=computed_by("study.fronts.analysis"),
     shell:
         "afhsm fronts analyse --config {input.cfg:q} --claims {input.claims:q} --resolution {input.resolution:q} "
         '--out "$(dirname {output.runs:q})" {input.runs:q} > {log:q} 2>&1'
 
 
 rule fronts_figure:
-    """One scenario's fronts: a panel per error claim with its verdict and overlap (render.fronts)."""
+    """One scenario's fronts: a panel per error claim with its verdict and overlap (study.fronts.figures)."""
     input:
         runs="results/fronts/runs.csv",
         summary="results/tables/summary.csv",
@@ -281,8 +281,8 @@ rule fronts_figure:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.fronts"),
-        env=computed_by("render.fronts"),
+        code=code_hash("study.fronts.figures"),
+        env=computed_by("study.fronts.figures"),
         draws=config["fronts"]["plant_draws"],
         # fronts.box_corners: the fronts are worst cases over the box's corners, the draws bands
         box=f"--box-corners {config['uncertainty']!r} " if config["fronts"].get("box_corners", False) else "",
@@ -292,7 +292,7 @@ rule fronts_figure:
 
 
 rule fronts_matrix:
-    """Every judged front pair of every scenario, coloured by its verdict (render.fronts)."""
+    """Every judged front pair of every scenario, coloured by its verdict (study.fronts.figures)."""
     input:
         runs="results/fronts/runs.csv",
         dominance="results/fronts/dominance.csv",
@@ -312,8 +312,8 @@ rule fronts_matrix:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("render.fronts"),
-        env=computed_by("render.fronts"),
+        code=code_hash("study.fronts.figures"),
+        env=computed_by("study.fronts.figures"),
     shell:
         "afhsm fronts figure --runs {input.runs:q} --dominance {input.dominance:q} --matrix "
         "--out {output.png:q} > {log:q} 2>&1"

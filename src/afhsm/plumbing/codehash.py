@@ -37,7 +37,7 @@ class CodeTree:
         Top-level package name -> its folder, e.g.
         ``{"afhsm": "src/afhsm", "paper_check": "paper_check"}``.  The first
         package is the default for names that do not start with a package root
-        (``"render.figures"`` = ``afhsm.render.figures``, ``"run"`` = ``afhsm.engine.run``).
+        (``"render.figures"`` = ``afhsm.study.paper.figures``, ``"run"`` = ``afhsm.engine.run``).
     """
 
     def __init__(self, roots: Mapping[str, str | os.PathLike]):
@@ -68,7 +68,7 @@ class CodeTree:
         return f is not None and os.path.basename(f) == "__init__.py"
 
     def absolute(self, name: str) -> str:
-        """``"render.figures"`` -> ``"afhsm.render.figures"``; names under a package root unchanged."""
+        """``"render.figures"`` -> ``"afhsm.study.paper.figures"``; names under a package root unchanged."""
         if name.split(".")[0] in self.roots:
             return name
         return f"{self.default}.{name}"

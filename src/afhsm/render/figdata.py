@@ -11,7 +11,7 @@ rms]`` and the whole content is hashed: equal hashes mean the same numbers drawn
 summaries within a relative tolerance mean the same figure up to round-off (the
 comparison is data, not drawing: ``afhsm.study.reference``).
 
-``save`` writes ``<figure>.data.json`` beside each PNG (``afhsm.render.figures``
+``save`` writes ``<figure>.data.json`` beside each PNG (``afhsm.study.paper.figures``
 calls it for every figure it saves).
 """
 

@@ -1,9 +1,9 @@
 """The look and the writing of every figure of the project: one style, one atomic save.
 
-The plots (:mod:`~afhsm.render.figures` and the study figures) draw inside
+The plots (:mod:`~afhsm.study.paper.figures` and the study figures) draw inside
 :func:`style_context`: Matplotlib's default style plus ours, whatever the user's
 matplotlibrc or notebook style, so they share fonts and sizes.  Every renderer
-(:mod:`~afhsm.render.diagrams` too, which has a style of its own) writes with
+(:mod:`~afhsm.study.paper.diagrams` too, which has a style of its own) writes with
 :func:`save_atomic`, so two runs give byte-identical files: PNGs without a
 ``Software`` stamp, PDFs without ``CreationDate``/``ModDate``; a temporary file in
 the output folder renamed into place, so an interrupted run never leaves a partial

@@ -7,7 +7,7 @@ switching gain (each from its own stability condition).  For every scenario this
 runs the four combinations {SM, AFHSM} x {SM's gamma, AFHSM's gamma}, so that a
 difference at equal gamma is the estimator's and a difference at equal
 controller is the gain's.  The report's rendering of the table is
-:func:`afhsm.render.tables.equal_gain_table`.
+:func:`afhsm.study.summary.html.equal_gain_table`.
 """
 
 from __future__ import annotations

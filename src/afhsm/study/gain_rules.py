@@ -84,7 +84,7 @@ class RuleUndefined(ValueError):
     positive gain meets the sliding condition with the measured bound and input gain."""
 
 
-#: the name this exception had while the measured rule was a fixed point (afhsm.study.multiverse reads it)
+#: the name this exception had while the measured rule was a fixed point (afhsm.study.multiverse.runs reads it)
 NoFixedPoint = RuleUndefined
 
 

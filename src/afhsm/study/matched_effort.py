@@ -21,7 +21,7 @@ How a scale acts:
 
 * SM, sm_tanh, sm_int: ``gamma_a -> s gamma_a`` (sm_tanh's layer follows gamma);
 * sta: ``k2_a -> s k2_a``, ``k1_a -> sqrt(s) k1_a``, the super-twisting design for a
-  bound ``s C`` (as the fronts sweep it, :mod:`afhsm.study.fronts`).
+  bound ``s C`` (as the fronts sweep it, :mod:`afhsm.study.fronts.runs`).
 
 The scale is found by bisection on ``log s`` (:func:`bisect_scale`): the bracket
 starts at the fair gain (s = 1) and widens by a factor :data:`BRACKET_FACTOR` until the

@@ -22,7 +22,7 @@ calls a comparison a tie when ``|ratio - 1| <= tie_rule.safety_factor x resoluti
 
 The control period is not a refinement: a sampled-data controller's rate is part
 of its definition (a sign() law's sliding band scales with dt), a physical choice
-that the multiverse ranges and :mod:`afhsm.study.control_rate` reports.
+that the multiverse ranges and :mod:`afhsm.study.control_rate.runs` reports.
 
 Column ``gamma_from`` names the gains the runs used: ``own`` (rule ``fair``: each
 controller its own designed gain, the headline verdicts), ``sm`` / ``afhsm`` (rules

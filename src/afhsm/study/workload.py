@@ -83,7 +83,7 @@ def estimate(cfg: dict, n_choices: int) -> dict[str, float]:
 
 
 def choice_count(assumptions, cfg: dict) -> int:
-    """The multiverse's number of choices, counted as :func:`afhsm.study.multiverse.load_choices`
+    """The multiverse's number of choices, counted as :func:`afhsm.study.multiverse.runs.load_choices`
     selects them (a ``range:`` of kind != none whose key is in ``cfg``) without checking the
     values: the estimate must not refuse a configuration whose defaults lie outside the ranges."""
     from ..config import get_key

@@ -126,12 +126,12 @@ array forms), ``metrics.py``, ``simulate.py``, ``fullrate.py`` (no elementary fu
 
 Every other computing module is wired too: ``tests/test_cpu_invariance.py`` audits all of them (each
 module of ``src/afhsm`` that is not excluded there with a reason), and its allowlist ``PENDING`` of
-sites still to wire is empty.  The studies' grids, draws and fits (``study/fronts.py``' scales by
-:func:`logspace`, ``study/multiverse.py``' scaling by :func:`pow`, :func:`log` / :func:`log10` in the
+sites still to wire is empty.  The studies' grids, draws and fits (``study/fronts/runs.py``' scales by
+:func:`logspace`, ``study/multiverse/runs.py``' scaling by :func:`pow`, :func:`log` / :func:`log10` in the
 analyses), the figure geometry, axis limits and log ticks (``render/*``: :func:`sin`, :func:`cos`,
 :func:`atan2`, :func:`log10`, and ``render.style.pow10`` = :func:`exp10` of an integer), and the few
 small linear-algebra and statistics steps, written out in fixed-order IEEE arithmetic where they are
-used: the estimator's norms and dot products (``study/estimator.py``), the input matrix's singular
+used: the estimator's norms and dot products (``study/estimator/runs.py``), the input matrix's singular
 values by a fixed-sweep one-sided Jacobi (``study/errata.py``), and the Wilson interval's normal
 quantile by Wichura's AS 241 with :func:`log` (``study/_stats.py``, instead of SciPy's ``ndtri``).
 

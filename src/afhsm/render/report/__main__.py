@@ -1,8 +1,0 @@
-"""``python -m afhsm.render.report``: the command ``afhsm report render``."""
-
-import sys
-
-from . import main
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,8 @@
+"""``python -m afhsm.report``: the command ``afhsm report render``."""
+
+import sys
+
+from . import main
+
+if __name__ == "__main__":
+    sys.exit(main())
