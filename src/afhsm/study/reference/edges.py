@@ -18,7 +18,7 @@ def _bounds(cfg: dict) -> tuple[float, float]:
     return float(sim["position_error_bound"]), math.radians(float(sim["heading_error_bound_deg"]))
 
 
-#: run statuses of a run stopped by divergence (``afhsm.study.multiverse.run_point``)
+#: run statuses of a run stopped by divergence (``afhsm.study.multiverse.runs.run_point``)
 _DIVERGED = ("error_bound", "nonfinite")
 
 
