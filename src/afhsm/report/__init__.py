@@ -13,8 +13,9 @@ which write every tag; it builds no markup itself.
 
 The page is assembled here (:func:`report_context`, :func:`render_report`, the command); each
 section's data is built by a module of this package: :mod:`.headline` (the first screen),
-:mod:`.verdicts`, :mod:`.reference`, :mod:`.figure_section`, :mod:`.studies`, :mod:`.appendix`,
-reading the declared results through :mod:`.inputs`.
+:mod:`.verdicts`, :mod:`.reference`, :mod:`.figure_section`, :mod:`.studies` (the settling of the paper's runs),
+:mod:`.appendix`; each study's section by its study (``afhsm.study.<study>.figures``, the robustness
+study's in :mod:`afhsm.study.robustness.cells`), reading the declared results through :mod:`afhsm.render.inputs`.
 """
 
 from __future__ import annotations
@@ -29,16 +30,19 @@ from ..config import resolve_config
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_text, check_output
 from ..render.html import render
+from ..render.inputs import declared_runs
+from ..study.control_rate.figures import control_rate_section
 from ..study.estimator.figures import estimator_section
+from ..study.fronts.figures import fronts_section
 from ..study.paper.catalog import scenario_order
+from ..study.robustness.cells import robustness_section
 from .appendix import assumptions_section, errata_section, notebooks_section, provenance_section
 
 # the report's public names before it became a package, importable from here as then
 from .figure_section import FIG12_CAPTIONS, figures_section
 from .headline import EFFORT_FINDING, RULE_LABELS, claims_changes_text, finding_section, overview
-from .inputs import declared_runs
 from .reference import REFERENCE_OPEN_ROWS, REFERENCE_ROWS, reference_section
-from .studies import control_rate_section, fronts_section, robustness_section, settling_section
+from .studies import settling_section
 from .verdicts import METRIC_UNITS, by_rule_section, resolution_section, verdicts_section
 
 __all__ = [

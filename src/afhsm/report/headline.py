@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..plumbing.rules import EFFORT_CLAIMS, GAIN_RULES
 from ..render.html import STATUS_CLASS as STATUS_CLASS_OF
-from .inputs import read_csv
+from ..render.inputs import read_csv
 
 #: how each gain rule is named in the report, and the claims whose verdicts share one
 #: mechanism (AFHSM's smaller switching gain under the fair rule): afhsm.plumbing.rules

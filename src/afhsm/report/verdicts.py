@@ -7,8 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..plumbing.rules import EFFORT_CLAIMS
+from ..render.inputs import read_csv
 from .headline import RULE_LABELS, claims_changes_text, first_screen
-from .inputs import read_csv
 
 #: units of the judged metrics, for the headline (value scale, unit)
 METRIC_UNITS = {

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ...plumbing._cli import command, output
 from ...plumbing._io import check_output
+from ...render.embed import report_image as image
 from ...render.style import CONTROLLER_STYLE
 from .runs import read_rows, slopes
 
@@ -136,3 +137,22 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
+
+
+# ------------------------------------------------------------ the report's section
+def control_rate_section(results: Path, figdir: Path) -> dict | None:
+    """The control-rate study: a physical choice, with each controller's dt slope."""
+    path = results / "tables" / "control_rate.csv"
+    if not path.is_file():
+        return None
+    fits = slopes(read_rows(path))
+    cols = ("rmse_x", "rmse_y", "rmse_theta", "maxss_pos", "tv_x")
+    png = figdir / "control_rate.png"
+    return {
+        "columns": cols,
+        "rows": [
+            [sc, ctl, *("–" if fits.get((sc, ctl, m)) is None else f"{fits[(sc, ctl, m)]:.2f}" for m in cols)]
+            for sc, ctl in dict.fromkeys((k[0], k[1]) for k in fits)
+        ],
+        "image": image(png) if png.is_file() else None,
+    }

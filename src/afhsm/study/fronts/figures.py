@@ -33,6 +33,8 @@ from pathlib import Path
 from ...numerics import detmath
 from ...plumbing._cli import command, output
 from ...plumbing._io import check_output
+from ...render.embed import report_image as image
+from ...render.inputs import read_csv
 from ...render.style import CONTROLLER_PALETTE as _PAL
 from ...render.style import CONTROLLER_STYLE as _CS
 from ...render.style import FIG_WIDTH_IN, decade_ticks
@@ -433,3 +435,49 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
+
+
+# ------------------------------------------------------------ the report's section
+def fronts_section(results: Path, figdir: Path, scenarios) -> dict | None:
+    """The fronts: dominance per error claim and scenario, the all-claims-hold pairs, the figures."""
+    d = results / "fronts"
+    if not (d / "dominance.csv").is_file():
+        return None
+    dom = read_csv(d / "dominance.csv")
+    pairs = read_csv(d / "all_hold_pairs.csv")
+    groups: dict = {}
+    for r in dom:
+        key = (r["claim"].split("/")[0], r["scenario"])
+        g = groups.setdefault(
+            key, {"n": 0, "reproduced": 0, "not_reproduced": 0, "inconclusive": 0, "crossing": 0, "hv": []}
+        )
+        g["n"] += 1
+        g[r["verdict"]] = g.get(r["verdict"], 0) + 1
+        g["crossing"] += r["crossing"] == "True"
+        if r["hypervolume_difference"]:
+            g["hv"].append(float(r["hypervolume_difference"]))
+    rows = [
+        {
+            "claim": c,
+            "scenario": sc,
+            "cells": [
+                f"{g['reproduced']} of {g['n']}",
+                g["not_reproduced"],
+                g["crossing"],
+                g["inconclusive"],
+                f"{(min(g['hv']) if g['hv'] else float('nan')):.2f} … {(max(g['hv']) if g['hv'] else float('nan')):.2f}",
+            ],
+        }
+        for (c, sc), g in groups.items()
+    ]
+    plist = "; ".join(
+        f"AFHSM γ = {float(p['afhsm_gamma_scale']):.3g} × SM's fair γ with η = {float(p['afhsm_eta']):g} against SM at "
+        f"{float(p['sm_gamma_scale']):.3g} ×"
+        for p in pairs
+    )
+    figs = [
+        {"image": image(p), "name": p.stem.replace("fronts_", "")}
+        for p in [*(figdir / f"fronts_{sc}.png" for sc in scenarios), figdir / "fronts_matrix.png"]
+        if p.is_file()
+    ]
+    return {"rows": rows, "n_pairs": len(pairs), "pairs": plist, "figures": figs}

@@ -1,4 +1,5 @@
-"""The declared results the report reads: the runs of the configuration (never a glob) and the CSV tables."""
+"""The declared results the report and the studies' report sections read: the runs of the configuration
+(never a glob) and the CSV tables."""
 
 from __future__ import annotations
 
