@@ -173,7 +173,7 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
     assert {v["status"] for v in doc["verdicts"] if v["claim"] == "errors-position"} == {"reproduced"}
     assert main(["--gate", str(out)]) == 0
     from afhsm.render.html import render
-    from afhsm.report import verdicts_section
+    from afhsm.report.page import verdicts_section
 
     html = render("verdicts.html.j2", verdicts=verdicts_section(doc))
     first = html[: html.index("<table")]  # before the first table: the first screen's banner
@@ -182,7 +182,7 @@ def test_a_recorded_change_is_accepted_carried_and_shown(paper, capsys, tmp_path
 
 def test_the_unchanged_claims_show_no_change(paper, tmp_path, capsys):
     from afhsm.render.html import render
-    from afhsm.report import verdicts_section
+    from afhsm.report.page import verdicts_section
 
     # a lock recorded afresh is its own original record, with an empty change log (the committed
     # lock carries the practical band's recorded change, shown by the previous test)

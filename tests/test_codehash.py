@@ -40,7 +40,7 @@ def test_closure_has_the_imports_the_hand_lists_missed(tree):
         "afhsm.study.robustness.runs",
         "afhsm.study.ablation",
         "paper_check.render",
-    } <= set(tree.closure("report"))
+    } <= set(tree.closure("report.page"))
     assert set(_modules(ROOT / "paper_check", "paper_check")) <= set(tree.closure("paper_check.__main__"))
     # every job imports the package, whose __init__ imports the simulator
     assert {"afhsm", "afhsm.engine.simulate", "afhsm.engine._kernel"} <= set(tree.closure("study.summary.table"))

@@ -15,8 +15,8 @@ import pytest
 import yaml
 
 import paper_check
-from afhsm import report as R
 from afhsm.render import html as H
+from afhsm.report import page as R
 from afhsm.study.summary import html as T
 
 from .test_paper_check import CONFIG, mark, shipped_claims, tv_theta_worse

@@ -147,7 +147,7 @@ def test_layout_has_the_core_the_studies_the_kit_and_the_report():
                                               if x.suffix == ".py" or (x / "__init__.py").is_file()}  # fmt: skip
     studies = {"robustness", "ablation", "errata", "multiverse", "estimator", "fronts", "control_rate", "paper"}
     studies |= {"resolution", "summary", "reference"}
-    kit = {"style", "figdata", "embed", "html"}
+    kit = {"style", "figdata", "embed", "inputs", "html"}
     assert {f"afhsm.study.{m}" for m in studies} <= study
     assert render == {f"afhsm.render.{m}" for m in kit}, "the kit holds no figure of a study"
     for pkg in study_packages():  # each holds its computation and its figures

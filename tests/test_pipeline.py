@@ -552,7 +552,7 @@ def test_every_job_imports_only_modules_in_its_code_hash(full_run):
     assert {
         ("afhsm.engine.run", None),
         ("afhsm.study.paper.figures", None),
-        ("afhsm.report", None),
+        ("afhsm.report.page", None),
         ("paper_check.cli", None),
         ("afhsm.study.robustness.runs", "run"),
         ("afhsm.study.robustness.runs", "analyse"),

@@ -11,8 +11,8 @@ import json
 import re
 from pathlib import Path
 
-from afhsm import report as RP
 from afhsm.render import html as H
+from afhsm.report import page as RP
 from afhsm.report import snakemake as SR
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -112,7 +112,7 @@ STUDIES = {
         "refresh-variant": ("study.reference", "a variant's results -> reference/variants/<variant>"),
     },
     "report": {
-        "render": ("report", "all results -> the HTML report"),
+        "render": ("report.page", "all results -> the HTML report"),
         "snakemake": ("report.snakemake", "verdicts + runs -> the texts of Snakemake's report"),
         "provenance": ("engine.provenance", "environment -> provenance JSON"),
     },

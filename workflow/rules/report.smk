@@ -81,8 +81,8 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_hash("report"),
-        env=computed_by("report"),
+        code=code_hash("report.page"),
+        env=computed_by("report.page"),
         repo=REPO,
     shell:
         "afhsm report render --config {input.cfg:q} --figures figures --results results "
