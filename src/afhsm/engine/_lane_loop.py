@@ -102,12 +102,13 @@ from ._lane_ops import (
     rows3,
     rows4,
     rows7,
+    sincos_select,
     update7,
 )
 from ._scalar_model import friction_entries
 
 _exp = detmath_inline.exp
-_sincos = detmath_inline.sincos
+_sincos = sincos_select
 
 
 @njit(cache=CACHE, fastmath=False, error_model="numpy")

@@ -4,7 +4,8 @@ steps of a control step that :func:`afhsm.engine._lane_loop.run_lanes` inlines: 
 (:func:`update7`), the fuzzy estimate's dot product (:func:`dot7`), one axis of the control law
 (:func:`law`), one RK4 stage on every lane (:func:`accel_lanes`, the plant of
 :func:`afhsm.engine._scalar_model.plant_accel`), the disturbance rotation (:func:`rotate`) and the
-lane rows (:func:`rows3`, :func:`rows4`, :func:`rows7`, :func:`copy_row`).  Each is compiled
+lane rows (:func:`rows3`, :func:`rows4`, :func:`rows7`, :func:`copy_row`), the heading's sine and cosine with selects
+for branches (:func:`sincos_select`).  Each is compiled
 ``inline="always"`` with the loop's options (no fast-math, ``error_model="numpy"``), so that a loop
 over lanes holds no call.
 """
@@ -15,7 +16,10 @@ import math
 import types
 
 import numpy as np
+from llvmlite import ir
 from numba import njit
+from numba import types as nbtypes
+from numba.extending import intrinsic
 
 from ..numerics import detmath
 from ..numerics._numba_cache import CACHE
@@ -41,23 +45,107 @@ def lanes_for(n: int) -> int:
     return -(-int(n) // LANE_WIDTH) * LANE_WIDTH
 
 
+@intrinsic
+def _bits_inline(typingctx, x):
+    """detmath's ``_bits`` (the IEEE 754 bits of a float as an int64) as one LLVM ``bitcast``.
+
+    numba lowers ``np.float64(x).view(np.int64)`` to a call of a compiled helper that LLVM inlines only
+    after the loop vectoriser has run, and a call in a loop over lanes keeps the loop scalar."""
+
+    def codegen(context, builder, sig, args):
+        v = context.cast(builder, args[0], sig.args[0], nbtypes.float64)
+        return builder.bitcast(v, ir.IntType(64))
+
+    return nbtypes.int64(x), codegen
+
+
+@intrinsic
+def _from_bits_inline(typingctx, i):
+    """detmath's ``_from_bits`` (the float whose bits are an int64) as one LLVM ``bitcast``."""
+
+    def codegen(context, builder, sig, args):
+        v = context.cast(builder, args[0], sig.args[0], nbtypes.int64)
+        return builder.bitcast(v, ir.DoubleType())
+
+    return nbtypes.float64(i), codegen
+
+
+@intrinsic
+def _int_inline(typingctx, x):
+    """``int(x)`` as detmath uses it (a float truncated to an int64: LLVM's ``fptosi``, what numba's
+    ``int`` of a float compiles to), without numba's call of its compiled ``int``; an integer is cast."""
+
+    def codegen(context, builder, sig, args):
+        if isinstance(sig.args[0], nbtypes.Float):
+            v = context.cast(builder, args[0], sig.args[0], nbtypes.float64)
+            return builder.fptosi(v, ir.IntType(64))
+        return context.cast(builder, args[0], sig.args[0], nbtypes.int64)
+
+    return nbtypes.int64(x), codegen
+
+
 def _inline_detmath():
     """:mod:`afhsm.numerics.detmath`'s source executed again (:func:`afhsm.numerics.detmath.pure_python`) with every
     function compiled ``inline="always"``: the same operations in the same order (the same bits, which
     the tests compare), but inlined into the caller's loop instead of called, so that LLVM can
-    vectorise a loop over lanes that evaluates one (``exp`` of the fuzzy basis)."""
+    vectorise a loop over lanes that evaluates one (``exp`` of the fuzzy basis, ``tanh`` of the law).
+
+    Three exact operations are bound to LLVM instructions instead of numba's compiled helpers, which
+    numba calls (LLVM inlines them only after its loop vectoriser, and a call keeps a loop scalar): the
+    bits of a float and back (``_bits`` / ``_from_bits``: a ``bitcast``) and ``int`` of a float (the
+    ``fptosi`` numba's ``int`` compiles to).  The arithmetic is detmath's, op for op."""
     mod = detmath.pure_python()
     for name, value in list(vars(mod).items()):
         if isinstance(value, types.FunctionType) and value.__module__ == mod.__name__:
             if name in ("pure_python", "csqrt", "logspace") or name.startswith("v"):
                 continue
             setattr(mod, name, njit(inline="always", fastmath=False, error_model="numpy")(value))
+    mod._bits = _bits_inline
+    mod._from_bits = _from_bits_inline
+    mod.int = _int_inline  # a module global: the compiled functions' ``int`` (the builtin stays Python's)
     return mod
 
 
 #: :mod:`afhsm.numerics.detmath` with every function compiled inline, the lane loops' one copy
 detmath_inline = _inline_detmath()
 _tanh = detmath_inline.tanh
+_rem_pio2 = detmath_inline._rem_pio2
+_ksin = detmath_inline._ksin
+_kcos = detmath_inline._kcos
+_PIO4_HW = detmath_inline._PIO4_HW
+_MEDIUM = detmath_inline._MEDIUM
+_SIN_TINY = detmath_inline._SIN_TINY
+_COS_TINY = detmath_inline._COS_TINY
+_NAN = detmath_inline.NAN
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def sincos_select(x):
+    """:func:`afhsm.numerics.detmath.sincos` with its branches as selects, for a loop over lanes.
+
+    detmath's operations on every path (its kernels ``_ksin`` / ``_kcos``, its reduction ``_rem_pio2``,
+    its thresholds), all evaluated, then the result selected: for ``|x| < pi/4`` the kernels at ``x``
+    (``x`` itself and 1 below the tiny thresholds), NaN for ``|x| >= 2**20 pi/2``, inf and NaN, else the
+    reduced kernels by quadrant as :func:`afhsm.numerics.detmath.sin` and :func:`~afhsm.numerics.detmath.cos`
+    select them (sincos' four-way ``q = n & 3`` written as two selects and an exact negation each; the
+    same values).  The same bits as ``detmath.sincos`` (``tests/test_lanes.py``); detmath's own branches
+    and its quadrant switch keep a lane loop scalar."""
+    ax = abs(x)
+    n, y0, y1 = _rem_pio2(x)
+    s = _ksin(y0, y1)
+    c = _kcos(y0, y1)
+    odd = (n & 1) == 1
+    sv = c if odd else s
+    sv = -sv if (n & 2) == 2 else sv
+    cv = s if odd else c
+    cv = -cv if ((n + 1) & 2) == 2 else cv
+    s0 = x if ax < _SIN_TINY else _ksin(x, 0.0)
+    c0 = 1.0 if ax < _COS_TINY else _kcos(x, 0.0)
+    small = ax < _PIO4_HW
+    sv = s0 if small else sv
+    cv = c0 if small else cv
+    inrange = small or ax < _MEDIUM
+    return (sv if inrange else _NAN), (cv if inrange else _NAN)
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
