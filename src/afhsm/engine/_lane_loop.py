@@ -101,7 +101,6 @@ from ._lane_ops import (
     rotate,
     rows3,
     rows4,
-    rows7,
     sincos_select,
     update7,
 )
@@ -109,6 +108,49 @@ from ._scalar_model import friction_entries
 
 _exp = detmath_inline.exp
 _sincos = sincos_select
+# the rows of run_lanes' flat buffer F (each CHUNK lanes long): the lanes' controller settings (cp[b]'s
+# CP_* entries), Lambda (7 i + k), the super-twisting / integral state, what the controller reads (x or
+# its measurement, its heading's sin and cos), the per-lane factors and the control law's outputs
+F_CPL = 0
+F_LAM = F_CPL + CP_SIZE
+F_V = F_LAM + 21
+F_XM = F_V + 3
+F_SNM = F_XM + 6
+F_CSM = F_SNM + 1
+F_SCALE = F_CSM + 1
+F_CC = F_SCALE + 1
+F_RATE = F_CC + 1
+F_SAT = F_RATE + 1
+F_S1_0 = F_SAT + 1
+F_S1_1 = F_S1_0 + 1
+F_S1_2 = F_S1_1 + 1
+F_S2_0 = F_S1_2 + 1
+F_S2_1 = F_S2_0 + 1
+F_S2_2 = F_S2_1 + 1
+F_PP_0 = F_S2_2 + 1
+F_PP_1 = F_PP_0 + 1
+F_PP_2 = F_PP_1 + 1
+F_LH_0 = F_PP_2 + 1
+F_LH_1 = F_LH_0 + 1
+F_LH_2 = F_LH_1 + 1
+F_PSI_0 = F_LH_2 + 1
+F_PSI_1 = F_PSI_0 + 1
+F_PSI_2 = F_PSI_1 + 1
+F_PSI_3 = F_PSI_2 + 1
+F_PSI_4 = F_PSI_3 + 1
+F_PSI_5 = F_PSI_4 + 1
+F_PSI_6 = F_PSI_5 + 1
+F_TAUW_0 = F_PSI_6 + 1
+F_TAUW_1 = F_TAUW_0 + 1
+F_TAUW_2 = F_TAUW_1 + 1
+F_TWC_0 = F_TAUW_2 + 1
+F_TWC_1 = F_TWC_0 + 1
+F_TWC_2 = F_TWC_1 + 1
+F_TWC_3 = F_TWC_2 + 1
+F_DTAU_0 = F_TWC_3 + 1
+F_DTAU_1 = F_DTAU_0 + 1
+F_DTAU_2 = F_DTAU_1 + 1
+NF = F_DTAU_2 + 1
 
 
 @njit(cache=CACHE, fastmath=False, error_model="numpy")
@@ -142,7 +184,8 @@ def run_lanes(
     One function of ~690 lines, over the project's 120-line limit on purpose: a control step is a
     sequence of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 40 shared
     scalars (the nominal model's constants, the friction, the trajectory's row), all bound to local names
-    once per chunk (a lane's controller settings are its column of ``CPL``, bound in the lane loops) so that no loop re-binds or reference-counts an array (see
+    once per chunk (a lane's controller settings are its column of the flat buffer ``F``, rows ``F_CPL + CP_*``,
+    read in the lane loops) so that no loop re-binds or reference-counts an array (see
     :func:`afhsm.engine._lane_ops.accel_lanes`).  A phase moved out must take all of them: numba inlines
     an ``inline="always"`` helper at its IR, a plain call re-binds its array arguments at every call.
     Whether a split into inline helpers keeps the speed is measured, not assumed: docs/performance.md
@@ -172,15 +215,14 @@ def run_lanes(
     f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
     # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
     QT = np.empty((NQ, CHUNK))
-    CPL = np.empty((CP_SIZE, CHUNK))  # the lanes' controller settings
-    SCALE = np.empty(L)  # 1 / (1 + sigma)
-    RATE = np.empty(L)  # eta x the update law's factor
-    CC = np.empty(L)  # |c|^2 of the fuzzy basis' weights (fuzzy.basis_values)
+    # the rows the control law and the update law read and write, one flat buffer (row r of lane l at
+    # F[r * CHUNK + l], r one of the F_* offsets): LLVM proves their loads and stores apart by the constant
+    # offsets and vectorises those loops (separate arrays: "too many memory checks")
+    F = np.zeros(NF * CHUNK)
     BP2 = np.empty(L)  # the error bounds: position squared, heading
     BTH = np.empty(L)
     X = np.empty((6, CHUNK))
     XP = np.empty((6, CHUNK))  # the previous instant's state (delay)
-    LAM = np.empty((21, CHUNK))
     ACC = np.empty((nacc, CHUNK))
     PHS = np.empty((3, CHUNK))
     PHC = np.empty((3, CHUNK))
@@ -207,13 +249,13 @@ def run_lanes(
         for k in range(NQ):
             QT[k, l] = qt[k]
         for k in range(CP_SIZE):
-            CPL[k, l] = cp[b, k]
-        SCALE[l] = 1.0 / (1.0 + cp[b, CP_SIGMA])
-        RATE[l] = cp[b, CP_ETA] * cp[b, CP_ADAPT]
+            F[(F_CPL + k) * CHUNK + l] = cp[b, k]
+        F[F_SCALE * CHUNK + l] = 1.0 / (1.0 + cp[b, CP_SIGMA])
+        F[F_RATE * CHUNK + l] = cp[b, CP_ETA] * cp[b, CP_ADAPT]
         cc = 0.0
         for j in range(3):
             cc += cp[b, CP_C + j] * cp[b, CP_C + j] + cp[b, CP_C + 3 + j] * cp[b, CP_C + 3 + j]
-        CC[l] = cc
+        F[F_CC * CHUNK + l] = cc
         BP2[l] = bound_pos[b] * bound_pos[b]
         BTH[l] = bound_th[b]
         for j in range(6):
@@ -221,7 +263,7 @@ def run_lanes(
             XP[j, l] = x0[b, j]
         for i in range(3):
             for k in range(7):
-                LAM[7 * i + k, l] = Lam[b, i, k]
+                F[(F_LAM + 7 * i + k) * CHUNK + l] = Lam[b, i, k]
         for k in range(nacc):
             ACC[k, l] = acc[b, k]
         for i in range(3):
@@ -243,22 +285,54 @@ def run_lanes(
             any_meas = any_meas or MEAS[l]
             any_lag = any_lag or LAG[l]
     # --- work rows ---------------------------------------------------------------------------------
-    XM = np.empty((6, CHUNK))  # what the controller reads (realism)
     SN = np.empty(L)  # sin, cos of the heading of x
     CS = np.empty(L)
-    SNM = np.empty(L)  # ... of the measured heading
-    CSM = np.empty(L)
-    TWC = rows4(L)  # commanded wheel torques
+    TWC = (
+        F[(F_TWC_0) * CHUNK : (F_TWC_0 + 1) * CHUNK],
+        F[(F_TWC_1) * CHUNK : (F_TWC_1 + 1) * CHUNK],
+        F[(F_TWC_2) * CHUNK : (F_TWC_2 + 1) * CHUNK],
+        F[(F_TWC_3) * CHUNK : (F_TWC_3 + 1) * CHUNK],
+    )  # commanded wheel torques
     TWA = rows4(L)  # applied (after the lag)
-    TAUW = rows3(L)
-    DTAU = rows3(L)
-    S1 = rows3(L)
-    S2 = rows3(L)
-    LH = rows3(L)
-    PP = rows3(L)
-    PSI = rows7(L)
-    SAT = np.empty(L)
-    V = np.zeros((3, CHUNK))  # super-twisting integrator / integral of S2
+    TAUW = (
+        F[(F_TAUW_0) * CHUNK : (F_TAUW_0 + 1) * CHUNK],
+        F[(F_TAUW_1) * CHUNK : (F_TAUW_1 + 1) * CHUNK],
+        F[(F_TAUW_2) * CHUNK : (F_TAUW_2 + 1) * CHUNK],
+    )
+    DTAU = (
+        F[(F_DTAU_0) * CHUNK : (F_DTAU_0 + 1) * CHUNK],
+        F[(F_DTAU_1) * CHUNK : (F_DTAU_1 + 1) * CHUNK],
+        F[(F_DTAU_2) * CHUNK : (F_DTAU_2 + 1) * CHUNK],
+    )
+    S1 = (
+        F[(F_S1_0) * CHUNK : (F_S1_0 + 1) * CHUNK],
+        F[(F_S1_1) * CHUNK : (F_S1_1 + 1) * CHUNK],
+        F[(F_S1_2) * CHUNK : (F_S1_2 + 1) * CHUNK],
+    )
+    S2 = (
+        F[(F_S2_0) * CHUNK : (F_S2_0 + 1) * CHUNK],
+        F[(F_S2_1) * CHUNK : (F_S2_1 + 1) * CHUNK],
+        F[(F_S2_2) * CHUNK : (F_S2_2 + 1) * CHUNK],
+    )
+    LH = (
+        F[(F_LH_0) * CHUNK : (F_LH_0 + 1) * CHUNK],
+        F[(F_LH_1) * CHUNK : (F_LH_1 + 1) * CHUNK],
+        F[(F_LH_2) * CHUNK : (F_LH_2 + 1) * CHUNK],
+    )
+    PP = (
+        F[(F_PP_0) * CHUNK : (F_PP_0 + 1) * CHUNK],
+        F[(F_PP_1) * CHUNK : (F_PP_1 + 1) * CHUNK],
+        F[(F_PP_2) * CHUNK : (F_PP_2 + 1) * CHUNK],
+    )
+    PSI = (
+        F[(F_PSI_0) * CHUNK : (F_PSI_0 + 1) * CHUNK],
+        F[(F_PSI_1) * CHUNK : (F_PSI_1 + 1) * CHUNK],
+        F[(F_PSI_2) * CHUNK : (F_PSI_2 + 1) * CHUNK],
+        F[(F_PSI_3) * CHUNK : (F_PSI_3 + 1) * CHUNK],
+        F[(F_PSI_4) * CHUNK : (F_PSI_4 + 1) * CHUNK],
+        F[(F_PSI_5) * CHUNK : (F_PSI_5 + 1) * CHUNK],
+        F[(F_PSI_6) * CHUNK : (F_PSI_6 + 1) * CHUNK],
+    )
     A1 = np.empty((3, CHUNK))  # the plant's accelerations at the four RK4 stages
     A2 = np.empty((3, CHUNK))
     A3 = np.empty((3, CHUNK))
@@ -322,7 +396,7 @@ def run_lanes(
                         acc[b, k] = ACC[k, l]
                     for i in range(3):
                         for k in range(7):
-                            Lam[b, i, k] = LAM[7 * i + k, l]
+                            Lam[b, i, k] = F[(F_LAM + 7 * i + k) * CHUNK + l]
         if n_act == 0:
             break
         for l in range(L):
@@ -331,27 +405,36 @@ def run_lanes(
             for l in range(L):
                 for j in range(6):
                     if MEAS[l]:
-                        XM[j, l] = XP[j, l] if DELAY[l] else X[j, l]
+                        F[(F_XM + j) * CHUNK + l] = XP[j, l] if DELAY[l] else X[j, l]
                         if NOISY[l] and ACT[l] and NOISE[j, l] > 0.0:
-                            XM[j, l] += NOISE[j, l] * rngs[np.int64(b0 + l)].standard_normal()
+                            F[(F_XM + j) * CHUNK + l] += NOISE[j, l] * rngs[np.int64(b0 + l)].standard_normal()
                         if DELAY[l]:
                             XP[j, l] = X[j, l]
                     else:
-                        XM[j, l] = X[j, l]
+                        F[(F_XM + j) * CHUNK + l] = X[j, l]
             for l in range(L):
-                SNM[l], CSM[l] = _sincos(XM[2, l])
-            XR, SR, CR = XM, SNM, CSM
-        else:
-            XR, SR, CR = X, SN, CS
+                F[F_SNM * CHUNK + l], F[F_CSM * CHUNK + l] = _sincos(F[(F_XM + 2) * CHUNK + l])
+        else:  # the controller reads x itself: copied, so that the law's loop reads one set of rows
+            for j in range(6):
+                copy_row(X[j], F[(F_XM + j) * CHUNK : (F_XM + j + 1) * CHUNK], L)
+            copy_row(SN, F[F_SNM * CHUNK : (F_SNM + 1) * CHUNK], L)
+            copy_row(CS, F[F_CSM * CHUNK : (F_CSM + 1) * CHUNK], L)
         # --- the control law (controllers.control_sc), lane by lane --------------------------------
         for l in range(L):
-            surf = CPL[CP_SURF, l]
-            ws_c = CPL[CP_WS, l]
-            tmax = CPL[CP_TAUMAX, l]
-            scale = SCALE[l]
-            xr0, xr1, xr2, xr3, xr4, xr5 = XR[0, l], XR[1, l], XR[2, l], XR[3, l], XR[4, l], XR[5, l]
-            s = SR[l]
-            c = CR[l]
+            surf = F[(F_CPL + CP_SURF) * CHUNK + l]
+            ws_c = F[(F_CPL + CP_WS) * CHUNK + l]
+            tmax = F[(F_CPL + CP_TAUMAX) * CHUNK + l]
+            scale = F[F_SCALE * CHUNK + l]
+            xr0, xr1, xr2, xr3, xr4, xr5 = (
+                F[(F_XM + 0) * CHUNK + l],
+                F[(F_XM + 1) * CHUNK + l],
+                F[(F_XM + 2) * CHUNK + l],
+                F[(F_XM + 3) * CHUNK + l],
+                F[(F_XM + 4) * CHUNK + l],
+                F[(F_XM + 5) * CHUNK + l],
+            )
+            s = F[F_SNM * CHUNK + l]
+            c = F[F_CSM * CHUNK + l]
             a10 = xr0 - wd0
             a11 = xr1 - wd1
             a12 = xr2 - wd2
@@ -366,8 +449,8 @@ def run_lanes(
                 s20 = a20 - a10
                 s21 = a21 - a11
                 s22 = a22 - a12
-            S1_0[l], S1_1[l], S1_2[l] = a10, a11, a12
-            S2_0[l], S2_1[l], S2_2[l] = s20, s21, s22
+            F[F_S1_0 * CHUNK + l], F[F_S1_1 * CHUNK + l], F[F_S1_2 * CHUNK + l] = a10, a11, a12
+            F[F_S2_0 * CHUNK + l], F[F_S2_1 * CHUNK + l], F[F_S2_2 * CHUNK + l] = s20, s21, s22
             T00 = -c + s
             T01 = -c - s
             T10 = -c - s
@@ -396,13 +479,29 @@ def run_lanes(
             p0 = (q0 - a * u2) * imn
             p1 = (q1 - bb * u2) * imn
             p2 = u2
-            PP_0[l], PP_1[l], PP_2[l] = p0, p1, p2
+            F[F_PP_0 * CHUNK + l], F[F_PP_1 * CHUNK + l], F[F_PP_2 * CHUNK + l] = p0, p1, p2
             if ikind == 1:  # fuzzy estimate, fuzzy.basis_values and Eq (32), its loop over the 7 rules unrolled
-                bw0, bw1, bw2 = CPL[CP_C, l], CPL[CP_C + 1, l], CPL[CP_C + 2, l]  # the basis weights c_j
-                bw3, bw4, bw5 = CPL[CP_C + 3, l], CPL[CP_C + 4, l], CPL[CP_C + 5, l]
-                mi0, mi1, mi2 = CPL[CP_MINV, l], CPL[CP_MINV + 1, l], CPL[CP_MINV + 2, l]
-                mi3, mi4, mi5 = CPL[CP_MINV + 3, l], CPL[CP_MINV + 4, l], CPL[CP_MINV + 5, l]
-                cc = CC[l]
+                bw0, bw1, bw2 = (
+                    F[(F_CPL + CP_C) * CHUNK + l],
+                    F[(F_CPL + CP_C + 1) * CHUNK + l],
+                    F[(F_CPL + CP_C + 2) * CHUNK + l],
+                )  # the basis weights c_j
+                bw3, bw4, bw5 = (
+                    F[(F_CPL + CP_C + 3) * CHUNK + l],
+                    F[(F_CPL + CP_C + 4) * CHUNK + l],
+                    F[(F_CPL + CP_C + 5) * CHUNK + l],
+                )
+                mi0, mi1, mi2 = (
+                    F[(F_CPL + CP_MINV) * CHUNK + l],
+                    F[(F_CPL + CP_MINV + 1) * CHUNK + l],
+                    F[(F_CPL + CP_MINV + 2) * CHUNK + l],
+                )
+                mi3, mi4, mi5 = (
+                    F[(F_CPL + CP_MINV + 3) * CHUNK + l],
+                    F[(F_CPL + CP_MINV + 4) * CHUNK + l],
+                    F[(F_CPL + CP_MINV + 5) * CHUNK + l],
+                )
+                cc = F[F_CC * CHUNK + l]
                 z = 0.0
                 z += bw0 * a10 * mi0 + bw3 * s20 * mi3
                 z += bw1 * a11 * mi1 + bw4 * s21 * mi4
@@ -452,12 +551,28 @@ def run_lanes(
                 v4 *= inv
                 v5 *= inv
                 v6 *= inv
-                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = v0, v1, v2, v3, v4, v5, v6
-                LH_0[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 0, l)
-                LH_1[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 7, l)
-                LH_2[l] = dot7(v0, v1, v2, v3, v4, v5, v6, LAM, 14, l)
+                (
+                    F[F_PSI_0 * CHUNK + l],
+                    F[F_PSI_1 * CHUNK + l],
+                    F[F_PSI_2 * CHUNK + l],
+                    F[F_PSI_3 * CHUNK + l],
+                    F[F_PSI_4 * CHUNK + l],
+                    F[F_PSI_5 * CHUNK + l],
+                    F[F_PSI_6 * CHUNK + l],
+                ) = v0, v1, v2, v3, v4, v5, v6
+                F[F_LH_0 * CHUNK + l] = dot7(v0, v1, v2, v3, v4, v5, v6, F, F_LAM, l)
+                F[F_LH_1 * CHUNK + l] = dot7(v0, v1, v2, v3, v4, v5, v6, F, F_LAM + 7, l)
+                F[F_LH_2 * CHUNK + l] = dot7(v0, v1, v2, v3, v4, v5, v6, F, F_LAM + 14, l)
             elif ikind == 5:  # integral action
-                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
+                (
+                    F[F_PSI_0 * CHUNK + l],
+                    F[F_PSI_1 * CHUNK + l],
+                    F[F_PSI_2 * CHUNK + l],
+                    F[F_PSI_3 * CHUNK + l],
+                    F[F_PSI_4 * CHUNK + l],
+                    F[F_PSI_5 * CHUNK + l],
+                    F[F_PSI_6 * CHUNK + l],
+                ) = (
                     0.0,
                     0.0,
                     0.0,
@@ -466,11 +581,19 @@ def run_lanes(
                     0.0,
                     0.0,
                 )
-                LH_0[l] = CPL[CP_KI + 0, l] * V[0, l]
-                LH_1[l] = CPL[CP_KI + 1, l] * V[1, l]
-                LH_2[l] = CPL[CP_KI + 2, l] * V[2, l]
+                F[F_LH_0 * CHUNK + l] = F[(F_CPL + CP_KI + 0) * CHUNK + l] * F[(F_V + 0) * CHUNK + l]
+                F[F_LH_1 * CHUNK + l] = F[(F_CPL + CP_KI + 1) * CHUNK + l] * F[(F_V + 1) * CHUNK + l]
+                F[F_LH_2 * CHUNK + l] = F[(F_CPL + CP_KI + 2) * CHUNK + l] * F[(F_V + 2) * CHUNK + l]
             else:
-                PSI_0[l], PSI_1[l], PSI_2[l], PSI_3[l], PSI_4[l], PSI_5[l], PSI_6[l] = (
+                (
+                    F[F_PSI_0 * CHUNK + l],
+                    F[F_PSI_1 * CHUNK + l],
+                    F[F_PSI_2 * CHUNK + l],
+                    F[F_PSI_3 * CHUNK + l],
+                    F[F_PSI_4 * CHUNK + l],
+                    F[F_PSI_5 * CHUNK + l],
+                    F[F_PSI_6 * CHUNK + l],
+                ) = (
                     0.0,
                     0.0,
                     0.0,
@@ -479,18 +602,36 @@ def run_lanes(
                     0.0,
                     0.0,
                 )
-                LH_0[l] = 0.0
-                LH_1[l] = 0.0
-                LH_2[l] = 0.0
+                F[F_LH_0 * CHUNK + l] = 0.0
+                F[F_LH_1 * CHUNK + l] = 0.0
+                F[F_LH_2 * CHUNK + l] = 0.0
             # control law, Eq (44), per axis
-            lq0, lq1 = CPL[CP_LQR, l], CPL[CP_LQR + 1, l]
-            g0, g1, g2 = CPL[CP_GAMMA, l], CPL[CP_GAMMA + 1, l], CPL[CP_GAMMA + 2, l]
-            ph0, ph1, ph2 = CPL[CP_PHIS, l], CPL[CP_PHIS + 1, l], CPL[CP_PHIS + 2, l]
-            sk0, sk1, sk2 = CPL[CP_K1, l], CPL[CP_K1 + 1, l], CPL[CP_K1 + 2, l]
-            tw0 = law(ikind, a10, a20, s20, LH_0[l], p0, wd6, g0, ph0, sk0, V[0, l], lq0, lq1)
-            tw1 = law(ikind, a11, a21, s21, LH_1[l], p1, wd7, g1, ph1, sk1, V[1, l], lq0, lq1)
-            tw2 = law(ikind, a12, a22, s22, LH_2[l], p2, wd8, g2, ph2, sk2, V[2, l], lq0, lq1)
-            TAUW_0[l], TAUW_1[l], TAUW_2[l] = tw0, tw1, tw2
+            lq0, lq1 = F[(F_CPL + CP_LQR) * CHUNK + l], F[(F_CPL + CP_LQR + 1) * CHUNK + l]
+            g0, g1, g2 = (
+                F[(F_CPL + CP_GAMMA) * CHUNK + l],
+                F[(F_CPL + CP_GAMMA + 1) * CHUNK + l],
+                F[(F_CPL + CP_GAMMA + 2) * CHUNK + l],
+            )
+            ph0, ph1, ph2 = (
+                F[(F_CPL + CP_PHIS) * CHUNK + l],
+                F[(F_CPL + CP_PHIS + 1) * CHUNK + l],
+                F[(F_CPL + CP_PHIS + 2) * CHUNK + l],
+            )
+            sk0, sk1, sk2 = (
+                F[(F_CPL + CP_K1) * CHUNK + l],
+                F[(F_CPL + CP_K1 + 1) * CHUNK + l],
+                F[(F_CPL + CP_K1 + 2) * CHUNK + l],
+            )
+            tw0 = law(
+                ikind, a10, a20, s20, F[F_LH_0 * CHUNK + l], p0, wd6, g0, ph0, sk0, F[(F_V + 0) * CHUNK + l], lq0, lq1
+            )
+            tw1 = law(
+                ikind, a11, a21, s21, F[F_LH_1 * CHUNK + l], p1, wd7, g1, ph1, sk1, F[(F_V + 1) * CHUNK + l], lq0, lq1
+            )
+            tw2 = law(
+                ikind, a12, a22, s22, F[F_LH_2 * CHUNK + l], p2, wd8, g2, ph2, sk2, F[(F_V + 2) * CHUNK + l], lq0, lq1
+            )
+            F[F_TAUW_0 * CHUNK + l], F[F_TAUW_1 * CHUNK + l], F[F_TAUW_2 * CHUNK + l] = tw0, tw1, tw2
             tl0 = tw0 * scale
             tl1 = tw1 * scale
             tl2 = tw2 * scale
@@ -508,7 +649,7 @@ def run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC_0[l] = tq
+            F[F_TWC_0 * CHUNK + l] = tq
             q0 += T00 * tq * irn
             q1 += T01 * tq * irn
             q2 += T2 * tq * irn
@@ -519,7 +660,7 @@ def run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC_1[l] = tq
+            F[F_TWC_1 * CHUNK + l] = tq
             q0 += T10 * tq * irn
             q1 += T11 * tq * irn
             q2 += T2 * tq * irn
@@ -530,7 +671,7 @@ def run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC_2[l] = tq
+            F[F_TWC_2 * CHUNK + l] = tq
             q0 += T20 * tq * irn
             q1 += T21 * tq * irn
             q2 += T2 * tq * irn
@@ -541,15 +682,15 @@ def run_lanes(
             elif tq < -tmax:
                 tq = -tmax
                 sat = 1.0
-            TWC_3[l] = tq
+            F[F_TWC_3 * CHUNK + l] = tq
             q0 += T30 * tq * irn
             q1 += T31 * tq * irn
             q2 += T2 * tq * irn
-            SAT[l] = sat
+            F[F_SAT * CHUNK + l] = sat
             u2 = (q2 - (a * q0 + bb * q1) * imn) * iscn
-            DTAU_0[l] = (q0 - a * u2) * imn - tl0
-            DTAU_1[l] = (q1 - bb * u2) * imn - tl1
-            DTAU_2[l] = u2 - tl2
+            F[F_DTAU_0 * CHUNK + l] = (q0 - a * u2) * imn - tl0
+            F[F_DTAU_1 * CHUNK + l] = (q1 - bb * u2) * imn - tl1
+            F[F_DTAU_2 * CHUNK + l] = u2 - tl2
         # --- the actuator lag ----------------------------------------------------------------------
         if any_lag:
             for l in range(L):
@@ -559,9 +700,12 @@ def run_lanes(
                         TWA[i][l] = TA[i][l]
                     else:
                         TWA[i][l] = TWC[i][l]
-            TW = TWA
         else:
-            TW = TWC
+            copy_row(TWC_0, TWA_0, L)
+            copy_row(TWC_1, TWA_1, L)
+            copy_row(TWC_2, TWA_2, L)
+            copy_row(TWC_3, TWA_3, L)
+        TW = TWA
         tw_0, tw_1, tw_2, tw_3 = TW
         # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
         accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
@@ -570,9 +714,9 @@ def run_lanes(
             E_1[l] = X[1, l] - wd1
             E_2[l] = X[2, l] - wd2
         for l in range(L):
-            LO_0[l] = A1[0, l] - PP_0[l] - TAUW_0[l]
-            LO_1[l] = A1[1, l] - PP_1[l] - TAUW_1[l]
-            LO_2[l] = A1[2, l] - PP_2[l] - TAUW_2[l]
+            LO_0[l] = A1[0, l] - F[F_PP_0 * CHUNK + l] - F[F_TAUW_0 * CHUNK + l]
+            LO_1[l] = A1[1, l] - F[F_PP_1 * CHUNK + l] - F[F_TAUW_1 * CHUNK + l]
+            LO_2[l] = A1[2, l] - F[F_PP_2 * CHUNK + l] - F[F_TAUW_2 * CHUNK + l]
         for l in range(L):  # zeta_dot = T(w) w_dot / r with the plant's T at x (Eq 7)
             s = SN[l]
             c = CS[l]
@@ -645,7 +789,7 @@ def run_lanes(
                 if aw > ACC[A_WMAX, l]:
                     ACC[A_WMAX, l] = aw
                 ACC[A_WORK, l] += abs(twi * ZETA[i][l])
-            ACC[A_SAT, l] += SAT[l]
+            ACC[A_SAT, l] += F[F_SAT * CHUNK + l]
             ACC[A_N, l] += 1.0
         in_block += 1  # metrics.next_block
         if in_block == steps_per_block:
@@ -674,74 +818,38 @@ def run_lanes(
                     for k in range(7):
                         row[R_PSI + k] = PSI[k][l]
                     for k in range(21):
-                        row[R_LAM + k] = LAM[k, l]
-                    row[R_SAT] = SAT[l]
+                        row[R_LAM + k] = F[(F_LAM + k) * CHUNK + l]
+                    row[R_SAT] = F[F_SAT * CHUNK + l]
                     for j in range(3):
-                        row[R_V + j] = V[j, l]
+                        row[R_V + j] = F[(F_V + j) * CHUNK + l]
         # --- the update laws at the control rate ------------------------------------------------------
         if ikind == 1:
             for l in range(L):
-                rate = RATE[l]
-                proj = CPL[CP_PROJ, l]
-                if not (CPL[CP_FREEZE, l] > 0.0 and SAT[l] > 0.0):
-                    update7(
-                        LAM,
-                        0,
-                        l,
-                        dt * rate * S2_0[l],
-                        PSI_0[l],
-                        PSI_1[l],
-                        PSI_2[l],
-                        PSI_3[l],
-                        PSI_4[l],
-                        PSI_5[l],
-                        PSI_6[l],
-                    )
-                    update7(
-                        LAM,
-                        7,
-                        l,
-                        dt * rate * S2_1[l],
-                        PSI_0[l],
-                        PSI_1[l],
-                        PSI_2[l],
-                        PSI_3[l],
-                        PSI_4[l],
-                        PSI_5[l],
-                        PSI_6[l],
-                    )
-                    update7(
-                        LAM,
-                        14,
-                        l,
-                        dt * rate * S2_2[l],
-                        PSI_0[l],
-                        PSI_1[l],
-                        PSI_2[l],
-                        PSI_3[l],
-                        PSI_4[l],
-                        PSI_5[l],
-                        PSI_6[l],
-                    )
-                    if proj > 0.0:
-                        for k in range(21):
-                            if LAM[k, l] > proj:
-                                LAM[k, l] = proj
-                            elif LAM[k, l] < -proj:
-                                LAM[k, l] = -proj
+                rate = F[F_RATE * CHUNK + l]
+                proj = F[(F_CPL + CP_PROJ) * CHUNK + l]
+                upd = not (F[(F_CPL + CP_FREEZE) * CHUNK + l] > 0.0 and F[F_SAT * CHUNK + l] > 0.0)
+                clip = upd and proj > 0.0
+                p0, p1, p2 = F[F_PSI_0 * CHUNK + l], F[F_PSI_1 * CHUNK + l], F[F_PSI_2 * CHUNK + l]
+                p3, p4, p5 = F[F_PSI_3 * CHUNK + l], F[F_PSI_4 * CHUNK + l], F[F_PSI_5 * CHUNK + l]
+                p6 = F[F_PSI_6 * CHUNK + l]
+                update7(F, F_LAM, l, dt * rate * F[F_S2_0 * CHUNK + l], p0, p1, p2, p3, p4, p5, p6, upd, clip, proj)
+                update7(F, F_LAM + 7, l, dt * rate * F[F_S2_1 * CHUNK + l], p0, p1, p2, p3, p4, p5, p6, upd, clip, proj)
+                update7(
+                    F, F_LAM + 14, l, dt * rate * F[F_S2_2 * CHUNK + l], p0, p1, p2, p3, p4, p5, p6, upd, clip, proj
+                )
         elif ikind == 3:
             for l in range(L):
-                s2 = S2_0[l]
-                V[0, l] -= dt * CPL[CP_K2 + 0, l] * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2_1[l]
-                V[1, l] -= dt * CPL[CP_K2 + 1, l] * ((s2 > 0.0) - (s2 < 0.0))
-                s2 = S2_2[l]
-                V[2, l] -= dt * CPL[CP_K2 + 2, l] * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = F[F_S2_0 * CHUNK + l]
+                F[(F_V + 0) * CHUNK + l] -= dt * F[(F_CPL + CP_K2 + 0) * CHUNK + l] * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = F[F_S2_1 * CHUNK + l]
+                F[(F_V + 1) * CHUNK + l] -= dt * F[(F_CPL + CP_K2 + 1) * CHUNK + l] * ((s2 > 0.0) - (s2 < 0.0))
+                s2 = F[F_S2_2 * CHUNK + l]
+                F[(F_V + 2) * CHUNK + l] -= dt * F[(F_CPL + CP_K2 + 2) * CHUNK + l] * ((s2 > 0.0) - (s2 < 0.0))
         elif ikind == 5:
             for l in range(L):
-                V[0, l] += dt * S2_0[l]
-                V[1, l] += dt * S2_1[l]
-                V[2, l] += dt * S2_2[l]
+                F[(F_V + 0) * CHUNK + l] += dt * F[F_S2_0 * CHUNK + l]
+                F[(F_V + 1) * CHUNK + l] += dt * F[F_S2_1 * CHUNK + l]
+                F[(F_V + 2) * CHUNK + l] += dt * F[F_S2_2 * CHUNK + l]
         # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
         for sub in range(substeps):
             if sub > 0:
@@ -813,4 +921,4 @@ def run_lanes(
                 acc[b, k] = ACC[k, l]
             for i in range(3):
                 for k in range(7):
-                    Lam[b, i, k] = LAM[7 * i + k, l]
+                    Lam[b, i, k] = F[(F_LAM + 7 * i + k) * CHUNK + l]

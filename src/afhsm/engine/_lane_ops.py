@@ -149,28 +149,52 @@ def sincos_select(x):
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
-def update7(LAM, m, l, g, p0, p1, p2, p3, p4, p5, p6):
-    """Lambda_i += g psi of lane l, Lambda_i in rows m .. m + 6 (the update law, in the single-run order)."""
-    LAM[m, l] += g * p0
-    LAM[m + 1, l] += g * p1
-    LAM[m + 2, l] += g * p2
-    LAM[m + 3, l] += g * p3
-    LAM[m + 4, l] += g * p4
-    LAM[m + 5, l] += g * p5
-    LAM[m + 6, l] += g * p6
+def _clip(v, clip, proj):
+    """The projection of the update law: v limited to [-proj, proj] where ``clip``, else v."""
+    w = proj if v > proj else (-proj if v < -proj else v)
+    return w if clip else v
 
 
 @njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
-def dot7(v0, v1, v2, v3, v4, v5, v6, LAM, m, l):
-    """psi . Lambda_i of Eq (32) for lane l, Lambda_i in rows m .. m + 6 (the single-run order)."""
+def update7(F, m, l, g, p0, p1, p2, p3, p4, p5, p6, upd, clip, proj):
+    """Lambda_i += g psi of lane l where ``upd``, then projected to [-proj, proj] where ``clip`` (the update
+    law in the single-run order); Lambda_i in rows m .. m + 6 of the flat buffer F (row r of lane l at
+    ``r * CHUNK + l``).  Branch-free: every lane computes, a select keeps its old value."""
+    i = m * CHUNK + l
+    v = F[i]
+    F[i] = _clip(v + g * p0 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p1 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p2 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p3 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p4 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p5 if upd else v, clip, proj)
+    i += CHUNK
+    v = F[i]
+    F[i] = _clip(v + g * p6 if upd else v, clip, proj)
+
+
+@njit(cache=CACHE, inline="always", fastmath=False, error_model="numpy")
+def dot7(v0, v1, v2, v3, v4, v5, v6, F, m, l):
+    """psi . Lambda_i of Eq (32) for lane l, Lambda_i in rows m .. m + 6 of the flat buffer F (the single-run order)."""
+    i = m * CHUNK + l
     lh = 0.0
-    lh += v0 * LAM[m, l]
-    lh += v1 * LAM[m + 1, l]
-    lh += v2 * LAM[m + 2, l]
-    lh += v3 * LAM[m + 3, l]
-    lh += v4 * LAM[m + 4, l]
-    lh += v5 * LAM[m + 5, l]
-    lh += v6 * LAM[m + 6, l]
+    lh += v0 * F[i]
+    lh += v1 * F[i + CHUNK]
+    lh += v2 * F[i + 2 * CHUNK]
+    lh += v3 * F[i + 3 * CHUNK]
+    lh += v4 * F[i + 4 * CHUNK]
+    lh += v5 * F[i + 5 * CHUNK]
+    lh += v6 * F[i + 6 * CHUNK]
     return lh
 
 
