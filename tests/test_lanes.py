@@ -377,3 +377,77 @@ def test_a_batch_of_mixed_controller_kinds_is_refused(six_s):
     args["cp"] = np.stack([sm.inputs().cp, af.inputs().cp, sm.inputs().cp])
     with pytest.raises(ValueError, match="one controller kind"):
         run(_lanes.run_batch, args)
+
+
+def _trig_inputs():
+    """Headings and phases (|x| up to 30), the reduction's large range, the branch thresholds, tiny and
+    subnormal values, multiples of pi/2 and the values next to them, ±0, ±inf and NaN."""
+    g = np.random.default_rng(31)
+    x = np.concatenate(
+        [
+            g.uniform(-30.0, 30.0, 40000),
+            g.uniform(-1.0, 1.0, 10000),
+            g.uniform(-1.6e6, 1.6e6, 10000),
+            np.pi / 4 * (1.0 + np.arange(-40, 40) * 2.0**-52),
+            np.arange(-64, 65) * (np.pi / 2),
+            np.logspace(-320, -4, 400),
+            [0.0, 1e-9, 2.0**-26, 2.0**-27, 1.4901161193847656e-08, 1.6470993291652855e6, 1.7e6, 1e300],
+            [np.inf, np.nan],
+        ]
+    )
+    x = np.concatenate([x, -x])
+    x = np.concatenate([x, np.nextafter(x, np.inf), np.nextafter(x, -np.inf)])
+    return x[: len(x) - len(x) % 8]
+
+
+def _bits_of(a):
+    return np.asarray(a, dtype=np.float64).view(np.int64)
+
+
+def test_the_lanes_sincos_with_selects_has_detmath_s_bits():
+    """``_lane_ops.sincos_select`` (detmath's paths all evaluated, then selected), compiled in a lane loop
+    as run_lanes uses it, gives ``detmath.sincos``'s bits on every input, the special ones included."""
+    from numba import njit
+
+    from afhsm.engine._lane_ops import sincos_select
+    from afhsm.numerics import detmath
+
+    @njit(error_model="numpy")
+    def lanes(x, s, c):
+        for i in range(x.shape[0]):
+            s[i], c[i] = sincos_select(x[i])
+
+    x = _trig_inputs()
+    s, c = np.empty_like(x), np.empty_like(x)
+    lanes(x, s, c)
+    ref = np.array([detmath.sincos(v) for v in x])
+    assert np.array_equal(_bits_of(s), _bits_of(ref[:, 0]))
+    assert np.array_equal(_bits_of(c), _bits_of(ref[:, 1]))
+
+
+def test_the_inline_detmath_with_llvm_bit_casts_has_detmath_s_bits():
+    """``detmath_inline`` (``_bits`` / ``_from_bits`` / ``int`` bound to LLVM bitcast / fptosi) gives
+    detmath's bits for the functions the lane loops inline: exp, tanh, sincos, sin, cos."""
+    from numba import njit
+
+    from afhsm.engine._lane_ops import detmath_inline as dm
+    from afhsm.numerics import detmath
+
+    @njit(error_model="numpy")
+    def lanes(x, out):
+        for i in range(x.shape[0]):
+            out[0, i] = dm.exp(x[i])
+            out[1, i] = dm.tanh(x[i])
+            out[2, i], out[3, i] = dm.sincos(x[i])
+            out[4, i] = dm.sin(x[i])
+            out[5, i] = dm.cos(x[i])
+
+    x = np.concatenate([_trig_inputs(), np.linspace(-750.0, 712.0, 20001), -np.logspace(-3, 2, 2000)])
+    out = np.empty((6, x.shape[0]))
+    lanes(x, out)
+    for k, f in enumerate((detmath.exp, detmath.tanh, None, None, detmath.sin, detmath.cos)):
+        if f is not None:
+            assert np.array_equal(_bits_of(out[k]), _bits_of([f(v) for v in x])), f.__name__
+    ref = np.array([detmath.sincos(v) for v in x])
+    assert np.array_equal(_bits_of(out[2]), _bits_of(ref[:, 0]))
+    assert np.array_equal(_bits_of(out[3]), _bits_of(ref[:, 1]))
