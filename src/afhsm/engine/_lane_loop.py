@@ -110,7 +110,8 @@ _exp = detmath_inline.exp
 _sincos = sincos_select
 # the rows of run_lanes' flat buffer F (each CHUNK lanes long): the lanes' controller settings (cp[b]'s
 # CP_* entries), Lambda (7 i + k), the super-twisting / integral state, what the controller reads (x or
-# its measurement, its heading's sin and cos), the per-lane factors and the control law's outputs
+# its measurement, its heading's sin and cos), the per-lane factors, the control law's outputs, e, tau,
+# zeta_dot and the metric accumulator's entries (its first NACC and the current block's NBLK)
 F_CPL = 0
 F_LAM = F_CPL + CP_SIZE
 F_V = F_LAM + 21
@@ -150,7 +151,12 @@ F_TWC_3 = F_TWC_2 + 1
 F_DTAU_0 = F_TWC_3 + 1
 F_DTAU_1 = F_DTAU_0 + 1
 F_DTAU_2 = F_DTAU_1 + 1
-NF = F_DTAU_2 + 1
+F_E = F_DTAU_2 + 1  # e = w - w_d (3 rows)
+F_TAU = F_E + 3  # tau (3)
+F_ZETA = F_TAU + 3  # zeta_dot (4)
+F_ACC = F_ZETA + 4  # the accumulator's first NACC entries (metrics.accumulate_step's A_*)
+F_BLK = F_ACC + NACC  # the current block's NBLK entries (acc[blk .. blk + NBLK - 1])
+NF = F_BLK + NBLK
 
 
 @njit(cache=CACHE, fastmath=False, error_model="numpy")
@@ -215,9 +221,10 @@ def run_lanes(
     f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
     # --- per-lane constants and state (lane b0 + l; padding lanes copy lane 0) ----------------------
     QT = np.empty((NQ, CHUNK))
-    # the rows the control law and the update law read and write, one flat buffer (row r of lane l at
-    # F[r * CHUNK + l], r one of the F_* offsets): LLVM proves their loads and stores apart by the constant
-    # offsets and vectorises those loops (separate arrays: "too many memory checks")
+    # the rows the control law, the update law and the metric accumulator read and write, one flat buffer
+    # (row r of lane l at F[r * CHUNK + l], r one of the F_* offsets): LLVM proves their loads and stores
+    # apart by the constant offsets and vectorises those loops (separate arrays: "too many memory checks");
+    # ACC keeps every block's entries, F the current block's (copied at each block's end)
     F = np.zeros(NF * CHUNK)
     BP2 = np.empty(L)  # the error bounds: position squared, heading
     BTH = np.empty(L)
@@ -266,6 +273,11 @@ def run_lanes(
                 F[(F_LAM + 7 * i + k) * CHUNK + l] = Lam[b, i, k]
         for k in range(nacc):
             ACC[k, l] = acc[b, k]
+        for k in range(NACC):
+            F[(F_ACC + k) * CHUNK + l] = acc[b, k]
+        for k in range(NBLK):
+            if NACC + k < nacc:
+                F[(F_BLK + k) * CHUNK + l] = acc[b, NACC + k]
         for i in range(3):
             PHS[i, l], PHC[i, l] = detmath.sincos(dist[b, 3, i])
             ROS[i, l], ROC[i, l] = detmath.sincos(0.5 * h * dist[b, 2, i])
@@ -340,9 +352,17 @@ def run_lanes(
     XS = np.empty((6, CHUNK))  # a stage's state
     XN = np.empty((6, CHUNK))  # the state after the step
     LO = rows3(L)
-    ZETA = rows4(L)
-    TAU = rows3(L)
-    E = rows3(L)
+    ZETA = (
+        F[F_ZETA * CHUNK : (F_ZETA + 1) * CHUNK],
+        F[(F_ZETA + 1) * CHUNK : (F_ZETA + 2) * CHUNK],
+        F[(F_ZETA + 2) * CHUNK : (F_ZETA + 3) * CHUNK],
+        F[(F_ZETA + 3) * CHUNK : (F_ZETA + 4) * CHUNK],
+    )
+    TAU = (
+        F[F_TAU * CHUNK : (F_TAU + 1) * CHUNK],
+        F[(F_TAU + 1) * CHUNK : (F_TAU + 2) * CHUNK],
+        F[(F_TAU + 2) * CHUNK : (F_TAU + 3) * CHUNK],
+    )
     # the rows bound to names once: a row taken from its tuple inside a loop is a reference count
     S1_0, S1_1, S1_2 = S1
     S2_0, S2_1, S2_2 = S2
@@ -355,9 +375,6 @@ def run_lanes(
     TWA_0, TWA_1, TWA_2, TWA_3 = TWA
     TA_0, TA_1, TA_2, TA_3 = TA
     LO_0, LO_1, LO_2 = LO
-    ZETA_0, ZETA_1, ZETA_2, ZETA_3 = ZETA
-    TAU_0, TAU_1, TAU_2 = TAU
-    E_0, E_1, E_2 = E
     n_act = nb
     blk, in_block = NACC, 0
     steps_per_block = ACC[A_BLOCK, 0]
@@ -393,7 +410,12 @@ def run_lanes(
                     ACT[l] = False
                     n_act -= 1
                     for k in range(nacc):
-                        acc[b, k] = ACC[k, l]
+                        v = ACC[k, l]
+                        if k < NACC:
+                            v = F[(F_ACC + k) * CHUNK + l]
+                        elif blk <= k < blk + NBLK:
+                            v = F[(F_BLK + k - blk) * CHUNK + l]
+                        acc[b, k] = v
                     for i in range(3):
                         for k in range(7):
                             Lam[b, i, k] = F[(F_LAM + 7 * i + k) * CHUNK + l]
@@ -710,9 +732,9 @@ def run_lanes(
         # --- first RK4 stage at t_n, the realised disturbance, zeta_dot and tau ----------------------
         accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
         for l in range(L):
-            E_0[l] = X[0, l] - wd0
-            E_1[l] = X[1, l] - wd1
-            E_2[l] = X[2, l] - wd2
+            F[F_E * CHUNK + l] = X[0, l] - wd0
+            F[(F_E + 1) * CHUNK + l] = X[1, l] - wd1
+            F[(F_E + 2) * CHUNK + l] = X[2, l] - wd2
         for l in range(L):
             LO_0[l] = A1[0, l] - F[F_PP_0 * CHUNK + l] - F[F_TAUW_0 * CHUNK + l]
             LO_1[l] = A1[1, l] - F[F_PP_1 * CHUNK + l] - F[F_TAUW_1 * CHUNK + l]
@@ -723,10 +745,10 @@ def run_lanes(
             T2 = -QT[Q_H, l]
             ir = QT[Q_INVR, l]
             x3, x4, x5 = X[3, l], X[4, l], X[5, l]
-            ZETA_0[l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
-            ZETA_1[l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
-            ZETA_2[l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
-            ZETA_3[l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
+            F[(F_ZETA + 0) * CHUNK + l] = ((-c + s) * x3 + (-c - s) * x4 + T2 * x5) * ir
+            F[(F_ZETA + 1) * CHUNK + l] = ((-c - s) * x3 + (c - s) * x4 + T2 * x5) * ir
+            F[(F_ZETA + 2) * CHUNK + l] = ((c - s) * x3 + (c + s) * x4 + T2 * x5) * ir
+            F[(F_ZETA + 3) * CHUNK + l] = ((c + s) * x3 + (-c + s) * x4 + T2 * x5) * ir
         for l in range(L):  # tau = T(w)^T tau_wheel / r, the generalised force applied
             s = SN[l]
             c = CS[l]
@@ -751,49 +773,119 @@ def run_lanes(
             t0 += (c + s) * ti
             t1 += (-c + s) * ti
             t2 += T2 * ti
-            TAU_0[l], TAU_1[l], TAU_2[l] = t0, t1, t2
+            F[F_TAU * CHUNK + l], F[(F_TAU + 1) * CHUNK + l], F[(F_TAU + 2) * CHUNK + l] = t0, t1, t2
         # --- the metric accumulator (metrics.accumulate_step), lane by lane -------------------------------
         fn = float(n)
-        for l in range(L):
-            for j in range(3):
-                ej = E[j][l]
-                ae = abs(ej)
-                ACC[A_E2 + j, l] += ej * ej
-                ACC[A_EABS + j, l] += ae
-                if ae > ACC[A_EMAX + j, l]:
-                    ACC[A_EMAX + j, l] = ae
-                if ae > ACC[blk + j, l]:
-                    ACC[blk + j, l] = ae
-                    ACC[blk + 4 + j, l] = fn
-                tj = TAU[j][l]
-                at = abs(tj)
-                ACC[A_T2 + j, l] += tj * tj
-                if at > ACC[A_TMAX + j, l]:
-                    ACC[A_TMAX + j, l] = at
-                if ACC[A_HASPREV, l] > 0.0:
-                    ACC[A_TV + j, l] += abs(tj - ACC[A_TPREV + j, l])
-                ACC[A_TPREV + j, l] = tj
-            ACC[A_HASPREV, l] = 1.0
-            p2 = E_0[l] * E_0[l] + E_1[l] * E_1[l]
-            ACC[A_POS2, l] += p2
+        for l in range(L):  # every entry's operations in accumulate_step's order; its branches as selects
+            hasprev = F[(F_ACC + A_HASPREV) * CHUNK + l] > 0.0
+            ej = F[(F_E + 0) * CHUNK + l]
+            ae = abs(ej)
+            F[(F_ACC + A_E2 + 0) * CHUNK + l] += ej * ej
+            F[(F_ACC + A_EABS + 0) * CHUNK + l] += ae
+            m = F[(F_ACC + A_EMAX + 0) * CHUNK + l]
+            F[(F_ACC + A_EMAX + 0) * CHUNK + l] = ae if ae > m else m
+            m = F[(F_BLK + 0) * CHUNK + l]
+            up = ae > m
+            F[(F_BLK + 0) * CHUNK + l] = ae if up else m
+            m = F[(F_BLK + 4 + 0) * CHUNK + l]
+            F[(F_BLK + 4 + 0) * CHUNK + l] = fn if up else m
+            tj = F[(F_TAU + 0) * CHUNK + l]
+            at = abs(tj)
+            F[(F_ACC + A_T2 + 0) * CHUNK + l] += tj * tj
+            m = F[(F_ACC + A_TMAX + 0) * CHUNK + l]
+            F[(F_ACC + A_TMAX + 0) * CHUNK + l] = at if at > m else m
+            tv = F[(F_ACC + A_TV + 0) * CHUNK + l]
+            F[(F_ACC + A_TV + 0) * CHUNK + l] = tv + abs(tj - F[(F_ACC + A_TPREV + 0) * CHUNK + l]) if hasprev else tv
+            F[(F_ACC + A_TPREV + 0) * CHUNK + l] = tj
+            ej = F[(F_E + 1) * CHUNK + l]
+            ae = abs(ej)
+            F[(F_ACC + A_E2 + 1) * CHUNK + l] += ej * ej
+            F[(F_ACC + A_EABS + 1) * CHUNK + l] += ae
+            m = F[(F_ACC + A_EMAX + 1) * CHUNK + l]
+            F[(F_ACC + A_EMAX + 1) * CHUNK + l] = ae if ae > m else m
+            m = F[(F_BLK + 1) * CHUNK + l]
+            up = ae > m
+            F[(F_BLK + 1) * CHUNK + l] = ae if up else m
+            m = F[(F_BLK + 4 + 1) * CHUNK + l]
+            F[(F_BLK + 4 + 1) * CHUNK + l] = fn if up else m
+            tj = F[(F_TAU + 1) * CHUNK + l]
+            at = abs(tj)
+            F[(F_ACC + A_T2 + 1) * CHUNK + l] += tj * tj
+            m = F[(F_ACC + A_TMAX + 1) * CHUNK + l]
+            F[(F_ACC + A_TMAX + 1) * CHUNK + l] = at if at > m else m
+            tv = F[(F_ACC + A_TV + 1) * CHUNK + l]
+            F[(F_ACC + A_TV + 1) * CHUNK + l] = tv + abs(tj - F[(F_ACC + A_TPREV + 1) * CHUNK + l]) if hasprev else tv
+            F[(F_ACC + A_TPREV + 1) * CHUNK + l] = tj
+            ej = F[(F_E + 2) * CHUNK + l]
+            ae = abs(ej)
+            F[(F_ACC + A_E2 + 2) * CHUNK + l] += ej * ej
+            F[(F_ACC + A_EABS + 2) * CHUNK + l] += ae
+            m = F[(F_ACC + A_EMAX + 2) * CHUNK + l]
+            F[(F_ACC + A_EMAX + 2) * CHUNK + l] = ae if ae > m else m
+            m = F[(F_BLK + 2) * CHUNK + l]
+            up = ae > m
+            F[(F_BLK + 2) * CHUNK + l] = ae if up else m
+            m = F[(F_BLK + 4 + 2) * CHUNK + l]
+            F[(F_BLK + 4 + 2) * CHUNK + l] = fn if up else m
+            tj = F[(F_TAU + 2) * CHUNK + l]
+            at = abs(tj)
+            F[(F_ACC + A_T2 + 2) * CHUNK + l] += tj * tj
+            m = F[(F_ACC + A_TMAX + 2) * CHUNK + l]
+            F[(F_ACC + A_TMAX + 2) * CHUNK + l] = at if at > m else m
+            tv = F[(F_ACC + A_TV + 2) * CHUNK + l]
+            F[(F_ACC + A_TV + 2) * CHUNK + l] = tv + abs(tj - F[(F_ACC + A_TPREV + 2) * CHUNK + l]) if hasprev else tv
+            F[(F_ACC + A_TPREV + 2) * CHUNK + l] = tj
+            F[(F_ACC + A_HASPREV) * CHUNK + l] = 1.0
+            e0 = F[F_E * CHUNK + l]
+            e1 = F[(F_E + 1) * CHUNK + l]
+            p2 = e0 * e0 + e1 * e1
+            F[(F_ACC + A_POS2) * CHUNK + l] += p2
             pe = math.sqrt(p2)
-            if pe > ACC[A_POSMAX, l]:
-                ACC[A_POSMAX, l] = pe
-            if pe > ACC[blk + 3, l]:
-                ACC[blk + 3, l] = pe
-                ACC[blk + 7, l] = fn
-            for i in range(4):
-                twi = TW[i][l]
-                ACC[A_W2, l] += twi * twi
-                aw = abs(twi)
-                if aw > ACC[A_WMAX, l]:
-                    ACC[A_WMAX, l] = aw
-                ACC[A_WORK, l] += abs(twi * ZETA[i][l])
-            ACC[A_SAT, l] += F[F_SAT * CHUNK + l]
-            ACC[A_N, l] += 1.0
+            m = F[(F_ACC + A_POSMAX) * CHUNK + l]
+            F[(F_ACC + A_POSMAX) * CHUNK + l] = pe if pe > m else m
+            m = F[(F_BLK + 3) * CHUNK + l]
+            up = pe > m
+            F[(F_BLK + 3) * CHUNK + l] = pe if up else m
+            m = F[(F_BLK + 7) * CHUNK + l]
+            F[(F_BLK + 7) * CHUNK + l] = fn if up else m
+            w2 = F[(F_ACC + A_W2) * CHUNK + l]
+            wmax = F[(F_ACC + A_WMAX) * CHUNK + l]
+            work = F[(F_ACC + A_WORK) * CHUNK + l]
+            twi = tw_0[l]
+            w2 += twi * twi
+            aw = abs(twi)
+            wmax = aw if aw > wmax else wmax
+            work += abs(twi * F[F_ZETA * CHUNK + l])
+            twi = tw_1[l]
+            w2 += twi * twi
+            aw = abs(twi)
+            wmax = aw if aw > wmax else wmax
+            work += abs(twi * F[(F_ZETA + 1) * CHUNK + l])
+            twi = tw_2[l]
+            w2 += twi * twi
+            aw = abs(twi)
+            wmax = aw if aw > wmax else wmax
+            work += abs(twi * F[(F_ZETA + 2) * CHUNK + l])
+            twi = tw_3[l]
+            w2 += twi * twi
+            aw = abs(twi)
+            wmax = aw if aw > wmax else wmax
+            work += abs(twi * F[(F_ZETA + 3) * CHUNK + l])
+            F[(F_ACC + A_W2) * CHUNK + l] = w2
+            F[(F_ACC + A_WMAX) * CHUNK + l] = wmax
+            F[(F_ACC + A_WORK) * CHUNK + l] = work
+            F[(F_ACC + A_SAT) * CHUNK + l] += F[F_SAT * CHUNK + l]
+            F[(F_ACC + A_N) * CHUNK + l] += 1.0
         in_block += 1  # metrics.next_block
-        if in_block == steps_per_block:
+        if in_block == steps_per_block:  # the block's entries to ACC, the next block's from it
+            for k in range(NBLK):
+                for l in range(L):
+                    ACC[blk + k, l] = F[(F_BLK + k) * CHUNK + l]
             blk, in_block = blk + NBLK, 0
+            if blk < nacc:
+                for k in range(NBLK):
+                    for l in range(L):
+                        F[(F_BLK + k) * CHUNK + l] = ACC[blk + k, l]
         if record and n % every == 0:
             r = n // every
             for l in range(nb):
@@ -918,7 +1010,12 @@ def run_lanes(
             status[b] = OK
             stop[b] = N
             for k in range(nacc):
-                acc[b, k] = ACC[k, l]
+                v = ACC[k, l]
+                if k < NACC:
+                    v = F[(F_ACC + k) * CHUNK + l]
+                elif blk <= k < blk + NBLK:
+                    v = F[(F_BLK + k - blk) * CHUNK + l]
+                acc[b, k] = v
             for i in range(3):
                 for k in range(7):
                     Lam[b, i, k] = F[(F_LAM + 7 * i + k) * CHUNK + l]
