@@ -9,7 +9,7 @@ timed.  Each timing is the best of ``--repeat`` alternating runs (the machine is
 named by LLVM's host name, the target numba compiles for.
 
     python benchmarks/bench_lanes.py [--scenario convex] [--controller afhsm sm] [--runs 32] [--repeat 3]
-        [--asm]
+        [--asm] [--remarks]
 
 A third timing, ``own``, runs the same batch with every run's own controller settings (``cp`` of shape
 (B, CP_SIZE): run b's gains x (0.9 + 0.2 b / B), as the fronts' sweeps and the multiverse give them),
@@ -19,6 +19,10 @@ compared bit for bit with each run alone through the reference kernel with its o
 the scalar ones (``v...sd``) in the lane kernel's machine code, to see whether LLVM vectorised it.  A
 kernel loaded from numba's cache has no machine code to show: run it with a fresh cache
 (``NUMBA_CACHE_DIR=$(mktemp -d)``).
+
+``--remarks`` prints LLVM's loop-vectoriser remarks (which loops it vectorised, and why not the others) on
+stderr while the kernels compile: with a fresh cache, and ``NUMBA_DEBUGINFO=1`` for their line numbers
+(``... 2>&1 | grep _lane_loop``).
 """
 
 from __future__ import annotations
@@ -106,7 +110,11 @@ def main(argv=None) -> None:
     ap.add_argument("--runs", type=int, default=32)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--asm", action="store_true")
+    ap.add_argument("--remarks", action="store_true")
     opts = ap.parse_args(argv)
+    if opts.remarks:
+        for kind in ("", "-missed", "-analysis"):
+            llb.set_option("", f"-pass-remarks{kind}=loop-vectorize")
     print(f"CPU (LLVM host name): {llb.get_host_cpu_name()}; numba target: {target()}; numba threads: 1")
     cfg = copy.deepcopy(afhsm.default_config())
     for ctl in opts.controller:
