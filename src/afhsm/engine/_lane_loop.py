@@ -187,7 +187,7 @@ def run_lanes(
 ):
     """Runs b0 .. b0 + nb - 1 of the batch on L = lanes_for(nb) lanes (arguments as :func:`run_batch`).
 
-    One function of ~690 lines, over the project's 120-line limit on purpose: a control step is a
+    One function of ~900 lines, over the project's 120-line limit on purpose: a control step is a
     sequence of lane loops (the phases marked ``# ---`` below) over the chunk's rows and some 40 shared
     scalars (the nominal model's constants, the friction, the trajectory's row), all bound to local names
     once per chunk (a lane's controller settings are its column of the flat buffer ``F``, rows ``F_CPL + CP_*``,
