@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 
-from afhsm import report as R
 from afhsm.physics.fullrate import full_rate_stats
+from afhsm.report import page as R
 from afhsm.report.figure_section import figures_html
 from afhsm.study.paper.figures import figure_specs
 
