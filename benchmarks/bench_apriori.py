@@ -77,14 +77,13 @@ def _asm_counts(asm: str) -> dict:
 
 def _scenario(scenario, cfg, repeats, m):
     """The three rows of one scenario; returns the pass's arguments (for the machine code)."""
-    np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES, ref = m
+    np, design, _design, sim, Setup, ControllerSpec, WHEEL_SPEED_MODES, ref = m
     seen = {}
 
     def spy(*a, **kw):
         seen["a"], seen["kw"] = a, kw
         return design.corner_bounds(*a, **kw)
 
-    clear_setup_caches()
     sim.corner_bounds = spy
     try:
         Setup.build(scenario, "afhsm", cfg)
@@ -143,7 +142,6 @@ def _scenario(scenario, cfg, repeats, m):
     )
 
     def build_old():
-        clear_setup_caches()
         sim.corner_bounds = ref.corner_bounds_scalar
         try:
             return Setup.build(scenario, "afhsm", cfg)
@@ -151,7 +149,6 @@ def _scenario(scenario, cfg, repeats, m):
             sim.corner_bounds = design.corner_bounds
 
     def build_new():
-        clear_setup_caches()
         return Setup.build(scenario, "afhsm", cfg)
 
     (w_o, c_o), (w_n, c_n) = _pair(build_old, build_new, repeats)
@@ -179,7 +176,7 @@ def main(argv=None) -> int:
     import afhsm
     import afhsm.engine.setup  # noqa: F401
     from afhsm.engine import _design, design
-    from afhsm.engine.simulate import Setup, clear_setup_caches
+    from afhsm.engine.simulate import Setup
     from afhsm.physics.controllers import ControllerSpec
     from afhsm.physics.model import WHEEL_SPEED_MODES
     from tests import _reference_kernels as ref
@@ -191,7 +188,7 @@ def main(argv=None) -> int:
         f"{os.environ.get('NUMBA_CPU_NAME', '?')}; numba threads {numba.get_num_threads()}; lanes {_design.LANES}"
     )
     cfg = afhsm.default_config()
-    m = (np, design, _design, sim, Setup, clear_setup_caches, ControllerSpec, WHEEL_SPEED_MODES, ref)
+    m = (np, design, _design, sim, Setup, ControllerSpec, WHEEL_SPEED_MODES, ref)
     for scenario in args.scenarios:
         pargs, C, n = _scenario(scenario, cfg, args.repeats, m)
     # the machine code of the lane pass, compiled afresh (a cached function keeps no assembly)
@@ -204,7 +201,6 @@ def main(argv=None) -> int:
     scalar = _asm_counts("\n".join(fresh_old.inspect_asm().values()))
     print(f"\nmachine code, lane pass:   {lanes}")
     print(f"machine code, scalar pass: {scalar}")
-    clear_setup_caches()
     return 0 if lanes["fma"] == 0 else 1
 
 

@@ -16,7 +16,7 @@ from numba import njit
 
 import afhsm.engine.setup  # noqa: F401  (Setup.build reads corner_bounds from this module)
 from afhsm.engine import _design, _design_lanes, design
-from afhsm.engine.simulate import Setup, clear_setup_caches
+from afhsm.engine.simulate import Setup
 from afhsm.numerics import detmath
 from tests._reference_kernels import corner_bounds_scalar, spline_sample
 from tests.conftest import make_config
@@ -33,11 +33,9 @@ def _pass_inputs(cfg, scenario, monkeypatch):
         seen["args"], seen["kw"] = args, kw
         return design.corner_bounds(*args, **kw)
 
-    clear_setup_caches()
     with monkeypatch.context() as m:
         m.setattr(SIM, "corner_bounds", spy)
         Setup.build(scenario, "sm", cfg)
-    clear_setup_caches()
     return seen["args"], seen["kw"]
 
 
@@ -96,13 +94,10 @@ def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
 @pytest.mark.parametrize("scenario", ["triangle", "convex"])
 def test_setup_designs_the_same_gains(base_config, scenario, monkeypatch):
     """Every field of a Setup's design and gains, lane pass against today's pass."""
-    clear_setup_caches()
     new = Setup.build(scenario, "afhsm", base_config)
-    clear_setup_caches()
     with monkeypatch.context() as m:
         m.setattr(SIM, "corner_bounds", corner_bounds_scalar)
         old = Setup.build(scenario, "afhsm", base_config)
-    clear_setup_caches()
     assert set(new.design) == set(old.design) and set(new.gains) == set(old.gains)
     assert _differences(new.design, old.design, sorted(new.design)) == []
     assert _differences(new.gains, old.gains, sorted(new.gains)) == []

@@ -105,7 +105,6 @@ def test_design_runs_equal_the_fresh_path_and_lend_along_a_trajectory(tiny, monk
 
 
 def test_a_point_prepares_each_scenario_once_for_every_rule(tiny, count):
-    S.clear_setup_caches()
     rows = M.run_point(tiny, rules=("fair", "measured", "equal_sm"))
     assert {r["gain_rule"] for r in rows} == {"fair", "measured", "equal_sm"}
     assert count["sample_trajectory"] == 2 and count["corner_bounds"] == 2  # two scenarios, once each

@@ -10,7 +10,7 @@ import pytest
 import afhsm
 from afhsm.config import validate_config
 from afhsm.engine.setup import Prepared, _same, prepare
-from afhsm.engine.simulate import Setup, clear_setup_caches
+from afhsm.engine.simulate import Setup
 from tests.conftest import make_config
 
 S = importlib.import_module("afhsm.engine.setup")  # the module whose steps Setup.build and prepare call
@@ -81,7 +81,6 @@ def test_a_build_without_prepared_prepares_its_own(two_s, calls):
     c = Setup.build("short", "afhsm", two_s, design=a.design)  # a design given: the samples only
     assert calls == {"sample_trajectory": 4, "corner_bounds": 3, "switching_gains": 3}
     assert c.design is a.design and c.wd is not a.wd
-    clear_setup_caches()  # nothing to forget (kept for callers that cleared the memo there was)
     assert not hasattr(S, "_RECENT")
 
 

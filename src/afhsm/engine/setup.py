@@ -28,7 +28,7 @@ from ._design import sample_trajectory
 from .design import corner_bounds, design_boundary_layer, design_integral_gain, design_lqr_gain, switching_gains
 from .kernel_inputs import KernelInputs
 
-__all__ = ["Setup", "KernelInputs", "Prepared", "prepare", "SPEC_OVERRIDES", "LQR_OVERRIDES", "clear_setup_caches"]
+__all__ = ["Setup", "KernelInputs", "Prepared", "prepare", "SPEC_OVERRIDES", "LQR_OVERRIDES"]
 
 
 #: overrides accepted by Setup.build / simulate / simulate_batch
@@ -214,13 +214,6 @@ def prepare(scenario: str, config=None, *, near: Prepared | None = None) -> Prep
     same = same and _same(steps.design_from, near.design_from)  # the pass does not see the margin
     design = near.design if same else switching_gains(bounds, *steps.design_from)
     return Prepared(scenario, steps.samples_from, wd, bounds_from, bounds, steps.design_from, design)
-
-
-def clear_setup_caches() -> None:
-    """Nothing to forget: :meth:`Setup.build` keeps nothing between calls (a caller that builds many
-    Setups of one scenario and configuration passes their :func:`prepare` as ``prepared=``).  Kept for
-    callers written when it kept the last Prepared of each scenario (``benchmarks/bench_apriori.py``
-    times trees that had it)."""
 
 
 @dataclass(frozen=True)

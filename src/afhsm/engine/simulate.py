@@ -26,7 +26,7 @@ from ..physics.metrics import accumulated, finalize
 from ..plumbing._io import atomic_savez
 from . import _kernel as K
 from .batch import BatchArgs, BatchResult, batch_args, noise_generators, run_metrics, simulate_batch
-from .setup import LQR_OVERRIDES, SPEC_OVERRIDES, KernelInputs, Setup, clear_setup_caches
+from .setup import LQR_OVERRIDES, SPEC_OVERRIDES, KernelInputs, Setup
 
 __all__ = [
     "Setup",
@@ -38,7 +38,7 @@ __all__ = [
     "run_metrics",
 ]
 # the names of setup.py and batch.py that importers read from here
-__all__ += ["KernelInputs", "SPEC_OVERRIDES", "LQR_OVERRIDES", "clear_setup_caches"]
+__all__ += ["KernelInputs", "SPEC_OVERRIDES", "LQR_OVERRIDES"]
 __all__ += ["BatchArgs", "batch_args", "noise_generators"]
 
 
