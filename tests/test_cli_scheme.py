@@ -164,3 +164,24 @@ def test_a_former_command_is_refused_with_its_new_name(capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err
         assert f"renamed: afhsm {new}" in err, (old, err)
+
+
+def test_the_renames_note_lists_module_moves_that_hold():
+    """Each module now named in docs/cli-renames.md imports; each former one is gone, unless it is now
+    the study's package (whose ``__init__`` imports nothing)."""
+    import importlib.util
+
+    text = (ROOT / "docs" / "cli-renames.md").read_text(encoding="utf-8")
+    moves = re.findall(r"^\| `(afhsm[\w.]*)` \| `(afhsm[\w.]*)` \|$", text, re.M)
+    assert len(moves) >= 60, len(moves)
+
+    def found(name):
+        try:
+            return importlib.util.find_spec(name)
+        except ModuleNotFoundError:
+            return None
+
+    for former, now in moves:
+        assert found(now) is not None, now
+        spec = found(former)
+        assert spec is None or (spec.submodule_search_locations and now.startswith(former + ".")), former
