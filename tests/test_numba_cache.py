@@ -85,25 +85,77 @@ def test_a_cache_dir_that_cannot_be_written_means_no_cache(tmp_path):
     assert _py(code, env) == ["False", "None", "NullCache"]
 
 
+#: a short closed-loop run in a fresh process: its number, the cache folder and what the kernel's
+#: dispatcher loaded from the cache (hits) and compiled (misses)
+RUN = (
+    "import afhsm, numba\n"
+    "from afhsm.engine import _kernel\n"
+    "cfg = afhsm.default_config()\n"
+    "cfg['trajectory']['hold_s'] = 0.0\n"
+    "cfg['metrics']['transient_s'] = 1.0\n"
+    "r = afhsm.simulate('triangle', 'sm', cfg, record=None)\n"
+    "s = _kernel.run_one.stats\n"
+    "print(afhsm.__file__, repr(r.metrics['rmse_x']), numba.config.CACHE_DIR,"
+    " sum(s.cache_hits.values()), sum(s.cache_misses.values()), s.cache_path)\n"
+)
+
+
+def _filled_cache(tmp_path) -> Path:
+    """A cache base whose keyed folder holds this tree's compiled kernel: this session's keyed folder
+    copied when it has one, else filled by a run of this tree (a compile)."""
+    import numba
+
+    base = tmp_path / "cache"
+    mine = Path(numba.config.CACHE_DIR) if _numba_cache.CACHE and numba.config.CACHE_DIR else None
+    if mine is not None and mine.name == f"numba-{_numba_cache.source_digest()}" and mine.is_dir():
+        shutil.copytree(mine, base / mine.name, ignore=shutil.ignore_patterns("*.tmp*", ".probe-*"))
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    _py(RUN, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
+    return base
+
+
+def test_a_copied_package_loads_what_the_original_compiled(tmp_path):
+    """The same source in another folder (a copied or moved checkout) is the same keyed folder, and its
+    files are found there (``PackageLocator``: subfolders by place in the package, not by absolute
+    path): the copy's run compiles nothing and gives the original's bits."""
+    base = _filled_cache(tmp_path / "a")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    here = _py(RUN, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
+    assert here[0].startswith(str(SRC)) and here[3:5] == ["1", "0"], here  # the original: loaded
+    pkg = _copy_package(tmp_path / "b")
+    copy = _py(RUN, _env(tmp_path / "b", NUMBA_CACHE_DIR=str(base)))
+    assert copy[0].startswith(str(pkg)), copy
+    assert copy[1:3] == here[1:3]  # the same bits, the same keyed folder
+    assert copy[3:5] == ["1", "0"], copy  # loaded, not compiled
+    assert copy[5] == here[5] == str(Path(here[2]) / "afhsm.engine")  # named by place in the package
+    # a file outside the package keeps numba's own locator (by absolute path), in the keyed folder
+    code = (
+        "import afhsm, numba, sys\n"
+        f"sys.path.insert(0, {str(tmp_path)!r})\n"
+        "from outside import f\n"
+        "f(1.0)\n"
+        "print(f.stats.cache_path)\n"
+    )
+    (tmp_path / "outside.py").write_text("import numba\n\n@numba.njit(cache=True)\ndef f(x):\n    return x + 1.0\n")
+    (where,) = _py(code, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
+    assert Path(where).parent == Path(here[2]) and Path(where).name.startswith(f"{tmp_path.name}_"), where
+
+
 @pytest.mark.slow
 def test_editing_an_inlined_function_changes_the_next_runs_numbers(tmp_path):
-    """The attack: edit model.py (inlined into the kernel of _kernel.py), keep one cache."""
+    """The attack: edit model.py (inlined into the kernel of _kernel.py), keep one cache.  The cache
+    starts filled with the unedited kernel (:func:`_filled_cache`), as a user's would be."""
+    base = _filled_cache(tmp_path)
     pkg = _copy_package(tmp_path)
-    env = _env(tmp_path, NUMBA_CACHE_DIR=str(tmp_path / "cache"), HOME=str(tmp_path))
-    code = (
-        "import afhsm, numba\n"
-        f"assert afhsm.__file__.startswith({str(pkg)!r}), afhsm.__file__\n"
-        "cfg = afhsm.default_config()\n"
-        "cfg['trajectory']['hold_s'] = 0.0\n"
-        "cfg['metrics']['transient_s'] = 1.0\n"
-        "r = afhsm.simulate('triangle', 'sm', cfg, record=None)\n"
-        "print(repr(r.metrics['rmse_x']), numba.config.CACHE_DIR)\n"
-    )
-    first = _py(code, env)
-    assert _py(code, env) == first  # the cache serves the same code
+    env = _env(tmp_path, NUMBA_CACHE_DIR=str(base), HOME=str(tmp_path))
+    first = _py(RUN, env)
+    assert first[0].startswith(str(pkg)), first
+    assert first[3:5] == ["1", "0"], first  # the unedited kernel, from the cache
+    assert _py(RUN, env)[1:] == first[1:]  # the cache serves the same code
     model = pkg / "physics/model.py"
     model.write_text(model.read_text().replace("return z / math.sqrt", "return 0.5 * z / math.sqrt"))
-    edited = _py(code, env)
-    assert edited[1] != first[1]  # a new keyed folder, under the same base
-    assert Path(edited[1]).parent == Path(first[1]).parent == tmp_path / "cache"
-    assert edited[0] != first[0]  # the edited friction law runs
+    edited = _py(RUN, env)
+    assert edited[2] != first[2]  # a new keyed folder, under the same base
+    assert Path(edited[2]).parent == Path(first[2]).parent == base
+    assert edited[3:5] == ["0", "1"], edited  # compiled afresh, not loaded
+    assert edited[1] != first[1]  # the edited friction law runs

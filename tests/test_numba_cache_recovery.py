@@ -6,7 +6,9 @@ folder is keyed by the code, so nothing ever replaced it.  Each case runs in a f
 process on a private ``NUMBA_CACHE_DIR``; the numbers must be bit-identical to a clean
 run, the folder must be kept under a ``.corrupt-<n>`` name, and stderr must name it.
 The ``_libm`` ufuncs (each loaded or compiled on its first call) carry the
-cheap cases; one case truncates the kernel's own file, as the attack did.
+cheap cases; one case truncates the kernel's own file, as the attack did.  The clean
+cache is seeded from the session's (:func:`_seed`), so the test compiles only what each
+case sets aside.
 """
 
 import os
@@ -17,15 +19,25 @@ from pathlib import Path
 
 import pytest
 
-#: numbers of every _libm ufunc (detmath's array forms, each loaded or compiled on its first call)
-LIBM = (
-    "import numpy as np\n"
+from afhsm.numerics import _numba_cache
+
+#: numbers of one _libm ufunc (detmath's array forms, each loaded or compiled on its first call):
+#: a case calls only the function whose file it corrupted, so that after the folder is set aside
+#: it compiles that one function again, not all five
+LIBM = {
+    name: "import numpy as np\n"
     "from afhsm.numerics import _libm\n"
     "x = np.linspace(-3.0, 3.0, 7)\n"
-    "out = [f(np.abs(x) + 0.1) for f in (_libm.sin, _libm.cos, _libm.log10)]\n"
-    "out += [_libm.arctan2(x, x[::-1]), _libm.hypot(x, x[::-1])]\n"
-    "print(' '.join(repr(float(v)) for a in out for v in a))\n"
-)
+    f"out = {call}\n"
+    "print(' '.join(repr(float(v)) for v in out))\n"
+    for name, call in {
+        "vsin": "_libm.sin(np.abs(x) + 0.1)",
+        "vcos": "_libm.cos(np.abs(x) + 0.1)",
+        "vlog10": "_libm.log10(np.abs(x) + 0.1)",
+        "vatan2": "_libm.arctan2(x, x[::-1])",
+        "vhypot": "_libm.hypot(x, x[::-1])",
+    }.items()
+}
 #: numbers of a short closed-loop run (the kernel, about 20 s to compile)
 KERNEL = (
     "import afhsm\n"
@@ -69,12 +81,27 @@ def _garble(f: Path) -> None:
     f.write_bytes(bytes(raw))
 
 
+def _seed(keyed: Path) -> None:
+    """Fill ``keyed`` from this session's keyed folder when it has one (the kernels compiled by the
+    controlling process or an earlier test): the clean runs then load instead of compiling.  The
+    folder's name is the same digest (the same source), and its subfolders are named by the place
+    in the package (``PackageLocator``), so a copy is the same cache.  Without a session cache the
+    clean runs compile, as on a fresh clone."""
+    import numba
+
+    mine = Path(numba.config.CACHE_DIR) if _numba_cache.CACHE and numba.config.CACHE_DIR else None
+    if mine is not None and mine.name == keyed.name and mine.is_dir():
+        shutil.copytree(mine, keyed, ignore=shutil.ignore_patterns("*.tmp*", ".probe-*"))
+
+
 @pytest.mark.slow
 def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
     base = tmp_path / "cache"
-    clean_kernel, _ = _run(KERNEL, base)  # compiles everything into the keyed folder
-    clean_libm, _ = _run(LIBM, base)
-    (keyed,) = [p for p in base.iterdir() if p.is_dir()]
+    keyed = base / f"numba-{_numba_cache.source_digest()}"
+    _seed(keyed)
+    clean = {"_kernel.run_one": _run(KERNEL, base)[0]}  # compiles what the session had not (into keyed)
+    clean.update({name: _run(code, base)[0] for name, code in LIBM.items()})
+    assert [p for p in base.iterdir()] == [keyed], list(base.iterdir())  # nothing set aside yet
     pristine = tmp_path / "pristine"
     shutil.copytree(keyed, pristine)
 
@@ -84,20 +111,20 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         shutil.copytree(pristine, keyed)
 
     cases = [
-        (_truncate, "_arrays.vsin-*.nbc", LIBM, clean_libm),
-        (_empty, "_arrays.vcos-*.nbi", LIBM, clean_libm),
-        (_garble_code, "_arrays.vlog10-*.nbc", LIBM, clean_libm),
-        (_garble, "_arrays.vhypot-*.nbi", LIBM, clean_libm),
-        (_garble, "_arrays.vatan2-*.nbc", LIBM, clean_libm),
-        (_truncate, "_kernel.run_one-*.nbc", KERNEL, clean_kernel),  # the attack of the issue
+        (_truncate, "_arrays.vsin-*.nbc", LIBM["vsin"], clean["vsin"]),
+        (_empty, "_arrays.vcos-*.nbi", LIBM["vcos"], clean["vcos"]),
+        (_garble_code, "_arrays.vlog10-*.nbc", LIBM["vlog10"], clean["vlog10"]),
+        (_garble, "_arrays.vhypot-*.nbi", LIBM["vhypot"], clean["vhypot"]),
+        (_garble, "_arrays.vatan2-*.nbc", LIBM["vatan2"], clean["vatan2"]),
+        (_truncate, "_kernel.run_one-*.nbc", KERNEL, clean["_kernel.run_one"]),  # the attack of the issue
     ]
-    for corrupt, pattern, code, clean in cases:
+    for corrupt, pattern, code, numbers_clean in cases:
         restore()
         (target,) = keyed.glob(f"*/{pattern}")
         corrupt(target)
         numbers, err = _run(code, base)
         what = f"{corrupt.__name__} {pattern}"
-        assert numbers == clean, what  # bit-identical to the clean run
+        assert numbers == numbers_clean, what  # bit-identical to the clean run
         aside = keyed.with_name(f"{keyed.name}.corrupt-1")
         assert aside.is_dir() and (aside / target.parent.name / target.name).is_file(), what  # kept, not deleted
         lines = [line for line in err.splitlines() if "corrupt" in line]
@@ -105,7 +132,7 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
         assert "Traceback" not in err, (what, err)
         # the fresh folder serves the next run, with the same numbers and no complaint
         again, err = _run(code, base)
-        assert again == clean and "corrupt" not in err, (what, err)
+        assert again == numbers_clean and "corrupt" not in err, (what, err)
         assert not keyed.with_name(f"{keyed.name}.corrupt-2").exists(), what
 
 

@@ -16,6 +16,14 @@ be created and written means no on-disk cache at all (:data:`CACHE` is False and
 every ``@njit`` compiles in memory), never numba's fall-back to another folder
 (``__pycache__`` next to the source, which goes stale the same way).
 
+Inside the keyed folder each source file's cache files go in a subfolder named by the
+file's place in the package (``afhsm.engine``, ``afhsm.numerics.detmath``: :class:`PackageLocator`),
+not, as numba's own locator names it, after the SHA-1 of the directory's absolute path.
+The keyed folder already says which source it holds, and numba checks each file's
+content (its index is stamped with the SHA-256 of the source file), so a copied or moved
+checkout with the same source loads what the first one compiled instead of compiling
+everything again under its own path.
+
 The compilation target is set here too, not by the user's shell: the project compiles
 for the host CPU by its resolved LLVM name (:func:`host_cpu`, ``llvmlite``'s
 ``get_host_cpu_name()``: ``znver3``, ``skylake-avx512``, ...; ``NUMBA_CPU_NAME=host``
@@ -84,6 +92,8 @@ __all__ = [
     "cache_dir",
     "host_cpu",
     "target",
+    "PackageLocator",
+    "LOCATORS",
     "CorruptCacheFile",
     "set_aside",
     "install_recovery",
@@ -322,6 +332,12 @@ def install_recovery(folder: Path) -> bool:
     return True
 
 
+#: numba's locator search order (``NUMBA_CACHE_LOCATOR_CLASSES``): the package's, then numba's own
+LOCATORS = ",".join(
+    (f"{__name__}.PackageLocator", "UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
+)
+
+
 def _refuse_disabled_jit() -> None:
     """EnvVarError when numba is told not to compile (``NUMBA_DISABLE_JIT``)."""
     import numba
@@ -350,8 +366,10 @@ def configure(package: Path = PACKAGE) -> str | None:
     writable = _writable(path)
     if writable:
         os.environ["NUMBA_CACHE_DIR"] = str(path)
+        os.environ["NUMBA_CACHE_LOCATOR_CLASSES"] = LOCATORS
         if numba is not None:
             numba.config.CACHE_DIR = str(path)
+            numba.config.CACHE_LOCATOR_CLASSES = LOCATORS
     _refuse_disabled_jit()  # imports numba, after its environment is set
     if not writable or not install_recovery(path):
         return None
@@ -373,3 +391,28 @@ def _configure_at_import() -> str | None:
 CACHE_DIR = _configure_at_import()
 #: the ``cache=`` argument of every compiled function of the package
 CACHE = CACHE_DIR is not None
+
+
+from numba.core import caching as _caching  # noqa: E402  (numba is imported by configure, after its environment)
+
+
+class PackageLocator(_caching.UserProvidedCacheLocator):
+    """Where numba caches a function of the package: ``<keyed folder>/afhsm.<subpackage>``.
+
+    numba's ``UserProvidedCacheLocator`` (the folder :data:`CACHE_DIR`), with the subfolder of a
+    source file named by its directory inside the package (``afhsm.engine``) instead of the SHA-1 of
+    the directory's absolute path, so that a copy of the checkout finds what the original compiled.
+    A function outside the package (the tests' reference kernels) is left to numba's own locators.
+    numba finds this class by name through ``NUMBA_CACHE_LOCATOR_CLASSES`` (:data:`LOCATORS`), which
+    :func:`configure` sets whatever the environment said, as it sets the target.
+    """
+
+    @classmethod
+    def get_suitable_cache_subpath(cls, py_file):
+        return ".".join(("afhsm", *Path(py_file).resolve().parent.relative_to(PACKAGE).parts))
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not Path(py_file).resolve().is_relative_to(PACKAGE):
+            return None
+        return super().from_function(py_func, py_file)
