@@ -40,26 +40,26 @@ def pytest_configure(config):
 
 
 def pytest_sessionstart(session):
-    """On ``-n N``, compile the closed-loop kernel once, before the workers start.
+    """On ``-n N``, compile every kernel once, before the workers start.
 
     numba's on-disk cache is empty on a fresh clone; every process that starts before it
-    is filled (each worker, each job of a pipeline test) compiles the same kernel itself.
-    One short run here, in the controlling process (xdist starts its workers after this
-    hook), fills it, and every later process loads it.  A run that fails is left to the
-    tests to report (they simulate too), not raised from this hook.
+    is filled (each worker, each job of a pipeline test) compiles the same kernels itself:
+    the first slow tests start together, and two Snakemake runs' warm-up jobs compiled the
+    kernel on lanes at the same time.  The pipeline's own warm-up here, in the controlling
+    process (xdist starts its workers after this hook; :func:`afhsm.engine.warmup.warm`
+    with two processes, the kernel on lanes beside the single-run kernel), fills it, and
+    every later process loads them (a copied checkout too: ``PackageLocator``).  A warm-up
+    that fails is left to the tests to report (they simulate too), not raised from this hook.
     """
     config = session.config
     if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return  # a worker, or a run on one process: the first test to simulate compiles
-    cfg = make_config(
-        afhsm.default_config(),
-        **{"scenarios.short": {"waypoints": [[0, 0], [1, 0]], "initial_pose": [0.0, 0.0, 0.0], "duration": 1.0}},
-    )
-    for controller in ("sm", "afhsm"):
-        try:
-            afhsm.simulate("short", controller, cfg, record=None)
-        except Exception:  # noqa: BLE001 - reported by the tests that simulate
-            return
+    from afhsm.engine.warmup import warm
+
+    try:
+        warm(afhsm.default_config(), jobs=2)
+    except Exception:  # noqa: BLE001 - reported by the tests that simulate
+        return
 
 
 def pytest_collection_modifyitems(config, items):
