@@ -120,13 +120,16 @@ def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
     ]
     for corrupt, pattern, code, numbers_clean in cases:
         restore()
-        (target,) = keyed.glob(f"*/{pattern}")
-        corrupt(target)
+        # every overload's file (the session's folder may hold several signatures of one function)
+        targets = sorted(keyed.glob(f"*/{pattern}"))
+        assert targets, pattern
+        for target in targets:
+            corrupt(target)
         numbers, err = _run(code, base)
         what = f"{corrupt.__name__} {pattern}"
         assert numbers == numbers_clean, what  # bit-identical to the clean run
         aside = keyed.with_name(f"{keyed.name}.corrupt-1")
-        assert aside.is_dir() and (aside / target.parent.name / target.name).is_file(), what  # kept, not deleted
+        assert aside.is_dir() and all((aside / f.parent.name / f.name).is_file() for f in targets), what  # kept
         lines = [line for line in err.splitlines() if "corrupt" in line]
         assert len(lines) == 1 and str(keyed) in lines[0] and str(aside) in lines[0], (what, err)
         assert "Traceback" not in err, (what, err)
