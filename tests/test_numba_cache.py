@@ -85,19 +85,26 @@ def test_a_cache_dir_that_cannot_be_written_means_no_cache(tmp_path):
     assert _py(code, env) == ["False", "None", "NullCache"]
 
 
-#: a short closed-loop run in a fresh process: its number, the cache folder and what the kernel's
-#: dispatcher loaded from the cache (hits) and compiled (misses)
+#: a short closed-loop run in a fresh process: its number, the cache folder, what the kernel's
+#: dispatcher loaded from the cache (hits) and compiled (misses), its subfolder, and the misses of
+#: every cached function of the package
 RUN = (
     "import afhsm, numba\n"
     "from afhsm.engine import _kernel\n"
+    "from afhsm.engine.warmup import cached_dispatchers\n"
     "cfg = afhsm.default_config()\n"
     "cfg['trajectory']['hold_s'] = 0.0\n"
     "cfg['metrics']['transient_s'] = 1.0\n"
     "r = afhsm.simulate('triangle', 'sm', cfg, record=None)\n"
     "s = _kernel.run_one.stats\n"
+    "every = sum(sum(d._cache_misses.values()) for d in cached_dispatchers().values())\n"
     "print(afhsm.__file__, repr(r.metrics['rmse_x']), numba.config.CACHE_DIR,"
-    " sum(s.cache_hits.values()), sum(s.cache_misses.values()), s.cache_path)\n"
+    " sum(s.cache_hits.values()), sum(s.cache_misses.values()), s.cache_path, every)\n"
 )
+
+
+def _files(base: Path) -> dict:
+    return {f: f.stat().st_mtime_ns for f in base.rglob("*") if f.is_file()}
 
 
 def _filled_cache(tmp_path) -> Path:
@@ -123,11 +130,16 @@ def test_a_copied_package_loads_what_the_original_compiled(tmp_path):
     here = _py(RUN, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
     assert here[0].startswith(str(SRC)) and here[3:5] == ["1", "0"], here  # the original: loaded
     pkg = _copy_package(tmp_path / "b")
-    copy = _py(RUN, _env(tmp_path / "b", NUMBA_CACHE_DIR=str(base)))
+    before = _files(base)
+    # a user's locator list (numba's path-hashed one alone) is dropped, as the target is overwritten
+    copy = _py(
+        RUN, _env(tmp_path / "b", NUMBA_CACHE_DIR=str(base), NUMBA_CACHE_LOCATOR_CLASSES="UserProvidedCacheLocator")
+    )
     assert copy[0].startswith(str(pkg)), copy
     assert copy[1:3] == here[1:3]  # the same bits, the same keyed folder
-    assert copy[3:5] == ["1", "0"], copy  # loaded, not compiled
+    assert copy[3:5] == ["1", "0"] and copy[6] == "0", copy  # loaded, not compiled: this kernel and every other
     assert copy[5] == here[5] == str(Path(here[2]) / "afhsm.engine")  # named by place in the package
+    assert _files(base) == before  # nothing written for the copy
     # a file outside the package keeps numba's own locator (by absolute path), in the keyed folder
     code = (
         "import afhsm, numba, sys\n"
@@ -139,6 +151,17 @@ def test_a_copied_package_loads_what_the_original_compiled(tmp_path):
     (tmp_path / "outside.py").write_text("import numba\n\n@numba.njit(cache=True)\ndef f(x):\n    return x + 1.0\n")
     (where,) = _py(code, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
     assert Path(where).parent == Path(here[2]) and Path(where).name.startswith(f"{tmp_path.name}_"), where
+
+
+def test_numbas_own_locators_still_serve_what_is_not_the_package():
+    """PackageLocator goes first in numba's list, which keeps the rest (a notebook's cell, a zip)."""
+    from numba.core import caching
+
+    order = caching.CacheImpl._locator_classes
+    assert order[0] is _numba_cache.PackageLocator
+    assert {caching.UserProvidedCacheLocator, caching.IPythonCacheLocator, caching.ZipCacheLocator} <= set(order)
+    assert order.count(_numba_cache.PackageLocator) == 1
+    assert "NUMBA_CACHE_LOCATOR_CLASSES" not in os.environ
 
 
 @pytest.mark.slow

@@ -183,8 +183,14 @@ def warm(config=None, jobs: int = 1) -> dict:
 
         child = multiprocessing.get_context("spawn").Process(target=_batch, args=(cfg,), name="warmup-batch")
         child.start()
-    _single(cfg)
-    _python_api(cfg)
+    try:
+        _single(cfg)
+        _python_api(cfg)
+    except BaseException:
+        if child is not None:  # not left compiling behind a failed warm-up
+            child.terminate()
+            child.join()
+        raise
     if child is not None:
         child.join()
         if child.exitcode != 0:

@@ -93,7 +93,6 @@ __all__ = [
     "host_cpu",
     "target",
     "PackageLocator",
-    "LOCATORS",
     "CorruptCacheFile",
     "set_aside",
     "install_recovery",
@@ -332,12 +331,6 @@ def install_recovery(folder: Path) -> bool:
     return True
 
 
-#: numba's locator search order (``NUMBA_CACHE_LOCATOR_CLASSES``): the package's, then numba's own
-LOCATORS = ",".join(
-    (f"{__name__}.PackageLocator", "UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
-)
-
-
 def _refuse_disabled_jit() -> None:
     """EnvVarError when numba is told not to compile (``NUMBA_DISABLE_JIT``)."""
     import numba
@@ -366,10 +359,12 @@ def configure(package: Path = PACKAGE) -> str | None:
     writable = _writable(path)
     if writable:
         os.environ["NUMBA_CACHE_DIR"] = str(path)
-        os.environ["NUMBA_CACHE_LOCATOR_CLASSES"] = LOCATORS
+        # numba's own locator list, with PackageLocator put first (at the end of this module): a user's
+        # list would replace it, so it is dropped, as the target is overwritten
+        os.environ.pop("NUMBA_CACHE_LOCATOR_CLASSES", None)
         if numba is not None:
             numba.config.CACHE_DIR = str(path)
-            numba.config.CACHE_LOCATOR_CLASSES = LOCATORS
+            numba.config.CACHE_LOCATOR_CLASSES = ""
     _refuse_disabled_jit()  # imports numba, after its environment is set
     if not writable or not install_recovery(path):
         return None
@@ -402,9 +397,11 @@ class PackageLocator(_caching.UserProvidedCacheLocator):
     numba's ``UserProvidedCacheLocator`` (the folder :data:`CACHE_DIR`), with the subfolder of a
     source file named by its directory inside the package (``afhsm.engine``) instead of the SHA-1 of
     the directory's absolute path, so that a copy of the checkout finds what the original compiled.
-    A function outside the package (the tests' reference kernels) is left to numba's own locators.
-    numba finds this class by name through ``NUMBA_CACHE_LOCATOR_CLASSES`` (:data:`LOCATORS`), which
-    :func:`configure` sets whatever the environment said, as it sets the target.
+    A function outside the package (the tests' reference kernels, a notebook's cell) is left to
+    numba's own locators, which follow it in numba's list (this process's; a child process that
+    imports afhsm puts it there again, one that does not is numba's alone).  A loaded kernel keeps the
+    source paths of the tree that compiled it: an error raised inside compiled code names the
+    original's file.
     """
 
     @classmethod
@@ -416,3 +413,7 @@ class PackageLocator(_caching.UserProvidedCacheLocator):
         if not Path(py_file).resolve().is_relative_to(PACKAGE):
             return None
         return super().from_function(py_func, py_file)
+
+
+if CACHE and PackageLocator not in _caching.CacheImpl._locator_classes:
+    _caching.CacheImpl._locator_classes.insert(0, PackageLocator)
