@@ -126,6 +126,23 @@ def base_config():
     return afhsm.default_config()
 
 
+def copy_session_cache(base: Path) -> Path:
+    """``<base>/numba-<digest>``, filled from this session's keyed folder when it has one (the kernels
+    the controlling process or an earlier test compiled), so that a test's fresh processes load them
+    instead of compiling.  The same digest is the same source, and the subfolders are named by place
+    in the package (``PackageLocator``), so the copy is the same cache.  Without a session cache the
+    folder is left to be filled by compiling, as on a fresh clone."""
+    import numba
+
+    from afhsm.numerics import _numba_cache
+
+    keyed = base / f"numba-{_numba_cache.source_digest()}"
+    mine = Path(numba.config.CACHE_DIR) if _numba_cache.CACHE and numba.config.CACHE_DIR else None
+    if mine is not None and mine.name == keyed.name and mine.is_dir():
+        shutil.copytree(mine, keyed, ignore=shutil.ignore_patterns("*.tmp*", ".probe-*"))
+    return keyed
+
+
 def make_config(base, **changes):
     """Deep copy of ``base`` with dotted-key changes, e.g. ``{"control.sigma": 0}``."""
     cfg = copy.deepcopy(base)

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from afhsm.numerics import _numba_cache
+from tests.conftest import copy_session_cache
 
 SRC = Path(_numba_cache.__file__).resolve().parents[1]  # src/afhsm
 ROOT = SRC.parents[1]
@@ -110,12 +111,8 @@ def _files(base: Path) -> dict:
 def _filled_cache(tmp_path) -> Path:
     """A cache base whose keyed folder holds this tree's compiled kernel: this session's keyed folder
     copied when it has one, else filled by a run of this tree (a compile)."""
-    import numba
-
     base = tmp_path / "cache"
-    mine = Path(numba.config.CACHE_DIR) if _numba_cache.CACHE and numba.config.CACHE_DIR else None
-    if mine is not None and mine.name == f"numba-{_numba_cache.source_digest()}" and mine.is_dir():
-        shutil.copytree(mine, base / mine.name, ignore=shutil.ignore_patterns("*.tmp*", ".probe-*"))
+    copy_session_cache(base)
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     _py(RUN, dict(env, NUMBA_CACHE_DIR=str(base), PYTHONPATH=str(SRC.parent)))
     return base

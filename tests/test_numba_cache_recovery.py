@@ -7,7 +7,7 @@ process on a private ``NUMBA_CACHE_DIR``; the numbers must be bit-identical to a
 run, the folder must be kept under a ``.corrupt-<n>`` name, and stderr must name it.
 The ``_libm`` ufuncs (each loaded or compiled on its first call) carry the
 cheap cases; one case truncates the kernel's own file, as the attack did.  The clean
-cache is seeded from the session's (:func:`_seed`), so the test compiles only what each
+cache is seeded from the session's (``copy_session_cache``), so the test compiles only what each
 case sets aside.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from afhsm.numerics import _numba_cache
+from tests.conftest import copy_session_cache
 
 #: numbers of one _libm ufunc (detmath's array forms, each loaded or compiled on its first call):
 #: a case calls only the function whose file it corrupted, so that after the folder is set aside
@@ -38,7 +38,7 @@ LIBM = {
         "vhypot": "_libm.hypot(x, x[::-1])",
     }.items()
 }
-#: numbers of a short closed-loop run (the kernel, about 20 s to compile)
+#: numbers of a short closed-loop run (the kernel and the design pass, about 45 CPU-s to compile)
 KERNEL = (
     "import afhsm\n"
     "cfg = afhsm.default_config()\n"
@@ -81,24 +81,10 @@ def _garble(f: Path) -> None:
     f.write_bytes(bytes(raw))
 
 
-def _seed(keyed: Path) -> None:
-    """Fill ``keyed`` from this session's keyed folder when it has one (the kernels compiled by the
-    controlling process or an earlier test): the clean runs then load instead of compiling.  The
-    folder's name is the same digest (the same source), and its subfolders are named by the place
-    in the package (``PackageLocator``), so a copy is the same cache.  Without a session cache the
-    clean runs compile, as on a fresh clone."""
-    import numba
-
-    mine = Path(numba.config.CACHE_DIR) if _numba_cache.CACHE and numba.config.CACHE_DIR else None
-    if mine is not None and mine.name == keyed.name and mine.is_dir():
-        shutil.copytree(mine, keyed, ignore=shutil.ignore_patterns("*.tmp*", ".probe-*"))
-
-
 @pytest.mark.slow
 def test_a_corrupt_cache_is_set_aside_named_and_compiled_again(tmp_path):
     base = tmp_path / "cache"
-    keyed = base / f"numba-{_numba_cache.source_digest()}"
-    _seed(keyed)
+    keyed = copy_session_cache(base)
     clean = {"_kernel.run_one": _run(KERNEL, base)[0]}  # compiles what the session had not (into keyed)
     clean.update({name: _run(code, base)[0] for name, code in LIBM.items()})
     assert [p for p in base.iterdir()] == [keyed], list(base.iterdir())  # nothing set aside yet
