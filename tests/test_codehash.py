@@ -194,3 +194,39 @@ def test_the_simulation_jobs_compute_without_matplotlib(tree):
     assert {"numpy", "numba", "scipy"} <= set(tree.third_party("engine.run"))
     assert "matplotlib" in tree.third_party("study.paper.figures")
     assert "SALib" in tree.third_party("study.multiverse.cli")
+
+
+def _walked(path: Path) -> list[tuple[int, int]]:
+    """(line, column) of every import node that ast.walk over the whole tree finds."""
+    import ast
+
+    found = [n for n in ast.walk(ast.parse(path.read_bytes())) if isinstance(n, (ast.Import, ast.ImportFrom))]
+    return sorted((n.lineno, n.col_offset) for n in found)
+
+
+def test_the_statement_walk_finds_every_import_ast_walk_finds(tree, tmp_path):
+    """CodeTree follows statement lists only (import_statements): on every module of the project,
+    the notebooks and a file with an import in each kind of place a statement can be, it finds
+    exactly the import nodes a walk over every node finds."""
+    odd = tmp_path / "odd.py"
+    odd.write_text(
+        "import a0\n"
+        "class C:\n    import a1\n    def m(self):\n        from a2 import x\n"
+        "async def f():\n    async with g() as h:\n        import a3\n    async for i in h:\n        import a4\n"
+        "    else:\n        import a5\n"
+        "try:\n    import a6\nexcept ImportError:\n    import a7\nelse:\n    import a8\nfinally:\n    import a9\n"
+        "try:\n    pass\nexcept* ValueError:\n    import b0\n"
+        "while x:\n    import b1\nelse:\n    import b2\n"
+        "if y:\n    import b3\nelif z:\n    import b4\nelse:\n    import b5\n"
+        "match v:\n    case 1:\n        import b6\n    case _:\n        import b7\n"
+        "with open('f') as fh, open('g') as gh:\n    import b8\n"
+        "h = lambda: __import__('not_a_statement')\n"
+        "@decorate(lambda: 0)\ndef d():\n    def inner():\n        import b9\n"
+    )
+    files = sorted((ROOT / "src" / "afhsm").rglob("*.py")) + sorted((ROOT / "paper_check").rglob("*.py"))
+    files += sorted((ROOT / "notebooks").glob("*.py")) + [odd]
+    for path in files:
+        got = sorted((n.lineno, n.col_offset) for n in tree.import_statements(path))
+        assert got == _walked(path), path
+    assert len(tree.import_statements(odd)) == 20
+    assert [n.lineno for n in tree.import_statements(odd)] == sorted(n.lineno for n in tree.import_statements(odd))

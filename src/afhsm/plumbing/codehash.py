@@ -26,6 +26,8 @@ __all__ = ["CodeTree"]
 
 #: a package's folders that hold source which is not Python: hashed with the package
 TEMPLATE_DIRS = ("templates",)
+#: the nodes whose list fields can hold statements (see :meth:`CodeTree.import_statements`)
+_HOLDS_STATEMENTS = (ast.stmt, ast.excepthandler, ast.match_case)
 
 
 class CodeTree:
@@ -50,10 +52,17 @@ class CodeTree:
         self.default = next(iter(self.roots))
         self._edges: dict[str, frozenset[str]] = {}
         self._foreign: dict[str, frozenset[str]] = {}
+        self._files: dict[str, str | None] = {}
+        self._statements: dict[str, tuple[ast.Import | ast.ImportFrom, ...]] = {}
 
     # ------------------------------------------------------------------ modules
     def module_file(self, name: str) -> str | None:
         """Source file of module ``name`` (dotted, absolute), or None if not ours."""
+        if name not in self._files:  # looked up once: every import statement resolves each of its names
+            self._files[name] = self._find(name)
+        return self._files[name]
+
+    def _find(self, name: str) -> str | None:
         top, *rest = name.split(".")
         if top not in self.roots:
             return None
@@ -102,34 +111,57 @@ class CodeTree:
                 out.extend(p for p in self._with_parents(n) if self.module_file(p) is not None)
         return out
 
-    def _parse(self, path: str) -> ast.Module:
+    def import_statements(self, path: str | os.PathLike) -> tuple[ast.Import | ast.ImportFrom, ...]:
+        """Every ``import`` and ``from ... import`` statement of one source file, at any depth
+        (module level, in functions, classes, branches, ``try`` and ``match`` arms), in source
+        order, read from the file at each call (:meth:`imports` and :meth:`foreign_imports` keep
+        a module's, so each module of the tree is parsed once).
+
+        Only statement lists are followed, never expressions: an import is a statement, and a
+        statement lives only in the ``body``, ``orelse``, ``finalbody``, ``handlers`` and ``cases``
+        lists of another statement (an expression cannot hold one; a lambda's body is an
+        expression).  So this finds what :func:`ast.walk` over the whole tree finds, without
+        visiting the expressions, which are most of a module's nodes (tests/test_codehash.py checks
+        both ways agree on every module of the project)."""
+        path = os.fspath(path)
         with open(path, "rb") as fh:
-            return ast.parse(fh.read(), filename=path)
+            todo = [ast.parse(fh.read(), filename=path)]
+        found = []
+        while todo:
+            node = todo.pop()
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                found.append(node)
+                continue
+            inner = [v for _, value in ast.iter_fields(node) if isinstance(value, list) for v in value]
+            todo.extend(v for v in reversed(inner) if isinstance(v, _HOLDS_STATEMENTS))  # popped in order
+        return tuple(found)
+
+    def _module_statements(self, name: str) -> tuple[ast.Import | ast.ImportFrom, ...]:
+        """:meth:`import_statements` of module ``name``, parsed once for this tree."""
+        if name not in self._statements:
+            path = self.module_file(name)
+            if path is None:
+                raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
+            self._statements[name] = self.import_statements(path)
+        return self._statements[name]
 
     def imports(self, name: str) -> frozenset[str]:
         """Our modules imported anywhere in module ``name`` (one level, not transitive)."""
         if name not in self._edges:
-            path = self.module_file(name)
-            if path is None:
-                raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
-            tree = self._parse(path)
-            self._edges[name] = frozenset(m for node in ast.walk(tree) for m in self._resolve(node, name))
+            self._edges[name] = frozenset(m for node in self._module_statements(name) for m in self._resolve(node, name))
         return self._edges[name]
 
     def foreign_imports(self, name: str) -> frozenset[str]:
         """Top-level names of the third-party packages module ``name`` imports (not ours, not
         the standard library), e.g. ``{"numpy", "numba"}``; relative imports are ours."""
         if name not in self._foreign:
-            path = self.module_file(name)
-            if path is None:
-                raise ValueError(f"module {name!r} not found under {sorted(self.roots.values())}")
-            self._foreign[name] = self._foreign_in(self._parse(path))
+            self._foreign[name] = self._foreign_in(self._module_statements(name))
         return self._foreign[name]
 
-    def _foreign_in(self, tree: ast.Module) -> frozenset[str]:
-        """Top-level third-party names imported anywhere in one parsed file (see :meth:`foreign_imports`)."""
+    def _foreign_in(self, statements: Iterable[ast.AST]) -> frozenset[str]:
+        """Top-level third-party names of one file's import statements (see :meth:`foreign_imports`)."""
         tops = set()
-        for node in ast.walk(tree):
+        for node in statements:
             if isinstance(node, ast.Import):
                 tops.update(a.name.split(".")[0] for a in node.names)
             elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
@@ -144,13 +176,12 @@ class CodeTree:
 
     def script_imports(self, path: str | os.PathLike) -> list[str]:
         """Our modules a script (e.g. a percent-format notebook) imports, sorted."""
-        tree = self._parse(os.fspath(path))
-        return sorted({m for node in ast.walk(tree) for m in self._resolve(node, None)})
+        return sorted({m for node in self.import_statements(path) for m in self._resolve(node, None)})
 
     def script_third_party(self, path: str | os.PathLike) -> list[str]:
         """Sorted top-level third-party packages a script (e.g. a percent-format notebook) imports:
         its own imports and those of the closure of our modules it imports (:meth:`third_party`)."""
-        own = self._foreign_in(self._parse(os.fspath(path)))
+        own = self._foreign_in(self.import_statements(path))
         ours = self.script_imports(path)
         return sorted(own.union(self.third_party(*ours) if ours else ()))
 
