@@ -12,27 +12,50 @@ OUT=${SLURM_CI_OUT:-$(mktemp -d /tmp/afhsm-slurm.XXXXXX)}
 mkdir -p "$OUT"
 log() { printf '[slurm-ci] %s\n' "$*"; }
 
+# The machine is left as it was found.  A SLURM client configured for a controller that is no longer
+# running costs every later `snakemake` start on this machine 9 s of waiting: Snakemake imports every
+# installed executor plugin, and the SLURM plugin's import runs `scontrol show config` (timeout 10 s),
+# which retries the dead controller (measured: `snakemake -n` 16 s wall, 7 s CPU; 1 s of wall with the
+# client removed; without slurm.conf, scontrol looks for a configless controller for 59 s instead).
+# So what this script installs it purges on exit, and a slurm.conf it writes over is put back.
+PACKAGES=(slurmctld slurmd slurm-client munge slurm-wlm-basic-plugins libmunge2)
+ADDED=()
+for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || ADDED+=("$p")
+done
+CONF_BACKUP=
+if [ -e /etc/slurm/slurm.conf ]; then CONF_BACKUP=$(mktemp); cp -p /etc/slurm/slurm.conf "$CONF_BACKUP"; fi
+
+stop_daemons() {
+    for f in /run/slurmd.pid /run/slurmctld.pid /run/munge/munged.pid; do
+        if [ -s "$f" ]; then kill "$(cat "$f")" 2>/dev/null || true; fi
+    done
+    sleep 1
+    for f in /run/slurmd.pid /run/slurmctld.pid /run/munge/munged.pid; do
+        if [ -s "$f" ]; then kill -9 "$(cat "$f")" 2>/dev/null || true; rm -f "$f"; fi
+    done
+}
+cleanup() {
+    set +e
+    stop_daemons
+    if [ -n "$CONF_BACKUP" ]; then cp -p "$CONF_BACKUP" /etc/slurm/slurm.conf; rm -f "$CONF_BACKUP"
+    else rm -f /etc/slurm/slurm.conf; fi
+    if [ "${#ADDED[@]}" -gt 0 ]; then
+        log "removing what this script installed: ${ADDED[*]}"
+        DEBIAN_FRONTEND=noninteractive timeout 300 apt-get purge -y -qq "${ADDED[@]}" >/dev/null 2>&1 \
+            || log "could not remove ${ADDED[*]}: every later snakemake start here waits for scontrol"
+    fi
+}
+trap cleanup EXIT
+
 log "installing slurm + munge"
 timeout 300 apt-get update -qq >/dev/null
 DEBIAN_FRONTEND=noninteractive timeout 300 apt-get install -y -qq --no-install-recommends \
     slurmctld slurmd slurm-client munge >/dev/null
 
-PIDS=()
-cleanup() {
-    set +e
-    for f in /run/slurmd.pid /run/slurmctld.pid /run/munge/munged.pid; do
-        if [ -s "$f" ]; then kill "$(cat "$f")" 2>/dev/null; fi
-    done
-    sleep 1
-    for f in /run/slurmd.pid /run/slurmctld.pid /run/munge/munged.pid; do
-        if [ -s "$f" ]; then kill -9 "$(cat "$f")" 2>/dev/null; rm -f "$f"; fi
-    done
-}
-trap cleanup EXIT
-
 # A daemon or saved job state left by an earlier, interrupted run (a killed CI job on a
 # machine whose disk persisted) would hold the node 'allocated': stop it and start clean.
-cleanup
+stop_daemons
 rm -rf /var/lib/slurm/slurmctld /var/lib/slurm/slurmd
 
 HOST=$(hostname -s)
