@@ -210,3 +210,49 @@ def test_controller_defaults_are_the_schemas():
     assert spec.wheel_speed == props["friction"]["properties"]["wheel_speed"]["default"]
     src = (ROOT / "src" / "afhsm" / "physics/controllers.py").read_text()
     assert "eta: float = 2.0" not in src and 'surface: str = "eq48"' not in src
+
+
+_STARTS_NUMBA = """
+import sys
+import afhsm
+from afhsm.config import load_config, validate_config
+cfg = load_config()
+for psi in (0.0, 20.0, -40.0):  # a plant each: RobotParams checks its heading's singularity
+    validate_config({**cfg, "robot": {**cfg["robot"], "psi_deg": psi}})
+print("numba.np.arraymath" in sys.modules)  # numba's CPU target loads it at its first compiled call
+AFTER
+print("numba.np.arraymath" in sys.modules)
+"""
+
+
+@pytest.mark.parametrize("after, started", [("", "False"), ("afhsm.numerics.detmath.sin(0.1)", "True")])
+def test_validating_a_config_starts_no_compiled_code(after, started):
+    """Every pipeline job and every Snakemake start validates the config: its sine (RobotParams'
+    singularity check) and chords (run_seconds) come from detmath's interpreted source
+    (detmath.interpreted), so a job that computes nothing else does not pay numba's start-up
+    (scipy.linalg and numba's registries).  The marker is seen to change with one compiled call."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
+    out = subprocess.run(
+        [sys.executable, "-c", _STARTS_NUMBA.replace("AFTER", after)], capture_output=True, text=True, env=env, check=True
+    ).stdout.split()
+    assert out == ["False", started]
+
+
+def test_the_interpreted_checks_give_the_compiled_bits():
+    """The values validation now takes from the interpreter are the compiled functions' bits: the
+    heading check's sine over a grid of psi, the chords over random waypoints of every scale."""
+    import numpy as np
+
+    from afhsm.numerics import detmath
+    from afhsm.physics.trajectory import _arc_and_duration
+
+    py = detmath.interpreted()
+    for psi in np.linspace(-3.2, 3.2, 641):
+        x = math.pi / 4 - float(psi)
+        assert py.sin(x) == detmath.sin(x), psi
+    rng = np.random.default_rng(7)
+    for scale in (1e-6, 1.0, 3.0e2, 1e7):
+        wp = np.cumsum(rng.normal(size=(40, 2)) * scale, axis=0)
+        s_py, T_py = _arc_and_duration(wp, 0.7, None, interpreted=True)
+        s_nb, T_nb = _arc_and_duration(wp, 0.7, None)
+        assert s_py.tobytes() == s_nb.tobytes() and T_py == T_nb, scale

@@ -259,7 +259,7 @@ class RobotParams:
                 raise ValueError(f"RobotParams.{name}={getattr(self, name)!r} must be > 0")
         if self.l < 0.0:
             raise ValueError(f"RobotParams.l={self.l!r} must be >= 0")
-        k = detmath.sin(math.pi / 4 - self.psi)
+        k = detmath.interpreted().sin(math.pi / 4 - self.psi)  # the same bits, no numba start (validation)
         if abs(k) < _MIN_SINGULAR_RATIO:
             raise ValueError(
                 f"RobotParams.psi={self.psi!r} rad ({math.degrees(self.psi):.6g} deg) makes "

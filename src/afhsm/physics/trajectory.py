@@ -157,10 +157,19 @@ class ClampedCubicSpline:
         return 6.0 * c3 * h + 2.0 * c2
 
 
-def _arc_and_duration(wp: np.ndarray, speed: float, duration) -> tuple[np.ndarray, float]:
+def _arc_and_duration(wp: np.ndarray, speed: float, duration, interpreted: bool = False) -> tuple[np.ndarray, float]:
     """The time rule: cumulative chord length ``s`` (K,) of the waypoints ``wp`` (K, 2) and the
-    time ``T`` to the last one, ``s[-1] / speed`` or the explicit ``duration``."""
-    chord = detmath.vhypot(*np.diff(wp, axis=0).T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
+    time ``T`` to the last one, ``s[-1] / speed`` or the explicit ``duration``.
+
+    ``interpreted``: the chords by detmath's own source run by the interpreter
+    (:func:`afhsm.numerics.detmath.interpreted`), the same bits without starting numba: for
+    :func:`run_seconds`, which every validation of a configuration calls."""
+    d = np.diff(wp, axis=0)
+    if interpreted:
+        hypot = detmath.interpreted().hypot
+        chord = np.array([hypot(float(dx), float(dy)) for dx, dy in d], dtype=np.float64)
+    else:
+        chord = detmath.vhypot(*d.T)  # IEEE arithmetic, not NumPy's CPU-dispatched loop
     if np.any(chord <= 0):
         i = int(np.argmax(chord <= 0)) + 1
         raise ValueError(f"waypoint {i} = {wp[i].tolist()} repeats waypoint {i - 1}")
@@ -218,7 +227,8 @@ def run_seconds(cfg: dict, scenario: str) -> float:
     151.4214
     """
     kw = _config_arguments(cfg, scenario)
-    _, T = _arc_and_duration(np.array(kw["waypoints"], dtype=np.float64), kw["speed"], kw["duration"])
+    wp = np.array(kw["waypoints"], dtype=np.float64)
+    _, T = _arc_and_duration(wp, kw["speed"], kw["duration"], interpreted=True)
     return float(T) + kw["hold_s"]
 
 

@@ -47,3 +47,28 @@ def pure_python():
     mod.__file__ = os.path.join(here, "__init__.py")
     mod.__doc__ = pure_python.__doc__.split("\n")[0]
     return mod
+
+#: the module :func:`interpreted` returns, made at its first call
+_SHARED: list = []
+
+
+def interpreted():
+    """One shared :func:`pure_python` module, for the few values computed before any kernel runs.
+
+    Validating a configuration (each pipeline job's, each Snakemake start's) needs a sine (the
+    heading's singularity check, :class:`afhsm.physics.model.RobotParams`) and the chords of each
+    scenario (:func:`afhsm.physics.trajectory.run_seconds`).  The first call of a compiled function
+    starts numba's CPU target in the process (its registries, and SciPy's BLAS that it looks for),
+    more than a second for a job that may compute nothing else; the interpreted source gives the
+    same bits (tests/test_detmath.py) and starts nothing.  Shared, so never rebind its helpers: a
+    test that does takes its own :func:`pure_python`.
+
+    Examples
+    --------
+    >>> from afhsm.numerics import detmath
+    >>> detmath.interpreted().hypot(3.0, 4.0) == detmath.hypot(3.0, 4.0) == 5.0
+    True
+    """
+    if not _SHARED:
+        _SHARED.append(pure_python())
+    return _SHARED[0]
