@@ -233,7 +233,11 @@ def test_validating_a_config_starts_no_compiled_code(after, started):
     (scipy.linalg and numba's registries).  The marker is seen to change with one compiled call."""
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
     out = subprocess.run(
-        [sys.executable, "-c", _STARTS_NUMBA.replace("AFTER", after)], capture_output=True, text=True, env=env, check=True
+        [sys.executable, "-c", _STARTS_NUMBA.replace("AFTER", after)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
     ).stdout.split()
     assert out == ["False", started]
 

@@ -148,7 +148,9 @@ class CodeTree:
     def imports(self, name: str) -> frozenset[str]:
         """Our modules imported anywhere in module ``name`` (one level, not transitive)."""
         if name not in self._edges:
-            self._edges[name] = frozenset(m for node in self._module_statements(name) for m in self._resolve(node, name))
+            self._edges[name] = frozenset(
+                m for node in self._module_statements(name) for m in self._resolve(node, name)
+            )
         return self._edges[name]
 
     def foreign_imports(self, name: str) -> frozenset[str]:

@@ -146,8 +146,8 @@ from __future__ import annotations
 from ._arrays import vatan2, vcos, vexp, vexp10, vhypot, vlog, vlog10, vpow, vsin, vsincos, vtanh
 from ._atan2_hypot import atan2, csqrt, hypot
 from ._explog import exp, exp10, log, log10, logspace, pow, tanh
-from ._interpreted import pure_python as pure_python  # not in __all__, as before
 from ._interpreted import interpreted as interpreted  # the same, one shared module (no numba start)
+from ._interpreted import pure_python as pure_python  # not in __all__, as before
 from ._trig import cos, sin, sincos
 
 __all__ = [

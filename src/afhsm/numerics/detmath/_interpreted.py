@@ -48,6 +48,7 @@ def pure_python():
     mod.__doc__ = pure_python.__doc__.split("\n")[0]
     return mod
 
+
 #: the module :func:`interpreted` returns, made at its first call
 _SHARED: list = []
 
