@@ -15,9 +15,10 @@ log() { printf '[slurm-ci] %s\n' "$*"; }
 # The machine is left as it was found.  A SLURM client configured for a controller that is no longer
 # running costs every later `snakemake` start on this machine 9 s of waiting: Snakemake imports every
 # installed executor plugin, and the SLURM plugin's import runs `scontrol show config` (timeout 10 s),
-# which retries the dead controller (measured: `snakemake -n` 16 s wall, 7 s CPU; 1 s of wall with the
-# client removed; without slurm.conf, scontrol looks for a configless controller for 59 s instead).
-# So what this script installs it purges on exit, and a slurm.conf it writes over is put back.
+# which retries the dead controller (measured: `snakemake -n` on the .test config 16 s wall for 7 s CPU,
+# 9 s wall with the client removed; without slurm.conf, scontrol looks for a configless controller for
+# 59 s instead).  So the SLURM and munge packages of PACKAGES that were not installed before are purged
+# on exit (other libraries apt pulled in stay: they run nothing), and slurm.conf is put back or removed.
 PACKAGES=(slurmctld slurmd slurm-client munge slurm-wlm-basic-plugins libmunge2)
 ADDED=()
 for p in "${PACKAGES[@]}"; do
