@@ -486,14 +486,10 @@ def run_lanes(
             bb = m2ln * (s - c)
             cw0 = m2ln * xr5 * (c - s) * xr5
             cw1 = m2ln * xr5 * (s + c) * xr5
-            if ws_c == 0.0:
-                fr0, fr1, fr2 = friction_entries(
-                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr3, xr4, xr5, irn, f0, f1, f2, f3, eps
-                )
-            else:
-                fr0, fr1, fr2 = friction_entries(
-                    T00, T01, T10, T11, T20, T21, T30, T31, T2, xr0, xr1, xr2, irn, f0, f1, f2, f3, eps
-                )
+            vf0, vf1, vf2 = (xr3, xr4, xr5) if ws_c == 0.0 else (xr0, xr1, xr2)  # one inline expansion
+            fr0, fr1, fr2 = friction_entries(
+                T00, T01, T10, T11, T20, T21, T30, T31, T2, vf0, vf1, vf2, irn, f0, f1, f2, f3, eps
+            )
             q0 = -cw0 - fr0
             q1 = -cw1 - fr1
             q2 = -fr2
@@ -944,47 +940,53 @@ def run_lanes(
                 F[(F_V + 2) * CHUNK + l] += dt * F[F_S2_2 * CHUNK + l]
         # --- the plant: `substeps` RK4 steps with the wheel torques held ------------------------------
         for sub in range(substeps):
-            if sub > 0:
+            # the four stages in one loop, so that numba inlines the stage's sin/cos and accel_lanes
+            # once, not four times (its compile time grows faster than the function's length); stage
+            # m + 1's state xs = x + c h k_m, with k_m = [velocities of its state, A_m]: kernel.run_one's
+            # XS, recomputed from x and the accelerations (the same operations in the same order)
+            for m in range(4):
+                if m == 1:
+                    for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
+                        rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
+                if m == 0 and sub == 0:
+                    continue  # A1 at t_n: the first stage above
+                if m > 0:
+                    ch = h if m == 3 else 0.5 * h  # c h: h/2, h/2, h
+                    AP = A1 if m == 1 else (A2 if m == 2 else A3)  # A_m of the stage before
+                    if m == 1:  # k1 = [X[3:], A1]
+                        for l in range(L):
+                            XS[0, l] = X[0, l] + ch * X[3, l]
+                            XS[1, l] = X[1, l] + ch * X[4, l]
+                            XS[2, l] = X[2, l] + ch * X[5, l]
+                    else:  # k2 = [X[3:] + h/2 A1, A2], k3 = [X[3:] + h/2 A2, A3]
+                        AQ = A1 if m == 2 else A2
+                        for l in range(L):
+                            XS[0, l] = X[0, l] + ch * (X[3, l] + 0.5 * h * AQ[0, l])
+                            XS[1, l] = X[1, l] + ch * (X[4, l] + 0.5 * h * AQ[1, l])
+                            XS[2, l] = X[2, l] + ch * (X[5, l] + 0.5 * h * AQ[2, l])
+                    for l in range(L):
+                        XS[3, l] = X[3, l] + ch * AP[0, l]
+                        XS[4, l] = X[4, l] + ch * AP[1, l]
+                        XS[5, l] = X[5, l] + ch * AP[2, l]
+                XA = X if m == 0 else XS
                 for l in range(L):
-                    SN[l], CS[l] = _sincos(X[2, l])
-                accel_lanes(QT, X, SN, CS, TW, D1, A1, L, f0, f1, f2, f3, eps, ws_mode)
-            for i in range(3):  # the disturbance phases by two half steps (_kernel._advance_phase)
-                rotate(PHS[i], PHC[i], ROS[i], ROC[i], DB[i], DA[i], DM[i], D1[i], L)
-            # stage m's state xs = x + c h k_(m-1), with k_(m-1) = [velocities of its state, A_(m-1)]:
-            # kernel.run_one's XS, recomputed from x and the accelerations (the same operations)
-            for l in range(L):
-                XS[0, l] = X[0, l] + 0.5 * h * X[3, l]
-                XS[1, l] = X[1, l] + 0.5 * h * X[4, l]
-                XS[2, l] = X[2, l] + 0.5 * h * X[5, l]
-            for l in range(L):
-                XS[3, l] = X[3, l] + 0.5 * h * A1[0, l]
-                XS[4, l] = X[4, l] + 0.5 * h * A1[1, l]
-                XS[5, l] = X[5, l] + 0.5 * h * A1[2, l]
-            for l in range(L):
-                SN[l], CS[l] = _sincos(XS[2, l])
-            accel_lanes(QT, XS, SN, CS, TW, DM, A2, L, f0, f1, f2, f3, eps, ws_mode)
-            for l in range(L):  # k2 = [X[3:] + h/2 A1, A2]
-                XS[0, l] = X[0, l] + 0.5 * h * (X[3, l] + 0.5 * h * A1[0, l])
-                XS[1, l] = X[1, l] + 0.5 * h * (X[4, l] + 0.5 * h * A1[1, l])
-                XS[2, l] = X[2, l] + 0.5 * h * (X[5, l] + 0.5 * h * A1[2, l])
-            for l in range(L):
-                XS[3, l] = X[3, l] + 0.5 * h * A2[0, l]
-                XS[4, l] = X[4, l] + 0.5 * h * A2[1, l]
-                XS[5, l] = X[5, l] + 0.5 * h * A2[2, l]
-            for l in range(L):
-                SN[l], CS[l] = _sincos(XS[2, l])
-            accel_lanes(QT, XS, SN, CS, TW, DM, A3, L, f0, f1, f2, f3, eps, ws_mode)
-            for l in range(L):  # k3 = [X[3:] + h/2 A2, A3]
-                XS[0, l] = X[0, l] + h * (X[3, l] + 0.5 * h * A2[0, l])
-                XS[1, l] = X[1, l] + h * (X[4, l] + 0.5 * h * A2[1, l])
-                XS[2, l] = X[2, l] + h * (X[5, l] + 0.5 * h * A2[2, l])
-            for l in range(L):
-                XS[3, l] = X[3, l] + h * A3[0, l]
-                XS[4, l] = X[4, l] + h * A3[1, l]
-                XS[5, l] = X[5, l] + h * A3[2, l]
-            for l in range(L):
-                SN[l], CS[l] = _sincos(XS[2, l])
-            accel_lanes(QT, XS, SN, CS, TW, D1, A4, L, f0, f1, f2, f3, eps, ws_mode)
+                    SN[l], CS[l] = _sincos(XA[2, l])
+                accel_lanes(
+                    QT,
+                    XA,
+                    SN,
+                    CS,
+                    TW,
+                    DM if m == 1 or m == 2 else D1,
+                    A1 if m == 0 else (A2 if m == 1 else (A3 if m == 2 else A4)),
+                    L,
+                    f0,
+                    f1,
+                    f2,
+                    f3,
+                    eps,
+                    ws_mode,
+                )
             # x += h/6 (k1 + 2 k2 + 2 k3 + k4); k4 = [X[3:] + h A3, A4]
             for l in range(L):
                 XN[0, l] = X[0, l] + h / 6.0 * (

@@ -117,14 +117,10 @@ def plant_accel(m2l, h, im, isc, ir, s, c, x0, x1, x2, x3, x4, x5, w0, w1, w2, w
     b = m2l * (s - c)
     cw0 = m2l * x5 * (c - s) * x5  # model.coriolis_times_wdot
     cw1 = m2l * x5 * (s + c) * x5
-    if ws == 0:
-        fr0, fr1, fr2 = friction_entries(
-            T00, T01, T10, T11, T20, T21, T30, T31, T2, x3, x4, x5, ir, f0, f1, f2, f3, eps
-        )
-    else:
-        fr0, fr1, fr2 = friction_entries(
-            T00, T01, T10, T11, T20, T21, T30, T31, T2, x0, x1, x2, ir, f0, f1, f2, f3, eps
-        )
+    # the velocities the friction reads (w_dot, or w itself under ws != 0) selected, so that numba
+    # inlines friction_entries once (the same values as a call in each branch)
+    v0, v1, v2 = (x3, x4, x5) if ws == 0 else (x0, x1, x2)
+    fr0, fr1, fr2 = friction_entries(T00, T01, T10, T11, T20, T21, T30, T31, T2, v0, v1, v2, ir, f0, f1, f2, f3, eps)
     q0 = d0 - cw0 - fr0
     q1 = d1 - cw1 - fr1
     q2 = d2 - fr2
