@@ -94,7 +94,21 @@ def call(kernel, a: dict, rngs) -> None:
         inputs = LaneInputs(**{n: a[n] for n in LaneInputs._fields})
         kernel(inputs, LaneOutputs(**{n: a[n] for n in LaneOutputs._fields}), every=a["every"], rngs=rngs)
     else:
-        kernel(*({**a, "rngs": rngs}[p] for p in _parameters(kernel)))
+        kernel(*({**a, "rngs": rngs, **read_only(a)}[p] for p in _parameters(kernel)))
+
+
+def read_only(a: dict) -> dict:
+    """The inputs of ``a`` (every array but the outputs) as read-only copies, as :meth:`Setup.run` passes
+    them to the single-run kernel that a reference kernel calls: numba types a read-only array apart from a
+    writable one, so writable inputs would compile ``run_one`` again in another signature (about 25 s a
+    signature, once per process that meets it first)."""
+    out = {}
+    for k, v in a.items():
+        if k not in OUTPUTS and isinstance(v, np.ndarray) and v.flags.writeable:
+            v = v.copy()
+            v.flags.writeable = False
+            out[k] = v
+    return out
 
 
 def run(kernel, args: dict) -> dict:
