@@ -161,12 +161,16 @@ def _python_api(cfg) -> None:
         getattr(detmath, name)(*([np.array([0.5])] * arity))
 
 
-def warm(config=None, jobs: int = 1) -> dict:
+def warm(config=None, jobs: int = 1, beside=None) -> dict:
     """Call every compiled kernel once (see the module docstring); what was cached, per function.
 
     The a priori design (and the spline) first, for every controller; then the single-run kernel
     and, with ``jobs`` > 1, beside it in a second process the kernel on lanes (the two longest
-    compiles), which this process then loads to record its signatures.
+    compiles), which this process then loads to record its signatures.  ``beside``, a callable of
+    the warm-up's validated configuration, runs in this process after the single-run kernel and
+    before the kernel on lanes is waited for (the test session compiles its reference kernels
+    there, ``tests/conftest.py``); it must not call the kernel on lanes, which the second process
+    may still be compiling.
 
     Returns
     -------
@@ -186,6 +190,8 @@ def warm(config=None, jobs: int = 1) -> dict:
     try:
         _single(cfg)
         _python_api(cfg)
+        if beside is not None:
+            beside(cfg)
     except BaseException:
         if child is not None:  # not left compiling behind a failed warm-up
             child.terminate()
