@@ -1,6 +1,6 @@
 """Compiled closed-loop simulator: fixed control rate, zero-order hold, RK4 plant.
 
-At every control instant ``t_n = n dt`` the controller (:func:`control_law`) reads
+At every control instant ``t_n = n dt`` the controller (:func:`afhsm.physics.controllers.control_law`) reads
 the true state and the reference, the wheel torques are held for ``dt``, and the
 plant of Eq (1) is advanced by ``substeps`` classical RK4 steps.  The first RK4
 stage is the plant acceleration at ``t_n``, from which the realised total
@@ -52,7 +52,6 @@ from ..physics.controllers import (
     CP_K2,
     CP_KIND,
     CP_PROJ,
-    control_law,
     control_sc,
 )
 from ..physics.metrics import NACC, accumulate_step, next_block
@@ -329,16 +328,18 @@ def run_one(
         # the heading's sine and cosine at x: the control law's (unless it reads a measured
         # state) and the first RK4 stage's, computed once
         sn, cs = detmath.sincos(x[2])
-        if measured:  # what the controller reads (realism)
+        xr, sr, cr = x, sn, cs  # what the controller reads, and the sine and cosine of its heading
+        if measured:  # (realism) the measured state, control_law's sincos of it
             for j in range(6):
                 xm[j] = xprev[j] if delay else x[j]
                 if noisy and real[RL_NOISE_W + j] > 0.0:
                     xm[j] += real[RL_NOISE_W + j] * rng.standard_normal()
                 if delay:
                     xprev[j] = x[j]
-            control_law(cp, qn, f, eps, xm, wdn, Lam, T, co)
-        else:
-            control_sc(cp, qn, f, eps, x, wdn, Lam, T, co, sn, cs)
+            xr = xm
+            sr, cr = detmath.sincos(xm[2])
+        # one call of the law, so that numba inlines it once (control_law is control_sc after that sincos)
+        control_sc(cp, qn, f, eps, xr, wdn, Lam, T, co, sr, cr)
         for i in range(4):
             tw[i] = co[CO_TAU_WHEEL + i]
         if lag > 0.0:
@@ -408,21 +409,36 @@ def run_one(
                 co[CO_V + j] += dt * co[CO_S2 + j]
         # plant: `substeps` RK4 steps with the wheel torques held (ZOH)
         for s in range(substeps):
-            if s > 0:
-                for j in range(3):
-                    d0[j] = d1[j]
-                _deriv(qt, x, tw, d0, f, eps, ws_mode, T, acc3, k1)
-            _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, dm)
-            _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, d1)
-            for j in range(6):
-                xs[j] = x[j] + 0.5 * h * k1[j]
-            _deriv(qt, xs, tw, dm, f, eps, ws_mode, T, acc3, k2)
-            for j in range(6):
-                xs[j] = x[j] + 0.5 * h * k2[j]
-            _deriv(qt, xs, tw, dm, f, eps, ws_mode, T, acc3, k3)
-            for j in range(6):
-                xs[j] = x[j] + h * k3[j]
-            _deriv(qt, xs, tw, d1, f, eps, ws_mode, T, acc3, k4)
+            # the four stages in one loop over the stage m, so that numba inlines _deriv once (not four
+            # times): stage m + 1 at xs = x + c h k_m (c = 1/2, 1/2, 1), the same operations in the same order
+            for m in range(4):
+                if m == 0:
+                    if s == 0:
+                        continue  # k1 at t_n: above
+                    for j in range(3):
+                        d0[j] = d1[j]
+                if m == 1:
+                    _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, dm)
+                    _advance_phase(ph_s, ph_c, rot_s, rot_c, dist, d1)
+                xa = x
+                if m > 0:
+                    ch = h if m == 3 else 0.5 * h
+                    kp = k1 if m == 1 else (k2 if m == 2 else k3)
+                    for j in range(6):
+                        xs[j] = x[j] + ch * kp[j]
+                    xa = xs
+                _deriv(
+                    qt,
+                    xa,
+                    tw,
+                    d0 if m == 0 else (d1 if m == 3 else dm),
+                    f,
+                    eps,
+                    ws_mode,
+                    T,
+                    acc3,
+                    k1 if m == 0 else (k2 if m == 1 else (k3 if m == 2 else k4)),
+                )
             for j in range(6):
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     keep_alive(
