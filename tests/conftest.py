@@ -68,22 +68,12 @@ def _reference_kernels(cfg) -> None:
     itself at its first lane test, the two at the same time.  Called as the tests call them
     (``tests/test_design_lanes.py``: the arguments Setup.build hands to ``corner_bounds`` on a paper
     path; ``tests/test_lanes.py``: ``run`` of a ``batch``), so that the signatures are theirs."""
-    from unittest import mock
-
-    from afhsm.engine import design
-    from afhsm.engine import setup as setup_module
     from tests._reference_kernels import corner_bounds_scalar, run_batch_scalar
+    from tests.test_design_lanes import built_with_pass_inputs
     from tests.test_lanes import batch, run
 
-    seen = {}
-
-    def spy(*args, **kw):
-        seen["args"], seen["kw"] = args, kw
-        return design.corner_bounds(*args, **kw)
-
-    with mock.patch.object(setup_module, "corner_bounds", spy):
-        convex = setup_module.Setup.build("convex", "sm", cfg)
-    corner_bounds_scalar(*seen["args"], **seen["kw"])
+    convex, args, kw = built_with_pass_inputs(cfg, "convex")
+    corner_bounds_scalar(*args, **kw)
     run(run_batch_scalar, batch(convex, 2))
 
 

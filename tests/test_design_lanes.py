@@ -9,6 +9,7 @@ pass takes.
 """
 
 import sys
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -25,18 +26,26 @@ SIM = sys.modules["afhsm.engine.setup"]
 FIELDS = ("lam_max", "lam_min", "rate", "rate_smooth", "jump", "b_diag_min", "b_diag_max", "b_abs_max")
 
 
-def _pass_inputs(cfg, scenario, monkeypatch):
-    """What Setup.build hands to corner_bounds for this configuration and scenario."""
+def built_with_pass_inputs(cfg, scenario, kind="sm"):
+    """A Setup built for this configuration and scenario, and what Setup.build handed to corner_bounds.
+
+    Returns ``(setup, args, kw)``.  Also the session warm-up's way to compile the reference pass with
+    the tests' own signature (``tests/conftest.py::_reference_kernels``).
+    """
     seen = {}
 
     def spy(*args, **kw):
         seen["args"], seen["kw"] = args, kw
         return design.corner_bounds(*args, **kw)
 
-    with monkeypatch.context() as m:
-        m.setattr(SIM, "corner_bounds", spy)
-        Setup.build(scenario, "sm", cfg)
-    return seen["args"], seen["kw"]
+    with mock.patch.object(SIM, "corner_bounds", spy):
+        setup = Setup.build(scenario, kind, cfg)
+    return setup, seen["args"], seen["kw"]
+
+
+def _pass_inputs(cfg, scenario):
+    """What Setup.build hands to corner_bounds for this configuration and scenario."""
+    return built_with_pass_inputs(cfg, scenario)[1:]
 
 
 def _differences(a: dict, b: dict, keys) -> list:
@@ -59,9 +68,9 @@ SETTINGS = {
 
 @pytest.mark.parametrize("scenario", ["triangle", "convex"])
 @pytest.mark.parametrize("setting", list(SETTINGS))
-def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting, monkeypatch):
+def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting):
     cfg = make_config(base_config, **SETTINGS[setting])
-    args, kw = _pass_inputs(cfg, scenario, monkeypatch)
+    args, kw = _pass_inputs(cfg, scenario)
     assert len(kw["breaks"]) == 1  # the start of the hold: the smooth-piece rate is exercised
     new = design.corner_bounds(*args, **kw)
     old = corner_bounds_scalar(*args, **kw)
@@ -71,15 +80,15 @@ def test_the_lane_pass_gives_todays_bounds(base_config, scenario, setting, monke
 @pytest.mark.parametrize("formula", ["corrected", "eq31_printed"])
 @pytest.mark.parametrize("chunks", [1, 2, 7])
 def test_the_lane_pass_gives_todays_bounds_for_each_formula_and_chunking(base_config, formula, chunks, monkeypatch):
-    args, kw = _pass_inputs(base_config, "convex", monkeypatch)
+    args, kw = _pass_inputs(base_config, "convex")
     monkeypatch.setattr(_design, "setup_chunks", lambda: chunks)
     kw = dict(kw, lambda_o_formula=formula)
     assert _differences(design.corner_bounds(*args, **kw), corner_bounds_scalar(*args, **kw), FIELDS) == []
 
 
-def test_short_runs_and_breaks_at_the_edges(base_config, monkeypatch):
+def test_short_runs_and_breaks_at_the_edges(base_config):
     """Fewer samples than a block, a last block of one sample, breaks at 1 and n - 1."""
-    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle", monkeypatch)
+    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle")
     for n, breaks in ((1, ()), (2, (1,)), (3, (1, 2)), (17, (16,)), (33, (1, 17, 32)), (40, (0, 40, 99))):
         w, t = wd[4000 : 4000 + n], times[4000 : 4000 + n]
         k = dict(kw, breaks=breaks)
@@ -201,10 +210,10 @@ def test_a_merge_by_value_alone_would_fail():
     assert np.signbit(_design_lanes._merge_first(R, 0, L, True))  # now -0 (block 1) was reached first
 
 
-def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config, monkeypatch):
+def test_the_pass_refuses_a_law_it_does_not_evaluate(base_config):
     from afhsm.physics.controllers import ControllerSpec
 
-    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle", monkeypatch)
+    (nominal, u, wd, times), kw = _pass_inputs(base_config, "triangle")
     corners = np.stack([c.as_array() for c in design.box_corners(nominal, u)])
     outs = [np.empty((8, 3)) for _ in range(5)] + [np.empty((8, 3, 3))]
     for cp in (ControllerSpec("afhsm").as_array(), ControllerSpec("sm", boundary_layer=0.1).as_array()):
