@@ -18,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -192,3 +193,36 @@ def test_the_warmup_records_what_it_compiled_for_and_a_second_call_compiles_noth
     # the record does not depend on the cache's state: a second main writes the same bytes
     out2 = tmp_path / "again.json"
     assert warmup.main(["--out", str(out2)]) == 0 and out2.read_bytes() == out.read_bytes()
+
+
+def test_the_second_process_s_stand_in_design_gives_the_kernel_on_lanes_the_run_s_types():
+    """The warm-up's second process compiles the kernel on lanes on a stand-in design, beside the a
+    priori pass: it must hand the kernel the argument types the run's own design gives, or the first
+    process compiles it again (``warm`` raises then, but only on a cold cache).  Checked on the
+    types numba dispatches on, each controller; and the stand-in is not the design (its gains differ)."""
+    import numba
+
+    from afhsm.engine import _lanes, warmup
+    from afhsm.engine.batch import batch_args
+    from afhsm.engine.simulate import Setup
+    from afhsm.physics.controllers import CONTROLLERS
+
+    cfg = warmup._config(None)
+    stand_in = warmup._stand_in_design(cfg)
+    factors = [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]]
+
+    def types(setup):
+        inputs, out = batch_args(setup, factors)
+        args = inputs.arguments(_lanes._run_chunks, every=1, rngs=None, **out._asdict())
+        return [numba.typeof(a) for a in args]
+
+    for controller in CONTROLLERS:
+        real = Setup.build(warmup._NAME, controller, cfg)
+        stand = Setup.build(warmup._NAME, controller, cfg, design=stand_in)
+        assert types(stand) == types(real), controller
+    assert not np.array_equal(stand_in["sm"], real.design["sm"])
+    # and the comparison can fail: a writable copy of an array the kernel reads read-only
+    inputs, out = batch_args(real, factors)
+    args = inputs.arguments(_lanes._run_chunks, every=1, rngs=None, **out._asdict())
+    changed = [a.copy() if isinstance(a, np.ndarray) and not a.flags.writeable else a for a in args]
+    assert [numba.typeof(a) for a in changed] != types(real)

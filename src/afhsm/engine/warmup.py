@@ -39,8 +39,10 @@ from ..config import resolve_config, validate_config
 from ..numerics import _numba_cache, detmath
 from ..physics import model
 from ..physics.controllers import CONTROLLERS, input_gain
+from ..physics.model import RobotParams
 from ..plumbing._cli import command, output
 from ..plumbing._io import atomic_write_json, check_output
+from .design import box_corners, switching_gains
 from .simulate import Setup, simulate, simulate_batch
 
 __all__ = ["ENTRY_POINTS", "WARMUP_SCENARIO", "cached_dispatchers", "warm", "main"]
@@ -123,10 +125,37 @@ def _single(cfg) -> None:
         simulate(_NAME, controller, cfg, record="all", on_divergence="return")
 
 
-def _batch(cfg) -> None:
-    """The kernel on lanes, each controller (two plants)."""
+def _batch(cfg, design=None) -> None:
+    """The kernel on lanes, each controller (two plants); on ``design`` if given (:func:`_stand_in_design`)."""
     for controller in CONTROLLERS:
-        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg)
+        simulate_batch(_NAME, controller, [[1.0, 1.0, 1.0], [1.1, 0.9, 1.2]], cfg, design=design)
+
+
+def _stand_in_design(cfg) -> dict:
+    """A design of the a priori pass's types, not of its values, for the second process.
+
+    What the compiled kernels take from the design are the gains, as numbers of the controller's
+    spec (:class:`afhsm.physics.controllers.ControllerSpec`): its values do not reach a kernel's
+    types.  So the kernel on lanes compiles the signature the studies call from this one, in the
+    second process, while this process computes the a priori pass (the run's own design, which the
+    stand-in never replaces: the second process's runs are thrown away).  Every bound is 1 on each
+    corner of the box, lambda_o0 in [-1, 1], B the identity: finite, positive gains.
+    """
+    n = len(box_corners(RobotParams.from_config(cfg["robot"]), float(cfg["uncertainty"])))
+    ones = np.ones((n, 3))
+    bounds = {
+        "lam_max": ones,
+        "lam_min": -ones,
+        "rate": ones,
+        "rate_smooth": ones,
+        "jump": 0.0 * ones,
+        "b_diag_min": ones,
+        "b_diag_max": ones,
+        "b_abs_max": np.broadcast_to(np.eye(3), (n, 3, 3)).copy(),
+    }
+    return switching_gains(
+        bounds, float(cfg["control"]["gain_margin"]), str(cfg["robustness"]["baseline_settings"]["sta_rate_bound"])
+    )
 
 
 def _python_api(cfg) -> None:
@@ -164,13 +193,16 @@ def _python_api(cfg) -> None:
 def warm(config=None, jobs: int = 1, beside=None) -> dict:
     """Call every compiled kernel once (see the module docstring); what was cached, per function.
 
-    The a priori design (and the spline) first, for every controller; then the single-run kernel
-    and, with ``jobs`` > 1, beside it in a second process the kernel on lanes (the two longest
-    compiles), which this process then loads to record its signatures.  ``beside``, a callable of
+    The a priori design (and the spline) for every controller, then the single-run kernel; with
+    ``jobs`` > 1, beside them in a second process the kernel on lanes (the longest compile), started
+    once the spline is compiled and run on a stand-in design (:func:`_stand_in_design`: the same
+    types, so the same signature), which this process then loads, on its own design, to record
+    its signatures.  ``beside``, a callable of
     the warm-up's validated configuration, runs in this process after the single-run kernel and
     before the kernel on lanes is waited for (the test session compiles its reference kernels
     there, ``tests/conftest.py``); it must not call the kernel on lanes, which the second process
-    may still be compiling.
+    may still be compiling.  Had the stand-in given another signature, this process would compile
+    the kernel on lanes again: ``compiled`` of ``engine._lanes._run_chunks`` would not be 0.
 
     Returns
     -------
@@ -179,15 +211,18 @@ def warm(config=None, jobs: int = 1, beside=None) -> dict:
         this process holds, how many of them it compiled (cache misses) and how many it loaded.
     """
     cfg = _config(config)
-    for controller in CONTROLLERS:
-        Setup.build(_NAME, controller, cfg)
     child = None
     if jobs > 1:
         import multiprocessing
 
-        child = multiprocessing.get_context("spawn").Process(target=_batch, args=(cfg,), name="warmup-batch")
+        stand_in = _stand_in_design(cfg)
+        # the samples (the spline) first, which the second process then loads rather than compiles too
+        Setup.build(_NAME, "sm", cfg, design=stand_in)
+        child = multiprocessing.get_context("spawn").Process(target=_batch, args=(cfg, stand_in), name="warmup-batch")
         child.start()
     try:
+        for controller in CONTROLLERS:
+            Setup.build(_NAME, controller, cfg)
         _single(cfg)
         _python_api(cfg)
         if beside is not None:
@@ -204,6 +239,13 @@ def warm(config=None, jobs: int = 1, beside=None) -> dict:
                 f"the warm-up's second process (the kernel on lanes) failed: exit status {child.exitcode}"
             )
     _batch(cfg)  # compiled by the second process: loaded here
+    if child is not None:
+        again = sum(cached_dispatchers()["engine._lanes._run_chunks"]._cache_misses.values())
+        if again:  # the stand-in's types were not the design's: the longest compile, done twice
+            raise RuntimeError(
+                f"the kernel on lanes compiled {again} signature(s) again on the run's design: "
+                "the second process's stand-in design (warmup._stand_in_design) gave it other types"
+            )
     out = {}
     for name, disp in cached_dispatchers().items():
         sigs = [str(tuple(sig)) for sig in disp.signatures]
