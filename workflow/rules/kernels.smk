@@ -22,7 +22,7 @@ rule compile_kernels:
     benchmark:
         "results/benchmarks/compile_kernels.tsv"
     # before everything that can run beside it (the multiverse design is 20); two processes: the
-    # kernel on lanes compiles beside the single-run kernel (afhsm.engine.warmup.warm)
+    # kernel on lanes compiles beside the a priori pass and the single-run kernel (afhsm.engine.warmup.warm)
     priority: 30
     threads: 2
     resources:
