@@ -226,3 +226,33 @@ def test_the_second_process_s_stand_in_design_gives_the_kernel_on_lanes_the_run_
     args = inputs.arguments(_lanes._run_chunks, every=1, rngs=None, **out._asdict())
     changed = [a.copy() if isinstance(a, np.ndarray) and not a.flags.writeable else a for a in args]
     assert [numba.typeof(a) for a in changed] != types(real)
+
+
+def test_the_warmup_raises_when_the_kernel_on_lanes_was_compiled_twice():
+    """``warm``'s check after loading what the second process compiled: a miss (this process compiled
+    the kernel on lanes again) raises, naming the stand-in; only hits, or no cache, pass."""
+    from types import SimpleNamespace
+
+    from afhsm.engine import warmup
+
+    warmup._check_loaded(SimpleNamespace(_cache_misses={}))
+    warmup._check_loaded(SimpleNamespace(_cache_misses={"sig": 0}))
+    warmup._check_loaded(None)  # no cache: nothing was loaded or could be
+    with pytest.raises(RuntimeError, match=r"compiled 1 signature\(s\) again .*_stand_in_design"):
+        warmup._check_loaded(SimpleNamespace(_cache_misses={"sig": 1}))
+
+
+def test_without_a_writable_cache_the_warmup_compiles_nothing_and_says_so(tmp_path):
+    """No cache folder can be written (numba's cache off): nothing compiled here would reach a job, so
+    the warm-up writes its record (``cached`` false, no kernels) at once and says why, instead of
+    compiling every kernel for nothing and failing on the signatures it cannot list."""
+    (tmp_path / "a-file").write_text("")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "a-file" / "cache")  # below a file: cannot be created
+    out = tmp_path / "kernels.json"
+    code = f"from afhsm.engine import warmup; raise SystemExit(warmup.main(['--out', {str(out)!r}, '--jobs', '2']))"
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    doc = json.loads(out.read_text())
+    assert doc["cached"] is False and doc["kernels"] == {}, doc
+    assert "cache is off" in proc.stdout and "compiled" not in proc.stdout.replace("nothing compiled", ""), proc.stdout

@@ -20,6 +20,10 @@ elementary function of :mod:`afhsm.numerics.detmath` on a float and each of its 
 of the pipeline checks that it was enough: no job after this one writes a file into the cache
 folder (docs/performance.md).
 
+Without a writable cache folder (numba's cache off, :mod:`afhsm.numerics._numba_cache`) nothing compiled
+here would reach a job: the command then compiles nothing, writes its record (``cached`` false, no
+kernels) and says so, and every job compiles the kernels it calls.
+
 The output records what was compiled for, not when: the cache folder's key, numba's target and
 version, and the signatures of every cached function it calls from Python (:data:`ENTRY_POINTS`; no
 timings, no paths: an unchanged tree gives a byte-identical file, cold cache or warm).  Which were compiled here and which were loaded, with the time it
@@ -158,6 +162,18 @@ def _stand_in_design(cfg) -> dict:
     )
 
 
+def _check_loaded(lanes) -> None:
+    """Raise RuntimeError if this process compiled the kernel on lanes (dispatcher ``lanes``, None when
+    nothing is cached) that the second process compiled on the stand-in design: the stand-in's types
+    were not the design's, and the longest compile was done twice."""
+    again = 0 if lanes is None else sum(lanes._cache_misses.values())
+    if again:
+        raise RuntimeError(
+            f"the kernel on lanes compiled {again} signature(s) again on the run's design: "
+            "the second process's stand-in design (warmup._stand_in_design) gave it other types"
+        )
+
+
 def _python_api(cfg) -> None:
     """The model's functions as the studies, notebooks and diagrams call them from Python, and
     detmath's scalar functions."""
@@ -240,12 +256,7 @@ def warm(config=None, jobs: int = 1, beside=None) -> dict:
             )
     _batch(cfg)  # compiled by the second process: loaded here
     if child is not None:
-        again = sum(cached_dispatchers()["engine._lanes._run_chunks"]._cache_misses.values())
-        if again:  # the stand-in's types were not the design's: the longest compile, done twice
-            raise RuntimeError(
-                f"the kernel on lanes compiled {again} signature(s) again on the run's design: "
-                "the second process's stand-in design (warmup._stand_in_design) gave it other types"
-            )
+        _check_loaded(cached_dispatchers().get("engine._lanes._run_chunks"))
     out = {}
     for name, disp in cached_dispatchers().items():
         sigs = [str(tuple(sig)) for sig in disp.signatures]
@@ -256,6 +267,18 @@ def warm(config=None, jobs: int = 1, beside=None) -> dict:
                 "loaded": int(sum(disp._cache_hits.values())),
             }
     return out
+
+
+def _record(kernels: dict) -> dict:
+    """The warm-up's output: the cache folder's key, whether numba caches, its target and version, and
+    the signatures of :data:`ENTRY_POINTS` (empty when nothing is cached)."""
+    return {
+        "cache_key": _numba_cache.source_digest(),
+        "cached": _numba_cache.CACHE,
+        "numba_target": _numba_cache.target(),
+        "numba": __import__("numba").__version__,
+        "kernels": kernels,
+    }
 
 
 def cli_parser() -> argparse.ArgumentParser:
@@ -282,6 +305,11 @@ def cli_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = cli_parser().parse_args(argv)
     check_output(args.out)
+    if not _numba_cache.CACHE:  # no writable cache folder: nothing compiled here would reach another process
+        atomic_write_json(args.out, _record({}))
+        print(f"wrote {args.out}: numba's on-disk cache is off (no writable cache folder): nothing compiled "
+              "ahead; every job compiles the kernels it calls")  # fmt: skip
+        return 0
     t0, c0 = time.perf_counter(), time.process_time()
     kernels = warm(args.config, jobs=args.jobs)
     missing = [name for name in ENTRY_POINTS if name not in kernels]
@@ -292,14 +320,7 @@ def main(argv=None) -> int:
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + children.ru_utime + children.ru_stime
     compiled = {k: v["compiled"] for k, v in kernels.items() if v["compiled"]}
-    doc = {
-        "cache_key": _numba_cache.source_digest(),
-        "cached": _numba_cache.CACHE,
-        "numba_target": _numba_cache.target(),
-        "numba": __import__("numba").__version__,
-        "kernels": {name: kernels[name]["signatures"] for name in ENTRY_POINTS},
-    }
-    atomic_write_json(args.out, doc)
+    atomic_write_json(args.out, _record({name: kernels[name]["signatures"] for name in ENTRY_POINTS}))
     print(
         f"wrote {args.out}: {len(kernels)} cached functions, {sum(compiled.values())} signatures compiled here "
         f"in {wall:.1f} s ({cpu:.1f} CPU-s, both processes), the rest loaded; cache folder {_numba_cache.CACHE_DIR}"
