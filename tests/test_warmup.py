@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -247,12 +248,17 @@ def test_without_a_writable_cache_the_warmup_compiles_nothing_and_says_so(tmp_pa
     the warm-up writes its record (``cached`` false, no kernels) at once and says why, instead of
     compiling every kernel for nothing and failing on the signatures it cannot list."""
     (tmp_path / "a-file").write_text("")
-    env = {k: v for k, v in __import__("os").environ.items() if k != "NUMBA_CACHE_DIR"}
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "a-file" / "cache")  # below a file: cannot be created
     out = tmp_path / "kernels.json"
-    code = f"from afhsm.engine import warmup; raise SystemExit(warmup.main(['--out', {str(out)!r}, '--jobs', '2']))"
+    code = (
+        "from afhsm.engine import _kernel, _lanes, warmup\n"
+        f"assert warmup.main(['--out', {str(out)!r}, '--jobs', '2']) == 0\n"
+        "print('signatures', len(_kernel.run_one.signatures), len(_lanes._run_chunks.signatures))\n"
+    )
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     doc = json.loads(out.read_text())
     assert doc["cached"] is False and doc["kernels"] == {}, doc
-    assert "cache is off" in proc.stdout and "compiled" not in proc.stdout.replace("nothing compiled", ""), proc.stdout
+    assert "cache is off" in proc.stdout and "nothing compiled ahead" in proc.stdout, proc.stdout
+    assert proc.stdout.splitlines()[-1] == "signatures 0 0", proc.stdout  # neither kernel was compiled

@@ -152,7 +152,7 @@ def _stand_in_design(cfg) -> dict:
         "lam_min": -ones,
         "rate": ones,
         "rate_smooth": ones,
-        "jump": 0.0 * ones,
+        "jump": np.zeros((n, 3)),
         "b_diag_min": ones,
         "b_diag_max": ones,
         "b_abs_max": np.broadcast_to(np.eye(3), (n, 3, 3)).copy(),
@@ -217,18 +217,24 @@ def warm(config=None, jobs: int = 1, beside=None) -> dict:
     the warm-up's validated configuration, runs in this process after the single-run kernel and
     before the kernel on lanes is waited for (the test session compiles its reference kernels
     there, ``tests/conftest.py``); it must not call the kernel on lanes, which the second process
-    may still be compiling.  Had the stand-in given another signature, this process would compile
-    the kernel on lanes again: ``compiled`` of ``engine._lanes._run_chunks`` would not be 0.
+    may still be compiling.  Without numba's on-disk cache there is no second process (what it
+    compiled would not reach this one).
 
     Returns
     -------
     dict
         ``module.qualname`` -> ``{"signatures": [...], "compiled": n, "loaded": n}``: the signatures
         this process holds, how many of them it compiled (cache misses) and how many it loaded.
+
+    Raises
+    ------
+    RuntimeError
+        The second process failed, or this process compiled the kernel on lanes again after it
+        (:func:`_check_loaded`: the stand-in design gave it other argument types).
     """
     cfg = _config(config)
     child = None
-    if jobs > 1:
+    if jobs > 1 and _numba_cache.CACHE:
         import multiprocessing
 
         stand_in = _stand_in_design(cfg)
